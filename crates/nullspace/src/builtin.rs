@@ -1,0 +1,61 @@
+//! Models built into the library, usable everywhere as `builtin:NAME`:
+//!
+//! | name | model |
+//! |---|---|
+//! | `planar3r-absolute` | the exam's 3R planar robot, unit links, absolute link angles (exercise 1) |
+//! | `rp-line` | the exam's RP robot on a horizontal plane, parameters I1, I2, m1, m2, d, k (exercise 2) |
+//! | `planar3r` | the 3R planar robot of the reference URDF (relative angles, frames `ee_link`, `point_a`) |
+//! | `panda` | Franka Emika Panda (example-robot-data 6.0.0, Apache-2.0), fingers included |
+//! | `ur5` | Universal Robots UR5 (example-robot-data 6.0.0, BSD) |
+
+use crate::io::{self, LoadedDescription};
+use crate::model::Model;
+use crate::{Error, Result};
+
+const PLANAR3R_ABSOLUTE: &str = include_str!("../../../examples/seed/planar3r_absolute.toml");
+const RP_LINE: &str = include_str!("../../../examples/seed/rp_line.toml");
+const PLANAR3R_URDF: &str = include_str!("../../../examples/urdf/planar3r.urdf");
+const PANDA_URDF: &str = include_str!("../../../examples/urdf/panda.urdf");
+const UR5_URDF: &str = include_str!("../../../examples/urdf/ur5_robot.urdf");
+
+/// The names of the built-in models.
+pub const NAMES: [&str; 5] = ["planar3r-absolute", "rp-line", "planar3r", "panda", "ur5"];
+
+/// The text of a built-in model file (TOML or URDF).
+pub fn text(name: &str) -> Result<&'static str> {
+    Ok(match name {
+        "planar3r-absolute" => PLANAR3R_ABSOLUTE,
+        "rp-line" => RP_LINE,
+        "planar3r" => PLANAR3R_URDF,
+        "panda" => PANDA_URDF,
+        "ur5" => UR5_URDF,
+        _ => {
+            return Err(Error::UnknownName {
+                kind: "built-in model",
+                name: name.to_string(),
+                known: NAMES.iter().map(|n| format!("builtin:{n}")).collect(),
+            })
+        }
+    })
+}
+
+/// The description of a built-in model, to change before building.
+pub fn description(name: &str) -> Result<LoadedDescription> {
+    let text = text(name)?;
+    let source = format!("builtin:{name}");
+    if text.trim_start().starts_with('<') {
+        io::urdf::parse(text, &source)
+    } else {
+        io::toml::parse(text, &source).map(|description| LoadedDescription { description, notes: Vec::new() })
+    }
+}
+
+/// A built-in model with its default settings.
+///
+/// ```
+/// let model = nullspace::builtin::load("rp-line").unwrap();
+/// assert_eq!(model.nq(), 2);
+/// ```
+pub fn load(name: &str) -> Result<Model> {
+    description(name)?.build()
+}

@@ -1,0 +1,80 @@
+//! The workspace paired with a [`Model`]: every result and scratch buffer the algorithms
+//! need, allocated once by [`Data::new`]. The algorithms write into it and never allocate.
+
+use crate::model::Model;
+use crate::spatial::Transform;
+use nalgebra::{Matrix6xX, Vector3};
+
+/// Results and scratch space for one model. Create it once per model (and per thread) and
+/// reuse it: `Data::new` is the only place that allocates.
+#[derive(Debug, Clone)]
+pub struct Data {
+    /// Joint coordinates θ = T q + θ0 of the last call.
+    pub(crate) theta: Vec<f64>,
+    /// Joint velocities θ̇ = T q̇ of the last call that took a velocity.
+    pub(crate) theta_dot: Vec<f64>,
+    /// Placement of every body in the world; index 0 is the world itself.
+    pub(crate) world_from_body: Vec<Transform>,
+    /// Placement of every frame in the world (after `update_frame_placements`).
+    pub(crate) world_from_frame: Vec<Transform>,
+    /// Each joint's axis in world coordinates (index 0 unused).
+    pub(crate) joint_axis_world: Vec<Vector3<f64>>,
+    /// Columns of the joint Jacobians in the WORLD convention, one per joint coordinate θ.
+    pub(crate) joint_jacobian_world: Matrix6xX<f64>,
+    /// Scratch: a frame Jacobian in joint coordinates, before the map to q.
+    pub(crate) jacobian_theta: Matrix6xX<f64>,
+    /// Angular velocity of each body, world axes.
+    pub(crate) angular_velocity: Vec<Vector3<f64>>,
+    /// Velocity of each body origin, world axes.
+    pub(crate) origin_velocity: Vec<Vector3<f64>>,
+    /// Angular acceleration of each body at zero joint acceleration, world axes.
+    pub(crate) angular_drift: Vec<Vector3<f64>>,
+    /// Classical acceleration of each body origin at zero joint acceleration, world axes.
+    pub(crate) origin_drift: Vec<Vector3<f64>>,
+}
+
+impl Data {
+    /// Allocates every buffer for `model`.
+    pub fn new(model: &Model) -> Self {
+        let nb = model.n_bodies();
+        let nt = model.n_joints();
+        Data {
+            theta: vec![0.0; nt],
+            theta_dot: vec![0.0; nt],
+            world_from_body: vec![Transform::identity(); nb],
+            world_from_frame: vec![Transform::identity(); model.frames().len()],
+            joint_axis_world: vec![Vector3::zeros(); nb],
+            joint_jacobian_world: Matrix6xX::zeros(nt),
+            jacobian_theta: Matrix6xX::zeros(nt),
+            angular_velocity: vec![Vector3::zeros(); nb],
+            origin_velocity: vec![Vector3::zeros(); nb],
+            angular_drift: vec![Vector3::zeros(); nb],
+            origin_drift: vec![Vector3::zeros(); nb],
+        }
+    }
+
+    /// Placement of body `b` (0 = world) after forward kinematics.
+    pub fn world_from_body(&self, b: usize) -> Option<&Transform> {
+        self.world_from_body.get(b)
+    }
+
+    /// Placements of every body (index 0 = world) after forward kinematics.
+    pub fn body_placements(&self) -> &[Transform] {
+        &self.world_from_body
+    }
+
+    /// Placements of every frame, after [`crate::kinematics::update_frame_placements`].
+    pub fn frame_placements(&self) -> &[Transform] {
+        &self.world_from_frame
+    }
+
+    /// The joint coordinates θ of the last call.
+    pub fn joint_positions(&self) -> &[f64] {
+        &self.theta
+    }
+
+    /// The joint velocities θ̇ of the last call that took velocities.
+    pub fn joint_velocities(&self) -> &[f64] {
+        &self.theta_dot
+    }
+}

@@ -1,0 +1,201 @@
+//! A lean URDF reader (roxmltree): links with their `<inertial>`, joints with `<origin>`,
+//! `<axis>`, `<limit>`, `<mimic>` and `<dynamics>`.
+//!
+//! Joint types: `revolute`, `continuous`, `prismatic`, `fixed`. `floating` and `planar` are
+//! refused (nullspace models a fixed base). Mimic joints follow their leader
+//! (θ = multiplier · θ_leader + offset) and are not in q.
+//!
+//! **Ignored** (listed in the model's notes when present): `<visual>`, `<collision>` (so
+//! meshes are never needed and `package://` paths never resolved), `<material>`,
+//! `<transmission>`, `<gazebo>`, `<calibration>`, `<safety_controller>`, and any other
+//! element not named above.
+//!
+//! Conventions: a link without `<inertial>` is massless; a `<limit>` without `lower`/`upper`
+//! leaves the position unlimited; `continuous` joints are unlimited; absent velocity and
+//! effort limits are infinite.
+
+use super::LoadedDescription;
+use crate::error::Location;
+use crate::model::description::*;
+use crate::{Error, Result};
+use std::collections::BTreeSet;
+
+struct Reader<'a> {
+    doc: &'a roxmltree::Document<'a>,
+    source: &'a str,
+}
+
+impl<'a> Reader<'a> {
+    fn line(&self, node: roxmltree::Node) -> usize {
+        self.doc.text_pos_at(node.range().start).row as usize
+    }
+
+    fn error(&self, node: roxmltree::Node, message: String) -> Error {
+        let pos = self.doc.text_pos_at(node.range().start);
+        Error::Parse {
+            location: Location { source: self.source.to_string(), line: Some(pos.row as usize), column: Some(pos.col as usize) },
+            message,
+        }
+    }
+
+    fn numbers<const N: usize>(&self, node: roxmltree::Node, attr: &str, what: &str) -> Result<Option<[f64; N]>> {
+        let Some(text) = node.attribute(attr) else { return Ok(None) };
+        let parts: Vec<&str> = text.split_whitespace().collect();
+        let bad = || self.error(node, format!("{what}: {attr}=\"{text}\" is not {N} number(s)"));
+        if parts.len() != N {
+            return Err(bad());
+        }
+        let mut out = [0.0; N];
+        for (o, p) in out.iter_mut().zip(parts) {
+            *o = p.parse::<f64>().map_err(|_| bad())?;
+            if !o.is_finite() {
+                return Err(self.error(node, format!("{what}: {attr}=\"{text}\" is not finite")));
+            }
+        }
+        Ok(Some(out))
+    }
+
+    fn number(&self, node: roxmltree::Node, attr: &str, what: &str) -> Result<Option<f64>> {
+        Ok(self.numbers::<1>(node, attr, what)?.map(|[x]| x))
+    }
+
+    fn name(&self, node: roxmltree::Node, what: &str) -> Result<String> {
+        match node.attribute("name") {
+            Some(n) if !n.is_empty() => Ok(n.to_string()),
+            _ => Err(self.error(node, format!("<{what}> without a name"))),
+        }
+    }
+}
+
+fn child<'a, 'input>(node: roxmltree::Node<'a, 'input>, tag: &str) -> Option<roxmltree::Node<'a, 'input>> {
+    node.children().find(|c| c.is_element() && c.tag_name().name() == tag)
+}
+
+/// Parses URDF text. `source` names it in error messages.
+pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
+    let opts = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
+    let doc = roxmltree::Document::parse_with_options(text, opts).map_err(|e| {
+        let pos = e.pos();
+        Error::Parse {
+            location: Location { source: source.to_string(), line: Some(pos.row as usize), column: Some(pos.col as usize) },
+            message: format!("malformed XML: {e}"),
+        }
+    })?;
+    let r = Reader { doc: &doc, source };
+    let robot = doc.root_element();
+    if robot.tag_name().name() != "robot" {
+        return Err(r.error(robot, format!("the root element is <{}>, expected <robot>", robot.tag_name().name())));
+    }
+    let mut d = ModelDescription::new(robot.attribute("name").unwrap_or("robot"));
+    d.source = source.to_string();
+    let mut ignored: BTreeSet<String> = BTreeSet::new();
+
+    for node in robot.children().filter(|n| n.is_element()) {
+        match node.tag_name().name() {
+            "link" => d.links.push(parse_link(&r, node, &mut ignored)?),
+            "joint" => d.joints.push(parse_joint(&r, node, &mut ignored)?),
+            other => {
+                ignored.insert(format!("<{other}>"));
+            }
+        }
+    }
+    let mut notes = Vec::new();
+    if !ignored.is_empty() {
+        notes.push(format!("ignored URDF elements: {}", ignored.into_iter().collect::<Vec<_>>().join(", ")));
+    }
+    Ok(LoadedDescription { description: d, notes })
+}
+
+fn parse_link(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>) -> Result<LinkDescription> {
+    let name = r.name(node, "link")?;
+    let mut link = LinkDescription::new(&name);
+    link.line = Some(r.line(node));
+    for c in node.children().filter(|n| n.is_element()) {
+        match c.tag_name().name() {
+            "inertial" => {
+                let what = format!("link '{name}' <inertial>");
+                if let Some(o) = child(c, "origin") {
+                    link.com = r.numbers::<3>(o, "xyz", &what)?.map(vec3);
+                    link.inertia_rpy = r.numbers::<3>(o, "rpy", &what)?.map(vec3);
+                }
+                let mass = child(c, "mass").ok_or_else(|| r.error(c, format!("{what} has no <mass>")))?;
+                let m = r.number(mass, "value", &what)?.ok_or_else(|| r.error(mass, format!("{what}: <mass> has no value")))?;
+                link.mass = Some(m.into());
+                if let Some(i) = child(c, "inertia") {
+                    let mut six = [0.0; 6];
+                    for (k, attr) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
+                        six[k] = r.number(i, attr, &what)?.unwrap_or(0.0);
+                    }
+                    link.inertia = Some(six.map(Scalar::Number));
+                }
+            }
+            other => {
+                ignored.insert(format!("<{other}>"));
+            }
+        }
+    }
+    Ok(link)
+}
+
+fn parse_joint(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>) -> Result<JointDescription> {
+    let name = r.name(node, "joint")?;
+    let what = format!("joint '{name}'");
+    let kind = match node.attribute("type") {
+        Some("revolute") => JointType::Revolute,
+        Some("continuous") => JointType::Continuous,
+        Some("prismatic") => JointType::Prismatic,
+        Some("fixed") => JointType::Fixed,
+        Some(t @ ("floating" | "planar")) => {
+            return Err(r.error(node, format!("{what}: type \"{t}\" is not supported (nullspace models a fixed base with 1-DoF joints)")))
+        }
+        Some(t) => return Err(r.error(node, format!("{what}: unknown joint type \"{t}\""))),
+        None => return Err(r.error(node, format!("{what} has no type"))),
+    };
+    let link_of = |tag: &str| -> Result<String> {
+        let c = child(node, tag).ok_or_else(|| r.error(node, format!("{what} has no <{tag}>")))?;
+        c.attribute("link").map(str::to_string).ok_or_else(|| r.error(c, format!("{what}: <{tag}> has no link attribute")))
+    };
+    let mut j = JointDescription::new(&name, kind, link_of("parent")?, link_of("child")?);
+    j.line = Some(r.line(node));
+    for c in node.children().filter(|n| n.is_element()) {
+        match c.tag_name().name() {
+            "parent" | "child" => {}
+            "origin" => {
+                j.xyz = r.numbers::<3>(c, "xyz", &what)?.map(vec3);
+                j.rpy = r.numbers::<3>(c, "rpy", &what)?.map(vec3);
+            }
+            "axis" => {
+                let a = r.numbers::<3>(c, "xyz", &what)?.unwrap_or([1.0, 0.0, 0.0]);
+                if kind != JointType::Fixed && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-12 {
+                    return Err(r.error(c, format!("{what}: zero-length axis")));
+                }
+                j.axis = Some(vec3(a));
+            }
+            "limit" => {
+                let num = |attr: &str| -> Result<Option<Scalar>> { Ok(r.number(c, attr, &what)?.map(Scalar::Number)) };
+                let mut l = LimitsDescription { lower: num("lower")?, upper: num("upper")?, velocity: num("velocity")?, effort: num("effort")? };
+                if kind == JointType::Continuous {
+                    l.lower = None;
+                    l.upper = None;
+                }
+                j.limits = Some(l);
+            }
+            "mimic" => {
+                let leader = c.attribute("joint").ok_or_else(|| r.error(c, format!("{what}: <mimic> has no joint attribute")))?;
+                j.mimic = Some(MimicDescription {
+                    joint: leader.to_string(),
+                    multiplier: r.number(c, "multiplier", &what)?,
+                    offset: r.number(c, "offset", &what)?,
+                });
+            }
+            "dynamics" => {
+                j.damping = r.number(c, "damping", &what)?.map(Scalar::Number);
+                j.friction = r.number(c, "friction", &what)?.map(Scalar::Number);
+            }
+            other => {
+                ignored.insert(format!("<{other}>"));
+            }
+        }
+    }
+    Ok(j)
+}

@@ -1,0 +1,57 @@
+//! Forward kinematics, frame Jacobians and the acceleration drift J̇q̇.
+//!
+//! # Equations
+//!
+//! Placements, for body `b` with parent `p` and joint coordinate `θ_b` (Featherstone,
+//! *Rigid Body Dynamics Algorithms*, 2008, §4.1):
+//!
+//! `world_from_b = world_from_p · parent_from_joint_b · motion_b(θ_b)`,
+//!
+//! with `motion_b` a rotation by `θ_b` about the joint axis `a` (revolute) or a translation
+//! `a θ_b` (prismatic).
+//!
+//! Joint Jacobian columns in the WORLD convention (Pinocchio's `computeJointJacobians`),
+//! with `a_b` the joint axis and `p_b` the joint origin in world coordinates:
+//! revolute `[p_b × a_b; a_b]`, prismatic `[a_b; 0]`. The Jacobian of a frame `f` with
+//! origin `p_f` and rotation `R_f` keeps the columns of the joints that support it:
+//!
+//! * WORLD: the columns as they are (linear rows: velocity of the body point at the world
+//!   origin);
+//! * LOCAL_WORLD_ALIGNED: linear rows `v − p_f × ω` (velocity of the frame origin), world axes;
+//! * LOCAL: `blockdiag(R_fᵀ, R_fᵀ)` times the LOCAL_WORLD_ALIGNED Jacobian.
+//!
+//! Rows are `[linear; angular]`. In generalized coordinates `J_q = J_θ T`.
+//!
+//! The drift `J̇q̇` is the classical acceleration of the frame origin at `q̈ = 0`,
+//! propagated outward with `r = p_b − p_p`:
+//!
+//! ```text
+//! ω_b  = ω_p + a_b θ̇_b                       (revolute)
+//! v_b  = v_p + ω_p × r + a_b θ̇_b              (the last term for prismatic joints)
+//! ω̇_b  = ω̇_p + (ω_p × a_b) θ̇_b               (revolute)
+//! v̇_b  = v̇_p + ω̇_p × r + ω_p × (ω_p × r) + 2 (ω_p × a_b) θ̇_b   (the last term prismatic)
+//! ```
+//!
+//! and for a frame at `r_f = p_f − p_b`: `J̇q̇ = [v̇_b + ω̇_b × r_f + ω_b × (ω_b × r_f); ω̇_b]`.
+//! Since `T` is constant, `J̇_q q̇ = J̇_θ θ̇`.
+
+mod drift;
+mod fk;
+mod jacobian;
+
+pub use drift::{compute_velocities_and_drift, frame_drift, frame_velocity};
+pub use fk::{forward_kinematics, frame_placement, update_frame_placements};
+pub use jacobian::{compute_joint_jacobians, frame_jacobian, point_jacobian};
+
+/// The frame in which a Jacobian (or a velocity) is expressed; the conventions of
+/// Pinocchio, rows `[linear; angular]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ReferenceFrame {
+    /// Spatial velocity at the world origin, world axes: angular rows ω, linear rows the
+    /// velocity of the body point that coincides with the world origin (`ṗ + p × ω`).
+    World,
+    /// Body velocity: frame-origin velocity and ω, both in the frame's own axes.
+    Local,
+    /// Frame-origin velocity `ṗ` and ω, in world axes.
+    LocalWorldAligned,
+}

@@ -1,0 +1,628 @@
+//! Compiles a [`ModelDescription`] into a [`Model`]: evaluates parameter expressions,
+//! checks the tree and the inertias, applies locks, merges fixed joints, orders bodies
+//! depth-first, resolves mimic couplings and builds the coordinate map.
+
+use super::description::*;
+use super::*;
+use crate::expr::{EvalError, Expr};
+use crate::spatial::{rotation_about_axis, SpatialInertia, Transform};
+use std::collections::{BTreeMap, HashMap};
+
+struct Ctx<'a> {
+    params: &'a BTreeMap<String, f64>,
+    source: &'a str,
+}
+
+fn element(kind: &str, name: &str, line: Option<usize>) -> String {
+    match line {
+        Some(l) => format!("{kind} '{name}' (line {l})"),
+        None => format!("{kind} '{name}'"),
+    }
+}
+
+fn invalid(element: String, message: impl Into<String>) -> Error {
+    Error::InvalidModel { element, message: message.into() }
+}
+
+impl Ctx<'_> {
+    fn scalar(&self, s: &Scalar, element: &dyn Fn() -> String, field: &str) -> Result<f64> {
+        let value = match s {
+            Scalar::Number(x) => *x,
+            Scalar::Expr(text) => {
+                let e = Expr::parse(text).map_err(|err| Error::Parse {
+                    location: crate::error::Location::source(self.source),
+                    message: format!("{}: {field} = \"{text}\": {err}", element()),
+                })?;
+                e.eval(self.params).map_err(|err| match err {
+                    EvalError::UnknownName(n) => invalid(
+                        element(),
+                        format!(
+                            "{field} = \"{text}\": unknown parameter '{n}' (parameters: {})",
+                            if self.params.is_empty() {
+                                "none".to_string()
+                            } else {
+                                self.params.keys().cloned().collect::<Vec<_>>().join(", ")
+                            }
+                        ),
+                    ),
+                    EvalError::NotFinite => invalid(element(), format!("{field} = \"{text}\" is not finite")),
+                })?
+            }
+        };
+        if !value.is_finite() {
+            return Err(invalid(element(), format!("{field} is not finite ({value})")));
+        }
+        Ok(value)
+    }
+
+    fn opt(&self, s: &Option<Scalar>, default: f64, element: &dyn Fn() -> String, field: &str) -> Result<f64> {
+        match s {
+            Some(s) => self.scalar(s, element, field),
+            None => Ok(default),
+        }
+    }
+
+    fn vec3(&self, v: &Option<Vec3>, element: &dyn Fn() -> String, field: &str) -> Result<[f64; 3]> {
+        let mut out = [0.0; 3];
+        if let Some(v) = v {
+            for (i, s) in v.iter().enumerate() {
+                out[i] = self.scalar(s, element, &format!("{field}[{i}]"))?;
+            }
+        }
+        Ok(out)
+    }
+}
+
+struct ResolvedJoint {
+    name: String,
+    kind: JointType,
+    parent: usize,
+    child: usize,
+    origin: Transform,
+    axis: Vector3<f64>,
+    limits: JointLimits,
+    mimic: Option<(String, f64, f64)>,
+    armature: f64,
+    damping: f64,
+    friction: f64,
+    line: Option<usize>,
+}
+
+pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
+    let source = if desc.source.is_empty() { desc.name.as_str() } else { desc.source.as_str() };
+    if desc.format != FORMAT {
+        return Err(Error::Parse {
+            location: crate::error::Location::source(source),
+            message: format!("format = \"{}\": expected \"{FORMAT}\"", desc.format),
+        });
+    }
+    if desc.version != VERSION {
+        return Err(Error::Parse {
+            location: crate::error::Location::source(source),
+            message: format!("version = {}: this nullspace reads version {VERSION}", desc.version),
+        });
+    }
+    for (k, v) in &desc.parameters {
+        if !v.is_finite() {
+            return Err(invalid(format!("parameter '{k}'"), format!("value {v} is not finite")));
+        }
+        if Expr::parse(k).map(|e| e.names() != vec![k.clone()]).unwrap_or(true) {
+            return Err(invalid(format!("parameter '{k}'"), "a parameter name must be an identifier (letters, digits, _)"));
+        }
+    }
+    let ctx = Ctx { params: &desc.parameters, source };
+    let mut notes = Vec::new();
+
+    // ---- the planar shorthand expands into links, joints and frames
+    let (link_descs, joint_descs, frame_descs) = match &desc.planar {
+        Some(p) => {
+            if !desc.links.is_empty() || !desc.joints.is_empty() {
+                return Err(invalid(
+                    "[planar]".into(),
+                    "a planar model describes its links and joints in [planar] only; remove [[links]] and [[joints]]",
+                ));
+            }
+            let (l, j, mut f) = planar::expand(p)?;
+            f.extend(desc.frames.iter().cloned());
+            (l, j, f)
+        }
+        None => (desc.links.clone(), desc.joints.clone(), desc.frames.clone()),
+    };
+    if link_descs.is_empty() {
+        return Err(invalid(format!("model '{}'", desc.name), "has no links"));
+    }
+
+    // ---- links
+    let mut link_index: HashMap<&str, usize> = HashMap::new();
+    let mut link_inertia = Vec::with_capacity(link_descs.len());
+    for (i, l) in link_descs.iter().enumerate() {
+        let el = || element("link", &l.name, l.line);
+        if l.name.is_empty() {
+            return Err(invalid(el(), "a link needs a name"));
+        }
+        if link_index.insert(l.name.as_str(), i).is_some() {
+            return Err(invalid(el(), "duplicate link name"));
+        }
+        let mass = ctx.opt(&l.mass, 0.0, &el, "mass")?;
+        let com = ctx.vec3(&l.com, &el, "com")?;
+        let rpy = ctx.vec3(&l.inertia_rpy, &el, "inertia_rpy")?;
+        let mut six = [0.0; 6];
+        if let Some(inertia) = &l.inertia {
+            for (k, s) in inertia.iter().enumerate() {
+                six[k] = ctx.scalar(s, &el, &format!("inertia[{k}]"))?;
+            }
+        }
+        let inertia = SpatialInertia::from_urdf(mass, &Transform::from_xyz_rpy(com, rpy), six);
+        inertia
+            .validate()
+            .map_err(|reason| Error::InvalidInertia { link: l.name.clone(), line: l.line, reason })?;
+        link_inertia.push(inertia);
+    }
+
+    // ---- joints
+    let mut joint_names: HashMap<&str, usize> = HashMap::new();
+    let mut parent_joint_of_link: Vec<Option<usize>> = vec![None; link_descs.len()];
+    let mut joints: Vec<ResolvedJoint> = Vec::with_capacity(joint_descs.len());
+    for (ji, j) in joint_descs.iter().enumerate() {
+        let el = || element("joint", &j.name, j.line);
+        if j.name.is_empty() {
+            return Err(invalid(el(), "a joint needs a name"));
+        }
+        if joint_names.insert(j.name.as_str(), ji).is_some() {
+            return Err(invalid(el(), "duplicate joint name"));
+        }
+        let parent = *link_index
+            .get(j.parent.as_str())
+            .ok_or_else(|| invalid(el(), format!("parent link '{}' does not exist", j.parent)))?;
+        let child = *link_index
+            .get(j.child.as_str())
+            .ok_or_else(|| invalid(el(), format!("child link '{}' does not exist", j.child)))?;
+        if parent == child {
+            return Err(invalid(el(), format!("link '{}' is its own parent", j.parent)));
+        }
+        if let Some(other) = parent_joint_of_link[child] {
+            return Err(invalid(
+                el(),
+                format!(
+                    "link '{}' already has the parent joint '{}': a link has one parent in a tree (closed loops are constraints, not joints)",
+                    j.child, joint_descs[other].name
+                ),
+            ));
+        }
+        parent_joint_of_link[child] = Some(ji);
+        let xyz = ctx.vec3(&j.xyz, &el, "xyz")?;
+        let rpy = ctx.vec3(&j.rpy, &el, "rpy")?;
+        let axis = match &j.axis {
+            Some(_) => Vector3::from(ctx.vec3(&j.axis, &el, "axis")?),
+            None => Vector3::x(),
+        };
+        let norm = axis.norm();
+        if j.kind != JointType::Fixed && norm < 1e-12 {
+            return Err(invalid(el(), format!("zero-length axis [{}, {}, {}]", axis.x, axis.y, axis.z)));
+        }
+        let axis = if norm > 0.0 { axis / norm } else { Vector3::x() };
+        let mut limits = JointLimits::default();
+        if let Some(l) = &j.limits {
+            limits.lower = ctx.opt(&l.lower, f64::NEG_INFINITY, &el, "limits.lower")?;
+            limits.upper = ctx.opt(&l.upper, f64::INFINITY, &el, "limits.upper")?;
+            limits.velocity = ctx.opt(&l.velocity, f64::INFINITY, &el, "limits.velocity")?;
+            limits.effort = ctx.opt(&l.effort, f64::INFINITY, &el, "limits.effort")?;
+            if limits.lower > limits.upper {
+                return Err(invalid(el(), format!("lower limit {} is above upper limit {}", limits.lower, limits.upper)));
+            }
+            if limits.velocity < 0.0 || limits.effort < 0.0 {
+                return Err(invalid(el(), "velocity and effort limits must not be negative"));
+            }
+        }
+        if j.kind == JointType::Continuous {
+            limits.lower = f64::NEG_INFINITY;
+            limits.upper = f64::INFINITY;
+        }
+        let armature = ctx.opt(&j.armature, 0.0, &el, "armature")?;
+        let damping = ctx.opt(&j.damping, 0.0, &el, "damping")?;
+        let friction = ctx.opt(&j.friction, 0.0, &el, "friction")?;
+        if armature < 0.0 || damping < 0.0 || friction < 0.0 {
+            return Err(invalid(el(), "armature, damping and friction must not be negative"));
+        }
+        let mimic = match &j.mimic {
+            Some(m) => {
+                let (mult, off) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+                if !mult.is_finite() || !off.is_finite() {
+                    return Err(invalid(el(), "mimic multiplier and offset must be finite"));
+                }
+                Some((m.joint.clone(), mult, off))
+            }
+            None => None,
+        };
+        joints.push(ResolvedJoint {
+            name: j.name.clone(),
+            kind: j.kind,
+            parent,
+            child,
+            origin: Transform::from_xyz_rpy(xyz, rpy),
+            axis,
+            limits,
+            mimic,
+            armature,
+            damping,
+            friction,
+            line: j.line,
+        });
+    }
+    for j in &joints {
+        if let Some((leader, _, _)) = &j.mimic {
+            match joint_names.get(leader.as_str()) {
+                None => return Err(invalid(element("joint", &j.name, j.line), format!("mimics joint '{leader}', which does not exist"))),
+                Some(&li) if joints[li].kind == JointType::Fixed => {
+                    return Err(invalid(element("joint", &j.name, j.line), format!("mimics joint '{leader}', which is fixed")));
+                }
+                Some(_) => {}
+            }
+        }
+    }
+
+    // ---- locks: a locked joint becomes fixed at its value; mimic groups lock together
+    let mut lock_values: BTreeMap<usize, f64> = BTreeMap::new();
+    for (name, value) in &desc.locked {
+        let ji = *joint_names.get(name.as_str()).ok_or_else(|| Error::UnknownName {
+            kind: "joint",
+            name: name.clone(),
+            known: joints.iter().filter(|j| j.kind != JointType::Fixed).map(|j| j.name.clone()).collect(),
+        })?;
+        if !value.is_finite() {
+            return Err(invalid(element("joint", name, joints[ji].line), format!("lock value {value} is not finite")));
+        }
+        lock_values.insert(ji, *value);
+    }
+    // propagate through mimic couplings (leader → followers, follower → leader → followers)
+    let explicit: Vec<(usize, f64)> = lock_values.iter().map(|(k, v)| (*k, *v)).collect();
+    for (ji, value) in explicit {
+        let leader_value = match &joints[ji].mimic {
+            Some((leader, mult, off)) => {
+                let li = joint_names[leader.as_str()];
+                if *mult != 0.0 && !lock_values.contains_key(&li) {
+                    let lv = (value - off) / mult;
+                    lock_values.insert(li, lv);
+                    notes.push(format!("locking '{}' also locks its mimic leader '{}' at {lv}", joints[ji].name, leader));
+                }
+                lock_values.get(&li).copied().map(|v| (li, v))
+            }
+            None => Some((ji, value)),
+        };
+        if let Some((li, lv)) = leader_value {
+            for (fi, f) in joints.iter().enumerate() {
+                if let Some((leader, mult, off)) = &f.mimic {
+                    if joint_names[leader.as_str()] == li && !lock_values.contains_key(&fi) {
+                        lock_values.insert(fi, mult * lv + off);
+                        notes.push(format!("locking '{}' also locks '{}', which mimics it", joints[li].name, f.name));
+                    }
+                }
+            }
+        }
+    }
+    for (&ji, &value) in &lock_values {
+        let j = &mut joints[ji];
+        let motion = match j.kind {
+            JointType::Fixed => Transform::identity(),
+            JointType::Prismatic => Transform::new(Matrix3::identity(), j.axis * value),
+            JointType::Revolute | JointType::Continuous => {
+                Transform::new(rotation_about_axis(&j.axis, value), Vector3::zeros())
+            }
+        };
+        j.origin = j.origin.compose(&motion);
+        j.kind = JointType::Fixed;
+        j.mimic = None;
+    }
+
+    // ---- the tree: one root, no loops
+    let roots: Vec<usize> = (0..link_descs.len()).filter(|&l| parent_joint_of_link[l].is_none()).collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => return Err(invalid(format!("model '{}'", desc.name), "no root link: every link has a parent joint, so the joints form a loop")),
+        many => {
+            return Err(invalid(
+                format!("model '{}'", desc.name),
+                format!(
+                    "several links have no parent joint ({}): a fixed-base tree has exactly one root link",
+                    many.iter().map(|&l| format!("'{}'", link_descs[l].name)).collect::<Vec<_>>().join(", ")
+                ),
+            ))
+        }
+    };
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); link_descs.len()];
+    for (ji, j) in joints.iter().enumerate() {
+        children[j.parent].push(ji);
+    }
+
+    // depth-first, children in file order
+    let mut link_body = vec![usize::MAX; link_descs.len()];
+    let mut body_from_link = vec![Transform::identity(); link_descs.len()];
+    let mut link_order = Vec::with_capacity(link_descs.len());
+    let mut out_joints: Vec<Joint> = Vec::new();
+    let mut out_joint_src: Vec<usize> = Vec::new();
+    let mut stack = vec![root];
+    link_body[root] = 0;
+    while let Some(l) = stack.pop() {
+        link_order.push(l);
+        // push in reverse so that the first child (in file order) is visited first
+        for &ji in children[l].iter().rev() {
+            let j = &joints[ji];
+            if link_body[j.child] != usize::MAX {
+                return Err(invalid(element("joint", &j.name, j.line), "closes a loop in the tree"));
+            }
+            link_body[j.child] = 0;
+            stack.push(j.child);
+        }
+    }
+    // second pass in visit order to number movable joints depth-first
+    link_body.iter_mut().for_each(|b| *b = usize::MAX);
+    link_body[root] = 0;
+    for &l in &link_order {
+        if l == root {
+            continue;
+        }
+        let ji = match parent_joint_of_link[l] {
+            Some(ji) => ji,
+            None => continue,
+        };
+        let j = &joints[ji];
+        let pb = link_body[j.parent];
+        if j.kind == JointType::Fixed {
+            link_body[l] = pb;
+            body_from_link[l] = body_from_link[j.parent].compose(&j.origin);
+        } else {
+            let b = out_joints.len() + 1;
+            link_body[l] = b;
+            body_from_link[l] = Transform::identity();
+            let kind = match j.kind {
+                JointType::Revolute => JointKind::Revolute,
+                JointType::Continuous => JointKind::Continuous,
+                _ => JointKind::Prismatic,
+            };
+            let axis_kind = if j.axis == Vector3::x() {
+                AxisKind::X
+            } else if j.axis == Vector3::y() {
+                AxisKind::Y
+            } else if j.axis == Vector3::z() {
+                AxisKind::Z
+            } else {
+                AxisKind::General
+            };
+            out_joints.push(Joint {
+                name: j.name.clone(),
+                kind,
+                axis: j.axis,
+                axis_kind,
+                parent: pb,
+                parent_from_joint: body_from_link[j.parent].compose(&j.origin),
+                limits: j.limits,
+                armature: j.armature,
+                damping: j.damping,
+                friction: j.friction,
+                child_link: link_descs[l].name.clone(),
+            });
+            out_joint_src.push(ji);
+        }
+    }
+    if let Some(l) = (0..link_descs.len()).find(|&l| link_body[l] == usize::MAX) {
+        return Err(invalid(
+            element("link", &link_descs[l].name, link_descs[l].line),
+            format!("is not connected to the root link '{}': its parent joints form a loop", link_descs[root].name),
+        ));
+    }
+
+    // ---- bodies and their merged inertias
+    let mut bodies: Vec<Body> = (0..=out_joints.len()).map(|_| Body { inertia: SpatialInertia::zero(), links: Vec::new() }).collect();
+    for &l in &link_order {
+        let b = link_body[l];
+        let i = link_inertia[l].transformed(&body_from_link[l]);
+        bodies[b].inertia = bodies[b].inertia.combined(&i);
+        bodies[b].links.push(link_descs[l].name.clone());
+    }
+    let merged = joints.iter().filter(|j| j.kind == JointType::Fixed).count();
+    if merged > 0 {
+        notes.push(format!("{merged} fixed (or locked) joint(s) merged into their parent bodies"));
+    }
+
+    // ---- frames: every link, then the named frames
+    let mut frames: Vec<Frame> = Vec::with_capacity(link_descs.len() + frame_descs.len());
+    let mut frame_names: HashMap<String, ()> = HashMap::new();
+    for &l in &link_order {
+        frame_names.insert(link_descs[l].name.clone(), ());
+        frames.push(Frame {
+            name: link_descs[l].name.clone(),
+            kind: FrameKind::Link,
+            body: link_body[l],
+            body_from_frame: body_from_link[l],
+        });
+    }
+    for f in &frame_descs {
+        let el = || format!("frame '{}'", f.name);
+        if frame_names.insert(f.name.clone(), ()).is_some() {
+            return Err(invalid(el(), "duplicate frame name (links are frames too)"));
+        }
+        let l = *link_index.get(f.parent.as_str()).ok_or_else(|| invalid(el(), format!("parent link '{}' does not exist", f.parent)))?;
+        let xyz = ctx.vec3(&f.xyz, &el, "xyz")?;
+        let rpy = ctx.vec3(&f.rpy, &el, "rpy")?;
+        frames.push(Frame {
+            name: f.name.clone(),
+            kind: FrameKind::Operational,
+            body: link_body[l],
+            body_from_frame: body_from_link[l].compose(&Transform::from_xyz_rpy(xyz, rpy)),
+        });
+    }
+
+    // ---- mimic couplings: θ = M φ + m0 over the independent joints φ
+    let n_theta = out_joints.len();
+    let theta_of_src: HashMap<usize, usize> = out_joint_src.iter().enumerate().map(|(t, &s)| (s, t)).collect();
+    let mut mimics: Vec<Option<(usize, f64, f64)>> = vec![None; n_theta];
+    for (t, &src) in out_joint_src.iter().enumerate() {
+        // follow the chain of leaders to an independent joint
+        let (mut mult, mut off) = (1.0, 0.0);
+        let mut cur = src;
+        let mut steps = 0;
+        while let Some((leader, m, o)) = &joints[cur].mimic {
+            let li = joint_names[leader.as_str()];
+            // θ_cur = m θ_leader + o
+            off += mult * o;
+            mult *= m;
+            cur = li;
+            steps += 1;
+            if steps > joints.len() {
+                return Err(invalid(element("joint", &joints[src].name, joints[src].line), "mimic couplings form a cycle"));
+            }
+        }
+        if cur != src {
+            let leader_theta = *theta_of_src.get(&cur).ok_or_else(|| {
+                invalid(element("joint", &joints[src].name, joints[src].line), "mimics a joint that is not movable")
+            })?;
+            mimics[t] = Some((leader_theta, mult, off));
+        }
+    }
+    let independent: Vec<usize> = (0..n_theta).filter(|&t| mimics[t].is_none()).collect();
+    let n_phi = independent.len();
+    let phi_of_theta: HashMap<usize, usize> = independent.iter().enumerate().map(|(p, &t)| (t, p)).collect();
+    let mut m = DMatrix::zeros(n_theta, n_phi);
+    let mut m0 = DVector::zeros(n_theta);
+    for t in 0..n_theta {
+        match mimics[t] {
+            None => m[(t, phi_of_theta[&t])] = 1.0,
+            Some((leader, mult, off)) => {
+                m[(t, phi_of_theta[&leader])] = mult;
+                m0[t] = off;
+            }
+        }
+    }
+    if mimics.iter().any(Option::is_some) {
+        let names: Vec<&str> = (0..n_theta).filter(|&t| mimics[t].is_some()).map(|t| out_joints[t].name.as_str()).collect();
+        notes.push(format!("mimic joint(s) {} follow their leaders and are not in q", names.join(", ")));
+    }
+
+    // ---- user coordinates φ = T_u q + φ0
+    let phi_names: Vec<String> = independent.iter().map(|&t| out_joints[t].name.clone()).collect();
+    let (kind, names, tu, phi0): (&'static str, Vec<String>, DMatrix<f64>, DVector<f64>) = match &desc.coordinates {
+        None => ("joint", phi_names, DMatrix::identity(n_phi, n_phi), DVector::zeros(n_phi)),
+        Some(CoordinatesDescription::Named(n)) if n == "joint" => {
+            ("joint", phi_names, DMatrix::identity(n_phi, n_phi), DVector::zeros(n_phi))
+        }
+        Some(CoordinatesDescription::Named(n)) if n == "absolute" => {
+            let tu = absolute_map(&out_joints, &independent, &bodies_world_axes(&out_joints))?;
+            ("absolute", phi_names, tu, DVector::zeros(n_phi))
+        }
+        Some(CoordinatesDescription::Named(n)) => {
+            return Err(invalid("coordinates".into(), format!("\"{n}\": expected \"joint\", \"absolute\" or a map table")))
+        }
+        Some(CoordinatesDescription::Map(map)) => {
+            let nq = map.names.len();
+            if map.matrix.len() != n_phi {
+                return Err(Error::Dimension { what: "coordinates.matrix rows (one per independent joint)".into(), expected: n_phi, got: map.matrix.len() });
+            }
+            let mut tu = DMatrix::zeros(n_phi, nq);
+            for (r, row) in map.matrix.iter().enumerate() {
+                if row.len() != nq {
+                    return Err(Error::Dimension { what: format!("coordinates.matrix row {r} (one per name)"), expected: nq, got: row.len() });
+                }
+                for (c, x) in row.iter().enumerate() {
+                    if !x.is_finite() {
+                        return Err(invalid("coordinates".into(), format!("matrix[{r}][{c}] is not finite")));
+                    }
+                    tu[(r, c)] = *x;
+                }
+            }
+            let phi0 = match &map.offset {
+                None => DVector::zeros(n_phi),
+                Some(o) if o.len() == n_phi => DVector::from_column_slice(o),
+                Some(o) => return Err(Error::Dimension { what: "coordinates.offset".into(), expected: n_phi, got: o.len() }),
+            };
+            ("custom", map.names.clone(), tu, phi0)
+        }
+    };
+    let matrix = &m * &tu;
+    let offset = &m * &phi0 + &m0;
+    let identity = matrix.nrows() == matrix.ncols() && matrix == DMatrix::identity(n_theta, n_theta) && offset.iter().all(|x| *x == 0.0);
+    let coordinates = CoordinateMap { names, matrix, offset, kind, identity };
+
+    let gravity = match &desc.gravity {
+        Some(g) => Vector3::from(ctx.vec3(&Some(g.clone()), &|| "gravity".to_string(), "gravity")?),
+        None => Vector3::new(0.0, 0.0, -9.81),
+    };
+
+    let mut description = desc.clone();
+    description.source = source.to_string();
+    Ok(Model {
+        name: desc.name.clone(),
+        description,
+        joints: out_joints,
+        bodies,
+        frames,
+        gravity,
+        coordinates,
+        parameters: desc.parameters.clone(),
+        notes,
+        mimics,
+    })
+}
+
+/// World axes of the joints at θ = 0.
+fn bodies_world_axes(joints: &[Joint]) -> Vec<Vector3<f64>> {
+    let mut world = vec![Transform::identity(); joints.len() + 1];
+    let mut axes = Vec::with_capacity(joints.len());
+    for (i, j) in joints.iter().enumerate() {
+        world[i + 1] = world[j.parent].compose(&j.parent_from_joint);
+        axes.push(world[i + 1].rotation * j.axis);
+    }
+    axes
+}
+
+/// The absolute-angle map over the independent joints: for a revolute joint, its absolute
+/// angle is the sum of the joint angles of the revolute joints from the base to it, so
+/// θ_i = q_i − q_k with k its nearest revolute ancestor; prismatic joints keep their
+/// coordinate. Needs every revolute axis parallel (same direction) at θ = 0.
+fn absolute_map(joints: &[Joint], independent: &[usize], world_axes: &[Vector3<f64>]) -> Result<DMatrix<f64>> {
+    let n = independent.len();
+    let mut t = DMatrix::identity(n, n);
+    let phi_of: HashMap<usize, usize> = independent.iter().enumerate().map(|(p, &i)| (i, p)).collect();
+    let mut reference: Option<(usize, Vector3<f64>)> = None;
+    for (p, &i) in independent.iter().enumerate() {
+        let j = &joints[i];
+        if !j.kind.is_rotational() {
+            continue;
+        }
+        let a = world_axes[i];
+        match reference {
+            None => reference = Some((i, a)),
+            Some((r, ra)) => {
+                if (a - ra).norm() > 1e-9 {
+                    return Err(invalid(
+                        "coordinates = \"absolute\"".into(),
+                        format!(
+                            "absolute link angles need parallel revolute axes; joint '{}' has world axis [{:.3}, {:.3}, {:.3}] but joint '{}' has [{:.3}, {:.3}, {:.3}]",
+                            j.name, a.x, a.y, a.z, joints[r].name, ra.x, ra.y, ra.z
+                        ),
+                    ));
+                }
+            }
+        }
+        // nearest revolute ancestor among the independent joints
+        let mut b = j.parent;
+        while b != 0 {
+            let anc = b - 1;
+            if joints[anc].kind.is_rotational() {
+                match phi_of.get(&anc) {
+                    Some(&pa) => {
+                        t[(p, pa)] = -1.0;
+                        break;
+                    }
+                    None => {
+                        return Err(invalid(
+                            "coordinates = \"absolute\"".into(),
+                            format!("joint '{}' follows the mimic joint '{}'; absolute angles are not defined", j.name, joints[anc].name),
+                        ))
+                    }
+                }
+            }
+            b = joints[anc].parent;
+        }
+    }
+    Ok(t)
+}

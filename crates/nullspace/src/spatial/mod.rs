@@ -1,0 +1,112 @@
+//! Rigid-body geometry: placements (SE(3)), spatial inertia, and the small rotation
+//! helpers the kinematics needs.
+//!
+//! A [`Transform`] `a_from_b` maps coordinates in frame `b` to frame `a`:
+//! `x_a = R x_b + p`, with `R` the axes of `b` written in `a` (its columns) and `p` the origin
+//! of `b` in `a`. Composition reads right to left: `a_from_c = a_from_b * b_from_c`.
+
+mod inertia;
+pub(crate) mod transform;
+
+pub use inertia::SpatialInertia;
+pub use transform::Transform;
+
+use nalgebra::{Matrix3, Vector3};
+
+/// `(sin x, cos x)` in one call (glibc's `sincos` where available).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        sincos_glibc(x)
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        x.sin_cos()
+    }
+}
+
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn sincos_glibc(x: f64) -> (f64, f64) {
+    unsafe extern "C" {
+        fn sincos(x: f64, s: *mut f64, c: *mut f64);
+    }
+    let (mut s, mut c) = (0.0, 0.0);
+    // SAFETY: glibc's sincos writes one f64 through each pointer, both valid and unaliased.
+    unsafe { sincos(x, &mut s, &mut c) };
+    (s, c)
+}
+
+/// The skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
+pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// Rotation matrix from roll-pitch-yaw (URDF convention: `R = Rz(yaw) Ry(pitch) Rx(roll)`).
+pub fn rotation_from_rpy(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+/// Roll-pitch-yaw of a rotation matrix, the inverse of [`rotation_from_rpy`] (pitch in
+/// [−π/2, π/2]; at pitch = ±π/2 the roll is set to 0).
+pub fn rpy_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
+    let pitch = (-r[(2, 0)]).atan2((r[(0, 0)] * r[(0, 0)] + r[(1, 0)] * r[(1, 0)]).sqrt());
+    if (r[(0, 0)].abs() + r[(1, 0)].abs()) < 1e-12 {
+        // gimbal lock: only roll ± yaw is defined
+        let yaw = (-r[(0, 1)]).atan2(r[(1, 1)]);
+        [0.0, pitch, yaw]
+    } else {
+        let roll = r[(2, 1)].atan2(r[(2, 2)]);
+        let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+        [roll, pitch, yaw]
+    }
+}
+
+/// Rotation by `angle` about the unit vector `axis` (Rodrigues' formula).
+pub fn rotation_about_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = sin_cos(angle);
+    let k = skew(axis);
+    Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// The rotation vector ω (axis·angle, |ω| ≤ π) with `exp([ω]×) = r`: the log map of SO(3).
+pub fn log_rotation(r: &Matrix3<f64>) -> Vector3<f64> {
+    let cos_theta = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let theta = cos_theta.acos();
+    let w = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    if theta < 1e-6 {
+        return w * 0.5 * (1.0 + theta * theta / 6.0);
+    }
+    if std::f64::consts::PI - theta < 1e-6 {
+        // near π: take the axis from the symmetric part, R + I = 2 a aᵀ (θ = π)
+        let b = (r + Matrix3::identity()) * 0.5;
+        let mut col = 0;
+        for i in 1..3 {
+            if b[(i, i)] > b[(col, col)] {
+                col = i;
+            }
+        }
+        let mut a: Vector3<f64> = b.column(col).into();
+        a /= b[(col, col)].max(0.0).sqrt().max(1e-300);
+        if a.dot(&w) < 0.0 {
+            a = -a;
+        }
+        return a.normalize() * theta;
+    }
+    w * (theta / (2.0 * theta.sin()))
+}

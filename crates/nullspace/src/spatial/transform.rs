@@ -1,0 +1,113 @@
+use super::{rotation_from_rpy, rpy_from_rotation};
+use nalgebra::{Matrix3, Vector3};
+use std::ops::Mul;
+
+/// A rigid placement `a_from_b`: rotation `R` (axes of `b` in `a`) and translation `p`
+/// (origin of `b` in `a`), `x_a = R x_b + p`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// Rotation matrix; its columns are the axes of the child frame in the parent frame.
+    pub rotation: Matrix3<f64>,
+    /// Origin of the child frame in the parent frame, m.
+    pub translation: Vector3<f64>,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+impl Transform {
+    /// The identity placement.
+    pub fn identity() -> Self {
+        Transform { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+    }
+
+    /// A placement from a rotation and a translation.
+    pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
+        Transform { rotation, translation }
+    }
+
+    /// A placement from URDF's `xyz` and `rpy`.
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        Transform { rotation: rotation_from_rpy(rpy[0], rpy[1], rpy[2]), translation: Vector3::from(xyz) }
+    }
+
+    /// A pure translation.
+    pub fn from_translation(xyz: [f64; 3]) -> Self {
+        Transform { rotation: Matrix3::identity(), translation: Vector3::from(xyz) }
+    }
+
+    /// The roll-pitch-yaw angles of the rotation.
+    pub fn rpy(&self) -> [f64; 3] {
+        rpy_from_rotation(&self.rotation)
+    }
+
+    /// The inverse placement `b_from_a`.
+    pub fn inverse(&self) -> Self {
+        let rt = self.rotation.transpose();
+        Transform { rotation: rt, translation: -(rt * self.translation) }
+    }
+
+    /// Maps a point given in the child frame to the parent frame.
+    #[inline]
+    pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        mul_mv(&self.rotation, p) + self.translation
+    }
+
+    /// `self * other`, written out for speed.
+    #[inline(always)]
+    pub fn compose(&self, other: &Transform) -> Transform {
+        Transform {
+            rotation: mul_mm(&self.rotation, &other.rotation),
+            translation: mul_mv(&self.rotation, &other.translation) + self.translation,
+        }
+    }
+
+    /// True when the rotation is the identity and the translation zero, to `tol`.
+    pub fn is_identity(&self, tol: f64) -> bool {
+        (self.rotation - Matrix3::identity()).amax() <= tol && self.translation.amax() <= tol
+    }
+}
+
+impl Mul for Transform {
+    type Output = Transform;
+    fn mul(self, rhs: Transform) -> Transform {
+        self.compose(&rhs)
+    }
+}
+
+impl Mul<&Transform> for &Transform {
+    type Output = Transform;
+    fn mul(self, rhs: &Transform) -> Transform {
+        self.compose(rhs)
+    }
+}
+
+/// 3×3 product, unrolled (nalgebra's generic product is slower at this size).
+#[inline(always)]
+pub(crate) fn mul_mm(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = a.as_slice();
+    let b = b.as_slice();
+    // column-major: a[r + 3c]
+    let mut out = [0.0; 9];
+    for c in 0..3 {
+        let (b0, b1, b2) = (b[3 * c], b[3 * c + 1], b[3 * c + 2]);
+        for r in 0..3 {
+            out[r + 3 * c] = a[r] * b0 + a[r + 3] * b1 + a[r + 6] * b2;
+        }
+    }
+    Matrix3::from_column_slice(&out)
+}
+
+/// 3×3 matrix times vector, unrolled.
+#[inline(always)]
+pub(crate) fn mul_mv(a: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let a = a.as_slice();
+    Vector3::new(
+        a[0] * v.x + a[3] * v.y + a[6] * v.z,
+        a[1] * v.x + a[4] * v.y + a[7] * v.z,
+        a[2] * v.x + a[5] * v.y + a[8] * v.z,
+    )
+}

@@ -1,0 +1,1 @@
+//! Identities on random models with fixed seeds.

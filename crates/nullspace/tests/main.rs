@@ -1,0 +1,8 @@
+//! The library's integration tests: one binary, one module per topic.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+mod common;
+mod identities;
+mod loading;
+mod reference;

@@ -249,15 +249,21 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             line: j.line,
         });
     }
-    for j in &joints {
-        if let Some((leader, _, _)) = &j.mimic {
-            match joint_names.get(leader.as_str()) {
-                None => return Err(invalid(element("joint", &j.name, j.line), format!("mimics joint '{leader}', which does not exist"))),
-                Some(&li) if joints[li].kind == JointType::Fixed => {
-                    return Err(invalid(element("joint", &j.name, j.line), format!("mimics joint '{leader}', which is fixed")));
-                }
-                Some(_) => {}
-            }
+    // a mimic of a missing or fixed joint is loaded as an independent joint, with a note
+    for ji in 0..joints.len() {
+        let Some((leader, _, _)) = joints[ji].mimic.clone() else { continue };
+        let problem = match joint_names.get(leader.as_str()) {
+            None => Some("does not exist"),
+            Some(&li) if joints[li].kind == JointType::Fixed => Some("is fixed"),
+            Some(&li) if li == ji => Some("is itself"),
+            Some(_) => None,
+        };
+        if let Some(problem) = problem {
+            notes.push(format!(
+                "{} mimics joint '{leader}', which {problem}: loaded as an independent joint",
+                element("joint", &joints[ji].name, joints[ji].line)
+            ));
+            joints[ji].mimic = None;
         }
     }
 

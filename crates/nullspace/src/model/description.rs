@@ -133,6 +133,24 @@ impl ModelDescription {
         self
     }
 
+    /// Changes the value of an existing parameter (what `--param NAME=VALUE` does).
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> crate::Result<()> {
+        if !value.is_finite() {
+            return Err(crate::Error::NonFinite { what: format!("parameter {name}"), index: 0, value });
+        }
+        match self.parameters.get_mut(name) {
+            Some(v) => {
+                *v = value;
+                Ok(())
+            }
+            None => Err(crate::Error::UnknownName {
+                kind: "parameter",
+                name: name.to_string(),
+                known: self.parameters.keys().cloned().collect(),
+            }),
+        }
+    }
+
     /// Sets the gravity vector, m/s².
     pub fn gravity(mut self, g: [f64; 3]) -> Self {
         self.gravity = Some(vec3(g));

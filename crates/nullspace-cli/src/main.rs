@@ -1,1 +1,97 @@
-fn main() {}
+//! `nullspace`: the command-line tool. Arguments are parsed (clap), turned into a validated
+//! configuration, then passed to library calls; reports are built in memory and written
+//! only when complete, so a failure never leaves half an output behind.
+//!
+//! Exit codes: 0 success, 2 bad input (unreadable or invalid model, unknown name, wrong
+//! length, NaN, …), 1 an I/O failure writing the output.
+
+mod commands;
+mod format;
+mod model_args;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Kinematics, singularities, task priority and dynamics of redundant robot manipulators.
+#[derive(Parser)]
+#[command(name = "nullspace", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The exam's robots end to end, on built-in models (no files needed).
+    Demo(commands::demo::Args),
+    /// Joints, frames, degrees of freedom, masses, limits and the tree of a model.
+    Info(commands::info::Args),
+    /// Placements, Jacobians and drifts for states read as JSON Lines (the machine
+    /// interface).
+    Eval(commands::eval::Args),
+    /// Median time per call of the kinematics kernels, in the format of the Pinocchio
+    /// harness (`<model> <dof> <algorithm> <median_ns>`).
+    Bench(commands::bench::Args),
+    /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override
+    /// (--param, --lock, --gravity, --coordinates) applied.
+    Convert(commands::convert::Args),
+}
+
+/// An error with the exit code it deserves.
+pub struct Failure {
+    code: u8,
+    error: anyhow::Error,
+}
+
+impl Failure {
+    /// Bad input: exit code 2.
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        Failure { code: 2, error: error.into() }
+    }
+    /// Failure to write output: exit code 1.
+    pub fn output(error: impl Into<anyhow::Error>) -> Self {
+        Failure { code: 1, error: error.into() }
+    }
+}
+
+impl From<nullspace::Error> for Failure {
+    fn from(e: nullspace::Error) -> Self {
+        Failure::input(e)
+    }
+}
+
+/// The outcome of a command.
+pub type Outcome = Result<ExitCode, Failure>;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo(a) => commands::demo::run(a),
+        Command::Info(a) => commands::info::run(a),
+        Command::Eval(a) => commands::eval::run(a),
+        Command::Bench(a) => commands::bench::run(a),
+        Command::Convert(a) => commands::convert::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(f) => {
+            // a closed pipe (`| head`) is not worth a message
+            let broken_pipe = f
+                .error
+                .downcast_ref::<std::io::Error>()
+                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe);
+            if !broken_pipe {
+                eprintln!("error: {:#}", f.error);
+            }
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+/// Writes a finished report to stdout in one go.
+pub fn emit(text: &str) -> Outcome {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|_| out.flush()).map_err(Failure::output)?;
+    Ok(ExitCode::SUCCESS)
+}

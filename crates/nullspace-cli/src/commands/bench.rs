@@ -1,0 +1,188 @@
+//! `nullspace bench MODEL`: the kinematics kernels timed the way the Pinocchio harness
+//! (`shared/bench/pinocchio`) times them, so that the two print comparable lines:
+//!
+//! `<model> <dof> <algorithm> <median_ns>`
+//!
+//! Method (the harness's): `--samples` random configurations (seeded) are cycled; every case
+//! is calibrated to a batch of about `--batch-ms`; then batch b of every case runs before
+//! batch b+1 of any case (interleaved, so that a slow phase of a shared machine spoils a
+//! batch of every case rather than every batch of one), and the median over `--batches`
+//! batches of (batch time / calls) is printed. Lines starting with `#` are comments.
+//!
+//! | algorithm | what one call does |
+//! |---|---|
+//! | `fk` | placements of every joint |
+//! | `fk_frames` | `fk` plus the placements of every frame |
+//! | `jacobians` | `fk` plus every joint's Jacobian column |
+//! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
+
+use crate::model_args::ModelArgs;
+use crate::{emit, Failure, Outcome};
+use anyhow::anyhow;
+use nalgebra::Matrix6xX;
+use nullspace::kinematics::{self, ReferenceFrame};
+use nullspace::rng::SplitMix64;
+use nullspace::{Data, FrameId, Model};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Arguments of `bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// The frame of `frame_jacobian` (default: the last frame of the model).
+    #[arg(long)]
+    frame: Option<String>,
+    /// Name printed in the first column (default: the file stem or built-in name).
+    #[arg(long)]
+    name: Option<String>,
+    /// Random configurations cycled through.
+    #[arg(long, default_value_t = 1000)]
+    samples: usize,
+    /// Batches per algorithm (the median is printed).
+    #[arg(long, default_value_t = 11)]
+    batches: usize,
+    /// Target wall time of one batch, ms.
+    #[arg(long, default_value_t = 50.0)]
+    batch_ms: f64,
+    /// Only these algorithms (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Seed of the random configurations.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+struct Case<'a> {
+    name: &'static str,
+    run: Box<dyn FnMut(u64) -> f64 + 'a>,
+    calls: u64,
+    per_call_ns: Vec<f64>,
+}
+
+fn case<'a, F: FnMut(&[f64]) + 'a>(name: &'static str, qs: &'a [Vec<f64>], mut f: F) -> Case<'a> {
+    let run = move |n: u64| {
+        let mut k = 0;
+        let t0 = Instant::now();
+        for _ in 0..n {
+            f(black_box(&qs[k]));
+            k += 1;
+            if k == qs.len() {
+                k = 0;
+            }
+        }
+        t0.elapsed().as_secs_f64()
+    };
+    Case { name, run: Box::new(run), calls: 1, per_call_ns: Vec::new() }
+}
+
+pub fn run(args: Args) -> Outcome {
+    let model = args.model.load().map_err(Failure::input)?;
+    if args.samples == 0 || args.batches == 0 || !(args.batch_ms > 0.0 && args.batch_ms.is_finite()) {
+        return Err(Failure::input(anyhow!("--samples and --batches must be positive, --batch-ms a positive number")));
+    }
+    let known = ["fk", "fk_frames", "jacobians", "frame_jacobian"];
+    if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
+        return Err(Failure::input(anyhow!("--only: unknown algorithm '{bad}' (known: {})", known.join(", "))));
+    }
+    let frame = match &args.frame {
+        Some(name) => model.frame_id(name)?,
+        None => FrameId(model.frames().len() - 1),
+    };
+    let name = args.name.clone().unwrap_or_else(|| args.model.short_name());
+    let mut rng = SplitMix64::new(args.seed);
+    let qs: Vec<Vec<f64>> = (0..args.samples).map(|_| model.random_configuration(&mut rng)).collect();
+    let selected = |a: &str| args.only.is_empty() || args.only.iter().any(|o| o == a);
+
+    let mut cases: Vec<Case> = Vec::new();
+    let m: &Model = &model;
+    if selected("fk") {
+        let mut d = Data::new(m);
+        cases.push(case("fk", &qs, move |q| {
+            let _ = kinematics::forward_kinematics(m, &mut d, q);
+            black_box(&d);
+        }));
+    }
+    if selected("fk_frames") {
+        let mut d = Data::new(m);
+        cases.push(case("fk_frames", &qs, move |q| {
+            let _ = kinematics::forward_kinematics(m, &mut d, q);
+            kinematics::update_frame_placements(m, &mut d);
+            black_box(&d);
+        }));
+    }
+    if selected("jacobians") {
+        let mut d = Data::new(m);
+        cases.push(case("jacobians", &qs, move |q| {
+            let _ = kinematics::compute_joint_jacobians(m, &mut d, q);
+            black_box(&d);
+        }));
+    }
+    if selected("frame_jacobian") {
+        let mut d = Data::new(m);
+        let mut j = Matrix6xX::zeros(m.nv());
+        cases.push(case("frame_jacobian", &qs, move |q| {
+            let _ = kinematics::compute_joint_jacobians(m, &mut d, q);
+            let _ = kinematics::frame_jacobian(m, &mut d, frame, ReferenceFrame::LocalWorldAligned, &mut j);
+            black_box(&j);
+        }));
+    }
+
+    let target = args.batch_ms * 1e-3;
+    for c in cases.iter_mut() {
+        let mut n = args.samples as u64;
+        let mut t = (c.run)(n);
+        while t < 0.02 {
+            n *= 2;
+            t = (c.run)(n);
+        }
+        c.calls = ((n as f64 * target / t) as u64).max(1);
+    }
+    for _ in 0..args.batches {
+        for c in cases.iter_mut() {
+            let t = (c.run)(c.calls);
+            c.per_call_ns.push(t / c.calls as f64 * 1e9);
+        }
+    }
+    let mut out = String::new();
+    out.push_str(&format!(
+        "# model {name}: {} (nq {}, {} joints, {} frames), frame_jacobian frame '{}', {} samples, {} batches of ~{} ms\n",
+        args.model.model,
+        model.nq(),
+        model.n_joints(),
+        model.frames().len(),
+        model.frames()[frame.0].name,
+        args.samples,
+        args.batches,
+        args.batch_ms
+    ));
+    out.push_str(&format!("# build: nullspace {}, {}\n", env!("CARGO_PKG_VERSION"), build_flags()));
+    for c in &mut cases {
+        c.per_call_ns.sort_by(|a, b| a.total_cmp(b));
+        let p = &c.per_call_ns;
+        let mid = p.len() / 2;
+        let median = if p.len() % 2 == 1 { p[mid] } else { 0.5 * (p[mid - 1] + p[mid]) };
+        out.push_str(&format!("{name} {} {} {median:.1}\n", model.nv(), c.name));
+        out.push_str(&format!("#   {}: min {:.1} max {:.1} ns, {} calls/batch\n", c.name, p[0], p[p.len() - 1], c.calls));
+    }
+    emit(&out)
+}
+
+fn build_flags() -> String {
+    let mut f = Vec::new();
+    if cfg!(debug_assertions) {
+        f.push("DEBUG build (use --release for timings)");
+    }
+    if cfg!(target_feature = "avx512f") {
+        f.push("avx512f");
+    } else if cfg!(target_feature = "avx2") {
+        f.push("avx2");
+    } else {
+        f.push("portable x86-64 (no target-cpu=native)");
+    }
+    if cfg!(target_feature = "fma") {
+        f.push("fma");
+    }
+    f.join(", ")
+}

@@ -1,0 +1,17 @@
+//! `nullspace convert MODEL`: writes the model in our TOML format.
+
+use crate::model_args::ModelArgs;
+use crate::{emit, Failure, Outcome};
+
+/// Arguments of `convert`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+pub fn run(args: Args) -> Outcome {
+    let model = args.model.load().map_err(Failure::input)?;
+    let text = nullspace::io::toml::model_to_string(&model)?;
+    emit(&text)
+}

@@ -1,0 +1,219 @@
+//! `nullspace info MODEL [--json]`.
+
+use crate::format::{finite_or_null, json_rows};
+use crate::model_args::ModelArgs;
+use crate::{emit, Failure, Outcome};
+use nalgebra::DMatrix;
+use nullspace::model::FrameKind;
+use nullspace::Model;
+use serde_json::json;
+use std::fmt::Write;
+
+/// Arguments of `info`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> Outcome {
+    let model = args.model.load().map_err(Failure::input)?;
+    if args.json {
+        let text = serde_json::to_string_pretty(&info_json(&model, &args.model.model)).map_err(Failure::output)?;
+        emit(&(text + "\n"))
+    } else {
+        emit(&info_text(&model, &args.model.model))
+    }
+}
+
+fn body_name(model: &Model, b: usize) -> String {
+    model.bodies()[b].links.first().cloned().unwrap_or_else(|| "world".into())
+}
+
+fn axis_text(a: &nalgebra::Vector3<f64>) -> String {
+    for (v, n) in [(nalgebra::Vector3::x(), "x"), (nalgebra::Vector3::y(), "y"), (nalgebra::Vector3::z(), "z")] {
+        if *a == v {
+            return n.into();
+        }
+        if *a == -v {
+            return format!("-{n}");
+        }
+    }
+    format!("[{:.4}, {:.4}, {:.4}]", a.x, a.y, a.z)
+}
+
+fn info_json(model: &Model, source: &str) -> serde_json::Value {
+    let c = model.coordinates();
+    let joints: Vec<serde_json::Value> = model
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            json!({
+                "name": j.name,
+                "type": j.kind.as_str(),
+                "axis": [j.axis.x, j.axis.y, j.axis.z],
+                "parent_body": body_name(model, j.parent),
+                "child_link": j.child_link,
+                "limits": {
+                    "lower": finite_or_null(j.limits.lower),
+                    "upper": finite_or_null(j.limits.upper),
+                    "velocity": finite_or_null(j.limits.velocity),
+                    "effort": finite_or_null(j.limits.effort),
+                },
+                "armature": j.armature,
+                "damping": j.damping,
+                "friction": j.friction,
+                "mimic": model.mimic(i).map(|(l, m, o)| json!({"leader": model.joints()[l].name, "multiplier": m, "offset": o})),
+            })
+        })
+        .collect();
+    let frames: Vec<serde_json::Value> = model
+        .frames()
+        .iter()
+        .map(|f| {
+            json!({
+                "name": f.name,
+                "kind": match f.kind { FrameKind::Link => "link", FrameKind::Operational => "operational" },
+                "body": body_name(model, f.body),
+                "translation": f.body_from_frame.translation.as_slice(),
+                "rpy": f.body_from_frame.rpy(),
+            })
+        })
+        .collect();
+    let bodies: Vec<serde_json::Value> = model
+        .bodies()
+        .iter()
+        .map(|b| json!({"links": b.links, "mass": b.inertia.mass, "com": b.inertia.com.as_slice()}))
+        .collect();
+    let t = DMatrix::from_column_slice(c.matrix.nrows(), c.matrix.ncols(), c.matrix.as_slice());
+    json!({
+        "name": model.name(),
+        "source": source,
+        "nq": model.nq(),
+        "nv": model.nv(),
+        "joints": model.coordinate_names(),
+        "coordinates": {
+            "kind": c.kind,
+            "theta_from_q": json_rows(&t),
+            "theta_offset": c.offset.as_slice(),
+            "joint_order": model.joints().iter().map(|j| j.name.clone()).collect::<Vec<_>>(),
+        },
+        "joint_details": joints,
+        "frames": frames,
+        "bodies": bodies,
+        "total_mass": model.total_mass(),
+        "gravity": model.gravity().as_slice(),
+        "parameters": model.parameters(),
+        "notes": model.notes(),
+    })
+}
+
+fn limit(x: f64) -> String {
+    if x.is_finite() { format!("{x:.4}") } else { "∞".into() }
+}
+
+fn info_text(model: &Model, source: &str) -> String {
+    let mut s = String::new();
+    let c = model.coordinates();
+    let _ = writeln!(s, "model {} ({source})", model.name());
+    let _ = writeln!(
+        s,
+        "  {} generalized coordinates ({}), {} moving joints, {} frames, total mass {:.4} kg, gravity ({}, {}, {}) m/s²",
+        model.nq(),
+        c.kind,
+        model.n_joints(),
+        model.frames().len(),
+        model.total_mass(),
+        model.gravity().x,
+        model.gravity().y,
+        model.gravity().z
+    );
+    if !c.is_identity() {
+        let _ = writeln!(s, "  joint coordinates θ = T q + θ0, T =");
+        for r in 0..c.matrix.nrows() {
+            let row: Vec<String> = (0..c.matrix.ncols()).map(|k| format!("{:>6.2}", c.matrix[(r, k)])).collect();
+            let _ = writeln!(s, "    {:<24} [{} ]  + {:.4}", model.joints()[r].name, row.join(""), c.offset[r]);
+        }
+    }
+    if !model.parameters().is_empty() {
+        let p: Vec<String> = model.parameters().iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let _ = writeln!(s, "  parameters: {}", p.join(", "));
+    }
+    let _ = writeln!(s, "\njoints (in the order of the joint coordinates θ):");
+    let _ = writeln!(s, "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}", "#", "name", "type", "axis", "lower", "upper", "vel", "effort");
+    for (i, j) in model.joints().iter().enumerate() {
+        let mut line = format!(
+            "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}",
+            i,
+            j.name,
+            j.kind.as_str(),
+            axis_text(&j.axis),
+            limit(j.limits.lower),
+            limit(j.limits.upper),
+            limit(j.limits.velocity),
+            limit(j.limits.effort)
+        );
+        if let Some((l, m, o)) = model.mimic(i) {
+            let _ = write!(line, "  mimics {} (× {m} + {o})", model.joints()[l].name);
+        }
+        let _ = writeln!(s, "{}", line.trim_end());
+    }
+    let _ = writeln!(s, "\ntree (bodies; fixed joints merged):");
+    tree(model, 0, "", &mut s);
+    let _ = writeln!(s, "\nframes:");
+    for f in model.frames() {
+        let p = f.body_from_frame.translation;
+        let kind = match f.kind {
+            FrameKind::Link => "link",
+            FrameKind::Operational => "frame",
+        };
+        let _ = writeln!(s, "  {:<28} {:<6} on {:<24} at ({:.4}, {:.4}, {:.4})", f.name, kind, body_name(model, f.body), p.x, p.y, p.z);
+    }
+    let _ = writeln!(s, "\nbodies:");
+    for (b, body) in model.bodies().iter().enumerate() {
+        let i = &body.inertia;
+        let _ = writeln!(
+            s,
+            "  {:<3} mass {:>9.4} kg  com ({:.4}, {:.4}, {:.4})  links {}",
+            b,
+            i.mass,
+            i.com.x,
+            i.com.y,
+            i.com.z,
+            body.links.join(", ")
+        );
+    }
+    if !model.notes().is_empty() {
+        let _ = writeln!(s, "\nnotes:");
+        for n in model.notes() {
+            let _ = writeln!(s, "  - {n}");
+        }
+    }
+    s
+}
+
+fn tree(model: &Model, b: usize, indent: &str, s: &mut String) {
+    if b == 0 {
+        let _ = writeln!(s, "  world [{}]", model.bodies()[0].links.join(", "));
+    }
+    let children: Vec<usize> = (1..model.n_bodies()).filter(|&c| model.parent(c) == b).collect();
+    for (k, &c) in children.iter().enumerate() {
+        let last = k + 1 == children.len();
+        let j = &model.joints()[c - 1];
+        let _ = writeln!(
+            s,
+            "  {indent}{} {} ({} {}) → [{}]",
+            if last { "└─" } else { "├─" },
+            j.name,
+            j.kind.as_str(),
+            axis_text(&j.axis),
+            model.bodies()[c].links.join(", ")
+        );
+        let next = format!("{indent}{}", if last { "   " } else { "│  " });
+        tree(model, c, &next, s);
+    }
+}

@@ -1,0 +1,85 @@
+//! The options every command that takes a MODEL accepts, and loading the model with them.
+
+use anyhow::{anyhow, Context};
+use nullspace::model::description::CoordinatesDescription;
+use nullspace::Model;
+
+/// MODEL and the overrides that apply to it.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// A URDF file, a nullspace TOML file, or builtin:NAME (planar3r-absolute, rp-line,
+    /// planar3r, panda, ur5).
+    #[arg(value_name = "MODEL")]
+    pub model: String,
+    /// Gravity in the world frame, m/s² (default 0,0,-9.81).
+    #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
+    pub gravity: Option<String>,
+    /// Freeze a joint at a value (rad or m) so that it leaves q; NAME alone locks at 0.
+    /// Repeat, or separate with commas.
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub lock: Vec<String>,
+    /// Set a model parameter (see `nullspace info`). Repeat for several.
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub param: Vec<String>,
+    /// Generalized coordinates: joint (the joints' own angles) or absolute (absolute link
+    /// angles; chains with parallel revolute axes).
+    #[arg(long, value_name = "joint|absolute")]
+    pub coordinates: Option<String>,
+}
+
+fn parse_number(what: &str, text: &str) -> anyhow::Result<f64> {
+    let v: f64 = text.trim().parse().map_err(|_| anyhow!("{what}: '{text}' is not a number"))?;
+    if !v.is_finite() {
+        return Err(anyhow!("{what}: '{text}' is not finite"));
+    }
+    Ok(v)
+}
+
+fn name_value<'a>(option: &str, item: &'a str) -> anyhow::Result<(&'a str, &'a str)> {
+    item.split_once('=').ok_or_else(|| anyhow!("{option} '{item}': expected NAME=VALUE"))
+}
+
+impl ModelArgs {
+    /// Loads the model and applies every override.
+    pub fn load(&self) -> anyhow::Result<Model> {
+        let mut loaded = nullspace::io::load_description(&self.model).with_context(|| format!("model {}", self.model))?;
+        let d = &mut loaded.description;
+        for p in &self.param {
+            let (name, value) = name_value("--param", p)?;
+            d.set_parameter(name.trim(), parse_number(&format!("--param {name}"), value)?).context("--param")?;
+        }
+        for item in self.lock.iter().flat_map(|l| l.split(',')).filter(|s| !s.trim().is_empty()) {
+            let (name, value) = match item.split_once('=') {
+                Some((n, v)) => (n.trim(), parse_number(&format!("--lock {n}"), v)?),
+                None => (item.trim(), 0.0),
+            };
+            d.locked.insert(name.to_string(), value);
+        }
+        if let Some(g) = &self.gravity {
+            let parts: Vec<&str> = g.split(',').collect();
+            if parts.len() != 3 {
+                return Err(anyhow!("--gravity '{g}': expected three numbers GX,GY,GZ"));
+            }
+            let mut v = [0.0; 3];
+            for (i, p) in parts.iter().enumerate() {
+                v[i] = parse_number("--gravity", p)?;
+            }
+            *d = d.clone().gravity(v);
+        }
+        match self.coordinates.as_deref() {
+            None => {}
+            Some("joint") => d.coordinates = Some(CoordinatesDescription::joint()),
+            Some("absolute") => d.coordinates = Some(CoordinatesDescription::absolute()),
+            Some(other) => return Err(anyhow!("--coordinates '{other}': expected joint or absolute")),
+        }
+        loaded.build().with_context(|| format!("model {}", self.model))
+    }
+
+    /// A short name for reports: the file stem, or the built-in name.
+    pub fn short_name(&self) -> String {
+        if let Some(n) = self.model.strip_prefix("builtin:") {
+            return n.to_string();
+        }
+        std::path::Path::new(&self.model).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| self.model.clone())
+    }
+}

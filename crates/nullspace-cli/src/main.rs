@@ -46,11 +46,17 @@ pub struct Failure {
 impl Failure {
     /// Bad input: exit code 2.
     pub fn input(error: impl Into<anyhow::Error>) -> Self {
-        Failure { code: 2, error: error.into() }
+        Failure {
+            code: 2,
+            error: error.into(),
+        }
     }
     /// Failure to write output: exit code 1.
     pub fn output(error: impl Into<anyhow::Error>) -> Self {
-        Failure { code: 1, error: error.into() }
+        Failure {
+            code: 1,
+            error: error.into(),
+        }
     }
 }
 
@@ -92,6 +98,8 @@ fn main() -> ExitCode {
 pub fn emit(text: &str) -> Outcome {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes()).and_then(|_| out.flush()).map_err(Failure::output)?;
+    out.write_all(text.as_bytes())
+        .and_then(|_| out.flush())
+        .map_err(Failure::output)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,8 +1,8 @@
 //! The options every command that takes a MODEL accepts, and loading the model with them.
 
-use anyhow::{anyhow, Context};
-use nullspace::model::description::CoordinatesDescription;
+use anyhow::{Context, anyhow};
 use nullspace::Model;
+use nullspace::model::description::CoordinatesDescription;
 
 /// MODEL and the overrides that apply to it.
 #[derive(clap::Args, Debug, Clone)]
@@ -28,7 +28,10 @@ pub struct ModelArgs {
 }
 
 fn parse_number(what: &str, text: &str) -> anyhow::Result<f64> {
-    let v: f64 = text.trim().parse().map_err(|_| anyhow!("{what}: '{text}' is not a number"))?;
+    let v: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| anyhow!("{what}: '{text}' is not a number"))?;
     if !v.is_finite() {
         return Err(anyhow!("{what}: '{text}' is not finite"));
     }
@@ -36,19 +39,30 @@ fn parse_number(what: &str, text: &str) -> anyhow::Result<f64> {
 }
 
 fn name_value<'a>(option: &str, item: &'a str) -> anyhow::Result<(&'a str, &'a str)> {
-    item.split_once('=').ok_or_else(|| anyhow!("{option} '{item}': expected NAME=VALUE"))
+    item.split_once('=')
+        .ok_or_else(|| anyhow!("{option} '{item}': expected NAME=VALUE"))
 }
 
 impl ModelArgs {
     /// Loads the model and applies every override.
     pub fn load(&self) -> anyhow::Result<Model> {
-        let mut loaded = nullspace::io::load_description(&self.model).with_context(|| format!("model {}", self.model))?;
+        let mut loaded = nullspace::io::load_description(&self.model)
+            .with_context(|| format!("model {}", self.model))?;
         let d = &mut loaded.description;
         for p in &self.param {
             let (name, value) = name_value("--param", p)?;
-            d.set_parameter(name.trim(), parse_number(&format!("--param {name}"), value)?).context("--param")?;
+            d.set_parameter(
+                name.trim(),
+                parse_number(&format!("--param {name}"), value)?,
+            )
+            .context("--param")?;
         }
-        for item in self.lock.iter().flat_map(|l| l.split(',')).filter(|s| !s.trim().is_empty()) {
+        for item in self
+            .lock
+            .iter()
+            .flat_map(|l| l.split(','))
+            .filter(|s| !s.trim().is_empty())
+        {
             let (name, value) = match item.split_once('=') {
                 Some((n, v)) => (n.trim(), parse_number(&format!("--lock {n}"), v)?),
                 None => (item.trim(), 0.0),
@@ -70,9 +84,15 @@ impl ModelArgs {
             None => {}
             Some("joint") => d.coordinates = Some(CoordinatesDescription::joint()),
             Some("absolute") => d.coordinates = Some(CoordinatesDescription::absolute()),
-            Some(other) => return Err(anyhow!("--coordinates '{other}': expected joint or absolute")),
+            Some(other) => {
+                return Err(anyhow!(
+                    "--coordinates '{other}': expected joint or absolute"
+                ));
+            }
         }
-        loaded.build().with_context(|| format!("model {}", self.model))
+        loaded
+            .build()
+            .with_context(|| format!("model {}", self.model))
     }
 
     /// A short name for reports: the file stem, or the built-in name.
@@ -80,6 +100,9 @@ impl ModelArgs {
         if let Some(n) = self.model.strip_prefix("builtin:") {
             return n.to_string();
         }
-        std::path::Path::new(&self.model).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| self.model.clone())
+        std::path::Path::new(&self.model)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| self.model.clone())
     }
 }

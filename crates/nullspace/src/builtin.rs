@@ -34,7 +34,7 @@ pub fn text(name: &str) -> Result<&'static str> {
                 kind: "built-in model",
                 name: name.to_string(),
                 known: NAMES.iter().map(|n| format!("builtin:{n}")).collect(),
-            })
+            });
         }
     })
 }
@@ -46,7 +46,10 @@ pub fn description(name: &str) -> Result<LoadedDescription> {
     if text.trim_start().starts_with('<') {
         io::urdf::parse(text, &source)
     } else {
-        io::toml::parse(text, &source).map(|description| LoadedDescription { description, notes: Vec::new() })
+        io::toml::parse(text, &source).map(|description| LoadedDescription {
+            description,
+            notes: Vec::new(),
+        })
     }
 }
 

@@ -22,7 +22,11 @@ pub struct Location {
 impl Location {
     /// A location naming only its source.
     pub fn source(source: impl Into<String>) -> Self {
-        Location { source: source.into(), line: None, column: None }
+        Location {
+            source: source.into(),
+            line: None,
+            column: None,
+        }
     }
 }
 
@@ -148,7 +152,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Checks that `values` has `expected` entries, all finite.
 pub(crate) fn check_vector(what: &str, values: &[f64], expected: usize) -> Result<()> {
     if values.len() != expected {
-        return Err(Error::Dimension { what: what.to_string(), expected, got: values.len() });
+        return Err(Error::Dimension {
+            what: what.to_string(),
+            expected,
+            got: values.len(),
+        });
     }
     check_finite(what, values)
 }
@@ -157,6 +165,10 @@ pub(crate) fn check_vector(what: &str, values: &[f64], expected: usize) -> Resul
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
-        Some(index) => Err(Error::NonFinite { what: what.to_string(), index, value: values[index] }),
+        Some(index) => Err(Error::NonFinite {
+            what: what.to_string(),
+            index,
+            value: values[index],
+        }),
     }
 }

@@ -125,10 +125,17 @@ impl Expr {
     /// ```
     pub fn parse(text: &str) -> Result<Expr, SyntaxError> {
         let tokens = tokenize(text)?;
-        let mut p = Parser { tokens, pos: 0, len: text.chars().count() };
+        let mut p = Parser {
+            tokens,
+            pos: 0,
+            len: text.chars().count(),
+        };
         let root = p.expr()?;
         if let Some(t) = p.peek() {
-            return Err(SyntaxError { column: t.column, message: format!("unexpected '{}'", t.kind) });
+            return Err(SyntaxError {
+                column: t.column,
+                message: format!("unexpected '{}'", t.kind),
+            });
         }
         Ok(Expr { root })
     }
@@ -136,7 +143,11 @@ impl Expr {
     /// Evaluates with the given parameter values.
     pub fn eval(&self, params: &BTreeMap<String, f64>) -> Result<f64, EvalError> {
         let v = eval_node(&self.root, params)?;
-        if v.is_finite() { Ok(v) } else { Err(EvalError::NotFinite) }
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(EvalError::NotFinite)
+        }
     }
 
     /// The parameter names the expression uses, in order of first use.
@@ -256,21 +267,34 @@ fn tokenize(text: &str) -> Result<Vec<Token>, SyntaxError> {
                 }
             }
             let s: String = chars[start..i].iter().collect();
-            let v: f64 = s
-                .parse()
-                .map_err(|_| SyntaxError { column, message: format!("malformed number '{s}'") })?;
-            out.push(Token { kind: TokenKind::Number(v), column });
+            let v: f64 = s.parse().map_err(|_| SyntaxError {
+                column,
+                message: format!("malformed number '{s}'"),
+            })?;
+            out.push(Token {
+                kind: TokenKind::Number(v),
+                column,
+            });
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
             while i < chars.len() && (chars[i].is_alphanumeric() || chars[i] == '_') {
                 i += 1;
             }
-            out.push(Token { kind: TokenKind::Name(chars[start..i].iter().collect()), column });
+            out.push(Token {
+                kind: TokenKind::Name(chars[start..i].iter().collect()),
+                column,
+            });
         } else if "+-*/^(),".contains(c) {
-            out.push(Token { kind: TokenKind::Op(c), column });
+            out.push(Token {
+                kind: TokenKind::Op(c),
+                column,
+            });
             i += 1;
         } else {
-            return Err(SyntaxError { column, message: format!("unexpected character '{c}'") });
+            return Err(SyntaxError {
+                column,
+                message: format!("unexpected character '{c}'"),
+            });
         }
     }
     Ok(out)
@@ -305,8 +329,14 @@ impl Parser {
             return Ok(());
         }
         Err(match self.peek() {
-            Some(t) => SyntaxError { column: t.column, message: format!("expected '{op}', found '{}'", t.kind) },
-            None => SyntaxError { column: self.end_column(), message: format!("expected '{op}' before the end") },
+            Some(t) => SyntaxError {
+                column: t.column,
+                message: format!("expected '{op}', found '{}'", t.kind),
+            },
+            None => SyntaxError {
+                column: self.end_column(),
+                message: format!("expected '{op}' before the end"),
+            },
         })
     }
 
@@ -354,14 +384,21 @@ impl Parser {
         let base = self.atom()?;
         if self.eat_op('^') {
             let exponent = self.unary()?;
-            return Ok(Node::Binary(BinaryOp::Pow, Box::new(base), Box::new(exponent)));
+            return Ok(Node::Binary(
+                BinaryOp::Pow,
+                Box::new(base),
+                Box::new(exponent),
+            ));
         }
         Ok(base)
     }
 
     fn atom(&mut self) -> Result<Node, SyntaxError> {
         let Some(tok) = self.peek().cloned() else {
-            return Err(SyntaxError { column: self.end_column(), message: "unexpected end of expression".into() });
+            return Err(SyntaxError {
+                column: self.end_column(),
+                message: "unexpected end of expression".into(),
+            });
         };
         self.pos += 1;
         match tok.kind {
@@ -369,7 +406,10 @@ impl Parser {
             TokenKind::Name(name) => {
                 if self.eat_op('(') {
                     let Some((f, arity)) = Function::from_name(&name) else {
-                        return Err(SyntaxError { column: tok.column, message: format!("unknown function '{name}'") });
+                        return Err(SyntaxError {
+                            column: tok.column,
+                            message: format!("unknown function '{name}'"),
+                        });
                     };
                     let mut args = vec![self.expr()?];
                     while self.eat_op(',') {
@@ -379,7 +419,10 @@ impl Parser {
                     if args.len() != arity {
                         return Err(SyntaxError {
                             column: tok.column,
-                            message: format!("{name} takes {arity} argument(s), got {}", args.len()),
+                            message: format!(
+                                "{name} takes {arity} argument(s), got {}",
+                                args.len()
+                            ),
                         });
                     }
                     Ok(Node::Call(f, args))
@@ -392,7 +435,10 @@ impl Parser {
                 self.expect_op(')')?;
                 Ok(inner)
             }
-            TokenKind::Op(c) => Err(SyntaxError { column: tok.column, message: format!("unexpected '{c}'") }),
+            TokenKind::Op(c) => Err(SyntaxError {
+                column: tok.column,
+                message: format!("unexpected '{c}'"),
+            }),
         }
     }
 }
@@ -429,7 +475,13 @@ mod tests {
         let e = Expr::parse("2 $ 3").unwrap_err();
         assert_eq!(e.column, 3);
         let p = BTreeMap::new();
-        assert_eq!(Expr::parse("k + 1").unwrap().eval(&p), Err(EvalError::UnknownName("k".into())));
-        assert_eq!(Expr::parse("1/0").unwrap().eval(&p), Err(EvalError::NotFinite));
+        assert_eq!(
+            Expr::parse("k + 1").unwrap().eval(&p),
+            Err(EvalError::UnknownName("k".into()))
+        );
+        assert_eq!(
+            Expr::parse("1/0").unwrap().eval(&p),
+            Err(EvalError::NotFinite)
+        );
     }
 }

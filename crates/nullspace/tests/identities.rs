@@ -8,7 +8,7 @@ use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::model::description::CoordinatesDescription;
 use nullspace::rng::SplitMix64;
 use nullspace::spatial::log_rotation;
-use nullspace::{builtin, io, Data, FrameId, Model};
+use nullspace::{Data, FrameId, Model, builtin, io};
 
 fn models() -> Vec<Model> {
     let mut out = vec![
@@ -24,18 +24,20 @@ fn models() -> Vec<Model> {
     ];
     let mut custom = random_tree(6, 5);
     // a non-trivial custom map θ = T q + θ0 (6 joints, 4 generalized coordinates)
-    custom.coordinates = Some(CoordinatesDescription::Map(nullspace::model::description::CoordinateMapDescription {
-        names: (0..4).map(|i| format!("g{i}")).collect(),
-        matrix: vec![
-            vec![1.0, 0.0, 0.0, 0.0],
-            vec![0.5, 1.0, 0.0, 0.0],
-            vec![0.0, -1.0, 2.0, 0.0],
-            vec![0.0, 0.0, 0.0, 1.0],
-            vec![0.3, 0.0, 0.0, -0.7],
-            vec![0.0, 0.0, 1.0, 1.0],
-        ],
-        offset: Some(vec![0.1, -0.2, 0.3, 0.0, 0.05, -0.4]),
-    }));
+    custom.coordinates = Some(CoordinatesDescription::Map(
+        nullspace::model::description::CoordinateMapDescription {
+            names: (0..4).map(|i| format!("g{i}")).collect(),
+            matrix: vec![
+                vec![1.0, 0.0, 0.0, 0.0],
+                vec![0.5, 1.0, 0.0, 0.0],
+                vec![0.0, -1.0, 2.0, 0.0],
+                vec![0.0, 0.0, 0.0, 1.0],
+                vec![0.3, 0.0, 0.0, -0.7],
+                vec![0.0, 0.0, 1.0, 1.0],
+            ],
+            offset: Some(vec![0.1, -0.2, 0.3, 0.0, 0.05, -0.4]),
+        },
+    ));
     out.push(custom.build().unwrap());
     out
 }
@@ -46,7 +48,13 @@ fn placements(model: &Model, data: &mut Data, q: &[f64]) -> Vec<nullspace::spati
     data.frame_placements().to_vec()
 }
 
-fn frame_jac(model: &Model, data: &mut Data, q: &[f64], f: FrameId, rf: ReferenceFrame) -> DMatrix<f64> {
+fn frame_jac(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    f: FrameId,
+    rf: ReferenceFrame,
+) -> DMatrix<f64> {
     kinematics::compute_joint_jacobians(model, data, q).unwrap();
     let mut j = Matrix6xX::zeros(model.nv());
     kinematics::frame_jacobian(model, data, f, rf, &mut j).unwrap();
@@ -61,7 +69,10 @@ fn fd_jacobian_lwa(model: &Model, data: &mut Data, q: &[f64], f: FrameId) -> DMa
         let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
         qp[i] += h;
         qm[i] -= h;
-        let (p, m) = (placements(model, data, &qp)[f.0], placements(model, data, &qm)[f.0]);
+        let (p, m) = (
+            placements(model, data, &qp)[f.0],
+            placements(model, data, &qm)[f.0],
+        );
         let dp = (p.translation - m.translation) / (2.0 * h);
         let w = log_rotation(&(p.rotation * m.rotation.transpose())) / (2.0 * h);
         for r in 0..3 {
@@ -84,7 +95,12 @@ fn jacobians_match_finite_differences() {
                 let f = FrameId(fi);
                 let what = format!("{} frame {}", model.name(), model.frames()[fi].name);
                 let lwa = frame_jac(&model, &mut data, &q, f, ReferenceFrame::LocalWorldAligned);
-                assert_mat_close(&format!("{what} LWA vs FD"), &lwa, &fd_jacobian_lwa(&model, &mut data, &q, f), 1e-7);
+                assert_mat_close(
+                    &format!("{what} LWA vs FD"),
+                    &lwa,
+                    &fd_jacobian_lwa(&model, &mut data, &q, f),
+                    1e-7,
+                );
                 // WORLD: linear rows = ṗ + p × ω; LOCAL: both blocks rotated into the frame
                 let (p, r) = (pl[fi].translation, pl[fi].rotation);
                 let world = frame_jac(&model, &mut data, &q, f, ReferenceFrame::World);
@@ -95,10 +111,22 @@ fn jacobians_match_finite_differences() {
                     let w_lin = lin + p.cross(&ang);
                     let (l_lin, l_ang) = (r.transpose() * lin, r.transpose() * ang);
                     for k in 0..3 {
-                        assert!((world[(k, c)] - w_lin[k]).abs() < 1e-12, "{what}: WORLD column {c}");
-                        assert!((world[(k + 3, c)] - ang[k]).abs() < 1e-12, "{what}: WORLD column {c}");
-                        assert!((local[(k, c)] - l_lin[k]).abs() < 1e-12, "{what}: LOCAL column {c}");
-                        assert!((local[(k + 3, c)] - l_ang[k]).abs() < 1e-12, "{what}: LOCAL column {c}");
+                        assert!(
+                            (world[(k, c)] - w_lin[k]).abs() < 1e-12,
+                            "{what}: WORLD column {c}"
+                        );
+                        assert!(
+                            (world[(k + 3, c)] - ang[k]).abs() < 1e-12,
+                            "{what}: WORLD column {c}"
+                        );
+                        assert!(
+                            (local[(k, c)] - l_lin[k]).abs() < 1e-12,
+                            "{what}: LOCAL column {c}"
+                        );
+                        assert!(
+                            (local[(k + 3, c)] - l_ang[k]).abs() < 1e-12,
+                            "{what}: LOCAL column {c}"
+                        );
                     }
                 }
             }
@@ -116,7 +144,15 @@ fn point_jacobian_matches_finite_differences() {
         let f = FrameId(model.frames().len() - 1);
         kinematics::compute_joint_jacobians(&model, &mut data, &q).unwrap();
         let mut j = Matrix6xX::zeros(model.nv());
-        kinematics::point_jacobian(&model, &mut data, f, &point, ReferenceFrame::LocalWorldAligned, &mut j).unwrap();
+        kinematics::point_jacobian(
+            &model,
+            &mut data,
+            f,
+            &point,
+            ReferenceFrame::LocalWorldAligned,
+            &mut j,
+        )
+        .unwrap();
         let h = 1e-6;
         for i in 0..model.nv() {
             let (mut qp, mut qm) = (q.clone(), q.clone());
@@ -126,7 +162,11 @@ fn point_jacobian_matches_finite_differences() {
             let pm = placements(&model, &mut data, &qm)[f.0].transform_point(&point);
             let d = (pp - pm) / (2.0 * h);
             for k in 0..3 {
-                assert!((j[(k, i)] - d[k]).abs() < 1e-7, "{}: point Jacobian column {i}", model.name());
+                assert!(
+                    (j[(k, i)] - d[k]).abs() < 1e-7,
+                    "{}: point Jacobian column {i}",
+                    model.name()
+                );
             }
         }
     }
@@ -145,20 +185,42 @@ fn drift_matches_finite_differences() {
             let along = |s: f64| -> Vec<f64> { q.iter().zip(&v).map(|(a, b)| a + s * b).collect() };
             for fi in 0..model.frames().len() {
                 let f = FrameId(fi);
-                let jp = frame_jac(&model, &mut data, &along(h), f, ReferenceFrame::LocalWorldAligned);
-                let jm = frame_jac(&model, &mut data, &along(-h), f, ReferenceFrame::LocalWorldAligned);
+                let jp = frame_jac(
+                    &model,
+                    &mut data,
+                    &along(h),
+                    f,
+                    ReferenceFrame::LocalWorldAligned,
+                );
+                let jm = frame_jac(
+                    &model,
+                    &mut data,
+                    &along(-h),
+                    f,
+                    ReferenceFrame::LocalWorldAligned,
+                );
                 let vv = nalgebra::DVector::from_column_slice(&v);
                 let fd = (jp * &vv - jm * &vv) / (2.0 * h);
                 kinematics::compute_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
                 let (lin, ang) = kinematics::frame_drift(&model, &data, f).unwrap();
                 let got = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
-                assert_close(&format!("{} frame {} drift", model.name(), model.frames()[fi].name), &got, fd.as_slice(), 2e-6);
+                assert_close(
+                    &format!("{} frame {} drift", model.name(), model.frames()[fi].name),
+                    &got,
+                    fd.as_slice(),
+                    2e-6,
+                );
                 // and the frame velocity is J q̇
                 let j = frame_jac(&model, &mut data, &q, f, ReferenceFrame::LocalWorldAligned);
                 kinematics::compute_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
                 let (pv, w) = kinematics::frame_velocity(&model, &data, f).unwrap();
                 let jv = j * &vv;
-                assert_close("frame velocity", &[pv.x, pv.y, pv.z, w.x, w.y, w.z], jv.as_slice(), 1e-12);
+                assert_close(
+                    "frame velocity",
+                    &[pv.x, pv.y, pv.z, w.x, w.y, w.z],
+                    jv.as_slice(),
+                    1e-12,
+                );
             }
         }
     }
@@ -173,19 +235,43 @@ fn absolute_and_relative_coordinates_agree() {
     d.description.coordinates = Some(CoordinatesDescription::joint());
     let relative = d.build().unwrap();
     let t = absolute.coordinates().matrix.clone();
-    assert_eq!(t, DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0, 1.0]));
+    assert_eq!(
+        t,
+        DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0, 1.0])
+    );
     let (mut da, mut dr) = (Data::new(&absolute), Data::new(&relative));
     let mut rng = SplitMix64::new(9);
     for _ in 0..20 {
         let q: Vec<f64> = (0..3).map(|_| rng.uniform(-3.0, 3.0)).collect();
-        let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q)).iter().copied().collect();
-        let (pa, pr) = (placements(&absolute, &mut da, &q), placements(&relative, &mut dr, &theta));
+        let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
+            .iter()
+            .copied()
+            .collect();
+        let (pa, pr) = (
+            placements(&absolute, &mut da, &q),
+            placements(&relative, &mut dr, &theta),
+        );
         for (a, r) in pa.iter().zip(&pr) {
-            assert!((a.translation - r.translation).amax() < 1e-12 && (a.rotation - r.rotation).amax() < 1e-12);
+            assert!(
+                (a.translation - r.translation).amax() < 1e-12
+                    && (a.rotation - r.rotation).amax() < 1e-12
+            );
         }
         for f in 0..absolute.frames().len() {
-            let ja = frame_jac(&absolute, &mut da, &q, FrameId(f), ReferenceFrame::LocalWorldAligned);
-            let jr = frame_jac(&relative, &mut dr, &theta, FrameId(f), ReferenceFrame::LocalWorldAligned);
+            let ja = frame_jac(
+                &absolute,
+                &mut da,
+                &q,
+                FrameId(f),
+                ReferenceFrame::LocalWorldAligned,
+            );
+            let jr = frame_jac(
+                &relative,
+                &mut dr,
+                &theta,
+                FrameId(f),
+                ReferenceFrame::LocalWorldAligned,
+            );
             assert_mat_close("J_q = J_theta T", &ja, &(jr * &t), 1e-12);
         }
     }
@@ -196,10 +282,20 @@ fn absolute_and_relative_coordinates_agree() {
 fn locking_equals_holding_the_joint() {
     let full = io::load_model(&repo_path("examples/urdf/ur5_robot.urdf")).unwrap();
     let mut d = io::load_description(&repo_path("examples/urdf/ur5_robot.urdf")).unwrap();
-    d.description = d.description.clone().lock("elbow_joint", 0.7).lock("wrist_2_joint", -1.1);
+    d.description = d
+        .description
+        .clone()
+        .lock("elbow_joint", 0.7)
+        .lock("wrist_2_joint", -1.1);
     let reduced = d.build().unwrap();
     assert_eq!(reduced.nq(), full.nq() - 2);
-    let keep: Vec<usize> = full.coordinate_names().iter().enumerate().filter(|(_, n)| *n != "elbow_joint" && *n != "wrist_2_joint").map(|(i, _)| i).collect();
+    let keep: Vec<usize> = full
+        .coordinate_names()
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| *n != "elbow_joint" && *n != "wrist_2_joint")
+        .map(|(i, _)| i)
+        .collect();
     let (mut df, mut dr) = (Data::new(&full), Data::new(&reduced));
     let mut rng = SplitMix64::new(11);
     for _ in 0..10 {
@@ -212,10 +308,22 @@ fn locking_equals_holding_the_joint() {
         }
         let tool = full.frame_id("tool0").unwrap();
         let tool_r = reduced.frame_id("tool0").unwrap();
-        let (pf, pr) = (placements(&full, &mut df, &qf)[tool.0], placements(&reduced, &mut dr, &qr)[tool_r.0]);
-        assert!((pf.translation - pr.translation).amax() < 1e-12 && (pf.rotation - pr.rotation).amax() < 1e-12);
+        let (pf, pr) = (
+            placements(&full, &mut df, &qf)[tool.0],
+            placements(&reduced, &mut dr, &qr)[tool_r.0],
+        );
+        assert!(
+            (pf.translation - pr.translation).amax() < 1e-12
+                && (pf.rotation - pr.rotation).amax() < 1e-12
+        );
         let jf = frame_jac(&full, &mut df, &qf, tool, ReferenceFrame::LocalWorldAligned);
-        let jr = frame_jac(&reduced, &mut dr, &qr, tool_r, ReferenceFrame::LocalWorldAligned);
+        let jr = frame_jac(
+            &reduced,
+            &mut dr,
+            &qr,
+            tool_r,
+            ReferenceFrame::LocalWorldAligned,
+        );
         assert_mat_close("locked Jacobian", &jr, &jf.select_columns(&keep), 1e-12);
     }
 }
@@ -226,14 +334,22 @@ fn mimic_joint_follows_its_leader() {
     let model = io::load_model(&repo_path("examples/urdf/panda.urdf")).unwrap();
     assert_eq!(model.nq(), 8);
     assert_eq!(model.n_joints(), 9);
-    assert!(!model.coordinate_names().iter().any(|n| n == "panda_finger_joint2"));
+    assert!(
+        !model
+            .coordinate_names()
+            .iter()
+            .any(|n| n == "panda_finger_joint2")
+    );
     let mut data = Data::new(&model);
     let mut q = vec![0.0; 8];
     q[7] = 0.03;
     let pl = placements(&model, &mut data, &q);
     let left = pl[model.frame_id("panda_leftfinger").unwrap().0].translation;
     let right = pl[model.frame_id("panda_rightfinger").unwrap().0].translation;
-    assert!(((left - right).norm() - 0.06).abs() < 1e-12, "fingers 2 × 0.03 m apart");
+    assert!(
+        ((left - right).norm() - 0.06).abs() < 1e-12,
+        "fingers 2 × 0.03 m apart"
+    );
     // locking the follower locks the leader as well
     let mut d = io::load_description(&repo_path("examples/urdf/panda.urdf")).unwrap();
     d.description = d.description.clone().lock("panda_finger_joint2", 0.01);

@@ -4,7 +4,7 @@ use crate::common::*;
 use nalgebra::Matrix6xX;
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::rng::SplitMix64;
-use nullspace::{builtin, io, Data, Error, FrameId, Model};
+use nullspace::{Data, Error, FrameId, Model, builtin, io};
 
 fn same_kinematics(a: &Model, b: &Model) {
     assert_eq!(a.coordinate_names(), b.coordinate_names());
@@ -33,9 +33,26 @@ fn same_kinematics(a: &Model, b: &Model) {
         for f in 0..a.frames().len() {
             assert_eq!(a.frames()[f].name, b.frames()[f].name);
             let (pa, pb) = (da.frame_placements()[f], db.frame_placements()[f]);
-            assert!((pa.translation - pb.translation).amax() < 1e-15 && (pa.rotation - pb.rotation).amax() < 1e-15);
-            kinematics::frame_jacobian(a, &mut da, FrameId(f), ReferenceFrame::LocalWorldAligned, &mut ja).unwrap();
-            kinematics::frame_jacobian(b, &mut db, FrameId(f), ReferenceFrame::LocalWorldAligned, &mut jb).unwrap();
+            assert!(
+                (pa.translation - pb.translation).amax() < 1e-15
+                    && (pa.rotation - pb.rotation).amax() < 1e-15
+            );
+            kinematics::frame_jacobian(
+                a,
+                &mut da,
+                FrameId(f),
+                ReferenceFrame::LocalWorldAligned,
+                &mut ja,
+            )
+            .unwrap();
+            kinematics::frame_jacobian(
+                b,
+                &mut db,
+                FrameId(f),
+                ReferenceFrame::LocalWorldAligned,
+                &mut jb,
+            )
+            .unwrap();
             assert!((&ja - &jb).amax() < 1e-15);
         }
     }
@@ -54,7 +71,11 @@ fn urdf_to_toml_to_model_keeps_everything() {
         same_kinematics(&model, &round_trip(&model));
     }
     let mut d = io::load_description(&repo_path("examples/urdf/panda.urdf")).unwrap();
-    d.description = d.description.clone().lock("panda_finger_joint1", 0.02).gravity([0.0, -9.81, 0.0]);
+    d.description = d
+        .description
+        .clone()
+        .lock("panda_finger_joint1", 0.02)
+        .gravity([0.0, -9.81, 0.0]);
     let locked = d.build().unwrap();
     let back = round_trip(&locked);
     assert_eq!(back.nq(), 7);
@@ -67,7 +88,11 @@ fn toml_round_trip_of_builtins_and_random_trees() {
         let model = builtin::load(name).unwrap();
         let back = round_trip(&model);
         same_kinematics(&model, &back);
-        assert_eq!(back.description().parameters, model.description().parameters, "parameters survive");
+        assert_eq!(
+            back.description().parameters,
+            model.description().parameters,
+            "parameters survive"
+        );
         assert_eq!(back.coordinates().matrix, model.coordinates().matrix);
     }
     for seed in 0..5 {
@@ -84,8 +109,20 @@ fn parameters_change_the_model() {
     let com = m.bodies()[2].inertia.com;
     assert!((com.x + 0.5).abs() < 1e-15, "link-2 COM at -d");
     let err = d.description.set_parameter("nope", 1.0).unwrap_err();
-    assert!(matches!(err, Error::UnknownName { kind: "parameter", .. }), "{err}");
-    assert!(err.to_string().contains("I1"), "lists the known parameters: {err}");
+    assert!(
+        matches!(
+            err,
+            Error::UnknownName {
+                kind: "parameter",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("I1"),
+        "lists the known parameters: {err}"
+    );
 }
 
 fn urdf_err(text: &str) -> String {
@@ -107,21 +144,39 @@ const HEAD: &str = "format = \"nullspace-model\"\nversion = 1\nname = \"t\"\n";
 #[test]
 fn malformed_files_name_file_and_line() {
     let e = urdf_err("<robot name=\"r\">\n  <link name=\"a\">\n</robot>");
-    assert!(e.starts_with("bad.urdf:3:") && e.contains("malformed XML"), "{e}");
+    assert!(
+        e.starts_with("bad.urdf:3:") && e.contains("malformed XML"),
+        "{e}"
+    );
     let e = toml_err(&format!("{HEAD}[[links]]\nname = \"a\"\nmass = = 2\n"));
     assert!(e.starts_with("bad.toml:6:"), "{e}");
     let e = toml_err(&format!("{HEAD}[[links]]\nname = \"a\"\nmas = 2\n"));
-    assert!(e.starts_with("bad.toml:6:") && e.contains("mas"), "unknown key: {e}");
-    let e = toml_err("format = \"nullspace-model\"\nversion = 7\nname = \"t\"\n[[links]]\nname = \"a\"\n");
+    assert!(
+        e.starts_with("bad.toml:6:") && e.contains("mas"),
+        "unknown key: {e}"
+    );
+    let e = toml_err(
+        "format = \"nullspace-model\"\nversion = 7\nname = \"t\"\n[[links]]\nname = \"a\"\n",
+    );
     assert!(e.contains("version = 7"), "{e}");
-    let e = urdf_err("<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1 2\"/></joint></robot>");
-    assert!(e.contains("bad.urdf:2:") && e.contains("xyz=\"1 2\""), "{e}");
+    let e = urdf_err(
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1 2\"/></joint></robot>",
+    );
+    assert!(
+        e.contains("bad.urdf:2:") && e.contains("xyz=\"1 2\""),
+        "{e}"
+    );
 }
 
 #[test]
 fn tree_errors_name_the_joint() {
-    let e = urdf_err("<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"x\"/><child link=\"b\"/></joint></robot>");
-    assert!(e.contains("joint 'j' (line 2)") && e.contains("parent link 'x' does not exist"), "{e}");
+    let e = urdf_err(
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"x\"/><child link=\"b\"/></joint></robot>",
+    );
+    assert!(
+        e.contains("joint 'j' (line 2)") && e.contains("parent link 'x' does not exist"),
+        "{e}"
+    );
     // a loop: a → b → c → b
     let e = urdf_err(concat!(
         "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n",
@@ -134,28 +189,52 @@ fn tree_errors_name_the_joint() {
         "<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>\n",
         "<joint name=\"j2\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>"
     ));
-    assert!(e.contains("joint 'j2' (line 3)") && e.contains("already has the parent joint 'j1'"), "{e}");
-    let e = urdf_err("<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 0\"/></joint></robot>");
-    assert!(e.contains("bad.urdf:2:") && e.contains("zero-length axis"), "{e}");
+    assert!(
+        e.contains("joint 'j2' (line 3)") && e.contains("already has the parent joint 'j1'"),
+        "{e}"
+    );
+    let e = urdf_err(
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 0\"/></joint></robot>",
+    );
+    assert!(
+        e.contains("bad.urdf:2:") && e.contains("zero-length axis"),
+        "{e}"
+    );
     let e = toml_err(&format!(
         "{HEAD}[[links]]\nname = \"a\"\n[[links]]\nname = \"b\"\n[[joints]]\nname = \"j\"\ntype = \"prismatic\"\nparent = \"a\"\nchild = \"b\"\naxis = [0, 0, 0]\n"
     ));
-    assert!(e.contains("joint 'j'") && e.contains("zero-length axis"), "{e}");
-    let e = urdf_err("<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"floating\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>");
+    assert!(
+        e.contains("joint 'j'") && e.contains("zero-length axis"),
+        "{e}"
+    );
+    let e = urdf_err(
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"floating\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",
+    );
     assert!(e.contains("floating") && e.contains("not supported"), "{e}");
 }
 
 #[test]
 fn invalid_inertia_is_refused_with_the_link_name() {
     let link = |mass: &str, inertia: &str| {
-        format!("<robot name=\"r\"><link name=\"base\"/>\n<link name=\"arm\"><inertial><mass value=\"{mass}\"/><inertia {inertia}/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/></joint></robot>")
+        format!(
+            "<robot name=\"r\"><link name=\"base\"/>\n<link name=\"arm\"><inertial><mass value=\"{mass}\"/><inertia {inertia}/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/></joint></robot>"
+        )
     };
     let e = urdf_err(&link("-1", "ixx=\"1\" iyy=\"1\" izz=\"1\""));
-    assert!(e.contains("link 'arm' (line 2)") && e.contains("negative mass"), "{e}");
+    assert!(
+        e.contains("link 'arm' (line 2)") && e.contains("negative mass"),
+        "{e}"
+    );
     let e = urdf_err(&link("1", "ixx=\"1\" iyy=\"-1\" izz=\"1\""));
-    assert!(e.contains("link 'arm'") && e.contains("positive semi-definite"), "{e}");
+    assert!(
+        e.contains("link 'arm'") && e.contains("positive semi-definite"),
+        "{e}"
+    );
     let e = urdf_err(&link("1", "ixx=\"0.1\" iyy=\"0.1\" izz=\"1\""));
-    assert!(e.contains("link 'arm'") && e.contains("triangle inequality"), "{e}");
+    assert!(
+        e.contains("link 'arm'") && e.contains("triangle inequality"),
+        "{e}"
+    );
     let e = urdf_err(&link("nan", "ixx=\"1\" iyy=\"1\" izz=\"1\""));
     assert!(e.contains("not finite"), "{e}");
     // a mimic of a missing joint is loaded, with a note
@@ -167,10 +246,20 @@ fn invalid_inertia_is_refused_with_the_link_name() {
 
 #[test]
 fn expression_errors_name_the_field() {
-    let e = toml_err(&format!("{HEAD}[parameters]\nl = 1.0\n[[links]]\nname = \"a\"\nmass = \"l * * 2\"\n"));
-    assert!(e.contains("link 'a'") && e.contains("mass") && e.contains("column 5"), "{e}");
-    let e = toml_err(&format!("{HEAD}[parameters]\nl = 1.0\n[[links]]\nname = \"a\"\nmass = \"2*k\"\n"));
-    assert!(e.contains("unknown parameter 'k'") && e.contains("parameters: l"), "{e}");
+    let e = toml_err(&format!(
+        "{HEAD}[parameters]\nl = 1.0\n[[links]]\nname = \"a\"\nmass = \"l * * 2\"\n"
+    ));
+    assert!(
+        e.contains("link 'a'") && e.contains("mass") && e.contains("column 5"),
+        "{e}"
+    );
+    let e = toml_err(&format!(
+        "{HEAD}[parameters]\nl = 1.0\n[[links]]\nname = \"a\"\nmass = \"2*k\"\n"
+    ));
+    assert!(
+        e.contains("unknown parameter 'k'") && e.contains("parameters: l"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -178,28 +267,63 @@ fn wrong_inputs_are_errors_not_panics() {
     let model = builtin::load("planar3r-absolute").unwrap();
     let mut data = Data::new(&model);
     let e = kinematics::forward_kinematics(&model, &mut data, &[0.0, 1.0]).unwrap_err();
-    assert!(matches!(e, Error::Dimension { expected: 3, got: 2, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::Dimension {
+                expected: 3,
+                got: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = kinematics::forward_kinematics(&model, &mut data, &[0.0, f64::NAN, 0.0]).unwrap_err();
     assert!(matches!(e, Error::NonFinite { index: 1, .. }), "{e}");
-    let e = kinematics::compute_velocities_and_drift(&model, &mut data, &[0.0; 3], &[0.0, f64::INFINITY, 0.0]).unwrap_err();
+    let e = kinematics::compute_velocities_and_drift(
+        &model,
+        &mut data,
+        &[0.0; 3],
+        &[0.0, f64::INFINITY, 0.0],
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("v[1]"), "{e}");
     let e = model.frame_id("nowhere").unwrap_err();
-    assert!(e.to_string().contains("unknown frame 'nowhere'") && e.to_string().contains("point_a"), "{e}");
+    assert!(
+        e.to_string().contains("unknown frame 'nowhere'") && e.to_string().contains("point_a"),
+        "{e}"
+    );
     let mut j = Matrix6xX::zeros(2);
     kinematics::compute_joint_jacobians(&model, &mut data, &[0.0; 3]).unwrap();
-    assert!(kinematics::frame_jacobian(&model, &mut data, FrameId(0), ReferenceFrame::World, &mut j).is_err());
-    assert!(kinematics::frame_jacobian(&model, &mut data, FrameId(99), ReferenceFrame::World, &mut Matrix6xX::zeros(3)).is_err());
+    assert!(
+        kinematics::frame_jacobian(&model, &mut data, FrameId(0), ReferenceFrame::World, &mut j)
+            .is_err()
+    );
+    assert!(
+        kinematics::frame_jacobian(
+            &model,
+            &mut data,
+            FrameId(99),
+            ReferenceFrame::World,
+            &mut Matrix6xX::zeros(3)
+        )
+        .is_err()
+    );
     let e = builtin::load("nope").unwrap_err();
     assert!(e.to_string().contains("builtin:rp-line"), "{e}");
     let mut d = builtin::description("planar3r-absolute").unwrap();
     d.description = d.description.clone().lock("no_such_joint", 0.0);
-    assert!(matches!(d.build().unwrap_err(), Error::UnknownName { kind: "joint", .. }));
+    assert!(matches!(
+        d.build().unwrap_err(),
+        Error::UnknownName { kind: "joint", .. }
+    ));
 }
 
 #[test]
 fn absolute_coordinates_need_parallel_axes() {
     let mut d = io::load_description(&repo_path("examples/urdf/ur5_robot.urdf")).unwrap();
-    d.description.coordinates = Some(nullspace::model::description::CoordinatesDescription::absolute());
+    d.description.coordinates =
+        Some(nullspace::model::description::CoordinatesDescription::absolute());
     let e = d.build().unwrap_err().to_string();
     assert!(e.contains("parallel revolute axes"), "{e}");
 }

@@ -17,7 +17,7 @@
 //! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
 
 use crate::model_args::ModelArgs;
-use crate::{emit, Failure, Outcome};
+use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
 use nullspace::kinematics::{self, ReferenceFrame};
@@ -74,17 +74,28 @@ fn case<'a, F: FnMut(&[f64]) + 'a>(name: &'static str, qs: &'a [Vec<f64>], mut f
         }
         t0.elapsed().as_secs_f64()
     };
-    Case { name, run: Box::new(run), calls: 1, per_call_ns: Vec::new() }
+    Case {
+        name,
+        run: Box::new(run),
+        calls: 1,
+        per_call_ns: Vec::new(),
+    }
 }
 
 pub fn run(args: Args) -> Outcome {
     let model = args.model.load().map_err(Failure::input)?;
-    if args.samples == 0 || args.batches == 0 || !(args.batch_ms > 0.0 && args.batch_ms.is_finite()) {
-        return Err(Failure::input(anyhow!("--samples and --batches must be positive, --batch-ms a positive number")));
+    if args.samples == 0 || args.batches == 0 || !(args.batch_ms > 0.0 && args.batch_ms.is_finite())
+    {
+        return Err(Failure::input(anyhow!(
+            "--samples and --batches must be positive, --batch-ms a positive number"
+        )));
     }
     let known = ["fk", "fk_frames", "jacobians", "frame_jacobian"];
     if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
-        return Err(Failure::input(anyhow!("--only: unknown algorithm '{bad}' (known: {})", known.join(", "))));
+        return Err(Failure::input(anyhow!(
+            "--only: unknown algorithm '{bad}' (known: {})",
+            known.join(", ")
+        )));
     }
     let frame = match &args.frame {
         Some(name) => model.frame_id(name)?,
@@ -92,7 +103,9 @@ pub fn run(args: Args) -> Outcome {
     };
     let name = args.name.clone().unwrap_or_else(|| args.model.short_name());
     let mut rng = SplitMix64::new(args.seed);
-    let qs: Vec<Vec<f64>> = (0..args.samples).map(|_| model.random_configuration(&mut rng)).collect();
+    let qs: Vec<Vec<f64>> = (0..args.samples)
+        .map(|_| model.random_configuration(&mut rng))
+        .collect();
     let selected = |a: &str| args.only.is_empty() || args.only.iter().any(|o| o == a);
 
     let mut cases: Vec<Case> = Vec::new();
@@ -124,7 +137,13 @@ pub fn run(args: Args) -> Outcome {
         let mut j = Matrix6xX::zeros(m.nv());
         cases.push(case("frame_jacobian", &qs, move |q| {
             let _ = kinematics::compute_joint_jacobians(m, &mut d, q);
-            let _ = kinematics::frame_jacobian(m, &mut d, frame, ReferenceFrame::LocalWorldAligned, &mut j);
+            let _ = kinematics::frame_jacobian(
+                m,
+                &mut d,
+                frame,
+                ReferenceFrame::LocalWorldAligned,
+                &mut j,
+            );
             black_box(&j);
         }));
     }
@@ -157,14 +176,28 @@ pub fn run(args: Args) -> Outcome {
         args.batches,
         args.batch_ms
     ));
-    out.push_str(&format!("# build: nullspace {}, {}\n", env!("CARGO_PKG_VERSION"), build_flags()));
+    out.push_str(&format!(
+        "# build: nullspace {}, {}\n",
+        env!("CARGO_PKG_VERSION"),
+        build_flags()
+    ));
     for c in &mut cases {
         c.per_call_ns.sort_by(|a, b| a.total_cmp(b));
         let p = &c.per_call_ns;
         let mid = p.len() / 2;
-        let median = if p.len() % 2 == 1 { p[mid] } else { 0.5 * (p[mid - 1] + p[mid]) };
+        let median = if p.len() % 2 == 1 {
+            p[mid]
+        } else {
+            0.5 * (p[mid - 1] + p[mid])
+        };
         out.push_str(&format!("{name} {} {} {median:.1}\n", model.nv(), c.name));
-        out.push_str(&format!("#   {}: min {:.1} max {:.1} ns, {} calls/batch\n", c.name, p[0], p[p.len() - 1], c.calls));
+        out.push_str(&format!(
+            "#   {}: min {:.1} max {:.1} ns, {} calls/batch\n",
+            c.name,
+            p[0],
+            p[p.len() - 1],
+            c.calls
+        ));
     }
     emit(&out)
 }

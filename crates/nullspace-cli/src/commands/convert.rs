@@ -1,7 +1,7 @@
 //! `nullspace convert MODEL`: writes the model in our TOML format.
 
 use crate::model_args::ModelArgs;
-use crate::{emit, Failure, Outcome};
+use crate::{Failure, Outcome, emit};
 
 /// Arguments of `convert`.
 #[derive(clap::Args)]

@@ -6,11 +6,11 @@
 //! the exam's closed forms.
 
 use crate::format::{matrix_rows, num, tuple};
-use crate::{emit, Failure, Outcome};
+use crate::{Failure, Outcome, emit};
 use nalgebra::{DMatrix, Matrix6xX};
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::model::description::CoordinatesDescription;
-use nullspace::{builtin, Data, Model};
+use nullspace::{Data, Model, builtin};
 use std::f64::consts::PI;
 use std::fmt::Write;
 
@@ -21,11 +21,31 @@ pub struct Args {}
 /// The demo's configurations: (label, q as text, q).
 fn configurations() -> Vec<(&'static str, &'static str, [f64; 3])> {
     vec![
-        ("a regular configuration", "(π/6, 2π/3, −π/4)", [PI / 6.0, 2.0 * PI / 3.0, -PI / 4.0]),
-        ("third link vertical", "(π/6, 2π/3, π/2)", [PI / 6.0, 2.0 * PI / 3.0, PI / 2.0]),
-        ("first two links aligned", "(π/6, π/6, −π/3)", [PI / 6.0, PI / 6.0, -PI / 3.0]),
+        (
+            "a regular configuration",
+            "(π/6, 2π/3, −π/4)",
+            [PI / 6.0, 2.0 * PI / 3.0, -PI / 4.0],
+        ),
+        (
+            "third link vertical",
+            "(π/6, 2π/3, π/2)",
+            [PI / 6.0, 2.0 * PI / 3.0, PI / 2.0],
+        ),
+        (
+            "first two links aligned",
+            "(π/6, π/6, −π/3)",
+            [PI / 6.0, PI / 6.0, -PI / 3.0],
+        ),
         ("all links stretched along x", "(0, 0, 0)", [0.0, 0.0, 0.0]),
     ]
+}
+
+/// The exam's two task values and Jacobians at one configuration.
+struct TaskValues {
+    p: [f64; 2],
+    y_a: f64,
+    j1: DMatrix<f64>,
+    j2: DMatrix<f64>,
 }
 
 struct Robot {
@@ -41,19 +61,36 @@ impl Robot {
         Robot { model, data, j }
     }
 
-    /// (p, y_a, J1, J2) at q.
-    fn tasks(&mut self, q: &[f64]) -> Result<([f64; 2], f64, DMatrix<f64>, DMatrix<f64>), nullspace::Error> {
+    /// p, y_a, J1 and J2 at q.
+    fn tasks(&mut self, q: &[f64]) -> Result<TaskValues, nullspace::Error> {
         let m = &self.model;
         kinematics::compute_joint_jacobians(m, &mut self.data, q)?;
         let ee = m.frame_id("ee")?;
         let a = m.frame_id("point_a")?;
         let p = kinematics::frame_placement(m, &self.data, ee)?.translation;
         let ya = kinematics::frame_placement(m, &self.data, a)?.translation.y;
-        kinematics::frame_jacobian(m, &mut self.data, ee, ReferenceFrame::LocalWorldAligned, &mut self.j)?;
+        kinematics::frame_jacobian(
+            m,
+            &mut self.data,
+            ee,
+            ReferenceFrame::LocalWorldAligned,
+            &mut self.j,
+        )?;
         let j1 = DMatrix::from_fn(2, 3, |r, c| self.j[(r, c)]);
-        kinematics::frame_jacobian(m, &mut self.data, a, ReferenceFrame::LocalWorldAligned, &mut self.j)?;
+        kinematics::frame_jacobian(
+            m,
+            &mut self.data,
+            a,
+            ReferenceFrame::LocalWorldAligned,
+            &mut self.j,
+        )?;
         let j2 = DMatrix::from_fn(1, 3, |_, c| self.j[(1, c)]);
-        Ok(([p.x, p.y], ya, j1, j2))
+        Ok(TaskValues {
+            p: [p.x, p.y],
+            y_a: ya,
+            j1,
+            j2,
+        })
     }
 }
 
@@ -70,20 +107,46 @@ fn exercise1() -> anyhow::Result<String> {
     let t = absolute.model.coordinates().matrix.clone();
 
     let mut s = String::new();
-    let _ = writeln!(s, "nullspace demo: the exam of Robotics II, 9 January 2013\n");
-    let _ = writeln!(s, "Exercise 1: 3R planar robot, unit links (builtin:planar3r-absolute)");
-    let _ = writeln!(s, "  generalized coordinates q = absolute link angles; relative (DH) angles θ = T q with");
+    let _ = writeln!(
+        s,
+        "nullspace demo: the exam of Robotics II, 9 January 2013\n"
+    );
+    let _ = writeln!(
+        s,
+        "Exercise 1: 3R planar robot, unit links (builtin:planar3r-absolute)"
+    );
+    let _ = writeln!(
+        s,
+        "  generalized coordinates q = absolute link angles; relative (DH) angles θ = T q with"
+    );
     for row in matrix_rows(&t, 5, 0) {
         let _ = writeln!(s, "      {row}");
     }
-    let _ = writeln!(s, "  task 1: end-effector position p = f1(q), J1 = ∂f1/∂q (2×3)");
-    let _ = writeln!(s, "  task 2: height y_a of the end-point of link 2, J2 = ∂f2/∂q (1×3)");
-    let _ = writeln!(s, "  Jacobians: rows of the LOCAL_WORLD_ALIGNED frame Jacobians of frames `ee` and `point_a`.");
+    let _ = writeln!(
+        s,
+        "  task 1: end-effector position p = f1(q), J1 = ∂f1/∂q (2×3)"
+    );
+    let _ = writeln!(
+        s,
+        "  task 2: height y_a of the end-point of link 2, J2 = ∂f2/∂q (1×3)"
+    );
+    let _ = writeln!(
+        s,
+        "  Jacobians: rows of the LOCAL_WORLD_ALIGNED frame Jacobians of frames `ee` and `point_a`."
+    );
     let mut worst: f64 = 0.0;
     for (label, text, q) in configurations() {
-        let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q)).iter().copied().collect();
-        let (p, ya, j1, j2) = absolute.tasks(&q)?;
-        let (pr, yar, j1t, j2t) = relative.tasks(&theta)?;
+        let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
+            .iter()
+            .copied()
+            .collect();
+        let TaskValues { p, y_a: ya, j1, j2 } = absolute.tasks(&q)?;
+        let TaskValues {
+            p: pr,
+            y_a: yar,
+            j1: j1t,
+            j2: j2t,
+        } = relative.tasks(&theta)?;
         // the exam's closed forms (absolute angles)
         let (s_, c_) = (q.map(f64::sin), q.map(f64::cos));
         let j1_exam = DMatrix::from_row_slice(2, 3, &[-s_[0], -s_[1], -s_[2], c_[0], c_[1], c_[2]]);
@@ -95,7 +158,10 @@ fn exercise1() -> anyhow::Result<String> {
             (p[0] - p_exam[0]).abs().max((p[1] - p_exam[1]).abs()),
             (ya - (s_[0] + s_[1])).abs(),
             (&j1t * &t - &j1).amax().max((&j2t * &t - &j2).amax()),
-            (pr[0] - p[0]).abs().max((pr[1] - p[1]).abs()).max((yar - ya).abs()),
+            (pr[0] - p[0])
+                .abs()
+                .max((pr[1] - p[1]).abs())
+                .max((yar - ya).abs()),
         ];
         let d = diff.iter().copied().fold(0.0, f64::max);
         worst = worst.max(d);
@@ -105,19 +171,39 @@ fn exercise1() -> anyhow::Result<String> {
         let _ = writeln!(s, "\n  q = {text} rad — {label}");
         let _ = writeln!(s, "    θ = {} rad", tuple(&theta, 4));
         let _ = writeln!(s, "    p = {} m, y_a = {} m", tuple(&p, 4), num(ya, 0, 4));
-        let _ = writeln!(s, "    {:<12}{:<36}{}", "", "absolute angles q", "relative angles θ (J_θ = J_q T⁻¹)");
-        for (k, (a, b)) in matrix_rows(&j1, 9, 4).iter().zip(matrix_rows(&j1t, 9, 4)).enumerate() {
+        let _ = writeln!(
+            s,
+            "    {:<12}{:<36}relative angles θ (J_θ = J_q T⁻¹)",
+            "", "absolute angles q"
+        );
+        for (k, (a, b)) in matrix_rows(&j1, 9, 4)
+            .iter()
+            .zip(matrix_rows(&j1t, 9, 4))
+            .enumerate()
+        {
             let _ = writeln!(s, "    {:<12}{a:<36}{b}", if k == 0 { "J1" } else { "" });
         }
-        let _ = writeln!(s, "    {:<12}{:<36}{}", "J2", matrix_rows(&j2, 9, 4)[0], matrix_rows(&j2t, 9, 4)[0]);
+        let _ = writeln!(
+            s,
+            "    {:<12}{:<36}{}",
+            "J2",
+            matrix_rows(&j2, 9, 4)[0],
+            matrix_rows(&j2t, 9, 4)[0]
+        );
         let _ = writeln!(
             s,
             "    det [J1; J2] = {} (exam: −cos q3 sin(q2 − q1) = {})",
             num(je.determinant(), 0, 6),
             num(-c_[2] * (q[1] - q[0]).sin(), 0, 6)
         );
-        let _ = writeln!(s, "    vs the exam's closed forms J1 = [−s1 −s2 −s3; c1 c2 c3], J2 = [c1 c2 0]: max |difference| {d:.1e}");
+        let _ = writeln!(
+            s,
+            "    vs the exam's closed forms J1 = [−s1 −s2 −s3; c1 c2 c3], J2 = [c1 c2 0]: max |difference| {d:.1e}"
+        );
     }
-    let _ = writeln!(s, "\n  every computed value agrees with the exam's closed forms to {worst:.1e}");
+    let _ = writeln!(
+        s,
+        "\n  every computed value agrees with the exam's closed forms to {worst:.1e}"
+    );
     Ok(s)
 }

@@ -23,7 +23,7 @@ use anyhow::anyhow;
 use nalgebra::Matrix6xX;
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::{Data, FrameId, Model};
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
@@ -47,16 +47,22 @@ pub fn run(args: Args) -> Outcome {
     let reader: Box<dyn BufRead> = if args.states == "-" {
         Box::new(std::io::stdin().lock())
     } else {
-        let f = std::fs::File::open(&args.states).map_err(|e| Failure::input(anyhow!("--states {}: {e}", args.states)))?;
+        let f = std::fs::File::open(&args.states)
+            .map_err(|e| Failure::input(anyhow!("--states {}: {e}", args.states)))?;
         Box::new(std::io::BufReader::new(f))
     };
-    let mut ws = Workspace { data: Data::new(&model), j: Matrix6xX::zeros(model.nv()) };
+    let mut ws = Workspace {
+        data: Data::new(&model),
+        j: Matrix6xX::zeros(model.nv()),
+    };
     let all_frames: Vec<FrameId> = (0..model.frames().len()).map(FrameId).collect();
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut failed = false;
     for (n, line) in reader.lines().enumerate() {
-        let line = line.map_err(|e| Failure::input(anyhow!("--states {}: line {}: {e}", args.states, n + 1)))?;
+        let line = line.map_err(|e| {
+            Failure::input(anyhow!("--states {}: line {}: {e}", args.states, n + 1))
+        })?;
         if line.trim().is_empty() {
             continue;
         }
@@ -71,24 +77,44 @@ pub fn run(args: Args) -> Outcome {
         out.write_all(b"\n").map_err(Failure::output)?;
     }
     out.flush().map_err(Failure::output)?;
-    Ok(if failed { ExitCode::from(2) } else { ExitCode::SUCCESS })
+    Ok(if failed {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 fn numbers(v: &Value, key: &str) -> anyhow::Result<Vec<f64>> {
-    let arr = v.as_array().ok_or_else(|| anyhow!("\"{key}\" must be an array of numbers"))?;
+    let arr = v
+        .as_array()
+        .ok_or_else(|| anyhow!("\"{key}\" must be an array of numbers"))?;
     arr.iter()
         .enumerate()
-        .map(|(i, x)| x.as_f64().ok_or_else(|| anyhow!("\"{key}\"[{i}] is not a number ({x})")))
+        .map(|(i, x)| {
+            x.as_f64()
+                .ok_or_else(|| anyhow!("\"{key}\"[{i}] is not a number ({x})"))
+        })
         .collect()
 }
 
 fn rows(j: &Matrix6xX<f64>) -> Value {
-    Value::Array((0..6).map(|r| json!((0..j.ncols()).map(|c| j[(r, c)]).collect::<Vec<_>>())).collect())
+    Value::Array(
+        (0..6)
+            .map(|r| json!((0..j.ncols()).map(|c| j[(r, c)]).collect::<Vec<_>>()))
+            .collect(),
+    )
 }
 
-fn eval_line(model: &Model, ws: &mut Workspace, line: &str, all_frames: &[FrameId]) -> anyhow::Result<Value> {
+fn eval_line(
+    model: &Model,
+    ws: &mut Workspace,
+    line: &str,
+    all_frames: &[FrameId],
+) -> anyhow::Result<Value> {
     let input: Value = serde_json::from_str(line).map_err(|e| anyhow!("not valid JSON: {e}"))?;
-    let obj = input.as_object().ok_or_else(|| anyhow!("expected a JSON object like {{\"q\": [...]}}"))?;
+    let obj = input
+        .as_object()
+        .ok_or_else(|| anyhow!("expected a JSON object like {{\"q\": [...]}}"))?;
     for key in obj.keys() {
         if !["q", "v", "frames"].contains(&key.as_str()) {
             return Err(anyhow!("unknown key \"{key}\" (known: q, v, frames)"));
@@ -99,11 +125,15 @@ fn eval_line(model: &Model, ws: &mut Workspace, line: &str, all_frames: &[FrameI
     let frames: Vec<FrameId> = match obj.get("frames") {
         None => all_frames.to_vec(),
         Some(f) => {
-            let names = f.as_array().ok_or_else(|| anyhow!("\"frames\" must be an array of names"))?;
+            let names = f
+                .as_array()
+                .ok_or_else(|| anyhow!("\"frames\" must be an array of names"))?;
             names
                 .iter()
                 .map(|n| {
-                    let name = n.as_str().ok_or_else(|| anyhow!("\"frames\" entries must be strings ({n})"))?;
+                    let name = n
+                        .as_str()
+                        .ok_or_else(|| anyhow!("\"frames\" entries must be strings ({n})"))?;
                     Ok(model.frame_id(name)?)
                 })
                 .collect::<anyhow::Result<_>>()?
@@ -116,8 +146,19 @@ fn eval_line(model: &Model, ws: &mut Workspace, line: &str, all_frames: &[FrameI
         let r = m.rotation;
         let mut block = Map::new();
         block.insert("translation".into(), json!(m.translation.as_slice()));
-        block.insert("rotation".into(), json!((0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect::<Vec<_>>()));
-        for (key, rf) in [("jacobian", ReferenceFrame::LocalWorldAligned), ("jacobian_world", ReferenceFrame::World), ("jacobian_local", ReferenceFrame::Local)] {
+        block.insert(
+            "rotation".into(),
+            json!(
+                (0..3)
+                    .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
+                    .collect::<Vec<_>>()
+            ),
+        );
+        for (key, rf) in [
+            ("jacobian", ReferenceFrame::LocalWorldAligned),
+            ("jacobian_world", ReferenceFrame::World),
+            ("jacobian_local", ReferenceFrame::Local),
+        ] {
             kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
             block.insert(key.into(), rows(&ws.j));
         }
@@ -128,7 +169,10 @@ fn eval_line(model: &Model, ws: &mut Workspace, line: &str, all_frames: &[FrameI
         for &f in &frames {
             let (lin, ang) = kinematics::frame_drift(model, &ws.data, f)?;
             if let Some(Value::Object(block)) = out.get_mut(&model.frames()[f.0].name) {
-                block.insert("jdot_v".into(), json!([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]));
+                block.insert(
+                    "jdot_v".into(),
+                    json!([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]),
+                );
             }
         }
     }

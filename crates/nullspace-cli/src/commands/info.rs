@@ -2,10 +2,10 @@
 
 use crate::format::{finite_or_null, json_rows};
 use crate::model_args::ModelArgs;
-use crate::{emit, Failure, Outcome};
+use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
-use nullspace::model::FrameKind;
 use nullspace::Model;
+use nullspace::model::FrameKind;
 use serde_json::json;
 use std::fmt::Write;
 
@@ -22,7 +22,8 @@ pub struct Args {
 pub fn run(args: Args) -> Outcome {
     let model = args.model.load().map_err(Failure::input)?;
     if args.json {
-        let text = serde_json::to_string_pretty(&info_json(&model, &args.model.model)).map_err(Failure::output)?;
+        let text = serde_json::to_string_pretty(&info_json(&model, &args.model.model))
+            .map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
         emit(&info_text(&model, &args.model.model))
@@ -30,11 +31,19 @@ pub fn run(args: Args) -> Outcome {
 }
 
 fn body_name(model: &Model, b: usize) -> String {
-    model.bodies()[b].links.first().cloned().unwrap_or_else(|| "world".into())
+    model.bodies()[b]
+        .links
+        .first()
+        .cloned()
+        .unwrap_or_else(|| "world".into())
 }
 
 fn axis_text(a: &nalgebra::Vector3<f64>) -> String {
-    for (v, n) in [(nalgebra::Vector3::x(), "x"), (nalgebra::Vector3::y(), "y"), (nalgebra::Vector3::z(), "z")] {
+    for (v, n) in [
+        (nalgebra::Vector3::x(), "x"),
+        (nalgebra::Vector3::y(), "y"),
+        (nalgebra::Vector3::z(), "z"),
+    ] {
         if *a == v {
             return n.into();
         }
@@ -113,7 +122,11 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
 }
 
 fn limit(x: f64) -> String {
-    if x.is_finite() { format!("{x:.4}") } else { "∞".into() }
+    if x.is_finite() {
+        format!("{x:.4}")
+    } else {
+        "∞".into()
+    }
 }
 
 fn info_text(model: &Model, source: &str) -> String {
@@ -135,16 +148,32 @@ fn info_text(model: &Model, source: &str) -> String {
     if !c.is_identity() {
         let _ = writeln!(s, "  joint coordinates θ = T q + θ0, T =");
         for r in 0..c.matrix.nrows() {
-            let row: Vec<String> = (0..c.matrix.ncols()).map(|k| format!("{:>6.2}", c.matrix[(r, k)])).collect();
-            let _ = writeln!(s, "    {:<24} [{} ]  + {:.4}", model.joints()[r].name, row.join(""), c.offset[r]);
+            let row: Vec<String> = (0..c.matrix.ncols())
+                .map(|k| format!("{:>6.2}", c.matrix[(r, k)]))
+                .collect();
+            let _ = writeln!(
+                s,
+                "    {:<24} [{} ]  + {:.4}",
+                model.joints()[r].name,
+                row.join(""),
+                c.offset[r]
+            );
         }
     }
     if !model.parameters().is_empty() {
-        let p: Vec<String> = model.parameters().iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let p: Vec<String> = model
+            .parameters()
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
         let _ = writeln!(s, "  parameters: {}", p.join(", "));
     }
     let _ = writeln!(s, "\njoints (in the order of the joint coordinates θ):");
-    let _ = writeln!(s, "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}", "#", "name", "type", "axis", "lower", "upper", "vel", "effort");
+    let _ = writeln!(
+        s,
+        "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}",
+        "#", "name", "type", "axis", "lower", "upper", "vel", "effort"
+    );
     for (i, j) in model.joints().iter().enumerate() {
         let mut line = format!(
             "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}",
@@ -171,7 +200,16 @@ fn info_text(model: &Model, source: &str) -> String {
             FrameKind::Link => "link",
             FrameKind::Operational => "frame",
         };
-        let _ = writeln!(s, "  {:<28} {:<6} on {:<24} at ({:.4}, {:.4}, {:.4})", f.name, kind, body_name(model, f.body), p.x, p.y, p.z);
+        let _ = writeln!(
+            s,
+            "  {:<28} {:<6} on {:<24} at ({:.4}, {:.4}, {:.4})",
+            f.name,
+            kind,
+            body_name(model, f.body),
+            p.x,
+            p.y,
+            p.z
+        );
     }
     let _ = writeln!(s, "\nbodies:");
     for (b, body) in model.bodies().iter().enumerate() {
@@ -200,7 +238,9 @@ fn tree(model: &Model, b: usize, indent: &str, s: &mut String) {
     if b == 0 {
         let _ = writeln!(s, "  world [{}]", model.bodies()[0].links.join(", "));
     }
-    let children: Vec<usize> = (1..model.n_bodies()).filter(|&c| model.parent(c) == b).collect();
+    let children: Vec<usize> = (1..model.n_bodies())
+        .filter(|&c| model.parent(c) == b)
+        .collect();
     for (k, &c) in children.iter().enumerate() {
         let last = k + 1 == children.len();
         let j = &model.joints()[c - 1];

@@ -33,10 +33,22 @@ pub fn load_description(spec: &str) -> Result<LoadedDescription> {
     if let Some(name) = spec.strip_prefix("builtin:") {
         return crate::builtin::description(name);
     }
-    let text = std::fs::read_to_string(spec).map_err(|source| Error::Io { path: spec.to_string(), source })?;
+    let text = std::fs::read_to_string(spec).map_err(|source| Error::Io {
+        path: spec.to_string(),
+        source,
+    })?;
     let lower = spec.to_ascii_lowercase();
-    let is_urdf = lower.ends_with(".urdf") || lower.ends_with(".xml") || (!lower.ends_with(".toml") && text.trim_start().starts_with('<'));
-    if is_urdf { urdf::parse(&text, spec) } else { toml::parse(&text, spec).map(|description| LoadedDescription { description, notes: Vec::new() }) }
+    let is_urdf = lower.ends_with(".urdf")
+        || lower.ends_with(".xml")
+        || (!lower.ends_with(".toml") && text.trim_start().starts_with('<'));
+    if is_urdf {
+        urdf::parse(&text, spec)
+    } else {
+        toml::parse(&text, spec).map(|description| LoadedDescription {
+            description,
+            notes: Vec::new(),
+        })
+    }
 }
 
 /// Reads and builds a model from `spec` (see [`load_description`]).

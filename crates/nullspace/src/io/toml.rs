@@ -15,7 +15,14 @@ pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
             }
             None => (None, None),
         };
-        Error::Parse { location: Location { source: source.to_string(), line, column }, message: e.message().to_string() }
+        Error::Parse {
+            location: Location {
+                source: source.to_string(),
+                line,
+                column,
+            },
+            message: e.message().to_string(),
+        }
     })?;
     d.source = source.to_string();
     Ok(d)
@@ -23,8 +30,10 @@ pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
 
 /// Writes a description as TOML.
 pub fn to_string(description: &ModelDescription) -> Result<String> {
-    ::toml::to_string(description)
-        .map_err(|e| Error::InvalidArgument { what: "model".into(), message: format!("cannot be written as TOML: {e}") })
+    ::toml::to_string(description).map_err(|e| Error::InvalidArgument {
+        what: "model".into(),
+        message: format!("cannot be written as TOML: {e}"),
+    })
 }
 
 /// Writes a model as TOML: its description with every override applied, so that reading it
@@ -37,6 +46,11 @@ pub fn model_to_string(model: &Model) -> Result<String> {
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map(|s| s.chars().count()).unwrap_or(0) + 1;
+    let column = before
+        .rsplit('\n')
+        .next()
+        .map(|s| s.chars().count())
+        .unwrap_or(0)
+        + 1;
     (line, column)
 }

@@ -33,15 +33,31 @@ impl<'a> Reader<'a> {
     fn error(&self, node: roxmltree::Node, message: String) -> Error {
         let pos = self.doc.text_pos_at(node.range().start);
         Error::Parse {
-            location: Location { source: self.source.to_string(), line: Some(pos.row as usize), column: Some(pos.col as usize) },
+            location: Location {
+                source: self.source.to_string(),
+                line: Some(pos.row as usize),
+                column: Some(pos.col as usize),
+            },
             message,
         }
     }
 
-    fn numbers<const N: usize>(&self, node: roxmltree::Node, attr: &str, what: &str) -> Result<Option<[f64; N]>> {
-        let Some(text) = node.attribute(attr) else { return Ok(None) };
+    fn numbers<const N: usize>(
+        &self,
+        node: roxmltree::Node,
+        attr: &str,
+        what: &str,
+    ) -> Result<Option<[f64; N]>> {
+        let Some(text) = node.attribute(attr) else {
+            return Ok(None);
+        };
         let parts: Vec<&str> = text.split_whitespace().collect();
-        let bad = || self.error(node, format!("{what}: {attr}=\"{text}\" is not {N} number(s)"));
+        let bad = || {
+            self.error(
+                node,
+                format!("{what}: {attr}=\"{text}\" is not {N} number(s)"),
+            )
+        };
         if parts.len() != N {
             return Err(bad());
         }
@@ -67,24 +83,41 @@ impl<'a> Reader<'a> {
     }
 }
 
-fn child<'a, 'input>(node: roxmltree::Node<'a, 'input>, tag: &str) -> Option<roxmltree::Node<'a, 'input>> {
-    node.children().find(|c| c.is_element() && c.tag_name().name() == tag)
+fn child<'a, 'input>(
+    node: roxmltree::Node<'a, 'input>,
+    tag: &str,
+) -> Option<roxmltree::Node<'a, 'input>> {
+    node.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag)
 }
 
 /// Parses URDF text. `source` names it in error messages.
 pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
-    let opts = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
+    let opts = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..Default::default()
+    };
     let doc = roxmltree::Document::parse_with_options(text, opts).map_err(|e| {
         let pos = e.pos();
         Error::Parse {
-            location: Location { source: source.to_string(), line: Some(pos.row as usize), column: Some(pos.col as usize) },
+            location: Location {
+                source: source.to_string(),
+                line: Some(pos.row as usize),
+                column: Some(pos.col as usize),
+            },
             message: format!("malformed XML: {e}"),
         }
     })?;
     let r = Reader { doc: &doc, source };
     let robot = doc.root_element();
     if robot.tag_name().name() != "robot" {
-        return Err(r.error(robot, format!("the root element is <{}>, expected <robot>", robot.tag_name().name())));
+        return Err(r.error(
+            robot,
+            format!(
+                "the root element is <{}>, expected <robot>",
+                robot.tag_name().name()
+            ),
+        ));
     }
     let mut d = ModelDescription::new(robot.attribute("name").unwrap_or("robot"));
     d.source = source.to_string();
@@ -101,12 +134,22 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
     }
     let mut notes = Vec::new();
     if !ignored.is_empty() {
-        notes.push(format!("ignored URDF elements: {}", ignored.into_iter().collect::<Vec<_>>().join(", ")));
+        notes.push(format!(
+            "ignored URDF elements: {}",
+            ignored.into_iter().collect::<Vec<_>>().join(", ")
+        ));
     }
-    Ok(LoadedDescription { description: d, notes })
+    Ok(LoadedDescription {
+        description: d,
+        notes,
+    })
 }
 
-fn parse_link(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>) -> Result<LinkDescription> {
+fn parse_link(
+    r: &Reader,
+    node: roxmltree::Node,
+    ignored: &mut BTreeSet<String>,
+) -> Result<LinkDescription> {
     let name = r.name(node, "link")?;
     let mut link = LinkDescription::new(&name);
     link.line = Some(r.line(node));
@@ -118,12 +161,18 @@ fn parse_link(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>)
                     link.com = r.numbers::<3>(o, "xyz", &what)?.map(vec3);
                     link.inertia_rpy = r.numbers::<3>(o, "rpy", &what)?.map(vec3);
                 }
-                let mass = child(c, "mass").ok_or_else(|| r.error(c, format!("{what} has no <mass>")))?;
-                let m = r.number(mass, "value", &what)?.ok_or_else(|| r.error(mass, format!("{what}: <mass> has no value")))?;
+                let mass =
+                    child(c, "mass").ok_or_else(|| r.error(c, format!("{what} has no <mass>")))?;
+                let m = r
+                    .number(mass, "value", &what)?
+                    .ok_or_else(|| r.error(mass, format!("{what}: <mass> has no value")))?;
                 link.mass = Some(m.into());
                 if let Some(i) = child(c, "inertia") {
                     let mut six = [0.0; 6];
-                    for (k, attr) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
+                    for (k, attr) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+                        .iter()
+                        .enumerate()
+                    {
                         six[k] = r.number(i, attr, &what)?.unwrap_or(0.0);
                     }
                     link.inertia = Some(six.map(Scalar::Number));
@@ -137,7 +186,11 @@ fn parse_link(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>)
     Ok(link)
 }
 
-fn parse_joint(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>) -> Result<JointDescription> {
+fn parse_joint(
+    r: &Reader,
+    node: roxmltree::Node,
+    ignored: &mut BTreeSet<String>,
+) -> Result<JointDescription> {
     let name = r.name(node, "joint")?;
     let what = format!("joint '{name}'");
     let kind = match node.attribute("type") {
@@ -153,7 +206,9 @@ fn parse_joint(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>
     };
     let link_of = |tag: &str| -> Result<String> {
         let c = child(node, tag).ok_or_else(|| r.error(node, format!("{what} has no <{tag}>")))?;
-        c.attribute("link").map(str::to_string).ok_or_else(|| r.error(c, format!("{what}: <{tag}> has no link attribute")))
+        c.attribute("link")
+            .map(str::to_string)
+            .ok_or_else(|| r.error(c, format!("{what}: <{tag}> has no link attribute")))
     };
     let mut j = JointDescription::new(&name, kind, link_of("parent")?, link_of("child")?);
     j.line = Some(r.line(node));
@@ -166,14 +221,23 @@ fn parse_joint(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>
             }
             "axis" => {
                 let a = r.numbers::<3>(c, "xyz", &what)?.unwrap_or([1.0, 0.0, 0.0]);
-                if kind != JointType::Fixed && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-12 {
+                if kind != JointType::Fixed
+                    && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-12
+                {
                     return Err(r.error(c, format!("{what}: zero-length axis")));
                 }
                 j.axis = Some(vec3(a));
             }
             "limit" => {
-                let num = |attr: &str| -> Result<Option<Scalar>> { Ok(r.number(c, attr, &what)?.map(Scalar::Number)) };
-                let mut l = LimitsDescription { lower: num("lower")?, upper: num("upper")?, velocity: num("velocity")?, effort: num("effort")? };
+                let num = |attr: &str| -> Result<Option<Scalar>> {
+                    Ok(r.number(c, attr, &what)?.map(Scalar::Number))
+                };
+                let mut l = LimitsDescription {
+                    lower: num("lower")?,
+                    upper: num("upper")?,
+                    velocity: num("velocity")?,
+                    effort: num("effort")?,
+                };
                 if kind == JointType::Continuous {
                     l.lower = None;
                     l.upper = None;
@@ -181,7 +245,9 @@ fn parse_joint(r: &Reader, node: roxmltree::Node, ignored: &mut BTreeSet<String>
                 j.limits = Some(l);
             }
             "mimic" => {
-                let leader = c.attribute("joint").ok_or_else(|| r.error(c, format!("{what}: <mimic> has no joint attribute")))?;
+                let leader = c
+                    .attribute("joint")
+                    .ok_or_else(|| r.error(c, format!("{what}: <mimic> has no joint attribute")))?;
                 j.mimic = Some(MimicDescription {
                     joint: leader.to_string(),
                     multiplier: r.number(c, "multiplier", &what)?,

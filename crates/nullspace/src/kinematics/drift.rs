@@ -1,14 +1,19 @@
 use super::fk::forward_kinematics_theta;
+use crate::Result;
 use crate::data::Data;
 use crate::error::check_vector;
 use crate::model::{FrameId, Model};
-use crate::Result;
 use nalgebra::Vector3;
 
 /// Forward kinematics, body velocities and the accelerations at zero joint acceleration
 /// (the drift), for `q` and `v` in generalized coordinates. Read the results per frame with
 /// [`frame_velocity`] and [`frame_drift`]. Does not allocate.
-pub fn compute_velocities_and_drift(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+pub fn compute_velocities_and_drift(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<()> {
     check_vector("q", q, model.nq())?;
     check_vector("v", v, model.nv())?;
     model.map_positions(q, &mut data.theta);
@@ -20,7 +25,12 @@ pub fn compute_velocities_and_drift(model: &Model, data: &mut Data, q: &[f64], v
         let a = data.joint_axis_world[b];
         let qd = data.theta_dot[i];
         let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
-        let (wp, vp, dwp, dvp) = (data.angular_velocity[p], data.origin_velocity[p], data.angular_drift[p], data.origin_drift[p]);
+        let (wp, vp, dwp, dvp) = (
+            data.angular_velocity[p],
+            data.origin_velocity[p],
+            data.angular_drift[p],
+            data.origin_drift[p],
+        );
         let wxr = wp.cross(&r);
         let mut w = wp;
         let mut v = vp + wxr;
@@ -44,7 +54,11 @@ pub fn compute_velocities_and_drift(model: &Model, data: &mut Data, q: &[f64], v
 
 /// `(ṗ, ω)` of a frame origin in world axes (LOCAL_WORLD_ALIGNED), from the last
 /// [`compute_velocities_and_drift`].
-pub fn frame_velocity(model: &Model, data: &Data, frame: FrameId) -> Result<(Vector3<f64>, Vector3<f64>)> {
+pub fn frame_velocity(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+) -> Result<(Vector3<f64>, Vector3<f64>)> {
     let f = model.frame(frame)?;
     let b = f.body;
     let r = data.world_from_body[b].rotation * f.body_from_frame.translation;
@@ -55,10 +69,17 @@ pub fn frame_velocity(model: &Model, data: &Data, frame: FrameId) -> Result<(Vec
 /// The drift `J̇(q, q̇) q̇` of a frame, `(linear, angular)` in world axes
 /// (LOCAL_WORLD_ALIGNED): the classical acceleration of the frame origin and the angular
 /// acceleration when `q̈ = 0`. From the last [`compute_velocities_and_drift`].
-pub fn frame_drift(model: &Model, data: &Data, frame: FrameId) -> Result<(Vector3<f64>, Vector3<f64>)> {
+pub fn frame_drift(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+) -> Result<(Vector3<f64>, Vector3<f64>)> {
     let f = model.frame(frame)?;
     let b = f.body;
     let r = data.world_from_body[b].rotation * f.body_from_frame.translation;
     let (w, dw) = (data.angular_velocity[b], data.angular_drift[b]);
-    Ok((data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r)), dw))
+    Ok((
+        data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r)),
+        dw,
+    ))
 }

@@ -1,9 +1,9 @@
+use crate::Result;
 use crate::data::Data;
 use crate::error::check_vector;
 use crate::model::{AxisKind, FrameId, Joint, JointKind, Model};
 use crate::spatial::transform::{mul_mm, mul_mv};
-use crate::spatial::{rotation_about_axis, sin_cos, Transform};
-use crate::Result;
+use crate::spatial::{Transform, rotation_about_axis, sin_cos};
 
 /// Placements of every body for the generalized coordinates `q` (length `nq`).
 /// Results: [`Data::body_placements`]. Does not allocate.

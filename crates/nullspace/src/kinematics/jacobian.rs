@@ -1,5 +1,5 @@
-use super::fk::forward_kinematics_theta;
 use super::ReferenceFrame;
+use super::fk::forward_kinematics_theta;
 use crate::data::Data;
 use crate::error::check_vector;
 use crate::model::{FrameId, Model};
@@ -62,10 +62,24 @@ pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
 /// // the exam's J1 in absolute angles: first row (−sin q1, −sin q2, −sin q3)
 /// assert!((j[(0, 1)] + 1.2f64.sin()).abs() < 1e-12);
 /// ```
-pub fn frame_jacobian(model: &Model, data: &mut Data, frame: FrameId, reference: ReferenceFrame, out: &mut Matrix6xX<f64>) -> Result<()> {
+pub fn frame_jacobian(
+    model: &Model,
+    data: &mut Data,
+    frame: FrameId,
+    reference: ReferenceFrame,
+    out: &mut Matrix6xX<f64>,
+) -> Result<()> {
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
-    jacobian_at(model, data, f.body, &placement.translation, &placement.rotation, reference, out)
+    jacobian_at(
+        model,
+        data,
+        f.body,
+        &placement.translation,
+        &placement.rotation,
+        reference,
+        out,
+    )
 }
 
 /// The 6×nv Jacobian of a point given in a frame's coordinates (`point` in m): linear rows
@@ -95,10 +109,18 @@ fn jacobian_at(
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
     if out.ncols() != model.nv() {
-        return Err(Error::Dimension { what: "Jacobian columns".into(), expected: model.nv(), got: out.ncols() });
+        return Err(Error::Dimension {
+            what: "Jacobian columns".into(),
+            expected: model.nv(),
+            got: out.ncols(),
+        });
     }
     let identity = model.coordinates.identity;
-    let target: &mut Matrix6xX<f64> = if identity { out } else { &mut data.jacobian_theta };
+    let target: &mut Matrix6xX<f64> = if identity {
+        out
+    } else {
+        &mut data.jacobian_theta
+    };
     target.fill(0.0);
     let rt = rotation.transpose();
     let mut b = body;
@@ -127,7 +149,27 @@ fn jacobian_at(
         b = model.joints[i].parent;
     }
     if !identity {
-        out.gemm(1.0, &data.jacobian_theta, &model.coordinates.matrix, 0.0);
+        times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);
     }
     Ok(())
+}
+
+/// `out = j_theta · T` (J_q = J_θ T), skipping the zeros of T; no allocation (nalgebra's
+/// `gemm` may allocate packing buffers).
+#[inline]
+pub(crate) fn times_coordinate_map(
+    j_theta: &Matrix6xX<f64>,
+    t: &nalgebra::DMatrix<f64>,
+    out: &mut Matrix6xX<f64>,
+) {
+    out.fill(0.0);
+    for c in 0..t.ncols() {
+        let mut dst = out.column_mut(c);
+        for k in 0..t.nrows() {
+            let w = t[(k, c)];
+            if w != 0.0 {
+                dst.axpy(w, &j_theta.column(k), 1.0);
+            }
+        }
+    }
 }

@@ -5,7 +5,7 @@
 use super::description::*;
 use super::*;
 use crate::expr::{EvalError, Expr};
-use crate::spatial::{rotation_about_axis, SpatialInertia, Transform};
+use crate::spatial::{SpatialInertia, Transform, rotation_about_axis};
 use std::collections::{BTreeMap, HashMap};
 
 struct Ctx<'a> {
@@ -21,7 +21,10 @@ fn element(kind: &str, name: &str, line: Option<usize>) -> String {
 }
 
 fn invalid(element: String, message: impl Into<String>) -> Error {
-    Error::InvalidModel { element, message: message.into() }
+    Error::InvalidModel {
+        element,
+        message: message.into(),
+    }
 }
 
 impl Ctx<'_> {
@@ -45,24 +48,40 @@ impl Ctx<'_> {
                             }
                         ),
                     ),
-                    EvalError::NotFinite => invalid(element(), format!("{field} = \"{text}\" is not finite")),
+                    EvalError::NotFinite => {
+                        invalid(element(), format!("{field} = \"{text}\" is not finite"))
+                    }
                 })?
             }
         };
         if !value.is_finite() {
-            return Err(invalid(element(), format!("{field} is not finite ({value})")));
+            return Err(invalid(
+                element(),
+                format!("{field} is not finite ({value})"),
+            ));
         }
         Ok(value)
     }
 
-    fn opt(&self, s: &Option<Scalar>, default: f64, element: &dyn Fn() -> String, field: &str) -> Result<f64> {
+    fn opt(
+        &self,
+        s: &Option<Scalar>,
+        default: f64,
+        element: &dyn Fn() -> String,
+        field: &str,
+    ) -> Result<f64> {
         match s {
             Some(s) => self.scalar(s, element, field),
             None => Ok(default),
         }
     }
 
-    fn vec3(&self, v: &Option<Vec3>, element: &dyn Fn() -> String, field: &str) -> Result<[f64; 3]> {
+    fn vec3(
+        &self,
+        v: &Option<Vec3>,
+        element: &dyn Fn() -> String,
+        field: &str,
+    ) -> Result<[f64; 3]> {
         let mut out = [0.0; 3];
         if let Some(v) = v {
             for (i, s) in v.iter().enumerate() {
@@ -89,7 +108,11 @@ struct ResolvedJoint {
 }
 
 pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
-    let source = if desc.source.is_empty() { desc.name.as_str() } else { desc.source.as_str() };
+    let source = if desc.source.is_empty() {
+        desc.name.as_str()
+    } else {
+        desc.source.as_str()
+    };
     if desc.format != FORMAT {
         return Err(Error::Parse {
             location: crate::error::Location::source(source),
@@ -99,18 +122,33 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     if desc.version != VERSION {
         return Err(Error::Parse {
             location: crate::error::Location::source(source),
-            message: format!("version = {}: this nullspace reads version {VERSION}", desc.version),
+            message: format!(
+                "version = {}: this nullspace reads version {VERSION}",
+                desc.version
+            ),
         });
     }
     for (k, v) in &desc.parameters {
         if !v.is_finite() {
-            return Err(invalid(format!("parameter '{k}'"), format!("value {v} is not finite")));
+            return Err(invalid(
+                format!("parameter '{k}'"),
+                format!("value {v} is not finite"),
+            ));
         }
-        if Expr::parse(k).map(|e| e.names() != vec![k.clone()]).unwrap_or(true) {
-            return Err(invalid(format!("parameter '{k}'"), "a parameter name must be an identifier (letters, digits, _)"));
+        if Expr::parse(k)
+            .map(|e| e.names() != vec![k.clone()])
+            .unwrap_or(true)
+        {
+            return Err(invalid(
+                format!("parameter '{k}'"),
+                "a parameter name must be an identifier (letters, digits, _)",
+            ));
         }
     }
-    let ctx = Ctx { params: &desc.parameters, source };
+    let ctx = Ctx {
+        params: &desc.parameters,
+        source,
+    };
     let mut notes = Vec::new();
 
     // ---- the planar shorthand expands into links, joints and frames
@@ -153,9 +191,11 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             }
         }
         let inertia = SpatialInertia::from_urdf(mass, &Transform::from_xyz_rpy(com, rpy), six);
-        inertia
-            .validate()
-            .map_err(|reason| Error::InvalidInertia { link: l.name.clone(), line: l.line, reason })?;
+        inertia.validate().map_err(|reason| Error::InvalidInertia {
+            link: l.name.clone(),
+            line: l.line,
+            reason,
+        })?;
         link_inertia.push(inertia);
     }
 
@@ -178,7 +218,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             .get(j.child.as_str())
             .ok_or_else(|| invalid(el(), format!("child link '{}' does not exist", j.child)))?;
         if parent == child {
-            return Err(invalid(el(), format!("link '{}' is its own parent", j.parent)));
+            return Err(invalid(
+                el(),
+                format!("link '{}' is its own parent", j.parent),
+            ));
         }
         if let Some(other) = parent_joint_of_link[child] {
             return Err(invalid(
@@ -198,9 +241,16 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         };
         let norm = axis.norm();
         if j.kind != JointType::Fixed && norm < 1e-12 {
-            return Err(invalid(el(), format!("zero-length axis [{}, {}, {}]", axis.x, axis.y, axis.z)));
+            return Err(invalid(
+                el(),
+                format!("zero-length axis [{}, {}, {}]", axis.x, axis.y, axis.z),
+            ));
         }
-        let axis = if norm > 0.0 { axis / norm } else { Vector3::x() };
+        let axis = if norm > 0.0 {
+            axis / norm
+        } else {
+            Vector3::x()
+        };
         let mut limits = JointLimits::default();
         if let Some(l) = &j.limits {
             limits.lower = ctx.opt(&l.lower, f64::NEG_INFINITY, &el, "limits.lower")?;
@@ -208,10 +258,19 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             limits.velocity = ctx.opt(&l.velocity, f64::INFINITY, &el, "limits.velocity")?;
             limits.effort = ctx.opt(&l.effort, f64::INFINITY, &el, "limits.effort")?;
             if limits.lower > limits.upper {
-                return Err(invalid(el(), format!("lower limit {} is above upper limit {}", limits.lower, limits.upper)));
+                return Err(invalid(
+                    el(),
+                    format!(
+                        "lower limit {} is above upper limit {}",
+                        limits.lower, limits.upper
+                    ),
+                ));
             }
             if limits.velocity < 0.0 || limits.effort < 0.0 {
-                return Err(invalid(el(), "velocity and effort limits must not be negative"));
+                return Err(invalid(
+                    el(),
+                    "velocity and effort limits must not be negative",
+                ));
             }
         }
         if j.kind == JointType::Continuous {
@@ -222,7 +281,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         let damping = ctx.opt(&j.damping, 0.0, &el, "damping")?;
         let friction = ctx.opt(&j.friction, 0.0, &el, "friction")?;
         if armature < 0.0 || damping < 0.0 || friction < 0.0 {
-            return Err(invalid(el(), "armature, damping and friction must not be negative"));
+            return Err(invalid(
+                el(),
+                "armature, damping and friction must not be negative",
+            ));
         }
         let mimic = match &j.mimic {
             Some(m) => {
@@ -251,7 +313,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     }
     // a mimic of a missing or fixed joint is loaded as an independent joint, with a note
     for ji in 0..joints.len() {
-        let Some((leader, _, _)) = joints[ji].mimic.clone() else { continue };
+        let Some((leader, _, _)) = joints[ji].mimic.clone() else {
+            continue;
+        };
         let problem = match joint_names.get(leader.as_str()) {
             None => Some("does not exist"),
             Some(&li) if joints[li].kind == JointType::Fixed => Some("is fixed"),
@@ -270,13 +334,22 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     // ---- locks: a locked joint becomes fixed at its value; mimic groups lock together
     let mut lock_values: BTreeMap<usize, f64> = BTreeMap::new();
     for (name, value) in &desc.locked {
-        let ji = *joint_names.get(name.as_str()).ok_or_else(|| Error::UnknownName {
-            kind: "joint",
-            name: name.clone(),
-            known: joints.iter().filter(|j| j.kind != JointType::Fixed).map(|j| j.name.clone()).collect(),
-        })?;
+        let ji = *joint_names
+            .get(name.as_str())
+            .ok_or_else(|| Error::UnknownName {
+                kind: "joint",
+                name: name.clone(),
+                known: joints
+                    .iter()
+                    .filter(|j| j.kind != JointType::Fixed)
+                    .map(|j| j.name.clone())
+                    .collect(),
+            })?;
         if !value.is_finite() {
-            return Err(invalid(element("joint", name, joints[ji].line), format!("lock value {value} is not finite")));
+            return Err(invalid(
+                element("joint", name, joints[ji].line),
+                format!("lock value {value} is not finite"),
+            ));
         }
         lock_values.insert(ji, *value);
     }
@@ -289,7 +362,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 if *mult != 0.0 && !lock_values.contains_key(&li) {
                     let lv = (value - off) / mult;
                     lock_values.insert(li, lv);
-                    notes.push(format!("locking '{}' also locks its mimic leader '{}' at {lv}", joints[ji].name, leader));
+                    notes.push(format!(
+                        "locking '{}' also locks its mimic leader '{}' at {lv}",
+                        joints[ji].name, leader
+                    ));
                 }
                 lock_values.get(&li).copied().map(|v| (li, v))
             }
@@ -300,7 +376,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 if let Some((leader, mult, off)) = &f.mimic {
                     if joint_names[leader.as_str()] == li && !lock_values.contains_key(&fi) {
                         lock_values.insert(fi, mult * lv + off);
-                        notes.push(format!("locking '{}' also locks '{}', which mimics it", joints[li].name, f.name));
+                        notes.push(format!(
+                            "locking '{}' also locks '{}', which mimics it",
+                            joints[li].name, f.name
+                        ));
                     }
                 }
             }
@@ -321,18 +400,28 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     }
 
     // ---- the tree: one root, no loops
-    let roots: Vec<usize> = (0..link_descs.len()).filter(|&l| parent_joint_of_link[l].is_none()).collect();
+    let roots: Vec<usize> = (0..link_descs.len())
+        .filter(|&l| parent_joint_of_link[l].is_none())
+        .collect();
     let root = match roots.as_slice() {
         [r] => *r,
-        [] => return Err(invalid(format!("model '{}'", desc.name), "no root link: every link has a parent joint, so the joints form a loop")),
+        [] => {
+            return Err(invalid(
+                format!("model '{}'", desc.name),
+                "no root link: every link has a parent joint, so the joints form a loop",
+            ));
+        }
         many => {
             return Err(invalid(
                 format!("model '{}'", desc.name),
                 format!(
                     "several links have no parent joint ({}): a fixed-base tree has exactly one root link",
-                    many.iter().map(|&l| format!("'{}'", link_descs[l].name)).collect::<Vec<_>>().join(", ")
+                    many.iter()
+                        .map(|&l| format!("'{}'", link_descs[l].name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
-            ))
+            ));
         }
     };
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); link_descs.len()];
@@ -354,7 +443,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         for &ji in children[l].iter().rev() {
             let j = &joints[ji];
             if link_body[j.child] != usize::MAX {
-                return Err(invalid(element("joint", &j.name, j.line), "closes a loop in the tree"));
+                return Err(invalid(
+                    element("joint", &j.name, j.line),
+                    "closes a loop in the tree",
+                ));
             }
             link_body[j.child] = 0;
             stack.push(j.child);
@@ -413,12 +505,20 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     if let Some(l) = (0..link_descs.len()).find(|&l| link_body[l] == usize::MAX) {
         return Err(invalid(
             element("link", &link_descs[l].name, link_descs[l].line),
-            format!("is not connected to the root link '{}': its parent joints form a loop", link_descs[root].name),
+            format!(
+                "is not connected to the root link '{}': its parent joints form a loop",
+                link_descs[root].name
+            ),
         ));
     }
 
     // ---- bodies and their merged inertias
-    let mut bodies: Vec<Body> = (0..=out_joints.len()).map(|_| Body { inertia: SpatialInertia::zero(), links: Vec::new() }).collect();
+    let mut bodies: Vec<Body> = (0..=out_joints.len())
+        .map(|_| Body {
+            inertia: SpatialInertia::zero(),
+            links: Vec::new(),
+        })
+        .collect();
     for &l in &link_order {
         let b = link_body[l];
         let i = link_inertia[l].transformed(&body_from_link[l]);
@@ -427,7 +527,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     }
     let merged = joints.iter().filter(|j| j.kind == JointType::Fixed).count();
     if merged > 0 {
-        notes.push(format!("{merged} fixed (or locked) joint(s) merged into their parent bodies"));
+        notes.push(format!(
+            "{merged} fixed (or locked) joint(s) merged into their parent bodies"
+        ));
     }
 
     // ---- frames: every link, then the named frames
@@ -447,7 +549,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         if frame_names.insert(f.name.clone(), ()).is_some() {
             return Err(invalid(el(), "duplicate frame name (links are frames too)"));
         }
-        let l = *link_index.get(f.parent.as_str()).ok_or_else(|| invalid(el(), format!("parent link '{}' does not exist", f.parent)))?;
+        let l = *link_index
+            .get(f.parent.as_str())
+            .ok_or_else(|| invalid(el(), format!("parent link '{}' does not exist", f.parent)))?;
         let xyz = ctx.vec3(&f.xyz, &el, "xyz")?;
         let rpy = ctx.vec3(&f.rpy, &el, "rpy")?;
         frames.push(Frame {
@@ -460,7 +564,11 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
 
     // ---- mimic couplings: θ = M φ + m0 over the independent joints φ
     let n_theta = out_joints.len();
-    let theta_of_src: HashMap<usize, usize> = out_joint_src.iter().enumerate().map(|(t, &s)| (s, t)).collect();
+    let theta_of_src: HashMap<usize, usize> = out_joint_src
+        .iter()
+        .enumerate()
+        .map(|(t, &s)| (s, t))
+        .collect();
     let mut mimics: Vec<Option<(usize, f64, f64)>> = vec![None; n_theta];
     for (t, &src) in out_joint_src.iter().enumerate() {
         // follow the chain of leaders to an independent joint
@@ -475,19 +583,29 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             cur = li;
             steps += 1;
             if steps > joints.len() {
-                return Err(invalid(element("joint", &joints[src].name, joints[src].line), "mimic couplings form a cycle"));
+                return Err(invalid(
+                    element("joint", &joints[src].name, joints[src].line),
+                    "mimic couplings form a cycle",
+                ));
             }
         }
         if cur != src {
             let leader_theta = *theta_of_src.get(&cur).ok_or_else(|| {
-                invalid(element("joint", &joints[src].name, joints[src].line), "mimics a joint that is not movable")
+                invalid(
+                    element("joint", &joints[src].name, joints[src].line),
+                    "mimics a joint that is not movable",
+                )
             })?;
             mimics[t] = Some((leader_theta, mult, off));
         }
     }
     let independent: Vec<usize> = (0..n_theta).filter(|&t| mimics[t].is_none()).collect();
     let n_phi = independent.len();
-    let phi_of_theta: HashMap<usize, usize> = independent.iter().enumerate().map(|(p, &t)| (t, p)).collect();
+    let phi_of_theta: HashMap<usize, usize> = independent
+        .iter()
+        .enumerate()
+        .map(|(p, &t)| (t, p))
+        .collect();
     let mut m = DMatrix::zeros(n_theta, n_phi);
     let mut m0 = DVector::zeros(n_theta);
     for t in 0..n_theta {
@@ -500,56 +618,104 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         }
     }
     if mimics.iter().any(Option::is_some) {
-        let names: Vec<&str> = (0..n_theta).filter(|&t| mimics[t].is_some()).map(|t| out_joints[t].name.as_str()).collect();
-        notes.push(format!("mimic joint(s) {} follow their leaders and are not in q", names.join(", ")));
+        let names: Vec<&str> = (0..n_theta)
+            .filter(|&t| mimics[t].is_some())
+            .map(|t| out_joints[t].name.as_str())
+            .collect();
+        notes.push(format!(
+            "mimic joint(s) {} follow their leaders and are not in q",
+            names.join(", ")
+        ));
     }
 
     // ---- user coordinates φ = T_u q + φ0
-    let phi_names: Vec<String> = independent.iter().map(|&t| out_joints[t].name.clone()).collect();
-    let (kind, names, tu, phi0): (&'static str, Vec<String>, DMatrix<f64>, DVector<f64>) = match &desc.coordinates {
-        None => ("joint", phi_names, DMatrix::identity(n_phi, n_phi), DVector::zeros(n_phi)),
-        Some(CoordinatesDescription::Named(n)) if n == "joint" => {
-            ("joint", phi_names, DMatrix::identity(n_phi, n_phi), DVector::zeros(n_phi))
-        }
-        Some(CoordinatesDescription::Named(n)) if n == "absolute" => {
-            let tu = absolute_map(&out_joints, &independent, &bodies_world_axes(&out_joints))?;
-            ("absolute", phi_names, tu, DVector::zeros(n_phi))
-        }
-        Some(CoordinatesDescription::Named(n)) => {
-            return Err(invalid("coordinates".into(), format!("\"{n}\": expected \"joint\", \"absolute\" or a map table")))
-        }
-        Some(CoordinatesDescription::Map(map)) => {
-            let nq = map.names.len();
-            if map.matrix.len() != n_phi {
-                return Err(Error::Dimension { what: "coordinates.matrix rows (one per independent joint)".into(), expected: n_phi, got: map.matrix.len() });
+    let phi_names: Vec<String> = independent
+        .iter()
+        .map(|&t| out_joints[t].name.clone())
+        .collect();
+    let (kind, names, tu, phi0): (&'static str, Vec<String>, DMatrix<f64>, DVector<f64>) =
+        match &desc.coordinates {
+            None => (
+                "joint",
+                phi_names,
+                DMatrix::identity(n_phi, n_phi),
+                DVector::zeros(n_phi),
+            ),
+            Some(CoordinatesDescription::Named(n)) if n == "joint" => (
+                "joint",
+                phi_names,
+                DMatrix::identity(n_phi, n_phi),
+                DVector::zeros(n_phi),
+            ),
+            Some(CoordinatesDescription::Named(n)) if n == "absolute" => {
+                let tu = absolute_map(&out_joints, &independent, &bodies_world_axes(&out_joints))?;
+                ("absolute", phi_names, tu, DVector::zeros(n_phi))
             }
-            let mut tu = DMatrix::zeros(n_phi, nq);
-            for (r, row) in map.matrix.iter().enumerate() {
-                if row.len() != nq {
-                    return Err(Error::Dimension { what: format!("coordinates.matrix row {r} (one per name)"), expected: nq, got: row.len() });
+            Some(CoordinatesDescription::Named(n)) => {
+                return Err(invalid(
+                    "coordinates".into(),
+                    format!("\"{n}\": expected \"joint\", \"absolute\" or a map table"),
+                ));
+            }
+            Some(CoordinatesDescription::Map(map)) => {
+                let nq = map.names.len();
+                if map.matrix.len() != n_phi {
+                    return Err(Error::Dimension {
+                        what: "coordinates.matrix rows (one per independent joint)".into(),
+                        expected: n_phi,
+                        got: map.matrix.len(),
+                    });
                 }
-                for (c, x) in row.iter().enumerate() {
-                    if !x.is_finite() {
-                        return Err(invalid("coordinates".into(), format!("matrix[{r}][{c}] is not finite")));
+                let mut tu = DMatrix::zeros(n_phi, nq);
+                for (r, row) in map.matrix.iter().enumerate() {
+                    if row.len() != nq {
+                        return Err(Error::Dimension {
+                            what: format!("coordinates.matrix row {r} (one per name)"),
+                            expected: nq,
+                            got: row.len(),
+                        });
                     }
-                    tu[(r, c)] = *x;
+                    for (c, x) in row.iter().enumerate() {
+                        if !x.is_finite() {
+                            return Err(invalid(
+                                "coordinates".into(),
+                                format!("matrix[{r}][{c}] is not finite"),
+                            ));
+                        }
+                        tu[(r, c)] = *x;
+                    }
                 }
+                let phi0 = match &map.offset {
+                    None => DVector::zeros(n_phi),
+                    Some(o) if o.len() == n_phi => DVector::from_column_slice(o),
+                    Some(o) => {
+                        return Err(Error::Dimension {
+                            what: "coordinates.offset".into(),
+                            expected: n_phi,
+                            got: o.len(),
+                        });
+                    }
+                };
+                ("custom", map.names.clone(), tu, phi0)
             }
-            let phi0 = match &map.offset {
-                None => DVector::zeros(n_phi),
-                Some(o) if o.len() == n_phi => DVector::from_column_slice(o),
-                Some(o) => return Err(Error::Dimension { what: "coordinates.offset".into(), expected: n_phi, got: o.len() }),
-            };
-            ("custom", map.names.clone(), tu, phi0)
-        }
-    };
+        };
     let matrix = &m * &tu;
     let offset = &m * &phi0 + &m0;
-    let identity = matrix.nrows() == matrix.ncols() && matrix == DMatrix::identity(n_theta, n_theta) && offset.iter().all(|x| *x == 0.0);
-    let coordinates = CoordinateMap { names, matrix, offset, kind, identity };
+    let identity = matrix.nrows() == matrix.ncols()
+        && matrix == DMatrix::identity(n_theta, n_theta)
+        && offset.iter().all(|x| *x == 0.0);
+    let coordinates = CoordinateMap {
+        names,
+        matrix,
+        offset,
+        kind,
+        identity,
+    };
 
     let gravity = match &desc.gravity {
-        Some(g) => Vector3::from(ctx.vec3(&Some(g.clone()), &|| "gravity".to_string(), "gravity")?),
+        Some(g) => {
+            Vector3::from(ctx.vec3(&Some(g.clone()), &|| "gravity".to_string(), "gravity")?)
+        }
         None => Vector3::new(0.0, 0.0, -9.81),
     };
 
@@ -584,10 +750,18 @@ fn bodies_world_axes(joints: &[Joint]) -> Vec<Vector3<f64>> {
 /// angle is the sum of the joint angles of the revolute joints from the base to it, so
 /// θ_i = q_i − q_k with k its nearest revolute ancestor; prismatic joints keep their
 /// coordinate. Needs every revolute axis parallel (same direction) at θ = 0.
-fn absolute_map(joints: &[Joint], independent: &[usize], world_axes: &[Vector3<f64>]) -> Result<DMatrix<f64>> {
+fn absolute_map(
+    joints: &[Joint],
+    independent: &[usize],
+    world_axes: &[Vector3<f64>],
+) -> Result<DMatrix<f64>> {
     let n = independent.len();
     let mut t = DMatrix::identity(n, n);
-    let phi_of: HashMap<usize, usize> = independent.iter().enumerate().map(|(p, &i)| (i, p)).collect();
+    let phi_of: HashMap<usize, usize> = independent
+        .iter()
+        .enumerate()
+        .map(|(p, &i)| (i, p))
+        .collect();
     let mut reference: Option<(usize, Vector3<f64>)> = None;
     for (p, &i) in independent.iter().enumerate() {
         let j = &joints[i];
@@ -622,8 +796,11 @@ fn absolute_map(joints: &[Joint], independent: &[usize], world_axes: &[Vector3<f
                     None => {
                         return Err(invalid(
                             "coordinates = \"absolute\"".into(),
-                            format!("joint '{}' follows the mimic joint '{}'; absolute angles are not defined", j.name, joints[anc].name),
-                        ))
+                            format!(
+                                "joint '{}' follows the mimic joint '{}'; absolute angles are not defined",
+                                j.name, joints[anc].name
+                            ),
+                        ));
                     }
                 }
             }

@@ -45,7 +45,11 @@ pub type Vec3 = [Scalar; 3];
 
 /// Converts three numbers to a [`Vec3`].
 pub fn vec3(v: [f64; 3]) -> Vec3 {
-    [Scalar::Number(v[0]), Scalar::Number(v[1]), Scalar::Number(v[2])]
+    [
+        Scalar::Number(v[0]),
+        Scalar::Number(v[1]),
+        Scalar::Number(v[2]),
+    ]
 }
 
 /// A whole robot.
@@ -136,7 +140,11 @@ impl ModelDescription {
     /// Changes the value of an existing parameter (what `--param NAME=VALUE` does).
     pub fn set_parameter(&mut self, name: &str, value: f64) -> crate::Result<()> {
         if !value.is_finite() {
-            return Err(crate::Error::NonFinite { what: format!("parameter {name}"), index: 0, value });
+            return Err(crate::Error::NonFinite {
+                what: format!("parameter {name}"),
+                index: 0,
+                value,
+            });
         }
         match self.parameters.get_mut(name) {
             Some(v) => {
@@ -235,7 +243,10 @@ pub struct LinkDescription {
 impl LinkDescription {
     /// A massless link.
     pub fn new(name: impl Into<String>) -> Self {
-        LinkDescription { name: name.into(), ..Default::default() }
+        LinkDescription {
+            name: name.into(),
+            ..Default::default()
+        }
     }
 
     /// Sets the inertial parameters: mass, COM and inertia `[ixx, ixy, ixz, iyy, iyz, izz]`
@@ -306,7 +317,12 @@ pub struct JointDescription {
 
 impl JointDescription {
     /// A joint of `kind` from `parent` to `child`, at the parent's origin, axis x.
-    pub fn new(name: impl Into<String>, kind: JointType, parent: impl Into<String>, child: impl Into<String>) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        kind: JointType,
+        parent: impl Into<String>,
+        child: impl Into<String>,
+    ) -> Self {
         JointDescription {
             name: name.into(),
             kind,
@@ -398,7 +414,12 @@ pub struct FrameDescription {
 impl FrameDescription {
     /// A frame at `xyz` in link `parent`, axes aligned with the link.
     pub fn new(name: impl Into<String>, parent: impl Into<String>, xyz: [f64; 3]) -> Self {
-        FrameDescription { name: name.into(), parent: parent.into(), xyz: Some(vec3(xyz)), rpy: None }
+        FrameDescription {
+            name: name.into(),
+            parent: parent.into(),
+            xyz: Some(vec3(xyz)),
+            rpy: None,
+        }
     }
 }
 

@@ -79,7 +79,12 @@ pub struct JointLimits {
 
 impl Default for JointLimits {
     fn default() -> Self {
-        JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: f64::INFINITY, effort: f64::INFINITY }
+        JointLimits {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            effort: f64::INFINITY,
+        }
     }
 }
 
@@ -233,28 +238,39 @@ impl Model {
 
     /// The frame with this name.
     pub fn frame_id(&self, name: &str) -> Result<FrameId> {
-        self.frames.iter().position(|f| f.name == name).map(FrameId).ok_or_else(|| Error::UnknownName {
-            kind: "frame",
-            name: name.to_string(),
-            known: self.frames.iter().map(|f| f.name.clone()).collect(),
-        })
+        self.frames
+            .iter()
+            .position(|f| f.name == name)
+            .map(FrameId)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "frame",
+                name: name.to_string(),
+                known: self.frames.iter().map(|f| f.name.clone()).collect(),
+            })
     }
 
     /// The frame at `id`.
     pub fn frame(&self, id: FrameId) -> Result<&Frame> {
         self.frames.get(id.0).ok_or_else(|| Error::InvalidArgument {
             what: "frame id".into(),
-            message: format!("{} is out of range (the model has {} frames)", id.0, self.frames.len()),
+            message: format!(
+                "{} is out of range (the model has {} frames)",
+                id.0,
+                self.frames.len()
+            ),
         })
     }
 
     /// The index (into [`Model::joints`]) of the joint with this name.
     pub fn joint_index(&self, name: &str) -> Result<usize> {
-        self.joints.iter().position(|j| j.name == name).ok_or_else(|| Error::UnknownName {
-            kind: "joint",
-            name: name.to_string(),
-            known: self.joints.iter().map(|j| j.name.clone()).collect(),
-        })
+        self.joints
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "joint",
+                name: name.to_string(),
+                known: self.joints.iter().map(|j| j.name.clone()).collect(),
+            })
     }
 
     /// Gravity in the world frame, m/s².
@@ -303,7 +319,11 @@ impl Model {
     pub fn joint_positions(&self, q: &[f64], theta: &mut [f64]) -> Result<()> {
         crate::error::check_vector("q", q, self.nq())?;
         if theta.len() != self.n_joints() {
-            return Err(Error::Dimension { what: "theta".into(), expected: self.n_joints(), got: theta.len() });
+            return Err(Error::Dimension {
+                what: "theta".into(),
+                expected: self.n_joints(),
+                got: theta.len(),
+            });
         }
         self.map_positions(q, theta);
         Ok(())
@@ -337,14 +357,28 @@ impl Model {
     /// coordinates. Without an identity coordinate map, every q is drawn from [−π, π].
     pub fn random_configuration(&self, rng: &mut crate::rng::SplitMix64) -> Vec<f64> {
         if !self.coordinates.identity {
-            return (0..self.nq()).map(|_| rng.uniform(-std::f64::consts::PI, std::f64::consts::PI)).collect();
+            return (0..self.nq())
+                .map(|_| rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+                .collect();
         }
         self.joints
             .iter()
             .map(|j| {
-                let (lo, hi) = if j.kind.is_rotational() { (-std::f64::consts::PI, std::f64::consts::PI) } else { (-1.0, 1.0) };
-                let lo = if j.limits.lower.is_finite() { j.limits.lower.max(lo) } else { lo };
-                let hi = if j.limits.upper.is_finite() { j.limits.upper.min(hi) } else { hi };
+                let (lo, hi) = if j.kind.is_rotational() {
+                    (-std::f64::consts::PI, std::f64::consts::PI)
+                } else {
+                    (-1.0, 1.0)
+                };
+                let lo = if j.limits.lower.is_finite() {
+                    j.limits.lower.max(lo)
+                } else {
+                    lo
+                };
+                let hi = if j.limits.upper.is_finite() {
+                    j.limits.upper.min(hi)
+                } else {
+                    hi
+                };
                 if hi > lo { rng.uniform(lo, hi) } else { lo }
             })
             .collect()

@@ -24,9 +24,17 @@ use crate::{Error, Result};
 pub fn planar_chain(joints: &str, lengths: &[f64]) -> Result<ModelDescription> {
     let kinds: Vec<char> = joints.chars().collect();
     if kinds.len() != lengths.len() {
-        return Err(Error::Dimension { what: format!("link lengths of the planar chain '{joints}'"), expected: kinds.len(), got: lengths.len() });
+        return Err(Error::Dimension {
+            what: format!("link lengths of the planar chain '{joints}'"),
+            expected: kinds.len(),
+            got: lengths.len(),
+        });
     }
-    let links = kinds.iter().zip(lengths).map(|(k, l)| PlanarLinkDescription::new(&k.to_string(), *l)).collect();
+    let links = kinds
+        .iter()
+        .zip(lengths)
+        .map(|(k, l)| PlanarLinkDescription::new(&k.to_string(), *l))
+        .collect();
     let mut d = ModelDescription::new(format!("planar_{}", joints.to_lowercase()));
     d.planar = Some(PlanarDescription { links });
     Ok(d)
@@ -40,9 +48,18 @@ fn half(s: &Scalar) -> Scalar {
 }
 
 /// Expands a planar description into links, joints and frames.
-pub(crate) fn expand(p: &PlanarDescription) -> Result<(Vec<LinkDescription>, Vec<JointDescription>, Vec<FrameDescription>)> {
+pub(crate) fn expand(
+    p: &PlanarDescription,
+) -> Result<(
+    Vec<LinkDescription>,
+    Vec<JointDescription>,
+    Vec<FrameDescription>,
+)> {
     if p.links.is_empty() {
-        return Err(Error::InvalidModel { element: "[planar]".into(), message: "needs at least one link".into() });
+        return Err(Error::InvalidModel {
+            element: "[planar]".into(),
+            message: "needs at least one link".into(),
+        });
     }
     let zero = Scalar::Number(0.0);
     let mut links = vec![LinkDescription::new("base")];
@@ -57,23 +74,44 @@ pub(crate) fn expand(p: &PlanarDescription) -> Result<(Vec<LinkDescription>, Vec
             other => {
                 return Err(Error::InvalidModel {
                     element: format!("[planar] link {n}"),
-                    message: format!("joint = \"{other}\": expected \"revolute\" (R) or \"prismatic\" (P)"),
-                })
+                    message: format!(
+                        "joint = \"{other}\": expected \"revolute\" (R) or \"prismatic\" (P)"
+                    ),
+                });
             }
         };
-        let parent = if i == 0 { "base".to_string() } else { format!("link{i}") };
+        let parent = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("link{i}")
+        };
         let mut j = JointDescription::new(format!("joint{n}"), kind, parent, format!("link{n}"));
         j.xyz = Some([previous_length.clone(), zero.clone(), zero.clone()]);
-        j.axis = Some(if kind == JointType::Revolute { vec3([0.0, 0.0, 1.0]) } else { vec3([1.0, 0.0, 0.0]) });
+        j.axis = Some(if kind == JointType::Revolute {
+            vec3([0.0, 0.0, 1.0])
+        } else {
+            vec3([1.0, 0.0, 0.0])
+        });
         j.limits = l.limits.clone();
         joints.push(j);
         let izz = l.inertia.clone().unwrap_or(zero.clone());
         links.push(LinkDescription {
             name: format!("link{n}"),
             mass: l.mass.clone(),
-            com: Some([l.com.clone().unwrap_or(zero.clone()), zero.clone(), zero.clone()]),
+            com: Some([
+                l.com.clone().unwrap_or(zero.clone()),
+                zero.clone(),
+                zero.clone(),
+            ]),
             inertia_rpy: None,
-            inertia: Some([half(&izz), zero.clone(), zero.clone(), half(&izz), zero.clone(), izz]),
+            inertia: Some([
+                half(&izz),
+                zero.clone(),
+                zero.clone(),
+                half(&izz),
+                zero.clone(),
+                izz,
+            ]),
             line: None,
         });
         let length = l.length.clone().unwrap_or(zero.clone());
@@ -86,6 +124,11 @@ pub(crate) fn expand(p: &PlanarDescription) -> Result<(Vec<LinkDescription>, Vec
         previous_length = length;
     }
     let n = p.links.len();
-    frames.push(FrameDescription { name: "ee".into(), parent: format!("link{n}"), xyz: Some([previous_length, zero.clone(), zero]), rpy: None });
+    frames.push(FrameDescription {
+        name: "ee".into(),
+        parent: format!("link{n}"),
+        xyz: Some([previous_length, zero.clone(), zero]),
+        rpy: None,
+    });
     Ok((links, joints, frames))
 }

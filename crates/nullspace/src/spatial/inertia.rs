@@ -22,7 +22,11 @@ impl Default for SpatialInertia {
 impl SpatialInertia {
     /// The inertia of nothing (a massless frame).
     pub fn zero() -> Self {
-        SpatialInertia { mass: 0.0, com: Vector3::zeros(), inertia_com: Matrix3::zeros() }
+        SpatialInertia {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia_com: Matrix3::zeros(),
+        }
     }
 
     /// From URDF-style parameters: the six distinct entries `(ixx, ixy, ixz, iyy, iyz, izz)` of
@@ -31,7 +35,11 @@ impl SpatialInertia {
         let [ixx, ixy, ixz, iyy, iyz, izz] = six;
         let i_local = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
         let r = com_frame.rotation;
-        SpatialInertia { mass, com: com_frame.translation, inertia_com: r * i_local * r.transpose() }
+        SpatialInertia {
+            mass,
+            com: com_frame.translation,
+            inertia_com: r * i_local * r.transpose(),
+        }
     }
 
     /// Checks physical validity: finite, mass ≥ 0, inertia symmetric and positive
@@ -41,7 +49,9 @@ impl SpatialInertia {
     /// Tolerance: 1e-9 relative to the largest principal moment (URDF files round to a few
     /// digits, so a thin rod with `ixx + iyy = izz` to rounding is accepted).
     pub fn validate(&self) -> Result<(), String> {
-        let all = std::iter::once(self.mass).chain(self.com.iter().copied()).chain(self.inertia_com.iter().copied());
+        let all = std::iter::once(self.mass)
+            .chain(self.com.iter().copied())
+            .chain(self.inertia_com.iter().copied());
         if all.into_iter().any(|x| !x.is_finite()) {
             return Err("a value is not finite".into());
         }
@@ -92,13 +102,21 @@ impl SpatialInertia {
     pub fn combined(&self, other: &SpatialInertia) -> Self {
         let mass = self.mass + other.mass;
         if mass <= 0.0 {
-            return SpatialInertia { mass: 0.0, com: Vector3::zeros(), inertia_com: self.inertia_com + other.inertia_com };
+            return SpatialInertia {
+                mass: 0.0,
+                com: Vector3::zeros(),
+                inertia_com: self.inertia_com + other.inertia_com,
+            };
         }
         let com = (self.com * self.mass + other.com * other.mass) / mass;
         let shift = |b: &SpatialInertia| {
             let d = b.com - com;
             (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * b.mass
         };
-        SpatialInertia { mass, com, inertia_com: self.inertia_com + shift(self) + other.inertia_com + shift(other) }
+        SpatialInertia {
+            mass,
+            com,
+            inertia_com: self.inertia_com + shift(self) + other.inertia_com + shift(other),
+        }
     }
 }

@@ -88,7 +88,11 @@ pub fn rotation_about_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 pub fn log_rotation(r: &Matrix3<f64>) -> Vector3<f64> {
     let cos_theta = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
     let theta = cos_theta.acos();
-    let w = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let w = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
     if theta < 1e-6 {
         return w * 0.5 * (1.0 + theta * theta / 6.0);
     }

@@ -21,22 +21,34 @@ impl Default for Transform {
 impl Transform {
     /// The identity placement.
     pub fn identity() -> Self {
-        Transform { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+        Transform {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
     }
 
     /// A placement from a rotation and a translation.
     pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
-        Transform { rotation, translation }
+        Transform {
+            rotation,
+            translation,
+        }
     }
 
     /// A placement from URDF's `xyz` and `rpy`.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
-        Transform { rotation: rotation_from_rpy(rpy[0], rpy[1], rpy[2]), translation: Vector3::from(xyz) }
+        Transform {
+            rotation: rotation_from_rpy(rpy[0], rpy[1], rpy[2]),
+            translation: Vector3::from(xyz),
+        }
     }
 
     /// A pure translation.
     pub fn from_translation(xyz: [f64; 3]) -> Self {
-        Transform { rotation: Matrix3::identity(), translation: Vector3::from(xyz) }
+        Transform {
+            rotation: Matrix3::identity(),
+            translation: Vector3::from(xyz),
+        }
     }
 
     /// The roll-pitch-yaw angles of the rotation.
@@ -47,7 +59,10 @@ impl Transform {
     /// The inverse placement `b_from_a`.
     pub fn inverse(&self) -> Self {
         let rt = self.rotation.transpose();
-        Transform { rotation: rt, translation: -(rt * self.translation) }
+        Transform {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
     }
 
     /// Maps a point given in the child frame to the parent frame.

@@ -7,11 +7,17 @@ use serde_json::Value;
 use std::path::PathBuf;
 
 pub fn data_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 pub fn repo_path(rel: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel).to_string_lossy().into_owned()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+        .to_string_lossy()
+        .into_owned()
 }
 
 pub fn fixture(name: &str) -> Value {
@@ -20,7 +26,11 @@ pub fn fixture(name: &str) -> Value {
 }
 
 pub fn vecf(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 pub fn matf(v: &Value) -> DMatrix<f64> {
@@ -33,15 +43,25 @@ pub fn matf(v: &Value) -> DMatrix<f64> {
 #[track_caller]
 pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64) {
     assert_eq!(got.len(), want.len(), "{what}: lengths differ");
-    let err = got.iter().zip(want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    assert!(err <= tol, "{what}: max |difference| {err:.3e} > {tol:.1e}\n got  {got:?}\n want {want:?}");
+    let err = got
+        .iter()
+        .zip(want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        err <= tol,
+        "{what}: max |difference| {err:.3e} > {tol:.1e}\n got  {got:?}\n want {want:?}"
+    );
 }
 
 #[track_caller]
 pub fn assert_mat_close(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>, tol: f64) {
     assert_eq!(got.shape(), want.shape(), "{what}: shapes differ");
     let err = (got - want).amax();
-    assert!(err <= tol, "{what}: max |difference| {err:.3e} > {tol:.1e}\n got  {got}\n want {want}");
+    assert!(
+        err <= tol,
+        "{what}: max |difference| {err:.3e} > {tol:.1e}\n got  {got}\n want {want}"
+    );
 }
 
 /// A random tree: `n` joints, each on a random earlier link (or the base), mixed revolute,
@@ -49,11 +69,18 @@ pub fn assert_mat_close(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>, tol
 /// a frame with an offset on every link.
 pub fn random_tree(n: usize, seed: u64) -> ModelDescription {
     let mut rng = SplitMix64::new(seed);
-    let mut d = ModelDescription::new(format!("random_tree_{n}_{seed}")).link(LinkDescription::new("base"));
+    let mut d =
+        ModelDescription::new(format!("random_tree_{n}_{seed}")).link(LinkDescription::new("base"));
     for i in 1..=n {
-        let parent = if i == 1 { "base".to_string() } else {
+        let parent = if i == 1 {
+            "base".to_string()
+        } else {
             let p = rng.below(i); // 0 = base, else link p
-            if p == 0 { "base".to_string() } else { format!("l{p}") }
+            if p == 0 {
+                "base".to_string()
+            } else {
+                format!("l{p}")
+            }
         };
         let kind = match rng.below(3) {
             0 => JointType::Prismatic,
@@ -66,30 +93,88 @@ pub fn random_tree(n: usize, seed: u64) -> ModelDescription {
             a[rng.below(3)] = if rng.below(2) == 0 { 1.0 } else { -1.0 };
             a
         } else {
-            [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]
+            [
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+            ]
         };
-        let xyz = [rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)];
-        let rpy = [rng.uniform(-3.0, 3.0), rng.uniform(-1.5, 1.5), rng.uniform(-3.0, 3.0)];
-        let mut j = JointDescription::new(format!("j{i}"), kind, parent, format!("l{i}")).origin(xyz, rpy).axis(axis);
+        let xyz = [
+            rng.uniform(-0.5, 0.5),
+            rng.uniform(-0.5, 0.5),
+            rng.uniform(-0.5, 0.5),
+        ];
+        let rpy = [
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-1.5, 1.5),
+            rng.uniform(-3.0, 3.0),
+        ];
+        let mut j = JointDescription::new(format!("j{i}"), kind, parent, format!("l{i}"))
+            .origin(xyz, rpy)
+            .axis(axis);
         if kind == JointType::Revolute {
             j = j.position_limits(-2.5, 2.5);
         }
         d = d.joint(j);
         // a valid inertia: principal moments from a box, rotated
-        let (a, b, c) = (rng.uniform(0.05, 0.5), rng.uniform(0.05, 0.5), rng.uniform(0.05, 0.5));
+        let (a, b, c) = (
+            rng.uniform(0.05, 0.5),
+            rng.uniform(0.05, 0.5),
+            rng.uniform(0.05, 0.5),
+        );
         let m = rng.uniform(0.2, 3.0);
-        let (ixx, iyy, izz) = (m * (b * b + c * c) / 12.0, m * (a * a + c * c) / 12.0, m * (a * a + b * b) / 12.0);
-        let mut link = LinkDescription::new(format!("l{i}")).inertial(m, [rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)], [ixx, 0.0, 0.0, iyy, 0.0, izz]);
-        link.inertia_rpy = Some(vec3([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]));
+        let (ixx, iyy, izz) = (
+            m * (b * b + c * c) / 12.0,
+            m * (a * a + c * c) / 12.0,
+            m * (a * a + b * b) / 12.0,
+        );
+        let mut link = LinkDescription::new(format!("l{i}")).inertial(
+            m,
+            [
+                rng.uniform(-0.2, 0.2),
+                rng.uniform(-0.2, 0.2),
+                rng.uniform(-0.2, 0.2),
+            ],
+            [ixx, 0.0, 0.0, iyy, 0.0, izz],
+        );
+        link.inertia_rpy = Some(vec3([
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+        ]));
         d = d.link(link);
-        let mut f = FrameDescription::new(format!("f{i}"), format!("l{i}"), [rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)]);
-        f.rpy = Some(vec3([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)]));
+        let mut f = FrameDescription::new(
+            format!("f{i}"),
+            format!("l{i}"),
+            [
+                rng.uniform(-0.3, 0.3),
+                rng.uniform(-0.3, 0.3),
+                rng.uniform(-0.3, 0.3),
+            ],
+        );
+        f.rpy = Some(vec3([
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+        ]));
         d = d.frame(f);
         // a fixed child now and then, to exercise merging
         if rng.below(3) == 0 {
             d = d
-                .joint(JointDescription::new(format!("fix{i}"), JointType::Fixed, format!("l{i}"), format!("l{i}_fixed")).origin([0.1, -0.2, 0.05], [0.3, 0.2, -0.1]))
-                .link(LinkDescription::new(format!("l{i}_fixed")).inertial(0.3, [0.0, 0.05, 0.0], [1e-3, 0.0, 0.0, 1e-3, 0.0, 1e-3]));
+                .joint(
+                    JointDescription::new(
+                        format!("fix{i}"),
+                        JointType::Fixed,
+                        format!("l{i}"),
+                        format!("l{i}_fixed"),
+                    )
+                    .origin([0.1, -0.2, 0.05], [0.3, 0.2, -0.1]),
+                )
+                .link(LinkDescription::new(format!("l{i}_fixed")).inertial(
+                    0.3,
+                    [0.0, 0.05, 0.0],
+                    [1e-3, 0.0, 0.0, 1e-3, 0.0, 1e-3],
+                ));
         }
     }
     d

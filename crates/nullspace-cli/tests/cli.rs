@@ -1,0 +1,349 @@
+//! Drives the real `nullspace` binary: every command, and the errors a user can make.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use serde_json::Value;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_nullspace"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn run_stdin(args: &[&str], input: &str) -> Output {
+    let mut child = bin()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+fn repo(rel: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn temp_file(name: &str, text: &str) -> String {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "nullspace-cli-test-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[track_caller]
+fn assert_input_error(o: &Output, needle: &str) {
+    assert_eq!(o.status.code(), Some(2), "exit code; stderr: {}", stderr(o));
+    assert!(
+        stdout(o).is_empty(),
+        "no output on error, got: {}",
+        stdout(o)
+    );
+    assert!(
+        stderr(o).contains(needle),
+        "stderr should mention '{needle}': {}",
+        stderr(o)
+    );
+}
+
+#[test]
+fn demo_runs_on_embedded_defaults() {
+    let o = run(&["demo"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.contains("Exercise 1") && s.contains("J1") && s.contains("relative angles"),
+        "{s}"
+    );
+    let last = s
+        .lines()
+        .rfind(|l| l.contains("agrees with the exam's closed forms"))
+        .unwrap();
+    let err: f64 = last.split_whitespace().last().unwrap().parse().unwrap();
+    assert!(err < 1e-12, "{last}");
+}
+
+#[test]
+fn info_json_lists_joints_in_q_order_and_frames() {
+    let o = run(&["info", "builtin:planar3r-absolute", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(
+        v["joints"],
+        serde_json::json!(["joint1", "joint2", "joint3"])
+    );
+    assert_eq!(v["nq"], 3);
+    assert_eq!(v["coordinates"]["kind"], "absolute");
+    let frames: Vec<&str> = v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["name"].as_str().unwrap())
+        .collect();
+    assert!(frames.contains(&"point_a") && frames.contains(&"ee") && frames.contains(&"link2"));
+    // locking and gravity on a URDF
+    let o = run(&[
+        "info",
+        &repo("examples/urdf/panda.urdf"),
+        "--json",
+        "--lock",
+        "panda_finger_joint1=0.01",
+        "--gravity",
+        "0,-9.81,0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["nq"], 7);
+    assert_eq!(v["gravity"], serde_json::json!([0.0, -9.81, 0.0]));
+    assert!(
+        v["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("panda_finger_joint2"))
+    );
+    let o = run(&["info", "builtin:ur5"]);
+    assert!(stdout(&o).contains("shoulder_pan_joint") && stdout(&o).contains("tree"));
+}
+
+#[test]
+fn eval_answers_each_line_in_order() {
+    let input = concat!(
+        "{\"q\": [0, 0, 0], \"v\": [1, 0, 0], \"frames\": [\"ee\", \"point_a\"]}\n",
+        "\n",
+        "{\"q\": [0.1, 0.2]}\n",
+        "{\"q\": [0.5, 0.5, 0.5], \"frames\": [\"nowhere\"]}\n",
+        "{\"q\": [1, 2, 3], \"a\": []}\n",
+        "not json\n",
+        "{\"q\": [1.5707963267948966, 0, 0], \"frames\": [\"ee\"]}\n",
+    );
+    let o = run_stdin(
+        &["eval", "builtin:planar3r-absolute", "--states", "-"],
+        input,
+    );
+    assert_eq!(o.status.code(), Some(2), "a bad line makes the exit code 2");
+    let lines: Vec<Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 6, "one output line per non-blank input line");
+    let ee = &lines[0]["frames"]["ee"];
+    assert_eq!(ee["translation"], serde_json::json!([3.0, 0.0, 0.0]));
+    // absolute angles: J1 = [[-s1,-s2,-s3],[c1,c2,c3]] at 0
+    assert_eq!(ee["jacobian"][1], serde_json::json!([1.0, 1.0, 1.0]));
+    assert_eq!(ee["jacobian"].as_array().unwrap().len(), 6);
+    assert!(ee["jacobian_world"].is_array() && ee["jacobian_local"].is_array());
+    // drift with q̇1 = 1 at q = 0: centripetal acceleration of the first link's tip, −1 along x
+    assert_eq!(
+        ee["jdot_v"],
+        serde_json::json!([-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    );
+    assert!(lines[0]["frames"]["point_a"].is_object());
+    assert!(
+        lines[1]["error"]
+            .as_str()
+            .unwrap()
+            .contains("line 3: q: expected length 3, got 2")
+    );
+    assert!(
+        lines[2]["error"]
+            .as_str()
+            .unwrap()
+            .contains("unknown frame 'nowhere'")
+    );
+    assert!(
+        lines[3]["error"]
+            .as_str()
+            .unwrap()
+            .contains("unknown key \"a\"")
+    );
+    assert!(
+        lines[4]["error"]
+            .as_str()
+            .unwrap()
+            .contains("line 6: not valid JSON")
+    );
+    let t = lines[5]["frames"]["ee"]["translation"].as_array().unwrap();
+    assert!(
+        (t[0].as_f64().unwrap() - 2.0).abs() < 1e-15
+            && (t[1].as_f64().unwrap() - 1.0).abs() < 1e-15
+    );
+    // all good lines: exit 0; a file works like stdin; default frames are all frames
+    let f = temp_file("states.jsonl", "{\"q\": [0.3, 0.2]}\n");
+    let o = run(&["eval", "builtin:rp-line", "--states", &f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["frames"].as_object().unwrap().len(), 6);
+    // non-finite values are errors
+    let o = run_stdin(
+        &["eval", "builtin:rp-line", "--states", "-"],
+        "{\"q\": [0.3, 1e999]}\n",
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stdout(&o).contains("error"), "{}", stdout(&o));
+}
+
+#[test]
+fn bench_prints_the_harness_format() {
+    let o = run(&[
+        "bench",
+        "builtin:ur5",
+        "--samples",
+        "10",
+        "--batches",
+        "3",
+        "--batch-ms",
+        "1",
+        "--frame",
+        "tool0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines: Vec<String> = stdout(&o)
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(str::to_string)
+        .collect();
+    let algorithms: Vec<&str> = lines.iter().map(|l| l.split(' ').nth(2).unwrap()).collect();
+    assert_eq!(
+        algorithms,
+        ["fk", "fk_frames", "jacobians", "frame_jacobian"]
+    );
+    for l in &lines {
+        let parts: Vec<&str> = l.split(' ').collect();
+        assert_eq!(parts.len(), 4, "{l}");
+        assert_eq!(parts[0], "ur5");
+        assert_eq!(parts[1], "6");
+        assert!(parts[3].parse::<f64>().unwrap() > 0.0);
+    }
+    let o = run(&[
+        "bench",
+        &repo("examples/urdf/panda.urdf"),
+        "--lock",
+        "panda_finger_joint1,panda_finger_joint2",
+        "--samples",
+        "5",
+        "--batches",
+        "1",
+        "--batch-ms",
+        "1",
+        "--only",
+        "fk",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).lines().any(|l| l.starts_with("panda 7 fk ")),
+        "{}",
+        stdout(&o)
+    );
+    assert_input_error(
+        &run(&["bench", "builtin:ur5", "--frame", "nope"]),
+        "unknown frame 'nope'",
+    );
+}
+
+#[test]
+fn convert_writes_a_model_that_reads_back() {
+    let o = run(&["convert", "builtin:rp-line", "--param", "d=0.4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("d = 0.4"), "{text}");
+    let f = temp_file("rp.toml", &text);
+    let o = run(&["info", &f, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["bodies"][2]["com"][0], -0.4);
+}
+
+#[test]
+fn bad_input_exits_2_with_a_clear_message() {
+    assert_input_error(
+        &run(&["info", "/no/such/model.urdf"]),
+        "/no/such/model.urdf",
+    );
+    let f = temp_file(
+        "broken.urdf",
+        "<robot name=\"r\">\n<link name=\"a\">\n</robot>\n",
+    );
+    assert_input_error(&run(&["info", &f]), "broken.urdf:3:");
+    let f = temp_file(
+        "broken.toml",
+        "format = \"nullspace-model\"\nversion = 1\nname = \"x\"\n[[links]\n",
+    );
+    assert_input_error(&run(&["info", &f]), "broken.toml:4:");
+    let f = temp_file(
+        "orphan.urdf",
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"ghost\"/><child link=\"b\"/></joint></robot>",
+    );
+    assert_input_error(&run(&["info", &f]), "parent link 'ghost' does not exist");
+    let f = temp_file(
+        "heavy.urdf",
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"><inertial><mass value=\"-2\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",
+    );
+    assert_input_error(&run(&["info", &f]), "link 'b'");
+    assert_input_error(
+        &run(&["info", "builtin:rp-line", "--param", "zz=1"]),
+        "unknown parameter 'zz'",
+    );
+    assert_input_error(
+        &run(&["info", "builtin:rp-line", "--param", "d=abc"]),
+        "'abc' is not a number",
+    );
+    assert_input_error(
+        &run(&["info", "builtin:rp-line", "--gravity", "0,1"]),
+        "--gravity",
+    );
+    assert_input_error(
+        &run(&["info", "builtin:rp-line", "--lock", "elbow=0"]),
+        "unknown joint 'elbow'",
+    );
+    assert_input_error(
+        &run(&["info", "builtin:ur5", "--coordinates", "absolute"]),
+        "parallel revolute axes",
+    );
+    assert_input_error(
+        &run(&["info", "builtin:nope"]),
+        "unknown built-in model 'nope'",
+    );
+    assert_input_error(
+        &run(&[
+            "eval",
+            "builtin:rp-line",
+            "--states",
+            "/no/such/states.jsonl",
+        ]),
+        "states.jsonl",
+    );
+    // clap errors are exit code 2 as well
+    assert_eq!(run(&["info"]).status.code(), Some(2));
+}

@@ -44,9 +44,13 @@ pub mod error;
 pub mod expr;
 pub mod io;
 pub mod kinematics;
+pub mod linalg;
 pub mod model;
+pub mod redundancy;
 pub mod rng;
+pub mod singularity;
 pub mod spatial;
+pub mod tasks;
 
 pub use data::Data;
 pub use error::{Error, Result};

@@ -5,4 +5,5 @@
 mod common;
 mod identities;
 mod loading;
+mod priority;
 mod reference;

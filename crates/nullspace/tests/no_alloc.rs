@@ -10,28 +10,33 @@ use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::model::description::CoordinatesDescription;
 use nullspace::{Data, builtin};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+// per thread, so that tests running in parallel do not count each other's allocations
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note_allocation() {
+    if COUNTING.with(|c| c.get()) {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+    }
+}
 
 // SAFETY: forwards to the system allocator, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::SeqCst) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
+        note_allocation();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::SeqCst) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
+        note_allocation();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -40,11 +45,11 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn count<F: FnMut()>(mut f: F) -> usize {
-    ALLOCATIONS.store(0, Ordering::SeqCst);
-    COUNTING.store(true, Ordering::SeqCst);
+    ALLOCATIONS.with(|a| a.set(0));
+    COUNTING.with(|c| c.set(true));
     f();
-    COUNTING.store(false, Ordering::SeqCst);
-    ALLOCATIONS.load(Ordering::SeqCst)
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.with(|a| a.get())
 }
 
 #[test]
@@ -99,5 +104,97 @@ fn kinematics_kernels_do_not_allocate() {
         );
         // and the counter works: an allocation is seen
         assert!(count(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0);
+    }
+}
+
+#[test]
+fn task_stack_and_priority_solver_do_not_allocate() {
+    use nullspace::redundancy::{Method, PrioritySettings, PrioritySolver};
+    use nullspace::tasks::{Stack, Task, TaskKind};
+    let model = builtin::load("panda").unwrap();
+    let f = model.frame_id("panda_hand_tcp").unwrap();
+    let elbow = model.frame_id("panda_link4").unwrap();
+    let tasks = vec![
+        Task::new(
+            "tcp",
+            TaskKind::Position {
+                frame: f,
+                point: nalgebra::Vector3::zeros(),
+                components: vec![0, 1, 2],
+            },
+        )
+        .with_target(vec![0.4, 0.1, 0.5]),
+        Task::new(
+            "elbow_z",
+            TaskKind::Position {
+                frame: elbow,
+                point: nalgebra::Vector3::zeros(),
+                components: vec![2],
+            },
+        ),
+        Task::new("orient", TaskKind::Orientation { frame: f }).with_target(vec![3.1, 0.0, 0.0]),
+        Task::new(
+            "com",
+            TaskKind::CenterOfMass {
+                components: vec![0, 1],
+            },
+        ),
+        Task::new(
+            "posture",
+            TaskKind::Joint {
+                coordinates: (0..model.nq()).collect(),
+            },
+        )
+        .with_target(vec![0.0; model.nq()]),
+    ];
+    let stack = Stack::new(&model, tasks, vec![vec![0], vec![1, 2], vec![3], vec![4]]).unwrap();
+    let mut data = Data::new(&model);
+    let mut state = stack.state(&model);
+    let q: Vec<f64> = (0..model.nq()).map(|i| 0.1 * i as f64 + 0.2).collect();
+    let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 - 0.05 * i as f64).collect();
+    for method in [Method::Exact, Method::Damped] {
+        let mut solver = PrioritySolver::new(
+            model.nv(),
+            &stack.level_dims(),
+            PrioritySettings {
+                method,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let mut qd = vec![0.0; model.nv()];
+        let n = count(|| {
+            for step in 0..10 {
+                stack
+                    .evaluate(&model, &mut data, &mut state, &q, Some(&v))
+                    .unwrap();
+                for (k, level) in stack.levels().iter().enumerate() {
+                    let (j, b) = solver.level_mut(k);
+                    let mut r = 0;
+                    for &t in level {
+                        let jt = &state.jacobians[t];
+                        for i in 0..jt.nrows() {
+                            for c in 0..model.nv() {
+                                j[(r + i) * model.nv() + c] = jt[(i, c)];
+                            }
+                            b[r + i] = state.errors[t][i] - state.drifts[t][i] * step as f64;
+                        }
+                        r += jt.nrows();
+                    }
+                }
+                solver.solve(&mut qd).unwrap();
+            }
+        });
+        assert_eq!(
+            n, 0,
+            "{n} allocations in the stack evaluation and the priority solve"
+        );
+        assert!(
+            solver
+                .reports()
+                .iter()
+                .any(|r| r.factorization == nullspace::redundancy::Factorization::Svd),
+            "the SVD path ran too"
+        );
     }
 }

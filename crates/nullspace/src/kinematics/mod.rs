@@ -35,10 +35,12 @@
 //! and for a frame at `r_f = p_f − p_b`: `J̇q̇ = [v̇_b + ω̇_b × r_f + ω_b × (ω_b × r_f); ω̇_b]`.
 //! Since `T` is constant, `J̇_q q̇ = J̇_θ θ̇`.
 
+mod com;
 mod drift;
 mod fk;
 mod jacobian;
 
+pub use com::{center_of_mass, center_of_mass_drift, center_of_mass_jacobian};
 pub use drift::{compute_velocities_and_drift, frame_drift, frame_velocity};
 pub use fk::{forward_kinematics, frame_placement, update_frame_placements};
 pub use jacobian::{compute_joint_jacobians, frame_jacobian, point_jacobian};

@@ -1,0 +1,109 @@
+use crate::data::Data;
+use crate::model::Model;
+use crate::spatial::transform::mul_mv;
+use crate::{Error, Result};
+use nalgebra::{Matrix3xX, Vector3};
+
+/// Centre of mass of the moving bodies in the world, m, from the last forward kinematics
+/// (the world body, fixed, is excluded, as in [`Model::total_mass`]). Returns the origin for a
+/// massless robot.
+pub fn center_of_mass(model: &Model, data: &Data) -> Vector3<f64> {
+    let mut sum = Vector3::zeros();
+    let mut mass = 0.0;
+    for b in 1..model.n_bodies() {
+        let i = &model.bodies[b].inertia;
+        if i.mass > 0.0 {
+            sum += data.world_from_body[b].transform_point(&i.com) * i.mass;
+            mass += i.mass;
+        }
+    }
+    if mass > 0.0 {
+        sum / mass
+    } else {
+        Vector3::zeros()
+    }
+}
+
+/// The 3×nv Jacobian of the centre of mass, world axes:
+/// `J_com = (1/M) Σ_b m_b J_point(c_b)`, from the last
+/// [`compute_joint_jacobians`](super::compute_joint_jacobians). `out` must be 3×nv.
+/// Does not allocate.
+pub fn center_of_mass_jacobian(
+    model: &Model,
+    data: &mut Data,
+    out: &mut Matrix3xX<f64>,
+) -> Result<()> {
+    if out.ncols() != model.nv() {
+        return Err(Error::Dimension {
+            what: "CoM Jacobian columns".into(),
+            expected: model.nv(),
+            got: out.ncols(),
+        });
+    }
+    let total = model.total_mass();
+    let identity = model.coordinates.identity;
+    let jt = &mut data.jacobian_theta;
+    jt.fill(0.0);
+    if total > 0.0 {
+        for b in 1..model.n_bodies() {
+            let inertia = &model.bodies[b].inertia;
+            if inertia.mass == 0.0 {
+                continue;
+            }
+            let w = inertia.mass / total;
+            let c = data.world_from_body[b].translation
+                + mul_mv(&data.world_from_body[b].rotation, &inertia.com);
+            let mut a = b;
+            while a != 0 {
+                let i = a - 1;
+                let axis = data.joint_axis_world[a];
+                let lin = if model.joints[i].kind.is_rotational() {
+                    axis.cross(&(c - data.world_from_body[a].translation))
+                } else {
+                    axis
+                };
+                for k in 0..3 {
+                    jt[(k, i)] += w * lin[k];
+                }
+                a = model.joints[i].parent;
+            }
+        }
+    }
+    out.fill(0.0);
+    for c in 0..model.nv() {
+        for k in 0..model.n_joints() {
+            let t = if identity {
+                if k == c { 1.0 } else { 0.0 }
+            } else {
+                model.coordinates.matrix[(k, c)]
+            };
+            if t != 0.0 {
+                for r in 0..3 {
+                    out[(r, c)] += t * jt[(r, k)];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The drift of the centre of mass, `J̇_com q̇` (its acceleration at q̈ = 0), world axes, from
+/// the last [`compute_velocities_and_drift`](super::compute_velocities_and_drift).
+pub fn center_of_mass_drift(model: &Model, data: &Data) -> Vector3<f64> {
+    let total = model.total_mass();
+    if total <= 0.0 {
+        return Vector3::zeros();
+    }
+    let mut acc = Vector3::zeros();
+    for b in 1..model.n_bodies() {
+        let inertia = &model.bodies[b].inertia;
+        if inertia.mass == 0.0 {
+            continue;
+        }
+        let r = mul_mv(&data.world_from_body[b].rotation, &inertia.com);
+        let (w, dw) = (data.angular_velocity[b], data.angular_drift[b]);
+        acc +=
+            (data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r))) * (inertia.mass / total);
+    }
+    acc
+}

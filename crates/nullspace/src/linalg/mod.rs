@@ -1,0 +1,263 @@
+//! Small dense linear algebra that never allocates: row-major buffers sized once, for the
+//! priority solver's hot path.
+//!
+//! * [`cholesky_in_place`]: `G = L Lᵀ` of a symmetric positive-definite m×m matrix;
+//! * [`jacobi_svd_rows`]: the singular value decomposition `A = U Σ Vᵀ` of an m×n matrix
+//!   (m ≤ n) by one-sided Jacobi rotations of its rows (Hestenes 1958; Demmel & Veselić 1992
+//!   for its high relative accuracy): after convergence the rows of `Uᵀ A` are orthogonal,
+//!   `σ_i` is the norm of row i and `v_i` its direction.
+//!
+//! Matrices are `&[f64]` / `&mut [f64]` in row-major order with explicit dimensions.
+//! [`svd_thin`] and [`pseudo_inverse`] wrap the Jacobi SVD for analysis code (they allocate).
+
+use nalgebra::{DMatrix, DVector};
+
+/// Cholesky factorisation in place: on success the lower triangle of `g` (m×m, row-major)
+/// holds L with `G = L Lᵀ` (the strict upper triangle is left as it was). Returns false when
+/// a pivot is not positive (G not positive definite to working precision).
+pub fn cholesky_in_place(g: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let mut d = g[j * m + j];
+        for k in 0..j {
+            d -= g[j * m + k] * g[j * m + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        g[j * m + j] = d;
+        for i in j + 1..m {
+            let mut s = g[i * m + j];
+            for k in 0..j {
+                s -= g[i * m + k] * g[j * m + k];
+            }
+            g[i * m + j] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves `L y = b` in place (L lower triangular from [`cholesky_in_place`]).
+pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
+    for i in 0..m {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * m + k] * b[k];
+        }
+        b[i] = s / l[i * m + i];
+    }
+}
+
+/// Solves `Lᵀ x = y` in place.
+pub fn backward_substitute(l: &[f64], m: usize, y: &mut [f64]) {
+    for i in (0..m).rev() {
+        let mut s = y[i];
+        for k in i + 1..m {
+            s -= l[k * m + i] * y[k];
+        }
+        y[i] = s / l[i * m + i];
+    }
+}
+
+/// One-sided Jacobi SVD of the rows of `a` (m×n row-major, m ≤ n), in place.
+///
+/// On return the rows of `a` are `σ_i v_iᵀ` (mutually orthogonal), `u` (m×m row-major)
+/// holds U with `A_original = U · a`, and `sigma[i] = |row i|`. The rows are not sorted.
+/// Sweeps stop when every pair is orthogonal to `1e-15` relative, or after 40 sweeps.
+pub fn jacobi_svd_rows(a: &mut [f64], m: usize, n: usize, u: &mut [f64], sigma: &mut [f64]) {
+    u[..m * m].iter_mut().for_each(|x| *x = 0.0);
+    for i in 0..m {
+        u[i * m + i] = 1.0;
+    }
+    for _sweep in 0..40 {
+        let mut rotated = false;
+        for i in 0..m {
+            for j in i + 1..m {
+                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                for k in 0..n {
+                    let (x, y) = (a[i * n + k], a[j * n + k]);
+                    alpha += x * x;
+                    beta += y * y;
+                    gamma += x * y;
+                }
+                if gamma == 0.0 || gamma.abs() <= 1e-15 * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for k in 0..n {
+                    let (x, y) = (a[i * n + k], a[j * n + k]);
+                    a[i * n + k] = c * x - s * y;
+                    a[j * n + k] = s * x + c * y;
+                }
+                // A = U a: the rows of a rotate by Gᵀ, so the columns of U rotate by G
+                for k in 0..m {
+                    let (x, y) = (u[k * m + i], u[k * m + j]);
+                    u[k * m + i] = c * x - s * y;
+                    u[k * m + j] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    for i in 0..m {
+        sigma[i] = a[i * n..(i + 1) * n]
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
+    }
+}
+
+/// A thin singular value decomposition `A = U diag(σ) Vᵀ`, σ descending (allocates; for
+/// analysis, not for control loops).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Svd {
+    /// m×r, r = min(m, n). Columns for σ = 0 are orthonormal but otherwise arbitrary when
+    /// m > n (and exact when m ≤ n).
+    pub u: DMatrix<f64>,
+    /// r singular values, descending.
+    pub sigma: Vec<f64>,
+    /// n×r; columns for σ = 0 are zero when m ≤ n.
+    pub v: DMatrix<f64>,
+}
+
+/// The thin SVD by one-sided Jacobi ([`jacobi_svd_rows`] on A or Aᵀ, whichever is wide),
+/// accurate for rank-deficient and repeated singular values (where nalgebra 0.35's SVD was
+/// seen to lose digits, e.g. on a 10×10 projector).
+pub fn svd_thin(a: &DMatrix<f64>) -> Svd {
+    let (m, n) = a.shape();
+    let wide = m <= n;
+    let (rows, cols) = if wide { (m, n) } else { (n, m) };
+    let mut buf = vec![0.0; rows * cols];
+    for r in 0..rows {
+        for c in 0..cols {
+            buf[r * cols + c] = if wide { a[(r, c)] } else { a[(c, r)] };
+        }
+    }
+    let mut u = vec![0.0; rows * rows];
+    let mut s = vec![0.0; rows];
+    jacobi_svd_rows(&mut buf, rows, cols, &mut u, &mut s);
+    let mut order: Vec<usize> = (0..rows).collect();
+    order.sort_by(|&i, &j| s[j].total_cmp(&s[i]));
+    // left factor of the wide matrix: columns of u; right factor: normalised rows of buf
+    let left = DMatrix::from_fn(rows, rows, |r, k| u[r * rows + order[k]]);
+    let right = DMatrix::from_fn(cols, rows, |c, k| {
+        let i = order[k];
+        if s[i] > 0.0 {
+            buf[i * cols + c] / s[i]
+        } else {
+            0.0
+        }
+    });
+    let sigma: Vec<f64> = order.iter().map(|&i| s[i]).collect();
+    if wide {
+        Svd {
+            u: left,
+            sigma,
+            v: right,
+        }
+    } else {
+        Svd {
+            u: right,
+            sigma,
+            v: left,
+        }
+    }
+}
+
+/// Moore–Penrose pseudoinverse, singular values `≤ tol` treated as zero (allocates).
+pub fn pseudo_inverse(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
+    let d = svd_thin(a);
+    let mut out = DMatrix::zeros(a.ncols(), a.nrows());
+    for (k, &s) in d.sigma.iter().enumerate() {
+        if s > tol {
+            out += d.v.column(k) * d.u.column(k).transpose() / s;
+        }
+    }
+    out
+}
+
+/// An orthonormal basis of the orthogonal complement of `span(vectors)` in ℝ^dim
+/// (Gram–Schmidt against the canonical basis, twice for stability). The given vectors must
+/// be orthonormal.
+pub fn orthonormal_complement(vectors: &[DVector<f64>], dim: usize) -> Vec<DVector<f64>> {
+    let mut basis: Vec<DVector<f64>> = vectors.to_vec();
+    let mut out = Vec::new();
+    for i in 0..dim {
+        if basis.len() == dim {
+            break;
+        }
+        let mut e = DVector::zeros(dim);
+        e[i] = 1.0;
+        for _ in 0..2 {
+            for b in &basis {
+                let d = b.dot(&e);
+                e -= b * d;
+            }
+        }
+        let norm = e.norm();
+        if norm > 1e-8 {
+            e /= norm;
+            basis.push(e.clone());
+            out.push(e);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    #[test]
+    fn jacobi_svd_reconstructs_and_matches_nalgebra() {
+        let mut rng = SplitMix64::new(3);
+        for (m, n) in [(1, 3), (2, 3), (3, 7), (6, 6), (4, 9)] {
+            let a0: Vec<f64> = (0..m * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let mut a = a0.clone();
+            let (mut u, mut s) = (vec![0.0; m * m], vec![0.0; m]);
+            jacobi_svd_rows(&mut a, m, n, &mut u, &mut s);
+            for i in 0..m {
+                for k in 0..n {
+                    let r: f64 = (0..m).map(|l| u[i * m + l] * a[l * n + k]).sum();
+                    assert!((r - a0[i * n + k]).abs() < 1e-13);
+                }
+                for j in i + 1..m {
+                    let d: f64 = (0..n).map(|k| a[i * n + k] * a[j * n + k]).sum();
+                    assert!(d.abs() < 1e-13);
+                }
+            }
+            let mut s_sorted = s.clone();
+            s_sorted.sort_by(|x, y| y.total_cmp(x));
+            let na = nalgebra::DMatrix::from_row_slice(m, n, &a0).singular_values();
+            let mut ns: Vec<f64> = na.iter().copied().collect();
+            ns.sort_by(|x, y| y.total_cmp(x));
+            for (x, y) in s_sorted.iter().zip(&ns) {
+                assert!((x - y).abs() < 1e-13, "{s_sorted:?} vs {ns:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn cholesky_solves() {
+        let g0 = [4.0, 2.0, 0.6, 2.0, 5.0, 1.0, 0.6, 1.0, 3.0];
+        let mut g = g0;
+        assert!(cholesky_in_place(&mut g, 3));
+        let mut x = [1.0, -2.0, 0.5];
+        forward_substitute(&g, 3, &mut x);
+        backward_substitute(&g, 3, &mut x);
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|k| g0[i * 3 + k] * x[k]).sum();
+            assert!((r - [1.0, -2.0, 0.5][i]).abs() < 1e-14);
+        }
+        let mut bad = [1.0, 2.0, 2.0, 1.0];
+        assert!(!cholesky_in_place(&mut bad, 2));
+    }
+}

@@ -1,0 +1,602 @@
+//! Tasks and stacks of prioritised tasks.
+//!
+//! A task maps the configuration to a value `f(q) ∈ ℝᵐ`, with Jacobian `J(q) = ∂f/∂q`
+//! (m×nv, in generalized coordinates) and drift `J̇(q, q̇) q̇`; with a target it also has an
+//! error `e` that closed-loop control drives to zero (CLIK: `ẋ = ẋ_d + K e`). The kinds:
+//!
+//! | kind | f(q) | error e | J rows |
+//! |---|---|---|---|
+//! | [`TaskKind::Position`] | chosen x/y/z components of a point of a frame, world axes | `target − f` | linear rows of the point's LOCAL_WORLD_ALIGNED Jacobian |
+//! | [`TaskKind::Orientation`] | `log(R)`, the rotation vector of the frame | `log(R_target Rᵀ)` (world axes) | angular rows |
+//! | [`TaskKind::Pose`] | `[p; log R]` | `[p_target − p; log(R_target Rᵀ)]` | all six rows |
+//! | [`TaskKind::Joint`] | chosen generalized coordinates | `target − q_i` | rows of the identity |
+//! | [`TaskKind::CenterOfMass`] | chosen components of the centre of mass | `target − f` | rows of the CoM Jacobian |
+//! | [`TaskKind::Linear`] | `A q` | `target − A q` | `A` |
+//!
+//! Targets are vectors: the desired value for vector tasks, roll-pitch-yaw (rad) for
+//! `Orientation`, `[x, y, z, roll, pitch, yaw]` for `Pose`. Without a target the error is 0.
+//!
+//! A [`Stack`] orders tasks into priority levels (level 0 first); several tasks may share a
+//! level, their rows stacked.
+
+use crate::data::Data;
+use crate::kinematics::{self, ReferenceFrame};
+use crate::model::{FrameId, Model};
+use crate::spatial::{log_rotation, rotation_from_rpy};
+use crate::{Error, Result};
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, Matrix6xX, Vector3};
+
+/// What a task controls.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TaskKind {
+    /// Components (0 = x, 1 = y, 2 = z) of a point given in a frame's coordinates.
+    Position {
+        /// The frame.
+        frame: FrameId,
+        /// The point, in the frame's coordinates, m.
+        point: Vector3<f64>,
+        /// Which world components, each of 0, 1, 2, at most once.
+        components: Vec<usize>,
+    },
+    /// The orientation of a frame.
+    Orientation {
+        /// The frame.
+        frame: FrameId,
+    },
+    /// Position and orientation of a frame's origin.
+    Pose {
+        /// The frame.
+        frame: FrameId,
+    },
+    /// A subset of the generalized coordinates (toward a posture).
+    Joint {
+        /// Indices into q.
+        coordinates: Vec<usize>,
+    },
+    /// Components of the centre of mass of the moving bodies.
+    CenterOfMass {
+        /// Which world components.
+        components: Vec<usize>,
+    },
+    /// A constant linear map of q.
+    Linear {
+        /// A, m×nq.
+        matrix: DMatrix<f64>,
+    },
+}
+
+/// A named task with an optional target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Task {
+    /// Unique name in its stack.
+    pub name: String,
+    /// What it controls.
+    pub kind: TaskKind,
+    /// Desired value (see the module docs for orientation and pose).
+    pub target: Option<Vec<f64>>,
+}
+
+/// Parses `"x"`, `"yz"`, `"xyz"` (or a list of single letters) into component indices.
+pub fn parse_components(text: &str) -> Result<Vec<usize>> {
+    let mut out = Vec::new();
+    for c in text.chars().filter(|c| !c.is_whitespace() && *c != ',') {
+        let i = match c {
+            'x' | 'X' => 0,
+            'y' | 'Y' => 1,
+            'z' | 'Z' => 2,
+            _ => {
+                return Err(Error::InvalidArgument {
+                    what: "components".into(),
+                    message: format!("'{c}' in \"{text}\": use x, y and z"),
+                });
+            }
+        };
+        if out.contains(&i) {
+            return Err(Error::InvalidArgument {
+                what: "components".into(),
+                message: format!("'{c}' appears twice in \"{text}\""),
+            });
+        }
+        out.push(i);
+    }
+    if out.is_empty() {
+        return Err(Error::InvalidArgument {
+            what: "components".into(),
+            message: "the list is empty".into(),
+        });
+    }
+    Ok(out)
+}
+
+impl Task {
+    /// A task without target.
+    pub fn new(name: impl Into<String>, kind: TaskKind) -> Self {
+        Task {
+            name: name.into(),
+            kind,
+            target: None,
+        }
+    }
+
+    /// Sets the target.
+    pub fn with_target(mut self, target: Vec<f64>) -> Self {
+        self.target = Some(target);
+        self
+    }
+
+    /// Dimension m of the task.
+    pub fn dim(&self) -> usize {
+        match &self.kind {
+            TaskKind::Position { components, .. } | TaskKind::CenterOfMass { components } => {
+                components.len()
+            }
+            TaskKind::Orientation { .. } => 3,
+            TaskKind::Pose { .. } => 6,
+            TaskKind::Joint { coordinates } => coordinates.len(),
+            TaskKind::Linear { matrix } => matrix.nrows(),
+        }
+    }
+
+    /// Checks the task against a model: frames exist, components and indices in range, sizes.
+    pub fn validate(&self, model: &Model) -> Result<()> {
+        let what = |m: &str| Error::InvalidArgument {
+            what: format!("task '{}'", self.name),
+            message: m.to_string(),
+        };
+        match &self.kind {
+            TaskKind::Position {
+                frame,
+                components,
+                point,
+            } => {
+                model.frame(*frame)?;
+                check_components(components).map_err(|m| what(&m))?;
+                if point.iter().any(|x| !x.is_finite()) {
+                    return Err(what("the point is not finite"));
+                }
+            }
+            TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
+                model.frame(*frame)?;
+            }
+            TaskKind::CenterOfMass { components } => {
+                check_components(components).map_err(|m| what(&m))?;
+                if model.total_mass() <= 0.0 {
+                    return Err(what("the robot has no mass, so no centre of mass"));
+                }
+            }
+            TaskKind::Joint { coordinates } => {
+                if coordinates.is_empty() {
+                    return Err(what("the coordinate list is empty"));
+                }
+                if let Some(c) = coordinates.iter().find(|&&c| c >= model.nq()) {
+                    return Err(what(&format!(
+                        "coordinate index {c} is out of range (nq = {})",
+                        model.nq()
+                    )));
+                }
+                let mut seen = coordinates.clone();
+                seen.sort_unstable();
+                seen.dedup();
+                if seen.len() != coordinates.len() {
+                    return Err(what("a coordinate appears twice"));
+                }
+            }
+            TaskKind::Linear { matrix } => {
+                if matrix.ncols() != model.nq() || matrix.nrows() == 0 {
+                    return Err(Error::Dimension {
+                        what: format!("task '{}' matrix columns", self.name),
+                        expected: model.nq(),
+                        got: matrix.ncols(),
+                    });
+                }
+                if matrix.iter().any(|x| !x.is_finite()) {
+                    return Err(what("the matrix is not finite"));
+                }
+            }
+        }
+        if let Some(t) = &self.target {
+            let expected = match &self.kind {
+                TaskKind::Orientation { .. } => 3,
+                TaskKind::Pose { .. } => 6,
+                _ => self.dim(),
+            };
+            if t.len() != expected {
+                return Err(Error::Dimension {
+                    what: format!("task '{}' target", self.name),
+                    expected,
+                    got: t.len(),
+                });
+            }
+            crate::error::check_finite(&format!("task '{}' target", self.name), t)?;
+        }
+        Ok(())
+    }
+}
+
+fn check_components(c: &[usize]) -> Result<(), String> {
+    if c.is_empty() {
+        return Err("the component list is empty".into());
+    }
+    if let Some(x) = c.iter().find(|&&x| x > 2) {
+        return Err(format!(
+            "component {x} is out of range (0 = x, 1 = y, 2 = z)"
+        ));
+    }
+    for (i, a) in c.iter().enumerate() {
+        if c[..i].contains(a) {
+            return Err("a component appears twice".into());
+        }
+    }
+    Ok(())
+}
+
+/// Tasks ordered by priority: `levels[0]` is the highest level; each level lists the
+/// indices of the tasks it stacks.
+#[derive(Debug, Clone)]
+pub struct Stack {
+    tasks: Vec<Task>,
+    levels: Vec<Vec<usize>>,
+    nv: usize,
+}
+
+impl Stack {
+    /// A stack for `model`. Every task must appear in exactly one level.
+    pub fn new(model: &Model, tasks: Vec<Task>, levels: Vec<Vec<usize>>) -> Result<Self> {
+        if tasks.is_empty() || levels.is_empty() {
+            return Err(Error::InvalidArgument {
+                what: "stack".into(),
+                message: "the stack is empty: give at least one task".into(),
+            });
+        }
+        for (i, t) in tasks.iter().enumerate() {
+            if tasks[..i].iter().any(|o| o.name == t.name) {
+                return Err(Error::InvalidArgument {
+                    what: "stack".into(),
+                    message: format!("two tasks are named '{}'", t.name),
+                });
+            }
+            t.validate(model)?;
+        }
+        let mut count = vec![0; tasks.len()];
+        for (k, level) in levels.iter().enumerate() {
+            if level.is_empty() {
+                return Err(Error::InvalidArgument {
+                    what: "stack".into(),
+                    message: format!("level {} is empty", k + 1),
+                });
+            }
+            for &t in level {
+                if t >= tasks.len() {
+                    return Err(Error::InvalidArgument {
+                        what: "stack".into(),
+                        message: format!("level {} names task #{t}, which does not exist", k + 1),
+                    });
+                }
+                count[t] += 1;
+            }
+        }
+        if let Some(t) = count.iter().position(|&c| c != 1) {
+            return Err(Error::InvalidArgument {
+                what: "stack".into(),
+                message: format!(
+                    "task '{}' appears in {} levels (exactly one is needed)",
+                    tasks[t].name, count[t]
+                ),
+            });
+        }
+        Ok(Stack {
+            tasks,
+            levels,
+            nv: model.nv(),
+        })
+    }
+
+    /// A stack with one task per level, in the given order.
+    pub fn sequential(model: &Model, tasks: Vec<Task>) -> Result<Self> {
+        let levels = (0..tasks.len()).map(|i| vec![i]).collect();
+        Stack::new(model, tasks, levels)
+    }
+
+    /// The tasks.
+    pub fn tasks(&self) -> &[Task] {
+        &self.tasks
+    }
+
+    /// The levels, highest priority first.
+    pub fn levels(&self) -> &[Vec<usize>] {
+        &self.levels
+    }
+
+    /// Index of a task by name.
+    pub fn task_index(&self, name: &str) -> Result<usize> {
+        self.tasks
+            .iter()
+            .position(|t| t.name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "task",
+                name: name.to_string(),
+                known: self.tasks.iter().map(|t| t.name.clone()).collect(),
+            })
+    }
+
+    /// Row dimension of each level.
+    pub fn level_dims(&self) -> Vec<usize> {
+        self.levels
+            .iter()
+            .map(|l| l.iter().map(|&t| self.tasks[t].dim()).sum())
+            .collect()
+    }
+
+    /// Number of generalized velocities the stack was built for.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// A workspace for [`Stack::evaluate`].
+    pub fn state(&self, model: &Model) -> StackState {
+        StackState {
+            values: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
+            errors: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
+            jacobians: self
+                .tasks
+                .iter()
+                .map(|t| DMatrix::zeros(t.dim(), self.nv))
+                .collect(),
+            drifts: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
+            targets: self.tasks.iter().map(resolve_target).collect(),
+            j6: Matrix6xX::zeros(model.nv()),
+            j3: Matrix3xX::zeros(model.nv()),
+            has_drift: false,
+        }
+    }
+
+    /// Values, errors and Jacobians of every task at `q`, and their drifts when `v` is
+    /// given. Does not allocate.
+    pub fn evaluate(
+        &self,
+        model: &Model,
+        data: &mut Data,
+        state: &mut StackState,
+        q: &[f64],
+        v: Option<&[f64]>,
+    ) -> Result<()> {
+        if model.nv() != self.nv {
+            return Err(Error::Dimension {
+                what: "model velocities for this stack".into(),
+                expected: self.nv,
+                got: model.nv(),
+            });
+        }
+        kinematics::compute_joint_jacobians(model, data, q)?;
+        for (i, task) in self.tasks.iter().enumerate() {
+            evaluate_task(task, model, data, state, i, q)?;
+        }
+        state.has_drift = false;
+        if let Some(v) = v {
+            kinematics::compute_velocities_and_drift(model, data, q, v)?;
+            for (i, task) in self.tasks.iter().enumerate() {
+                drift_task(task, model, data, &mut state.drifts[i])?;
+            }
+            state.has_drift = true;
+        }
+        Ok(())
+    }
+}
+
+/// Target of a task, resolved once: a vector, and for orientation / pose the target
+/// rotation.
+#[derive(Debug, Clone)]
+pub(crate) struct ResolvedTarget {
+    vector: Vec<f64>,
+    rotation: Option<Matrix3<f64>>,
+}
+
+fn resolve_target(t: &Task) -> Option<ResolvedTarget> {
+    let v = t.target.as_ref()?;
+    Some(match t.kind {
+        TaskKind::Orientation { .. } => ResolvedTarget {
+            vector: Vec::new(),
+            rotation: Some(rotation_from_rpy(v[0], v[1], v[2])),
+        },
+        TaskKind::Pose { .. } => ResolvedTarget {
+            vector: v[..3].to_vec(),
+            rotation: Some(rotation_from_rpy(v[3], v[4], v[5])),
+        },
+        _ => ResolvedTarget {
+            vector: v.clone(),
+            rotation: None,
+        },
+    })
+}
+
+/// Per-task values, errors, Jacobians (m×nv) and drifts, from [`Stack::evaluate`].
+#[derive(Debug, Clone)]
+pub struct StackState {
+    /// f(q) of each task.
+    pub values: Vec<Vec<f64>>,
+    /// e of each task (0 without target).
+    pub errors: Vec<Vec<f64>>,
+    /// J of each task, m×nv.
+    pub jacobians: Vec<DMatrix<f64>>,
+    /// J̇q̇ of each task (valid when evaluated with velocities).
+    pub drifts: Vec<Vec<f64>>,
+    targets: Vec<Option<ResolvedTarget>>,
+    j6: Matrix6xX<f64>,
+    j3: Matrix3xX<f64>,
+    has_drift: bool,
+}
+
+impl StackState {
+    /// True when the drifts are those of the last evaluation.
+    pub fn has_drift(&self) -> bool {
+        self.has_drift
+    }
+
+    /// Sets the target of task `i` (same convention as [`Task::target`]). Does not allocate
+    /// when the task already has a target.
+    pub fn set_target(&mut self, i: usize, kind: &TaskKind, target: &[f64]) {
+        let rot = |o: usize| rotation_from_rpy(target[o], target[o + 1], target[o + 2]);
+        let entry = self.targets[i].get_or_insert_with(|| ResolvedTarget {
+            vector: Vec::new(),
+            rotation: None,
+        });
+        match kind {
+            TaskKind::Orientation { .. } => entry.rotation = Some(rot(0)),
+            TaskKind::Pose { .. } => {
+                entry.vector.clear();
+                entry.vector.extend_from_slice(&target[..3]);
+                entry.rotation = Some(rot(3));
+            }
+            _ => {
+                entry.vector.clear();
+                entry.vector.extend_from_slice(target);
+            }
+        }
+    }
+}
+
+fn evaluate_task(
+    task: &Task,
+    model: &Model,
+    data: &mut Data,
+    st: &mut StackState,
+    i: usize,
+    q: &[f64],
+) -> Result<()> {
+    let target = st.targets[i].as_ref();
+    let (value, error, jac) = (&mut st.values[i], &mut st.errors[i], &mut st.jacobians[i]);
+    error.iter_mut().for_each(|e| *e = 0.0);
+    match &task.kind {
+        TaskKind::Position {
+            frame,
+            point,
+            components,
+        } => {
+            kinematics::point_jacobian(
+                model,
+                data,
+                *frame,
+                point,
+                ReferenceFrame::LocalWorldAligned,
+                &mut st.j6,
+            )?;
+            let p = kinematics::frame_placement(model, data, *frame)?.transform_point(point);
+            for (r, &c) in components.iter().enumerate() {
+                value[r] = p[c];
+                for k in 0..jac.ncols() {
+                    jac[(r, k)] = st.j6[(c, k)];
+                }
+                if let Some(t) = target {
+                    error[r] = t.vector[r] - p[c];
+                }
+            }
+        }
+        TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
+            kinematics::frame_jacobian(
+                model,
+                data,
+                *frame,
+                ReferenceFrame::LocalWorldAligned,
+                &mut st.j6,
+            )?;
+            let m = kinematics::frame_placement(model, data, *frame)?;
+            let log = log_rotation(&m.rotation);
+            let pose = matches!(task.kind, TaskKind::Pose { .. });
+            let (first_row, offset) = if pose { (0, 3) } else { (3, 0) };
+            for r in 0..jac.nrows() {
+                for k in 0..jac.ncols() {
+                    jac[(r, k)] = st.j6[(first_row + r, k)];
+                }
+            }
+            if pose {
+                for r in 0..3 {
+                    value[r] = m.translation[r];
+                }
+            }
+            for r in 0..3 {
+                value[offset + r] = log[r];
+            }
+            if let Some(t) = target {
+                if pose {
+                    for r in 0..3 {
+                        error[r] = t.vector[r] - m.translation[r];
+                    }
+                }
+                if let Some(rd) = &t.rotation {
+                    let e = log_rotation(&(rd * m.rotation.transpose()));
+                    for r in 0..3 {
+                        error[offset + r] = e[r];
+                    }
+                }
+            }
+        }
+        TaskKind::Joint { coordinates } => {
+            jac.fill(0.0);
+            for (r, &c) in coordinates.iter().enumerate() {
+                value[r] = q[c];
+                jac[(r, c)] = 1.0;
+                if let Some(t) = target {
+                    error[r] = t.vector[r] - q[c];
+                }
+            }
+        }
+        TaskKind::CenterOfMass { components } => {
+            kinematics::center_of_mass_jacobian(model, data, &mut st.j3)?;
+            let c = kinematics::center_of_mass(model, data);
+            for (r, &k) in components.iter().enumerate() {
+                value[r] = c[k];
+                for col in 0..jac.ncols() {
+                    jac[(r, col)] = st.j3[(k, col)];
+                }
+                if let Some(t) = target {
+                    error[r] = t.vector[r] - c[k];
+                }
+            }
+        }
+        TaskKind::Linear { matrix } => {
+            jac.copy_from(matrix);
+            for r in 0..matrix.nrows() {
+                value[r] = (0..matrix.ncols()).map(|k| matrix[(r, k)] * q[k]).sum();
+                if let Some(t) = target {
+                    error[r] = t.vector[r] - value[r];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn drift_task(task: &Task, model: &Model, data: &Data, out: &mut [f64]) -> Result<()> {
+    match &task.kind {
+        TaskKind::Position {
+            frame,
+            point,
+            components,
+        } => {
+            let (lin, ang) = kinematics::frame_drift(model, data, *frame)?;
+            let (_, w) = kinematics::frame_velocity(model, data, *frame)?;
+            let r = kinematics::frame_placement(model, data, *frame)?.rotation * point;
+            let a = lin + ang.cross(&r) + w.cross(&w.cross(&r));
+            for (o, &c) in out.iter_mut().zip(components) {
+                *o = a[c];
+            }
+        }
+        TaskKind::Orientation { frame } => {
+            let (_, ang) = kinematics::frame_drift(model, data, *frame)?;
+            out.copy_from_slice(ang.as_slice());
+        }
+        TaskKind::Pose { frame } => {
+            let (lin, ang) = kinematics::frame_drift(model, data, *frame)?;
+            out[..3].copy_from_slice(lin.as_slice());
+            out[3..].copy_from_slice(ang.as_slice());
+        }
+        TaskKind::Joint { .. } | TaskKind::Linear { .. } => out.iter_mut().for_each(|o| *o = 0.0),
+        TaskKind::CenterOfMass { components } => {
+            let a = kinematics::center_of_mass_drift(model, data);
+            for (o, &c) in out.iter_mut().zip(components) {
+                *o = a[c];
+            }
+        }
+    }
+    Ok(())
+}

@@ -334,6 +334,7 @@ fn priority_properties_on_random_models() {
             }
             // P_K is symmetric and idempotent
             let n = model.nv();
+            let mut solver = solver;
             let p = DMatrix::from_row_slice(n, n, solver.projector());
             assert!((&p - p.transpose()).amax() < 1e-12, "P symmetric");
             assert!((&p * &p - &p).amax() < 1e-10, "P idempotent");

@@ -15,12 +15,15 @@
 //! | `fk_frames` | `fk` plus the placements of every frame |
 //! | `jacobians` | `fk` plus every joint's Jacobian column |
 //! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
+//! | `priority_2task` | given J1 (3×nv: position rows of the frame's Jacobian), J2 (1×nv: the z row of the position Jacobian of the middle body, "the elbow") and v1, v2: q̇ by the exact task-priority solver (the harness's `tp2_cod_fixed` does this work on random 3×7 and 1×7 matrices) |
+//! | `priority_3task` | the same plus an nv-D joint posture task at the lowest level |
 
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
 use nullspace::kinematics::{self, ReferenceFrame};
+use nullspace::redundancy::{PrioritySettings, PrioritySolver};
 use nullspace::rng::SplitMix64;
 use nullspace::{Data, FrameId, Model};
 use std::hint::black_box;
@@ -90,7 +93,14 @@ pub fn run(args: Args) -> Outcome {
             "--samples and --batches must be positive, --batch-ms a positive number"
         )));
     }
-    let known = ["fk", "fk_frames", "jacobians", "frame_jacobian"];
+    let known = [
+        "fk",
+        "fk_frames",
+        "jacobians",
+        "frame_jacobian",
+        "priority_2task",
+        "priority_3task",
+    ];
     if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
         return Err(Failure::input(anyhow!(
             "--only: unknown algorithm '{bad}' (known: {})",
@@ -108,8 +118,9 @@ pub fn run(args: Args) -> Outcome {
         .collect();
     let selected = |a: &str| args.only.is_empty() || args.only.iter().any(|o| o == a);
 
-    let mut cases: Vec<Case> = Vec::new();
     let m: &Model = &model;
+    let problems = priority_problems(m, frame, &qs, &mut rng)?;
+    let mut cases: Vec<Case> = Vec::new();
     if selected("fk") {
         let mut d = Data::new(m);
         cases.push(case("fk", &qs, move |q| {
@@ -145,6 +156,28 @@ pub fn run(args: Args) -> Outcome {
                 &mut j,
             );
             black_box(&j);
+        }));
+    }
+
+    for (name, levels) in [("priority_2task", 2usize), ("priority_3task", 3)] {
+        if !selected(name) {
+            continue;
+        }
+        let dims = &[3, 1, m.nv()][..levels];
+        let mut solver = PrioritySolver::new(m.nv(), dims, PrioritySettings::default())?;
+        let mut qd = vec![0.0; m.nv()];
+        let mut k = 0;
+        let probs = &problems;
+        cases.push(case(name, &qs, move |_| {
+            let p = &probs[k];
+            k = if k + 1 == probs.len() { 0 } else { k + 1 };
+            for (l, (j, v)) in p.iter().take(levels).enumerate() {
+                let (jj, bb) = solver.level_mut(l);
+                jj.copy_from_slice(j);
+                bb.copy_from_slice(v);
+            }
+            let _ = solver.solve(&mut qd);
+            black_box(&qd);
         }));
     }
 
@@ -200,6 +233,43 @@ pub fn run(args: Args) -> Outcome {
         ));
     }
     emit(&out)
+}
+
+/// Per sample: (J, v) of the three levels of the priority benchmarks, J row-major.
+type Problem = Vec<(Vec<f64>, Vec<f64>)>;
+
+fn priority_problems(
+    m: &Model,
+    frame: FrameId,
+    qs: &[Vec<f64>],
+    rng: &mut SplitMix64,
+) -> Result<Vec<Problem>, Failure> {
+    let nv = m.nv();
+    let elbow = m
+        .frames()
+        .iter()
+        .position(|f| f.body == m.n_bodies() / 2)
+        .map(FrameId)
+        .unwrap_or(frame);
+    let mut d = Data::new(m);
+    let mut j = Matrix6xX::zeros(nv);
+    let mut out = Vec::with_capacity(qs.len());
+    for q in qs {
+        kinematics::compute_joint_jacobians(m, &mut d, q)?;
+        kinematics::frame_jacobian(m, &mut d, frame, ReferenceFrame::LocalWorldAligned, &mut j)?;
+        let j1: Vec<f64> = (0..3)
+            .flat_map(|r| (0..nv).map(move |c| (r, c)))
+            .map(|(r, c)| j[(r, c)])
+            .collect();
+        kinematics::frame_jacobian(m, &mut d, elbow, ReferenceFrame::LocalWorldAligned, &mut j)?;
+        let j2: Vec<f64> = (0..nv).map(|c| j[(2, c)]).collect();
+        let j3: Vec<f64> = (0..nv * nv)
+            .map(|i| if i / nv == i % nv { 1.0 } else { 0.0 })
+            .collect();
+        let mut v = |n: usize| -> Vec<f64> { (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect() };
+        out.push(vec![(j1, v(3)), (j2, v(1)), (j3, v(nv))]);
+    }
+    Ok(out)
 }
 
 fn build_flags() -> String {

@@ -30,12 +30,19 @@
 //! # Speed
 //!
 //! [`PrioritySolver::new`] sizes every buffer; [`PrioritySolver::solve`] does not allocate.
-//! A level whose Gram matrix `G = J̄ J̄ᵀ` (J̄ = J_k P_{k−1}) is certified well conditioned
-//! goes through a Cholesky factorisation: with `L Lᵀ = G`, `1 / tr(G⁻¹) ≤ σ_min² ≤
+//! The solver keeps orthonormal rows W spanning what the levels solved so far took
+//! (P = I − WᵀW), so that `J̄_k = J_k P = J_k − (J_k Wᵀ) W` costs m·|W| dot products, and each
+//! level appends its own orthonormal rows.
+//!
+//! A level whose Gram matrix `G = J̄ J̄ᵀ` is certified well conditioned goes through a
+//! Cholesky factorisation (its new rows of W are `L⁻¹ J̄`): with `L Lᵀ = G`, `1 / tr(G⁻¹) ≤ σ_min² ≤
 //! m / tr(G⁻¹)` and `tr(G⁻¹) = ‖L⁻¹‖²_F`, so the test `1/tr(G⁻¹) ≥ (fast_path_ratio)²·tr(G)`
 //! (and `≥ ε²` for the damped method) proves that the level has full rank and needs no
 //! damping. Any other level takes a one-sided Jacobi SVD ([`crate::linalg`]), which decides
-//! the rank with high relative accuracy.
+//! the rank with high relative accuracy: of the rows of J̄ when m ≤ r (r = freedom left,
+//! n − |W|), or, for a level with more rows than freedom (a posture task at the bottom), of
+//! `(J_k Z)ᵀ` with Z a basis of the null space of W (Householder QR). σ_min of a level is the
+//! smallest of its min(m, r) singular values.
 
 use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute, jacobi_svd_rows};
 use crate::{Error, Result};
@@ -197,18 +204,27 @@ pub struct PrioritySolver {
     /// Column scaling W^{-1/2}.
     scale: Vec<f64>,
     weighted: bool,
+    /// Orthonormal rows (`used` of them, length n) spanning what the levels solved so far
+    /// took: P = I − WᵀW.
+    w: Vec<f64>,
+    used: usize,
     // workspace
-    p: Vec<f64>,
-    p_is_identity: bool,
-    jbar: Vec<f64>,
     jw: Vec<f64>,
+    jbar: Vec<f64>,
     gram: Vec<f64>,
+    linv: Vec<f64>,
     u: Vec<f64>,
     sigma: Vec<f64>,
+    sigma_sorted: Vec<f64>,
+    basis: Vec<f64>,
+    work: Vec<f64>,
+    vnorm: Vec<f64>,
+    a: Vec<f64>,
     r: Vec<f64>,
     y: Vec<f64>,
+    dz: Vec<f64>,
     z: Vec<f64>,
-    linv: Vec<f64>,
+    projector: Vec<f64>,
     reports: Vec<LevelReport>,
 }
 
@@ -229,6 +245,7 @@ impl PrioritySolver {
         }
         settings.validate(n)?;
         let mmax = *level_dims.iter().max().unwrap_or(&1);
+        let big = mmax.max(n);
         let scale: Vec<f64> = match &settings.weights {
             Some(w) => w.iter().map(|x| 1.0 / x.sqrt()).collect(),
             None => vec![1.0; n],
@@ -241,17 +258,24 @@ impl PrioritySolver {
             rhs: level_dims.iter().map(|m| vec![0.0; *m]).collect(),
             scale,
             weighted,
-            p: vec![0.0; n * n],
-            p_is_identity: true,
-            jbar: vec![0.0; mmax * n],
+            w: vec![0.0; n * n],
+            used: 0,
             jw: vec![0.0; mmax * n],
+            jbar: vec![0.0; mmax * n],
             gram: vec![0.0; mmax * mmax],
-            u: vec![0.0; mmax * mmax],
-            sigma: vec![0.0; mmax],
+            linv: vec![0.0; mmax * mmax],
+            u: vec![0.0; big * big],
+            sigma: vec![0.0; big],
+            sigma_sorted: vec![0.0; big],
+            basis: vec![0.0; n * n],
+            work: vec![0.0; big * big],
+            vnorm: vec![0.0; n],
+            a: vec![0.0; big * big],
             r: vec![0.0; mmax],
             y: vec![0.0; mmax],
+            dz: vec![0.0; n],
             z: vec![0.0; n],
-            linv: vec![0.0; mmax * mmax],
+            projector: vec![0.0; n * n],
             reports: level_dims
                 .iter()
                 .map(|&m| LevelReport {
@@ -288,10 +312,20 @@ impl PrioritySolver {
         &self.reports
     }
 
-    /// The null-space projector P_K after the last solve (n×n row-major; in the weighted
-    /// variables z = W^{1/2} q̇ when weights are set).
-    pub fn projector(&self) -> &[f64] {
-        &self.p
+    /// The null-space projector `P = I − WᵀW` left by the levels above the last one, the one
+    /// the last level worked in (n×n row-major; in the weighted variables z = W^{1/2} q̇ when
+    /// weights are set). Does not allocate.
+    pub fn projector(&mut self) -> &[f64] {
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..n {
+                let d: f64 = (0..self.used)
+                    .map(|k| self.w[k * n + i] * self.w[k * n + j])
+                    .sum();
+                self.projector[i * n + j] = if i == j { 1.0 - d } else { -d };
+            }
+        }
+        &self.projector
     }
 
     /// Solves for `out` (length n). Errors only for a wrong length or non-finite inputs;
@@ -319,68 +353,109 @@ impl PrioritySolver {
             }
         }
         self.z.iter_mut().for_each(|x| *x = 0.0);
-        self.p_is_identity = true;
+        self.used = 0;
         let last = self.dims.len() - 1;
         for k in 0..self.dims.len() {
             self.solve_level(k, k == last);
         }
-        for i in 0..n {
-            out[i] = self.scale[i] * self.z[i];
+        for ((o, z), s) in out.iter_mut().zip(&self.z).zip(&self.scale) {
+            *o = s * z;
         }
         // achieved task values and residuals, in the original variables
-        for k in 0..self.dims.len() {
-            let m = self.dims[k];
-            let rep = &mut self.reports[k];
-            for r in 0..m {
-                let a: f64 = (0..n).map(|c| self.jac[k][r * n + c] * out[c]).sum();
-                rep.achieved[r] = a;
-                rep.residual[r] = self.rhs[k][r] - a;
+        for ((rep, jac), rhs) in self.reports.iter_mut().zip(&self.jac).zip(&self.rhs) {
+            for (((row, b), ach), res) in jac
+                .chunks_exact(n)
+                .zip(rhs)
+                .zip(rep.achieved.iter_mut())
+                .zip(rep.residual.iter_mut())
+            {
+                let a = dot(row, out);
+                *ach = a;
+                *res = b - a;
             }
         }
         Ok(())
     }
 
+    fn set_report(
+        &mut self,
+        k: usize,
+        rank: usize,
+        sigma_min: f64,
+        damping: f64,
+        factorization: Factorization,
+    ) {
+        let rep = &mut self.reports[k];
+        rep.rank = rank;
+        rep.sigma_min = sigma_min;
+        rep.damping = damping;
+        rep.factorization = factorization;
+    }
+
     fn solve_level(&mut self, k: usize, last: bool) {
         let n = self.n;
         let m = self.dims[k];
-        // J_w = J W^{-1/2}
+        let free = n - self.used;
+        // J_w = J W^{-1/2}; r = b − J_w z
+        let jk = &self.jac[k][..m * n];
         let jw = &mut self.jw[..m * n];
-        for r in 0..m {
-            for c in 0..n {
-                jw[r * n + c] =
-                    self.jac[k][r * n + c] * if self.weighted { self.scale[c] } else { 1.0 };
+        if self.weighted {
+            for (dst, src) in jw.chunks_exact_mut(n).zip(jk.chunks_exact(n)) {
+                for ((d, s), w) in dst.iter_mut().zip(src).zip(&self.scale) {
+                    *d = s * w;
+                }
             }
-        }
-        // r = b − J_w z
-        for r in 0..m {
-            let jz: f64 = (0..n).map(|c| jw[r * n + c] * self.z[c]).sum();
-            self.r[r] = self.rhs[k][r] - jz;
-        }
-        // J̄ = J_w P (P symmetric)
-        let jbar = &mut self.jbar[..m * n];
-        if self.p_is_identity {
-            jbar.copy_from_slice(jw);
         } else {
-            for r in 0..m {
-                for c in 0..n {
-                    jbar[r * n + c] = (0..n).map(|l| jw[r * n + l] * self.p[l * n + c]).sum();
+            jw.copy_from_slice(jk);
+        }
+        for ((r, row), b) in self.r[..m]
+            .iter_mut()
+            .zip(jw.chunks_exact(n))
+            .zip(&self.rhs[k])
+        {
+            *r = b - dot(row, &self.z);
+        }
+        if free == 0 {
+            self.set_report(k, 0, 0.0, 0.0, Factorization::Svd);
+            return;
+        }
+        // J̄ = J_w P = J_w − (J_w Wᵀ) W
+        let jbar = &mut self.jbar[..m * n];
+        jbar.copy_from_slice(jw);
+        if self.used > 0 {
+            let w = &self.w[..self.used * n];
+            for (jrow, barrow) in jw.chunks_exact(n).zip(jbar.chunks_exact_mut(n)) {
+                for wrow in w.chunks_exact(n) {
+                    let c = dot(jrow, wrow);
+                    for (b, wv) in barrow.iter_mut().zip(wrow) {
+                        *b -= c * wv;
+                    }
                 }
             }
         }
-        if !self.try_cholesky(k, last) {
-            self.svd_level(k, last);
+        if m <= free {
+            if !self.try_cholesky(k, last) {
+                self.svd_rows(k, last);
+            }
+        } else {
+            self.svd_in_null_space(k, last);
+        }
+        for (z, d) in self.z.iter_mut().zip(&self.dz) {
+            *z += d;
         }
     }
 
-    /// The certified fast path; false when the level must go through the SVD.
+    /// The certified fast path; false when the level must go through the SVD. Fills dz (n)
+    /// and, unless last, appends the rows L⁻¹ J̄ to W.
     fn try_cholesky(&mut self, k: usize, last: bool) -> bool {
         let (n, m) = (self.n, self.dims[k]);
         let jbar = &self.jbar[..m * n];
         let g = &mut self.gram[..m * m];
         let mut trace = 0.0;
         for i in 0..m {
+            let ji = &jbar[i * n..(i + 1) * n];
             for j in 0..=i {
-                let d: f64 = (0..n).map(|c| jbar[i * n + c] * jbar[j * n + c]).sum();
+                let d = dot(ji, &jbar[j * n..(j + 1) * n]);
                 g[i * m + j] = d;
                 g[j * m + i] = d;
             }
@@ -389,16 +464,20 @@ impl PrioritySolver {
         if !(trace > 0.0) || !cholesky_in_place(g, m) {
             return false;
         }
-        // L⁻¹ column by column; tr(G⁻¹) = ‖L⁻¹‖²_F
+        // tr(G⁻¹) = ‖L⁻¹‖²_F
         let linv = &mut self.linv[..m * m];
         let mut tr_inv = 0.0;
         for c in 0..m {
             for i in 0..m {
-                let mut s = if i == c { 1.0 } else { 0.0 };
-                for l in c..i {
-                    s -= g[i * m + l] * linv[l * m + c];
-                }
-                let v = if i < c { 0.0 } else { s / g[i * m + i] };
+                let v = if i < c {
+                    0.0
+                } else {
+                    let mut s = if i == c { 1.0 } else { 0.0 };
+                    for l in c..i {
+                        s -= g[i * m + l] * linv[l * m + c];
+                    }
+                    s / g[i * m + i]
+                };
                 linv[i * m + c] = v;
                 tr_inv += v * v;
             }
@@ -414,54 +493,52 @@ impl PrioritySolver {
         {
             return false;
         }
-        // z += J̄ᵀ G⁻¹ r
+        // dz = J̄ᵀ G⁻¹ r
         let y = &mut self.y[..m];
         y.copy_from_slice(&self.r[..m]);
         forward_substitute(g, m, y);
         backward_substitute(g, m, y);
-        for c in 0..n {
-            self.z[c] += (0..m).map(|r| jbar[r * n + c] * y[r]).sum::<f64>();
+        let dz = &mut self.dz[..n];
+        dz.iter_mut().for_each(|x| *x = 0.0);
+        for (row, yi) in jbar.chunks_exact(n).zip(y.iter()) {
+            for (d, v) in dz.iter_mut().zip(row) {
+                *d += v * yi;
+            }
         }
         if !last {
-            // P ← P − J̄ᵀ G⁻¹ J̄ = P − Wᵀ W with W = L⁻¹ J̄
-            let w = &mut self.jw[..m * n];
+            // new orthonormal rows W_k = L⁻¹ J̄
+            let start = self.used * n;
+            let wnew = &mut self.w[start..start + m * n];
             for i in 0..m {
-                for c in 0..n {
-                    w[i * n + c] = (0..=i).map(|l| linv[i * m + l] * jbar[l * n + c]).sum();
+                let dst = &mut wnew[i * n..(i + 1) * n];
+                dst.iter_mut().for_each(|x| *x = 0.0);
+                for l in 0..=i {
+                    let f = linv[i * m + l];
+                    for (d, v) in dst.iter_mut().zip(&jbar[l * n..(l + 1) * n]) {
+                        *d += f * v;
+                    }
                 }
             }
-            self.subtract_gram_from_projector(m);
+            self.used += m;
         }
-        let rep = &mut self.reports[k];
-        rep.rank = m;
-        rep.sigma_min = lower_sigma2.sqrt();
-        rep.damping = 0.0;
-        rep.factorization = Factorization::Cholesky;
+        self.set_report(k, m, lower_sigma2.sqrt(), 0.0, Factorization::Cholesky);
         true
     }
 
-    fn svd_level(&mut self, k: usize, last: bool) {
+    /// SVD of J̄ by Jacobi rotations of its m rows (m ≤ free).
+    fn svd_rows(&mut self, k: usize, last: bool) {
         let (n, m) = (self.n, self.dims[k]);
-        // rows of jw ← Uᵀ J̄ = Σ Vᵀ
-        let a = &mut self.jw[..m * n];
+        let a = &mut self.a[..m * n];
         a.copy_from_slice(&self.jbar[..m * n]);
         jacobi_svd_rows(a, m, n, &mut self.u[..m * m], &mut self.sigma[..m]);
         let sigma_min = self.sigma[..m]
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
+        let lambda2 = damping2(&self.settings, sigma_min);
         let tol = self.settings.rank_tolerance;
-        let lambda2 = match self.settings.method {
-            Method::Exact => 0.0,
-            Method::Damped => {
-                let eps = self.settings.damping_threshold;
-                if sigma_min >= eps {
-                    0.0
-                } else {
-                    (1.0 - (sigma_min / eps).powi(2)) * self.settings.max_damping.powi(2)
-                }
-            }
-        };
+        let dz = &mut self.dz[..n];
+        dz.iter_mut().for_each(|x| *x = 0.0);
         let mut rank = 0;
         for i in 0..m {
             let s = self.sigma[i];
@@ -469,50 +546,182 @@ impl PrioritySolver {
                 continue;
             }
             rank += 1;
-            // uᵢᵀ r
+            // J̄⁺ r = Σ vᵢ σᵢ/(σᵢ² + λ²) uᵢᵀ r, with row i of a = σᵢ vᵢᵀ
             let ur: f64 = (0..m).map(|l| self.u[l * m + i] * self.r[l]).sum();
-            // z += vᵢ · σ/(σ² + λ²) · uᵢᵀr, with row i of a = σ vᵢᵀ
             let f = ur / (s * s + lambda2);
-            for c in 0..n {
-                self.z[c] += a[i * n + c] * f;
+            let row = &a[i * n..(i + 1) * n];
+            for (d, v) in dz.iter_mut().zip(row) {
+                *d += v * f;
             }
-        }
-        if !last && rank > 0 {
-            // P ← P − Σ vᵢ vᵢᵀ over σᵢ > tol: scale the kept rows to unit length, zero the others
-            for i in 0..m {
-                let s = self.sigma[i];
-                let f = if s > tol { 1.0 / s } else { 0.0 };
-                for c in 0..n {
-                    a[i * n + c] *= f;
+            if !last {
+                let start = self.used * n;
+                for (d, v) in self.w[start..start + n].iter_mut().zip(row) {
+                    *d = v / s;
                 }
+                self.used += 1;
             }
-            self.subtract_gram_from_projector(m);
         }
-        let rep = &mut self.reports[k];
-        rep.rank = rank;
-        rep.sigma_min = sigma_min;
-        rep.damping = lambda2.sqrt();
-        rep.factorization = Factorization::Svd;
+        self.set_report(k, rank, sigma_min, lambda2.sqrt(), Factorization::Svd);
     }
 
-    /// P ← P − Wᵀ W with W the first m rows of `jw`.
-    fn subtract_gram_from_projector(&mut self, m: usize) {
-        let n = self.n;
-        if self.p_is_identity {
-            self.p.iter_mut().for_each(|x| *x = 0.0);
-            for i in 0..n {
-                self.p[i * n + i] = 1.0;
+    /// A level with more rows than freedom left: work in a basis Z of the null space of W,
+    /// A = J_w Z (m × free), Jacobi rotations of the rows of Aᵀ.
+    fn svd_in_null_space(&mut self, k: usize, last: bool) {
+        let (n, m) = (self.n, self.dims[k]);
+        let free = n - self.used;
+        // Z (n × free, stride free): the last columns of Q in Wᵀ = Q R
+        null_space_of_rows(
+            &self.w[..self.used * n],
+            self.used,
+            n,
+            &mut self.work,
+            &mut self.vnorm,
+            &mut self.basis,
+        );
+        let z = &self.basis[..n * free];
+        // Bᵀ = A = J_w Z; rows of B (free rows of length m)
+        let b = &mut self.a[..free * m];
+        for j in 0..free {
+            for i in 0..m {
+                b[j * m + i] = (0..n).map(|l| self.jw[i * n + l] * z[l * free + j]).sum();
             }
-            self.p_is_identity = false;
         }
-        let w = &self.jw[..m * n];
-        for i in 0..n {
-            for j in 0..=i {
-                let d: f64 = (0..m).map(|r| w[r * n + i] * w[r * n + j]).sum();
-                self.p[i * n + j] -= d;
-                if i != j {
-                    self.p[j * n + i] -= d;
+        jacobi_svd_rows(
+            b,
+            free,
+            m,
+            &mut self.u[..free * free],
+            &mut self.sigma[..free],
+        );
+        let count = m.min(free);
+        let sorted = &mut self.sigma_sorted[..free];
+        sorted.copy_from_slice(&self.sigma[..free]);
+        sorted.sort_unstable_by(|x, y| y.total_cmp(x));
+        let sigma_min = sorted[count - 1];
+        let lambda2 = damping2(&self.settings, sigma_min);
+        let tol = self.settings.rank_tolerance;
+        let dz = &mut self.dz[..n];
+        dz.iter_mut().for_each(|x| *x = 0.0);
+        let mut rank = 0;
+        for i in 0..free {
+            let s = self.sigma[i];
+            if s <= tol {
+                continue;
+            }
+            rank += 1;
+            // the right singular vector of A is column i of U_B; in joint space x = Z U_B[:, i]
+            let f = (0..m).map(|l| b[i * m + l] * self.r[l]).sum::<f64>() / (s * s + lambda2);
+            let start = self.used * n;
+            for c in 0..n {
+                let x: f64 = (0..free)
+                    .map(|j| z[c * free + j] * self.u[j * free + i])
+                    .sum();
+                dz[c] += x * f;
+                if !last {
+                    self.w[start + c] = x;
                 }
+            }
+            if !last {
+                self.used += 1;
+            }
+        }
+        self.set_report(k, rank, sigma_min, lambda2.sqrt(), Factorization::Svd);
+    }
+}
+
+/// λ² of the variable damping law for a level with smallest singular value `sigma_min`.
+fn damping2(settings: &PrioritySettings, sigma_min: f64) -> f64 {
+    match settings.method {
+        Method::Exact => 0.0,
+        Method::Damped => {
+            let eps = settings.damping_threshold;
+            if sigma_min >= eps {
+                0.0
+            } else {
+                (1.0 - (sigma_min / eps).powi(2)) * settings.max_damping.powi(2)
+            }
+        }
+    }
+}
+
+/// Dot product with four accumulators (independent chains for the out-of-order core).
+#[inline(always)]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// For `rows` (r orthonormal rows of length n, row-major), writes into `null` (n × (n − r),
+/// row-major with stride n − r) an orthonormal basis of their orthogonal complement: the last
+/// n − r columns of Q in the Householder QR `Wᵀ = Q R`. `work` (n×r) holds the reflectors.
+fn null_space_of_rows(
+    rows: &[f64],
+    r: usize,
+    n: usize,
+    work: &mut [f64],
+    vnorm2: &mut [f64],
+    null: &mut [f64],
+) {
+    let t = &mut work[..n * r];
+    for j in 0..n {
+        for i in 0..r {
+            t[j * r + i] = rows[i * n + j];
+        }
+    }
+    // reflectors H_k = I − 2 v vᵀ / vᵀv, v in column k, rows k..n
+    for k in 0..r {
+        let norm: f64 = (k..n)
+            .map(|j| t[j * r + k] * t[j * r + k])
+            .sum::<f64>()
+            .sqrt();
+        let x0 = t[k * r + k];
+        let alpha = if x0 >= 0.0 { -norm } else { norm };
+        t[k * r + k] = x0 - alpha;
+        let vv: f64 = (k..n).map(|j| t[j * r + k] * t[j * r + k]).sum();
+        vnorm2[k] = vv;
+        if vv > 0.0 {
+            for c in k + 1..r {
+                let d: f64 = (k..n).map(|j| t[j * r + k] * t[j * r + c]).sum::<f64>() * 2.0 / vv;
+                for j in k..n {
+                    t[j * r + c] -= d * t[j * r + k];
+                }
+            }
+        }
+    }
+    let cols = n - r;
+    for j in 0..n {
+        for c in 0..cols {
+            null[j * cols + c] = if j == r + c { 1.0 } else { 0.0 };
+        }
+    }
+    // N = H_0 H_1 … H_{r−1} [0; I]
+    for k in (0..r).rev() {
+        let vv = vnorm2[k];
+        if vv == 0.0 {
+            continue;
+        }
+        for c in 0..cols {
+            let d: f64 = (k..n)
+                .map(|j| t[j * r + k] * null[j * cols + c])
+                .sum::<f64>()
+                * 2.0
+                / vv;
+            for j in k..n {
+                null[j * cols + c] -= d * t[j * r + k];
             }
         }
     }

@@ -8,6 +8,8 @@
 mod commands;
 mod format;
 mod model_args;
+mod plot;
+mod scenario_args;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -32,6 +34,12 @@ enum Command {
     /// Median time per call of the kinematics kernels, in the format of the Pinocchio
     /// harness (`<model> <dof> <algorithm> <median_ns>`).
     Bench(commands::bench::Args),
+    /// Singularity analysis of a scenario's task stack at one configuration, and the
+    /// task-priority joint velocity (the exam's eq. (4) by default).
+    Analyze(commands::analyze::Args),
+    /// Maps the task-singular and algorithmic-singular loci over a 2-D slice of
+    /// configuration space (SVG and CSV).
+    Singularities(commands::singularities::Args),
     /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override
     /// (--param, --lock, --gravity, --coordinates) applied.
     Convert(commands::convert::Args),
@@ -77,6 +85,8 @@ fn main() -> ExitCode {
         Command::Eval(a) => commands::eval::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Analyze(a) => commands::analyze::run(a),
+        Command::Singularities(a) => commands::singularities::run(a),
     };
     match result {
         Ok(code) => code,
@@ -92,6 +102,16 @@ fn main() -> ExitCode {
             ExitCode::from(f.code)
         }
     }
+}
+
+/// Writes a file whole: to a temporary name first, then renamed, so that a failure never
+/// leaves half a file that looks complete.
+pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let tmp = path.with_extension("partial");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
 }
 
 /// Writes a finished report to stdout in one go.

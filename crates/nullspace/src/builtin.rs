@@ -7,6 +7,8 @@
 //! | `planar3r` | the 3R planar robot of the reference URDF (relative angles, frames `ee_link`, `point_a`) |
 //! | `panda` | Franka Emika Panda (example-robot-data 6.0.0, Apache-2.0), fingers included |
 //! | `ur5` | Universal Robots UR5 (example-robot-data 6.0.0, BSD) |
+//!
+//! and the scenario `builtin:ex1` (the exam's exercise 1, `examples/seed/ex1_planar3r.toml`).
 
 use crate::io::{self, LoadedDescription};
 use crate::model::Model;
@@ -17,6 +19,19 @@ const RP_LINE: &str = include_str!("../../../examples/seed/rp_line.toml");
 const PLANAR3R_URDF: &str = include_str!("../../../examples/urdf/planar3r.urdf");
 const PANDA_URDF: &str = include_str!("../../../examples/urdf/panda.urdf");
 const UR5_URDF: &str = include_str!("../../../examples/urdf/ur5_robot.urdf");
+
+const EX1_SCENARIO: &str = include_str!("../../../examples/seed/ex1_planar3r.toml");
+
+/// The names of the built-in scenarios (`builtin:NAME` wherever a SCENARIO is taken).
+pub const SCENARIOS: [&str; 1] = ["ex1"];
+
+/// The text of a built-in scenario.
+pub fn scenario_text(name: &str) -> Result<&'static str> {
+    match name {
+        "ex1" | "ex1_planar3r" => Ok(EX1_SCENARIO),
+        _ => Err(Error::UnknownName { kind: "built-in scenario", name: name.to_string(), known: SCENARIOS.iter().map(|n| format!("builtin:{n}")).collect() }),
+    }
+}
 
 /// The names of the built-in models.
 pub const NAMES: [&str; 5] = ["planar3r-absolute", "rp-line", "planar3r", "panda", "ur5"];

@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
+pub mod analyze;
 pub mod bench;
 pub mod convert;
 pub mod demo;
 pub mod eval;
 pub mod info;
+pub mod singularities;

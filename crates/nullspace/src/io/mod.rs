@@ -1,6 +1,7 @@
 //! Reading and writing models: URDF ([`urdf`]), our TOML format ([`toml`]), and the
 //! models built into the library ([`crate::builtin`]).
 
+pub mod scenario;
 pub mod toml;
 pub mod urdf;
 

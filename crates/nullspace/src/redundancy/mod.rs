@@ -44,6 +44,8 @@
 //! `(J_k Z)ᵀ` with Z a basis of the null space of W (Householder QR). σ_min of a level is the
 //! smallest of its min(m, r) singular values.
 
+pub mod clik;
+
 use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute, jacobi_svd_rows};
 use crate::{Error, Result};
 

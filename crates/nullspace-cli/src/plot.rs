@@ -1,0 +1,221 @@
+//! Self-contained SVG plots (no fonts, no dependencies): line charts with axes, ticks, a
+//! legend and labelled markers, and category maps for singularity sweeps.
+
+use std::fmt::Write;
+
+const PALETTE: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+
+/// Escapes text for XML.
+pub fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// One line of a chart.
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Ordinates (non-finite points are skipped).
+    pub y: Vec<f64>,
+}
+
+/// A line chart.
+pub struct LineChart {
+    /// Title.
+    pub title: String,
+    /// Label of the x axis (with unit).
+    pub x_label: String,
+    /// Label of the y axis (with unit).
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// Logarithmic y axis (non-positive values are skipped).
+    pub log_y: bool,
+    /// Vertical markers: (x, label).
+    pub markers: Vec<(f64, String)>,
+}
+
+fn nice_step(span: f64, target: usize) -> f64 {
+    let raw = span / target as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let nice = if f < 1.5 { 1.0 } else if f < 3.5 { 2.0 } else if f < 7.5 { 5.0 } else { 10.0 };
+    nice * mag
+}
+
+fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
+    if !(hi > lo) {
+        return vec![lo];
+    }
+    let step = nice_step(hi - lo, target);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * step {
+        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
+        t += step;
+    }
+    out
+}
+
+fn fmt_tick(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if !(1e-3..1e4).contains(&a) {
+        format!("{x:.0e}")
+    } else if a >= 100.0 {
+        format!("{x:.0}")
+    } else {
+        let s = format!("{x:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+impl LineChart {
+    /// Renders the chart (width × height pixels).
+    pub fn to_svg(&self, width: f64, height: f64) -> String {
+        let (ml, mr, mt, mb) = (70.0, 170.0, 36.0, 48.0);
+        let (pw, ph) = (width - ml - mr, height - mt - mb);
+        let tr = |y: f64| if self.log_y { if y > 0.0 { Some(y.log10()) } else { None } } else if y.is_finite() { Some(y) } else { None };
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for s in &self.series {
+            for (x, y) in s.x.iter().zip(&s.y) {
+                if let (true, Some(ty)) = (x.is_finite(), tr(*y)) {
+                    x0 = x0.min(*x);
+                    x1 = x1.max(*x);
+                    y0 = y0.min(ty);
+                    y1 = y1.max(ty);
+                }
+            }
+        }
+        if !x0.is_finite() {
+            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if x1 <= x0 {
+            x1 = x0 + 1.0;
+        }
+        if y1 <= y0 {
+            let d = if y0 == 0.0 { 1.0 } else { y0.abs() * 0.1 };
+            y0 -= d;
+            y1 += d;
+        }
+        let pad = (y1 - y0) * 0.05;
+        let (y0, y1) = if self.log_y { (y0.floor(), y1.ceil()) } else { (y0 - pad, y1 + pad) };
+        let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
+        let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
+        let mut s = String::new();
+        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#);
+        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        let _ = writeln!(s, r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#, ml + pw / 2.0, xml_escape(&self.title));
+        let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##);
+        for t in ticks(x0, x1, 6) {
+            let x = sx(t);
+            let _ = writeln!(s, r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##, mt, mt + ph, mt + ph + 16.0, fmt_tick(t));
+        }
+        let yt: Vec<f64> = if self.log_y { (y0 as i64..=y1 as i64).map(|e| e as f64).collect() } else { ticks(y0, y1, 5) };
+        for t in yt {
+            let y = sy(t);
+            let label = if self.log_y { format!("1e{}", t as i64) } else { fmt_tick(t) };
+            let _ = writeln!(s, r##"<line x1="{ml}" y1="{y:.1}" x2="{}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{label}</text>"##, ml + pw, ml - 6.0, y + 4.0);
+        }
+        let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, ml + pw / 2.0, height - 10.0, xml_escape(&self.x_label));
+        let _ = writeln!(s, r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#, mt + ph / 2.0, mt + ph / 2.0, xml_escape(&self.y_label));
+        for (x, label) in &self.markers {
+            if *x >= x0 && *x <= x1 {
+                let px = sx(*x);
+                let _ = writeln!(s, r##"<line x1="{px:.1}" y1="{mt}" x2="{px:.1}" y2="{}" stroke="#999" stroke-dasharray="4 3"/><text x="{:.1}" y="{}" font-size="10" fill="#555">{}</text>"##, mt + ph, px + 3.0, mt + 12.0, xml_escape(label));
+            }
+        }
+        for (i, series) in self.series.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            let mut d = String::new();
+            let mut pen_down = false;
+            for (x, y) in series.x.iter().zip(&series.y) {
+                match tr(*y) {
+                    Some(ty) if x.is_finite() => {
+                        let _ = write!(d, "{}{:.2},{:.2} ", if pen_down { "L" } else { "M" }, sx(*x), sy(ty.clamp(y0, y1)));
+                        pen_down = true;
+                    }
+                    _ => pen_down = false,
+                }
+            }
+            let _ = writeln!(s, r#"<path d="{}" fill="none" stroke="{color}" stroke-width="1.6"/>"#, d.trim_end());
+            let ly = mt + 10.0 + 18.0 * i as f64;
+            let _ = writeln!(s, r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="3"/><text x="{}" y="{}">{}</text>"#, ml + pw + 10.0, ml + pw + 30.0, ml + pw + 36.0, ly + 4.0, xml_escape(&series.name));
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
+/// A map of categories over a 2-D grid (one cell per sample).
+pub struct CategoryMap {
+    /// Title.
+    pub title: String,
+    /// Axis labels.
+    pub x_label: String,
+    /// Axis labels.
+    pub y_label: String,
+    /// Range of x (cell centres span it).
+    pub x_range: (f64, f64),
+    /// Range of y.
+    pub y_range: (f64, f64),
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+    /// Category of cell (ix, iy) at `ix + nx·iy`.
+    pub cells: Vec<usize>,
+    /// (legend text, fill colour) per category.
+    pub categories: Vec<(String, String)>,
+}
+
+impl CategoryMap {
+    /// Renders the map.
+    pub fn to_svg(&self, size: f64) -> String {
+        let (ml, mr, mt, mb) = (64.0, 230.0, 36.0, 48.0);
+        let (pw, ph) = (size, size);
+        let (width, height) = (ml + pw + mr, mt + ph + mb);
+        let cw = pw / self.nx as f64;
+        let ch = ph / self.ny as f64;
+        let mut s = String::new();
+        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#);
+        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        let _ = writeln!(s, r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#, ml + pw / 2.0, xml_escape(&self.title));
+        // runs of equal cells per row keep the file small
+        for iy in 0..self.ny {
+            let y = mt + ph - (iy + 1) as f64 * ch;
+            let mut ix = 0;
+            while ix < self.nx {
+                let c = self.cells[ix + self.nx * iy];
+                let mut end = ix + 1;
+                while end < self.nx && self.cells[end + self.nx * iy] == c {
+                    end += 1;
+                }
+                let _ = writeln!(s, r#"<rect x="{:.2}" y="{y:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#, ml + ix as f64 * cw, (end - ix) as f64 * cw + 0.3, ch + 0.3, self.categories[c].1);
+                ix = end;
+            }
+        }
+        let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##);
+        let (x0, x1) = self.x_range;
+        let (y0, y1) = self.y_range;
+        for t in ticks(x0, x1, 6) {
+            let x = ml + (t - x0) / (x1 - x0) * pw;
+            let _ = writeln!(s, r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#444"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##, mt + ph, mt + ph + 5.0, mt + ph + 18.0, fmt_tick(t));
+        }
+        for t in ticks(y0, y1, 6) {
+            let y = mt + ph - (t - y0) / (y1 - y0) * ph;
+            let _ = writeln!(s, r##"<line x1="{}" y1="{y:.1}" x2="{ml}" y2="{y:.1}" stroke="#444"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##, ml - 5.0, ml - 8.0, y + 4.0, fmt_tick(t));
+        }
+        let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, ml + pw / 2.0, height - 10.0, xml_escape(&self.x_label));
+        let _ = writeln!(s, r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#, mt + ph / 2.0, mt + ph / 2.0, xml_escape(&self.y_label));
+        for (i, (name, color)) in self.categories.iter().enumerate() {
+            let ly = mt + 10.0 + 20.0 * i as f64;
+            let _ = writeln!(s, r##"<rect x="{}" y="{}" width="14" height="14" fill="{color}" stroke="#444"/><text x="{}" y="{}">{}</text>"##, ml + pw + 12.0, ly - 7.0, ml + pw + 32.0, ly + 4.0, xml_escape(name));
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+}

@@ -3,11 +3,16 @@
 
 use std::fmt::Write;
 
-const PALETTE: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const PALETTE: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
 
 /// Escapes text for XML.
 pub fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// One line of a chart.
@@ -40,7 +45,15 @@ fn nice_step(span: f64, target: usize) -> f64 {
     let raw = span / target as f64;
     let mag = 10f64.powf(raw.log10().floor());
     let f = raw / mag;
-    let nice = if f < 1.5 { 1.0 } else if f < 3.5 { 2.0 } else if f < 7.5 { 5.0 } else { 10.0 };
+    let nice = if f < 1.5 {
+        1.0
+    } else if f < 3.5 {
+        2.0
+    } else if f < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
     nice * mag
 }
 
@@ -76,10 +89,23 @@ fn fmt_tick(x: f64) -> String {
 impl LineChart {
     /// Renders the chart (width × height pixels).
     pub fn to_svg(&self, width: f64, height: f64) -> String {
-        let (ml, mr, mt, mb) = (70.0, 170.0, 36.0, 48.0);
+        let (ml, mr, mt, mb) = (70.0, 190.0, 36.0, 48.0);
         let (pw, ph) = (width - ml - mr, height - mt - mb);
-        let tr = |y: f64| if self.log_y { if y > 0.0 { Some(y.log10()) } else { None } } else if y.is_finite() { Some(y) } else { None };
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let tr = |y: f64| {
+            if self.log_y {
+                if y > 0.0 { Some(y.log10()) } else { None }
+            } else if y.is_finite() {
+                Some(y)
+            } else {
+                None
+            }
+        };
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for s in &self.series {
             for (x, y) in s.x.iter().zip(&s.y) {
                 if let (true, Some(ty)) = (x.is_finite(), tr(*y)) {
@@ -102,30 +128,90 @@ impl LineChart {
             y1 += d;
         }
         let pad = (y1 - y0) * 0.05;
-        let (y0, y1) = if self.log_y { (y0.floor(), y1.ceil()) } else { (y0 - pad, y1 + pad) };
+        let (y0, y1) = if self.log_y {
+            (y0.floor(), y1.ceil())
+        } else {
+            (y0 - pad, y1 + pad)
+        };
         let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
         let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
         let mut s = String::new();
-        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#);
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
+        );
         let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(s, r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#, ml + pw / 2.0, xml_escape(&self.title));
-        let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
+            ml + pw / 2.0,
+            xml_escape(&self.title)
+        );
+        let _ = writeln!(
+            s,
+            r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##
+        );
         for t in ticks(x0, x1, 6) {
             let x = sx(t);
-            let _ = writeln!(s, r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##, mt, mt + ph, mt + ph + 16.0, fmt_tick(t));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                mt,
+                mt + ph,
+                mt + ph + 16.0,
+                fmt_tick(t)
+            );
         }
-        let yt: Vec<f64> = if self.log_y { (y0 as i64..=y1 as i64).map(|e| e as f64).collect() } else { ticks(y0, y1, 5) };
+        let yt: Vec<f64> = if self.log_y {
+            (y0 as i64..=y1 as i64).map(|e| e as f64).collect()
+        } else {
+            ticks(y0, y1, 5)
+        };
         for t in yt {
             let y = sy(t);
-            let label = if self.log_y { format!("1e{}", t as i64) } else { fmt_tick(t) };
-            let _ = writeln!(s, r##"<line x1="{ml}" y1="{y:.1}" x2="{}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{label}</text>"##, ml + pw, ml - 6.0, y + 4.0);
+            let label = if self.log_y {
+                format!("1e{}", t as i64)
+            } else {
+                fmt_tick(t)
+            };
+            let _ = writeln!(
+                s,
+                r##"<line x1="{ml}" y1="{y:.1}" x2="{}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{label}</text>"##,
+                ml + pw,
+                ml - 6.0,
+                y + 4.0
+            );
         }
-        let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, ml + pw / 2.0, height - 10.0, xml_escape(&self.x_label));
-        let _ = writeln!(s, r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#, mt + ph / 2.0, mt + ph / 2.0, xml_escape(&self.y_label));
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            ml + pw / 2.0,
+            height - 10.0,
+            xml_escape(&self.x_label)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
+            mt + ph / 2.0,
+            mt + ph / 2.0,
+            xml_escape(&self.y_label)
+        );
         for (x, label) in &self.markers {
             if *x >= x0 && *x <= x1 {
                 let px = sx(*x);
-                let _ = writeln!(s, r##"<line x1="{px:.1}" y1="{mt}" x2="{px:.1}" y2="{}" stroke="#999" stroke-dasharray="4 3"/><text x="{:.1}" y="{}" font-size="10" fill="#555">{}</text>"##, mt + ph, px + 3.0, mt + 12.0, xml_escape(label));
+                // labels near the right edge go to the left of their line
+                let (lx, anchor) = if px > ml + 0.7 * pw {
+                    (px - 3.0, "end")
+                } else {
+                    (px + 3.0, "start")
+                };
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{px:.1}" y1="{mt}" x2="{px:.1}" y2="{}" stroke="#999" stroke-dasharray="4 3"/><text x="{lx:.1}" y="{}" font-size="10" fill="#555" text-anchor="{anchor}">{}</text>"##,
+                    mt + ph,
+                    mt + ph - 6.0,
+                    xml_escape(label)
+                );
             }
         }
         for (i, series) in self.series.iter().enumerate() {
@@ -135,15 +221,33 @@ impl LineChart {
             for (x, y) in series.x.iter().zip(&series.y) {
                 match tr(*y) {
                     Some(ty) if x.is_finite() => {
-                        let _ = write!(d, "{}{:.2},{:.2} ", if pen_down { "L" } else { "M" }, sx(*x), sy(ty.clamp(y0, y1)));
+                        let _ = write!(
+                            d,
+                            "{}{:.2},{:.2} ",
+                            if pen_down { "L" } else { "M" },
+                            sx(*x),
+                            sy(ty.clamp(y0, y1))
+                        );
                         pen_down = true;
                     }
                     _ => pen_down = false,
                 }
             }
-            let _ = writeln!(s, r#"<path d="{}" fill="none" stroke="{color}" stroke-width="1.6"/>"#, d.trim_end());
+            let _ = writeln!(
+                s,
+                r#"<path d="{}" fill="none" stroke="{color}" stroke-width="1.6"/>"#,
+                d.trim_end()
+            );
             let ly = mt + 10.0 + 18.0 * i as f64;
-            let _ = writeln!(s, r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="3"/><text x="{}" y="{}">{}</text>"#, ml + pw + 10.0, ml + pw + 30.0, ml + pw + 36.0, ly + 4.0, xml_escape(&series.name));
+            let _ = writeln!(
+                s,
+                r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{color}" stroke-width="3"/><text x="{}" y="{}">{}</text>"#,
+                ml + pw + 10.0,
+                ml + pw + 30.0,
+                ml + pw + 36.0,
+                ly + 4.0,
+                xml_escape(&series.name)
+            );
         }
         s.push_str("</svg>\n");
         s
@@ -175,15 +279,23 @@ pub struct CategoryMap {
 impl CategoryMap {
     /// Renders the map.
     pub fn to_svg(&self, size: f64) -> String {
-        let (ml, mr, mt, mb) = (64.0, 230.0, 36.0, 48.0);
+        let (ml, mr, mt, mb) = (64.0, 300.0, 36.0, 48.0);
         let (pw, ph) = (size, size);
         let (width, height) = (ml + pw + mr, mt + ph + mb);
         let cw = pw / self.nx as f64;
         let ch = ph / self.ny as f64;
         let mut s = String::new();
-        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#);
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
+        );
         let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(s, r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#, ml + pw / 2.0, xml_escape(&self.title));
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
+            ml + pw / 2.0,
+            xml_escape(&self.title)
+        );
         // runs of equal cells per row keep the file small
         for iy in 0..self.ny {
             let y = mt + ph - (iy + 1) as f64 * ch;
@@ -194,26 +306,70 @@ impl CategoryMap {
                 while end < self.nx && self.cells[end + self.nx * iy] == c {
                     end += 1;
                 }
-                let _ = writeln!(s, r#"<rect x="{:.2}" y="{y:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#, ml + ix as f64 * cw, (end - ix) as f64 * cw + 0.3, ch + 0.3, self.categories[c].1);
+                let _ = writeln!(
+                    s,
+                    r#"<rect x="{:.2}" y="{y:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#,
+                    ml + ix as f64 * cw,
+                    (end - ix) as f64 * cw + 0.3,
+                    ch + 0.3,
+                    self.categories[c].1
+                );
                 ix = end;
             }
         }
-        let _ = writeln!(s, r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##
+        );
         let (x0, x1) = self.x_range;
         let (y0, y1) = self.y_range;
         for t in ticks(x0, x1, 6) {
             let x = ml + (t - x0) / (x1 - x0) * pw;
-            let _ = writeln!(s, r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#444"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##, mt + ph, mt + ph + 5.0, mt + ph + 18.0, fmt_tick(t));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#444"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                mt + ph,
+                mt + ph + 5.0,
+                mt + ph + 18.0,
+                fmt_tick(t)
+            );
         }
         for t in ticks(y0, y1, 6) {
             let y = mt + ph - (t - y0) / (y1 - y0) * ph;
-            let _ = writeln!(s, r##"<line x1="{}" y1="{y:.1}" x2="{ml}" y2="{y:.1}" stroke="#444"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##, ml - 5.0, ml - 8.0, y + 4.0, fmt_tick(t));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{}" y1="{y:.1}" x2="{ml}" y2="{y:.1}" stroke="#444"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+                ml - 5.0,
+                ml - 8.0,
+                y + 4.0,
+                fmt_tick(t)
+            );
         }
-        let _ = writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, ml + pw / 2.0, height - 10.0, xml_escape(&self.x_label));
-        let _ = writeln!(s, r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#, mt + ph / 2.0, mt + ph / 2.0, xml_escape(&self.y_label));
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            ml + pw / 2.0,
+            height - 10.0,
+            xml_escape(&self.x_label)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
+            mt + ph / 2.0,
+            mt + ph / 2.0,
+            xml_escape(&self.y_label)
+        );
         for (i, (name, color)) in self.categories.iter().enumerate() {
             let ly = mt + 10.0 + 20.0 * i as f64;
-            let _ = writeln!(s, r##"<rect x="{}" y="{}" width="14" height="14" fill="{color}" stroke="#444"/><text x="{}" y="{}">{}</text>"##, ml + pw + 12.0, ly - 7.0, ml + pw + 32.0, ly + 4.0, xml_escape(name));
+            let _ = writeln!(
+                s,
+                r##"<rect x="{}" y="{}" width="14" height="14" fill="{color}" stroke="#444"/><text x="{}" y="{}">{}</text>"##,
+                ml + pw + 12.0,
+                ly - 7.0,
+                ml + pw + 32.0,
+                ly + 4.0,
+                xml_escape(name)
+            );
         }
         s.push_str("</svg>\n");
         s

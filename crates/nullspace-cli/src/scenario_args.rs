@@ -1,6 +1,6 @@
 //! The options of every command that takes a SCENARIO.
 
-use anyhow::{anyhow, Context};
+use anyhow::{Context, anyhow};
 use nullspace::io::scenario::{self, Scenario};
 
 /// SCENARIO and its parameter overrides.
@@ -16,15 +16,25 @@ pub struct ScenarioArgs {
 
 /// Parses `v1,v2,...` into numbers.
 pub fn parse_list(what: &str, text: &str) -> anyhow::Result<Vec<f64>> {
-    let items: Vec<&str> = text.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
+    let items: Vec<&str> = text
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
     if items.is_empty() {
         return Err(anyhow!("{what} '{text}': the list is empty"));
     }
     items
         .iter()
         .map(|s| {
-            let v: f64 = s.parse().map_err(|_| anyhow!("{what}: '{s}' is not a number"))?;
-            if v.is_finite() { Ok(v) } else { Err(anyhow!("{what}: '{s}' is not finite")) }
+            let v: f64 = s
+                .parse()
+                .map_err(|_| anyhow!("{what}: '{s}' is not a number"))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(anyhow!("{what}: '{s}' is not finite"))
+            }
         })
         .collect()
 }
@@ -34,13 +44,16 @@ impl ScenarioArgs {
     pub fn load(&self) -> anyhow::Result<Scenario> {
         let mut overrides = Vec::new();
         for p in &self.param {
-            let (name, value) = p.split_once('=').ok_or_else(|| anyhow!("--param '{p}': expected NAME=VALUE"))?;
+            let (name, value) = p
+                .split_once('=')
+                .ok_or_else(|| anyhow!("--param '{p}': expected NAME=VALUE"))?;
             let v = parse_list(&format!("--param {name}"), value)?;
             if v.len() != 1 {
                 return Err(anyhow!("--param {name}: expected one number"));
             }
             overrides.push((name.trim().to_string(), v[0]));
         }
-        scenario::load(&self.scenario, &overrides).with_context(|| format!("scenario {}", self.scenario))
+        scenario::load(&self.scenario, &overrides)
+            .with_context(|| format!("scenario {}", self.scenario))
     }
 }

@@ -237,7 +237,14 @@ fn bench_prints_the_harness_format() {
     let algorithms: Vec<&str> = lines.iter().map(|l| l.split(' ').nth(2).unwrap()).collect();
     assert_eq!(
         algorithms,
-        ["fk", "fk_frames", "jacobians", "frame_jacobian", "priority_2task", "priority_3task"]
+        [
+            "fk",
+            "fk_frames",
+            "jacobians",
+            "frame_jacobian",
+            "priority_2task",
+            "priority_3task"
+        ]
     );
     for l in &lines {
         let parts: Vec<&str> = l.split(' ').collect();

@@ -29,7 +29,11 @@ pub const SCENARIOS: [&str; 1] = ["ex1"];
 pub fn scenario_text(name: &str) -> Result<&'static str> {
     match name {
         "ex1" | "ex1_planar3r" => Ok(EX1_SCENARIO),
-        _ => Err(Error::UnknownName { kind: "built-in scenario", name: name.to_string(), known: SCENARIOS.iter().map(|n| format!("builtin:{n}")).collect() }),
+        _ => Err(Error::UnknownName {
+            kind: "built-in scenario",
+            name: name.to_string(),
+            known: SCENARIOS.iter().map(|n| format!("builtin:{n}")).collect(),
+        }),
     }
 }
 

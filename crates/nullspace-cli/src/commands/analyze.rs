@@ -5,13 +5,13 @@
 //! gain times its error when it has a target); `--task-velocity NAME=v1,...` replaces ẋ_d.
 
 use crate::format::{json_rows, matrix_rows, num, tuple};
-use crate::scenario_args::{parse_list, ScenarioArgs};
-use crate::{emit, Failure, Outcome};
+use crate::scenario_args::{ScenarioArgs, parse_list};
+use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
-use nullspace::io::scenario::{parse_method, Scenario};
+use nullspace::Data;
+use nullspace::io::scenario::{Scenario, parse_method};
 use nullspace::redundancy::{Factorization, LevelReport, PrioritySettings, PrioritySolver};
 use nullspace::singularity::{self, AnalysisSettings, StackAnalysis};
-use nullspace::Data;
 use serde_json::json;
 use std::fmt::Write;
 
@@ -24,7 +24,11 @@ pub struct Args {
     #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
     q: Option<String>,
     /// Desired velocity of a task, replacing the scenario's. Repeat for several tasks.
-    #[arg(long = "task-velocity", value_name = "NAME=V1,V2,...", allow_hyphen_values = true)]
+    #[arg(
+        long = "task-velocity",
+        value_name = "NAME=V1,V2,...",
+        allow_hyphen_values = true
+    )]
     task_velocity: Vec<String>,
     /// exact (Moore–Penrose; the exam's eq. (4)) or damped (damped least squares).
     #[arg(long)]
@@ -47,12 +51,23 @@ pub struct Analysis {
 }
 
 /// Analysis and solve at `q` with the right-hand sides `desired` (per task).
-pub fn compute(sc: &Scenario, q: &[f64], mut desired: Vec<Vec<f64>>, settings: PrioritySettings) -> anyhow::Result<Analysis> {
+pub fn compute(
+    sc: &Scenario,
+    q: &[f64],
+    mut desired: Vec<Vec<f64>>,
+    settings: PrioritySettings,
+) -> anyhow::Result<Analysis> {
     let (model, stack) = (&sc.model, &sc.stack);
     let mut data = Data::new(model);
     let mut state = stack.state(model);
     stack.evaluate(model, &mut data, &mut state, q, None)?;
-    let analysis = singularity::analyze(stack, &state, &AnalysisSettings { rank_tolerance: settings.rank_tolerance })?;
+    let analysis = singularity::analyze(
+        stack,
+        &state,
+        &AnalysisSettings {
+            rank_tolerance: settings.rank_tolerance,
+        },
+    )?;
     let mut solver = PrioritySolver::new(model.nv(), &stack.level_dims(), settings.clone())?;
     let n = model.nv();
     for (k, level) in stack.levels().iter().enumerate() {
@@ -72,8 +87,25 @@ pub fn compute(sc: &Scenario, q: &[f64], mut desired: Vec<Vec<f64>>, settings: P
     }
     let mut qdot = vec![0.0; n];
     solver.solve(&mut qdot)?;
-    let achieved = state.jacobians.iter().map(|j| (j * nalgebra::DVector::from_column_slice(&qdot)).iter().copied().collect()).collect();
-    Ok(Analysis { q: q.to_vec(), analysis, settings, desired, qdot, achieved, levels: solver.reports().to_vec() })
+    let achieved = state
+        .jacobians
+        .iter()
+        .map(|j| {
+            (j * nalgebra::DVector::from_column_slice(&qdot))
+                .iter()
+                .copied()
+                .collect()
+        })
+        .collect();
+    Ok(Analysis {
+        q: q.to_vec(),
+        analysis,
+        settings,
+        desired,
+        qdot,
+        achieved,
+        levels: solver.reports().to_vec(),
+    })
 }
 
 pub fn run(args: Args) -> Outcome {
@@ -84,16 +116,35 @@ pub fn run(args: Args) -> Outcome {
             None => sc.initial_q.clone(),
         };
         if q.len() != sc.model.nq() {
-            return Err(anyhow!("--q: expected {} values (one per coordinate: {}), got {}", sc.model.nq(), sc.model.coordinate_names().join(", "), q.len()));
+            return Err(anyhow!(
+                "--q: expected {} values (one per coordinate: {}), got {}",
+                sc.model.nq(),
+                sc.model.coordinate_names().join(", "),
+                q.len()
+            ));
         }
-        let mut desired: Vec<Vec<f64>> = sc.commands.iter().map(|c| c.velocity.iter().map(|e| e.at(&sc.parameters, 0.0)).collect::<Result<Vec<_>, _>>()).collect::<Result<_, _>>()?;
+        let mut desired: Vec<Vec<f64>> = sc
+            .commands
+            .iter()
+            .map(|c| {
+                c.velocity
+                    .iter()
+                    .map(|e| e.at(&sc.parameters, 0.0))
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .collect::<Result<_, _>>()?;
         for tv in &args.task_velocity {
-            let (name, values) = tv.split_once('=').ok_or_else(|| anyhow!("--task-velocity '{tv}': expected NAME=V1,V2,..."))?;
+            let (name, values) = tv
+                .split_once('=')
+                .ok_or_else(|| anyhow!("--task-velocity '{tv}': expected NAME=V1,V2,..."))?;
             let i = sc.stack.task_index(name.trim())?;
             let v = parse_list(&format!("--task-velocity {name}"), values)?;
             let dim = sc.stack.tasks()[i].dim();
             if v.len() != dim {
-                return Err(anyhow!("--task-velocity {name}: task '{name}' has dimension {dim}, got {} values", v.len()));
+                return Err(anyhow!(
+                    "--task-velocity {name}: task '{name}' has dimension {dim}, got {} values",
+                    v.len()
+                ));
             }
             desired[i] = v;
         }
@@ -114,13 +165,24 @@ pub fn run(args: Args) -> Outcome {
 }
 
 fn finite_or_null(x: f64) -> serde_json::Value {
-    if x.is_finite() { json!(x) } else { serde_json::Value::Null }
+    if x.is_finite() {
+        json!(x)
+    } else {
+        serde_json::Value::Null
+    }
 }
 
 /// The JSON report.
 pub fn to_json(sc: &Scenario, a: &Analysis) -> serde_json::Value {
     let stack = &sc.stack;
-    let level_of = |t: usize| stack.levels().iter().position(|l| l.contains(&t)).unwrap_or(0) + 1;
+    let level_of = |t: usize| {
+        stack
+            .levels()
+            .iter()
+            .position(|l| l.contains(&t))
+            .unwrap_or(0)
+            + 1
+    };
     let tasks: Vec<serde_json::Value> = a
         .analysis
         .tasks
@@ -197,24 +259,76 @@ pub fn to_text(sc: &Scenario, a: &Analysis) -> String {
     let mut s = String::new();
     let stack = &sc.stack;
     let names = sc.model.coordinate_names();
-    let _ = writeln!(s, "scenario {} — model {} ({} coordinates: {})", sc.file.name, sc.model.name(), sc.model.nq(), sc.model.coordinates().kind);
+    let _ = writeln!(
+        s,
+        "scenario {} — model {} ({} coordinates: {})",
+        sc.file.name,
+        sc.model.name(),
+        sc.model.nq(),
+        sc.model.coordinates().kind
+    );
     let _ = writeln!(s, "q = {} rad ({})", tuple(&a.q, 4), names.join(", "));
     for (i, t) in a.analysis.tasks.iter().enumerate() {
-        let level = stack.levels().iter().position(|l| l.contains(&i)).unwrap_or(0) + 1;
-        let _ = writeln!(s, "\ntask '{}' (level {level}, dimension {})", t.name, t.jacobian.nrows());
+        let level = stack
+            .levels()
+            .iter()
+            .position(|l| l.contains(&i))
+            .unwrap_or(0)
+            + 1;
+        let _ = writeln!(
+            s,
+            "\ntask '{}' (level {level}, dimension {})",
+            t.name,
+            t.jacobian.nrows()
+        );
         for (k, row) in matrix_rows(&t.jacobian, 9, 4).iter().enumerate() {
             let _ = writeln!(s, "  {} {row}", if k == 0 { "J =" } else { "   " });
         }
-        let cond = if t.condition_number.is_finite() { format!("{:.4}", t.condition_number) } else { "∞".into() };
-        let _ = writeln!(s, "  rank {} of {}, σ = {}, manipulability {:.6}, condition number {cond}", t.rank, t.jacobian.nrows(), tuple(&t.singular_values, 6), t.manipulability);
+        let cond = if t.condition_number.is_finite() {
+            format!("{:.4}", t.condition_number)
+        } else {
+            "∞".into()
+        };
+        let _ = writeln!(
+            s,
+            "  rank {} of {}, σ = {}, manipulability {:.6}, condition number {cond}",
+            t.rank,
+            t.jacobian.nrows(),
+            tuple(&t.singular_values, 6),
+            t.manipulability
+        );
         if t.is_singular() {
-            let _ = writeln!(s, "  SINGULAR: lost task directions {}", t.lost_directions.iter().map(|d| tuple(d, 4)).collect::<Vec<_>>().join(", "));
+            let _ = writeln!(
+                s,
+                "  SINGULAR: lost task directions {}",
+                t.lost_directions
+                    .iter()
+                    .map(|d| tuple(d, 4))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
         }
-        let _ = writeln!(s, "  joint motions that leave it unchanged: {}", if t.null_motions.is_empty() { "none".into() } else { t.null_motions.iter().map(|d| tuple(d, 4)).collect::<Vec<_>>().join(", ") });
+        let _ = writeln!(
+            s,
+            "  joint motions that leave it unchanged: {}",
+            if t.null_motions.is_empty() {
+                "none".into()
+            } else {
+                t.null_motions
+                    .iter()
+                    .map(|d| tuple(d, 4))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        );
     }
     let _ = writeln!(s);
     for (k, (l, r)) in a.analysis.levels.iter().zip(&a.levels).enumerate() {
-        let tasks: Vec<String> = l.tasks.iter().map(|&t| format!("'{}'", stack.tasks()[t].name)).collect();
+        let tasks: Vec<String> = l
+            .tasks
+            .iter()
+            .map(|&t| format!("'{}'", stack.tasks()[t].name))
+            .collect();
         let _ = writeln!(
             s,
             "level {} ({}): rank {} of {}; projected J{}·P{} rank {}, σ_min {}{}",
@@ -226,7 +340,11 @@ pub fn to_text(sc: &Scenario, a: &Analysis) -> String {
             k,
             l.projected_rank,
             num(l.projected_sigma_min, 0, 6),
-            if r.damping > 0.0 { format!(", damping λ = {:.4}", r.damping) } else { String::new() }
+            if r.damping > 0.0 {
+                format!(", damping λ = {:.4}", r.damping)
+            } else {
+                String::new()
+            }
         );
     }
     let e = &a.analysis.extended;
@@ -236,13 +354,31 @@ pub fn to_text(sc: &Scenario, a: &Analysis) -> String {
         e.jacobian.nrows(),
         e.jacobian.ncols(),
         e.rank,
-        e.det.map(|d| format!(", det J_E = {}", num(d, 0, 6))).unwrap_or_default()
+        e.det
+            .map(|d| format!(", det J_E = {}", num(d, 0, 6)))
+            .unwrap_or_default()
     );
     let _ = writeln!(s, "\n{}", a.analysis.classification.description);
-    let _ = writeln!(s, "\nq̇ ({}) = {} rad/s", a.settings.method.as_str(), tuple(&a.qdot, 6));
+    let _ = writeln!(
+        s,
+        "\nq̇ ({}) = {} rad/s",
+        a.settings.method.as_str(),
+        tuple(&a.qdot, 6)
+    );
     for (i, t) in stack.tasks().iter().enumerate() {
-        let res: Vec<f64> = a.desired[i].iter().zip(&a.achieved[i]).map(|(d, x)| d - x).collect();
-        let _ = writeln!(s, "  task '{}': desired {}, achieved J q̇ = {}, difference {}", t.name, tuple(&a.desired[i], 6), tuple(&a.achieved[i], 6), tuple(&res, 6));
+        let res: Vec<f64> = a.desired[i]
+            .iter()
+            .zip(&a.achieved[i])
+            .map(|(d, x)| d - x)
+            .collect();
+        let _ = writeln!(
+            s,
+            "  task '{}': desired {}, achieved J q̇ = {}, difference {}",
+            t.name,
+            tuple(&a.desired[i], 6),
+            tuple(&a.achieved[i], 6),
+            tuple(&res, 6)
+        );
     }
     s
 }

@@ -16,7 +16,11 @@ use std::fmt::Write;
 
 /// Arguments of `demo`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Folder for the files the demo writes (CSV, SVG).
+    #[arg(long, default_value = "nullspace-report")]
+    out: std::path::PathBuf,
+}
 
 /// The demo's configurations: (label, q as text, q).
 fn configurations() -> Vec<(&'static str, &'static str, [f64; 3])> {
@@ -94,8 +98,9 @@ impl Robot {
     }
 }
 
-pub fn run(_args: Args) -> Outcome {
-    let report = exercise1().map_err(Failure::input)?;
+pub fn run(args: Args) -> Outcome {
+    let mut report = exercise1().map_err(Failure::input)?;
+    report.push_str(&super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?);
     emit(&report)
 }
 

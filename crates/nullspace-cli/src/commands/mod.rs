@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod bench;
 pub mod convert;
 pub mod demo;
+pub mod demo_priority;
 pub mod eval;
 pub mod info;
 pub mod singularities;

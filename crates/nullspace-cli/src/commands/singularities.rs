@@ -5,13 +5,13 @@
 //! algorithmic-singular loci (ε = `--threshold`). Runs in parallel.
 
 use crate::plot::CategoryMap;
-use crate::scenario_args::{parse_list, ScenarioArgs};
+use crate::scenario_args::{ScenarioArgs, parse_list};
 use crate::{Failure, Outcome};
-use anyhow::{anyhow, Context};
+use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
-use nullspace::io::scenario::{coordinate_index, Scenario};
-use nullspace::singularity::{self, AnalysisSettings};
 use nullspace::Data;
+use nullspace::io::scenario::{Scenario, coordinate_index};
+use nullspace::singularity::{self, AnalysisSettings};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -33,7 +33,12 @@ pub struct Args {
     #[arg(long, default_value_t = 121)]
     grid: usize,
     /// Range of both swept coordinates.
-    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true, default_value = "-3.141592653589793,3.141592653589793")]
+    #[arg(
+        long,
+        value_name = "LO,HI",
+        allow_hyphen_values = true,
+        default_value = "-3.141592653589793,3.141592653589793"
+    )]
     range: String,
     /// ε: a point within σ_min < ε of a locus is marked (default: the solver's damping
     /// threshold).
@@ -62,10 +67,27 @@ pub struct Sweep {
 }
 
 /// Samples the slice (in parallel; with a progress bar on a terminal when `progress`).
-pub fn sweep(sc: &Scenario, axes: [usize; 2], base: &[f64], range: (f64, f64), grid: usize, threshold: f64, progress: bool) -> anyhow::Result<Sweep> {
-    let values: Vec<f64> = (0..grid).map(|i| range.0 + (range.1 - range.0) * i as f64 / (grid - 1) as f64).collect();
-    let bar = if progress { ProgressBar::new((grid * grid) as u64) } else { ProgressBar::hidden() };
-    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} points {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+pub fn sweep(
+    sc: &Scenario,
+    axes: [usize; 2],
+    base: &[f64],
+    range: (f64, f64),
+    grid: usize,
+    threshold: f64,
+    progress: bool,
+) -> anyhow::Result<Sweep> {
+    let values: Vec<f64> = (0..grid)
+        .map(|i| range.0 + (range.1 - range.0) * i as f64 / (grid - 1) as f64)
+        .collect();
+    let bar = if progress {
+        ProgressBar::new((grid * grid) as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} points {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let tol = sc.settings.rank_tolerance;
     let points: anyhow::Result<Vec<_>> = (0..grid * grid)
         .into_par_iter()
@@ -76,11 +98,30 @@ pub fn sweep(sc: &Scenario, axes: [usize; 2], base: &[f64], range: (f64, f64), g
                 q[axes[0]] = values[idx % grid];
                 q[axes[1]] = values[idx / grid];
                 sc.stack.evaluate(&sc.model, data, state, &q, None)?;
-                let a = singularity::analyze(&sc.stack, state, &AnalysisSettings { rank_tolerance: tol })?;
-                let task_sigma: Vec<f64> = a.tasks.iter().map(|t| { let m = t.jacobian.nrows(); t.singular_values.get(m - 1).copied().unwrap_or(0.0) }).collect();
-                let level_sigma: Vec<f64> = a.levels.iter().map(|l| l.projected_sigma_min).collect();
+                let a = singularity::analyze(
+                    &sc.stack,
+                    state,
+                    &AnalysisSettings {
+                        rank_tolerance: tol,
+                    },
+                )?;
+                let task_sigma: Vec<f64> = a
+                    .tasks
+                    .iter()
+                    .map(|t| {
+                        let m = t.jacobian.nrows();
+                        t.singular_values.get(m - 1).copied().unwrap_or(0.0)
+                    })
+                    .collect();
+                let level_sigma: Vec<f64> =
+                    a.levels.iter().map(|l| l.projected_sigma_min).collect();
                 let m = a.extended.jacobian.nrows().min(a.extended.jacobian.ncols());
-                let je = a.extended.singular_values.get(m.saturating_sub(1)).copied().unwrap_or(0.0);
+                let je = a
+                    .extended
+                    .singular_values
+                    .get(m.saturating_sub(1))
+                    .copied()
+                    .unwrap_or(0.0);
                 let near = if task_sigma.iter().any(|s| *s < threshold) {
                     Near::Task
                 } else if level_sigma.iter().skip(1).any(|s| *s < threshold) {
@@ -94,7 +135,12 @@ pub fn sweep(sc: &Scenario, axes: [usize; 2], base: &[f64], range: (f64, f64), g
         )
         .collect();
     bar.finish_and_clear();
-    Ok(Sweep { axes, values, threshold, points: points? })
+    Ok(Sweep {
+        axes,
+        values,
+        threshold,
+        points: points?,
+    })
 }
 
 impl Sweep {
@@ -140,8 +186,14 @@ impl Sweep {
             cells: self.points.iter().map(|p| p.3 as usize).collect(),
             categories: vec![
                 ("regular".into(), "#f7f7f7".into()),
-                (format!("task singular (σ_min of a task < {})", self.threshold), "#d62728".into()),
-                (format!("algorithmic (σ_min of J_k P_k-1 < {})", self.threshold), "#1f77b4".into()),
+                (
+                    format!("task singular: σ_min(J_i) < {}", self.threshold),
+                    "#d62728".into(),
+                ),
+                (
+                    format!("algorithmic: σ_min(J_k P_k−1) < {}", self.threshold),
+                    "#1f77b4".into(),
+                ),
             ],
         };
         map.to_svg(480.0)
@@ -151,8 +203,14 @@ impl Sweep {
 /// Parses `--fix` items into the base configuration.
 pub fn base_configuration(sc: &Scenario, fix: &[String]) -> anyhow::Result<Vec<f64>> {
     let mut q = sc.initial_q.clone();
-    for item in fix.iter().flat_map(|f| f.split(',')).filter(|s| !s.trim().is_empty()) {
-        let (name, value) = item.split_once('=').ok_or_else(|| anyhow!("--fix '{item}': expected NAME=VALUE"))?;
+    for item in fix
+        .iter()
+        .flat_map(|f| f.split(','))
+        .filter(|s| !s.trim().is_empty())
+    {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--fix '{item}': expected NAME=VALUE"))?;
         let i = coordinate_index(&sc.model, name.trim())?;
         q[i] = parse_list(&format!("--fix {name}"), value)?[0];
     }
@@ -164,18 +222,30 @@ pub fn run(args: Args) -> Outcome {
         let sc = args.scenario.load()?;
         let names: Vec<&str> = args.sweep.split(',').map(str::trim).collect();
         if names.len() != 2 {
-            return Err(anyhow!("--sweep '{}': give two coordinates, e.g. q1,q2", args.sweep));
+            return Err(anyhow!(
+                "--sweep '{}': give two coordinates, e.g. q1,q2",
+                args.sweep
+            ));
         }
-        let axes = [coordinate_index(&sc.model, names[0])?, coordinate_index(&sc.model, names[1])?];
+        let axes = [
+            coordinate_index(&sc.model, names[0])?,
+            coordinate_index(&sc.model, names[1])?,
+        ];
         if axes[0] == axes[1] {
             return Err(anyhow!("--sweep: the two coordinates must differ"));
         }
         if args.grid < 2 || args.grid > 2000 {
-            return Err(anyhow!("--grid {}: between 2 and 2000 samples per axis", args.grid));
+            return Err(anyhow!(
+                "--grid {}: between 2 and 2000 samples per axis",
+                args.grid
+            ));
         }
         let r = parse_list("--range", &args.range)?;
         if r.len() != 2 || r[1] <= r[0] {
-            return Err(anyhow!("--range '{}': expected LO,HI with LO < HI", args.range));
+            return Err(anyhow!(
+                "--range '{}': expected LO,HI with LO < HI",
+                args.range
+            ));
         }
         let threshold = args.threshold.unwrap_or(sc.settings.damping_threshold);
         if !(threshold > 0.0 && threshold.is_finite()) {
@@ -183,11 +253,18 @@ pub fn run(args: Args) -> Outcome {
         }
         let base = base_configuration(&sc, &args.fix)?;
         let s = sweep(&sc, axes, &base, (r[0], r[1]), args.grid, threshold, true)?;
-        let fixed: Vec<String> = (0..sc.model.nq()).filter(|i| !axes.contains(i)).map(|i| format!("{} = {:.4}", sc.model.coordinate_names()[i], base[i])).collect();
+        let fixed: Vec<String> = (0..sc.model.nq())
+            .filter(|i| !axes.contains(i))
+            .map(|i| format!("{} = {:.4}", sc.model.coordinate_names()[i], base[i]))
+            .collect();
         let csv = s.csv(&sc);
         let svg = s.svg(&sc, &fixed.join(", "));
-        std::fs::create_dir_all(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
-        let (pc, ps) = (args.out.join("singularities.csv"), args.out.join("singularities.svg"));
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("--out {}", args.out.display()))?;
+        let (pc, ps) = (
+            args.out.join("singularities.csv"),
+            args.out.join("singularities.svg"),
+        );
         crate::write_file(&pc, &csv)?;
         crate::write_file(&ps, &svg)?;
         Ok(vec![pc, ps])

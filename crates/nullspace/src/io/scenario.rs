@@ -8,10 +8,10 @@
 use crate::error::Location;
 use crate::expr::{EvalError, Expr};
 use crate::io::LoadedDescription;
-use crate::model::description::{CoordinatesDescription, Scalar, Vec3};
 use crate::model::Model;
+use crate::model::description::{CoordinatesDescription, Scalar, Vec3};
 use crate::redundancy::{Method, PrioritySettings};
-use crate::tasks::{parse_components, Stack, Task, TaskKind};
+use crate::tasks::{Stack, Task, TaskKind, parse_components};
 use crate::{Error, Result};
 use nalgebra::{DMatrix, Vector3};
 use serde::{Deserialize, Serialize};
@@ -170,7 +170,10 @@ pub struct TimeExpr {
 impl TimeExpr {
     fn new(s: &Scalar, params: &BTreeMap<String, f64>, what: &str, source: &str) -> Result<Self> {
         match s {
-            Scalar::Number(x) => Ok(TimeExpr { expr: Expr::parse("0").map_err(|_| invalid(what, "internal"))?, constant: Some(*x) }),
+            Scalar::Number(x) => Ok(TimeExpr {
+                expr: Expr::parse("0").map_err(|_| invalid(what, "internal"))?,
+                constant: Some(*x),
+            }),
             Scalar::Expr(text) => {
                 let expr = Expr::parse(text).map_err(|e| Error::Parse {
                     location: Location::source(source),
@@ -180,11 +183,18 @@ impl TimeExpr {
                     if n != "t" && !params.contains_key(&n) {
                         return Err(invalid(
                             what,
-                            &format!("\"{text}\": unknown parameter '{n}' (parameters: {}; and t, the time)", params.keys().cloned().collect::<Vec<_>>().join(", ")),
+                            &format!(
+                                "\"{text}\": unknown parameter '{n}' (parameters: {}; and t, the time)",
+                                params.keys().cloned().collect::<Vec<_>>().join(", ")
+                            ),
                         ));
                     }
                 }
-                let constant = if expr.names().iter().any(|n| n == "t") { None } else { Some(eval(&expr, params, 0.0, what)?) };
+                let constant = if expr.names().iter().any(|n| n == "t") {
+                    None
+                } else {
+                    Some(eval(&expr, params, 0.0, what)?)
+                };
                 Ok(TimeExpr { expr, constant })
             }
         }
@@ -209,7 +219,10 @@ fn eval(e: &Expr, params: &BTreeMap<String, f64>, t: f64, what: &str) -> Result<
 }
 
 fn invalid(what: &str, message: &str) -> Error {
-    Error::InvalidArgument { what: what.to_string(), message: message.to_string() }
+    Error::InvalidArgument {
+        what: what.to_string(),
+        message: message.to_string(),
+    }
 }
 
 /// A task's desired velocity, target and gain, as functions of time.
@@ -260,13 +273,26 @@ pub fn parse(text: &str, source: &str) -> Result<ScenarioFile> {
             }
             None => (None, None),
         };
-        Error::Parse { location: Location { source: source.to_string(), line, column }, message: e.message().to_string() }
+        Error::Parse {
+            location: Location {
+                source: source.to_string(),
+                line,
+                column,
+            },
+            message: e.message().to_string(),
+        }
     })?;
     if f.format != FORMAT {
-        return Err(Error::Parse { location: Location::source(source), message: format!("format = \"{}\": expected \"{FORMAT}\"", f.format) });
+        return Err(Error::Parse {
+            location: Location::source(source),
+            message: format!("format = \"{}\": expected \"{FORMAT}\"", f.format),
+        });
     }
     if f.version != 1 {
-        return Err(Error::Parse { location: Location::source(source), message: format!("version = {}: this nullspace reads version 1", f.version) });
+        return Err(Error::Parse {
+            location: Location::source(source),
+            message: format!("version = {}: this nullspace reads version 1", f.version),
+        });
     }
     Ok(f)
 }
@@ -276,8 +302,14 @@ pub fn load(spec: &str, overrides: &[(String, f64)]) -> Result<Scenario> {
     let (text, base): (String, Option<std::path::PathBuf>) = match spec.strip_prefix("builtin:") {
         Some(name) => (crate::builtin::scenario_text(name)?.to_string(), None),
         None => {
-            let t = std::fs::read_to_string(spec).map_err(|source| Error::Io { path: spec.to_string(), source })?;
-            (t, std::path::Path::new(spec).parent().map(|p| p.to_path_buf()))
+            let t = std::fs::read_to_string(spec).map_err(|source| Error::Io {
+                path: spec.to_string(),
+                source,
+            })?;
+            (
+                t,
+                std::path::Path::new(spec).parent().map(|p| p.to_path_buf()),
+            )
         }
     };
     let file = parse(&text, spec)?;
@@ -286,15 +318,21 @@ pub fn load(spec: &str, overrides: &[(String, f64)]) -> Result<Scenario> {
 
 /// Checks a parsed scenario and builds its model, stack and settings. `overrides` are
 /// `--param NAME=VALUE`: a scenario parameter, else a model parameter of the same name.
-pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path>, overrides: &[(String, f64)]) -> Result<Scenario> {
-    let model_spec = if file.model.starts_with("builtin:") || std::path::Path::new(&file.model).is_absolute() {
-        file.model.clone()
-    } else {
-        match base {
-            Some(b) => b.join(&file.model).to_string_lossy().into_owned(),
-            None => file.model.clone(),
-        }
-    };
+pub fn build(
+    mut file: ScenarioFile,
+    source: &str,
+    base: Option<&std::path::Path>,
+    overrides: &[(String, f64)],
+) -> Result<Scenario> {
+    let model_spec =
+        if file.model.starts_with("builtin:") || std::path::Path::new(&file.model).is_absolute() {
+            file.model.clone()
+        } else {
+            match base {
+                Some(b) => b.join(&file.model).to_string_lossy().into_owned(),
+                None => file.model.clone(),
+            }
+        };
     let mut loaded: LoadedDescription = crate::io::load_description(&model_spec)?;
     for (name, value) in overrides {
         if let Some(v) = file.parameters.get_mut(name) {
@@ -304,7 +342,11 @@ pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path
         } else {
             let mut known: Vec<String> = file.parameters.keys().cloned().collect();
             known.extend(loaded.description.parameters.keys().cloned());
-            return Err(Error::UnknownName { kind: "parameter", name: name.clone(), known });
+            return Err(Error::UnknownName {
+                kind: "parameter",
+                name: name.clone(),
+                known,
+            });
         }
     }
     if let Some(o) = &file.model_options {
@@ -317,14 +359,24 @@ pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path
         match o.coordinates.as_deref() {
             None => {}
             Some("joint") => loaded.description.coordinates = Some(CoordinatesDescription::joint()),
-            Some("absolute") => loaded.description.coordinates = Some(CoordinatesDescription::absolute()),
-            Some(other) => return Err(invalid("model_options.coordinates", &format!("\"{other}\": expected joint or absolute"))),
+            Some("absolute") => {
+                loaded.description.coordinates = Some(CoordinatesDescription::absolute())
+            }
+            Some(other) => {
+                return Err(invalid(
+                    "model_options.coordinates",
+                    &format!("\"{other}\": expected joint or absolute"),
+                ));
+            }
         }
     }
     let model = loaded.build()?;
     let params = file.parameters.clone();
     if file.tasks.is_empty() {
-        return Err(invalid("tasks", "the stack is empty: add at least one [[tasks]]"));
+        return Err(invalid(
+            "tasks",
+            "the stack is empty: add at least one [[tasks]]",
+        ));
     }
     let mut tasks = Vec::new();
     let mut commands = Vec::new();
@@ -332,17 +384,33 @@ pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path
         let what = |field: &str| format!("task '{}' {field}", tf.name);
         let (task, dim) = task_from_file(tf, &model, &params, source)?;
         let velocity = match &tf.velocity {
-            None => (0..dim).map(|_| TimeExpr::new(&Scalar::Number(0.0), &params, &what("velocity"), source)).collect::<Result<Vec<_>>>()?,
+            None => (0..dim)
+                .map(|_| TimeExpr::new(&Scalar::Number(0.0), &params, &what("velocity"), source))
+                .collect::<Result<Vec<_>>>()?,
             Some(v) => {
                 if v.len() != dim {
-                    return Err(Error::Dimension { what: what("velocity"), expected: dim, got: v.len() });
+                    return Err(Error::Dimension {
+                        what: what("velocity"),
+                        expected: dim,
+                        got: v.len(),
+                    });
                 }
-                v.iter().enumerate().map(|(i, s)| TimeExpr::new(s, &params, &what(&format!("velocity[{i}]")), source)).collect::<Result<Vec<_>>>()?
+                v.iter()
+                    .enumerate()
+                    .map(|(i, s)| {
+                        TimeExpr::new(s, &params, &what(&format!("velocity[{i}]")), source)
+                    })
+                    .collect::<Result<Vec<_>>>()?
             }
         };
         let target = match &tf.target {
             None => None,
-            Some(v) => Some(v.iter().enumerate().map(|(i, s)| TimeExpr::new(s, &params, &what(&format!("target[{i}]")), source)).collect::<Result<Vec<_>>>()?),
+            Some(v) => Some(
+                v.iter()
+                    .enumerate()
+                    .map(|(i, s)| TimeExpr::new(s, &params, &what(&format!("target[{i}]")), source))
+                    .collect::<Result<Vec<_>>>()?,
+            ),
         };
         let gain = match &tf.gain {
             None => 0.0,
@@ -352,11 +420,19 @@ pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path
             return Err(invalid(&what("gain"), &format!("{gain}: must be ≥ 0")));
         }
         let task = match &target {
-            Some(t) => task.with_target(t.iter().map(|e| e.at(&params, 0.0)).collect::<Result<Vec<_>>>()?),
+            Some(t) => task.with_target(
+                t.iter()
+                    .map(|e| e.at(&params, 0.0))
+                    .collect::<Result<Vec<_>>>()?,
+            ),
             None => task,
         };
         tasks.push(task);
-        commands.push(TaskCommand { velocity, target, gain });
+        commands.push(TaskCommand {
+            velocity,
+            target,
+            gain,
+        });
     }
     let levels: Vec<Vec<usize>> = match &file.stack {
         None => (0..tasks.len()).map(|i| vec![i]).collect(),
@@ -365,11 +441,16 @@ pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path
             for level in &s.levels {
                 let mut l = Vec::new();
                 for name in level {
-                    l.push(tasks.iter().position(|t: &Task| &t.name == name).ok_or_else(|| Error::UnknownName {
-                        kind: "task",
-                        name: name.clone(),
-                        known: tasks.iter().map(|t| t.name.clone()).collect(),
-                    })?);
+                    l.push(
+                        tasks
+                            .iter()
+                            .position(|t: &Task| &t.name == name)
+                            .ok_or_else(|| Error::UnknownName {
+                                kind: "task",
+                                name: name.clone(),
+                                known: tasks.iter().map(|t| t.name.clone()).collect(),
+                            })?,
+                    );
                 }
                 out.push(l);
             }
@@ -397,22 +478,47 @@ pub fn build(mut file: ScenarioFile, source: &str, base: Option<&std::path::Path
         None => vec![0.0; model.nq()],
         Some(q) => {
             if q.len() != model.nq() {
-                return Err(Error::Dimension { what: "initial.q".into(), expected: model.nq(), got: q.len() });
+                return Err(Error::Dimension {
+                    what: "initial.q".into(),
+                    expected: model.nq(),
+                    got: q.len(),
+                });
             }
-            q.iter().enumerate().map(|(i, s)| TimeExpr::new(s, &params, &format!("initial.q[{i}]"), source)?.at(&params, 0.0)).collect::<Result<Vec<_>>>()?
+            q.iter()
+                .enumerate()
+                .map(|(i, s)| {
+                    TimeExpr::new(s, &params, &format!("initial.q[{i}]"), source)?.at(&params, 0.0)
+                })
+                .collect::<Result<Vec<_>>>()?
         }
     };
     let c = file.clik.clone().unwrap_or_default();
     let dt = c.dt.unwrap_or(1e-3);
     let duration = c.duration.unwrap_or(1.0);
     let max_joint_speed = c.max_joint_speed.unwrap_or(1e3);
-    for (name, v) in [("clik.dt", dt), ("clik.duration", duration), ("clik.max_joint_speed", max_joint_speed)] {
+    for (name, v) in [
+        ("clik.dt", dt),
+        ("clik.duration", duration),
+        ("clik.max_joint_speed", max_joint_speed),
+    ] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(invalid(name, &format!("{v}: must be a positive number")));
         }
     }
     file.parameters = params.clone();
-    Ok(Scenario { file, source: source.to_string(), model, stack, commands, settings, parameters: params, initial_q, dt, duration, max_joint_speed })
+    Ok(Scenario {
+        file,
+        source: source.to_string(),
+        model,
+        stack,
+        commands,
+        settings,
+        parameters: params,
+        initial_q,
+        dt,
+        duration,
+        max_joint_speed,
+    })
 }
 
 /// `exact` or `damped`.
@@ -420,7 +526,10 @@ pub fn parse_method(m: &str) -> Result<Method> {
     match m {
         "exact" => Ok(Method::Exact),
         "damped" => Ok(Method::Damped),
-        other => Err(invalid("method", &format!("\"{other}\": expected exact or damped"))),
+        other => Err(invalid(
+            "method",
+            &format!("\"{other}\": expected exact or damped"),
+        )),
     }
 }
 
@@ -436,18 +545,33 @@ pub fn coordinate_index(model: &Model, name: &str) -> Result<usize> {
     }
     let mut known: Vec<String> = model.coordinate_names().to_vec();
     known.extend((1..=model.nq()).map(|k| format!("q{k}")));
-    Err(Error::UnknownName { kind: "coordinate", name: name.to_string(), known })
+    Err(Error::UnknownName {
+        kind: "coordinate",
+        name: name.to_string(),
+        known,
+    })
 }
 
-fn task_from_file(tf: &TaskFile, model: &Model, params: &BTreeMap<String, f64>, source: &str) -> Result<(Task, usize)> {
+fn task_from_file(
+    tf: &TaskFile,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<(Task, usize)> {
     let what = |field: &str| format!("task '{}' {field}", tf.name);
     let frame = || -> Result<crate::model::FrameId> {
-        let name = tf.frame.as_ref().ok_or_else(|| invalid(&what("frame"), "is required for this task type"))?;
+        let name = tf
+            .frame
+            .as_ref()
+            .ok_or_else(|| invalid(&what("frame"), "is required for this task type"))?;
         model.frame_id(name)
     };
     let unused = |field: &str, present: bool| -> Result<()> {
         if present {
-            Err(invalid(&what(field), &format!("does not apply to a {} task", tf.kind)))
+            Err(invalid(
+                &what(field),
+                &format!("does not apply to a {} task", tf.kind),
+            ))
         } else {
             Ok(())
         }
@@ -459,47 +583,73 @@ fn task_from_file(tf: &TaskFile, model: &Model, params: &BTreeMap<String, f64>, 
             let mut point = Vector3::zeros();
             if let Some(p) = &tf.point {
                 for (i, s) in p.iter().enumerate() {
-                    point[i] = TimeExpr::new(s, params, &what(&format!("point[{i}]")), source)?.at(params, 0.0)?;
+                    point[i] = TimeExpr::new(s, params, &what(&format!("point[{i}]")), source)?
+                        .at(params, 0.0)?;
                 }
             }
-            let components = parse_components(tf.components.as_deref().unwrap_or("xyz")).map_err(|e| invalid(&what("components"), &e.to_string()))?;
-            TaskKind::Position { frame: frame()?, point, components }
+            let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid(&what("components"), &e.to_string()))?;
+            TaskKind::Position {
+                frame: frame()?,
+                point,
+                components,
+            }
         }
         "orientation" | "pose" => {
             unused("coordinates", tf.coordinates.is_some())?;
             unused("components", tf.components.is_some())?;
             unused("point", tf.point.is_some())?;
             unused("matrix", tf.matrix.is_some())?;
-            if tf.kind == "pose" { TaskKind::Pose { frame: frame()? } } else { TaskKind::Orientation { frame: frame()? } }
+            if tf.kind == "pose" {
+                TaskKind::Pose { frame: frame()? }
+            } else {
+                TaskKind::Orientation { frame: frame()? }
+            }
         }
         "joint" => {
             unused("frame", tf.frame.is_some())?;
             unused("matrix", tf.matrix.is_some())?;
             let coordinates = match &tf.coordinates {
                 None => (0..model.nq()).collect(),
-                Some(names) => names.iter().map(|n| coordinate_index(model, n)).collect::<Result<Vec<_>>>()?,
+                Some(names) => names
+                    .iter()
+                    .map(|n| coordinate_index(model, n))
+                    .collect::<Result<Vec<_>>>()?,
             };
             TaskKind::Joint { coordinates }
         }
         "com" => {
             unused("frame", tf.frame.is_some())?;
-            let components = parse_components(tf.components.as_deref().unwrap_or("xyz")).map_err(|e| invalid(&what("components"), &e.to_string()))?;
+            let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid(&what("components"), &e.to_string()))?;
             TaskKind::CenterOfMass { components }
         }
         "linear" => {
-            let rows = tf.matrix.as_ref().ok_or_else(|| invalid(&what("matrix"), "is required for a linear task"))?;
+            let rows = tf
+                .matrix
+                .as_ref()
+                .ok_or_else(|| invalid(&what("matrix"), "is required for a linear task"))?;
             if rows.is_empty() {
                 return Err(invalid(&what("matrix"), "is empty"));
             }
             for (r, row) in rows.iter().enumerate() {
                 if row.len() != model.nq() {
-                    return Err(Error::Dimension { what: what(&format!("matrix row {r}")), expected: model.nq(), got: row.len() });
+                    return Err(Error::Dimension {
+                        what: what(&format!("matrix row {r}")),
+                        expected: model.nq(),
+                        got: row.len(),
+                    });
                 }
             }
-            TaskKind::Linear { matrix: DMatrix::from_fn(rows.len(), model.nq(), |r, c| rows[r][c]) }
+            TaskKind::Linear {
+                matrix: DMatrix::from_fn(rows.len(), model.nq(), |r, c| rows[r][c]),
+            }
         }
         other => {
-            return Err(invalid(&what("type"), &format!("\"{other}\": expected position, orientation, pose, joint, com or linear")));
+            return Err(invalid(
+                &what("type"),
+                &format!("\"{other}\": expected position, orientation, pose, joint, com or linear"),
+            ));
         }
     };
     let task = Task::new(&tf.name, kind);

@@ -86,11 +86,18 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
         .tasks()
         .iter()
         .zip(&scenario.commands)
-        .map(|(t, c)| c.target.is_none() && !matches!(t.kind, TaskKind::Orientation { .. } | TaskKind::Pose { .. }))
+        .map(|(t, c)| {
+            c.target.is_none()
+                && !matches!(t.kind, TaskKind::Orientation { .. } | TaskKind::Pose { .. })
+        })
         .collect();
     let mut rhs: Vec<Vec<f64>> = dims.iter().map(|&m| vec![0.0; m]).collect();
     let mut xd: Vec<Vec<f64>> = stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect();
-    let mut target_buf: Vec<Vec<f64>> = scenario.commands.iter().map(|c| vec![0.0; c.target.as_ref().map_or(0, |t| t.len())]).collect();
+    let mut target_buf: Vec<Vec<f64>> = scenario
+        .commands
+        .iter()
+        .map(|c| vec![0.0; c.target.as_ref().map_or(0, |t| t.len())])
+        .collect();
     let mut qdot = vec![0.0; n];
     let mut samples = Vec::new();
     let mut outcome = ClikOutcome::Completed;
@@ -153,7 +160,10 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
             });
         }
         if diverged {
-            outcome = ClikOutcome::Diverged { t, joint_speed: speed };
+            outcome = ClikOutcome::Diverged {
+                t,
+                joint_speed: speed,
+            };
             break;
         }
         if step == steps {
@@ -171,7 +181,14 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
         }
     }
     if samples.is_empty() {
-        return Err(Error::InvalidArgument { what: "clik".into(), message: "no step was run".into() });
+        return Err(Error::InvalidArgument {
+            what: "clik".into(),
+            message: "no step was run".into(),
+        });
     }
-    Ok(ClikRun { method: settings.method, samples, outcome })
+    Ok(ClikRun {
+        method: settings.method,
+        samples,
+        outcome,
+    })
 }

@@ -1,0 +1,304 @@
+//! The demo's task-priority part of exercise 1: the classification of the exam's special
+//! configurations, a CLIK run through an algorithmic singularity (exact against damped), and
+//! the singularity map of the exam's robot.
+
+use super::analyze;
+use super::singularities;
+use crate::format::{num, tuple};
+use crate::plot::{LineChart, Series};
+use nullspace::io::scenario::{self, Scenario};
+use nullspace::model::description::Scalar;
+use nullspace::redundancy::clik::{self, ClikOutcome, ClikRun};
+use nullspace::redundancy::{Method, PrioritySettings};
+use std::f64::consts::PI;
+use std::fmt::Write;
+use std::path::Path;
+
+/// The exam's special configurations, one per class.
+fn special() -> Vec<(&'static str, &'static str, [f64; 3])> {
+    vec![
+        (
+            "regular",
+            "(π/6, 2π/3, −π/4)",
+            [PI / 6.0, 2.0 * PI / 3.0, -PI / 4.0],
+        ),
+        (
+            "J1 singular: all links on a radial line",
+            "(π/4, π/4, 5π/4)",
+            [PI / 4.0, PI / 4.0, 5.0 * PI / 4.0],
+        ),
+        (
+            "J2 singular: links 1, 2 folded on the y0 axis",
+            "(π/2, −π/2, 0)",
+            [PI / 2.0, -PI / 2.0, 0.0],
+        ),
+        (
+            "type 1: third link vertical",
+            "(π/6, 2π/3, π/2)",
+            [PI / 6.0, 2.0 * PI / 3.0, PI / 2.0],
+        ),
+        (
+            "type 2: first two links aligned",
+            "(π/6, π/6, −π/3)",
+            [PI / 6.0, PI / 6.0, -PI / 3.0],
+        ),
+        (
+            "types 1 and 2 together",
+            "(0, 0, π/2)",
+            [0.0, 0.0, PI / 2.0],
+        ),
+    ]
+}
+
+/// The exam's scenario with the CLIK settings of the demo: hold p where it starts, raise
+/// y_a at 0.25 m/s; the self-motion that keeps p cannot raise y_a past its maximum, where
+/// J2 P1 = 0 (an algorithmic singularity).
+fn clik_scenario() -> anyhow::Result<Scenario> {
+    let mut file = scenario::parse(nullspace::builtin::scenario_text("ex1")?, "builtin:ex1")?;
+    file.tasks[0].velocity = Some(vec![Scalar::Number(0.0), Scalar::Number(0.0)]);
+    file.tasks[0].gain = Some(Scalar::Number(5.0));
+    file.tasks[1].velocity = Some(vec![Scalar::Number(0.25)]);
+    file.tasks[1].gain = Some(Scalar::Number(5.0));
+    file.clik = Some(scenario::ClikFile {
+        dt: Some(1e-3),
+        duration: Some(3.0),
+        max_joint_speed: Some(50.0),
+    });
+    Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
+}
+
+fn clik_csv(sc: &Scenario, run: &ClikRun) -> String {
+    let names = sc.model.coordinate_names();
+    let mut s = String::from("t");
+    for n in names {
+        let _ = write!(s, ",{n}");
+    }
+    for n in names {
+        let _ = write!(s, ",{n}_dot");
+    }
+    s.push_str(",qdot_norm");
+    for t in sc.stack.tasks() {
+        for r in 0..t.dim() {
+            let _ = write!(s, ",error_{}_{r}", t.name);
+        }
+    }
+    for k in 0..sc.stack.levels().len() {
+        let _ = write!(s, ",sigma_min_level_{},damping_level_{}", k + 1, k + 1);
+    }
+    s.push('\n');
+    for smp in &run.samples {
+        let _ = write!(s, "{}", smp.t);
+        for v in smp.q.iter().chain(&smp.qdot) {
+            let _ = write!(s, ",{v}");
+        }
+        let _ = write!(s, ",{}", smp.qdot_norm());
+        for e in smp.errors.iter().flatten() {
+            let _ = write!(s, ",{e}");
+        }
+        for (sg, d) in smp.sigma_min.iter().zip(&smp.damping) {
+            let _ = write!(s, ",{sg},{d}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn err_norm(e: &[f64]) -> f64 {
+    e.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
+    let mut s = String::new();
+    let sc = scenario::load("builtin:ex1", &[])?;
+    let _ = writeln!(
+        s,
+        "\nExercise 1, the two tasks together (scenario builtin:ex1: p on level 1, y_a on level 2)"
+    );
+    let _ = writeln!(
+        s,
+        "  desired v_d = (0.1, −0.2) m/s, ẏ_a,d = 0.3 m/s; q̇ by the exam's eq. (4) (exact pseudoinverses)"
+    );
+    for (label, text, q) in special() {
+        let desired: Vec<Vec<f64>> = vec![vec![0.1, -0.2], vec![0.3]];
+        let a = analyze::compute(&sc, &q, desired, PrioritySettings::default())?;
+        let an = &a.analysis;
+        let _ = writeln!(s, "\n  q = {text} — {label}");
+        let _ = writeln!(
+            s,
+            "    rank J1 = {}, rank J2 = {}, rank J_E = {}, det J_E = {}, σ_min(J2 P1) = {}",
+            an.tasks[0].rank,
+            an.tasks[1].rank,
+            an.extended.rank,
+            num(an.extended.det.unwrap_or(0.0), 0, 6),
+            num(an.levels[1].projected_sigma_min, 0, 6)
+        );
+        let _ = writeln!(s, "    {}", an.classification.description);
+        let _ = writeln!(
+            s,
+            "    q̇ = {} rad/s; achieved J1 q̇ = {}, J2 q̇ = {}",
+            tuple(&a.qdot, 4),
+            tuple(&a.achieved[0], 4),
+            tuple(&a.achieved[1], 4)
+        );
+    }
+
+    // the CLIK run
+    let csc = clik_scenario()?;
+    let exact = clik::run(
+        &csc,
+        &PrioritySettings {
+            method: Method::Exact,
+            ..csc.settings.clone()
+        },
+    )?;
+    let damped = clik::run(
+        &csc,
+        &PrioritySettings {
+            method: Method::Damped,
+            ..csc.settings.clone()
+        },
+    )?;
+    std::fs::create_dir_all(out)?;
+    let mut written = Vec::new();
+    for (name, run) in [("clik_exact.csv", &exact), ("clik_damped.csv", &damped)] {
+        let p = out.join(name);
+        crate::write_file(&p, &clik_csv(&csc, run))?;
+        written.push(p);
+    }
+    let series = |run: &ClikRun, name: &str, f: &dyn Fn(&clik::ClikSample) -> f64| Series {
+        name: name.to_string(),
+        x: run.samples.iter().map(|x| x.t).collect(),
+        y: run.samples.iter().map(f).collect(),
+    };
+    let mut markers = Vec::new();
+    if let ClikOutcome::Diverged { t, .. } = exact.outcome {
+        markers.push((t, "exact diverges".to_string()));
+    }
+    // the algorithmic singularity: where σ_min(J2 P1) is smallest on the damped run
+    let (t_sing, s_sing) = damped
+        .samples
+        .iter()
+        .map(|x| (x.t, x.sigma_min[1]))
+        .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+    markers.push((
+        t_sing,
+        "closest to the algorithmic singularity (levels 1, 2)".to_string(),
+    ));
+    let chart = LineChart {
+        title: "CLIK through an algorithmic singularity: joint-velocity norm".into(),
+        x_label: "t (s)".into(),
+        y_label: "|q̇| (rad/s)".into(),
+        series: vec![
+            series(&exact, "exact (eq. 4)", &|x| x.qdot_norm()),
+            series(&damped, "damped least squares", &|x| x.qdot_norm()),
+        ],
+        log_y: true,
+        markers: markers.clone(),
+    };
+    let errors = LineChart {
+        title: "task errors".into(),
+        x_label: "t (s)".into(),
+        y_label: "|e| (m)".into(),
+        series: vec![
+            series(&exact, "p, exact", &|x| err_norm(&x.errors[0])),
+            series(&exact, "y_a, exact", &|x| err_norm(&x.errors[1])),
+            series(&damped, "p, damped", &|x| err_norm(&x.errors[0])),
+            series(&damped, "y_a, damped", &|x| err_norm(&x.errors[1])),
+        ],
+        log_y: false,
+        markers: markers.clone(),
+    };
+    let sigma = LineChart {
+        title: "σ_min of the projected Jacobian per level".into(),
+        x_label: "t (s)".into(),
+        y_label: "σ_min".into(),
+        series: vec![
+            series(&exact, "level 1 (J1), exact", &|x| x.sigma_min[0]),
+            series(&exact, "level 2 (J2 P1), exact", &|x| x.sigma_min[1]),
+            series(&damped, "level 1 (J1), damped", &|x| x.sigma_min[0]),
+            series(&damped, "level 2 (J2 P1), damped", &|x| x.sigma_min[1]),
+        ],
+        log_y: true,
+        markers,
+    };
+    for (name, chart) in [
+        ("clik_qdot.svg", chart),
+        ("clik_errors.svg", errors),
+        ("clik_sigma.svg", sigma),
+    ] {
+        let p = out.join(name);
+        crate::write_file(&p, &chart.to_svg(820.0, 360.0))?;
+        written.push(p);
+    }
+    let max_speed = |r: &ClikRun| r.samples.iter().map(|x| x.qdot_norm()).fold(0.0, f64::max);
+    let _ = writeln!(
+        s,
+        "\n  CLIK (Δt = 1 ms, 3 s, gains 5/s): hold p at its start, raise y_a at 0.25 m/s from q0 = (π/6, 2π/3, −π/4)."
+    );
+    let _ = writeln!(
+        s,
+        "  The self-motion that keeps p cannot lift y_a past its maximum, where J2 P1 = 0: an algorithmic singularity."
+    );
+    match exact.outcome {
+        ClikOutcome::Diverged { t, joint_speed } => {
+            let _ = writeln!(
+                s,
+                "    exact:  diverged at t = {t:.3} s (a joint speed reached {joint_speed:.1} rad/s, limit 50)"
+            );
+        }
+        ClikOutcome::Completed => {
+            let _ = writeln!(
+                s,
+                "    exact:  completed; max |q̇| = {:.2} rad/s",
+                max_speed(&exact)
+            );
+        }
+    }
+    let last = damped
+        .samples
+        .last()
+        .map(|x| (err_norm(&x.errors[0]), err_norm(&x.errors[1])))
+        .unwrap_or((0.0, 0.0));
+    let _ = writeln!(
+        s,
+        "    damped: completed; max |q̇| = {:.2} rad/s; σ_min(J2 P1) down to {:.1e} at t = {t_sing:.3} s; final |e_p| = {:.1e} m, |e_ya| = {:.3} m (y_a stays at its reachable maximum)",
+        max_speed(&damped),
+        s_sing,
+        last.0,
+        last.1
+    );
+
+    // the singularity map
+    let base = singularities::base_configuration(&sc, &["q1=0.3".to_string()])?;
+    let sw = singularities::sweep(
+        &sc,
+        [1, 2],
+        &base,
+        (-PI, PI),
+        121,
+        sc.settings.damping_threshold,
+        false,
+    )?;
+    let (pc, ps) = (out.join("singularities.csv"), out.join("singularities.svg"));
+    crate::write_file(&pc, &sw.csv(&sc))?;
+    crate::write_file(&ps, &sw.svg(&sc, "q1 = 0.3"))?;
+    written.push(pc);
+    written.push(ps);
+    let count = |n: singularities::Near| sw.points.iter().filter(|p| p.3 == n).count();
+    let _ = writeln!(
+        s,
+        "\n  singularity map over (q2, q3) ∈ [−π, π]², q1 = 0.3, 121×121 points: {} near a task singularity, {} near an algorithmic one (σ_min < {})",
+        count(singularities::Near::Task),
+        count(singularities::Near::Algorithmic),
+        sc.settings.damping_threshold
+    );
+    let _ = writeln!(
+        s,
+        "    the algorithmic loci are the lines q3 = ±π/2 (type 1) and q2 = q1, q1 − π (type 2); J1 is singular at the isolated points where also sin(q3 − q2) = 0."
+    );
+    let _ = writeln!(s, "\nfiles written:");
+    for p in written {
+        let _ = writeln!(s, "  {}", p.display());
+    }
+    Ok(s)
+}

@@ -79,7 +79,9 @@ fn assert_input_error(o: &Output, needle: &str) {
 
 #[test]
 fn demo_runs_on_embedded_defaults() {
-    let o = run(&["demo"]);
+    let out = temp_file("keep", "");
+    let dir = std::path::Path::new(&out).parent().unwrap().join("report");
+    let o = run(&["demo", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
     assert!(

@@ -77,6 +77,15 @@ fn assert_input_error(o: &Output, needle: &str) {
     );
 }
 
+/// An SVG that parses as XML, with text (axis labels, legend) in it.
+#[track_caller]
+fn assert_svg(text: &str) {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    let texts = doc.descendants().filter(|n| n.has_tag_name("text")).count();
+    assert!(texts >= 4, "labels and legend: {texts} text elements");
+}
+
 #[test]
 fn demo_runs_on_embedded_defaults() {
     let out = temp_file("keep", "");
@@ -94,6 +103,40 @@ fn demo_runs_on_embedded_defaults() {
         .unwrap();
     let err: f64 = last.split_whitespace().last().unwrap().parse().unwrap();
     assert!(err < 1e-12, "{last}");
+    // the two tasks: every class of the exam, the CLIK comparison and the map
+    assert!(s.contains("regular: every task has full rank"), "{s}");
+    assert!(s.contains("task singularity: task 'p' is singular"), "{s}");
+    assert!(
+        s.contains("task singularity: task 'y_a' is singular"),
+        "{s}"
+    );
+    assert_eq!(
+        s.matches("algorithmic singularity: each task can be executed separately")
+            .count(),
+        3,
+        "{s}"
+    );
+    assert!(
+        s.contains("exact:  diverged") && s.contains("damped: completed"),
+        "{s}"
+    );
+    for f in [
+        "clik_exact.csv",
+        "clik_damped.csv",
+        "clik_qdot.svg",
+        "clik_errors.svg",
+        "clik_sigma.svg",
+        "singularities.csv",
+        "singularities.svg",
+    ] {
+        let p = dir.join(f);
+        let text = std::fs::read_to_string(&p).unwrap();
+        if f.ends_with(".svg") {
+            assert_svg(&text);
+        } else {
+            assert!(text.lines().count() > 100, "{f} has data");
+        }
+    }
 }
 
 #[test]
@@ -355,4 +398,173 @@ fn bad_input_exits_2_with_a_clear_message() {
     );
     // clap errors are exit code 2 as well
     assert_eq!(run(&["info"]).status.code(), Some(2));
+}
+
+#[test]
+fn analyze_reports_the_exam_in_text_and_json() {
+    let o = run(&[
+        "analyze",
+        "builtin:ex1",
+        "--q",
+        "0.5235987755982988,2.0943951023931953,1.5707963267948966",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.contains("algorithmic singularity") && s.contains("det J_E = 0.000000"),
+        "{s}"
+    );
+    assert!(s.contains("q̇ (exact)"), "{s}");
+    let o = run(&[
+        "analyze",
+        &repo("examples/seed/ex1_planar3r.toml"),
+        "--json",
+        "--task-velocity",
+        "y_a=0.5",
+        "--method",
+        "damped",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["method"], "damped");
+    assert_eq!(v["tasks"][0]["name"], "p");
+    assert_eq!(v["tasks"][0]["rank"], 2);
+    assert_eq!(v["tasks"][1]["jacobian"].as_array().unwrap().len(), 1);
+    assert_eq!(v["levels"][1]["projected_rank"], 1);
+    assert!(v["levels"][1]["projected_sigma_min"].as_f64().unwrap() > 0.0);
+    assert!((v["extended"]["det"].as_f64().unwrap() + 0.7071067811865476).abs() < 1e-12);
+    assert_eq!(v["classification"]["kind"], "regular");
+    assert_eq!(v["qdot"].as_array().unwrap().len(), 3);
+    // the second task achieves the requested 0.5
+    assert!((v["achieved"][1][0].as_f64().unwrap() - 0.5).abs() < 1e-9);
+    // a J1 singularity, through q given as names of the exam
+    let o = run(&["analyze", "builtin:ex1", "--q", "0,0,0", "--json"]);
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["classification"]["kind"], "task_singular");
+    assert_eq!(v["classification"]["tasks"], serde_json::json!(["p"]));
+    assert!(!stdout(&o).contains("NaN"));
+}
+
+#[test]
+fn analyze_bad_input() {
+    assert_input_error(
+        &run(&["analyze", "builtin:ex1", "--q", "0,1"]),
+        "expected 3 values",
+    );
+    assert_input_error(
+        &run(&["analyze", "builtin:ex1", "--q", "0,nan,1"]),
+        "not finite",
+    );
+    assert_input_error(&run(&["analyze", "builtin:ex1", "--q", ""]), "empty");
+    assert_input_error(
+        &run(&["analyze", "builtin:ex1", "--task-velocity", "zz=1"]),
+        "unknown task 'zz'",
+    );
+    assert_input_error(
+        &run(&["analyze", "builtin:ex1", "--task-velocity", "p=1"]),
+        "dimension 2",
+    );
+    assert_input_error(
+        &run(&["analyze", "builtin:ex1", "--method", "magic"]),
+        "exact or damped",
+    );
+    assert_input_error(
+        &run(&["analyze", "builtin:ex1", "--param", "nope=1"]),
+        "unknown parameter 'nope'",
+    );
+    let head = "format = \"nullspace-scenario\"\nversion = 1\nname = \"s\"\nmodel = \"builtin:planar3r-absolute\"\n";
+    let f = temp_file(
+        "typo.toml",
+        &format!(
+            "{head}[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee\"\ncomponnets = \"xy\"\n"
+        ),
+    );
+    assert_input_error(&run(&["analyze", &f]), "typo.toml:9");
+    let f = temp_file(
+        "frame.toml",
+        &format!("{head}[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"nowhere\"\n"),
+    );
+    assert_input_error(&run(&["analyze", &f]), "unknown frame 'nowhere'");
+    let f = temp_file(
+        "comp.toml",
+        &format!(
+            "{head}[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee\"\ncomponents = \"xw\"\n"
+        ),
+    );
+    assert_input_error(&run(&["analyze", &f]), "use x, y and z");
+    let f = temp_file("empty.toml", &format!("{head}tasks = []\n"));
+    assert_input_error(&run(&["analyze", &f]), "empty");
+    let f = temp_file(
+        "vel.toml",
+        &format!(
+            "{head}[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee\"\ncomponents = \"xy\"\nvelocity = [1]\n"
+        ),
+    );
+    assert_input_error(&run(&["analyze", &f]), "expected length 2");
+}
+
+#[test]
+fn singularities_writes_a_map_and_csv() {
+    let out = temp_file("keep", "");
+    let dir = std::path::Path::new(&out).parent().unwrap().join("sing");
+    let o = run(&[
+        "singularities",
+        "builtin:ex1",
+        "--sweep",
+        "q2,q3",
+        "--fix",
+        "q1=0.3",
+        "--grid",
+        "41",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(dir.join("singularities.svg")).unwrap();
+    assert_svg(&svg);
+    assert!(svg.contains("algorithmic") && svg.contains("task singular"));
+    let csv = std::fs::read_to_string(dir.join("singularities.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with(
+            "joint2,joint3,sigma_min_task_p,sigma_min_task_y_a,sigma_min_level_1_projected"
+        ),
+        "{header}"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 41 * 41);
+    // on the line q3 = π/2 − the grid passes near it — the class is algorithmic, and σ(J2 P1) is small there
+    let near: Vec<&Vec<&str>> = rows
+        .iter()
+        .filter(|r| {
+            (r[1].parse::<f64>().unwrap() - std::f64::consts::FRAC_PI_2).abs() < 0.08
+                && r[0].parse::<f64>().unwrap().abs() > 1.0
+                && (r[0].parse::<f64>().unwrap() - 0.3).abs() > 0.5
+        })
+        .collect();
+    assert!(!near.is_empty());
+    assert!(
+        near.iter().all(|r| r[7] == "algorithmic_singular"),
+        "{near:?}"
+    );
+    assert_input_error(
+        &run(&["singularities", "builtin:ex1", "--sweep", "q2"]),
+        "two coordinates",
+    );
+    assert_input_error(
+        &run(&["singularities", "builtin:ex1", "--sweep", "q2,q9"]),
+        "unknown coordinate 'q9'",
+    );
+    assert_input_error(
+        &run(&[
+            "singularities",
+            "builtin:ex1",
+            "--sweep",
+            "q2,q3",
+            "--grid",
+            "1",
+        ]),
+        "--grid",
+    );
 }

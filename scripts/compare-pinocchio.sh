@@ -49,6 +49,12 @@ for round in $(seq 1 "$ROUNDS"); do
     "$PIN/bench_generic" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/pinocchio_generic.txt"
     "$OURS_PORTABLE" bench "$urdf" --name "$name" --frame "$frame" "${lockn[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/nullspace_portable.txt"
   done
+  # the task-priority baseline: hand-written fixed-size Eigen, random 3×7 and 1×7 Jacobians
+  echo "# round $round/$ROUNDS: task priority" >&2
+  "$PIN/bench_native" --taskprio | grep -v '^#' >> "$OUT/pinocchio_native.txt"
+  "$OURS_NATIVE" bench "$ROOT/examples/urdf/panda.urdf" --name panda_arm7 --frame panda_hand_tcp --lock panda_finger_joint1,panda_finger_joint2 --only priority_2task,priority_3task | grep -v '^#' >> "$OUT/nullspace_native.txt"
+  "$PIN/bench_generic" --taskprio | grep -v '^#' >> "$OUT/pinocchio_generic.txt"
+  "$OURS_PORTABLE" bench "$ROOT/examples/urdf/panda.urdf" --name panda_arm7 --frame panda_hand_tcp --lock panda_finger_joint1,panda_finger_joint2 --only priority_2task,priority_3task | grep -v '^#' >> "$OUT/nullspace_portable.txt"
 done
 
 python3 - "$OUT" <<'PY'
@@ -65,7 +71,11 @@ pn, on = load("pinocchio_native.txt"), load("nullspace_native.txt")
 pg, og = load("pinocchio_generic.txt"), load("nullspace_portable.txt")
 print("| model | dof | algorithm | Pinocchio native ns | nullspace native ns | ratio | Pinocchio generic ns | nullspace portable ns | ratio |")
 print("|---|---|---|---|---|---|---|---|---|")
+# the same work under different names: Eigen's two-task baseline and our priority_2task
+pairs = {("eigen_taskprio", "7", "tp2_cod_fixed"): ("panda_arm7", "7", "priority_2task")}
 for k in pn:
-    if k in on and k in pg and k in og:
-        print(f"| {k[0]} | {k[1]} | {k[2]} | {pn[k]:.1f} | {on[k]:.1f} | **{on[k]/pn[k]:.2f}** | {pg[k]:.1f} | {og[k]:.1f} | **{og[k]/pg[k]:.2f}** |")
+    ko = pairs.get(k, k)
+    if ko in on and k in pg and ko in og:
+        label = f"{ko[2]} (vs {k[2]})" if ko != k else k[2]
+        print(f"| {ko[0]} | {k[1]} | {label} | {pn[k]:.1f} | {on[ko]:.1f} | **{on[ko]/pn[k]:.2f}** | {pg[k]:.1f} | {og[ko]:.1f} | **{og[ko]/pg[k]:.2f}** |")
 PY

@@ -432,7 +432,9 @@ fn analyze_reports_the_exam_in_text_and_json() {
     assert_eq!(v["tasks"][1]["jacobian"].as_array().unwrap().len(), 1);
     assert_eq!(v["levels"][1]["projected_rank"], 1);
     assert!(v["levels"][1]["projected_sigma_min"].as_f64().unwrap() > 0.0);
-    assert!((v["extended"]["det"].as_f64().unwrap() + std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
+    assert!(
+        (v["extended"]["det"].as_f64().unwrap() + std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12
+    );
     assert_eq!(v["classification"]["kind"], "regular");
     assert_eq!(v["qdot"].as_array().unwrap().len(), 3);
     // the second task achieves the requested 0.5

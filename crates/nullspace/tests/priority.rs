@@ -33,21 +33,17 @@ fn exam_stack(model: &Model) -> Stack {
 
 /// Fills a solver from an evaluated stack with the given right-hand sides per level.
 fn fill(stack: &Stack, state: &StackState, solver: &mut PrioritySolver, rhs: &[Vec<f64>]) {
-    let n = stack.nv();
+    // per level → per task
+    let mut per_task: Vec<Vec<f64>> = stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect();
     for (k, level) in stack.levels().iter().enumerate() {
-        let (j, b) = solver.level_mut(k);
         let mut r = 0;
         for &t in level {
-            let jt = &state.jacobians[t];
-            for i in 0..jt.nrows() {
-                for c in 0..n {
-                    j[(r + i) * n + c] = jt[(i, c)];
-                }
-            }
-            r += jt.nrows();
+            let m = stack.tasks()[t].dim();
+            per_task[t].copy_from_slice(&rhs[k][r..r + m]);
+            r += m;
         }
-        b.copy_from_slice(&rhs[k]);
     }
+    solver.load_stack(stack, state, &per_task).unwrap();
 }
 
 fn solve(
@@ -679,4 +675,51 @@ fn bad_stacks_are_refused() {
         ..Default::default()
     };
     assert!(PrioritySolver::new(3, &[1], bad_w).is_err());
+}
+
+/// The acceleration level: J_k q̈ + J̇_k q̇ = ẍ_k on the top level, and the same recursion.
+#[test]
+fn acceleration_level_solve() {
+    let mut rng = SplitMix64::new(31);
+    // the first seeded random model whose top task has full rank
+    let (model, stack, mut data, mut state, q, _v) = (0..50)
+        .find_map(|seed| {
+            let model = random_tree(10, 200 + seed).build().unwrap();
+            let stack = random_stack(&model, &mut rng);
+            let mut data = Data::new(&model);
+            let mut state = stack.state(&model);
+            let q = model.random_configuration(&mut rng);
+            let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            stack
+                .evaluate(&model, &mut data, &mut state, &q, Some(&v))
+                .unwrap();
+            let a = singularity::analyze(&stack, &state, &Default::default()).unwrap();
+            (a.levels[0].rank == a.levels[0].dim && a.levels[0].projected_sigma_min > 1e-2)
+                .then_some((model, stack, data, state, q, v))
+        })
+        .unwrap();
+    let acc: Vec<Vec<f64>> = stack
+        .tasks()
+        .iter()
+        .map(|t| (0..t.dim()).map(|_| rng.uniform(-1.0, 1.0)).collect())
+        .collect();
+    let mut solver =
+        PrioritySolver::new(model.nv(), &stack.level_dims(), PrioritySettings::default()).unwrap();
+    solver
+        .load_stack_acceleration(&stack, &state, &acc)
+        .unwrap();
+    let mut qdd = vec![0.0; model.nv()];
+    solver.solve(&mut qdd).unwrap();
+    let j = &state.jacobians[0];
+    let got = j * DVector::from_column_slice(&qdd) + DVector::from_column_slice(&state.drifts[0]);
+    assert_close("top task acceleration", got.as_slice(), &acc[0], 1e-8);
+    // without drifts the acceleration level is refused
+    stack
+        .evaluate(&model, &mut data, &mut state, &q, None)
+        .unwrap();
+    assert!(
+        solver
+            .load_stack_acceleration(&stack, &state, &acc)
+            .is_err()
+    );
 }

@@ -70,21 +70,12 @@ pub fn compute(
     )?;
     let mut solver = PrioritySolver::new(model.nv(), &stack.level_dims(), settings.clone())?;
     let n = model.nv();
-    for (k, level) in stack.levels().iter().enumerate() {
-        let (j, b) = solver.level_mut(k);
-        let mut row = 0;
-        for &t in level {
-            let jt = &state.jacobians[t];
-            for i in 0..jt.nrows() {
-                for c in 0..n {
-                    j[(row + i) * n + c] = jt[(i, c)];
-                }
-                desired[t][i] += sc.commands[t].gain * state.errors[t][i];
-                b[row + i] = desired[t][i];
-            }
-            row += jt.nrows();
+    for (t, d) in desired.iter_mut().enumerate() {
+        for (i, x) in d.iter_mut().enumerate() {
+            *x += sc.commands[t].gain * state.errors[t][i];
         }
     }
+    solver.load_stack(stack, &state, &desired)?;
     let mut qdot = vec![0.0; n];
     solver.solve(&mut qdot)?;
     let achieved = state

@@ -91,7 +91,7 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
                 && !matches!(t.kind, TaskKind::Orientation { .. } | TaskKind::Pose { .. })
         })
         .collect();
-    let mut rhs: Vec<Vec<f64>> = dims.iter().map(|&m| vec![0.0; m]).collect();
+    let mut rhs: Vec<Vec<f64>> = stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect();
     let mut xd: Vec<Vec<f64>> = stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect();
     let mut target_buf: Vec<Vec<f64>> = scenario
         .commands
@@ -123,28 +123,12 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
                 }
             }
         }
-        for (k, level) in stack.levels().iter().enumerate() {
-            let mut r0 = 0;
-            for &ti in level {
-                let g = scenario.commands[ti].gain;
-                for r in 0..stack.tasks()[ti].dim() {
-                    rhs[k][r0 + r] = xd[ti][r] + g * state.errors[ti][r];
-                }
-                r0 += stack.tasks()[ti].dim();
+        for (i, c) in scenario.commands.iter().enumerate() {
+            for r in 0..rhs[i].len() {
+                rhs[i][r] = xd[i][r] + c.gain * state.errors[i][r];
             }
-            let (j, b) = solver.level_mut(k);
-            let mut row = 0;
-            for &ti in level {
-                let jt = &state.jacobians[ti];
-                for i in 0..jt.nrows() {
-                    for c in 0..n {
-                        j[(row + i) * n + c] = jt[(i, c)];
-                    }
-                }
-                row += jt.nrows();
-            }
-            b.copy_from_slice(&rhs[k]);
         }
+        solver.load_stack(stack, &state, &rhs)?;
         solver.solve(&mut qdot)?;
         let speed = qdot.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let diverged = !(speed <= scenario.max_joint_speed);

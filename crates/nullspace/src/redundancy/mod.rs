@@ -11,7 +11,8 @@
 //!
 //! For two levels and the exact pseudoinverse this is the exam's eq. (4):
 //! `q̇ = J1⁺ v_d + (J2 (I − J1⁺J1))⁺ (ẏ_d − J2 J1⁺ v_d)`. The same recursion solves the
-//! acceleration level with `b_k = ẍ_k − J̇_k q̇` (and q̈ in place of q̇).
+//! acceleration level with `b_k = ẍ_k − J̇_k q̇` (and q̈ in place of q̇):
+//! [`PrioritySolver::load_stack_acceleration`].
 //!
 //! # Inverses
 //!
@@ -47,6 +48,7 @@
 pub mod clik;
 
 use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute, jacobi_svd_rows};
+use crate::tasks::{Stack, StackState};
 use crate::{Error, Result};
 
 /// How each level is inverted.
@@ -307,6 +309,86 @@ impl PrioritySolver {
     /// Level k's Jacobian (row-major, m_k × n) and right-hand side b_k, to fill.
     pub fn level_mut(&mut self, k: usize) -> (&mut [f64], &mut [f64]) {
         (&mut self.jac[k], &mut self.rhs[k])
+    }
+
+    /// Loads the levels of `stack` from an evaluated `state`: the Jacobians, and per task the
+    /// right-hand side `rhs[task]` (velocity level: `ẋ_d + K e`).
+    pub fn load_stack(
+        &mut self,
+        stack: &Stack,
+        state: &StackState,
+        rhs: &[Vec<f64>],
+    ) -> Result<()> {
+        self.load(stack, state, rhs, false)
+    }
+
+    /// Loads the acceleration-level problem: per task `b = ẍ_task − J̇ q̇`, with the drifts of
+    /// `state` (evaluated with velocities). Solving then gives q̈ with `J_k q̈ + J̇_k q̇ = ẍ_k`
+    /// on every level the priorities allow.
+    pub fn load_stack_acceleration(
+        &mut self,
+        stack: &Stack,
+        state: &StackState,
+        acceleration: &[Vec<f64>],
+    ) -> Result<()> {
+        if !state.has_drift() {
+            return Err(Error::InvalidArgument {
+                what: "acceleration-level solve".into(),
+                message: "the stack state has no drifts: evaluate it with velocities".into(),
+            });
+        }
+        self.load(stack, state, acceleration, true)
+    }
+
+    fn load(
+        &mut self,
+        stack: &Stack,
+        state: &StackState,
+        rhs: &[Vec<f64>],
+        subtract_drift: bool,
+    ) -> Result<()> {
+        let n = self.n;
+        let dims = stack.level_dims();
+        if dims != self.dims || stack.nv() != n {
+            return Err(Error::InvalidArgument {
+                what: "priority solver".into(),
+                message: "was built for other level sizes than this stack's".into(),
+            });
+        }
+        if rhs.len() != stack.tasks().len() {
+            return Err(Error::Dimension {
+                what: "right-hand sides (one per task)".into(),
+                expected: stack.tasks().len(),
+                got: rhs.len(),
+            });
+        }
+        for (k, level) in stack.levels().iter().enumerate() {
+            let mut row = 0;
+            for &t in level {
+                let jt = &state.jacobians[t];
+                let m = jt.nrows();
+                if rhs[t].len() != m {
+                    return Err(Error::Dimension {
+                        what: format!("right-hand side of task '{}'", stack.tasks()[t].name),
+                        expected: m,
+                        got: rhs[t].len(),
+                    });
+                }
+                for i in 0..m {
+                    for c in 0..n {
+                        self.jac[k][(row + i) * n + c] = jt[(i, c)];
+                    }
+                    self.rhs[k][row + i] = rhs[t][i]
+                        - if subtract_drift {
+                            state.drifts[t][i]
+                        } else {
+                            0.0
+                        };
+                }
+                row += m;
+            }
+        }
+        Ok(())
     }
 
     /// The reports of the last solve, one per level.

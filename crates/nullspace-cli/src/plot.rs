@@ -15,6 +15,32 @@ pub fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The x label under the plot area and the y label rotated along its left side; `area` is
+/// (left, top, width, height) of the plot area.
+fn axis_labels(
+    s: &mut String,
+    x_label: &str,
+    y_label: &str,
+    area: (f64, f64, f64, f64),
+    height: f64,
+) {
+    let (ml, mt, pw, ph) = area;
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+        ml + pw / 2.0,
+        height - 10.0,
+        xml_escape(x_label)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
+        mt + ph / 2.0,
+        mt + ph / 2.0,
+        xml_escape(y_label)
+    );
+}
+
 /// One line of a chart.
 pub struct Series {
     /// Legend text.
@@ -182,19 +208,12 @@ impl LineChart {
                 y + 4.0
             );
         }
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-            ml + pw / 2.0,
-            height - 10.0,
-            xml_escape(&self.x_label)
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
-            mt + ph / 2.0,
-            mt + ph / 2.0,
-            xml_escape(&self.y_label)
+        axis_labels(
+            &mut s,
+            &self.x_label,
+            &self.y_label,
+            (ml, mt, pw, ph),
+            height,
         );
         for (x, label) in &self.markers {
             if *x >= x0 && *x <= x1 {
@@ -345,19 +364,12 @@ impl CategoryMap {
                 fmt_tick(t)
             );
         }
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-            ml + pw / 2.0,
-            height - 10.0,
-            xml_escape(&self.x_label)
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
-            mt + ph / 2.0,
-            mt + ph / 2.0,
-            xml_escape(&self.y_label)
+        axis_labels(
+            &mut s,
+            &self.x_label,
+            &self.y_label,
+            (ml, mt, pw, ph),
+            height,
         );
         for (i, (name, color)) in self.categories.iter().enumerate() {
             let ly = mt + 10.0 + 20.0 * i as f64;

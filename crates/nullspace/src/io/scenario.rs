@@ -265,23 +265,7 @@ pub struct Scenario {
 
 /// Parses a scenario file (`source` names it in messages).
 pub fn parse(text: &str, source: &str) -> Result<ScenarioFile> {
-    let f: ScenarioFile = ::toml::from_str(text).map_err(|e| {
-        let (line, column) = match e.span() {
-            Some(span) => {
-                let (l, c) = super::toml::line_col(text, span.start);
-                (Some(l), Some(c))
-            }
-            None => (None, None),
-        };
-        Error::Parse {
-            location: Location {
-                source: source.to_string(),
-                line,
-                column,
-            },
-            message: e.message().to_string(),
-        }
-    })?;
+    let f: ScenarioFile = super::toml::from_str(text, source)?;
     if f.format != FORMAT {
         return Err(Error::Parse {
             location: Location::source(source),

@@ -42,6 +42,27 @@ pub fn model_to_string(model: &Model) -> Result<String> {
     to_string(model.description())
 }
 
+/// Deserializes TOML into `T`; a syntax or schema error names the source, line and column.
+pub(crate) fn from_str<T: serde::de::DeserializeOwned>(text: &str, source: &str) -> Result<T> {
+    ::toml::from_str(text).map_err(|e| {
+        let (line, column) = match e.span() {
+            Some(span) => {
+                let (l, c) = line_col(text, span.start);
+                (Some(l), Some(c))
+            }
+            None => (None, None),
+        };
+        Error::Parse {
+            location: Location {
+                source: source.to_string(),
+                line,
+                column,
+            },
+            message: e.message().to_string(),
+        }
+    })
+}
+
 /// 1-based line and column of a byte offset.
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];

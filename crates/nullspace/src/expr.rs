@@ -12,8 +12,21 @@
 //! ```
 //!
 //! Names are parameters, or the constant `pi`. Functions: `sin cos tan asin acos atan atan2
-//! sqrt abs exp ln log10 min max`. The parser keeps the syntax tree, so that an expression
-//! can be evaluated many times with different parameter values.
+//! sqrt abs exp ln log10 min max sign`. The parser keeps the syntax tree, so that an
+//! expression can be evaluated many times with different parameter values.
+//!
+//! # Derivatives and the compiled form
+//!
+//! [`Expr::derivative`] differentiates symbolically (sum, product, quotient and chain rules;
+//! `d(a^b) = b a^(b−1) da` for an exponent free of the variable, else
+//! `a^b (db ln a + b da / a)`; `d atan2(y, x) = (x dy − y dx)/(x² + y²)`;
+//! `d|a| = sign(a) da`; `min`/`max` through `(a + b ∓ |a − b|)/2`). The result is simplified
+//! as it is built: `0·x = 0`, `1·x = x`, `x + 0 = x`, `x^1 = x`, `−(−x) = x`, and constant
+//! subexpressions are folded (only when the folded value is finite).
+//!
+//! [`Expr::compile`] turns an expression over a list of variables into a [`Compiled`]
+//! postfix program: names resolved to slots once, evaluation from a slice with a stack
+//! allocated at compile time (no map lookups, no allocation per evaluation).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -58,6 +71,7 @@ enum Function {
     Log10,
     Min,
     Max,
+    Sign,
 }
 
 impl Function {
@@ -77,6 +91,7 @@ impl Function {
             "log10" => (Function::Log10, 1),
             "min" => (Function::Min, 2),
             "max" => (Function::Max, 2),
+            "sign" => (Function::Sign, 1),
             _ => return None,
         })
     }
@@ -184,37 +199,81 @@ fn eval_node(n: &Node, params: &BTreeMap<String, f64>) -> Result<f64, EvalError>
             None => return Err(EvalError::UnknownName(s.clone())),
         },
         Node::Neg(a) => -eval_node(a, params)?,
-        Node::Binary(op, a, b) => {
-            let (a, b) = (eval_node(a, params)?, eval_node(b, params)?);
-            match op {
-                BinaryOp::Add => a + b,
-                BinaryOp::Sub => a - b,
-                BinaryOp::Mul => a * b,
-                BinaryOp::Div => a / b,
-                BinaryOp::Pow => a.powf(b),
-            }
-        }
+        Node::Binary(op, a, b) => op.apply(eval_node(a, params)?, eval_node(b, params)?),
         Node::Call(f, args) => {
             let x = eval_node(&args[0], params)?;
-            let y = || eval_node(&args[1], params);
-            match f {
-                Function::Sin => x.sin(),
-                Function::Cos => x.cos(),
-                Function::Tan => x.tan(),
-                Function::Asin => x.asin(),
-                Function::Acos => x.acos(),
-                Function::Atan => x.atan(),
-                Function::Atan2 => x.atan2(y()?),
-                Function::Sqrt => x.sqrt(),
-                Function::Abs => x.abs(),
-                Function::Exp => x.exp(),
-                Function::Ln => x.ln(),
-                Function::Log10 => x.log10(),
-                Function::Min => x.min(y()?),
-                Function::Max => x.max(y()?),
-            }
+            let y = match args.get(1) {
+                Some(a) => eval_node(a, params)?,
+                None => 0.0,
+            };
+            f.apply(x, y)
         }
     })
+}
+
+impl BinaryOp {
+    #[inline]
+    fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            BinaryOp::Add => a + b,
+            BinaryOp::Sub => a - b,
+            BinaryOp::Mul => a * b,
+            BinaryOp::Div => a / b,
+            BinaryOp::Pow => a.powf(b),
+        }
+    }
+}
+
+impl Function {
+    /// The value at `x` (and `y` for the functions of two arguments).
+    #[inline]
+    fn apply(self, x: f64, y: f64) -> f64 {
+        match self {
+            Function::Sin => x.sin(),
+            Function::Cos => x.cos(),
+            Function::Tan => x.tan(),
+            Function::Asin => x.asin(),
+            Function::Acos => x.acos(),
+            Function::Atan => x.atan(),
+            Function::Atan2 => x.atan2(y),
+            Function::Sqrt => x.sqrt(),
+            Function::Abs => x.abs(),
+            Function::Exp => x.exp(),
+            Function::Ln => x.ln(),
+            Function::Log10 => x.log10(),
+            Function::Min => x.min(y),
+            Function::Max => x.max(y),
+            Function::Sign => {
+                if x > 0.0 {
+                    1.0
+                } else if x < 0.0 {
+                    -1.0
+                } else {
+                    x * 0.0 // 0 stays 0, NaN stays NaN
+                }
+            }
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Function::Sin => "sin",
+            Function::Cos => "cos",
+            Function::Tan => "tan",
+            Function::Asin => "asin",
+            Function::Acos => "acos",
+            Function::Atan => "atan",
+            Function::Atan2 => "atan2",
+            Function::Sqrt => "sqrt",
+            Function::Abs => "abs",
+            Function::Exp => "exp",
+            Function::Ln => "ln",
+            Function::Log10 => "log10",
+            Function::Min => "min",
+            Function::Max => "max",
+            Function::Sign => "sign",
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -443,6 +502,420 @@ impl Parser {
     }
 }
 
+// ---------------------------------------------------------------------------------------
+// Symbolic differentiation, simplification, display and the compiled form.
+
+impl Expr {
+    /// The constant `x`.
+    pub fn number(x: f64) -> Expr {
+        Expr {
+            root: Node::Number(x),
+        }
+    }
+
+    /// The name `name` (a parameter or variable).
+    pub fn name(name: &str) -> Expr {
+        Expr {
+            root: Node::Name(name.to_string()),
+        }
+    }
+
+    /// The constant value, when the expression is a single number.
+    pub fn as_number(&self) -> Option<f64> {
+        match self.root {
+            Node::Number(x) => Some(x),
+            _ => None,
+        }
+    }
+
+    /// The exact derivative with respect to the name `var` (every other name is a
+    /// constant), simplified as it is built (see the module docs).
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// let e = Expr::parse("q2*cos(q1) - k").unwrap();
+    /// assert_eq!(e.derivative("q2").to_string(), "cos(q1)");
+    /// assert_eq!(e.derivative("q1").to_string(), "-(q2*sin(q1))");
+    /// ```
+    pub fn derivative(&self, var: &str) -> Expr {
+        Expr {
+            root: derivative(&self.root, var),
+        }
+    }
+
+    /// The same expression rebuilt with the simplifications of the module docs.
+    pub fn simplified(&self) -> Expr {
+        self.replace_names(|_| None)
+    }
+
+    /// Replaces every name for which `f` gives an expression (e.g. a parameter by its
+    /// value, an alias by a canonical name), then simplifies. `pi` is offered to `f` too.
+    pub fn replace_names<F: FnMut(&str) -> Option<Expr>>(&self, mut f: F) -> Expr {
+        Expr {
+            root: replace(&self.root, &mut f),
+        }
+    }
+
+    /// Compiles the expression over `variables`: variable `i` is read from `values[i]` by
+    /// [`Compiled::eval`]. Every name must be a variable or `pi`; the first other name is
+    /// returned as [`EvalError::UnknownName`].
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// let mut c = Expr::parse("q2*cos(q1) - 0.5").unwrap().compile(&["q1", "q2"]).unwrap();
+    /// assert!((c.eval(&[0.0, 2.0]) - 1.5).abs() < 1e-15);
+    /// ```
+    pub fn compile(&self, variables: &[&str]) -> Result<Compiled, EvalError> {
+        let mut code = Vec::new();
+        let mut depth = 0;
+        let mut max_depth = 0;
+        emit(&self.root, variables, &mut code, &mut depth, &mut max_depth)?;
+        Ok(Compiled {
+            code,
+            stack: vec![0.0; max_depth.max(1)],
+        })
+    }
+}
+
+fn is_number(n: &Node, x: f64) -> bool {
+    matches!(n, Node::Number(v) if *v == x)
+}
+
+/// Folds `value` into a number when it is finite, else keeps `node`.
+fn folded(value: f64, node: impl FnOnce() -> Node) -> Node {
+    if value.is_finite() {
+        Node::Number(value)
+    } else {
+        node()
+    }
+}
+
+fn num(x: f64) -> Node {
+    Node::Number(x)
+}
+
+fn neg(a: Node) -> Node {
+    match a {
+        Node::Number(x) => Node::Number(-x),
+        Node::Neg(inner) => *inner,
+        a => Node::Neg(Box::new(a)),
+    }
+}
+
+/// A binary node with the simplifications of the module docs.
+fn binary(op: BinaryOp, a: Node, b: Node) -> Node {
+    if let (Node::Number(x), Node::Number(y)) = (&a, &b) {
+        let v = op.apply(*x, *y);
+        return folded(v, || Node::Binary(op, Box::new(a), Box::new(b)));
+    }
+    match op {
+        BinaryOp::Add if is_number(&a, 0.0) => b,
+        BinaryOp::Add | BinaryOp::Sub if is_number(&b, 0.0) => a,
+        BinaryOp::Sub if is_number(&a, 0.0) => neg(b),
+        BinaryOp::Mul if is_number(&a, 0.0) || is_number(&b, 0.0) => num(0.0),
+        BinaryOp::Mul if is_number(&a, 1.0) => b,
+        BinaryOp::Mul | BinaryOp::Div if is_number(&b, 1.0) => a,
+        BinaryOp::Mul if is_number(&a, -1.0) => neg(b),
+        BinaryOp::Mul | BinaryOp::Div if is_number(&b, -1.0) => neg(a),
+        BinaryOp::Div if is_number(&a, 0.0) => num(0.0),
+        BinaryOp::Pow if is_number(&b, 0.0) => num(1.0),
+        BinaryOp::Pow if is_number(&b, 1.0) => a,
+        // pull signs out of products and quotients: a·(−b) = −(a·b)
+        BinaryOp::Mul | BinaryOp::Div => match (a, b) {
+            (Node::Neg(a), Node::Neg(b)) => binary(op, *a, *b),
+            (Node::Neg(a), b) => neg(binary(op, *a, b)),
+            (a, Node::Neg(b)) => neg(binary(op, a, *b)),
+            (a, b) => Node::Binary(op, Box::new(a), Box::new(b)),
+        },
+        _ => Node::Binary(op, Box::new(a), Box::new(b)),
+    }
+}
+
+fn add(a: Node, b: Node) -> Node {
+    binary(BinaryOp::Add, a, b)
+}
+fn sub(a: Node, b: Node) -> Node {
+    binary(BinaryOp::Sub, a, b)
+}
+fn mul(a: Node, b: Node) -> Node {
+    binary(BinaryOp::Mul, a, b)
+}
+fn div(a: Node, b: Node) -> Node {
+    binary(BinaryOp::Div, a, b)
+}
+fn pow(a: Node, b: Node) -> Node {
+    binary(BinaryOp::Pow, a, b)
+}
+
+fn call(f: Function, args: Vec<Node>) -> Node {
+    if let [Node::Number(x), rest @ ..] = args.as_slice() {
+        let y = match rest {
+            [] => Some(0.0),
+            [Node::Number(y)] => Some(*y),
+            _ => None,
+        };
+        if let Some(y) = y {
+            let v = f.apply(*x, y);
+            return folded(v, || Node::Call(f, args));
+        }
+    }
+    Node::Call(f, args)
+}
+
+fn call1(f: Function, a: Node) -> Node {
+    call(f, vec![a])
+}
+
+fn replace(n: &Node, f: &mut dyn FnMut(&str) -> Option<Expr>) -> Node {
+    match n {
+        Node::Number(x) => num(*x),
+        Node::Name(s) => match f(s) {
+            Some(e) => e.root,
+            None => Node::Name(s.clone()),
+        },
+        Node::Neg(a) => neg(replace(a, f)),
+        Node::Binary(op, a, b) => binary(*op, replace(a, f), replace(b, f)),
+        Node::Call(func, args) => call(*func, args.iter().map(|a| replace(a, f)).collect()),
+    }
+}
+
+fn derivative(n: &Node, var: &str) -> Node {
+    match n {
+        Node::Number(_) => num(0.0),
+        Node::Name(s) => num(if s == var { 1.0 } else { 0.0 }),
+        Node::Neg(a) => neg(derivative(a, var)),
+        Node::Binary(op, a, b) => {
+            let (da, db) = (derivative(a, var), derivative(b, var));
+            let (a, b) = (a.as_ref().clone(), b.as_ref().clone());
+            match op {
+                BinaryOp::Add => add(da, db),
+                BinaryOp::Sub => sub(da, db),
+                BinaryOp::Mul => add(mul(da, b), mul(a, db)),
+                BinaryOp::Div if is_number(&db, 0.0) => div(da, b),
+                BinaryOp::Div => sub(div(da, b.clone()), div(mul(a, db), pow(b, num(2.0)))),
+                // exponent free of var: d(a^b) = b a^(b-1) da
+                BinaryOp::Pow if is_number(&db, 0.0) => {
+                    mul(mul(b.clone(), pow(a, sub(b, num(1.0)))), da)
+                }
+                // general: d(a^b) = a^b (db ln a + b da / a)
+                BinaryOp::Pow => mul(
+                    pow(a.clone(), b.clone()),
+                    add(mul(db, call1(Function::Ln, a.clone())), div(mul(b, da), a)),
+                ),
+            }
+        }
+        Node::Call(f, args) => {
+            let a = args[0].clone();
+            let da = derivative(&a, var);
+            let one_minus_square = || sub(num(1.0), pow(a.clone(), num(2.0)));
+            let outer = match f {
+                Function::Sin => call1(Function::Cos, a),
+                Function::Cos => neg(call1(Function::Sin, a)),
+                Function::Tan => div(num(1.0), pow(call1(Function::Cos, a), num(2.0))),
+                Function::Asin => div(num(1.0), call1(Function::Sqrt, one_minus_square())),
+                Function::Acos => neg(div(num(1.0), call1(Function::Sqrt, one_minus_square()))),
+                Function::Atan => div(num(1.0), add(num(1.0), pow(a, num(2.0)))),
+                Function::Sqrt => div(num(1.0), mul(num(2.0), call1(Function::Sqrt, a))),
+                Function::Abs => call1(Function::Sign, a),
+                Function::Exp => call1(Function::Exp, a),
+                Function::Ln => div(num(1.0), a),
+                Function::Log10 => div(num(1.0), mul(a, num(std::f64::consts::LN_10))),
+                Function::Sign => num(0.0),
+                Function::Atan2 | Function::Min | Function::Max => {
+                    return derivative_of_binary_function(*f, a, args[1].clone(), da, var);
+                }
+            };
+            mul(outer, da)
+        }
+    }
+}
+
+/// Derivatives of `atan2(a, b)`, `min(a, b)`, `max(a, b)`, given `da`.
+fn derivative_of_binary_function(f: Function, a: Node, b: Node, da: Node, var: &str) -> Node {
+    let db = derivative(&b, var);
+    match f {
+        // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
+        Function::Atan2 => div(
+            sub(mul(b.clone(), da), mul(a.clone(), db)),
+            add(pow(b, num(2.0)), pow(a, num(2.0))),
+        ),
+        // min, max = (a + b ∓ |a − b|) / 2
+        _ => {
+            let sign = if f == Function::Min { -1.0 } else { 1.0 };
+            let half_sum = div(add(da.clone(), db.clone()), num(2.0));
+            let jump = mul(call1(Function::Sign, sub(a, b)), div(sub(da, db), num(2.0)));
+            add(half_sum, mul(num(sign), jump))
+        }
+    }
+}
+
+/// Binding strength for display: sums 1, products 2, negation 3, powers 4, atoms 5.
+fn precedence(n: &Node) -> u8 {
+    match n {
+        Node::Binary(BinaryOp::Add | BinaryOp::Sub, ..) => 1,
+        Node::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => 2,
+        Node::Neg(_) => 3,
+        Node::Number(x) if *x < 0.0 => 3,
+        Node::Binary(BinaryOp::Pow, ..) => 4,
+        _ => 5,
+    }
+}
+
+fn write_node(n: &Node, f: &mut fmt::Formatter<'_>, min_precedence: u8) -> fmt::Result {
+    let parens = precedence(n) < min_precedence;
+    if parens {
+        write!(f, "(")?;
+    }
+    match n {
+        Node::Number(x) => write!(f, "{x}")?,
+        Node::Name(s) => write!(f, "{s}")?,
+        Node::Neg(a) => {
+            write!(f, "-")?;
+            write_node(a, f, 4)?;
+        }
+        Node::Binary(op, a, b) => {
+            let (symbol, left, right) = match op {
+                BinaryOp::Add => ("+", 1, 2),
+                BinaryOp::Sub => ("-", 1, 2),
+                BinaryOp::Mul => ("*", 2, 3),
+                BinaryOp::Div => ("/", 2, 3),
+                BinaryOp::Pow => ("^", 5, 3),
+            };
+            write_node(a, f, left)?;
+            match op {
+                BinaryOp::Add | BinaryOp::Sub => write!(f, " {symbol} ")?,
+                _ => write!(f, "{symbol}")?,
+            }
+            write_node(b, f, right)?;
+        }
+        Node::Call(func, args) => {
+            write!(f, "{}(", func.name())?;
+            for (i, a) in args.iter().enumerate() {
+                if i > 0 {
+                    write!(f, ", ")?;
+                }
+                write_node(a, f, 0)?;
+            }
+            write!(f, ")")?;
+        }
+    }
+    if parens {
+        write!(f, ")")?;
+    }
+    Ok(())
+}
+
+/// Writes the expression in the syntax [`Expr::parse`] reads back.
+impl fmt::Display for Expr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_node(&self.root, f, 0)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Instruction {
+    Constant(f64),
+    Variable(usize),
+    Neg,
+    Binary(BinaryOp),
+    Call1(Function),
+    Call2(Function),
+}
+
+fn emit(
+    n: &Node,
+    variables: &[&str],
+    code: &mut Vec<Instruction>,
+    depth: &mut usize,
+    max_depth: &mut usize,
+) -> Result<(), EvalError> {
+    let mut push = |code: &mut Vec<Instruction>, i: Instruction| {
+        code.push(i);
+        *depth += 1;
+        *max_depth = (*max_depth).max(*depth);
+    };
+    match n {
+        Node::Number(x) => push(code, Instruction::Constant(*x)),
+        Node::Name(s) => match variables.iter().position(|v| v == s) {
+            Some(i) => push(code, Instruction::Variable(i)),
+            None if s == "pi" => push(code, Instruction::Constant(std::f64::consts::PI)),
+            None => return Err(EvalError::UnknownName(s.clone())),
+        },
+        Node::Neg(a) => {
+            emit(a, variables, code, depth, max_depth)?;
+            code.push(Instruction::Neg);
+        }
+        Node::Binary(op, a, b) => {
+            emit(a, variables, code, depth, max_depth)?;
+            emit(b, variables, code, depth, max_depth)?;
+            code.push(Instruction::Binary(*op));
+            *depth -= 1;
+        }
+        Node::Call(f, args) => {
+            for a in args {
+                emit(a, variables, code, depth, max_depth)?;
+            }
+            if args.len() == 2 {
+                code.push(Instruction::Call2(*f));
+                *depth -= 1;
+            } else {
+                code.push(Instruction::Call1(*f));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// An expression compiled by [`Expr::compile`]: a postfix program over numbered variables,
+/// with its evaluation stack allocated once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compiled {
+    code: Vec<Instruction>,
+    stack: Vec<f64>,
+}
+
+impl Compiled {
+    /// The value for the variable values `values` (in the order given to
+    /// [`Expr::compile`]; a missing variable reads as NaN). Does not allocate. The result may
+    /// be non-finite (e.g. `sqrt(-1)`): check it where that matters.
+    pub fn eval(&mut self, values: &[f64]) -> f64 {
+        let s = &mut self.stack;
+        let mut top = 0; // number of values on the stack
+        for ins in &self.code {
+            match *ins {
+                Instruction::Constant(x) => {
+                    s[top] = x;
+                    top += 1;
+                }
+                Instruction::Variable(i) => {
+                    s[top] = values.get(i).copied().unwrap_or(f64::NAN);
+                    top += 1;
+                }
+                Instruction::Neg => s[top - 1] = -s[top - 1],
+                Instruction::Binary(op) => {
+                    top -= 1;
+                    s[top - 1] = op.apply(s[top - 1], s[top]);
+                }
+                Instruction::Call1(f) => s[top - 1] = f.apply(s[top - 1], 0.0),
+                Instruction::Call2(f) => {
+                    top -= 1;
+                    s[top - 1] = f.apply(s[top - 1], s[top]);
+                }
+            }
+        }
+        s[0]
+    }
+
+    /// True when the program is a single constant (its value then does not depend on the
+    /// variables).
+    pub fn as_constant(&self) -> Option<f64> {
+        match self.code.as_slice() {
+            [Instruction::Constant(x)] => Some(*x),
+            _ => None,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -483,5 +956,122 @@ mod tests {
             Expr::parse("1/0").unwrap().eval(&p),
             Err(EvalError::NotFinite)
         );
+    }
+
+    fn at(e: &Expr, x: f64, y: f64) -> f64 {
+        let params = [("x".to_string(), x), ("y".to_string(), y)]
+            .into_iter()
+            .collect();
+        e.eval(&params).unwrap()
+    }
+
+    /// Formulas exercising every rule: product, quotient, chain rule through each function,
+    /// powers with constant and variable exponents.
+    const FORMULAS: [&str; 16] = [
+        "x*y^2 - 3*x",
+        "sin(x*y)/(1 + x^2)",
+        "cos(x)^3*exp(y)",
+        "sqrt(x^2 + y^2 + 1)",
+        "ln(2 + sin(x)) * y",
+        "x^y",
+        "2^(x*y)",
+        "atan2(y, x) + atan(x/y)",
+        "tan(x/3) - log10(3 + y^2)",
+        "asin(x/3) * acos(y/4)",
+        "abs(x - y)^2",
+        "min(x, y) * max(x^2, y)",
+        "-x/(y^3) + (-(x))^2",
+        "exp(-x^2/2) * cos(3*y) / sqrt(1 + y^2)",
+        "(x - 1)^(-2) + y^0.5",
+        "pi*x - sign(y)*y",
+    ];
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let points = [(1.3, 2.1), (2.2, 0.7), (1.7, 1.1), (2.9, 2.6)];
+        for text in FORMULAS {
+            let e = Expr::parse(text).unwrap();
+            for (x, y) in points {
+                let h = 1e-6;
+                for (var, dx, dy) in [("x", h, 0.0), ("y", 0.0, h)] {
+                    let d = e.derivative(var);
+                    let fd = (at(&e, x + dx, y + dy) - at(&e, x - dx, y - dy)) / (2.0 * h);
+                    let got = at(&d, x, y);
+                    assert!(
+                        (got - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
+                        "d/d{var} {text} at ({x}, {y}): {got} vs {fd} (derivative {d})"
+                    );
+                    // second derivatives: of the derivative, by differences again
+                    for (var2, dx2, dy2) in [("x", h, 0.0), ("y", 0.0, h)] {
+                        let dd = d.derivative(var2);
+                        let fd2 = (at(&d, x + dx2, y + dy2) - at(&d, x - dx2, y - dy2)) / (2.0 * h);
+                        let got2 = at(&dd, x, y);
+                        assert!(
+                            (got2 - fd2).abs() <= 1e-5 * (1.0 + fd2.abs()),
+                            "d2/d{var}d{var2} {text} at ({x}, {y}): {got2} vs {fd2}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn compiled_form_and_display_agree_with_the_tree() {
+        for text in FORMULAS {
+            let e = Expr::parse(text).unwrap();
+            let mut c = e.compile(&["x", "y"]).unwrap();
+            let d = e.derivative("x").derivative("y");
+            let mut cd = d.compile(&["x", "y"]).unwrap();
+            // the display parses back to the same function (negative numbers come back as
+            // negations, so compare values)
+            let (e2, d2) = (
+                Expr::parse(&e.to_string()).unwrap(),
+                Expr::parse(&d.to_string()).unwrap(),
+            );
+            for (x, y) in [(1.3, 2.1), (2.2, 0.7)] {
+                assert_eq!(at(&e2, x, y), at(&e, x, y), "{text} -> {e}");
+                assert_eq!(at(&d2, x, y), at(&d, x, y), "{d}");
+                assert_eq!(c.eval(&[x, y]), at(&e, x, y), "{text}");
+                assert_eq!(cd.eval(&[x, y]), at(&d, x, y), "{d}");
+            }
+        }
+        // names other than the variables and pi are refused when compiling
+        let e = Expr::parse("x + k*pi").unwrap();
+        assert_eq!(e.compile(&["x"]), Err(EvalError::UnknownName("k".into())));
+        let mut c = e
+            .replace_names(|n| (n == "k").then(|| Expr::number(2.0)))
+            .compile(&["x"])
+            .unwrap();
+        assert!((c.eval(&[1.0]) - (1.0 + 2.0 * std::f64::consts::PI)).abs() < 1e-15);
+        // a missing variable reads as NaN rather than panicking
+        assert!(
+            Expr::parse("x*y")
+                .unwrap()
+                .compile(&["x", "y"])
+                .unwrap()
+                .eval(&[1.0])
+                .is_nan()
+        );
+    }
+
+    #[test]
+    fn simplification_rules() {
+        let s = |t: &str| Expr::parse(t).unwrap().simplified().to_string();
+        assert_eq!(s("0*x + 1*y"), "y");
+        assert_eq!(s("x + 0 - 0"), "x");
+        assert_eq!(s("2*3 + x^1"), "6 + x");
+        assert_eq!(s("x^0 + 0/y"), "1");
+        assert_eq!(s("-(-x)"), "x");
+        assert_eq!(s("sqrt(4)*x"), "2*x");
+        // folding keeps what would not be finite
+        assert_eq!(s("1/0 + x"), "1/0 + x");
+        let d = |t: &str, v: &str| Expr::parse(t).unwrap().derivative(v).to_string();
+        assert_eq!(d("3*x + 5*y", "x"), "3");
+        assert_eq!(d("x^2", "x"), "2*x");
+        assert_eq!(d("k*sin(x)", "x"), "k*cos(x)");
+        assert_eq!(d("y*cos(x)", "y"), "cos(x)");
+        assert_eq!(d("y*cos(x)", "z"), "0");
+        assert_eq!(Expr::parse("2*pi").unwrap().simplified().as_number(), None);
     }
 }

@@ -198,3 +198,78 @@ fn task_stack_and_priority_solver_do_not_allocate() {
         );
     }
 }
+
+#[test]
+fn constraint_evaluation_does_not_allocate() {
+    use nalgebra::Vector3;
+    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    use nullspace::spatial::Transform;
+    let model = builtin::load("panda").unwrap();
+    let p = Vector3::new(0.1, -0.05, 0.02);
+    let kinds = vec![
+        ConstraintKind::PointOnLine {
+            frame: "panda_hand_tcp".into(),
+            point: p,
+            line_point: Vector3::new(0.4, 0.0, 0.3),
+            direction: Vector3::new(1.0, 2.0, 0.5),
+        },
+        ConstraintKind::PointOnPlane {
+            frame: "panda_link4".into(),
+            point: p,
+            plane_point: Vector3::zeros(),
+            normal: Vector3::z(),
+        },
+        ConstraintKind::PointAtPosition {
+            frame: "panda_link6".into(),
+            point: p,
+            position: Vector3::new(0.3, 0.1, 0.5),
+        },
+        ConstraintKind::PointCoordinate {
+            frame: "panda_hand_tcp".into(),
+            point: Vector3::zeros(),
+            component: 0,
+            value: 0.5,
+        },
+        ConstraintKind::PointToPoint {
+            frame_a: "panda_leftfinger".into(),
+            point_a: p,
+            frame_b: "panda_rightfinger".into(),
+            point_b: p,
+            components: vec![0, 2],
+        },
+        ConstraintKind::Weld {
+            frame_a: "panda_link3".into(),
+            frame_b: "panda_hand_tcp".into(),
+            offset: Transform::from_xyz_rpy([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]),
+        },
+        ConstraintKind::JointValue {
+            coordinate: 3,
+            value: -1.2,
+        },
+        ConstraintKind::Linear {
+            coefficients: (0..model.nq()).map(|i| i as f64 - 2.0).collect(),
+            value: 0.1,
+        },
+        ConstraintKind::Formula {
+            expression: "q2*cos(q1) - sqrt(1 + q3^2)*atan2(q4, 2) + exp(-q5^2) - 0.3".into(),
+        },
+    ];
+    let constraints = kinds
+        .into_iter()
+        .enumerate()
+        .map(|(i, k)| Constraint::new(format!("c{i}"), k))
+        .collect();
+    let mut set = ConstraintSet::new(&model, constraints).unwrap();
+    let mut data = Data::new(&model);
+    let q: Vec<f64> = (0..model.nq()).map(|i| 0.1 * i as f64 + 0.2).collect();
+    let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 - 0.05 * i as f64).collect();
+    let n = count(|| {
+        for _ in 0..10 {
+            set.evaluate(&model, &mut data, &q, &v).unwrap();
+            std::hint::black_box((set.h(), set.jacobian(), set.adot_qdot()));
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in ConstraintSet::evaluate");
+    assert_eq!(set.dim(), 2 + 1 + 3 + 1 + 2 + 6 + 1 + 1 + 1);
+    assert!(set.adot_qdot().iter().any(|x| *x != 0.0));
+}

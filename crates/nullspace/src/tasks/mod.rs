@@ -213,7 +213,7 @@ impl Task {
     }
 }
 
-fn check_components(c: &[usize]) -> Result<(), String> {
+pub(crate) fn check_components(c: &[usize]) -> Result<(), String> {
     if c.is_empty() {
         return Err("the component list is empty".into());
     }

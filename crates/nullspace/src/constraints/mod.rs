@@ -1,0 +1,897 @@
+//! Holonomic constraints `h(q) = 0`: their value `h` (m), Jacobian `A = ∂h/∂q` (m×nv, in
+//! generalized coordinates) and drift `Ȧq̇` (m), all exact — from the recursive kinematics
+//! or from symbolic derivatives, never by finite differences. Along a motion,
+//! `ḣ = A q̇` and `ḧ = A q̈ + Ȧq̇`, so a constrained motion keeps `A q̈ = −Ȧq̇`.
+//!
+//! # Kinds ([`ConstraintKind`])
+//!
+//! With `p` a point of a frame in world coordinates, `J_p` the linear rows of its
+//! LOCAL_WORLD_ALIGNED Jacobian and `a_p = J̇_p q̇` its classical acceleration at `q̈ = 0`
+//! (`a_p = a_f + α × r + ω × (ω × r)` from the frame's drift, `r = R_f point`):
+//!
+//! | kind | rows | h | A | Ȧq̇ |
+//! |---|---|---|---|---|
+//! | `PointOnLine` | 2 | `u_i·(p − p0)`, `u1, u2` unit, ⟂ the line and each other | `u_iᵀ J_p` | `u_i·a_p` |
+//! | `PointOnPlane` | 1 | `n̂·(p − p0)` | `n̂ᵀ J_p` | `n̂·a_p` |
+//! | `PointAtPosition` | 3 | `p − p0` | `J_p` | `a_p` |
+//! | `PointCoordinate` | 1 | `p_c − value` (the exam's "x = k") | row `c` of `J_p` | `a_p[c]` |
+//! | `PointToPoint` | chosen of 3 | `(p_b − p_a)_c` | `(J_pb − J_pa)_c` | `(a_pb − a_pa)_c` |
+//! | `Weld` | 6 | `[p_b − p_a − R_a p_o; vee((R − Rᵀ)/2)]` | see below | see below |
+//! | `JointValue` | 1 | `q_i − value` | `e_iᵀ` | 0 |
+//! | `Linear` | 1 | `a·q − b` | `aᵀ` | 0 |
+//! | `Formula` | 1 | `f(q)` | `∇f` | `q̇ᵀ ∇²f q̇` |
+//!
+//! # The weld's orientation rows
+//!
+//! With the frames' rotations `R_a`, `R_b` and the wanted relative rotation `R_o`
+//! (`a_from_b = (R_o, p_o)` when welded), the relative rotation error is
+//! `R = R_aᵀ R_b R_oᵀ` (the identity when welded) and `h = vee((R − Rᵀ)/2)` (`= sin θ · axis`
+//! of `R`). Since `Ṙ_x = [ω_x]× R_x` (world axes),
+//!
+//! ```text
+//! Ṙ = R_aᵀ [ω_b − ω_a]× R_b R_oᵀ = [w]× R,        w = R_aᵀ (ω_b − ω_a),
+//! ```
+//!
+//! and with the identity `[w]× M + Mᵀ [w]× = [(tr(M) I − M) w]×` (for any 3×3 `M`),
+//! `ḣ = vee((Ṙ − Ṙᵀ)/2) = G w` with `G = ½ (tr(R) I − R)`. Hence
+//!
+//! ```text
+//! A_rot  = G R_aᵀ (J_ω,b − J_ω,a)
+//! Ȧq̇_rot = Ġ w + G ẇ,   Ġ = ½ (tr(Ṙ) I − Ṙ),
+//!          ẇ|q̈=0 = R_aᵀ (α_b − α_a − ω_a × (ω_b − ω_a))
+//! ```
+//!
+//! (`ẇ` from `d/dt R_aᵀ = −R_aᵀ [ω_a]×`; `α` the angular drifts). `G = I` when welded; it is
+//! singular only at a relative rotation of π, far from the weld. The position rows are a
+//! `PointToPoint` between the origin of `b` and the point `p_o` of `a`.
+//! (Equivalent formulations: Siciliano et al., *Robotics: Modelling, Planning and Control*,
+//! 2009, §3.7.3 on the angle–axis orientation error; Featherstone 2008, §8.3 on loop-closure
+//! constraints.)
+//!
+//! # Formulas
+//!
+//! A [`ConstraintKind::Formula`] is an expression ([`crate::expr`]) over the generalized
+//! coordinates — `q1 … qn` (1-based) or their names [`Model::coordinate_names`]; the
+//! 1-based aliases win a clash — and the named parameters (the model's, or those given to
+//! [`ConstraintSet::with_parameters`]), e.g. `q2*cos(q1) - k`. The parameters are replaced by
+//! their values when the set is built; the gradient and the Hessian are differentiated
+//! symbolically once and compiled, so that `A = ∇f` and
+//! `Ȧq̇ = Σ_ij ∂²f/∂q_i∂q_j q̇_i q̇_j` are exact and evaluated without allocating.
+
+use crate::data::Data;
+use crate::error::Location;
+use crate::expr::{Compiled, Expr};
+use crate::kinematics::{self, ReferenceFrame};
+use crate::model::{FrameId, Model};
+use crate::spatial::Transform;
+use crate::{Error, Result};
+use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+/// What a constraint holds. Frames are named; everything is checked by
+/// [`ConstraintSet::new`]. Points are in the frame's coordinates, positions and directions
+/// in world coordinates, m.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConstraintKind {
+    /// A point of a frame on the line through `line_point` along `direction` (2 rows).
+    PointOnLine {
+        /// The frame.
+        frame: String,
+        /// The point, in the frame's coordinates.
+        point: Vector3<f64>,
+        /// A point of the line, world.
+        line_point: Vector3<f64>,
+        /// The line's direction, world (any non-zero length).
+        direction: Vector3<f64>,
+    },
+    /// A point of a frame on the plane through `plane_point` with normal `normal` (1 row,
+    /// the signed distance).
+    PointOnPlane {
+        /// The frame.
+        frame: String,
+        /// The point, in the frame's coordinates.
+        point: Vector3<f64>,
+        /// A point of the plane, world.
+        plane_point: Vector3<f64>,
+        /// The plane's normal, world (any non-zero length).
+        normal: Vector3<f64>,
+    },
+    /// A point of a frame held at a fixed world position (3 rows: x, y, z).
+    PointAtPosition {
+        /// The frame.
+        frame: String,
+        /// The point, in the frame's coordinates.
+        point: Vector3<f64>,
+        /// The position, world.
+        position: Vector3<f64>,
+    },
+    /// One world coordinate of a point of a frame equals a value (1 row), e.g. the exam's
+    /// end-effector on `x = k`.
+    PointCoordinate {
+        /// The frame.
+        frame: String,
+        /// The point, in the frame's coordinates.
+        point: Vector3<f64>,
+        /// 0 = x, 1 = y, 2 = z.
+        component: usize,
+        /// The value, m.
+        value: f64,
+    },
+    /// A point of frame `frame_b` held to a point of frame `frame_a` (a closed loop): the
+    /// chosen world components of `p_b − p_a`.
+    PointToPoint {
+        /// The first frame.
+        frame_a: String,
+        /// The point on it, in its coordinates.
+        point_a: Vector3<f64>,
+        /// The second frame.
+        frame_b: String,
+        /// The point on it, in its coordinates.
+        point_b: Vector3<f64>,
+        /// World components (0 = x, 1 = y, 2 = z), each at most once.
+        components: Vec<usize>,
+    },
+    /// Frame `frame_b` welded to frame `frame_a` with `a_from_b = offset` (6 rows: position
+    /// difference in world axes, then the orientation error of the module docs).
+    Weld {
+        /// The first frame.
+        frame_a: String,
+        /// The second frame.
+        frame_b: String,
+        /// The placement of `b` in `a` when welded.
+        offset: Transform,
+    },
+    /// A generalized coordinate equals a value (1 row).
+    JointValue {
+        /// Index into q (0-based).
+        coordinate: usize,
+        /// The value, rad or m.
+        value: f64,
+    },
+    /// A linear coupling `coefficients · q = value` (1 row).
+    Linear {
+        /// One coefficient per generalized coordinate.
+        coefficients: Vec<f64>,
+        /// The right-hand side.
+        value: f64,
+    },
+    /// A user formula `f(q) = 0` over the coordinates and named parameters (1 row).
+    Formula {
+        /// The expression text, e.g. `q2*cos(q1) - k`.
+        expression: String,
+    },
+}
+
+/// A named constraint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// Unique name in its set; row labels start with it.
+    pub name: String,
+    /// What it holds.
+    pub kind: ConstraintKind,
+}
+
+impl Constraint {
+    /// A constraint.
+    pub fn new(name: impl Into<String>, kind: ConstraintKind) -> Self {
+        Constraint {
+            name: name.into(),
+            kind,
+        }
+    }
+}
+
+/// A point of a frame, resolved.
+#[derive(Debug, Clone, Copy)]
+struct FramePoint {
+    frame: FrameId,
+    point: Vector3<f64>,
+}
+
+/// A formula with its compiled gradient and Hessian (upper triangle, the non-zero entries).
+#[derive(Debug, Clone)]
+struct CompiledFormula {
+    value: Compiled,
+    gradient: Vec<(usize, Compiled)>,
+    hessian: Vec<(usize, usize, Compiled)>,
+}
+
+/// A block of rows, in the form the evaluation uses.
+#[derive(Debug, Clone)]
+enum Block {
+    /// `h_r = d_r · (p_b − p_a − origin)`, `p_a = 0` without `a`.
+    Points {
+        b: FramePoint,
+        a: Option<FramePoint>,
+        origin: Vector3<f64>,
+        directions: Vec<Vector3<f64>>,
+    },
+    /// The weld's orientation rows.
+    Orientation {
+        a: FrameId,
+        b: FrameId,
+        offset_rotation: Matrix3<f64>,
+    },
+    /// `h = Σ c_k q_k − value`.
+    Linear {
+        coefficients: Vec<(usize, f64)>,
+        value: f64,
+    },
+    Formula(Box<CompiledFormula>),
+}
+
+impl Block {
+    fn rows(&self) -> usize {
+        match self {
+            Block::Points { directions, .. } => directions.len(),
+            Block::Orientation { .. } => 3,
+            Block::Linear { .. } | Block::Formula(_) => 1,
+        }
+    }
+
+    fn needs_kinematics(&self) -> bool {
+        matches!(self, Block::Points { .. } | Block::Orientation { .. })
+    }
+}
+
+/// A set of constraints built once against a model, with its workspace: [`evaluate`]
+/// fills `h`, `A` and `Ȧq̇` without allocating.
+///
+/// [`evaluate`]: ConstraintSet::evaluate
+///
+/// ```
+/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let formula = ConstraintKind::Formula { expression: "q2*cos(q1) - k".into() };
+/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("line", formula)]).unwrap();
+/// set.evaluate(&model, &mut data, &[0.0, 1.0], &[0.5, 0.0]).unwrap();
+/// assert!((set.h()[0] - (1.0 - 0.8)).abs() < 1e-15); // k = 0.8
+/// assert_eq!(set.jacobian()[(0, 1)], 1.0);
+/// assert!((set.adot_qdot()[0] + 0.25).abs() < 1e-15); // −q2 cos q1 q̇1²
+/// ```
+#[derive(Debug, Clone)]
+pub struct ConstraintSet {
+    constraints: Vec<Constraint>,
+    /// Blocks in row order, with their first row.
+    blocks: Vec<(usize, Block)>,
+    /// Rows of each constraint.
+    ranges: Vec<Range<usize>>,
+    labels: Vec<String>,
+    nv: usize,
+    needs_kinematics: bool,
+    h: Vec<f64>,
+    a: DMatrix<f64>,
+    drift: Vec<f64>,
+    j_a: Matrix6xX<f64>,
+    j_b: Matrix6xX<f64>,
+}
+
+fn invalid(name: &str, message: impl Into<String>) -> Error {
+    Error::InvalidArgument {
+        what: format!("constraint '{name}'"),
+        message: message.into(),
+    }
+}
+
+fn check_point(name: &str, what: &str, v: &Vector3<f64>) -> Result<()> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(invalid(name, format!("the {what} is not finite")))
+    }
+}
+
+/// The unit vector along `v`, or an error naming `what` when `v` is (nearly) zero.
+fn unit(name: &str, what: &str, v: &Vector3<f64>) -> Result<Vector3<f64>> {
+    check_point(name, what, v)?;
+    let n = v.norm();
+    if n < 1e-12 {
+        return Err(invalid(name, format!("the {what} is zero")));
+    }
+    Ok(v / n)
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+impl ConstraintSet {
+    /// Checks the constraints against `model` (frames exist, sizes, indices, finite
+    /// values, non-zero directions, formulas parse and use known names) and prepares the
+    /// workspace. Formulas use the model's parameters.
+    pub fn new(model: &Model, constraints: Vec<Constraint>) -> Result<Self> {
+        Self::with_parameters(model, constraints, model.parameters())
+    }
+
+    /// As [`ConstraintSet::new`], with the named parameters of the formulas taken from
+    /// `parameters` instead of the model's.
+    pub fn with_parameters(
+        model: &Model,
+        constraints: Vec<Constraint>,
+        parameters: &BTreeMap<String, f64>,
+    ) -> Result<Self> {
+        let mut blocks = Vec::new();
+        let mut ranges = Vec::new();
+        let mut labels = Vec::new();
+        let mut row = 0;
+        for (i, c) in constraints.iter().enumerate() {
+            if constraints[..i].iter().any(|o| o.name == c.name) {
+                return Err(invalid(&c.name, "two constraints have this name"));
+            }
+            let start = row;
+            for (block, block_labels) in resolve(model, c, parameters)? {
+                labels.extend(block_labels.into_iter().map(|l| match l {
+                    Some(l) => format!("{}.{l}", c.name),
+                    None => c.name.clone(),
+                }));
+                let n = block.rows();
+                blocks.push((row, block));
+                row += n;
+            }
+            ranges.push(start..row);
+        }
+        let nv = model.nv();
+        let needs_kinematics = blocks.iter().any(|(_, b)| b.needs_kinematics());
+        Ok(ConstraintSet {
+            constraints,
+            blocks,
+            ranges,
+            labels,
+            nv,
+            needs_kinematics,
+            h: vec![0.0; row],
+            a: DMatrix::zeros(row, nv),
+            drift: vec![0.0; row],
+            j_a: Matrix6xX::zeros(nv),
+            j_b: Matrix6xX::zeros(nv),
+        })
+    }
+
+    /// Number of rows m (the sum of the constraints' dimensions).
+    pub fn dim(&self) -> usize {
+        self.h.len()
+    }
+
+    /// Number of generalized velocities of the model the set was built for.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// The constraints, in row order.
+    pub fn constraints(&self) -> &[Constraint] {
+        &self.constraints
+    }
+
+    /// The rows of constraint `i` (in the order given).
+    pub fn rows(&self, i: usize) -> Option<Range<usize>> {
+        self.ranges.get(i).cloned()
+    }
+
+    /// One label per row: the constraint's name, and for constraints of several rows a
+    /// suffix (`.x`, `.y`, `.z` for world components, `.rx`, `.ry`, `.rz` for orientation
+    /// rows, `.1`, `.2` for the two rows of a line).
+    pub fn row_labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// `h(q)` of the last [`ConstraintSet::evaluate`], length m.
+    pub fn h(&self) -> &[f64] {
+        &self.h
+    }
+
+    /// `A = ∂h/∂q` of the last evaluation, m×nv.
+    pub fn jacobian(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+
+    /// `Ȧq̇` of the last evaluation, length m.
+    pub fn adot_qdot(&self) -> &[f64] {
+        &self.drift
+    }
+
+    /// Fills `h`, `A` and `Ȧq̇` at `(q, v)`. Runs the kinematics on `data` when a
+    /// constraint needs it. Does not allocate. A formula whose value or derivatives are not
+    /// finite at `q` (e.g. `sqrt` of a negative number) is an error.
+    pub fn evaluate(&mut self, model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+        if model.nv() != self.nv {
+            return Err(Error::Dimension {
+                what: "model velocities for this constraint set".into(),
+                expected: self.nv,
+                got: model.nv(),
+            });
+        }
+        crate::error::check_vector("q", q, model.nq())?;
+        crate::error::check_vector("v", v, model.nv())?;
+        if self.needs_kinematics {
+            kinematics::compute_joint_jacobians(model, data, q)?;
+        }
+        self.a.fill(0.0);
+        for (row, block) in &mut self.blocks {
+            fill_value_and_jacobian(
+                block,
+                *row,
+                model,
+                data,
+                q,
+                &mut self.h,
+                &mut self.a,
+                (&mut self.j_a, &mut self.j_b),
+            )?;
+        }
+        if self.needs_kinematics {
+            kinematics::compute_velocities_and_drift(model, data, q, v)?;
+        }
+        for (row, block) in &mut self.blocks {
+            fill_drift(block, *row, model, data, q, v, &mut self.drift)?;
+        }
+        for (r, label) in self.labels.iter().enumerate() {
+            let finite = self.h[r].is_finite()
+                && self.drift[r].is_finite()
+                && self.a.row(r).iter().all(|x| x.is_finite());
+            if !finite {
+                return Err(Error::InvalidArgument {
+                    what: format!("constraint row '{label}'"),
+                    message: "h, A or Ȧq̇ is not finite at this state".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+type Resolved = Vec<(Block, Vec<Option<String>>)>;
+
+/// The blocks of one constraint, with their row labels.
+fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) -> Result<Resolved> {
+    let name = c.name.as_str();
+    let frame_point = |frame: &str, point: &Vector3<f64>| -> Result<FramePoint> {
+        check_point(name, "point", point)?;
+        Ok(FramePoint {
+            frame: model.frame_id(frame)?,
+            point: *point,
+        })
+    };
+    let axes = |components: &[usize]| {
+        components
+            .iter()
+            .map(|&k| Some(AXES[k].to_string()))
+            .collect()
+    };
+    let unit_axis = |k: usize| Vector3::ith(k, 1.0);
+    let single = |block: Block| vec![(block, vec![None])];
+    Ok(match &c.kind {
+        ConstraintKind::PointOnLine {
+            frame,
+            point,
+            line_point,
+            direction,
+        } => {
+            let b = frame_point(frame, point)?;
+            check_point(name, "line point", line_point)?;
+            let d = unit(name, "line direction", direction)?;
+            // the coordinate axis least aligned with d, made orthogonal to it
+            let k = d.iamin();
+            let u1 = d.cross(&unit_axis(k)).normalize();
+            let u2 = d.cross(&u1);
+            vec![(
+                Block::Points {
+                    b,
+                    a: None,
+                    origin: *line_point,
+                    directions: vec![u1, u2],
+                },
+                vec![Some("1".into()), Some("2".into())],
+            )]
+        }
+        ConstraintKind::PointOnPlane {
+            frame,
+            point,
+            plane_point,
+            normal,
+        } => {
+            let b = frame_point(frame, point)?;
+            check_point(name, "plane point", plane_point)?;
+            single(Block::Points {
+                b,
+                a: None,
+                origin: *plane_point,
+                directions: vec![unit(name, "plane normal", normal)?],
+            })
+        }
+        ConstraintKind::PointAtPosition {
+            frame,
+            point,
+            position,
+        } => {
+            let b = frame_point(frame, point)?;
+            check_point(name, "position", position)?;
+            vec![(
+                Block::Points {
+                    b,
+                    a: None,
+                    origin: *position,
+                    directions: (0..3).map(unit_axis).collect(),
+                },
+                axes(&[0, 1, 2]),
+            )]
+        }
+        ConstraintKind::PointCoordinate {
+            frame,
+            point,
+            component,
+            value,
+        } => {
+            let b = frame_point(frame, point)?;
+            check_components(name, &[*component])?;
+            check_scalar(name, "value", *value)?;
+            single(Block::Points {
+                b,
+                a: None,
+                origin: unit_axis(*component) * *value,
+                directions: vec![unit_axis(*component)],
+            })
+        }
+        ConstraintKind::PointToPoint {
+            frame_a,
+            point_a,
+            frame_b,
+            point_b,
+            components,
+        } => {
+            let a = frame_point(frame_a, point_a)?;
+            let b = frame_point(frame_b, point_b)?;
+            check_components(name, components)?;
+            vec![(
+                Block::Points {
+                    b,
+                    a: Some(a),
+                    origin: Vector3::zeros(),
+                    directions: components.iter().map(|&k| unit_axis(k)).collect(),
+                },
+                axes(components),
+            )]
+        }
+        ConstraintKind::Weld {
+            frame_a,
+            frame_b,
+            offset,
+        } => {
+            check_point(name, "offset translation", &offset.translation)?;
+            let r = &offset.rotation;
+            if !r.iter().all(|x| x.is_finite())
+                || (r.transpose() * r - Matrix3::identity()).amax() > 1e-9
+                || r.determinant() < 0.0
+            {
+                return Err(invalid(
+                    name,
+                    "the offset rotation is not a rotation matrix",
+                ));
+            }
+            let a = frame_point(frame_a, &offset.translation)?;
+            let b = frame_point(frame_b, &Vector3::zeros())?;
+            vec![
+                (
+                    Block::Points {
+                        b,
+                        a: Some(a),
+                        origin: Vector3::zeros(),
+                        directions: (0..3).map(unit_axis).collect(),
+                    },
+                    axes(&[0, 1, 2]),
+                ),
+                (
+                    Block::Orientation {
+                        a: a.frame,
+                        b: b.frame,
+                        offset_rotation: *r,
+                    },
+                    ["rx", "ry", "rz"]
+                        .iter()
+                        .map(|s| Some(s.to_string()))
+                        .collect(),
+                ),
+            ]
+        }
+        ConstraintKind::JointValue { coordinate, value } => {
+            if *coordinate >= model.nq() {
+                return Err(invalid(
+                    name,
+                    format!(
+                        "coordinate index {coordinate} is out of range (nq = {}, indices from 0)",
+                        model.nq()
+                    ),
+                ));
+            }
+            check_scalar(name, "value", *value)?;
+            single(Block::Linear {
+                coefficients: vec![(*coordinate, 1.0)],
+                value: *value,
+            })
+        }
+        ConstraintKind::Linear {
+            coefficients,
+            value,
+        } => {
+            if coefficients.len() != model.nq() {
+                return Err(Error::Dimension {
+                    what: format!("constraint '{name}' coefficients"),
+                    expected: model.nq(),
+                    got: coefficients.len(),
+                });
+            }
+            crate::error::check_finite(&format!("constraint '{name}' coefficients"), coefficients)?;
+            check_scalar(name, "value", *value)?;
+            let nonzero: Vec<(usize, f64)> = coefficients
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| **c != 0.0)
+                .map(|(k, c)| (k, *c))
+                .collect();
+            if nonzero.is_empty() {
+                return Err(invalid(name, "every coefficient is zero"));
+            }
+            single(Block::Linear {
+                coefficients: nonzero,
+                value: *value,
+            })
+        }
+        ConstraintKind::Formula { expression } => single(Block::Formula(Box::new(
+            compile_formula(model, name, expression, parameters)?,
+        ))),
+    })
+}
+
+fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(name, format!("the {what} is not finite ({x})")))
+    }
+}
+
+fn check_components(name: &str, c: &[usize]) -> Result<()> {
+    crate::tasks::check_components(c).map_err(|m| invalid(name, m))
+}
+
+/// Parses a formula, checks its names, replaces the parameters by their values and the
+/// coordinates' names by the canonical `q1 … qn`, and compiles the value, the gradient and
+/// the upper triangle of the Hessian.
+fn compile_formula(
+    model: &Model,
+    name: &str,
+    text: &str,
+    parameters: &BTreeMap<String, f64>,
+) -> Result<CompiledFormula> {
+    let expr = Expr::parse(text).map_err(|e| Error::Parse {
+        location: Location {
+            source: format!("constraint '{name}' formula \"{text}\""),
+            line: Some(1),
+            column: Some(e.column),
+        },
+        message: e.message,
+    })?;
+    let n = model.nq();
+    let canonical: Vec<String> = (1..=n).map(|i| format!("q{i}")).collect();
+    let coordinate = |s: &str| -> Option<usize> {
+        canonical
+            .iter()
+            .position(|c| c == s)
+            .or_else(|| model.coordinate_names().iter().position(|c| c == s))
+    };
+    for used in expr.names() {
+        if coordinate(&used).is_none() && !parameters.contains_key(&used) {
+            let mut known = canonical.clone();
+            known.extend(model.coordinate_names().iter().cloned());
+            known.extend(parameters.keys().cloned());
+            return Err(Error::UnknownName {
+                kind: "variable or parameter (in a constraint formula)",
+                name: used,
+                known,
+            });
+        }
+    }
+    let expr = expr.replace_names(|s| match coordinate(s) {
+        Some(i) => Some(Expr::name(&canonical[i])),
+        None => parameters.get(s).map(|v| Expr::number(*v)),
+    });
+    let vars: Vec<&str> = canonical.iter().map(String::as_str).collect();
+    let compile = |e: &Expr| -> Result<Compiled> {
+        e.compile(&vars)
+            .map_err(|err| invalid(name, err.to_string()))
+    };
+    let mut used: Vec<usize> = expr
+        .names()
+        .iter()
+        .filter_map(|s| canonical.iter().position(|c| c == s))
+        .collect();
+    used.sort_unstable();
+    let mut gradient = Vec::new();
+    let mut hessian = Vec::new();
+    for &i in &used {
+        let d = expr.derivative(&canonical[i]);
+        if d.as_number() == Some(0.0) {
+            continue;
+        }
+        for &j in used.iter().filter(|&&j| j >= i) {
+            let dd = d.derivative(&canonical[j]);
+            if dd.as_number() != Some(0.0) {
+                hessian.push((i, j, compile(&dd)?));
+            }
+        }
+        gradient.push((i, compile(&d)?));
+    }
+    Ok(CompiledFormula {
+        value: compile(&expr)?,
+        gradient,
+        hessian,
+    })
+}
+
+/// The world position of a frame point, from the last forward kinematics.
+fn position(model: &Model, data: &Data, p: &FramePoint) -> Result<Vector3<f64>> {
+    Ok(kinematics::frame_placement(model, data, p.frame)?.transform_point(&p.point))
+}
+
+/// The classical acceleration of a frame point at q̈ = 0, world axes, from the last
+/// `compute_velocities_and_drift`: `a_f + α × r + ω × (ω × r)`, `r = R_f point`.
+fn point_drift(model: &Model, data: &Data, p: &FramePoint) -> Result<Vector3<f64>> {
+    let (lin, ang) = kinematics::frame_drift(model, data, p.frame)?;
+    let (_, w) = kinematics::frame_velocity(model, data, p.frame)?;
+    let r = kinematics::frame_placement(model, data, p.frame)?.rotation * p.point;
+    Ok(lin + ang.cross(&r) + w.cross(&w.cross(&r)))
+}
+
+/// The relative rotation `R = R_aᵀ R_b R_oᵀ` and `R_a`.
+fn relative_rotation(
+    model: &Model,
+    data: &Data,
+    a: FrameId,
+    b: FrameId,
+    offset: &Matrix3<f64>,
+) -> Result<(Matrix3<f64>, Matrix3<f64>)> {
+    let ra = kinematics::frame_placement(model, data, a)?.rotation;
+    let rb = kinematics::frame_placement(model, data, b)?.rotation;
+    Ok((ra.transpose() * rb * offset.transpose(), ra))
+}
+
+/// `vee((M − Mᵀ)/2)`.
+fn vee_antisymmetric(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (m[(2, 1)] - m[(1, 2)]),
+        0.5 * (m[(0, 2)] - m[(2, 0)]),
+        0.5 * (m[(1, 0)] - m[(0, 1)]),
+    )
+}
+
+/// `½ (tr(M) I − M)`.
+fn half_trace_minus(m: &Matrix3<f64>) -> Matrix3<f64> {
+    (Matrix3::identity() * m.trace() - m) * 0.5
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fill_value_and_jacobian(
+    block: &mut Block,
+    row: usize,
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    h: &mut [f64],
+    a_mat: &mut DMatrix<f64>,
+    (j_a, j_b): (&mut Matrix6xX<f64>, &mut Matrix6xX<f64>),
+) -> Result<()> {
+    let lwa = ReferenceFrame::LocalWorldAligned;
+    match block {
+        Block::Points {
+            b,
+            a,
+            origin,
+            directions,
+        } => {
+            kinematics::point_jacobian(model, data, b.frame, &b.point, lwa, j_b)?;
+            let mut diff = position(model, data, b)? - *origin;
+            if let Some(a) = a {
+                kinematics::point_jacobian(model, data, a.frame, &a.point, lwa, j_a)?;
+                diff -= position(model, data, a)?;
+            }
+            for (k, d) in directions.iter().enumerate() {
+                h[row + k] = d.dot(&diff);
+                for c in 0..a_mat.ncols() {
+                    let mut x = d.x * j_b[(0, c)] + d.y * j_b[(1, c)] + d.z * j_b[(2, c)];
+                    if a.is_some() {
+                        x -= d.x * j_a[(0, c)] + d.y * j_a[(1, c)] + d.z * j_a[(2, c)];
+                    }
+                    a_mat[(row + k, c)] = x;
+                }
+            }
+        }
+        Block::Orientation {
+            a,
+            b,
+            offset_rotation,
+        } => {
+            kinematics::frame_jacobian(model, data, *a, lwa, j_a)?;
+            kinematics::frame_jacobian(model, data, *b, lwa, j_b)?;
+            let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
+            let hv = vee_antisymmetric(&r);
+            let m = half_trace_minus(&r) * ra.transpose();
+            for k in 0..3 {
+                h[row + k] = hv[k];
+                for c in 0..a_mat.ncols() {
+                    a_mat[(row + k, c)] = (0..3)
+                        .map(|l| m[(k, l)] * (j_b[(3 + l, c)] - j_a[(3 + l, c)]))
+                        .sum();
+                }
+            }
+        }
+        Block::Linear {
+            coefficients,
+            value,
+        } => {
+            let mut s = -*value;
+            for &(k, c) in coefficients.iter() {
+                s += c * q[k];
+                a_mat[(row, k)] = c;
+            }
+            h[row] = s;
+        }
+        Block::Formula(f) => {
+            h[row] = f.value.eval(q);
+            for (i, g) in f.gradient.iter_mut() {
+                a_mat[(row, *i)] = g.eval(q);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn fill_drift(
+    block: &mut Block,
+    row: usize,
+    model: &Model,
+    data: &Data,
+    q: &[f64],
+    v: &[f64],
+    out: &mut [f64],
+) -> Result<()> {
+    match block {
+        Block::Points {
+            b, a, directions, ..
+        } => {
+            let mut acc = point_drift(model, data, b)?;
+            if let Some(a) = a {
+                acc -= point_drift(model, data, a)?;
+            }
+            for (k, d) in directions.iter().enumerate() {
+                out[row + k] = d.dot(&acc);
+            }
+        }
+        Block::Orientation {
+            a,
+            b,
+            offset_rotation,
+        } => {
+            let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
+            let (_, wa) = kinematics::frame_velocity(model, data, *a)?;
+            let (_, wb) = kinematics::frame_velocity(model, data, *b)?;
+            let (_, alpha_a) = kinematics::frame_drift(model, data, *a)?;
+            let (_, alpha_b) = kinematics::frame_drift(model, data, *b)?;
+            let rel = wb - wa;
+            let w = ra.transpose() * rel;
+            let w_dot = ra.transpose() * (alpha_b - alpha_a - wa.cross(&rel));
+            let r_dot = w.cross_matrix() * r;
+            let acc = half_trace_minus(&r_dot) * w + half_trace_minus(&r) * w_dot;
+            out[row..row + 3].copy_from_slice(acc.as_slice());
+        }
+        Block::Linear { .. } => out[row] = 0.0,
+        Block::Formula(f) => {
+            let mut s = 0.0;
+            for (i, j, e) in f.hessian.iter_mut() {
+                let x = e.eval(q) * v[*i] * v[*j];
+                s += if i == j { x } else { 2.0 * x };
+            }
+            out[row] = s;
+        }
+    }
+    Ok(())
+}

@@ -691,3 +691,111 @@ fn bad_input_is_reported() {
         Err(Error::Dimension { .. })
     ));
 }
+
+/// A four-bar linkage as a tree (crank and coupler on one branch, rocker on the other)
+/// closed by a point-to-point constraint: Newton's method with the exact A converges
+/// quadratically to the closed configuration computed independently by intersecting circles.
+#[test]
+fn four_bar_linkage_closes() {
+    use nullspace::model::description::{
+        FrameDescription, JointDescription, JointType, LinkDescription,
+    };
+    let (ground, crank, coupler, rocker) = (1.2, 0.5, 1.0, 0.8);
+    let revolute = |name: &str, parent: &str, child: &str, x: f64| {
+        JointDescription::new(name, JointType::Continuous, parent, child)
+            .origin([x, 0.0, 0.0], [0.0, 0.0, 0.0])
+            .axis([0.0, 0.0, 1.0])
+    };
+    let model = nullspace::ModelDescription::new("four-bar")
+        .link(LinkDescription::new("ground"))
+        .link(LinkDescription::new("crank"))
+        .link(LinkDescription::new("coupler"))
+        .link(LinkDescription::new("rocker"))
+        .joint(revolute("j_crank", "ground", "crank", 0.0))
+        .joint(revolute("j_coupler", "crank", "coupler", crank))
+        .joint(revolute("j_rocker", "ground", "rocker", ground))
+        .frame(FrameDescription::new(
+            "coupler_tip",
+            "coupler",
+            [coupler, 0.0, 0.0],
+        ))
+        .frame(FrameDescription::new(
+            "rocker_tip",
+            "rocker",
+            [rocker, 0.0, 0.0],
+        ))
+        .build()
+        .unwrap();
+    assert_eq!(
+        model.coordinate_names(),
+        ["j_crank", "j_coupler", "j_rocker"]
+    );
+    let closure = Constraint::new(
+        "loop",
+        ConstraintKind::PointToPoint {
+            frame_a: "rocker_tip".into(),
+            point_a: Vector3::zeros(),
+            frame_b: "coupler_tip".into(),
+            point_b: Vector3::zeros(),
+            components: vec![0, 1],
+        },
+    );
+    let crank_angle = 0.6;
+    let drive = Constraint::new(
+        "drive",
+        ConstraintKind::JointValue {
+            coordinate: 0,
+            value: crank_angle,
+        },
+    );
+    // the closed configuration, independently: the joint B where the circles about the
+    // crank tip A (radius coupler) and the rocker pivot D (radius rocker) meet, upper branch
+    let a = nalgebra::Vector2::new(crank * f64::cos(crank_angle), crank * f64::sin(crank_angle));
+    let d = nalgebra::Vector2::new(ground, 0.0);
+    let ad = d - a;
+    let dist = ad.norm();
+    let along = (coupler * coupler - rocker * rocker + dist * dist) / (2.0 * dist);
+    let across = (coupler * coupler - along * along).sqrt();
+    let b = a + ad * (along / dist) + nalgebra::Vector2::new(-ad.y, ad.x) * (across / dist);
+    let coupler_abs = (b.y - a.y).atan2(b.x - a.x);
+    let want = [
+        crank_angle,
+        coupler_abs - crank_angle,
+        (b.y - d.y).atan2(b.x - d.x),
+    ];
+
+    let mut set = ConstraintSet::new(&model, vec![closure.clone(), drive]).unwrap();
+    let mut data = Data::new(&model);
+    let mut q: Vec<f64> = want.iter().map(|x| x + 0.05).collect();
+    let v = [0.0; 3];
+    let mut residuals = Vec::new();
+    for _ in 0..8 {
+        set.evaluate(&model, &mut data, &q, &v).unwrap();
+        let h = DVector::from_column_slice(set.h());
+        residuals.push(h.norm());
+        let step = set.jacobian().clone().lu().solve(&h).unwrap();
+        for (qi, s) in q.iter_mut().zip(step.iter()) {
+            *qi -= s;
+        }
+    }
+    assert_close("closed configuration", &q, &want, 1e-12);
+    // quadratic convergence: each residual at most ~ C × the previous squared
+    for w in residuals.windows(2).filter(|w| w[0] > 1e-9) {
+        assert!(w[1] <= 10.0 * w[0] * w[0], "not quadratic: {residuals:?}");
+    }
+    assert!(residuals[4] < 1e-12, "{residuals:?}");
+    // one degree of freedom: the loop rows have rank 2, and a motion in their null space
+    // keeps the loop closed to first order; the derivatives hold on the closed loop too
+    let mut loop_only = ConstraintSet::new(&model, vec![closure]).unwrap();
+    loop_only.evaluate(&model, &mut data, &q, &v).unwrap();
+    let svd = loop_only.jacobian().clone().svd(false, true);
+    assert!(svd.singular_values.min() > 1e-3);
+    let vt = svd.v_t.unwrap();
+    let row = |i: usize| Vector3::new(vt[(i, 0)], vt[(i, 1)], vt[(i, 2)]);
+    let null = row(0).cross(&row(1));
+    let qd = null.as_slice().to_vec();
+    check_derivatives("four-bar", &model, &mut loop_only, &q, &qd);
+    loop_only.evaluate(&model, &mut data, &q, &qd).unwrap();
+    let aq = loop_only.jacobian() * DVector::from_column_slice(&qd);
+    assert!(aq.amax() < 1e-12);
+}

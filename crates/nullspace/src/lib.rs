@@ -48,6 +48,7 @@ pub mod linalg;
 pub mod model;
 pub mod redundancy;
 pub mod rng;
+pub mod sim;
 pub mod singularity;
 pub mod spatial;
 pub mod tasks;

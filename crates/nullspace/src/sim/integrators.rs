@@ -1,0 +1,469 @@
+//! Integrators for `ẋ = f(t, x)`, allocation-free once built:
+//!
+//! * [`Rk4`]: the classical fixed-step fourth-order Runge–Kutta method;
+//! * [`SemiImplicitEuler`]: symplectic Euler for mechanical states `x = [q; v]`:
+//!   `v ← v + Δt a(t, q, v)`, then `q ← q + Δt v` (with the new v), first order but with
+//!   bounded energy error on conservative systems;
+//! * [`DormandPrince`]: the adaptive embedded 5(4) pair of Dormand & Prince (1980)
+//!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4–5), with the error
+//!   `‖e‖ = rms(e_i / (atol + rtol·max(|x_i|, |x_i,new|)))`, steps accepted when ‖e‖ ≤ 1 and
+//!   the step size controlled by `h ← h · min(5, max(0.2, 0.9 ‖e‖^{−1/5}))`.
+//!
+//! The right-hand side may fail (return an error); the integrators pass it on. A non-finite
+//! derivative or state is reported as [`Error::InvalidArgument`] naming the time, never as a
+//! silent NaN.
+
+use crate::{Error, Result};
+
+/// A first-order system `ẋ = f(t, x)` of fixed dimension.
+pub trait OdeSystem {
+    /// Dimension of x.
+    fn dim(&self) -> usize;
+    /// Writes f(t, x) into `dx`.
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()>;
+}
+
+fn check(what: &str, t: f64, v: &[f64]) -> Result<()> {
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(Error::InvalidArgument {
+            what: what.to_string(),
+            message: format!("entry {i} is not finite at t = {t} s (the simulation diverged)"),
+        });
+    }
+    Ok(())
+}
+
+/// Classical Runge–Kutta, fourth order, fixed step.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    k: [Vec<f64>; 4],
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Buffers for dimension n.
+    pub fn new(n: usize) -> Self {
+        Rk4 {
+            k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            tmp: vec![0.0; n],
+        }
+    }
+
+    /// One step of size `dt` from (t, x), in place.
+    pub fn step<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &mut [f64],
+        dt: f64,
+    ) -> Result<()> {
+        let n = x.len();
+        if n != sys.dim() || self.tmp.len() != n {
+            return Err(Error::Dimension {
+                what: "state".into(),
+                expected: sys.dim(),
+                got: n,
+            });
+        }
+        let [k1, k2, k3, k4] = &mut self.k;
+        sys.derivative(t, x, k1)?;
+        for i in 0..n {
+            self.tmp[i] = x[i] + 0.5 * dt * k1[i];
+        }
+        sys.derivative(t + 0.5 * dt, &self.tmp, k2)?;
+        for i in 0..n {
+            self.tmp[i] = x[i] + 0.5 * dt * k2[i];
+        }
+        sys.derivative(t + 0.5 * dt, &self.tmp, k3)?;
+        for i in 0..n {
+            self.tmp[i] = x[i] + dt * k3[i];
+        }
+        sys.derivative(t + dt, &self.tmp, k4)?;
+        for i in 0..n {
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        check("state", t + dt, x)
+    }
+}
+
+/// Symplectic (semi-implicit) Euler for `x = [q; v]` with `q̇ = v`: the system's derivative
+/// must return `[v; a]`; only its `a` half is used.
+#[derive(Debug, Clone)]
+pub struct SemiImplicitEuler {
+    dx: Vec<f64>,
+}
+
+impl SemiImplicitEuler {
+    /// Buffers for dimension n = 2·nq.
+    pub fn new(n: usize) -> Self {
+        SemiImplicitEuler { dx: vec![0.0; n] }
+    }
+
+    /// One step.
+    pub fn step<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &mut [f64],
+        dt: f64,
+    ) -> Result<()> {
+        let n = x.len();
+        if n != sys.dim() || n % 2 != 0 || self.dx.len() != n {
+            return Err(Error::Dimension {
+                what: "mechanical state [q; v]".into(),
+                expected: sys.dim(),
+                got: n,
+            });
+        }
+        let nq = n / 2;
+        sys.derivative(t, x, &mut self.dx)?;
+        for i in 0..nq {
+            x[nq + i] += dt * self.dx[nq + i];
+        }
+        for i in 0..nq {
+            x[i] += dt * x[nq + i];
+        }
+        check("state", t + dt, x)
+    }
+}
+
+/// Tolerances of the adaptive integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance (default 1e-8).
+    pub rtol: f64,
+    /// Absolute tolerance (default 1e-10).
+    pub atol: f64,
+    /// Smallest step before giving up, s (default 1e-12).
+    pub min_step: f64,
+    /// Largest step, s (default ∞).
+    pub max_step: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            rtol: 1e-8,
+            atol: 1e-10,
+            min_step: 1e-12,
+            max_step: f64::INFINITY,
+        }
+    }
+}
+
+impl Tolerances {
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("rtol", self.rtol),
+            ("atol", self.atol),
+            ("min_step", self.min_step),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::InvalidArgument {
+                    what: name.into(),
+                    message: format!("{v}: must be a positive number"),
+                });
+            }
+        }
+        if !(self.max_step > self.min_step) {
+            return Err(Error::InvalidArgument {
+                what: "max_step".into(),
+                message: "must exceed min_step".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Counts of an adaptive run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StepStats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+}
+
+/// Dormand–Prince 5(4), adaptive, with first-same-as-last.
+#[derive(Debug, Clone)]
+pub struct DormandPrince {
+    tol: Tolerances,
+    k: [Vec<f64>; 7],
+    y: Vec<f64>,
+    y_new: Vec<f64>,
+    h: f64,
+    fsal_valid: bool,
+    /// Accepted and rejected steps since creation.
+    pub stats: StepStats,
+}
+
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+/// Fifth-order weights (= the last row of A).
+const B5: [f64; 7] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+    0.0,
+];
+/// Fourth-order (embedded) weights.
+const B4: [f64; 7] = [
+    5179.0 / 57600.0,
+    0.0,
+    7571.0 / 16695.0,
+    393.0 / 640.0,
+    -92097.0 / 339200.0,
+    187.0 / 2100.0,
+    1.0 / 40.0,
+];
+
+impl DormandPrince {
+    /// Buffers for dimension n; `initial_step` seeds the step size.
+    pub fn new(n: usize, tol: Tolerances, initial_step: f64) -> Result<Self> {
+        tol.validate()?;
+        if !(initial_step > 0.0 && initial_step.is_finite()) {
+            return Err(Error::InvalidArgument {
+                what: "initial step".into(),
+                message: format!("{initial_step}: must be positive"),
+            });
+        }
+        Ok(DormandPrince {
+            tol,
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            y: vec![0.0; n],
+            y_new: vec![0.0; n],
+            h: initial_step,
+            fsal_valid: false,
+            stats: StepStats::default(),
+        })
+    }
+
+    /// Advances (t, x) to exactly `t_end`, with as many adaptive steps as needed. The state
+    /// is only changed by accepted steps.
+    pub fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+    ) -> Result<()> {
+        let n = x.len();
+        if n != sys.dim() || self.y.len() != n {
+            return Err(Error::Dimension {
+                what: "state".into(),
+                expected: sys.dim(),
+                got: n,
+            });
+        }
+        while *t < t_end {
+            let mut h = self.h.min(self.tol.max_step);
+            let last = *t + h >= t_end;
+            if last {
+                h = t_end - *t;
+            }
+            if !self.fsal_valid {
+                sys.derivative(*t, x, &mut self.k[0])?;
+                check("derivative", *t, &self.k[0])?;
+                self.fsal_valid = true;
+            }
+            for s in 1..7 {
+                for i in 0..n {
+                    let mut acc = x[i];
+                    for j in 0..s {
+                        acc += h * A[s][j] * self.k[j][i];
+                    }
+                    self.y[i] = acc;
+                }
+                sys.derivative(*t + C[s] * h, &self.y, &mut self.k[s])?;
+            }
+            // y (after stage 7) is the fifth-order solution (FSAL: k[6] = f(t + h, y5))
+            let mut err2 = 0.0;
+            for i in 0..n {
+                let y5: f64 = x[i] + h * (0..7).map(|j| B5[j] * self.k[j][i]).sum::<f64>();
+                let y4: f64 = x[i] + h * (0..7).map(|j| B4[j] * self.k[j][i]).sum::<f64>();
+                self.y_new[i] = y5;
+                let sc = self.tol.atol + self.tol.rtol * x[i].abs().max(y5.abs());
+                let e = (y5 - y4) / sc;
+                err2 += e * e;
+            }
+            let err = (err2 / n.max(1) as f64).sqrt();
+            if !err.is_finite() {
+                return Err(Error::InvalidArgument {
+                    what: "state".into(),
+                    message: format!("not finite at t = {t} s (the simulation diverged)", t = *t),
+                });
+            }
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                *t = if last { t_end } else { *t + h };
+                x.copy_from_slice(&self.y_new);
+                let (first, rest) = self.k.split_at_mut(6);
+                first[0].copy_from_slice(&rest[0]);
+                self.stats.accepted += 1;
+                if !last {
+                    self.h = h * factor;
+                }
+            } else {
+                self.stats.rejected += 1;
+                self.h = h * factor.min(1.0);
+                if self.h < self.tol.min_step {
+                    return Err(Error::InvalidArgument {
+                        what: "adaptive step".into(),
+                        message: format!(
+                            "the step fell below {} s at t = {} s: the problem is too stiff or diverges",
+                            self.tol.min_step, *t
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Forget the stored derivative (call after changing x from outside, e.g. a projection).
+    pub fn reset(&mut self) {
+        self.fsal_valid = false;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The harmonic oscillator ẍ = −ω² x as [x; v].
+    struct Oscillator {
+        w2: f64,
+        calls: usize,
+    }
+
+    impl OdeSystem for Oscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
+            self.calls += 1;
+            dx[0] = x[1];
+            dx[1] = -self.w2 * x[0];
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        let err = |dt: f64| {
+            let mut sys = Oscillator { w2: 4.0, calls: 0 };
+            let mut rk = Rk4::new(2);
+            let mut x = [1.0, 0.0];
+            let steps = (2.0 / dt).round() as usize;
+            for k in 0..steps {
+                rk.step(&mut sys, k as f64 * dt, &mut x, dt).unwrap();
+            }
+            (x[0] - (2.0f64 * 2.0).cos()).abs()
+        };
+        let (e1, e2) = (err(0.01), err(0.005));
+        let order = (e1 / e2).log2();
+        assert!((order - 4.0).abs() < 0.2, "observed order {order}");
+    }
+
+    #[test]
+    fn dormand_prince_meets_its_tolerance_and_counts_steps() {
+        let mut sys = Oscillator { w2: 1.0, calls: 0 };
+        let tol = Tolerances {
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..Default::default()
+        };
+        let mut dp = DormandPrince::new(2, tol, 0.1).unwrap();
+        let (mut t, mut x) = (0.0, [1.0, 0.0]);
+        for k in 1..=10 {
+            dp.advance(&mut sys, &mut t, &mut x, k as f64).unwrap();
+            assert_eq!(t, k as f64);
+        }
+        assert!((x[0] - 10f64.cos()).abs() < 1e-8, "{}", x[0] - 10f64.cos());
+        assert!((x[1] + 10f64.sin()).abs() < 1e-8);
+        assert!(dp.stats.accepted > 10);
+        // a far too large first step is rejected, then recovered
+        let mut dp = DormandPrince::new(2, tol, 5.0).unwrap();
+        let (mut t, mut x) = (0.0, [1.0, 0.0]);
+        dp.advance(&mut sys, &mut t, &mut x, 1.0).unwrap();
+        assert!(dp.stats.rejected > 0);
+        assert!((x[0] - 1f64.cos()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn semi_implicit_euler_keeps_energy_bounded() {
+        let mut sys = Oscillator { w2: 1.0, calls: 0 };
+        let mut se = SemiImplicitEuler::new(2);
+        let mut x = [1.0, 0.0];
+        let dt = 0.05;
+        let mut max_dev: f64 = 0.0;
+        for k in 0..20000 {
+            se.step(&mut sys, k as f64 * dt, &mut x, dt).unwrap();
+            let e = 0.5 * (x[0] * x[0] + x[1] * x[1]);
+            max_dev = max_dev.max((e - 0.5).abs());
+        }
+        // 1000 s of oscillation: bounded, O(dt) energy error, no drift
+        assert!(max_dev < 0.05, "{max_dev}");
+    }
+
+    #[test]
+    fn divergence_is_reported() {
+        struct Blow;
+        impl OdeSystem for Blow {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
+                dx[0] = x[0] * x[0];
+                Ok(())
+            }
+        }
+        let mut rk = Rk4::new(1);
+        let mut x = [1.0];
+        let mut failed = false;
+        for k in 0..2000 {
+            if rk.step(&mut Blow, k as f64 * 0.01, &mut x, 0.01).is_err() {
+                failed = true;
+                break;
+            }
+        }
+        assert!(failed, "x = 1/(1 − t) blows up at t = 1");
+    }
+}

@@ -39,6 +39,7 @@
 //! * **Sign of λ** (constraint issue): `B q̈ + c = u + Aᵀ λ`.
 
 pub mod builtin;
+pub mod constrained;
 pub mod data;
 pub mod error;
 pub mod expr;

@@ -1,0 +1,561 @@
+//! Constrained forward and inverse dynamics for holonomic constraints `h(q) = 0` with
+//! Jacobian `A = ∂h/∂q` (m×n) and drift `Ȧq̇`:
+//!
+//! ```text
+//! B(q) q̈ + n(q, q̇) = u + Aᵀ λ,      A q̈ + γ = 0,    γ = Ȧq̇ (+ 2α A q̇ + β² h, Baumgarte)
+//! ```
+//!
+//! with `n = c + g` (the sign of λ: the constraint force `Aᵀλ` is added to the applied
+//! forces u). Two methods, exposed separately, agree to rounding:
+//!
+//! * **Projection** (the exam's exercise 2; Aghili 2005, De Luca's lecture notes): with the
+//!   dynamically consistent pseudoinverse `A_B^# = B⁻¹Aᵀ(A B⁻¹Aᵀ)⁻¹` and the projection
+//!   `N = I − Aᵀ (A_B^#)ᵀ`, `B q̈ = N (u − n) − B A_B^# γ`;
+//! * **KKT by the Schur complement**: `S = A B⁻¹ Aᵀ`, `λ = −S⁻¹ (A B⁻¹ (u − n) + γ)`,
+//!   `q̈ = B⁻¹ (u − n + Aᵀ λ)`.
+//!
+//! **Redundant constraints** (A rank-deficient, S singular) use the pseudoinverse of S with a
+//! relative tolerance: λ is then the minimum-norm multiplier, q̈ is still unique, and the
+//! outcome reports the rank. Nothing is ever NaN: a B that is not positive definite is an
+//! error naming the problem.
+//!
+//! **Constrained inverse dynamics**: for an admissible q̈ (`A q̈ + γ = 0`), the minimum-norm
+//! input is `u = (I − Aᵀ(AAᵀ)⁺A)(B q̈ + n)`, with `λ = (AAᵀ)⁺ A (B q̈ + n)`.
+//!
+//! [`ConstrainedSolver::new`] allocates; the solves do not.
+
+use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute, jacobi_svd_rows};
+use crate::{Error, Result};
+use nalgebra::DMatrix;
+
+/// How S = A B⁻¹ Aᵀ (or A Aᵀ) was inverted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SchurInverse {
+    /// Cholesky: S positive definite and well conditioned.
+    Cholesky,
+    /// Pseudoinverse by Jacobi SVD (ill-conditioned or redundant constraints).
+    Pseudoinverse,
+}
+
+/// The outcome of a constrained forward-dynamics solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstrainedReport {
+    /// Rank of S (m when the constraints are independent).
+    pub rank: usize,
+    /// Rows m.
+    pub rows: usize,
+    /// Smallest singular value of S (σ of A B⁻¹ Aᵀ).
+    pub sigma_min: f64,
+    /// How S was inverted.
+    pub inverse: SchurInverse,
+}
+
+impl ConstrainedReport {
+    /// True when some constraint rows are redundant (S rank-deficient).
+    pub fn redundant(&self) -> bool {
+        self.rank < self.rows
+    }
+}
+
+/// Workspace for constrained dynamics with n coordinates and m constraint rows.
+#[derive(Debug, Clone)]
+pub struct ConstrainedSolver {
+    n: usize,
+    m: usize,
+    /// Relative tolerance of rank decisions on S (σ ≤ tol·σ_max is zero). Default 1e-10.
+    pub rank_tolerance: f64,
+    lb: Vec<f64>,
+    x: Vec<f64>,
+    s: Vec<f64>,
+    s_work: Vec<f64>,
+    s_u: Vec<f64>,
+    s_sigma: Vec<f64>,
+    y: Vec<f64>,
+    r: Vec<f64>,
+    lam: Vec<f64>,
+    qdd: Vec<f64>,
+    force: Vec<f64>,
+    /// A_B^# (n×m), after [`ConstrainedSolver::projection_matrices`].
+    a_b_pinv: DMatrix<f64>,
+    /// N = I − Aᵀ (A_B^#)ᵀ (n×n), after [`ConstrainedSolver::projection_matrices`].
+    projector: DMatrix<f64>,
+    report: ConstrainedReport,
+}
+
+impl ConstrainedSolver {
+    /// Buffers for n coordinates and m constraint rows.
+    pub fn new(n: usize, m: usize) -> Self {
+        ConstrainedSolver {
+            n,
+            m,
+            rank_tolerance: 1e-10,
+            lb: vec![0.0; n * n],
+            x: vec![0.0; n * m],
+            s: vec![0.0; m * m],
+            s_work: vec![0.0; m * m],
+            s_u: vec![0.0; m * m],
+            s_sigma: vec![0.0; m],
+            y: vec![0.0; n],
+            r: vec![0.0; m],
+            lam: vec![0.0; m],
+            qdd: vec![0.0; n],
+            force: vec![0.0; n],
+            a_b_pinv: DMatrix::zeros(n, m),
+            projector: DMatrix::zeros(n, n),
+            report: ConstrainedReport {
+                rank: 0,
+                rows: m,
+                sigma_min: 0.0,
+                inverse: SchurInverse::Cholesky,
+            },
+        }
+    }
+
+    fn check(
+        &self,
+        b: &DMatrix<f64>,
+        nle: &[f64],
+        a: &DMatrix<f64>,
+        gamma: &[f64],
+        u: &[f64],
+    ) -> Result<()> {
+        let (n, m) = (self.n, self.m);
+        let dim = |what: &str, expected: usize, got: usize| {
+            if expected == got {
+                Ok(())
+            } else {
+                Err(Error::Dimension {
+                    what: what.into(),
+                    expected,
+                    got,
+                })
+            }
+        };
+        dim("B rows", n, b.nrows())?;
+        dim("B columns", n, b.ncols())?;
+        dim("n(q, q̇)", n, nle.len())?;
+        dim("A rows", m, a.nrows())?;
+        dim("A columns", n, a.ncols())?;
+        dim("γ = Ȧq̇", m, gamma.len())?;
+        dim("u", n, u.len())?;
+        for (what, v) in [
+            ("B", b.as_slice()),
+            ("n(q, q̇)", nle),
+            ("A", a.as_slice()),
+            ("γ", gamma),
+            ("u", u),
+        ] {
+            crate::error::check_finite(what, v)?;
+        }
+        Ok(())
+    }
+
+    /// Factors B (Cholesky) and forms X = B⁻¹Aᵀ and S = A X.
+    fn factor(&mut self, b: &DMatrix<f64>, a: &DMatrix<f64>) -> Result<()> {
+        let (n, m) = (self.n, self.m);
+        for i in 0..n {
+            for j in 0..n {
+                self.lb[i * n + j] = b[(i, j)];
+            }
+        }
+        if !cholesky_in_place(&mut self.lb, n) {
+            return Err(Error::InvalidArgument {
+                what: "inertia matrix B".into(),
+                message: "is not positive definite: some moving bodies have no mass or inertia, so the dynamics are undefined".into(),
+            });
+        }
+        // X = B⁻¹ Aᵀ, column j from row j of A
+        let mut col = std::mem::take(&mut self.y);
+        for j in 0..m {
+            for i in 0..n {
+                col[i] = a[(j, i)];
+            }
+            forward_substitute(&self.lb, n, &mut col);
+            backward_substitute(&self.lb, n, &mut col);
+            for i in 0..n {
+                self.x[i * m + j] = col[i];
+            }
+        }
+        self.y = col;
+        for i in 0..m {
+            for j in 0..=i {
+                let v: f64 = (0..n).map(|k| a[(i, k)] * self.x[k * m + j]).sum();
+                self.s[i * m + j] = v;
+                self.s[j * m + i] = v;
+            }
+        }
+        self.invert_s()
+    }
+
+    /// Prepares S⁻¹ (Cholesky) or S⁺ (Jacobi SVD) in `s_work`/`s_u`/`s_sigma`.
+    fn invert_s(&mut self) -> Result<()> {
+        let m = self.m;
+        if m == 0 {
+            self.report = ConstrainedReport {
+                rank: 0,
+                rows: 0,
+                sigma_min: 0.0,
+                inverse: SchurInverse::Cholesky,
+            };
+            return Ok(());
+        }
+        // SVD always gives the σ for the report; m is small
+        self.s_work.copy_from_slice(&self.s);
+        jacobi_svd_rows(&mut self.s_work, m, m, &mut self.s_u, &mut self.s_sigma);
+        let smax = self.s_sigma.iter().copied().fold(0.0, f64::max);
+        let smin = self.s_sigma.iter().copied().fold(f64::INFINITY, f64::min);
+        let tol = self.rank_tolerance * smax.max(f64::MIN_POSITIVE);
+        let rank = self.s_sigma.iter().filter(|&&s| s > tol).count();
+        self.report = ConstrainedReport {
+            rank,
+            rows: m,
+            sigma_min: smin,
+            inverse: SchurInverse::Pseudoinverse,
+        };
+        if rank == m && smin > 1e-8 * smax {
+            let mut l = std::mem::take(&mut self.s_work);
+            l.copy_from_slice(&self.s);
+            if cholesky_in_place(&mut l, m) {
+                self.report.inverse = SchurInverse::Cholesky;
+                self.s_work = l;
+                return Ok(());
+            }
+            self.s_work = l;
+            self.s_work.copy_from_slice(&self.s);
+            jacobi_svd_rows(&mut self.s_work, m, m, &mut self.s_u, &mut self.s_sigma);
+        }
+        Ok(())
+    }
+
+    /// out = S⁻¹ v (or S⁺ v), in place.
+    fn apply_s_inverse(&self, v: &mut [f64], tmp: &mut [f64]) {
+        let m = self.m;
+        match self.report.inverse {
+            SchurInverse::Cholesky => {
+                forward_substitute(&self.s_work, m, v);
+                backward_substitute(&self.s_work, m, v);
+            }
+            SchurInverse::Pseudoinverse => {
+                // S = U · rows, rows_i = σ_i w_iᵀ; S⁺ v = Σ w_i (u_iᵀ v)/σ_i = Σ row_i (u_iᵀ v)/σ_i²
+                let smax = self.s_sigma.iter().copied().fold(0.0, f64::max);
+                let tol = self.rank_tolerance * smax.max(f64::MIN_POSITIVE);
+                tmp[..m].iter_mut().for_each(|x| *x = 0.0);
+                for i in 0..m {
+                    let s = self.s_sigma[i];
+                    if s <= tol {
+                        continue;
+                    }
+                    let uv: f64 = (0..m).map(|l| self.s_u[l * m + i] * v[l]).sum();
+                    for c in 0..m {
+                        tmp[c] += self.s_work[i * m + c] * uv / (s * s);
+                    }
+                }
+                v[..m].copy_from_slice(&tmp[..m]);
+            }
+        }
+    }
+
+    /// KKT forward dynamics by the Schur complement: q̈ and λ. `gamma` is Ȧq̇ (plus the
+    /// Baumgarte terms when stabilising).
+    pub fn solve_kkt(
+        &mut self,
+        b: &DMatrix<f64>,
+        nle: &[f64],
+        a: &DMatrix<f64>,
+        gamma: &[f64],
+        u: &[f64],
+    ) -> Result<&ConstrainedReport> {
+        self.check(b, nle, a, gamma, u)?;
+        self.factor(b, a)?;
+        let (n, m) = (self.n, self.m);
+        // y = B⁻¹ (u − n)
+        for i in 0..n {
+            self.y[i] = u[i] - nle[i];
+        }
+        forward_substitute(&self.lb, n, &mut self.y);
+        backward_substitute(&self.lb, n, &mut self.y);
+        // λ = −S⁻¹ (A y + γ)
+        for i in 0..m {
+            self.r[i] = -((0..n).map(|k| a[(i, k)] * self.y[k]).sum::<f64>() + gamma[i]);
+        }
+        let mut tmp = std::mem::take(&mut self.lam);
+        let mut r = std::mem::take(&mut self.r);
+        self.apply_s_inverse(&mut r, &mut tmp);
+        self.lam = r;
+        self.r = tmp;
+        // q̈ = y + X λ
+        for i in 0..n {
+            self.qdd[i] = self.y[i] + (0..m).map(|j| self.x[i * m + j] * self.lam[j]).sum::<f64>();
+        }
+        for i in 0..n {
+            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
+        }
+        Ok(&self.report)
+    }
+
+    /// Forms A_B^# = X S⁻¹ and N = I − Aᵀ (A_B^#)ᵀ (after a factorisation).
+    fn form_projection(&mut self, a: &DMatrix<f64>) {
+        let (n, m) = (self.n, self.m);
+        let mut col = vec_take(&mut self.r);
+        let mut tmp = vec_take(&mut self.lam);
+        for j in 0..m {
+            // column j of S⁻¹
+            col.iter_mut().for_each(|x| *x = 0.0);
+            col[j] = 1.0;
+            self.apply_s_inverse(&mut col, &mut tmp);
+            for i in 0..n {
+                self.a_b_pinv[(i, j)] = (0..m).map(|k| self.x[i * m + k] * col[k]).sum();
+            }
+        }
+        self.r = col;
+        self.lam = tmp;
+        for i in 0..n {
+            for j in 0..n {
+                let v: f64 = (0..m).map(|k| a[(k, i)] * self.a_b_pinv[(j, k)]).sum();
+                self.projector[(i, j)] = if i == j { 1.0 - v } else { -v };
+            }
+        }
+    }
+
+    /// The exam's projection method: `B q̈ = N (u − n) − B A_B^# γ`, then λ from
+    /// `Aᵀλ = B q̈ + n − u` (λ = (A_B^#)ᵀ (B q̈ + n − u)).
+    pub fn solve_projection(
+        &mut self,
+        b: &DMatrix<f64>,
+        nle: &[f64],
+        a: &DMatrix<f64>,
+        gamma: &[f64],
+        u: &[f64],
+    ) -> Result<&ConstrainedReport> {
+        self.check(b, nle, a, gamma, u)?;
+        self.factor(b, a)?;
+        self.form_projection(a);
+        let (n, m) = (self.n, self.m);
+        // rhs = N (u − n) − B A_B^# γ
+        for i in 0..n {
+            let nu: f64 = (0..n)
+                .map(|k| self.projector[(i, k)] * (u[k] - nle[k]))
+                .sum();
+            let bag: f64 = (0..n)
+                .map(|k| {
+                    b[(i, k)]
+                        * (0..m)
+                            .map(|j| self.a_b_pinv[(k, j)] * gamma[j])
+                            .sum::<f64>()
+                })
+                .sum();
+            self.y[i] = nu - bag;
+        }
+        forward_substitute(&self.lb, n, &mut self.y);
+        backward_substitute(&self.lb, n, &mut self.y);
+        self.qdd.copy_from_slice(&self.y);
+        // λ = (A_B^#)ᵀ (B q̈ + n − u)
+        for i in 0..n {
+            self.force[i] = (0..n).map(|k| b[(i, k)] * self.qdd[k]).sum::<f64>() + nle[i] - u[i];
+        }
+        for j in 0..m {
+            self.lam[j] = (0..n).map(|i| self.a_b_pinv[(i, j)] * self.force[i]).sum();
+        }
+        for i in 0..n {
+            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
+        }
+        Ok(&self.report)
+    }
+
+    /// A_B^# and N for (B, A), without solving.
+    pub fn projection_matrices(
+        &mut self,
+        b: &DMatrix<f64>,
+        a: &DMatrix<f64>,
+    ) -> Result<(&DMatrix<f64>, &DMatrix<f64>)> {
+        let zeros_n = vec![0.0; self.n];
+        let zeros_m = vec![0.0; self.m];
+        self.check(b, &zeros_n, a, &zeros_m, &zeros_n)?;
+        self.factor(b, a)?;
+        self.form_projection(a);
+        Ok((&self.a_b_pinv, &self.projector))
+    }
+
+    /// S = A B⁻¹ Aᵀ (m×m, row-major) of the last solve.
+    pub fn schur(&self) -> &[f64] {
+        &self.s
+    }
+
+    /// q̈ of the last solve.
+    pub fn qdd(&self) -> &[f64] {
+        &self.qdd
+    }
+
+    /// λ of the last solve.
+    pub fn lambda(&self) -> &[f64] {
+        &self.lam
+    }
+
+    /// The constraint force Aᵀλ of the last solve.
+    pub fn constraint_force(&self) -> &[f64] {
+        &self.force
+    }
+
+    /// A_B^# of the last projection solve (or [`ConstrainedSolver::projection_matrices`]).
+    pub fn a_b_pinv(&self) -> &DMatrix<f64> {
+        &self.a_b_pinv
+    }
+
+    /// N of the last projection solve.
+    pub fn projector(&self) -> &DMatrix<f64> {
+        &self.projector
+    }
+
+    /// The report of the last solve.
+    pub fn report(&self) -> &ConstrainedReport {
+        &self.report
+    }
+}
+
+fn vec_take(v: &mut Vec<f64>) -> Vec<f64> {
+    std::mem::take(v)
+}
+
+/// Constrained inverse dynamics: for q̈ (checked admissible: `|A q̈ + γ| ≤ tol·(1 + |γ|)`),
+/// the minimum-norm input `u = (I − Aᵀ(AAᵀ)⁺A)(B q̈ + n)` and `λ = (AAᵀ)⁺ A (B q̈ + n)`
+/// (so that `B q̈ + n = u + Aᵀλ`). Returns (u, λ, residual |A q̈ + γ|). Allocates.
+pub fn inverse_dynamics(
+    b: &DMatrix<f64>,
+    nle: &[f64],
+    a: &DMatrix<f64>,
+    gamma: &[f64],
+    qdd: &[f64],
+    tol: f64,
+) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+    let n = b.nrows();
+    let m = a.nrows();
+    if qdd.len() != n || nle.len() != n || gamma.len() != m || a.ncols() != n {
+        return Err(Error::Dimension {
+            what: "constrained inverse dynamics inputs".into(),
+            expected: n,
+            got: qdd.len(),
+        });
+    }
+    let qv = nalgebra::DVector::from_column_slice(qdd);
+    let res = (a * &qv + nalgebra::DVector::from_column_slice(gamma)).norm();
+    let scale = 1.0 + gamma.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if res > tol * scale {
+        return Err(Error::InvalidArgument {
+            what: "q̈".into(),
+            message: format!(
+                "is not admissible: |A q̈ + Ȧq̇| = {res:.3e} (a constrained robot can only have accelerations with A q̈ + Ȧq̇ = 0)"
+            ),
+        });
+    }
+    let tau = b * &qv + nalgebra::DVector::from_column_slice(nle);
+    let aat = a * a.transpose();
+    let pinv = crate::linalg::pseudo_inverse(&aat, 1e-12 * aat.amax().max(f64::MIN_POSITIVE));
+    let lambda = &pinv * (a * &tau);
+    let u = &tau - a.transpose() * &lambda;
+    Ok((
+        u.iter().copied().collect(),
+        lambda.iter().copied().collect(),
+        res,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    fn random_spd(n: usize, rng: &mut SplitMix64) -> DMatrix<f64> {
+        let m = DMatrix::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0));
+        &m * m.transpose() + DMatrix::identity(n, n) * 0.5
+    }
+
+    #[test]
+    fn projection_equals_kkt_and_satisfies_the_constraints() {
+        let mut rng = SplitMix64::new(8);
+        for (n, m) in [(2, 1), (5, 2), (7, 3)] {
+            let b = random_spd(n, &mut rng);
+            let a = DMatrix::from_fn(m, n, |_, _| rng.uniform(-1.0, 1.0));
+            let nle: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let u: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let g: Vec<f64> = (0..m).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let mut s = ConstrainedSolver::new(n, m);
+            s.solve_kkt(&b, &nle, &a, &g, &u).unwrap();
+            let (q1, l1) = (s.qdd().to_vec(), s.lambda().to_vec());
+            s.solve_projection(&b, &nle, &a, &g, &u).unwrap();
+            for (x, y) in q1.iter().zip(s.qdd()).chain(l1.iter().zip(s.lambda())) {
+                assert!((x - y).abs() < 1e-10);
+            }
+            let qv = nalgebra::DVector::from_column_slice(&q1);
+            let c = &a * &qv + nalgebra::DVector::from_column_slice(&g);
+            assert!(c.amax() < 1e-10, "A q̈ + γ = 0");
+            // B q̈ + n = u + Aᵀλ
+            let lv = nalgebra::DVector::from_column_slice(&l1);
+            let r = &b * &qv + nalgebra::DVector::from_column_slice(&nle)
+                - nalgebra::DVector::from_column_slice(&u)
+                - a.transpose() * lv;
+            assert!(r.amax() < 1e-10);
+            // A B⁻¹ N = 0
+            let binv = b.clone().try_inverse().unwrap();
+            let (_, np) = s.projection_matrices(&b, &a).unwrap();
+            assert!((&a * &binv * np).amax() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn redundant_constraints_give_a_finite_answer_and_a_diagnostic() {
+        let mut rng = SplitMix64::new(9);
+        let n = 5;
+        let b = random_spd(n, &mut rng);
+        let row: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        // the same row twice, and a consistent γ
+        let a = DMatrix::from_fn(2, n, |_, c| row[c]);
+        let nle = vec![0.3; n];
+        let u = vec![-0.1; n];
+        let g = vec![0.2, 0.2];
+        let mut s = ConstrainedSolver::new(n, 2);
+        let rep = s.solve_kkt(&b, &nle, &a, &g, &u).unwrap().clone();
+        assert!(rep.redundant() && rep.rank == 1);
+        assert!(s.qdd().iter().chain(s.lambda()).all(|x| x.is_finite()));
+        let qv = nalgebra::DVector::from_column_slice(s.qdd());
+        assert!((&a * &qv + nalgebra::DVector::from_column_slice(&g)).amax() < 1e-10);
+        // equal shares of the force (minimum norm)
+        assert!((s.lambda()[0] - s.lambda()[1]).abs() < 1e-10);
+        // the same as with the single row
+        let a1 = DMatrix::from_fn(1, n, |_, c| row[c]);
+        let mut s1 = ConstrainedSolver::new(n, 1);
+        s1.solve_kkt(&b, &nle, &a1, &[0.2], &u).unwrap();
+        for (x, y) in s.qdd().iter().zip(s1.qdd()) {
+            assert!((x - y).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn inverse_dynamics_inverts_forward_dynamics() {
+        let mut rng = SplitMix64::new(10);
+        let (n, m) = (6, 2);
+        let b = random_spd(n, &mut rng);
+        let a = DMatrix::from_fn(m, n, |_, _| rng.uniform(-1.0, 1.0));
+        let nle: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let u: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let g: Vec<f64> = (0..m).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let mut s = ConstrainedSolver::new(n, m);
+        s.solve_kkt(&b, &nle, &a, &g, &u).unwrap();
+        let (u2, l2, res) = inverse_dynamics(&b, &nle, &a, &g, s.qdd(), 1e-9).unwrap();
+        assert!(res < 1e-10);
+        // u2 reproduces q̈ through the forward dynamics
+        let mut s2 = ConstrainedSolver::new(n, m);
+        s2.solve_kkt(&b, &nle, &a, &g, &u2).unwrap();
+        for (x, y) in s.qdd().iter().zip(s2.qdd()) {
+            assert!((x - y).abs() < 1e-9);
+        }
+        // and has no component along the constraint forces
+        let av = &a * nalgebra::DVector::from_column_slice(&u2);
+        assert!(av.amax() < 1e-10);
+        assert_eq!(l2.len(), m);
+        // an inadmissible q̈ is refused
+        assert!(inverse_dynamics(&b, &nle, &a, &g, &vec![1.0; n], 1e-9).is_err());
+        // a B that is not positive definite is an error, not NaN
+        let bad = DMatrix::zeros(n, n);
+        assert!(s.solve_kkt(&bad, &nle, &a, &g, &u).is_err());
+    }
+}

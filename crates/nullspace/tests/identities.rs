@@ -357,3 +357,73 @@ fn mimic_joint_follows_its_leader() {
     assert_eq!(locked.nq(), 7);
     assert!(locked.notes().iter().any(|n| n.contains("mimic leader")));
 }
+
+/// J̇ of a point against central differences of J along q + s q̇, and J̇ q̇ = the drift.
+#[test]
+fn jacobian_time_variation_matches_finite_differences() {
+    let mut rng = SplitMix64::new(44);
+    for model in models() {
+        let mut data = Data::new(&model);
+        let q = model.random_configuration(&mut rng);
+        let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-1.5, 1.5)).collect();
+        let point = Vector3::new(0.1, -0.2, 0.3);
+        let h = 1e-6;
+        let along = |s: f64| -> Vec<f64> { q.iter().zip(&v).map(|(a, b)| a + s * b).collect() };
+        for fi in 0..model.frames().len() {
+            let f = FrameId(fi);
+            let mut jp = Matrix6xX::zeros(model.nv());
+            let mut jm = Matrix6xX::zeros(model.nv());
+            kinematics::compute_joint_jacobians(&model, &mut data, &along(h)).unwrap();
+            kinematics::point_jacobian(
+                &model,
+                &mut data,
+                f,
+                &point,
+                ReferenceFrame::LocalWorldAligned,
+                &mut jp,
+            )
+            .unwrap();
+            kinematics::compute_joint_jacobians(&model, &mut data, &along(-h)).unwrap();
+            kinematics::point_jacobian(
+                &model,
+                &mut data,
+                f,
+                &point,
+                ReferenceFrame::LocalWorldAligned,
+                &mut jm,
+            )
+            .unwrap();
+            let fd = (jp - jm) / (2.0 * h);
+            kinematics::compute_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
+            let mut jd = Matrix6xX::zeros(model.nv());
+            kinematics::point_jacobian_time_variation(&model, &mut data, f, &point, &mut jd)
+                .unwrap();
+            let fdm = DMatrix::from_column_slice(6, model.nv(), fd.as_slice());
+            let jdm = DMatrix::from_column_slice(6, model.nv(), jd.as_slice());
+            assert_mat_close(
+                &format!("{} J̇ of frame {}", model.name(), model.frames()[fi].name),
+                &jdm,
+                &fdm,
+                2e-6,
+            );
+            // J̇ q̇ of the frame origin is the drift
+            kinematics::point_jacobian_time_variation(
+                &model,
+                &mut data,
+                f,
+                &Vector3::zeros(),
+                &mut jd,
+            )
+            .unwrap();
+            let jdv = DMatrix::from_column_slice(6, model.nv(), jd.as_slice())
+                * nalgebra::DVector::from_column_slice(&v);
+            let (lin, ang) = kinematics::frame_drift(&model, &data, f).unwrap();
+            assert_close(
+                "J̇ q̇ = drift",
+                jdv.as_slice(),
+                &[lin.x, lin.y, lin.z, ang.x, ang.y, ang.z],
+                1e-12,
+            );
+        }
+    }
+}

@@ -94,6 +94,14 @@ fn kinematics_kernels_do_not_allocate() {
                 kinematics::compute_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
                 std::hint::black_box(kinematics::frame_drift(&model, &data, frame).unwrap());
                 std::hint::black_box(kinematics::frame_velocity(&model, &data, frame).unwrap());
+                kinematics::point_jacobian_time_variation(
+                    &model,
+                    &mut data,
+                    frame,
+                    &nalgebra::Vector3::new(0.1, 0.0, 0.0),
+                    &mut j,
+                )
+                .unwrap();
             }
         });
         assert_eq!(

@@ -83,3 +83,63 @@ pub fn frame_drift(
         dw,
     ))
 }
+
+/// The time derivative `J̇(q, q̇)` of the LOCAL_WORLD_ALIGNED Jacobian of a point given in a
+/// frame's coordinates (6×nv, rows `[linear; angular]`), from the last
+/// [`compute_velocities_and_drift`]; `J̇ q̇` equals [`frame_drift`] for the frame origin.
+///
+/// Column of joint j (axis a_j, origin o_j, body angular velocity ω_j), with p the point and
+/// ȧ_j = ω_j × a_j (the axis is fixed in the joint's body):
+/// revolute `[ȧ_j × (p − o_j) + a_j × (ṗ − ȯ_j); ȧ_j]`, prismatic `[ȧ_j; 0]`. In generalized
+/// coordinates `J̇_q = J̇_θ T`. `out` must be 6×nv. Does not allocate.
+pub fn point_jacobian_time_variation(
+    model: &Model,
+    data: &mut Data,
+    frame: FrameId,
+    point: &Vector3<f64>,
+    out: &mut nalgebra::Matrix6xX<f64>,
+) -> Result<()> {
+    if out.ncols() != model.nv() {
+        return Err(crate::Error::Dimension {
+            what: "Jacobian time variation columns".into(),
+            expected: model.nv(),
+            got: out.ncols(),
+        });
+    }
+    let f = model.frame(frame)?;
+    let b = f.body;
+    let placement = data.world_from_body[b].compose(&f.body_from_frame);
+    let p = placement.transform_point(point);
+    let r = p - data.world_from_body[b].translation;
+    let pdot = data.origin_velocity[b] + data.angular_velocity[b].cross(&r);
+    let identity = model.coordinates.identity;
+    let target = if identity {
+        &mut *out
+    } else {
+        &mut data.jacobian_theta
+    };
+    target.fill(0.0);
+    let mut a = b;
+    while a != 0 {
+        let i = a - 1;
+        let axis = data.joint_axis_world[a];
+        let w = data.angular_velocity[a];
+        let adot = w.cross(&axis);
+        let (lin, ang) = if model.joints[i].kind.is_rotational() {
+            let o = data.world_from_body[a].translation;
+            let odot = data.origin_velocity[a];
+            (adot.cross(&(p - o)) + axis.cross(&(pdot - odot)), adot)
+        } else {
+            (adot, Vector3::zeros())
+        };
+        for k in 0..3 {
+            target[(k, i)] = lin[k];
+            target[(k + 3, i)] = ang[k];
+        }
+        a = model.joints[i].parent;
+    }
+    if !identity {
+        super::jacobian::times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);
+    }
+    Ok(())
+}

@@ -39,6 +39,7 @@
 //! * **Sign of λ** (constraint issue): `B q̈ + c = u + Aᵀ λ`.
 
 pub mod builtin;
+pub mod constrained;
 pub mod constraints;
 pub mod data;
 pub mod error;
@@ -49,6 +50,7 @@ pub mod linalg;
 pub mod model;
 pub mod redundancy;
 pub mod rng;
+pub mod sim;
 pub mod singularity;
 pub mod spatial;
 pub mod tasks;

@@ -52,15 +52,26 @@ fn check_derivatives(what: &str, model: &Model, set: &mut ConstraintSet, q: &[f6
     assert_mat_close(&format!("{what}: A vs FD of h"), &at.a, &fd, 1e-7);
     let along = |s: f64| -> Vec<f64> { q.iter().zip(v).map(|(a, b)| a + s * b).collect() };
     let vv = DVector::from_column_slice(v);
-    let ap = evaluate(set, model, &mut data, &along(step), v).a * &vv;
-    let am = evaluate(set, model, &mut data, &along(-step), v).a * &vv;
-    let fd_drift = (ap - am) / (2.0 * step);
+    let ap = evaluate(set, model, &mut data, &along(step), v).a;
+    let am = evaluate(set, model, &mut data, &along(-step), v).a;
+    let fd_drift = (&ap * &vv - &am * &vv) / (2.0 * step);
     assert_close(
         &format!("{what}: Ȧq̇ vs d/dt (A q̇)"),
         &at.drift,
         fd_drift.as_slice(),
         2e-6,
     );
+    // the matrix Ȧ: against d/dt A, and Ȧ q̇ = Ȧq̇
+    set.evaluate_with_adot(model, &mut data, q, v).unwrap();
+    assert_mat_close(
+        &format!("{what}: Ȧ vs d/dt A"),
+        set.adot(),
+        &((ap - am) / (2.0 * step)),
+        2e-6,
+    );
+    let adot_v = set.adot() * &vv;
+    assert_close(&format!("{what}: Ȧ q̇"), adot_v.as_slice(), &at.drift, 1e-11);
+    assert_close(&format!("{what}: same h"), set.h(), &at.h, 0.0);
 }
 
 fn random_vector(rng: &mut SplitMix64, scale: f64) -> Vector3<f64> {
@@ -374,7 +385,13 @@ fn exam_end_effector_on_x_equals_k() {
             for state in set_json["states"].as_array().unwrap() {
                 let (q, v) = (vecf(&state["q"]), vecf(&state["qdot"]));
                 let what = format!("{} {:?}", state["id"], c.kind);
-                set.evaluate(&model, &mut data, &q, &v).unwrap();
+                set.evaluate_with_adot(&model, &mut data, &q, &v).unwrap();
+                assert_mat_close(
+                    &format!("{what} Adot"),
+                    set.adot(),
+                    &matf(&state["Adot"]),
+                    1e-12,
+                );
                 assert_close(
                     &format!("{what} h"),
                     set.h(),
@@ -590,6 +607,12 @@ fn bad_input_is_reported() {
         "{e}"
     );
     assert!(e.to_string().contains("q2 ** 2"), "{e}");
+    // a formula without coordinates (here: k − 1 after substitution) is a mistake
+    let e = build_err(&model, formula("k - 1"));
+    assert!(
+        e.to_string().contains("does not depend on the coordinates"),
+        "{e}"
+    );
     // zero direction and normal
     let e = build_err(
         &model,

@@ -275,6 +275,8 @@ fn constraint_evaluation_does_not_allocate() {
         for _ in 0..10 {
             set.evaluate(&model, &mut data, &q, &v).unwrap();
             std::hint::black_box((set.h(), set.jacobian(), set.adot_qdot()));
+            set.evaluate_with_adot(&model, &mut data, &q, &v).unwrap();
+            std::hint::black_box(set.adot());
         }
     });
     assert_eq!(n, 0, "{n} allocations in ConstraintSet::evaluate");

@@ -265,8 +265,17 @@ pub struct ConstraintSet {
     h: Vec<f64>,
     a: DMatrix<f64>,
     drift: Vec<f64>,
+    adot: DMatrix<f64>,
+    scratch: Scratch,
+}
+
+/// Frame Jacobians and their time variations, 6×nv.
+#[derive(Debug, Clone)]
+struct Scratch {
     j_a: Matrix6xX<f64>,
     j_b: Matrix6xX<f64>,
+    jd_a: Matrix6xX<f64>,
+    jd_b: Matrix6xX<f64>,
 }
 
 fn invalid(name: &str, message: impl Into<String>) -> Error {
@@ -343,8 +352,13 @@ impl ConstraintSet {
             h: vec![0.0; row],
             a: DMatrix::zeros(row, nv),
             drift: vec![0.0; row],
-            j_a: Matrix6xX::zeros(nv),
-            j_b: Matrix6xX::zeros(nv),
+            adot: DMatrix::zeros(row, nv),
+            scratch: Scratch {
+                j_a: Matrix6xX::zeros(nv),
+                j_b: Matrix6xX::zeros(nv),
+                jd_a: Matrix6xX::zeros(nv),
+                jd_b: Matrix6xX::zeros(nv),
+            },
         })
     }
 
@@ -390,10 +404,41 @@ impl ConstraintSet {
         &self.drift
     }
 
+    /// `Ȧ = dA/dt` of the last [`ConstraintSet::evaluate_with_adot`], m×nv (zeros before).
+    pub fn adot(&self) -> &DMatrix<f64> {
+        &self.adot
+    }
+
     /// Fills `h`, `A` and `Ȧq̇` at `(q, v)`. Runs the kinematics on `data` when a
     /// constraint needs it. Does not allocate. A formula whose value or derivatives are not
     /// finite at `q` (e.g. `sqrt` of a negative number) is an error.
     pub fn evaluate(&mut self, model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+        self.run(model, data, q, v, false)
+    }
+
+    /// As [`ConstraintSet::evaluate`], and also the matrix `Ȧ` ([`ConstraintSet::adot`]),
+    /// exactly: from the Jacobians' time variations for the kinematic kinds (see
+    /// [`kinematics::point_jacobian_time_variation`]; for the weld's orientation rows
+    /// `Ȧ = Ṁ ΔJ_ω + M ΔJ̇_ω` with `M = G R_aᵀ`, `Ṁ = Ġ R_aᵀ − G R_aᵀ [ω_a]×`), and
+    /// `Ȧ_j = Σ_i ∂²f/∂q_i∂q_j q̇_i` for formulas. `Ȧ q̇` equals `Ȧq̇`. Does not allocate.
+    pub fn evaluate_with_adot(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        v: &[f64],
+    ) -> Result<()> {
+        self.run(model, data, q, v, true)
+    }
+
+    fn run(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        v: &[f64],
+        adot: bool,
+    ) -> Result<()> {
         if model.nv() != self.nv {
             return Err(Error::Dimension {
                 what: "model velocities for this constraint set".into(),
@@ -408,16 +453,12 @@ impl ConstraintSet {
         }
         self.a.fill(0.0);
         for (row, block) in &mut self.blocks {
-            fill_value_and_jacobian(
-                block,
-                *row,
-                model,
-                data,
-                q,
-                &mut self.h,
-                &mut self.a,
-                (&mut self.j_a, &mut self.j_b),
-            )?;
+            let rows = Rows {
+                first: *row,
+                h: &mut self.h,
+                a: &mut self.a,
+            };
+            fill_value_and_jacobian(block, rows, model, data, q, &mut self.scratch)?;
         }
         if self.needs_kinematics {
             kinematics::compute_velocities_and_drift(model, data, q, v)?;
@@ -425,14 +466,26 @@ impl ConstraintSet {
         for (row, block) in &mut self.blocks {
             fill_drift(block, *row, model, data, q, v, &mut self.drift)?;
         }
+        if adot {
+            self.adot.fill(0.0);
+            for (row, block) in &mut self.blocks {
+                let rows = Rows {
+                    first: *row,
+                    h: &mut self.drift,
+                    a: &mut self.adot,
+                };
+                fill_adot(block, rows, model, data, q, v, &mut self.scratch)?;
+            }
+        }
         for (r, label) in self.labels.iter().enumerate() {
             let finite = self.h[r].is_finite()
                 && self.drift[r].is_finite()
-                && self.a.row(r).iter().all(|x| x.is_finite());
+                && self.a.row(r).iter().all(|x| x.is_finite())
+                && self.adot.row(r).iter().all(|x| x.is_finite());
             if !finite {
                 return Err(Error::InvalidArgument {
                     what: format!("constraint row '{label}'"),
-                    message: "h, A or Ȧq̇ is not finite at this state".into(),
+                    message: "h, A, Ȧ or Ȧq̇ is not finite at this state".into(),
                 });
             }
         }
@@ -706,6 +759,12 @@ fn compile_formula(
         .filter_map(|s| canonical.iter().position(|c| c == s))
         .collect();
     used.sort_unstable();
+    if used.is_empty() {
+        return Err(invalid(
+            name,
+            format!("the formula \"{text}\" does not depend on the coordinates (q1 … q{n})"),
+        ));
+    }
     let mut gradient = Vec::new();
     let mut hessian = Vec::new();
     for &i in &used {
@@ -769,18 +828,60 @@ fn half_trace_minus(m: &Matrix3<f64>) -> Matrix3<f64> {
     (Matrix3::identity() * m.trace() - m) * 0.5
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The rows of one block: its first row, and a vector and a matrix to write them into.
+struct Rows<'a> {
+    first: usize,
+    h: &'a mut [f64],
+    a: &'a mut DMatrix<f64>,
+}
+
+/// Matrix rows `d_rᵀ (X_b − X_a)` for the linear rows of 6×nv matrices (`X_a = 0` without
+/// `a`).
+fn point_rows(
+    out: &mut DMatrix<f64>,
+    first: usize,
+    directions: &[Vector3<f64>],
+    x_b: &Matrix6xX<f64>,
+    x_a: Option<&Matrix6xX<f64>>,
+) {
+    for (k, d) in directions.iter().enumerate() {
+        for c in 0..out.ncols() {
+            let mut x = d.x * x_b[(0, c)] + d.y * x_b[(1, c)] + d.z * x_b[(2, c)];
+            if let Some(x_a) = x_a {
+                x -= d.x * x_a[(0, c)] + d.y * x_a[(1, c)] + d.z * x_a[(2, c)];
+            }
+            out[(first + k, c)] = x;
+        }
+    }
+}
+
+/// Adds `M (X_b − X_a)` over the angular rows of 6×nv matrices to three rows of `out`.
+fn add_rotation_rows(
+    out: &mut DMatrix<f64>,
+    first: usize,
+    m: &Matrix3<f64>,
+    x_b: &Matrix6xX<f64>,
+    x_a: &Matrix6xX<f64>,
+) {
+    for k in 0..3 {
+        for c in 0..out.ncols() {
+            out[(first + k, c)] += (0..3)
+                .map(|l| m[(k, l)] * (x_b[(3 + l, c)] - x_a[(3 + l, c)]))
+                .sum::<f64>();
+        }
+    }
+}
+
 fn fill_value_and_jacobian(
     block: &mut Block,
-    row: usize,
+    rows: Rows<'_>,
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    h: &mut [f64],
-    a_mat: &mut DMatrix<f64>,
-    (j_a, j_b): (&mut Matrix6xX<f64>, &mut Matrix6xX<f64>),
+    s: &mut Scratch,
 ) -> Result<()> {
     let lwa = ReferenceFrame::LocalWorldAligned;
+    let Rows { first, h, a: a_mat } = rows;
     match block {
         Block::Points {
             b,
@@ -788,57 +889,114 @@ fn fill_value_and_jacobian(
             origin,
             directions,
         } => {
-            kinematics::point_jacobian(model, data, b.frame, &b.point, lwa, j_b)?;
+            kinematics::point_jacobian(model, data, b.frame, &b.point, lwa, &mut s.j_b)?;
             let mut diff = position(model, data, b)? - *origin;
             if let Some(a) = a {
-                kinematics::point_jacobian(model, data, a.frame, &a.point, lwa, j_a)?;
+                kinematics::point_jacobian(model, data, a.frame, &a.point, lwa, &mut s.j_a)?;
                 diff -= position(model, data, a)?;
             }
             for (k, d) in directions.iter().enumerate() {
-                h[row + k] = d.dot(&diff);
-                for c in 0..a_mat.ncols() {
-                    let mut x = d.x * j_b[(0, c)] + d.y * j_b[(1, c)] + d.z * j_b[(2, c)];
-                    if a.is_some() {
-                        x -= d.x * j_a[(0, c)] + d.y * j_a[(1, c)] + d.z * j_a[(2, c)];
-                    }
-                    a_mat[(row + k, c)] = x;
-                }
+                h[first + k] = d.dot(&diff);
             }
+            point_rows(a_mat, first, directions, &s.j_b, a.as_ref().map(|_| &s.j_a));
         }
         Block::Orientation {
             a,
             b,
             offset_rotation,
         } => {
-            kinematics::frame_jacobian(model, data, *a, lwa, j_a)?;
-            kinematics::frame_jacobian(model, data, *b, lwa, j_b)?;
+            kinematics::frame_jacobian(model, data, *a, lwa, &mut s.j_a)?;
+            kinematics::frame_jacobian(model, data, *b, lwa, &mut s.j_b)?;
             let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
-            let hv = vee_antisymmetric(&r);
+            h[first..first + 3].copy_from_slice(vee_antisymmetric(&r).as_slice());
             let m = half_trace_minus(&r) * ra.transpose();
-            for k in 0..3 {
-                h[row + k] = hv[k];
-                for c in 0..a_mat.ncols() {
-                    a_mat[(row + k, c)] = (0..3)
-                        .map(|l| m[(k, l)] * (j_b[(3 + l, c)] - j_a[(3 + l, c)]))
-                        .sum();
-                }
-            }
+            add_rotation_rows(a_mat, first, &m, &s.j_b, &s.j_a);
         }
         Block::Linear {
             coefficients,
             value,
         } => {
-            let mut s = -*value;
+            let mut sum = -*value;
             for &(k, c) in coefficients.iter() {
-                s += c * q[k];
-                a_mat[(row, k)] = c;
+                sum += c * q[k];
+                a_mat[(first, k)] = c;
             }
-            h[row] = s;
+            h[first] = sum;
         }
         Block::Formula(f) => {
-            h[row] = f.value.eval(q);
+            h[first] = f.value.eval(q);
             for (i, g) in f.gradient.iter_mut() {
-                a_mat[(row, *i)] = g.eval(q);
+                a_mat[(first, *i)] = g.eval(q);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Fills the block's rows of Ȧ (`rows.a`), after the drift pass (velocities in `data`, and
+/// the joint Jacobians of the same q). `rows.h` is the drift, unchanged.
+fn fill_adot(
+    block: &mut Block,
+    rows: Rows<'_>,
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    s: &mut Scratch,
+) -> Result<()> {
+    let Rows { first, a: adot, .. } = rows;
+    match block {
+        Block::Points {
+            b, a, directions, ..
+        } => {
+            kinematics::point_jacobian_time_variation(model, data, b.frame, &b.point, &mut s.jd_b)?;
+            if let Some(a) = a {
+                kinematics::point_jacobian_time_variation(
+                    model,
+                    data,
+                    a.frame,
+                    &a.point,
+                    &mut s.jd_a,
+                )?;
+            }
+            point_rows(
+                adot,
+                first,
+                directions,
+                &s.jd_b,
+                a.as_ref().map(|_| &s.jd_a),
+            );
+        }
+        Block::Orientation {
+            a,
+            b,
+            offset_rotation,
+        } => {
+            let lwa = ReferenceFrame::LocalWorldAligned;
+            let zero = Vector3::zeros();
+            kinematics::frame_jacobian(model, data, *a, lwa, &mut s.j_a)?;
+            kinematics::frame_jacobian(model, data, *b, lwa, &mut s.j_b)?;
+            kinematics::point_jacobian_time_variation(model, data, *a, &zero, &mut s.jd_a)?;
+            kinematics::point_jacobian_time_variation(model, data, *b, &zero, &mut s.jd_b)?;
+            let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
+            let (_, wa) = kinematics::frame_velocity(model, data, *a)?;
+            let (_, wb) = kinematics::frame_velocity(model, data, *b)?;
+            let w = ra.transpose() * (wb - wa);
+            let g = half_trace_minus(&r);
+            let g_dot = half_trace_minus(&(w.cross_matrix() * r));
+            let m = g * ra.transpose();
+            let m_dot = g_dot * ra.transpose() - m * wa.cross_matrix();
+            add_rotation_rows(adot, first, &m_dot, &s.j_b, &s.j_a);
+            add_rotation_rows(adot, first, &m, &s.jd_b, &s.jd_a);
+        }
+        Block::Linear { .. } => {}
+        Block::Formula(f) => {
+            for (i, j, e) in f.hessian.iter_mut() {
+                let x = e.eval(q);
+                adot[(first, *j)] += x * v[*i];
+                if i != j {
+                    adot[(first, *i)] += x * v[*j];
+                }
             }
         }
     }

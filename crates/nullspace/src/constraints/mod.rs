@@ -1,7 +1,9 @@
 //! Holonomic constraints `h(q) = 0`: their value `h` (m), Jacobian `A = ∂h/∂q` (m×nv, in
 //! generalized coordinates) and drift `Ȧq̇` (m), all exact — from the recursive kinematics
 //! or from symbolic derivatives, never by finite differences. Along a motion,
-//! `ḣ = A q̇` and `ḧ = A q̈ + Ȧq̇`, so a constrained motion keeps `A q̈ = −Ȧq̇`.
+//! `ḣ = A q̇` and `ḧ = A q̈ + Ȧq̇`, so a constrained motion keeps `A q̈ = −Ȧq̇`. On request
+//! ([`ConstraintSet::evaluate_with_adot`]) also the matrix `Ȧ`, exactly. The outputs feed
+//! [`crate::constrained::ConstrainedSolver`] as `A` and `γ = Ȧq̇`.
 //!
 //! # Kinds ([`ConstraintKind`])
 //!
@@ -463,19 +465,17 @@ impl ConstraintSet {
         if self.needs_kinematics {
             kinematics::compute_velocities_and_drift(model, data, q, v)?;
         }
-        for (row, block) in &mut self.blocks {
-            fill_drift(block, *row, model, data, q, v, &mut self.drift)?;
-        }
         if adot {
             self.adot.fill(0.0);
-            for (row, block) in &mut self.blocks {
-                let rows = Rows {
-                    first: *row,
-                    h: &mut self.drift,
-                    a: &mut self.adot,
-                };
-                fill_adot(block, rows, model, data, q, v, &mut self.scratch)?;
-            }
+        }
+        let state = State { q, v };
+        for (row, block) in &mut self.blocks {
+            let rows = Rows {
+                first: *row,
+                h: &mut self.drift,
+                a: &mut self.adot,
+            };
+            fill_rates(block, rows, adot, model, data, state, &mut self.scratch)?;
         }
         for (r, label) in self.labels.iter().enumerate() {
             let finite = self.h[r].is_finite()
@@ -933,85 +933,29 @@ fn fill_value_and_jacobian(
     Ok(())
 }
 
-/// Fills the block's rows of Ȧ (`rows.a`), after the drift pass (velocities in `data`, and
-/// the joint Jacobians of the same q). `rows.h` is the drift, unchanged.
-fn fill_adot(
-    block: &mut Block,
-    rows: Rows<'_>,
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    v: &[f64],
-    s: &mut Scratch,
-) -> Result<()> {
-    let Rows { first, a: adot, .. } = rows;
-    match block {
-        Block::Points {
-            b, a, directions, ..
-        } => {
-            kinematics::point_jacobian_time_variation(model, data, b.frame, &b.point, &mut s.jd_b)?;
-            if let Some(a) = a {
-                kinematics::point_jacobian_time_variation(
-                    model,
-                    data,
-                    a.frame,
-                    &a.point,
-                    &mut s.jd_a,
-                )?;
-            }
-            point_rows(
-                adot,
-                first,
-                directions,
-                &s.jd_b,
-                a.as_ref().map(|_| &s.jd_a),
-            );
-        }
-        Block::Orientation {
-            a,
-            b,
-            offset_rotation,
-        } => {
-            let lwa = ReferenceFrame::LocalWorldAligned;
-            let zero = Vector3::zeros();
-            kinematics::frame_jacobian(model, data, *a, lwa, &mut s.j_a)?;
-            kinematics::frame_jacobian(model, data, *b, lwa, &mut s.j_b)?;
-            kinematics::point_jacobian_time_variation(model, data, *a, &zero, &mut s.jd_a)?;
-            kinematics::point_jacobian_time_variation(model, data, *b, &zero, &mut s.jd_b)?;
-            let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
-            let (_, wa) = kinematics::frame_velocity(model, data, *a)?;
-            let (_, wb) = kinematics::frame_velocity(model, data, *b)?;
-            let w = ra.transpose() * (wb - wa);
-            let g = half_trace_minus(&r);
-            let g_dot = half_trace_minus(&(w.cross_matrix() * r));
-            let m = g * ra.transpose();
-            let m_dot = g_dot * ra.transpose() - m * wa.cross_matrix();
-            add_rotation_rows(adot, first, &m_dot, &s.j_b, &s.j_a);
-            add_rotation_rows(adot, first, &m, &s.jd_b, &s.jd_a);
-        }
-        Block::Linear { .. } => {}
-        Block::Formula(f) => {
-            for (i, j, e) in f.hessian.iter_mut() {
-                let x = e.eval(q);
-                adot[(first, *j)] += x * v[*i];
-                if i != j {
-                    adot[(first, *i)] += x * v[*j];
-                }
-            }
-        }
-    }
-    Ok(())
+/// The state `(q, q̇)`.
+#[derive(Clone, Copy)]
+struct State<'a> {
+    q: &'a [f64],
+    v: &'a [f64],
 }
 
-fn fill_drift(
+/// Fills the block's rows of `Ȧq̇` (`rows.h`) and, with `with_adot`, of `Ȧ` (`rows.a`),
+/// from the velocities and drifts in `data` (and the joint Jacobians of the same q).
+fn fill_rates(
     block: &mut Block,
-    row: usize,
+    rows: Rows<'_>,
+    with_adot: bool,
     model: &Model,
-    data: &Data,
-    q: &[f64],
-    v: &[f64],
-    out: &mut [f64],
+    data: &mut Data,
+    state: State<'_>,
+    s: &mut Scratch,
 ) -> Result<()> {
+    let Rows {
+        first,
+        h: out,
+        a: adot,
+    } = rows;
     match block {
         Block::Points {
             b, a, directions, ..
@@ -1021,7 +965,32 @@ fn fill_drift(
                 acc -= point_drift(model, data, a)?;
             }
             for (k, d) in directions.iter().enumerate() {
-                out[row + k] = d.dot(&acc);
+                out[first + k] = d.dot(&acc);
+            }
+            if with_adot {
+                kinematics::point_jacobian_time_variation(
+                    model,
+                    data,
+                    b.frame,
+                    &b.point,
+                    &mut s.jd_b,
+                )?;
+                if let Some(a) = a {
+                    kinematics::point_jacobian_time_variation(
+                        model,
+                        data,
+                        a.frame,
+                        &a.point,
+                        &mut s.jd_a,
+                    )?;
+                }
+                point_rows(
+                    adot,
+                    first,
+                    directions,
+                    &s.jd_b,
+                    a.as_ref().map(|_| &s.jd_a),
+                );
             }
         }
         Block::Orientation {
@@ -1037,18 +1006,42 @@ fn fill_drift(
             let rel = wb - wa;
             let w = ra.transpose() * rel;
             let w_dot = ra.transpose() * (alpha_b - alpha_a - wa.cross(&rel));
-            let r_dot = w.cross_matrix() * r;
-            let acc = half_trace_minus(&r_dot) * w + half_trace_minus(&r) * w_dot;
-            out[row..row + 3].copy_from_slice(acc.as_slice());
-        }
-        Block::Linear { .. } => out[row] = 0.0,
-        Block::Formula(f) => {
-            let mut s = 0.0;
-            for (i, j, e) in f.hessian.iter_mut() {
-                let x = e.eval(q) * v[*i] * v[*j];
-                s += if i == j { x } else { 2.0 * x };
+            let g = half_trace_minus(&r);
+            let g_dot = half_trace_minus(&(w.cross_matrix() * r));
+            let acc = g_dot * w + g * w_dot;
+            out[first..first + 3].copy_from_slice(acc.as_slice());
+            if with_adot {
+                let (lwa, zero) = (ReferenceFrame::LocalWorldAligned, Vector3::zeros());
+                kinematics::frame_jacobian(model, data, *a, lwa, &mut s.j_a)?;
+                kinematics::frame_jacobian(model, data, *b, lwa, &mut s.j_b)?;
+                kinematics::point_jacobian_time_variation(model, data, *a, &zero, &mut s.jd_a)?;
+                kinematics::point_jacobian_time_variation(model, data, *b, &zero, &mut s.jd_b)?;
+                let m = g * ra.transpose();
+                let m_dot = g_dot * ra.transpose() - m * wa.cross_matrix();
+                add_rotation_rows(adot, first, &m_dot, &s.j_b, &s.j_a);
+                add_rotation_rows(adot, first, &m, &s.jd_b, &s.jd_a);
             }
-            out[row] = s;
+        }
+        Block::Linear { .. } => out[first] = 0.0,
+        Block::Formula(f) => {
+            let (q, v) = (state.q, state.v);
+            let mut sum = 0.0;
+            for (i, j, e) in f.hessian.iter_mut() {
+                let (i, j) = (*i, *j);
+                let x = e.eval(q);
+                sum += if i == j {
+                    x * v[i] * v[i]
+                } else {
+                    2.0 * x * v[i] * v[j]
+                };
+                if with_adot {
+                    adot[(first, j)] += x * v[i];
+                    if i != j {
+                        adot[(first, i)] += x * v[j];
+                    }
+                }
+            }
+            out[first] = sum;
         }
     }
     Ok(())

@@ -822,3 +822,39 @@ fn four_bar_linkage_closes() {
     let aq = loop_only.jacobian() * DVector::from_column_slice(&qd);
     assert!(aq.amax() < 1e-12);
 }
+
+/// The set's A and Ȧq̇ feed the constrained solver as they are: with the reference's B and c,
+/// the exam's q̈ and λ follow, by both methods.
+#[test]
+fn exam_dynamics_from_the_constraint_set() {
+    use nullspace::constrained::ConstrainedSolver;
+    let fixture = fixture("seed_ex2_rp_constrained.json");
+    for set_json in fixture["parameter_sets"].as_array().unwrap() {
+        let model = rp_line_with(&set_json["params"]);
+        let c = Constraint::new(
+            "ee_x",
+            ConstraintKind::Formula {
+                expression: "q2*cos(q1) - k".into(),
+            },
+        );
+        let mut set = ConstraintSet::new(&model, vec![c]).unwrap();
+        let mut solver = ConstrainedSolver::new(model.nv(), set.dim());
+        let mut data = Data::new(&model);
+        for state in set_json["states"].as_array().unwrap() {
+            let (q, v, u) = (vecf(&state["q"]), vecf(&state["qdot"]), vecf(&state["u"]));
+            let (b, nle) = (matf(&state["B"]), vecf(&state["c"]));
+            set.evaluate(&model, &mut data, &q, &v).unwrap();
+            let lambda = [state["lambda"].as_f64().unwrap()];
+            let qdd = vecf(&state["qdd"]);
+            solver
+                .solve_kkt(&b, &nle, set.jacobian(), set.adot_qdot(), &u)
+                .unwrap();
+            assert_close("KKT qdd", solver.qdd(), &qdd, 1e-10);
+            assert_close("KKT lambda", solver.lambda(), &lambda, 1e-10);
+            solver
+                .solve_projection(&b, &nle, set.jacobian(), set.adot_qdot(), &u)
+                .unwrap();
+            assert_close("projection qdd", solver.qdd(), &qdd, 1e-10);
+        }
+    }
+}

@@ -12,6 +12,7 @@ use nullspace::Data;
 use nullspace::io::scenario::{Scenario, parse_method};
 use nullspace::redundancy::{Factorization, LevelReport, PrioritySettings, PrioritySolver};
 use nullspace::singularity::{self, AnalysisSettings, StackAnalysis};
+use nullspace::tasks::Stack;
 use serde_json::json;
 use std::fmt::Write;
 
@@ -57,7 +58,7 @@ pub fn compute(
     mut desired: Vec<Vec<f64>>,
     settings: PrioritySettings,
 ) -> anyhow::Result<Analysis> {
-    let (model, stack) = (&sc.model, &sc.stack);
+    let (model, stack) = (&sc.model, sc.stack()?);
     let mut data = Data::new(model);
     let mut state = stack.state(model);
     stack.evaluate(model, &mut data, &mut state, q, None)?;
@@ -128,9 +129,9 @@ pub fn run(args: Args) -> Outcome {
             let (name, values) = tv
                 .split_once('=')
                 .ok_or_else(|| anyhow!("--task-velocity '{tv}': expected NAME=V1,V2,..."))?;
-            let i = sc.stack.task_index(name.trim())?;
+            let i = sc.stack()?.task_index(name.trim())?;
             let v = parse_list(&format!("--task-velocity {name}"), values)?;
-            let dim = sc.stack.tasks()[i].dim();
+            let dim = sc.stack()?.tasks()[i].dim();
             if v.len() != dim {
                 return Err(anyhow!(
                     "--task-velocity {name}: task '{name}' has dimension {dim}, got {} values",
@@ -147,11 +148,13 @@ pub fn run(args: Args) -> Outcome {
         Ok((sc, a))
     })();
     let (sc, a) = result.map_err(Failure::input)?;
+    let stack = sc.stack().map_err(Failure::input)?;
     if args.json {
-        let text = serde_json::to_string_pretty(&to_json(&sc, &a)).map_err(Failure::output)?;
+        let text =
+            serde_json::to_string_pretty(&to_json(&sc, stack, &a)).map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
-        emit(&to_text(&sc, &a))
+        emit(&to_text(&sc, stack, &a))
     }
 }
 
@@ -164,8 +167,7 @@ fn finite_or_null(x: f64) -> serde_json::Value {
 }
 
 /// The JSON report.
-pub fn to_json(sc: &Scenario, a: &Analysis) -> serde_json::Value {
-    let stack = &sc.stack;
+pub fn to_json(sc: &Scenario, stack: &Stack, a: &Analysis) -> serde_json::Value {
     let level_of = |t: usize| {
         stack
             .levels()
@@ -246,9 +248,8 @@ pub fn to_json(sc: &Scenario, a: &Analysis) -> serde_json::Value {
 }
 
 /// The human report.
-pub fn to_text(sc: &Scenario, a: &Analysis) -> String {
+pub fn to_text(sc: &Scenario, stack: &Stack, a: &Analysis) -> String {
     let mut s = String::new();
-    let stack = &sc.stack;
     let names = sc.model.coordinate_names();
     let _ = writeln!(
         s,

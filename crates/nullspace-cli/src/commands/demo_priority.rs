@@ -67,7 +67,7 @@ fn clik_scenario() -> anyhow::Result<Scenario> {
     Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
 }
 
-fn clik_csv(sc: &Scenario, run: &ClikRun) -> String {
+fn clik_csv(sc: &Scenario, stack: &nullspace::tasks::Stack, run: &ClikRun) -> String {
     let names = sc.model.coordinate_names();
     let mut s = String::from("t");
     for n in names {
@@ -77,12 +77,12 @@ fn clik_csv(sc: &Scenario, run: &ClikRun) -> String {
         let _ = write!(s, ",{n}_dot");
     }
     s.push_str(",qdot_norm");
-    for t in sc.stack.tasks() {
+    for t in stack.tasks() {
         for r in 0..t.dim() {
             let _ = write!(s, ",error_{}_{r}", t.name);
         }
     }
-    for k in 0..sc.stack.levels().len() {
+    for k in 0..stack.levels().len() {
         let _ = write!(s, ",sigma_min_level_{},damping_level_{}", k + 1, k + 1);
     }
     s.push('\n');
@@ -162,7 +162,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
     let mut written = Vec::new();
     for (name, run) in [("clik_exact.csv", &exact), ("clik_damped.csv", &damped)] {
         let p = out.join(name);
-        crate::write_file(&p, &clik_csv(&csc, run))?;
+        crate::write_file(&p, &clik_csv(&csc, csc.stack()?, run))?;
         written.push(p);
     }
     let series = |run: &ClikRun, name: &str, f: &dyn Fn(&clik::ClikSample) -> f64| Series {
@@ -280,7 +280,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
         false,
     )?;
     let (pc, ps) = (out.join("singularities.csv"), out.join("singularities.svg"));
-    crate::write_file(&pc, &sw.csv(&sc))?;
+    crate::write_file(&pc, &sw.csv(&sc, sc.stack()?))?;
     crate::write_file(&ps, &sw.svg(&sc, "q1 = 0.3"))?;
     written.push(pc);
     written.push(ps);

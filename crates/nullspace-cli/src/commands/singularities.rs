@@ -89,17 +89,18 @@ pub fn sweep(
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let tol = sc.settings.rank_tolerance;
+    let stack = sc.stack()?;
     let points: anyhow::Result<Vec<_>> = (0..grid * grid)
         .into_par_iter()
         .map_init(
-            || (Data::new(&sc.model), sc.stack.state(&sc.model)),
+            || (Data::new(&sc.model), stack.state(&sc.model)),
             |(data, state), idx| {
                 let mut q = base.to_vec();
                 q[axes[0]] = values[idx % grid];
                 q[axes[1]] = values[idx / grid];
-                sc.stack.evaluate(&sc.model, data, state, &q, None)?;
+                stack.evaluate(&sc.model, data, state, &q, None)?;
                 let a = singularity::analyze(
-                    &sc.stack,
+                    stack,
                     state,
                     &AnalysisSettings {
                         rank_tolerance: tol,
@@ -145,13 +146,13 @@ pub fn sweep(
 
 impl Sweep {
     /// The CSV: one row per point.
-    pub fn csv(&self, sc: &Scenario) -> String {
+    pub fn csv(&self, sc: &Scenario, stack: &nullspace::tasks::Stack) -> String {
         let names = sc.model.coordinate_names();
         let mut s = format!("{},{}", names[self.axes[0]], names[self.axes[1]]);
-        for t in sc.stack.tasks() {
+        for t in stack.tasks() {
             let _ = write!(s, ",sigma_min_task_{}", t.name);
         }
-        for k in 0..sc.stack.levels().len() {
+        for k in 0..stack.levels().len() {
             let _ = write!(s, ",sigma_min_level_{}_projected", k + 1);
         }
         s.push_str(",sigma_min_extended,class\n");
@@ -257,7 +258,7 @@ pub fn run(args: Args) -> Outcome {
             .filter(|i| !axes.contains(i))
             .map(|i| format!("{} = {:.4}", sc.model.coordinate_names()[i], base[i]))
             .collect();
-        let csv = s.csv(&sc);
+        let csv = s.csv(&sc, sc.stack()?);
         let svg = s.svg(&sc, &fixed.join(", "));
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;

@@ -5,12 +5,14 @@
 //! Numbers may be expressions over the scenario's parameters; the desired task velocities and
 //! targets may also use the time `t` (s) of a CLIK run.
 
+use crate::constraints::{Constraint, ConstraintKind};
 use crate::error::Location;
 use crate::expr::{EvalError, Expr};
 use crate::io::LoadedDescription;
 use crate::model::Model;
 use crate::model::description::{CoordinatesDescription, Scalar, Vec3};
 use crate::redundancy::{Method, PrioritySettings};
+use crate::spatial::Transform;
 use crate::tasks::{Stack, Task, TaskKind, parse_components};
 use crate::{Error, Result};
 use nalgebra::{DMatrix, Vector3};
@@ -41,7 +43,8 @@ pub struct ScenarioFile {
     /// Named parameters of the scenario (overridable with `--param`).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub parameters: BTreeMap<String, f64>,
-    /// The tasks.
+    /// The tasks (kinematic scenarios).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tasks: Vec<TaskFile>,
     /// The priority levels; default one level per task, in file order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -55,6 +58,175 @@ pub struct ScenarioFile {
     /// Closed-loop inverse kinematics run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clik: Option<ClikFile>,
+    /// Holonomic constraints h(q) = 0 (dynamic scenarios).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraints: Vec<ConstraintFile>,
+    /// The input u of a simulation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<InputFile>,
+    /// Simulation settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simulation: Option<SimulationFile>,
+}
+
+/// One holonomic constraint as written (see `docs/scenario-format.md`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintFile {
+    /// Unique name.
+    pub name: String,
+    /// `point_coordinate`, `point_on_line`, `point_on_plane`, `point_at`, `point_to_point`,
+    /// `weld`, `joint_value`, `linear` or `formula`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// The frame (point kinds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
+    /// A point in the frame, m (default its origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<Vec3>,
+    /// `x`, `y` or `z` (point_coordinate); components (point_to_point, default `xyz`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub component: Option<String>,
+    /// Components of point_to_point, e.g. `"xy"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<String>,
+    /// The value (point_coordinate, joint_value, linear).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<Scalar>,
+    /// A point of the line (point_on_line), or of the plane (point_on_plane), world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub through: Option<Vec3>,
+    /// The line's direction (point_on_line), world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<Vec3>,
+    /// The plane's normal (point_on_plane), world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<Vec3>,
+    /// The held position (point_at), world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<Vec3>,
+    /// First frame (point_to_point, weld).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_a: Option<String>,
+    /// Point on the first frame (point_to_point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point_a: Option<Vec3>,
+    /// Second frame (point_to_point, weld).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_b: Option<String>,
+    /// Point on the second frame (point_to_point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point_b: Option<Vec3>,
+    /// Placement of frame_b in frame_a when welded (weld), m and rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub xyz: Option<Vec3>,
+    /// Orientation of frame_b in frame_a when welded (weld), roll-pitch-yaw.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<Vec3>,
+    /// The coordinate (joint_value): a name or q1, q2, …
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coordinate: Option<String>,
+    /// Coefficients a (linear: a·q = value), one per coordinate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<Vec<Scalar>>,
+    /// The formula f(q) = 0 (formula), over q1, q2, … (or the coordinate names) and the
+    /// parameters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expression: Option<String>,
+}
+
+/// The input u of a simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputFile {
+    /// `constant` (default), `piecewise`, `csv` or `pd`.
+    #[serde(rename = "type", default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
+    /// constant: u (nv).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u: Option<Vec<Scalar>>,
+    /// piecewise: u from each `t` on (zero-order hold).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub steps: Vec<InputStep>,
+    /// csv: a file (relative to the scenario) with columns t, u1, …, un; linear interpolation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// pd: u = kp (q_target − q) + kd (v_target − v) (+ gravity compensation when
+    /// `gravity_compensation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp: Option<Vec<Scalar>>,
+    /// pd: damping gains.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kd: Option<Vec<Scalar>>,
+    /// pd: target configuration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<Vec<Scalar>>,
+    /// pd: target velocity (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v: Option<Vec<Scalar>>,
+    /// pd: add g(q).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_compensation: Option<bool>,
+}
+
+/// One step of a piecewise-constant input.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputStep {
+    /// From this time on, s.
+    pub t: f64,
+    /// u (nv).
+    pub u: Vec<Scalar>,
+}
+
+/// Simulation settings as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationFile {
+    /// `rk4` (default), `symplectic_euler` or `rk45`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<String>,
+    /// Step (rk4, symplectic_euler) or initial step (rk45), s; default 1e-3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Duration, s; default 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// rk45 relative tolerance (default 1e-8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
+    /// rk45 absolute tolerance (default 1e-10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atol: Option<f64>,
+    /// Baumgarte gains {alpha, beta}: γ = Ȧq̇ + 2α A q̇ + β² h (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baumgarte: Option<BaumgarteFile>,
+    /// Project q onto h = 0 and q̇ onto A q̇ = 0 after each step (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub project: Option<bool>,
+    /// `kkt` (default) or `projection` (the exam's formula).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method: Option<String>,
+    /// Output sampling interval, s (default 0.01).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_dt: Option<f64>,
+    /// The run stops as diverged when |h| exceeds this (default 1e-3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_constraint_error: Option<f64>,
+    /// Apply the joints' viscous friction (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<bool>,
+}
+
+/// Baumgarte stabilisation gains.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaumgarteFile {
+    /// α, 1/s.
+    pub alpha: f64,
+    /// β, 1/s.
+    pub beta: f64,
 }
 
 /// Overrides of the model.
@@ -143,6 +315,9 @@ pub struct InitialFile {
     /// Configuration, generalized coordinates.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q: Option<Vec<Scalar>>,
+    /// Velocity (dynamic scenarios); default zero.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v: Option<Vec<Scalar>>,
 }
 
 /// A CLIK run.
@@ -245,8 +420,8 @@ pub struct Scenario {
     pub source: String,
     /// The model, with the scenario's model options and parameter overrides.
     pub model: Model,
-    /// The task stack.
-    pub stack: Stack,
+    /// The task stack (None for a scenario without tasks).
+    pub stack: Option<Stack>,
     /// Per task: velocity, target, gain.
     pub commands: Vec<TaskCommand>,
     /// Solver settings.
@@ -261,6 +436,146 @@ pub struct Scenario {
     pub duration: f64,
     /// CLIK divergence limit on |q̇|, rad/s.
     pub max_joint_speed: f64,
+    /// The holonomic constraints (empty when none).
+    pub constraints: Vec<Constraint>,
+    /// Initial velocity (zeros when not given).
+    pub initial_v: Vec<f64>,
+    /// The simulation input.
+    pub input: Input,
+    /// The simulation settings.
+    pub simulation: SimulationSettings,
+}
+
+impl Scenario {
+    /// The task stack, or an error naming what needs it.
+    pub fn stack(&self) -> Result<&Stack> {
+        self.stack.as_ref().ok_or_else(|| {
+            invalid(
+                "tasks",
+                &format!(
+                    "scenario '{}' has no [[tasks]]: this needs a task stack",
+                    self.file.name
+                ),
+            )
+        })
+    }
+}
+
+/// A simulation input u(t, q, v).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Input {
+    /// u constant.
+    Constant(Vec<f64>),
+    /// (t_i, u_i), zero-order hold from each t_i on (sorted; before the first: the first).
+    Piecewise(Vec<(f64, Vec<f64>)>),
+    /// (t_i, u_i) samples, linear interpolation, held beyond the ends.
+    Table(Vec<(f64, Vec<f64>)>),
+    /// u = kp (q_d − q) + kd (v_d − v) (+ g(q)).
+    Pd {
+        /// Stiffness gains.
+        kp: Vec<f64>,
+        /// Damping gains.
+        kd: Vec<f64>,
+        /// Target configuration.
+        q: Vec<f64>,
+        /// Target velocity.
+        v: Vec<f64>,
+        /// Add the gravity torque.
+        gravity_compensation: bool,
+    },
+}
+
+impl Input {
+    /// u at (t, q, v) into `out`, without the gravity compensation (the caller adds g(q)
+    /// when [`Input::gravity_compensation`]).
+    pub fn evaluate(&self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
+        match self {
+            Input::Constant(u) => out.copy_from_slice(u),
+            Input::Piecewise(steps) => {
+                let i = steps.iter().rposition(|(ti, _)| *ti <= t).unwrap_or(0);
+                out.copy_from_slice(&steps[i].1);
+            }
+            Input::Table(rows) => {
+                let k = rows
+                    .iter()
+                    .position(|(ti, _)| *ti > t)
+                    .unwrap_or(rows.len());
+                if k == 0 {
+                    out.copy_from_slice(&rows[0].1);
+                } else if k == rows.len() {
+                    out.copy_from_slice(&rows[rows.len() - 1].1);
+                } else {
+                    let (t0, u0) = (&rows[k - 1].0, &rows[k - 1].1);
+                    let (t1, u1) = (&rows[k].0, &rows[k].1);
+                    let w = (t - t0) / (t1 - t0);
+                    for (o, (a, b)) in out.iter_mut().zip(u0.iter().zip(u1)) {
+                        *o = a + w * (b - a);
+                    }
+                }
+            }
+            Input::Pd {
+                kp,
+                kd,
+                q: qd,
+                v: vd,
+                ..
+            } => {
+                for i in 0..out.len() {
+                    out[i] = kp[i] * (qd[i] - q[i]) + kd[i] * (vd[i] - v[i]);
+                }
+            }
+        }
+    }
+
+    /// True for a PD law with gravity compensation.
+    pub fn gravity_compensation(&self) -> bool {
+        matches!(
+            self,
+            Input::Pd {
+                gravity_compensation: true,
+                ..
+            }
+        )
+    }
+}
+
+/// The integrators of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Classical Runge–Kutta, fixed step.
+    Rk4,
+    /// Symplectic (semi-implicit) Euler.
+    SymplecticEuler,
+    /// Adaptive Dormand–Prince 5(4).
+    Rk45 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+}
+
+/// Simulation settings, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationSettings {
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Step (fixed-step integrators) or initial step (rk45), s.
+    pub dt: f64,
+    /// Duration, s.
+    pub duration: f64,
+    /// Baumgarte (α, β), 1/s.
+    pub baumgarte: Option<(f64, f64)>,
+    /// Project q and q̇ onto the constraints after each step.
+    pub project: bool,
+    /// Use the exam's projection formula instead of the KKT solve.
+    pub projection_method: bool,
+    /// Output sampling interval, s.
+    pub sample_dt: f64,
+    /// |h| above this stops the run as diverged.
+    pub max_constraint_error: f64,
+    /// Apply viscous friction.
+    pub friction: bool,
 }
 
 /// Parses a scenario file (`source` names it in messages).
@@ -355,11 +670,13 @@ pub fn build(
         }
     }
     let model = loaded.build()?;
-    let params = file.parameters.clone();
-    if file.tasks.is_empty() {
+    // expressions see the model's parameters and the scenario's (which win)
+    let mut params = model.parameters().clone();
+    params.extend(file.parameters.iter().map(|(k, v)| (k.clone(), *v)));
+    if file.tasks.is_empty() && file.constraints.is_empty() && file.input.is_none() {
         return Err(invalid(
             "tasks",
-            "the stack is empty: add at least one [[tasks]]",
+            "the stack is empty: add at least one [[tasks]] (or, for a dynamic scenario, [[constraints]] or [input])",
         ));
     }
     let mut tasks = Vec::new();
@@ -441,7 +758,11 @@ pub fn build(
             out
         }
     };
-    let stack = Stack::new(&model, tasks, levels)?;
+    let stack = if tasks.is_empty() {
+        None
+    } else {
+        Some(Stack::new(&model, tasks, levels)?)
+    };
     let sf = file.solver.clone().unwrap_or_default();
     let mut settings = PrioritySettings::default();
     if let Some(m) = &sf.method {
@@ -489,7 +810,179 @@ pub fn build(
             return Err(invalid(name, &format!("{v}: must be a positive number")));
         }
     }
-    file.parameters = params.clone();
+    let scalars = |v: &[Scalar], what: &str| -> Result<Vec<f64>> {
+        v.iter()
+            .enumerate()
+            .map(|(i, s)| {
+                TimeExpr::new(s, &params, &format!("{what}[{i}]"), source)?.at(&params, 0.0)
+            })
+            .collect()
+    };
+    let sized = |v: Vec<f64>, what: &str, n: usize| -> Result<Vec<f64>> {
+        if v.len() == n {
+            Ok(v)
+        } else {
+            Err(Error::Dimension {
+                what: what.to_string(),
+                expected: n,
+                got: v.len(),
+            })
+        }
+    };
+    let initial_v = match file.initial.as_ref().and_then(|i| i.v.as_ref()) {
+        None => vec![0.0; model.nv()],
+        Some(v) => sized(scalars(v, "initial.v")?, "initial.v", model.nv())?,
+    };
+    let constraints = file
+        .constraints
+        .iter()
+        .map(|c| constraint_from_file(c, &model, &params, source))
+        .collect::<Result<Vec<_>>>()?;
+    let nv = model.nv();
+    let input = match &file.input {
+        None => Input::Constant(vec![0.0; nv]),
+        Some(i) => match i.kind.as_deref().unwrap_or("constant") {
+            "constant" => Input::Constant(sized(
+                scalars(i.u.as_deref().unwrap_or(&[]), "input.u")?,
+                "input.u",
+                nv,
+            )?),
+            "piecewise" => {
+                if i.steps.is_empty() {
+                    return Err(invalid(
+                        "input.steps",
+                        "a piecewise input needs at least one step",
+                    ));
+                }
+                let mut steps = Vec::new();
+                for (k, st) in i.steps.iter().enumerate() {
+                    steps.push((
+                        st.t,
+                        sized(
+                            scalars(&st.u, &format!("input.steps[{k}].u"))?,
+                            &format!("input.steps[{k}].u"),
+                            nv,
+                        )?,
+                    ));
+                }
+                if steps.windows(2).any(|w| w[1].0 <= w[0].0) {
+                    return Err(invalid("input.steps", "times must increase"));
+                }
+                Input::Piecewise(steps)
+            }
+            "csv" => {
+                let f = i
+                    .file
+                    .as_ref()
+                    .ok_or_else(|| invalid("input.file", "a csv input needs a file"))?;
+                let path = match base {
+                    Some(b) if !std::path::Path::new(f).is_absolute() => b.join(f),
+                    _ => std::path::PathBuf::from(f),
+                };
+                Input::Table(read_input_csv(&path, nv)?)
+            }
+            "pd" => {
+                let kp = sized(
+                    scalars(i.kp.as_deref().unwrap_or(&[]), "input.kp")?,
+                    "input.kp",
+                    nv,
+                )?;
+                let kd = sized(
+                    scalars(i.kd.as_deref().unwrap_or(&[]), "input.kd")?,
+                    "input.kd",
+                    nv,
+                )?;
+                let q = sized(
+                    scalars(i.q.as_deref().unwrap_or(&[]), "input.q")?,
+                    "input.q",
+                    nv,
+                )?;
+                let v = match &i.v {
+                    Some(v) => sized(scalars(v, "input.v")?, "input.v", nv)?,
+                    None => vec![0.0; nv],
+                };
+                Input::Pd {
+                    kp,
+                    kd,
+                    q,
+                    v,
+                    gravity_compensation: i.gravity_compensation.unwrap_or(false),
+                }
+            }
+            other => {
+                return Err(invalid(
+                    "input.type",
+                    &format!("\"{other}\": expected constant, piecewise, csv or pd"),
+                ));
+            }
+        },
+    };
+    let sf = file.simulation.clone().unwrap_or_default();
+    let integrator = match sf.integrator.as_deref().unwrap_or("rk4") {
+        "rk4" => Integrator::Rk4,
+        "symplectic_euler" => Integrator::SymplecticEuler,
+        "rk45" => Integrator::Rk45 {
+            rtol: sf.rtol.unwrap_or(1e-8),
+            atol: sf.atol.unwrap_or(1e-10),
+        },
+        other => {
+            return Err(invalid(
+                "simulation.integrator",
+                &format!("\"{other}\": expected rk4, symplectic_euler or rk45"),
+            ));
+        }
+    };
+    let simulation = SimulationSettings {
+        integrator,
+        dt: sf.dt.unwrap_or(1e-3),
+        duration: sf.duration.unwrap_or(2.0),
+        baumgarte: sf.baumgarte.map(|b| (b.alpha, b.beta)),
+        project: sf.project.unwrap_or(true),
+        projection_method: match sf.method.as_deref().unwrap_or("kkt") {
+            "kkt" => false,
+            "projection" => true,
+            other => {
+                return Err(invalid(
+                    "simulation.method",
+                    &format!("\"{other}\": expected kkt or projection"),
+                ));
+            }
+        },
+        sample_dt: sf.sample_dt.unwrap_or(0.01),
+        max_constraint_error: sf.max_constraint_error.unwrap_or(1e-3),
+        friction: sf.friction.unwrap_or(true),
+    };
+    for (name, v) in [
+        ("simulation.dt", simulation.dt),
+        ("simulation.duration", simulation.duration),
+        ("simulation.sample_dt", simulation.sample_dt),
+        (
+            "simulation.max_constraint_error",
+            simulation.max_constraint_error,
+        ),
+    ] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(invalid(name, &format!("{v}: must be a positive number")));
+        }
+    }
+    if let Integrator::Rk45 { rtol, atol } = integrator {
+        if !(rtol > 0.0 && atol > 0.0) {
+            return Err(invalid("simulation.rtol/atol", "must be positive"));
+        }
+    }
+    if let Some((a, b)) = simulation.baumgarte {
+        if !(a >= 0.0 && b >= 0.0 && a.is_finite() && b.is_finite()) {
+            return Err(invalid(
+                "simulation.baumgarte",
+                "alpha and beta must be ≥ 0",
+            ));
+        }
+    }
+    let scenario_params: Vec<String> = file.parameters.keys().cloned().collect();
+    file.parameters = scenario_params
+        .iter()
+        .map(|k| (k.clone(), params[k]))
+        .collect();
     Ok(Scenario {
         file,
         source: source.to_string(),
@@ -502,6 +995,10 @@ pub fn build(
         dt,
         duration,
         max_joint_speed,
+        constraints,
+        initial_v,
+        input,
+        simulation,
     })
 }
 
@@ -639,4 +1136,187 @@ fn task_from_file(
     let task = Task::new(&tf.name, kind);
     let dim = task.dim();
     Ok((task, dim))
+}
+
+fn read_input_csv(path: &std::path::Path, nv: usize) -> Result<Vec<(f64, Vec<f64>)>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let nums: std::result::Result<Vec<f64>, _> =
+            cells.iter().map(|c| c.parse::<f64>()).collect();
+        let nums = match nums {
+            Ok(n) => n,
+            Err(_) if rows.is_empty() && i == 0 => continue, // a header
+            Err(_) => {
+                return Err(Error::Parse {
+                    location: Location {
+                        source: path.display().to_string(),
+                        line: Some(i + 1),
+                        column: None,
+                    },
+                    message: "expected numbers t, u1, …".into(),
+                });
+            }
+        };
+        if nums.len() != nv + 1 || nums.iter().any(|x| !x.is_finite()) {
+            return Err(Error::Parse {
+                location: Location {
+                    source: path.display().to_string(),
+                    line: Some(i + 1),
+                    column: None,
+                },
+                message: format!(
+                    "expected {} finite numbers (t and {nv} inputs), got {}",
+                    nv + 1,
+                    nums.len()
+                ),
+            });
+        }
+        rows.push((nums[0], nums[1..].to_vec()));
+    }
+    if rows.is_empty() {
+        return Err(Error::Parse {
+            location: Location::source(path.display().to_string()),
+            message: "no rows".into(),
+        });
+    }
+    if rows.windows(2).any(|w| w[1].0 <= w[0].0) {
+        return Err(Error::Parse {
+            location: Location::source(path.display().to_string()),
+            message: "times must increase".into(),
+        });
+    }
+    Ok(rows)
+}
+
+fn constraint_from_file(
+    c: &ConstraintFile,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<Constraint> {
+    let what = |field: &str| format!("constraint '{}' {field}", c.name);
+    let num =
+        |s: &Scalar, field: &str| TimeExpr::new(s, params, &what(field), source)?.at(params, 0.0);
+    let v3 = |v: &Option<Vec3>, field: &str, default: Option<[f64; 3]>| -> Result<Vector3<f64>> {
+        match v {
+            Some(v) => {
+                let mut out = Vector3::zeros();
+                for (i, s) in v.iter().enumerate() {
+                    out[i] = num(s, &format!("{field}[{i}]"))?;
+                }
+                Ok(out)
+            }
+            None => default
+                .map(Vector3::from)
+                .ok_or_else(|| invalid(&what(field), "is required")),
+        }
+    };
+    let frame = |f: &Option<String>, field: &str| {
+        f.clone()
+            .ok_or_else(|| invalid(&what(field), "is required"))
+    };
+    let value = || {
+        c.value
+            .as_ref()
+            .map(|s| num(s, "value"))
+            .unwrap_or_else(|| Err(invalid(&what("value"), "is required")))
+    };
+    let kind = match c.kind.as_str() {
+        "point_coordinate" => {
+            let comp = parse_components(c.component.as_deref().unwrap_or(""))
+                .map_err(|e| invalid(&what("component"), &e.to_string()))?;
+            if comp.len() != 1 {
+                return Err(invalid(&what("component"), "give one of x, y, z"));
+            }
+            ConstraintKind::PointCoordinate {
+                frame: frame(&c.frame, "frame")?,
+                point: v3(&c.point, "point", Some([0.0; 3]))?,
+                component: comp[0],
+                value: value()?,
+            }
+        }
+        "point_on_line" => ConstraintKind::PointOnLine {
+            frame: frame(&c.frame, "frame")?,
+            point: v3(&c.point, "point", Some([0.0; 3]))?,
+            line_point: v3(&c.through, "through", Some([0.0; 3]))?,
+            direction: v3(&c.direction, "direction", None)?,
+        },
+        "point_on_plane" => ConstraintKind::PointOnPlane {
+            frame: frame(&c.frame, "frame")?,
+            point: v3(&c.point, "point", Some([0.0; 3]))?,
+            plane_point: v3(&c.through, "through", Some([0.0; 3]))?,
+            normal: v3(&c.normal, "normal", None)?,
+        },
+        "point_at" => ConstraintKind::PointAtPosition {
+            frame: frame(&c.frame, "frame")?,
+            point: v3(&c.point, "point", Some([0.0; 3]))?,
+            position: v3(&c.position, "position", None)?,
+        },
+        "point_to_point" => ConstraintKind::PointToPoint {
+            frame_a: frame(&c.frame_a, "frame_a")?,
+            point_a: v3(&c.point_a, "point_a", Some([0.0; 3]))?,
+            frame_b: frame(&c.frame_b, "frame_b")?,
+            point_b: v3(&c.point_b, "point_b", Some([0.0; 3]))?,
+            components: parse_components(c.components.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid(&what("components"), &e.to_string()))?,
+        },
+        "weld" => {
+            let xyz = v3(&c.xyz, "xyz", Some([0.0; 3]))?;
+            let rpy = v3(&c.rpy, "rpy", Some([0.0; 3]))?;
+            ConstraintKind::Weld {
+                frame_a: frame(&c.frame_a, "frame_a")?,
+                frame_b: frame(&c.frame_b, "frame_b")?,
+                offset: Transform::from_xyz_rpy(xyz.into(), rpy.into()),
+            }
+        }
+        "joint_value" => {
+            let name = c
+                .coordinate
+                .as_ref()
+                .ok_or_else(|| invalid(&what("coordinate"), "is required"))?;
+            ConstraintKind::JointValue {
+                coordinate: coordinate_index(model, name)?,
+                value: value()?,
+            }
+        }
+        "linear" => {
+            let coefficients = c
+                .coefficients
+                .as_ref()
+                .ok_or_else(|| invalid(&what("coefficients"), "is required"))?;
+            let coefficients = coefficients
+                .iter()
+                .enumerate()
+                .map(|(i, s)| num(s, &format!("coefficients[{i}]")))
+                .collect::<Result<Vec<_>>>()?;
+            ConstraintKind::Linear {
+                coefficients,
+                value: value()?,
+            }
+        }
+        "formula" => ConstraintKind::Formula {
+            expression: c
+                .expression
+                .clone()
+                .ok_or_else(|| invalid(&what("expression"), "is required"))?,
+        },
+        other => {
+            return Err(invalid(
+                &what("type"),
+                &format!(
+                    "\"{other}\": expected point_coordinate, point_on_line, point_on_plane, point_at, point_to_point, weld, joint_value, linear or formula"
+                ),
+            ));
+        }
+    };
+    Ok(Constraint::new(&c.name, kind))
 }

@@ -68,7 +68,7 @@ pub struct ClikRun {
 /// Runs the scenario's CLIK with the given solver settings.
 pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> {
     let model = &scenario.model;
-    let stack = &scenario.stack;
+    let stack = scenario.stack()?;
     let n = model.nv();
     let dims = stack.level_dims();
     let mut solver = PrioritySolver::new(n, &dims, settings.clone())?;

@@ -31,6 +31,9 @@ pub struct Data {
     pub(crate) angular_drift: Vec<Vector3<f64>>,
     /// Classical acceleration of each body origin at zero joint acceleration, world axes.
     pub(crate) origin_drift: Vec<Vector3<f64>>,
+    // ---- dynamics
+    /// Buffers and results of the dynamics algorithms.
+    pub(crate) dynamics: crate::dynamics::Workspace,
 }
 
 impl Data {
@@ -50,6 +53,8 @@ impl Data {
             origin_velocity: vec![Vector3::zeros(); nb],
             angular_drift: vec![Vector3::zeros(); nb],
             origin_drift: vec![Vector3::zeros(); nb],
+            // ---- dynamics
+            dynamics: crate::dynamics::Workspace::new(model),
         }
     }
 

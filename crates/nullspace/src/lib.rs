@@ -40,6 +40,7 @@
 
 pub mod builtin;
 pub mod data;
+pub mod dynamics;
 pub mod error;
 pub mod expr;
 pub mod io;

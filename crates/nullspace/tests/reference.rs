@@ -6,26 +6,8 @@ use nalgebra::{DMatrix, Matrix6xX};
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::model::description::CoordinatesDescription;
 use nullspace::{Data, Model, builtin, io};
-use serde_json::Value;
 
 const TOL: f64 = 1e-12;
-
-fn model_for(entry: &Value) -> Model {
-    let file = entry["urdf_file"]
-        .as_str()
-        .unwrap()
-        .trim_start_matches("urdf/");
-    let mut loaded = io::load_description(&repo_path(&format!("examples/urdf/{file}"))).unwrap();
-    for l in entry["locked_joints"].as_array().unwrap() {
-        loaded.description = loaded
-            .description
-            .clone()
-            .lock(l["name"].as_str().unwrap(), l["value"].as_f64().unwrap());
-    }
-    let g = vecf(&entry["gravity"]);
-    loaded.description = loaded.description.clone().gravity([g[0], g[1], g[2]]);
-    loaded.build().unwrap()
-}
 
 fn jac(model: &Model, data: &mut Data, frame: &str, rf: ReferenceFrame) -> DMatrix<f64> {
     let id = model.frame_id(frame).unwrap();

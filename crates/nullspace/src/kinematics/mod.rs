@@ -36,7 +36,7 @@
 //! Since `T` is constant, `J̇_q q̇ = J̇_θ θ̇`.
 
 mod drift;
-mod fk;
+pub(crate) mod fk;
 mod jacobian;
 
 pub use drift::{compute_velocities_and_drift, frame_drift, frame_velocity};

@@ -3,6 +3,7 @@
 use nalgebra::DMatrix;
 use nullspace::model::description::*;
 use nullspace::rng::SplitMix64;
+use nullspace::{Model, io};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -37,6 +38,24 @@ pub fn matf(v: &Value) -> DMatrix<f64> {
     let rows: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(vecf).collect();
     let (r, c) = (rows.len(), rows[0].len());
     DMatrix::from_fn(r, c, |i, j| rows[i][j])
+}
+
+/// The model of a Pinocchio fixture entry: its URDF, locked joints and gravity.
+pub fn model_for(entry: &Value) -> Model {
+    let file = entry["urdf_file"]
+        .as_str()
+        .unwrap()
+        .trim_start_matches("urdf/");
+    let mut loaded = io::load_description(&repo_path(&format!("examples/urdf/{file}"))).unwrap();
+    for l in entry["locked_joints"].as_array().unwrap() {
+        loaded.description = loaded
+            .description
+            .clone()
+            .lock(l["name"].as_str().unwrap(), l["value"].as_f64().unwrap());
+    }
+    let g = vecf(&entry["gravity"]);
+    loaded.description = loaded.description.clone().gravity([g[0], g[1], g[2]]);
+    loaded.build().unwrap()
 }
 
 /// Max absolute difference, with a readable failure.

@@ -1,0 +1,176 @@
+//! The articulated-body algorithm for forward dynamics (Featherstone 2008, §7.3), in world
+//! coordinates (so that articulated inertias add without transforms).
+//!
+//! ```text
+//! pass 1 (b = 1..n):  v_b = v_p + S_b θ̇_b,  c_b = v_b × S_b θ̇_b,
+//!                     I^A_b = I_b,  p^A_b = v_b ×* I_b v_b
+//! pass 2 (b = n..1):  U_b = I^A_b S_b,  D_b = S_bᵀ U_b + I_a,b,  u_b = τ_b − S_bᵀ p^A_b
+//!                     I^a = I^A_b − U_b U_bᵀ / D_b
+//!                     I^A_p += I^a,  p^A_p += p^A_b + I^a c_b + U_b u_b / D_b
+//! pass 3 (b = 1..n):  a' = a_p + c_b   (a_0 = (−g, 0))
+//!                     θ̈_b = (u_b − U_bᵀ a') / D_b,  a_b = a' + S_b θ̈_b
+//! ```
+//!
+//! With a non-identity coordinate map the recursion does not apply (q̈ is not θ̈ joint by
+//! joint): `q̈ = B_q⁻¹ (τ − n_q)` is solved with the Cholesky factor of `B_q` instead.
+
+use super::algebra::{Motion, WorldInertia, mat6_apply};
+use super::{
+    check_output, factor_mass_matrix, map_force, map_rate, pivot_ok, prepare, singular_joint,
+};
+use crate::Result;
+use crate::data::Data;
+use crate::error::check_vector;
+use crate::model::Model;
+use nalgebra::{Matrix6, Vector3};
+
+/// Forward dynamics `q̈ = B(q)⁻¹ (τ − c(q, q̇) − g(q))` (armature included, no friction: see
+/// [`forward_dynamics_with_friction`]). Result also in [`Data::ddq`]. Does not allocate.
+///
+/// Errors: [`crate::Error::InvalidModel`] naming the joint and links when `B` is singular.
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("ur5").unwrap();
+/// let mut data = Data::new(&model);
+/// let (q, v, a) = ([0.1, -0.5, 0.8, 0.0, 0.3, 0.0], [0.2; 6], [0.5; 6]);
+/// let tau = dynamics::rnea(&model, &mut data, &q, &v, &a).unwrap().to_vec();
+/// let qdd = dynamics::aba(&model, &mut data, &q, &v, &tau).unwrap();
+/// assert!(qdd.iter().all(|x| (x - 0.5).abs() < 1e-9));
+/// ```
+pub fn aba<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+) -> Result<&'a [f64]> {
+    check_vector("tau", tau, model.nv())?;
+    if model.coordinates.identity {
+        prepare(model, data, q, true)?;
+        map_rate(model, "v", v, &mut data.theta_dot)?;
+        aba_theta(model, data, tau)?;
+    } else {
+        solve_with_cholesky(model, data, q, v, tau)?;
+    }
+    check_output("aba", &data.dynamics.ddq)?;
+    Ok(&data.dynamics.ddq)
+}
+
+/// Forward dynamics with viscous friction: `B q̈ + n = τ − τ_f`, `τ_f` from
+/// [`super::friction_torque`]. Result also in [`Data::ddq`]. Does not allocate.
+pub fn forward_dynamics_with_friction<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+) -> Result<&'a [f64]> {
+    check_vector("tau", tau, model.nv())?;
+    super::friction_torque(model, data, v)?;
+    let mut net = std::mem::take(&mut data.dynamics.q_scratch);
+    for ((n, t), f) in net.iter_mut().zip(tau).zip(&data.dynamics.friction) {
+        *n = t - f;
+    }
+    let r = aba(model, data, q, v, &net).map(|_| ());
+    data.dynamics.q_scratch = net;
+    r?;
+    Ok(&data.dynamics.ddq)
+}
+
+/// `q̈ = B_q⁻¹ (τ − n_q)` by Cholesky (non-identity coordinate maps).
+fn solve_with_cholesky(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+) -> Result<()> {
+    prepare(model, data, q, true)?;
+    map_rate(model, "v", v, &mut data.theta_dot)?;
+    super::rnea::rnea_theta(model, data, true, false);
+    let ws = &mut data.dynamics;
+    map_force(model, &ws.tau_theta, &mut ws.nle);
+    super::crba::mass_matrix_q(model, ws);
+    factor_mass_matrix(model, ws)?;
+    for ((x, t), n) in ws.ddq.iter_mut().zip(tau).zip(&ws.nle) {
+        *x = t - n;
+    }
+    super::cholesky_solve(&ws.chol, &mut ws.ddq);
+    Ok(())
+}
+
+/// The 6×6 world inertia as an articulated-inertia seed.
+#[inline(always)]
+pub(super) fn seed(i: &WorldInertia) -> Matrix6<f64> {
+    i.matrix()
+}
+
+/// `m ← m − u uᵀ / d` (symmetric rank-one update), as `m − (u/d) uᵀ`.
+#[inline(always)]
+pub(super) fn rank_one_down(m: &mut Matrix6<f64>, u: &[f64; 6], d_inv: f64) {
+    let s = m.as_mut_slice();
+    for c in 0..6 {
+        let k = u[c] * d_inv;
+        for r in 0..6 {
+            s[6 * c + r] -= u[r] * k;
+        }
+    }
+}
+
+/// ABA in θ (identity map) after [`prepare`] and the velocity map.
+fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
+    let ws = &mut data.dynamics;
+    let nb = model.n_bodies();
+    for b in 1..nb {
+        let i = b - 1;
+        let p = model.joints[i].parent;
+        let vj = ws.s[b].scaled(data.theta_dot[i]);
+        let v = if p == 0 { vj } else { ws.v[p].add(&vj) };
+        ws.v[b] = v;
+        ws.bias[b] = v.cross(&vj);
+        let inertia = &ws.inertia[b];
+        ws.articulated[b] = seed(inertia);
+        ws.f[b] = v.cross_force(&inertia.apply(&v));
+    }
+    for b in (1..nb).rev() {
+        let i = b - 1;
+        let joint = &model.joints[i];
+        let s = ws.s[b];
+        let ia = &ws.articulated[b];
+        let u = mat6_apply(ia, &s);
+        let d = s.dot(&u) + joint.armature;
+        if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
+            return Err(singular_joint(model, b, d));
+        }
+        let d_inv = 1.0 / d;
+        let us = tau[i] - s.dot(&ws.f[b]);
+        ws.u[b] = u;
+        ws.d_inv[b] = d_inv;
+        ws.u_scalar[b] = us;
+        let p = joint.parent;
+        if p > 0 {
+            let mut ia = ws.articulated[b];
+            let u6: [f64; 6] = u.to6().into();
+            rank_one_down(&mut ia, &u6, d_inv);
+            let c = ws.bias[b];
+            let pa = ws.f[b].add(&mat6_apply(&ia, &c)).add_scaled(&u, us * d_inv);
+            ws.articulated[p] += ia;
+            ws.f[p] = ws.f[p].add(&pa);
+        }
+    }
+    let a0 = Motion {
+        lin: -model.gravity,
+        ang: Vector3::zeros(),
+    };
+    for b in 1..nb {
+        let i = b - 1;
+        let p = model.joints[i].parent;
+        let ap = if p == 0 { a0 } else { ws.a[p] };
+        let a1 = ap.add(&ws.bias[b]);
+        let qdd = (ws.u_scalar[b] - a1.dot(&ws.u[b])) * ws.d_inv[b];
+        ws.ddq[i] = qdd;
+        ws.a[b] = a1.add_scaled(&ws.s[b], qdd);
+    }
+    Ok(())
+}

@@ -1,0 +1,58 @@
+//! Kinetic and potential energy.
+//!
+//! ```text
+//! T(q, q̇) = ½ Σ_b v_bᵀ I_b v_b + ½ Σ_i I_a,i θ̇_i²  (= ½ q̇ᵀ B(q) q̇)
+//! U(q)    = −Σ_b m_b gᵀ c_b                        (c_b the world centre of mass; U = 0 at the world origin)
+//! ```
+//!
+//! With `τ` applied, `d(T + U)/dt = q̇ᵀ (τ − τ_f)` along the motion of
+//! [`super::forward_dynamics_with_friction`].
+
+use super::{map_rate, prepare};
+use crate::Result;
+use crate::data::Data;
+use crate::model::Model;
+
+/// Kinetic energy `T = ½ q̇ᵀ B(q) q̇` (armature included), J. Does not allocate.
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let t = dynamics::kinetic_energy(&model, &mut data, &[0.0, 1.0], &[1.0, 0.0]).unwrap();
+/// // ½ (I1 + I2 + m2 (q2 − d)²) q̇1² = ½ (0.7 + 2 · 0.75²)
+/// assert!((t - 0.5 * (0.7 + 2.0 * 0.5625)).abs() < 1e-12);
+/// ```
+pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64> {
+    prepare(model, data, q, true)?;
+    map_rate(model, "v", v, &mut data.theta_dot)?;
+    let ws = &mut data.dynamics;
+    let mut t = 0.0;
+    for b in 1..model.n_bodies() {
+        let i = b - 1;
+        let joint = &model.joints[i];
+        let w = data.theta_dot[i];
+        let vj = ws.s[b].scaled(w);
+        let vb = if joint.parent == 0 {
+            vj
+        } else {
+            ws.v[joint.parent].add(&vj)
+        };
+        ws.v[b] = vb;
+        t += vb.dot(&ws.inertia[b].apply(&vb)) + joint.armature * w * w;
+    }
+    Ok(0.5 * t)
+}
+
+/// Potential energy of gravity `U = −Σ m_b gᵀ c_b`, J (zero with the centres of mass at the
+/// world origin). Does not allocate.
+pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
+    prepare(model, data, q, false)?;
+    let g = model.gravity;
+    Ok(-(1..model.n_bodies())
+        .map(|b| {
+            let i = &model.bodies[b].inertia;
+            i.mass * g.dot(&data.world_from_body[b].transform_point(&i.com))
+        })
+        .sum::<f64>())
+}

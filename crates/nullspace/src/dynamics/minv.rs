@@ -1,0 +1,159 @@
+//! The inverse inertia matrix `B(q)⁻¹` directly, without forming `B` (Carpentier, "Analytical
+//! inverse of the joint space inertia matrix", 2018; Pinocchio's `computeMinverse`): the ABA
+//! run for the nv unit torques at once, with zero velocity and gravity.
+//!
+//! ```text
+//! backward (b = n..1, P_b: 6 × nv bias forces, zero outside the subtree of b):
+//!   U_b = I^A_b S_b,  D_b = S_bᵀ U_b + I_a,b
+//!   M_b,k = (δ_bk − S_bᵀ P_b,k) / D_b                  for k in subtree(b)
+//!   I^A_p += I^A_b − U_b U_bᵀ / D_b,   P_p,k += P_b,k + U_b M_b,k
+//! forward (b = 1..n, A_b: 6 × nv accelerations, A_0 = 0):
+//!   M_b,k −= U_bᵀ A_p,k / D_b                           for k ≥ b
+//!   A_b,k = A_p,k + S_b M_b,k                            for k > b
+//! ```
+//!
+//! The forward pass fills the upper triangle (k ≥ b) as Pinocchio does; the lower triangle is
+//! then copied from it. With a non-identity coordinate map `B_q⁻¹` is computed from the
+//! Cholesky factor of `B_q` (O(n³)).
+
+use super::aba::{rank_one_down, seed};
+use super::algebra::{Force, mat6_apply};
+use super::{Workspace, factor_mass_matrix, pivot_ok, prepare, singular_joint};
+use crate::Result;
+use crate::data::Data;
+use crate::model::Model;
+use nalgebra::DMatrix;
+
+/// `B(q)⁻¹`, symmetric `nv × nv` (armature included). Result also in [`Data::minverse`].
+/// Does not allocate.
+///
+/// Errors: [`crate::Error::InvalidModel`] naming the joint and links when `B` is singular.
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("panda").unwrap();
+/// let mut data = Data::new(&model);
+/// let q = vec![0.3; model.nq()];
+/// let b = dynamics::crba(&model, &mut data, &q).unwrap().clone();
+/// let binv = dynamics::minverse(&model, &mut data, &q).unwrap();
+/// let err = (&b * binv - nalgebra::DMatrix::<f64>::identity(model.nv(), model.nv())).amax();
+/// assert!(err < 1e-8);
+/// ```
+pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
+    prepare(model, data, q, true)?;
+    let ws = &mut data.dynamics;
+    if model.coordinates.identity {
+        minv_theta(model, ws)?;
+        let m = &mut ws.minverse;
+        let n = m.nrows();
+        let d = m.as_mut_slice();
+        for c in 0..n {
+            for r in c + 1..n {
+                d[c * n + r] = d[r * n + c];
+            }
+        }
+    } else {
+        super::crba::mass_matrix_q(model, ws);
+        factor_mass_matrix(model, ws)?;
+        let n = model.nq();
+        let Workspace {
+            chol,
+            minverse,
+            q_scratch,
+            ..
+        } = ws;
+        for k in 0..n {
+            q_scratch.iter_mut().for_each(|x| *x = 0.0);
+            q_scratch[k] = 1.0;
+            super::cholesky_solve(chol, q_scratch);
+            minverse.column_mut(k).copy_from_slice(q_scratch);
+        }
+    }
+    Ok(&ws.minverse)
+}
+
+/// The recursive algorithm (identity map): fills the upper triangle of `minverse`
+/// (column-major `d[k·n + i]` is row i, column k).
+fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
+    let n = model.n_joints();
+    let nb = model.n_bodies();
+    let Workspace {
+        inertia,
+        s,
+        articulated,
+        u,
+        d_inv,
+        minv_cols,
+        minverse,
+        subtree_end: subtree,
+        ..
+    } = ws;
+    let m = minverse.as_mut_slice();
+    m.iter_mut().for_each(|x| *x = 0.0);
+    minv_cols.iter_mut().for_each(|x| *x = Force::zero());
+    for b in 1..nb {
+        articulated[b] = seed(&inertia[b]);
+    }
+    for b in (1..nb).rev() {
+        let i = b - 1;
+        let joint = &model.joints[i];
+        let sb = s[b];
+        let ia = &articulated[b];
+        let ub = mat6_apply(ia, &sb);
+        let d = sb.dot(&ub) + joint.armature;
+        if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
+            return Err(singular_joint(model, b, d));
+        }
+        let di = 1.0 / d;
+        u[b] = ub;
+        d_inv[b] = di;
+        let end = subtree[b] - 1; // joint indices i..end
+        m[i * n + i] = di;
+        for k in i + 1..end {
+            m[k * n + i] = -sb.dot(&minv_cols[b * n + k]) * di;
+        }
+        let p = joint.parent;
+        if p > 0 {
+            let mut ia = articulated[b];
+            let u6: [f64; 6] = ub.to6().into();
+            rank_one_down(&mut ia, &u6, di);
+            articulated[p] += ia;
+            for k in i..end {
+                let mk = m[k * n + i];
+                let add = minv_cols[b * n + k].add_scaled(&ub, mk);
+                minv_cols[p * n + k] = minv_cols[p * n + k].add(&add);
+            }
+        }
+    }
+    // forward: minv_cols[b] now holds accelerations (stored as the 6 numbers of a Force)
+    for b in 1..nb {
+        let i = b - 1;
+        let p = model.joints[i].parent;
+        let sb = s[b];
+        if p > 0 {
+            let ub = u[b];
+            let di = d_inv[b];
+            for k in i..n {
+                let ap = &minv_cols[p * n + k];
+                m[k * n + i] -= (ub.lin.dot(&ap.lin) + ub.ang.dot(&ap.ang)) * di;
+            }
+            for k in i + 1..n {
+                let mk = m[k * n + i];
+                let ap = minv_cols[p * n + k];
+                minv_cols[b * n + k] = Force {
+                    lin: ap.lin + sb.lin * mk,
+                    ang: ap.ang + sb.ang * mk,
+                };
+            }
+        } else {
+            for k in i + 1..n {
+                let mk = m[k * n + i];
+                minv_cols[b * n + k] = Force {
+                    lin: sb.lin * mk,
+                    ang: sb.ang * mk,
+                };
+            }
+        }
+    }
+    Ok(())
+}

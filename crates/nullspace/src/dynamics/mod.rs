@@ -1,0 +1,438 @@
+//! Rigid-body dynamics of the tree: inverse dynamics (RNEA), the joint-space inertia matrix
+//! (CRBA), its inverse, nonlinear effects, gravity, the Christoffel-consistent Coriolis matrix,
+//! forward dynamics (ABA), energies and viscous friction.
+//!
+//! # The equation of motion
+//!
+//! ```text
+//! B(q) q̈ + C(q, q̇) q̇ + g(q) = τ          (c = C q̇, n = c + g: the nonlinear effects)
+//! ```
+//!
+//! in the generalized coordinates `q` of the model. The algorithms run on the joint
+//! coordinates `θ = T q + θ0` (`θ̇ = T q̇`, `θ̈ = T q̈`) and map their results back with the
+//! constant `T` ([`crate::model::CoordinateMap`]):
+//!
+//! ```text
+//! B_q = Tᵀ B_θ T,   C_q = Tᵀ C_θ T,   τ_q = Tᵀ τ_θ,   g_q = Tᵀ g_θ,   n_q = Tᵀ n_θ.
+//! ```
+//!
+//! With `T = I` (the default) forward dynamics and `B⁻¹` are the recursive O(n) / O(n²)
+//! algorithms ([`aba`], [`minverse`]); otherwise (absolute angles, mimic joints) they solve
+//! with the Cholesky factor of `B_q` (O(n³), still without allocating).
+//!
+//! # Conventions
+//!
+//! * Every spatial quantity is in world axes at the world origin, rows `[linear; angular]`
+//!   (Featherstone 2008; Pinocchio's WORLD convention), so composite and articulated
+//!   inertias add without transforms.
+//! * Gravity is the model's ([`Model::gravity`]); it enters as the base acceleration `−g`.
+//! * **Armature** (rotor inertia `I_a`, [`crate::model::Joint::armature`]) is part of the
+//!   model as in Pinocchio: `B_θ ← B_θ + diag(I_a)`, in every kernel.
+//! * **Viscous friction** (`d`, [`crate::model::Joint::damping`], URDF `<dynamics damping>`) is
+//!   NOT part of `rnea`/`aba` (as in Pinocchio, whose reference values these kernels match):
+//!   it is the separate term [`friction_torque`] `τ_f = Tᵀ (d ⊙ θ̇)`, and
+//!   [`forward_dynamics_with_friction`] solves `B q̈ + n = τ − τ_f`. Coulomb friction
+//!   ([`crate::model::Joint::friction`]) is not modelled.
+//!
+//! # Errors
+//!
+//! Sizes and finiteness of every input are checked. Forward dynamics and `B⁻¹` need `B`
+//! positive definite: a joint whose subtree carries no mass or inertia it can accelerate
+//! gives [`Error::InvalidModel`] naming the joint and the links of the bodies it moves
+//! ([`check_mass_distribution`] finds every such joint without a configuration).
+
+mod aba;
+pub(crate) mod algebra;
+mod coriolis;
+mod crba;
+mod energy;
+mod minv;
+mod rnea;
+
+pub use aba::{aba, forward_dynamics_with_friction};
+pub use coriolis::coriolis_matrix;
+pub use crba::crba;
+pub use energy::{kinetic_energy, potential_energy};
+pub use minv::minverse;
+pub use rnea::{friction_torque, gravity_torque, nonlinear_effects, rnea};
+
+use crate::data::Data;
+use crate::error::check_vector;
+use crate::kinematics::fk::forward_kinematics_theta;
+use crate::model::Model;
+use crate::{Error, Result};
+use algebra::{Force, Motion, WorldInertia};
+use nalgebra::{DMatrix, Matrix6};
+
+/// The dynamics buffers of a [`Data`], allocated once by [`Data::new`].
+#[derive(Debug, Clone)]
+pub(crate) struct Workspace {
+    /// World inertia of every body (index 0 unused).
+    pub inertia: Vec<WorldInertia>,
+    /// Composite inertia of every subtree.
+    pub composite: Vec<WorldInertia>,
+    /// Motion subspace (joint axis) of every body, world.
+    pub s: Vec<Motion>,
+    /// Spatial velocity / acceleration of every body, force on every body.
+    pub v: Vec<Motion>,
+    pub a: Vec<Motion>,
+    pub f: Vec<Force>,
+    /// ABA: velocity-product acceleration `c = v × S θ̇`.
+    pub bias: Vec<Motion>,
+    /// ABA / Minv: articulated inertias, `U = I^A S`, `1/D`, `u = τ − Sᵀ p^A`.
+    pub articulated: Vec<Matrix6<f64>>,
+    pub u: Vec<Force>,
+    pub d_inv: Vec<f64>,
+    pub u_scalar: Vec<f64>,
+    /// Minv: per body, nv forces (backward) then accelerations (forward), `b·nv + k`.
+    pub minv_cols: Vec<Force>,
+    /// Coriolis: `Ṡ` per body, composite `I` and `B(I, v)` as 6×6.
+    pub sdot: Vec<Motion>,
+    pub composite6: Vec<Matrix6<f64>>,
+    pub bc: Vec<Matrix6<f64>>,
+    /// θ̈ and τ_θ scratch, q-sized scratch.
+    pub theta_ddot: Vec<f64>,
+    pub tau_theta: Vec<f64>,
+    pub q_scratch: Vec<f64>,
+    /// Results in q.
+    pub tau: Vec<f64>,
+    pub nle: Vec<f64>,
+    pub gravity: Vec<f64>,
+    pub friction: Vec<f64>,
+    pub ddq: Vec<f64>,
+    pub mass_matrix: DMatrix<f64>,
+    pub minverse: DMatrix<f64>,
+    pub coriolis: DMatrix<f64>,
+    /// θ-space matrices before the map to q, the `n_joints × nq` product scratch, and the
+    /// Cholesky factor.
+    pub m_theta: DMatrix<f64>,
+    pub m_tmp: DMatrix<f64>,
+    pub chol: DMatrix<f64>,
+    /// One past the last body of the subtree of every body (bodies are depth-first).
+    pub subtree_end: Vec<usize>,
+}
+
+impl Workspace {
+    pub(crate) fn new(model: &Model) -> Self {
+        let nb = model.n_bodies();
+        let nt = model.n_joints();
+        let nq = model.nq();
+        Workspace {
+            inertia: vec![WorldInertia::default(); nb],
+            composite: vec![WorldInertia::default(); nb],
+            s: vec![Motion::zero(); nb],
+            v: vec![Motion::zero(); nb],
+            a: vec![Motion::zero(); nb],
+            f: vec![Force::zero(); nb],
+            bias: vec![Motion::zero(); nb],
+            articulated: vec![Matrix6::zeros(); nb],
+            u: vec![Force::zero(); nb],
+            d_inv: vec![0.0; nb],
+            u_scalar: vec![0.0; nb],
+            minv_cols: vec![Force::zero(); nb * nt],
+            sdot: vec![Motion::zero(); nb],
+            composite6: vec![Matrix6::zeros(); nb],
+            bc: vec![Matrix6::zeros(); nb],
+            theta_ddot: vec![0.0; nt],
+            tau_theta: vec![0.0; nt],
+            q_scratch: vec![0.0; nq],
+            tau: vec![0.0; nq],
+            nle: vec![0.0; nq],
+            gravity: vec![0.0; nq],
+            friction: vec![0.0; nq],
+            ddq: vec![0.0; nq],
+            mass_matrix: DMatrix::zeros(nq, nq),
+            minverse: DMatrix::zeros(nq, nq),
+            coriolis: DMatrix::zeros(nq, nq),
+            m_theta: DMatrix::zeros(nt, nt),
+            m_tmp: DMatrix::zeros(nt, nq),
+            chol: DMatrix::zeros(nq, nq),
+            subtree_end: (0..nb)
+                .map(|b| if b == 0 { nb } else { subtree_end(model, b) })
+                .collect(),
+        }
+    }
+}
+
+impl Data {
+    /// τ of the last [`rnea`].
+    pub fn tau(&self) -> &[f64] {
+        &self.dynamics.tau
+    }
+    /// `n = c + g` of the last [`nonlinear_effects`].
+    pub fn nonlinear_effects(&self) -> &[f64] {
+        &self.dynamics.nle
+    }
+    /// `g` of the last [`gravity_torque`].
+    pub fn gravity_torque(&self) -> &[f64] {
+        &self.dynamics.gravity
+    }
+    /// `q̈` of the last [`aba`] / [`forward_dynamics_with_friction`].
+    pub fn ddq(&self) -> &[f64] {
+        &self.dynamics.ddq
+    }
+    /// `B(q)` (symmetric, nv × nv) of the last [`crba`].
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.dynamics.mass_matrix
+    }
+    /// `B(q)⁻¹` (symmetric) of the last [`minverse`].
+    pub fn minverse(&self) -> &DMatrix<f64> {
+        &self.dynamics.minverse
+    }
+    /// `C(q, q̇)` of the last [`coriolis_matrix`].
+    pub fn coriolis_matrix(&self) -> &DMatrix<f64> {
+        &self.dynamics.coriolis
+    }
+}
+
+/// Checks `q`, maps it to θ and runs forward kinematics, then fills the world inertias and
+/// joint axes of every body.
+#[inline]
+fn prepare(model: &Model, data: &mut Data, q: &[f64], with_inertia: bool) -> Result<()> {
+    check_vector("q", q, model.nq())?;
+    model.map_positions(q, &mut data.theta);
+    forward_kinematics_theta(model, data);
+    let ws = &mut data.dynamics;
+    for (i, joint) in model.joints.iter().enumerate() {
+        let b = i + 1;
+        let m = &data.world_from_body[b];
+        ws.s[b] = Motion::joint_axis(
+            joint.kind.is_rotational(),
+            &data.joint_axis_world[b],
+            &m.translation,
+        );
+        if with_inertia {
+            ws.inertia[b] = WorldInertia::placed(&model.bodies[b].inertia, m);
+        }
+    }
+    Ok(())
+}
+
+/// Checks a velocity-like input and maps it to θ-space (`out = T x`).
+#[inline]
+fn map_rate(model: &Model, what: &str, x: &[f64], out: &mut [f64]) -> Result<()> {
+    check_vector(what, x, model.nv())?;
+    model.map_velocities(x, out);
+    Ok(())
+}
+
+/// `out = Tᵀ x` (θ-space forces to q-space).
+#[inline]
+fn map_force(model: &Model, x: &[f64], out: &mut [f64]) {
+    let c = &model.coordinates;
+    if c.identity {
+        out.copy_from_slice(x);
+        return;
+    }
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = c.matrix.column(k).iter().zip(x).map(|(t, xi)| t * xi).sum();
+    }
+}
+
+/// `out = Tᵀ m T` for an `n_joints × n_joints` matrix `m`, via `tmp` (`n_joints × nq`).
+fn congruence(model: &Model, m: &DMatrix<f64>, tmp: &mut DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let t = &model.coordinates.matrix;
+    let (nt, nq) = t.shape();
+    for c in 0..nq {
+        for r in 0..nt {
+            let mut s = 0.0;
+            for k in 0..nt {
+                s += m[(r, k)] * t[(k, c)];
+            }
+            tmp[(r, c)] = s;
+        }
+    }
+    for c in 0..nq {
+        for r in 0..nq {
+            let mut s = 0.0;
+            for k in 0..nt {
+                s += t[(k, r)] * tmp[(k, c)];
+            }
+            out[(r, c)] = s;
+        }
+    }
+}
+
+/// Bodies in the subtree of body `b` (itself included): `b..end`.
+#[inline]
+fn subtree_end(model: &Model, b: usize) -> usize {
+    let mut e = b + 1;
+    while e < model.n_bodies() && is_descendant(model, e, b) {
+        e += 1;
+    }
+    e
+}
+
+#[inline]
+fn is_descendant(model: &Model, mut e: usize, b: usize) -> bool {
+    while e > b {
+        e = model.parent(e);
+    }
+    e == b
+}
+
+/// The error for a joint with no inertia to accelerate: names the joint and the links of
+/// every body it moves.
+#[cold]
+fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
+    let links: Vec<String> = (b..subtree_end(model, b))
+        .flat_map(|k| model.bodies[k].links.iter().cloned())
+        .collect();
+    let mass: f64 = (b..subtree_end(model, b))
+        .map(|k| model.bodies[k].inertia.mass)
+        .sum();
+    let why = if mass == 0.0 {
+        "they carry no mass".to_string()
+    } else {
+        format!(
+            "their mass ({mass} kg) and inertia give no inertia about its axis at this configuration"
+        )
+    };
+    Error::InvalidModel {
+        element: format!("joint '{}'", model.joints[b - 1].name),
+        message: format!(
+            "the dynamics are undefined: the inertia matrix B is singular (pivot {pivot:e}) because \
+             the bodies this joint moves (links {}) {why}; give them a mass and inertia, or an armature",
+            links.join(", ")
+        ),
+    }
+}
+
+/// The pivot tolerance of the recursive algorithms: `D ≤ tol · scale` is singular.
+const PIVOT_TOL: f64 = 1e-12;
+
+#[inline]
+fn pivot_ok(d: f64, scale: f64) -> bool {
+    d.is_finite() && d > PIVOT_TOL * scale.max(f64::MIN_POSITIVE)
+}
+
+/// Finds every joint whose subtree carries neither mass, rotational inertia nor armature (so
+/// that `B(q)` is singular for every q), and reports them all, naming their links.
+///
+/// ```
+/// let model = nullspace::builtin::load("ur5").unwrap();
+/// assert!(nullspace::dynamics::check_mass_distribution(&model).is_ok());
+/// ```
+pub fn check_mass_distribution(model: &Model) -> Result<()> {
+    let nb = model.n_bodies();
+    let mut massive = vec![false; nb];
+    for b in (1..nb).rev() {
+        let i = &model.bodies[b].inertia;
+        let own = i.mass > 0.0 || i.inertia_com.amax() > 0.0;
+        massive[b] |= own;
+        let p = model.parent(b);
+        if p > 0 && massive[b] {
+            massive[p] = true;
+        }
+    }
+    let bad: Vec<usize> = (1..nb)
+        .filter(|&b| !massive[b] && model.joints[b - 1].armature <= 0.0)
+        .collect();
+    match bad.first() {
+        None => Ok(()),
+        Some(&b) if bad.len() == 1 => Err(singular_joint(model, b, 0.0)),
+        Some(_) => {
+            let names: Vec<String> = bad
+                .iter()
+                .map(|&b| {
+                    let links: Vec<String> = (b..subtree_end(model, b))
+                        .flat_map(|k| model.bodies[k].links.iter().cloned())
+                        .collect();
+                    format!(
+                        "'{}' (links {})",
+                        model.joints[b - 1].name,
+                        links.join(", ")
+                    )
+                })
+                .collect();
+            Err(Error::InvalidModel {
+                element: format!("model '{}'", model.name()),
+                message: format!(
+                    "the dynamics are undefined: the inertia matrix B is singular because the bodies moved by joints {} carry no mass; give them a mass and inertia, or an armature",
+                    names.join(", ")
+                ),
+            })
+        }
+    }
+}
+
+/// In-place Cholesky factorisation `A = L Lᵀ` (lower triangle of `a` overwritten by L).
+/// Returns the index of the first non-positive pivot.
+fn cholesky_in_place(a: &mut DMatrix<f64>) -> std::result::Result<(), usize> {
+    let n = a.nrows();
+    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !pivot_ok(d, scale) {
+            return Err(j);
+        }
+        let l = d.sqrt();
+        a[(j, j)] = l;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / l;
+        }
+    }
+    Ok(())
+}
+
+/// Solves `L Lᵀ x = x` in place with the factor of [`cholesky_in_place`].
+fn cholesky_solve(l: &DMatrix<f64>, x: &mut [f64]) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[(i, k)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+}
+
+/// The error for a singular `B_q` found by the Cholesky path (non-identity coordinates).
+#[cold]
+fn singular_coordinate(model: &Model, k: usize) -> Error {
+    if let Err(e) = check_mass_distribution(model) {
+        return e;
+    }
+    Error::InvalidModel {
+        element: format!("coordinate '{}'", model.coordinates.names[k]),
+        message: "the dynamics are undefined: the inertia matrix B(q) is singular in these \
+                  coordinates at this configuration"
+            .into(),
+    }
+}
+
+/// Factorises `mass_matrix` into `chol`, reporting singularity.
+fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
+    ws.chol.copy_from(&ws.mass_matrix);
+    cholesky_in_place(&mut ws.chol).map_err(|k| singular_coordinate(model, k))
+}
+
+/// Fails when a result is not finite (overflow): numerical trouble is reported, never a
+/// silent NaN.
+#[inline]
+fn check_output(what: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(Error::InvalidArgument {
+            what: what.to_string(),
+            message: format!(
+                "the result is not finite at index {index} ({}): the inputs are too large",
+                values[index]
+            ),
+        }),
+    }
+}

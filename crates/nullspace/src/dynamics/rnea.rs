@@ -1,0 +1,169 @@
+//! Recursive Newton–Euler inverse dynamics (Featherstone 2008, §5.3, in world coordinates),
+//! the nonlinear effects, gravity and viscous friction.
+//!
+//! ```text
+//! forward, body b with parent p (v_0 = 0, a_0 = (−g, 0)):
+//!   v_b = v_p + S_b θ̇_b
+//!   a_b = a_p + S_b θ̈_b + v_b × S_b θ̇_b
+//!   f_b = I_b a_b + v_b ×* I_b v_b
+//! backward:
+//!   τ_b = S_bᵀ f_b + I_a,b θ̈_b,     f_p += f_b
+//! ```
+//!
+//! `S_b` is the joint's motion subspace in the world, `I_b` the body's world inertia and
+//! `I_a` the armature. `nle` is `rnea(q, q̇, 0)`, gravity `rnea(q, 0, 0)`, for which the
+//! forward pass is trivial (`a_b = −g`, `f_b = (−m_b g, −h_b × g)` with `h_b = m_b c_b`).
+
+use super::algebra::{Force, Motion};
+use super::{check_output, map_force, map_rate, prepare};
+use crate::Result;
+use crate::data::Data;
+use crate::model::Model;
+use nalgebra::Vector3;
+
+/// Inverse dynamics `τ = B(q) q̈ + c(q, q̇) + g(q)` (armature included, friction not: see
+/// [`friction_torque`]). Result also in [`Data::tau`]. Does not allocate.
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("ur5").unwrap();
+/// let mut data = Data::new(&model);
+/// let q = [0.1, -0.5, 0.8, 0.0, 0.3, 0.0];
+/// let tau = dynamics::rnea(&model, &mut data, &q, &[0.0; 6], &[0.0; 6]).unwrap().to_vec();
+/// let g = dynamics::gravity_torque(&model, &mut data, &q).unwrap();
+/// assert!(tau.iter().zip(g).all(|(a, b)| (a - b).abs() < 1e-12));
+/// ```
+pub fn rnea<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+) -> Result<&'a [f64]> {
+    prepare(model, data, q, true)?;
+    map_rate(model, "v", v, &mut data.theta_dot)?;
+    map_rate(model, "a", a, &mut data.dynamics.theta_ddot)?;
+    rnea_theta(model, data, true, true);
+    let ws = &mut data.dynamics;
+    map_force(model, &ws.tau_theta, &mut ws.tau);
+    check_output("rnea", &ws.tau)?;
+    Ok(&ws.tau)
+}
+
+/// Nonlinear effects `n(q, q̇) = c(q, q̇) + g(q)` = `rnea(q, q̇, 0)`. Result also in
+/// [`Data::nonlinear_effects`]. Does not allocate.
+pub fn nonlinear_effects<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'a [f64]> {
+    prepare(model, data, q, true)?;
+    map_rate(model, "v", v, &mut data.theta_dot)?;
+    rnea_theta(model, data, true, false);
+    let ws = &mut data.dynamics;
+    map_force(model, &ws.tau_theta, &mut ws.nle);
+    check_output("nle", &ws.nle)?;
+    Ok(&ws.nle)
+}
+
+/// Generalized gravity `g(q) = ∂U/∂q` = `rnea(q, 0, 0)`. Result also in
+/// [`Data::gravity_torque`]. Does not allocate.
+pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [f64]> {
+    prepare(model, data, q, false)?;
+    gravity_theta(model, data);
+    let ws = &mut data.dynamics;
+    map_force(model, &ws.tau_theta, &mut ws.gravity);
+    Ok(&ws.gravity)
+}
+
+/// Viscous friction `τ_f = Tᵀ (d ⊙ θ̇)`, `d` the joints' damping ([`crate::model::Joint::damping`],
+/// URDF `<dynamics damping>`). The dissipated power is `q̇ᵀ τ_f ≥ 0`. Does not allocate.
+pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Result<&'a [f64]> {
+    map_rate(model, "v", v, &mut data.theta_dot)?;
+    let ws = &mut data.dynamics;
+    for ((t, j), w) in ws
+        .tau_theta
+        .iter_mut()
+        .zip(&model.joints)
+        .zip(&data.theta_dot)
+    {
+        *t = j.damping * w;
+    }
+    map_force(model, &ws.tau_theta, &mut ws.friction);
+    Ok(&ws.friction)
+}
+
+/// RNEA in θ from `data.theta_dot` (when `with_v`) and `theta_ddot` (when `with_a`), after
+/// [`prepare`]; writes `tau_theta`.
+#[inline]
+pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
+    let ws = &mut data.dynamics;
+    let a0 = Motion {
+        lin: -model.gravity,
+        ang: Vector3::zeros(),
+    };
+    for b in 1..model.n_bodies() {
+        let i = b - 1;
+        let p = model.joints[i].parent;
+        let s = ws.s[b];
+        let (vp, ap) = if p == 0 {
+            (Motion::zero(), a0)
+        } else {
+            (ws.v[p], ws.a[p])
+        };
+        let mut a = ap;
+        if with_a {
+            a = a.add_scaled(&s, ws.theta_ddot[i]);
+        }
+        let inertia = &ws.inertia[b];
+        let f = if with_v {
+            let vj = s.scaled(data.theta_dot[i]);
+            let v = vp.add(&vj);
+            a = a.add(&v.cross(&vj));
+            ws.v[b] = v;
+            inertia.apply(&a).add(&v.cross_force(&inertia.apply(&v)))
+        } else {
+            inertia.apply(&a)
+        };
+        ws.a[b] = a;
+        ws.f[b] = f;
+    }
+    backward_torques(model, ws, with_a);
+}
+
+/// `τ_b = S_bᵀ f_b (+ I_a θ̈_b)`, `f_p += f_b`, from the last body to the first.
+#[inline(always)]
+fn backward_torques(model: &Model, ws: &mut super::Workspace, with_a: bool) {
+    for b in (1..model.n_bodies()).rev() {
+        let i = b - 1;
+        let joint = &model.joints[i];
+        let f = ws.f[b];
+        let mut t = ws.s[b].dot(&f);
+        if with_a {
+            t += joint.armature * ws.theta_ddot[i];
+        }
+        ws.tau_theta[i] = t;
+        if joint.parent > 0 {
+            ws.f[joint.parent] = ws.f[joint.parent].add(&f);
+        }
+    }
+}
+
+/// Gravity in θ after [`prepare`] (inertias not needed): `f_b = (−m_b g, −h_b × g)` with
+/// `h_b = m_b c_b`, `c_b` the world centre of mass.
+#[inline]
+fn gravity_theta(model: &Model, data: &mut Data) {
+    let ws = &mut data.dynamics;
+    let g = model.gravity;
+    for b in 1..model.n_bodies() {
+        let body = &model.bodies[b].inertia;
+        let c = data.world_from_body[b].transform_point(&body.com);
+        let h = c * body.mass;
+        ws.f[b] = Force {
+            lin: -g * body.mass,
+            ang: -h.cross(&g),
+        };
+    }
+    backward_torques(model, ws, false);
+}

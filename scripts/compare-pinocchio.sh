@@ -17,7 +17,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 HARNESS="${PINOCCHIO_HARNESS:-$ROOT/../shared/bench/pinocchio}"
 BENCH_HOME="${BENCH_HOME:-${XDG_CACHE_HOME:-$HOME/.cache}/nullspace-pinocchio-bench}"
 ROUNDS="${1:-3}"
-ALGS="${ALGS:-fk,fk_frames,jacobians,frame_jacobian}"
+ALGS="${ALGS:-fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv}"
 OUT="${OUT:-$ROOT/target/compare-pinocchio}"
 mkdir -p "$OUT"
 rm -f "$OUT"/*.txt

@@ -29,7 +29,7 @@ enum Command {
     /// Placements, Jacobians and drifts for states read as JSON Lines (the machine
     /// interface).
     Eval(commands::eval::Args),
-    /// Median time per call of the kinematics kernels, in the format of the Pinocchio
+    /// Median time per call of the kinematics and dynamics kernels, in the format of the Pinocchio
     /// harness (`<model> <dof> <algorithm> <median_ns>`).
     Bench(commands::bench::Args),
     /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override

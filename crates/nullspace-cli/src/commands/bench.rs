@@ -1,4 +1,4 @@
-//! `nullspace bench MODEL`: the kinematics kernels timed the way the Pinocchio harness
+//! `nullspace bench MODEL`: the kinematics and dynamics kernels timed the way the Pinocchio harness
 //! (`shared/bench/pinocchio`) times them, so that the two print comparable lines:
 //!
 //! `<model> <dof> <algorithm> <median_ns>`
@@ -15,11 +15,22 @@
 //! | `fk_frames` | `fk` plus the placements of every frame |
 //! | `jacobians` | `fk` plus every joint's Jacobian column |
 //! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
+//! | `rnea` | `dynamics::rnea(q, v, a)` |
+//! | `crba` | `dynamics::crba(q)` — BOTH triangles (Pinocchio's `crba` fills the upper one) |
+//! | `nle` | `dynamics::nonlinear_effects(q, v)` |
+//! | `gravity` | `dynamics::gravity_torque(q)` |
+//! | `aba` | `dynamics::aba(q, v, τ)` |
+//! | `minv` | `dynamics::minverse(q)` — both triangles (the upper one computed, then copied) |
+//! | `coriolis_matrix` | `dynamics::coriolis_matrix(q, v)` (Pinocchio's harness has no such line) |
+//!
+//! The dynamics lines draw, per sample, v and a uniformly in [−1, 1] and τ in [−10, 10], as
+//! the harness does.
 
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
+use nullspace::dynamics;
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::rng::SplitMix64;
 use nullspace::{Data, FrameId, Model};
@@ -90,7 +101,19 @@ pub fn run(args: Args) -> Outcome {
             "--samples and --batches must be positive, --batch-ms a positive number"
         )));
     }
-    let known = ["fk", "fk_frames", "jacobians", "frame_jacobian"];
+    let known = [
+        "fk",
+        "fk_frames",
+        "jacobians",
+        "frame_jacobian",
+        "rnea",
+        "crba",
+        "nle",
+        "gravity",
+        "aba",
+        "minv",
+        "coriolis_matrix",
+    ];
     if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
         return Err(Failure::input(anyhow!(
             "--only: unknown algorithm '{bad}' (known: {})",
@@ -105,6 +128,17 @@ pub fn run(args: Args) -> Outcome {
     let mut rng = SplitMix64::new(args.seed);
     let qs: Vec<Vec<f64>> = (0..args.samples)
         .map(|_| model.random_configuration(&mut rng))
+        .collect();
+    // states for the dynamics lines: [q, v, a, τ] concatenated
+    let nv = model.nv();
+    let states: Vec<Vec<f64>> = qs
+        .iter()
+        .map(|q| {
+            let mut x = q.clone();
+            x.extend((0..2 * nv).map(|_| rng.uniform(-1.0, 1.0)));
+            x.extend((0..nv).map(|_| rng.uniform(-10.0, 10.0)));
+            x
+        })
         .collect();
     let selected = |a: &str| args.only.is_empty() || args.only.iter().any(|o| o == a);
 
@@ -147,6 +181,7 @@ pub fn run(args: Args) -> Outcome {
             black_box(&j);
         }));
     }
+    dynamics_cases(m, &states, &selected, &mut cases);
 
     let target = args.batch_ms * 1e-3;
     for c in cases.iter_mut() {
@@ -200,6 +235,55 @@ pub fn run(args: Args) -> Outcome {
         ));
     }
     emit(&out)
+}
+
+/// The dynamics lines; `states` holds `[q, v, a, τ]` per sample.
+fn dynamics_cases<'a>(
+    m: &'a Model,
+    states: &'a [Vec<f64>],
+    selected: &dyn Fn(&str) -> bool,
+    cases: &mut Vec<Case<'a>>,
+) {
+    let n = m.nv();
+    let split = move |x: &[f64]| -> [std::ops::Range<usize>; 4] {
+        debug_assert_eq!(x.len(), 4 * n);
+        [0..n, n..2 * n, 2 * n..3 * n, 3 * n..4 * n]
+    };
+    type Kernel = fn(&Model, &mut Data, &[f64], &[f64], &[f64], &[f64]);
+    let kernels: [(&'static str, Kernel); 7] = [
+        ("rnea", |m, d, q, v, a, _| {
+            let _ = black_box(dynamics::rnea(m, d, q, v, a));
+        }),
+        ("crba", |m, d, q, _, _, _| {
+            let _ = black_box(dynamics::crba(m, d, q));
+        }),
+        ("nle", |m, d, q, v, _, _| {
+            let _ = black_box(dynamics::nonlinear_effects(m, d, q, v));
+        }),
+        ("gravity", |m, d, q, _, _, _| {
+            let _ = black_box(dynamics::gravity_torque(m, d, q));
+        }),
+        ("aba", |m, d, q, v, _, t| {
+            let _ = black_box(dynamics::aba(m, d, q, v, t));
+        }),
+        ("minv", |m, d, q, _, _, _| {
+            let _ = black_box(dynamics::minverse(m, d, q));
+        }),
+        ("coriolis_matrix", |m, d, q, v, _, _| {
+            let _ = black_box(dynamics::coriolis_matrix(m, d, q, v));
+        }),
+    ];
+    for (name, kernel) in kernels {
+        if !selected(name) {
+            continue;
+        }
+        let mut d = Data::new(m);
+        cases.push(case(name, states, move |x| {
+            let [q, v, a, t] = split(x);
+            kernel(m, &mut d, &x[q], &x[v], &x[a], &x[t]);
+            black_box(&d);
+        }));
+    }
 }
 
 fn build_flags() -> String {

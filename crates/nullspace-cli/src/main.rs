@@ -29,6 +29,8 @@ enum Command {
     /// Placements, Jacobians and drifts for states read as JSON Lines (the machine
     /// interface).
     Eval(commands::eval::Args),
+    /// The dynamic model at one state: B, c, C, g, τ (with --a) or q̈ (with --tau), energies.
+    Dynamics(commands::dynamics::Args),
     /// Median time per call of the kinematics and dynamics kernels, in the format of the Pinocchio
     /// harness (`<model> <dof> <algorithm> <median_ns>`).
     Bench(commands::bench::Args),
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => commands::demo::run(a),
         Command::Info(a) => commands::info::run(a),
         Command::Eval(a) => commands::eval::run(a),
+        Command::Dynamics(a) => commands::dynamics::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Convert(a) => commands::convert::run(a),
     };

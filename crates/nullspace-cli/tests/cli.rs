@@ -144,7 +144,7 @@ fn eval_answers_each_line_in_order() {
         "\n",
         "{\"q\": [0.1, 0.2]}\n",
         "{\"q\": [0.5, 0.5, 0.5], \"frames\": [\"nowhere\"]}\n",
-        "{\"q\": [1, 2, 3], \"a\": []}\n",
+        "{\"q\": [1, 2, 3], \"qdd\": []}\n",
         "not json\n",
         "{\"q\": [1.5707963267948966, 0, 0], \"frames\": [\"ee\"]}\n",
     );
@@ -186,7 +186,7 @@ fn eval_answers_each_line_in_order() {
         lines[3]["error"]
             .as_str()
             .unwrap()
-            .contains("unknown key \"a\"")
+            .contains("unknown key \"qdd\"")
     );
     assert!(
         lines[4]["error"]
@@ -237,7 +237,19 @@ fn bench_prints_the_harness_format() {
     let algorithms: Vec<&str> = lines.iter().map(|l| l.split(' ').nth(2).unwrap()).collect();
     assert_eq!(
         algorithms,
-        ["fk", "fk_frames", "jacobians", "frame_jacobian"]
+        [
+            "fk",
+            "fk_frames",
+            "jacobians",
+            "frame_jacobian",
+            "rnea",
+            "crba",
+            "nle",
+            "gravity",
+            "aba",
+            "minv",
+            "coriolis_matrix"
+        ]
     );
     for l in &lines {
         let parts: Vec<&str> = l.split(' ').collect();
@@ -346,4 +358,177 @@ fn bad_input_exits_2_with_a_clear_message() {
     );
     // clap errors are exit code 2 as well
     assert_eq!(run(&["info"]).status.code(), Some(2));
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn eval_adds_dynamics_when_the_line_has_v_a_or_tau() {
+    let input = concat!(
+        "{\"q\": [0.3, 1.0], \"frames\": []}\n",
+        "{\"q\": [0.3, 1.0], \"v\": [0.7, -0.4], \"a\": [0.5, 0.1], \"frames\": []}\n",
+        "{\"q\": [0.3, 1.0], \"v\": [0.7, -0.4], \"tau\": [1.0, 2.0], \"frames\": []}\n",
+        "{\"q\": [0.3, 1.0], \"tau\": [1.0, 2.0]}\n",
+        "{\"q\": [0.3, 1.0], \"v\": [0.7], \"a\": [0.5, 0.1]}\n",
+    );
+    let o = run_stdin(&["eval", "builtin:rp-line", "--states", "-"], input);
+    assert_eq!(o.status.code(), Some(2), "two bad lines");
+    let lines: Vec<Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 5);
+    // q only: kinematics only, as before
+    assert_eq!(lines[0].as_object().unwrap().len(), 1);
+    // the exam's closed forms (I1 = 0.5, I2 = 0.2, m2 = 2, d = 0.25)
+    let (r, v, a) = (0.75, [0.7, -0.4], [0.5, 0.1]);
+    let b11 = 0.7 + 2.0 * r * r;
+    let c = [2.0 * 2.0 * r * v[0] * v[1], -2.0 * r * v[0] * v[0]];
+    let l = &lines[1];
+    let crba: Vec<Vec<f64>> = l["crba"].as_array().unwrap().iter().map(numbers).collect();
+    assert!((crba[0][0] - b11).abs() < 1e-12 && (crba[1][1] - 2.0).abs() < 1e-12);
+    assert!(crba[0][1].abs() < 1e-12 && crba[1][0].abs() < 1e-12);
+    let nle = numbers(&l["nle"]);
+    assert!((nle[0] - c[0]).abs() < 1e-12 && (nle[1] - c[1]).abs() < 1e-12);
+    let rnea = numbers(&l["rnea"]);
+    assert!((rnea[0] - (b11 * a[0] + c[0])).abs() < 1e-12);
+    assert!((rnea[1] - (2.0 * a[1] + c[1])).abs() < 1e-12);
+    let minv: Vec<Vec<f64>> = l["minverse"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(numbers)
+        .collect();
+    assert!((minv[0][0] - 1.0 / b11).abs() < 1e-12 && (minv[1][1] - 0.5).abs() < 1e-12);
+    let cm: Vec<Vec<f64>> = l["coriolis_matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(numbers)
+        .collect();
+    // Christoffel: C11 = m2 (q2 − d) q̇2, C12 = m2 (q2 − d) q̇1 = −C21, C22 = 0
+    assert!((cm[0][0] - 2.0 * r * v[1]).abs() < 1e-12);
+    assert!((cm[0][1] - 2.0 * r * v[0]).abs() < 1e-12 && (cm[1][0] + cm[0][1]).abs() < 1e-12);
+    let t = l["kinetic_energy"].as_f64().unwrap();
+    assert!((t - 0.5 * (b11 * v[0] * v[0] + 2.0 * v[1] * v[1])).abs() < 1e-12);
+    assert!(l["potential_energy"].as_f64().unwrap().abs() < 1e-12);
+    assert_eq!(numbers(&l["gravity"]).len(), 2);
+    assert!(l.get("aba").is_none(), "aba needs tau");
+    let l = &lines[2];
+    let qdd = numbers(&l["aba"]);
+    assert!((qdd[0] - (1.0 - c[0]) / b11).abs() < 1e-12);
+    assert!((qdd[1] - (2.0 - c[1]) / 2.0).abs() < 1e-12);
+    assert!(l.get("rnea").is_none(), "rnea needs a");
+    assert!(lines[3]["error"].as_str().unwrap().contains("need \"v\""));
+    assert!(
+        lines[4]["error"]
+            .as_str()
+            .unwrap()
+            .contains("v: expected length 2, got 1")
+    );
+}
+
+#[test]
+fn dynamics_reports_text_and_json() {
+    let o = run(&[
+        "dynamics",
+        "builtin:rp-line",
+        "--q",
+        "0.3,1.0",
+        "--v",
+        "0.7,-0.4",
+        "--tau",
+        "1,2",
+        "--param",
+        "m2=3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    for needle in [
+        "B(q), inertia matrix",
+        "C(q, q̇), Coriolis matrix",
+        "g(q), gravity",
+        "q̈ = B⁻¹",
+        "kinetic energy",
+        "potential energy",
+    ] {
+        assert!(s.contains(needle), "missing '{needle}' in\n{s}");
+    }
+    // m2 = 3: b22 = 3
+    assert!(s.contains("3.000000 ]"), "{s}");
+    let o = run(&[
+        "dynamics",
+        &repo("examples/urdf/ur5_robot.urdf"),
+        "--q=0.1,-0.5,0.8,0,0.3,0",
+        "--a=0,0,0,0,0,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    // at rest with zero acceleration, τ is gravity
+    let (tau, g) = (numbers(&v["rnea"]), numbers(&v["gravity"]));
+    assert_eq!(tau.len(), 6);
+    assert!(tau.iter().zip(&g).all(|(a, b)| (a - b).abs() < 1e-12));
+    assert!(g.iter().any(|x| x.abs() > 1.0), "gravity acts on the UR5");
+    assert_eq!(v["crba"].as_array().unwrap().len(), 6);
+}
+
+#[test]
+fn dynamics_bad_input_exits_2() {
+    let o = run(&["dynamics", "builtin:ur5", "--q", "0.1,0.2"]);
+    assert_input_error(&o, "q: expected length 6, got 2");
+    let o = run(&["dynamics", "builtin:ur5", "--q", "0,0,0,0,0,NaN"]);
+    assert_input_error(&o, "not finite");
+    let o = run(&[
+        "dynamics",
+        "builtin:rp-line",
+        "--q",
+        "0,1",
+        "--v",
+        "0,0",
+        "--tau",
+        "1",
+    ]);
+    assert_input_error(&o, "tau: expected length 2, got 1");
+    let o = run(&[
+        "dynamics",
+        "builtin:rp-line",
+        "--q",
+        "0,1",
+        "--a",
+        "0,0",
+        "--tau",
+        "0,0",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "--a and --tau exclude each other");
+    // a massless moving chain: B is singular, the error names the joint and the link
+    let urdf = r#"<robot name="massless">
+  <link name="base"/>
+  <link name="arm"><inertial><mass value="1"/><origin xyz="0.5 0 0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="ghost"/>
+  <joint name="shoulder" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+  <joint name="elbow" type="continuous"><parent link="arm"/><child link="ghost"/>
+    <origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint>
+</robot>"#;
+    let f = temp_file("massless.urdf", urdf);
+    let o = run(&["dynamics", &f, "--q", "0.1,0.2"]);
+    assert_input_error(&o, "joint 'elbow'");
+    assert!(
+        stderr(&o).contains("ghost") && stderr(&o).contains("singular"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run_stdin(
+        &["eval", &f, "--states", "-"],
+        "{\"q\": [0.1, 0.2], \"v\": [0, 0], \"tau\": [1, 1], \"frames\": []}\n",
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stdout(&o).contains("ghost"), "{}", stdout(&o));
 }

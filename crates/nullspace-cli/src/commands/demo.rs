@@ -4,6 +4,11 @@
 //! Jacobians J1 (end-effector position) and J2 (height of the end-point of link 2) at a few
 //! configurations, in absolute angles q and relative angles θ side by side, checked against
 //! the exam's closed forms.
+//!
+//! Exercise 2 (RP robot on a horizontal plane, `builtin:rp-line`): the inertia matrix B(q)
+//! (CRBA) and the velocity terms c(q, q̇) (RNEA with q̈ = 0, minus gravity; also C q̇ with the
+//! Christoffel Coriolis matrix) next to the exam's closed forms
+//! `B = diag(I1 + I2 + m2 (q2 − d)², m2)`, `c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)`.
 
 use crate::format::{matrix_rows, num, tuple};
 use crate::{Failure, Outcome, emit};
@@ -95,7 +100,8 @@ impl Robot {
 }
 
 pub fn run(_args: Args) -> Outcome {
-    let report = exercise1().map_err(Failure::input)?;
+    let mut report = exercise1().map_err(Failure::input)?;
+    report.push_str(&exercise2().map_err(Failure::input)?);
     emit(&report)
 }
 
@@ -204,6 +210,76 @@ fn exercise1() -> anyhow::Result<String> {
     let _ = writeln!(
         s,
         "\n  every computed value agrees with the exam's closed forms to {worst:.1e}"
+    );
+    Ok(s)
+}
+
+/// Exercise 2: B(q) and c(q, q̇) of the RP robot against the exam's closed forms.
+fn exercise2() -> anyhow::Result<String> {
+    use nullspace::dynamics;
+    let model = builtin::load("rp-line")?;
+    let mut data = Data::new(&model);
+    let p = |name: &str| model.parameters().get(name).copied().unwrap_or(f64::NAN);
+    let (i1, i2, m2, d) = (p("I1"), p("I2"), p("m2"), p("d"));
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nExercise 2: RP robot on a horizontal plane (builtin:rp-line)"
+    );
+    let _ = writeln!(
+        s,
+        "  q1 = angle of link 1, q2 = end-effector distance along link 2; I1 = {i1}, I2 = {i2} kg m², m2 = {m2} kg, d = {d} m"
+    );
+    let _ = writeln!(
+        s,
+        "  exam: B = diag(I1 + I2 + m2 (q2 − d)², m2), c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)"
+    );
+    let states: [([f64; 2], [f64; 2]); 3] = [
+        ([0.0, 0.8], [-1.2, 0.0]),
+        ([PI / 6.0, 1.0], [0.7, -0.4]),
+        ([-0.9, 1.5], [1.5, 2.0]),
+    ];
+    let mut worst: f64 = 0.0;
+    for (q, v) in states {
+        let b = dynamics::crba(&model, &mut data, &q)?.clone();
+        let g = dynamics::gravity_torque(&model, &mut data, &q)?.to_vec();
+        let n = dynamics::nonlinear_effects(&model, &mut data, &q, &v)?.to_vec();
+        let c: Vec<f64> = n.iter().zip(&g).map(|(n, g)| n - g).collect();
+        let cm = dynamics::coriolis_matrix(&model, &mut data, &q, &v)?;
+        let cv = cm * nalgebra::DVector::from_column_slice(&v);
+        let r = q[1] - d;
+        let b_exam = DMatrix::from_row_slice(2, 2, &[i1 + i2 + m2 * r * r, 0.0, 0.0, m2]);
+        let c_exam = [2.0 * m2 * r * v[0] * v[1], -m2 * r * v[0] * v[0]];
+        let db = (&b - &b_exam).amax();
+        let dc = (0..2)
+            .map(|k| (c[k] - c_exam[k]).abs().max((cv[k] - c_exam[k]).abs()))
+            .fold(0.0, f64::max);
+        worst = worst.max(db).max(dc);
+        let _ = writeln!(s, "\n  q = {} (rad, m), q̇ = {}", tuple(&q, 4), tuple(&v, 4));
+        let _ = writeln!(s, "    {:<10}{:<28}exam", "", "computed (CRBA)");
+        for (k, (a, e)) in matrix_rows(&b, 10, 5)
+            .iter()
+            .zip(matrix_rows(&b_exam, 10, 5))
+            .enumerate()
+        {
+            let _ = writeln!(s, "    {:<10}{a:<28}{e}", if k == 0 { "B" } else { "" });
+        }
+        let _ = writeln!(
+            s,
+            "    {:<10}{:<28}{}",
+            "c",
+            tuple(&c, 5),
+            tuple(&c_exam, 5)
+        );
+        let _ = writeln!(
+            s,
+            "    gravity g = {} (horizontal plane); max |difference| B {db:.1e}, c (RNEA and C q̇) {dc:.1e}",
+            tuple(&g, 5)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n  B and c agree with the exam's closed forms to {worst:.1e}"
     );
     Ok(s)
 }

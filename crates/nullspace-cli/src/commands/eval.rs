@@ -1,10 +1,11 @@
 //! `nullspace eval MODEL --states FILE`: JSON Lines in, JSON Lines out, one output line per
 //! (non-blank) input line, in order.
 //!
-//! Input line: `{"q": [nq], "v": [nv] (optional), "frames": ["name", …] (optional; default:
-//! every frame)}`.
+//! Input line: `{"q": [nq], "v": [nv] (optional), "a": [nv] (optional), "tau": [nv]
+//! (optional), "frames": ["name", …] (optional; default: every frame)}`. `a` and `tau` need
+//! `v` (give zeros for a state at rest).
 //!
-//! Output line: `{"frames": {"NAME": {…}}}` with, per frame:
+//! Output line: `{"frames": {"NAME": {…}}, …}` with, per frame:
 //!
 //! | field | meaning |
 //! |---|---|
@@ -15,8 +16,28 @@
 //! | `jacobian_local` | 6×nv, LOCAL (frame axes) |
 //! | `jdot_v` | J̇q̇ (6, LOCAL_WORLD_ALIGNED, classical acceleration at q̈ = 0), when `v` is given |
 //!
+//! When the line has `v`, `a` or `tau`, the dynamics (see `nullspace::dynamics`; all in the
+//! generalized coordinates q, gravity of the model) are added at the top level:
+//!
+//! | field | when | meaning |
+//! |---|---|---|
+//! | `crba` | always | inertia matrix B(q), full symmetric nv×nv, rows (armature included) |
+//! | `gravity` | always | generalized gravity g(q), nv |
+//! | `minverse` | always | B(q)⁻¹, full symmetric nv×nv, rows |
+//! | `potential_energy` | always | U(q) = −Σ m gᵀ c, J |
+//! | `nle` | `v` | nonlinear effects n = c(q, q̇) + g(q), nv |
+//! | `coriolis_matrix` | `v` | C(q, q̇) from the Christoffel symbols (C q̇ = c, Ḃ − 2C skew), rows |
+//! | `kinetic_energy` | `v` | T = ½ q̇ᵀ B q̇, J |
+//! | `friction` | `v` | viscous friction τ_f = Tᵀ(d ⊙ θ̇) (URDF damping), NOT included in `rnea`/`aba` |
+//! | `rnea` | `v`, `a` | inverse dynamics τ = B q̈ + c + g, nv |
+//! | `aba` | `v`, `tau` | forward dynamics q̈ = B⁻¹(τ − c − g), nv |
+//!
+//! A model whose inertia matrix is singular (a moving body with no mass) makes such a line
+//! an error naming the joint and its links.
+//!
 //! A bad line gives `{"error": "line N: …"}` and processing goes on; the exit code is then 2.
 
+use crate::commands::dynamics::Report;
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome};
 use anyhow::anyhow;
@@ -116,12 +137,21 @@ fn eval_line(
         .as_object()
         .ok_or_else(|| anyhow!("expected a JSON object like {{\"q\": [...]}}"))?;
     for key in obj.keys() {
-        if !["q", "v", "frames"].contains(&key.as_str()) {
-            return Err(anyhow!("unknown key \"{key}\" (known: q, v, frames)"));
+        if !["q", "v", "a", "tau", "frames"].contains(&key.as_str()) {
+            return Err(anyhow!(
+                "unknown key \"{key}\" (known: q, v, a, tau, frames)"
+            ));
         }
     }
     let q = numbers(obj.get("q").ok_or_else(|| anyhow!("missing \"q\""))?, "q")?;
     let v = obj.get("v").map(|v| numbers(v, "v")).transpose()?;
+    let a = obj.get("a").map(|v| numbers(v, "a")).transpose()?;
+    let tau = obj.get("tau").map(|v| numbers(v, "tau")).transpose()?;
+    if v.is_none() && (a.is_some() || tau.is_some()) {
+        return Err(anyhow!(
+            "\"a\" and \"tau\" need \"v\" (give zeros for a state at rest)"
+        ));
+    }
     let frames: Vec<FrameId> = match obj.get("frames") {
         None => all_frames.to_vec(),
         Some(f) => {
@@ -164,6 +194,18 @@ fn eval_line(
         }
         out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
     }
+    let mut result = Map::new();
+    if v.is_some() {
+        Report::compute(
+            model,
+            &mut ws.data,
+            &q,
+            v.as_deref(),
+            a.as_deref(),
+            tau.as_deref(),
+        )?
+        .json_fields(&mut result);
+    }
     if let Some(v) = v {
         kinematics::compute_velocities_and_drift(model, &mut ws.data, &q, &v)?;
         for &f in &frames {
@@ -176,5 +218,8 @@ fn eval_line(
             }
         }
     }
-    Ok(json!({ "frames": out }))
+    let mut line = Map::new();
+    line.insert("frames".into(), Value::Object(out));
+    line.append(&mut result);
+    Ok(Value::Object(line))
 }

@@ -3,5 +3,6 @@
 pub mod bench;
 pub mod convert;
 pub mod demo;
+pub mod dynamics;
 pub mod eval;
 pub mod info;

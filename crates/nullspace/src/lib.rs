@@ -36,6 +36,9 @@
 //!   with `θ = T q + θ0` ([`model::CoordinateMap`]). By default q = θ. Jacobians are
 //!   returned in q: `J_q = J_θ T`.
 //! * **Gravity** defaults to (0, 0, −9.81) m/s² in world axes.
+//! * **Dynamics** ([`dynamics`]): `B(q) q̈ + C(q, q̇) q̇ + g(q) = τ` in q, with
+//!   `B_q = Tᵀ B_θ T`, `τ_q = Tᵀ τ_θ`; C from the Christoffel symbols of B; armature in B,
+//!   viscous friction a separate term ([`dynamics::friction_torque`]), as in Pinocchio.
 //! * **Sign of λ** (constraint issue): `B q̈ + c = u + Aᵀ λ`.
 
 pub mod builtin;

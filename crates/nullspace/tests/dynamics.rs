@@ -401,4 +401,13 @@ fn bad_inputs_are_errors() {
         dynamics::rnea(&model, &mut data, &q, &[1e200; 6], &q),
         Err(Error::InvalidArgument { .. })
     ));
+    // overflow is reported, never a silent NaN or ∞: b11 = I1 + I2 + m2 (q2 − d)² overflows
+    let rp = builtin::load("rp-line").unwrap();
+    let mut data = Data::new(&rp);
+    let far = [0.1, 1e200];
+    assert!(dynamics::crba(&rp, &mut data, &far).is_err());
+    assert!(dynamics::minverse(&rp, &mut data, &far).is_err());
+    assert!(dynamics::coriolis_matrix(&rp, &mut data, &far, &[1.0, 1.0]).is_err());
+    assert!(dynamics::kinetic_energy(&rp, &mut data, &far, &[1.0, 1.0]).is_err());
+    assert!(dynamics::crba(&rp, &mut data, &[0.1, 1.0]).is_ok());
 }

@@ -91,6 +91,7 @@ fn solve_with_cholesky(
     super::rnea::rnea_theta(model, data, true, false);
     let ws = &mut data.dynamics;
     map_force(model, &ws.tau_theta, &mut ws.nle);
+    ws.composite.copy_from_slice(&ws.inertia);
     super::crba::mass_matrix_q(model, ws);
     factor_mass_matrix(model, ws)?;
     for ((x, t), n) in ws.ddq.iter_mut().zip(tau).zip(&ws.nle) {

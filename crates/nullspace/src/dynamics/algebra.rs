@@ -179,22 +179,32 @@ impl Default for WorldInertia {
 }
 
 impl WorldInertia {
-    /// The inertia of a body placed at `world_from_body`.
+    /// The inertia of a body placed at `world_from_body`:
+    /// `I_o = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`, `h = m c`, `c = R com + p`; the symmetric
+    /// product is formed from its six distinct entries.
     #[inline(always)]
     pub fn placed(inertia: &SpatialInertia, world_from_body: &Transform) -> Self {
-        let r = &world_from_body.rotation;
+        let rot = &world_from_body.rotation;
         let c = world_from_body.transform_point(&inertia.com);
-        let ic = mul_mm(&mul_mm(r, &inertia.inertia_com), &r.transpose());
         let m = inertia.mass;
-        let cc = c.dot(&c);
-        let mut io = ic;
-        for i in 0..3 {
-            for j in 0..3 {
-                let d = if i == j { cc } else { 0.0 };
-                io[(i, j)] += m * (d - c[i] * c[j]);
-            }
+        // A = R I_c, then (A Rᵀ)_ij = Σ_k A_ik R_jk (row i of A with row j of R)
+        let a = mul_mm(rot, &inertia.inertia_com);
+        let row = |x: &Matrix3<f64>, i: usize| Vector3::new(x[(i, 0)], x[(i, 1)], x[(i, 2)]);
+        let (a0, a1, a2) = (row(&a, 0), row(&a, 1), row(&a, 2));
+        let (r0, r1, r2) = (row(rot, 0), row(rot, 1), row(rot, 2));
+        let h = c * m;
+        let cc = c.dot(&c) * m;
+        let xx = a0.dot(&r0) + cc - h.x * c.x;
+        let yy = a1.dot(&r1) + cc - h.y * c.y;
+        let zz = a2.dot(&r2) + cc - h.z * c.z;
+        let xy = a0.dot(&r1) - h.x * c.y;
+        let xz = a0.dot(&r2) - h.x * c.z;
+        let yz = a1.dot(&r2) - h.y * c.z;
+        WorldInertia {
+            m,
+            h,
+            io: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
         }
-        WorldInertia { m, h: c * m, io }
     }
 
     /// `I · x`, the momentum of motion `x`.

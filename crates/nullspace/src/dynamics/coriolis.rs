@@ -28,7 +28,7 @@
 //! In generalized coordinates `C_q = Tᵀ C_θ T` (T constant). Armature adds nothing.
 
 use super::algebra::{Motion, force_cross_bar_matrix, mat6_apply, motion_cross_matrix};
-use super::{Workspace, congruence, map_rate, prepare};
+use super::{Workspace, check_output, congruence, map_rate, prepare};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -118,5 +118,6 @@ pub fn coriolis_matrix<'a>(
         } = ws;
         congruence(model, m_theta, m_tmp, coriolis);
     }
+    check_output("coriolis_matrix", ws.coriolis.as_slice())?;
     Ok(&ws.coriolis)
 }

@@ -10,7 +10,8 @@
 //! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
 //! coordinates `B_q = Tᵀ B_θ T`.
 
-use super::{Workspace, congruence, prepare};
+use super::algebra::WorldInertia;
+use super::{Workspace, check_output, congruence, prepare};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -29,13 +30,25 @@ use nalgebra::DMatrix;
 /// assert!((b[(1, 1)] - 2.0).abs() < 1e-12 && b[(0, 1)].abs() < 1e-12);
 /// ```
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
-    prepare(model, data, q, true)?;
+    prepare(model, data, q, false)?;
+    fill_composite(model, data);
     let ws = &mut data.dynamics;
     mass_matrix_q(model, ws);
+    check_output("crba", ws.mass_matrix.as_slice())?;
     Ok(&ws.mass_matrix)
 }
 
-/// `B_q` into `mass_matrix` after [`prepare`]: directly with the identity map, else
+/// The world inertias straight into `composite` (what [`crba_theta`] starts from), after
+/// [`prepare`] without inertias.
+#[inline]
+pub(super) fn fill_composite(model: &Model, data: &mut Data) {
+    let ws = &mut data.dynamics;
+    for b in 1..model.n_bodies() {
+        ws.composite[b] = WorldInertia::placed(&model.bodies[b].inertia, &data.world_from_body[b]);
+    }
+}
+
+/// `B_q` into `mass_matrix` after [`prepare`] and [`fill_composite`]: directly with the identity map, else
 /// `Tᵀ B_θ T`.
 #[inline]
 pub(super) fn mass_matrix_q(model: &Model, ws: &mut Workspace) {
@@ -53,38 +66,48 @@ pub(super) fn mass_matrix_q(model: &Model, ws: &mut Workspace) {
     }
 }
 
-/// CRBA in θ after [`prepare`]; writes `mass_matrix` (identity map) or `m_theta`.
+/// CRBA in θ after [`prepare`] and [`fill_composite`]; writes `mass_matrix` (identity map) or
+/// `m_theta`. As Pinocchio does, the entries of joint `i` with its subtree are one contiguous
+/// product, `B_ki = F_kᵀ S_i` for `k` in subtree(i) (`F_k = I^c_k S_k`, `u` holds them):
+/// column `i` from row `i` down, then mirrored.
 #[inline]
 pub(super) fn crba_theta(model: &Model, ws: &mut Workspace, into_result: bool) {
     let Workspace {
-        inertia,
         composite,
         s,
+        u: ag,
         mass_matrix,
         m_theta,
+        subtree_end,
         ..
     } = ws;
     let out = if into_result { mass_matrix } else { m_theta };
     let n = model.n_joints();
     let nb = model.n_bodies();
-    composite[1..nb].copy_from_slice(&inertia[1..nb]);
     let data = out.as_mut_slice();
-    data.iter_mut().for_each(|x| *x = 0.0);
     for b in (1..nb).rev() {
         let i = b - 1;
         let joint = &model.joints[i];
         let ic = composite[b];
-        let f = ic.apply(&s[b]);
-        data[i * n + i] = s[b].dot(&f) + joint.armature;
-        let mut j = joint.parent;
-        while j > 0 {
-            let x = s[j].dot(&f);
-            data[i * n + (j - 1)] = x;
-            data[(j - 1) * n + i] = x;
-            j = model.joints[j - 1].parent;
+        let sb = s[b];
+        let f = ic.apply(&sb);
+        ag[b] = f;
+        let end = subtree_end[b];
+        let col = &mut data[i * n..(i + 1) * n];
+        // rows i..end−1 are joints b..end−1, i.e. bodies b..end
+        for (dst, fk) in col[i..end - 1].iter_mut().zip(&ag[b..end]) {
+            *dst = sb.dot(fk);
         }
+        col[i] += joint.armature;
+        col[end - 1..].iter_mut().for_each(|x| *x = 0.0);
         if joint.parent > 0 {
             composite[joint.parent].add_assign(&ic);
+        }
+    }
+    // the upper triangle from the lower
+    for c in 0..n {
+        for r in c + 1..n {
+            data[r * n + c] = data[c * n + r];
         }
     }
 }

@@ -8,7 +8,7 @@
 //! With `τ` applied, `d(T + U)/dt = q̇ᵀ (τ − τ_f)` along the motion of
 //! [`super::forward_dynamics_with_friction`].
 
-use super::{map_rate, prepare};
+use super::{check_output, map_rate, prepare};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -41,6 +41,7 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
         ws.v[b] = vb;
         t += vb.dot(&ws.inertia[b].apply(&vb)) + joint.armature * w * w;
     }
+    check_output("kinetic_energy", &[t])?;
     Ok(0.5 * t)
 }
 
@@ -49,10 +50,12 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
     prepare(model, data, q, false)?;
     let g = model.gravity;
-    Ok(-(1..model.n_bodies())
+    let u = -(1..model.n_bodies())
         .map(|b| {
             let i = &model.bodies[b].inertia;
             i.mass * g.dot(&data.world_from_body[b].transform_point(&i.com))
         })
-        .sum::<f64>())
+        .sum::<f64>();
+    check_output("potential_energy", &[u])?;
+    Ok(u)
 }

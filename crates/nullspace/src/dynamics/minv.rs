@@ -18,7 +18,7 @@
 
 use super::aba::{rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
-use super::{Workspace, factor_mass_matrix, pivot_ok, prepare, singular_joint};
+use super::{Workspace, check_output, factor_mass_matrix, pivot_ok, prepare, singular_joint};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -53,6 +53,7 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
             }
         }
     } else {
+        ws.composite.copy_from_slice(&ws.inertia);
         super::crba::mass_matrix_q(model, ws);
         factor_mass_matrix(model, ws)?;
         let n = model.nq();
@@ -69,6 +70,7 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
             minverse.column_mut(k).copy_from_slice(q_scratch);
         }
     }
+    check_output("minverse", ws.minverse.as_slice())?;
     Ok(&ws.minverse)
 }
 

@@ -275,6 +275,15 @@ fn is_descendant(model: &Model, mut e: usize, b: usize) -> bool {
 /// every body it moves.
 #[cold]
 fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
+    if !pivot.is_finite() {
+        return Error::InvalidArgument {
+            what: "q".into(),
+            message: format!(
+                "the articulated inertia of joint '{}' is not finite ({pivot}): the inputs are too large",
+                model.joints[b - 1].name
+            ),
+        };
+    }
     let links: Vec<String> = (b..subtree_end(model, b))
         .flat_map(|k| model.bodies[k].links.iter().cloned())
         .collect();

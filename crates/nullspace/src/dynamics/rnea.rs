@@ -74,6 +74,7 @@ pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Resul
     gravity_theta(model, data);
     let ws = &mut data.dynamics;
     map_force(model, &ws.tau_theta, &mut ws.gravity);
+    check_output("gravity", &ws.gravity)?;
     Ok(&ws.gravity)
 }
 

@@ -89,10 +89,12 @@ fn solve_with_cholesky(
     prepare(model, data, q, true)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     super::rnea::rnea_theta(model, data, true, false);
+    {
+        let ws = &mut data.dynamics;
+        map_force(model, &ws.tau_theta, &mut ws.nle);
+    }
+    super::crba::mass_matrix_q(model, data);
     let ws = &mut data.dynamics;
-    map_force(model, &ws.tau_theta, &mut ws.nle);
-    ws.composite.copy_from_slice(&ws.inertia);
-    super::crba::mass_matrix_q(model, ws);
     factor_mass_matrix(model, ws)?;
     for ((x, t), n) in ws.ddq.iter_mut().zip(tau).zip(&ws.nle) {
         *x = t - n;

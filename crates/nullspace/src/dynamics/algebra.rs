@@ -216,13 +216,6 @@ impl WorldInertia {
         }
     }
 
-    #[inline(always)]
-    pub fn add_assign(&mut self, other: &WorldInertia) {
-        self.m += other.m;
-        self.h += other.h;
-        self.io += other.io;
-    }
-
     /// The 6×6 matrix.
     #[inline(always)]
     pub fn matrix(&self) -> Matrix6<f64> {

@@ -10,11 +10,13 @@
 //! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
 //! coordinates `B_q = Tᵀ B_θ T`.
 
-use super::algebra::WorldInertia;
-use super::{Workspace, check_output, congruence, prepare};
+use super::{Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
+use crate::error::check_vector;
+use crate::kinematics::fk::forward_kinematics_theta;
 use crate::model::Model;
+use crate::spatial::{SpatialInertia, Transform};
 use nalgebra::DMatrix;
 
 /// The joint-space inertia matrix `B(q)` (symmetric, positive semi-definite, armature
@@ -30,84 +32,183 @@ use nalgebra::DMatrix;
 /// assert!((b[(1, 1)] - 2.0).abs() < 1e-12 && b[(0, 1)].abs() < 1e-12);
 /// ```
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
-    prepare(model, data, q, false)?;
-    fill_composite(model, data);
-    let ws = &mut data.dynamics;
-    mass_matrix_q(model, ws);
-    check_output("crba", ws.mass_matrix.as_slice())?;
+    check_vector("q", q, model.nq())?;
+    model.map_positions(q, &mut data.theta);
+    forward_kinematics_theta(model, data);
+    mass_matrix_q(model, data);
+    let ws = &data.dynamics;
+    // |b_ij| ≤ √(b_ii b_jj): a finite diagonal bounds every entry
+    let n = ws.mass_matrix.nrows();
+    check_output("crba", ws.mass_matrix.as_slice().iter().step_by(n + 1))?;
     Ok(&ws.mass_matrix)
 }
 
-/// The world inertias straight into `composite` (what [`crba_theta`] starts from), after
-/// [`prepare`] without inertias.
-#[inline]
-pub(super) fn fill_composite(model: &Model, data: &mut Data) {
-    let ws = &mut data.dynamics;
-    for b in 1..model.n_bodies() {
-        ws.composite[b] = WorldInertia::placed(&model.bodies[b].inertia, &data.world_from_body[b]);
-    }
-}
-
-/// `B_q` into `mass_matrix` after [`prepare`] and [`fill_composite`]: directly with the identity map, else
+/// `B_q` into `mass_matrix` after forward kinematics: directly with the identity map, else
 /// `Tᵀ B_θ T`.
 #[inline]
-pub(super) fn mass_matrix_q(model: &Model, ws: &mut Workspace) {
+pub(super) fn mass_matrix_q(model: &Model, data: &mut Data) {
     if model.coordinates.identity {
-        crba_theta(model, ws, true);
+        crba_theta(model, data, true);
     } else {
-        crba_theta(model, ws, false);
+        crba_theta(model, data, false);
         let Workspace {
             m_theta,
             m_tmp,
             mass_matrix,
             ..
-        } = ws;
+        } = &mut data.dynamics;
         congruence(model, m_theta, m_tmp, mass_matrix);
     }
 }
 
-/// CRBA in θ after [`prepare`] and [`fill_composite`]; writes `mass_matrix` (identity map) or
-/// `m_theta`. As Pinocchio does, the entries of joint `i` with its subtree are one contiguous
-/// product, `B_ki = F_kᵀ S_i` for `k` in subtree(i) (`F_k = I^c_k S_k`, `u` holds them):
-/// column `i` from row `i` down, then mirrored.
+/// CRBA in θ after forward kinematics; writes `mass_matrix` (identity map) or `m_theta`.
+///
+/// One backward pass, in scalars (`[m, h, I_o]` packed in ten numbers): each body's world
+/// inertia and joint axis are formed where they are used,
+/// `I^c_b = I_b + (the children's sum, accumulated in `composite10`)`. As Pinocchio does,
+/// the entries of joint `i` with its subtree are one contiguous product, `B_ki = F_kᵀ S_i`
+/// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `u`): column `i` from row `i` down,
+/// then mirrored.
 #[inline]
-pub(super) fn crba_theta(model: &Model, ws: &mut Workspace, into_result: bool) {
+pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
     let Workspace {
-        composite,
-        s,
-        u: ag,
+        composite10: composite,
+        ag6: ag,
+        body10,
         mass_matrix,
         m_theta,
         subtree_end,
+        last_child,
         ..
-    } = ws;
+    } = &mut data.dynamics;
     let out = if into_result { mass_matrix } else { m_theta };
     let n = model.n_joints();
     let nb = model.n_bodies();
-    let data = out.as_mut_slice();
+    let dst = out.as_mut_slice();
     for b in (1..nb).rev() {
         let i = b - 1;
         let joint = &model.joints[i];
-        let ic = composite[b];
-        let sb = s[b];
-        let f = ic.apply(&sb);
+        let placement = &data.world_from_body[b];
+        let mut ic = placed10(&body10[b], placement);
+        if subtree_end[b] > b + 1 {
+            // the children's sum (a leaf has none)
+            for (x, y) in ic.iter_mut().zip(&composite[b]) {
+                *x += y;
+            }
+        }
+        let a = &data.joint_axis_world[b];
+        let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = ic;
+        let (ax, ay, az) = (a.x, a.y, a.z);
+        let (sl, sa) = if joint.kind.is_rotational() {
+            let p = &placement.translation;
+            (
+                [
+                    p.y * az - p.z * ay,
+                    p.z * ax - p.x * az,
+                    p.x * ay - p.y * ax,
+                ],
+                [ax, ay, az],
+            )
+        } else {
+            ([ax, ay, az], [0.0; 3])
+        };
+        // F = I S: lin = m s_l − h × s_a, ang = h × s_l + I_o s_a
+        let f = [
+            m * sl[0] - (hy * sa[2] - hz * sa[1]),
+            m * sl[1] - (hz * sa[0] - hx * sa[2]),
+            m * sl[2] - (hx * sa[1] - hy * sa[0]),
+            (hy * sl[2] - hz * sl[1]) + oxx * sa[0] + oxy * sa[1] + oxz * sa[2],
+            (hz * sl[0] - hx * sl[2]) + oxy * sa[0] + oyy * sa[1] + oyz * sa[2],
+            (hx * sl[1] - hy * sl[0]) + oxz * sa[0] + oyz * sa[1] + ozz * sa[2],
+        ];
         ag[b] = f;
+        let s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
         let end = subtree_end[b];
-        let col = &mut data[i * n..(i + 1) * n];
+        let col = &mut dst[i * n..(i + 1) * n];
         // rows i..end−1 are joints b..end−1, i.e. bodies b..end
-        for (dst, fk) in col[i..end - 1].iter_mut().zip(&ag[b..end]) {
-            *dst = sb.dot(fk);
+        for (x, fk) in col[i..end - 1].iter_mut().zip(&ag[b..end]) {
+            *x = s6[0] * fk[0]
+                + s6[1] * fk[1]
+                + s6[2] * fk[2]
+                + s6[3] * fk[3]
+                + s6[4] * fk[4]
+                + s6[5] * fk[5];
         }
         col[i] += joint.armature;
         col[end - 1..].iter_mut().for_each(|x| *x = 0.0);
-        if joint.parent > 0 {
-            composite[joint.parent].add_assign(&ic);
+        let p = joint.parent;
+        if p > 0 {
+            // the first child seen (the last in depth-first order) starts the sum
+            if last_child[b] {
+                composite[p] = ic;
+            } else {
+                for (x, y) in composite[p].iter_mut().zip(&ic) {
+                    *x += y;
+                }
+            }
         }
     }
     // the upper triangle from the lower
     for c in 0..n {
         for r in c + 1..n {
-            data[r * n + c] = data[c * n + r];
+            dst[r * n + c] = dst[c * n + r];
         }
     }
+}
+
+/// A body's constants `[m, com (3), I_c: xx, yy, zz, xy, xz, yz]`.
+pub(super) fn body10(i: &SpatialInertia) -> [f64; 10] {
+    let ic = &i.inertia_com;
+    [
+        i.mass,
+        i.com.x,
+        i.com.y,
+        i.com.z,
+        ic[(0, 0)],
+        ic[(1, 1)],
+        ic[(2, 2)],
+        ic[(0, 1)],
+        ic[(0, 2)],
+        ic[(1, 2)],
+    ]
+}
+
+/// [`WorldInertia::placed`] in scalars: `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` with
+/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`.
+#[inline(always)]
+fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
+    let r: [[f64; 3]; 3] = x.rotation.into(); // r[col][row]
+    let p = &x.translation;
+    let c = [
+        r[0][0] * lx + r[1][0] * ly + r[2][0] * lz + p.x,
+        r[0][1] * lx + r[1][1] * ly + r[2][1] * lz + p.y,
+        r[0][2] * lx + r[1][2] * ly + r[2][2] * lz + p.z,
+    ];
+    // A = R I_c, row i: a_i = (R_i0, R_i1, R_i2) · I_c
+    let row = |i: usize| {
+        let (r0, r1, r2) = (r[0][i], r[1][i], r[2][i]);
+        [
+            r0 * ixx + r1 * ixy + r2 * ixz,
+            r0 * ixy + r1 * iyy + r2 * iyz,
+            r0 * ixz + r1 * iyz + r2 * izz,
+        ]
+    };
+    let (a0, a1, a2) = (row(0), row(1), row(2));
+    // (A Rᵀ)_ij = a_i · (row j of R)
+    let e = |a: &[f64; 3], j: usize| a[0] * r[0][j] + a[1] * r[1][j] + a[2] * r[2][j];
+    let h = [m * c[0], m * c[1], m * c[2]];
+    let cc = h[0] * c[0] + h[1] * c[1] + h[2] * c[2];
+    [
+        m,
+        h[0],
+        h[1],
+        h[2],
+        e(&a0, 0) + cc - h[0] * c[0],
+        e(&a1, 1) + cc - h[1] * c[1],
+        e(&a2, 2) + cc - h[2] * c[2],
+        e(&a0, 1) - h[0] * c[1],
+        e(&a0, 2) - h[0] * c[2],
+        e(&a1, 2) - h[1] * c[2],
+    ]
 }

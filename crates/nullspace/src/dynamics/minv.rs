@@ -41,8 +41,8 @@ use nalgebra::DMatrix;
 /// ```
 pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     prepare(model, data, q, true)?;
-    let ws = &mut data.dynamics;
     if model.coordinates.identity {
+        let ws = &mut data.dynamics;
         minv_theta(model, ws)?;
         let m = &mut ws.minverse;
         let n = m.nrows();
@@ -53,8 +53,8 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
             }
         }
     } else {
-        ws.composite.copy_from_slice(&ws.inertia);
-        super::crba::mass_matrix_q(model, ws);
+        super::crba::mass_matrix_q(model, data);
+        let ws = &mut data.dynamics;
         factor_mass_matrix(model, ws)?;
         let n = model.nq();
         let Workspace {
@@ -70,6 +70,7 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
             minverse.column_mut(k).copy_from_slice(q_scratch);
         }
     }
+    let ws = &data.dynamics;
     check_output("minverse", ws.minverse.as_slice())?;
     Ok(&ws.minverse)
 }

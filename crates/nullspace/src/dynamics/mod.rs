@@ -69,8 +69,6 @@ use nalgebra::{DMatrix, Matrix6};
 pub(crate) struct Workspace {
     /// World inertia of every body (index 0 unused).
     pub inertia: Vec<WorldInertia>,
-    /// Composite inertia of every subtree.
-    pub composite: Vec<WorldInertia>,
     /// Motion subspace (joint axis) of every body, world.
     pub s: Vec<Motion>,
     /// Spatial velocity / acceleration of every body, force on every body.
@@ -108,8 +106,14 @@ pub(crate) struct Workspace {
     pub m_theta: DMatrix<f64>,
     pub m_tmp: DMatrix<f64>,
     pub chol: DMatrix<f64>,
+    /// CRBA: per body `[m, com, I_c]` (constants), composite `[m, h, I_o]`, `F = I^c S`.
+    pub body10: Vec<[f64; 10]>,
+    pub composite10: Vec<[f64; 10]>,
+    pub ag6: Vec<[f64; 6]>,
     /// One past the last body of the subtree of every body (bodies are depth-first).
     pub subtree_end: Vec<usize>,
+    /// True for the last child of its parent in depth-first order.
+    pub last_child: Vec<bool>,
 }
 
 impl Workspace {
@@ -119,7 +123,6 @@ impl Workspace {
         let nq = model.nq();
         Workspace {
             inertia: vec![WorldInertia::default(); nb],
-            composite: vec![WorldInertia::default(); nb],
             s: vec![Motion::zero(); nb],
             v: vec![Motion::zero(); nb],
             a: vec![Motion::zero(); nb],
@@ -147,8 +150,18 @@ impl Workspace {
             m_theta: DMatrix::zeros(nt, nt),
             m_tmp: DMatrix::zeros(nt, nq),
             chol: DMatrix::zeros(nq, nq),
+            body10: model
+                .bodies
+                .iter()
+                .map(|b| crba::body10(&b.inertia))
+                .collect(),
+            composite10: vec![[0.0; 10]; nb],
+            ag6: vec![[0.0; 6]; nb],
             subtree_end: (0..nb)
                 .map(|b| if b == 0 { nb } else { subtree_end(model, b) })
+                .collect(),
+            last_child: (0..nb)
+                .map(|b| b > 0 && ((b + 1)..nb).all(|k| model.parent(k) != model.parent(b)))
                 .collect(),
         }
     }
@@ -433,14 +446,13 @@ fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
 /// Fails when a result is not finite (overflow): numerical trouble is reported, never a
 /// silent NaN.
 #[inline]
-fn check_output(what: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|x| !x.is_finite()) {
+fn check_output<'a>(what: &str, values: impl IntoIterator<Item = &'a f64>) -> Result<()> {
+    match values.into_iter().enumerate().find(|(_, x)| !x.is_finite()) {
         None => Ok(()),
-        Some(index) => Err(Error::InvalidArgument {
+        Some((index, value)) => Err(Error::InvalidArgument {
             what: what.to_string(),
             message: format!(
-                "the result is not finite at index {index} ({}): the inputs are too large",
-                values[index]
+                "the result is not finite at index {index} ({value}): the inputs are too large"
             ),
         }),
     }

@@ -18,6 +18,22 @@ use crate::spatial::transform::{mul_mm, mul_mv};
 use crate::spatial::{SpatialInertia, Transform};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
+/// `a b + c`, fused when the target has FMA (a `-C target-cpu=native` build), else plain.
+#[inline(always)]
+pub(crate) fn fma(a: f64, b: f64, c: f64) -> f64 {
+    if cfg!(target_feature = "fma") {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// `a · b` for 3-vectors as arrays, with [`fma`].
+#[inline(always)]
+pub(crate) fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    fma(a[0], b[0], fma(a[1], b[1], a[2] * b[2]))
+}
+
 /// A spatial motion (velocity or acceleration), world convention.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Motion {

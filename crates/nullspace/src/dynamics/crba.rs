@@ -10,6 +10,7 @@
 //! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
 //! coordinates `B_q = Tᵀ B_θ T`.
 
+use super::algebra::{dot3, fma};
 use super::{Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
@@ -114,12 +115,12 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
         };
         // F = I S: lin = m s_l − h × s_a, ang = h × s_l + I_o s_a
         let f = [
-            m * sl[0] - (hy * sa[2] - hz * sa[1]),
-            m * sl[1] - (hz * sa[0] - hx * sa[2]),
-            m * sl[2] - (hx * sa[1] - hy * sa[0]),
-            (hy * sl[2] - hz * sl[1]) + oxx * sa[0] + oxy * sa[1] + oxz * sa[2],
-            (hz * sl[0] - hx * sl[2]) + oxy * sa[0] + oyy * sa[1] + oyz * sa[2],
-            (hx * sl[1] - hy * sl[0]) + oxz * sa[0] + oyz * sa[1] + ozz * sa[2],
+            fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
+            fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
+            fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
+            fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
+            fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
+            fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
         ];
         ag[b] = f;
         let s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
@@ -127,12 +128,19 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
         let col = &mut dst[i * n..(i + 1) * n];
         // rows i..end−1 are joints b..end−1, i.e. bodies b..end
         for (x, fk) in col[i..end - 1].iter_mut().zip(&ag[b..end]) {
-            *x = s6[0] * fk[0]
-                + s6[1] * fk[1]
-                + s6[2] * fk[2]
-                + s6[3] * fk[3]
-                + s6[4] * fk[4]
-                + s6[5] * fk[5];
+            *x = fma(
+                s6[0],
+                fk[0],
+                fma(
+                    s6[1],
+                    fk[1],
+                    fma(
+                        s6[2],
+                        fk[2],
+                        fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
+                    ),
+                ),
+            );
         }
         col[i] += joint.armature;
         col[end - 1..].iter_mut().for_each(|x| *x = 0.0);
@@ -180,25 +188,26 @@ fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
     let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
     let r: [[f64; 3]; 3] = x.rotation.into(); // r[col][row]
     let p = &x.translation;
+    let l = [lx, ly, lz];
     let c = [
-        r[0][0] * lx + r[1][0] * ly + r[2][0] * lz + p.x,
-        r[0][1] * lx + r[1][1] * ly + r[2][1] * lz + p.y,
-        r[0][2] * lx + r[1][2] * ly + r[2][2] * lz + p.z,
+        dot3(&[r[0][0], r[1][0], r[2][0]], &l) + p.x,
+        dot3(&[r[0][1], r[1][1], r[2][1]], &l) + p.y,
+        dot3(&[r[0][2], r[1][2], r[2][2]], &l) + p.z,
     ];
     // A = R I_c, row i: a_i = (R_i0, R_i1, R_i2) · I_c
     let row = |i: usize| {
-        let (r0, r1, r2) = (r[0][i], r[1][i], r[2][i]);
+        let ri = [r[0][i], r[1][i], r[2][i]];
         [
-            r0 * ixx + r1 * ixy + r2 * ixz,
-            r0 * ixy + r1 * iyy + r2 * iyz,
-            r0 * ixz + r1 * iyz + r2 * izz,
+            dot3(&ri, &[ixx, ixy, ixz]),
+            dot3(&ri, &[ixy, iyy, iyz]),
+            dot3(&ri, &[ixz, iyz, izz]),
         ]
     };
     let (a0, a1, a2) = (row(0), row(1), row(2));
     // (A Rᵀ)_ij = a_i · (row j of R)
-    let e = |a: &[f64; 3], j: usize| a[0] * r[0][j] + a[1] * r[1][j] + a[2] * r[2][j];
+    let e = |a: &[f64; 3], j: usize| dot3(a, &[r[0][j], r[1][j], r[2][j]]);
     let h = [m * c[0], m * c[1], m * c[2]];
-    let cc = h[0] * c[0] + h[1] * c[1] + h[2] * c[2];
+    let cc = dot3(&h, &c);
     [
         m,
         h[0],

@@ -532,3 +532,19 @@ fn dynamics_bad_input_exits_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stdout(&o).contains("ghost"), "{}", stdout(&o));
 }
+
+#[test]
+fn demo_exercise_2_matches_the_exam() {
+    let o = run(&["demo"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    let ex2 = &s[s.find("Exercise 2").expect("exercise 2 is printed")..];
+    assert!(ex2.contains("B = diag(I1 + I2 + m2 (q2 − d)², m2)"), "{ex2}");
+    assert_eq!(ex2.matches("computed (CRBA)").count(), 3, "{ex2}");
+    let last = ex2
+        .lines()
+        .rfind(|l| l.contains("B and c agree with the exam's closed forms"))
+        .unwrap();
+    let err: f64 = last.split_whitespace().last().unwrap().parse().unwrap();
+    assert!(err < 1e-12, "{last}");
+}

@@ -539,7 +539,10 @@ fn demo_exercise_2_matches_the_exam() {
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
     let ex2 = &s[s.find("Exercise 2").expect("exercise 2 is printed")..];
-    assert!(ex2.contains("B = diag(I1 + I2 + m2 (q2 − d)², m2)"), "{ex2}");
+    assert!(
+        ex2.contains("B = diag(I1 + I2 + m2 (q2 − d)², m2)"),
+        "{ex2}"
+    );
     assert_eq!(ex2.matches("computed (CRBA)").count(), 3, "{ex2}");
     let last = ex2
         .lines()

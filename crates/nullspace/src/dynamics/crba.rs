@@ -68,8 +68,7 @@ pub(super) fn mass_matrix_q(model: &Model, data: &mut Data) {
 /// inertia and joint axis are formed where they are used,
 /// `I^c_b = I_b + (the children's sum, accumulated in `composite10`)`. As Pinocchio does,
 /// the entries of joint `i` with its subtree are one contiguous product, `B_ki = F_kᵀ S_i`
-/// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `u`): column `i` from row `i` down,
-/// then mirrored.
+/// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written to both triangles.
 #[inline]
 pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
     let Workspace {
@@ -125,10 +124,9 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
         ag[b] = f;
         let s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
         let end = subtree_end[b];
-        let col = &mut dst[i * n..(i + 1) * n];
-        // rows i..end−1 are joints b..end−1, i.e. bodies b..end
-        for (x, fk) in col[i..end - 1].iter_mut().zip(&ag[b..end]) {
-            *x = fma(
+        // rows i..end−1 are joints b..end−1, i.e. bodies b..end; both triangles at once
+        for (r, fk) in (i..).zip(&ag[b..end]) {
+            let x = fma(
                 s6[0],
                 fk[0],
                 fma(
@@ -141,9 +139,14 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
                     ),
                 ),
             );
+            dst[i * n + r] = x;
+            dst[r * n + i] = x;
         }
-        col[i] += joint.armature;
-        col[end - 1..].iter_mut().for_each(|x| *x = 0.0);
+        dst[i * n + i] += joint.armature;
+        for r in end - 1..n {
+            dst[i * n + r] = 0.0;
+            dst[r * n + i] = 0.0;
+        }
         let p = joint.parent;
         if p > 0 {
             // the first child seen (the last in depth-first order) starts the sum
@@ -154,12 +157,6 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
                     *x += y;
                 }
             }
-        }
-    }
-    // the upper triangle from the lower
-    for c in 0..n {
-        for r in c + 1..n {
-            dst[r * n + c] = dst[c * n + r];
         }
     }
 }

@@ -62,6 +62,13 @@ fn temp_file(name: &str, text: &str) -> String {
     path.to_string_lossy().into_owned()
 }
 
+/// The number ending the last line of `s` that contains `needle` (a demo's closing error).
+#[track_caller]
+fn closing_error(s: &str, needle: &str) -> f64 {
+    let last = s.lines().rfind(|l| l.contains(needle)).unwrap();
+    last.split_whitespace().last().unwrap().parse().unwrap()
+}
+
 #[track_caller]
 fn assert_input_error(o: &Output, needle: &str) {
     assert_eq!(o.status.code(), Some(2), "exit code; stderr: {}", stderr(o));
@@ -86,12 +93,7 @@ fn demo_runs_on_embedded_defaults() {
         s.contains("Exercise 1") && s.contains("J1") && s.contains("relative angles"),
         "{s}"
     );
-    let last = s
-        .lines()
-        .rfind(|l| l.contains("agrees with the exam's closed forms"))
-        .unwrap();
-    let err: f64 = last.split_whitespace().last().unwrap().parse().unwrap();
-    assert!(err < 1e-12, "{last}");
+    assert!(closing_error(&s, "agrees with the exam's closed forms") < 1e-12);
 }
 
 #[test]
@@ -544,10 +546,5 @@ fn demo_exercise_2_matches_the_exam() {
         "{ex2}"
     );
     assert_eq!(ex2.matches("computed (CRBA)").count(), 3, "{ex2}");
-    let last = ex2
-        .lines()
-        .rfind(|l| l.contains("B and c agree with the exam's closed forms"))
-        .unwrap();
-    let err: f64 = last.split_whitespace().last().unwrap().parse().unwrap();
-    assert!(err < 1e-12, "{last}");
+    assert!(closing_error(ex2, "B and c agree with the exam's closed forms") < 1e-12);
 }

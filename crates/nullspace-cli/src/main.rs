@@ -31,7 +31,9 @@ enum Command {
     /// Placements, Jacobians and drifts for states read as JSON Lines (the machine
     /// interface).
     Eval(commands::eval::Args),
-    /// Median time per call of the kinematics kernels, in the format of the Pinocchio
+    /// The dynamic model at one state: B, c, C, g, τ (with --a) or q̈ (with --tau), energies.
+    Dynamics(commands::dynamics::Args),
+    /// Median time per call of the kinematics and dynamics kernels, in the format of the Pinocchio
     /// harness (`<model> <dof> <algorithm> <median_ns>`).
     Bench(commands::bench::Args),
     /// Singularity analysis of a scenario's task stack at one configuration, and the
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => commands::demo::run(a),
         Command::Info(a) => commands::info::run(a),
         Command::Eval(a) => commands::eval::run(a),
+        Command::Dynamics(a) => commands::dynamics::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Convert(a) => commands::convert::run(a),
         Command::Analyze(a) => commands::analyze::run(a),

@@ -4,6 +4,7 @@
 
 mod common;
 mod constraints;
+mod dynamics;
 mod identities;
 mod loading;
 mod priority;

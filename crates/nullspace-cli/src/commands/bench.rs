@@ -1,4 +1,4 @@
-//! `nullspace bench MODEL`: the kinematics kernels timed the way the Pinocchio harness
+//! `nullspace bench MODEL`: the kinematics and dynamics kernels timed the way the Pinocchio harness
 //! (`shared/bench/pinocchio`) times them, so that the two print comparable lines:
 //!
 //! `<model> <dof> <algorithm> <median_ns>`
@@ -17,11 +17,22 @@
 //! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
 //! | `priority_2task` | given J1 (3×nv: position rows of the frame's Jacobian), J2 (1×nv: the z row of the position Jacobian of the middle body, "the elbow") and v1, v2: q̇ by the exact task-priority solver (the harness's `tp2_cod_fixed` does this work on random 3×7 and 1×7 matrices) |
 //! | `priority_3task` | the same plus an nv-D joint posture task at the lowest level |
+//! | `rnea` | `dynamics::rnea(q, v, a)` |
+//! | `crba` | `dynamics::crba(q)` — BOTH triangles (Pinocchio's `crba` fills the upper one) |
+//! | `nle` | `dynamics::nonlinear_effects(q, v)` |
+//! | `gravity` | `dynamics::gravity_torque(q)` |
+//! | `aba` | `dynamics::aba(q, v, τ)` |
+//! | `minv` | `dynamics::minverse(q)` — both triangles (the upper one computed, then copied) |
+//! | `coriolis_matrix` | `dynamics::coriolis_matrix(q, v)` (Pinocchio's harness has no such line) |
+//!
+//! The dynamics lines draw, per sample, v and a uniformly in [−1, 1] and τ in [−10, 10], as
+//! the harness does.
 
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
+use nullspace::dynamics;
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::redundancy::{PrioritySettings, PrioritySolver};
 use nullspace::rng::SplitMix64;
@@ -100,6 +111,13 @@ pub fn run(args: Args) -> Outcome {
         "frame_jacobian",
         "priority_2task",
         "priority_3task",
+        "rnea",
+        "crba",
+        "nle",
+        "gravity",
+        "aba",
+        "minv",
+        "coriolis_matrix",
     ];
     if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
         return Err(Failure::input(anyhow!(
@@ -115,6 +133,17 @@ pub fn run(args: Args) -> Outcome {
     let mut rng = SplitMix64::new(args.seed);
     let qs: Vec<Vec<f64>> = (0..args.samples)
         .map(|_| model.random_configuration(&mut rng))
+        .collect();
+    // states for the dynamics lines: [q, v, a, τ] concatenated
+    let nv = model.nv();
+    let states: Vec<Vec<f64>> = qs
+        .iter()
+        .map(|q| {
+            let mut x = q.clone();
+            x.extend((0..2 * nv).map(|_| rng.uniform(-1.0, 1.0)));
+            x.extend((0..nv).map(|_| rng.uniform(-10.0, 10.0)));
+            x
+        })
         .collect();
     let selected = |a: &str| args.only.is_empty() || args.only.iter().any(|o| o == a);
 
@@ -158,6 +187,7 @@ pub fn run(args: Args) -> Outcome {
             black_box(&j);
         }));
     }
+    dynamics_cases(m, &states, &selected, &mut cases);
 
     for (name, levels) in [("priority_2task", 2usize), ("priority_3task", 3)] {
         if !selected(name) {
@@ -270,6 +300,55 @@ fn priority_problems(
         out.push(vec![(j1, v(3)), (j2, v(1)), (j3, v(nv))]);
     }
     Ok(out)
+}
+
+/// The dynamics lines; `states` holds `[q, v, a, τ]` per sample.
+fn dynamics_cases<'a>(
+    m: &'a Model,
+    states: &'a [Vec<f64>],
+    selected: &dyn Fn(&str) -> bool,
+    cases: &mut Vec<Case<'a>>,
+) {
+    let n = m.nv();
+    let split = move |x: &[f64]| -> [std::ops::Range<usize>; 4] {
+        debug_assert_eq!(x.len(), 4 * n);
+        [0..n, n..2 * n, 2 * n..3 * n, 3 * n..4 * n]
+    };
+    type Kernel = fn(&Model, &mut Data, &[f64], &[f64], &[f64], &[f64]);
+    let kernels: [(&'static str, Kernel); 7] = [
+        ("rnea", |m, d, q, v, a, _| {
+            let _ = black_box(dynamics::rnea(m, d, q, v, a));
+        }),
+        ("crba", |m, d, q, _, _, _| {
+            let _ = black_box(dynamics::crba(m, d, q));
+        }),
+        ("nle", |m, d, q, v, _, _| {
+            let _ = black_box(dynamics::nonlinear_effects(m, d, q, v));
+        }),
+        ("gravity", |m, d, q, _, _, _| {
+            let _ = black_box(dynamics::gravity_torque(m, d, q));
+        }),
+        ("aba", |m, d, q, v, _, t| {
+            let _ = black_box(dynamics::aba(m, d, q, v, t));
+        }),
+        ("minv", |m, d, q, _, _, _| {
+            let _ = black_box(dynamics::minverse(m, d, q));
+        }),
+        ("coriolis_matrix", |m, d, q, v, _, _| {
+            let _ = black_box(dynamics::coriolis_matrix(m, d, q, v));
+        }),
+    ];
+    for (name, kernel) in kernels {
+        if !selected(name) {
+            continue;
+        }
+        let mut d = Data::new(m);
+        cases.push(case(name, states, move |x| {
+            let [q, v, a, t] = split(x);
+            kernel(m, &mut d, &x[q], &x[v], &x[a], &x[t]);
+            black_box(&d);
+        }));
+    }
 }
 
 fn build_flags() -> String {

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod convert;
 pub mod demo;
 pub mod demo_priority;
+pub mod dynamics;
 pub mod eval;
 pub mod info;
 pub mod singularities;

@@ -37,7 +37,7 @@
 
 mod com;
 mod drift;
-mod fk;
+pub(crate) mod fk;
 mod jacobian;
 
 pub use com::{center_of_mass, center_of_mass_drift, center_of_mass_jacobian};

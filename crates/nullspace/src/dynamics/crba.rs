@@ -1,0 +1,220 @@
+//! The composite-rigid-body algorithm for the joint-space inertia matrix (Featherstone 2008,
+//! §6.2; Pinocchio's `crba`, WORLD convention).
+//!
+//! ```text
+//! I^c_b = I_b + Σ_{children k} I^c_k              (world frame: a plain sum)
+//! F_b   = I^c_b S_b
+//! B_bb  = S_bᵀ F_b + I_a,b,    B_jb = B_bj = S_jᵀ F_b   for every ancestor j of b
+//! ```
+//!
+//! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
+//! coordinates `B_q = Tᵀ B_θ T`.
+
+use super::algebra::{dot3, fma};
+use super::{Workspace, check_output, congruence};
+use crate::Result;
+use crate::data::Data;
+use crate::error::check_vector;
+use crate::kinematics::fk::forward_kinematics_theta;
+use crate::model::Model;
+use crate::spatial::{SpatialInertia, Transform};
+use nalgebra::DMatrix;
+
+/// The joint-space inertia matrix `B(q)` (symmetric, positive semi-definite, armature
+/// included), `nv × nv`. Result also in [`Data::mass_matrix`]. Does not allocate.
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let b = dynamics::crba(&model, &mut data, &[0.3, 1.0]).unwrap();
+/// // the exam's B = diag(I1 + I2 + m2 (q2 − d)², m2) with I1 = 0.5, I2 = 0.2, m2 = 2, d = 0.25
+/// assert!((b[(0, 0)] - (0.7 + 2.0 * 0.75f64.powi(2))).abs() < 1e-12);
+/// assert!((b[(1, 1)] - 2.0).abs() < 1e-12 && b[(0, 1)].abs() < 1e-12);
+/// ```
+pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
+    check_vector("q", q, model.nq())?;
+    model.map_positions(q, &mut data.theta);
+    forward_kinematics_theta(model, data);
+    mass_matrix_q(model, data);
+    let ws = &data.dynamics;
+    // |b_ij| ≤ √(b_ii b_jj): a finite diagonal bounds every entry
+    let n = ws.mass_matrix.nrows();
+    check_output("crba", ws.mass_matrix.as_slice().iter().step_by(n + 1))?;
+    Ok(&ws.mass_matrix)
+}
+
+/// `B_q` into `mass_matrix` after forward kinematics: directly with the identity map, else
+/// `Tᵀ B_θ T`.
+#[inline]
+pub(super) fn mass_matrix_q(model: &Model, data: &mut Data) {
+    if model.coordinates.identity {
+        crba_theta(model, data, true);
+    } else {
+        crba_theta(model, data, false);
+        let Workspace {
+            m_theta,
+            m_tmp,
+            mass_matrix,
+            ..
+        } = &mut data.dynamics;
+        congruence(model, m_theta, m_tmp, mass_matrix);
+    }
+}
+
+/// CRBA in θ after forward kinematics; writes `mass_matrix` (identity map) or `m_theta`.
+///
+/// One backward pass, in scalars (`[m, h, I_o]` packed in ten numbers): each body's world
+/// inertia and joint axis are formed where they are used,
+/// `I^c_b = I_b + (the children's sum, accumulated in `composite10`)`. As Pinocchio does,
+/// the entries of joint `i` with its subtree are one contiguous product, `B_ki = F_kᵀ S_i`
+/// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written to both triangles.
+#[inline]
+pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
+    let Workspace {
+        composite10: composite,
+        ag6: ag,
+        body10,
+        mass_matrix,
+        m_theta,
+        subtree_end,
+        last_child,
+        ..
+    } = &mut data.dynamics;
+    let out = if into_result { mass_matrix } else { m_theta };
+    let n = model.n_joints();
+    let nb = model.n_bodies();
+    let dst = out.as_mut_slice();
+    for b in (1..nb).rev() {
+        let i = b - 1;
+        let joint = &model.joints[i];
+        let placement = &data.world_from_body[b];
+        let mut ic = placed10(&body10[b], placement);
+        if subtree_end[b] > b + 1 {
+            // the children's sum (a leaf has none)
+            for (x, y) in ic.iter_mut().zip(&composite[b]) {
+                *x += y;
+            }
+        }
+        let a = &data.joint_axis_world[b];
+        let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = ic;
+        let (ax, ay, az) = (a.x, a.y, a.z);
+        let (sl, sa) = if joint.kind.is_rotational() {
+            let p = &placement.translation;
+            (
+                [
+                    p.y * az - p.z * ay,
+                    p.z * ax - p.x * az,
+                    p.x * ay - p.y * ax,
+                ],
+                [ax, ay, az],
+            )
+        } else {
+            ([ax, ay, az], [0.0; 3])
+        };
+        // F = I S: lin = m s_l − h × s_a, ang = h × s_l + I_o s_a
+        let f = [
+            fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
+            fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
+            fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
+            fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
+            fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
+            fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
+        ];
+        ag[b] = f;
+        let s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
+        let end = subtree_end[b];
+        // rows i..end−1 are joints b..end−1, i.e. bodies b..end; both triangles at once
+        for (r, fk) in (i..).zip(&ag[b..end]) {
+            let x = fma(
+                s6[0],
+                fk[0],
+                fma(
+                    s6[1],
+                    fk[1],
+                    fma(
+                        s6[2],
+                        fk[2],
+                        fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
+                    ),
+                ),
+            );
+            dst[i * n + r] = x;
+            dst[r * n + i] = x;
+        }
+        dst[i * n + i] += joint.armature;
+        for r in end - 1..n {
+            dst[i * n + r] = 0.0;
+            dst[r * n + i] = 0.0;
+        }
+        let p = joint.parent;
+        if p > 0 {
+            // the first child seen (the last in depth-first order) starts the sum
+            if last_child[b] {
+                composite[p] = ic;
+            } else {
+                for (x, y) in composite[p].iter_mut().zip(&ic) {
+                    *x += y;
+                }
+            }
+        }
+    }
+}
+
+/// A body's constants `[m, com (3), I_c: xx, yy, zz, xy, xz, yz]`.
+pub(super) fn body10(i: &SpatialInertia) -> [f64; 10] {
+    let ic = &i.inertia_com;
+    [
+        i.mass,
+        i.com.x,
+        i.com.y,
+        i.com.z,
+        ic[(0, 0)],
+        ic[(1, 1)],
+        ic[(2, 2)],
+        ic[(0, 1)],
+        ic[(0, 2)],
+        ic[(1, 2)],
+    ]
+}
+
+/// [`WorldInertia::placed`] in scalars: `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` with
+/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`.
+#[inline(always)]
+fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
+    let r: [[f64; 3]; 3] = x.rotation.into(); // r[col][row]
+    let p = &x.translation;
+    let l = [lx, ly, lz];
+    let c = [
+        dot3(&[r[0][0], r[1][0], r[2][0]], &l) + p.x,
+        dot3(&[r[0][1], r[1][1], r[2][1]], &l) + p.y,
+        dot3(&[r[0][2], r[1][2], r[2][2]], &l) + p.z,
+    ];
+    // A = R I_c, row i: a_i = (R_i0, R_i1, R_i2) · I_c
+    let row = |i: usize| {
+        let ri = [r[0][i], r[1][i], r[2][i]];
+        [
+            dot3(&ri, &[ixx, ixy, ixz]),
+            dot3(&ri, &[ixy, iyy, iyz]),
+            dot3(&ri, &[ixz, iyz, izz]),
+        ]
+    };
+    let (a0, a1, a2) = (row(0), row(1), row(2));
+    // (A Rᵀ)_ij = a_i · (row j of R)
+    let e = |a: &[f64; 3], j: usize| dot3(a, &[r[0][j], r[1][j], r[2][j]]);
+    let h = [m * c[0], m * c[1], m * c[2]];
+    let cc = dot3(&h, &c);
+    [
+        m,
+        h[0],
+        h[1],
+        h[2],
+        e(&a0, 0) + cc - h[0] * c[0],
+        e(&a1, 1) + cc - h[1] * c[1],
+        e(&a2, 2) + cc - h[2] * c[2],
+        e(&a0, 1) - h[0] * c[1],
+        e(&a0, 2) - h[0] * c[2],
+        e(&a1, 2) - h[1] * c[2],
+    ]
+}

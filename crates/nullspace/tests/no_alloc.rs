@@ -292,6 +292,8 @@ fn constraint_evaluation_does_not_allocate() {
     assert_eq!(set.dim(), 2 + 1 + 3 + 1 + 2 + 6 + 1 + 1 + 1);
     assert!(set.adot_qdot().iter().any(|x| *x != 0.0));
 }
+
+#[test]
 fn dynamics_kernels_do_not_allocate() {
     use nullspace::dynamics;
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());

@@ -8,7 +8,8 @@
 //! | `panda` | Franka Emika Panda (example-robot-data 6.0.0, Apache-2.0), fingers included |
 //! | `ur5` | Universal Robots UR5 (example-robot-data 6.0.0, BSD) |
 //!
-//! and the scenario `builtin:ex1` (the exam's exercise 1, `examples/seed/ex1_planar3r.toml`).
+//! and the scenarios `builtin:ex1` (the exam's exercise 1, `examples/seed/ex1_planar3r.toml`)
+//! and `builtin:ex2` (exercise 2, `examples/seed/ex2_rp_line.toml`).
 
 use crate::io::{self, LoadedDescription};
 use crate::model::Model;
@@ -21,14 +22,16 @@ const PANDA_URDF: &str = include_str!("../../../examples/urdf/panda.urdf");
 const UR5_URDF: &str = include_str!("../../../examples/urdf/ur5_robot.urdf");
 
 const EX1_SCENARIO: &str = include_str!("../../../examples/seed/ex1_planar3r.toml");
+const EX2_SCENARIO: &str = include_str!("../../../examples/seed/ex2_rp_line.toml");
 
 /// The names of the built-in scenarios (`builtin:NAME` wherever a SCENARIO is taken).
-pub const SCENARIOS: [&str; 1] = ["ex1"];
+pub const SCENARIOS: [&str; 2] = ["ex1", "ex2"];
 
 /// The text of a built-in scenario.
 pub fn scenario_text(name: &str) -> Result<&'static str> {
     match name {
         "ex1" | "ex1_planar3r" => Ok(EX1_SCENARIO),
+        "ex2" | "ex2_rp_line" => Ok(EX2_SCENARIO),
         _ => Err(Error::UnknownName {
             kind: "built-in scenario",
             name: name.to_string(),

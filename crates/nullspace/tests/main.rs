@@ -9,3 +9,4 @@ mod identities;
 mod loading;
 mod priority;
 mod reference;
+mod simulation;

@@ -376,6 +376,36 @@ impl ConstrainedSolver {
         Ok((&self.a_b_pinv, &self.projector))
     }
 
+    /// The B-weighted least-squares correction `out = B⁻¹Aᵀ S⁺ r = A_B^# r` (n), for (B, A):
+    /// the smallest step in the kinetic-energy metric with `A out = r` (projections onto the
+    /// constraint manifold). Does not allocate.
+    pub fn weighted_correction(
+        &mut self,
+        b: &DMatrix<f64>,
+        a: &DMatrix<f64>,
+        r: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        if r.len() != self.m || out.len() != self.n {
+            return Err(Error::Dimension {
+                what: "correction".into(),
+                expected: self.m,
+                got: r.len(),
+            });
+        }
+        self.factor(b, a)?;
+        let mut v = std::mem::take(&mut self.r);
+        let mut tmp = std::mem::take(&mut self.lam);
+        v.copy_from_slice(r);
+        self.apply_s_inverse(&mut v, &mut tmp);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = (0..self.m).map(|j| self.x[i * self.m + j] * v[j]).sum();
+        }
+        self.r = v;
+        self.lam = tmp;
+        Ok(())
+    }
+
     /// S = A B⁻¹ Aᵀ (m×m, row-major) of the last solve.
     pub fn schur(&self) -> &[f64] {
         &self.s

@@ -1,0 +1,428 @@
+//! Simulation of a scenario's (constrained) dynamics:
+//!
+//! ```text
+//! ẋ = [q̇; q̈],   B q̈ + n = u − τ_f + Aᵀλ,   A q̈ + Ȧq̇ + 2α A q̇ + β² h = 0
+//! ```
+//!
+//! (`τ_f` the viscous friction; α = β = 0 without Baumgarte stabilisation), integrated by
+//! RK4, symplectic Euler or adaptive Dormand–Prince. After each step, optionally, the state
+//! is projected back onto the constraint manifold in the kinetic-energy metric:
+//! `q ← q − A_B^# h` (Gauss–Newton, until |h| ≤ 1e-12) and `q̇ ← q̇ − A_B^# A q̇`.
+//!
+//! A run stops as diverged, keeping its trajectory, when the state is not finite or `|h|`
+//! exceeds the scenario's `max_constraint_error`.
+
+use super::integrators::{DormandPrince, OdeSystem, Rk4, SemiImplicitEuler, StepStats, Tolerances};
+use crate::constrained::ConstrainedSolver;
+use crate::constraints::ConstraintSet;
+use crate::dynamics;
+use crate::io::scenario::{Input, Integrator, Scenario, SimulationSettings};
+use crate::model::Model;
+use crate::{Data, Error, Result};
+
+/// One recorded instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSample {
+    /// Time, s.
+    pub t: f64,
+    /// Configuration.
+    pub q: Vec<f64>,
+    /// Velocity.
+    pub v: Vec<f64>,
+    /// Input u.
+    pub u: Vec<f64>,
+    /// Multipliers λ (one per constraint row).
+    pub lambda: Vec<f64>,
+    /// h(q).
+    pub h: Vec<f64>,
+    /// A q̇.
+    pub a_qdot: Vec<f64>,
+    /// Kinetic + potential energy, J.
+    pub energy: f64,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimOutcome {
+    /// The whole duration was simulated.
+    Completed,
+    /// The run stopped at `t`.
+    Diverged {
+        /// When, s.
+        t: f64,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// Numbers a user checks first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSummary {
+    /// max |h| over the samples.
+    pub max_h: f64,
+    /// max |A q̇| over the samples.
+    pub max_a_qdot: f64,
+    /// Energy at the start and the end, J.
+    pub energy_start: f64,
+    /// Energy at the end, J.
+    pub energy_end: f64,
+    /// max |E − E0| / max(|E0|, 1e-12) over the samples.
+    pub energy_drift: f64,
+    /// Integrator steps taken (accepted).
+    pub steps: usize,
+    /// Rejected steps (adaptive integrator).
+    pub rejected: usize,
+    /// Wall time of the run, s.
+    pub wall_time: f64,
+    /// How the run ended.
+    pub outcome: SimOutcome,
+}
+
+/// A trajectory and its summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimResult {
+    /// Samples every `sample_dt` (and the last instant).
+    pub samples: Vec<SimSample>,
+    /// The summary.
+    pub summary: SimSummary,
+    /// One label per constraint row.
+    pub row_labels: Vec<String>,
+    /// The initial state after the consistent initialisation.
+    pub initial_q: Vec<f64>,
+    /// The initial velocity after the consistent initialisation.
+    pub initial_v: Vec<f64>,
+}
+
+/// The ODE of the constrained dynamics, with its workspace.
+pub struct ConstrainedSystem<'a> {
+    model: &'a Model,
+    /// The constraints (evaluated at the last derivative call).
+    pub constraints: ConstraintSet,
+    data: Data,
+    solver: ConstrainedSolver,
+    input: &'a Input,
+    settings: &'a SimulationSettings,
+    nle: Vec<f64>,
+    u: Vec<f64>,
+    u_net: Vec<f64>,
+    gamma: Vec<f64>,
+    corr: Vec<f64>,
+    av: Vec<f64>,
+}
+
+impl<'a> ConstrainedSystem<'a> {
+    /// The system of a scenario.
+    pub fn new(
+        model: &'a Model,
+        constraints: ConstraintSet,
+        input: &'a Input,
+        settings: &'a SimulationSettings,
+    ) -> Self {
+        let (n, m) = (model.nv(), constraints.dim());
+        ConstrainedSystem {
+            model,
+            constraints,
+            data: Data::new(model),
+            solver: ConstrainedSolver::new(n, m),
+            input,
+            settings,
+            nle: vec![0.0; n],
+            u: vec![0.0; n],
+            u_net: vec![0.0; n],
+            gamma: vec![0.0; m],
+            corr: vec![0.0; n],
+            av: vec![0.0; m],
+        }
+    }
+
+    /// q̈ and λ at (t, q, v); the input of that call is in [`ConstrainedSystem::input_value`].
+    pub fn accelerations(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&[f64]> {
+        let model = self.model;
+        self.constraints.evaluate(model, &mut self.data, q, v)?;
+        self.input.evaluate(t, q, v, &mut self.u);
+        if self.input.gravity_compensation() {
+            let g = dynamics::gravity_torque(model, &mut self.data, q)?;
+            for (u, g) in self.u.iter_mut().zip(g) {
+                *u += g;
+            }
+        }
+        self.u_net.copy_from_slice(&self.u);
+        if self.settings.friction {
+            let f = dynamics::friction_torque(model, &mut self.data, v)?;
+            for (u, f) in self.u_net.iter_mut().zip(f) {
+                *u -= f;
+            }
+        }
+        self.nle
+            .copy_from_slice(dynamics::nonlinear_effects(model, &mut self.data, q, v)?);
+        let a = self.constraints.jacobian();
+        let (h, adq) = (self.constraints.h(), self.constraints.adot_qdot());
+        for i in 0..self.gamma.len() {
+            self.gamma[i] = adq[i];
+            if let Some((alpha, beta)) = self.settings.baumgarte {
+                let av: f64 = (0..v.len()).map(|k| a[(i, k)] * v[k]).sum();
+                self.gamma[i] += 2.0 * alpha * av + beta * beta * h[i];
+            }
+        }
+        let b = dynamics::crba(model, &mut self.data, q)?;
+        if self.settings.projection_method {
+            self.solver
+                .solve_projection(b, &self.nle, a, &self.gamma, &self.u_net)?;
+        } else {
+            self.solver
+                .solve_kkt(b, &self.nle, a, &self.gamma, &self.u_net)?;
+        }
+        Ok(self.solver.qdd())
+    }
+
+    /// u of the last [`ConstrainedSystem::accelerations`].
+    pub fn input_value(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// λ of the last [`ConstrainedSystem::accelerations`].
+    pub fn lambda(&self) -> &[f64] {
+        self.solver.lambda()
+    }
+
+    /// The solver (its report: rank, σ_min of A B⁻¹ Aᵀ).
+    pub fn solver(&self) -> &ConstrainedSolver {
+        &self.solver
+    }
+
+    /// Projects (q, v) onto h = 0 and A v = 0 in the kinetic-energy metric; returns |h| after.
+    pub fn project(&mut self, q: &mut [f64], v: &mut [f64], iterations: usize) -> Result<f64> {
+        let model = self.model;
+        if self.constraints.dim() == 0 {
+            return Ok(0.0);
+        }
+        let mut residual = f64::INFINITY;
+        for _ in 0..iterations {
+            self.constraints.evaluate(model, &mut self.data, q, v)?;
+            residual = self
+                .constraints
+                .h()
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            if residual <= 1e-12 {
+                break;
+            }
+            let b = dynamics::crba(model, &mut self.data, q)?;
+            self.solver.weighted_correction(
+                b,
+                self.constraints.jacobian(),
+                self.constraints.h(),
+                &mut self.corr,
+            )?;
+            for (qi, c) in q.iter_mut().zip(&self.corr) {
+                *qi -= c;
+            }
+        }
+        self.constraints.evaluate(model, &mut self.data, q, v)?;
+        residual = residual.min(
+            self.constraints
+                .h()
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.abs())),
+        );
+        let a = self.constraints.jacobian();
+        for i in 0..self.av.len() {
+            self.av[i] = (0..v.len()).map(|k| a[(i, k)] * v[k]).sum();
+        }
+        let b = dynamics::crba(model, &mut self.data, q)?;
+        self.solver.weighted_correction(
+            b,
+            self.constraints.jacobian(),
+            &self.av,
+            &mut self.corr,
+        )?;
+        for (vi, c) in v.iter_mut().zip(&self.corr) {
+            *vi -= c;
+        }
+        Ok(residual)
+    }
+
+    fn record(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<SimSample> {
+        let model = self.model;
+        self.accelerations(t, q, v)?;
+        let a = self.constraints.jacobian();
+        let a_qdot = (0..self.constraints.dim())
+            .map(|i| (0..v.len()).map(|k| a[(i, k)] * v[k]).sum())
+            .collect();
+        let energy = dynamics::kinetic_energy(model, &mut self.data, q, v)?
+            + dynamics::potential_energy(model, &mut self.data, q)?;
+        Ok(SimSample {
+            t,
+            q: q.to_vec(),
+            v: v.to_vec(),
+            u: self.u.clone(),
+            lambda: self.solver.lambda().to_vec(),
+            h: self.constraints.h().to_vec(),
+            a_qdot,
+            energy,
+        })
+    }
+}
+
+impl OdeSystem for ConstrainedSystem<'_> {
+    fn dim(&self) -> usize {
+        2 * self.model.nv()
+    }
+
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
+        let n = self.model.nv();
+        let (q, v) = x.split_at(n);
+        let qdd = self.accelerations(t, q, v)?;
+        dx[n..].copy_from_slice(qdd);
+        dx[..n].copy_from_slice(v);
+        Ok(())
+    }
+}
+
+/// Projects a given initial state onto the constraints (h = 0, A q̇ = 0). An initial state
+/// that cannot be brought within 1e-9 of the manifold is infeasible: an error with |h|.
+pub fn consistent_initial_state(
+    system: &mut ConstrainedSystem,
+    q: &mut [f64],
+    v: &mut [f64],
+) -> Result<()> {
+    let residual = system.project(q, v, 50)?;
+    if !(residual <= 1e-9) {
+        let labels = system.constraints.row_labels().to_vec();
+        let worst = system
+            .constraints
+            .h()
+            .iter()
+            .enumerate()
+            .fold(
+                (0, 0.0f64),
+                |a, (i, x)| if x.abs() > a.1 { (i, x.abs()) } else { a },
+            );
+        return Err(Error::InvalidArgument {
+            what: "initial state".into(),
+            message: format!(
+                "infeasible: projecting q0 onto the constraints leaves |h| = {residual:.3e} (worst row '{}'); the constraints cannot all be satisfied near q0",
+                labels.get(worst.0).cloned().unwrap_or_default()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Simulates a scenario. `progress` is called with the simulated time from time to time.
+pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
+    let model = &sc.model;
+    let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;
+    let settings = &sc.simulation;
+    let mut system = ConstrainedSystem::new(model, set, &sc.input, settings);
+    let n = model.nv();
+    let (mut q, mut v) = (sc.initial_q.clone(), sc.initial_v.clone());
+    consistent_initial_state(&mut system, &mut q, &mut v)?;
+    let (q0, v0) = (q.clone(), v.clone());
+    let started = std::time::Instant::now();
+    let mut x: Vec<f64> = q.iter().chain(&v).copied().collect();
+    let mut samples = vec![system.record(0.0, &x[..n], &x[n..])?];
+    let mut t = 0.0;
+    let mut stats = StepStats::default();
+    let mut outcome = SimOutcome::Completed;
+    let mut rk4 = Rk4::new(2 * n);
+    let mut euler = SemiImplicitEuler::new(2 * n);
+    let mut dp = match settings.integrator {
+        Integrator::Rk45 { rtol, atol } => Some(DormandPrince::new(
+            2 * n,
+            Tolerances {
+                rtol,
+                atol,
+                ..Default::default()
+            },
+            settings.dt,
+        )?),
+        _ => None,
+    };
+    let sample_count = (settings.duration / settings.sample_dt).round().max(1.0) as usize;
+    'run: for k in 1..=sample_count {
+        let t_next = (k as f64 * settings.sample_dt).min(settings.duration);
+        let step_result: Result<()> = (|| {
+            match (&mut dp, settings.integrator) {
+                (Some(dp), _) => {
+                    dp.advance(&mut system, &mut t, &mut x, t_next)?;
+                    if settings.project {
+                        let (qs, vs) = x.split_at_mut(n);
+                        system.project(qs, vs, 3)?;
+                        dp.reset();
+                    }
+                }
+                (None, integrator) => {
+                    while t < t_next - 1e-12 * settings.dt {
+                        let h = settings.dt.min(t_next - t);
+                        match integrator {
+                            Integrator::SymplecticEuler => euler.step(&mut system, t, &mut x, h)?,
+                            _ => rk4.step(&mut system, t, &mut x, h)?,
+                        }
+                        t += h;
+                        stats.accepted += 1;
+                        if settings.project {
+                            let (qs, vs) = x.split_at_mut(n);
+                            system.project(qs, vs, 3)?;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })();
+        if let Err(e) = step_result {
+            outcome = SimOutcome::Diverged {
+                t,
+                reason: e.to_string(),
+            };
+            break 'run;
+        }
+        let sample = match system.record(t, &x[..n], &x[n..]) {
+            Ok(s) => s,
+            Err(e) => {
+                outcome = SimOutcome::Diverged {
+                    t,
+                    reason: e.to_string(),
+                };
+                break 'run;
+            }
+        };
+        let hmax = sample.h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let finite = sample.q.iter().chain(&sample.v).all(|x| x.is_finite());
+        samples.push(sample);
+        if !finite || !(hmax <= settings.max_constraint_error) {
+            outcome = SimOutcome::Diverged {
+                t,
+                reason: format!(
+                    "|h| = {hmax:.3e} exceeds the limit {} (the constraint drifted away)",
+                    settings.max_constraint_error
+                ),
+            };
+            break;
+        }
+        progress(t);
+    }
+    if let Some(dp) = &dp {
+        stats = dp.stats;
+    }
+    let e0 = samples[0].energy;
+    let max_abs = |f: &dyn Fn(&SimSample) -> f64| samples.iter().map(f).fold(0.0f64, f64::max);
+    let summary = SimSummary {
+        max_h: max_abs(&|s| s.h.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+        max_a_qdot: max_abs(&|s| s.a_qdot.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+        energy_start: e0,
+        energy_end: samples.last().map(|s| s.energy).unwrap_or(e0),
+        energy_drift: max_abs(&|s| (s.energy - e0).abs() / e0.abs().max(1e-12)),
+        steps: stats.accepted,
+        rejected: stats.rejected,
+        wall_time: started.elapsed().as_secs_f64(),
+        outcome,
+    };
+    Ok(SimResult {
+        samples,
+        summary,
+        row_labels: system.constraints.row_labels().to_vec(),
+        initial_q: q0,
+        initial_v: v0,
+    })
+}

@@ -247,7 +247,7 @@ fn infeasible_start_and_divergence_are_reported() {
         kind: "joint_value".into(),
         coordinate: Some("q1".into()),
         value: Some(nullspace::model::description::Scalar::Number(
-            1.5707963267948966,
+            std::f64::consts::FRAC_PI_2,
         )),
         ..serde_json::from_str::<scenario::ConstraintFile>(r#"{"name": "x", "type": "formula"}"#)
             .unwrap()

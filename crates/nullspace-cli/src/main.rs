@@ -3,7 +3,8 @@
 //! only when complete, so a failure never leaves half an output behind.
 //!
 //! Exit codes: 0 success, 2 bad input (unreadable or invalid model, unknown name, wrong
-//! length, NaN, …), 1 an I/O failure writing the output.
+//! length, NaN, infeasible initial state, …), 1 an I/O failure writing the output, 3 a
+//! simulation that diverged (its trajectory up to there is written).
 
 mod commands;
 mod format;
@@ -42,6 +43,12 @@ enum Command {
     /// Maps the task-singular and algorithmic-singular loci over a 2-D slice of
     /// configuration space (SVG and CSV).
     Singularities(commands::singularities::Args),
+    /// The constrained dynamics of a scenario at one state: B, c, A, Ȧ, A_B^#, the projection,
+    /// q̈ and λ.
+    Constrained(commands::constrained::Args),
+    /// Simulates a scenario's dynamics (with its constraints): trajectory CSV, summary and
+    /// plots.
+    Simulate(commands::simulate::Args),
     /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override
     /// (--param, --lock, --gravity, --coordinates) applied.
     Convert(commands::convert::Args),
@@ -89,6 +96,8 @@ fn main() -> ExitCode {
         Command::Bench(a) => commands::bench::run(a),
         Command::Convert(a) => commands::convert::run(a),
         Command::Analyze(a) => commands::analyze::run(a),
+        Command::Constrained(a) => commands::constrained::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
         Command::Singularities(a) => commands::singularities::run(a),
     };
     match result {

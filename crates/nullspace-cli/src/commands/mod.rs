@@ -2,10 +2,12 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod constrained;
 pub mod convert;
 pub mod demo;
 pub mod demo_priority;
 pub mod dynamics;
 pub mod eval;
 pub mod info;
+pub mod simulate;
 pub mod singularities;

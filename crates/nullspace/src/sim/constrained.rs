@@ -66,7 +66,7 @@ pub struct SimSummary {
     pub energy_start: f64,
     /// Energy at the end, J.
     pub energy_end: f64,
-    /// max |E − E0| / max(|E0|, 1e-12) over the samples.
+    /// max |E − E0| / max(|E0|, 1e-12) over the samples (a drift when no input does work).
     pub energy_drift: f64,
     /// Integrator steps taken (accepted).
     pub steps: usize,
@@ -353,8 +353,10 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
                     }
                 }
                 (None, integrator) => {
-                    while t < t_next - 1e-12 * settings.dt {
-                        let h = settings.dt.min(t_next - t);
+                    // whole steps of (nearly) dt that land exactly on the sample time
+                    let steps = ((t_next - t) / settings.dt - 1e-9).ceil().max(1.0) as usize;
+                    let h = (t_next - t) / steps as f64;
+                    for _ in 0..steps {
                         match integrator {
                             Integrator::SymplecticEuler => euler.step(&mut system, t, &mut x, h)?,
                             _ => rk4.step(&mut system, t, &mut x, h)?,

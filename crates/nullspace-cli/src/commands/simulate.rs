@@ -1,0 +1,250 @@
+//! `nullspace simulate SCENARIO [--out DIR]`: simulates the scenario's dynamics and writes
+//! `trajectory.csv` (t, q, q̇, u, λ, h, A q̇, energy), `summary.json` and SVG plots of q, q̇,
+//! λ, |h| (log scale) and the energy. A progress bar shows on a terminal.
+
+use crate::plot::{LineChart, Series};
+use crate::scenario_args::ScenarioArgs;
+use crate::{Failure, Outcome};
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use nullspace::io::scenario::Scenario;
+use nullspace::sim::constrained::{SimOutcome, SimResult, simulate};
+use serde_json::json;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `simulate`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Output folder.
+    #[arg(long, default_value = "nullspace-simulation")]
+    out: PathBuf,
+}
+
+/// The trajectory as CSV.
+pub fn csv(sc: &Scenario, r: &SimResult) -> String {
+    let names = sc.model.coordinate_names();
+    let mut s = String::from("t");
+    for n in names {
+        let _ = write!(s, ",{n}");
+    }
+    for n in names {
+        let _ = write!(s, ",{n}_dot");
+    }
+    for n in names {
+        let _ = write!(s, ",u_{n}");
+    }
+    for l in &r.row_labels {
+        let _ = write!(s, ",lambda_{l}");
+    }
+    for l in &r.row_labels {
+        let _ = write!(s, ",h_{l}");
+    }
+    for l in &r.row_labels {
+        let _ = write!(s, ",A_qdot_{l}");
+    }
+    s.push_str(",energy\n");
+    for x in &r.samples {
+        let _ = write!(s, "{}", x.t);
+        for v in
+            x.q.iter()
+                .chain(&x.v)
+                .chain(&x.u)
+                .chain(&x.lambda)
+                .chain(&x.h)
+                .chain(&x.a_qdot)
+        {
+            let _ = write!(s, ",{v:e}");
+        }
+        let _ = writeln!(s, ",{:e}", x.energy);
+    }
+    s
+}
+
+/// The summary as JSON.
+pub fn summary_json(sc: &Scenario, r: &SimResult) -> serde_json::Value {
+    let s = &r.summary;
+    json!({
+        "scenario": sc.file.name,
+        "model": sc.model.name(),
+        "integrator": format!("{:?}", sc.simulation.integrator),
+        "dt": sc.simulation.dt,
+        "duration": sc.simulation.duration,
+        "projection": sc.simulation.project,
+        "baumgarte": sc.simulation.baumgarte.map(|(a, b)| json!({"alpha": a, "beta": b})),
+        "initial_q": r.initial_q,
+        "initial_v": r.initial_v,
+        "max_abs_h": s.max_h,
+        "max_abs_A_qdot": s.max_a_qdot,
+        "energy_start": s.energy_start,
+        "energy_end": s.energy_end,
+        "max_relative_energy_change": s.energy_drift,
+        "steps": s.steps,
+        "rejected_steps": s.rejected,
+        "wall_time_s": s.wall_time,
+        "outcome": match &s.outcome { SimOutcome::Completed => json!("completed"), SimOutcome::Diverged { t, reason } => json!({"diverged_at": t, "reason": reason}) },
+        "samples": r.samples.len(),
+    })
+}
+
+/// The plots: (file name, SVG).
+pub fn plots(sc: &Scenario, r: &SimResult) -> Vec<(&'static str, String)> {
+    let t: Vec<f64> = r.samples.iter().map(|x| x.t).collect();
+    let names = sc.model.coordinate_names();
+    let series =
+        |name: String, f: &dyn Fn(&nullspace::sim::constrained::SimSample) -> f64| Series {
+            name,
+            x: t.clone(),
+            y: r.samples.iter().map(f).collect(),
+        };
+    let chart = |title: &str, y_label: &str, series: Vec<Series>, log_y: bool| {
+        LineChart {
+            title: format!("{}: {title}", sc.file.name),
+            x_label: "t (s)".into(),
+            y_label: y_label.into(),
+            series,
+            log_y,
+            markers: vec![],
+        }
+        .to_svg(820.0, 340.0)
+    };
+    let mut out = vec![
+        (
+            "q.svg",
+            chart(
+                "generalized coordinates",
+                "q (rad or m)",
+                (0..names.len())
+                    .map(|i| series(names[i].clone(), &move |x| x.q[i]))
+                    .collect(),
+                false,
+            ),
+        ),
+        (
+            "qdot.svg",
+            chart(
+                "generalized velocities",
+                "q̇ (rad/s or m/s)",
+                (0..names.len())
+                    .map(|i| series(names[i].clone(), &move |x| x.v[i]))
+                    .collect(),
+                false,
+            ),
+        ),
+        (
+            "energy.svg",
+            chart(
+                "energy (kinetic + potential)",
+                "E (J)",
+                vec![series("E".into(), &|x| x.energy)],
+                false,
+            ),
+        ),
+    ];
+    if !r.row_labels.is_empty() {
+        out.push((
+            "lambda.svg",
+            chart(
+                "multipliers λ (B q̈ + c = u + Aᵀλ)",
+                "λ (N or N·m)",
+                (0..r.row_labels.len())
+                    .map(|i| series(r.row_labels[i].clone(), &move |x| x.lambda[i]))
+                    .collect(),
+                false,
+            ),
+        ));
+        out.push((
+            "h.svg",
+            chart(
+                "constraint error |h|",
+                "|h| (m or rad)",
+                (0..r.row_labels.len())
+                    .map(|i| series(r.row_labels[i].clone(), &move |x| x.h[i].abs().max(1e-18)))
+                    .collect(),
+                true,
+            ),
+        ));
+    }
+    out
+}
+
+/// Writes the CSV, the summary and the plots into `dir`; returns the files.
+pub fn write_outputs(sc: &Scenario, r: &SimResult, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+    let mut files = Vec::new();
+    let p = dir.join("trajectory.csv");
+    crate::write_file(&p, &csv(sc, r))?;
+    files.push(p);
+    let p = dir.join("summary.json");
+    crate::write_file(
+        &p,
+        &(serde_json::to_string_pretty(&summary_json(sc, r))? + "\n"),
+    )?;
+    files.push(p);
+    for (name, svg) in plots(sc, r) {
+        let p = dir.join(name);
+        crate::write_file(&p, &svg)?;
+        files.push(p);
+    }
+    Ok(files)
+}
+
+/// A few lines for the terminal.
+pub fn summary_text(r: &SimResult) -> String {
+    let s = &r.summary;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "  max |h| = {:.3e}, max |A q̇| = {:.3e}, energy {:.6} → {:.6} J (max |E − E0|/|E0| = {:.2e}; a drift only when no input does work)",
+        s.max_h, s.max_a_qdot, s.energy_start, s.energy_end, s.energy_drift
+    );
+    let _ = writeln!(
+        out,
+        "  {} steps ({} rejected), {} samples, {:.1} ms of wall time",
+        s.steps,
+        s.rejected,
+        r.samples.len(),
+        s.wall_time * 1e3
+    );
+    match &s.outcome {
+        SimOutcome::Completed => {}
+        SimOutcome::Diverged { t, reason } => {
+            let _ = writeln!(
+                out,
+                "  STOPPED at t = {t:.4} s: {reason} (the trajectory up to there is written)"
+            );
+        }
+    }
+    out
+}
+
+pub fn run(args: Args) -> Outcome {
+    let result = (|| -> anyhow::Result<(SimResult, Vec<PathBuf>)> {
+        let sc = args.scenario.load()?;
+        let bar = ProgressBar::new(1000);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let duration = sc.simulation.duration;
+        let r = simulate(&sc, &mut |t| {
+            bar.set_position((t / duration * 1000.0) as u64);
+            bar.set_message(format!("t = {t:.3} s"));
+        })?;
+        bar.finish_and_clear();
+        let files = write_outputs(&sc, &r, &args.out)?;
+        Ok((r, files))
+    })();
+    let (r, files) = result.map_err(Failure::input)?;
+    print!("{}", summary_text(&r));
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(match r.summary.outcome {
+        SimOutcome::Completed => ExitCode::SUCCESS,
+        SimOutcome::Diverged { .. } => ExitCode::from(3),
+    })
+}

@@ -107,6 +107,9 @@ pub fn run(args: Args) -> Outcome {
     let mut report = exercise1().map_err(Failure::input)?;
     report.push_str(&super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?);
     report.push_str(&exercise2().map_err(Failure::input)?);
+    report.push_str(
+        &super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?,
+    );
     emit(&report)
 }
 

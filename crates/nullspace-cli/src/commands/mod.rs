@@ -5,6 +5,7 @@ pub mod bench;
 pub mod constrained;
 pub mod convert;
 pub mod demo;
+pub mod demo_constrained;
 pub mod demo_priority;
 pub mod dynamics;
 pub mod eval;

@@ -1,5 +1,5 @@
 //! `nullspace simulate SCENARIO [--out DIR]`: simulates the scenario's dynamics and writes
-//! `trajectory.csv` (t, q, q̇, u, λ, h, A q̇, energy), `summary.json` and SVG plots of q, q̇,
+//! `trajectory.csv` (t, q, q̇, u, λ, Aᵀλ, h, A q̇, energy), `summary.json` and SVG plots of q, q̇,
 //! λ, |h| (log scale) and the energy. A progress bar shows on a terminal.
 
 use crate::plot::{LineChart, Series};
@@ -39,6 +39,9 @@ pub fn csv(sc: &Scenario, r: &SimResult) -> String {
     }
     for l in &r.row_labels {
         let _ = write!(s, ",lambda_{l}");
+    }
+    for n in names {
+        let _ = write!(s, ",constraint_force_{n}");
     }
     for l in &r.row_labels {
         let _ = write!(s, ",h_{l}");

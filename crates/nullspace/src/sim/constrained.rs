@@ -33,6 +33,8 @@ pub struct SimSample {
     pub u: Vec<f64>,
     /// Multipliers λ (one per constraint row).
     pub lambda: Vec<f64>,
+    /// The constraint force Aᵀλ (nv).
+    pub constraint_force: Vec<f64>,
     /// h(q).
     pub h: Vec<f64>,
     /// A q̇.
@@ -257,6 +259,7 @@ impl<'a> ConstrainedSystem<'a> {
             v: v.to_vec(),
             u: self.u.clone(),
             lambda: self.solver.lambda().to_vec(),
+            constraint_force: self.solver.constraint_force().to_vec(),
             h: self.constraints.h().to_vec(),
             a_qdot,
             energy,

@@ -1,0 +1,134 @@
+//! The demo's constrained part of exercise 2: the matrices at a state on the line, the
+//! computed A_B^# next to the exam's printed closed form and the corrected one, and a 2 s
+//! simulation with |h| and the constraint force plotted.
+
+use super::constrained;
+use super::simulate;
+use crate::format::{matrix_rows, tuple};
+use crate::plot::{LineChart, Series};
+use nullspace::io::scenario;
+use nullspace::sim::constrained::{SimOutcome, simulate as run_simulation};
+use std::fmt::Write;
+use std::path::Path;
+
+pub fn exercise2_constrained(out: &Path) -> anyhow::Result<String> {
+    let sc = scenario::load("builtin:ex2", &[])?;
+    let p = |name: &str| sc.parameters.get(name).copied().unwrap_or(f64::NAN);
+    let (i1, i2, m2, d, k) = (p("I1"), p("I2"), p("m2"), p("d"), p("k"));
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nExercise 2, constrained on the line x = k = {k} m (scenario builtin:ex2): h(q) = q2 cos q1 − k"
+    );
+    let mut u0 = vec![0.0; 2];
+    sc.input
+        .evaluate(0.0, &sc.initial_q, &sc.initial_v, &mut u0);
+    let st = constrained::compute(&sc, &sc.initial_q, &sc.initial_v, &u0)?;
+    let (q1, q2) = (st.q[0], st.q[1]);
+    let _ = writeln!(
+        s,
+        "  at q = {}, q̇ = {}, u = {}:",
+        tuple(&st.q, 4),
+        tuple(&st.v, 4),
+        tuple(&st.u, 3)
+    );
+    let show = |s: &mut String, name: &str, m: &nalgebra::DMatrix<f64>| {
+        for (i, row) in matrix_rows(m, 11, 6).iter().enumerate() {
+            let _ = writeln!(s, "    {:<36}{row}", if i == 0 { name } else { "" });
+        }
+    };
+    show(&mut s, "A = [−q2 s1, c1]", &st.a);
+    show(&mut s, "Ȧ = [−q̇2 s1 − q2 c1 q̇1, −s1 q̇1]", &st.adot);
+    show(&mut s, "A_B^# (computed)", &st.a_b_pinv);
+    // the exam's printed closed form, and the corrected one (shared/reference README §2)
+    let (s1, c1) = q1.sin_cos();
+    let b11 = i1 + i2 + m2 * (q2 - d).powi(2);
+    let printed_den = i1 + i2 + m2 * q2 * q2 + m2 * d * (d - 2.0 * q2) * c1 * c1;
+    let corrected_den = (i1 + i2) * c1 * c1 + m2 * q2 * q2 + m2 * d * (d - 2.0 * q2) * c1 * c1;
+    let closed = |den: f64| {
+        nalgebra::DMatrix::from_column_slice(
+            2,
+            1,
+            &[
+                m2 * b11 / den * (-q2 * s1 / b11),
+                m2 * b11 / den * (c1 / m2),
+            ],
+        )
+    };
+    let (printed, corrected) = (closed(printed_den), closed(corrected_den));
+    show(&mut s, "exam's printed closed form", &printed);
+    show(&mut s, "with the corrected denominator", &corrected);
+    let dev_printed = (&printed - &st.a_b_pinv).amax();
+    let dev_corrected = (&corrected - &st.a_b_pinv).amax();
+    let _ = writeln!(
+        s,
+        "    max |difference| from the computed A_B^#: printed form {dev_printed:.3e}, corrected form {dev_corrected:.1e}.\n    \
+         The printed denominator I1 + I2 + m2 q2² + m2 d (d − 2 q2) cos² q1 differs from the true one,\n    \
+         (I1 + I2) cos² q1 + m2 q2² + m2 d (d − 2 q2) cos² q1, by (I1 + I2) sin² q1 = {:.6}: the two agree only at sin q1 = 0.",
+        (i1 + i2) * s1 * s1
+    );
+    show(&mut s, "N = I − Aᵀ (A_B^#)ᵀ", &st.projector);
+    let _ = writeln!(
+        s,
+        "    q̈ = {}, λ = {} (B q̈ + c = u + Aᵀλ), KKT agrees to {:.1e}",
+        tuple(&st.qdd, 6),
+        tuple(&st.lambda, 6),
+        st.kkt_difference
+    );
+
+    // the 2 s simulation
+    let r = run_simulation(&sc, &mut |_| {})?;
+    let dir = out.join("ex2-simulation");
+    let mut files = simulate::write_outputs(&sc, &r, &dir)?;
+    let t: Vec<f64> = r.samples.iter().map(|x| x.t).collect();
+    let force = LineChart {
+        title: "ex2: constraint force Aᵀλ (exerted by the line on the robot)".into(),
+        x_label: "t (s)".into(),
+        y_label: "N·m (joint 1), N (joint 2)".into(),
+        series: vec![
+            Series {
+                name: "on joint 1".into(),
+                x: t.clone(),
+                y: r.samples.iter().map(|x| x.constraint_force[0]).collect(),
+            },
+            Series {
+                name: "on joint 2".into(),
+                x: t.clone(),
+                y: r.samples.iter().map(|x| x.constraint_force[1]).collect(),
+            },
+        ],
+        log_y: false,
+        markers: vec![],
+    };
+    let p = dir.join("constraint_force.svg");
+    crate::write_file(&p, &force.to_svg(820.0, 340.0))?;
+    files.push(p);
+    let _ = writeln!(
+        s,
+        "\n  simulation, {} s, {:?}, Δt = {} s, projection on h = 0 after each step: {}",
+        sc.simulation.duration,
+        sc.simulation.integrator,
+        sc.simulation.dt,
+        match &r.summary.outcome {
+            SimOutcome::Completed => "completed".to_string(),
+            SimOutcome::Diverged { t, reason } => format!("stopped at t = {t} s ({reason})"),
+        }
+    );
+    s.push_str(&simulate::summary_text(&r).replace("  ", "    "));
+    let last = r
+        .samples
+        .last()
+        .map(|x| (x.q.clone(), x.lambda[0]))
+        .unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "    the end-effector stays on x = k: at t = 2 s, q2 cos q1 = {:.12} m; λ(2 s) = {:.6}",
+        last.0[1] * last.0[0].cos(),
+        last.1
+    );
+    let _ = writeln!(s, "\nfiles written:");
+    for f in files {
+        let _ = writeln!(s, "  {}", f.display());
+    }
+    Ok(s)
+}

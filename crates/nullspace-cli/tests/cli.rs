@@ -766,3 +766,166 @@ fn singularities_writes_a_map_and_csv() {
         "--grid",
     );
 }
+
+#[test]
+fn constrained_reports_the_exam_matrices() {
+    let o = run(&[
+        "constrained",
+        &repo("examples/seed/ex2_rp_line.toml"),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in [
+        "B",
+        "c",
+        "A",
+        "Adot",
+        "Adot_qdot",
+        "A_B_pinv",
+        "projector",
+        "qdd",
+        "lambda",
+        "h",
+    ] {
+        assert!(!v[key].is_null(), "key {key}");
+    }
+    assert_eq!(v["B"].as_array().unwrap().len(), 2);
+    assert_eq!(v["A"].as_array().unwrap().len(), 1);
+    assert_eq!(v["A_B_pinv"].as_array().unwrap().len(), 2);
+    assert_eq!(v["lambda"].as_array().unwrap().len(), 1);
+    // the exam's A = [−q2 sin q1, cos q1] at the scenario's initial state
+    let q = [0.3f64, 0.8 / 0.3f64.cos()];
+    let a: Vec<f64> = v["A"][0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!((a[0] + q[1] * q[0].sin()).abs() < 1e-12 && (a[1] - q[0].cos()).abs() < 1e-12);
+    assert!(v["kkt_vs_projection_max_difference"].as_f64().unwrap() < 1e-10);
+    // --q, --v, --u and --param
+    let o = run(&[
+        "constrained",
+        "builtin:ex2",
+        "--q",
+        "0,1",
+        "--v",
+        "0,0",
+        "--u",
+        "1,0",
+        "--param",
+        "k=1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("A_B^#") && stdout(&o).contains("λ ="),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn simulate_writes_trajectory_summary_and_plots() {
+    let out = temp_file("keep", "");
+    let dir = std::path::Path::new(&out).parent().unwrap().join("sim");
+    let o = run(&[
+        "simulate",
+        "builtin:ex2",
+        "--out",
+        dir.to_str().unwrap(),
+        "--param",
+        "k=0.9",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("max |h|"), "{}", stdout(&o));
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,joint1,joint2,joint1_dot,joint2_dot,u_joint1,u_joint2,lambda_line"),
+        "{header}"
+    );
+    assert!(header.ends_with(",energy"));
+    assert_eq!(csv.lines().count(), 202);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["outcome"], "completed");
+    assert!(summary["max_abs_h"].as_f64().unwrap() < 1e-10);
+    for f in ["q.svg", "qdot.svg", "lambda.svg", "h.svg", "energy.svg"] {
+        assert_svg(&std::fs::read_to_string(dir.join(f)).unwrap());
+    }
+    // the end-effector stays on x = 0.9: q2 cos q1 in the last row
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((last[2] * last[1].cos() - 0.9).abs() < 1e-9);
+}
+
+#[test]
+fn dynamic_scenario_bad_input() {
+    let head =
+        "format = \"nullspace-scenario\"\nversion = 1\nname = \"s\"\nmodel = \"builtin:rp-line\"\n";
+    let f = temp_file(
+        "syntax.toml",
+        &format!(
+            "{head}[[constraints]]\nname = \"c\"\ntype = \"formula\"\nexpression = \"q2*cos(q1 - k\"\n"
+        ),
+    );
+    assert_input_error(
+        &run(&[
+            "constrained",
+            &f,
+            "--q",
+            "0.3,1",
+            "--v",
+            "0,0",
+            "--u",
+            "0,0",
+        ]),
+        "column",
+    );
+    let f = temp_file(
+        "unknown.toml",
+        &format!(
+            "{head}[[constraints]]\nname = \"c\"\ntype = \"formula\"\nexpression = \"q2*cos(q1) - kk\"\n"
+        ),
+    );
+    assert_input_error(
+        &run(&[
+            "constrained",
+            &f,
+            "--q",
+            "0.3,1",
+            "--v",
+            "0,0",
+            "--u",
+            "0,0",
+        ]),
+        "kk",
+    );
+    let f = temp_file(
+        "infeasible.toml",
+        &format!(
+            "{head}[[constraints]]\nname = \"c\"\ntype = \"formula\"\nexpression = \"q2^2 + 1\"\n[input]\nu = [0, 0]\n"
+        ),
+    );
+    assert_input_error(
+        &run(&["simulate", &f, "--out", "/tmp/nullspace-never-written"]),
+        "infeasible",
+    );
+    assert!(!std::path::Path::new("/tmp/nullspace-never-written/trajectory.csv").exists());
+    let f = temp_file(
+        "key.toml",
+        &format!("{head}[[constraints]]\nname = \"c\"\ntype = \"formula\"\nexpresion = \"q1\"\n"),
+    );
+    assert_input_error(&run(&["constrained", &f]), "key.toml:8");
+    assert_input_error(
+        &run(&["constrained", "builtin:ex2", "--q", "0.3"]),
+        "expected 2 values",
+    );
+    assert_input_error(&run(&["constrained", "builtin:ex1"]), "no [[constraints]]");
+}

@@ -719,10 +719,10 @@ fn compile_formula(
     let expr = Expr::parse(text).map_err(|e| Error::Parse {
         location: Location {
             source: format!("constraint '{name}' formula \"{text}\""),
-            line: Some(1),
+            line: None,
             column: Some(e.column),
         },
-        message: e.message,
+        message: format!("column {}: {}", e.column, e.message),
     })?;
     let n = model.nq();
     let canonical: Vec<String> = (1..=n).map(|i| format!("q{i}")).collect();

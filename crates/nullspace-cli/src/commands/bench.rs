@@ -15,6 +15,7 @@
 //! | `fk_frames` | `fk` plus the placements of every frame |
 //! | `jacobians` | `fk` plus every joint's Jacobian column |
 //! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
+//! | `constrained_fd_full` | from (q, q̇, τ): the frame's 3-D position held (J and Ȧq̇ of the constraint), B, n, and the KKT solve for q̈ and λ — the harness's line of that name |
 //! | `priority_2task` | given J1 (3×nv: position rows of the frame's Jacobian), J2 (1×nv: the z row of the position Jacobian of the middle body, "the elbow") and v1, v2: q̇ by the exact task-priority solver (the harness's `tp2_cod_fixed` does this work on random 3×7 and 1×7 matrices) |
 //! | `priority_3task` | the same plus an nv-D joint posture task at the lowest level |
 //! | `rnea` | `dynamics::rnea(q, v, a)` |
@@ -32,6 +33,8 @@ use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
+use nullspace::constrained::ConstrainedSolver;
+use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
 use nullspace::dynamics;
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::redundancy::{PrioritySettings, PrioritySolver};
@@ -118,6 +121,7 @@ pub fn run(args: Args) -> Outcome {
         "aba",
         "minv",
         "coriolis_matrix",
+        "constrained_fd_full",
     ];
     if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
         return Err(Failure::input(anyhow!(
@@ -188,6 +192,31 @@ pub fn run(args: Args) -> Outcome {
         }));
     }
     dynamics_cases(m, &states, &selected, &mut cases);
+    if selected("constrained_fd_full") {
+        // the frame's 3-D position held: J, Ȧq̇, B, n and the KKT solve, from (q, q̇, τ)
+        let held = Constraint::new(
+            "held",
+            ConstraintKind::PointAtPosition { frame: m.frames()[frame.0].name.clone(), point: nalgebra::Vector3::zeros(), position: nalgebra::Vector3::zeros() },
+        );
+        let mut set = ConstraintSet::new(m, vec![held])?;
+        let mut solver = ConstrainedSolver::new(m.nv(), set.dim());
+        let mut d = Data::new(m);
+        let mut nle = vec![0.0; m.nv()];
+        let n = m.nv();
+        cases.push(case("constrained_fd_full", &states, move |x| {
+            let (q, v, tau) = (&x[..n], &x[n..2 * n], &x[3 * n..4 * n]);
+            if set.evaluate(m, &mut d, q, v).is_err() {
+                return;
+            }
+            if let Ok(c) = dynamics::nonlinear_effects(m, &mut d, q, v) {
+                nle.copy_from_slice(c);
+            }
+            if let Ok(b) = dynamics::crba(m, &mut d, q) {
+                let _ = black_box(solver.solve_kkt(b, &nle, set.jacobian(), set.adot_qdot(), tau));
+            }
+            black_box(solver.qdd());
+        }));
+    }
 
     for (name, levels) in [("priority_2task", 2usize), ("priority_3task", 3)] {
         if !selected(name) {

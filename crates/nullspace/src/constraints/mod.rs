@@ -451,7 +451,7 @@ impl ConstraintSet {
         crate::error::check_vector("q", q, model.nq())?;
         crate::error::check_vector("v", v, model.nv())?;
         if self.needs_kinematics {
-            kinematics::compute_joint_jacobians(model, data, q)?;
+            kinematics::compute_jacobians_velocities_and_drift(model, data, q, v)?;
         }
         self.a.fill(0.0);
         for (row, block) in &mut self.blocks {
@@ -461,9 +461,6 @@ impl ConstraintSet {
                 a: &mut self.a,
             };
             fill_value_and_jacobian(block, rows, model, data, q, &mut self.scratch)?;
-        }
-        if self.needs_kinematics {
-            kinematics::compute_velocities_and_drift(model, data, q, v)?;
         }
         if adot {
             self.adot.fill(0.0);

@@ -232,6 +232,13 @@ impl WorldInertia {
         }
     }
 
+    #[inline(always)]
+    pub fn add_assign(&mut self, other: &WorldInertia) {
+        self.m += other.m;
+        self.h += other.h;
+        self.io += other.io;
+    }
+
     /// The 6×6 matrix.
     #[inline(always)]
     pub fn matrix(&self) -> Matrix6<f64> {
@@ -259,34 +266,4 @@ impl WorldInertia {
 #[inline(always)]
 pub(crate) fn mat6_apply(m: &Matrix6<f64>, s: &Motion) -> Force {
     Force::from6(&(m * s.to6()))
-}
-
-/// The 6×6 matrix of `x ↦ v × x` (motion cross product).
-pub(crate) fn motion_cross_matrix(v: &Motion) -> Matrix6<f64> {
-    let mut out = Matrix6::zeros();
-    let w = crate::spatial::skew(&v.ang);
-    let l = crate::spatial::skew(&v.lin);
-    for i in 0..3 {
-        for j in 0..3 {
-            out[(i, j)] = w[(i, j)];
-            out[(3 + i, 3 + j)] = w[(i, j)];
-            out[(i, 3 + j)] = l[(i, j)];
-        }
-    }
-    out
-}
-
-/// The 6×6 matrix of `x ↦ x ×* f` (Echeandia & Wensing's `f ×̄*`): `[[0, −[n]×], [−[n]×, −[τ]×]]`.
-pub(crate) fn force_cross_bar_matrix(f: &Force) -> Matrix6<f64> {
-    let mut out = Matrix6::zeros();
-    let n = crate::spatial::skew(&f.lin);
-    let t = crate::spatial::skew(&f.ang);
-    for i in 0..3 {
-        for j in 0..3 {
-            out[(i, 3 + j)] = -n[(i, j)];
-            out[(3 + i, j)] = -n[(i, j)];
-            out[(3 + i, 3 + j)] = -t[(i, j)];
-        }
-    }
-    out
 }

@@ -25,14 +25,20 @@
 //! C_ij = (I^c_b S_b)ᵀ Ṡ_j + (B^cᵀ_b S_b)ᵀ S_j
 //! ```
 //!
+//! Written out, `B_b = [[0, −[f_l]×], [0, B_aa]]` with `f = I_b v_b` and
+//! `B_aa = ½ ([ω]× I_o − I_o [ω]× − v_l hᵀ − h v_lᵀ + 2 (v_l·h) 1 − [f_a]×)` (`h = m c`), so
+//! that a subtree sum is one 3-vector and one 3×3 matrix.
+//!
 //! In generalized coordinates `C_q = Tᵀ C_θ T` (T constant). Armature adds nothing.
 
-use super::algebra::{Motion, force_cross_bar_matrix, mat6_apply, motion_cross_matrix};
+use super::algebra::{Force, Motion, WorldInertia};
 use super::{Workspace, check_output, congruence, map_rate, prepare};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
-use nalgebra::DMatrix;
+use crate::spatial::skew;
+use crate::spatial::transform::mul_mv;
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// The Christoffel-consistent Coriolis matrix `C(q, q̇)`, `nv × nv`. Result also in
 /// [`Data::coriolis_matrix`]. Does not allocate.
@@ -67,19 +73,18 @@ pub fn coriolis_matrix<'a>(
         let vb = if p == 0 { vj } else { ws.v[p].add(&vj) };
         ws.v[b] = vb;
         ws.sdot[b] = vb.cross(&ws.s[b]);
-        let inertia = &ws.inertia[b];
-        let im = inertia.matrix();
-        let vx = motion_cross_matrix(&vb);
-        let iv = inertia.apply(&vb);
-        // v×* = −(v×)ᵀ
-        ws.bc[b] = (-vx.transpose() * im - im * vx + force_cross_bar_matrix(&iv)) * 0.5;
-        ws.composite6[b] = im;
+        let inertia = ws.inertia[b];
+        let f = inertia.apply(&vb);
+        ws.cor_fl[b] = f.lin;
+        ws.cor_baa[b] = body_baa(&inertia, &vb, &f);
+        ws.cor_inertia[b] = inertia;
     }
     let Workspace {
         s,
         sdot,
-        composite6,
-        bc,
+        cor_inertia,
+        cor_fl,
+        cor_baa,
         coriolis,
         m_theta,
         ..
@@ -89,12 +94,20 @@ pub fn coriolis_matrix<'a>(
     d.iter_mut().for_each(|x| *x = 0.0);
     for b in (1..nb).rev() {
         let i = b - 1;
-        let ic = composite6[b];
-        let bcb = bc[b];
+        let ic = cor_inertia[b];
+        let (fl, baa) = (cor_fl[b], cor_baa[b]);
         let sb: Motion = s[b];
-        let f1 = mat6_apply(&ic, &sdot[b]).add(&mat6_apply(&bcb, &sb));
-        let f2 = mat6_apply(&ic, &sb);
-        let f3 = mat6_apply(&bcb.transpose(), &sb);
+        // B^c x = (−F_l × x_a, B_aa x_a), B^cᵀ x = (0, F_l × x_l + B_aaᵀ x_a)
+        let bs = Force {
+            lin: -fl.cross(&sb.ang),
+            ang: mul_mv(&baa, &sb.ang),
+        };
+        let f1 = ic.apply(&sdot[b]).add(&bs);
+        let f2 = ic.apply(&sb);
+        let f3 = Force {
+            lin: Vector3::zeros(),
+            ang: fl.cross(&sb.lin) + baa.tr_mul(&sb.ang),
+        };
         // column i, rows j (column-major: d[col·n + row])
         d[i * n + i] = sb.dot(&f1);
         let mut j = model.joints[i].parent;
@@ -105,8 +118,9 @@ pub fn coriolis_matrix<'a>(
         }
         let p = model.joints[i].parent;
         if p > 0 {
-            composite6[p] += ic;
-            bc[p] += bcb;
+            cor_inertia[p].add_assign(&ic);
+            cor_fl[p] += fl;
+            cor_baa[p] += baa;
         }
     }
     if !identity {
@@ -120,4 +134,22 @@ pub fn coriolis_matrix<'a>(
     }
     check_output("coriolis_matrix", ws.coriolis.as_slice())?;
     Ok(&ws.coriolis)
+}
+
+/// The angular block of `B_b = ½ (v ×* I − I v× + (I v) ×̄*)`, whose other blocks are
+/// `[[0, −[f_l]×], [0, ·]]` with `f = I v` (so only `f_l` and this block are stored):
+/// `B_aa = ½ (X + Xᵀ − v_l hᵀ − h v_lᵀ + 2 (v_l·h) 1 − [f_a]×)`, `X = [ω]× I_o`.
+fn body_baa(inertia: &WorldInertia, v: &Motion, f: &Force) -> Matrix3<f64> {
+    let w = &v.ang;
+    let io = &inertia.io;
+    let col = |k: usize| -> Vector3<f64> { w.cross(&io.column(k)) };
+    let x = Matrix3::from_columns(&[col(0), col(1), col(2)]);
+    let h = &inertia.h;
+    let vh = v.lin * h.transpose();
+    let mut baa = x + x.transpose() - vh - vh.transpose() - skew(&f.ang);
+    let d = 2.0 * v.lin.dot(h);
+    for k in 0..3 {
+        baa[(k, k)] += d;
+    }
+    baa * 0.5
 }

@@ -62,7 +62,7 @@ use crate::kinematics::fk::forward_kinematics_theta;
 use crate::model::Model;
 use crate::{Error, Result};
 use algebra::{Force, Motion, WorldInertia};
-use nalgebra::{DMatrix, Matrix6};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 /// The dynamics buffers of a [`Data`], allocated once by [`Data::new`].
 #[derive(Debug, Clone)]
@@ -84,10 +84,11 @@ pub(crate) struct Workspace {
     pub u_scalar: Vec<f64>,
     /// Minv: per body, nv forces (backward) then accelerations (forward), `b·nv + k`.
     pub minv_cols: Vec<Force>,
-    /// Coriolis: `Ṡ` per body, composite `I` and `B(I, v)` as 6×6.
+    /// Coriolis: `Ṡ` per body; subtree sums of `I`, of `f_l` and of `B_aa` (see coriolis.rs).
     pub sdot: Vec<Motion>,
-    pub composite6: Vec<Matrix6<f64>>,
-    pub bc: Vec<Matrix6<f64>>,
+    pub cor_inertia: Vec<WorldInertia>,
+    pub cor_fl: Vec<Vector3<f64>>,
+    pub cor_baa: Vec<Matrix3<f64>>,
     /// θ̈ and τ_θ scratch, q-sized scratch.
     pub theta_ddot: Vec<f64>,
     pub tau_theta: Vec<f64>,
@@ -134,8 +135,9 @@ impl Workspace {
             u_scalar: vec![0.0; nb],
             minv_cols: vec![Force::zero(); nb * nt],
             sdot: vec![Motion::zero(); nb],
-            composite6: vec![Matrix6::zeros(); nb],
-            bc: vec![Matrix6::zeros(); nb],
+            cor_inertia: vec![WorldInertia::default(); nb],
+            cor_fl: vec![Vector3::zeros(); nb],
+            cor_baa: vec![Matrix3::zeros(); nb],
             theta_ddot: vec![0.0; nt],
             tau_theta: vec![0.0; nt],
             q_scratch: vec![0.0; nq],

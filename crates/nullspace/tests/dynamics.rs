@@ -411,3 +411,53 @@ fn bad_inputs_are_errors() {
     assert!(dynamics::kinetic_energy(&rp, &mut data, &far, &[1.0, 1.0]).is_err());
     assert!(dynamics::crba(&rp, &mut data, &[0.1, 1.0]).is_ok());
 }
+
+/// Armature and damping written in our TOML format reach the dynamics: B gains diag(I_a),
+/// the friction term is d ⊙ q̇, and rnea/aba are unchanged by the damping.
+#[test]
+fn armature_and_damping_from_toml() {
+    let base = builtin::load("planar3r").unwrap();
+    let text = nullspace::io::toml::model_to_string(&base).unwrap();
+    let marked = text.replacen(
+        "name = \"joint2\"\n",
+        "name = \"joint2\"\narmature = 0.25\ndamping = 0.5\n",
+        1,
+    );
+    assert_ne!(marked, text, "joint2 found in the TOML");
+    let model = nullspace::io::toml::parse(&marked, "test")
+        .unwrap()
+        .build()
+        .unwrap();
+    let (mut d0, mut d1) = (Data::new(&base), Data::new(&model));
+    let (q, v, a) = ([0.3, -0.7, 1.1], [0.4, 0.9, -0.2], [1.0, -2.0, 0.5]);
+    let b0 = dm(dynamics::crba(&base, &mut d0, &q).unwrap());
+    let b1 = dm(dynamics::crba(&model, &mut d1, &q).unwrap());
+    let mut want = b0.clone();
+    want[(1, 1)] += 0.25;
+    assert_mat_close("B + diag(armature)", &b1, &want, 1e-12);
+    let fr = dynamics::friction_torque(&model, &mut d1, &v).unwrap();
+    assert_close("friction", fr, &[0.0, 0.45, 0.0], 1e-15);
+    let t0 = dynamics::rnea(&base, &mut d0, &q, &v, &a).unwrap().to_vec();
+    let t1 = dynamics::rnea(&model, &mut d1, &q, &v, &a)
+        .unwrap()
+        .to_vec();
+    assert_close(
+        "rnea: + I_a q̈ only",
+        &t1,
+        &[t0[0], t0[1] + 0.25 * a[1], t0[2]],
+        1e-12,
+    );
+}
+
+/// The panda URDF's `<dynamics damping="0.003">` is the viscous friction term; the reference
+/// rnea/aba (Pinocchio) do not include it, and ours match them (see above).
+#[test]
+fn urdf_damping_is_the_friction_term() {
+    let fx = fixture("urdf_cases_panda.json");
+    let model = model_for(&fx["models"][0]);
+    let mut data = Data::new(&model);
+    let v: Vec<f64> = (0..model.nv()).map(|i| 0.5 - 0.1 * i as f64).collect();
+    let want: Vec<f64> = v.iter().map(|w| 0.003 * w).collect();
+    let fr = dynamics::friction_torque(&model, &mut data, &v).unwrap();
+    assert_close("panda friction", fr, &want, 1e-15);
+}

@@ -104,9 +104,12 @@ fn exam_rp_inertia_and_coriolis() {
     }
 }
 
-/// Random trees, with armature on some joints, damping on all.
+/// Random trees, with armature on some joints, damping on all; and the panda with its mimic
+/// finger (a coordinate map T taller than wide: the Cholesky paths of aba and minverse).
 fn random_models() -> Vec<Model> {
-    let mut out = Vec::new();
+    let panda = builtin::load("panda").unwrap();
+    assert!(!panda.coordinates().is_identity());
+    let mut out = vec![panda];
     for (n, seed) in [(1, 11), (3, 12), (6, 13), (9, 14), (12, 15)] {
         let mut d = random_tree(n, seed);
         let mut rng = SplitMix64::new(seed + 1000);

@@ -196,7 +196,11 @@ pub fn run(args: Args) -> Outcome {
         // the frame's 3-D position held: J, Ȧq̇, B, n and the KKT solve, from (q, q̇, τ)
         let held = Constraint::new(
             "held",
-            ConstraintKind::PointAtPosition { frame: m.frames()[frame.0].name.clone(), point: nalgebra::Vector3::zeros(), position: nalgebra::Vector3::zeros() },
+            ConstraintKind::PointAtPosition {
+                frame: m.frames()[frame.0].name.clone(),
+                point: nalgebra::Vector3::zeros(),
+                position: nalgebra::Vector3::zeros(),
+            },
         );
         let mut set = ConstraintSet::new(m, vec![held])?;
         let mut solver = ConstrainedSolver::new(m.nv(), set.dim());

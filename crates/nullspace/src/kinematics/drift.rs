@@ -55,7 +55,12 @@ pub fn compute_velocities_and_drift(
 /// [`compute_velocities_and_drift`] plus the joint Jacobian columns of
 /// [`compute_joint_jacobians`](super::compute_joint_jacobians), with one forward kinematics
 /// pass for both. Does not allocate.
-pub fn compute_jacobians_velocities_and_drift(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+pub fn compute_jacobians_velocities_and_drift(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<()> {
     compute_velocities_and_drift(model, data, q, v)?;
     super::jacobian::fill_joint_columns(model, data);
     Ok(())

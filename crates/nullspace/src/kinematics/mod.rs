@@ -42,7 +42,8 @@ mod jacobian;
 
 pub use com::{center_of_mass, center_of_mass_drift, center_of_mass_jacobian};
 pub use drift::{
-    compute_jacobians_velocities_and_drift, compute_velocities_and_drift, frame_drift, frame_velocity, point_jacobian_time_variation,
+    compute_jacobians_velocities_and_drift, compute_velocities_and_drift, frame_drift,
+    frame_velocity, point_jacobian_time_variation,
 };
 pub use fk::{forward_kinematics, frame_placement, update_frame_placements};
 pub use jacobian::{compute_joint_jacobians, frame_jacobian, point_jacobian};

@@ -296,6 +296,7 @@ fn bench_prints_the_harness_format() {
             "aba",
             "minv",
             "coriolis_matrix",
+            "constrained_fd_full",
             "priority_2task",
             "priority_3task"
         ]

@@ -17,7 +17,9 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 HARNESS="${PINOCCHIO_HARNESS:-$ROOT/../shared/bench/pinocchio}"
 BENCH_HOME="${BENCH_HOME:-${XDG_CACHE_HOME:-$HOME/.cache}/nullspace-pinocchio-bench}"
 ROUNDS="${1:-3}"
-ALGS="${ALGS:-fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv}"
+ALGS="${ALGS:-fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv,constrained_fd_full}"
+# Pinocchio's maintained sparse constraint API, compared with our constrained_fd_full
+PIN_ALGS="$ALGS,constraint_dynamics"
 OUT="${OUT:-$ROOT/target/compare-pinocchio}"
 mkdir -p "$OUT"
 rm -f "$OUT"/*.txt
@@ -44,9 +46,9 @@ for round in $(seq 1 "$ROUNDS"); do
     lockp=(); lockn=()
     if [ -n "$lock" ]; then lockp=(--lock "$lock"); lockn=(--lock "$lock"); fi
     echo "# round $round/$ROUNDS: $name" >&2
-    "$PIN/bench_native" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/pinocchio_native.txt"
+    "$PIN/bench_native" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$PIN_ALGS" | grep -v '^#' >> "$OUT/pinocchio_native.txt"
     "$OURS_NATIVE" bench "$urdf" --name "$name" --frame "$frame" "${lockn[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/nullspace_native.txt"
-    "$PIN/bench_generic" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/pinocchio_generic.txt"
+    "$PIN/bench_generic" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$PIN_ALGS" | grep -v '^#' >> "$OUT/pinocchio_generic.txt"
     "$OURS_PORTABLE" bench "$urdf" --name "$name" --frame "$frame" "${lockn[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/nullspace_portable.txt"
   done
   # the task-priority baseline: hand-written fixed-size Eigen, random 3×7 and 1×7 Jacobians
@@ -72,7 +74,9 @@ pg, og = load("pinocchio_generic.txt"), load("nullspace_portable.txt")
 print("| model | dof | algorithm | Pinocchio native ns | nullspace native ns | ratio | Pinocchio generic ns | nullspace portable ns | ratio |")
 print("|---|---|---|---|---|---|---|---|---|")
 # the same work under different names: Eigen's two-task baseline and our priority_2task
-pairs = {("eigen_taskprio", "7", "tp2_cod_fixed"): ("panda_arm7", "7", "priority_2task")}
+pairs = {("eigen_taskprio", "7", "tp2_cod_fixed"): ("panda_arm7", "7", "priority_2task"),
+         ("panda_arm7", "7", "constraint_dynamics"): ("panda_arm7", "7", "constrained_fd_full"),
+         ("ur5", "6", "constraint_dynamics"): ("ur5", "6", "constrained_fd_full")}
 for k in pn:
     ko = pairs.get(k, k)
     if ko in on and k in pg and ko in og:

@@ -282,3 +282,163 @@ fn infeasible_start_and_divergence_are_reported() {
     assert!(r.samples.len() >= 2);
     assert!(r.samples.iter().all(|s| s.q.iter().all(|x| x.is_finite())));
 }
+
+/// A parallelogram four-bar linkage, built as a 3R chain whose tip is pinned to the ground
+/// (a loop constraint with a redundant z row), moves as the compound pendulum
+/// `J φ̈ = −g r (m1 + mc) cos φ` (φ the crank angle from x0, J = 2 (I1 + m1 r²/4) + mc r²),
+/// integrated independently here.
+#[test]
+fn four_bar_linkage_matches_an_independent_one_dof_model() {
+    use nullspace::model::description::*;
+    let (r, l, m1, mc) = (0.5, 1.2, 0.8, 1.5);
+    let i1 = m1 * r * r / 12.0;
+    let link = |length: f64, mass: f64, izz: f64| PlanarLinkDescription {
+        joint: "R".into(),
+        length: Some(length.into()),
+        mass: Some(mass.into()),
+        com: Some((length / 2.0).into()),
+        inertia: Some(izz.into()),
+        limits: None,
+    };
+    let mut d = ModelDescription::new("four_bar").gravity([0.0, -9.81, 0.0]);
+    d.planar = Some(PlanarDescription {
+        links: vec![
+            link(r, m1, i1),
+            link(l, mc, mc * l * l / 12.0),
+            link(r, m1, i1),
+        ],
+    });
+    let dir = std::env::temp_dir().join(format!("nullspace-four-bar-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model_path = dir.join("four_bar.toml");
+    std::fs::write(&model_path, nullspace::io::toml::to_string(&d).unwrap()).unwrap();
+    let phi0 = -std::f64::consts::FRAC_PI_2 + 0.3;
+    let text = format!(
+        r#"format = "nullspace-scenario"
+version = 1
+name = "four_bar"
+model = "{}"
+[[constraints]]
+name = "loop"
+type = "point_at"
+frame = "ee"
+position = [{l}, 0, 0]
+[initial]
+q = [{phi0}, {}, {}]
+[simulation]
+integrator = "rk45"
+rtol = 1e-11
+atol = 1e-13
+duration = 3.0
+sample_dt = 0.05
+project = false
+"#,
+        model_path.display(),
+        -phi0,
+        phi0 + std::f64::consts::PI
+    );
+    let file = scenario::parse(&text, "four_bar.toml").unwrap();
+    let sc = scenario::build(file, "four_bar.toml", Some(&dir), &[]).unwrap();
+    let res = simulate(&sc, &mut |_| {}).unwrap();
+    assert_eq!(res.summary.outcome, SimOutcome::Completed);
+    assert!(res.summary.max_h < 1e-8, "{}", res.summary.max_h);
+    // the independent model, RK4 with a fine step
+    let j = 2.0 * (i1 + m1 * r * r / 4.0) + mc * r * r;
+    let k = 9.81 * r * (m1 + mc);
+    let f = |x: [f64; 2]| [x[1], -k / j * x[0].cos()];
+    let (mut x, dt) = ([phi0, 0.0], 1e-4_f64);
+    let mut t = 0.0;
+    let mut crossings = 0;
+    for s in &res.samples {
+        while t < s.t - 1e-12 {
+            let h = dt.min(s.t - t);
+            let k1 = f(x);
+            let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
+            let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]]);
+            let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]]);
+            x = [
+                x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            ];
+            t += h;
+        }
+        assert!(
+            (s.q[0] - x[0]).abs() < 1e-7,
+            "crank angle at t = {}: {} vs {}",
+            s.t,
+            s.q[0],
+            x[0]
+        );
+        // the coupler stays horizontal: its absolute angle θ1 + θ2 is 0
+        assert!((s.q[0] + s.q[1]).abs() < 1e-8);
+        if s.t > 0.0 && s.v[0].signum() != res.samples[0].v[0].signum() {
+            crossings += 1;
+        }
+    }
+    assert!(crossings > 0, "it swings");
+    // the z row is redundant (planar robot): λ stays finite
+    assert!(
+        res.samples
+            .iter()
+            .all(|s| s.lambda.iter().all(|x| x.is_finite()))
+    );
+}
+
+/// Task-space control through the priority solver at the acceleration level: the 3R robot in
+/// a vertical plane brings its end-effector to a target and holds it against gravity.
+#[test]
+fn task_space_input_reaches_its_target() {
+    let text = r#"format = "nullspace-scenario"
+version = 1
+name = "reach"
+model = "builtin:planar3r-absolute"
+[model_options]
+gravity = [0, -9.81, 0]
+[[tasks]]
+name = "p"
+type = "position"
+frame = "ee"
+components = "xy"
+target = [1.5, 1.2]
+gain = 6.0
+[[tasks]]
+name = "posture"
+type = "joint"
+target = [0.5, 1.0, 1.5]
+gain = 2.0
+[initial]
+q = [0.2, 0.6, 1.0]
+[input]
+type = "task"
+[simulation]
+integrator = "rk4"
+dt = 0.002
+duration = 4.0
+sample_dt = 0.05
+"#;
+    let sc = scenario::build(
+        scenario::parse(text, "reach.toml").unwrap(),
+        "reach.toml",
+        None,
+        &[],
+    )
+    .unwrap();
+    let r = simulate(&sc, &mut |_| {}).unwrap();
+    assert_eq!(r.summary.outcome, SimOutcome::Completed);
+    let model = &sc.model;
+    let mut data = Data::new(model);
+    let last = r.samples.last().unwrap();
+    nullspace::kinematics::forward_kinematics(model, &mut data, &last.q).unwrap();
+    let p = nullspace::kinematics::frame_placement(model, &data, model.frame_id("ee").unwrap())
+        .unwrap()
+        .translation;
+    assert!(
+        (p.x - 1.5).abs() < 1e-3 && (p.y - 1.2).abs() < 1e-3,
+        "end-effector at ({}, {})",
+        p.x,
+        p.y
+    );
+    // it holds the position against gravity: u ≠ 0 and the velocity has died out
+    assert!(last.u.iter().any(|u| u.abs() > 1.0), "{:?}", last.u);
+    assert!(last.v.iter().all(|v| v.abs() < 5e-2), "{:?}", last.v);
+}

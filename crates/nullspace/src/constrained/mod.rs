@@ -44,7 +44,8 @@ pub struct ConstrainedReport {
     pub rank: usize,
     /// Rows m.
     pub rows: usize,
-    /// Smallest singular value of S (σ of A B⁻¹ Aᵀ).
+    /// Smallest singular value of S = A B⁻¹ Aᵀ (with the Cholesky path: a certified lower
+    /// bound).
     pub sigma_min: f64,
     /// How S was inverted.
     pub inverse: SchurInverse,
@@ -187,7 +188,10 @@ impl ConstrainedSolver {
         self.invert_s()
     }
 
-    /// Prepares S⁻¹ (Cholesky) or S⁺ (Jacobi SVD) in `s_work`/`s_u`/`s_sigma`.
+    /// Prepares S⁻¹ (Cholesky) or S⁺ (Jacobi SVD) in `s_work`/`s_u`/`s_sigma`. The Cholesky
+    /// path is taken when it certifies S well conditioned: with `L Lᵀ = S`,
+    /// `1/tr(S⁻¹) ≤ σ_min(S)` and `tr(S⁻¹) = ‖L⁻¹‖²_F` (the report's σ_min is then this lower
+    /// bound); otherwise the SVD decides the rank.
     fn invert_s(&mut self) -> Result<()> {
         let m = self.m;
         if m == 0 {
@@ -199,7 +203,39 @@ impl ConstrainedSolver {
             };
             return Ok(());
         }
-        // SVD always gives the σ for the report; m is small
+        self.s_work.copy_from_slice(&self.s);
+        let trace: f64 = (0..m).map(|i| self.s[i * m + i]).sum();
+        if trace > 0.0 && cholesky_in_place(&mut self.s_work, m) {
+            // ‖L⁻¹‖²_F column by column (s_u as scratch)
+            let l = &self.s_work;
+            let linv = &mut self.s_u;
+            let mut tr_inv = 0.0;
+            for c in 0..m {
+                for i in 0..m {
+                    let v = if i < c {
+                        0.0
+                    } else {
+                        let mut acc = if i == c { 1.0 } else { 0.0 };
+                        for k in c..i {
+                            acc -= l[i * m + k] * linv[k * m + c];
+                        }
+                        acc / l[i * m + i]
+                    };
+                    linv[i * m + c] = v;
+                    tr_inv += v * v;
+                }
+            }
+            let lower = 1.0 / tr_inv;
+            if lower >= 1e-8 * trace {
+                self.report = ConstrainedReport {
+                    rank: m,
+                    rows: m,
+                    sigma_min: lower,
+                    inverse: SchurInverse::Cholesky,
+                };
+                return Ok(());
+            }
+        }
         self.s_work.copy_from_slice(&self.s);
         jacobi_svd_rows(&mut self.s_work, m, m, &mut self.s_u, &mut self.s_sigma);
         let smax = self.s_sigma.iter().copied().fold(0.0, f64::max);
@@ -212,18 +248,6 @@ impl ConstrainedSolver {
             sigma_min: smin,
             inverse: SchurInverse::Pseudoinverse,
         };
-        if rank == m && smin > 1e-8 * smax {
-            let mut l = std::mem::take(&mut self.s_work);
-            l.copy_from_slice(&self.s);
-            if cholesky_in_place(&mut l, m) {
-                self.report.inverse = SchurInverse::Cholesky;
-                self.s_work = l;
-                return Ok(());
-            }
-            self.s_work = l;
-            self.s_work.copy_from_slice(&self.s);
-            jacobi_svd_rows(&mut self.s_work, m, m, &mut self.s_u, &mut self.s_sigma);
-        }
         Ok(())
     }
 

@@ -140,7 +140,8 @@ pub struct ConstraintFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputFile {
-    /// `constant` (default), `piecewise`, `csv` or `pd`.
+    /// `constant` (default), `piecewise`, `csv`, `pd` or `task` (the scenario's task stack at
+    /// the acceleration level, then inverse dynamics).
     #[serde(rename = "type", default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
     /// constant: u (nv).
@@ -483,6 +484,11 @@ pub enum Input {
         /// Add the gravity torque.
         gravity_compensation: bool,
     },
+    /// Task-space control through the task-priority solver at the acceleration level: per
+    /// task `ẍ = K² e + 2K (ẋ_d − J q̇)` (critically damped, K its gain), q̈ from the stack,
+    /// and `u = B q̈ + n` (inverse dynamics). With constraints, the constraint forces then act
+    /// on top of it.
+    TaskSpace,
 }
 
 impl Input {
@@ -490,6 +496,7 @@ impl Input {
     /// when [`Input::gravity_compensation`]).
     pub fn evaluate(&self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
         match self {
+            Input::TaskSpace => out.iter_mut().for_each(|o| *o = 0.0),
             Input::Constant(u) => out.copy_from_slice(u),
             Input::Piecewise(steps) => {
                 let i = steps.iter().rposition(|(ti, _)| *ti <= t).unwrap_or(0);
@@ -909,10 +916,16 @@ pub fn build(
                     gravity_compensation: i.gravity_compensation.unwrap_or(false),
                 }
             }
+            "task" => {
+                if stack.is_none() {
+                    return Err(invalid("input.type", "\"task\" needs [[tasks]]"));
+                }
+                Input::TaskSpace
+            }
             other => {
                 return Err(invalid(
                     "input.type",
-                    &format!("\"{other}\": expected constant, piecewise, csv or pd"),
+                    &format!("\"{other}\": expected constant, piecewise, csv, pd or task"),
                 ));
             }
         },

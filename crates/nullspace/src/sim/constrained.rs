@@ -95,6 +95,46 @@ pub struct SimResult {
     pub initial_v: Vec<f64>,
 }
 
+/// Task-space control: the stack at the acceleration level, then inverse dynamics.
+struct TaskControl<'a> {
+    scenario: &'a Scenario,
+    stack: &'a crate::tasks::Stack,
+    state: crate::tasks::StackState,
+    solver: crate::redundancy::PrioritySolver,
+    rhs: Vec<Vec<f64>>,
+    qdd: Vec<f64>,
+}
+
+impl TaskControl<'_> {
+    /// u = B q̈ + n with q̈ from the stack: per task ẍ = K² e + 2K (ẋ_d − J q̇).
+    fn input(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        u: &mut [f64],
+    ) -> Result<()> {
+        self.stack
+            .evaluate(model, data, &mut self.state, q, Some(v))?;
+        for (i, c) in self.scenario.commands.iter().enumerate() {
+            let j = &self.state.jacobians[i];
+            for r in 0..self.rhs[i].len() {
+                let jv: f64 = (0..v.len()).map(|k| j[(r, k)] * v[k]).sum();
+                let xd = c.velocity[r].at(&self.scenario.parameters, t)?;
+                self.rhs[i][r] =
+                    c.gain * c.gain * self.state.errors[i][r] + 2.0 * c.gain * (xd - jv);
+            }
+        }
+        self.solver
+            .load_stack_acceleration(self.stack, &self.state, &self.rhs)?;
+        self.solver.solve(&mut self.qdd)?;
+        u.copy_from_slice(dynamics::rnea(model, data, q, v, &self.qdd)?);
+        Ok(())
+    }
+}
+
 /// The ODE of the constrained dynamics, with its workspace.
 pub struct ConstrainedSystem<'a> {
     model: &'a Model,
@@ -110,6 +150,7 @@ pub struct ConstrainedSystem<'a> {
     gamma: Vec<f64>,
     corr: Vec<f64>,
     av: Vec<f64>,
+    tasks: Option<TaskControl<'a>>,
 }
 
 impl<'a> ConstrainedSystem<'a> {
@@ -134,7 +175,27 @@ impl<'a> ConstrainedSystem<'a> {
             gamma: vec![0.0; m],
             corr: vec![0.0; n],
             av: vec![0.0; m],
+            tasks: None,
         }
+    }
+
+    /// Drives the input by the scenario's task stack ([`Input::TaskSpace`]).
+    fn with_task_control(mut self, scenario: &'a Scenario) -> Result<Self> {
+        let stack = scenario.stack()?;
+        let settings = scenario.settings.clone();
+        self.tasks = Some(TaskControl {
+            scenario,
+            stack,
+            state: stack.state(self.model),
+            solver: crate::redundancy::PrioritySolver::new(
+                self.model.nv(),
+                &stack.level_dims(),
+                settings,
+            )?,
+            rhs: stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect(),
+            qdd: vec![0.0; self.model.nv()],
+        });
+        Ok(self)
     }
 
     /// q̈ and λ at (t, q, v); the input of that call is in [`ConstrainedSystem::input_value`].
@@ -142,6 +203,10 @@ impl<'a> ConstrainedSystem<'a> {
         let model = self.model;
         self.constraints.evaluate(model, &mut self.data, q, v)?;
         self.input.evaluate(t, q, v, &mut self.u);
+        if let Some(tc) = &mut self.tasks {
+            tc.input(model, &mut self.data, t, q, v, &mut self.u)?;
+            self.constraints.evaluate(model, &mut self.data, q, v)?;
+        }
         if self.input.gravity_compensation() {
             let g = dynamics::gravity_torque(model, &mut self.data, q)?;
             for (u, g) in self.u.iter_mut().zip(g) {
@@ -318,6 +383,9 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
     let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;
     let settings = &sc.simulation;
     let mut system = ConstrainedSystem::new(model, set, &sc.input, settings);
+    if sc.input == Input::TaskSpace {
+        system = system.with_task_control(sc)?;
+    }
     let n = model.nv();
     let (mut q, mut v) = (sc.initial_q.clone(), sc.initial_v.clone());
     consistent_initial_state(&mut system, &mut q, &mut v)?;

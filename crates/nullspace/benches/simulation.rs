@@ -1,6 +1,6 @@
 //! The exam's RP robot on its line, simulated for 10 s at Δt = 1 ms with RK4: the wall time of
-//! a whole run (target < 20 ms), with and without the projection onto the constraint after
-//! each step.
+//! a whole run (target < 20 ms), by the KKT solve without and with the projection onto the
+//! constraint after each step, and by the exam's projection formula with it.
 //!
 //! `cargo bench -p nullspace --bench simulation`
 
@@ -13,7 +13,8 @@ use nullspace::sim::constrained::simulate;
 fn rp_line(c: &mut Criterion) {
     let mut group = c.benchmark_group("rp_line_10s_dt1ms_rk4");
     group.sample_size(10);
-    for project in [false, true] {
+    // (method, projection after each step)
+    for (method, project) in [("kkt", false), ("kkt", true), ("projection", true)] {
         let mut file = scenario::parse(
             nullspace::builtin::scenario_text("ex2").unwrap(),
             "builtin:ex2",
@@ -25,15 +26,10 @@ fn rp_line(c: &mut Criterion) {
         s.duration = Some(10.0);
         s.sample_dt = Some(0.01);
         s.project = Some(project);
+        s.method = Some(method.into());
         let sc = scenario::build(file, "builtin:ex2", None, &[]).unwrap();
-        group.bench_function(
-            if project {
-                "with_projection"
-            } else {
-                "no_projection"
-            },
-            |b| b.iter(|| simulate(&sc, &mut |_| {}).unwrap()),
-        );
+        let name = format!("{method}{}", if project { "_with_projection" } else { "" });
+        group.bench_function(&name, |b| b.iter(|| simulate(&sc, &mut |_| {}).unwrap()));
     }
     group.finish();
 }

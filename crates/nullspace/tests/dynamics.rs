@@ -464,3 +464,26 @@ fn urdf_damping_is_the_friction_term() {
     let fr = dynamics::friction_torque(&model, &mut data, &v).unwrap();
     assert_close("panda friction", fr, &want, 1e-15);
 }
+
+/// The fused B and n equal the separate kernels.
+#[test]
+fn fused_mass_matrix_and_nonlinear_effects_equal_the_separate_kernels() {
+    let mut rng = nullspace::rng::SplitMix64::new(17);
+    for seed in 0..3 {
+        let model = crate::common::random_tree(8, 300 + seed).build().unwrap();
+        let mut data = nullspace::Data::new(&model);
+        let q = model.random_configuration(&mut rng);
+        let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let b = nullspace::dynamics::crba(&model, &mut data, &q)
+            .unwrap()
+            .clone();
+        let n = nullspace::dynamics::nonlinear_effects(&model, &mut data, &q, &v)
+            .unwrap()
+            .to_vec();
+        let (bf, nf) =
+            nullspace::dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v)
+                .unwrap();
+        assert!((&b - bf).amax() < 1e-14);
+        assert!(n.iter().zip(nf).all(|(a, b)| (a - b).abs() < 1e-14));
+    }
+}

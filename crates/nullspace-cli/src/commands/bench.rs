@@ -205,18 +205,14 @@ pub fn run(args: Args) -> Outcome {
         let mut set = ConstraintSet::new(m, vec![held])?;
         let mut solver = ConstrainedSolver::new(m.nv(), set.dim());
         let mut d = Data::new(m);
-        let mut nle = vec![0.0; m.nv()];
         let n = m.nv();
         cases.push(case("constrained_fd_full", &states, move |x| {
             let (q, v, tau) = (&x[..n], &x[n..2 * n], &x[3 * n..4 * n]);
             if set.evaluate(m, &mut d, q, v).is_err() {
                 return;
             }
-            if let Ok(c) = dynamics::nonlinear_effects(m, &mut d, q, v) {
-                nle.copy_from_slice(c);
-            }
-            if let Ok(b) = dynamics::crba(m, &mut d, q) {
-                let _ = black_box(solver.solve_kkt(b, &nle, set.jacobian(), set.adot_qdot(), tau));
+            if let Ok((b, nle)) = dynamics::mass_matrix_and_nonlinear_effects(m, &mut d, q, v) {
+                let _ = black_box(solver.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), tau));
             }
             black_box(solver.qdd());
         }));

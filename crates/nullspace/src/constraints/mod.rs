@@ -364,6 +364,12 @@ impl ConstraintSet {
         })
     }
 
+    /// True when [`ConstraintSet::evaluate`] runs the kinematics (frame constraints): the
+    /// placements of `data` are then those of its q.
+    pub fn needs_kinematics(&self) -> bool {
+        self.needs_kinematics
+    }
+
     /// Number of rows m (the sum of the constraints' dimensions).
     pub fn dim(&self) -> usize {
         self.h.len()

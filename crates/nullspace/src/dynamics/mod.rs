@@ -54,7 +54,10 @@ pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, potential_energy};
 pub use minv::minverse;
-pub use rnea::{friction_torque, gravity_torque, nonlinear_effects, rnea};
+pub(crate) use rnea::mass_matrix_and_nonlinear_effects_placed;
+pub use rnea::{
+    friction_torque, gravity_torque, mass_matrix_and_nonlinear_effects, nonlinear_effects, rnea,
+};
 
 use crate::data::Data;
 use crate::error::check_vector;
@@ -207,6 +210,12 @@ fn prepare(model: &Model, data: &mut Data, q: &[f64], with_inertia: bool) -> Res
     check_vector("q", q, model.nq())?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
+    prepare_placed(model, data, with_inertia);
+    Ok(())
+}
+
+/// The part of [`prepare`] after forward kinematics (placements in `data` current).
+fn prepare_placed(model: &Model, data: &mut Data, with_inertia: bool) {
     let ws = &mut data.dynamics;
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
@@ -220,7 +229,6 @@ fn prepare(model: &Model, data: &mut Data, q: &[f64], with_inertia: bool) -> Res
             ws.inertia[b] = WorldInertia::placed(&model.bodies[b].inertia, m);
         }
     }
-    Ok(())
 }
 
 /// Checks a velocity-like input and maps it to θ-space (`out = T x`).

@@ -15,7 +15,7 @@
 //! forward pass is trivial (`a_b = −g`, `f_b = (−m_b g, −h_b × g)` with `h_b = m_b c_b`).
 
 use super::algebra::{Force, Motion};
-use super::{check_output, map_force, map_rate, prepare};
+use super::{check_output, map_force, map_rate, prepare, prepare_placed};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -167,4 +167,47 @@ fn gravity_theta(model: &Model, data: &mut Data) {
         };
     }
     backward_torques(model, ws, false);
+}
+
+/// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a
+/// constrained forward-dynamics step needs). Results as [`crba`](super::crba) and
+/// [`nonlinear_effects`] give them. Does not allocate.
+pub fn mass_matrix_and_nonlinear_effects<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
+    prepare(model, data, q, true)?;
+    fused_after_kinematics(model, data, v)
+}
+
+/// [`mass_matrix_and_nonlinear_effects`] when the forward kinematics of `data` are already
+/// those of q (e.g. just computed by a constraint set at the same q): skips that pass.
+pub(crate) fn mass_matrix_and_nonlinear_effects_placed<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    v: &[f64],
+) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
+    prepare_placed(model, data, true);
+    fused_after_kinematics(model, data, v)
+}
+
+fn fused_after_kinematics<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    v: &[f64],
+) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
+    map_rate(model, "v", v, &mut data.theta_dot)?;
+    rnea_theta(model, data, true, false);
+    {
+        let ws = &mut data.dynamics;
+        map_force(model, &ws.tau_theta, &mut ws.nle);
+        check_output("nle", &ws.nle)?;
+    }
+    super::crba::mass_matrix_q(model, data);
+    let ws = &data.dynamics;
+    let n = ws.mass_matrix.nrows();
+    check_output("crba", ws.mass_matrix.as_slice().iter().step_by(n + 1))?;
+    Ok((&ws.mass_matrix, &ws.nle))
 }

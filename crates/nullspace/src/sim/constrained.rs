@@ -144,13 +144,14 @@ pub struct ConstrainedSystem<'a> {
     solver: ConstrainedSolver,
     input: &'a Input,
     settings: &'a SimulationSettings,
-    nle: Vec<f64>,
     u: Vec<f64>,
     u_net: Vec<f64>,
     gamma: Vec<f64>,
     corr: Vec<f64>,
     av: Vec<f64>,
     tasks: Option<TaskControl<'a>>,
+    /// Friction applies and some joint has viscous damping.
+    friction: bool,
 }
 
 impl<'a> ConstrainedSystem<'a> {
@@ -169,13 +170,13 @@ impl<'a> ConstrainedSystem<'a> {
             solver: ConstrainedSolver::new(n, m),
             input,
             settings,
-            nle: vec![0.0; n],
             u: vec![0.0; n],
             u_net: vec![0.0; n],
             gamma: vec![0.0; m],
             corr: vec![0.0; n],
             av: vec![0.0; m],
             tasks: None,
+            friction: settings.friction && model.joints().iter().any(|j| j.damping > 0.0),
         }
     }
 
@@ -214,14 +215,12 @@ impl<'a> ConstrainedSystem<'a> {
             }
         }
         self.u_net.copy_from_slice(&self.u);
-        if self.settings.friction {
+        if self.friction {
             let f = dynamics::friction_torque(model, &mut self.data, v)?;
             for (u, f) in self.u_net.iter_mut().zip(f) {
                 *u -= f;
             }
         }
-        self.nle
-            .copy_from_slice(dynamics::nonlinear_effects(model, &mut self.data, q, v)?);
         let a = self.constraints.jacobian();
         let (h, adq) = (self.constraints.h(), self.constraints.adot_qdot());
         for i in 0..self.gamma.len() {
@@ -231,13 +230,18 @@ impl<'a> ConstrainedSystem<'a> {
                 self.gamma[i] += 2.0 * alpha * av + beta * beta * h[i];
             }
         }
-        let b = dynamics::crba(model, &mut self.data, q)?;
+        // the constraint set (evaluated last, at this q) left the placements current when it
+        // ran the kinematics; gravity compensation and friction do not move them
+        let (b, nle) = if self.constraints.needs_kinematics() {
+            dynamics::mass_matrix_and_nonlinear_effects_placed(model, &mut self.data, v)?
+        } else {
+            dynamics::mass_matrix_and_nonlinear_effects(model, &mut self.data, q, v)?
+        };
         if self.settings.projection_method {
             self.solver
-                .solve_projection(b, &self.nle, a, &self.gamma, &self.u_net)?;
+                .solve_projection(b, nle, a, &self.gamma, &self.u_net)?;
         } else {
-            self.solver
-                .solve_kkt(b, &self.nle, a, &self.gamma, &self.u_net)?;
+            self.solver.solve_kkt(b, nle, a, &self.gamma, &self.u_net)?;
         }
         Ok(self.solver.qdd())
     }

@@ -49,6 +49,11 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 /// world origin). Does not allocate.
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
     prepare(model, data, q, false)?;
+    potential_energy_placed(model, data)
+}
+
+/// [`potential_energy`] from the current placements of `data` (no kinematics pass).
+pub(crate) fn potential_energy_placed(model: &Model, data: &Data) -> Result<f64> {
     let g = model.gravity;
     let u = -(1..model.n_bodies())
         .map(|b| {

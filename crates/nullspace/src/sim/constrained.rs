@@ -320,8 +320,10 @@ impl<'a> ConstrainedSystem<'a> {
         let a_qdot = (0..self.constraints.dim())
             .map(|i| (0..v.len()).map(|k| a[(i, k)] * v[k]).sum())
             .collect();
-        let energy = dynamics::kinetic_energy(model, &mut self.data, q, v)?
-            + dynamics::potential_energy(model, &mut self.data, q)?;
+        // after accelerations(): B(q) and the placements of q are in `data`
+        let b = self.data.mass_matrix();
+        let kinetic = 0.5 * (0..v.len()).map(|i| v[i] * (0..v.len()).map(|j| b[(i, j)] * v[j]).sum::<f64>()).sum::<f64>();
+        let energy = kinetic + dynamics::potential_energy_placed(model, &self.data)?;
         Ok(SimSample {
             t,
             q: q.to_vec(),

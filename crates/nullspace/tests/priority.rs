@@ -723,3 +723,42 @@ fn acceleration_level_solve() {
             .is_err()
     );
 }
+
+/// Regression: near the rank tolerance the projected ranks can miss a conflict that the
+/// stacked J_E shows; the conflicting levels are still named.
+#[test]
+fn conflict_levels_are_named_near_the_tolerance() {
+    let model = builtin::load("planar3r-absolute").unwrap();
+    let stack = exam_stack(&model);
+    let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+    stack
+        .evaluate(
+            &model,
+            &mut data,
+            &mut state,
+            &[
+                std::f64::consts::FRAC_PI_6,
+                2.0 * std::f64::consts::FRAC_PI_3,
+                -1.606,
+            ],
+            None,
+        )
+        .unwrap();
+    let a = singularity::analyze(
+        &stack,
+        &state,
+        &singularity::AnalysisSettings {
+            rank_tolerance: 2e-2,
+        },
+    )
+    .unwrap();
+    assert_eq!(a.classification.kind, SingularityKind::AlgorithmicSingular);
+    assert_eq!(a.classification.levels, vec![1, 2]);
+    assert!(
+        a.classification
+            .description
+            .contains("level 1 ('p') and level 2 ('y_a')"),
+        "{}",
+        a.classification.description
+    );
+}

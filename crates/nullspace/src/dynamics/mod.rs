@@ -52,8 +52,8 @@ mod rnea;
 pub use aba::{aba, forward_dynamics_with_friction};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
-pub use energy::{kinetic_energy, potential_energy};
 pub(crate) use energy::potential_energy_placed;
+pub use energy::{kinetic_energy, potential_energy};
 pub use minv::minverse;
 pub(crate) use rnea::mass_matrix_and_nonlinear_effects_placed;
 pub use rnea::{

@@ -322,7 +322,10 @@ impl<'a> ConstrainedSystem<'a> {
             .collect();
         // after accelerations(): B(q) and the placements of q are in `data`
         let b = self.data.mass_matrix();
-        let kinetic = 0.5 * (0..v.len()).map(|i| v[i] * (0..v.len()).map(|j| b[(i, j)] * v[j]).sum::<f64>()).sum::<f64>();
+        let kinetic = 0.5
+            * (0..v.len())
+                .map(|i| v[i] * (0..v.len()).map(|j| b[(i, j)] * v[j]).sum::<f64>())
+                .sum::<f64>();
         let energy = kinetic + dynamics::potential_energy_placed(model, &self.data)?;
         Ok(SimSample {
             t,

@@ -428,6 +428,20 @@ fn classify(
             }
         }
     }
+    if conflicts.is_empty() && extended.rank < sum_ranks {
+        // near the tolerance the projected ranks can miss what the stacked rank sees: take the
+        // first level whose rows add less rank to the levels above than its own rank
+        let mut above = 0;
+        for k in 0..levels.len() {
+            let prefix = rank_of(&stacked(&level_js[..=k].iter().collect::<Vec<_>>()), tol);
+            if k > 0 && prefix < above + levels[k].rank {
+                conflicts.push((k, k + 1));
+                involved.extend(1..=k + 1);
+                break;
+            }
+            above = prefix;
+        }
+    }
     involved.sort_unstable();
     involved.dedup();
     if extended.rank < sum_ranks || !conflicts.is_empty() {

@@ -24,7 +24,10 @@
 //!
 //! [`ConstrainedSolver::new`] allocates; the solves do not.
 
-use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute, jacobi_svd_rows};
+use crate::linalg::{
+    backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
+    jacobi_svd_rows,
+};
 use crate::{Error, Result};
 use nalgebra::DMatrix;
 
@@ -206,25 +209,8 @@ impl ConstrainedSolver {
         self.s_work.copy_from_slice(&self.s);
         let trace: f64 = (0..m).map(|i| self.s[i * m + i]).sum();
         if trace > 0.0 && cholesky_in_place(&mut self.s_work, m) {
-            // ‖L⁻¹‖²_F column by column (s_u as scratch)
-            let l = &self.s_work;
-            let linv = &mut self.s_u;
-            let mut tr_inv = 0.0;
-            for c in 0..m {
-                for i in 0..m {
-                    let v = if i < c {
-                        0.0
-                    } else {
-                        let mut acc = if i == c { 1.0 } else { 0.0 };
-                        for k in c..i {
-                            acc -= l[i * m + k] * linv[k * m + c];
-                        }
-                        acc / l[i * m + i]
-                    };
-                    linv[i * m + c] = v;
-                    tr_inv += v * v;
-                }
-            }
+            // ‖L⁻¹‖²_F (s_u as scratch)
+            let tr_inv = cholesky_inverse_trace(&self.s_work, m, &mut self.s_u);
             let lower = 1.0 / tr_inv;
             if lower >= 1e-8 * trace {
                 self.report = ConstrainedReport {

@@ -7,23 +7,7 @@ use crate::{Error, Result};
 
 /// Parses a model file. `source` names it in error messages.
 pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
-    let mut d: ModelDescription = ::toml::from_str(text).map_err(|e| {
-        let (line, column) = match e.span() {
-            Some(span) => {
-                let (l, c) = line_col(text, span.start);
-                (Some(l), Some(c))
-            }
-            None => (None, None),
-        };
-        Error::Parse {
-            location: Location {
-                source: source.to_string(),
-                line,
-                column,
-            },
-            message: e.message().to_string(),
-        }
-    })?;
+    let mut d: ModelDescription = from_str(text, source)?;
     d.source = source.to_string();
     Ok(d)
 }

@@ -37,6 +37,29 @@ pub fn cholesky_in_place(g: &mut [f64], m: usize) -> bool {
     true
 }
 
+/// `tr(G⁻¹) = ‖L⁻¹‖²_F` from the Cholesky factor `L` (m×m, lower triangle of `l`), writing
+/// `L⁻¹` into `linv` (m×m, row-major). With it `1/tr(G⁻¹) ≤ λ_min(G) ≤ m/tr(G⁻¹)`: a certified
+/// bound on the smallest eigenvalue for the price of a triangular inverse.
+pub fn cholesky_inverse_trace(l: &[f64], m: usize, linv: &mut [f64]) -> f64 {
+    let mut tr_inv = 0.0;
+    for c in 0..m {
+        for i in 0..m {
+            let v = if i < c {
+                0.0
+            } else {
+                let mut s = if i == c { 1.0 } else { 0.0 };
+                for k in c..i {
+                    s -= l[i * m + k] * linv[k * m + c];
+                }
+                s / l[i * m + i]
+            };
+            linv[i * m + c] = v;
+            tr_inv += v * v;
+        }
+    }
+    tr_inv
+}
+
 /// Solves `L y = b` in place (L lower triangular from [`cholesky_in_place`]).
 pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
     for i in 0..m {

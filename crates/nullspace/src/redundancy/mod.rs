@@ -47,7 +47,10 @@
 
 pub mod clik;
 
-use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute, jacobi_svd_rows};
+use crate::linalg::{
+    backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
+    jacobi_svd_rows,
+};
 use crate::tasks::{Stack, StackState};
 use crate::{Error, Result};
 
@@ -550,22 +553,7 @@ impl PrioritySolver {
         }
         // tr(G⁻¹) = ‖L⁻¹‖²_F
         let linv = &mut self.linv[..m * m];
-        let mut tr_inv = 0.0;
-        for c in 0..m {
-            for i in 0..m {
-                let v = if i < c {
-                    0.0
-                } else {
-                    let mut s = if i == c { 1.0 } else { 0.0 };
-                    for l in c..i {
-                        s -= g[i * m + l] * linv[l * m + c];
-                    }
-                    s / g[i * m + i]
-                };
-                linv[i * m + c] = v;
-                tr_inv += v * v;
-            }
-        }
+        let tr_inv = cholesky_inverse_trace(g, m, linv);
         let lower_sigma2 = 1.0 / tr_inv;
         let ratio = self.settings.fast_path_ratio;
         let mut needed = ratio * ratio * trace;

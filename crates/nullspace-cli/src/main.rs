@@ -8,6 +8,7 @@
 
 mod commands;
 mod format;
+mod html;
 mod model_args;
 mod plot;
 mod scenario_args;
@@ -49,6 +50,8 @@ enum Command {
     /// Simulates a scenario's dynamics (with its constraints): trajectory CSV, summary and
     /// plots.
     Simulate(commands::simulate::Args),
+    /// A self-contained HTML report of a scenario (plots, robot animation) and its CSVs.
+    Report(commands::report::Args),
     /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override
     /// (--param, --lock, --gravity, --coordinates) applied.
     Convert(commands::convert::Args),
@@ -98,6 +101,7 @@ fn main() -> ExitCode {
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Constrained(a) => commands::constrained::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
+        Command::Report(a) => commands::report::run(a),
         Command::Singularities(a) => commands::singularities::run(a),
     };
     match result {

@@ -930,3 +930,43 @@ fn dynamic_scenario_bad_input() {
     );
     assert_input_error(&run(&["constrained", "builtin:ex1"]), "no [[constraints]]");
 }
+
+#[test]
+fn report_writes_a_self_contained_page() {
+    let out = temp_file("keep", "");
+    let dir = std::path::Path::new(&out)
+        .parent()
+        .unwrap()
+        .join("report-ex1");
+    let o = run(&["report", "builtin:ex1", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(html.matches("<svg").count() >= 5, "plots inline");
+    assert!(
+        html.contains("const ANIMS") && html.contains("<canvas"),
+        "the animation"
+    );
+    assert!(
+        !html.contains("http://")
+            || html.matches("http://").count()
+                == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count(),
+        "no network access but the SVG namespace"
+    );
+    assert!(!html.contains("NaN"));
+    // every inline SVG is well-formed XML
+    for chunk in html.split("<svg").skip(1) {
+        let end = chunk.find("</svg>").unwrap();
+        assert_svg(&format!("<svg{}</svg>", &chunk[..end]));
+    }
+    assert!(dir.join("clik_exact.csv").exists() && dir.join("singularities.csv").exists());
+    let o = run(&[
+        "report",
+        "builtin:ex2",
+        "--out",
+        dir.join("ex2").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(dir.join("ex2/index.html")).unwrap();
+    assert!(html.contains("simulation") && html.matches("<svg").count() >= 5);
+}

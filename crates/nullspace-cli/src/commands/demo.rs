@@ -110,7 +110,29 @@ pub fn run(args: Args) -> Outcome {
     report.push_str(
         &super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?,
     );
+    let page = html_report(&args.out, &report).map_err(Failure::input)?;
+    report.push_str(&format!(
+        "\nreport (open in a browser): {}\n",
+        page.display()
+    ));
     emit(&report)
+}
+
+/// The demo's page: the text report, the CLIK run of exercise 1 and the simulation of
+/// exercise 2, with plots and animations.
+fn html_report(out: &std::path::Path, text: &str) -> anyhow::Result<std::path::PathBuf> {
+    use super::report::{dynamic_section, footer, kinematic_section};
+    let ex1 = super::demo_priority::clik_scenario()?;
+    let ex2 = nullspace::io::scenario::load("builtin:ex2", &[])?;
+    let mut page = crate::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
+    let mut files = Vec::new();
+    kinematic_section(&mut page, &ex1, out, &mut files)?;
+    dynamic_section(&mut page, &ex2, &out.join("ex2-simulation"), &mut files)?;
+    page.heading("The text report");
+    page.pre(text);
+    let p = out.join("index.html");
+    crate::write_file(&p, &page.finish(&footer(&[&ex1, &ex2])))?;
+    Ok(p)
 }
 
 fn exercise1() -> anyhow::Result<String> {

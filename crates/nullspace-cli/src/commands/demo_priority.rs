@@ -53,7 +53,7 @@ fn special() -> Vec<(&'static str, &'static str, [f64; 3])> {
 /// The exam's scenario with the CLIK settings of the demo: hold p where it starts, raise
 /// y_a at 0.25 m/s; the self-motion that keeps p cannot raise y_a past its maximum, where
 /// J2 P1 = 0 (an algorithmic singularity).
-fn clik_scenario() -> anyhow::Result<Scenario> {
+pub fn clik_scenario() -> anyhow::Result<Scenario> {
     let mut file = scenario::parse(nullspace::builtin::scenario_text("ex1")?, "builtin:ex1")?;
     file.tasks[0].velocity = Some(vec![Scalar::Number(0.0), Scalar::Number(0.0)]);
     file.tasks[0].gain = Some(Scalar::Number(5.0));
@@ -67,7 +67,7 @@ fn clik_scenario() -> anyhow::Result<Scenario> {
     Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
 }
 
-fn clik_csv(sc: &Scenario, stack: &nullspace::tasks::Stack, run: &ClikRun) -> String {
+pub fn clik_csv(sc: &Scenario, stack: &nullspace::tasks::Stack, run: &ClikRun) -> String {
     let names = sc.model.coordinate_names();
     let mut s = String::from("t");
     for n in names {

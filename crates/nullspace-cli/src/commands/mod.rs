@@ -10,5 +10,6 @@ pub mod demo_priority;
 pub mod dynamics;
 pub mod eval;
 pub mod info;
+pub mod report;
 pub mod simulate;
 pub mod singularities;

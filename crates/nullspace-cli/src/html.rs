@@ -164,6 +164,8 @@ function setup(id, runs) {{
   draw();
 }}
 for (const id in ANIMS) setup(id, ANIMS[id]);
+// #play starts every animation (used by the browser test)
+if (location.hash === "#play") document.querySelectorAll(".play").forEach(b => b.click());
 </script>
 </body></html>
 "##,

@@ -970,3 +970,97 @@ fn report_writes_a_self_contained_page() {
     let html = std::fs::read_to_string(dir.join("ex2/index.html")).unwrap();
     assert!(html.contains("simulation") && html.matches("<svg").count() >= 5);
 }
+
+/// The chromium binary, if the machine has one.
+fn chromium() -> Option<String> {
+    if let Ok(p) = std::env::var("CHROMIUM") {
+        return Some(p);
+    }
+    [
+        "/usr/bin/chromium",
+        "/usr/bin/chromium-browser",
+        "/usr/bin/google-chrome",
+    ]
+    .iter()
+    .find(|p| std::path::Path::new(p).exists())
+    .map(|p| p.to_string())
+}
+
+/// The report in a real browser (headless Chromium): no JavaScript error, the plots and the
+/// animation are there, the animation advances when played, and a screenshot is not blank.
+/// `.ci/run` installs Chromium and sets NULLSPACE_REQUIRE_BROWSER=1, so that CI never skips it.
+#[test]
+fn report_in_a_headless_browser() {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var("NULLSPACE_REQUIRE_BROWSER").is_err(),
+            "NULLSPACE_REQUIRE_BROWSER is set but no chromium was found"
+        );
+        eprintln!("no chromium on this machine: the browser test is skipped");
+        return;
+    };
+    let out = temp_file("keep", "");
+    let base = std::path::Path::new(&out).parent().unwrap().to_path_buf();
+    let dir = base.join("report-browser");
+    let o = run(&["report", "builtin:ex1", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let url = format!("file://{}#play", dir.join("index.html").display());
+    let flags = |profile: &str| -> Vec<String> {
+        [
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--no-first-run",
+            "--enable-logging=stderr",
+            "--v=0",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([format!("--user-data-dir={}", base.join(profile).display())])
+        .collect()
+    };
+    let dom = Command::new(&browser)
+        .args(flags("chrome-dom"))
+        .args(["--virtual-time-budget=3000", "--dump-dom", &url])
+        .output()
+        .unwrap();
+    let (html, log) = (
+        String::from_utf8_lossy(&dom.stdout).to_string(),
+        String::from_utf8_lossy(&dom.stderr).to_string(),
+    );
+    assert!(!log.contains("Uncaught"), "JavaScript errors:\n{log}");
+    assert!(
+        html.matches("<svg").count() >= 5 && html.contains("<canvas"),
+        "plots and animation present"
+    );
+    let frames: Vec<u64> = html
+        .split("data-frame=\"")
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
+        .collect();
+    assert!(
+        !frames.is_empty() && frames.iter().all(|&f| f > 0),
+        "the animation advanced: frames {frames:?}"
+    );
+    let shot = base.join("report.png");
+    let o = Command::new(&browser)
+        .args(flags("chrome-shot"))
+        .args([
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1000,1400".to_string(),
+            url,
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(&shot).unwrap();
+    assert!(png.starts_with(b"\x89PNG"), "a PNG");
+    // a blank 1000×1400 page compresses to a few kB; plots, text and the robot do not
+    assert!(
+        png.len() > 30_000,
+        "screenshot of {} bytes looks blank",
+        png.len()
+    );
+}

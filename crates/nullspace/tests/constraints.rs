@@ -343,16 +343,6 @@ fn orientation_rate_identity() {
     }
 }
 
-fn rp_line_with(params: &serde_json::Value) -> Model {
-    let mut d = builtin::description("rp-line").unwrap();
-    for name in ["I1", "I2", "m2", "d", "k"] {
-        d.description
-            .set_parameter(name, params[name].as_f64().unwrap())
-            .unwrap();
-    }
-    d.build().unwrap()
-}
-
 /// The exam's constraint, geometric and as the formula, against every state of every
 /// parameter set of the reference.
 #[test]

@@ -7,17 +7,6 @@ use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
 use nullspace::io::scenario::{self, Integrator};
 use nullspace::sim::constrained::{SimOutcome, simulate};
 use nullspace::{Data, builtin, dynamics};
-use serde_json::Value;
-
-fn rp_model(params: &Value) -> nullspace::Model {
-    let mut d = builtin::description("rp-line").unwrap();
-    for name in ["I1", "I2", "m2", "d", "k"] {
-        d.description
-            .set_parameter(name, params[name].as_f64().unwrap())
-            .unwrap();
-    }
-    d.build().unwrap()
-}
 
 fn line(k: f64) -> Constraint {
     Constraint::new(
@@ -38,7 +27,7 @@ fn exam_exercise_2_on_every_state() {
     let fx = fixture("seed_ex2_rp_constrained.json");
     for set in fx["parameter_sets"].as_array().unwrap() {
         let p = &set["params"];
-        let model = rp_model(p);
+        let model = rp_line_with(p);
         let k = p["k"].as_f64().unwrap();
         let mut cs = ConstraintSet::new(&model, vec![line(k)]).unwrap();
         let mut data = Data::new(&model);

@@ -198,3 +198,14 @@ pub fn random_tree(n: usize, seed: u64) -> ModelDescription {
     }
     d
 }
+
+/// The exam's RP robot with the parameters of a `seed_ex2_rp_constrained.json` parameter set.
+pub fn rp_line_with(params: &Value) -> nullspace::Model {
+    let mut d = nullspace::builtin::description("rp-line").unwrap();
+    for name in ["I1", "I2", "m2", "d", "k"] {
+        d.description
+            .set_parameter(name, params[name].as_f64().unwrap())
+            .unwrap();
+    }
+    d.build().unwrap()
+}

@@ -235,6 +235,16 @@ impl Block {
     fn needs_kinematics(&self) -> bool {
         matches!(self, Block::Points { .. } | Block::Orientation { .. })
     }
+
+    /// True when the rows come from frame Jacobians (the joint columns of the kinematics);
+    /// a single point with q = θ is written straight from the joint axes.
+    fn needs_joint_columns(&self, identity: bool) -> bool {
+        match self {
+            Block::Points { a: None, .. } => !identity,
+            Block::Points { .. } | Block::Orientation { .. } => true,
+            _ => false,
+        }
+    }
 }
 
 /// A set of constraints built once against a model, with its workspace: [`evaluate`]
@@ -264,6 +274,7 @@ pub struct ConstraintSet {
     labels: Vec<String>,
     nv: usize,
     needs_kinematics: bool,
+    needs_joint_columns: bool,
     h: Vec<f64>,
     a: DMatrix<f64>,
     drift: Vec<f64>,
@@ -344,6 +355,8 @@ impl ConstraintSet {
         }
         let nv = model.nv();
         let needs_kinematics = blocks.iter().any(|(_, b)| b.needs_kinematics());
+        let identity = model.coordinates().is_identity();
+        let needs_joint_columns = blocks.iter().any(|(_, b)| b.needs_joint_columns(identity));
         Ok(ConstraintSet {
             constraints,
             blocks,
@@ -351,6 +364,7 @@ impl ConstraintSet {
             labels,
             nv,
             needs_kinematics,
+            needs_joint_columns,
             h: vec![0.0; row],
             a: DMatrix::zeros(row, nv),
             drift: vec![0.0; row],
@@ -456,8 +470,10 @@ impl ConstraintSet {
         }
         crate::error::check_vector("q", q, model.nq())?;
         crate::error::check_vector("v", v, model.nv())?;
-        if self.needs_kinematics {
+        if self.needs_joint_columns {
             kinematics::compute_jacobians_velocities_and_drift(model, data, q, v)?;
+        } else if self.needs_kinematics {
+            kinematics::compute_velocities_and_drift(model, data, q, v)?;
         }
         self.a.fill(0.0);
         for (row, block) in &mut self.blocks {
@@ -484,7 +500,7 @@ impl ConstraintSet {
             let finite = self.h[r].is_finite()
                 && self.drift[r].is_finite()
                 && self.a.row(r).iter().all(|x| x.is_finite())
-                && self.adot.row(r).iter().all(|x| x.is_finite());
+                && (!adot || self.adot.row(r).iter().all(|x| x.is_finite()));
             if !finite {
                 return Err(Error::InvalidArgument {
                     what: format!("constraint row '{label}'"),
@@ -798,10 +814,13 @@ fn position(model: &Model, data: &Data, p: &FramePoint) -> Result<Vector3<f64>> 
 /// The classical acceleration of a frame point at q̈ = 0, world axes, from the last
 /// `compute_velocities_and_drift`: `a_f + α × r + ω × (ω × r)`, `r = R_f point`.
 fn point_drift(model: &Model, data: &Data, p: &FramePoint) -> Result<Vector3<f64>> {
-    let (lin, ang) = kinematics::frame_drift(model, data, p.frame)?;
-    let (_, w) = kinematics::frame_velocity(model, data, p.frame)?;
-    let r = kinematics::frame_placement(model, data, p.frame)?.rotation * p.point;
-    Ok(lin + ang.cross(&r) + w.cross(&w.cross(&r)))
+    // the point relative to its body's origin, r_b = R_b (t_f + R_f point): one placement
+    let f = model.frame(p.frame)?;
+    let b = f.body;
+    let rb = data.world_from_body[b].rotation;
+    let r = rb * f.body_from_frame.transform_point(&p.point);
+    let (w, dw) = (data.angular_velocity[b], data.angular_drift[b]);
+    Ok(data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r)))
 }
 
 /// The relative rotation `R = R_aᵀ R_b R_oᵀ` and `R_a`.
@@ -886,6 +905,37 @@ fn fill_value_and_jacobian(
     let lwa = ReferenceFrame::LocalWorldAligned;
     let Rows { first, h, a: a_mat } = rows;
     match block {
+        Block::Points {
+            b,
+            a: None,
+            origin,
+            directions,
+        } if model.coordinates().is_identity() => {
+            // one point, q = θ: the rows d·(a_j × (p − o_j)) (revolute) or d·a_j (prismatic),
+            // straight from the joint axes, over the joints that move the point
+            let p = position(model, data, b)?;
+            let diff = p - *origin;
+            for (k, d) in directions.iter().enumerate() {
+                h[first + k] = d.dot(&diff);
+                for c in 0..a_mat.ncols() {
+                    a_mat[(first + k, c)] = 0.0;
+                }
+            }
+            let mut body = model.frame(b.frame)?.body;
+            while body != 0 {
+                let j = body - 1;
+                let axis = data.joint_axis_world[body];
+                let lin = if model.joints()[j].kind.is_rotational() {
+                    axis.cross(&(p - data.world_from_body[body].translation))
+                } else {
+                    axis
+                };
+                for (k, d) in directions.iter().enumerate() {
+                    a_mat[(first + k, j)] = d.dot(&lin);
+                }
+                body = model.joints()[j].parent;
+            }
+        }
         Block::Points {
             b,
             a,

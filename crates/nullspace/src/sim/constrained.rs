@@ -402,6 +402,15 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
     let started = std::time::Instant::now();
     let mut x: Vec<f64> = q.iter().chain(&v).copied().collect();
     let mut samples = vec![system.record(0.0, &x[..n], &x[n..])?];
+    // f(t, x) at the last recorded state: the first RK4 stage of the next step
+    let derivative_at = |system: &ConstrainedSystem, x: &[f64]| -> Vec<f64> {
+        x[n..]
+            .iter()
+            .chain(system.solver().qdd())
+            .copied()
+            .collect()
+    };
+    let mut k1: Option<Vec<f64>> = Some(derivative_at(&system, &x));
     let mut t = 0.0;
     let mut stats = StepStats::default();
     let mut outcome = SimOutcome::Completed;
@@ -439,7 +448,8 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
                     for _ in 0..steps {
                         match integrator {
                             Integrator::SymplecticEuler => euler.step(&mut system, t, &mut x, h)?,
-                            _ => rk4.step(&mut system, t, &mut x, h)?,
+                            // the first stage at the sampled state is the sample's derivative
+                            _ => rk4.step_from(&mut system, t, &mut x, h, k1.take().as_deref())?,
                         }
                         t += h;
                         stats.accepted += 1;
@@ -460,7 +470,10 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
             break 'run;
         }
         let sample = match system.record(t, &x[..n], &x[n..]) {
-            Ok(s) => s,
+            Ok(s) => {
+                k1 = Some(derivative_at(&system, &x));
+                s
+            }
             Err(e) => {
                 outcome = SimOutcome::Diverged {
                     t,

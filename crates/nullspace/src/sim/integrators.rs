@@ -57,6 +57,19 @@ impl Rk4 {
         x: &mut [f64],
         dt: f64,
     ) -> Result<()> {
+        self.step_from(sys, t, x, dt, None)
+    }
+
+    /// One step, with the first stage `k1 = f(t, x)` given when the caller already has it
+    /// (e.g. from recording the state), which saves one evaluation.
+    pub fn step_from<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &mut [f64],
+        dt: f64,
+        k1_known: Option<&[f64]>,
+    ) -> Result<()> {
         let n = x.len();
         if n != sys.dim() || self.tmp.len() != n {
             return Err(Error::Dimension {
@@ -66,7 +79,10 @@ impl Rk4 {
             });
         }
         let [k1, k2, k3, k4] = &mut self.k;
-        sys.derivative(t, x, k1)?;
+        match k1_known {
+            Some(k) if k.len() == n => k1.copy_from_slice(k),
+            _ => sys.derivative(t, x, k1)?,
+        }
         for i in 0..n {
             self.tmp[i] = x[i] + 0.5 * dt * k1[i];
         }

@@ -15,6 +15,20 @@ pub fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The opening `<svg>` tag, a white background and the title centred at `title_x`.
+fn svg_header(s: &mut String, width: f64, height: f64, title: &str, title_x: f64) {
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{title_x}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
+        xml_escape(title)
+    );
+}
+
 /// The x label under the plot area and the y label rotated along its left side; `area` is
 /// (left, top, width, height) of the plot area.
 fn axis_labels(
@@ -162,17 +176,7 @@ impl LineChart {
         let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
         let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
         let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
-        );
-        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
-            ml + pw / 2.0,
-            xml_escape(&self.title)
-        );
+        svg_header(&mut s, width, height, &self.title, ml + pw / 2.0);
         let _ = writeln!(
             s,
             r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##
@@ -304,17 +308,7 @@ impl CategoryMap {
         let cw = pw / self.nx as f64;
         let ch = ph / self.ny as f64;
         let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
-        );
-        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
-            ml + pw / 2.0,
-            xml_escape(&self.title)
-        );
+        svg_header(&mut s, width, height, &self.title, ml + pw / 2.0);
         // runs of equal cells per row keep the file small
         for iy in 0..self.ny {
             let y = mt + ph - (iy + 1) as f64 * ch;

@@ -126,7 +126,10 @@ fn html_report(out: &std::path::Path, text: &str) -> anyhow::Result<std::path::P
     let ex2 = nullspace::io::scenario::load("builtin:ex2", &[])?;
     let mut page = crate::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
     let mut files = Vec::new();
-    kinematic_section(&mut page, &ex1, out, &mut files)?;
+    // its own folder: the CSVs of the page (a (q1, q2) map) must not replace the demo's (q2, q3) map
+    let ex1_dir = out.join("ex1-report");
+    std::fs::create_dir_all(&ex1_dir)?;
+    kinematic_section(&mut page, &ex1, &ex1_dir, &mut files)?;
     dynamic_section(&mut page, &ex2, &out.join("ex2-simulation"), &mut files)?;
     page.heading("The text report");
     page.pre(text);

@@ -38,7 +38,7 @@ pub struct Expr {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-enum Node {
+pub(crate) enum Node {
     Number(f64),
     Name(String),
     Neg(Box<Node>),
@@ -47,7 +47,7 @@ enum Node {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum BinaryOp {
+pub(crate) enum BinaryOp {
     Add,
     Sub,
     Mul,
@@ -56,7 +56,7 @@ enum BinaryOp {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Function {
+pub(crate) enum Function {
     Sin,
     Cos,
     Tan,
@@ -155,6 +155,11 @@ impl Expr {
         Ok(Expr { root })
     }
 
+    /// The syntax tree (for the symbolic engine).
+    pub(crate) fn root(&self) -> &Node {
+        &self.root
+    }
+
     /// Evaluates with the given parameter values.
     pub fn eval(&self, params: &BTreeMap<String, f64>) -> Result<f64, EvalError> {
         let v = eval_node(&self.root, params)?;
@@ -213,7 +218,7 @@ fn eval_node(n: &Node, params: &BTreeMap<String, f64>) -> Result<f64, EvalError>
 
 impl BinaryOp {
     #[inline]
-    fn apply(self, a: f64, b: f64) -> f64 {
+    pub(crate) fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             BinaryOp::Add => a + b,
             BinaryOp::Sub => a - b,
@@ -227,7 +232,7 @@ impl BinaryOp {
 impl Function {
     /// The value at `x` (and `y` for the functions of two arguments).
     #[inline]
-    fn apply(self, x: f64, y: f64) -> f64 {
+    pub(crate) fn apply(self, x: f64, y: f64) -> f64 {
         match self {
             Function::Sin => x.sin(),
             Function::Cos => x.cos(),

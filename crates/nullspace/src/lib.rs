@@ -57,6 +57,7 @@ pub mod rng;
 pub mod sim;
 pub mod singularity;
 pub mod spatial;
+pub mod symbolic;
 pub mod tasks;
 
 pub use data::Data;

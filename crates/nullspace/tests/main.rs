@@ -10,3 +10,4 @@ mod loading;
 mod priority;
 mod reference;
 mod simulation;
+mod symbolic;

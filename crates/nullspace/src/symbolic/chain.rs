@@ -1,0 +1,645 @@
+//! The robot in closed form: placements, Jacobians, inertia matrix, Coriolis and gravity
+//! terms as polynomials in the coordinates, rates and named parameters.
+//!
+//! Built from the model's description (so that `l1`, `m2`, `d` stay names) and its
+//! coordinate map `θ = T q + θ0` (absolute angles too). Per joint, `parent_from_child =
+//! origin · motion(θ)`, with `motion` the rotation `R(u, θ) = cos θ I + sin θ [u]× +
+//! (1 − cos θ) u uᵀ` about the unit axis u, or the translation `θ u`. Then
+//! (Siciliano et al. 2009, §3.1 and §7.2):
+//!
+//! * linear Jacobian of a point `p(q)`: `Jv = ∂p/∂q`, by differentiation;
+//! * angular Jacobian: `Jω = Σ_j ẑ_j T_j` over the revolute joints above the link, ẑ_j the
+//!   world axis of joint j and `T_j` its row of T;
+//! * `B(q) = Σ_links m Jvcᵀ Jvc + Jωᵀ R I_c Rᵀ Jω + Tᵀ diag(armature) T` (c the centre of
+//!   mass, I_c the inertia about it in link axes);
+//! * `c(q, q̇)ᵢ = Σⱼₖ Γᵢⱼₖ q̇ⱼ q̇ₖ`, `Γᵢⱼₖ = ½ (∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ)`;
+//! * `g(q) = ∂U/∂q`, `U = −Σ m g₀ᵀ p_c` (g₀ the gravity vector).
+//!
+//! Joint kinds: revolute, continuous, prismatic, fixed (and locked joints, fixed at their
+//! value). Joint origins' `rpy` and axes must be numbers; lengths, masses, centres of mass
+//! and inertias may be expressions over the parameters.
+
+use super::convert::{Name, to_poly};
+use super::matrix::Matrix;
+use super::poly::{AngleVar, Atom, Poly, Symbols, snap};
+use crate::expr::Expr;
+use crate::model::Model;
+use crate::model::description::{JointType, Scalar, Vec3};
+use crate::spatial::rotation_from_rpy;
+use crate::{Error, Result};
+use std::collections::HashMap;
+
+type V3 = [Poly; 3];
+type M3 = [[Poly; 3]; 3];
+
+fn zero3() -> V3 {
+    [Poly::zero(), Poly::zero(), Poly::zero()]
+}
+
+fn identity3() -> M3 {
+    let mut r: M3 = Default::default();
+    for (i, row) in r.iter_mut().enumerate() {
+        row[i] = Poly::constant(1.0);
+    }
+    r
+}
+
+fn mat_mul(a: &M3, b: &M3) -> M3 {
+    let mut r: M3 = Default::default();
+    for i in 0..3 {
+        for j in 0..3 {
+            let mut acc = Poly::zero();
+            for k in 0..3 {
+                if !a[i][k].is_zero() && !b[k][j].is_zero() {
+                    acc = acc.add(&a[i][k].mul(&b[k][j]));
+                }
+            }
+            r[i][j] = acc;
+        }
+    }
+    r
+}
+
+fn mat_vec(a: &M3, v: &V3) -> V3 {
+    let mut r = zero3();
+    for i in 0..3 {
+        for k in 0..3 {
+            if !a[i][k].is_zero() && !v[k].is_zero() {
+                r[i] = r[i].add(&a[i][k].mul(&v[k]));
+            }
+        }
+    }
+    r
+}
+
+fn numeric_m3(m: &nalgebra::Matrix3<f64>) -> M3 {
+    let mut r: M3 = Default::default();
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = Poly::constant(snap(m[(i, j)]));
+        }
+    }
+    r
+}
+
+/// A placement in closed form.
+#[derive(Debug, Clone)]
+pub struct Placement {
+    /// World rotation.
+    pub rotation: M3,
+    /// World position.
+    pub translation: V3,
+}
+
+/// A link in closed form.
+#[derive(Debug, Clone)]
+struct Link {
+    name: String,
+    placement: Placement,
+    /// Angular Jacobian, 3 rows of nq polynomials.
+    angular: [Vec<Poly>; 3],
+    mass: Poly,
+    com: V3,
+    /// Inertia about the centre of mass, link axes.
+    inertia: M3,
+}
+
+/// A named frame: a link and a placement in it.
+#[derive(Debug, Clone)]
+struct FrameRef {
+    link: usize,
+    rotation: M3,
+    translation: V3,
+}
+
+/// The closed-form robot.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    links: Vec<Link>,
+    frames: HashMap<String, FrameRef>,
+    gravity: [f64; 3],
+    /// `Tᵀ diag(armature) T` terms: (joint row of T, armature).
+    armature: Vec<(Vec<f64>, Poly)>,
+    nq: usize,
+}
+
+/// Converts a model scalar.
+pub fn scalar(s: &Scalar, symbols: &mut Symbols, what: &dyn Fn() -> String) -> Result<Poly> {
+    match s {
+        Scalar::Number(x) => Ok(Poly::constant(*x)),
+        Scalar::Expr(text) => {
+            let e = Expr::parse(text).map_err(|err| Error::InvalidArgument {
+                what: what(),
+                message: format!("\"{text}\": {err}"),
+            })?;
+            let names: Vec<String> = symbols.parameter_names.clone();
+            let resolve = |n: &str| names.iter().position(|p| p == n).map(Name::Parameter);
+            to_poly(&e, symbols, &resolve).map_err(|m| Error::InvalidArgument {
+                what: what(),
+                message: format!("\"{text}\": {m}"),
+            })
+        }
+    }
+}
+
+fn vec3(v: &Option<Vec3>, symbols: &mut Symbols, what: &dyn Fn() -> String) -> Result<V3> {
+    let mut out = zero3();
+    if let Some(v) = v {
+        for i in 0..3 {
+            out[i] = scalar(&v[i], symbols, &|| format!("{}[{i}]", what()))?;
+        }
+    }
+    Ok(out)
+}
+
+fn numeric3(
+    v: &Option<Vec3>,
+    symbols: &mut Symbols,
+    what: &dyn Fn() -> String,
+) -> Result<[f64; 3]> {
+    let p = vec3(v, symbols, what)?;
+    let mut out = [0.0; 3];
+    for i in 0..3 {
+        out[i] = p[i].as_constant().ok_or_else(|| Error::InvalidArgument {
+            what: what(),
+            message: "must be a number for the symbolic path (an angle or axis that depends on a parameter is not supported)".into(),
+        })?;
+    }
+    Ok(out)
+}
+
+impl Chain {
+    /// The closed form of a model.
+    ///
+    /// # Errors
+    /// A joint kind or expression the symbolic path does not support.
+    pub fn new(model: &Model, symbols: &mut Symbols) -> Result<Self> {
+        let desc = model.description();
+        let (link_descs, joint_descs, frame_descs) = match &desc.planar {
+            Some(p) => {
+                let (l, j, mut f) = crate::model::planar::expand(p)?;
+                f.extend(desc.frames.iter().cloned());
+                (l, j, f)
+            }
+            None => (desc.links.clone(), desc.joints.clone(), desc.frames.clone()),
+        };
+        let nq = model.nq();
+        let map = model.coordinates();
+        let joint_row: HashMap<&str, usize> = model
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.as_str(), i))
+            .collect();
+        let link_index: HashMap<&str, usize> = link_descs
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.as_str(), i))
+            .collect();
+        let mut parent_joint: Vec<Option<usize>> = vec![None; link_descs.len()];
+        for (ji, j) in joint_descs.iter().enumerate() {
+            if let Some(&c) = link_index.get(j.child.as_str()) {
+                parent_joint[c] = Some(ji);
+            }
+        }
+        // links in an order where parents come first
+        let mut order: Vec<usize> = Vec::new();
+        let mut placed = vec![false; link_descs.len()];
+        while order.len() < link_descs.len() {
+            let before = order.len();
+            for i in 0..link_descs.len() {
+                if placed[i] {
+                    continue;
+                }
+                let ready = match parent_joint[i] {
+                    None => true,
+                    Some(ji) => link_index
+                        .get(joint_descs[ji].parent.as_str())
+                        .is_some_and(|&p| placed[p]),
+                };
+                if ready {
+                    placed[i] = true;
+                    order.push(i);
+                }
+            }
+            if order.len() == before {
+                return Err(Error::InvalidArgument {
+                    what: "derive".into(),
+                    message: "the model's links do not form a tree".into(),
+                });
+            }
+        }
+        let mut links: Vec<Option<Link>> = vec![None; link_descs.len()];
+        let mut armature = Vec::new();
+        for &li in &order {
+            let l = &link_descs[li];
+            let el = |f: &str| format!("link '{}' {f}", l.name);
+            let (placement, angular) = match parent_joint[li] {
+                None => (
+                    Placement {
+                        rotation: identity3(),
+                        translation: zero3(),
+                    },
+                    [
+                        vec![Poly::zero(); nq],
+                        vec![Poly::zero(); nq],
+                        vec![Poly::zero(); nq],
+                    ],
+                ),
+                Some(ji) => {
+                    let j = &joint_descs[ji];
+                    let jel = |f: &str| format!("joint '{}' {f}", j.name);
+                    let parent = link_index
+                        .get(j.parent.as_str())
+                        .and_then(|&p| links[p].as_ref())
+                        .ok_or_else(|| Error::InvalidArgument {
+                            what: jel(""),
+                            message: "parent link not found".into(),
+                        })?;
+                    let xyz = vec3(&j.xyz, symbols, &|| jel("xyz"))?;
+                    let rpy = numeric3(&j.rpy, symbols, &|| jel("rpy"))?;
+                    let origin_r = numeric_m3(&rotation_from_rpy(rpy[0], rpy[1], rpy[2]));
+                    let axis = match &j.axis {
+                        Some(_) => numeric3(&j.axis, symbols, &|| jel("axis"))?,
+                        None => [1.0, 0.0, 0.0],
+                    };
+                    let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+                    let u = if norm > 0.0 {
+                        [axis[0] / norm, axis[1] / norm, axis[2] / norm]
+                    } else {
+                        [1.0, 0.0, 0.0]
+                    };
+                    // θ = T_j q + θ0_j, or a constant when fixed or locked
+                    let (form, offset): (Vec<(AngleVar, f64)>, f64) =
+                        match (j.kind, joint_row.get(j.name.as_str())) {
+                            (JointType::Fixed, _) => (Vec::new(), 0.0),
+                            (_, Some(&row)) => (
+                                (0..nq)
+                                    .filter(|&k| map.matrix[(row, k)] != 0.0)
+                                    .map(|k| (2 * k as u32, map.matrix[(row, k)]))
+                                    .collect(),
+                                map.offset[row],
+                            ),
+                            (_, None) => {
+                                (Vec::new(), desc.locked.get(&j.name).copied().unwrap_or(0.0))
+                            }
+                        };
+                    let world_r0 = mat_mul(&parent.placement.rotation, &origin_r);
+                    let world_p0 = {
+                        let d = mat_vec(&parent.placement.rotation, &xyz);
+                        [
+                            parent.placement.translation[0].add(&d[0]),
+                            parent.placement.translation[1].add(&d[1]),
+                            parent.placement.translation[2].add(&d[2]),
+                        ]
+                    };
+                    let mut angular = parent.angular.clone();
+                    let (rotation, translation) = match j.kind {
+                        JointType::Fixed => (world_r0, world_p0),
+                        JointType::Revolute | JointType::Continuous => {
+                            let (s, c) = symbols.sin_cos(&form, offset);
+                            let one_c = Poly::constant(1.0).sub(&c);
+                            let mut r: M3 = Default::default();
+                            let skew = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
+                            for a in 0..3 {
+                                for b in 0..3 {
+                                    let delta = if a == b { 1.0 } else { 0.0 };
+                                    r[a][b] = c
+                                        .scale(snap(delta))
+                                        .add(&s.scale(snap(skew[a][b])))
+                                        .add(&one_c.scale(snap(u[a] * u[b])));
+                                }
+                            }
+                            // the joint's world axis enters Jω with its row of T
+                            let uw = mat_vec(
+                                &world_r0,
+                                &[
+                                    Poly::constant(snap(u[0])),
+                                    Poly::constant(snap(u[1])),
+                                    Poly::constant(snap(u[2])),
+                                ],
+                            );
+                            for &(v, a) in &form {
+                                let k = (v / 2) as usize;
+                                for (row, axis_row) in angular.iter_mut().zip(&uw) {
+                                    row[k] = row[k].add(&axis_row.scale(a));
+                                }
+                            }
+                            (mat_mul(&world_r0, &r), world_p0)
+                        }
+                        JointType::Prismatic => {
+                            let mut theta = Poly::constant(offset);
+                            for &(v, a) in &form {
+                                theta = theta
+                                    .add(&Poly::atom(Atom::Coordinate((v / 2) as usize)).scale(a));
+                            }
+                            let d = mat_vec(
+                                &world_r0,
+                                &[
+                                    theta.scale(snap(u[0])),
+                                    theta.scale(snap(u[1])),
+                                    theta.scale(snap(u[2])),
+                                ],
+                            );
+                            (
+                                world_r0,
+                                [
+                                    world_p0[0].add(&d[0]),
+                                    world_p0[1].add(&d[1]),
+                                    world_p0[2].add(&d[2]),
+                                ],
+                            )
+                        }
+                    };
+                    if let Some(a) = &j.armature {
+                        let arm = scalar(a, symbols, &|| jel("armature"))?;
+                        if let (false, Some(&row)) = (arm.is_zero(), joint_row.get(j.name.as_str()))
+                        {
+                            let t: Vec<f64> = (0..nq).map(|k| map.matrix[(row, k)]).collect();
+                            armature.push((t, arm));
+                        }
+                    }
+                    (
+                        Placement {
+                            rotation,
+                            translation,
+                        },
+                        angular,
+                    )
+                }
+            };
+            let mass = match &l.mass {
+                Some(m) => scalar(m, symbols, &|| el("mass"))?,
+                None => Poly::zero(),
+            };
+            let com = vec3(&l.com, symbols, &|| el("com"))?;
+            let irpy = numeric3(&l.inertia_rpy, symbols, &|| el("inertia_rpy"))?;
+            let mut six: Vec<Poly> = vec![Poly::zero(); 6];
+            if let Some(inertia) = &l.inertia {
+                for (k, s) in inertia.iter().enumerate() {
+                    six[k] = scalar(s, symbols, &|| el(&format!("inertia[{k}]")))?;
+                }
+            }
+            let local: M3 = [
+                [six[0].clone(), six[1].clone(), six[2].clone()],
+                [six[1].clone(), six[3].clone(), six[4].clone()],
+                [six[2].clone(), six[4].clone(), six[5].clone()],
+            ];
+            let r = numeric_m3(&rotation_from_rpy(irpy[0], irpy[1], irpy[2]));
+            let rt = transpose3(&r);
+            let inertia = mat_mul(&mat_mul(&r, &local), &rt);
+            symbols.check_time("the placements")?;
+            links[li] = Some(Link {
+                name: l.name.clone(),
+                placement,
+                angular,
+                mass,
+                com,
+                inertia,
+            });
+        }
+        let links: Vec<Link> = links.into_iter().flatten().collect();
+        let mut frames = HashMap::new();
+        for (i, l) in links.iter().enumerate() {
+            frames.insert(
+                l.name.clone(),
+                FrameRef {
+                    link: i,
+                    rotation: identity3(),
+                    translation: zero3(),
+                },
+            );
+        }
+        for f in &frame_descs {
+            let Some(&li) = link_index.get(f.parent.as_str()) else {
+                continue;
+            };
+            let li = links
+                .iter()
+                .position(|l| l.name == link_descs[li].name)
+                .unwrap_or(0);
+            let xyz = vec3(&f.xyz, symbols, &|| format!("frame '{}' xyz", f.name))?;
+            let rpy = numeric3(&f.rpy, symbols, &|| format!("frame '{}' rpy", f.name))?;
+            frames.insert(
+                f.name.clone(),
+                FrameRef {
+                    link: li,
+                    rotation: numeric_m3(&rotation_from_rpy(rpy[0], rpy[1], rpy[2])),
+                    translation: xyz,
+                },
+            );
+        }
+        let g = model.gravity();
+        Ok(Chain {
+            links,
+            frames,
+            gravity: [g.x, g.y, g.z],
+            armature,
+            nq,
+        })
+    }
+
+    fn frame(&self, name: &str) -> Result<&FrameRef> {
+        self.frames.get(name).ok_or_else(|| Error::UnknownName {
+            kind: "frame",
+            name: name.into(),
+            known: {
+                let mut k: Vec<String> = self.frames.keys().cloned().collect();
+                k.sort();
+                k
+            },
+        })
+    }
+
+    /// World position of a point given in a frame's coordinates.
+    pub fn point(&self, frame: &str, point: &V3) -> Result<V3> {
+        let f = self.frame(frame)?;
+        let l = &self.links[f.link];
+        let local = [
+            f.translation[0].add(&mat_vec(&f.rotation, point)[0]),
+            f.translation[1].add(&mat_vec(&f.rotation, point)[1]),
+            f.translation[2].add(&mat_vec(&f.rotation, point)[2]),
+        ];
+        let d = mat_vec(&l.placement.rotation, &local);
+        Ok([
+            l.placement.translation[0].add(&d[0]),
+            l.placement.translation[1].add(&d[1]),
+            l.placement.translation[2].add(&d[2]),
+        ])
+    }
+
+    /// World rotation of a frame.
+    pub fn rotation(&self, frame: &str) -> Result<M3> {
+        let f = self.frame(frame)?;
+        Ok(mat_mul(&self.links[f.link].placement.rotation, &f.rotation))
+    }
+
+    /// Angular Jacobian (3 × nq) of a frame, world axes.
+    pub fn angular_jacobian(&self, frame: &str) -> Result<Matrix> {
+        let f = self.frame(frame)?;
+        let mut m = Matrix::zeros(3, self.nq);
+        for r in 0..3 {
+            for k in 0..self.nq {
+                *m.at_mut(r, k) = self.links[f.link].angular[r][k].clone();
+            }
+        }
+        Ok(m)
+    }
+
+    /// `∂f/∂q` of a vector of polynomials.
+    pub fn jacobian(&self, f: &[Poly], symbols: &Symbols) -> Matrix {
+        let mut m = Matrix::zeros(f.len(), self.nq);
+        for (r, fr) in f.iter().enumerate() {
+            for k in 0..self.nq {
+                *m.at_mut(r, k) = symbols.derivative(fr, k);
+            }
+        }
+        m
+    }
+
+    /// The centre of mass of the whole robot, and its total mass.
+    pub fn center_of_mass(&self, symbols: &Symbols) -> Result<(V3, Poly)> {
+        let mut total = Poly::zero();
+        let mut moment = zero3();
+        for l in &self.links {
+            if l.mass.is_zero() {
+                continue;
+            }
+            let c = self.link_com(l);
+            for i in 0..3 {
+                moment[i] =
+                    moment[i].add(&c[i].mul_checked(&l.mass, symbols, "the centre of mass")?);
+            }
+            total = total.add(&l.mass);
+        }
+        Ok((moment, total))
+    }
+
+    fn link_com(&self, l: &Link) -> V3 {
+        let d = mat_vec(&l.placement.rotation, &l.com);
+        [
+            l.placement.translation[0].add(&d[0]),
+            l.placement.translation[1].add(&d[1]),
+            l.placement.translation[2].add(&d[2]),
+        ]
+    }
+
+    /// The inertia matrix B(q) (nq × nq).
+    pub fn inertia_matrix(&self, symbols: &Symbols) -> Result<Matrix> {
+        let what = "B(q)";
+        let n = self.nq;
+        let mut b = Matrix::zeros(n, n);
+        for l in &self.links {
+            if l.mass.is_zero() && l.inertia.iter().flatten().all(|p| p.is_zero()) {
+                continue;
+            }
+            let c = self.link_com(l);
+            let jv = self.jacobian(&c, symbols);
+            let mut jw = Matrix::zeros(3, n);
+            for r in 0..3 {
+                for k in 0..n {
+                    *jw.at_mut(r, k) = l.angular[r][k].clone();
+                }
+            }
+            let jvt = jv.transpose();
+            let mv = jvt.mul(&jv, symbols, what)?.scale(&l.mass, symbols, what)?;
+            // R I Rᵀ in world axes
+            let r = &l.placement.rotation;
+            let world_i = mat_mul(&mat_mul(r, &l.inertia), &transpose3(r));
+            let mut wi = Matrix::zeros(3, 3);
+            for a in 0..3 {
+                for bb in 0..3 {
+                    *wi.at_mut(a, bb) = world_i[a][bb].clone();
+                }
+            }
+            let rot = jw
+                .transpose()
+                .mul(&wi, symbols, what)?
+                .mul(&jw, symbols, what)?;
+            b = b.add(&mv).add(&rot);
+            symbols.check_time(what)?;
+        }
+        for (t, arm) in &self.armature {
+            for i in 0..n {
+                for j in 0..n {
+                    let k = t[i] * t[j];
+                    if k != 0.0 {
+                        *b.at_mut(i, j) = b.at(i, j).add(&arm.scale(k));
+                    }
+                }
+            }
+        }
+        Ok(b)
+    }
+
+    /// The gravity vector g(q) = ∂U/∂q.
+    pub fn gravity_vector(&self, symbols: &Symbols) -> Result<Vec<Poly>> {
+        let mut u = Poly::zero();
+        for l in &self.links {
+            if l.mass.is_zero() {
+                continue;
+            }
+            let c = self.link_com(l);
+            for i in 0..3 {
+                let g = snap(self.gravity[i]);
+                if g != 0.0 {
+                    u = u.sub(&c[i].mul_checked(&l.mass, symbols, "g(q)")?.scale(g));
+                }
+            }
+        }
+        Ok((0..self.nq).map(|i| symbols.derivative(&u, i)).collect())
+    }
+}
+
+fn transpose3(a: &M3) -> M3 {
+    let mut r: M3 = Default::default();
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = a[j][i].clone();
+        }
+    }
+    r
+}
+
+/// The Christoffel symbols' Coriolis and centrifugal vector `c(q, q̇)` of B, and the
+/// non-zero symbols `Γᵢⱼₖ` (j ≤ k), so that `cᵢ = Σⱼₖ Γᵢⱼₖ q̇ⱼ q̇ₖ`.
+pub fn christoffel(
+    b: &Matrix,
+    symbols: &Symbols,
+) -> Result<(Vec<Poly>, Vec<((usize, usize, usize), Poly)>)> {
+    let n = b.rows;
+    // dB[k] = ∂B/∂q_k
+    let mut db: Vec<Matrix> = Vec::with_capacity(n);
+    for k in 0..n {
+        let mut m = Matrix::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                *m.at_mut(i, j) = symbols.derivative(b.at(i, j), k);
+            }
+        }
+        db.push(m);
+    }
+    let mut c = vec![Poly::zero(); n];
+    let mut symbols_list = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in j..n {
+                let g = db[k]
+                    .at(i, j)
+                    .add(db[j].at(i, k))
+                    .sub(db[i].at(j, k))
+                    .scale(0.5);
+                if g.is_zero() {
+                    continue;
+                }
+                // j < k appears twice in the sum (Γᵢⱼₖ = Γᵢₖⱼ)
+                let mult = if j == k { 1.0 } else { 2.0 };
+                let rates = Poly::atom(Atom::Rate(j)).mul(&Poly::atom(Atom::Rate(k)));
+                c[i] = c[i].add(&g.mul_checked(&rates, symbols, "c(q, q̇)")?.scale(mult));
+                symbols_list.push(((i, j, k), g));
+            }
+        }
+        symbols.check_time("c(q, q̇)")?;
+    }
+    Ok((c, symbols_list))
+}

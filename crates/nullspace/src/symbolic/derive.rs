@@ -1,0 +1,1003 @@
+//! The derivation of a scenario: every closed form the exam asks for, each checked against
+//! the numeric algorithms.
+//!
+//! | group | quantities |
+//! |---|---|
+//! | `jacobians` | per task: `f(q)` and `J(q) = ∂f/∂q` |
+//! | `det` | `det J_E` of a square stack (`J_E` the tasks' Jacobians stacked) |
+//! | `projected` | per level k ≥ 2: `J_k P_{k−1}`, `P = I − J_A⁺ J_A` over the higher levels (full row rank), as `(det G · J_k − J_k J_Aᵀ adj(G) J_A) / det G`, `G = J_A J_Aᵀ` |
+//! | `dynamics` | `B(q)`, the Christoffel symbols, `c(q, q̇)`, `g(q)` |
+//! | `constraints` | per constraint: `h(q)`, `A = ∂h/∂q`, `Ȧ = Σₖ ∂A/∂qₖ q̇ₖ`; for the set: `A B⁻¹ Aᵀ = A adj(B) Aᵀ / det B` and `A_B# = B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹ = adj(B) Aᵀ adj(N) / det N`, `N = A adj(B) Aᵀ` |
+//!
+//! Every quantity is evaluated at random states (fixed seed) and compared with the numeric
+//! algorithm that computes the same thing (forward kinematics and the stack's Jacobians,
+//! CRBA, the Christoffel Coriolis matrix, gravity, the constraint set, a Cholesky solve): the
+//! report carries the largest relative difference, and [`Derivation::new`] fails when one
+//! is above 1e-12.
+
+use super::chain::{Chain, christoffel, scalar};
+use super::convert::{Name, to_poly};
+use super::matrix::{Fraction, Matrix};
+use super::poly::{Atom, Point, Poly, Symbols};
+use super::simplify::{Tree, eval_tree, simplify};
+use crate::constraints::{ConstraintKind, ConstraintSet};
+use crate::expr::Expr;
+use crate::io::scenario::Scenario;
+use crate::model::description::Scalar;
+use crate::rng::SplitMix64;
+use crate::tasks::TaskKind;
+use crate::{Data, Error, Result, dynamics};
+use nalgebra::DMatrix;
+use std::time::{Duration, Instant};
+
+/// What to derive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct What {
+    /// Task functions and Jacobians.
+    pub jacobians: bool,
+    /// det J_E of a square stack.
+    pub det: bool,
+    /// Projected Jacobians of the priority stack.
+    pub projected: bool,
+    /// B, Christoffel symbols, c, g.
+    pub dynamics: bool,
+    /// h, A, Ȧ, A B⁻¹ Aᵀ, A_B#.
+    pub constraints: bool,
+}
+
+impl What {
+    /// Everything that applies to the scenario.
+    pub fn all() -> Self {
+        What {
+            jacobians: true,
+            det: true,
+            projected: true,
+            dynamics: true,
+            constraints: true,
+        }
+    }
+
+    /// Parses `jacobians,det,projected,dynamics,constraints` (any subset, or `all`).
+    pub fn parse(text: &str) -> Result<Self> {
+        let mut w = What {
+            jacobians: false,
+            det: false,
+            projected: false,
+            dynamics: false,
+            constraints: false,
+        };
+        for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match part {
+                "all" => w = What::all(),
+                "jacobians" | "tasks" => w.jacobians = true,
+                "det" => w.det = true,
+                "projected" => w.projected = true,
+                "dynamics" => w.dynamics = true,
+                "constraints" => w.constraints = true,
+                other => {
+                    return Err(Error::InvalidArgument {
+                        what: "--what".into(),
+                        message: format!(
+                            "unknown group '{other}': expected jacobians, det, projected, dynamics, constraints or all"
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(w)
+    }
+}
+
+/// Limits of a derivation.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// What to derive.
+    pub what: What,
+    /// Wall-clock budget.
+    pub budget: Duration,
+    /// Largest number of terms of one expression.
+    pub max_terms: usize,
+    /// Random states for the numeric check.
+    pub check_points: usize,
+    /// Parameters to replace by their values (`["all"]` for every one).
+    pub numeric_parameters: Vec<String>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            what: What::all(),
+            budget: Duration::from_secs(20),
+            max_terms: super::poly::DEFAULT_MAX_TERMS,
+            check_points: 5,
+            numeric_parameters: Vec::new(),
+        }
+    }
+}
+
+/// The numeric algorithm a quantity is checked against.
+#[derive(Debug, Clone)]
+enum Numeric {
+    TaskValue(usize),
+    TaskJacobian(usize),
+    DetJe,
+    Projected(usize),
+    InertiaMatrix,
+    Coriolis,
+    Gravity,
+    ConstraintH,
+    ConstraintA,
+    ConstraintAdot,
+    ABAt,
+    DynamicPinv,
+    None,
+}
+
+/// One derived quantity.
+#[derive(Debug, Clone)]
+pub struct Quantity {
+    /// Short name, e.g. `J1`, `B`, `A_B#`.
+    pub name: String,
+    /// What it is, in a few words.
+    pub title: String,
+    /// Its group (`jacobians`, `det`, …).
+    pub group: &'static str,
+    /// The value.
+    pub value: Fraction,
+    /// Simplified entries (row-major).
+    pub entries: Vec<Tree>,
+    /// The simplified common denominator (`None` when 1).
+    pub denominator: Option<Tree>,
+    /// Largest relative difference to the numeric algorithm over the check points
+    /// (`None` when there is no numeric counterpart).
+    pub check: Option<f64>,
+    numeric: Numeric,
+}
+
+/// A scenario's derivation.
+#[derive(Debug, Clone)]
+pub struct Derivation {
+    /// The atoms' names and forms.
+    pub symbols: Symbols,
+    /// The quantities, in order.
+    pub quantities: Vec<Quantity>,
+    /// Names of the generalized coordinates (`q1` is the first).
+    pub coordinate_names: Vec<String>,
+    /// Notes: what was skipped and why.
+    pub notes: Vec<String>,
+    /// Check points used.
+    pub check_points: usize,
+    /// Time taken.
+    pub elapsed: Duration,
+}
+
+/// The tolerance of the numeric check (relative to max(1, |value|)).
+pub const CHECK_TOLERANCE: f64 = 1e-12;
+
+fn parameters_of(scenario: &Scenario) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = scenario
+        .model
+        .parameters()
+        .iter()
+        .map(|(k, v)| (k.clone(), *v))
+        .collect();
+    for (k, v) in &scenario.parameters {
+        if !out.iter().any(|p| &p.0 == k) {
+            out.push((k.clone(), *v));
+        }
+    }
+    out
+}
+
+fn vec_scalars(v: &Option<[Scalar; 3]>, symbols: &mut Symbols, what: &str) -> Result<[Poly; 3]> {
+    let mut out = [Poly::zero(), Poly::zero(), Poly::zero()];
+    if let Some(v) = v {
+        for i in 0..3 {
+            out[i] = scalar(&v[i], symbols, &|| format!("{what}[{i}]"))?;
+        }
+    }
+    Ok(out)
+}
+
+impl Derivation {
+    /// Derives what `options` asks for.
+    ///
+    /// # Errors
+    /// An unsupported joint, task, constraint or expression; the budget spent; a derived
+    /// expression that disagrees with its numeric algorithm (a bug, reported as such).
+    pub fn new(scenario: &Scenario, options: &Options) -> Result<Self> {
+        let start = Instant::now();
+        let model = &scenario.model;
+        let nq = model.nq();
+        let mut symbols = Symbols::new(nq, &parameters_of(scenario));
+        symbols.max_terms = options.max_terms;
+        symbols.deadline = Some(start + options.budget);
+        for name in &options.numeric_parameters {
+            if name == "all" {
+                symbols.fixed.iter_mut().for_each(|f| *f = true);
+                continue;
+            }
+            let i = symbols.parameter(name).ok_or_else(|| Error::UnknownName {
+                kind: "parameter",
+                name: name.clone(),
+                known: symbols.parameter_names.clone(),
+            })?;
+            symbols.fixed[i] = true;
+        }
+        let chain = Chain::new(model, &mut symbols)?;
+        let mut quantities: Vec<Quantity> = Vec::new();
+        let mut notes = Vec::new();
+        let w = options.what;
+        let mut push = |name: String,
+                        title: String,
+                        group: &'static str,
+                        value: Fraction,
+                        numeric: Numeric| {
+            quantities.push(Quantity {
+                name,
+                title,
+                group,
+                value,
+                entries: Vec::new(),
+                denominator: None,
+                check: None,
+                numeric,
+            });
+        };
+
+        // ---- tasks
+        let mut jacobians: Vec<Matrix> = Vec::new();
+        if let Some(stack) = &scenario.stack {
+            for (ti, task) in stack.tasks().iter().enumerate() {
+                let file = scenario.file.tasks.iter().find(|t| t.name == task.name);
+                let n = ti + 1;
+                let (f, j, describe): (Option<Vec<Poly>>, Matrix, String) = match &task.kind {
+                    TaskKind::Position {
+                        frame, components, ..
+                    } => {
+                        let fname = &model.frames()[frame.0].name;
+                        let point = vec_scalars(
+                            &file.and_then(|f| f.point.clone()),
+                            &mut symbols,
+                            &format!("task '{}' point", task.name),
+                        )?;
+                        let p = chain.point(fname, &point)?;
+                        let f: Vec<Poly> = components.iter().map(|&c| p[c].clone()).collect();
+                        let j = chain.jacobian(&f, &symbols);
+                        let comps: String =
+                            components.iter().map(|&c| ['x', 'y', 'z'][c]).collect();
+                        (Some(f), j, format!("position {comps} of frame '{fname}'"))
+                    }
+                    TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
+                        let fname = &model.frames()[frame.0].name;
+                        let jw = chain.angular_jacobian(fname)?;
+                        let pose = matches!(task.kind, TaskKind::Pose { .. });
+                        let j = if pose {
+                            let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
+                            let p = chain.point(fname, &zero)?;
+                            chain.jacobian(&p, &symbols).stack(&jw)
+                        } else {
+                            jw
+                        };
+                        if w.jacobians {
+                            notes.push(format!(
+                                "task '{}': f = log R is not a polynomial; its world rotation R is given instead, and J (angular rows ω = Jω q̇)",
+                                task.name
+                            ));
+                            let r = chain.rotation(fname)?;
+                            let m = Matrix {
+                                rows: 3,
+                                cols: 3,
+                                entries: r.iter().flatten().cloned().collect(),
+                            };
+                            push(
+                                format!("R{n}"),
+                                format!("world rotation of frame '{fname}' (task '{}')", task.name),
+                                "jacobians",
+                                Fraction::polynomial(m),
+                                Numeric::None,
+                            );
+                        }
+                        (
+                            None,
+                            j,
+                            format!(
+                                "{} of frame '{fname}'",
+                                if pose { "pose" } else { "orientation" }
+                            ),
+                        )
+                    }
+                    TaskKind::Joint { coordinates } => {
+                        let f: Vec<Poly> = coordinates
+                            .iter()
+                            .map(|&i| Poly::atom(Atom::Coordinate(i)))
+                            .collect();
+                        let j = chain.jacobian(&f, &symbols);
+                        (Some(f), j, "coordinates".to_string())
+                    }
+                    TaskKind::CenterOfMass { components } => {
+                        let (moment, total) = chain.center_of_mass(&symbols)?;
+                        let Some(m) = total.as_constant().filter(|m| *m > 0.0) else {
+                            notes.push(format!(
+                                "task '{}': the total mass depends on parameters; the CoM is derived as m·c (the first moment)",
+                                task.name
+                            ));
+                            continue;
+                        };
+                        let f: Vec<Poly> = components
+                            .iter()
+                            .map(|&c| moment[c].scale(1.0 / m))
+                            .collect();
+                        let j = chain.jacobian(&f, &symbols);
+                        (Some(f), j, "centre of mass".to_string())
+                    }
+                    TaskKind::Linear { matrix } => {
+                        let f: Vec<Poly> = (0..matrix.nrows())
+                            .map(|r| {
+                                (0..nq).fold(Poly::zero(), |acc, k| {
+                                    acc.add(&Poly::atom(Atom::Coordinate(k)).scale(matrix[(r, k)]))
+                                })
+                            })
+                            .collect();
+                        let j = chain.jacobian(&f, &symbols);
+                        (Some(f), j, "linear map A q".to_string())
+                    }
+                };
+                if w.jacobians {
+                    if let Some(f) = f {
+                        push(
+                            format!("f{n}"),
+                            format!("task '{}': {describe}", task.name),
+                            "jacobians",
+                            Fraction::polynomial(Matrix::column(f)),
+                            Numeric::TaskValue(ti),
+                        );
+                    }
+                    push(
+                        format!("J{n}"),
+                        format!("Jacobian of task '{}', ∂f{n}/∂q", task.name),
+                        "jacobians",
+                        Fraction::polynomial(j.clone()),
+                        Numeric::TaskJacobian(ti),
+                    );
+                }
+                jacobians.push(j);
+            }
+            let levels: Vec<Matrix> = stack
+                .levels()
+                .iter()
+                .map(|l| {
+                    l.iter()
+                        .skip(1)
+                        .fold(jacobians[l[0]].clone(), |acc, &t| acc.stack(&jacobians[t]))
+                })
+                .collect();
+            if w.det {
+                let je = levels
+                    .iter()
+                    .skip(1)
+                    .fold(levels[0].clone(), |a, l| a.stack(l));
+                if je.rows == nq {
+                    let d = je.det(&symbols, "det J_E")?;
+                    push(
+                        "det J_E".into(),
+                        "determinant of the extended Jacobian (every task stacked)".into(),
+                        "det",
+                        Fraction::polynomial(Matrix::column(vec![d])),
+                        Numeric::DetJe,
+                    );
+                } else {
+                    notes.push(format!(
+                        "det J_E: the stacked tasks have {} rows for {nq} coordinates (not square)",
+                        je.rows
+                    ));
+                }
+            }
+            if w.projected {
+                for k in 1..levels.len() {
+                    let ja = levels[..k]
+                        .iter()
+                        .skip(1)
+                        .fold(levels[0].clone(), |a, l| a.stack(l));
+                    if ja.rows > 4 {
+                        notes.push(format!(
+                            "J{} P{}: the higher levels have {} rows; the symbolic projector is limited to 4",
+                            k + 1,
+                            k,
+                            ja.rows
+                        ));
+                        continue;
+                    }
+                    let what = "the projected Jacobian";
+                    let jat = ja.transpose();
+                    let g = ja.mul(&jat, &symbols, what)?;
+                    let det = g.det(&symbols, what)?;
+                    let adj = g.adjugate(&symbols, what)?;
+                    let jk = &levels[k];
+                    let lhs = jk.scale(&det, &symbols, what)?;
+                    let rhs = jk
+                        .mul(&jat, &symbols, what)?
+                        .mul(&adj, &symbols, what)?
+                        .mul(&ja, &symbols, what)?;
+                    let minus = Poly::constant(-1.0);
+                    let num = lhs.add(&rhs.scale(&minus, &symbols, what)?);
+                    push(
+                        format!("J{}P{}", k + 1, k),
+                        format!(
+                            "level {} projected into the null space of levels 1..{k}: J{} (I − J_A⁺ J_A)",
+                            k + 1,
+                            k + 1
+                        ),
+                        "projected",
+                        Fraction {
+                            numerator: num,
+                            denominator: det,
+                        },
+                        Numeric::Projected(k),
+                    );
+                }
+            }
+        }
+
+        // ---- dynamics
+        let needs_b = w.dynamics || (w.constraints && !scenario.constraints.is_empty());
+        let b = if needs_b {
+            Some(chain.inertia_matrix(&symbols)?)
+        } else {
+            None
+        };
+        if w.dynamics
+            && let Some(b) = &b
+        {
+            push(
+                "B".into(),
+                "inertia matrix B(q), from the kinetic energy T = ½ q̇ᵀ B q̇".into(),
+                "dynamics",
+                Fraction::polynomial(b.clone()),
+                Numeric::InertiaMatrix,
+            );
+            let (c, gammas) = christoffel(b, &symbols)?;
+            let mut names = Vec::new();
+            let mut values = Vec::new();
+            for ((i, j, k), g) in gammas {
+                names.push(format!("Γ{}{}{}", i + 1, j + 1, k + 1));
+                values.push(g);
+            }
+            if !values.is_empty() {
+                let title = format!(
+                    "Christoffel symbols Γᵢⱼₖ = ½(∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ), non-zero, j ≤ k: {}",
+                    names.join(", ")
+                );
+                push(
+                    "Γ".into(),
+                    title,
+                    "dynamics",
+                    Fraction::polynomial(Matrix::column(values)),
+                    Numeric::None,
+                );
+            }
+            push(
+                "c".into(),
+                "Coriolis and centrifugal terms c(q, q̇) = Σⱼₖ Γᵢⱼₖ q̇ⱼ q̇ₖ".into(),
+                "dynamics",
+                Fraction::polynomial(Matrix::column(c)),
+                Numeric::Coriolis,
+            );
+            let g = chain.gravity_vector(&symbols)?;
+            push(
+                "g".into(),
+                "gravity terms g(q) = ∂U/∂q".into(),
+                "dynamics",
+                Fraction::polynomial(Matrix::column(g)),
+                Numeric::Gravity,
+            );
+        }
+
+        // ---- constraints
+        if w.constraints && !scenario.constraints.is_empty() {
+            let mut h_all: Vec<Poly> = Vec::new();
+            for (ci, c) in scenario.constraints.iter().enumerate() {
+                let file = scenario.file.constraints.get(ci);
+                let rows = constraint_h(c, file, &chain, &mut symbols, nq)?;
+                h_all.extend(rows);
+            }
+            let a = chain.jacobian(&h_all, &symbols);
+            let mut adot = Matrix::zeros(a.rows, a.cols);
+            for (e, out) in a.entries.iter().zip(adot.entries.iter_mut()) {
+                *out = symbols.time_derivative(e);
+            }
+            let names: Vec<&str> = scenario
+                .constraints
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect();
+            push(
+                "h".into(),
+                format!("constraints h(q) = 0 ({})", names.join(", ")),
+                "constraints",
+                Fraction::polynomial(Matrix::column(h_all)),
+                Numeric::ConstraintH,
+            );
+            push(
+                "A".into(),
+                "constraint Jacobian A(q) = ∂h/∂q".into(),
+                "constraints",
+                Fraction::polynomial(a.clone()),
+                Numeric::ConstraintA,
+            );
+            push(
+                "Ȧ".into(),
+                "its time derivative Ȧ(q, q̇) = Σₖ ∂A/∂qₖ q̇ₖ".into(),
+                "constraints",
+                Fraction::polynomial(adot),
+                Numeric::ConstraintAdot,
+            );
+            if let Some(b) = &b {
+                if nq > 4 || a.rows > 4 {
+                    notes.push(format!(
+                        "A B⁻¹ Aᵀ and A_B#: the symbolic inverse is limited to 4×4 (B is {nq}×{nq}, A has {} rows)",
+                        a.rows
+                    ));
+                } else {
+                    let what = "A_B#";
+                    let detb = b.det(&symbols, what)?;
+                    let adjb = b.adjugate(&symbols, what)?;
+                    let at = a.transpose();
+                    let adjb_at = adjb.mul(&at, &symbols, what)?;
+                    let n = a.mul(&adjb_at, &symbols, what)?;
+                    push(
+                        "A B⁻¹ Aᵀ".into(),
+                        "the constraint-space inverse inertia, A adj(B) Aᵀ / det B".into(),
+                        "constraints",
+                        Fraction {
+                            numerator: n.clone(),
+                            denominator: detb,
+                        },
+                        Numeric::ABAt,
+                    );
+                    let detn = n.det(&symbols, what)?;
+                    let adjn = n.adjugate(&symbols, what)?;
+                    let num = adjb_at.mul(&adjn, &symbols, what)?;
+                    push(
+                        "A_B#".into(),
+                        "dynamically consistent pseudoinverse B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹".into(),
+                        "constraints",
+                        Fraction {
+                            numerator: num,
+                            denominator: detn,
+                        },
+                        Numeric::DynamicPinv,
+                    );
+                }
+            }
+        }
+
+        // ---- simplify and check
+        for q in quantities.iter_mut() {
+            symbols.check_time(&q.name)?;
+            q.entries = q
+                .value
+                .numerator
+                .entries
+                .iter()
+                .map(|e| simplify(e, &mut symbols))
+                .collect();
+            q.denominator = match q.value.denominator.as_constant() {
+                Some(k) if k == 1.0 => None,
+                _ => Some(simplify(&q.value.denominator, &mut symbols)),
+            };
+        }
+        let mut derivation = Derivation {
+            symbols,
+            quantities,
+            coordinate_names: model.coordinates().names.clone(),
+            notes,
+            check_points: options.check_points,
+            elapsed: Duration::ZERO,
+        };
+        derivation.check(scenario)?;
+        derivation.elapsed = start.elapsed();
+        Ok(derivation)
+    }
+
+    /// Evaluates a quantity (from its simplified form) at a point.
+    pub fn evaluate(&self, q: &Quantity, point: &Point) -> DMatrix<f64> {
+        let m = &q.value.numerator;
+        let den = match &q.denominator {
+            Some(d) => eval_tree(d, &self.symbols, point),
+            None => 1.0,
+        };
+        DMatrix::from_fn(m.rows, m.cols, |i, j| {
+            eval_tree(&q.entries[i * m.cols + j], &self.symbols, point) / den
+        })
+    }
+
+    fn check(&mut self, scenario: &Scenario) -> Result<()> {
+        let model = &scenario.model;
+        let nq = model.nq();
+        let mut data = Data::new(model);
+        let mut rng = SplitMix64::new(0x5EED_DE12);
+        let mut set = if scenario.constraints.is_empty() {
+            None
+        } else {
+            let parameters: std::collections::BTreeMap<String, f64> = self
+                .symbols
+                .parameter_names
+                .iter()
+                .cloned()
+                .zip(self.symbols.parameter_values.iter().copied())
+                .collect();
+            Some(ConstraintSet::with_parameters(
+                model,
+                scenario.constraints.clone(),
+                &parameters,
+            )?)
+        };
+        let mut worst = vec![0.0f64; self.quantities.len()];
+        for _ in 0..self.check_points {
+            let q: Vec<f64> = (0..nq).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            let v: Vec<f64> = (0..nq).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let point = Point {
+                q: q.clone(),
+                v: v.clone(),
+                parameters: self.symbols.parameter_values.clone(),
+            };
+            let mut numeric = Numerics::new(scenario, &mut data, set.as_mut(), &q, &v)?;
+            for (qi, quantity) in self.quantities.iter().enumerate() {
+                let Some(expected) = numeric.get(&quantity.numeric)? else {
+                    continue;
+                };
+                let got = self.evaluate(quantity, &point);
+                let scale = expected.amax().max(1.0);
+                let err = (got - &expected).amax() / scale;
+                worst[qi] = worst[qi].max(if err.is_nan() { f64::INFINITY } else { err });
+            }
+        }
+        for (quantity, w) in self.quantities.iter_mut().zip(worst) {
+            if matches!(quantity.numeric, Numeric::None) {
+                continue;
+            }
+            quantity.check = Some(w);
+            if w > CHECK_TOLERANCE {
+                return Err(Error::InvalidArgument {
+                    what: format!("derive {}", quantity.name),
+                    message: format!(
+                        "the closed form differs from the numeric algorithm by {w:.3e} (relative) at a random state: this is a bug in nullspace, please report it"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One constraint's rows of h(q).
+fn constraint_h(
+    c: &crate::constraints::Constraint,
+    file: Option<&crate::io::scenario::ConstraintFile>,
+    chain: &Chain,
+    symbols: &mut Symbols,
+    nq: usize,
+) -> Result<Vec<Poly>> {
+    let name = &c.name;
+    let sc =
+        |s: &Option<Scalar>, default: f64, symbols: &mut Symbols, what: &str| -> Result<Poly> {
+            match s {
+                Some(s) => scalar(s, symbols, &|| format!("constraint '{name}' {what}")),
+                None => Ok(Poly::constant(default)),
+            }
+        };
+    let v3 = |v: Option<&[Scalar; 3]>,
+              fallback: &nalgebra::Vector3<f64>,
+              symbols: &mut Symbols,
+              what: &str|
+     -> Result<[Poly; 3]> {
+        match v {
+            Some(v) => vec_scalars(
+                &Some(v.clone()),
+                symbols,
+                &format!("constraint '{name}' {what}"),
+            ),
+            None => Ok([
+                Poly::constant(fallback.x),
+                Poly::constant(fallback.y),
+                Poly::constant(fallback.z),
+            ]),
+        }
+    };
+    let dot = |d: &nalgebra::Vector3<f64>, p: &[Poly; 3], o: &[Poly; 3]| -> Poly {
+        (0..3).fold(Poly::zero(), |acc, i| {
+            acc.add(&p[i].sub(&o[i]).scale(super::poly::snap(d[i])))
+        })
+    };
+    Ok(match &c.kind {
+        ConstraintKind::PointCoordinate {
+            frame,
+            point,
+            component,
+            value,
+        } => {
+            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
+            let p = chain.point(frame, &pt)?;
+            let value = sc(
+                &file.and_then(|f| f.value.clone()),
+                *value,
+                symbols,
+                "value",
+            )?;
+            vec![p[*component].sub(&value)]
+        }
+        ConstraintKind::PointOnPlane {
+            frame,
+            point,
+            plane_point,
+            normal,
+        } => {
+            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
+            let p = chain.point(frame, &pt)?;
+            let o = v3(
+                file.and_then(|f| f.through.as_ref()),
+                plane_point,
+                symbols,
+                "through",
+            )?;
+            vec![dot(&normal.normalize(), &p, &o)]
+        }
+        ConstraintKind::PointOnLine {
+            frame,
+            point,
+            line_point,
+            direction,
+        } => {
+            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
+            let p = chain.point(frame, &pt)?;
+            let o = v3(
+                file.and_then(|f| f.through.as_ref()),
+                line_point,
+                symbols,
+                "through",
+            )?;
+            let d = direction.normalize();
+            let k = d.iamin();
+            let mut axis = nalgebra::Vector3::zeros();
+            axis[k] = 1.0;
+            let u1 = d.cross(&axis).normalize();
+            let u2 = d.cross(&u1);
+            vec![dot(&u1, &p, &o), dot(&u2, &p, &o)]
+        }
+        ConstraintKind::PointAtPosition {
+            frame,
+            point,
+            position,
+        } => {
+            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
+            let p = chain.point(frame, &pt)?;
+            let o = v3(
+                file.and_then(|f| f.position.as_ref()),
+                position,
+                symbols,
+                "position",
+            )?;
+            (0..3).map(|i| p[i].sub(&o[i])).collect()
+        }
+        ConstraintKind::PointToPoint {
+            frame_a,
+            point_a,
+            frame_b,
+            point_b,
+            components,
+        } => {
+            let pa = v3(
+                file.and_then(|f| f.point_a.as_ref()),
+                point_a,
+                symbols,
+                "point_a",
+            )?;
+            let pb = v3(
+                file.and_then(|f| f.point_b.as_ref()),
+                point_b,
+                symbols,
+                "point_b",
+            )?;
+            let a = chain.point(frame_a, &pa)?;
+            let b = chain.point(frame_b, &pb)?;
+            components.iter().map(|&i| b[i].sub(&a[i])).collect()
+        }
+        ConstraintKind::JointValue { coordinate, value } => {
+            let value = sc(
+                &file.and_then(|f| f.value.clone()),
+                *value,
+                symbols,
+                "value",
+            )?;
+            vec![Poly::atom(Atom::Coordinate(*coordinate)).sub(&value)]
+        }
+        ConstraintKind::Linear {
+            coefficients,
+            value,
+        } => {
+            let value = sc(
+                &file.and_then(|f| f.value.clone()),
+                *value,
+                symbols,
+                "value",
+            )?;
+            let lhs = (0..nq).fold(Poly::zero(), |acc, k| {
+                acc.add(&Poly::atom(Atom::Coordinate(k)).scale(coefficients[k]))
+            });
+            vec![lhs.sub(&value)]
+        }
+        ConstraintKind::Formula { expression } => {
+            let e = Expr::parse(expression).map_err(|err| Error::InvalidArgument {
+                what: format!("constraint '{name}'"),
+                message: format!("\"{expression}\": {err}"),
+            })?;
+            let params = symbols.parameter_names.clone();
+            let coords = chain_coordinate_names(nq, symbols);
+            let resolve = |n: &str| {
+                if let Some(i) = coords.iter().position(|c| c == n) {
+                    return Some(Name::Coordinate(i));
+                }
+                params.iter().position(|p| p == n).map(Name::Parameter)
+            };
+            vec![
+                to_poly(&e, symbols, &resolve).map_err(|m| Error::InvalidArgument {
+                    what: format!("constraint '{name}'"),
+                    message: format!("\"{expression}\": {m}"),
+                })?,
+            ]
+        }
+        ConstraintKind::Weld { .. } => {
+            return Err(Error::InvalidArgument {
+                what: format!("constraint '{name}'"),
+                message: "a weld's orientation error (a rotation log) has no polynomial closed form; derive supports the point, joint, linear and formula constraints".into(),
+            });
+        }
+    })
+}
+
+fn chain_coordinate_names(nq: usize, _symbols: &Symbols) -> Vec<String> {
+    (1..=nq).map(|i| format!("q{i}")).collect()
+}
+
+/// The numeric values the quantities are checked against, at one state.
+struct Numerics<'a> {
+    scenario: &'a Scenario,
+    values: Vec<Vec<f64>>,
+    jacobians: Vec<DMatrix<f64>>,
+    b: DMatrix<f64>,
+    c: Vec<f64>,
+    g: Vec<f64>,
+    h: Option<(Vec<f64>, DMatrix<f64>, DMatrix<f64>)>,
+}
+
+impl<'a> Numerics<'a> {
+    fn new(
+        scenario: &'a Scenario,
+        data: &mut Data,
+        set: Option<&mut ConstraintSet>,
+        q: &[f64],
+        v: &[f64],
+    ) -> Result<Self> {
+        let model = &scenario.model;
+        let (values, jacobians) = match &scenario.stack {
+            Some(stack) => {
+                let mut state = stack.state(model);
+                stack.evaluate(model, data, &mut state, q, None)?;
+                (state.values, state.jacobians)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let b = dynamics::crba(model, data, q)?.clone();
+        let cm = dynamics::coriolis_matrix(model, data, q, v)?.clone();
+        let c = (cm * nalgebra::DVector::from_column_slice(v))
+            .as_slice()
+            .to_vec();
+        let g = dynamics::gravity_torque(model, data, q)?.to_vec();
+        let h = match set {
+            Some(set) => {
+                set.evaluate_with_adot(model, data, q, v)?;
+                Some((set.h().to_vec(), set.jacobian().clone(), set.adot().clone()))
+            }
+            None => None,
+        };
+        Ok(Numerics {
+            scenario,
+            values,
+            jacobians,
+            b,
+            c,
+            g,
+            h,
+        })
+    }
+
+    fn levels(&self) -> Vec<DMatrix<f64>> {
+        let Some(stack) = &self.scenario.stack else {
+            return Vec::new();
+        };
+        stack
+            .levels()
+            .iter()
+            .map(|l| stack_rows(l.iter().map(|&t| &self.jacobians[t])))
+            .collect()
+    }
+
+    fn get(&mut self, n: &Numeric) -> Result<Option<DMatrix<f64>>> {
+        Ok(Some(match n {
+            Numeric::TaskValue(i) => {
+                DMatrix::from_column_slice(self.values[*i].len(), 1, &self.values[*i])
+            }
+            Numeric::TaskJacobian(i) => self.jacobians[*i].clone(),
+            Numeric::DetJe => {
+                let je = stack_rows(self.levels().iter());
+                DMatrix::from_element(1, 1, je.determinant())
+            }
+            Numeric::Projected(k) => {
+                let levels = self.levels();
+                let ja = stack_rows(levels[..*k].iter());
+                let pinv =
+                    ja.clone()
+                        .pseudo_inverse(1e-14)
+                        .map_err(|e| Error::InvalidArgument {
+                            what: "derive check".into(),
+                            message: e.to_string(),
+                        })?;
+                let n = ja.ncols();
+                &levels[*k] * (DMatrix::identity(n, n) - pinv * ja)
+            }
+            Numeric::InertiaMatrix => self.b.clone(),
+            Numeric::Coriolis => DMatrix::from_column_slice(self.c.len(), 1, &self.c),
+            Numeric::Gravity => DMatrix::from_column_slice(self.g.len(), 1, &self.g),
+            Numeric::ConstraintH
+            | Numeric::ConstraintA
+            | Numeric::ConstraintAdot
+            | Numeric::ABAt
+            | Numeric::DynamicPinv => {
+                let Some((h, a, adot)) = &self.h else {
+                    return Ok(None);
+                };
+                match n {
+                    Numeric::ConstraintH => DMatrix::from_column_slice(h.len(), 1, h),
+                    Numeric::ConstraintA => a.clone(),
+                    Numeric::ConstraintAdot => adot.clone(),
+                    _ => {
+                        let chol =
+                            self.b
+                                .clone()
+                                .cholesky()
+                                .ok_or_else(|| Error::InvalidArgument {
+                                    what: "derive check".into(),
+                                    message: "B is not positive definite at a check point".into(),
+                                })?;
+                        let binv_at = chol.solve(&a.transpose());
+                        let m = a * &binv_at;
+                        if matches!(n, Numeric::ABAt) {
+                            m
+                        } else {
+                            let minv = m.try_inverse().ok_or_else(|| Error::InvalidArgument {
+                                what: "derive check".into(),
+                                message: "A B⁻¹ Aᵀ is singular at a check point".into(),
+                            })?;
+                            binv_at * minv
+                        }
+                    }
+                }
+            }
+            Numeric::None => return Ok(None),
+        }))
+    }
+}
+
+fn stack_rows<'b>(parts: impl Iterator<Item = &'b DMatrix<f64>>) -> DMatrix<f64> {
+    let parts: Vec<&DMatrix<f64>> = parts.collect();
+    let cols = parts.first().map_or(0, |p| p.ncols());
+    let rows: usize = parts.iter().map(|p| p.nrows()).sum();
+    let mut out = DMatrix::zeros(rows, cols);
+    let mut r = 0;
+    for p in parts {
+        out.view_mut((r, 0), (p.nrows(), cols)).copy_from(p);
+        r += p.nrows();
+    }
+    out
+}

@@ -1,0 +1,425 @@
+//! A derivation as text, LaTeX, Rust or Python.
+//!
+//! * text: a header with the notation, then per quantity its title, the numeric check, and
+//!   the matrix (laid out as a matrix when its entries are short, else one line per entry,
+//!   wrapped at `width` columns);
+//! * LaTeX: one `aligned` block per quantity;
+//! * Rust / Python: one function per quantity, `f(q, qd, p)`, returning nested arrays
+//!   (row-major), with a `Parameters` struct / `PARAMETERS` dict holding the model's values.
+
+use super::derive::{Derivation, Quantity};
+use super::poly::Point;
+use super::render::{Style, render, trig_definitions};
+use super::simplify::Tree;
+
+/// A Rust/Python identifier for a quantity.
+pub fn code_name(q: &Quantity) -> String {
+    let n = q.name.as_str();
+    match n {
+        "B" => "inertia_matrix".into(),
+        "c" => "coriolis".into(),
+        "g" => "gravity".into(),
+        "Γ" => "christoffel_symbols".into(),
+        "h" => "constraint_h".into(),
+        "A" => "constraint_jacobian".into(),
+        "Ȧ" => "constraint_jacobian_dot".into(),
+        "A B⁻¹ Aᵀ" => "a_binv_at".into(),
+        "A_B#" => "dynamically_consistent_pinv".into(),
+        "det J_E" => "det_extended_jacobian".into(),
+        other => other
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '_'
+                }
+            })
+            .collect(),
+    }
+}
+
+fn index_label(q: &Quantity, i: usize, j: usize) -> String {
+    let m = &q.value.numerator;
+    if m.cols == 1 && m.rows == 1 {
+        q.name.clone()
+    } else if m.cols == 1 {
+        format!("{}[{}]", q.name, i + 1)
+    } else {
+        format!("{}[{},{}]", q.name, i + 1, j + 1)
+    }
+}
+
+/// Breaks a long expression at top-level ` + ` / ` - ` so that lines fit `width`.
+fn wrap(prefix: &str, body: &str, width: usize) -> String {
+    let indent = " ".repeat(prefix.chars().count());
+    let mut out = String::new();
+    let mut line = prefix.to_string();
+    let mut depth = 0i32;
+    let mut piece = String::new();
+    let chars: Vec<char> = body.chars().collect();
+    let mut i = 0;
+    let flush = |line: &mut String, piece: &mut String, out: &mut String| {
+        if line.chars().count() + piece.chars().count() > width && line.trim().len() > indent.len()
+        {
+            out.push_str(line.trim_end());
+            out.push('\n');
+            *line = indent.clone();
+            let p = piece.trim_start().to_string();
+            line.push_str(&p);
+        } else {
+            line.push_str(piece);
+        }
+        piece.clear();
+    };
+    while i < chars.len() {
+        let c = chars[i];
+        if c == '(' {
+            depth += 1;
+        } else if c == ')' {
+            depth -= 1;
+        }
+        if depth == 0
+            && c == ' '
+            && i + 2 < chars.len()
+            && (chars[i + 1] == '+' || chars[i + 1] == '-')
+            && chars[i + 2] == ' '
+        {
+            flush(&mut line, &mut piece, &mut out);
+        }
+        piece.push(c);
+        i += 1;
+    }
+    flush(&mut line, &mut piece, &mut out);
+    out.push_str(line.trim_end());
+    out
+}
+
+/// The text report.
+pub fn text(d: &Derivation, width: usize) -> String {
+    let mut s = String::new();
+    let coords: Vec<String> = d
+        .coordinate_names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("q{} = {n}", i + 1))
+        .collect();
+    s.push_str(&wrap("coordinates: ", &coords.join(", "), width));
+    s.push('\n');
+    s.push_str("notation: s1 = sin q1, c12 = cos(q1 + q2), q̇1 = dq1/dt\n");
+    if !d.symbols.parameter_names.is_empty() {
+        let params: Vec<String> = d
+            .symbols
+            .parameter_names
+            .iter()
+            .zip(&d.symbols.parameter_values)
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        s.push_str(&wrap(
+            "parameters (values used by the checks): ",
+            &params.join(", "),
+            width,
+        ));
+        s.push('\n');
+    }
+    for q in &d.quantities {
+        s.push('\n');
+        let check = match q.check {
+            Some(e) => format!(
+                "  [matches the numeric algorithm to {e:.1e} at {} random states]",
+                d.check_points
+            ),
+            None => String::new(),
+        };
+        s.push_str(&wrap(
+            "",
+            &format!("{} — {}{check}", q.name, q.title),
+            width,
+        ));
+        s.push('\n');
+        s.push_str(&quantity_text(d, q, width));
+    }
+    if !d.notes.is_empty() {
+        s.push_str("\nnotes:\n");
+        for n in &d.notes {
+            s.push_str(&wrap("  - ", n, width));
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// One quantity's text (matrix layout or one entry per line).
+pub fn quantity_text(d: &Derivation, q: &Quantity, width: usize) -> String {
+    let m = &q.value.numerator;
+    let cells: Vec<String> = q
+        .entries
+        .iter()
+        .map(|t| render(t, &d.symbols, Style::Text))
+        .collect();
+    let den = q
+        .denominator
+        .as_ref()
+        .map(|t| render(t, &d.symbols, Style::Text));
+    let widths: Vec<usize> = (0..m.cols)
+        .map(|j| {
+            (0..m.rows)
+                .map(|i| cells[i * m.cols + j].chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let prefix = match &den {
+        Some(_) => format!("  {} = (1/D) ", q.name),
+        None => format!("  {} = ", q.name),
+    };
+    let total: usize = prefix.chars().count() + widths.iter().map(|w| w + 2).sum::<usize>() + 2;
+    let mut s = String::new();
+    if total <= width && widths.iter().all(|&w| w <= 40) && !(m.rows == 1 && m.cols == 1) {
+        let pad = " ".repeat(prefix.chars().count());
+        for i in 0..m.rows {
+            s.push_str(if i == 0 { &prefix } else { &pad });
+            s.push('[');
+            for j in 0..m.cols {
+                let c = &cells[i * m.cols + j];
+                s.push_str(&format!(" {:>w$} ", c, w = widths[j]));
+            }
+            s.push_str("]\n");
+        }
+    } else {
+        for i in 0..m.rows {
+            for j in 0..m.cols {
+                let label = index_label(q, i, j);
+                let body = match &den {
+                    Some(_) => format!("{} / D", paren(&cells[i * m.cols + j])),
+                    None => cells[i * m.cols + j].clone(),
+                };
+                s.push_str(&wrap(&format!("  {label} = "), &body, width));
+                s.push('\n');
+            }
+        }
+    }
+    if let Some(den) = den {
+        s.push_str(&wrap("  D = ", &den, width));
+        s.push('\n');
+    }
+    s
+}
+
+fn paren(s: &str) -> String {
+    if s.contains(" + ") || s.contains(" - ") {
+        format!("({s})")
+    } else {
+        s.to_string()
+    }
+}
+
+fn latex_title(q: &Quantity) -> String {
+    match q.name.as_str() {
+        "det J_E" => "\\det \\mathbf{J}_E".into(),
+        "A_B#" => "\\mathbf{A}_B^{\\#}".into(),
+        "Ȧ" => "\\dot{\\mathbf{A}}".into(),
+        "A B⁻¹ Aᵀ" => "\\mathbf{A}\\mathbf{B}^{-1}\\mathbf{A}^T".into(),
+        "Γ" => "\\Gamma".into(),
+        n => {
+            let split = n
+                .trim_end_matches(|c: char| c.is_ascii_digit() || c == 'P')
+                .len();
+            let (base, rest) = n.split_at(split.max(1));
+            let bold = if base.len() == 1 && base.chars().all(|c| c.is_ascii_alphabetic()) {
+                format!("\\mathbf{{{base}}}")
+            } else {
+                base.to_string()
+            };
+            if rest.is_empty() {
+                bold
+            } else {
+                format!("{bold}_{{{rest}}}")
+            }
+        }
+    }
+}
+
+/// LaTeX: one aligned block per quantity.
+pub fn latex(d: &Derivation) -> String {
+    let mut s = String::from(
+        "% generated by nullspace derive; s_{1} = \\sin q_1, c_{12} = \\cos(q_1 + q_2)\n",
+    );
+    for q in &d.quantities {
+        let m = &q.value.numerator;
+        s.push_str(&format!("% {} — {}\n\\begin{{aligned}}\n", q.name, q.title));
+        let cells: Vec<String> = q
+            .entries
+            .iter()
+            .map(|t| render(t, &d.symbols, Style::Latex))
+            .collect();
+        let lhs = latex_title(q);
+        let den = q
+            .denominator
+            .as_ref()
+            .map(|t| render(t, &d.symbols, Style::Latex));
+        let scalar = m.rows == 1 && m.cols == 1;
+        let body = if scalar {
+            cells[0].clone()
+        } else {
+            let rows: Vec<String> = (0..m.rows)
+                .map(|i| {
+                    (0..m.cols)
+                        .map(|j| cells[i * m.cols + j].clone())
+                        .collect::<Vec<_>>()
+                        .join(" & ")
+                })
+                .collect();
+            format!(
+                "\\begin{{pmatrix}} {} \\end{{pmatrix}}",
+                rows.join(" \\\\ ")
+            )
+        };
+        match den {
+            Some(den) => s.push_str(&format!(
+                "{lhs} &= \\frac{{1}}{{D}} {body}, \\\\\nD &= {den}\n"
+            )),
+            None => s.push_str(&format!("{lhs} &= {body}\n")),
+        }
+        s.push_str("\\end{aligned}\n\n");
+    }
+    s
+}
+
+fn all_trees(q: &Quantity) -> Vec<&Tree> {
+    let mut t: Vec<&Tree> = q.entries.iter().collect();
+    if let Some(d) = &q.denominator {
+        t.push(d);
+    }
+    t
+}
+
+/// Rust source: a `Parameters` struct and one function per quantity.
+pub fn rust(d: &Derivation, header: &str) -> String {
+    let n = d.symbols.nq;
+    let mut s = format!(
+        "//! {header}\n//! Generated by `nullspace derive --format rust`; q, qd: generalized coordinates and rates.\n#![allow(non_snake_case, unused_variables, clippy::all)]\n\n/// The model's parameters.\n#[derive(Debug, Clone, Copy)]\npub struct Parameters {{\n"
+    );
+    for name in &d.symbols.parameter_names {
+        s.push_str(&format!("    pub {name}: f64,\n"));
+    }
+    s.push_str(
+        "}\n\nimpl Default for Parameters {\n    fn default() -> Self {\n        Parameters {\n",
+    );
+    for (name, v) in d
+        .symbols
+        .parameter_names
+        .iter()
+        .zip(&d.symbols.parameter_values)
+    {
+        s.push_str(&format!("            {name}: {v:?},\n"));
+    }
+    s.push_str("        }\n    }\n}\n");
+    for q in &d.quantities {
+        let m = &q.value.numerator;
+        s.push_str(&format!(
+            "\n/// {} — {} ({}×{}, row-major).\npub fn {}(q: &[f64; {n}], qd: &[f64; {n}], p: &Parameters) -> [[f64; {}]; {}] {{\n",
+            q.name,
+            q.title,
+            m.rows,
+            m.cols,
+            code_name(q),
+            m.cols,
+            m.rows
+        ));
+        for def in trig_definitions(&d.symbols, &all_trees(q), Style::Rust) {
+            s.push_str(&format!("    {def}\n"));
+        }
+        let den = match &q.denominator {
+            Some(t) => {
+                s.push_str(&format!(
+                    "    let den = {};\n",
+                    render(t, &d.symbols, Style::Rust)
+                ));
+                " / den"
+            }
+            None => "",
+        };
+        s.push_str("    [\n");
+        for i in 0..m.rows {
+            let row: Vec<String> = (0..m.cols)
+                .map(|j| {
+                    format!(
+                        "({}){den}",
+                        render(&q.entries[i * m.cols + j], &d.symbols, Style::Rust)
+                    )
+                })
+                .collect();
+            s.push_str(&format!("        [{}],\n", row.join(", ")));
+        }
+        s.push_str("    ]\n}\n");
+    }
+    s
+}
+
+/// Python source: a `PARAMETERS` dict and one function per quantity (only `math`).
+pub fn python(d: &Derivation, header: &str) -> String {
+    let mut s = format!(
+        "\"\"\"{header}\n\nGenerated by `nullspace derive --format python`; q, qd: generalized coordinates and rates.\n\"\"\"\nimport math\n\nPARAMETERS = {{\n"
+    );
+    for (name, v) in d
+        .symbols
+        .parameter_names
+        .iter()
+        .zip(&d.symbols.parameter_values)
+    {
+        s.push_str(&format!("    \"{name}\": {v:?},\n"));
+    }
+    s.push_str("}\n");
+    for q in &d.quantities {
+        let m = &q.value.numerator;
+        s.push_str(&format!(
+            "\n\ndef {}(q, qd, p=PARAMETERS):\n    \"\"\"{} — {} ({}×{}, row-major).\"\"\"\n",
+            code_name(q),
+            q.name,
+            q.title,
+            m.rows,
+            m.cols
+        ));
+        for def in trig_definitions(&d.symbols, &all_trees(q), Style::Python) {
+            s.push_str(&format!("    {def}\n"));
+        }
+        let den = match &q.denominator {
+            Some(t) => {
+                s.push_str(&format!(
+                    "    den = {}\n",
+                    render(t, &d.symbols, Style::Python)
+                ));
+                " / den"
+            }
+            None => "",
+        };
+        s.push_str("    return [\n");
+        for i in 0..m.rows {
+            let row: Vec<String> = (0..m.cols)
+                .map(|j| {
+                    format!(
+                        "({}){den}",
+                        render(&q.entries[i * m.cols + j], &d.symbols, Style::Python)
+                    )
+                })
+                .collect();
+            s.push_str(&format!("        [{}],\n", row.join(", ")));
+        }
+        s.push_str("    ]\n");
+    }
+    s
+}
+
+/// Every quantity's value at a point, row-major (what generated code must reproduce).
+pub fn values_at(d: &Derivation, point: &Point) -> Vec<(String, Vec<f64>)> {
+    d.quantities
+        .iter()
+        .map(|q| {
+            (
+                code_name(q),
+                d.evaluate(q, point).transpose().as_slice().to_vec(),
+            )
+        })
+        .collect()
+}

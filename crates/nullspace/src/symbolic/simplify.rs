@@ -1,0 +1,471 @@
+//! From the canonical polynomial to a form a person reads.
+//!
+//! Three rewrites, applied in this order to a canonical [`Poly`]:
+//!
+//! 1. **Angle sums and differences** (contraction): a pair of terms
+//!    `k·r·cos a cos b ∓ k·r·sin a sin b` becomes `k·r·cos(a ± b)`, and
+//!    `k·r·sin a cos b ± k·r·cos a sin b` becomes `k·r·sin(a ± b)`, repeated until no pair is
+//!    left, so `c1 c2 c3 − s1 s2 c3 − s1 c2 s3 − c1 s2 s3` reads `c123`. Then
+//!    `k·r − k·r·cos² a` becomes `k·r·sin² a` (Pythagoras, backwards).
+//! 2. **Common factors**: the numeric content and the monomial common to every term are
+//!    taken out, then the factor shared by the most terms is collected (`x·Q + R`),
+//!    recursively — a greedy multivariate Horner scheme.
+//! 3. **Perfect squares**: a three-term sum `a² ± 2ab + b²` of monomials becomes `(a ± b)²`,
+//!    which gives the exam's `m2 (q2 − d)²`.
+//!
+//! The result is a [`Tree`]. Its value is the polynomial's, exactly: every rewrite is an
+//! identity. Where simplification stops: no polynomial GCD between a numerator and a
+//! denominator (only common monomials cancel), no double-angle formulas, and the greedy
+//! collection is not an optimal factorization — long expressions of 6-DoF arms come out as
+//! nested sums that evaluate correctly but are not minimal.
+
+use super::poly::{Atom, AtomId, Mono, Poly, Symbols, is_sin, trig_partner};
+use std::collections::BTreeMap;
+
+/// An expression for display and code generation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Tree {
+    /// A number.
+    Number(f64),
+    /// An atom to an integer power.
+    Atom(AtomId, i32),
+    /// A product; a numeric coefficient, when present, comes first.
+    Product(Vec<Tree>),
+    /// A sum.
+    Sum(Vec<Tree>),
+    /// A sum to an integer power.
+    Power(Box<Tree>, i32),
+    /// A quotient.
+    Quotient(Box<Tree>, Box<Tree>),
+}
+
+/// Whether an atom depends on the coordinates or the rates.
+fn is_state(id: AtomId) -> bool {
+    id & 3 != 2
+}
+
+/// Contracts angle sums and differences and applies `1 − cos² = sin²` (see the module docs).
+/// Polynomials over `limit` terms are returned unchanged (the pairing is quadratic).
+pub fn contract(p: &Poly, symbols: &mut Symbols, limit: usize) -> Poly {
+    let mut p = p.clone();
+    if p.len() > limit {
+        return p;
+    }
+    while let Some((remove, add)) = find_contraction(&p, symbols) {
+        for m in remove {
+            p.terms.remove(&m);
+        }
+        for (m, k) in add {
+            p.add_term(m, k);
+        }
+    }
+    p
+}
+
+type Rewrite = (Vec<Mono>, Vec<(Mono, f64)>);
+
+fn find_contraction(p: &Poly, symbols: &mut Symbols) -> Option<Rewrite> {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+    for (mono, &k1) in &p.terms {
+        let trig: Vec<usize> = (0..mono.len())
+            .filter(|&i| mono[i].0 & 3 == 3 && mono[i].1 == 1)
+            .collect();
+        for &ia in &trig {
+            for &ib in &trig {
+                if ia == ib {
+                    continue;
+                }
+                let (a, b) = (mono[ia].0, mono[ib].0);
+                let (sa, sb) = (is_sin(a), is_sin(b));
+                // handle (cos a, cos b) with a before b, and (sin a, cos b) in any order
+                if sb || (!sa && ia > ib) {
+                    continue;
+                }
+                let mut partner: Mono = mono.clone();
+                partner[ia].0 = trig_partner(a);
+                partner[ib].0 = trig_partner(b);
+                partner.sort_by_key(|t| t.0);
+                if &partner == mono {
+                    // sin a cos a: a double angle, left as it is
+                    continue;
+                }
+                let Some(&k2) = p.terms.get(&partner) else {
+                    continue;
+                };
+                let plus = close(k2, -k1);
+                let minus = close(k2, k1);
+                if !plus && !minus {
+                    continue;
+                }
+                let fa = (a >> 2) as usize / 2;
+                let fb = (b >> 2) as usize / 2;
+                // cos a cos b − sin a sin b = cos(a + b); + gives cos(a − b)
+                // sin a cos b + cos a sin b = sin(a + b); − gives sin(a − b)
+                let sum = if sa { minus } else { plus };
+                let form = combine(symbols.form(fa), symbols.form(fb), sum);
+                let mut rest: Mono = mono.clone();
+                rest.retain(|t| t.0 != a && t.0 != b);
+                let mut add = Vec::new();
+                if form.is_empty() {
+                    // sin 0 = 0, cos 0 = 1
+                    if !sa {
+                        add.push((rest, k1));
+                    }
+                } else {
+                    let (f, sign) = symbols.intern(form);
+                    let (atom, k) = if sa {
+                        (Atom::Sin(f), k1 * sign)
+                    } else {
+                        (Atom::Cos(f), k1)
+                    };
+                    let mut m = rest;
+                    insert_atom(&mut m, atom.id(), 1);
+                    add.push((m, k));
+                }
+                return Some((vec![mono.clone(), partner], add));
+            }
+        }
+        // k·r·c² − k·r = −k·r·s²
+        for (i, &(id, e)) in mono.iter().enumerate() {
+            if id & 3 == 3 && !is_sin(id) && e >= 2 {
+                let mut rest = mono.clone();
+                rest[i].1 -= 2;
+                if rest[i].1 == 0 {
+                    rest.remove(i);
+                }
+                if let Some(&k0) = p.terms.get(&rest)
+                    && close(k0, -k1)
+                {
+                    let mut m = rest.clone();
+                    insert_atom(&mut m, trig_partner(id), 2);
+                    return Some((vec![mono.clone(), rest], vec![(m, k0)]));
+                }
+            }
+        }
+    }
+    None
+}
+
+fn combine(a: &[(u32, f64)], b: &[(u32, f64)], sum: bool) -> Vec<(u32, f64)> {
+    let mut out: BTreeMap<u32, f64> = a.iter().copied().collect();
+    for &(v, x) in b {
+        *out.entry(v).or_insert(0.0) += if sum { x } else { -x };
+    }
+    out.into_iter().filter(|t| t.1.abs() > 1e-15).collect()
+}
+
+fn insert_atom(m: &mut Mono, id: AtomId, e: i32) {
+    match m.binary_search_by_key(&id, |t| t.0) {
+        Ok(pos) => {
+            m[pos].1 += e;
+            if m[pos].1 == 0 {
+                m.remove(pos);
+            }
+        }
+        Err(pos) => m.insert(pos, (id, e)),
+    }
+}
+
+/// The display order of atoms in a product: parameters, coordinates, rates, then sines and
+/// cosines.
+fn atom_order(id: AtomId) -> (u32, u32) {
+    let kind = match id & 3 {
+        2 => 0,
+        0 => 1,
+        1 => 2,
+        _ => 3,
+    };
+    (kind, id >> 2)
+}
+
+fn mono_tree(mono: &Mono, k: f64) -> Tree {
+    let mut atoms: Vec<(AtomId, i32)> = mono.clone();
+    atoms.sort_by_key(|t| atom_order(t.0));
+    let mut factors: Vec<Tree> = Vec::new();
+    if atoms.is_empty() || k != 1.0 {
+        factors.push(Tree::Number(k));
+    }
+    factors.extend(atoms.into_iter().map(|(id, e)| Tree::Atom(id, e)));
+    if factors.len() == 1 {
+        factors.pop().unwrap_or(Tree::Number(k))
+    } else {
+        Tree::Product(factors)
+    }
+}
+
+/// The sort key of a sum's term: positive terms first, then by ascending degree in the
+/// state, then by atoms.
+fn term_key(p: &Poly) -> (bool, i32, Vec<(u32, u32)>) {
+    let negative = p.terms.values().all(|&k| k < 0.0);
+    let degree = p
+        .terms
+        .keys()
+        .map(|m| m.iter().filter(|t| is_state(t.0)).map(|t| t.1).sum::<i32>())
+        .min()
+        .unwrap_or(0);
+    let first = p
+        .terms
+        .keys()
+        .next()
+        .map(|m| m.iter().map(|t| atom_order(t.0)).collect())
+        .unwrap_or_default();
+    (negative, degree, first)
+}
+
+fn integer_gcd(a: i64, b: i64) -> i64 {
+    if b == 0 {
+        a.abs()
+    } else {
+        integer_gcd(b, a % b)
+    }
+}
+
+/// The numeric content: −1 when every coefficient is negative, times the GCD of integer
+/// coefficients.
+fn content(p: &Poly) -> f64 {
+    let sign = if p.terms.values().all(|&k| k < 0.0) {
+        -1.0
+    } else {
+        1.0
+    };
+    let mut g: i64 = 0;
+    for &k in p.terms.values() {
+        let r = k.round();
+        if (k - r).abs() > 1e-12 * k.abs().max(1.0) || r.abs() > 1e12 {
+            return sign;
+        }
+        g = integer_gcd(g, r as i64);
+    }
+    if g > 1 { sign * g as f64 } else { sign }
+}
+
+/// The monomial common to every term (positive exponents only).
+fn common_monomial(p: &Poly) -> Mono {
+    let mut it = p.terms.keys();
+    let Some(first) = it.next() else {
+        return Vec::new();
+    };
+    let mut g: Mono = first.iter().filter(|t| t.1 > 0).copied().collect();
+    for m in it {
+        g.retain_mut(|t| match m.binary_search_by_key(&t.0, |u| u.0) {
+            Ok(pos) if m[pos].1 > 0 => {
+                t.1 = t.1.min(m[pos].1);
+                true
+            }
+            _ => false,
+        });
+    }
+    g
+}
+
+fn divide_mono(m: &Mono, d: &Mono) -> Mono {
+    let mut out = m.clone();
+    for &(id, e) in d {
+        insert_atom(&mut out, id, -e);
+    }
+    out
+}
+
+fn push_product(factors: &mut Vec<Tree>, t: Tree) {
+    match t {
+        Tree::Product(inner) => {
+            for f in inner {
+                push_product(factors, f);
+            }
+        }
+        Tree::Number(k) => match factors.first_mut() {
+            Some(Tree::Number(c)) => *c *= k,
+            _ => factors.insert(0, Tree::Number(k)),
+        },
+        other => factors.push(other),
+    }
+}
+
+fn product(parts: Vec<Tree>) -> Tree {
+    let mut factors = Vec::new();
+    for p in parts {
+        push_product(&mut factors, p);
+    }
+    if let Some(Tree::Number(k)) = factors.first()
+        && *k == 1.0
+        && factors.len() > 1
+    {
+        factors.remove(0);
+    }
+    // the order: number, atoms, then sums and powers
+    let number = match factors.first() {
+        Some(Tree::Number(_)) => Some(factors.remove(0)),
+        _ => None,
+    };
+    let (mut atoms, others): (Vec<Tree>, Vec<Tree>) = factors
+        .into_iter()
+        .partition(|f| matches!(f, Tree::Atom(..)));
+    atoms.sort_by_key(|f| match f {
+        Tree::Atom(id, _) => atom_order(*id),
+        _ => (9, 0),
+    });
+    let mut out: Vec<Tree> = number.into_iter().collect();
+    out.extend(atoms);
+    out.extend(others);
+    if out.len() == 1 {
+        out.pop().unwrap_or(Tree::Number(1.0))
+    } else {
+        Tree::Product(out)
+    }
+}
+
+/// A readable tree of a polynomial (already contracted): common factors, collection, squares.
+pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
+    let contracted = contract(p, symbols, 400);
+    let p = &contracted;
+    match p.len() {
+        0 => return Tree::Number(0.0),
+        1 => {
+            if let Some((m, &k)) = p.terms.iter().next() {
+                return mono_tree(m, k);
+            }
+        }
+        _ => {}
+    }
+    let k = content(p);
+    let g = common_monomial(p);
+    if k != 1.0 || !g.is_empty() {
+        let mut rest = Poly::zero();
+        for (m, &c) in &p.terms {
+            rest.add_term(divide_mono(m, &g), c / k);
+        }
+        return product(vec![mono_tree(&g, k), factor(&rest, symbols)]);
+    }
+    if p.len() == 3
+        && let Some(t) = perfect_square(p, symbols)
+    {
+        return t;
+    }
+    // collect the factor shared by the most terms
+    let mut count: BTreeMap<AtomId, (usize, i32)> = BTreeMap::new();
+    for m in p.terms.keys() {
+        for &(id, e) in m {
+            if e > 0 {
+                let c = count.entry(id).or_insert((0, i32::MAX));
+                c.0 += 1;
+                c.1 = c.1.min(e);
+            }
+        }
+    }
+    let best = count
+        .iter()
+        .filter(|(_, c)| c.0 >= 2)
+        .max_by_key(|(id, c)| {
+            (
+                c.0,
+                (**id & 3 == 3) as u8,
+                std::cmp::Reverse(atom_order(**id)),
+            )
+        });
+    let Some((&id, &(_, e))) = best else {
+        return sum_of_terms(p);
+    };
+    let mut with = Poly::zero();
+    let mut without = Poly::zero();
+    let d = vec![(id, e)];
+    for (m, &c) in &p.terms {
+        if m.iter().any(|t| t.0 == id && t.1 >= e) {
+            with.add_term(divide_mono(m, &d), c);
+        } else {
+            without.add_term(m.clone(), c);
+        }
+    }
+    let collected = product(vec![Tree::Atom(id, e), factor(&with, symbols)]);
+    let mut parts = vec![(term_key(&with), collected)];
+    if !without.is_zero() {
+        match factor(&without, symbols) {
+            Tree::Sum(items) => {
+                // the items of the rest, each keyed by its own terms
+                let key = term_key(&without);
+                parts.extend(items.into_iter().map(|t| (key.clone(), t)));
+            }
+            t => parts.push((term_key(&without), t)),
+        }
+    }
+    parts.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+    Tree::Sum(parts.into_iter().map(|p| p.1).collect())
+}
+
+fn sum_of_terms(p: &Poly) -> Tree {
+    let mut items: Vec<((bool, i32, Vec<(u32, u32)>), Tree)> = p
+        .terms
+        .iter()
+        .map(|(m, &k)| (term_key(&Poly::monomial(m.clone(), k)), mono_tree(m, k)))
+        .collect();
+    items.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+    Tree::Sum(items.into_iter().map(|t| t.1).collect())
+}
+
+fn mono_sqrt(m: &Mono) -> Option<Mono> {
+    m.iter()
+        .map(|&(id, e)| (e % 2 == 0 && e > 0).then_some((id, e / 2)))
+        .collect()
+}
+
+fn perfect_square(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
+    let t: Vec<(&Mono, f64)> = p.terms.iter().map(|(m, &k)| (m, k)).collect();
+    for mid in 0..3 {
+        let (a, b) = match mid {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        let (ka, kb, km) = (t[a].1, t[b].1, t[mid].1);
+        if ka <= 0.0 || kb <= 0.0 {
+            continue;
+        }
+        let (Some(ra), Some(rb)) = (mono_sqrt(t[a].0), mono_sqrt(t[b].0)) else {
+            continue;
+        };
+        let mut cross = ra.clone();
+        for &(id, e) in &rb {
+            insert_atom(&mut cross, id, e);
+        }
+        let expected = 2.0 * (ka * kb).sqrt();
+        if &cross != t[mid].0 || (km.abs() - expected).abs() > 1e-12 * expected {
+            continue;
+        }
+        let sign = km.signum();
+        let (x, y) = (Poly::monomial(ra, ka.sqrt()), Poly::monomial(rb, kb.sqrt()));
+        // the state-dependent term first: (q2 − d)
+        let (x, y) = if term_key(&x).1 >= term_key(&y).1 {
+            (x, y)
+        } else {
+            (y, x)
+        };
+        let base = Tree::Sum(vec![factor(&x, symbols), factor(&y.scale(sign), symbols)]);
+        return Some(Tree::Power(Box::new(base), 2));
+    }
+    None
+}
+
+/// The readable form of a polynomial: contraction, then factoring.
+pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
+    let c = contract(p, symbols, 3000);
+    factor(&c, symbols)
+}
+
+/// The terms of a tree's top-level sum (for callers that break long sums over lines).
+pub fn sum_items(t: &Tree) -> Vec<&Tree> {
+    match t {
+        Tree::Sum(items) => items.iter().collect(),
+        other => vec![other],
+    }
+}
+
+/// Evaluates a tree at a point (checks that display rewrites kept the value).
+pub fn eval_tree(t: &Tree, symbols: &Symbols, point: &super::poly::Point) -> f64 {
+    match t {
+        Tree::Number(k) => *k,
+        Tree::Atom(id, e) => symbols.atom_value(Atom::of(*id), point).powi(*e),
+        Tree::Product(f) => f.iter().map(|x| eval_tree(x, symbols, point)).product(),
+        Tree::Sum(f) => f.iter().map(|x| eval_tree(x, symbols, point)).sum(),
+        Tree::Power(b, e) => eval_tree(b, symbols, point).powi(*e),
+        Tree::Quotient(a, b) => eval_tree(a, symbols, point) / eval_tree(b, symbols, point),
+    }
+}

@@ -52,6 +52,9 @@ enum Command {
     Simulate(commands::simulate::Args),
     /// A self-contained HTML report of a scenario (plots, robot animation) and its CSVs.
     Report(commands::report::Args),
+    /// Closed-form expressions of a scenario (task Jacobians, det J_E, B, c, g, A, Ȧ, A_B#),
+    /// simplified and checked, as text, LaTeX, Rust or Python.
+    Derive(commands::derive::Args),
     /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override
     /// (--param, --lock, --gravity, --coordinates) applied.
     Convert(commands::convert::Args),
@@ -98,6 +101,7 @@ fn main() -> ExitCode {
         Command::Dynamics(a) => commands::dynamics::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Derive(a) => commands::derive::run(a),
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Constrained(a) => commands::constrained::run(a),
         Command::Simulate(a) => commands::simulate::run(a),

@@ -1,31 +1,363 @@
-use nullspace::symbolic::{self, output};
+//! The closed forms of `nullspace::symbolic`: the exam's forms, numeric agreement on the
+//! built-in and URDF robots (Derivation::new itself fails above 1e-12), the generated Rust
+//! and Python, the budget and unsupported input.
+
+use nullspace::io::scenario::{self, Scenario};
+use nullspace::symbolic::{self, Derivation, Options, What, output, render};
+
+fn load(spec: &str) -> Scenario {
+    scenario::load(spec, &[]).unwrap()
+}
+
+fn write_scenario(name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("nullspace-symbolic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+fn derive(sc: &Scenario, what: &str, numeric: &[&str]) -> Derivation {
+    let options = Options {
+        what: What::parse(what).unwrap(),
+        numeric_parameters: numeric.iter().map(|s| s.to_string()).collect(),
+        ..Options::default()
+    };
+    Derivation::new(sc, &options).unwrap()
+}
+
+fn entries(d: &Derivation, name: &str) -> Vec<String> {
+    let q = d
+        .quantity(name)
+        .unwrap_or_else(|| panic!("no quantity {name}"));
+    q.entries
+        .iter()
+        .map(|t| render::render(t, &d.symbols, render::Style::Text))
+        .collect()
+}
 
 #[test]
-fn probe() {
-    for s in ["builtin:ex1", "builtin:ex2"] {
-        let sc = nullspace::io::scenario::load(s, &[]).unwrap();
-        let t = std::time::Instant::now();
-        let d = symbolic::Derivation::new(&sc, &symbolic::Options::default());
-        match d {
-            Ok(d) => println!("{}\n{:?}", output::text(&d, 100), t.elapsed()),
-            Err(e) => println!("ERR {e}"),
+fn exercise_1_reaches_the_exams_forms() {
+    let sc = load("builtin:ex1");
+    let d = derive(&sc, "jacobians,det", &["l1", "l2", "l3"]);
+    assert_eq!(entries(&d, "f1"), ["c1 + c2 + c3", "s1 + s2 + s3"]);
+    assert_eq!(entries(&d, "J1"), ["-s1", "-s2", "-s3", "c1", "c2", "c3"]);
+    assert_eq!(entries(&d, "f2"), ["s1 + s2"]);
+    assert_eq!(entries(&d, "J2"), ["c1", "c2", "0"]);
+    assert_eq!(entries(&d, "det J_E"), ["-c3 sin(q2 - q1)"]);
+    // with the lengths as parameters
+    let d = derive(&sc, "det", &[]);
+    assert_eq!(entries(&d, "det J_E"), ["-l1 l2 l3 c3 sin(q2 - q1)"]);
+}
+
+#[test]
+fn relative_angles_contract_to_angle_sums() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/seed/ex1_planar3r.toml"
+    ))
+    .unwrap()
+    .replace(
+        "model = \"builtin:planar3r-absolute\"",
+        "model = \"builtin:planar3r-absolute\"\n[model_options]\ncoordinates = \"joint\"",
+    );
+    let path = write_scenario("ex1_relative.toml", &text);
+    let sc = load(&path);
+    let d = derive(&sc, "jacobians", &["l1", "l2", "l3"]);
+    assert_eq!(entries(&d, "f1"), ["c1 + c12 + c123", "s1 + s12 + s123"]);
+}
+
+#[test]
+fn exercise_2_reaches_the_exams_forms() {
+    let sc = load("builtin:ex2");
+    let mut d = derive(&sc, "dynamics,constraints", &[]);
+    assert_eq!(entries(&d, "B"), ["I1 + I2 + m2 (q2 - d)²", "0", "0", "m2"]);
+    // c as in the exam: (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)
+    let c = d.quantity("c").unwrap().value.numerator.entries.clone();
+    assert_eq!(entries(&d, "c"), ["2 m2 q̇1 q̇2 (q2 - d)", "m2 q̇1² (d - q2)"]);
+    assert!(c.iter().all(|p| !p.is_zero()));
+    assert_eq!(entries(&d, "h"), ["q2 c1 - k"]);
+    assert_eq!(entries(&d, "A"), ["-q2 s1", "c1"]);
+    assert_eq!(entries(&d, "Ȧ"), ["-(q̇2 s1 + q2 q̇1 c1)", "-q̇1 s1"]);
+    // A_B# = (−m2 q2 s1, c1 (I1 + I2 + m2 (q2 − d)²)) / D
+    assert_eq!(
+        entries(&d, "A_B#"),
+        ["-m2 q2 s1", "c1 (I1 + I2 + m2 (q2 - d)²)"]
+    );
+    let pinv = d.quantity("A_B#").unwrap().value.clone();
+    // D is the corrected denominator of the reference; the exam's printed one misses
+    // (I1 + I2) sin² q1
+    let (zero, _) = d
+        .difference(
+            "(I1 + I2)*cos(q1)^2 + m2*q2^2 + m2*d*(d - 2*q2)*cos(q1)^2",
+            &pinv.denominator,
+        )
+        .unwrap();
+    assert!(zero.is_zero(), "{zero:?}");
+    let (diff, tree) = d
+        .difference(
+            "I1 + I2 + m2*q2^2 + m2*d*(d - 2*q2)*cos(q1)^2",
+            &pinv.denominator,
+        )
+        .unwrap();
+    assert!(!diff.is_zero());
+    assert_eq!(
+        render::render(&tree, &d.symbols, render::Style::Text),
+        "s1² (I1 + I2)"
+    );
+}
+
+#[test]
+fn exercise_2_matches_the_reference_fixture() {
+    let fixture = crate::common::fixture("seed_ex2_rp_constrained.json");
+    let sc = load("builtin:ex2");
+    let d = derive(&sc, "dynamics,constraints", &[]);
+    let set = &fixture["parameter_sets"][0];
+    for p in ["I1", "I2", "m2", "d", "k"] {
+        let i = d.symbols.parameter(p).unwrap();
+        assert_eq!(
+            d.symbols.parameter_values[i],
+            set["params"][p].as_f64().unwrap()
+        );
+    }
+    for state in set["states"].as_array().unwrap() {
+        let v = |k: &str| -> Vec<f64> {
+            state[k]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        let point = symbolic::poly::Point {
+            q: v("q"),
+            v: v("qdot"),
+            parameters: d.symbols.parameter_values.clone(),
+        };
+        let pinv = d.evaluate(d.quantity("A_B#").unwrap(), &point);
+        for i in 0..2 {
+            let expected = state["A_B_pinv"][i][0].as_f64().unwrap();
+            assert!(
+                (pinv[i] - expected).abs() < 1e-12 * expected.abs().max(1.0),
+                "{pinv} vs {expected}"
+            );
         }
     }
 }
+
 #[test]
-fn probe_ex1() {
-    let sc = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    let mut o = symbolic::Options::default();
-    o.check_points = 0;
-    let d = symbolic::Derivation::new(&sc, &o).unwrap();
-    println!("{}", output::text(&d, 100));
-    let p = nullspace::symbolic::poly::Point {
-        q: vec![0.3, 0.7, -0.4],
-        v: vec![0.0; 3],
+fn urdf_arms_agree_with_the_numeric_algorithms() {
+    // Derivation::new checks every expression at random states to 1e-12
+    for (model, frame, kind, what) in [
+        ("ur5", "tool0", "pose", "jacobians,det,dynamics"),
+        ("panda", "panda_hand", "position", "jacobians"),
+        (
+            "planar3r",
+            "ee_link",
+            "position",
+            "jacobians,projected,dynamics",
+        ),
+    ] {
+        let components = if model == "planar3r" {
+            "components = \"xy\"\n"
+        } else {
+            ""
+        };
+        let text = format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"{model}\"\nmodel = \"builtin:{model}\"\n[[tasks]]\nname = \"t\"\ntype = \"{kind}\"\nframe = \"{frame}\"\n{components}[[tasks]]\nname = \"posture\"\ntype = \"joint\"\ncoordinates = [\"q1\"]\n"
+        );
+        let sc = load(&write_scenario(&format!("{model}.toml"), &text));
+        let d = derive(&sc, what, &[]);
+        assert!(d.quantities.iter().filter(|q| q.check.is_some()).count() >= 3);
+        for q in &d.quantities {
+            if let Some(e) = q.check {
+                assert!(e <= 1e-12, "{model} {}: {e}", q.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_check_would_catch_a_wrong_expression() {
+    let sc = load("builtin:ex2");
+    let mut d = derive(&sc, "dynamics", &[]);
+    let point = symbolic::poly::Point {
+        q: vec![0.3, 0.9],
+        v: vec![0.1, -0.2],
         parameters: d.symbols.parameter_values.clone(),
     };
-    for q in &d.quantities {
-        println!("{} {}", q.name, d.evaluate(q, &p));
+    let b = d.evaluate(d.quantity("B").unwrap(), &point);
+    // tamper with B11 and evaluate again: the value moves, so the comparison can fail
+    let i = d.quantities.iter().position(|q| q.name == "B").unwrap();
+    d.quantities[i].entries[0] = symbolic::simplify::Tree::Number(1.0);
+    let tampered = d.evaluate(&d.quantities[i], &point);
+    assert!((b[(0, 0)] - tampered[(0, 0)]).abs() > 1e-3);
+}
+
+#[test]
+fn budgets_stop_with_a_message() {
+    let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"p\"\nmodel = \"builtin:panda\"\n[[tasks]]\nname = \"j\"\ntype = \"joint\"\n";
+    let sc = load(&write_scenario("panda_dyn.toml", text));
+    let options = Options {
+        what: What::parse("dynamics").unwrap(),
+        max_terms: 50,
+        ..Options::default()
+    };
+    let err = Derivation::new(&sc, &options).unwrap_err().to_string();
+    assert!(
+        err.contains("stopped while computing") && err.contains("--max-terms"),
+        "{err}"
+    );
+    let options = Options {
+        what: What::parse("dynamics").unwrap(),
+        budget: std::time::Duration::from_micros(1),
+        ..Options::default()
+    };
+    let err = Derivation::new(&sc, &options).unwrap_err().to_string();
+    assert!(err.contains("time budget"), "{err}");
+}
+
+#[test]
+fn unsupported_input_is_named() {
+    let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"f\"\nmodel = \"builtin:rp-line\"\n[[constraints]]\nname = \"odd\"\ntype = \"formula\"\nexpression = \"sqrt(q2) - k\"\n";
+    let sc = load(&write_scenario("formula.toml", text));
+    let err = Derivation::new(&sc, &Options::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("constraint 'odd'") && err.contains("not supported"),
+        "{err}"
+    );
+    assert!(What::parse("jacobians,nope").is_err());
+}
+
+#[test]
+fn a_formula_constraint_is_derived() {
+    let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"f\"\nmodel = \"builtin:rp-line\"\n[[constraints]]\nname = \"line\"\ntype = \"formula\"\nexpression = \"q2*cos(q1) - k\"\n";
+    let sc = load(&write_scenario("formula_ok.toml", text));
+    let d = derive(&sc, "constraints", &[]);
+    assert_eq!(entries(&d, "A"), ["-q2 s1", "c1"]);
+}
+
+fn values_json(d: &Derivation, q: &[f64], v: &[f64]) -> Vec<(String, Vec<f64>)> {
+    let point = symbolic::poly::Point {
+        q: q.to_vec(),
+        v: v.to_vec(),
+        parameters: d.symbols.parameter_values.clone(),
+    };
+    output::values_at(d, &point)
+}
+
+fn compare_printed(printed: &str, expected: &[(String, Vec<f64>)]) {
+    let lines: Vec<&str> = printed.lines().collect();
+    assert_eq!(lines.len(), expected.len(), "{printed}");
+    for (line, (name, values)) in lines.iter().zip(expected) {
+        let (n, rest) = line.split_once(' ').unwrap();
+        assert_eq!(n, name);
+        let got: Vec<f64> = rest
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert_eq!(got.len(), values.len(), "{name}");
+        for (a, b) in got.iter().zip(values) {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                "{name}: {a} vs {b}"
+            );
+        }
     }
-    println!("{:?}", sc.stack.as_ref().unwrap().levels());
+}
+
+#[test]
+fn generated_rust_compiles_and_agrees() {
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    for spec in ["builtin:ex1", "builtin:ex2"] {
+        let sc = load(spec);
+        let d = derive(&sc, "all", &[]);
+        let n = sc.model.nq();
+        let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * i as f64).collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.2 - 0.3 * i as f64).collect();
+        let mut src = output::rust(&d, "test");
+        src.push_str(&format!(
+            "\nfn main() {{\n    let q = {q:?};\n    let qd = {v:?};\n    let p = Parameters::default();\n"
+        ));
+        for quantity in &d.quantities {
+            let name = output::code_name(quantity);
+            src.push_str(&format!(
+                "    print!(\"{name}\");\n    for row in {name}(&q, &qd, &p) {{ for x in row {{ print!(\" {{x:e}}\"); }} }}\n    println!();\n"
+            ));
+        }
+        src.push_str("}\n");
+        let dir =
+            std::env::temp_dir().join(format!("nullspace-codegen-{}-{}", std::process::id(), n));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("generated.rs");
+        std::fs::write(&file, &src).unwrap();
+        let exe = dir.join("generated");
+        let status = std::process::Command::new(&rustc)
+            .args(["--edition", "2021", "-O", "-o"])
+            .arg(&exe)
+            .arg(&file)
+            .status()
+            .unwrap();
+        assert!(status.success(), "rustc failed on\n{src}");
+        let out = std::process::Command::new(&exe).output().unwrap();
+        compare_printed(
+            &String::from_utf8(out.stdout).unwrap(),
+            &values_json(&d, &q, &v),
+        );
+    }
+}
+
+#[test]
+fn generated_python_runs_and_agrees() {
+    if std::process::Command::new("python3")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
+        eprintln!("python3 not found: the generated Python is not run");
+        return;
+    }
+    for spec in ["builtin:ex1", "builtin:ex2"] {
+        let sc = load(spec);
+        let d = derive(&sc, "all", &[]);
+        let n = sc.model.nq();
+        let q: Vec<f64> = (0..n).map(|i| -0.2 + 0.5 * i as f64).collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.1 + 0.3 * i as f64).collect();
+        let mut src = output::python(&d, "test");
+        src.push_str(&format!("\nq = {q:?}\nqd = {v:?}\n"));
+        for quantity in &d.quantities {
+            let name = output::code_name(quantity);
+            src.push_str(&format!(
+                "print('{name}', ' '.join(repr(x) for row in {name}(q, qd) for x in row))\n"
+            ));
+        }
+        let out = std::process::Command::new("python3")
+            .arg("-c")
+            .arg(&src)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}\n{src}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        compare_printed(
+            &String::from_utf8(out.stdout).unwrap(),
+            &values_json(&d, &q, &v),
+        );
+    }
+}
+
+#[test]
+fn latex_has_one_aligned_block_per_quantity() {
+    let sc = load("builtin:ex2");
+    let d = derive(&sc, "all", &[]);
+    let tex = output::latex(&d);
+    assert_eq!(tex.matches("\\begin{aligned}").count(), d.quantities.len());
+    assert!(
+        tex.contains("\\mathbf{B} &= \\begin{pmatrix} I_{1} + I_{2} + m_{2} \\, (q_{2} - d)^{2}"),
+        "{tex}"
+    );
 }

@@ -7,6 +7,7 @@ pub mod convert;
 pub mod demo;
 pub mod demo_constrained;
 pub mod demo_priority;
+pub mod derive;
 pub mod dynamics;
 pub mod eval;
 pub mod info;

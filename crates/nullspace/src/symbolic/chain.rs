@@ -601,12 +601,12 @@ fn transpose3(a: &M3) -> M3 {
     r
 }
 
+/// A non-zero Christoffel symbol: (i, j, k) and `Γᵢⱼₖ`.
+pub type ChristoffelSymbol = ((usize, usize, usize), Poly);
+
 /// The Christoffel symbols' Coriolis and centrifugal vector `c(q, q̇)` of B, and the
 /// non-zero symbols `Γᵢⱼₖ` (j ≤ k), so that `cᵢ = Σⱼₖ Γᵢⱼₖ q̇ⱼ q̇ₖ`.
-pub fn christoffel(
-    b: &Matrix,
-    symbols: &Symbols,
-) -> Result<(Vec<Poly>, Vec<((usize, usize, usize), Poly)>)> {
+pub fn christoffel(b: &Matrix, symbols: &Symbols) -> Result<(Vec<Poly>, Vec<ChristoffelSymbol>)> {
     let n = b.rows;
     // dB[k] = ∂B/∂q_k
     let mut db: Vec<Matrix> = Vec::with_capacity(n);

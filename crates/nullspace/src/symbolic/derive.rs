@@ -146,6 +146,8 @@ pub struct Quantity {
     pub value: Fraction,
     /// Simplified entries (row-major).
     pub entries: Vec<Tree>,
+    /// Entry labels when they are not indices (the Christoffel symbols' `Γ112`, …).
+    pub labels: Vec<String>,
     /// The simplified common denominator (`None` when 1).
     pub denominator: Option<Tree>,
     /// Largest relative difference to the numeric algorithm over the check points
@@ -228,6 +230,7 @@ impl Derivation {
         let mut quantities: Vec<Quantity> = Vec::new();
         let mut notes = Vec::new();
         let w = options.what;
+        let mut gamma_labels: Vec<String> = Vec::new();
         let mut push = |name: String,
                         title: String,
                         group: &'static str,
@@ -239,6 +242,7 @@ impl Derivation {
                 group,
                 value,
                 entries: Vec::new(),
+                labels: Vec::new(),
                 denominator: None,
                 check: None,
                 numeric,
@@ -412,6 +416,13 @@ impl Derivation {
                     let jat = ja.transpose();
                     let g = ja.mul(&jat, &symbols, what)?;
                     let det = g.det(&symbols, what)?;
+                    if det.is_zero() {
+                        notes.push(format!(
+                            "J{}P{k}: the higher levels are rank-deficient at every configuration (det J_A J_Aᵀ = 0)",
+                            k + 1
+                        ));
+                        continue;
+                    }
                     let adj = g.adjugate(&symbols, what)?;
                     let jk = &levels[k];
                     let lhs = jk.scale(&det, &symbols, what)?;
@@ -464,10 +475,7 @@ impl Derivation {
                 values.push(g);
             }
             if !values.is_empty() {
-                let title = format!(
-                    "Christoffel symbols Γᵢⱼₖ = ½(∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ), non-zero, j ≤ k: {}",
-                    names.join(", ")
-                );
+                let title = "Christoffel symbols Γᵢⱼₖ = ½(∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ), the non-zero ones with j ≤ k (Γᵢⱼₖ = Γᵢₖⱼ)".to_string();
                 push(
                     "Γ".into(),
                     title,
@@ -475,6 +483,7 @@ impl Derivation {
                     Fraction::polynomial(Matrix::column(values)),
                     Numeric::None,
                 );
+                gamma_labels = names;
             }
             push(
                 "c".into(),
@@ -573,6 +582,9 @@ impl Derivation {
         }
 
         // ---- simplify and check
+        if let Some(g) = quantities.iter_mut().find(|q| q.name == "Γ") {
+            g.labels = gamma_labels;
+        }
         for q in quantities.iter_mut() {
             symbols.check_time(&q.name)?;
             q.entries = q
@@ -583,7 +595,7 @@ impl Derivation {
                 .map(|e| simplify(e, &mut symbols))
                 .collect();
             q.denominator = match q.value.denominator.as_constant() {
-                Some(k) if k == 1.0 => None,
+                Some(1.0) => None,
                 _ => Some(simplify(&q.value.denominator, &mut symbols)),
             };
         }
@@ -598,6 +610,46 @@ impl Derivation {
         derivation.check(scenario)?;
         derivation.elapsed = start.elapsed();
         Ok(derivation)
+    }
+
+    /// Parses a formula over `q1, q2, …` and the parameters (e.g. a closed form printed in a
+    /// textbook) into the canonical form.
+    ///
+    /// # Errors
+    /// A syntax error, an unknown name, or an expression outside the symbolic path.
+    pub fn parse(&mut self, text: &str) -> Result<Poly> {
+        let e = Expr::parse(text).map_err(|err| Error::InvalidArgument {
+            what: format!("formula \"{text}\""),
+            message: err.to_string(),
+        })?;
+        let coords = chain_coordinate_names(self.symbols.nq, &self.symbols);
+        let params = self.symbols.parameter_names.clone();
+        let resolve = |n: &str| {
+            if let Some(i) = coords.iter().position(|c| c == n) {
+                return Some(Name::Coordinate(i));
+            }
+            params.iter().position(|p| p == n).map(Name::Parameter)
+        };
+        to_poly(&e, &mut self.symbols, &resolve).map_err(|m| Error::InvalidArgument {
+            what: format!("formula \"{text}\""),
+            message: m,
+        })
+    }
+
+    /// `formula − derived`, simplified: zero when a printed formula agrees with a derived
+    /// expression, else what it misses.
+    ///
+    /// # Errors
+    /// As [`Derivation::parse`].
+    pub fn difference(&mut self, formula: &str, derived: &Poly) -> Result<(Poly, Tree)> {
+        let p = self.parse(formula)?.sub(derived);
+        let t = simplify(&p, &mut self.symbols);
+        Ok((p, t))
+    }
+
+    /// The quantity with this name.
+    pub fn quantity(&self, name: &str) -> Option<&Quantity> {
+        self.quantities.iter().find(|q| q.name == name)
     }
 
     /// Evaluates a quantity (from its simplified form) at a point.

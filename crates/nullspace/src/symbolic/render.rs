@@ -83,6 +83,8 @@ fn number(k: f64, style: Style) -> String {
         _ => {
             if k == k.round() && k.abs() < 1e15 {
                 format!("{}", k as i64)
+            } else if k.abs() < 1e-4 || k.abs() >= 1e6 {
+                format!("{k:e}")
             } else {
                 format!("{k}")
             }
@@ -104,7 +106,7 @@ fn form_text(symbols: &Symbols, f: usize, style: Style) -> String {
             (a, name)
         })
         .collect();
-    terms.sort_by(|a, b| (a.0 < 0.0).cmp(&(b.0 < 0.0)));
+    terms.sort_by_key(|t| t.0 < 0.0);
     let mul = if matches!(style, Style::Rust | Style::Python) {
         " * "
     } else {
@@ -255,7 +257,7 @@ fn negated(t: &Tree) -> Tree {
 fn small_fraction(k: f64) -> Option<(i64, i64)> {
     (2..=24).find_map(|q| {
         let p = (k * q as f64).round();
-        ((k * q as f64 - p).abs() < 1e-12 * p.abs().max(1.0) && p.abs() < 1e6)
+        (p != 0.0 && (k * q as f64 - p).abs() < 1e-12 * p.abs() && p.abs() < 1e6)
             .then_some((p as i64, q))
     })
 }

@@ -13,8 +13,9 @@
 //! 3. **Perfect squares**: a three-term sum `a² ± 2ab + b²` of monomials becomes `(a ± b)²`,
 //!    which gives the exam's `m2 (q2 − d)²`.
 //!
-//! The result is a [`Tree`]. Its value is the polynomial's, exactly: every rewrite is an
-//! identity. Where simplification stops: no polynomial GCD between a numerator and a
+//! The result is a [`Tree`]. Its value is the polynomial's: every rewrite is an identity,
+//! and the only terms dropped are those below 1e-15 of the largest coefficient (rounding
+//! residues, such as products of a URDF's `cos(1.5707963)`). Where simplification stops: no polynomial GCD between a numerator and a
 //! denominator (only common monomials cancel), no double-angle formulas, and the greedy
 //! collection is not an optimal factorization — long expressions of 6-DoF arms come out as
 //! nested sums that evaluate correctly but are not minimal.
@@ -193,9 +194,12 @@ fn mono_tree(mono: &Mono, k: f64) -> Tree {
     }
 }
 
+/// How a sum's terms are ordered.
+type TermKey = (bool, i32, Vec<(u32, u32)>);
+
 /// The sort key of a sum's term: positive terms first, then by ascending degree in the
 /// state, then by atoms.
-fn term_key(p: &Poly) -> (bool, i32, Vec<(u32, u32)>) {
+fn term_key(p: &Poly) -> TermKey {
     let negative = p.terms.values().all(|&k| k < 0.0);
     let degree = p
         .terms
@@ -392,7 +396,7 @@ pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
 }
 
 fn sum_of_terms(p: &Poly) -> Tree {
-    let mut items: Vec<((bool, i32, Vec<(u32, u32)>), Tree)> = p
+    let mut items: Vec<(TermKey, Tree)> = p
         .terms
         .iter()
         .map(|(m, &k)| (term_key(&Poly::monomial(m.clone(), k)), mono_tree(m, k)))
@@ -446,7 +450,11 @@ fn perfect_square(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
 
 /// The readable form of a polynomial: contraction, then factoring.
 pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
-    let c = contract(p, symbols, 3000);
+    // terms below rounding of the largest one (products of a URDF's cos(1.5707963) residues)
+    let floor = 1e-15 * p.max_coefficient();
+    let mut kept = p.clone();
+    kept.terms.retain(|_, k| k.abs() >= floor);
+    let c = contract(&kept, symbols, 3000);
     factor(&c, symbols)
 }
 

@@ -110,7 +110,9 @@ pub fn run(args: Args) -> Outcome {
     report.push_str(
         &super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?,
     );
-    let page = html_report(&args.out, &report).map_err(Failure::input)?;
+    let formulas = super::demo_derive::formulas().map_err(Failure::input)?;
+    report.push_str(&formulas);
+    let page = html_report(&args.out, &report, &formulas).map_err(Failure::input)?;
     report.push_str(&format!(
         "\nreport (open in a browser): {}\n",
         page.display()
@@ -120,7 +122,11 @@ pub fn run(args: Args) -> Outcome {
 
 /// The demo's page: the text report, the CLIK run of exercise 1 and the simulation of
 /// exercise 2, with plots and animations.
-fn html_report(out: &std::path::Path, text: &str) -> anyhow::Result<std::path::PathBuf> {
+fn html_report(
+    out: &std::path::Path,
+    text: &str,
+    formulas: &str,
+) -> anyhow::Result<std::path::PathBuf> {
     use super::report::{dynamic_section, footer, kinematic_section};
     let ex1 = super::demo_priority::clik_scenario()?;
     let ex2 = nullspace::io::scenario::load("builtin:ex2", &[])?;
@@ -131,6 +137,8 @@ fn html_report(out: &std::path::Path, text: &str) -> anyhow::Result<std::path::P
     std::fs::create_dir_all(&ex1_dir)?;
     kinematic_section(&mut page, &ex1, &ex1_dir, &mut files)?;
     dynamic_section(&mut page, &ex2, &out.join("ex2-simulation"), &mut files)?;
+    page.heading("Closed forms (nullspace derive), with their values at the exercises' states");
+    page.pre(formulas.trim_start_matches('\n'));
     page.heading("The text report");
     page.pre(text);
     let p = out.join("index.html");

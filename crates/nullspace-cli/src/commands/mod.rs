@@ -6,6 +6,7 @@ pub mod constrained;
 pub mod convert;
 pub mod demo;
 pub mod demo_constrained;
+pub mod demo_derive;
 pub mod demo_priority;
 pub mod derive;
 pub mod dynamics;

@@ -475,7 +475,9 @@ impl Derivation {
                 values.push(g);
             }
             if !values.is_empty() {
-                let title = "Christoffel symbols Γᵢⱼₖ = ½(∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ), the non-zero ones with j ≤ k (Γᵢⱼₖ = Γᵢₖⱼ)".to_string();
+                let title =
+                    "Christoffel symbols Γᵢⱼₖ = ½(∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ), non-zero, j ≤ k"
+                        .to_string();
                 push(
                     "Γ".into(),
                     title,

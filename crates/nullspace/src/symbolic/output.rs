@@ -94,7 +94,27 @@ fn wrap(prefix: &str, body: &str, width: usize) -> String {
     }
     flush(&mut line, &mut piece, &mut out);
     out.push_str(line.trim_end());
-    out
+    // a piece longer than the width (a long parenthesis) is broken at spaces
+    let mut fitted = String::new();
+    for (n, l) in out.lines().enumerate() {
+        if n > 0 {
+            fitted.push('\n');
+        }
+        let mut rest: Vec<char> = l.chars().collect();
+        while rest.len() > width {
+            let cut = (indent.len() + 1..width)
+                .rev()
+                .find(|&i| rest[i] == ' ')
+                .unwrap_or(width);
+            fitted.extend(&rest[..cut]);
+            fitted.push('\n');
+            let mut next: Vec<char> = indent.chars().chain("  ".chars()).collect();
+            next.extend(rest[cut..].iter().skip_while(|c| **c == ' '));
+            rest = next;
+        }
+        fitted.extend(rest);
+    }
+    fitted
 }
 
 /// The parameters the quantities use (index order).
@@ -164,19 +184,14 @@ pub fn text(d: &Derivation, width: usize) -> String {
     }
     for q in &d.quantities {
         s.push('\n');
-        let check = match q.check {
-            Some(e) => format!(
-                "  [matches the numeric algorithm to {e:.1e} at {} random states]",
-                d.check_points
-            ),
-            None => String::new(),
-        };
-        s.push_str(&wrap(
-            "",
-            &format!("{} — {}{check}", q.name, q.title),
-            width,
-        ));
+        s.push_str(&wrap("", &format!("{} — {}", q.name, q.title), width));
         s.push('\n');
+        if let Some(e) = q.check {
+            s.push_str(&format!(
+                "  (matches the numeric algorithm to {e:.1e} at {} random states)\n",
+                d.check_points
+            ));
+        }
         s.push_str(&quantity_text(d, q, width));
     }
     if !d.notes.is_empty() {

@@ -1,0 +1,98 @@
+//! The demo's closed forms: `nullspace derive` on both exercises, each formula with its
+//! value at the exercise's initial state, and the exam's printed A_B# denominator compared
+//! with the derived one (the comparison is computed, not copied).
+
+use crate::format::tuple;
+use nullspace::io::scenario::{self, Scenario};
+use nullspace::symbolic::poly::Point;
+use nullspace::symbolic::{Derivation, Options, What, output, render};
+use std::fmt::Write;
+
+/// The exam's printed denominator of A_B# (Robotics II, 9 January 2013, exercise 2).
+const EXAM_PINV_DENOMINATOR: &str = "I1 + I2 + m2*q2^2 + m2*d*(d - 2*q2)*cos(q1)^2";
+
+fn derive(sc: &Scenario, what: &str, numeric: &[&str]) -> anyhow::Result<Derivation> {
+    Ok(Derivation::new(
+        sc,
+        &Options {
+            what: What::parse(what)?,
+            numeric_parameters: numeric.iter().map(|s| s.to_string()).collect(),
+            ..Options::default()
+        },
+    )?)
+}
+
+/// Each quantity's closed form, then its value at (q, q̇).
+fn with_values(d: &Derivation, q: &[f64], v: &[f64]) -> String {
+    let point = Point {
+        q: q.to_vec(),
+        v: v.to_vec(),
+        parameters: d.symbols.parameter_values.clone(),
+    };
+    let mut s = String::new();
+    for quantity in &d.quantities {
+        let check = quantity
+            .check
+            .map(|e| format!(" (checked: {e:.1e})"))
+            .unwrap_or_default();
+        let _ = writeln!(s, "  {} — {}{check}", quantity.name, quantity.title);
+        s.push_str(&output::quantity_text(d, quantity, 100));
+        let value = d.evaluate(quantity, &point);
+        let _ = writeln!(
+            s,
+            "    value here: {}",
+            tuple(value.transpose().as_slice(), 6)
+        );
+    }
+    s
+}
+
+/// The closed forms of both exercises, as text.
+pub fn formulas() -> anyhow::Result<String> {
+    let mut s = String::new();
+    let ex1 = scenario::load("builtin:ex1", &[])?;
+    let d1 = derive(&ex1, "jacobians,det", &["l1", "l2", "l3"])?;
+    let _ = writeln!(
+        s,
+        "\nClosed forms, exercise 1 (nullspace derive builtin:ex1 --what jacobians,det --numeric l1,l2,l3),\n  at q = {} (rad):",
+        tuple(&ex1.initial_q, 4)
+    );
+    s.push_str(&with_values(
+        &d1,
+        &ex1.initial_q,
+        &vec![0.0; ex1.model.nq()],
+    ));
+    let _ = writeln!(
+        s,
+        "  det J_E = 0 where c3 = 0 or sin(q2 - q1) = 0: the algorithmic singularities of the exam's eq. (3)"
+    );
+
+    let ex2 = scenario::load("builtin:ex2", &[])?;
+    let mut d2 = derive(&ex2, "dynamics,constraints", &[])?;
+    let _ = writeln!(
+        s,
+        "\nClosed forms, exercise 2 (nullspace derive builtin:ex2), at q = {}, q̇ = {}:",
+        tuple(&ex2.initial_q, 4),
+        tuple(&ex2.initial_v, 4)
+    );
+    s.push_str(&with_values(&d2, &ex2.initial_q, &ex2.initial_v));
+    let denominator = d2
+        .quantity("A_B#")
+        .map(|q| q.value.denominator.clone())
+        .ok_or_else(|| anyhow::anyhow!("derive gave no A_B#"))?;
+    let (diff, tree) = d2.difference(EXAM_PINV_DENOMINATOR, &denominator)?;
+    let printed = "I1 + I2 + m2 q2² + m2 d (d - 2 q2) cos² q1";
+    if diff.is_zero() {
+        let _ = writeln!(
+            s,
+            "  the exam's printed denominator of A_B#, {printed}, agrees with D"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "  the exam's printed denominator of A_B#, {printed}, is not D:\n    printed - D = {} — the exam's form lacks the factor cos² q1 on I1 + I2 (a typo)",
+            render::render(&tree, &d2.symbols, render::Style::Text)
+        );
+    }
+    Ok(s)
+}

@@ -361,3 +361,25 @@ fn latex_has_one_aligned_block_per_quantity() {
         "{tex}"
     );
 }
+
+#[test]
+fn random_trees_agree_with_the_numeric_algorithms() {
+    // mixed revolute/continuous/prismatic joints, general axes and offsets, branches;
+    // Derivation::new compares every closed form with the numeric algorithms to 1e-12
+    for (n, seed) in [(3, 1), (4, 2), (5, 7)] {
+        let desc = crate::common::random_tree(n, seed);
+        let model_text = nullspace::io::toml::to_string(&desc).unwrap();
+        let model_path = write_scenario(&format!("tree_{n}_{seed}.toml"), &model_text);
+        let frame = format!("l{n}");
+        let text = format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"{frame}\"\ncomponents = \"xy\"\n[[tasks]]\nname = \"w\"\ntype = \"orientation\"\nframe = \"l1\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n[[constraints]]\nname = \"plane\"\ntype = \"point_on_plane\"\nframe = \"{frame}\"\nthrough = [0.1, 0.2, 0.3]\nnormal = [1, 2, 2]\n"
+        );
+        let sc = load(&write_scenario(
+            &format!("tree_{n}_{seed}_scenario.toml"),
+            &text,
+        ));
+        let d = derive(&sc, "jacobians,dynamics,constraints", &[]);
+        let checked = d.quantities.iter().filter(|q| q.check.is_some()).count();
+        assert!(checked >= 8, "{n} {seed}: {checked} checked");
+    }
+}

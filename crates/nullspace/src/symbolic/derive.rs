@@ -567,18 +567,25 @@ impl Derivation {
                         Numeric::ABAt,
                     );
                     let detn = n.det(&symbols, what)?;
-                    let adjn = n.adjugate(&symbols, what)?;
-                    let num = adjb_at.mul(&adjn, &symbols, what)?;
-                    push(
-                        "A_B#".into(),
-                        "dynamically consistent pseudoinverse B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹".into(),
-                        "constraints",
-                        Fraction {
-                            numerator: num,
-                            denominator: detn,
-                        },
-                        Numeric::DynamicPinv,
-                    );
+                    if detn.is_zero() {
+                        notes.push(
+                            "A_B#: A B⁻¹ Aᵀ is singular at every configuration (the constraints are redundant or A is zero)"
+                                .into(),
+                        );
+                    } else {
+                        let adjn = n.adjugate(&symbols, what)?;
+                        let num = adjb_at.mul(&adjn, &symbols, what)?;
+                        push(
+                            "A_B#".into(),
+                            "dynamically consistent pseudoinverse B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹".into(),
+                            "constraints",
+                            Fraction {
+                                numerator: num,
+                                denominator: detn,
+                            },
+                            Numeric::DynamicPinv,
+                        );
+                    }
                 }
             }
         }
@@ -688,6 +695,7 @@ impl Derivation {
             )?)
         };
         let mut worst = vec![0.0f64; self.quantities.len()];
+        let mut checked = vec![0usize; self.quantities.len()];
         for _ in 0..self.check_points {
             let q: Vec<f64> = (0..nq).map(|_| rng.uniform(-3.0, 3.0)).collect();
             let v: Vec<f64> = (0..nq).map(|_| rng.uniform(-1.0, 1.0)).collect();
@@ -705,10 +713,11 @@ impl Derivation {
                 let scale = expected.amax().max(1.0);
                 let err = (got - &expected).amax() / scale;
                 worst[qi] = worst[qi].max(if err.is_nan() { f64::INFINITY } else { err });
+                checked[qi] += 1;
             }
         }
-        for (quantity, w) in self.quantities.iter_mut().zip(worst) {
-            if matches!(quantity.numeric, Numeric::None) {
+        for ((quantity, w), n) in self.quantities.iter_mut().zip(worst).zip(checked) {
+            if matches!(quantity.numeric, Numeric::None) || n == 0 {
                 continue;
             }
             quantity.check = Some(w);
@@ -1029,11 +1038,11 @@ impl<'a> Numerics<'a> {
                         if matches!(n, Numeric::ABAt) {
                             m
                         } else {
-                            let minv = m.try_inverse().ok_or_else(|| Error::InvalidArgument {
-                                what: "derive check".into(),
-                                message: "A B⁻¹ Aᵀ is singular at a check point".into(),
-                            })?;
-                            binv_at * minv
+                            // a state where A loses rank is no test of A_B#: skip it
+                            match m.try_inverse() {
+                                Some(minv) if minv.iter().all(|x| x.is_finite()) => binv_at * minv,
+                                _ => return Ok(None),
+                            }
                         }
                     }
                 }

@@ -10,6 +10,17 @@
 //!
 //! and the scenarios `builtin:ex1` (the exam's exercise 1, `examples/seed/ex1_planar3r.toml`)
 //! and `builtin:ex2` (exercise 2, `examples/seed/ex2_rp_line.toml`).
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::builtin;
+//! for name in builtin::NAMES {
+//!     let model = builtin::load(name).unwrap();
+//!     assert!(model.nq() >= 2, "{name}");
+//! }
+//! assert_eq!(builtin::load("ur5").unwrap().nq(), 6);
+//! ```
 
 use crate::io::{self, LoadedDescription};
 use crate::model::Model;
@@ -25,9 +36,30 @@ const EX1_SCENARIO: &str = include_str!("../../../examples/seed/ex1_planar3r.tom
 const EX2_SCENARIO: &str = include_str!("../../../examples/seed/ex2_rp_line.toml");
 
 /// The names of the built-in scenarios (`builtin:NAME` wherever a SCENARIO is taken).
+///
+/// # Examples
+///
+/// ```
+/// for name in nullspace::builtin::SCENARIOS {
+///     assert!(nullspace::builtin::scenario_text(name).is_ok());
+/// }
+/// ```
 pub const SCENARIOS: [&str; 2] = ["ex1", "ex2"];
 
-/// The text of a built-in scenario.
+/// The text of a built-in scenario (a scenario TOML, see `docs/scenario-format.md`); `ex1`
+/// and `ex2` also answer to their file names `ex1_planar3r` and `ex2_rp_line`.
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] for a name not in [`SCENARIOS`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::builtin::scenario_text;
+/// assert_eq!(scenario_text("ex1").unwrap(), scenario_text("ex1_planar3r").unwrap());
+/// assert!(scenario_text("ex3").is_err());
+/// ```
 pub fn scenario_text(name: &str) -> Result<&'static str> {
     match name {
         "ex1" | "ex1_planar3r" => Ok(EX1_SCENARIO),
@@ -40,10 +72,29 @@ pub fn scenario_text(name: &str) -> Result<&'static str> {
     }
 }
 
-/// The names of the built-in models.
+/// The names of the built-in models, in the order of the table above.
+///
+/// # Examples
+///
+/// ```
+/// assert!(nullspace::builtin::NAMES.contains(&"panda"));
+/// ```
 pub const NAMES: [&str; 5] = ["planar3r-absolute", "rp-line", "planar3r", "panda", "ur5"];
 
-/// The text of a built-in model file (TOML or URDF).
+/// The text of a built-in model file: our model TOML (`docs/model-format.md`) for the
+/// exam's models, URDF for the others.
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] for a name not in [`NAMES`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::builtin::text;
+/// assert!(text("ur5").unwrap().trim_start().starts_with('<'));
+/// assert!(text("kuka").is_err());
+/// ```
 pub fn text(name: &str) -> Result<&'static str> {
     Ok(match name {
         "planar3r-absolute" => PLANAR3R_ABSOLUTE,
@@ -61,7 +112,21 @@ pub fn text(name: &str) -> Result<&'static str> {
     })
 }
 
-/// The description of a built-in model, to change before building.
+/// The description of a built-in model, to change before building (with the notes the URDF
+/// reader left, e.g. on elements it ignored).
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] for an unknown name; a parse error cannot happen for the shipped
+/// files (the tests load them all).
+///
+/// # Examples
+///
+/// ```
+/// let loaded = nullspace::builtin::description("planar3r").unwrap();
+/// let model = loaded.build().unwrap();
+/// assert_eq!(model.nq(), 3);
+/// ```
 pub fn description(name: &str) -> Result<LoadedDescription> {
     let text = text(name)?;
     let source = format!("builtin:{name}");
@@ -76,6 +141,12 @@ pub fn description(name: &str) -> Result<LoadedDescription> {
 }
 
 /// A built-in model with its default settings.
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] for an unknown name.
+///
+/// # Examples
 ///
 /// ```
 /// let model = nullspace::builtin::load("rp-line").unwrap();

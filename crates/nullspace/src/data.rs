@@ -7,6 +7,27 @@ use nalgebra::{Matrix6xX, Vector3};
 
 /// Results and scratch space for one model. Create it once per model (and per thread) and
 /// reuse it: `Data::new` is the only place that allocates.
+///
+/// Placements follow `docs/conventions.md`: `world_from_body` maps body coordinates to
+/// world coordinates, `x_world = R x_body + p`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// // absolute link angles: θ1 = q1, θ2 = q2 − q1, θ3 = q3 − q2
+/// kinematics::forward_kinematics(&model, &mut data, &[0.1, 0.3, 0.6]).unwrap();
+/// let theta = data.joint_positions();
+/// assert!((theta[0] - 0.1).abs() < 1e-15 && (theta[1] - 0.2).abs() < 1e-15);
+/// assert!((theta[2] - 0.3).abs() < 1e-15);
+/// assert_eq!(data.body_placements().len(), model.n_bodies());
+/// assert!(data.world_from_body(0).is_some()); // the world itself
+/// assert!(data.world_from_body(model.n_bodies()).is_none());
+/// kinematics::compute_velocities_and_drift(&model, &mut data, &[0.1, 0.3, 0.6], &[1.0, 1.0, 1.0]).unwrap();
+/// assert!(data.joint_velocities()[1].abs() < 1e-15); // θ̇2 = q̇2 − q̇1
+/// ```
 #[derive(Debug, Clone)]
 pub struct Data {
     /// Joint coordinates θ = T q + θ0 of the last call.
@@ -38,6 +59,14 @@ pub struct Data {
 
 impl Data {
     /// Allocates every buffer for `model`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("panda").unwrap();
+    /// let data = nullspace::Data::new(&model);
+    /// assert_eq!(data.frame_placements().len(), model.frames().len());
+    /// ```
     pub fn new(model: &Model) -> Self {
         let nb = model.n_bodies();
         let nt = model.n_joints();
@@ -58,7 +87,8 @@ impl Data {
         }
     }
 
-    /// Placement of body `b` (0 = world) after forward kinematics.
+    /// Placement `world_from_body` of body `b` (0 = world) after forward kinematics; `None`
+    /// past the last body.
     pub fn world_from_body(&self, b: usize) -> Option<&Transform> {
         self.world_from_body.get(b)
     }
@@ -73,12 +103,13 @@ impl Data {
         &self.world_from_frame
     }
 
-    /// The joint coordinates θ of the last call.
+    /// The joint coordinates θ = T q + θ0 of the last call (see
+    /// [`crate::model::CoordinateMap`]).
     pub fn joint_positions(&self) -> &[f64] {
         &self.theta
     }
 
-    /// The joint velocities θ̇ of the last call that took velocities.
+    /// The joint velocities θ̇ = T q̇ of the last call that took velocities.
     pub fn joint_velocities(&self) -> &[f64] {
         &self.theta_dot
     }

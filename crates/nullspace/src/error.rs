@@ -8,7 +8,18 @@
 use std::fmt;
 
 /// Where in an input something went wrong: a file (or other source) and, when known, a line
-/// and column (1-based).
+/// and column (1-based). Displays as `source[:line[:column]]`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::error::Location;
+/// let mut at = Location::source("robot.urdf");
+/// assert_eq!(at.to_string(), "robot.urdf");
+/// at.line = Some(12);
+/// at.column = Some(3);
+/// assert_eq!(at.to_string(), "robot.urdf:12:3");
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Location {
     /// File path, `builtin:NAME`, or another label of the input.
@@ -21,6 +32,11 @@ pub struct Location {
 
 impl Location {
     /// A location naming only its source.
+    ///
+    /// ```
+    /// let at = nullspace::error::Location::source("builtin:ur5");
+    /// assert_eq!((at.source.as_str(), at.line), ("builtin:ur5", None));
+    /// ```
     pub fn source(source: impl Into<String>) -> Self {
         Location {
             source: source.into(),
@@ -44,6 +60,19 @@ impl fmt::Display for Location {
 }
 
 /// Every error the library reports.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data, Error};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let err = kinematics::forward_kinematics(&model, &mut data, &[0.0]).unwrap_err();
+/// assert!(matches!(err, Error::Dimension { expected: 2, got: 1, .. }));
+/// let err = kinematics::forward_kinematics(&model, &mut data, &[0.0, f64::NAN]).unwrap_err();
+/// assert!(matches!(err, Error::NonFinite { index: 1, .. }));
+/// assert!(matches!(builtin::load("kuka"), Err(Error::UnknownName { .. })));
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -146,7 +175,16 @@ fn known_list(known: &[String]) -> String {
     s
 }
 
-/// The library's result type.
+/// The library's result type, `Result<T, Error>`.
+///
+/// # Examples
+///
+/// ```
+/// fn dof(name: &str) -> nullspace::Result<usize> {
+///     Ok(nullspace::builtin::load(name)?.nq())
+/// }
+/// assert_eq!(dof("panda").unwrap(), 8); // 7 arm joints, one finger coordinate (the other mimics it)
+/// ```
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Checks that `values` has `expected` entries, all finite.

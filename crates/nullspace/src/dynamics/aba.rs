@@ -27,7 +27,16 @@ use nalgebra::{Matrix6, Vector3};
 /// Forward dynamics `q̈ = B(q)⁻¹ (τ − c(q, q̇) − g(q))` (armature included, no friction: see
 /// [`forward_dynamics_with_friction`]). Result also in [`Data::ddq`]. Does not allocate.
 ///
-/// Errors: [`crate::Error::InvalidModel`] naming the joint and links when `B` is singular.
+/// The three passes are in the module docs above (Featherstone 2008, §7.3); with a
+/// non-identity coordinate map `q̈ = B_q⁻¹ (τ − n_q)` by Cholesky.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite; [`crate::Error::InvalidModel`] naming the joint and links when `B` is
+/// singular.
+///
+/// # Examples
 ///
 /// ```
 /// use nullspace::{builtin, dynamics, Data};
@@ -59,6 +68,27 @@ pub fn aba<'a>(
 
 /// Forward dynamics with viscous friction: `B q̈ + n = τ − τ_f`, `τ_f` from
 /// [`super::friction_torque`]. Result also in [`Data::ddq`]. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite; [`crate::Error::InvalidModel`] naming the joint and links when `B` is
+/// singular.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let mut description = builtin::description("planar3r").unwrap().description;
+/// description.joints[1].damping = Some(4.0.into());
+/// let model = description.build().unwrap();
+/// let mut data = Data::new(&model);
+/// let (q, v, tau) = ([0.1, 0.5, -0.3], [1.0, 2.0, -1.0], [0.5, 0.0, 0.2]);
+/// let qdd = dynamics::forward_dynamics_with_friction(&model, &mut data, &q, &v, &tau).unwrap().to_vec();
+/// // the same as ABA with the friction torque τ_f = (0, 4 · 2, 0) taken off τ
+/// let plain = dynamics::aba(&model, &mut data, &q, &v, &[0.5, -8.0, 0.2]).unwrap();
+/// assert!(qdd.iter().zip(plain).all(|(a, b)| (a - b).abs() < 1e-12));
+/// ```
 pub fn forward_dynamics_with_friction<'a>(
     model: &Model,
     data: &'a mut Data,

@@ -43,6 +43,16 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 /// The Christoffel-consistent Coriolis matrix `C(q, q̇)`, `nv × nv`. Result also in
 /// [`Data::coriolis_matrix`]. Does not allocate.
 ///
+/// `c_ij = Σ_k ½(∂b_ij/∂q_k + ∂b_ik/∂q_j − ∂b_jk/∂q_i) q̇_k` (Siciliano et al. 2009, ch. 7),
+/// so that `C q̇ = c` and `Ḃ − 2C` is skew-symmetric; `C_q = Tᵀ C_θ T`.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+///
+/// # Examples
+///
 /// ```
 /// use nullspace::{builtin, dynamics, Data};
 /// let model = builtin::load("rp-line").unwrap();

@@ -23,6 +23,16 @@ use nalgebra::DMatrix;
 /// The joint-space inertia matrix `B(q)` (symmetric, positive semi-definite, armature
 /// included), `nv × nv`. Result also in [`Data::mass_matrix`]. Does not allocate.
 ///
+/// Composite rigid bodies (Featherstone 2008, §6.2): `I^c_b = I_b + Σ_children I^c_k`,
+/// `B_ij = S_iᵀ I^c_i S_j` for j in the support of i, then `B_q = Tᵀ B_θ T`.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+///
+/// # Examples
+///
 /// ```
 /// use nullspace::{builtin, dynamics, Data};
 /// let model = builtin::load("rp-line").unwrap();

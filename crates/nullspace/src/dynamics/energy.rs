@@ -15,6 +15,13 @@ use crate::model::Model;
 
 /// Kinetic energy `T = ½ q̇ᵀ B(q) q̇` (armature included), J. Does not allocate.
 ///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+///
+/// # Examples
+///
 /// ```
 /// use nullspace::{builtin, dynamics, Data};
 /// let model = builtin::load("rp-line").unwrap();
@@ -47,6 +54,23 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 
 /// Potential energy of gravity `U = −Σ m_b gᵀ c_b`, J (zero with the centres of mass at the
 /// world origin). Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for a `q` of the wrong length or
+/// not finite.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// // the exam's 3R arm in a vertical plane, pointing straight up: U = 9.81 Σ m_k y_k
+/// let model = builtin::description("planar3r-absolute").unwrap().description.gravity([0.0, -9.81, 0.0]).build().unwrap();
+/// let mut data = Data::new(&model);
+/// let up = std::f64::consts::FRAC_PI_2;
+/// let u = dynamics::potential_energy(&model, &mut data, &[up, up, up]).unwrap();
+/// assert!((u - 9.81 * (1.0 * 0.5 + 0.8 * 1.5 + 0.5 * 2.5)).abs() < 1e-12);
+/// ```
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
     prepare(model, data, q, false)?;
     potential_energy_placed(model, data)

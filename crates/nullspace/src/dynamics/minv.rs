@@ -27,7 +27,16 @@ use nalgebra::DMatrix;
 /// `B(q)⁻¹`, symmetric `nv × nv` (armature included). Result also in [`Data::minverse`].
 /// Does not allocate.
 ///
-/// Errors: [`crate::Error::InvalidModel`] naming the joint and links when `B` is singular.
+/// With T = I the recursive O(n²) algorithm of Carpentier (2018, as in
+/// Pinocchio's `computeMinverse`), else the Cholesky factor of `B_q`.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite; [`crate::Error::InvalidModel`] naming the joint and links when `B` is
+/// singular.
+///
+/// # Examples
 ///
 /// ```
 /// use nullspace::{builtin, dynamics, Data};

@@ -40,6 +40,24 @@
 //! positive definite: a joint whose subtree carries no mass or inertia it can accelerate
 //! gives [`Error::InvalidModel`] naming the joint and the links of the bodies it moves
 //! ([`check_mass_distribution`] finds every such joint without a configuration).
+//!
+//! # Examples
+//!
+//! The identities of the equation of motion on the UR5: `τ = B q̈ + n`, and ABA inverts RNEA.
+//!
+//! ```
+//! use nalgebra::DVector;
+//! use nullspace::{builtin, dynamics, Data};
+//! let model = builtin::load("ur5").unwrap();
+//! let mut data = Data::new(&model);
+//! let (q, v, a) = ([0.1, -0.5, 0.8, 0.0, 0.3, 0.0], [0.2, -0.1, 0.4, 0.3, -0.2, 0.1], [0.5; 6]);
+//! let tau = DVector::from_column_slice(dynamics::rnea(&model, &mut data, &q, &v, &a).unwrap());
+//! let b = dynamics::crba(&model, &mut data, &q).unwrap().clone();
+//! let n = DVector::from_column_slice(dynamics::nonlinear_effects(&model, &mut data, &q, &v).unwrap());
+//! assert!((&b * DVector::from_column_slice(&a) + n - &tau).amax() < 1e-9);
+//! let qdd = dynamics::aba(&model, &mut data, &q, &v, tau.as_slice()).unwrap();
+//! assert!(qdd.iter().all(|x| (x - 0.5).abs() < 1e-9));
+//! ```
 
 mod aba;
 pub(crate) mod algebra;
@@ -173,6 +191,31 @@ impl Workspace {
     }
 }
 
+/// The results of the dynamics algorithms, kept in [`Data`] until the next call of the same
+/// algorithm (each returns a borrow of the same buffer).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let (q, v) = ([0.3, 1.0], [0.7, -0.4]);
+/// dynamics::rnea(&model, &mut data, &q, &v, &[1.0, 0.0]).unwrap();
+/// dynamics::nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+/// dynamics::gravity_torque(&model, &mut data, &q).unwrap();
+/// dynamics::crba(&model, &mut data, &q).unwrap();
+/// dynamics::minverse(&model, &mut data, &q).unwrap();
+/// dynamics::coriolis_matrix(&model, &mut data, &q, &v).unwrap();
+/// dynamics::aba(&model, &mut data, &q, &v, &[0.0, 0.0]).unwrap();
+/// // τ − n = B q̈ = first column of B for q̈ = (1, 0)
+/// assert!((data.tau()[0] - data.nonlinear_effects()[0] - data.mass_matrix()[(0, 0)]).abs() < 1e-12);
+/// assert_eq!(data.gravity_torque(), &[0.0, 0.0]); // horizontal plane
+/// assert!(((data.mass_matrix() * data.minverse())[(0, 0)] - 1.0).abs() < 1e-12);
+/// assert_eq!(data.coriolis_matrix().shape(), (2, 2));
+/// // with τ = 0 the arm only feels n: q̈ = −B⁻¹ n
+/// assert!((data.ddq()[1] + data.nonlinear_effects()[1] / 2.0).abs() < 1e-12);
+/// ```
 impl Data {
     /// τ of the last [`rnea`].
     pub fn tau(&self) -> &[f64] {
@@ -341,6 +384,12 @@ fn pivot_ok(d: f64, scale: f64) -> bool {
 
 /// Finds every joint whose subtree carries neither mass, rotational inertia nor armature (so
 /// that `B(q)` is singular for every q), and reports them all, naming their links.
+///
+/// # Errors
+///
+/// [`Error::InvalidModel`] listing every such joint and the links it moves.
+///
+/// # Examples
 ///
 /// ```
 /// let model = nullspace::builtin::load("ur5").unwrap();

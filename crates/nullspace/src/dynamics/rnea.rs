@@ -24,6 +24,15 @@ use nalgebra::Vector3;
 /// Inverse dynamics `τ = B(q) q̈ + c(q, q̇) + g(q)` (armature included, friction not: see
 /// [`friction_torque`]). Result also in [`Data::tau`]. Does not allocate.
 ///
+/// The recursion is in the module docs of [`crate::dynamics`] (Featherstone 2008, §5.3).
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+///
+/// # Examples
+///
 /// ```
 /// use nullspace::{builtin, dynamics, Data};
 /// let model = builtin::load("ur5").unwrap();
@@ -52,6 +61,23 @@ pub fn rnea<'a>(
 
 /// Nonlinear effects `n(q, q̇) = c(q, q̇) + g(q)` = `rnea(q, q̇, 0)`. Result also in
 /// [`Data::nonlinear_effects`]. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let n = dynamics::nonlinear_effects(&model, &mut data, &[0.3, 1.0], &[0.7, -0.4]).unwrap();
+/// // the exam's c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²), g = 0 (horizontal plane)
+/// assert!((n[0] - 2.0 * 2.0 * 0.75 * 0.7 * -0.4).abs() < 1e-12);
+/// assert!((n[1] + 2.0 * 0.75 * 0.49).abs() < 1e-12);
+/// ```
 pub fn nonlinear_effects<'a>(
     model: &Model,
     data: &'a mut Data,
@@ -69,6 +95,25 @@ pub fn nonlinear_effects<'a>(
 
 /// Generalized gravity `g(q) = ∂U/∂q` = `rnea(q, 0, 0)`. Result also in
 /// [`Data::gravity_torque`]. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for a `q` of the wrong length or
+/// not finite.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// // the exam's 3R arm in a vertical plane, stretched horizontally: g_i = 9.81 Σ_{k≥i} m_k x_k
+/// let model = builtin::description("planar3r").unwrap().description.gravity([0.0, -9.81, 0.0]).build().unwrap();
+/// let mut data = Data::new(&model);
+/// let g = dynamics::gravity_torque(&model, &mut data, &[0.0; 3]).unwrap().to_vec();
+/// let u = |q: &[f64]| dynamics::potential_energy(&model, &mut Data::new(&model), q).unwrap();
+/// let h = 1e-6; // g = ∂U/∂q
+/// assert!((g[0] - (u(&[h, 0.0, 0.0]) - u(&[-h, 0.0, 0.0])) / (2.0 * h)).abs() < 1e-6);
+/// assert!(g[0] > g[1] && g[1] > g[2] && g[2] > 0.0);
+/// ```
 pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [f64]> {
     prepare(model, data, q, false)?;
     gravity_theta(model, data);
@@ -80,6 +125,23 @@ pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Resul
 
 /// Viscous friction `τ_f = Tᵀ (d ⊙ θ̇)`, `d` the joints' damping ([`crate::model::Joint::damping`],
 /// URDF `<dynamics damping>`). The dissipated power is `q̇ᵀ τ_f ≥ 0`. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for a `v` of the wrong length or
+/// not finite.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let mut description = builtin::description("planar3r").unwrap().description;
+/// description.joints[0].damping = Some(0.3.into());
+/// let model = description.build().unwrap();
+/// let mut data = Data::new(&model);
+/// let tf = dynamics::friction_torque(&model, &mut data, &[2.0, 1.0, -1.0]).unwrap();
+/// assert!((tf[0] - 0.6).abs() < 1e-15 && tf[1] == 0.0 && tf[2] == 0.0); // d ⊙ θ̇
+/// ```
 pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Result<&'a [f64]> {
     map_rate(model, "v", v, &mut data.theta_dot)?;
     let ws = &mut data.dynamics;
@@ -172,6 +234,26 @@ fn gravity_theta(model: &Model, data: &mut Data) {
 /// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a
 /// constrained forward-dynamics step needs). Results as [`crba`](super::crba) and
 /// [`nonlinear_effects`] give them. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
+/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data};
+/// let model = builtin::load("panda").unwrap();
+/// let (q, v) = (vec![0.2; model.nq()], vec![0.3; model.nv()]);
+/// let mut data = Data::new(&model);
+/// let (b, n) = dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+/// let (b, n) = (b.clone(), n.to_vec());
+/// let mut other = Data::new(&model);
+/// assert!((dynamics::crba(&model, &mut other, &q).unwrap() - b).amax() < 1e-12);
+/// let n2 = dynamics::nonlinear_effects(&model, &mut other, &q, &v).unwrap();
+/// assert!(n.iter().zip(n2).all(|(a, b)| (a - b).abs() < 1e-12));
+/// ```
 pub fn mass_matrix_and_nonlinear_effects<'a>(
     model: &Model,
     data: &'a mut Data,

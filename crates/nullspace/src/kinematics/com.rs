@@ -7,6 +7,20 @@ use nalgebra::{Matrix3xX, Vector3};
 /// Centre of mass of the moving bodies in the world, m, from the last forward kinematics
 /// (the world body, fixed, is excluded, as in [`Model::total_mass`]). Returns the origin for a
 /// massless robot.
+///
+/// `c = Σ_b m_b (world_from_b · c_b) / Σ_b m_b`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::forward_kinematics(&model, &mut data, &[0.0; 3]).unwrap();
+/// // uniform rods of 1, 0.8, 0.5 kg with midpoints at x = 0.5, 1.5, 2.5
+/// let c = kinematics::center_of_mass(&model, &data);
+/// assert!((c.x - (0.5 + 0.8 * 1.5 + 0.5 * 2.5) / 2.3).abs() < 1e-12);
+/// ```
 pub fn center_of_mass(model: &Model, data: &Data) -> Vector3<f64> {
     let mut sum = Vector3::zeros();
     let mut mass = 0.0;
@@ -28,6 +42,24 @@ pub fn center_of_mass(model: &Model, data: &Data) -> Vector3<f64> {
 /// `J_com = (1/M) Σ_b m_b J_point(c_b)`, from the last
 /// [`compute_joint_jacobians`](super::compute_joint_jacobians). `out` must be 3×nv.
 /// Does not allocate.
+///
+/// # Errors
+///
+/// [`Error::Dimension`] when `out` is not 3×nv.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Matrix3xX;
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0; 3]).unwrap();
+/// let mut j = Matrix3xX::zeros(model.nv());
+/// kinematics::center_of_mass_jacobian(&model, &mut data, &mut j).unwrap();
+/// // turning link 3 (absolute angle q3) moves its 0.5 kg midpoint 0.5 m/s: ċ_y = 0.25/2.3
+/// assert!((j[(1, 2)] - 0.5 * 0.5 / 2.3).abs() < 1e-12);
+/// ```
 pub fn center_of_mass_jacobian(
     model: &Model,
     data: &mut Data,
@@ -88,7 +120,20 @@ pub fn center_of_mass_jacobian(
 }
 
 /// The drift of the centre of mass, `J̇_com q̇` (its acceleration at q̈ = 0), world axes, from
-/// the last [`compute_velocities_and_drift`](super::compute_velocities_and_drift).
+/// the last [`compute_velocities_and_drift`](super::compute_velocities_and_drift):
+/// `J̇_com q̇ = (1/M) Σ_b m_b a_b(c_b)`, with `a_b(c_b)` the drift of body b's COM.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// // the stretched arm spinning rigidly at ω: c̈ = −ω² c
+/// kinematics::compute_velocities_and_drift(&model, &mut data, &[0.0; 3], &[3.0; 3]).unwrap();
+/// let (c, a) = (kinematics::center_of_mass(&model, &data), kinematics::center_of_mass_drift(&model, &data));
+/// assert!((a + 9.0 * c).norm() < 1e-12);
+/// ```
 pub fn center_of_mass_drift(model: &Model, data: &Data) -> Vector3<f64> {
     let total = model.total_mass();
     if total <= 0.0 {

@@ -8,6 +8,26 @@ use nalgebra::Vector3;
 /// Forward kinematics, body velocities and the accelerations at zero joint acceleration
 /// (the drift), for `q` and `v` in generalized coordinates. Read the results per frame with
 /// [`frame_velocity`] and [`frame_drift`]. Does not allocate.
+///
+/// The recursion is in the [module docs](crate::kinematics) (outward pass, `r = p_b − p_p`).
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] when `q` is not of length nq or `v` of length nv,
+/// [`crate::Error::NonFinite`] for a NaN or infinite entry.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// // spinning the whole stretched arm at 2 rad/s: the tip's drift is −ω² r (centripetal)
+/// kinematics::compute_velocities_and_drift(&model, &mut data, &[0.0; 3], &[2.0; 3]).unwrap();
+/// let (acc, alpha) = kinematics::frame_drift(&model, &data, model.frame_id("ee").unwrap()).unwrap();
+/// assert!((acc.x + 4.0 * 3.0).abs() < 1e-12 && acc.y.abs() < 1e-12);
+/// assert_eq!(alpha.norm(), 0.0);
+/// ```
 pub fn compute_velocities_and_drift(
     model: &Model,
     data: &mut Data,
@@ -55,6 +75,29 @@ pub fn compute_velocities_and_drift(
 /// [`compute_velocities_and_drift`] plus the joint Jacobian columns of
 /// [`compute_joint_jacobians`](super::compute_joint_jacobians), with one forward kinematics
 /// pass for both. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] when `q` is not of length nq or `v` of length nv,
+/// [`crate::Error::NonFinite`] for a NaN or infinite entry.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Matrix6xX;
+/// use nullspace::{builtin, kinematics::{self, ReferenceFrame}, Data};
+/// let model = builtin::load("ur5").unwrap();
+/// let (q, v) = ([0.1, -0.8, 1.2, 0.3, -0.4, 0.9], [0.5, -0.2, 0.3, 1.0, 0.4, -0.6]);
+/// let mut both = Data::new(&model);
+/// kinematics::compute_jacobians_velocities_and_drift(&model, &mut both, &q, &v).unwrap();
+/// let mut apart = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut apart, &q).unwrap();
+/// let f = model.frame_id("tool0").unwrap();
+/// let (mut a, mut b) = (Matrix6xX::zeros(6), Matrix6xX::zeros(6));
+/// kinematics::frame_jacobian(&model, &mut both, f, ReferenceFrame::Local, &mut a).unwrap();
+/// kinematics::frame_jacobian(&model, &mut apart, f, ReferenceFrame::Local, &mut b).unwrap();
+/// assert!((a - b).amax() < 1e-12);
+/// ```
 pub fn compute_jacobians_velocities_and_drift(
     model: &Model,
     data: &mut Data,
@@ -67,7 +110,23 @@ pub fn compute_jacobians_velocities_and_drift(
 }
 
 /// `(ṗ, ω)` of a frame origin in world axes (LOCAL_WORLD_ALIGNED), from the last
-/// [`compute_velocities_and_drift`].
+/// [`compute_velocities_and_drift`]: `ṗ = J_lin q̇`, `ω = J_ang q̇` (LOCAL_WORLD_ALIGNED).
+///
+/// # Errors
+///
+/// [`crate::Error::UnknownName`] for a frame id the model does not have.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// // the prismatic joint extends at 0.5 m/s along x while the arm does not turn
+/// kinematics::compute_velocities_and_drift(&model, &mut data, &[0.0, 1.0], &[0.0, 0.5]).unwrap();
+/// let (pdot, omega) = kinematics::frame_velocity(&model, &data, model.frame_id("ee").unwrap()).unwrap();
+/// assert!((pdot.x - 0.5).abs() < 1e-15 && omega.norm() == 0.0);
+/// ```
 pub fn frame_velocity(
     model: &Model,
     data: &Data,
@@ -83,6 +142,25 @@ pub fn frame_velocity(
 /// The drift `J̇(q, q̇) q̇` of a frame, `(linear, angular)` in world axes
 /// (LOCAL_WORLD_ALIGNED): the classical acceleration of the frame origin and the angular
 /// acceleration when `q̈ = 0`. From the last [`compute_velocities_and_drift`].
+///
+/// `J̇q̇ = [v̇_b + ω̇_b × r_f + ω_b × (ω_b × r_f); ω̇_b]` (see the [module docs](crate::kinematics)),
+/// so that `p̈ = J q̈ + J̇q̇`.
+///
+/// # Errors
+///
+/// [`crate::Error::UnknownName`] for a frame id the model does not have.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// // turning at ω = 1 rad/s while extending at ḋ = 0.5 m/s: Coriolis 2ω ḋ across, ω² q2 inward
+/// kinematics::compute_velocities_and_drift(&model, &mut data, &[0.0, 2.0], &[1.0, 0.5]).unwrap();
+/// let (acc, _) = kinematics::frame_drift(&model, &data, model.frame_id("ee").unwrap()).unwrap();
+/// assert!((acc.x + 2.0).abs() < 1e-12 && (acc.y - 1.0).abs() < 1e-12);
+/// ```
 pub fn frame_drift(
     model: &Model,
     data: &Data,
@@ -106,6 +184,29 @@ pub fn frame_drift(
 /// ȧ_j = ω_j × a_j (the axis is fixed in the joint's body):
 /// revolute `[ȧ_j × (p − o_j) + a_j × (ṗ − ȯ_j); ȧ_j]`, prismatic `[ȧ_j; 0]`. In generalized
 /// coordinates `J̇_q = J̇_θ T`. `out` must be 6×nv. Does not allocate.
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] when `out` is not 6×nv, [`crate::Error::UnknownName`] for an
+/// unknown frame id.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::{DVector, Matrix6xX, Vector3};
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// let (q, v) = ([0.3, 1.2, -0.5], [0.7, -0.2, 1.1]);
+/// kinematics::compute_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let mut jdot = Matrix6xX::zeros(model.nv());
+/// kinematics::point_jacobian_time_variation(&model, &mut data, ee, &Vector3::zeros(), &mut jdot).unwrap();
+/// let (acc, alpha) = kinematics::frame_drift(&model, &data, ee).unwrap();
+/// let jdot_v = jdot * DVector::from_column_slice(&v); // J̇ q̇ = the drift
+/// assert!((jdot_v.fixed_rows::<3>(0) - acc).norm() < 1e-12);
+/// assert!((jdot_v.fixed_rows::<3>(3) - alpha).norm() < 1e-12);
+/// ```
 pub fn point_jacobian_time_variation(
     model: &Model,
     data: &mut Data,

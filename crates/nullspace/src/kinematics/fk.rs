@@ -8,6 +8,16 @@ use crate::spatial::{Transform, rotation_about_axis, sin_cos};
 /// Placements of every body for the generalized coordinates `q` (length `nq`).
 /// Results: [`Data::body_placements`]. Does not allocate.
 ///
+/// `world_from_b = world_from_parent · parent_from_joint_b · motion_b(θ_b)`, θ = T q + θ0
+/// (Featherstone 2008, §4.1; see the [module docs](crate::kinematics)).
+///
+/// # Errors
+///
+/// [`crate::Error::Dimension`] when `q.len() != nq`, [`crate::Error::NonFinite`] for a NaN
+/// or infinite entry.
+///
+/// # Examples
+///
 /// ```
 /// use nullspace::{builtin, kinematics, Data};
 /// let model = builtin::load("planar3r-absolute").unwrap();
@@ -89,14 +99,43 @@ fn rotate_columns(r: &mut nalgebra::Matrix3<f64>, i: usize, j: usize, s: f64, c:
 }
 
 /// Placements of every frame from the body placements of the last forward kinematics.
-/// Results: [`Data::frame_placements`].
+/// Results: [`Data::frame_placements`]: `world_from_frame = world_from_body · body_from_frame`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// let q = [0.4, 0.4, 0.4]; // all links aligned at 0.4 rad
+/// kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
+/// kinematics::update_frame_placements(&model, &mut data);
+/// let p = data.frame_placements()[model.frame_id("ee").unwrap().0].translation;
+/// assert!((p.x - 3.0 * 0.4f64.cos()).abs() < 1e-12 && (p.y - 3.0 * 0.4f64.sin()).abs() < 1e-12);
+/// ```
 pub fn update_frame_placements(model: &Model, data: &mut Data) {
     for (f, frame) in model.frames.iter().enumerate() {
         data.world_from_frame[f] = data.world_from_body[frame.body].compose(&frame.body_from_frame);
     }
 }
 
-/// Placement of one frame from the body placements of the last forward kinematics.
+/// Placement `world_from_frame` of one frame from the body placements of the last forward
+/// kinematics (the same as [`update_frame_placements`] computes, for one frame).
+///
+/// # Errors
+///
+/// [`crate::Error::UnknownName`] for a frame id the model does not have.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::forward_kinematics(&model, &mut data, &[0.0, std::f64::consts::FRAC_PI_2, 0.0]).unwrap();
+/// let a = kinematics::frame_placement(&model, &data, model.frame_id("point_a").unwrap()).unwrap();
+/// assert!((a.translation.x - 1.0).abs() < 1e-12 && (a.translation.y - 1.0).abs() < 1e-12);
+/// ```
 pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Result<Transform> {
     let f = model.frame(frame)?;
     Ok(data.world_from_body[f.body].compose(&f.body_from_frame))

@@ -10,6 +10,29 @@ use nalgebra::{Matrix3, Matrix6xX, Vector3};
 /// Forward kinematics plus the WORLD-convention Jacobian column of every joint (Pinocchio's
 /// `computeJointJacobians`). Frame Jacobians are then read with [`frame_jacobian`].
 /// Does not allocate.
+///
+/// Column of joint j, with axis `a_j` and origin `o_j` in world coordinates: revolute
+/// `[o_j × a_j; a_j]`, prismatic `[a_j; 0]` (spatial velocity at the world origin).
+///
+/// # Errors
+///
+/// As [`forward_kinematics`](super::forward_kinematics): a `q` of the wrong length or not
+/// finite.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Matrix6xX;
+/// use nullspace::{builtin, kinematics::{self, ReferenceFrame}, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.5]).unwrap();
+/// let mut j = Matrix6xX::zeros(model.nv());
+/// let ee = model.frame_id("ee").unwrap();
+/// kinematics::frame_jacobian(&model, &mut data, ee, ReferenceFrame::World, &mut j).unwrap();
+/// assert_eq!(j.shape(), (6, 2));
+/// assert_eq!(j[(5, 1)], 0.0); // the prismatic joint has no angular part
+/// ```
 pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     check_vector("q", q, model.nq())?;
     model.map_positions(q, &mut data.theta);
@@ -49,6 +72,16 @@ pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
 /// the joint Jacobians of the last [`compute_joint_jacobians`]. `out` must be `6 × nv`.
 /// Does not allocate.
 ///
+/// LOCAL_WORLD_ALIGNED linear rows `v − p_f × ω` from the WORLD columns, LOCAL
+/// `blockdiag(R_fᵀ, R_fᵀ) J_lwa`, then `J_q = J_θ T` (see the [module docs](crate::kinematics)).
+///
+/// # Errors
+///
+/// [`crate::Error::UnknownName`] for an unknown frame id, [`crate::Error::Dimension`] when
+/// `out` is not 6 × nv.
+///
+/// # Examples
+///
 /// ```
 /// use nullspace::{builtin, kinematics::{self, ReferenceFrame}, Data};
 /// use nalgebra::Matrix6xX;
@@ -85,6 +118,29 @@ pub fn frame_jacobian(
 /// The 6×nv Jacobian of a point given in a frame's coordinates (`point` in m): linear rows
 /// the velocity of that point, angular rows ω, in the given convention (for LOCAL, the
 /// axes of the frame). Needs a prior [`compute_joint_jacobians`]. Does not allocate.
+///
+/// For the world point `p = world_from_frame · point`, linear rows `v_world − p × ω`.
+///
+/// # Errors
+///
+/// As [`frame_jacobian`].
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::{Matrix6xX, Vector3};
+/// use nullspace::{builtin, kinematics::{self, ReferenceFrame}, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.3, 1.2, -0.5]).unwrap();
+/// let (tip2, ee) = (model.frame_id("link2_tip").unwrap(), model.frame_id("ee").unwrap());
+/// // 1 m back along link 3 from the end-effector is the end of link 2 (joint 3's axis)
+/// let (mut a, mut b) = (Matrix6xX::zeros(3), Matrix6xX::zeros(3));
+/// kinematics::point_jacobian(&model, &mut data, ee, &Vector3::new(-1.0, 0.0, 0.0), ReferenceFrame::LocalWorldAligned, &mut a).unwrap();
+/// kinematics::frame_jacobian(&model, &mut data, tip2, ReferenceFrame::LocalWorldAligned, &mut b).unwrap();
+/// assert!((a.rows(0, 3) - b.rows(0, 3)).amax() < 1e-12); // same point, same velocity
+/// assert!((a[(5, 2)] - 1.0).abs() < 1e-12 && b[(5, 2)] == 0.0); // but ω of link 3 vs link 2
+/// ```
 pub fn point_jacobian(
     model: &Model,
     data: &mut Data,

@@ -34,6 +34,30 @@
 //!
 //! and for a frame at `r_f = p_f − p_b`: `J̇q̇ = [v̇_b + ω̇_b × r_f + ω_b × (ω_b × r_f); ω̇_b]`.
 //! Since `T` is constant, `J̇_q q̇ = J̇_θ θ̇`.
+//!
+//! # Examples
+//!
+//! The exam's 3R robot in absolute angles, `p = Σ (cos q_i, sin q_i)`: its velocity is
+//! `ṗ = J q̇` and its drift `J̇q̇ = −Σ (cos q_i, sin q_i) q̇_i²`.
+//!
+//! ```
+//! use nalgebra::{DVector, Matrix6xX};
+//! use nullspace::{builtin, kinematics::{self, ReferenceFrame}, Data};
+//! let model = builtin::load("planar3r-absolute").unwrap();
+//! let mut data = Data::new(&model);
+//! let ee = model.frame_id("ee").unwrap();
+//! let (q, v) = ([0.3, 1.2, -0.5], [0.7, -0.2, 1.1]);
+//! kinematics::compute_jacobians_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
+//! let mut j = Matrix6xX::zeros(model.nv());
+//! kinematics::frame_jacobian(&model, &mut data, ee, ReferenceFrame::LocalWorldAligned, &mut j).unwrap();
+//! let (pdot, omega) = kinematics::frame_velocity(&model, &data, ee).unwrap();
+//! let jv = &j * DVector::from_column_slice(&v);
+//! assert!((jv.fixed_rows::<3>(0) - pdot).norm() < 1e-12);
+//! assert!((omega.z - v[2]).abs() < 1e-12); // ω = q̇3, the absolute angle of link 3
+//! let (acc, _) = kinematics::frame_drift(&model, &data, ee).unwrap();
+//! let ax: f64 = (0..3).map(|i| -q[i].cos() * v[i] * v[i]).sum();
+//! assert!((acc.x - ax).abs() < 1e-12);
+//! ```
 
 mod com;
 mod drift;
@@ -49,7 +73,31 @@ pub use fk::{forward_kinematics, frame_placement, update_frame_placements};
 pub use jacobian::{compute_joint_jacobians, frame_jacobian, point_jacobian};
 
 /// The frame in which a Jacobian (or a velocity) is expressed; the conventions of
-/// Pinocchio, rows `[linear; angular]`.
+/// Pinocchio, rows `[linear; angular]` (table in `docs/conventions.md`).
+///
+/// # Examples
+///
+/// With p the frame origin and R its rotation, `J_world = J_lwa + [[p]× J_ω; 0]` and
+/// `J_local = blockdiag(Rᵀ, Rᵀ) J_lwa`; checked here on the 3R robot stretched along x.
+///
+/// ```
+/// use nalgebra::Matrix6xX;
+/// use nullspace::{builtin, kinematics::{self, ReferenceFrame}, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let mut jac = |rf| {
+///     let mut j = Matrix6xX::zeros(model.nv());
+///     kinematics::frame_jacobian(&model, &mut data, ee, rf, &mut j).unwrap();
+///     j
+/// };
+/// let (world, lwa, local) = (jac(ReferenceFrame::World), jac(ReferenceFrame::LocalWorldAligned), jac(ReferenceFrame::Local));
+/// // stretched along x, tip p = (3, 0, 0): turning link 3 (absolute q3) moves the tip along y
+/// assert!((lwa[(1, 2)] - 1.0).abs() < 1e-12 && (lwa[(5, 2)] - 1.0).abs() < 1e-12);
+/// assert!((world[(1, 2)] - (1.0 - 3.0)).abs() < 1e-12); // + (p × ω)_y = −3
+/// assert!((local - &lwa).amax() < 1e-12); // the frame's axes are the world's at q = 0
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ReferenceFrame {
     /// Spatial velocity at the world origin, world axes: angular rows ω, linear rows the

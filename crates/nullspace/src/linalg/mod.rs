@@ -9,12 +9,38 @@
 //!
 //! Matrices are `&[f64]` / `&mut [f64]` in row-major order with explicit dimensions.
 //! [`svd_thin`] and [`pseudo_inverse`] wrap the Jacobi SVD for analysis code (they allocate).
+//!
+//! # Examples
+//!
+//! Solve `G x = b` with the Cholesky factor, `G = L Lᵀ`:
+//!
+//! ```
+//! use nullspace::linalg::{backward_substitute, cholesky_in_place, forward_substitute};
+//! let mut g = [4.0, 2.0, 2.0, 3.0]; // [[4, 2], [2, 3]], row-major
+//! assert!(cholesky_in_place(&mut g, 2));
+//! let mut x = [2.0, 1.0];
+//! forward_substitute(&g, 2, &mut x);  // L y = b
+//! backward_substitute(&g, 2, &mut x); // Lᵀ x = y
+//! assert!((x[0] - 0.5).abs() < 1e-15 && x[1].abs() < 1e-15);
+//! ```
 
 use nalgebra::{DMatrix, DVector};
 
 /// Cholesky factorisation in place: on success the lower triangle of `g` (m×m, row-major)
 /// holds L with `G = L Lᵀ` (the strict upper triangle is left as it was). Returns false when
 /// a pivot is not positive (G not positive definite to working precision).
+///
+/// `l_jj = √(g_jj − Σ_{k<j} l_jk²)`, `l_ij = (g_ij − Σ_{k<j} l_ik l_jk) / l_jj` (i > j).
+///
+/// # Examples
+///
+/// ```
+/// let mut g = [4.0, 0.0, 2.0, 2.0];
+/// assert!(nullspace::linalg::cholesky_in_place(&mut g, 2));
+/// assert_eq!(g, [2.0, 0.0, 1.0, 1.0]); // L = [[2, ·], [1, 1]]
+/// let mut not_pd = [1.0, 2.0, 2.0, 1.0];
+/// assert!(!nullspace::linalg::cholesky_in_place(&mut not_pd, 2));
+/// ```
 pub fn cholesky_in_place(g: &mut [f64], m: usize) -> bool {
     for j in 0..m {
         let mut d = g[j * m + j];
@@ -40,6 +66,18 @@ pub fn cholesky_in_place(g: &mut [f64], m: usize) -> bool {
 /// `tr(G⁻¹) = ‖L⁻¹‖²_F` from the Cholesky factor `L` (m×m, lower triangle of `l`), writing
 /// `L⁻¹` into `linv` (m×m, row-major). With it `1/tr(G⁻¹) ≤ λ_min(G) ≤ m/tr(G⁻¹)`: a certified
 /// bound on the smallest eigenvalue for the price of a triangular inverse.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::linalg::{cholesky_in_place, cholesky_inverse_trace};
+/// let mut g = [4.0, 0.0, 0.0, 1.0]; // diag(4, 1): tr(G⁻¹) = 1.25
+/// assert!(cholesky_in_place(&mut g, 2));
+/// let mut linv = [0.0; 4];
+/// let t = cholesky_inverse_trace(&g, 2, &mut linv);
+/// assert!((t - 1.25).abs() < 1e-15);
+/// assert!(1.0 / t <= 1.0 && 1.0 <= 2.0 / t); // λ_min = 1 within the bounds
+/// ```
 pub fn cholesky_inverse_trace(l: &[f64], m: usize, linv: &mut [f64]) -> f64 {
     let mut tr_inv = 0.0;
     for c in 0..m {
@@ -60,7 +98,17 @@ pub fn cholesky_inverse_trace(l: &[f64], m: usize, linv: &mut [f64]) -> f64 {
     tr_inv
 }
 
-/// Solves `L y = b` in place (L lower triangular from [`cholesky_in_place`]).
+/// Solves `L y = b` in place (L lower triangular from [`cholesky_in_place`]):
+/// `y_i = (b_i − Σ_{k<i} l_ik y_k) / l_ii`.
+///
+/// # Examples
+///
+/// ```
+/// let l = [2.0, 0.0, 1.0, 1.0];
+/// let mut b = [4.0, 3.0];
+/// nullspace::linalg::forward_substitute(&l, 2, &mut b);
+/// assert_eq!(b, [2.0, 1.0]);
+/// ```
 pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
     for i in 0..m {
         let mut s = b[i];
@@ -71,7 +119,17 @@ pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
     }
 }
 
-/// Solves `Lᵀ x = y` in place.
+/// Solves `Lᵀ x = y` in place (L lower triangular, m×m row-major):
+/// `x_i = (y_i − Σ_{k>i} l_ki x_k) / l_ii`.
+///
+/// # Examples
+///
+/// ```
+/// let l = [2.0, 0.0, 1.0, 1.0]; // Lᵀ = [[2, 1], [0, 1]]
+/// let mut y = [3.0, 1.0];
+/// nullspace::linalg::backward_substitute(&l, 2, &mut y);
+/// assert_eq!(y, [1.0, 1.0]);
+/// ```
 pub fn backward_substitute(l: &[f64], m: usize, y: &mut [f64]) {
     for i in (0..m).rev() {
         let mut s = y[i];
@@ -87,6 +145,17 @@ pub fn backward_substitute(l: &[f64], m: usize, y: &mut [f64]) {
 /// On return the rows of `a` are `σ_i v_iᵀ` (mutually orthogonal), `u` (m×m row-major)
 /// holds U with `A_original = U · a`, and `sigma[i] = |row i|`. The rows are not sorted.
 /// Sweeps stop when every pair is orthogonal to `1e-15` relative, or after 40 sweeps.
+///
+/// # Examples
+///
+/// ```
+/// let mut a = [3.0, 0.0, 0.0, 0.0, 0.0, 4.0]; // 2×3
+/// let (mut u, mut sigma) = ([0.0; 4], [0.0; 2]);
+/// nullspace::linalg::jacobi_svd_rows(&mut a, 2, 3, &mut u, &mut sigma);
+/// let mut s = sigma;
+/// s.sort_by(f64::total_cmp);
+/// assert!((s[0] - 3.0).abs() < 1e-15 && (s[1] - 4.0).abs() < 1e-15);
+/// ```
 pub fn jacobi_svd_rows(a: &mut [f64], m: usize, n: usize, u: &mut [f64], sigma: &mut [f64]) {
     u[..m * m].iter_mut().for_each(|x| *x = 0.0);
     for i in 0..m {
@@ -139,6 +208,17 @@ pub fn jacobi_svd_rows(a: &mut [f64], m: usize, n: usize, u: &mut [f64], sigma: 
 
 /// A thin singular value decomposition `A = U diag(σ) Vᵀ`, σ descending (allocates; for
 /// analysis, not for control loops).
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// let a = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.0, 2.0, 4.0, 0.0]); // rank 1
+/// let svd = nullspace::linalg::svd_thin(&a);
+/// assert!((svd.sigma[0] - 5.0).abs() < 1e-14 && svd.sigma[1].abs() < 1e-14);
+/// let back = &svd.u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(svd.sigma.clone())) * svd.v.transpose();
+/// assert!((back - a).amax() < 1e-14);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Svd {
     /// m×r, r = min(m, n). Columns for σ = 0 are orthonormal but otherwise arbitrary when
@@ -153,6 +233,16 @@ pub struct Svd {
 /// The thin SVD by one-sided Jacobi ([`jacobi_svd_rows`] on A or Aᵀ, whichever is wide),
 /// accurate for rank-deficient and repeated singular values (where nalgebra 0.35's SVD was
 /// seen to lose digits, e.g. on a 10×10 projector).
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// let a = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, 1.0, 1.0]); // tall
+/// let svd = nullspace::linalg::svd_thin(&a);
+/// assert_eq!((svd.u.shape(), svd.v.shape(), svd.sigma.len()), ((3, 2), (2, 2), 2));
+/// assert!((svd.sigma[0] - 3f64.sqrt()).abs() < 1e-14 && (svd.sigma[1] - 1.0).abs() < 1e-14);
+/// ```
 pub fn svd_thin(a: &DMatrix<f64>) -> Svd {
     let (m, n) = a.shape();
     let wide = m <= n;
@@ -194,7 +284,19 @@ pub fn svd_thin(a: &DMatrix<f64>) -> Svd {
     }
 }
 
-/// Moore–Penrose pseudoinverse, singular values `≤ tol` treated as zero (allocates).
+/// Moore–Penrose pseudoinverse, singular values `≤ tol` treated as zero (allocates):
+/// `A⁺ = V Σ⁺ Uᵀ`, `Σ⁺ = diag(1/σ_i for σ_i > tol, else 0)`.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// let a = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+/// let pinv = nullspace::linalg::pseudo_inverse(&a, 1e-12);
+/// assert_eq!(pinv.shape(), (3, 2));
+/// assert!((&a * &pinv - DMatrix::<f64>::identity(2, 2)).amax() < 1e-14); // full row rank: A A⁺ = I
+/// assert!((&a * &pinv * &a - &a).amax() < 1e-14);
+/// ```
 pub fn pseudo_inverse(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
     let d = svd_thin(a);
     let mut out = DMatrix::zeros(a.ncols(), a.nrows());
@@ -209,6 +311,17 @@ pub fn pseudo_inverse(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
 /// An orthonormal basis of the orthogonal complement of `span(vectors)` in ℝ^dim
 /// (Gram–Schmidt against the canonical basis, twice for stability). The given vectors must
 /// be orthonormal.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DVector;
+/// let e = DVector::from_column_slice(&[1.0, 1.0, 0.0]).normalize();
+/// let rest = nullspace::linalg::orthonormal_complement(&[e.clone()], 3);
+/// assert_eq!(rest.len(), 2);
+/// assert!(rest.iter().all(|v| v.dot(&e).abs() < 1e-15 && (v.norm() - 1.0).abs() < 1e-15));
+/// assert!(rest[0].dot(&rest[1]).abs() < 1e-15);
+/// ```
 pub fn orthonormal_complement(vectors: &[DVector<f64>], dim: usize) -> Vec<DVector<f64>> {
     let mut basis: Vec<DVector<f64>> = vectors.to_vec();
     let mut out = Vec::new();

@@ -4,6 +4,19 @@
 //! A [`Transform`] `a_from_b` maps coordinates in frame `b` to frame `a`:
 //! `x_a = R x_b + p`, with `R` the axes of `b` written in `a` (its columns) and `p` the origin
 //! of `b` in `a`. Composition reads right to left: `a_from_c = a_from_b * b_from_c`.
+//!
+//! # Examples
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use nullspace::spatial::{rotation_about_axis, Transform};
+//! let quarter = std::f64::consts::FRAC_PI_2;
+//! let a_from_b = Transform::new(rotation_about_axis(&Vector3::z(), quarter), Vector3::x());
+//! // the x axis of b is the y axis of a; the origin of b sits at (1, 0, 0)
+//! let x = a_from_b.transform_point(&Vector3::x());
+//! assert!((x - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-15);
+//! assert!((a_from_b * a_from_b.inverse()).is_identity(1e-15));
+//! ```
 
 mod inertia;
 pub(crate) mod transform;
@@ -14,6 +27,13 @@ pub use transform::Transform;
 use nalgebra::{Matrix3, Vector3};
 
 /// `(sin x, cos x)` in one call (glibc's `sincos` where available).
+///
+/// # Examples
+///
+/// ```
+/// let (s, c) = nullspace::spatial::sin_cos(0.3);
+/// assert!((s - 0.3f64.sin()).abs() < 1e-16 && (c - 0.3f64.cos()).abs() < 1e-16);
+/// ```
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
@@ -39,12 +59,41 @@ fn sincos_glibc(x: f64) -> (f64, f64) {
     (s, c)
 }
 
-/// The skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
+/// The skew-symmetric matrix `[v]×` with `[v]× w = v × w`:
+///
+/// ```text
+///        ⎡  0  −v_z  v_y ⎤
+/// [v]× = ⎢ v_z   0  −v_x ⎥
+///        ⎣−v_y  v_x   0  ⎦
+/// ```
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Vector3;
+/// let (v, w) = (Vector3::new(1.0, 2.0, 3.0), Vector3::new(-0.5, 0.25, 4.0));
+/// let k = nullspace::spatial::skew(&v);
+/// assert_eq!(k * w, v.cross(&w));
+/// assert_eq!(k.transpose(), -k);
+/// ```
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
-/// Rotation matrix from roll-pitch-yaw (URDF convention: `R = Rz(yaw) Ry(pitch) Rx(roll)`).
+/// Rotation matrix from roll-pitch-yaw (URDF convention: `R = Rz(yaw) Ry(pitch) Rx(roll)`,
+/// angles in rad; see `docs/conventions.md`).
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use nullspace::spatial::{rotation_about_axis, rotation_from_rpy};
+/// let (r, p, y) = (0.1, -0.4, 2.0);
+/// let expected = rotation_about_axis(&Vector3::z(), y)
+///     * rotation_about_axis(&Vector3::y(), p)
+///     * rotation_about_axis(&Vector3::x(), r);
+/// assert!((rotation_from_rpy(r, p, y) - expected).amax() < 1e-15);
+/// ```
 pub fn rotation_from_rpy(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
@@ -64,6 +113,17 @@ pub fn rotation_from_rpy(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
 
 /// Roll-pitch-yaw of a rotation matrix, the inverse of [`rotation_from_rpy`] (pitch in
 /// [−π/2, π/2]; at pitch = ±π/2 the roll is set to 0).
+///
+/// `pitch = atan2(−r₂₀, √(r₀₀² + r₁₀²))`, `roll = atan2(r₂₁, r₂₂)`, `yaw = atan2(r₁₀, r₀₀)`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::spatial::{rotation_from_rpy, rpy_from_rotation};
+/// let rpy = rpy_from_rotation(&rotation_from_rpy(0.3, -1.2, 2.5));
+/// assert!((rpy[0] - 0.3).abs() < 1e-12 && (rpy[1] + 1.2).abs() < 1e-12);
+/// assert!((rpy[2] - 2.5).abs() < 1e-12);
+/// ```
 pub fn rpy_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
     let pitch = (-r[(2, 0)]).atan2((r[(0, 0)] * r[(0, 0)] + r[(1, 0)] * r[(1, 0)]).sqrt());
     if (r[(0, 0)].abs() + r[(1, 0)].abs()) < 1e-12 {
@@ -77,14 +137,35 @@ pub fn rpy_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
     }
 }
 
-/// Rotation by `angle` about the unit vector `axis` (Rodrigues' formula).
+/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula):
+/// `R = I + sin θ [a]× + (1 − cos θ) [a]×²`.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Vector3;
+/// let r = nullspace::spatial::rotation_about_axis(&Vector3::z(), std::f64::consts::FRAC_PI_2);
+/// assert!((r * Vector3::x() - Vector3::y()).norm() < 1e-15);
+/// ```
 pub fn rotation_about_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = sin_cos(angle);
     let k = skew(axis);
     Matrix3::identity() + k * s + k * k * (1.0 - c)
 }
 
-/// The rotation vector ω (axis·angle, |ω| ≤ π) with `exp([ω]×) = r`: the log map of SO(3).
+/// The rotation vector ω (axis·angle, |ω| ≤ π) with `exp([ω]×) = r`: the log map of SO(3),
+/// `θ = acos((tr R − 1)/2)`, `ω = θ/(2 sin θ) (r₂₁ − r₁₂, r₀₂ − r₂₀, r₁₀ − r₀₁)`, with series
+/// near θ = 0 and the symmetric part `R + I = 2aaᵀ` near θ = π.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use nullspace::spatial::{log_rotation, rotation_about_axis};
+/// let axis = Vector3::new(1.0, -2.0, 0.5).normalize();
+/// let w = log_rotation(&rotation_about_axis(&axis, 1.3));
+/// assert!((w - axis * 1.3).norm() < 1e-12);
+/// ```
 pub fn log_rotation(r: &Matrix3<f64>) -> Vector3<f64> {
     let cos_theta = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
     let theta = cos_theta.acos();

@@ -3,7 +3,23 @@ use nalgebra::{Matrix3, Vector3};
 use std::ops::Mul;
 
 /// A rigid placement `a_from_b`: rotation `R` (axes of `b` in `a`) and translation `p`
-/// (origin of `b` in `a`), `x_a = R x_b + p`.
+/// (origin of `b` in `a`), `x_a = R x_b + p` (Pinocchio's `SE3`; see `docs/conventions.md`).
+/// `*` composes, `a_from_c = a_from_b * b_from_c`.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use nullspace::spatial::Transform;
+/// let a_from_b = Transform::from_xyz_rpy([1.0, 0.0, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+/// let b_from_c = Transform::from_translation([0.0, 2.0, 0.0]);
+/// let a_from_c = a_from_b * b_from_c;
+/// // c's origin is 2 m along b's y axis, which is a's −x axis
+/// assert!((a_from_c.translation - Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-15);
+/// assert_eq!(a_from_c, a_from_b.compose(&b_from_c));
+/// assert!((a_from_b.rpy()[2] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+/// assert_eq!(Transform::default(), Transform::identity());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {
     /// Rotation matrix; its columns are the axes of the child frame in the parent frame.
@@ -20,6 +36,10 @@ impl Default for Transform {
 
 impl Transform {
     /// The identity placement.
+    ///
+    /// ```
+    /// assert!(nullspace::spatial::Transform::identity().is_identity(0.0));
+    /// ```
     pub fn identity() -> Self {
         Transform {
             rotation: Matrix3::identity(),
@@ -28,6 +48,12 @@ impl Transform {
     }
 
     /// A placement from a rotation and a translation.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// let t = nullspace::spatial::Transform::new(Matrix3::identity(), Vector3::new(0.0, 0.0, 1.0));
+    /// assert_eq!(t, nullspace::spatial::Transform::from_translation([0.0, 0.0, 1.0]));
+    /// ```
     pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
         Transform {
             rotation,
@@ -35,7 +61,14 @@ impl Transform {
         }
     }
 
-    /// A placement from URDF's `xyz` and `rpy`.
+    /// A placement from URDF's `xyz` (m) and `rpy` (rad, `R = Rz(yaw) Ry(pitch) Rx(roll)`).
+    ///
+    /// ```
+    /// use nullspace::spatial::{rotation_from_rpy, Transform};
+    /// let t = Transform::from_xyz_rpy([0.1, 0.2, 0.3], [0.4, 0.5, 0.6]);
+    /// assert_eq!(t.rotation, rotation_from_rpy(0.4, 0.5, 0.6));
+    /// assert_eq!(t.translation.z, 0.3);
+    /// ```
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         Transform {
             rotation: rotation_from_rpy(rpy[0], rpy[1], rpy[2]),
@@ -43,7 +76,12 @@ impl Transform {
         }
     }
 
-    /// A pure translation.
+    /// A pure translation (m).
+    ///
+    /// ```
+    /// let t = nullspace::spatial::Transform::from_translation([1.0, 2.0, 3.0]);
+    /// assert_eq!(t.inverse().translation.x, -1.0);
+    /// ```
     pub fn from_translation(xyz: [f64; 3]) -> Self {
         Transform {
             rotation: Matrix3::identity(),
@@ -51,12 +89,23 @@ impl Transform {
         }
     }
 
-    /// The roll-pitch-yaw angles of the rotation.
+    /// The roll-pitch-yaw angles of the rotation (see [`crate::spatial::rpy_from_rotation`]).
+    ///
+    /// ```
+    /// let t = nullspace::spatial::Transform::from_xyz_rpy([0.0; 3], [0.1, 0.2, 0.3]);
+    /// assert!(t.rpy().iter().zip([0.1, 0.2, 0.3]).all(|(a, b)| (a - b).abs() < 1e-12));
+    /// ```
     pub fn rpy(&self) -> [f64; 3] {
         rpy_from_rotation(&self.rotation)
     }
 
-    /// The inverse placement `b_from_a`.
+    /// The inverse placement `b_from_a = (Rᵀ, −Rᵀ p)`.
+    ///
+    /// ```
+    /// use nullspace::spatial::Transform;
+    /// let t = Transform::from_xyz_rpy([1.0, -2.0, 0.5], [0.3, 0.2, -1.0]);
+    /// assert!((t.inverse() * t).is_identity(1e-15));
+    /// ```
     pub fn inverse(&self) -> Self {
         let rt = self.rotation.transpose();
         Transform {
@@ -65,13 +114,26 @@ impl Transform {
         }
     }
 
-    /// Maps a point given in the child frame to the parent frame.
+    /// Maps a point given in the child frame to the parent frame: `x_a = R x_b + p`.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let t = nullspace::spatial::Transform::from_translation([1.0, 0.0, 0.0]);
+    /// assert_eq!(t.transform_point(&Vector3::new(0.0, 1.0, 0.0)), Vector3::new(1.0, 1.0, 0.0));
+    /// ```
     #[inline]
     pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
         mul_mv(&self.rotation, p) + self.translation
     }
 
-    /// `self * other`, written out for speed.
+    /// `self * other`, written out for speed: `(R₁R₂, R₁p₂ + p₁)`.
+    ///
+    /// ```
+    /// use nullspace::spatial::Transform;
+    /// let a = Transform::from_xyz_rpy([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+    /// let b = Transform::from_translation([0.0, 1.0, 0.0]);
+    /// assert_eq!(a.compose(&b), &a * &b);
+    /// ```
     #[inline(always)]
     pub fn compose(&self, other: &Transform) -> Transform {
         Transform {
@@ -80,7 +142,13 @@ impl Transform {
         }
     }
 
-    /// True when the rotation is the identity and the translation zero, to `tol`.
+    /// True when the rotation is the identity and the translation zero, to `tol` (max-norm
+    /// of `R − I` and of `p`).
+    ///
+    /// ```
+    /// let t = nullspace::spatial::Transform::from_translation([1e-10, 0.0, 0.0]);
+    /// assert!(t.is_identity(1e-9) && !t.is_identity(1e-11));
+    /// ```
     pub fn is_identity(&self, tol: f64) -> bool {
         (self.rotation - Matrix3::identity()).amax() <= tol && self.translation.amax() <= tol
     }

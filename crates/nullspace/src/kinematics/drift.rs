@@ -114,7 +114,7 @@ pub fn compute_jacobians_velocities_and_drift(
 ///
 /// # Errors
 ///
-/// [`crate::Error::UnknownName`] for a frame id the model does not have.
+/// [`crate::Error::InvalidArgument`] for a frame id out of range.
 ///
 /// # Examples
 ///
@@ -148,7 +148,7 @@ pub fn frame_velocity(
 ///
 /// # Errors
 ///
-/// [`crate::Error::UnknownName`] for a frame id the model does not have.
+/// [`crate::Error::InvalidArgument`] for a frame id out of range.
 ///
 /// # Examples
 ///
@@ -187,8 +187,8 @@ pub fn frame_drift(
 ///
 /// # Errors
 ///
-/// [`crate::Error::Dimension`] when `out` is not 6×nv, [`crate::Error::UnknownName`] for an
-/// unknown frame id.
+/// [`crate::Error::Dimension`] when `out` is not 6×nv, [`crate::Error::InvalidArgument`] for an
+/// out-of-range frame id.
 ///
 /// # Examples
 ///

@@ -124,7 +124,7 @@ pub fn update_frame_placements(model: &Model, data: &mut Data) {
 ///
 /// # Errors
 ///
-/// [`crate::Error::UnknownName`] for a frame id the model does not have.
+/// [`crate::Error::InvalidArgument`] for a frame id out of range.
 ///
 /// # Examples
 ///

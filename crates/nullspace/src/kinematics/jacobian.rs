@@ -77,7 +77,7 @@ pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
 ///
 /// # Errors
 ///
-/// [`crate::Error::UnknownName`] for an unknown frame id, [`crate::Error::Dimension`] when
+/// [`crate::Error::InvalidArgument`] for a frame id out of range, [`crate::Error::Dimension`] when
 /// `out` is not 6 × nv.
 ///
 /// # Examples

@@ -9,16 +9,51 @@
 //! Numbers may be written as expressions over the model's named `parameters`
 //! (`"q2 - d"` is not allowed, but `"-d"`, `"l/2"` and `"m*l^2/12"` are); see
 //! [`crate::expr`].
+//!
+//! # Examples
+//!
+//! A pendulum built in code: a 2 kg point mass 0.5 m from a revolute pivot, so `B = m r²`.
+//!
+//! ```
+//! use nullspace::model::description::*;
+//! let description = ModelDescription::new("pendulum")
+//!     .link(LinkDescription::new("base"))
+//!     .link(LinkDescription::new("arm").inertial(2.0, [0.5, 0.0, 0.0], [0.0; 6]))
+//!     .joint(JointDescription::new("pivot", JointType::Revolute, "base", "arm").axis([0.0, 0.0, 1.0]))
+//!     .frame(FrameDescription::new("tip", "arm", [1.0, 0.0, 0.0]));
+//! let model = description.gravity([0.0, -9.81, 0.0]).build().unwrap();
+//! let mut data = nullspace::Data::new(&model);
+//! let b = nullspace::dynamics::crba(&model, &mut data, &[0.0]).unwrap();
+//! assert!((b[(0, 0)] - 2.0 * 0.25).abs() < 1e-15);
+//! assert_eq!(model.frames().len(), 3); // base, arm, tip
+//! ```
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The format tag written at the top of every model file.
+///
+/// ```
+/// assert!(nullspace::builtin::text("rp-line").unwrap().contains(nullspace::model::description::FORMAT));
+/// ```
 pub const FORMAT: &str = "nullspace-model";
 /// The current version of the format.
+///
+/// ```
+/// assert_eq!(nullspace::ModelDescription::new("x").version, nullspace::model::description::VERSION);
+/// ```
 pub const VERSION: u32 = 1;
 
-/// A number, or an expression over the model's parameters.
+/// A number, or an expression over the model's parameters (see [`crate::expr`]), evaluated
+/// when the description is built.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::Scalar;
+/// assert_eq!(Scalar::from(0.5), Scalar::Number(0.5));
+/// assert_eq!(Scalar::from("m*l^2/12"), Scalar::Expr("m*l^2/12".into()));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Scalar {
@@ -41,9 +76,20 @@ impl From<&str> for Scalar {
 }
 
 /// Three scalars, e.g. `xyz = [0, 0, "h"]`.
+///
+/// ```
+/// use nullspace::model::description::{Scalar, Vec3};
+/// let xyz: Vec3 = [0.0.into(), 0.0.into(), "h".into()];
+/// assert_eq!(xyz[2], Scalar::Expr("h".into()));
+/// ```
 pub type Vec3 = [Scalar; 3];
 
 /// Converts three numbers to a [`Vec3`].
+///
+/// ```
+/// use nullspace::model::description::{vec3, Scalar};
+/// assert_eq!(vec3([1.0, 2.0, 3.0])[1], Scalar::Number(2.0));
+/// ```
 pub fn vec3(v: [f64; 3]) -> Vec3 {
     [
         Scalar::Number(v[0]),
@@ -52,7 +98,27 @@ pub fn vec3(v: [f64; 3]) -> Vec3 {
     ]
 }
 
-/// A whole robot.
+/// A whole robot: the schema of our model TOML (`docs/model-format.md`) and the builder of the
+/// Rust API. Every builder method returns the description, to chain.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::*;
+/// let description = ModelDescription::new("pendulum")
+///     .link(LinkDescription::new("base"))
+///     .link(LinkDescription::new("arm").inertial(2.0, [0.5, 0.0, 0.0], [0.0; 6]))
+///     .joint(JointDescription::new("pivot", JointType::Revolute, "base", "arm").axis([0.0, 0.0, 1.0]))
+///     .frame(FrameDescription::new("tip", "arm", [1.0, 0.0, 0.0]));
+/// let model = description
+///     .parameter("l", 1.0)
+///     .gravity([0.0, -9.81, 0.0])
+///     .coordinates(CoordinatesDescription::joint())
+///     .build()
+///     .unwrap();
+/// assert_eq!((model.nq(), model.parameters()["l"]), (1, 1.0));
+/// assert_eq!(model.gravity().y, -9.81);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelDescription {
@@ -95,7 +161,12 @@ pub struct ModelDescription {
 }
 
 impl ModelDescription {
-    /// An empty description named `name`.
+    /// An empty description named `name` (format [`FORMAT`], version [`VERSION`]).
+    ///
+    /// ```
+    /// let d = nullspace::ModelDescription::new("empty");
+    /// assert!(d.links.is_empty() && d.build().is_err()); // a model needs a root link
+    /// ```
     pub fn new(name: impl Into<String>) -> Self {
         ModelDescription {
             format: FORMAT.to_string(),
@@ -114,30 +185,68 @@ impl ModelDescription {
     }
 
     /// Adds a link.
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let d = ModelDescription::new("one").link(LinkDescription::new("base"));
+    /// assert_eq!(d.links[0].name, "base");
+    /// ```
     pub fn link(mut self, link: LinkDescription) -> Self {
         self.links.push(link);
         self
     }
 
     /// Adds a joint.
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let d = ModelDescription::new("x").joint(JointDescription::new("j", JointType::Prismatic, "a", "b"));
+    /// assert_eq!(d.joints[0].kind, JointType::Prismatic);
+    /// ```
     pub fn joint(mut self, joint: JointDescription) -> Self {
         self.joints.push(joint);
         self
     }
 
     /// Adds a named frame.
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let d = ModelDescription::new("x").frame(FrameDescription::new("tcp", "flange", [0.0, 0.0, 0.1]));
+    /// assert_eq!(d.frames[0].parent, "flange");
+    /// ```
     pub fn frame(mut self, frame: FrameDescription) -> Self {
         self.frames.push(frame);
         self
     }
 
     /// Sets (or adds) a parameter.
+    ///
+    /// ```
+    /// let d = nullspace::ModelDescription::new("x").parameter("l", 0.3);
+    /// assert_eq!(d.parameters["l"], 0.3);
+    /// ```
     pub fn parameter(mut self, name: impl Into<String>, value: f64) -> Self {
         self.parameters.insert(name.into(), value);
         self
     }
 
     /// Changes the value of an existing parameter (what `--param NAME=VALUE` does).
+    ///
+    /// # Errors
+    ///
+    /// [`crate::Error::NonFinite`] for a non-finite value, [`crate::Error::UnknownName`] for a
+    /// parameter the description does not have.
+    ///
+    /// ```
+    /// let mut d = nullspace::builtin::description("rp-line").unwrap().description;
+    /// d.set_parameter("m2", 3.0).unwrap();
+    /// assert!(d.set_parameter("m3", 1.0).is_err());
+    /// let model = d.build().unwrap();
+    /// let mut data = nullspace::Data::new(&model);
+    /// let b = nullspace::dynamics::crba(&model, &mut data, &[0.0, 1.0]).unwrap();
+    /// assert!((b[(1, 1)] - 3.0).abs() < 1e-12); // B22 = m2
+    /// ```
     pub fn set_parameter(&mut self, name: &str, value: f64) -> crate::Result<()> {
         if !value.is_finite() {
             return Err(crate::Error::NonFinite {
@@ -159,31 +268,80 @@ impl ModelDescription {
         }
     }
 
-    /// Sets the gravity vector, m/s².
+    /// Sets the gravity vector, m/s², world axes (default (0, 0, −9.81)).
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("planar3r").unwrap().description.gravity([0.0, -9.81, 0.0]);
+    /// assert_eq!(d.build().unwrap().gravity().y, -9.81);
+    /// ```
     pub fn gravity(mut self, g: [f64; 3]) -> Self {
         self.gravity = Some(vec3(g));
         self
     }
 
-    /// Freezes a joint at `value`.
+    /// Freezes a joint at `value` (rad or m): it leaves q, like Pinocchio's `buildReducedModel`.
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("ur5").unwrap().description.lock("wrist_3_joint", 0.0);
+    /// assert_eq!(d.build().unwrap().nq(), 5);
+    /// ```
     pub fn lock(mut self, joint: impl Into<String>, value: f64) -> Self {
         self.locked.insert(joint.into(), value);
         self
     }
 
-    /// Chooses the generalized coordinates.
+    /// Chooses the generalized coordinates (θ = T q + θ0, see [`crate::model::CoordinateMap`]).
+    ///
+    /// ```
+    /// use nullspace::model::description::CoordinatesDescription;
+    /// let d = nullspace::builtin::description("planar3r").unwrap().description;
+    /// let model = d.coordinates(CoordinatesDescription::absolute()).build().unwrap();
+    /// assert_eq!(model.coordinates().kind, "absolute");
+    /// ```
     pub fn coordinates(mut self, c: CoordinatesDescription) -> Self {
         self.coordinates = Some(c);
         self
     }
 
-    /// Checks and compiles the description into a model.
+    /// Checks and compiles the description into a model: evaluates the expressions, checks
+    /// the tree, the axes and the inertias, merges fixed joints, removes locked joints and
+    /// builds the coordinate map.
+    ///
+    /// # Errors
+    ///
+    /// [`crate::Error::InvalidModel`], [`crate::Error::InvalidInertia`],
+    /// [`crate::Error::UnknownName`] or [`crate::Error::Parse`] (an expression), naming the
+    /// element at fault.
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let bad = ModelDescription::new("bad")
+    ///     .link(LinkDescription::new("base"))
+    ///     .joint(JointDescription::new("j", JointType::Revolute, "base", "nowhere"));
+    /// assert!(bad.build().is_err());
+    /// ```
     pub fn build(&self) -> crate::Result<super::Model> {
         super::build::build(self)
     }
 }
 
 /// The choice of generalized coordinates.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::{CoordinateMapDescription, CoordinatesDescription};
+/// // q = (θ1, θ1 + θ2) for a 2R chain, written as θ = T q: θ1 = q1, θ2 = q2 − q1
+/// let map = CoordinatesDescription::Map(CoordinateMapDescription {
+///     names: vec!["a".into(), "b".into()],
+///     matrix: vec![vec![1.0, 0.0], vec![-1.0, 1.0]],
+///     offset: None,
+/// });
+/// let chain = nullspace::model::planar::planar_chain("RR", &[1.0, 1.0]).unwrap();
+/// let model = chain.coordinates(map).build().unwrap();
+/// assert_eq!(model.coordinate_names(), &["a".to_string(), "b".to_string()]);
+/// assert_eq!(model.coordinates().kind, "custom");
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum CoordinatesDescription {
@@ -195,16 +353,35 @@ pub enum CoordinatesDescription {
 
 impl CoordinatesDescription {
     /// Joint coordinates (q = θ).
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("planar3r-absolute").unwrap().description;
+    /// let model = d.coordinates(nullspace::model::description::CoordinatesDescription::joint()).build().unwrap();
+    /// assert!(model.coordinates().is_identity());
+    /// ```
     pub fn joint() -> Self {
         CoordinatesDescription::Named("joint".into())
     }
-    /// Absolute link angles.
+    /// Absolute link angles of a chain with parallel revolute axes: `q_i = θ1 + … + θi`.
+    ///
+    /// ```
+    /// use nullspace::model::description::CoordinatesDescription;
+    /// assert_eq!(CoordinatesDescription::absolute(), CoordinatesDescription::Named("absolute".into()));
+    /// ```
     pub fn absolute() -> Self {
         CoordinatesDescription::Named("absolute".into())
     }
 }
 
-/// A custom linear coordinate map θ = T q + θ0.
+/// A custom linear coordinate map θ = T q + θ0 (example at [`CoordinatesDescription`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::CoordinateMapDescription;
+/// let m = CoordinateMapDescription { names: vec!["q".into()], matrix: vec![vec![2.0]], offset: Some(vec![0.1]) };
+/// assert_eq!(m.matrix[0][0], 2.0);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoordinateMapDescription {
@@ -217,7 +394,16 @@ pub struct CoordinateMapDescription {
     pub offset: Option<Vec<f64>>,
 }
 
-/// A rigid body.
+/// A rigid body (URDF `<link>`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::{LinkDescription, Scalar};
+/// let link = LinkDescription::new("forearm").inertial(1.5, [0.2, 0.0, 0.0], [0.01, 0.0, 0.0, 0.01, 0.0, 0.01]);
+/// assert_eq!(link.mass, Some(Scalar::Number(1.5)));
+/// assert!(link.inertia_rpy.is_none() && link.line.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LinkDescription {
@@ -242,6 +428,10 @@ pub struct LinkDescription {
 
 impl LinkDescription {
     /// A massless link.
+    ///
+    /// ```
+    /// assert!(nullspace::model::description::LinkDescription::new("base").mass.is_none());
+    /// ```
     pub fn new(name: impl Into<String>) -> Self {
         LinkDescription {
             name: name.into(),
@@ -251,6 +441,12 @@ impl LinkDescription {
 
     /// Sets the inertial parameters: mass, COM and inertia `[ixx, ixy, ixz, iyy, iyz, izz]`
     /// about the COM in link axes.
+    ///
+    /// ```
+    /// use nullspace::model::description::LinkDescription;
+    /// let link = LinkDescription::new("l").inertial(1.0, [0.0; 3], [1.0, 0.0, 0.0, 2.0, 0.0, 3.0]);
+    /// assert!(link.com.is_some() && link.inertia.is_some());
+    /// ```
     pub fn inertial(mut self, mass: f64, com: [f64; 3], inertia: [f64; 6]) -> Self {
         self.mass = Some(mass.into());
         self.com = Some(vec3(com));
@@ -259,7 +455,14 @@ impl LinkDescription {
     }
 }
 
-/// The kinds of joint a file may name.
+/// The kinds of joint a file may name (URDF's `type`, lowercase in files).
+///
+/// # Examples
+///
+/// ```
+/// let d = nullspace::builtin::description("planar3r").unwrap().description;
+/// assert_eq!(d.joints.last().unwrap().kind, nullspace::model::description::JointType::Fixed);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JointType {
@@ -273,7 +476,20 @@ pub enum JointType {
     Fixed,
 }
 
-/// A joint: the child link's frame is `parent_from_child = origin · motion(θ)`.
+/// A joint: the child link's frame is `parent_from_child = origin · motion(θ)` (URDF
+/// `<joint>`), with `origin` from `xyz` and `rpy` (`R = Rz(yaw) Ry(pitch) Rx(roll)`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::*;
+/// let j = JointDescription::new("elbow", JointType::Revolute, "upper", "fore")
+///     .origin([0.0, 0.0, 0.3], [0.0, 0.0, 0.0])
+///     .axis([0.0, 1.0, 0.0])
+///     .position_limits(-2.0, 2.0);
+/// assert_eq!(j.axis, Some(vec3([0.0, 1.0, 0.0])));
+/// assert!(j.mimic.is_none() && j.damping.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointDescription {
@@ -317,6 +533,12 @@ pub struct JointDescription {
 
 impl JointDescription {
     /// A joint of `kind` from `parent` to `child`, at the parent's origin, axis x.
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let j = JointDescription::new("j", JointType::Continuous, "a", "b");
+    /// assert!(j.xyz.is_none() && j.axis.is_none()); // origin, axis (1, 0, 0) when built
+    /// ```
     pub fn new(
         name: impl Into<String>,
         kind: JointType,
@@ -340,20 +562,38 @@ impl JointDescription {
         }
     }
 
-    /// Sets the joint frame's placement in the parent link.
+    /// Sets the joint frame's placement in the parent link: `xyz` in m, `rpy` in rad.
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let j = JointDescription::new("j", JointType::Revolute, "a", "b").origin([1.0, 0.0, 0.0], [0.0; 3]);
+    /// assert_eq!(j.xyz, Some(vec3([1.0, 0.0, 0.0])));
+    /// ```
     pub fn origin(mut self, xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         self.xyz = Some(vec3(xyz));
         self.rpy = Some(vec3(rpy));
         self
     }
 
-    /// Sets the axis.
+    /// Sets the axis, in the joint frame (normalised when built).
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let j = JointDescription::new("j", JointType::Revolute, "a", "b").axis([0.0, 0.0, 2.0]);
+    /// assert_eq!(j.axis, Some(vec3([0.0, 0.0, 2.0])));
+    /// ```
     pub fn axis(mut self, axis: [f64; 3]) -> Self {
         self.axis = Some(vec3(axis));
         self
     }
 
-    /// Sets the position limits.
+    /// Sets the position limits, rad or m (keeping any velocity or effort limit).
+    ///
+    /// ```
+    /// use nullspace::model::description::*;
+    /// let j = JointDescription::new("j", JointType::Revolute, "a", "b").position_limits(-1.0, 1.0);
+    /// assert_eq!(j.limits.unwrap().upper, Some(Scalar::Number(1.0)));
+    /// ```
     pub fn position_limits(mut self, lower: f64, upper: f64) -> Self {
         let mut l = self.limits.unwrap_or_default();
         l.lower = Some(lower.into());
@@ -364,6 +604,14 @@ impl JointDescription {
 }
 
 /// Joint limits; an absent one is unlimited.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::LimitsDescription;
+/// let l = LimitsDescription { velocity: Some(2.0.into()), ..Default::default() };
+/// assert!(l.lower.is_none() && l.effort.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsDescription {
@@ -381,7 +629,16 @@ pub struct LimitsDescription {
     pub effort: Option<Scalar>,
 }
 
-/// A mimic coupling: θ = multiplier · θ_leader + offset.
+/// A mimic coupling: θ = multiplier · θ_leader + offset (URDF `<mimic>`).
+///
+/// # Examples
+///
+/// ```
+/// let d = nullspace::builtin::description("panda").unwrap().description;
+/// let finger = d.joints.iter().find(|j| j.name == "panda_finger_joint2").unwrap();
+/// let mimic = finger.mimic.as_ref().unwrap();
+/// assert_eq!((mimic.joint.as_str(), mimic.multiplier, mimic.offset), ("panda_finger_joint1", None, None));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MimicDescription {
@@ -396,6 +653,14 @@ pub struct MimicDescription {
 }
 
 /// A named frame rigidly attached to a link.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::FrameDescription;
+/// let f = FrameDescription { rpy: Some([0.0.into(), 0.0.into(), 1.57.into()]), ..FrameDescription::new("cam", "head", [0.1, 0.0, 0.0]) };
+/// assert_eq!(f.name, "cam");
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrameDescription {
@@ -412,7 +677,12 @@ pub struct FrameDescription {
 }
 
 impl FrameDescription {
-    /// A frame at `xyz` in link `parent`, axes aligned with the link.
+    /// A frame at `xyz` (m) in link `parent`, axes aligned with the link.
+    ///
+    /// ```
+    /// let f = nullspace::model::description::FrameDescription::new("tcp", "tool0", [0.0, 0.0, 0.1]);
+    /// assert!(f.rpy.is_none());
+    /// ```
     pub fn new(name: impl Into<String>, parent: impl Into<String>, xyz: [f64; 3]) -> Self {
         FrameDescription {
             name: name.into(),
@@ -430,6 +700,19 @@ impl FrameDescription {
 /// The builder names the links `link1…linkN` (on the base link `base`), the joints
 /// `joint1…jointN` and adds a frame `linkI_tip` at each link's tip, and `ee` at the last
 /// tip.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::*;
+/// let mut d = ModelDescription::new("rp");
+/// d.planar = Some(PlanarDescription {
+///     links: vec![PlanarLinkDescription::new("R", 0.0), PlanarLinkDescription::new("P", 0.5)],
+/// });
+/// let model = d.build().unwrap();
+/// assert_eq!(model.joints()[1].kind, nullspace::model::JointKind::Prismatic);
+/// assert!(model.frame_id("link2_tip").is_ok() && model.frame_id("ee").is_ok());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanarDescription {
@@ -438,6 +721,14 @@ pub struct PlanarDescription {
 }
 
 /// One link of a planar chain.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::PlanarLinkDescription;
+/// let rod = PlanarLinkDescription { mass: Some(1.0.into()), com: Some("l/2".into()), inertia: Some("l^2/12".into()), ..PlanarLinkDescription::new("R", 1.0) };
+/// assert!(rod.limits.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanarLinkDescription {
@@ -462,7 +753,12 @@ pub struct PlanarLinkDescription {
 }
 
 impl PlanarLinkDescription {
-    /// A massless link.
+    /// A massless link of `length` m with a `joint` (`"R"`/`"revolute"`, `"P"`/`"prismatic"`).
+    ///
+    /// ```
+    /// let l = nullspace::model::description::PlanarLinkDescription::new("P", 0.2);
+    /// assert!(l.mass.is_none() && l.length.is_some());
+    /// ```
     pub fn new(joint: &str, length: f64) -> Self {
         PlanarLinkDescription {
             joint: joint.to_string(),

@@ -16,6 +16,18 @@
 //! linear map `θ = T q + θ0` ([`CoordinateMap`]). Velocities map by `θ̇ = T q̇`, Jacobians by
 //! `J_q = J_θ T`. By default `T = I`; the exam's 3R robot uses absolute link angles
 //! (`θ1 = q1, θi = qi − q(i−1)`); mimic joints make `T` taller than wide.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::builtin;
+//! let panda = builtin::load("panda").unwrap();
+//! // 9 movable joints, the second finger mimics the first: 8 generalized coordinates
+//! assert_eq!((panda.n_joints(), panda.nq(), panda.n_bodies()), (9, 8, 10));
+//! assert_eq!(panda.coordinates().matrix.shape(), (9, 8));
+//! let follower = panda.joint_index("panda_finger_joint2").unwrap();
+//! assert_eq!(panda.mimic(follower).map(|(leader, k, _)| (leader, k)), Some((follower - 1, 1.0)));
+//! ```
 
 mod build;
 pub mod description;
@@ -28,6 +40,16 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 pub use description::ModelDescription;
 
 /// The motion a joint allows.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::JointKind;
+/// assert!(JointKind::Continuous.is_rotational() && !JointKind::Prismatic.is_rotational());
+/// assert_eq!(JointKind::Revolute.as_str(), "revolute");
+/// let model = nullspace::builtin::load("rp-line").unwrap();
+/// assert_eq!(model.joints()[1].kind, JointKind::Prismatic);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
     /// Rotation about the axis, within position limits.
@@ -40,11 +62,19 @@ pub enum JointKind {
 
 impl JointKind {
     /// True for revolute and continuous joints.
+    ///
+    /// ```
+    /// assert!(nullspace::model::JointKind::Revolute.is_rotational());
+    /// ```
     pub fn is_rotational(self) -> bool {
         !matches!(self, JointKind::Prismatic)
     }
 
-    /// The name used in model files.
+    /// The name used in model files (URDF's `type`, our TOML's `joint`).
+    ///
+    /// ```
+    /// assert_eq!(nullspace::model::JointKind::Prismatic.as_str(), "prismatic");
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             JointKind::Revolute => "revolute",
@@ -64,7 +94,17 @@ pub(crate) enum AxisKind {
     General,
 }
 
-/// Position, velocity and effort limits of a joint (±∞ when unlimited).
+/// Position, velocity and effort limits of a joint (±∞ when unlimited, the default).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::JointLimits;
+/// assert_eq!(JointLimits::default().upper, f64::INFINITY);
+/// let model = nullspace::builtin::load("rp-line").unwrap();
+/// let slide = model.joints()[1].limits; // `limits = { lower = 0.0 }`
+/// assert_eq!((slide.lower, slide.upper), (0.0, f64::INFINITY));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
     /// Lower position limit, rad or m.
@@ -88,7 +128,19 @@ impl Default for JointLimits {
     }
 }
 
-/// A movable joint (fixed joints are merged away).
+/// A movable joint (fixed joints are merged away). Joint `b` moves body `b`; its motion is
+/// `parent_from_joint · motion(θ)`, a rotation by θ about `axis` or a translation `axis θ`.
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::load("ur5").unwrap();
+/// let shoulder = &model.joints()[0];
+/// assert_eq!((shoulder.name.as_str(), shoulder.parent), ("shoulder_pan_joint", 0));
+/// assert!((shoulder.axis.norm() - 1.0).abs() < 1e-15);
+/// assert_eq!(shoulder.damping, 0.0);
+/// assert_eq!(shoulder.child_link, "shoulder_link");
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     /// Name, unique in the model.
@@ -115,6 +167,16 @@ pub struct Joint {
 }
 
 /// A rigid body: the links merged by fixed joints, with their combined inertia.
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::load("planar3r").unwrap();
+/// let last = model.bodies().last().unwrap();
+/// // link3 carries the fixed ee_link and point frames: one body
+/// assert_eq!(last.links[0], "link3");
+/// assert_eq!(last.inertia.mass, 0.5);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     /// Combined inertia, in the body (joint) frame.
@@ -124,6 +186,16 @@ pub struct Body {
 }
 
 /// What a frame stands for.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::FrameKind;
+/// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+/// let ee = model.frame(model.frame_id("ee").unwrap()).unwrap();
+/// assert_eq!(ee.kind, FrameKind::Operational);
+/// assert_eq!(model.frames()[0].kind, FrameKind::Link);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FrameKind {
     /// A link of the description (URDF link).
@@ -132,7 +204,16 @@ pub enum FrameKind {
     Operational,
 }
 
-/// A frame rigidly attached to a body.
+/// A frame rigidly attached to a body: `world_from_frame = world_from_body · body_from_frame`.
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+/// let ee = model.frame(model.frame_id("ee").unwrap()).unwrap();
+/// assert_eq!(ee.body, 3);
+/// assert_eq!(ee.body_from_frame.translation.x, 1.0); // at the tip of the unit link 3
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     /// Name, unique among frames.
@@ -146,10 +227,34 @@ pub struct Frame {
 }
 
 /// Index of a frame in [`Model::frames`].
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::load("ur5").unwrap();
+/// let id = model.frame_id("tool0").unwrap();
+/// assert_eq!(model.frames()[id.0].name, "tool0");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct FrameId(pub usize);
+pub struct FrameId(
+    /// The index into [`Model::frames`].
+    pub usize,
+);
 
-/// The linear map θ = T q + θ0 from generalized to joint coordinates.
+/// The linear map θ = T q + θ0 from generalized to joint coordinates (θ̇ = T q̇, `J_q = J_θ T`;
+/// see `docs/conventions.md`).
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+/// let map = model.coordinates();
+/// assert_eq!(map.kind, "absolute");
+/// assert!(!map.is_identity());
+/// // θ2 = q2 − q1
+/// assert_eq!((map.matrix[(1, 0)], map.matrix[(1, 1)], map.offset[1]), (-1.0, 1.0, 0.0));
+/// assert_eq!(map.names.len(), 3);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoordinateMap {
     /// Names of the generalized coordinates.
@@ -164,7 +269,11 @@ pub struct CoordinateMap {
 }
 
 impl CoordinateMap {
-    /// True when q = θ.
+    /// True when q = θ (T = I, θ0 = 0).
+    ///
+    /// ```
+    /// assert!(nullspace::builtin::load("ur5").unwrap().coordinates().is_identity());
+    /// ```
     pub fn is_identity(&self) -> bool {
         self.identity
     }
@@ -173,6 +282,24 @@ impl CoordinateMap {
 /// An immutable robot model. Build it from a [`ModelDescription`], a URDF
 /// ([`crate::io::urdf`]) or our TOML format ([`crate::io::toml`]); pair it with a
 /// [`Data`](crate::Data) workspace for computations.
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+/// assert_eq!(model.name(), "planar3r-absolute");
+/// assert_eq!((model.nq(), model.nv(), model.n_joints(), model.n_bodies()), (3, 3, 3, 4));
+/// assert_eq!(model.parent(2), 1);
+/// assert_eq!(model.joints().len(), 3);
+/// assert_eq!(model.bodies().len(), 4);
+/// assert_eq!(model.gravity(), nalgebra::Vector3::new(0.0, 0.0, -9.81));
+/// assert_eq!(model.coordinate_names().len(), 3);
+/// assert_eq!(model.parameters()["l1"], 1.0);
+/// assert!(model.notes().is_empty());
+/// assert_eq!(model.description().name, "planar3r-absolute");
+/// assert!((model.total_mass() - 2.3).abs() < 1e-12);
+/// assert_eq!(model.mimic(0), None);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Model {
     pub(crate) name: String,
@@ -237,6 +364,15 @@ impl Model {
     }
 
     /// The frame with this name.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] listing the frames when there is none by that name.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("planar3r").unwrap();
+    /// assert!(model.frame_id("ee_link").is_ok() && model.frame_id("ee").is_err());
+    /// ```
     pub fn frame_id(&self, name: &str) -> Result<FrameId> {
         self.frames
             .iter()
@@ -250,6 +386,16 @@ impl Model {
     }
 
     /// The frame at `id`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when `id` is out of range.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("planar3r").unwrap();
+    /// assert_eq!(model.frame(nullspace::FrameId(0)).unwrap().body, 0);
+    /// assert!(model.frame(nullspace::FrameId(model.frames().len())).is_err());
+    /// ```
     pub fn frame(&self, id: FrameId) -> Result<&Frame> {
         self.frames.get(id.0).ok_or_else(|| Error::InvalidArgument {
             what: "frame id".into(),
@@ -262,6 +408,15 @@ impl Model {
     }
 
     /// The index (into [`Model::joints`]) of the joint with this name.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] listing the joints when there is none by that name.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert_eq!(model.joint_index("elbow_joint").unwrap(), 2);
+    /// ```
     pub fn joint_index(&self, name: &str) -> Result<usize> {
         self.joints
             .iter()
@@ -316,6 +471,18 @@ impl Model {
     }
 
     /// Joint coordinates from generalized coordinates: θ = T q + θ0.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when `q` is not of length nq or `theta` of length n_joints,
+    /// [`Error::NonFinite`] for a non-finite `q`.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+    /// let mut theta = [0.0; 3];
+    /// model.joint_positions(&[0.5, 0.75, 0.25], &mut theta).unwrap();
+    /// assert_eq!(theta, [0.5, 0.25, -0.5]); // θ1 = q1, θi = qi − q(i−1)
+    /// ```
     pub fn joint_positions(&self, q: &[f64], theta: &mut [f64]) -> Result<()> {
         crate::error::check_vector("q", q, self.nq())?;
         if theta.len() != self.n_joints() {
@@ -355,6 +522,13 @@ impl Model {
     /// A configuration drawn uniformly within the position limits (revolute joints within
     /// [−π, π] at most, unlimited prismatic joints within [−1, 1] m), in generalized
     /// coordinates. Without an identity coordinate map, every q is drawn from [−π, π].
+    ///
+    /// ```
+    /// use nullspace::rng::SplitMix64;
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let q = model.random_configuration(&mut SplitMix64::new(3));
+    /// assert!(q[0].abs() <= std::f64::consts::PI && (0.0..=1.0).contains(&q[1]));
+    /// ```
     pub fn random_configuration(&self, rng: &mut crate::rng::SplitMix64) -> Vec<f64> {
         if !self.coordinates.identity {
             return (0..self.nq())

@@ -5,6 +5,17 @@
 //! the previous link. With relative (joint) coordinates θ the tip of an nR chain is
 //! `Σ l_i (cos, sin)(θ1 + … + θi)`; with absolute coordinates `q_i = θ1 + … + θi` it is
 //! `Σ l_i (cos q_i, sin q_i)`, the form of the exam's exercise 1.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::{kinematics, model::planar::planar_chain, Data};
+//! let model = planar_chain("RR", &[1.0, 0.5]).unwrap().build().unwrap();
+//! let mut data = Data::new(&model);
+//! kinematics::forward_kinematics(&model, &mut data, &[0.0, std::f64::consts::FRAC_PI_2]).unwrap();
+//! let tip = kinematics::frame_placement(&model, &data, model.frame_id("ee").unwrap()).unwrap();
+//! assert!((tip.translation.x - 1.0).abs() < 1e-12 && (tip.translation.y - 0.5).abs() < 1e-12);
+//! ```
 
 use super::description::*;
 use crate::{Error, Result};
@@ -12,6 +23,12 @@ use crate::{Error, Result};
 /// A planar chain description from joint kinds (`"RRR"`, `"RP"`, …) and link lengths (m).
 /// Choose absolute angles with
 /// [`ModelDescription::coordinates`]`(CoordinatesDescription::absolute())`.
+///
+/// # Errors
+///
+/// [`Error::Dimension`] when there are not as many lengths as joints.
+///
+/// # Examples
 ///
 /// ```
 /// use nullspace::model::planar::planar_chain;

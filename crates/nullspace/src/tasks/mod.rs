@@ -18,6 +18,25 @@
 //!
 //! A [`Stack`] orders tasks into priority levels (level 0 first); several tasks may share a
 //! level, their rows stacked.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::tasks::{Stack, Task, TaskKind};
+//! use nullspace::{builtin, Data};
+//! let model = builtin::load("planar3r-absolute").unwrap();
+//! let ee = model.frame_id("ee").unwrap();
+//! let reach = Task::new("reach", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] })
+//!     .with_target(vec![2.0, 1.0]);
+//! let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
+//! let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
+//! let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+//! stack.evaluate(&model, &mut data, &mut state, &[0.0, 0.0, 0.0], None).unwrap();
+//! // stretched along x the tip is at (3, 0): error (2 − 3, 1 − 0)
+//! assert!((state.errors[0][0] + 1.0).abs() < 1e-12 && (state.errors[0][1] - 1.0).abs() < 1e-12);
+//! assert_eq!(state.jacobians[0].shape(), (2, 3));
+//! assert_eq!(state.errors[1], vec![0.5]);
+//! ```
 
 use crate::data::Data;
 use crate::kinematics::{self, ReferenceFrame};
@@ -26,7 +45,26 @@ use crate::spatial::{log_rotation, rotation_from_rpy};
 use crate::{Error, Result};
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Matrix6xX, Vector3};
 
-/// What a task controls.
+/// What a task controls (the table of the [module docs](self) gives f, e and J of each kind).
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::{DMatrix, Vector3};
+/// use nullspace::tasks::{Task, TaskKind};
+/// let model = nullspace::builtin::load("ur5").unwrap();
+/// let tool = model.frame_id("tool0").unwrap();
+/// let kinds = [
+///     TaskKind::Position { frame: tool, point: Vector3::zeros(), components: vec![2] },
+///     TaskKind::Orientation { frame: tool },
+///     TaskKind::Pose { frame: tool },
+///     TaskKind::Joint { coordinates: vec![0, 5] },
+///     TaskKind::CenterOfMass { components: vec![0, 1] },
+///     TaskKind::Linear { matrix: DMatrix::from_element(1, 6, 1.0) },
+/// ];
+/// let dims: Vec<usize> = kinds.into_iter().map(|k| Task::new("t", k).dim()).collect();
+/// assert_eq!(dims, [1, 3, 6, 2, 2, 1]);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum TaskKind {
     /// Components (0 = x, 1 = y, 2 = z) of a point given in a frame's coordinates.
@@ -65,7 +103,20 @@ pub enum TaskKind {
     },
 }
 
-/// A named task with an optional target.
+/// A named task with an optional target (see the [module docs](self) for the target of
+/// orientation and pose tasks).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::tasks::{Task, TaskKind};
+/// let model = nullspace::builtin::load("ur5").unwrap();
+/// let t = Task::new("grip", TaskKind::Pose { frame: model.frame_id("tool0").unwrap() })
+///     .with_target(vec![0.4, 0.0, 0.3, 0.0, std::f64::consts::PI, 0.0]);
+/// assert_eq!((t.name.as_str(), t.dim()), ("grip", 6));
+/// assert!(t.validate(&model).is_ok());
+/// assert!(t.target.is_some());
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Task {
     /// Unique name in its stack.
@@ -77,6 +128,18 @@ pub struct Task {
 }
 
 /// Parses `"x"`, `"yz"`, `"xyz"` (or a list of single letters) into component indices.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for an empty text, a letter other than x, y, z or a repeated one.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::tasks::parse_components;
+/// assert_eq!(parse_components("xz").unwrap(), vec![0, 2]);
+/// assert!(parse_components("xx").is_err() && parse_components("w").is_err());
+/// ```
 pub fn parse_components(text: &str) -> Result<Vec<usize>> {
     let mut out = Vec::new();
     for c in text.chars().filter(|c| !c.is_whitespace() && *c != ',') {
@@ -109,7 +172,12 @@ pub fn parse_components(text: &str) -> Result<Vec<usize>> {
 }
 
 impl Task {
-    /// A task without target.
+    /// A task without target (its error is 0).
+    ///
+    /// ```
+    /// use nullspace::tasks::{Task, TaskKind};
+    /// assert!(Task::new("posture", TaskKind::Joint { coordinates: vec![1] }).target.is_none());
+    /// ```
     pub fn new(name: impl Into<String>, kind: TaskKind) -> Self {
         Task {
             name: name.into(),
@@ -119,12 +187,23 @@ impl Task {
     }
 
     /// Sets the target.
+    ///
+    /// ```
+    /// use nullspace::tasks::{Task, TaskKind};
+    /// let t = Task::new("com", TaskKind::CenterOfMass { components: vec![2] }).with_target(vec![0.5]);
+    /// assert_eq!(t.target, Some(vec![0.5]));
+    /// ```
     pub fn with_target(mut self, target: Vec<f64>) -> Self {
         self.target = Some(target);
         self
     }
 
-    /// Dimension m of the task.
+    /// Dimension m of the task: the number of its rows (components, coordinates, 3 or 6).
+    ///
+    /// ```
+    /// use nullspace::tasks::{Task, TaskKind};
+    /// assert_eq!(Task::new("q", TaskKind::Joint { coordinates: vec![0, 1, 2] }).dim(), 3);
+    /// ```
     pub fn dim(&self) -> usize {
         match &self.kind {
             TaskKind::Position { components, .. } | TaskKind::CenterOfMass { components } => {
@@ -138,6 +217,18 @@ impl Task {
     }
 
     /// Checks the task against a model: frames exist, components and indices in range, sizes.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] or [`Error::Dimension`] naming the task and what is wrong.
+    ///
+    /// ```
+    /// use nullspace::tasks::{Task, TaskKind};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// assert!(Task::new("q", TaskKind::Joint { coordinates: vec![2] }).validate(&model).is_err());
+    /// let wrong = Task::new("q", TaskKind::Joint { coordinates: vec![1] }).with_target(vec![0.0, 1.0]);
+    /// assert!(wrong.validate(&model).is_err()); // target of length 2 for a 1-row task
+    /// ```
     pub fn validate(&self, model: &Model) -> Result<()> {
         let what = |m: &str| Error::InvalidArgument {
             what: format!("task '{}'", self.name),
@@ -232,6 +323,24 @@ pub(crate) fn check_components(c: &[usize]) -> Result<(), String> {
 
 /// Tasks ordered by priority: `levels[0]` is the highest level; each level lists the
 /// indices of the tasks it stacks.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::tasks::{Stack, Task, TaskKind};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let reach = Task::new("reach", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] })
+///     .with_target(vec![2.0, 1.0]);
+/// let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
+/// let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
+/// assert_eq!(stack.tasks().len(), 2);
+/// assert_eq!(stack.levels(), &[vec![0], vec![1]]);
+/// assert_eq!(stack.level_dims(), vec![2, 1]);
+/// assert_eq!(stack.nv(), 3);
+/// assert_eq!(stack.task_index("posture").unwrap(), 1);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Stack {
     tasks: Vec<Task>,
@@ -241,6 +350,23 @@ pub struct Stack {
 
 impl Stack {
     /// A stack for `model`. Every task must appear in exactly one level.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for an invalid task (see [`Task::validate`]), a duplicate
+    /// name, or a task in no level, in two levels or out of range.
+    ///
+    /// ```
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+    /// let tasks = vec![
+    ///     Task::new("a", TaskKind::Joint { coordinates: vec![0] }),
+    ///     Task::new("b", TaskKind::Joint { coordinates: vec![1] }),
+    /// ];
+    /// let shared = Stack::new(&model, tasks.clone(), vec![vec![0, 1]]).unwrap();
+    /// assert_eq!(shared.level_dims(), vec![2]); // one level, rows stacked
+    /// assert!(Stack::new(&model, tasks, vec![vec![0]]).is_err()); // "b" in no level
+    /// ```
     pub fn new(model: &Model, tasks: Vec<Task>, levels: Vec<Vec<usize>>) -> Result<Self> {
         if tasks.is_empty() || levels.is_empty() {
             return Err(Error::InvalidArgument {
@@ -292,12 +418,23 @@ impl Stack {
     }
 
     /// A stack with one task per level, in the given order.
+    ///
+    /// # Errors
+    ///
+    /// As [`Stack::new`].
+    ///
+    /// ```
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let s = Stack::sequential(&model, vec![Task::new("a", TaskKind::Joint { coordinates: vec![0] })]).unwrap();
+    /// assert_eq!(s.levels().len(), 1);
+    /// ```
     pub fn sequential(model: &Model, tasks: Vec<Task>) -> Result<Self> {
         let levels = (0..tasks.len()).map(|i| vec![i]).collect();
         Stack::new(model, tasks, levels)
     }
 
-    /// The tasks.
+    /// The tasks, in the order given.
     pub fn tasks(&self) -> &[Task] {
         &self.tasks
     }
@@ -308,6 +445,17 @@ impl Stack {
     }
 
     /// Index of a task by name.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] listing the tasks.
+    ///
+    /// ```
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let s = Stack::sequential(&model, vec![Task::new("a", TaskKind::Joint { coordinates: vec![0] })]).unwrap();
+    /// assert!(s.task_index("a").is_ok() && s.task_index("b").is_err());
+    /// ```
     pub fn task_index(&self, name: &str) -> Result<usize> {
         self.tasks
             .iter()
@@ -319,7 +467,7 @@ impl Stack {
             })
     }
 
-    /// Row dimension of each level.
+    /// Row dimension of each level (the sum of its tasks' [`Task::dim`]).
     pub fn level_dims(&self) -> Vec<usize> {
         self.levels
             .iter()
@@ -332,7 +480,17 @@ impl Stack {
         self.nv
     }
 
-    /// A workspace for [`Stack::evaluate`].
+    /// A workspace for [`Stack::evaluate`], sized for this stack (it allocates; evaluation
+    /// does not).
+    ///
+    /// ```
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let s = Stack::sequential(&model, vec![Task::new("a", TaskKind::Joint { coordinates: vec![0, 1] })]).unwrap();
+    /// let state = s.state(&model);
+    /// assert_eq!(state.jacobians[0].shape(), (2, 2));
+    /// assert!(!state.has_drift());
+    /// ```
     pub fn state(&self, model: &Model) -> StackState {
         StackState {
             values: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
@@ -352,6 +510,33 @@ impl Stack {
 
     /// Values, errors and Jacobians of every task at `q`, and their drifts when `v` is
     /// given. Does not allocate.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when the model is not the stack's, or `q` / `v` has the wrong
+    /// length; [`Error::NonFinite`] for non-finite input.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("planar3r-absolute").unwrap();
+    /// let ee = model.frame_id("ee").unwrap();
+    /// let reach = Task::new("reach", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] })
+    ///     .with_target(vec![2.0, 1.0]);
+    /// let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
+    /// let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
+    /// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+    /// let (q, v) = ([0.3, 1.2, -0.5], [0.7, -0.2, 1.1]);
+    /// stack.evaluate(&model, &mut data, &mut state, &q, Some(&v)).unwrap();
+    /// assert!(state.has_drift());
+    /// let x: f64 = q.iter().map(|a| a.cos()).sum();
+    /// assert!((state.values[0][0] - x).abs() < 1e-12); // f = Σ (cos q_i, sin q_i)
+    /// let ax: f64 = (0..3).map(|i| -q[i].cos() * v[i] * v[i]).sum();
+    /// assert!((state.drifts[0][0] - ax).abs() < 1e-12); // J̇q̇ = −Σ (cos, sin) q̇_i²
+    /// assert_eq!(state.drifts[1], vec![0.0]); // joint tasks have no drift
+    /// ```
     pub fn evaluate(
         &self,
         model: &Model,
@@ -409,7 +594,26 @@ fn resolve_target(t: &Task) -> Option<ResolvedTarget> {
     })
 }
 
-/// Per-task values, errors, Jacobians (m×nv) and drifts, from [`Stack::evaluate`].
+/// Per-task values, errors, Jacobians (m×nv) and drifts, from [`Stack::evaluate`] (example
+/// there and in the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::tasks::{Stack, Task, TaskKind};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let reach = Task::new("reach", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] })
+///     .with_target(vec![2.0, 1.0]);
+/// let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
+/// let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// state.set_target(1, &stack.tasks()[1].kind, &[-0.25]);
+/// stack.evaluate(&model, &mut data, &mut state, &[0.0; 3], None).unwrap();
+/// assert_eq!(state.errors[1], vec![-0.25]);
+/// assert!(!state.has_drift());
+/// ```
 #[derive(Debug, Clone)]
 pub struct StackState {
     /// f(q) of each task.
@@ -434,6 +638,26 @@ impl StackState {
 
     /// Sets the target of task `i` (same convention as [`Task::target`]). Does not allocate
     /// when the task already has a target.
+    ///
+    /// # Panics
+    ///
+    /// When `i` is out of range or `target` is shorter than the task needs.
+    ///
+    /// ```
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("planar3r-absolute").unwrap();
+    /// let ee = model.frame_id("ee").unwrap();
+    /// let reach = Task::new("reach", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] })
+    ///     .with_target(vec![2.0, 1.0]);
+    /// let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
+    /// let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
+    /// let mut state = stack.state(&model);
+    /// state.set_target(0, &stack.tasks()[0].kind, &[1.0, 1.0]);
+    /// let mut data = Data::new(&model);
+    /// stack.evaluate(&model, &mut data, &mut state, &[0.0; 3], None).unwrap();
+    /// assert!((state.errors[0][0] + 2.0).abs() < 1e-12);
+    /// ```
     pub fn set_target(&mut self, i: usize, kind: &TaskKind, target: &[f64]) {
         let rot = |o: usize| rotation_from_rpy(target[o], target[o + 1], target[o + 2]);
         let entry = self.targets[i].get_or_insert_with(|| ResolvedTarget {

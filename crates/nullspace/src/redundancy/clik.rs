@@ -8,6 +8,24 @@
 //!
 //! A run stops as `Diverged` when a joint speed exceeds the scenario's `max_joint_speed`:
 //! the exact solution near a singularity, for instance. Nothing is ever NaN.
+//!
+//! # Examples
+//!
+//! The exam's exercise 1 (`builtin:ex1`) for 0.1 s:
+//!
+//! ```
+//! use nullspace::io::scenario;
+//! use nullspace::redundancy::clik::{self, ClikOutcome};
+//! let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
+//! ex1.duration = 0.1;
+//! let run = clik::run(&ex1, &ex1.settings).unwrap();
+//! assert_eq!(run.outcome, ClikOutcome::Completed);
+//! assert_eq!(run.samples.len(), 101); // t = 0, 1 ms, …, 100 ms
+//! let last = run.samples.last().unwrap();
+//! assert!((last.t - 0.1).abs() < 1e-12);
+//! // K = 0: the end-effector follows v_d up to the Euler drift of q ← q + Δt q̇
+//! assert!(last.errors[0].iter().all(|e| e.abs() < 1e-3));
+//! ```
 
 use super::{Method, PrioritySettings, PrioritySolver};
 use crate::io::scenario::Scenario;
@@ -15,6 +33,19 @@ use crate::tasks::TaskKind;
 use crate::{Data, Error, Result};
 
 /// One recorded step.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
+/// ex1.duration = 0.01;
+/// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+/// let first = &run.samples[0];
+/// assert_eq!((first.t, first.q.clone()), (0.0, ex1.initial_q.clone()));
+/// assert_eq!((first.sigma_min.len(), first.damping.len(), first.rank.clone()), (2, 2, vec![2, 1]));
+/// assert!(first.qdot_norm() > 0.0 && first.errors.len() == 2);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClikSample {
     /// Time, s.
@@ -34,13 +65,30 @@ pub struct ClikSample {
 }
 
 impl ClikSample {
-    /// |q̇|₂.
+    /// |q̇|₂ = √(Σ q̇_i²).
+    ///
+    /// ```
+    /// let s = nullspace::redundancy::clik::ClikSample {
+    ///     t: 0.0, q: vec![0.0; 2], qdot: vec![3.0, 4.0], errors: vec![], sigma_min: vec![], damping: vec![], rank: vec![],
+    /// };
+    /// assert_eq!(s.qdot_norm(), 5.0);
+    /// ```
     pub fn qdot_norm(&self) -> f64 {
         self.qdot.iter().map(|x| x * x).sum::<f64>().sqrt()
     }
 }
 
 /// How a run ended.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::clik::{self, ClikOutcome};
+/// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// (ex1.duration, ex1.max_joint_speed) = (0.01, 1e-3); // a limit the first step exceeds
+/// let run = clik::run(&ex1, &ex1.settings).unwrap();
+/// assert!(matches!(run.outcome, ClikOutcome::Diverged { t: 0.0, joint_speed } if joint_speed > 1e-3));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ClikOutcome {
     /// It reached the end of the duration.
@@ -54,7 +102,18 @@ pub enum ClikOutcome {
     },
 }
 
-/// A whole run.
+/// A whole run (example at [`run`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::{clik, Method, PrioritySettings};
+/// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// ex1.duration = 0.005;
+/// let damped = PrioritySettings { method: Method::Damped, ..ex1.settings.clone() };
+/// let run = clik::run(&ex1, &damped).unwrap();
+/// assert_eq!((run.method, run.samples.len()), (Method::Damped, 6));
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClikRun {
     /// Exact or damped.
@@ -65,7 +124,24 @@ pub struct ClikRun {
     pub outcome: ClikOutcome,
 }
 
-/// Runs the scenario's CLIK with the given solver settings.
+/// Runs the scenario's CLIK with the given solver settings: per step,
+/// `b_k = ẋ_d(t) + K e`, solve for q̇ with [`PrioritySolver`], `q ← q + Δt q̇`.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for a scenario without tasks or invalid settings; errors of the
+/// scenario's expressions (an unknown name, a non-finite value) at some t.
+///
+/// # Examples
+///
+/// ```
+/// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// ex1.duration = 0.002;
+/// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+/// // q advances by Δt q̇ between samples
+/// let (a, b) = (&run.samples[0], &run.samples[1]);
+/// assert!((0..3).all(|i| (b.q[i] - a.q[i] - 1e-3 * a.qdot[i]).abs() < 1e-15));
+/// ```
 pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> {
     let model = &scenario.model;
     let stack = scenario.stack()?;

@@ -54,7 +54,15 @@ use crate::linalg::{
 use crate::tasks::{Stack, StackState};
 use crate::{Error, Result};
 
-/// How each level is inverted.
+/// How each level is inverted (see the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::{Method, PrioritySettings};
+/// assert_eq!(PrioritySettings::default().method, Method::Exact);
+/// assert_eq!(Method::Damped.as_str(), "damped");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     /// Moore–Penrose pseudoinverse with a rank tolerance (the exam's eq. (4)).
@@ -65,7 +73,12 @@ pub enum Method {
 }
 
 impl Method {
-    /// `exact` or `damped`.
+    /// `exact` or `damped` (as in scenario files, see [`crate::io::scenario::parse_method`]).
+    ///
+    /// ```
+    /// use nullspace::redundancy::Method;
+    /// assert_eq!(nullspace::io::scenario::parse_method(Method::Exact.as_str()).unwrap(), Method::Exact);
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Exact => "exact",
@@ -74,7 +87,18 @@ impl Method {
     }
 }
 
-/// Settings of the priority solver.
+/// Settings of the priority solver (defaults: exact, rank tolerance 1e-9, ε = λ_max = 0.05,
+/// no weights, fast-path ratio 1e-2).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::{Method, PrioritySettings};
+/// let damped = PrioritySettings { method: Method::Damped, max_damping: 0.1, ..Default::default() };
+/// assert!(damped.validate(3).is_ok());
+/// assert_eq!((damped.rank_tolerance, damped.damping_threshold, damped.fast_path_ratio), (1e-9, 0.05, 1e-2));
+/// assert!(damped.weights.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrioritySettings {
     /// Exact or damped inverses.
@@ -111,7 +135,19 @@ impl Default for PrioritySettings {
 }
 
 impl PrioritySettings {
-    /// Checks every field: tolerances positive and finite, weights positive.
+    /// Checks every field: tolerances finite and ≥ 0 (ε > 0 for the damped method), weights
+    /// (when given) `nv` of them, positive and finite.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] naming the field, [`Error::Dimension`] for weights of the
+    /// wrong length.
+    ///
+    /// ```
+    /// use nullspace::redundancy::PrioritySettings;
+    /// let s = PrioritySettings { weights: Some(vec![1.0, -2.0]), ..Default::default() };
+    /// assert!(s.validate(2).is_err() && s.validate(3).is_err());
+    /// ```
     pub fn validate(&self, nv: usize) -> Result<()> {
         let bad = |what: &str, message: String| {
             Err(Error::InvalidArgument {
@@ -154,7 +190,26 @@ impl PrioritySettings {
     }
 }
 
-/// How a level was inverted.
+/// How a level was inverted (the fast path and its certificate are in the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+/// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
+/// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
+/// let (j, b) = solver.level_mut(0);
+/// j.copy_from_slice(&[1.0, 0.0, 0.0]);
+/// b[0] = 1.0;
+/// let (j, b) = solver.level_mut(1);
+/// j.copy_from_slice(&[1.0, 1.0, 0.0]);
+/// b[0] = 0.0;
+/// let mut qdot = [0.0; 3];
+/// solver.solve(&mut qdot).unwrap();
+/// use nullspace::redundancy::Factorization;
+/// // a unit row is perfectly conditioned: the Cholesky fast path
+/// assert_eq!(solver.reports()[0].factorization, Factorization::Cholesky);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Factorization {
     /// Certified well conditioned: Cholesky of J̄J̄ᵀ.
@@ -164,6 +219,27 @@ pub enum Factorization {
 }
 
 /// What one level achieved.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+/// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
+/// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
+/// let (j, b) = solver.level_mut(0);
+/// j.copy_from_slice(&[1.0, 0.0, 0.0]);
+/// b[0] = 1.0;
+/// let (j, b) = solver.level_mut(1);
+/// j.copy_from_slice(&[1.0, 1.0, 0.0]);
+/// b[0] = 0.0;
+/// let mut qdot = [0.0; 3];
+/// solver.solve(&mut qdot).unwrap();
+/// assert_eq!(qdot, [1.0, -1.0, 0.0]);
+/// let second = &solver.reports()[1];
+/// assert_eq!((second.dim, second.rank, second.damping), (1, 1, 0.0));
+/// assert!((second.sigma_min - 1.0).abs() < 1e-12); // J2 P1 = (0, 1, 0)
+/// assert!(second.achieved[0].abs() < 1e-15 && second.residual[0].abs() < 1e-15);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelReport {
     /// Rows of the level.
@@ -236,7 +312,19 @@ pub struct PrioritySolver {
 }
 
 impl PrioritySolver {
-    /// A solver for `n` unknowns and levels of the given row counts.
+    /// A solver for `n` unknowns and levels of the given row counts (allocates every buffer).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for invalid settings (see [`PrioritySettings::validate`]) or
+    /// no levels.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// let solver = PrioritySolver::new(7, &[3, 3, 7], PrioritySettings::default()).unwrap();
+    /// assert_eq!(solver.n_levels(), 3);
+    /// assert_eq!(solver.settings().rank_tolerance, 1e-9);
+    /// ```
     pub fn new(n: usize, level_dims: &[usize], settings: PrioritySettings) -> Result<Self> {
         if n == 0 {
             return Err(Error::InvalidArgument {
@@ -310,12 +398,49 @@ impl PrioritySolver {
     }
 
     /// Level k's Jacobian (row-major, m_k × n) and right-hand side b_k, to fill.
+    ///
+    /// # Panics
+    ///
+    /// When `k` is not a level.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// let mut solver = PrioritySolver::new(3, &[2], PrioritySettings::default()).unwrap();
+    /// let (j, b) = solver.level_mut(0);
+    /// assert_eq!((j.len(), b.len()), (6, 2));
+    /// ```
     pub fn level_mut(&mut self, k: usize) -> (&mut [f64], &mut [f64]) {
         (&mut self.jac[k], &mut self.rhs[k])
     }
 
     /// Loads the levels of `stack` from an evaluated `state`: the Jacobians, and per task the
     /// right-hand side `rhs[task]` (velocity level: `ẋ_d + K e`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when the stack's levels are not the solver's or an `rhs` entry has
+    /// the wrong length.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("planar3r-absolute").unwrap();
+    /// let ee = model.frame_id("ee").unwrap();
+    /// let tasks = vec![
+    ///     Task::new("p", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] }),
+    ///     Task::new("q1", TaskKind::Joint { coordinates: vec![0] }),
+    /// ];
+    /// let stack = Stack::sequential(&model, tasks).unwrap();
+    /// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+    /// let mut solver = PrioritySolver::new(model.nv(), &stack.level_dims(), PrioritySettings::default()).unwrap();
+    /// stack.evaluate(&model, &mut data, &mut state, &[0.3, 1.2, -0.5], None).unwrap();
+    /// solver.load_stack(&stack, &state, &[vec![0.1, -0.2], vec![0.5]]).unwrap();
+    /// let mut qdot = [0.0; 3];
+    /// solver.solve(&mut qdot).unwrap();
+    /// let achieved = &solver.reports()[0].achieved; // J1 q̇ = v_d exactly
+    /// assert!((achieved[0] - 0.1).abs() < 1e-12 && (achieved[1] + 0.2).abs() < 1e-12);
+    /// ```
     pub fn load_stack(
         &mut self,
         stack: &Stack,
@@ -328,6 +453,34 @@ impl PrioritySolver {
     /// Loads the acceleration-level problem: per task `b = ẍ_task − J̇ q̇`, with the drifts of
     /// `state` (evaluated with velocities). Solving then gives q̈ with `J_k q̈ + J̇_k q̇ = ẍ_k`
     /// on every level the priorities allow.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when `state` was evaluated without velocities; as
+    /// [`PrioritySolver::load_stack`] for sizes.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("planar3r-absolute").unwrap();
+    /// let ee = model.frame_id("ee").unwrap();
+    /// let tasks = vec![
+    ///     Task::new("p", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] }),
+    ///     Task::new("q1", TaskKind::Joint { coordinates: vec![0] }),
+    /// ];
+    /// let stack = Stack::sequential(&model, tasks).unwrap();
+    /// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+    /// let mut solver = PrioritySolver::new(model.nv(), &stack.level_dims(), PrioritySettings::default()).unwrap();
+    /// let (q, v) = ([0.3, 1.2, -0.5], [0.7, -0.2, 1.1]);
+    /// stack.evaluate(&model, &mut data, &mut state, &q, Some(&v)).unwrap();
+    /// let xdd = vec![vec![0.5, 0.0], vec![0.0]];
+    /// solver.load_stack_acceleration(&stack, &state, &xdd).unwrap();
+    /// let mut qdd = [0.0; 3];
+    /// solver.solve(&mut qdd).unwrap();
+    /// let achieved = &solver.reports()[0].achieved; // J q̈ = ẍ − J̇q̇
+    /// assert!((achieved[0] + state.drifts[0][0] - 0.5).abs() < 1e-12);
+    /// ```
     pub fn load_stack_acceleration(
         &mut self,
         stack: &Stack,
@@ -394,7 +547,7 @@ impl PrioritySolver {
         Ok(())
     }
 
-    /// The reports of the last solve, one per level.
+    /// The reports of the last solve, one per level (example at [`LevelReport`]).
     pub fn reports(&self) -> &[LevelReport] {
         &self.reports
     }
@@ -402,6 +555,23 @@ impl PrioritySolver {
     /// The null-space projector `P = I − WᵀW` left by the levels above the last one, the one
     /// the last level worked in (n×n row-major; in the weighted variables z = W^{1/2} q̇ when
     /// weights are set). Does not allocate.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
+    /// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
+    /// let (j, b) = solver.level_mut(0);
+    /// j.copy_from_slice(&[1.0, 0.0, 0.0]);
+    /// b[0] = 1.0;
+    /// let (j, b) = solver.level_mut(1);
+    /// j.copy_from_slice(&[1.0, 1.0, 0.0]);
+    /// b[0] = 0.0;
+    /// let mut qdot = [0.0; 3];
+    /// solver.solve(&mut qdot).unwrap();
+    /// // what level 2 worked in: the complement of level 1's row (1, 0, 0)
+    /// let p = solver.projector();
+    /// assert!(p.iter().zip([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).all(|(a, b)| (a - b).abs() < 1e-15));
+    /// ```
     pub fn projector(&mut self) -> &[f64] {
         let n = self.n;
         for i in 0..n {
@@ -417,6 +587,33 @@ impl PrioritySolver {
 
     /// Solves for `out` (length n). Errors only for a wrong length or non-finite inputs;
     /// singular levels are outcomes, visible in [`PrioritySolver::reports`].
+    ///
+    /// The recursion of the [module docs](self):
+    /// `q̇_k = q̇_{k−1} + (J_k P_{k−1})^# (b_k − J_k q̇_{k−1})`, `P_k = P_{k−1} − (J_k P_{k−1})⁺ (J_k P_{k−1})`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when `out` is not of length n, [`Error::NonFinite`] for a
+    /// non-finite J or b.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
+    /// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
+    /// let (j, b) = solver.level_mut(0);
+    /// j.copy_from_slice(&[1.0, 0.0, 0.0]);
+    /// b[0] = 1.0;
+    /// let (j, b) = solver.level_mut(1);
+    /// j.copy_from_slice(&[1.0, 1.0, 0.0]);
+    /// b[0] = 0.0;
+    /// let mut qdot = [0.0; 3];
+    /// solver.solve(&mut qdot).unwrap();
+    /// assert_eq!(qdot, [1.0, -1.0, 0.0]);
+    /// // a singular level is no error: a zero row has rank 0 and contributes nothing
+    /// solver.level_mut(1).0.fill(0.0);
+    /// solver.solve(&mut qdot).unwrap();
+    /// assert_eq!((qdot, solver.reports()[1].rank), ([1.0, 0.0, 0.0], 0));
+    /// ```
     pub fn solve(&mut self, out: &mut [f64]) -> Result<()> {
         let n = self.n;
         if out.len() != n {

@@ -17,6 +17,30 @@
 //!
 //! This is analysis, not a control loop: it allocates. Singular values come from the
 //! one-sided Jacobi SVD of [`crate::linalg`].
+//!
+//! # Examples
+//!
+//! The exam's exercise 1: the three kinds of configuration of the 3R robot with the stack
+//! (end-effector position p; height y_a of link 2's tip).
+//!
+//! ```
+//! use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+//! use nalgebra::Vector3;
+//! let model = builtin::load("planar3r-absolute").unwrap();
+//! let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+//! let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+//! let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+//! let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+//! let mut at = |q: [f64; 3]| {
+//!     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+//!     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+//! };
+//! use singularity::SingularityKind::*;
+//! let pi = std::f64::consts::PI;
+//! assert_eq!(at([pi / 6.0, 2.0 * pi / 3.0, -pi / 4.0]).classification.kind, Regular);
+//! assert_eq!(at([0.0, 0.0, 0.0]).classification.kind, TaskSingular); // stretched: p loses rank
+//! assert_eq!(at([0.5, 2.0, pi / 2.0]).classification.kind, AlgorithmicSingular); // link 3 vertical
+//! ```
 
 use crate::linalg::{orthonormal_complement, svd_thin};
 use crate::tasks::{Stack, StackState};
@@ -24,6 +48,13 @@ use crate::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
 /// Settings of the analysis.
+///
+/// # Examples
+///
+/// ```
+/// let s = nullspace::singularity::AnalysisSettings::default();
+/// assert_eq!(s.rank_tolerance, 1e-9);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnalysisSettings {
     /// Singular values at or below this count as zero (units of J). Default 1e-9: the exam's
@@ -39,7 +70,32 @@ impl Default for AnalysisSettings {
     }
 }
 
-/// One task at one configuration.
+/// One task at one configuration: `w = √det(J Jᵀ) = Π σ_i`, `κ = σ_max/σ_min`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+/// use nalgebra::Vector3;
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// let mut at = |q: [f64; 3]| {
+///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+/// };
+/// let stretched = at([0.0, 0.0, 0.0]);
+/// let p = &stretched.tasks[0];
+/// assert!(p.is_singular() && p.rank == 1 && p.name == "p");
+/// assert_eq!(p.jacobian.shape(), (2, 3));
+/// assert!((p.singular_values[0] - 3f64.sqrt()).abs() < 1e-12 && p.singular_values[1] < 1e-12);
+/// assert_eq!((p.manipulability, p.condition_number), (0.0, f64::INFINITY));
+/// // the tip cannot move along x; two joint motions leave it in place
+/// assert!((p.lost_directions[0][0].abs() - 1.0).abs() < 1e-12);
+/// assert_eq!(p.null_motions.len(), 2);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskAnalysis {
     /// Task name.
@@ -61,13 +117,50 @@ pub struct TaskAnalysis {
 }
 
 impl TaskAnalysis {
-    /// True when the task has lost rank.
+    /// True when the task has lost rank (`rank < m`).
+    ///
+    /// ```
+/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+/// use nalgebra::Vector3;
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// let mut at = |q: [f64; 3]| {
+///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+/// };
+    /// assert!(!at([0.3, 1.2, -0.5]).tasks[0].is_singular());
+    /// ```
     pub fn is_singular(&self) -> bool {
         self.rank < self.jacobian.nrows()
     }
 }
 
-/// One priority level.
+/// One priority level: J_k and the projected `J_k P_{k−1}`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+/// use nalgebra::Vector3;
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// let mut at = |q: [f64; 3]| {
+///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+/// };
+/// let a = at([0.5, 2.0, std::f64::consts::FRAC_PI_2]);
+/// let second = &a.levels[1];
+/// assert_eq!((second.tasks.clone(), second.dim, second.rank), (vec![1], 1, 1));
+/// // y_a alone is fine, but nothing is left for it below p
+/// assert_eq!(second.projected_rank, 0);
+/// assert!(second.projected_sigma_min < 1e-9 && second.projected_singular_values.len() == 1);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelAnalysis {
     /// Indices of its tasks.
@@ -84,7 +177,27 @@ pub struct LevelAnalysis {
     pub projected_sigma_min: f64,
 }
 
-/// The whole stack.
+/// The whole stack: the extended Jacobian `J_E = [J_1; …; J_K]`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+/// use nalgebra::Vector3;
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// let mut at = |q: [f64; 3]| {
+///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+/// };
+/// let e = at([0.3, 1.2, -0.5]).extended;
+/// assert_eq!((e.jacobian.shape(), e.rank, e.singular_values.len()), ((3, 3), 3, 3));
+/// let product: f64 = e.singular_values.iter().product();
+/// assert!((e.det.unwrap().abs() - product).abs() < 1e-12); // |det| = Π σ_i
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExtendedAnalysis {
     /// J_E, all levels stacked.
@@ -97,7 +210,15 @@ pub struct ExtendedAnalysis {
     pub det: Option<f64>,
 }
 
-/// The kinds of configuration.
+/// The kinds of configuration (see `docs/conventions.md`, "Ranks and singularities").
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::singularity::SingularityKind;
+/// assert_ne!(SingularityKind::Regular, SingularityKind::TaskSingular);
+/// assert_eq!(SingularityKind::AlgorithmicSingular.as_str(), "algorithmic_singular");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SingularityKind {
     /// Every task and the whole stack have full rank.
@@ -110,6 +231,10 @@ pub enum SingularityKind {
 
 impl SingularityKind {
     /// `regular`, `task_singular`, `algorithmic_singular`.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::singularity::SingularityKind::Regular.as_str(), "regular");
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             SingularityKind::Regular => "regular",
@@ -120,6 +245,26 @@ impl SingularityKind {
 }
 
 /// The verdict.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+/// use nalgebra::Vector3;
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// let mut at = |q: [f64; 3]| {
+///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+/// };
+/// let c = at([0.5, 2.0, std::f64::consts::FRAC_PI_2]).classification;
+/// assert_eq!((c.levels.clone(), c.conflicts.clone()), (vec![1, 2], vec![(1, 2)]));
+/// assert!(c.tasks.is_empty() && !c.description.is_empty());
+/// assert_eq!(at([0.0; 3]).classification.tasks, vec!["p".to_string()]);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Classification {
     /// Regular, task or algorithmic singularity.
@@ -136,7 +281,27 @@ pub struct Classification {
     pub description: String,
 }
 
-/// Everything about a stack at one configuration.
+/// Everything about a stack at one configuration, from [`analyze`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+/// use nalgebra::Vector3;
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+/// let mut at = |q: [f64; 3]| {
+///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+/// };
+/// let a = at([0.3, 1.2, -0.5]);
+/// assert_eq!((a.tasks.len(), a.levels.len()), (2, 2));
+/// assert_eq!(a.extended.rank, 3);
+/// assert_eq!(a.classification.kind, singularity::SingularityKind::Regular);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct StackAnalysis {
     /// Per task.
@@ -217,7 +382,14 @@ fn analyze_task(name: &str, j: &DMatrix<f64>, tol: f64) -> TaskAnalysis {
     }
 }
 
-/// Analyses a stack from an evaluated state (its Jacobians).
+/// Analyses a stack from an evaluated state (its Jacobians); the quantities and the
+/// classification are in the [module docs](self).
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for a rank tolerance that is negative or not finite.
+///
+/// # Examples
 ///
 /// ```
 /// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};

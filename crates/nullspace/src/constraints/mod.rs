@@ -73,7 +73,45 @@ use std::ops::Range;
 
 /// What a constraint holds. Frames are named; everything is checked by
 /// [`ConstraintSet::new`]. Points are in the frame's coordinates, positions and directions
-/// in world coordinates, m.
+/// in world coordinates, m. The rows, h, A and Ȧq̇ of each kind are in the
+/// [module docs](self).
+///
+/// # Examples
+///
+/// One constraint of each kind on the UR5, all but the loop satisfied at `q`:
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use nullspace::constraints::{Constraint, ConstraintKind::*, ConstraintSet};
+/// use nullspace::{builtin, kinematics, Data};
+/// let model = builtin::load("ur5").unwrap();
+/// let mut data = Data::new(&model);
+/// let q = [0.1, -0.8, 1.2, 0.3, -0.4, 0.9];
+/// kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
+/// let placement = |name| kinematics::frame_placement(&model, &data, model.frame_id(name).unwrap()).unwrap();
+/// let (base, tool) = (placement("base_link"), placement("tool0"));
+/// let (p, o) = (tool.translation, Vector3::zeros());
+/// let f = || "tool0".to_string();
+/// let kinds = vec![
+///     PointOnLine { frame: f(), point: o, line_point: p, direction: Vector3::z() },
+///     PointOnPlane { frame: f(), point: o, plane_point: p, normal: Vector3::new(1.0, 1.0, 0.0) },
+///     PointAtPosition { frame: f(), point: o, position: p },
+///     PointCoordinate { frame: f(), point: o, component: 2, value: p.z },
+///     PointToPoint { frame_a: "forearm_link".into(), point_a: o, frame_b: f(), point_b: o, components: vec![0, 1] },
+///     Weld { frame_a: "base_link".into(), frame_b: f(), offset: base.inverse() * tool },
+///     JointValue { coordinate: 0, value: 0.1 },
+///     Linear { coefficients: vec![1.0, 1.0, 0.0, 0.0, 0.0, 0.0], value: -0.7 },
+///     Formula { expression: "q2 + q3 - 0.4".into() },
+/// ];
+/// let constraints = kinds.into_iter().enumerate().map(|(i, k)| Constraint::new(format!("c{i}"), k)).collect();
+/// let mut set = ConstraintSet::new(&model, constraints).unwrap();
+/// assert_eq!(set.dim(), 2 + 1 + 3 + 1 + 2 + 6 + 1 + 1 + 1);
+/// set.evaluate(&model, &mut data, &q, &[0.0; 6]).unwrap();
+/// for i in [0, 1, 2, 3, 5, 6, 7, 8] {
+///     assert!(set.rows(i).unwrap().all(|r| set.h()[r].abs() < 1e-12), "c{i}");
+/// }
+/// assert!(set.rows(4).unwrap().any(|r| set.h()[r].abs() > 1e-3)); // the tool is not on the forearm
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum ConstraintKind {
     /// A point of a frame on the line through `line_point` along `direction` (2 rows).
@@ -166,6 +204,15 @@ pub enum ConstraintKind {
 }
 
 /// A named constraint.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::constraints::{Constraint, ConstraintKind};
+/// let c = Constraint::new("fixed_q1", ConstraintKind::JointValue { coordinate: 0, value: 0.0 });
+/// assert_eq!(c.name, "fixed_q1");
+/// assert!(matches!(c.kind, ConstraintKind::JointValue { .. }));
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Constraint {
     /// Unique name in its set; row labels start with it.
@@ -175,7 +222,13 @@ pub struct Constraint {
 }
 
 impl Constraint {
-    /// A constraint.
+    /// A constraint named `name` holding `kind`.
+    ///
+    /// ```
+    /// use nullspace::constraints::{Constraint, ConstraintKind};
+    /// let c = Constraint::new("sum", ConstraintKind::Linear { coefficients: vec![1.0, 1.0], value: 0.5 });
+    /// assert_eq!(c.name, "sum");
+    /// ```
     pub fn new(name: impl Into<String>, kind: ConstraintKind) -> Self {
         Constraint {
             name: name.into(),
@@ -322,12 +375,51 @@ impl ConstraintSet {
     /// Checks the constraints against `model` (frames exist, sizes, indices, finite
     /// values, non-zero directions, formulas parse and use known names) and prepares the
     /// workspace. Formulas use the model's parameters.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] for an unknown frame or formula name, [`Error::InvalidArgument`]
+    /// for a bad size, index, direction or duplicate name, [`Error::Parse`] for a formula
+    /// that does not parse.
+    ///
+    /// ```
+/// use nalgebra::Vector3;
+/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
+/// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+    /// assert_eq!((set.dim(), set.nv(), set.constraints().len()), (1, 2, 1));
+    /// assert_eq!(set.rows(0), Some(0..1));
+    /// assert_eq!(set.row_labels(), &["x_k".to_string()]);
+    /// assert!(set.needs_kinematics());
+    /// let bad = ConstraintKind::PointOnPlane { frame: "ee".into(), point: Vector3::zeros(), plane_point: Vector3::zeros(), normal: Vector3::zeros() };
+    /// assert!(ConstraintSet::new(&model, vec![Constraint::new("p", bad)]).is_err()); // zero normal
+    /// ```
     pub fn new(model: &Model, constraints: Vec<Constraint>) -> Result<Self> {
         Self::with_parameters(model, constraints, model.parameters())
     }
 
     /// As [`ConstraintSet::new`], with the named parameters of the formulas taken from
     /// `parameters` instead of the model's.
+    ///
+    /// # Errors
+    ///
+    /// As [`ConstraintSet::new`].
+    ///
+    /// ```
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("rp-line").unwrap();
+    /// let params = [("k".to_string(), 1.5)].into_iter().collect();
+    /// let f = ConstraintKind::Formula { expression: "q2*cos(q1) - k".into() };
+    /// let mut set = ConstraintSet::with_parameters(&model, vec![Constraint::new("line", f)], &params).unwrap();
+    /// set.evaluate(&model, &mut Data::new(&model), &[0.0, 1.0], &[0.0, 0.0]).unwrap();
+    /// assert_eq!(set.h()[0], -0.5); // k = 1.5, not the model's 0.8
+    /// assert!(!set.needs_kinematics());
+    /// ```
     pub fn with_parameters(
         model: &Model,
         constraints: Vec<Constraint>,
@@ -407,6 +499,15 @@ impl ConstraintSet {
     /// One label per row: the constraint's name, and for constraints of several rows a
     /// suffix (`.x`, `.y`, `.z` for world components, `.rx`, `.ry`, `.rz` for orientation
     /// rows, `.1`, `.2` for the two rows of a line).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at)]).unwrap();
+    /// assert_eq!(set.row_labels(), &["pin.x", "pin.y", "pin.z"]);
+    /// ```
     pub fn row_labels(&self) -> &[String] {
         &self.labels
     }
@@ -434,6 +535,30 @@ impl ConstraintSet {
     /// Fills `h`, `A` and `Ȧq̇` at `(q, v)`. Runs the kinematics on `data` when a
     /// constraint needs it. Does not allocate. A formula whose value or derivatives are not
     /// finite at `q` (e.g. `sqrt` of a negative number) is an error.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] / [`Error::NonFinite`] for `q` or `v` of the wrong length or not
+    /// finite; [`Error::InvalidArgument`] for a formula that is not finite at `q`.
+    ///
+    /// ```
+/// use nalgebra::Vector3;
+/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
+/// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+    /// let (q, v) = ([0.3, 1.0], [0.5, 0.2]);
+    /// set.evaluate(&model, &mut data, &q, &v).unwrap();
+    /// assert!((set.h()[0] - (q[1] * q[0].cos() - 0.8)).abs() < 1e-15);
+    /// let a = set.jacobian(); // A = (−q2 sin q1, cos q1)
+    /// assert!((a[(0, 0)] + q[1] * q[0].sin()).abs() < 1e-15 && (a[(0, 1)] - q[0].cos()).abs() < 1e-15);
+    /// // Ȧq̇ = −q2 cos q1 q̇1² − 2 sin q1 q̇1 q̇2
+    /// let expected = -q[1] * q[0].cos() * v[0] * v[0] - 2.0 * q[0].sin() * v[0] * v[1];
+    /// assert!((set.adot_qdot()[0] - expected).abs() < 1e-14);
+    /// ```
     pub fn evaluate(&mut self, model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
         self.run(model, data, q, v, false)
     }
@@ -443,6 +568,26 @@ impl ConstraintSet {
     /// [`kinematics::point_jacobian_time_variation`]; for the weld's orientation rows
     /// `Ȧ = Ṁ ΔJ_ω + M ΔJ̇_ω` with `M = G R_aᵀ`, `Ṁ = Ġ R_aᵀ − G R_aᵀ [ω_a]×`), and
     /// `Ȧ_j = Σ_i ∂²f/∂q_i∂q_j q̇_i` for formulas. `Ȧ q̇` equals `Ȧq̇`. Does not allocate.
+    ///
+    /// # Errors
+    ///
+    /// As [`ConstraintSet::evaluate`].
+    ///
+    /// ```
+/// use nalgebra::Vector3;
+/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
+/// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+    /// let (q, v) = ([0.3, 1.0], [0.5, 0.2]);
+    /// assert_eq!(set.adot()[(0, 0)], 0.0); // zeros before the first evaluate_with_adot
+    /// set.evaluate_with_adot(&model, &mut data, &q, &v).unwrap();
+    /// let adot_v = set.adot() * nalgebra::DVector::from_column_slice(&v);
+    /// assert!((adot_v[0] - set.adot_qdot()[0]).abs() < 1e-14);
+    /// ```
     pub fn evaluate_with_adot(
         &mut self,
         model: &Model,

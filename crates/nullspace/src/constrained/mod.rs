@@ -23,6 +23,33 @@
 //! input is `u = (I − Aᵀ(AAᵀ)⁺A)(B q̈ + n)`, with `λ = (AAᵀ)⁺ A (B q̈ + n)`.
 //!
 //! [`ConstrainedSolver::new`] allocates; the solves do not.
+//!
+//! # Examples
+//!
+//! The exam's exercise 2: the RP robot with its end-effector on the line x = k.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use nullspace::constrained::ConstrainedSolver;
+//! use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+//! use nullspace::{builtin, dynamics, Data};
+//! let model = builtin::load("rp-line").unwrap();
+//! let mut data = Data::new(&model);
+//! let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+//! let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+//! let (q, v, u) = ([0.3, 0.8 / 0.3f64.cos()], [0.2, 0.8 * 0.3f64.tan() / 0.3f64.cos() * 0.2], [0.05, -0.3]);
+//! set.evaluate(&model, &mut data, &q, &v).unwrap();
+//! let (b, n) = dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+//! let (b, n) = (b.clone(), n.to_vec());
+//! let mut solver = ConstrainedSolver::new(2, 1);
+//! solver.solve_projection(&b, &n, set.jacobian(), set.adot_qdot(), &u).unwrap();
+//! let (qdd, lambda) = (solver.qdd().to_vec(), solver.lambda().to_vec());
+//! solver.solve_kkt(&b, &n, set.jacobian(), set.adot_qdot(), &u).unwrap();
+//! assert!((qdd[0] - solver.qdd()[0]).abs() < 1e-12 && (lambda[0] - solver.lambda()[0]).abs() < 1e-12);
+//! // the motion stays on the line: A q̈ + Ȧq̇ = 0
+//! let a = set.jacobian();
+//! assert!((a[(0, 0)] * qdd[0] + a[(0, 1)] * qdd[1] + set.adot_qdot()[0]).abs() < 1e-12);
+//! ```
 
 use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
@@ -32,6 +59,23 @@ use crate::{Error, Result};
 use nalgebra::DMatrix;
 
 /// How S = A B⁻¹ Aᵀ (or A Aᵀ) was inverted.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use nullspace::constrained::ConstrainedSolver;
+/// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+/// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+/// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// let mut solver = ConstrainedSolver::new(2, 1);
+/// use nullspace::constrained::SchurInverse;
+/// assert_eq!(solver.solve_kkt(&b, &[0.0; 2], &a, &[0.0], &[1.0, 0.0]).unwrap().inverse, SchurInverse::Cholesky);
+/// // the same row twice: redundant, S singular
+/// let a2 = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
+/// let mut two = ConstrainedSolver::new(2, 2);
+/// assert_eq!(two.solve_kkt(&b, &[0.0; 2], &a2, &[0.0; 2], &[1.0, 0.0]).unwrap().inverse, SchurInverse::Pseudoinverse);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SchurInverse {
     /// Cholesky: S positive definite and well conditioned.
@@ -41,6 +85,21 @@ pub enum SchurInverse {
 }
 
 /// The outcome of a constrained forward-dynamics solve.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use nullspace::constrained::ConstrainedSolver;
+/// let b = DMatrix::<f64>::identity(2, 2);
+/// let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 2.0, 2.0]); // the second row is twice the first
+/// let mut solver = ConstrainedSolver::new(2, 2);
+/// let report = solver.solve_kkt(&b, &[0.0; 2], &a, &[0.0; 2], &[1.0, 0.0]).unwrap();
+/// assert_eq!((report.rank, report.rows), (1, 2));
+/// assert!(report.redundant() && report.sigma_min < 1e-9);
+/// // q̈ is still unique: (½, −½)
+/// assert!((solver.qdd()[0] - 0.5).abs() < 1e-12 && (solver.qdd()[1] + 0.5).abs() < 1e-12);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConstrainedReport {
     /// Rank of S (m when the constraints are independent).
@@ -56,12 +115,42 @@ pub struct ConstrainedReport {
 
 impl ConstrainedReport {
     /// True when some constraint rows are redundant (S rank-deficient).
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// use nullspace::constrained::ConstrainedSolver;
+    /// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+    /// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+    /// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+    /// let mut solver = ConstrainedSolver::new(2, 1);
+    /// assert!(!solver.solve_kkt(&b, &[0.0; 2], &a, &[0.0], &[1.0, 0.0]).unwrap().redundant());
+    /// ```
     pub fn redundant(&self) -> bool {
         self.rank < self.rows
     }
 }
 
-/// Workspace for constrained dynamics with n coordinates and m constraint rows.
+/// Workspace for constrained dynamics with n coordinates and m constraint rows (the
+/// equations are in the [module docs](self)). Results stay in it until the next solve.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use nullspace::constrained::ConstrainedSolver;
+/// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+/// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+/// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// let mut solver = ConstrainedSolver::new(2, 1);
+/// solver.solve_kkt(&b, &[0.0; 2], &a, &[0.0], &[1.0, 0.0]).unwrap();
+/// // S = A B⁻¹ Aᵀ = 1.5, λ = −S⁻¹ A B⁻¹ u = −2/3, q̈ = B⁻¹ (u + Aᵀλ) = (1/3, −1/3)
+/// assert!((solver.schur()[0] - 1.5).abs() < 1e-15);
+/// assert!((solver.lambda()[0] + 2.0 / 3.0).abs() < 1e-15);
+/// assert!((solver.qdd()[0] - 1.0 / 3.0).abs() < 1e-15 && (solver.qdd()[1] + 1.0 / 3.0).abs() < 1e-15);
+/// assert!((solver.constraint_force()[1] + 2.0 / 3.0).abs() < 1e-15); // Aᵀλ
+/// assert_eq!(solver.report().rows, 1);
+/// assert_eq!(solver.rank_tolerance, 1e-10);
+/// ```
 #[derive(Debug, Clone)]
 pub struct ConstrainedSolver {
     n: usize,
@@ -87,7 +176,13 @@ pub struct ConstrainedSolver {
 }
 
 impl ConstrainedSolver {
-    /// Buffers for n coordinates and m constraint rows.
+    /// Buffers for n coordinates and m constraint rows (allocates).
+    ///
+    /// ```
+    /// let solver = nullspace::constrained::ConstrainedSolver::new(7, 3);
+    /// assert_eq!(solver.a_b_pinv().shape(), (7, 3));
+    /// assert_eq!(solver.projector().shape(), (7, 7));
+    /// ```
     pub fn new(n: usize, m: usize) -> Self {
         ConstrainedSolver {
             n,
@@ -266,7 +361,25 @@ impl ConstrainedSolver {
     }
 
     /// KKT forward dynamics by the Schur complement: q̈ and λ. `gamma` is Ȧq̇ (plus the
-    /// Baumgarte terms when stabilising).
+    /// Baumgarte terms when stabilising): `S = A B⁻¹ Aᵀ`, `λ = −S⁻¹ (A B⁻¹ (u − n) + γ)`,
+    /// `q̈ = B⁻¹ (u − n + Aᵀ λ)`. Does not allocate.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] for inputs not of the solver's sizes, [`Error::NonFinite`] for
+    /// non-finite input, [`Error::InvalidArgument`] when B is not positive definite.
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// use nullspace::constrained::ConstrainedSolver;
+    /// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+    /// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+    /// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+    /// let mut solver = ConstrainedSolver::new(2, 1);
+    /// let report = solver.solve_kkt(&b, &[0.0; 2], &a, &[0.0], &[1.0, 0.0]).unwrap();
+    /// assert_eq!(report.rank, 1);
+    /// assert!((solver.qdd()[0] + solver.qdd()[1]).abs() < 1e-15); // A q̈ = −γ = 0
+    /// ```
     pub fn solve_kkt(
         &mut self,
         b: &DMatrix<f64>,
@@ -328,7 +441,23 @@ impl ConstrainedSolver {
     }
 
     /// The exam's projection method: `B q̈ = N (u − n) − B A_B^# γ`, then λ from
-    /// `Aᵀλ = B q̈ + n − u` (λ = (A_B^#)ᵀ (B q̈ + n − u)).
+    /// `Aᵀλ = B q̈ + n − u` (λ = (A_B^#)ᵀ (B q̈ + n − u)). Agrees with
+    /// [`ConstrainedSolver::solve_kkt`] to rounding. Does not allocate.
+    ///
+    /// # Errors
+    ///
+    /// As [`ConstrainedSolver::solve_kkt`].
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// use nullspace::constrained::ConstrainedSolver;
+    /// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+    /// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+    /// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+    /// let mut solver = ConstrainedSolver::new(2, 1);
+    /// solver.solve_projection(&b, &[0.0; 2], &a, &[0.0], &[1.0, 0.0]).unwrap();
+    /// assert!((solver.qdd()[0] - 1.0 / 3.0).abs() < 1e-15 && (solver.lambda()[0] + 2.0 / 3.0).abs() < 1e-15);
+    /// ```
     pub fn solve_projection(
         &mut self,
         b: &DMatrix<f64>,
@@ -372,7 +501,23 @@ impl ConstrainedSolver {
         Ok(&self.report)
     }
 
-    /// A_B^# and N for (B, A), without solving.
+    /// A_B^# = B⁻¹Aᵀ(A B⁻¹Aᵀ)⁻¹ and N = I − Aᵀ (A_B^#)ᵀ for (B, A), without solving.
+    ///
+    /// # Errors
+    ///
+    /// As [`ConstrainedSolver::solve_kkt`].
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// use nullspace::constrained::ConstrainedSolver;
+    /// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+    /// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+    /// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+    /// let mut solver = ConstrainedSolver::new(2, 1);
+    /// let (pinv, projector) = solver.projection_matrices(&b, &a).unwrap();
+    /// assert!(((&a * pinv)[(0, 0)] - 1.0).abs() < 1e-15); // A A_B^# = I
+    /// assert!((projector * a.transpose()).amax() < 1e-15); // N Aᵀ = 0: no work on constraint forces
+    /// ```
     pub fn projection_matrices(
         &mut self,
         b: &DMatrix<f64>,
@@ -389,6 +534,24 @@ impl ConstrainedSolver {
     /// The B-weighted least-squares correction `out = B⁻¹Aᵀ S⁺ r = A_B^# r` (n), for (B, A):
     /// the smallest step in the kinetic-energy metric with `A out = r` (projections onto the
     /// constraint manifold). Does not allocate.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when `r` is not of length m or `out` of length n; as
+    /// [`ConstrainedSolver::solve_kkt`] for B and A.
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// use nullspace::constrained::ConstrainedSolver;
+    /// // two masses 1 and 2 kg on a line, tied by q1 + q2 = const (A = [1, 1]), pushed by u = (1, 0)
+    /// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+    /// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+    /// let mut solver = ConstrainedSolver::new(2, 1);
+    /// let mut step = [0.0; 2];
+    /// solver.weighted_correction(&b, &a, &[0.3], &mut step).unwrap();
+    /// // A step = r, and the light mass moves twice as far: B⁻¹Aᵀ S⁻¹ r = (0.2, 0.1)
+    /// assert!((step[0] - 0.2).abs() < 1e-15 && (step[1] - 0.1).abs() < 1e-15);
+    /// ```
     pub fn weighted_correction(
         &mut self,
         b: &DMatrix<f64>,
@@ -416,7 +579,8 @@ impl ConstrainedSolver {
         Ok(())
     }
 
-    /// S = A B⁻¹ Aᵀ (m×m, row-major) of the last solve.
+    /// S = A B⁻¹ Aᵀ (m×m, row-major) of the last solve (the accessors are exercised in the
+    /// example of [`ConstrainedSolver`]).
     pub fn schur(&self) -> &[f64] {
         &self.s
     }
@@ -441,7 +605,7 @@ impl ConstrainedSolver {
         &self.a_b_pinv
     }
 
-    /// N of the last projection solve.
+    /// N of the last projection solve (or [`ConstrainedSolver::projection_matrices`]).
     pub fn projector(&self) -> &DMatrix<f64> {
         &self.projector
     }
@@ -459,6 +623,26 @@ fn vec_take(v: &mut Vec<f64>) -> Vec<f64> {
 /// Constrained inverse dynamics: for q̈ (checked admissible: `|A q̈ + γ| ≤ tol·(1 + |γ|)`),
 /// the minimum-norm input `u = (I − Aᵀ(AAᵀ)⁺A)(B q̈ + n)` and `λ = (AAᵀ)⁺ A (B q̈ + n)`
 /// (so that `B q̈ + n = u + Aᵀλ`). Returns (u, λ, residual |A q̈ + γ|). Allocates.
+///
+/// # Errors
+///
+/// [`Error::Dimension`] for inconsistent sizes, [`Error::InvalidArgument`] when q̈ is not
+/// admissible.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// let b = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0]));
+/// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// // the motion of the example of ConstrainedSolver, q̈ = (1/3, −1/3)
+/// let (u, lambda, residual) =
+///     nullspace::constrained::inverse_dynamics(&b, &[0.0; 2], &a, &[0.0], &[1.0 / 3.0, -1.0 / 3.0], 1e-9).unwrap();
+/// // B q̈ = (1/3, −2/3) = u + Aᵀλ with u ⟂ A: u = (½, −½), λ = −1/6
+/// assert!((u[0] - 0.5).abs() < 1e-15 && (u[1] + 0.5).abs() < 1e-15);
+/// assert!((lambda[0] + 1.0 / 6.0).abs() < 1e-15 && residual < 1e-15);
+/// assert!(nullspace::constrained::inverse_dynamics(&b, &[0.0; 2], &a, &[0.0], &[1.0, 0.0], 1e-9).is_err());
+/// ```
 pub fn inverse_dynamics(
     b: &DMatrix<f64>,
     nle: &[f64],

@@ -383,14 +383,14 @@ impl ConstraintSet {
     /// that does not parse.
     ///
     /// ```
-/// use nalgebra::Vector3;
-/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
-/// use nullspace::{builtin, Data};
-/// let model = builtin::load("rp-line").unwrap();
-/// let mut data = Data::new(&model);
-/// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
-/// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
-/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("rp-line").unwrap();
+    /// let mut data = Data::new(&model);
+    /// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
+    /// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+    /// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
     /// assert_eq!((set.dim(), set.nv(), set.constraints().len()), (1, 2, 1));
     /// assert_eq!(set.rows(0), Some(0..1));
     /// assert_eq!(set.row_labels(), &["x_k".to_string()]);
@@ -542,14 +542,14 @@ impl ConstraintSet {
     /// finite; [`Error::InvalidArgument`] for a formula that is not finite at `q`.
     ///
     /// ```
-/// use nalgebra::Vector3;
-/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
-/// use nullspace::{builtin, Data};
-/// let model = builtin::load("rp-line").unwrap();
-/// let mut data = Data::new(&model);
-/// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
-/// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
-/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("rp-line").unwrap();
+    /// let mut data = Data::new(&model);
+    /// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
+    /// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+    /// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
     /// let (q, v) = ([0.3, 1.0], [0.5, 0.2]);
     /// set.evaluate(&model, &mut data, &q, &v).unwrap();
     /// assert!((set.h()[0] - (q[1] * q[0].cos() - 0.8)).abs() < 1e-15);
@@ -574,14 +574,14 @@ impl ConstraintSet {
     /// As [`ConstraintSet::evaluate`].
     ///
     /// ```
-/// use nalgebra::Vector3;
-/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
-/// use nullspace::{builtin, Data};
-/// let model = builtin::load("rp-line").unwrap();
-/// let mut data = Data::new(&model);
-/// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
-/// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
-/// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// use nullspace::{builtin, Data};
+    /// let model = builtin::load("rp-line").unwrap();
+    /// let mut data = Data::new(&model);
+    /// // the exam's end-effector on the line x = k = 0.8: h = q2 cos q1 − 0.8
+    /// let on_line = ConstraintKind::PointCoordinate { frame: "ee".into(), point: Vector3::zeros(), component: 0, value: 0.8 };
+    /// let mut set = ConstraintSet::new(&model, vec![Constraint::new("x_k", on_line)]).unwrap();
     /// let (q, v) = ([0.3, 1.0], [0.5, 0.2]);
     /// assert_eq!(set.adot()[(0, 0)], 0.0); // zeros before the first evaluate_with_adot
     /// set.evaluate_with_adot(&model, &mut data, &q, &v).unwrap();

@@ -120,17 +120,17 @@ impl TaskAnalysis {
     /// True when the task has lost rank (`rank < m`).
     ///
     /// ```
-/// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
-/// use nalgebra::Vector3;
-/// let model = builtin::load("planar3r-absolute").unwrap();
-/// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
-/// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
-/// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
-/// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
-/// let mut at = |q: [f64; 3]| {
-///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
-///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
-/// };
+    /// use nullspace::{builtin, Data, singularity, tasks::{Stack, Task, TaskKind}};
+    /// use nalgebra::Vector3;
+    /// let model = builtin::load("planar3r-absolute").unwrap();
+    /// let p = Task::new("p", TaskKind::Position { frame: model.frame_id("ee").unwrap(), point: Vector3::zeros(), components: vec![0, 1] });
+    /// let ya = Task::new("y_a", TaskKind::Position { frame: model.frame_id("point_a").unwrap(), point: Vector3::zeros(), components: vec![1] });
+    /// let stack = Stack::sequential(&model, vec![p, ya]).unwrap();
+    /// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+    /// let mut at = |q: [f64; 3]| {
+    ///     stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+    ///     singularity::analyze(&stack, &state, &Default::default()).unwrap()
+    /// };
     /// assert!(!at([0.3, 1.2, -0.5]).tasks[0].is_singular());
     /// ```
     pub fn is_singular(&self) -> bool {

@@ -12,14 +12,59 @@
 //! The right-hand side may fail (return an error); the integrators pass it on. A non-finite
 //! derivative or state is reported as [`Error::InvalidArgument`] naming the time, never as a
 //! silent NaN.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::sim::OdeSystem;
+//! /// The harmonic oscillator q̈ = −q as x = [q; v].
+//! struct Spring;
+//! impl OdeSystem for Spring {
+//!     fn dim(&self) -> usize { 2 }
+//!     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+//!         dx[0] = x[1];
+//!         dx[1] = -x[0];
+//!         Ok(())
+//!     }
+//! }
+//! use nullspace::sim::{DormandPrince, Tolerances};
+//! let mut dp = DormandPrince::new(2, Tolerances::default(), 1e-3).unwrap();
+//! let (mut t, mut x) = (0.0, [1.0, 0.0]);
+//! dp.advance(&mut Spring, &mut t, &mut x, std::f64::consts::PI).unwrap();
+//! assert_eq!(t, std::f64::consts::PI);
+//! assert!((x[0] + 1.0).abs() < 1e-7 && x[1].abs() < 1e-7); // half a period: q = −1
+//! ```
 
 use crate::{Error, Result};
 
 /// A first-order system `ẋ = f(t, x)` of fixed dimension.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::OdeSystem;
+/// /// The harmonic oscillator q̈ = −q as x = [q; v].
+/// struct Spring;
+/// impl OdeSystem for Spring {
+///     fn dim(&self) -> usize { 2 }
+///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+///         dx[0] = x[1];
+///         dx[1] = -x[0];
+///         Ok(())
+///     }
+/// }
+/// let mut dx = [0.0; 2];
+/// Spring.derivative(0.0, &[1.0, 2.0], &mut dx).unwrap();
+/// assert_eq!((Spring.dim(), dx), (2, [2.0, -1.0]));
+/// ```
 pub trait OdeSystem {
-    /// Dimension of x.
+    /// Dimension of x (example on the trait).
     fn dim(&self) -> usize;
-    /// Writes f(t, x) into `dx`.
+    /// Writes f(t, x) into `dx` (example on the trait).
+    ///
+    /// # Errors
+    ///
+    /// Whatever the system reports; the integrators pass it on.
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()>;
 }
 
@@ -33,7 +78,30 @@ fn check(what: &str, t: f64, v: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Classical Runge–Kutta, fourth order, fixed step.
+/// Classical Runge–Kutta, fourth order, fixed step:
+/// `k1 = f(t, x)`, `k2 = f(t + h/2, x + h k1/2)`, `k3 = f(t + h/2, x + h k2/2)`,
+/// `k4 = f(t + h, x + h k3)`, `x ← x + h (k1 + 2k2 + 2k3 + k4)/6`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::OdeSystem;
+/// /// The harmonic oscillator q̈ = −q as x = [q; v].
+/// struct Spring;
+/// impl OdeSystem for Spring {
+///     fn dim(&self) -> usize { 2 }
+///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+///         dx[0] = x[1];
+///         dx[1] = -x[0];
+///         Ok(())
+///     }
+/// }
+/// let mut x = [1.0, 0.0];
+/// let mut rk4 = nullspace::sim::Rk4::new(2);
+/// rk4.step(&mut Spring, 0.0, &mut x, 0.1).unwrap();
+/// // the Taylor series of cos h to h⁴: 1 − h²/2 + h⁴/24
+/// assert!((x[0] - (1.0 - 0.005 + 0.0001 / 24.0)).abs() < 1e-15);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Rk4 {
     k: [Vec<f64>; 4],
@@ -42,6 +110,10 @@ pub struct Rk4 {
 
 impl Rk4 {
     /// Buffers for dimension n.
+    ///
+    /// ```
+    /// let _rk4 = nullspace::sim::Rk4::new(12);
+    /// ```
     pub fn new(n: usize) -> Self {
         Rk4 {
             k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
@@ -50,6 +122,27 @@ impl Rk4 {
     }
 
     /// One step of size `dt` from (t, x), in place.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when `x` is not of the system's (and the buffers') dimension; the
+    /// system's errors; [`Error::InvalidArgument`] for a non-finite derivative or state.
+    ///
+    /// ```
+    /// use nullspace::sim::OdeSystem;
+    /// /// The harmonic oscillator q̈ = −q as x = [q; v].
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         dx[0] = x[1];
+    ///         dx[1] = -x[0];
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let mut rk4 = nullspace::sim::Rk4::new(2);
+    /// assert!(rk4.step(&mut Spring, 0.0, &mut [1.0, 0.0, 0.0], 0.1).is_err()); // wrong length
+    /// ```
     pub fn step<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -62,6 +155,29 @@ impl Rk4 {
 
     /// One step, with the first stage `k1 = f(t, x)` given when the caller already has it
     /// (e.g. from recording the state), which saves one evaluation.
+    ///
+    /// # Errors
+    ///
+    /// As [`Rk4::step`], and [`Error::Dimension`] for a `k1` of the wrong length.
+    ///
+    /// ```
+    /// use nullspace::sim::OdeSystem;
+    /// /// The harmonic oscillator q̈ = −q as x = [q; v].
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         dx[0] = x[1];
+    ///         dx[1] = -x[0];
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let (mut a, mut b) = ([1.0, 0.0], [1.0, 0.0]);
+    /// let mut rk4 = nullspace::sim::Rk4::new(2);
+    /// rk4.step(&mut Spring, 0.0, &mut a, 0.1).unwrap();
+    /// rk4.step_from(&mut Spring, 0.0, &mut b, 0.1, Some(&[0.0, -1.0])).unwrap(); // k1 = f(0, x)
+    /// assert_eq!(a, b);
+    /// ```
     pub fn step_from<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -103,7 +219,34 @@ impl Rk4 {
 }
 
 /// Symplectic (semi-implicit) Euler for `x = [q; v]` with `q̇ = v`: the system's derivative
-/// must return `[v; a]`; only its `a` half is used.
+/// must return `[v; a]`; only its `a` half is used. `v ← v + Δt a(t, q, v)`, then
+/// `q ← q + Δt v` with the new v (Hairer, Lubich & Wanner, *Geometric Numerical
+/// Integration*, 2006, §I.1).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::OdeSystem;
+/// /// The harmonic oscillator q̈ = −q as x = [q; v].
+/// struct Spring;
+/// impl OdeSystem for Spring {
+///     fn dim(&self) -> usize { 2 }
+///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+///         dx[0] = x[1];
+///         dx[1] = -x[0];
+///         Ok(())
+///     }
+/// }
+/// let mut x = [1.0, 0.0];
+/// let mut euler = nullspace::sim::SemiImplicitEuler::new(2);
+/// euler.step(&mut Spring, 0.0, &mut x, 0.1).unwrap();
+/// assert_eq!(x, [1.0 - 0.01, -0.1]); // v = −0.1 first, then q moves with it
+/// // symplectic: the energy error stays bounded over many periods
+/// for i in 0..10_000 {
+///     euler.step(&mut Spring, i as f64 * 0.1, &mut x, 0.1).unwrap();
+/// }
+/// assert!(((x[0] * x[0] + x[1] * x[1]) - 1.0).abs() < 0.1);
+/// ```
 #[derive(Debug, Clone)]
 pub struct SemiImplicitEuler {
     dx: Vec<f64>,
@@ -111,11 +254,38 @@ pub struct SemiImplicitEuler {
 
 impl SemiImplicitEuler {
     /// Buffers for dimension n = 2·nq.
+    ///
+    /// ```
+    /// let _euler = nullspace::sim::SemiImplicitEuler::new(4);
+    /// ```
     pub fn new(n: usize) -> Self {
         SemiImplicitEuler { dx: vec![0.0; n] }
     }
 
-    /// One step.
+    /// One step of size `dt` from (t, x), in place.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] when `x` is not of the system's dimension or of odd length; the
+    /// system's errors; [`Error::InvalidArgument`] for a non-finite derivative or state.
+    ///
+    /// ```
+    /// use nullspace::sim::OdeSystem;
+    /// /// The harmonic oscillator q̈ = −q as x = [q; v].
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         dx[0] = x[1];
+    ///         dx[1] = -x[0];
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let mut euler = nullspace::sim::SemiImplicitEuler::new(2);
+    /// let mut x = [0.0, 1.0];
+    /// euler.step(&mut Spring, 0.0, &mut x, 0.5).unwrap();
+    /// assert_eq!(x, [0.5, 1.0]);
+    /// ```
     pub fn step<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -143,7 +313,16 @@ impl SemiImplicitEuler {
     }
 }
 
-/// Tolerances of the adaptive integrator.
+/// Tolerances of the adaptive integrator (the error norm is in the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::Tolerances;
+/// let t = Tolerances { rtol: 1e-6, max_step: 0.01, ..Default::default() };
+/// assert_eq!((t.atol, t.min_step), (1e-10, 1e-12));
+/// assert!(t.validate().is_ok());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
     /// Relative tolerance (default 1e-8).
@@ -168,7 +347,16 @@ impl Default for Tolerances {
 }
 
 impl Tolerances {
-    /// Checks the fields.
+    /// Checks the fields: `rtol`, `atol`, `min_step` positive and finite, `max_step > min_step`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] naming the field.
+    ///
+    /// ```
+    /// let bad = nullspace::sim::Tolerances { rtol: -1.0, ..Default::default() };
+    /// assert!(bad.validate().is_err());
+    /// ```
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [
             ("rtol", self.rtol),
@@ -193,6 +381,28 @@ impl Tolerances {
 }
 
 /// Counts of an adaptive run.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::OdeSystem;
+/// /// The harmonic oscillator q̈ = −q as x = [q; v].
+/// struct Spring;
+/// impl OdeSystem for Spring {
+///     fn dim(&self) -> usize { 2 }
+///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+///         dx[0] = x[1];
+///         dx[1] = -x[0];
+///         Ok(())
+///     }
+/// }
+/// use nullspace::sim::{DormandPrince, StepStats, Tolerances};
+/// let mut dp = DormandPrince::new(2, Tolerances::default(), 1.0).unwrap(); // too large a first step
+/// let (mut t, mut x) = (0.0, [1.0, 0.0]);
+/// dp.advance(&mut Spring, &mut t, &mut x, 1.0).unwrap();
+/// assert!(dp.stats.accepted > 1 && dp.stats.rejected >= 1);
+/// assert_eq!(StepStats::default().accepted, 0);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StepStats {
     /// Accepted steps.
@@ -201,7 +411,32 @@ pub struct StepStats {
     pub rejected: usize,
 }
 
-/// Dormand–Prince 5(4), adaptive, with first-same-as-last.
+/// Dormand–Prince 5(4), adaptive, with first-same-as-last (Dormand & Prince 1980; the
+/// tableau of Hairer, Nørsett & Wanner, *Solving ODEs I*, Table II.5.2). Error norm and step
+/// control in the [module docs](self).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::OdeSystem;
+/// /// The harmonic oscillator q̈ = −q as x = [q; v].
+/// struct Spring;
+/// impl OdeSystem for Spring {
+///     fn dim(&self) -> usize { 2 }
+///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+///         dx[0] = x[1];
+///         dx[1] = -x[0];
+///         Ok(())
+///     }
+/// }
+/// use nullspace::sim::{DormandPrince, Tolerances};
+/// let mut dp = DormandPrince::new(2, Tolerances { rtol: 1e-10, atol: 1e-12, ..Default::default() }, 1e-3).unwrap();
+/// let (mut t, mut x) = (0.0, [1.0, 0.0]);
+/// for k in 1..=10 {
+///     dp.advance(&mut Spring, &mut t, &mut x, k as f64).unwrap(); // sample at t = 1, 2, …
+/// }
+/// assert!((x[0] - 10f64.cos()).abs() < 1e-8 && (x[1] + 10f64.sin()).abs() < 1e-8);
+/// ```
 #[derive(Debug, Clone)]
 pub struct DormandPrince {
     tol: Tolerances,
@@ -268,6 +503,17 @@ const B4: [f64; 7] = [
 
 impl DormandPrince {
     /// Buffers for dimension n; `initial_step` seeds the step size.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for invalid tolerances or an initial step that is not
+    /// positive and finite.
+    ///
+    /// ```
+    /// use nullspace::sim::{DormandPrince, Tolerances};
+    /// assert!(DormandPrince::new(6, Tolerances::default(), 1e-3).is_ok());
+    /// assert!(DormandPrince::new(6, Tolerances::default(), 0.0).is_err());
+    /// ```
     pub fn new(n: usize, tol: Tolerances, initial_step: f64) -> Result<Self> {
         tol.validate()?;
         if !(initial_step > 0.0 && initial_step.is_finite()) {
@@ -289,6 +535,31 @@ impl DormandPrince {
 
     /// Advances (t, x) to exactly `t_end`, with as many adaptive steps as needed. The state
     /// is only changed by accepted steps.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`] for a state of the wrong length, the system's errors,
+    /// [`Error::InvalidArgument`] for a non-finite derivative or when the step falls below
+    /// `min_step`.
+    ///
+    /// ```
+    /// use nullspace::sim::OdeSystem;
+    /// /// The harmonic oscillator q̈ = −q as x = [q; v].
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         dx[0] = x[1];
+    ///         dx[1] = -x[0];
+    ///         Ok(())
+    ///     }
+    /// }
+    /// use nullspace::sim::{DormandPrince, Tolerances};
+    /// let mut dp = DormandPrince::new(2, Tolerances::default(), 1e-2).unwrap();
+    /// let (mut t, mut x) = (0.0, [0.0, 1.0]);
+    /// dp.advance(&mut Spring, &mut t, &mut x, 0.5).unwrap();
+    /// assert!((x[0] - 0.5f64.sin()).abs() < 1e-8);
+    /// ```
     pub fn advance<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -374,6 +645,28 @@ impl DormandPrince {
     }
 
     /// Forget the stored derivative (call after changing x from outside, e.g. a projection).
+    ///
+    /// ```
+    /// use nullspace::sim::OdeSystem;
+    /// /// The harmonic oscillator q̈ = −q as x = [q; v].
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         dx[0] = x[1];
+    ///         dx[1] = -x[0];
+    ///         Ok(())
+    ///     }
+    /// }
+    /// use nullspace::sim::{DormandPrince, Tolerances};
+    /// let mut dp = DormandPrince::new(2, Tolerances::default(), 1e-2).unwrap();
+    /// let (mut t, mut x) = (0.0, [1.0, 0.0]);
+    /// dp.advance(&mut Spring, &mut t, &mut x, 0.5).unwrap();
+    /// x = [1.0, 0.0]; // restart from outside: the stored f(t, x) is stale
+    /// dp.reset();
+    /// dp.advance(&mut Spring, &mut t, &mut x, 1.0).unwrap();
+    /// assert!((x[0] - 0.5f64.cos()).abs() < 1e-8);
+    /// ```
     pub fn reset(&mut self) {
         self.fsal_valid = false;
     }

@@ -1,5 +1,27 @@
-//! Simulation: ODE integrators (this module), and later the constrained-dynamics simulation
-//! built on them.
+//! Simulation: ODE integrators ([`integrators`]), and the constrained-dynamics simulation
+//! built on them ([`constrained`]).
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::sim::OdeSystem;
+//! /// The harmonic oscillator q̈ = −q as x = [q; v].
+//! struct Spring;
+//! impl OdeSystem for Spring {
+//!     fn dim(&self) -> usize { 2 }
+//!     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+//!         dx[0] = x[1];
+//!         dx[1] = -x[0];
+//!         Ok(())
+//!     }
+//! }
+//! let mut x = [1.0, 0.0];
+//! let mut rk4 = nullspace::sim::Rk4::new(2);
+//! for i in 0..100 {
+//!     rk4.step(&mut Spring, i as f64 * 0.01, &mut x, 0.01).unwrap();
+//! }
+//! assert!((x[0] - 1f64.cos()).abs() < 1e-9); // q(1) = cos 1
+//! ```
 
 pub mod constrained;
 pub mod integrators;

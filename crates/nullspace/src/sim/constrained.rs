@@ -11,6 +11,23 @@
 //!
 //! A run stops as diverged, keeping its trajectory, when the state is not finite or `|h|`
 //! exceeds the scenario's `max_constraint_error`.
+//!
+//! # Examples
+//!
+//! The exam's exercise 2 (`builtin:ex2`): the RP robot's end-effector stays on x = k.
+//!
+//! ```
+//! use nullspace::io::scenario;
+//! use nullspace::sim::constrained::{simulate, SimOutcome};
+//! let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+//! ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
+//! let run = simulate(&ex2, &mut |_t| {}).unwrap();
+//! assert_eq!(run.summary.outcome, SimOutcome::Completed);
+//! assert_eq!(run.samples.len(), 6);
+//! assert!(run.summary.max_h < 1e-9 && run.summary.max_a_qdot < 1e-9);
+//! let last = run.samples.last().unwrap();
+//! assert!((last.q[1] * last.q[0].cos() - 0.8).abs() < 1e-9); // h = q2 cos q1 − k
+//! ```
 
 use super::integrators::{DormandPrince, OdeSystem, Rk4, SemiImplicitEuler, StepStats, Tolerances};
 use crate::constrained::ConstrainedSolver;
@@ -21,6 +38,23 @@ use crate::model::Model;
 use crate::{Data, Error, Result};
 
 /// One recorded instant.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+/// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
+/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// let s = &run.samples[0];
+/// assert_eq!((s.t, s.q.len(), s.v.len()), (0.0, 2, 2));
+/// assert_eq!(s.u, vec![0.05, -0.3]); // the scenario's constant input
+/// assert_eq!((s.lambda.len(), s.h.len(), s.a_qdot.len()), (1, 1, 1));
+/// // the constraint force is Aᵀλ with A = (−q2 sin q1, cos q1)
+/// assert!((s.constraint_force[1] - s.q[0].cos() * s.lambda[0]).abs() < 1e-12);
+/// assert!(s.energy > 0.0); // kinetic only: gravity is normal to the plane
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimSample {
     /// Time, s.
@@ -44,6 +78,21 @@ pub struct SimSample {
 }
 
 /// How a run ended.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// let mut ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// ex2.simulation.duration = 0.01;
+/// (ex2.simulation.project, ex2.simulation.max_constraint_error) = (false, 0.0); // any drift stops it
+/// let run = simulate(&ex2, &mut |_| {}).unwrap();
+/// match &run.summary.outcome {
+///     SimOutcome::Diverged { t, reason } => assert!(*t < 0.02 && reason.contains("drifted"), "{t} {reason}"),
+///     SimOutcome::Completed => panic!("a drift of rounding size should exceed the limit 0"),
+/// }
+/// assert_eq!(run.samples.last().unwrap().t, match run.summary.outcome { SimOutcome::Diverged { t, .. } => t, _ => 0.0 });
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum SimOutcome {
     /// The whole duration was simulated.
@@ -58,6 +107,21 @@ pub enum SimOutcome {
 }
 
 /// Numbers a user checks first.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+/// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
+/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// let s = &run.summary;
+/// assert_eq!((s.steps, s.rejected), (50, 0));
+/// // u does work, so the energy changes: E_end − E_start = ∫ q̇ᵀu dt
+/// assert!(s.energy_start > 0.0 && s.energy_end != s.energy_start && s.energy_drift > 0.0);
+/// assert!(s.wall_time >= 0.0);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimSummary {
     /// max |h| over the samples.
@@ -80,7 +144,21 @@ pub struct SimSummary {
     pub outcome: SimOutcome,
 }
 
-/// A trajectory and its summary.
+/// A trajectory and its summary, from [`simulate`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+/// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
+/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// assert_eq!(run.row_labels, vec!["line".to_string()]);
+/// assert_eq!(run.initial_q, run.samples[0].q);
+/// assert_eq!(run.initial_v, run.samples[0].v);
+/// assert!(run.summary.max_h < 1e-9);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimResult {
     /// Samples every `sample_dt` (and the last instant).
@@ -135,7 +213,27 @@ impl TaskControl<'_> {
     }
 }
 
-/// The ODE of the constrained dynamics, with its workspace.
+/// The ODE of the constrained dynamics, with its workspace: `x = [q; q̇]`,
+/// `ẋ = [q̇; q̈]` with q̈ from [`ConstrainedSolver`] (the equations of the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::constraints::ConstraintSet;
+/// use nullspace::io::scenario;
+/// use nullspace::sim::constrained::ConstrainedSystem;
+/// let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+/// let set = ConstraintSet::with_parameters(&ex2.model, ex2.constraints.clone(), &ex2.parameters).unwrap();
+/// let mut system = ConstrainedSystem::new(&ex2.model, set, &ex2.input, &ex2.simulation);
+/// let (q, v) = (ex2.initial_q.clone(), ex2.initial_v.clone());
+/// let qdd = system.accelerations(0.0, &q, &v).unwrap().to_vec();
+/// assert_eq!(system.input_value(), &[0.05, -0.3]);
+/// assert_eq!(system.lambda().len(), 1);
+/// assert_eq!(system.solver().report().rank, 1);
+/// // the motion keeps the constraint: A q̈ + Ȧq̇ = 0
+/// let (a, adv) = (system.constraints.jacobian(), system.constraints.adot_qdot()[0]);
+/// assert!((a[(0, 0)] * qdd[0] + a[(0, 1)] * qdd[1] + adv).abs() < 1e-12);
+/// ```
 pub struct ConstrainedSystem<'a> {
     model: &'a Model,
     /// The constraints (evaluated at the last derivative call).
@@ -155,7 +253,18 @@ pub struct ConstrainedSystem<'a> {
 }
 
 impl<'a> ConstrainedSystem<'a> {
-    /// The system of a scenario.
+    /// The system of a scenario: its model, constraints, input and simulation settings.
+    ///
+    /// ```
+    /// use nullspace::constraints::ConstraintSet;
+    /// use nullspace::io::scenario;
+    /// use nullspace::sim::constrained::ConstrainedSystem;
+    /// let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+    /// let set = ConstraintSet::with_parameters(&ex2.model, ex2.constraints.clone(), &ex2.parameters).unwrap();
+    /// let mut system = ConstrainedSystem::new(&ex2.model, set, &ex2.input, &ex2.simulation);
+    /// use nullspace::sim::OdeSystem;
+    /// assert_eq!(system.dim(), 4); // [q; q̇]
+    /// ```
     pub fn new(
         model: &'a Model,
         constraints: ConstraintSet,
@@ -200,6 +309,22 @@ impl<'a> ConstrainedSystem<'a> {
     }
 
     /// q̈ and λ at (t, q, v); the input of that call is in [`ConstrainedSystem::input_value`].
+    ///
+    /// # Errors
+    ///
+    /// Errors of the constraint evaluation (sizes, non-finite values), of the dynamics (B not
+    /// positive definite) and of the task-space input.
+    ///
+    /// ```
+    /// use nullspace::constraints::ConstraintSet;
+    /// use nullspace::io::scenario;
+    /// use nullspace::sim::constrained::ConstrainedSystem;
+    /// let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+    /// let set = ConstraintSet::with_parameters(&ex2.model, ex2.constraints.clone(), &ex2.parameters).unwrap();
+    /// let mut system = ConstrainedSystem::new(&ex2.model, set, &ex2.input, &ex2.simulation);
+    /// let qdd = system.accelerations(0.0, &ex2.initial_q, &ex2.initial_v).unwrap();
+    /// assert!(qdd.iter().all(|x| x.is_finite()));
+    /// ```
     pub fn accelerations(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&[f64]> {
         let model = self.model;
         self.constraints.evaluate(model, &mut self.data, q, v)?;
@@ -246,22 +371,39 @@ impl<'a> ConstrainedSystem<'a> {
         Ok(self.solver.qdd())
     }
 
-    /// u of the last [`ConstrainedSystem::accelerations`].
+    /// u of the last [`ConstrainedSystem::accelerations`] (example on the type).
     pub fn input_value(&self) -> &[f64] {
         &self.u
     }
 
-    /// λ of the last [`ConstrainedSystem::accelerations`].
+    /// λ of the last [`ConstrainedSystem::accelerations`] (example on the type).
     pub fn lambda(&self) -> &[f64] {
         self.solver.lambda()
     }
 
-    /// The solver (its report: rank, σ_min of A B⁻¹ Aᵀ).
+    /// The solver (its report: rank, σ_min of A B⁻¹ Aᵀ; example on the type).
     pub fn solver(&self) -> &ConstrainedSolver {
         &self.solver
     }
 
     /// Projects (q, v) onto h = 0 and A v = 0 in the kinetic-energy metric; returns |h| after.
+    /// `q ← q − A_B^# h` (Gauss–Newton, at most `iterations` times), then `v ← v − A_B^# A v`.
+    ///
+    /// # Errors
+    ///
+    /// Errors of the constraint evaluation and of the dynamics.
+    ///
+    /// ```
+    /// use nullspace::constraints::ConstraintSet;
+    /// use nullspace::io::scenario;
+    /// use nullspace::sim::constrained::ConstrainedSystem;
+    /// let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+    /// let set = ConstraintSet::with_parameters(&ex2.model, ex2.constraints.clone(), &ex2.parameters).unwrap();
+    /// let mut system = ConstrainedSystem::new(&ex2.model, set, &ex2.input, &ex2.simulation);
+    /// let (mut q, mut v) = (vec![0.3, 1.0], vec![0.2, 0.0]); // off the line x = 0.8
+    /// let h = system.project(&mut q, &mut v, 20).unwrap();
+    /// assert!(h < 1e-12 && (q[1] * q[0].cos() - 0.8).abs() < 1e-12);
+    /// ```
     pub fn project(&mut self, q: &mut [f64], v: &mut [f64], iterations: usize) -> Result<f64> {
         let model = self.model;
         if self.constraints.dim() == 0 {
@@ -358,6 +500,28 @@ impl OdeSystem for ConstrainedSystem<'_> {
 
 /// Projects a given initial state onto the constraints (h = 0, A q̇ = 0). An initial state
 /// that cannot be brought within 1e-9 of the manifold is infeasible: an error with |h|.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for an infeasible initial state; errors of the constraint
+/// evaluation and of the dynamics.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::constraints::ConstraintSet;
+/// use nullspace::io::scenario;
+/// use nullspace::sim::constrained::ConstrainedSystem;
+/// let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+/// let set = ConstraintSet::with_parameters(&ex2.model, ex2.constraints.clone(), &ex2.parameters).unwrap();
+/// let mut system = ConstrainedSystem::new(&ex2.model, set, &ex2.input, &ex2.simulation);
+/// use nullspace::sim::constrained::consistent_initial_state;
+/// let (mut q, mut v) = (vec![0.3, 0.9], vec![0.2, 0.0]);
+/// consistent_initial_state(&mut system, &mut q, &mut v).unwrap();
+/// assert!((q[1] * q[0].cos() - 0.8).abs() < 1e-9);
+/// // ḣ = A q̇ = 0 after the projection
+/// assert!((-q[1] * q[0].sin() * v[0] + q[0].cos() * v[1]).abs() < 1e-9);
+/// ```
 pub fn consistent_initial_state(
     system: &mut ConstrainedSystem,
     q: &mut [f64],
@@ -387,6 +551,24 @@ pub fn consistent_initial_state(
 }
 
 /// Simulates a scenario. `progress` is called with the simulated time from time to time.
+///
+/// # Errors
+///
+/// An infeasible initial state, invalid settings (tolerances of the adaptive integrator),
+/// or the errors of the right-hand side. Divergence is not an error: it is
+/// [`SimOutcome::Diverged`], with the trajectory up to then.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+/// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
+/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// assert_eq!(run.summary.outcome, SimOutcome::Completed);
+/// assert!((run.samples.last().unwrap().t - 0.05).abs() < 1e-12);
+/// ```
 pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
     let model = &sc.model;
     let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;

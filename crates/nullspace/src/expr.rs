@@ -27,11 +27,34 @@
 //! [`Expr::compile`] turns an expression over a list of variables into a [`Compiled`]
 //! postfix program: names resolved to slots once, evaluation from a slice with a stack
 //! allocated at compile time (no map lookups, no allocation per evaluation).
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::expr::Expr;
+//! let h = Expr::parse("q2*cos(q1) - k").unwrap(); // the exam's constraint x = k
+//! let grad: Vec<Expr> = ["q1", "q2"].iter().map(|v| h.derivative(v)).collect();
+//! let k = h.replace_names(|n| (n == "k").then(|| Expr::number(0.8)));
+//! let mut c = k.compile(&["q1", "q2"]).unwrap();
+//! assert!((c.eval(&[0.0, 1.0]) - 0.2).abs() < 1e-15);
+//! assert_eq!(grad[1].to_string(), "cos(q1)");
+//! ```
 
 use std::collections::BTreeMap;
 use std::fmt;
 
-/// A parsed expression.
+/// A parsed expression (the grammar is in the [module docs](self)); `Display` writes it back
+/// with the fewest parentheses.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::expr::Expr;
+/// let e = Expr::parse("2^3^2 - -1").unwrap(); // ^ is right-associative
+/// assert_eq!(e.eval(&Default::default()).unwrap(), 513.0);
+/// assert_eq!(Expr::parse("(a + b) * c").unwrap().to_string(), "(a + b)*c");
+/// assert_eq!(Expr::parse("x*0 + 1*y").unwrap().simplified().to_string(), "y");
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Expr {
     root: Node,
@@ -98,6 +121,14 @@ impl Function {
 }
 
 /// A syntax error: what, and the 1-based column in the expression text.
+///
+/// # Examples
+///
+/// ```
+/// let err = nullspace::expr::Expr::parse("l/ * 2").unwrap_err();
+/// assert_eq!(err.column, 4);
+/// assert!(err.to_string().starts_with("column 4: ") && !err.message.is_empty());
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SyntaxError {
     /// 1-based character column in the expression.
@@ -113,6 +144,15 @@ impl fmt::Display for SyntaxError {
 }
 
 /// An evaluation failure: a name that is not defined, or a non-finite result.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::expr::{EvalError, Expr};
+/// let none = Default::default();
+/// assert_eq!(Expr::parse("sqrt(-1)").unwrap().eval(&none), Err(EvalError::NotFinite));
+/// assert_eq!(Expr::parse("2*d").unwrap().eval(&none), Err(EvalError::UnknownName("d".into())));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum EvalError {
     /// The name is neither a parameter nor `pi`.
@@ -132,6 +172,10 @@ impl fmt::Display for EvalError {
 
 impl Expr {
     /// Parses an expression.
+    ///
+    /// # Errors
+    ///
+    /// A [`SyntaxError`] with the column of the first problem.
     ///
     /// ```
     /// let e = nullspace::expr::Expr::parse("m*l^2/12").unwrap();
@@ -155,7 +199,17 @@ impl Expr {
         Ok(Expr { root })
     }
 
-    /// Evaluates with the given parameter values.
+    /// Evaluates with the given parameter values (`pi` is always defined).
+    ///
+    /// # Errors
+    ///
+    /// [`EvalError::UnknownName`] for a name not in `params`, [`EvalError::NotFinite`] for a
+    /// NaN or infinite value.
+    ///
+    /// ```
+    /// let e = nullspace::expr::Expr::parse("atan2(1, 1)*4 - pi").unwrap();
+    /// assert!(e.eval(&Default::default()).unwrap().abs() < 1e-15);
+    /// ```
     pub fn eval(&self, params: &BTreeMap<String, f64>) -> Result<f64, EvalError> {
         let v = eval_node(&self.root, params)?;
         if v.is_finite() {
@@ -166,6 +220,11 @@ impl Expr {
     }
 
     /// The parameter names the expression uses, in order of first use.
+    ///
+    /// ```
+    /// let e = nullspace::expr::Expr::parse("b*sin(a) + b/c").unwrap();
+    /// assert_eq!(e.names(), vec!["b", "a", "c"]);
+    /// ```
     pub fn names(&self) -> Vec<String> {
         let mut out = Vec::new();
         collect_names(&self.root, &mut out);
@@ -507,6 +566,10 @@ impl Parser {
 
 impl Expr {
     /// The constant `x`.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::expr::Expr::number(2.5).as_number(), Some(2.5));
+    /// ```
     pub fn number(x: f64) -> Expr {
         Expr {
             root: Node::Number(x),
@@ -514,6 +577,11 @@ impl Expr {
     }
 
     /// The name `name` (a parameter or variable).
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// assert_eq!(Expr::name("q1"), Expr::parse("q1").unwrap());
+    /// ```
     pub fn name(name: &str) -> Expr {
         Expr {
             root: Node::Name(name.to_string()),
@@ -521,6 +589,12 @@ impl Expr {
     }
 
     /// The constant value, when the expression is a single number.
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// assert_eq!(Expr::parse("2*3").unwrap().simplified().as_number(), Some(6.0));
+    /// assert_eq!(Expr::parse("x").unwrap().as_number(), None);
+    /// ```
     pub fn as_number(&self) -> Option<f64> {
         match self.root {
             Node::Number(x) => Some(x),
@@ -544,12 +618,28 @@ impl Expr {
     }
 
     /// The same expression rebuilt with the simplifications of the module docs.
+    ///
+    /// ```
+    /// let e = nullspace::expr::Expr::parse("-(-x)^1 + 0").unwrap();
+    /// assert_eq!(e.simplified().to_string(), "x");
+    /// ```
     pub fn simplified(&self) -> Expr {
         self.replace_names(|_| None)
     }
 
     /// Replaces every name for which `f` gives an expression (e.g. a parameter by its
     /// value, an alias by a canonical name), then simplifies. `pi` is offered to `f` too.
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// let e = Expr::parse("shoulder + 2*l").unwrap();
+    /// let r = e.replace_names(|n| match n {
+    ///     "l" => Some(Expr::number(0.5)),
+    ///     "shoulder" => Some(Expr::name("q1")),
+    ///     _ => None,
+    /// });
+    /// assert_eq!(r.to_string(), "q1 + 1");
+    /// ```
     pub fn replace_names<F: FnMut(&str) -> Option<Expr>>(&self, mut f: F) -> Expr {
         Expr {
             root: replace(&self.root, &mut f),
@@ -559,6 +649,10 @@ impl Expr {
     /// Compiles the expression over `variables`: variable `i` is read from `values[i]` by
     /// [`Compiled::eval`]. Every name must be a variable or `pi`; the first other name is
     /// returned as [`EvalError::UnknownName`].
+    ///
+    /// # Errors
+    ///
+    /// [`EvalError::UnknownName`] for a name that is neither a variable nor `pi`.
     ///
     /// ```
     /// use nullspace::expr::Expr;
@@ -868,6 +962,16 @@ fn emit(
 
 /// An expression compiled by [`Expr::compile`]: a postfix program over numbered variables,
 /// with its evaluation stack allocated once.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::expr::Expr;
+/// let mut c = Expr::parse("x^2 + y").unwrap().compile(&["x", "y"]).unwrap();
+/// assert_eq!((c.eval(&[3.0, 1.0]), c.eval(&[-1.0, 0.5])), (10.0, 1.5));
+/// assert!(c.eval(&[3.0]).is_nan()); // a missing variable reads as NaN
+/// assert_eq!(c.as_constant(), None);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Compiled {
     code: Vec<Instruction>,
@@ -878,6 +982,12 @@ impl Compiled {
     /// The value for the variable values `values` (in the order given to
     /// [`Expr::compile`]; a missing variable reads as NaN). Does not allocate. The result may
     /// be non-finite (e.g. `sqrt(-1)`): check it where that matters.
+    ///
+    /// ```
+    /// let mut c = nullspace::expr::Expr::parse("sqrt(x)").unwrap().compile(&["x"]).unwrap();
+    /// assert_eq!(c.eval(&[4.0]), 2.0);
+    /// assert!(c.eval(&[-4.0]).is_nan());
+    /// ```
     pub fn eval(&mut self, values: &[f64]) -> f64 {
         let s = &mut self.stack;
         let mut top = 0; // number of values on the stack
@@ -906,8 +1016,16 @@ impl Compiled {
         s[0]
     }
 
-    /// True when the program is a single constant (its value then does not depend on the
+    /// The value, when the program is a single constant (it then does not depend on the
     /// variables).
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// let c = Expr::parse("2*3 - 1").unwrap().simplified().compile(&["q1"]).unwrap();
+    /// assert_eq!(c.as_constant(), Some(5.0));
+    /// // `pi` is a name, not folded: a program that reads no variable but is no constant
+    /// assert_eq!(Expr::parse("2*pi").unwrap().compile(&["q1"]).unwrap().as_constant(), None);
+    /// ```
     pub fn as_constant(&self) -> Option<f64> {
         match self.code.as_slice() {
             [Instruction::Constant(x)] => Some(*x),

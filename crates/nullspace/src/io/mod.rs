@@ -1,5 +1,16 @@
 //! Reading and writing models: URDF ([`urdf`]), our TOML format ([`toml`]), and the
 //! models built into the library ([`crate::builtin`]).
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::io;
+//! let ur5 = io::load_model("builtin:ur5").unwrap();
+//! // a model written as TOML reads back as the same model
+//! let text = io::toml::model_to_string(&ur5).unwrap();
+//! let again = io::toml::parse(&text, "ur5.toml").unwrap().build().unwrap();
+//! assert_eq!((again.nq(), again.frames().len()), (ur5.nq(), ur5.frames().len()));
+//! ```
 
 pub mod scenario;
 pub mod toml;
@@ -9,6 +20,23 @@ use crate::model::{Model, ModelDescription};
 use crate::{Error, Result};
 
 /// A description read from a file, with the notes the reader made (ignored elements, …).
+///
+/// # Examples
+///
+/// ```
+/// let urdf = r#"<robot name="slider">
+///   <link name="base"/>
+///   <link name="cart"><inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+///     <visual><geometry><box size="1 1 1"/></geometry></visual></link>
+///   <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="1 0 0"/>
+///     <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+/// </robot>"#;
+/// let loaded = nullspace::io::urdf::parse(urdf, "slider.urdf").unwrap();
+/// assert_eq!(loaded.description.joints.len(), 1);
+/// assert!(loaded.notes.iter().any(|n| n.contains("visual")));
+/// let model = loaded.build().unwrap();
+/// assert_eq!((model.nq(), model.total_mass()), (1, 2.0));
+/// ```
 #[derive(Debug, Clone)]
 pub struct LoadedDescription {
     /// The description; change parameters, locks, gravity or coordinates before building.
@@ -18,7 +46,23 @@ pub struct LoadedDescription {
 }
 
 impl LoadedDescription {
-    /// Builds the model and attaches the reader's notes to it.
+    /// Builds the model and attaches the reader's notes to it (before those of the build).
+    ///
+    /// # Errors
+    ///
+    /// As [`ModelDescription::build`].
+    ///
+    /// ```
+/// let urdf = r#"<robot name="slider">
+///   <link name="base"/>
+///   <link name="cart"><inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+///     <visual><geometry><box size="1 1 1"/></geometry></visual></link>
+///   <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="1 0 0"/>
+///     <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+/// </robot>"#;
+    /// let model = nullspace::io::urdf::parse(urdf, "slider.urdf").unwrap().build().unwrap();
+    /// assert!(!model.notes().is_empty());
+    /// ```
     pub fn build(&self) -> Result<Model> {
         let mut model = self.description.build()?;
         let mut notes = self.notes.clone();
@@ -30,6 +74,22 @@ impl LoadedDescription {
 
 /// Reads a model description from `spec`: `builtin:NAME`, a `.urdf` file or a `.toml` file
 /// (other extensions: by content, `<` first means URDF).
+///
+/// # Errors
+///
+/// [`Error::Io`] for a file that cannot be read, [`Error::Parse`] for malformed text,
+/// [`Error::UnknownName`] for an unknown built-in name.
+///
+/// # Examples
+///
+/// ```
+/// let path = std::env::temp_dir().join(format!("nullspace-doc-{}.toml", std::process::id()));
+/// std::fs::write(&path, nullspace::builtin::text("rp-line").unwrap()).unwrap();
+/// let loaded = nullspace::io::load_description(path.to_str().unwrap()).unwrap();
+/// assert_eq!(loaded.description.name, "rp-line");
+/// std::fs::remove_file(&path).unwrap();
+/// assert!(nullspace::io::load_description("no/such/file.urdf").is_err());
+/// ```
 pub fn load_description(spec: &str) -> Result<LoadedDescription> {
     if let Some(name) = spec.strip_prefix("builtin:") {
         return crate::builtin::description(name);
@@ -53,6 +113,17 @@ pub fn load_description(spec: &str) -> Result<LoadedDescription> {
 }
 
 /// Reads and builds a model from `spec` (see [`load_description`]).
+///
+/// # Errors
+///
+/// As [`load_description`] and [`ModelDescription::build`].
+///
+/// # Examples
+///
+/// ```
+/// let panda = nullspace::io::load_model("builtin:panda").unwrap();
+/// assert_eq!(panda.name(), "panda");
+/// ```
 pub fn load_model(spec: &str) -> Result<Model> {
     load_description(spec)?.build()
 }

@@ -1,11 +1,43 @@
 //! Our native model format, TOML, version 1 (`docs/model-format.md`). The schema is
 //! [`ModelDescription`]; unknown keys are errors, so a typo never passes silently.
+//!
+//! # Examples
+//!
+//! ```
+//! let text = r#"
+//! format = "nullspace-model"
+//! version = 1
+//! name = "two-link"
+//! [parameters]
+//! l = 0.5
+//! [[planar.links]]
+//! joint = "revolute"
+//! length = "l"
+//! [[planar.links]]
+//! joint = "revolute"
+//! length = "2*l"
+//! "#;
+//! let model = nullspace::io::toml::parse(text, "two-link.toml").unwrap().build().unwrap();
+//! assert_eq!((model.nq(), model.parameters()["l"]), (2, 0.5));
+//! ```
 
 use crate::error::Location;
 use crate::model::{Model, ModelDescription};
 use crate::{Error, Result};
 
 /// Parses a model file. `source` names it in error messages.
+///
+/// # Errors
+///
+/// [`Error::Parse`] with the line and column for a syntax error or a key the schema does not
+/// know.
+///
+/// # Examples
+///
+/// ```
+/// let err = nullspace::io::toml::parse("format = \"nullspace-model\"\nversion = 1\nnmae = \"x\"\n", "typo.toml").unwrap_err();
+/// assert!(err.to_string().starts_with("typo.toml:3"), "{err}");
+/// ```
 pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
     let mut d: ModelDescription = from_str(text, source)?;
     d.source = source.to_string();
@@ -13,6 +45,20 @@ pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
 }
 
 /// Writes a description as TOML.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] when the description cannot be written (not expected for a
+/// description that was read or built with the API).
+///
+/// # Examples
+///
+/// ```
+/// let d = nullspace::model::planar::planar_chain("RP", &[1.0, 0.0]).unwrap();
+/// let text = nullspace::io::toml::to_string(&d).unwrap();
+/// let back = nullspace::io::toml::parse(&text, "rp.toml").unwrap();
+/// assert_eq!(back.planar, d.planar); // the same description (its `source` is now "rp.toml")
+/// ```
 pub fn to_string(description: &ModelDescription) -> Result<String> {
     ::toml::to_string(description).map_err(|e| Error::InvalidArgument {
         what: "model".into(),
@@ -22,6 +68,19 @@ pub fn to_string(description: &ModelDescription) -> Result<String> {
 
 /// Writes a model as TOML: its description with every override applied, so that reading it
 /// back builds the same model.
+///
+/// # Errors
+///
+/// As [`to_string`].
+///
+/// # Examples
+///
+/// ```
+/// let model = nullspace::builtin::description("rp-line").unwrap().description.lock("joint2", 1.0).build().unwrap();
+/// let text = nullspace::io::toml::model_to_string(&model).unwrap();
+/// let again = nullspace::io::toml::parse(&text, "locked.toml").unwrap().build().unwrap();
+/// assert_eq!(again.nq(), 1); // the lock was kept
+/// ```
 pub fn model_to_string(model: &Model) -> Result<String> {
     to_string(model.description())
 }

@@ -13,6 +13,21 @@
 //! Conventions: a link without `<inertial>` is massless; a `<limit>` without `lower`/`upper`
 //! leaves the position unlimited; `continuous` joints are unlimited; absent velocity and
 //! effort limits are infinite.
+//!
+//! # Examples
+//!
+//! ```
+//! let urdf = r#"<robot name="slider">
+//!   <link name="base"/>
+//!   <link name="cart"><inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+//!     <visual><geometry><box size="1 1 1"/></geometry></visual></link>
+//!   <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="1 0 0"/>
+//!     <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+//! </robot>"#;
+//! let model = nullspace::io::urdf::parse(urdf, "slider.urdf").unwrap().build().unwrap();
+//! let rail = &model.joints()[0];
+//! assert_eq!((rail.kind, rail.limits.upper, rail.limits.effort), (nullspace::model::JointKind::Prismatic, 1.0, 10.0));
+//! ```
 
 use super::LoadedDescription;
 use crate::error::Location;
@@ -92,6 +107,21 @@ fn child<'a, 'input>(
 }
 
 /// Parses URDF text. `source` names it in error messages.
+///
+/// # Errors
+///
+/// [`Error::Parse`] with the line for malformed XML, a missing attribute, a bad number or a
+/// refused joint type (`floating`, `planar`).
+///
+/// # Examples
+///
+/// ```
+/// let ok = nullspace::io::urdf::parse(nullspace::builtin::text("ur5").unwrap(), "ur5.urdf").unwrap();
+/// assert_eq!(ok.description.name, "ur5");
+/// let floating = r#"<robot name="r"><link name="a"/><link name="b"/>
+///   <joint name="j" type="floating"><parent link="a"/><child link="b"/></joint></robot>"#;
+/// assert!(nullspace::io::urdf::parse(floating, "r.urdf").is_err());
+/// ```
 pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
     let opts = roxmltree::ParsingOptions {
         allow_dtd: true,

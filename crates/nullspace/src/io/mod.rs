@@ -53,13 +53,13 @@ impl LoadedDescription {
     /// As [`ModelDescription::build`].
     ///
     /// ```
-/// let urdf = r#"<robot name="slider">
-///   <link name="base"/>
-///   <link name="cart"><inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
-///     <visual><geometry><box size="1 1 1"/></geometry></visual></link>
-///   <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="1 0 0"/>
-///     <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-/// </robot>"#;
+    /// let urdf = r#"<robot name="slider">
+    ///   <link name="base"/>
+    ///   <link name="cart"><inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+    ///     <visual><geometry><box size="1 1 1"/></geometry></visual></link>
+    ///   <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="1 0 0"/>
+    ///     <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+    /// </robot>"#;
     /// let model = nullspace::io::urdf::parse(urdf, "slider.urdf").unwrap().build().unwrap();
     /// assert!(!model.notes().is_empty());
     /// ```

@@ -4,6 +4,20 @@
 //!
 //! Numbers may be expressions over the scenario's parameters; the desired task velocities and
 //! targets may also use the time `t` (s) of a CLIK run.
+//!
+//! A scenario is read in two steps: [`parse`] gives the [`ScenarioFile`] as written, and
+//! [`build`] checks it against its model into a [`Scenario`]; [`load`] does both.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::io::scenario;
+//! let ex1 = scenario::load("builtin:ex1", &[("vx".to_string(), 0.5)]).unwrap();
+//! assert_eq!(ex1.model.name(), "planar3r-absolute");
+//! assert_eq!(ex1.stack().unwrap().level_dims(), vec![2, 1]);
+//! assert_eq!(ex1.parameters["vx"], 0.5); // the override
+//! assert_eq!(ex1.commands[0].velocity[0].at(&ex1.parameters, 0.0).unwrap(), 0.5);
+//! ```
 
 use crate::constraints::{Constraint, ConstraintKind};
 use crate::error::Location;
@@ -20,9 +34,26 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The format tag of scenario files.
+///
+/// ```
+/// assert!(nullspace::builtin::scenario_text("ex2").unwrap().contains(nullspace::io::scenario::FORMAT));
+/// ```
 pub const FORMAT: &str = "nullspace-scenario";
 
-/// A scenario file as written.
+/// A scenario file as written (`docs/scenario-format.md`); unknown keys are errors.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex1 = scenario::parse(builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
+/// assert_eq!((ex1.format.as_str(), ex1.version, ex1.name.as_str()), (scenario::FORMAT, 1, "ex1_planar3r"));
+/// assert_eq!(ex1.model, "builtin:planar3r-absolute");
+/// assert!(ex1.description.is_some() && ex1.model_options.is_none());
+/// assert_eq!((ex1.tasks.len(), ex1.parameters["vx"]), (2, 0.1));
+/// assert!(ex1.stack.is_some() && ex1.solver.is_some() && ex1.initial.is_some());
+/// assert!(ex1.clik.is_none() && ex1.constraints.is_empty() && ex1.input.is_none() && ex1.simulation.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
@@ -69,7 +100,20 @@ pub struct ScenarioFile {
     pub simulation: Option<SimulationFile>,
 }
 
-/// One holonomic constraint as written (see `docs/scenario-format.md`).
+/// One holonomic constraint as written (see `docs/scenario-format.md`); which fields a kind
+/// uses is said on each field.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex2 = scenario::parse(builtin::scenario_text("ex2").unwrap(), "ex2").unwrap();
+/// let line = &ex2.constraints[0];
+/// assert_eq!((line.name.as_str(), line.kind.as_str()), ("line", "point_coordinate"));
+/// assert_eq!((line.frame.as_deref(), line.component.as_deref()), (Some("ee"), Some("x")));
+/// assert_eq!(line.value, Some("k".into()));
+/// assert!(line.expression.is_none() && line.frame_a.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConstraintFile {
@@ -136,7 +180,38 @@ pub struct ConstraintFile {
     pub expression: Option<String>,
 }
 
-/// The input u of a simulation.
+/// The input u of a simulation, as written.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let text = r#"
+/// format = "nullspace-scenario"
+/// version = 1
+/// name = "pd"
+/// model = "builtin:rp-line"
+/// model_options = { gravity = [0.0, -9.81, 0.0], lock = {}, coordinates = "joint" }
+/// [input]
+/// type = "pd"
+/// kp = [10.0, "2*5"]
+/// kd = [1.0, 1.0]
+/// q = [0.5, 1.0]
+/// gravity_compensation = true
+/// [simulation]
+/// integrator = "rk45"
+/// rtol = 1e-6
+/// baumgarte = { alpha = 5.0, beta = 5.0 }
+/// [clik]
+/// dt = 0.01
+/// "#;
+/// let file = scenario::parse(text, "pd.toml").unwrap();
+/// let input = file.input.unwrap();
+/// assert_eq!(input.kind.as_deref(), Some("pd"));
+/// assert_eq!(input.kp.unwrap()[1], "2*5".into());
+/// assert_eq!(input.gravity_compensation, Some(true));
+/// assert!(input.u.is_none() && input.steps.is_empty() && input.file.is_none() && input.v.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputFile {
@@ -172,6 +247,13 @@ pub struct InputFile {
 }
 
 /// One step of a piecewise-constant input.
+///
+/// # Examples
+///
+/// ```
+/// let step: nullspace::io::scenario::InputStep = toml::from_str("t = 0.5\nu = [1.0, 0.0]").unwrap();
+/// assert_eq!((step.t, step.u.len()), (0.5, 2));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputStep {
@@ -181,7 +263,19 @@ pub struct InputStep {
     pub u: Vec<Scalar>,
 }
 
-/// Simulation settings as written.
+/// Simulation settings as written (checked into [`SimulationSettings`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex2 = scenario::parse(builtin::scenario_text("ex2").unwrap(), "ex2").unwrap();
+/// let sim = ex2.simulation.unwrap();
+/// assert_eq!((sim.integrator.as_deref(), sim.dt, sim.duration), (Some("rk4"), Some(0.001), Some(2.0)));
+/// assert_eq!((sim.project, sim.method.as_deref(), sim.sample_dt), (Some(true), Some("projection"), Some(0.01)));
+/// assert!(sim.baumgarte.is_none() && sim.rtol.is_none() && sim.atol.is_none());
+/// assert!(sim.max_constraint_error.is_none() && sim.friction.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationFile {
@@ -220,7 +314,35 @@ pub struct SimulationFile {
     pub friction: Option<bool>,
 }
 
-/// Baumgarte stabilisation gains.
+/// Baumgarte stabilisation gains: `γ = Ȧq̇ + 2α A q̇ + β² h` (Baumgarte 1972).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let text = r#"
+/// format = "nullspace-scenario"
+/// version = 1
+/// name = "pd"
+/// model = "builtin:rp-line"
+/// model_options = { gravity = [0.0, -9.81, 0.0], lock = {}, coordinates = "joint" }
+/// [input]
+/// type = "pd"
+/// kp = [10.0, "2*5"]
+/// kd = [1.0, 1.0]
+/// q = [0.5, 1.0]
+/// gravity_compensation = true
+/// [simulation]
+/// integrator = "rk45"
+/// rtol = 1e-6
+/// baumgarte = { alpha = 5.0, beta = 5.0 }
+/// [clik]
+/// dt = 0.01
+/// "#;
+/// let file = scenario::parse(text, "pd.toml").unwrap();
+/// let gains = file.simulation.unwrap().baumgarte.unwrap();
+/// assert_eq!((gains.alpha, gains.beta), (5.0, 5.0));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BaumgarteFile {
@@ -231,6 +353,37 @@ pub struct BaumgarteFile {
 }
 
 /// Overrides of the model.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let text = r#"
+/// format = "nullspace-scenario"
+/// version = 1
+/// name = "pd"
+/// model = "builtin:rp-line"
+/// model_options = { gravity = [0.0, -9.81, 0.0], lock = {}, coordinates = "joint" }
+/// [input]
+/// type = "pd"
+/// kp = [10.0, "2*5"]
+/// kd = [1.0, 1.0]
+/// q = [0.5, 1.0]
+/// gravity_compensation = true
+/// [simulation]
+/// integrator = "rk45"
+/// rtol = 1e-6
+/// baumgarte = { alpha = 5.0, beta = 5.0 }
+/// [clik]
+/// dt = 0.01
+/// "#;
+/// let file = scenario::parse(text, "pd.toml").unwrap();
+/// let options = file.model_options.clone().unwrap();
+/// assert_eq!((options.gravity, options.coordinates.as_deref()), (Some([0.0, -9.81, 0.0]), Some("joint")));
+/// assert!(options.lock.is_empty());
+/// let built = scenario::build(file, "pd.toml", None, &[]).unwrap();
+/// assert_eq!(built.model.gravity().y, -9.81);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ModelOptions {
@@ -246,6 +399,19 @@ pub struct ModelOptions {
 }
 
 /// One task as written.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex1 = scenario::parse(builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
+/// let p = &ex1.tasks[0];
+/// assert_eq!((p.name.as_str(), p.kind.as_str(), p.frame.as_deref()), ("p", "position", Some("ee")));
+/// assert_eq!(p.components.as_deref(), Some("xy"));
+/// assert_eq!(p.velocity.as_ref().unwrap()[0], "vx".into());
+/// assert!(p.point.is_none() && p.coordinates.is_none() && p.matrix.is_none());
+/// assert!(p.target.is_none() && p.gain.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskFile {
@@ -281,6 +447,14 @@ pub struct TaskFile {
 }
 
 /// Priority levels by task name.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex1 = scenario::parse(builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
+/// assert_eq!(ex1.stack.unwrap().levels, vec![vec!["p".to_string()], vec!["y_a".to_string()]]);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StackFile {
@@ -289,6 +463,16 @@ pub struct StackFile {
 }
 
 /// Solver settings as written (see [`PrioritySettings`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex1 = scenario::parse(builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
+/// let solver = ex1.solver.unwrap();
+/// assert_eq!((solver.method.as_deref(), solver.rank_tolerance), (Some("exact"), Some(1e-9)));
+/// assert!(solver.damping_threshold.is_none() && solver.max_damping.is_none() && solver.weights.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SolverFile {
@@ -310,6 +494,16 @@ pub struct SolverFile {
 }
 
 /// The initial state.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, io::scenario};
+/// let ex1 = scenario::parse(builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
+/// let initial = ex1.initial.unwrap();
+/// assert_eq!(initial.q.unwrap()[0], "pi/6".into());
+/// assert!(initial.v.is_none());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct InitialFile {
@@ -322,6 +516,34 @@ pub struct InitialFile {
 }
 
 /// A CLIK run.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let text = r#"
+/// format = "nullspace-scenario"
+/// version = 1
+/// name = "pd"
+/// model = "builtin:rp-line"
+/// model_options = { gravity = [0.0, -9.81, 0.0], lock = {}, coordinates = "joint" }
+/// [input]
+/// type = "pd"
+/// kp = [10.0, "2*5"]
+/// kd = [1.0, 1.0]
+/// q = [0.5, 1.0]
+/// gravity_compensation = true
+/// [simulation]
+/// integrator = "rk45"
+/// rtol = 1e-6
+/// baumgarte = { alpha = 5.0, beta = 5.0 }
+/// [clik]
+/// dt = 0.01
+/// "#;
+/// let file = scenario::parse(text, "pd.toml").unwrap();
+/// let clik = file.clik.unwrap();
+/// assert_eq!((clik.dt, clik.duration, clik.max_joint_speed), (Some(0.01), None, None));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ClikFile {
@@ -337,6 +559,14 @@ pub struct ClikFile {
 }
 
 /// An expression of the scenario, evaluated with the parameters and the time `t`.
+///
+/// # Examples
+///
+/// ```
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let vx = &ex1.commands[0].velocity[0];
+/// assert_eq!(vx.at(&ex1.parameters, 3.0).unwrap(), 0.1);
+/// ```
 #[derive(Debug, Clone)]
 pub struct TimeExpr {
     expr: Expr,
@@ -376,7 +606,18 @@ impl TimeExpr {
         }
     }
 
-    /// The value at time t.
+    /// The value at time t (s).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for an unknown name or a non-finite value.
+    ///
+    /// ```
+    /// let text = nullspace::builtin::scenario_text("ex1").unwrap().replace(r#"velocity = ["vx", "vy"]"#, r#"velocity = ["vx*t", "vy"]"#);
+    /// let file = nullspace::io::scenario::parse(&text, "ramp.toml").unwrap();
+    /// let ramp = nullspace::io::scenario::build(file, "ramp.toml", None, &[]).unwrap();
+    /// assert!((ramp.commands[0].velocity[0].at(&ramp.parameters, 2.0).unwrap() - 0.2).abs() < 1e-15);
+    /// ```
     pub fn at(&self, params: &BTreeMap<String, f64>, t: f64) -> Result<f64> {
         match self.constant {
             Some(c) => Ok(c),
@@ -402,6 +643,14 @@ fn invalid(what: &str, message: &str) -> Error {
 }
 
 /// A task's desired velocity, target and gain, as functions of time.
+///
+/// # Examples
+///
+/// ```
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let p = &ex1.commands[0];
+/// assert_eq!((p.velocity.len(), p.target.is_none(), p.gain), (2, true, 0.0));
+/// ```
 #[derive(Debug, Clone)]
 pub struct TaskCommand {
     /// ẋ_d, one expression per task row.
@@ -413,6 +662,21 @@ pub struct TaskCommand {
 }
 
 /// A scenario, checked against its model.
+///
+/// # Examples
+///
+/// ```
+/// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// assert_eq!((ex2.file.name.as_str(), ex2.source.as_str()), ("ex2_rp_line", "builtin:ex2"));
+/// assert_eq!(ex2.model.nq(), 2);
+/// assert!(ex2.stack.is_none() && ex2.stack().is_err() && ex2.commands.is_empty()); // no tasks
+/// assert_eq!((ex2.constraints.len(), ex2.parameters["k"]), (1, 0.8)); // k is the model's
+/// assert!((ex2.initial_q[1] * ex2.initial_q[0].cos() - 0.8).abs() < 1e-12); // on the line
+/// assert_eq!(ex2.initial_v.len(), 2);
+/// assert_eq!(ex2.input, nullspace::io::scenario::Input::Constant(vec![0.05, -0.3]));
+/// assert_eq!((ex2.simulation.duration, ex2.settings.rank_tolerance), (2.0, 1e-9));
+/// assert!(ex2.dt > 0.0 && ex2.duration > 0.0 && ex2.max_joint_speed > 0.0);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Scenario {
     /// The file as read (with parameter overrides applied).
@@ -449,6 +713,15 @@ pub struct Scenario {
 
 impl Scenario {
     /// The task stack, or an error naming what needs it.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for a scenario without tasks.
+    ///
+    /// ```
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// assert_eq!(ex1.stack().unwrap().tasks().len(), 2);
+    /// ```
     pub fn stack(&self) -> Result<&Stack> {
         self.stack.as_ref().ok_or_else(|| {
             invalid(
@@ -463,6 +736,24 @@ impl Scenario {
 }
 
 /// A simulation input u(t, q, v).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario::Input;
+/// let steps = Input::Piecewise(vec![(0.0, vec![1.0]), (1.0, vec![2.0])]);
+/// let table = Input::Table(vec![(0.0, vec![0.0]), (2.0, vec![4.0])]);
+/// let pd = Input::Pd { kp: vec![10.0], kd: vec![1.0], q: vec![1.0], v: vec![0.0], gravity_compensation: false };
+/// let mut u = [0.0];
+/// steps.evaluate(1.5, &[0.0], &[0.0], &mut u);
+/// assert_eq!(u, [2.0]); // zero-order hold
+/// table.evaluate(0.5, &[0.0], &[0.0], &mut u);
+/// assert_eq!(u, [1.0]); // linear interpolation
+/// pd.evaluate(0.0, &[0.8], &[0.5], &mut u);
+/// assert!((u[0] - (10.0 * 0.2 - 0.5)).abs() < 1e-12); // kp (q_d − q) + kd (v_d − v)
+/// Input::TaskSpace.evaluate(0.0, &[0.0], &[0.0], &mut u);
+/// assert_eq!(u, [0.0]); // computed by the simulation from the stack
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Input {
     /// u constant.
@@ -494,6 +785,17 @@ pub enum Input {
 impl Input {
     /// u at (t, q, v) into `out`, without the gravity compensation (the caller adds g(q)
     /// when [`Input::gravity_compensation`]).
+    ///
+    /// # Panics
+    ///
+    /// When `out` (or `q`, `v` for PD) is not of the input's length, or a piecewise or table
+    /// input has no rows.
+    ///
+    /// ```
+    /// let mut u = [0.0; 2];
+    /// nullspace::io::scenario::Input::Constant(vec![0.05, -0.3]).evaluate(0.0, &[0.0; 2], &[0.0; 2], &mut u);
+    /// assert_eq!(u, [0.05, -0.3]);
+    /// ```
     pub fn evaluate(&self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
         match self {
             Input::TaskSpace => out.iter_mut().for_each(|o| *o = 0.0),
@@ -535,6 +837,32 @@ impl Input {
     }
 
     /// True for a PD law with gravity compensation.
+    ///
+    /// ```
+    /// use nullspace::io::scenario;
+    /// let text = r#"
+    /// format = "nullspace-scenario"
+    /// version = 1
+    /// name = "pd"
+    /// model = "builtin:rp-line"
+    /// model_options = { gravity = [0.0, -9.81, 0.0], lock = {}, coordinates = "joint" }
+    /// [input]
+    /// type = "pd"
+    /// kp = [10.0, "2*5"]
+    /// kd = [1.0, 1.0]
+    /// q = [0.5, 1.0]
+    /// gravity_compensation = true
+    /// [simulation]
+    /// integrator = "rk45"
+    /// rtol = 1e-6
+    /// baumgarte = { alpha = 5.0, beta = 5.0 }
+    /// [clik]
+    /// dt = 0.01
+    /// "#;
+    /// let file = scenario::parse(text, "pd.toml").unwrap();
+    /// let built = scenario::build(file, "pd.toml", None, &[]).unwrap();
+    /// assert!(built.input.gravity_compensation());
+    /// ```
     pub fn gravity_compensation(&self) -> bool {
         matches!(
             self,
@@ -546,7 +874,15 @@ impl Input {
     }
 }
 
-/// The integrators of a simulation.
+/// The integrators of a simulation (see [`crate::sim::integrators`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario::Integrator;
+/// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// assert_eq!(ex2.simulation.integrator, Integrator::Rk4);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Integrator {
     /// Classical Runge–Kutta, fixed step.
@@ -562,7 +898,40 @@ pub enum Integrator {
     },
 }
 
-/// Simulation settings, checked.
+/// Simulation settings, checked (defaults filled in).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let text = r#"
+/// format = "nullspace-scenario"
+/// version = 1
+/// name = "pd"
+/// model = "builtin:rp-line"
+/// model_options = { gravity = [0.0, -9.81, 0.0], lock = {}, coordinates = "joint" }
+/// [input]
+/// type = "pd"
+/// kp = [10.0, "2*5"]
+/// kd = [1.0, 1.0]
+/// q = [0.5, 1.0]
+/// gravity_compensation = true
+/// [simulation]
+/// integrator = "rk45"
+/// rtol = 1e-6
+/// baumgarte = { alpha = 5.0, beta = 5.0 }
+/// [clik]
+/// dt = 0.01
+/// "#;
+/// let file = scenario::parse(text, "pd.toml").unwrap();
+/// use nullspace::io::scenario::Integrator;
+/// let sim = scenario::build(file, "pd.toml", None, &[]).unwrap().simulation;
+/// assert_eq!(sim.integrator, Integrator::Rk45 { rtol: 1e-6, atol: 1e-10 });
+/// assert_eq!((sim.dt, sim.duration, sim.sample_dt), (1e-3, 2.0, 0.01));
+/// assert_eq!(sim.baumgarte, Some((5.0, 5.0)));
+/// assert!(sim.project && !sim.projection_method && sim.friction);
+/// assert_eq!(sim.max_constraint_error, 1e-3);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationSettings {
     /// The integrator.
@@ -586,6 +955,20 @@ pub struct SimulationSettings {
 }
 
 /// Parses a scenario file (`source` names it in messages).
+///
+/// # Errors
+///
+/// [`Error::Parse`] (with line and column) for malformed TOML, an unknown key, another format
+/// or a version other than 1.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// assert!(scenario::parse(nullspace::builtin::scenario_text("ex1").unwrap(), "ex1").is_ok());
+/// let v2 = "format = \"nullspace-scenario\"\nversion = 2\nname = \"x\"\nmodel = \"builtin:ur5\"\n";
+/// assert!(scenario::parse(v2, "x.toml").unwrap_err().to_string().contains("version"));
+/// ```
 pub fn parse(text: &str, source: &str) -> Result<ScenarioFile> {
     let f: ScenarioFile = super::toml::from_str(text, source)?;
     if f.format != FORMAT {
@@ -603,7 +986,20 @@ pub fn parse(text: &str, source: &str) -> Result<ScenarioFile> {
     Ok(f)
 }
 
-/// Reads a scenario from a file, or a built-in one (`builtin:ex1`).
+/// Reads a scenario from a file, or a built-in one (`builtin:ex1`); `overrides` as in
+/// [`build`].
+///
+/// # Errors
+///
+/// [`Error::Io`] for a file that cannot be read, and the errors of [`parse`] and [`build`].
+///
+/// # Examples
+///
+/// ```
+/// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[("k".to_string(), 1.0)]).unwrap();
+/// assert_eq!(ex2.model.parameters()["k"], 1.0); // a model parameter, overridden
+/// assert!(nullspace::io::scenario::load("builtin:ex9", &[]).is_err());
+/// ```
 pub fn load(spec: &str, overrides: &[(String, f64)]) -> Result<Scenario> {
     let (text, base): (String, Option<std::path::PathBuf>) = match spec.strip_prefix("builtin:") {
         Some(name) => (crate::builtin::scenario_text(name)?.to_string(), None),
@@ -624,6 +1020,23 @@ pub fn load(spec: &str, overrides: &[(String, f64)]) -> Result<Scenario> {
 
 /// Checks a parsed scenario and builds its model, stack and settings. `overrides` are
 /// `--param NAME=VALUE`: a scenario parameter, else a model parameter of the same name.
+/// `base` is the folder that relative model and CSV paths are taken from.
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] for an unknown override, frame, coordinate or task;
+/// [`Error::InvalidArgument`] for inconsistent sizes or settings; the errors of loading and
+/// building the model.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let file = scenario::parse(nullspace::builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
+/// let ex1 = scenario::build(file.clone(), "ex1", None, &[]).unwrap();
+/// assert!((ex1.initial_q[0] - std::f64::consts::FRAC_PI_6).abs() < 1e-15); // "pi/6"
+/// assert!(scenario::build(file, "ex1", None, &[("nope".to_string(), 1.0)]).is_err());
+/// ```
 pub fn build(
     mut file: ScenarioFile,
     source: &str,
@@ -1016,6 +1429,18 @@ pub fn build(
 }
 
 /// `exact` or `damped`.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for any other text.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{io::scenario::parse_method, redundancy::Method};
+/// assert_eq!(parse_method("damped").unwrap(), Method::Damped);
+/// assert!(parse_method("Exact").is_err());
+/// ```
 pub fn parse_method(m: &str) -> Result<Method> {
     match m {
         "exact" => Ok(Method::Exact),
@@ -1028,6 +1453,20 @@ pub fn parse_method(m: &str) -> Result<Method> {
 }
 
 /// Index of a generalized coordinate by name, or by `q1`, `q2`… (1-based).
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] listing the names and aliases.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario::coordinate_index;
+/// let ur5 = nullspace::builtin::load("ur5").unwrap();
+/// assert_eq!(coordinate_index(&ur5, "elbow_joint").unwrap(), 2);
+/// assert_eq!(coordinate_index(&ur5, "q3").unwrap(), 2);
+/// assert!(coordinate_index(&ur5, "q7").is_err());
+/// ```
 pub fn coordinate_index(model: &Model, name: &str) -> Result<usize> {
     if let Some(i) = model.coordinate_names().iter().position(|n| n == name) {
         return Ok(i);

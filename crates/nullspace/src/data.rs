@@ -1,5 +1,22 @@
 //! The workspace paired with a [`Model`]: every result and scratch buffer the algorithms
 //! need, allocated once by [`Data::new`]. The algorithms write into it and never allocate.
+//!
+//! # Examples
+//!
+//! One `Data` per model, reused across calls (and one per thread):
+//!
+//! ```
+//! use nullspace::{builtin, dynamics, kinematics, Data};
+//! let model = builtin::load("ur5").unwrap();
+//! let mut data = Data::new(&model);
+//! for k in 0..3 {
+//!     let q = [0.1 * k as f64; 6];
+//!     kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
+//!     let g = dynamics::gravity_torque(&model, &mut data, &q).unwrap();
+//!     assert_eq!(g.len(), 6);
+//! }
+//! assert_eq!(data.joint_positions(), &[0.2; 6]); // the last call's θ
+//! ```
 
 use crate::model::Model;
 use crate::spatial::Transform;
@@ -98,7 +115,17 @@ impl Data {
         &self.world_from_body
     }
 
-    /// Placements of every frame, after [`crate::kinematics::update_frame_placements`].
+    /// Placements of every frame, after [`crate::kinematics::update_frame_placements`]
+    /// (indexed by [`crate::FrameId`]).
+    ///
+    /// ```
+    /// use nullspace::{builtin, kinematics, Data};
+    /// let model = builtin::load("rp-line").unwrap();
+    /// let mut data = Data::new(&model);
+    /// kinematics::forward_kinematics(&model, &mut data, &[0.0, 0.7]).unwrap();
+    /// kinematics::update_frame_placements(&model, &mut data);
+    /// assert_eq!(data.frame_placements()[model.frame_id("ee").unwrap().0].translation.x, 0.7);
+    /// ```
     pub fn frame_placements(&self) -> &[Transform] {
         &self.world_from_frame
     }

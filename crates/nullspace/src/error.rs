@@ -4,6 +4,17 @@
 //! wrong length, a non-finite number, a physically impossible inertia. Numerical outcomes
 //! (a singular configuration, an infeasible constraint) are never errors: they come back as
 //! a status inside the result of the algorithm that met them.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::{builtin, Error};
+//! // bad input is an error, with a message that names the problem …
+//! let err = builtin::load("ur5").unwrap().frame_id("tool").unwrap_err();
+//! assert!(matches!(err, Error::UnknownName { kind: "frame", .. }));
+//! assert!(err.to_string().starts_with("unknown frame 'tool' (known: "));
+//! // … a singular configuration is not: the analysis reports it
+//! ```
 
 use std::fmt;
 

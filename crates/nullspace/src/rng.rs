@@ -1,5 +1,17 @@
 //! A small, fast, seedable random number generator (SplitMix64, Steele, Lea & Flood 2014),
 //! so that benchmarks and tests draw the same states on every machine.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::rng::SplitMix64;
+//! let model = nullspace::builtin::load("panda").unwrap();
+//! let mut rng = SplitMix64::new(2024);
+//! let q = model.random_configuration(&mut rng);
+//! assert_eq!(q.len(), model.nq());
+//! // the same seed draws the same configuration, on every machine
+//! assert_eq!(q, model.random_configuration(&mut SplitMix64::new(2024)));
+//! ```
 
 /// SplitMix64: 64-bit state, full period, passes BigCrush; not cryptographic.
 ///
@@ -34,6 +46,12 @@ impl SplitMix64 {
     }
 
     /// The next 64 random bits.
+    ///
+    /// ```
+    /// let mut rng = nullspace::rng::SplitMix64::new(1);
+    /// let (a, b) = (rng.next_u64(), rng.next_u64());
+    /// assert_ne!(a, b);
+    /// ```
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;

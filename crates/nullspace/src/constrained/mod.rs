@@ -601,11 +601,27 @@ impl ConstrainedSolver {
     }
 
     /// A_B^# of the last projection solve (or [`ConstrainedSolver::projection_matrices`]).
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// let mut solver = nullspace::constrained::ConstrainedSolver::new(2, 1);
+    /// let (b, a) = (DMatrix::<f64>::identity(2, 2), DMatrix::from_row_slice(1, 2, &[1.0, 0.0]));
+    /// solver.solve_projection(&b, &[0.0; 2], &a, &[0.0], &[0.0; 2]).unwrap();
+    /// assert_eq!(solver.a_b_pinv()[(0, 0)], 1.0); // B = I: A_B^# = A⁺ = Aᵀ
+    /// ```
     pub fn a_b_pinv(&self) -> &DMatrix<f64> {
         &self.a_b_pinv
     }
 
     /// N of the last projection solve (or [`ConstrainedSolver::projection_matrices`]).
+    ///
+    /// ```
+    /// use nalgebra::DMatrix;
+    /// let mut solver = nullspace::constrained::ConstrainedSolver::new(2, 1);
+    /// let (b, a) = (DMatrix::<f64>::identity(2, 2), DMatrix::from_row_slice(1, 2, &[1.0, 0.0]));
+    /// solver.solve_projection(&b, &[0.0; 2], &a, &[0.0], &[0.0; 2]).unwrap();
+    /// assert_eq!(solver.projector(), &DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0])); // I − AᵀA
+    /// ```
     pub fn projector(&self) -> &DMatrix<f64> {
         &self.projector
     }

@@ -472,26 +472,76 @@ impl ConstraintSet {
 
     /// True when [`ConstraintSet::evaluate`] runs the kinematics (frame constraints): the
     /// placements of `data` are then those of its q.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let q1 = ConstraintKind::JointValue { coordinate: 0, value: 0.0 };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at), Constraint::new("q1", q1)]).unwrap();
+    /// assert!(set.needs_kinematics()); // "pin" needs the end-effector's placement
+    /// ```
     pub fn needs_kinematics(&self) -> bool {
         self.needs_kinematics
     }
 
     /// Number of rows m (the sum of the constraints' dimensions).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let q1 = ConstraintKind::JointValue { coordinate: 0, value: 0.0 };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at), Constraint::new("q1", q1)]).unwrap();
+    /// assert_eq!(set.dim(), 3 + 1);
+    /// ```
     pub fn dim(&self) -> usize {
         self.h.len()
     }
 
     /// Number of generalized velocities of the model the set was built for.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let q1 = ConstraintKind::JointValue { coordinate: 0, value: 0.0 };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at), Constraint::new("q1", q1)]).unwrap();
+    /// assert_eq!(set.nv(), 2);
+    /// ```
     pub fn nv(&self) -> usize {
         self.nv
     }
 
     /// The constraints, in row order.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let q1 = ConstraintKind::JointValue { coordinate: 0, value: 0.0 };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at), Constraint::new("q1", q1)]).unwrap();
+    /// assert_eq!(set.constraints()[1].name, "q1");
+    /// ```
     pub fn constraints(&self) -> &[Constraint] {
         &self.constraints
     }
 
-    /// The rows of constraint `i` (in the order given).
+    /// The rows of constraint `i` (in the order given); `None` past the last constraint.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let q1 = ConstraintKind::JointValue { coordinate: 0, value: 0.0 };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at), Constraint::new("q1", q1)]).unwrap();
+    /// assert_eq!((set.rows(0), set.rows(1), set.rows(2)), (Some(0..3), Some(3..4), None));
+    /// ```
     pub fn rows(&self, i: usize) -> Option<Range<usize>> {
         self.ranges.get(i).cloned()
     }
@@ -528,6 +578,16 @@ impl ConstraintSet {
     }
 
     /// `Ȧ = dA/dt` of the last [`ConstraintSet::evaluate_with_adot`], m×nv (zeros before).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let at = ConstraintKind::PointAtPosition { frame: "ee".into(), point: Vector3::zeros(), position: Vector3::x() };
+    /// let q1 = ConstraintKind::JointValue { coordinate: 0, value: 0.0 };
+    /// let set = ConstraintSet::new(&model, vec![Constraint::new("pin", at), Constraint::new("q1", q1)]).unwrap();
+    /// assert_eq!(set.adot().shape(), (4, 2));
+    /// ```
     pub fn adot(&self) -> &DMatrix<f64> {
         &self.adot
     }

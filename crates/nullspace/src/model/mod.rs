@@ -359,6 +359,12 @@ impl Model {
     }
 
     /// All frames (every link, then the named operational frames).
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+    /// let names: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
+    /// assert!(names.contains(&"link1") && names.contains(&"ee"));
+    /// ```
     pub fn frames(&self) -> &[Frame] {
         &self.frames
     }
@@ -434,6 +440,11 @@ impl Model {
     }
 
     /// The coordinate map θ = T q + θ0.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+    /// assert_eq!(model.coordinates().matrix.shape(), (3, 3));
+    /// ```
     pub fn coordinates(&self) -> &CoordinateMap {
         &self.coordinates
     }

@@ -388,11 +388,22 @@ impl PrioritySolver {
     }
 
     /// The settings.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{Method, PrioritySettings, PrioritySolver};
+    /// let s = PrioritySettings { method: Method::Damped, ..Default::default() };
+    /// assert_eq!(PrioritySolver::new(2, &[1], s).unwrap().settings().method, Method::Damped);
+    /// ```
     pub fn settings(&self) -> &PrioritySettings {
         &self.settings
     }
 
     /// Number of levels.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+    /// assert_eq!(PrioritySolver::new(3, &[2, 1], PrioritySettings::default()).unwrap().n_levels(), 2);
+    /// ```
     pub fn n_levels(&self) -> usize {
         self.dims.len()
     }

@@ -112,7 +112,18 @@ impl Rk4 {
     /// Buffers for dimension n.
     ///
     /// ```
-    /// let _rk4 = nullspace::sim::Rk4::new(12);
+    /// use nullspace::sim::OdeSystem;
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         (dx[0], dx[1]) = (x[1], -x[0]);
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let mut x = [1.0, 0.0];
+    /// assert!(nullspace::sim::Rk4::new(2).step(&mut Spring, 0.0, &mut x, 0.1).is_ok());
+    /// assert!(nullspace::sim::Rk4::new(3).step(&mut Spring, 0.0, &mut x, 0.1).is_err()); // sized for 3
     /// ```
     pub fn new(n: usize) -> Self {
         Rk4 {
@@ -221,7 +232,7 @@ impl Rk4 {
 /// Symplectic (semi-implicit) Euler for `x = [q; v]` with `q̇ = v`: the system's derivative
 /// must return `[v; a]`; only its `a` half is used. `v ← v + Δt a(t, q, v)`, then
 /// `q ← q + Δt v` with the new v (Hairer, Lubich & Wanner, *Geometric Numerical
-/// Integration*, 2006, §I.1).
+/// Integration*, 2006, ch. I).
 ///
 /// # Examples
 ///
@@ -256,7 +267,18 @@ impl SemiImplicitEuler {
     /// Buffers for dimension n = 2·nq.
     ///
     /// ```
-    /// let _euler = nullspace::sim::SemiImplicitEuler::new(4);
+    /// use nullspace::sim::OdeSystem;
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         (dx[0], dx[1]) = (x[1], -x[0]);
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let mut x = [1.0, 0.0];
+    /// assert!(nullspace::sim::SemiImplicitEuler::new(2).step(&mut Spring, 0.0, &mut x, 0.1).is_ok());
+    /// assert!(nullspace::sim::SemiImplicitEuler::new(4).step(&mut Spring, 0.0, &mut x, 0.1).is_err());
     /// ```
     pub fn new(n: usize) -> Self {
         SemiImplicitEuler { dx: vec![0.0; n] }

@@ -3,7 +3,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// Inertial parameters of a rigid body: mass, centre of mass, and the 3×3 rotational inertia
 /// about the centre of mass, all in the body's frame (SI: kg, m, kg·m²). As a 6×6 spatial
-/// inertia about the body origin (Featherstone 2008, §2.13) it is
+/// inertia about the body origin (Featherstone 2008, ch. 2) it is
 /// `[m I, −m[c]×; m[c]×, I_c − m[c]×²]` in `[linear; angular]` order.
 ///
 /// # Examples

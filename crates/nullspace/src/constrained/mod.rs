@@ -669,12 +669,34 @@ pub fn inverse_dynamics(
 ) -> Result<(Vec<f64>, Vec<f64>, f64)> {
     let n = b.nrows();
     let m = a.nrows();
+    if b.ncols() != n {
+        return Err(Error::Dimension {
+            what: "B columns (B must be square)".into(),
+            expected: n,
+            got: b.ncols(),
+        });
+    }
     if qdd.len() != n || nle.len() != n || gamma.len() != m || a.ncols() != n {
         return Err(Error::Dimension {
             what: "constrained inverse dynamics inputs".into(),
             expected: n,
             got: qdd.len(),
         });
+    }
+    for (what, values) in [
+        ("B", b.as_slice()),
+        ("nle", nle),
+        ("A", a.as_slice()),
+        ("gamma", gamma),
+        ("q̈", qdd),
+    ] {
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                what: what.into(),
+                index,
+                value,
+            });
+        }
     }
     let qv = nalgebra::DVector::from_column_slice(qdd);
     let res = (a * &qv + nalgebra::DVector::from_column_slice(gamma)).norm();
@@ -703,6 +725,17 @@ pub fn inverse_dynamics(
 mod tests {
     use super::*;
     use crate::rng::SplitMix64;
+
+    #[test]
+    fn inverse_dynamics_refuses_nan_and_non_square_b() {
+        let b = DMatrix::identity(2, 2);
+        let a = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        let err = inverse_dynamics(&b, &[0.0, 0.0], &a, &[0.0], &[0.0, f64::NAN], 1e-9);
+        assert!(matches!(err, Err(Error::NonFinite { .. })), "{err:?}");
+        let b3 = DMatrix::identity(2, 3);
+        let err = inverse_dynamics(&b3, &[0.0, 0.0], &a, &[0.0], &[0.0, 0.0], 1e-9);
+        assert!(matches!(err, Err(Error::Dimension { .. })), "{err:?}");
+    }
 
     fn random_spd(n: usize, rng: &mut SplitMix64) -> DMatrix<f64> {
         let m = DMatrix::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0));

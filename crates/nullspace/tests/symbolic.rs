@@ -74,7 +74,10 @@ fn exercise_2_reaches_the_exams_forms() {
     assert_eq!(entries(&d, "B"), ["I1 + I2 + m2 (q2 - d)²", "0", "0", "m2"]);
     // c as in the exam: (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)
     let c = d.quantity("c").unwrap().value.numerator.entries.clone();
-    assert_eq!(entries(&d, "c"), ["2 m2 q̇1 q̇2 (q2 - d)", "m2 q̇1² (d - q2)"]);
+    assert_eq!(
+        entries(&d, "c"),
+        ["2 m2 q̇1 q̇2 (q2 - d)", "-m2 q̇1² (q2 - d)"]
+    );
     assert!(c.iter().all(|p| !p.is_zero()));
     assert_eq!(entries(&d, "h"), ["q2 c1 - k"]);
     assert_eq!(entries(&d, "A"), ["-q2 s1", "c1"]);

@@ -367,7 +367,7 @@ pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
             )
         });
     let Some((&id, &(_, e))) = best else {
-        return sum_of_terms(p);
+        return oriented_difference(p).unwrap_or_else(|| sum_of_terms(p));
     };
     let mut with = Poly::zero();
     let mut without = Poly::zero();
@@ -393,6 +393,28 @@ pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
     }
     parts.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
     Tree::Sum(parts.into_iter().map(|p| p.1).collect())
+}
+
+/// `d − q2` reads `−(q2 − d)`: a difference of two unit terms is written with its
+/// state-dependent term positive, as the exam writes `−m2 (q2 − d) q̇1²`.
+fn oriented_difference(p: &Poly) -> Option<Tree> {
+    if p.len() != 2 {
+        return None;
+    }
+    let terms: Vec<(&Mono, f64)> = p.terms.iter().map(|(m, &k)| (m, k)).collect();
+    let degree = |m: &Mono| m.iter().filter(|t| is_state(t.0)).map(|t| t.1).sum::<i32>();
+    let (pos, neg) = if terms[0].1 > 0.0 {
+        (terms[0], terms[1])
+    } else {
+        (terms[1], terms[0])
+    };
+    if pos.1 != 1.0 || neg.1 != -1.0 || degree(neg.0) <= degree(pos.0) {
+        return None;
+    }
+    Some(product(vec![
+        Tree::Number(-1.0),
+        Tree::Sum(vec![mono_tree(neg.0, 1.0), mono_tree(pos.0, -1.0)]),
+    ]))
 }
 
 fn sum_of_terms(p: &Poly) -> Tree {

@@ -3,49 +3,218 @@
 //! produced every number.
 
 use crate::plot::xml_escape;
+use nalgebra::Vector3;
 use nullspace::kinematics;
+use nullspace::model::FrameId;
 use nullspace::{Data, Model};
 use std::fmt::Write;
 
-/// One animated run: the positions of the robot's body origins and frames over time.
-pub struct Animation {
-    /// Legend of the run.
-    pub name: String,
-    /// Sample times, s.
-    pub t: Vec<f64>,
-    /// Per sample: the polyline of the chain (world x, y, z of body origins and tips).
-    pub points: Vec<Vec<[f64; 3]>>,
-    /// Per sample: extra marked points (task targets, constraint lines), world.
-    pub marks: Vec<Vec<[f64; 3]>>,
+/// A place in world coordinates that the drawing marks: a task target or a constraint.
+/// It is projected on the view plane: a point stays a point, a line becomes a line (or a
+/// point when it is normal to the view), a plane becomes a line when it is normal to the
+/// view and is not drawn otherwise.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Locus {
+    /// `point`, `line` or `plane`.
+    pub kind: &'static str,
+    /// A point of the locus, world, m.
+    pub p: [f64; 3],
+    /// The line's direction or the plane's normal, world (unused for a point).
+    pub d: [f64; 3],
+    /// Label drawn next to it (the task or constraint name).
+    pub label: String,
 }
 
-/// The polyline of a robot at q: the world origin, then for every body its origin, then the
-/// tips of the frames attached to the last bodies (depth-first order, so a serial chain is
-/// one line). For trees the drawing joins bodies in their depth-first order.
-pub fn chain_points(model: &Model, data: &mut Data, q: &[f64]) -> Vec<[f64; 3]> {
-    if kinematics::forward_kinematics(model, data, q).is_err() {
-        return Vec::new();
+impl Locus {
+    /// The set where the given world coordinates take the given values (`None`: free): a
+    /// point (x, y, z fixed), a line along the one free axis, or a plane normal to the one
+    /// fixed axis. `None` when no coordinate is fixed.
+    pub fn fixing(coords: [Option<f64>; 3], label: &str) -> Option<Locus> {
+        let fixed: Vec<usize> = (0..3).filter(|&i| coords[i].is_some()).collect();
+        let p = coords.map(|c| c.unwrap_or(0.0));
+        let unit = |i: usize| {
+            let mut e = [0.0; 3];
+            e[i] = 1.0;
+            e
+        };
+        let (kind, d) = match fixed.as_slice() {
+            [] => return None,
+            [i] => ("plane", unit(*i)),
+            [i, j] => ("line", unit(3 - i - j)),
+            _ => ("point", [0.0; 3]),
+        };
+        Some(Locus {
+            kind,
+            p,
+            d,
+            label: label.to_string(),
+        })
     }
-    kinematics::update_frame_placements(model, data);
-    let mut pts: Vec<[f64; 3]> = data
-        .body_placements()
-        .iter()
-        .map(|m| [m.translation.x, m.translation.y, m.translation.z])
-        .collect();
-    // the farthest frame of the last body (the end-effector tip)
-    let last = model.n_bodies() - 1;
-    let origin = data.body_placements()[last].translation;
-    let tip = model
-        .frames()
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| f.body == last)
-        .map(|(i, _)| data.frame_placements()[i].translation)
-        .max_by(|a, b| (a - origin).norm().total_cmp(&(b - origin).norm()));
-    if let Some(t) = tip {
-        pts.push([t.x, t.y, t.z]);
+
+    /// A locus from a point and a direction (line) or normal (plane), world.
+    pub fn new(kind: &'static str, p: Vector3<f64>, d: Vector3<f64>, label: &str) -> Locus {
+        Locus {
+            kind,
+            p: round3(&p),
+            d: round3(&d),
+            label: label.to_string(),
+        }
     }
-    pts
+}
+
+/// A frame drawn as an axis triad: a point of a frame and its axes.
+#[derive(Debug, Clone)]
+pub struct MarkedFrame {
+    /// Legend (the frame's name).
+    pub name: String,
+    /// The frame.
+    pub frame: FrameId,
+    /// The point, in the frame's coordinates (a task's point; usually the origin).
+    pub point: Vector3<f64>,
+}
+
+/// What is drawn of a model: points fixed to bodies (the body origins, which are the joints,
+/// then the frames away from them), the links between them, and the marked frames.
+struct Skeleton {
+    /// Per drawn point: its body and its coordinates in the body frame.
+    points: Vec<(usize, Vector3<f64>)>,
+    /// Links: pairs of indices into `points`, one per body from its joint to each child's
+    /// joint and to each of its frames.
+    links: Vec<[usize; 2]>,
+    /// Joints: index into `points` and kind (`r` revolute, `p` prismatic).
+    joints: Vec<(usize, &'static str)>,
+    marked: Vec<MarkedFrame>,
+}
+
+impl Skeleton {
+    fn new(model: &Model, marked: Vec<MarkedFrame>) -> Self {
+        let nb = model.n_bodies();
+        let mut points: Vec<(usize, Vector3<f64>)> =
+            (0..nb).map(|b| (b, Vector3::zeros())).collect();
+        let mut links = Vec::new();
+        let mut joints = Vec::new();
+        for b in 1..nb {
+            links.push([model.parent(b), b]);
+            let kind = if model.joints()[b - 1].kind.is_rotational() {
+                "r"
+            } else {
+                "p"
+            };
+            joints.push((b, kind));
+        }
+        // the frames away from their body's joint and from its children's joints
+        for f in model.frames() {
+            let local = f.body_from_frame.translation;
+            let seen = points
+                .iter()
+                .any(|(b, p)| *b == f.body && (p - local).norm() < 1e-9)
+                || (1..nb).any(|c| {
+                    model.parent(c) == f.body
+                        && (model.joints()[c - 1].parent_from_joint.translation - local).norm()
+                            < 1e-9
+                });
+            if !seen {
+                points.push((f.body, local));
+                links.push([f.body, points.len() - 1]);
+            }
+        }
+        Skeleton {
+            points,
+            links,
+            joints,
+            marked,
+        }
+    }
+}
+
+fn round(x: f64) -> f64 {
+    (x * 1e5).round() / 1e5
+}
+
+fn round3(v: &Vector3<f64>) -> [f64; 3] {
+    [round(v.x), round(v.y), round(v.z)]
+}
+
+/// One animated run: the robot's links, joints and marked frames over time, the task
+/// targets at each sample and the constraints.
+pub struct Animation {
+    name: String,
+    skeleton: Skeleton,
+    data: Data,
+    t: Vec<f64>,
+    /// Per sample: world positions of the skeleton's points.
+    points: Vec<Vec<[f64; 3]>>,
+    /// Per sample, per marked frame: origin, then the x, y, z axes (unit, world).
+    triads: Vec<Vec<[[f64; 3]; 4]>>,
+    /// Per sample: the task targets.
+    targets: Vec<Vec<Locus>>,
+    /// The constraints (fixed in time).
+    guides: Vec<Locus>,
+}
+
+impl Animation {
+    /// An empty run of `model` with these frames marked and these constraints drawn.
+    pub fn new(name: &str, model: &Model, marked: Vec<MarkedFrame>, guides: Vec<Locus>) -> Self {
+        Animation {
+            name: name.to_string(),
+            skeleton: Skeleton::new(model, marked),
+            data: Data::new(model),
+            t: Vec::new(),
+            points: Vec::new(),
+            triads: Vec::new(),
+            targets: Vec::new(),
+            guides,
+        }
+    }
+
+    /// Adds the robot at q at time t, with the task targets of that time.
+    pub fn push(&mut self, model: &Model, t: f64, q: &[f64], targets: Vec<Locus>) {
+        if kinematics::forward_kinematics(model, &mut self.data, q).is_err() {
+            return;
+        }
+        let bodies = self.data.body_placements();
+        self.points.push(
+            self.skeleton
+                .points
+                .iter()
+                .map(|(b, p)| round3(&bodies[*b].transform_point(p)))
+                .collect(),
+        );
+        let triads = self
+            .skeleton
+            .marked
+            .iter()
+            .filter_map(|m| {
+                let f = kinematics::frame_placement(model, &self.data, m.frame).ok()?;
+                let r = &f.rotation;
+                let axis = |c: usize| round3(&r.column(c).into_owned());
+                Some([
+                    round3(&f.transform_point(&m.point)),
+                    axis(0),
+                    axis(1),
+                    axis(2),
+                ])
+            })
+            .collect();
+        self.triads.push(triads);
+        self.t.push(t);
+        self.targets.push(targets);
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        let s = &self.skeleton;
+        serde_json::json!({
+            "name": self.name,
+            "t": self.t,
+            "links": s.links,
+            "joints": s.joints,
+            "frames": s.marked.iter().map(|m| m.name.clone()).collect::<Vec<_>>(),
+            "points": self.points,
+            "triads": self.triads,
+            "targets": self.targets,
+            "guides": self.guides,
+        })
+    }
 }
 
 /// A report page under construction.
@@ -100,8 +269,7 @@ impl Page {
         for (id, runs) in &self.animations {
             let _ = write!(data, "\"{id}\": [");
             for r in runs {
-                let json = serde_json::json!({ "name": r.name, "t": r.t, "points": r.points, "marks": r.marks });
-                let _ = write!(data, "{json},");
+                let _ = write!(data, "{},", r.to_json());
             }
             data.push_str("],");
         }
@@ -122,40 +290,129 @@ footer {{ color: #666; font-size: 12px; margin-top: 3em; }}
 <footer>{footer}</footer>
 <script>
 {data}
-const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e"];
+const COLORS = ["#1f77b4", "#9467bd", "#2ca02c", "#8c564b"];
+const AXES = ["#d62728", "#2ca02c", "#1f77b4"], TARGET = "#ff7f0e", GUIDE = "#555";
 function setup(id, runs) {{
   const root = document.getElementById(id);
   const canvas = root.querySelector("canvas"), ctx = canvas.getContext("2d");
   const scrub = root.querySelector(".scrub"), label = root.querySelector(".time");
   const button = root.querySelector(".play"), view = root.querySelector(".view");
   const n = Math.max(...runs.map(r => r.t.length));
+  const boxes = {{}};
   let k = 0, playing = false;
-  function axes() {{ const v = view.value; return [ "xyz".indexOf(v[0]), "xyz".indexOf(v[1]) ]; }}
+  // the view plane: screen axes a (right) and b (up); c points out of or into the screen
+  function axes() {{
+    const a = "xyz".indexOf(view.value[0]), b = "xyz".indexOf(view.value[1]);
+    return [a, b, 3 - a - b, (b - a + 3) % 3 === 1 ? 1 : -1];
+  }}
+  // does a line (direction d) or plane (normal d) fix world coordinate i?
+  function fixes(l, i) {{
+    const dn = Math.hypot(...l.d);
+    return l.kind === "point" || (l.kind === "line" ? Math.abs(l.d[i]) < 1e-9 * dn : Math.abs(l.d[i]) > 0.999 * dn);
+  }}
   function bounds() {{
-    const [a, b] = axes(); let lo = [1e9, 1e9], hi = [-1e9, -1e9];
-    for (const r of runs) for (const f of r.points.concat(r.marks)) for (const p of f) {{
-      lo = [Math.min(lo[0], p[a]), Math.min(lo[1], p[b])]; hi = [Math.max(hi[0], p[a]), Math.max(hi[1], p[b])];
+    if (boxes[view.value]) return boxes[view.value];
+    const [a, b] = axes(), lo = [0, 0], hi = [0, 0];
+    const add = (p, ua, ub) => {{
+      if (ua) {{ lo[0] = Math.min(lo[0], p[a]); hi[0] = Math.max(hi[0], p[a]); }}
+      if (ub) {{ lo[1] = Math.min(lo[1], p[b]); hi[1] = Math.max(hi[1], p[b]); }}
+    }};
+    const locus = l => add(l.p, fixes(l, a), fixes(l, b));
+    for (const r of runs) {{
+      for (const f of r.points) for (const p of f) add(p, true, true);
+      for (const f of r.targets) f.forEach(locus);
+      r.guides.forEach(locus);
     }}
-    const s = Math.max(hi[0] - lo[0], hi[1] - lo[1], 1e-6) * 1.15;
-    return [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, s];
+    const s = Math.max(hi[0] - lo[0], hi[1] - lo[1], 1e-6) * 1.25;
+    return (boxes[view.value] = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, s]);
   }}
   function draw() {{
-    const [a, b] = axes(); const [cx, cy, s] = bounds();
+    const [a, b, c, out] = axes(), [cx, cy, s] = bounds();
     ctx.clearRect(0, 0, canvas.width, canvas.height);
-    const w = canvas.width / runs.length, h = canvas.height, scale = Math.min(w, h) / s;
+    const w = canvas.width / runs.length, h = canvas.height, scale = Math.min(w, h) / s, L = 0.08 * s * scale;
+    const count = {{ targets: 0, guides: 0, links: 0, triads: 0 }};
     runs.forEach((r, i) => {{
       const j = Math.min(k, r.t.length - 1), ox = w * i + w / 2, oy = h / 2;
       const X = p => ox + (p[a] - cx) * scale, Y = p => oy - (p[b] - cy) * scale;
-      ctx.fillStyle = "#333"; ctx.font = "13px sans-serif"; ctx.fillText(r.name, w * i + 8, 18);
-      for (const p of r.marks[j] || []) {{ ctx.fillStyle = "#999"; ctx.beginPath(); ctx.arc(X(p), Y(p), 4, 0, 7); ctx.fill(); }}
+      ctx.save(); ctx.beginPath(); ctx.rect(w * i, 0, w, h); ctx.clip();
+      ctx.font = "11px sans-serif"; ctx.lineCap = "round"; ctx.lineJoin = "round";
+      // a target or a constraint, projected on the view plane (false: not drawable here)
+      const locus = (l, color, dashed) => {{
+        const dn = Math.hypot(...l.d) || 1, px = X(l.p), py = Y(l.p);
+        let dir = null;
+        if (l.kind === "line" && Math.hypot(l.d[a], l.d[b]) > 1e-9 * dn) dir = [l.d[a], l.d[b]];
+        if (l.kind === "plane") {{ if (Math.abs(l.d[c]) > 1e-9 * dn) return false; dir = [-l.d[b], l.d[a]]; }}
+        ctx.strokeStyle = ctx.fillStyle = color; ctx.lineWidth = 1.5; ctx.setLineDash(dashed ? [6, 4] : []);
+        ctx.beginPath();
+        if (dir) {{
+          const m = Math.hypot(dir[0], dir[1]), R = 4 * (w + h), ux = dir[0] / m, uy = dir[1] / m;
+          ctx.moveTo(px - R * ux, py + R * uy); ctx.lineTo(px + R * ux, py - R * uy);
+          ctx.stroke();
+        }} else {{
+          ctx.setLineDash([]); ctx.lineWidth = 2;
+          ctx.moveTo(px - 7, py - 7); ctx.lineTo(px + 7, py + 7); ctx.moveTo(px + 7, py - 7); ctx.lineTo(px - 7, py + 7);
+          ctx.stroke(); ctx.beginPath(); ctx.arc(px, py, 10, 0, 7); ctx.stroke();
+        }}
+        ctx.setLineDash([]);
+        const lx = Math.min(Math.max(px, w * i + 8), w * (i + 1) - 60), ly = Math.min(Math.max(py, 30), h - 24);
+        if (dir) ctx.fillText(l.label, lx + 6, ly - 6);
+        else ctx.fillText(l.label, lx - 14 - ctx.measureText(l.label).width, ly - 8);
+        return true;
+      }};
+      for (const g of r.guides) if (locus(g, GUIDE, false)) count.guides++;
+      // the path of the first marked frame so far
+      if (r.frames.length) {{
+        ctx.strokeStyle = COLORS[i % 4]; ctx.globalAlpha = 0.4; ctx.lineWidth = 1.5; ctx.beginPath();
+        for (let m = 0; m <= j; m++) {{ const p = r.triads[m][0][0]; m ? ctx.lineTo(X(p), Y(p)) : ctx.moveTo(X(p), Y(p)); }}
+        ctx.stroke(); ctx.globalAlpha = 1;
+      }}
+      // the links: one segment per body, from its joint to its children's joints and frames
       const pts = r.points[j] || [];
-      ctx.strokeStyle = COLORS[i % 4]; ctx.lineWidth = 4; ctx.beginPath();
-      pts.forEach((p, m) => m ? ctx.lineTo(X(p), Y(p)) : ctx.moveTo(X(p), Y(p))); ctx.stroke();
-      ctx.fillStyle = "#222"; for (const p of pts) {{ ctx.beginPath(); ctx.arc(X(p), Y(p), 3.5, 0, 7); ctx.fill(); }}
+      for (const [u, v] of r.links) {{
+        ctx.strokeStyle = u === 0 ? "#999" : COLORS[i % 4]; ctx.lineWidth = u === 0 ? 6 : 5;
+        ctx.beginPath(); ctx.moveTo(X(pts[u]), Y(pts[u])); ctx.lineTo(X(pts[v]), Y(pts[v])); ctx.stroke();
+        count.links++;
+      }}
+      // the base and the joints: circles (revolute) and squares (prismatic)
+      ctx.fillStyle = "#999"; ctx.fillRect(X(pts[0]) - 9, Y(pts[0]) - 3, 18, 6);
+      ctx.strokeStyle = "#222"; ctx.lineWidth = 1.5; ctx.fillStyle = "#fff";
+      for (const [m, kind] of r.joints) {{
+        const x = X(pts[m]), y = Y(pts[m]);
+        ctx.beginPath(); if (kind === "r") ctx.arc(x, y, 5, 0, 7); else ctx.rect(x - 5, y - 5, 10, 10);
+        ctx.fill(); ctx.stroke();
+      }}
+      // the task targets, over the robot
+      for (const g of r.targets[j] || []) if (locus(g, TARGET, true)) count.targets++;
+      // the marked frames: x red, y green, z blue; an axis normal to the view is ⊙ or ⊗
+      r.frames.forEach((name, f) => {{
+        const tr = (r.triads[j] || [])[f];
+        if (!tr) return;
+        const x = X(tr[0]), y = Y(tr[0]);
+        for (let e = 0; e < 3; e++) {{
+          const v = tr[e + 1], dx = v[a] * L, dy = -v[b] * L;
+          ctx.strokeStyle = ctx.fillStyle = AXES[e]; ctx.lineWidth = 2; ctx.beginPath();
+          if (Math.hypot(dx, dy) > 3) {{ ctx.moveTo(x, y); ctx.lineTo(x + dx, y + dy); ctx.stroke(); }}
+          else {{
+            ctx.arc(x, y, 4, 0, 7); ctx.stroke(); ctx.beginPath();
+            if (v[c] * out > 0) {{ ctx.arc(x, y, 1.5, 0, 7); ctx.fill(); }}
+            else {{ ctx.moveTo(x - 3, y - 3); ctx.lineTo(x + 3, y + 3); ctx.moveTo(x + 3, y - 3); ctx.lineTo(x - 3, y + 3); ctx.stroke(); }}
+          }}
+        }}
+        ctx.fillStyle = "#333"; ctx.fillText(name, x + 8, y + 14);
+        count.triads++;
+      }});
+      const ended = k >= r.t.length && r.t.length < n ? " (the run ended here)" : "";
+      ctx.fillStyle = "#333"; ctx.font = "13px sans-serif";
+      ctx.fillText(r.name + ", t = " + r.t[j].toFixed(3) + " s" + ended, w * i + 8, 18);
+      ctx.font = "11px sans-serif"; ctx.fillStyle = "#666";
+      ctx.fillText("dashed orange: task targets; grey: constraints; axes x red, y green, z blue", w * i + 8, h - 8);
+      ctx.restore();
+      if (i) {{ ctx.strokeStyle = "#ccc"; ctx.lineWidth = 1; ctx.beginPath(); ctx.moveTo(w * i, 0); ctx.lineTo(w * i, h); ctx.stroke(); }}
     }});
-    const t = runs[0].t[Math.min(k, runs[0].t.length - 1)];
+    const longest = runs.find(r => r.t.length === n), t = longest.t[Math.min(k, n - 1)];
     label.textContent = "t = " + t.toFixed(3) + " s"; scrub.value = Math.round(1000 * k / Math.max(n - 1, 1));
     root.dataset.frame = k;
+    for (const key in count) root.dataset[key] = count[key];
   }}
   function tick() {{ if (!playing) return; k = (k + 1) % n; draw(); requestAnimationFrame(tick); }}
   button.onclick = () => {{ playing = !playing; button.textContent = playing ? "pause" : "play"; if (playing) tick(); }};

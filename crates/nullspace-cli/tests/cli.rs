@@ -971,6 +971,14 @@ fn report_writes_a_self_contained_page() {
     assert!(html.contains("simulation") && html.matches("<svg").count() >= 5);
 }
 
+/// The values of a `data-NAME` attribute in a page, in order.
+fn data_attribute(html: &str, name: &str) -> Vec<u64> {
+    html.split(&format!("data-{name}=\""))
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
+        .collect()
+}
+
 /// The chromium binary, if the machine has one.
 fn chromium() -> Option<String> {
     if let Ok(p) = std::env::var("CHROMIUM") {
@@ -1039,14 +1047,47 @@ fn report_in_a_headless_browser() {
         html.matches("<svg").count() >= 5 && html.contains("<canvas"),
         "plots and animation present"
     );
-    let frames: Vec<u64> = html
-        .split("data-frame=\"")
-        .skip(1)
-        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
-        .collect();
+    let frames = data_attribute(&html, "frame");
     assert!(
         !frames.is_empty() && frames.iter().all(|&f| f > 0),
         "the animation advanced: frames {frames:?}"
+    );
+    // the drawing: exact and damped side by side, each with its 4 links (base, 3 links), the
+    // triads of the task frames ee and point_a, and the targets of p (a point) and y_a (a line)
+    assert_eq!(data_attribute(&html, "links"), [8], "links drawn");
+    assert_eq!(data_attribute(&html, "triads"), [4], "task frames drawn");
+    assert_eq!(data_attribute(&html, "targets"), [4], "task targets drawn");
+    // a constrained simulation draws its constraint: the exam's line x = k
+    let ex2 = base.join("report-browser-ex2");
+    let o = run(&["report", "builtin:ex2", "--out", ex2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dom = Command::new(&browser)
+        .args(flags("chrome-dom-ex2"))
+        .args([
+            "--virtual-time-budget=2000",
+            "--dump-dom",
+            &format!("file://{}#play", ex2.join("index.html").display()),
+        ])
+        .output()
+        .unwrap();
+    let (html2, log) = (
+        String::from_utf8_lossy(&dom.stdout).to_string(),
+        String::from_utf8_lossy(&dom.stderr).to_string(),
+    );
+    assert!(!log.contains("Uncaught"), "JavaScript errors:\n{log}");
+    assert!(
+        data_attribute(&html2, "frame")[0] > 0,
+        "the simulation plays"
+    );
+    assert_eq!(
+        data_attribute(&html2, "guides"),
+        [1],
+        "the line x = k drawn"
+    );
+    assert_eq!(
+        data_attribute(&html2, "triads"),
+        [1],
+        "the end-effector frame drawn"
     );
     let shot = base.join("report.png");
     let o = Command::new(&browser)

@@ -105,12 +105,14 @@ impl Robot {
 
 pub fn run(args: Args) -> Outcome {
     let mut report = exercise1().map_err(Failure::input)?;
-    report.push_str(&super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?);
+    let (text, ex1) =
+        super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?;
+    report.push_str(&text);
     report.push_str(&exercise2().map_err(Failure::input)?);
-    report.push_str(
-        &super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?,
-    );
-    let page = html_report(&args.out, &report).map_err(Failure::input)?;
+    let (text, ex2, sim) =
+        super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?;
+    report.push_str(&text);
+    let page = html_report(&args.out, &report, &ex1, &ex2, &sim).map_err(Failure::input)?;
     report.push_str(&format!(
         "\nreport (open in a browser): {}\n",
         page.display()
@@ -118,23 +120,23 @@ pub fn run(args: Args) -> Outcome {
     emit(&report)
 }
 
-/// The demo's page: the text report, the CLIK run of exercise 1 and the simulation of
-/// exercise 2, with plots and animations.
-fn html_report(out: &std::path::Path, text: &str) -> anyhow::Result<std::path::PathBuf> {
+/// The demo's page: the text report, and the CLIK run of exercise 1 and the simulation of
+/// exercise 2 that the text reports on, with plots and animations.
+fn html_report(
+    out: &std::path::Path,
+    text: &str,
+    ex1: &super::demo_priority::Exercise1,
+    ex2: &nullspace::io::scenario::Scenario,
+    sim: &nullspace::sim::constrained::SimResult,
+) -> anyhow::Result<std::path::PathBuf> {
     use super::report::{dynamic_section, footer, kinematic_section};
-    let ex1 = super::demo_priority::clik_scenario()?;
-    let ex2 = nullspace::io::scenario::load("builtin:ex2", &[])?;
     let mut page = crate::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
-    let mut files = Vec::new();
-    // its own folder: the CSVs of the page (a (q1, q2) map) must not replace the demo's (q2, q3) map
-    let ex1_dir = out.join("ex1-report");
-    std::fs::create_dir_all(&ex1_dir)?;
-    kinematic_section(&mut page, &ex1, &ex1_dir, &mut files)?;
-    dynamic_section(&mut page, &ex2, &out.join("ex2-simulation"), &mut files)?;
+    kinematic_section(&mut page, &ex1.scenario, &ex1.runs, Some(&ex1.map))?;
+    dynamic_section(&mut page, ex2, sim);
     page.heading("The text report");
     page.pre(text);
     let p = out.join("index.html");
-    crate::write_file(&p, &page.finish(&footer(&[&ex1, &ex2])))?;
+    crate::write_file(&p, &page.finish(&footer(&[&ex1.scenario, ex2])))?;
     Ok(p)
 }
 

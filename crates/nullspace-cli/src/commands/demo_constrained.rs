@@ -6,12 +6,14 @@ use super::constrained;
 use super::simulate;
 use crate::format::{matrix_rows, tuple};
 use crate::plot::{LineChart, Series};
-use nullspace::io::scenario;
-use nullspace::sim::constrained::{SimOutcome, simulate as run_simulation};
+use nullspace::io::scenario::{self, Scenario};
+use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulation};
 use std::fmt::Write;
 use std::path::Path;
 
-pub fn exercise2_constrained(out: &Path) -> anyhow::Result<String> {
+/// The text of the constrained part of exercise 2, with the scenario and its simulation (for
+/// the demo's page); writes the simulation's files to `out/ex2-simulation`.
+pub fn exercise2_constrained(out: &Path) -> anyhow::Result<(String, Scenario, SimResult)> {
     let sc = scenario::load("builtin:ex2", &[])?;
     let p = |name: &str| sc.parameters.get(name).copied().unwrap_or(f64::NAN);
     let (i1, i2, m2, d, k) = (p("I1"), p("I2"), p("m2"), p("d"), p("k"));
@@ -130,5 +132,5 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<String> {
     for f in files {
         let _ = writeln!(s, "  {}", f.display());
     }
-    Ok(s)
+    Ok((s, sc, r))
 }

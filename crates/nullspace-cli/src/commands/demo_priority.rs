@@ -3,13 +3,14 @@
 //! the singularity map of the exam's robot.
 
 use super::analyze;
+use super::report::{ClikPair, SingularityMap, kinematic_files};
 use super::singularities;
 use crate::format::{num, tuple};
 use crate::plot::{LineChart, Series};
 use nullspace::io::scenario::{self, Scenario};
 use nullspace::model::description::Scalar;
+use nullspace::redundancy::PrioritySettings;
 use nullspace::redundancy::clik::{self, ClikOutcome, ClikRun};
-use nullspace::redundancy::{Method, PrioritySettings};
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::Path;
@@ -107,7 +108,19 @@ fn err_norm(e: &[f64]) -> f64 {
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
+/// What the demo's page shows of exercise 1, computed once: the CLIK scenario, its exact and
+/// damped runs, and the singularity map.
+pub struct Exercise1 {
+    /// The CLIK scenario ([`clik_scenario`]).
+    pub scenario: Scenario,
+    /// Its runs.
+    pub runs: ClikPair,
+    /// The map over (q2, q3), q1 = 0.3.
+    pub map: SingularityMap,
+}
+
+/// The text of the two-task part of exercise 1; writes its CSVs and SVGs to `out`.
+pub fn exercise1_priority(out: &Path) -> anyhow::Result<(String, Exercise1)> {
     let mut s = String::new();
     let sc = scenario::load("builtin:ex1", &[])?;
     let _ = writeln!(
@@ -144,27 +157,10 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
 
     // the CLIK run
     let csc = clik_scenario()?;
-    let exact = clik::run(
-        &csc,
-        &PrioritySettings {
-            method: Method::Exact,
-            ..csc.settings.clone()
-        },
-    )?;
-    let damped = clik::run(
-        &csc,
-        &PrioritySettings {
-            method: Method::Damped,
-            ..csc.settings.clone()
-        },
-    )?;
-    std::fs::create_dir_all(out)?;
+    let runs = ClikPair::run(&csc)?;
+    let (exact, damped) = (&runs.exact, &runs.damped);
     let mut written = Vec::new();
-    for (name, run) in [("clik_exact.csv", &exact), ("clik_damped.csv", &damped)] {
-        let p = out.join(name);
-        crate::write_file(&p, &clik_csv(&csc, csc.stack()?, run))?;
-        written.push(p);
-    }
+    std::fs::create_dir_all(out)?;
     let series = |run: &ClikRun, name: &str, f: &dyn Fn(&clik::ClikSample) -> f64| Series {
         name: name.to_string(),
         x: run.samples.iter().map(|x| x.t).collect(),
@@ -189,8 +185,8 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
         x_label: "t (s)".into(),
         y_label: "|q̇| (rad/s)".into(),
         series: vec![
-            series(&exact, "exact (eq. 4)", &|x| x.qdot_norm()),
-            series(&damped, "damped least squares", &|x| x.qdot_norm()),
+            series(exact, "exact (eq. 4)", &|x| x.qdot_norm()),
+            series(damped, "damped least squares", &|x| x.qdot_norm()),
         ],
         log_y: true,
         markers: markers.clone(),
@@ -200,10 +196,10 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
         x_label: "t (s)".into(),
         y_label: "|e| (m)".into(),
         series: vec![
-            series(&exact, "p, exact", &|x| err_norm(&x.errors[0])),
-            series(&exact, "y_a, exact", &|x| err_norm(&x.errors[1])),
-            series(&damped, "p, damped", &|x| err_norm(&x.errors[0])),
-            series(&damped, "y_a, damped", &|x| err_norm(&x.errors[1])),
+            series(exact, "p, exact", &|x| err_norm(&x.errors[0])),
+            series(exact, "y_a, exact", &|x| err_norm(&x.errors[1])),
+            series(damped, "p, damped", &|x| err_norm(&x.errors[0])),
+            series(damped, "y_a, damped", &|x| err_norm(&x.errors[1])),
         ],
         log_y: false,
         markers: markers.clone(),
@@ -213,10 +209,10 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
         x_label: "t (s)".into(),
         y_label: "σ_min".into(),
         series: vec![
-            series(&exact, "level 1 (J1), exact", &|x| x.sigma_min[0]),
-            series(&exact, "level 2 (J2 P1), exact", &|x| x.sigma_min[1]),
-            series(&damped, "level 1 (J1), damped", &|x| x.sigma_min[0]),
-            series(&damped, "level 2 (J2 P1), damped", &|x| x.sigma_min[1]),
+            series(exact, "level 1 (J1), exact", &|x| x.sigma_min[0]),
+            series(exact, "level 2 (J2 P1), exact", &|x| x.sigma_min[1]),
+            series(damped, "level 1 (J1), damped", &|x| x.sigma_min[0]),
+            series(damped, "level 2 (J2 P1), damped", &|x| x.sigma_min[1]),
         ],
         log_y: true,
         markers,
@@ -250,7 +246,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
             let _ = writeln!(
                 s,
                 "    exact:  completed; max |q̇| = {:.2} rad/s",
-                max_speed(&exact)
+                max_speed(exact)
             );
         }
     }
@@ -262,7 +258,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
     let _ = writeln!(
         s,
         "    damped: completed; max |q̇| = {:.2} rad/s; σ_min(J2 P1) down to {:.1e} at t = {t_sing:.3} s; final |e_p| = {:.1e} m, |e_ya| = {:.3} m (y_a stays at its reachable maximum)",
-        max_speed(&damped),
+        max_speed(damped),
         s_sing,
         last.0,
         last.1
@@ -279,11 +275,12 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
         sc.settings.damping_threshold,
         false,
     )?;
-    let (pc, ps) = (out.join("singularities.csv"), out.join("singularities.svg"));
-    crate::write_file(&pc, &sw.csv(&sc, sc.stack()?))?;
-    crate::write_file(&ps, &sw.svg(&sc, "q1 = 0.3"))?;
-    written.push(pc);
-    written.push(ps);
+    let map = SingularityMap::new(&sc, &sw, "q1 = 0.3")?;
+    let mut files = kinematic_files(&csc, &runs, Some(&map), out)?;
+    let ps = out.join("singularities.svg");
+    crate::write_file(&ps, &map.svg)?;
+    files.extend(written);
+    files.push(ps);
     let count = |n: singularities::Near| sw.points.iter().filter(|p| p.3 == n).count();
     let _ = writeln!(
         s,
@@ -297,8 +294,13 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<String> {
         "    the algorithmic loci are the lines q3 = ±π/2 (type 1) and q2 = q1, q1 − π (type 2); J1 is singular at the isolated points where also sin(q3 − q2) = 0."
     );
     let _ = writeln!(s, "\nfiles written:");
-    for p in written {
+    for p in files {
         let _ = writeln!(s, "  {}", p.display());
     }
-    Ok(s)
+    let ex1 = Exercise1 {
+        scenario: csc,
+        runs,
+        map,
+    };
+    Ok((s, ex1))
 }

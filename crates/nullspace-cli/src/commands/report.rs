@@ -8,16 +8,20 @@
 //!   scale and the energy.
 
 use super::{simulate, singularities};
-use crate::html::{Animation, Page, chain_points};
+use crate::html::{Animation, Locus, MarkedFrame, Page};
 use crate::plot::{LineChart, Series};
 use crate::scenario_args::ScenarioArgs;
 use crate::{Failure, Outcome};
 use anyhow::Context;
-use nullspace::Data;
+use nalgebra::Vector3;
+use nullspace::constraints::ConstraintKind;
 use nullspace::io::scenario::Scenario;
 use nullspace::redundancy::clik::{self, ClikRun};
 use nullspace::redundancy::{Method, PrioritySettings};
+use nullspace::sim::constrained::SimResult;
 use nullspace::singularity::{self, AnalysisSettings};
+use nullspace::tasks::TaskKind;
+use nullspace::{Data, Model};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -81,45 +85,264 @@ fn singular_marks(sc: &Scenario, run: &ClikRun, eps: f64) -> anyhow::Result<Vec<
     Ok(marks)
 }
 
-fn clik_animation(sc: &Scenario, run: &ClikRun, name: &str) -> Animation {
+/// The frames an animation marks with axis triads: the frames (and points) of the position,
+/// orientation and pose tasks and of the point constraints; without any, the model's
+/// operational frames; without those, the farthest frame of the last body (the tip).
+fn marked_frames(sc: &Scenario) -> Vec<MarkedFrame> {
+    let model = &sc.model;
+    let mut marked: Vec<MarkedFrame> = Vec::new();
+    let mark = |marked: &mut Vec<MarkedFrame>, frame, point: Vector3<f64>| {
+        if let Ok(f) = model.frame(frame)
+            && !marked
+                .iter()
+                .any(|m| m.frame == frame && (m.point - point).norm() < 1e-12)
+        {
+            marked.push(MarkedFrame {
+                name: f.name.clone(),
+                frame,
+                point,
+            });
+        }
+    };
+    for t in sc.stack.iter().flat_map(|s| s.tasks()) {
+        match &t.kind {
+            TaskKind::Position { frame, point, .. } => mark(&mut marked, *frame, *point),
+            TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
+                mark(&mut marked, *frame, Vector3::zeros())
+            }
+            _ => {}
+        }
+    }
+    for c in &sc.constraints {
+        let points: Vec<(&String, &Vector3<f64>)> = match &c.kind {
+            ConstraintKind::PointOnLine { frame, point, .. }
+            | ConstraintKind::PointOnPlane { frame, point, .. }
+            | ConstraintKind::PointAtPosition { frame, point, .. }
+            | ConstraintKind::PointCoordinate { frame, point, .. } => vec![(frame, point)],
+            ConstraintKind::PointToPoint {
+                frame_a,
+                point_a,
+                frame_b,
+                point_b,
+                ..
+            } => vec![(frame_a, point_a), (frame_b, point_b)],
+            _ => Vec::new(),
+        };
+        for (frame, point) in points {
+            if let Ok(id) = model.frame_id(frame) {
+                mark(&mut marked, id, *point);
+            }
+        }
+    }
+    if marked.is_empty() {
+        for (i, f) in model.frames().iter().enumerate() {
+            if f.kind == nullspace::model::FrameKind::Operational {
+                mark(&mut marked, nullspace::FrameId(i), Vector3::zeros());
+            }
+        }
+    }
+    if marked.is_empty()
+        && let Some(i) = tip_frame(model)
+    {
+        mark(&mut marked, nullspace::FrameId(i), Vector3::zeros());
+    }
+    marked
+}
+
+/// The frame of the last body farthest from its origin.
+fn tip_frame(model: &Model) -> Option<usize> {
+    let last = model.n_bodies() - 1;
+    let reach = |f: &nullspace::model::Frame| f.body_from_frame.translation.norm();
+    model
+        .frames()
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.body == last)
+        .max_by(|a, b| reach(a.1).total_cmp(&reach(b.1)))
+        .map(|(i, _)| i)
+}
+
+/// The constraints that can be drawn: points on lines, planes and positions, and a point's
+/// coordinate held (a plane normal to that axis: the exam's line x = k in the x–y view).
+fn constraint_loci(sc: &Scenario) -> Vec<Locus> {
+    sc.constraints
+        .iter()
+        .filter_map(|c| match &c.kind {
+            ConstraintKind::PointCoordinate {
+                component, value, ..
+            } => {
+                let mut coords = [None; 3];
+                coords[*component] = Some(*value);
+                Locus::fixing(coords, &c.name)
+            }
+            ConstraintKind::PointOnLine {
+                line_point,
+                direction,
+                ..
+            } => Some(Locus::new("line", *line_point, *direction, &c.name)),
+            ConstraintKind::PointOnPlane {
+                plane_point,
+                normal,
+                ..
+            } => Some(Locus::new("plane", *plane_point, *normal, &c.name)),
+            ConstraintKind::PointAtPosition { position, .. } => {
+                Some(Locus::new("point", *position, Vector3::zeros(), &c.name))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// At most about 400 of a run's samples, the last one always included.
+fn thin<T>(samples: &[T]) -> impl Iterator<Item = &T> {
+    let stride = (samples.len() / 400).max(1);
+    let last = samples.len().saturating_sub(1);
+    samples
+        .iter()
+        .enumerate()
+        .filter(move |(i, _)| i % stride == 0 || *i == last)
+        .map(|(_, s)| s)
+}
+
+/// A CLIK run drawn: the robot, its task frames, and at each sample the targets of its
+/// position, pose and centre-of-mass tasks (f(q) + e: the target, or the reference of a
+/// task without target).
+fn clik_animation(sc: &Scenario, run: &ClikRun, name: &str) -> anyhow::Result<Animation> {
+    let stack = sc.stack()?;
     let mut data = Data::new(&sc.model);
-    let stride = (run.samples.len() / 400).max(1);
-    let picked: Vec<_> = run.samples.iter().step_by(stride).collect();
-    Animation {
-        name: name.to_string(),
-        t: picked.iter().map(|s| s.t).collect(),
-        points: picked
+    let mut state = stack.state(&sc.model);
+    let mut anim = Animation::new(name, &sc.model, marked_frames(sc), constraint_loci(sc));
+    for s in thin(&run.samples) {
+        stack.evaluate(&sc.model, &mut data, &mut state, &s.q, None)?;
+        let targets = stack
+            .tasks()
             .iter()
-            .map(|s| chain_points(&sc.model, &mut data, &s.q))
-            .collect(),
-        marks: picked.iter().map(|_| Vec::new()).collect(),
+            .enumerate()
+            .filter_map(|(i, task)| {
+                let desired = |r: usize| state.values[i][r] + s.errors[i][r];
+                let mut coords = [None; 3];
+                match &task.kind {
+                    TaskKind::Position { components, .. }
+                    | TaskKind::CenterOfMass { components } => {
+                        for (r, &c) in components.iter().enumerate() {
+                            coords[c] = Some(desired(r));
+                        }
+                    }
+                    TaskKind::Pose { .. } => {
+                        for (r, c) in coords.iter_mut().enumerate() {
+                            *c = Some(desired(r));
+                        }
+                    }
+                    _ => {}
+                }
+                Locus::fixing(coords, &task.name)
+            })
+            .collect();
+        anim.push(&sc.model, s.t, &s.q, targets);
+    }
+    Ok(anim)
+}
+
+/// The CLIK runs of a kinematic scenario: by the exact and by the damped solver.
+pub struct ClikPair {
+    /// Exact pseudoinverses (the exam's eq. (4)).
+    pub exact: ClikRun,
+    /// Damped least squares.
+    pub damped: ClikRun,
+}
+
+impl ClikPair {
+    /// Runs the scenario's CLIK with both solvers and its other settings.
+    pub fn run(sc: &Scenario) -> anyhow::Result<Self> {
+        let with = |method| PrioritySettings {
+            method,
+            ..sc.settings.clone()
+        };
+        Ok(ClikPair {
+            exact: clik::run(sc, &with(Method::Exact))?,
+            damped: clik::run(sc, &with(Method::Damped))?,
+        })
     }
 }
 
-/// The kinematic section: CLIK exact vs damped, plots, marks, animation, map.
+/// A singularity map of a scenario, as the page shows it (SVG) and as data (CSV).
+pub struct SingularityMap {
+    /// The plot.
+    pub svg: String,
+    /// The data.
+    pub csv: String,
+}
+
+impl SingularityMap {
+    /// The map of a sweep; `fixed` names the coordinates held and their values.
+    pub fn new(sc: &Scenario, sweep: &singularities::Sweep, fixed: &str) -> anyhow::Result<Self> {
+        Ok(SingularityMap {
+            svg: sweep.svg(sc, fixed),
+            csv: sweep.csv(sc, sc.stack()?),
+        })
+    }
+
+    /// The report's map: the first two coordinates over [−π, π]² (61 × 61), the others at
+    /// the initial configuration; `None` for a robot with one coordinate.
+    pub fn of_first_two(sc: &Scenario) -> anyhow::Result<Option<Self>> {
+        if sc.model.nq() < 2 {
+            return Ok(None);
+        }
+        let sw = singularities::sweep(
+            sc,
+            [0, 1],
+            &sc.initial_q,
+            (-std::f64::consts::PI, std::f64::consts::PI),
+            61,
+            sc.settings.damping_threshold,
+            false,
+        )?;
+        let names = sc.model.coordinate_names();
+        let fixed: Vec<String> = (2..sc.model.nq())
+            .map(|i| format!("{} = {:.3}", names[i], sc.initial_q[i]))
+            .collect();
+        Ok(Some(Self::new(sc, &sw, &fixed.join(", "))?))
+    }
+}
+
+/// Writes the CSVs of the kinematic section: `clik_exact.csv`, `clik_damped.csv` and, with
+/// a map, `singularities.csv`.
+pub fn kinematic_files(
+    sc: &Scenario,
+    runs: &ClikPair,
+    map: Option<&SingularityMap>,
+    out: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let stack = sc.stack()?;
+    let mut files = Vec::new();
+    for (name, run) in [
+        ("clik_exact.csv", &runs.exact),
+        ("clik_damped.csv", &runs.damped),
+    ] {
+        let p = out.join(name);
+        crate::write_file(&p, &super::demo_priority::clik_csv(sc, stack, run))?;
+        files.push(p);
+    }
+    if let Some(map) = map {
+        let p = out.join("singularities.csv");
+        crate::write_file(&p, &map.csv)?;
+        files.push(p);
+    }
+    Ok(files)
+}
+
+/// The kinematic section of a page: the CLIK runs exact against damped (plots, singular
+/// crossings marked and classified, the animation) and the singularity map.
 pub fn kinematic_section(
     page: &mut Page,
     sc: &Scenario,
-    out: &Path,
-    files: &mut Vec<PathBuf>,
+    runs: &ClikPair,
+    map: Option<&SingularityMap>,
 ) -> anyhow::Result<()> {
     let stack = sc.stack()?;
-    let exact = clik::run(
-        sc,
-        &PrioritySettings {
-            method: Method::Exact,
-            ..sc.settings.clone()
-        },
-    )?;
-    let damped = clik::run(
-        sc,
-        &PrioritySettings {
-            method: Method::Damped,
-            ..sc.settings.clone()
-        },
-    )?;
+    let (exact, damped) = (&runs.exact, &runs.damped);
     let eps = sc.settings.damping_threshold;
-    let marks = singular_marks(sc, &damped, eps)?;
+    let marks = singular_marks(sc, damped, eps)?;
     page.heading(&format!(
         "{}: closed-loop inverse kinematics, exact and damped",
         sc.file.name
@@ -131,13 +354,13 @@ pub fn kinematic_section(
         sc.commands.iter().map(|c| c.gain.to_string()).collect::<Vec<_>>().join(", "),
         sc.settings.max_damping,
         sc.settings.rank_tolerance,
-        outcome(&exact),
-        outcome(&damped)
+        outcome(exact),
+        outcome(damped)
     ));
     let names = sc.model.coordinate_names();
     let t = |r: &ClikRun| r.samples.iter().map(|s| s.t).collect::<Vec<_>>();
     let mut series = Vec::new();
-    for (run, label) in [(&exact, "exact"), (&damped, "damped")] {
+    for (run, label) in [(exact, "exact"), (damped, "damped")] {
         for (k, level) in stack.levels().iter().enumerate() {
             series.push(Series {
                 name: format!("level {} ({label})", k + 1),
@@ -190,13 +413,13 @@ pub fn kinematic_section(
     page.svg(&chart(
         "joint positions",
         "q (rad or m)",
-        joint_series(&damped, "damped", false),
+        joint_series(damped, "damped", false),
         false,
     ));
-    let mut vel = joint_series(&damped, "damped", true);
+    let mut vel = joint_series(damped, "damped", true);
     vel.push(Series {
         name: "|q̇| exact".into(),
-        x: t(&exact),
+        x: t(exact),
         y: exact.samples.iter().map(|s| s.qdot_norm()).collect(),
     });
     page.svg(&chart(
@@ -206,7 +429,7 @@ pub fn kinematic_section(
         false,
     ));
     let mut sig = Vec::new();
-    for (run, label) in [(&exact, "exact"), (&damped, "damped")] {
+    for (run, label) in [(exact, "exact"), (damped, "damped")] {
         for k in 0..stack.levels().len() {
             sig.push(Series {
                 name: format!("level {} ({label})", k + 1),
@@ -228,32 +451,12 @@ pub fn kinematic_section(
     page.animation(
         "clik",
         vec![
-            clik_animation(sc, &exact, "exact (eq. 4)"),
-            clik_animation(sc, &damped, "damped least squares"),
+            clik_animation(sc, exact, "exact (eq. 4)")?,
+            clik_animation(sc, damped, "damped least squares")?,
         ],
     );
-    if sc.model.nq() >= 2 {
-        let sw = singularities::sweep(
-            sc,
-            [0, 1],
-            &sc.initial_q,
-            (-std::f64::consts::PI, std::f64::consts::PI),
-            61,
-            eps,
-            false,
-        )?;
-        let fixed: Vec<String> = (2..sc.model.nq())
-            .map(|i| format!("{} = {:.3}", names[i], sc.initial_q[i]))
-            .collect();
-        page.svg(&sw.svg(sc, &fixed.join(", ")));
-        let p = out.join("singularities.csv");
-        crate::write_file(&p, &sw.csv(sc, stack))?;
-        files.push(p);
-    }
-    for (name, run) in [("clik_exact.csv", &exact), ("clik_damped.csv", &damped)] {
-        let p = out.join(name);
-        crate::write_file(&p, &super::demo_priority::clik_csv(sc, stack, run))?;
-        files.push(p);
+    if let Some(map) = map {
+        page.svg(&map.svg);
     }
     Ok(())
 }
@@ -270,14 +473,9 @@ fn outcome(r: &ClikRun) -> String {
     }
 }
 
-/// The dynamic section: the simulation's plots and animation.
-pub fn dynamic_section(
-    page: &mut Page,
-    sc: &Scenario,
-    out: &Path,
-    files: &mut Vec<PathBuf>,
-) -> anyhow::Result<()> {
-    let r = nullspace::sim::constrained::simulate(sc, &mut |_| {})?;
+/// The dynamic section of a page: the simulation's plots and its animation, with the
+/// constraints drawn.
+pub fn dynamic_section(page: &mut Page, sc: &Scenario, r: &SimResult) {
     page.heading(&format!("{}: simulation", sc.file.name));
     page.paragraph(&format!(
         "{:?}, Δt = {} s, {} s, projection {}, Baumgarte {:?}, method {}.",
@@ -292,27 +490,20 @@ pub fn dynamic_section(
             "KKT"
         }
     ));
-    page.pre(&simulate::summary_text(&r));
-    for (_, svg) in simulate::plots(sc, &r) {
+    page.pre(&simulate::summary_text(r));
+    for (_, svg) in simulate::plots(sc, r) {
         page.svg(&svg);
     }
-    let mut data = Data::new(&sc.model);
-    let stride = (r.samples.len() / 400).max(1);
-    let picked: Vec<_> = r.samples.iter().step_by(stride).collect();
-    page.animation(
-        "sim",
-        vec![Animation {
-            name: "simulation".into(),
-            t: picked.iter().map(|s| s.t).collect(),
-            points: picked
-                .iter()
-                .map(|s| chain_points(&sc.model, &mut data, &s.q))
-                .collect(),
-            marks: picked.iter().map(|_| Vec::new()).collect(),
-        }],
+    let mut anim = Animation::new(
+        "simulation",
+        &sc.model,
+        marked_frames(sc),
+        constraint_loci(sc),
     );
-    files.extend(simulate::write_outputs(sc, &r, out)?);
-    Ok(())
+    for s in thin(&r.samples) {
+        anim.push(&sc.model, s.t, &s.q, Vec::new());
+    }
+    page.animation("sim", vec![anim]);
 }
 
 /// The page footer: what produced the numbers.
@@ -346,10 +537,15 @@ pub fn run(args: Args) -> Outcome {
         }
         let mut files = Vec::new();
         if sc.stack.is_some() {
-            kinematic_section(&mut page, &sc, &args.out, &mut files)?;
+            let runs = ClikPair::run(&sc)?;
+            let map = SingularityMap::of_first_two(&sc)?;
+            kinematic_section(&mut page, &sc, &runs, map.as_ref())?;
+            files.extend(kinematic_files(&sc, &runs, map.as_ref(), &args.out)?);
         }
         if !sc.constraints.is_empty() || sc.file.input.is_some() {
-            dynamic_section(&mut page, &sc, &args.out, &mut files)?;
+            let r = nullspace::sim::constrained::simulate(&sc, &mut |_| {})?;
+            dynamic_section(&mut page, &sc, &r);
+            files.extend(simulate::write_outputs(&sc, &r, &args.out)?);
         }
         let p = args.out.join("index.html");
         crate::write_file(&p, &page.finish(&footer(&[&sc])))?;

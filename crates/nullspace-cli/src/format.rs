@@ -47,3 +47,97 @@ pub fn json_rows(m: &DMatrix<f64>) -> serde_json::Value {
             .collect(),
     )
 }
+
+/// Width of a line in terminal columns: its characters without the combining marks (the dot
+/// of q̇ is one column with its q).
+pub fn columns(line: &str) -> usize {
+    line.chars()
+        .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+        .count()
+}
+
+/// Text output fitted to `width` columns: a longer line is broken at spaces, and its
+/// continuation lines start under its first word, four columns in (a `#` comment or the
+/// verticals of a tree stay in front).
+pub fn fit(text: &str, width: usize) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let (body, newline) = match line.strip_suffix('\n') {
+            Some(b) => (b, "\n"),
+            None => (line, ""),
+        };
+        if columns(body) <= width {
+            out.push_str(line);
+            continue;
+        }
+        let lead: String = body
+            .chars()
+            .take_while(|c| !c.is_alphanumeric() && *c != '(' && *c != '[')
+            .map(|c| if c == '#' || c == '│' { c } else { ' ' })
+            .collect();
+        let indent = format!("{lead}    ");
+        let start = body.len() - body.trim_start_matches(' ').len();
+        let mut current = body[..start].to_string();
+        let mut fresh = true;
+        for word in body[start..].split(' ') {
+            let fits = columns(&current) + 1 + columns(word) <= width;
+            if fresh || fits {
+                if !fresh {
+                    current.push(' ');
+                }
+                current.push_str(word);
+                fresh = false;
+            } else {
+                out.push_str(current.trim_end());
+                out.push('\n');
+                current = format!("{indent}{word}");
+            }
+        }
+        out.push_str(current.trim_end());
+        out.push_str(newline);
+    }
+    out
+}
+
+/// The width of the text reports, columns.
+pub const WIDTH: usize = 100;
+
+/// An error and its causes on one line, `what: where: why`, each cause once (a cause whose
+/// text the message already holds is not repeated).
+pub fn one_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        let text = text.trim();
+        if text.is_empty() || line.contains(text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(text);
+    }
+    line.lines().map(str::trim).collect::<Vec<_>>().join("; ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_breaks_long_lines_at_spaces_under_their_first_word() {
+        let line = format!("  q = ({})", vec!["0.123456"; 20].join(", "));
+        let text = fit(&format!("short\n{line}\n# {line}\n"), 60);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "short");
+        assert!(lines.iter().all(|l| columns(l) <= 60), "{text}");
+        assert!(lines[2].starts_with("      0.123456"), "{text}");
+        assert!(
+            lines.iter().filter(|l| l.starts_with('#')).count() > 1,
+            "{text}"
+        );
+        let words = |s: &str| s.split_whitespace().filter(|w| *w != "#").count();
+        assert_eq!(words(&text), words(&format!("short {line} # {line}")));
+        assert_eq!(columns("q̇ = 1"), 5);
+    }
+}

@@ -113,7 +113,7 @@ fn main() -> ExitCode {
                 .downcast_ref::<std::io::Error>()
                 .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe);
             if !broken_pipe {
-                eprintln!("error: {:#}", f.error);
+                eprintln!("error: {}", format::one_line(&f.error));
             }
             ExitCode::from(f.code)
         }

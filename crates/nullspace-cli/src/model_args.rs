@@ -106,3 +106,17 @@ impl ModelArgs {
             .unwrap_or_else(|| self.model.clone())
     }
 }
+
+/// Checks that a vector given on the command line has one value per generalized coordinate;
+/// the error names the option and the coordinates.
+pub fn check_length(option: &str, values: &[f64], model: &nullspace::Model) -> anyhow::Result<()> {
+    if values.len() != model.nq() {
+        anyhow::bail!(
+            "{option}: expected {} values (one per coordinate: {}), got {}",
+            model.nq(),
+            model.coordinate_names().join(", "),
+            values.len()
+        );
+    }
+    Ok(())
+}

@@ -4,7 +4,7 @@
 //! The right-hand side of each task is `ẋ_d + K e` (its desired velocity at t = 0, plus its
 //! gain times its error when it has a target); `--task-velocity NAME=v1,...` replaces ẋ_d.
 
-use crate::format::{json_rows, matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::scenario_args::{ScenarioArgs, parse_list};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
@@ -18,6 +18,9 @@ use std::fmt::Write;
 
 /// Arguments of `analyze`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace analyze builtin:ex1 --q 0.5236,2.0944,1.5708\n  nullspace analyze builtin:ex1 --method damped --task-velocity y_a=0.5 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
@@ -107,14 +110,7 @@ pub fn run(args: Args) -> Outcome {
             Some(text) => parse_list("--q", text)?,
             None => sc.initial_q.clone(),
         };
-        if q.len() != sc.model.nq() {
-            return Err(anyhow!(
-                "--q: expected {} values (one per coordinate: {}), got {}",
-                sc.model.nq(),
-                sc.model.coordinate_names().join(", "),
-                q.len()
-            ));
-        }
+        crate::model_args::check_length("--q", &q, &sc.model)?;
         let mut desired: Vec<Vec<f64>> = sc
             .commands
             .iter()
@@ -154,7 +150,7 @@ pub fn run(args: Args) -> Outcome {
             serde_json::to_string_pretty(&to_json(&sc, stack, &a)).map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
-        emit(&to_text(&sc, stack, &a))
+        emit(&fit(&to_text(&sc, stack, &a), WIDTH))
     }
 }
 

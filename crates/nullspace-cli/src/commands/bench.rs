@@ -29,6 +29,7 @@
 //! The dynamics lines draw, per sample, v and a uniformly in [−1, 1] and τ in [−10, 10], as
 //! the harness does.
 
+use crate::format::{WIDTH, fit};
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
@@ -45,6 +46,9 @@ use std::time::Instant;
 
 /// Arguments of `bench`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea"
+)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
@@ -291,7 +295,7 @@ pub fn run(args: Args) -> Outcome {
             c.calls
         ));
     }
-    emit(&out)
+    emit(&fit(&out, WIDTH))
 }
 
 /// Per sample: (J, v) of the three levels of the priority benchmarks, J row-major.

@@ -3,7 +3,7 @@
 //! the projection N, q̈ and λ (`B q̈ + c = u + Aᵀλ`), by the exam's projection formula (the
 //! KKT solve is checked against it).
 
-use crate::format::{json_rows, matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::scenario_args::{ScenarioArgs, parse_list};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
@@ -17,6 +17,9 @@ use std::fmt::Write;
 
 /// Arguments of `constrained`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace constrained builtin:ex2 --q 0.3,0.8374 --v 0.2,0.0518 --u 0.05,-0.3\n  nullspace constrained builtin:ex2 --param k=1.0 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
@@ -136,6 +139,9 @@ pub fn run(args: Args) -> Outcome {
                 u
             }
         };
+        for (option, values) in [("--q", &q), ("--v", &v), ("--u", &u)] {
+            crate::model_args::check_length(option, values, &sc.model)?;
+        }
         let state = compute(&sc, &q, &v, &u)?;
         Ok((sc, state))
     })();
@@ -166,7 +172,7 @@ pub fn run(args: Args) -> Outcome {
         let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
-        emit(&to_text(&sc, &st))
+        emit(&fit(&to_text(&sc, &st), WIDTH))
     }
 }
 

@@ -5,6 +5,9 @@ use crate::{Failure, Outcome, emit};
 
 /// Arguments of `convert`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace convert builtin:panda --lock panda_finger_joint1,panda_finger_joint2"
+)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,

@@ -10,7 +10,7 @@
 //! Christoffel Coriolis matrix) next to the exam's closed forms
 //! `B = diag(I1 + I2 + m2 (q2 − d)², m2)`, `c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)`.
 
-use crate::format::{matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, matrix_rows, num, tuple};
 use crate::{Failure, Outcome, emit};
 use nalgebra::{DMatrix, Matrix6xX};
 use nullspace::kinematics::{self, ReferenceFrame};
@@ -21,6 +21,7 @@ use std::fmt::Write;
 
 /// Arguments of `demo`.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:\n  nullspace demo\n  nullspace demo --out exam-report")]
 pub struct Args {
     /// Folder for the files the demo writes (CSV, SVG).
     #[arg(long, default_value = "nullspace-report")]
@@ -117,7 +118,7 @@ pub fn run(args: Args) -> Outcome {
         "\nreport (open in a browser): {}\n",
         page.display()
     ));
-    emit(&report)
+    emit(&fit(&report, WIDTH))
 }
 
 /// The demo's page: the text report, and the CLIK run of exercise 1 and the simulation of
@@ -263,7 +264,7 @@ fn exercise2() -> anyhow::Result<String> {
     );
     let _ = writeln!(
         s,
-        "  q1 = angle of link 1, q2 = end-effector distance along link 2; I1 = {i1}, I2 = {i2} kg m², m2 = {m2} kg, d = {d} m"
+        "  q1 = angle of link 1, q2 = end-effector distance along link 2\n  I1 = {i1}, I2 = {i2} kg m², m2 = {m2} kg, d = {d} m"
     );
     let _ = writeln!(
         s,
@@ -308,7 +309,7 @@ fn exercise2() -> anyhow::Result<String> {
         );
         let _ = writeln!(
             s,
-            "    gravity g = {} (horizontal plane); max |difference| B {db:.1e}, c (RNEA and C q̇) {dc:.1e}",
+            "    gravity g = {} (horizontal plane)\n    max |difference| B {db:.1e}, c (RNEA and C q̇) {dc:.1e}",
             tuple(&g, 5)
         );
     }

@@ -11,7 +11,7 @@
 //! `crba`, `gravity`, `minverse`, `potential_energy`, then `nle`, `coriolis_matrix`,
 //! `kinetic_energy`, `friction`, `rnea`, `aba` as the inputs allow.
 
-use crate::format::{json_rows, matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
@@ -21,6 +21,9 @@ use std::fmt::Write;
 
 /// Arguments of `dynamics`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace dynamics builtin:rp-line --q 0.3,1 --v 0.7,-0.4 --tau 1,2\n  nullspace dynamics builtin:ur5 --q 0,-1,1,0,0,0 --v 0.1,0,0,0,0,0 --a 0,0,0,0,0,0 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
@@ -151,6 +154,16 @@ fn opt(v: &[f64]) -> Option<&[f64]> {
 pub fn run(args: Args) -> Outcome {
     let model = args.model.load().map_err(Failure::input)?;
     dynamics::check_mass_distribution(&model)?;
+    for (option, values) in [
+        ("--q", &args.q),
+        ("--v", &args.v),
+        ("--a", &args.a),
+        ("--tau", &args.tau),
+    ] {
+        if option == "--q" || !values.is_empty() {
+            crate::model_args::check_length(option, values, &model).map_err(Failure::input)?;
+        }
+    }
     let mut data = Data::new(&model);
     let zeros = vec![0.0; model.nv()];
     let (a, tau) = (opt(&args.a), opt(&args.tau));
@@ -220,7 +233,7 @@ pub fn run(args: Args) -> Outcome {
         "  potential energy U      = {} J",
         num(r.potential, 0, 6)
     );
-    emit(&s)
+    emit(&fit(&s, WIDTH))
 }
 
 fn matrix_block(s: &mut String, title: &str, m: &DMatrix<f64>) {

@@ -50,6 +50,9 @@ use std::process::ExitCode;
 
 /// Arguments of `eval`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -"
+)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,

@@ -1,6 +1,6 @@
 //! `nullspace info MODEL [--json]`.
 
-use crate::format::{finite_or_null, json_rows};
+use crate::format::{WIDTH, finite_or_null, fit, json_rows};
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
@@ -11,6 +11,9 @@ use std::fmt::Write;
 
 /// Arguments of `info`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace info builtin:ur5\n  nullspace info builtin:panda --lock panda_finger_joint1=0 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
@@ -26,7 +29,7 @@ pub fn run(args: Args) -> Outcome {
             .map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
-        emit(&info_text(&model, &args.model.model))
+        emit(&fit(&info_text(&model, &args.model.model), WIDTH))
     }
 }
 
@@ -135,11 +138,15 @@ fn info_text(model: &Model, source: &str) -> String {
     let _ = writeln!(s, "model {} ({source})", model.name());
     let _ = writeln!(
         s,
-        "  {} generalized coordinates ({}), {} moving joints, {} frames, total mass {:.4} kg, gravity ({}, {}, {}) m/s²",
+        "  {} generalized coordinates ({}), {} moving joints, {} frames",
         model.nq(),
         c.kind,
         model.n_joints(),
         model.frames().len(),
+    );
+    let _ = writeln!(
+        s,
+        "  total mass {:.4} kg, gravity ({}, {}, {}) m/s²",
         model.total_mass(),
         model.gravity().x,
         model.gravity().y,
@@ -169,14 +176,25 @@ fn info_text(model: &Model, source: &str) -> String {
         let _ = writeln!(s, "  parameters: {}", p.join(", "));
     }
     let _ = writeln!(s, "\njoints (in the order of the joint coordinates θ):");
+    // columns as wide as the longest name and axis
+    let nw = model
+        .joints()
+        .iter()
+        .map(|j| j.name.chars().count())
+        .fold(4, usize::max);
+    let aw = model
+        .joints()
+        .iter()
+        .map(|j| axis_text(&j.axis).chars().count())
+        .fold(4, usize::max);
     let _ = writeln!(
         s,
-        "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}",
+        "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}",
         "#", "name", "type", "axis", "lower", "upper", "vel", "effort"
     );
     for (i, j) in model.joints().iter().enumerate() {
-        let mut line = format!(
-            "  {:<3} {:<26} {:<11} {:<18} {:>10} {:>10} {:>9} {:>9}",
+        let line = format!(
+            "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}",
             i,
             j.name,
             j.kind.as_str(),
@@ -186,10 +204,14 @@ fn info_text(model: &Model, source: &str) -> String {
             limit(j.limits.velocity),
             limit(j.limits.effort)
         );
-        if let Some((l, m, o)) = model.mimic(i) {
-            let _ = write!(line, "  mimics {} (× {m} + {o})", model.joints()[l].name);
-        }
         let _ = writeln!(s, "{}", line.trim_end());
+        if let Some((l, m, o)) = model.mimic(i) {
+            let _ = writeln!(
+                s,
+                "      mimics {} (θ = {m} × θ_leader + {o})",
+                model.joints()[l].name
+            );
+        }
     }
     let _ = writeln!(s, "\ntree (bodies; fixed joints merged):");
     tree(model, 0, "", &mut s);

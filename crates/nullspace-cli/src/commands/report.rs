@@ -27,6 +27,9 @@ use std::process::ExitCode;
 
 /// Arguments of `report`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,

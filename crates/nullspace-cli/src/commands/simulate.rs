@@ -2,6 +2,7 @@
 //! `trajectory.csv` (t, q, q̇, u, λ, Aᵀλ, h, A q̇, energy), `summary.json` and SVG plots of q, q̇,
 //! λ, |h| (log scale) and the energy. A progress bar shows on a terminal.
 
+use crate::format::{WIDTH, fit};
 use crate::plot::{LineChart, Series};
 use crate::scenario_args::ScenarioArgs;
 use crate::{Failure, Outcome};
@@ -16,6 +17,7 @@ use std::process::ExitCode;
 
 /// Arguments of `simulate`.
 #[derive(clap::Args)]
+#[command(after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim")]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
@@ -201,7 +203,7 @@ pub fn summary_text(r: &SimResult) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "  max |h| = {:.3e}, max |A q̇| = {:.3e}, energy {:.6} → {:.6} J (max |E − E0|/|E0| = {:.2e}; a drift only when no input does work)",
+        "  max |h| = {:.3e}, max |A q̇| = {:.3e}\n  energy {:.6} → {:.6} J (max |E − E0|/|E0| = {:.2e}; a drift only when no input does work)",
         s.max_h, s.max_a_qdot, s.energy_start, s.energy_end, s.energy_drift
     );
     let _ = writeln!(
@@ -242,7 +244,7 @@ pub fn run(args: Args) -> Outcome {
         Ok((r, files))
     })();
     let (r, files) = result.map_err(Failure::input)?;
-    print!("{}", summary_text(&r));
+    print!("{}", fit(&summary_text(&r), WIDTH));
     for f in files {
         println!("wrote {}", f.display());
     }

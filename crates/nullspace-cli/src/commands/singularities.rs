@@ -19,6 +19,9 @@ use std::process::ExitCode;
 
 /// Arguments of `singularities`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace singularities builtin:ex1 --sweep q2,q3 --fix q1=0.3\n  nullspace singularities builtin:ex1 --sweep q1,q2 --grid 61 --out map"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,

@@ -1276,3 +1276,45 @@ fn errors_are_one_line() {
         }
     }
 }
+
+/// `demo --json`: the demo's numbers, as the text states them.
+#[test]
+fn demo_json_has_the_numbers() {
+    let out = temp_file("keep", "");
+    let dir = std::path::Path::new(&out)
+        .parent()
+        .unwrap()
+        .join("demo-json");
+    let o = run(&["demo", "--json", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let ex1 = &v["exercise1"];
+    assert!(
+        ex1["kinematics"]["max_difference_from_exam"]
+            .as_f64()
+            .unwrap()
+            < 1e-12
+    );
+    assert_eq!(
+        ex1["task_priority"]["configurations"]
+            .as_array()
+            .unwrap()
+            .len(),
+        6
+    );
+    let clik = &ex1["task_priority"]["clik"];
+    assert_eq!(clik["exact"]["completed"], false, "{clik}");
+    assert_eq!(clik["damped"]["completed"], true, "{clik}");
+    let ex2 = &v["exercise2"];
+    assert!(
+        ex2["dynamics"]["max_difference_from_exam"]
+            .as_f64()
+            .unwrap()
+            < 1e-12
+    );
+    let c = &ex2["constrained"];
+    assert!(c["corrected_max_difference"].as_f64().unwrap() < 1e-12);
+    assert!(c["printed_max_difference"].as_f64().unwrap() > 1e-3);
+    assert!((c["final"]["x_ee"].as_f64().unwrap() - 0.8).abs() < 1e-9);
+    assert!(dir.join("index.html").exists());
+}

@@ -47,7 +47,7 @@ use std::time::Instant;
 /// Arguments of `bench`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea"
+    after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json"
 )]
 pub struct Args {
     #[command(flatten)]
@@ -73,6 +73,10 @@ pub struct Args {
     /// Seed of the random configurations.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Print JSON (the settings, the build, and per algorithm the median, min and max ns)
+    /// instead of the harness's lines.
+    #[arg(long)]
+    json: bool,
 }
 
 struct Case<'a> {
@@ -277,6 +281,7 @@ pub fn run(args: Args) -> Outcome {
         env!("CARGO_PKG_VERSION"),
         build_flags()
     ));
+    let mut results = Vec::new();
     for c in &mut cases {
         c.per_call_ns.sort_by(|a, b| a.total_cmp(b));
         let p = &c.per_call_ns;
@@ -286,6 +291,13 @@ pub fn run(args: Args) -> Outcome {
         } else {
             0.5 * (p[mid - 1] + p[mid])
         };
+        results.push(serde_json::json!({
+            "algorithm": c.name,
+            "median_ns": median,
+            "min_ns": p[0],
+            "max_ns": p[p.len() - 1],
+            "calls_per_batch": c.calls,
+        }));
         out.push_str(&format!("{name} {} {} {median:.1}\n", model.nv(), c.name));
         out.push_str(&format!(
             "#   {}: min {:.1} max {:.1} ns, {} calls/batch\n",
@@ -294,6 +306,22 @@ pub fn run(args: Args) -> Outcome {
             p[p.len() - 1],
             c.calls
         ));
+    }
+    if args.json {
+        let v = serde_json::json!({
+            "model": name,
+            "source": args.model.model,
+            "dof": model.nv(),
+            "frame_jacobian_frame": model.frames()[frame.0].name,
+            "samples": args.samples,
+            "batches": args.batches,
+            "batch_ms": args.batch_ms,
+            "nullspace_version": env!("CARGO_PKG_VERSION"),
+            "build": build_flags(),
+            "results": results,
+        });
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
+        return emit(&(text + "\n"));
     }
     emit(&fit(&out, WIDTH))
 }

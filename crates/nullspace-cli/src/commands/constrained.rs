@@ -147,28 +147,7 @@ pub fn run(args: Args) -> Outcome {
     })();
     let (sc, st) = result.map_err(Failure::input)?;
     if args.json {
-        let v = json!({
-            "scenario": sc.file.name,
-            "coordinates": sc.model.coordinate_names(),
-            "constraint_rows": st.labels,
-            "q": st.q,
-            "v": st.v,
-            "u": st.u,
-            "h": st.h,
-            "B": json_rows(&st.b),
-            "c": st.c,
-            "A": json_rows(&st.a),
-            "Adot": json_rows(&st.adot),
-            "Adot_qdot": st.adot_qdot,
-            "A_Binv_AT": json_rows(&st.schur),
-            "A_B_pinv": json_rows(&st.a_b_pinv),
-            "projector": json_rows(&st.projector),
-            "qdd": st.qdd,
-            "lambda": st.lambda,
-            "constraint_force": st.force,
-            "rank": st.rank,
-            "kkt_vs_projection_max_difference": st.kkt_difference,
-        });
+        let v = to_json(&sc, &st);
         let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
@@ -183,6 +162,32 @@ fn block(s: &mut String, name: &str, m: &DMatrix<f64>) {
 }
 
 /// The human report.
+/// The JSON report: every matrix and vector of the text one.
+pub fn to_json(sc: &Scenario, st: &ConstrainedState) -> serde_json::Value {
+    json!({
+        "scenario": sc.file.name,
+        "coordinates": sc.model.coordinate_names(),
+        "constraint_rows": st.labels,
+        "q": st.q,
+        "v": st.v,
+        "u": st.u,
+        "h": st.h,
+        "B": json_rows(&st.b),
+        "c": st.c,
+        "A": json_rows(&st.a),
+        "Adot": json_rows(&st.adot),
+        "Adot_qdot": st.adot_qdot,
+        "A_Binv_AT": json_rows(&st.schur),
+        "A_B_pinv": json_rows(&st.a_b_pinv),
+        "projector": json_rows(&st.projector),
+        "qdd": st.qdd,
+        "lambda": st.lambda,
+        "constraint_force": st.force,
+        "rank": st.rank,
+        "kkt_vs_projection_max_difference": st.kkt_difference,
+    })
+}
+
 pub fn to_text(sc: &Scenario, st: &ConstrainedState) -> String {
     let mut s = String::new();
     let _ = writeln!(

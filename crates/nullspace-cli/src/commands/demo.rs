@@ -10,22 +10,29 @@
 //! Christoffel Coriolis matrix) next to the exam's closed forms
 //! `B = diag(I1 + I2 + m2 (q2 − d)², m2)`, `c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)`.
 
-use crate::format::{WIDTH, fit, matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::{Failure, Outcome, emit};
 use nalgebra::{DMatrix, Matrix6xX};
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::model::description::CoordinatesDescription;
 use nullspace::{Data, Model, builtin};
+use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
 
 /// Arguments of `demo`.
 #[derive(clap::Args)]
-#[command(after_help = "Examples:\n  nullspace demo\n  nullspace demo --out exam-report")]
+#[command(
+    after_help = "Examples:\n  nullspace demo\n  nullspace demo --out exam-report\n  nullspace demo --json"
+)]
 pub struct Args {
     /// Folder for the files the demo writes (CSV, SVG).
     #[arg(long, default_value = "nullspace-report")]
     out: std::path::PathBuf,
+    /// Print the demo's numbers as JSON instead of the text report (the files are written
+    /// the same).
+    #[arg(long)]
+    json: bool,
 }
 
 /// The demo's configurations: (label, q as text, q).
@@ -105,15 +112,24 @@ impl Robot {
 }
 
 pub fn run(args: Args) -> Outcome {
-    let mut report = exercise1().map_err(Failure::input)?;
-    let (text, ex1) =
-        super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?;
+    let (mut report, kinematics) = exercise1().map_err(Failure::input)?;
+    let ex1 = super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?;
+    report.push_str(&ex1.text);
+    let (text, dynamics) = exercise2().map_err(Failure::input)?;
     report.push_str(&text);
-    report.push_str(&exercise2().map_err(Failure::input)?);
-    let (text, ex2, sim) =
-        super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?;
-    report.push_str(&text);
-    let page = html_report(&args.out, &report, &ex1, &ex2, &sim).map_err(Failure::input)?;
+    let ex2 = super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?;
+    report.push_str(&ex2.text);
+    let page = html_report(&args.out, &report, &ex1, &ex2).map_err(Failure::input)?;
+    if args.json {
+        let v = json!({
+            "nullspace_version": env!("CARGO_PKG_VERSION"),
+            "exercise1": {"kinematics": kinematics, "task_priority": ex1.json},
+            "exercise2": {"dynamics": dynamics, "constrained": ex2.json},
+            "report": page.display().to_string(),
+        });
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
+        return emit(&(text + "\n"));
+    }
     report.push_str(&format!(
         "\nreport (open in a browser): {}\n",
         page.display()
@@ -127,21 +143,21 @@ fn html_report(
     out: &std::path::Path,
     text: &str,
     ex1: &super::demo_priority::Exercise1,
-    ex2: &nullspace::io::scenario::Scenario,
-    sim: &nullspace::sim::constrained::SimResult,
+    ex2: &super::demo_constrained::Exercise2,
 ) -> anyhow::Result<std::path::PathBuf> {
     use super::report::{dynamic_section, footer, kinematic_section};
     let mut page = crate::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
     kinematic_section(&mut page, &ex1.scenario, &ex1.runs, Some(&ex1.map))?;
-    dynamic_section(&mut page, ex2, sim);
+    dynamic_section(&mut page, &ex2.scenario, &ex2.result);
     page.heading("The text report");
     page.pre(text);
     let p = out.join("index.html");
-    crate::write_file(&p, &page.finish(&footer(&[&ex1.scenario, ex2])))?;
+    crate::write_file(&p, &page.finish(&footer(&[&ex1.scenario, &ex2.scenario])))?;
     Ok(p)
 }
 
-fn exercise1() -> anyhow::Result<String> {
+/// Exercise 1's kinematics: the text and its numbers.
+fn exercise1() -> anyhow::Result<(String, serde_json::Value)> {
     let mut absolute = Robot::new(builtin::load("planar3r-absolute")?);
     let mut rel = builtin::description("planar3r-absolute")?;
     rel.description.coordinates = Some(CoordinatesDescription::joint());
@@ -177,6 +193,7 @@ fn exercise1() -> anyhow::Result<String> {
         "  Jacobians: rows of the LOCAL_WORLD_ALIGNED frame Jacobians of frames `ee` and `point_a`."
     );
     let mut worst: f64 = 0.0;
+    let mut rows = Vec::new();
     for (label, text, q) in configurations() {
         let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
             .iter()
@@ -210,6 +227,20 @@ fn exercise1() -> anyhow::Result<String> {
         let mut je = DMatrix::zeros(3, 3);
         je.view_mut((0, 0), (2, 3)).copy_from(&j1);
         je.view_mut((2, 0), (1, 3)).copy_from(&j2);
+        rows.push(json!({
+            "label": label,
+            "q": q,
+            "theta": theta,
+            "p": p,
+            "y_a": ya,
+            "J1": json_rows(&j1),
+            "J2": json_rows(&j2),
+            "J1_theta": json_rows(&j1t),
+            "J2_theta": json_rows(&j2t),
+            "det_JE": je.determinant(),
+            "det_JE_exam": -c_[2] * (q[1] - q[0]).sin(),
+            "max_difference_from_exam": d,
+        }));
         let _ = writeln!(s, "\n  q = {text} rad — {label}");
         let _ = writeln!(s, "    θ = {} rad", tuple(&theta, 4));
         let _ = writeln!(s, "    p = {} m, y_a = {} m", tuple(&p, 4), num(ya, 0, 4));
@@ -247,11 +278,18 @@ fn exercise1() -> anyhow::Result<String> {
         s,
         "\n  every computed value agrees with the exam's closed forms to {worst:.1e}"
     );
-    Ok(s)
+    let json = json!({
+        "model": "builtin:planar3r-absolute",
+        "T": json_rows(&t),
+        "configurations": rows,
+        "max_difference_from_exam": worst,
+    });
+    Ok((s, json))
 }
 
-/// Exercise 2: B(q) and c(q, q̇) of the RP robot against the exam's closed forms.
-fn exercise2() -> anyhow::Result<String> {
+/// Exercise 2: B(q) and c(q, q̇) of the RP robot against the exam's closed forms; the text
+/// and its numbers.
+fn exercise2() -> anyhow::Result<(String, serde_json::Value)> {
     use nullspace::dynamics;
     let model = builtin::load("rp-line")?;
     let mut data = Data::new(&model);
@@ -276,6 +314,7 @@ fn exercise2() -> anyhow::Result<String> {
         ([-0.9, 1.5], [1.5, 2.0]),
     ];
     let mut worst: f64 = 0.0;
+    let mut rows = Vec::new();
     for (q, v) in states {
         let b = dynamics::crba(&model, &mut data, &q)?.clone();
         let g = dynamics::gravity_torque(&model, &mut data, &q)?.to_vec();
@@ -291,6 +330,18 @@ fn exercise2() -> anyhow::Result<String> {
             .map(|k| (c[k] - c_exam[k]).abs().max((cv[k] - c_exam[k]).abs()))
             .fold(0.0, f64::max);
         worst = worst.max(db).max(dc);
+        rows.push(json!({
+            "q": q,
+            "v": v,
+            "B": json_rows(&b),
+            "B_exam": json_rows(&b_exam),
+            "c": c,
+            "C_qdot": cv.as_slice(),
+            "c_exam": c_exam,
+            "g": g,
+            "max_difference_B": db,
+            "max_difference_c": dc,
+        }));
         let _ = writeln!(s, "\n  q = {} (rad, m), q̇ = {}", tuple(&q, 4), tuple(&v, 4));
         let _ = writeln!(s, "    {:<10}{:<28}exam", "", "computed (CRBA)");
         for (k, (a, e)) in matrix_rows(&b, 10, 5)
@@ -317,5 +368,11 @@ fn exercise2() -> anyhow::Result<String> {
         s,
         "\n  B and c agree with the exam's closed forms to {worst:.1e}"
     );
-    Ok(s)
+    let json = json!({
+        "model": "builtin:rp-line",
+        "parameters": {"I1": i1, "I2": i2, "m2": m2, "d": d},
+        "states": rows,
+        "max_difference_from_exam": worst,
+    });
+    Ok((s, json))
 }

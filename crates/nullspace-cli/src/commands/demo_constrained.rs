@@ -4,16 +4,28 @@
 
 use super::constrained;
 use super::simulate;
-use crate::format::{matrix_rows, tuple};
+use crate::format::{json_rows, matrix_rows, tuple};
 use crate::plot::{LineChart, Series};
 use nullspace::io::scenario::{self, Scenario};
 use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulation};
 use std::fmt::Write;
 use std::path::Path;
 
-/// The text of the constrained part of exercise 2, with the scenario and its simulation (for
-/// the demo's page); writes the simulation's files to `out/ex2-simulation`.
-pub fn exercise2_constrained(out: &Path) -> anyhow::Result<(String, Scenario, SimResult)> {
+/// The constrained part of exercise 2, computed once: the text and the numbers (JSON) of the
+/// demo, and what its page shows — the scenario and its simulation.
+pub struct Exercise2 {
+    /// The text report.
+    pub text: String,
+    /// Its numbers.
+    pub json: serde_json::Value,
+    /// `builtin:ex2`.
+    pub scenario: Scenario,
+    /// Its simulation.
+    pub result: SimResult,
+}
+
+/// The constrained part of exercise 2; writes the simulation's files to `out/ex2-simulation`.
+pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
     let sc = scenario::load("builtin:ex2", &[])?;
     let p = |name: &str| sc.parameters.get(name).copied().unwrap_or(f64::NAN);
     let (i1, i2, m2, d, k) = (p("I1"), p("I2"), p("m2"), p("d"), p("k"));
@@ -129,8 +141,25 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<(String, Scenario, Si
         last.1
     );
     let _ = writeln!(s, "\nfiles written:");
-    for f in files {
+    for f in &files {
         let _ = writeln!(s, "  {}", f.display());
     }
-    Ok((s, sc, r))
+    let json = serde_json::json!({
+        "scenario": sc.file.name,
+        "parameters": {"I1": i1, "I2": i2, "m2": m2, "d": d, "k": k},
+        "state": constrained::to_json(&sc, &st),
+        "A_B_pinv_exam_printed": json_rows(&printed),
+        "A_B_pinv_corrected": json_rows(&corrected),
+        "printed_max_difference": dev_printed,
+        "corrected_max_difference": dev_corrected,
+        "simulation": simulate::summary_json(&sc, &r),
+        "final": {"x_ee": last.0[1] * last.0[0].cos(), "lambda": last.1},
+        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+    });
+    Ok(Exercise2 {
+        text: s,
+        json,
+        scenario: sc,
+        result: r,
+    })
 }

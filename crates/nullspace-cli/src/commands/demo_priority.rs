@@ -11,6 +11,7 @@ use nullspace::io::scenario::{self, Scenario};
 use nullspace::model::description::Scalar;
 use nullspace::redundancy::PrioritySettings;
 use nullspace::redundancy::clik::{self, ClikOutcome, ClikRun};
+use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::Path;
@@ -108,9 +109,13 @@ fn err_norm(e: &[f64]) -> f64 {
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// What the demo's page shows of exercise 1, computed once: the CLIK scenario, its exact and
-/// damped runs, and the singularity map.
+/// The two-task part of exercise 1, computed once: the text and the numbers (JSON) of the
+/// demo, and what its page shows — the CLIK scenario, its exact and damped runs, the map.
 pub struct Exercise1 {
+    /// The text report.
+    pub text: String,
+    /// Its numbers.
+    pub json: serde_json::Value,
     /// The CLIK scenario ([`clik_scenario`]).
     pub scenario: Scenario,
     /// Its runs.
@@ -119,9 +124,10 @@ pub struct Exercise1 {
     pub map: SingularityMap,
 }
 
-/// The text of the two-task part of exercise 1; writes its CSVs and SVGs to `out`.
-pub fn exercise1_priority(out: &Path) -> anyhow::Result<(String, Exercise1)> {
+/// The two-task part of exercise 1; writes its CSVs and SVGs to `out`.
+pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     let mut s = String::new();
+    let mut configurations = Vec::new();
     let sc = scenario::load("builtin:ex1", &[])?;
     let _ = writeln!(
         s,
@@ -153,6 +159,11 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<(String, Exercise1)> {
             tuple(&a.achieved[0], 4),
             tuple(&a.achieved[1], 4)
         );
+        configurations.push(json!({
+            "label": label,
+            "q": q,
+            "analysis": analyze::to_json(&sc, sc.stack()?, &a),
+        }));
     }
 
     // the CLIK run
@@ -293,14 +304,43 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<(String, Exercise1)> {
         s,
         "    the algorithmic loci are the lines q3 = ±π/2 (type 1) and q2 = q1, q1 − π (type 2); J1 is singular at the isolated points where also sin(q3 − q2) = 0."
     );
+    let outcome = |r: &ClikRun| match r.outcome {
+        ClikOutcome::Completed => json!({"completed": true, "max_qdot_norm": max_speed(r)}),
+        ClikOutcome::Diverged { t, joint_speed } => {
+            json!({"completed": false, "diverged_at": t, "joint_speed": joint_speed})
+        }
+    };
+    let json = json!({
+        "scenario": sc.file.name,
+        "desired": {"p": [0.1, -0.2], "y_a": [0.3]},
+        "configurations": configurations,
+        "clik": {
+            "dt": csc.dt,
+            "duration": csc.duration,
+            "exact": outcome(exact),
+            "damped": outcome(damped),
+            "closest_to_the_algorithmic_singularity": {"t": t_sing, "sigma_min_level_2": s_sing},
+            "damped_final_errors": {"p": last.0, "y_a": last.1},
+        },
+        "singularity_map": {
+            "axes": ["q2", "q3"],
+            "fixed": {"q1": 0.3},
+            "grid": 121,
+            "threshold": sc.settings.damping_threshold,
+            "near_task_singularity": count(singularities::Near::Task),
+            "near_algorithmic_singularity": count(singularities::Near::Algorithmic),
+        },
+        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+    });
     let _ = writeln!(s, "\nfiles written:");
-    for p in files {
+    for p in &files {
         let _ = writeln!(s, "  {}", p.display());
     }
-    let ex1 = Exercise1 {
+    Ok(Exercise1 {
+        text: s,
+        json,
         scenario: csc,
         runs,
         map,
-    };
-    Ok((s, ex1))
+    })
 }

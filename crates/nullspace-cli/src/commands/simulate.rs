@@ -17,13 +17,18 @@ use std::process::ExitCode;
 
 /// Arguments of `simulate`.
 #[derive(clap::Args)]
-#[command(after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim")]
+#[command(
+    after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim\n  nullspace simulate builtin:ex2 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
     /// Output folder.
     #[arg(long, default_value = "nullspace-simulation")]
     out: PathBuf,
+    /// Print the summary (as in summary.json) and the files written as JSON instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 /// The trajectory as CSV.
@@ -227,7 +232,7 @@ pub fn summary_text(r: &SimResult) -> String {
 }
 
 pub fn run(args: Args) -> Outcome {
-    let result = (|| -> anyhow::Result<(SimResult, Vec<PathBuf>)> {
+    let result = (|| -> anyhow::Result<(Scenario, SimResult, Vec<PathBuf>)> {
         let sc = args.scenario.load()?;
         let bar = ProgressBar::new(1000);
         bar.set_style(
@@ -241,12 +246,20 @@ pub fn run(args: Args) -> Outcome {
         })?;
         bar.finish_and_clear();
         let files = write_outputs(&sc, &r, &args.out)?;
-        Ok((r, files))
+        Ok((sc, r, files))
     })();
-    let (r, files) = result.map_err(Failure::input)?;
-    print!("{}", fit(&summary_text(&r), WIDTH));
-    for f in files {
-        println!("wrote {}", f.display());
+    let (sc, r, files) = result.map_err(Failure::input)?;
+    if args.json {
+        let files: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+        let v = json!({ "summary": summary_json(&sc, &r), "files": files });
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
+        crate::emit(&(text + "\n"))?;
+    } else {
+        let mut text = fit(&summary_text(&r), WIDTH);
+        for f in files {
+            let _ = writeln!(text, "wrote {}", f.display());
+        }
+        crate::emit(&text)?;
     }
     Ok(match r.summary.outcome {
         SimOutcome::Completed => ExitCode::SUCCESS,

@@ -62,6 +62,12 @@ fn temp_file(name: &str, text: &str) -> String {
     path.to_string_lossy().into_owned()
 }
 
+/// A fresh scratch folder path `NAME` (not created).
+fn temp_dir(name: &str) -> PathBuf {
+    let keep = temp_file("keep", "");
+    std::path::Path::new(&keep).parent().unwrap().join(name)
+}
+
 /// The number ending the last line of `s` that contains `needle` (a demo's closing error).
 #[track_caller]
 fn closing_error(s: &str, needle: &str) -> f64 {
@@ -95,8 +101,7 @@ fn assert_svg(text: &str) {
 
 #[test]
 fn demo_runs_on_embedded_defaults() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out).parent().unwrap().join("report");
+    let dir = temp_dir("report");
     let o = run(&["demo", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
@@ -710,8 +715,7 @@ fn analyze_bad_input() {
 
 #[test]
 fn singularities_writes_a_map_and_csv() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out).parent().unwrap().join("sing");
+    let dir = temp_dir("sing");
     let o = run(&[
         "singularities",
         "builtin:ex1",
@@ -834,8 +838,7 @@ fn constrained_reports_the_exam_matrices() {
 
 #[test]
 fn simulate_writes_trajectory_summary_and_plots() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out).parent().unwrap().join("sim");
+    let dir = temp_dir("sim");
     let o = run(&[
         "simulate",
         "builtin:ex2",
@@ -939,11 +942,7 @@ fn dynamic_scenario_bad_input() {
 
 #[test]
 fn report_writes_a_self_contained_page() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out)
-        .parent()
-        .unwrap()
-        .join("report-ex1");
+    let dir = temp_dir("report-ex1");
     let o = run(&["report", "builtin:ex1", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
@@ -1154,11 +1153,8 @@ fn every_command_has_examples_that_run_and_fit_100_columns() {
     let commands = subcommands();
     assert!(commands.len() >= 11, "{commands:?}");
     assert_fits_100_columns("nullspace --help", &stdout(&run(&["--help"])));
-    let scratch = temp_file("keep", "");
-    let dir = std::path::Path::new(&scratch)
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    let dir = temp_dir("examples");
+    std::fs::create_dir_all(&dir).unwrap();
     for c in &commands {
         let help = stdout(&run(&[c, "--help"]));
         assert_fits_100_columns(&format!("nullspace {c} --help"), &help);
@@ -1280,39 +1276,19 @@ fn errors_are_one_line() {
 /// `demo --json`: the demo's numbers, as the text states them.
 #[test]
 fn demo_json_has_the_numbers() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out)
-        .parent()
-        .unwrap()
-        .join("demo-json");
+    let dir = temp_dir("demo-json");
     let o = run(&["demo", "--json", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    let ex1 = &v["exercise1"];
-    assert!(
-        ex1["kinematics"]["max_difference_from_exam"]
-            .as_f64()
-            .unwrap()
-            < 1e-12
-    );
-    assert_eq!(
-        ex1["task_priority"]["configurations"]
-            .as_array()
-            .unwrap()
-            .len(),
-        6
-    );
-    let clik = &ex1["task_priority"]["clik"];
+    let f = |path: &[&str]| path.iter().fold(&v, |v, k| &v[*k]).as_f64().unwrap();
+    assert!(f(&["exercise1", "kinematics", "max_difference_from_exam"]) < 1e-12);
+    assert!(f(&["exercise2", "dynamics", "max_difference_from_exam"]) < 1e-12);
+    let ex1 = &v["exercise1"]["task_priority"];
+    assert_eq!(ex1["configurations"].as_array().unwrap().len(), 6);
+    let clik = &ex1["clik"];
     assert_eq!(clik["exact"]["completed"], false, "{clik}");
     assert_eq!(clik["damped"]["completed"], true, "{clik}");
-    let ex2 = &v["exercise2"];
-    assert!(
-        ex2["dynamics"]["max_difference_from_exam"]
-            .as_f64()
-            .unwrap()
-            < 1e-12
-    );
-    let c = &ex2["constrained"];
+    let c = &v["exercise2"]["constrained"];
     assert!(c["corrected_max_difference"].as_f64().unwrap() < 1e-12);
     assert!(c["printed_max_difference"].as_f64().unwrap() > 1e-3);
     assert!((c["final"]["x_ee"].as_f64().unwrap() - 0.8).abs() < 1e-9);

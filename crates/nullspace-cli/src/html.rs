@@ -297,7 +297,11 @@ function setup(id, runs) {{
   const canvas = root.querySelector("canvas"), ctx = canvas.getContext("2d");
   const scrub = root.querySelector(".scrub"), label = root.querySelector(".time");
   const button = root.querySelector(".play"), view = root.querySelector(".view");
-  const n = Math.max(...runs.map(r => r.t.length));
+  // one clock for all runs: the samples of the run that lasts longest; each run shows its
+  // last sample at or before that time (a run that stopped early stays where it stopped)
+  const clock = runs.reduce((a, r) => (r.t[r.t.length - 1] > a.t[a.t.length - 1] ? r : a)).t;
+  const n = clock.length;
+  const at = (r, t) => {{ let lo = 0, hi = r.t.length - 1; while (lo < hi) {{ const m = (lo + hi + 1) >> 1; if (r.t[m] <= t + 1e-12) lo = m; else hi = m - 1; }} return lo; }};
   const boxes = {{}};
   let k = 0, playing = false;
   // the view plane: screen axes a (right) and b (up); c points out of or into the screen
@@ -332,7 +336,7 @@ function setup(id, runs) {{
     const w = canvas.width / runs.length, h = canvas.height, scale = Math.min(w, h) / s, L = 0.08 * s * scale;
     const count = {{ targets: 0, guides: 0, links: 0, triads: 0 }};
     runs.forEach((r, i) => {{
-      const j = Math.min(k, r.t.length - 1), ox = w * i + w / 2, oy = h / 2;
+      const j = at(r, clock[k]), ox = w * i + w / 2, oy = h / 2;
       const X = p => ox + (p[a] - cx) * scale, Y = p => oy - (p[b] - cy) * scale;
       ctx.save(); ctx.beginPath(); ctx.rect(w * i, 0, w, h); ctx.clip();
       ctx.font = "11px sans-serif"; ctx.lineCap = "round"; ctx.lineJoin = "round";
@@ -401,7 +405,7 @@ function setup(id, runs) {{
         ctx.fillStyle = "#333"; ctx.fillText(name, x + 8, y + 14);
         count.triads++;
       }});
-      const ended = k >= r.t.length && r.t.length < n ? " (the run ended here)" : "";
+      const ended = clock[k] > r.t[r.t.length - 1] + 1e-12 ? " (the run stopped here)" : "";
       ctx.fillStyle = "#333"; ctx.font = "13px sans-serif";
       ctx.fillText(r.name + ", t = " + r.t[j].toFixed(3) + " s" + ended, w * i + 8, 18);
       ctx.font = "11px sans-serif"; ctx.fillStyle = "#666";
@@ -409,7 +413,7 @@ function setup(id, runs) {{
       ctx.restore();
       if (i) {{ ctx.strokeStyle = "#ccc"; ctx.lineWidth = 1; ctx.beginPath(); ctx.moveTo(w * i, 0); ctx.lineTo(w * i, h); ctx.stroke(); }}
     }});
-    const longest = runs.find(r => r.t.length === n), t = longest.t[Math.min(k, n - 1)];
+    const t = clock[k];
     label.textContent = "t = " + t.toFixed(3) + " s"; scrub.value = Math.round(1000 * k / Math.max(n - 1, 1));
     root.dataset.frame = k;
     for (const key in count) root.dataset[key] = count[key];

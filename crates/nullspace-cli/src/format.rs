@@ -103,7 +103,8 @@ pub fn fit(text: &str, width: usize) -> String {
 pub const WIDTH: usize = 100;
 
 /// An error and its causes on one line, `what: where: why`, each cause once (a cause whose
-/// text the message already holds is not repeated).
+/// text the message already holds is not repeated, nor a part that only repeats the end of
+/// the one before: `model m.urdf: m.urdf: …` reads `model m.urdf: …`).
 pub fn one_line(error: &anyhow::Error) -> String {
     let mut line = String::new();
     for cause in error.chain() {
@@ -117,7 +118,17 @@ pub fn one_line(error: &anyhow::Error) -> String {
         }
         line.push_str(text);
     }
-    line.lines().map(str::trim).collect::<Vec<_>>().join("; ")
+    let line = line.lines().map(str::trim).collect::<Vec<_>>().join("; ");
+    let mut parts: Vec<&str> = Vec::new();
+    for part in line.split(": ") {
+        let repeats = parts
+            .last()
+            .is_some_and(|p| *p == part || p.ends_with(&format!(" {part}")));
+        if !repeats {
+            parts.push(part);
+        }
+    }
+    parts.join(": ")
 }
 
 #[cfg(test)]
@@ -139,5 +150,18 @@ mod tests {
         let words = |s: &str| s.split_whitespace().filter(|w| *w != "#").count();
         assert_eq!(words(&text), words(&format!("short {line} # {line}")));
         assert_eq!(columns("q̇ = 1"), 5);
+    }
+
+    #[test]
+    fn one_line_says_each_thing_once() {
+        let e = anyhow::anyhow!("m.urdf: No such file or directory")
+            .context("model m.urdf")
+            .context("model m.urdf");
+        assert_eq!(one_line(&e), "model m.urdf: No such file or directory");
+        let e = anyhow::anyhow!("a.toml:4:9: unclosed table\nexpected `]`").context("model a.toml");
+        assert_eq!(
+            one_line(&e),
+            "model a.toml: a.toml:4:9: unclosed table; expected `]`"
+        );
     }
 }

@@ -323,7 +323,18 @@ pub fn run(args: Args) -> Outcome {
         let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
         return emit(&(text + "\n"));
     }
-    emit(&fit(&out, WIDTH))
+    // the comments fit the terminal; a result line stays whole, for the scripts that read it
+    let text: String = out
+        .split_inclusive('\n')
+        .map(|l| {
+            if l.starts_with('#') {
+                fit(l, WIDTH)
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    emit(&text)
 }
 
 /// Per sample: (J, v) of the three levels of the priority benchmarks, J row-major.

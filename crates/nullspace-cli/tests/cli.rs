@@ -62,6 +62,12 @@ fn temp_file(name: &str, text: &str) -> String {
     path.to_string_lossy().into_owned()
 }
 
+/// A fresh scratch folder path `NAME` (not created).
+fn temp_dir(name: &str) -> PathBuf {
+    let keep = temp_file("keep", "");
+    std::path::Path::new(&keep).parent().unwrap().join(name)
+}
+
 /// The number ending the last line of `s` that contains `needle` (a demo's closing error).
 #[track_caller]
 fn closing_error(s: &str, needle: &str) -> f64 {
@@ -95,8 +101,7 @@ fn assert_svg(text: &str) {
 
 #[test]
 fn demo_runs_on_embedded_defaults() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out).parent().unwrap().join("report");
+    let dir = temp_dir("report");
     let o = run(&["demo", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
@@ -532,7 +537,10 @@ fn dynamics_reports_text_and_json() {
 #[test]
 fn dynamics_bad_input_exits_2() {
     let o = run(&["dynamics", "builtin:ur5", "--q", "0.1,0.2"]);
-    assert_input_error(&o, "q: expected length 6, got 2");
+    assert_input_error(
+        &o,
+        "--q: expected 6 values (one per coordinate: shoulder_pan_joint",
+    );
     let o = run(&["dynamics", "builtin:ur5", "--q", "0,0,0,0,0,NaN"]);
     assert_input_error(&o, "not finite");
     let o = run(&[
@@ -545,7 +553,10 @@ fn dynamics_bad_input_exits_2() {
         "--tau",
         "1",
     ]);
-    assert_input_error(&o, "tau: expected length 2, got 1");
+    assert_input_error(
+        &o,
+        "--tau: expected 2 values (one per coordinate: joint1, joint2), got 1",
+    );
     let o = run(&[
         "dynamics",
         "builtin:rp-line",
@@ -704,8 +715,7 @@ fn analyze_bad_input() {
 
 #[test]
 fn singularities_writes_a_map_and_csv() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out).parent().unwrap().join("sing");
+    let dir = temp_dir("sing");
     let o = run(&[
         "singularities",
         "builtin:ex1",
@@ -828,8 +838,7 @@ fn constrained_reports_the_exam_matrices() {
 
 #[test]
 fn simulate_writes_trajectory_summary_and_plots() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out).parent().unwrap().join("sim");
+    let dir = temp_dir("sim");
     let o = run(&[
         "simulate",
         "builtin:ex2",
@@ -933,11 +942,7 @@ fn dynamic_scenario_bad_input() {
 
 #[test]
 fn report_writes_a_self_contained_page() {
-    let out = temp_file("keep", "");
-    let dir = std::path::Path::new(&out)
-        .parent()
-        .unwrap()
-        .join("report-ex1");
+    let dir = temp_dir("report-ex1");
     let o = run(&["report", "builtin:ex1", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
@@ -969,6 +974,14 @@ fn report_writes_a_self_contained_page() {
     assert!(o.status.success(), "{}", stderr(&o));
     let html = std::fs::read_to_string(dir.join("ex2/index.html")).unwrap();
     assert!(html.contains("simulation") && html.matches("<svg").count() >= 5);
+}
+
+/// The values of a `data-NAME` attribute in a page, in order.
+fn data_attribute(html: &str, name: &str) -> Vec<u64> {
+    html.split(&format!("data-{name}=\""))
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
+        .collect()
 }
 
 /// The chromium binary, if the machine has one.
@@ -1039,14 +1052,47 @@ fn report_in_a_headless_browser() {
         html.matches("<svg").count() >= 5 && html.contains("<canvas"),
         "plots and animation present"
     );
-    let frames: Vec<u64> = html
-        .split("data-frame=\"")
-        .skip(1)
-        .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
-        .collect();
+    let frames = data_attribute(&html, "frame");
     assert!(
         !frames.is_empty() && frames.iter().all(|&f| f > 0),
         "the animation advanced: frames {frames:?}"
+    );
+    // the drawing: exact and damped side by side, each with its 4 links (base, 3 links), the
+    // triads of the task frames ee and point_a, and the targets of p (a point) and y_a (a line)
+    assert_eq!(data_attribute(&html, "links"), [8], "links drawn");
+    assert_eq!(data_attribute(&html, "triads"), [4], "task frames drawn");
+    assert_eq!(data_attribute(&html, "targets"), [4], "task targets drawn");
+    // a constrained simulation draws its constraint: the exam's line x = k
+    let ex2 = base.join("report-browser-ex2");
+    let o = run(&["report", "builtin:ex2", "--out", ex2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dom = Command::new(&browser)
+        .args(flags("chrome-dom-ex2"))
+        .args([
+            "--virtual-time-budget=2000",
+            "--dump-dom",
+            &format!("file://{}#play", ex2.join("index.html").display()),
+        ])
+        .output()
+        .unwrap();
+    let (html2, log) = (
+        String::from_utf8_lossy(&dom.stdout).to_string(),
+        String::from_utf8_lossy(&dom.stderr).to_string(),
+    );
+    assert!(!log.contains("Uncaught"), "JavaScript errors:\n{log}");
+    assert!(
+        data_attribute(&html2, "frame")[0] > 0,
+        "the simulation plays"
+    );
+    assert_eq!(
+        data_attribute(&html2, "guides"),
+        [1],
+        "the line x = k drawn"
+    );
+    assert_eq!(
+        data_attribute(&html2, "triads"),
+        [1],
+        "the end-effector frame drawn"
     );
     let shot = base.join("report.png");
     let o = Command::new(&browser)
@@ -1067,4 +1113,184 @@ fn report_in_a_headless_browser() {
         "screenshot of {} bytes looks blank",
         png.len()
     );
+}
+
+/// The subcommands `nullspace --help` lists, but `help`.
+fn subcommands() -> Vec<String> {
+    let help = stdout(&run(&["--help"]));
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        // a wrapped description continues further in
+        .filter(|l| !l.starts_with("   "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(String::from)
+        .collect()
+}
+
+/// Every line of a text output within 100 terminal columns (a combining mark, as the dot
+/// of q̇, takes none).
+#[track_caller]
+fn assert_fits_100_columns(what: &str, text: &str) {
+    for line in text.lines() {
+        let columns = line
+            .chars()
+            .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+            .count();
+        assert!(
+            columns <= 100,
+            "{what}: a line of {columns} columns:\n{line}"
+        );
+    }
+}
+
+/// Issue 6 §4: `--help` of every command ends with examples; each example runs (in a
+/// scratch folder), and its text output, like the help, fits 100 columns.
+#[test]
+fn every_command_has_examples_that_run_and_fit_100_columns() {
+    let commands = subcommands();
+    assert!(commands.len() >= 11, "{commands:?}");
+    assert_fits_100_columns("nullspace --help", &stdout(&run(&["--help"])));
+    let dir = temp_dir("examples");
+    std::fs::create_dir_all(&dir).unwrap();
+    for c in &commands {
+        let help = stdout(&run(&[c, "--help"]));
+        assert_fits_100_columns(&format!("nullspace {c} --help"), &help);
+        let examples: Vec<&str> = help
+            .lines()
+            .skip_while(|l| l.trim() != "Examples:")
+            .skip(1)
+            .take_while(|l| !l.trim().is_empty())
+            .map(str::trim)
+            .collect();
+        assert!(
+            !examples.is_empty(),
+            "`nullspace {c} --help` has no Examples: block:\n{help}"
+        );
+        for example in examples {
+            let (input, line) = match example.split_once(" | ") {
+                Some((echo, rest)) => (
+                    Some(
+                        echo.trim_start_matches("echo ")
+                            .trim_matches('\'')
+                            .to_string(),
+                    ),
+                    rest,
+                ),
+                None => (None, example),
+            };
+            let mut args: Vec<String> = line.split_whitespace().map(String::from).collect();
+            assert_eq!(args.remove(0), "nullspace", "{example}");
+            assert_eq!(&args[0], c, "{example}");
+            if c == "bench" {
+                // a quick measurement: the tests run a debug build
+                args.extend(
+                    ["--batches", "1", "--batch-ms", "1", "--samples", "10"].map(String::from),
+                );
+            }
+            let mut child = bin()
+                .args(&args)
+                .current_dir(&dir)
+                .stdin(Stdio::piped())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let stdin = child.stdin.take().unwrap();
+            if let Some(text) = input {
+                let mut stdin = stdin;
+                writeln!(stdin, "{text}").unwrap();
+            }
+            let o = child.wait_with_output().unwrap();
+            assert!(o.status.success(), "`{example}`: {}", stderr(&o));
+            let out = stdout(&o);
+            assert!(!out.is_empty(), "`{example}` prints nothing");
+            if args.iter().any(|a| a == "--json") {
+                serde_json::from_str::<Value>(&out).unwrap();
+            } else if c != "eval" {
+                // eval answers in JSON Lines, one state a line
+                assert_fits_100_columns(example, &out);
+            }
+        }
+    }
+}
+
+/// Text output of every built-in model and of a 7-joint robot's dynamics fits 100 columns.
+#[test]
+fn text_output_fits_100_columns_on_the_builtin_models() {
+    for m in ["planar3r-absolute", "rp-line", "planar3r", "panda", "ur5"] {
+        let model = format!("builtin:{m}");
+        let o = run(&["info", &model]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_fits_100_columns(&format!("info {model}"), &stdout(&o));
+    }
+    let o = run(&[
+        "dynamics",
+        "builtin:panda",
+        "--lock",
+        "panda_finger_joint1,panda_finger_joint2",
+        "--q",
+        "0.1,-0.5,0.2,-2,0.3,1.6,0.8",
+        "--v",
+        "1,-1,1,-1,1,-1,1",
+        "--a",
+        "0.5,0.5,0.5,0.5,0.5,0.5,0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_fits_100_columns("dynamics of the panda", &stdout(&o));
+}
+
+/// Issue 6 §4: an error is one line that names what is wrong and where.
+#[test]
+fn errors_are_one_line() {
+    let f = temp_file(
+        "broken.toml",
+        "format = \"nullspace-model\"\nversion = 1\nname = \"x\"\n[[links]\n",
+    );
+    for args in [
+        vec!["info", "/no/such/model.urdf"],
+        vec!["info", f.as_str()],
+        vec!["dynamics", "builtin:rp-line", "--q", "1"],
+        vec!["dynamics", "builtin:rp-line", "--q", "1,2", "--v", "1"],
+        vec!["constrained", "builtin:ex2", "--q", "0.3"],
+        vec!["analyze", "builtin:ex2"],
+        vec!["report", "builtin:nope"],
+        vec!["singularities", "builtin:ex1", "--sweep", "q2,q9"],
+        vec!["info", "builtin:rp-line", "--param", "d=abc"],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(err.lines().count(), 1, "{args:?}: one line, got\n{err}");
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        // no cause repeated
+        let parts: Vec<&str> = err.trim_start_matches("error: ").split(": ").collect();
+        for w in parts.windows(2) {
+            assert_ne!(w[0], w[1], "{args:?}: {err}");
+        }
+    }
+}
+
+/// `demo --json`: the demo's numbers, as the text states them.
+#[test]
+fn demo_json_has_the_numbers() {
+    let dir = temp_dir("demo-json");
+    let o = run(&["demo", "--json", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let f = |path: &[&str]| path.iter().fold(&v, |v, k| &v[*k]).as_f64().unwrap();
+    assert!(f(&["exercise1", "kinematics", "max_difference_from_exam"]) < 1e-12);
+    assert!(f(&["exercise2", "dynamics", "max_difference_from_exam"]) < 1e-12);
+    let ex1 = &v["exercise1"]["task_priority"];
+    assert_eq!(ex1["configurations"].as_array().unwrap().len(), 6);
+    let clik = &ex1["clik"];
+    assert_eq!(clik["exact"]["completed"], false, "{clik}");
+    assert_eq!(clik["damped"]["completed"], true, "{clik}");
+    let c = &v["exercise2"]["constrained"];
+    assert!(c["corrected_max_difference"].as_f64().unwrap() < 1e-12);
+    assert!(c["printed_max_difference"].as_f64().unwrap() > 1e-3);
+    assert!((c["final"]["x_ee"].as_f64().unwrap() - 0.8).abs() < 1e-9);
+    assert!(dir.join("index.html").exists());
 }

@@ -3,7 +3,7 @@
 //! the projection N, q̈ and λ (`B q̈ + c = u + Aᵀλ`), by the exam's projection formula (the
 //! KKT solve is checked against it).
 
-use crate::format::{json_rows, matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::scenario_args::{ScenarioArgs, parse_list};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
@@ -17,6 +17,9 @@ use std::fmt::Write;
 
 /// Arguments of `constrained`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace constrained builtin:ex2 --q 0.3,0.8374 --v 0.2,0.0518 --u 0.05,-0.3\n  nullspace constrained builtin:ex2 --param k=1.0 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
@@ -136,37 +139,19 @@ pub fn run(args: Args) -> Outcome {
                 u
             }
         };
+        for (option, values) in [("--q", &q), ("--v", &v), ("--u", &u)] {
+            crate::model_args::check_length(option, values, &sc.model)?;
+        }
         let state = compute(&sc, &q, &v, &u)?;
         Ok((sc, state))
     })();
     let (sc, st) = result.map_err(Failure::input)?;
     if args.json {
-        let v = json!({
-            "scenario": sc.file.name,
-            "coordinates": sc.model.coordinate_names(),
-            "constraint_rows": st.labels,
-            "q": st.q,
-            "v": st.v,
-            "u": st.u,
-            "h": st.h,
-            "B": json_rows(&st.b),
-            "c": st.c,
-            "A": json_rows(&st.a),
-            "Adot": json_rows(&st.adot),
-            "Adot_qdot": st.adot_qdot,
-            "A_Binv_AT": json_rows(&st.schur),
-            "A_B_pinv": json_rows(&st.a_b_pinv),
-            "projector": json_rows(&st.projector),
-            "qdd": st.qdd,
-            "lambda": st.lambda,
-            "constraint_force": st.force,
-            "rank": st.rank,
-            "kkt_vs_projection_max_difference": st.kkt_difference,
-        });
+        let v = to_json(&sc, &st);
         let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
-        emit(&to_text(&sc, &st))
+        emit(&fit(&to_text(&sc, &st), WIDTH))
     }
 }
 
@@ -177,6 +162,32 @@ fn block(s: &mut String, name: &str, m: &DMatrix<f64>) {
 }
 
 /// The human report.
+/// The JSON report: every matrix and vector of the text one.
+pub fn to_json(sc: &Scenario, st: &ConstrainedState) -> serde_json::Value {
+    json!({
+        "scenario": sc.file.name,
+        "coordinates": sc.model.coordinate_names(),
+        "constraint_rows": st.labels,
+        "q": st.q,
+        "v": st.v,
+        "u": st.u,
+        "h": st.h,
+        "B": json_rows(&st.b),
+        "c": st.c,
+        "A": json_rows(&st.a),
+        "Adot": json_rows(&st.adot),
+        "Adot_qdot": st.adot_qdot,
+        "A_Binv_AT": json_rows(&st.schur),
+        "A_B_pinv": json_rows(&st.a_b_pinv),
+        "projector": json_rows(&st.projector),
+        "qdd": st.qdd,
+        "lambda": st.lambda,
+        "constraint_force": st.force,
+        "rank": st.rank,
+        "kkt_vs_projection_max_difference": st.kkt_difference,
+    })
+}
+
 pub fn to_text(sc: &Scenario, st: &ConstrainedState) -> String {
     let mut s = String::new();
     let _ = writeln!(

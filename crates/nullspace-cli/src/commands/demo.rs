@@ -10,21 +10,29 @@
 //! Christoffel Coriolis matrix) next to the exam's closed forms
 //! `B = diag(I1 + I2 + m2 (q2 − d)², m2)`, `c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)`.
 
-use crate::format::{matrix_rows, num, tuple};
+use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::{Failure, Outcome, emit};
 use nalgebra::{DMatrix, Matrix6xX};
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::model::description::CoordinatesDescription;
 use nullspace::{Data, Model, builtin};
+use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
 
 /// Arguments of `demo`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace demo\n  nullspace demo --out exam-report\n  nullspace demo --json"
+)]
 pub struct Args {
     /// Folder for the files the demo writes (CSV, SVG).
     #[arg(long, default_value = "nullspace-report")]
     out: std::path::PathBuf,
+    /// Print the demo's numbers as JSON instead of the text report (the files are written
+    /// the same).
+    #[arg(long)]
+    json: bool,
 }
 
 /// The demo's configurations: (label, q as text, q).
@@ -104,49 +112,58 @@ impl Robot {
 }
 
 pub fn run(args: Args) -> Outcome {
-    let mut report = exercise1().map_err(Failure::input)?;
-    report.push_str(&super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?);
-    report.push_str(&exercise2().map_err(Failure::input)?);
-    report.push_str(
-        &super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?,
-    );
+    let (mut report, kinematics) = exercise1().map_err(Failure::input)?;
+    let ex1 = super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?;
+    report.push_str(&ex1.text);
+    let (text, dynamics) = exercise2().map_err(Failure::input)?;
+    report.push_str(&text);
+    let ex2 = super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?;
+    report.push_str(&ex2.text);
     let formulas = super::demo_derive::formulas().map_err(Failure::input)?;
-    report.push_str(&formulas);
-    let page = html_report(&args.out, &report, &formulas).map_err(Failure::input)?;
+    report.push_str(&formulas.text);
+    let page =
+        html_report(&args.out, &report, &ex1, &ex2, &formulas.text).map_err(Failure::input)?;
+    if args.json {
+        let v = json!({
+            "nullspace_version": env!("CARGO_PKG_VERSION"),
+            "exercise1": {"kinematics": kinematics, "task_priority": ex1.json, "closed_forms": formulas.exercise1},
+            "exercise2": {"dynamics": dynamics, "constrained": ex2.json, "closed_forms": formulas.exercise2},
+            "report": page.display().to_string(),
+        });
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
+        return emit(&(text + "\n"));
+    }
     report.push_str(&format!(
         "\nreport (open in a browser): {}\n",
         page.display()
     ));
-    emit(&report)
+    emit(&fit(&report, WIDTH))
 }
 
-/// The demo's page: the text report, the CLIK run of exercise 1 and the simulation of
-/// exercise 2, with plots and animations.
+/// The demo's page: the text report, and the CLIK run of exercise 1 and the simulation of
+/// exercise 2 that the text reports on, with plots and animations, and the closed forms.
 fn html_report(
     out: &std::path::Path,
     text: &str,
+    ex1: &super::demo_priority::Exercise1,
+    ex2: &super::demo_constrained::Exercise2,
     formulas: &str,
 ) -> anyhow::Result<std::path::PathBuf> {
     use super::report::{dynamic_section, footer, kinematic_section};
-    let ex1 = super::demo_priority::clik_scenario()?;
-    let ex2 = nullspace::io::scenario::load("builtin:ex2", &[])?;
     let mut page = crate::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
-    let mut files = Vec::new();
-    // its own folder: the CSVs of the page (a (q1, q2) map) must not replace the demo's (q2, q3) map
-    let ex1_dir = out.join("ex1-report");
-    std::fs::create_dir_all(&ex1_dir)?;
-    kinematic_section(&mut page, &ex1, &ex1_dir, &mut files)?;
-    dynamic_section(&mut page, &ex2, &out.join("ex2-simulation"), &mut files)?;
+    kinematic_section(&mut page, &ex1.scenario, &ex1.runs, Some(&ex1.map))?;
+    dynamic_section(&mut page, &ex2.scenario, &ex2.result);
     page.heading("Closed forms (nullspace derive), with their values at the exercises' states");
     page.pre(formulas.trim_start_matches('\n'));
     page.heading("The text report");
     page.pre(text);
     let p = out.join("index.html");
-    crate::write_file(&p, &page.finish(&footer(&[&ex1, &ex2])))?;
+    crate::write_file(&p, &page.finish(&footer(&[&ex1.scenario, &ex2.scenario])))?;
     Ok(p)
 }
 
-fn exercise1() -> anyhow::Result<String> {
+/// Exercise 1's kinematics: the text and its numbers.
+fn exercise1() -> anyhow::Result<(String, serde_json::Value)> {
     let mut absolute = Robot::new(builtin::load("planar3r-absolute")?);
     let mut rel = builtin::description("planar3r-absolute")?;
     rel.description.coordinates = Some(CoordinatesDescription::joint());
@@ -182,6 +199,7 @@ fn exercise1() -> anyhow::Result<String> {
         "  Jacobians: rows of the LOCAL_WORLD_ALIGNED frame Jacobians of frames `ee` and `point_a`."
     );
     let mut worst: f64 = 0.0;
+    let mut rows = Vec::new();
     for (label, text, q) in configurations() {
         let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
             .iter()
@@ -215,6 +233,20 @@ fn exercise1() -> anyhow::Result<String> {
         let mut je = DMatrix::zeros(3, 3);
         je.view_mut((0, 0), (2, 3)).copy_from(&j1);
         je.view_mut((2, 0), (1, 3)).copy_from(&j2);
+        rows.push(json!({
+            "label": label,
+            "q": q,
+            "theta": theta,
+            "p": p,
+            "y_a": ya,
+            "J1": json_rows(&j1),
+            "J2": json_rows(&j2),
+            "J1_theta": json_rows(&j1t),
+            "J2_theta": json_rows(&j2t),
+            "det_JE": je.determinant(),
+            "det_JE_exam": -c_[2] * (q[1] - q[0]).sin(),
+            "max_difference_from_exam": d,
+        }));
         let _ = writeln!(s, "\n  q = {text} rad — {label}");
         let _ = writeln!(s, "    θ = {} rad", tuple(&theta, 4));
         let _ = writeln!(s, "    p = {} m, y_a = {} m", tuple(&p, 4), num(ya, 0, 4));
@@ -252,11 +284,18 @@ fn exercise1() -> anyhow::Result<String> {
         s,
         "\n  every computed value agrees with the exam's closed forms to {worst:.1e}"
     );
-    Ok(s)
+    let json = json!({
+        "model": "builtin:planar3r-absolute",
+        "T": json_rows(&t),
+        "configurations": rows,
+        "max_difference_from_exam": worst,
+    });
+    Ok((s, json))
 }
 
-/// Exercise 2: B(q) and c(q, q̇) of the RP robot against the exam's closed forms.
-fn exercise2() -> anyhow::Result<String> {
+/// Exercise 2: B(q) and c(q, q̇) of the RP robot against the exam's closed forms; the text
+/// and its numbers.
+fn exercise2() -> anyhow::Result<(String, serde_json::Value)> {
     use nullspace::dynamics;
     let model = builtin::load("rp-line")?;
     let mut data = Data::new(&model);
@@ -269,7 +308,7 @@ fn exercise2() -> anyhow::Result<String> {
     );
     let _ = writeln!(
         s,
-        "  q1 = angle of link 1, q2 = end-effector distance along link 2; I1 = {i1}, I2 = {i2} kg m², m2 = {m2} kg, d = {d} m"
+        "  q1 = angle of link 1, q2 = end-effector distance along link 2\n  I1 = {i1}, I2 = {i2} kg m², m2 = {m2} kg, d = {d} m"
     );
     let _ = writeln!(
         s,
@@ -281,6 +320,7 @@ fn exercise2() -> anyhow::Result<String> {
         ([-0.9, 1.5], [1.5, 2.0]),
     ];
     let mut worst: f64 = 0.0;
+    let mut rows = Vec::new();
     for (q, v) in states {
         let b = dynamics::crba(&model, &mut data, &q)?.clone();
         let g = dynamics::gravity_torque(&model, &mut data, &q)?.to_vec();
@@ -296,6 +336,18 @@ fn exercise2() -> anyhow::Result<String> {
             .map(|k| (c[k] - c_exam[k]).abs().max((cv[k] - c_exam[k]).abs()))
             .fold(0.0, f64::max);
         worst = worst.max(db).max(dc);
+        rows.push(json!({
+            "q": q,
+            "v": v,
+            "B": json_rows(&b),
+            "B_exam": json_rows(&b_exam),
+            "c": c,
+            "C_qdot": cv.as_slice(),
+            "c_exam": c_exam,
+            "g": g,
+            "max_difference_B": db,
+            "max_difference_c": dc,
+        }));
         let _ = writeln!(s, "\n  q = {} (rad, m), q̇ = {}", tuple(&q, 4), tuple(&v, 4));
         let _ = writeln!(s, "    {:<10}{:<28}exam", "", "computed (CRBA)");
         for (k, (a, e)) in matrix_rows(&b, 10, 5)
@@ -314,7 +366,7 @@ fn exercise2() -> anyhow::Result<String> {
         );
         let _ = writeln!(
             s,
-            "    gravity g = {} (horizontal plane); max |difference| B {db:.1e}, c (RNEA and C q̇) {dc:.1e}",
+            "    gravity g = {} (horizontal plane)\n    max |difference| B {db:.1e}, c (RNEA and C q̇) {dc:.1e}",
             tuple(&g, 5)
         );
     }
@@ -322,5 +374,11 @@ fn exercise2() -> anyhow::Result<String> {
         s,
         "\n  B and c agree with the exam's closed forms to {worst:.1e}"
     );
-    Ok(s)
+    let json = json!({
+        "model": "builtin:rp-line",
+        "parameters": {"I1": i1, "I2": i2, "m2": m2, "d": d},
+        "states": rows,
+        "max_difference_from_exam": worst,
+    });
+    Ok((s, json))
 }

@@ -47,8 +47,18 @@ fn with_values(d: &Derivation, q: &[f64], v: &[f64]) -> String {
     s
 }
 
-/// The closed forms of both exercises, as text.
-pub fn formulas() -> anyhow::Result<String> {
+/// The closed forms of both exercises: the text, and each derivation's JSON.
+pub struct Formulas {
+    /// The text section.
+    pub text: String,
+    /// `derive --format json` of exercise 1.
+    pub exercise1: serde_json::Value,
+    /// `derive --format json` of exercise 2, with the comparison to the exam's printed form.
+    pub exercise2: serde_json::Value,
+}
+
+/// The closed forms of both exercises.
+pub fn formulas() -> anyhow::Result<Formulas> {
     let mut s = String::new();
     let ex1 = scenario::load("builtin:ex1", &[])?;
     let d1 = derive(&ex1, "jacobians,det", &["l1", "l2", "l3"])?;
@@ -82,6 +92,13 @@ pub fn formulas() -> anyhow::Result<String> {
         .ok_or_else(|| anyhow::anyhow!("derive gave no A_B#"))?;
     let (diff, tree) = d2.difference(EXAM_PINV_DENOMINATOR, &denominator)?;
     let printed = "I1 + I2 + m2 q2² + m2 d (d - 2 q2) cos² q1";
+    let difference = render::render(&tree, &d2.symbols, render::Style::Text);
+    let mut exercise2 = super::derive::to_json(&d2);
+    exercise2["exam_printed_pinv_denominator"] = serde_json::json!({
+        "printed": EXAM_PINV_DENOMINATOR,
+        "printed_minus_derived": difference,
+        "agrees": diff.is_zero(),
+    });
     if diff.is_zero() {
         let _ = writeln!(
             s,
@@ -90,9 +107,12 @@ pub fn formulas() -> anyhow::Result<String> {
     } else {
         let _ = writeln!(
             s,
-            "  the exam's printed denominator of A_B#, {printed}, is not D:\n    printed - D = {} — the exam's form lacks the factor cos² q1 on I1 + I2 (a typo)",
-            render::render(&tree, &d2.symbols, render::Style::Text)
+            "  the exam's printed denominator of A_B#, {printed}, is not D:\n    printed - D = {difference} — the exam's form lacks the factor cos² q1 on I1 + I2 (a typo)"
         );
     }
-    Ok(s)
+    Ok(Formulas {
+        text: s,
+        exercise1: super::derive::to_json(&d1),
+        exercise2,
+    })
 }

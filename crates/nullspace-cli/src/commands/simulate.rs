@@ -2,6 +2,7 @@
 //! `trajectory.csv` (t, q, q̇, u, λ, Aᵀλ, h, A q̇, energy), `summary.json` and SVG plots of q, q̇,
 //! λ, |h| (log scale) and the energy. A progress bar shows on a terminal.
 
+use crate::format::{WIDTH, fit};
 use crate::plot::{LineChart, Series};
 use crate::scenario_args::ScenarioArgs;
 use crate::{Failure, Outcome};
@@ -16,12 +17,18 @@ use std::process::ExitCode;
 
 /// Arguments of `simulate`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim\n  nullspace simulate builtin:ex2 --json"
+)]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
     /// Output folder.
     #[arg(long, default_value = "nullspace-simulation")]
     out: PathBuf,
+    /// Print the summary (as in summary.json) and the files written as JSON instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 /// The trajectory as CSV.
@@ -201,7 +208,7 @@ pub fn summary_text(r: &SimResult) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "  max |h| = {:.3e}, max |A q̇| = {:.3e}, energy {:.6} → {:.6} J (max |E − E0|/|E0| = {:.2e}; a drift only when no input does work)",
+        "  max |h| = {:.3e}, max |A q̇| = {:.3e}\n  energy {:.6} → {:.6} J (max |E − E0|/|E0| = {:.2e}; a drift only when no input does work)",
         s.max_h, s.max_a_qdot, s.energy_start, s.energy_end, s.energy_drift
     );
     let _ = writeln!(
@@ -225,7 +232,7 @@ pub fn summary_text(r: &SimResult) -> String {
 }
 
 pub fn run(args: Args) -> Outcome {
-    let result = (|| -> anyhow::Result<(SimResult, Vec<PathBuf>)> {
+    let result = (|| -> anyhow::Result<(Scenario, SimResult, Vec<PathBuf>)> {
         let sc = args.scenario.load()?;
         let bar = ProgressBar::new(1000);
         bar.set_style(
@@ -239,12 +246,20 @@ pub fn run(args: Args) -> Outcome {
         })?;
         bar.finish_and_clear();
         let files = write_outputs(&sc, &r, &args.out)?;
-        Ok((r, files))
+        Ok((sc, r, files))
     })();
-    let (r, files) = result.map_err(Failure::input)?;
-    print!("{}", summary_text(&r));
-    for f in files {
-        println!("wrote {}", f.display());
+    let (sc, r, files) = result.map_err(Failure::input)?;
+    if args.json {
+        let files: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+        let v = json!({ "summary": summary_json(&sc, &r), "files": files });
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
+        crate::emit(&(text + "\n"))?;
+    } else {
+        let mut text = fit(&summary_text(&r), WIDTH);
+        for f in files {
+            let _ = writeln!(text, "wrote {}", f.display());
+        }
+        crate::emit(&text)?;
     }
     Ok(match r.summary.outcome {
         SimOutcome::Completed => ExitCode::SUCCESS,

@@ -386,3 +386,23 @@ fn random_trees_agree_with_the_numeric_algorithms() {
         assert!(checked >= 8, "{n} {seed}: {checked} checked");
     }
 }
+
+#[test]
+fn an_angle_that_depends_on_a_parameter_is_refused_with_its_place() {
+    let model = "format = \"nullspace-model\"\nversion = 1\nname = \"tilted\"\n[parameters]\nalpha = 0.3\n[[links]]\nname = \"base\"\n[[links]]\nname = \"arm\"\nmass = 1.0\ninertia = [0.1, 0, 0, 0.1, 0, 0.1]\n[[joints]]\nname = \"j1\"\ntype = \"revolute\"\nparent = \"base\"\nchild = \"arm\"\nrpy = [\"alpha\", 0, 0]\naxis = [0, 0, 1]\n";
+    let model_path = write_scenario("tilted.toml", model);
+    let text = format!(
+        "format = \"nullspace-scenario\"\nversion = 1\nname = \"t\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"j\"\ntype = \"joint\"\n"
+    );
+    let sc = load(&write_scenario("tilted_scenario.toml", &text));
+    let err = Derivation::new(&sc, &Options::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("joint 'j1' rpy") && err.contains("must be a number"),
+        "{err}"
+    );
+    // with the parameter replaced by its value it derives
+    let d = derive(&sc, "dynamics", &["alpha"]);
+    assert!(d.quantity("B").unwrap().check.unwrap() <= 1e-12);
+}

@@ -139,15 +139,17 @@ impl Matrix {
     /// The determinant of a square matrix.
     pub fn det(&self, symbols: &Symbols, what: &str) -> Result<Poly> {
         let n = self.rows;
+        check_square(self, what)?;
         let mut memo: HashMap<(usize, u64), Poly> = HashMap::new();
         let rows: Vec<usize> = (0..n).collect();
-        let cols: u64 = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+        let cols: u64 = (1u64 << n) - 1;
         minor(self, &rows, 0, cols, &mut memo, symbols, what)
     }
 
     /// The adjugate: `adj(M) M = M adj(M) = det(M) I`.
     pub fn adjugate(&self, symbols: &Symbols, what: &str) -> Result<Matrix> {
         let n = self.rows;
+        check_square(self, what)?;
         let mut out = Matrix::zeros(n, n);
         if n == 1 {
             out.entries[0] = Poly::constant(1.0);
@@ -165,6 +167,22 @@ impl Matrix {
         }
         Ok(out)
     }
+}
+
+/// The largest matrix a symbolic determinant is taken of.
+pub const MAX_DETERMINANT: usize = 16;
+
+fn check_square(m: &Matrix, what: &str) -> Result<()> {
+    if m.rows != m.cols || m.rows > MAX_DETERMINANT {
+        return Err(crate::Error::InvalidArgument {
+            what: "derive".into(),
+            message: format!(
+                "{what}: a symbolic determinant needs a square matrix of at most {MAX_DETERMINANT} rows, got {}×{}",
+                m.rows, m.cols
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The determinant of the rows `rows[depth..]` and the columns in `cols`, by expansion

@@ -7,7 +7,7 @@
 //! and cosines become local variables defined once per function ([`trig_definitions`]).
 
 use super::poly::{Atom, AtomId, Symbols};
-use super::simplify::Tree;
+use super::simplify::{Tree, small_fraction};
 use std::collections::BTreeSet;
 
 /// An output language.
@@ -83,6 +83,13 @@ fn number(k: f64, style: Style) -> String {
         _ => {
             if k == k.round() && k.abs() < 1e15 {
                 format!("{}", k as i64)
+            } else if let Some((p, q)) = small_fraction(k.abs()).filter(|f| f.1 > 1) {
+                let sign = if k < 0.0 { "-" } else { "" };
+                if style == Style::Latex {
+                    format!("{sign}\\frac{{{p}}}{{{q}}}")
+                } else {
+                    format!("{sign}{p}/{q}")
+                }
             } else if k.abs() < 1e-4 || k.abs() >= 1e6 {
                 format!("{k:e}")
             } else {
@@ -251,15 +258,6 @@ fn negated(t: &Tree) -> Tree {
         }
         other => Tree::Product(vec![Tree::Number(-1.0), other.clone()]),
     }
-}
-
-/// A small rational p/q (q ≤ 24) close to k.
-fn small_fraction(k: f64) -> Option<(i64, i64)> {
-    (2..=24).find_map(|q| {
-        let p = (k * q as f64).round();
-        (p != 0.0 && (k * q as f64 - p).abs() < 1e-12 * p.abs() && p.abs() < 1e6)
-            .then_some((p as i64, q))
-    })
 }
 
 /// Renders a tree.

@@ -53,6 +53,10 @@ pub fn contract(p: &Poly, symbols: &mut Symbols, limit: usize) -> Poly {
         return p;
     }
     while let Some((remove, add)) = find_contraction(&p, symbols) {
+        if symbols.check_time("the simplification").is_err() {
+            // out of time: the caller's next budget check reports it
+            break;
+        }
         for m in remove {
             p.terms.remove(&m);
         }
@@ -224,23 +228,43 @@ fn integer_gcd(a: i64, b: i64) -> i64 {
     }
 }
 
+/// A small rational p/q (q ≤ 24) equal to k to rounding.
+pub fn small_fraction(k: f64) -> Option<(i64, i64)> {
+    (1..=24).find_map(|q| {
+        let p = (k * q as f64).round();
+        (p != 0.0 && (k * q as f64 - p).abs() < 1e-12 * p.abs() && p.abs() < 1e9)
+            .then_some((p as i64, q))
+    })
+}
+
 /// The numeric content: −1 when every coefficient is negative, times the GCD of integer
-/// coefficients.
+/// coefficients, or, when no coefficient is an integer, their common rational factor
+/// (`s3/2 + s23/2` is `(s3 + s23)/2`).
 fn content(p: &Poly) -> f64 {
     let sign = if p.terms.values().all(|&k| k < 0.0) {
         -1.0
     } else {
         1.0
     };
-    let mut g: i64 = 0;
-    for &k in p.terms.values() {
-        let r = k.round();
-        if (k - r).abs() > 1e-12 * k.abs().max(1.0) || r.abs() > 1e12 {
-            return sign;
-        }
-        g = integer_gcd(g, r as i64);
+    let fractions: Option<Vec<(i64, i64)>> =
+        p.terms.values().map(|&k| small_fraction(k.abs())).collect();
+    let Some(fractions) = fractions else {
+        return sign;
+    };
+    if fractions.iter().all(|f| f.1 == 1) {
+        let g = fractions.iter().fold(0, |g, f| integer_gcd(g, f.0));
+        return if g > 1 { sign * g as f64 } else { sign };
     }
-    if g > 1 { sign * g as f64 } else { sign }
+    if fractions.iter().any(|f| f.1 == 1) {
+        return sign;
+    }
+    let lcm = fractions
+        .iter()
+        .fold(1i64, |l, f| l / integer_gcd(l, f.1) * f.1);
+    let g = fractions
+        .iter()
+        .fold(0, |g, f| integer_gcd(g, f.0 * (lcm / f.1)));
+    sign * g as f64 / lcm as f64
 }
 
 /// The monomial common to every term (positive exponents only).
@@ -456,16 +480,28 @@ fn perfect_square(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
         if &cross != t[mid].0 || (km.abs() - expected).abs() > 1e-12 * expected {
             continue;
         }
-        let sign = km.signum();
-        let (x, y) = (Poly::monomial(ra, ka.sqrt()), Poly::monomial(rb, kb.sqrt()));
-        // the state-dependent term first: (q2 − d)
-        let (x, y) = if term_key(&x).1 >= term_key(&y).1 {
-            (x, y)
+        // k (x ± r y)² with x the state-dependent root: (q2 − d)
+        let (x, y, kx, ky) = if term_key(&Poly::monomial(ra.clone(), 1.0)).1
+            >= term_key(&Poly::monomial(rb.clone(), 1.0)).1
+        {
+            (ra, rb, ka, kb)
         } else {
-            (y, x)
+            (rb, ra, kb, ka)
         };
-        let base = Tree::Sum(vec![factor(&x, symbols), factor(&y.scale(sign), symbols)]);
-        return Some(Tree::Power(Box::new(base), 2));
+        let r = (ky / kx).sqrt();
+        let (k, rx, ry) = if small_fraction(r).is_some() {
+            (kx, 1.0, r)
+        } else {
+            (1.0, kx.sqrt(), ky.sqrt())
+        };
+        let base = Tree::Sum(vec![
+            factor(&Poly::monomial(x, rx), symbols),
+            factor(&Poly::monomial(y, km.signum() * ry), symbols),
+        ]);
+        return Some(product(vec![
+            Tree::Number(k),
+            Tree::Power(Box::new(base), 2),
+        ]));
     }
     None
 }

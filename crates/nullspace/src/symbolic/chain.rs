@@ -18,6 +18,31 @@
 //! Joint kinds: revolute, continuous, prismatic, fixed (and locked joints, fixed at their
 //! value). Joint origins' `rpy` and axes must be numbers; lengths, masses, centres of mass
 //! and inertias may be expressions over the parameters.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::symbolic::chain::{Chain, christoffel};
+//! use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+//! let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+//! let model = &scenario.model;
+//! let parameters: Vec<(String, f64)> =
+//!     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+//! let mut symbols = Symbols::new(model.nq(), &parameters);
+//! let chain = Chain::new(model, &mut symbols).unwrap();
+//! let p = |name: &str| Poly::atom(Atom::Parameter(symbols.parameter(name).unwrap()));
+//! let q2 = Poly::atom(Atom::Coordinate(1));
+//! // the exam's B = diag(I1 + I2 + m2 (q2 − d)², m2)
+//! let b = chain.inertia_matrix(&symbols).unwrap();
+//! let b11 = p("I1").add(&p("I2")).add(&p("m2").mul(&q2.sub(&p("d")).pow(2)));
+//! assert_eq!(b.entries, vec![b11, Poly::zero(), Poly::zero(), p("m2")]);
+//! // c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)
+//! let (c, _) = christoffel(&b, &symbols).unwrap();
+//! let (v1, v2) = (Poly::atom(Atom::Rate(0)), Poly::atom(Atom::Rate(1)));
+//! let m2_q2_d = p("m2").mul(&q2.sub(&p("d")));
+//! assert_eq!(c[0], m2_q2_d.mul(&v1).mul(&v2).scale(2.0));
+//! assert_eq!(c[1], m2_q2_d.mul(&v1).mul(&v1).scale(-1.0));
+//! ```
 
 use super::convert::{Name, to_poly};
 use super::matrix::Matrix;
@@ -82,7 +107,29 @@ fn numeric_m3(m: &nalgebra::Matrix3<f64>) -> M3 {
     r
 }
 
-/// A placement in closed form.
+/// A placement in closed form: `x_world = rotation · x_local + translation`, each entry a
+/// polynomial.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::chain::{Chain, Placement};
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+/// let parameters: Vec<(String, f64)> =
+///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+/// let mut symbols = Symbols::new(model.nq(), &parameters);
+/// let chain = Chain::new(model, &mut symbols).unwrap();
+/// let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
+/// let ee = Placement {
+///     rotation: chain.rotation("ee").unwrap(),
+///     translation: chain.point("ee", &zero).unwrap(),
+/// };
+/// let (_, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// assert_eq!(ee.rotation[0][0], c1);
+/// assert_eq!(ee.translation[0], Poly::atom(Atom::Coordinate(1)).mul(&c1)); // x = q2 c1
+/// ```
 #[derive(Debug, Clone)]
 pub struct Placement {
     /// World rotation.
@@ -112,7 +159,29 @@ struct FrameRef {
     translation: V3,
 }
 
-/// The closed-form robot.
+/// The closed-form robot: every link's world placement and angular Jacobian, its mass,
+/// centre of mass and inertia, as polynomials (see the module docs for the equations).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::chain::Chain;
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+/// let parameters: Vec<(String, f64)> =
+///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+/// let mut symbols = Symbols::new(model.nq(), &parameters);
+/// let chain = Chain::new(model, &mut symbols).unwrap();
+/// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// let q2 = Poly::atom(Atom::Coordinate(1));
+/// let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
+/// let p = chain.point("ee", &zero).unwrap();
+/// assert_eq!(p, [q2.mul(&c1), q2.mul(&s1), Poly::zero()]);
+/// // the exam's constraint Jacobian A = ∂(x)/∂q = [−q2 s1, c1]
+/// let a = chain.jacobian(&p[..1], &symbols);
+/// assert_eq!(a.entries, vec![q2.mul(&s1).scale(-1.0), c1]);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Chain {
     links: Vec<Link>,
@@ -123,7 +192,29 @@ pub struct Chain {
     nq: usize,
 }
 
-/// Converts a model scalar.
+/// Converts a model scalar (a number, or an expression over the parameters of `symbols`)
+/// to a polynomial; `what` names the field in an error.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] naming `what()`: a syntax error, an unknown name, or an
+/// expression outside the symbolic path ([`super::convert::to_poly`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::Scalar;
+/// use nullspace::symbolic::chain::scalar;
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let mut symbols = Symbols::new(1, &[("m".to_string(), 1.0), ("l".to_string(), 2.0)]);
+/// let what = || "link 'link1' inertia".to_string();
+/// let i = scalar(&Scalar::Expr("m*l^2/12".into()), &mut symbols, &what).unwrap();
+/// let (m, l) = (Poly::atom(Atom::Parameter(0)), Poly::atom(Atom::Parameter(1)));
+/// assert_eq!(i, m.mul(&l).mul(&l).scale(1.0 / 12.0));
+/// assert_eq!(scalar(&Scalar::Number(0.5), &mut symbols, &what).unwrap(), Poly::constant(0.5));
+/// let err = scalar(&Scalar::Expr("sqrt(m)".into()), &mut symbols, &what).unwrap_err();
+/// assert!(err.to_string().contains("link 'link1' inertia"), "{err}");
+/// ```
 pub fn scalar(s: &Scalar, symbols: &mut Symbols, what: &dyn Fn() -> String) -> Result<Poly> {
     match s {
         Scalar::Number(x) => Ok(Poly::constant(*x)),
@@ -169,10 +260,40 @@ fn numeric3(
 }
 
 impl Chain {
-    /// The closed form of a model.
+    /// The closed form of a model, its parameters taken from `symbols` (build them with the
+    /// model's [`crate::Model::parameters`]; new angle forms are interned there).
+    ///
+    /// Per joint `parent_from_child = origin · motion(θ)`, `θ = T_j q + θ0_j`, composed from
+    /// the root; fixed and locked joints are constant.
     ///
     /// # Errors
-    /// A joint kind or expression the symbolic path does not support.
+    ///
+    /// [`Error::InvalidArgument`]: a joint origin's `rpy`, an axis or an inertia's `rpy` that
+    /// is not a number, an expression the symbolic path does not support, links that do not
+    /// form a tree, or the time budget of `symbols` spent.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// // the exam's 3R robot in absolute angles: θ1 = q1, θ2 = q2 − q1, θ3 = q3 − q2
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let parameters: Vec<(String, f64)> =
+    ///     ex1.model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(3, &parameters);
+    /// let chain = Chain::new(&ex1.model, &mut symbols).unwrap();
+    /// let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
+    /// let x = chain.point("ee", &zero).unwrap()[0].clone();
+    /// // x = l1 c1 + l2 c2 + l3 c3: the relative angles' sums collapse in the canonical form
+    /// let mut expected = Poly::zero();
+    /// for i in 0..3 {
+    ///     let l = Poly::atom(Atom::Parameter(symbols.parameter(&format!("l{}", i + 1)).unwrap()));
+    ///     let (_, c) = symbols.sin_cos(&[(2 * i as u32, 1.0)], 0.0);
+    ///     expected = expected.add(&l.mul(&c));
+    /// }
+    /// assert_eq!(x, expected);
+    /// ```
     pub fn new(model: &Model, symbols: &mut Symbols) -> Result<Self> {
         let desc = model.description();
         let (link_descs, joint_descs, frame_descs) = match &desc.planar {
@@ -451,7 +572,33 @@ impl Chain {
         })
     }
 
-    /// World position of a point given in a frame's coordinates.
+    /// World position of a point given in a frame's coordinates:
+    /// `p = R_link (t_frame + R_frame x) + p_link`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] for a frame that is neither a link nor a named frame.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// let d = Poly::atom(Atom::Parameter(symbols.parameter("d").unwrap()));
+    /// // the centre of mass of link 2, d behind the end-effector: (q2 − d) (c1, s1)
+    /// let com = chain.point("ee", &[d.scale(-1.0), Poly::zero(), Poly::zero()]).unwrap();
+    /// assert_eq!(com[0], q2.sub(&d).mul(&c1));
+    /// assert_eq!(com[1], q2.sub(&d).mul(&s1));
+    /// assert!(chain.point("nowhere", &com).is_err());
+    /// ```
     pub fn point(&self, frame: &str, point: &V3) -> Result<V3> {
         let f = self.frame(frame)?;
         let l = &self.links[f.link];
@@ -468,13 +615,58 @@ impl Chain {
         ])
     }
 
-    /// World rotation of a frame.
+    /// World rotation of a frame, `R_link R_frame`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] for an unknown frame.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// // Rz(q1): the prismatic joint does not rotate
+    /// let r = chain.rotation("ee").unwrap();
+    /// assert_eq!((&r[0][0], &r[0][1], &r[1][0]), (&c1, &s1.scale(-1.0), &s1));
+    /// assert_eq!(r[2][2], Poly::constant(1.0));
+    /// ```
     pub fn rotation(&self, frame: &str) -> Result<M3> {
         let f = self.frame(frame)?;
         Ok(mat_mul(&self.links[f.link].placement.rotation, &f.rotation))
     }
 
-    /// Angular Jacobian (3 × nq) of a frame, world axes.
+    /// Angular Jacobian (3 × nq) of a frame, world axes: `Jω = Σ_j ẑ_j T_j` over the
+    /// revolute joints above it (`ω = Jω q̇`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] for an unknown frame.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// // ω = q̇1 about z: only the revolute joint turns the end-effector
+    /// let jw = chain.angular_jacobian("ee").unwrap();
+    /// assert_eq!((jw.rows, jw.cols), (3, 2));
+    /// assert_eq!(jw.at(2, 0), &Poly::constant(1.0));
+    /// assert!(jw.at(2, 1).is_zero() && jw.at(0, 0).is_zero());
+    /// ```
     pub fn angular_jacobian(&self, frame: &str) -> Result<Matrix> {
         let f = self.frame(frame)?;
         let mut m = Matrix::zeros(3, self.nq);
@@ -486,7 +678,27 @@ impl Chain {
         Ok(m)
     }
 
-    /// `∂f/∂q` of a vector of polynomials.
+    /// `∂f/∂q` of a vector of polynomials (`len(f) × nq`), `Jᵣₖ = ∂fᵣ/∂qₖ`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
+    /// let p = chain.point("ee", &zero).unwrap();
+    /// // J = [−q2 s1  c1; q2 c1  s1]
+    /// let j = chain.jacobian(&p[..2], &symbols);
+    /// assert_eq!(j.entries, vec![q2.mul(&s1).scale(-1.0), c1.clone(), q2.mul(&c1), s1]);
+    /// ```
     pub fn jacobian(&self, f: &[Poly], symbols: &Symbols) -> Matrix {
         let mut m = Matrix::zeros(f.len(), self.nq);
         for (r, fr) in f.iter().enumerate() {
@@ -497,7 +709,32 @@ impl Chain {
         m
     }
 
-    /// The centre of mass of the whole robot, and its total mass.
+    /// The first moment of mass of the whole robot, `Σ m p_c` (world axes), and its total
+    /// mass `Σ m`: the centre of mass is their quotient.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when a product is over the budget of `symbols`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// let (_, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// let p = |name: &str| Poly::atom(Atom::Parameter(symbols.parameter(name).unwrap()));
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// // link 1's centre of mass is on the axis: the moment is m2 (q2 − d) (c1, s1)
+    /// let (moment, total) = chain.center_of_mass(&symbols).unwrap();
+    /// assert_eq!(total, p("m1").add(&p("m2")));
+    /// assert_eq!(moment[0], p("m2").mul(&q2.sub(&p("d"))).mul(&c1));
+    /// ```
     pub fn center_of_mass(&self, symbols: &Symbols) -> Result<(V3, Poly)> {
         let mut total = Poly::zero();
         let mut moment = zero3();
@@ -524,7 +761,33 @@ impl Chain {
         ]
     }
 
-    /// The inertia matrix B(q) (nq × nq).
+    /// The inertia matrix B(q) (nq × nq), the kinetic energy `T = ½ q̇ᵀ B q̇`:
+    /// `B = Σ_links m Jvcᵀ Jvc + Jωᵀ R I_c Rᵀ Jω`, plus `Tᵀ diag(armature) T`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when an expression is over the budget of `symbols` or the
+    /// time is spent.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// let p = |name: &str| Poly::atom(Atom::Parameter(symbols.parameter(name).unwrap()));
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// // B = diag(I1 + I2 + m2 (q2 − d)², m2)
+    /// let b = chain.inertia_matrix(&symbols).unwrap();
+    /// assert_eq!(b.at(0, 0), &p("I1").add(&p("I2")).add(&p("m2").mul(&q2.sub(&p("d")).pow(2))));
+    /// assert_eq!(b.at(1, 1), &p("m2"));
+    /// assert!(b.at(0, 1).is_zero() && b.at(1, 0).is_zero());
+    /// ```
     pub fn inertia_matrix(&self, symbols: &Symbols) -> Result<Matrix> {
         let what = "B(q)";
         let n = self.nq;
@@ -572,7 +835,36 @@ impl Chain {
         Ok(b)
     }
 
-    /// The gravity vector g(q) = ∂U/∂q.
+    /// The gravity vector `g(q) = ∂U/∂q`, `U = −Σ m g₀ᵀ p_c` (g₀ the model's gravity).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when a product is over the budget of `symbols`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::chain::Chain;
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let parameters: Vec<(String, f64)> =
+    ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
+    /// let mut symbols = Symbols::new(model.nq(), &parameters);
+    /// let chain = Chain::new(model, &mut symbols).unwrap();
+    /// // the RP robot moves on a horizontal plane: gravity does no work
+    /// assert!(chain.gravity_vector(&symbols).unwrap().iter().all(|g| g.is_zero()));
+    /// // the same robot in a vertical plane, g₀ = (0, −9.81, 0): U = 9.81 m2 (q2 − d) s1
+    /// let upright = nullspace::builtin::description("rp-line").unwrap()
+    ///     .description.gravity([0.0, -9.81, 0.0]).build().unwrap();
+    /// let chain = Chain::new(&upright, &mut symbols).unwrap();
+    /// let g = chain.gravity_vector(&symbols).unwrap();
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// let p = |name: &str| Poly::atom(Atom::Parameter(symbols.parameter(name).unwrap()));
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// assert_eq!(g[0], p("m2").mul(&q2.sub(&p("d"))).mul(&c1).scale(9.81));
+    /// assert_eq!(g[1], p("m2").mul(&s1).scale(9.81));
+    /// ```
     pub fn gravity_vector(&self, symbols: &Symbols) -> Result<Vec<Poly>> {
         let mut u = Poly::zero();
         for l in &self.links {
@@ -601,11 +893,51 @@ fn transpose3(a: &M3) -> M3 {
     r
 }
 
-/// A non-zero Christoffel symbol: (i, j, k) and `Γᵢⱼₖ`.
+/// A non-zero Christoffel symbol: (i, j, k) (0-based) and `Γᵢⱼₖ`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::chain::{ChristoffelSymbol, christoffel};
+/// use nullspace::symbolic::matrix::Matrix;
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let symbols = Symbols::new(2, &[]);
+/// let q2 = Poly::atom(Atom::Coordinate(1));
+/// // B = diag(q2², 1): Γ112 = q2, Γ211 = −q2
+/// let entries = vec![q2.mul(&q2), Poly::zero(), Poly::zero(), Poly::constant(1.0)];
+/// let b = Matrix { rows: 2, cols: 2, entries };
+/// let (_, gammas): (_, Vec<ChristoffelSymbol>) = christoffel(&b, &symbols).unwrap();
+/// assert_eq!(gammas, vec![((0, 0, 1), q2.clone()), ((1, 0, 0), q2.scale(-1.0))]);
+/// ```
 pub type ChristoffelSymbol = ((usize, usize, usize), Poly);
 
 /// The Christoffel symbols' Coriolis and centrifugal vector `c(q, q̇)` of B, and the
 /// non-zero symbols `Γᵢⱼₖ` (j ≤ k), so that `cᵢ = Σⱼₖ Γᵢⱼₖ q̇ⱼ q̇ₖ`.
+///
+/// `Γᵢⱼₖ = ½ (∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ)`; a symbol with `j < k` counts twice in `cᵢ`
+/// (`Γᵢⱼₖ = Γᵢₖⱼ`).
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] when a product is over the budget of `symbols` or the time
+/// is spent.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::chain::christoffel;
+/// use nullspace::symbolic::matrix::Matrix;
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let symbols = Symbols::new(2, &[]);
+/// let q2 = Poly::atom(Atom::Coordinate(1));
+/// let (v1, v2) = (Poly::atom(Atom::Rate(0)), Poly::atom(Atom::Rate(1)));
+/// // B = diag(q2², 1) (a point mass on a rotating arm): c = (2 q2 q̇1 q̇2, −q2 q̇1²)
+/// let entries = vec![q2.mul(&q2), Poly::zero(), Poly::zero(), Poly::constant(1.0)];
+/// let b = Matrix { rows: 2, cols: 2, entries };
+/// let (c, _) = christoffel(&b, &symbols).unwrap();
+/// assert_eq!(c[0], q2.mul(&v1).mul(&v2).scale(2.0));
+/// assert_eq!(c[1], q2.mul(&v1).mul(&v1).scale(-1.0));
+/// ```
 pub fn christoffel(b: &Matrix, symbols: &Symbols) -> Result<(Vec<Poly>, Vec<ChristoffelSymbol>)> {
     let n = b.rows;
     // dB[k] = ∂B/∂q_k

@@ -7,11 +7,51 @@
 //! subexpression is folded to its value. Anything else (`sqrt(q1)`, `tan(q1)`, `1/q2`) is an
 //! error naming the subexpression: the symbolic path works with polynomials in sines and
 //! cosines.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::expr::Expr;
+//! use nullspace::symbolic::convert::{Name, to_poly};
+//! use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+//! let mut symbols = Symbols::new(1, &[("m".to_string(), 2.0), ("l".to_string(), 0.5)]);
+//! let resolve = |n: &str| match n {
+//!     "q1" => Some(Name::Coordinate(0)),
+//!     "m" => Some(Name::Parameter(0)),
+//!     "l" => Some(Name::Parameter(1)),
+//!     _ => None,
+//! };
+//! // a model file's inertia of a rod, m l²/12
+//! let i = to_poly(&Expr::parse("m*l^2/12").unwrap(), &mut symbols, &resolve).unwrap();
+//! let (m, l) = (Poly::atom(Atom::Parameter(0)), Poly::atom(Atom::Parameter(1)));
+//! assert_eq!(i, m.mul(&l.pow(2)).scale(1.0 / 12.0));
+//! // m/l is m l⁻¹; 1/q1 is outside the symbolic path
+//! let ratio = to_poly(&Expr::parse("m/l").unwrap(), &mut symbols, &resolve).unwrap();
+//! let m_per_l = vec![(Atom::Parameter(0).id(), 1), (Atom::Parameter(1).id(), -1)];
+//! assert_eq!(ratio, Poly::monomial(m_per_l, 1.0));
+//! assert!(to_poly(&Expr::parse("1/q1").unwrap(), &mut symbols, &resolve).is_err());
+//! ```
 
 use super::poly::{AngleVar, Atom, Mono, Poly, Symbols};
 use crate::expr::{BinaryOp, Expr, Function, Node};
 
-/// What a name stands for.
+/// What a name stands for: the answer of the `resolve` callback of [`to_poly`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::expr::Expr;
+/// use nullspace::symbolic::convert::{Name, to_poly};
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let mut symbols = Symbols::new(2, &[("d".to_string(), 0.25)]);
+/// let resolve = |n: &str| match n {
+///     "q2" => Some(Name::Coordinate(1)),
+///     "d" => Some(Name::Parameter(0)),
+///     _ => None,
+/// };
+/// let p = to_poly(&Expr::parse("q2 - d").unwrap(), &mut symbols, &resolve).unwrap();
+/// assert_eq!(p, Poly::atom(Atom::Coordinate(1)).sub(&Poly::atom(Atom::Parameter(0))));
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub enum Name {
     /// A generalized coordinate (0-based).
@@ -21,6 +61,43 @@ pub enum Name {
 }
 
 /// Converts an expression; `resolve` maps names to atoms (`pi` is built in).
+///
+/// A parameter marked [`Symbols::fixed`] becomes its value. `sin` / `cos` of a linear form
+/// `Σ aⱼ xⱼ + b` are expanded by [`Symbols::sin_cos`]; a function of constants is folded.
+///
+/// # Errors
+///
+/// A message naming what is not supported: an unknown name, division by or a negative or
+/// fractional power of an expression of `q`, `sin`/`cos` of a non-linear argument, any
+/// other function of `q` or of a parameter (`sqrt`, `tan`, …).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::expr::Expr;
+/// use nullspace::symbolic::convert::{Name, to_poly};
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let mut symbols = Symbols::new(2, &[("k".to_string(), 0.8)]);
+/// let resolve = |n: &str| match n {
+///     "q1" => Some(Name::Coordinate(0)),
+///     "q2" => Some(Name::Coordinate(1)),
+///     "k" => Some(Name::Parameter(0)),
+///     _ => None,
+/// };
+/// let parse = |t: &str| Expr::parse(t).unwrap();
+/// // the exam's constraint h = q2 cos q1 − k
+/// let h = to_poly(&parse("q2*cos(q1) - k"), &mut symbols, &resolve).unwrap();
+/// let (_, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// let q2 = Poly::atom(Atom::Coordinate(1));
+/// assert_eq!(h, q2.mul(&c1).sub(&Poly::atom(Atom::Parameter(0))));
+/// // constants fold; a fixed parameter is its value
+/// assert_eq!(to_poly(&parse("cos(pi)"), &mut symbols, &resolve).unwrap(), Poly::constant(-1.0));
+/// symbols.fixed[0] = true;
+/// assert_eq!(to_poly(&parse("2*k"), &mut symbols, &resolve).unwrap(), Poly::constant(1.6));
+/// let err = to_poly(&parse("sqrt(q1)"), &mut symbols, &resolve).unwrap_err();
+/// assert!(err.contains("not supported"), "{err}");
+/// assert!(to_poly(&parse("x"), &mut symbols, &resolve).unwrap_err().contains("unknown name 'x'"));
+/// ```
 pub fn to_poly(
     e: &Expr,
     symbols: &mut Symbols,
@@ -124,7 +201,22 @@ fn inverse_of_parameter_monomial(y: &Poly) -> Option<Poly> {
     Some(Poly::monomial(inv, 1.0 / k))
 }
 
-/// `(Σ aⱼ xⱼ, offset)` when p is linear in coordinates and parameters.
+/// `(Σ aⱼ xⱼ, offset)` when p is linear in coordinates and parameters (the argument of a
+/// `sin` / `cos`), with the form sorted by [`AngleVar`]; `None` otherwise.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::convert::linear_form;
+/// use nullspace::symbolic::poly::{Atom, Poly};
+/// // 2 q2 − alpha + 0.5 (alpha parameter 0: angle variable 1; q2: 2)
+/// let p = Poly::atom(Atom::Coordinate(1)).scale(2.0)
+///     .sub(&Poly::atom(Atom::Parameter(0)))
+///     .add(&Poly::constant(0.5));
+/// assert_eq!(linear_form(&p), Some((vec![(1, -1.0), (2, 2.0)], 0.5)));
+/// let q1 = Poly::atom(Atom::Coordinate(0));
+/// assert_eq!(linear_form(&q1.mul(&q1)), None);
+/// ```
 pub fn linear_form(p: &Poly) -> Option<(Vec<(AngleVar, f64)>, f64)> {
     let mut form = Vec::new();
     let mut offset = 0.0;

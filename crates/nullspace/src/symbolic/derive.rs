@@ -14,6 +14,28 @@
 //! CRBA, the Christoffel Coriolis matrix, gravity, the constraint set, a Cholesky solve): the
 //! report carries the largest relative difference, and [`Derivation::new`] fails when one
 //! is above 1e-12.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::symbolic::{Derivation, Options};
+//! use nullspace::symbolic::render::{Style, render};
+//! // the exam's exercise 1 with unit lengths: the kinematic quantities
+//! let scenario = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+//! let options = Options {
+//!     numeric_parameters: vec!["l1".into(), "l2".into(), "l3".into()],
+//!     what: nullspace::symbolic::What::parse("jacobians,det").unwrap(),
+//!     ..Default::default()
+//! };
+//! let d = Derivation::new(&scenario, &options).unwrap();
+//! let text = |name: &str| -> Vec<String> {
+//!     let q = d.quantity(name).unwrap();
+//!     q.entries.iter().map(|t| render(t, &d.symbols, Style::Text)).collect()
+//! };
+//! assert_eq!(text("J1"), ["-s1", "-s2", "-s3", "c1", "c2", "c3"]);
+//! assert_eq!(text("det J_E"), ["-c3 sin(q2 - q1)"]);
+//! assert!(d.quantities.iter().all(|q| q.check.is_none_or(|e| e <= 1e-12)));
+//! ```
 
 use super::chain::{Chain, christoffel, scalar};
 use super::convert::{Name, to_poly};
@@ -30,7 +52,17 @@ use crate::{Data, Error, Result, dynamics};
 use nalgebra::DMatrix;
 use std::time::{Duration, Instant};
 
-/// What to derive.
+/// What to derive: the groups of the module's table (`--what` of `nullspace derive`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, What};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let what = What { dynamics: false, ..What::all() };
+/// let d = Derivation::new(&scenario, &Options { what, ..Default::default() }).unwrap();
+/// assert!(d.quantity("A").is_some() && d.quantity("B").is_none());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct What {
     /// Task functions and Jacobians.
@@ -46,7 +78,17 @@ pub struct What {
 }
 
 impl What {
-    /// Everything that applies to the scenario.
+    /// Everything that applies to the scenario (every group on; a group the scenario has
+    /// nothing for is skipped).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::What;
+    /// let w = What::all();
+    /// assert!(w.jacobians && w.det && w.projected && w.dynamics && w.constraints);
+    /// assert_eq!(What::parse("all").unwrap(), w);
+    /// ```
     pub fn all() -> Self {
         What {
             jacobians: true,
@@ -57,7 +99,23 @@ impl What {
         }
     }
 
-    /// Parses `jacobians,det,projected,dynamics,constraints` (any subset, or `all`).
+    /// Parses `jacobians,det,projected,dynamics,constraints` (any subset, or `all`; `tasks`
+    /// is `jacobians`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for an unknown group.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::What;
+    /// let w = What::parse("det, dynamics").unwrap();
+    /// assert!(w.det && w.dynamics && !w.jacobians && !w.projected && !w.constraints);
+    /// assert!(What::parse("tasks").unwrap().jacobians);
+    /// let err = What::parse("inverse").unwrap_err();
+    /// assert!(err.to_string().contains("unknown group 'inverse'"), "{err}");
+    /// ```
     pub fn parse(text: &str) -> Result<Self> {
         let mut w = What {
             jacobians: false,
@@ -88,7 +146,26 @@ impl What {
     }
 }
 
-/// Limits of a derivation.
+/// Limits of a derivation: what to derive, the time and size budgets, the number of check
+/// points, the parameters to take as numbers.
+///
+/// The default derives everything within 20 s and [`super::poly::DEFAULT_MAX_TERMS`] terms,
+/// checked at 5 states, every parameter kept as a name.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::render::{Style, render};
+/// use nullspace::symbolic::{Derivation, Options, What};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let default = Options::default();
+/// assert_eq!((default.what, default.check_points), (What::all(), 5));
+/// // every parameter as its value: B₂₂ = m2 = 2
+/// let options = Options { numeric_parameters: vec!["all".into()], ..Default::default() };
+/// let d = Derivation::new(&scenario, &options).unwrap();
+/// let b = d.quantity("B").unwrap();
+/// assert_eq!(render(&b.entries[3], &d.symbols, Style::Text), "2");
+/// ```
 #[derive(Debug, Clone)]
 pub struct Options {
     /// What to derive.
@@ -133,7 +210,24 @@ enum Numeric {
     None,
 }
 
-/// One derived quantity.
+/// One derived quantity: its value as a [`Fraction`] of canonical polynomials, its
+/// simplified entries and denominator, and the result of its numeric check.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let names: Vec<&str> = d.quantities.iter().map(|q| q.name.as_str()).collect();
+/// assert_eq!(names, ["B", "Γ", "c", "g", "h", "A", "Ȧ", "A B⁻¹ Aᵀ", "A_B#"]);
+/// let a = d.quantity("A").unwrap();
+/// assert_eq!((a.group, a.value.numerator.rows, a.value.numerator.cols), ("constraints", 1, 2));
+/// assert!(a.check.unwrap() <= 1e-12 && a.denominator.is_none());
+/// // A_B# = adj(B) Aᵀ adj(N) / det N
+/// assert!(d.quantity("A_B#").unwrap().denominator.is_some());
+/// assert_eq!(d.quantity("Γ").unwrap().labels, ["Γ112", "Γ211"]);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Quantity {
     /// Short name, e.g. `J1`, `B`, `A_B#`.
@@ -156,7 +250,21 @@ pub struct Quantity {
     numeric: Numeric,
 }
 
-/// A scenario's derivation.
+/// A scenario's derivation: the quantities, the symbols they refer to, and notes on what
+/// was skipped.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// assert_eq!(d.symbols.nq, 2);
+/// assert_eq!(d.check_points, 5);
+/// assert!(d.notes.is_empty(), "{:?}", d.notes);
+/// let text = nullspace::symbolic::output::quantity_text(&d, d.quantity("A").unwrap(), 100);
+/// assert_eq!(text, "  A = [ -q2 s1  c1 ]\n");
+/// ```
 #[derive(Debug, Clone)]
 pub struct Derivation {
     /// The atoms' names and forms.
@@ -173,7 +281,19 @@ pub struct Derivation {
     pub elapsed: Duration,
 }
 
-/// The tolerance of the numeric check (relative to max(1, |value|)).
+/// The tolerance of the numeric check (relative to max(1, |value|)):
+/// `max |closed form − numeric| / max(1, max |numeric|) ≤ 1e-12` at every check point.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::derive::CHECK_TOLERANCE;
+/// use nullspace::symbolic::{Derivation, Options};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// assert!(d.quantities.iter().filter_map(|q| q.check).all(|e| e <= CHECK_TOLERANCE));
+/// assert_eq!(CHECK_TOLERANCE, 1e-12);
+/// ```
 pub const CHECK_TOLERANCE: f64 = 1e-12;
 
 fn parameters_of(scenario: &Scenario) -> Vec<(String, f64)> {
@@ -202,11 +322,30 @@ fn vec_scalars(v: &Option<[Scalar; 3]>, symbols: &mut Symbols, what: &str) -> Re
 }
 
 impl Derivation {
-    /// Derives what `options` asks for.
+    /// Derives what `options` asks for: builds the [`Chain`], assembles the quantities of
+    /// the module's table, simplifies each, and checks each at `options.check_points`
+    /// random states against its numeric algorithm ([`CHECK_TOLERANCE`]).
     ///
     /// # Errors
-    /// An unsupported joint, task, constraint or expression; the budget spent; a derived
+    ///
+    /// An unsupported joint, task, constraint or expression; an unknown name in
+    /// `numeric_parameters` ([`Error::UnknownName`]); the budget spent; a derived
     /// expression that disagrees with its numeric algorithm (a bug, reported as such).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::{Derivation, Options};
+    /// use std::time::Duration;
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// assert!(d.quantity("B").unwrap().check.unwrap() <= 1e-12);
+    /// let unknown = Options { numeric_parameters: vec!["m7".into()], ..Default::default() };
+    /// assert!(Derivation::new(&scenario, &unknown).is_err());
+    /// let no_time = Options { budget: Duration::ZERO, ..Default::default() };
+    /// let err = Derivation::new(&scenario, &no_time).unwrap_err();
+    /// assert!(err.to_string().contains("time budget"), "{err}");
+    /// ```
     pub fn new(scenario: &Scenario, options: &Options) -> Result<Self> {
         let start = Instant::now();
         let model = &scenario.model;
@@ -625,7 +764,21 @@ impl Derivation {
     /// textbook) into the canonical form.
     ///
     /// # Errors
-    /// A syntax error, an unknown name, or an expression outside the symbolic path.
+    ///
+    /// [`Error::InvalidArgument`]: a syntax error, an unknown name, or an expression outside
+    /// the symbolic path.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::{Derivation, Options};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// // the exam's constraint, as printed: h = q2 cos q1 − k
+    /// let h = d.parse("q2*cos(q1) - k").unwrap();
+    /// assert_eq!(h, d.quantity("h").unwrap().value.numerator.entries[0]);
+    /// assert!(d.parse("q3").is_err() && d.parse("tan(q1)").is_err());
+    /// ```
     pub fn parse(&mut self, text: &str) -> Result<Poly> {
         let e = Expr::parse(text).map_err(|err| Error::InvalidArgument {
             what: format!("formula \"{text}\""),
@@ -649,19 +802,60 @@ impl Derivation {
     /// expression, else what it misses.
     ///
     /// # Errors
+    ///
     /// As [`Derivation::parse`].
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::render::{Style, render};
+    /// use nullspace::symbolic::{Derivation, Options};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let b11 = d.quantity("B").unwrap().value.numerator.entries[0].clone();
+    /// let (p, _) = d.difference("I1 + I2 + m2*(q2 - d)^2", &b11).unwrap();
+    /// assert!(p.is_zero());
+    /// // a formula that forgets I2 misses exactly I2
+    /// let (_, t) = d.difference("I1 + m2*(q2 - d)^2", &b11).unwrap();
+    /// assert_eq!(render(&t, &d.symbols, Style::Text), "-I2");
+    /// ```
     pub fn difference(&mut self, formula: &str, derived: &Poly) -> Result<(Poly, Tree)> {
         let p = self.parse(formula)?.sub(derived);
         let t = simplify(&p, &mut self.symbols);
         Ok((p, t))
     }
 
-    /// The quantity with this name.
+    /// The quantity with this name (`J1`, `det J_E`, `B`, `A_B#`, …).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::{Derivation, Options};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let title = &d.quantity("B").unwrap().title;
+    /// assert_eq!(title, "inertia matrix B(q), from the kinetic energy T = ½ q̇ᵀ B q̇");
+    /// assert!(d.quantity("J1").is_none()); // ex2 has no tasks
+    /// ```
     pub fn quantity(&self, name: &str) -> Option<&Quantity> {
         self.quantities.iter().find(|q| q.name == name)
     }
 
-    /// Evaluates a quantity (from its simplified form) at a point.
+    /// Evaluates a quantity (from its simplified form) at a point: `entries / denominator`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Point;
+    /// use nullspace::symbolic::{Derivation, Options};
+    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let parameters = d.symbols.parameter_values.clone();
+    /// let point = Point { q: vec![0.3, 1.0], v: vec![0.0; 2], parameters };
+    /// let b = d.evaluate(d.quantity("B").unwrap(), &point);
+    /// // I1 + I2 + m2 (q2 − d)² = 0.5 + 0.2 + 2 · 0.75²
+    /// assert!((b[(0, 0)] - 1.825).abs() < 1e-12 && (b[(1, 1)] - 2.0).abs() < 1e-12);
+    /// ```
     pub fn evaluate(&self, q: &Quantity, point: &Point) -> DMatrix<f64> {
         let m = &q.value.numerator;
         let den = match &q.denominator {

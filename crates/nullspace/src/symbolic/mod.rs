@@ -7,9 +7,9 @@
 //!    Jacobians `∂p/∂q`, `B(q)`, the Christoffel symbols, `g(q)` — as canonical
 //!    polynomials ([`poly`]) in the coordinates, their rates, the named parameters and the
 //!    sines and cosines of the angles;
-//! 2. [`derive`] assembles a scenario's quantities (task Jacobians, `det J_E`, projected
-//!    Jacobians, dynamics, constraints with `A_B#`) with division-free [`matrix`] algebra
-//!    and checks each one numerically against the library's algorithms to 1e-12;
+//! 2. [`derive`](mod@derive) assembles a scenario's quantities (task Jacobians, `det J_E`,
+//!    projected Jacobians, dynamics, constraints with `A_B#`) with division-free [`matrix`]
+//!    algebra and checks each one numerically against the library's algorithms to 1e-12;
 //! 3. [`simplify`] turns each into a readable form (angle sums, common factors, perfect
 //!    squares), and [`output`] prints it as text, LaTeX, Rust or Python.
 //!

@@ -6,13 +6,39 @@
 //! * LaTeX: one `aligned` block per quantity;
 //! * Rust / Python: one function per quantity, `f(q, qd, p)`, returning nested arrays
 //!   (row-major), with a `Parameters` struct / `PARAMETERS` dict holding the model's values.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::symbolic::{Derivation, Options, output};
+//! let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+//! let d = Derivation::new(&scenario, &Options::default()).unwrap();
+//! let text = output::text(&d, 100);
+//! assert!(text.contains("B — inertia matrix B(q)"), "{text}");
+//! assert!(output::latex(&d).contains("\\mathbf{B} &= \\begin{pmatrix}"));
+//! assert!(output::rust(&d, "ex2").contains("pub fn inertia_matrix("));
+//! assert!(output::python(&d, "ex2").contains("def inertia_matrix(q, qd, p=PARAMETERS):"));
+//! ```
 
 use super::derive::{Derivation, Quantity};
 use super::poly::{Atom, Point};
 use super::render::{Style, render, trig_definitions};
 use super::simplify::Tree;
 
-/// A Rust/Python identifier for a quantity.
+/// A Rust/Python identifier for a quantity: a descriptive name for the dynamics and
+/// constraint quantities (`B` → `inertia_matrix`), else the name in lower case with `_` for
+/// any other character (`J2P1` → `j2p1`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let names: Vec<String> = d.quantities.iter().map(output::code_name).collect();
+/// assert_eq!(names[0], "inertia_matrix");
+/// assert_eq!(names.last().unwrap(), "dynamically_consistent_pinv");
+/// ```
 pub fn code_name(q: &Quantity) -> String {
     let n = q.name.as_str();
     match n {
@@ -117,7 +143,20 @@ fn wrap(prefix: &str, body: &str, width: usize) -> String {
     fitted
 }
 
-/// The parameters the quantities use (index order).
+/// The parameters the quantities use (index order), in an atom or inside an angle.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, What, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let options = Options { what: What::parse("dynamics").unwrap(), ..Default::default() };
+/// let d = Derivation::new(&scenario, &options).unwrap();
+/// // B, c and g use neither m1 (link 1's centre of mass is on the axis) nor k
+/// let used: Vec<&str> =
+///     output::used_parameters(&d).iter().map(|&i| &*d.symbols.parameter_names[i]).collect();
+/// assert_eq!(used, ["I1", "I2", "d", "m2"]);
+/// ```
 pub fn used_parameters(d: &Derivation) -> Vec<usize> {
     let mut used = std::collections::BTreeSet::new();
     fn walk(t: &Tree, d: &Derivation, used: &mut std::collections::BTreeSet<usize>) {
@@ -152,7 +191,22 @@ pub fn used_parameters(d: &Derivation) -> Vec<usize> {
     used.into_iter().collect()
 }
 
-/// The text report.
+/// The text report: coordinates, notation, the parameters used with their values, then
+/// per quantity its title, its numeric check and [`quantity_text`], then the notes; lines
+/// wrapped at `width` columns.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let text = output::text(&d, 100);
+/// assert!(text.starts_with("coordinates: q1 = "), "{text}");
+/// assert!(text.contains("notation: s1 = sin q1, c12 = cos(q1 + q2)"));
+/// assert!(text.contains("(matches the numeric algorithm to "));
+/// assert!(text.lines().all(|l| l.chars().count() <= 100));
+/// ```
 pub fn text(d: &Derivation, width: usize) -> String {
     let mut s = String::new();
     let coords: Vec<String> = d
@@ -204,7 +258,21 @@ pub fn text(d: &Derivation, width: usize) -> String {
     s
 }
 
-/// One quantity's text (matrix layout or one entry per line).
+/// One quantity's text: laid out as a matrix when its entries are short (at most 40
+/// characters, the whole within `width`), else one entry per line (`B[1,1] = …`, wrapped at
+/// `width`); a common denominator is written `(1/D)` and `D = …`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let a = output::quantity_text(&d, d.quantity("A").unwrap(), 100);
+/// assert_eq!(a, "  A = [ -q2 s1  c1 ]\n");
+/// let c = output::quantity_text(&d, d.quantity("c").unwrap(), 100);
+/// assert_eq!(c, "  c = [ 2 m2 q̇1 q̇2 (q2 - d) ]\n      [     -m2 q̇1² (q2 - d) ]\n");
+/// ```
 pub fn quantity_text(d: &Derivation, q: &Quantity, width: usize) -> String {
     let m = &q.value.numerator;
     let cells: Vec<String> = q
@@ -299,7 +367,20 @@ fn latex_title(q: &Quantity) -> String {
     }
 }
 
-/// LaTeX: one aligned block per quantity.
+/// LaTeX: one `aligned` block per quantity, matrices as `pmatrix`, a common denominator as
+/// `\frac{1}{D}` with `D` on its own line.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let tex = output::latex(&d);
+/// let a = "\\mathbf{A} &= \\begin{pmatrix} -q_{2} \\, s_{1} & c_{1} \\end{pmatrix}";
+/// assert!(tex.contains(a), "{tex}");
+/// assert_eq!(tex.matches("\\begin{aligned}").count(), d.quantities.len());
+/// ```
 pub fn latex(d: &Derivation) -> String {
     let mut s = String::from(
         "% generated by nullspace derive; s_{1} = \\sin q_1, c_{12} = \\cos(q_1 + q_2)\n",
@@ -353,7 +434,23 @@ fn all_trees(q: &Quantity) -> Vec<&Tree> {
     t
 }
 
-/// Rust source: a `Parameters` struct and one function per quantity.
+/// Rust source: a `Parameters` struct (the used parameters, with the model's values as
+/// `Default`) and one function per quantity,
+/// `fn name(q: &[f64; n], qd: &[f64; n], p: &Parameters) -> [[f64; cols]; rows]`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let src = output::rust(&d, "the RP robot");
+/// assert!(src.starts_with("//! the RP robot\n"));
+/// let a = "pub fn constraint_jacobian(q: &[f64; 2], qd: &[f64; 2], p: &Parameters) \
+///          -> [[f64; 2]; 1]";
+/// assert!(src.contains(a), "{src}");
+/// assert!(src.contains("            m2: 2.0,"));
+/// ```
 pub fn rust(d: &Derivation, header: &str) -> String {
     let n = d.symbols.nq;
     let mut s = format!(
@@ -413,7 +510,20 @@ pub fn rust(d: &Derivation, header: &str) -> String {
     s
 }
 
-/// Python source: a `PARAMETERS` dict and one function per quantity (only `math`).
+/// Python source: a `PARAMETERS` dict (every parameter) and one function per quantity,
+/// `def name(q, qd, p=PARAMETERS)` returning nested lists (only `math`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let src = output::python(&d, "the RP robot");
+/// assert!(src.contains("    \"m2\": 2.0,\n"));
+/// assert!(src.contains("def constraint_jacobian(q, qd, p=PARAMETERS):"), "{src}");
+/// assert!(src.contains("s1 = math.sin(q[0])"));
+/// ```
 pub fn python(d: &Derivation, header: &str) -> String {
     let mut s = format!(
         "\"\"\"{header}\n\nGenerated by `nullspace derive --format python`; q, qd: generalized coordinates and rates.\n\"\"\"\nimport math\n\nPARAMETERS = {{\n"
@@ -467,7 +577,24 @@ pub fn python(d: &Derivation, header: &str) -> String {
     s
 }
 
-/// Every quantity's value at a point, row-major (what generated code must reproduce).
+/// Every quantity's value at a point, row-major (what generated code must reproduce), named
+/// by [`code_name`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::Point;
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let parameters = d.symbols.parameter_values.clone();
+/// let point = Point { q: vec![0.3, 1.0], v: vec![0.0; 2], parameters };
+/// let values = output::values_at(&d, &point);
+/// let (name, a) = values.iter().find(|v| v.0 == "constraint_jacobian").unwrap();
+/// // A = [−q2 s1, c1]
+/// assert_eq!(name, "constraint_jacobian");
+/// assert!((a[0] + 0.3f64.sin()).abs() < 1e-15 && (a[1] - 0.3f64.cos()).abs() < 1e-15);
+/// ```
 pub fn values_at(d: &Derivation, point: &Point) -> Vec<(String, Vec<f64>)> {
     d.quantities
         .iter()

@@ -18,6 +18,20 @@
 //!
 //! Coefficients are `f64`. A sum whose value cancels to within 1e-12 of its operands is
 //! dropped, so rounding residues do not survive as terms.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::symbolic::poly::{Poly, Symbols};
+//! let mut symbols = Symbols::new(2, &[]);
+//! // sin(q2 − q1) expands into the elementary forms of q1 and q2: s2 c1 − c2 s1
+//! let (s21, _) = symbols.sin_cos(&[(0, -1.0), (2, 1.0)], 0.0);
+//! let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+//! let (s2, c2) = symbols.sin_cos(&[(2, 1.0)], 0.0);
+//! assert_eq!(s21, s2.mul(&c1).sub(&c2.mul(&s1)));
+//! // sin² + cos² − 1 is the zero polynomial: equality is decided exactly
+//! assert!(s1.mul(&s1).add(&c1.mul(&c1)).sub(&Poly::constant(1.0)).is_zero());
+//! ```
 
 use crate::{Error, Result};
 use std::collections::{BTreeMap, HashMap};
@@ -25,15 +39,67 @@ use std::time::Instant;
 
 /// Index of an atom: the low two bits are its kind (0 coordinate, 1 rate, 2 parameter,
 /// 3 trigonometric), the rest its index; a trigonometric index is `2·form + (0 sin | 1 cos)`.
+///
+/// `id = 4·index + kind`, so ids sort coordinates, rates, parameters and trigonometric atoms
+/// of the same index together, and a sine and its cosine differ in bit 2 only.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, AtomId};
+/// let q2: AtomId = Atom::Coordinate(1).id();
+/// assert_eq!(q2, 4); // index 1, kind 0
+/// assert_eq!(Atom::Rate(1).id(), 5);
+/// assert_eq!(Atom::Parameter(1).id(), 6);
+/// assert_eq!((Atom::Sin(0).id(), Atom::Cos(0).id()), (3, 7)); // 4·(2·0 + 0|1) + 3
+/// ```
 pub type AtomId = u32;
 
 /// A variable of an angle: a coordinate (even) or a parameter (odd), `2·index + kind`.
+///
+/// Coordinate `qᵢ₊₁` is `2·i`, parameter `j` is `2·j + 1`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{AngleVar, Point, Symbols};
+/// let mut symbols = Symbols::new(2, &[("alpha".to_string(), 0.5)]);
+/// let (q2, alpha): (AngleVar, AngleVar) = (2 * 1, 2 * 0 + 1);
+/// // cos(q2 + alpha) at q2 = 0.25
+/// let (_, c) = symbols.sin_cos(&[(q2, 1.0), (alpha, 1.0)], 0.0);
+/// let point = Point { q: vec![0.0, 0.25], v: vec![0.0; 2], parameters: vec![0.5] };
+/// assert!((symbols.eval(&c, &point) - 0.75f64.cos()).abs() < 1e-15);
+/// ```
 pub type AngleVar = u32;
 
 /// A linear form `Σ aⱼ xⱼ` over angle variables, sorted by variable, no zero coefficient.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Form, Symbols};
+/// let mut symbols = Symbols::new(2, &[]);
+/// let q2_minus_q1: Form = vec![(0, -1.0), (2, 1.0)];
+/// let (index, sign) = symbols.intern(q2_minus_q1.clone());
+/// assert_eq!((symbols.form(index), sign), (&q2_minus_q1, 1.0));
+/// ```
 pub type Form = Vec<(AngleVar, f64)>;
 
-/// What an atom stands for.
+/// What an atom stands for: the variables of a [`Poly`]'s monomials.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Point, Poly, Symbols};
+/// let mut symbols = Symbols::new(2, &[("m2".to_string(), 2.0)]);
+/// let (s1, _) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// assert_eq!(s1, Poly::atom(Atom::Sin(0))); // sin q1 is form 0's sine
+/// let point = Point { q: vec![0.5, 1.5], v: vec![0.1, 0.2], parameters: vec![2.0] };
+/// assert_eq!(symbols.atom_value(Atom::Coordinate(1), &point), 1.5);
+/// assert_eq!(symbols.atom_value(Atom::Rate(0), &point), 0.1);
+/// assert_eq!(symbols.atom_value(Atom::Parameter(0), &point), 2.0);
+/// assert_eq!(symbols.atom_value(Atom::Cos(0), &point), 0.5f64.cos());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Atom {
     /// The generalized coordinate `q_{i+1}`.
@@ -49,7 +115,16 @@ pub enum Atom {
 }
 
 impl Atom {
-    /// The atom's id.
+    /// The atom's id, `4·index + kind` (see [`AtomId`]).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Atom;
+    /// assert_eq!(Atom::Coordinate(2).id(), 8);
+    /// assert_eq!(Atom::Cos(1).id(), 4 * 3 + 3);
+    /// assert_eq!(Atom::of(Atom::Sin(4).id()), Atom::Sin(4));
+    /// ```
     pub fn id(self) -> AtomId {
         match self {
             Atom::Coordinate(i) => (i as u32) << 2,
@@ -60,7 +135,19 @@ impl Atom {
         }
     }
 
-    /// The atom of an id.
+    /// The atom of an id: the inverse of [`Atom::id`].
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Atom;
+    /// assert_eq!(Atom::of(5), Atom::Rate(1));
+    /// assert_eq!(Atom::of(7), Atom::Cos(0));
+    /// use Atom::*;
+    /// for a in [Coordinate(3), Rate(0), Parameter(7), Sin(2), Cos(9)] {
+    ///     assert_eq!(Atom::of(a.id()), a);
+    /// }
+    /// ```
     pub fn of(id: AtomId) -> Atom {
         let index = (id >> 2) as usize;
         match id & 3 {
@@ -73,17 +160,55 @@ impl Atom {
     }
 }
 
-/// The id of the cosine paired with a sine (and vice versa).
+/// The id of the cosine paired with a sine (and vice versa): `sin φ ↔ cos φ`, the same form.
+///
+/// Only meaningful for trigonometric ids (it flips bit 2).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, trig_partner};
+/// assert_eq!(trig_partner(Atom::Sin(3).id()), Atom::Cos(3).id());
+/// assert_eq!(trig_partner(Atom::Cos(3).id()), Atom::Sin(3).id());
+/// ```
 pub fn trig_partner(id: AtomId) -> AtomId {
     id ^ (1 << 2)
 }
 
 /// Whether an id is a sine.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, is_sin};
+/// assert!(is_sin(Atom::Sin(0).id()));
+/// assert!(!is_sin(Atom::Cos(0).id()) && !is_sin(Atom::Coordinate(0).id()));
+/// ```
 pub fn is_sin(id: AtomId) -> bool {
     matches!(Atom::of(id), Atom::Sin(_))
 }
 
 /// The names and forms behind the atoms, and the limits of a derivation.
+///
+/// A [`Poly`] refers to parameters and angle forms by index; `Symbols` holds the parameter
+/// names and values and the interned forms, and does what needs them: building `sin φ` /
+/// `cos φ` ([`Symbols::sin_cos`]), differentiation, evaluation, the size and time budgets.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Point, Poly, Symbols};
+/// let mut symbols = Symbols::new(2, &[("m2".to_string(), 2.0), ("d".to_string(), 0.25)]);
+/// assert_eq!(symbols.parameter("d"), Some(1));
+/// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// // ∂(s1² c1)/∂q1 = 2 s1 c1² − s1³, which reduces to 3 s1 c1² − s1 (s1² = 1 − c1²)
+/// let p = s1.mul(&s1).mul(&c1);
+/// let expected = s1.mul(&c1).mul(&c1).scale(3.0).sub(&s1);
+/// assert_eq!(symbols.derivative(&p, 0), expected);
+/// let point = Point { q: vec![0.7, 0.0], v: vec![0.0; 2], parameters: vec![2.0, 0.25] };
+/// let x = 0.7f64;
+/// assert!((symbols.eval(&p, &point) - x.sin().powi(2) * x.cos()).abs() < 1e-14);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Symbols {
     /// Number of generalized coordinates.
@@ -102,11 +227,32 @@ pub struct Symbols {
     pub deadline: Option<Instant>,
 }
 
-/// The largest number of terms an expression may have by default.
+/// The largest number of terms an expression may have by default ([`Symbols::max_terms`]
+/// after [`Symbols::new`]; `--max-terms` of `nullspace derive`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{DEFAULT_MAX_TERMS, Symbols};
+/// assert_eq!(Symbols::new(3, &[]).max_terms, DEFAULT_MAX_TERMS);
+/// assert_eq!(DEFAULT_MAX_TERMS, 20_000);
+/// ```
 pub const DEFAULT_MAX_TERMS: usize = 20_000;
 
 impl Symbols {
-    /// Symbols for `nq` coordinates and the given parameters (name, value).
+    /// Symbols for `nq` coordinates and the given parameters (name, value): no parameter
+    /// fixed, no form interned, [`DEFAULT_MAX_TERMS`], no deadline.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Symbols;
+    /// let symbols = Symbols::new(2, &[("k".to_string(), 0.8)]);
+    /// assert_eq!(symbols.nq, 2);
+    /// assert_eq!((symbols.parameter_names[0].as_str(), symbols.parameter_values[0]), ("k", 0.8));
+    /// assert_eq!(symbols.fixed, vec![false]);
+    /// assert!(symbols.deadline.is_none());
+    /// ```
     pub fn new(nq: usize, parameters: &[(String, f64)]) -> Self {
         Symbols {
             nq,
@@ -120,12 +266,34 @@ impl Symbols {
         }
     }
 
-    /// The index of a parameter.
+    /// The index of a parameter, `None` for an unknown name.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Symbols;
+    /// let symbols = Symbols::new(1, &[("a".to_string(), 1.0), ("b".to_string(), 2.0)]);
+    /// assert_eq!((symbols.parameter("b"), symbols.parameter("c")), (Some(1), None));
+    /// ```
     pub fn parameter(&self, name: &str) -> Option<usize> {
         self.parameter_names.iter().position(|n| n == name)
     }
 
-    /// The form with this index.
+    /// The form with this index (as interned by [`Symbols::intern`]).
+    ///
+    /// # Panics
+    ///
+    /// When no form has this index.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Symbols;
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// symbols.sin_cos(&[(0, 1.0), (2, 1.0)], 0.0); // sin/cos(q1 + q2) interns q1 and q2
+    /// assert_eq!(symbols.form(0), &vec![(0, 1.0)]);
+    /// assert_eq!(symbols.form(1), &vec![(2, 1.0)]);
+    /// ```
     pub fn form(&self, index: usize) -> &Form {
         &self.forms[index]
     }
@@ -133,6 +301,19 @@ impl Symbols {
     /// Interns a form; returns its index and the sign it was normalized by (the coefficient
     /// of the last variable is made positive, so that differences read `q2 − q1` as in the
     /// exam: `sin(−φ) = −sin φ`, `cos(−φ) = cos φ`).
+    ///
+    /// Equal forms (bit for bit) get the same index.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Symbols;
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// // q1 − q2 is stored as q2 − q1, with sign −1
+    /// let (f, sign) = symbols.intern(vec![(0, 1.0), (2, -1.0)]);
+    /// assert_eq!((symbols.form(f), sign), (&vec![(0, -1.0), (2, 1.0)], -1.0));
+    /// assert_eq!(symbols.intern(vec![(0, -1.0), (2, 1.0)]), (f, 1.0));
+    /// ```
     pub fn intern(&mut self, mut form: Form) -> (usize, f64) {
         let sign = if form.last().is_some_and(|t| t.1 < 0.0) {
             for t in form.iter_mut() {
@@ -151,7 +332,24 @@ impl Symbols {
         (self.forms.len() - 1, sign)
     }
 
-    /// Errors when the time budget is spent.
+    /// Errors when the time budget is spent (`now > deadline`); `what` names the step in the
+    /// message.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when [`Symbols::deadline`] has passed.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Symbols;
+    /// use std::time::{Duration, Instant};
+    /// let mut symbols = Symbols::new(1, &[]);
+    /// assert!(symbols.check_time("B(q)").is_ok()); // no deadline
+    /// symbols.deadline = Some(Instant::now() - Duration::from_millis(1));
+    /// let err = symbols.check_time("B(q)").unwrap_err();
+    /// assert!(err.to_string().contains("stopped while computing B(q)"), "{err}");
+    /// ```
     pub fn check_time(&self, what: &str) -> Result<()> {
         if let Some(d) = self.deadline
             && Instant::now() > d
@@ -166,7 +364,23 @@ impl Symbols {
         Ok(())
     }
 
-    /// Errors when an expression is over the size budget.
+    /// Errors when an expression is over the size budget (more than
+    /// [`Symbols::max_terms`] terms), or the time budget is spent.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] naming `what`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let mut symbols = Symbols::new(1, &[]);
+    /// let p = Poly::atom(Atom::Coordinate(0)).add(&Poly::constant(1.0)); // q1 + 1
+    /// assert!(symbols.check_size(&p, "f").is_ok());
+    /// symbols.max_terms = 1;
+    /// assert!(symbols.check_size(&p, "f").unwrap_err().to_string().contains("2 terms"));
+    /// ```
     pub fn check_size(&self, p: &Poly, what: &str) -> Result<()> {
         if p.terms.len() > self.max_terms {
             return Err(Error::InvalidArgument {
@@ -191,6 +405,25 @@ impl Symbols {
     }
 
     /// `(sin φ, cos φ)` of `φ = Σ aⱼ xⱼ + offset`, expanded into elementary forms.
+    ///
+    /// One variable at a time, by the addition formulas
+    /// `sin(ψ + a x) = sin ψ cos(a x) + cos ψ sin(a x)`,
+    /// `cos(ψ + a x) = cos ψ cos(a x) − sin ψ sin(a x)`, starting from the constant offset
+    /// (its sine and cosine [`snap`]ped); each `a x` is an interned elementary form with
+    /// `a > 0` (`sin(−x) = −sin x`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// assert_eq!((s1.clone(), c1.clone()), (Poly::atom(Atom::Sin(0)), Poly::atom(Atom::Cos(0))));
+    /// assert_eq!(s1.mul(&s1).add(&c1.mul(&c1)), Poly::constant(1.0));
+    /// // cos(q1 + π/2) = −sin q1
+    /// let (_, c) = symbols.sin_cos(&[(0, 1.0)], std::f64::consts::FRAC_PI_2);
+    /// assert_eq!(c, s1.scale(-1.0));
+    /// ```
     pub fn sin_cos(&mut self, form: &[(AngleVar, f64)], offset: f64) -> (Poly, Poly) {
         let (so, co) = offset.sin_cos();
         let mut s = Poly::constant(snap(so));
@@ -209,6 +442,17 @@ impl Symbols {
     }
 
     /// The value of an atom at a point.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Point, Symbols};
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// symbols.sin_cos(&[(2, 2.0)], 0.0); // form 0 = 2 q2
+    /// let point = Point { q: vec![0.1, 0.3], v: vec![-1.0, 0.0], parameters: vec![] };
+    /// assert_eq!(symbols.atom_value(Atom::Sin(0), &point), 0.6f64.sin());
+    /// assert_eq!(symbols.atom_value(Atom::Rate(0), &point), -1.0);
+    /// ```
     pub fn atom_value(&self, atom: Atom, point: &Point) -> f64 {
         match atom {
             Atom::Coordinate(i) => point.q[i],
@@ -219,7 +463,17 @@ impl Symbols {
         }
     }
 
-    /// The value of a form at a point.
+    /// The value `Σ aⱼ xⱼ` of form `f` at a point.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Point, Symbols};
+    /// let mut symbols = Symbols::new(2, &[("alpha".to_string(), 0.5)]);
+    /// let (f, _) = symbols.intern(vec![(0, -1.0), (1, 2.0)]); // −q1 + 2 alpha
+    /// let point = Point { q: vec![0.25, 0.0], v: vec![0.0; 2], parameters: vec![0.5] };
+    /// assert_eq!(symbols.form_value(f, &point), 0.75);
+    /// ```
     pub fn form_value(&self, f: usize, point: &Point) -> f64 {
         self.forms[f]
             .iter()
@@ -233,7 +487,22 @@ impl Symbols {
             .sum()
     }
 
-    /// `∂p/∂qᵢ`.
+    /// `∂p/∂qᵢ` (`i` 0-based), term by term with the product rule:
+    /// `∂qᵢᵉ = e qᵢᵉ⁻¹`, `∂ sin φ = aᵢ cos φ`, `∂ cos φ = −aᵢ sin φ` (aᵢ the coefficient of qᵢ
+    /// in φ); the result is reduced.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// // ∂(q2 c1)/∂q1 = −q2 s1, ∂(q2 c1)/∂q2 = c1
+    /// let x = q2.mul(&c1);
+    /// assert_eq!(symbols.derivative(&x, 0), q2.mul(&s1).scale(-1.0));
+    /// assert_eq!(symbols.derivative(&x, 1), c1);
+    /// ```
     pub fn derivative(&self, p: &Poly, i: usize) -> Poly {
         let mut out = Poly::zero();
         let qi = Atom::Coordinate(i).id();
@@ -273,7 +542,21 @@ impl Symbols {
         out
     }
 
-    /// `d/dt p = Σᵢ ∂p/∂qᵢ q̇ᵢ`.
+    /// `d/dt p = Σᵢ ∂p/∂qᵢ q̇ᵢ` (p a function of q only; the rates' own derivatives are not
+    /// taken).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// let q2 = Poly::atom(Atom::Coordinate(1));
+    /// // d/dt (q2 c1) = −q2 s1 q̇1 + c1 q̇2
+    /// let expected = q2.mul(&s1).mul(&Poly::atom(Atom::Rate(0))).scale(-1.0)
+    ///     .add(&c1.mul(&Poly::atom(Atom::Rate(1))));
+    /// assert_eq!(symbols.time_derivative(&q2.mul(&c1)), expected);
+    /// ```
     pub fn time_derivative(&self, p: &Poly) -> Poly {
         let mut out = Poly::zero();
         for i in 0..self.nq {
@@ -285,7 +568,20 @@ impl Symbols {
         out
     }
 
-    /// The value of a polynomial at a point.
+    /// The value `Σ k Π aᵢ^eᵢ` of a polynomial at a point.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Point, Poly, Symbols};
+    /// let mut symbols = Symbols::new(2, &[("m2".to_string(), 2.0)]);
+    /// let (_, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+    /// // m2 q2² c1 + q̇2
+    /// let p = Poly::atom(Atom::Parameter(0)).mul(&Poly::atom(Atom::Coordinate(1)).pow(2)).mul(&c1)
+    ///     .add(&Poly::atom(Atom::Rate(1)));
+    /// let point = Point { q: vec![0.0, 3.0], v: vec![0.0, 0.5], parameters: vec![2.0] };
+    /// assert_eq!(symbols.eval(&p, &point), 2.0 * 9.0 + 0.5);
+    /// ```
     pub fn eval(&self, p: &Poly, point: &Point) -> f64 {
         let mut cache: HashMap<AtomId, f64> = HashMap::new();
         let mut sum = 0.0;
@@ -304,6 +600,16 @@ impl Symbols {
 }
 
 /// A point at which to evaluate: coordinates, rates, parameter values.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Point, Poly, Symbols};
+/// let symbols = Symbols::new(1, &[("k".to_string(), 0.8)]);
+/// let point = Point { q: vec![1.5], v: vec![0.0], parameters: vec![0.8] };
+/// let h = Poly::atom(Atom::Coordinate(0)).sub(&Poly::atom(Atom::Parameter(0))); // q1 − k
+/// assert!((symbols.eval(&h, &point) - 0.7).abs() < 1e-15);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Point {
     /// q.
@@ -316,6 +622,16 @@ pub struct Point {
 
 /// Model constants within 1e-14 of 0 or ±1 are taken as exact (a URDF's `rpy = 1.5707963…`
 /// gives cos = 6e-17, which is rounding, not geometry).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::snap;
+/// assert_eq!(snap(std::f64::consts::FRAC_PI_2.cos()), 0.0);
+/// assert_eq!(snap(-1.0 + 1e-16), -1.0);
+/// assert_eq!(snap(0.5), 0.5);
+/// assert_eq!(snap(1e-10), 1e-10); // only rounding-sized residues
+/// ```
 pub fn snap(x: f64) -> f64 {
     if x.abs() < 1e-14 {
         0.0
@@ -329,6 +645,16 @@ pub fn snap(x: f64) -> f64 {
 }
 
 /// A monomial: (atom, exponent) sorted by atom, no zero exponent.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Mono, Poly};
+/// // q1² q̇2 (ids 0 and 5)
+/// let m: Mono = vec![(Atom::Coordinate(0).id(), 2), (Atom::Rate(1).id(), 1)];
+/// let p = Poly::monomial(m.clone(), 3.0);
+/// assert_eq!(p.terms.get(&m), Some(&3.0));
+/// ```
 pub type Mono = Vec<(AtomId, i32)>;
 
 fn mono_mul_atom(m: &mut Mono, id: AtomId, e: i32) {
@@ -371,7 +697,25 @@ fn mono_mul(a: &Mono, b: &Mono) -> Mono {
     out
 }
 
-/// A polynomial in canonical form (see the module docs).
+/// A polynomial in canonical form (see the module docs): `Σ k · Π aᵢ^eᵢ` with like terms
+/// collected and no `sinᵉ φ` with `e ≥ 2` (reduced through `sin² = 1 − cos²`), so equal
+/// functions have equal `Poly`s.
+///
+/// Build one from constants and atoms with [`Poly::add`], [`Poly::mul`], …, or from text with
+/// [`super::convert::to_poly`]; `sin` / `cos` of an angle come from [`Symbols::sin_cos`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// let mut symbols = Symbols::new(2, &[]);
+/// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// let q2 = Poly::atom(Atom::Coordinate(1));
+/// // (q2 s1)² + (q2 c1)² = q2²
+/// let r2 = q2.mul(&s1).pow(2).add(&q2.mul(&c1).pow(2));
+/// assert_eq!(r2, q2.pow(2));
+/// assert_eq!(r2.len(), 1);
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Poly {
     /// Monomial → coefficient; no zero coefficient.
@@ -379,12 +723,28 @@ pub struct Poly {
 }
 
 impl Poly {
-    /// 0.
+    /// The zero polynomial (no terms).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Poly;
+    /// assert!(Poly::zero().is_zero());
+    /// assert_eq!(Poly::zero().as_constant(), Some(0.0));
+    /// ```
     pub fn zero() -> Self {
         Poly::default()
     }
 
-    /// A constant.
+    /// A constant (`constant(0.0)` is the zero polynomial).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Poly;
+    /// assert_eq!(Poly::constant(2.5).as_constant(), Some(2.5));
+    /// assert_eq!(Poly::constant(0.0), Poly::zero());
+    /// ```
     pub fn constant(k: f64) -> Self {
         let mut p = Poly::zero();
         if k != 0.0 {
@@ -393,26 +753,64 @@ impl Poly {
         p
     }
 
-    /// One atom.
+    /// One atom, with coefficient 1.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let q1 = Poly::atom(Atom::Coordinate(0));
+    /// assert_eq!(q1.terms.get(&vec![(Atom::Coordinate(0).id(), 1)]), Some(&1.0));
+    /// assert_eq!(q1.as_constant(), None);
+    /// ```
     pub fn atom(a: Atom) -> Self {
         let mut p = Poly::zero();
         p.terms.insert(vec![(a.id(), 1)], 1.0);
         p
     }
 
-    /// A monomial with a coefficient (reduced).
+    /// A monomial with a coefficient, reduced (`k s²` becomes `k − k c²`); `mono` must be
+    /// sorted by atom.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let s1_sq = Poly::monomial(vec![(Atom::Sin(0).id(), 2)], 1.0);
+    /// let c1 = Poly::atom(Atom::Cos(0));
+    /// assert_eq!(s1_sq, Poly::constant(1.0).sub(&c1.mul(&c1)));
+    /// ```
     pub fn monomial(mono: Mono, k: f64) -> Self {
         let mut p = Poly::zero();
         p.add_reduced(mono, k);
         p
     }
 
-    /// Whether this is the zero polynomial.
+    /// Whether this is the zero polynomial (decides `p = 0` as a function: the form is
+    /// canonical).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let (s, c) = (Poly::atom(Atom::Sin(0)), Poly::atom(Atom::Cos(0)));
+    /// assert!(s.mul(&s).add(&c.mul(&c)).sub(&Poly::constant(1.0)).is_zero());
+    /// assert!(!s.is_zero());
+    /// ```
     pub fn is_zero(&self) -> bool {
         self.terms.is_empty()
     }
 
-    /// The value when constant.
+    /// The value when constant, else `None`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let q1 = Poly::atom(Atom::Coordinate(0));
+    /// assert_eq!(q1.sub(&q1).add(&Poly::constant(3.0)).as_constant(), Some(3.0));
+    /// assert_eq!(q1.as_constant(), None);
+    /// ```
     pub fn as_constant(&self) -> Option<f64> {
         match self.terms.len() {
             0 => Some(0.0),
@@ -422,16 +820,47 @@ impl Poly {
     }
 
     /// Number of terms.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let q1 = Poly::atom(Atom::Coordinate(0));
+    /// assert_eq!(q1.add(&Poly::constant(1.0)).pow(2).len(), 3); // q1² + 2 q1 + 1
+    /// ```
     pub fn len(&self) -> usize {
         self.terms.len()
     }
 
     /// Whether there are no terms (same as [`Poly::is_zero`]).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::Poly;
+    /// assert!(Poly::zero().is_empty() && !Poly::constant(1.0).is_empty());
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
     }
 
     /// Adds `k·mono` without reduction (the monomial must already be reduced).
+    ///
+    /// A sum that cancels to within `1e-12 · max(|old|, |k|)` removes the term (a rounding
+    /// residue is not kept).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let q1 = vec![(Atom::Coordinate(0).id(), 1)];
+    /// let mut p = Poly::zero();
+    /// p.add_term(q1.clone(), 0.1 + 0.2);
+    /// p.add_term(q1.clone(), 0.5);
+    /// assert!((p.terms[&q1] - 0.8).abs() < 1e-15);
+    /// p.add_term(q1, -0.8); // 0.1 + 0.2 + 0.5 − 0.8 is 1e-16, not a term
+    /// assert!(p.is_zero());
+    /// ```
     pub fn add_term(&mut self, mono: Mono, k: f64) {
         if k == 0.0 {
             return;
@@ -451,7 +880,18 @@ impl Poly {
         }
     }
 
-    /// Adds `k·mono`, reducing every `sin^e` with e ≥ 2 through `sin² = 1 − cos²`.
+    /// Adds `k·mono`, reducing every `sin^e` with e ≥ 2 through `sin² = 1 − cos²`:
+    /// `k r sinᵉ = k r sinᵉ⁻² − k r sinᵉ⁻² cos²`, recursively.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let (s, c) = (Poly::atom(Atom::Sin(0)), Poly::atom(Atom::Cos(0)));
+    /// let mut p = Poly::zero();
+    /// p.add_reduced(vec![(Atom::Sin(0).id(), 3)], 2.0); // 2 s³ = 2 s − 2 s c²
+    /// assert_eq!(p, s.scale(2.0).sub(&s.mul(&c).mul(&c).scale(2.0)));
+    /// ```
     pub fn add_reduced(&mut self, mono: Mono, k: f64) {
         let high_sin = mono
             .iter()
@@ -474,6 +914,15 @@ impl Poly {
     }
 
     /// `self + other`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let q1 = Poly::atom(Atom::Coordinate(0));
+    /// assert_eq!(q1.add(&q1), q1.scale(2.0));
+    /// assert!(q1.add(&q1.scale(-1.0)).is_zero());
+    /// ```
     pub fn add(&self, other: &Poly) -> Poly {
         let mut out = self.clone();
         for (m, &k) in &other.terms {
@@ -483,6 +932,14 @@ impl Poly {
     }
 
     /// `self − other`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let (q1, one) = (Poly::atom(Atom::Coordinate(0)), Poly::constant(1.0));
+    /// assert_eq!(q1.add(&one).sub(&one), q1);
+    /// ```
     pub fn sub(&self, other: &Poly) -> Poly {
         let mut out = self.clone();
         for (m, &k) in &other.terms {
@@ -491,7 +948,16 @@ impl Poly {
         out
     }
 
-    /// `k·self`.
+    /// `k·self` (`k = 0` gives the zero polynomial).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let q1 = Poly::atom(Atom::Coordinate(0));
+    /// assert_eq!(q1.scale(-2.0).terms[&vec![(0, 1)]], -2.0);
+    /// assert!(q1.scale(0.0).is_zero());
+    /// ```
     pub fn scale(&self, k: f64) -> Poly {
         if k == 0.0 {
             return Poly::zero();
@@ -505,7 +971,18 @@ impl Poly {
         }
     }
 
-    /// `self·other`.
+    /// `self·other`, every product of monomials reduced (`s·s` becomes `1 − c²`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let (s, c) = (Poly::atom(Atom::Sin(0)), Poly::atom(Atom::Cos(0)));
+    /// assert_eq!(s.mul(&s).add(&c.mul(&c)), Poly::constant(1.0));
+    /// // (1 + s)(1 − s) = 1 − s² = c²
+    /// let one = Poly::constant(1.0);
+    /// assert_eq!(one.add(&s).mul(&one.sub(&s)), c.mul(&c));
+    /// ```
     pub fn mul(&self, other: &Poly) -> Poly {
         let mut out = Poly::zero();
         for (ma, &ka) in &self.terms {
@@ -516,7 +993,24 @@ impl Poly {
         out
     }
 
-    /// `self·other`, within the budget of `symbols`.
+    /// `self·other`, within the budget of `symbols`: refused before multiplying when
+    /// `len(self)·len(other) > 50 · max_terms`, and after when the product is over
+    /// `max_terms` or the time is spent.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] naming `what`, when over the budget.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+    /// let mut symbols = Symbols::new(2, &[]);
+    /// let x = Poly::atom(Atom::Coordinate(0)).add(&Poly::atom(Atom::Coordinate(1))); // q1 + q2
+    /// assert_eq!(x.mul_checked(&x, &symbols, "x²").unwrap().len(), 3);
+    /// symbols.max_terms = 2;
+    /// assert!(x.mul_checked(&x, &symbols, "x²").is_err()); // q1² + 2 q1 q2 + q2² has 3 terms
+    /// ```
     pub fn mul_checked(&self, other: &Poly, symbols: &Symbols, what: &str) -> Result<Poly> {
         if self.len().saturating_mul(other.len()) > 50 * symbols.max_terms {
             return Err(Error::InvalidArgument {
@@ -533,7 +1027,17 @@ impl Poly {
         Ok(p)
     }
 
-    /// `self^n`.
+    /// `selfⁿ` by repeated multiplication (`self⁰ = 1`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let x = Poly::atom(Atom::Coordinate(0)).sub(&Poly::constant(1.0)); // q1 − 1
+    /// let cube = x.pow(3); // q1³ − 3 q1² + 3 q1 − 1
+    /// assert_eq!(cube.terms[&vec![(0, 2)]], -3.0);
+    /// assert_eq!(x.pow(0), Poly::constant(1.0));
+    /// ```
     pub fn pow(&self, n: u32) -> Poly {
         let mut out = Poly::constant(1.0);
         for _ in 0..n {
@@ -542,7 +1046,16 @@ impl Poly {
         out
     }
 
-    /// The largest absolute coefficient.
+    /// The largest absolute coefficient (0 for the zero polynomial).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::poly::{Atom, Poly};
+    /// let p = Poly::atom(Atom::Coordinate(0)).scale(-4.0).add(&Poly::constant(3.0));
+    /// assert_eq!(p.max_coefficient(), 4.0);
+    /// assert_eq!(Poly::zero().max_coefficient(), 0.0);
+    /// ```
     pub fn max_coefficient(&self) -> f64 {
         self.terms.values().fold(0.0, |m, k| m.max(k.abs()))
     }

@@ -5,12 +5,40 @@
 //! angles written out: `sin(q2 - q1)`. Parameters keep their names (`m2` / `m_{2}`).
 //! Rust and Python refer to `q[i]`, `qd[i]` and the parameters `p.NAME` / `p["NAME"]`; sines
 //! and cosines become local variables defined once per function ([`trig_definitions`]).
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::symbolic::poly::Symbols;
+//! use nullspace::symbolic::render::{Style, render};
+//! use nullspace::symbolic::simplify::simplify;
+//! let mut symbols = Symbols::new(2, &[]);
+//! let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+//! let (s2, c2) = symbols.sin_cos(&[(2, 1.0)], 0.0);
+//! let t = simplify(&c1.mul(&c2).sub(&s1.mul(&s2)), &mut symbols); // cos(q1 + q2)
+//! assert_eq!(render(&t, &symbols, Style::Text), "c12");
+//! assert_eq!(render(&t, &symbols, Style::Latex), "c_{12}");
+//! assert_eq!(render(&t, &symbols, Style::Rust), "c12");
+//! ```
 
 use super::poly::{Atom, AtomId, Symbols};
 use super::simplify::Tree;
 use std::collections::BTreeSet;
 
 /// An output language.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Symbols};
+/// use nullspace::symbolic::render::{Style, render};
+/// use nullspace::symbolic::simplify::Tree;
+/// let symbols = Symbols::new(2, &[]);
+/// let q2_sq = Tree::Atom(Atom::Coordinate(1).id(), 2);
+/// let out: Vec<String> = [Style::Text, Style::Latex, Style::Rust, Style::Python]
+///     .iter().map(|&s| render(&q2_sq, &symbols, s)).collect();
+/// assert_eq!(out, ["q2²", "q_{2}^{2}", "q[1].powi(2)", "q[1]**2"]);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
     /// Plain text in the exam's notation.
@@ -131,7 +159,26 @@ fn form_text(symbols: &Symbols, f: usize, style: Style) -> String {
     s
 }
 
-/// The name of an atom in a style.
+/// The name of an atom in a style: `q1` / `q_{1}` / `q[0]`, `q̇1` / `\dot{q}_{1}` /
+/// `qd[0]`, a parameter's name (`m_{2}` in LaTeX, `p.m2`, `p["m2"]`), `s1`, `c12` for sums
+/// of coordinates, else `sin(q2 - q1)` (text, LaTeX) or a local `s_f3` (code).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Symbols};
+/// use nullspace::symbolic::render::{Style, atom_name};
+/// let mut symbols = Symbols::new(2, &[("m2".to_string(), 2.0)]);
+/// let (s, _) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// assert_eq!(atom_name(&symbols, Atom::Rate(1).id(), Style::Text), "q̇2");
+/// assert_eq!(atom_name(&symbols, Atom::Rate(1).id(), Style::Rust), "qd[1]");
+/// assert_eq!(atom_name(&symbols, Atom::Parameter(0).id(), Style::Latex), "m_{2}");
+/// assert_eq!(atom_name(&symbols, Atom::Parameter(0).id(), Style::Python), "p[\"m2\"]");
+/// assert_eq!(atom_name(&symbols, Atom::Sin(0).id(), Style::Text), "s1");
+/// let (f, _) = symbols.intern(vec![(0, -1.0), (2, 1.0)]); // q2 − q1
+/// assert_eq!(atom_name(&symbols, Atom::Cos(f).id(), Style::Text), "cos(q2 - q1)");
+/// assert_eq!(atom_name(&symbols, Atom::Cos(f).id(), Style::Latex), "\\cos(q_{2} - q_{1})");
+/// ```
 pub fn atom_name(symbols: &Symbols, id: AtomId, style: Style) -> String {
     match (Atom::of(id), style) {
         (Atom::Coordinate(i), Style::Text) => format!("q{}", i + 1),
@@ -183,7 +230,29 @@ pub fn atom_name(symbols: &Symbols, id: AtomId, style: Style) -> String {
     }
 }
 
-/// The trigonometric locals a set of trees uses, as definitions (`let s1 = q[0].sin();`).
+/// The trigonometric locals a set of trees uses, as definitions (`let s1 = (q[0]).sin();`),
+/// each once, in atom order. `Style::Rust` gives `let` statements, any other style Python
+/// assignments with `math`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::Symbols;
+/// use nullspace::symbolic::render::{Style, trig_definitions};
+/// use nullspace::symbolic::simplify::simplify;
+/// let mut symbols = Symbols::new(2, &[]);
+/// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// let (s2, c2) = symbols.sin_cos(&[(2, 1.0)], 0.0);
+/// let t = simplify(&c1.mul(&c2).sub(&s1.mul(&s2)).add(&s1), &mut symbols); // s1 + c12
+/// assert_eq!(
+///     trig_definitions(&symbols, &[&t, &t], Style::Rust),
+///     ["let s1 = (q[0]).sin();", "let c12 = (q[0] + q[1]).cos();"]
+/// );
+/// assert_eq!(
+///     trig_definitions(&symbols, &[&t], Style::Python),
+///     ["s1 = math.sin(q[0])", "c12 = math.cos(q[0] + q[1])"]
+/// );
+/// ```
 pub fn trig_definitions(symbols: &Symbols, trees: &[&Tree], style: Style) -> Vec<String> {
     let mut used = BTreeSet::new();
     for t in trees {
@@ -262,7 +331,23 @@ fn small_fraction(k: f64) -> Option<(i64, i64)> {
     })
 }
 
-/// Renders a tree.
+/// Renders a tree in a style: sums with ` + ` / ` - `, products by juxtaposition (text),
+/// `\,` (LaTeX) or ` * ` (code), powers as `x²` / `x^{2}` / `x.powi(2)` / `x**2`, a
+/// coefficient that is a small fraction as `/12` (text) or `\frac{1}{12}` (LaTeX).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// use nullspace::symbolic::render::{Style, render};
+/// use nullspace::symbolic::simplify::simplify;
+/// let mut symbols = Symbols::new(1, &[("m".to_string(), 1.0), ("l".to_string(), 1.0)]);
+/// let (m, l) = (Poly::atom(Atom::Parameter(0)), Poly::atom(Atom::Parameter(1)));
+/// let t = simplify(&m.mul(&l).mul(&l).scale(1.0 / 12.0), &mut symbols); // a rod's m l²/12
+/// assert_eq!(render(&t, &symbols, Style::Text), "m l²/12");
+/// assert_eq!(render(&t, &symbols, Style::Latex), "\\frac{1}{12} \\, m \\, l^{2}");
+/// assert_eq!(render(&t, &symbols, Style::Python), "0.08333333333333333 * p[\"m\"] * p[\"l\"]**2");
+/// ```
 pub fn render(t: &Tree, symbols: &Symbols, style: Style) -> String {
     match t {
         Tree::Number(k) => number(*k, style),

@@ -19,11 +19,44 @@
 //! denominator (only common monomials cancel), no double-angle formulas, and the greedy
 //! collection is not an optimal factorization — long expressions of 6-DoF arms come out as
 //! nested sums that evaluate correctly but are not minimal.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+//! use nullspace::symbolic::render::{Style, render};
+//! use nullspace::symbolic::simplify::simplify;
+//! let mut symbols = Symbols::new(3, &[]);
+//! let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+//! let (s2, c2) = symbols.sin_cos(&[(2, 1.0)], 0.0);
+//! let (s3, c3) = symbols.sin_cos(&[(4, 1.0)], 0.0);
+//! // c1 c2 c3 − s1 s2 c3 − s1 c2 s3 − c1 s2 s3 = cos(q1 + q2 + q3)
+//! let p = c1.mul(&c2).mul(&c3).sub(&s1.mul(&s2).mul(&c3))
+//!     .sub(&s1.mul(&c2).mul(&s3)).sub(&c1.mul(&s2).mul(&s3));
+//! assert_eq!(render(&simplify(&p, &mut symbols), &symbols, Style::Text), "c123");
+//! ```
 
 use super::poly::{Atom, AtomId, Mono, Poly, Symbols, is_sin, trig_partner};
 use std::collections::BTreeMap;
 
-/// An expression for display and code generation.
+/// An expression for display and code generation: the output of [`simplify`], printed by
+/// [`super::render::render`], evaluated by [`eval_tree`]. Unlike a [`Poly`] it is not
+/// canonical: it keeps the shape chosen for reading (`m2 (q2 − d)²`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// use nullspace::symbolic::simplify::{Tree, simplify};
+/// let mut symbols = Symbols::new(2, &[("m2".to_string(), 2.0), ("d".to_string(), 0.25)]);
+/// let (m2, d) = (Poly::atom(Atom::Parameter(0)), Poly::atom(Atom::Parameter(1)));
+/// let q2 = Poly::atom(Atom::Coordinate(1));
+/// // m2 q2² − 2 m2 d q2 + m2 d² reads m2 (q2 − d)²: a product of an atom and a squared sum
+/// let t = simplify(&m2.mul(&q2.sub(&d).pow(2)), &mut symbols);
+/// let Tree::Product(factors) = &t else { panic!("{t:?}") };
+/// assert_eq!(factors[0], Tree::Atom(Atom::Parameter(0).id(), 1));
+/// assert!(matches!(&factors[1], Tree::Power(base, 2) if matches!(**base, Tree::Sum(_))));
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Tree {
     /// A number.
@@ -47,6 +80,31 @@ fn is_state(id: AtomId) -> bool {
 
 /// Contracts angle sums and differences and applies `1 − cos² = sin²` (see the module docs).
 /// Polynomials over `limit` terms are returned unchanged (the pairing is quadratic).
+///
+/// The result has the same value but is no longer canonical (it may hold `sin²`); new
+/// angle sums are interned in `symbols`.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// use nullspace::symbolic::simplify::contract;
+/// let mut symbols = Symbols::new(2, &[]);
+/// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// let (s2, c2) = symbols.sin_cos(&[(2, 1.0)], 0.0);
+/// // c1 c2 − s1 s2 = cos(q1 + q2): one term, the cosine of a new form
+/// let p = c1.mul(&c2).sub(&s1.mul(&s2));
+/// let c = contract(&p, &mut symbols, 100);
+/// let (mono, k) = c.terms.iter().next().unwrap();
+/// assert_eq!((c.len(), mono.len(), *k), (1, 1, 1.0));
+/// let Atom::Cos(f) = Atom::of(mono[0].0) else { panic!("{c:?}") };
+/// assert_eq!(symbols.form(f), &vec![(0, 1.0), (2, 1.0)]);
+/// // 1 − c1² (the canonical s1²) reads s1² again
+/// let s1_sq = contract(&s1.mul(&s1), &mut symbols, 100);
+/// assert_eq!(s1_sq.terms.keys().collect::<Vec<_>>(), vec![&vec![(Atom::Sin(0).id(), 2)]]);
+/// // over the limit, nothing is done
+/// assert_eq!(contract(&p, &mut symbols, 1), p);
+/// ```
 pub fn contract(p: &Poly, symbols: &mut Symbols, limit: usize) -> Poly {
     let mut p = p.clone();
     if p.len() > limit {
@@ -319,6 +377,26 @@ fn product(parts: Vec<Tree>) -> Tree {
 }
 
 /// A readable tree of a polynomial (already contracted): common factors, collection, squares.
+///
+/// `p = k · m · rest` with `k` the numeric content and `m` the common monomial; otherwise a
+/// three-term `a² ± 2ab + b²` becomes `(a ± b)²`; otherwise the atom `x` in the most terms is
+/// collected, `p = xᵉ Q + R`, and `Q` and `R` are factored in turn. Contracts first (up to
+/// 400 terms).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
+/// use nullspace::symbolic::render::{Style, render};
+/// use nullspace::symbolic::simplify::factor;
+/// let mut symbols = Symbols::new(2, &[("m2".to_string(), 2.0), ("d".to_string(), 0.25)]);
+/// let (m2, d) = (Poly::atom(Atom::Parameter(0)), Poly::atom(Atom::Parameter(1)));
+/// let (q1, q2) = (Poly::atom(Atom::Coordinate(0)), Poly::atom(Atom::Coordinate(1)));
+/// let text = |p: &Poly, symbols: &mut Symbols| render(&factor(p, symbols), symbols, Style::Text);
+/// assert_eq!(text(&m2.mul(&q2.sub(&d).pow(2)), &mut symbols), "m2 (q2 - d)²");
+/// // 2 q1 q2 + 4 q1: content 2, common monomial q1; terms by ascending degree in q
+/// assert_eq!(text(&q1.mul(&q2).scale(2.0).add(&q1.scale(4.0)), &mut symbols), "2 q1 (2 + q2)");
+/// ```
 pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
     let contracted = contract(p, symbols, 400);
     let p = &contracted;
@@ -471,6 +549,27 @@ fn perfect_square(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
 }
 
 /// The readable form of a polynomial: contraction, then factoring.
+///
+/// Terms below `1e-15 · max |k|` are dropped first (rounding residues); [`contract`] runs
+/// on up to 3000 terms, then [`factor`]. The tree has the polynomial's value.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Point, Symbols};
+/// use nullspace::symbolic::render::{Style, render};
+/// use nullspace::symbolic::simplify::{eval_tree, simplify};
+/// let mut symbols = Symbols::new(3, &[]);
+/// let (s1, c1) = symbols.sin_cos(&[(0, 1.0)], 0.0);
+/// let (s2, c2) = symbols.sin_cos(&[(2, 1.0)], 0.0);
+/// let (_, c3) = symbols.sin_cos(&[(4, 1.0)], 0.0);
+/// // the exam's det J_E = −c3 sin(q2 − q1), expanded: −c3 (s2 c1 − c2 s1)
+/// let det = c3.mul(&s2.mul(&c1).sub(&c2.mul(&s1))).scale(-1.0);
+/// let t = simplify(&det, &mut symbols);
+/// assert_eq!(render(&t, &symbols, Style::Text), "-c3 sin(q2 - q1)");
+/// let point = Point { q: vec![0.1, 0.7, -0.4], v: vec![0.0; 3], parameters: vec![] };
+/// assert!((eval_tree(&t, &symbols, &point) - symbols.eval(&det, &point)).abs() < 1e-15);
+/// ```
 pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
     // terms below rounding of the largest one (products of a URDF's cos(1.5707963) residues)
     let floor = 1e-15 * p.max_coefficient();
@@ -480,7 +579,17 @@ pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
     factor(&c, symbols)
 }
 
-/// The terms of a tree's top-level sum (for callers that break long sums over lines).
+/// The terms of a tree's top-level sum (for callers that break long sums over lines); any
+/// other tree is one term.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::simplify::{Tree, sum_items};
+/// let t = Tree::Sum(vec![Tree::Number(1.0), Tree::Atom(0, 1)]);
+/// assert_eq!(sum_items(&t), vec![&Tree::Number(1.0), &Tree::Atom(0, 1)]);
+/// assert_eq!(sum_items(&Tree::Number(2.0)).len(), 1);
+/// ```
 pub fn sum_items(t: &Tree) -> Vec<&Tree> {
     match t {
         Tree::Sum(items) => items.iter().collect(),
@@ -489,6 +598,22 @@ pub fn sum_items(t: &Tree) -> Vec<&Tree> {
 }
 
 /// Evaluates a tree at a point (checks that display rewrites kept the value).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::poly::{Atom, Point, Symbols};
+/// use nullspace::symbolic::simplify::{Tree, eval_tree};
+/// let symbols = Symbols::new(2, &[("d".to_string(), 0.25)]);
+/// // (q2 − d)² / 2 at q2 = 1.25
+/// let base = Tree::Sum(vec![
+///     Tree::Atom(Atom::Coordinate(1).id(), 1),
+///     Tree::Product(vec![Tree::Number(-1.0), Tree::Atom(Atom::Parameter(0).id(), 1)]),
+/// ]);
+/// let t = Tree::Quotient(Box::new(Tree::Power(Box::new(base), 2)), Box::new(Tree::Number(2.0)));
+/// let point = Point { q: vec![0.0, 1.25], v: vec![0.0; 2], parameters: vec![0.25] };
+/// assert_eq!(eval_tree(&t, &symbols, &point), 0.5);
+/// ```
 pub fn eval_tree(t: &Tree, symbols: &Symbols, point: &super::poly::Point) -> f64 {
     match t {
         Tree::Number(k) => *k,

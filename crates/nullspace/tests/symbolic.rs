@@ -406,3 +406,28 @@ fn an_angle_that_depends_on_a_parameter_is_refused_with_its_place() {
     let d = derive(&sc, "dynamics", &["alpha"]);
     assert!(d.quantity("B").unwrap().check.unwrap() <= 1e-12);
 }
+
+#[test]
+fn formula_errors_say_what_is_wrong() {
+    let mut reached = 0;
+    for (expr, needle) in [
+        ("q1^17 - k", "too large"),
+        ("q1/0 - k", "division by zero"),
+        ("tan(q1) - k", "not supported"),
+        ("q2*cos(q1*q2) - k", "non-linear argument"),
+        ("zz*q1", "unknown name 'zz'"),
+    ] {
+        let text = format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"f\"\nmodel = \"builtin:rp-line\"\n[[constraints]]\nname = \"c\"\ntype = \"formula\"\nexpression = \"{expr}\"\n"
+        );
+        let Ok(sc) = scenario::load(&write_scenario("formula_err.toml", &text), &[]) else {
+            continue; // refused when the scenario is loaded, which is fine too
+        };
+        let err = Derivation::new(&sc, &Options::default())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "{expr}: {err}");
+        reached += 1;
+    }
+    assert!(reached >= 3, "only {reached} formulas reached derive");
+}

@@ -3,6 +3,8 @@
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
+#[path = "../../../examples/closed_forms.rs"]
+mod closed_forms;
 #[path = "../../../examples/constrained_simulation.rs"]
 mod constrained_simulation;
 #[path = "../../../examples/dynamics.rs"]
@@ -24,4 +26,5 @@ fn every_example_runs() {
     dynamics::main().unwrap();
     constrained_simulation::main().unwrap();
     four_bar::main().unwrap();
+    closed_forms::main().unwrap();
 }

@@ -370,6 +370,7 @@ impl Derivation {
         let mut notes = Vec::new();
         let w = options.what;
         let mut gamma_labels: Vec<String> = Vec::new();
+        let mut h_labels: Vec<String> = Vec::new();
         let mut push = |name: String,
                         title: String,
                         group: &'static str,
@@ -649,6 +650,11 @@ impl Derivation {
             for (ci, c) in scenario.constraints.iter().enumerate() {
                 let file = scenario.file.constraints.get(ci);
                 let rows = constraint_h(c, file, &chain, &mut symbols, nq)?;
+                if rows.len() == 1 {
+                    h_labels.push(format!("h[{}]", c.name));
+                } else {
+                    h_labels.extend((1..=rows.len()).map(|r| format!("h[{}.{r}]", c.name)));
+                }
                 h_all.extend(rows);
             }
             let a = chain.jacobian(&h_all, &symbols);
@@ -732,6 +738,9 @@ impl Derivation {
         // ---- simplify and check
         if let Some(g) = quantities.iter_mut().find(|q| q.name == "Γ") {
             g.labels = gamma_labels;
+        }
+        if let Some(h) = quantities.iter_mut().find(|q| q.name == "h") {
+            h.labels = h_labels;
         }
         for q in quantities.iter_mut() {
             symbols.check_time(&q.name)?;

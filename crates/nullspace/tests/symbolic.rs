@@ -431,3 +431,21 @@ fn formula_errors_say_what_is_wrong() {
     }
     assert!(reached >= 3, "only {reached} formulas reached derive");
 }
+
+#[test]
+fn a_centre_of_mass_over_mass_parameters_is_a_fraction() {
+    // M = m1 + m2 + m3 is not a number: f, J, det J_E and the projected Jacobian carry it
+    let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"com\"\nmodel = \"builtin:planar3r-absolute\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"xy\"\n[[tasks]]\nname = \"y_a\"\ntype = \"position\"\nframe = \"point_a\"\ncomponents = \"y\"\n";
+    let sc = load(&write_scenario("com.toml", text));
+    let d = derive(&sc, "jacobians,det,projected", &["l1", "l2", "l3"]);
+    let j1 = d.quantity("J1").unwrap();
+    let den = j1.denominator.as_ref().unwrap();
+    assert_eq!(
+        render::render(den, &d.symbols, render::Style::Text),
+        "m1 + m2 + m3"
+    );
+    for name in ["f1", "J1", "det J_E", "J2P1"] {
+        let e = d.quantity(name).unwrap().check.unwrap();
+        assert!(e <= 1e-12, "{name}: {e}");
+    }
+}

@@ -390,11 +390,14 @@ impl Derivation {
         };
 
         // ---- tasks
-        let mut jacobians: Vec<Matrix> = Vec::new();
+        // per task: J = numerator / denominator (the denominator is 1 but for a centre of mass
+        // whose total mass depends on parameters)
+        let mut jacobians: Vec<(Matrix, Poly)> = Vec::new();
         if let Some(stack) = &scenario.stack {
             for (ti, task) in stack.tasks().iter().enumerate() {
                 let file = scenario.file.tasks.iter().find(|t| t.name == task.name);
                 let n = ti + 1;
+                let mut den = Poly::constant(1.0);
                 let (f, j, describe): (Option<Vec<Poly>>, Matrix, String) = match &task.kind {
                     TaskKind::Position {
                         frame, components, ..
@@ -461,17 +464,25 @@ impl Derivation {
                     }
                     TaskKind::CenterOfMass { components } => {
                         let (moment, total) = chain.center_of_mass(&symbols)?;
-                        let Some(m) = total.as_constant().filter(|m| *m > 0.0) else {
-                            notes.push(format!(
-                                "task '{}': the total mass depends on parameters; the CoM is derived as m·c (the first moment)",
-                                task.name
-                            ));
-                            continue;
+                        let f: Vec<Poly> = match total.as_constant() {
+                            Some(m) if m > 0.0 => components
+                                .iter()
+                                .map(|&c| moment[c].scale(1.0 / m))
+                                .collect(),
+                            Some(_) => {
+                                return Err(Error::InvalidArgument {
+                                    what: format!("task '{}'", task.name),
+                                    message:
+                                        "the robot has no mass: its centre of mass is undefined"
+                                            .into(),
+                                });
+                            }
+                            None => {
+                                // c = Σ m p_c / M with M a sum of mass parameters
+                                den = total.clone();
+                                components.iter().map(|&c| moment[c].clone()).collect()
+                            }
                         };
-                        let f: Vec<Poly> = components
-                            .iter()
-                            .map(|&c| moment[c].scale(1.0 / m))
-                            .collect();
                         let j = chain.jacobian(&f, &symbols);
                         (Some(f), j, "centre of mass".to_string())
                     }
@@ -493,7 +504,10 @@ impl Derivation {
                             format!("f{n}"),
                             format!("task '{}': {describe}", task.name),
                             "jacobians",
-                            Fraction::polynomial(Matrix::column(f)),
+                            Fraction {
+                                numerator: Matrix::column(f),
+                                denominator: den.clone(),
+                            },
                             Numeric::TaskValue(ti),
                         );
                     }
@@ -501,21 +515,40 @@ impl Derivation {
                         format!("J{n}"),
                         format!("Jacobian of task '{}', ∂f{n}/∂q", task.name),
                         "jacobians",
-                        Fraction::polynomial(j.clone()),
+                        Fraction {
+                            numerator: j.clone(),
+                            denominator: den.clone(),
+                        },
                         Numeric::TaskJacobian(ti),
                     );
                 }
-                jacobians.push(j);
+                jacobians.push((j, den));
             }
-            let levels: Vec<Matrix> = stack
-                .levels()
-                .iter()
-                .map(|l| {
-                    l.iter()
-                        .skip(1)
-                        .fold(jacobians[l[0]].clone(), |acc, &t| acc.stack(&jacobians[t]))
-                })
-                .collect();
+            // per level: rows over one denominator (each task's rows times the other tasks'
+            // denominators)
+            let mut levels: Vec<Matrix> = Vec::new();
+            let mut level_dens: Vec<Poly> = Vec::new();
+            for l in stack.levels() {
+                let what = "the levels' Jacobians";
+                let mut den = Poly::constant(1.0);
+                for &t in l {
+                    den = den.mul_checked(&jacobians[t].1, &symbols, what)?;
+                }
+                let mut rows: Option<Matrix> = None;
+                for &t in l {
+                    let mut others = Poly::constant(1.0);
+                    for &u in l.iter().filter(|&&u| u != t) {
+                        others = others.mul_checked(&jacobians[u].1, &symbols, what)?;
+                    }
+                    let part = jacobians[t].0.scale(&others, &symbols, what)?;
+                    rows = Some(match rows {
+                        None => part,
+                        Some(r) => r.stack(&part),
+                    });
+                }
+                levels.push(rows.unwrap_or_else(|| Matrix::zeros(0, nq)));
+                level_dens.push(den);
+            }
             if w.det {
                 let je = levels
                     .iter()
@@ -523,11 +556,21 @@ impl Derivation {
                     .fold(levels[0].clone(), |a, l| a.stack(l));
                 if je.rows == nq {
                     let d = je.det(&symbols, "det J_E")?;
+                    // every row of a level carries its denominator
+                    let mut den = Poly::constant(1.0);
+                    for (l, ld) in levels.iter().zip(&level_dens) {
+                        for _ in 0..l.rows {
+                            den = den.mul_checked(ld, &symbols, "det J_E")?;
+                        }
+                    }
                     push(
                         "det J_E".into(),
                         "determinant of the extended Jacobian (every task stacked)".into(),
                         "det",
-                        Fraction::polynomial(Matrix::column(vec![d])),
+                        Fraction {
+                            numerator: Matrix::column(vec![d]),
+                            denominator: den,
+                        },
                         Numeric::DetJe,
                     );
                 } else {
@@ -572,6 +615,9 @@ impl Derivation {
                         .mul(&ja, &symbols, what)?;
                     let minus = Poly::constant(-1.0);
                     let num = lhs.add(&rhs.scale(&minus, &symbols, what)?);
+                    // the projector depends only on the higher levels' row space, so their
+                    // denominators drop out; level k keeps its own
+                    let det = det.mul_checked(&level_dens[k], &symbols, what)?;
                     push(
                         format!("J{}P{}", k + 1, k),
                         format!(

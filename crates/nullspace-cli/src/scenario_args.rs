@@ -40,8 +40,8 @@ pub fn parse_list(what: &str, text: &str) -> anyhow::Result<Vec<f64>> {
 }
 
 impl ScenarioArgs {
-    /// Loads the scenario with the overrides.
-    pub fn load(&self) -> anyhow::Result<Scenario> {
+    /// The `--param` overrides, parsed.
+    pub fn overrides(&self) -> anyhow::Result<Vec<(String, f64)>> {
         let mut overrides = Vec::new();
         for p in &self.param {
             let (name, value) = p
@@ -53,6 +53,12 @@ impl ScenarioArgs {
             }
             overrides.push((name.trim().to_string(), v[0]));
         }
+        Ok(overrides)
+    }
+
+    /// Loads the scenario with the overrides.
+    pub fn load(&self) -> anyhow::Result<Scenario> {
+        let overrides = self.overrides()?;
         scenario::load(&self.scenario, &overrides)
             .with_context(|| format!("scenario {}", self.scenario))
     }

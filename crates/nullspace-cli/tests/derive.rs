@@ -176,3 +176,29 @@ fn help_has_examples_and_the_budget() {
         "{h}"
     );
 }
+
+#[test]
+fn a_model_alone_gives_its_dynamics() {
+    let o = run(&["derive", "builtin:rp-line", "--param", "m2=3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("I1 + I2 + m2 (q2 - d)²") && text.contains("m2 = 3"),
+        "{text}"
+    );
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/urdf/planar3r.urdf"
+    );
+    let o = run(&["derive", urdf, "--what", "dynamics", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(
+        v["quantities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|q| q["name"] == "B")
+    );
+    assert_input_error(&run(&["derive", "no-such-file.toml"]), "no-such-file.toml");
+}

@@ -17,10 +17,14 @@ use std::time::Duration;
   nullspace derive builtin:ex1 --what jacobians,det --numeric all
   nullspace derive builtin:ex2 --format latex --out ex2.tex
   nullspace derive builtin:ex2 --format rust --out rp_line.rs
+  nullspace derive builtin:rp-line --what dynamics
+
+A MODEL alone (URDF, TOML or builtin:NAME) instead of a SCENARIO gives its dynamics.
 
 Budget: the derivation stops with a message (exit code 2) when it runs past --budget seconds
 or an expression grows past --max-terms terms; ask for less with --what, or raise them.")]
 pub struct Args {
+    /// A scenario (or a model alone: URDF, TOML, builtin:NAME — then its dynamics).
     #[command(flatten)]
     scenario: ScenarioArgs,
     /// Which groups: jacobians, det, projected, dynamics, constraints (comma-separated), or all.
@@ -113,6 +117,36 @@ pub fn options(
     })
 }
 
+/// A MODEL given where a SCENARIO is expected: a scenario with the model alone (no tasks,
+/// no constraints), whose derivation is the dynamics. `None` when it is not a model either.
+fn model_only(args: &ScenarioArgs) -> anyhow::Result<Option<nullspace::io::scenario::Scenario>> {
+    let Ok(model) = nullspace::io::load_model(&args.scenario) else {
+        return Ok(None);
+    };
+    let spec = if args.scenario.starts_with("builtin:") {
+        args.scenario.clone()
+    } else {
+        std::fs::canonicalize(&args.scenario)?
+            .to_string_lossy()
+            .into_owned()
+    };
+    let zeros = vec!["0"; model.nv()].join(", ");
+    let text = format!(
+        "format = \"nullspace-scenario\"\nversion = 1\nname = \"{}\"\nmodel = {spec:?}\n[input]\ntype = \"constant\"\nu = [{zeros}]\n",
+        model.name()
+    );
+    let mut with_params = args.clone();
+    with_params.scenario = spec.clone();
+    let overrides = with_params.overrides()?;
+    let file = nullspace::io::scenario::parse(&text, &args.scenario)?;
+    Ok(Some(nullspace::io::scenario::build(
+        file,
+        &args.scenario,
+        None,
+        &overrides,
+    )?))
+}
+
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<String> {
         let format = args.format.as_str();
@@ -121,7 +155,13 @@ pub fn run(args: Args) -> Outcome {
                 "--format {format}: expected text, latex, rust, python or json"
             ));
         }
-        let sc = args.scenario.load()?;
+        let sc = match args.scenario.load() {
+            Ok(sc) => sc,
+            Err(e) => match model_only(&args.scenario)? {
+                Some(sc) => sc,
+                None => return Err(e),
+            },
+        };
         let opts = options(
             &args.what,
             args.numeric.as_deref(),

@@ -286,9 +286,9 @@ fn integer_gcd(a: i64, b: i64) -> i64 {
     }
 }
 
-/// A small rational p/q (q ≤ 24) equal to k to rounding.
+/// A small rational p/q (q ≤ 60) equal to k to rounding.
 pub fn small_fraction(k: f64) -> Option<(i64, i64)> {
-    (1..=24).find_map(|q| {
+    (1..=60).find_map(|q| {
         let p = (k * q as f64).round();
         (p != 0.0 && (k * q as f64 - p).abs() < 1e-12 * p.abs() && p.abs() < 1e9)
             .then_some((p as i64, q))
@@ -319,6 +319,10 @@ fn content(p: &Poly) -> f64 {
     let lcm = fractions
         .iter()
         .fold(1i64, |l, f| l / integer_gcd(l, f.1) * f.1);
+    if lcm > 12 {
+        // (56 + 54 c2 + …)/60 reads worse than 14/15 + 9 c2/10 + …
+        return sign;
+    }
     let g = fractions
         .iter()
         .fold(0, |g, f| integer_gcd(g, f.0 * (lcm / f.1)));
@@ -438,7 +442,14 @@ pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
     if k != 1.0 || !g.is_empty() {
         let mut rest = Poly::zero();
         for (m, &c) in &p.terms {
-            rest.add_term(divide_mono(m, &g), c / k);
+            let q = c / k;
+            // a rational content divides exactly: drop the rounding of the division
+            let q = if (q - q.round()).abs() < 1e-9 * q.abs().max(1.0) && k.fract() != 0.0 {
+                q.round()
+            } else {
+                q
+            };
+            rest.add_term(divide_mono(m, &g), q);
         }
         return product(vec![mono_tree(&g, k), factor(&rest, symbols)]);
     }

@@ -123,7 +123,7 @@ fn solve_with_cholesky(
         let ws = &mut data.dynamics;
         map_force(model, &ws.tau_theta, &mut ws.nle);
     }
-    super::crba::mass_matrix_q(model, data);
+    super::crba::mass_matrix_q_placed(model, data);
     let ws = &mut data.dynamics;
     factor_mass_matrix(model, ws)?;
     for ((x, t), n) in ws.ddq.iter_mut().zip(tau).zip(&ws.nle) {

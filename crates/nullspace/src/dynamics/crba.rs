@@ -58,10 +58,22 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMat
 /// `Tᵀ B_θ T`.
 #[inline]
 pub(super) fn mass_matrix_q(model: &Model, data: &mut Data) {
+    mass_matrix_q_with(model, data, false);
+}
+
+/// [`mass_matrix_q`] when `prepare` has already placed every body's inertia in the world
+/// (the fused B + n, ABA's Cholesky path): CRBA reads those instead of placing them again.
+#[inline]
+pub(super) fn mass_matrix_q_placed(model: &Model, data: &mut Data) {
+    mass_matrix_q_with(model, data, true);
+}
+
+#[inline]
+fn mass_matrix_q_with(model: &Model, data: &mut Data, placed: bool) {
     if model.coordinates.identity {
-        crba_theta(model, data, true);
+        crba_theta(model, data, true, placed);
     } else {
-        crba_theta(model, data, false);
+        crba_theta(model, data, false, placed);
         let Workspace {
             m_theta,
             m_tmp,
@@ -80,8 +92,9 @@ pub(super) fn mass_matrix_q(model: &Model, data: &mut Data) {
 /// the entries of joint `i` with its subtree are one contiguous product, `B_ki = F_kᵀ S_i`
 /// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written to both triangles.
 #[inline]
-pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
+pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
     let Workspace {
+        inertia,
         composite10: composite,
         ag6: ag,
         body10,
@@ -99,7 +112,23 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool) {
         let i = b - 1;
         let joint = &model.joints[i];
         let placement = &data.world_from_body[b];
-        let mut ic = placed10(&body10[b], placement);
+        let mut ic = if placed {
+            let w = &inertia[b];
+            [
+                w.m,
+                w.h.x,
+                w.h.y,
+                w.h.z,
+                w.io[(0, 0)],
+                w.io[(1, 1)],
+                w.io[(2, 2)],
+                w.io[(0, 1)],
+                w.io[(0, 2)],
+                w.io[(1, 2)],
+            ]
+        } else {
+            placed10(&body10[b], placement)
+        };
         if subtree_end[b] > b + 1 {
             // the children's sum (a leaf has none)
             for (x, y) in ic.iter_mut().zip(&composite[b]) {

@@ -62,7 +62,7 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
             }
         }
     } else {
-        super::crba::mass_matrix_q(model, data);
+        super::crba::mass_matrix_q_placed(model, data);
         let ws = &mut data.dynamics;
         factor_mass_matrix(model, ws)?;
         let n = model.nq();

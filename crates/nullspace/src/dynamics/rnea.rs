@@ -287,7 +287,7 @@ fn fused_after_kinematics<'a>(
         map_force(model, &ws.tau_theta, &mut ws.nle);
         check_output("nle", &ws.nle)?;
     }
-    super::crba::mass_matrix_q(model, data);
+    super::crba::mass_matrix_q_placed(model, data);
     let ws = &data.dynamics;
     let n = ws.mass_matrix.nrows();
     check_output("crba", ws.mass_matrix.as_slice().iter().step_by(n + 1))?;

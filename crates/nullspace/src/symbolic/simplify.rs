@@ -11,7 +11,9 @@
 //!    taken out, then the factor shared by the most terms is collected (`x·Q + R`),
 //!    recursively — a greedy multivariate Horner scheme.
 //! 3. **Perfect squares**: a three-term sum `a² ± 2ab + b²` of monomials becomes `(a ± b)²`,
-//!    which gives the exam's `m2 (q2 − d)²`.
+//!    which gives the exam's `m2 (q2 − d)²`; a longer one that is the square of a polynomial
+//!    (its root taken term by term in graded lexicographic order, then checked) becomes
+//!    `k R²`, e.g. `(m1 + m2 + m3)²`.
 //!
 //! The result is a [`Tree`]. Its value is the polynomial's: every rewrite is an identity,
 //! and the only terms dropped are those below 1e-15 of the largest coefficient (rounding
@@ -458,6 +460,11 @@ pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
     {
         return t;
     }
+    if p.len() > 3
+        && let Some(t) = square_of_polynomial(p, symbols)
+    {
+        return t;
+    }
     // collect the factor shared by the most terms
     let mut count: BTreeMap<AtomId, (usize, i32)> = BTreeMap::new();
     for m in p.terms.keys() {
@@ -593,6 +600,88 @@ fn perfect_square(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
         ]));
     }
     None
+}
+
+/// Graded lexicographic order of monomials (total degree, then the larger exponent of the
+/// smaller atom): compatible with multiplication, so a product's leading term is the
+/// product of the leading terms.
+fn grlex(a: &Mono, b: &Mono) -> std::cmp::Ordering {
+    let degree = |m: &Mono| m.iter().map(|t| t.1).sum::<i32>();
+    degree(a).cmp(&degree(b)).then_with(|| {
+        let (mut i, mut j) = (0, 0);
+        loop {
+            match (a.get(i), b.get(j)) {
+                (None, None) => return std::cmp::Ordering::Equal,
+                (Some(_), None) => return std::cmp::Ordering::Greater,
+                (None, Some(_)) => return std::cmp::Ordering::Less,
+                (Some(x), Some(y)) => match x.0.cmp(&y.0) {
+                    std::cmp::Ordering::Less => return std::cmp::Ordering::Greater,
+                    std::cmp::Ordering::Greater => return std::cmp::Ordering::Less,
+                    std::cmp::Ordering::Equal => {
+                        if x.1 != y.1 {
+                            return x.1.cmp(&y.1);
+                        }
+                        i += 1;
+                        j += 1;
+                    }
+                },
+            }
+        }
+    })
+}
+
+fn leading(p: &Poly) -> Option<(&Mono, f64)> {
+    p.terms
+        .iter()
+        .max_by(|a, b| grlex(a.0, b.0))
+        .map(|(m, &k)| (m, k))
+}
+
+/// `p = k R²` for a polynomial R of at least two terms (the square root taken term by term
+/// from the leading one, as for numbers), e.g. `m1² + 2 m1 m2 + … + m3²` = `(m1 + m2 + m3)²`.
+/// Accepted only when `k R²` reproduces p exactly.
+fn square_of_polynomial(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
+    if p.len() > 64 {
+        return None;
+    }
+    let (lm, lk) = leading(p)?;
+    if lk <= 0.0 {
+        return None;
+    }
+    let first = mono_sqrt(lm)?;
+    let lead_k = lk.sqrt();
+    let mut root = Poly::monomial(first.clone(), lead_k);
+    for _ in 0..p.len() {
+        let rest = p.sub(&root.mul(&root));
+        let Some((m, c)) = leading(&rest) else {
+            break;
+        };
+        // the next term: (leading term of the rest) / (2 · leading term of the root)
+        let t = divide_mono(m, &first);
+        if t.iter().any(|&(id, e)| e < 0 && id & 3 != 2)
+            || grlex(&t, &first) != std::cmp::Ordering::Less
+        {
+            return None;
+        }
+        root.add_term(t, c / (2.0 * lead_k));
+    }
+    if root.len() < 2 || !p.sub(&root.mul(&root)).is_zero() {
+        return None;
+    }
+    // k R² with R's leading coefficient 1, written with its state-dependent term positive
+    let k = lk;
+    let mut r = root.scale(1.0 / lead_k);
+    let state_degree = |m: &Mono| m.iter().filter(|t| is_state(t.0)).map(|t| t.1).sum::<i32>();
+    if let Some((_, &c)) = r.terms.iter().max_by_key(|(m, _)| state_degree(m))
+        && c < 0.0
+    {
+        r = r.scale(-1.0);
+    }
+    let base = factor(&r, symbols);
+    Some(product(vec![
+        Tree::Number(k),
+        Tree::Power(Box::new(base), 2),
+    ]))
 }
 
 /// The readable form of a polynomial: contraction, then factoring.

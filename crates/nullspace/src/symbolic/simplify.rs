@@ -112,16 +112,24 @@ pub fn contract(p: &Poly, symbols: &mut Symbols, limit: usize) -> Poly {
     if p.len() > limit {
         return p;
     }
-    while let Some((remove, add)) = find_contraction(&p, symbols) {
+    // each pass applies every rewrite it finds on distinct terms; new terms may pair in the
+    // next pass
+    loop {
+        let rewrites = contraction_pass(&p, symbols);
+        if rewrites.is_empty() {
+            break;
+        }
+        for (remove, add) in rewrites {
+            for m in remove {
+                p.terms.remove(&m);
+            }
+            for (m, k) in add {
+                p.add_term(m, k);
+            }
+        }
         if symbols.check_time("the simplification").is_err() {
             // out of time: the caller's next budget check reports it
             break;
-        }
-        for m in remove {
-            p.terms.remove(&m);
-        }
-        for (m, k) in add {
-            p.add_term(m, k);
         }
     }
     p
@@ -129,9 +137,14 @@ pub fn contract(p: &Poly, symbols: &mut Symbols, limit: usize) -> Poly {
 
 type Rewrite = (Vec<Mono>, Vec<(Mono, f64)>);
 
-fn find_contraction(p: &Poly, symbols: &mut Symbols) -> Option<Rewrite> {
+fn contraction_pass(p: &Poly, symbols: &mut Symbols) -> Vec<Rewrite> {
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
-    for (mono, &k1) in &p.terms {
+    let mut used: std::collections::HashSet<&Mono> = std::collections::HashSet::new();
+    let mut rewrites = Vec::new();
+    'monos: for (mono, &k1) in &p.terms {
+        if used.contains(mono) {
+            continue;
+        }
         let trig: Vec<usize> = (0..mono.len())
             .filter(|&i| mono[i].0 & 3 == 3 && mono[i].1 == 1)
             .collect();
@@ -154,9 +167,12 @@ fn find_contraction(p: &Poly, symbols: &mut Symbols) -> Option<Rewrite> {
                     // sin a cos a: a double angle, left as it is
                     continue;
                 }
-                let Some(&k2) = p.terms.get(&partner) else {
+                let Some((partner_key, &k2)) = p.terms.get_key_value(&partner) else {
                     continue;
                 };
+                if used.contains(partner_key) {
+                    continue;
+                }
                 let plus = close(k2, -k1);
                 let minus = close(k2, k1);
                 if !plus && !minus {
@@ -187,7 +203,10 @@ fn find_contraction(p: &Poly, symbols: &mut Symbols) -> Option<Rewrite> {
                     insert_atom(&mut m, atom.id(), 1);
                     add.push((m, k));
                 }
-                return Some((vec![mono.clone(), partner], add));
+                used.insert(mono);
+                used.insert(partner_key);
+                rewrites.push((vec![mono.clone(), partner], add));
+                continue 'monos;
             }
         }
         // k·r·c² − k·r = −k·r·s²
@@ -198,17 +217,21 @@ fn find_contraction(p: &Poly, symbols: &mut Symbols) -> Option<Rewrite> {
                 if rest[i].1 == 0 {
                     rest.remove(i);
                 }
-                if let Some(&k0) = p.terms.get(&rest)
+                if let Some((rest_key, &k0)) = p.terms.get_key_value(&rest)
                     && close(k0, -k1)
+                    && !used.contains(rest_key)
                 {
                     let mut m = rest.clone();
                     insert_atom(&mut m, trig_partner(id), 2);
-                    return Some((vec![mono.clone(), rest], vec![(m, k0)]));
+                    used.insert(mono);
+                    used.insert(rest_key);
+                    rewrites.push((vec![mono.clone(), rest], vec![(m, k0)]));
+                    continue 'monos;
                 }
             }
         }
     }
-    None
+    rewrites
 }
 
 fn combine(a: &[(u32, f64)], b: &[(u32, f64)], sum: bool) -> Vec<(u32, f64)> {

@@ -719,6 +719,15 @@ impl ConstraintSet {
 
 type Resolved = Vec<(Block, Vec<Option<String>>)>;
 
+/// The two unit normals of a line of unit direction `d` whose rows a point-on-line
+/// constraint holds at zero: the coordinate axis least aligned with d, made orthogonal to it
+/// (`u1`), and `u2 = d × u1`.
+pub(crate) fn line_normals(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
+    let u1 = d.cross(&Vector3::ith(d.iamin(), 1.0)).normalize();
+    let u2 = d.cross(&u1);
+    [u1, u2]
+}
+
 /// The blocks of one constraint, with their row labels.
 fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) -> Result<Resolved> {
     let name = c.name.as_str();
@@ -747,10 +756,7 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
             let b = frame_point(frame, point)?;
             check_point(name, "line point", line_point)?;
             let d = unit(name, "line direction", direction)?;
-            // the coordinate axis least aligned with d, made orthogonal to it
-            let k = d.iamin();
-            let u1 = d.cross(&unit_axis(k)).normalize();
-            let u2 = d.cross(&u1);
+            let [u1, u2] = line_normals(&d);
             vec![(
                 Block::Points {
                     b,

@@ -284,6 +284,23 @@ pub fn svd_thin(a: &DMatrix<f64>) -> Svd {
     }
 }
 
+/// The matrices stacked by rows (each with `cols` columns): a level's Jacobian from its
+/// tasks' Jacobians.
+pub(crate) fn stack_rows<'a>(
+    parts: impl IntoIterator<Item = &'a DMatrix<f64>>,
+    cols: usize,
+) -> DMatrix<f64> {
+    let parts: Vec<&DMatrix<f64>> = parts.into_iter().collect();
+    let rows: usize = parts.iter().map(|p| p.nrows()).sum();
+    let mut out = DMatrix::zeros(rows, cols);
+    let mut r = 0;
+    for p in parts {
+        out.view_mut((r, 0), (p.nrows(), cols)).copy_from(p);
+        r += p.nrows();
+    }
+    out
+}
+
 /// Moore–Penrose pseudoinverse, singular values `≤ tol` treated as zero (allocates):
 /// `A⁺ = V Σ⁺ Uᵀ`, `Σ⁺ = diag(1/σ_i for σ_i > tol, else 0)`.
 ///

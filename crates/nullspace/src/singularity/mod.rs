@@ -426,18 +426,7 @@ pub fn analyze(
         .map(|(t, j)| analyze_task(&t.name, j, tol))
         .collect();
     let level_jacobian = |k: usize| -> DMatrix<f64> {
-        let rows: Vec<&DMatrix<f64>> = stack.levels()[k]
-            .iter()
-            .map(|&t| &state.jacobians[t])
-            .collect();
-        let m: usize = rows.iter().map(|j| j.nrows()).sum();
-        let mut out = DMatrix::zeros(m, n);
-        let mut r = 0;
-        for j in rows {
-            out.view_mut((r, 0), (j.nrows(), n)).copy_from(j);
-            r += j.nrows();
-        }
-        out
+        crate::linalg::stack_rows(stack.levels()[k].iter().map(|&t| &state.jacobians[t]), n)
     };
     let level_js: Vec<DMatrix<f64>> = (0..stack.levels().len()).map(level_jacobian).collect();
     let mut levels = Vec::new();

@@ -233,7 +233,12 @@ pub fn scalar(s: &Scalar, symbols: &mut Symbols, what: &dyn Fn() -> String) -> R
     }
 }
 
-fn vec3(v: &Option<Vec3>, symbols: &mut Symbols, what: &dyn Fn() -> String) -> Result<V3> {
+/// Three model scalars (zeros when absent).
+pub(crate) fn vec3(
+    v: &Option<Vec3>,
+    symbols: &mut Symbols,
+    what: &dyn Fn() -> String,
+) -> Result<V3> {
     let mut out = zero3();
     if let Some(v) = v {
         for i in 0..3 {

@@ -193,6 +193,30 @@ fn node(
     })
 }
 
+/// A formula over the coordinates (`q1 … qn`, or their names, as the constraint set reads
+/// them) and the parameters, e.g. a `formula` constraint's `q2*cos(q1) - k`. The error is the
+/// syntax or conversion message.
+pub(crate) fn formula(
+    text: &str,
+    symbols: &mut Symbols,
+    coordinate_names: &[String],
+) -> std::result::Result<Poly, String> {
+    let e = Expr::parse(text).map_err(|err| err.to_string())?;
+    let params = symbols.parameter_names.clone();
+    let resolve = |n: &str| {
+        let canonical = n
+            .strip_prefix('q')
+            .and_then(|i| i.parse::<usize>().ok())
+            .filter(|&i| i >= 1 && i <= coordinate_names.len())
+            .map(|i| i - 1);
+        canonical
+            .or_else(|| coordinate_names.iter().position(|c| c == n))
+            .map(Name::Coordinate)
+            .or_else(|| params.iter().position(|p| p == n).map(Name::Parameter))
+    };
+    to_poly(&e, symbols, &resolve)
+}
+
 /// `1/y` when y is `k·Π pᵢ^eᵢ` over parameters only.
 fn inverse_of_parameter_monomial(y: &Poly) -> Option<Poly> {
     if y.len() != 1 {

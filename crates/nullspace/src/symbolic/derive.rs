@@ -37,14 +37,14 @@
 //! assert!(d.quantities.iter().all(|q| q.check.is_none_or(|e| e <= 1e-12)));
 //! ```
 
-use super::chain::{Chain, christoffel, scalar};
-use super::convert::{Name, to_poly};
+use super::chain::{Chain, christoffel, scalar, vec3};
+use super::convert::formula;
 use super::matrix::{Fraction, Matrix};
 use super::poly::{Atom, Point, Poly, Symbols};
 use super::simplify::{Tree, eval_tree, simplify};
 use crate::constraints::{ConstraintKind, ConstraintSet};
-use crate::expr::Expr;
 use crate::io::scenario::Scenario;
+use crate::linalg::stack_rows;
 use crate::model::description::Scalar;
 use crate::rng::SplitMix64;
 use crate::tasks::TaskKind;
@@ -311,16 +311,6 @@ fn parameters_of(scenario: &Scenario) -> Vec<(String, f64)> {
     out
 }
 
-fn vec_scalars(v: &Option<[Scalar; 3]>, symbols: &mut Symbols, what: &str) -> Result<[Poly; 3]> {
-    let mut out = [Poly::zero(), Poly::zero(), Poly::zero()];
-    if let Some(v) = v {
-        for i in 0..3 {
-            out[i] = scalar(&v[i], symbols, &|| format!("{what}[{i}]"))?;
-        }
-    }
-    Ok(out)
-}
-
 impl Derivation {
     /// Derives what `options` asks for: builds the [`Chain`], assembles the quantities of
     /// the module's table, simplifies each, and checks each at `options.check_points`
@@ -403,11 +393,10 @@ impl Derivation {
                         frame, components, ..
                     } => {
                         let fname = &model.frames()[frame.0].name;
-                        let point = vec_scalars(
-                            &file.and_then(|f| f.point.clone()),
-                            &mut symbols,
-                            &format!("task '{}' point", task.name),
-                        )?;
+                        let point =
+                            vec3(&file.and_then(|f| f.point.clone()), &mut symbols, &|| {
+                                format!("task '{}' point", task.name)
+                            })?;
                         let p = chain.point(fname, &point)?;
                         let f: Vec<Poly> = components.iter().map(|&c| p[c].clone()).collect();
                         let j = chain.jacobian(&f, &symbols);
@@ -695,7 +684,7 @@ impl Derivation {
             let mut h_all: Vec<Poly> = Vec::new();
             for (ci, c) in scenario.constraints.iter().enumerate() {
                 let file = scenario.file.constraints.get(ci);
-                let rows = constraint_h(c, file, &chain, &mut symbols, nq)?;
+                let rows = constraint_h(c, file, &chain, &mut symbols, &model.coordinates().names)?;
                 if rows.len() == 1 {
                     h_labels.push(format!("h[{}]", c.name));
                 } else {
@@ -835,21 +824,11 @@ impl Derivation {
     /// assert!(d.parse("q3").is_err() && d.parse("tan(q1)").is_err());
     /// ```
     pub fn parse(&mut self, text: &str) -> Result<Poly> {
-        let e = Expr::parse(text).map_err(|err| Error::InvalidArgument {
-            what: format!("formula \"{text}\""),
-            message: err.to_string(),
-        })?;
-        let coords = chain_coordinate_names(self.symbols.nq, &self.symbols);
-        let params = self.symbols.parameter_names.clone();
-        let resolve = |n: &str| {
-            if let Some(i) = coords.iter().position(|c| c == n) {
-                return Some(Name::Coordinate(i));
+        formula(text, &mut self.symbols, &self.coordinate_names).map_err(|m| {
+            Error::InvalidArgument {
+                what: format!("formula \"{text}\""),
+                message: m,
             }
-            params.iter().position(|p| p == n).map(Name::Parameter)
-        };
-        to_poly(&e, &mut self.symbols, &resolve).map_err(|m| Error::InvalidArgument {
-            what: format!("formula \"{text}\""),
-            message: m,
         })
     }
 
@@ -989,8 +968,9 @@ fn constraint_h(
     file: Option<&crate::io::scenario::ConstraintFile>,
     chain: &Chain,
     symbols: &mut Symbols,
-    nq: usize,
+    coordinate_names: &[String],
 ) -> Result<Vec<Poly>> {
+    let nq = coordinate_names.len();
     let name = &c.name;
     let sc =
         |s: &Option<Scalar>, default: f64, symbols: &mut Symbols, what: &str| -> Result<Poly> {
@@ -1005,11 +985,9 @@ fn constraint_h(
               what: &str|
      -> Result<[Poly; 3]> {
         match v {
-            Some(v) => vec_scalars(
-                &Some(v.clone()),
-                symbols,
-                &format!("constraint '{name}' {what}"),
-            ),
+            Some(v) => vec3(&Some(v.clone()), symbols, &|| {
+                format!("constraint '{name}' {what}")
+            }),
             None => Ok([
                 Poly::constant(fallback.x),
                 Poly::constant(fallback.y),
@@ -1069,12 +1047,7 @@ fn constraint_h(
                 symbols,
                 "through",
             )?;
-            let d = direction.normalize();
-            let k = d.iamin();
-            let mut axis = nalgebra::Vector3::zeros();
-            axis[k] = 1.0;
-            let u1 = d.cross(&axis).normalize();
-            let u2 = d.cross(&u1);
+            let [u1, u2] = crate::constraints::line_normals(&direction.normalize());
             vec![dot(&u1, &p, &o), dot(&u2, &p, &o)]
         }
         ConstraintKind::PointAtPosition {
@@ -1140,24 +1113,12 @@ fn constraint_h(
             vec![lhs.sub(&value)]
         }
         ConstraintKind::Formula { expression } => {
-            let e = Expr::parse(expression).map_err(|err| Error::InvalidArgument {
-                what: format!("constraint '{name}'"),
-                message: format!("\"{expression}\": {err}"),
-            })?;
-            let params = symbols.parameter_names.clone();
-            let coords = chain_coordinate_names(nq, symbols);
-            let resolve = |n: &str| {
-                if let Some(i) = coords.iter().position(|c| c == n) {
-                    return Some(Name::Coordinate(i));
-                }
-                params.iter().position(|p| p == n).map(Name::Parameter)
-            };
-            vec![
-                to_poly(&e, symbols, &resolve).map_err(|m| Error::InvalidArgument {
+            vec![formula(expression, symbols, coordinate_names).map_err(|m| {
+                Error::InvalidArgument {
                     what: format!("constraint '{name}'"),
                     message: format!("\"{expression}\": {m}"),
-                })?,
-            ]
+                }
+            })?]
         }
         ConstraintKind::Weld { .. } => {
             return Err(Error::InvalidArgument {
@@ -1168,13 +1129,10 @@ fn constraint_h(
     })
 }
 
-fn chain_coordinate_names(nq: usize, _symbols: &Symbols) -> Vec<String> {
-    (1..=nq).map(|i| format!("q{i}")).collect()
-}
-
 /// The numeric values the quantities are checked against, at one state.
 struct Numerics<'a> {
     scenario: &'a Scenario,
+    nv: usize,
     values: Vec<Vec<f64>>,
     jacobians: Vec<DMatrix<f64>>,
     b: DMatrix<f64>,
@@ -1215,6 +1173,7 @@ impl<'a> Numerics<'a> {
         };
         Ok(Numerics {
             scenario,
+            nv: model.nv(),
             values,
             jacobians,
             b,
@@ -1231,7 +1190,7 @@ impl<'a> Numerics<'a> {
         stack
             .levels()
             .iter()
-            .map(|l| stack_rows(l.iter().map(|&t| &self.jacobians[t])))
+            .map(|l| stack_rows(l.iter().map(|&t| &self.jacobians[t]), self.nv))
             .collect()
     }
 
@@ -1242,12 +1201,12 @@ impl<'a> Numerics<'a> {
             }
             Numeric::TaskJacobian(i) => self.jacobians[*i].clone(),
             Numeric::DetJe => {
-                let je = stack_rows(self.levels().iter());
+                let je = stack_rows(self.levels().iter(), self.nv);
                 DMatrix::from_element(1, 1, je.determinant())
             }
             Numeric::Projected(k) => {
                 let levels = self.levels();
-                let ja = stack_rows(levels[..*k].iter());
+                let ja = stack_rows(levels[..*k].iter(), self.nv);
                 let pinv =
                     ja.clone()
                         .pseudo_inverse(1e-14)
@@ -1299,17 +1258,4 @@ impl<'a> Numerics<'a> {
             Numeric::None => return Ok(None),
         }))
     }
-}
-
-fn stack_rows<'b>(parts: impl Iterator<Item = &'b DMatrix<f64>>) -> DMatrix<f64> {
-    let parts: Vec<&DMatrix<f64>> = parts.collect();
-    let cols = parts.first().map_or(0, |p| p.ncols());
-    let rows: usize = parts.iter().map(|p| p.nrows()).sum();
-    let mut out = DMatrix::zeros(rows, cols);
-    let mut r = 0;
-    for p in parts {
-        out.view_mut((r, 0), (p.nrows(), cols)).copy_from(p);
-        r += p.nrows();
-    }
-    out
 }

@@ -657,7 +657,8 @@ pub fn snap(x: f64) -> f64 {
 /// ```
 pub type Mono = Vec<(AtomId, i32)>;
 
-fn mono_mul_atom(m: &mut Mono, id: AtomId, e: i32) {
+/// `m · atom^e` in place (keeps the monomial sorted, drops a zero exponent).
+pub(crate) fn mono_mul_atom(m: &mut Mono, id: AtomId, e: i32) {
     match m.binary_search_by_key(&id, |t| t.0) {
         Ok(pos) => {
             m[pos].1 += e;

@@ -10,10 +10,9 @@
 //! 2. **Common factors**: the numeric content and the monomial common to every term are
 //!    taken out, then the factor shared by the most terms is collected (`x·Q + R`),
 //!    recursively — a greedy multivariate Horner scheme.
-//! 3. **Perfect squares**: a three-term sum `a² ± 2ab + b²` of monomials becomes `(a ± b)²`,
-//!    which gives the exam's `m2 (q2 − d)²`; a longer one that is the square of a polynomial
-//!    (its root taken term by term in graded lexicographic order, then checked) becomes
-//!    `k R²`, e.g. `(m1 + m2 + m3)²`.
+//! 3. **Perfect squares**: a sum that is the square of a polynomial (its root taken term by
+//!    term in graded lexicographic order, then checked) becomes `k R²`: the exam's
+//!    `m2 (q2 − d)²`, or `(m1 + m2 + m3)²`.
 //!
 //! The result is a [`Tree`]. Its value is the polynomial's: every rewrite is an identity,
 //! and the only terms dropped are those below 1e-15 of the largest coefficient (rounding
@@ -38,7 +37,7 @@
 //! assert_eq!(render(&simplify(&p, &mut symbols), &symbols, Style::Text), "c123");
 //! ```
 
-use super::poly::{Atom, AtomId, Mono, Poly, Symbols, is_sin, trig_partner};
+use super::poly::{Atom, AtomId, Mono, Poly, Symbols, is_sin, mono_mul_atom, trig_partner};
 use std::collections::BTreeMap;
 
 /// An expression for display and code generation: the output of [`simplify`], printed by
@@ -200,7 +199,7 @@ fn contraction_pass(p: &Poly, symbols: &mut Symbols) -> Vec<Rewrite> {
                         (Atom::Cos(f), k1)
                     };
                     let mut m = rest;
-                    insert_atom(&mut m, atom.id(), 1);
+                    mono_mul_atom(&mut m, atom.id(), 1);
                     add.push((m, k));
                 }
                 used.insert(mono);
@@ -222,7 +221,7 @@ fn contraction_pass(p: &Poly, symbols: &mut Symbols) -> Vec<Rewrite> {
                     && !used.contains(rest_key)
                 {
                     let mut m = rest.clone();
-                    insert_atom(&mut m, trig_partner(id), 2);
+                    mono_mul_atom(&mut m, trig_partner(id), 2);
                     used.insert(mono);
                     used.insert(rest_key);
                     rewrites.push((vec![mono.clone(), rest], vec![(m, k0)]));
@@ -240,18 +239,6 @@ fn combine(a: &[(u32, f64)], b: &[(u32, f64)], sum: bool) -> Vec<(u32, f64)> {
         *out.entry(v).or_insert(0.0) += if sum { x } else { -x };
     }
     out.into_iter().filter(|t| t.1.abs() > 1e-15).collect()
-}
-
-fn insert_atom(m: &mut Mono, id: AtomId, e: i32) {
-    match m.binary_search_by_key(&id, |t| t.0) {
-        Ok(pos) => {
-            m[pos].1 += e;
-            if m[pos].1 == 0 {
-                m.remove(pos);
-            }
-        }
-        Err(pos) => m.insert(pos, (id, e)),
-    }
 }
 
 /// The display order of atoms in a product: parameters, coordinates, rates, then sines and
@@ -376,7 +363,7 @@ fn common_monomial(p: &Poly) -> Mono {
 fn divide_mono(m: &Mono, d: &Mono) -> Mono {
     let mut out = m.clone();
     for &(id, e) in d {
-        insert_atom(&mut out, id, -e);
+        mono_mul_atom(&mut out, id, -e);
     }
     out
 }
@@ -432,7 +419,7 @@ fn product(parts: Vec<Tree>) -> Tree {
 /// A readable tree of a polynomial (already contracted): common factors, collection, squares.
 ///
 /// `p = k · m · rest` with `k` the numeric content and `m` the common monomial; otherwise a
-/// three-term `a² ± 2ab + b²` becomes `(a ± b)²`; otherwise the atom `x` in the most terms is
+/// square of a polynomial becomes `k R²`; otherwise the atom `x` in the most terms is
 /// collected, `p = xᵉ Q + R`, and `Q` and `R` are factored in turn. Contracts first (up to
 /// 400 terms).
 ///
@@ -478,12 +465,7 @@ pub fn factor(p: &Poly, symbols: &mut Symbols) -> Tree {
         }
         return product(vec![mono_tree(&g, k), factor(&rest, symbols)]);
     }
-    if p.len() == 3
-        && let Some(t) = perfect_square(p, symbols)
-    {
-        return t;
-    }
-    if p.len() > 3
+    if p.len() >= 3
         && let Some(t) = square_of_polynomial(p, symbols)
     {
         return t;
@@ -574,55 +556,6 @@ fn mono_sqrt(m: &Mono) -> Option<Mono> {
     m.iter()
         .map(|&(id, e)| (e % 2 == 0 && e > 0).then_some((id, e / 2)))
         .collect()
-}
-
-fn perfect_square(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
-    let t: Vec<(&Mono, f64)> = p.terms.iter().map(|(m, &k)| (m, k)).collect();
-    for mid in 0..3 {
-        let (a, b) = match mid {
-            0 => (1, 2),
-            1 => (0, 2),
-            _ => (0, 1),
-        };
-        let (ka, kb, km) = (t[a].1, t[b].1, t[mid].1);
-        if ka <= 0.0 || kb <= 0.0 {
-            continue;
-        }
-        let (Some(ra), Some(rb)) = (mono_sqrt(t[a].0), mono_sqrt(t[b].0)) else {
-            continue;
-        };
-        let mut cross = ra.clone();
-        for &(id, e) in &rb {
-            insert_atom(&mut cross, id, e);
-        }
-        let expected = 2.0 * (ka * kb).sqrt();
-        if &cross != t[mid].0 || (km.abs() - expected).abs() > 1e-12 * expected {
-            continue;
-        }
-        // k (x ± r y)² with x the state-dependent root: (q2 − d)
-        let (x, y, kx, ky) = if term_key(&Poly::monomial(ra.clone(), 1.0)).1
-            >= term_key(&Poly::monomial(rb.clone(), 1.0)).1
-        {
-            (ra, rb, ka, kb)
-        } else {
-            (rb, ra, kb, ka)
-        };
-        let r = (ky / kx).sqrt();
-        let (k, rx, ry) = if small_fraction(r).is_some() {
-            (kx, 1.0, r)
-        } else {
-            (1.0, kx.sqrt(), ky.sqrt())
-        };
-        let base = Tree::Sum(vec![
-            factor(&Poly::monomial(x, rx), symbols),
-            factor(&Poly::monomial(y, km.signum() * ry), symbols),
-        ]);
-        return Some(product(vec![
-            Tree::Number(k),
-            Tree::Power(Box::new(base), 2),
-        ]));
-    }
-    None
 }
 
 /// Graded lexicographic order of monomials (total degree, then the larger exponent of the

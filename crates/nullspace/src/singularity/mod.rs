@@ -478,15 +478,7 @@ pub fn analyze(
 }
 
 fn stacked(js: &[&DMatrix<f64>]) -> DMatrix<f64> {
-    let n = js[0].ncols();
-    let m: usize = js.iter().map(|j| j.nrows()).sum();
-    let mut out = DMatrix::zeros(m, n);
-    let mut r = 0;
-    for j in js {
-        out.view_mut((r, 0), (j.nrows(), n)).copy_from(j);
-        r += j.nrows();
-    }
-    out
+    crate::linalg::stack_rows(js.iter().copied(), js.first().map_or(0, |j| j.ncols()))
 }
 
 fn list(items: &[String]) -> String {

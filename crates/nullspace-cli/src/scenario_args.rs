@@ -58,8 +58,85 @@ impl ScenarioArgs {
 
     /// Loads the scenario with the overrides.
     pub fn load(&self) -> anyhow::Result<Scenario> {
+        self.load_with(&SimulationArgs::default(), false)
+    }
+
+    /// Loads the scenario with the overrides and the simulation settings of the command line
+    /// (they replace the scenario's `[simulation]` values, and are checked as those are);
+    /// with `clik`, `--duration` and `--dt` also replace the `[clik]` run's.
+    pub fn load_with(&self, simulation: &SimulationArgs, clik: bool) -> anyhow::Result<Scenario> {
         let overrides = self.overrides()?;
-        scenario::load(&self.scenario, &overrides)
-            .with_context(|| format!("scenario {}", self.scenario))
+        let context = || format!("scenario {}", self.scenario);
+        let (mut file, base) = scenario::read(&self.scenario).with_context(context)?;
+        simulation.apply(&mut file);
+        if clik {
+            simulation.apply_to_clik(&mut file);
+        }
+        scenario::build(file, &self.scenario, base.as_deref(), &overrides).with_context(context)
+    }
+}
+
+/// Simulation settings that override the scenario's `[simulation]` section.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct SimulationArgs {
+    /// Simulated duration, s (replaces the scenario's `duration`).
+    #[arg(long, value_name = "SECONDS")]
+    pub duration: Option<f64>,
+    /// Integrator step (rk4, symplectic_euler) or initial step (rk45), s.
+    #[arg(long, value_name = "SECONDS")]
+    pub dt: Option<f64>,
+    /// Integrator: rk4, symplectic_euler or rk45.
+    #[arg(long, value_name = "NAME")]
+    pub integrator: Option<String>,
+    /// Constrained dynamics by `kkt` or `projection` (the exam's formula).
+    #[arg(long, value_name = "NAME")]
+    pub method: Option<String>,
+    /// Project the state onto the constraints after each step: true or false.
+    #[arg(long, value_name = "BOOL")]
+    pub project: Option<bool>,
+}
+
+impl SimulationArgs {
+    /// Writes `--duration` and `--dt` into the scenario file's `[clik]` section (the
+    /// kinematic run of a report).
+    pub fn apply_to_clik(&self, file: &mut scenario::ScenarioFile) {
+        if self.duration.is_none() && self.dt.is_none() {
+            return;
+        }
+        let c = file.clik.get_or_insert_with(Default::default);
+        if let Some(d) = self.duration {
+            c.duration = Some(d);
+        }
+        if let Some(dt) = self.dt {
+            c.dt = Some(dt);
+        }
+    }
+
+    /// Writes the given settings into the scenario file's `[simulation]` section.
+    pub fn apply(&self, file: &mut scenario::ScenarioFile) {
+        let any = self.duration.is_some()
+            || self.dt.is_some()
+            || self.integrator.is_some()
+            || self.method.is_some()
+            || self.project.is_some();
+        if !any {
+            return;
+        }
+        let s = file.simulation.get_or_insert_with(Default::default);
+        if let Some(d) = self.duration {
+            s.duration = Some(d);
+        }
+        if let Some(dt) = self.dt {
+            s.dt = Some(dt);
+        }
+        if let Some(i) = &self.integrator {
+            s.integrator = Some(i.clone());
+        }
+        if let Some(m) = &self.method {
+            s.method = Some(m.clone());
+        }
+        if let Some(p) = self.project {
+            s.project = Some(p);
+        }
     }
 }

@@ -875,6 +875,64 @@ fn simulate_writes_trajectory_summary_and_plots() {
     assert!((last[2] * last[1].cos() - 0.9).abs() < 1e-9);
 }
 
+/// `--duration`, `--dt`, `--integrator` replace the file's settings and are checked as they
+/// are; runs too long to finish are refused up front, with nothing written.
+#[test]
+fn simulate_settings_from_the_command_line() {
+    let dir = temp_dir("sim-overrides");
+    let d = dir.to_str().unwrap();
+    let o = run(&[
+        "simulate",
+        "builtin:ex2",
+        "--duration",
+        "0.5",
+        "--dt",
+        "0.002",
+        "--json",
+        "--out",
+        d,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(summary["summary"]["steps"], 250, "{summary}");
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 52); // header + t = 0, 0.01, …, 0.5
+    let o = run(&[
+        "simulate",
+        "builtin:ex2",
+        "--integrator",
+        "rk45",
+        "--json",
+        "--out",
+        d,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(
+        summary["summary"]["steps"].as_u64().unwrap() < 2000,
+        "{summary}"
+    ); // adaptive
+    let fresh = temp_dir("sim-refused");
+    let f = fresh.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--dt", "0"], "simulation.dt"),
+        (
+            vec!["--integrator", "euler"],
+            "expected rk4, symplectic_euler or rk45",
+        ),
+        (vec!["--duration", "1e9"], "steps (duration / dt)"),
+        (
+            vec!["--duration", "1e5", "--integrator", "rk45"],
+            "raise sample_dt",
+        ),
+    ] {
+        let mut all = vec!["simulate", "builtin:ex2", "--out", f];
+        all.extend(args);
+        assert_input_error(&run(&all), needle);
+        assert!(!fresh.join("trajectory.csv").exists());
+    }
+}
+
 #[test]
 fn dynamic_scenario_bad_input() {
     let head =

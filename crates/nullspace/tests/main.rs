@@ -9,5 +9,6 @@ mod identities;
 mod loading;
 mod priority;
 mod reference;
+mod robustness;
 mod simulation;
 mod symbolic;

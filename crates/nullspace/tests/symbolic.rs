@@ -449,3 +449,33 @@ fn a_centre_of_mass_over_mass_parameters_is_a_fraction() {
         assert!(e <= 1e-12, "{name}: {e}");
     }
 }
+
+/// A group asked for by name that the scenario has nothing for says so; `all` stays quiet.
+#[test]
+fn an_empty_group_asked_for_says_why() {
+    let ex2 = derive(&load("builtin:ex2"), "jacobians,projected,constraints", &[]);
+    assert!(ex2.quantity("A").is_some());
+    assert_eq!(
+        ex2.notes,
+        vec![
+            "nothing to derive for 'jacobians': the scenario has no tasks".to_string(),
+            "nothing to derive for 'projected': the stack has fewer than two priority levels"
+                .to_string(),
+        ]
+    );
+    let ex1 = derive(&load("builtin:ex1"), "constraints", &[]);
+    assert!(ex1.quantities.is_empty());
+    assert_eq!(ex1.notes.len(), 1, "{:?}", ex1.notes);
+    assert!(ex1.notes[0].contains("no constraints"));
+    assert!(derive(&load("builtin:ex2"), "all", &[]).notes.is_empty());
+}
+
+/// Parameter values print compactly and lines never break inside `name = value`.
+#[test]
+fn huge_parameter_values_print_and_wrap() {
+    let sc = scenario::load("builtin:ex2", &[("k".to_string(), 1e308)]).unwrap();
+    let text = output::text(&derive(&sc, "constraints", &[]), 100);
+    assert!(text.contains("k = 1e308"), "{text}");
+    assert!(text.lines().all(|l| l.chars().count() <= 100), "{text}");
+    assert!(text.contains("h[line] = q2 c1 - k"), "{text}");
+}

@@ -10,7 +10,7 @@
 use super::{simulate, singularities};
 use crate::html::{Animation, Locus, MarkedFrame, Page};
 use crate::plot::{LineChart, Series};
-use crate::scenario_args::ScenarioArgs;
+use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
 use nalgebra::Vector3;
@@ -28,11 +28,13 @@ use std::process::ExitCode;
 /// Arguments of `report`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report"
+    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report\n  nullspace report builtin:ex1 --duration 3 --dt 0.005 --out ex1-long"
 )]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
+    #[command(flatten)]
+    simulation: SimulationArgs,
     /// Output folder.
     #[arg(long, default_value = "nullspace-report")]
     out: PathBuf,
@@ -531,7 +533,7 @@ pub fn footer(sources: &[&Scenario]) -> String {
 
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<Vec<PathBuf>> {
-        let sc = args.scenario.load()?;
+        let sc = args.scenario.load_with(&args.simulation, true)?;
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));

@@ -4,7 +4,7 @@
 
 use crate::format::{WIDTH, fit};
 use crate::plot::{LineChart, Series};
-use crate::scenario_args::ScenarioArgs;
+use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -18,11 +18,13 @@ use std::process::ExitCode;
 /// Arguments of `simulate`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim\n  nullspace simulate builtin:ex2 --json"
+    after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim\n  nullspace simulate builtin:ex2 --json\n  nullspace simulate builtin:ex2 --duration 10 --integrator rk45 --method kkt"
 )]
 pub struct Args {
     #[command(flatten)]
     scenario: ScenarioArgs,
+    #[command(flatten)]
+    simulation: SimulationArgs,
     /// Output folder.
     #[arg(long, default_value = "nullspace-simulation")]
     out: PathBuf,
@@ -233,7 +235,7 @@ pub fn summary_text(r: &SimResult) -> String {
 
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<(Scenario, SimResult, Vec<PathBuf>)> {
-        let sc = args.scenario.load()?;
+        let sc = args.scenario.load_with(&args.simulation, false)?;
         let bar = ProgressBar::new(1000);
         bar.set_style(
             ProgressStyle::with_template("{bar:40} {msg}")

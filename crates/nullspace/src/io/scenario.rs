@@ -1001,6 +1001,29 @@ pub fn parse(text: &str, source: &str) -> Result<ScenarioFile> {
 /// assert!(nullspace::io::scenario::load("builtin:ex9", &[]).is_err());
 /// ```
 pub fn load(spec: &str, overrides: &[(String, f64)]) -> Result<Scenario> {
+    let (file, base) = read(spec)?;
+    build(file, spec, base.as_deref(), overrides)
+}
+
+/// Reads and parses a scenario file, or a built-in one (`builtin:ex1`), without building it,
+/// so that its settings can be edited first; returns the folder relative paths are taken from
+/// (none for a built-in). [`build`] it afterwards with that folder.
+///
+/// # Errors
+///
+/// [`Error::Io`] for a file that cannot be read, [`Error::UnknownName`] for an unknown
+/// built-in, and the errors of [`parse`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let (mut file, base) = scenario::read("builtin:ex2").unwrap();
+/// file.simulation.get_or_insert_with(Default::default).duration = Some(0.5);
+/// let ex2 = scenario::build(file, "builtin:ex2", base.as_deref(), &[]).unwrap();
+/// assert_eq!(ex2.simulation.duration, 0.5);
+/// ```
+pub fn read(spec: &str) -> Result<(ScenarioFile, Option<std::path::PathBuf>)> {
     let (text, base): (String, Option<std::path::PathBuf>) = match spec.strip_prefix("builtin:") {
         Some(name) => (crate::builtin::scenario_text(name)?.to_string(), None),
         None => {
@@ -1014,8 +1037,7 @@ pub fn load(spec: &str, overrides: &[(String, f64)]) -> Result<Scenario> {
             )
         }
     };
-    let file = parse(&text, spec)?;
-    build(file, spec, base.as_deref(), overrides)
+    Ok((parse(&text, spec)?, base))
 }
 
 /// Checks a parsed scenario and builds its model, stack and settings. `overrides` are
@@ -1230,6 +1252,13 @@ pub fn build(
             return Err(invalid(name, &format!("{v}: must be a positive number")));
         }
     }
+    check_run_length(
+        "clik",
+        duration / dt,
+        MAX_CLIK_STEPS,
+        "steps (duration / dt)",
+        "shorten the duration or raise dt",
+    )?;
     let scalars = |v: &[Scalar], what: &str| -> Result<Vec<f64>> {
         v.iter()
             .enumerate()
@@ -1391,9 +1420,34 @@ pub fn build(
             return Err(invalid(name, &format!("{v}: must be a positive number")));
         }
     }
+    if !matches!(integrator, Integrator::Rk45 { .. }) {
+        check_run_length(
+            "simulation",
+            simulation.duration / simulation.dt,
+            MAX_SIMULATION_STEPS,
+            "steps (duration / dt)",
+            "shorten the duration or raise dt (or use rk45, which adapts its step)",
+        )?;
+    }
+    check_run_length(
+        "simulation",
+        simulation.duration / simulation.sample_dt,
+        MAX_SAMPLES,
+        "samples kept in memory (duration / sample_dt)",
+        "shorten the duration or raise sample_dt",
+    )?;
     if let Integrator::Rk45 { rtol, atol } = integrator {
         if !(rtol > 0.0 && atol > 0.0) {
             return Err(invalid("simulation.rtol/atol", "must be positive"));
+        }
+        let min = crate::sim::Tolerances::MIN_RTOL;
+        if rtol < min {
+            return Err(invalid(
+                "simulation.rtol",
+                &format!(
+                    "{rtol:e}: below {min:e}, a relative error double precision cannot resolve"
+                ),
+            ));
         }
     }
     if let Some((a, b)) = simulation.baumgarte {
@@ -1426,6 +1480,24 @@ pub fn build(
         input,
         simulation,
     })
+}
+
+/// The longest fixed-step simulation accepted, in steps.
+pub const MAX_SIMULATION_STEPS: f64 = 1e8;
+/// The most samples a simulation keeps in memory.
+pub const MAX_SAMPLES: f64 = 1e6;
+/// The longest CLIK run accepted, in steps (each is recorded).
+pub const MAX_CLIK_STEPS: f64 = 1e6;
+
+/// Refuses a run whose `count` exceeds `max`, naming the section and what to change.
+fn check_run_length(section: &str, count: f64, max: f64, what: &str, fix: &str) -> Result<()> {
+    if count > max {
+        return Err(Error::InvalidArgument {
+            what: section.to_string(),
+            message: format!("{count:.3e} {what}, more than the {max:.0e} a run may take: {fix}"),
+        });
+    }
+    Ok(())
 }
 
 /// `exact` or `damped`.

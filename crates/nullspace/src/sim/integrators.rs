@@ -369,17 +369,33 @@ impl Default for Tolerances {
 }
 
 impl Tolerances {
-    /// Checks the fields: `rtol`, `atol`, `min_step` positive and finite, `max_step > min_step`.
+    /// The smallest relative tolerance accepted (about 45 ε of double precision).
+    pub const MIN_RTOL: f64 = 1e-14;
+
+    /// Checks the fields: `rtol`, `atol`, `min_step` positive and finite, `rtol` at least
+    /// [`Tolerances::MIN_RTOL`], `max_step > min_step`.
     ///
     /// # Errors
     ///
     /// [`Error::InvalidArgument`] naming the field.
     ///
     /// ```
-    /// let bad = nullspace::sim::Tolerances { rtol: -1.0, ..Default::default() };
-    /// assert!(bad.validate().is_err());
+    /// use nullspace::sim::Tolerances;
+    /// assert!(Tolerances { rtol: -1.0, ..Default::default() }.validate().is_err());
+    /// let err = Tolerances { rtol: 1e-300, ..Default::default() }.validate().unwrap_err();
+    /// assert!(err.to_string().contains("double precision"), "{err}");
     /// ```
     pub fn validate(&self) -> Result<()> {
+        if self.rtol < Self::MIN_RTOL && self.rtol > 0.0 {
+            return Err(Error::InvalidArgument {
+                what: "rtol".into(),
+                message: format!(
+                    "{:e}: below {:e}, a relative error double precision cannot resolve",
+                    self.rtol,
+                    Self::MIN_RTOL
+                ),
+            });
+        }
         for (name, v) in [
             ("rtol", self.rtol),
             ("atol", self.atol),
@@ -628,7 +644,11 @@ impl DormandPrince {
                 let e = (y5 - y4) / sc;
                 err2 += e * e;
             }
-            let err = (err2 / n.max(1) as f64).sqrt();
+            let mut err = (err2 / n.max(1) as f64).sqrt();
+            if !err.is_finite() && self.y_new.iter().all(|y| y.is_finite()) {
+                // a finite step whose error overflowed the tolerance scale: far too large
+                err = f64::MAX;
+            }
             if !err.is_finite() {
                 return Err(Error::InvalidArgument {
                     what: "state".into(),

@@ -770,6 +770,38 @@ impl Derivation {
             }
         }
 
+        // ---- a group asked for by name that gives nothing says why
+        if w != What::all() {
+            let tasks = scenario.stack.as_ref().map_or(0, |s| s.tasks().len());
+            let levels = scenario.stack.as_ref().map_or(0, |s| s.levels().len());
+            let reasons = [
+                (
+                    w.jacobians,
+                    "jacobians",
+                    tasks == 0,
+                    "the scenario has no tasks",
+                ),
+                (w.det, "det", tasks == 0, "the scenario has no tasks"),
+                (
+                    w.projected,
+                    "projected",
+                    levels < 2,
+                    "the stack has fewer than two priority levels",
+                ),
+                (
+                    w.constraints,
+                    "constraints",
+                    scenario.constraints.is_empty(),
+                    "the scenario has no constraints",
+                ),
+            ];
+            for (asked, group, empty, why) in reasons {
+                if asked && empty && !quantities.iter().any(|q| q.group == group) {
+                    notes.push(format!("nothing to derive for '{group}': {why}"));
+                }
+            }
+        }
+
         // ---- simplify and check
         if let Some(g) = quantities.iter_mut().find(|q| q.name == "Γ") {
             g.labels = gamma_labels;

@@ -128,10 +128,13 @@ fn wrap(prefix: &str, body: &str, width: usize) -> String {
         }
         let mut rest: Vec<char> = l.chars().collect();
         while rest.len() > width {
-            let cut = (indent.len() + 1..width)
+            // break at the last space after the line's own indentation, else mid-word: each
+            // pass emits at least one character of content, so the loop ends
+            let lead = rest.iter().take_while(|c| **c == ' ').count();
+            let cut = (lead + 1..width)
                 .rev()
                 .find(|&i| rest[i] == ' ')
-                .unwrap_or(width);
+                .unwrap_or(width.max(lead + 1));
             fitted.extend(&rest[..cut]);
             fitted.push('\n');
             let mut next: Vec<char> = indent.chars().chain("  ".chars()).collect();
@@ -141,6 +144,45 @@ fn wrap(prefix: &str, body: &str, width: usize) -> String {
         fitted.extend(rest);
     }
     fitted
+}
+
+/// A list `a, b, c` after `prefix`, broken between items (never inside one) so that lines
+/// fit `width` where the items do; continuation lines are indented under the first item.
+fn wrap_items(prefix: &str, items: &[String], width: usize) -> String {
+    let indent = " ".repeat(prefix.chars().count());
+    let mut out = prefix.to_string();
+    let mut line_len = out.chars().count();
+    for (k, item) in items.iter().enumerate() {
+        let piece = if k + 1 < items.len() {
+            format!("{item},")
+        } else {
+            item.clone()
+        };
+        let len = piece.chars().count();
+        if k > 0 {
+            if line_len + 1 + len > width {
+                out.push('\n');
+                out.push_str(&indent);
+                line_len = indent.len();
+            } else {
+                out.push(' ');
+                line_len += 1;
+            }
+        }
+        out.push_str(&piece);
+        line_len += len;
+    }
+    out
+}
+
+/// A parameter's value as a person writes it: plain, or in exponent form when very large or
+/// very small (`1e20`, not twenty-one digits).
+fn compact_number(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// The parameters the quantities use (index order), in an atom or inside an angle.
@@ -215,7 +257,7 @@ pub fn text(d: &Derivation, width: usize) -> String {
         .enumerate()
         .map(|(i, n)| format!("q{} = {n}", i + 1))
         .collect();
-    s.push_str(&wrap("coordinates: ", &coords.join(", "), width));
+    s.push_str(&wrap_items("coordinates: ", &coords, width));
     s.push('\n');
     s.push_str("notation: s1 = sin q1, c12 = cos(q1 + q2), q̇1 = dq1/dt\n");
     let used = used_parameters(d);
@@ -225,13 +267,14 @@ pub fn text(d: &Derivation, width: usize) -> String {
             .map(|&i| {
                 format!(
                     "{} = {}",
-                    d.symbols.parameter_names[i], d.symbols.parameter_values[i]
+                    d.symbols.parameter_names[i],
+                    compact_number(d.symbols.parameter_values[i])
                 )
             })
             .collect();
-        s.push_str(&wrap(
+        s.push_str(&wrap_items(
             "parameters (values used by the checks): ",
-            &params.join(", "),
+            &params,
             width,
         ));
         s.push('\n');
@@ -605,4 +648,54 @@ pub fn values_at(d: &Derivation, point: &Point) -> Vec<(String, Vec<f64>)> {
             )
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A word longer than the line (a 309-digit number once hung the wrap): it is cut, every
+    /// line fits, and no character is lost.
+    #[test]
+    fn wrap_ends_on_words_longer_than_the_line() {
+        let long = "9".repeat(309);
+        for prefix in [
+            "",
+            "parameters (values used by the checks): ",
+            &" ".repeat(60),
+        ] {
+            let body = format!("k = {long} + m2 q2 - d");
+            let out = wrap(prefix, &body, 100);
+            assert!(out.lines().all(|l| l.chars().count() <= 100), "{out}");
+            let digits = out.chars().filter(|c| *c == '9').count();
+            assert_eq!(digits, 309, "{out}");
+            assert!(out.ends_with("- d"), "{out}");
+        }
+    }
+
+    #[test]
+    fn lists_break_between_items() {
+        let items: Vec<String> = (0..30)
+            .map(|i| format!("m{i} = {}", i as f64 * 0.25))
+            .collect();
+        let out = wrap_items("parameters: ", &items, 60);
+        assert!(
+            out.lines().count() > 1 && out.lines().all(|l| l.chars().count() <= 60),
+            "{out}"
+        );
+        for line in out.lines() {
+            // no item is split: each line ends with a comma or the last item
+            assert!(line.ends_with(',') || line.ends_with("7.25"), "{line}");
+        }
+        assert_eq!(wrap_items("p: ", &["a = 1".into()], 60), "p: a = 1");
+    }
+
+    #[test]
+    fn large_and_small_values_in_exponent_form() {
+        assert_eq!(compact_number(1e20), "1e20");
+        assert_eq!(compact_number(2.5e-7), "2.5e-7");
+        assert_eq!(compact_number(0.25), "0.25");
+        assert_eq!(compact_number(0.0), "0");
+        assert_eq!(compact_number(-123456.0), "-123456");
+    }
 }

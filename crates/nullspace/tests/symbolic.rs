@@ -45,9 +45,31 @@ fn exercise_1_reaches_the_exams_forms() {
     assert_eq!(entries(&d, "f2"), ["s1 + s2"]);
     assert_eq!(entries(&d, "J2"), ["c1", "c2", "0"]);
     assert_eq!(entries(&d, "det J_E"), ["-c3 sin(q2 - q1)"]);
+    // the task singularities, as sums of squared minors (Cauchy–Binet): task 1 is singular
+    // exactly when the three links are aligned, task 2 when c1 = c2 = 0
+    assert_eq!(
+        entries(&d, "det(J1 J1ᵀ)"),
+        ["sin(q2 - q1)² + sin(q3 - q1)² + sin(q3 - q2)²"]
+    );
+    assert_eq!(entries(&d, "det(J2 J2ᵀ)"), ["c1² + c2²"]);
     // with the lengths as parameters
     let d = derive(&sc, "det", &[]);
     assert_eq!(entries(&d, "det J_E"), ["-l1 l2 l3 c3 sin(q2 - q1)"]);
+    assert_eq!(
+        entries(&d, "det(J1 J1ᵀ)"),
+        ["l1² l2² sin(q2 - q1)² + l1² l3² sin(q3 - q1)² + l2² l3² sin(q3 - q2)²"]
+    );
+    assert_eq!(entries(&d, "det(J2 J2ᵀ)"), ["l1² c1² + l2² c2²"]);
+    // the projector's denominator det(J1 J1ᵀ) reads the same way
+    let d = derive(&sc, "projected", &["l1", "l2", "l3"]);
+    let q = d.quantity("J2P1").unwrap();
+    let den = render::render(
+        q.denominator.as_ref().unwrap(),
+        &d.symbols,
+        render::Style::Text,
+    );
+    assert_eq!(den, "sin(q2 - q1)² + sin(q3 - q1)² + sin(q3 - q2)²");
+    assert!(q.check.unwrap() <= 1e-12);
 }
 
 #[test]

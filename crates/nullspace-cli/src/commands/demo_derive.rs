@@ -72,10 +72,23 @@ pub fn formulas() -> anyhow::Result<Formulas> {
         &ex1.initial_q,
         &vec![0.0; ex1.model.nq()],
     ));
-    let _ = writeln!(
-        s,
-        "  det J_E = 0 where c3 = 0 or sin(q2 - q1) = 0: the algorithmic singularities of the exam's eq. (3)"
-    );
+    for (name, meaning) in [
+        (
+            "det(J1 J1ᵀ)",
+            "the singularities of task 1 (the three links parallel)",
+        ),
+        ("det(J2 J2ᵀ)", "the singularities of task 2"),
+        (
+            "det J_E",
+            "the singularities of the extended Jacobian, algorithmic where both tasks are regular",
+        ),
+    ] {
+        let zero = d1
+            .quantity(name)
+            .and_then(|q| output::zero_set(&d1, q))
+            .ok_or_else(|| anyhow::anyhow!("the derivation of exercise 1 has no {name}"))?;
+        let _ = writeln!(s, "  {name} = 0 where {zero}: {meaning}");
+    }
 
     let ex2 = scenario::load("builtin:ex2", &[])?;
     let mut d2 = derive(&ex2, "dynamics,constraints", &[])?;

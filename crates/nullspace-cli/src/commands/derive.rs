@@ -72,6 +72,7 @@ pub fn to_json(d: &Derivation) -> serde_json::Value {
                 "denominator": q.denominator.as_ref().map(text),
                 "denominator_latex": q.denominator.as_ref().map(latex),
                 "max_relative_error": q.check,
+                "zero_where": symbolic::output::zero_set(d, q),
             })
         })
         .collect();

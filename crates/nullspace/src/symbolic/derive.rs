@@ -4,8 +4,8 @@
 //! | group | quantities |
 //! |---|---|
 //! | `jacobians` | per task: `f(q)` and `J(q) = ∂f/∂q` |
-//! | `det` | `det J_E` of a square stack (`J_E` the tasks' Jacobians stacked) |
-//! | `projected` | per level k ≥ 2: `J_k P_{k−1}`, `P = I − J_A⁺ J_A` over the higher levels (full row rank), as `(det G · J_k − J_k J_Aᵀ adj(G) J_A) / det G`, `G = J_A J_Aᵀ` |
+//! | `det` | `det J_E` of a square stack (`J_E` the tasks' Jacobians stacked); per task with fewer rows than coordinates, its singularity measure `det(J Jᵀ) = Σ (maximal minors)²` (Cauchy–Binet: zero exactly where all minors vanish), and `det J_k` of a square task in a stack of several; each with where it vanishes ([`zero_set`](super::output::zero_set)) |
+//! | `projected` | per level k ≥ 2: `J_k P_{k−1}`, `P = I − J_A⁺ J_A` over the higher levels (full row rank), as `(det G · J_k − J_k J_Aᵀ adj(G) J_A) / det G`, `G = J_A J_Aᵀ`, with `det G` shown as its sum of squared minors |
 //! | `dynamics` | `B(q)`, the Christoffel symbols, `c(q, q̇)`, `g(q)` |
 //! | `constraints` | per constraint: `h(q)`, `A = ∂h/∂q`, `Ȧ = Σₖ ∂A/∂qₖ q̇ₖ`; for the set: `A B⁻¹ Aᵀ = A adj(B) Aᵀ / det B` and `A_B# = B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹ = adj(B) Aᵀ adj(N) / det N`, `N = A adj(B) Aᵀ` |
 //!
@@ -198,6 +198,8 @@ enum Numeric {
     TaskValue(usize),
     TaskJacobian(usize),
     DetJe,
+    TaskGram(usize),
+    TaskDet(usize),
     Projected(usize),
     InertiaMatrix,
     Coriolis,
@@ -248,6 +250,13 @@ pub struct Quantity {
     /// (`None` when there is no numeric counterpart).
     pub check: Option<f64>,
     numeric: Numeric,
+    /// When not empty, the (1×1) value is displayed as the sum of these squared
+    /// (Cauchy–Binet: det(J Jᵀ) = Σ minors²).
+    entry_squares: Vec<Poly>,
+    /// When not empty, the denominator is displayed as the sum of these squared.
+    denominator_squares: Vec<Poly>,
+    /// The simplified minors whose squares the value sums (for its zero set).
+    pub(crate) square_bases: Vec<Tree>,
 }
 
 /// A scenario's derivation: the quantities, the symbols they refer to, and notes on what
@@ -361,6 +370,8 @@ impl Derivation {
         let w = options.what;
         let mut gamma_labels: Vec<String> = Vec::new();
         let mut h_labels: Vec<String> = Vec::new();
+        // (quantity, its denominator?, the minors whose squares it is displayed as)
+        let mut squares: Vec<(String, bool, Vec<Poly>)> = Vec::new();
         let mut push = |name: String,
                         title: String,
                         group: &'static str,
@@ -376,6 +387,9 @@ impl Derivation {
                 denominator: None,
                 check: None,
                 numeric,
+                entry_squares: Vec::new(),
+                denominator_squares: Vec::new(),
+                square_bases: Vec::new(),
             });
         };
 
@@ -569,6 +583,76 @@ impl Derivation {
                     ));
                 }
             }
+            if w.det {
+                let tasks = stack.tasks();
+                for (ti, (j, den)) in jacobians.iter().enumerate() {
+                    let n = ti + 1;
+                    let what = "a task's singularity measure";
+                    let square_alone = j.rows == nq && tasks.len() == 1;
+                    if j.rows == 0 || j.rows > nq || square_alone {
+                        continue;
+                    }
+                    if j.rows == nq {
+                        let d = j.det(&symbols, what)?;
+                        let mut dd = Poly::constant(1.0);
+                        for _ in 0..j.rows {
+                            dd = dd.mul_checked(den, &symbols, what)?;
+                        }
+                        push(
+                            format!("det J{n}"),
+                            format!(
+                                "task '{}' (square): zero exactly at its singularities",
+                                tasks[ti].name
+                            ),
+                            "det",
+                            Fraction {
+                                numerator: Matrix::column(vec![d]),
+                                denominator: dd,
+                            },
+                            Numeric::TaskDet(ti),
+                        );
+                        continue;
+                    }
+                    let Some(minors) = maximal_minors(j, &symbols, what)? else {
+                        notes.push(format!(
+                            "det(J{n} J{n}ᵀ): {} minors of J{n} are too many to list",
+                            binomial(nq, j.rows)
+                        ));
+                        continue;
+                    };
+                    let mut gram = Poly::zero();
+                    for m in &minors {
+                        gram = gram.add(&m.mul_checked(m, &symbols, what)?);
+                    }
+                    let mut dd = Poly::constant(1.0);
+                    for _ in 0..2 * j.rows {
+                        dd = dd.mul_checked(den, &symbols, what)?;
+                    }
+                    push(
+                        format!("det(J{n} J{n}ᵀ)"),
+                        if j.rows == 1 {
+                            format!(
+                                "task '{}': its entries squared, zero exactly at its singularities",
+                                tasks[ti].name
+                            )
+                        } else {
+                            format!(
+                                "task '{}': its {r}×{r} minors squared (Cauchy–Binet), zero exactly at its singularities",
+                                tasks[ti].name,
+                                r = j.rows
+                            )
+                        },
+                        "det",
+                        Fraction {
+                            numerator: Matrix::column(vec![gram]),
+                            denominator: dd,
+                        },
+                        Numeric::TaskGram(ti),
+                    );
+                    let kept = minors.into_iter().filter(|m| !m.is_zero()).collect();
+                    squares.push((format!("det(J{n} J{n}ᵀ)"), false, kept));
+                }
+            }
             if w.projected {
                 for k in 1..levels.len() {
                     let ja = levels[..k]
@@ -606,6 +690,12 @@ impl Derivation {
                     let num = lhs.add(&rhs.scale(&minus, &symbols, what)?);
                     // the projector depends only on the higher levels' row space, so their
                     // denominators drop out; level k keeps its own
+                    // det G = Σ (maximal minors of J_A)² (Cauchy–Binet), shown that way when
+                    // level k has no denominator of its own
+                    let den_squares = match level_dens[k].as_constant() {
+                        Some(1.0) => maximal_minors(&ja, &symbols, what)?.unwrap_or_default(),
+                        _ => Vec::new(),
+                    };
                     let det = det.mul_checked(&level_dens[k], &symbols, what)?;
                     push(
                         format!("J{}P{}", k + 1, k),
@@ -621,6 +711,8 @@ impl Derivation {
                         },
                         Numeric::Projected(k),
                     );
+                    let kept = den_squares.into_iter().filter(|m| !m.is_zero()).collect();
+                    squares.push((format!("J{}P{}", k + 1, k), true, kept));
                 }
             }
         }
@@ -809,6 +901,15 @@ impl Derivation {
         if let Some(h) = quantities.iter_mut().find(|q| q.name == "h") {
             h.labels = h_labels;
         }
+        for (name, denominator, minors) in squares {
+            if let Some(q) = quantities.iter_mut().find(|q| q.name == name) {
+                if denominator {
+                    q.denominator_squares = minors;
+                } else {
+                    q.entry_squares = minors;
+                }
+            }
+        }
         for q in quantities.iter_mut() {
             symbols.check_time(&q.name)?;
             q.entries = q
@@ -822,6 +923,17 @@ impl Derivation {
                 Some(1.0) => None,
                 _ => Some(simplify(&q.value.denominator, &mut symbols)),
             };
+            if !q.entry_squares.is_empty() {
+                q.square_bases = q
+                    .entry_squares
+                    .iter()
+                    .map(|m| simplify(m, &mut symbols))
+                    .collect();
+                q.entries = vec![sum_of_squares(&q.entry_squares, &mut symbols)];
+            }
+            if !q.denominator_squares.is_empty() {
+                q.denominator = Some(sum_of_squares(&q.denominator_squares, &mut symbols));
+            }
         }
         let mut derivation = Derivation {
             symbols,
@@ -1236,6 +1348,11 @@ impl<'a> Numerics<'a> {
                 let je = stack_rows(self.levels().iter(), self.nv);
                 DMatrix::from_element(1, 1, je.determinant())
             }
+            Numeric::TaskGram(i) => {
+                let j = &self.jacobians[*i];
+                DMatrix::from_element(1, 1, (j * j.transpose()).determinant())
+            }
+            Numeric::TaskDet(i) => DMatrix::from_element(1, 1, self.jacobians[*i].determinant()),
             Numeric::Projected(k) => {
                 let levels = self.levels();
                 let ja = stack_rows(levels[..*k].iter(), self.nv);
@@ -1289,5 +1406,57 @@ impl<'a> Numerics<'a> {
             }
             Numeric::None => return Ok(None),
         }))
+    }
+}
+
+/// The most maximal minors listed in a Cauchy–Binet sum.
+const MAX_MINORS: usize = 70;
+
+/// `n` choose `k`.
+fn binomial(n: usize, k: usize) -> usize {
+    (0..k).fold(1usize, |acc, i| acc.saturating_mul(n - i) / (i + 1))
+}
+
+/// The `r × r` minors of an `r × n` matrix (r ≤ n), over the column sets in lexicographic
+/// order, or `None` when there are more than [`MAX_MINORS`].
+fn maximal_minors(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Option<Vec<Poly>>> {
+    let (r, n) = (j.rows, j.cols);
+    if r == 0 || r > n || binomial(n, r) > MAX_MINORS {
+        return Ok(None);
+    }
+    let mut minors = Vec::new();
+    let mut cols: Vec<usize> = (0..r).collect();
+    loop {
+        let sub = Matrix {
+            rows: r,
+            cols: r,
+            entries: (0..r)
+                .flat_map(|i| cols.iter().map(move |&c| (i, c)))
+                .map(|(i, c)| j.at(i, c).clone())
+                .collect(),
+        };
+        minors.push(sub.det(symbols, what)?);
+        // the next column set
+        let Some(i) = (0..r).rev().find(|&i| cols[i] < n - r + i) else {
+            break;
+        };
+        cols[i] += 1;
+        for k in i + 1..r {
+            cols[k] = cols[k - 1] + 1;
+        }
+    }
+    Ok(Some(minors))
+}
+
+/// `Σ m²` as a tree: each minor simplified, then squared.
+fn sum_of_squares(minors: &[Poly], symbols: &mut Symbols) -> Tree {
+    let items: Vec<Tree> = minors
+        .iter()
+        .map(|m| super::simplify::square(simplify(m, symbols)))
+        .collect();
+    if items.len() == 1 {
+        items.into_iter().next().unwrap_or(Tree::Number(0.0))
+    } else {
+        Tree::Sum(items)
     }
 }

@@ -52,6 +52,18 @@ pub fn code_name(q: &Quantity) -> String {
         "A B⁻¹ Aᵀ" => "a_binv_at".into(),
         "A_B#" => "dynamically_consistent_pinv".into(),
         "det J_E" => "det_extended_jacobian".into(),
+        // det(Jk Jkᵀ) and det Jk (a task's singularity measure)
+        other if other.starts_with("det(J") => format!(
+            "task_gram_det_{}",
+            other
+                .trim_start_matches("det(J")
+                .split(' ')
+                .next()
+                .unwrap_or("")
+        ),
+        other if other.starts_with("det J") => {
+            format!("task_det_{}", other.trim_start_matches("det J"))
+        }
         other => other
             .chars()
             .map(|c| {
@@ -185,6 +197,79 @@ fn compact_number(x: f64) -> String {
     }
 }
 
+/// Where a scalar quantity of the `det` group vanishes, in the text notation: for a
+/// product, one of its factors that depend on the state (`c3 = 0 or sin(q2 - q1) = 0`); for a
+/// sum of squared minors, all of them at once (`sin(q2 - q1) = sin(q3 - q1) = 0`). Constant
+/// and parameter factors are left out (taken non-zero). `None` for other quantities, and
+/// `Some("nowhere …")` when a minor is a non-zero constant.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::{Derivation, Options, What, output};
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let options = Options { what: What::parse("det").unwrap(), ..Default::default() };
+/// let d = Derivation::new(&ex1, &options).unwrap();
+/// let zero = |name: &str| output::zero_set(&d, d.quantity(name).unwrap()).unwrap();
+/// assert_eq!(zero("det J_E"), "c3 = 0 or sin(q2 - q1) = 0");
+/// assert_eq!(zero("det(J1 J1ᵀ)"), "sin(q2 - q1) = sin(q3 - q1) = sin(q3 - q2) = 0");
+/// assert_eq!(zero("det(J2 J2ᵀ)"), "c1 = c2 = 0");
+/// ```
+pub fn zero_set(d: &Derivation, q: &Quantity) -> Option<String> {
+    if q.group != "det" || q.entries.len() != 1 {
+        return None;
+    }
+    let text = |t: &Tree| render(t, &d.symbols, Style::Text);
+    if !q.square_bases.is_empty() {
+        let mut bases: Vec<String> = Vec::new();
+        for b in &q.square_bases {
+            let factors = state_factors(b);
+            if factors.is_empty() {
+                return Some("nowhere (a minor is a non-zero constant)".into());
+            }
+            let t = text(&product(factors));
+            if !bases.contains(&t) {
+                bases.push(t);
+            }
+        }
+        return Some(format!("{} = 0", bases.join(" = ")));
+    }
+    let factors = state_factors(&q.entries[0]);
+    if factors.is_empty() {
+        return Some("nowhere (a non-zero constant)".into());
+    }
+    let mut parts: Vec<String> = Vec::new();
+    for f in factors {
+        let t = format!("{} = 0", text(&f));
+        if !parts.contains(&t) {
+            parts.push(t);
+        }
+    }
+    Some(parts.join(" or "))
+}
+
+/// The factors of a tree that depend on the state, each to the first power.
+fn state_factors(t: &Tree) -> Vec<Tree> {
+    match t {
+        Tree::Number(_) => Vec::new(),
+        Tree::Atom(id, _) if id & 3 == 2 => Vec::new(),
+        Tree::Atom(id, _) => vec![Tree::Atom(*id, 1)],
+        Tree::Product(fs) => fs.iter().flat_map(state_factors).collect(),
+        Tree::Power(base, _) => state_factors(base),
+        Tree::Quotient(a, _) => state_factors(a),
+        Tree::Sum(items) if items.iter().all(|i| state_factors(i).is_empty()) => Vec::new(),
+        sum @ Tree::Sum(_) => vec![sum.clone()],
+    }
+}
+
+fn product(mut factors: Vec<Tree>) -> Tree {
+    if factors.len() == 1 {
+        factors.remove(0)
+    } else {
+        Tree::Product(factors)
+    }
+}
+
 /// The parameters the quantities use (index order), in an atom or inside an angle.
 ///
 /// # Examples
@@ -290,6 +375,10 @@ pub fn text(d: &Derivation, width: usize) -> String {
             ));
         }
         s.push_str(&quantity_text(d, q, width));
+        if let Some(z) = zero_set(d, q) {
+            s.push_str(&wrap("  zero where ", &z, width));
+            s.push('\n');
+        }
     }
     if !d.notes.is_empty() {
         s.push_str("\nnotes:\n");
@@ -387,6 +476,17 @@ fn paren(s: &str) -> String {
 fn latex_title(q: &Quantity) -> String {
     match q.name.as_str() {
         "det J_E" => "\\det \\mathbf{J}_E".into(),
+        n if n.starts_with("det(J") => {
+            let k = n
+                .trim_start_matches("det(J")
+                .split(' ')
+                .next()
+                .unwrap_or("");
+            format!("\\det(\\mathbf{{J}}_{{{k}}} \\mathbf{{J}}_{{{k}}}^T)")
+        }
+        n if n.starts_with("det J") => {
+            format!("\\det \\mathbf{{J}}_{{{}}}", n.trim_start_matches("det J"))
+        }
         "A_B#" => "\\mathbf{A}_B^{\\#}".into(),
         "Ȧ" => "\\dot{\\mathbf{A}}".into(),
         "A B⁻¹ Aᵀ" => "\\mathbf{A}\\mathbf{B}^{-1}\\mathbf{A}^T".into(),

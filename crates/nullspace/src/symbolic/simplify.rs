@@ -671,6 +671,28 @@ pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
     factor(&c, symbols)
 }
 
+/// `t²` as a tree: powers of atoms and sums doubled, products squared factor by factor.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::simplify::{Tree, square};
+/// let t = Tree::Product(vec![Tree::Number(-2.0), Tree::Atom(4, 1)]);
+/// assert_eq!(square(t), Tree::Product(vec![Tree::Number(4.0), Tree::Atom(4, 2)]));
+/// let s = Tree::Sum(vec![Tree::Atom(4, 1), Tree::Number(1.0)]);
+/// assert_eq!(square(s.clone()), Tree::Power(Box::new(s), 2));
+/// ```
+pub fn square(t: Tree) -> Tree {
+    match t {
+        Tree::Number(x) => Tree::Number(x * x),
+        Tree::Atom(id, e) => Tree::Atom(id, 2 * e),
+        Tree::Product(factors) => Tree::Product(factors.into_iter().map(square).collect()),
+        Tree::Power(base, e) => Tree::Power(base, 2 * e),
+        Tree::Quotient(a, b) => Tree::Quotient(Box::new(square(*a)), Box::new(square(*b))),
+        sum @ Tree::Sum(_) => Tree::Power(Box::new(sum), 2),
+    }
+}
+
 /// The terms of a tree's top-level sum (for callers that break long sums over lines); any
 /// other tree is one term.
 ///

@@ -501,3 +501,23 @@ fn huge_parameter_values_print_and_wrap() {
     assert!(text.lines().all(|l| l.chars().count() <= 100), "{text}");
     assert!(text.contains("h[line] = q2 c1 - k"), "{text}");
 }
+
+/// The UR5's pose Jacobian: det J factors into its three classic singularities, elbow
+/// (s3 = 0), wrist (s5 = 0) and shoulder (the wrist centre on the axis of joint 1).
+#[test]
+fn the_ur5_singularities_factor_out() {
+    let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"ur5\"\nmodel = \"builtin:ur5\"\n[[tasks]]\nname = \"tool\"\ntype = \"pose\"\nframe = \"tool0\"\n";
+    let sc = load(&write_scenario("ur5_pose.toml", text));
+    let d = derive(&sc, "det", &[]);
+    let det = d.quantity("det J_E").unwrap();
+    assert!(det.check.unwrap() <= 1e-12);
+    let zero = output::zero_set(&d, det).unwrap();
+    let parts: Vec<&str> = zero.split(" or ").collect();
+    assert_eq!(parts.len(), 3, "{zero}");
+    assert_eq!(&parts[..2], ["s3 = 0", "s5 = 0"], "{zero}");
+    // the shoulder factor: a2 a3 (a2 c2 + a3 c23 − d5 s234) with the UR5's a2 = 0.425,
+    // a3 = 0.39225, d5 = 0.09465 (up to sign): 0.07085 c2 + 0.06539 c23 − 0.01578 s234
+    for term in ["s234", "c2", "c23"] {
+        assert!(parts[2].contains(term), "{zero}");
+    }
+}

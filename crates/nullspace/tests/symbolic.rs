@@ -503,7 +503,7 @@ fn huge_parameter_values_print_and_wrap() {
 }
 
 /// The UR5's pose Jacobian: det J factors into its three classic singularities, elbow
-/// (s3 = 0), wrist (s5 = 0) and shoulder (the wrist centre on the axis of joint 1).
+/// (s3 = 0), wrist (s5 = 0) and shoulder (the wrist point in the plane of axes 1 and 2).
 #[test]
 fn the_ur5_singularities_factor_out() {
     let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"ur5\"\nmodel = \"builtin:ur5\"\n[[tasks]]\nname = \"tool\"\ntype = \"pose\"\nframe = \"tool0\"\n";

@@ -46,7 +46,7 @@ fn kinematics_benches(c: &mut Criterion) {
         c.bench_function(&format!("{name}/fk_frames"), |b| {
             b.iter(|| {
                 kinematics::forward_kinematics(&model, &mut data, black_box(next())).unwrap();
-                kinematics::update_frame_placements(&model, &mut data);
+                kinematics::update_frame_placements(&model, &mut data).unwrap();
             })
         });
         c.bench_function(&format!("{name}/jacobians"), |b| {

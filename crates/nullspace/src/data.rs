@@ -72,6 +72,8 @@ pub struct Data {
     // ---- dynamics
     /// Buffers and results of the dynamics algorithms.
     pub(crate) dynamics: crate::dynamics::Workspace,
+    /// (nq, nv, joints, bodies, frames) of the model this workspace was made for.
+    shape: [usize; 5],
 }
 
 impl Data {
@@ -101,7 +103,48 @@ impl Data {
             origin_drift: vec![Vector3::zeros(); nb],
             // ---- dynamics
             dynamics: crate::dynamics::Workspace::new(model),
+            shape: shape_of(model),
         }
+    }
+
+    /// Whether this workspace was made for a model of `model`'s sizes; every function that
+    /// takes a `Data` checks this first, so that a workspace of another model is an error,
+    /// never an out-of-bounds panic.
+    ///
+    /// # Errors
+    ///
+    /// [`crate::Error::InvalidArgument`] naming both sizes.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::{builtin, kinematics, Data};
+    /// let (rp, ur5) = (builtin::load("rp-line").unwrap(), builtin::load("ur5").unwrap());
+    /// let mut data = Data::new(&rp);
+    /// assert!(data.check_model(&rp).is_ok());
+    /// let err = kinematics::forward_kinematics(&ur5, &mut data, &[0.0; 6]).unwrap_err();
+    /// assert!(err.to_string().contains("Data::new"), "{err}");
+    /// ```
+    pub fn check_model(&self, model: &Model) -> crate::Result<()> {
+        let want = shape_of(model);
+        if self.shape == want {
+            return Ok(());
+        }
+        let describe = |s: &[usize; 5]| {
+            format!(
+                "nq = {}, nv = {}, {} joints, {} bodies, {} frames",
+                s[0], s[1], s[2], s[3], s[4]
+            )
+        };
+        Err(crate::Error::InvalidArgument {
+            what: "data".into(),
+            message: format!(
+                "this workspace was made for another model ({}; model '{}' has {}): make one with Data::new(&model)",
+                describe(&self.shape),
+                model.name(),
+                describe(&want)
+            ),
+        })
     }
 
     /// Placement `world_from_body` of body `b` (0 = world) after forward kinematics; `None`
@@ -123,7 +166,7 @@ impl Data {
     /// let model = builtin::load("rp-line").unwrap();
     /// let mut data = Data::new(&model);
     /// kinematics::forward_kinematics(&model, &mut data, &[0.0, 0.7]).unwrap();
-    /// kinematics::update_frame_placements(&model, &mut data);
+    /// kinematics::update_frame_placements(&model, &mut data).unwrap();
     /// assert_eq!(data.frame_placements()[model.frame_id("ee").unwrap().0].translation.x, 0.7);
     /// ```
     pub fn frame_placements(&self) -> &[Transform] {
@@ -140,4 +183,15 @@ impl Data {
     pub fn joint_velocities(&self) -> &[f64] {
         &self.theta_dot
     }
+}
+
+/// The sizes a workspace depends on.
+fn shape_of(model: &Model) -> [usize; 5] {
+    [
+        model.nq(),
+        model.nv(),
+        model.n_joints(),
+        model.n_bodies(),
+        model.frames().len(),
+    ]
 }

@@ -11,7 +11,7 @@
 //! let model = builtin::load("planar3r-absolute").unwrap();
 //! let mut data = Data::new(&model);
 //! kinematics::forward_kinematics(&model, &mut data, &[0.0, std::f64::consts::FRAC_PI_2, 0.0]).unwrap();
-//! kinematics::update_frame_placements(&model, &mut data);
+//! kinematics::update_frame_placements(&model, &mut data).unwrap();
 //! let ee = model.frame_id("ee").unwrap();
 //! let p = data.frame_placements()[ee.0].translation;
 //! assert!((p.x - 2.0).abs() < 1e-12 && (p.y - 1.0).abs() < 1e-12);

@@ -44,7 +44,7 @@ fn models() -> Vec<Model> {
 
 fn placements(model: &Model, data: &mut Data, q: &[f64]) -> Vec<nullspace::spatial::Transform> {
     kinematics::forward_kinematics(model, data, q).unwrap();
-    kinematics::update_frame_placements(model, data);
+    kinematics::update_frame_placements(model, data).unwrap();
     data.frame_placements().to_vec()
 }
 

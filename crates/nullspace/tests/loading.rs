@@ -28,8 +28,8 @@ fn same_kinematics(a: &Model, b: &Model) {
         let q = a.random_configuration(&mut rng);
         kinematics::compute_joint_jacobians(a, &mut da, &q).unwrap();
         kinematics::compute_joint_jacobians(b, &mut db, &q).unwrap();
-        kinematics::update_frame_placements(a, &mut da);
-        kinematics::update_frame_placements(b, &mut db);
+        kinematics::update_frame_placements(a, &mut da).unwrap();
+        kinematics::update_frame_placements(b, &mut db).unwrap();
         for f in 0..a.frames().len() {
             assert_eq!(a.frames()[f].name, b.frames()[f].name);
             let (pa, pb) = (da.frame_placements()[f], db.frame_placements()[f]);

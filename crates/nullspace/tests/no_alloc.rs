@@ -82,7 +82,7 @@ fn kinematics_kernels_do_not_allocate() {
         let n = count(|| {
             for _ in 0..10 {
                 kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
-                kinematics::update_frame_placements(&model, &mut data);
+                kinematics::update_frame_placements(&model, &mut data).unwrap();
                 kinematics::compute_joint_jacobians(&model, &mut data, &q).unwrap();
                 for rf in [
                     ReferenceFrame::World,
@@ -186,7 +186,7 @@ fn task_stack_and_priority_solver_do_not_allocate() {
                     .evaluate(&model, &mut data, &mut state, &q, Some(&v))
                     .unwrap();
                 for (k, level) in stack.levels().iter().enumerate() {
-                    let (j, b) = solver.level_mut(k);
+                    let (j, b) = solver.level_mut(k).unwrap();
                     let mut r = 0;
                     for &t in level {
                         let jt = &state.jacobians[t];

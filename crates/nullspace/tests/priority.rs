@@ -339,7 +339,7 @@ fn priority_properties_on_random_models() {
                 PrioritySolver::new(n, &stack.level_dims()[..2], PrioritySettings::default())
                     .unwrap();
             for k in 0..2 {
-                let (j, b) = fewer.level_mut(k);
+                let (j, b) = fewer.level_mut(k).unwrap();
                 let (j0, b0) = solver_level(&solver, &stack, &state, k, &rhs);
                 j.copy_from_slice(&j0);
                 b.copy_from_slice(&b0);
@@ -422,7 +422,7 @@ fn weighted_pseudoinverse_is_correct() {
             ..Default::default()
         };
         let mut solver = PrioritySolver::new(n, &[m], settings).unwrap();
-        let (jj, bb) = solver.level_mut(0);
+        let (jj, bb) = solver.level_mut(0).unwrap();
         for r in 0..m {
             for c in 0..n {
                 jj[r * n + c] = j[(r, c)];
@@ -661,7 +661,7 @@ fn bad_stacks_are_refused() {
     assert!(e.to_string().contains("appears in 2 levels"), "{e}");
     let stack = Stack::sequential(&model, vec![ok]).unwrap();
     let mut solver = PrioritySolver::new(3, &[1], PrioritySettings::default()).unwrap();
-    solver.level_mut(0).1[0] = f64::NAN;
+    solver.level_mut(0).unwrap().1[0] = f64::NAN;
     assert!(solver.solve(&mut [0.0; 3]).is_err());
     assert!(
         stack

@@ -174,7 +174,7 @@ fn exam_3r_jacobians_absolute_and_relative() {
         let id = case["id"].as_str().unwrap();
         let q = vecf(&case["q"]);
         kinematics::compute_joint_jacobians(&absolute, &mut da, &q).unwrap();
-        kinematics::update_frame_placements(&absolute, &mut da);
+        kinematics::update_frame_placements(&absolute, &mut da).unwrap();
         let p = da.frame_placements()[absolute.frame_id("ee").unwrap().0].translation;
         assert_close(&format!("{id} p"), &[p.x, p.y], &vecf(&case["p"]), TOL);
         let ya = da.frame_placements()[absolute.frame_id("point_a").unwrap().0]

@@ -350,3 +350,172 @@ fn mutations_reach_the_algorithms() {
         .count();
     assert!(built >= 40, "only {built} of 200 mutated scenarios built");
 }
+
+/// A workspace, state or output of the wrong model or size is an error, never a panic.
+#[test]
+fn workspaces_of_another_model_are_errors() {
+    use nalgebra::{Matrix3xX, Matrix6xX, Vector3};
+    let models: Vec<Model> = ["rp-line", "planar3r-absolute", "ur5", "panda"]
+        .iter()
+        .map(|n| builtin::load(n).unwrap())
+        .collect();
+    for a in &models {
+        for b in &models {
+            let mut data = Data::new(a);
+            let (q, v) = (vec![0.1; b.nq()], vec![0.2; b.nv()]);
+            let same = std::ptr::eq(a, b);
+            let outcome = catch_unwind(AssertUnwindSafe(|| {
+                let f = nullspace::FrameId(b.frames().len() - 1);
+                let mut j6 = Matrix6xX::zeros(b.nv());
+                let mut j3 = Matrix3xX::zeros(b.nv());
+                [
+                    kinematics::forward_kinematics(b, &mut data, &q).is_ok(),
+                    kinematics::update_frame_placements(b, &mut data).is_ok(),
+                    kinematics::frame_placement(b, &data, f).is_ok(),
+                    kinematics::compute_joint_jacobians(b, &mut data, &q).is_ok(),
+                    kinematics::frame_jacobian(
+                        b,
+                        &mut data,
+                        f,
+                        kinematics::ReferenceFrame::World,
+                        &mut j6,
+                    )
+                    .is_ok(),
+                    kinematics::point_jacobian(
+                        b,
+                        &mut data,
+                        f,
+                        &Vector3::zeros(),
+                        kinematics::ReferenceFrame::Local,
+                        &mut j6,
+                    )
+                    .is_ok(),
+                    kinematics::compute_velocities_and_drift(b, &mut data, &q, &v).is_ok(),
+                    kinematics::compute_jacobians_velocities_and_drift(b, &mut data, &q, &v)
+                        .is_ok(),
+                    kinematics::frame_velocity(b, &data, f).is_ok(),
+                    kinematics::frame_drift(b, &data, f).is_ok(),
+                    kinematics::point_jacobian_time_variation(
+                        b,
+                        &mut data,
+                        f,
+                        &Vector3::zeros(),
+                        &mut j6,
+                    )
+                    .is_ok(),
+                    kinematics::center_of_mass(b, &data).is_ok(),
+                    kinematics::center_of_mass_jacobian(b, &mut data, &mut j3).is_ok(),
+                    kinematics::center_of_mass_drift(b, &data).is_ok(),
+                    dynamics::rnea(b, &mut data, &q, &v, &v).is_ok(),
+                    dynamics::nonlinear_effects(b, &mut data, &q, &v).is_ok(),
+                    dynamics::gravity_torque(b, &mut data, &q).is_ok(),
+                    dynamics::friction_torque(b, &mut data, &v).is_ok(),
+                    dynamics::crba(b, &mut data, &q).is_ok(),
+                    dynamics::mass_matrix_and_nonlinear_effects(b, &mut data, &q, &v).is_ok(),
+                    dynamics::aba(b, &mut data, &q, &v, &v).is_ok(),
+                    dynamics::forward_dynamics_with_friction(b, &mut data, &q, &v, &v).is_ok(),
+                    dynamics::minverse(b, &mut data, &q).is_ok(),
+                    dynamics::coriolis_matrix(b, &mut data, &q, &v).is_ok(),
+                    dynamics::kinetic_energy(b, &mut data, &q, &v).is_ok(),
+                    dynamics::potential_energy(b, &mut data, &q).is_ok(),
+                ]
+            }));
+            let results = outcome.unwrap_or_else(|_| {
+                panic!("a Data of '{}' used with '{}' panicked", a.name(), b.name())
+            });
+            if same {
+                assert!(results.iter().all(|&ok| ok), "{}: {results:?}", a.name());
+            } else {
+                assert!(
+                    results.iter().all(|&ok| !ok),
+                    "{} with {}: {results:?}",
+                    a.name(),
+                    b.name()
+                );
+            }
+        }
+    }
+    // outputs of the wrong size
+    let ur5 = &models[2];
+    let mut data = Data::new(ur5);
+    kinematics::compute_joint_jacobians(ur5, &mut data, &[0.1; 6]).unwrap();
+    let f = ur5.frame_id("tool0").unwrap();
+    let mut small = Matrix6xX::zeros(2);
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        kinematics::frame_jacobian(
+            ur5,
+            &mut data,
+            f,
+            kinematics::ReferenceFrame::World,
+            &mut small,
+        )
+        .is_err()
+    }));
+    assert!(
+        r.unwrap(),
+        "a 6×2 output for a 6-coordinate model is an error"
+    );
+}
+
+/// A task stack, its state, constraint sets and solvers of another model are errors.
+#[test]
+fn stacks_states_and_solvers_of_another_model_are_errors() {
+    let ex1 = scenario::load("builtin:ex1", &[]).unwrap();
+    let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
+    let ur5 = builtin::load("ur5").unwrap();
+    let stack = ex1.stack().unwrap();
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let mut data = Data::new(&ex1.model);
+        // the state of another stack (ex1's own levels, but a one-task stack's state)
+        let single =
+            nullspace::tasks::Stack::new(&ex1.model, vec![stack.tasks()[1].clone()], vec![vec![0]]);
+        let mut results = Vec::new();
+        if let Ok(single) = single {
+            let mut wrong_state = single.state(&ex1.model);
+            results.push(
+                stack
+                    .evaluate(
+                        &ex1.model,
+                        &mut data,
+                        &mut wrong_state,
+                        &ex1.initial_q,
+                        None,
+                    )
+                    .is_err(),
+            );
+        }
+        // the stack on another model
+        let mut ur5_data = Data::new(&ur5);
+        let mut state = stack.state(&ex1.model);
+        results.push(
+            stack
+                .evaluate(&ur5, &mut ur5_data, &mut state, &[0.0; 6], None)
+                .is_err(),
+        );
+        // a constraint set of ex2 on the ur5
+        let mut set =
+            ConstraintSet::with_parameters(&ex2.model, ex2.constraints.clone(), &ex2.parameters)
+                .unwrap();
+        results.push(
+            set.evaluate(&ur5, &mut ur5_data, &[0.0; 6], &[0.0; 6])
+                .is_err(),
+        );
+        // a priority solver of other level sizes
+        let mut solver = PrioritySolver::new(3, &[1], ex1.settings.clone()).unwrap();
+        let mut state = stack.state(&ex1.model);
+        stack
+            .evaluate(&ex1.model, &mut data, &mut state, &ex1.initial_q, None)
+            .unwrap();
+        results.push(
+            solver
+                .load_stack(stack, &state, &state.errors.clone())
+                .is_err(),
+        );
+        results
+    }));
+    let results = outcome.expect("no panic");
+    assert!(
+        results.len() >= 3 && results.iter().all(|&e| e),
+        "{results:?}"
+    );
+}

@@ -173,7 +173,7 @@ pub fn run(args: Args) -> Outcome {
         let mut d = Data::new(m);
         cases.push(case("fk_frames", &qs, move |q| {
             let _ = kinematics::forward_kinematics(m, &mut d, q);
-            kinematics::update_frame_placements(m, &mut d);
+            let _ = kinematics::update_frame_placements(m, &mut d);
             black_box(&d);
         }));
     }
@@ -239,9 +239,10 @@ pub fn run(args: Args) -> Outcome {
             let p = &probs[k];
             k = if k + 1 == probs.len() { 0 } else { k + 1 };
             for (l, (j, v)) in p.iter().take(levels).enumerate() {
-                let (jj, bb) = solver.level_mut(l);
-                jj.copy_from_slice(j);
-                bb.copy_from_slice(v);
+                if let Ok((jj, bb)) = solver.level_mut(l) {
+                    jj.copy_from_slice(j);
+                    bb.copy_from_slice(v);
+                }
             }
             let _ = solver.solve(&mut qd);
             black_box(&qd);

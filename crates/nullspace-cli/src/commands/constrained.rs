@@ -134,7 +134,7 @@ pub fn run(args: Args) -> Outcome {
             None => {
                 let mut u = vec![0.0; sc.model.nv()];
                 if u.len() == q.len() && u.len() == v.len() {
-                    sc.input.evaluate(0.0, &q, &v, &mut u);
+                    sc.input.evaluate(0.0, &q, &v, &mut u)?;
                 }
                 u
             }

@@ -36,7 +36,7 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
     );
     let mut u0 = vec![0.0; 2];
     sc.input
-        .evaluate(0.0, &sc.initial_q, &sc.initial_v, &mut u0);
+        .evaluate(0.0, &sc.initial_q, &sc.initial_v, &mut u0)?;
     let st = constrained::compute(&sc, &sc.initial_q, &sc.initial_v, &u0)?;
     let (q1, q2) = (st.q[0], st.q[1]);
     let _ = writeln!(

@@ -620,6 +620,7 @@ impl ConstraintSet {
     /// assert!((set.adot_qdot()[0] - expected).abs() < 1e-14);
     /// ```
     pub fn evaluate(&mut self, model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+        data.check_model(model)?;
         self.run(model, data, q, v, false)
     }
 
@@ -655,6 +656,7 @@ impl ConstraintSet {
         q: &[f64],
         v: &[f64],
     ) -> Result<()> {
+        data.check_model(model)?;
         self.run(model, data, q, v, true)
     }
 

@@ -54,6 +54,7 @@ pub fn aba<'a>(
     v: &[f64],
     tau: &[f64],
 ) -> Result<&'a [f64]> {
+    data.check_model(model)?;
     check_vector("tau", tau, model.nv())?;
     if model.coordinates.identity {
         prepare(model, data, q, true)?;
@@ -96,6 +97,7 @@ pub fn forward_dynamics_with_friction<'a>(
     v: &[f64],
     tau: &[f64],
 ) -> Result<&'a [f64]> {
+    data.check_model(model)?;
     check_vector("tau", tau, model.nv())?;
     super::friction_torque(model, data, v)?;
     let mut net = std::mem::take(&mut data.dynamics.q_scratch);

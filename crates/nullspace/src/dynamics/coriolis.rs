@@ -70,6 +70,7 @@ pub fn coriolis_matrix<'a>(
     q: &[f64],
     v: &[f64],
 ) -> Result<&'a DMatrix<f64>> {
+    data.check_model(model)?;
     prepare(model, data, q, true)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     let ws = &mut data.dynamics;

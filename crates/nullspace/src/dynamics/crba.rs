@@ -43,6 +43,7 @@ use nalgebra::DMatrix;
 /// assert!((b[(1, 1)] - 2.0).abs() < 1e-12 && b[(0, 1)].abs() < 1e-12);
 /// ```
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
+    data.check_model(model)?;
     check_vector("q", q, model.nq())?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);

@@ -31,6 +31,7 @@ use crate::model::Model;
 /// assert!((t - 0.5 * (0.7 + 2.0 * 0.5625)).abs() < 1e-12);
 /// ```
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64> {
+    data.check_model(model)?;
     prepare(model, data, q, true)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     let ws = &mut data.dynamics;
@@ -72,6 +73,7 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 /// assert!((u - 9.81 * (1.0 * 0.5 + 0.8 * 1.5 + 0.5 * 2.5)).abs() < 1e-12);
 /// ```
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
+    data.check_model(model)?;
     prepare(model, data, q, false)?;
     potential_energy_placed(model, data)
 }

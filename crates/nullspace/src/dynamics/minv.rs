@@ -49,6 +49,7 @@ use nalgebra::DMatrix;
 /// assert!(err < 1e-8);
 /// ```
 pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
+    data.check_model(model)?;
     prepare(model, data, q, true)?;
     if model.coordinates.identity {
         let ws = &mut data.dynamics;

@@ -49,6 +49,7 @@ pub fn rnea<'a>(
     v: &[f64],
     a: &[f64],
 ) -> Result<&'a [f64]> {
+    data.check_model(model)?;
     prepare(model, data, q, true)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     map_rate(model, "a", a, &mut data.dynamics.theta_ddot)?;
@@ -84,6 +85,7 @@ pub fn nonlinear_effects<'a>(
     q: &[f64],
     v: &[f64],
 ) -> Result<&'a [f64]> {
+    data.check_model(model)?;
     prepare(model, data, q, true)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     rnea_theta(model, data, true, false);
@@ -115,6 +117,7 @@ pub fn nonlinear_effects<'a>(
 /// assert!(g[0] > g[1] && g[1] > g[2] && g[2] > 0.0);
 /// ```
 pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [f64]> {
+    data.check_model(model)?;
     prepare(model, data, q, false)?;
     gravity_theta(model, data);
     let ws = &mut data.dynamics;
@@ -143,6 +146,7 @@ pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Resul
 /// assert!((tf[0] - 0.6).abs() < 1e-15 && tf[1] == 0.0 && tf[2] == 0.0); // d ⊙ θ̇
 /// ```
 pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Result<&'a [f64]> {
+    data.check_model(model)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     let ws = &mut data.dynamics;
     for ((t, j), w) in ws
@@ -260,6 +264,7 @@ pub fn mass_matrix_and_nonlinear_effects<'a>(
     q: &[f64],
     v: &[f64],
 ) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
+    data.check_model(model)?;
     prepare(model, data, q, true)?;
     fused_after_kinematics(model, data, v)
 }

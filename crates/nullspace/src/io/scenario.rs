@@ -786,17 +786,20 @@ impl Input {
     /// u at (t, q, v) into `out`, without the gravity compensation (the caller adds g(q)
     /// when [`Input::gravity_compensation`]).
     ///
-    /// # Panics
+    /// # Errors
     ///
-    /// When `out` (or `q`, `v` for PD) is not of the input's length, or a piecewise or table
-    /// input has no rows.
+    /// [`Error::Dimension`] when `out` (or `q`, `v` for PD) is not of the input's length;
+    /// [`Error::InvalidArgument`] for a piecewise or table input without rows.
     ///
     /// ```
     /// let mut u = [0.0; 2];
-    /// nullspace::io::scenario::Input::Constant(vec![0.05, -0.3]).evaluate(0.0, &[0.0; 2], &[0.0; 2], &mut u);
+    /// let input = nullspace::io::scenario::Input::Constant(vec![0.05, -0.3]);
+    /// input.evaluate(0.0, &[0.0; 2], &[0.0; 2], &mut u).unwrap();
     /// assert_eq!(u, [0.05, -0.3]);
+    /// assert!(input.evaluate(0.0, &[0.0; 2], &[0.0; 2], &mut [0.0; 3]).is_err());
     /// ```
-    pub fn evaluate(&self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
+    pub fn evaluate(&self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        self.check_sizes(q, v, out)?;
         match self {
             Input::TaskSpace => out.iter_mut().for_each(|o| *o = 0.0),
             Input::Constant(u) => out.copy_from_slice(u),
@@ -832,6 +835,55 @@ impl Input {
                 for i in 0..out.len() {
                     out[i] = kp[i] * (qd[i] - q[i]) + kd[i] * (vd[i] - v[i]);
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// The lengths [`Input::evaluate`] relies on.
+    fn check_sizes(&self, q: &[f64], v: &[f64], out: &[f64]) -> Result<()> {
+        let n = out.len();
+        let dim = |what: &str, got: usize| -> Result<()> {
+            if got == n {
+                Ok(())
+            } else {
+                Err(Error::Dimension {
+                    what: what.into(),
+                    expected: n,
+                    got,
+                })
+            }
+        };
+        match self {
+            Input::TaskSpace => Ok(()),
+            Input::Constant(u) => dim("input u", u.len()),
+            Input::Piecewise(rows) | Input::Table(rows) => {
+                if rows.is_empty() {
+                    return Err(Error::InvalidArgument {
+                        what: "input".into(),
+                        message: "has no rows".into(),
+                    });
+                }
+                rows.iter().try_for_each(|(_, u)| dim("input row", u.len()))
+            }
+            Input::Pd {
+                kp,
+                kd,
+                q: qd,
+                v: vd,
+                ..
+            } => {
+                for (what, len) in [
+                    ("kp", kp.len()),
+                    ("kd", kd.len()),
+                    ("PD target q", qd.len()),
+                    ("PD target v", vd.len()),
+                    ("q", q.len()),
+                    ("v", v.len()),
+                ] {
+                    dim(what, len)?;
+                }
+                Ok(())
             }
         }
     }

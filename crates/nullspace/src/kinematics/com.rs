@@ -10,6 +10,11 @@ use nalgebra::{Matrix3xX, Vector3};
 ///
 /// `c = Σ_b m_b (world_from_b · c_b) / Σ_b m_b`.
 ///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] when `data` was made for another model
+/// ([`Data::check_model`]).
+///
 /// # Examples
 ///
 /// ```
@@ -18,10 +23,11 @@ use nalgebra::{Matrix3xX, Vector3};
 /// let mut data = Data::new(&model);
 /// kinematics::forward_kinematics(&model, &mut data, &[0.0; 3]).unwrap();
 /// // uniform rods of 1, 0.8, 0.5 kg with midpoints at x = 0.5, 1.5, 2.5
-/// let c = kinematics::center_of_mass(&model, &data);
+/// let c = kinematics::center_of_mass(&model, &data).unwrap();
 /// assert!((c.x - (0.5 + 0.8 * 1.5 + 0.5 * 2.5) / 2.3).abs() < 1e-12);
 /// ```
-pub fn center_of_mass(model: &Model, data: &Data) -> Vector3<f64> {
+pub fn center_of_mass(model: &Model, data: &Data) -> Result<Vector3<f64>> {
+    data.check_model(model)?;
     let mut sum = Vector3::zeros();
     let mut mass = 0.0;
     for b in 1..model.n_bodies() {
@@ -31,11 +37,11 @@ pub fn center_of_mass(model: &Model, data: &Data) -> Vector3<f64> {
             mass += i.mass;
         }
     }
-    if mass > 0.0 {
+    Ok(if mass > 0.0 {
         sum / mass
     } else {
         Vector3::zeros()
-    }
+    })
 }
 
 /// The 3×nv Jacobian of the centre of mass, world axes:
@@ -65,6 +71,7 @@ pub fn center_of_mass_jacobian(
     data: &mut Data,
     out: &mut Matrix3xX<f64>,
 ) -> Result<()> {
+    data.check_model(model)?;
     if out.ncols() != model.nv() {
         return Err(Error::Dimension {
             what: "CoM Jacobian columns".into(),
@@ -123,6 +130,11 @@ pub fn center_of_mass_jacobian(
 /// the last [`compute_velocities_and_drift`](super::compute_velocities_and_drift):
 /// `J̇_com q̇ = (1/M) Σ_b m_b a_b(c_b)`, with `a_b(c_b)` the drift of body b's COM.
 ///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] when `data` was made for another model
+/// ([`Data::check_model`]).
+///
 /// # Examples
 ///
 /// ```
@@ -131,13 +143,14 @@ pub fn center_of_mass_jacobian(
 /// let mut data = Data::new(&model);
 /// // the stretched arm spinning rigidly at ω: c̈ = −ω² c
 /// kinematics::compute_velocities_and_drift(&model, &mut data, &[0.0; 3], &[3.0; 3]).unwrap();
-/// let (c, a) = (kinematics::center_of_mass(&model, &data), kinematics::center_of_mass_drift(&model, &data));
+/// let (c, a) = (kinematics::center_of_mass(&model, &data).unwrap(), kinematics::center_of_mass_drift(&model, &data).unwrap());
 /// assert!((a + 9.0 * c).norm() < 1e-12);
 /// ```
-pub fn center_of_mass_drift(model: &Model, data: &Data) -> Vector3<f64> {
+pub fn center_of_mass_drift(model: &Model, data: &Data) -> Result<Vector3<f64>> {
+    data.check_model(model)?;
     let total = model.total_mass();
     if total <= 0.0 {
-        return Vector3::zeros();
+        return Ok(Vector3::zeros());
     }
     let mut acc = Vector3::zeros();
     for b in 1..model.n_bodies() {
@@ -150,5 +163,5 @@ pub fn center_of_mass_drift(model: &Model, data: &Data) -> Vector3<f64> {
         acc +=
             (data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r))) * (inertia.mass / total);
     }
-    acc
+    Ok(acc)
 }

@@ -34,6 +34,7 @@ pub fn compute_velocities_and_drift(
     q: &[f64],
     v: &[f64],
 ) -> Result<()> {
+    data.check_model(model)?;
     check_vector("q", q, model.nq())?;
     check_vector("v", v, model.nv())?;
     model.map_positions(q, &mut data.theta);
@@ -104,6 +105,7 @@ pub fn compute_jacobians_velocities_and_drift(
     q: &[f64],
     v: &[f64],
 ) -> Result<()> {
+    data.check_model(model)?;
     compute_velocities_and_drift(model, data, q, v)?;
     super::jacobian::fill_joint_columns(model, data);
     Ok(())
@@ -132,6 +134,7 @@ pub fn frame_velocity(
     data: &Data,
     frame: FrameId,
 ) -> Result<(Vector3<f64>, Vector3<f64>)> {
+    data.check_model(model)?;
     let f = model.frame(frame)?;
     let b = f.body;
     let r = data.world_from_body[b].rotation * f.body_from_frame.translation;
@@ -166,6 +169,7 @@ pub fn frame_drift(
     data: &Data,
     frame: FrameId,
 ) -> Result<(Vector3<f64>, Vector3<f64>)> {
+    data.check_model(model)?;
     let f = model.frame(frame)?;
     let b = f.body;
     let r = data.world_from_body[b].rotation * f.body_from_frame.translation;
@@ -214,6 +218,7 @@ pub fn point_jacobian_time_variation(
     point: &Vector3<f64>,
     out: &mut nalgebra::Matrix6xX<f64>,
 ) -> Result<()> {
+    data.check_model(model)?;
     if out.ncols() != model.nv() {
         return Err(crate::Error::Dimension {
             what: "Jacobian time variation columns".into(),

@@ -26,6 +26,7 @@ use crate::spatial::{Transform, rotation_about_axis, sin_cos};
 /// assert_eq!(data.body_placements().len(), 4);
 /// ```
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    data.check_model(model)?;
     check_vector("q", q, model.nq())?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
@@ -101,6 +102,11 @@ fn rotate_columns(r: &mut nalgebra::Matrix3<f64>, i: usize, j: usize, s: f64, c:
 /// Placements of every frame from the body placements of the last forward kinematics.
 /// Results: [`Data::frame_placements`]: `world_from_frame = world_from_body · body_from_frame`.
 ///
+/// # Errors
+///
+/// [`crate::Error::InvalidArgument`] when `data` was made for another model
+/// ([`Data::check_model`]).
+///
 /// # Examples
 ///
 /// ```
@@ -109,14 +115,16 @@ fn rotate_columns(r: &mut nalgebra::Matrix3<f64>, i: usize, j: usize, s: f64, c:
 /// let mut data = Data::new(&model);
 /// let q = [0.4, 0.4, 0.4]; // all links aligned at 0.4 rad
 /// kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
-/// kinematics::update_frame_placements(&model, &mut data);
+/// kinematics::update_frame_placements(&model, &mut data).unwrap();
 /// let p = data.frame_placements()[model.frame_id("ee").unwrap().0].translation;
 /// assert!((p.x - 3.0 * 0.4f64.cos()).abs() < 1e-12 && (p.y - 3.0 * 0.4f64.sin()).abs() < 1e-12);
 /// ```
-pub fn update_frame_placements(model: &Model, data: &mut Data) {
+pub fn update_frame_placements(model: &Model, data: &mut Data) -> Result<()> {
+    data.check_model(model)?;
     for (f, frame) in model.frames.iter().enumerate() {
         data.world_from_frame[f] = data.world_from_body[frame.body].compose(&frame.body_from_frame);
     }
+    Ok(())
 }
 
 /// Placement `world_from_frame` of one frame from the body placements of the last forward
@@ -137,6 +145,7 @@ pub fn update_frame_placements(model: &Model, data: &mut Data) {
 /// assert!((a.translation.x - 1.0).abs() < 1e-12 && (a.translation.y - 1.0).abs() < 1e-12);
 /// ```
 pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Result<Transform> {
+    data.check_model(model)?;
     let f = model.frame(frame)?;
     Ok(data.world_from_body[f.body].compose(&f.body_from_frame))
 }

@@ -34,6 +34,7 @@ use nalgebra::{Matrix3, Matrix6xX, Vector3};
 /// assert_eq!(j[(5, 1)], 0.0); // the prismatic joint has no angular part
 /// ```
 pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    data.check_model(model)?;
     check_vector("q", q, model.nq())?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
@@ -102,6 +103,7 @@ pub fn frame_jacobian(
     reference: ReferenceFrame,
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
+    data.check_model(model)?;
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
     jacobian_at(
@@ -149,6 +151,7 @@ pub fn point_jacobian(
     reference: ReferenceFrame,
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
+    data.check_model(model)?;
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
     let p = placement.transform_point(point);

@@ -188,7 +188,7 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
                 for (r, e) in tg.iter().enumerate() {
                     target_buf[i][r] = e.at(params, t)?;
                 }
-                state.set_target(i, &stack.tasks()[i].kind, &target_buf[i]);
+                state.set_target(i, &stack.tasks()[i].kind, &target_buf[i])?;
             }
         }
         stack.evaluate(model, &mut data, &mut state, &q, None)?;

@@ -198,10 +198,10 @@ impl PrioritySettings {
 /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
 /// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
 /// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
-/// let (j, b) = solver.level_mut(0);
+/// let (j, b) = solver.level_mut(0).unwrap();
 /// j.copy_from_slice(&[1.0, 0.0, 0.0]);
 /// b[0] = 1.0;
-/// let (j, b) = solver.level_mut(1);
+/// let (j, b) = solver.level_mut(1).unwrap();
 /// j.copy_from_slice(&[1.0, 1.0, 0.0]);
 /// b[0] = 0.0;
 /// let mut qdot = [0.0; 3];
@@ -226,10 +226,10 @@ pub enum Factorization {
 /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
 /// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
 /// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
-/// let (j, b) = solver.level_mut(0);
+/// let (j, b) = solver.level_mut(0).unwrap();
 /// j.copy_from_slice(&[1.0, 0.0, 0.0]);
 /// b[0] = 1.0;
-/// let (j, b) = solver.level_mut(1);
+/// let (j, b) = solver.level_mut(1).unwrap();
 /// j.copy_from_slice(&[1.0, 1.0, 0.0]);
 /// b[0] = 0.0;
 /// let mut qdot = [0.0; 3];
@@ -266,10 +266,10 @@ pub struct LevelReport {
 /// // the exam's robot at q = (π/6, 2π/3, −π/4): J1 (2×3) then J2 (1×3)
 /// let q = [std::f64::consts::FRAC_PI_6, 2.0 * std::f64::consts::FRAC_PI_3, -std::f64::consts::FRAC_PI_4];
 /// let mut solver = PrioritySolver::new(3, &[2, 1], PrioritySettings::default()).unwrap();
-/// let (j1, b1) = solver.level_mut(0);
+/// let (j1, b1) = solver.level_mut(0).unwrap();
 /// j1.copy_from_slice(&[-q[0].sin(), -q[1].sin(), -q[2].sin(), q[0].cos(), q[1].cos(), q[2].cos()]);
 /// b1.copy_from_slice(&[0.1, -0.2]);
-/// let (j2, b2) = solver.level_mut(1);
+/// let (j2, b2) = solver.level_mut(1).unwrap();
 /// j2.copy_from_slice(&[q[0].cos(), q[1].cos(), 0.0]);
 /// b2[0] = 0.3;
 /// let mut qdot = [0.0; 3];
@@ -410,18 +410,26 @@ impl PrioritySolver {
 
     /// Level k's Jacobian (row-major, m_k × n) and right-hand side b_k, to fill.
     ///
-    /// # Panics
+    /// # Errors
     ///
-    /// When `k` is not a level.
+    /// [`Error::InvalidArgument`] when `k` is not a level.
     ///
     /// ```
     /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
     /// let mut solver = PrioritySolver::new(3, &[2], PrioritySettings::default()).unwrap();
-    /// let (j, b) = solver.level_mut(0);
+    /// let (j, b) = solver.level_mut(0).unwrap();
     /// assert_eq!((j.len(), b.len()), (6, 2));
+    /// assert!(solver.level_mut(1).is_err());
     /// ```
-    pub fn level_mut(&mut self, k: usize) -> (&mut [f64], &mut [f64]) {
-        (&mut self.jac[k], &mut self.rhs[k])
+    pub fn level_mut(&mut self, k: usize) -> Result<(&mut [f64], &mut [f64])> {
+        let levels = self.jac.len();
+        match (self.jac.get_mut(k), self.rhs.get_mut(k)) {
+            (Some(j), Some(b)) => Ok((j, b)),
+            _ => Err(Error::InvalidArgument {
+                what: "level_mut".into(),
+                message: format!("level {k} does not exist (the solver has {levels})"),
+            }),
+        }
     }
 
     /// Loads the levels of `stack` from an evaluated `state`: the Jacobians, and per task the
@@ -571,10 +579,10 @@ impl PrioritySolver {
     /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
     /// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
     /// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
-    /// let (j, b) = solver.level_mut(0);
+    /// let (j, b) = solver.level_mut(0).unwrap();
     /// j.copy_from_slice(&[1.0, 0.0, 0.0]);
     /// b[0] = 1.0;
-    /// let (j, b) = solver.level_mut(1);
+    /// let (j, b) = solver.level_mut(1).unwrap();
     /// j.copy_from_slice(&[1.0, 1.0, 0.0]);
     /// b[0] = 0.0;
     /// let mut qdot = [0.0; 3];
@@ -611,17 +619,17 @@ impl PrioritySolver {
     /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
     /// // level 1: q̇1 = 1; level 2: q̇1 + q̇2 = 0, in the null space of level 1
     /// let mut solver = PrioritySolver::new(3, &[1, 1], PrioritySettings::default()).unwrap();
-    /// let (j, b) = solver.level_mut(0);
+    /// let (j, b) = solver.level_mut(0).unwrap();
     /// j.copy_from_slice(&[1.0, 0.0, 0.0]);
     /// b[0] = 1.0;
-    /// let (j, b) = solver.level_mut(1);
+    /// let (j, b) = solver.level_mut(1).unwrap();
     /// j.copy_from_slice(&[1.0, 1.0, 0.0]);
     /// b[0] = 0.0;
     /// let mut qdot = [0.0; 3];
     /// solver.solve(&mut qdot).unwrap();
     /// assert_eq!(qdot, [1.0, -1.0, 0.0]);
     /// // a singular level is no error: a zero row has rank 0 and contributes nothing
-    /// solver.level_mut(1).0.fill(0.0);
+    /// solver.level_mut(1).unwrap().0.fill(0.0);
     /// solver.solve(&mut qdot).unwrap();
     /// assert_eq!((qdot, solver.reports()[1].rank), ([1.0, 0.0, 0.0], 0));
     /// ```

@@ -328,7 +328,7 @@ impl<'a> ConstrainedSystem<'a> {
     pub fn accelerations(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&[f64]> {
         let model = self.model;
         self.constraints.evaluate(model, &mut self.data, q, v)?;
-        self.input.evaluate(t, q, v, &mut self.u);
+        self.input.evaluate(t, q, v, &mut self.u)?;
         if let Some(tc) = &mut self.tasks {
             tc.input(model, &mut self.data, t, q, v, &mut self.u)?;
             self.constraints.evaluate(model, &mut self.data, q, v)?;

@@ -480,6 +480,55 @@ impl Stack {
         self.nv
     }
 
+    /// Checks that `state` was made by [`Stack::state`] for this stack: one entry per task of
+    /// the task's size, Jacobians m×nv, and targets of the tasks' kinds.
+    fn check_state(&self, state: &StackState) -> Result<()> {
+        let n = self.tasks.len();
+        let wrong = |message: String| Error::InvalidArgument {
+            what: "stack state".into(),
+            message: format!("{message}: make it with stack.state(&model) for this stack"),
+        };
+        let counts = [
+            state.values.len(),
+            state.errors.len(),
+            state.jacobians.len(),
+            state.drifts.len(),
+            state.targets.len(),
+        ];
+        if counts.iter().any(|&c| c != n) {
+            return Err(wrong(format!(
+                "it has entries for {} tasks, the stack {n}",
+                counts[0]
+            )));
+        }
+        if state.j6.ncols() != self.nv || state.j3.ncols() != self.nv {
+            return Err(wrong(format!(
+                "its work matrices are not for {} velocities",
+                self.nv
+            )));
+        }
+        for (i, task) in self.tasks.iter().enumerate() {
+            let m = task.dim();
+            let sizes_ok = state.values[i].len() == m
+                && state.errors[i].len() == m
+                && state.drifts[i].len() == m
+                && state.jacobians[i].shape() == (m, self.nv);
+            let target_ok = match (&state.targets[i], &task.kind) {
+                (None, _) => true,
+                (Some(t), TaskKind::Orientation { .. }) => t.rotation.is_some(),
+                (Some(t), TaskKind::Pose { .. }) => t.rotation.is_some() && t.vector.len() == 3,
+                (Some(t), _) => t.vector.len() == m,
+            };
+            if !(sizes_ok && target_ok) {
+                return Err(wrong(format!(
+                    "its entries for task '{}' do not have that task's size or kind",
+                    task.name
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// A workspace for [`Stack::evaluate`], sized for this stack (it allocates; evaluation
     /// does not).
     ///
@@ -545,6 +594,7 @@ impl Stack {
         q: &[f64],
         v: Option<&[f64]>,
     ) -> Result<()> {
+        data.check_model(model)?;
         if model.nv() != self.nv {
             return Err(Error::Dimension {
                 what: "model velocities for this stack".into(),
@@ -552,6 +602,7 @@ impl Stack {
                 got: model.nv(),
             });
         }
+        self.check_state(state)?;
         kinematics::compute_joint_jacobians(model, data, q)?;
         for (i, task) in self.tasks.iter().enumerate() {
             evaluate_task(task, model, data, state, i, q)?;
@@ -609,7 +660,7 @@ fn resolve_target(t: &Task) -> Option<ResolvedTarget> {
 /// let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
 /// let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
 /// let (mut data, mut state) = (Data::new(&model), stack.state(&model));
-/// state.set_target(1, &stack.tasks()[1].kind, &[-0.25]);
+/// state.set_target(1, &stack.tasks()[1].kind, &[-0.25]).unwrap();
 /// stack.evaluate(&model, &mut data, &mut state, &[0.0; 3], None).unwrap();
 /// assert_eq!(state.errors[1], vec![-0.25]);
 /// assert!(!state.has_drift());
@@ -639,9 +690,11 @@ impl StackState {
     /// Sets the target of task `i` (same convention as [`Task::target`]). Does not allocate
     /// when the task already has a target.
     ///
-    /// # Panics
+    /// # Errors
     ///
-    /// When `i` is out of range or `target` is shorter than the task needs.
+    /// [`Error::InvalidArgument`] when `i` is not a task of this state, and
+    /// [`Error::Dimension`] when `target` is not of the length `kind` needs (3 rpy angles for
+    /// an orientation, 6 for a pose, else the task's dimension).
     ///
     /// ```
     /// use nullspace::tasks::{Stack, Task, TaskKind};
@@ -653,12 +706,29 @@ impl StackState {
     /// let posture = Task::new("posture", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.5]);
     /// let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
     /// let mut state = stack.state(&model);
-    /// state.set_target(0, &stack.tasks()[0].kind, &[1.0, 1.0]);
+    /// state.set_target(0, &stack.tasks()[0].kind, &[1.0, 1.0]).unwrap();
+    /// assert!(state.set_target(0, &stack.tasks()[0].kind, &[1.0]).is_err()); // 2 needed
+    /// assert!(state.set_target(5, &stack.tasks()[0].kind, &[1.0, 1.0]).is_err());
     /// let mut data = Data::new(&model);
     /// stack.evaluate(&model, &mut data, &mut state, &[0.0; 3], None).unwrap();
     /// assert!((state.errors[0][0] + 2.0).abs() < 1e-12);
     /// ```
-    pub fn set_target(&mut self, i: usize, kind: &TaskKind, target: &[f64]) {
+    pub fn set_target(&mut self, i: usize, kind: &TaskKind, target: &[f64]) -> Result<()> {
+        let Some(dim) = self.values.get(i).map(Vec::len) else {
+            return Err(Error::InvalidArgument {
+                what: "set_target".into(),
+                message: format!(
+                    "task {i} is not in this state ({} tasks)",
+                    self.values.len()
+                ),
+            });
+        };
+        let needed = match kind {
+            TaskKind::Orientation { .. } => 3,
+            TaskKind::Pose { .. } => 6,
+            _ => dim,
+        };
+        crate::error::check_vector("target", target, needed)?;
         let rot = |o: usize| rotation_from_rpy(target[o], target[o + 1], target[o + 2]);
         let entry = self.targets[i].get_or_insert_with(|| ResolvedTarget {
             vector: Vec::new(),
@@ -676,6 +746,7 @@ impl StackState {
                 entry.vector.extend_from_slice(target);
             }
         }
+        Ok(())
     }
 }
 
@@ -766,7 +837,7 @@ fn evaluate_task(
         }
         TaskKind::CenterOfMass { components } => {
             kinematics::center_of_mass_jacobian(model, data, &mut st.j3)?;
-            let c = kinematics::center_of_mass(model, data);
+            let c = kinematics::center_of_mass(model, data)?;
             for (r, &k) in components.iter().enumerate() {
                 value[r] = c[k];
                 for col in 0..jac.ncols() {
@@ -816,7 +887,7 @@ fn drift_task(task: &Task, model: &Model, data: &Data, out: &mut [f64]) -> Resul
         }
         TaskKind::Joint { .. } | TaskKind::Linear { .. } => out.iter_mut().for_each(|o| *o = 0.0),
         TaskKind::CenterOfMass { components } => {
-            let a = kinematics::center_of_mass_drift(model, data);
+            let a = kinematics::center_of_mass_drift(model, data)?;
             for (o, &c) in out.iter_mut().zip(components) {
                 *o = a[c];
             }

@@ -125,26 +125,35 @@ impl Data {
     /// let err = kinematics::forward_kinematics(&ur5, &mut data, &[0.0; 6]).unwrap_err();
     /// assert!(err.to_string().contains("Data::new"), "{err}");
     /// ```
+    #[inline]
     pub fn check_model(&self, model: &Model) -> crate::Result<()> {
         let want = shape_of(model);
-        if self.shape == want {
+        // element by element: `==` on the arrays becomes a call to memcmp on this hot path
+        if self.shape.iter().zip(&want).all(|(a, b)| a == b) {
             return Ok(());
         }
+        Err(self.mismatch(model, &want))
+    }
+
+    /// The error of [`Data::check_model`] (kept out of line: the check itself is hot).
+    #[cold]
+    #[inline(never)]
+    fn mismatch(&self, model: &Model, want: &[usize; 5]) -> crate::Error {
         let describe = |s: &[usize; 5]| {
             format!(
                 "nq = {}, nv = {}, {} joints, {} bodies, {} frames",
                 s[0], s[1], s[2], s[3], s[4]
             )
         };
-        Err(crate::Error::InvalidArgument {
+        crate::Error::InvalidArgument {
             what: "data".into(),
             message: format!(
                 "this workspace was made for another model ({}; model '{}' has {}): make one with Data::new(&model)",
                 describe(&self.shape),
                 model.name(),
-                describe(&want)
+                describe(want)
             ),
-        })
+        }
     }
 
     /// Placement `world_from_body` of body `b` (0 = world) after forward kinematics; `None`

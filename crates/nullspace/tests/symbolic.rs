@@ -70,6 +70,17 @@ fn exercise_1_reaches_the_exams_forms() {
     );
     assert_eq!(den, "sin(q2 - q1)² + sin(q3 - q1)² + sin(q3 - q2)²");
     assert!(q.check.unwrap() <= 1e-12);
+    // J1 has one null direction n = (sin(q3 - q2), −sin(q3 - q1), sin(q2 - q1)), so
+    // J2 P1 = (J2 n) nᵀ / |n|², and J2 n is det J_E = −c3 sin(q2 − q1): J2 P1 vanishes exactly
+    // at the algorithmic singularities (J1 regular)
+    assert_eq!(
+        entries(&d, "J2P1"),
+        [
+            "-c3 sin(q2 - q1) sin(q3 - q2)",
+            "c3 sin(q2 - q1) sin(q3 - q1)",
+            "-c3 sin(q2 - q1)²"
+        ]
+    );
 }
 
 #[test]

@@ -61,10 +61,10 @@ pub struct Formulas {
 pub fn formulas() -> anyhow::Result<Formulas> {
     let mut s = String::new();
     let ex1 = scenario::load("builtin:ex1", &[])?;
-    let d1 = derive(&ex1, "jacobians,det", &["l1", "l2", "l3"])?;
+    let d1 = derive(&ex1, "jacobians,det,projected", &["l1", "l2", "l3"])?;
     let _ = writeln!(
         s,
-        "\nClosed forms, exercise 1 (nullspace derive builtin:ex1 --what jacobians,det --numeric l1,l2,l3),\n  at q = {} (rad):",
+        "\nClosed forms, exercise 1 (nullspace derive builtin:ex1 --what jacobians,det,projected --numeric l1,l2,l3),\n  at q = {} (rad):",
         tuple(&ex1.initial_q, 4)
     );
     s.push_str(&with_values(
@@ -80,7 +80,8 @@ pub fn formulas() -> anyhow::Result<Formulas> {
         ("det(J2 J2ᵀ)", "the singularities of task 2"),
         (
             "det J_E",
-            "the singularities of the extended Jacobian, algorithmic where both tasks are regular",
+            "the singularities of the extended Jacobian, algorithmic where both tasks are regular; \
+             J2P1 carries det J_E as a factor, so there task 2 is lost although J2 has full rank",
         ),
     ] {
         let zero = d1

@@ -5,7 +5,7 @@
 //! |---|---|
 //! | `jacobians` | per task: `f(q)` and `J(q) = ∂f/∂q` |
 //! | `det` | `det J_E` of a square stack (`J_E` the tasks' Jacobians stacked); per task with fewer rows than coordinates, its singularity measure `det(J Jᵀ) = Σ (maximal minors)²` (Cauchy–Binet: zero exactly where all minors vanish), and `det J_k` of a square task in a stack of several; each with where it vanishes ([`zero_set`](super::output::zero_set)) |
-//! | `projected` | per level k ≥ 2: `J_k P_{k−1}`, `P = I − J_A⁺ J_A` over the higher levels (full row rank), as `(det G · J_k − J_k J_Aᵀ adj(G) J_A) / det G`, `G = J_A J_Aᵀ`, with `det G` shown as its sum of squared minors |
+//! | `projected` | per level k ≥ 2: `J_k P_{k−1}`, `P = I − J_A⁺ J_A` over the higher levels (full row rank), as `(det G · J_k − J_k J_Aᵀ adj(G) J_A) / det G`, `G = J_A J_Aᵀ`, with `det G` shown as its sum of squared minors; with one null direction (J_A of nq − 1 rows), shown as `(J_k n) nᵀ / |n|²`, n the generalized cross product of J_A's rows |
 //! | `dynamics` | `B(q)`, the Christoffel symbols, `c(q, q̇)`, `g(q)` |
 //! | `constraints` | per constraint: `h(q)`, `A = ∂h/∂q`, `Ȧ = Σₖ ∂A/∂qₖ q̇ₖ`; for the set: `A B⁻¹ Aᵀ = A adj(B) Aᵀ / det B` and `A_B# = B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹ = adj(B) Aᵀ adj(N) / det N`, `N = A adj(B) Aᵀ` |
 //!
@@ -41,7 +41,7 @@ use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
 use super::matrix::{Fraction, Matrix};
 use super::poly::{Atom, Point, Poly, Symbols};
-use super::simplify::{Tree, eval_tree, simplify};
+use super::simplify::{Tree, eval_tree, multiply, simplify};
 use crate::constraints::{ConstraintKind, ConstraintSet};
 use crate::io::scenario::Scenario;
 use crate::linalg::stack_rows;
@@ -257,6 +257,8 @@ pub struct Quantity {
     denominator_squares: Vec<Poly>,
     /// The simplified minors whose squares the value sums (for its zero set).
     pub(crate) square_bases: Vec<Tree>,
+    /// When set, entry (i, j) is displayed as the product a_i b_j of these.
+    entry_products: Option<(Vec<Poly>, Vec<Poly>)>,
 }
 
 /// A scenario's derivation: the quantities, the symbols they refer to, and notes on what
@@ -372,6 +374,8 @@ impl Derivation {
         let mut h_labels: Vec<String> = Vec::new();
         // (quantity, its denominator?, the minors whose squares it is displayed as)
         let mut squares: Vec<(String, bool, Vec<Poly>)> = Vec::new();
+        // (quantity, a_i, b_j): entry (i, j) displayed as the product a_i b_j
+        let mut products: Vec<(String, Vec<Poly>, Vec<Poly>)> = Vec::new();
         let mut push = |name: String,
                         title: String,
                         group: &'static str,
@@ -390,6 +394,7 @@ impl Derivation {
                 entry_squares: Vec::new(),
                 denominator_squares: Vec::new(),
                 square_bases: Vec::new(),
+                entry_products: None,
             });
         };
 
@@ -696,11 +701,38 @@ impl Derivation {
                         Some(1.0) => maximal_minors(&ja, &symbols, what)?.unwrap_or_default(),
                         _ => Vec::new(),
                     };
+                    // a null space of dimension one (J_A has nq − 1 rows): P = n nᵀ / |n|²
+                    // with n the generalized cross product of J_A's rows, so that
+                    // J_k P = (J_k n) nᵀ / |n|², shown as those products
+                    if ja.rows + 1 == nq && !den_squares.is_empty() {
+                        let n = cross_product(&ja, &symbols, what)?;
+                        let jk = &levels[k];
+                        let mut dots = Vec::with_capacity(jk.rows);
+                        for i in 0..jk.rows {
+                            let mut dot = Poly::zero();
+                            for (j, nj) in n.iter().enumerate() {
+                                dot = dot.add(&jk.at(i, j).mul_checked(nj, &symbols, what)?);
+                            }
+                            dots.push(dot);
+                        }
+                        products.push((format!("J{}P{}", k + 1, k), dots, n));
+                    }
                     let det = det.mul_checked(&level_dens[k], &symbols, what)?;
+                    let form = if products
+                        .last()
+                        .is_some_and(|p| p.0 == format!("J{}P{k}", k + 1))
+                    {
+                        format!(
+                            " = (J{} n) nᵀ / |n|², n the cross product of J_A's rows (J_A n = 0)",
+                            k + 1
+                        )
+                    } else {
+                        String::new()
+                    };
                     push(
                         format!("J{}P{}", k + 1, k),
                         format!(
-                            "level {} projected into the null space of levels 1..{k}: J{} (I − J_A⁺ J_A)",
+                            "level {} projected into the null space of levels 1..{k}: J{} (I − J_A⁺ J_A){form}",
                             k + 1,
                             k + 1
                         ),
@@ -901,6 +933,11 @@ impl Derivation {
         if let Some(h) = quantities.iter_mut().find(|q| q.name == "h") {
             h.labels = h_labels;
         }
+        for (name, rows, cols) in products {
+            if let Some(q) = quantities.iter_mut().find(|q| q.name == name) {
+                q.entry_products = Some((rows, cols));
+            }
+        }
         for (name, denominator, minors) in squares {
             if let Some(q) = quantities.iter_mut().find(|q| q.name == name) {
                 if denominator {
@@ -933,6 +970,14 @@ impl Derivation {
             }
             if !q.denominator_squares.is_empty() {
                 q.denominator = Some(sum_of_squares(&q.denominator_squares, &mut symbols));
+            }
+            if let Some((rows, cols)) = &q.entry_products {
+                let a: Vec<Tree> = rows.iter().map(|p| simplify(p, &mut symbols)).collect();
+                let b: Vec<Tree> = cols.iter().map(|p| simplify(p, &mut symbols)).collect();
+                q.entries = a
+                    .iter()
+                    .flat_map(|ai| b.iter().map(move |bj| multiply(ai.clone(), bj.clone())))
+                    .collect();
             }
         }
         let mut derivation = Derivation {
@@ -1446,6 +1491,30 @@ fn maximal_minors(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Option<Ve
         }
     }
     Ok(Some(minors))
+}
+
+/// The generalized cross product of the rows of an `(n − 1) × n` matrix: `n_j = (−1)^j ·`
+/// (the minor without column j), orthogonal to every row, with `|n|² = det(J Jᵀ)`.
+fn cross_product(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Vec<Poly>> {
+    let (r, n) = (j.rows, j.cols);
+    let mut out = Vec::with_capacity(n);
+    for skip in 0..n {
+        let sub = Matrix {
+            rows: r,
+            cols: r,
+            entries: (0..r)
+                .flat_map(|i| (0..n).filter(move |&c| c != skip).map(move |c| (i, c)))
+                .map(|(i, c)| j.at(i, c).clone())
+                .collect(),
+        };
+        let minor = sub.det(symbols, what)?;
+        out.push(if skip % 2 == 0 {
+            minor
+        } else {
+            minor.scale(-1.0)
+        });
+    }
+    Ok(out)
 }
 
 /// `Σ m²` as a tree: each minor simplified, then squared.

@@ -671,6 +671,58 @@ pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
     factor(&c, symbols)
 }
 
+/// `a b` as a tree: numeric coefficients multiplied, products flattened, and powers of the
+/// same atom merged (`sin(q2 - q1) · sin(q2 - q1)` is `sin(q2 - q1)²`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::simplify::{Tree, multiply};
+/// let a = Tree::Product(vec![Tree::Number(-1.0), Tree::Atom(4, 1), Tree::Atom(8, 1)]);
+/// let b = Tree::Product(vec![Tree::Number(-2.0), Tree::Atom(8, 1)]);
+/// assert_eq!(multiply(a, b), Tree::Product(vec![Tree::Number(2.0), Tree::Atom(4, 1), Tree::Atom(8, 2)]));
+/// assert_eq!(multiply(Tree::Number(0.0), Tree::Atom(4, 1)), Tree::Number(0.0));
+/// assert_eq!(multiply(Tree::Number(1.0), Tree::Atom(4, 1)), Tree::Atom(4, 1));
+/// ```
+pub fn multiply(a: Tree, b: Tree) -> Tree {
+    let mut k = 1.0;
+    let mut factors: Vec<Tree> = Vec::new();
+    for t in [a, b] {
+        let items = match t {
+            Tree::Product(fs) => fs,
+            other => vec![other],
+        };
+        for f in items {
+            match f {
+                Tree::Number(x) => k *= x,
+                Tree::Atom(id, e) => {
+                    if let Some(Tree::Atom(_, e0)) = factors
+                        .iter_mut()
+                        .find(|g| matches!(g, Tree::Atom(i, _) if *i == id))
+                    {
+                        *e0 += e;
+                    } else {
+                        factors.push(Tree::Atom(id, e));
+                    }
+                }
+                other => factors.push(other),
+            }
+        }
+    }
+    if k == 0.0 {
+        return Tree::Number(0.0);
+    }
+    match (k == 1.0, factors.len()) {
+        (_, 0) => Tree::Number(k),
+        (true, 1) => factors.remove(0),
+        (true, _) => Tree::Product(factors),
+        (false, _) => {
+            factors.insert(0, Tree::Number(k));
+            Tree::Product(factors)
+        }
+    }
+}
+
 /// `t²` as a tree: powers of atoms and sums doubled, products squared factor by factor.
 ///
 /// # Examples

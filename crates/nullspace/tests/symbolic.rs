@@ -532,3 +532,51 @@ fn the_ur5_singularities_factor_out() {
         assert!(parts[2].contains(term), "{zero}");
     }
 }
+
+/// On random trees (mixed joints, general axes, branches), the singularity measures and the
+/// projected Jacobian in its cross-product form agree with the numeric algorithms (to 1e-12,
+/// checked inside Derivation::new).
+#[test]
+fn random_trees_singularity_measures_and_projectors() {
+    for (n, seed, components) in [(3, 3, "xy"), (4, 19, "xyz"), (4, 22, "xyz"), (4, 17, "xyz")] {
+        let desc = crate::common::random_tree(n, seed);
+        let model_text = nullspace::io::toml::to_string(&desc).unwrap();
+        let model_path = write_scenario(&format!("sing_tree_{n}_{seed}.toml"), &model_text);
+        let text = format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"l{n}\"\ncomponents = \"{components}\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n"
+        );
+        let sc = load(&write_scenario(
+            &format!("sing_tree_{n}_{seed}_scenario.toml"),
+            &text,
+        ));
+        let d = derive(&sc, "det,projected", &[]);
+        if seed == 17 {
+            // l4's position has rank 2 at every configuration of this tree, which the
+            // rounding residues of the symbolic minors must not hide
+            let gram = d.quantity("det(J1 J1ᵀ)").unwrap();
+            assert_eq!(
+                output::zero_set(&d, gram).unwrap(),
+                "everywhere (identically zero)"
+            );
+            assert!(d.quantity("J2P1").is_none());
+            assert!(
+                d.notes
+                    .iter()
+                    .any(|n| n.contains("rank-deficient at every configuration")),
+                "{:?}",
+                d.notes
+            );
+            continue;
+        }
+        for name in ["det J_E", "det(J1 J1ᵀ)", "det(J2 J2ᵀ)", "J2P1"] {
+            let q = d
+                .quantity(name)
+                .unwrap_or_else(|| panic!("{n} {seed}: no {name}"));
+            assert!(q.check.unwrap() <= 1e-12, "{n} {seed} {name}");
+        }
+        let p = d.quantity("J2P1").unwrap();
+        assert!(p.title.contains("(J2 n) nᵀ"), "{}", p.title);
+        // the displayed J2P1 entries are products a · n_j: as many as the coordinates
+        assert_eq!(p.entries.len(), n);
+    }
+}

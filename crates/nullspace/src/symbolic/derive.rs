@@ -563,7 +563,7 @@ impl Derivation {
                     .skip(1)
                     .fold(levels[0].clone(), |a, l| a.stack(l));
                 if je.rows == nq {
-                    let d = je.det(&symbols, "det J_E")?;
+                    let d = rounding_to_zero(je.det(&symbols, "det J_E")?, row_scale(&je, 1));
                     // every row of a level carries its denominator
                     let mut den = Poly::constant(1.0);
                     for (l, ld) in levels.iter().zip(&level_dens) {
@@ -598,7 +598,7 @@ impl Derivation {
                         continue;
                     }
                     if j.rows == nq {
-                        let d = j.det(&symbols, what)?;
+                        let d = rounding_to_zero(j.det(&symbols, what)?, row_scale(j, 1));
                         let mut dd = Poly::constant(1.0);
                         for _ in 0..j.rows {
                             dd = dd.mul_checked(den, &symbols, what)?;
@@ -676,7 +676,7 @@ impl Derivation {
                     let what = "the projected Jacobian";
                     let jat = ja.transpose();
                     let g = ja.mul(&jat, &symbols, what)?;
-                    let det = g.det(&symbols, what)?;
+                    let det = rounding_to_zero(g.det(&symbols, what)?, row_scale(&ja, 2));
                     if det.is_zero() {
                         notes.push(format!(
                             "J{}P{k}: the higher levels are rank-deficient at every configuration (det J_A J_Aᵀ = 0)",
@@ -1454,6 +1454,30 @@ impl<'a> Numerics<'a> {
     }
 }
 
+/// `Π_i (largest coefficient of row i)^power`: the size a determinant of those rows (power 1)
+/// or of their Gram matrix (power 2) has when it does not vanish.
+fn row_scale(m: &Matrix, power: i32) -> f64 {
+    (0..m.rows)
+        .map(|i| {
+            (0..m.cols)
+                .map(|j| m.at(i, j).max_coefficient())
+                .fold(0.0, f64::max)
+                .powi(power)
+        })
+        .product()
+}
+
+/// A determinant whose every coefficient is below 1e-12 of `scale` is a rounding residue of
+/// one that vanishes identically (rows dependent at every configuration, as a point's
+/// position on a branch moved by fewer joints than it has rows): it is made exactly zero.
+fn rounding_to_zero(p: Poly, scale: f64) -> Poly {
+    if p.max_coefficient() <= 1e-12 * scale {
+        Poly::zero()
+    } else {
+        p
+    }
+}
+
 /// The most maximal minors listed in a Cauchy–Binet sum.
 const MAX_MINORS: usize = 70;
 
@@ -1480,7 +1504,7 @@ fn maximal_minors(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Option<Ve
                 .map(|(i, c)| j.at(i, c).clone())
                 .collect(),
         };
-        minors.push(sub.det(symbols, what)?);
+        minors.push(rounding_to_zero(sub.det(symbols, what)?, row_scale(j, 1)));
         // the next column set
         let Some(i) = (0..r).rev().find(|&i| cols[i] < n - r + i) else {
             break;
@@ -1507,7 +1531,7 @@ fn cross_product(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Vec<Poly>>
                 .map(|(i, c)| j.at(i, c).clone())
                 .collect(),
         };
-        let minor = sub.det(symbols, what)?;
+        let minor = rounding_to_zero(sub.det(symbols, what)?, row_scale(j, 1));
         out.push(if skip % 2 == 0 {
             minor
         } else {

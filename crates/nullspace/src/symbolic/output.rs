@@ -220,9 +220,15 @@ pub fn zero_set(d: &Derivation, q: &Quantity) -> Option<String> {
         return None;
     }
     let text = |t: &Tree| render(t, &d.symbols, Style::Text);
+    if matches!(q.entries[0], Tree::Number(x) if x == 0.0) {
+        return Some("everywhere (identically zero)".into());
+    }
     if !q.square_bases.is_empty() {
         let mut bases: Vec<String> = Vec::new();
         for b in &q.square_bases {
+            if matches!(b, Tree::Number(x) if *x == 0.0) {
+                continue;
+            }
             let factors = state_factors(b);
             if factors.is_empty() {
                 return Some("nowhere (a minor is a non-zero constant)".into());

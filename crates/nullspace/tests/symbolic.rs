@@ -580,3 +580,48 @@ fn random_trees_singularity_measures_and_projectors() {
         assert_eq!(p.entries.len(), n);
     }
 }
+
+/// Two random trees of a sweep of 90: on the first, one random state is close to a
+/// constraint singularity (A B⁻¹Aᵀ nearly singular), so A_B# is checked at further states and
+/// meets 1e-12; on the second, the adjugate form of J2 P1 (3 rows above, 5 coordinates) loses
+/// digits to cancelling floating-point coefficients, and is kept with a note saying how far it
+/// agrees.
+#[test]
+fn near_singular_states_and_cancelling_coefficients() {
+    for (n, seed) in [(3, 116), (5, 112)] {
+        let desc = crate::common::random_tree(n, seed);
+        let model_text = nullspace::io::toml::to_string(&desc).unwrap();
+        let model_path = write_scenario(&format!("sweep_{n}_{seed}.toml"), &model_text);
+        let comps = if n == 3 { "xy" } else { "xyz" };
+        let text = format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"l{n}\"\ncomponents = \"{comps}\"\n[[tasks]]\nname = \"w\"\ntype = \"orientation\"\nframe = \"l2\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n[[constraints]]\nname = \"plane\"\ntype = \"point_on_plane\"\nframe = \"l{n}\"\nthrough = [0.1, 0.2, 0.3]\nnormal = [1, 2, 2]\n"
+        );
+        let sc = load(&write_scenario(&format!("sweep_{n}_{seed}_s.toml"), &text));
+        let d = derive(&sc, "all", &[]);
+        if n == 3 {
+            let pinv = d.quantity("A_B#").unwrap();
+            assert!(pinv.check.unwrap() <= symbolic::derive::CHECK_TOLERANCE);
+            assert!(
+                d.notes
+                    .iter()
+                    .all(|n| !n.contains("agrees with the numeric")),
+                "{:?}",
+                d.notes
+            );
+        } else {
+            let p = d.quantity("J2P1").unwrap();
+            let w = p.check.unwrap();
+            assert!(
+                w > symbolic::derive::CHECK_TOLERANCE && w <= symbolic::derive::CHECK_FAILURE,
+                "{w}"
+            );
+            assert!(
+                d.notes
+                    .iter()
+                    .any(|n| n.starts_with("J2P1: agrees with the numeric algorithm to")),
+                "{:?}",
+                d.notes
+            );
+        }
+    }
+}

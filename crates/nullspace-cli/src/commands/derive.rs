@@ -80,6 +80,7 @@ pub fn to_json(d: &Derivation) -> serde_json::Value {
         "coordinates": d.coordinate_names,
         "check_points": d.check_points,
         "check_tolerance": symbolic::derive::CHECK_TOLERANCE,
+        "check_failure": symbolic::derive::CHECK_FAILURE,
         "elapsed_s": d.elapsed.as_secs_f64(),
         "quantities": quantities,
         "notes": d.notes,

@@ -26,6 +26,22 @@ fn derive(sc: &Scenario, what: &str, numeric: &[&str]) -> Derivation {
     Derivation::new(sc, &options).unwrap()
 }
 
+/// A scenario on `random_tree(n, seed)`: the tasks and constraints given as TOML (`{tip}`
+/// stands for the last link, `l{n}`), written next to its model under `tag`.
+fn tree_scenario(tag: &str, n: usize, seed: u64, sections: &str) -> Scenario {
+    let desc = crate::common::random_tree(n, seed);
+    let model_text = nullspace::io::toml::to_string(&desc).unwrap();
+    let model_path = write_scenario(&format!("{tag}_{n}_{seed}.toml"), &model_text);
+    let text = format!(
+        "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n{}",
+        sections.replace("{tip}", &format!("l{n}"))
+    );
+    load(&write_scenario(
+        &format!("{tag}_{n}_{seed}_scenario.toml"),
+        &text,
+    ))
+}
+
 fn entries(d: &Derivation, name: &str) -> Vec<String> {
     let q = d
         .quantity(name)
@@ -403,17 +419,12 @@ fn random_trees_agree_with_the_numeric_algorithms() {
     // mixed revolute/continuous/prismatic joints, general axes and offsets, branches;
     // Derivation::new compares every closed form with the numeric algorithms to 1e-12
     for (n, seed) in [(3, 1), (4, 2), (5, 7)] {
-        let desc = crate::common::random_tree(n, seed);
-        let model_text = nullspace::io::toml::to_string(&desc).unwrap();
-        let model_path = write_scenario(&format!("tree_{n}_{seed}.toml"), &model_text);
-        let frame = format!("l{n}");
-        let text = format!(
-            "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"{frame}\"\ncomponents = \"xy\"\n[[tasks]]\nname = \"w\"\ntype = \"orientation\"\nframe = \"l1\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n[[constraints]]\nname = \"plane\"\ntype = \"point_on_plane\"\nframe = \"{frame}\"\nthrough = [0.1, 0.2, 0.3]\nnormal = [1, 2, 2]\n"
+        let sc = tree_scenario(
+            "tree",
+            n,
+            seed,
+            "[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"{tip}\"\ncomponents = \"xy\"\n[[tasks]]\nname = \"w\"\ntype = \"orientation\"\nframe = \"l1\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n[[constraints]]\nname = \"plane\"\ntype = \"point_on_plane\"\nframe = \"{tip}\"\nthrough = [0.1, 0.2, 0.3]\nnormal = [1, 2, 2]\n",
         );
-        let sc = load(&write_scenario(
-            &format!("tree_{n}_{seed}_scenario.toml"),
-            &text,
-        ));
         let d = derive(&sc, "jacobians,dynamics,constraints", &[]);
         let checked = d.quantities.iter().filter(|q| q.check.is_some()).count();
         assert!(checked >= 8, "{n} {seed}: {checked} checked");
@@ -539,16 +550,10 @@ fn the_ur5_singularities_factor_out() {
 #[test]
 fn random_trees_singularity_measures_and_projectors() {
     for (n, seed, components) in [(3, 3, "xy"), (4, 19, "xyz"), (4, 22, "xyz"), (4, 17, "xyz")] {
-        let desc = crate::common::random_tree(n, seed);
-        let model_text = nullspace::io::toml::to_string(&desc).unwrap();
-        let model_path = write_scenario(&format!("sing_tree_{n}_{seed}.toml"), &model_text);
-        let text = format!(
-            "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"l{n}\"\ncomponents = \"{components}\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n"
+        let sections = format!(
+            "[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"{{tip}}\"\ncomponents = \"{components}\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n"
         );
-        let sc = load(&write_scenario(
-            &format!("sing_tree_{n}_{seed}_scenario.toml"),
-            &text,
-        ));
+        let sc = tree_scenario("sing_tree", n, seed, &sections);
         let d = derive(&sc, "det,projected", &[]);
         if seed == 17 {
             // l4's position has rank 2 at every configuration of this tree, which the
@@ -589,14 +594,11 @@ fn random_trees_singularity_measures_and_projectors() {
 #[test]
 fn near_singular_states_and_cancelling_coefficients() {
     for (n, seed) in [(3, 116), (5, 112)] {
-        let desc = crate::common::random_tree(n, seed);
-        let model_text = nullspace::io::toml::to_string(&desc).unwrap();
-        let model_path = write_scenario(&format!("sweep_{n}_{seed}.toml"), &model_text);
         let comps = if n == 3 { "xy" } else { "xyz" };
-        let text = format!(
-            "format = \"nullspace-scenario\"\nversion = 1\nname = \"tree\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"l{n}\"\ncomponents = \"{comps}\"\n[[tasks]]\nname = \"w\"\ntype = \"orientation\"\nframe = \"l2\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n[[constraints]]\nname = \"plane\"\ntype = \"point_on_plane\"\nframe = \"l{n}\"\nthrough = [0.1, 0.2, 0.3]\nnormal = [1, 2, 2]\n"
+        let sections = format!(
+            "[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"{{tip}}\"\ncomponents = \"{comps}\"\n[[tasks]]\nname = \"w\"\ntype = \"orientation\"\nframe = \"l2\"\n[[tasks]]\nname = \"com\"\ntype = \"com\"\ncomponents = \"z\"\n[[constraints]]\nname = \"plane\"\ntype = \"point_on_plane\"\nframe = \"{{tip}}\"\nthrough = [0.1, 0.2, 0.3]\nnormal = [1, 2, 2]\n"
         );
-        let sc = load(&write_scenario(&format!("sweep_{n}_{seed}_s.toml"), &text));
+        let sc = tree_scenario("sweep", n, seed, &sections);
         let d = derive(&sc, "all", &[]);
         if n == 3 {
             let pinv = d.quantity("A_B#").unwrap();

@@ -412,6 +412,13 @@ fn latex_has_one_aligned_block_per_quantity() {
         tex.contains("\\mathbf{B} &= \\begin{pmatrix} I_{1} + I_{2} + m_{2} \\, (q_{2} - d)^{2}"),
         "{tex}"
     );
+    // where a determinant vanishes: a further row of its block
+    let d = derive(&load("builtin:ex1"), "det", &["l1", "l2", "l3"]);
+    let tex = output::latex(&d);
+    assert!(
+        tex.contains("\\det \\mathbf{J}_E &= -c_{3} \\, \\sin(q_{2} - q_{1}) \\\\\n&\\quad \\text{zero where } c_{3} = 0 \\text{ or } \\sin(q_{2} - q_{1}) = 0\n\\end{aligned}"),
+        "{tex}"
+    );
 }
 
 #[test]

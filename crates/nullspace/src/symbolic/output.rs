@@ -216,12 +216,21 @@ fn compact_number(x: f64) -> String {
 /// assert_eq!(zero("det(J2 J2ᵀ)"), "c1 = c2 = 0");
 /// ```
 pub fn zero_set(d: &Derivation, q: &Quantity) -> Option<String> {
+    zero_set_in(d, q, Style::Text)
+}
+
+/// [`zero_set`] in a given notation (LaTeX: `c_{3} = 0 \text{ or } …`).
+fn zero_set_in(d: &Derivation, q: &Quantity, style: Style) -> Option<String> {
     if q.group != "det" || q.entries.len() != 1 {
         return None;
     }
-    let text = |t: &Tree| render(t, &d.symbols, Style::Text);
+    let text = |t: &Tree| render(t, &d.symbols, style);
+    let words = |w: &str| match style {
+        Style::Latex => format!("\\text{{{w}}}"),
+        _ => w.to_string(),
+    };
     if matches!(q.entries[0], Tree::Number(x) if x == 0.0) {
-        return Some("everywhere (identically zero)".into());
+        return Some(words("everywhere (identically zero)"));
     }
     if !q.square_bases.is_empty() {
         let mut bases: Vec<String> = Vec::new();
@@ -231,7 +240,7 @@ pub fn zero_set(d: &Derivation, q: &Quantity) -> Option<String> {
             }
             let factors = state_factors(b);
             if factors.is_empty() {
-                return Some("nowhere (a minor is a non-zero constant)".into());
+                return Some(words("nowhere (a minor is a non-zero constant)"));
             }
             let t = text(&product(factors));
             if !bases.contains(&t) {
@@ -242,7 +251,7 @@ pub fn zero_set(d: &Derivation, q: &Quantity) -> Option<String> {
     }
     let factors = state_factors(&q.entries[0]);
     if factors.is_empty() {
-        return Some("nowhere (a non-zero constant)".into());
+        return Some(words("nowhere (a non-zero constant)"));
     }
     let mut parts: Vec<String> = Vec::new();
     for f in factors {
@@ -251,7 +260,10 @@ pub fn zero_set(d: &Derivation, q: &Quantity) -> Option<String> {
             parts.push(t);
         }
     }
-    Some(parts.join(" or "))
+    Some(parts.join(&match style {
+        Style::Latex => " \\text{ or } ".to_string(),
+        _ => " or ".to_string(),
+    }))
 }
 
 /// The factors of a tree that depend on the state, each to the first power.
@@ -569,6 +581,11 @@ pub fn latex(d: &Derivation) -> String {
                 "{lhs} &= \\frac{{1}}{{D}} {body}, \\\\\nD &= {den}\n"
             )),
             None => s.push_str(&format!("{lhs} &= {body}\n")),
+        }
+        if let Some(z) = zero_set_in(d, q, Style::Latex) {
+            // a further row of the aligned block
+            s.pop();
+            s.push_str(&format!(" \\\\\n&\\quad \\text{{zero where }} {z}\n"));
         }
         s.push_str("\\end{aligned}\n\n");
     }

@@ -655,6 +655,27 @@ fn analyze_reports_the_exam_in_text_and_json() {
     assert!(!stdout(&o).contains("NaN"));
 }
 
+/// The closed-form singular loci next to the numbers: text, JSON, and `--no-closed-form`.
+#[test]
+fn analyze_states_the_closed_form_singular_loci() {
+    let s = stdout(&run(&["analyze", "builtin:ex1"]));
+    for line in [
+        "det J_E = 0 where c3 = 0 or sin(q2 - q1) = 0",
+        "det(J1 J1ᵀ) = 0 where sin(q2 - q1) = sin(q3 - q1) = sin(q3 - q2) = 0 (task 'p')",
+        "det(J2 J2ᵀ) = 0 where c1 = c2 = 0 (task 'y_a')",
+    ] {
+        assert!(s.contains(line), "{line}\n{s}");
+    }
+    let v: Value =
+        serde_json::from_str(&stdout(&run(&["analyze", "builtin:ex1", "--json"]))).unwrap();
+    let loci = v["closed_form_singular_loci"].as_array().unwrap();
+    assert_eq!(loci.len(), 3);
+    assert_eq!(loci[2]["task"], "y_a");
+    assert_eq!(loci[2]["zero_where"], "c1 = c2 = 0");
+    let s = stdout(&run(&["analyze", "builtin:ex1", "--no-closed-form"]));
+    assert!(!s.contains("closed-form"), "{s}");
+}
+
 #[test]
 fn analyze_bad_input() {
     assert_input_error(

@@ -19,7 +19,7 @@ use std::fmt::Write;
 /// Arguments of `analyze`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace analyze builtin:ex1 --q 0.5236,2.0944,1.5708\n  nullspace analyze builtin:ex1 --method damped --task-velocity y_a=0.5 --json"
+    after_help = "Examples:\n  nullspace analyze builtin:ex1 --q 0.5236,2.0944,1.5708\n  nullspace analyze builtin:ex1 --method damped --task-velocity y_a=0.5 --json\n  nullspace analyze builtin:ex1 --no-closed-form"
 )]
 pub struct Args {
     #[command(flatten)]
@@ -40,6 +40,81 @@ pub struct Args {
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
+    /// Leave out the closed-form singular loci (derived as by `derive --what det`, within
+    /// a 1 s budget).
+    #[arg(long = "no-closed-form")]
+    no_closed_form: bool,
+}
+
+/// One closed-form singular locus: the quantity, the task it belongs to (none for det J_E),
+/// and where it vanishes.
+pub struct Locus {
+    quantity: String,
+    task: Option<String>,
+    zero: String,
+}
+
+/// Where each task, and the square stack, is singular, in closed form: per `det` quantity
+/// of the derivation its name and zero set; `Err` says why there are none.
+pub fn closed_form_loci(sc: &Scenario) -> Result<Vec<Locus>, String> {
+    let options = nullspace::symbolic::Options {
+        what: nullspace::symbolic::What::parse("det").map_err(|e| e.to_string())?,
+        budget: std::time::Duration::from_secs(1),
+        max_terms: 5000,
+        check_points: 3,
+        ..Default::default()
+    };
+    let d = nullspace::symbolic::Derivation::new(sc, &options).map_err(|e| e.to_string())?;
+    let loci: Vec<Locus> = d
+        .quantities
+        .iter()
+        .filter_map(|q| {
+            let zero = nullspace::symbolic::output::zero_set(&d, q)?;
+            // "task 'p': …" titles name the task
+            let task = q
+                .title
+                .split(':')
+                .next()
+                .filter(|t| t.starts_with("task '"))
+                .map(|t| {
+                    t.trim_start_matches("task '")
+                        .trim_end_matches('\'')
+                        .to_string()
+                });
+            Some(Locus {
+                quantity: q.name.clone(),
+                task,
+                zero,
+            })
+        })
+        .collect();
+    if loci.is_empty() {
+        Err("no square task or stack, and no task with fewer rows than coordinates".into())
+    } else {
+        Ok(loci)
+    }
+}
+
+fn loci_text(loci: &Result<Vec<Locus>, String>) -> String {
+    let mut s = String::from(
+        "\nclosed-form singular loci (as by `nullspace derive SCENARIO --what det`):\n",
+    );
+    match loci {
+        Ok(list) => {
+            for l in list {
+                let task = l
+                    .task
+                    .as_ref()
+                    .map(|t| format!(" (task '{t}')"))
+                    .unwrap_or_default();
+                let _ = writeln!(s, "  {} = 0 where {}{task}", l.quantity, l.zero);
+            }
+        }
+        Err(why) => {
+            let _ = writeln!(s, "  none: {why}");
+        }
+    }
+    s
 }
 
 /// Everything `analyze` computes.
@@ -145,12 +220,27 @@ pub fn run(args: Args) -> Outcome {
     })();
     let (sc, a) = result.map_err(Failure::input)?;
     let stack = sc.stack().map_err(Failure::input)?;
+    let loci = (!args.no_closed_form).then(|| closed_form_loci(&sc));
     if args.json {
-        let text =
-            serde_json::to_string_pretty(&to_json(&sc, stack, &a)).map_err(Failure::output)?;
+        let mut v = to_json(&sc, stack, &a);
+        if let (Some(loci), Some(obj)) = (&loci, v.as_object_mut()) {
+            let value = match loci {
+                Ok(list) => json!(list
+                    .iter()
+                    .map(|l| json!({"quantity": l.quantity, "task": l.task, "zero_where": l.zero}))
+                    .collect::<Vec<_>>()),
+                Err(why) => json!({"none": why}),
+            };
+            obj.insert("closed_form_singular_loci".into(), value);
+        }
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
         emit(&(text + "\n"))
     } else {
-        emit(&fit(&to_text(&sc, stack, &a), WIDTH))
+        let mut text = to_text(&sc, stack, &a);
+        if let Some(loci) = &loci {
+            text.push_str(&loci_text(loci));
+        }
+        emit(&fit(&text, WIDTH))
     }
 }
 

@@ -70,17 +70,10 @@ pub fn closed_form_loci(sc: &Scenario) -> Result<Vec<Locus>, String> {
         .iter()
         .filter_map(|q| {
             let zero = nullspace::symbolic::output::zero_set(&d, q)?;
-            // "task 'p': …" titles name the task
             let task = q
-                .title
-                .split(':')
-                .next()
-                .filter(|t| t.starts_with("task '"))
-                .map(|t| {
-                    t.trim_start_matches("task '")
-                        .trim_end_matches('\'')
-                        .to_string()
-                });
+                .task()
+                .and_then(|i| sc.stack.as_ref()?.tasks().get(i))
+                .map(|t| t.name.clone());
             Some(Locus {
                 quantity: q.name.clone(),
                 task,

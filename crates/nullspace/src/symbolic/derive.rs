@@ -250,15 +250,44 @@ pub struct Quantity {
     /// (`None` when there is no numeric counterpart).
     pub check: Option<f64>,
     numeric: Numeric,
-    /// When not empty, the (1×1) value is displayed as the sum of these squared
-    /// (Cauchy–Binet: det(J Jᵀ) = Σ minors²).
-    entry_squares: Vec<Poly>,
-    /// When not empty, the denominator is displayed as the sum of these squared.
-    denominator_squares: Vec<Poly>,
     /// The simplified minors whose squares the value sums (for its zero set).
     pub(crate) square_bases: Vec<Tree>,
-    /// When set, entry (i, j) is displayed as the product a_i b_j of these.
-    entry_products: Option<(Vec<Poly>, Vec<Poly>)>,
+}
+
+impl Quantity {
+    /// The index in the stack of the task this quantity belongs to (f, J, det(J Jᵀ), det J
+    /// of one task), `None` for the others.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::symbolic::{Derivation, Options};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let d = Derivation::new(&ex1, &Options::default()).unwrap();
+    /// assert_eq!(d.quantity("det(J2 J2ᵀ)").unwrap().task(), Some(1));
+    /// assert_eq!(d.quantity("J1").unwrap().task(), Some(0));
+    /// assert_eq!(d.quantity("det J_E").unwrap().task(), None);
+    /// ```
+    pub fn task(&self) -> Option<usize> {
+        match self.numeric {
+            Numeric::TaskValue(i)
+            | Numeric::TaskJacobian(i)
+            | Numeric::TaskGram(i)
+            | Numeric::TaskDet(i) => Some(i),
+            _ => None,
+        }
+    }
+}
+
+/// How a quantity is shown when not by simplifying each entry and the denominator.
+#[derive(Default)]
+struct Shown {
+    /// The (1×1) value as the sum of these minors squared (Cauchy–Binet: det(J Jᵀ) = Σ m²).
+    squares: Option<Vec<Poly>>,
+    /// Entry (i, j) as the product a_i b_j.
+    products: Option<(Vec<Poly>, Vec<Poly>)>,
+    /// The denominator as the sum of these minors squared.
+    denominator_squares: Option<Vec<Poly>>,
 }
 
 /// A scenario's derivation: the quantities, the symbols they refer to, and notes on what
@@ -379,10 +408,7 @@ impl Derivation {
         let w = options.what;
         let mut gamma_labels: Vec<String> = Vec::new();
         let mut h_labels: Vec<String> = Vec::new();
-        // (quantity, its denominator?, the minors whose squares it is displayed as)
-        let mut squares: Vec<(String, bool, Vec<Poly>)> = Vec::new();
-        // (quantity, a_i, b_j): entry (i, j) displayed as the product a_i b_j
-        let mut products: Vec<(String, Vec<Poly>, Vec<Poly>)> = Vec::new();
+        let mut shown: std::collections::BTreeMap<String, Shown> = Default::default();
         let mut push = |name: String,
                         title: String,
                         group: &'static str,
@@ -398,10 +424,7 @@ impl Derivation {
                 denominator: None,
                 check: None,
                 numeric,
-                entry_squares: Vec::new(),
-                denominator_squares: Vec::new(),
                 square_bases: Vec::new(),
-                entry_products: None,
             });
         };
 
@@ -661,8 +684,10 @@ impl Derivation {
                         },
                         Numeric::TaskGram(ti),
                     );
-                    let kept = minors.into_iter().filter(|m| !m.is_zero()).collect();
-                    squares.push((format!("det(J{n} J{n}ᵀ)"), false, kept));
+                    let kept: Vec<Poly> = minors.into_iter().filter(|m| !m.is_zero()).collect();
+                    if !kept.is_empty() {
+                        shown.entry(format!("det(J{n} J{n}ᵀ)")).or_default().squares = Some(kept);
+                    }
                 }
             }
             if w.projected {
@@ -708,11 +733,21 @@ impl Derivation {
                         Some(1.0) => maximal_minors(&ja, &symbols, what)?.unwrap_or_default(),
                         _ => Vec::new(),
                     };
+                    let name = format!("J{}P{}", k + 1, k);
                     // a null space of dimension one (J_A has nq − 1 rows): P = n nᵀ / |n|²
-                    // with n the generalized cross product of J_A's rows, so that
-                    // J_k P = (J_k n) nᵀ / |n|², shown as those products
-                    if ja.rows + 1 == nq && !den_squares.is_empty() {
-                        let n = cross_product(&ja, &symbols, what)?;
+                    // with n the generalized cross product of J_A's rows,
+                    // n_j = (−1)^j · (the minor without column j), so that
+                    // J_k P = (J_k n) nᵀ / |n|², shown as those products. The minors are in
+                    // lexicographic order of their columns: the one without column j is
+                    // minor nq − 1 − j.
+                    let cross_form = ja.rows + 1 == nq && !den_squares.is_empty();
+                    if cross_form {
+                        let n: Vec<Poly> = (0..nq)
+                            .map(|j| {
+                                let minor = den_squares[nq - 1 - j].clone();
+                                if j % 2 == 0 { minor } else { minor.scale(-1.0) }
+                            })
+                            .collect();
                         let jk = &levels[k];
                         let mut dots = Vec::with_capacity(jk.rows);
                         for i in 0..jk.rows {
@@ -722,13 +757,10 @@ impl Derivation {
                             }
                             dots.push(dot);
                         }
-                        products.push((format!("J{}P{}", k + 1, k), dots, n));
+                        shown.entry(name.clone()).or_default().products = Some((dots, n));
                     }
                     let det = det.mul_checked(&level_dens[k], &symbols, what)?;
-                    let form = if products
-                        .last()
-                        .is_some_and(|p| p.0 == format!("J{}P{k}", k + 1))
-                    {
+                    let form = if cross_form {
                         format!(
                             " = (J{} n) nᵀ / |n|², n the cross product of J_A's rows (J_A n = 0)",
                             k + 1
@@ -737,7 +769,7 @@ impl Derivation {
                         String::new()
                     };
                     push(
-                        format!("J{}P{}", k + 1, k),
+                        name.clone(),
                         format!(
                             "level {} projected into the null space of levels 1..{k}: J{} (I − J_A⁺ J_A){form}",
                             k + 1,
@@ -750,8 +782,11 @@ impl Derivation {
                         },
                         Numeric::Projected(k),
                     );
-                    let kept = den_squares.into_iter().filter(|m| !m.is_zero()).collect();
-                    squares.push((format!("J{}P{}", k + 1, k), true, kept));
+                    let kept: Vec<Poly> =
+                        den_squares.into_iter().filter(|m| !m.is_zero()).collect();
+                    if !kept.is_empty() {
+                        shown.entry(name).or_default().denominator_squares = Some(kept);
+                    }
                 }
             }
         }
@@ -940,52 +975,30 @@ impl Derivation {
         if let Some(h) = quantities.iter_mut().find(|q| q.name == "h") {
             h.labels = h_labels;
         }
-        for (name, rows, cols) in products {
-            if let Some(q) = quantities.iter_mut().find(|q| q.name == name) {
-                q.entry_products = Some((rows, cols));
-            }
-        }
-        for (name, denominator, minors) in squares {
-            if let Some(q) = quantities.iter_mut().find(|q| q.name == name) {
-                if denominator {
-                    q.denominator_squares = minors;
-                } else {
-                    q.entry_squares = minors;
-                }
-            }
-        }
         for q in quantities.iter_mut() {
             symbols.check_time(&q.name)?;
-            q.entries = q
-                .value
-                .numerator
-                .entries
-                .iter()
-                .map(|e| simplify(e, &mut symbols))
-                .collect();
-            q.denominator = match q.value.denominator.as_constant() {
-                Some(1.0) => None,
-                _ => Some(simplify(&q.value.denominator, &mut symbols)),
+            let form = shown.remove(&q.name).unwrap_or_default();
+            let mut simplified = |ps: &[Poly]| -> Vec<Tree> {
+                ps.iter().map(|p| simplify(p, &mut symbols)).collect()
             };
-            if !q.entry_squares.is_empty() {
-                q.square_bases = q
-                    .entry_squares
-                    .iter()
-                    .map(|m| simplify(m, &mut symbols))
-                    .collect();
-                q.entries = vec![sum_of_squares(&q.entry_squares, &mut symbols)];
-            }
-            if !q.denominator_squares.is_empty() {
-                q.denominator = Some(sum_of_squares(&q.denominator_squares, &mut symbols));
-            }
-            if let Some((rows, cols)) = &q.entry_products {
-                let a: Vec<Tree> = rows.iter().map(|p| simplify(p, &mut symbols)).collect();
-                let b: Vec<Tree> = cols.iter().map(|p| simplify(p, &mut symbols)).collect();
-                q.entries = a
-                    .iter()
-                    .flat_map(|ai| b.iter().map(move |bj| multiply(ai.clone(), bj.clone())))
-                    .collect();
-            }
+            q.entries = match (form.squares, form.products) {
+                (Some(minors), _) => {
+                    q.square_bases = simplified(&minors);
+                    vec![sum_of_squares(&q.square_bases)]
+                }
+                (None, Some((rows, cols))) => {
+                    let (a, b) = (simplified(&rows), simplified(&cols));
+                    a.iter()
+                        .flat_map(|ai| b.iter().map(move |bj| multiply(ai.clone(), bj.clone())))
+                        .collect()
+                }
+                (None, None) => simplified(&q.value.numerator.entries),
+            };
+            q.denominator = match (form.denominator_squares, q.value.denominator.as_constant()) {
+                (Some(minors), _) => Some(sum_of_squares(&simplified(&minors))),
+                (None, Some(1.0)) => None,
+                (None, _) => Some(simplify(&q.value.denominator, &mut symbols)),
+            };
         }
         let mut derivation = Derivation {
             symbols,
@@ -1605,38 +1618,15 @@ fn maximal_minors(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Option<Ve
     Ok(Some(minors))
 }
 
-/// The generalized cross product of the rows of an `(n − 1) × n` matrix: `n_j = (−1)^j ·`
-/// (the minor without column j), orthogonal to every row, with `|n|² = det(J Jᵀ)`.
-fn cross_product(j: &Matrix, symbols: &Symbols, what: &str) -> Result<Vec<Poly>> {
-    let (r, n) = (j.rows, j.cols);
-    let mut out = Vec::with_capacity(n);
-    for skip in 0..n {
-        let sub = Matrix {
-            rows: r,
-            cols: r,
-            entries: (0..r)
-                .flat_map(|i| (0..n).filter(move |&c| c != skip).map(move |c| (i, c)))
-                .map(|(i, c)| j.at(i, c).clone())
-                .collect(),
-        };
-        let minor = rounding_to_zero(sub.det(symbols, what)?, row_scale(j, 1));
-        out.push(if skip % 2 == 0 {
-            minor
-        } else {
-            minor.scale(-1.0)
-        });
-    }
-    Ok(out)
-}
-
-/// `Σ m²` as a tree: each minor simplified, then squared.
-fn sum_of_squares(minors: &[Poly], symbols: &mut Symbols) -> Tree {
-    let items: Vec<Tree> = minors
+/// `Σ m²` as a tree, from the simplified minors.
+fn sum_of_squares(minors: &[Tree]) -> Tree {
+    let mut items: Vec<Tree> = minors
         .iter()
-        .map(|m| super::simplify::square(simplify(m, symbols)))
+        .cloned()
+        .map(super::simplify::square)
         .collect();
     if items.len() == 1 {
-        items.into_iter().next().unwrap_or(Tree::Number(0.0))
+        items.remove(0)
     } else {
         Tree::Sum(items)
     }

@@ -200,14 +200,21 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Checks that `values` has `expected` entries, all finite.
 pub(crate) fn check_vector(what: &str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
-        return Err(Error::Dimension {
+    check_length(what, expected, values.len())?;
+    check_finite(what, values)
+}
+
+/// [`Error::Dimension`] unless `got == expected`.
+pub(crate) fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Error::Dimension {
             what: what.to_string(),
             expected,
-            got: values.len(),
-        });
+            got,
+        })
     }
-    check_finite(what, values)
 }
 
 /// Checks that every entry of `values` is finite.

@@ -219,17 +219,7 @@ impl ConstrainedSolver {
         u: &[f64],
     ) -> Result<()> {
         let (n, m) = (self.n, self.m);
-        let dim = |what: &str, expected: usize, got: usize| {
-            if expected == got {
-                Ok(())
-            } else {
-                Err(Error::Dimension {
-                    what: what.into(),
-                    expected,
-                    got,
-                })
-            }
-        };
+        let dim = crate::error::check_length;
         dim("B rows", n, b.nrows())?;
         dim("B columns", n, b.ncols())?;
         dim("n(q, q̇)", n, nle.len())?;

@@ -21,6 +21,7 @@
 
 use crate::constraints::{Constraint, ConstraintKind};
 use crate::error::Location;
+use crate::error::check_length;
 use crate::expr::{EvalError, Expr};
 use crate::io::LoadedDescription;
 use crate::model::Model;
@@ -799,72 +800,49 @@ impl Input {
     /// assert!(input.evaluate(0.0, &[0.0; 2], &[0.0; 2], &mut [0.0; 3]).is_err());
     /// ```
     pub fn evaluate(&self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
-        self.check_sizes(q, v, out)?;
+        let n = out.len();
+        let rows_of = |rows: &[(f64, Vec<f64>)]| {
+            if rows.is_empty() {
+                Err(Error::InvalidArgument {
+                    what: "input".into(),
+                    message: "has no rows".into(),
+                })
+            } else {
+                Ok(())
+            }
+        };
         match self {
             Input::TaskSpace => out.iter_mut().for_each(|o| *o = 0.0),
-            Input::Constant(u) => out.copy_from_slice(u),
+            Input::Constant(u) => {
+                check_length("input u", n, u.len())?;
+                out.copy_from_slice(u);
+            }
             Input::Piecewise(steps) => {
+                rows_of(steps)?;
                 let i = steps.iter().rposition(|(ti, _)| *ti <= t).unwrap_or(0);
+                check_length("input row", n, steps[i].1.len())?;
                 out.copy_from_slice(&steps[i].1);
             }
             Input::Table(rows) => {
+                rows_of(rows)?;
                 let k = rows
                     .iter()
                     .position(|(ti, _)| *ti > t)
                     .unwrap_or(rows.len());
-                if k == 0 {
-                    out.copy_from_slice(&rows[0].1);
-                } else if k == rows.len() {
-                    out.copy_from_slice(&rows[rows.len() - 1].1);
+                if k == 0 || k == rows.len() {
+                    let row = &rows[k.min(rows.len() - 1)].1;
+                    check_length("input row", n, row.len())?;
+                    out.copy_from_slice(row);
                 } else {
                     let (t0, u0) = (&rows[k - 1].0, &rows[k - 1].1);
                     let (t1, u1) = (&rows[k].0, &rows[k].1);
+                    check_length("input row", n, u0.len())?;
+                    check_length("input row", n, u1.len())?;
                     let w = (t - t0) / (t1 - t0);
                     for (o, (a, b)) in out.iter_mut().zip(u0.iter().zip(u1)) {
                         *o = a + w * (b - a);
                     }
                 }
-            }
-            Input::Pd {
-                kp,
-                kd,
-                q: qd,
-                v: vd,
-                ..
-            } => {
-                for i in 0..out.len() {
-                    out[i] = kp[i] * (qd[i] - q[i]) + kd[i] * (vd[i] - v[i]);
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// The lengths [`Input::evaluate`] relies on.
-    fn check_sizes(&self, q: &[f64], v: &[f64], out: &[f64]) -> Result<()> {
-        let n = out.len();
-        let dim = |what: &str, got: usize| -> Result<()> {
-            if got == n {
-                Ok(())
-            } else {
-                Err(Error::Dimension {
-                    what: what.into(),
-                    expected: n,
-                    got,
-                })
-            }
-        };
-        match self {
-            Input::TaskSpace => Ok(()),
-            Input::Constant(u) => dim("input u", u.len()),
-            Input::Piecewise(rows) | Input::Table(rows) => {
-                if rows.is_empty() {
-                    return Err(Error::InvalidArgument {
-                        what: "input".into(),
-                        message: "has no rows".into(),
-                    });
-                }
-                rows.iter().try_for_each(|(_, u)| dim("input row", u.len()))
             }
             Input::Pd {
                 kp,
@@ -881,11 +859,14 @@ impl Input {
                     ("q", q.len()),
                     ("v", v.len()),
                 ] {
-                    dim(what, len)?;
+                    check_length(what, n, len)?;
                 }
-                Ok(())
+                for i in 0..n {
+                    out[i] = kp[i] * (qd[i] - q[i]) + kd[i] * (vd[i] - v[i]);
+                }
             }
         }
+        Ok(())
     }
 
     /// True for a PD law with gravity compensation.
@@ -1183,13 +1164,7 @@ pub fn build(
                 .map(|_| TimeExpr::new(&Scalar::Number(0.0), &params, &what("velocity"), source))
                 .collect::<Result<Vec<_>>>()?,
             Some(v) => {
-                if v.len() != dim {
-                    return Err(Error::Dimension {
-                        what: what("velocity"),
-                        expected: dim,
-                        got: v.len(),
-                    });
-                }
+                check_length(&what("velocity"), dim, v.len())?;
                 v.iter()
                     .enumerate()
                     .map(|(i, s)| {
@@ -1276,13 +1251,7 @@ pub fn build(
     let initial_q = match file.initial.as_ref().and_then(|i| i.q.as_ref()) {
         None => vec![0.0; model.nq()],
         Some(q) => {
-            if q.len() != model.nq() {
-                return Err(Error::Dimension {
-                    what: "initial.q".into(),
-                    expected: model.nq(),
-                    got: q.len(),
-                });
-            }
+            check_length("initial.q", model.nq(), q.len())?;
             q.iter()
                 .enumerate()
                 .map(|(i, s)| {
@@ -1320,15 +1289,8 @@ pub fn build(
             .collect()
     };
     let sized = |v: Vec<f64>, what: &str, n: usize| -> Result<Vec<f64>> {
-        if v.len() == n {
-            Ok(v)
-        } else {
-            Err(Error::Dimension {
-                what: what.to_string(),
-                expected: n,
-                got: v.len(),
-            })
-        }
+        check_length(what, n, v.len())?;
+        Ok(v)
     };
     let initial_v = match file.initial.as_ref().and_then(|i| i.v.as_ref()) {
         None => vec![0.0; model.nv()],

@@ -1497,10 +1497,38 @@ pub fn build(
 }
 
 /// The longest fixed-step simulation accepted, in steps.
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let (mut file, _) = scenario::read("builtin:ex2").unwrap();
+/// file.simulation.get_or_insert_with(Default::default).duration = Some(1e9); // 1e12 steps of 1 ms
+/// let err = scenario::build(file, "ex2", None, &[]).unwrap_err();
+/// assert!(err.to_string().contains("steps (duration / dt)"), "{err}");
+/// assert_eq!(scenario::MAX_SIMULATION_STEPS, 1e8);
+/// ```
 pub const MAX_SIMULATION_STEPS: f64 = 1e8;
 /// The most samples a simulation keeps in memory.
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let (mut file, _) = scenario::read("builtin:ex2").unwrap();
+/// let s = file.simulation.get_or_insert_with(Default::default);
+/// (s.integrator, s.duration) = (Some("rk45".into()), Some(1e5)); // 1e7 samples of 10 ms
+/// let err = scenario::build(file, "ex2", None, &[]).unwrap_err();
+/// assert!(err.to_string().contains("raise sample_dt"), "{err}");
+/// assert_eq!(scenario::MAX_SAMPLES, 1e6);
+/// ```
 pub const MAX_SAMPLES: f64 = 1e6;
 /// The longest CLIK run accepted, in steps (each is recorded).
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let (mut file, _) = scenario::read("builtin:ex1").unwrap();
+/// file.clik.get_or_insert_with(Default::default).duration = Some(1e5);
+/// let err = scenario::build(file, "ex1", None, &[]).unwrap_err();
+/// assert!(err.to_string().contains("clik"), "{err}");
+/// assert_eq!(scenario::MAX_CLIK_STEPS, 1e6);
+/// ```
 pub const MAX_CLIK_STEPS: f64 = 1e6;
 
 /// Refuses a run whose `count` exceeds `max`, naming the section and what to change.

@@ -370,6 +370,13 @@ impl Default for Tolerances {
 
 impl Tolerances {
     /// The smallest relative tolerance accepted (about 45 ε of double precision).
+    ///
+    /// ```
+    /// use nullspace::sim::Tolerances;
+    /// let at = Tolerances { rtol: Tolerances::MIN_RTOL, ..Default::default() };
+    /// assert!(at.validate().is_ok());
+    /// assert!(Tolerances { rtol: 1e-15, ..at }.validate().is_err());
+    /// ```
     pub const MIN_RTOL: f64 = 1e-14;
 
     /// Checks the fields: `rtol`, `atol`, `min_step` positive and finite, `rtol` at least

@@ -340,6 +340,17 @@ pub const CHECK_TOLERANCE: f64 = 1e-12;
 /// floating-point coefficients (sums of many products that cancel, as in a projector's
 /// adjugate form on a 5-joint tree) leave fewer digits at some state. Above it, the closed
 /// form is wrong, which is a bug, and the derivation fails.
+///
+/// ```
+/// use nullspace::symbolic::derive::{CHECK_FAILURE, CHECK_TOLERANCE};
+/// use nullspace::symbolic::{Derivation, Options};
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let d = Derivation::new(&ex1, &Options::default()).unwrap();
+/// // the exam's robot meets the target: no note on precision
+/// assert!(d.quantities.iter().filter_map(|q| q.check).all(|e| e <= CHECK_TOLERANCE));
+/// assert!(d.notes.iter().all(|n| !n.contains("agrees with the numeric")));
+/// assert!(CHECK_TOLERANCE < CHECK_FAILURE);
+/// ```
 pub const CHECK_FAILURE: f64 = 1e-8;
 
 fn parameters_of(scenario: &Scenario) -> Vec<(String, f64)> {

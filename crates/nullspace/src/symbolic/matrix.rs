@@ -372,6 +372,14 @@ impl Matrix {
 }
 
 /// The largest matrix a symbolic determinant is taken of.
+///
+/// ```
+/// use nullspace::symbolic::matrix::{MAX_DETERMINANT, Matrix};
+/// use nullspace::symbolic::poly::Symbols;
+/// let symbols = Symbols::new(1, &[]);
+/// assert!(Matrix::identity(MAX_DETERMINANT).det(&symbols, "I").is_ok());
+/// assert!(Matrix::identity(MAX_DETERMINANT + 1).det(&symbols, "I").is_err());
+/// ```
 pub const MAX_DETERMINANT: usize = 16;
 
 fn check_square(m: &Matrix, what: &str) -> Result<()> {

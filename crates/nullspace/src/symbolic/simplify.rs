@@ -299,6 +299,13 @@ fn integer_gcd(a: i64, b: i64) -> i64 {
 }
 
 /// A small rational p/q (q ≤ 60) equal to k to rounding.
+///
+/// ```
+/// use nullspace::symbolic::simplify::small_fraction;
+/// assert_eq!(small_fraction(1.0 / 12.0), Some((1, 12)));
+/// assert_eq!(small_fraction(-0.75), Some((-3, 4)));
+/// assert_eq!(small_fraction(0.010164), None); // a measured value, not a fraction
+/// ```
 pub fn small_fraction(k: f64) -> Option<(i64, i64)> {
     (1..=60).find_map(|q| {
         let p = (k * q as f64).round();

@@ -2,7 +2,7 @@
 
 use anyhow::{Context, anyhow};
 use nullspace::Model;
-use nullspace::model::description::CoordinatesDescription;
+use nullspace::model::description::{CoordinatesDescription, InertiaPolicy};
 
 /// MODEL and the overrides that apply to it.
 #[derive(clap::Args, Debug, Clone)]
@@ -25,6 +25,13 @@ pub struct ModelArgs {
     /// angles; chains with parallel revolute axes).
     #[arg(long, value_name = "joint|absolute")]
     pub coordinates: Option<String>,
+    /// Refuse a model with a non-physical inertia (by default it is kept as given, as
+    /// Pinocchio does, and `info` lists a warning).
+    #[arg(long, conflicts_with = "fix_inertias")]
+    pub strict: bool,
+    /// Replace each non-physical inertia by the nearest physical one (same mass and COM).
+    #[arg(long)]
+    pub fix_inertias: bool,
 }
 
 fn parse_number(what: &str, text: &str) -> anyhow::Result<f64> {
@@ -80,6 +87,13 @@ impl ModelArgs {
             }
             *d = d.clone().gravity(v);
         }
+        d.inertia_policy = if self.strict {
+            InertiaPolicy::Strict
+        } else if self.fix_inertias {
+            InertiaPolicy::Project
+        } else {
+            InertiaPolicy::Keep
+        };
         match self.coordinates.as_deref() {
             None => {}
             Some("joint") => d.coordinates = Some(CoordinatesDescription::joint()),

@@ -32,18 +32,21 @@
 //! | `rnea` | `v`, `a` | inverse dynamics τ = B q̈ + c + g, nv |
 //! | `aba` | `v`, `tau` | forward dynamics q̈ = B⁻¹(τ − c − g), nv |
 //!
-//! A model whose inertia matrix is singular (a moving body with no mass) makes such a line
-//! an error naming the joint and its links.
+//! Every field is computed on its own: a field that is undefined at the state (`minverse`
+//! and `aba` when the inertia matrix is singular, e.g. massless finger bodies) is left out
+//! and listed in `"errors": {"FIELD": "reason naming the joint and its links"}`, and the
+//! placements, Jacobians, drifts and the other fields are still given (such a line does
+//! not change the exit code; `nullspace info` warns about massless moving bodies).
 //!
 //! A bad line gives `{"error": "line N: …"}` and processing goes on; the exit code is then 2.
 
-use crate::commands::dynamics::Report;
+use crate::format::json_rows;
 use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
 use nullspace::kinematics::{self, ReferenceFrame};
-use nullspace::{Data, FrameId, Model};
+use nullspace::{Data, FrameId, Model, dynamics};
 use serde_json::{Map, Value, json};
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
@@ -198,16 +201,14 @@ fn eval_line(
         out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
     }
     let mut result = Map::new();
-    if v.is_some() {
-        Report::compute(
-            model,
-            &mut ws.data,
-            &q,
-            v.as_deref(),
-            a.as_deref(),
-            tau.as_deref(),
-        )?
-        .json_fields(&mut result);
+    let mut errors = Map::new();
+    for (key, values) in [("\"v\"", &v), ("\"a\"", &a), ("\"tau\"", &tau)] {
+        if let Some(values) = values {
+            crate::model_args::check_length(key, values, model)?;
+        }
+    }
+    if let Some(v) = &v {
+        dynamics_fields(model, &mut ws.data, (&q, v), a.as_deref(), tau.as_deref(), &mut result, &mut errors);
     }
     if let Some(v) = v {
         kinematics::compute_velocities_and_drift(model, &mut ws.data, &q, &v)?;
@@ -224,5 +225,45 @@ fn eval_line(
     let mut line = Map::new();
     line.insert("frames".into(), Value::Object(out));
     line.append(&mut result);
+    if !errors.is_empty() {
+        line.insert("errors".into(), Value::Object(errors));
+    }
     Ok(Value::Object(line))
+}
+
+/// The dynamics fields of one line, each on its own: a field that is undefined at this
+/// state (B⁻¹ and `aba` when B(q) is singular) goes to `errors` with the reason, and the
+/// others are still answered.
+fn dynamics_fields(
+    model: &Model,
+    data: &mut Data,
+    (q, v): (&[f64], &[f64]),
+    a: Option<&[f64]>,
+    tau: Option<&[f64]>,
+    out: &mut Map<String, Value>,
+    errors: &mut Map<String, Value>,
+) {
+    let mut put = |key: &str, r: nullspace::Result<Value>| {
+        match r {
+            Ok(value) => out.insert(key.into(), value),
+            Err(e) => errors.insert(key.into(), json!(e.to_string())),
+        };
+    };
+    put("crba", dynamics::crba(model, data, q).map(|b| json_rows(b)));
+    put("gravity", dynamics::gravity_torque(model, data, q).map(|g| json!(g)));
+    put("minverse", dynamics::minverse(model, data, q).map(|m| json_rows(m)));
+    put("potential_energy", dynamics::potential_energy(model, data, q).map(|e| json!(e)));
+    put("nle", dynamics::nonlinear_effects(model, data, q, v).map(|n| json!(n)));
+    put(
+        "coriolis_matrix",
+        dynamics::coriolis_matrix(model, data, q, v).map(|c| json_rows(c)),
+    );
+    put("kinetic_energy", dynamics::kinetic_energy(model, data, q, v).map(|e| json!(e)));
+    put("friction", dynamics::friction_torque(model, data, v).map(|f| json!(f)));
+    if let Some(a) = a {
+        put("rnea", dynamics::rnea(model, data, q, v, a).map(|t| json!(t)));
+    }
+    if let Some(tau) = tau {
+        put("aba", dynamics::aba(model, data, q, v, tau).map(|t| json!(t)));
+    }
 }

@@ -5,7 +5,7 @@ use crate::model_args::ModelArgs;
 use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
 use nullspace::Model;
-use nullspace::model::FrameKind;
+use nullspace::model::{FrameKind, WarningKind};
 use serde_json::json;
 use std::fmt::Write;
 
@@ -121,6 +121,7 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
         "gravity": model.gravity().as_slice(),
         "parameters": model.parameters(),
         "notes": model.notes(),
+        "warnings": model.warnings(),
     })
 }
 
@@ -246,6 +247,18 @@ fn info_text(model: &Model, source: &str) -> String {
             i.com.z,
             body.links.join(", ")
         );
+    }
+    if !model.warnings().is_empty() {
+        let _ = writeln!(s, "\nwarnings ({}):", model.warnings().len());
+        for w in model.warnings() {
+            let _ = writeln!(s, "  - {w}");
+        }
+        if model.warnings().iter().any(|w| w.kind == WarningKind::NonPhysicalInertia) {
+            let _ = writeln!(
+                s,
+                "  (non-physical inertias are kept as given, as Pinocchio does; --strict refuses them, --fix-inertias projects each to the nearest physical inertia)"
+            );
+        }
     }
     if !model.notes().is_empty() {
         let _ = writeln!(s, "\nnotes:");

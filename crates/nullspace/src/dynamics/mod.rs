@@ -351,9 +351,7 @@ fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
             ),
         };
     }
-    let links: Vec<String> = (b..subtree_end(model, b))
-        .flat_map(|k| model.bodies[k].links.iter().cloned())
-        .collect();
+    let links = subtree_links(model, b);
     let mass: f64 = (b..subtree_end(model, b))
         .map(|k| model.bodies[k].inertia.mass)
         .sum();
@@ -396,20 +394,7 @@ fn pivot_ok(d: f64, scale: f64) -> bool {
 /// assert!(nullspace::dynamics::check_mass_distribution(&model).is_ok());
 /// ```
 pub fn check_mass_distribution(model: &Model) -> Result<()> {
-    let nb = model.n_bodies();
-    let mut massive = vec![false; nb];
-    for b in (1..nb).rev() {
-        let i = &model.bodies[b].inertia;
-        let own = i.mass > 0.0 || i.inertia_com.amax() > 0.0;
-        massive[b] |= own;
-        let p = model.parent(b);
-        if p > 0 && massive[b] {
-            massive[p] = true;
-        }
-    }
-    let bad: Vec<usize> = (1..nb)
-        .filter(|&b| !massive[b] && model.joints[b - 1].armature <= 0.0)
-        .collect();
+    let bad = massless_joints(model);
     match bad.first() {
         None => Ok(()),
         Some(&b) if bad.len() == 1 => Err(singular_joint(model, b, 0.0)),
@@ -417,9 +402,7 @@ pub fn check_mass_distribution(model: &Model) -> Result<()> {
             let names: Vec<String> = bad
                 .iter()
                 .map(|&b| {
-                    let links: Vec<String> = (b..subtree_end(model, b))
-                        .flat_map(|k| model.bodies[k].links.iter().cloned())
-                        .collect();
+                    let links = subtree_links(model, b);
                     format!(
                         "'{}' (links {})",
                         model.joints[b - 1].name,
@@ -436,6 +419,31 @@ pub fn check_mass_distribution(model: &Model) -> Result<()> {
             })
         }
     }
+}
+
+/// The bodies `b ≥ 1` whose joint moves neither mass nor rotational inertia nor armature.
+pub(crate) fn massless_joints(model: &Model) -> Vec<usize> {
+    let nb = model.n_bodies();
+    let mut massive = vec![false; nb];
+    for b in (1..nb).rev() {
+        let i = &model.bodies[b].inertia;
+        let own = i.mass > 0.0 || i.inertia_com.amax() > 0.0;
+        massive[b] |= own;
+        let p = model.parent(b);
+        if p > 0 && massive[b] {
+            massive[p] = true;
+        }
+    }
+    (1..nb)
+        .filter(|&b| !massive[b] && model.joints[b - 1].armature <= 0.0)
+        .collect()
+}
+
+/// The links of the bodies joint `b` moves (body `b` and its descendants).
+pub(crate) fn subtree_links(model: &Model, b: usize) -> Vec<String> {
+    (b..subtree_end(model, b))
+        .flat_map(|k| model.bodies[k].links.iter().cloned())
+        .collect()
 }
 
 /// In-place Cholesky factorisation `A = L Lᵀ` (lower triangle of `a` overwritten by L).

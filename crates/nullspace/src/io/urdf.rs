@@ -10,9 +10,13 @@
 //! `<transmission>`, `<gazebo>`, `<calibration>`, `<safety_controller>`, and any other
 //! element not named above.
 //!
-//! Conventions: a link without `<inertial>` is massless; a `<limit>` without `lower`/`upper`
-//! leaves the position unlimited; `continuous` joints are unlimited; absent velocity and
-//! effort limits are infinite.
+//! Conventions: a link without `<inertial>` is massless; on a `revolute` or `prismatic`
+//! joint a `<limit>` without `lower` or `upper` reads the missing bound as 0, as urdfdom
+//! and Pinocchio do (listed in the notes); a joint without `<limit>` and a `continuous`
+//! joint are unlimited; absent velocity and effort limits are infinite.
+//!
+//! A xacro file (elements in the xacro namespace, `${…}` or `$(…)` substitutions) is
+//! refused with "this is a xacro file: run xacro first".
 //!
 //! # Examples
 //!
@@ -123,6 +127,36 @@ fn child<'a, 'input>(
 /// assert!(nullspace::io::urdf::parse(floating, "r.urdf").is_err());
 /// ```
 pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
+    let xacro_hint = source.to_ascii_lowercase().ends_with(".xacro") || text.contains("xmlns:xacro");
+    parse_urdf(text, source).map_err(|e| match e {
+        Error::Parse { location, message }
+            if (xacro_hint || message.contains("xacro")) && !message.starts_with(XACRO) =>
+        {
+            Error::Parse {
+                location,
+                message: format!("{XACRO} ({message})"),
+            }
+        }
+        e => e,
+    })
+}
+
+const XACRO: &str = "this is a xacro file: run xacro first (xacro robot.urdf.xacro > robot.urdf)";
+
+/// The first xacro construct of the document: an element in the xacro namespace, or an
+/// attribute with a `${…}` or `$(…)` substitution.
+fn xacro_node<'a, 'input>(doc: &'a roxmltree::Document<'input>) -> Option<(roxmltree::Node<'a, 'input>, String)> {
+    doc.descendants().filter(|n| n.is_element()).find_map(|n| {
+        if n.tag_name().namespace().is_some_and(|ns| ns.contains("xacro")) {
+            return Some((n, format!("<xacro:{}>", n.tag_name().name())));
+        }
+        n.attributes()
+            .find(|a| a.value().contains("${") || a.value().contains("$("))
+            .map(|a| (n, format!("{}=\"{}\"", a.name(), a.value())))
+    })
+}
+
+fn parse_urdf(text: &str, source: &str) -> Result<LoadedDescription> {
     let opts = roxmltree::ParsingOptions {
         allow_dtd: true,
         ..Default::default()
@@ -139,6 +173,9 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
         }
     })?;
     let r = Reader { doc: &doc, source };
+    if let Some((node, what)) = xacro_node(&doc) {
+        return Err(r.error(node, format!("{XACRO}: {what}")));
+    }
     let robot = doc.root_element();
     if robot.tag_name().name() != "robot" {
         return Err(r.error(
@@ -152,19 +189,18 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
     let mut d = ModelDescription::new(robot.attribute("name").unwrap_or("robot"));
     d.source = source.to_string();
     let mut ignored: BTreeSet<String> = BTreeSet::new();
-
+    let mut notes = Vec::new();
     for node in robot.children().filter(|n| n.is_element()) {
         match node.tag_name().name() {
             "link" => d.links.push(parse_link(&r, node, &mut ignored)?),
-            "joint" => d.joints.push(parse_joint(&r, node, &mut ignored)?),
+            "joint" => d.joints.push(parse_joint(&r, node, &mut ignored, &mut notes)?),
             other => {
                 ignored.insert(format!("<{other}>"));
             }
         }
     }
-    let mut notes = Vec::new();
     if !ignored.is_empty() {
-        notes.push(format!(
+        notes.insert(0, format!(
             "ignored URDF elements: {}",
             ignored.into_iter().collect::<Vec<_>>().join(", ")
         ));
@@ -220,6 +256,7 @@ fn parse_joint(
     r: &Reader,
     node: roxmltree::Node,
     ignored: &mut BTreeSet<String>,
+    notes: &mut Vec<String>,
 ) -> Result<JointDescription> {
     let name = r.name(node, "joint")?;
     let what = format!("joint '{name}'");
@@ -271,6 +308,22 @@ fn parse_joint(
                 if kind == JointType::Continuous {
                     l.lower = None;
                     l.upper = None;
+                } else if kind != JointType::Fixed && (l.lower.is_none() || l.upper.is_none()) {
+                    // urdfdom (and so Pinocchio) reads an absent lower/upper as 0
+                    let missing: Vec<&str> = [("lower", &l.lower), ("upper", &l.upper)]
+                        .iter()
+                        .filter(|(_, v)| v.is_none())
+                        .map(|(n, _)| *n)
+                        .collect();
+                    l.lower.get_or_insert(Scalar::Number(0.0));
+                    l.upper.get_or_insert(Scalar::Number(0.0));
+                    notes.push(format!(
+                        "joint '{name}' (line {}): <limit> has no {}: read as 0, as urdfdom and Pinocchio do (position limits [{}, {}])",
+                        r.line(c),
+                        missing.join(" and "),
+                        r.number(c, "lower", &what)?.unwrap_or(0.0),
+                        r.number(c, "upper", &what)?.unwrap_or(0.0),
+                    ));
                 }
                 j.limits = Some(l);
             }

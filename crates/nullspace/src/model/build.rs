@@ -173,6 +173,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     // ---- links
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     let mut link_inertia = Vec::with_capacity(link_descs.len());
+    let (mut refused, mut inertia_warnings, mut projected) = (Vec::new(), Vec::new(), Vec::new());
     for (i, l) in link_descs.iter().enumerate() {
         let el = || element("link", &l.name, l.line);
         if l.name.is_empty() {
@@ -190,14 +191,32 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 six[k] = ctx.scalar(s, &el, &format!("inertia[{k}]"))?;
             }
         }
-        let inertia = SpatialInertia::from_urdf(mass, &Transform::from_xyz_rpy(com, rpy), six);
-        inertia.validate().map_err(|reason| Error::InvalidInertia {
-            link: l.name.clone(),
-            line: l.line,
-            reason,
-        })?;
+        let frame = Transform::from_xyz_rpy(com, rpy);
+        let given = SpatialInertia::from_urdf(mass, &frame, six);
+        let inertia = match given.validate() {
+            Ok(()) => given,
+            Err(reason) => {
+                let hard = given.mass < 0.0 || reason.contains("not finite");
+                if hard || desc.inertia_policy == InertiaPolicy::Strict {
+                    refused.push(Error::InvalidInertia {
+                        link: l.name.clone(),
+                        line: l.line,
+                        reason,
+                    });
+                    given
+                } else {
+                    let (inertia, warning) = non_physical(desc.inertia_policy, l, mass, six, &frame, reason);
+                    if desc.inertia_policy == InertiaPolicy::Project {
+                        projected.push((i, inertia.mass, six_of(&inertia, &frame)));
+                    }
+                    inertia_warnings.push((i, warning));
+                    inertia
+                }
+            }
+        };
         link_inertia.push(inertia);
     }
+    refuse_inertias(refused)?;
 
     // ---- joints
     let mut joint_names: HashMap<&str, usize> = HashMap::new();
@@ -353,38 +372,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         }
         lock_values.insert(ji, *value);
     }
-    // propagate through mimic couplings (leader → followers, follower → leader → followers)
-    let explicit: Vec<(usize, f64)> = lock_values.iter().map(|(k, v)| (*k, *v)).collect();
-    for (ji, value) in explicit {
-        let leader_value = match &joints[ji].mimic {
-            Some((leader, mult, off)) => {
-                let li = joint_names[leader.as_str()];
-                if *mult != 0.0 && !lock_values.contains_key(&li) {
-                    let lv = (value - off) / mult;
-                    lock_values.insert(li, lv);
-                    notes.push(format!(
-                        "locking '{}' also locks its mimic leader '{}' at {lv}",
-                        joints[ji].name, leader
-                    ));
-                }
-                lock_values.get(&li).copied().map(|v| (li, v))
-            }
-            None => Some((ji, value)),
-        };
-        if let Some((li, lv)) = leader_value {
-            for (fi, f) in joints.iter().enumerate() {
-                if let Some((leader, mult, off)) = &f.mimic {
-                    if joint_names[leader.as_str()] == li && !lock_values.contains_key(&fi) {
-                        lock_values.insert(fi, mult * lv + off);
-                        notes.push(format!(
-                            "locking '{}' also locks '{}', which mimics it",
-                            joints[li].name, f.name
-                        ));
-                    }
-                }
-            }
-        }
-    }
+    propagate_locks(&joints, &joint_names, &mut lock_values, &mut notes)?;
     for (&ji, &value) in &lock_values {
         let j = &mut joints[ji];
         let motion = match j.kind {
@@ -721,7 +709,23 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
 
     let mut description = desc.clone();
     description.source = source.to_string();
-    Ok(Model {
+    if desc.planar.is_none() {
+        for (i, mass, six) in projected {
+            if let Some(l) = description.links.get_mut(i) {
+                l.mass = Some(Scalar::Number(mass));
+                l.inertia = Some(six.map(Scalar::Number));
+            }
+        }
+    }
+    let mut warnings = Vec::with_capacity(inertia_warnings.len());
+    for (l, mut w) in inertia_warnings {
+        if link_body.get(l) == Some(&0) {
+            w.message
+                .push_str(" (the link is part of the fixed base: no effect on the dynamics)");
+        }
+        warnings.push(w);
+    }
+    let mut model = Model {
         name: desc.name.clone(),
         description,
         joints: out_joints,
@@ -731,8 +735,45 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         coordinates,
         parameters: desc.parameters.clone(),
         notes,
+        warnings,
         mimics,
-    })
+    };
+    let massless = massless_warnings(&model);
+    model.warnings.extend(massless);
+    Ok(model)
+}
+
+/// A warning for each generalized coordinate that moves only bodies without mass, inertia
+/// or armature: B(q) is singular at every q.
+fn massless_warnings(model: &Model) -> Vec<ModelWarning> {
+    let bad = crate::dynamics::massless_joints(model);
+    if bad.is_empty() {
+        return Vec::new();
+    }
+    let t = &model.coordinates.matrix;
+    let mut out = Vec::new();
+    for k in 0..t.ncols() {
+        let moved: Vec<usize> = (0..t.nrows()).filter(|&i| t[(i, k)] != 0.0).collect();
+        if moved.is_empty() || !moved.iter().all(|i| bad.contains(&(i + 1))) {
+            continue;
+        }
+        let links: Vec<String> = moved
+            .iter()
+            .flat_map(|&i| crate::dynamics::subtree_links(model, i + 1))
+            .collect();
+        let name = model.coordinates.names.get(k).cloned().unwrap_or_default();
+        out.push(ModelWarning {
+            kind: WarningKind::MasslessBody,
+            element: format!("coordinate '{name}'"),
+            line: None,
+            message: format!(
+                "moves only links without mass, inertia or armature ({}): the inertia matrix B(q) is singular, so B⁻¹, forward dynamics and simulation are undefined (kinematics and inverse dynamics are not affected)",
+                links.join(", ")
+            ),
+            principal_moments: None,
+        });
+    }
+    out
 }
 
 /// World axes of the joints at θ = 0.
@@ -808,4 +849,162 @@ fn absolute_map(
         }
     }
     Ok(t)
+}
+
+/// The warning for a link whose inertia is not physical, and the inertia to use under
+/// `policy` (`Keep`: as given; `Project`: the nearest physical one).
+fn non_physical(
+    policy: InertiaPolicy,
+    l: &LinkDescription,
+    mass: f64,
+    six: [f64; 6],
+    frame: &Transform,
+    reason: String,
+) -> (SpatialInertia, ModelWarning) {
+    let given = SpatialInertia::from_urdf(mass, frame, six);
+    let moments = given.principal_moments();
+    let (inertia, kind, message) = if policy == InertiaPolicy::Project {
+        let p = given.nearest_physical();
+        let m = p.principal_moments();
+        let message = format!(
+            "non-physical inertia: {reason}; projected to the nearest physical inertia (principal moments {:.6e}, {:.6e}, {:.6e})",
+            m[0], m[1], m[2]
+        );
+        (p, WarningKind::ProjectedInertia, message)
+    } else {
+        let message = format!("non-physical inertia: {reason}; kept as given");
+        (given, WarningKind::NonPhysicalInertia, message)
+    };
+    let warning = ModelWarning {
+        kind,
+        element: format!("link '{}'", l.name),
+        line: l.line,
+        message,
+        principal_moments: Some(moments),
+    };
+    (inertia, warning)
+}
+
+/// `[ixx, ixy, ixz, iyy, iyz, izz]` of `inertia` in the axes of `frame` (the inverse of
+/// [`SpatialInertia::from_urdf`]), for writing a projected inertia back into a description.
+fn six_of(inertia: &SpatialInertia, frame: &Transform) -> [f64; 6] {
+    let r = frame.rotation;
+    let i = r.transpose() * inertia.inertia_com * r;
+    [i[(0, 0)], i[(0, 1)], i[(0, 2)], i[(1, 1)], i[(1, 2)], i[(2, 2)]]
+}
+
+/// The first refused inertia, naming the others in its reason; `Ok` when there are none.
+fn refuse_inertias(refused: Vec<Error>) -> Result<()> {
+    let mut all = refused.into_iter();
+    let Some(first) = all.next() else {
+        return Ok(());
+    };
+    let others: Vec<String> = all
+        .filter_map(|e| match e {
+            Error::InvalidInertia { link, line, .. } => Some(match line {
+                Some(l) => format!("'{link}' (line {l})"),
+                None => format!("'{link}'"),
+            }),
+            _ => None,
+        })
+        .collect();
+    match first {
+        Error::InvalidInertia { link, line, reason } if !others.is_empty() => {
+            Err(Error::InvalidInertia {
+                link,
+                line,
+                reason: format!(
+                    "{reason} (also invalid: the inertias of links {})",
+                    others.join(", ")
+                ),
+            })
+        }
+        e => Err(e),
+    }
+}
+
+/// The mimic root of joint `ji` and `(M, O)` with `θ_ji = M θ_root + O`, following the
+/// leaders up the whole chain (c mimics b, b mimics a); `None` on a cycle (reported later).
+fn mimic_root(
+    joints: &[ResolvedJoint],
+    names: &HashMap<&str, usize>,
+    ji: usize,
+) -> Option<(usize, f64, f64)> {
+    let (mut cur, mut mult, mut off) = (ji, 1.0, 0.0);
+    for _ in 0..=joints.len() {
+        let Some((leader, m, o)) = joints.get(cur).and_then(|j| j.mimic.as_ref()) else {
+            return Some((cur, mult, off));
+        };
+        // θ_ji = mult θ_cur + off and θ_cur = m θ_leader + o
+        off += mult * o;
+        mult *= m;
+        cur = *names.get(leader.as_str())?;
+    }
+    None
+}
+
+/// Extends the explicit locks to whole mimic groups: a locked follower locks its root
+/// leader (θ_root = (v − O)/M along the chain, when M ≠ 0), and every joint that follows
+/// a locked joint, directly or through other followers, is locked at its coupled value.
+/// Explicit locks that contradict the couplings are refused.
+fn propagate_locks(
+    joints: &[ResolvedJoint],
+    names: &HashMap<&str, usize>,
+    locks: &mut BTreeMap<usize, f64>,
+    notes: &mut Vec<String>,
+) -> Result<()> {
+    let explicit: Vec<(usize, f64)> = locks.iter().map(|(k, v)| (*k, *v)).collect();
+    let mut implied: Vec<(usize, usize)> = Vec::new(); // (implied joint, explicit joint)
+    for &(ji, value) in &explicit {
+        if let Some((root, mult, off)) = mimic_root(joints, names, ji) {
+            if root != ji && mult != 0.0 && !locks.contains_key(&root) {
+                locks.insert(root, (value - off) / mult);
+                implied.push((root, ji));
+            }
+        }
+    }
+    // downwards: a joint whose leader is locked is locked; repeat to the end of every chain
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for (fi, f) in joints.iter().enumerate() {
+            let Some((leader, m, o)) = &f.mimic else {
+                continue;
+            };
+            let Some(&li) = names.get(leader.as_str()) else {
+                continue;
+            };
+            if let (Some(&lv), false) = (locks.get(&li), locks.contains_key(&fi)) {
+                locks.insert(fi, m * lv + o);
+                let cause = implied.iter().find(|(j, _)| *j == li).map_or(li, |(_, e)| *e);
+                implied.push((fi, cause));
+                changed = true;
+            }
+        }
+    }
+    for &(ji, value) in &explicit {
+        let Some((leader, m, o)) = &joints[ji].mimic else {
+            continue;
+        };
+        let coupled = names.get(leader.as_str()).and_then(|li| locks.get(li)).map(|lv| m * lv + o);
+        if let Some(c) = coupled {
+            if (c - value).abs() > 1e-9 * (1.0 + value.abs()) {
+                return Err(invalid(
+                    element("joint", &joints[ji].name, joints[ji].line),
+                    format!(
+                        "locked at {value}, but it mimics '{leader}' (θ = {m} θ_leader + {o}), whose lock makes it {c}: lock one joint of a mimic group, or consistent values"
+                    ),
+                ));
+            }
+        }
+    }
+    for (ji, cause) in implied {
+        notes.push(format!(
+            "locking '{}' also locks '{}' at {} (they are coupled by mimic)",
+            joints[cause].name,
+            joints[ji].name,
+            locks.get(&ji).copied().unwrap_or(0.0)
+        ));
+    }
+    Ok(())
 }

@@ -158,6 +158,44 @@ pub struct ModelDescription {
     /// Where the description came from (a file path, `builtin:NAME`), for error messages.
     #[serde(skip)]
     pub source: String,
+    /// What the build does with a non-physical inertia (default: keep it and warn).
+    #[serde(skip)]
+    pub inertia_policy: InertiaPolicy,
+}
+
+/// What [`ModelDescription::build`] does with a link whose inertia is not physical (not
+/// positive semi-definite, triangle inequality violated, rotational inertia without mass;
+/// see [`SpatialInertia::validate`](crate::spatial::SpatialInertia::validate), whose
+/// absolute floor already accepts round-off). A negative mass or a non-finite value is
+/// refused under every policy.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::model::description::InertiaPolicy;
+/// let urdf = r#"<robot name="r"><link name="base"/>
+///   <link name="arm"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial></link>
+///   <joint name="j" type="continuous"><parent link="base"/><child link="arm"/></joint></robot>"#;
+/// let mut loaded = nullspace::io::urdf::parse(urdf, "r.urdf").unwrap();
+/// assert_eq!(loaded.build().unwrap().warnings().len(), 1); // Keep: loads, with a warning
+/// loaded.description.inertia_policy = InertiaPolicy::Strict;
+/// assert!(loaded.build().is_err());
+/// loaded.description.inertia_policy = InertiaPolicy::Project;
+/// let projected = loaded.build().unwrap();
+/// assert!(projected.bodies()[1].inertia.validate().is_ok());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InertiaPolicy {
+    /// Keep the inertia as given and list a [`ModelWarning`](super::ModelWarning) (what
+    /// Pinocchio does, so that results stay comparable).
+    #[default]
+    Keep,
+    /// Refuse the model, naming every link at fault.
+    Strict,
+    /// Replace it by the nearest physical inertia
+    /// ([`SpatialInertia::nearest_physical`](crate::spatial::SpatialInertia::nearest_physical))
+    /// and list a warning; the model's description carries the projected numbers.
+    Project,
 }
 
 impl ModelDescription {
@@ -181,6 +219,7 @@ impl ModelDescription {
             frames: Vec::new(),
             locked: BTreeMap::new(),
             source: String::new(),
+            inertia_policy: InertiaPolicy::Keep,
         }
     }
 

@@ -279,6 +279,84 @@ impl CoordinateMap {
     }
 }
 
+/// What a [`ModelWarning`] is about.
+///
+/// ```
+/// use nullspace::model::WarningKind;
+/// assert_eq!(WarningKind::NonPhysicalInertia.as_str(), "non_physical_inertia");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningKind {
+    /// A link's inertia is not physical (not positive semi-definite, triangle inequality
+    /// violated, rotational inertia without mass) and was kept as given
+    /// ([`InertiaPolicy::Keep`](description::InertiaPolicy::Keep)).
+    NonPhysicalInertia,
+    /// A link's non-physical inertia was replaced by the nearest physical one
+    /// ([`InertiaPolicy::Project`](description::InertiaPolicy::Project)).
+    ProjectedInertia,
+    /// A generalized coordinate moves only bodies without mass, inertia or armature, so the
+    /// inertia matrix B(q) is singular at every q: B⁻¹, forward dynamics and simulation are
+    /// undefined (kinematics and inverse dynamics are not affected).
+    MasslessBody,
+}
+
+impl WarningKind {
+    /// The name used in JSON (`non_physical_inertia`, `projected_inertia`, `massless_body`).
+    ///
+    /// ```
+    /// assert_eq!(nullspace::model::WarningKind::MasslessBody.as_str(), "massless_body");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WarningKind::NonPhysicalInertia => "non_physical_inertia",
+            WarningKind::ProjectedInertia => "projected_inertia",
+            WarningKind::MasslessBody => "massless_body",
+        }
+    }
+}
+
+/// Something about a model that was accepted but that the user should know: a non-physical
+/// inertia kept as given, an inertia that was projected, a massless moving body. Listed by
+/// [`Model::warnings`], all at once, with the element and its line.
+///
+/// # Examples
+///
+/// ```
+/// let urdf = r#"<robot name="r"><link name="base"/>
+///   <link name="arm"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial></link>
+///   <joint name="j" type="continuous"><parent link="base"/><child link="arm"/></joint></robot>"#;
+/// let model = nullspace::io::urdf::parse(urdf, "r.urdf").unwrap().build().unwrap();
+/// let w = &model.warnings()[0];
+/// assert_eq!((w.kind, w.element.as_str(), w.line), (nullspace::model::WarningKind::NonPhysicalInertia, "link 'arm'", Some(2)));
+/// assert_eq!(w.principal_moments, Some([1.0, 1.0, 3.0]));
+/// assert!(w.to_string().starts_with("link 'arm' (line 2): "));
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ModelWarning {
+    /// What it is about.
+    pub kind: WarningKind,
+    /// The element, e.g. `link 'base'` or `joint 'finger'`.
+    pub element: String,
+    /// 1-based line of the element in its file, when known.
+    pub line: Option<usize>,
+    /// What is wrong and what was done, in words.
+    pub message: String,
+    /// For inertia warnings: the principal moments about the COM as given, ascending, kg·m².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub principal_moments: Option<[f64; 3]>,
+}
+
+impl std::fmt::Display for ModelWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.element)?;
+        if let Some(l) = self.line {
+            write!(f, " (line {l})")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
 /// An immutable robot model. Build it from a [`ModelDescription`], a URDF
 /// ([`crate::io::urdf`]) or our TOML format ([`crate::io::toml`]); pair it with a
 /// [`Data`](crate::Data) workspace for computations.
@@ -295,7 +373,7 @@ impl CoordinateMap {
 /// assert_eq!(model.gravity(), nalgebra::Vector3::new(0.0, 0.0, -9.81));
 /// assert_eq!(model.coordinate_names().len(), 3);
 /// assert_eq!(model.parameters()["l1"], 1.0);
-/// assert!(model.notes().is_empty());
+/// assert!(model.notes().is_empty() && model.warnings().is_empty());
 /// assert_eq!(model.description().name, "planar3r-absolute");
 /// assert!((model.total_mass() - 2.3).abs() < 1e-12);
 /// assert_eq!(model.mimic(0), None);
@@ -311,6 +389,7 @@ pub struct Model {
     pub(crate) coordinates: CoordinateMap,
     pub(crate) parameters: std::collections::BTreeMap<String, f64>,
     pub(crate) notes: Vec<String>,
+    pub(crate) warnings: Vec<ModelWarning>,
     /// For each joint coordinate: the mimic leader's joint index, when this joint mimics.
     pub(crate) mimics: Vec<Option<(usize, f64, f64)>>,
 }
@@ -468,6 +547,16 @@ impl Model {
     /// Things the loader wants the user to know (ignored URDF elements, merged joints, …).
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// What was accepted but deserves attention (non-physical inertias kept or projected,
+    /// massless moving bodies), every one at once.
+    ///
+    /// ```
+    /// assert!(nullspace::builtin::load("ur5").unwrap().warnings().is_empty());
+    /// ```
+    pub fn warnings(&self) -> &[ModelWarning] {
+        &self.warnings
     }
 
     /// The description this model was built from, with every override (parameters, locks,

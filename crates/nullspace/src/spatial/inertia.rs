@@ -1,6 +1,15 @@
 use super::Transform;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+/// The absolute tolerance of [`SpatialInertia::validate`], kg·m²: a principal moment, an
+/// asymmetry or a triangle-inequality defect below it is round-off, not a physical error.
+/// 1e-12 kg·m² is a 1 g body with a 30 µm radius of gyration: nothing a robot link has.
+///
+/// ```
+/// assert!(nullspace::spatial::INERTIA_FLOOR < 1e-9 && nullspace::spatial::INERTIA_FLOOR > 1e-18);
+/// ```
+pub const INERTIA_FLOOR: f64 = 1e-12;
+
 /// Inertial parameters of a rigid body: mass, centre of mass, and the 3×3 rotational inertia
 /// about the centre of mass, all in the body's frame (SI: kg, m, kg·m²). As a 6×6 spatial
 /// inertia about the body origin (Featherstone 2008, ch. 2) it is
@@ -76,10 +85,13 @@ impl SpatialInertia {
 
     /// Checks physical validity: finite, mass ≥ 0, inertia symmetric and positive
     /// semi-definite, principal moments satisfying the triangle inequality
-    /// (`I1 + I2 ≥ I3` for every permutation). Returns the reason it fails.
+    /// (`I1 + I2 ≥ I3` for every permutation), no rotational inertia without mass. Returns
+    /// the reason it fails.
     ///
-    /// Tolerance: 1e-9 relative to the largest principal moment (URDF files round to a few
-    /// digits, so a thin rod with `ixx + iyy = izz` to rounding is accepted).
+    /// Tolerance: `max(1e-9 · largest principal moment, INERTIA_FLOOR)`. The relative part
+    /// accepts URDF files rounded to a few digits (a thin rod with `ixx + iyy = izz` to
+    /// rounding); the absolute floor [`INERTIA_FLOOR`] accepts the round-off-sized entries
+    /// (1e-35 … 1e-18 kg·m²) that CAD exporters leave on massless or dummy links.
     ///
     /// # Errors
     ///
@@ -93,6 +105,9 @@ impl SpatialInertia {
     /// assert!(ok.validate().is_ok());
     /// let bad = SpatialInertia::from_urdf(1.0, &Transform::identity(), [1.0, 0.0, 0.0, 1.0, 0.0, 3.0]);
     /// assert!(bad.validate().unwrap_err().contains("triangle inequality"));
+    /// // round-off (iCub's head: ixz = 2.4e-35) is below the floor
+    /// let dust = SpatialInertia::from_urdf(1.3, &Transform::identity(), [0.0, 0.0, 2.4e-35, 0.0, 0.0, 0.0]);
+    /// assert!(dust.validate().is_ok());
     /// ```
     pub fn validate(&self) -> Result<(), String> {
         let all = std::iter::once(self.mass)
@@ -106,14 +121,11 @@ impl SpatialInertia {
         }
         let i = &self.inertia_com;
         let asym = (i - i.transpose()).amax();
-        let scale = i.amax().max(f64::MIN_POSITIVE);
-        if asym > 1e-9 * scale {
+        let tol = (1e-9 * i.amax()).max(INERTIA_FLOOR);
+        if asym > tol {
             return Err("inertia matrix is not symmetric".into());
         }
-        let eig = SymmetricEigen::new(*i).eigenvalues;
-        let tol = 1e-9 * scale;
-        let mut m = [eig[0], eig[1], eig[2]];
-        m.sort_by(|a, b| a.total_cmp(b));
+        let m = self.principal_moments();
         if m[0] < -tol {
             return Err(format!(
                 "inertia matrix is not positive semi-definite (principal moments {:.6e}, {:.6e}, {:.6e})",
@@ -126,10 +138,71 @@ impl SpatialInertia {
                 m[0], m[1], m[2], m[0], m[1], m[2]
             ));
         }
-        if self.mass == 0.0 && m[2] > tol.max(1e-300) {
-            return Err("zero mass with non-zero rotational inertia".into());
+        if self.mass == 0.0 && m[2] > tol {
+            return Err(format!(
+                "zero mass with non-zero rotational inertia (principal moments {:.6e}, {:.6e}, {:.6e})",
+                m[0], m[1], m[2]
+            ));
         }
         Ok(())
+    }
+
+    /// The principal moments of inertia about the COM (eigenvalues of the symmetric part of
+    /// `inertia_com`), ascending, kg·m².
+    ///
+    /// ```
+    /// use nullspace::spatial::{SpatialInertia, Transform};
+    /// let i = SpatialInertia::from_urdf(1.0, &Transform::identity(), [3.0, 0.0, 0.0, 1.0, 0.0, 2.0]);
+    /// let m = i.principal_moments();
+    /// assert!((m[0] - 1.0).abs() < 1e-12 && (m[2] - 3.0).abs() < 1e-12);
+    /// ```
+    pub fn principal_moments(&self) -> [f64; 3] {
+        let sym = (self.inertia_com + self.inertia_com.transpose()) * 0.5;
+        let eig = SymmetricEigen::new(sym).eigenvalues;
+        let mut m = [eig[0], eig[1], eig[2]];
+        m.sort_by(|a, b| a.total_cmp(b));
+        m
+    }
+
+    /// The nearest physically consistent inertia, keeping the mass and the COM.
+    ///
+    /// The rotational inertia about the COM is `I = tr(Σ) 1 − Σ` with `Σ = ∫ r rᵀ dm` the
+    /// second moment of the mass distribution, and `I` is physical (positive semi-definite,
+    /// triangle inequality) exactly when `Σ ⪰ 0` (Wensing, Kim, Slotine, "Linear matrix
+    /// inequalities for physically consistent inertial parameter identification", IEEE RA-L
+    /// 2018). The projection takes `Σ = ½ tr(I) 1 − I` of the symmetric part of `I`, clamps
+    /// its negative eigenvalues to zero (the Frobenius-nearest positive semi-definite `Σ`)
+    /// and maps back. A negative mass becomes 0, and a body without mass keeps no rotational
+    /// inertia. A physical inertia is returned unchanged up to round-off.
+    ///
+    /// ```
+    /// use nullspace::spatial::{SpatialInertia, Transform};
+    /// // PR2's sensor mount: 1e-3 + 1e-3 < 1e-2
+    /// let bad = SpatialInertia::from_urdf(0.05, &Transform::identity(), [1e-3, 0.0, 0.0, 1e-3, 0.0, 1e-2]);
+    /// let fixed = bad.nearest_physical();
+    /// assert!(bad.validate().is_err() && fixed.validate().is_ok());
+    /// assert_eq!((fixed.mass, fixed.com), (bad.mass, bad.com));
+    /// ```
+    pub fn nearest_physical(&self) -> SpatialInertia {
+        let mass = if self.mass > 0.0 { self.mass } else { 0.0 };
+        if mass == 0.0 {
+            return SpatialInertia {
+                mass,
+                com: self.com,
+                inertia_com: Matrix3::zeros(),
+            };
+        }
+        let sym = (self.inertia_com + self.inertia_com.transpose()) * 0.5;
+        let sigma = Matrix3::identity() * (0.5 * sym.trace()) - sym;
+        let eig = SymmetricEigen::new(sigma);
+        let clamped = eig.eigenvalues.map(|x| x.max(0.0));
+        let sigma = eig.eigenvectors * Matrix3::from_diagonal(&clamped) * eig.eigenvectors.transpose();
+        let inertia = Matrix3::identity() * sigma.trace() - sigma;
+        SpatialInertia {
+            mass,
+            com: self.com,
+            inertia_com: (inertia + inertia.transpose()) * 0.5,
+        }
     }
 
     /// The same body seen from a parent frame: `parent_from_body` maps body coordinates to

@@ -21,7 +21,7 @@
 mod inertia;
 pub(crate) mod transform;
 
-pub use inertia::SpatialInertia;
+pub use inertia::{INERTIA_FLOOR, SpatialInertia};
 pub use transform::Transform;
 
 use nalgebra::{Matrix3, Vector3};

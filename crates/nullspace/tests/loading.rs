@@ -225,12 +225,18 @@ fn invalid_inertia_is_refused_with_the_link_name() {
         e.contains("link 'arm' (line 2)") && e.contains("negative mass"),
         "{e}"
     );
-    let e = urdf_err(&link("1", "ixx=\"1\" iyy=\"-1\" izz=\"1\""));
+    // a non-physical inertia is a warning by default (see vendor_loading), an error when strict
+    let strict = |text: &str| {
+        let mut d = io::urdf::parse(text, "bad.urdf").unwrap();
+        d.description.inertia_policy = nullspace::model::description::InertiaPolicy::Strict;
+        d.build().unwrap_err().to_string()
+    };
+    let e = strict(&link("1", "ixx=\"1\" iyy=\"-1\" izz=\"1\""));
     assert!(
         e.contains("link 'arm'") && e.contains("positive semi-definite"),
         "{e}"
     );
-    let e = urdf_err(&link("1", "ixx=\"0.1\" iyy=\"0.1\" izz=\"1\""));
+    let e = strict(&link("1", "ixx=\"0.1\" iyy=\"0.1\" izz=\"1\""));
     assert!(
         e.contains("link 'arm'") && e.contains("triangle inequality"),
         "{e}"

@@ -12,3 +12,4 @@ mod reference;
 mod robustness;
 mod simulation;
 mod symbolic;
+mod vendor_loading;

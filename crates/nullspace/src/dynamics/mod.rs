@@ -356,11 +356,9 @@ fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
         .map(|k| model.bodies[k].inertia.mass)
         .sum();
     let why = if mass == 0.0 {
-        "they carry no mass".to_string()
+        "carry no mass".to_string()
     } else {
-        format!(
-            "their mass ({mass} kg) and inertia give no inertia about its axis at this configuration"
-        )
+        format!("carry {mass} kg but no inertia about its axis at this configuration")
     };
     Error::InvalidModel {
         element: format!("joint '{}'", model.joints[b - 1].name),

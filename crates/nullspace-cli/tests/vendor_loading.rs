@@ -24,7 +24,12 @@ fn run_stdin(args: &[&str], input: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
     child.wait_with_output().unwrap()
 }
 
@@ -59,8 +64,14 @@ fn info_lists_every_non_physical_inertia_in_text_and_json() {
         assert!(text.contains(link), "{link}: {text}");
     }
     let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(flat.contains("principal moments 1.000000e-3, 1.000000e-3, 1.000000e-2"), "{text}");
-    assert!(text.contains("--strict") && text.contains("--fix-inertias"), "{text}");
+    assert!(
+        flat.contains("principal moments 1.000000e-3, 1.000000e-3, 1.000000e-2"),
+        "{text}"
+    );
+    assert!(
+        text.contains("--strict") && text.contains("--fix-inertias"),
+        "{text}"
+    );
     assert!(text.lines().all(|l| l.chars().count() <= 100), "{text}");
 
     let o = run(&["info", &f, "--json"]);
@@ -77,7 +88,10 @@ fn info_lists_every_non_physical_inertia_in_text_and_json() {
         .iter()
         .map(|x| x.as_f64().unwrap())
         .collect();
-    assert!((m[0] - 1e-3).abs() < 1e-15 && (m[2] - 1e-2).abs() < 1e-15, "{m:?}");
+    assert!(
+        (m[0] - 1e-3).abs() < 1e-15 && (m[2] - 1e-2).abs() < 1e-15,
+        "{m:?}"
+    );
 }
 
 #[test]
@@ -86,7 +100,10 @@ fn strict_refuses_and_fix_inertias_projects() {
     let o = run(&["info", &f, "--strict"]);
     assert_eq!(o.status.code(), Some(2));
     let e = err(&o);
-    assert!(e.contains("link 'base' (line 6): invalid inertia") && e.contains("'foot' (line 37)"), "{e}");
+    assert!(
+        e.contains("link 'base' (line 6): invalid inertia") && e.contains("'foot' (line 37)"),
+        "{e}"
+    );
 
     let o = run(&["info", &f, "--fix-inertias", "--json"]);
     assert!(o.status.success(), "{}", err(&o));
@@ -108,7 +125,12 @@ fn strict_refuses_and_fix_inertias_projects() {
     let o = run(&["info", toml.to_str().unwrap(), "--strict", "--json"]);
     assert!(o.status.success(), "{}", err(&o));
     let v: Value = serde_json::from_str(&out(&o)).unwrap();
-    assert_eq!(v["warnings"].as_array().unwrap().len(), 0, "{}", v["warnings"]);
+    assert_eq!(
+        v["warnings"].as_array().unwrap().len(),
+        0,
+        "{}",
+        v["warnings"]
+    );
 }
 
 #[test]
@@ -120,10 +142,26 @@ fn eval_answers_every_well_defined_field_when_b_is_singular() {
     let v: Value = serde_json::from_str(out(&o).trim()).unwrap();
     assert!(v.get("error").is_none(), "{v}");
     let frame = &v["frames"]["finger_a"];
-    for key in ["translation", "rotation", "jacobian", "jacobian_world", "jacobian_local", "jdot_v"] {
+    for key in [
+        "translation",
+        "rotation",
+        "jacobian",
+        "jacobian_world",
+        "jacobian_local",
+        "jdot_v",
+    ] {
         assert!(frame.get(key).is_some(), "{key} missing: {v}");
     }
-    for key in ["crba", "gravity", "potential_energy", "nle", "coriolis_matrix", "kinetic_energy", "friction", "rnea"] {
+    for key in [
+        "crba",
+        "gravity",
+        "potential_energy",
+        "nle",
+        "coriolis_matrix",
+        "kinetic_energy",
+        "friction",
+        "rnea",
+    ] {
         assert!(v.get(key).is_some(), "{key} missing: {v}");
     }
     // the finger rows of B are zero: B⁻¹ and q̈ are not defined, and say why
@@ -131,19 +169,39 @@ fn eval_answers_every_well_defined_field_when_b_is_singular() {
     for key in ["minverse", "aba"] {
         assert!(v.get(key).is_none(), "{key} given: {v}");
         let e = v["errors"][key].as_str().unwrap();
-        assert!(e.contains("singular") && e.contains("carry no mass"), "{key}: {e}");
+        assert!(
+            e.contains("singular") && e.contains("carry no mass"),
+            "{key}: {e}"
+        );
     }
     // the finger tip is at the elbow tip plus the finger stroke along y
-    let t: Vec<f64> = frame["translation"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let t: Vec<f64> = frame["translation"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     let (c1, s1, c12, s12) = (0.3f64.cos(), 0.3f64.sin(), 0.8f64.cos(), 0.8f64.sin());
-    let want = [0.4 * c1 + 0.3 * c12 - 0.01 * s12, 0.4 * s1 + 0.3 * s12 + 0.01 * c12];
-    assert!((t[0] - want[0]).abs() < 1e-12 && (t[1] - want[1]).abs() < 1e-12, "{t:?} {want:?}");
+    let want = [
+        0.4 * c1 + 0.3 * c12 - 0.01 * s12,
+        0.4 * s1 + 0.3 * s12 + 0.01 * c12,
+    ];
+    assert!(
+        (t[0] - want[0]).abs() < 1e-12 && (t[1] - want[1]).abs() < 1e-12,
+        "{t:?} {want:?}"
+    );
 
     // info warns about the massless moving bodies
     let o = run(&["info", &f]);
     let flat = out(&o).split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(flat.contains("coordinate 'finger_a_joint': moves only links without mass"), "{flat}");
-    assert!(flat.contains("coordinate 'finger_b_joint': moves only links without mass"), "{flat}");
+    assert!(
+        flat.contains("coordinate 'finger_a_joint': moves only links without mass"),
+        "{flat}"
+    );
+    assert!(
+        flat.contains("coordinate 'finger_b_joint': moves only links without mass"),
+        "{flat}"
+    );
 }
 
 #[test]
@@ -159,14 +217,25 @@ fn lock_on_any_joint_of_a_mimic_chain_locks_the_chain() {
             &["eval", &f, "--lock", lock, "--states", "-"],
             "{\"q\":[0.2],\"frames\":[\"lw\"]}\n",
         );
-        let free = run_stdin(&["eval", &f, "--states", "-"], "{\"q\":[0.3,0.2],\"frames\":[\"lw\"]}\n");
+        let free = run_stdin(
+            &["eval", &f, "--states", "-"],
+            "{\"q\":[0.3,0.2],\"frames\":[\"lw\"]}\n",
+        );
         let a: Value = serde_json::from_str(out(&o).trim()).unwrap();
         let b: Value = serde_json::from_str(out(&free).trim()).unwrap();
         let p = |v: &Value| -> Vec<f64> {
-            v["frames"]["lw"]["translation"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+            v["frames"]["lw"]["translation"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
         };
         let (pa, pb) = (p(&a), p(&b));
-        assert!(pa.iter().zip(&pb).all(|(x, y)| (x - y).abs() < 1e-12), "--lock {lock}: {pa:?} vs {pb:?}");
+        assert!(
+            pa.iter().zip(&pb).all(|(x, y)| (x - y).abs() < 1e-12),
+            "--lock {lock}: {pa:?} vs {pb:?}"
+        );
     }
 }
 
@@ -175,10 +244,16 @@ fn limits_without_bounds_and_xacro_are_explained() {
     let o = run(&["info", &fixture("limit_without_bounds.urdf")]);
     assert!(o.status.success(), "{}", err(&o));
     let flat = out(&o).split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(flat.contains("<limit> has no lower and upper: read as 0"), "{flat}");
+    assert!(
+        flat.contains("<limit> has no lower and upper: read as 0"),
+        "{flat}"
+    );
 
     let o = run(&["info", &fixture("arm.urdf.xacro")]);
     assert_eq!(o.status.code(), Some(2));
     let e = err(&o);
-    assert!(e.contains("this is a xacro file: run xacro first") && !e.contains("number(s)"), "{e}");
+    assert!(
+        e.contains("this is a xacro file: run xacro first") && !e.contains("number(s)"),
+        "{e}"
+    );
 }

@@ -41,7 +41,12 @@ fn non_physical_inertias_are_warnings_listing_every_link_with_line_and_moments()
     // every bad link at once, in file order; the icub round-off link is not among them
     assert_eq!(
         names,
-        ["link 'base'", "link 'upper_arm'", "link 'forearm'", "link 'foot'"],
+        [
+            "link 'base'",
+            "link 'upper_arm'",
+            "link 'forearm'",
+            "link 'foot'"
+        ],
         "{:#?}",
         model.warnings()
     );
@@ -59,7 +64,10 @@ fn non_physical_inertias_are_warnings_listing_every_link_with_line_and_moments()
     // kept as given: body 2 is upper_arm alone, with its URDF inertia unchanged
     let i = &model.bodies()[2].inertia;
     assert_eq!(model.bodies()[2].links, ["upper_arm"]);
-    assert_eq!(i.inertia_com, Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 1e-2)));
+    assert_eq!(
+        i.inertia_com,
+        Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 1e-2))
+    );
 }
 
 #[test]
@@ -71,9 +79,13 @@ fn non_physical_inertias_kept_as_given_match_pinocchio() {
         let (q, v, a) = (vecf(&s["q"]), vecf(&s["v"]), vecf(&s["a"]));
         let b = dynamics::crba(&model, &mut data, &q).unwrap().clone();
         assert_mat_close("crba", &b, &matf(&s["crba"]), 1e-12);
-        let tau = dynamics::rnea(&model, &mut data, &q, &v, &a).unwrap().to_vec();
+        let tau = dynamics::rnea(&model, &mut data, &q, &v, &a)
+            .unwrap()
+            .to_vec();
         assert_close("rnea", &tau, &vecf(&s["rnea"]), 1e-12);
-        let nle = dynamics::nonlinear_effects(&model, &mut data, &q, &v).unwrap().to_vec();
+        let nle = dynamics::nonlinear_effects(&model, &mut data, &q, &v)
+            .unwrap()
+            .to_vec();
         assert_close("nle", &nle, &vecf(&s["nle"]), 1e-12);
     }
 }
@@ -83,8 +95,15 @@ fn strict_refuses_naming_every_bad_link() {
     let e = with_policy("nonphysical.urdf", InertiaPolicy::Strict)
         .unwrap_err()
         .to_string();
-    assert!(e.starts_with("link 'base' (line 6): invalid inertia"), "{e}");
-    for other in ["'upper_arm' (line 21)", "'forearm' (line 29)", "'foot' (line 37)"] {
+    assert!(
+        e.starts_with("link 'base' (line 6): invalid inertia"),
+        "{e}"
+    );
+    for other in [
+        "'upper_arm' (line 21)",
+        "'forearm' (line 29)",
+        "'foot' (line 37)",
+    ] {
         assert!(e.contains(other), "{other} missing: {e}");
     }
     assert!(!e.contains("shoulder"), "round-off is not an error: {e}");
@@ -116,7 +135,12 @@ fn project_replaces_each_bad_inertia_by_a_physical_one_and_converts_losslessly()
     // written as TOML, the projected model reads back the same and without warnings
     let text = io::toml::model_to_string(&model).unwrap();
     let again = io::toml::parse(&text, "p.toml").unwrap().build().unwrap();
-    assert!(again.warnings().iter().all(|w| w.kind != WarningKind::NonPhysicalInertia));
+    assert!(
+        again
+            .warnings()
+            .iter()
+            .all(|w| w.kind != WarningKind::NonPhysicalInertia)
+    );
     for (a, b) in again.bodies().iter().zip(model.bodies()) {
         assert!((a.inertia.inertia_com - b.inertia.inertia_com).amax() < 1e-15);
     }
@@ -129,7 +153,11 @@ fn nearest_physical_leaves_physical_inertias_alone_and_is_idempotent() {
         // a random physical inertia: Σ = Σ m r rᵀ of a few point masses, I = tr Σ − Σ
         let mut sigma = Matrix3::zeros();
         for _ in 0..3 {
-            let r = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+            let r = Vector3::new(
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+            );
             sigma += r * r.transpose() * rng.uniform(0.0, 2.0);
         }
         let good = SpatialInertia {
@@ -147,8 +175,16 @@ fn nearest_physical_leaves_physical_inertias_alone_and_is_idempotent() {
             ..good
         };
         let p = bad.nearest_physical();
-        assert!(p.validate().is_ok(), "{k}: {:?} → {:?}", bad.principal_moments(), p.principal_moments());
-        assert!((p.nearest_physical().inertia_com - p.inertia_com).amax() < 1e-12, "{k}");
+        assert!(
+            p.validate().is_ok(),
+            "{k}: {:?} → {:?}",
+            bad.principal_moments(),
+            p.principal_moments()
+        );
+        assert!(
+            (p.nearest_physical().inertia_com - p.inertia_com).amax() < 1e-12,
+            "{k}"
+        );
     }
 }
 
@@ -162,13 +198,26 @@ fn round_off_inertias_are_below_the_absolute_floor() {
     );
     assert!(dust.validate().is_ok());
     // a zero-mass link with round-off inertia is massless, not an error
-    let ghost = SpatialInertia::from_urdf(0.0, &nullspace::spatial::Transform::identity(), [1e-20, 0.0, 0.0, 1e-20, 0.0, 1e-20]);
+    let ghost = SpatialInertia::from_urdf(
+        0.0,
+        &nullspace::spatial::Transform::identity(),
+        [1e-20, 0.0, 0.0, 1e-20, 0.0, 1e-20],
+    );
     assert!(ghost.validate().is_ok());
     // but a defect above the floor is still seen, however small the link
-    let tiny = SpatialInertia::from_urdf(1e-6, &nullspace::spatial::Transform::identity(), [1e-9, 0.0, 0.0, 1e-9, 0.0, 3e-9]);
+    let tiny = SpatialInertia::from_urdf(
+        1e-6,
+        &nullspace::spatial::Transform::identity(),
+        [1e-9, 0.0, 0.0, 1e-9, 0.0, 3e-9],
+    );
     assert!(tiny.validate().is_err());
     let model = load("nonphysical.urdf").build().unwrap();
-    assert!(model.warnings().iter().all(|w| !w.element.contains("shoulder")));
+    assert!(
+        model
+            .warnings()
+            .iter()
+            .all(|w| !w.element.contains("shoulder"))
+    );
 }
 
 #[test]
@@ -180,20 +229,36 @@ fn massless_moving_bodies_are_warned_per_coordinate() {
         .filter(|w| w.kind == WarningKind::MasslessBody)
         .collect();
     let names: Vec<&str> = w.iter().map(|w| w.element.as_str()).collect();
-    assert_eq!(names, ["coordinate 'finger_a_joint'", "coordinate 'finger_b_joint'"]);
-    assert!(w[0].message.contains("finger_a") && w[0].message.contains("singular"), "{}", w[0]);
+    assert_eq!(
+        names,
+        ["coordinate 'finger_a_joint'", "coordinate 'finger_b_joint'"]
+    );
+    assert!(
+        w[0].message.contains("finger_a") && w[0].message.contains("singular"),
+        "{}",
+        w[0]
+    );
     // the arm coordinates move mass: no warning for them, and none on a model with mass
     assert!(builtin_warnings("panda").is_empty());
     // a mimic follower sharing its leader's coordinate: warned once, on the coordinate
     let mut d = load("massless_fingers.urdf");
-    let follower = d.description.joints.iter_mut().find(|j| j.name == "finger_b_joint").unwrap();
+    let follower = d
+        .description
+        .joints
+        .iter_mut()
+        .find(|j| j.name == "finger_b_joint")
+        .unwrap();
     follower.mimic = Some(nullspace::model::description::MimicDescription {
         joint: "finger_a_joint".into(),
         multiplier: None,
         offset: None,
     });
     let model = d.build().unwrap();
-    let w: Vec<_> = model.warnings().iter().filter(|w| w.kind == WarningKind::MasslessBody).collect();
+    let w: Vec<_> = model
+        .warnings()
+        .iter()
+        .filter(|w| w.kind == WarningKind::MasslessBody)
+        .collect();
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(w[0].message.contains("finger_a, finger_b"), "{}", w[0]);
 }
@@ -221,20 +286,24 @@ fn locking_any_joint_of_a_mimic_chain_locks_the_whole_chain() {
     for (joint, value) in [("a", a), ("b", b), ("c", c)] {
         let mut d = load("mimic_chain.urdf");
         d.description.locked.insert(joint.into(), value);
-        let locked = d
-            .build()
-            .unwrap_or_else(|e| panic!("--lock {joint}: {e}"));
+        let locked = d.build().unwrap_or_else(|e| panic!("--lock {joint}: {e}"));
         assert_eq!(locked.coordinate_names(), ["w"], "--lock {joint}");
         for w in [-0.4, 0.7] {
             for frame in ["la", "lb", "lc", "lw"] {
                 let (p0, r0) = placement(&free, &[a, w], frame);
                 let (p1, r1) = placement(&locked, &[w], frame);
-                assert!((p0 - p1).amax() < 1e-12 && (r0 - r1).amax() < 1e-12, "--lock {joint}: {frame}");
+                assert!(
+                    (p0 - p1).amax() < 1e-12 && (r0 - r1).amax() < 1e-12,
+                    "--lock {joint}: {frame}"
+                );
             }
         }
         let notes = locked.notes().join("\n");
         for other in ["a", "b", "c"].iter().filter(|o| **o != joint) {
-            assert!(notes.contains(&format!("also locks '{other}'")), "--lock {joint}: {notes}");
+            assert!(
+                notes.contains(&format!("'{other}' at")),
+                "--lock {joint}: {notes}"
+            );
         }
     }
     // two locks that contradict the coupling are refused, naming the joint
@@ -260,28 +329,48 @@ fn limit_without_lower_or_upper_reads_zero_as_urdfdom() {
     // continuous: no position limits at all
     assert!(j("caster_joint").lower.is_infinite() && j("caster_joint").upper.is_infinite());
     // prismatic with only upper: lower 0
-    assert_eq!((j("slider_joint").lower, j("slider_joint").upper), (0.0, 0.3));
+    assert_eq!(
+        (j("slider_joint").lower, j("slider_joint").upper),
+        (0.0, 0.3)
+    );
     let notes = model.notes().join("\n");
-    assert!(notes.contains("joint 'wheel_joint' (line 9): <limit> has no lower and upper"), "{notes}");
-    assert!(notes.contains("joint 'slider_joint' (line 11): <limit> has no lower"), "{notes}");
+    assert!(
+        notes.contains("joint 'wheel_joint' (line 9): <limit> has no lower and upper"),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("joint 'slider_joint' (line 11): <limit> has no lower"),
+        "{notes}"
+    );
     assert!(!notes.contains("caster_joint"), "{notes}");
 }
 
 #[test]
 fn xacro_input_is_named_as_xacro() {
     let expect = |text: &str, source: &str| {
-        let e = io::urdf::parse(text, source).map(|_| ()).unwrap_err().to_string();
-        assert!(e.contains("this is a xacro file: run xacro first"), "{source}: {e}");
+        let e = io::urdf::parse(text, source)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("this is a xacro file: run xacro first"),
+            "{source}: {e}"
+        );
         e
     };
     // the fixture: declared namespace, <xacro:property> on line 4
     let text = std::fs::read_to_string(fixture_path("arm.urdf.xacro")).unwrap();
     let e = expect(&text, "arm.urdf.xacro");
     assert!(e.contains(":4:") && e.contains("<xacro:property>"), "{e}");
-    let e = io::load_model(&fixture_path("arm.urdf.xacro")).unwrap_err().to_string();
+    let e = io::load_model(&fixture_path("arm.urdf.xacro"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("run xacro first"), "{e}");
     // undeclared prefix: malformed XML, still named
-    expect("<robot name=\"r\">\n<xacro:include filename=\"a.xacro\"/>\n</robot>", "r.urdf");
+    expect(
+        "<robot name=\"r\">\n<xacro:include filename=\"a.xacro\"/>\n</robot>",
+        "r.urdf",
+    );
     // a substitution in an attribute, in a file that is otherwise a URDF
     let e = expect(
         "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"${l} 0 0\"/></joint></robot>",

@@ -208,7 +208,15 @@ fn eval_line(
         }
     }
     if let Some(v) = &v {
-        dynamics_fields(model, &mut ws.data, (&q, v), a.as_deref(), tau.as_deref(), &mut result, &mut errors);
+        dynamics_fields(
+            model,
+            &mut ws.data,
+            (&q, v),
+            a.as_deref(),
+            tau.as_deref(),
+            &mut result,
+            &mut errors,
+        );
     }
     if let Some(v) = v {
         kinematics::compute_velocities_and_drift(model, &mut ws.data, &q, &v)?;
@@ -249,21 +257,45 @@ fn dynamics_fields(
             Err(e) => errors.insert(key.into(), json!(e.to_string())),
         };
     };
-    put("crba", dynamics::crba(model, data, q).map(|b| json_rows(b)));
-    put("gravity", dynamics::gravity_torque(model, data, q).map(|g| json!(g)));
-    put("minverse", dynamics::minverse(model, data, q).map(|m| json_rows(m)));
-    put("potential_energy", dynamics::potential_energy(model, data, q).map(|e| json!(e)));
-    put("nle", dynamics::nonlinear_effects(model, data, q, v).map(|n| json!(n)));
+    put("crba", dynamics::crba(model, data, q).map(json_rows));
+    put(
+        "gravity",
+        dynamics::gravity_torque(model, data, q).map(|g| json!(g)),
+    );
+    put(
+        "minverse",
+        dynamics::minverse(model, data, q).map(json_rows),
+    );
+    put(
+        "potential_energy",
+        dynamics::potential_energy(model, data, q).map(|e| json!(e)),
+    );
+    put(
+        "nle",
+        dynamics::nonlinear_effects(model, data, q, v).map(|n| json!(n)),
+    );
     put(
         "coriolis_matrix",
-        dynamics::coriolis_matrix(model, data, q, v).map(|c| json_rows(c)),
+        dynamics::coriolis_matrix(model, data, q, v).map(json_rows),
     );
-    put("kinetic_energy", dynamics::kinetic_energy(model, data, q, v).map(|e| json!(e)));
-    put("friction", dynamics::friction_torque(model, data, v).map(|f| json!(f)));
+    put(
+        "kinetic_energy",
+        dynamics::kinetic_energy(model, data, q, v).map(|e| json!(e)),
+    );
+    put(
+        "friction",
+        dynamics::friction_torque(model, data, v).map(|f| json!(f)),
+    );
     if let Some(a) = a {
-        put("rnea", dynamics::rnea(model, data, q, v, a).map(|t| json!(t)));
+        put(
+            "rnea",
+            dynamics::rnea(model, data, q, v, a).map(|t| json!(t)),
+        );
     }
     if let Some(tau) = tau {
-        put("aba", dynamics::aba(model, data, q, v, tau).map(|t| json!(t)));
+        put(
+            "aba",
+            dynamics::aba(model, data, q, v, tau).map(|t| json!(t)),
+        );
     }
 }

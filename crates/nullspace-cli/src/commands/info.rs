@@ -253,7 +253,11 @@ fn info_text(model: &Model, source: &str) -> String {
         for w in model.warnings() {
             let _ = writeln!(s, "  - {w}");
         }
-        if model.warnings().iter().any(|w| w.kind == WarningKind::NonPhysicalInertia) {
+        if model
+            .warnings()
+            .iter()
+            .any(|w| w.kind == WarningKind::NonPhysicalInertia)
+        {
             let _ = writeln!(
                 s,
                 "  (non-physical inertias are kept as given, as Pinocchio does; --strict refuses them, --fix-inertias projects each to the nearest physical inertia)"

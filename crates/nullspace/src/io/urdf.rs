@@ -127,7 +127,8 @@ fn child<'a, 'input>(
 /// assert!(nullspace::io::urdf::parse(floating, "r.urdf").is_err());
 /// ```
 pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
-    let xacro_hint = source.to_ascii_lowercase().ends_with(".xacro") || text.contains("xmlns:xacro");
+    let xacro_hint =
+        source.to_ascii_lowercase().ends_with(".xacro") || text.contains("xmlns:xacro");
     parse_urdf(text, source).map_err(|e| match e {
         Error::Parse { location, message }
             if (xacro_hint || message.contains("xacro")) && !message.starts_with(XACRO) =>
@@ -145,9 +146,14 @@ const XACRO: &str = "this is a xacro file: run xacro first (xacro robot.urdf.xac
 
 /// The first xacro construct of the document: an element in the xacro namespace, or an
 /// attribute with a `${…}` or `$(…)` substitution.
-fn xacro_node<'a, 'input>(doc: &'a roxmltree::Document<'input>) -> Option<(roxmltree::Node<'a, 'input>, String)> {
+fn xacro_node<'a, 'input>(
+    doc: &'a roxmltree::Document<'input>,
+) -> Option<(roxmltree::Node<'a, 'input>, String)> {
     doc.descendants().filter(|n| n.is_element()).find_map(|n| {
-        if n.tag_name().namespace().is_some_and(|ns| ns.contains("xacro")) {
+        if n.tag_name()
+            .namespace()
+            .is_some_and(|ns| ns.contains("xacro"))
+        {
             return Some((n, format!("<xacro:{}>", n.tag_name().name())));
         }
         n.attributes()
@@ -193,17 +199,22 @@ fn parse_urdf(text: &str, source: &str) -> Result<LoadedDescription> {
     for node in robot.children().filter(|n| n.is_element()) {
         match node.tag_name().name() {
             "link" => d.links.push(parse_link(&r, node, &mut ignored)?),
-            "joint" => d.joints.push(parse_joint(&r, node, &mut ignored, &mut notes)?),
+            "joint" => d
+                .joints
+                .push(parse_joint(&r, node, &mut ignored, &mut notes)?),
             other => {
                 ignored.insert(format!("<{other}>"));
             }
         }
     }
     if !ignored.is_empty() {
-        notes.insert(0, format!(
-            "ignored URDF elements: {}",
-            ignored.into_iter().collect::<Vec<_>>().join(", ")
-        ));
+        notes.insert(
+            0,
+            format!(
+                "ignored URDF elements: {}",
+                ignored.into_iter().collect::<Vec<_>>().join(", ")
+            ),
+        );
     }
     Ok(LoadedDescription {
         description: d,

@@ -205,7 +205,8 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                     });
                     given
                 } else {
-                    let (inertia, warning) = non_physical(desc.inertia_policy, l, mass, six, &frame, reason);
+                    let (inertia, warning) =
+                        non_physical(desc.inertia_policy, l, mass, six, &frame, reason);
                     if desc.inertia_policy == InertiaPolicy::Project {
                         projected.push((i, inertia.mass, six_of(&inertia, &frame)));
                     }
@@ -762,10 +763,16 @@ fn massless_warnings(model: &Model) -> Vec<ModelWarning> {
             .flat_map(|&i| crate::dynamics::subtree_links(model, i + 1))
             .collect();
         let name = model.coordinates.names.get(k).cloned().unwrap_or_default();
+        let line = model
+            .description
+            .joints
+            .iter()
+            .find(|j| j.name == name)
+            .and_then(|j| j.line);
         out.push(ModelWarning {
             kind: WarningKind::MasslessBody,
             element: format!("coordinate '{name}'"),
-            line: None,
+            line,
             message: format!(
                 "moves only links without mass, inertia or armature ({}): the inertia matrix B(q) is singular, so B⁻¹, forward dynamics and simulation are undefined (kinematics and inverse dynamics are not affected)",
                 links.join(", ")
@@ -890,7 +897,14 @@ fn non_physical(
 fn six_of(inertia: &SpatialInertia, frame: &Transform) -> [f64; 6] {
     let r = frame.rotation;
     let i = r.transpose() * inertia.inertia_com * r;
-    [i[(0, 0)], i[(0, 1)], i[(0, 2)], i[(1, 1)], i[(1, 2)], i[(2, 2)]]
+    [
+        i[(0, 0)],
+        i[(0, 1)],
+        i[(0, 2)],
+        i[(1, 1)],
+        i[(1, 2)],
+        i[(2, 2)],
+    ]
 }
 
 /// The first refused inertia, naming the others in its reason; `Ok` when there are none.
@@ -976,7 +990,10 @@ fn propagate_locks(
             };
             if let (Some(&lv), false) = (locks.get(&li), locks.contains_key(&fi)) {
                 locks.insert(fi, m * lv + o);
-                let cause = implied.iter().find(|(j, _)| *j == li).map_or(li, |(_, e)| *e);
+                let cause = implied
+                    .iter()
+                    .find(|(j, _)| *j == li)
+                    .map_or(li, |(_, e)| *e);
                 implied.push((fi, cause));
                 changed = true;
             }
@@ -986,7 +1003,10 @@ fn propagate_locks(
         let Some((leader, m, o)) = &joints[ji].mimic else {
             continue;
         };
-        let coupled = names.get(leader.as_str()).and_then(|li| locks.get(li)).map(|lv| m * lv + o);
+        let coupled = names
+            .get(leader.as_str())
+            .and_then(|li| locks.get(li))
+            .map(|lv| m * lv + o);
         if let Some(c) = coupled {
             if (c - value).abs() > 1e-9 * (1.0 + value.abs()) {
                 return Err(invalid(
@@ -999,12 +1019,16 @@ fn propagate_locks(
         }
     }
     for (ji, cause) in implied {
-        notes.push(format!(
-            "locking '{}' also locks '{}' at {} (they are coupled by mimic)",
-            joints[cause].name,
-            joints[ji].name,
-            locks.get(&ji).copied().unwrap_or(0.0)
-        ));
+        let value = locks.get(&ji).copied().unwrap_or(0.0);
+        let (by, implied_name) = (&joints[cause].name, &joints[ji].name);
+        notes.push(match &joints[ji].mimic {
+            None => format!(
+                "locking '{by}' also locks its mimic leader '{implied_name}' at {value} (the root of its mimic chain)"
+            ),
+            Some((leader, _, _)) => format!(
+                "locking '{by}' also locks '{implied_name}' at {value}, which mimics '{leader}'"
+            ),
+        });
     }
     Ok(())
 }

@@ -196,7 +196,8 @@ impl SpatialInertia {
         let sigma = Matrix3::identity() * (0.5 * sym.trace()) - sym;
         let eig = SymmetricEigen::new(sigma);
         let clamped = eig.eigenvalues.map(|x| x.max(0.0));
-        let sigma = eig.eigenvectors * Matrix3::from_diagonal(&clamped) * eig.eigenvectors.transpose();
+        let sigma =
+            eig.eigenvectors * Matrix3::from_diagonal(&clamped) * eig.eigenvectors.transpose();
         let inertia = Matrix3::identity() * sigma.trace() - sigma;
         SpatialInertia {
             mass,

@@ -138,7 +138,8 @@ fn eval_answers_every_well_defined_field_when_b_is_singular() {
     let f = fixture("massless_fingers.urdf");
     let line = "{\"q\":[0.3,0.5,0.01,0.02],\"v\":[0.1,-0.2,0.0,0.05],\"a\":[0,0,0,0],\"tau\":[1,1,0,0],\"frames\":[\"finger_a\"]}\n";
     let o = run_stdin(&["eval", &f, "--states", "-"], line);
-    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    // answered, with "errors" for what is undefined (exit code 2, as for a bad line)
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
     let v: Value = serde_json::from_str(out(&o).trim()).unwrap();
     assert!(v.get("error").is_none(), "{v}");
     let frame = &v["frames"]["finger_a"];
@@ -195,11 +196,11 @@ fn eval_answers_every_well_defined_field_when_b_is_singular() {
     let o = run(&["info", &f]);
     let flat = out(&o).split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(
-        flat.contains("coordinate 'finger_a_joint': moves only links without mass"),
+        flat.contains("coordinate 'finger_a_joint' (line 12): moves only links without mass"),
         "{flat}"
     );
     assert!(
-        flat.contains("coordinate 'finger_b_joint': moves only links without mass"),
+        flat.contains("coordinate 'finger_b_joint' (line 13): moves only links without mass"),
         "{flat}"
     );
 }

@@ -35,8 +35,8 @@
 //! Every field is computed on its own: a field that is undefined at the state (`minverse`
 //! and `aba` when the inertia matrix is singular, e.g. massless finger bodies) is left out
 //! and listed in `"errors": {"FIELD": "reason naming the joint and its links"}`, and the
-//! placements, Jacobians, drifts and the other fields are still given (such a line does
-//! not change the exit code; `nullspace info` warns about massless moving bodies).
+//! placements, Jacobians, drifts and the other fields are still given (the exit code is
+//! then 2, as for a bad line; `nullspace info` warns about massless moving bodies).
 //!
 //! A bad line gives `{"error": "line N: …"}` and processing goes on; the exit code is then 2.
 
@@ -85,7 +85,7 @@ pub fn run(args: Args) -> Outcome {
     let all_frames: Vec<FrameId> = (0..model.frames().len()).map(FrameId).collect();
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    let mut failed = false;
+    let mut failed = false; // a bad line, or a line with "errors"
     for (n, line) in reader.lines().enumerate() {
         let line = line.map_err(|e| {
             Failure::input(anyhow!("--states {}: line {}: {e}", args.states, n + 1))
@@ -94,7 +94,10 @@ pub fn run(args: Args) -> Outcome {
             continue;
         }
         let value = match eval_line(&model, &mut ws, &line, &all_frames) {
-            Ok(v) => v,
+            Ok(v) => {
+                failed |= v.get("errors").is_some();
+                v
+            }
             Err(e) => {
                 failed = true;
                 json!({ "error": format!("line {}: {e:#}", n + 1) })
@@ -202,9 +205,17 @@ fn eval_line(
     }
     let mut result = Map::new();
     let mut errors = Map::new();
-    for (key, values) in [("\"v\"", &v), ("\"a\"", &a), ("\"tau\"", &tau)] {
-        if let Some(values) = values {
-            crate::model_args::check_length(key, values, model)?;
+    for (key, values) in [("v", &v), ("a", &a), ("tau", &tau)] {
+        match values {
+            Some(values) if values.len() != model.nv() => {
+                return Err(nullspace::Error::Dimension {
+                    what: key.into(),
+                    expected: model.nv(),
+                    got: values.len(),
+                }
+                .into());
+            }
+            _ => {}
         }
     }
     if let Some(v) = &v {

@@ -241,7 +241,7 @@ fn lock_on_any_joint_of_a_mimic_chain_locks_the_chain() {
 }
 
 #[test]
-fn limits_without_bounds_and_xacro_are_explained() {
+fn limit_without_bounds_is_read_as_urdfdom_reads_it_and_said() {
     let o = run(&["info", &fixture("limit_without_bounds.urdf")]);
     assert!(o.status.success(), "{}", err(&o));
     let flat = out(&o).split_whitespace().collect::<Vec<_>>().join(" ");
@@ -249,7 +249,20 @@ fn limits_without_bounds_and_xacro_are_explained() {
         flat.contains("<limit> has no lower and upper: read as 0"),
         "{flat}"
     );
+    let o = run(&["info", &fixture("limit_without_bounds.urdf"), "--json"]);
+    let v: Value = serde_json::from_str(&out(&o)).unwrap();
+    let limits = &v["joint_details"][0]["limits"];
+    assert_eq!(
+        (limits["lower"].as_f64(), limits["upper"].as_f64()),
+        (Some(0.0), Some(0.0)),
+        "{limits}"
+    );
+    // continuous: unlimited (null)
+    assert!(v["joint_details"][1]["limits"]["lower"].is_null());
+}
 
+#[test]
+fn xacro_input_is_named_as_xacro() {
     let o = run(&["info", &fixture("arm.urdf.xacro")]);
     assert_eq!(o.status.code(), Some(2));
     let e = err(&o);

@@ -92,6 +92,76 @@ impl Ctx<'_> {
     }
 }
 
+/// The links, read and checked: name → index, inertias, and what the inertia policy did.
+struct Links<'a> {
+    index: HashMap<&'a str, usize>,
+    inertia: Vec<SpatialInertia>,
+    /// (link, warning) for each non-physical inertia kept or projected.
+    warnings: Vec<(usize, ModelWarning)>,
+    /// (link, mass, six) of each projected inertia, in the link's inertia axes.
+    projected: Vec<(usize, f64, [f64; 6])>,
+}
+
+/// Reads every link's name and inertia and applies the inertia policy; under
+/// `InertiaPolicy::Strict` (and for a negative mass or a non-finite value under every
+/// policy) the error names every link at fault.
+fn read_links<'a>(
+    ctx: &Ctx,
+    policy: InertiaPolicy,
+    link_descs: &'a [LinkDescription],
+) -> Result<Links<'a>> {
+    let mut out = Links {
+        index: HashMap::new(),
+        inertia: Vec::with_capacity(link_descs.len()),
+        warnings: Vec::new(),
+        projected: Vec::new(),
+    };
+    let mut refused = Vec::new();
+    for (i, l) in link_descs.iter().enumerate() {
+        let el = || element("link", &l.name, l.line);
+        if l.name.is_empty() {
+            return Err(invalid(el(), "a link needs a name"));
+        }
+        if out.index.insert(l.name.as_str(), i).is_some() {
+            return Err(invalid(el(), "duplicate link name"));
+        }
+        let mass = ctx.opt(&l.mass, 0.0, &el, "mass")?;
+        let com = ctx.vec3(&l.com, &el, "com")?;
+        let rpy = ctx.vec3(&l.inertia_rpy, &el, "inertia_rpy")?;
+        let mut six = [0.0; 6];
+        if let Some(inertia) = &l.inertia {
+            for (k, s) in inertia.iter().enumerate() {
+                six[k] = ctx.scalar(s, &el, &format!("inertia[{k}]"))?;
+            }
+        }
+        let frame = Transform::from_xyz_rpy(com, rpy);
+        let given = SpatialInertia::from_urdf(mass, &frame, six);
+        let Err(reason) = given.validate() else {
+            out.inertia.push(given);
+            continue;
+        };
+        // expressions and the readers refuse non-finite numbers before this point
+        if given.mass < 0.0 || policy == InertiaPolicy::Strict {
+            refused.push(Error::InvalidInertia {
+                link: l.name.clone(),
+                line: l.line,
+                reason,
+            });
+            out.inertia.push(given);
+            continue;
+        }
+        let (inertia, warning) = non_physical(policy, l, mass, six, &frame, reason);
+        if policy == InertiaPolicy::Project {
+            out.projected
+                .push((i, inertia.mass, six_of(&inertia, &frame)));
+        }
+        out.warnings.push((i, warning));
+        out.inertia.push(inertia);
+    }
+    refuse_inertias(refused)?;
+    Ok(out)
+}
+
 struct ResolvedJoint {
     name: String,
     kind: JointType,
@@ -171,53 +241,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     }
 
     // ---- links
-    let mut link_index: HashMap<&str, usize> = HashMap::new();
-    let mut link_inertia = Vec::with_capacity(link_descs.len());
-    let (mut refused, mut inertia_warnings, mut projected) = (Vec::new(), Vec::new(), Vec::new());
-    for (i, l) in link_descs.iter().enumerate() {
-        let el = || element("link", &l.name, l.line);
-        if l.name.is_empty() {
-            return Err(invalid(el(), "a link needs a name"));
-        }
-        if link_index.insert(l.name.as_str(), i).is_some() {
-            return Err(invalid(el(), "duplicate link name"));
-        }
-        let mass = ctx.opt(&l.mass, 0.0, &el, "mass")?;
-        let com = ctx.vec3(&l.com, &el, "com")?;
-        let rpy = ctx.vec3(&l.inertia_rpy, &el, "inertia_rpy")?;
-        let mut six = [0.0; 6];
-        if let Some(inertia) = &l.inertia {
-            for (k, s) in inertia.iter().enumerate() {
-                six[k] = ctx.scalar(s, &el, &format!("inertia[{k}]"))?;
-            }
-        }
-        let frame = Transform::from_xyz_rpy(com, rpy);
-        let given = SpatialInertia::from_urdf(mass, &frame, six);
-        let inertia = match given.validate() {
-            Ok(()) => given,
-            Err(reason) => {
-                let hard = given.mass < 0.0 || reason.contains("not finite");
-                if hard || desc.inertia_policy == InertiaPolicy::Strict {
-                    refused.push(Error::InvalidInertia {
-                        link: l.name.clone(),
-                        line: l.line,
-                        reason,
-                    });
-                    given
-                } else {
-                    let (inertia, warning) =
-                        non_physical(desc.inertia_policy, l, mass, six, &frame, reason);
-                    if desc.inertia_policy == InertiaPolicy::Project {
-                        projected.push((i, inertia.mass, six_of(&inertia, &frame)));
-                    }
-                    inertia_warnings.push((i, warning));
-                    inertia
-                }
-            }
-        };
-        link_inertia.push(inertia);
-    }
-    refuse_inertias(refused)?;
+    let links = read_links(&ctx, desc.inertia_policy, &link_descs)?;
+    let (link_index, link_inertia) = (links.index, links.inertia);
+    let (inertia_warnings, projected) = (links.warnings, links.projected);
 
     // ---- joints
     let mut joint_names: HashMap<&str, usize> = HashMap::new();

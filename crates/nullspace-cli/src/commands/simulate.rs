@@ -66,6 +66,7 @@ pub fn csv(sc: &Scenario, r: &SimResult) -> String {
                 .chain(&x.v)
                 .chain(&x.u)
                 .chain(&x.lambda)
+                .chain(&x.constraint_force)
                 .chain(&x.h)
                 .chain(&x.a_qdot)
         {

@@ -557,7 +557,19 @@ pub struct ClikFile {
     /// A run stops as diverged when |q̇| exceeds this, rad/s (default 1e3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_joint_speed: Option<f64>,
+    /// A run has converged when every task's final error |e|₂ is at most this, m or rad
+    /// (default [`DEFAULT_CLIK_TOLERANCE`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
 }
+
+/// The default `[clik] tolerance`: a CLIK run whose every task ends with |e|₂ ≤ 1 mm (or
+/// 1 mrad) has converged.
+///
+/// ```
+/// assert_eq!(nullspace::io::scenario::DEFAULT_CLIK_TOLERANCE, 1e-3);
+/// ```
+pub const DEFAULT_CLIK_TOLERANCE: f64 = 1e-3;
 
 /// An expression of the scenario, evaluated with the parameters and the time `t`.
 ///
@@ -702,6 +714,8 @@ pub struct Scenario {
     pub duration: f64,
     /// CLIK divergence limit on |q̇|, rad/s.
     pub max_joint_speed: f64,
+    /// CLIK convergence tolerance on each task's final |e|₂ (`[clik] tolerance`).
+    pub tolerance: f64,
     /// The holonomic constraints (empty when none).
     pub constraints: Vec<Constraint>,
     /// Initial velocity (zeros when not given).
@@ -1264,10 +1278,12 @@ pub fn build(
     let dt = c.dt.unwrap_or(1e-3);
     let duration = c.duration.unwrap_or(1.0);
     let max_joint_speed = c.max_joint_speed.unwrap_or(1e3);
+    let tolerance = c.tolerance.unwrap_or(DEFAULT_CLIK_TOLERANCE);
     for (name, v) in [
         ("clik.dt", dt),
         ("clik.duration", duration),
         ("clik.max_joint_speed", max_joint_speed),
+        ("clik.tolerance", tolerance),
     ] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(invalid(name, &format!("{v}: must be a positive number")));
@@ -1489,6 +1505,7 @@ pub fn build(
         dt,
         duration,
         max_joint_speed,
+        tolerance,
         constraints,
         initial_v,
         input,

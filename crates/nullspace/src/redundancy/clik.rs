@@ -9,6 +9,12 @@
 //! A run stops as `Diverged` when a joint speed exceeds the scenario's `max_joint_speed`:
 //! the exact solution near a singularity, for instance. Nothing is ever NaN.
 //!
+//! A run that reaches its duration has *converged* when every task's final error satisfies
+//! `|e_i|₂ ≤ tol` (the scenario's `[clik] tolerance`, default 1e-3): [`ClikRun::residuals`],
+//! [`ClikRun::converged`]. An unreachable target completes the duration without converging.
+//! Every step is checked against the joints' position and velocity limits
+//! ([`crate::sim::limits`]); the run reports what it left, it does not stop.
+//!
 //! # Examples
 //!
 //! The exam's exercise 1 (`builtin:ex1`) for 0.1 s:
@@ -122,6 +128,43 @@ pub struct ClikRun {
     pub samples: Vec<ClikSample>,
     /// How it ended.
     pub outcome: ClikOutcome,
+    /// The joints that left their position or velocity limits, at any step.
+    pub limits: Vec<crate::sim::limits::LimitViolation>,
+}
+
+impl ClikRun {
+    /// Per task: |e|₂ at the last recorded step.
+    ///
+    /// ```
+    /// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// ex1.duration = 0.01;
+    /// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+    /// let r = run.residuals();
+    /// assert_eq!(r.len(), 2);
+    /// assert!(r.iter().all(|e| *e < 1e-4));
+    /// ```
+    pub fn residuals(&self) -> Vec<f64> {
+        self.samples.last().map_or_else(Vec::new, |s| {
+            s.errors
+                .iter()
+                .map(|e| e.iter().map(|x| x * x).sum::<f64>().sqrt())
+                .collect()
+        })
+    }
+
+    /// True when the run completed its duration and every task's final |e|₂ ≤ `tolerance`.
+    ///
+    /// ```
+    /// use nullspace::io::scenario;
+    /// let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
+    /// ex1.duration = 0.01;
+    /// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+    /// assert!(run.converged(ex1.tolerance));
+    /// assert!(!run.converged(0.0) || run.residuals().iter().all(|e| *e == 0.0));
+    /// ```
+    pub fn converged(&self, tolerance: f64) -> bool {
+        self.outcome == ClikOutcome::Completed && self.residuals().iter().all(|e| *e <= tolerance)
+    }
 }
 
 /// Runs the scenario's CLIK with the given solver settings: per step,
@@ -177,6 +220,7 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
     let mut qdot = vec![0.0; n];
     let mut samples = Vec::new();
     let mut outcome = ClikOutcome::Completed;
+    let mut limits = crate::sim::limits::LimitMonitor::new(model);
     for step in 0..=steps {
         let t = step as f64 * scenario.dt;
         // desired velocities and targets at t
@@ -208,6 +252,7 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
         solver.solve(&mut qdot)?;
         let speed = qdot.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let diverged = !(speed <= scenario.max_joint_speed);
+        limits.check(model, t, &q, Some(&qdot))?;
         if step % stride == 0 || step == steps || diverged {
             samples.push(ClikSample {
                 t,
@@ -250,5 +295,6 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
         method: settings.method,
         samples,
         outcome,
+        limits: limits.violations(),
     })
 }

@@ -171,6 +171,9 @@ pub struct SimResult {
     pub initial_q: Vec<f64>,
     /// The initial velocity after the consistent initialisation.
     pub initial_v: Vec<f64>,
+    /// The joints that left their position or velocity limits at some sample
+    /// ([`crate::sim::limits`]; reported, not enforced).
+    pub limits: Vec<crate::sim::limits::LimitViolation>,
 }
 
 /// Task-space control: the stack at the acceleration level, then inverse dynamics.
@@ -695,7 +698,12 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
         wall_time: started.elapsed().as_secs_f64(),
         outcome,
     };
+    let limits = crate::sim::limits::check_trajectory(
+        model,
+        samples.iter().map(|s| (s.t, s.q.as_slice(), s.v.as_slice())),
+    )?;
     Ok(SimResult {
+        limits,
         samples,
         summary,
         row_labels: system.constraints.row_labels().to_vec(),

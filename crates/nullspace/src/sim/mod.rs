@@ -1,5 +1,5 @@
 //! Simulation: ODE integrators ([`integrators`]), and the constrained-dynamics simulation
-//! built on them ([`constrained`]).
+//! built on them ([`constrained`]), and the joint-limit report of any run ([`limits`]).
 //!
 //! # Examples
 //!
@@ -25,5 +25,6 @@
 
 pub mod constrained;
 pub mod integrators;
+pub mod limits;
 
 pub use integrators::{DormandPrince, OdeSystem, Rk4, SemiImplicitEuler, StepStats, Tolerances};

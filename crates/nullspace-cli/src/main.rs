@@ -4,13 +4,16 @@
 //!
 //! Exit codes: 0 success, 2 bad input (unreadable or invalid model, unknown name, wrong
 //! length, NaN, infeasible initial state, …), 1 an I/O failure writing the output, 3 a
-//! simulation that diverged (its trajectory up to there is written).
+//! run that did not reach its end as asked: a simulation that diverged (its trajectory up to
+//! there is written), or a CLIK run of `report` that diverged or ended with a task error
+//! above its tolerance (`[clik] tolerance`, `--tolerance`).
 
 mod commands;
 mod format;
 mod html;
 mod model_args;
 mod plot;
+mod runs;
 mod scenario_args;
 
 use clap::{Parser, Subcommand};

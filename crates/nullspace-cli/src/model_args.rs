@@ -43,6 +43,39 @@ fn name_value<'a>(option: &str, item: &'a str) -> anyhow::Result<(&'a str, &'a s
         .ok_or_else(|| anyhow!("{option} '{item}': expected NAME=VALUE"))
 }
 
+/// Parses `--lock` items: `NAME=VALUE` or `NAME` (at 0), repeated or comma-separated.
+pub fn parse_locks(items: &[String]) -> anyhow::Result<Vec<(String, f64)>> {
+    let mut out = Vec::new();
+    for item in items
+        .iter()
+        .flat_map(|l| l.split(','))
+        .filter(|s| !s.trim().is_empty())
+    {
+        let (name, value) = match item.split_once('=') {
+            Some((n, v)) => (
+                n.trim(),
+                crate::scenario_args::parse_value(&format!("--lock {n}"), v, &Default::default())?,
+            ),
+            None => (item.trim(), 0.0),
+        };
+        out.push((name.to_string(), value));
+    }
+    Ok(out)
+}
+
+/// Parses `--gravity GX,GY,GZ`.
+pub fn parse_gravity(g: &str) -> anyhow::Result<[f64; 3]> {
+    let parts: Vec<&str> = g.split(',').collect();
+    if parts.len() != 3 {
+        return Err(anyhow!("--gravity '{g}': expected three numbers GX,GY,GZ"));
+    }
+    let mut v = [0.0; 3];
+    for (i, p) in parts.iter().enumerate() {
+        v[i] = parse_number("--gravity", p)?;
+    }
+    Ok(v)
+}
+
 impl ModelArgs {
     /// Loads the model and applies every override.
     pub fn load(&self) -> anyhow::Result<Model> {
@@ -57,28 +90,12 @@ impl ModelArgs {
             )
             .context("--param")?;
         }
-        for item in self
-            .lock
-            .iter()
-            .flat_map(|l| l.split(','))
-            .filter(|s| !s.trim().is_empty())
-        {
-            let (name, value) = match item.split_once('=') {
-                Some((n, v)) => (n.trim(), parse_number(&format!("--lock {n}"), v)?),
-                None => (item.trim(), 0.0),
-            };
-            d.locked.insert(name.to_string(), value);
+        for (name, value) in parse_locks(&self.lock)? {
+            d.locked.insert(name, value);
         }
+        crate::runs::warn_locks(d);
         if let Some(g) = &self.gravity {
-            let parts: Vec<&str> = g.split(',').collect();
-            if parts.len() != 3 {
-                return Err(anyhow!("--gravity '{g}': expected three numbers GX,GY,GZ"));
-            }
-            let mut v = [0.0; 3];
-            for (i, p) in parts.iter().enumerate() {
-                v[i] = parse_number("--gravity", p)?;
-            }
-            *d = d.clone().gravity(v);
+            *d = d.clone().gravity(parse_gravity(g)?);
         }
         match self.coordinates.as_deref() {
             None => {}

@@ -12,31 +12,85 @@ pub struct ScenarioArgs {
     /// Set a scenario (or model) parameter. Repeat for several.
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub param: Vec<String>,
+    /// Gravity in the world frame, m/s² (replaces the scenario's model_options.gravity).
+    #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
+    pub gravity: Option<String>,
+    /// Freeze a joint at a value (rad or m), added to the scenario's model_options.lock;
+    /// NAME alone locks at 0. Repeat, or separate with commas.
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub lock: Vec<String>,
+    /// Generalized coordinates: joint or absolute (replaces model_options.coordinates).
+    #[arg(long, value_name = "joint|absolute")]
+    pub coordinates: Option<String>,
 }
 
-/// Parses `v1,v2,...` into numbers.
-pub fn parse_list(what: &str, text: &str) -> anyhow::Result<Vec<f64>> {
-    let items: Vec<&str> = text
-        .split(',')
+/// Splits a list at its top-level commas (not those inside parentheses: `atan2(1, 2)`).
+fn split_top_level(text: &str) -> Vec<&str> {
+    let mut items = Vec::new();
+    let (mut depth, mut start) = (0i32, 0);
+    for (i, c) in text.char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            ',' if depth == 0 => {
+                items.push(&text[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    items.push(&text[start..]);
+    items
+}
+
+/// Evaluates one number of the command line: a number or an expression as the TOML files
+/// accept them (`pi/6`, `-2*pi/3`, `sqrt(2)/2`), with the given parameters.
+pub fn parse_value(
+    what: &str,
+    text: &str,
+    params: &std::collections::BTreeMap<String, f64>,
+) -> anyhow::Result<f64> {
+    let s = text.trim();
+    if let Ok(v) = s.parse::<f64>() {
+        return if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(anyhow!("{what}: '{s}' is not finite"))
+        };
+    }
+    let e = nullspace::expr::Expr::parse(s)
+        .map_err(|e| anyhow!("{what}: '{s}' is not a number or an expression ({e})"))?;
+    e.eval(params)
+        .map_err(|e| anyhow!("{what}: '{s}': {e}"))
+}
+
+/// A clap value parser for one number of a comma-separated option: spaces allowed, and the
+/// expressions of constants the TOML files accept (`pi/6`).
+pub fn number_arg(text: &str) -> Result<f64, String> {
+    parse_value("value", text, &Default::default()).map_err(|e| e.to_string())
+}
+
+/// Parses `v1,v2,...` (numbers or expressions such as `pi/6`, spaces allowed) with the given
+/// parameters.
+pub fn parse_list_with(
+    what: &str,
+    text: &str,
+    params: &std::collections::BTreeMap<String, f64>,
+) -> anyhow::Result<Vec<f64>> {
+    let items: Vec<&str> = split_top_level(text)
+        .into_iter()
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
     if items.is_empty() {
         return Err(anyhow!("{what} '{text}': the list is empty"));
     }
-    items
-        .iter()
-        .map(|s| {
-            let v: f64 = s
-                .parse()
-                .map_err(|_| anyhow!("{what}: '{s}' is not a number"))?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(anyhow!("{what}: '{s}' is not finite"))
-            }
-        })
-        .collect()
+    items.iter().map(|s| parse_value(what, s, params)).collect()
+}
+
+/// Parses `v1,v2,...` into numbers (or expressions of constants: `pi/6`).
+pub fn parse_list(what: &str, text: &str) -> anyhow::Result<Vec<f64>> {
+    parse_list_with(what, text, &Default::default())
 }
 
 impl ScenarioArgs {
@@ -68,11 +122,33 @@ impl ScenarioArgs {
         let overrides = self.overrides()?;
         let context = || format!("scenario {}", self.scenario);
         let (mut file, base) = scenario::read(&self.scenario).with_context(context)?;
-        simulation.apply(&mut file);
+        simulation.apply(&mut file)?;
         if clik {
             simulation.apply_to_clik(&mut file);
         }
-        scenario::build(file, &self.scenario, base.as_deref(), &overrides).with_context(context)
+        self.apply_model_options(&mut file)?;
+        let sc = scenario::build(file, &self.scenario, base.as_deref(), &overrides)
+            .with_context(context)?;
+        crate::runs::warn_locks(sc.model.description());
+        Ok(sc)
+    }
+
+    /// Writes `--gravity`, `--lock` and `--coordinates` into the file's `[model_options]`.
+    pub fn apply_model_options(&self, file: &mut scenario::ScenarioFile) -> anyhow::Result<()> {
+        if self.gravity.is_none() && self.lock.is_empty() && self.coordinates.is_none() {
+            return Ok(());
+        }
+        let o = file.model_options.get_or_insert_with(Default::default);
+        if let Some(g) = &self.gravity {
+            o.gravity = Some(crate::model_args::parse_gravity(g)?);
+        }
+        for (name, value) in crate::model_args::parse_locks(&self.lock)? {
+            o.lock.insert(name, value);
+        }
+        if let Some(c) = &self.coordinates {
+            o.coordinates = Some(c.clone());
+        }
+        Ok(())
     }
 }
 
@@ -88,9 +164,10 @@ pub struct SimulationArgs {
     /// Integrator: rk4, symplectic_euler or rk45.
     #[arg(long, value_name = "NAME")]
     pub integrator: Option<String>,
-    /// Constrained dynamics by `kkt` or `projection` (the exam's formula).
-    #[arg(long, value_name = "NAME")]
-    pub method: Option<String>,
+    /// Constrained dynamics by `kkt` or `projection` (the exam's formula); only for a
+    /// scenario with [[constraints]].
+    #[arg(long = "constraint-method", value_name = "kkt|projection")]
+    pub constraint_method: Option<String>,
     /// Project the state onto the constraints after each step: true or false.
     #[arg(long, value_name = "BOOL")]
     pub project: Option<bool>,
@@ -112,15 +189,40 @@ impl SimulationArgs {
         }
     }
 
-    /// Writes the given settings into the scenario file's `[simulation]` section.
-    pub fn apply(&self, file: &mut scenario::ScenarioFile) {
+    /// Writes the given settings into the scenario file's `[simulation]` section; a setting
+    /// that does not apply to the scenario is an error (`--constraint-method` or `--project`
+    /// without constraints; `--integrator` on a scenario without dynamics).
+    pub fn apply(&self, file: &mut scenario::ScenarioFile) -> anyhow::Result<()> {
         let any = self.duration.is_some()
             || self.dt.is_some()
             || self.integrator.is_some()
-            || self.method.is_some()
+            || self.constraint_method.is_some()
             || self.project.is_some();
         if !any {
-            return;
+            return Ok(());
+        }
+        if file.constraints.is_empty() {
+            for (flag, given) in [
+                ("--constraint-method", self.constraint_method.is_some()),
+                ("--project", self.project.is_some()),
+            ] {
+                if given {
+                    anyhow::bail!(
+                        "{flag}: scenario '{}' has no [[constraints]], so there is nothing for it to do",
+                        file.name
+                    );
+                }
+            }
+        }
+        let dynamic = !file.constraints.is_empty() || file.input.is_some();
+        if !dynamic && self.integrator.is_some() {
+            anyhow::bail!(
+                "--integrator: scenario '{}' has no [[constraints]] or [input]: no simulation is run (its CLIK run integrates q ← q + Δt q̇)",
+                file.name
+            );
+        }
+        if !dynamic {
+            return Ok(());
         }
         let s = file.simulation.get_or_insert_with(Default::default);
         if let Some(d) = self.duration {
@@ -132,11 +234,12 @@ impl SimulationArgs {
         if let Some(i) = &self.integrator {
             s.integrator = Some(i.clone());
         }
-        if let Some(m) = &self.method {
+        if let Some(m) = &self.constraint_method {
             s.method = Some(m.clone());
         }
         if let Some(p) = self.project {
             s.project = Some(p);
         }
+        Ok(())
     }
 }

@@ -1023,7 +1023,8 @@ fn dynamic_scenario_bad_input() {
 fn report_writes_a_self_contained_page() {
     let dir = temp_dir("report-ex1");
     let o = run(&["report", "builtin:ex1", "--out", dir.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // ex1's tasks cannot both be tracked: the runs end far from the references (exit code 3)
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(html.matches("<svg").count() >= 5, "plots inline");
@@ -1095,7 +1096,7 @@ fn report_in_a_headless_browser() {
     let base = std::path::Path::new(&out).parent().unwrap().to_path_buf();
     let dir = base.join("report-browser");
     let o = run(&["report", "builtin:ex1", "--out", dir.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.status.code() == Some(3), "{}", stderr(&o)); // not converged, page written
     let url = format!("file://{}#play", dir.join("index.html").display());
     let flags = |profile: &str| -> Vec<String> {
         [
@@ -1283,7 +1284,10 @@ fn every_command_has_examples_that_run_and_fit_100_columns() {
                 writeln!(stdin, "{text}").unwrap();
             }
             let o = child.wait_with_output().unwrap();
-            assert!(o.status.success(), "`{example}`: {}", stderr(&o));
+            // exit code 3: a run that ended as reported but not as asked (a CLIK run of
+            // `report` that did not converge), a documented outcome
+            let reported = o.status.code() == Some(3) && stdout(&o).contains("NOT CONVERGED");
+            assert!(o.status.success() || reported, "`{example}`: {}", stderr(&o));
             let out = stdout(&o);
             assert!(!out.is_empty(), "`{example}` prints nothing");
             if args.iter().any(|a| a == "--json") {

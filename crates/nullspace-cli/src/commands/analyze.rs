@@ -5,7 +5,7 @@
 //! gain times its error when it has a target); `--task-velocity NAME=v1,...` replaces ẋ_d.
 
 use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
-use crate::scenario_args::{ScenarioArgs, parse_list};
+use crate::scenario_args::{ScenarioArgs, parse_list, parse_list_with};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nullspace::Data;
@@ -19,7 +19,7 @@ use std::fmt::Write;
 /// Arguments of `analyze`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace analyze builtin:ex1 --q 0.5236,2.0944,1.5708\n  nullspace analyze builtin:ex1 --method damped --task-velocity y_a=0.5 --json\n  nullspace analyze builtin:ex1 --no-closed-form"
+    after_help = "Examples:\n  nullspace analyze builtin:ex1 --q 0.5236,2.0944,1.5708\n  nullspace analyze builtin:ex1 --solver damped --task-velocity y_a=0.5 --json\n  nullspace analyze builtin:ex1 --no-closed-form"
 )]
 pub struct Args {
     #[command(flatten)]
@@ -34,8 +34,9 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     task_velocity: Vec<String>,
-    /// exact (Moore–Penrose; the exam's eq. (4)) or damped (damped least squares).
-    #[arg(long)]
+    /// Task-priority solver: exact (Moore–Penrose; the exam's eq. (4)) or damped (damped
+    /// least squares). `--method` is an alias.
+    #[arg(long = "solver", alias = "method", value_name = "exact|damped")]
     method: Option<String>,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -175,7 +176,7 @@ pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<(Scenario, Analysis)> {
         let sc = args.scenario.load()?;
         let q = match &args.q {
-            Some(text) => parse_list("--q", text)?,
+            Some(text) => parse_list_with("--q", text, &sc.parameters)?,
             None => sc.initial_q.clone(),
         };
         crate::model_args::check_length("--q", &q, &sc.model)?;
@@ -206,7 +207,8 @@ pub fn run(args: Args) -> Outcome {
         }
         let mut settings = sc.settings.clone();
         if let Some(m) = &args.method {
-            settings.method = parse_method(m)?;
+            settings.method =
+                parse_method(m).map_err(|_| anyhow!("--solver {m}: expected exact or damped"))?;
         }
         let a = compute(&sc, &q, desired, settings)?;
         Ok((sc, a))

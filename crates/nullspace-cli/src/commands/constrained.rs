@@ -4,7 +4,7 @@
 //! KKT solve is checked against it).
 
 use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
-use crate::scenario_args::{ScenarioArgs, parse_list};
+use crate::scenario_args::{ScenarioArgs, parse_list_with};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::DMatrix;
@@ -122,15 +122,15 @@ pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<(Scenario, ConstrainedState)> {
         let sc = args.scenario.load()?;
         let q = match &args.q {
-            Some(t) => parse_list("--q", t)?,
+            Some(t) => parse_list_with("--q", t, &sc.parameters)?,
             None => sc.initial_q.clone(),
         };
         let v = match &args.v {
-            Some(t) => parse_list("--v", t)?,
+            Some(t) => parse_list_with("--v", t, &sc.parameters)?,
             None => sc.initial_v.clone(),
         };
         let u = match &args.u {
-            Some(t) => parse_list("--u", t)?,
+            Some(t) => parse_list_with("--u", t, &sc.parameters)?,
             None => {
                 let mut u = vec![0.0; sc.model.nv()];
                 if u.len() == q.len() && u.len() == v.len() {

@@ -65,6 +65,7 @@ pub fn clik_scenario() -> anyhow::Result<Scenario> {
         dt: Some(1e-3),
         duration: Some(3.0),
         max_joint_speed: Some(50.0),
+        tolerance: None,
     });
     Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
 }

@@ -31,23 +31,27 @@ pub struct Args {
     #[arg(
         long,
         value_delimiter = ',',
+        value_parser = crate::scenario_args::number_arg,
         allow_hyphen_values = true,
         required = true
     )]
     q: Vec<f64>,
     /// Generalized velocities q̇, comma-separated.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',',
+        value_parser = crate::scenario_args::number_arg, allow_hyphen_values = true)]
     v: Vec<f64>,
     /// Generalized accelerations q̈: report the inverse dynamics τ.
     #[arg(
         long,
         value_delimiter = ',',
+        value_parser = crate::scenario_args::number_arg,
         allow_hyphen_values = true,
         conflicts_with = "tau"
     )]
     a: Vec<f64>,
     /// Generalized forces τ (N·m, N): report the forward dynamics q̈.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',',
+        value_parser = crate::scenario_args::number_arg, allow_hyphen_values = true)]
     tau: Vec<f64>,
     /// Print JSON instead of text.
     #[arg(long)]

@@ -38,6 +38,14 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "nullspace-report")]
     out: PathBuf,
+    /// A CLIK run has converged when every task's final |e|₂ is at most this (replaces the
+    /// scenario's `[clik] tolerance`, default 1e-3); otherwise the exit code is 3.
+    #[arg(long, value_name = "TOL")]
+    tolerance: Option<f64>,
+    /// Print the outcomes (CLIK convergence and residuals per task, joint limits, the
+    /// simulation's summary) and the files written as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 fn norm(e: &[f64]) -> f64 {
@@ -353,14 +361,16 @@ pub fn kinematic_section(
         sc.file.name
     ));
     page.paragraph(&format!(
-        "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}. Exact: {}. Damped: {}.",
+        "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}. Exact: {}. Damped: {}. Joint limits: exact {}; damped {}.",
         sc.dt,
         sc.duration,
         sc.commands.iter().map(|c| c.gain.to_string()).collect::<Vec<_>>().join(", "),
         sc.settings.max_damping,
         sc.settings.rank_tolerance,
-        outcome(exact),
-        outcome(damped)
+        outcome(sc, exact),
+        outcome(sc, damped),
+        limits_sentence(exact),
+        limits_sentence(damped)
     ));
     let names = sc.model.coordinate_names();
     let t = |r: &ClikRun| r.samples.iter().map(|s| s.t).collect::<Vec<_>>();
@@ -466,16 +476,20 @@ pub fn kinematic_section(
     Ok(())
 }
 
-fn outcome(r: &ClikRun) -> String {
-    match r.outcome {
-        clik::ClikOutcome::Completed => format!(
-            "completed, max |q̇| = {:.3} rad/s",
-            r.samples.iter().map(|s| s.qdot_norm()).fold(0.0, f64::max)
-        ),
-        clik::ClikOutcome::Diverged { t, joint_speed } => {
-            format!("diverged at t = {t:.3} s (joint speed {joint_speed:.1})")
-        }
+fn outcome(sc: &Scenario, r: &ClikRun) -> String {
+    format!(
+        "{}, max |q̇| = {:.3} rad/s",
+        crate::runs::clik_outcome_text(sc, r),
+        r.samples.iter().map(|s| s.qdot_norm()).fold(0.0, f64::max)
+    )
+}
+
+fn limits_sentence(r: &ClikRun) -> String {
+    if r.limits.is_empty() {
+        return "within the position and velocity limits".into();
     }
+    let v: Vec<String> = r.limits.iter().map(|v| v.to_string()).collect();
+    format!("LEFT THE LIMITS (reported, not enforced): {}", v.join("; "))
 }
 
 /// The dynamic section of a page: the simulation's plots and its animation, with the
@@ -531,9 +545,33 @@ pub fn footer(sources: &[&Scenario]) -> String {
     )
 }
 
+/// What a report's runs did: text for the terminal, JSON, and whether they all ended as asked.
+#[derive(Default)]
+struct RunSummary {
+    text: String,
+    json: serde_json::Map<String, serde_json::Value>,
+    ok: bool,
+}
+
 pub fn run(args: Args) -> Outcome {
+    let mut summary = RunSummary {
+        ok: true,
+        ..Default::default()
+    };
     let result = (|| -> anyhow::Result<Vec<PathBuf>> {
-        let sc = args.scenario.load_with(&args.simulation, true)?;
+        let mut sc = args.scenario.load_with(&args.simulation, true)?;
+        if let Some(t) = args.tolerance {
+            if !(t.is_finite() && t >= 0.0) {
+                anyhow::bail!("--tolerance {t}: expected a number ≥ 0");
+            }
+            if sc.stack.is_none() {
+                anyhow::bail!(
+                    "--tolerance: scenario '{}' has no [[tasks]], so no CLIK run to judge",
+                    sc.file.name
+                );
+            }
+            sc.tolerance = t;
+        }
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));
@@ -543,12 +581,30 @@ pub fn run(args: Args) -> Outcome {
         let mut files = Vec::new();
         if sc.stack.is_some() {
             let runs = ClikPair::run(&sc)?;
+            for (label, r) in [("exact", &runs.exact), ("damped", &runs.damped)] {
+                summary.ok &= r.converged(sc.tolerance);
+                summary.text.push_str(&format!(
+                    "CLIK {label}: {}\n{}",
+                    crate::runs::clik_outcome_text(&sc, r),
+                    crate::runs::limits_text(&r.limits)
+                ));
+                summary.json.insert(
+                    format!("clik_{label}"),
+                    crate::runs::clik_outcome_json(&sc, r),
+                );
+            }
             let map = SingularityMap::of_first_two(&sc)?;
             kinematic_section(&mut page, &sc, &runs, map.as_ref())?;
             files.extend(kinematic_files(&sc, &runs, map.as_ref(), &args.out)?);
         }
         if !sc.constraints.is_empty() || sc.file.input.is_some() {
             let r = nullspace::sim::constrained::simulate(&sc, &mut |_| {})?;
+            summary.ok &= r.summary.outcome == nullspace::sim::constrained::SimOutcome::Completed;
+            summary.text.push_str("simulation:\n");
+            summary.text.push_str(&simulate::summary_text(&r));
+            summary
+                .json
+                .insert("simulation".into(), simulate::summary_json(&sc, &r));
             dynamic_section(&mut page, &sc, &r);
             files.extend(simulate::write_outputs(&sc, &r, &args.out)?);
         }
@@ -558,8 +614,23 @@ pub fn run(args: Args) -> Outcome {
         Ok(files)
     })();
     let files = result.map_err(Failure::input)?;
-    for f in files {
-        println!("wrote {}", f.display());
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    if args.json {
+        let mut v = summary.json;
+        v.insert("converged".into(), serde_json::json!(summary.ok));
+        v.insert("files".into(), serde_json::json!(names));
+        let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
+        crate::emit(&(text + "\n"))?;
+    } else {
+        let mut text = crate::format::fit(&summary.text, crate::format::WIDTH);
+        for f in names {
+            text.push_str(&format!("wrote {f}\n"));
+        }
+        crate::emit(&text)?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(if summary.ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(crate::runs::EXIT_NOT_CONVERGED)
+    })
 }

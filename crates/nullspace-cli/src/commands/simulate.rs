@@ -18,7 +18,7 @@ use std::process::ExitCode;
 /// Arguments of `simulate`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim\n  nullspace simulate builtin:ex2 --json\n  nullspace simulate builtin:ex2 --duration 10 --integrator rk45 --method kkt"
+    after_help = "Examples:\n  nullspace simulate builtin:ex2 --param k=1.0 --out ex2-sim\n  nullspace simulate builtin:ex2 --json\n  nullspace simulate builtin:ex2 --duration 10 --integrator rk45 --constraint-method kkt"
 )]
 pub struct Args {
     #[command(flatten)]
@@ -100,6 +100,7 @@ pub fn summary_json(sc: &Scenario, r: &SimResult) -> serde_json::Value {
         "wall_time_s": s.wall_time,
         "outcome": match &s.outcome { SimOutcome::Completed => json!("completed"), SimOutcome::Diverged { t, reason } => json!({"diverged_at": t, "reason": reason}) },
         "samples": r.samples.len(),
+        "limits": crate::runs::limits_json(&r.limits),
     })
 }
 
@@ -222,6 +223,7 @@ pub fn summary_text(r: &SimResult) -> String {
         r.samples.len(),
         s.wall_time * 1e3
     );
+    out.push_str(&crate::runs::limits_text(&r.limits));
     match &s.outcome {
         SimOutcome::Completed => {}
         SimOutcome::Diverged { t, reason } => {
@@ -234,9 +236,23 @@ pub fn summary_text(r: &SimResult) -> String {
     out
 }
 
+/// A scenario with tasks but neither `[input]` nor `[simulation]` describes a CLIK run, not a
+/// simulation: simulating it would run the unforced dynamics and ignore the tasks.
+fn refuse_kinematic(sc: &Scenario) -> anyhow::Result<()> {
+    if sc.stack.is_some() && sc.file.input.is_none() && sc.file.simulation.is_none() {
+        anyhow::bail!(
+            "scenario '{}' has [[tasks]] but no [input] and no [simulation]: `simulate` runs a scenario's dynamics and would ignore its tasks (the unforced motion). Run its CLIK with `nullspace report {}`, or add `[input] type = \"task\"` (task-space control) and a [simulation] section",
+            sc.file.name,
+            sc.source
+        );
+    }
+    Ok(())
+}
+
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<(Scenario, SimResult, Vec<PathBuf>)> {
         let sc = args.scenario.load_with(&args.simulation, false)?;
+        refuse_kinematic(&sc)?;
         let bar = ProgressBar::new(1000);
         bar.set_style(
             ProgressStyle::with_template("{bar:40} {msg}")

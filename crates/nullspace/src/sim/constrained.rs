@@ -700,7 +700,10 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
     };
     let limits = crate::sim::limits::check_trajectory(
         model,
-        samples.iter().map(|s| (s.t, s.q.as_slice(), s.v.as_slice())),
+        samples
+            .iter()
+            .filter(|s| s.q.iter().chain(&s.v).all(|x| x.is_finite()))
+            .map(|s| (s.t, s.q.as_slice(), s.v.as_slice())),
     )?;
     Ok(SimResult {
         limits,

@@ -268,8 +268,9 @@ pub fn check_trajectory<'a>(
 }
 
 /// The locked joints of a model description whose lock value is outside their position
-/// limits: `(joint, value, lower, upper)`. Limits given as expressions are evaluated with the
-/// description's parameters; a joint that does not exist or whose limit does not evaluate is
+/// limits: `(joint, value, lower, upper)`. The limits are those of the model built without
+/// the locks (so planar shorthands and expressions are resolved as the builder resolves
+/// them); a description that does not build without its locks, or a lock naming no joint, is
 /// left to the model builder to report.
 ///
 /// ```
@@ -277,30 +278,26 @@ pub fn check_trajectory<'a>(
 /// d.locked.insert("joint2".into(), -0.2); // the slide's lower limit is 0
 /// let out = nullspace::sim::limits::locks_outside_limits(&d);
 /// assert_eq!(out, vec![("joint2".to_string(), -0.2, 0.0, f64::INFINITY)]);
+/// d.locked.insert("joint2".into(), 0.5);
+/// assert!(nullspace::sim::limits::locks_outside_limits(&d).is_empty());
 /// ```
 pub fn locks_outside_limits(
     description: &crate::model::ModelDescription,
 ) -> Vec<(String, f64, f64, f64)> {
-    let params = &description.parameters;
-    let value = |s: &Option<crate::model::description::Scalar>, default: f64| match s {
-        None => Some(default),
-        Some(crate::model::description::Scalar::Number(x)) => Some(*x),
-        Some(crate::model::description::Scalar::Expr(e)) => crate::expr::Expr::parse(e)
-            .ok()
-            .and_then(|e| e.eval(params).ok()),
+    if description.locked.is_empty() {
+        return Vec::new();
+    }
+    let mut free = description.clone();
+    free.locked.clear();
+    let Ok(model) = free.build() else {
+        return Vec::new();
     };
     let mut out = Vec::new();
     for (name, &v) in &description.locked {
-        let Some(j) = description.joints.iter().find(|j| &j.name == name) else {
+        let Some(j) = model.joints().iter().find(|j| &j.name == name) else {
             continue;
         };
-        let Some(l) = &j.limits else { continue };
-        let (Some(lo), Some(hi)) = (
-            value(&l.lower, f64::NEG_INFINITY),
-            value(&l.upper, f64::INFINITY),
-        ) else {
-            continue;
-        };
+        let (lo, hi) = (j.limits.lower, j.limits.upper);
         if v < lo - LIMIT_SLACK || v > hi + LIMIT_SLACK {
             out.push((name.clone(), v, lo, hi));
         }

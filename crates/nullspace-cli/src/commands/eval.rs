@@ -36,6 +36,13 @@
 //! an error naming the joint and its links.
 //!
 //! A bad line gives `{"error": "line N: …"}` and processing goes on; the exit code is then 2.
+//!
+//! `"fields": [...]` (optional) selects what a line answers, from both tables: frame fields
+//! (`translation`, …, `jdot_v`) apply to every frame of `"frames"`, dynamics fields (`crba`,
+//! …, `aba`) to the top level; what is not listed is neither computed nor written (no
+//! `"frames"` object without a frame field). `{"q": […], "v": […], "fields": ["crba", "nle"]}`
+//! gives B and n alone. An unknown name, or a field whose input is missing (`rnea` without
+//! `a`), is an error naming it.
 
 use crate::commands::dynamics::Report;
 use crate::model_args::ModelArgs;
@@ -51,7 +58,7 @@ use std::process::ExitCode;
 /// Arguments of `eval`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -"
+    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -\n  echo '{\"q\":[0.3,1],\"v\":[0.7,-0.4],\"fields\":[\"crba\",\"nle\"]}' | nullspace eval builtin:rp-line --states -\n\nA line: {\"q\": [...], \"v\", \"a\", \"tau\" (optional), \"frames\": [names] (default all),\n\"fields\": [names] (default all)}. Fields per frame: translation, rotation, jacobian,\njacobian_world, jacobian_local, jdot_v (needs v). At the top level: crba, gravity, minverse,\npotential_energy, nle, coriolis_matrix, kinetic_energy, friction (need v), rnea (needs a),\naba (needs tau). Without \"fields\", every frame field, and the dynamics when the line has v."
 )]
 pub struct Args {
     #[command(flatten)]
@@ -129,6 +136,90 @@ fn rows(j: &Matrix6xX<f64>) -> Value {
     )
 }
 
+/// The per-frame fields of an output line.
+const FRAME_FIELDS: [&str; 6] = [
+    "translation",
+    "rotation",
+    "jacobian",
+    "jacobian_world",
+    "jacobian_local",
+    "jdot_v",
+];
+
+/// The top-level (dynamics) fields and the input each needs.
+const DYNAMICS_FIELDS: [(&str, Option<&str>); 10] = [
+    ("crba", None),
+    ("gravity", None),
+    ("minverse", None),
+    ("potential_energy", None),
+    ("nle", Some("v")),
+    ("coriolis_matrix", Some("v")),
+    ("kinetic_energy", Some("v")),
+    ("friction", Some("v")),
+    ("rnea", Some("a")),
+    ("aba", Some("tau")),
+];
+
+/// What a line asks for: `None` is everything (the default).
+struct Selection(Option<Vec<String>>);
+
+impl Selection {
+    fn parse(value: Option<&Value>, given: &[(&str, bool)]) -> anyhow::Result<Self> {
+        let Some(value) = value else {
+            return Ok(Selection(None));
+        };
+        let list = value
+            .as_array()
+            .ok_or_else(|| anyhow!("\"fields\" must be an array of names"))?;
+        let mut names = Vec::new();
+        let mut unknown = Vec::new();
+        for n in list {
+            let name = n
+                .as_str()
+                .ok_or_else(|| anyhow!("\"fields\" entries must be strings ({n})"))?;
+            let need = DYNAMICS_FIELDS.iter().find(|(f, _)| *f == name);
+            if let Some((_, Some(input))) = need
+                && !given.iter().any(|(k, g)| k == input && *g)
+            {
+                return Err(anyhow!("field \"{name}\" needs \"{input}\" in the line"));
+            }
+            if name == "jdot_v" && !given.iter().any(|(k, g)| *k == "v" && *g) {
+                return Err(anyhow!("field \"jdot_v\" needs \"v\" in the line"));
+            }
+            if need.is_none() && !FRAME_FIELDS.contains(&name) {
+                unknown.push(format!("\"{name}\""));
+            }
+            names.push(name.to_string());
+        }
+        if !unknown.is_empty() {
+            return Err(anyhow!(
+                "unknown field{} {} in \"fields\" (known: {}, {})",
+                if unknown.len() == 1 { "" } else { "s" },
+                unknown.join(", "),
+                FRAME_FIELDS.join(", "),
+                DYNAMICS_FIELDS.map(|(f, _)| f).join(", ")
+            ));
+        }
+        Ok(Selection(Some(names)))
+    }
+
+    fn wants(&self, field: &str) -> bool {
+        self.0.as_ref().is_none_or(|l| l.iter().any(|f| f == field))
+    }
+
+    fn any_frame_field(&self) -> bool {
+        FRAME_FIELDS.iter().any(|f| self.wants(f))
+    }
+
+    /// Dynamics are computed when asked for by name, or by default when the line has `v`.
+    fn dynamics(&self, has_v: bool) -> bool {
+        match &self.0 {
+            None => has_v,
+            Some(_) => DYNAMICS_FIELDS.iter().any(|(f, _)| self.wants(f)),
+        }
+    }
+}
+
 fn eval_line(
     model: &Model,
     ws: &mut Workspace,
@@ -140,9 +231,9 @@ fn eval_line(
         .as_object()
         .ok_or_else(|| anyhow!("expected a JSON object like {{\"q\": [...]}}"))?;
     for key in obj.keys() {
-        if !["q", "v", "a", "tau", "frames"].contains(&key.as_str()) {
+        if !["q", "v", "a", "tau", "frames", "fields"].contains(&key.as_str()) {
             return Err(anyhow!(
-                "unknown key \"{key}\" (known: q, v, a, tau, frames)"
+                "unknown key \"{key}\" (known: q, v, a, tau, frames, fields)"
             ));
         }
     }
@@ -155,6 +246,12 @@ fn eval_line(
             "\"a\" and \"tau\" need \"v\" (give zeros for a state at rest)"
         ));
     }
+    let given = [
+        ("v", v.is_some()),
+        ("a", a.is_some()),
+        ("tau", tau.is_some()),
+    ];
+    let fields = Selection::parse(obj.get("fields"), &given)?;
     let frames: Vec<FrameId> = match obj.get("frames") {
         None => all_frames.to_vec(),
         Some(f) => {
@@ -172,33 +269,44 @@ fn eval_line(
                 .collect::<anyhow::Result<_>>()?
         }
     };
+    let frames = if fields.any_frame_field() {
+        frames
+    } else {
+        Vec::new()
+    };
     kinematics::compute_joint_jacobians(model, &mut ws.data, &q)?;
     let mut out = Map::new();
     for &f in &frames {
         let m = kinematics::frame_placement(model, &ws.data, f)?;
         let r = m.rotation;
         let mut block = Map::new();
-        block.insert("translation".into(), json!(m.translation.as_slice()));
-        block.insert(
-            "rotation".into(),
-            json!(
-                (0..3)
-                    .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
-                    .collect::<Vec<_>>()
-            ),
-        );
+        if fields.wants("translation") {
+            block.insert("translation".into(), json!(m.translation.as_slice()));
+        }
+        if fields.wants("rotation") {
+            block.insert(
+                "rotation".into(),
+                json!(
+                    (0..3)
+                        .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
+                        .collect::<Vec<_>>()
+                ),
+            );
+        }
         for (key, rf) in [
             ("jacobian", ReferenceFrame::LocalWorldAligned),
             ("jacobian_world", ReferenceFrame::World),
             ("jacobian_local", ReferenceFrame::Local),
         ] {
-            kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
-            block.insert(key.into(), rows(&ws.j));
+            if fields.wants(key) {
+                kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
+                block.insert(key.into(), rows(&ws.j));
+            }
         }
         out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
     }
     let mut result = Map::new();
-    if v.is_some() {
+    if fields.dynamics(v.is_some()) {
         Report::compute(
             model,
             &mut ws.data,
@@ -208,8 +316,9 @@ fn eval_line(
             tau.as_deref(),
         )?
         .json_fields(&mut result);
+        result.retain(|k, _| fields.wants(k));
     }
-    if let Some(v) = v {
+    if let Some(v) = v.filter(|_| fields.wants("jdot_v") && !frames.is_empty()) {
         kinematics::compute_velocities_and_drift(model, &mut ws.data, &q, &v)?;
         for &f in &frames {
             let (lin, ang) = kinematics::frame_drift(model, &ws.data, f)?;
@@ -222,7 +331,9 @@ fn eval_line(
         }
     }
     let mut line = Map::new();
-    line.insert("frames".into(), Value::Object(out));
+    if fields.any_frame_field() {
+        line.insert("frames".into(), Value::Object(out));
+    }
     line.append(&mut result);
     Ok(Value::Object(line))
 }

@@ -122,9 +122,18 @@ pub fn options(
 /// A MODEL given where a SCENARIO is expected: a scenario with the model alone (no tasks,
 /// no constraints), whose derivation is the dynamics. `None` when it is not a model either.
 fn model_only(args: &ScenarioArgs) -> anyhow::Result<Option<nullspace::io::scenario::Scenario>> {
-    let Ok(model) = nullspace::io::load_model(&args.scenario) else {
+    if nullspace::io::load_model(&args.scenario).is_err() {
         return Ok(None);
-    };
+    }
+    // the model as the scenario will build it (locks change nv)
+    let model = crate::model_args::ModelArgs {
+        model: args.scenario.clone(),
+        gravity: args.gravity.clone(),
+        lock: args.lock.clone(),
+        param: Vec::new(),
+        coordinates: args.coordinates.clone(),
+    }
+    .load()?;
     let spec = if args.scenario.starts_with("builtin:") {
         args.scenario.clone()
     } else {
@@ -140,7 +149,8 @@ fn model_only(args: &ScenarioArgs) -> anyhow::Result<Option<nullspace::io::scena
     let mut with_params = args.clone();
     with_params.scenario = spec.clone();
     let overrides = with_params.overrides()?;
-    let file = nullspace::io::scenario::parse(&text, &args.scenario)?;
+    let mut file = nullspace::io::scenario::parse(&text, &args.scenario)?;
+    args.apply_model_options(&mut file)?;
     Ok(Some(nullspace::io::scenario::build(
         file,
         &args.scenario,

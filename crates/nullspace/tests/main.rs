@@ -7,6 +7,7 @@ mod constraints;
 mod dynamics;
 mod identities;
 mod loading;
+mod outputs_runs;
 mod priority;
 mod reference;
 mod robustness;

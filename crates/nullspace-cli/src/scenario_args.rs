@@ -60,8 +60,7 @@ pub fn parse_value(
     }
     let e = nullspace::expr::Expr::parse(s)
         .map_err(|e| anyhow!("{what}: '{s}' is not a number or an expression ({e})"))?;
-    e.eval(params)
-        .map_err(|e| anyhow!("{what}: '{s}': {e}"))
+    e.eval(params).map_err(|e| anyhow!("{what}: '{s}': {e}"))
 }
 
 /// A clap value parser for one number of a comma-separated option: spaces allowed, and the

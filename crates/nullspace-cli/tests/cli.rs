@@ -1287,7 +1287,11 @@ fn every_command_has_examples_that_run_and_fit_100_columns() {
             // exit code 3: a run that ended as reported but not as asked (a CLIK run of
             // `report` that did not converge), a documented outcome
             let reported = o.status.code() == Some(3) && stdout(&o).contains("NOT CONVERGED");
-            assert!(o.status.success() || reported, "`{example}`: {}", stderr(&o));
+            assert!(
+                o.status.success() || reported,
+                "`{example}`: {}",
+                stderr(&o)
+            );
             let out = stdout(&o);
             assert!(!out.is_empty(), "`{example}` prints nothing");
             if args.iter().any(|a| a == "--json") {

@@ -137,13 +137,19 @@ duration = 1.0
     assert!(last.q[1] < -0.1, "{:?}", last.q);
     assert_eq!(r.limits.len(), 1, "{:?}", r.limits);
     let v = &r.limits[0];
-    assert_eq!((v.joint.as_str(), v.kind, v.limit), ("joint2", LimitKind::Lower, 0.0));
+    assert_eq!(
+        (v.joint.as_str(), v.kind, v.limit),
+        ("joint2", LimitKind::Lower, 0.0)
+    );
     assert!((v.excess + last.q[1]).abs() < 1e-12, "{v:?}");
     assert!((v.worst_t - last.t).abs() < 1e-12);
     // first crossing: the first sample with q2 < 0
     let first = r.samples.iter().find(|s| s.q[1] < -1e-9).unwrap();
     assert_eq!(v.first_t, first.t);
-    assert_eq!(v.samples, r.samples.iter().filter(|s| s.q[1] < -1e-9).count());
+    assert_eq!(
+        v.samples,
+        r.samples.iter().filter(|s| s.q[1] < -1e-9).count()
+    );
 }
 
 #[test]
@@ -162,15 +168,28 @@ fn limits_are_checked_in_joint_coordinates() {
     m.check(&model, 0.0, &q, None).unwrap();
     let v = m.violations();
     let names: Vec<&str> = v.iter().map(|x| x.joint.as_str()).collect();
-    assert_eq!(names, ["panda_finger_joint1", "panda_finger_joint2"], "{v:?}");
-    assert!(v.iter().all(|x| x.kind == LimitKind::Upper && (x.excess - 0.01).abs() < 1e-12));
+    assert_eq!(
+        names,
+        ["panda_finger_joint1", "panda_finger_joint2"],
+        "{v:?}"
+    );
+    assert!(
+        v.iter()
+            .all(|x| x.kind == LimitKind::Upper && (x.excess - 0.01).abs() < 1e-12)
+    );
     q[7] = 0.04; // exactly on the limit: inside
-    assert!(check_trajectory(&model, [(0.0, q.as_slice(), &[][..])]).unwrap().is_empty());
+    assert!(
+        check_trajectory(&model, [(0.0, q.as_slice(), &[][..])])
+            .unwrap()
+            .is_empty()
+    );
 }
 
 #[test]
 fn a_lock_outside_the_limits_is_found() {
-    let mut d = nullspace::builtin::description("panda").unwrap().description;
+    let mut d = nullspace::builtin::description("panda")
+        .unwrap()
+        .description;
     d.locked.insert("panda_joint4".into(), 0.0); // limits [−3.0718, −0.0698]
     d.locked.insert("panda_joint1".into(), 0.0); // inside
     let out = locks_outside_limits(&d);

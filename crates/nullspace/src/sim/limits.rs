@@ -193,7 +193,12 @@ impl LimitMonitor {
             let mut candidates = [
                 (LimitKind::Lower, l.lower, theta, l.lower - theta),
                 (LimitKind::Upper, l.upper, theta, theta - l.upper),
-                (LimitKind::Velocity, l.velocity, theta_dot, theta_dot.abs() - l.velocity),
+                (
+                    LimitKind::Velocity,
+                    l.velocity,
+                    theta_dot,
+                    theta_dot.abs() - l.velocity,
+                ),
             ];
             if v.is_none() {
                 candidates[2].3 = f64::NEG_INFINITY;

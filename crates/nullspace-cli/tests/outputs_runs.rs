@@ -132,7 +132,7 @@ fn check_outputs(dir: &Path) -> (usize, usize) {
     (csvs, jsons)
 }
 
-fn column<'a>(header: &[String], rows: &'a [Vec<f64>], name: &str) -> Vec<f64> {
+fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
     let i = header
         .iter()
         .position(|h| h == name)

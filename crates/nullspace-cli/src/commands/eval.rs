@@ -58,7 +58,7 @@ use std::process::ExitCode;
 /// Arguments of `eval`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -\n  echo '{\"q\":[0.3,1],\"v\":[0.7,-0.4],\"fields\":[\"crba\",\"nle\"]}' | nullspace eval builtin:rp-line --states -\n\nA line: {\"q\": [...], \"v\", \"a\", \"tau\" (optional), \"frames\": [names] (default all),\n\"fields\": [names] (default all)}. Fields per frame: translation, rotation, jacobian,\njacobian_world, jacobian_local, jdot_v (needs v). At the top level: crba, gravity, minverse,\npotential_energy, nle, coriolis_matrix, kinetic_energy, friction (need v), rnea (needs a),\naba (needs tau). Without \"fields\", every frame field, and the dynamics when the line has v."
+    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -\n  echo '{\"q\":[0.3,1],\"v\":[0.7,-0.4],\"fields\":[\"nle\"]}' | nullspace eval builtin:rp-line --states -\n\nA line: {\"q\": [...], \"v\", \"a\", \"tau\" (optional), \"frames\": [names] (default all),\n\"fields\": [names] (default all)}. Fields per frame: translation, rotation, jacobian,\njacobian_world, jacobian_local, jdot_v (needs v). At the top level: crba, gravity, minverse,\npotential_energy, nle, coriolis_matrix, kinetic_energy, friction (need v), rnea (needs a),\naba (needs tau). Without \"fields\", every frame field, and the dynamics when the line has v."
 )]
 pub struct Args {
     #[command(flatten)]

@@ -348,6 +348,25 @@ fn simulate_refuses_a_scenario_with_tasks_and_no_dynamics() {
         "{e}"
     );
     assert!(!stdout(&o).contains("completed"));
+    // with a [simulation] section it runs, and says that the tasks are not used
+    let dir = temp_dir("k2");
+    let text = nullspace_ex1().replace("[initial]", "[simulation]\nduration = 0.05\n\n[initial]");
+    let sc = write(&dir, "ex1_sim.toml", &text);
+    let o = run(&["simulate", &sc, "--out", dir.join("o").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("[[tasks]] but no [input]: they are not used"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// The exam's exercise 1 scenario file.
+fn nullspace_ex1() -> String {
+    std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/seed/ex1_planar3r.toml"),
+    )
+    .unwrap()
 }
 
 /// The panda's hand sent 1.5 m away (out of reach), a posture below.

@@ -246,6 +246,12 @@ fn refuse_kinematic(sc: &Scenario) -> anyhow::Result<()> {
             sc.source
         );
     }
+    if sc.stack.is_some() && sc.file.input.is_none() {
+        eprintln!(
+            "warning: scenario '{}' has [[tasks]] but no [input]: they are not used by the simulation (add `[input] type = \"task\"` for task-space control)",
+            sc.file.name
+        );
+    }
     Ok(())
 }
 

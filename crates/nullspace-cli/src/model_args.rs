@@ -27,15 +27,9 @@ pub struct ModelArgs {
     pub coordinates: Option<String>,
 }
 
+/// A number of the command line, or an expression of constants (`pi/4`).
 fn parse_number(what: &str, text: &str) -> anyhow::Result<f64> {
-    let v: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| anyhow!("{what}: '{text}' is not a number"))?;
-    if !v.is_finite() {
-        return Err(anyhow!("{what}: '{text}' is not finite"));
-    }
-    Ok(v)
+    crate::scenario_args::parse_value(what, text, &Default::default())
 }
 
 fn name_value<'a>(option: &str, item: &'a str) -> anyhow::Result<(&'a str, &'a str)> {

@@ -59,8 +59,9 @@ pub fn parse_value(
         };
     }
     let e = nullspace::expr::Expr::parse(s)
-        .map_err(|e| anyhow!("{what}: '{s}' is not a number or an expression ({e})"))?;
-    e.eval(params).map_err(|e| anyhow!("{what}: '{s}': {e}"))
+        .map_err(|e| anyhow!("{what}: '{s}' is not a number, nor an expression ({e})"))?;
+    e.eval(params)
+        .map_err(|e| anyhow!("{what}: '{s}' is not a number ({e})"))
 }
 
 /// A clap value parser for one number of a comma-separated option: spaces allowed, and the

@@ -220,6 +220,47 @@ impl Selection {
     }
 }
 
+/// Placements and Jacobians of `frames` (after `compute_joint_jacobians`), the selected
+/// fields only.
+fn frame_blocks(
+    model: &Model,
+    ws: &mut Workspace,
+    frames: &[FrameId],
+    fields: &Selection,
+) -> anyhow::Result<Map<String, Value>> {
+    let mut out = Map::new();
+    for &f in frames {
+        let m = kinematics::frame_placement(model, &ws.data, f)?;
+        let r = m.rotation;
+        let mut block = Map::new();
+        if fields.wants("translation") {
+            block.insert("translation".into(), json!(m.translation.as_slice()));
+        }
+        if fields.wants("rotation") {
+            block.insert(
+                "rotation".into(),
+                json!(
+                    (0..3)
+                        .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
+                        .collect::<Vec<_>>()
+                ),
+            );
+        }
+        for (key, rf) in [
+            ("jacobian", ReferenceFrame::LocalWorldAligned),
+            ("jacobian_world", ReferenceFrame::World),
+            ("jacobian_local", ReferenceFrame::Local),
+        ] {
+            if fields.wants(key) {
+                kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
+                block.insert(key.into(), rows(&ws.j));
+            }
+        }
+        out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
+    }
+    Ok(out)
+}
+
 fn eval_line(
     model: &Model,
     ws: &mut Workspace,
@@ -275,36 +316,7 @@ fn eval_line(
         Vec::new()
     };
     kinematics::compute_joint_jacobians(model, &mut ws.data, &q)?;
-    let mut out = Map::new();
-    for &f in &frames {
-        let m = kinematics::frame_placement(model, &ws.data, f)?;
-        let r = m.rotation;
-        let mut block = Map::new();
-        if fields.wants("translation") {
-            block.insert("translation".into(), json!(m.translation.as_slice()));
-        }
-        if fields.wants("rotation") {
-            block.insert(
-                "rotation".into(),
-                json!(
-                    (0..3)
-                        .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
-                        .collect::<Vec<_>>()
-                ),
-            );
-        }
-        for (key, rf) in [
-            ("jacobian", ReferenceFrame::LocalWorldAligned),
-            ("jacobian_world", ReferenceFrame::World),
-            ("jacobian_local", ReferenceFrame::Local),
-        ] {
-            if fields.wants(key) {
-                kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
-                block.insert(key.into(), rows(&ws.j));
-            }
-        }
-        out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
-    }
+    let mut out = frame_blocks(model, ws, &frames, &fields)?;
     let mut result = Map::new();
     if fields.dynamics(v.is_some()) {
         Report::compute(

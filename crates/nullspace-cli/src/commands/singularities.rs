@@ -216,7 +216,7 @@ pub fn base_configuration(sc: &Scenario, fix: &[String]) -> anyhow::Result<Vec<f
             .split_once('=')
             .ok_or_else(|| anyhow!("--fix '{item}': expected NAME=VALUE"))?;
         let i = coordinate_index(&sc.model, name.trim())?;
-        q[i] = parse_list(&format!("--fix {name}"), value)?[0];
+        q[i] = crate::scenario_args::parse_value(&format!("--fix {name}"), value, &sc.parameters)?;
     }
     Ok(q)
 }

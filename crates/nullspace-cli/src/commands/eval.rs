@@ -39,6 +39,13 @@
 //! then 2, as for a bad line; `nullspace info` warns about massless moving bodies).
 //!
 //! A bad line gives `{"error": "line N: …"}` and processing goes on; the exit code is then 2.
+//!
+//! `"fields": [...]` (optional) selects what a line answers, from both tables: frame fields
+//! (`translation`, …, `jdot_v`) apply to every frame of `"frames"`, dynamics fields (`crba`,
+//! …, `aba`) to the top level; what is not listed is neither computed nor written (no
+//! `"frames"` object without a frame field). `{"q": […], "v": […], "fields": ["crba", "nle"]}`
+//! gives B and n alone. An unknown name, or a field whose input is missing (`rnea` without
+//! `a`), is an error naming it.
 
 use crate::format::json_rows;
 use crate::model_args::ModelArgs;
@@ -54,7 +61,7 @@ use std::process::ExitCode;
 /// Arguments of `eval`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -"
+    after_help = "Examples:\n  echo '{\"q\":[0.1,0.2,0.3],\"frames\":[\"ee\"]}' | nullspace eval builtin:planar3r-absolute --states -\n  echo '{\"q\":[0.3,1],\"v\":[0.7,-0.4],\"fields\":[\"nle\"]}' | nullspace eval builtin:rp-line --states -\n\nA line: {\"q\": [...], \"v\", \"a\", \"tau\" (optional), \"frames\": [names] (default all),\n\"fields\": [names] (default all)}. Fields per frame: translation, rotation, jacobian,\njacobian_world, jacobian_local, jdot_v (needs v). At the top level: crba, gravity, minverse,\npotential_energy, nle, coriolis_matrix, kinetic_energy, friction (need v), rnea (needs a),\naba (needs tau). Without \"fields\", every frame field, and the dynamics when the line has v."
 )]
 pub struct Args {
     #[command(flatten)]
@@ -135,6 +142,131 @@ fn rows(j: &Matrix6xX<f64>) -> Value {
     )
 }
 
+/// The per-frame fields of an output line.
+const FRAME_FIELDS: [&str; 6] = [
+    "translation",
+    "rotation",
+    "jacobian",
+    "jacobian_world",
+    "jacobian_local",
+    "jdot_v",
+];
+
+/// The top-level (dynamics) fields and the input each needs.
+const DYNAMICS_FIELDS: [(&str, Option<&str>); 10] = [
+    ("crba", None),
+    ("gravity", None),
+    ("minverse", None),
+    ("potential_energy", None),
+    ("nle", Some("v")),
+    ("coriolis_matrix", Some("v")),
+    ("kinetic_energy", Some("v")),
+    ("friction", Some("v")),
+    ("rnea", Some("a")),
+    ("aba", Some("tau")),
+];
+
+/// What a line asks for: `None` is everything (the default).
+struct Selection(Option<Vec<String>>);
+
+impl Selection {
+    fn parse(value: Option<&Value>, given: &[(&str, bool)]) -> anyhow::Result<Self> {
+        let Some(value) = value else {
+            return Ok(Selection(None));
+        };
+        let list = value
+            .as_array()
+            .ok_or_else(|| anyhow!("\"fields\" must be an array of names"))?;
+        let mut names = Vec::new();
+        let mut unknown = Vec::new();
+        for n in list {
+            let name = n
+                .as_str()
+                .ok_or_else(|| anyhow!("\"fields\" entries must be strings ({n})"))?;
+            let need = DYNAMICS_FIELDS.iter().find(|(f, _)| *f == name);
+            if let Some((_, Some(input))) = need
+                && !given.iter().any(|(k, g)| k == input && *g)
+            {
+                return Err(anyhow!("field \"{name}\" needs \"{input}\" in the line"));
+            }
+            if name == "jdot_v" && !given.iter().any(|(k, g)| *k == "v" && *g) {
+                return Err(anyhow!("field \"jdot_v\" needs \"v\" in the line"));
+            }
+            if need.is_none() && !FRAME_FIELDS.contains(&name) {
+                unknown.push(format!("\"{name}\""));
+            }
+            names.push(name.to_string());
+        }
+        if !unknown.is_empty() {
+            return Err(anyhow!(
+                "unknown field{} {} in \"fields\" (known: {}, {})",
+                if unknown.len() == 1 { "" } else { "s" },
+                unknown.join(", "),
+                FRAME_FIELDS.join(", "),
+                DYNAMICS_FIELDS.map(|(f, _)| f).join(", ")
+            ));
+        }
+        Ok(Selection(Some(names)))
+    }
+
+    fn wants(&self, field: &str) -> bool {
+        self.0.as_ref().is_none_or(|l| l.iter().any(|f| f == field))
+    }
+
+    fn any_frame_field(&self) -> bool {
+        FRAME_FIELDS.iter().any(|f| self.wants(f))
+    }
+
+    /// Dynamics are computed when asked for by name, or by default when the line has `v`.
+    fn dynamics(&self, has_v: bool) -> bool {
+        match &self.0 {
+            None => has_v,
+            Some(_) => DYNAMICS_FIELDS.iter().any(|(f, _)| self.wants(f)),
+        }
+    }
+}
+
+/// Placements and Jacobians of `frames` (after `compute_joint_jacobians`), the selected
+/// fields only.
+fn frame_blocks(
+    model: &Model,
+    ws: &mut Workspace,
+    frames: &[FrameId],
+    fields: &Selection,
+) -> anyhow::Result<Map<String, Value>> {
+    let mut out = Map::new();
+    for &f in frames {
+        let m = kinematics::frame_placement(model, &ws.data, f)?;
+        let r = m.rotation;
+        let mut block = Map::new();
+        if fields.wants("translation") {
+            block.insert("translation".into(), json!(m.translation.as_slice()));
+        }
+        if fields.wants("rotation") {
+            block.insert(
+                "rotation".into(),
+                json!(
+                    (0..3)
+                        .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
+                        .collect::<Vec<_>>()
+                ),
+            );
+        }
+        for (key, rf) in [
+            ("jacobian", ReferenceFrame::LocalWorldAligned),
+            ("jacobian_world", ReferenceFrame::World),
+            ("jacobian_local", ReferenceFrame::Local),
+        ] {
+            if fields.wants(key) {
+                kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
+                block.insert(key.into(), rows(&ws.j));
+            }
+        }
+        out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
+    }
+    Ok(out)
+}
+
 fn eval_line(
     model: &Model,
     ws: &mut Workspace,
@@ -146,9 +278,9 @@ fn eval_line(
         .as_object()
         .ok_or_else(|| anyhow!("expected a JSON object like {{\"q\": [...]}}"))?;
     for key in obj.keys() {
-        if !["q", "v", "a", "tau", "frames"].contains(&key.as_str()) {
+        if !["q", "v", "a", "tau", "frames", "fields"].contains(&key.as_str()) {
             return Err(anyhow!(
-                "unknown key \"{key}\" (known: q, v, a, tau, frames)"
+                "unknown key \"{key}\" (known: q, v, a, tau, frames, fields)"
             ));
         }
     }
@@ -161,6 +293,12 @@ fn eval_line(
             "\"a\" and \"tau\" need \"v\" (give zeros for a state at rest)"
         ));
     }
+    let given = [
+        ("v", v.is_some()),
+        ("a", a.is_some()),
+        ("tau", tau.is_some()),
+    ];
+    let fields = Selection::parse(obj.get("fields"), &given)?;
     let frames: Vec<FrameId> = match obj.get("frames") {
         None => all_frames.to_vec(),
         Some(f) => {
@@ -178,31 +316,13 @@ fn eval_line(
                 .collect::<anyhow::Result<_>>()?
         }
     };
+    let frames = if fields.any_frame_field() {
+        frames
+    } else {
+        Vec::new()
+    };
     kinematics::compute_joint_jacobians(model, &mut ws.data, &q)?;
-    let mut out = Map::new();
-    for &f in &frames {
-        let m = kinematics::frame_placement(model, &ws.data, f)?;
-        let r = m.rotation;
-        let mut block = Map::new();
-        block.insert("translation".into(), json!(m.translation.as_slice()));
-        block.insert(
-            "rotation".into(),
-            json!(
-                (0..3)
-                    .map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]])
-                    .collect::<Vec<_>>()
-            ),
-        );
-        for (key, rf) in [
-            ("jacobian", ReferenceFrame::LocalWorldAligned),
-            ("jacobian_world", ReferenceFrame::World),
-            ("jacobian_local", ReferenceFrame::Local),
-        ] {
-            kinematics::frame_jacobian(model, &mut ws.data, f, rf, &mut ws.j)?;
-            block.insert(key.into(), rows(&ws.j));
-        }
-        out.insert(model.frames()[f.0].name.clone(), Value::Object(block));
-    }
+    let mut out = frame_blocks(model, ws, &frames, &fields)?;
     let mut result = Map::new();
     let mut errors = Map::new();
     for (key, values) in [("v", &v), ("a", &a), ("tau", &tau)] {
@@ -218,18 +338,23 @@ fn eval_line(
             _ => {}
         }
     }
-    if let Some(v) = &v {
+    if fields.dynamics(v.is_some()) {
+        let inputs = DynamicsInputs {
+            q: &q,
+            v: v.as_deref(),
+            a: a.as_deref(),
+            tau: tau.as_deref(),
+        };
         dynamics_fields(
             model,
             &mut ws.data,
-            (&q, v),
-            a.as_deref(),
-            tau.as_deref(),
+            &inputs,
+            &fields,
             &mut result,
             &mut errors,
         );
     }
-    if let Some(v) = v {
+    if let Some(v) = v.filter(|_| fields.wants("jdot_v") && !frames.is_empty()) {
         kinematics::compute_velocities_and_drift(model, &mut ws.data, &q, &v)?;
         for &f in &frames {
             let (lin, ang) = kinematics::frame_drift(model, &ws.data, f)?;
@@ -242,7 +367,9 @@ fn eval_line(
         }
     }
     let mut line = Map::new();
-    line.insert("frames".into(), Value::Object(out));
+    if fields.any_frame_field() {
+        line.insert("frames".into(), Value::Object(out));
+    }
     line.append(&mut result);
     if !errors.is_empty() {
         line.insert("errors".into(), Value::Object(errors));
@@ -250,63 +377,69 @@ fn eval_line(
     Ok(Value::Object(line))
 }
 
-/// The dynamics fields of one line, each on its own: a field that is undefined at this
-/// state (B⁻¹ and `aba` when B(q) is singular) goes to `errors` with the reason, and the
-/// others are still answered.
+/// The state a line gives for its dynamics fields.
+struct DynamicsInputs<'a> {
+    q: &'a [f64],
+    v: Option<&'a [f64]>,
+    a: Option<&'a [f64]>,
+    tau: Option<&'a [f64]>,
+}
+
+/// The selected dynamics fields of one line, each on its own: a field that is undefined at
+/// this state (B⁻¹ and `aba` when B(q) is singular) goes to `errors` with the reason, and the
+/// others are still answered. A field whose input the line lacks is not computed (the
+/// selection has already refused an explicit request for it).
 fn dynamics_fields(
     model: &Model,
     data: &mut Data,
-    (q, v): (&[f64], &[f64]),
-    a: Option<&[f64]>,
-    tau: Option<&[f64]>,
+    inputs: &DynamicsInputs,
+    fields: &Selection,
     out: &mut Map<String, Value>,
     errors: &mut Map<String, Value>,
 ) {
-    let mut put = |key: &str, r: nullspace::Result<Value>| {
-        match r {
+    let q = inputs.q;
+    let mut put = |key: &str, compute: &mut dyn FnMut(&mut Data) -> nullspace::Result<Value>| {
+        if !fields.wants(key) {
+            return;
+        }
+        match compute(data) {
             Ok(value) => out.insert(key.into(), value),
             Err(e) => errors.insert(key.into(), json!(e.to_string())),
         };
     };
-    put("crba", dynamics::crba(model, data, q).map(json_rows));
-    put(
-        "gravity",
-        dynamics::gravity_torque(model, data, q).map(|g| json!(g)),
-    );
-    put(
-        "minverse",
-        dynamics::minverse(model, data, q).map(json_rows),
-    );
-    put(
-        "potential_energy",
-        dynamics::potential_energy(model, data, q).map(|e| json!(e)),
-    );
-    put(
-        "nle",
-        dynamics::nonlinear_effects(model, data, q, v).map(|n| json!(n)),
-    );
-    put(
-        "coriolis_matrix",
-        dynamics::coriolis_matrix(model, data, q, v).map(json_rows),
-    );
-    put(
-        "kinetic_energy",
-        dynamics::kinetic_energy(model, data, q, v).map(|e| json!(e)),
-    );
-    put(
-        "friction",
-        dynamics::friction_torque(model, data, v).map(|f| json!(f)),
-    );
-    if let Some(a) = a {
-        put(
-            "rnea",
-            dynamics::rnea(model, data, q, v, a).map(|t| json!(t)),
-        );
+    put("crba", &mut |d| dynamics::crba(model, d, q).map(json_rows));
+    put("gravity", &mut |d| {
+        dynamics::gravity_torque(model, d, q).map(|g| json!(g))
+    });
+    put("minverse", &mut |d| {
+        dynamics::minverse(model, d, q).map(json_rows)
+    });
+    put("potential_energy", &mut |d| {
+        dynamics::potential_energy(model, d, q).map(|e| json!(e))
+    });
+    let Some(v) = inputs.v else {
+        return;
+    };
+    put("nle", &mut |d| {
+        dynamics::nonlinear_effects(model, d, q, v).map(|n| json!(n))
+    });
+    put("coriolis_matrix", &mut |d| {
+        dynamics::coriolis_matrix(model, d, q, v).map(json_rows)
+    });
+    put("kinetic_energy", &mut |d| {
+        dynamics::kinetic_energy(model, d, q, v).map(|e| json!(e))
+    });
+    put("friction", &mut |d| {
+        dynamics::friction_torque(model, d, v).map(|f| json!(f))
+    });
+    if let Some(a) = inputs.a {
+        put("rnea", &mut |d| {
+            dynamics::rnea(model, d, q, v, a).map(|t| json!(t))
+        });
     }
-    if let Some(tau) = tau {
-        put(
-            "aba",
-            dynamics::aba(model, data, q, v, tau).map(|t| json!(t)),
-        );
+    if let Some(tau) = inputs.tau {
+        put("aba", &mut |d| {
+            dynamics::aba(model, d, q, v, tau).map(|t| json!(t))
+        });
     }
 }

@@ -749,6 +749,7 @@ fn conflict_levels_are_named_near_the_tolerance() {
         &state,
         &singularity::AnalysisSettings {
             rank_tolerance: 2e-2,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -44,6 +44,10 @@ pub struct Args {
     /// a 1 s budget).
     #[arg(long = "no-closed-form")]
     no_closed_form: bool,
+    /// ρ: near singular when a condition number (task, or level σ_max(J_k)/σ_min(J_k P_{k−1}))
+    /// exceeds 1/ρ.
+    #[arg(long = "near-singular-ratio", default_value_t = 1e-3)]
+    near_singular_ratio: f64,
 }
 
 /// One closed-form singular locus: the quantity, the task it belongs to (none for det J_E),
@@ -120,6 +124,8 @@ pub struct Analysis {
     pub qdot: Vec<f64>,
     pub achieved: Vec<Vec<f64>>,
     pub levels: Vec<LevelReport>,
+    /// ρ of the near-singular class.
+    pub near_singular_ratio: f64,
 }
 
 /// Analysis and solve at `q` with the right-hand sides `desired` (per task).
@@ -128,6 +134,7 @@ pub fn compute(
     q: &[f64],
     mut desired: Vec<Vec<f64>>,
     settings: PrioritySettings,
+    near_singular_ratio: f64,
 ) -> anyhow::Result<Analysis> {
     let (model, stack) = (&sc.model, sc.stack()?);
     let mut data = Data::new(model);
@@ -138,6 +145,7 @@ pub fn compute(
         &state,
         &AnalysisSettings {
             rank_tolerance: settings.rank_tolerance,
+            near_singular_ratio,
         },
     )?;
     let mut solver = PrioritySolver::new(model.nv(), &stack.level_dims(), settings.clone())?;
@@ -168,6 +176,7 @@ pub fn compute(
         qdot,
         achieved,
         levels: solver.reports().to_vec(),
+        near_singular_ratio,
     })
 }
 
@@ -208,7 +217,7 @@ pub fn run(args: Args) -> Outcome {
         if let Some(m) = &args.method {
             settings.method = parse_method(m)?;
         }
-        let a = compute(&sc, &q, desired, settings)?;
+        let a = compute(&sc, &q, desired, settings, args.near_singular_ratio)?;
         Ok((sc, a))
     })();
     let (sc, a) = result.map_err(Failure::input)?;
@@ -285,7 +294,11 @@ pub fn to_json(sc: &Scenario, stack: &Stack, a: &Analysis) -> serde_json::Value 
                 "dim": l.dim,
                 "rank": l.rank,
                 "projected_rank": l.projected_rank,
+                "freedom": l.freedom,
+                "expected_rank": l.expected_rank,
+                "over_determined": l.is_over_determined(),
                 "projected_sigma_min": l.projected_sigma_min,
+                "condition_number": finite_or_null(l.condition_number),
                 "projected_singular_values": l.projected_singular_values,
                 "solver_rank": r.rank,
                 "damping": r.damping,
@@ -318,6 +331,8 @@ pub fn to_json(sc: &Scenario, stack: &Stack, a: &Analysis) -> serde_json::Value 
             "tasks": c.tasks,
             "levels": c.levels,
             "conflicts": c.conflicts,
+            "condition_number": finite_or_null(c.condition_number),
+            "near_singular_ratio": a.near_singular_ratio,
             "description": c.description,
         },
         "desired": a.desired,
@@ -400,16 +415,28 @@ pub fn to_text(sc: &Scenario, stack: &Stack, a: &Analysis) -> String {
             .iter()
             .map(|&t| format!("'{}'", stack.tasks()[t].name))
             .collect();
+        let cond = if l.condition_number.is_finite() {
+            format!("{:.4e}", l.condition_number)
+        } else {
+            "∞".into()
+        };
         let _ = writeln!(
             s,
-            "level {} ({}): rank {} of {}; projected J{}·P{} rank {}, σ_min {}{}",
+            "level {} ({}): rank {} of {}, {} degree(s) of freedom left{}; projected J{}·P{} rank {} of {}, σ_min {}, condition number {cond}{}",
             k + 1,
             tasks.join(" + "),
             l.rank,
             l.dim,
+            l.freedom,
+            if l.is_over_determined() {
+                " (over-determined)"
+            } else {
+                ""
+            },
             k + 1,
             k,
             l.projected_rank,
+            l.expected_rank,
             num(l.projected_sigma_min, 0, 6),
             if r.damping > 0.0 {
                 format!(", damping λ = {:.4}", r.damping)

@@ -69,7 +69,15 @@ pub fn clik_scenario() -> anyhow::Result<Scenario> {
     Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
 }
 
-pub fn clik_csv(sc: &Scenario, stack: &nullspace::tasks::Stack, run: &ClikRun) -> String {
+/// A CLIK run as CSV: t, q, q̇, |q̇|, the task errors, per level σ_min (the solver's,
+/// [`nullspace::singularity::level_sigma_min`]) and damping, then the largest condition number
+/// and the class of the library's classification at that sample (`classes`, one per sample).
+pub fn clik_csv(
+    sc: &Scenario,
+    stack: &nullspace::tasks::Stack,
+    run: &ClikRun,
+    classes: &[nullspace::singularity::Classification],
+) -> String {
     let names = sc.model.coordinate_names();
     let mut s = String::from("t");
     for n in names {
@@ -87,8 +95,8 @@ pub fn clik_csv(sc: &Scenario, stack: &nullspace::tasks::Stack, run: &ClikRun) -
     for k in 0..stack.levels().len() {
         let _ = write!(s, ",sigma_min_level_{},damping_level_{}", k + 1, k + 1);
     }
-    s.push('\n');
-    for smp in &run.samples {
+    s.push_str(",condition_number,class\n");
+    for (smp, c) in run.samples.iter().zip(classes) {
         let _ = write!(s, "{}", smp.t);
         for v in smp.q.iter().chain(&smp.qdot) {
             let _ = write!(s, ",{v}");
@@ -100,7 +108,12 @@ pub fn clik_csv(sc: &Scenario, stack: &nullspace::tasks::Stack, run: &ClikRun) -
         for (sg, d) in smp.sigma_min.iter().zip(&smp.damping) {
             let _ = write!(s, ",{sg},{d}");
         }
-        s.push('\n');
+        let cond = if c.condition_number.is_finite() {
+            c.condition_number.to_string()
+        } else {
+            "inf".into()
+        };
+        let _ = writeln!(s, ",{cond},{}", c.kind.as_str());
     }
     s
 }
@@ -139,7 +152,13 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     );
     for (label, text, q) in special() {
         let desired: Vec<Vec<f64>> = vec![vec![0.1, -0.2], vec![0.3]];
-        let a = analyze::compute(&sc, &q, desired, PrioritySettings::default())?;
+        let a = analyze::compute(
+            &sc,
+            &q,
+            desired,
+            PrioritySettings::default(),
+            nullspace::singularity::AnalysisSettings::default().near_singular_ratio,
+        )?;
         let an = &a.analysis;
         let _ = writeln!(s, "\n  q = {text} — {label}");
         let _ = writeln!(
@@ -283,7 +302,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         &base,
         (-PI, PI),
         121,
-        sc.settings.damping_threshold,
+        singularities::MAP_RATIO,
         false,
     )?;
     let map = SingularityMap::new(&sc, &sw, "q1 = 0.3")?;
@@ -292,13 +311,16 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     crate::write_file(&ps, &map.svg)?;
     files.extend(written);
     files.push(ps);
-    let count = |n: singularities::Near| sw.points.iter().filter(|p| p.3 == n).count();
+    use singularities::Near;
+    let count = |a: Near, b: Near| sw.points.iter().filter(|p| p.3 == a || p.3 == b).count();
+    let (near_task, near_alg) = (
+        count(Near::Task, Near::TaskSingular),
+        count(Near::Algorithmic, Near::AlgorithmicSingular),
+    );
     let _ = writeln!(
         s,
-        "\n  singularity map over (q2, q3) ∈ [−π, π]², q1 = 0.3, 121×121 points: {} near a task singularity, {} near an algorithmic one (σ_min < {})",
-        count(singularities::Near::Task),
-        count(singularities::Near::Algorithmic),
-        sc.settings.damping_threshold
+        "\n  singularity map over (q2, q3) ∈ [−π, π]², q1 = 0.3, 121×121 points: {near_task} near a task singularity, {near_alg} near an algorithmic one (condition number > {})",
+        1.0 / singularities::MAP_RATIO
     );
     let _ = writeln!(
         s,
@@ -326,9 +348,9 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
             "axes": ["q2", "q3"],
             "fixed": {"q1": 0.3},
             "grid": 121,
-            "threshold": sc.settings.damping_threshold,
-            "near_task_singularity": count(singularities::Near::Task),
-            "near_algorithmic_singularity": count(singularities::Near::Algorithmic),
+            "near_singular_ratio": singularities::MAP_RATIO,
+            "near_task_singularity": near_task,
+            "near_algorithmic_singularity": near_alg,
         },
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });

@@ -19,7 +19,7 @@ use nullspace::io::scenario::Scenario;
 use nullspace::redundancy::clik::{self, ClikRun};
 use nullspace::redundancy::{Method, PrioritySettings};
 use nullspace::sim::constrained::SimResult;
-use nullspace::singularity::{self, AnalysisSettings};
+use nullspace::singularity::{self, AnalysisSettings, Classification, SingularityKind};
 use nullspace::tasks::TaskKind;
 use nullspace::{Data, Model};
 use std::path::{Path, PathBuf};
@@ -44,50 +44,64 @@ fn norm(e: &[f64]) -> f64 {
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// The entries of each level into σ_min < ε along a run, classified at that sample.
-fn singular_marks(sc: &Scenario, run: &ClikRun, eps: f64) -> anyhow::Result<Vec<(f64, String)>> {
+/// The library's classification ([`singularity::analyze`], the scenario's rank tolerance and
+/// the default near-singular ratio, as `analyze`) at every recorded sample of a run.
+pub fn classify_samples(sc: &Scenario, run: &ClikRun) -> anyhow::Result<Vec<Classification>> {
     let stack = sc.stack()?;
     let mut data = Data::new(&sc.model);
     let mut state = stack.state(&sc.model);
-    let mut marks = Vec::new();
-    let mut inside = vec![false; stack.levels().len()];
-    for s in &run.samples {
-        for (k, sigma) in s.sigma_min.iter().enumerate() {
-            let now = *sigma < eps;
-            if now && !inside[k] {
-                stack.evaluate(&sc.model, &mut data, &mut state, &s.q, None)?;
-                let a = singularity::analyze(
-                    stack,
-                    &state,
-                    &AnalysisSettings {
-                        rank_tolerance: eps,
-                    },
-                )?;
-                let c = &a.classification;
-                let what = match c.kind {
-                    singularity::SingularityKind::TaskSingular => {
-                        format!("task singular: {}", c.tasks.join(", "))
-                    }
-                    singularity::SingularityKind::AlgorithmicSingular => {
-                        format!(
-                            "algorithmic: levels {}",
-                            c.levels
-                                .iter()
-                                .map(|l| l.to_string())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        )
-                    }
-                    singularity::SingularityKind::Regular => {
-                        format!("level {} near-singular", k + 1)
-                    }
-                };
-                marks.push((s.t, what));
+    let settings = AnalysisSettings {
+        rank_tolerance: sc.settings.rank_tolerance,
+        ..Default::default()
+    };
+    run.samples
+        .iter()
+        .map(|s| {
+            stack.evaluate(&sc.model, &mut data, &mut state, &s.q, None)?;
+            Ok(singularity::analyze(stack, &state, &settings)?.classification)
+        })
+        .collect()
+}
+
+/// What a classification says in a plot's marker: `near singular: level 2 (κ = 5.2e5)`.
+fn mark_label(c: &Classification) -> String {
+    let levels = c
+        .levels
+        .iter()
+        .map(|l| l.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    match c.kind {
+        SingularityKind::TaskSingular => format!("task singular: {}", c.tasks.join(", ")),
+        SingularityKind::AlgorithmicSingular => format!("algorithmic: levels {levels}"),
+        SingularityKind::NearSingular => {
+            let mut what: Vec<String> = c.tasks.iter().map(|t| format!("'{t}'")).collect();
+            if !levels.is_empty() {
+                what.push(format!("level {levels}"));
             }
-            inside[k] = now;
+            format!(
+                "near singular: {} (κ = {:.1e})",
+                what.join(", "),
+                c.condition_number
+            )
         }
+        SingularityKind::Regular => "regular".into(),
     }
-    Ok(marks)
+}
+
+/// The samples where a run enters a class other than regular (or changes between such
+/// classes), labelled with it: the marks of the plots.
+fn singular_marks(run: &ClikRun, classes: &[Classification]) -> Vec<(f64, String)> {
+    let mut marks = Vec::new();
+    let mut before: Option<(SingularityKind, &[usize])> = None;
+    for (s, c) in run.samples.iter().zip(classes) {
+        let now = (c.kind, c.levels.as_slice());
+        if c.kind != SingularityKind::Regular && before != Some(now) {
+            marks.push((s.t, mark_label(c)));
+        }
+        before = Some(now);
+    }
+    marks
 }
 
 /// The frames an animation marks with axis triads: the frames (and points) of the position,
@@ -254,6 +268,10 @@ pub struct ClikPair {
     pub exact: ClikRun,
     /// Damped least squares.
     pub damped: ClikRun,
+    /// The classification at each sample of `exact`.
+    pub exact_classes: Vec<Classification>,
+    /// The classification at each sample of `damped`.
+    pub damped_classes: Vec<Classification>,
 }
 
 impl ClikPair {
@@ -263,9 +281,13 @@ impl ClikPair {
             method,
             ..sc.settings.clone()
         };
+        let exact = clik::run(sc, &with(Method::Exact))?;
+        let damped = clik::run(sc, &with(Method::Damped))?;
         Ok(ClikPair {
-            exact: clik::run(sc, &with(Method::Exact))?,
-            damped: clik::run(sc, &with(Method::Damped))?,
+            exact_classes: classify_samples(sc, &exact)?,
+            damped_classes: classify_samples(sc, &damped)?,
+            exact,
+            damped,
         })
     }
 }
@@ -320,12 +342,12 @@ pub fn kinematic_files(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let stack = sc.stack()?;
     let mut files = Vec::new();
-    for (name, run) in [
-        ("clik_exact.csv", &runs.exact),
-        ("clik_damped.csv", &runs.damped),
+    for (name, run, classes) in [
+        ("clik_exact.csv", &runs.exact, &runs.exact_classes),
+        ("clik_damped.csv", &runs.damped, &runs.damped_classes),
     ] {
         let p = out.join(name);
-        crate::write_file(&p, &super::demo_priority::clik_csv(sc, stack, run))?;
+        crate::write_file(&p, &super::demo_priority::clik_csv(sc, stack, run, classes))?;
         files.push(p);
     }
     if let Some(map) = map {
@@ -347,7 +369,7 @@ pub fn kinematic_section(
     let stack = sc.stack()?;
     let (exact, damped) = (&runs.exact, &runs.damped);
     let eps = sc.settings.damping_threshold;
-    let marks = singular_marks(sc, damped, eps)?;
+    let marks = singular_marks(damped, &runs.damped_classes);
     page.heading(&format!(
         "{}: closed-loop inverse kinematics, exact and damped",
         sc.file.name
@@ -448,7 +470,7 @@ pub fn kinematic_section(
         }
     }
     page.svg(&chart(
-        "σ_min of each level's projected Jacobian (marks: entries below ε, classified)",
+        "σ_min of each level's projected Jacobian (marks: entries into a singular or near-singular class)",
         "σ_min",
         sig,
         true,

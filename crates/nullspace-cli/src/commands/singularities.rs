@@ -1,8 +1,11 @@
 //! `nullspace singularities SCENARIO --sweep q1,q2`: samples a 2-D slice of configuration
 //! space and computes, at every point, σ_min of every task, of every projected level
-//! `J_k P_{k−1}`, and of the extended Jacobian J_E. Writes `singularities.csv` and a map,
-//! `singularities.svg`, of the ε-neighbourhoods of the task-singular and the
-//! algorithmic-singular loci (ε = `--threshold`). Runs in parallel.
+//! `J_k P_{k−1}`, and of the extended Jacobian J_E, and classifies it with the library's
+//! [`singularity::analyze`] (the classes of `analyze`): regular, task or algorithmic singular,
+//! or near singular — a condition number above 1/ρ (ρ = `--threshold`, default
+//! [`MAP_RATIO`]), near a task singularity (a task, or level 1) or near an algorithmic one (a
+//! lower level). Writes `singularities.csv` and a map, `singularities.svg`, of these
+//! neighbourhoods. Runs in parallel.
 
 use crate::plot::CategoryMap;
 use crate::scenario_args::{ScenarioArgs, parse_list};
@@ -11,7 +14,7 @@ use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use nullspace::Data;
 use nullspace::io::scenario::{Scenario, coordinate_index};
-use nullspace::singularity::{self, AnalysisSettings};
+use nullspace::singularity::{self, AnalysisSettings, SingularityKind};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -43,8 +46,8 @@ pub struct Args {
         default_value = "-3.141592653589793,3.141592653589793"
     )]
     range: String,
-    /// ε: a point within σ_min < ε of a locus is marked (default: the solver's damping
-    /// threshold).
+    /// ρ: a point whose condition number (of a task, or σ_max(J_k)/σ_min(J_k P_{k−1}) of a
+    /// level) exceeds 1/ρ is marked near singular (default 0.05: κ > 20).
     #[arg(long)]
     threshold: Option<f64>,
     /// Output folder.
@@ -52,12 +55,53 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// The classification of a grid point, by thresholds.
+/// ρ of the maps: near singular where a condition number exceeds 20, a band wide enough to
+/// be seen on a grid of a few hundred points per axis (`analyze` uses the library's 1e-3).
+pub const MAP_RATIO: f64 = 0.05;
+
+/// The classification of a grid point: the library's, with a near-singular point split by
+/// the locus it is near.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Near {
     Regular = 0,
+    /// Near singular: a task, or level 1, ill-conditioned.
     Task = 1,
+    /// Near singular: a lower level ill-conditioned.
     Algorithmic = 2,
+    /// Task singular (exactly, to the rank tolerance).
+    TaskSingular = 3,
+    /// Algorithmic singular (exactly, to the rank tolerance).
+    AlgorithmicSingular = 4,
+}
+
+impl Near {
+    /// The class of a library classification.
+    pub fn of(c: &singularity::Classification) -> Near {
+        match c.kind {
+            SingularityKind::Regular => Near::Regular,
+            SingularityKind::TaskSingular => Near::TaskSingular,
+            SingularityKind::AlgorithmicSingular => Near::AlgorithmicSingular,
+            SingularityKind::NearSingular => {
+                if !c.tasks.is_empty() || c.levels.contains(&1) {
+                    Near::Task
+                } else {
+                    Near::Algorithmic
+                }
+            }
+        }
+    }
+
+    /// The CSV label: `regular`, `near_task_singular`, `near_algorithmic_singular`,
+    /// `task_singular`, `algorithmic_singular`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Near::Regular => "regular",
+            Near::Task => "near_task_singular",
+            Near::Algorithmic => "near_algorithmic_singular",
+            Near::TaskSingular => "task_singular",
+            Near::AlgorithmicSingular => "algorithmic_singular",
+        }
+    }
 }
 
 /// The sweep, computed.
@@ -67,6 +111,8 @@ pub struct Sweep {
     pub threshold: f64,
     /// Per point (ix + n·iy): σ_min per task, per level (projected), of J_E, and the class.
     pub points: Vec<(Vec<f64>, Vec<f64>, f64, Near)>,
+    /// Per point: the largest condition number (∞ when singular).
+    pub condition: Vec<f64>,
 }
 
 /// Samples the slice (in parallel; with a progress bar on a terminal when `progress`).
@@ -107,14 +153,18 @@ pub fn sweep(
                     state,
                     &AnalysisSettings {
                         rank_tolerance: tol,
+                        near_singular_ratio: threshold,
                     },
                 )?;
                 let task_sigma: Vec<f64> = a
                     .tasks
                     .iter()
                     .map(|t| {
-                        let m = t.jacobian.nrows();
-                        t.singular_values.get(m - 1).copied().unwrap_or(0.0)
+                        let m = t.jacobian.nrows().min(t.jacobian.ncols());
+                        t.singular_values
+                            .get(m.saturating_sub(1))
+                            .copied()
+                            .unwrap_or(0.0)
                     })
                     .collect();
                 let level_sigma: Vec<f64> =
@@ -126,24 +176,23 @@ pub fn sweep(
                     .get(m.saturating_sub(1))
                     .copied()
                     .unwrap_or(0.0);
-                let near = if task_sigma.iter().any(|s| *s < threshold) {
-                    Near::Task
-                } else if level_sigma.iter().skip(1).any(|s| *s < threshold) {
-                    Near::Algorithmic
-                } else {
-                    Near::Regular
-                };
+                let near = Near::of(&a.classification);
                 bar.inc(1);
-                Ok((task_sigma, level_sigma, je, near))
+                Ok((
+                    (task_sigma, level_sigma, je, near),
+                    a.classification.condition_number,
+                ))
             },
         )
         .collect();
     bar.finish_and_clear();
+    let (points, condition) = points?.into_iter().unzip();
     Ok(Sweep {
         axes,
         values,
         threshold,
-        points: points?,
+        points,
+        condition,
     })
 }
 
@@ -158,19 +207,20 @@ impl Sweep {
         for k in 0..stack.levels().len() {
             let _ = write!(s, ",sigma_min_level_{}_projected", k + 1);
         }
-        s.push_str(",sigma_min_extended,class\n");
+        s.push_str(",sigma_min_extended,condition_number,class\n");
         let n = self.values.len();
-        for (idx, (ts, ls, je, near)) in self.points.iter().enumerate() {
+        for (idx, ((ts, ls, je, near), cond)) in self.points.iter().zip(&self.condition).enumerate()
+        {
             let _ = write!(s, "{},{}", self.values[idx % n], self.values[idx / n]);
             for v in ts.iter().chain(ls) {
                 let _ = write!(s, ",{v:.6e}");
             }
-            let class = match near {
-                Near::Regular => "regular",
-                Near::Task => "task_singular",
-                Near::Algorithmic => "algorithmic_singular",
+            let cond = if cond.is_finite() {
+                format!("{cond:.6e}")
+            } else {
+                "inf".into()
             };
-            let _ = writeln!(s, ",{je:.6e},{class}");
+            let _ = writeln!(s, ",{je:.6e},{cond},{}", near.as_str());
         }
         s
     }
@@ -191,13 +241,18 @@ impl Sweep {
             categories: vec![
                 ("regular".into(), "#f7f7f7".into()),
                 (
-                    format!("task singular: σ_min(J_i) < {}", self.threshold),
-                    "#d62728".into(),
+                    format!("near task singular: κ(J_i) > {}", 1.0 / self.threshold),
+                    "#f4a582".into(),
                 ),
                 (
-                    format!("algorithmic: σ_min(J_k P_k−1) < {}", self.threshold),
-                    "#1f77b4".into(),
+                    format!(
+                        "near algorithmic: σ_max(J_k)/σ_min(J_k P_k−1) > {}",
+                        1.0 / self.threshold
+                    ),
+                    "#92c5de".into(),
                 ),
+                ("task singular (rank lost)".into(), "#b2182b".into()),
+                ("algorithmic singular (rank lost)".into(), "#2166ac".into()),
             ],
         };
         map.to_svg(480.0)
@@ -251,9 +306,9 @@ pub fn run(args: Args) -> Outcome {
                 args.range
             ));
         }
-        let threshold = args.threshold.unwrap_or(sc.settings.damping_threshold);
-        if !(threshold > 0.0 && threshold.is_finite()) {
-            return Err(anyhow!("--threshold {threshold}: must be positive"));
+        let threshold = args.threshold.unwrap_or(MAP_RATIO);
+        if !(threshold > 0.0 && threshold < 1.0) {
+            return Err(anyhow!("--threshold {threshold}: a ratio in (0, 1)"));
         }
         let base = base_configuration(&sc, &args.fix)?;
         let s = sweep(&sc, axes, &base, (r[0], r[1]), args.grid, threshold, true)?;

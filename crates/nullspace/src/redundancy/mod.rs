@@ -43,7 +43,10 @@
 //! the rank with high relative accuracy: of the rows of J̄ when m ≤ r (r = freedom left,
 //! n − |W|), or, for a level with more rows than freedom (a posture task at the bottom), of
 //! `(J_k Z)ᵀ` with Z a basis of the null space of W (Householder QR). σ_min of a level is the
-//! smallest of its min(m, r) singular values.
+//! smallest of its min(m, r) largest singular values
+//! ([`crate::singularity::level_sigma_min`]); on the Cholesky path it comes from the Jacobi
+//! SVD of the m×m factor L (σ(L) = σ(J̄), since L Lᵀ = J̄ J̄ᵀ), so that every path reports
+//! the same σ_min as the analysis.
 
 pub mod clik;
 
@@ -51,6 +54,7 @@ use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
     jacobi_svd_rows,
 };
+use crate::singularity::level_sigma_min;
 use crate::tasks::{Stack, StackState};
 use crate::{Error, Result};
 
@@ -246,7 +250,9 @@ pub struct LevelReport {
     pub dim: usize,
     /// Rank of the projected Jacobian J_k P_{k−1} used.
     pub rank: usize,
-    /// σ_min of the projected Jacobian (with the Cholesky path: a certified lower bound).
+    /// σ_min of the projected Jacobian, [`crate::singularity::level_sigma_min`]: the smallest
+    /// of its min(m, r) largest singular values, r the freedom left (0 when r = 0) — the same
+    /// number the singularity analysis reports (of the weighted J W^{-1/2} P with weights).
     pub sigma_min: f64,
     /// λ used (0 for the exact method).
     pub damping: f64,
@@ -809,8 +815,25 @@ impl PrioritySolver {
             }
             self.used += m;
         }
-        self.set_report(k, m, lower_sigma2.sqrt(), 0.0, Factorization::Cholesky);
+        let sigma_min = self.cholesky_sigma_min(m);
+        self.set_report(k, m, sigma_min, 0.0, Factorization::Cholesky);
         true
+    }
+
+    /// σ_min of J̄ from its Cholesky factor L (in `gram`, lower triangle): the Jacobi SVD of
+    /// the rows of L.
+    fn cholesky_sigma_min(&mut self, m: usize) -> f64 {
+        let a = &mut self.a[..m * m];
+        for i in 0..m {
+            for j in 0..m {
+                a[i * m + j] = if j <= i { self.gram[i * m + j] } else { 0.0 };
+            }
+        }
+        jacobi_svd_rows(a, m, m, &mut self.u[..m * m], &mut self.sigma[..m]);
+        let sorted = &mut self.sigma_sorted[..m];
+        sorted.copy_from_slice(&self.sigma[..m]);
+        sorted.sort_unstable_by(|x, y| y.total_cmp(x));
+        level_sigma_min(sorted, m, m)
     }
 
     /// SVD of J̄ by Jacobi rotations of its m rows (m ≤ free).
@@ -819,10 +842,10 @@ impl PrioritySolver {
         let a = &mut self.a[..m * n];
         a.copy_from_slice(&self.jbar[..m * n]);
         jacobi_svd_rows(a, m, n, &mut self.u[..m * m], &mut self.sigma[..m]);
-        let sigma_min = self.sigma[..m]
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
+        let sorted = &mut self.sigma_sorted[..m];
+        sorted.copy_from_slice(&self.sigma[..m]);
+        sorted.sort_unstable_by(|x, y| y.total_cmp(x));
+        let sigma_min = level_sigma_min(sorted, m, n - self.used);
         let lambda2 = damping2(&self.settings, sigma_min);
         let tol = self.settings.rank_tolerance;
         let dz = &mut self.dz[..n];
@@ -881,11 +904,10 @@ impl PrioritySolver {
             &mut self.u[..free * free],
             &mut self.sigma[..free],
         );
-        let count = m.min(free);
         let sorted = &mut self.sigma_sorted[..free];
         sorted.copy_from_slice(&self.sigma[..free]);
         sorted.sort_unstable_by(|x, y| y.total_cmp(x));
-        let sigma_min = sorted[count - 1];
+        let sigma_min = level_sigma_min(sorted, m, free);
         let lambda2 = damping2(&self.settings, sigma_min);
         let tol = self.settings.rank_tolerance;
         let dz = &mut self.dz[..n];

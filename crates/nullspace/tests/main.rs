@@ -11,4 +11,5 @@ mod priority;
 mod reference;
 mod robustness;
 mod simulation;
+mod singularity_labels;
 mod symbolic;

@@ -774,8 +774,10 @@ fn singularities_writes_a_map_and_csv() {
         })
         .collect();
     assert!(!near.is_empty());
+    // (column 8, after the condition number: exactly on the line or in its near band)
     assert!(
-        near.iter().all(|r| r[7] == "algorithmic_singular"),
+        near.iter()
+            .all(|r| r[8] == "algorithmic_singular" || r[8] == "near_algorithmic_singular"),
         "{near:?}"
     );
     assert_input_error(

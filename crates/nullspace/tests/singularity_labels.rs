@@ -48,7 +48,10 @@ fn exam() -> (Model, Stack) {
             },
         )
     };
-    let tasks = vec![position("p", "ee", vec![0, 1]), position("y_a", "point_a", vec![1])];
+    let tasks = vec![
+        position("p", "ee", vec![0, 1]),
+        position("y_a", "point_a", vec![1]),
+    ];
     let stack = Stack::sequential(&model, tasks).unwrap();
     (model, stack)
 }
@@ -56,7 +59,9 @@ fn exam() -> (Model, Stack) {
 fn analyze_at(model: &Model, stack: &Stack, q: &[f64]) -> (StackState, StackAnalysis) {
     let mut data = Data::new(model);
     let mut state = stack.state(model);
-    stack.evaluate(model, &mut data, &mut state, q, None).unwrap();
+    stack
+        .evaluate(model, &mut data, &mut state, q, None)
+        .unwrap();
     let a = singularity::analyze(stack, &state, &AnalysisSettings::default()).unwrap();
     (state, a)
 }
@@ -78,19 +83,43 @@ fn posture_below_a_pose_is_over_determined_not_singular() {
         let q = random_q(&model, &mut rng);
         let (_, a) = analyze_at(&model, &stack, &q);
         let c = &a.classification;
-        assert_ne!(c.kind, SingularityKind::AlgorithmicSingular, "{q:?}: {}", c.description);
-        assert_ne!(c.kind, SingularityKind::TaskSingular, "{q:?}: {}", c.description);
+        assert_ne!(
+            c.kind,
+            SingularityKind::AlgorithmicSingular,
+            "{q:?}: {}",
+            c.description
+        );
+        assert_ne!(
+            c.kind,
+            SingularityKind::TaskSingular,
+            "{q:?}: {}",
+            c.description
+        );
         let posture = &a.levels[2];
         assert_eq!((posture.dim, posture.rank), (8, 8));
         // the hand's pose takes 6 of the 8 coordinates (the finger moves neither)
-        assert_eq!((posture.freedom, posture.expected_rank, posture.projected_rank), (2, 2, 2));
+        assert_eq!(
+            (
+                posture.freedom,
+                posture.expected_rank,
+                posture.projected_rank
+            ),
+            (2, 2, 2)
+        );
         assert!(posture.is_over_determined() && !a.levels[1].is_over_determined());
         // J3 P2 = P2 has singular values (1, 1, 0, …): σ_min over the freedom left is 1
         assert!((posture.projected_sigma_min - 1.0).abs() < 1e-9, "{q:?}");
-        assert!(c.description.contains("over-determined"), "{}", c.description);
+        assert!(
+            c.description.contains("over-determined"),
+            "{}",
+            c.description
+        );
         *kinds.entry(c.kind.as_str()).or_insert(0) += 1;
     }
-    assert!(kinds.get("regular").copied().unwrap_or(0) > 250, "{kinds:?}");
+    assert!(
+        kinds.get("regular").copied().unwrap_or(0) > 250,
+        "{kinds:?}"
+    );
 }
 
 /// The positive cases are still found: the panda's stretched elbow (panda_joint4 = 0) is an
@@ -102,9 +131,21 @@ fn exact_singularities_are_still_detected() {
     let (model, stack) = panda_pos_ori_posture();
     let (_, a) = analyze_at(&model, &stack, &[0.1, 0.0, 0.2, 0.0, 0.1, 1.4, 0.6, 0.02]);
     let c = &a.classification;
-    assert_eq!(c.kind, SingularityKind::AlgorithmicSingular, "{}", c.description);
-    assert_eq!((c.levels.clone(), c.conflicts.clone()), (vec![1, 2], vec![(1, 2)]));
-    assert!(c.description.contains("rank J2·P1 = 2 < 3"), "{}", c.description);
+    assert_eq!(
+        c.kind,
+        SingularityKind::AlgorithmicSingular,
+        "{}",
+        c.description
+    );
+    assert_eq!(
+        (c.levels.clone(), c.conflicts.clone()),
+        (vec![1, 2], vec![(1, 2)])
+    );
+    assert!(
+        c.description.contains("rank J2·P1 = 2 < 3"),
+        "{}",
+        c.description
+    );
 
     let fx = fixture("seed_ex1_planar3r.json");
     let (model, stack) = exam();
@@ -117,7 +158,11 @@ fn exact_singularities_are_still_detected() {
             "J1_singular" | "J2_singular" => SingularityKind::TaskSingular,
             _ => SingularityKind::AlgorithmicSingular,
         };
-        assert_eq!(a.classification.kind, want, "{}: {}", case["id"], a.classification.description);
+        assert_eq!(
+            a.classification.kind, want,
+            "{}: {}",
+            case["id"], a.classification.description
+        );
         if want == SingularityKind::AlgorithmicSingular {
             assert_eq!(a.classification.levels, vec![1, 2]);
         }
@@ -143,7 +188,9 @@ fn analysis_and_solver_report_the_same_sigma_min() {
         let mut paths = std::collections::BTreeSet::new();
         for _ in 0..100 {
             let q = random_q(&model, &mut rng);
-            stack.evaluate(&model, &mut data, &mut state, &q, None).unwrap();
+            stack
+                .evaluate(&model, &mut data, &mut state, &q, None)
+                .unwrap();
             let a = singularity::analyze(&stack, &state, &Default::default()).unwrap();
             solver.load_stack(&stack, &state, &rhs).unwrap();
             solver.solve(&mut qdot).unwrap();
@@ -172,21 +219,41 @@ fn near_an_algorithmic_singularity_is_near_singular() {
     let c = &a.classification;
     assert_eq!(c.kind, SingularityKind::NearSingular, "{}", c.description);
     assert_eq!((c.levels.clone(), c.tasks.len()), (vec![2], 0));
-    assert!(c.condition_number > 1e5 && c.condition_number < 1e6, "{}", c.condition_number);
+    assert!(
+        c.condition_number > 1e5 && c.condition_number < 1e6,
+        "{}",
+        c.condition_number
+    );
     assert_eq!(c.condition_number, a.levels[1].condition_number);
     assert!(a.levels[1].projected_sigma_min < 1e-5 && a.levels[1].projected_sigma_min > 1e-9);
-    assert!(c.description.contains("condition number"), "{}", c.description);
+    assert!(
+        c.description.contains("condition number"),
+        "{}",
+        c.description
+    );
     // with ρ = 1e-6 it is regular again; on the locus it is exactly singular
     let mut data = Data::new(&model);
     let mut state = stack.state(&model);
-    stack.evaluate(&model, &mut data, &mut state, &[0.5236, 2.0944, 1.5708], None).unwrap();
+    stack
+        .evaluate(
+            &model,
+            &mut data,
+            &mut state,
+            &[0.5236, 2.0944, 1.5708],
+            None,
+        )
+        .unwrap();
     let loose = AnalysisSettings {
         near_singular_ratio: 1e-6,
         ..Default::default()
     };
     let r = singularity::analyze(&stack, &state, &loose).unwrap();
     assert_eq!(r.classification.kind, SingularityKind::Regular);
-    let (_, on) = analyze_at(&model, &stack, &[0.5236, 2.0944, std::f64::consts::FRAC_PI_2]);
+    let (_, on) = analyze_at(
+        &model,
+        &stack,
+        &[0.5236, 2.0944, std::f64::consts::FRAC_PI_2],
+    );
     assert_eq!(on.classification.kind, SingularityKind::AlgorithmicSingular);
     // near a task singularity (p almost stretched): near singular through the task
     let (_, stretched) = analyze_at(&model, &stack, &[0.3, 0.3 + 1e-5, 0.3 - 1e-5]);

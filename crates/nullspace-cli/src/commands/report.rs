@@ -321,7 +321,7 @@ impl SingularityMap {
             &sc.initial_q,
             (-std::f64::consts::PI, std::f64::consts::PI),
             61,
-            sc.settings.damping_threshold,
+            singularities::MAP_RATIO,
             false,
         )?;
         let names = sc.model.coordinate_names();
@@ -375,12 +375,13 @@ pub fn kinematic_section(
         sc.file.name
     ));
     page.paragraph(&format!(
-        "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}. Exact: {}. Damped: {}.",
+        "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}; near singular above a condition number of {} (as `analyze`). Exact: {}. Damped: {}.",
         sc.dt,
         sc.duration,
         sc.commands.iter().map(|c| c.gain.to_string()).collect::<Vec<_>>().join(", "),
         sc.settings.max_damping,
         sc.settings.rank_tolerance,
+        1.0 / AnalysisSettings::default().near_singular_ratio,
         outcome(exact),
         outcome(damped)
     ));

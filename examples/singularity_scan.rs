@@ -1,5 +1,6 @@
 //! A singularity scan of the exam's 3R robot: along q3 with q1, q2 fixed, the classification
-//! of the two-task stack changes where the third link turns vertical (cos q3 = 0).
+//! of the two-task stack changes where the third link turns vertical (cos q3 = 0): regular,
+//! near singular, algorithmic singular on the line itself, near singular, regular.
 //!
 //! `cargo run --example singularity_scan`
 
@@ -33,9 +34,10 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
         std::f64::consts::FRAC_PI_6,
         2.0 * std::f64::consts::FRAC_PI_3,
     );
-    // a loose tolerance so that the grid sees the locus as a band
+    // the near-singular class (condition number above 1/ρ = 20) shows the locus as a band
     let settings = AnalysisSettings {
-        rank_tolerance: 2e-2,
+        near_singular_ratio: 0.05,
+        ..Default::default()
     };
     let mut previous: Option<SingularityKind> = None;
     for k in 0..=360 {

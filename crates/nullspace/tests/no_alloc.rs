@@ -200,6 +200,7 @@ fn task_stack_and_priority_solver_do_not_allocate() {
                     }
                 }
                 solver.solve(&mut qd).unwrap();
+                solver.refine_sigma_min();
             }
         });
         assert_eq!(

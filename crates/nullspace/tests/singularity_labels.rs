@@ -172,8 +172,9 @@ fn exact_singularities_are_still_detected() {
     assert_eq!(seen["regular"], 53);
 }
 
-/// One σ_min per level: the analysis and the solver (which the CLIK CSV records) agree on
-/// every path — Cholesky fast path, row SVD, and the over-determined level.
+/// One σ_min per level: the analysis and the solver (which the CLIK CSV records, after
+/// `refine_sigma_min`) agree on every path — Cholesky fast path, row SVD, and the
+/// over-determined level.
 #[test]
 fn analysis_and_solver_report_the_same_sigma_min() {
     let mut rng = SplitMix64::new(7);
@@ -194,6 +195,15 @@ fn analysis_and_solver_report_the_same_sigma_min() {
             let a = singularity::analyze(&stack, &state, &Default::default()).unwrap();
             solver.load_stack(&stack, &state, &rhs).unwrap();
             solver.solve(&mut qdot).unwrap();
+            // the fast path's certified bound, then the exact value
+            let bounds: Vec<f64> = solver.reports().iter().map(|r| r.sigma_min).collect();
+            solver.refine_sigma_min();
+            for (b, r) in bounds.iter().zip(solver.reports()) {
+                assert!(
+                    *b <= r.sigma_min * (1.0 + 1e-12)
+                        && r.sigma_min <= b * (r.dim as f64).sqrt() * (1.0 + 1e-12)
+                );
+            }
             for (k, (l, r)) in a.levels.iter().zip(solver.reports()).enumerate() {
                 let (x, y) = (l.projected_sigma_min, r.sigma_min);
                 assert!(

@@ -56,7 +56,8 @@ pub struct ClikSample {
     pub qdot: Vec<f64>,
     /// Per task: its error e.
     pub errors: Vec<Vec<f64>>,
-    /// Per level: σ_min of the projected Jacobian used by the solver.
+    /// Per level: σ_min of the projected Jacobian
+    /// ([`crate::singularity::level_sigma_min`], exact on every solver path).
     pub sigma_min: Vec<f64>,
     /// Per level: damping λ.
     pub damping: Vec<f64>,
@@ -209,6 +210,8 @@ pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> 
         let speed = qdot.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let diverged = !(speed <= scenario.max_joint_speed);
         if step % stride == 0 || step == steps || diverged {
+            // the exact σ_min (not the fast path's bound), as the analysis reports it
+            solver.refine_sigma_min();
             samples.push(ClikSample {
                 t,
                 q: q.clone(),

@@ -44,9 +44,12 @@
 //! n − |W|), or, for a level with more rows than freedom (a posture task at the bottom), of
 //! `(J_k Z)ᵀ` with Z a basis of the null space of W (Householder QR). σ_min of a level is the
 //! smallest of its min(m, r) largest singular values
-//! ([`crate::singularity::level_sigma_min`]); on the Cholesky path it comes from the Jacobi
-//! SVD of the m×m factor L (σ(L) = σ(J̄), since L Lᵀ = J̄ J̄ᵀ), so that every path reports
-//! the same σ_min as the analysis.
+//! ([`crate::singularity::level_sigma_min`]), the number the singularity analysis reports.
+//! On the Cholesky path `solve` reports the certified lower bound `1/√tr(G⁻¹)` (σ_min lies
+//! between it and √m times it; the damping law does not need more there) and keeps L;
+//! [`PrioritySolver::refine_sigma_min`] replaces the bound by the exact value, the Jacobi SVD
+//! of the m×m factor L (σ(L) = σ(J̄), since L Lᵀ = J̄ J̄ᵀ), outside the hot path. CLIK runs
+//! call it at every recorded step, so every CSV and plot shows the exact σ_min.
 
 pub mod clik;
 
@@ -253,6 +256,8 @@ pub struct LevelReport {
     /// σ_min of the projected Jacobian, [`crate::singularity::level_sigma_min`]: the smallest
     /// of its min(m, r) largest singular values, r the freedom left (0 when r = 0) — the same
     /// number the singularity analysis reports (of the weighted J W^{-1/2} P with weights).
+    /// On the Cholesky path, a certified lower bound until
+    /// [`PrioritySolver::refine_sigma_min`] makes it exact.
     pub sigma_min: f64,
     /// λ used (0 for the exact method).
     pub damping: f64,
@@ -314,6 +319,8 @@ pub struct PrioritySolver {
     dz: Vec<f64>,
     z: Vec<f64>,
     projector: Vec<f64>,
+    /// Per level: the Cholesky factor L of its last fast-path solve (m×m, lower triangle).
+    chol: Vec<Vec<f64>>,
     reports: Vec<LevelReport>,
 }
 
@@ -377,6 +384,7 @@ impl PrioritySolver {
             dz: vec![0.0; n],
             z: vec![0.0; n],
             projector: vec![0.0; n * n],
+            chol: level_dims.iter().map(|m| vec![0.0; m * m]).collect(),
             reports: level_dims
                 .iter()
                 .map(|&m| LevelReport {
@@ -815,25 +823,55 @@ impl PrioritySolver {
             }
             self.used += m;
         }
-        let sigma_min = self.cholesky_sigma_min(m);
-        self.set_report(k, m, sigma_min, 0.0, Factorization::Cholesky);
+        if let Some(chol) = self.chol.get_mut(k) {
+            for (i, row) in chol.chunks_exact_mut(m).enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = if j <= i { g[i * m + j] } else { 0.0 };
+                }
+            }
+        }
+        self.set_report(k, m, lower_sigma2.sqrt(), 0.0, Factorization::Cholesky);
         true
     }
 
-    /// σ_min of J̄ from its Cholesky factor L (in `gram`, lower triangle): the Jacobi SVD of
-    /// the rows of L.
-    fn cholesky_sigma_min(&mut self, m: usize) -> f64 {
-        let a = &mut self.a[..m * m];
-        for i in 0..m {
-            for j in 0..m {
-                a[i * m + j] = if j <= i { self.gram[i * m + j] } else { 0.0 };
+    /// Makes [`LevelReport::sigma_min`] exact on the levels the last [`solve`](Self::solve)
+    /// took through the Cholesky fast path (where it reports a certified lower bound): the
+    /// Jacobi SVD of the stored m×m factor L, whose singular values are those of J_k P_{k−1}.
+    /// Does not allocate; costs about a microsecond per 3-row level, so it is kept out of
+    /// `solve`.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{Factorization, PrioritySettings, PrioritySolver};
+    /// let mut solver = PrioritySolver::new(3, &[2], PrioritySettings::default()).unwrap();
+    /// let (j, b) = solver.level_mut(0).unwrap();
+    /// j.copy_from_slice(&[3.0, 0.0, 0.0, 3.0, 1.0, 0.0]); // σ = (3.85, 0.78)
+    /// b.copy_from_slice(&[1.0, 0.0]);
+    /// let mut qdot = [0.0; 3];
+    /// solver.solve(&mut qdot).unwrap();
+    /// let bound = solver.reports()[0].sigma_min;
+    /// assert_eq!(solver.reports()[0].factorization, Factorization::Cholesky);
+    /// solver.refine_sigma_min();
+    /// let exact = solver.reports()[0].sigma_min;
+    /// // σ² are the eigenvalues of J Jᵀ = [[9, 9], [9, 10]]
+    /// assert!((exact * exact - (19.0 - 325f64.sqrt()) / 2.0).abs() < 1e-12);
+    /// assert!(bound <= exact && exact <= 2f64.sqrt() * bound);
+    /// ```
+    pub fn refine_sigma_min(&mut self) {
+        for (k, rep) in self.reports.iter_mut().enumerate() {
+            let m = rep.dim;
+            if rep.factorization != Factorization::Cholesky || rep.rank != m {
+                continue;
             }
+            let (Some(l), Some(a)) = (self.chol.get(k), self.a.get_mut(..m * m)) else {
+                continue;
+            };
+            a.copy_from_slice(l);
+            jacobi_svd_rows(a, m, m, &mut self.u[..m * m], &mut self.sigma[..m]);
+            let sorted = &mut self.sigma_sorted[..m];
+            sorted.copy_from_slice(&self.sigma[..m]);
+            sorted.sort_unstable_by(|x, y| y.total_cmp(x));
+            rep.sigma_min = level_sigma_min(sorted, m, m);
         }
-        jacobi_svd_rows(a, m, m, &mut self.u[..m * m], &mut self.sigma[..m]);
-        let sorted = &mut self.sigma_sorted[..m];
-        sorted.copy_from_slice(&self.sigma[..m]);
-        sorted.sort_unstable_by(|x, y| y.total_cmp(x));
-        level_sigma_min(sorted, m, m)
     }
 
     /// SVD of J̄ by Jacobi rotations of its m rows (m ≤ free).

@@ -9,6 +9,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// The README's tour configuration, as typed there (4 digits: 3.3e-6 rad from q3 = π/2).
+#[allow(clippy::approx_constant)]
+const TOUR: [f64; 3] = [0.5236, 2.0944, 1.5708];
+
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_nullspace"))
         .args(args)
@@ -262,7 +266,7 @@ fn analyze_and_the_clik_csv_agree_on_sigma_min_and_class() {
 /// (JSON and text) and in the report's data (CLIK CSV class, and the page's marks).
 #[test]
 fn near_singular_in_analyze_and_in_the_report() {
-    let v = analyze_json("builtin:ex1", &[0.5236, 2.0944, 1.5708]);
+    let v = analyze_json("builtin:ex1", &TOUR);
     let c = &v["classification"];
     assert_eq!(c["kind"], "near_singular", "{c}");
     assert_eq!(c["levels"], serde_json::json!([2]));
@@ -284,7 +288,7 @@ fn near_singular_in_analyze_and_in_the_report() {
     // exactly on the locus: algorithmic, not near
     let on = analyze_json(
         "builtin:ex1",
-        &[0.5236, 2.0944, std::f64::consts::FRAC_PI_2],
+        &[TOUR[0], TOUR[1], std::f64::consts::FRAC_PI_2],
     );
     assert_eq!(on["classification"]["kind"], "algorithmic_singular");
     assert!(on["classification"]["condition_number"].is_null());

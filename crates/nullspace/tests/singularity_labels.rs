@@ -10,6 +10,10 @@ use nullspace::singularity::{self, AnalysisSettings, SingularityKind, StackAnaly
 use nullspace::tasks::{Stack, StackState, Task, TaskKind};
 use nullspace::{Data, Model, builtin};
 
+/// The README's tour configuration, as typed there (4 digits: 3.3e-6 rad from q3 = π/2).
+#[allow(clippy::approx_constant)]
+const TOUR: [f64; 3] = [0.5236, 2.0944, 1.5708];
+
 /// The panda (8 coordinates: 7 arm joints and the finger) with the hand's position, its
 /// orientation, and a posture of every coordinate at the bottom.
 fn panda_pos_ori_posture() -> (Model, Stack) {
@@ -225,7 +229,7 @@ fn analysis_and_solver_report_the_same_sigma_min() {
 #[test]
 fn near_an_algorithmic_singularity_is_near_singular() {
     let (model, stack) = exam();
-    let (_, a) = analyze_at(&model, &stack, &[0.5236, 2.0944, 1.5708]);
+    let (_, a) = analyze_at(&model, &stack, &TOUR);
     let c = &a.classification;
     assert_eq!(c.kind, SingularityKind::NearSingular, "{}", c.description);
     assert_eq!((c.levels.clone(), c.tasks.len()), (vec![2], 0));
@@ -245,13 +249,7 @@ fn near_an_algorithmic_singularity_is_near_singular() {
     let mut data = Data::new(&model);
     let mut state = stack.state(&model);
     stack
-        .evaluate(
-            &model,
-            &mut data,
-            &mut state,
-            &[0.5236, 2.0944, 1.5708],
-            None,
-        )
+        .evaluate(&model, &mut data, &mut state, &TOUR, None)
         .unwrap();
     let loose = AnalysisSettings {
         near_singular_ratio: 1e-6,
@@ -262,7 +260,7 @@ fn near_an_algorithmic_singularity_is_near_singular() {
     let (_, on) = analyze_at(
         &model,
         &stack,
-        &[0.5236, 2.0944, std::f64::consts::FRAC_PI_2],
+        &[TOUR[0], TOUR[1], std::f64::consts::FRAC_PI_2],
     );
     assert_eq!(on.classification.kind, SingularityKind::AlgorithmicSingular);
     // near a task singularity (p almost stretched): near singular through the task

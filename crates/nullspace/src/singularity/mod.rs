@@ -765,6 +765,121 @@ fn conflicts(
     (conflicts, involved)
 }
 
+/// The algorithmic singularity of `conflicts` (pairs, 1-based) in the exam's words.
+fn algorithmic(
+    stack: &Stack,
+    levels: &[LevelAnalysis],
+    conflicts: Vec<(usize, usize)>,
+    involved: Vec<usize>,
+    note: &str,
+) -> Classification {
+    let n = stack.nv();
+    let pairs: Vec<String> = conflicts
+        .iter()
+        .map(|&(a, b)| {
+            if a == b {
+                format!("the tasks of level {a} ({})", level_names(stack, a))
+            } else {
+                format!(
+                    "level {a} ({}) and level {b} ({})",
+                    level_names(stack, a),
+                    level_names(stack, b)
+                )
+            }
+        })
+        .collect();
+    let mut ranks: Vec<String> = conflicts
+        .iter()
+        .filter_map(|&(_, b)| levels.get(b - 1).map(|l| (b, l)))
+        .map(|(b, l)| {
+            if l.rank < l.dim.min(n) {
+                format!("rank J{b} = {} < {}", l.rank, l.dim.min(n))
+            } else {
+                format!(
+                    "rank J{b}·P{} = {} < {} = min(rank J{b}, freedom left {})",
+                    b - 1,
+                    l.projected_rank,
+                    l.expected_rank,
+                    l.freedom
+                )
+            }
+        })
+        .collect();
+    ranks.dedup();
+    Classification {
+        kind: SingularityKind::AlgorithmicSingular,
+        description: format!(
+            "algorithmic singularity: each task can be executed separately, but not all together ({}); in conflict: {}{note}",
+            ranks.join(", "),
+            list(&pairs)
+        ),
+        tasks: Vec::new(),
+        levels: involved,
+        condition_number: f64::INFINITY,
+        conflicts,
+    }
+}
+
+/// The near-singular class when a task or a level has a condition number above 1/ρ.
+fn near_singular(
+    stack: &Stack,
+    tasks: &[TaskAnalysis],
+    levels: &[LevelAnalysis],
+    settings: &AnalysisSettings,
+    note: &str,
+) -> Option<Classification> {
+    let n = stack.nv();
+    let limit = 1.0 / settings.near_singular_ratio;
+    let bad_tasks: Vec<&TaskAnalysis> = tasks
+        .iter()
+        .filter(|t| t.condition_number > limit)
+        .collect();
+    let bad_levels: Vec<(usize, &LevelAnalysis)> = levels
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.condition_number > limit)
+        .map(|(k, l)| (k + 1, l))
+        .collect();
+    if bad_tasks.is_empty() && bad_levels.is_empty() {
+        return None;
+    }
+    let mut what: Vec<String> = bad_tasks
+        .iter()
+        .map(|t| {
+            let sigma = t
+                .singular_values
+                .get(t.jacobian.nrows().min(n).saturating_sub(1));
+            format!(
+                "task '{}' σ_min = {:.3e}, condition number {:.3e}",
+                t.name,
+                sigma.copied().unwrap_or(0.0),
+                t.condition_number
+            )
+        })
+        .collect();
+    what.extend(bad_levels.iter().map(|&(k, l)| {
+        format!(
+            "level {k} ({}) σ_min(J{k}·P{}) = {:.3e}, condition number {:.3e}",
+            level_names(stack, k),
+            k - 1,
+            l.projected_sigma_min,
+            l.condition_number
+        )
+    }));
+    Some(Classification {
+        kind: SingularityKind::NearSingular,
+        description: format!(
+            "near singular: full rank, but {} > {limit} = 1/ρ (ρ = {}); exact solutions amplify the task velocities by up to that factor{note}",
+            list(&what),
+            settings.near_singular_ratio
+        ),
+        tasks: bad_tasks.iter().map(|t| t.name.clone()).collect(),
+        levels: bad_levels.iter().map(|&(k, _)| k).collect(),
+        condition_number: worst_condition(tasks, levels),
+        conflicts: Vec::new(),
+    })
+}
+
 fn classify(
     stack: &Stack,
     tasks: &[TaskAnalysis],
@@ -776,114 +891,19 @@ fn classify(
     if let Some(c) = task_singularity(tasks) {
         return c;
     }
-    let n = stack.nv();
     let note = over_determined_note(stack, levels);
-    let (conflicts, involved) = conflicts(levels, level_js, n, settings.rank_tolerance);
+    let (conflicts, involved) = conflicts(levels, level_js, stack.nv(), settings.rank_tolerance);
     if !conflicts.is_empty() {
-        let pairs: Vec<String> = conflicts
-            .iter()
-            .map(|&(a, b)| {
-                if a == b {
-                    format!("the tasks of level {a} ({})", level_names(stack, a))
-                } else {
-                    format!(
-                        "level {a} ({}) and level {b} ({})",
-                        level_names(stack, a),
-                        level_names(stack, b)
-                    )
-                }
-            })
-            .collect();
-        let ranks: Vec<String> = conflicts
-            .iter()
-            .map(|&(_, b)| b)
-            .filter_map(|b| levels.get(b - 1).map(|l| (b, l)))
-            .map(|(b, l)| {
-                if l.rank < l.dim.min(n) {
-                    format!("rank J{b} = {} < {}", l.rank, l.dim.min(n))
-                } else {
-                    format!(
-                        "rank J{b}·P{} = {} < {} = min(rank J{b}, freedom left {})",
-                        b - 1,
-                        l.projected_rank,
-                        l.expected_rank,
-                        l.freedom
-                    )
-                }
-            })
-            .collect();
-        let mut ranks_unique = ranks;
-        ranks_unique.dedup();
-        return Classification {
-            kind: SingularityKind::AlgorithmicSingular,
-            description: format!(
-                "algorithmic singularity: each task can be executed separately, but not all together ({}); in conflict: {}{note}",
-                ranks_unique.join(", "),
-                list(&pairs)
-            ),
-            tasks: Vec::new(),
-            levels: involved,
-            condition_number: f64::INFINITY,
-            conflicts,
-        };
+        return algorithmic(stack, levels, conflicts, involved, &note);
+    }
+    if let Some(c) = near_singular(stack, tasks, levels, settings, &note) {
+        return c;
     }
     let condition_number = worst_condition(tasks, levels);
-    let limit = 1.0 / settings.near_singular_ratio;
-    let bad_tasks: Vec<&TaskAnalysis> = tasks
-        .iter()
-        .filter(|t| t.condition_number > limit)
-        .collect();
-    let bad_levels: Vec<usize> = (0..levels.len())
-        .filter(|&k| levels[k].condition_number > limit)
-        .map(|k| k + 1)
-        .collect();
-    if !(bad_tasks.is_empty() && bad_levels.is_empty()) {
-        let mut what: Vec<String> = bad_tasks
-            .iter()
-            .map(|t| {
-                let sigma = t
-                    .singular_values
-                    .get(t.jacobian.nrows().min(n).saturating_sub(1));
-                format!(
-                    "task '{}' σ_min = {:.3e}, condition number {:.3e}",
-                    t.name,
-                    sigma.copied().unwrap_or(0.0),
-                    t.condition_number
-                )
-            })
-            .collect();
-        what.extend(
-            bad_levels
-                .iter()
-                .filter_map(|&k| levels.get(k - 1).map(|l| (k, l)))
-                .map(|(k, l)| {
-                    format!(
-                        "level {k} ({}) σ_min(J{k}·P{}) = {:.3e}, condition number {:.3e}",
-                        level_names(stack, k),
-                        k - 1,
-                        l.projected_sigma_min,
-                        l.condition_number
-                    )
-                }),
-        );
-        return Classification {
-            kind: SingularityKind::NearSingular,
-            description: format!(
-                "near singular: full rank, but {} > {limit} = 1/ρ (ρ = {}); exact solutions amplify the task velocities by up to that factor{note}",
-                list(&what),
-                settings.near_singular_ratio
-            ),
-            tasks: bad_tasks.iter().map(|t| t.name.clone()).collect(),
-            levels: bad_levels,
-            condition_number,
-            conflicts: Vec::new(),
-        };
-    }
     Classification {
         kind: SingularityKind::Regular,
         description: format!(
-            "regular: every task has full rank and every level the rank the freedom left allows (rank J_E = {}, largest condition number {condition_number:.3e}){note}",
-            extended_rank,
+            "regular: every task has full rank and every level the rank the freedom left allows (rank J_E = {extended_rank}, largest condition number {condition_number:.3e}){note}"
         ),
         tasks: Vec::new(),
         levels: Vec::new(),

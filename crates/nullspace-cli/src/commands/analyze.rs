@@ -213,6 +213,10 @@ pub fn run(args: Args) -> Outcome {
             }
             desired[i] = v;
         }
+        let rho = args.near_singular_ratio;
+        if !(rho > 0.0 && rho < 1.0) {
+            return Err(anyhow!("--near-singular-ratio {rho}: a ratio in (0, 1)"));
+        }
         let mut settings = sc.settings.clone();
         if let Some(m) = &args.method {
             settings.method = parse_method(m)?;

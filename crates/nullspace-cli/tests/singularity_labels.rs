@@ -321,3 +321,26 @@ fn near_singular_in_analyze_and_in_the_report() {
         "a near-singular entry marked algorithmic"
     );
 }
+
+/// The ratios are checked, with the flag named and exit code 2.
+#[test]
+fn near_singular_ratios_outside_zero_one_are_refused() {
+    for args in [
+        &["analyze", "builtin:ex1", "--near-singular-ratio", "0"][..],
+        &["analyze", "builtin:ex1", "--near-singular-ratio", "1.5"][..],
+        &[
+            "singularities",
+            "builtin:ex1",
+            "--sweep",
+            "q2,q3",
+            "--threshold",
+            "2",
+        ][..],
+    ] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("a ratio in (0, 1)"), "{args:?}: {err}");
+        assert!(err.contains(args[args.len() - 2]), "{args:?}: {err}");
+    }
+}

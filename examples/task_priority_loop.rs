@@ -54,6 +54,7 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
         solver.load_stack(&stack, &state, &rhs)?;
         solver.solve(&mut qdot)?;
         if step % 250 == 0 {
+            solver.refine_sigma_min(); // exact σ_min on the fast path too (outside the loop's budget)
             let reports = solver.reports();
             println!(
                 "t = {:.2} s  |e_p| = {:.2e}  e_ya = {:+.2e}  rank(J2 P1) = {}  σ_min = {:.3}",

@@ -12,5 +12,6 @@ mod priority;
 mod reference;
 mod robustness;
 mod simulation;
+mod singularity_labels;
 mod symbolic;
 mod vendor_loading;

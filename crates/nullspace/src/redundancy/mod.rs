@@ -43,7 +43,13 @@
 //! the rank with high relative accuracy: of the rows of J̄ when m ≤ r (r = freedom left,
 //! n − |W|), or, for a level with more rows than freedom (a posture task at the bottom), of
 //! `(J_k Z)ᵀ` with Z a basis of the null space of W (Householder QR). σ_min of a level is the
-//! smallest of its min(m, r) singular values.
+//! smallest of its min(m, r) largest singular values
+//! ([`crate::singularity::level_sigma_min`]), the number the singularity analysis reports.
+//! On the Cholesky path `solve` reports the certified lower bound `1/√tr(G⁻¹)` (σ_min lies
+//! between it and √m times it; the damping law does not need more there) and keeps L;
+//! [`PrioritySolver::refine_sigma_min`] replaces the bound by the exact value, the Jacobi SVD
+//! of the m×m factor L (σ(L) = σ(J̄), since L Lᵀ = J̄ J̄ᵀ), outside the hot path. CLIK runs
+//! call it at every recorded step, so every CSV and plot shows the exact σ_min.
 
 pub mod clik;
 
@@ -51,6 +57,7 @@ use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
     jacobi_svd_rows,
 };
+use crate::singularity::level_sigma_min;
 use crate::tasks::{Stack, StackState};
 use crate::{Error, Result};
 
@@ -246,7 +253,11 @@ pub struct LevelReport {
     pub dim: usize,
     /// Rank of the projected Jacobian J_k P_{k−1} used.
     pub rank: usize,
-    /// σ_min of the projected Jacobian (with the Cholesky path: a certified lower bound).
+    /// σ_min of the projected Jacobian, [`crate::singularity::level_sigma_min`]: the smallest
+    /// of its min(m, r) largest singular values, r the freedom left (0 when r = 0) — the same
+    /// number the singularity analysis reports (of the weighted J W^{-1/2} P with weights).
+    /// On the Cholesky path, a certified lower bound until
+    /// [`PrioritySolver::refine_sigma_min`] makes it exact.
     pub sigma_min: f64,
     /// λ used (0 for the exact method).
     pub damping: f64,
@@ -308,6 +319,8 @@ pub struct PrioritySolver {
     dz: Vec<f64>,
     z: Vec<f64>,
     projector: Vec<f64>,
+    /// Per level: the Cholesky factor L of its last fast-path solve (m×m, lower triangle).
+    chol: Vec<Vec<f64>>,
     reports: Vec<LevelReport>,
 }
 
@@ -371,6 +384,7 @@ impl PrioritySolver {
             dz: vec![0.0; n],
             z: vec![0.0; n],
             projector: vec![0.0; n * n],
+            chol: level_dims.iter().map(|m| vec![0.0; m * m]).collect(),
             reports: level_dims
                 .iter()
                 .map(|&m| LevelReport {
@@ -809,8 +823,55 @@ impl PrioritySolver {
             }
             self.used += m;
         }
+        if let Some(chol) = self.chol.get_mut(k) {
+            for (i, row) in chol.chunks_exact_mut(m).enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = if j <= i { g[i * m + j] } else { 0.0 };
+                }
+            }
+        }
         self.set_report(k, m, lower_sigma2.sqrt(), 0.0, Factorization::Cholesky);
         true
+    }
+
+    /// Makes [`LevelReport::sigma_min`] exact on the levels the last [`solve`](Self::solve)
+    /// took through the Cholesky fast path (where it reports a certified lower bound): the
+    /// Jacobi SVD of the stored m×m factor L, whose singular values are those of J_k P_{k−1}.
+    /// Does not allocate; costs about a microsecond per 3-row level, so it is kept out of
+    /// `solve`.
+    ///
+    /// ```
+    /// use nullspace::redundancy::{Factorization, PrioritySettings, PrioritySolver};
+    /// let mut solver = PrioritySolver::new(3, &[2], PrioritySettings::default()).unwrap();
+    /// let (j, b) = solver.level_mut(0).unwrap();
+    /// j.copy_from_slice(&[3.0, 0.0, 0.0, 3.0, 1.0, 0.0]); // σ = (3.85, 0.78)
+    /// b.copy_from_slice(&[1.0, 0.0]);
+    /// let mut qdot = [0.0; 3];
+    /// solver.solve(&mut qdot).unwrap();
+    /// let bound = solver.reports()[0].sigma_min;
+    /// assert_eq!(solver.reports()[0].factorization, Factorization::Cholesky);
+    /// solver.refine_sigma_min();
+    /// let exact = solver.reports()[0].sigma_min;
+    /// // σ² are the eigenvalues of J Jᵀ = [[9, 9], [9, 10]]
+    /// assert!((exact * exact - (19.0 - 325f64.sqrt()) / 2.0).abs() < 1e-12);
+    /// assert!(bound <= exact && exact <= 2f64.sqrt() * bound);
+    /// ```
+    pub fn refine_sigma_min(&mut self) {
+        for (k, rep) in self.reports.iter_mut().enumerate() {
+            let m = rep.dim;
+            if rep.factorization != Factorization::Cholesky || rep.rank != m {
+                continue;
+            }
+            let (Some(l), Some(a)) = (self.chol.get(k), self.a.get_mut(..m * m)) else {
+                continue;
+            };
+            a.copy_from_slice(l);
+            jacobi_svd_rows(a, m, m, &mut self.u[..m * m], &mut self.sigma[..m]);
+            let sorted = &mut self.sigma_sorted[..m];
+            sorted.copy_from_slice(&self.sigma[..m]);
+            sorted.sort_unstable_by(|x, y| y.total_cmp(x));
+            rep.sigma_min = level_sigma_min(sorted, m, m);
+        }
     }
 
     /// SVD of J̄ by Jacobi rotations of its m rows (m ≤ free).
@@ -819,10 +880,10 @@ impl PrioritySolver {
         let a = &mut self.a[..m * n];
         a.copy_from_slice(&self.jbar[..m * n]);
         jacobi_svd_rows(a, m, n, &mut self.u[..m * m], &mut self.sigma[..m]);
-        let sigma_min = self.sigma[..m]
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
+        let sorted = &mut self.sigma_sorted[..m];
+        sorted.copy_from_slice(&self.sigma[..m]);
+        sorted.sort_unstable_by(|x, y| y.total_cmp(x));
+        let sigma_min = level_sigma_min(sorted, m, n - self.used);
         let lambda2 = damping2(&self.settings, sigma_min);
         let tol = self.settings.rank_tolerance;
         let dz = &mut self.dz[..n];
@@ -881,11 +942,10 @@ impl PrioritySolver {
             &mut self.u[..free * free],
             &mut self.sigma[..free],
         );
-        let count = m.min(free);
         let sorted = &mut self.sigma_sorted[..free];
         sorted.copy_from_slice(&self.sigma[..free]);
         sorted.sort_unstable_by(|x, y| y.total_cmp(x));
-        let sigma_min = sorted[count - 1];
+        let sigma_min = level_sigma_min(sorted, m, free);
         let lambda2 = damping2(&self.settings, sigma_min);
         let tol = self.settings.rank_tolerance;
         let dz = &mut self.dz[..n];

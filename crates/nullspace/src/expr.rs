@@ -43,6 +43,35 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
+/// The deepest nesting [`Expr::parse`] accepts: parentheses, function calls, prefix signs
+/// and exponents, counted together (`-(-(x))` is 3 deep, `((x))` is 3). Deeper input is a
+/// [`SyntaxError`] at the column where the limit is passed; the parser is recursive descent,
+/// and this bound keeps it far inside a 2 MiB thread stack.
+///
+/// ```
+/// use nullspace::expr::{Expr, MAX_DEPTH};
+/// let deep = |n: usize| format!("{}x{}", "(".repeat(n), ")".repeat(n));
+/// assert!(Expr::parse(&deep(MAX_DEPTH - 1)).is_ok());
+/// let err = Expr::parse(&deep(100_000)).unwrap_err();
+/// assert!(err.message.contains("nested more than 256 deep"), "{err}");
+/// assert_eq!(err.column, MAX_DEPTH + 1);
+/// ```
+pub const MAX_DEPTH: usize = 256;
+
+/// The most numbers, names and operators an expression may have (so at most this many
+/// nodes in its tree). Long flat chains below the limit are fine: every walk over a tree is
+/// iterative.
+///
+/// ```
+/// use nullspace::expr::{Expr, MAX_NODES};
+/// let sum = |n: usize| vec!["m1"; n].join("+");
+/// let e = Expr::parse(&sum(MAX_NODES / 2)).unwrap(); // 50,000 terms, a left-deep tree
+/// let m = [("m1".to_string(), 1.0)].into_iter().collect();
+/// assert_eq!(e.eval(&m).unwrap(), (MAX_NODES / 2) as f64);
+/// assert!(Expr::parse(&sum(MAX_NODES)).unwrap_err().message.contains("more than 100000"));
+/// ```
+pub const MAX_NODES: usize = 100_000;
+
 /// A parsed expression (the grammar is in the [module docs](self)); `Display` writes it back
 /// with the fewest parentheses.
 ///
@@ -60,13 +89,165 @@ pub struct Expr {
     root: Node,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+/// A node of the syntax tree. Every walk over a tree (evaluation, compilation, display,
+/// derivatives, replacement, cloning, comparison and drop) is iterative, through
+/// [`Node::fold`] or an explicit stack, so that a long flat chain (`m1 + m1 + …`, a
+/// left-deep tree as deep as it is long) cannot overflow the thread's stack.
 pub(crate) enum Node {
     Number(f64),
     Name(String),
     Neg(Box<Node>),
     Binary(BinaryOp, Box<Node>, Box<Node>),
     Call(Function, Vec<Node>),
+}
+
+impl Node {
+    /// The children, left to right.
+    pub(crate) fn children(&self) -> impl DoubleEndedIterator<Item = &Node> {
+        let (first, second, rest): (Option<&Node>, Option<&Node>, &[Node]) = match self {
+            Node::Neg(a) => (Some(a), None, &[]),
+            Node::Binary(_, a, b) => (Some(a), Some(b), &[]),
+            Node::Call(_, args) => (None, None, args.as_slice()),
+            Node::Number(_) | Node::Name(_) => (None, None, &[]),
+        };
+        first.into_iter().chain(second).chain(rest.iter())
+    }
+
+    fn arity(&self) -> usize {
+        match self {
+            Node::Neg(_) => 1,
+            Node::Binary(..) => 2,
+            Node::Call(_, args) => args.len(),
+            Node::Number(_) | Node::Name(_) => 0,
+        }
+    }
+
+    /// A post-order walk without recursion: `combine(node, children)` receives the results
+    /// of the node's children, left to right, and gives the node's result.
+    pub(crate) fn fold<T, E>(
+        &self,
+        mut combine: impl FnMut(&Node, std::vec::Drain<'_, T>) -> Result<T, E>,
+    ) -> Result<T, E> {
+        let mut pending: Vec<(&Node, bool)> = vec![(self, false)];
+        let mut values: Vec<T> = Vec::new();
+        while let Some((n, expanded)) = pending.pop() {
+            if expanded {
+                let start = values.len().saturating_sub(n.arity());
+                let v = combine(n, values.drain(start..))?;
+                values.push(v);
+            } else {
+                pending.push((n, true));
+                pending.extend(n.children().rev().map(|c| (c, false)));
+            }
+        }
+        match values.pop() {
+            Some(v) => Ok(v),
+            // not reached: the root always leaves one value
+            None => combine(self, Vec::new().drain(..)),
+        }
+    }
+
+    /// The number of nodes.
+    pub(crate) fn size(&self) -> usize {
+        let mut count = 0;
+        let mut pending = vec![self];
+        while let Some(n) = pending.pop() {
+            count += 1;
+            pending.extend(n.children());
+        }
+        count
+    }
+
+    /// Moves the children that have children of their own into `out` (leaving numbers in
+    /// their place), so that dropping `self` recurses no further.
+    fn detach_children(&mut self, out: &mut Vec<Node>) {
+        let mut detach = |n: &mut Node| {
+            if n.arity() > 0 {
+                out.push(take(n));
+            }
+        };
+        match self {
+            Node::Neg(a) => detach(a),
+            Node::Binary(_, a, b) => {
+                detach(a);
+                detach(b);
+            }
+            Node::Call(_, args) => args.iter_mut().for_each(detach),
+            Node::Number(_) | Node::Name(_) => {}
+        }
+    }
+}
+
+/// The node, leaving the number 0 in its place.
+fn take(n: &mut Node) -> Node {
+    std::mem::replace(n, Node::Number(0.0))
+}
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        let mut pending = Vec::new();
+        self.detach_children(&mut pending);
+        while let Some(mut n) = pending.pop() {
+            n.detach_children(&mut pending);
+        }
+    }
+}
+
+/// A copy of the node, without any simplification.
+fn rebuild(n: &Node, mut children: std::vec::Drain<'_, Node>) -> Node {
+    let mut next = || children.next().unwrap_or(Node::Number(f64::NAN));
+    match n {
+        Node::Number(x) => Node::Number(*x),
+        Node::Name(s) => Node::Name(s.clone()),
+        Node::Neg(_) => Node::Neg(Box::new(next())),
+        Node::Binary(op, ..) => {
+            let a = next();
+            Node::Binary(*op, Box::new(a), Box::new(next()))
+        }
+        Node::Call(f, args) => Node::Call(*f, (0..args.len()).map(|_| next()).collect()),
+    }
+}
+
+impl Clone for Node {
+    fn clone(&self) -> Node {
+        let copy: Result<Node, std::convert::Infallible> =
+            self.fold(|n, children| Ok(rebuild(n, children)));
+        match copy {
+            Ok(n) => n,
+            Err(never) => match never {},
+        }
+    }
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Node) -> bool {
+        let mut pending = vec![(self, other)];
+        while let Some((a, b)) = pending.pop() {
+            let same = match (a, b) {
+                (Node::Number(x), Node::Number(y)) => x == y,
+                (Node::Name(x), Node::Name(y)) => x == y,
+                (Node::Neg(_), Node::Neg(_)) => true,
+                (Node::Binary(p, ..), Node::Binary(q, ..)) => p == q,
+                (Node::Call(f, x), Node::Call(g, y)) => f == g && x.len() == y.len(),
+                _ => false,
+            };
+            if !same {
+                return false;
+            }
+            pending.extend(a.children().zip(b.children()));
+        }
+        true
+    }
+}
+
+/// The expression in the syntax [`Expr::parse`] reads (a tree printed by `derive(Debug)`
+/// would recurse).
+impl fmt::Debug for Node {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Node(")?;
+        write_node(self, f)?;
+        write!(f, ")")
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -170,6 +351,19 @@ impl fmt::Display for EvalError {
     }
 }
 
+/// The expression text as error messages quote it: whole when short, else its start and
+/// its length (a 300 kB input is not echoed back).
+pub(crate) fn excerpt(text: &str) -> String {
+    const SHOWN: usize = 60;
+    let count = text.chars().count();
+    if count <= SHOWN {
+        text.to_string()
+    } else {
+        let start: String = text.chars().take(SHOWN).collect();
+        format!("{start}… ({count} characters)")
+    }
+}
+
 impl Expr {
     /// Parses an expression.
     ///
@@ -184,10 +378,24 @@ impl Expr {
     /// ```
     pub fn parse(text: &str) -> Result<Expr, SyntaxError> {
         let tokens = tokenize(text)?;
+        // every node comes from one number, name or operator token (parentheses and commas
+        // make none), so counting those bounds the tree before it is built
+        let mut operands = tokens
+            .iter()
+            .filter(|t| !matches!(t.kind, TokenKind::Op('(' | ')' | ',')));
+        if let Some(t) = operands.nth(MAX_NODES) {
+            return Err(SyntaxError {
+                column: t.column,
+                message: format!(
+                    "the expression has more than {MAX_NODES} numbers, names and operators (the limit is nullspace::expr::MAX_NODES)"
+                ),
+            });
+        }
         let mut p = Parser {
             tokens,
             pos: 0,
             len: text.chars().count(),
+            depth: 0,
         };
         let root = p.expr()?;
         if let Some(t) = p.peek() {
@@ -237,41 +445,39 @@ impl Expr {
     }
 }
 
-fn collect_names(n: &Node, out: &mut Vec<String>) {
-    match n {
-        Node::Number(_) => {}
-        Node::Name(s) => {
+fn collect_names(root: &Node, out: &mut Vec<String>) {
+    let mut pending = vec![root];
+    while let Some(n) = pending.pop() {
+        if let Node::Name(s) = n {
             if s != "pi" && !out.contains(s) {
                 out.push(s.clone());
             }
         }
-        Node::Neg(a) => collect_names(a, out),
-        Node::Binary(_, a, b) => {
-            collect_names(a, out);
-            collect_names(b, out);
-        }
-        Node::Call(_, args) => args.iter().for_each(|a| collect_names(a, out)),
+        pending.extend(n.children().rev());
     }
 }
 
-fn eval_node(n: &Node, params: &BTreeMap<String, f64>) -> Result<f64, EvalError> {
-    Ok(match n {
-        Node::Number(x) => *x,
-        Node::Name(s) => match params.get(s) {
-            Some(v) => *v,
-            None if s == "pi" => std::f64::consts::PI,
-            None => return Err(EvalError::UnknownName(s.clone())),
-        },
-        Node::Neg(a) => -eval_node(a, params)?,
-        Node::Binary(op, a, b) => op.apply(eval_node(a, params)?, eval_node(b, params)?),
-        Node::Call(f, args) => {
-            let x = eval_node(&args[0], params)?;
-            let y = match args.get(1) {
-                Some(a) => eval_node(a, params)?,
-                None => 0.0,
-            };
-            f.apply(x, y)
-        }
+fn eval_node(root: &Node, params: &BTreeMap<String, f64>) -> Result<f64, EvalError> {
+    root.fold(|n, mut children| {
+        let mut next = || children.next().unwrap_or(f64::NAN);
+        Ok(match n {
+            Node::Number(x) => *x,
+            Node::Name(s) => match params.get(s) {
+                Some(v) => *v,
+                None if s == "pi" => std::f64::consts::PI,
+                None => return Err(EvalError::UnknownName(s.clone())),
+            },
+            Node::Neg(_) => -next(),
+            Node::Binary(op, ..) => {
+                let a = next();
+                op.apply(a, next())
+            }
+            Node::Call(f, args) => {
+                let x = next();
+                let y = if args.len() > 1 { next() } else { 0.0 };
+                f.apply(x, y)
+            }
+        })
     })
 }
 
@@ -305,6 +511,9 @@ impl Function {
             Function::Exp => x.exp(),
             Function::Ln => x.ln(),
             Function::Log10 => x.log10(),
+            // NaN propagates (f64::min and f64::max would return the other argument)
+            Function::Min if x.is_nan() || y.is_nan() => f64::NAN,
+            Function::Max if x.is_nan() || y.is_nan() => f64::NAN,
             Function::Min => x.min(y),
             Function::Max => x.max(y),
             Function::Sign => {
@@ -394,6 +603,12 @@ fn tokenize(text: &str) -> Result<Vec<Token>, SyntaxError> {
                 column,
                 message: format!("malformed number '{s}'"),
             })?;
+            if !v.is_finite() {
+                return Err(SyntaxError {
+                    column,
+                    message: format!("the number '{s}' is out of range (not a finite f64)"),
+                });
+            }
             out.push(Token {
                 kind: TokenKind::Number(v),
                 column,
@@ -427,6 +642,9 @@ struct Parser {
     tokens: Vec<Token>,
     pos: usize,
     len: usize,
+    /// Active `unary` calls: every nesting (parentheses, function arguments, prefix signs,
+    /// exponents) goes through one, so this is the parser's recursion depth.
+    depth: usize,
 }
 
 impl Parser {
@@ -494,6 +712,21 @@ impl Parser {
     }
 
     fn unary(&mut self) -> Result<Node, SyntaxError> {
+        if self.depth >= MAX_DEPTH {
+            return Err(SyntaxError {
+                column: self.peek().map_or(self.end_column(), |t| t.column),
+                message: format!(
+                    "the expression is nested more than {MAX_DEPTH} deep (parentheses, function calls, signs and exponents; the limit is nullspace::expr::MAX_DEPTH)"
+                ),
+            });
+        }
+        self.depth += 1;
+        let result = self.unary_inner();
+        self.depth -= 1;
+        result
+    }
+
+    fn unary_inner(&mut self) -> Result<Node, SyntaxError> {
         if self.eat_op('-') {
             return Ok(Node::Neg(Box::new(self.unary()?)));
         }
@@ -617,9 +850,30 @@ impl Expr {
     /// assert_eq!(e.derivative("q1").to_string(), "-(q2*sin(q1))");
     /// ```
     pub fn derivative(&self, var: &str) -> Expr {
+        let mut unbounded = usize::MAX;
         Expr {
-            root: derivative(&self.root, var),
+            root: derivative(&self.root, var, &mut unbounded)
+                .unwrap_or(Node::Number(f64::NAN)),
         }
+    }
+
+    /// [`Expr::derivative`] within a budget of work: `budget` is decreased by one for each
+    /// node built and each node copied, and `None` is returned as soon as it would go below
+    /// zero (the product rule makes the derivatives of long products grow quadratically, and
+    /// second derivatives cubically). Share one budget between the derivatives of a
+    /// gradient and a Hessian to bound their formation as a whole.
+    ///
+    /// ```
+    /// use nullspace::expr::Expr;
+    /// let mut budget = 1000;
+    /// let d = Expr::parse("x^2*sin(x)").unwrap().derivative_within("x", &mut budget).unwrap();
+    /// assert_eq!(d, Expr::parse("x^2*sin(x)").unwrap().derivative("x"));
+    /// assert!(budget < 1000);
+    /// let product = vec!["sin(x)"; 300].join("*"); // d/dx has 300 terms of 300 factors
+    /// assert_eq!(Expr::parse(&product).unwrap().derivative_within("x", &mut 10_000), None);
+    /// ```
+    pub fn derivative_within(&self, var: &str, budget: &mut usize) -> Option<Expr> {
+        derivative(&self.root, var, budget).map(|root| Expr { root })
     }
 
     /// The same expression rebuilt with the simplifications of the module docs.
@@ -668,7 +922,9 @@ impl Expr {
         let mut code = Vec::new();
         let mut depth = 0;
         let mut max_depth = 0;
-        emit(&self.root, variables, &mut code, &mut depth, &mut max_depth)?;
+        self.root.fold(|n, _| {
+            emit(n, variables, &mut code, &mut depth, &mut max_depth)
+        })?;
         Ok(Compiled {
             code,
             stack: vec![0.0; max_depth.max(1)],
@@ -678,6 +934,33 @@ impl Expr {
 
 fn is_number(n: &Node, x: f64) -> bool {
     matches!(n, Node::Number(v) if *v == x)
+}
+
+/// Whether the node's value is finite whatever the (finite) values of the names: so that
+/// `0·x = 0` does not change a value (`0·exp(1000)` is NaN). Sums and products are not
+/// known finite (they can overflow).
+fn known_finite(n: &Node) -> bool {
+    let mut pending = vec![n];
+    while let Some(n) = pending.pop() {
+        match n {
+            Node::Number(x) if !x.is_finite() => return false,
+            Node::Number(_) | Node::Name(_) => {}
+            Node::Neg(a) => pending.push(a),
+            Node::Call(
+                Function::Sin
+                | Function::Cos
+                | Function::Atan
+                | Function::Atan2
+                | Function::Abs
+                | Function::Sign
+                | Function::Min
+                | Function::Max,
+                args,
+            ) => pending.extend(args.iter()),
+            Node::Call(..) | Node::Binary(..) => return false,
+        }
+    }
+    true
 }
 
 /// Folds `value` into a number when it is finite, else keeps `node`.
@@ -693,16 +976,18 @@ fn num(x: f64) -> Node {
     Node::Number(x)
 }
 
-fn neg(a: Node) -> Node {
+fn neg(mut a: Node) -> Node {
     match a {
         Node::Number(x) => Node::Number(-x),
-        Node::Neg(inner) => *inner,
+        Node::Neg(ref mut inner) => take(inner),
         a => Node::Neg(Box::new(a)),
     }
 }
 
-/// A binary node with the simplifications of the module docs.
-fn binary(op: BinaryOp, a: Node, b: Node) -> Node {
+/// A binary node with the simplifications of the module docs, each exact in floating
+/// point (`x + 0 = x`, `1·x = x`, `x^0 = 1` hold for every f64; `0·x = 0` only for an `x`
+/// that is [known finite](known_finite)).
+fn binary(op: BinaryOp, mut a: Node, mut b: Node) -> Node {
     if let (Node::Number(x), Node::Number(y)) = (&a, &b) {
         let v = op.apply(*x, *y);
         return folded(v, || Node::Binary(op, Box::new(a), Box::new(b)));
@@ -711,20 +996,20 @@ fn binary(op: BinaryOp, a: Node, b: Node) -> Node {
         BinaryOp::Add if is_number(&a, 0.0) => b,
         BinaryOp::Add | BinaryOp::Sub if is_number(&b, 0.0) => a,
         BinaryOp::Sub if is_number(&a, 0.0) => neg(b),
-        BinaryOp::Mul if is_number(&a, 0.0) || is_number(&b, 0.0) => num(0.0),
+        BinaryOp::Mul if is_number(&a, 0.0) && known_finite(&b) => num(0.0),
+        BinaryOp::Mul if is_number(&b, 0.0) && known_finite(&a) => num(0.0),
         BinaryOp::Mul if is_number(&a, 1.0) => b,
         BinaryOp::Mul | BinaryOp::Div if is_number(&b, 1.0) => a,
         BinaryOp::Mul if is_number(&a, -1.0) => neg(b),
         BinaryOp::Mul | BinaryOp::Div if is_number(&b, -1.0) => neg(a),
-        BinaryOp::Div if is_number(&a, 0.0) => num(0.0),
         BinaryOp::Pow if is_number(&b, 0.0) => num(1.0),
         BinaryOp::Pow if is_number(&b, 1.0) => a,
         // pull signs out of products and quotients: a·(−b) = −(a·b)
-        BinaryOp::Mul | BinaryOp::Div => match (a, b) {
-            (Node::Neg(a), Node::Neg(b)) => binary(op, *a, *b),
-            (Node::Neg(a), b) => neg(binary(op, *a, b)),
-            (a, Node::Neg(b)) => neg(binary(op, a, *b)),
-            (a, b) => Node::Binary(op, Box::new(a), Box::new(b)),
+        BinaryOp::Mul | BinaryOp::Div => match (&mut a, &mut b) {
+            (Node::Neg(x), Node::Neg(y)) => binary(op, take(x), take(y)),
+            (Node::Neg(x), _) => neg(binary(op, take(x), b)),
+            (_, Node::Neg(y)) => neg(binary(op, a, take(y))),
+            _ => Node::Binary(op, Box::new(a), Box::new(b)),
         },
         _ => Node::Binary(op, Box::new(a), Box::new(b)),
     }
@@ -765,87 +1050,199 @@ fn call1(f: Function, a: Node) -> Node {
     call(f, vec![a])
 }
 
-fn replace(n: &Node, f: &mut dyn FnMut(&str) -> Option<Expr>) -> Node {
-    match n {
-        Node::Number(x) => num(*x),
-        Node::Name(s) => match f(s) {
-            Some(e) => e.root,
-            None => Node::Name(s.clone()),
-        },
-        Node::Neg(a) => neg(replace(a, f)),
-        Node::Binary(op, a, b) => binary(*op, replace(a, f), replace(b, f)),
-        Node::Call(func, args) => call(*func, args.iter().map(|a| replace(a, f)).collect()),
+fn replace(root: &Node, f: &mut dyn FnMut(&str) -> Option<Expr>) -> Node {
+    let result: Result<Node, std::convert::Infallible> = root.fold(|n, mut children| {
+        let mut next = || children.next().unwrap_or(Node::Number(f64::NAN));
+        Ok(match n {
+            Node::Number(x) => num(*x),
+            Node::Name(s) => match f(s) {
+                Some(e) => e.root,
+                None => Node::Name(s.clone()),
+            },
+            Node::Neg(_) => neg(next()),
+            Node::Binary(op, ..) => {
+                let a = next();
+                binary(*op, a, next())
+            }
+            Node::Call(func, args) => call(*func, (0..args.len()).map(|_| next()).collect()),
+        })
+    });
+    match result {
+        Ok(n) => n,
+        Err(never) => match never {},
     }
 }
 
-fn derivative(n: &Node, var: &str) -> Node {
-    match n {
+/// The derivatives' bookkeeping: copies of subtrees charged to a budget of work.
+struct Work<'a> {
+    budget: &'a mut usize,
+}
+
+impl Work<'_> {
+    /// Charges `n` units; `None` when the budget is spent.
+    fn charge(&mut self, n: usize) -> Option<()> {
+        *self.budget = self.budget.checked_sub(n)?;
+        Some(())
+    }
+
+    /// A copy of `n`, charged.
+    fn copy(&mut self, n: &Node) -> Option<Node> {
+        self.charge(n.size())?;
+        Some(n.clone())
+    }
+}
+
+fn is_zero(n: &Node) -> bool {
+    is_number(n, 0.0)
+}
+
+/// `d·x` for a derivative `d`: zero when `d` is the structural zero of a term free of the
+/// variable (the derivative of a function is taken where the function is finite, so `x` is).
+fn times(d: Node, x: &Node, work: &mut Work) -> Option<Node> {
+    if is_zero(&d) {
+        return Some(num(0.0));
+    }
+    Some(mul(d, work.copy(x)?))
+}
+
+/// `x·d`, as [`times`].
+fn times_left(x: &Node, d: Node, work: &mut Work) -> Option<Node> {
+    if is_zero(&d) {
+        return Some(num(0.0));
+    }
+    Some(mul(work.copy(x)?, d))
+}
+
+fn derivative(root: &Node, var: &str, budget: &mut usize) -> Option<Node> {
+    let mut work = Work { budget };
+    root.fold(|n, children| derivative_step(n, children, var, &mut work).ok_or(()))
+        .ok()
+}
+
+/// The derivative of `n` from its children's (`children`).
+fn derivative_step(
+    n: &Node,
+    mut children: std::vec::Drain<'_, Node>,
+    var: &str,
+    work: &mut Work,
+) -> Option<Node> {
+    work.charge(1)?;
+    let mut next = || children.next().unwrap_or(Node::Number(f64::NAN));
+    Some(match n {
         Node::Number(_) => num(0.0),
         Node::Name(s) => num(if s == var { 1.0 } else { 0.0 }),
-        Node::Neg(a) => neg(derivative(a, var)),
+        Node::Neg(_) => neg(next()),
         Node::Binary(op, a, b) => {
-            let (da, db) = (derivative(a, var), derivative(b, var));
-            let (a, b) = (a.as_ref().clone(), b.as_ref().clone());
-            match op {
-                BinaryOp::Add => add(da, db),
-                BinaryOp::Sub => sub(da, db),
-                BinaryOp::Mul => add(mul(da, b), mul(a, db)),
-                BinaryOp::Div if is_number(&db, 0.0) => div(da, b),
-                BinaryOp::Div => sub(div(da, b.clone()), div(mul(a, db), pow(b, num(2.0)))),
-                // exponent free of var: d(a^b) = b a^(b-1) da
-                BinaryOp::Pow if is_number(&db, 0.0) => {
-                    mul(mul(b.clone(), pow(a, sub(b, num(1.0)))), da)
-                }
-                // general: d(a^b) = a^b (db ln a + b da / a)
-                BinaryOp::Pow => mul(
-                    pow(a.clone(), b.clone()),
-                    add(mul(db, call1(Function::Ln, a.clone())), div(mul(b, da), a)),
-                ),
-            }
+            let da = next();
+            derivative_of_binary(*op, a, b, da, next(), work)?
         }
         Node::Call(f, args) => {
-            let a = args[0].clone();
-            let da = derivative(&a, var);
-            let one_minus_square = || sub(num(1.0), pow(a.clone(), num(2.0)));
-            let outer = match f {
-                Function::Sin => call1(Function::Cos, a),
-                Function::Cos => neg(call1(Function::Sin, a)),
-                Function::Tan => div(num(1.0), pow(call1(Function::Cos, a), num(2.0))),
-                Function::Asin => div(num(1.0), call1(Function::Sqrt, one_minus_square())),
-                Function::Acos => neg(div(num(1.0), call1(Function::Sqrt, one_minus_square()))),
-                Function::Atan => div(num(1.0), add(num(1.0), pow(a, num(2.0)))),
-                Function::Sqrt => div(num(1.0), mul(num(2.0), call1(Function::Sqrt, a))),
-                Function::Abs => call1(Function::Sign, a),
-                Function::Exp => call1(Function::Exp, a),
-                Function::Ln => div(num(1.0), a),
-                Function::Log10 => div(num(1.0), mul(a, num(std::f64::consts::LN_10))),
-                Function::Sign => num(0.0),
-                Function::Atan2 | Function::Min | Function::Max => {
-                    return derivative_of_binary_function(*f, a, args[1].clone(), da, var);
+            let da = next();
+            let db = next();
+            let a = args.first()?;
+            match (f, args.get(1)) {
+                (Function::Atan2 | Function::Min | Function::Max, Some(b)) => {
+                    derivative_of_binary_function(*f, a, b, da, db, work)?
                 }
-            };
-            mul(outer, da)
+                _ if is_zero(&da) => num(0.0),
+                _ => mul(outer_derivative(*f, work.copy(a)?), da),
+            }
         }
+    })
+}
+
+/// `d(a op b)` from `da` and `db`.
+fn derivative_of_binary(
+    op: BinaryOp,
+    a: &Node,
+    b: &Node,
+    da: Node,
+    db: Node,
+    work: &mut Work,
+) -> Option<Node> {
+    Some(match op {
+        BinaryOp::Add => add(da, db),
+        BinaryOp::Sub => sub(da, db),
+        BinaryOp::Mul => add(times(da, b, work)?, times_left(a, db, work)?),
+        BinaryOp::Div if is_zero(&da) && is_zero(&db) => num(0.0),
+        BinaryOp::Div if is_zero(&db) => div(da, work.copy(b)?),
+        BinaryOp::Div => {
+            // (da b − a db) / b²
+            let first = if is_zero(&da) {
+                num(0.0)
+            } else {
+                div(da, work.copy(b)?)
+            };
+            let square = pow(work.copy(b)?, num(2.0));
+            sub(first, div(mul(work.copy(a)?, db), square))
+        }
+        BinaryOp::Pow if is_zero(&da) && is_zero(&db) => num(0.0),
+        // exponent free of var: d(a^b) = b a^(b-1) da
+        BinaryOp::Pow if is_zero(&db) => {
+            let lowered = pow(work.copy(a)?, sub(work.copy(b)?, num(1.0)));
+            mul(mul(work.copy(b)?, lowered), da)
+        }
+        // general: d(a^b) = a^b (db ln a + b da / a)
+        BinaryOp::Pow => {
+            let whole = pow(work.copy(a)?, work.copy(b)?);
+            let log_part = mul(db, call1(Function::Ln, work.copy(a)?));
+            let base_part = if is_zero(&da) {
+                num(0.0)
+            } else {
+                div(mul(work.copy(b)?, da), work.copy(a)?)
+            };
+            mul(whole, add(log_part, base_part))
+        }
+    })
+}
+
+/// `f'(a)` for the functions of one argument.
+fn outer_derivative(f: Function, a: Node) -> Node {
+    let one_minus_square = |a: Node| sub(num(1.0), pow(a, num(2.0)));
+    match f {
+        Function::Sin => call1(Function::Cos, a),
+        Function::Cos => neg(call1(Function::Sin, a)),
+        Function::Tan => div(num(1.0), pow(call1(Function::Cos, a), num(2.0))),
+        Function::Asin => div(num(1.0), call1(Function::Sqrt, one_minus_square(a))),
+        Function::Acos => neg(div(num(1.0), call1(Function::Sqrt, one_minus_square(a)))),
+        Function::Atan => div(num(1.0), add(num(1.0), pow(a, num(2.0)))),
+        Function::Sqrt => div(num(1.0), mul(num(2.0), call1(Function::Sqrt, a))),
+        Function::Abs => call1(Function::Sign, a),
+        Function::Exp => call1(Function::Exp, a),
+        Function::Ln => div(num(1.0), a),
+        Function::Log10 => div(num(1.0), mul(a, num(std::f64::consts::LN_10))),
+        // sign is piecewise constant; atan2, min and max take two arguments
+        Function::Sign | Function::Atan2 | Function::Min | Function::Max => num(0.0),
     }
 }
 
-/// Derivatives of `atan2(a, b)`, `min(a, b)`, `max(a, b)`, given `da`.
-fn derivative_of_binary_function(f: Function, a: Node, b: Node, da: Node, var: &str) -> Node {
-    let db = derivative(&b, var);
-    match f {
+/// Derivatives of `atan2(a, b)`, `min(a, b)`, `max(a, b)`, given `da` and `db`.
+fn derivative_of_binary_function(
+    f: Function,
+    a: &Node,
+    b: &Node,
+    da: Node,
+    db: Node,
+    work: &mut Work,
+) -> Option<Node> {
+    if is_zero(&da) && is_zero(&db) {
+        return Some(num(0.0));
+    }
+    let (a, b) = (work.copy(a)?, work.copy(b)?);
+    Some(match f {
         // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
-        Function::Atan2 => div(
-            sub(mul(b.clone(), da), mul(a.clone(), db)),
-            add(pow(b, num(2.0)), pow(a, num(2.0))),
-        ),
+        Function::Atan2 => {
+            let numerator = sub(times_left(&b, da, work)?, times_left(&a, db, work)?);
+            div(numerator, add(pow(b, num(2.0)), pow(a, num(2.0))))
+        }
         // min, max = (a + b ∓ |a − b|) / 2
         _ => {
             let sign = if f == Function::Min { -1.0 } else { 1.0 };
-            let half_sum = div(add(da.clone(), db.clone()), num(2.0));
+            let half_sum = div(add(work.copy(&da)?, work.copy(&db)?), num(2.0));
             let jump = mul(call1(Function::Sign, sub(a, b)), div(sub(da, db), num(2.0)));
             add(half_sum, mul(num(sign), jump))
         }
-    }
+    })
 }
 
 /// Binding strength for display: sums 1, products 2, negation 3, powers 4, atoms 5.
@@ -860,46 +1257,70 @@ fn precedence(n: &Node) -> u8 {
     }
 }
 
-fn write_node(n: &Node, f: &mut fmt::Formatter<'_>, min_precedence: u8) -> fmt::Result {
-    let parens = precedence(n) < min_precedence;
-    if parens {
-        write!(f, "(")?;
+/// A number as `parse` reads it back: finite values in Rust's shortest round-trip form,
+/// the others as the quotients that make them.
+fn write_number(x: f64, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    if x.is_nan() {
+        write!(f, "(0/0)")
+    } else if x == f64::INFINITY {
+        write!(f, "(1/0)")
+    } else if x == f64::NEG_INFINITY {
+        write!(f, "(-1/0)")
+    } else {
+        write!(f, "{x}")
     }
-    match n {
-        Node::Number(x) => write!(f, "{x}")?,
-        Node::Name(s) => write!(f, "{s}")?,
-        Node::Neg(a) => {
-            write!(f, "-")?;
-            write_node(a, f, 4)?;
-        }
-        Node::Binary(op, a, b) => {
-            let (symbol, left, right) = match op {
-                BinaryOp::Add => ("+", 1, 2),
-                BinaryOp::Sub => ("-", 1, 2),
-                BinaryOp::Mul => ("*", 2, 3),
-                BinaryOp::Div => ("/", 2, 3),
-                BinaryOp::Pow => ("^", 5, 3),
-            };
-            write_node(a, f, left)?;
-            match op {
-                BinaryOp::Add | BinaryOp::Sub => write!(f, " {symbol} ")?,
-                _ => write!(f, "{symbol}")?,
+}
+
+/// Writes `root` with the fewest parentheses, from an explicit stack.
+fn write_node(root: &Node, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    enum Item<'a> {
+        Node(&'a Node, u8),
+        Text(&'static str),
+    }
+    let mut pending = vec![Item::Node(root, 0)];
+    while let Some(item) = pending.pop() {
+        let (n, min_precedence) = match item {
+            Item::Text(t) => {
+                f.write_str(t)?;
+                continue;
             }
-            write_node(b, f, right)?;
+            Item::Node(n, p) => (n, p),
+        };
+        if precedence(n) < min_precedence {
+            f.write_str("(")?;
+            pending.push(Item::Text(")"));
         }
-        Node::Call(func, args) => {
-            write!(f, "{}(", func.name())?;
-            for (i, a) in args.iter().enumerate() {
-                if i > 0 {
-                    write!(f, ", ")?;
+        match n {
+            Node::Number(x) => write_number(*x, f)?,
+            Node::Name(s) => f.write_str(s)?,
+            Node::Neg(a) => {
+                f.write_str("-")?;
+                pending.push(Item::Node(a, 4));
+            }
+            Node::Binary(op, a, b) => {
+                let (symbol, left, right) = match op {
+                    BinaryOp::Add => (" + ", 1, 2),
+                    BinaryOp::Sub => (" - ", 1, 2),
+                    BinaryOp::Mul => ("*", 2, 3),
+                    BinaryOp::Div => ("/", 2, 3),
+                    BinaryOp::Pow => ("^", 5, 3),
+                };
+                pending.push(Item::Node(b, right));
+                pending.push(Item::Text(symbol));
+                pending.push(Item::Node(a, left));
+            }
+            Node::Call(func, args) => {
+                f.write_str(func.name())?;
+                f.write_str("(")?;
+                pending.push(Item::Text(")"));
+                for (i, a) in args.iter().enumerate().rev() {
+                    pending.push(Item::Node(a, 0));
+                    if i > 0 {
+                        pending.push(Item::Text(", "));
+                    }
                 }
-                write_node(a, f, 0)?;
             }
-            write!(f, ")")?;
         }
-    }
-    if parens {
-        write!(f, ")")?;
     }
     Ok(())
 }
@@ -907,7 +1328,7 @@ fn write_node(n: &Node, f: &mut fmt::Formatter<'_>, min_precedence: u8) -> fmt::
 /// Writes the expression in the syntax [`Expr::parse`] reads back.
 impl fmt::Display for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write_node(&self.root, f, 0)
+        write_node(&self.root, f)
     }
 }
 
@@ -921,6 +1342,8 @@ enum Instruction {
     Call2(Function),
 }
 
+/// Emits the instruction of one node, its children's being emitted already (a post-order
+/// walk gives the postfix program); `depth` tracks the values on the stack.
 fn emit(
     n: &Node,
     variables: &[&str],
@@ -928,40 +1351,21 @@ fn emit(
     depth: &mut usize,
     max_depth: &mut usize,
 ) -> Result<(), EvalError> {
-    let mut push = |code: &mut Vec<Instruction>, i: Instruction| {
-        code.push(i);
-        *depth += 1;
-        *max_depth = (*max_depth).max(*depth);
-    };
-    match n {
-        Node::Number(x) => push(code, Instruction::Constant(*x)),
+    let (instruction, pops) = match n {
+        Node::Number(x) => (Instruction::Constant(*x), 0),
         Node::Name(s) => match variables.iter().position(|v| v == s) {
-            Some(i) => push(code, Instruction::Variable(i)),
-            None if s == "pi" => push(code, Instruction::Constant(std::f64::consts::PI)),
+            Some(i) => (Instruction::Variable(i), 0),
+            None if s == "pi" => (Instruction::Constant(std::f64::consts::PI), 0),
             None => return Err(EvalError::UnknownName(s.clone())),
         },
-        Node::Neg(a) => {
-            emit(a, variables, code, depth, max_depth)?;
-            code.push(Instruction::Neg);
-        }
-        Node::Binary(op, a, b) => {
-            emit(a, variables, code, depth, max_depth)?;
-            emit(b, variables, code, depth, max_depth)?;
-            code.push(Instruction::Binary(*op));
-            *depth -= 1;
-        }
-        Node::Call(f, args) => {
-            for a in args {
-                emit(a, variables, code, depth, max_depth)?;
-            }
-            if args.len() == 2 {
-                code.push(Instruction::Call2(*f));
-                *depth -= 1;
-            } else {
-                code.push(Instruction::Call1(*f));
-            }
-        }
-    }
+        Node::Neg(_) => (Instruction::Neg, 1),
+        Node::Binary(op, ..) => (Instruction::Binary(*op), 2),
+        Node::Call(f, args) if args.len() == 2 => (Instruction::Call2(*f), 2),
+        Node::Call(f, _) => (Instruction::Call1(*f), 1),
+    };
+    code.push(instruction);
+    *depth = depth.saturating_sub(pops) + 1;
+    *max_depth = (*max_depth).max(*depth);
     Ok(())
 }
 
@@ -1184,7 +1588,11 @@ mod tests {
         assert_eq!(s("0*x + 1*y"), "y");
         assert_eq!(s("x + 0 - 0"), "x");
         assert_eq!(s("2*3 + x^1"), "6 + x");
-        assert_eq!(s("x^0 + 0/y"), "1");
+        assert_eq!(s("x^0 + 0/2"), "1");
+        // value-preserving: 0/y is NaN at y = 0, 0*exp(1000) is NaN
+        assert_eq!(s("0/y"), "0/y");
+        assert_eq!(s("max(-1, 0*exp(1000))"), "max(-1, 0*exp(1000))");
+        assert_eq!(s("0*sin(x) + y"), "y");
         assert_eq!(s("-(-x)"), "x");
         assert_eq!(s("sqrt(4)*x"), "2*x");
         // folding keeps what would not be finite

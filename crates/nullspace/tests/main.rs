@@ -5,6 +5,7 @@
 mod common;
 mod constraints;
 mod dynamics;
+mod hostile_input;
 mod identities;
 mod loading;
 mod priority;

@@ -62,7 +62,7 @@
 
 use crate::data::Data;
 use crate::error::Location;
-use crate::expr::{Compiled, Expr};
+use crate::expr::{Compiled, Expr, excerpt};
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};
 use crate::spatial::Transform;
@@ -950,7 +950,7 @@ fn compile_formula(
 ) -> Result<CompiledFormula> {
     let expr = Expr::parse(text).map_err(|e| Error::Parse {
         location: Location {
-            source: format!("constraint '{name}' formula \"{text}\""),
+            source: format!("constraint '{name}' formula \"{}\"", excerpt(text)),
             line: None,
             column: Some(e.column),
         },
@@ -994,7 +994,10 @@ fn compile_formula(
     if used.is_empty() {
         return Err(invalid(
             name,
-            format!("the formula \"{text}\" does not depend on the coordinates (q1 … q{n})"),
+            format!(
+                "the formula \"{}\" does not depend on the coordinates (q1 … q{n})",
+                excerpt(text)
+            ),
         ));
     }
     let mut gradient = Vec::new();

@@ -22,7 +22,7 @@
 use crate::constraints::{Constraint, ConstraintKind};
 use crate::error::Location;
 use crate::error::check_length;
-use crate::expr::{EvalError, Expr};
+use crate::expr::{EvalError, Expr, excerpt};
 use crate::io::LoadedDescription;
 use crate::model::Model;
 use crate::model::description::{CoordinatesDescription, Scalar, Vec3};
@@ -584,14 +584,15 @@ impl TimeExpr {
             Scalar::Expr(text) => {
                 let expr = Expr::parse(text).map_err(|e| Error::Parse {
                     location: Location::source(source),
-                    message: format!("{what} = \"{text}\": {e}"),
+                    message: format!("{what} = \"{}\": {e}", excerpt(text)),
                 })?;
                 for n in expr.names() {
                     if n != "t" && !params.contains_key(&n) {
                         return Err(invalid(
                             what,
                             &format!(
-                                "\"{text}\": unknown parameter '{n}' (parameters: {}; and t, the time)",
+                                "\"{}\": unknown parameter '{n}' (parameters: {}; and t, the time)",
+                                excerpt(text),
                                 params.keys().cloned().collect::<Vec<_>>().join(", ")
                             ),
                         ));

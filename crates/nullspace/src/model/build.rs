@@ -4,7 +4,7 @@
 
 use super::description::*;
 use super::*;
-use crate::expr::{EvalError, Expr};
+use crate::expr::{EvalError, Expr, excerpt};
 use crate::spatial::{SpatialInertia, Transform, rotation_about_axis};
 use std::collections::{BTreeMap, HashMap};
 
@@ -34,13 +34,14 @@ impl Ctx<'_> {
             Scalar::Expr(text) => {
                 let e = Expr::parse(text).map_err(|err| Error::Parse {
                     location: crate::error::Location::source(self.source),
-                    message: format!("{}: {field} = \"{text}\": {err}", element()),
+                    message: format!("{}: {field} = \"{}\": {err}", element(), excerpt(text)),
                 })?;
                 e.eval(self.params).map_err(|err| match err {
                     EvalError::UnknownName(n) => invalid(
                         element(),
                         format!(
-                            "{field} = \"{text}\": unknown parameter '{n}' (parameters: {})",
+                            "{field} = \"{}\": unknown parameter '{n}' (parameters: {})",
+                            excerpt(text),
                             if self.params.is_empty() {
                                 "none".to_string()
                             } else {
@@ -49,7 +50,7 @@ impl Ctx<'_> {
                         ),
                     ),
                     EvalError::NotFinite => {
-                        invalid(element(), format!("{field} = \"{text}\" is not finite"))
+                        invalid(element(), format!("{field} = \"{}\" is not finite", excerpt(text)))
                     }
                 })?
             }

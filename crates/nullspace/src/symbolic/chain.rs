@@ -221,13 +221,13 @@ pub fn scalar(s: &Scalar, symbols: &mut Symbols, what: &dyn Fn() -> String) -> R
         Scalar::Expr(text) => {
             let e = Expr::parse(text).map_err(|err| Error::InvalidArgument {
                 what: what(),
-                message: format!("\"{text}\": {err}"),
+                message: format!("\"{}\": {err}", crate::expr::excerpt(text)),
             })?;
             let names: Vec<String> = symbols.parameter_names.clone();
             let resolve = |n: &str| names.iter().position(|p| p == n).map(Name::Parameter);
             to_poly(&e, symbols, &resolve).map_err(|m| Error::InvalidArgument {
                 what: what(),
-                message: format!("\"{text}\": {m}"),
+                message: format!("\"{}\": {m}", crate::expr::excerpt(text)),
             })
         }
     }

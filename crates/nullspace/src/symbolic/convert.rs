@@ -103,7 +103,8 @@ pub fn to_poly(
     symbols: &mut Symbols,
     resolve: &dyn Fn(&str) -> Option<Name>,
 ) -> std::result::Result<Poly, String> {
-    node(e.root(), symbols, resolve)
+    e.root()
+        .fold(|n, children| node(n, children.collect(), symbols, resolve))
 }
 
 fn unsupported(what: &str) -> String {
@@ -112,11 +113,20 @@ fn unsupported(what: &str) -> String {
     )
 }
 
+/// The polynomial of one node from its children's (`children`, left to right): the step of
+/// an iterative post-order walk, so that a long chain of sums cannot overflow the stack.
 fn node(
     n: &Node,
+    children: Vec<Poly>,
     symbols: &mut Symbols,
     resolve: &dyn Fn(&str) -> Option<Name>,
 ) -> std::result::Result<Poly, String> {
+    let mut children = children.into_iter();
+    let mut next = || {
+        children
+            .next()
+            .ok_or_else(|| "internal: a missing operand".to_string())
+    };
     Ok(match n {
         Node::Number(x) => Poly::constant(*x),
         Node::Name(s) => match resolve(s) {
@@ -128,10 +138,10 @@ fn node(
             None if s == "pi" => Poly::constant(std::f64::consts::PI),
             None => return Err(format!("unknown name '{s}'")),
         },
-        Node::Neg(a) => node(a, symbols, resolve)?.scale(-1.0),
-        Node::Binary(op, a, b) => {
-            let x = node(a, symbols, resolve)?;
-            let y = node(b, symbols, resolve)?;
+        Node::Neg(_) => next()?.scale(-1.0),
+        Node::Binary(op, ..) => {
+            let x = next()?;
+            let y = next()?;
             match op {
                 BinaryOp::Add => x.add(&y),
                 BinaryOp::Sub => x.sub(&y),
@@ -170,8 +180,8 @@ fn node(
         }
         Node::Call(f, args) => {
             let mut values = Vec::new();
-            for a in args {
-                values.push(node(a, symbols, resolve)?);
+            for _ in args {
+                values.push(next()?);
             }
             let constants: Option<Vec<f64>> = values.iter().map(|v| v.as_constant()).collect();
             if let Some(c) = constants {

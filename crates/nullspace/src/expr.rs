@@ -21,8 +21,27 @@
 //! `d(a^b) = b a^(b−1) da` for an exponent free of the variable, else
 //! `a^b (db ln a + b da / a)`; `d atan2(y, x) = (x dy − y dx)/(x² + y²)`;
 //! `d|a| = sign(a) da`; `min`/`max` through `(a + b ∓ |a − b|)/2`). The result is simplified
-//! as it is built: `0·x = 0`, `1·x = x`, `x + 0 = x`, `x^1 = x`, `−(−x) = x`, and constant
-//! subexpressions are folded (only when the folded value is finite).
+//! as it is built: `1·x = x`, `x + 0 = x`, `x^1 = x`, `−(−x) = x`, and constant
+//! subexpressions are folded (only when the folded value is finite). Inside a derivative, the
+//! structural zero of a term free of the variable cancels its cofactor (`0·x = 0`).
+//!
+//! # Values: NaN, infinities, limits
+//!
+//! Simplification ([`Expr::simplified`], [`Expr::replace_names`]) never changes a value, for
+//! any finite values of the names: `0·x = 0` is applied only when `x` cannot be infinite or
+//! NaN (`0·exp(1000)` stays, and is NaN); `0/x` stays. Zeros are equal whatever their sign,
+//! so `atan2` reads −0 as 0. A non-finite intermediate value makes the result NaN (an
+//! infinity never comes back finite: `atan(1/0)` and `1/(1/0)` are NaN), so NaN propagates
+//! through every function, `min` and `max` included (`max(1, 0/0)` is NaN, not 1), and
+//! [`Expr::eval`] reports the result as [`EvalError::NotFinite`]. A literal that is not a finite f64 (`1e999`) is a syntax
+//! error, and `Display` writes every number so that it parses back to the same value
+//! (a non-finite one built through the API as `(1/0)`, `(-1/0)` or `(0/0)`).
+//!
+//! Hostile input cannot exhaust the stack: [`Expr::parse`] refuses nesting deeper than
+//! [`MAX_DEPTH`] and more than [`MAX_NODES`] operands and operators, with the column; every
+//! walk over a tree is iterative, so flat chains up to that size (a sum of 50,000 terms) are
+//! evaluated, printed, differentiated, compiled and dropped on a 2 MiB stack.
+//! [`Expr::derivative_within`] bounds the work of a derivative.
 //!
 //! [`Expr::compile`] turns an expression over a list of variables into a [`Compiled`]
 //! postfix program: names resolved to slots once, evaluation from a slice with a stack
@@ -483,7 +502,12 @@ fn eval_node(root: &Node, params: &BTreeMap<String, f64>) -> Result<f64, EvalErr
 
 impl BinaryOp {
     #[inline]
+    /// `a op b`; NaN when an operand is not finite (an infinity never turns back into a
+    /// finite value: `1/(1/0)` is NaN, not 0).
     pub(crate) fn apply(self, a: f64, b: f64) -> f64 {
+        if !(a.is_finite() && b.is_finite()) {
+            return f64::NAN;
+        }
         match self {
             BinaryOp::Add => a + b,
             BinaryOp::Sub => a - b,
@@ -495,9 +519,13 @@ impl BinaryOp {
 }
 
 impl Function {
-    /// The value at `x` (and `y` for the functions of two arguments).
+    /// The value at `x` (and `y` for the functions of two arguments; 0 for the others).
     #[inline]
     pub(crate) fn apply(self, x: f64, y: f64) -> f64 {
+        // as for the operators: no finite value from a non-finite argument (atan(1/0))
+        if !(x.is_finite() && y.is_finite()) {
+            return f64::NAN;
+        }
         match self {
             Function::Sin => x.sin(),
             Function::Cos => x.cos(),
@@ -505,15 +533,17 @@ impl Function {
             Function::Asin => x.asin(),
             Function::Acos => x.acos(),
             Function::Atan => x.atan(),
+            // −0 is 0 (so that no simplification can move a result across the branch cut:
+            // atan2(−0, −1) is π, as atan2(0, −1))
+            Function::Atan2 if x == 0.0 => 0.0f64.atan2(y),
             Function::Atan2 => x.atan2(y),
             Function::Sqrt => x.sqrt(),
             Function::Abs => x.abs(),
             Function::Exp => x.exp(),
             Function::Ln => x.ln(),
             Function::Log10 => x.log10(),
-            // NaN propagates (f64::min and f64::max would return the other argument)
-            Function::Min if x.is_nan() || y.is_nan() => f64::NAN,
-            Function::Max if x.is_nan() || y.is_nan() => f64::NAN,
+            // NaN propagates (checked above: f64::min and f64::max would return the other
+            // argument)
             Function::Min => x.min(y),
             Function::Max => x.max(y),
             Function::Sign => {
@@ -984,9 +1014,10 @@ fn neg(mut a: Node) -> Node {
     }
 }
 
-/// A binary node with the simplifications of the module docs, each exact in floating
-/// point (`x + 0 = x`, `1·x = x`, `x^0 = 1` hold for every f64; `0·x = 0` only for an `x`
-/// that is [known finite](known_finite)).
+/// A binary node with the simplifications of the module docs, none of which changes a value
+/// (`x + 0 = x`, `1·x = x`, `x^1 = x` hold for every f64, zeros being equal whatever their
+/// sign; `0·x = 0` and `x^0 = 1` only for an `x` that is [known finite](known_finite), as a
+/// non-finite operand makes the result NaN).
 fn binary(op: BinaryOp, mut a: Node, mut b: Node) -> Node {
     if let (Node::Number(x), Node::Number(y)) = (&a, &b) {
         let v = op.apply(*x, *y);
@@ -1002,7 +1033,7 @@ fn binary(op: BinaryOp, mut a: Node, mut b: Node) -> Node {
         BinaryOp::Mul | BinaryOp::Div if is_number(&b, 1.0) => a,
         BinaryOp::Mul if is_number(&a, -1.0) => neg(b),
         BinaryOp::Mul | BinaryOp::Div if is_number(&b, -1.0) => neg(a),
-        BinaryOp::Pow if is_number(&b, 0.0) => num(1.0),
+        BinaryOp::Pow if is_number(&b, 0.0) && known_finite(&a) => num(1.0),
         BinaryOp::Pow if is_number(&b, 1.0) => a,
         // pull signs out of products and quotients: a·(−b) = −(a·b)
         BinaryOp::Mul | BinaryOp::Div => match (&mut a, &mut b) {
@@ -1251,7 +1282,8 @@ fn precedence(n: &Node) -> u8 {
         Node::Binary(BinaryOp::Add | BinaryOp::Sub, ..) => 1,
         Node::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => 2,
         Node::Neg(_) => 3,
-        Node::Number(x) if *x < 0.0 => 3,
+        // −0 too: "-0^-1.5" would read back as −(0^−1.5)
+        Node::Number(x) if x.is_sign_negative() && !x.is_nan() => 3,
         Node::Binary(BinaryOp::Pow, ..) => 4,
         _ => 5,
     }

@@ -127,3 +127,139 @@ fn long_flat_chains_are_walked_without_recursion() {
         assert!(Expr::parse(&format!("{sum} +")).is_err());
     });
 }
+
+#[test]
+fn a_long_formula_is_refused_quickly_instead_of_hanging() {
+    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet, MAX_FORMULA_WORK};
+    on_small_stack(|| {
+        let model = nullspace::builtin::load("rp-line").unwrap();
+        let set = |expression: String| {
+            let c = Constraint::new("f", ConstraintKind::Formula { expression });
+            ConstraintSet::new(&model, vec![c])
+        };
+        // 200 factors, 600 bytes: 16 s before the budget, now refused at once
+        let start = Instant::now();
+        let err = set(vec!["q1*"; 199].concat() + "q2").unwrap_err().to_string();
+        assert!(err.contains(&MAX_FORMULA_WORK.to_string()), "{err}");
+        assert!(err.contains("constraint 'f'"), "{err}");
+        assert!(start.elapsed() < Duration::from_secs(10), "{:?}", start.elapsed());
+        // a product of 40 factors is fine, and its gradient is right: f = q1^20 q2^20
+        let mut s = set(vec!["q1*q2"; 20].join("*")).unwrap();
+        let mut data = nullspace::Data::new(&model);
+        let q = [1.1, 0.9];
+        s.evaluate(&model, &mut data, &q, &[0.0, 0.0]).unwrap();
+        let a = s.jacobian();
+        let f = (q[0] * q[1]).powi(20);
+        assert!((a[(0, 0)] - 20.0 * f / q[0]).abs() < 1e-12 * f.abs() * 20.0);
+        assert!((a[(0, 1)] - 20.0 * f / q[1]).abs() < 1e-12 * f.abs() * 20.0);
+    });
+}
+
+#[test]
+fn nan_propagates_through_min_and_max() {
+    let none = BTreeMap::new();
+    for text in ["max(1, 0/0)", "min(2, ln(-1))", "max(0/0, 1)", "min(sqrt(-1), -5)"] {
+        let e = Expr::parse(text).unwrap();
+        assert_eq!(e.eval(&none), Err(EvalError::NotFinite), "{text}");
+        assert!(e.compile(&[]).unwrap().eval(&[]).is_nan(), "{text}");
+        assert_eq!(e.simplified().eval(&none), Err(EvalError::NotFinite), "{text}");
+    }
+    let err = load_model(model_with_mass("max(1, 0/0)")).unwrap_err().to_string();
+    assert!(err.contains("not finite"), "{err}");
+    // the derivative of max goes through sign(a - b): NaN there too
+    let d = Expr::parse("max(x, 0/0)").unwrap().derivative("x");
+    assert!(d.eval(&params(&[("x", 1.0)])).is_err(), "{d}");
+}
+
+#[test]
+fn non_finite_literals_are_syntax_errors() {
+    for (text, column) in [("1e999", 1), ("2*1e400 + x", 3), ("-1e309", 2)] {
+        let err = Expr::parse(text).unwrap_err();
+        assert_eq!(err.column, column, "{text}: {err}");
+        assert!(err.message.contains("out of range"), "{text}: {err}");
+    }
+    let err = load_model(model_with_mass("1e999")).unwrap_err().to_string();
+    assert!(err.contains("'1e999' is out of range"), "{err}");
+    // huge but finite literals are kept and written back exactly
+    let e = Expr::parse("1.7976931348623157e308 - x").unwrap();
+    let back = Expr::parse(&e.to_string()).unwrap();
+    assert_eq!(back, e);
+    // a non-finite number built through the API is written as a quotient that parses back
+    for x in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+        let e = Expr::parse("2*k - x").unwrap();
+        let text = e.replace_names(|n| (n == "k").then(|| Expr::number(x))).to_string();
+        assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
+        let back = Expr::parse(&text).unwrap();
+        assert_eq!(back.eval(&params(&[("x", 1.0)])), Err(EvalError::NotFinite), "{text}");
+    }
+}
+
+/// A random expression over x and y, `depth` deep, with numbers that overflow, underflow or
+/// vanish so that the simplifications meet NaN and infinities.
+fn random_expression(rng: &mut SplitMix64, depth: usize) -> String {
+    const ATOMS: [&str; 12] = [
+        "x", "y", "0", "1", "-1", "2", "0.5", "1e300", "1e-300", "pi", "-0", "3",
+    ];
+    const UNARY: [&str; 12] = [
+        "sin", "cos", "exp", "ln", "sqrt", "abs", "sign", "atan", "tan", "asin", "log10", "-",
+    ];
+    const BINARY: [&str; 5] = ["+", "-", "*", "/", "^"];
+    const TWO: [&str; 3] = ["min", "max", "atan2"];
+    if depth == 0 || rng.below(4) == 0 {
+        return ATOMS[rng.below(ATOMS.len())].to_string();
+    }
+    let a = random_expression(rng, depth - 1);
+    match rng.below(3) {
+        0 => match UNARY[rng.below(UNARY.len())] {
+            "-" => format!("-({a})"),
+            f => format!("{f}({a})"),
+        },
+        1 => {
+            let b = random_expression(rng, depth - 1);
+            format!("({a}){}({b})", BINARY[rng.below(BINARY.len())])
+        }
+        _ => {
+            let b = random_expression(rng, depth - 1);
+            format!("{}({a}, {b})", TWO[rng.below(TWO.len())])
+        }
+    }
+}
+
+/// The value, or None when it is not finite.
+fn value(e: &Expr, x: f64, y: f64) -> Option<f64> {
+    match e.eval(&params(&[("x", x), ("y", y)])) {
+        Ok(v) => Some(v),
+        Err(EvalError::NotFinite) => None,
+        Err(other) => panic!("{e}: {other}"),
+    }
+}
+
+#[test]
+fn simplification_and_display_never_change_a_value() {
+    let mut rng = SplitMix64::new(11);
+    let points = [(0.0, 0.0), (1.0, -1.0), (0.3, 2.5), (-2.0, 0.5), (1e-300, 1e300)];
+    let mut finite = 0;
+    for _ in 0..4000 {
+        let text = random_expression(&mut rng, 5);
+        let e = Expr::parse(&text).unwrap();
+        let simple = e.simplified();
+        let printed = Expr::parse(&e.to_string()).unwrap();
+        let printed_simple = Expr::parse(&simple.to_string()).unwrap();
+        let substituted = e.replace_names(|n| (n == "y").then(|| Expr::number(0.5)));
+        let mut compiled = simple.compile(&["x", "y"]).unwrap();
+        for (x, y) in points {
+            let v = value(&e, x, y);
+            finite += usize::from(v.is_some());
+            assert_eq!(value(&simple, x, y), v, "{text} simplified to {simple} at ({x}, {y})");
+            assert_eq!(value(&printed, x, y), v, "{text} printed as {e} at ({x}, {y})");
+            assert_eq!(value(&printed_simple, x, y), v, "{simple} at ({x}, {y})");
+            let c = compiled.eval(&[x, y]);
+            assert_eq!(c.is_finite().then_some(c), v, "{text} compiled at ({x}, {y})");
+            if y == 0.5 {
+                assert_eq!(value(&substituted, x, 0.0), v, "{text} with y = 0.5: {substituted}");
+            }
+        }
+    }
+    // the campaign meets both outcomes often
+    assert!(finite > 4000 && finite < 16_000, "{finite} finite values of 20,000");
+}

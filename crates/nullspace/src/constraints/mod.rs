@@ -59,6 +59,10 @@
 //! their values when the set is built; the gradient and the Hessian are differentiated
 //! symbolically once and compiled, so that `A = ∇f` and
 //! `Ȧq̇ = Σ_ij ∂²f/∂q_i∂q_j q̇_i q̇_j` are exact and evaluated without allocating.
+//! The product rule makes those derivatives grow fast (a product of n factors has a
+//! gradient of n² and a Hessian of n³ nodes), so their formation shares a budget of
+//! [`MAX_FORMULA_WORK`] nodes built or copied; a formula beyond it is refused when the set is
+//! built, instead of taking minutes.
 
 use crate::data::Data;
 use crate::error::Location;
@@ -70,6 +74,23 @@ use crate::{Error, Result};
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
 use std::collections::BTreeMap;
 use std::ops::Range;
+
+/// The work allowed to form a formula's symbolic gradient and Hessian, in nodes built or
+/// copied (see [`Expr::derivative_within`]): a few tenths of a second. A product of about
+/// 100 factors of the coordinates fits; one of 200 is refused with this limit in the message.
+///
+/// ```
+/// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet, MAX_FORMULA_WORK};
+/// let model = nullspace::builtin::load("rp-line").unwrap();
+/// let set = |expression: String| {
+///     let c = Constraint::new("f", ConstraintKind::Formula { expression });
+///     ConstraintSet::new(&model, vec![c])
+/// };
+/// assert!(set(vec!["sin(q1)*q2"; 20].join("*")).is_ok());
+/// let err = set(vec!["q1*q2"; 100].join("*")).unwrap_err().to_string();
+/// assert!(err.contains(&MAX_FORMULA_WORK.to_string()), "{err}");
+/// ```
+pub const MAX_FORMULA_WORK: usize = 2_000_000;
 
 /// What a constraint holds. Frames are named; everything is checked by
 /// [`ConstraintSet::new`]. Points are in the frame's coordinates, positions and directions
@@ -1002,13 +1023,27 @@ fn compile_formula(
     }
     let mut gradient = Vec::new();
     let mut hessian = Vec::new();
+    let mut budget = MAX_FORMULA_WORK;
+    let too_large = || {
+        invalid(
+            name,
+            format!(
+                "the formula \"{}\" is too large for its symbolic gradient and Hessian: forming them takes more than {MAX_FORMULA_WORK} nodes (nullspace::constraints::MAX_FORMULA_WORK); write it in fewer factors, or as several constraints",
+                excerpt(text)
+            ),
+        )
+    };
     for &i in &used {
-        let d = expr.derivative(&canonical[i]);
+        let d = expr
+            .derivative_within(&canonical[i], &mut budget)
+            .ok_or_else(too_large)?;
         if d.as_number() == Some(0.0) {
             continue;
         }
         for &j in used.iter().filter(|&&j| j >= i) {
-            let dd = d.derivative(&canonical[j]);
+            let dd = d
+                .derivative_within(&canonical[j], &mut budget)
+                .ok_or_else(too_large)?;
             if dd.as_number() != Some(0.0) {
                 hessian.push((i, j, compile(&dd)?));
             }

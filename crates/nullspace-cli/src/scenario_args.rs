@@ -94,6 +94,11 @@ pub struct SimulationArgs {
     /// Project the state onto the constraints after each step: true or false.
     #[arg(long, value_name = "BOOL")]
     pub project: Option<bool>,
+    /// The most integrator steps the run may take (rk45: accepted + rejected). Without it, a
+    /// run estimated at more than a minute (steps × the cost of a step, measured first) is
+    /// refused, and rk45 stops after a minute's worth of steps.
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<f64>,
 }
 
 impl SimulationArgs {
@@ -118,7 +123,8 @@ impl SimulationArgs {
             || self.dt.is_some()
             || self.integrator.is_some()
             || self.method.is_some()
-            || self.project.is_some();
+            || self.project.is_some()
+            || self.max_steps.is_some();
         if !any {
             return;
         }
@@ -137,6 +143,9 @@ impl SimulationArgs {
         }
         if let Some(p) = self.project {
             s.project = Some(p);
+        }
+        if let Some(m) = self.max_steps {
+            s.max_steps = Some(m);
         }
     }
 }

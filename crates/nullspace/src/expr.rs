@@ -166,17 +166,6 @@ impl Node {
         }
     }
 
-    /// The number of nodes.
-    pub(crate) fn size(&self) -> usize {
-        let mut count = 0;
-        let mut pending = vec![self];
-        while let Some(n) = pending.pop() {
-            count += 1;
-            pending.extend(n.children());
-        }
-        count
-    }
-
     /// Moves the children that have children of their own into `out` (leaving numbers in
     /// their place), so that dropping `self` recurses no further.
     fn detach_children(&mut self, out: &mut Vec<Node>) {
@@ -1116,10 +1105,15 @@ impl Work<'_> {
         Some(())
     }
 
-    /// A copy of `n`, charged.
+    /// A copy of `n`, charged (after the copy, by its size: one walk).
     fn copy(&mut self, n: &Node) -> Option<Node> {
-        self.charge(n.size())?;
-        Some(n.clone())
+        let mut size = 0;
+        let copy: Result<Node, std::convert::Infallible> = n.fold(|n, children| {
+            size += 1;
+            Ok(rebuild(n, children))
+        });
+        self.charge(size)?;
+        copy.ok()
     }
 }
 

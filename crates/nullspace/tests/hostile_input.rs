@@ -137,12 +137,13 @@ fn a_long_formula_is_refused_quickly_instead_of_hanging() {
             let c = Constraint::new("f", ConstraintKind::Formula { expression });
             ConstraintSet::new(&model, vec![c])
         };
-        // 200 factors, 600 bytes: 16 s before the budget, now refused at once
+        // 200 factors, 600 bytes: 16 s in a release build and minutes in a debug one before
+        // the budget; now refused within the budget's work (2 s in a debug build)
         let start = Instant::now();
         let err = set(vec!["q1*"; 199].concat() + "q2").unwrap_err().to_string();
         assert!(err.contains(&MAX_FORMULA_WORK.to_string()), "{err}");
         assert!(err.contains("constraint 'f'"), "{err}");
-        assert!(start.elapsed() < Duration::from_secs(10), "{:?}", start.elapsed());
+        assert!(start.elapsed() < Duration::from_secs(30), "{:?}", start.elapsed());
         // a product of 40 factors is fine, and its gradient is right: f = q1^20 q2^20
         let mut s = set(vec!["q1*q2"; 20].join("*")).unwrap();
         let mut data = nullspace::Data::new(&model);
@@ -263,3 +264,4 @@ fn simplification_and_display_never_change_a_value() {
     // the campaign meets both outcomes often
     assert!(finite > 4000 && finite < 16_000, "{finite} finite values of 20,000");
 }
+

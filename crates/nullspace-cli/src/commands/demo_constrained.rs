@@ -126,6 +126,9 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
         match &r.summary.outcome {
             SimOutcome::Completed => "completed".to_string(),
             SimOutcome::Diverged { t, reason } => format!("stopped at t = {t} s ({reason})"),
+            SimOutcome::StepLimit { t, steps } => {
+                format!("stopped at t = {t} s (the step limit, {steps} steps)")
+            }
         }
     );
     s.push_str(&simulate::summary_text(&r).replace("  ", "    "));

@@ -533,7 +533,10 @@ pub fn footer(sources: &[&Scenario]) -> String {
 
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<Vec<PathBuf>> {
-        let sc = args.scenario.load_with(&args.simulation, true)?;
+        let mut sc = args.scenario.load_with(&args.simulation, true)?;
+        if !sc.constraints.is_empty() || sc.file.input.is_some() {
+            simulate::bound_run_time(&mut sc)?;
+        }
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));

@@ -97,7 +97,7 @@ pub fn summary_json(sc: &Scenario, r: &SimResult) -> serde_json::Value {
         "steps": s.steps,
         "rejected_steps": s.rejected,
         "wall_time_s": s.wall_time,
-        "outcome": match &s.outcome { SimOutcome::Completed => json!("completed"), SimOutcome::Diverged { t, reason } => json!({"diverged_at": t, "reason": reason}) },
+        "outcome": match &s.outcome { SimOutcome::Completed => json!("completed"), SimOutcome::Diverged { t, reason } => json!({"diverged_at": t, "reason": reason}), SimOutcome::StepLimit { t, steps } => json!({"step_limit_at": t, "steps": steps}) },
         "samples": r.samples.len(),
     })
 }
@@ -229,13 +229,66 @@ pub fn summary_text(r: &SimResult) -> String {
                 "  STOPPED at t = {t:.4} s: {reason} (the trajectory up to there is written)"
             );
         }
+        SimOutcome::StepLimit { t, steps } => {
+            let _ = writeln!(
+                out,
+                "  STOPPED at t = {t:.4} s: the step limit of the run ({steps} rk45 steps, accepted + rejected) is spent; raise it with --max-steps (the trajectory up to there is written)"
+            );
+        }
     }
     out
 }
 
+/// The wall time a run may be estimated at without `--max-steps`, s.
+pub const TIME_BUDGET: f64 = 60.0;
+
+/// Bounds the work of `sc`'s simulation before it starts, unless its step limit was given
+/// (`--max-steps`, `[simulation] max_steps`): the cost of a step is measured on the first
+/// steps; a fixed-step run estimated at more than [`TIME_BUDGET`] is refused, naming the
+/// estimate and the options, and rk45 gets a step limit worth [`TIME_BUDGET`].
+pub fn bound_run_time(sc: &mut Scenario) -> anyhow::Result<()> {
+    if sc.simulation.max_steps.is_some() {
+        return Ok(());
+    }
+    let estimate = nullspace::sim::constrained::estimate_run(sc)?;
+    let per_step = estimate.seconds_per_step.max(1e-9);
+    match estimate.seconds() {
+        Some(total) if total > TIME_BUDGET => anyhow::bail!(
+            "simulation: {:.3e} steps (duration / dt) at about {} per step (measured over the first {} steps) would take about {}, more than the {TIME_BUDGET} s a run may take without --max-steps: shorten --duration, raise --dt, use --integrator rk45, or pass --max-steps {:.0} to run it anyway",
+            estimate.steps.unwrap_or(0.0),
+            human_time(per_step),
+            nullspace::sim::constrained::CALIBRATION_STEPS,
+            human_time(total),
+            estimate.steps.unwrap_or(0.0).ceil()
+        ),
+        Some(_) => {}
+        None => {
+            let budget = (TIME_BUDGET / per_step).clamp(1e3, sc.simulation.step_limit());
+            sc.simulation.max_steps = Some(budget.floor());
+        }
+    }
+    Ok(())
+}
+
+/// `27 µs`, `4.2 s`, `45 min`, `3.1 h`.
+fn human_time(s: f64) -> String {
+    if s < 1e-3 {
+        format!("{:.0} µs", s * 1e6)
+    } else if s < 1.0 {
+        format!("{:.1} ms", s * 1e3)
+    } else if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<(Scenario, SimResult, Vec<PathBuf>)> {
-        let sc = args.scenario.load_with(&args.simulation, false)?;
+        let mut sc = args.scenario.load_with(&args.simulation, false)?;
+        bound_run_time(&mut sc)?;
         let bar = ProgressBar::new(1000);
         bar.set_style(
             ProgressStyle::with_template("{bar:40} {msg}")
@@ -265,6 +318,6 @@ pub fn run(args: Args) -> Outcome {
     }
     Ok(match r.summary.outcome {
         SimOutcome::Completed => ExitCode::SUCCESS,
-        SimOutcome::Diverged { .. } => ExitCode::from(3),
+        SimOutcome::Diverged { .. } | SimOutcome::StepLimit { .. } => ExitCode::from(3),
     })
 }

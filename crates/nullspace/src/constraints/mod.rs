@@ -76,8 +76,9 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 
 /// The work allowed to form a formula's symbolic gradient and Hessian, in nodes built or
-/// copied (see [`Expr::derivative_within`]): a few tenths of a second. A product of about
-/// 100 factors of the coordinates fits; one of 200 is refused with this limit in the message.
+/// copied (see [`Expr::derivative_within`]): about 0.1 s (2 s in a debug build). A product of
+/// 100 factors of two coordinates fits (7·10⁵); one of 200 (600 bytes, 16 s before this
+/// bound) is refused at once, with this limit in the message.
 ///
 /// ```
 /// use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet, MAX_FORMULA_WORK};
@@ -87,10 +88,10 @@ use std::ops::Range;
 ///     ConstraintSet::new(&model, vec![c])
 /// };
 /// assert!(set(vec!["sin(q1)*q2"; 20].join("*")).is_ok());
-/// let err = set(vec!["q1*q2"; 100].join("*")).unwrap_err().to_string();
+/// let err = set(vec!["q1*q2"; 100].join("*")).unwrap_err().to_string(); // 200 factors
 /// assert!(err.contains(&MAX_FORMULA_WORK.to_string()), "{err}");
 /// ```
-pub const MAX_FORMULA_WORK: usize = 2_000_000;
+pub const MAX_FORMULA_WORK: usize = 1_000_000;
 
 /// What a constraint holds. Frames are named; everything is checked by
 /// [`ConstraintSet::new`]. Points are in the frame's coordinates, positions and directions

@@ -313,6 +313,10 @@ pub struct SimulationFile {
     /// Apply the joints' viscous friction (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<bool>,
+    /// The most integrator steps the run may take (rk45: accepted + rejected); default
+    /// [`MAX_SIMULATION_STEPS`]. The CLI's `--max-steps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<f64>,
 }
 
 /// Baumgarte stabilisation gains: `γ = Ȧq̇ + 2α A q̇ + β² h` (Baumgarte 1972).
@@ -986,6 +990,37 @@ pub struct SimulationSettings {
     pub max_constraint_error: f64,
     /// Apply viscous friction.
     pub friction: bool,
+    /// The most integrator steps (rk45: accepted + rejected), given explicitly; `None` is
+    /// [`MAX_SIMULATION_STEPS`].
+    pub max_steps: Option<f64>,
+}
+
+impl SimulationSettings {
+    /// The step cap of the run: [`SimulationSettings::max_steps`], else
+    /// [`MAX_SIMULATION_STEPS`].
+    ///
+    /// ```
+    /// let mut ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// assert_eq!(ex2.simulation.step_limit(), 1e8);
+    /// ex2.simulation.max_steps = Some(1e9);
+    /// assert_eq!(ex2.simulation.step_limit(), 1e9);
+    /// ```
+    pub fn step_limit(&self) -> f64 {
+        self.max_steps.unwrap_or(MAX_SIMULATION_STEPS)
+    }
+
+    /// The steps a fixed-step run takes (`duration / dt`); `None` for rk45, which adapts.
+    ///
+    /// ```
+    /// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+    /// assert_eq!(ex2.simulation.fixed_steps(), Some(2000.0)); // 2 s of 1 ms
+    /// ```
+    pub fn fixed_steps(&self) -> Option<f64> {
+        match self.integrator {
+            Integrator::Rk45 { .. } => None,
+            _ => Some((self.duration / self.dt).ceil()),
+        }
+    }
 }
 
 /// Parses a scenario file (`source` names it in messages).
@@ -1421,7 +1456,16 @@ pub fn build(
         sample_dt: sf.sample_dt.unwrap_or(0.01),
         max_constraint_error: sf.max_constraint_error.unwrap_or(1e-3),
         friction: sf.friction.unwrap_or(true),
+        max_steps: sf.max_steps,
     };
+    if let Some(m) = simulation.max_steps {
+        if !(m >= 1.0 && m.is_finite()) {
+            return Err(invalid(
+                "simulation.max_steps",
+                &format!("{m}: must be a number of steps, at least 1"),
+            ));
+        }
+    }
     for (name, v) in [
         ("simulation.dt", simulation.dt),
         ("simulation.duration", simulation.duration),
@@ -1439,9 +1483,9 @@ pub fn build(
         check_run_length(
             "simulation",
             simulation.duration / simulation.dt,
-            MAX_SIMULATION_STEPS,
+            simulation.step_limit(),
             "steps (duration / dt)",
-            "shorten the duration or raise dt (or use rk45, which adapts its step)",
+            "shorten the duration or raise dt (or use rk45, which adapts its step), or raise max_steps (--max-steps)",
         )?;
     }
     check_run_length(
@@ -1497,7 +1541,9 @@ pub fn build(
     })
 }
 
-/// The longest fixed-step simulation accepted, in steps.
+/// The longest simulation accepted by default, in steps (rk45: accepted + rejected, where
+/// it stops the run with [`crate::sim::constrained::SimOutcome::StepLimit`]);
+/// `[simulation] max_steps` (`--max-steps`) raises it.
 ///
 /// ```
 /// use nullspace::io::scenario;

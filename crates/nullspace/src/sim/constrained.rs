@@ -89,7 +89,7 @@ pub struct SimSample {
 /// let run = simulate(&ex2, &mut |_| {}).unwrap();
 /// match &run.summary.outcome {
 ///     SimOutcome::Diverged { t, reason } => assert!(*t < 0.02 && reason.contains("drifted"), "{t} {reason}"),
-///     SimOutcome::Completed => panic!("a drift of rounding size should exceed the limit 0"),
+///     other => panic!("a drift of rounding size should exceed the limit 0: {other:?}"),
 /// }
 /// assert_eq!(run.samples.last().unwrap().t, match run.summary.outcome { SimOutcome::Diverged { t, .. } => t, _ => 0.0 });
 /// ```
@@ -103,6 +103,15 @@ pub enum SimOutcome {
         t: f64,
         /// Why.
         reason: String,
+    },
+    /// The adaptive integrator (rk45) took its whole budget of steps
+    /// ([`SimulationSettings::step_limit`](crate::io::scenario::SimulationSettings::step_limit),
+    /// accepted + rejected) and stopped at `t`; the trajectory up to there is kept.
+    StepLimit {
+        /// When, s.
+        t: f64,
+        /// The steps taken (the limit).
+        steps: usize,
     },
 }
 
@@ -142,6 +151,79 @@ pub struct SimSummary {
     pub wall_time: f64,
     /// How the run ended.
     pub outcome: SimOutcome,
+}
+
+/// The steps a calibration run of [`estimate_run`] takes.
+///
+/// ```
+/// assert_eq!(nullspace::sim::constrained::CALIBRATION_STEPS, 200);
+/// ```
+pub const CALIBRATION_STEPS: usize = 200;
+
+/// What a run will cost, from [`estimate_run`].
+///
+/// # Examples
+///
+/// ```
+/// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let e = nullspace::sim::constrained::estimate_run(&ex2).unwrap();
+/// assert_eq!(e.steps, Some(2000.0));
+/// assert!(e.seconds_per_step > 0.0 && e.seconds().unwrap() > 0.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunEstimate {
+    /// The steps of the run (`duration / dt`); `None` for rk45, which adapts its step.
+    pub steps: Option<f64>,
+    /// Wall time per step (rk45: per attempted step), s, measured on this machine.
+    pub seconds_per_step: f64,
+}
+
+impl RunEstimate {
+    /// The estimated wall time of the whole run, s (`None` for rk45).
+    ///
+    /// ```
+    /// use nullspace::sim::constrained::RunEstimate;
+    /// let e = RunEstimate { steps: Some(1e8), seconds_per_step: 2.7e-5 };
+    /// assert!((e.seconds().unwrap() - 2700.0).abs() < 1e-6);
+    /// ```
+    pub fn seconds(&self) -> Option<f64> {
+        self.steps.map(|n| n * self.seconds_per_step)
+    }
+}
+
+/// Measures the cost of a step of `sc`'s simulation by running its first
+/// [`CALIBRATION_STEPS`] steps (at most; the run itself is not changed), so that a caller can
+/// refuse a run that would take hours before starting it: `steps × seconds_per_step`.
+///
+/// # Errors
+///
+/// As [`simulate`] (an inconsistent initial state, a constraint set that cannot be built).
+///
+/// # Examples
+///
+/// ```
+/// let mut ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// (ex2.simulation.duration, ex2.simulation.dt) = (100.0, 1e-6);
+/// ex2.simulation.max_steps = Some(1e8);
+/// let e = nullspace::sim::constrained::estimate_run(&ex2).unwrap();
+/// assert_eq!(e.steps, Some(1e8));
+/// assert!(e.seconds().unwrap() > 60.0); // minutes at least, measured in 200 steps
+/// ```
+pub fn estimate_run(sc: &Scenario) -> Result<RunEstimate> {
+    let mut trial = sc.clone();
+    let s = &mut trial.simulation;
+    let steps = s.fixed_steps();
+    s.max_steps = Some(CALIBRATION_STEPS as f64);
+    if steps.is_some() {
+        s.duration = s.duration.min(CALIBRATION_STEPS as f64 * s.dt);
+    }
+    s.sample_dt = s.duration;
+    let r = simulate(&trial, &mut |_| {})?;
+    let taken = (r.summary.steps + r.summary.rejected).max(1);
+    Ok(RunEstimate {
+        steps,
+        seconds_per_step: r.summary.wall_time / taken as f64,
+    })
 }
 
 /// A trajectory and its summary, from [`simulate`].
@@ -607,7 +689,8 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
                 ..Default::default()
             },
             settings.dt,
-        )?),
+        )?
+        .with_step_limit(settings.step_limit() as usize)),
         _ => None,
     };
     let sample_count = (settings.duration / settings.sample_dt).round().max(1.0) as usize;
@@ -645,10 +728,23 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
             Ok(())
         })();
         if let Err(e) = step_result {
-            outcome = SimOutcome::Diverged {
-                t,
-                reason: e.to_string(),
+            outcome = match &dp {
+                Some(dp) if dp.step_limit_reached() => SimOutcome::StepLimit {
+                    t,
+                    steps: dp.stats.accepted + dp.stats.rejected,
+                },
+                _ => SimOutcome::Diverged {
+                    t,
+                    reason: e.to_string(),
+                },
             };
+            let progressed = samples.last().is_some_and(|s| s.t < t);
+            if matches!(outcome, SimOutcome::StepLimit { .. }) && progressed {
+                // keep the last accepted state as the final sample
+                if let Ok(sample) = system.record(t, &x[..n], &x[n..]) {
+                    samples.push(sample);
+                }
+            }
             break 'run;
         }
         let sample = match system.record(t, &x[..n], &x[n..]) {

@@ -490,6 +490,7 @@ pub struct DormandPrince {
     y_new: Vec<f64>,
     h: f64,
     fsal_valid: bool,
+    step_limit: usize,
     /// Accepted and rejected steps since creation.
     pub stats: StepStats,
 }
@@ -574,8 +575,46 @@ impl DormandPrince {
             y_new: vec![0.0; n],
             h: initial_step,
             fsal_valid: false,
+            step_limit: usize::MAX,
             stats: StepStats::default(),
         })
+    }
+
+    /// Caps the steps attempted (accepted + rejected, counted since creation): once `limit`
+    /// are taken, [`DormandPrince::advance`] stops with an error and
+    /// [`DormandPrince::step_limit_reached`] is true. Without a cap, a step size that
+    /// collapses without falling below `min_step` could run for hours.
+    ///
+    /// ```
+    /// use nullspace::sim::{DormandPrince, OdeSystem, Tolerances};
+    /// struct Spring;
+    /// impl OdeSystem for Spring {
+    ///     fn dim(&self) -> usize { 2 }
+    ///     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> nullspace::Result<()> {
+    ///         (dx[0], dx[1]) = (x[1], -x[0]);
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let tight = Tolerances { rtol: 1e-12, atol: 1e-14, ..Default::default() };
+    /// let mut dp = DormandPrince::new(2, tight, 1e-3).unwrap().with_step_limit(50);
+    /// let (mut t, mut x) = (0.0, [1.0, 0.0]);
+    /// let err = dp.advance(&mut Spring, &mut t, &mut x, 100.0).unwrap_err();
+    /// assert!(dp.step_limit_reached() && err.to_string().contains("50 steps"), "{err}");
+    /// assert!(t > 0.0 && t < 100.0); // the state is the last accepted one
+    /// ```
+    pub fn with_step_limit(mut self, limit: usize) -> Self {
+        self.step_limit = limit;
+        self
+    }
+
+    /// Whether the cap of [`DormandPrince::with_step_limit`] has been reached.
+    ///
+    /// ```
+    /// let dp = nullspace::sim::DormandPrince::new(2, Default::default(), 1e-3).unwrap();
+    /// assert!(!dp.step_limit_reached());
+    /// ```
+    pub fn step_limit_reached(&self) -> bool {
+        self.stats.accepted.saturating_add(self.stats.rejected) >= self.step_limit
     }
 
     /// Advances (t, x) to exactly `t_end`, with as many adaptive steps as needed. The state
@@ -621,6 +660,15 @@ impl DormandPrince {
             });
         }
         while *t < t_end {
+            if self.step_limit_reached() {
+                return Err(Error::InvalidArgument {
+                    what: "adaptive step".into(),
+                    message: format!(
+                        "stopped at t = {} s after {} steps (accepted + rejected), the limit of this run",
+                        *t, self.step_limit
+                    ),
+                });
+            }
             let mut h = self.h.min(self.tol.max_step);
             let last = *t + h >= t_end;
             if last {

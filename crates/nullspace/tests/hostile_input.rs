@@ -265,3 +265,76 @@ fn simplification_and_display_never_change_a_value() {
     assert!(finite > 4000 && finite < 16_000, "{finite} finite values of 20,000");
 }
 
+
+/// A model file with `extra` appended (a key the schema does not know, after the bomb).
+fn toml_with(extra: &str) -> String {
+    model_with_mass("1.0") + extra
+}
+
+#[test]
+fn toml_depth_bombs_are_errors() {
+    on_small_stack(|| {
+        let n = 100_000;
+        for bomb in [
+            format!("bomb = {}{}\n", "[".repeat(n), "]".repeat(n)),
+            format!("bomb = {}1{}\n", "{a = ".repeat(n), "}".repeat(n)),
+            format!("{} = 1\n", vec!["a"; n].join(".")),
+            format!("[{}]\n", vec!["a"; n].join(".")),
+        ] {
+            let err = load_model(toml_with(&bomb)).unwrap_err().to_string();
+            assert!(err.starts_with("bomb.toml:"), "{}", &err[..err.len().min(300)]);
+            let err = scenario::parse(&bomb, "bomb.toml").unwrap_err().to_string();
+            assert!(err.starts_with("bomb.toml:"), "{}", &err[..err.len().min(300)]);
+        }
+    });
+}
+
+#[test]
+fn xml_depth_bombs_are_errors() {
+    on_small_stack(|| {
+        let n = 100_000;
+        let bomb = format!(
+            "<robot name=\"r\"><link name=\"base\"/>{}{}</robot>",
+            "<a>".repeat(n),
+            "</a>".repeat(n)
+        );
+        // roxmltree parses without recursion: the unknown element is ignored, and noted
+        let loaded = nullspace::io::urdf::parse(&bomb, "bomb.urdf").unwrap();
+        assert!(loaded.notes.iter().any(|n| n.contains("<a>")), "{:?}", loaded.notes);
+    });
+}
+
+/// A serial chain of `n` revolute links, 0.1 m apart.
+fn urdf_chain(n: usize) -> String {
+    let mut s = String::from("<robot name=\"long\"><link name=\"l0\"/>\n");
+    for i in 1..=n {
+        s += &format!(
+            "<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>\n<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0.1 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n",
+            i - 1
+        );
+    }
+    s + "</robot>"
+}
+
+#[test]
+fn a_chain_of_a_hundred_thousand_links_is_refused_at_once() {
+    on_small_stack(|| {
+        let start = Instant::now();
+        let text = urdf_chain(100_000);
+        let err = nullspace::io::urdf::parse(&text, "long.urdf").unwrap_err().to_string();
+        assert!(err.starts_with("long.urdf:2000:"), "{err}"); // the 1001st link (l1000)
+        assert!(err.contains("100001 <link> elements, more than the 1000"), "{err}");
+        // as a TOML description: refused when built
+        let chain = nullspace::model::planar::planar_chain(&"R".repeat(100_000), &[0.1; 100_000]);
+        let err = chain.unwrap().build().unwrap_err().to_string();
+        assert!(err.contains("MAX_LINKS"), "{err}");
+        assert!(start.elapsed() < Duration::from_secs(30), "{:?}", start.elapsed());
+        // a chain of 300 links loads, and its tree walks are fine on a small stack
+        let model = nullspace::io::urdf::parse(&urdf_chain(300), "300.urdf")
+            .and_then(|d| d.build())
+            .unwrap();
+        assert_eq!(model.nq(), 300);
+        let text = nullspace::io::toml::model_to_string(&model).unwrap();
+        assert_eq!(nullspace::io::toml::parse(&text, "300.toml").unwrap().build().unwrap().nq(), 300);
+    });
+}

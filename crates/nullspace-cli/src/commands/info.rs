@@ -256,26 +256,54 @@ fn info_text(model: &Model, source: &str) -> String {
     s
 }
 
-fn tree(model: &Model, b: usize, indent: &str, s: &mut String) {
-    if b == 0 {
+/// The kinematic tree, one line per joint, drawn from an explicit stack (a long chain
+/// cannot overflow it); below [`TREE_DEPTH`] levels the indentation stops growing and the
+/// line shows its depth instead.
+fn tree(model: &Model, root: usize, indent: &str, s: &mut String) {
+    if root == 0 {
         let _ = writeln!(s, "  world [{}]", model.bodies()[0].links.join(", "));
     }
-    let children: Vec<usize> = (1..model.n_bodies())
-        .filter(|&c| model.parent(c) == b)
-        .collect();
-    for (k, &c) in children.iter().enumerate() {
-        let last = k + 1 == children.len();
-        let j = &model.joints()[c - 1];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); model.n_bodies()];
+    for c in 1..model.n_bodies() {
+        if let Some(list) = children.get_mut(model.parent(c)) {
+            list.push(c);
+        }
+    }
+    // (body, its indentation, whether it is its parent's last child, depth)
+    let mut pending: Vec<(usize, String, bool, usize)> = Vec::new();
+    let push_children = |pending: &mut Vec<_>, b: usize, indent: &str, depth: usize| {
+        let list = children.get(b).map_or(&[][..], |l| l.as_slice());
+        for (k, &c) in list.iter().enumerate().rev() {
+            pending.push((c, indent.to_string(), k + 1 == list.len(), depth));
+        }
+    };
+    push_children(&mut pending, root, indent, 1);
+    while let Some((c, indent, last, depth)) = pending.pop() {
+        let Some(j) = model.joints().get(c - 1) else {
+            continue;
+        };
+        let deep = if depth > TREE_DEPTH {
+            format!("[depth {depth}] ")
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             s,
-            "  {indent}{} {} ({} {}) → [{}]",
+            "  {indent}{}{deep} {} ({} {}) → [{}]",
             if last { "└─" } else { "├─" },
             j.name,
             j.kind.as_str(),
             axis_text(&j.axis),
             model.bodies()[c].links.join(", ")
         );
-        let next = format!("{indent}{}", if last { "   " } else { "│  " });
-        tree(model, c, &next, s);
+        let next = if depth >= TREE_DEPTH {
+            indent
+        } else {
+            format!("{indent}{}", if last { "   " } else { "│  " })
+        };
+        push_children(&mut pending, c, &next, depth + 1);
     }
 }
+
+/// The deepest level `info` indents.
+const TREE_DEPTH: usize = 40;

@@ -149,6 +149,27 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
             ),
         ));
     }
+    // before anything that reads line numbers (each a scan from the start of the text)
+    fn elements<'a, 'i>(
+        robot: roxmltree::Node<'a, 'i>,
+        tag: &'static str,
+    ) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
+        robot
+            .children()
+            .filter(move |n| n.is_element() && n.tag_name().name() == tag)
+    }
+    for tag in ["link", "joint"] {
+        if let Some(extra) = elements(robot, tag).nth(crate::model::MAX_LINKS) {
+            return Err(r.error(
+                extra,
+                format!(
+                    "{} <{tag}> elements, more than the {} a model may have (nullspace::model::MAX_LINKS)",
+                    elements(robot, tag).count(),
+                    crate::model::MAX_LINKS
+                ),
+            ));
+        }
+    }
     let mut d = ModelDescription::new(robot.attribute("name").unwrap_or("robot"));
     d.source = source.to_string();
     let mut ignored: BTreeSet<String> = BTreeSet::new();

@@ -129,6 +129,17 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             ),
         });
     }
+    let links = desc.links.len().max(desc.joints.len())
+        + desc.planar.as_ref().map_or(0, |p| p.links.len());
+    if links > super::MAX_LINKS {
+        return Err(invalid(
+            "model".into(),
+            format!(
+                "{links} links, more than the {} a model may have (nullspace::model::MAX_LINKS)",
+                super::MAX_LINKS
+            ),
+        ));
+    }
     for (k, v) in &desc.parameters {
         if !v.is_finite() {
             return Err(invalid(

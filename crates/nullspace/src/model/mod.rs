@@ -39,6 +39,19 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 pub use description::ModelDescription;
 
+/// The most links (and joints) a model may have. The coordinate map and the algorithms that
+/// use it are dense in the number of joints (nv × nv), so a description far beyond any robot
+/// (a 10⁵-link chain) is refused when it is read, with this limit in the message, instead of
+/// taking hours.
+///
+/// ```
+/// use nullspace::model::planar::planar_chain;
+/// assert!(planar_chain(&"R".repeat(1000), &[0.1; 1000]).unwrap().build().is_ok());
+/// let err = planar_chain(&"R".repeat(1001), &[0.1; 1001]).unwrap().build().unwrap_err().to_string();
+/// assert!(err.contains("1001 links") && err.contains("1000"), "{err}");
+/// ```
+pub const MAX_LINKS: usize = 1000;
+
 /// The motion a joint allows.
 ///
 /// # Examples

@@ -871,8 +871,7 @@ impl Expr {
     pub fn derivative(&self, var: &str) -> Expr {
         let mut unbounded = usize::MAX;
         Expr {
-            root: derivative(&self.root, var, &mut unbounded)
-                .unwrap_or(Node::Number(f64::NAN)),
+            root: derivative(&self.root, var, &mut unbounded).unwrap_or(Node::Number(f64::NAN)),
         }
     }
 
@@ -941,9 +940,8 @@ impl Expr {
         let mut code = Vec::new();
         let mut depth = 0;
         let mut max_depth = 0;
-        self.root.fold(|n, _| {
-            emit(n, variables, &mut code, &mut depth, &mut max_depth)
-        })?;
+        self.root
+            .fold(|n, _| emit(n, variables, &mut code, &mut depth, &mut max_depth))?;
         Ok(Compiled {
             code,
             stack: vec![0.0; max_depth.max(1)],

@@ -57,9 +57,15 @@ fn deeply_nested_expressions_are_refused_with_their_column() {
         let err = Expr::parse(&nested).unwrap_err();
         assert_eq!(err.column, MAX_DEPTH + 1, "{err}");
         assert!(err.message.contains("nested more than 256 deep"), "{err}");
-        let err = load_model(model_with_mass(&nested)).unwrap_err().to_string();
+        let err = load_model(model_with_mass(&nested))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("nested more than 256 deep"), "{err}");
-        assert!(err.len() < 1000, "the error echoes the whole input: {} bytes", err.len());
+        assert!(
+            err.len() < 1000,
+            "the error echoes the whole input: {} bytes",
+            err.len()
+        );
         // prefix signs, exponents and function calls count the same way
         for bomb in [
             format!("{}1", "-".repeat(20_000)),
@@ -82,11 +88,14 @@ fn deeply_nested_expressions_are_refused_with_their_column() {
 #[test]
 fn a_constraint_value_of_twenty_thousand_signs_is_an_error() {
     on_small_stack(|| {
-        let text = nullspace::builtin::scenario_text("ex2")
-            .unwrap()
-            .replace(r#"value = "k""#, &format!(r#"value = "{}k""#, "-".repeat(20_000)));
+        let text = nullspace::builtin::scenario_text("ex2").unwrap().replace(
+            r#"value = "k""#,
+            &format!(r#"value = "{}k""#, "-".repeat(20_000)),
+        );
         let file = scenario::parse(&text, "signs.toml").unwrap();
-        let err = scenario::build(file, "signs.toml", None, &[]).unwrap_err().to_string();
+        let err = scenario::build(file, "signs.toml", None, &[])
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("nested more than 256 deep"), "{err}");
     });
 }
@@ -113,12 +122,18 @@ fn long_flat_chains_are_walked_without_recursion() {
         let replaced = e.replace_names(|s| (s == "m1").then(|| Expr::name("q1")));
         let mut c = replaced.compile(&["q1"]).unwrap();
         assert_eq!(c.eval(&[2.0]), 2.0 * n as f64);
-        assert_eq!(format!("{e:?}").len(), format!("Expr {{ root: Node({text}) }}").len());
+        assert_eq!(
+            format!("{e:?}").len(),
+            format!("Expr {{ root: Node({text}) }}").len()
+        );
         // a product and a difference chain too, then every tree dropped
         let product = Expr::parse(&vec!["x"; n].join("*")).unwrap();
         assert_eq!(product.eval(&params(&[("x", 1.0)])).unwrap(), 1.0);
         let difference = Expr::parse(&vec!["x"; n].join("-")).unwrap();
-        assert_eq!(difference.eval(&params(&[("x", 1.0)])).unwrap(), 2.0 - n as f64);
+        assert_eq!(
+            difference.eval(&params(&[("x", 1.0)])).unwrap(),
+            2.0 - n as f64
+        );
         // the model loads with a long mass expression: 20,000 terms of 2e-5 kg
         let model = load_model(model_with_mass(&vec!["m1*0.00002"; 20_000].join(" + "))).unwrap();
         let total: f64 = model.bodies().iter().map(|b| b.inertia.mass).sum();
@@ -140,10 +155,16 @@ fn a_long_formula_is_refused_quickly_instead_of_hanging() {
         // 200 factors, 600 bytes: 16 s in a release build and minutes in a debug one before
         // the budget; now refused within the budget's work (2 s in a debug build)
         let start = Instant::now();
-        let err = set(vec!["q1*"; 199].concat() + "q2").unwrap_err().to_string();
+        let err = set(vec!["q1*"; 199].concat() + "q2")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(&MAX_FORMULA_WORK.to_string()), "{err}");
         assert!(err.contains("constraint 'f'"), "{err}");
-        assert!(start.elapsed() < Duration::from_secs(30), "{:?}", start.elapsed());
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "{:?}",
+            start.elapsed()
+        );
         // a product of 40 factors is fine, and its gradient is right: f = q1^20 q2^20
         let mut s = set(vec!["q1*q2"; 20].join("*")).unwrap();
         let mut data = nullspace::Data::new(&model);
@@ -159,13 +180,24 @@ fn a_long_formula_is_refused_quickly_instead_of_hanging() {
 #[test]
 fn nan_propagates_through_min_and_max() {
     let none = BTreeMap::new();
-    for text in ["max(1, 0/0)", "min(2, ln(-1))", "max(0/0, 1)", "min(sqrt(-1), -5)"] {
+    for text in [
+        "max(1, 0/0)",
+        "min(2, ln(-1))",
+        "max(0/0, 1)",
+        "min(sqrt(-1), -5)",
+    ] {
         let e = Expr::parse(text).unwrap();
         assert_eq!(e.eval(&none), Err(EvalError::NotFinite), "{text}");
         assert!(e.compile(&[]).unwrap().eval(&[]).is_nan(), "{text}");
-        assert_eq!(e.simplified().eval(&none), Err(EvalError::NotFinite), "{text}");
+        assert_eq!(
+            e.simplified().eval(&none),
+            Err(EvalError::NotFinite),
+            "{text}"
+        );
     }
-    let err = load_model(model_with_mass("max(1, 0/0)")).unwrap_err().to_string();
+    let err = load_model(model_with_mass("max(1, 0/0)"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("not finite"), "{err}");
     // the derivative of max goes through sign(a - b): NaN there too
     let d = Expr::parse("max(x, 0/0)").unwrap().derivative("x");
@@ -179,7 +211,9 @@ fn non_finite_literals_are_syntax_errors() {
         assert_eq!(err.column, column, "{text}: {err}");
         assert!(err.message.contains("out of range"), "{text}: {err}");
     }
-    let err = load_model(model_with_mass("1e999")).unwrap_err().to_string();
+    let err = load_model(model_with_mass("1e999"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("'1e999' is out of range"), "{err}");
     // huge but finite literals are kept and written back exactly
     let e = Expr::parse("1.7976931348623157e308 - x").unwrap();
@@ -188,10 +222,16 @@ fn non_finite_literals_are_syntax_errors() {
     // a non-finite number built through the API is written as a quotient that parses back
     for x in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
         let e = Expr::parse("2*k - x").unwrap();
-        let text = e.replace_names(|n| (n == "k").then(|| Expr::number(x))).to_string();
+        let text = e
+            .replace_names(|n| (n == "k").then(|| Expr::number(x)))
+            .to_string();
         assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
         let back = Expr::parse(&text).unwrap();
-        assert_eq!(back.eval(&params(&[("x", 1.0)])), Err(EvalError::NotFinite), "{text}");
+        assert_eq!(
+            back.eval(&params(&[("x", 1.0)])),
+            Err(EvalError::NotFinite),
+            "{text}"
+        );
     }
 }
 
@@ -238,7 +278,13 @@ fn value(e: &Expr, x: f64, y: f64) -> Option<f64> {
 #[test]
 fn simplification_and_display_never_change_a_value() {
     let mut rng = SplitMix64::new(11);
-    let points = [(0.0, 0.0), (1.0, -1.0), (0.3, 2.5), (-2.0, 0.5), (1e-300, 1e300)];
+    let points = [
+        (0.0, 0.0),
+        (1.0, -1.0),
+        (0.3, 2.5),
+        (-2.0, 0.5),
+        (1e-300, 1e300),
+    ];
     let mut finite = 0;
     for _ in 0..4000 {
         let text = random_expression(&mut rng, 5);
@@ -251,20 +297,38 @@ fn simplification_and_display_never_change_a_value() {
         for (x, y) in points {
             let v = value(&e, x, y);
             finite += usize::from(v.is_some());
-            assert_eq!(value(&simple, x, y), v, "{text} simplified to {simple} at ({x}, {y})");
-            assert_eq!(value(&printed, x, y), v, "{text} printed as {e} at ({x}, {y})");
+            assert_eq!(
+                value(&simple, x, y),
+                v,
+                "{text} simplified to {simple} at ({x}, {y})"
+            );
+            assert_eq!(
+                value(&printed, x, y),
+                v,
+                "{text} printed as {e} at ({x}, {y})"
+            );
             assert_eq!(value(&printed_simple, x, y), v, "{simple} at ({x}, {y})");
             let c = compiled.eval(&[x, y]);
-            assert_eq!(c.is_finite().then_some(c), v, "{text} compiled at ({x}, {y})");
+            assert_eq!(
+                c.is_finite().then_some(c),
+                v,
+                "{text} compiled at ({x}, {y})"
+            );
             if y == 0.5 {
-                assert_eq!(value(&substituted, x, 0.0), v, "{text} with y = 0.5: {substituted}");
+                assert_eq!(
+                    value(&substituted, x, 0.0),
+                    v,
+                    "{text} with y = 0.5: {substituted}"
+                );
             }
         }
     }
     // the campaign meets both outcomes often
-    assert!(finite > 4000 && finite < 16_000, "{finite} finite values of 20,000");
+    assert!(
+        finite > 4000 && finite < 16_000,
+        "{finite} finite values of 20,000"
+    );
 }
-
 
 /// A model file with `extra` appended (a key the schema does not know, after the bomb).
 fn toml_with(extra: &str) -> String {
@@ -282,9 +346,17 @@ fn toml_depth_bombs_are_errors() {
             format!("[{}]\n", vec!["a"; n].join(".")),
         ] {
             let err = load_model(toml_with(&bomb)).unwrap_err().to_string();
-            assert!(err.starts_with("bomb.toml:"), "{}", &err[..err.len().min(300)]);
+            assert!(
+                err.starts_with("bomb.toml:"),
+                "{}",
+                &err[..err.len().min(300)]
+            );
             let err = scenario::parse(&bomb, "bomb.toml").unwrap_err().to_string();
-            assert!(err.starts_with("bomb.toml:"), "{}", &err[..err.len().min(300)]);
+            assert!(
+                err.starts_with("bomb.toml:"),
+                "{}",
+                &err[..err.len().min(300)]
+            );
         }
     });
 }
@@ -300,7 +372,11 @@ fn xml_depth_bombs_are_errors() {
         );
         // roxmltree parses without recursion: the unknown element is ignored, and noted
         let loaded = nullspace::io::urdf::parse(&bomb, "bomb.urdf").unwrap();
-        assert!(loaded.notes.iter().any(|n| n.contains("<a>")), "{:?}", loaded.notes);
+        assert!(
+            loaded.notes.iter().any(|n| n.contains("<a>")),
+            "{:?}",
+            loaded.notes
+        );
     });
 }
 
@@ -321,20 +397,58 @@ fn a_chain_of_a_hundred_thousand_links_is_refused_at_once() {
     on_small_stack(|| {
         let start = Instant::now();
         let text = urdf_chain(100_000);
-        let err = nullspace::io::urdf::parse(&text, "long.urdf").unwrap_err().to_string();
+        let err = nullspace::io::urdf::parse(&text, "long.urdf")
+            .unwrap_err()
+            .to_string();
         assert!(err.starts_with("long.urdf:2000:"), "{err}"); // the 1001st link (l1000)
-        assert!(err.contains("100001 <link> elements, more than the 1000"), "{err}");
+        assert!(
+            err.contains("100001 <link> elements, more than the 1000"),
+            "{err}"
+        );
         // as a TOML description: refused when built
         let chain = nullspace::model::planar::planar_chain(&"R".repeat(100_000), &[0.1; 100_000]);
         let err = chain.unwrap().build().unwrap_err().to_string();
         assert!(err.contains("MAX_LINKS"), "{err}");
-        assert!(start.elapsed() < Duration::from_secs(30), "{:?}", start.elapsed());
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "{:?}",
+            start.elapsed()
+        );
         // a chain of 300 links loads, and its tree walks are fine on a small stack
         let model = nullspace::io::urdf::parse(&urdf_chain(300), "300.urdf")
             .and_then(|d| d.build())
             .unwrap();
         assert_eq!(model.nq(), 300);
         let text = nullspace::io::toml::model_to_string(&model).unwrap();
-        assert_eq!(nullspace::io::toml::parse(&text, "300.toml").unwrap().build().unwrap().nq(), 300);
+        assert_eq!(
+            nullspace::io::toml::parse(&text, "300.toml")
+                .unwrap()
+                .build()
+                .unwrap()
+                .nq(),
+            300
+        );
+    });
+}
+
+#[allow(dead_code)]
+#[path = "../../../examples/fuzz.rs"]
+mod fuzz;
+
+/// The fuzz target of every parser (examples/fuzz.rs), a short fixed-seed pass: the long
+/// campaigns run with `cargo run --release -p nullspace --example fuzz -- --iterations N`.
+#[test]
+fn every_parser_survives_a_fixed_seed_fuzz_pass() {
+    on_small_stack(|| {
+        for (target, iterations) in [
+            ("expr", 1500),
+            ("toml", 150),
+            ("scenario", 100),
+            ("urdf", 60),
+        ] {
+            if let Err(failure) = fuzz::run(target, 2026, iterations, false) {
+                panic!("{failure}");
+            }
+        }
     });
 }

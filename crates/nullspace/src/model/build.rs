@@ -49,9 +49,10 @@ impl Ctx<'_> {
                             }
                         ),
                     ),
-                    EvalError::NotFinite => {
-                        invalid(element(), format!("{field} = \"{}\" is not finite", excerpt(text)))
-                    }
+                    EvalError::NotFinite => invalid(
+                        element(),
+                        format!("{field} = \"{}\" is not finite", excerpt(text)),
+                    ),
                 })?
             }
         };
@@ -129,8 +130,8 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             ),
         });
     }
-    let links = desc.links.len().max(desc.joints.len())
-        + desc.planar.as_ref().map_or(0, |p| p.links.len());
+    let links =
+        desc.links.len().max(desc.joints.len()) + desc.planar.as_ref().map_or(0, |p| p.links.len());
     if links > super::MAX_LINKS {
         return Err(invalid(
             "model".into(),

@@ -681,16 +681,18 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
     let mut rk4 = Rk4::new(2 * n);
     let mut euler = SemiImplicitEuler::new(2 * n);
     let mut dp = match settings.integrator {
-        Integrator::Rk45 { rtol, atol } => Some(DormandPrince::new(
-            2 * n,
-            Tolerances {
-                rtol,
-                atol,
-                ..Default::default()
-            },
-            settings.dt,
-        )?
-        .with_step_limit(settings.step_limit() as usize)),
+        Integrator::Rk45 { rtol, atol } => Some(
+            DormandPrince::new(
+                2 * n,
+                Tolerances {
+                    rtol,
+                    atol,
+                    ..Default::default()
+                },
+                settings.dt,
+            )?
+            .with_step_limit(settings.step_limit() as usize),
+        ),
         _ => None,
     };
     let sample_count = (settings.duration / settings.sample_dt).round().max(1.0) as usize;

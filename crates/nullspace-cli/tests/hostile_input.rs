@@ -177,3 +177,41 @@ fn expression_bombs_in_files_are_input_errors_not_aborts() {
         }
     }
 }
+
+/// A serial chain of `n` revolute links (n + 1 with the base), 0.1 m apart.
+fn urdf_chain(n: usize) -> String {
+    let mut s = String::from("<robot name=\"long\"><link name=\"l0\"/>\n");
+    for i in 1..=n {
+        s += &format!(
+            "<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>\n<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0.1 0 0\"/><axis xyz=\"0 0 1\"/></joint>\n",
+            i - 1
+        );
+    }
+    s + "</robot>"
+}
+
+#[test]
+fn long_chains_print_a_bounded_tree_and_huge_ones_are_refused() {
+    let dir = temp_dir("chains");
+    let path = dir.join("chain200.urdf");
+    std::fs::write(&path, urdf_chain(200)).unwrap();
+    let o = run(&["info", path.to_str().unwrap()]);
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let line = out
+        .lines()
+        .find(|l| l.contains("└─[depth 200] j200 "))
+        .unwrap();
+    assert!(line.contains("[depth 200]") && line.len() < 200, "{line}");
+    let path = dir.join("chain5000.urdf");
+    std::fs::write(&path, urdf_chain(5000)).unwrap();
+    let start = Instant::now();
+    let o = run(&["info", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("5001 <link> elements, more than the 1000"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(start.elapsed() < Duration::from_secs(20));
+}

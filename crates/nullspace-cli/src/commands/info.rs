@@ -258,7 +258,7 @@ fn info_text(model: &Model, source: &str) -> String {
 
 /// The kinematic tree, one line per joint, drawn from an explicit stack (a long chain
 /// cannot overflow it); below [`TREE_DEPTH`] levels the indentation stops growing and the
-/// line shows its depth instead.
+/// line shows its depth instead (the text stays within the terminal width).
 fn tree(model: &Model, root: usize, indent: &str, s: &mut String) {
     if root == 0 {
         let _ = writeln!(s, "  world [{}]", model.bodies()[0].links.join(", "));
@@ -283,7 +283,7 @@ fn tree(model: &Model, root: usize, indent: &str, s: &mut String) {
             continue;
         };
         let deep = if depth > TREE_DEPTH {
-            format!("[depth {depth}] ")
+            format!("[depth {depth}]")
         } else {
             String::new()
         };
@@ -306,4 +306,4 @@ fn tree(model: &Model, root: usize, indent: &str, s: &mut String) {
 }
 
 /// The deepest level `info` indents.
-const TREE_DEPTH: usize = 40;
+const TREE_DEPTH: usize = 16;

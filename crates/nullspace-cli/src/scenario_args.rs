@@ -171,6 +171,11 @@ pub struct SimulationArgs {
     /// Project the state onto the constraints after each step: true or false.
     #[arg(long, value_name = "BOOL")]
     pub project: Option<bool>,
+    /// The most integrator steps the run may take (rk45: accepted + rejected). Without it, a
+    /// run estimated at more than a minute (steps × the cost of a step, measured first) is
+    /// refused, and rk45 stops after a minute's worth of steps.
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<f64>,
 }
 
 impl SimulationArgs {
@@ -197,7 +202,8 @@ impl SimulationArgs {
             || self.dt.is_some()
             || self.integrator.is_some()
             || self.constraint_method.is_some()
-            || self.project.is_some();
+            || self.project.is_some()
+            || self.max_steps.is_some();
         if !any {
             return Ok(());
         }
@@ -239,6 +245,9 @@ impl SimulationArgs {
         }
         if let Some(p) = self.project {
             s.project = Some(p);
+        }
+        if let Some(m) = self.max_steps {
+            s.max_steps = Some(m);
         }
         Ok(())
     }

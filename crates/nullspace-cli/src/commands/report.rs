@@ -595,6 +595,9 @@ pub fn run(args: Args) -> Outcome {
             }
             sc.tolerance = t;
         }
+        if !sc.constraints.is_empty() || sc.file.input.is_some() {
+            simulate::bound_run_time(&mut sc)?;
+        }
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));

@@ -41,6 +41,9 @@ use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
 use super::matrix::{Fraction, Matrix};
 use super::poly::{Atom, Point, Poly, Symbols};
+use super::output;
+use super::readback::{Expr, Locals, parse};
+use super::render::Style;
 use super::simplify::{Tree, eval_tree, multiply, simplify};
 use crate::constraints::{ConstraintKind, ConstraintSet};
 use crate::io::scenario::Scenario;
@@ -1142,7 +1145,13 @@ impl Derivation {
                 &parameters,
             )?)
         };
+        let readings: Vec<Vec<Reading>> = self
+            .quantities
+            .iter()
+            .map(|q| read_back(self, q))
+            .collect::<Result<_>>()?;
         let mut worst = vec![0.0f64; self.quantities.len()];
+        let mut worst_style = vec![Style::Text; self.quantities.len()];
         let mut checked = vec![0usize; self.quantities.len()];
         // a state where a denominator nearly cancels or the matrix inverted is ill-conditioned
         // (close to a singularity) loses digits in both the closed form and the numeric
@@ -1194,13 +1203,26 @@ impl Derivation {
                     skipped[qi] = true;
                     continue;
                 }
-                let got = self.evaluate(quantity, &point);
-                let err = (got - &expected).amax() / scale;
-                worst[qi] = worst[qi].max(if err.is_nan() { f64::INFINITY } else { err });
+                // what is compared is what is printed: each style's text, read back
+                for reading in &readings[qi] {
+                    let got = reading.value(&point, expected.nrows(), expected.ncols());
+                    let err = (got - &expected).amax() / scale;
+                    let err = if err.is_nan() { f64::INFINITY } else { err };
+                    if err > worst[qi] {
+                        worst[qi] = err;
+                        worst_style[qi] = reading.style;
+                    }
+                }
                 checked[qi] += 1;
             }
         }
-        for ((quantity, w), n) in self.quantities.iter_mut().zip(worst).zip(checked) {
+        for (((quantity, w), n), style) in self
+            .quantities
+            .iter_mut()
+            .zip(worst)
+            .zip(checked)
+            .zip(worst_style)
+        {
             if matches!(quantity.numeric, Numeric::None) || n == 0 {
                 continue;
             }
@@ -1214,13 +1236,72 @@ impl Derivation {
                 return Err(Error::InvalidArgument {
                     what: format!("derive {}", quantity.name),
                     message: format!(
-                        "the closed form differs from the numeric algorithm by {w:.3e} (relative) at a random state: this is a bug in nullspace, please report it"
+                        "the printed closed form ({}) differs from the numeric algorithm by {w:.3e} (relative) at a random state: this is a bug in nullspace, please report it",
+                        style_name(style)
                     ),
                 });
             }
         }
         Ok(())
     }
+}
+
+/// A quantity as printed in one style, read back by [`super::readback`].
+struct Reading {
+    style: Style,
+    entries: Vec<Expr>,
+    denominator: Option<Expr>,
+}
+
+impl Reading {
+    fn value(&self, point: &Point, rows: usize, cols: usize) -> DMatrix<f64> {
+        let den = self.denominator.as_ref().map_or(1.0, |d| d.eval(point));
+        DMatrix::from_fn(rows, cols, |i, j| {
+            self.entries
+                .get(i * cols + j)
+                .map_or(f64::NAN, |e| e.eval(point) / den)
+        })
+    }
+}
+
+fn style_name(style: Style) -> &'static str {
+    match style {
+        Style::Text => "text",
+        Style::Latex => "LaTeX",
+        Style::Rust => "Rust",
+        Style::Python => "Python",
+    }
+}
+
+/// Every printed form of a quantity (text, LaTeX, Rust, Python), parsed back from the very
+/// strings the outputs lay out ([`output::code_parts`]). A form that does not read back is
+/// a bug, reported as an error.
+fn read_back(d: &Derivation, q: &Quantity) -> Result<Vec<Reading>> {
+    let bug = |style: Style, m: String| Error::InvalidArgument {
+        what: format!("derive {}", q.name),
+        message: format!(
+            "the printed closed form ({}) does not read back: {m}: this is a bug in nullspace, please report it",
+            style_name(style)
+        ),
+    };
+    [Style::Text, Style::Latex, Style::Rust, Style::Python]
+        .into_iter()
+        .map(|style| {
+            let parts = output::code_parts(d, q, style);
+            let mut locals = Locals::default();
+            for def in &parts.definitions {
+                locals
+                    .define(def, style, &d.symbols)
+                    .map_err(|m| bug(style, m))?;
+            }
+            let read = |s: &String| parse(s, style, &d.symbols, &locals).map_err(|m| bug(style, m));
+            Ok(Reading {
+                style,
+                entries: parts.entries.iter().map(read).collect::<Result<_>>()?,
+                denominator: parts.denominator.as_ref().map(read).transpose()?,
+            })
+        })
+        .collect()
 }
 
 /// How much of `p(x)` cancels: `Σ |terms at x| / |p(x)|` (1 without cancellation, ∞ at a

@@ -33,6 +33,7 @@ pub mod derive;
 pub mod matrix;
 pub mod output;
 pub mod poly;
+pub mod readback;
 pub mod render;
 pub mod simplify;
 

@@ -425,15 +425,11 @@ pub fn text(d: &Derivation, width: usize) -> String {
 /// ```
 pub fn quantity_text(d: &Derivation, q: &Quantity, width: usize) -> String {
     let m = &q.value.numerator;
-    let cells: Vec<String> = q
-        .entries
-        .iter()
-        .map(|t| render(t, &d.symbols, Style::Text))
-        .collect();
-    let den = q
-        .denominator
-        .as_ref()
-        .map(|t| render(t, &d.symbols, Style::Text));
+    let CodeParts {
+        entries: cells,
+        denominator: den,
+        ..
+    } = code_parts(d, q, Style::Text);
     let widths: Vec<usize> = (0..m.cols)
         .map(|j| {
             (0..m.rows)
@@ -549,16 +545,12 @@ pub fn latex(d: &Derivation) -> String {
     for q in &d.quantities {
         let m = &q.value.numerator;
         s.push_str(&format!("% {} — {}\n\\begin{{aligned}}\n", q.name, q.title));
-        let cells: Vec<String> = q
-            .entries
-            .iter()
-            .map(|t| render(t, &d.symbols, Style::Latex))
-            .collect();
+        let CodeParts {
+            entries: cells,
+            denominator: den,
+            ..
+        } = code_parts(d, q, Style::Latex);
         let lhs = latex_title(q);
-        let den = q
-            .denominator
-            .as_ref()
-            .map(|t| render(t, &d.symbols, Style::Latex));
         let scalar = m.rows == 1 && m.cols == 1;
         let body = if scalar {
             cells[0].clone()
@@ -598,6 +590,61 @@ fn all_trees(q: &Quantity) -> Vec<&Tree> {
         t.push(d);
     }
     t
+}
+
+/// The printed pieces of one quantity in one style: what [`text`], [`latex`], [`rust`] and
+/// [`python`] lay out, and what the derivation's check reads back
+/// ([`super::readback`]). `definitions` (the trigonometric locals) are empty for text and
+/// LaTeX.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::render::Style;
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let a = output::code_parts(&d, d.quantity("A").unwrap(), Style::Rust);
+/// assert_eq!(a.entries, ["-q[1] * s1", "c1"]);
+/// assert_eq!(a.definitions, ["let s1 = (q[0]).sin();", "let c1 = (q[0]).cos();"]);
+/// assert!(a.denominator.is_none());
+/// ```
+#[derive(Debug, Clone)]
+pub struct CodeParts {
+    /// Local definitions (`let s1 = (q[0]).sin();`), code styles only.
+    pub definitions: Vec<String>,
+    /// The common denominator, if any.
+    pub denominator: Option<String>,
+    /// The entries, row-major.
+    pub entries: Vec<String>,
+}
+
+/// The printed pieces of a quantity in a style (see [`CodeParts`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::symbolic::render::Style;
+/// use nullspace::symbolic::{Derivation, Options, output};
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let a = output::code_parts(&d, d.quantity("A").unwrap(), Style::Text);
+/// assert_eq!((a.entries, a.definitions.len()), (vec!["-q2 s1".to_string(), "c1".into()], 0));
+/// ```
+pub fn code_parts(d: &Derivation, q: &Quantity, style: Style) -> CodeParts {
+    let definitions = match style {
+        Style::Rust | Style::Python => trig_definitions(&d.symbols, &all_trees(q), style),
+        Style::Text | Style::Latex => Vec::new(),
+    };
+    CodeParts {
+        definitions,
+        denominator: q.denominator.as_ref().map(|t| render(t, &d.symbols, style)),
+        entries: q
+            .entries
+            .iter()
+            .map(|t| render(t, &d.symbols, style))
+            .collect(),
+    }
 }
 
 /// Rust source: a `Parameters` struct (the used parameters, with the model's values as
@@ -646,15 +693,13 @@ pub fn rust(d: &Derivation, header: &str) -> String {
             m.cols,
             m.rows
         ));
-        for def in trig_definitions(&d.symbols, &all_trees(q), Style::Rust) {
+        let code = code_parts(d, q, Style::Rust);
+        for def in &code.definitions {
             s.push_str(&format!("    {def}\n"));
         }
-        let den = match &q.denominator {
+        let den = match &code.denominator {
             Some(t) => {
-                s.push_str(&format!(
-                    "    let den = {};\n",
-                    render(t, &d.symbols, Style::Rust)
-                ));
+                s.push_str(&format!("    let den = {t};\n"));
                 " / den"
             }
             None => "",
@@ -662,12 +707,7 @@ pub fn rust(d: &Derivation, header: &str) -> String {
         s.push_str("    [\n");
         for i in 0..m.rows {
             let row: Vec<String> = (0..m.cols)
-                .map(|j| {
-                    format!(
-                        "({}){den}",
-                        render(&q.entries[i * m.cols + j], &d.symbols, Style::Rust)
-                    )
-                })
+                .map(|j| format!("({}){den}", code.entries[i * m.cols + j]))
                 .collect();
             s.push_str(&format!("        [{}],\n", row.join(", ")));
         }
@@ -713,15 +753,13 @@ pub fn python(d: &Derivation, header: &str) -> String {
             m.rows,
             m.cols
         ));
-        for def in trig_definitions(&d.symbols, &all_trees(q), Style::Python) {
+        let code = code_parts(d, q, Style::Python);
+        for def in &code.definitions {
             s.push_str(&format!("    {def}\n"));
         }
-        let den = match &q.denominator {
+        let den = match &code.denominator {
             Some(t) => {
-                s.push_str(&format!(
-                    "    den = {}\n",
-                    render(t, &d.symbols, Style::Python)
-                ));
+                s.push_str(&format!("    den = {t}\n"));
                 " / den"
             }
             None => "",
@@ -729,12 +767,7 @@ pub fn python(d: &Derivation, header: &str) -> String {
         s.push_str("    return [\n");
         for i in 0..m.rows {
             let row: Vec<String> = (0..m.cols)
-                .map(|j| {
-                    format!(
-                        "({}){den}",
-                        render(&q.entries[i * m.cols + j], &d.symbols, Style::Python)
-                    )
-                })
+                .map(|j| format!("({}){den}", code.entries[i * m.cols + j]))
                 .collect();
             s.push_str(&format!("        [{}],\n", row.join(", ")));
         }

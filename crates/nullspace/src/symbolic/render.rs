@@ -357,8 +357,15 @@ pub fn render(t: &Tree, symbols: &Symbols, style: Style) -> String {
                 if i == 0 {
                     s.push_str(&render(item, symbols, style));
                 } else if negative(item) {
+                    // a − (b + c): a negated product can be a bare sum, which keeps its
+                    // parentheses
                     s.push_str(" - ");
-                    s.push_str(&render(&negated(item), symbols, style));
+                    let n = negated(item);
+                    let body = render(&n, symbols, style);
+                    match n {
+                        Tree::Sum(items) if items.len() > 1 => s.push_str(&format!("({body})")),
+                        _ => s.push_str(&body),
+                    }
                 } else {
                     s.push_str(" + ");
                     s.push_str(&render(item, symbols, style));

@@ -675,7 +675,127 @@ pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
     let mut kept = p.clone();
     kept.terms.retain(|_, k| k.abs() >= floor);
     let c = contract(&kept, symbols, 3000);
+    let c = fourier_where_shorter(&kept, c, symbols);
     factor(&c, symbols)
+}
+
+/// A linear form as a map key: variable and coefficient bits, coefficients near integers
+/// snapped, zeros dropped.
+type FormKey = Vec<(u32, u64)>;
+
+fn form_key(form: &BTreeMap<u32, f64>) -> FormKey {
+    form.iter()
+        .filter(|t| t.1.abs() > 1e-12)
+        .map(|(&v, &a)| {
+            let a = if (a - a.round()).abs() < 1e-12 { a.round() } else { a };
+            (v, a.to_bits())
+        })
+        .collect()
+}
+
+/// The most trigonometric factors of one term the product-to-sum expansion takes on
+/// (it has 2ⁿ parts).
+const FOURIER_MAX_DEGREE: i32 = 10;
+
+/// The product-to-sum (Fourier) form of terms sharing one non-trigonometric part `rest`:
+/// each product of sines and cosines becomes a sum of sines and cosines of sums of angles,
+/// `cos a cos b = ½ (cos(a − b) + cos(a + b))`, `sin a cos b = ½ (sin(a + b) + sin(a − b))`,
+/// `sin a sin b = ½ (cos(a − b) − cos(a + b))`, collected by angle. This form is unique, so
+/// `cos(q1 + q2 + q3 + q4)`, expanded into eight products, comes back as one term wherever
+/// the pairwise contraction stops early. `None` when a term has too many factors.
+fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> Option<Poly> {
+    // e^{iF}: key F → complex coefficient
+    let mut total: BTreeMap<FormKey, (BTreeMap<u32, f64>, (f64, f64))> = BTreeMap::new();
+    for (mono, k) in terms {
+        let trig: Vec<(AtomId, i32)> = mono.iter().filter(|t| t.0 & 3 == 3).copied().collect();
+        if trig.iter().map(|t| t.1).sum::<i32>() > FOURIER_MAX_DEGREE {
+            return None;
+        }
+        let mut parts: Vec<(BTreeMap<u32, f64>, (f64, f64))> = vec![(BTreeMap::new(), (*k, 0.0))];
+        for &(id, e) in &trig {
+            let f = ((id >> 2) / 2) as usize;
+            let form = symbols.form(f).clone();
+            for _ in 0..e.max(0) {
+                let mut next = Vec::with_capacity(parts.len() * 2);
+                for (angle, (re, im)) in &parts {
+                    for sign in [1.0, -1.0] {
+                        let mut a = angle.clone();
+                        for &(v, x) in &form {
+                            *a.entry(v).or_insert(0.0) += sign * x;
+                        }
+                        // cos: ½ (e^{iθ} + e^{−iθ}); sin: (e^{iθ} − e^{−iθ}) / 2i = −i/2 (…)
+                        let z = if is_sin(id) {
+                            (sign * im / 2.0, -sign * re / 2.0)
+                        } else {
+                            (re / 2.0, im / 2.0)
+                        };
+                        next.push((a, z));
+                    }
+                }
+                parts = next;
+            }
+        }
+        for (angle, (re, im)) in parts {
+            let key = form_key(&angle);
+            let entry = total.entry(key).or_insert((angle, (0.0, 0.0)));
+            entry.1.0 += re;
+            entry.1.1 += im;
+        }
+    }
+    let scale = terms.iter().map(|t| t.1.abs()).fold(0.0, f64::max);
+    let mut out = Poly::zero();
+    for (key, (angle, (re, im))) in total {
+        let form: Vec<(u32, f64)> = angle.into_iter().filter(|t| t.1.abs() > 1e-12).collect();
+        if key.is_empty() {
+            out.add_term(rest.clone(), re);
+            continue;
+        }
+        // F and −F pair up: z e^{iF} + z̄ e^{−iF} = 2 Re z cos F − 2 Im z sin F; take each
+        // pair once, at the form whose last coefficient is positive
+        if form.last().is_none_or(|t| t.1 < 0.0) {
+            continue;
+        }
+        let (f, _) = symbols.intern(form);
+        for (atom, c) in [(Atom::Cos(f), 2.0 * re), (Atom::Sin(f), -2.0 * im)] {
+            if c.abs() > 1e-14 * scale {
+                let mut m = rest.clone();
+                mono_mul_atom(&mut m, atom.id(), 1);
+                out.add_term(m, c);
+            }
+        }
+    }
+    Some(out)
+}
+
+/// `contracted` with each group of terms sharing a non-trigonometric part replaced by its
+/// product-to-sum form ([`fourier_group`]) where that has fewer terms.
+fn fourier_where_shorter(original: &Poly, contracted: Poly, symbols: &mut Symbols) -> Poly {
+    let rest_of = |m: &Mono| -> Mono { m.iter().filter(|t| t.0 & 3 != 3).copied().collect() };
+    let mut groups: BTreeMap<Mono, Vec<(Mono, f64)>> = BTreeMap::new();
+    for (m, &k) in &original.terms {
+        groups.entry(rest_of(m)).or_default().push((m.clone(), k));
+    }
+    let mut sizes: BTreeMap<Mono, usize> = BTreeMap::new();
+    for m in contracted.terms.keys() {
+        *sizes.entry(rest_of(m)).or_default() += 1;
+    }
+    let mut out = contracted;
+    for (rest, terms) in groups {
+        let now = sizes.get(&rest).copied().unwrap_or(0);
+        if now < 2 || terms.len() > 256 {
+            continue;
+        }
+        let Some(f) = fourier_group(&terms, &rest, symbols) else {
+            continue;
+        };
+        if f.len() < now {
+            out.terms.retain(|m, _| rest_of(m) != rest);
+            for (m, k) in f.terms {
+                out.add_term(m, k);
+            }
+        }
+    }
+    out
 }
 
 /// `a b` as a tree: numeric coefficients multiplied, products flattened, and powers of the

@@ -4,6 +4,7 @@
 
 mod common;
 mod constraints;
+mod derive_trust;
 mod dynamics;
 mod identities;
 mod loading;

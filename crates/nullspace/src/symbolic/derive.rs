@@ -40,8 +40,8 @@
 use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
 use super::matrix::{Fraction, Matrix};
-use super::poly::{Atom, Point, Poly, Symbols};
 use super::output;
+use super::poly::{Atom, Point, Poly, Symbols};
 use super::readback::{Expr, Locals, parse};
 use super::render::Style;
 use super::simplify::{Tree, eval_tree, multiply, simplify};

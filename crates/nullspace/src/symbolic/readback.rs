@@ -202,9 +202,14 @@ fn tokenize(s: &str, style: Style) -> Result<Vec<Token>, String> {
     while let Some(&c) = chars.get(i) {
         if c.is_whitespace() {
             i += 1;
-        } else if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit())) {
+        } else if c.is_ascii_digit()
+            || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit()))
+        {
             let start = i;
-            while chars.get(i).is_some_and(|d| d.is_ascii_digit() || *d == '.') {
+            while chars
+                .get(i)
+                .is_some_and(|d| d.is_ascii_digit() || *d == '.')
+            {
                 i += 1;
             }
             if chars.get(i).is_some_and(|e| *e == 'e' || *e == 'E') {
@@ -230,14 +235,18 @@ fn tokenize(s: &str, style: Style) -> Result<Vec<Token>, String> {
             while chars.get(i).is_some_and(|&d| name_char(d)) {
                 i += 1;
             }
-            out.push(Token::Name(chars.get(start..i).unwrap_or_default().iter().collect()));
+            out.push(Token::Name(
+                chars.get(start..i).unwrap_or_default().iter().collect(),
+            ));
         } else if c == '"' {
             let start = i + 1;
             i += 1;
             while chars.get(i).is_some_and(|d| *d != '"') {
                 i += 1;
             }
-            out.push(Token::Str(chars.get(start..i).unwrap_or_default().iter().collect()));
+            out.push(Token::Str(
+                chars.get(start..i).unwrap_or_default().iter().collect(),
+            ));
             i += 1;
         } else if c == '\\' {
             i += 1;
@@ -254,7 +263,9 @@ fn tokenize(s: &str, style: Style) -> Result<Vec<Token>, String> {
                 }
                 i += 1;
             } else {
-                out.push(Token::Command(chars.get(start..i).unwrap_or_default().iter().collect()));
+                out.push(Token::Command(
+                    chars.get(start..i).unwrap_or_default().iter().collect(),
+                ));
             }
         } else if c == '⁻' || superscript_digit(c).is_some() {
             let negative = c == '⁻';
@@ -535,7 +546,9 @@ impl Parser<'_> {
                 self.expect('}')?;
                 let sub = self.subscript()?;
                 match (q, sub.parse::<usize>()) {
-                    (Some(Token::Name(n)), Ok(i)) if n == "q" && (1..=self.symbols.nq).contains(&i) => {
+                    (Some(Token::Name(n)), Ok(i))
+                        if n == "q" && (1..=self.symbols.nq).contains(&i) =>
+                    {
                         Ok(Expr::Rate(i - 1))
                     }
                     _ => Err(format!("unknown rate \\dot{{q}}_{{{sub}}}")),
@@ -577,7 +590,11 @@ impl Parser<'_> {
         let nq = self.symbols.nq;
         let digits = |s: &str| -> Option<Vec<usize>> {
             (!s.is_empty())
-                .then(|| s.chars().map(|c| c.to_digit(10).map(|d| d as usize)).collect())
+                .then(|| {
+                    s.chars()
+                        .map(|c| c.to_digit(10).map(|d| d as usize))
+                        .collect()
+                })
                 .flatten()
         };
         let coordinate = |s: &str| -> Option<usize> {

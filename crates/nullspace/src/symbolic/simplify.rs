@@ -687,7 +687,11 @@ fn form_key(form: &BTreeMap<u32, f64>) -> FormKey {
     form.iter()
         .filter(|t| t.1.abs() > 1e-12)
         .map(|(&v, &a)| {
-            let a = if (a - a.round()).abs() < 1e-12 { a.round() } else { a };
+            let a = if (a - a.round()).abs() < 1e-12 {
+                a.round()
+            } else {
+                a
+            };
             (v, a.to_bits())
         })
         .collect()

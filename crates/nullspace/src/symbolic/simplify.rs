@@ -697,6 +697,9 @@ fn form_key(form: &BTreeMap<u32, f64>) -> FormKey {
         .collect()
 }
 
+/// `z e^{iF}`: the angle F (variable → coefficient) and the complex z (re, im).
+type Exponential = (BTreeMap<u32, f64>, (f64, f64));
+
 /// The most trigonometric factors of one term the product-to-sum expansion takes on
 /// (it has 2ⁿ parts).
 const FOURIER_MAX_DEGREE: i32 = 10;
@@ -709,13 +712,13 @@ const FOURIER_MAX_DEGREE: i32 = 10;
 /// the pairwise contraction stops early. `None` when a term has too many factors.
 fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> Option<Poly> {
     // e^{iF}: key F → complex coefficient
-    let mut total: BTreeMap<FormKey, (BTreeMap<u32, f64>, (f64, f64))> = BTreeMap::new();
+    let mut total: BTreeMap<FormKey, Exponential> = BTreeMap::new();
     for (mono, k) in terms {
         let trig: Vec<(AtomId, i32)> = mono.iter().filter(|t| t.0 & 3 == 3).copied().collect();
         if trig.iter().map(|t| t.1).sum::<i32>() > FOURIER_MAX_DEGREE {
             return None;
         }
-        let mut parts: Vec<(BTreeMap<u32, f64>, (f64, f64))> = vec![(BTreeMap::new(), (*k, 0.0))];
+        let mut parts: Vec<Exponential> = vec![(BTreeMap::new(), (*k, 0.0))];
         for &(id, e) in &trig {
             let f = ((id >> 2) / 2) as usize;
             let form = symbols.form(f).clone();

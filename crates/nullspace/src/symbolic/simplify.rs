@@ -650,7 +650,8 @@ fn square_of_polynomial(p: &Poly, symbols: &mut Symbols) -> Option<Tree> {
 /// The readable form of a polynomial: contraction, then factoring.
 ///
 /// Terms below `1e-15 · max |k|` are dropped first (rounding residues); [`contract`] runs
-/// on up to 3000 terms, then [`factor`]. The tree has the polynomial's value.
+/// on up to 3000 terms, and where it stops early the product-to-sum form of a group of
+/// terms is taken when shorter (up to 600 terms), then [`factor`]. The tree has the polynomial's value.
 ///
 /// # Examples
 ///
@@ -675,7 +676,11 @@ pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
     let mut kept = p.clone();
     kept.terms.retain(|_, k| k.abs() >= floor);
     let c = contract(&kept, symbols, 3000);
-    let c = fourier_where_shorter(&kept, c, symbols);
+    let c = if kept.len() <= FOURIER_MAX_TERMS {
+        fourier_where_shorter(&kept, c, symbols)
+    } else {
+        c
+    };
     factor(&c, symbols)
 }
 
@@ -697,6 +702,14 @@ fn form_key(form: &BTreeMap<u32, f64>) -> FormKey {
         .collect()
 }
 
+/// The largest expression (terms) the product-to-sum form is tried on: a planar 8R's
+/// Jacobian entries have 255; a 7-DoF arm's B entries, thousands, would cost seconds.
+const FOURIER_MAX_TERMS: usize = 600;
+
+/// The most parts (Σ 2ⁿ over a group's terms) the product-to-sum expansion of one group
+/// may create: a planar 8R's f1 needs 128 · 2⁸.
+const FOURIER_MAX_PARTS: usize = 40_000;
+
 /// `z e^{iF}`: the angle F (variable → coefficient) and the complex z (re, im).
 type Exponential = (BTreeMap<u32, f64>, (f64, f64));
 
@@ -713,6 +726,16 @@ const FOURIER_MAX_DEGREE: i32 = 10;
 fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> Option<Poly> {
     // e^{iF}: key F → complex coefficient
     let mut total: BTreeMap<FormKey, Exponential> = BTreeMap::new();
+    let work: usize = terms
+        .iter()
+        .map(|(m, _)| {
+            let degree: i32 = m.iter().filter(|t| t.0 & 3 == 3).map(|t| t.1).sum();
+            1usize << degree.clamp(0, 30)
+        })
+        .sum();
+    if work > FOURIER_MAX_PARTS {
+        return None;
+    }
     for (mono, k) in terms {
         let trig: Vec<(AtomId, i32)> = mono.iter().filter(|t| t.0 & 3 == 3).copied().collect();
         if trig.iter().map(|t| t.1).sum::<i32>() > FOURIER_MAX_DEGREE {
@@ -775,31 +798,49 @@ fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> O
 }
 
 /// `contracted` with each group of terms sharing a non-trigonometric part replaced by its
-/// product-to-sum form ([`fourier_group`]) where that has fewer terms.
+/// product-to-sum form ([`fourier_group`]) where that has fewer terms. Only groups where the
+/// pairwise contraction left a product of two or more sines and cosines are tried.
 fn fourier_where_shorter(original: &Poly, contracted: Poly, symbols: &mut Symbols) -> Poly {
     let rest_of = |m: &Mono| -> Mono { m.iter().filter(|t| t.0 & 3 != 3).copied().collect() };
+    let trig_degree = |m: &Mono| -> i32 { m.iter().filter(|t| t.0 & 3 == 3).map(|t| t.1).sum() };
+    // per group: its size after the contraction, and whether a product is left
+    let mut left: BTreeMap<Mono, (usize, bool)> = BTreeMap::new();
+    for m in contracted.terms.keys() {
+        let e = left.entry(rest_of(m)).or_default();
+        e.0 += 1;
+        e.1 |= trig_degree(m) >= 2;
+    }
     let mut groups: BTreeMap<Mono, Vec<(Mono, f64)>> = BTreeMap::new();
     for (m, &k) in &original.terms {
-        groups.entry(rest_of(m)).or_default().push((m.clone(), k));
-    }
-    let mut sizes: BTreeMap<Mono, usize> = BTreeMap::new();
-    for m in contracted.terms.keys() {
-        *sizes.entry(rest_of(m)).or_default() += 1;
-    }
-    let mut out = contracted;
-    for (rest, terms) in groups {
-        let now = sizes.get(&rest).copied().unwrap_or(0);
-        if now < 2 || terms.len() > 256 {
-            continue;
+        let rest = rest_of(m);
+        if left
+            .get(&rest)
+            .is_some_and(|&(n, product)| n >= 2 && product)
+        {
+            groups.entry(rest).or_default().push((m.clone(), k));
         }
-        let Some(f) = fourier_group(&terms, &rest, symbols) else {
-            continue;
-        };
-        if f.len() < now {
-            out.terms.retain(|m, _| rest_of(m) != rest);
-            for (m, k) in f.terms {
-                out.add_term(m, k);
-            }
+    }
+    let mut replaced: BTreeMap<Mono, Poly> = BTreeMap::new();
+    for (rest, terms) in groups {
+        let now = left.get(&rest).map_or(0, |g| g.0);
+        if let Some(f) = fourier_group(&terms, &rest, symbols)
+            && f.len() < now
+        {
+            replaced.insert(rest, f);
+        }
+    }
+    if replaced.is_empty() {
+        return contracted;
+    }
+    let mut out = Poly::zero();
+    for (m, k) in contracted.terms {
+        if !replaced.contains_key(&rest_of(&m)) {
+            out.add_term(m, k);
+        }
+    }
+    for f in replaced.into_values() {
+        for (m, k) in f.terms {
+            out.add_term(m, k);
         }
     }
     out

@@ -688,10 +688,10 @@ pub fn simplify(p: &Poly, symbols: &mut Symbols) -> Tree {
 /// snapped, zeros dropped.
 type FormKey = Vec<(u32, u64)>;
 
-fn form_key(form: &BTreeMap<u32, f64>) -> FormKey {
+fn form_key(form: &[(u32, f64)]) -> FormKey {
     form.iter()
         .filter(|t| t.1.abs() > 1e-12)
-        .map(|(&v, &a)| {
+        .map(|&(v, a)| {
             let a = if (a - a.round()).abs() < 1e-12 {
                 a.round()
             } else {
@@ -711,7 +711,7 @@ const FOURIER_MAX_TERMS: usize = 600;
 const FOURIER_MAX_PARTS: usize = 40_000;
 
 /// `z e^{iF}`: the angle F (variable → coefficient) and the complex z (re, im).
-type Exponential = (BTreeMap<u32, f64>, (f64, f64));
+type Exponential = (Vec<(u32, f64)>, (f64, f64));
 
 /// The most trigonometric factors of one term the product-to-sum expansion takes on
 /// (it has 2ⁿ parts).
@@ -741,7 +741,7 @@ fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> O
         if trig.iter().map(|t| t.1).sum::<i32>() > FOURIER_MAX_DEGREE {
             return None;
         }
-        let mut parts: Vec<Exponential> = vec![(BTreeMap::new(), (*k, 0.0))];
+        let mut parts: Vec<Exponential> = vec![(Vec::new(), (*k, 0.0))];
         for &(id, e) in &trig {
             let f = ((id >> 2) / 2) as usize;
             let form = symbols.form(f).clone();
@@ -751,7 +751,10 @@ fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> O
                     for sign in [1.0, -1.0] {
                         let mut a = angle.clone();
                         for &(v, x) in &form {
-                            *a.entry(v).or_insert(0.0) += sign * x;
+                            match a.binary_search_by_key(&v, |t| t.0) {
+                                Ok(i) => a[i].1 += sign * x,
+                                Err(i) => a.insert(i, (v, sign * x)),
+                            }
                         }
                         // cos: ½ (e^{iθ} + e^{−iθ}); sin: (e^{iθ} − e^{−iθ}) / 2i = −i/2 (…)
                         let z = if is_sin(id) {
@@ -799,7 +802,8 @@ fn fourier_group(terms: &[(Mono, f64)], rest: &Mono, symbols: &mut Symbols) -> O
 
 /// `contracted` with each group of terms sharing a non-trigonometric part replaced by its
 /// product-to-sum form ([`fourier_group`]) where that has fewer terms. Only groups where the
-/// pairwise contraction left a product of two or more sines and cosines are tried.
+/// pairwise contraction left a product of three or more sines and cosines are tried (two
+/// left, as `c3 sin(q2 - q1)`, are already shorter than their sums).
 fn fourier_where_shorter(original: &Poly, contracted: Poly, symbols: &mut Symbols) -> Poly {
     let rest_of = |m: &Mono| -> Mono { m.iter().filter(|t| t.0 & 3 != 3).copied().collect() };
     let trig_degree = |m: &Mono| -> i32 { m.iter().filter(|t| t.0 & 3 == 3).map(|t| t.1).sum() };
@@ -808,7 +812,7 @@ fn fourier_where_shorter(original: &Poly, contracted: Poly, symbols: &mut Symbol
     for m in contracted.terms.keys() {
         let e = left.entry(rest_of(m)).or_default();
         e.0 += 1;
-        e.1 |= trig_degree(m) >= 2;
+        e.1 |= trig_degree(m) >= 3;
     }
     let mut groups: BTreeMap<Mono, Vec<(Mono, f64)>> = BTreeMap::new();
     for (m, &k) in &original.terms {

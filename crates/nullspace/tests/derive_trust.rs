@@ -505,3 +505,18 @@ fn a_negated_sum_keeps_its_parentheses() {
         "q_{1} - (q_{2} + q_{3})"
     );
 }
+
+/// A parameter named like the notation (`s1`, sin q1) would print an ambiguous formula: the
+/// derivation refuses it with a message instead of printing it.
+#[test]
+fn a_parameter_named_like_the_notation_is_refused() {
+    let model = "format = \"nullspace-model\"\nversion = 1\nname = \"amb\"\n[parameters]\ns1 = 0.5\n[[planar.links]]\njoint = \"revolute\"\nlength = \"s1\"\nmass = 1\ncom = 0.1\ninertia = 0.01\n[[planar.links]]\njoint = \"revolute\"\nlength = 0.3\nmass = 1\ncom = 0.1\ninertia = 0.01\n";
+    let path = write("amb.toml", model);
+    let sc = scenario_on("amb_s", &path, XY_TASK);
+    let options = Options {
+        what: What::parse("jacobians").unwrap(),
+        ..Options::default()
+    };
+    let err = Derivation::new(&sc, &options).unwrap_err().to_string();
+    assert!(err.contains("ambiguous") && err.contains("\"s1\""), "{err}");
+}

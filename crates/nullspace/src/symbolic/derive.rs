@@ -1279,10 +1279,15 @@ fn style_name(style: Style) -> &'static str {
 fn read_back(d: &Derivation, q: &Quantity) -> Result<Vec<Reading>> {
     let bug = |style: Style, m: String| Error::InvalidArgument {
         what: format!("derive {}", q.name),
-        message: format!(
-            "the printed closed form ({}) does not read back: {m}: this is a bug in nullspace, please report it",
-            style_name(style)
-        ),
+        message: if m.starts_with("ambiguous") {
+            // a parameter named like the notation (s1, c12, q2): the printed form is unreadable
+            format!("the printed closed form would be ambiguous: {m}: rename the parameter")
+        } else {
+            format!(
+                "the printed closed form ({}) does not read back: {m}: this is a bug in nullspace, please report it",
+                style_name(style)
+            )
+        },
     };
     [Style::Text, Style::Latex, Style::Rust, Style::Python]
         .into_iter()

@@ -4,6 +4,7 @@
 
 mod common;
 mod constraints;
+mod derive_trust;
 mod dynamics;
 mod hostile_input;
 mod identities;

@@ -22,6 +22,13 @@ pub struct ScenarioArgs {
     /// Generalized coordinates: joint or absolute (replaces model_options.coordinates).
     #[arg(long, value_name = "joint|absolute")]
     pub coordinates: Option<String>,
+    /// Refuse a model with a non-physical inertia (replaces model_options.inertias; by
+    /// default it is kept as given, as Pinocchio does, and `info` lists a warning).
+    #[arg(long, conflicts_with = "fix_inertias")]
+    pub strict: bool,
+    /// Replace each non-physical inertia by the nearest physical one (same mass and COM).
+    #[arg(long)]
+    pub fix_inertias: bool,
 }
 
 /// Splits a list at its top-level commas (not those inside parentheses: `atan2(1, 2)`).
@@ -135,7 +142,12 @@ impl ScenarioArgs {
 
     /// Writes `--gravity`, `--lock` and `--coordinates` into the file's `[model_options]`.
     pub fn apply_model_options(&self, file: &mut scenario::ScenarioFile) -> anyhow::Result<()> {
-        if self.gravity.is_none() && self.lock.is_empty() && self.coordinates.is_none() {
+        if self.gravity.is_none()
+            && self.lock.is_empty()
+            && self.coordinates.is_none()
+            && !self.strict
+            && !self.fix_inertias
+        {
             return Ok(());
         }
         let o = file.model_options.get_or_insert_with(Default::default);
@@ -147,6 +159,11 @@ impl ScenarioArgs {
         }
         if let Some(c) = &self.coordinates {
             o.coordinates = Some(c.clone());
+        }
+        if self.strict {
+            o.inertias = Some("strict".into());
+        } else if self.fix_inertias {
+            o.inertias = Some("project".into());
         }
         Ok(())
     }

@@ -271,3 +271,46 @@ fn xacro_input_is_named_as_xacro() {
         "{e}"
     );
 }
+
+#[test]
+fn scenario_commands_take_the_inertia_policy() {
+    let dir = std::env::temp_dir().join(format!("nullspace-vendor-sc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = |options: &str| {
+        format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"np\"\nmodel = {:?}\n{options}\n[[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"hand\"\n[stack]\nlevels = [[\"p\"]]\n",
+            fixture("nonphysical.urdf")
+        )
+    };
+    let keep = dir.join("keep.toml");
+    std::fs::write(&keep, scenario("")).unwrap();
+    let keep = keep.to_str().unwrap();
+    let q = "--q=0.1,0.2,0.3,0.4,0.5";
+    // kept as given by default, refused with --strict naming every link, loaded with --fix-inertias
+    let o = run(&["analyze", keep, q, "--no-closed-form"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let o = run(&["analyze", keep, q, "--strict"]);
+    assert_eq!(o.status.code(), Some(2), "{}", out(&o));
+    assert!(
+        err(&o).contains("link 'base' (line 6)") && err(&o).contains("'foot' (line 37)"),
+        "{}",
+        err(&o)
+    );
+    let o = run(&["analyze", keep, q, "--fix-inertias", "--no-closed-form"]);
+    assert!(o.status.success(), "{}", err(&o));
+    // the same policy written in the scenario file, and a wrong one named
+    let strict = dir.join("strict.toml");
+    std::fs::write(
+        &strict,
+        scenario("model_options = { inertias = \"strict\" }"),
+    )
+    .unwrap();
+    let o = run(&["analyze", strict.to_str().unwrap(), q]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err(&o).contains("link 'base' (line 6)"), "{}", err(&o));
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, scenario("model_options = { inertias = \"lenient\" }")).unwrap();
+    let o = run(&["analyze", bad.to_str().unwrap(), q]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err(&o).contains("model_options.inertias"), "{}", err(&o));
+}

@@ -132,8 +132,8 @@ fn model_only(args: &ScenarioArgs) -> anyhow::Result<Option<nullspace::io::scena
         lock: args.lock.clone(),
         param: Vec::new(),
         coordinates: args.coordinates.clone(),
-        strict: false,
-        fix_inertias: false,
+        strict: args.strict,
+        fix_inertias: args.fix_inertias,
     }
     .load()?;
     let spec = if args.scenario.starts_with("builtin:") {

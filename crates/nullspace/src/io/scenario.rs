@@ -25,7 +25,7 @@ use crate::error::check_length;
 use crate::expr::{EvalError, Expr, excerpt};
 use crate::io::LoadedDescription;
 use crate::model::Model;
-use crate::model::description::{CoordinatesDescription, Scalar, Vec3};
+use crate::model::description::{CoordinatesDescription, InertiaPolicy, Scalar, Vec3};
 use crate::redundancy::{Method, PrioritySettings};
 use crate::spatial::Transform;
 use crate::tasks::{Stack, Task, TaskKind, parse_components};
@@ -401,6 +401,11 @@ pub struct ModelOptions {
     /// `joint` or `absolute`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coordinates: Option<String>,
+    /// What to do with a non-physical inertia: `keep` (the default: as given, with a
+    /// warning), `strict` (refuse the model) or `project` (the nearest physical inertia);
+    /// see [`InertiaPolicy`](crate::model::description::InertiaPolicy).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertias: Option<String>,
 }
 
 /// One task as written.
@@ -1193,6 +1198,18 @@ pub fn build(
                 ));
             }
         }
+        loaded.description.inertia_policy = match o.inertias.as_deref() {
+            None => loaded.description.inertia_policy,
+            Some("keep") => InertiaPolicy::Keep,
+            Some("strict") => InertiaPolicy::Strict,
+            Some("project") => InertiaPolicy::Project,
+            Some(other) => {
+                return Err(invalid(
+                    "model_options.inertias",
+                    &format!("\"{other}\": expected keep, strict or project"),
+                ));
+            }
+        };
     }
     let model = loaded.build()?;
     // expressions see the model's parameters and the scenario's (which win)

@@ -4,21 +4,15 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+mod common;
+use common::run;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The README's tour configuration, as typed there (4 digits: 3.3e-6 rad from q3 = π/2).
 #[allow(clippy::approx_constant)]
 const TOUR: [f64; 3] = [0.5236, 2.0944, 1.5708];
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_nullspace"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn ok(args: &[&str]) -> String {
     let o = run(args);
@@ -45,14 +39,7 @@ fn report(args: &[&str]) -> String {
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "nullspace-singularity-labels-{tag}-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::SeqCst)
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir(&format!("singularity-labels-{tag}"))
 }
 
 /// The panda with the hand's position, orientation and a posture of its 8 coordinates.

@@ -11,16 +11,25 @@ pub struct ModelArgs {
     /// planar3r, panda, ur5).
     #[arg(value_name = "MODEL")]
     pub model: String,
-    /// Gravity in the world frame, m/s² (default 0,0,-9.81).
-    #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
-    pub gravity: Option<String>,
-    /// Freeze a joint at a value (rad or m) so that it leaves q; NAME alone locks at 0.
-    /// Repeat, or separate with commas.
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
-    pub lock: Vec<String>,
     /// Set a model parameter (see `nullspace info`). Repeat for several.
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub param: Vec<String>,
+    #[command(flatten)]
+    pub options: ModelOptionArgs,
+}
+
+/// The model options shared by the commands that take a MODEL and those that take a
+/// SCENARIO (where each replaces or adds to the scenario's `model_options`).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ModelOptionArgs {
+    /// Gravity in the world frame, m/s² (default 0,0,-9.81, or a scenario's
+    /// model_options.gravity).
+    #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
+    pub gravity: Option<String>,
+    /// Freeze a joint at a value (rad or m) so that it leaves q; NAME alone locks at 0.
+    /// Repeat, or separate with commas (added to a scenario's model_options.lock).
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub lock: Vec<String>,
     /// Generalized coordinates: joint (the joints' own angles) or absolute (absolute link
     /// angles; chains with parallel revolute axes).
     #[arg(long, value_name = "joint|absolute")]
@@ -91,21 +100,21 @@ impl ModelArgs {
             )
             .context("--param")?;
         }
-        for (name, value) in parse_locks(&self.lock)? {
+        for (name, value) in parse_locks(&self.options.lock)? {
             d.locked.insert(name, value);
         }
         crate::runs::warn_locks(d);
-        if let Some(g) = &self.gravity {
+        if let Some(g) = &self.options.gravity {
             *d = d.clone().gravity(parse_gravity(g)?);
         }
-        d.inertia_policy = if self.strict {
+        d.inertia_policy = if self.options.strict {
             InertiaPolicy::Strict
-        } else if self.fix_inertias {
+        } else if self.options.fix_inertias {
             InertiaPolicy::Project
         } else {
             InertiaPolicy::Keep
         };
-        match self.coordinates.as_deref() {
+        match self.options.coordinates.as_deref() {
             None => {}
             Some("joint") => d.coordinates = Some(CoordinatesDescription::joint()),
             Some("absolute") => d.coordinates = Some(CoordinatesDescription::absolute()),

@@ -12,23 +12,8 @@ pub struct ScenarioArgs {
     /// Set a scenario (or model) parameter. Repeat for several.
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub param: Vec<String>,
-    /// Gravity in the world frame, m/s² (replaces the scenario's model_options.gravity).
-    #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
-    pub gravity: Option<String>,
-    /// Freeze a joint at a value (rad or m), added to the scenario's model_options.lock;
-    /// NAME alone locks at 0. Repeat, or separate with commas.
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
-    pub lock: Vec<String>,
-    /// Generalized coordinates: joint or absolute (replaces model_options.coordinates).
-    #[arg(long, value_name = "joint|absolute")]
-    pub coordinates: Option<String>,
-    /// Refuse a model with a non-physical inertia (replaces model_options.inertias; by
-    /// default it is kept as given, as Pinocchio does, and `info` lists a warning).
-    #[arg(long, conflicts_with = "fix_inertias")]
-    pub strict: bool,
-    /// Replace each non-physical inertia by the nearest physical one (same mass and COM).
-    #[arg(long)]
-    pub fix_inertias: bool,
+    #[command(flatten)]
+    pub options: crate::model_args::ModelOptionArgs,
 }
 
 /// Splits a list at its top-level commas (not those inside parentheses: `atan2(1, 2)`).
@@ -142,27 +127,28 @@ impl ScenarioArgs {
 
     /// Writes `--gravity`, `--lock` and `--coordinates` into the file's `[model_options]`.
     pub fn apply_model_options(&self, file: &mut scenario::ScenarioFile) -> anyhow::Result<()> {
-        if self.gravity.is_none()
-            && self.lock.is_empty()
-            && self.coordinates.is_none()
-            && !self.strict
-            && !self.fix_inertias
+        let options = &self.options;
+        if options.gravity.is_none()
+            && options.lock.is_empty()
+            && options.coordinates.is_none()
+            && !options.strict
+            && !options.fix_inertias
         {
             return Ok(());
         }
         let o = file.model_options.get_or_insert_with(Default::default);
-        if let Some(g) = &self.gravity {
+        if let Some(g) = &options.gravity {
             o.gravity = Some(crate::model_args::parse_gravity(g)?);
         }
-        for (name, value) in crate::model_args::parse_locks(&self.lock)? {
+        for (name, value) in crate::model_args::parse_locks(&options.lock)? {
             o.lock.insert(name, value);
         }
-        if let Some(c) = &self.coordinates {
+        if let Some(c) = &options.coordinates {
             o.coordinates = Some(c.clone());
         }
-        if self.strict {
+        if options.strict {
             o.inertias = Some("strict".into());
-        } else if self.fix_inertias {
+        } else if options.fix_inertias {
             o.inertias = Some("project".into());
         }
         Ok(())

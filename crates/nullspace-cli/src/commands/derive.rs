@@ -128,12 +128,8 @@ fn model_only(args: &ScenarioArgs) -> anyhow::Result<Option<nullspace::io::scena
     // the model as the scenario will build it (locks change nv)
     let model = crate::model_args::ModelArgs {
         model: args.scenario.clone(),
-        gravity: args.gravity.clone(),
-        lock: args.lock.clone(),
         param: Vec::new(),
-        coordinates: args.coordinates.clone(),
-        strict: args.strict,
-        fix_inertias: args.fix_inertias,
+        options: args.options.clone(),
     }
     .load()?;
     let spec = if args.scenario.starts_with("builtin:") {

@@ -45,7 +45,9 @@
 //! `(J_k Z)ᵀ` with Z a basis of the null space of W (Householder QR). σ_min of a level is the
 //! smallest of its min(m, r) singular values.
 
+pub mod bounds;
 pub mod clik;
+pub mod sns;
 
 use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,

@@ -1,0 +1,245 @@
+//! Joint limits as the box a control step may use.
+//!
+//! A controller that commands q̇ (or q̈) for one sample time T must keep the joints inside
+//! their position, velocity and acceleration limits. The limits become a box on the command:
+//!
+//! * **Velocity level** (Flacco, De Luca & Khatib, ICRA 2012, eq. (3)): with position limits
+//!   `[q_min, q_max]` and velocity limits `[q̇_min, q̇_max]`,
+//!
+//!   ```text
+//!   max(q̇_min, (q_min − q)/T) ≤ q̇ ≤ min(q̇_max, (q_max − q)/T)
+//!   ```
+//!
+//!   so that `q + q̇ T` stays inside the position limits.
+//! * **Acceleration level** (Flacco, De Luca & Khatib, *Control of redundant robots under hard
+//!   joint constraints: Saturation in the Null Space*, IEEE T-RO 31(3), 2015, §II, eqs.
+//!   (8)–(11)): with acceleration limits `[−A, A]`, the velocity bound is first reduced so the
+//!   joint can still stop before its position limit with deceleration A,
+//!
+//!   ```text
+//!   V̄_max = min(q̇_max,  √(2 A (q_max − q))),   V̄_min = max(q̇_min, −√(2 A (q − q_min)))
+//!   ```
+//!
+//!   and the acceleration box combines the three levels (`q + q̇T + q̈T²/2` inside the
+//!   position limits, `q̇ + q̈ T` inside the reduced velocity limits, q̈ inside ±A):
+//!
+//!   ```text
+//!   max(2(q_min − q − q̇T)/T², (V̄_min − q̇)/T, −A) ≤ q̈ ≤ min(2(q_max − q − q̇T)/T², (V̄_max − q̇)/T, A)
+//!   ```
+//!
+//! Infinite limits are allowed (a continuous joint has no position limit: pass ±∞). When a
+//! state is already outside what the limits allow (a joint beyond its position limit, or too
+//! fast to stop), the two bounds cross; the box then collapses to the single value that moves
+//! the joint back hardest (the violated side's bound, clamped to the velocity or
+//! acceleration limit), and the number of such joints is returned so that the caller can
+//! report it. Neither function allocates.
+
+use crate::error::{check_finite, check_length};
+use crate::{Error, Result};
+
+/// Position and velocity (and optional acceleration) limits of n joints, as plain slices.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::bounds::JointLimitsView;
+/// let limits = JointLimitsView {
+///     q_min: &[-1.0], q_max: &[1.0], v_min: &[-2.0], v_max: &[2.0], a_max: Some(&[10.0]),
+/// };
+/// assert_eq!(limits.len(), 1);
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct JointLimitsView<'a> {
+    /// Lower position limits (−∞ for none).
+    pub q_min: &'a [f64],
+    /// Upper position limits (+∞ for none).
+    pub q_max: &'a [f64],
+    /// Lower velocity limits (≤ 0).
+    pub v_min: &'a [f64],
+    /// Upper velocity limits (≥ 0).
+    pub v_max: &'a [f64],
+    /// Acceleration limits A (the box ±A), needed by [`acceleration_box`].
+    pub a_max: Option<&'a [f64]>,
+}
+
+impl JointLimitsView<'_> {
+    /// Number of joints.
+    ///
+    /// ```
+    /// use nullspace::redundancy::bounds::JointLimitsView;
+    /// let l = JointLimitsView { q_min: &[0.0; 2], q_max: &[1.0; 2], v_min: &[-1.0; 2], v_max: &[1.0; 2], a_max: None };
+    /// assert_eq!(l.len(), 2);
+    /// ```
+    pub fn len(&self) -> usize {
+        self.q_min.len()
+    }
+
+    /// True when there are no joints.
+    ///
+    /// ```
+    /// use nullspace::redundancy::bounds::JointLimitsView;
+    /// let l = JointLimitsView { q_min: &[], q_max: &[], v_min: &[], v_max: &[], a_max: None };
+    /// assert!(l.is_empty());
+    /// ```
+    pub fn is_empty(&self) -> bool {
+        self.q_min.is_empty()
+    }
+
+    fn check(&self, n: usize) -> Result<()> {
+        check_length("q_max", n, self.q_max.len())?;
+        check_length("v_min", n, self.v_min.len())?;
+        check_length("v_max", n, self.v_max.len())?;
+        for j in 0..n {
+            let (lo, hi) = (self.q_min[j], self.q_max[j]);
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(invalid("position limits", j, "q_min ≤ q_max, not NaN"));
+            }
+            if !(self.v_min[j] <= 0.0) || !(self.v_max[j] >= 0.0) {
+                return Err(invalid("velocity limits", j, "v_min ≤ 0 ≤ v_max"));
+            }
+        }
+        if let Some(a) = self.a_max {
+            check_length("a_max", n, a.len())?;
+            if let Some(j) = a.iter().position(|x| !(*x > 0.0)) {
+                return Err(invalid("acceleration limits", j, "a_max > 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn invalid(what: &str, joint: usize, need: &str) -> Error {
+    Error::InvalidArgument {
+        what: format!("{what} of joint {joint}"),
+        message: format!("need {need}"),
+    }
+}
+
+fn check_step(t: f64) -> Result<()> {
+    if t > 0.0 && t.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidArgument {
+            what: "sample time T".into(),
+            message: format!("must be positive and finite, got {t}"),
+        })
+    }
+}
+
+/// Resolves a crossed box to the value that moves back hardest (see the module docs).
+fn resolve(lo: &mut f64, hi: &mut f64, toward_upper_violated: bool, limit_lo: f64, limit_hi: f64) {
+    let v = if toward_upper_violated { *hi } else { *lo };
+    let v = v.clamp(limit_lo, limit_hi);
+    *lo = v;
+    *hi = v;
+}
+
+/// The velocity box `max(q̇_min, (q_min − q)/T) ≤ q̇ ≤ min(q̇_max, (q_max − q)/T)` (module
+/// docs), written into `lo` and `hi`. Returns the number of joints whose box had to be
+/// collapsed because q is outside its position limits and cannot return within one step.
+///
+/// # Errors
+///
+/// Wrong lengths, non-finite q, T ≤ 0, inconsistent limits.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::bounds::{velocity_box, JointLimitsView};
+/// let l = JointLimitsView { q_min: &[-1.0], q_max: &[1.0], v_min: &[-2.0], v_max: &[2.0], a_max: None };
+/// let (mut lo, mut hi) = ([0.0], [0.0]);
+/// // 0.05 rad from the upper limit, T = 0.1 s: at most 0.5 rad/s upwards
+/// velocity_box(&l, &[0.95], 0.1, &mut lo, &mut hi).unwrap();
+/// assert_eq!(lo[0], -2.0);
+/// assert!((hi[0] - 0.5).abs() < 1e-12);
+/// ```
+pub fn velocity_box(
+    limits: &JointLimitsView<'_>,
+    q: &[f64],
+    t: f64,
+    lo: &mut [f64],
+    hi: &mut [f64],
+) -> Result<usize> {
+    let n = limits.len();
+    limits.check(n)?;
+    check_length("q", n, q.len())?;
+    check_finite("q", q)?;
+    check_length("lo", n, lo.len())?;
+    check_length("hi", n, hi.len())?;
+    check_step(t)?;
+    let mut collapsed = 0;
+    for j in 0..n {
+        lo[j] = limits.v_min[j].max((limits.q_min[j] - q[j]) / t);
+        hi[j] = limits.v_max[j].min((limits.q_max[j] - q[j]) / t);
+        if lo[j] > hi[j] {
+            collapsed += 1;
+            let above = q[j] > limits.q_max[j];
+            resolve(&mut lo[j], &mut hi[j], above, limits.v_min[j], limits.v_max[j]);
+        }
+    }
+    Ok(collapsed)
+}
+
+/// The acceleration box of Flacco, De Luca & Khatib (T-RO 2015, §II; module docs) at the
+/// state (q, q̇), written into `lo` and `hi`. Needs `limits.a_max`. Returns the number of
+/// joints whose box had to be collapsed (the state cannot stop before its limit).
+///
+/// # Errors
+///
+/// Wrong lengths, non-finite state, T ≤ 0, missing or non-positive acceleration limits.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::bounds::{acceleration_box, JointLimitsView};
+/// let l = JointLimitsView { q_min: &[-1.0], q_max: &[1.0], v_min: &[-2.0], v_max: &[2.0], a_max: Some(&[10.0]) };
+/// let (mut lo, mut hi) = ([0.0], [0.0]);
+/// acceleration_box(&l, &[0.0], &[0.0], 0.01, &mut lo, &mut hi).unwrap();
+/// assert_eq!((lo[0], hi[0]), (-10.0, 10.0)); // far from every limit: ±A
+/// // moving up at 1.9 rad/s, 0.2 rad below the limit: must brake (√(2·10·0.2) = 2 < 1.9 + 10·0.01)
+/// acceleration_box(&l, &[0.8], &[1.9], 0.01, &mut lo, &mut hi).unwrap();
+/// assert!(hi[0] < 10.0 && hi[0] > -10.0);
+/// ```
+pub fn acceleration_box(
+    limits: &JointLimitsView<'_>,
+    q: &[f64],
+    qdot: &[f64],
+    t: f64,
+    lo: &mut [f64],
+    hi: &mut [f64],
+) -> Result<usize> {
+    let n = limits.len();
+    limits.check(n)?;
+    let Some(a_max) = limits.a_max else {
+        return Err(Error::InvalidArgument {
+            what: "acceleration limits".into(),
+            message: "the acceleration box needs a_max".into(),
+        });
+    };
+    for (what, v) in [("q", q), ("qdot", qdot)] {
+        check_length(what, n, v.len())?;
+        check_finite(what, v)?;
+    }
+    check_length("lo", n, lo.len())?;
+    check_length("hi", n, hi.len())?;
+    check_step(t)?;
+    let mut collapsed = 0;
+    for j in 0..n {
+        let a = a_max[j];
+        let (qmin, qmax) = (limits.q_min[j], limits.q_max[j]);
+        let v_hi = limits.v_max[j].min((2.0 * a * (qmax - q[j]).max(0.0)).sqrt());
+        let v_lo = limits.v_min[j].max(-(2.0 * a * (q[j] - qmin).max(0.0)).sqrt());
+        let drift = q[j] + qdot[j] * t;
+        lo[j] = (2.0 * (qmin - drift) / (t * t))
+            .max((v_lo - qdot[j]) / t)
+            .max(-a);
+        hi[j] = (2.0 * (qmax - drift) / (t * t))
+            .min((v_hi - qdot[j]) / t)
+            .min(a);
+        if lo[j] > hi[j] {
+            collapsed += 1;
+            resolve(&mut lo[j], &mut hi[j], qdot[j] > 0.0, -a, a);
+        }
+    }
+    Ok(collapsed)
+}

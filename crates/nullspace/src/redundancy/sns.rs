@@ -1,0 +1,797 @@
+//! Saturation in the Null Space (SNS): task-priority redundancy resolution inside a joint box.
+//!
+//! Levels k = 1…K of `(J_k, ẋ_k)` (highest priority first) and a box `lo ≤ q̇ ≤ hi` (the
+//! velocity box of [`super::bounds::velocity_box`], or at the acceleration level the box of
+//! [`super::bounds::acceleration_box`] with `ẋ_k = ẍ_k − J̇_k q̇` and q̈ in place of q̇: the
+//! algorithm is the same). The solver returns q̇ inside the box, and per level a task scale
+//! factor `s_k ∈ [0, 1]`:
+//!
+//! ```text
+//! q̇_0 = clamp(0, lo, hi)
+//! level k:  maximise s_k  subject to
+//!           J_i q̇_k = J_i q̇_{k−1}                      (i < k: higher levels are kept exactly)
+//!           J_k q̇_k = J_k q̇_{k−1} + s_k (ẋ_k − J_k q̇_{k−1})   (least squares when the level
+//!                                                             cannot be met in the freedom left)
+//!           lo ≤ q̇_k ≤ hi,   0 ≤ s_k ≤ 1
+//! ```
+//!
+//! For the primary level with 0 inside the box this is `J_1 q̇ = s_1 ẋ_1`: the task direction
+//! is preserved and only its magnitude is scaled (Flacco, De Luca & Khatib, *Motion control of
+//! redundant robots under joint constraints: Saturation in the Null Space*, ICRA 2012).
+//! A lower level's saturation never changes what a higher level achieved (the first
+//! constraint), as in the multi-task SNS (Flacco, De Luca & Khatib, *Prioritized multi-task
+//! motion control of redundant robots under hard joint constraints*, IROS 2012; T-RO 2015).
+//!
+//! # Variants
+//!
+//! * [`SnsVariant::Basic`] — Algorithm 1 of the ICRA 2012 paper, per level: solve the level
+//!   with the minimum-norm correction of the free joints; if a joint leaves the box, compute
+//!   the largest scale the current saturated set allows and keep the best scaled solution,
+//!   saturate the most critical joint (the one that limits the scale) at the bound it
+//!   crosses, re-solve in the null space of the saturated set (the saturated joints fixed,
+//!   the others compensating so that the higher levels are unchanged), repeat until the
+//!   level fits (s = 1) or no freedom is left (the best scale found). Its scale can be below
+//!   the best possible one (the heuristic never releases a joint).
+//! * [`SnsVariant::Optimal`] — the largest scale factor (the T-RO 2015 paper's optimal SNS):
+//!   the linear program above is solved exactly per level by a bounded-variable primal
+//!   simplex (Dantzig; Bland's rule against cycling), started at the feasible point
+//!   `q̇ = q̇_{k−1}, s = 0`, so its scale *is* the LP optimum. Joints at a bound in the
+//!   optimal vertex are the saturated set.
+//!
+//! The equalities of a level are written in the orthonormal rows `[W; V_k]`: W spans the
+//! rows of the higher levels (as in [`super::PrioritySolver`]), `V_k` the rows of the
+//! projected Jacobian `J̄_k = J_k (I − WᵀW)` from a Jacobi SVD `J̄_k = U Σ V_kᵀ` (singular
+//! values below `rank_tolerance · ‖J_k‖_F` are dropped: that part of the level is its
+//! least-squares residual). The level's equality becomes `V_k δ = s Σ⁻¹Uᵀ e_k`,
+//! `e_k = ẋ_k − J_k q̇_{k−1}`, `W δ = 0`, with `δ = q̇_k − q̇_{k−1}`; the basic variant's
+//! minimum-norm correction with saturated set S is `δ_F = R_Fᵀ (R_F R_Fᵀ)⁻¹ (s h − R_S d_S)`.
+//!
+//! # Speed
+//!
+//! [`SnsSolver::new`] sizes every buffer; [`SnsSolver::push_level`], [`SnsSolver::set_bounds`]
+//! and [`SnsSolver::solve`] never allocate. Nothing is kept from one solve to the next, so
+//! a solver reused for a sequence of problems ("warm") gives exactly the answer of a fresh
+//! one.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+//! // a 1-D task on two joints, q̇1 + q̇2 = 3, with |q̇_i| ≤ 1: only 2/3 of it fits
+//! let mut sns = SnsSolver::new(2, 1, 1).unwrap();
+//! sns.set_bounds(&[-1.0, -1.0], &[1.0, 1.0]).unwrap();
+//! sns.push_level(&[1.0, 1.0], &[3.0]).unwrap();
+//! let qdot = sns.solve(SnsVariant::Optimal).unwrap();
+//! assert!((qdot[0] - 1.0).abs() < 1e-12 && (qdot[1] - 1.0).abs() < 1e-12);
+//! let level = sns.reports()[0];
+//! assert!((level.scale - 2.0 / 3.0).abs() < 1e-12);
+//! assert!(!level.achieved);
+//! ```
+
+use crate::error::{check_finite, check_length};
+use crate::linalg::{backward_substitute, forward_substitute, jacobi_svd_rows};
+use crate::{Error, Result};
+
+/// Which SNS algorithm [`SnsSolver::solve`] runs (see the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::sns::SnsVariant;
+/// assert_eq!(SnsVariant::parse("osns").unwrap(), SnsVariant::Optimal);
+/// assert_eq!(SnsVariant::Basic.as_str(), "sns");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SnsVariant {
+    /// Saturate the most critical joint, re-solve, keep the best scale (ICRA 2012, Alg. 1).
+    #[default]
+    Basic,
+    /// The largest scale factor per level: the exact optimum of the level's linear program.
+    Optimal,
+}
+
+impl SnsVariant {
+    /// `sns` or `osns`.
+    ///
+    /// ```
+    /// use nullspace::redundancy::sns::SnsVariant;
+    /// assert_eq!(SnsVariant::Optimal.as_str(), "osns");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SnsVariant::Basic => "sns",
+            SnsVariant::Optimal => "osns",
+        }
+    }
+
+    /// `sns` / `basic` → [`SnsVariant::Basic`], `osns` / `optimal` → [`SnsVariant::Optimal`].
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for any other name.
+    ///
+    /// ```
+    /// use nullspace::redundancy::sns::SnsVariant;
+    /// assert_eq!(SnsVariant::parse("basic").unwrap(), SnsVariant::Basic);
+    /// assert!(SnsVariant::parse("qp").is_err());
+    /// ```
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "sns" | "basic" => Ok(SnsVariant::Basic),
+            "osns" | "optimal" => Ok(SnsVariant::Optimal),
+            other => Err(Error::InvalidArgument {
+                what: "SNS variant".into(),
+                message: format!("unknown `{other}` (known: sns, osns)"),
+            }),
+        }
+    }
+}
+
+/// What one level achieved in the last [`SnsSolver::solve`].
+///
+/// # Examples
+///
+/// ```
+/// let r = nullspace::redundancy::sns::SnsLevelReport::default();
+/// assert_eq!((r.scale, r.iterations, r.achieved), (0.0, 0, false));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SnsLevelReport {
+    /// Rows of the level.
+    pub rows: usize,
+    /// Rank of the level in the freedom the higher levels left.
+    pub rank: usize,
+    /// Task scale factor s_k ∈ [0, 1].
+    pub scale: f64,
+    /// Saturation steps (basic) or simplex iterations (optimal).
+    pub iterations: usize,
+    /// Joints at a bound after this level (see [`SnsSolver::saturated`]).
+    pub saturated: usize,
+    /// `‖J_k q̇_k − ẋ_k‖` after this level.
+    pub residual: f64,
+    /// s_k = 1 and the residual is zero (to 1e-9 relative): the level is met in full.
+    pub achieved: bool,
+}
+
+/// Tolerance on "a joint is at its bound" and on box violations caused by rounding.
+const BOUND_TOL: f64 = 1e-12;
+
+/// The SNS solver with every buffer sized once (see the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+/// let mut sns = SnsSolver::new(3, 2, 2).unwrap();
+/// sns.set_bounds(&[-1.0; 3], &[1.0; 3]).unwrap();
+/// sns.push_level(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0], &[0.5, 0.2]).unwrap();
+/// sns.push_level(&[0.0, 0.0, 1.0], &[5.0]).unwrap(); // wants 5, the box allows 1
+/// let qdot = sns.solve(SnsVariant::Basic).unwrap().to_vec();
+/// assert!((qdot[0] - 0.5).abs() < 1e-12 && (qdot[2] - 1.0).abs() < 1e-12);
+/// assert!(sns.reports()[0].achieved);
+/// assert!((sns.reports()[1].scale - 0.2).abs() < 1e-12);
+/// assert!(sns.saturated(1)[2]);
+/// ```
+#[derive(Debug, Clone)]
+pub struct SnsSolver {
+    n: usize,
+    max_rows: usize,
+    max_levels: usize,
+    /// Singular values of a projected level below `rank_tolerance · ‖J_k‖_F` count as zero.
+    pub rank_tolerance: f64,
+    jac: Vec<f64>,
+    dx: Vec<f64>,
+    rows: Vec<usize>,
+    levels: usize,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    qdot: Vec<f64>,
+    sat: Vec<bool>,
+    reports: Vec<SnsLevelReport>,
+    ws: Workspace,
+}
+
+/// Buffers of one solve.
+#[derive(Debug, Clone)]
+struct Workspace {
+    w: Vec<f64>,
+    w_rows: usize,
+    r: Vec<f64>,
+    h: Vec<f64>,
+    jbar: Vec<f64>,
+    u: Vec<f64>,
+    sigma: Vec<f64>,
+    e: Vec<f64>,
+    gram: Vec<f64>,
+    y1: Vec<f64>,
+    y2: Vec<f64>,
+    da: Vec<f64>,
+    db: Vec<f64>,
+    d_fix: Vec<f64>,
+    sat_cur: Vec<bool>,
+    best_sat: Vec<bool>,
+    delta: Vec<f64>,
+    lo_d: Vec<f64>,
+    hi_d: Vec<f64>,
+    tab: Vec<f64>,
+    basis: Vec<usize>,
+    is_basic: Vec<bool>,
+    x: Vec<f64>,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+}
+
+impl Workspace {
+    fn new(n: usize, max_rows: usize) -> Self {
+        let cols = 2 * n + 1;
+        Workspace {
+            w: vec![0.0; n * n],
+            w_rows: 0,
+            r: vec![0.0; n * n],
+            h: vec![0.0; n],
+            jbar: vec![0.0; max_rows * n],
+            u: vec![0.0; max_rows * max_rows],
+            sigma: vec![0.0; max_rows],
+            e: vec![0.0; max_rows],
+            gram: vec![0.0; n * n],
+            y1: vec![0.0; n],
+            y2: vec![0.0; n],
+            da: vec![0.0; n],
+            db: vec![0.0; n],
+            d_fix: vec![0.0; n],
+            sat_cur: vec![false; n],
+            best_sat: vec![false; n],
+            delta: vec![0.0; n],
+            lo_d: vec![0.0; n],
+            hi_d: vec![0.0; n],
+            tab: vec![0.0; n * cols],
+            basis: vec![0; n],
+            is_basic: vec![false; cols],
+            x: vec![0.0; cols],
+            lb: vec![0.0; cols],
+            ub: vec![0.0; cols],
+        }
+    }
+}
+
+impl SnsSolver {
+    /// A solver for n joints, levels of at most `max_rows` rows (≤ n) and at most
+    /// `max_levels` levels. The box starts unbounded.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when a size is zero or `max_rows > n`.
+    ///
+    /// ```
+    /// use nullspace::redundancy::sns::SnsSolver;
+    /// assert!(SnsSolver::new(7, 6, 3).is_ok());
+    /// assert!(SnsSolver::new(7, 8, 3).is_err());
+    /// ```
+    pub fn new(n: usize, max_rows: usize, max_levels: usize) -> Result<Self> {
+        if n == 0 || max_rows == 0 || max_levels == 0 || max_rows > n {
+            return Err(Error::InvalidArgument {
+                what: "SnsSolver::new".into(),
+                message: format!(
+                    "need n ≥ 1, 1 ≤ max_rows ≤ n and max_levels ≥ 1, got n = {n}, \
+                     max_rows = {max_rows}, max_levels = {max_levels}"
+                ),
+            });
+        }
+        Ok(SnsSolver {
+            n,
+            max_rows,
+            max_levels,
+            rank_tolerance: 1e-10,
+            jac: vec![0.0; max_levels * max_rows * n],
+            dx: vec![0.0; max_levels * max_rows],
+            rows: vec![0; max_levels],
+            levels: 0,
+            lo: vec![f64::NEG_INFINITY; n],
+            hi: vec![f64::INFINITY; n],
+            qdot: vec![0.0; n],
+            sat: vec![false; max_levels * n],
+            reports: vec![SnsLevelReport::default(); max_levels],
+            ws: Workspace::new(n, max_rows),
+        })
+    }
+
+    /// Number of joints.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::redundancy::sns::SnsSolver::new(7, 6, 3).unwrap().dof(), 7);
+    /// ```
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// Sets the box `lo ≤ q̇ ≤ hi` (±∞ allowed).
+    ///
+    /// # Errors
+    ///
+    /// Wrong lengths, NaN, or `lo_j > hi_j` (named by joint).
+    ///
+    /// ```
+    /// let mut sns = nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap();
+    /// assert!(sns.set_bounds(&[-1.0, -2.0], &[1.0, 2.0]).is_ok());
+    /// assert!(sns.set_bounds(&[1.0, -2.0], &[-1.0, 2.0]).is_err());
+    /// ```
+    pub fn set_bounds(&mut self, lo: &[f64], hi: &[f64]) -> Result<()> {
+        check_length("lower bounds", self.n, lo.len())?;
+        check_length("upper bounds", self.n, hi.len())?;
+        for j in 0..self.n {
+            if lo[j].is_nan() || hi[j].is_nan() || lo[j] > hi[j] {
+                return Err(Error::InvalidArgument {
+                    what: format!("bounds of joint {j}"),
+                    message: format!("need lo ≤ hi, got [{}, {}]", lo[j], hi[j]),
+                });
+            }
+        }
+        self.lo.copy_from_slice(lo);
+        self.hi.copy_from_slice(hi);
+        Ok(())
+    }
+
+    /// Removes every level.
+    ///
+    /// ```
+    /// let mut sns = nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap();
+    /// sns.push_level(&[1.0, 0.0], &[1.0]).unwrap();
+    /// sns.clear_levels();
+    /// assert_eq!(sns.levels(), 0);
+    /// ```
+    pub fn clear_levels(&mut self) {
+        self.levels = 0;
+    }
+
+    /// Number of levels loaded.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap().levels(), 0);
+    /// ```
+    pub fn levels(&self) -> usize {
+        self.levels
+    }
+
+    /// Appends a level of lower priority: `jacobian` is m×n row-major, `target` has m entries.
+    ///
+    /// # Errors
+    ///
+    /// Too many levels or rows, wrong lengths, non-finite numbers.
+    ///
+    /// ```
+    /// let mut sns = nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap();
+    /// assert!(sns.push_level(&[1.0, 0.0], &[1.0]).is_ok());
+    /// assert!(sns.push_level(&[1.0, 0.0], &[1.0]).is_err()); // one level only
+    /// ```
+    pub fn push_level(&mut self, jacobian: &[f64], target: &[f64]) -> Result<()> {
+        let m = target.len();
+        if self.levels >= self.max_levels || m == 0 || m > self.max_rows {
+            return Err(Error::InvalidArgument {
+                what: format!("level {}", self.levels + 1),
+                message: format!(
+                    "{m} rows; the solver holds {} levels of 1..={} rows",
+                    self.max_levels, self.max_rows
+                ),
+            });
+        }
+        check_length("level Jacobian (m·n entries)", m * self.n, jacobian.len())?;
+        check_finite("level Jacobian", jacobian)?;
+        check_finite("level target", target)?;
+        let k = self.levels;
+        let base = k * self.max_rows * self.n;
+        self.jac[base..base + m * self.n].copy_from_slice(jacobian);
+        self.dx[k * self.max_rows..k * self.max_rows + m].copy_from_slice(target);
+        self.rows[k] = m;
+        self.levels += 1;
+        Ok(())
+    }
+
+    /// The solution of the last [`solve`](Self::solve).
+    ///
+    /// ```
+    /// assert_eq!(nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap().qdot(), &[0.0, 0.0]);
+    /// ```
+    pub fn qdot(&self) -> &[f64] {
+        &self.qdot
+    }
+
+    /// Per-level reports of the last solve (one per loaded level).
+    ///
+    /// ```
+    /// assert!(nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap().reports().is_empty());
+    /// ```
+    pub fn reports(&self) -> &[SnsLevelReport] {
+        &self.reports[..self.levels]
+    }
+
+    /// Which joints are at a bound after level k (0-based) of the last solve (empty slice for
+    /// a level that does not exist).
+    ///
+    /// ```
+    /// let sns = nullspace::redundancy::sns::SnsSolver::new(2, 1, 1).unwrap();
+    /// assert_eq!(sns.saturated(5), &[] as &[bool]);
+    /// ```
+    pub fn saturated(&self, k: usize) -> &[bool] {
+        if k < self.levels {
+            &self.sat[k * self.n..(k + 1) * self.n]
+        } else {
+            &[]
+        }
+    }
+
+    /// Solves the loaded levels inside the box; never allocates.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when no level is loaded.
+    ///
+    /// ```
+    /// use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+    /// let mut sns = SnsSolver::new(2, 1, 1).unwrap();
+    /// sns.push_level(&[1.0, 1.0], &[1.0]).unwrap();
+    /// assert_eq!(sns.solve(SnsVariant::Basic).unwrap(), &[0.5, 0.5]); // unbounded: minimum norm
+    /// ```
+    pub fn solve(&mut self, variant: SnsVariant) -> Result<&[f64]> {
+        if self.levels == 0 {
+            return Err(Error::InvalidArgument {
+                what: "SNS solve".into(),
+                message: "no level loaded".into(),
+            });
+        }
+        for j in 0..self.n {
+            self.qdot[j] = 0.0f64.clamp(self.lo[j], self.hi[j]);
+        }
+        self.ws.w_rows = 0;
+        for k in 0..self.levels {
+            self.solve_level(k, variant);
+        }
+        Ok(&self.qdot)
+    }
+
+    /// One level: its rows in the freedom left, the variant, then W grows by the level's rows.
+    fn solve_level(&mut self, k: usize, variant: SnsVariant) {
+        let (n, m) = (self.n, self.rows[k]);
+        let jk = &self.jac[k * self.max_rows * n..(k * self.max_rows + m) * n];
+        let xk = &self.dx[k * self.max_rows..k * self.max_rows + m];
+        let ws = &mut self.ws;
+        let wr = ws.w_rows;
+        let mut frob = 0.0;
+        for i in 0..m {
+            let row = &jk[i * n..(i + 1) * n];
+            ws.e[i] = xk[i] - dot(row, &self.qdot);
+            frob += dot(row, row);
+            let out = &mut ws.jbar[i * n..(i + 1) * n];
+            out.copy_from_slice(row);
+            for p in 0..wr {
+                let wp = &ws.w[p * n..(p + 1) * n];
+                let c = dot(row, wp);
+                out.iter_mut().zip(wp).for_each(|(o, w)| *o -= c * w);
+            }
+        }
+        jacobi_svd_rows(&mut ws.jbar, m, n, &mut ws.u, &mut ws.sigma);
+        let tol = self.rank_tolerance * frob.sqrt().max(f64::MIN_POSITIVE);
+        ws.r[..wr * n].copy_from_slice(&ws.w[..wr * n]);
+        ws.h[..wr].iter_mut().for_each(|x| *x = 0.0);
+        let mut r = wr;
+        for i in 0..m {
+            let s = ws.sigma[i];
+            // a level with more rows than freedom left: keep at most n rows in W
+            if s > tol && r < n {
+                let mut ute = 0.0;
+                for p in 0..m {
+                    ute += ws.u[p * m + i] * ws.e[p];
+                }
+                for c in 0..n {
+                    ws.r[r * n + c] = ws.jbar[i * n + c] / s;
+                }
+                ws.h[r] = ute / s;
+                r += 1;
+            }
+        }
+        for j in 0..n {
+            ws.lo_d[j] = (self.lo[j] - self.qdot[j]).min(0.0);
+            ws.hi_d[j] = (self.hi[j] - self.qdot[j]).max(0.0);
+        }
+        let (scale, iterations) = if r == wr {
+            ws.delta.iter_mut().for_each(|x| *x = 0.0);
+            (1.0, 0)
+        } else {
+            match variant {
+                SnsVariant::Basic => basic_level(ws, n, r),
+                SnsVariant::Optimal => optimal_level(ws, n, r),
+            }
+        };
+        let mut saturated = 0;
+        for j in 0..n {
+            let v = (self.qdot[j] + ws.delta[j]).clamp(self.lo[j], self.hi[j]);
+            self.qdot[j] = v;
+            let at = (v - self.lo[j]).abs() <= BOUND_TOL * (1.0 + v.abs())
+                || (self.hi[j] - v).abs() <= BOUND_TOL * (1.0 + v.abs());
+            self.sat[k * n + j] = at;
+            saturated += usize::from(at);
+        }
+        ws.w[wr * n..r * n].copy_from_slice(&ws.r[wr * n..r * n]);
+        ws.w_rows = r;
+        let (mut res, mut norm) = (0.0, 0.0);
+        for i in 0..m {
+            let d = dot(&jk[i * n..(i + 1) * n], &self.qdot) - xk[i];
+            res += d * d;
+            norm += xk[i] * xk[i];
+        }
+        let residual = res.sqrt();
+        self.reports[k] = SnsLevelReport {
+            rows: m,
+            rank: r - wr,
+            scale,
+            iterations,
+            saturated,
+            residual,
+            achieved: scale >= 1.0 && residual <= 1e-9 * norm.sqrt().max(1.0),
+        };
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The basic SNS loop of one level (ICRA 2012, Alg. 1); leaves the step in `ws.delta`.
+fn basic_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
+    ws.sat_cur.iter_mut().for_each(|s| *s = false);
+    ws.best_sat.iter_mut().for_each(|s| *s = false);
+    ws.delta.iter_mut().for_each(|x| *x = 0.0);
+    let mut best = 0.0;
+    let mut iterations = 0;
+    for _ in 0..=n {
+        iterations += 1;
+        if !free_solution(ws, n, r) {
+            break;
+        }
+        let (smax, critical) = max_scale(ws, n);
+        if smax >= 1.0 {
+            for j in 0..n {
+                ws.delta[j] = ws.da[j] + ws.db[j];
+            }
+            return (1.0, iterations);
+        }
+        if smax > best {
+            best = smax;
+            for j in 0..n {
+                ws.delta[j] = smax * ws.da[j] + ws.db[j];
+            }
+            ws.best_sat.copy_from_slice(&ws.sat_cur);
+        }
+        let Some((j, upper)) = critical else { break };
+        ws.sat_cur[j] = true;
+        ws.d_fix[j] = if upper { ws.hi_d[j] } else { ws.lo_d[j] };
+    }
+    (best, iterations)
+}
+
+/// With the saturated set fixed, the minimum-norm correction of the free joints
+/// `δ(s) = s·da + db`; false when the free joints cannot carry the level's rows.
+fn free_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
+    for p in 0..r {
+        let rp = &ws.r[p * n..(p + 1) * n];
+        for q in 0..=p {
+            let rq = &ws.r[q * n..(q + 1) * n];
+            let mut g = 0.0;
+            let mut fixed = 0.0;
+            for j in 0..n {
+                if !ws.sat_cur[j] {
+                    g += rp[j] * rq[j];
+                }
+            }
+            ws.gram[p * r + q] = g;
+            if q == p {
+                for j in 0..n {
+                    if ws.sat_cur[j] {
+                        fixed += rp[j] * ws.d_fix[j];
+                    }
+                }
+                ws.y1[p] = ws.h[p];
+                ws.y2[p] = -fixed;
+            }
+        }
+    }
+    if !cholesky_relative(&mut ws.gram, r) {
+        return false;
+    }
+    forward_substitute(&ws.gram, r, &mut ws.y1[..r]);
+    backward_substitute(&ws.gram, r, &mut ws.y1[..r]);
+    forward_substitute(&ws.gram, r, &mut ws.y2[..r]);
+    backward_substitute(&ws.gram, r, &mut ws.y2[..r]);
+    for j in 0..n {
+        if ws.sat_cur[j] {
+            ws.da[j] = 0.0;
+            ws.db[j] = ws.d_fix[j];
+        } else {
+            let (mut a, mut b) = (0.0, 0.0);
+            for p in 0..r {
+                a += ws.r[p * n + j] * ws.y1[p];
+                b += ws.r[p * n + j] * ws.y2[p];
+            }
+            ws.da[j] = a;
+            ws.db[j] = b;
+        }
+    }
+    true
+}
+
+/// Cholesky of a Gram matrix of rows of norm ≤ 1, refusing pivots below 1e-12 (a saturated
+/// set that leaves the level without freedom).
+fn cholesky_relative(g: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let mut d = g[j * m + j];
+        for k in 0..j {
+            d -= g[j * m + k] * g[j * m + k];
+        }
+        if !(d > 1e-12) {
+            return false;
+        }
+        let d = d.sqrt();
+        g[j * m + j] = d;
+        for i in j + 1..m {
+            let mut s = g[i * m + j];
+            for k in 0..j {
+                s -= g[i * m + k] * g[j * m + k];
+            }
+            g[i * m + j] = s / d;
+        }
+    }
+    true
+}
+
+/// The largest s with `lo_d ≤ s·da + db ≤ hi_d` on the free joints, and the critical joint
+/// (the one that limits s, or the most violated one when s = 0 is already outside the box)
+/// with the side it crosses (true = upper).
+fn max_scale(ws: &Workspace, n: usize) -> (f64, Option<(usize, bool)>) {
+    let mut smax = f64::INFINITY;
+    let mut critical = None;
+    for j in 0..n {
+        if ws.sat_cur[j] {
+            continue;
+        }
+        let (a, b) = (ws.da[j], ws.db[j]);
+        let (l, u) = (ws.lo_d[j] - b, ws.hi_d[j] - b);
+        let slack = BOUND_TOL * (1.0 + b.abs());
+        let (sj, upper) = if l > slack {
+            (-1.0 - l, false)
+        } else if u < -slack {
+            (-1.0 + u, true)
+        } else if a > 0.0 {
+            (u.max(0.0) / a, true)
+        } else if a < 0.0 {
+            (l.min(0.0) / a, false)
+        } else {
+            (f64::INFINITY, true)
+        };
+        if sj < smax {
+            smax = sj;
+            critical = Some((j, upper));
+        }
+    }
+    (smax, critical)
+}
+
+/// The level's LP `max s, R δ = s h, lo_d ≤ δ ≤ hi_d, 0 ≤ s ≤ 1` by a bounded-variable
+/// primal simplex from the feasible point δ = 0, s = 0 (artificial basis at zero, fixed to
+/// zero). Leaves δ in `ws.delta`.
+fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
+    let cols = n + 1 + r;
+    let s_var = n;
+    for p in 0..r {
+        let row = &mut ws.tab[p * cols..(p + 1) * cols];
+        row[..n].copy_from_slice(&ws.r[p * n..(p + 1) * n]);
+        row[n] = -ws.h[p];
+        row[n + 1..].iter_mut().for_each(|x| *x = 0.0);
+        row[n + 1 + p] = 1.0;
+        ws.basis[p] = n + 1 + p;
+    }
+    for j in 0..cols {
+        ws.x[j] = 0.0;
+        ws.is_basic[j] = j > n;
+        (ws.lb[j], ws.ub[j]) = if j < n {
+            (ws.lo_d[j], ws.hi_d[j])
+        } else if j == n {
+            (0.0, 1.0)
+        } else {
+            (0.0, 0.0)
+        };
+    }
+    let max_iterations = 50 * cols;
+    let mut iterations = 0;
+    while iterations < max_iterations {
+        let Some((j, dir)) = entering(ws, cols, r, s_var) else {
+            break;
+        };
+        iterations += 1;
+        simplex_step(ws, cols, r, j, dir);
+    }
+    ws.delta[..n].copy_from_slice(&ws.x[..n]);
+    (ws.x[s_var].clamp(0.0, 1.0), iterations)
+}
+
+/// Bland's rule: the first nonbasic variable whose move improves s, with its direction.
+fn entering(ws: &Workspace, cols: usize, r: usize, s_var: usize) -> Option<(usize, f64)> {
+    let s_row = (0..r).find(|&p| ws.basis[p] == s_var);
+    for j in 0..cols {
+        if ws.is_basic[j] {
+            continue;
+        }
+        let own = if j == s_var { 1.0 } else { 0.0 };
+        let d = own - s_row.map_or(0.0, |p| ws.tab[p * cols + j]);
+        if d > 1e-12 && ws.x[j] < ws.ub[j] - BOUND_TOL {
+            return Some((j, 1.0));
+        }
+        if d < -1e-12 && ws.x[j] > ws.lb[j] + BOUND_TOL {
+            return Some((j, -1.0));
+        }
+    }
+    None
+}
+
+/// Moves variable j in direction `dir` as far as the bounds allow (ratio test, ties to the
+/// smallest variable index), then pivots or flips its bound.
+fn simplex_step(ws: &mut Workspace, cols: usize, r: usize, j: usize, dir: f64) {
+    let mut t = if dir > 0.0 {
+        ws.ub[j] - ws.x[j]
+    } else {
+        ws.x[j] - ws.lb[j]
+    };
+    let mut leave: Option<usize> = None;
+    for p in 0..r {
+        let alpha = ws.tab[p * cols + j];
+        if alpha.abs() <= 1e-11 {
+            continue;
+        }
+        let b = ws.basis[p];
+        let rate = -dir * alpha;
+        let lim = if rate > 0.0 {
+            (ws.ub[b] - ws.x[b]) / rate
+        } else {
+            (ws.x[b] - ws.lb[b]) / -rate
+        }
+        .max(0.0);
+        let tie = (lim - t).abs() <= 1e-15;
+        let better = lim < t - 1e-15 || (tie && leave.is_some_and(|q| b < ws.basis[q]));
+        if better {
+            t = lim;
+            leave = Some(p);
+        }
+    }
+    if !t.is_finite() {
+        return;
+    }
+    ws.x[j] += dir * t;
+    for p in 0..r {
+        let b = ws.basis[p];
+        ws.x[b] -= dir * ws.tab[p * cols + j] * t;
+    }
+    let Some(p) = leave else { return };
+    let b = ws.basis[p];
+    // the leaving variable sits exactly at the bound it reached
+    ws.x[b] = if (ws.x[b] - ws.ub[b]).abs() < (ws.x[b] - ws.lb[b]).abs() {
+        ws.ub[b]
+    } else {
+        ws.lb[b]
+    };
+    let pivot = ws.tab[p * cols + j];
+    for c in 0..cols {
+        ws.tab[p * cols + c] /= pivot;
+    }
+    for q in 0..r {
+        if q == p {
+            continue;
+        }
+        let f = ws.tab[q * cols + j];
+        if f != 0.0 {
+            for c in 0..cols {
+                ws.tab[q * cols + c] -= f * ws.tab[p * cols + c];
+            }
+        }
+    }
+    ws.basis[p] = j;
+    ws.is_basic[b] = false;
+    ws.is_basic[j] = true;
+}

@@ -11,5 +11,6 @@ mod priority;
 mod reference;
 mod robustness;
 mod simulation;
+mod sns;
 mod symbolic;
 mod vendor_loading;

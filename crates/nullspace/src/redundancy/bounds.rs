@@ -12,16 +12,23 @@
 //!
 //!   so that `q + q̇ T` stays inside the position limits.
 //! * **Acceleration level** (Flacco, De Luca & Khatib, *Control of redundant robots under hard
-//!   joint constraints: Saturation in the Null Space*, IEEE T-RO 31(3), 2015, §II, eqs.
-//!   (8)–(11)): with acceleration limits `[−A, A]`, the velocity bound is first reduced so the
-//!   joint can still stop before its position limit with deceleration A,
+//!   joint constraints: Saturation in the Null Space*, IEEE T-RO 31(3), 2015, §II): with
+//!   acceleration limits `[−A, A]`, the velocity is further bounded so that the joint can
+//!   still stop before its position limit braking at A. The paper writes this in continuous
+//!   time as `q̇ ≤ √(2A(q_max − q))`, `q̇ ≥ −√(2A(q − q_min))`; imposed on the state of the next
+//!   sample, `q⁺ = q + q̇T + q̈T²/2`, `q̇⁺ = q̇ + q̈T` (exact for a constant q̈ over the step),
+//!   `q̇⁺² ≤ 2A(q⁺ − q_min)` solves to
 //!
 //!   ```text
-//!   V̄_max = min(q̇_max,  √(2 A (q_max − q))),   V̄_min = max(q̇_min, −√(2 A (q − q_min)))
+//!   V̄_min = max(q̇_min, (AT − √(A²T² + 8A(q − q_min + q̇T/2))) / 2)
+//!   V̄_max = min(q̇_max, (√(A²T² + 8A(q_max − q − q̇T/2)) − AT) / 2)
 //!   ```
 //!
-//!   and the acceleration box combines the three levels (`q + q̇T + q̈T²/2` inside the
-//!   position limits, `q̇ + q̈ T` inside the reduced velocity limits, q̈ inside ±A):
+//!   (with the paper's continuous-time form, a joint braking at A from one sample to the next
+//!   overshoots the bound of the next sample and the box below becomes empty; with this form
+//!   braking at A always satisfies it, so a state that satisfies it stays viable). The
+//!   acceleration box combines the three levels (`q⁺` inside the position limits, `q̇⁺` inside
+//!   `[V̄_min, V̄_max]`, q̈ inside ±A):
 //!
 //!   ```text
 //!   max(2(q_min − q − q̇T)/T², (V̄_min − q̇)/T, −A) ≤ q̈ ≤ min(2(q_max − q − q̇T)/T², (V̄_max − q̇)/T, A)
@@ -227,9 +234,13 @@ pub fn acceleration_box(
     for j in 0..n {
         let a = a_max[j];
         let (qmin, qmax) = (limits.q_min[j], limits.q_max[j]);
-        let v_hi = limits.v_max[j].min((2.0 * a * (qmax - q[j]).max(0.0)).sqrt());
-        let v_lo = limits.v_min[j].max(-(2.0 * a * (q[j] - qmin).max(0.0)).sqrt());
         let drift = q[j] + qdot[j] * t;
+        // q̇⁺² ≤ 2A(q⁺ − q_min) at the next sample, solved for q̇⁺ (module docs)
+        let at = a * t;
+        let disc_lo = at * at + 8.0 * a * (q[j] - qmin + 0.5 * qdot[j] * t);
+        let disc_hi = at * at + 8.0 * a * (qmax - q[j] - 0.5 * qdot[j] * t);
+        let v_lo = limits.v_min[j].max(0.5 * (at - disc_lo.max(0.0).sqrt()));
+        let v_hi = limits.v_max[j].min(0.5 * (disc_hi.max(0.0).sqrt() - at));
         lo[j] = (2.0 * (qmin - drift) / (t * t))
             .max((v_lo - qdot[j]) / t)
             .max(-a);
@@ -237,8 +248,13 @@ pub fn acceleration_box(
             .min((v_hi - qdot[j]) / t)
             .min(a);
         if lo[j] > hi[j] {
-            collapsed += 1;
-            resolve(&mut lo[j], &mut hi[j], qdot[j] > 0.0, -a, a);
+            if lo[j] - hi[j] <= 1e-9 * a {
+                // a state exactly on the braking curve, crossed by rounding
+                hi[j] = lo[j];
+            } else {
+                collapsed += 1;
+                resolve(&mut lo[j], &mut hi[j], qdot[j] > 0.0, -a, a);
+            }
         }
     }
     Ok(collapsed)

@@ -58,6 +58,9 @@ enum Command {
     /// Writes a model (URDF, TOML or built-in) in our TOML format, with every override
     /// (--param, --lock, --gravity, --coordinates) applied.
     Convert(commands::convert::Args),
+    /// Raw redundancy problems under joint velocity bounds (SNS), JSON Lines in and out;
+    /// reads the sns_ik harness's problem lines.
+    Solve(commands::solve::Args),
 }
 
 /// An error with the exit code it deserves.
@@ -107,6 +110,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Report(a) => commands::report::run(a),
         Command::Singularities(a) => commands::singularities::run(a),
+        Command::Solve(a) => commands::solve::run(a),
     };
     match result {
         Ok(code) => code,

@@ -47,7 +47,10 @@ fn times(j: &[f64], n: usize, q: &[f64]) -> Vec<f64> {
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// max s s.t. J δ = s ẋ, lo ≤ δ ≤ hi, 0 ≤ s ≤ 1 by enumerating every vertex (J full row rank).
@@ -118,14 +121,20 @@ fn sns_bounds_hold_and_the_primary_direction_is_kept() {
                 load(&mut sns, &p, dims.len());
                 let q = sns.solve(variant).unwrap().to_vec();
                 for j in 0..7 {
-                    assert!(q[j] >= p.lo[j] - 1e-12 && q[j] <= p.hi[j] + 1e-12, "{variant:?}");
+                    assert!(
+                        q[j] >= p.lo[j] - 1e-12 && q[j] <= p.hi[j] + 1e-12,
+                        "{variant:?}"
+                    );
                 }
                 let s = sns.reports()[0].scale;
                 assert!((0.0..=1.0).contains(&s));
                 let (j1, dx1) = &p.levels[0];
                 let achieved = times(j1, 7, &q);
                 let want: Vec<f64> = dx1.iter().map(|x| s * x).collect();
-                assert!(max_diff(&achieved, &want) < 1e-9, "{variant:?} {dims:?} s = {s}");
+                assert!(
+                    max_diff(&achieved, &want) < 1e-9,
+                    "{variant:?} {dims:?} s = {s}"
+                );
                 for r in sns.reports() {
                     assert!((0.0..=1.0).contains(&r.scale) && r.residual.is_finite());
                 }
@@ -153,10 +162,17 @@ fn sns_scale_is_one_when_the_unconstrained_solution_fits() {
             for upto in 1..=dims.len() {
                 load(&mut sns, &p, upto);
                 let q = sns.solve(SnsVariant::Basic).unwrap();
-                reach.iter_mut().zip(q).for_each(|(r, x)| *r = r.max(x.abs()));
+                reach
+                    .iter_mut()
+                    .zip(q)
+                    .for_each(|(r, x)| *r = r.max(x.abs()));
             }
             for variant in VARIANTS {
-                let wide = if variant == SnsVariant::Basic { &reach } else { &free };
+                let wide = if variant == SnsVariant::Basic {
+                    &reach
+                } else {
+                    &free
+                };
                 p.lo = wide.iter().map(|x| -x.abs() * 1.01 - 1e-3).collect();
                 p.hi = wide.iter().map(|x| x.abs() * 1.01 + 1e-3).collect();
                 load(&mut sns, &p, dims.len());
@@ -166,7 +182,10 @@ fn sns_scale_is_one_when_the_unconstrained_solution_fits() {
                     assert!(r.achieved, "{variant:?} level {k}: {r:?}");
                 }
                 if variant == SnsVariant::Basic {
-                    assert!(max_diff(&q, &free) < 1e-12, "basic SNS = pseudoinverse inside");
+                    assert!(
+                        max_diff(&q, &free) < 1e-12,
+                        "basic SNS = pseudoinverse inside"
+                    );
                 }
             }
         }
@@ -237,7 +256,14 @@ fn sns_optimal_scale_is_the_lp_optimum() {
             assert!((s - best).abs() < 1e-9, "m = {m}: optimal {s}, LP {best}");
             sns.solve(SnsVariant::Basic).unwrap();
             let basic = sns.reports()[0].scale;
-            assert!(basic <= best + 1e-12);
+            let q = sns.qdot().to_vec();
+            let ach = times(j, 7, &q);
+            assert!(
+                basic <= best + 1e-12,
+                "m {m} basic {basic} LP {best} q {q:?} lo {:?} hi {:?} ach {ach:?} dx {dx:?}",
+                p.lo,
+                p.hi
+            );
             below += usize::from(basic < best - 1e-6);
         }
     }
@@ -300,13 +326,18 @@ fn sns_on_the_sns_ik_problems() {
         let their_q = f64s(&theirs["dq"]);
         theirs_broken += usize::from((0..n).any(|j| their_q[j] > hi[j] * (1.0 + 1e-9)));
     }
-    assert!(theirs_broken >= 2, "the fixture holds sns_ik's bound violations");
+    assert!(
+        theirs_broken >= 2,
+        "the fixture holds sns_ik's bound violations"
+    );
 }
 
 #[test]
 fn sns_rejects_bad_input_by_name() {
     let mut sns = SnsSolver::new(3, 2, 1).unwrap();
-    let e = sns.set_bounds(&[0.0, 1.0, 0.0], &[1.0, 0.0, 1.0]).unwrap_err();
+    let e = sns
+        .set_bounds(&[0.0, 1.0, 0.0], &[1.0, 0.0, 1.0])
+        .unwrap_err();
     assert!(e.to_string().contains("joint 1"), "{e}");
     let e = sns.push_level(&[1.0, 0.0], &[1.0]).unwrap_err();
     assert!(e.to_string().contains("Jacobian"), "{e}");
@@ -355,10 +386,17 @@ fn acceleration_box_lets_the_joint_stop() {
         let (mut lo, mut hi) = ([0.0; 4], [0.0; 4]);
         for step in 0..2000 {
             let collapsed = acceleration_box(&l, &q, &v, t, &mut lo, &mut hi).unwrap();
-            assert_eq!(collapsed, 0, "trial {trial} step {step} q {q:?} v {v:?} lo {lo:?} hi {hi:?}");
+            assert_eq!(
+                collapsed, 0,
+                "trial {trial} step {step} q {q:?} v {v:?} lo {lo:?} hi {hi:?}"
+            );
             for j in 0..4 {
                 // push toward a limit, switching side now and then
-                let a = if (step / 300 + j + trial) % 2 == 0 { hi[j] } else { lo[j] };
+                let a = if (step / 300 + j + trial) % 2 == 0 {
+                    hi[j]
+                } else {
+                    lo[j]
+                };
                 q[j] += v[j] * t + 0.5 * a * t * t;
                 v[j] += a * t;
                 assert!(q[j] >= -1.0 - 1e-9 && q[j] <= 1.0 + 1e-9, "q = {}", q[j]);

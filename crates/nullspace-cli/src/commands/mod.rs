@@ -15,3 +15,4 @@ pub mod info;
 pub mod report;
 pub mod simulate;
 pub mod singularities;
+pub mod solve;

@@ -181,7 +181,13 @@ pub fn velocity_box(
         if lo[j] > hi[j] {
             collapsed += 1;
             let above = q[j] > limits.q_max[j];
-            resolve(&mut lo[j], &mut hi[j], above, limits.v_min[j], limits.v_max[j]);
+            resolve(
+                &mut lo[j],
+                &mut hi[j],
+                above,
+                limits.v_min[j],
+                limits.v_max[j],
+            );
         }
     }
     Ok(collapsed)

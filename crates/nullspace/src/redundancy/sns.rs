@@ -547,14 +547,16 @@ fn basic_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
         if !free_solution(ws, n, r) {
             break;
         }
-        let (smax, critical) = max_scale(ws, n);
-        if smax >= 1.0 {
+        let (feasible, critical) = max_scale(ws, n);
+        if feasible == Some(1.0) {
             for j in 0..n {
                 ws.delta[j] = ws.da[j] + ws.db[j];
             }
             return (1.0, iterations);
         }
-        if smax > best {
+        if let Some(smax) = feasible
+            && smax > best
+        {
             best = smax;
             for j in 0..n {
                 ws.delta[j] = smax * ws.da[j] + ws.db[j];
@@ -597,6 +599,7 @@ fn free_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
     if !cholesky_relative(&mut ws.gram, r) {
         return false;
     }
+
     forward_substitute(&ws.gram, r, &mut ws.y1[..r]);
     backward_substitute(&ws.gram, r, &mut ws.y1[..r]);
     forward_substitute(&ws.gram, r, &mut ws.y2[..r]);
@@ -615,10 +618,17 @@ fn free_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
             ws.db[j] = b;
         }
     }
-    true
+    // the certificate: R·da = h and R·db = 0 (a nearly singular R_F fails it)
+    let scale = 1.0 + ws.h[..r].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    (0..r).all(|p| {
+        let row = &ws.r[p * n..(p + 1) * n];
+        (dot(row, &ws.da) - ws.h[p]).abs() <= 1e-10 * scale
+            && dot(row, &ws.db).abs()
+                <= 1e-10 * (1.0 + ws.db.iter().fold(0.0f64, |m, x| m.max(x.abs())))
+    })
 }
 
-/// Cholesky of a Gram matrix of rows of norm ≤ 1, refusing pivots below 1e-12 (a saturated
+/// Cholesky of a Gram matrix of rows of norm ≤ 1, refusing squared pivots below 1e-10 (a saturated
 /// set that leaves the level without freedom).
 fn cholesky_relative(g: &mut [f64], m: usize) -> bool {
     for j in 0..m {
@@ -626,7 +636,7 @@ fn cholesky_relative(g: &mut [f64], m: usize) -> bool {
         for k in 0..j {
             d -= g[j * m + k] * g[j * m + k];
         }
-        if !(d > 1e-12) {
+        if !(d > 1e-10) {
             return false;
         }
         let d = d.sqrt();
@@ -642,12 +652,14 @@ fn cholesky_relative(g: &mut [f64], m: usize) -> bool {
     true
 }
 
-/// The largest s with `lo_d ≤ s·da + db ≤ hi_d` on the free joints, and the critical joint
-/// (the one that limits s, or the most violated one when s = 0 is already outside the box)
-/// with the side it crosses (true = upper).
-fn max_scale(ws: &Workspace, n: usize) -> (f64, Option<(usize, bool)>) {
-    let mut smax = f64::INFINITY;
+/// The largest s ∈ [0, 1] with `lo_d ≤ s·da + db ≤ hi_d` on the free joints (None when no s
+/// in [0, 1] fits), and the critical joint with the side it crosses (true = upper): the
+/// joint whose own interval of s ends first (as sns_ik's `getTaskScalingFactor`), or a joint
+/// the level does not move that is outside its bounds.
+fn max_scale(ws: &Workspace, n: usize) -> (Option<f64>, Option<(usize, bool)>) {
+    let (mut smin, mut smax) = (0.0f64, f64::INFINITY);
     let mut critical = None;
+    let mut stuck = None;
     for j in 0..n {
         if ws.sat_cur[j] {
             continue;
@@ -655,23 +667,27 @@ fn max_scale(ws: &Workspace, n: usize) -> (f64, Option<(usize, bool)>) {
         let (a, b) = (ws.da[j], ws.db[j]);
         let (l, u) = (ws.lo_d[j] - b, ws.hi_d[j] - b);
         let slack = BOUND_TOL * (1.0 + b.abs());
-        let (sj, upper) = if l > slack {
-            (-1.0 - l, false)
-        } else if u < -slack {
-            (-1.0 + u, true)
-        } else if a > 0.0 {
-            (u.max(0.0) / a, true)
-        } else if a < 0.0 {
-            (l.min(0.0) / a, false)
+        if a == 0.0 {
+            if l > slack || u < -slack {
+                smin = f64::INFINITY;
+                stuck = Some((j, u < -slack));
+            }
+            continue;
+        }
+        let (from, to, upper) = if a > 0.0 {
+            (l / a, u / a, true)
         } else {
-            (f64::INFINITY, true)
+            (u / a, l / a, false)
         };
-        if sj < smax {
-            smax = sj;
+        smin = smin.max(from);
+        if to < smax {
+            smax = to;
             critical = Some((j, upper));
         }
     }
-    (smax, critical)
+    let feasible =
+        (smin <= smax.min(1.0) + 1e-15 && smax >= 0.0).then(|| smax.min(1.0).max(smin.min(1.0)));
+    (feasible, stuck.or(critical))
 }
 
 /// The level's LP `max s, R δ = s h, lo_d ≤ δ ≤ hi_d, 0 ≤ s ≤ 1` by a bounded-variable

@@ -1,0 +1,271 @@
+//! `nullspace solve --problems FILE|-`: raw redundancy-resolution problems, JSON Lines in,
+//! JSON Lines out (one output line per problem, in order), for scripting and for
+//! cross-checking against other libraries.
+//!
+//! Input line (the problem lines of the sns_ik harness are read as they are):
+//!
+//! | field | required | meaning |
+//! |---|---|---|
+//! | `tasks` | yes | levels, highest priority first: `{"J": [[n numbers] × m], "dx": [m]}` |
+//! | `qdot_max` | yes | upper joint velocity bounds, n |
+//! | `qdot_min` | no | lower bounds (default `-qdot_max`) |
+//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns` to `osns` |
+//! | `dq_cs` | no | a last level `I q̇ = dq_cs` (sns_ik's configuration-space goal) |
+//! | `id`, `class` | no | copied to the output (`id` defaults to the line number) |
+//!
+//! Output line: `id`, `line`, `solver` (as given), `method` (ours), `class`, `status` (`ok`),
+//! `dq`, `scales` (s_k per level), `saturated` (0-based joints at a bound after each level),
+//! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), and with `--time` `median_ns`: the
+//! median over `--batches` batches of the wall-clock time per solve, each batch about
+//! `--batch-ms` long after 3 warm-up calls, the way the harness times (it reports thread CPU
+//! time as `t_ns` and wall-clock time as `t_wall_ns`; the levels are loaded before the loop,
+//! only the solve is timed). A bad line gives `{"line": N, "status": "error", "error": …}`
+//! and the run goes on; the exit code is then 2.
+
+use crate::{Failure, Outcome};
+use anyhow::{Context, anyhow, bail};
+use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+use serde_json::{Map, Value, json};
+use std::io::{BufRead, Write};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Arguments of `solve`.
+#[derive(clap::Args)]
+#[command(after_help = "Examples:\n  \
+    echo '{\"solver\":\"osns\",\"tasks\":[{\"J\":[[1,1]],\"dx\":[3]}],\"qdot_max\":[1,1]}' | nullspace solve --problems -\n  \
+    nullspace solve --problems problems_shared.jsonl --solver osns --time")]
+pub struct Args {
+    /// JSON Lines file of problems, or - for standard input.
+    #[arg(long, value_name = "FILE")]
+    problems: String,
+    /// Solver for every line, overriding each line's `solver`.
+    #[arg(long, value_name = "NAME")]
+    solver: Option<String>,
+    /// Adds `median_ns`, the median wall-clock time per solve.
+    #[arg(long)]
+    time: bool,
+    /// Timed batches per problem (with --time).
+    #[arg(long, default_value_t = 11, value_name = "N")]
+    batches: usize,
+    /// Target length of one batch in milliseconds (with --time).
+    #[arg(long, default_value_t = 20.0, value_name = "MS")]
+    batch_ms: f64,
+}
+
+/// Our variant for a solver name of ours or of sns_ik.
+fn variant(name: &str) -> anyhow::Result<SnsVariant> {
+    match name {
+        "sns" | "basic" | "fsns" | "sns_base" => Ok(SnsVariant::Basic),
+        "osns" | "optimal" | "osns_sm" | "fosns" => Ok(SnsVariant::Optimal),
+        "acc" => bail!("solver `acc` (acceleration level with J̇q̇) is not supported yet"),
+        other => bail!(
+            "unknown solver `{other}` (known: sns, osns, and sns_ik's fsns, sns_base, osns_sm, fosns)"
+        ),
+    }
+}
+
+pub fn run(args: Args) -> Outcome {
+    if args.batches == 0 || !(args.batch_ms > 0.0) {
+        return Err(Failure::input(anyhow!(
+            "--batches must be ≥ 1 and --batch-ms > 0"
+        )));
+    }
+    if let Some(s) = &args.solver {
+        variant(s).map_err(|e| Failure::input(e.context("--solver")))?;
+    }
+    let reader: Box<dyn BufRead> = if args.problems == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let f = std::fs::File::open(&args.problems)
+            .map_err(|e| Failure::input(anyhow!("--problems {}: {e}", args.problems)))?;
+        Box::new(std::io::BufReader::new(f))
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut failed = false;
+    for (n, line) in reader.lines().enumerate() {
+        let line = line.map_err(|e| {
+            Failure::input(anyhow!("--problems {}: line {}: {e}", args.problems, n + 1))
+        })?;
+        let trimmed = line.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        let value = solve_line(&args, trimmed, n + 1).unwrap_or_else(|e| {
+            failed = true;
+            json!({ "line": n + 1, "status": "error", "error": format!("line {}: {e:#}", n + 1) })
+        });
+        serde_json::to_writer(&mut out, &value).map_err(Failure::output)?;
+        out.write_all(b"\n").map_err(Failure::output)?;
+    }
+    out.flush().map_err(Failure::output)?;
+    Ok(if failed {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn numbers(v: Option<&Value>, what: &str) -> anyhow::Result<Vec<f64>> {
+    let arr = v
+        .and_then(Value::as_array)
+        .ok_or_else(|| anyhow!("`{what}` must be an array of numbers"))?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, x)| {
+            x.as_f64()
+                .ok_or_else(|| anyhow!("`{what}`[{i}] is not a number: {x}"))
+        })
+        .collect()
+}
+
+/// The levels of a line: row-major J and the targets, plus `dq_cs` as a last level.
+fn levels(p: &Map<String, Value>, n: usize) -> anyhow::Result<Vec<(Vec<f64>, Vec<f64>)>> {
+    let tasks = p
+        .get("tasks")
+        .and_then(Value::as_array)
+        .filter(|t| !t.is_empty())
+        .ok_or_else(|| anyhow!("`tasks` must be a non-empty array of {{\"J\", \"dx\"}}"))?;
+    let mut out = Vec::with_capacity(tasks.len() + 1);
+    for (k, t) in tasks.iter().enumerate() {
+        let dx = numbers(t.get("dx"), &format!("tasks[{k}].dx"))?;
+        let rows = t
+            .get("J")
+            .and_then(Value::as_array)
+            .ok_or_else(|| anyhow!("`tasks[{k}].J` must be an array of rows"))?;
+        if rows.len() != dx.len() {
+            bail!(
+                "tasks[{k}]: J has {} rows, dx {} entries",
+                rows.len(),
+                dx.len()
+            );
+        }
+        let mut j = Vec::with_capacity(rows.len() * n);
+        for (i, row) in rows.iter().enumerate() {
+            let row = numbers(Some(row), &format!("tasks[{k}].J[{i}]"))?;
+            if row.len() != n {
+                bail!(
+                    "tasks[{k}].J[{i}] has {} entries, the bounds {n}",
+                    row.len()
+                );
+            }
+            j.extend(row);
+        }
+        out.push((j, dx));
+    }
+    if let Some(cs) = p.get("dq_cs") {
+        let cs = numbers(Some(cs), "dq_cs")?;
+        let mut eye = vec![0.0; n * n];
+        (0..n).for_each(|i| eye[i * n + i] = 1.0);
+        out.push((eye, cs));
+    }
+    Ok(out)
+}
+
+fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
+    let v: Value = serde_json::from_str(text).context("not JSON")?;
+    let p = v.as_object().ok_or_else(|| anyhow!("not a JSON object"))?;
+    let given = match (&args.solver, p.get("solver").and_then(Value::as_str)) {
+        (Some(s), _) => s.clone(),
+        (None, Some(s)) => s.to_string(),
+        (None, None) => bail!("no `solver` (give one per line or --solver)"),
+    };
+    let method = variant(&given)?;
+    let hi = numbers(p.get("qdot_max"), "qdot_max")?;
+    let lo = match p.get("qdot_min") {
+        Some(m) => numbers(Some(m), "qdot_min")?,
+        None => hi.iter().map(|h| -h).collect(),
+    };
+    let n = hi.len();
+    if n == 0 {
+        bail!("`qdot_max` is empty");
+    }
+    if let Some(declared) = p.get("n").and_then(Value::as_u64)
+        && declared as usize != n
+    {
+        bail!("`n` = {declared} but the bounds have {n} entries");
+    }
+    let levels = levels(p, n)?;
+    let max_rows = levels.iter().map(|l| l.1.len()).max().unwrap_or(1);
+    if max_rows > n {
+        bail!("a level has {max_rows} rows, more than the {n} joints");
+    }
+    let mut sns = SnsSolver::new(n, max_rows, levels.len())?;
+    sns.set_bounds(&lo, &hi)?;
+    for (k, (j, dx)) in levels.iter().enumerate() {
+        sns.push_level(j, dx)
+            .with_context(|| format!("tasks[{k}]"))?;
+    }
+    let dq = sns.solve(method)?.to_vec();
+    let reports = sns.reports();
+    let saturated: Vec<Vec<usize>> = (0..levels.len())
+        .map(|k| {
+            let s = sns.saturated(k);
+            (0..n).filter(|&j| s[j]).collect()
+        })
+        .collect();
+    let mut o = Map::new();
+    o.insert("id".into(), p.get("id").cloned().unwrap_or(json!(line)));
+    o.insert("line".into(), json!(line));
+    o.insert("solver".into(), json!(given));
+    o.insert("method".into(), json!(method.as_str()));
+    if let Some(c) = p.get("class") {
+        o.insert("class".into(), c.clone());
+    }
+    o.insert("status".into(), json!("ok"));
+    o.insert("dq".into(), json!(dq));
+    o.insert(
+        "scales".into(),
+        json!(reports.iter().map(|r| r.scale).collect::<Vec<_>>()),
+    );
+    o.insert("saturated".into(), json!(saturated));
+    o.insert(
+        "iterations".into(),
+        json!(reports.iter().map(|r| r.iterations).collect::<Vec<_>>()),
+    );
+    o.insert(
+        "achieved".into(),
+        json!(reports.iter().map(|r| r.achieved).collect::<Vec<_>>()),
+    );
+    o.insert(
+        "residuals".into(),
+        json!(reports.iter().map(|r| r.residual).collect::<Vec<_>>()),
+    );
+    if args.time {
+        o.insert(
+            "median_ns".into(),
+            json!(median_ns(&mut sns, method, args.batches, args.batch_ms)),
+        );
+    }
+    Ok(Value::Object(o))
+}
+
+/// The harness's timing: 3 warm-up calls, a repetition count for batches of about
+/// `batch_ms`, then the median over `batches` batches of the time per call.
+fn median_ns(sns: &mut SnsSolver, method: SnsVariant, batches: usize, batch_ms: f64) -> f64 {
+    let mut call = || {
+        let _ = std::hint::black_box(sns.solve(method));
+    };
+    (0..3).for_each(|_| call());
+    let mut reps = 1usize;
+    loop {
+        let t = Instant::now();
+        (0..reps).for_each(|_| call());
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        if ms >= batch_ms / 4.0 || reps >= 1 << 30 {
+            reps = ((reps as f64) * batch_ms / ms.max(1e-6)).ceil().max(1.0) as usize;
+            break;
+        }
+        reps *= 4;
+    }
+    let mut per_call: Vec<f64> = (0..batches)
+        .map(|_| {
+            let t = Instant::now();
+            (0..reps).for_each(|_| call());
+            t.elapsed().as_secs_f64() * 1e9 / reps as f64
+        })
+        .collect();
+    per_call.sort_by(f64::total_cmp);
+    per_call[per_call.len() / 2]
+}

@@ -8,7 +8,8 @@ Usage (numpy needed, e.g. the Pinocchio venv):
 Per problem: the largest box violation (relative to the given bounds) of each side, the
 primary scale of each side against the LP optimum `max s s.t. J1 dq = s dx1, box, 0 <= s <= 1`
 (computed here by enumerating the vertices of the LP), and per (solver, class) the median of
-our `median_ns` and of the harness's `t_ns` (thread CPU) and `t_wall_ns` (wall clock).
+our `median_ns` (thread CPU) and of the harness's `t_ns` (thread CPU) and `t_wall_ns`
+(wall clock); the ratio is CPU time over CPU time.
 """
 import itertools
 import json
@@ -78,7 +79,7 @@ def main(problems, theirs, ours):
     for (solver, cls), g in sorted(groups.items()):
         a = np.array(g)
         ours_ns, cpu, wall = np.median(a[:, 0]), np.median(a[:, 1]), np.median(a[:, 2])
-        print(f"{solver:9s} {cls:14s} {ours_ns:9.0f} {cpu:10.0f} {wall:11.0f} {ours_ns / wall:7.4f}")
+        print(f"{solver:9s} {cls:14s} {ours_ns:9.0f} {cpu:10.0f} {wall:11.0f} {ours_ns / cpu:7.4f}")
 
 
 if __name__ == "__main__":

@@ -15,11 +15,11 @@
 //!
 //! Output line: `id`, `line`, `solver` (as given), `method` (ours), `class`, `status` (`ok`),
 //! `dq`, `scales` (s_k per level), `saturated` (0-based joints at a bound after each level),
-//! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), and with `--time` `median_ns`: the
-//! median over `--batches` batches of the wall-clock time per solve, each batch about
-//! `--batch-ms` long after 3 warm-up calls, the way the harness times (it reports thread CPU
-//! time as `t_ns` and wall-clock time as `t_wall_ns`; the levels are loaded before the loop,
-//! only the solve is timed). A bad line gives `{"line": N, "status": "error", "error": …}`
+//! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), and with `--time` `median_ns` and
+//! `median_wall_ns`: the medians over `--batches` batches of the thread CPU time (from
+//! `/proc/thread-self/schedstat`) and of the wall-clock time per solve, each batch about
+//! `--batch-ms` long after 3 warm-up calls — the way the harness times (its `t_ns` and
+//! `t_wall_ns`); the levels are loaded before the loop, only the solve is timed. A bad line gives `{"line": N, "status": "error", "error": …}`
 //! and the run goes on; the exit code is then 2.
 
 use crate::{Failure, Outcome};
@@ -42,7 +42,7 @@ pub struct Args {
     /// Solver for every line, overriding each line's `solver`.
     #[arg(long, value_name = "NAME")]
     solver: Option<String>,
-    /// Adds `median_ns`, the median wall-clock time per solve.
+    /// Adds `median_ns` (thread CPU time) and `median_wall_ns` per solve.
     #[arg(long)]
     time: bool,
     /// Timed batches per problem (with --time).
@@ -233,17 +233,24 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
         json!(reports.iter().map(|r| r.residual).collect::<Vec<_>>()),
     );
     if args.time {
-        o.insert(
-            "median_ns".into(),
-            json!(median_ns(&mut sns, method, args.batches, args.batch_ms)),
-        );
+        let (cpu, wall) = median_ns(&mut sns, method, args.batches, args.batch_ms);
+        o.insert("median_ns".into(), json!(cpu));
+        o.insert("median_wall_ns".into(), json!(wall));
     }
     Ok(Value::Object(o))
 }
 
+/// On-CPU time of this thread in ns (the first field of `/proc/thread-self/schedstat`, as the
+/// harness's `CLOCK_THREAD_CPUTIME_ID`), or None where it cannot be read.
+fn thread_cpu_ns() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
 /// The harness's timing: 3 warm-up calls, a repetition count for batches of about
-/// `batch_ms`, then the median over `batches` batches of the time per call.
-fn median_ns(sns: &mut SnsSolver, method: SnsVariant, batches: usize, batch_ms: f64) -> f64 {
+/// `batch_ms`, then the medians over `batches` batches of the thread CPU time and of the
+/// wall-clock time per call (the CPU time is the wall-clock time where it cannot be read).
+fn median_ns(sns: &mut SnsSolver, method: SnsVariant, batches: usize, batch_ms: f64) -> (f64, f64) {
     let mut call = || {
         let _ = std::hint::black_box(sns.solve(method));
     };
@@ -259,13 +266,22 @@ fn median_ns(sns: &mut SnsSolver, method: SnsVariant, batches: usize, batch_ms: 
         }
         reps *= 4;
     }
-    let mut per_call: Vec<f64> = (0..batches)
-        .map(|_| {
-            let t = Instant::now();
-            (0..reps).for_each(|_| call());
-            t.elapsed().as_secs_f64() * 1e9 / reps as f64
-        })
-        .collect();
-    per_call.sort_by(f64::total_cmp);
-    per_call[per_call.len() / 2]
+    let (mut cpu, mut wall) = (Vec::with_capacity(batches), Vec::with_capacity(batches));
+    for _ in 0..batches {
+        let (c0, t) = (thread_cpu_ns(), Instant::now());
+        (0..reps).for_each(|_| call());
+        let w = t.elapsed().as_secs_f64() * 1e9 / reps as f64;
+        let c = match (c0, thread_cpu_ns()) {
+            (Some(a), Some(b)) => (b - a) / reps as f64,
+            _ => w,
+        };
+        cpu.push(c);
+        wall.push(w);
+    }
+    (median(&mut cpu), median(&mut wall))
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }

@@ -40,9 +40,10 @@
 //!
 //! The equalities of a level are written in the orthonormal rows `[W; V_k]`: W spans the
 //! rows of the higher levels (as in [`super::PrioritySolver`]), `V_k` the rows of the
-//! projected Jacobian `J̄_k = J_k (I − WᵀW)` from a Jacobi SVD `J̄_k = U Σ V_kᵀ` (singular
-//! values below `rank_tolerance · ‖J_k‖_F` are dropped: that part of the level is its
-//! least-squares residual). The level's equality becomes `V_k δ = s Σ⁻¹Uᵀ e_k`,
+//! projected Jacobian `J̄_k = J_k (I − WᵀW)` from modified Gram–Schmidt with pivoting on its
+//! rows, `J̄_k = L V_k` (rows whose remainder is below `rank_tolerance · ‖J_k‖_F` are dropped:
+//! that part of the level is its least-squares residual). The level's equality becomes
+//! `V_k δ = s L⁺ e_k`,
 //! `e_k = ẋ_k − J_k q̇_{k−1}`, `W δ = 0`, with `δ = q̇_k − q̇_{k−1}`; the basic variant's
 //! minimum-norm correction with saturated set S is `δ_F = R_Fᵀ (R_F R_Fᵀ)⁻¹ (s h − R_S d_S)`.
 //!
@@ -69,7 +70,7 @@
 //! ```
 
 use crate::error::{check_finite, check_length};
-use crate::linalg::{backward_substitute, forward_substitute, jacobi_svd_rows};
+use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute};
 use crate::{Error, Result};
 
 /// Which SNS algorithm [`SnsSolver::solve`] runs (see the [module docs](self)).
@@ -199,8 +200,9 @@ struct Workspace {
     r: Vec<f64>,
     h: Vec<f64>,
     jbar: Vec<f64>,
-    u: Vec<f64>,
-    sigma: Vec<f64>,
+    lmat: Vec<f64>,
+    used: Vec<bool>,
+    order: Vec<usize>,
     e: Vec<f64>,
     gram: Vec<f64>,
     y1: Vec<f64>,
@@ -230,8 +232,9 @@ impl Workspace {
             r: vec![0.0; n * n],
             h: vec![0.0; n],
             jbar: vec![0.0; max_rows * n],
-            u: vec![0.0; max_rows * max_rows],
-            sigma: vec![0.0; max_rows],
+            lmat: vec![0.0; max_rows * max_rows],
+            used: vec![false; max_rows],
+            order: vec![0; max_rows],
             e: vec![0.0; max_rows],
             gram: vec![0.0; n * n],
             y1: vec![0.0; n],
@@ -462,32 +465,20 @@ impl SnsSolver {
             frob += dot(row, row);
             let out = &mut ws.jbar[i * n..(i + 1) * n];
             out.copy_from_slice(row);
-            for p in 0..wr {
-                let wp = &ws.w[p * n..(p + 1) * n];
-                let c = dot(row, wp);
-                out.iter_mut().zip(wp).for_each(|(o, w)| *o -= c * w);
+            // modified Gram–Schmidt against W, twice ("twice is enough", Giraud et al. 2005)
+            for _ in 0..2 {
+                for p in 0..wr {
+                    let wp = &ws.w[p * n..(p + 1) * n];
+                    let c = dot(out, wp);
+                    out.iter_mut().zip(wp).for_each(|(o, w)| *o -= c * w);
+                }
             }
         }
-        jacobi_svd_rows(&mut ws.jbar, m, n, &mut ws.u, &mut ws.sigma);
         let tol = self.rank_tolerance * frob.sqrt().max(f64::MIN_POSITIVE);
         ws.r[..wr * n].copy_from_slice(&ws.w[..wr * n]);
         ws.h[..wr].iter_mut().for_each(|x| *x = 0.0);
-        let mut r = wr;
-        for i in 0..m {
-            let s = ws.sigma[i];
-            // a level with more rows than freedom left: keep at most n rows in W
-            if s > tol && r < n {
-                let mut ute = 0.0;
-                for p in 0..m {
-                    ute += ws.u[p * m + i] * ws.e[p];
-                }
-                for c in 0..n {
-                    ws.r[r * n + c] = ws.jbar[i * n + c] / s;
-                }
-                ws.h[r] = ute / s;
-                r += 1;
-            }
-        }
+        let rank = level_rows(ws, n, m, wr, tol);
+        let r = wr + rank;
         for j in 0..n {
             ws.lo_d[j] = (self.lo[j] - self.qdot[j]).min(0.0);
             ws.hi_d[j] = (self.hi[j] - self.qdot[j]).max(0.0);
@@ -533,6 +524,82 @@ impl SnsSolver {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The level's rows in the freedom left: modified Gram–Schmidt with pivoting on the rows of
+/// the projected Jacobian (`ws.jbar`, m×n), `J̄ = L Q` with orthonormal rows Q written after
+/// the W rows of `ws.r`, and `h = L⁺ e` (forward substitution when L is square, the normal
+/// equations when the level is rank deficient). Rows below `tol` are dropped; returns the
+/// rank.
+fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> usize {
+    ws.used[..m].iter_mut().for_each(|u| *u = false);
+    ws.lmat[..m * m].iter_mut().for_each(|x| *x = 0.0);
+    let mut rank = 0;
+    while rank < m && wr + rank < n {
+        let mut pick = None;
+        let mut best = tol * tol;
+        for i in 0..m {
+            let row = &ws.jbar[i * n..(i + 1) * n];
+            let nn = dot(row, row);
+            if !ws.used[i] && nn > best {
+                best = nn;
+                pick = Some(i);
+            }
+        }
+        let Some(i) = pick else { break };
+        let norm = best.sqrt();
+        let out = (wr + rank) * n;
+        for c in 0..n {
+            ws.r[out + c] = ws.jbar[i * n + c] / norm;
+        }
+        ws.used[i] = true;
+        ws.order[rank] = i;
+        ws.lmat[i * m + rank] = norm;
+        for k in 0..m {
+            if ws.used[k] {
+                continue;
+            }
+            let q = &ws.r[out..out + n];
+            let row = &mut ws.jbar[k * n..(k + 1) * n];
+            let c = dot(row, q);
+            row.iter_mut().zip(q).for_each(|(a, b)| *a -= c * b);
+            ws.lmat[k * m + rank] = c;
+        }
+        rank += 1;
+    }
+    if rank == m {
+        for t in 0..rank {
+            let i = ws.order[t];
+            let mut y = ws.e[i];
+            for u in 0..t {
+                y -= ws.lmat[i * m + u] * ws.h[wr + u];
+            }
+            ws.h[wr + t] = y / ws.lmat[i * m + t];
+        }
+    } else if rank > 0 {
+        for a in 0..rank {
+            let mut rhs = 0.0;
+            for i in 0..m {
+                rhs += ws.lmat[i * m + a] * ws.e[i];
+            }
+            ws.y1[a] = rhs;
+            for b in 0..=a {
+                let mut g = 0.0;
+                for i in 0..m {
+                    g += ws.lmat[i * m + a] * ws.lmat[i * m + b];
+                }
+                ws.gram[a * rank + b] = g;
+            }
+        }
+        if cholesky_in_place(&mut ws.gram, rank) {
+            forward_substitute(&ws.gram, rank, &mut ws.y1[..rank]);
+            backward_substitute(&ws.gram, rank, &mut ws.y1[..rank]);
+        } else {
+            ws.y1[..rank].iter_mut().for_each(|x| *x = 0.0);
+        }
+        ws.h[wr..wr + rank].copy_from_slice(&ws.y1[..rank]);
+    }
+    rank
 }
 
 /// The basic SNS loop of one level (ICRA 2012, Alg. 1); leaves the step in `ws.delta`.

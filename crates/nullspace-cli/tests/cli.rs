@@ -1288,8 +1288,8 @@ fn every_command_has_examples_that_run_and_fit_100_columns() {
             assert!(!out.is_empty(), "`{example}` prints nothing");
             if args.iter().any(|a| a == "--json") {
                 serde_json::from_str::<Value>(&out).unwrap();
-            } else if c != "eval" {
-                // eval answers in JSON Lines, one state a line
+            } else if c != "eval" && c != "solve" {
+                // eval and solve answer in JSON Lines, one state or problem a line
                 assert_fits_100_columns(example, &out);
             }
         }

@@ -16,8 +16,8 @@
 //! Output line: `id`, `line`, `solver` (as given), `method` (ours), `class`, `status` (`ok`),
 //! `dq`, `scales` (s_k per level), `saturated` (0-based joints at a bound after each level),
 //! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), and with `--time` `median_ns` and
-//! `median_wall_ns`: the medians over `--batches` batches of the thread CPU time (from
-//! `/proc/thread-self/schedstat`) and of the wall-clock time per solve, each batch about
+//! `median_wall_ns`: the medians over `--batches` batches of the thread CPU time
+//! (`CLOCK_THREAD_CPUTIME_ID`) and of the wall-clock time per solve, each batch about
 //! `--batch-ms` long after 3 warm-up calls — the way the harness times (its `t_ns` and
 //! `t_wall_ns`); the levels are loaded before the loop, only the solve is timed. A bad line gives `{"line": N, "status": "error", "error": …}`
 //! and the run goes on; the exit code is then 2.
@@ -33,11 +33,11 @@ use std::time::Instant;
 /// Arguments of `solve`.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
-    echo '{\"solver\":\"osns\",\"tasks\":[{\"J\":[[1,1]],\"dx\":[3]}],\"qdot_max\":[1,1]}' | nullspace solve --problems -\n  \
-    nullspace solve --problems problems_shared.jsonl --solver osns --time")]
+    echo '{\"tasks\":[{\"J\":[[1,1]],\"dx\":[3]}],\"qdot_max\":[1,1]}' | nullspace solve --solver osns\n  \
+    echo '{\"tasks\":[{\"J\":[[1,2]],\"dx\":[9]}],\"qdot_max\":[1,1]}' | nullspace solve --solver sns --time")]
 pub struct Args {
     /// JSON Lines file of problems, or - for standard input.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", default_value = "-")]
     problems: String,
     /// Solver for every line, overriding each line's `solver`.
     #[arg(long, value_name = "NAME")]
@@ -240,11 +240,17 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
     Ok(Value::Object(o))
 }
 
-/// On-CPU time of this thread in ns (the first field of `/proc/thread-self/schedstat`, as the
-/// harness's `CLOCK_THREAD_CPUTIME_ID`), or None where it cannot be read.
+/// CPU time of this thread in ns, `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` as the harness
+/// measures it, or None when the clock is not available.
+#[allow(unsafe_code)]
 fn thread_cpu_ns() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse().ok()
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid, exclusive pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then(|| ts.tv_sec as f64 * 1e9 + ts.tv_nsec as f64)
 }
 
 /// The harness's timing: 3 warm-up calls, a repetition count for batches of about

@@ -332,3 +332,50 @@ fn dynamics_kernels_do_not_allocate() {
         );
     }
 }
+
+/// Issue 12 §2: the SNS solvers and the joint boxes never allocate after `SnsSolver::new`.
+#[test]
+fn sns_solvers_and_boxes_do_not_allocate() {
+    use nullspace::redundancy::bounds::{JointLimitsView, acceleration_box, velocity_box};
+    use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut rng = nullspace::rng::SplitMix64::new(4);
+    let n = 7;
+    let levels: Vec<(Vec<f64>, Vec<f64>)> = [6, 3, 1]
+        .iter()
+        .map(|&m| {
+            let j: Vec<f64> = (0..m * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let dx: Vec<f64> = (0..m).map(|_| rng.uniform(-8.0, 8.0)).collect();
+            (j, dx)
+        })
+        .collect();
+    let (q_min, q_max, v_max, a_max) = ([-2.0; 7], [2.0; 7], [1.5; 7], [10.0; 7]);
+    let v_min = v_max.map(|v| -v);
+    let limits = JointLimitsView {
+        q_min: &q_min,
+        q_max: &q_max,
+        v_min: &v_min,
+        v_max: &v_max,
+        a_max: Some(&a_max),
+    };
+    let (q, qdot) = ([1.9; 7], [0.5; 7]);
+    let (mut lo, mut hi) = ([0.0; 7], [0.0; 7]);
+    let mut sns = SnsSolver::new(n, 6, 3).unwrap();
+    let allocations = count(|| {
+        for variant in [SnsVariant::Basic, SnsVariant::Optimal] {
+            for _ in 0..5 {
+                velocity_box(&limits, &q, 0.01, &mut lo, &mut hi).unwrap();
+                acceleration_box(&limits, &q, &qdot, 0.01, &mut lo, &mut hi).unwrap();
+                velocity_box(&limits, &q, 0.01, &mut lo, &mut hi).unwrap();
+                sns.clear_levels();
+                sns.set_bounds(&lo, &hi).unwrap();
+                for (j, dx) in &levels {
+                    sns.push_level(j, dx).unwrap();
+                }
+                std::hint::black_box(sns.solve(variant).unwrap());
+            }
+        }
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations in the SNS solve");
+    assert!(sns.reports()[0].scale < 1.0, "the box binds");
+}

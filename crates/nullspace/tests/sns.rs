@@ -12,7 +12,6 @@ const VARIANTS: [SnsVariant; 2] = [SnsVariant::Basic, SnsVariant::Optimal];
 
 /// A random stack of `dims` levels on n joints (J entries U(−2, 2)) and a box U(0.5, 5).
 struct Problem {
-    n: usize,
     levels: Vec<(Vec<f64>, Vec<f64>)>,
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -29,7 +28,7 @@ fn random_problem(rng: &mut SplitMix64, n: usize, dims: &[usize], target: f64) -
             (j, dx)
         })
         .collect();
-    Problem { n, levels, lo, hi }
+    Problem { levels, lo, hi }
 }
 
 fn load(sns: &mut SnsSolver, p: &Problem, levels: usize) {

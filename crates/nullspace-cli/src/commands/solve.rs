@@ -250,7 +250,7 @@ fn thread_cpu_ns() -> Option<f64> {
     };
     // SAFETY: clock_gettime writes one timespec through a valid, exclusive pointer.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| ts.tv_sec as f64 * 1e9 + ts.tv_nsec as f64)
+    (rc == 0).then_some(ts.tv_sec as f64 * 1e9 + ts.tv_nsec as f64)
 }
 
 /// The harness's timing: 3 warm-up calls, a repetition count for batches of about

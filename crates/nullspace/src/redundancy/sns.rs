@@ -432,7 +432,8 @@ impl SnsSolver {
     /// use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
     /// let mut sns = SnsSolver::new(2, 1, 1).unwrap();
     /// sns.push_level(&[1.0, 1.0], &[1.0]).unwrap();
-    /// assert_eq!(sns.solve(SnsVariant::Basic).unwrap(), &[0.5, 0.5]); // unbounded: minimum norm
+    /// let qdot = sns.solve(SnsVariant::Basic).unwrap(); // unbounded: the minimum-norm solution
+    /// assert!((qdot[0] - 0.5).abs() < 1e-15 && (qdot[1] - 0.5).abs() < 1e-15);
     /// ```
     pub fn solve(&mut self, variant: SnsVariant) -> Result<&[f64]> {
         if self.levels == 0 {

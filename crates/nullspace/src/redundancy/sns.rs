@@ -207,6 +207,9 @@ struct Workspace {
     gram: Vec<f64>,
     y1: Vec<f64>,
     y2: Vec<f64>,
+    z1: Vec<f64>,
+    z2: Vec<f64>,
+    order_s: Vec<usize>,
     da: Vec<f64>,
     db: Vec<f64>,
     d_fix: Vec<f64>,
@@ -239,6 +242,9 @@ impl Workspace {
             gram: vec![0.0; n * n],
             y1: vec![0.0; n],
             y2: vec![0.0; n],
+            z1: vec![0.0; n],
+            z2: vec![0.0; n],
+            order_s: vec![0; n],
             da: vec![0.0; n],
             db: vec![0.0; n],
             d_fix: vec![0.0; n],
@@ -640,7 +646,72 @@ fn basic_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
 
 /// With the saturated set fixed, the minimum-norm correction of the free joints
 /// `δ(s) = s·da + db`; false when the free joints cannot carry the level's rows.
+///
+/// `δ_F = R_Fᵀ y`, `R_F R_Fᵀ y = c`: since the rows of R are orthonormal, `R_F R_Fᵀ = I −
+/// R_S R_Sᵀ` and by the Woodbury identity `y = c + R_S M⁻¹ R_Sᵀ c` with the small
+/// `M = I − R_Sᵀ R_S` (|S|×|S|). When that fails its certificate (R orthonormal only to
+/// rounding), the r×r Gram matrix of the free columns is factorised instead.
 fn free_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
+    woodbury_solution(ws, n, r) || gram_solution(ws, n, r)
+}
+
+/// `y = c + R_S M⁻¹ R_Sᵀ c` for c = h and c = −R_S d_S (see [`free_solution`]).
+fn woodbury_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
+    let mut k = 0;
+    for j in 0..n {
+        if ws.sat_cur[j] {
+            ws.order_s[k] = j;
+            k += 1;
+        }
+    }
+    for p in 0..r {
+        let row = &ws.r[p * n..(p + 1) * n];
+        ws.y1[p] = ws.h[p];
+        ws.y2[p] = -(0..k)
+            .map(|a| row[ws.order_s[a]] * ws.d_fix[ws.order_s[a]])
+            .sum::<f64>();
+    }
+    if k > 0 {
+        for a in 0..k {
+            for b in 0..=a {
+                let (ja, jb) = (ws.order_s[a], ws.order_s[b]);
+                let mut g = if a == b { 1.0 } else { 0.0 };
+                for p in 0..r {
+                    g -= ws.r[p * n + ja] * ws.r[p * n + jb];
+                }
+                ws.gram[a * k + b] = g;
+            }
+        }
+        if !cholesky_relative(&mut ws.gram, k) {
+            return false;
+        }
+        for a in 0..k {
+            let ja = ws.order_s[a];
+            let (mut t1, mut t2) = (0.0, 0.0);
+            for p in 0..r {
+                t1 += ws.r[p * n + ja] * ws.y1[p];
+                t2 += ws.r[p * n + ja] * ws.y2[p];
+            }
+            ws.z1[a] = t1;
+            ws.z2[a] = t2;
+        }
+        for z in [&mut ws.z1, &mut ws.z2] {
+            forward_substitute(&ws.gram, k, &mut z[..k]);
+            backward_substitute(&ws.gram, k, &mut z[..k]);
+        }
+        for p in 0..r {
+            for a in 0..k {
+                let rj = ws.r[p * n + ws.order_s[a]];
+                ws.y1[p] += rj * ws.z1[a];
+                ws.y2[p] += rj * ws.z2[a];
+            }
+        }
+    }
+    free_step(ws, n, r)
+}
+
+/// The same solution from the r×r Gram matrix `R_F R_Fᵀ` (see [`free_solution`]).
+fn gram_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
     for p in 0..r {
         let rp = &ws.r[p * n..(p + 1) * n];
         for q in 0..=p {
@@ -672,6 +743,11 @@ fn free_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
     backward_substitute(&ws.gram, r, &mut ws.y1[..r]);
     forward_substitute(&ws.gram, r, &mut ws.y2[..r]);
     backward_substitute(&ws.gram, r, &mut ws.y2[..r]);
+    free_step(ws, n, r)
+}
+
+/// `da = R_Fᵀ y1`, `db = R_Fᵀ y2` (and d_S on the saturated joints), checked.
+fn free_step(ws: &mut Workspace, n: usize, r: usize) -> bool {
     for j in 0..n {
         if ws.sat_cur[j] {
             ws.da[j] = 0.0;

@@ -404,3 +404,46 @@ fn acceleration_box_lets_the_joint_stop() {
         }
     }
 }
+
+/// Issue 12 §1: the model's limits as the box, in its coordinates; a step of the SNS with the
+/// box never takes a joint beyond its position limit.
+#[test]
+fn model_limits_give_the_box_and_sns_respects_it() {
+    use nullspace::redundancy::bounds::ModelLimits;
+    let panda = nullspace::builtin::load("panda").unwrap();
+    let limits = ModelLimits::from_model(&panda);
+    assert!(limits.unlimited.is_empty());
+    for (i, name) in panda.coordinate_names().iter().enumerate() {
+        let joint = &panda.joints()[panda.joint_index(name).unwrap()];
+        assert_eq!(
+            (limits.q_min[i], limits.q_max[i]),
+            (joint.limits.lower, joint.limits.upper)
+        );
+        assert_eq!(limits.v_max[i], joint.limits.velocity);
+    }
+    let absolute = nullspace::builtin::load("planar3r-absolute").unwrap();
+    let l = ModelLimits::from_model(&absolute);
+    assert!(!absolute.coordinates().is_identity() && !l.unlimited.is_empty());
+
+    // joint 4 of the arm 0.01 rad below its upper limit, a task that wants it to move up fast
+    let n = panda.nv();
+    let mut q = vec![0.0; n];
+    q[3] = limits.q_max[3] - 0.01;
+    let t = 0.01;
+    let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
+    velocity_box(&limits.view(), &q, t, &mut lo, &mut hi).unwrap();
+    assert!((hi[3] - 1.0).abs() < 1e-9); // (q_max − q)/T, below the 2.175 rad/s limit
+    let mut j = vec![0.0; 2 * n];
+    j[3] = 1.0;
+    j[n + 2] = 1.0;
+    let mut sns = SnsSolver::new(n, 2, 1).unwrap();
+    sns.set_bounds(&lo, &hi).unwrap();
+    sns.push_level(&j, &[3.0, 0.5]).unwrap();
+    let qdot = sns.solve(SnsVariant::Optimal).unwrap().to_vec();
+    assert!(q[3] + qdot[3] * t <= limits.q_max[3] + 1e-12);
+    assert!((sns.reports()[0].scale - 1.0 / 3.0).abs() < 1e-9);
+    assert!(
+        (qdot[2] - 0.5 / 3.0).abs() < 1e-9,
+        "direction kept: {qdot:?}"
+    );
+}

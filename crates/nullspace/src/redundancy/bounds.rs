@@ -42,7 +42,7 @@
 //! report it. Neither function allocates.
 
 use crate::error::{check_finite, check_length};
-use crate::{Error, Result};
+use crate::{Error, Model, Result};
 
 /// Position and velocity (and optional acceleration) limits of n joints, as plain slices.
 ///
@@ -264,4 +264,119 @@ pub fn acceleration_box(
         }
     }
     Ok(collapsed)
+}
+
+/// A model's joint limits in its generalized coordinates q, owned (built once, before a
+/// control loop): position and velocity limits from URDF `<limit>` / the TOML format, and
+/// acceleration limits given as data (URDF has none).
+///
+/// Coordinate i takes the limits of the joint θ_r = q_i (the row of T equal to e_iᵀ, θ0_r =
+/// 0): with joint coordinates that is every joint, and a mimic joint's limits are its
+/// leader's business (they are not checked). A coordinate no joint equals (absolute link
+/// angles, custom maps) has no limits (±∞); [`ModelLimits::unlimited`] lists them.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::bounds::{velocity_box, ModelLimits};
+/// let model = nullspace::builtin::load("panda").unwrap();
+/// let limits = ModelLimits::from_model(&model).with_acceleration(vec![15.0; model.nv()]).unwrap();
+/// assert_eq!(limits.q_max[0], 2.8973); // panda_joint1 in the URDF
+/// assert_eq!(limits.v_max[0], 2.175);
+/// let (mut lo, mut hi) = (vec![0.0; model.nv()], vec![0.0; model.nv()]);
+/// let q = vec![0.0; model.nq()];
+/// velocity_box(&limits.view(), &q, 0.01, &mut lo, &mut hi).unwrap();
+/// assert_eq!(hi[0], 2.175);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelLimits {
+    /// Lower position limits per coordinate (−∞ for none).
+    pub q_min: Vec<f64>,
+    /// Upper position limits per coordinate (+∞ for none).
+    pub q_max: Vec<f64>,
+    /// Lower velocity limits (−velocity of the URDF).
+    pub v_min: Vec<f64>,
+    /// Upper velocity limits.
+    pub v_max: Vec<f64>,
+    /// Acceleration limits A, when given.
+    pub a_max: Option<Vec<f64>>,
+    /// Coordinates that no joint equals, left without limits.
+    pub unlimited: Vec<usize>,
+}
+
+impl ModelLimits {
+    /// The limits of `model` in its coordinates q (see the type docs).
+    ///
+    /// ```
+    /// let ur5 = nullspace::builtin::load("ur5").unwrap();
+    /// let l = nullspace::redundancy::bounds::ModelLimits::from_model(&ur5);
+    /// assert!(l.unlimited.is_empty() && l.q_min.len() == 6);
+    /// ```
+    pub fn from_model(model: &Model) -> Self {
+        let map = model.coordinates();
+        let nq = model.nq();
+        let mut out = ModelLimits {
+            q_min: vec![f64::NEG_INFINITY; nq],
+            q_max: vec![f64::INFINITY; nq],
+            v_min: vec![f64::NEG_INFINITY; nq],
+            v_max: vec![f64::INFINITY; nq],
+            a_max: None,
+            unlimited: Vec::new(),
+        };
+        for i in 0..nq {
+            let row = (0..map.matrix.nrows()).find(|&r| {
+                map.offset[r] == 0.0
+                    && (0..map.matrix.ncols()).all(|c| map.matrix[(r, c)] == f64::from(c == i))
+            });
+            match row.and_then(|r| model.joints().get(r)) {
+                Some(joint) => {
+                    let l = &joint.limits;
+                    out.q_min[i] = l.lower;
+                    out.q_max[i] = l.upper;
+                    out.v_min[i] = -l.velocity.abs();
+                    out.v_max[i] = l.velocity.abs();
+                }
+                None => out.unlimited.push(i),
+            }
+        }
+        out
+    }
+
+    /// Sets the acceleration limits (one per coordinate, positive).
+    ///
+    /// # Errors
+    ///
+    /// Wrong length or a limit that is not positive (named by coordinate).
+    ///
+    /// ```
+    /// let ur5 = nullspace::builtin::load("ur5").unwrap();
+    /// let l = nullspace::redundancy::bounds::ModelLimits::from_model(&ur5);
+    /// assert!(l.clone().with_acceleration(vec![10.0; 6]).is_ok());
+    /// assert!(l.with_acceleration(vec![0.0; 6]).is_err());
+    /// ```
+    pub fn with_acceleration(mut self, a_max: Vec<f64>) -> Result<Self> {
+        check_length("acceleration limits", self.q_min.len(), a_max.len())?;
+        if let Some(j) = a_max.iter().position(|a| !(*a > 0.0)) {
+            return Err(invalid("acceleration limits", j, "a_max > 0"));
+        }
+        self.a_max = Some(a_max);
+        Ok(self)
+    }
+
+    /// The limits as the slices [`velocity_box`] and [`acceleration_box`] take.
+    ///
+    /// ```
+    /// let ur5 = nullspace::builtin::load("ur5").unwrap();
+    /// let l = nullspace::redundancy::bounds::ModelLimits::from_model(&ur5);
+    /// assert_eq!(l.view().len(), 6);
+    /// ```
+    pub fn view(&self) -> JointLimitsView<'_> {
+        JointLimitsView {
+            q_min: &self.q_min,
+            q_max: &self.q_max,
+            v_min: &self.v_min,
+            v_max: &self.v_max,
+            a_max: self.a_max.as_deref(),
+        }
+    }
 }

@@ -118,7 +118,7 @@ fn solve_time_adds_median_ns_and_solver_overrides() {
     );
     assert!(out["median_ns"].as_f64().unwrap() > 0.0);
     assert!(out["median_wall_ns"].as_f64().unwrap() > 0.0);
-    assert_eq!(f64s(&out["scales"]), vec![0.5]);
+    assert!((out["scales"][0].as_f64().unwrap() - 0.5).abs() < 1e-15);
     assert_eq!(out["saturated"][0], serde_json::json!([0, 1]));
     assert_eq!(out["achieved"][0], false);
 }

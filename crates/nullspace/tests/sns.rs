@@ -253,6 +253,7 @@ fn sns_optimal_scale_is_the_lp_optimum() {
             sns.solve(SnsVariant::Optimal).unwrap();
             let s = sns.reports()[0].scale;
             assert!((s - best).abs() < 1e-9, "m = {m}: optimal {s}, LP {best}");
+            assert!(sns.reports()[0].optimal_certified);
             sns.solve(SnsVariant::Basic).unwrap();
             let basic = sns.reports()[0].scale;
             let q = sns.qdot().to_vec();

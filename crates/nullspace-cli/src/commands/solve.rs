@@ -15,7 +15,8 @@
 //!
 //! Output line: `id`, `line`, `solver` (as given), `method` (ours), `class`, `status` (`ok`),
 //! `dq`, `scales` (s_k per level), `saturated` (0-based joints at a bound after each level),
-//! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), and with `--time` `median_ns` and
+//! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), for `osns` `certified` (the simplex
+//! reached the optimum, not its iteration cap), and with `--time` `median_ns` and
 //! `median_wall_ns`: the medians over `--batches` batches of the thread CPU time
 //! (`CLOCK_THREAD_CPUTIME_ID`) and of the wall-clock time per solve, each batch about
 //! `--batch-ms` long after 3 warm-up calls — the way the harness times (its `t_ns` and
@@ -228,6 +229,17 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
         "achieved".into(),
         json!(reports.iter().map(|r| r.achieved).collect::<Vec<_>>()),
     );
+    if method == SnsVariant::Optimal {
+        o.insert(
+            "certified".into(),
+            json!(
+                reports
+                    .iter()
+                    .map(|r| r.optimal_certified)
+                    .collect::<Vec<_>>()
+            ),
+        );
+    }
     o.insert(
         "residuals".into(),
         json!(reports.iter().map(|r| r.residual).collect::<Vec<_>>()),

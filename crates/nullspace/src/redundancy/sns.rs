@@ -152,6 +152,10 @@ pub struct SnsLevelReport {
     pub residual: f64,
     /// s_k = 1 and the residual is zero (to 1e-9 relative): the level is met in full.
     pub achieved: bool,
+    /// False when the optimal variant's simplex stopped at its iteration cap (50 per
+    /// variable; not seen in the tests) instead of at the optimum: the answer is feasible but
+    /// its scale may be below the best one.
+    pub optimal_certified: bool,
 }
 
 /// Tolerance on "a joint is at its bound" and on box violations caused by rounding.
@@ -490,13 +494,18 @@ impl SnsSolver {
             ws.lo_d[j] = (self.lo[j] - self.qdot[j]).min(0.0);
             ws.hi_d[j] = (self.hi[j] - self.qdot[j]).max(0.0);
         }
+        let mut certified = true;
         let (scale, iterations) = if r == wr {
             ws.delta.iter_mut().for_each(|x| *x = 0.0);
             (1.0, 0)
         } else {
             match variant {
                 SnsVariant::Basic => basic_level(ws, n, r),
-                SnsVariant::Optimal => optimal_level(ws, n, r),
+                SnsVariant::Optimal => {
+                    let (s, it, done) = optimal_level(ws, n, r);
+                    certified = done;
+                    (s, it)
+                }
             }
         };
         let mut saturated = 0;
@@ -525,6 +534,7 @@ impl SnsSolver {
             saturated,
             residual,
             achieved: scale >= 1.0 && residual <= 1e-9 * norm.sqrt().max(1.0),
+            optimal_certified: certified,
         };
     }
 }
@@ -837,7 +847,7 @@ fn max_scale(ws: &Workspace, n: usize) -> (Option<f64>, Option<(usize, bool)>) {
 /// The level's LP `max s, R δ = s h, lo_d ≤ δ ≤ hi_d, 0 ≤ s ≤ 1` by a bounded-variable
 /// primal simplex from the feasible point δ = 0, s = 0 (artificial basis at zero, fixed to
 /// zero). Leaves δ in `ws.delta`.
-fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
+fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize, bool) {
     let cols = n + 1 + r;
     let s_var = n;
     for p in 0..r {
@@ -861,15 +871,17 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
     }
     let max_iterations = 50 * cols;
     let mut iterations = 0;
+    let mut optimal = false;
     while iterations < max_iterations {
         let Some((j, dir)) = entering(ws, cols, r, s_var) else {
+            optimal = true;
             break;
         };
         iterations += 1;
         simplex_step(ws, cols, r, j, dir);
     }
     ws.delta[..n].copy_from_slice(&ws.x[..n]);
-    (ws.x[s_var].clamp(0.0, 1.0), iterations)
+    (ws.x[s_var].clamp(0.0, 1.0), iterations, optimal)
 }
 
 /// Bland's rule: the first nonbasic variable whose move improves s, with its direction.

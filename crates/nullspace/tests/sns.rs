@@ -448,3 +448,49 @@ fn model_limits_give_the_box_and_sns_respects_it() {
         "direction kept: {qdot:?}"
     );
 }
+
+/// Degenerate stacks: rank-deficient levels (J = A·B as the sns_ik tests draw them), a level
+/// repeated, locked joints (lo = hi = 0), targets far outside the box. The box holds, the
+/// primary direction is kept, the simplex always reaches its optimum.
+#[test]
+fn sns_degenerate_stacks() {
+    let mut rng = SplitMix64::new(77);
+    let n = 7;
+    let mut sns = SnsSolver::new(n, 6, 3).unwrap();
+    for trial in 0..150 {
+        let mut p = random_problem(&mut rng, n, &[6, 3, 3], 30.0);
+        let m = 6;
+        let a: Vec<f64> = (0..m * (m - 1)).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let b: Vec<f64> = (0..(m - 1) * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let j: Vec<f64> = (0..m * n)
+            .map(|e| {
+                (0..m - 1)
+                    .map(|t| a[e / n * (m - 1) + t] * b[t * n + e % n])
+                    .sum()
+            })
+            .collect();
+        let qtest: Vec<f64> = (0..n).map(|_| rng.uniform(-8.0, 8.0)).collect();
+        p.levels[0] = (j.clone(), times(&j, n, &qtest));
+        p.levels[2] = p.levels[1].clone();
+        if trial % 3 == 0 {
+            p.lo[trial % n] = 0.0;
+            p.hi[trial % n] = 0.0;
+        }
+        for variant in VARIANTS {
+            load(&mut sns, &p, 3);
+            let q = sns.solve(variant).unwrap().to_vec();
+            assert!((0..n).all(|i| q[i] >= p.lo[i] - 1e-12 && q[i] <= p.hi[i] + 1e-12));
+            let r = sns.reports();
+            assert_eq!(r[0].rank, 5, "{variant:?}");
+            let s = r[0].scale;
+            let want: Vec<f64> = p.levels[0].1.iter().map(|x| s * x).collect();
+            assert!(
+                max_diff(&times(&j, n, &q), &want) < 1e-8,
+                "{variant:?} trial {trial}"
+            );
+            if variant == SnsVariant::Optimal {
+                assert!(r.iter().all(|l| l.optimal_certified));
+            }
+        }
+    }
+}

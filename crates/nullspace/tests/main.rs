@@ -15,5 +15,6 @@ mod reference;
 mod robustness;
 mod simulation;
 mod singularity_labels;
+mod sns;
 mod symbolic;
 mod vendor_loading;

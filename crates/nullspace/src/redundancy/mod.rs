@@ -51,7 +51,9 @@
 //! of the m×m factor L (σ(L) = σ(J̄), since L Lᵀ = J̄ J̄ᵀ), outside the hot path. CLIK runs
 //! call it at every recorded step, so every CSV and plot shows the exact σ_min.
 
+pub mod bounds;
 pub mod clik;
+pub mod sns;
 
 use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,

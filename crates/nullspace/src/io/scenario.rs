@@ -403,7 +403,7 @@ pub struct ModelOptions {
     pub coordinates: Option<String>,
     /// What to do with a non-physical inertia: `keep` (the default: as given, with a
     /// warning), `strict` (refuse the model) or `project` (the nearest physical inertia);
-    /// see [`InertiaPolicy`](crate::model::description::InertiaPolicy).
+    /// see [`InertiaPolicy`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertias: Option<String>,
 }

@@ -1,0 +1,730 @@
+//! Position-level inverse kinematics that returns a configuration q* inside the joint limits.
+//!
+//! The tasks of a [`Stack`] (with targets) are driven to zero error by the iteration
+//! (closed-loop IK, Siciliano et al., *Robotics*, 2009, §3.7, as a fixed-point solver):
+//!
+//! ```text
+//! e_k  = target_k − f_k(q)                       (position: p* − p; orientation: log(R* Rᵀ))
+//! ẋ_k  = K e_k,  K = gain / Δt
+//! q̇    = SNS_optimal({J_k, ẋ_k}, box)            (Flacco, De Luca & Khatib, T-RO 2015)
+//! box  = max(q̇_min, (q_min − q)/Δt) ≤ q̇ ≤ min(q̇_max, (q_max − q)/Δt)   (ICRA 2012, eq. (3))
+//! q    ← q + α q̇ Δt
+//! ```
+//!
+//! with q̇_max the joint's velocity limit capped by `max_step / Δt` (one iteration moves a
+//! joint by at most `max_step` rad or m), so every iterate stays inside the position limits
+//! (continuous joints have none). The step length α starts at 1 and is halved (up to 8
+//! times) while the weighted error `Σ‖e_k‖²` of the first level grows: a backtracking
+//! line search that, near a singularity where the undamped step is too long, acts like the
+//! damping of damped least squares (Wampler 1986; Nakamura & Hanafusa 1986) without biasing
+//! the converged answer.
+//!
+//! The run ends as
+//! * [`IkStatus::Converged`]: every task of the first level has position residual ≤
+//!   `tolerance` (m) and orientation residual ≤ `tolerance` (rad);
+//! * [`IkStatus::NotReachable`]: no progress (no step length decreases the error, or the
+//!   first level's residual `√Σ‖e_k‖²` decreased by less than 1 % of itself over 20
+//!   iterations: at that rate the tolerance is out of reach): the closest point was reached; the report names the
+//!   joints held at a position limit that the step wanted to cross, and whether the first
+//!   level lost rank (a singular direction);
+//! * [`IkStatus::Stalled`]: `max_iterations` reached while still making progress.
+//!
+//! With `restarts` > 0 the solver runs again from random configurations drawn uniformly
+//! within the position limits (±π for unlimited joints) from `seed`, stops at the first
+//! converged run, and keeps the best run (lowest first-level error) otherwise.
+//!
+//! [`IkSolver::new`] sizes every buffer; [`IkSolver::solve`] never allocates.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
+//! use nullspace::tasks::{Stack, Task, TaskKind};
+//! let model = nullspace::builtin::load("ur5").unwrap();
+//! let tool = model.frame_id("tool0").unwrap();
+//! let reach = Task::new("reach", TaskKind::Position { frame: tool, point: nalgebra::Vector3::zeros(), components: vec![0, 1, 2] })
+//!     .with_target(vec![0.4, 0.2, 0.3]);
+//! let stack = Stack::sequential(&model, vec![reach]).unwrap();
+//! let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+//! let report = ik.solve(&[0.0, -1.0, 1.0, 0.0, 1.0, 0.0]).unwrap();
+//! assert_eq!(report.status, IkStatus::Converged);
+//! assert!(ik.residuals()[0].position <= 1e-6);
+//! ```
+
+use super::bounds::{ModelLimits, velocity_box};
+use super::sns::{SnsSolver, SnsVariant};
+use crate::rng::SplitMix64;
+use crate::tasks::{Stack, StackState, TaskKind};
+use crate::{Data, Error, Model, Result};
+use std::time::Instant;
+
+/// Hard cap on [`IkSettings::max_iterations`].
+pub const MAX_ITERATIONS_CAP: usize = 100_000;
+/// Hard cap on [`IkSettings::restarts`].
+pub const MAX_RESTARTS_CAP: usize = 10_000;
+
+/// Settings of [`IkSolver`] (see the [module docs](self)).
+///
+/// ```
+/// let s = nullspace::redundancy::ik::IkSettings::default();
+/// assert!(s.validate().is_ok());
+/// assert!(nullspace::redundancy::ik::IkSettings { tolerance: 0.0, ..s }.validate().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkSettings {
+    /// Residual tolerance, m for positions and rad for orientations.
+    pub tolerance: f64,
+    /// Iterations per run (≤ [`MAX_ITERATIONS_CAP`]).
+    pub max_iterations: usize,
+    /// Random restarts after the first run (≤ [`MAX_RESTARTS_CAP`]).
+    pub restarts: usize,
+    /// Seed of the restarts.
+    pub seed: u64,
+    /// Gain of ẋ = (gain / Δt) e, in (0, 1].
+    pub gain: f64,
+    /// Δt of one iteration, s (scales the velocity limits into a step).
+    pub dt: f64,
+    /// Largest joint motion per iteration, rad or m.
+    pub max_step: f64,
+    /// Largest task error used per iteration (m for position rows, rad for orientation
+    /// rows): a longer error is shortened to it, its direction kept (Buss 2004, §7).
+    pub max_error: f64,
+}
+
+impl Default for IkSettings {
+    fn default() -> Self {
+        IkSettings {
+            tolerance: 1e-6,
+            max_iterations: 500,
+            restarts: 0,
+            seed: 0,
+            gain: 1.0,
+            dt: 0.1,
+            max_step: 0.5,
+            max_error: 0.2,
+        }
+    }
+}
+
+impl IkSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] naming the field.
+    ///
+    /// ```
+    /// let s = nullspace::redundancy::ik::IkSettings { max_iterations: 0, ..Default::default() };
+    /// assert!(s.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        let bad = |what: &str, message: String| {
+            Err(Error::InvalidArgument {
+                what: format!("IK setting {what}"),
+                message,
+            })
+        };
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return bad(
+                "tolerance",
+                format!("must be positive, got {}", self.tolerance),
+            );
+        }
+        if self.max_iterations == 0 || self.max_iterations > MAX_ITERATIONS_CAP {
+            return bad(
+                "max_iterations",
+                format!(
+                    "must be in 1..={MAX_ITERATIONS_CAP}, got {}",
+                    self.max_iterations
+                ),
+            );
+        }
+        if self.restarts > MAX_RESTARTS_CAP {
+            return bad(
+                "restarts",
+                format!("must be at most {MAX_RESTARTS_CAP}, got {}", self.restarts),
+            );
+        }
+        if !(self.gain > 0.0 && self.gain <= 1.0) {
+            return bad("gain", format!("must be in (0, 1], got {}", self.gain));
+        }
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
+            return bad("dt", format!("must be positive, got {}", self.dt));
+        }
+        if !(self.max_step > 0.0 && self.max_step.is_finite()) {
+            return bad(
+                "max_step",
+                format!("must be positive, got {}", self.max_step),
+            );
+        }
+        if !(self.max_error > 0.0 && self.max_error.is_finite()) {
+            return bad(
+                "max_error",
+                format!("must be positive, got {}", self.max_error),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// How an IK run ended (see the [module docs](self)).
+///
+/// ```
+/// assert_eq!(nullspace::redundancy::ik::IkStatus::NotReachable.as_str(), "not reachable");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IkStatus {
+    /// Every first-level task within the tolerance.
+    Converged,
+    /// No more progress: the closest point was reached.
+    NotReachable,
+    /// The iteration cap was reached while still making progress.
+    Stalled,
+}
+
+impl IkStatus {
+    /// `converged`, `not reachable` or `stalled`.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::redundancy::ik::IkStatus::Converged.as_str(), "converged");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            IkStatus::Converged => "converged",
+            IkStatus::NotReachable => "not reachable",
+            IkStatus::Stalled => "stalled",
+        }
+    }
+}
+
+/// Residual of one task at q*: `position` is ‖e‖ of the translational (or, for joint, CoM
+/// and linear tasks, all) rows, `orientation` the norm of the log-map rows (0 when none).
+///
+/// ```
+/// let r = nullspace::redundancy::ik::TaskResidual::default();
+/// assert_eq!((r.position, r.orientation), (0.0, 0.0));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TaskResidual {
+    /// m (or the task's unit).
+    pub position: f64,
+    /// rad.
+    pub orientation: f64,
+}
+
+/// Summary of [`IkSolver::solve`]; q*, the residuals and the limiting joints are read from
+/// the solver ([`IkSolver::q`], [`IkSolver::residuals`], [`IkSolver::at_limit`]).
+///
+/// ```
+/// use nullspace::redundancy::ik::{IkReport, IkStatus};
+/// let r = IkReport { status: IkStatus::Stalled, iterations: 3, total_iterations: 3, runs: 1, best_run: 0, singular: false, seconds: 0.0 };
+/// assert_eq!(r.status.as_str(), "stalled");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkReport {
+    /// How the best run ended.
+    pub status: IkStatus,
+    /// Iterations of the best run.
+    pub iterations: usize,
+    /// Iterations of every run.
+    pub total_iterations: usize,
+    /// Runs made (1 + restarts used).
+    pub runs: usize,
+    /// Which run is kept (0 = from q0).
+    pub best_run: usize,
+    /// The first level lost rank at q* (a singular direction).
+    pub singular: bool,
+    /// Wall-clock time of the solve, s.
+    pub seconds: f64,
+}
+
+/// The allocation-free IK solver (see the [module docs](self)).
+///
+/// ```
+/// use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
+/// use nullspace::tasks::{Stack, Task, TaskKind};
+/// let model = nullspace::builtin::load("ur5").unwrap();
+/// let tool = model.frame_id("tool0").unwrap();
+/// let far = Task::new("reach", TaskKind::Position { frame: tool, point: nalgebra::Vector3::zeros(), components: vec![0, 1, 2] })
+///     .with_target(vec![3.0, 0.0, 0.3]);
+/// let stack = Stack::sequential(&model, vec![far]).unwrap();
+/// let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+/// let report = ik.solve(&[0.0, -1.0, 1.0, 0.0, 1.0, 0.0]).unwrap();
+/// assert_eq!(report.status, IkStatus::NotReachable);
+/// assert!(ik.residuals()[0].position > 2.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct IkSolver {
+    model: Model,
+    stack: Stack,
+    settings: IkSettings,
+    data: Data,
+    state: StackState,
+    sns: SnsSolver,
+    q_min: Vec<f64>,
+    q_max: Vec<f64>,
+    v_min: Vec<f64>,
+    v_max: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    q: Vec<f64>,
+    q_trial: Vec<f64>,
+    q_best: Vec<f64>,
+    qdot: Vec<f64>,
+    jac: Vec<Vec<f64>>,
+    dx: Vec<Vec<f64>>,
+    residuals: Vec<TaskResidual>,
+    at_limit: Vec<bool>,
+    best_at_limit: Vec<bool>,
+}
+
+/// What one run ended with.
+#[derive(Clone, Copy)]
+struct Run {
+    status: IkStatus,
+    iterations: usize,
+    cost: f64,
+    singular: bool,
+}
+
+impl IkSolver {
+    /// A solver for `stack` on `model`; with `limits` the joint position and velocity limits
+    /// of the model bound every step, without only `max_step` does.
+    ///
+    /// # Errors
+    ///
+    /// Invalid settings, a task without a target, a level of more rows than joints.
+    ///
+    /// ```
+    /// use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// use nullspace::tasks::{Stack, Task, TaskKind};
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// let tool = model.frame_id("tool0").unwrap();
+    /// let no_target = Task::new("reach", TaskKind::Pose { frame: tool });
+    /// let stack = Stack::sequential(&model, vec![no_target]).unwrap();
+    /// assert!(IkSolver::new(&model, stack, IkSettings::default(), true).is_err());
+    /// ```
+    pub fn new(model: &Model, stack: Stack, settings: IkSettings, limits: bool) -> Result<Self> {
+        settings.validate()?;
+        if let Some(t) = stack.tasks().iter().find(|t| t.target.is_none()) {
+            return Err(Error::InvalidArgument {
+                what: format!("IK task `{}`", t.name),
+                message: "has no target".into(),
+            });
+        }
+        let n = model.nv();
+        let dims = stack.level_dims();
+        let max_rows = dims.iter().copied().max().unwrap_or(0);
+        if max_rows == 0 || max_rows > n {
+            return Err(Error::InvalidArgument {
+                what: "IK stack".into(),
+                message: format!("levels must have 1..={n} rows (the joints), got {dims:?}"),
+            });
+        }
+        let sns = SnsSolver::new(n, max_rows, dims.len())?;
+        let cap = settings.max_step / settings.dt;
+        let mut l = ModelLimits::from_model(model);
+        if !limits {
+            l.q_min.fill(f64::NEG_INFINITY);
+            l.q_max.fill(f64::INFINITY);
+            l.v_min.fill(f64::NEG_INFINITY);
+            l.v_max.fill(f64::INFINITY);
+        }
+        for j in 0..n {
+            l.v_min[j] = l.v_min[j].max(-cap);
+            l.v_max[j] = l.v_max[j].min(cap);
+        }
+        let state = stack.state(model);
+        Ok(IkSolver {
+            model: model.clone(),
+            data: Data::new(model),
+            state,
+            sns,
+            settings,
+            q_min: l.q_min,
+            q_max: l.q_max,
+            v_min: l.v_min,
+            v_max: l.v_max,
+            lo: vec![0.0; n],
+            hi: vec![0.0; n],
+            q: vec![0.0; n],
+            q_trial: vec![0.0; n],
+            q_best: vec![0.0; n],
+            qdot: vec![0.0; n],
+            jac: dims.iter().map(|&m| vec![0.0; m * n]).collect(),
+            dx: dims.iter().map(|&m| vec![0.0; m]).collect(),
+            residuals: vec![TaskResidual::default(); stack.tasks().len()],
+            at_limit: vec![false; n],
+            best_at_limit: vec![false; n],
+            stack,
+        })
+    }
+
+    /// The settings.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// assert_eq!(ik.settings().max_iterations, 500);
+    /// ```
+    pub fn settings(&self) -> &IkSettings {
+        &self.settings
+    }
+
+    /// The limits used, `(q_min, q_max)` (±∞ where none).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let ik = IkSolver::new(&model, stack, IkSettings::default(), false).unwrap();
+    /// assert!(ik.position_limits().0[0].is_infinite());
+    /// ```
+    pub fn position_limits(&self) -> (&[f64], &[f64]) {
+        (&self.q_min, &self.q_max)
+    }
+
+    /// Sets the target of task `i` (the convention of [`crate::tasks::Task::target`]: the
+    /// position, or `[x, y, z, roll, pitch, yaw]` for a pose); does not allocate.
+    ///
+    /// # Errors
+    ///
+    /// No task `i`, or a target of the wrong length.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// ik.set_target(0, &[0.3]).unwrap();
+    /// ik.solve(&[0.0; 6]).unwrap();
+    /// assert!((ik.q()[0] - 0.3).abs() < 1e-6);
+    /// assert!(ik.set_target(0, &[0.3, 0.1]).is_err());
+    /// ```
+    pub fn set_target(&mut self, i: usize, target: &[f64]) -> Result<()> {
+        match self.stack.tasks().get(i) {
+            Some(task) => self.state.set_target(i, &task.kind, target),
+            None => Err(Error::InvalidArgument {
+                what: "IK set_target".into(),
+                message: format!("no task {i}"),
+            }),
+        }
+    }
+
+    /// q* of the last solve.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// ik.solve(&[0.0; 6]).unwrap();
+    /// assert!((ik.q()[0] - 0.1).abs() < 1e-6);
+    /// ```
+    pub fn q(&self) -> &[f64] {
+        &self.q_best
+    }
+
+    /// Residual of each task at q* (same order as the stack's tasks).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// ik.solve(&[0.0; 6]).unwrap();
+    /// assert_eq!(ik.residuals().len(), 1);
+    /// ```
+    pub fn residuals(&self) -> &[TaskResidual] {
+        &self.residuals
+    }
+
+    /// Joints held at a position limit that the last step of the kept run wanted to cross
+    /// (the limits that stopped a run that is not reachable).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![9.0]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// ik.solve(&[0.0; 6]).unwrap(); // joint 0 is limited to ±2π
+    /// assert!(ik.at_limit()[0]);
+    /// ```
+    pub fn at_limit(&self) -> &[bool] {
+        &self.best_at_limit
+    }
+
+    /// Solves from `q0`, then from random restarts (see the [module docs](self)); never
+    /// allocates.
+    ///
+    /// # Errors
+    ///
+    /// Wrong length or non-finite `q0`; numerical failure of the kinematics.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// # let model = nullspace::builtin::load("ur5").unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![0] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// assert!(ik.solve(&[0.0; 5]).is_err());
+    /// ```
+    pub fn solve(&mut self, q0: &[f64]) -> Result<IkReport> {
+        let start = Instant::now();
+        crate::error::check_vector("q0", q0, self.q.len())?;
+        let mut rng = SplitMix64::new(self.settings.seed);
+        let mut best: Option<(Run, usize)> = None;
+        let mut total = 0;
+        let mut runs = 0;
+        for r in 0..=self.settings.restarts {
+            if r == 0 {
+                for (j, q) in self.q.iter_mut().enumerate() {
+                    *q = q0[j].clamp(self.q_min[j], self.q_max[j]);
+                }
+            } else {
+                for j in 0..self.q.len() {
+                    let (a, b) = (self.q_min[j], self.q_max[j]);
+                    let (a, b) = if a.is_finite() && b.is_finite() {
+                        (a, b)
+                    } else {
+                        (-std::f64::consts::PI, std::f64::consts::PI)
+                    };
+                    self.q[j] = rng.uniform(a, b);
+                }
+            }
+            let run = self.run_once()?;
+            runs += 1;
+            total += run.iterations;
+            if best.is_none_or(|(b, _)| run.cost < b.cost) {
+                best = Some((run, r));
+                self.q_best.copy_from_slice(&self.q);
+                self.best_at_limit.copy_from_slice(&self.at_limit);
+            }
+            if run.status == IkStatus::Converged {
+                break;
+            }
+        }
+        let (run, best_run) = best.ok_or_else(|| Error::InvalidArgument {
+            what: "IK".into(),
+            message: "no run was made".into(),
+        })?;
+        // residuals at q*
+        self.q.copy_from_slice(&self.q_best);
+        self.evaluate_q()?;
+        self.fill_residuals();
+        Ok(IkReport {
+            status: run.status,
+            iterations: run.iterations,
+            total_iterations: total,
+            runs,
+            best_run,
+            singular: run.singular,
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    fn evaluate_q(&mut self) -> Result<()> {
+        self.stack
+            .evaluate(&self.model, &mut self.data, &mut self.state, &self.q, None)
+    }
+
+    fn fill_residuals(&mut self) {
+        for (i, task) in self.stack.tasks().iter().enumerate() {
+            let e = self.state.errors.get(i).map_or(&[][..], Vec::as_slice);
+            let norm = |s: &[f64]| s.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let (p, o) = match task.kind {
+                TaskKind::Orientation { .. } => (0.0, norm(e)),
+                TaskKind::Pose { .. } => (
+                    norm(e.get(..3).unwrap_or(&[])),
+                    norm(e.get(3..).unwrap_or(&[])),
+                ),
+                _ => (norm(e), 0.0),
+            };
+            if let Some(r) = self.residuals.get_mut(i) {
+                *r = TaskResidual {
+                    position: p,
+                    orientation: o,
+                };
+            }
+        }
+    }
+
+    /// Σ‖e‖² of the first level, and whether it is within the tolerance.
+    fn first_level_cost(&mut self) -> (f64, bool) {
+        self.fill_residuals();
+        let tol = self.settings.tolerance;
+        let mut cost = 0.0;
+        let mut ok = true;
+        if let Some(level) = self.stack.levels().first() {
+            for &i in level {
+                if let Some(r) = self.residuals.get(i) {
+                    cost += r.position * r.position + r.orientation * r.orientation;
+                    ok &= r.position <= tol && r.orientation <= tol;
+                }
+            }
+        }
+        (cost, ok)
+    }
+
+    /// Loads the SNS levels from the evaluated state and the box at q; solves.
+    fn step_direction(&mut self) -> Result<bool> {
+        let n = self.q.len();
+        let k_gain = self.settings.gain / self.settings.dt;
+        self.sns.clear_levels();
+        for (k, level) in self.stack.levels().iter().enumerate() {
+            let (Some(jac), Some(dx)) = (self.jac.get_mut(k), self.dx.get_mut(k)) else {
+                continue;
+            };
+            let mut row = 0;
+            for &i in level {
+                let (Some(j), Some(e)) = (self.state.jacobians.get(i), self.state.errors.get(i))
+                else {
+                    continue;
+                };
+                for r in 0..j.nrows() {
+                    for c in 0..n {
+                        jac[(row + r) * n + c] = j[(r, c)];
+                    }
+                    dx[row + r] = k_gain * e[r];
+                }
+                let kind = self.stack.tasks().get(i).map(|t| &t.kind);
+                let split = if matches!(kind, Some(TaskKind::Pose { .. })) {
+                    3
+                } else {
+                    j.nrows()
+                };
+                if let Some(part) = dx.get_mut(row..row + split) {
+                    clamp_norm(part, k_gain * self.settings.max_error);
+                }
+                if let Some(part) = dx.get_mut(row + split..row + j.nrows()) {
+                    clamp_norm(part, k_gain * self.settings.max_error);
+                }
+                row += j.nrows();
+            }
+            self.sns.push_level(jac, dx)?;
+        }
+        let limits = super::bounds::JointLimitsView {
+            q_min: &self.q_min,
+            q_max: &self.q_max,
+            v_min: &self.v_min,
+            v_max: &self.v_max,
+            a_max: None,
+        };
+        velocity_box(
+            &limits,
+            &self.q,
+            self.settings.dt,
+            &mut self.lo,
+            &mut self.hi,
+        )?;
+        self.sns.set_bounds(&self.lo, &self.hi)?;
+        self.sns.solve(SnsVariant::Optimal)?;
+        self.qdot.copy_from_slice(self.sns.qdot());
+        let singular = self.sns.reports().first().is_some_and(|r| r.rank < r.rows);
+        // joints at a position limit that the first level would push further
+        for j in 0..n {
+            let at_lo = self.q[j] - self.q_min[j] <= 1e-9 && self.lo[j] >= -1e-12;
+            let at_hi = self.q_max[j] - self.q[j] <= 1e-9 && self.hi[j] <= 1e-12;
+            let sat = self.sns.saturated(0).get(j).copied().unwrap_or(false);
+            self.at_limit[j] = (at_lo || at_hi) && sat;
+        }
+        Ok(singular)
+    }
+
+    /// One run from self.q.
+    fn run_once(&mut self) -> Result<Run> {
+        const WINDOW: usize = 20;
+        let dt = self.settings.dt;
+        self.evaluate_q()?;
+        let (mut cost, mut ok) = self.first_level_cost();
+        let mut window_cost = cost;
+        let mut singular = false;
+        self.at_limit.fill(false);
+        for it in 0..self.settings.max_iterations {
+            if ok {
+                return Ok(Run {
+                    status: IkStatus::Converged,
+                    iterations: it,
+                    cost,
+                    singular,
+                });
+            }
+            singular = self.step_direction()?;
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            for _ in 0..=8 {
+                for j in 0..self.q.len() {
+                    let v = self.q[j] + alpha * self.qdot[j] * dt;
+                    self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
+                }
+                std::mem::swap(&mut self.q, &mut self.q_trial);
+                self.evaluate_q()?;
+                let (c, o) = self.first_level_cost();
+                if c < cost || o {
+                    cost = c;
+                    ok = o;
+                    accepted = true;
+                    break;
+                }
+                std::mem::swap(&mut self.q, &mut self.q_trial);
+                alpha *= 0.5;
+            }
+            if !accepted {
+                self.evaluate_q()?;
+                self.fill_residuals();
+                return Ok(Run {
+                    status: IkStatus::NotReachable,
+                    iterations: it + 1,
+                    cost,
+                    singular,
+                });
+            }
+            if (it + 1) % WINDOW == 0 {
+                if !ok && window_cost.sqrt() - cost.sqrt() <= 0.01 * cost.sqrt() {
+                    return Ok(Run {
+                        status: IkStatus::NotReachable,
+                        iterations: it + 1,
+                        cost,
+                        singular,
+                    });
+                }
+                window_cost = cost;
+            }
+        }
+        let status = if ok {
+            IkStatus::Converged
+        } else {
+            IkStatus::Stalled
+        };
+        Ok(Run {
+            status,
+            iterations: self.settings.max_iterations,
+            cost,
+            singular,
+        })
+    }
+}
+
+/// Shortens `v` to norm at most `max`, keeping its direction.
+fn clamp_norm(v: &mut [f64], max: f64) {
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > max {
+        let f = max / norm;
+        v.iter_mut().for_each(|x| *x *= f);
+    }
+}

@@ -8,6 +8,7 @@ mod derive_trust;
 mod dynamics;
 mod hostile_input;
 mod identities;
+mod ik;
 mod loading;
 mod outputs_runs;
 mod priority;

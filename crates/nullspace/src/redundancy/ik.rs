@@ -23,7 +23,7 @@
 //! * [`IkStatus::Converged`]: every task of the first level has position residual ≤
 //!   `tolerance` (m) and orientation residual ≤ `tolerance` (rad);
 //! * [`IkStatus::NotReachable`]: no progress (no step length decreases the error, or the
-//!   first level's residual `√Σ‖e_k‖²` decreased by less than 1 % of itself over 20
+//!   first level's residual `√Σ‖e_k‖²` decreased by less than 0.1 % of itself over 20
 //!   iterations: at that rate the tolerance is out of reach): the closest point was reached; the report names the
 //!   joints held at a position limit that the step wanted to cross, and whether the first
 //!   level lost rank (a singular direction);
@@ -695,7 +695,7 @@ impl IkSolver {
                 });
             }
             if (it + 1) % WINDOW == 0 {
-                if !ok && window_cost.sqrt() - cost.sqrt() <= 0.01 * cost.sqrt() {
+                if !ok && window_cost.sqrt() - cost.sqrt() <= 1e-3 * cost.sqrt() {
                     return Ok(Run {
                         status: IkStatus::NotReachable,
                         iterations: it + 1,

@@ -64,6 +64,8 @@ enum Command {
     /// Raw redundancy problems under joint velocity bounds (SNS), JSON Lines in and out;
     /// reads the sns_ik harness's problem lines.
     Solve(commands::solve::Args),
+    /// Position-level IK to a frame position or pose inside the joint limits: prints q*.
+    Ik(commands::ik::Args),
 }
 
 /// An error with the exit code it deserves.
@@ -114,6 +116,7 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::report::run(a),
         Command::Singularities(a) => commands::singularities::run(a),
         Command::Solve(a) => commands::solve::run(a),
+        Command::Ik(a) => commands::ik::run(a),
     };
     match result {
         Ok(code) => code,

@@ -11,6 +11,7 @@ pub mod demo_priority;
 pub mod derive;
 pub mod dynamics;
 pub mod eval;
+pub mod ik;
 pub mod info;
 pub mod report;
 pub mod simulate;

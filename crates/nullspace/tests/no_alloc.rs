@@ -380,3 +380,33 @@ fn sns_solvers_and_boxes_do_not_allocate() {
     assert_eq!(allocations, 0, "{allocations} allocations in the SNS solve");
     assert!(sns.reports()[0].scale < 1.0, "the box binds");
 }
+
+/// Issue 12 §4: the IK solver (evaluation, SNS, line search, restarts) allocates nothing after
+/// construction.
+#[test]
+fn ik_solver_does_not_allocate() {
+    use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    use nullspace::tasks::{Stack, Task, TaskKind};
+    let model = builtin::load("ur5").unwrap();
+    let f = model.frame_id("tool0").unwrap();
+    let pose = Task::new("pose", TaskKind::Pose { frame: f }).with_target(vec![0.0; 6]);
+    let stack = Stack::sequential(&model, vec![pose]).unwrap();
+    let settings = IkSettings {
+        restarts: 3,
+        ..IkSettings::default()
+    };
+    let mut ik = IkSolver::new(&model, stack, settings, true).unwrap();
+    let q0 = [0.0, -1.0, 1.0, 0.0, 1.0, 0.0];
+    let mut iterations = 0;
+    let n = count(|| {
+        for target in [
+            [0.4, 0.2, 0.3, 3.1, 0.0, 0.0],
+            [2.5, 0.0, 0.3, 0.0, 0.0, 0.0],
+        ] {
+            ik.set_target(0, &target).unwrap();
+            iterations += ik.solve(&q0).unwrap().total_iterations;
+        }
+    });
+    assert!(iterations > 10);
+    assert_eq!(n, 0, "the IK solver allocated {n} times");
+}

@@ -1,5 +1,7 @@
 //! Issue 12 §4: `nullspace ik`.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
 use serde_json::Value;
 use std::process::{Command, Output};
 

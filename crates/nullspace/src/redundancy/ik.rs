@@ -267,14 +267,14 @@ pub struct IkSolver {
     v_max: Vec<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
-    q: Vec<f64>,
+    q_work: Vec<f64>,
     q_trial: Vec<f64>,
     q_best: Vec<f64>,
     qdot: Vec<f64>,
     jac: Vec<Vec<f64>>,
     dx: Vec<Vec<f64>>,
     residuals: Vec<TaskResidual>,
-    at_limit: Vec<bool>,
+    limit_work: Vec<bool>,
     best_at_limit: Vec<bool>,
 }
 
@@ -347,14 +347,14 @@ impl IkSolver {
             v_max: l.v_max,
             lo: vec![0.0; n],
             hi: vec![0.0; n],
-            q: vec![0.0; n],
+            q_work: vec![0.0; n],
             q_trial: vec![0.0; n],
             q_best: vec![0.0; n],
             qdot: vec![0.0; n],
             jac: dims.iter().map(|&m| vec![0.0; m * n]).collect(),
             dx: dims.iter().map(|&m| vec![0.0; m]).collect(),
             residuals: vec![TaskResidual::default(); stack.tasks().len()],
-            at_limit: vec![false; n],
+            limit_work: vec![false; n],
             best_at_limit: vec![false; n],
             stack,
         })
@@ -486,25 +486,25 @@ impl IkSolver {
     /// ```
     pub fn solve(&mut self, q0: &[f64]) -> Result<IkReport> {
         let start = Instant::now();
-        crate::error::check_vector("q0", q0, self.q.len())?;
+        crate::error::check_vector("q0", q0, self.q_work.len())?;
         let mut rng = SplitMix64::new(self.settings.seed);
         let mut best: Option<(Run, usize)> = None;
         let mut total = 0;
         let mut runs = 0;
         for r in 0..=self.settings.restarts {
             if r == 0 {
-                for (j, q) in self.q.iter_mut().enumerate() {
+                for (j, q) in self.q_work.iter_mut().enumerate() {
                     *q = q0[j].clamp(self.q_min[j], self.q_max[j]);
                 }
             } else {
-                for j in 0..self.q.len() {
+                for j in 0..self.q_work.len() {
                     let (a, b) = (self.q_min[j], self.q_max[j]);
                     let (a, b) = if a.is_finite() && b.is_finite() {
                         (a, b)
                     } else {
                         (-std::f64::consts::PI, std::f64::consts::PI)
                     };
-                    self.q[j] = rng.uniform(a, b);
+                    self.q_work[j] = rng.uniform(a, b);
                 }
             }
             let run = self.run_once()?;
@@ -512,8 +512,8 @@ impl IkSolver {
             total += run.iterations;
             if best.is_none_or(|(b, _)| run.cost < b.cost) {
                 best = Some((run, r));
-                self.q_best.copy_from_slice(&self.q);
-                self.best_at_limit.copy_from_slice(&self.at_limit);
+                self.q_best.copy_from_slice(&self.q_work);
+                self.best_at_limit.copy_from_slice(&self.limit_work);
             }
             if run.status == IkStatus::Converged {
                 break;
@@ -524,7 +524,7 @@ impl IkSolver {
             message: "no run was made".into(),
         })?;
         // residuals at q*
-        self.q.copy_from_slice(&self.q_best);
+        self.q_work.copy_from_slice(&self.q_best);
         self.evaluate_q()?;
         self.fill_residuals();
         Ok(IkReport {
@@ -539,8 +539,13 @@ impl IkSolver {
     }
 
     fn evaluate_q(&mut self) -> Result<()> {
-        self.stack
-            .evaluate(&self.model, &mut self.data, &mut self.state, &self.q, None)
+        self.stack.evaluate(
+            &self.model,
+            &mut self.data,
+            &mut self.state,
+            &self.q_work,
+            None,
+        )
     }
 
     fn fill_residuals(&mut self) {
@@ -583,7 +588,7 @@ impl IkSolver {
 
     /// Loads the SNS levels from the evaluated state and the box at q; solves.
     fn step_direction(&mut self) -> Result<bool> {
-        let n = self.q.len();
+        let n = self.q_work.len();
         let k_gain = self.settings.gain / self.settings.dt;
         self.sns.clear_levels();
         for (k, level) in self.stack.levels().iter().enumerate() {
@@ -627,7 +632,7 @@ impl IkSolver {
         };
         velocity_box(
             &limits,
-            &self.q,
+            &self.q_work,
             self.settings.dt,
             &mut self.lo,
             &mut self.hi,
@@ -638,15 +643,15 @@ impl IkSolver {
         let singular = self.sns.reports().first().is_some_and(|r| r.rank < r.rows);
         // joints at a position limit that the first level would push further
         for j in 0..n {
-            let at_lo = self.q[j] - self.q_min[j] <= 1e-9 && self.lo[j] >= -1e-12;
-            let at_hi = self.q_max[j] - self.q[j] <= 1e-9 && self.hi[j] <= 1e-12;
+            let at_lo = self.q_work[j] - self.q_min[j] <= 1e-9 && self.lo[j] >= -1e-12;
+            let at_hi = self.q_max[j] - self.q_work[j] <= 1e-9 && self.hi[j] <= 1e-12;
             let sat = self.sns.saturated(0).get(j).copied().unwrap_or(false);
-            self.at_limit[j] = (at_lo || at_hi) && sat;
+            self.limit_work[j] = (at_lo || at_hi) && sat;
         }
         Ok(singular)
     }
 
-    /// One run from self.q.
+    /// One run from self.q_work.
     fn run_once(&mut self) -> Result<Run> {
         const WINDOW: usize = 20;
         let dt = self.settings.dt;
@@ -654,7 +659,7 @@ impl IkSolver {
         let (mut cost, mut ok) = self.first_level_cost();
         let mut window_cost = cost;
         let mut singular = false;
-        self.at_limit.fill(false);
+        self.limit_work.fill(false);
         for it in 0..self.settings.max_iterations {
             if ok {
                 return Ok(Run {
@@ -668,11 +673,11 @@ impl IkSolver {
             let mut alpha = 1.0;
             let mut accepted = false;
             for _ in 0..=8 {
-                for j in 0..self.q.len() {
-                    let v = self.q[j] + alpha * self.qdot[j] * dt;
+                for j in 0..self.q_work.len() {
+                    let v = self.q_work[j] + alpha * self.qdot[j] * dt;
                     self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
                 }
-                std::mem::swap(&mut self.q, &mut self.q_trial);
+                std::mem::swap(&mut self.q_work, &mut self.q_trial);
                 self.evaluate_q()?;
                 let (c, o) = self.first_level_cost();
                 if c < cost || o {
@@ -681,7 +686,7 @@ impl IkSolver {
                     accepted = true;
                     break;
                 }
-                std::mem::swap(&mut self.q, &mut self.q_trial);
+                std::mem::swap(&mut self.q_work, &mut self.q_trial);
                 alpha *= 0.5;
             }
             if !accepted {

@@ -15,10 +15,9 @@ use std::process::ExitCode;
 /// Arguments of `ik`.
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
-    nullspace ik builtin:ur5 --frame tool0 --target 0.4,0.2,0.3\n  \
+    nullspace ik builtin:ur5 --frame tool0 --target 0.4,0.2,0.3 --json\n  \
     nullspace ik builtin:ur5 --frame tool0 --target 0.4,0.2,0.3,3.14,0,0 --restarts 5 --seed 1\n  \
-    nullspace ik builtin:panda --lock panda_finger_joint1 --frame panda_hand \
---target 0.5,0,0.5,3.14,0,0 --json")]
+    nullspace ik builtin:panda --lock panda_finger_joint1 --frame panda_hand --target 0.5,0,0.5")]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,

@@ -59,8 +59,18 @@ use crate::{Data, Error, Model, Result};
 use std::time::Instant;
 
 /// Hard cap on [`IkSettings::max_iterations`].
+///
+/// ```
+/// use nullspace::redundancy::ik::{IkSettings, MAX_ITERATIONS_CAP};
+/// assert!(IkSettings { max_iterations: MAX_ITERATIONS_CAP + 1, ..Default::default() }.validate().is_err());
+/// ```
 pub const MAX_ITERATIONS_CAP: usize = 100_000;
 /// Hard cap on [`IkSettings::restarts`].
+///
+/// ```
+/// use nullspace::redundancy::ik::{IkSettings, MAX_RESTARTS_CAP};
+/// assert!(IkSettings { restarts: MAX_RESTARTS_CAP, ..Default::default() }.validate().is_ok());
+/// ```
 pub const MAX_RESTARTS_CAP: usize = 10_000;
 
 /// Settings of [`IkSolver`] (see the [module docs](self)).

@@ -9,12 +9,17 @@
 //! | `tasks` | yes | levels, highest priority first: `{"J": [[n numbers] × m], "dx": [m]}` |
 //! | `qdot_max` | yes | upper joint velocity bounds, n |
 //! | `qdot_min` | no | lower bounds (default `-qdot_max`) |
-//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns` to `osns` |
+//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns` |
 //! | `dq_cs` | no | a last level `I q̇ = dq_cs` (sns_ik's configuration-space goal) |
+//! | `qddot_max`, `qddot_min` | instead of `qdot_*` | the acceleration level (sns_ik's `acc` lines): the box is on q̈, `dx` is ẍ |
+//! | `dJdq` | no, acceleration level | the drift J̇q̇ of the first task (a task's own `dJdq` overrides): the level is `J q̈ = s ẍ − J̇q̇` |
+//! | `ddq_cs` | no, acceleration level | a last level `I q̈ = ddq_cs` |
 //! | `id`, `class` | no | copied to the output (`id` defaults to the line number) |
 //!
-//! Output line: `id`, `line`, `solver` (as given), `method` (ours), `class`, `status` (`ok`),
-//! `dq`, `scales` (s_k per level), `saturated` (0-based joints at a bound after each level),
+//! Output line: `id`, `line`, `solver` (as given), `method` (ours), `class`, `level`
+//! (`velocity` or `acceleration`), `status` (`ok`, or `infeasible` when a level with a drift
+//! term fits for no s ∈ [0, 1]: its solution is then the least-violation point, its scale 0,
+//! and `infeasible` lists per level which), `dq` (`ddq` at the acceleration level), `scales` (s_k per level), `saturated` (0-based joints at a bound after each level),
 //! `iterations`, `achieved`, `residuals` (‖J_k q̇ − ẋ_k‖), for `osns` `certified` (the simplex
 //! reached the optimum, not its iteration cap), and with `--time` `median_ns` and
 //! `median_wall_ns`: the medians over `--batches` batches of the thread CPU time
@@ -58,10 +63,9 @@ pub struct Args {
 fn variant(name: &str) -> anyhow::Result<SnsVariant> {
     match name {
         "sns" | "basic" | "fsns" | "sns_base" => Ok(SnsVariant::Basic),
-        "osns" | "optimal" | "osns_sm" | "fosns" => Ok(SnsVariant::Optimal),
-        "acc" => bail!("solver `acc` (acceleration level with J̇q̇) is not supported yet"),
+        "osns" | "optimal" | "osns_sm" | "fosns" | "acc" => Ok(SnsVariant::Optimal),
         other => bail!(
-            "unknown solver `{other}` (known: sns, osns, and sns_ik's fsns, sns_base, osns_sm, fosns)"
+            "unknown solver `{other}` (known: sns, osns, and sns_ik's fsns, sns_base, osns_sm, fosns, acc)"
         ),
     }
 }
@@ -121,8 +125,12 @@ fn numbers(v: Option<&Value>, what: &str) -> anyhow::Result<Vec<f64>> {
         .collect()
 }
 
-/// The levels of a line: row-major J and the targets, plus `dq_cs` as a last level.
-fn levels(p: &Map<String, Value>, n: usize) -> anyhow::Result<Vec<(Vec<f64>, Vec<f64>)>> {
+/// One level of a line: row-major J, the target, the drift (acceleration level).
+type Level = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
+
+/// The levels of a line: row-major J and the targets (and at the acceleration level the
+/// drift `dJdq`), plus `dq_cs` / `ddq_cs` as a last level.
+fn levels(p: &Map<String, Value>, n: usize, acc: bool) -> anyhow::Result<Vec<Level>> {
     let tasks = p
         .get("tasks")
         .and_then(Value::as_array)
@@ -153,13 +161,27 @@ fn levels(p: &Map<String, Value>, n: usize) -> anyhow::Result<Vec<(Vec<f64>, Vec
             }
             j.extend(row);
         }
-        out.push((j, dx));
+        let drift = match (t.get("dJdq"), p.get("dJdq")) {
+            (Some(d), _) => Some(numbers(Some(d), &format!("tasks[{k}].dJdq"))?),
+            (None, Some(d)) if k == 0 => Some(numbers(Some(d), "dJdq")?),
+            _ => None,
+        };
+        if let Some(d) = &drift {
+            if !acc {
+                bail!("tasks[{k}]: `dJdq` needs the acceleration level (`qddot_max`)");
+            }
+            if d.len() != dx.len() {
+                bail!("tasks[{k}]: dJdq has {} entries, dx {}", d.len(), dx.len());
+            }
+        }
+        out.push((j, dx, drift));
     }
-    if let Some(cs) = p.get("dq_cs") {
-        let cs = numbers(Some(cs), "dq_cs")?;
+    let cs_name = if acc { "ddq_cs" } else { "dq_cs" };
+    if let Some(cs) = p.get(cs_name) {
+        let cs = numbers(Some(cs), cs_name)?;
         let mut eye = vec![0.0; n * n];
         (0..n).for_each(|i| eye[i * n + i] = 1.0);
-        out.push((eye, cs));
+        out.push((eye, cs, None));
     }
     Ok(out)
 }
@@ -173,30 +195,42 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
         (None, None) => bail!("no `solver` (give one per line or --solver)"),
     };
     let method = variant(&given)?;
-    let hi = numbers(p.get("qdot_max"), "qdot_max")?;
-    let lo = match p.get("qdot_min") {
-        Some(m) => numbers(Some(m), "qdot_min")?,
+    let acc = p.contains_key("qddot_max");
+    if given == "acc" && !acc {
+        bail!("solver `acc` needs `qddot_max` (the joint acceleration bounds)");
+    }
+    let (max_name, min_name) = if acc {
+        ("qddot_max", "qddot_min")
+    } else {
+        ("qdot_max", "qdot_min")
+    };
+    let hi = numbers(p.get(max_name), max_name)?;
+    let lo = match p.get(min_name) {
+        Some(m) => numbers(Some(m), min_name)?,
         None => hi.iter().map(|h| -h).collect(),
     };
     let n = hi.len();
     if n == 0 {
-        bail!("`qdot_max` is empty");
+        bail!("`{max_name}` is empty");
     }
     if let Some(declared) = p.get("n").and_then(Value::as_u64)
         && declared as usize != n
     {
         bail!("`n` = {declared} but the bounds have {n} entries");
     }
-    let levels = levels(p, n)?;
+    let levels = levels(p, n, acc)?;
     let max_rows = levels.iter().map(|l| l.1.len()).max().unwrap_or(1);
     if max_rows > n {
         bail!("a level has {max_rows} rows, more than the {n} joints");
     }
     let mut sns = SnsSolver::new(n, max_rows, levels.len())?;
     sns.set_bounds(&lo, &hi)?;
-    for (k, (j, dx)) in levels.iter().enumerate() {
-        sns.push_level(j, dx)
-            .with_context(|| format!("tasks[{k}]"))?;
+    for (k, (j, dx, drift)) in levels.iter().enumerate() {
+        match drift {
+            Some(d) => sns.push_level_with_drift(j, dx, d),
+            None => sns.push_level(j, dx),
+        }
+        .with_context(|| format!("tasks[{k}]"))?;
     }
     let dq = sns.solve(method)?.to_vec();
     let reports = sns.reports();
@@ -214,8 +248,21 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
     if let Some(c) = p.get("class") {
         o.insert("class".into(), c.clone());
     }
-    o.insert("status".into(), json!("ok"));
-    o.insert("dq".into(), json!(dq));
+    o.insert(
+        "level".into(),
+        json!(if acc { "acceleration" } else { "velocity" }),
+    );
+    let infeasible: Vec<bool> = reports.iter().map(|r| r.infeasible).collect();
+    let status = if infeasible.contains(&true) {
+        "infeasible"
+    } else {
+        "ok"
+    };
+    o.insert("status".into(), json!(status));
+    o.insert(if acc { "ddq" } else { "dq" }.into(), json!(dq));
+    if status != "ok" {
+        o.insert("infeasible".into(), json!(infeasible));
+    }
     o.insert(
         "scales".into(),
         json!(reports.iter().map(|r| r.scale).collect::<Vec<_>>()),

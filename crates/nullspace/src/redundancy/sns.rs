@@ -156,6 +156,11 @@ pub struct SnsLevelReport {
     /// variable; not seen in the tests) instead of at the optimum: the answer is feasible but
     /// its scale may be below the best one.
     pub optimal_certified: bool,
+    /// The level cannot be met for any s ∈ [0, 1]: only a level with a drift term
+    /// ([`SnsSolver::push_level_with_drift`]) can be infeasible at s = 0. The solution is then
+    /// the least-violation point (phase 1 of the simplex: the least 1-norm of the level's
+    /// equality residual in its orthonormal coordinates, inside the box) and `scale` is 0.
+    pub infeasible: bool,
 }
 
 /// Tolerance on "a joint is at its bound" and on box violations caused by rounding.
@@ -186,6 +191,8 @@ pub struct SnsSolver {
     pub rank_tolerance: f64,
     jac: Vec<f64>,
     dx: Vec<f64>,
+    drift: Vec<f64>,
+    has_drift: Vec<bool>,
     rows: Vec<usize>,
     levels: usize,
     lo: Vec<f64>,
@@ -203,6 +210,9 @@ struct Workspace {
     w_rows: usize,
     r: Vec<f64>,
     h: Vec<f64>,
+    g: Vec<f64>,
+    e_fix: Vec<f64>,
+    cost: Vec<f64>,
     jbar: Vec<f64>,
     lmat: Vec<f64>,
     used: Vec<bool>,
@@ -238,6 +248,9 @@ impl Workspace {
             w_rows: 0,
             r: vec![0.0; n * n],
             h: vec![0.0; n],
+            g: vec![0.0; n],
+            e_fix: vec![0.0; max_rows],
+            cost: vec![0.0; cols],
             jbar: vec![0.0; max_rows * n],
             lmat: vec![0.0; max_rows * max_rows],
             used: vec![false; max_rows],
@@ -297,6 +310,8 @@ impl SnsSolver {
             rank_tolerance: 1e-10,
             jac: vec![0.0; max_levels * max_rows * n],
             dx: vec![0.0; max_levels * max_rows],
+            drift: vec![0.0; max_levels * max_rows],
+            has_drift: vec![false; max_levels],
             rows: vec![0; max_levels],
             levels: 0,
             lo: vec![f64::NEG_INFINITY; n],
@@ -395,7 +410,43 @@ impl SnsSolver {
         self.jac[base..base + m * self.n].copy_from_slice(jacobian);
         self.dx[k * self.max_rows..k * self.max_rows + m].copy_from_slice(target);
         self.rows[k] = m;
+        self.has_drift[k] = false;
         self.levels += 1;
+        Ok(())
+    }
+
+    /// Appends a level with a drift term d: the level is `J q = s·target − d` (the
+    /// acceleration level `J q̈ + J̇q̇ = s ẍ` with `d = J̇q̇`, as sns_ik's `SnsAccIkBase`): the
+    /// scale multiplies the target only, so s = 0 asks `J q = −d`, which the box may not
+    /// allow (then the level is reported [`infeasible`](SnsLevelReport::infeasible)).
+    ///
+    /// # Errors
+    ///
+    /// As [`push_level`](Self::push_level), and a drift of the wrong length or not finite.
+    ///
+    /// ```
+    /// use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+    /// // q̈1 + q̈2 + 1 = s·3 with |q̈_i| ≤ 1: s = 1 fits (q̈1 + q̈2 = 2)
+    /// let mut sns = SnsSolver::new(2, 1, 1).unwrap();
+    /// sns.set_bounds(&[-1.0, -1.0], &[1.0, 1.0]).unwrap();
+    /// sns.push_level_with_drift(&[1.0, 1.0], &[3.0], &[1.0]).unwrap();
+    /// let ddq = sns.solve(SnsVariant::Optimal).unwrap();
+    /// assert!((ddq[0] + ddq[1] - 2.0).abs() < 1e-12);
+    /// assert_eq!(sns.reports()[0].scale, 1.0);
+    /// ```
+    pub fn push_level_with_drift(
+        &mut self,
+        jacobian: &[f64],
+        target: &[f64],
+        drift: &[f64],
+    ) -> Result<()> {
+        check_length("level drift", target.len(), drift.len())?;
+        check_finite("level drift", drift)?;
+        self.push_level(jacobian, target)?;
+        let k = self.levels - 1;
+        let m = target.len();
+        self.drift[k * self.max_rows..k * self.max_rows + m].copy_from_slice(drift);
+        self.has_drift[k] = true;
         Ok(())
     }
 
@@ -467,12 +518,21 @@ impl SnsSolver {
         let (n, m) = (self.n, self.rows[k]);
         let jk = &self.jac[k * self.max_rows * n..(k * self.max_rows + m) * n];
         let xk = &self.dx[k * self.max_rows..k * self.max_rows + m];
+        let dk = &self.drift[k * self.max_rows..k * self.max_rows + m];
+        let drift = self.has_drift[k];
         let ws = &mut self.ws;
         let wr = ws.w_rows;
         let mut frob = 0.0;
         for i in 0..m {
             let row = &jk[i * n..(i + 1) * n];
-            ws.e[i] = xk[i] - dot(row, &self.qdot);
+            // J δ = s·e + e_fix: without drift e = ẋ − J q̇_{k−1}, e_fix = 0; with drift
+            // e = ẋ, e_fix = −d − J q_{k−1}
+            if drift {
+                ws.e[i] = xk[i];
+                ws.e_fix[i] = -dk[i] - dot(row, &self.qdot);
+            } else {
+                ws.e[i] = xk[i] - dot(row, &self.qdot);
+            }
             frob += dot(row, row);
             let out = &mut ws.jbar[i * n..(i + 1) * n];
             out.copy_from_slice(row);
@@ -490,23 +550,37 @@ impl SnsSolver {
         ws.h[..wr].iter_mut().for_each(|x| *x = 0.0);
         let rank = level_rows(ws, n, m, wr, tol);
         let r = wr + rank;
+        ws.g[..r].iter_mut().for_each(|x| *x = 0.0);
+        if drift && rank > 0 {
+            ws.e[..m].copy_from_slice(&ws.e_fix[..m]);
+            ws.z1[..rank].copy_from_slice(&ws.h[wr..r]);
+            level_rhs(ws, m, wr, rank);
+            for t in 0..rank {
+                (ws.g[wr + t], ws.h[wr + t]) = (ws.h[wr + t], ws.z1[t]);
+            }
+        }
         for j in 0..n {
             ws.lo_d[j] = (self.lo[j] - self.qdot[j]).min(0.0);
             ws.hi_d[j] = (self.hi[j] - self.qdot[j]).max(0.0);
         }
         let mut certified = true;
+        let mut infeasible = false;
         let (scale, iterations) = if r == wr {
             ws.delta.iter_mut().for_each(|x| *x = 0.0);
             (1.0, 0)
         } else {
-            match variant {
-                SnsVariant::Basic => basic_level(ws, n, r),
-                SnsVariant::Optimal => {
-                    let (s, it, done) = optimal_level(ws, n, r);
-                    certified = done;
-                    (s, it)
-                }
-            }
+            let basic = match variant {
+                SnsVariant::Basic => basic_level(ws, n, r, !drift),
+                SnsVariant::Optimal => None,
+            };
+            // the optimal variant, and the basic one when its saturation heuristic found
+            // no feasible point (only possible with a drift term)
+            basic.unwrap_or_else(|| {
+                let lp = optimal_level(ws, n, r, drift);
+                certified = lp.certified;
+                infeasible = lp.infeasible;
+                (lp.scale, lp.iterations)
+            })
         };
         let mut saturated = 0;
         for j in 0..n {
@@ -521,9 +595,10 @@ impl SnsSolver {
         ws.w_rows = r;
         let (mut res, mut norm) = (0.0, 0.0);
         for i in 0..m {
-            let d = dot(&jk[i * n..(i + 1) * n], &self.qdot) - xk[i];
+            let target = if drift { xk[i] - dk[i] } else { xk[i] };
+            let d = dot(&jk[i * n..(i + 1) * n], &self.qdot) - target;
             res += d * d;
-            norm += xk[i] * xk[i];
+            norm += target * target;
         }
         let residual = res.sqrt();
         self.reports[k] = SnsLevelReport {
@@ -535,6 +610,7 @@ impl SnsSolver {
             residual,
             achieved: scale >= 1.0 && residual <= 1e-9 * norm.sqrt().max(1.0),
             optimal_certified: certified,
+            infeasible,
         };
     }
 }
@@ -584,6 +660,13 @@ fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> us
         }
         rank += 1;
     }
+    level_rhs(ws, m, wr, rank);
+    rank
+}
+
+/// `h[wr..wr + rank] = L⁺ e` for the factor L of [`level_rows`] (forward substitution when
+/// L is square, the normal equations when the level is rank deficient).
+fn level_rhs(ws: &mut Workspace, m: usize, wr: usize, rank: usize) {
     if rank == m {
         for t in 0..rank {
             let i = ws.order[t];
@@ -616,15 +699,17 @@ fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> us
         }
         ws.h[wr..wr + rank].copy_from_slice(&ws.y1[..rank]);
     }
-    rank
 }
 
 /// The basic SNS loop of one level (ICRA 2012, Alg. 1); leaves the step in `ws.delta`.
-fn basic_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
+/// `zero_fits`: δ = 0 is known feasible (s = 0 without drift). None when no feasible
+/// point was found.
+fn basic_level(ws: &mut Workspace, n: usize, r: usize, zero_fits: bool) -> Option<(f64, usize)> {
     ws.sat_cur.iter_mut().for_each(|s| *s = false);
     ws.best_sat.iter_mut().for_each(|s| *s = false);
     ws.delta.iter_mut().for_each(|x| *x = 0.0);
     let mut best = 0.0;
+    let mut found = zero_fits;
     let mut iterations = 0;
     for _ in 0..=n {
         iterations += 1;
@@ -636,12 +721,13 @@ fn basic_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
             for j in 0..n {
                 ws.delta[j] = ws.da[j] + ws.db[j];
             }
-            return (1.0, iterations);
+            return Some((1.0, iterations));
         }
         if let Some(smax) = feasible
-            && smax > best
+            && (smax > best || !found)
         {
             best = smax;
+            found = true;
             for j in 0..n {
                 ws.delta[j] = smax * ws.da[j] + ws.db[j];
             }
@@ -651,7 +737,7 @@ fn basic_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize) {
         ws.sat_cur[j] = true;
         ws.d_fix[j] = if upper { ws.hi_d[j] } else { ws.lo_d[j] };
     }
-    (best, iterations)
+    found.then_some((best, iterations))
 }
 
 /// With the saturated set fixed, the minimum-norm correction of the free joints
@@ -677,9 +763,10 @@ fn woodbury_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
     for p in 0..r {
         let row = &ws.r[p * n..(p + 1) * n];
         ws.y1[p] = ws.h[p];
-        ws.y2[p] = -(0..k)
-            .map(|a| row[ws.order_s[a]] * ws.d_fix[ws.order_s[a]])
-            .sum::<f64>();
+        ws.y2[p] = ws.g[p]
+            - (0..k)
+                .map(|a| row[ws.order_s[a]] * ws.d_fix[ws.order_s[a]])
+                .sum::<f64>();
     }
     if k > 0 {
         for a in 0..k {
@@ -741,7 +828,7 @@ fn gram_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
                     }
                 }
                 ws.y1[p] = ws.h[p];
-                ws.y2[p] = -fixed;
+                ws.y2[p] = ws.g[p] - fixed;
             }
         }
     }
@@ -772,12 +859,12 @@ fn free_step(ws: &mut Workspace, n: usize, r: usize) -> bool {
             ws.db[j] = b;
         }
     }
-    // the certificate: R·da = h and R·db = 0 (a nearly singular R_F fails it)
+    // the certificate: R·da = h and R·db = g (a nearly singular R_F fails it)
     let scale = 1.0 + ws.h[..r].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     (0..r).all(|p| {
         let row = &ws.r[p * n..(p + 1) * n];
         (dot(row, &ws.da) - ws.h[p]).abs() <= 1e-10 * scale
-            && dot(row, &ws.db).abs()
+            && (dot(row, &ws.db) - ws.g[p]).abs()
                 <= 1e-10 * (1.0 + ws.db.iter().fold(0.0f64, |m, x| m.max(x.abs())))
     })
 }
@@ -844,12 +931,24 @@ fn max_scale(ws: &Workspace, n: usize) -> (Option<f64>, Option<(usize, bool)>) {
     (feasible, stuck.or(critical))
 }
 
-/// The level's LP `max s, R δ = s h, lo_d ≤ δ ≤ hi_d, 0 ≤ s ≤ 1` by a bounded-variable
-/// primal simplex from the feasible point δ = 0, s = 0 (artificial basis at zero, fixed to
-/// zero). Leaves δ in `ws.delta`.
-fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize, bool) {
+/// What the level's LP gave.
+struct LpOutcome {
+    scale: f64,
+    iterations: usize,
+    certified: bool,
+    infeasible: bool,
+}
+
+/// The level's LP `max s, R δ = s h + g, lo_d ≤ δ ≤ hi_d, 0 ≤ s ≤ 1` by a bounded-variable
+/// primal simplex from δ = 0, s = 0 with the artificial basis a = g. Without drift g = 0 and
+/// that point is feasible (artificials fixed to zero); with drift, phase 1 first minimises
+/// Σ|a_p| (each a_p bounded between 0 and g_p): a positive minimum means no s ∈ [0, 1] fits
+/// and δ is the least-violation point. Leaves δ in `ws.delta`.
+fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutcome {
     let cols = n + 1 + r;
     let s_var = n;
+    let max_iterations = 50 * cols;
+    let mut iterations = 0;
     for p in 0..r {
         let row = &mut ws.tab[p * cols..(p + 1) * cols];
         row[..n].copy_from_slice(&ws.r[p * n..(p + 1) * n]);
@@ -869,8 +968,19 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize, bool) {
             (0.0, 0.0)
         };
     }
-    let max_iterations = 50 * cols;
-    let mut iterations = 0;
+    if drift {
+        let (feasible, it) = phase_one(ws, n, r, max_iterations);
+        iterations = it;
+        if !feasible {
+            ws.delta[..n].copy_from_slice(&ws.x[..n]);
+            return LpOutcome {
+                scale: 0.0,
+                iterations,
+                certified: iterations < max_iterations,
+                infeasible: true,
+            };
+        }
+    }
     let mut optimal = false;
     while iterations < max_iterations {
         let Some((j, dir)) = entering(ws, cols, r, s_var) else {
@@ -881,7 +991,74 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize) -> (f64, usize, bool) {
         simplex_step(ws, cols, r, j, dir);
     }
     ws.delta[..n].copy_from_slice(&ws.x[..n]);
-    (ws.x[s_var].clamp(0.0, 1.0), iterations, optimal)
+    LpOutcome {
+        scale: ws.x[s_var].clamp(0.0, 1.0),
+        iterations,
+        certified: optimal,
+        infeasible: false,
+    }
+}
+
+/// Phase 1 of [`optimal_level`]: artificials start at a = g with bounds between 0 and g_p,
+/// maximise −Σ sign(g_p) a_p; on success the artificials are fixed at zero. Returns whether
+/// the level's LP is feasible, and the iterations.
+fn phase_one(ws: &mut Workspace, n: usize, r: usize, max_iterations: usize) -> (bool, usize) {
+    let cols = n + 1 + r;
+    let mut size = 0.0f64;
+    ws.cost[..cols].iter_mut().for_each(|c| *c = 0.0);
+    for p in 0..r {
+        let (a, g) = (n + 1 + p, ws.g[p]);
+        ws.x[a] = g;
+        (ws.lb[a], ws.ub[a]) = (g.min(0.0), g.max(0.0));
+        ws.cost[a] = if g > 0.0 { -1.0 } else { 1.0 };
+        size = size.max(g.abs());
+    }
+    let mut iterations = 0;
+    while iterations < max_iterations {
+        let Some((j, dir)) = entering_phase_one(ws, cols, r) else {
+            break;
+        };
+        iterations += 1;
+        simplex_step(ws, cols, r, j, dir);
+    }
+    let violation: f64 = (0..r).map(|p| ws.x[n + 1 + p].abs()).sum();
+    if violation > 1e-10 * (1.0 + size) {
+        return (false, iterations);
+    }
+    for p in 0..r {
+        let a = n + 1 + p;
+        (ws.x[a], ws.lb[a], ws.ub[a]) = (0.0, 0.0, 0.0);
+    }
+    (true, iterations)
+}
+
+/// Bland's rule on the phase-1 objective `ws.cost`.
+fn entering_phase_one(ws: &Workspace, cols: usize, r: usize) -> Option<(usize, f64)> {
+    for j in 0..cols {
+        if ws.is_basic[j] {
+            continue;
+        }
+        let d = ws.cost[j]
+            - (0..r)
+                .map(|p| ws.cost[ws.basis[p]] * ws.tab[p * cols + j])
+                .sum::<f64>();
+        if let Some(dir) = improving(ws, j, d) {
+            return Some((j, dir));
+        }
+    }
+    None
+}
+
+/// The direction in which nonbasic variable j with reduced cost d improves the objective
+/// and can still move.
+fn improving(ws: &Workspace, j: usize, d: f64) -> Option<f64> {
+    if d > 1e-12 && ws.x[j] < ws.ub[j] - BOUND_TOL {
+        Some(1.0)
+    } else if d < -1e-12 && ws.x[j] > ws.lb[j] + BOUND_TOL {
+        Some(-1.0)
+    } else {
+        None
+    }
 }
 
 /// Bland's rule: the first nonbasic variable whose move improves s, with its direction.
@@ -893,11 +1070,8 @@ fn entering(ws: &Workspace, cols: usize, r: usize, s_var: usize) -> Option<(usiz
         }
         let own = if j == s_var { 1.0 } else { 0.0 };
         let d = own - s_row.map_or(0.0, |p| ws.tab[p * cols + j]);
-        if d > 1e-12 && ws.x[j] < ws.ub[j] - BOUND_TOL {
-            return Some((j, 1.0));
-        }
-        if d < -1e-12 && ws.x[j] > ws.lb[j] + BOUND_TOL {
-            return Some((j, -1.0));
+        if let Some(dir) = improving(ws, j, d) {
+            return Some((j, dir));
         }
     }
     None

@@ -16,5 +16,6 @@ mod robustness;
 mod simulation;
 mod singularity_labels;
 mod sns;
+mod sns_acc;
 mod symbolic;
 mod vendor_loading;

@@ -380,3 +380,36 @@ fn sns_solvers_and_boxes_do_not_allocate() {
     assert_eq!(allocations, 0, "{allocations} allocations in the SNS solve");
     assert!(sns.reports()[0].scale < 1.0, "the box binds");
 }
+
+/// Issue 12 §2 (acceleration level): levels with a drift term, feasible and infeasible at
+/// s = 0 (the simplex's phase 1), never allocate.
+#[test]
+fn sns_drift_levels_do_not_allocate() {
+    use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut rng = nullspace::rng::SplitMix64::new(8);
+    let n = 7;
+    let j: Vec<f64> = (0..6 * n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    let ddx: Vec<f64> = (0..6).map(|_| rng.uniform(-30.0, 30.0)).collect();
+    let small: Vec<f64> = (0..6).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let huge: Vec<f64> = small.iter().map(|d| 100.0 * d).collect();
+    let cs = [0.5; 7];
+    let eye: Vec<f64> = (0..n * n).map(|i| f64::from(u8::from(i % (n + 1) == 0))).collect();
+    let (lo, hi) = ([-2.0; 7], [2.0; 7]);
+    let mut sns = SnsSolver::new(n, 7, 2).unwrap();
+    let mut infeasible = [false; 2];
+    let allocations = count(|| {
+        for variant in [SnsVariant::Basic, SnsVariant::Optimal] {
+            for (t, drift) in [&small, &huge].into_iter().enumerate() {
+                sns.clear_levels();
+                sns.set_bounds(&lo, &hi).unwrap();
+                sns.push_level_with_drift(&j, &ddx, drift).unwrap();
+                sns.push_level(&eye, &cs).unwrap();
+                std::hint::black_box(sns.solve(variant).unwrap());
+                infeasible[t] = sns.reports()[0].infeasible;
+            }
+        }
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations in the SNS drift solve");
+    assert_eq!(infeasible, [false, true], "one feasible and one infeasible drift");
+}

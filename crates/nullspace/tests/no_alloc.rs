@@ -394,7 +394,9 @@ fn sns_drift_levels_do_not_allocate() {
     let small: Vec<f64> = (0..6).map(|_| rng.uniform(-1.0, 1.0)).collect();
     let huge: Vec<f64> = small.iter().map(|d| 100.0 * d).collect();
     let cs = [0.5; 7];
-    let eye: Vec<f64> = (0..n * n).map(|i| f64::from(u8::from(i % (n + 1) == 0))).collect();
+    let eye: Vec<f64> = (0..n * n)
+        .map(|i| f64::from(u8::from(i % (n + 1) == 0)))
+        .collect();
     let (lo, hi) = ([-2.0; 7], [2.0; 7]);
     let mut sns = SnsSolver::new(n, 7, 2).unwrap();
     let mut infeasible = [false; 2];
@@ -410,6 +412,13 @@ fn sns_drift_levels_do_not_allocate() {
             }
         }
     });
-    assert_eq!(allocations, 0, "{allocations} allocations in the SNS drift solve");
-    assert_eq!(infeasible, [false, true], "one feasible and one infeasible drift");
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in the SNS drift solve"
+    );
+    assert_eq!(
+        infeasible,
+        [false, true],
+        "one feasible and one infeasible drift"
+    );
 }

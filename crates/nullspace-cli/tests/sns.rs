@@ -131,7 +131,7 @@ fn solve_reports_bad_lines_and_goes_on() {
         "{not json",
         r#"{"solver":"osns","tasks":[{"J":[[1,1,1]],"dx":[1]}],"qdot_max":[1,1]}"#,
         r#"{"solver":"qp","tasks":[{"J":[[1,1]],"dx":[1]}],"qdot_max":[1,1]}"#,
-        r#"{"solver":"acc","tasks":[{"J":[[1,1]],"dx":[1]}],"qddot_max":[1,1]}"#,
+        r#"{"solver":"acc","tasks":[{"J":[[1,1]],"dx":[1]}],"qdot_max":[1,1]}"#,
         r#"{"solver":"sns","tasks":[{"J":[[1,1]],"dx":[1]}],"qdot_max":[1,1],"qdot_min":[2,-1]}"#,
         r#"{"solver":"sns","tasks":[{"J":[[1,1]],"dx":[1,2]}],"qdot_max":[1,1]}"#,
     ]

@@ -7,7 +7,9 @@ Usage (numpy needed, e.g. the Pinocchio venv):
 
 Per problem: the largest box violation (relative to the given bounds) of each side, the
 primary scale of each side against the LP optimum `max s s.t. J1 dq = s dx1, box, 0 <= s <= 1`
-(computed here by enumerating the vertices of the LP), and per (solver, class) the median of
+(computed here by enumerating the vertices of the LP; for the acceleration-level `acc` lines
+`max s s.t. J1 ddq = s ddx1 - dJdq, qddot box, 0 <= s <= 1`, and both sides' largest
+`|J1 ddq + dJdq - s ddx1|`), and per (solver, class) the median of
 our `median_ns` (thread CPU) and of the harness's `t_ns` (thread CPU) and `t_wall_ns`
 (wall clock); the ratio is CPU time over CPU time.
 """
@@ -23,8 +25,10 @@ def lines(path):
         return [json.loads(l) for l in f if l.strip() and not l.startswith("#")]
 
 
-def lp_optimum(J, dx, lo, hi):
+def lp_optimum(J, dx, lo, hi, offset=None):
+    """max s s.t. J x = s dx - offset, lo <= x <= hi, 0 <= s <= 1 (None when infeasible)."""
     m, n = J.shape
+    b = np.zeros(m) if offset is None else -np.asarray(offset, float)
     A = np.hstack([J, -dx[:, None]])
     lb, ub = np.append(lo, 0.0), np.append(hi, 1.0)
     free = n + 1 - m
@@ -39,10 +43,10 @@ def lp_optimum(J, dx, lo, hi):
             x = np.zeros(n + 1)
             for v, s in zip(nb, signs):
                 x[v] = ub[v] if s else lb[v]
-            x[basic] = -Binv @ (A @ x)
+            x[basic] = Binv @ (b - A @ x)
             if np.all(x >= lb - 1e-10) and np.all(x <= ub + 1e-10):
                 best = max(best, x[n])
-    return min(best, 1.0)
+    return None if best == -np.inf else min(best, 1.0)
 
 
 def violation(dq, lo, hi):
@@ -52,17 +56,27 @@ def violation(dq, lo, hi):
 
 def main(problems, theirs, ours):
     P, R, O = lines(problems), lines(theirs), lines(ours)
-    rows, groups = [], {}
+    rows, groups, drift_err = [], {}, {}
     for p, r, o in zip(P, R, O):
         if o.get("status") != "ok" or r.get("status") != "ok":
             continue
-        hi = np.array(p["qdot_max"], float)
-        lo = np.array(p.get("qdot_min", -hi), float)
+        acc = "qddot_max" in p
+        pre = "qddot" if acc else "qdot"
+        hi = np.array(p[pre + "_max"], float)
+        lo = np.array(p.get(pre + "_min", -hi), float)
         J = np.array(p["tasks"][0]["J"], float)
         dx = np.array(p["tasks"][0]["dx"], float)
-        lp = lp_optimum(J, dx, lo, hi)
+        offset = np.array(p.get("dJdq", np.zeros(len(dx))), float) if acc else None
+        lp = lp_optimum(J, dx, lo, hi, offset)
+        if lp is None:
+            continue
         s_ours = o["scales"][0]
         s_theirs = min(max(r["scales"][0], 0.0), 1.0)
+        if acc:
+            o["dq"] = o["ddq"]
+            for who, sol, s in (("ours", o["dq"], s_ours), ("sns_ik", r["dq"], s_theirs)):
+                e = np.max(np.abs(J @ np.asarray(sol, float) + offset - s * dx))
+                drift_err[who] = max(drift_err.get(who, 0.0), float(e))
         rows.append((p["id"], p["solver"], p["class"], violation(o["dq"], lo, hi),
                      violation(r["dq"], lo, hi), s_ours - lp, s_theirs - lp))
         g = groups.setdefault((p["solver"], p["class"]), [])
@@ -70,6 +84,9 @@ def main(problems, theirs, ours):
     v_ours = max(r[3] for r in rows)
     v_theirs = max(rows, key=lambda r: r[4])
     print(f"problems compared: {len(rows)}")
+    if drift_err:
+        print(f"acc: largest |J ddq + dJdq - s ddx|: ours {drift_err['ours']:.3g}, "
+              f"sns_ik {drift_err['sns_ik']:.3g}")
     print(f"largest box violation: ours {v_ours:.3g}, sns_ik {v_theirs[4]:.3g} (id {v_theirs[0]}, {v_theirs[1]})")
     for solver in sorted({r[1] for r in rows}):
         sel = [r for r in rows if r[1] == solver]

@@ -945,6 +945,15 @@ struct LpOutcome {
 /// Σ|a_p| (each a_p bounded between 0 and g_p): a positive minimum means no s ∈ [0, 1] fits
 /// and δ is the least-violation point. Leaves δ in `ws.delta`.
 fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutcome {
+    // δ0 = Rᵀ g solves R δ0 = g (orthonormal rows); when it is inside the box, δ = δ0 + δ'
+    // is the drift-free LP in δ' with the box shifted by δ0 (0 inside it): no phase 1
+    if drift && shift_by_minimum_norm_drift(ws, n, r) {
+        let mut out = optimal_level(ws, n, r, false);
+        for j in 0..n {
+            ws.delta[j] += ws.z2[j];
+        }
+        return out;
+    }
     let cols = n + 1 + r;
     let s_var = n;
     let max_iterations = 50 * cols;
@@ -997,6 +1006,23 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutco
         certified: optimal,
         infeasible: false,
     }
+}
+
+/// With δ0 = Rᵀ g in `ws.z2`: when δ0 is inside `[lo_d, hi_d]`, shifts the box by −δ0 and
+/// sets g = 0 (returns true); otherwise leaves everything as it was.
+fn shift_by_minimum_norm_drift(ws: &mut Workspace, n: usize, r: usize) -> bool {
+    for j in 0..n {
+        ws.z2[j] = (0..r).map(|p| ws.r[p * n + j] * ws.g[p]).sum();
+    }
+    let fits = (0..n).all(|j| ws.z2[j] >= ws.lo_d[j] && ws.z2[j] <= ws.hi_d[j]);
+    if fits {
+        for j in 0..n {
+            ws.lo_d[j] = (ws.lo_d[j] - ws.z2[j]).min(0.0);
+            ws.hi_d[j] = (ws.hi_d[j] - ws.z2[j]).max(0.0);
+        }
+        ws.g[..r].iter_mut().for_each(|x| *x = 0.0);
+    }
+    fits
 }
 
 /// Phase 1 of [`optimal_level`]: artificials start at a = g with bounds between 0 and g_p,

@@ -948,7 +948,7 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutco
     // δ0 = Rᵀ g solves R δ0 = g (orthonormal rows); when it is inside the box, δ = δ0 + δ'
     // is the drift-free LP in δ' with the box shifted by δ0 (0 inside it): no phase 1
     if drift && shift_by_minimum_norm_drift(ws, n, r) {
-        let mut out = optimal_level(ws, n, r, false);
+        let out = optimal_level(ws, n, r, false);
         for j in 0..n {
             ws.delta[j] += ws.z2[j];
         }

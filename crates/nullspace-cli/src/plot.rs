@@ -126,9 +126,26 @@ fn fmt_tick(x: f64) -> String {
     }
 }
 
+/// A horizontal band of a chart: the limits `[lo, hi]` of one series (a joint's position or
+/// velocity limits), drawn as dashed lines in the series' colour with the region beyond
+/// each limit shaded. Infinite sides are not drawn.
+pub struct Band {
+    /// Index of the series the band belongs to (its colour).
+    pub series: usize,
+    /// Lower limit.
+    pub lo: f64,
+    /// Upper limit.
+    pub hi: f64,
+}
+
 impl LineChart {
     /// Renders the chart (width × height pixels).
     pub fn to_svg(&self, width: f64, height: f64) -> String {
+        self.to_svg_with_bands(width, height, &[])
+    }
+
+    /// Renders the chart with limit bands (the y range includes their finite limits).
+    pub fn to_svg_with_bands(&self, width: f64, height: f64, bands: &[Band]) -> String {
         let (ml, mr, mt, mb) = (70.0, 190.0, 36.0, 48.0);
         let (pw, ph) = (width - ml - mr, height - mt - mb);
         let tr = |y: f64| {
@@ -158,6 +175,16 @@ impl LineChart {
         }
         if !x0.is_finite() {
             (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if !self.log_y {
+            for b in bands {
+                for v in [b.lo, b.hi] {
+                    if v.is_finite() {
+                        y0 = y0.min(v);
+                        y1 = y1.max(v);
+                    }
+                }
+            }
         }
         if x1 <= x0 {
             x1 = x0 + 1.0;
@@ -236,6 +263,30 @@ impl LineChart {
                     xml_escape(label)
                 );
             }
+        }
+        for b in bands.iter().filter(|_| !self.log_y) {
+            let color = PALETTE[b.series % PALETTE.len()];
+            let name = self.series.get(b.series).map_or("", |s| s.name.as_str());
+            let _ = write!(
+                s,
+                r#"<g class="limit-band" data-series="{}" data-lo="{}" data-hi="{}">"#,
+                xml_escape(name),
+                b.lo,
+                b.hi
+            );
+            for (v, beyond) in [(b.hi, y1), (b.lo, y0)] {
+                if v.is_finite() && v >= y0 && v <= y1 {
+                    let (py, pe) = (sy(v), sy(beyond));
+                    let _ = write!(
+                        s,
+                        r#"<rect x="{ml}" y="{:.1}" width="{pw}" height="{:.1}" fill="{color}" fill-opacity="0.07"/><line x1="{ml}" y1="{py:.1}" x2="{}" y2="{py:.1}" stroke="{color}" stroke-dasharray="6 3" stroke-opacity="0.8"/>"#,
+                        py.min(pe),
+                        (py - pe).abs(),
+                        ml + pw
+                    );
+                }
+            }
+            s.push_str("</g>\n");
         }
         for (i, series) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];

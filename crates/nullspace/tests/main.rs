@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+mod clik_limits;
 mod common;
 mod constraints;
 mod derive_trust;

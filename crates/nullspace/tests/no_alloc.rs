@@ -452,3 +452,71 @@ fn sns_drift_levels_do_not_allocate() {
         "one feasible and one infeasible drift"
     );
 }
+
+/// Issue 12 §2/§4: a CLIK step (stack evaluation, errors, the solver, the velocity box of the
+/// limits, the uniform scaling or SNS, the Euler step) allocates nothing, for every solver
+/// choice, on the panda whose limits bind.
+#[test]
+fn clik_steps_with_limits_do_not_allocate() {
+    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    use nullspace::redundancy::sns::SnsVariant;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let text = r#"
+format = "nullspace-scenario"
+version = 1
+name = "panda_elbow"
+model = "builtin:panda"
+[model_options]
+lock = { panda_finger_joint1 = 0.0 }
+[[tasks]]
+name = "pos"
+type = "position"
+frame = "panda_hand_tcp"
+target = [0.55, 0.0, 0.45]
+gain = 5.0
+[[tasks]]
+name = "elbow"
+type = "joint"
+coordinates = ["panda_joint4"]
+target = [0.3]
+gain = 2.0
+[initial]
+q = [0, -0.3, 0, -1.2, 0, 1.5, 0.8]
+[clik]
+duration = 1.0
+"#;
+    let mut sc = nullspace::io::scenario::build(
+        nullspace::io::scenario::parse(text, "t").unwrap(),
+        "t",
+        None,
+        &[],
+    )
+    .unwrap();
+    for sns in [None, Some(SnsVariant::Basic), Some(SnsVariant::Optimal)] {
+        sc.sns = sns;
+        let inputs = ClikInputs::of(&sc).unwrap();
+        let mut stepper =
+            ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
+        let mut q = sc.initial_q.clone();
+        stepper.set_time(0.0).unwrap(); // constant commands: set once
+        let mut limited = 0;
+        let allocations = count(|| {
+            for _ in 0..1000 {
+                stepper.solve_at(&q).unwrap();
+                if stepper.step_scale() < 1.0 || stepper.scales().iter().any(|s| *s < 1.0) {
+                    limited += 1;
+                }
+                stepper.advance(&mut q);
+            }
+        });
+        assert_eq!(
+            allocations, 0,
+            "{sns:?}: {allocations} allocations in 1000 CLIK steps"
+        );
+        assert!(
+            limited > 0 && q[3] > -0.071,
+            "{sns:?}: the limits bind, q4 = {}",
+            q[3]
+        );
+    }
+}

@@ -95,7 +95,9 @@ fn a_bad_tolerance_is_refused_with_its_name() {
 
 #[test]
 fn clik_reports_the_joints_that_leave_their_velocity_limits() {
-    let sc = build(PANDA_FAR);
+    // with the limits switched off (on by default, they hold the run inside them)
+    let mut sc = build(PANDA_FAR);
+    sc.limits = false;
     let run = clik::run(&sc, &sc.settings).unwrap();
     // the panda's velocity limits are 2.175–2.61 rad/s; the run asks for tens of rad/s
     let fast: Vec<_> = run

@@ -10,6 +10,7 @@ use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nullspace::Data;
 use nullspace::io::scenario::{Scenario, parse_method};
+use nullspace::redundancy::sns::SnsVariant;
 use nullspace::redundancy::{Factorization, LevelReport, PrioritySettings, PrioritySolver};
 use nullspace::singularity::{self, AnalysisSettings, StackAnalysis};
 use nullspace::tasks::Stack;
@@ -34,10 +35,19 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     task_velocity: Vec<String>,
-    /// Task-priority solver: exact (Moore–Penrose; the exam's eq. (4)) or damped (damped
-    /// least squares). `--method` is an alias.
-    #[arg(long = "solver", alias = "method", value_name = "exact|damped")]
+    /// Task-priority solver: exact (Moore–Penrose; the exam's eq. (4)), damped (damped
+    /// least squares), or sns / osns (Saturation in the Null Space, basic or optimal, inside
+    /// the joint limits). `--method` is an alias.
+    #[arg(
+        long = "solver",
+        alias = "method",
+        value_name = "exact|damped|sns|osns"
+    )]
     method: Option<String>,
+    /// Ignore the model's joint limits (used by default when it has some: the CLIK step's
+    /// velocity box over T = the scenario's Δt).
+    #[arg(long = "no-limits")]
+    no_limits: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
@@ -127,6 +137,152 @@ pub struct Analysis {
     pub levels: Vec<LevelReport>,
     /// ρ of the near-singular class.
     pub near_singular_ratio: f64,
+    /// What the joint limits do to the CLIK step at q (None when no limits are used and
+    /// the solver is not SNS).
+    pub limits: Option<LimitsStep>,
+}
+
+/// The CLIK step at the analysed state with the limits: the velocity box over T = Δt, and
+/// what the scenario's solver did inside it.
+pub struct LimitsStep {
+    /// `exact`, `damped`, `sns` or `osns`.
+    pub solver: &'static str,
+    /// The model's limits were used.
+    pub used: bool,
+    /// T of the box, s.
+    pub dt: f64,
+    /// The box.
+    pub lo: Vec<f64>,
+    /// The box.
+    pub hi: Vec<f64>,
+    /// q̇ inside it.
+    pub qdot: Vec<f64>,
+    /// SNS: s_k per level.
+    pub scales: Vec<f64>,
+    /// Exact / damped: the uniform scale α.
+    pub step_scale: f64,
+    /// Coordinates at a bound.
+    pub saturated: Vec<usize>,
+}
+
+/// The CLIK step at q with the scenario's solver and limits (ẋ_d = `desired`, plus K e).
+fn limits_step(
+    sc: &Scenario,
+    q: &[f64],
+    desired: &[Vec<f64>],
+) -> anyhow::Result<Option<LimitsStep>> {
+    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    let choice = sc.solver_choice();
+    let inputs = ClikInputs {
+        initial_q: q,
+        ..ClikInputs::of(sc)?
+    };
+    let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &choice)?;
+    if !stepper.limits_used() && !choice.is_sns() {
+        return Ok(None);
+    }
+    stepper.set_time(0.0)?;
+    for (i, d) in desired.iter().enumerate() {
+        stepper.set_desired(i, d)?;
+    }
+    stepper.solve_at(q)?;
+    let (lo, hi) = stepper.bounds();
+    Ok(Some(LimitsStep {
+        solver: choice.name(),
+        used: stepper.limits_used(),
+        dt: sc.dt,
+        lo: lo.to_vec(),
+        hi: hi.to_vec(),
+        qdot: stepper.qdot().to_vec(),
+        scales: if choice.is_sns() {
+            stepper.scales().to_vec()
+        } else {
+            Vec::new()
+        },
+        step_scale: stepper.step_scale(),
+        saturated: (0..q.len()).filter(|&j| stepper.saturated()[j]).collect(),
+    }))
+}
+
+/// The limits part of the text report.
+fn limits_text(sc: &Scenario, l: &LimitsStep) -> String {
+    let names = sc.model.coordinate_names();
+    let mut s = String::new();
+    if l.used {
+        let _ = writeln!(
+            s,
+            "
+joint limits ({}, velocity box over T = Δt = {} s): {} ≤ q̇ ≤ {}",
+            l.solver,
+            l.dt,
+            tuple(&l.lo, 4),
+            tuple(&l.hi, 4)
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "
+joint limits: none used ({}; the box is unbounded)",
+            l.solver
+        );
+    }
+    if !l.scales.is_empty() {
+        let scales: Vec<String> = l
+            .scales
+            .iter()
+            .enumerate()
+            .map(|(k, x)| format!("s{} = {}", k + 1, num(*x, 0, 6)))
+            .collect();
+        let _ = writeln!(s, "  task scale factors: {}", scales.join(", "));
+    } else if l.step_scale < 1.0 {
+        let _ = writeln!(
+            s,
+            "  q̇ scaled uniformly by α = {} to fit the box (direction kept)",
+            num(l.step_scale, 0, 6)
+        );
+    } else {
+        let _ = writeln!(s, "  the step fits the box: not scaled");
+    }
+    let sat: Vec<String> = l
+        .saturated
+        .iter()
+        .map(|&j| {
+            let at = if (l.qdot[j] - l.hi[j]).abs() <= (l.qdot[j] - l.lo[j]).abs() {
+                format!("upper bound {}", num(l.hi[j], 0, 4))
+            } else {
+                format!("lower bound {}", num(l.lo[j], 0, 4))
+            };
+            format!("{} (at its {at})", names[j])
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "  saturated joints: {}",
+        if sat.is_empty() {
+            "none".into()
+        } else {
+            sat.join(", ")
+        }
+    );
+    let _ = writeln!(s, "  q̇ ({}) = {} rad/s", l.solver, tuple(&l.qdot, 6));
+    s
+}
+
+/// The limits part of the JSON report.
+fn limits_json(sc: &Scenario, l: &LimitsStep) -> serde_json::Value {
+    let names = sc.model.coordinate_names();
+    let inf = |v: &[f64]| v.iter().map(|x| finite_or_null(*x)).collect::<Vec<_>>();
+    json!({
+        "solver": l.solver,
+        "used": l.used,
+        "dt": l.dt,
+        "lo": inf(&l.lo),
+        "hi": inf(&l.hi),
+        "qdot": l.qdot,
+        "scales": l.scales,
+        "step_scale": l.step_scale,
+        "saturated": l.saturated.iter().map(|&j| names[j].clone()).collect::<Vec<_>>(),
+    })
 }
 
 /// Analysis and solve at `q` with the right-hand sides `desired` (per task).
@@ -178,6 +334,7 @@ pub fn compute(
         achieved,
         levels: solver.reports().to_vec(),
         near_singular_ratio,
+        limits: None,
     })
 }
 
@@ -218,12 +375,21 @@ pub fn run(args: Args) -> Outcome {
         if !(rho > 0.0 && rho < 1.0) {
             return Err(anyhow!("--near-singular-ratio {rho}: a ratio in (0, 1)"));
         }
-        let mut settings = sc.settings.clone();
+        let mut sc = sc;
         if let Some(m) = &args.method {
-            settings.method =
-                parse_method(m).map_err(|_| anyhow!("--solver {m}: expected exact or damped"))?;
+            let bad = || anyhow!("--solver {m}: expected exact, damped, sns or osns");
+            if m == "sns" || m == "osns" {
+                sc.sns = Some(SnsVariant::parse(m).map_err(|_| bad())?);
+            } else {
+                sc.settings.method = parse_method(m).map_err(|_| bad())?;
+                sc.sns = None;
+            }
         }
-        let a = compute(&sc, &q, desired, settings, args.near_singular_ratio)?;
+        sc.limits &= !args.no_limits;
+        let settings = sc.settings.clone();
+        let limits = limits_step(&sc, &q, &desired)?;
+        let mut a = compute(&sc, &q, desired, settings, args.near_singular_ratio)?;
+        a.limits = limits;
         Ok((sc, a))
     })();
     let (sc, a) = result.map_err(Failure::input)?;
@@ -344,6 +510,7 @@ pub fn to_json(sc: &Scenario, stack: &Stack, a: &Analysis) -> serde_json::Value 
         "desired": a.desired,
         "qdot": a.qdot,
         "achieved": a.achieved,
+        "limits": a.limits.as_ref().map(|l| limits_json(sc, l)),
     })
 }
 
@@ -483,6 +650,9 @@ pub fn to_text(sc: &Scenario, stack: &Stack, a: &Analysis) -> String {
             tuple(&a.achieved[i], 6),
             tuple(&res, 6)
         );
+    }
+    if let Some(l) = &a.limits {
+        s.push_str(&limits_text(sc, l));
     }
     s
 }

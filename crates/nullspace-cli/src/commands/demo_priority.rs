@@ -66,13 +66,16 @@ pub fn clik_scenario() -> anyhow::Result<Scenario> {
         duration: Some(3.0),
         max_joint_speed: Some(50.0),
         tolerance: None,
+        limits: None,
     });
     Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
 }
 
 /// A CLIK run as CSV: t, q, q̇, |q̇|, the task errors, per level σ_min (the solver's,
 /// [`nullspace::singularity::level_sigma_min`]) and damping, then the largest condition number
-/// and the class of the library's classification at that sample (`classes`, one per sample).
+/// and the class of the library's classification at that sample (`classes`, one per sample);
+/// an SNS run adds s1..sK (the scale factor of each level), an exact or damped run held in
+/// the joint limits adds `step_scale` (α), and both add `saturated` (the joints at a bound).
 pub fn clik_csv(
     sc: &Scenario,
     stack: &nullspace::tasks::Stack,
@@ -96,7 +99,19 @@ pub fn clik_csv(
     for k in 0..stack.levels().len() {
         let _ = write!(s, ",sigma_min_level_{},damping_level_{}", k + 1, k + 1);
     }
-    s.push_str(",condition_number,class\n");
+    s.push_str(",condition_number,class");
+    // SNS runs: s1..sK; exact / damped runs with limits: α; both: the joints at a bound
+    let levels = run.samples.first().map_or(0, |x| x.scales.len());
+    for k in 0..levels {
+        let _ = write!(s, ",s{}", k + 1);
+    }
+    if run.limits_used && levels == 0 {
+        s.push_str(",step_scale");
+    }
+    if run.limits_used || levels > 0 {
+        s.push_str(",saturated");
+    }
+    s.push('\n');
     for (smp, c) in run.samples.iter().zip(classes) {
         let _ = write!(s, "{}", smp.t);
         for v in smp.q.iter().chain(&smp.qdot) {
@@ -114,7 +129,18 @@ pub fn clik_csv(
         } else {
             "inf".into()
         };
-        let _ = writeln!(s, ",{cond},{}", c.kind.as_str());
+        let _ = write!(s, ",{cond},{}", c.kind.as_str());
+        for x in &smp.scales {
+            let _ = write!(s, ",{x}");
+        }
+        if run.limits_used && levels == 0 {
+            let _ = write!(s, ",{}", smp.step_scale);
+        }
+        if run.limits_used || levels > 0 {
+            let sat: Vec<&str> = smp.saturated.iter().map(|&j| names[j].as_str()).collect();
+            let _ = write!(s, ",{}", sat.join(" "));
+        }
+        s.push('\n');
     }
     s
 }

@@ -9,7 +9,7 @@
 
 use super::{simulate, singularities};
 use crate::html::{Animation, Locus, MarkedFrame, Page};
-use crate::plot::{LineChart, Series};
+use crate::plot::{Band, LineChart, Series};
 use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
@@ -46,6 +46,9 @@ pub struct Args {
     /// simulation's summary) and the files written as JSON.
     #[arg(long)]
     json: bool,
+    /// Ignore the model's joint limits in the CLIK runs (used by default when it has some).
+    #[arg(long = "no-limits")]
+    no_limits: bool,
 }
 
 fn norm(e: &[f64]) -> f64 {
@@ -270,7 +273,8 @@ fn clik_animation(sc: &Scenario, run: &ClikRun, name: &str) -> anyhow::Result<An
     Ok(anim)
 }
 
-/// The CLIK runs of a kinematic scenario: by the exact and by the damped solver.
+/// The CLIK runs of a kinematic scenario: by the exact and by the damped solver, and by the
+/// scenario's SNS solver when its method is `sns` or `osns`.
 pub struct ClikPair {
     /// Exact pseudoinverses (the exam's eq. (4)).
     pub exact: ClikRun,
@@ -280,6 +284,27 @@ pub struct ClikPair {
     pub exact_classes: Vec<Classification>,
     /// The classification at each sample of `damped`.
     pub damped_classes: Vec<Classification>,
+    /// The SNS run (`[solver] method = "sns"` or `"osns"`) and its classifications.
+    pub sns: Option<(ClikRun, Vec<Classification>)>,
+}
+
+impl ClikPair {
+    /// The run the joint plots show: the SNS run when there is one, else the damped one.
+    pub fn shown(&self) -> &ClikRun {
+        self.sns.as_ref().map_or(&self.damped, |(r, _)| r)
+    }
+
+    /// Every run with its label and classifications: exact, damped, then the SNS run.
+    pub fn all(&self) -> Vec<(&'static str, &ClikRun, &[Classification])> {
+        let mut v: Vec<(&'static str, &ClikRun, &[Classification])> = vec![
+            ("exact", &self.exact, &self.exact_classes),
+            ("damped", &self.damped, &self.damped_classes),
+        ];
+        if let Some((r, c)) = &self.sns {
+            v.push((r.solver, r, c));
+        }
+        v
+    }
 }
 
 impl ClikPair {
@@ -291,11 +316,20 @@ impl ClikPair {
         };
         let exact = clik::run(sc, &with(Method::Exact))?;
         let damped = clik::run(sc, &with(Method::Damped))?;
+        let sns = match sc.sns {
+            Some(_) => {
+                let r = clik::run_scenario(sc)?;
+                let c = classify_samples(sc, &r)?;
+                Some((r, c))
+            }
+            None => None,
+        };
         Ok(ClikPair {
             exact_classes: classify_samples(sc, &exact)?,
             damped_classes: classify_samples(sc, &damped)?,
             exact,
             damped,
+            sns,
         })
     }
 }
@@ -350,11 +384,8 @@ pub fn kinematic_files(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let stack = sc.stack()?;
     let mut files = Vec::new();
-    for (name, run, classes) in [
-        ("clik_exact.csv", &runs.exact, &runs.exact_classes),
-        ("clik_damped.csv", &runs.damped, &runs.damped_classes),
-    ] {
-        let p = out.join(name);
+    for (label, run, classes) in runs.all() {
+        let p = out.join(format!("clik_{label}.csv"));
         crate::write_file(&p, &super::demo_priority::clik_csv(sc, stack, run, classes))?;
         files.push(p);
     }
@@ -383,7 +414,7 @@ pub fn kinematic_section(
         sc.file.name
     ));
     page.paragraph(&format!(
-        "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}; near singular above a condition number of {} (as `analyze`). Exact: {}. Damped: {}. Joint limits: exact {}; damped {}.",
+        "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}; near singular above a condition number of {} (as `analyze`). Exact: {}. Damped: {}. Joint limits: exact {}; damped {}.{}",
         sc.dt,
         sc.duration,
         sc.commands.iter().map(|c| c.gain.to_string()).collect::<Vec<_>>().join(", "),
@@ -393,9 +424,9 @@ pub fn kinematic_section(
         outcome(sc, exact),
         outcome(sc, damped),
         limits_sentence(exact),
-        limits_sentence(damped)
+        limits_sentence(damped),
+        solver_sentence(sc, runs)
     ));
-    let names = sc.model.coordinate_names();
     let t = |r: &ClikRun| r.samples.iter().map(|s| s.t).collect::<Vec<_>>();
     let mut series = Vec::new();
     for (run, label) in [(exact, "exact"), (damped, "damped")] {
@@ -435,37 +466,7 @@ pub fn kinematic_section(
         series,
         false,
     ));
-    let joint_series = |run: &ClikRun, label: &str, vel: bool| -> Vec<Series> {
-        (0..names.len())
-            .map(|i| Series {
-                name: format!("{} ({label})", names[i]),
-                x: t(run),
-                y: run
-                    .samples
-                    .iter()
-                    .map(|s| if vel { s.qdot[i] } else { s.q[i] })
-                    .collect(),
-            })
-            .collect()
-    };
-    page.svg(&chart(
-        "joint positions",
-        "q (rad or m)",
-        joint_series(damped, "damped", false),
-        false,
-    ));
-    let mut vel = joint_series(damped, "damped", true);
-    vel.push(Series {
-        name: "|q̇| exact".into(),
-        x: t(exact),
-        y: exact.samples.iter().map(|s| s.qdot_norm()).collect(),
-    });
-    page.svg(&chart(
-        "joint velocities (and |q̇| of the exact solution)",
-        "q̇ (rad/s or m/s)",
-        vel,
-        false,
-    ));
+    joint_plots(page, sc, runs, &marks);
     let mut sig = Vec::new();
     for (run, label) in [(exact, "exact"), (damped, "damped")] {
         for k in 0..stack.levels().len() {
@@ -486,17 +487,175 @@ pub fn kinematic_section(
         sig,
         true,
     ));
-    page.animation(
-        "clik",
-        vec![
-            clik_animation(sc, exact, "exact (eq. 4)")?,
-            clik_animation(sc, damped, "damped least squares")?,
-        ],
-    );
+    scale_plot(page, runs, &marks);
+    let mut animations = vec![
+        clik_animation(sc, exact, "exact (eq. 4)")?,
+        clik_animation(sc, damped, "damped least squares")?,
+    ];
+    if let Some((r, _)) = &runs.sns {
+        animations.push(clik_animation(
+            sc,
+            r,
+            &format!("{} (saturation in the null space)", r.solver),
+        )?);
+    }
+    page.animation("clik", animations);
     if let Some(map) = map {
         page.svg(&map.svg);
     }
     Ok(())
+}
+
+/// The joint positions and velocities of the shown run (SNS, else damped), with the limit
+/// bands of the model when the runs used them.
+fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, String)]) {
+    let names = sc.model.coordinate_names();
+    let run = runs.shown();
+    let label = run.solver;
+    let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
+    let series = |vel: bool| -> Vec<Series> {
+        (0..names.len())
+            .map(|i| Series {
+                name: format!("{} ({label})", names[i]),
+                x: t.clone(),
+                y: run
+                    .samples
+                    .iter()
+                    .map(|s| if vel { s.qdot[i] } else { s.q[i] })
+                    .collect(),
+            })
+            .collect()
+    };
+    let limits = run
+        .limits_used
+        .then(|| nullspace::redundancy::clik::clik_limits(&sc.model))
+        .flatten();
+    let bands = |vel: bool| -> Vec<Band> {
+        limits.as_ref().map_or_else(Vec::new, |l| {
+            (0..names.len())
+                .map(|i| Band {
+                    series: i,
+                    lo: if vel { l.v_min[i] } else { l.q_min[i] },
+                    hi: if vel { l.v_max[i] } else { l.q_max[i] },
+                })
+                .filter(|b| b.lo.is_finite() || b.hi.is_finite())
+                .collect()
+        })
+    };
+    let chart = |title: &str, y: &str, series: Vec<Series>| LineChart {
+        title: title.into(),
+        x_label: "t (s)".into(),
+        y_label: y.into(),
+        series,
+        log_y: false,
+        markers: marks.to_vec(),
+    };
+    let with_limits = if limits.is_some() {
+        " (dashed: the joint limits, shaded beyond)"
+    } else {
+        ""
+    };
+    page.svg(
+        &chart(
+            &format!("joint positions{with_limits}"),
+            "q (rad or m)",
+            series(false),
+        )
+        .to_svg_with_bands(900.0, 340.0, &bands(false)),
+    );
+    let mut vel = series(true);
+    vel.push(Series {
+        name: "|q̇| exact".into(),
+        x: runs.exact.samples.iter().map(|s| s.t).collect(),
+        y: runs.exact.samples.iter().map(|s| s.qdot_norm()).collect(),
+    });
+    page.svg(
+        &chart(
+            &format!("joint velocities (and |q̇| of the exact solution){with_limits}"),
+            "q̇ (rad/s or m/s)",
+            vel,
+        )
+        .to_svg_with_bands(900.0, 340.0, &bands(true)),
+    );
+}
+
+/// The scale factors over time: s_k of the SNS run, and α (the uniform scale of q̇) of
+/// the exact and damped runs when they used limits. Nothing when neither applies.
+fn scale_plot(page: &mut Page, runs: &ClikPair, marks: &[(f64, String)]) {
+    let mut series = Vec::new();
+    if let Some((r, _)) = &runs.sns {
+        let levels = r.samples.first().map_or(0, |s| s.scales.len());
+        for k in 0..levels {
+            series.push(Series {
+                name: format!("s{} ({})", k + 1, r.solver),
+                x: r.samples.iter().map(|s| s.t).collect(),
+                y: r.samples.iter().map(|s| s.scales[k]).collect(),
+            });
+        }
+    }
+    for r in [&runs.exact, &runs.damped] {
+        if r.limits_used {
+            series.push(Series {
+                name: format!("α ({})", r.solver),
+                x: r.samples.iter().map(|s| s.t).collect(),
+                y: r.samples.iter().map(|s| s.step_scale).collect(),
+            });
+        }
+    }
+    if series.is_empty() {
+        return;
+    }
+    let svg = LineChart {
+        title: "scale factors: s_k per level (SNS) and α of q̇ (exact, damped) — 1 when the step fits the joint limits".into(),
+        x_label: "t (s)".into(),
+        y_label: "scale".into(),
+        series,
+        log_y: false,
+        markers: marks.to_vec(),
+    }
+    .to_svg_with_bands(900.0, 300.0, &[]);
+    page.svg(&svg.replacen("<svg", r#"<svg class="scale-factors""#, 1));
+}
+
+/// Which solvers ran and whether the limits were on (with a leading space; empty for the
+/// exact and damped runs of a model without limits, the exam's case, whose page is as it was).
+fn solver_sentence(sc: &Scenario, runs: &ClikPair) -> String {
+    let has_limits = nullspace::redundancy::clik::clik_limits(&sc.model).is_some();
+    if !has_limits && runs.sns.is_none() {
+        return String::new();
+    }
+    let limits = if runs.exact.limits_used {
+        "on (the model's position and velocity limits as the velocity box over T = Δt; exact and damped steps that do not fit are scaled uniformly, direction kept)"
+    } else if has_limits {
+        "off (--no-limits or [clik] limits = false)"
+    } else {
+        "none in the model"
+    };
+    let mut s = format!(
+        " Solver: {}; joint limits {limits}.",
+        sc.solver_choice().name()
+    );
+    let names = sc.model.coordinate_names();
+    for (label, r, _) in runs.all() {
+        if r.limits_used {
+            let joints: Vec<&str> = r
+                .limited_joints
+                .iter()
+                .map(|&j| names[j].as_str())
+                .collect();
+            s.push_str(&format!(
+                " {label}: {} of {} steps scaled by the limits{}.",
+                r.steps_scaled,
+                r.steps,
+                if joints.is_empty() {
+                    String::new()
+                } else {
+                    format!(", joints at a bound: {}", joints.join(", "))
+                }
+            ));
+        }
+    }
+    s
 }
 
 fn outcome(sc: &Scenario, r: &ClikRun) -> String {
@@ -583,6 +742,7 @@ pub fn run(args: Args) -> Outcome {
     };
     let result = (|| -> anyhow::Result<Vec<PathBuf>> {
         let mut sc = args.scenario.load_with(&args.simulation, true)?;
+        sc.limits &= !args.no_limits;
         if let Some(t) = args.tolerance {
             if !(t.is_finite() && t >= 0.0) {
                 anyhow::bail!("--tolerance {t}: expected a number ≥ 0");
@@ -607,7 +767,7 @@ pub fn run(args: Args) -> Outcome {
         let mut files = Vec::new();
         if sc.stack.is_some() {
             let runs = ClikPair::run(&sc)?;
-            for (label, r) in [("exact", &runs.exact), ("damped", &runs.damped)] {
+            for (label, r, _) in runs.all() {
                 summary.ok &= r.converged(sc.tolerance);
                 summary.text.push_str(&format!(
                     "CLIK {label}: {}\n{}",

@@ -486,7 +486,8 @@ pub struct StackFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SolverFile {
-    /// `exact` (default) or `damped`.
+    /// `exact` (default), `damped`, `sns` or `osns` (Saturation in the Null Space inside
+    /// the joint limits, basic or optimal: [`crate::redundancy::clik`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
     /// Singular values at or below are zero; default 1e-9.
@@ -570,6 +571,10 @@ pub struct ClikFile {
     /// (default [`DEFAULT_CLIK_TOLERANCE`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
+    /// Hold every step inside the model's joint limits (default true; they are used only
+    /// when the model has some).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<bool>,
 }
 
 /// The default `[clik] tolerance`: a CLIK run whose every task ends with |e|₂ ≤ 1 mm (or
@@ -726,6 +731,12 @@ pub struct Scenario {
     pub max_joint_speed: f64,
     /// CLIK convergence tolerance on each task's final |e|₂ (`[clik] tolerance`).
     pub tolerance: f64,
+    /// `[solver] method = "sns"` or `"osns"`: CLIK by Saturation in the Null Space (None:
+    /// the priority solver of `settings`).
+    pub sns: Option<crate::redundancy::sns::SnsVariant>,
+    /// CLIK holds its steps inside the model's joint limits (`[clik] limits`, default true;
+    /// the CLI's `--no-limits` switches it off).
+    pub limits: bool,
     /// The holonomic constraints (empty when none).
     pub constraints: Vec<Constraint>,
     /// Initial velocity (zeros when not given).
@@ -737,6 +748,43 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The CLIK solver of `[solver] method`: SNS when it is `sns` / `osns`, else the
+    /// priority solver with `settings`.
+    ///
+    /// ```
+    /// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// assert_eq!(ex1.solver_choice().name(), "exact");
+    /// ex1.sns = Some(nullspace::redundancy::sns::SnsVariant::Optimal);
+    /// assert_eq!(ex1.solver_choice().name(), "osns");
+    /// ```
+    pub fn solver_choice(&self) -> crate::redundancy::clik::StackSolverChoice {
+        use crate::redundancy::clik::StackSolverChoice;
+        match self.sns {
+            Some(variant) => StackSolverChoice::Sns {
+                variant,
+                rank_tolerance: self.settings.rank_tolerance,
+            },
+            None => StackSolverChoice::Priority(self.settings.clone()),
+        }
+    }
+
+    /// The `[clik]` settings (Δt, duration, divergence speed, tolerance, limits).
+    ///
+    /// ```
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let c = ex1.clik_settings();
+    /// assert_eq!((c.dt, c.duration, c.limits), (ex1.dt, ex1.duration, true));
+    /// ```
+    pub fn clik_settings(&self) -> crate::redundancy::clik::ClikSettings {
+        crate::redundancy::clik::ClikSettings {
+            dt: self.dt,
+            duration: self.duration,
+            max_joint_speed: self.max_joint_speed,
+            tolerance: self.tolerance,
+            limits: self.limits,
+        }
+    }
+
     /// The task stack, or an error naming what needs it.
     ///
     /// # Errors
@@ -1301,8 +1349,12 @@ pub fn build(
     };
     let sf = file.solver.clone().unwrap_or_default();
     let mut settings = PrioritySettings::default();
+    let mut sns = None;
     if let Some(m) = &sf.method {
-        settings.method = parse_method(m)?;
+        match crate::redundancy::sns::SnsVariant::parse(m) {
+            Ok(v) if m == "sns" || m == "osns" => sns = Some(v),
+            _ => settings.method = parse_method(m)?,
+        }
     }
     if let Some(x) = sf.rank_tolerance {
         settings.rank_tolerance = x;
@@ -1568,6 +1620,8 @@ pub fn build(
         duration,
         max_joint_speed,
         tolerance,
+        sns,
+        limits: c.limits.unwrap_or(true),
         constraints,
         initial_v,
         input,
@@ -1623,11 +1677,12 @@ fn check_run_length(section: &str, count: f64, max: f64, what: &str, fix: &str) 
     Ok(())
 }
 
-/// `exact` or `damped`.
+/// `exact` or `damped`, the priority solver's inverses (`sns` and `osns`, the other
+/// `[solver] method` names, are read by [`build`] into [`Scenario::sns`]).
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] for any other text.
+/// [`Error::InvalidArgument`] for any other text, listing the valid names.
 ///
 /// # Examples
 ///
@@ -1642,7 +1697,7 @@ pub fn parse_method(m: &str) -> Result<Method> {
         "damped" => Ok(Method::Damped),
         other => Err(invalid(
             "method",
-            &format!("\"{other}\": expected exact or damped"),
+            &format!("\"{other}\": expected exact, damped, sns or osns"),
         )),
     }
 }

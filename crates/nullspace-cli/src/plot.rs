@@ -127,8 +127,8 @@ fn fmt_tick(x: f64) -> String {
 }
 
 /// A horizontal band of a chart: the limits `[lo, hi]` of one series (a joint's position or
-/// velocity limits), drawn as dashed lines in the series' colour with the region beyond
-/// each limit shaded. Infinite sides are not drawn.
+/// velocity limits), drawn as dashed lines in the series' colour, with the region beyond
+/// the region beyond a limit shaded when `shaded` says so. Infinite sides are not drawn.
 pub struct Band {
     /// Index of the series the band belongs to (its colour).
     pub series: usize,
@@ -136,6 +136,8 @@ pub struct Band {
     pub lo: f64,
     /// Upper limit.
     pub hi: f64,
+    /// Shade the region beyond the lower and the upper limit (for a series that reaches it).
+    pub shaded: (bool, bool),
 }
 
 impl LineChart {
@@ -274,14 +276,20 @@ impl LineChart {
                 b.lo,
                 b.hi
             );
-            for (v, beyond) in [(b.hi, y1), (b.lo, y0)] {
+            for (v, beyond, shaded) in [(b.hi, y1, b.shaded.1), (b.lo, y0, b.shaded.0)] {
                 if v.is_finite() && v >= y0 && v <= y1 {
                     let (py, pe) = (sy(v), sy(beyond));
+                    if shaded {
+                        let _ = write!(
+                            s,
+                            r#"<rect x="{ml}" y="{:.1}" width="{pw}" height="{:.1}" fill="{color}" fill-opacity="0.12"/>"#,
+                            py.min(pe),
+                            (py - pe).abs(),
+                        );
+                    }
                     let _ = write!(
                         s,
-                        r#"<rect x="{ml}" y="{:.1}" width="{pw}" height="{:.1}" fill="{color}" fill-opacity="0.07"/><line x1="{ml}" y1="{py:.1}" x2="{}" y2="{py:.1}" stroke="{color}" stroke-dasharray="6 3" stroke-opacity="0.8"/>"#,
-                        py.min(pe),
-                        (py - pe).abs(),
+                        r#"<line x1="{ml}" y1="{py:.1}" x2="{}" y2="{py:.1}" stroke="{color}" stroke-dasharray="6 3" stroke-opacity="0.8"/>"#,
                         ml + pw
                     );
                 }

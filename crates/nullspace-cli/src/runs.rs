@@ -91,14 +91,65 @@ pub fn clik_outcome_json(sc: &Scenario, run: &ClikRun) -> Value {
         .zip(run.residuals())
         .map(|(n, r)| (n, json!(r)))
         .collect();
-    json!({
+    let mut v = json!({
         "method": run.method.as_str(),
         "status": status,
         "final_residuals": residuals,
         "tolerance": sc.tolerance,
         "diverged_at": match run.outcome { ClikOutcome::Diverged { t, .. } => json!(t), ClikOutcome::Completed => Value::Null },
         "limits": limits_json(&run.limits),
-    })
+    });
+    // runs held in the limits, or by SNS, say how (absent otherwise: the exam's output stays)
+    if run.limits_used || run.solver.ends_with("sns") {
+        let names = sc.model.coordinate_names();
+        v["solver"] = json!(run.solver);
+        v["limits_used"] = json!(run.limits_used);
+        v["steps"] = json!(run.steps);
+        v["steps_scaled"] = json!(run.steps_scaled);
+        v["joints_at_a_bound"] = json!(
+            run.limited_joints
+                .iter()
+                .filter_map(|&j| names.get(j))
+                .collect::<Vec<_>>()
+        );
+    }
+    v
+}
+
+/// What the limits did to a CLIK run that used them (one indented line; empty when the run
+/// did not use limits): the steps they scaled, those scaled to a standstill (α = 0) and the
+/// joints at a bound.
+pub fn enforced_text(sc: &Scenario, run: &ClikRun) -> String {
+    if !run.limits_used {
+        return String::new();
+    }
+    let names = sc.model.coordinate_names();
+    let joints: Vec<&str> = run
+        .limited_joints
+        .iter()
+        .filter_map(|&j| names.get(j).map(String::as_str))
+        .collect();
+    let stopped = run.samples.iter().filter(|s| s.step_scale == 0.0).count();
+    format!(
+        "  held in the joint limits ({}): {} of {} steps scaled{}{}\n",
+        if run.solver.ends_with("sns") {
+            "the SNS box"
+        } else {
+            "q̇ scaled uniformly"
+        },
+        run.steps_scaled,
+        run.steps,
+        if stopped > 0 {
+            format!(", {stopped} recorded steps at a standstill (α = 0)")
+        } else {
+            String::new()
+        },
+        if joints.is_empty() {
+            String::new()
+        } else {
+            format!("; joints at a bound: {}", joints.join(", "))
+        }
+    )
 }
 
 /// Warnings (to stderr) for locked joints held outside their position limits.

@@ -272,7 +272,7 @@ fn analyze_with_osns_reports_scales_and_saturated_joints() {
     ]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let a = v["limits"]["step_scale"].as_f64().unwrap();
-    assert!(a < 1.0 && a >= 0.0, "α = {a}");
+    assert!((0.0..1.0).contains(&a), "α = {a}");
 }
 
 #[test]

@@ -429,7 +429,7 @@ pub fn kinematic_section(
     ));
     let t = |r: &ClikRun| r.samples.iter().map(|s| s.t).collect::<Vec<_>>();
     let mut series = Vec::new();
-    for (run, label) in [(exact, "exact"), (damped, "damped")] {
+    for (label, run, _) in runs.all() {
         for (k, level) in stack.levels().iter().enumerate() {
             series.push(Series {
                 name: format!("level {} ({label})", k + 1),
@@ -533,10 +533,30 @@ fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, S
     let bands = |vel: bool| -> Vec<Band> {
         limits.as_ref().map_or_else(Vec::new, |l| {
             (0..names.len())
-                .map(|i| Band {
-                    series: i,
-                    lo: if vel { l.v_min[i] } else { l.q_min[i] },
-                    hi: if vel { l.v_max[i] } else { l.q_max[i] },
+                .map(|i| {
+                    let (lo, hi) = if vel {
+                        (l.v_min[i], l.v_max[i])
+                    } else {
+                        (l.q_min[i], l.q_max[i])
+                    };
+                    // shaded for a joint that reaches this limit in the run
+                    let value = |s: &nullspace::redundancy::clik::ClikSample| {
+                        if vel { s.qdot[i] } else { s.q[i] }
+                    };
+                    let near = |x: f64, limit: f64| (x - limit).abs() <= 1e-9 * (1.0 + limit.abs());
+                    Band {
+                        series: i,
+                        lo,
+                        hi,
+                        shaded: (
+                            run.samples
+                                .iter()
+                                .any(|s| value(s) <= lo || near(value(s), lo)),
+                            run.samples
+                                .iter()
+                                .any(|s| value(s) >= hi || near(value(s), hi)),
+                        ),
+                    }
                 })
                 .filter(|b| b.lo.is_finite() || b.hi.is_finite())
                 .collect()
@@ -551,7 +571,7 @@ fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, S
         markers: marks.to_vec(),
     };
     let with_limits = if limits.is_some() {
-        " (dashed: the joint limits, shaded beyond)"
+        " (dashed: the joint limits; shaded beyond a limit that the joint reaches)"
     } else {
         ""
     };
@@ -774,6 +794,7 @@ pub fn run(args: Args) -> Outcome {
                     crate::runs::clik_outcome_text(&sc, r),
                     crate::runs::limits_text(&r.limits)
                 ));
+                summary.text.push_str(&crate::runs::enforced_text(&sc, r));
                 summary.json.insert(
                     format!("clik_{label}"),
                     crate::runs::clik_outcome_json(&sc, r),

@@ -424,7 +424,7 @@ impl ClikRun {
 enum StepSolver {
     Priority(PrioritySolver),
     Sns {
-        sns: SnsSolver,
+        sns: Box<SnsSolver>,
         variant: SnsVariant,
         /// Exact priority solver for σ_min at the recorded steps.
         sigma: PrioritySolver,
@@ -568,7 +568,7 @@ impl<'a> ClikStepper<'a> {
                 sns.rank_tolerance = *rank_tolerance;
                 let sigma = PrioritySolver::new(n, &dims, PrioritySettings::default())?;
                 StepSolver::Sns {
-                    sns,
+                    sns: Box::new(sns),
                     variant: *variant,
                     sigma,
                 }

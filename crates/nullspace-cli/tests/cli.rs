@@ -667,7 +667,7 @@ fn analyze_bad_input() {
     );
     assert_input_error(
         &run(&["analyze", "builtin:ex1", "--method", "magic"]),
-        "exact or damped",
+        "exact, damped, sns or osns",
     );
     assert_input_error(
         &run(&["analyze", "builtin:ex1", "--param", "nope=1"]),

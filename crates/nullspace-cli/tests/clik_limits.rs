@@ -82,7 +82,18 @@ fn report_with_osns_draws_the_limit_bands_and_the_scale_factors() {
         out.to_str().unwrap(),
     ]);
     assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
-    assert!(stdout(&o).contains("CLIK osns"), "{}", stdout(&o));
+    // the text is wrapped to the terminal's width: compare with the whitespace collapsed
+    let text = stdout(&o).split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(text.contains("CLIK osns"), "{text}");
+    assert!(
+        text.contains("held in the joint limits (the SNS box)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("held in the joint limits (q̇ scaled uniformly)"),
+        "{text}"
+    );
+    assert!(text.contains("at a standstill (α = 0)"), "{text}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     // 7 joints with position and velocity limits: 7 bands in each joint plot
     assert_eq!(html.matches(r#"class="limit-band""#).count(), 14);
@@ -169,6 +180,18 @@ fn report_no_limits_switches_them_off() {
     ]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["clik_exact"]["limits"], serde_json::json!([]), "{v}");
+    let exact = &v["clik_exact"];
+    assert_eq!(
+        (exact["solver"].as_str(), exact["limits_used"].as_bool()),
+        (Some("exact"), Some(true))
+    );
+    assert!(exact["steps_scaled"].as_u64().unwrap() > 0 && exact["steps"] == 1000);
+    let at_bound = exact["joints_at_a_bound"].as_array().unwrap();
+    assert!(
+        at_bound.contains(&serde_json::json!("panda_joint4")),
+        "{at_bound:?}"
+    );
+    assert!(stdout(&o).contains("\"steps_scaled\""));
     let html = std::fs::read_to_string(out2.join("index.html")).unwrap();
     assert!(html.contains("Solver: exact; joint limits on"));
     assert_eq!(

@@ -369,8 +369,21 @@ fn an_unreachable_target_is_not_converged_in_text_json_page_and_exit_code() {
     assert!(text.contains("wrote "), "the files are written: {text}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("NOT CONVERGED") && html.contains("|e_pos|"));
+    // the model's limits hold the runs (the default) ...
+    assert!(html.contains("joint limits on") && !html.contains("LEFT THE LIMITS"));
+    // ... and without them the page says which were left
+    let o = run(&["report", &sc, "--no-limits", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("LEFT THE LIMITS") && html.contains("faster than its velocity limit"));
-    let o = run(&["report", &sc, "--json", "--out", out.to_str().unwrap()]);
+    let o = run(&[
+        "report",
+        &sc,
+        "--json",
+        "--no-limits",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(3));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["converged"], false);
@@ -551,7 +564,7 @@ fn each_flag_has_one_meaning_and_a_flag_that_does_not_apply_is_an_error() {
     let o = run(&["analyze", "builtin:ex1", "--solver", "kkt"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("--solver kkt: expected exact or damped"),
+        stderr(&o).contains("--solver kkt: expected exact, damped, sns or osns"),
         "{}",
         stderr(&o)
     );

@@ -632,8 +632,13 @@ pub fn to_text(sc: &Scenario, stack: &Stack, a: &Analysis) -> String {
     let _ = writeln!(s, "\n{}", a.analysis.classification.description);
     let _ = writeln!(
         s,
-        "\nq̇ ({}) = {} rad/s",
+        "\nq̇ ({}{}) = {} rad/s",
         a.settings.method.as_str(),
+        if a.limits.is_some() {
+            ", without the limits"
+        } else {
+            ""
+        },
         tuple(&a.qdot, 6)
     );
     for (i, t) in stack.tasks().iter().enumerate() {

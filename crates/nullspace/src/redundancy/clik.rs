@@ -376,7 +376,8 @@ pub struct ClikRun {
     pub outcome: ClikOutcome,
     /// The joints that left their position or velocity limits, at any step.
     pub limits: Vec<crate::sim::limits::LimitViolation>,
-    /// Steps solved (the samples may be thinned).
+    /// Euler steps taken, `q ← q + Δt q̇` (duration / Δt for a completed run; the samples
+    /// may be thinned).
     pub steps: usize,
     /// Steps the limits changed: α < 1 (exact / damped) or some s_k < 1 (SNS).
     pub steps_scaled: usize,

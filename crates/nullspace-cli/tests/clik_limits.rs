@@ -106,6 +106,10 @@ fn report_with_osns_draws_the_limit_bands_and_the_scale_factors() {
         html.contains("Solver: osns; joint limits on"),
         "settings sentence"
     );
+    assert!(
+        html.contains("exact and damped (and osns, saturation in the null space)"),
+        "heading"
+    );
     // the CSV of the SNS run: s1, s2 and the saturated joints; q4 held at its limit
     let (header, rows) = csv(&out.join("clik_osns.csv"));
     assert!(

@@ -414,8 +414,12 @@ pub fn kinematic_section(
     let eps = sc.settings.damping_threshold;
     let marks = singular_marks(damped, &runs.damped_classes);
     page.heading(&format!(
-        "{}: closed-loop inverse kinematics, exact and damped",
-        sc.file.name
+        "{}: closed-loop inverse kinematics, exact and damped{}",
+        sc.file.name,
+        runs.sns
+            .as_ref()
+            .map(|(r, _)| format!(" (and {}, saturation in the null space)", r.solver))
+            .unwrap_or_default()
     ));
     page.paragraph(&format!(
         "Δt = {} s, {} s, gains {}; damping threshold ε = {eps}, λ_max = {}; rank tolerance {}; near singular above a condition number of {} (as `analyze`). Exact: {}. Damped: {}. Joint limits: exact {}; damped {}.{}",

@@ -1,4 +1,5 @@
-//! Reading and writing models: URDF ([`urdf`]), our TOML format ([`toml`]), and the
+//! Reading and writing models: URDF ([`urdf`]), our TOML format ([`toml`]), the meshes a
+//! viewer draws ([`mesh`]), and the
 //! models built into the library ([`crate::builtin`]).
 //!
 //! # Examples
@@ -12,6 +13,7 @@
 //! assert_eq!((again.nq(), again.frames().len()), (ur5.nq(), ur5.frames().len()));
 //! ```
 
+pub mod mesh;
 pub mod scenario;
 pub mod toml;
 pub mod urdf;

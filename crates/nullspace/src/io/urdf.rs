@@ -5,10 +5,15 @@
 //! refused (nullspace models a fixed base). Mimic joints follow their leader
 //! (θ = multiplier · θ_leader + offset) and are not in q.
 //!
-//! **Ignored** (listed in the model's notes when present): `<visual>`, `<collision>` (so
-//! meshes are never needed and `package://` paths never resolved), `<material>`,
-//! `<transmission>`, `<gazebo>`, `<calibration>`, `<safety_controller>`, and any other
-//! element not named above.
+//! **Shapes, for viewers only**: each link's `<visual>` and `<collision>` (`<origin>`,
+//! `<box size>`, `<cylinder radius length>`, `<sphere radius>`, `<mesh filename scale>`, and
+//! the colour of its `<material>` or of a robot-level `<material>` of that name) go to
+//! [`LinkDescription::visuals`] and [`LinkDescription::collisions`]. Mesh files are not read
+//! here (see [`crate::io::mesh`]); a malformed shape is left out with a note, never an
+//! error, since no computation depends on it.
+//!
+//! **Ignored** (listed in the model's notes when present): `<transmission>`, `<gazebo>`,
+//! `<calibration>`, `<safety_controller>`, and any other element not named above.
 //!
 //! Conventions: a link without `<inertial>` is massless; on a `revolute` or `prismatic`
 //! joint a `<limit>` without `lower` or `upper` reads the missing bound as 0, as urdfdom
@@ -36,6 +41,7 @@
 use super::LoadedDescription;
 use crate::error::Location;
 use crate::model::description::*;
+use crate::model::visual::{Geometry, Visual};
 use crate::{Error, Result};
 use std::collections::BTreeSet;
 
@@ -217,17 +223,33 @@ fn parse_urdf(text: &str, source: &str) -> Result<LoadedDescription> {
     d.source = source.to_string();
     let mut ignored: BTreeSet<String> = BTreeSet::new();
     let mut notes = Vec::new();
+    let mut shapes = Shapes {
+        materials: materials(robot),
+        notes: Vec::new(),
+    };
     for node in robot.children().filter(|n| n.is_element()) {
         match node.tag_name().name() {
-            "link" => d.links.push(parse_link(&r, node, &mut ignored)?),
+            "link" => d
+                .links
+                .push(parse_link(&r, node, &mut ignored, &mut shapes)?),
             "joint" => d
                 .joints
                 .push(parse_joint(&r, node, &mut ignored, &mut notes)?),
+            "material" => {}
             other => {
                 ignored.insert(format!("<{other}>"));
             }
         }
     }
+    let (nv, nc) = d.links.iter().fold((0, 0), |(v, c), l| {
+        (v + l.visuals.len(), c + l.collisions.len())
+    });
+    if nv + nc > 0 {
+        notes.push(format!(
+            "read {nv} <visual> and {nc} <collision> shapes, for the report's 3-D view only"
+        ));
+    }
+    notes.append(&mut shapes.notes);
     if !ignored.is_empty() {
         notes.insert(
             0,
@@ -243,10 +265,102 @@ fn parse_urdf(text: &str, source: &str) -> Result<LoadedDescription> {
     })
 }
 
+/// What the shape reader needs across links: the robot-level material colours, and the
+/// notes on shapes left out.
+struct Shapes {
+    materials: std::collections::BTreeMap<String, [f64; 4]>,
+    notes: Vec<String>,
+}
+
+/// The colour of a `<material>`: its `<color rgba>` (four numbers in [0, 1]).
+fn material_color(node: roxmltree::Node) -> Option<[f64; 4]> {
+    let text = child(node, "color")?.attribute("rgba")?;
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|p| p.parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect::<Option<_>>()?;
+    match v.as_slice() {
+        [r, g, b, a] => Some([*r, *g, *b, *a].map(|x| x.clamp(0.0, 1.0))),
+        _ => None,
+    }
+}
+
+/// The robot-level `<material name>` colours.
+fn materials(robot: roxmltree::Node) -> std::collections::BTreeMap<String, [f64; 4]> {
+    robot
+        .children()
+        .filter(|n| n.is_element() && n.tag_name().name() == "material")
+        .filter_map(|m| Some((m.attribute("name")?.to_string(), material_color(m)?)))
+        .collect()
+}
+
+/// One `<visual>` or `<collision>`: its origin, geometry and colour.
+fn parse_shape(r: &Reader, node: roxmltree::Node, shapes: &Shapes, what: &str) -> Result<Visual> {
+    let g = child(node, "geometry")
+        .ok_or_else(|| r.error(node, format!("{what} has no <geometry>")))?;
+    let shape = g
+        .children()
+        .find(|c| c.is_element())
+        .ok_or_else(|| r.error(g, format!("{what}: empty <geometry>")))?;
+    let positive = |x: f64, attr: &str| -> Result<f64> {
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(r.error(shape, format!("{what}: {attr} = {x} is negative")))
+        }
+    };
+    let need = |attr: &str| -> Result<f64> {
+        let x = r.number(shape, attr, what)?.ok_or_else(|| {
+            r.error(
+                shape,
+                format!("{what}: <{}> has no {attr}", shape.tag_name().name()),
+            )
+        })?;
+        positive(x, attr)
+    };
+    let geometry = match shape.tag_name().name() {
+        "box" => {
+            let size = r
+                .numbers::<3>(shape, "size", what)?
+                .ok_or_else(|| r.error(shape, format!("{what}: <box> has no size")))?;
+            for x in size {
+                positive(x, "size")?;
+            }
+            Geometry::Box { size }
+        }
+        "cylinder" => Geometry::Cylinder {
+            radius: need("radius")?,
+            length: need("length")?,
+        },
+        "sphere" => Geometry::Sphere {
+            radius: need("radius")?,
+        },
+        "mesh" => Geometry::Mesh {
+            filename: shape
+                .attribute("filename")
+                .filter(|f| !f.is_empty())
+                .ok_or_else(|| r.error(shape, format!("{what}: <mesh> has no filename")))?
+                .to_string(),
+            scale: r.numbers::<3>(shape, "scale", what)?.unwrap_or([1.0; 3]),
+        },
+        other => return Err(r.error(shape, format!("{what}: unknown geometry <{other}>"))),
+    };
+    let mut v = Visual::new(geometry);
+    if let Some(o) = child(node, "origin") {
+        v.xyz = r.numbers::<3>(o, "xyz", what)?.unwrap_or([0.0; 3]);
+        v.rpy = r.numbers::<3>(o, "rpy", what)?.unwrap_or([0.0; 3]);
+    }
+    v.color = child(node, "material").and_then(|m| {
+        material_color(m).or_else(|| shapes.materials.get(m.attribute("name")?).copied())
+    });
+    Ok(v)
+}
+
 fn parse_link(
     r: &Reader,
     node: roxmltree::Node,
     ignored: &mut BTreeSet<String>,
+    shapes: &mut Shapes,
 ) -> Result<LinkDescription> {
     let name = r.name(node, "link")?;
     let mut link = LinkDescription::new(&name);
@@ -274,6 +388,14 @@ fn parse_link(
                         six[k] = r.number(i, attr, &what)?.unwrap_or(0.0);
                     }
                     link.inertia = Some(six.map(Scalar::Number));
+                }
+            }
+            tag @ ("visual" | "collision") => {
+                let what = format!("link '{name}' <{tag}>");
+                match parse_shape(r, c, shapes, &what) {
+                    Ok(v) if tag == "visual" => link.visuals.push(v),
+                    Ok(v) => link.collisions.push(v),
+                    Err(e) => shapes.notes.push(format!("{e}: left out of the 3-D view")),
                 }
             }
             other => {

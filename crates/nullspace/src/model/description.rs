@@ -460,6 +460,13 @@ pub struct LinkDescription {
     /// Inertia about the COM, `[ixx, ixy, ixz, iyy, iyz, izz]`, kg·m².
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertia: Option<[Scalar; 6]>,
+    /// What the link looks like (URDF `<visual>`), in the link frame; for viewers only.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub visuals: Vec<super::visual::Visual>,
+    /// The link's collision shapes (URDF `<collision>`), in the link frame; a viewer draws
+    /// them where a visual cannot be drawn.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub collisions: Vec<super::visual::Visual>,
     /// 1-based line in the source file, when known (URDF), for error messages.
     #[serde(skip)]
     pub line: Option<usize>,

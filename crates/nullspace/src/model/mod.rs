@@ -32,6 +32,7 @@
 mod build;
 pub mod description;
 pub mod planar;
+pub mod visual;
 
 use crate::spatial::{SpatialInertia, Transform};
 use crate::{Error, Result};

@@ -130,6 +130,7 @@ pub(crate) fn expand(
                 izz,
             ]),
             line: None,
+            ..Default::default()
         });
         let length = l.length.clone().unwrap_or(zero.clone());
         frames.push(FrameDescription {

@@ -1,0 +1,591 @@
+//! Triangle meshes for viewers: STL (binary and ASCII) and Wavefront OBJ, the resolution of
+//! a URDF mesh file name (`package://pkg/path`, `file://path`, a path relative to the URDF),
+//! and decimation to a triangle budget. Nothing here is used by the kinematics or the
+//! dynamics.
+//!
+//! Reading is bounded and never panics: a file larger than [`MAX_FILE_BYTES`] or with more
+//! than [`MAX_TRIANGLES`] triangles is refused, a binary STL whose declared triangle count
+//! does not match its size is refused (truncated or hostile), and a non-finite coordinate
+//! or an OBJ face index out of range is an error naming the file and the line.
+//!
+//! Binary STL: an 80-byte header, a little-endian `u32` triangle count n, then n records of
+//! 50 bytes (normal, three vertices as `f32` triples, a `u16` attribute): the file is binary
+//! exactly when its size is `84 + 50 n`, otherwise it is read as ASCII (`facet normal …
+//! outer loop vertex x y z … endloop endfacet`). OBJ: `v x y z` and `f i j k …` lines
+//! (1-based indices, negative ones relative to the end, `i/t/n` forms; polygons are split
+//! into fans); everything else is skipped.
+//!
+//! Decimation ([`Mesh::decimate`]) is vertex clustering (Rossignac & Borrel, "Multi-resolution
+//! 3D approximations for rendering complex scenes", 1993): the vertices are merged per cell
+//! of a uniform grid over the bounding box, at their mean, triangles that collapse are
+//! dropped; the finest grid (of at most 1024 cells per side) whose result fits the budget is
+//! kept. It preserves the silhouette at the grid's resolution, which is what a viewer needs.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::io::mesh;
+//! let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+//! let m = mesh::parse_stl(stl.as_bytes(), "t.stl").unwrap();
+//! assert_eq!((m.vertices.len(), m.triangles.len()), (3, 1));
+//! ```
+
+use crate::error::Location;
+use crate::{Error, Result};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The largest mesh file read, bytes (64 MiB).
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// The most triangles a mesh file may have (2 million).
+pub const MAX_TRIANGLES: usize = 2_000_000;
+
+/// An indexed triangle mesh, in the units of its file.
+///
+/// # Examples
+///
+/// ```
+/// let m = nullspace::io::mesh::Mesh { vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], triangles: vec![[0, 1, 2]] };
+/// assert_eq!(m.bounds(), Some(([0.0; 3], [1.0, 1.0, 0.0])));
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub vertices: Vec<[f32; 3]>,
+    /// Triangles: indices into `vertices`, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+fn parse_error(source: &str, line: Option<usize>, message: String) -> Error {
+    Error::Parse {
+        location: Location {
+            source: source.to_string(),
+            line,
+            column: None,
+        },
+        message,
+    }
+}
+
+/// Builds an indexed mesh from triangle soup, merging vertices with identical coordinates.
+#[derive(Default)]
+struct Welder {
+    mesh: Mesh,
+    index: HashMap<[u32; 3], u32>,
+}
+
+impl Welder {
+    fn vertex(&mut self, p: [f32; 3]) -> u32 {
+        // +0.0 and −0.0 are the same point
+        let key = p.map(|x| (x + 0.0).to_bits());
+        let next = self.mesh.vertices.len() as u32;
+        *self.index.entry(key).or_insert_with(|| {
+            self.mesh.vertices.push(p);
+            next
+        })
+    }
+
+    fn triangle(&mut self, t: [[f32; 3]; 3]) {
+        let ids = t.map(|p| self.vertex(p));
+        if ids[0] != ids[1] && ids[1] != ids[2] && ids[0] != ids[2] {
+            self.mesh.triangles.push(ids);
+        }
+    }
+}
+
+/// Parses an STL file, binary or ASCII (see the module docs for how they are told apart).
+///
+/// # Errors
+///
+/// [`Error::Parse`] naming `source` (and the line, for ASCII) for a truncated or oversized
+/// file, a count that does not match, a non-finite coordinate or malformed text.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::mesh::parse_stl;
+/// let mut bin = vec![0u8; 80];
+/// bin.extend(1u32.to_le_bytes());
+/// for v in [[0f32; 3], [0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+///     for x in v { bin.extend(x.to_le_bytes()); }
+/// }
+/// bin.extend([0, 0]);
+/// assert_eq!(parse_stl(&bin, "one.stl").unwrap().triangles.len(), 1);
+/// // a count of a billion triangles in a 134-byte file is refused, not allocated
+/// bin[80..84].copy_from_slice(&1_000_000_000u32.to_le_bytes());
+/// assert!(parse_stl(&bin, "hostile.stl").is_err());
+/// ```
+pub fn parse_stl(bytes: &[u8], source: &str) -> Result<Mesh> {
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(parse_error(
+            source,
+            None,
+            format!(
+                "{} bytes, more than the {MAX_FILE_BYTES} a mesh may have",
+                bytes.len()
+            ),
+        ));
+    }
+    let declared = bytes
+        .get(80..84)
+        .and_then(|b| b.try_into().ok())
+        .map(u32::from_le_bytes);
+    let binary = declared.is_some_and(|n| 84 + 50 * n as u64 == bytes.len() as u64);
+    let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid");
+    match (binary, declared) {
+        (true, Some(n)) => parse_stl_binary(bytes, n as usize, source),
+        _ if looks_ascii => parse_stl_ascii(bytes, source),
+        (_, Some(n)) => Err(parse_error(
+            source,
+            None,
+            format!(
+                "binary STL declaring {n} triangles ({} bytes) but the file has {} bytes (truncated or not an STL)",
+                84 + 50 * n as u64,
+                bytes.len()
+            ),
+        )),
+        (_, None) => Err(parse_error(
+            source,
+            None,
+            format!("{} bytes: too short for an STL", bytes.len()),
+        )),
+    }
+}
+
+fn parse_stl_binary(bytes: &[u8], n: usize, source: &str) -> Result<Mesh> {
+    if n > MAX_TRIANGLES {
+        return Err(parse_error(
+            source,
+            None,
+            format!("{n} triangles, more than the {MAX_TRIANGLES} a mesh may have"),
+        ));
+    }
+    let mut w = Welder::default();
+    for (k, record) in bytes.get(84..).unwrap_or(&[]).chunks_exact(50).enumerate() {
+        let f = |i: usize| -> f32 {
+            record
+                .get(i * 4..i * 4 + 4)
+                .and_then(|b| b.try_into().ok())
+                .map_or(f32::NAN, f32::from_le_bytes)
+        };
+        let v = |c: usize| [f(3 + 3 * c), f(4 + 3 * c), f(5 + 3 * c)];
+        let t = [v(0), v(1), v(2)];
+        if t.iter().flatten().any(|x| !x.is_finite()) {
+            return Err(parse_error(
+                source,
+                None,
+                format!("triangle {k}: a coordinate is not finite"),
+            ));
+        }
+        w.triangle(t);
+    }
+    Ok(w.mesh)
+}
+
+fn parse_stl_ascii(bytes: &[u8], source: &str) -> Result<Mesh> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| parse_error(source, None, format!("ASCII STL that is not UTF-8: {e}")))?;
+    let mut w = Welder::default();
+    let mut corners: Vec<[f32; 3]> = Vec::with_capacity(3);
+    let mut count = 0usize;
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("vertex") => {
+                let mut p = [0f32; 3];
+                for x in p.iter_mut() {
+                    *x = words
+                        .next()
+                        .and_then(|s| s.parse::<f32>().ok())
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| {
+                            parse_error(
+                                source,
+                                Some(i + 1),
+                                format!("'{}': expected vertex x y z (finite)", line.trim()),
+                            )
+                        })?;
+                }
+                if corners.len() == 3 {
+                    return Err(parse_error(
+                        source,
+                        Some(i + 1),
+                        "more than 3 vertices in a facet".into(),
+                    ));
+                }
+                corners.push(p);
+            }
+            Some("endfacet") => {
+                let t: [[f32; 3]; 3] = corners.as_slice().try_into().map_err(|_| {
+                    parse_error(
+                        source,
+                        Some(i + 1),
+                        format!("a facet with {} vertices, expected 3", corners.len()),
+                    )
+                })?;
+                corners.clear();
+                count += 1;
+                if count > MAX_TRIANGLES {
+                    return Err(parse_error(
+                        source,
+                        Some(i + 1),
+                        format!("more than the {MAX_TRIANGLES} triangles a mesh may have"),
+                    ));
+                }
+                w.triangle(t);
+            }
+            _ => {}
+        }
+    }
+    if !corners.is_empty() {
+        return Err(parse_error(
+            source,
+            None,
+            "the last facet is not closed (truncated file?)".into(),
+        ));
+    }
+    if count == 0 {
+        return Err(parse_error(
+            source,
+            None,
+            "an ASCII STL without facets".into(),
+        ));
+    }
+    Ok(w.mesh)
+}
+
+/// Parses a Wavefront OBJ file's vertices and faces (see the module docs).
+///
+/// # Errors
+///
+/// [`Error::Parse`] with the line for a malformed vertex, a face index out of range, or too
+/// many triangles.
+///
+/// # Examples
+///
+/// ```
+/// let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+/// let m = nullspace::io::mesh::parse_obj(obj, "quad.obj").unwrap();
+/// assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+/// assert!(nullspace::io::mesh::parse_obj("v 0 0 0\nf 1 2 3\n", "bad.obj").is_err());
+/// ```
+pub fn parse_obj(text: &str, source: &str) -> Result<Mesh> {
+    let mut mesh = Mesh::default();
+    for (i, line) in text.lines().enumerate() {
+        let err = |m: String| parse_error(source, Some(i + 1), m);
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let mut p = [0f32; 3];
+                for x in p.iter_mut() {
+                    *x = words
+                        .next()
+                        .and_then(|s| s.parse::<f32>().ok())
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| err(format!("'{}': expected v x y z", line.trim())))?;
+                }
+                if mesh.vertices.len() >= u32::MAX as usize {
+                    return Err(err("too many vertices".into()));
+                }
+                mesh.vertices.push(p);
+            }
+            Some("f") => {
+                let n = mesh.vertices.len() as i64;
+                let ids: Vec<u32> = words
+                    .map(|w| {
+                        let k: i64 = w
+                            .split('/')
+                            .next()
+                            .and_then(|s| s.parse().ok())
+                            .ok_or_else(|| err(format!("face index '{w}' is not a number")))?;
+                        let k = if k < 0 { n + k } else { k - 1 };
+                        if (0..n).contains(&k) {
+                            Ok(k as u32)
+                        } else {
+                            Err(err(format!(
+                                "face index '{w}' out of range (there are {n} vertices so far)"
+                            )))
+                        }
+                    })
+                    .collect::<Result<_>>()?;
+                if ids.len() < 3 {
+                    return Err(err(format!("a face with {} vertices", ids.len())));
+                }
+                for k in 1..ids.len() - 1 {
+                    let t = [ids[0], ids[k], ids[k + 1]];
+                    if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                        mesh.triangles.push(t);
+                    }
+                }
+                if mesh.triangles.len() > MAX_TRIANGLES {
+                    return Err(err(format!(
+                        "more than the {MAX_TRIANGLES} triangles a mesh may have"
+                    )));
+                }
+            }
+            _ => {}
+        }
+    }
+    if mesh.triangles.is_empty() {
+        return Err(parse_error(
+            source,
+            None,
+            "an OBJ file without faces".into(),
+        ));
+    }
+    Ok(mesh)
+}
+
+/// Reads a mesh file by its extension (`.stl`, `.obj`, any case), at most
+/// [`MAX_FILE_BYTES`].
+///
+/// # Errors
+///
+/// [`Error::Io`] for a file that cannot be read, [`Error::InvalidArgument`] for another
+/// format (COLLADA `.dae` is not read), and the errors of [`parse_stl`] and [`parse_obj`].
+///
+/// # Examples
+///
+/// ```
+/// let e = nullspace::io::mesh::read(std::path::Path::new("robot/base.dae")).unwrap_err();
+/// assert!(e.to_string().contains("dae"), "{e}");
+/// ```
+pub fn read(path: &Path) -> Result<Mesh> {
+    let name = path.display().to_string();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if ext != "stl" && ext != "obj" {
+        return Err(Error::InvalidArgument {
+            what: name,
+            message: format!(
+                "mesh format '.{ext}' is not read (STL and OBJ are; COLLADA .dae is not)"
+            ),
+        });
+    }
+    let io = |source| Error::Io {
+        path: name.clone(),
+        source,
+    };
+    let len = std::fs::metadata(path).map_err(io)?.len();
+    if len > MAX_FILE_BYTES {
+        return Err(parse_error(
+            &name,
+            None,
+            format!("{len} bytes, more than the {MAX_FILE_BYTES} a mesh may have"),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    if ext == "stl" {
+        parse_stl(&bytes, &name)
+    } else {
+        let text = String::from_utf8_lossy(&bytes);
+        parse_obj(&text, &name)
+    }
+}
+
+/// Where a URDF mesh file name points: `package://pkg/rest` is looked up as `DIR/pkg/rest`
+/// then `DIR/rest` for each of `package_paths` in turn (as ROS does with its package
+/// path); `file://path` is `path`; any other name is a path, relative to `model_dir` when it
+/// is relative. Returns the first candidate that exists.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] listing every place looked at when none exists.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::mesh::resolve;
+/// use std::path::PathBuf;
+/// let dir = std::env::temp_dir().join(format!("ns-resolve-{}", std::process::id()));
+/// std::fs::create_dir_all(dir.join("robot/meshes")).unwrap();
+/// std::fs::write(dir.join("robot/meshes/a.stl"), "solid").unwrap();
+/// let found = resolve("package://robot/meshes/a.stl", None, &[dir.clone()]).unwrap();
+/// assert_eq!(found, dir.join("robot/meshes/a.stl"));
+/// assert!(resolve("package://robot/meshes/b.stl", None, &[dir.clone()]).is_err());
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+pub fn resolve(
+    filename: &str,
+    model_dir: Option<&Path>,
+    package_paths: &[PathBuf],
+) -> Result<PathBuf> {
+    let candidates: Vec<PathBuf> = if let Some(rest) = filename.strip_prefix("package://") {
+        let after_pkg = rest.split_once('/').map_or("", |(_, r)| r);
+        package_paths
+            .iter()
+            .flat_map(|d| [d.join(rest), d.join(after_pkg)])
+            .collect()
+    } else {
+        let path = Path::new(filename.strip_prefix("file://").unwrap_or(filename));
+        match model_dir {
+            Some(dir) if path.is_relative() => vec![dir.join(path)],
+            _ => vec![path.to_path_buf()],
+        }
+    };
+    if let Some(found) = candidates.iter().find(|p| p.is_file()) {
+        return Ok(found.clone());
+    }
+    let looked = if candidates.is_empty() {
+        "no --package-path given".to_string()
+    } else {
+        format!(
+            "looked at {}",
+            candidates
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    Err(Error::InvalidArgument {
+        what: filename.to_string(),
+        message: format!("mesh not found ({looked})"),
+    })
+}
+
+impl Mesh {
+    /// The axis-aligned bounding box (min, max) of the vertices used by triangles, `None`
+    /// without triangles.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::io::mesh::Mesh::default().bounds(), None);
+    /// ```
+    pub fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
+        let mut it = self
+            .triangles
+            .iter()
+            .flatten()
+            .filter_map(|&i| self.vertices.get(i as usize));
+        let first = *it.next()?;
+        Some(it.fold((first, first), |(mut lo, mut hi), p| {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+            (lo, hi)
+        }))
+    }
+
+    /// The mesh clustered on a grid of `cells` per side of its bounding box's largest side.
+    fn clustered(&self, cells: usize) -> Mesh {
+        let Some((lo, hi)) = self.bounds() else {
+            return Mesh::default();
+        };
+        let side = (0..3)
+            .map(|k| hi[k] - lo[k])
+            .fold(0f32, f32::max)
+            .max(1e-30);
+        let h = side / cells as f32;
+        let cell = |p: &[f32; 3]| -> [u32; 3] {
+            std::array::from_fn(|k| (((p[k] - lo[k]) / h) as u32).min(cells as u32 - 1))
+        };
+        let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
+        let mut sums: Vec<([f64; 3], u32)> = Vec::new();
+        let map: Vec<u32> = self
+            .vertices
+            .iter()
+            .map(|p| {
+                let next = sums.len() as u32;
+                let id = *ids.entry(cell(p)).or_insert_with(|| {
+                    sums.push(([0.0; 3], 0));
+                    next
+                });
+                if let Some((s, n)) = sums.get_mut(id as usize) {
+                    for k in 0..3 {
+                        s[k] += f64::from(p[k]);
+                    }
+                    *n += 1;
+                }
+                id
+            })
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        let triangles = self
+            .triangles
+            .iter()
+            .filter_map(|t| {
+                let m = t.map(|i| map.get(i as usize).copied().unwrap_or(0));
+                let mut key = m;
+                key.sort_unstable();
+                (m[0] != m[1] && m[1] != m[2] && m[0] != m[2] && seen.insert(key)).then_some(m)
+            })
+            .collect();
+        let vertices = sums
+            .iter()
+            .map(|(s, n)| s.map(|x| (x / f64::from((*n).max(1))) as f32))
+            .collect();
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+
+    /// The mesh with at most `budget` triangles: itself when it fits, else the finest
+    /// vertex clustering that fits (see the module docs); unused vertices are dropped.
+    ///
+    /// ```
+    /// use nullspace::io::mesh::Mesh;
+    /// // a 100 × 100 grid of squares: 20 000 triangles
+    /// let n = 101u32;
+    /// let vertices = (0..n * n).map(|i| [(i % n) as f32, (i / n) as f32, 0.0]).collect();
+    /// let triangles = (0..n - 1).flat_map(|y| (0..n - 1).flat_map(move |x| {
+    ///     let i = y * n + x;
+    ///     [[i, i + 1, i + n + 1], [i, i + n + 1, i + n]]
+    /// })).collect();
+    /// let small = Mesh { vertices, triangles }.decimate(1000);
+    /// assert!(small.triangles.len() <= 1000 && small.triangles.len() > 200);
+    /// ```
+    pub fn decimate(&self, budget: usize) -> Mesh {
+        if self.triangles.len() <= budget {
+            return self.compacted();
+        }
+        let (mut lo, mut hi) = (1usize, 1024usize);
+        let mut best = Mesh::default();
+        while lo <= hi {
+            let mid = (lo + hi) / 2;
+            let m = self.clustered(mid);
+            if m.triangles.len() <= budget {
+                best = m;
+                lo = mid + 1;
+            } else {
+                hi = mid - 1;
+            }
+        }
+        best.compacted()
+    }
+
+    /// The mesh without the vertices no triangle uses.
+    fn compacted(&self) -> Mesh {
+        let mut map: Vec<Option<u32>> = vec![None; self.vertices.len()];
+        let mut vertices = Vec::new();
+        let triangles = self
+            .triangles
+            .iter()
+            .map(|t| {
+                t.map(|i| {
+                    let slot = map.get_mut(i as usize);
+                    match slot {
+                        Some(Some(j)) => *j,
+                        Some(s) => {
+                            let j = vertices.len() as u32;
+                            vertices
+                                .push(self.vertices.get(i as usize).copied().unwrap_or([0.0; 3]));
+                            *s = Some(j);
+                            j
+                        }
+                        None => 0,
+                    }
+                })
+            })
+            .collect();
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+}

@@ -1,6 +1,6 @@
-//! Self-contained HTML reports: inline SVG plots, an animated drawing of the robot from the
-//! model's geometry (plain JavaScript on a canvas, no network), and the settings that
-//! produced every number.
+//! Self-contained HTML reports: inline SVG plots, a 3-D view of the robot from its URDF
+//! shapes ([`crate::view3d`], WebGL) with the 2-D projections below it as a fallback (plain
+//! JavaScript on a canvas), no network, and the settings that produced every number.
 
 use crate::plot::xml_escape;
 use nalgebra::Vector3;
@@ -139,6 +139,12 @@ fn round3(v: &Vector3<f64>) -> [f64; 3] {
 /// targets at each sample and the constraints.
 pub struct Animation {
     name: String,
+    /// The model, for the 3-D view's geometry.
+    model: Model,
+    /// Per sample, every body's placement (see [`crate::view3d::push_poses`]).
+    poses: Vec<u8>,
+    /// Per sample, the bodies whose joint is near a position limit.
+    near: Vec<Vec<usize>>,
     skeleton: Skeleton,
     data: Data,
     t: Vec<f64>,
@@ -157,6 +163,9 @@ impl Animation {
     pub fn new(name: &str, model: &Model, marked: Vec<MarkedFrame>, guides: Vec<Locus>) -> Self {
         Animation {
             name: name.to_string(),
+            model: model.clone(),
+            poses: Vec::new(),
+            near: Vec::new(),
             skeleton: Skeleton::new(model, marked),
             data: Data::new(model),
             t: Vec::new(),
@@ -173,6 +182,13 @@ impl Animation {
             return;
         }
         let bodies = self.data.body_placements();
+        crate::view3d::push_poses(&mut self.poses, bodies);
+        let mut theta = vec![0.0; model.n_joints()];
+        let near = match model.joint_positions(q, &mut theta) {
+            Ok(()) => crate::view3d::near_limits(model, &theta, NEAR_LIMIT),
+            Err(_) => Vec::new(),
+        };
+        self.near.push(near);
         self.points.push(
             self.skeleton
                 .points
@@ -201,6 +217,16 @@ impl Animation {
         self.targets.push(targets);
     }
 
+    /// What the 3-D view needs beyond [`Animation::to_json`]: the poses and the joints near
+    /// a limit.
+    fn to_json_3d(&self) -> serde_json::Value {
+        serde_json::json!({
+            "nb": self.model.n_bodies(),
+            "poses": crate::view3d::base64(&self.poses),
+            "near": self.near,
+        })
+    }
+
     fn to_json(&self) -> serde_json::Value {
         let s = &self.skeleton;
         serde_json::json!({
@@ -217,11 +243,21 @@ impl Animation {
     }
 }
 
+/// A joint is drawn near its limit within this fraction of its range from it.
+pub const NEAR_LIMIT: f64 = 0.05;
+
 /// A report page under construction.
 pub struct Page {
     title: String,
     body: String,
     animations: Vec<(String, Vec<Animation>)>,
+    /// `--package-path` folders, for the meshes of the 3-D view.
+    package_paths: Vec<std::path::PathBuf>,
+    /// The 3-D geometry of each model drawn (by name and source), and the animation ids
+    /// that draw it.
+    geometries: Vec<(String, crate::view3d::Geometry3d)>,
+    /// Per animation id, the index of its geometry.
+    geometry_of: Vec<(String, usize)>,
 }
 
 impl Page {
@@ -231,7 +267,38 @@ impl Page {
             title: title.to_string(),
             body: String::new(),
             animations: Vec::new(),
+            package_paths: Vec::new(),
+            geometries: Vec::new(),
+            geometry_of: Vec::new(),
         }
+    }
+
+    /// Where `package://` mesh names are looked up (`--package-path`).
+    pub fn set_package_paths(&mut self, paths: Vec<std::path::PathBuf>) {
+        self.package_paths = paths;
+    }
+
+    /// The index of the 3-D geometry of `model`, read once per page; what could not be
+    /// drawn as the file asks is noted on the page and warned about on stderr.
+    fn geometry_index(&mut self, model: &Model) -> usize {
+        let key = format!("{} ({})", model.name(), model.description().source);
+        if let Some(i) = self.geometries.iter().position(|(k, _)| *k == key) {
+            return i;
+        }
+        let g = crate::view3d::Geometry3d::of(model, &self.package_paths);
+        for n in &g.notes {
+            eprintln!("warning: 3-D view: {n}");
+        }
+        if !g.notes.is_empty() {
+            let _ = writeln!(
+                self.body,
+                "<p class=\"v3d-notes\">3-D view of {}: {}</p>",
+                xml_escape(model.name()),
+                xml_escape(&g.notes.join("; "))
+            );
+        }
+        self.geometries.push((key, g));
+        self.geometries.len() - 1
     }
 
     /// A section heading.
@@ -256,9 +323,14 @@ impl Page {
 
     /// An animation of one or more runs side by side.
     pub fn animation(&mut self, id: &str, runs: Vec<Animation>) {
+        if let Some(first) = runs.first() {
+            let g = self.geometry_index(&first.model.clone());
+            self.geometry_of.push((id.to_string(), g));
+            self.body.push_str(&crate::view3d::html(id));
+        }
         let _ = writeln!(
             self.body,
-            "<div class=\"anim\" id=\"{id}\"><canvas width=\"900\" height=\"420\"></canvas><div><button class=\"play\">play</button> <input class=\"scrub\" type=\"range\" min=\"0\" max=\"1000\" value=\"0\"> <span class=\"time\">t = 0 s</span> <label>view <select class=\"view\"><option value=\"xy\">x–y</option><option value=\"xz\">x–z</option><option value=\"yz\">y–z</option></select></label></div></div>"
+            "<details class=\"anim2d\"><summary>2-D projections</summary><div class=\"anim\" id=\"{id}\"><canvas width=\"900\" height=\"420\"></canvas><div><button class=\"play\">play</button> <input class=\"scrub\" type=\"range\" min=\"0\" max=\"1000\" value=\"0\"> <span class=\"time\">t = 0 s</span> <label>view <select class=\"view\"><option value=\"xy\">x–y</option><option value=\"xz\">x–z</option><option value=\"yz\">y–z</option></select></label></div></div></details>"
         );
         self.animations.push((id.to_string(), runs));
     }
@@ -273,7 +345,18 @@ impl Page {
             }
             data.push_str("],");
         }
-        data.push_str("};");
+        data.push_str("};\nconst VIEW3D = ");
+        let view3d = serde_json::json!({
+            "geoms": self.geometries.iter().map(|(_, g)| g.to_json()).collect::<Vec<_>>(),
+            "anims": self.animations.iter().map(|(id, runs)| {
+                let g = self.geometry_of.iter().find(|(a, _)| a == id).map(|(_, g)| *g);
+                (id.clone(), serde_json::json!({
+                    "geom": g,
+                    "runs": runs.iter().map(Animation::to_json_3d).collect::<Vec<_>>(),
+                }))
+            }).collect::<serde_json::Map<_, _>>(),
+        });
+        let _ = write!(data, "{view3d};");
         format!(
             r##"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{title}</title>
@@ -283,6 +366,7 @@ pre {{ background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 12px; }
 .plot svg {{ max-width: 100%; height: auto; }}
 .anim canvas {{ border: 1px solid #ccc; background: #fff; max-width: 100%; }}
 footer {{ color: #666; font-size: 12px; margin-top: 3em; }}
+{style3d}
 </style></head>
 <body>
 <h1>{title}</h1>
@@ -428,12 +512,17 @@ for (const id in ANIMS) setup(id, ANIMS[id]);
 // #play starts every animation (used by the browser test)
 if (location.hash === "#play") document.querySelectorAll(".play").forEach(b => b.click());
 </script>
+<script>
+{script3d}
+</script>
 </body></html>
 "##,
             title = xml_escape(&self.title),
             body = self.body,
             footer = xml_escape(footer),
-            data = data
+            data = data,
+            style3d = crate::view3d::STYLE,
+            script3d = crate::view3d::SCRIPT,
         )
     }
 }

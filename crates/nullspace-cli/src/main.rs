@@ -15,6 +15,7 @@ mod model_args;
 mod plot;
 mod runs;
 mod scenario_args;
+mod view3d;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

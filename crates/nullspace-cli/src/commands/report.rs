@@ -42,6 +42,11 @@ pub struct Args {
     /// scenario's `[clik] tolerance`, default 1e-3); otherwise the exit code is 3.
     #[arg(long, value_name = "TOL")]
     tolerance: Option<f64>,
+    /// A folder where `package://pkg/path` meshes of the 3-D view are found, as DIR/pkg/path
+    /// or DIR/path (repeat for several, as ROS's package path). Other mesh paths are taken
+    /// next to the URDF.
+    #[arg(long, value_name = "DIR")]
+    package_path: Vec<PathBuf>,
     /// Print the outcomes (CLIK convergence and residuals per task, joint limits, the
     /// simulation's summary) and the files written as JSON.
     #[arg(long)]
@@ -582,6 +587,9 @@ pub fn run(args: Args) -> Outcome {
         ..Default::default()
     };
     let result = (|| -> anyhow::Result<Vec<PathBuf>> {
+        if let Some(p) = args.package_path.iter().find(|p| !p.is_dir()) {
+            anyhow::bail!("--package-path {}: not a folder", p.display());
+        }
         let mut sc = args.scenario.load_with(&args.simulation, true)?;
         if let Some(t) = args.tolerance {
             if !(t.is_finite() && t >= 0.0) {
@@ -601,6 +609,7 @@ pub fn run(args: Args) -> Outcome {
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));
+        page.set_package_paths(args.package_path.clone());
         if let Some(d) = &sc.file.description {
             page.paragraph(d);
         }

@@ -12,8 +12,9 @@
 //! spheres, and STL/OBJ meshes). A mesh is resolved with [`nullspace::io::mesh::resolve`]
 //! (`--package-path`, then next to the URDF); when it cannot be read (missing, COLLADA, bad
 //! file) the link's `<collision>` shapes are drawn instead, and when those cannot be drawn
-//! either, the body is drawn as a skeleton capsule from its joint to its children's joints
-//! and frames — with a note on the page and a warning on stderr, never an error. A model
+//! either, the body is drawn as skeleton capsules, from its joint to its children's joints
+//! and frames (the segments of the 2-D drawing, so that a prismatic joint's segment
+//! stretches) — with a note on the page and a warning on stderr, never an error. A model
 //! without any shapes (the exam's robots) is drawn entirely as capsules.
 //!
 //! Each mesh is decimated to at most [`MESH_TRIANGLES`] triangles ([`TOTAL_TRIANGLES`] for
@@ -22,7 +23,7 @@
 //! per sample, every body's world placement as seven `f32` (position, unit quaternion x y z
 //! w), base64.
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion};
 use nullspace::Model;
 use nullspace::io::mesh::{self, Mesh};
 use nullspace::model::FrameKind;
@@ -102,6 +103,8 @@ fn mesh_json(m: &Mesh) -> Option<serde_json::Value> {
 /// what could not be drawn as the file asks.
 pub struct Geometry3d {
     parts: Vec<serde_json::Value>,
+    /// The bodies drawn as skeleton capsules.
+    pub skeleton: Vec<usize>,
     meshes: Vec<serde_json::Value>,
     /// One line per link drawn otherwise than its file asks (and why).
     pub notes: Vec<String>,
@@ -209,30 +212,6 @@ impl Builder<'_> {
     }
 }
 
-/// The skeleton capsules of body `b`, in its frame: from its joint to each child's joint
-/// and to each of its frames away from the origin; a sphere at the joint without either.
-fn capsules(model: &Model, b: usize) -> Vec<serde_json::Value> {
-    let mut ends: Vec<Vector3<f64>> = (1..model.n_bodies())
-        .filter(|&c| model.parent(c) == b)
-        .filter_map(|c| model.joints().get(c - 1))
-        .map(|j| j.parent_from_joint.translation)
-        .collect();
-    for f in model.frames().iter().filter(|f| f.body == b) {
-        let p = f.body_from_frame.translation;
-        if p.norm() > 1e-9 && !ends.iter().any(|e| (e - p).norm() < 1e-9) {
-            ends.push(p);
-        }
-    }
-    if ends.is_empty() {
-        ends.push(Vector3::zeros());
-    }
-    ends.iter()
-        .map(|e| {
-            serde_json::json!({ "body": b, "kind": "capsule", "a": [0.0, 0.0, 0.0], "b": [round(e.x), round(e.y), round(e.z)] })
-        })
-        .collect()
-}
-
 impl Geometry3d {
     /// The shapes of `model` (see the module docs); `package_paths` resolve `package://`.
     pub fn of(model: &Model, package_paths: &[PathBuf]) -> Self {
@@ -256,6 +235,7 @@ impl Geometry3d {
             cache: HashMap::new(),
             geometry: Geometry3d {
                 parts: Vec::new(),
+                skeleton: Vec::new(),
                 meshes: Vec::new(),
                 notes: Vec::new(),
                 triangles: 0,
@@ -316,18 +296,15 @@ impl Geometry3d {
                 )
             })
             .collect();
-        for body in 0..model.n_bodies() {
-            let want = !drawn[body] && (!any_shapes || failed[body]);
-            if want {
-                b.geometry.parts.extend(capsules(model, body));
-            }
-        }
+        b.geometry.skeleton = (0..model.n_bodies())
+            .filter(|&body| !drawn[body] && (!any_shapes || failed[body]))
+            .collect();
         b.geometry
     }
 
     /// The geometry as the page's script reads it.
     pub fn to_json(&self) -> serde_json::Value {
-        serde_json::json!({ "parts": self.parts, "meshes": self.meshes })
+        serde_json::json!({ "parts": self.parts, "skeleton": self.skeleton, "meshes": self.meshes })
     }
 }
 

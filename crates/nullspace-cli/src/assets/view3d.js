@@ -86,12 +86,11 @@
     const x = unit(cross(h, z)), y = cross(z, x), m = scl(add(a, b), 0.5);
     return new Float32Array([...x, 0, ...y, 0, ...z, 0, ...m, 1]);
   }
-  function capsule(s, M, a, b, r) {
-    const A = apply(M, a), B = apply(M, b), l = len(sub(B, A));
-    const at = p => new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, ...p, 1]);
-    if (l > 1e-9) cylinder(s, segmentFrame(A, B), r, l, 16);
-    sphere(s, at(A), r * 1.25, 12, 8);
-    if (l > 1e-9) sphere(s, at(B), r, 12, 8);
+  // the placement of a unit cylinder (radius 1, length 1, along z) as a segment a–b of radius r
+  function segmentMatrix(a, b, r) {
+    const M = segmentFrame(a, b), l = len(sub(b, a));
+    for (let k = 0; k < 3; k++) { M[k] *= r; M[4 + k] *= r; M[8 + k] *= l; }
+    return M;
   }
   function mesh(s, M, m, scale) {
     const q = decode(m.v, Uint16Array), idx = decode(m.i, Uint16Array), v = [];
@@ -161,12 +160,21 @@
       else if (part.kind === "cylinder") cylinder(s, M, part.r, part.l);
       else if (part.kind === "sphere") sphere(s, M, part.r);
       else if (part.kind === "mesh" && geom.meshes[part.mesh]) mesh(s, M, geom.meshes[part.mesh], part.scale);
-      else if (part.kind === "capsule") capsule(s, M, part.a, part.b, capR);
       const pb = gl.createBuffer(); gl.bindBuffer(gl.ARRAY_BUFFER, pb); gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(s.p), gl.STATIC_DRAW);
       const nb = gl.createBuffer(); gl.bindBuffer(gl.ARRAY_BUFFER, nb); gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(s.n), gl.STATIC_DRAW);
       const c = part.color && part.color[3] > 0 ? part.color : null;
-      return { body: part.body, pb, nb, count: s.p.length / 3, color: c, capsule: part.kind === "capsule" };
+      return { body: part.body, pb, nb, count: s.p.length / 3, color: c };
     });
+    // the skeleton's unit shapes
+    const unitShape = make => {
+      const s = new Soup(); make(s);
+      const pb = gl.createBuffer(); gl.bindBuffer(gl.ARRAY_BUFFER, pb); gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(s.p), gl.STATIC_DRAW);
+      const nb = gl.createBuffer(); gl.bindBuffer(gl.ARRAY_BUFFER, nb); gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(s.n), gl.STATIC_DRAW);
+      return { pb, nb, count: s.p.length / 3 };
+    };
+    const I4 = fromT([1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0]);
+    const rod = unitShape(s => cylinder(s, I4, 1, 1, 16)), ball = unitShape(s => sphere(s, I4, 1, 14, 9));
+    const skeleton = new Set(geom.skeleton || []);
     const shade = program(gl, SHADE_VS, FS), line = program(gl, LINE_VS, FS);
     const lineBuf = gl.createBuffer();
 
@@ -231,6 +239,7 @@
       } else if (l.kind === "line") {
         const r = clip(l.p, d);
         if (r) segs.push([add(l.p, scl(d, r[0])), add(l.p, scl(d, r[1])), color]);
+        locus({ kind: "point", p: l.p, d: [0, 0, 0] }, color, segs, tris);
       } else {
         // in-plane axes: v the plane's most vertical direction, u horizontal; each cut to the box
         const p = add(center, scl(d, dot(sub(l.p, center), d)));
@@ -251,15 +260,31 @@
       for (const part of parts) {
         if (part.body >= r.nb) continue;
         const M = fromPose(r.pose, (j * r.nb + part.body) * 7);
-        let c = part.color ? part.color.slice(0, 3) : part.capsule ? RUN_COLORS[tint % 4] : BODY;
-        if (tint && !part.capsule) c = c.map((x, k) => 0.5 * x + 0.5 * RUN_COLORS[tint % 4][k]);
+        let c = part.color ? part.color.slice(0, 3) : BODY;
+        if (tint) c = c.map((x, k) => 0.5 * x + 0.5 * RUN_COLORS[tint % 4][k]);
         if (near.has(part.body)) c = c.map((x, k) => 0.3 * x + 0.7 * LIMIT[k]);
-        gl.uniformMatrix4fv(shade.loc.M, false, M); gl.uniform4fv(shade.loc.C, [...c, alpha]);
-        gl.bindBuffer(gl.ARRAY_BUFFER, part.pb); gl.enableVertexAttribArray(shade.loc.p); gl.vertexAttribPointer(shade.loc.p, 3, gl.FLOAT, false, 0, 0);
-        gl.bindBuffer(gl.ARRAY_BUFFER, part.nb); gl.enableVertexAttribArray(shade.loc.n); gl.vertexAttribPointer(shade.loc.n, 3, gl.FLOAT, false, 0, 0);
-        gl.drawArrays(gl.TRIANGLES, 0, part.count);
+        shape(part, M, [...c, alpha]);
+      }
+      // the skeleton: a rod per segment owned by a skeleton body, a ball at each joint
+      const pts = r.points[j] || [];
+      for (const [u, v] of r.links) {
+        if (!skeleton.has(u) || !pts[u] || !pts[v]) continue;
+        const c = near.has(u) ? LIMIT : u === 0 ? [0.6, 0.6, 0.6] : RUN_COLORS[tint % 4];
+        if (len(sub(pts[v], pts[u])) > 1e-9) shape(rod, segmentMatrix(pts[u], pts[v], capR), [...c, alpha]);
+        stats.rods++;
+      }
+      for (let b = 0; b < r.nb; b++) {
+        if (!pts[b] || !(skeleton.has(b) || r.links.some(([u, v]) => v === b && skeleton.has(u)))) continue;
+        const c = near.has(b) ? LIMIT : [0.93, 0.93, 0.93];
+        shape(ball, fromT([capR * 1.35, 0, 0, 0, capR * 1.35, 0, 0, 0, capR * 1.35, ...pts[b]]), [...c, alpha]);
       }
       gl.disableVertexAttribArray(shade.loc.n);
+    }
+    function shape(s, M, color) {
+      gl.uniformMatrix4fv(shade.loc.M, false, M); gl.uniform4fv(shade.loc.C, color);
+      gl.bindBuffer(gl.ARRAY_BUFFER, s.pb); gl.enableVertexAttribArray(shade.loc.p); gl.vertexAttribPointer(shade.loc.p, 3, gl.FLOAT, false, 0, 0);
+      gl.bindBuffer(gl.ARRAY_BUFFER, s.nb); gl.enableVertexAttribArray(shade.loc.n); gl.vertexAttribPointer(shade.loc.n, 3, gl.FLOAT, false, 0, 0);
+      gl.drawArrays(gl.TRIANGLES, 0, s.count);
     }
     // the overlays of one run: its end-effector path, task frames and targets
     function runLines(r, i, j, segs, tris) {
@@ -268,22 +293,23 @@
       for (const tr of r.triads[j] || []) for (let e = 0; e < 3; e++) segs.push([tr[0], add(tr[0], scl(tr[e + 1], 0.12 * radius)), AXIS[e]]);
       for (const l of r.targets[j] || []) locus(l, TARGET, segs, tris);
     }
-    let stats = { parts: 0, lines: 0 };
+    let stats = { parts: 0, lines: 0, rods: 0 };
     function draw() {
       const W = canvas.width, H = canvas.height, side = layoutSel.value === "side" && runs.length > 1;
       const views = side ? runs.map((_, i) => [i]) : [runs.map((_, i) => i)];
       gl.viewport(0, 0, W, H); gl.disable(gl.SCISSOR_TEST);
       gl.clearColor(BG[0], BG[1], BG[2], 1); gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
       gl.enable(gl.DEPTH_TEST); gl.enable(gl.BLEND); gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
-      labels.innerHTML = ""; stats = { parts: 0, lines: 0 };
+      labels.innerHTML = ""; stats = { parts: 0, lines: 0, rods: 0 };
       const { eye, dir } = eyeOf(), w = W / views.length;
       const V = lookAt(eye, cam.target, [0, 0, 1]), P = perspective(0.7, w / H, cam.dist / 100, cam.dist * 10), VP = mul(P, V);
       const L = unit(add(dir, [0.3, 0.2, 0.6]));
       views.forEach((members, vi) => {
         gl.viewport(vi * w, 0, w, H); gl.enable(gl.SCISSOR_TEST); gl.scissor(vi * w, 0, w, H);
         // the ground and the world axes hide behind the robot; the overlays never do
-        const ground = grid.slice(), segs = [], tris = [];
+        const ground = [], segs = [], tris = [];
         for (let c = 0; c < 3; c++) { const u = [0, 0, 0]; u[c] = axisLen; ground.push([[0, 0, zg], add([0, 0, zg], u), AXIS[c]]); }
+        ground.push(...grid); // after the axes, which win where they overlap
         for (const g of runs[0].guides) locus(g, GUIDE, segs, tris);
         members.forEach(i => runLines(runs[i], i, at(runs[i], t), segs, tris));
         gl.depthMask(true);
@@ -316,7 +342,7 @@
       });
       timeLabel.textContent = "t = " + t.toFixed(3) + " s";
       scrub.value = Math.round(1000 * (t - t0) / Math.max(t1 - t0, 1e-12));
-      root.dataset.glparts = stats.parts; root.dataset.gllines = stats.lines;
+      root.dataset.glparts = stats.parts; root.dataset.gllines = stats.lines; root.dataset.glrods = stats.rods;
     }
     legend.textContent = "Links from the model's shapes (capsules where it has none); red: a joint within 5 % of a position limit; " +
       "task frames x red, y green, z blue; orange: task targets; grey: constraints; coloured line: the path of the first task frame.";
@@ -353,6 +379,15 @@
     });
     canvas.addEventListener("wheel", e => { e.preventDefault(); cam.dist *= Math.exp(e.deltaY * 0.001); draw(); }, { passive: false });
 
+    // a link to a view: #view3d:t=0.7,view=iso,layout=side,speed=0.5
+    if (location.hash.startsWith("#view3d:")) {
+      const o = {};
+      for (const kv of location.hash.slice(8).split(",")) { const [k, v] = kv.split("="); o[k] = v; }
+      if (o.view in PRESETS) [cam.yaw, cam.pitch] = PRESETS[o.view];
+      if (o.layout) layoutSel.value = o.layout;
+      if (o.speed) speedSel.value = o.speed;
+      if (o.t && isFinite(Number(o.t))) t = Math.min(Math.max(Number(o.t), t0), t1);
+    }
     draw();
     root.dataset.gl = "webgl";
     root.view3d = { draw, setTime: x => { t = x; draw(); }, t0, t1, gl, preset };

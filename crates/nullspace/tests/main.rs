@@ -20,3 +20,4 @@ mod sns;
 mod sns_acc;
 mod symbolic;
 mod vendor_loading;
+mod view3d;

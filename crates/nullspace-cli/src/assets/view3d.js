@@ -342,7 +342,7 @@
       });
       timeLabel.textContent = "t = " + t.toFixed(3) + " s";
       scrub.value = Math.round(1000 * (t - t0) / Math.max(t1 - t0, 1e-12));
-      root.dataset.glparts = stats.parts; root.dataset.gllines = stats.lines; root.dataset.glrods = stats.rods;
+      root.dataset.glparts = stats.parts; root.dataset.gllines = stats.lines; root.dataset.glrods = stats.rods; root.dataset.glt = t.toFixed(3);
     }
     legend.textContent = "Links from the model's shapes (capsules where it has none); red: a joint within 5 % of a position limit; " +
       "task frames x red, y green, z blue; orange: task targets; grey: constraints; coloured line: the path of the first task frame.";

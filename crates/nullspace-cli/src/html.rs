@@ -142,7 +142,7 @@ pub struct Animation {
     /// The model, for the 3-D view's geometry.
     model: Model,
     /// Per sample, every body's placement (see [`crate::view3d::push_poses`]).
-    poses: Vec<u8>,
+    poses: Vec<f32>,
     /// Per sample, the bodies whose joint is near a position limit.
     near: Vec<Vec<usize>>,
     skeleton: Skeleton,
@@ -222,7 +222,7 @@ impl Animation {
     fn to_json_3d(&self) -> serde_json::Value {
         serde_json::json!({
             "nb": self.model.n_bodies(),
-            "poses": crate::view3d::base64(&self.poses),
+            "poses": crate::view3d::encode_poses(&self.poses),
             "near": self.near,
         })
     }

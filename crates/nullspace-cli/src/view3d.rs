@@ -20,8 +20,8 @@
 //! Each mesh is decimated to at most [`MESH_TRIANGLES`] triangles ([`TOTAL_TRIANGLES`] for
 //! the whole robot, shared evenly) and stored as base64 of quantized `u16` coordinates over
 //! its bounding box (6 bytes a vertex) and `u16` indices. The motion is stored once per run:
-//! per sample, every body's world placement as seven `f32` (position, unit quaternion x y z
-//! w), base64.
+//! per sample, every body's world placement as seven `u16` (position over the run's bounding
+//! box, unit quaternion x y z w over [−1, 1]), base64.
 
 use nalgebra::{Matrix3, UnitQuaternion};
 use nullspace::Model;
@@ -308,9 +308,9 @@ impl Geometry3d {
     }
 }
 
-/// Every body's world placement at one instant as seven `f32`: position, then the unit
+/// Every body's world placement at one instant as seven numbers: position, then the unit
 /// quaternion (x, y, z, w).
-pub fn push_poses(out: &mut Vec<u8>, bodies: &[Transform]) {
+pub fn push_poses(out: &mut Vec<f32>, bodies: &[Transform]) {
     for t in bodies {
         let q = UnitQuaternion::from_matrix(&Matrix3::from(t.rotation));
         let v = [
@@ -322,10 +322,42 @@ pub fn push_poses(out: &mut Vec<u8>, bodies: &[Transform]) {
             q.k,
             q.w,
         ];
-        for x in v {
-            out.extend((x as f32).to_le_bytes());
+        out.extend(v.map(|x| x as f32));
+    }
+}
+
+/// Poses (seven numbers each, see [`push_poses`]) quantized to `u16`: positions over their
+/// bounding box `lo`–`hi` (a step of 1/65535 of it: 0.03 mm over 2 m), quaternion
+/// components over [−1, 1]; base64.
+pub fn encode_poses(poses: &[f32]) -> serde_json::Value {
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for p in poses.chunks_exact(7) {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
         }
     }
+    if poses.is_empty() {
+        (lo, hi) = ([0.0; 3], [0.0; 3]);
+    }
+    let q = |x: f32, a: f32, b: f32| -> [u8; 2] {
+        let s = ((x - a) / (b - a).max(1e-30) * 65535.0)
+            .round()
+            .clamp(0.0, 65535.0);
+        (s as u16).to_le_bytes()
+    };
+    let mut bytes = Vec::with_capacity(poses.len() * 2);
+    for p in poses.chunks_exact(7) {
+        for (k, &x) in p.iter().enumerate() {
+            bytes.extend(if k < 3 {
+                q(x, lo[k], hi[k])
+            } else {
+                q(x, -1.0, 1.0)
+            });
+        }
+    }
+    serde_json::json!({ "lo": lo, "hi": hi, "data": base64(&bytes) })
 }
 
 /// The bodies whose joint is within `fraction` of its range of a finite position limit (or

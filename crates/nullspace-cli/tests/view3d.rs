@@ -120,15 +120,15 @@ fn meshes_resolve_next_to_the_urdf_and_through_package_path_and_a_missing_one_is
         .collect();
     assert_eq!(parts, [(0, "mesh"), (1, "mesh")]);
     assert_eq!(geom["skeleton"], serde_json::json!([2]));
-    // the motion: 3 bodies × 7 floats per sample, both runs
+    // the motion: 3 bodies × 7 u16 per sample, both runs
     let clik = &v["anims"]["clik"];
     assert_eq!(clik["geom"], 0);
     for r in clik["runs"].as_array().unwrap() {
-        let bytes = r["poses"].as_str().unwrap().len() / 4 * 3;
+        let bytes = r["poses"]["data"].as_str().unwrap().len() / 4 * 3;
         let samples = r["near"].as_array().unwrap().len();
         assert!(samples > 10);
         assert!(
-            bytes.abs_diff(samples * 3 * 7 * 4) <= 2,
+            bytes.abs_diff(samples * 3 * 7 * 2) <= 2,
             "{bytes} bytes for {samples} samples"
         );
     }

@@ -135,7 +135,19 @@
       return;
     }
     const geom = VIEW3D.geoms[v3.geom] || { parts: [], meshes: [] };
-    const runs = anims.map((a, i) => Object.assign({}, a, v3.runs[i], { pose: decode(v3.runs[i].poses, Float32Array) }));
+    const poses = e => {
+      const u = decode(e.data, Uint16Array), p = new Float32Array(u.length);
+      for (let i = 0; i < u.length; i++) {
+        const k = i % 7, s = u[i] / 65535;
+        p[i] = k < 3 ? e.lo[k] + s * (e.hi[k] - e.lo[k]) : 2 * s - 1;
+      }
+      for (let i = 0; i + 6 < p.length; i += 7) { // renormalize the quaternions
+        const n = Math.hypot(p[i + 3], p[i + 4], p[i + 5], p[i + 6]) || 1;
+        for (let k = 3; k < 7; k++) p[i + k] /= n;
+      }
+      return p;
+    };
+    const runs = anims.map((a, i) => Object.assign({}, a, v3.runs[i], { pose: poses(v3.runs[i].poses) }));
     const clock = runs.reduce((a, r) => (r.t[r.t.length - 1] > a.t[a.t.length - 1] ? r : a)).t;
     const t0 = clock[0], t1 = clock[clock.length - 1];
     const at = (r, t) => { let lo = 0, hi = r.t.length - 1; while (lo < hi) { const m = (lo + hi + 1) >> 1; if (r.t[m] <= t + 1e-12) lo = m; else hi = m - 1; } return lo; };

@@ -36,9 +36,21 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// The largest mesh file read, bytes (64 MiB).
+///
+/// ```
+/// assert_eq!(nullspace::io::mesh::MAX_FILE_BYTES, 64 * 1024 * 1024);
+/// ```
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
 
 /// The most triangles a mesh file may have (2 million).
+///
+/// ```
+/// use nullspace::io::mesh::{parse_stl, MAX_TRIANGLES};
+/// let n = MAX_TRIANGLES as u32 + 1;
+/// let mut over = vec![0u8; 84 + 50 * n as usize];
+/// over[80..84].copy_from_slice(&n.to_le_bytes());
+/// assert!(parse_stl(&over, "big.stl").unwrap_err().to_string().contains("more than"));
+/// ```
 pub const MAX_TRIANGLES: usize = 2_000_000;
 
 /// An indexed triangle mesh, in the units of its file.

@@ -399,6 +399,7 @@
       if (o.layout) layoutSel.value = o.layout;
       if (o.speed) speedSel.value = o.speed;
       if (o.t && isFinite(Number(o.t))) t = Math.min(Math.max(Number(o.t), t0), t1);
+      if (root === document.querySelector(".v3d")) root.scrollIntoView();
     }
     draw();
     root.dataset.gl = "webgl";

@@ -9,9 +9,9 @@
 //!
 //! Geometry, per body, in the body frame: every link merged into the body contributes its
 //! `<visual>` shapes placed by `body_from_link · link_from_visual` (boxes, cylinders,
-//! spheres, and STL/OBJ meshes). A mesh is resolved with [`nullspace::io::mesh::resolve`]
-//! (`--package-path`, then next to the URDF); when it cannot be read (missing, COLLADA, bad
-//! file) the link's `<collision>` shapes are drawn instead, and when those cannot be drawn
+//! spheres, and STL/OBJ/COLLADA meshes). A mesh is resolved with [`nullspace::io::mesh::resolve`]
+//! (`--package-path`, then next to the URDF); when it cannot be read (missing, another
+//! format, bad file) the link's `<collision>` shapes are drawn instead, and when those cannot be drawn
 //! either, the body is drawn as skeleton capsules, from its joint to its children's joints
 //! and frames (the segments of the 2-D drawing, so that a prismatic joint's segment
 //! stretches) — with a note on the page and a warning on stderr, never an error. A model
@@ -180,11 +180,11 @@ impl Builder<'_> {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        let r = if ext == "stl" || ext == "obj" {
+        let r = if mesh::READ_FORMATS.contains(&ext.as_str()) {
             mesh::read(path).map_err(|e| Unusable::new("meshes unreadable", e.to_string()))
         } else {
             Err(Unusable::new(
-                &format!("'.{ext}' meshes are not read (STL and OBJ are)"),
+                &format!("'.{ext}' meshes are not read (STL, OBJ and COLLADA .dae are)"),
                 path.display().to_string(),
             ))
         };

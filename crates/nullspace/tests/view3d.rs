@@ -386,3 +386,123 @@ fn decimation_meets_the_budget_and_keeps_the_shape() {
     }
     assert_eq!(m.decimate(n).triangles.len(), n, "within budget: unchanged");
 }
+
+/// A COLLADA document with one geometry `body` (inside `<mesh>`) instanced under `node`.
+fn dae(asset: &str, body: &str, node: &str) -> String {
+    format!(
+        r##"<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<asset>{asset}</asset>
+<library_geometries><geometry id="g"><mesh>
+  <source id="pos"><float_array id="pos-array" count="12">0 0 0 1 0 0 1 1 0 0 1 0</float_array>
+    <technique_common><accessor source="#pos-array" count="4" stride="3"/></technique_common></source>
+  <source id="nrm"><float_array id="nrm-array" count="3">0 0 1</float_array>
+    <technique_common><accessor source="#nrm-array" count="1" stride="3"/></technique_common></source>
+  <vertices id="v"><input semantic="POSITION" source="#pos"/></vertices>
+  {body}
+</mesh></geometry></library_geometries>
+<library_visual_scenes><visual_scene id="s">{node}</visual_scene></library_visual_scenes>
+<scene><instance_visual_scene url="#s"/></scene></COLLADA>"##
+    )
+}
+
+#[test]
+fn collada_triangles_polylists_nodes_units_and_up_axis() {
+    // a quad as a polylist with normals interleaved (offset 1), in millimetres, moved up 2 m
+    let quad = r##"<polylist count="1"><input semantic="VERTEX" source="#v" offset="0"/>
+        <input semantic="NORMAL" source="#nrm" offset="1"/><vcount>4</vcount><p>0 0 1 0 2 0 3 0</p></polylist>"##;
+    let node = r##"<node><translate>0 0 2000</translate><node><scale>2 2 2</scale><instance_geometry url="#g"/></node></node>"##;
+    let m = mesh::parse_dae(
+        &dae(
+            r#"<unit meter="0.001"/><up_axis>Z_UP</up_axis>"#,
+            quad,
+            node,
+        ),
+        "quad.dae",
+    )
+    .unwrap();
+    assert_eq!(m.triangles.len(), 2);
+    let (lo, hi) = m.bounds().unwrap();
+    assert_eq!((lo, hi), ([0.0, 0.0, 2.0], [0.002, 0.002, 2.0]));
+    // Y_UP: the file's y becomes z; a <matrix> (row-major) places it
+    let tris = r##"<triangles count="2"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2 0 2 3</p></triangles>"##;
+    let node = r##"<node><matrix>1 0 0 5  0 1 0 0  0 0 1 0  0 0 0 1</matrix><instance_geometry url="#g"/></node>"##;
+    let m = mesh::parse_dae(&dae("<up_axis>Y_UP</up_axis>", tris, node), "y.dae").unwrap();
+    let (lo, hi) = m.bounds().unwrap();
+    assert_eq!((lo, hi), ([5.0, 0.0, 0.0], [6.0, 0.0, 1.0]), "y up → z up");
+    // rotate 90° about z
+    let node = r##"<node><rotate>0 0 1 90</rotate><instance_geometry url="#g"/></node>"##;
+    let (lo, hi) = mesh::parse_dae(&dae("", tris, node), "r.dae")
+        .unwrap()
+        .bounds()
+        .unwrap();
+    assert!(
+        (lo[0] + 1.0).abs() < 1e-6 && hi[0].abs() < 1e-6 && (hi[1] - 1.0).abs() < 1e-6,
+        "{lo:?} {hi:?}"
+    );
+}
+
+#[test]
+fn hostile_collada_is_an_error_naming_file_and_line() {
+    let node = r##"<node><instance_geometry url="#g"/></node>"##;
+    for (body, node, what) in [
+        (
+            r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 9</p></triangles>"##,
+            node,
+            "index 9 out of range",
+        ),
+        (
+            r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 x</p></triangles>"##,
+            node,
+            "'x' is not a number",
+        ),
+        (
+            r##"<triangles count="1"><input semantic="VERTEX" source="#nowhere" offset="0"/><p>0 1 2</p></triangles>"##,
+            node,
+            "names no element",
+        ),
+        (
+            r##"<triangles count="1"><p>0 1 2</p></triangles>"##,
+            node,
+            "without a VERTEX input",
+        ),
+        (
+            r##"<polylist count="2"><input semantic="VERTEX" source="#v" offset="0"/><vcount>3 999999</vcount><p>0 1 2</p></polylist>"##,
+            node,
+            "shorter than its counts",
+        ),
+        (
+            r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>"##,
+            r##"<node><instance_geometry url="#missing"/></node>"##,
+            "names no element",
+        ),
+        (
+            r##"<lines count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1</p></lines>"##,
+            node,
+            "without triangles",
+        ),
+    ] {
+        let e = mesh::parse_dae(&dae("", body, node), "bad.dae")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(what) && e.starts_with("bad.dae"), "{what}: {e}");
+    }
+    assert!(
+        mesh::parse_dae("<COLLADA><unclosed>", "x.dae")
+            .unwrap_err()
+            .to_string()
+            .contains("malformed XML")
+    );
+    // nodes nested without end are cut at a depth
+    let deep = format!(
+        "{}<instance_geometry url=\"#g\"/>{}",
+        "<node>".repeat(80),
+        "</node>".repeat(80)
+    );
+    let body = r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>"##;
+    assert!(
+        mesh::parse_dae(&dae("", body, &deep), "deep.dae")
+            .unwrap_err()
+            .to_string()
+            .contains("deep")
+    );
+}

@@ -1,4 +1,5 @@
-//! Triangle meshes for viewers: STL (binary and ASCII) and Wavefront OBJ, the resolution of
+//! Triangle meshes for viewers: STL (binary and ASCII), Wavefront OBJ and COLLADA (`.dae`,
+//! geometry only: [`parse_dae`]), the resolution of
 //! a URDF mesh file name (`package://pkg/path`, `file://path`, a path relative to the URDF),
 //! and decimation to a triangle budget. Nothing here is used by the kinematics or the
 //! dynamics.
@@ -349,19 +350,19 @@ pub fn parse_obj(text: &str, source: &str) -> Result<Mesh> {
     Ok(mesh)
 }
 
-/// Reads a mesh file by its extension (`.stl`, `.obj`, any case), at most
+/// Reads a mesh file by its extension (`.stl`, `.obj`, `.dae`, any case), at most
 /// [`MAX_FILE_BYTES`].
 ///
 /// # Errors
 ///
 /// [`Error::Io`] for a file that cannot be read, [`Error::InvalidArgument`] for another
-/// format (COLLADA `.dae` is not read), and the errors of [`parse_stl`] and [`parse_obj`].
+/// format, and the errors of [`parse_stl`], [`parse_obj`] and [`parse_dae`].
 ///
 /// # Examples
 ///
 /// ```
-/// let e = nullspace::io::mesh::read(std::path::Path::new("robot/base.dae")).unwrap_err();
-/// assert!(e.to_string().contains("dae"), "{e}");
+/// let e = nullspace::io::mesh::read(std::path::Path::new("robot/base.ply")).unwrap_err();
+/// assert!(e.to_string().contains("ply"), "{e}");
 /// ```
 pub fn read(path: &Path) -> Result<Mesh> {
     let name = path.display().to_string();
@@ -370,12 +371,10 @@ pub fn read(path: &Path) -> Result<Mesh> {
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    if ext != "stl" && ext != "obj" {
+    if !READ_FORMATS.contains(&ext.as_str()) {
         return Err(Error::InvalidArgument {
             what: name,
-            message: format!(
-                "mesh format '.{ext}' is not read (STL and OBJ are; COLLADA .dae is not)"
-            ),
+            message: format!("mesh format '.{ext}' is not read (STL, OBJ and COLLADA .dae are)"),
         });
     }
     let io = |source| Error::Io {
@@ -391,12 +390,403 @@ pub fn read(path: &Path) -> Result<Mesh> {
         ));
     }
     let bytes = std::fs::read(path).map_err(io)?;
-    if ext == "stl" {
-        parse_stl(&bytes, &name)
-    } else {
-        let text = String::from_utf8_lossy(&bytes);
-        parse_obj(&text, &name)
+    let text = || String::from_utf8_lossy(&bytes);
+    match ext.as_str() {
+        "stl" => parse_stl(&bytes, &name),
+        "obj" => parse_obj(&text(), &name),
+        _ => parse_dae(&text(), &name),
     }
+}
+
+/// The file extensions [`read`] reads (lowercase).
+///
+/// ```
+/// assert!(nullspace::io::mesh::READ_FORMATS.contains(&"dae"));
+/// ```
+pub const READ_FORMATS: [&str; 3] = ["stl", "obj", "dae"];
+
+/// A row-major 4×4 transform.
+type M4 = [[f64; 4]; 4];
+
+const I4: M4 = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
+fn mul4(a: &M4, b: &M4) -> M4 {
+    std::array::from_fn(|r| std::array::from_fn(|c| (0..4).map(|k| a[r][k] * b[k][c]).sum()))
+}
+
+/// COLLADA's reader: the document, its elements by id, and the mesh being built.
+struct Dae<'a, 'i> {
+    doc: &'a roxmltree::Document<'i>,
+    ids: HashMap<&'a str, roxmltree::Node<'a, 'i>>,
+    source: &'a str,
+    welder: Welder,
+    count: usize,
+}
+
+fn dae_child<'a, 'i>(n: roxmltree::Node<'a, 'i>, tag: &str) -> Option<roxmltree::Node<'a, 'i>> {
+    n.children().find(|c| c.tag_name().name() == tag)
+}
+
+impl<'a, 'i> Dae<'a, 'i> {
+    fn error(&self, n: roxmltree::Node, message: String) -> Error {
+        let line = self.doc.text_pos_at(n.range().start).row as usize;
+        parse_error(self.source, Some(line), message)
+    }
+
+    fn numbers<T: std::str::FromStr>(&self, n: roxmltree::Node, limit: usize) -> Result<Vec<T>> {
+        let text = n.text().unwrap_or("");
+        let mut out = Vec::new();
+        for w in text.split_whitespace() {
+            if out.len() >= limit {
+                return Err(self.error(
+                    n,
+                    format!("<{}>: more than {limit} numbers", n.tag_name().name()),
+                ));
+            }
+            out.push(w.parse::<T>().map_err(|_| {
+                self.error(
+                    n,
+                    format!("<{}>: '{w}' is not a number", n.tag_name().name()),
+                )
+            })?);
+        }
+        Ok(out)
+    }
+
+    /// The element an `url="#id"` or `source="#id"` names.
+    fn target(&self, n: roxmltree::Node<'a, 'i>, attr: &str) -> Result<roxmltree::Node<'a, 'i>> {
+        let url = n.attribute(attr).unwrap_or("");
+        self.ids
+            .get(url.trim_start_matches('#'))
+            .copied()
+            .ok_or_else(|| self.error(n, format!("{attr}=\"{url}\" names no element")))
+    }
+
+    /// A node's own transform: its `<matrix>`, `<translate>`, `<rotate>` and `<scale>`, in
+    /// order.
+    fn local(&self, node: roxmltree::Node) -> Result<M4> {
+        let mut m = I4;
+        for c in node.children().filter(|c| c.is_element()) {
+            let v: Vec<f64> = match c.tag_name().name() {
+                "matrix" | "translate" | "rotate" | "scale" => self.numbers(c, 16)?,
+                _ => continue,
+            };
+            let t = match (c.tag_name().name(), v.as_slice()) {
+                ("matrix", v) if v.len() == 16 => {
+                    std::array::from_fn(|r| std::array::from_fn(|k| v[4 * r + k]))
+                }
+                ("translate", [x, y, z]) => [
+                    [1.0, 0.0, 0.0, *x],
+                    [0.0, 1.0, 0.0, *y],
+                    [0.0, 0.0, 1.0, *z],
+                    [0.0, 0.0, 0.0, 1.0],
+                ],
+                ("scale", [x, y, z]) => [
+                    [*x, 0.0, 0.0, 0.0],
+                    [0.0, *y, 0.0, 0.0],
+                    [0.0, 0.0, *z, 0.0],
+                    [0.0, 0.0, 0.0, 1.0],
+                ],
+                ("rotate", [x, y, z, deg]) => {
+                    let n = (x * x + y * y + z * z).sqrt().max(1e-300);
+                    let (x, y, z) = (x / n, y / n, z / n);
+                    let (s, c) = deg.to_radians().sin_cos();
+                    let t = 1.0 - c;
+                    [
+                        [t * x * x + c, t * x * y - s * z, t * x * z + s * y, 0.0],
+                        [t * x * y + s * z, t * y * y + c, t * y * z - s * x, 0.0],
+                        [t * x * z - s * y, t * y * z + s * x, t * z * z + c, 0.0],
+                        [0.0, 0.0, 0.0, 1.0],
+                    ]
+                }
+                (tag, _) => return Err(self.error(c, format!("<{tag}> with {} numbers", v.len()))),
+            };
+            m = mul4(&m, &t);
+        }
+        Ok(m)
+    }
+
+    /// A node and its children, placed by `parent`.
+    fn node(&mut self, node: roxmltree::Node<'a, 'i>, parent: &M4, depth: usize) -> Result<()> {
+        if depth > 64 {
+            return Err(self.error(node, "nodes nested more than 64 deep".into()));
+        }
+        let m = mul4(parent, &self.local(node)?);
+        for c in node.children().filter(|c| c.is_element()) {
+            match c.tag_name().name() {
+                "instance_geometry" => {
+                    let g = self.target(c, "url")?;
+                    self.geometry(g, &m)?;
+                }
+                "node" => self.node(c, &m, depth + 1)?,
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The positions a `<vertices>` (or a `<source>`) element holds.
+    fn positions(&self, input: roxmltree::Node<'a, 'i>) -> Result<Vec<[f32; 3]>> {
+        let mut src = self.target(input, "source")?;
+        if src.tag_name().name() == "vertices" {
+            let pos = src
+                .children()
+                .find(|c| {
+                    c.tag_name().name() == "input" && c.attribute("semantic") == Some("POSITION")
+                })
+                .ok_or_else(|| self.error(src, "<vertices> without a POSITION input".into()))?;
+            src = self.target(pos, "source")?;
+        }
+        let array = dae_child(src, "float_array")
+            .ok_or_else(|| self.error(src, "<source> without <float_array>".into()))?;
+        let stride = dae_child(src, "technique_common")
+            .and_then(|t| dae_child(t, "accessor"))
+            .and_then(|a| a.attribute("stride"))
+            .and_then(|s| s.parse::<usize>().ok())
+            .unwrap_or(3)
+            .max(3);
+        let v: Vec<f32> = self.numbers(array, 9 * MAX_TRIANGLES)?;
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(self.error(array, "a coordinate is not finite".into()));
+        }
+        Ok(v.chunks_exact(stride).map(|c| [c[0], c[1], c[2]]).collect())
+    }
+
+    /// The triangles of a `<geometry>`'s `<triangles>`, `<polylist>` and `<polygons>`.
+    fn geometry(&mut self, g: roxmltree::Node<'a, 'i>, m: &M4) -> Result<()> {
+        let Some(mesh) = dae_child(g, "mesh") else {
+            return Ok(()); // splines and the like are not drawn
+        };
+        for prim in mesh.children().filter(|c| c.is_element()) {
+            let tag = prim.tag_name().name();
+            if !matches!(tag, "triangles" | "polylist" | "polygons") {
+                continue;
+            }
+            let inputs: Vec<roxmltree::Node> = prim
+                .children()
+                .filter(|c| c.tag_name().name() == "input")
+                .collect();
+            let offset = |c: &roxmltree::Node| {
+                c.attribute("offset")
+                    .and_then(|o| o.parse::<usize>().ok())
+                    .unwrap_or(0)
+            };
+            let stride = inputs.iter().map(|c| offset(c) + 1).max().unwrap_or(1);
+            let vertex = inputs
+                .iter()
+                .find(|c| c.attribute("semantic") == Some("VERTEX"))
+                .ok_or_else(|| self.error(prim, format!("<{tag}> without a VERTEX input")))?;
+            let (o, positions) = (offset(vertex), self.positions(*vertex)?);
+            let ps: Vec<roxmltree::Node> = prim
+                .children()
+                .filter(|c| c.tag_name().name() == "p")
+                .collect();
+            let mut polygons: Vec<Vec<u32>> = Vec::new();
+            let mut push = |p: &[u32], sizes: &mut dyn Iterator<Item = usize>| -> Result<()> {
+                let mut at = 0;
+                for n in sizes {
+                    let poly = p.get(at * stride..(at + n) * stride).ok_or_else(|| {
+                        self.error(prim, format!("<{tag}>: <p> is shorter than its counts say"))
+                    })?;
+                    polygons.push(
+                        poly.chunks_exact(stride)
+                            .filter_map(|v| v.get(o).copied())
+                            .collect(),
+                    );
+                    at += n;
+                    if polygons.len() > MAX_TRIANGLES {
+                        return Err(self.error(
+                            prim,
+                            format!("more than the {MAX_TRIANGLES} triangles a mesh may have"),
+                        ));
+                    }
+                }
+                Ok(())
+            };
+            let limit = 9 * MAX_TRIANGLES * stride;
+            match tag {
+                "triangles" => {
+                    for p in &ps {
+                        let p: Vec<u32> = self.numbers(*p, limit)?;
+                        push(&p, &mut std::iter::repeat_n(3, p.len() / (3 * stride)))?;
+                    }
+                }
+                "polylist" => {
+                    let counts: Vec<usize> = match dae_child(prim, "vcount") {
+                        Some(v) => self.numbers(v, MAX_TRIANGLES)?,
+                        None => Vec::new(),
+                    };
+                    let p: Vec<u32> = match ps.first() {
+                        Some(p) => self.numbers(*p, limit)?,
+                        None => Vec::new(),
+                    };
+                    push(&p, &mut counts.into_iter())?;
+                }
+                _ => {
+                    for p in &ps {
+                        let p: Vec<u32> = self.numbers(*p, limit)?;
+                        push(&p, &mut std::iter::once(p.len() / stride))?;
+                    }
+                }
+            }
+            let mut tris: Vec<[[f32; 3]; 3]> = Vec::new();
+            for poly in polygons {
+                let corner = |k: usize| -> Result<[f32; 3]> {
+                    let i = poly.get(k).copied().unwrap_or(u32::MAX) as usize;
+                    let p = positions.get(i).ok_or_else(|| {
+                        self.error(
+                            prim,
+                            format!(
+                                "<{tag}>: vertex index {i} out of range ({} positions)",
+                                positions.len()
+                            ),
+                        )
+                    })?;
+                    let v = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2]), 1.0];
+                    Ok(std::array::from_fn(|r| {
+                        (0..4).map(|c| m[r][c] * v[c]).sum::<f64>() as f32
+                    }))
+                };
+                for k in 1..poly.len().saturating_sub(1) {
+                    if self.count + tris.len() >= MAX_TRIANGLES {
+                        return Err(self.error(
+                            prim,
+                            format!("more than the {MAX_TRIANGLES} triangles a mesh may have"),
+                        ));
+                    }
+                    tris.push([corner(0)?, corner(k)?, corner(k + 1)?]);
+                }
+            }
+            self.count += tris.len();
+            for t in tris {
+                self.welder.triangle(t);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Parses a COLLADA (`.dae`) file's triangles: the `<triangles>`, `<polylist>` and
+/// `<polygons>` of every `<geometry>` instanced in the visual scene, placed by the nodes'
+/// `<matrix>`, `<translate>`, `<rotate>` and `<scale>`, in metres (`<unit meter>`) with z up
+/// (a `Y_UP` file is turned y → z, as ROS viewers do). Materials and textures are not read.
+///
+/// # Errors
+///
+/// [`Error::Parse`] with the line for malformed XML, a reference to a missing element, an
+/// index out of range, a bad number, too many triangles, or a file without triangles.
+///
+/// # Examples
+///
+/// ```
+/// let dae = r##"<COLLADA><asset><unit meter="0.001"/><up_axis>Z_UP</up_axis></asset>
+///   <library_geometries><geometry id="g"><mesh>
+///     <source id="p"><float_array id="pa" count="9">0 0 0 1000 0 0 0 1000 0</float_array>
+///       <technique_common><accessor source="#pa" count="3" stride="3"/></technique_common></source>
+///     <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+///     <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+///   </mesh></geometry></library_geometries>
+///   <library_visual_scenes><visual_scene id="s"><node><translate>0 0 500</translate>
+///     <instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+///   <scene><instance_visual_scene url="#s"/></scene></COLLADA>"##;
+/// let m = nullspace::io::mesh::parse_dae(dae, "tri.dae").unwrap();
+/// assert_eq!(m.triangles.len(), 1);
+/// assert_eq!(m.bounds(), Some(([0.0, 0.0, 0.5], [1.0, 1.0, 0.5])));
+/// ```
+pub fn parse_dae(text: &str, source: &str) -> Result<Mesh> {
+    let opts = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..Default::default()
+    };
+    let doc = roxmltree::Document::parse_with_options(text, opts).map_err(|e| {
+        parse_error(
+            source,
+            Some(e.pos().row as usize),
+            format!("malformed XML: {e}"),
+        )
+    })?;
+    let ids = doc
+        .descendants()
+        .filter_map(|n| Some((n.attribute("id")?, n)))
+        .collect();
+    let mut dae = Dae {
+        doc: &doc,
+        ids,
+        source,
+        welder: Welder::default(),
+        count: 0,
+    };
+    let asset = dae_child(doc.root_element(), "asset");
+    let meter = asset
+        .and_then(|a| dae_child(a, "unit"))
+        .and_then(|u| u.attribute("meter"))
+        .and_then(|m| m.parse::<f64>().ok())
+        .filter(|m| m.is_finite() && *m > 0.0)
+        .unwrap_or(1.0);
+    let up = asset
+        .and_then(|a| dae_child(a, "up_axis"))
+        .and_then(|u| u.text())
+        .unwrap_or("Z_UP")
+        .trim();
+    let mut root: M4 = std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            if r == c && r < 3 {
+                meter
+            } else {
+                f64::from(u8::from(r == 3 && c == 3))
+            }
+        })
+    });
+    if up == "Y_UP" {
+        // (x, y, z) → (x, −z, y): y up becomes z up
+        root = mul4(
+            &root,
+            &[
+                [1.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, -1.0, 0.0],
+                [0.0, 1.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ],
+        );
+    }
+    let scene = doc
+        .descendants()
+        .find(|n| n.tag_name().name() == "instance_visual_scene")
+        .map(|n| dae.target(n, "url"))
+        .transpose()?
+        .or_else(|| {
+            doc.descendants()
+                .find(|n| n.tag_name().name() == "visual_scene")
+        });
+    match scene {
+        Some(s) => {
+            for n in s.children().filter(|c| c.tag_name().name() == "node") {
+                dae.node(n, &root, 0)?;
+            }
+        }
+        None => {
+            let geometries: Vec<_> = doc
+                .descendants()
+                .filter(|n| n.tag_name().name() == "geometry")
+                .collect();
+            for g in geometries {
+                dae.geometry(g, &root)?;
+            }
+        }
+    }
+    if dae.welder.mesh.triangles.is_empty() {
+        return Err(parse_error(
+            source,
+            None,
+            "a COLLADA file without triangles".into(),
+        ));
+    }
+    Ok(dae.welder.mesh)
 }
 
 /// Where a URDF mesh file name points: `package://pkg/rest` is looked up as `DIR/pkg/rest`

@@ -272,7 +272,8 @@ fn numbers(html: &str, name: &str) -> Vec<f64> {
 
 /// The 3-D canvas in a real browser (headless Chromium, WebGL by SwiftShader): on the panda
 /// with primitive shapes and on the exam's robots it draws (pixels unlike the background),
-/// draws something else 0.25 s of playback later, raises no JavaScript error, and plays.
+/// draws something else 0.25 s of playback later, answers the orbit, pan, zoom and preset
+/// controls, raises no JavaScript error, and plays.
 /// Skipped without Chromium, unless NULLSPACE_REQUIRE_BROWSER is set (as `.ci/run` does).
 #[test]
 fn the_3d_view_draws_in_a_headless_browser() {
@@ -330,6 +331,14 @@ fn the_3d_view_draws_in_a_headless_browser() {
             h0, h1,
             "{name}: the image changed after a step of the animation"
         );
+        // each control changes the image: orbit, pan, zoom, a preset view
+        let mut before = h1[0].clone();
+        for control in ["glorbit", "glpan", "glzoom", "glpreset"] {
+            let now = attribute(&html, control);
+            assert_eq!(now.len(), 1, "{name}: {control}");
+            assert_ne!(now[0], before, "{name}: {control} changed nothing");
+            before = now[0].clone();
+        }
         if name == "panda" {
             assert!(
                 numbers(&html, "glparts")[0] >= 11.0,

@@ -376,7 +376,7 @@
     // orbit (drag), pan (shift or right drag), zoom (wheel)
     let drag = null;
     canvas.addEventListener("contextmenu", e => e.preventDefault());
-    canvas.addEventListener("pointerdown", e => { drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 }; canvas.setPointerCapture(e.pointerId); });
+    canvas.addEventListener("pointerdown", e => { drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 }; try { canvas.setPointerCapture(e.pointerId); } catch (_) { /* a synthetic event */ } });
     canvas.addEventListener("pointerup", () => { drag = null; });
     canvas.addEventListener("pointermove", e => {
       if (!drag) return;
@@ -426,7 +426,19 @@
       const v = root.view3d;
       v.setTime(v.t0); const [lit0, h0] = readback(v);
       v.setTime(Math.min(v.t0 + 0.25, v.t1)); const [lit1, h1] = readback(v);
-      Object.assign(root.dataset, { gllit0: lit0, gllit1: lit1, glhash0: h0, glhash1: h1 });
+      // then the controls: an orbit drag, a pan (shift-drag), the wheel, a preset view
+      const c = root.querySelector("canvas"), r = c.getBoundingClientRect();
+      const drag = (shiftKey) => {
+        const at = (type, dx) => c.dispatchEvent(new PointerEvent(type, { clientX: r.left + 200 + dx, clientY: r.top + 200, pointerId: 1, button: 0, shiftKey, bubbles: true }));
+        at("pointerdown", 0); at("pointermove", 80); at("pointerup", 80);
+        return readback(v)[1];
+      };
+      const h2 = drag(false), h3 = drag(true);
+      c.dispatchEvent(new WheelEvent("wheel", { deltaY: 300, bubbles: true, cancelable: true }));
+      const h4 = readback(v)[1];
+      root.querySelector("[data-view=top]").click();
+      const h5 = readback(v)[1];
+      Object.assign(root.dataset, { gllit0: lit0, gllit1: lit1, glhash0: h0, glhash1: h1, glorbit: h2, glpan: h3, glzoom: h4, glpreset: h5 });
     }
   }
   if (location.hash === "#play") document.querySelectorAll(".v3d-play").forEach(b => b.click());

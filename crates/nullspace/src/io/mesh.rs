@@ -389,7 +389,20 @@ pub fn read(path: &Path) -> Result<Mesh> {
             format!("{len} bytes, more than the {MAX_FILE_BYTES} a mesh may have"),
         ));
     }
-    let bytes = std::fs::read(path).map_err(io)?;
+    // bounded even when the size said is wrong (a device, a file growing)
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::fs::File::open(path).map_err(io)?, MAX_FILE_BYTES + 1),
+        &mut bytes,
+    )
+    .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(parse_error(
+            &name,
+            None,
+            format!("more than the {MAX_FILE_BYTES} bytes a mesh may have"),
+        ));
+    }
     let text = || String::from_utf8_lossy(&bytes);
     match ext.as_str() {
         "stl" => parse_stl(&bytes, &name),

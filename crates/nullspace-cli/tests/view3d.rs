@@ -368,3 +368,63 @@ fn the_3d_view_draws_in_a_headless_browser() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn joints_near_a_limit_are_listed_per_sample_for_the_colouring() {
+    // the panda's joint 4 has limits [-3.0718, -0.0698]: driving it up at 1 rad/s from -0.6
+    // enters the last 5 % of its range (above -0.2199) after about 0.38 s
+    let dir = scratch_dir("view3d-limits");
+    let scenario = dir.join("limits.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"format = "nullspace-scenario"
+version = 1
+name = "limits"
+model = "{}"
+[model_options]
+lock = {{ panda_finger_joint1 = 0.0 }}
+[[tasks]]
+name = "elbow"
+type = "joint"
+coordinates = ["panda_joint4"]
+velocity = ["1"]
+[initial]
+q = [0, 0, 0, -0.6, 0, 1.571, 0.785]
+[clik]
+dt = 0.01
+duration = 0.6
+"#,
+            test_data("view3d/panda_primitives.urdf").display()
+        ),
+    )
+    .unwrap();
+    let o = run(&[
+        "report",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.code().is_some_and(|c| c == 0 || c == 3),
+        "{}",
+        stderr(&o)
+    );
+    let v = view3d(&std::fs::read_to_string(dir.join("out/index.html")).unwrap());
+    let near = v["anims"]["clik"]["runs"][0]["near"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let first = near.first().unwrap().as_array().unwrap();
+    let last = near.last().unwrap().as_array().unwrap();
+    assert!(
+        first.is_empty(),
+        "at q4 = -0.6 no joint is near a limit: {first:?}"
+    );
+    assert_eq!(
+        last,
+        &vec![serde_json::json!(4)],
+        "body 4 (moved by panda_joint4) near its upper limit"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -21,3 +21,4 @@ mod sns;
 mod sns_acc;
 mod symbolic;
 mod vendor_loading;
+mod view3d;

@@ -7,6 +7,7 @@ mod constraints;
 mod derive_trust;
 mod dynamics;
 mod hostile_input;
+mod hqp;
 mod identities;
 mod ik;
 mod loading;

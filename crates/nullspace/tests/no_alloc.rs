@@ -452,3 +452,45 @@ fn sns_drift_levels_do_not_allocate() {
         "one feasible and one infeasible drift"
     );
 }
+
+/// Issue 12 §3: the hierarchical QP (loading levels, cold and warm solves, feasible and
+/// infeasible levels) never allocates after `HqpSolver::new`.
+#[test]
+fn hqp_solver_does_not_allocate() {
+    use nullspace::redundancy::hqp::{HqpSolver, HqpStatus};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut rng = nullspace::rng::SplitMix64::new(12);
+    let n = 7;
+    let pose: Vec<f64> = (0..6 * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let dx: Vec<f64> = (0..6).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    let plane: Vec<f64> = (0..2 * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let eye: Vec<f64> = (0..n * n)
+        .map(|i| f64::from(u8::from(i % (n + 1) == 0)))
+        .collect();
+    let posture = [0.3; 7];
+    let (lo, hi) = ([-1.0; 7], [1.0; 7]);
+    let mut hqp = HqpSolver::new(n, 6 + 2 + 7, 3).unwrap();
+    let mut statuses = [HqpStatus::Optimal; 3];
+    let allocations = count(|| {
+        for warm in [false, true] {
+            hqp.warm_start = warm;
+            for scale in [0.5, 1.0, 3.0] {
+                let target: [f64; 6] = std::array::from_fn(|i| scale * dx[i]);
+                hqp.clear_levels();
+                hqp.set_bounds(&lo, &hi).unwrap();
+                hqp.push_equality_level(&pose, &target).unwrap();
+                hqp.push_level(&plane, &[0.2, f64::NEG_INFINITY], &[f64::INFINITY, 0.5])
+                    .unwrap();
+                hqp.push_equality_level(&eye, &posture).unwrap();
+                std::hint::black_box(hqp.solve().unwrap());
+                statuses[0] = hqp.reports()[0].status;
+            }
+        }
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations in the HQP solve");
+    assert_eq!(
+        statuses[0],
+        HqpStatus::Infeasible,
+        "the box binds at scale 3"
+    );
+}

@@ -53,6 +53,7 @@
 
 pub mod bounds;
 pub mod clik;
+pub mod hqp;
 pub mod ik;
 pub mod sns;
 

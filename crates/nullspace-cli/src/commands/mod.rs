@@ -17,3 +17,4 @@ pub mod report;
 pub mod simulate;
 pub mod singularities;
 pub mod solve;
+pub mod solve_hqp;

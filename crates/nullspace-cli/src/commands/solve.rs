@@ -9,7 +9,7 @@
 //! | `tasks` | yes | levels, highest priority first: `{"J": [[n numbers] × m], "dx": [m]}` |
 //! | `qdot_max` | yes | upper joint velocity bounds, n |
 //! | `qdot_min` | no | lower bounds (default `-qdot_max`) |
-//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns` |
+//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns`; `hqp` (the hierarchical QP: see [`super::solve_hqp`] for its `levels` form and output) |
 //! | `dq_cs` | no | a last level `I q̇ = dq_cs` (sns_ik's configuration-space goal) |
 //! | `qddot_max`, `qddot_min` | instead of `qdot_*` | the acceleration level (sns_ik's `acc` lines): the box is on q̈, `dx` is ẍ |
 //! | `dJdq` | no, acceleration level | the drift J̇q̇ of the first task (a task's own `dJdq` overrides): the level is `J q̈ = s ẍ − J̇q̇` |
@@ -40,23 +40,24 @@ use std::time::Instant;
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
     echo '{\"tasks\":[{\"J\":[[1,1]],\"dx\":[3]}],\"qdot_max\":[1,1]}' | nullspace solve --solver osns\n  \
-    echo '{\"tasks\":[{\"J\":[[1,2]],\"dx\":[9]}],\"qdot_max\":[1,1]}' | nullspace solve --solver sns --time")]
+    echo '{\"tasks\":[{\"J\":[[1,2]],\"dx\":[9]}],\"qdot_max\":[1,1]}' | nullspace solve --solver sns --time\n  \
+    echo '{\"solver\":\"hqp\",\"levels\":[[{\"J\":[1,1],\"eq\":3}],[{\"J\":[1,-1],\"lo\":0.5}]],\"qdot_max\":[1,1]}' | nullspace solve")]
 pub struct Args {
     /// JSON Lines file of problems, or - for standard input.
     #[arg(long, value_name = "FILE", default_value = "-")]
-    problems: String,
+    pub(crate) problems: String,
     /// Solver for every line, overriding each line's `solver`.
     #[arg(long, value_name = "NAME")]
-    solver: Option<String>,
+    pub(crate) solver: Option<String>,
     /// Adds `median_ns` (thread CPU time) and `median_wall_ns` per solve.
     #[arg(long)]
-    time: bool,
+    pub(crate) time: bool,
     /// Timed batches per problem (with --time).
     #[arg(long, default_value_t = 11, value_name = "N")]
-    batches: usize,
+    pub(crate) batches: usize,
     /// Target length of one batch in milliseconds (with --time).
     #[arg(long, default_value_t = 20.0, value_name = "MS")]
-    batch_ms: f64,
+    pub(crate) batch_ms: f64,
 }
 
 /// Our variant for a solver name of ours or of sns_ik.
@@ -65,7 +66,7 @@ fn variant(name: &str) -> anyhow::Result<SnsVariant> {
         "sns" | "basic" | "fsns" | "sns_base" => Ok(SnsVariant::Basic),
         "osns" | "optimal" | "osns_sm" | "fosns" | "acc" => Ok(SnsVariant::Optimal),
         other => bail!(
-            "unknown solver `{other}` (known: sns, osns, and sns_ik's fsns, sns_base, osns_sm, fosns, acc)"
+            "unknown solver `{other}` (known: sns, osns, hqp, and sns_ik's fsns, sns_base, osns_sm, fosns, acc)"
         ),
     }
 }
@@ -76,7 +77,7 @@ pub fn run(args: Args) -> Outcome {
             "--batches must be ≥ 1 and --batch-ms > 0"
         )));
     }
-    if let Some(s) = &args.solver {
+    if let Some(s) = args.solver.as_ref().filter(|s| *s != "hqp") {
         variant(s).map_err(|e| Failure::input(e.context("--solver")))?;
     }
     let reader: Box<dyn BufRead> = if args.problems == "-" {
@@ -112,7 +113,7 @@ pub fn run(args: Args) -> Outcome {
     })
 }
 
-fn numbers(v: Option<&Value>, what: &str) -> anyhow::Result<Vec<f64>> {
+pub(crate) fn numbers(v: Option<&Value>, what: &str) -> anyhow::Result<Vec<f64>> {
     let arr = v
         .and_then(Value::as_array)
         .ok_or_else(|| anyhow!("`{what}` must be an array of numbers"))?;
@@ -126,11 +127,11 @@ fn numbers(v: Option<&Value>, what: &str) -> anyhow::Result<Vec<f64>> {
 }
 
 /// One level of a line: row-major J, the target, the drift (acceleration level).
-type Level = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
+pub(crate) type Level = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 
 /// The levels of a line: row-major J and the targets (and at the acceleration level the
 /// drift `dJdq`), plus `dq_cs` / `ddq_cs` as a last level.
-fn levels(p: &Map<String, Value>, n: usize, acc: bool) -> anyhow::Result<Vec<Level>> {
+pub(crate) fn levels(p: &Map<String, Value>, n: usize, acc: bool) -> anyhow::Result<Vec<Level>> {
     let tasks = p
         .get("tasks")
         .and_then(Value::as_array)
@@ -194,6 +195,9 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
         (None, Some(s)) => s.to_string(),
         (None, None) => bail!("no `solver` (give one per line or --solver)"),
     };
+    if given == "hqp" {
+        return super::solve_hqp::solve_line(args, p, &given, line);
+    }
     let method = variant(&given)?;
     let acc = p.contains_key("qddot_max");
     if given == "acc" && !acc {
@@ -292,7 +296,13 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
         json!(reports.iter().map(|r| r.residual).collect::<Vec<_>>()),
     );
     if args.time {
-        let (cpu, wall) = median_ns(&mut sns, method, args.batches, args.batch_ms);
+        let (cpu, wall) = median_ns(
+            &mut || {
+                let _ = std::hint::black_box(sns.solve(method));
+            },
+            args.batches,
+            args.batch_ms,
+        );
         o.insert("median_ns".into(), json!(cpu));
         o.insert("median_wall_ns".into(), json!(wall));
     }
@@ -310,10 +320,7 @@ fn thread_cpu_ns() -> Option<f64> {
 /// The harness's timing: 3 warm-up calls, a repetition count for batches of about
 /// `batch_ms`, then the medians over `batches` batches of the thread CPU time and of the
 /// wall-clock time per call (the CPU time is the wall-clock time where it cannot be read).
-fn median_ns(sns: &mut SnsSolver, method: SnsVariant, batches: usize, batch_ms: f64) -> (f64, f64) {
-    let mut call = || {
-        let _ = std::hint::black_box(sns.solve(method));
-    };
+pub(crate) fn median_ns(call: &mut dyn FnMut(), batches: usize, batch_ms: f64) -> (f64, f64) {
     (0..3).for_each(|_| call());
     let mut reps = 1usize;
     loop {

@@ -10,6 +10,7 @@ mod hostile_input;
 mod hqp;
 mod identities;
 mod ik;
+mod inequality_tasks;
 mod loading;
 mod outputs_runs;
 mod priority;

@@ -38,6 +38,8 @@
 //! assert_eq!(state.errors[1], vec![0.5]);
 //! ```
 
+pub mod inequality;
+
 use crate::data::Data;
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};

@@ -1,0 +1,376 @@
+//! Inequality task rows from geometry, at the velocity level, for the hierarchical QP
+//! ([`crate::redundancy::hqp`]).
+//!
+//! A task value `f(q)` that must stay in `[f_min, f_max]` becomes, for one control step, a row
+//! `lo ≤ J q̇ ≤ hi` with `J = ∂f/∂q` and, for a gain K > 0 (1/s),
+//!
+//! ```text
+//! K (f_min − f(q)) ≤ J q̇ ≤ K (f_max − f(q))
+//! ```
+//!
+//! so that `d/dt (f − f_min) ≥ −K (f − f_min)`: the value may approach its bound at most
+//! exponentially and, when it is outside, the row asks it back at rate K (the velocity
+//! damper of Faverjon & Tournassoud, ICRA 1987, and the inequality tasks of Kanoun,
+//! Lamiraux & Wieber, T-RO 2011; with K = 1/T, T the sample time, it is the one-step
+//! linearised `f(q + q̇ T) ≥ f_min`, the same form as the velocity box of
+//! [`crate::redundancy::bounds`]). An infinite `f_min` or `f_max` gives an infinite side.
+//!
+//! | function | f(q) | J |
+//! |---|---|---|
+//! | [`point_above_plane`] | `n̂ · p(q)` ≥ c, p a point of a frame, n̂ = n/‖n‖ (world) | `n̂ᵀ J_p` |
+//! | [`point_distance`] | `‖p(q) − c‖` in `[d_min, d_max]`, c a fixed world point | `uᵀ J_p`, u = (p − c)/‖p − c‖ |
+//! | [`position_bounds`] | `p(q)` in the box `[lower, upper]` (world, per component) | `J_p` (3 rows) |
+//! | [`joint_limit_margin`] | `q_i` in `[q_min,i + m, q_max,i − m]` | rows of the identity |
+//!
+//! `J_p` is the linear part of the point's LOCAL_WORLD_ALIGNED Jacobian
+//! ([`kinematics::point_jacobian`]); the geometric functions need a prior
+//! [`kinematics::compute_joint_jacobians`] at q. None allocates.
+//!
+//! # Examples
+//!
+//! ```
+//! use nalgebra::{Matrix6xX, Vector3};
+//! use nullspace::tasks::inequality::point_above_plane;
+//! use nullspace::{builtin, kinematics, Data};
+//! let model = builtin::load("planar3r-absolute").unwrap();
+//! let mut data = Data::new(&model);
+//! kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
+//! let ee = model.frame_id("ee").unwrap();
+//! let (mut j6, mut row) = (Matrix6xX::zeros(3), [0.0; 3]);
+//! // stretched along x the tip is at x = 3; keep it at x ≥ 3.5 with K = 2: ẋ ≥ 2 (3.5 − 3)
+//! let b = point_above_plane(&model, &mut data, ee, &Vector3::zeros(), &Vector3::x(), 3.5, 2.0, &mut j6, &mut row).unwrap();
+//! assert!((b.value - 3.0).abs() < 1e-12 && (b.lo - 1.0).abs() < 1e-12 && b.hi == f64::INFINITY);
+//! ```
+
+use crate::data::Data;
+use crate::kinematics::{self, ReferenceFrame};
+use crate::model::{FrameId, Model};
+use crate::{Error, Result};
+use nalgebra::{Matrix6xX, Vector3};
+
+/// The value and velocity bounds of one inequality row (its Jacobian row is written by the
+/// function that returns it).
+///
+/// # Examples
+///
+/// ```
+/// let b = nullspace::tasks::inequality::RowBounds { value: 1.0, lo: -2.0, hi: f64::INFINITY };
+/// assert!(b.lo <= b.hi);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowBounds {
+    /// f(q).
+    pub value: f64,
+    /// `K (f_min − f(q))` (−∞ when unbounded below).
+    pub lo: f64,
+    /// `K (f_max − f(q))` (+∞ when unbounded above).
+    pub hi: f64,
+}
+
+fn invalid(what: &str, message: String) -> Error {
+    Error::InvalidArgument {
+        what: what.into(),
+        message,
+    }
+}
+
+fn check_gain(what: &str, gain: f64) -> Result<()> {
+    if gain.is_finite() && gain > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            what,
+            format!("the gain must be finite and > 0, got {gain}"),
+        ))
+    }
+}
+
+/// `K (min − v)` and `K (max − v)`, infinite sides kept infinite.
+fn damper(value: f64, min: f64, max: f64, gain: f64) -> RowBounds {
+    let side = |b: f64| if b.is_finite() { gain * (b - value) } else { b };
+    RowBounds {
+        value,
+        lo: side(min),
+        hi: side(max),
+    }
+}
+
+/// The world position of `point` (frame coordinates) and its linear Jacobian in `j6`.
+fn point_and_jacobian(
+    model: &Model,
+    data: &mut Data,
+    frame: FrameId,
+    point: &Vector3<f64>,
+    j6: &mut Matrix6xX<f64>,
+) -> Result<Vector3<f64>> {
+    kinematics::point_jacobian(
+        model,
+        data,
+        frame,
+        point,
+        ReferenceFrame::LocalWorldAligned,
+        j6,
+    )?;
+    Ok(kinematics::frame_placement(model, data, frame)?.transform_point(point))
+}
+
+fn check_row(what: &str, model: &Model, row: &[f64]) -> Result<()> {
+    if row.len() == model.nv() {
+        Ok(())
+    } else {
+        Err(Error::Dimension {
+            what: format!("{what} Jacobian row"),
+            expected: model.nv(),
+            got: row.len(),
+        })
+    }
+}
+
+/// The row of "the point stays on the side of the plane its normal points to":
+/// `n̂ · p(q) ≥ offset`, `J = n̂ᵀ J_p`, `lo = K (offset − n̂·p)`, `hi = +∞`.
+/// `row` has nv entries; `j6` is a 6×nv scratch.
+///
+/// # Errors
+///
+/// A zero or non-finite normal, a non-finite offset, a gain that is not finite and > 0,
+/// wrong sizes, an unknown frame.
+///
+/// ```
+/// use nalgebra::{Matrix6xX, Vector3};
+/// use nullspace::{builtin, kinematics, Data, tasks::inequality::point_above_plane};
+/// let model = builtin::load("ur5").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, -1.0, 1.0, 0.0, 1.0, 0.0]).unwrap();
+/// let tool = model.frame_id("tool0").unwrap();
+/// let (mut j6, mut row) = (Matrix6xX::zeros(6), [0.0; 6]);
+/// let b = point_above_plane(&model, &mut data, tool, &Vector3::zeros(), &Vector3::z(), 0.0, 10.0, &mut j6, &mut row).unwrap();
+/// assert_eq!(b.hi, f64::INFINITY);
+/// assert!(point_above_plane(&model, &mut data, tool, &Vector3::zeros(), &Vector3::zeros(), 0.0, 10.0, &mut j6, &mut row).is_err());
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn point_above_plane(
+    model: &Model,
+    data: &mut Data,
+    frame: FrameId,
+    point: &Vector3<f64>,
+    normal: &Vector3<f64>,
+    offset: f64,
+    gain: f64,
+    j6: &mut Matrix6xX<f64>,
+    row: &mut [f64],
+) -> Result<RowBounds> {
+    const WHAT: &str = "plane task";
+    check_gain(WHAT, gain)?;
+    check_row(WHAT, model, row)?;
+    let norm = normal.norm();
+    if !(norm > 0.0) || !norm.is_finite() || !offset.is_finite() {
+        return Err(invalid(
+            WHAT,
+            format!("need a finite nonzero normal and a finite offset, got {normal:?}, {offset}"),
+        ));
+    }
+    let nhat = normal / norm;
+    let p = point_and_jacobian(model, data, frame, point, j6)?;
+    for (k, r) in row.iter_mut().enumerate() {
+        *r = (0..3).map(|c| nhat[c] * j6[(c, k)]).sum();
+    }
+    Ok(damper(nhat.dot(&p), offset, f64::INFINITY, gain))
+}
+
+/// The row of "the distance from the point to a fixed world point `centre` stays in
+/// `[min, max]`" (`min = 0` or −∞ for "at most max", `max = +∞` for "at least min"):
+/// `J = uᵀ J_p`, u = (p − c)/‖p − c‖.
+///
+/// # Errors
+///
+/// `min > max`, NaN bounds, a non-finite centre, a bad gain, wrong sizes, and the point at
+/// the centre (the direction u is undefined there: the error says so).
+///
+/// ```
+/// use nalgebra::{Matrix6xX, Vector3};
+/// use nullspace::{builtin, kinematics, Data, tasks::inequality::point_distance};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let (mut j6, mut row) = (Matrix6xX::zeros(3), [0.0; 3]);
+/// // the tip (3, 0, 0) is 3 m from the origin; keep it within 2.5 m: hi = K (2.5 − 3)
+/// let b = point_distance(&model, &mut data, ee, &Vector3::zeros(), &Vector3::zeros(), f64::NEG_INFINITY, 2.5, 1.0, &mut j6, &mut row).unwrap();
+/// assert!((b.value - 3.0).abs() < 1e-12 && (b.hi + 0.5).abs() < 1e-12);
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn point_distance(
+    model: &Model,
+    data: &mut Data,
+    frame: FrameId,
+    point: &Vector3<f64>,
+    centre: &Vector3<f64>,
+    min: f64,
+    max: f64,
+    gain: f64,
+    j6: &mut Matrix6xX<f64>,
+    row: &mut [f64],
+) -> Result<RowBounds> {
+    const WHAT: &str = "distance task";
+    check_gain(WHAT, gain)?;
+    check_row(WHAT, model, row)?;
+    if min.is_nan() || max.is_nan() || min > max || centre.iter().any(|x| !x.is_finite()) {
+        return Err(invalid(
+            WHAT,
+            format!("need min ≤ max and a finite centre, got [{min}, {max}], {centre:?}"),
+        ));
+    }
+    let p = point_and_jacobian(model, data, frame, point, j6)?;
+    let d = p - centre;
+    let dist = d.norm();
+    if !(dist > 1e-12) {
+        return Err(invalid(
+            WHAT,
+            format!(
+                "the point is at the centre {centre:?} (distance {dist:e}): the direction \
+                 of its gradient is undefined"
+            ),
+        ));
+    }
+    let u = d / dist;
+    for (k, r) in row.iter_mut().enumerate() {
+        *r = (0..3).map(|c| u[c] * j6[(c, k)]).sum();
+    }
+    Ok(damper(dist, min, max, gain))
+}
+
+/// The three rows of "the point stays in the world box `[lower, upper]`" (a component with
+/// ±∞ bounds on both sides is a free row): `jac` is 3×nv row-major, `out` the bounds of x, y,
+/// z.
+///
+/// # Errors
+///
+/// NaN bounds or `lower_c > upper_c`, a bad gain, wrong sizes, an unknown frame.
+///
+/// ```
+/// use nalgebra::{Matrix6xX, Vector3};
+/// use nullspace::{builtin, kinematics, Data, tasks::inequality::{position_bounds, RowBounds}};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let mut j6 = Matrix6xX::zeros(3);
+/// let (mut jac, mut out) = ([0.0; 9], [RowBounds { value: 0.0, lo: 0.0, hi: 0.0 }; 3]);
+/// let inf = f64::INFINITY;
+/// position_bounds(&model, &mut data, ee, &Vector3::zeros(), &Vector3::new(-inf, -1.0, -inf),
+///     &Vector3::new(2.0, 1.0, inf), 1.0, &mut j6, &mut jac, &mut out).unwrap();
+/// assert!((out[0].hi + 1.0).abs() < 1e-12); // x = 3 is 1 m beyond 2: come back at 1 m/s
+/// assert_eq!((out[2].lo, out[2].hi), (-inf, inf));
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn position_bounds(
+    model: &Model,
+    data: &mut Data,
+    frame: FrameId,
+    point: &Vector3<f64>,
+    lower: &Vector3<f64>,
+    upper: &Vector3<f64>,
+    gain: f64,
+    j6: &mut Matrix6xX<f64>,
+    jac: &mut [f64],
+    out: &mut [RowBounds; 3],
+) -> Result<()> {
+    const WHAT: &str = "position bounds task";
+    check_gain(WHAT, gain)?;
+    let nv = model.nv();
+    if jac.len() != 3 * nv {
+        return Err(Error::Dimension {
+            what: format!("{WHAT} Jacobian (3 × nv)"),
+            expected: 3 * nv,
+            got: jac.len(),
+        });
+    }
+    for c in 0..3 {
+        if lower[c].is_nan() || upper[c].is_nan() || lower[c] > upper[c] {
+            return Err(invalid(
+                WHAT,
+                format!(
+                    "component {c}: need lower ≤ upper, got [{}, {}]",
+                    lower[c], upper[c]
+                ),
+            ));
+        }
+    }
+    let p = point_and_jacobian(model, data, frame, point, j6)?;
+    for c in 0..3 {
+        for k in 0..nv {
+            jac[c * nv + k] = j6[(c, k)];
+        }
+        out[c] = damper(p[c], lower[c], upper[c], gain);
+    }
+    Ok(())
+}
+
+/// The rows of "every coordinate stays at least `margin` away from its limits":
+/// `K (q_min,i + m − q_i) ≤ q̇_i ≤ K (q_max,i − m − q_i)`, one identity row per coordinate
+/// (an infinite limit gives an infinite side). `jac` is n×n row-major, n = `q.len()`.
+///
+/// # Errors
+///
+/// Lengths that differ, a non-finite q, a negative or non-finite margin, a bad gain, or
+/// limits closer than 2·margin (named by coordinate).
+///
+/// ```
+/// use nullspace::tasks::inequality::{joint_limit_margin, RowBounds};
+/// let (mut jac, mut out) = ([0.0; 4], [RowBounds { value: 0.0, lo: 0.0, hi: 0.0 }; 2]);
+/// joint_limit_margin(&[0.9, 0.0], &[-1.0, f64::NEG_INFINITY], &[1.0, f64::INFINITY], 0.2, 5.0,
+///     &mut jac, &mut out).unwrap();
+/// assert!((out[0].hi - 5.0 * (0.8 - 0.9)).abs() < 1e-12); // inside the margin: move back
+/// assert_eq!(out[1].lo, f64::NEG_INFINITY);
+/// assert_eq!(jac, [1.0, 0.0, 0.0, 1.0]);
+/// ```
+pub fn joint_limit_margin(
+    q: &[f64],
+    q_min: &[f64],
+    q_max: &[f64],
+    margin: f64,
+    gain: f64,
+    jac: &mut [f64],
+    out: &mut [RowBounds],
+) -> Result<()> {
+    const WHAT: &str = "joint limits task";
+    check_gain(WHAT, gain)?;
+    let n = q.len();
+    if q_min.len() != n || q_max.len() != n || out.len() != n || jac.len() != n * n {
+        return Err(invalid(
+            WHAT,
+            format!(
+                "q has {n} entries: need q_min, q_max and the bounds with {n} and the \
+                 Jacobian with {} (got {}, {}, {}, {})",
+                n * n,
+                q_min.len(),
+                q_max.len(),
+                out.len(),
+                jac.len()
+            ),
+        ));
+    }
+    if !(margin >= 0.0) || !margin.is_finite() {
+        return Err(invalid(
+            WHAT,
+            format!("the margin must be finite and ≥ 0, got {margin}"),
+        ));
+    }
+    for i in 0..n {
+        let (lo, hi) = (q_min[i] + margin, q_max[i] - margin);
+        if !q[i].is_finite() || lo.is_nan() || hi.is_nan() || lo > hi {
+            return Err(invalid(
+                WHAT,
+                format!(
+                    "coordinate {i}: q = {}, limits [{}, {}] with margin {margin} leave no room",
+                    q[i], q_min[i], q_max[i]
+                ),
+            ));
+        }
+        for k in 0..n {
+            jac[i * n + k] = if i == k { 1.0 } else { 0.0 };
+        }
+        out[i] = damper(q[i], lo, hi, gain);
+    }
+    Ok(())
+}

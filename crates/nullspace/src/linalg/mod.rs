@@ -157,6 +157,29 @@ pub fn backward_substitute(l: &[f64], m: usize, y: &mut [f64]) {
 /// assert!((s[0] - 3.0).abs() < 1e-15 && (s[1] - 4.0).abs() < 1e-15);
 /// ```
 pub fn jacobi_svd_rows(a: &mut [f64], m: usize, n: usize, u: &mut [f64], sigma: &mut [f64]) {
+    jacobi_svd_rows_with_floor(a, m, n, u, sigma, 0.0);
+}
+
+/// [`jacobi_svd_rows`] that leaves alone every row whose norm is at most `floor` (such a
+/// row counts as a zero singular value): rows that are rounding noise, as in a projected
+/// rank-deficient matrix, then cost no sweeps (two noise rows are never orthogonal to
+/// 1e-15 relative, so without a floor such a matrix takes all 40 sweeps).
+///
+/// ```
+/// let mut a = [3.0, 0.0, 1e-17, 2e-17]; // 2×2: one row of noise
+/// let (mut u, mut sigma) = ([0.0; 4], [0.0; 2]);
+/// nullspace::linalg::jacobi_svd_rows_with_floor(&mut a, 2, 2, &mut u, &mut sigma, 1e-12);
+/// assert!((sigma[0] - 3.0).abs() < 1e-15 && sigma[1] < 1e-12);
+/// ```
+pub fn jacobi_svd_rows_with_floor(
+    a: &mut [f64],
+    m: usize,
+    n: usize,
+    u: &mut [f64],
+    sigma: &mut [f64],
+    floor: f64,
+) {
+    let floor2 = floor * floor;
     u[..m * m].iter_mut().for_each(|x| *x = 0.0);
     for i in 0..m {
         u[i * m + i] = 1.0;
@@ -172,7 +195,11 @@ pub fn jacobi_svd_rows(a: &mut [f64], m: usize, n: usize, u: &mut [f64], sigma: 
                     beta += y * y;
                     gamma += x * y;
                 }
-                if gamma == 0.0 || gamma.abs() <= 1e-15 * (alpha * beta).sqrt() {
+                if gamma == 0.0
+                    || alpha <= floor2
+                    || beta <= floor2
+                    || gamma.abs() <= 1e-15 * (alpha * beta).sqrt()
+                {
                     continue;
                 }
                 rotated = true;

@@ -81,7 +81,10 @@
 //! ```
 
 use crate::error::{check_finite, check_length};
-use crate::linalg::jacobi_svd_rows;
+use crate::linalg::{
+    backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
+    jacobi_svd_rows_with_floor,
+};
 use crate::{Error, Result};
 
 /// How a level (or the final regularisation) ended.
@@ -811,6 +814,20 @@ impl HqpSolver {
     /// The step p = −(M P)⁺ (M z − d) into ws.p, P = I − QᵀQ.
     fn compute_step(&mut self) {
         let nz = self.ws.nz;
+        if self.ws.reg {
+            // M = I, d = 0: the step is −P z
+            let ws = &mut self.ws;
+            ws.p[..nz].copy_from_slice(&ws.z[..nz]);
+            for t in 0..ws.wcount {
+                let qt = &ws.q[t * nz..(t + 1) * nz];
+                let c = dot(qt, &ws.z[..nz]);
+                for (x, y) in ws.p[..nz].iter_mut().zip(qt) {
+                    *x -= c * y;
+                }
+            }
+            ws.p[..nz].iter_mut().for_each(|x| *x = -*x);
+            return;
+        }
         let m = self.objective_rows();
         let mut frob2 = 0.0;
         for o in 0..m {
@@ -829,7 +846,9 @@ impl HqpSolver {
         }
         // singular values of M P below rank_tolerance · ‖M‖_F are zero (not relative to
         // M P itself, which is pure rounding when W leaves no freedom)
-        min_norm_step(&mut self.ws, m, self.rank_tolerance * frob2.sqrt());
+        if m > nz - self.ws.wcount || !cholesky_step(&mut self.ws, m) {
+            min_norm_step(&mut self.ws, m, self.rank_tolerance * frob2.sqrt());
+        }
     }
 
     /// ∇f = Mᵀ (M z − d) into ws.g.
@@ -1095,10 +1114,48 @@ fn interval_state(v: f64, lo: f64, hi: f64) -> RowState {
     }
 }
 
+/// The certified fast path of the step: `p = −Aᵀ (A Aᵀ)⁻¹ r` by a Cholesky factor of
+/// G = A Aᵀ when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` (then A has full row rank and σ_min(A)/σ_max(A)
+/// ≥ 10⁻², as in [`super::PrioritySolver`]); false (nothing written) otherwise.
+fn cholesky_step(ws: &mut Workspace, m: usize) -> bool {
+    let nz = ws.nz;
+    let (a, g, linv) = (&ws.a[..m * nz], &mut ws.u[..m * m], &mut ws.b[..m * m]);
+    let mut trace = 0.0;
+    for i in 0..m {
+        for j in 0..=i {
+            let v = dot(&a[i * nz..(i + 1) * nz], &a[j * nz..(j + 1) * nz]);
+            g[i * m + j] = v;
+            g[j * m + i] = v;
+        }
+        trace += g[i * m + i];
+    }
+    if !(trace > 0.0) || !cholesky_in_place(g, m) {
+        return false;
+    }
+    let tr_inv = cholesky_inverse_trace(g, m, linv);
+    if !(1.0 / tr_inv >= 1e-4 * trace) {
+        return false;
+    }
+    let y = &mut ws.lam[..m];
+    y.copy_from_slice(&ws.r[..m]);
+    forward_substitute(g, m, y);
+    backward_substitute(g, m, y);
+    let p = &mut ws.p[..nz];
+    p.iter_mut().for_each(|x| *x = 0.0);
+    for (row, yi) in a.chunks_exact(nz).zip(y.iter()) {
+        for (x, v) in p.iter_mut().zip(row) {
+            *x -= v * yi;
+        }
+    }
+    true
+}
+
 /// p = −A⁺ r for A = ws.a (m × nz row-major) and r = ws.r, minimum norm, by a one-sided
 /// Jacobi SVD of the rows of A (m ≤ nz) or of Aᵀ; singular values ≤ `sigma_tol` dropped.
 fn min_norm_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
     let nz = ws.nz;
+    // rows below this are rounding noise: no rotations for them (they would never converge)
+    let floor = 1e-3 * sigma_tol;
     let p = &mut ws.p[..nz];
     p.iter_mut().for_each(|x| *x = 0.0);
     if m == 0 {
@@ -1106,7 +1163,7 @@ fn min_norm_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
     }
     if m <= nz {
         let a = &mut ws.a[..m * nz];
-        jacobi_svd_rows(a, m, nz, &mut ws.u[..m * m], &mut ws.sigma[..m]);
+        jacobi_svd_rows_with_floor(a, m, nz, &mut ws.u[..m * m], &mut ws.sigma[..m], floor);
         for i in 0..m {
             let s = ws.sigma[i];
             if !(s > sigma_tol) {
@@ -1125,7 +1182,7 @@ fn min_norm_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
                 b[c * m + o] = ws.a[o * nz + c];
             }
         }
-        jacobi_svd_rows(b, nz, m, &mut ws.u[..nz * nz], &mut ws.sigma[..nz]);
+        jacobi_svd_rows_with_floor(b, nz, m, &mut ws.u[..nz * nz], &mut ws.sigma[..nz], floor);
         for i in 0..nz {
             let s = ws.sigma[i];
             if !(s > sigma_tol) {

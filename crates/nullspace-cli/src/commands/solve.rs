@@ -41,7 +41,7 @@ use std::time::Instant;
 #[command(after_help = "Examples:\n  \
     echo '{\"tasks\":[{\"J\":[[1,1]],\"dx\":[3]}],\"qdot_max\":[1,1]}' | nullspace solve --solver osns\n  \
     echo '{\"tasks\":[{\"J\":[[1,2]],\"dx\":[9]}],\"qdot_max\":[1,1]}' | nullspace solve --solver sns --time\n  \
-    echo '{\"solver\":\"hqp\",\"levels\":[[{\"J\":[1,1],\"eq\":3}],[{\"J\":[1,-1],\"lo\":0.5}]],\"qdot_max\":[1,1]}' | nullspace solve")]
+    echo '{\"solver\":\"hqp\",\"levels\":[[{\"J\":[1,1],\"eq\":3}],[{\"J\":[1,0],\"hi\":1}]]}' | nullspace solve")]
 pub struct Args {
     /// JSON Lines file of problems, or - for standard input.
     #[arg(long, value_name = "FILE", default_value = "-")]

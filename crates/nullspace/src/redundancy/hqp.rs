@@ -246,6 +246,10 @@ struct Workspace {
     obj: Vec<usize>,
     nobj: usize,
     reg: bool,
+    zb: Vec<f64>,
+    nwork: Vec<f64>,
+    nvnorm: Vec<f64>,
+    hinv: Vec<f64>,
 }
 
 impl Workspace {
@@ -278,6 +282,10 @@ impl Workspace {
             obj: vec![0; max_rows],
             nobj: 0,
             reg: false,
+            zb: vec![0.0; nz * nz],
+            nwork: vec![0.0; nz * nz],
+            nvnorm: vec![0.0; nz],
+            hinv: vec![0.0; nz * nz],
         }
     }
 }
@@ -846,7 +854,12 @@ impl HqpSolver {
         }
         // singular values of M P below rank_tolerance · ‖M‖_F are zero (not relative to
         // M P itself, which is pure rounding when W leaves no freedom)
-        if m > nz - self.ws.wcount || !cholesky_step(&mut self.ws, m) {
+        let fast = if m > nz - self.ws.wcount {
+            null_space_step(&mut self.ws, m)
+        } else {
+            cholesky_step(&mut self.ws, m)
+        };
+        if !fast {
             min_norm_step(&mut self.ws, m, self.rank_tolerance * frob2.sqrt());
         }
     }
@@ -1146,6 +1159,53 @@ fn cholesky_step(ws: &mut Workspace, m: usize) -> bool {
         for (x, v) in p.iter_mut().zip(row) {
             *x -= v * yi;
         }
+    }
+    true
+}
+
+/// The fast path of the step for a level with more objective rows than freedom (m > f =
+/// n_z − |W|): with Z (n_z × f) an orthonormal basis of the null space of W (Householder QR of
+/// Qᵀ), `A_Z = A Z` and `H = A_Zᵀ A_Z`, `p = −Z H⁻¹ A_Zᵀ r` by a Cholesky factor of H when
+/// `1/tr(H⁻¹) ≥ 10⁻⁴ tr(H)` (A_Z of full column rank, σ_min/σ_max ≥ 10⁻²); false otherwise.
+/// Since Z is orthonormal, ‖p‖ = ‖u‖: the step is the minimum-norm one.
+fn null_space_step(ws: &mut Workspace, m: usize) -> bool {
+    let (nz, q) = (ws.nz, ws.wcount);
+    let f = nz - q;
+    let p = &mut ws.p[..nz];
+    p.iter_mut().for_each(|x| *x = 0.0);
+    if f == 0 {
+        return true;
+    }
+    let zb = &mut ws.zb[..nz * f];
+    super::null_space_of_rows(&ws.q[..q * nz], q, nz, &mut ws.nwork, &mut ws.nvnorm, zb);
+    let az = &mut ws.b[..m * f];
+    for o in 0..m {
+        let arow = &ws.a[o * nz..(o + 1) * nz];
+        for j in 0..f {
+            az[o * f + j] = (0..nz).map(|c| arow[c] * zb[c * f + j]).sum();
+        }
+    }
+    let (h, linv, y) = (&mut ws.u[..f * f], &mut ws.hinv[..f * f], &mut ws.lam[..f]);
+    let mut trace = 0.0;
+    for i in 0..f {
+        for j in 0..=i {
+            let v: f64 = (0..m).map(|o| az[o * f + i] * az[o * f + j]).sum();
+            h[i * f + j] = v;
+            h[j * f + i] = v;
+        }
+        trace += h[i * f + i];
+        y[i] = -(0..m).map(|o| az[o * f + i] * ws.r[o]).sum::<f64>();
+    }
+    if !(trace > 0.0) || !cholesky_in_place(h, f) {
+        return false;
+    }
+    if !(1.0 / cholesky_inverse_trace(h, f, linv) >= 1e-4 * trace) {
+        return false;
+    }
+    forward_substitute(h, f, y);
+    backward_substitute(h, f, y);
+    for c in 0..nz {
+        p[c] = (0..f).map(|j| zb[c * f + j] * y[j]).sum();
     }
     true
 }

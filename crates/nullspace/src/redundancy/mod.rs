@@ -1020,7 +1020,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// For `rows` (r orthonormal rows of length n, row-major), writes into `null` (n × (n − r),
 /// row-major with stride n − r) an orthonormal basis of their orthogonal complement: the last
 /// n − r columns of Q in the Householder QR `Wᵀ = Q R`. `work` (n×r) holds the reflectors.
-fn null_space_of_rows(
+pub(crate) fn null_space_of_rows(
     rows: &[f64],
     r: usize,
     n: usize,

@@ -40,8 +40,13 @@
 //! An iteration with working set W (linearly independent active rows, kept as orthonormal
 //! rows Q with `N_W = L Q`, L lower triangular, by modified Gram–Schmidt) takes the
 //! minimum-norm least-squares step in the null space of W,
-//! `p = −(M (I − QᵀQ))⁺ (M z − d)` (one-sided Jacobi SVD, singular values below
-//! `rank_tolerance · σ_max` dropped), where `½‖M z − d‖²` is the objective. A step that
+//! `p = −(M (I − QᵀQ))⁺ (M z − d)`, where `½‖M z − d‖²` is the objective: with
+//! A = M (I − QᵀQ) (m rows) and f = n_z − |W| the freedom left, through a Cholesky factor of
+//! `A Aᵀ` when m ≤ f, or of `(AZ)ᵀ(AZ)` with Z an orthonormal basis of the null space of W
+//! when m > f, each when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` certifies full rank and
+//! σ_min/σ_max ≥ 10⁻²; otherwise through a one-sided Jacobi SVD of A (singular values below
+//! `rank_tolerance · ‖M‖_F` dropped); for the final problem (M = I) it is `−(I − QᵀQ) z`.
+//! A step that
 //! would leave the feasible set is cut at the first blocking constraint, which joins W
 //! (it is independent of W since its row is not orthogonal to p). At the minimiser of the
 //! working set the multipliers solve `Lᵀ λ = Q ∇f`; a constraint at its lower (upper) bound

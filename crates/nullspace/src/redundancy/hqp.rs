@@ -859,13 +859,11 @@ impl HqpSolver {
         }
         // singular values of M P below rank_tolerance · ‖M‖_F are zero (not relative to
         // M P itself, which is pure rounding when W leaves no freedom)
-        let fast = if m > nz - self.ws.wcount {
-            null_space_step(&mut self.ws, m)
-        } else {
-            cholesky_step(&mut self.ws, m)
-        };
-        if !fast {
-            min_norm_step(&mut self.ws, m, self.rank_tolerance * frob2.sqrt());
+        let sigma_tol = self.rank_tolerance * frob2.sqrt();
+        if m > nz - self.ws.wcount {
+            null_space_step(&mut self.ws, m, sigma_tol);
+        } else if !cholesky_step(&mut self.ws, m) {
+            min_norm_step(&mut self.ws, m, sigma_tol);
         }
     }
 
@@ -1171,15 +1169,16 @@ fn cholesky_step(ws: &mut Workspace, m: usize) -> bool {
 /// The fast path of the step for a level with more objective rows than freedom (m > f =
 /// n_z − |W|): with Z (n_z × f) an orthonormal basis of the null space of W (Householder QR of
 /// Qᵀ), `A_Z = A Z` and `H = A_Zᵀ A_Z`, `p = −Z H⁻¹ A_Zᵀ r` by a Cholesky factor of H when
-/// `1/tr(H⁻¹) ≥ 10⁻⁴ tr(H)` (A_Z of full column rank, σ_min/σ_max ≥ 10⁻²); false otherwise.
-/// Since Z is orthonormal, ‖p‖ = ‖u‖: the step is the minimum-norm one.
-fn null_space_step(ws: &mut Workspace, m: usize) -> bool {
+/// `1/tr(H⁻¹) ≥ 10⁻⁴ tr(H)` (A_Z of full column rank, σ_min/σ_max ≥ 10⁻²), else by a Jacobi
+/// SVD of A_Zᵀ (singular values ≤ `sigma_tol` dropped). Since Z is orthonormal, ‖p‖ = ‖u‖:
+/// the step is the minimum-norm one.
+fn null_space_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
     let (nz, q) = (ws.nz, ws.wcount);
     let f = nz - q;
     let p = &mut ws.p[..nz];
     p.iter_mut().for_each(|x| *x = 0.0);
     if f == 0 {
-        return true;
+        return;
     }
     let zb = &mut ws.zb[..nz * f];
     super::null_space_of_rows(&ws.q[..q * nz], q, nz, &mut ws.nwork, &mut ws.nvnorm, zb);
@@ -1201,18 +1200,38 @@ fn null_space_step(ws: &mut Workspace, m: usize) -> bool {
         trace += h[i * f + i];
         y[i] = -(0..m).map(|o| az[o * f + i] * ws.r[o]).sum::<f64>();
     }
-    if !(trace > 0.0) || !cholesky_in_place(h, f) {
-        return false;
+    let certified = trace > 0.0
+        && cholesky_in_place(h, f)
+        && 1.0 / cholesky_inverse_trace(h, f, linv) >= 1e-4 * trace;
+    if certified {
+        forward_substitute(h, f, y);
+        backward_substitute(h, f, y);
+    } else {
+        // Jacobi SVD of the f rows of A_Zᵀ (cheaper than A's when f < n_z):
+        // A_Zᵀ = U S, rows of S = σ_i v_iᵀ, u = −Σ U[:, i] (S_i · r) / σ_i²
+        let bt = &mut ws.a[..f * m];
+        for o in 0..m {
+            for j in 0..f {
+                bt[j * m + o] = az[o * f + j];
+            }
+        }
+        let (uu, sigma) = (&mut ws.u[..f * f], &mut ws.sigma[..f]);
+        jacobi_svd_rows_with_floor(bt, f, m, uu, sigma, 1e-3 * sigma_tol);
+        y.iter_mut().for_each(|x| *x = 0.0);
+        for i in 0..f {
+            let s = sigma[i];
+            if !(s > sigma_tol) {
+                continue;
+            }
+            let c = dot(&bt[i * m..(i + 1) * m], &ws.r[..m]) / (s * s);
+            for j in 0..f {
+                y[j] -= uu[j * f + i] * c;
+            }
+        }
     }
-    if !(1.0 / cholesky_inverse_trace(h, f, linv) >= 1e-4 * trace) {
-        return false;
-    }
-    forward_substitute(h, f, y);
-    backward_substitute(h, f, y);
     for c in 0..nz {
         p[c] = (0..f).map(|j| zb[c * f + j] * y[j]).sum();
     }
-    true
 }
 
 /// p = −A⁺ r for A = ws.a (m × nz row-major) and r = ws.r, minimum norm, by a one-sided

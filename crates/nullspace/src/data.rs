@@ -55,9 +55,10 @@ pub struct Data {
     pub(crate) world_from_body: Vec<Transform>,
     /// Placement of every frame in the world (after `update_frame_placements`).
     pub(crate) world_from_frame: Vec<Transform>,
-    /// Each joint's axis in world coordinates (index 0 unused).
+    /// The world axis of each joint velocity θ̇ (indexed by `idx_v`): a revolute or prismatic
+    /// joint's axis, the child frame's axes for a spherical joint.
     pub(crate) joint_axis_world: Vec<Vector3<f64>>,
-    /// Columns of the joint Jacobians in the WORLD convention, one per joint coordinate θ.
+    /// Columns of the joint Jacobians in the WORLD convention, one per joint velocity θ̇.
     pub(crate) joint_jacobian_world: Matrix6xX<f64>,
     /// Scratch: a frame Jacobian in joint coordinates, before the map to q.
     pub(crate) jacobian_theta: Matrix6xX<f64>,
@@ -88,15 +89,15 @@ impl Data {
     /// ```
     pub fn new(model: &Model) -> Self {
         let nb = model.n_bodies();
-        let nt = model.n_joints();
+        let nvt = model.nv_theta;
         Data {
-            theta: vec![0.0; nt],
-            theta_dot: vec![0.0; nt],
+            theta: vec![0.0; model.nq_theta],
+            theta_dot: vec![0.0; nvt],
             world_from_body: vec![Transform::identity(); nb],
             world_from_frame: vec![Transform::identity(); model.frames().len()],
-            joint_axis_world: vec![Vector3::zeros(); nb],
-            joint_jacobian_world: Matrix6xX::zeros(nt),
-            jacobian_theta: Matrix6xX::zeros(nt),
+            joint_axis_world: vec![Vector3::zeros(); nvt],
+            joint_jacobian_world: Matrix6xX::zeros(nvt),
+            jacobian_theta: Matrix6xX::zeros(nvt),
             angular_velocity: vec![Vector3::zeros(); nb],
             origin_velocity: vec![Vector3::zeros(); nb],
             angular_drift: vec![Vector3::zeros(); nb],

@@ -68,57 +68,63 @@ fn count<F: FnMut()>(mut f: F) -> usize {
     ALLOCATIONS.with(|a| a.get())
 }
 
+/// Every kinematics kernel, ten times.
+fn kinematics_calls(model: &nullspace::Model, data: &mut Data, q: &[f64], v: &[f64]) {
+    let mut j = Matrix6xX::zeros(model.nv());
+    let frame = model
+        .frame_id(&model.frames().last().unwrap().name.clone())
+        .unwrap();
+    let n = count(|| {
+        for _ in 0..10 {
+            kinematics::forward_kinematics(model, data, q).unwrap();
+            kinematics::update_frame_placements(model, data).unwrap();
+            kinematics::compute_joint_jacobians(model, data, q).unwrap();
+            for rf in [
+                ReferenceFrame::World,
+                ReferenceFrame::Local,
+                ReferenceFrame::LocalWorldAligned,
+            ] {
+                kinematics::frame_jacobian(model, data, frame, rf, &mut j).unwrap();
+            }
+            kinematics::point_jacobian(
+                model,
+                data,
+                frame,
+                &nalgebra::Vector3::new(0.1, 0.0, 0.0),
+                ReferenceFrame::LocalWorldAligned,
+                &mut j,
+            )
+            .unwrap();
+            kinematics::compute_velocities_and_drift(model, data, q, v).unwrap();
+            std::hint::black_box(kinematics::frame_drift(model, data, frame).unwrap());
+            std::hint::black_box(kinematics::frame_velocity(model, data, frame).unwrap());
+            kinematics::point_jacobian_time_variation(
+                model,
+                data,
+                frame,
+                &nalgebra::Vector3::new(0.1, 0.0, 0.0),
+                &mut j,
+            )
+            .unwrap();
+            std::hint::black_box(kinematics::center_of_mass(model, data).unwrap());
+        }
+    });
+    assert_eq!(
+        n,
+        0,
+        "{}: {n} allocations in the kinematics kernels",
+        model.name()
+    );
+}
+
 #[test]
 fn kinematics_kernels_do_not_allocate() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for model in models() {
         let mut data = Data::new(&model);
-        let mut j = Matrix6xX::zeros(model.nv());
         let q: Vec<f64> = (0..model.nq()).map(|i| 0.1 * i as f64 + 0.2).collect();
         let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 - 0.05 * i as f64).collect();
-        let frame = model
-            .frame_id(&model.frames().last().unwrap().name.clone())
-            .unwrap();
-        let n = count(|| {
-            for _ in 0..10 {
-                kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
-                kinematics::update_frame_placements(&model, &mut data).unwrap();
-                kinematics::compute_joint_jacobians(&model, &mut data, &q).unwrap();
-                for rf in [
-                    ReferenceFrame::World,
-                    ReferenceFrame::Local,
-                    ReferenceFrame::LocalWorldAligned,
-                ] {
-                    kinematics::frame_jacobian(&model, &mut data, frame, rf, &mut j).unwrap();
-                }
-                kinematics::point_jacobian(
-                    &model,
-                    &mut data,
-                    frame,
-                    &nalgebra::Vector3::new(0.1, 0.0, 0.0),
-                    ReferenceFrame::LocalWorldAligned,
-                    &mut j,
-                )
-                .unwrap();
-                kinematics::compute_velocities_and_drift(&model, &mut data, &q, &v).unwrap();
-                std::hint::black_box(kinematics::frame_drift(&model, &data, frame).unwrap());
-                std::hint::black_box(kinematics::frame_velocity(&model, &data, frame).unwrap());
-                kinematics::point_jacobian_time_variation(
-                    &model,
-                    &mut data,
-                    frame,
-                    &nalgebra::Vector3::new(0.1, 0.0, 0.0),
-                    &mut j,
-                )
-                .unwrap();
-            }
-        });
-        assert_eq!(
-            n,
-            0,
-            "{}: {n} allocations in the kinematics kernels",
-            model.name()
-        );
+        kinematics_calls(&model, &mut data, &q, &v);
         // and the counter works: an allocation is seen
         assert!(count(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0);
     }
@@ -294,9 +300,36 @@ fn constraint_evaluation_does_not_allocate() {
     assert!(set.adot_qdot().iter().any(|x| *x != 0.0));
 }
 
+/// Every dynamics kernel, ten times.
+fn dynamics_calls(model: &nullspace::Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64]) {
+    use nullspace::dynamics;
+    let n = count(|| {
+        for _ in 0..10 {
+            std::hint::black_box(dynamics::rnea(model, data, q, v, a).unwrap());
+            std::hint::black_box(dynamics::crba(model, data, q).unwrap());
+            std::hint::black_box(dynamics::nonlinear_effects(model, data, q, v).unwrap());
+            std::hint::black_box(dynamics::gravity_torque(model, data, q).unwrap());
+            std::hint::black_box(dynamics::coriolis_matrix(model, data, q, v).unwrap());
+            std::hint::black_box(dynamics::aba(model, data, q, v, a).unwrap());
+            std::hint::black_box(
+                dynamics::forward_dynamics_with_friction(model, data, q, v, a).unwrap(),
+            );
+            std::hint::black_box(dynamics::minverse(model, data, q).unwrap());
+            std::hint::black_box(dynamics::friction_torque(model, data, v).unwrap());
+            std::hint::black_box(dynamics::kinetic_energy(model, data, q, v).unwrap());
+            std::hint::black_box(dynamics::potential_energy(model, data, q).unwrap());
+        }
+    });
+    assert_eq!(
+        n,
+        0,
+        "{}: {n} allocations in the dynamics kernels",
+        model.name()
+    );
+}
+
 #[test]
 fn dynamics_kernels_do_not_allocate() {
-    use nullspace::dynamics;
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // aba and minverse take the Cholesky path on panda and the absolute 3R robot, the
     // recursive one on ur5
@@ -305,33 +338,34 @@ fn dynamics_kernels_do_not_allocate() {
         let q: Vec<f64> = (0..model.nq()).map(|i| 0.1 * i as f64 + 0.2).collect();
         let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 - 0.05 * i as f64).collect();
         let a: Vec<f64> = (0..model.nv()).map(|i| 0.2 * i as f64 - 0.4).collect();
-        let n = count(|| {
-            for _ in 0..10 {
-                std::hint::black_box(dynamics::rnea(&model, &mut data, &q, &v, &a).unwrap());
-                std::hint::black_box(dynamics::crba(&model, &mut data, &q).unwrap());
-                std::hint::black_box(
-                    dynamics::nonlinear_effects(&model, &mut data, &q, &v).unwrap(),
-                );
-                std::hint::black_box(dynamics::gravity_torque(&model, &mut data, &q).unwrap());
-                std::hint::black_box(dynamics::coriolis_matrix(&model, &mut data, &q, &v).unwrap());
-                std::hint::black_box(dynamics::aba(&model, &mut data, &q, &v, &a).unwrap());
-                std::hint::black_box(
-                    dynamics::forward_dynamics_with_friction(&model, &mut data, &q, &v, &a)
-                        .unwrap(),
-                );
-                std::hint::black_box(dynamics::minverse(&model, &mut data, &q).unwrap());
-                std::hint::black_box(dynamics::friction_torque(&model, &mut data, &v).unwrap());
-                std::hint::black_box(dynamics::kinetic_energy(&model, &mut data, &q, &v).unwrap());
-                std::hint::black_box(dynamics::potential_energy(&model, &mut data, &q).unwrap());
-            }
-        });
-        assert_eq!(
-            n,
-            0,
-            "{}: {n} allocations in the dynamics kernels",
-            model.name()
-        );
+        dynamics_calls(&model, &mut data, &q, &v, &a);
     }
+}
+
+/// Issue 13 §1: with spherical joints (a tree of every joint kind), the kernels and the
+/// configuration-space operations still never allocate.
+#[test]
+fn kernels_with_spherical_joints_do_not_allocate() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/joints/spherical_tree.toml"
+    );
+    let model = nullspace::io::load_model(path).unwrap();
+    assert!(!model.is_euclidean());
+    let mut data = Data::new(&model);
+    let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 - 0.05 * i as f64).collect();
+    let a: Vec<f64> = (0..model.nv()).map(|i| 0.2 * i as f64 - 0.4).collect();
+    let mut q = vec![0.0; model.nq()];
+    model.integrate(&model.neutral(), &v, &mut q).unwrap();
+    kinematics_calls(&model, &mut data, &q, &v);
+    dynamics_calls(&model, &mut data, &q, &v, &a);
+    let (mut q1, mut dv) = (vec![0.0; model.nq()], vec![0.0; model.nv()]);
+    let n = count(|| {
+        model.integrate(&q, &a, &mut q1).unwrap();
+        model.difference(&q, &q1, &mut dv).unwrap();
+    });
+    assert_eq!(n, 0, "{n} allocations in integrate/difference");
 }
 
 /// Issue 12 §2: the SNS solvers and the joint boxes never allocate after `SnsSolver::new`.

@@ -67,6 +67,10 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
             json!({
                 "name": j.name,
                 "type": j.kind.as_str(),
+                "nq": j.model.nq(),
+                "nv": j.model.nv(),
+                "idx_q": j.idx_q,
+                "idx_v": j.idx_v,
                 "axis": [j.axis.x, j.axis.y, j.axis.z],
                 "parent_body": body_name(model, j.parent),
                 "child_link": j.child_link,
@@ -139,9 +143,10 @@ fn info_text(model: &Model, source: &str) -> String {
     let _ = writeln!(s, "model {} ({source})", model.name());
     let _ = writeln!(
         s,
-        "  {} generalized coordinates ({}), {} moving joints, {} frames",
+        "  {} generalized coordinates ({}), {} velocities, {} moving joints, {} frames",
         model.nq(),
         c.kind,
+        model.nv(),
         model.n_joints(),
         model.frames().len(),
     );

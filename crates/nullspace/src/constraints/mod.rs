@@ -447,6 +447,7 @@ impl ConstraintSet {
         constraints: Vec<Constraint>,
         parameters: &BTreeMap<String, f64>,
     ) -> Result<Self> {
+        model.require_euclidean("holonomic constraints")?;
         let mut blocks = Vec::new();
         let mut ranges = Vec::new();
         let mut labels = Vec::new();
@@ -1176,7 +1177,8 @@ fn fill_value_and_jacobian(
             let mut body = model.frame(b.frame)?.body;
             while body != 0 {
                 let j = body - 1;
-                let axis = data.joint_axis_world[body];
+                // indexed by idx_v = j: constraint sets are on Euclidean models only
+                let axis = data.joint_axis_world[j];
                 let lin = if model.joints()[j].kind.is_rotational() {
                     axis.cross(&(p - data.world_from_body[body].translation))
                 } else {

@@ -56,7 +56,7 @@ pub fn aba<'a>(
 ) -> Result<&'a [f64]> {
     data.check_model(model)?;
     check_vector("tau", tau, model.nv())?;
-    if model.coordinates.identity {
+    if model.coordinates.identity && model.is_euclidean() {
         prepare(model, data, q, true)?;
         map_rate(model, "v", v, &mut data.theta_dot)?;
         aba_theta(model, data, tau)?;
@@ -160,7 +160,7 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
     for b in 1..nb {
         let i = b - 1;
         let p = model.joints[i].parent;
-        let vj = ws.s[b].scaled(data.theta_dot[i]);
+        let vj = ws.s[i].scaled(data.theta_dot[i]);
         let v = if p == 0 { vj } else { ws.v[p].add(&vj) };
         ws.v[b] = v;
         ws.bias[b] = v.cross(&vj);
@@ -171,7 +171,7 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
     for b in (1..nb).rev() {
         let i = b - 1;
         let joint = &model.joints[i];
-        let s = ws.s[b];
+        let s = ws.s[i];
         let ia = &ws.articulated[b];
         let u = mat6_apply(ia, &s);
         let d = s.dot(&u) + joint.armature;
@@ -205,7 +205,7 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         let a1 = ap.add(&ws.bias[b]);
         let qdd = (ws.u_scalar[b] - a1.dot(&ws.u[b])) * ws.d_inv[b];
         ws.ddq[i] = qdd;
-        ws.a[b] = a1.add_scaled(&ws.s[b], qdd);
+        ws.a[b] = a1.add_scaled(&ws.s[i], qdd);
     }
     Ok(())
 }

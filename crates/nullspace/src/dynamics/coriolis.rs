@@ -76,14 +76,20 @@ pub fn coriolis_matrix<'a>(
     let ws = &mut data.dynamics;
     let identity = model.coordinates.identity;
     let nb = model.n_bodies();
-    let n = model.n_joints();
+    let n = model.nv_theta;
     for b in 1..nb {
-        let i = b - 1;
-        let p = model.joints[i].parent;
-        let vj = ws.s[b].scaled(data.theta_dot[i]);
+        let joint = &model.joints[b - 1];
+        let p = joint.parent;
+        let (c0, nvj) = (joint.idx_v, joint.model.nv());
+        let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
+        for c in c0 + 1..c0 + nvj {
+            vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
+        }
         let vb = if p == 0 { vj } else { ws.v[p].add(&vj) };
         ws.v[b] = vb;
-        ws.sdot[b] = vb.cross(&ws.s[b]);
+        for c in c0..c0 + nvj {
+            ws.sdot[c] = vb.cross(&ws.s[c]);
+        }
         let inertia = ws.inertia[b];
         let f = inertia.apply(&vb);
         ws.cor_fl[b] = f.lin;
@@ -107,25 +113,34 @@ pub fn coriolis_matrix<'a>(
         let i = b - 1;
         let ic = cor_inertia[b];
         let (fl, baa) = (cor_fl[b], cor_baa[b]);
-        let sb: Motion = s[b];
-        // B^c x = (−F_l × x_a, B_aa x_a), B^cᵀ x = (0, F_l × x_l + B_aaᵀ x_a)
-        let bs = Force {
-            lin: -fl.cross(&sb.ang),
-            ang: mul_mv(&baa, &sb.ang),
-        };
-        let f1 = ic.apply(&sdot[b]).add(&bs);
-        let f2 = ic.apply(&sb);
-        let f3 = Force {
-            lin: Vector3::zeros(),
-            ang: fl.cross(&sb.lin) + baa.tr_mul(&sb.ang),
-        };
-        // column i, rows j (column-major: d[col·n + row])
-        d[i * n + i] = sb.dot(&f1);
-        let mut j = model.joints[i].parent;
-        while j > 0 {
-            d[i * n + (j - 1)] = s[j].dot(&f1);
-            d[(j - 1) * n + i] = sdot[j].dot(&f2) + s[j].dot(&f3);
-            j = model.joints[j - 1].parent;
+        let joint = &model.joints[i];
+        let own = joint.idx_v..joint.idx_v + joint.model.nv();
+        for c in own.clone() {
+            let sb: Motion = s[c];
+            // B^c x = (−F_l × x_a, B_aa x_a), B^cᵀ x = (0, F_l × x_l + B_aaᵀ x_a)
+            let bs = Force {
+                lin: -fl.cross(&sb.ang),
+                ang: mul_mv(&baa, &sb.ang),
+            };
+            let f1 = ic.apply(&sdot[c]).add(&bs);
+            let f2 = ic.apply(&sb);
+            let f3 = Force {
+                lin: Vector3::zeros(),
+                ang: fl.cross(&sb.lin) + baa.tr_mul(&sb.ang),
+            };
+            // column c, rows of this joint and its ancestors (column-major: d[col·n + row])
+            for r in own.clone() {
+                d[c * n + r] = s[r].dot(&f1);
+            }
+            let mut j = joint.parent;
+            while j > 0 {
+                let anc = &model.joints[j - 1];
+                for r in anc.idx_v..anc.idx_v + anc.model.nv() {
+                    d[c * n + r] = s[r].dot(&f1);
+                    d[r * n + c] = sdot[r].dot(&f2) + s[r].dot(&f3);
+                }
+                j = anc.parent;
+            }
         }
         let p = model.joints[i].parent;
         if p > 0 {

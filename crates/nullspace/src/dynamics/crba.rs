@@ -14,7 +14,6 @@ use super::algebra::{dot3, fma};
 use super::{Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
-use crate::error::check_vector;
 use crate::kinematics::fk::forward_kinematics_theta;
 use crate::model::Model;
 use crate::spatial::{SpatialInertia, Transform};
@@ -44,7 +43,7 @@ use nalgebra::DMatrix;
 /// ```
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     data.check_model(model)?;
-    check_vector("q", q, model.nq())?;
+    model.check_configuration(q)?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
     mass_matrix_q(model, data);
@@ -102,16 +101,16 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, plac
         mass_matrix,
         m_theta,
         subtree_end,
+        dof_end,
         last_child,
         ..
     } = &mut data.dynamics;
     let out = if into_result { mass_matrix } else { m_theta };
-    let n = model.n_joints();
+    let n = model.nv_theta;
     let nb = model.n_bodies();
     let dst = out.as_mut_slice();
     for b in (1..nb).rev() {
-        let i = b - 1;
-        let joint = &model.joints[i];
+        let joint = &model.joints[b - 1];
         let placement = &data.world_from_body[b];
         let mut ic = if placed {
             let w = &inertia[b];
@@ -136,56 +135,62 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, plac
                 *x += y;
             }
         }
-        let a = &data.joint_axis_world[b];
         let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = ic;
-        let (ax, ay, az) = (a.x, a.y, a.z);
-        let (sl, sa) = if joint.kind.is_rotational() {
-            let p = &placement.translation;
-            (
-                [
-                    p.y * az - p.z * ay,
-                    p.z * ax - p.x * az,
-                    p.x * ay - p.y * ax,
-                ],
-                [ax, ay, az],
-            )
-        } else {
-            ([ax, ay, az], [0.0; 3])
-        };
-        // F = I S: lin = m s_l − h × s_a, ang = h × s_l + I_o s_a
-        let f = [
-            fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
-            fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
-            fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
-            fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
-            fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
-            fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
-        ];
-        ag[b] = f;
-        let s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
-        let end = subtree_end[b];
-        // rows i..end−1 are joints b..end−1, i.e. bodies b..end; both triangles at once
-        for (r, fk) in (i..).zip(&ag[b..end]) {
-            let x = fma(
-                s6[0],
-                fk[0],
-                fma(
-                    s6[1],
-                    fk[1],
-                    fma(
-                        s6[2],
-                        fk[2],
-                        fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
-                    ),
-                ),
-            );
-            dst[i * n + r] = x;
-            dst[r * n + i] = x;
+        let (c0, nvj) = (joint.idx_v, joint.model.nv());
+        let rotational = joint.model.is_rotational();
+        let mut s6s = [[0.0; 6]; 3];
+        for (c, s6) in (c0..c0 + nvj).zip(s6s.iter_mut()) {
+            let a = &data.joint_axis_world[c];
+            let (ax, ay, az) = (a.x, a.y, a.z);
+            let (sl, sa) = if rotational {
+                let p = &placement.translation;
+                (
+                    [
+                        p.y * az - p.z * ay,
+                        p.z * ax - p.x * az,
+                        p.x * ay - p.y * ax,
+                    ],
+                    [ax, ay, az],
+                )
+            } else {
+                ([ax, ay, az], [0.0; 3])
+            };
+            // F = I S: lin = m s_l − h × s_a, ang = h × s_l + I_o s_a
+            ag[c] = [
+                fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
+                fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
+                fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
+                fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
+                fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
+                fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
+            ];
+            *s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
         }
-        dst[i * n + i] += joint.armature;
-        for r in end - 1..n {
-            dst[i * n + r] = 0.0;
-            dst[r * n + i] = 0.0;
+        let end = dof_end[b];
+        for (i, s6) in (c0..c0 + nvj).zip(&s6s) {
+            // rows c0..end are the velocities of bodies b..subtree end; both triangles at once
+            for (r, fk) in (c0..).zip(&ag[c0..end]) {
+                let x = fma(
+                    s6[0],
+                    fk[0],
+                    fma(
+                        s6[1],
+                        fk[1],
+                        fma(
+                            s6[2],
+                            fk[2],
+                            fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
+                        ),
+                    ),
+                );
+                dst[i * n + r] = x;
+                dst[r * n + i] = x;
+            }
+            dst[i * n + i] += joint.armature;
+            for r in end..n {
+                dst[i * n + r] = 0.0;
+                dst[r * n + i] = 0.0;
+            }
         }
         let p = joint.parent;
         if p > 0 {

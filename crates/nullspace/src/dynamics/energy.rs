@@ -39,15 +39,20 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
     for b in 1..model.n_bodies() {
         let i = b - 1;
         let joint = &model.joints[i];
-        let w = data.theta_dot[i];
-        let vj = ws.s[b].scaled(w);
+        let c0 = joint.idx_v;
+        let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
+        let mut w2 = data.theta_dot[c0] * data.theta_dot[c0];
+        for c in c0 + 1..c0 + joint.model.nv() {
+            vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
+            w2 += data.theta_dot[c] * data.theta_dot[c];
+        }
         let vb = if joint.parent == 0 {
             vj
         } else {
             ws.v[joint.parent].add(&vj)
         };
         ws.v[b] = vb;
-        t += vb.dot(&ws.inertia[b].apply(&vb)) + joint.armature * w * w;
+        t += vb.dot(&ws.inertia[b].apply(&vb)) + joint.armature * w2;
     }
     check_output("kinetic_energy", &[t])?;
     Ok(0.5 * t)

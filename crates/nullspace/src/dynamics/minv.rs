@@ -51,7 +51,7 @@ use nalgebra::DMatrix;
 pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     data.check_model(model)?;
     prepare(model, data, q, true)?;
-    if model.coordinates.identity {
+    if model.coordinates.identity && model.is_euclidean() {
         let ws = &mut data.dynamics;
         minv_theta(model, ws)?;
         let m = &mut ws.minverse;
@@ -66,7 +66,7 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
         super::crba::mass_matrix_q_placed(model, data);
         let ws = &mut data.dynamics;
         factor_mass_matrix(model, ws)?;
-        let n = model.nq();
+        let n = model.nv();
         let Workspace {
             chol,
             minverse,
@@ -110,7 +110,7 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
     for b in (1..nb).rev() {
         let i = b - 1;
         let joint = &model.joints[i];
-        let sb = s[b];
+        let sb = s[i];
         let ia = &articulated[b];
         let ub = mat6_apply(ia, &sb);
         let d = sb.dot(&ub) + joint.armature;
@@ -142,7 +142,7 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
     for b in 1..nb {
         let i = b - 1;
         let p = model.joints[i].parent;
-        let sb = s[b];
+        let sb = s[i];
         if p > 0 {
             let ub = u[b];
             let di = d_inv[b];

@@ -135,6 +135,8 @@ pub(crate) struct Workspace {
     pub ag6: Vec<[f64; 6]>,
     /// One past the last body of the subtree of every body (bodies are depth-first).
     pub subtree_end: Vec<usize>,
+    /// For each body: the first joint velocity after its subtree's (nv_theta past the end).
+    pub dof_end: Vec<usize>,
     /// True for the last child of its parent in depth-first order.
     pub last_child: Vec<bool>,
 }
@@ -142,11 +144,11 @@ pub(crate) struct Workspace {
 impl Workspace {
     pub(crate) fn new(model: &Model) -> Self {
         let nb = model.n_bodies();
-        let nt = model.n_joints();
-        let nq = model.nq();
+        let nt = model.nv_theta;
+        let nq = model.nv();
         Workspace {
             inertia: vec![WorldInertia::default(); nb],
-            s: vec![Motion::zero(); nb],
+            s: vec![Motion::zero(); nt],
             v: vec![Motion::zero(); nb],
             a: vec![Motion::zero(); nb],
             f: vec![Force::zero(); nb],
@@ -156,7 +158,7 @@ impl Workspace {
             d_inv: vec![0.0; nb],
             u_scalar: vec![0.0; nb],
             minv_cols: vec![Force::zero(); nb * nt],
-            sdot: vec![Motion::zero(); nb],
+            sdot: vec![Motion::zero(); nt],
             cor_inertia: vec![WorldInertia::default(); nb],
             cor_fl: vec![Vector3::zeros(); nb],
             cor_baa: vec![Matrix3::zeros(); nb],
@@ -180,9 +182,15 @@ impl Workspace {
                 .map(|b| crba::body10(&b.inertia))
                 .collect(),
             composite10: vec![[0.0; 10]; nb],
-            ag6: vec![[0.0; 6]; nb],
+            ag6: vec![[0.0; 6]; nt],
             subtree_end: (0..nb)
                 .map(|b| if b == 0 { nb } else { subtree_end(model, b) })
+                .collect(),
+            dof_end: (0..nb)
+                .map(|b| {
+                    let e = if b == 0 { nb } else { subtree_end(model, b) };
+                    model.joints.get(e.wrapping_sub(1)).map_or(nt, |j| j.idx_v)
+                })
                 .collect(),
             last_child: (0..nb)
                 .map(|b| b > 0 && ((b + 1)..nb).all(|k| model.parent(k) != model.parent(b)))
@@ -251,7 +259,7 @@ impl Data {
 /// joint axes of every body.
 #[inline]
 fn prepare(model: &Model, data: &mut Data, q: &[f64], with_inertia: bool) -> Result<()> {
-    check_vector("q", q, model.nq())?;
+    model.check_configuration(q)?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
     prepare_placed(model, data, with_inertia);
@@ -264,11 +272,10 @@ fn prepare_placed(model: &Model, data: &mut Data, with_inertia: bool) {
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let m = &data.world_from_body[b];
-        ws.s[b] = Motion::joint_axis(
-            joint.kind.is_rotational(),
-            &data.joint_axis_world[b],
-            &m.translation,
-        );
+        let rotational = joint.model.is_rotational();
+        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+            ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
+        }
         if with_inertia {
             ws.inertia[b] = WorldInertia::placed(&model.bodies[b].inertia, m);
         }

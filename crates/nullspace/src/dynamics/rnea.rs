@@ -149,13 +149,10 @@ pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Resu
     data.check_model(model)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     let ws = &mut data.dynamics;
-    for ((t, j), w) in ws
-        .tau_theta
-        .iter_mut()
-        .zip(&model.joints)
-        .zip(&data.theta_dot)
-    {
-        *t = j.damping * w;
+    for j in &model.joints {
+        for c in j.idx_v..j.idx_v + j.model.nv() {
+            ws.tau_theta[c] = j.damping * data.theta_dot[c];
+        }
     }
     map_force(model, &ws.tau_theta, &mut ws.friction);
     Ok(&ws.friction)
@@ -171,9 +168,9 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
         ang: Vector3::zeros(),
     };
     for b in 1..model.n_bodies() {
-        let i = b - 1;
-        let p = model.joints[i].parent;
-        let s = ws.s[b];
+        let joint = &model.joints[b - 1];
+        let p = joint.parent;
+        let (c0, nv) = (joint.idx_v, joint.model.nv());
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
         } else {
@@ -181,11 +178,16 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
         };
         let mut a = ap;
         if with_a {
-            a = a.add_scaled(&s, ws.theta_ddot[i]);
+            for c in c0..c0 + nv {
+                a = a.add_scaled(&ws.s[c], ws.theta_ddot[c]);
+            }
         }
         let inertia = &ws.inertia[b];
         let f = if with_v {
-            let vj = s.scaled(data.theta_dot[i]);
+            let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
+            for c in c0 + 1..c0 + nv {
+                vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
+            }
             let v = vp.add(&vj);
             a = a.add(&v.cross(&vj));
             ws.v[b] = v;
@@ -199,26 +201,24 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
     backward_torques(model, ws, with_a);
 }
 
-/// `τ_b = S_bᵀ f_b (+ I_a θ̈_b)`, `f_p += f_b`, from the last body to the first.
 #[inline(always)]
 fn backward_torques(model: &Model, ws: &mut super::Workspace, with_a: bool) {
     for b in (1..model.n_bodies()).rev() {
-        let i = b - 1;
-        let joint = &model.joints[i];
+        let joint = &model.joints[b - 1];
         let f = ws.f[b];
-        let mut t = ws.s[b].dot(&f);
-        if with_a {
-            t += joint.armature * ws.theta_ddot[i];
+        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+            let mut t = ws.s[c].dot(&f);
+            if with_a {
+                t += joint.armature * ws.theta_ddot[c];
+            }
+            ws.tau_theta[c] = t;
         }
-        ws.tau_theta[i] = t;
         if joint.parent > 0 {
             ws.f[joint.parent] = ws.f[joint.parent].add(&f);
         }
     }
 }
 
-/// Gravity in θ after [`prepare`] (inertias not needed): `f_b = (−m_b g, −h_b × g)` with
-/// `h_b = m_b c_b`, `c_b` the world centre of mass.
 #[inline]
 fn gravity_theta(model: &Model, data: &mut Data) {
     let ws = &mut data.dynamics;

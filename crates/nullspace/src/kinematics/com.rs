@@ -94,23 +94,25 @@ pub fn center_of_mass_jacobian(
                 + mul_mv(&data.world_from_body[b].rotation, &inertia.com);
             let mut a = b;
             while a != 0 {
-                let i = a - 1;
-                let axis = data.joint_axis_world[a];
-                let lin = if model.joints[i].kind.is_rotational() {
-                    axis.cross(&(c - data.world_from_body[a].translation))
-                } else {
-                    axis
-                };
-                for k in 0..3 {
-                    jt[(k, i)] += w * lin[k];
+                let joint = &model.joints[a - 1];
+                for col in joint.idx_v..joint.idx_v + joint.model.nv() {
+                    let axis = data.joint_axis_world[col];
+                    let lin = if joint.model.is_rotational() {
+                        axis.cross(&(c - data.world_from_body[a].translation))
+                    } else {
+                        axis
+                    };
+                    for k in 0..3 {
+                        jt[(k, col)] += w * lin[k];
+                    }
                 }
-                a = model.joints[i].parent;
+                a = joint.parent;
             }
         }
     }
     out.fill(0.0);
     for c in 0..model.nv() {
-        for k in 0..model.n_joints() {
+        for k in 0..model.nv_theta {
             let t = if identity {
                 if k == c { 1.0 } else { 0.0 }
             } else {

@@ -35,7 +35,7 @@ pub fn compute_velocities_and_drift(
     v: &[f64],
 ) -> Result<()> {
     data.check_model(model)?;
-    check_vector("q", q, model.nq())?;
+    model.check_configuration(q)?;
     check_vector("v", v, model.nv())?;
     model.map_positions(q, &mut data.theta);
     model.map_velocities(v, &mut data.theta_dot);
@@ -43,8 +43,12 @@ pub fn compute_velocities_and_drift(
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let p = joint.parent;
-        let a = data.joint_axis_world[b];
-        let qd = data.theta_dot[i];
+        let c0 = joint.idx_v;
+        // a θ̇: the joint's world velocity, angular (rotational joints) or linear
+        let mut a = data.joint_axis_world[c0] * data.theta_dot[c0];
+        for c in c0 + 1..c0 + joint.model.nv() {
+            a += data.joint_axis_world[c] * data.theta_dot[c];
+        }
         let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
         let (wp, vp, dwp, dvp) = (
             data.angular_velocity[p],
@@ -57,12 +61,12 @@ pub fn compute_velocities_and_drift(
         let mut v = vp + wxr;
         let mut dw = dwp;
         let mut dv = dvp + dwp.cross(&r) + wp.cross(&wxr);
-        let wxa = wp.cross(&a) * qd;
-        if joint.kind.is_rotational() {
-            w += a * qd;
+        let wxa = wp.cross(&a);
+        if joint.model.is_rotational() {
+            w += a;
             dw += wxa;
         } else {
-            v += a * qd;
+            v += a;
             dv += wxa * 2.0;
         }
         data.angular_velocity[b] = w;
@@ -241,22 +245,24 @@ pub fn point_jacobian_time_variation(
     target.fill(0.0);
     let mut a = b;
     while a != 0 {
-        let i = a - 1;
-        let axis = data.joint_axis_world[a];
+        let joint = &model.joints[a - 1];
         let w = data.angular_velocity[a];
-        let adot = w.cross(&axis);
-        let (lin, ang) = if model.joints[i].kind.is_rotational() {
-            let o = data.world_from_body[a].translation;
-            let odot = data.origin_velocity[a];
-            (adot.cross(&(p - o)) + axis.cross(&(pdot - odot)), adot)
-        } else {
-            (adot, Vector3::zeros())
-        };
-        for k in 0..3 {
-            target[(k, i)] = lin[k];
-            target[(k + 3, i)] = ang[k];
+        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+            let axis = data.joint_axis_world[c];
+            let adot = w.cross(&axis);
+            let (lin, ang) = if joint.model.is_rotational() {
+                let o = data.world_from_body[a].translation;
+                let odot = data.origin_velocity[a];
+                (adot.cross(&(p - o)) + axis.cross(&(pdot - odot)), adot)
+            } else {
+                (adot, Vector3::zeros())
+            };
+            for k in 0..3 {
+                target[(k, c)] = lin[k];
+                target[(k + 3, c)] = ang[k];
+            }
         }
-        a = model.joints[i].parent;
+        a = joint.parent;
     }
     if !identity {
         super::jacobian::times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);

@@ -1,9 +1,7 @@
 use crate::Result;
 use crate::data::Data;
-use crate::error::check_vector;
-use crate::model::{AxisKind, FrameId, Joint, JointKind, Model};
-use crate::spatial::transform::{mul_mm, mul_mv};
-use crate::spatial::{Transform, rotation_about_axis, sin_cos};
+use crate::model::{FrameId, Model};
+use crate::spatial::Transform;
 
 /// Placements of every body for the generalized coordinates `q` (length `nq`).
 /// Results: [`Data::body_placements`]. Does not allocate.
@@ -27,7 +25,7 @@ use crate::spatial::{Transform, rotation_about_axis, sin_cos};
 /// ```
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     data.check_model(model)?;
-    check_vector("q", q, model.nq())?;
+    model.check_configuration(q)?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
     Ok(())
@@ -40,62 +38,13 @@ pub(crate) fn forward_kinematics_theta(model: &Model, data: &mut Data) {
         let b = i + 1;
         let parent = &data.world_from_body[joint.parent];
         let mut m = parent.compose(&joint.parent_from_joint);
-        let axis_world = apply_joint_motion(&mut m, joint, data.theta[i]);
-        data.joint_axis_world[b] = axis_world;
+        let q = data.theta.get(joint.idx_q..).unwrap_or(&[]);
+        let axes = data
+            .joint_axis_world
+            .get_mut(joint.idx_v..)
+            .unwrap_or(&mut []);
+        joint.model.apply(&mut m, q, axes);
         data.world_from_body[b] = m;
-    }
-}
-
-/// Right-multiplies `m` by the joint's motion for coordinate `theta`; returns the joint axis
-/// in the coordinates of `m`'s parent (world).
-#[inline(always)]
-fn apply_joint_motion(m: &mut Transform, joint: &Joint, theta: f64) -> nalgebra::Vector3<f64> {
-    let r = &mut m.rotation;
-    match joint.kind {
-        JointKind::Revolute | JointKind::Continuous => {
-            let (s, c) = sin_cos(theta);
-            match joint.axis_kind {
-                AxisKind::Z => {
-                    rotate_columns(r, 0, 1, s, c);
-                    r.column(2).into()
-                }
-                AxisKind::X => {
-                    rotate_columns(r, 1, 2, s, c);
-                    r.column(0).into()
-                }
-                AxisKind::Y => {
-                    rotate_columns(r, 2, 0, s, c);
-                    r.column(1).into()
-                }
-                AxisKind::General => {
-                    let a = mul_mv(r, &joint.axis);
-                    *r = mul_mm(r, &rotation_about_axis(&joint.axis, theta));
-                    a
-                }
-            }
-        }
-        JointKind::Prismatic => {
-            let a = match joint.axis_kind {
-                AxisKind::X => r.column(0).into(),
-                AxisKind::Y => r.column(1).into(),
-                AxisKind::Z => r.column(2).into(),
-                AxisKind::General => mul_mv(r, &joint.axis),
-            };
-            m.translation += a * theta;
-            a
-        }
-    }
-}
-
-/// `R ← R · Rot` for a rotation in the plane of columns `i → j` (about the third axis):
-/// `col_i' = c col_i + s col_j`, `col_j' = −s col_i + c col_j`.
-#[inline(always)]
-fn rotate_columns(r: &mut nalgebra::Matrix3<f64>, i: usize, j: usize, s: f64, c: f64) {
-    let d = r.as_mut_slice();
-    for k in 0..3 {
-        let (a, b) = (d[3 * i + k], d[3 * j + k]);
-        d[3 * i + k] = c * a + s * b;
-        d[3 * j + k] = c * b - s * a;
     }
 }
 

@@ -1,7 +1,6 @@
 use super::ReferenceFrame;
 use super::fk::forward_kinematics_theta;
 use crate::data::Data;
-use crate::error::check_vector;
 use crate::model::{FrameId, Model};
 use crate::spatial::transform::mul_mv;
 use crate::{Error, Result};
@@ -35,7 +34,7 @@ use nalgebra::{Matrix3, Matrix6xX, Vector3};
 /// ```
 pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     data.check_model(model)?;
-    check_vector("q", q, model.nq())?;
+    model.check_configuration(q)?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
     fill_joint_columns(model, data);
@@ -45,26 +44,28 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
 #[inline]
 pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
-        let b = i + 1;
-        let a = data.joint_axis_world[b];
-        let col = data.joint_jacobian_world.column_mut(i);
-        let col = col.data.into_slice_mut();
-        if joint.kind.is_rotational() {
-            let p = data.world_from_body[b].translation;
-            let l = p.cross(&a);
-            col[0] = l.x;
-            col[1] = l.y;
-            col[2] = l.z;
-            col[3] = a.x;
-            col[4] = a.y;
-            col[5] = a.z;
-        } else {
-            col[0] = a.x;
-            col[1] = a.y;
-            col[2] = a.z;
-            col[3] = 0.0;
-            col[4] = 0.0;
-            col[5] = 0.0;
+        let p = data.world_from_body[i + 1].translation;
+        let rotational = joint.model.is_rotational();
+        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+            let a = data.joint_axis_world[c];
+            let col = data.joint_jacobian_world.column_mut(c);
+            let col = col.data.into_slice_mut();
+            if rotational {
+                let l = p.cross(&a);
+                col[0] = l.x;
+                col[1] = l.y;
+                col[2] = l.z;
+                col[3] = a.x;
+                col[4] = a.y;
+                col[5] = a.z;
+            } else {
+                col[0] = a.x;
+                col[1] = a.y;
+                col[2] = a.z;
+                col[3] = 0.0;
+                col[4] = 0.0;
+                col[5] = 0.0;
+            }
         }
     }
 }
@@ -184,28 +185,30 @@ fn jacobian_at(
     let rt = rotation.transpose();
     let mut b = body;
     while b != 0 {
-        let i = b - 1;
-        let src = data.joint_jacobian_world.column(i);
-        let src = src.as_slice();
-        let mut lin = Vector3::new(src[0], src[1], src[2]);
-        let mut ang = Vector3::new(src[3], src[4], src[5]);
-        match reference {
-            ReferenceFrame::World => {}
-            ReferenceFrame::LocalWorldAligned => lin -= p.cross(&ang),
-            ReferenceFrame::Local => {
-                lin -= p.cross(&ang);
-                lin = mul_mv(&rt, &lin);
-                ang = mul_mv(&rt, &ang);
+        let joint = &model.joints[b - 1];
+        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+            let src = data.joint_jacobian_world.column(c);
+            let src = src.as_slice();
+            let mut lin = Vector3::new(src[0], src[1], src[2]);
+            let mut ang = Vector3::new(src[3], src[4], src[5]);
+            match reference {
+                ReferenceFrame::World => {}
+                ReferenceFrame::LocalWorldAligned => lin -= p.cross(&ang),
+                ReferenceFrame::Local => {
+                    lin -= p.cross(&ang);
+                    lin = mul_mv(&rt, &lin);
+                    ang = mul_mv(&rt, &ang);
+                }
             }
+            let mut col = target.column_mut(c);
+            col[0] = lin.x;
+            col[1] = lin.y;
+            col[2] = lin.z;
+            col[3] = ang.x;
+            col[4] = ang.y;
+            col[5] = ang.z;
         }
-        let mut col = target.column_mut(i);
-        col[0] = lin.x;
-        col[1] = lin.y;
-        col[2] = lin.z;
-        col[3] = ang.x;
-        col[4] = ang.y;
-        col[5] = ang.z;
-        b = model.joints[i].parent;
+        b = joint.parent;
     }
     if !identity {
         times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);

@@ -298,6 +298,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             Some(_) => Vector3::from(ctx.vec3(&j.axis, &el, "axis")?),
             None => Vector3::x(),
         };
+        if j.kind == JointType::Spherical {
+            refuse_spherical_fields(j, &el)?;
+        }
         let norm = axis.norm();
         if j.kind != JointType::Fixed && norm < 1e-12 {
             return Err(invalid(
@@ -378,6 +381,14 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         let problem = match joint_names.get(leader.as_str()) {
             None => Some("does not exist"),
             Some(&li) if joints[li].kind == JointType::Fixed => Some("is fixed"),
+            Some(&li) if joints[li].kind == JointType::Spherical => {
+                return Err(invalid(
+                    element("joint", &joints[ji].name, joints[ji].line),
+                    format!(
+                        "mimics the spherical joint '{leader}': only one-degree-of-freedom joints can be mimicked"
+                    ),
+                ));
+            }
             Some(&li) if li == ji => Some("is itself"),
             Some(_) => None,
         };
@@ -410,13 +421,19 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 format!("lock value {value} is not finite"),
             ));
         }
+        if joints[ji].kind == JointType::Spherical {
+            return Err(invalid(
+                element("joint", name, joints[ji].line),
+                "is spherical: it cannot be locked at one value (lock = one angle or length); make it fixed with an origin rpy instead",
+            ));
+        }
         lock_values.insert(ji, *value);
     }
     propagate_locks(&joints, &joint_names, &mut lock_values, &mut notes)?;
     for (&ji, &value) in &lock_values {
         let j = &mut joints[ji];
         let motion = match j.kind {
-            JointType::Fixed => Transform::identity(),
+            JointType::Fixed | JointType::Spherical => Transform::identity(),
             JointType::Prismatic => Transform::new(Matrix3::identity(), j.axis * value),
             JointType::Revolute | JointType::Continuous => {
                 Transform::new(rotation_about_axis(&j.axis, value), Vector3::zeros())
@@ -498,27 +515,24 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             body_from_link[l] = body_from_link[j.parent].compose(&j.origin);
         } else {
             let b = out_joints.len() + 1;
+            let (idx_q, idx_v) = out_joints.last().map_or((0, 0), |p: &Joint| {
+                (p.idx_q + p.model.nq(), p.idx_v + p.model.nv())
+            });
             link_body[l] = b;
             body_from_link[l] = Transform::identity();
-            let kind = match j.kind {
-                JointType::Revolute => JointKind::Revolute,
-                JointType::Continuous => JointKind::Continuous,
-                _ => JointKind::Prismatic,
-            };
-            let axis_kind = if j.axis == Vector3::x() {
-                AxisKind::X
-            } else if j.axis == Vector3::y() {
-                AxisKind::Y
-            } else if j.axis == Vector3::z() {
-                AxisKind::Z
-            } else {
-                AxisKind::General
+            let (kind, model) = match j.kind {
+                JointType::Revolute => (JointKind::Revolute, JointModel::revolute(j.axis)),
+                JointType::Continuous => (JointKind::Continuous, JointModel::revolute(j.axis)),
+                JointType::Spherical => (JointKind::Spherical, JointModel::Spherical),
+                _ => (JointKind::Prismatic, JointModel::prismatic(j.axis)),
             };
             out_joints.push(Joint {
                 name: j.name.clone(),
                 kind,
+                model,
+                idx_q,
+                idx_v,
                 axis: j.axis,
-                axis_kind,
                 parent: pb,
                 parent_from_joint: body_from_link[j.parent].compose(&j.origin),
                 limits: j.limits,
@@ -656,7 +670,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         ));
     }
 
-    // ---- user coordinates φ = T_u q + φ0
+    // ---- user coordinates φ = T_u q + φ0 (on Euclidean models only)
+    if let Some(i) = out_joints.iter().position(|j| !j.model.is_euclidean()) {
+        refuse_coordinate_map(desc, &out_joints, i)?;
+    }
     let phi_names: Vec<String> = independent
         .iter()
         .map(|&t| out_joints[t].name.clone())
@@ -732,12 +749,23 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     let identity = matrix.nrows() == matrix.ncols()
         && matrix == DMatrix::identity(n_theta, n_theta)
         && offset.iter().all(|x| *x == 0.0);
-    let coordinates = CoordinateMap {
-        names,
-        matrix,
-        offset,
-        kind,
-        identity,
+    let first_non_euclidean = out_joints.iter().position(|j| !j.model.is_euclidean());
+    let (nq_theta, nv_theta) = out_joints
+        .last()
+        .map_or((0, 0), |j| (j.idx_q + j.model.nq(), j.idx_v + j.model.nv()));
+    let coordinates = match first_non_euclidean {
+        None => CoordinateMap {
+            names,
+            matrix,
+            offset,
+            kind,
+            identity,
+        },
+        Some(_) => non_euclidean_coordinates(&out_joints, nv_theta),
+    };
+    let (nq, nv) = match first_non_euclidean {
+        None => (coordinates.matrix.ncols(), coordinates.matrix.ncols()),
+        Some(_) => (nq_theta, nv_theta),
     };
 
     let gravity = match &desc.gravity {
@@ -777,6 +805,11 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         notes,
         warnings,
         mimics,
+        nq,
+        nv,
+        nq_theta,
+        nv_theta,
+        first_non_euclidean,
     };
     let massless = massless_warnings(&model);
     model.warnings.extend(massless);
@@ -789,6 +822,19 @@ fn massless_warnings(model: &Model) -> Vec<ModelWarning> {
     let bad = crate::dynamics::massless_joints(model);
     if bad.is_empty() {
         return Vec::new();
+    }
+    if !model.is_euclidean() {
+        return bad
+            .iter()
+            .filter_map(|&b| model.joints.get(b - 1))
+            .map(|j| ModelWarning {
+                kind: WarningKind::MasslessBody,
+                element: format!("joint '{}'", j.name),
+                line: None,
+                message: "moves only links without mass, inertia or armature: the inertia matrix B(q) is singular, so B⁻¹, forward dynamics and simulation are undefined".into(),
+                principal_moments: None,
+            })
+            .collect();
     }
     let t = &model.coordinates.matrix;
     let mut out = Vec::new();
@@ -820,6 +866,70 @@ fn massless_warnings(model: &Model) -> Vec<ModelWarning> {
         });
     }
     out
+}
+
+/// A spherical joint refuses the fields of one-degree-of-freedom joints.
+fn refuse_spherical_fields(j: &JointDescription, el: &dyn Fn() -> String) -> Result<()> {
+    let position_limits = j
+        .limits
+        .as_ref()
+        .is_some_and(|l| l.lower.is_some() || l.upper.is_some());
+    let field = if j.axis.is_some() {
+        Some("axis")
+    } else if position_limits {
+        Some("limits.lower/limits.upper")
+    } else if j.mimic.is_some() {
+        Some("mimic")
+    } else {
+        None
+    };
+    match field {
+        None => Ok(()),
+        Some(f) => Err(invalid(
+            el(),
+            format!(
+                "is spherical: `{f}` applies only to one-degree-of-freedom joints (a ball joint has no axis, no position limits and cannot mimic)"
+            ),
+        )),
+    }
+}
+
+/// The coordinates of a model with a multi-DoF joint: q = θ and v = θ̇ (the linear map
+/// θ = T q + θ0 cannot hold a quaternion); `matrix` is the nv × nv identity of the
+/// velocities. Names: a joint's name for one coordinate, `name.qx`, …, `name.qw` for a
+/// spherical joint's quaternion.
+fn non_euclidean_coordinates(joints: &[Joint], nv: usize) -> CoordinateMap {
+    let mut names = Vec::new();
+    for j in joints {
+        if j.model.is_euclidean() {
+            names.push(j.name.clone());
+        } else {
+            names.extend(["qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name)));
+        }
+    }
+    CoordinateMap {
+        names,
+        matrix: DMatrix::identity(nv, nv),
+        offset: DVector::zeros(nv),
+        kind: "joint",
+        identity: true,
+    }
+}
+
+/// A model with a multi-DoF joint (`first`) takes only `coordinates = "joint"`.
+fn refuse_coordinate_map(desc: &ModelDescription, joints: &[Joint], first: usize) -> Result<()> {
+    let named_joint =
+        matches!(&desc.coordinates, Some(CoordinatesDescription::Named(n)) if n == "joint");
+    if desc.coordinates.is_some() && !named_joint {
+        let name = joints.get(first).map(|j| j.name.as_str()).unwrap_or("");
+        return Err(invalid(
+            "coordinates".into(),
+            format!(
+                "the model has the spherical joint '{name}': the coordinate map θ = T q + θ0 (absolute angles, a custom map) needs one-degree-of-freedom joints only; use coordinates = \"joint\""
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// World axes of the joints at θ = 0.

@@ -511,6 +511,9 @@ pub enum JointType {
     Continuous,
     /// Translation along `axis`.
     Prismatic,
+    /// A ball joint (no `axis`, no position limits, no mimic, not lockable): q a unit
+    /// quaternion `(qx, qy, qz, qw)`, v the angular velocity in the child frame.
+    Spherical,
     /// No motion: merged into the parent body.
     Fixed,
 }

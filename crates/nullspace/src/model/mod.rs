@@ -31,6 +31,7 @@
 
 mod build;
 pub mod description;
+pub mod joint;
 pub mod planar;
 
 use crate::spatial::{SpatialInertia, Transform};
@@ -38,6 +39,7 @@ use crate::{Error, Result};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 pub use description::ModelDescription;
+pub use joint::JointModel;
 
 /// The most links (and joints) a model may have. The coordinate map and the algorithms that
 /// use it are dense in the number of joints (nv × nv), so a description far beyond any robot
@@ -71,16 +73,29 @@ pub enum JointKind {
     Continuous,
     /// Translation along the axis.
     Prismatic,
+    /// A ball joint: three rotational degrees of freedom, a unit quaternion configuration
+    /// (nq 4, nv 3; see [`JointModel::Spherical`]).
+    Spherical,
 }
 
 impl JointKind {
-    /// True for revolute and continuous joints.
+    /// True for revolute, continuous and spherical joints.
     ///
     /// ```
     /// assert!(nullspace::model::JointKind::Revolute.is_rotational());
     /// ```
     pub fn is_rotational(self) -> bool {
         !matches!(self, JointKind::Prismatic)
+    }
+
+    /// True for the joints with one degree of freedom and a linear configuration
+    /// (revolute, continuous, prismatic).
+    ///
+    /// ```
+    /// assert!(!nullspace::model::JointKind::Spherical.is_euclidean());
+    /// ```
+    pub fn is_euclidean(self) -> bool {
+        !matches!(self, JointKind::Spherical)
     }
 
     /// The name used in model files (URDF's `type`, our TOML's `joint`).
@@ -93,18 +108,9 @@ impl JointKind {
             JointKind::Revolute => "revolute",
             JointKind::Continuous => "continuous",
             JointKind::Prismatic => "prismatic",
+            JointKind::Spherical => "spherical",
         }
     }
-}
-
-/// Axis of a joint, specialised when it is a coordinate axis (the common case in URDF), so
-/// that forward kinematics can skip the general rotation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum AxisKind {
-    X,
-    Y,
-    Z,
-    General,
 }
 
 /// Position, velocity and effort limits of a joint (±∞ when unlimited, the default).
@@ -142,7 +148,10 @@ impl Default for JointLimits {
 }
 
 /// A movable joint (fixed joints are merged away). Joint `b` moves body `b`; its motion is
-/// `parent_from_joint · motion(θ)`, a rotation by θ about `axis` or a translation `axis θ`.
+/// `parent_from_joint · M_J(q_J)` ([`JointModel`]): a rotation by θ about `axis`, a
+/// translation `axis θ`, or the rotation of a unit quaternion. Its configuration is
+/// `θ[idx_q .. idx_q + nq]` and its velocity `θ̇[idx_v .. idx_v + nv]` (the joint coordinates;
+/// on a model with a multi-DoF joint they are q and v).
 ///
 /// # Examples
 ///
@@ -158,11 +167,16 @@ impl Default for JointLimits {
 pub struct Joint {
     /// Name, unique in the model.
     pub name: String,
-    /// Revolute, continuous or prismatic.
+    /// Revolute, continuous, prismatic or spherical.
     pub kind: JointKind,
-    /// Unit axis in the joint frame.
+    /// The motion and configuration space, with the per-axis fast paths.
+    pub model: JointModel,
+    /// Index of the joint's first configuration entry in the joint coordinates θ.
+    pub idx_q: usize,
+    /// Index of the joint's first velocity entry in the joint velocities θ̇.
+    pub idx_v: usize,
+    /// Unit axis in the joint frame (x, unused, for a spherical joint).
     pub axis: Vector3<f64>,
-    pub(crate) axis_kind: AxisKind,
     /// Parent body (0 = world).
     pub parent: usize,
     /// Placement of the joint frame in the parent body frame at θ = 0.
@@ -405,6 +419,15 @@ pub struct Model {
     pub(crate) warnings: Vec<ModelWarning>,
     /// For each joint coordinate: the mimic leader's joint index, when this joint mimics.
     pub(crate) mimics: Vec<Option<(usize, f64, f64)>>,
+    /// Sizes of q and v (generalized coordinates).
+    pub(crate) nq: usize,
+    pub(crate) nv: usize,
+    /// Sizes of the joint coordinates θ and velocities θ̇ (Σ nq and Σ nv of the joints).
+    pub(crate) nq_theta: usize,
+    pub(crate) nv_theta: usize,
+    /// The first joint with more than one degree of freedom or a non-linear configuration
+    /// space, if any.
+    pub(crate) first_non_euclidean: Option<usize>,
 }
 
 impl Model {
@@ -413,15 +436,67 @@ impl Model {
         &self.name
     }
 
-    /// Number of generalized coordinates (= number of generalized velocities).
+    /// Number of generalized coordinates, the length of q (a spherical joint has 4).
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert_eq!(model.nq(), 6);
+    /// ```
+    #[inline]
     pub fn nq(&self) -> usize {
-        self.coordinates.matrix.ncols()
+        self.nq
     }
 
-    /// Number of generalized velocities (= [`Model::nq`]: every joint has one degree of
-    /// freedom).
+    /// Number of generalized velocities, the length of v, of τ and of a Jacobian's rows
+    /// (a spherical joint has 3). Equal to [`Model::nq`] when every joint is Euclidean.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert_eq!(model.nv(), 6);
+    /// ```
+    #[inline]
     pub fn nv(&self) -> usize {
-        self.nq()
+        self.nv
+    }
+
+    /// True when every joint is revolute, continuous or prismatic (one degree of freedom, a
+    /// linear configuration: `nq = nv`, q + v is a configuration, θ = T q + θ0 applies).
+    ///
+    /// ```
+    /// assert!(nullspace::builtin::load("ur5").unwrap().is_euclidean());
+    /// ```
+    pub fn is_euclidean(&self) -> bool {
+        self.first_non_euclidean.is_none()
+    }
+
+    /// `Ok` when every joint is Euclidean ([`Model::is_euclidean`]); otherwise an error naming
+    /// the first multi-DoF joint and saying that `what` supports only one-degree-of-freedom
+    /// joints. Algorithms that treat q as a vector (CLIK, simulation, joint tasks,
+    /// constraints, the symbolic derivation) call it first, so that they refuse such a model
+    /// instead of misbehaving.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidModel`] naming the joint, its kind, nq and nv.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert!(model.require_euclidean("closed-loop IK").is_ok());
+    /// ```
+    pub fn require_euclidean(&self, what: &str) -> Result<()> {
+        match self.first_non_euclidean.and_then(|i| self.joints.get(i)) {
+            None => Ok(()),
+            Some(j) => Err(Error::InvalidModel {
+                element: format!("joint '{}'", j.name),
+                message: format!(
+                    "is {} (nq {}, nv {}): {what} supports only one-degree-of-freedom joints \
+                     (revolute, continuous, prismatic) so far",
+                    j.model.as_str(),
+                    j.model.nq(),
+                    j.model.nv()
+                ),
+            }),
+        }
     }
 
     /// Number of movable joints (joint coordinates θ).
@@ -587,8 +662,9 @@ impl Model {
     ///
     /// # Errors
     ///
-    /// [`Error::Dimension`] when `q` is not of length nq or `theta` of length n_joints,
-    /// [`Error::NonFinite`] for a non-finite `q`.
+    /// [`Error::Dimension`] when `q` is not of length nq or `theta` of length Σ nq of the
+    /// joints (n_joints on a Euclidean model), [`Error::NonFinite`] for a non-finite `q`,
+    /// [`Error::InvalidArgument`] for a spherical joint's quaternion that is not unit.
     ///
     /// ```
     /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
@@ -597,11 +673,11 @@ impl Model {
     /// assert_eq!(theta, [0.5, 0.25, -0.5]); // θ1 = q1, θi = qi − q(i−1)
     /// ```
     pub fn joint_positions(&self, q: &[f64], theta: &mut [f64]) -> Result<()> {
-        crate::error::check_vector("q", q, self.nq())?;
-        if theta.len() != self.n_joints() {
+        self.check_configuration(q)?;
+        if theta.len() != self.nq_theta {
             return Err(Error::Dimension {
                 what: "theta".into(),
-                expected: self.n_joints(),
+                expected: self.nq_theta,
                 got: theta.len(),
             });
         }
@@ -632,9 +708,147 @@ impl Model {
         }
     }
 
+    /// Checks a configuration: length nq, finite, and every spherical joint's quaternion of
+    /// unit norm within 1e-6 (it is normalised where it is used). Every algorithm that takes
+    /// q calls it. Does not allocate unless it fails.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`], [`Error::NonFinite`], or [`Error::InvalidArgument`] naming the
+    /// joint whose quaternion is not unit.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert!(model.check_configuration(&[0.0; 6]).is_ok());
+    /// assert!(model.check_configuration(&[0.0; 5]).is_err());
+    /// ```
+    #[inline]
+    pub fn check_configuration(&self, q: &[f64]) -> Result<()> {
+        crate::error::check_vector("q", q, self.nq)?;
+        if self.first_non_euclidean.is_some() {
+            self.check_quaternions(q)?;
+        }
+        Ok(())
+    }
+
+    #[cold]
+    fn check_quaternions(&self, q: &[f64]) -> Result<()> {
+        for j in &self.joints {
+            if let JointModel::Spherical = j.model {
+                let qj = q.get(j.idx_q..j.idx_q + 4).unwrap_or(&[]);
+                let e = joint::spherical::norm_error(qj);
+                if e.is_nan() || e > 1e-6 {
+                    return Err(Error::InvalidArgument {
+                        what: format!("q[{}..{}]", j.idx_q, j.idx_q + 4),
+                        message: format!(
+                            "the quaternion (qx, qy, qz, qw) of spherical joint '{}' has norm {} instead of 1 (normalise it, or step with Model::integrate)",
+                            j.name,
+                            qj.iter().map(|x| x * x).sum::<f64>().sqrt()
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `out = q ⊕ v`, the configuration reached from `q` with the velocity `v` in unit time,
+    /// joint by joint ([`JointModel::integrate`]; `q + v` on a Euclidean model, in its
+    /// generalized coordinates). Pinocchio's `integrate`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`]/[`Error::NonFinite`] for `q` (length nq), `v` (nv) or `out` (nq).
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let mut q1 = [0.0; 2];
+    /// model.integrate(&[0.5, 0.25], &[0.1, -0.25], &mut q1).unwrap();
+    /// assert_eq!(q1, [0.6, 0.0]);
+    /// ```
+    pub fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        self.check_configuration(q)?;
+        crate::error::check_vector("v", v, self.nv)?;
+        crate::error::check_length("out", self.nq, out.len())?;
+        if self.first_non_euclidean.is_none() {
+            for ((o, a), b) in out.iter_mut().zip(q).zip(v) {
+                *o = a + b;
+            }
+            return Ok(());
+        }
+        for j in &self.joints {
+            let (qj, vj) = (
+                j.idx_q..j.idx_q + j.model.nq(),
+                j.idx_v..j.idx_v + j.model.nv(),
+            );
+            if let (Some(qs), Some(vs), Some(os)) = (q.get(qj.clone()), v.get(vj), out.get_mut(qj))
+            {
+                j.model.integrate(qs, vs, os);
+            }
+        }
+        Ok(())
+    }
+
+    /// `out = q1 ⊖ q0`, the velocity `v` (length nv) with `integrate(q0, v) = q1`, joint by
+    /// joint ([`JointModel::difference`]; `q1 − q0` on a Euclidean model). Pinocchio's
+    /// `difference`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Dimension`]/[`Error::NonFinite`] for `q0`, `q1` (length nq) or `out` (nv).
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let mut v = [0.0; 2];
+    /// model.difference(&[0.5, 0.25], &[0.75, 0.0], &mut v).unwrap();
+    /// assert_eq!(v, [0.25, -0.25]);
+    /// ```
+    pub fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) -> Result<()> {
+        self.check_configuration(q0)?;
+        self.check_configuration(q1)?;
+        crate::error::check_length("out", self.nv, out.len())?;
+        if self.first_non_euclidean.is_none() {
+            for ((o, a), b) in out.iter_mut().zip(q0).zip(q1) {
+                *o = b - a;
+            }
+            return Ok(());
+        }
+        for j in &self.joints {
+            let (qj, vj) = (
+                j.idx_q..j.idx_q + j.model.nq(),
+                j.idx_v..j.idx_v + j.model.nv(),
+            );
+            if let (Some(a), Some(b), Some(os)) = (q0.get(qj.clone()), q1.get(qj), out.get_mut(vj))
+            {
+                j.model.difference(a, b, os);
+            }
+        }
+        Ok(())
+    }
+
+    /// The neutral configuration: zeros, and the identity quaternion `(0, 0, 0, 1)` for a
+    /// spherical joint (Pinocchio's `neutral`). On a Euclidean model with a coordinate map it
+    /// is q = 0.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::builtin::load("ur5").unwrap().neutral(), vec![0.0; 6]);
+    /// ```
+    pub fn neutral(&self) -> Vec<f64> {
+        let mut q = vec![0.0; self.nq];
+        if self.first_non_euclidean.is_some() {
+            for j in &self.joints {
+                if let Some(qs) = q.get_mut(j.idx_q..j.idx_q + j.model.nq()) {
+                    j.model.neutral(qs);
+                }
+            }
+        }
+        q
+    }
+
     /// A configuration drawn uniformly within the position limits (revolute joints within
-    /// [−π, π] at most, unlimited prismatic joints within [−1, 1] m), in generalized
-    /// coordinates. Without an identity coordinate map, every q is drawn from [−π, π].
+    /// [−π, π] at most, unlimited prismatic joints within [−1, 1] m, spherical joints
+    /// uniformly on SO(3)), in generalized coordinates. Without an identity coordinate map,
+    /// every q is drawn from [−π, π].
     ///
     /// ```
     /// use nullspace::rng::SplitMix64;
@@ -648,27 +862,28 @@ impl Model {
                 .map(|_| rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
                 .collect();
         }
-        self.joints
-            .iter()
-            .map(|j| {
-                let (lo, hi) = if j.kind.is_rotational() {
-                    (-std::f64::consts::PI, std::f64::consts::PI)
-                } else {
-                    (-1.0, 1.0)
-                };
-                let lo = if j.limits.lower.is_finite() {
-                    j.limits.lower.max(lo)
-                } else {
-                    lo
-                };
-                let hi = if j.limits.upper.is_finite() {
-                    j.limits.upper.min(hi)
-                } else {
-                    hi
-                };
-                if hi > lo { rng.uniform(lo, hi) } else { lo }
-            })
-            .collect()
+        let mut q = vec![0.0; self.nq];
+        for j in &self.joints {
+            let (lo, hi) = if j.kind.is_rotational() {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            } else {
+                (-1.0, 1.0)
+            };
+            let lo = if j.limits.lower.is_finite() {
+                j.limits.lower.max(lo)
+            } else {
+                lo
+            };
+            let hi = if j.limits.upper.is_finite() {
+                j.limits.upper.min(hi)
+            } else {
+                hi
+            };
+            if let Some(qs) = q.get_mut(j.idx_q..j.idx_q + j.model.nq()) {
+                j.model.random(rng, lo, hi, qs);
+            }
+        }
+        q
     }
 }
 

@@ -188,6 +188,7 @@ impl ClikRun {
 /// ```
 pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> {
     let model = &scenario.model;
+    model.require_euclidean("closed-loop IK (q += dt q̇)")?;
     let stack = scenario.stack()?;
     let n = model.nv();
     let dims = stack.level_dims();

@@ -315,6 +315,7 @@ impl IkSolver {
     /// assert!(IkSolver::new(&model, stack, IkSettings::default(), true).is_err());
     /// ```
     pub fn new(model: &Model, stack: Stack, settings: IkSettings, limits: bool) -> Result<Self> {
+        model.require_euclidean("the IK solver")?;
         settings.validate()?;
         if let Some(t) = stack.tasks().iter().find(|t| t.target.is_none()) {
             return Err(Error::InvalidArgument {

@@ -656,6 +656,7 @@ pub fn consistent_initial_state(
 /// ```
 pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
     let model = &sc.model;
+    model.require_euclidean("simulation")?;
     let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;
     let settings = &sc.simulation;
     let mut system = ConstrainedSystem::new(model, set, &sc.input, settings);

@@ -300,6 +300,7 @@ impl Chain {
     /// assert_eq!(x, expected);
     /// ```
     pub fn new(model: &Model, symbols: &mut Symbols) -> Result<Self> {
+        model.require_euclidean("the symbolic derivation")?;
         let desc = model.description();
         let (link_descs, joint_descs, frame_descs) = match &desc.planar {
             Some(p) => {
@@ -452,6 +453,12 @@ impl Chain {
                                 }
                             }
                             (mat_mul(&world_r0, &r), world_p0)
+                        }
+                        JointType::Spherical => {
+                            return Err(crate::Error::InvalidModel {
+                                element: format!("joint '{}'", j.name),
+                                message: "is spherical: the symbolic derivation supports only one-degree-of-freedom joints so far".into(),
+                            });
                         }
                         JointType::Prismatic => {
                             let mut theta = Poly::constant(offset);

@@ -256,6 +256,7 @@ impl Task {
                 }
             }
             TaskKind::Joint { coordinates } => {
+                model.require_euclidean("the joint task")?;
                 if coordinates.is_empty() {
                     return Err(what("the coordinate list is empty"));
                 }

@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Pinocchio fixtures for models with spherical joints (tests/joints.rs).
+
+Reads each nullspace TOML model given (a subset of the format: links with mass, com and
+inertia about the COM in the link frame; revolute, prismatic and spherical joints listed
+depth-first; operational frames), builds the same model with Pinocchio's API (one joint per
+TOML joint, no URDF), draws seeded random states and writes, per model, a JSON file with the
+inputs and Pinocchio's values: frame placements, frame Jacobians (LOCAL, WORLD,
+LOCAL_WORLD_ALIGNED), frame classical acceleration drift at a = 0, RNEA, CRBA, ABA, B^-1, nle,
+Coriolis matrix, energies, COM and its Jacobian, integrate and difference.
+
+Usage (pin 4.1 in /work/venv-pin):
+  /work/venv-pin/bin/python scripts/joints-oracle.py \
+      crates/nullspace/tests/data/joints/spherical_chain.toml \
+      crates/nullspace/tests/data/joints/spherical_tree.toml
+Writes <model>.json next to each TOML.
+"""
+
+import json
+import sys
+import tomllib
+
+import numpy as np
+import pinocchio as pin
+
+SEED = 20261217
+SAMPLES = 4
+
+
+def rpy_matrix(rpy):
+    return pin.rpy.rpyToMatrix(np.array(rpy, dtype=float))
+
+
+def placement(xyz, rpy):
+    return pin.SE3(rpy_matrix(rpy), np.array(xyz, dtype=float))
+
+
+def inertia_of(link):
+    m = float(link.get("mass", 0.0))
+    com = np.array(link.get("com", [0.0, 0.0, 0.0]), dtype=float)
+    ixx, ixy, ixz, iyy, iyz, izz = link.get("inertia", [0.0] * 6)
+    i = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
+    return pin.Inertia(m, com, i)
+
+
+def joint_model(j):
+    kind = j["type"]
+    axis = np.array(j.get("axis", [1.0, 0.0, 0.0]), dtype=float)
+    axis = axis / np.linalg.norm(axis)
+    if kind in ("revolute", "continuous"):
+        return pin.JointModelRevoluteUnaligned(axis)
+    if kind == "prismatic":
+        return pin.JointModelPrismaticUnaligned(axis)
+    if kind == "spherical":
+        return pin.JointModelSpherical()
+    raise SystemExit(f"joint {j['name']}: type {kind} not handled by this script")
+
+
+def build(desc):
+    model = pin.Model()
+    model.name = desc["name"]
+    links = {l["name"]: l for l in desc["links"]}
+    joint_of_link = {}
+    root = [l["name"] for l in desc["links"] if all(j["child"] != l["name"] for j in desc["joints"])]
+    assert len(root) == 1, root
+    joint_of_link[root[0]] = 0
+    armature = []
+    for j in desc["joints"]:
+        parent = joint_of_link[j["parent"]]
+        jid = model.addJoint(
+            parent, joint_model(j), placement(j.get("xyz", [0, 0, 0]), j.get("rpy", [0, 0, 0])), j["name"]
+        )
+        model.appendBodyToJoint(jid, inertia_of(links[j["child"]]), pin.SE3.Identity())
+        joint_of_link[j["child"]] = jid
+        armature += [float(j.get("armature", 0.0))] * model.joints[jid].nv
+    model.armature = np.array(armature)
+    frames = {}
+    for f in desc.get("frames", []):
+        jid = joint_of_link[f["parent"]]
+        fid = model.addFrame(
+            pin.Frame(f["name"], jid, placement(f.get("xyz", [0, 0, 0]), f.get("rpy", [0, 0, 0])), pin.OP_FRAME)
+        )
+        frames[f["name"]] = fid
+    return model, frames
+
+
+def random_q(model, rng):
+    q = np.zeros(model.nq)
+    for j in model.joints[1:]:
+        if j.shortname() == "JointModelSpherical":
+            x = rng.normal(size=4)
+            q[j.idx_q : j.idx_q + 4] = x / np.linalg.norm(x)
+        else:
+            q[j.idx_q] = rng.uniform(-1.5, 1.5)
+    return q
+
+
+def lst(x):
+    return np.asarray(x, dtype=float).tolist()
+
+
+def sample(model, data, frames, rng):
+    q = random_q(model, rng)
+    v = rng.uniform(-1.0, 1.0, model.nv)
+    a = rng.uniform(-1.0, 1.0, model.nv)
+    tau = rng.uniform(-2.0, 2.0, model.nv)
+    dv = rng.uniform(-0.8, 0.8, model.nv)
+    out = {"q": lst(q), "v": lst(v), "a": lst(a), "tau": lst(tau), "dv": lst(dv)}
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    pin.updateFramePlacements(model, data)
+    pin.computeJointJacobians(model, data, q)
+    fr = {}
+    for name, fid in frames.items():
+        m = data.oMf[fid]
+        jac = {}
+        for key, rf in (("local", pin.LOCAL), ("world", pin.WORLD), ("local_world_aligned", pin.LOCAL_WORLD_ALIGNED)):
+            jac[key] = lst(pin.getFrameJacobian(model, data, fid, rf))
+        drift = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        fr[name] = {
+            "rotation": lst(m.rotation),
+            "translation": lst(m.translation),
+            "jacobian": jac,
+            "drift_linear": lst(drift.linear),
+            "drift_angular": lst(drift.angular),
+        }
+    out["frames"] = fr
+    out["rnea"] = lst(pin.rnea(model, data, q, v, a))
+    m = pin.crba(model, data, q)
+    out["crba"] = lst(np.triu(m) + np.triu(m, 1).T)
+    out["aba"] = lst(pin.aba(model, data, q, v, tau))
+    mi = pin.computeMinverse(model, data, q)
+    out["minverse"] = lst(np.triu(mi) + np.triu(mi, 1).T)
+    out["nle"] = lst(pin.nonLinearEffects(model, data, q, v))
+    out["gravity"] = lst(pin.computeGeneralizedGravity(model, data, q))
+    out["coriolis"] = lst(pin.computeCoriolisMatrix(model, data, q, v))
+    # nullspace's T = ½ vᵀ B v counts the armature (B includes it, as Pinocchio's crba does).
+    # Pinocchio 4.1's computeKineticEnergy with armature matches neither ½ vᵀ M v nor the
+    # bodies' energy on these models (it adds the armature of some joints only), so T is the
+    # bodies' energy (armature set to zero) plus ½ Σ armature v².
+    bare = model.copy()
+    bare.armature[:] = 0.0
+    t_bodies = pin.computeKineticEnergy(bare, bare.createData(), q, v)
+    out["kinetic_energy"] = float(t_bodies + 0.5 * np.dot(model.armature, v * v))
+    out["potential_energy"] = float(pin.computePotentialEnergy(model, data, q))
+    out["com"] = lst(pin.centerOfMass(model, data, q))
+    out["com_jacobian"] = lst(pin.jacobianCenterOfMass(model, data, q))
+    q1 = pin.integrate(model, q, dv)
+    out["integrate"] = lst(q1)
+    out["difference"] = lst(pin.difference(model, q, q1))
+    return out
+
+
+def main():
+    rng = np.random.default_rng(SEED)
+    for path in sys.argv[1:]:
+        with open(path, "rb") as f:
+            desc = tomllib.load(f)
+        model, frames = build(desc)
+        data = model.createData()
+        samples = [sample(model, data, frames, rng) for _ in range(SAMPLES)]
+        doc = {
+            "provenance": f"scripts/joints-oracle.py, pinocchio {pin.__version__}, numpy {np.__version__}, seed {SEED}",
+            "model": desc["name"],
+            "nq": model.nq,
+            "nv": model.nv,
+            "joints": [{"name": model.names[i], "idx_q": j.idx_q, "idx_v": j.idx_v, "nq": j.nq, "nv": j.nv} for i, j in enumerate(model.joints) if i > 0],
+            "samples": samples,
+        }
+        out = path.rsplit(".", 1)[0] + ".json"
+        with open(out, "w") as f:
+            json.dump(doc, f, indent=1)
+            f.write("\n")
+        print(f"{out}: nq {model.nq}, nv {model.nv}, {len(samples)} samples")
+
+
+if __name__ == "__main__":
+    main()

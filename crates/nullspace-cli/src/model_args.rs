@@ -141,10 +141,21 @@ impl ModelArgs {
     }
 }
 
-/// Checks that a vector given on the command line has one value per generalized coordinate;
-/// the error names the option and the coordinates.
+/// Checks that a vector given on the command line has one value per generalized coordinate
+/// (`--q`, `--q0`: nq) or per velocity (the others: nv, which differs on a model with a
+/// spherical joint); the error names the option and the coordinates.
 pub fn check_length(option: &str, values: &[f64], model: &nullspace::Model) -> anyhow::Result<()> {
-    if values.len() != model.nq() {
+    let is_q = option == "--q" || option == "--q0";
+    if !is_q && values.len() != model.nv() {
+        anyhow::bail!(
+            "{option}: expected {} values (one per velocity: nv = {}, nq = {}), got {}",
+            model.nv(),
+            model.nv(),
+            model.nq(),
+            values.len()
+        );
+    }
+    if is_q && values.len() != model.nq() {
         anyhow::bail!(
             "{option}: expected {} values (one per coordinate: {}), got {}",
             model.nq(),

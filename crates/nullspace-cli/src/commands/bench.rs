@@ -200,7 +200,7 @@ pub fn run(args: Args) -> Outcome {
         }));
     }
     dynamics_cases(m, &states, &selected, &mut cases);
-    if selected("constrained_fd_full") {
+    if selected("constrained_fd_full") && m.is_euclidean() {
         // the frame's 3-D position held: J, Ȧq̇, B, n and the KKT solve, from (q, q̇, τ)
         let held = Constraint::new(
             "held",
@@ -382,10 +382,16 @@ fn dynamics_cases<'a>(
     selected: &dyn Fn(&str) -> bool,
     cases: &mut Vec<Case<'a>>,
 ) {
-    let n = m.nv();
+    // [q (nq), v, a, τ (nv each)]: nq > nv with a spherical joint
+    let (nq, n) = (m.nq(), m.nv());
     let split = move |x: &[f64]| -> [std::ops::Range<usize>; 4] {
-        debug_assert_eq!(x.len(), 4 * n);
-        [0..n, n..2 * n, 2 * n..3 * n, 3 * n..4 * n]
+        debug_assert_eq!(x.len(), nq + 3 * n);
+        [
+            0..nq,
+            nq..nq + n,
+            nq + n..nq + 2 * n,
+            nq + 2 * n..nq + 3 * n,
+        ]
     };
     type Kernel = fn(&Model, &mut Data, &[f64], &[f64], &[f64], &[f64]);
     let kernels: [(&'static str, Kernel); 7] = [

@@ -1,0 +1,127 @@
+//! Issue 13 §1: a model with a spherical joint through `info`, `eval`, `dynamics` and `bench`
+//! (q of length nq, v of length nv), and the commands that refuse it naming the joint.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+mod common;
+use common::{f64s, json_lines, run, run_stdin, stderr, stdout, test_data};
+
+fn model() -> String {
+    test_data("joints/spherical_chain.toml")
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn info_lists_nq_nv_and_each_joints_indices() {
+    let o = run(&["info", &model(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(7), Some(6)));
+    let ball = &j["joint_details"][1];
+    assert_eq!(ball["type"], "spherical");
+    let sizes: Vec<u64> = ["nq", "nv", "idx_q", "idx_v"]
+        .iter()
+        .map(|k| ball[k].as_u64().unwrap())
+        .collect();
+    assert_eq!(sizes, [4, 3, 1, 1]);
+    assert_eq!(j["joints"][4], "ball.qw");
+    let text = run(&["info", &model()]);
+    assert!(
+        stdout(&text).contains("7 generalized coordinates (joint), 6 velocities"),
+        "{}",
+        stdout(&text)
+    );
+}
+
+#[test]
+fn eval_and_dynamics_take_q_of_nq_and_v_of_nv() {
+    let lines = concat!(
+        r#"{"q":[0.1,0,0,0,1,0.2,0.3],"frames":["tip"]}"#,
+        "\n",
+        r#"{"q":[0.1,0,0,0,1,0.2,0.3],"v":[0.1,0.2,0.3,0.4,0.5,0.6],"tau":[0,0,0,0,0,0],"fields":["aba","crba"]}"#,
+        "\n"
+    );
+    let o = run_stdin(&["eval", &model(), "--states", "-"], lines);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = json_lines(&o);
+    let jac = out[0]["frames"]["tip"]["jacobian"].as_array().unwrap();
+    assert_eq!((jac.len(), jac[0].as_array().unwrap().len()), (6, 6));
+    assert_eq!(f64s(&out[1]["aba"]).len(), 6);
+    assert_eq!(out[1]["crba"].as_array().unwrap().len(), 6);
+    // a quaternion that is not unit: an error naming the joint
+    let bad = run_stdin(
+        &["eval", &model(), "--states", "-"],
+        r#"{"q":[0.1,0,0,0.5,1,0.2,0.3]}"#,
+    );
+    assert!(
+        stdout(&bad).contains("spherical joint 'ball'"),
+        "{}",
+        stdout(&bad)
+    );
+    let d = run(&[
+        "dynamics",
+        &model(),
+        "--q",
+        "0.1,0,0,0,1,0.2,0.3",
+        "--v",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+        "--json",
+    ]);
+    assert!(d.status.success(), "{}", stderr(&d));
+    let wrong = run(&[
+        "dynamics",
+        &model(),
+        "--q",
+        "0.1,0,0,0,1,0.2,0.3",
+        "--v",
+        "0.1,0.2,0.3,0.4,0.5,0.6,0.7",
+    ]);
+    assert_eq!(wrong.status.code(), Some(2));
+    assert!(
+        stderr(&wrong).contains("--v: expected 6 values"),
+        "{}",
+        stderr(&wrong)
+    );
+}
+
+#[test]
+fn bench_runs_the_kernels_on_a_spherical_model() {
+    let o = run(&[
+        "bench",
+        &model(),
+        "--frame",
+        "tip",
+        "--samples",
+        "4",
+        "--only",
+        "fk,jacobians,rnea,crba,aba,minv,coriolis_matrix",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in [
+        "fk",
+        "jacobians",
+        "rnea",
+        "crba",
+        "aba",
+        "minv",
+        "coriolis_matrix",
+    ] {
+        assert!(
+            stdout(&o).contains(&format!(" {k} ")),
+            "{k} missing:\n{}",
+            stdout(&o)
+        );
+    }
+}
+
+#[test]
+fn ik_refuses_a_spherical_model_naming_the_joint() {
+    let o = run(&["ik", &model(), "--frame", "tip", "--target", "0.1,0.1,0.5"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("joint 'ball'") && stderr(&o).contains("spherical"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Pinocchio fixtures for models with spherical joints (tests/joints.rs).
+"""Pinocchio fixtures for models with spherical and free-flyer joints (tests/joints.rs).
 
 Reads each nullspace TOML model given (a subset of the format: links with mass, com and
 inertia about the COM in the link frame; revolute, prismatic and spherical joints listed
-depth-first; operational frames), builds the same model with Pinocchio's API (one joint per
+depth-first, and `floating` joints, Pinocchio's free-flyer; operational frames), builds the same model with Pinocchio's API (one joint per
 TOML joint, no URDF), draws seeded random states and writes, per model, a JSON file with the
 inputs and Pinocchio's values: frame placements, frame Jacobians (LOCAL, WORLD,
 LOCAL_WORLD_ALIGNED), frame classical acceleration drift at a = 0, RNEA, CRBA, ABA, B^-1, nle,
@@ -19,6 +19,7 @@ Writes <model>.json next to each TOML.
 import json
 import sys
 import tomllib
+import zlib
 
 import numpy as np
 import pinocchio as pin
@@ -53,6 +54,8 @@ def joint_model(j):
         return pin.JointModelPrismaticUnaligned(axis)
     if kind == "spherical":
         return pin.JointModelSpherical()
+    if kind == "floating":
+        return pin.JointModelFreeFlyer()
     raise SystemExit(f"joint {j['name']}: type {kind} not handled by this script")
 
 
@@ -90,6 +93,10 @@ def random_q(model, rng):
         if j.shortname() == "JointModelSpherical":
             x = rng.normal(size=4)
             q[j.idx_q : j.idx_q + 4] = x / np.linalg.norm(x)
+        elif j.shortname() == "JointModelFreeFlyer":
+            x = rng.normal(size=4)
+            q[j.idx_q : j.idx_q + 3] = rng.uniform(-1.0, 1.0, 3)
+            q[j.idx_q + 3 : j.idx_q + 7] = x / np.linalg.norm(x)
         else:
             q[j.idx_q] = rng.uniform(-1.5, 1.5)
     return q
@@ -151,15 +158,16 @@ def sample(model, data, frames, rng):
 
 
 def main():
-    rng = np.random.default_rng(SEED)
     for path in sys.argv[1:]:
         with open(path, "rb") as f:
             desc = tomllib.load(f)
+        # one stream per model, so that a file's samples do not depend on the others given
+        rng = np.random.default_rng([SEED, zlib.crc32(desc["name"].encode())])
         model, frames = build(desc)
         data = model.createData()
         samples = [sample(model, data, frames, rng) for _ in range(SAMPLES)]
         doc = {
-            "provenance": f"scripts/joints-oracle.py, pinocchio {pin.__version__}, numpy {np.__version__}, seed {SEED}",
+            "provenance": f"scripts/joints-oracle.py, pinocchio {pin.__version__}, numpy {np.__version__}, seed [{SEED}, crc32(name)]",
             "model": desc["name"],
             "nq": model.nq,
             "nv": model.nv,

@@ -143,7 +143,7 @@ fn check_sample(model: &Model, data: &mut Data, s: &Value, what: &str) {
 
 #[test]
 fn spherical_joint_matches_pinocchio() {
-    for name in ["spherical_chain", "spherical_tree"] {
+    for name in ["spherical_chain", "spherical_tree", "free_flyer_tree"] {
         let fx = fixture(&format!("joints/{name}.json"));
         let model = load(name);
         assert_eq!(
@@ -169,20 +169,37 @@ fn spherical_joint_matches_pinocchio() {
     }
 }
 
-/// A random tree of `n` joints where about a third of the movable joints are spherical.
+/// A random tree of `n` joints where about a third of the movable joints are spherical, and,
+/// for odd seeds, the first joint from the base is floating (a free-flyer).
 fn spherical_tree(n: usize, seed: u64) -> Model {
     let mut d: ModelDescription = random_tree(n, seed);
     let mut rng = SplitMix64::new(seed ^ 0x5eed);
     let mut any = false;
-    for j in d.joints.iter_mut().filter(|j| j.kind != JointType::Fixed) {
-        if rng.below(3) == 0 || !any {
-            j.kind = JointType::Spherical;
-            j.axis = None;
-            j.limits = None;
-            any = true;
-        }
+    for (k, j) in d
+        .joints
+        .iter_mut()
+        .filter(|j| j.kind != JointType::Fixed)
+        .enumerate()
+    {
+        let kind = if k == 0 && seed % 2 == 1 {
+            JointType::Floating
+        } else if rng.below(3) == 0 || !any {
+            JointType::Spherical
+        } else {
+            continue;
+        };
+        j.kind = kind;
+        j.axis = None;
+        j.limits = None;
+        any = true;
     }
-    d.build().unwrap()
+    let model = d.build().unwrap();
+    let floating = model
+        .joints()
+        .iter()
+        .any(|j| j.model == JointModel::FreeFlyer);
+    assert_eq!(floating, seed % 2 == 1);
+    model
 }
 
 fn random_state(model: &Model, rng: &mut SplitMix64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -232,12 +249,19 @@ fn configuration_space_round_trips_on_random_trees() {
                     &q2[j.idx_q..j.idx_q + j.model.nq()],
                     &q3[j.idx_q..j.idx_q + j.model.nq()],
                 );
-                let sign = if a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>() < 0.0 {
-                    -1.0
+                // the quaternion is the last 4 entries (spherical, free-flyer): q and −q agree
+                let k = if j.model.nq() >= 4 {
+                    j.model.nq() - 4
                 } else {
-                    1.0
+                    j.model.nq()
                 };
-                let b: Vec<f64> = b.iter().map(|x| x * sign).collect();
+                let dot: f64 = a[k..].iter().zip(&b[k..]).map(|(x, y)| x * y).sum();
+                let sign = if dot < 0.0 { -1.0 } else { 1.0 };
+                let b: Vec<f64> = b
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| if i >= k { x * sign } else { *x })
+                    .collect();
                 assert_close(&format!("seed {seed} joint {}", j.name), &b, a, 1e-12);
             }
             let mut zero = vec![1.0; model.nv()];

@@ -137,9 +137,9 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, plac
         }
         let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = ic;
         let (c0, nvj) = (joint.idx_v, joint.model.nv());
-        let rotational = joint.model.is_rotational();
-        let mut s6s = [[0.0; 6]; 3];
-        for (c, s6) in (c0..c0 + nvj).zip(s6s.iter_mut()) {
+        let mut s6s = [[0.0; 6]; 6];
+        for (k, (c, s6)) in (c0..c0 + nvj).zip(s6s.iter_mut()).enumerate() {
+            let rotational = joint.model.column_is_rotational(k);
             let a = &data.joint_axis_world[c];
             let (ax, ay, az) = (a.x, a.y, a.z);
             let (sl, sa) = if rotational {

@@ -272,8 +272,8 @@ fn prepare_placed(model: &Model, data: &mut Data, with_inertia: bool) {
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let m = &data.world_from_body[b];
-        let rotational = joint.model.is_rotational();
-        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+        for (k, c) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
+            let rotational = joint.model.column_is_rotational(k);
             ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
         }
         if with_inertia {

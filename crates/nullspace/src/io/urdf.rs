@@ -297,8 +297,9 @@ fn parse_joint(
         Some("continuous") => JointType::Continuous,
         Some("prismatic") => JointType::Prismatic,
         Some("fixed") => JointType::Fixed,
-        Some(t @ ("floating" | "planar")) => {
-            return Err(r.error(node, format!("{what}: type \"{t}\" is not supported (nullspace models a fixed base with 1-DoF joints)")))
+        Some("floating") => JointType::Floating,
+        Some(t @ "planar") => {
+            return Err(r.error(node, format!("{what}: type \"{t}\" is not supported yet (revolute, continuous, prismatic, fixed and floating are)")))
         }
         Some(t) => return Err(r.error(node, format!("{what}: unknown joint type \"{t}\""))),
         None => return Err(r.error(node, format!("{what} has no type"))),
@@ -377,6 +378,14 @@ fn parse_joint(
                 ignored.insert(format!("<{other}>"));
             }
         }
+    }
+    if kind == JointType::Floating && (j.axis.is_some() || j.limits.is_some()) {
+        // urdfdom and Pinocchio ignore them on a floating joint
+        notes.push(format!(
+            "{what}: <axis> and <limit> of a floating joint are ignored"
+        ));
+        j.axis = None;
+        j.limits = None;
     }
     Ok(j)
 }

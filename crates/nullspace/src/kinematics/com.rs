@@ -95,9 +95,9 @@ pub fn center_of_mass_jacobian(
             let mut a = b;
             while a != 0 {
                 let joint = &model.joints[a - 1];
-                for col in joint.idx_v..joint.idx_v + joint.model.nv() {
+                for (k, col) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
                     let axis = data.joint_axis_world[col];
-                    let lin = if joint.model.is_rotational() {
+                    let lin = if joint.model.column_is_rotational(k) {
                         axis.cross(&(c - data.world_from_body[a].translation))
                     } else {
                         axis

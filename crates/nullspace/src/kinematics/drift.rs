@@ -2,7 +2,7 @@ use super::fk::forward_kinematics_theta;
 use crate::Result;
 use crate::data::Data;
 use crate::error::check_vector;
-use crate::model::{FrameId, Model};
+use crate::model::{FrameId, JointModel, Model};
 use nalgebra::Vector3;
 
 /// Forward kinematics, body velocities and the accelerations at zero joint acceleration
@@ -44,6 +44,10 @@ pub fn compute_velocities_and_drift(
         let b = i + 1;
         let p = joint.parent;
         let c0 = joint.idx_v;
+        if let JointModel::FreeFlyer = joint.model {
+            free_flyer_drift(data, b, p, c0);
+            continue;
+        }
         // a θ̇: the joint's world velocity, angular (rotational joints) or linear
         let mut a = data.joint_axis_world[c0] * data.theta_dot[c0];
         for c in c0 + 1..c0 + joint.model.nv() {
@@ -62,7 +66,7 @@ pub fn compute_velocities_and_drift(
         let mut dw = dwp;
         let mut dv = dvp + dwp.cross(&r) + wp.cross(&wxr);
         let wxa = wp.cross(&a);
-        if joint.model.is_rotational() {
+        if joint.model.column_is_rotational(0) {
             w += a;
             dw += wxa;
         } else {
@@ -75,6 +79,32 @@ pub fn compute_velocities_and_drift(
         data.origin_drift[b] = dv;
     }
     Ok(())
+}
+
+/// The velocity and drift step of a free-flyer joint of body `b` (parent `p`, first velocity
+/// `c0`): its linear axes move with the child, so `ȧ = ω_b × a` where a prismatic joint's
+/// axis has `ω_p × a`: `v̇_b += (ω_p + ω_b) × v_J` instead of `2 ω_p × v_J`.
+#[inline]
+fn free_flyer_drift(data: &mut Data, b: usize, p: usize, c0: usize) {
+    let mut lin = Vector3::zeros();
+    let mut ang = Vector3::zeros();
+    for k in 0..3 {
+        lin += data.joint_axis_world[c0 + k] * data.theta_dot[c0 + k];
+        ang += data.joint_axis_world[c0 + 3 + k] * data.theta_dot[c0 + 3 + k];
+    }
+    let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
+    let (wp, vp, dwp, dvp) = (
+        data.angular_velocity[p],
+        data.origin_velocity[p],
+        data.angular_drift[p],
+        data.origin_drift[p],
+    );
+    let wxr = wp.cross(&r);
+    let w = wp + ang;
+    data.angular_velocity[b] = w;
+    data.origin_velocity[b] = vp + wxr + lin;
+    data.angular_drift[b] = dwp + wp.cross(&ang);
+    data.origin_drift[b] = dvp + dwp.cross(&r) + wp.cross(&wxr) + (wp + w).cross(&lin);
 }
 
 /// [`compute_velocities_and_drift`] plus the joint Jacobian columns of
@@ -247,10 +277,10 @@ pub fn point_jacobian_time_variation(
     while a != 0 {
         let joint = &model.joints[a - 1];
         let w = data.angular_velocity[a];
-        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+        for (k, c) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
             let axis = data.joint_axis_world[c];
             let adot = w.cross(&axis);
-            let (lin, ang) = if joint.model.is_rotational() {
+            let (lin, ang) = if joint.model.column_is_rotational(k) {
                 let o = data.world_from_body[a].translation;
                 let odot = data.origin_velocity[a];
                 (adot.cross(&(p - o)) + axis.cross(&(pdot - odot)), adot)

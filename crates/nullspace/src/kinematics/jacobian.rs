@@ -45,8 +45,8 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
 pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
         let p = data.world_from_body[i + 1].translation;
-        let rotational = joint.model.is_rotational();
-        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+        for (k, c) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
+            let rotational = joint.model.column_is_rotational(k);
             let a = data.joint_axis_world[c];
             let col = data.joint_jacobian_world.column_mut(c);
             let col = col.data.into_slice_mut();

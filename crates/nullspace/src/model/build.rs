@@ -298,7 +298,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             Some(_) => Vector3::from(ctx.vec3(&j.axis, &el, "axis")?),
             None => Vector3::x(),
         };
-        if j.kind == JointType::Spherical {
+        if matches!(j.kind, JointType::Spherical | JointType::Floating) {
             refuse_spherical_fields(j, &el)?;
         }
         let norm = axis.norm();
@@ -381,11 +381,11 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         let problem = match joint_names.get(leader.as_str()) {
             None => Some("does not exist"),
             Some(&li) if joints[li].kind == JointType::Fixed => Some("is fixed"),
-            Some(&li) if joints[li].kind == JointType::Spherical => {
+            Some(&li) if matches!(joints[li].kind, JointType::Spherical | JointType::Floating) => {
                 return Err(invalid(
                     element("joint", &joints[ji].name, joints[ji].line),
                     format!(
-                        "mimics the spherical joint '{leader}': only one-degree-of-freedom joints can be mimicked"
+                        "mimics the multi-DoF joint '{leader}': only one-degree-of-freedom joints can be mimicked"
                     ),
                 ));
             }
@@ -421,10 +421,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 format!("lock value {value} is not finite"),
             ));
         }
-        if joints[ji].kind == JointType::Spherical {
+        if matches!(joints[ji].kind, JointType::Spherical | JointType::Floating) {
             return Err(invalid(
                 element("joint", name, joints[ji].line),
-                "is spherical: it cannot be locked at one value (lock = one angle or length); make it fixed with an origin rpy instead",
+                "has several degrees of freedom (spherical or floating): it cannot be locked at one value (lock = one angle or length); make it fixed with an origin instead",
             ));
         }
         lock_values.insert(ji, *value);
@@ -433,7 +433,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     for (&ji, &value) in &lock_values {
         let j = &mut joints[ji];
         let motion = match j.kind {
-            JointType::Fixed | JointType::Spherical => Transform::identity(),
+            JointType::Fixed | JointType::Spherical | JointType::Floating => Transform::identity(),
             JointType::Prismatic => Transform::new(Matrix3::identity(), j.axis * value),
             JointType::Revolute | JointType::Continuous => {
                 Transform::new(rotation_about_axis(&j.axis, value), Vector3::zeros())
@@ -524,6 +524,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 JointType::Revolute => (JointKind::Revolute, JointModel::revolute(j.axis)),
                 JointType::Continuous => (JointKind::Continuous, JointModel::revolute(j.axis)),
                 JointType::Spherical => (JointKind::Spherical, JointModel::Spherical),
+                JointType::Floating => (JointKind::Floating, JointModel::FreeFlyer),
                 _ => (JointKind::Prismatic, JointModel::prismatic(j.axis)),
             };
             out_joints.push(Joint {
@@ -888,7 +889,12 @@ fn refuse_spherical_fields(j: &JointDescription, el: &dyn Fn() -> String) -> Res
         Some(f) => Err(invalid(
             el(),
             format!(
-                "is spherical: `{f}` applies only to one-degree-of-freedom joints (a ball joint has no axis, no position limits and cannot mimic)"
+                "is {}: `{f}` applies only to one-degree-of-freedom joints (a spherical or floating joint has no axis, no position limits and cannot mimic)",
+                if j.kind == JointType::Floating {
+                    "floating"
+                } else {
+                    "spherical"
+                }
             ),
         )),
     }
@@ -901,10 +907,13 @@ fn refuse_spherical_fields(j: &JointDescription, el: &dyn Fn() -> String) -> Res
 fn non_euclidean_coordinates(joints: &[Joint], nv: usize) -> CoordinateMap {
     let mut names = Vec::new();
     for j in joints {
-        if j.model.is_euclidean() {
-            names.push(j.name.clone());
-        } else {
-            names.extend(["qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name)));
+        match j.model {
+            JointModel::Spherical => {
+                names.extend(["qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name)));
+            }
+            JointModel::FreeFlyer => names
+                .extend(["x", "y", "z", "qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name))),
+            _ => names.push(j.name.clone()),
         }
     }
     CoordinateMap {
@@ -922,10 +931,11 @@ fn refuse_coordinate_map(desc: &ModelDescription, joints: &[Joint], first: usize
         matches!(&desc.coordinates, Some(CoordinatesDescription::Named(n)) if n == "joint");
     if desc.coordinates.is_some() && !named_joint {
         let name = joints.get(first).map(|j| j.name.as_str()).unwrap_or("");
+        let kind = joints.get(first).map(|j| j.kind.as_str()).unwrap_or("");
         return Err(invalid(
             "coordinates".into(),
             format!(
-                "the model has the spherical joint '{name}': the coordinate map θ = T q + θ0 (absolute angles, a custom map) needs one-degree-of-freedom joints only; use coordinates = \"joint\""
+                "the model has the {kind} joint '{name}': the coordinate map θ = T q + θ0 (absolute angles, a custom map) needs one-degree-of-freedom joints only; use coordinates = \"joint\""
             ),
         ));
     }

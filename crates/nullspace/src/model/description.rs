@@ -514,6 +514,10 @@ pub enum JointType {
     /// A ball joint (no `axis`, no position limits, no mimic, not lockable): q a unit
     /// quaternion `(qx, qy, qz, qw)`, v the angular velocity in the child frame.
     Spherical,
+    /// A free-flying joint (URDF `floating`; Pinocchio's free-flyer; same restrictions as
+    /// `spherical`): q = (x, y, z, qx, qy, qz, qw), v the child's twist in its own frame,
+    /// linear first.
+    Floating,
     /// No motion: merged into the parent body.
     Fixed,
 }

@@ -76,16 +76,20 @@ pub enum JointKind {
     /// A ball joint: three rotational degrees of freedom, a unit quaternion configuration
     /// (nq 4, nv 3; see [`JointModel::Spherical`]).
     Spherical,
+    /// A floating joint (a free-flying base): position and unit quaternion (nq 7, nv 6; see
+    /// [`JointModel::FreeFlyer`]).
+    Floating,
 }
 
 impl JointKind {
-    /// True for revolute, continuous and spherical joints.
+    /// True for revolute, continuous and spherical joints (a floating joint both rotates and
+    /// translates: false).
     ///
     /// ```
     /// assert!(nullspace::model::JointKind::Revolute.is_rotational());
     /// ```
     pub fn is_rotational(self) -> bool {
-        !matches!(self, JointKind::Prismatic)
+        !matches!(self, JointKind::Prismatic | JointKind::Floating)
     }
 
     /// True for the joints with one degree of freedom and a linear configuration
@@ -95,7 +99,7 @@ impl JointKind {
     /// assert!(!nullspace::model::JointKind::Spherical.is_euclidean());
     /// ```
     pub fn is_euclidean(self) -> bool {
-        !matches!(self, JointKind::Spherical)
+        !matches!(self, JointKind::Spherical | JointKind::Floating)
     }
 
     /// The name used in model files (URDF's `type`, our TOML's `joint`).
@@ -109,6 +113,7 @@ impl JointKind {
             JointKind::Continuous => "continuous",
             JointKind::Prismatic => "prismatic",
             JointKind::Spherical => "spherical",
+            JointKind::Floating => "floating",
         }
     }
 }
@@ -734,14 +739,20 @@ impl Model {
     #[cold]
     fn check_quaternions(&self, q: &[f64]) -> Result<()> {
         for j in &self.joints {
-            if let JointModel::Spherical = j.model {
-                let qj = q.get(j.idx_q..j.idx_q + 4).unwrap_or(&[]);
+            let start = match j.model {
+                JointModel::Spherical => j.idx_q,
+                JointModel::FreeFlyer => j.idx_q + 3,
+                _ => continue,
+            };
+            {
+                let qj = q.get(start..start + 4).unwrap_or(&[]);
                 let e = joint::spherical::norm_error(qj);
                 if e.is_nan() || e > 1e-6 {
                     return Err(Error::InvalidArgument {
-                        what: format!("q[{}..{}]", j.idx_q, j.idx_q + 4),
+                        what: format!("q[{}..{}]", start, start + 4),
                         message: format!(
-                            "the quaternion (qx, qy, qz, qw) of spherical joint '{}' has norm {} instead of 1 (normalise it, or step with Model::integrate)",
+                            "the quaternion (qx, qy, qz, qw) of {} joint '{}' has norm {} instead of 1 (normalise it, or step with Model::integrate)",
+                            j.kind.as_str(),
                             j.name,
                             qj.iter().map(|x| x * x).sum::<f64>().sqrt()
                         ),

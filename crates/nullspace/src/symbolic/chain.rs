@@ -454,10 +454,10 @@ impl Chain {
                             }
                             (mat_mul(&world_r0, &r), world_p0)
                         }
-                        JointType::Spherical => {
+                        JointType::Spherical | JointType::Floating => {
                             return Err(crate::Error::InvalidModel {
                                 element: format!("joint '{}'", j.name),
-                                message: "is spherical: the symbolic derivation supports only one-degree-of-freedom joints so far".into(),
+                                message: "has several degrees of freedom: the symbolic derivation supports only one-degree-of-freedom joints so far".into(),
                             });
                         }
                         JointType::Prismatic => {

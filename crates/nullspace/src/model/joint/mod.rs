@@ -10,6 +10,7 @@
 //! | revolute about `a` | θ | θ̇ | rotation by θ about `a` | `[0; a]` |
 //! | prismatic along `a` | x | ẋ | translation `a x` | `[a; 0]` |
 //! | spherical | unit quaternion `(qx, qy, qz, qw)` | ω in the child frame | `R(q)` | `[0; I₃]` |
+//! | free-flyer | `(x, y, z, qx, qy, qz, qw)` | body twist `(v, ω)` in the child frame | `(R(q), p)` | `I₆` |
 //!
 //! The revolute and prismatic kinds keep a variant per coordinate axis (`RevoluteX`, …), so
 //! that the kernels skip the general rotation: a `match` on a `Copy` enum, no dynamic
@@ -24,6 +25,8 @@
 //!
 //! with `exp(v) = (sin(|v|/2) v/|v|, cos(|v|/2))` and `log` its inverse on the shortest arc
 //! (Solà, Deray, Atchuthan, *A micro Lie theory for state estimation in robotics*, 2018, §4).
+//! The free-flyer's configuration space is SE(3), `integrate(q, v) = M(q) exp6(v)` and
+//! `difference(q0, q1) = log6(M(q0)⁻¹ M(q1))` (Pinocchio's `SpecialEuclideanOperation`).
 //! Because `S` is constant in the child frame, the world-frame columns move with the child
 //! (`Ṡ = v × S`) and the joint adds no bias acceleration (`c_J = 0`), as for 1-DoF joints: the
 //! recursions of the kernels are unchanged, they loop over `nv` columns.
@@ -46,6 +49,7 @@
 //! assert!((v[2] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
 //! ```
 
+pub(crate) mod free_flyer;
 pub(crate) mod spherical;
 
 use crate::spatial::{Transform, rotation_about_axis, sin_cos};
@@ -89,6 +93,10 @@ pub enum JointModel {
     /// A ball joint: q a unit quaternion `(qx, qy, qz, qw)`, v the angular velocity in the
     /// child frame.
     Spherical,
+    /// A floating joint (URDF `floating`, Pinocchio's `JointModelFreeFlyer`): q the position
+    /// then a unit quaternion `(x, y, z, qx, qy, qz, qw)`, v the twist of the child in its own
+    /// frame, linear first.
+    FreeFlyer,
 }
 
 impl JointModel {
@@ -131,6 +139,7 @@ impl JointModel {
     pub fn nq(&self) -> usize {
         match self {
             JointModel::Spherical => 4,
+            JointModel::FreeFlyer => 7,
             _ => 1,
         }
     }
@@ -144,6 +153,7 @@ impl JointModel {
     pub fn nv(&self) -> usize {
         match self {
             JointModel::Spherical => 3,
+            JointModel::FreeFlyer => 6,
             _ => 1,
         }
     }
@@ -157,25 +167,29 @@ impl JointModel {
     /// ```
     #[inline(always)]
     pub fn is_euclidean(&self) -> bool {
-        !matches!(self, JointModel::Spherical)
+        !matches!(self, JointModel::Spherical | JointModel::FreeFlyer)
     }
 
-    /// True when the joint rotates the child about the joint origin (revolute, spherical):
-    /// its world motion-subspace columns are `[p × a; a]` with `a` a world axis; otherwise
-    /// (prismatic) `[a; 0]`.
+    /// True when velocity `k` of the joint rotates the child about the joint origin
+    /// (revolute, spherical, the free-flyer's last three): its world motion-subspace column is
+    /// `[p × a; a]` with `a` a world axis; otherwise (prismatic, the free-flyer's first three)
+    /// `[a; 0]`.
     ///
     /// ```
-    /// assert!(nullspace::model::JointModel::Spherical.is_rotational());
+    /// use nullspace::model::JointModel;
+    /// assert!(JointModel::Spherical.column_is_rotational(0));
+    /// assert!(!JointModel::FreeFlyer.column_is_rotational(2) && JointModel::FreeFlyer.column_is_rotational(3));
     /// ```
     #[inline(always)]
-    pub fn is_rotational(&self) -> bool {
-        !matches!(
-            self,
+    pub fn column_is_rotational(&self, k: usize) -> bool {
+        match self {
             JointModel::PrismaticX
-                | JointModel::PrismaticY
-                | JointModel::PrismaticZ
-                | JointModel::Prismatic { .. }
-        )
+            | JointModel::PrismaticY
+            | JointModel::PrismaticZ
+            | JointModel::Prismatic { .. } => false,
+            JointModel::FreeFlyer => k >= 3,
+            _ => true,
+        }
     }
 
     /// The joint's motion `M_J(q)` (child joint frame in the parent joint frame) for its
@@ -220,6 +234,8 @@ impl JointModel {
             JointModel::PrismaticZ => (unit(2), [0.0; 3]),
             JointModel::Prismatic { axis } => ([axis.x, axis.y, axis.z], [0.0; 3]),
             JointModel::Spherical => ([0.0; 3], unit(k)),
+            JointModel::FreeFlyer if k < 3 => (unit(k), [0.0; 3]),
+            JointModel::FreeFlyer => ([0.0; 3], unit(k.wrapping_sub(3))),
         };
         [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]
     }
@@ -274,6 +290,20 @@ impl JointModel {
                 }
                 return;
             }
+            JointModel::FreeFlyer => {
+                let p = nalgebra::Vector3::new(
+                    theta,
+                    q.get(1).copied().unwrap_or(0.0),
+                    q.get(2).copied().unwrap_or(0.0),
+                );
+                m.translation += mul_mv(r, &p);
+                *r = mul_mm(r, &spherical::rotation(q.get(3..).unwrap_or(&[])));
+                // S = I₆ in the child frame: both triples are the child's axes
+                for (k, out) in axes.iter_mut().take(6).enumerate() {
+                    *out = r.column(k % 3).into();
+                }
+                return;
+            }
         };
         if let Some(out) = axes.first_mut() {
             *out = a;
@@ -292,6 +322,7 @@ impl JointModel {
     pub fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
         match self {
             JointModel::Spherical => spherical::integrate(q, v, out),
+            JointModel::FreeFlyer => free_flyer::integrate(q, v, out),
             _ => {
                 if let (Some(o), Some(q), Some(v)) = (out.first_mut(), q.first(), v.first()) {
                     *o = q + v;
@@ -312,6 +343,7 @@ impl JointModel {
     pub fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) {
         match self {
             JointModel::Spherical => spherical::difference(q0, q1, out),
+            JointModel::FreeFlyer => free_flyer::difference(q0, q1, out),
             _ => {
                 if let (Some(o), Some(a), Some(b)) = (out.first_mut(), q0.first(), q1.first()) {
                     *o = b - a;
@@ -329,7 +361,12 @@ impl JointModel {
     /// ```
     pub fn neutral(&self, out: &mut [f64]) {
         out.iter_mut().for_each(|x| *x = 0.0);
-        if let (JointModel::Spherical, Some(w)) = (self, out.get_mut(3)) {
+        let w = match self {
+            JointModel::Spherical => out.get_mut(3),
+            JointModel::FreeFlyer => out.get_mut(6),
+            _ => None,
+        };
+        if let Some(w) = w {
             *w = 1.0;
         }
     }
@@ -353,6 +390,7 @@ impl JointModel {
     ) {
         match self {
             JointModel::Spherical => spherical::random(rng, out),
+            JointModel::FreeFlyer => free_flyer::random(rng, lower, upper, out),
             _ => {
                 if let Some(o) = out.first_mut() {
                     *o = if upper > lower {
@@ -373,7 +411,8 @@ impl JointModel {
     pub fn as_str(&self) -> &'static str {
         match self {
             JointModel::Spherical => "spherical",
-            _ if self.is_rotational() => "revolute",
+            JointModel::FreeFlyer => "free-flyer",
+            _ if self.column_is_rotational(0) => "revolute",
             _ => "prismatic",
         }
     }

@@ -157,28 +157,47 @@ def sample(model, data, frames, rng):
     return out
 
 
+def urdf_free_flyer(path):
+    """A URDF with a free-flyer root, as pinocchio.buildModelFromUrdf(path, JointModelFreeFlyer())."""
+    model = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+    frames = {f.name: i for i, f in enumerate(model.frames) if f.name.endswith("_FOOT") or f.name == "base_link"}
+    return model, frames
+
+
 def main():
     for path in sys.argv[1:]:
+        if path.endswith(".urdf"):
+            model, frames = urdf_free_flyer(path)
+            data = model.createData()
+            rng = np.random.default_rng([SEED, zlib.crc32(model.name.encode())])
+            samples = [sample(model, data, frames, rng) for _ in range(SAMPLES)]
+            write(path, model, samples, "free-flyer root (buildModelFromUrdf(path, JointModelFreeFlyer()))")
+            continue
         with open(path, "rb") as f:
             desc = tomllib.load(f)
         # one stream per model, so that a file's samples do not depend on the others given
         rng = np.random.default_rng([SEED, zlib.crc32(desc["name"].encode())])
         model, frames = build(desc)
+        model.name = desc["name"]
         data = model.createData()
         samples = [sample(model, data, frames, rng) for _ in range(SAMPLES)]
-        doc = {
-            "provenance": f"scripts/joints-oracle.py, pinocchio {pin.__version__}, numpy {np.__version__}, seed [{SEED}, crc32(name)]",
-            "model": desc["name"],
-            "nq": model.nq,
-            "nv": model.nv,
-            "joints": [{"name": model.names[i], "idx_q": j.idx_q, "idx_v": j.idx_v, "nq": j.nq, "nv": j.nv} for i, j in enumerate(model.joints) if i > 0],
-            "samples": samples,
-        }
-        out = path.rsplit(".", 1)[0] + ".json"
-        with open(out, "w") as f:
-            json.dump(doc, f, indent=1)
-            f.write("\n")
-        print(f"{out}: nq {model.nq}, nv {model.nv}, {len(samples)} samples")
+        write(path, model, samples, "built joint by joint from the TOML")
+
+
+def write(path, model, samples, how):
+    doc = {
+        "provenance": f"scripts/joints-oracle.py, pinocchio {pin.__version__}, numpy {np.__version__}, seed [{SEED}, crc32(name)], {how}",
+        "model": model.name,
+        "nq": model.nq,
+        "nv": model.nv,
+        "joints": [{"name": model.names[i], "idx_q": j.idx_q, "idx_v": j.idx_v, "nq": j.nq, "nv": j.nv} for i, j in enumerate(model.joints) if i > 0],
+        "samples": samples,
+    }
+    out = path.rsplit(".", 1)[0] + ".json"
+    with open(out, "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+    print(f"{out}: nq {model.nq}, nv {model.nv}, {len(samples)} samples")
 
 
 if __name__ == "__main__":

@@ -169,6 +169,30 @@ fn spherical_joint_matches_pinocchio() {
     }
 }
 
+/// Solo12 from example-robot-data with a free-flyer root, against Pinocchio's
+/// `buildModelFromUrdf(path, JointModelFreeFlyer())`.
+#[test]
+fn solo12_with_a_free_flyer_root_matches_pinocchio() {
+    let fx = fixture("joints/solo12.json");
+    let path = data_path("joints/solo12.urdf");
+    let loaded = io::load_description(path.to_str().unwrap()).unwrap();
+    let model = loaded.description.clone().floating_root().build().unwrap();
+    assert_eq!((model.nq(), model.nv()), (19, 18));
+    assert_eq!(model.joints()[0].model, JointModel::FreeFlyer);
+    assert_eq!(
+        model.coordinate_names()[..3],
+        ["root_joint.x", "root_joint.y", "root_joint.z"]
+    );
+    for (j, want) in model.joints().iter().zip(fx["joints"].as_array().unwrap()) {
+        assert_eq!(j.name, want["name"].as_str().unwrap());
+        assert_eq!(j.idx_v, want["idx_v"].as_u64().unwrap() as usize);
+    }
+    let mut data = Data::new(&model);
+    for (k, s) in fx["samples"].as_array().unwrap().iter().enumerate() {
+        check_sample(&model, &mut data, s, &format!("solo12 sample {k}"));
+    }
+}
+
 /// A random tree of `n` joints where about a third of the movable joints are spherical, and,
 /// for odd seeds, the first joint from the base is floating (a free-flyer).
 fn spherical_tree(n: usize, seed: u64) -> Model {

@@ -329,6 +329,36 @@ impl ModelDescription {
         self
     }
 
+    /// Makes the base free-flying: a `floating` joint named `root_joint` from a new world link
+    /// `universe` to the root link, first in the joint order, as Pinocchio's
+    /// `buildModelFromUrdf(path, JointModelFreeFlyer())`. q gains 7 entries in front
+    /// (`x, y, z, qx, qy, qz, qw`) and v 6 (the base twist in the base frame, linear first).
+    /// A description without exactly one root link (or the `planar` shorthand) is left as it is,
+    /// for [`ModelDescription::build`] to report.
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("ur5").unwrap().description.floating_root();
+    /// let model = d.build().unwrap();
+    /// assert_eq!((model.nq(), model.nv()), (13, 12));
+    /// assert_eq!(model.joints()[0].name, "root_joint");
+    /// ```
+    pub fn floating_root(mut self) -> Self {
+        let is_child = |name: &str| self.joints.iter().any(|j| j.child == name);
+        let roots: Vec<String> = self
+            .links
+            .iter()
+            .filter(|l| !is_child(&l.name))
+            .map(|l| l.name.clone())
+            .collect();
+        if let [root] = roots.as_slice() {
+            let world = "universe";
+            self.links.insert(0, LinkDescription::new(world));
+            let j = JointDescription::new("root_joint", JointType::Floating, world, root.clone());
+            self.joints.insert(0, j);
+        }
+        self
+    }
+
     /// Chooses the generalized coordinates (θ = T q + θ0, see [`crate::model::CoordinateMap`]).
     ///
     /// ```

@@ -16,6 +16,12 @@ pub struct ModelArgs {
     pub param: Vec<String>,
     #[command(flatten)]
     pub options: ModelOptionArgs,
+    /// The root joint: fixed (the root link is the world, the default) or free-flyer (a
+    /// floating joint from the world to the root link, first in q: x, y, z, qx, qy, qz, qw;
+    /// first in v: the base twist in the base frame, linear first; Pinocchio's
+    /// buildModelFromUrdf(path, JointModelFreeFlyer())).
+    #[arg(long, value_name = "fixed|free-flyer")]
+    pub root: Option<String>,
 }
 
 /// The model options shared by the commands that take a MODEL and those that take a
@@ -123,6 +129,11 @@ impl ModelArgs {
                     "--coordinates '{other}': expected joint or absolute"
                 ));
             }
+        }
+        match self.root.as_deref() {
+            None | Some("fixed") => {}
+            Some("free-flyer") => *d = d.clone().floating_root(),
+            Some(other) => return Err(anyhow!("--root '{other}': expected fixed or free-flyer")),
         }
         loaded
             .build()

@@ -125,3 +125,52 @@ fn ik_refuses_a_spherical_model_naming_the_joint() {
         stderr(&o)
     );
 }
+
+#[test]
+fn root_free_flyer_gives_a_floating_base() {
+    let o = run(&["info", "builtin:ur5", "--root", "free-flyer", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(13), Some(12)));
+    let root = &j["joint_details"][0];
+    assert_eq!(
+        (root["name"].as_str(), root["type"].as_str()),
+        (Some("root_joint"), Some("floating"))
+    );
+    assert_eq!(
+        (root["nq"].as_u64(), root["nv"].as_u64()),
+        (Some(7), Some(6))
+    );
+    // the base at (1, 2, 3), turned by π about z: the tool moves with it
+    let line = r#"{"q":[1,2,3,0,0,1,0,0,0,0,0,0,0],"frames":["tool0"]}"#;
+    let fixed = run_stdin(
+        &["eval", "builtin:ur5", "--states", "-"],
+        r#"{"q":[0,0,0,0,0,0],"frames":["tool0"]}"#,
+    );
+    let free = run_stdin(
+        &[
+            "eval",
+            "builtin:ur5",
+            "--root",
+            "free-flyer",
+            "--states",
+            "-",
+        ],
+        line,
+    );
+    assert!(free.status.success(), "{}", stderr(&free));
+    let p0 = f64s(&json_lines(&fixed)[0]["frames"]["tool0"]["translation"]);
+    let p1 = f64s(&json_lines(&free)[0]["frames"]["tool0"]["translation"]);
+    let want = [1.0 - p0[0], 2.0 - p0[1], 3.0 + p0[2]];
+    assert!(
+        p1.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
+        "{p1:?} vs {want:?}"
+    );
+    let bad = run(&["info", "builtin:ur5", "--root", "planar"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("expected fixed or free-flyer"),
+        "{}",
+        stderr(&bad)
+    );
+}

@@ -130,6 +130,7 @@ fn model_only(args: &ScenarioArgs) -> anyhow::Result<Option<nullspace::io::scena
         model: args.scenario.clone(),
         param: Vec::new(),
         options: args.options.clone(),
+        root: None,
     }
     .load()?;
     let spec = if args.scenario.starts_with("builtin:") {

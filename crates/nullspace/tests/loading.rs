@@ -208,9 +208,9 @@ fn tree_errors_name_the_joint() {
         "{e}"
     );
     let e = urdf_err(
-        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"floating\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"planar\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",
     );
-    assert!(e.contains("floating") && e.contains("not supported"), "{e}");
+    assert!(e.contains("planar") && e.contains("not supported"), "{e}");
 }
 
 #[test]

@@ -73,6 +73,19 @@ pub fn coriolis_matrix<'a>(
     data.check_model(model)?;
     prepare(model, data, q, true)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
+    if model.is_euclidean() {
+        coriolis_with::<true>(model, data);
+    } else {
+        coriolis_with::<false>(model, data);
+    }
+    check_output("coriolis_matrix", data.dynamics.coriolis.as_slice())?;
+    Ok(&data.dynamics.coriolis)
+}
+
+/// The two passes of [`coriolis_matrix`]; `E`: every joint has one degree of freedom
+/// ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn coriolis_with<const E: bool>(model: &Model, data: &mut Data) {
     let ws = &mut data.dynamics;
     let identity = model.coordinates.identity;
     let nb = model.n_bodies();
@@ -80,7 +93,7 @@ pub fn coriolis_matrix<'a>(
     for b in 1..nb {
         let joint = &model.joints[b - 1];
         let p = joint.parent;
-        let (c0, nvj) = (joint.idx_v, joint.model.nv());
+        let (c0, nvj) = joint.dofs::<E>(b - 1);
         let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
         for c in c0 + 1..c0 + nvj {
             vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
@@ -114,7 +127,8 @@ pub fn coriolis_matrix<'a>(
         let ic = cor_inertia[b];
         let (fl, baa) = (cor_fl[b], cor_baa[b]);
         let joint = &model.joints[i];
-        let own = joint.idx_v..joint.idx_v + joint.model.nv();
+        let (c0, nvj) = joint.dofs::<E>(i);
+        let own = c0..c0 + nvj;
         for c in own.clone() {
             let sb: Motion = s[c];
             // B^c x = (−F_l × x_a, B_aa x_a), B^cᵀ x = (0, F_l × x_l + B_aaᵀ x_a)
@@ -135,7 +149,8 @@ pub fn coriolis_matrix<'a>(
             let mut j = joint.parent;
             while j > 0 {
                 let anc = &model.joints[j - 1];
-                for r in anc.idx_v..anc.idx_v + anc.model.nv() {
+                let (a0, na) = anc.dofs::<E>(j - 1);
+                for r in a0..a0 + na {
                     d[c * n + r] = s[r].dot(&f1);
                     d[r * n + c] = sdot[r].dot(&f2) + s[r].dot(&f3);
                 }
@@ -158,8 +173,6 @@ pub fn coriolis_matrix<'a>(
         } = ws;
         congruence(model, m_theta, m_tmp, coriolis);
     }
-    check_output("coriolis_matrix", ws.coriolis.as_slice())?;
-    Ok(&ws.coriolis)
 }
 
 /// The angular block of `B_b = ½ (v ×* I − I v× + (I v) ×̄*)`, whose other blocks are

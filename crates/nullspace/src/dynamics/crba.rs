@@ -17,7 +17,7 @@ use crate::data::Data;
 use crate::kinematics::fk::forward_kinematics_theta;
 use crate::model::Model;
 use crate::spatial::{SpatialInertia, Transform};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 
 /// The joint-space inertia matrix `B(q)` (symmetric, positive semi-definite, armature
 /// included), `nv × nv`. Result also in [`Data::mass_matrix`]. Does not allocate.
@@ -93,6 +93,17 @@ fn mass_matrix_q_with(model: &Model, data: &mut Data, placed: bool) {
 /// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written to both triangles.
 #[inline]
 pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
+    if model.is_euclidean() {
+        crba_with::<true>(model, data, into_result, placed);
+    } else {
+        crba_with::<false>(model, data, into_result, placed);
+    }
+}
+
+/// [`crba_theta`]; `E`: every joint has one degree of freedom
+/// ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
     let Workspace {
         inertia,
         composite10: composite,
@@ -135,61 +146,28 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, plac
                 *x += y;
             }
         }
-        let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = ic;
-        let (c0, nvj) = (joint.idx_v, joint.model.nv());
-        let mut s6s = [[0.0; 6]; 6];
-        for (k, (c, s6)) in (c0..c0 + nvj).zip(s6s.iter_mut()).enumerate() {
-            let rotational = joint.model.column_is_rotational(k);
-            let a = &data.joint_axis_world[c];
-            let (ax, ay, az) = (a.x, a.y, a.z);
-            let (sl, sa) = if rotational {
-                let p = &placement.translation;
-                (
-                    [
-                        p.y * az - p.z * ay,
-                        p.z * ax - p.x * az,
-                        p.x * ay - p.y * ax,
-                    ],
-                    [ax, ay, az],
-                )
-            } else {
-                ([ax, ay, az], [0.0; 3])
-            };
-            // F = I S: lin = m s_l − h × s_a, ang = h × s_l + I_o s_a
-            ag[c] = [
-                fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
-                fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
-                fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
-                fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
-                fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
-                fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
-            ];
-            *s6 = [sl[0], sl[1], sl[2], sa[0], sa[1], sa[2]];
-        }
+        let (c0, nvj) = joint.dofs::<E>(b - 1);
         let end = dof_end[b];
-        for (i, s6) in (c0..c0 + nvj).zip(&s6s) {
-            // rows c0..end are the velocities of bodies b..subtree end; both triangles at once
-            for (r, fk) in (c0..).zip(&ag[c0..end]) {
-                let x = fma(
-                    s6[0],
-                    fk[0],
-                    fma(
-                        s6[1],
-                        fk[1],
-                        fma(
-                            s6[2],
-                            fk[2],
-                            fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
-                        ),
-                    ),
-                );
-                dst[i * n + r] = x;
-                dst[r * n + i] = x;
+        let origin = &placement.translation;
+        if E {
+            let s6 = column6(
+                joint.model.column_is_rotational(0),
+                &data.joint_axis_world[c0],
+                origin,
+            );
+            ag[c0] = inertia_times(&ic, &s6);
+            fill_row(dst, (n, c0, c0), &s6, &ag[c0..end], joint.armature);
+        } else {
+            // every column's F = I S first: the joint's own block needs them all
+            let mut s6s = [[0.0; 6]; 6];
+            for (k, s6) in s6s.iter_mut().enumerate().take(nvj) {
+                let rotational = joint.model.column_is_rotational(k);
+                *s6 = column6(rotational, &data.joint_axis_world[c0 + k], origin);
+                ag[c0 + k] = inertia_times(&ic, s6);
             }
-            dst[i * n + i] += joint.armature;
-            for r in end..n {
-                dst[i * n + r] = 0.0;
-                dst[r * n + i] = 0.0;
+            for (k, s6) in s6s.iter().enumerate().take(nvj) {
+                let r = c0 + k;
+                fill_row(dst, (n, r, c0), s6, &ag[c0..end], joint.armature);
             }
         }
         let p = joint.parent;
@@ -203,6 +181,77 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, plac
                 }
             }
         }
+    }
+}
+
+/// The world motion-subspace column `[p × a; a]` (rotational) or `[a; 0]` of the axis `a`
+/// at the joint origin `p`.
+#[inline(always)]
+fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
+    let (ax, ay, az) = (a.x, a.y, a.z);
+    if rotational {
+        [
+            p.y * az - p.z * ay,
+            p.z * ax - p.x * az,
+            p.x * ay - p.y * ax,
+            ax,
+            ay,
+            az,
+        ]
+    } else {
+        [ax, ay, az, 0.0, 0.0, 0.0]
+    }
+}
+
+/// `F = I S` for the packed inertia `ic` (world, at the origin): `lin = m s_l − h × s_a`,
+/// `ang = h × s_l + I_o s_a`.
+#[inline(always)]
+fn inertia_times(ic: &[f64; 10], s: &[f64; 6]) -> [f64; 6] {
+    let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = *ic;
+    let (sl, sa) = ([s[0], s[1], s[2]], [s[3], s[4], s[5]]);
+    [
+        fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
+        fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
+        fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
+        fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
+        fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
+        fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
+    ]
+}
+
+/// Row and column `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
+/// `r = first..first + forces.len()` of the subtree (`forces = ag[first..end]`, `first` the
+/// joint's first velocity), both triangles at once, the armature on the diagonal, zeros after
+/// the subtree.
+#[inline(always)]
+fn fill_row(
+    dst: &mut [f64],
+    (n, i, first): (usize, usize, usize),
+    s6: &[f64; 6],
+    forces: &[[f64; 6]],
+    armature: f64,
+) {
+    for (r, fk) in (first..).zip(forces) {
+        let x = fma(
+            s6[0],
+            fk[0],
+            fma(
+                s6[1],
+                fk[1],
+                fma(
+                    s6[2],
+                    fk[2],
+                    fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
+                ),
+            ),
+        );
+        dst[i * n + r] = x;
+        dst[r * n + i] = x;
+    }
+    dst[i * n + i] += armature;
+    for r in first + forces.len()..n {
+        dst[i * n + r] = 0.0;
+        dst[r * n + i] = 0.0;
     }
 }
 

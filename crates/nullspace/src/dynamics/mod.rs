@@ -17,8 +17,14 @@
 //! ```
 //!
 //! With `T = I` (the default) forward dynamics and `B⁻¹` are the recursive O(n) / O(n²)
-//! algorithms ([`aba`], [`minverse`]); otherwise (absolute angles, mimic joints) they solve
-//! with the Cholesky factor of `B_q` (O(n³), still without allocating).
+//! algorithms ([`aba`], [`minverse`]); otherwise (absolute angles, mimic joints, or a spherical
+//! or floating joint) they solve with the Cholesky factor of `B_q` (O(n³), still without
+//! allocating).
+//!
+//! A joint with `nv` degrees of freedom has `nv` motion-subspace columns `S_k` (world axes,
+//! [`crate::kinematics`]); each is constant in the child frame, so the recursions below hold
+//! column by column with `S_b θ̇_b = Σ_k S_k θ̇_k` and `τ_k = S_kᵀ f_b` (Featherstone 2008,
+//! §4.4 and §7.3 on multi-DoF joints; Pinocchio's joint visitors).
 //!
 //! # Conventions
 //!
@@ -268,11 +274,23 @@ fn prepare(model: &Model, data: &mut Data, q: &[f64], with_inertia: bool) -> Res
 
 /// The part of [`prepare`] after forward kinematics (placements in `data` current).
 fn prepare_placed(model: &Model, data: &mut Data, with_inertia: bool) {
+    if model.is_euclidean() {
+        prepare_placed_with::<true>(model, data, with_inertia);
+    } else {
+        prepare_placed_with::<false>(model, data, with_inertia);
+    }
+}
+
+/// [`prepare_placed`]; `E`: every joint has one degree of freedom
+/// ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn prepare_placed_with<const E: bool>(model: &Model, data: &mut Data, with_inertia: bool) {
     let ws = &mut data.dynamics;
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let m = &data.world_from_body[b];
-        for (k, c) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
+        let (c0, nv) = joint.dofs::<E>(i);
+        for (k, c) in (c0..c0 + nv).enumerate() {
             let rotational = joint.model.column_is_rotational(k);
             ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
         }

@@ -162,6 +162,17 @@ pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Resu
 /// [`prepare`]; writes `tau_theta`.
 #[inline]
 pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
+    if model.is_euclidean() {
+        rnea_with::<true>(model, data, with_v, with_a);
+    } else {
+        rnea_with::<false>(model, data, with_v, with_a);
+    }
+}
+
+/// [`rnea_theta`]; `E`: every joint has one degree of freedom
+/// ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
     let ws = &mut data.dynamics;
     let a0 = Motion {
         lin: -model.gravity,
@@ -170,7 +181,7 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
     for b in 1..model.n_bodies() {
         let joint = &model.joints[b - 1];
         let p = joint.parent;
-        let (c0, nv) = (joint.idx_v, joint.model.nv());
+        let (c0, nv) = joint.dofs::<E>(b - 1);
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
         } else {
@@ -198,15 +209,16 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
         ws.a[b] = a;
         ws.f[b] = f;
     }
-    backward_torques(model, ws, with_a);
+    backward_torques::<E>(model, ws, with_a);
 }
 
 #[inline(always)]
-fn backward_torques(model: &Model, ws: &mut super::Workspace, with_a: bool) {
+fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, with_a: bool) {
     for b in (1..model.n_bodies()).rev() {
         let joint = &model.joints[b - 1];
         let f = ws.f[b];
-        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+        let (c0, nv) = joint.dofs::<E>(b - 1);
+        for c in c0..c0 + nv {
             let mut t = ws.s[c].dot(&f);
             if with_a {
                 t += joint.armature * ws.theta_ddot[c];
@@ -232,7 +244,11 @@ fn gravity_theta(model: &Model, data: &mut Data) {
             ang: -h.cross(&g),
         };
     }
-    backward_torques(model, ws, false);
+    if model.is_euclidean() {
+        backward_torques::<true>(model, ws, false);
+    } else {
+        backward_torques::<false>(model, ws, false);
+    }
 }
 
 /// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a

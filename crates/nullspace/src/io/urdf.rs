@@ -1,8 +1,9 @@
 //! A lean URDF reader (roxmltree): links with their `<inertial>`, joints with `<origin>`,
 //! `<axis>`, `<limit>`, `<mimic>` and `<dynamics>`.
 //!
-//! Joint types: `revolute`, `continuous`, `prismatic`, `fixed`. `floating` and `planar` are
-//! refused (nullspace models a fixed base). Mimic joints follow their leader
+//! Joint types: `revolute`, `continuous`, `prismatic`, `fixed` and `floating` (a free-flyer,
+//! [`crate::model::JointModel::FreeFlyer`]; its `<axis>` and `<limit>` are ignored with a
+//! note, as urdfdom does). `planar` is refused. Mimic joints follow their leader
 //! (θ = multiplier · θ_leader + offset) and are not in q.
 //!
 //! **Ignored** (listed in the model's notes when present): `<visual>`, `<collision>` (so
@@ -115,16 +116,19 @@ fn child<'a, 'input>(
 /// # Errors
 ///
 /// [`Error::Parse`] with the line for malformed XML, a missing attribute, a bad number or a
-/// refused joint type (`floating`, `planar`).
+/// refused joint type (`planar`).
 ///
 /// # Examples
 ///
 /// ```
 /// let ok = nullspace::io::urdf::parse(nullspace::builtin::text("ur5").unwrap(), "ur5.urdf").unwrap();
 /// assert_eq!(ok.description.name, "ur5");
-/// let floating = r#"<robot name="r"><link name="a"/><link name="b"/>
-///   <joint name="j" type="floating"><parent link="a"/><child link="b"/></joint></robot>"#;
-/// assert!(nullspace::io::urdf::parse(floating, "r.urdf").is_err());
+/// let planar = r#"<robot name="r"><link name="a"/><link name="b"/>
+///   <joint name="j" type="planar"><parent link="a"/><child link="b"/></joint></robot>"#;
+/// assert!(nullspace::io::urdf::parse(planar, "r.urdf").is_err());
+/// let floating = planar.replace("planar", "floating");
+/// let model = nullspace::io::urdf::parse(&floating, "r.urdf").unwrap().build().unwrap();
+/// assert_eq!((model.nq(), model.nv()), (7, 6));
 /// ```
 pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
     let xacro_hint =

@@ -40,31 +40,33 @@ pub fn compute_velocities_and_drift(
     model.map_positions(q, &mut data.theta);
     model.map_velocities(v, &mut data.theta_dot);
     forward_kinematics_theta(model, data);
+    if model.is_euclidean() {
+        velocities_and_drift_with::<true>(model, data);
+    } else {
+        velocities_and_drift_with::<false>(model, data);
+    }
+    Ok(())
+}
+
+/// The outward pass of [`compute_velocities_and_drift`]; `E`: every joint has one degree of
+/// freedom ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn velocities_and_drift_with<const E: bool>(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let p = joint.parent;
-        let c0 = joint.idx_v;
-        if let JointModel::FreeFlyer = joint.model {
+        let (c0, nv) = joint.dofs::<E>(i);
+        if !E && joint.model == JointModel::FreeFlyer {
             free_flyer_drift(data, b, p, c0);
             continue;
         }
         // a θ̇: the joint's world velocity, angular (rotational joints) or linear
         let mut a = data.joint_axis_world[c0] * data.theta_dot[c0];
-        for c in c0 + 1..c0 + joint.model.nv() {
+        for c in c0 + 1..c0 + nv {
             a += data.joint_axis_world[c] * data.theta_dot[c];
         }
-        let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
-        let (wp, vp, dwp, dvp) = (
-            data.angular_velocity[p],
-            data.origin_velocity[p],
-            data.angular_drift[p],
-            data.origin_drift[p],
-        );
-        let wxr = wp.cross(&r);
+        let [wp, mut v, mut dw, mut dv] = carried(data, b, p);
         let mut w = wp;
-        let mut v = vp + wxr;
-        let mut dw = dwp;
-        let mut dv = dvp + dwp.cross(&r) + wp.cross(&wxr);
         let wxa = wp.cross(&a);
         if joint.model.column_is_rotational(0) {
             w += a;
@@ -78,7 +80,6 @@ pub fn compute_velocities_and_drift(
         data.angular_drift[b] = dw;
         data.origin_drift[b] = dv;
     }
-    Ok(())
 }
 
 /// The velocity and drift step of a free-flyer joint of body `b` (parent `p`, first velocity
@@ -92,6 +93,18 @@ fn free_flyer_drift(data: &mut Data, b: usize, p: usize, c0: usize) {
         lin += data.joint_axis_world[c0 + k] * data.theta_dot[c0 + k];
         ang += data.joint_axis_world[c0 + 3 + k] * data.theta_dot[c0 + 3 + k];
     }
+    let [wp, v, dw, dv] = carried(data, b, p);
+    let w = wp + ang;
+    data.angular_velocity[b] = w;
+    data.origin_velocity[b] = v + lin;
+    data.angular_drift[b] = dw + wp.cross(&ang);
+    data.origin_drift[b] = dv + (wp + w).cross(&lin);
+}
+
+/// The parent's motion carried rigidly to body `b`'s origin, `r = p_b − p_p`:
+/// `[ω_p, v_p + ω_p × r, ω̇_p, v̇_p + ω̇_p × r + ω_p × (ω_p × r)]`.
+#[inline(always)]
+fn carried(data: &Data, b: usize, p: usize) -> [Vector3<f64>; 4] {
     let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
     let (wp, vp, dwp, dvp) = (
         data.angular_velocity[p],
@@ -100,11 +113,7 @@ fn free_flyer_drift(data: &mut Data, b: usize, p: usize, c0: usize) {
         data.origin_drift[p],
     );
     let wxr = wp.cross(&r);
-    let w = wp + ang;
-    data.angular_velocity[b] = w;
-    data.origin_velocity[b] = vp + wxr + lin;
-    data.angular_drift[b] = dwp + wp.cross(&ang);
-    data.origin_drift[b] = dvp + dwp.cross(&r) + wp.cross(&wxr) + (wp + w).cross(&lin);
+    [wp, vp + wxr, dwp, dvp + dwp.cross(&r) + wp.cross(&wxr)]
 }
 
 /// [`compute_velocities_and_drift`] plus the joint Jacobian columns of

@@ -34,16 +34,31 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 /// Forward kinematics from `data.theta`.
 #[inline]
 pub(crate) fn forward_kinematics_theta(model: &Model, data: &mut Data) {
+    if model.is_euclidean() {
+        fk_with::<true>(model, data);
+    } else {
+        fk_with::<false>(model, data);
+    }
+}
+
+/// [`forward_kinematics_theta`]; `E`: every joint has one degree of freedom (joint i's
+/// coordinate and axis at index i).
+#[inline(always)]
+fn fk_with<const E: bool>(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let parent = &data.world_from_body[joint.parent];
         let mut m = parent.compose(&joint.parent_from_joint);
-        let q = data.theta.get(joint.idx_q..).unwrap_or(&[]);
-        let axes = data
-            .joint_axis_world
-            .get_mut(joint.idx_v..)
-            .unwrap_or(&mut []);
-        joint.model.apply(&mut m, q, axes);
+        if E {
+            data.joint_axis_world[i] = joint.model.apply_1dof(&mut m, data.theta[i]);
+        } else {
+            let q = data.theta.get(joint.idx_q..).unwrap_or(&[]);
+            let axes = data
+                .joint_axis_world
+                .get_mut(joint.idx_v..)
+                .unwrap_or(&mut []);
+            joint.model.apply(&mut m, q, axes);
+        }
         data.world_from_body[b] = m;
     }
 }

@@ -43,9 +43,20 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
 
 #[inline]
 pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
+    if model.is_euclidean() {
+        fill_columns_with::<true>(model, data);
+    } else {
+        fill_columns_with::<false>(model, data);
+    }
+}
+
+/// [`fill_joint_columns`]; `E`: every joint has one degree of freedom ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn fill_columns_with<const E: bool>(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
         let p = data.world_from_body[i + 1].translation;
-        for (k, c) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
+        let (c0, nv) = joint.dofs::<E>(i);
+        for (k, c) in (c0..c0 + nv).enumerate() {
             let rotational = joint.model.column_is_rotational(k);
             let a = data.joint_axis_world[c];
             let col = data.joint_jacobian_world.column_mut(c);
@@ -168,6 +179,24 @@ fn jacobian_at(
     reference: ReferenceFrame,
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
+    if model.is_euclidean() {
+        jacobian_at_with::<true>(model, data, body, p, rotation, reference, out)
+    } else {
+        jacobian_at_with::<false>(model, data, body, p, rotation, reference, out)
+    }
+}
+
+/// [`jacobian_at`]; `E`: every joint has one degree of freedom ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn jacobian_at_with<const E: bool>(
+    model: &Model,
+    data: &mut Data,
+    body: usize,
+    p: &Vector3<f64>,
+    rotation: &Matrix3<f64>,
+    reference: ReferenceFrame,
+    out: &mut Matrix6xX<f64>,
+) -> Result<()> {
     if out.ncols() != model.nv() {
         return Err(Error::Dimension {
             what: "Jacobian columns".into(),
@@ -186,7 +215,8 @@ fn jacobian_at(
     let mut b = body;
     while b != 0 {
         let joint = &model.joints[b - 1];
-        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+        let (c0, nv) = joint.dofs::<E>(b - 1);
+        for c in c0..c0 + nv {
             let src = data.joint_jacobian_world.column(c);
             let src = src.as_slice();
             let mut lin = Vector3::new(src[0], src[1], src[2]);

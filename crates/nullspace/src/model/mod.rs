@@ -1,13 +1,16 @@
-//! The robot model: a kinematic tree of bodies connected by one-degree-of-freedom joints,
-//! with a fixed base, named frames, inertias, gravity, and the map from generalized
-//! coordinates to joint coordinates.
+//! The robot model: a kinematic tree of bodies connected by joints ([`JointModel`]: revolute,
+//! prismatic, spherical, free-flyer), named frames, inertias, gravity, and the map from
+//! generalized coordinates to joint coordinates.
 //!
 //! # Indexing
 //!
-//! Body 0 is the world (the root link and everything fixed to it). Body `b ≥ 1` is moved by
+//! Body 0 is the world (the root link and everything fixed to it; a free-flying robot has a
+//! `floating` joint from it, [`ModelDescription::floating_root`]). Body `b ≥ 1` is moved by
 //! joint `b`, whose parent body is `parent(b) < b` (bodies are numbered depth-first, as in
-//! Pinocchio). Joint `b` has joint coordinate `θ[b − 1]`. Fixed joints are merged into their
-//! parent body; the links they carry stay addressable as frames.
+//! Pinocchio). Joint `b` has the configuration `θ[idx_q .. idx_q + nq]` and the velocity
+//! `θ̇[idx_v .. idx_v + nv]` ([`Joint::idx_q`], [`Joint::idx_v`]; `θ[b − 1]` when every joint has
+//! one degree of freedom). Fixed joints are merged into their parent body; the links they carry
+//! stay addressable as frames.
 //!
 //! # Generalized coordinates
 //!
@@ -15,7 +18,10 @@
 //! [`Model::nq`]), related to the joint coordinates `θ` (length [`Model::n_joints`]) by the
 //! linear map `θ = T q + θ0` ([`CoordinateMap`]). Velocities map by `θ̇ = T q̇`, Jacobians by
 //! `J_q = J_θ T`. By default `T = I`; the exam's 3R robot uses absolute link angles
-//! (`θ1 = q1, θi = qi − q(i−1)`); mimic joints make `T` taller than wide.
+//! (`θ1 = q1, θi = qi − q(i−1)`); mimic joints make `T` taller than wide. A model with a
+//! spherical or floating joint has `nq > nv` and q = θ (the linear map cannot hold a
+//! quaternion): step and compare configurations with [`Model::integrate`] and
+//! [`Model::difference`].
 //!
 //! # Examples
 //!
@@ -196,6 +202,20 @@ pub struct Joint {
     pub friction: f64,
     /// The link this joint moves (the body's first link).
     pub child_link: String,
+}
+
+impl Joint {
+    /// `(first velocity index, number of velocities)` of this joint, joint `i` (body `i + 1`).
+    /// On a Euclidean model (`E = true`) the constants `(i, 1)`: the kernels are generic over
+    /// `E`, so that their per-column loops compile to today's one-column code on such models.
+    #[inline(always)]
+    pub(crate) fn dofs<const E: bool>(&self, i: usize) -> (usize, usize) {
+        if E {
+            (i, 1)
+        } else {
+            (self.idx_v, self.model.nv())
+        }
+    }
 }
 
 /// A rigid body: the links merged by fixed joints, with their combined inertia.

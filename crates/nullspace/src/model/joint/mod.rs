@@ -246,9 +246,43 @@ impl JointModel {
     /// `q` has at least `nq` entries and `axes` at least `nv`.
     #[inline(always)]
     pub(crate) fn apply(&self, m: &mut Transform, q: &[f64], axes: &mut [Vector3<f64>]) {
+        match self {
+            JointModel::Spherical => {
+                let r = &mut m.rotation;
+                *r = mul_mm(r, &spherical::rotation(q));
+                for (k, out) in axes.iter_mut().take(3).enumerate() {
+                    *out = r.column(k).into();
+                }
+            }
+            JointModel::FreeFlyer => {
+                let p = nalgebra::Vector3::new(
+                    q.first().copied().unwrap_or(0.0),
+                    q.get(1).copied().unwrap_or(0.0),
+                    q.get(2).copied().unwrap_or(0.0),
+                );
+                m.translation += mul_mv(&m.rotation, &p);
+                let r = &mut m.rotation;
+                *r = mul_mm(r, &spherical::rotation(q.get(3..).unwrap_or(&[])));
+                // S = I₆ in the child frame: both triples are the child's axes
+                for (k, out) in axes.iter_mut().take(6).enumerate() {
+                    *out = r.column(k % 3).into();
+                }
+            }
+            _ => {
+                let a = self.apply_1dof(m, q.first().copied().unwrap_or(0.0));
+                if let Some(out) = axes.first_mut() {
+                    *out = a;
+                }
+            }
+        }
+    }
+
+    /// [`JointModel::apply`] for a one-degree-of-freedom joint at `theta`, returning its
+    /// world axis (zero, and `m` unchanged, for a multi-DoF joint).
+    #[inline(always)]
+    pub(crate) fn apply_1dof(&self, m: &mut Transform, theta: f64) -> Vector3<f64> {
         let r = &mut m.rotation;
-        let theta = q.first().copied().unwrap_or(0.0);
-        let a = match self {
+        match self {
             JointModel::RevoluteZ => {
                 let (s, c) = sin_cos(theta);
                 rotate_columns(r, 0, 1, s, c);
@@ -283,30 +317,7 @@ impl JointModel {
                 m.translation += a * theta;
                 a
             }
-            JointModel::Spherical => {
-                *r = mul_mm(r, &spherical::rotation(q));
-                for (k, out) in axes.iter_mut().take(3).enumerate() {
-                    *out = r.column(k).into();
-                }
-                return;
-            }
-            JointModel::FreeFlyer => {
-                let p = nalgebra::Vector3::new(
-                    theta,
-                    q.get(1).copied().unwrap_or(0.0),
-                    q.get(2).copied().unwrap_or(0.0),
-                );
-                m.translation += mul_mv(r, &p);
-                *r = mul_mm(r, &spherical::rotation(q.get(3..).unwrap_or(&[])));
-                // S = I₆ in the child frame: both triples are the child's axes
-                for (k, out) in axes.iter_mut().take(6).enumerate() {
-                    *out = r.column(k % 3).into();
-                }
-                return;
-            }
-        };
-        if let Some(out) = axes.first_mut() {
-            *out = a;
+            JointModel::Spherical | JointModel::FreeFlyer => Vector3::zeros(),
         }
     }
 

@@ -157,7 +157,7 @@ impl ModelArgs {
 /// spherical joint); the error names the option and the coordinates.
 pub fn check_length(option: &str, values: &[f64], model: &nullspace::Model) -> anyhow::Result<()> {
     let is_q = option == "--q" || option == "--q0";
-    if !is_q && values.len() != model.nv() {
+    if !is_q && model.nv() != model.nq() && values.len() != model.nv() {
         anyhow::bail!(
             "{option}: expected {} values (one per velocity: nv = {}, nq = {}), got {}",
             model.nv(),
@@ -166,7 +166,7 @@ pub fn check_length(option: &str, values: &[f64], model: &nullspace::Model) -> a
             values.len()
         );
     }
-    if is_q && values.len() != model.nq() {
+    if (is_q || model.nv() == model.nq()) && values.len() != model.nq() {
         anyhow::bail!(
             "{option}: expected {} values (one per coordinate: {}), got {}",
             model.nq(),

@@ -16,6 +16,12 @@ pub struct ModelArgs {
     pub param: Vec<String>,
     #[command(flatten)]
     pub options: ModelOptionArgs,
+    /// The root joint: fixed (the root link is the world, the default) or free-flyer (a
+    /// floating joint from the world to the root link, first in q: x, y, z, qx, qy, qz, qw;
+    /// first in v: the base twist in the base frame, linear first; Pinocchio's
+    /// buildModelFromUrdf(path, JointModelFreeFlyer())).
+    #[arg(long, value_name = "fixed|free-flyer")]
+    pub root: Option<String>,
 }
 
 /// The model options shared by the commands that take a MODEL and those that take a
@@ -124,6 +130,11 @@ impl ModelArgs {
                 ));
             }
         }
+        match self.root.as_deref() {
+            None | Some("fixed") => {}
+            Some("free-flyer") => *d = d.clone().floating_root(),
+            Some(other) => return Err(anyhow!("--root '{other}': expected fixed or free-flyer")),
+        }
         loaded
             .build()
             .with_context(|| format!("model {}", self.model))
@@ -141,10 +152,21 @@ impl ModelArgs {
     }
 }
 
-/// Checks that a vector given on the command line has one value per generalized coordinate;
-/// the error names the option and the coordinates.
+/// Checks that a vector given on the command line has one value per generalized coordinate
+/// (`--q`, `--q0`: nq) or per velocity (the others: nv, which differs on a model with a
+/// spherical joint); the error names the option and the coordinates.
 pub fn check_length(option: &str, values: &[f64], model: &nullspace::Model) -> anyhow::Result<()> {
-    if values.len() != model.nq() {
+    let is_q = option == "--q" || option == "--q0";
+    if !is_q && model.nv() != model.nq() && values.len() != model.nv() {
+        anyhow::bail!(
+            "{option}: expected {} values (one per velocity: nv = {}, nq = {}), got {}",
+            model.nv(),
+            model.nv(),
+            model.nq(),
+            values.len()
+        );
+    }
+    if (is_q || model.nv() == model.nq()) && values.len() != model.nq() {
         anyhow::bail!(
             "{option}: expected {} values (one per coordinate: {}), got {}",
             model.nq(),

@@ -12,6 +12,7 @@ mod hqp;
 mod identities;
 mod ik;
 mod inequality_tasks;
+mod joints;
 mod loading;
 mod outputs_runs;
 mod priority;

@@ -149,13 +149,10 @@ pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Resu
     data.check_model(model)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     let ws = &mut data.dynamics;
-    for ((t, j), w) in ws
-        .tau_theta
-        .iter_mut()
-        .zip(&model.joints)
-        .zip(&data.theta_dot)
-    {
-        *t = j.damping * w;
+    for j in &model.joints {
+        for c in j.idx_v..j.idx_v + j.model.nv() {
+            ws.tau_theta[c] = j.damping * data.theta_dot[c];
+        }
     }
     map_force(model, &ws.tau_theta, &mut ws.friction);
     Ok(&ws.friction)
@@ -165,15 +162,26 @@ pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Resu
 /// [`prepare`]; writes `tau_theta`.
 #[inline]
 pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
+    if model.is_euclidean() {
+        rnea_with::<true>(model, data, with_v, with_a);
+    } else {
+        rnea_with::<false>(model, data, with_v, with_a);
+    }
+}
+
+/// [`rnea_theta`]; `E`: every joint has one degree of freedom
+/// ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
     let ws = &mut data.dynamics;
     let a0 = Motion {
         lin: -model.gravity,
         ang: Vector3::zeros(),
     };
     for b in 1..model.n_bodies() {
-        let i = b - 1;
-        let p = model.joints[i].parent;
-        let s = ws.s[b];
+        let joint = &model.joints[b - 1];
+        let p = joint.parent;
+        let (c0, nv) = joint.dofs::<E>(b - 1);
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
         } else {
@@ -181,11 +189,16 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
         };
         let mut a = ap;
         if with_a {
-            a = a.add_scaled(&s, ws.theta_ddot[i]);
+            for c in c0..c0 + nv {
+                a = a.add_scaled(&ws.s[c], ws.theta_ddot[c]);
+            }
         }
         let inertia = &ws.inertia[b];
         let f = if with_v {
-            let vj = s.scaled(data.theta_dot[i]);
+            let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
+            for c in c0 + 1..c0 + nv {
+                vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
+            }
             let v = vp.add(&vj);
             a = a.add(&v.cross(&vj));
             ws.v[b] = v;
@@ -196,29 +209,28 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
         ws.a[b] = a;
         ws.f[b] = f;
     }
-    backward_torques(model, ws, with_a);
+    backward_torques::<E>(model, ws, with_a);
 }
 
-/// `τ_b = S_bᵀ f_b (+ I_a θ̈_b)`, `f_p += f_b`, from the last body to the first.
 #[inline(always)]
-fn backward_torques(model: &Model, ws: &mut super::Workspace, with_a: bool) {
+fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, with_a: bool) {
     for b in (1..model.n_bodies()).rev() {
-        let i = b - 1;
-        let joint = &model.joints[i];
+        let joint = &model.joints[b - 1];
         let f = ws.f[b];
-        let mut t = ws.s[b].dot(&f);
-        if with_a {
-            t += joint.armature * ws.theta_ddot[i];
+        let (c0, nv) = joint.dofs::<E>(b - 1);
+        for c in c0..c0 + nv {
+            let mut t = ws.s[c].dot(&f);
+            if with_a {
+                t += joint.armature * ws.theta_ddot[c];
+            }
+            ws.tau_theta[c] = t;
         }
-        ws.tau_theta[i] = t;
         if joint.parent > 0 {
             ws.f[joint.parent] = ws.f[joint.parent].add(&f);
         }
     }
 }
 
-/// Gravity in θ after [`prepare`] (inertias not needed): `f_b = (−m_b g, −h_b × g)` with
-/// `h_b = m_b c_b`, `c_b` the world centre of mass.
 #[inline]
 fn gravity_theta(model: &Model, data: &mut Data) {
     let ws = &mut data.dynamics;
@@ -232,7 +244,11 @@ fn gravity_theta(model: &Model, data: &mut Data) {
             ang: -h.cross(&g),
         };
     }
-    backward_torques(model, ws, false);
+    if model.is_euclidean() {
+        backward_torques::<true>(model, ws, false);
+    } else {
+        backward_torques::<false>(model, ws, false);
+    }
 }
 
 /// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a

@@ -1,8 +1,9 @@
 //! A lean URDF reader (roxmltree): links with their `<inertial>`, joints with `<origin>`,
 //! `<axis>`, `<limit>`, `<mimic>` and `<dynamics>`.
 //!
-//! Joint types: `revolute`, `continuous`, `prismatic`, `fixed`. `floating` and `planar` are
-//! refused (nullspace models a fixed base). Mimic joints follow their leader
+//! Joint types: `revolute`, `continuous`, `prismatic`, `fixed` and `floating` (a free-flyer,
+//! [`crate::model::JointModel::FreeFlyer`]; its `<axis>` and `<limit>` are ignored with a
+//! note, as urdfdom does). `planar` is refused. Mimic joints follow their leader
 //! (θ = multiplier · θ_leader + offset) and are not in q.
 //!
 //! **Shapes, for viewers only**: each link's `<visual>` and `<collision>` (`<origin>`,
@@ -121,16 +122,19 @@ fn child<'a, 'input>(
 /// # Errors
 ///
 /// [`Error::Parse`] with the line for malformed XML, a missing attribute, a bad number or a
-/// refused joint type (`floating`, `planar`).
+/// refused joint type (`planar`).
 ///
 /// # Examples
 ///
 /// ```
 /// let ok = nullspace::io::urdf::parse(nullspace::builtin::text("ur5").unwrap(), "ur5.urdf").unwrap();
 /// assert_eq!(ok.description.name, "ur5");
-/// let floating = r#"<robot name="r"><link name="a"/><link name="b"/>
-///   <joint name="j" type="floating"><parent link="a"/><child link="b"/></joint></robot>"#;
-/// assert!(nullspace::io::urdf::parse(floating, "r.urdf").is_err());
+/// let planar = r#"<robot name="r"><link name="a"/><link name="b"/>
+///   <joint name="j" type="planar"><parent link="a"/><child link="b"/></joint></robot>"#;
+/// assert!(nullspace::io::urdf::parse(planar, "r.urdf").is_err());
+/// let floating = planar.replace("planar", "floating");
+/// let model = nullspace::io::urdf::parse(&floating, "r.urdf").unwrap().build().unwrap();
+/// assert_eq!((model.nq(), model.nv()), (7, 6));
 /// ```
 pub fn parse(text: &str, source: &str) -> Result<LoadedDescription> {
     let xacro_hint =
@@ -419,8 +423,9 @@ fn parse_joint(
         Some("continuous") => JointType::Continuous,
         Some("prismatic") => JointType::Prismatic,
         Some("fixed") => JointType::Fixed,
-        Some(t @ ("floating" | "planar")) => {
-            return Err(r.error(node, format!("{what}: type \"{t}\" is not supported (nullspace models a fixed base with 1-DoF joints)")))
+        Some("floating") => JointType::Floating,
+        Some(t @ "planar") => {
+            return Err(r.error(node, format!("{what}: type \"{t}\" is not supported yet (revolute, continuous, prismatic, fixed and floating are)")))
         }
         Some(t) => return Err(r.error(node, format!("{what}: unknown joint type \"{t}\""))),
         None => return Err(r.error(node, format!("{what} has no type"))),
@@ -499,6 +504,14 @@ fn parse_joint(
                 ignored.insert(format!("<{other}>"));
             }
         }
+    }
+    if kind == JointType::Floating && (j.axis.is_some() || j.limits.is_some()) {
+        // urdfdom and Pinocchio ignore them on a floating joint
+        notes.push(format!(
+            "{what}: <axis> and <limit> of a floating joint are ignored"
+        ));
+        j.axis = None;
+        j.limits = None;
     }
     Ok(j)
 }

@@ -2,7 +2,7 @@ use super::fk::forward_kinematics_theta;
 use crate::Result;
 use crate::data::Data;
 use crate::error::check_vector;
-use crate::model::{FrameId, Model};
+use crate::model::{FrameId, JointModel, Model};
 use nalgebra::Vector3;
 
 /// Forward kinematics, body velocities and the accelerations at zero joint acceleration
@@ -35,34 +35,44 @@ pub fn compute_velocities_and_drift(
     v: &[f64],
 ) -> Result<()> {
     data.check_model(model)?;
-    check_vector("q", q, model.nq())?;
+    model.check_configuration(q)?;
     check_vector("v", v, model.nv())?;
     model.map_positions(q, &mut data.theta);
     model.map_velocities(v, &mut data.theta_dot);
     forward_kinematics_theta(model, data);
+    if model.is_euclidean() {
+        velocities_and_drift_with::<true>(model, data);
+    } else {
+        velocities_and_drift_with::<false>(model, data);
+    }
+    Ok(())
+}
+
+/// The outward pass of [`compute_velocities_and_drift`]; `E`: every joint has one degree of
+/// freedom ([`crate::model::Joint::dofs`]).
+#[inline(always)]
+fn velocities_and_drift_with<const E: bool>(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let p = joint.parent;
-        let a = data.joint_axis_world[b];
-        let qd = data.theta_dot[i];
-        let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
-        let (wp, vp, dwp, dvp) = (
-            data.angular_velocity[p],
-            data.origin_velocity[p],
-            data.angular_drift[p],
-            data.origin_drift[p],
-        );
-        let wxr = wp.cross(&r);
+        let (c0, nv) = joint.dofs::<E>(i);
+        if !E && joint.model == JointModel::FreeFlyer {
+            free_flyer_drift(data, b, p, c0);
+            continue;
+        }
+        // a θ̇: the joint's world velocity, angular (rotational joints) or linear
+        let mut a = data.joint_axis_world[c0] * data.theta_dot[c0];
+        for c in c0 + 1..c0 + nv {
+            a += data.joint_axis_world[c] * data.theta_dot[c];
+        }
+        let [wp, mut v, mut dw, mut dv] = carried(data, b, p);
         let mut w = wp;
-        let mut v = vp + wxr;
-        let mut dw = dwp;
-        let mut dv = dvp + dwp.cross(&r) + wp.cross(&wxr);
-        let wxa = wp.cross(&a) * qd;
-        if joint.kind.is_rotational() {
-            w += a * qd;
+        let wxa = wp.cross(&a);
+        if joint.model.column_is_rotational(0) {
+            w += a;
             dw += wxa;
         } else {
-            v += a * qd;
+            v += a;
             dv += wxa * 2.0;
         }
         data.angular_velocity[b] = w;
@@ -70,7 +80,40 @@ pub fn compute_velocities_and_drift(
         data.angular_drift[b] = dw;
         data.origin_drift[b] = dv;
     }
-    Ok(())
+}
+
+/// The velocity and drift step of a free-flyer joint of body `b` (parent `p`, first velocity
+/// `c0`): its linear axes move with the child, so `ȧ = ω_b × a` where a prismatic joint's
+/// axis has `ω_p × a`: `v̇_b += (ω_p + ω_b) × v_J` instead of `2 ω_p × v_J`.
+#[inline]
+fn free_flyer_drift(data: &mut Data, b: usize, p: usize, c0: usize) {
+    let mut lin = Vector3::zeros();
+    let mut ang = Vector3::zeros();
+    for k in 0..3 {
+        lin += data.joint_axis_world[c0 + k] * data.theta_dot[c0 + k];
+        ang += data.joint_axis_world[c0 + 3 + k] * data.theta_dot[c0 + 3 + k];
+    }
+    let [wp, v, dw, dv] = carried(data, b, p);
+    let w = wp + ang;
+    data.angular_velocity[b] = w;
+    data.origin_velocity[b] = v + lin;
+    data.angular_drift[b] = dw + wp.cross(&ang);
+    data.origin_drift[b] = dv + (wp + w).cross(&lin);
+}
+
+/// The parent's motion carried rigidly to body `b`'s origin, `r = p_b − p_p`:
+/// `[ω_p, v_p + ω_p × r, ω̇_p, v̇_p + ω̇_p × r + ω_p × (ω_p × r)]`.
+#[inline(always)]
+fn carried(data: &Data, b: usize, p: usize) -> [Vector3<f64>; 4] {
+    let r = data.world_from_body[b].translation - data.world_from_body[p].translation;
+    let (wp, vp, dwp, dvp) = (
+        data.angular_velocity[p],
+        data.origin_velocity[p],
+        data.angular_drift[p],
+        data.origin_drift[p],
+    );
+    let wxr = wp.cross(&r);
+    [wp, vp + wxr, dwp, dvp + dwp.cross(&r) + wp.cross(&wxr)]
 }
 
 /// [`compute_velocities_and_drift`] plus the joint Jacobian columns of
@@ -241,22 +284,24 @@ pub fn point_jacobian_time_variation(
     target.fill(0.0);
     let mut a = b;
     while a != 0 {
-        let i = a - 1;
-        let axis = data.joint_axis_world[a];
+        let joint = &model.joints[a - 1];
         let w = data.angular_velocity[a];
-        let adot = w.cross(&axis);
-        let (lin, ang) = if model.joints[i].kind.is_rotational() {
-            let o = data.world_from_body[a].translation;
-            let odot = data.origin_velocity[a];
-            (adot.cross(&(p - o)) + axis.cross(&(pdot - odot)), adot)
-        } else {
-            (adot, Vector3::zeros())
-        };
-        for k in 0..3 {
-            target[(k, i)] = lin[k];
-            target[(k + 3, i)] = ang[k];
+        for (k, c) in (joint.idx_v..joint.idx_v + joint.model.nv()).enumerate() {
+            let axis = data.joint_axis_world[c];
+            let adot = w.cross(&axis);
+            let (lin, ang) = if joint.model.column_is_rotational(k) {
+                let o = data.world_from_body[a].translation;
+                let odot = data.origin_velocity[a];
+                (adot.cross(&(p - o)) + axis.cross(&(pdot - odot)), adot)
+            } else {
+                (adot, Vector3::zeros())
+            };
+            for k in 0..3 {
+                target[(k, c)] = lin[k];
+                target[(k + 3, c)] = ang[k];
+            }
         }
-        a = model.joints[i].parent;
+        a = joint.parent;
     }
     if !identity {
         super::jacobian::times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);

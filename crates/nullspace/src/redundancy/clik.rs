@@ -544,6 +544,7 @@ impl<'a> ClikStepper<'a> {
     ) -> Result<Self> {
         settings.validate()?;
         let (model, stack) = (inputs.model, inputs.stack);
+        model.require_euclidean("closed-loop IK (q += dt q̇)")?;
         let n = model.nv();
         crate::error::check_vector("initial q", inputs.initial_q, model.nq())?;
         crate::error::check_length("CLIK commands", stack.tasks().len(), inputs.commands.len())?;

@@ -41,6 +41,25 @@ pub struct ModelOptionArgs {
     /// Replace each non-physical inertia by the nearest physical one (same mass and COM).
     #[arg(long)]
     pub fix_inertias: bool,
+    /// Override joint limits: a spec `JOINT.FIELD=VALUE,…` (FIELD pos=LO:HI, vel, acc; JOINT
+    /// a name or * for all), e.g. 'panda_joint1.pos=-1:1,*.acc=10', or a TOML file
+    /// (`acceleration = 10`, `velocity = { j1 = 2 }`, `position = { j1 = [-1, 1] }`).
+    /// Repeat for several; applied after a scenario's [limits].
+    #[arg(long, value_name = "FILE|SPEC", allow_hyphen_values = true)]
+    pub limits: Vec<String>,
+}
+
+/// Parses every `--limits` argument, in order.
+pub fn parse_limits(
+    items: &[String],
+) -> anyhow::Result<Vec<nullspace::model::limits::LimitOverride>> {
+    let mut out = Vec::new();
+    for item in items {
+        let o = nullspace::model::limits::LimitOverrides::load(item)
+            .context("--limits")?;
+        out.extend(o.items);
+    }
+    Ok(out)
 }
 
 /// A number of the command line, or an expression of constants (`pi/4`).
@@ -104,6 +123,10 @@ impl ModelArgs {
             d.locked.insert(name, value);
         }
         crate::runs::warn_locks(d);
+        let limits = nullspace::model::limits::LimitOverrides {
+            items: parse_limits(&self.options.limits)?,
+        };
+        limits.apply(d).context("--limits")?;
         if let Some(g) = &self.options.gravity {
             *d = d.clone().gravity(parse_gravity(g)?);
         }

@@ -125,7 +125,8 @@ impl ScenarioArgs {
         Ok(sc)
     }
 
-    /// Writes `--gravity`, `--lock` and `--coordinates` into the file's `[model_options]`.
+    /// Writes `--gravity`, `--lock` and `--coordinates` into the file's `[model_options]`,
+    /// and `--limits` after the file's `[limits]`.
     pub fn apply_model_options(&self, file: &mut scenario::ScenarioFile) -> anyhow::Result<()> {
         let options = &self.options;
         if options.gravity.is_none()
@@ -133,8 +134,16 @@ impl ScenarioArgs {
             && options.coordinates.is_none()
             && !options.strict
             && !options.fix_inertias
+            && options.limits.is_empty()
         {
             return Ok(());
+        }
+        let limits = crate::model_args::parse_limits(&options.limits)?;
+        if !limits.is_empty() {
+            file.limits
+                .get_or_insert_with(Default::default)
+                .extra
+                .extend(limits);
         }
         let o = file.model_options.get_or_insert_with(Default::default);
         if let Some(g) = &options.gravity {

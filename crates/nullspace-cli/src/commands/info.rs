@@ -75,6 +75,7 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
                     "upper": finite_or_null(j.limits.upper),
                     "velocity": finite_or_null(j.limits.velocity),
                     "effort": finite_or_null(j.limits.effort),
+                    "acceleration": finite_or_null(j.limits.acceleration),
                 },
                 "armature": j.armature,
                 "damping": j.damping,
@@ -188,14 +189,28 @@ fn info_text(model: &Model, source: &str) -> String {
         .iter()
         .map(|j| axis_text(&j.axis).chars().count())
         .fold(4, usize::max);
+    // the acceleration column only when some joint has one (URDF has none)
+    let acc = model
+        .joints()
+        .iter()
+        .any(|j| j.limits.acceleration.is_finite());
+    let acc_column = |x: String| if acc { format!(" {x:>8}") } else { String::new() };
     let _ = writeln!(
         s,
-        "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}",
-        "#", "name", "type", "axis", "lower", "upper", "vel", "effort"
+        "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",
+        "#",
+        "name",
+        "type",
+        "axis",
+        "lower",
+        "upper",
+        "vel",
+        "effort",
+        acc_column("acc".into())
     );
     for (i, j) in model.joints().iter().enumerate() {
         let line = format!(
-            "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}",
+            "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",
             i,
             j.name,
             j.kind.as_str(),
@@ -203,7 +218,8 @@ fn info_text(model: &Model, source: &str) -> String {
             limit(j.limits.lower),
             limit(j.limits.upper),
             limit(j.limits.velocity),
-            limit(j.limits.effort)
+            limit(j.limits.effort),
+            acc_column(limit(j.limits.acceleration))
         );
         let _ = writeln!(s, "{}", line.trim_end());
         if let Some((l, m, o)) = model.mimic(i) {

@@ -99,6 +99,10 @@ pub struct ScenarioFile {
     /// Simulation settings.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simulation: Option<SimulationFile>,
+    /// Joint limit overrides applied to the model (acceleration limits, which URDF lacks;
+    /// position and velocity limits), see [`crate::model::limits`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<crate::model::limits::LimitsTable>,
 }
 
 /// One holonomic constraint as written (see `docs/scenario-format.md`); which fields a kind
@@ -317,6 +321,10 @@ pub struct SimulationFile {
     /// [`MAX_SIMULATION_STEPS`]. The CLI's `--max-steps`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<f64>,
+    /// Task-space control keeps q̈ inside the acceleration box of the model's limits
+    /// (default true; the CLI's `--no-limits` sets false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<bool>,
 }
 
 /// Baumgarte stabilisation gains: `γ = Ȧq̇ + 2α A q̇ + β² h` (Baumgarte 1972).
@@ -734,6 +742,9 @@ pub struct Scenario {
     pub input: Input,
     /// The simulation settings.
     pub simulation: SimulationSettings,
+    /// `[solver] method = "sns"` or `"osns"`: the stack is solved by SNS inside the joint
+    /// limits' box ([`crate::redundancy::sns`]); None for `exact` / `damped`.
+    pub sns: Option<crate::redundancy::sns::SnsVariant>,
 }
 
 impl Scenario {
@@ -1012,6 +1023,9 @@ pub struct SimulationSettings {
     /// The most integrator steps (rk45: accepted + rejected), given explicitly; `None` is
     /// [`MAX_SIMULATION_STEPS`].
     pub max_steps: Option<f64>,
+    /// Task-space control keeps q̈ inside the acceleration box of the model's limits
+    /// ([`crate::redundancy::bounds::acceleration_box`] with T = dt).
+    pub limits: bool,
 }
 
 impl SimulationSettings {
@@ -1211,6 +1225,12 @@ pub fn build(
             }
         };
     }
+    if let Some(limits) = &file.limits {
+        limits
+            .overrides()
+            .and_then(|o| o.apply(&mut loaded.description))
+            .map_err(|e| invalid("[limits] (and --limits)", &e.to_string()))?;
+    }
     let model = loaded.build()?;
     // expressions see the model's parameters and the scenario's (which win)
     let mut params = model.parameters().clone();
@@ -1301,8 +1321,9 @@ pub fn build(
     };
     let sf = file.solver.clone().unwrap_or_default();
     let mut settings = PrioritySettings::default();
+    let mut sns = None;
     if let Some(m) = &sf.method {
-        settings.method = parse_method(m)?;
+        (settings.method, sns) = parse_stack_method(m)?;
     }
     if let Some(x) = sf.rank_tolerance {
         settings.rank_tolerance = x;
@@ -1490,6 +1511,7 @@ pub fn build(
         max_constraint_error: sf.max_constraint_error.unwrap_or(1e-3),
         friction: sf.friction.unwrap_or(true),
         max_steps: sf.max_steps,
+        limits: sf.limits.unwrap_or(true),
     };
     if let Some(m) = simulation.max_steps {
         if !(m >= 1.0 && m.is_finite()) {
@@ -1572,6 +1594,7 @@ pub fn build(
         initial_v,
         input,
         simulation,
+        sns,
     })
 }
 
@@ -1644,6 +1667,28 @@ pub fn parse_method(m: &str) -> Result<Method> {
             "method",
             &format!("\"{other}\": expected exact or damped"),
         )),
+    }
+}
+
+/// `[solver] method`: `exact` or `damped` ([`parse_method`]), or `sns` / `osns` (the SNS
+/// solvers, [`crate::redundancy::sns::SnsVariant`], with the exact method underneath).
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for any other name.
+///
+/// ```
+/// use nullspace::{io::scenario::parse_stack_method, redundancy::{Method, sns::SnsVariant}};
+/// assert_eq!(parse_stack_method("osns").unwrap(), (Method::Exact, Some(SnsVariant::Optimal)));
+/// assert_eq!(parse_stack_method("damped").unwrap(), (Method::Damped, None));
+/// assert!(parse_stack_method("qp").is_err());
+/// ```
+pub fn parse_stack_method(m: &str) -> Result<(Method, Option<crate::redundancy::sns::SnsVariant>)> {
+    match m {
+        "sns" | "osns" => Ok((Method::Exact, crate::redundancy::sns::SnsVariant::parse(m).ok())),
+        other => parse_method(other).map_err(|_| {
+            invalid("method", &format!("\"{other}\": expected exact, damped, sns or osns"))
+        }).map(|m| (m, None)),
     }
 }
 

@@ -336,6 +336,7 @@ fn parse_joint(
                     upper: num("upper")?,
                     velocity: num("velocity")?,
                     effort: num("effort")?,
+                    acceleration: None,
                 };
                 if kind == JointType::Continuous {
                     l.lower = None;

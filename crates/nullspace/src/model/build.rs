@@ -316,6 +316,8 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             limits.upper = ctx.opt(&l.upper, f64::INFINITY, &el, "limits.upper")?;
             limits.velocity = ctx.opt(&l.velocity, f64::INFINITY, &el, "limits.velocity")?;
             limits.effort = ctx.opt(&l.effort, f64::INFINITY, &el, "limits.effort")?;
+            limits.acceleration =
+                ctx.opt(&l.acceleration, f64::INFINITY, &el, "limits.acceleration")?;
             if limits.lower > limits.upper {
                 return Err(invalid(
                     el(),
@@ -329,6 +331,15 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 return Err(invalid(
                     el(),
                     "velocity and effort limits must not be negative",
+                ));
+            }
+            if !(limits.acceleration > 0.0) {
+                return Err(invalid(
+                    el(),
+                    format!(
+                        "acceleration limit {} must be positive",
+                        limits.acceleration
+                    ),
                 ));
             }
         }

@@ -666,6 +666,9 @@ pub struct LimitsDescription {
     /// Effort limit (absolute value), N·m or N.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effort: Option<Scalar>,
+    /// Acceleration limit (absolute value), rad/s² or m/s² (not in URDF).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<Scalar>,
 }
 
 /// A mimic coupling: θ = multiplier · θ_leader + offset (URDF `<mimic>`).

@@ -31,6 +31,7 @@
 
 mod build;
 pub mod description;
+pub mod limits;
 pub mod planar;
 
 use crate::spatial::{SpatialInertia, Transform};
@@ -107,7 +108,10 @@ pub(crate) enum AxisKind {
     General,
 }
 
-/// Position, velocity and effort limits of a joint (±∞ when unlimited, the default).
+/// Position, velocity, acceleration and effort limits of a joint (±∞ when unlimited, the
+/// default). URDF has no acceleration limit: it comes from the TOML format
+/// (`limits = { acceleration = … }`), a scenario's `[limits]` or `--limits`
+/// ([`limits::LimitOverrides`]).
 ///
 /// # Examples
 ///
@@ -128,6 +132,8 @@ pub struct JointLimits {
     pub velocity: f64,
     /// Effort limit, N·m or N.
     pub effort: f64,
+    /// Acceleration limit (absolute value), rad/s² or m/s².
+    pub acceleration: f64,
 }
 
 impl Default for JointLimits {
@@ -137,6 +143,7 @@ impl Default for JointLimits {
             upper: f64::INFINITY,
             velocity: f64::INFINITY,
             effort: f64::INFINITY,
+            acceleration: f64::INFINITY,
         }
     }
 }

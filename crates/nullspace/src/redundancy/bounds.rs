@@ -34,7 +34,9 @@
 //!   max(2(q_min − q − q̇T)/T², (V̄_min − q̇)/T, −A) ≤ q̈ ≤ min(2(q_max − q − q̇T)/T², (V̄_max − q̇)/T, A)
 //!   ```
 //!
-//! Infinite limits are allowed (a continuous joint has no position limit: pass ±∞). When a
+//! Infinite limits are allowed (a continuous joint has no position limit: pass ±∞; an
+//! infinite acceleration limit A drops the braking bound, `V̄ = q̇_max`, and the ±A clamp).
+//! When a
 //! state is already outside what the limits allow (a joint beyond its position limit, or too
 //! fast to stop), the two bounds cross; the box then collapses to the single value that moves
 //! the joint back hardest (the violated side's bound, clamped to the velocity or
@@ -242,11 +244,18 @@ pub fn acceleration_box(
         let (qmin, qmax) = (limits.q_min[j], limits.q_max[j]);
         let drift = q[j] + qdot[j] * t;
         // q̇⁺² ≤ 2A(q⁺ − q_min) at the next sample, solved for q̇⁺ (module docs)
-        let at = a * t;
-        let disc_lo = at * at + 8.0 * a * (q[j] - qmin + 0.5 * qdot[j] * t);
-        let disc_hi = at * at + 8.0 * a * (qmax - q[j] - 0.5 * qdot[j] * t);
-        let v_lo = limits.v_min[j].max(0.5 * (at - disc_lo.max(0.0).sqrt()));
-        let v_hi = limits.v_max[j].min(0.5 * (disc_hi.max(0.0).sqrt() - at));
+        let (v_lo, v_hi) = if a.is_finite() {
+            let at = a * t;
+            let disc_lo = at * at + 8.0 * a * (q[j] - qmin + 0.5 * qdot[j] * t);
+            let disc_hi = at * at + 8.0 * a * (qmax - q[j] - 0.5 * qdot[j] * t);
+            (
+                limits.v_min[j].max(0.5 * (at - disc_lo.max(0.0).sqrt())),
+                limits.v_max[j].min(0.5 * (disc_hi.max(0.0).sqrt() - at)),
+            )
+        } else {
+            // no acceleration limit: any velocity can be stopped within a step
+            (limits.v_min[j], limits.v_max[j])
+        };
         lo[j] = (2.0 * (qmin - drift) / (t * t))
             .max((v_lo - qdot[j]) / t)
             .max(-a);
@@ -254,7 +263,12 @@ pub fn acceleration_box(
             .min((v_hi - qdot[j]) / t)
             .min(a);
         if lo[j] > hi[j] {
-            if lo[j] - hi[j] <= 1e-9 * a {
+            let scale = if a.is_finite() {
+                a
+            } else {
+                lo[j].abs().max(hi[j].abs()).max(1.0)
+            };
+            if lo[j] - hi[j] <= 1e-9 * scale {
                 // a state exactly on the braking curve, crossed by rounding
                 hi[j] = lo[j];
             } else {
@@ -268,7 +282,8 @@ pub fn acceleration_box(
 
 /// A model's joint limits in its generalized coordinates q, owned (built once, before a
 /// control loop): position and velocity limits from URDF `<limit>` / the TOML format, and
-/// acceleration limits given as data (URDF has none).
+/// acceleration limits given as data (URDF has none: the TOML format's
+/// `limits.acceleration`, a scenario's `[limits]`, `--limits`; [`crate::model::limits`]).
 ///
 /// Coordinate i takes the limits of the joint θ_r = q_i (the row of T equal to e_iᵀ, θ0_r =
 /// 0): with joint coordinates that is every joint, and a mimic joint's limits are its
@@ -298,7 +313,9 @@ pub struct ModelLimits {
     pub v_min: Vec<f64>,
     /// Upper velocity limits.
     pub v_max: Vec<f64>,
-    /// Acceleration limits A, when given.
+    /// Acceleration limits A, when given: from the joints' acceleration limits (TOML
+    /// `limits.acceleration`, a scenario's `[limits]`, `--limits`; +∞ for a joint without
+    /// one) when any joint has one, or [`ModelLimits::with_acceleration`].
     pub a_max: Option<Vec<f64>>,
     /// Coordinates that no joint equals, left without limits.
     pub unlimited: Vec<usize>,
@@ -323,6 +340,7 @@ impl ModelLimits {
             a_max: None,
             unlimited: Vec::new(),
         };
+        let mut a_max = vec![f64::INFINITY; nq];
         for i in 0..nq {
             let row = (0..map.matrix.nrows()).find(|&r| {
                 map.offset[r] == 0.0
@@ -335,9 +353,13 @@ impl ModelLimits {
                     out.q_max[i] = l.upper;
                     out.v_min[i] = -l.velocity.abs();
                     out.v_max[i] = l.velocity.abs();
+                    a_max[i] = l.acceleration.abs();
                 }
                 None => out.unlimited.push(i),
             }
+        }
+        if a_max.iter().any(|a| a.is_finite()) {
+            out.a_max = Some(a_max);
         }
         out
     }

@@ -18,5 +18,6 @@ mod simulation;
 mod singularity_labels;
 mod sns;
 mod sns_acc;
+mod acc_limits;
 mod symbolic;
 mod vendor_loading;

@@ -31,6 +31,94 @@ pub struct Args {
     /// Print the summary (as in summary.json) and the files written as JSON instead of text.
     #[arg(long)]
     json: bool,
+    /// Task-space control ([input] type = "task") ignores the model's joint limits (by
+    /// default q̈ stays inside their acceleration box: SNS with [solver] method = "sns" or
+    /// "osns", uniform scaling otherwise).
+    #[arg(long)]
+    no_limits: bool,
+}
+
+/// The CSV names of the scale columns: `s1..sK` (SNS) or `s_uniform`.
+fn scale_columns(r: &SimResult) -> Vec<String> {
+    let width = r.samples.first().map_or(0, |x| x.scales.len());
+    match r.task_limits.as_ref().map(|l| l.mode) {
+        Some(nullspace::sim::task_limits::LimitMode::UniformScaling) => vec!["s_uniform".into()],
+        Some(_) => (1..=width).map(|k| format!("s{k}")).collect(),
+        None => Vec::new(),
+    }
+}
+
+/// What the limits did to a task-space control run, for the terminal.
+fn task_limits_text(r: &SimResult) -> String {
+    let Some(l) = &r.task_limits else {
+        return String::new();
+    };
+    let mut out = String::new();
+    if l.active == 0 {
+        let _ = writeln!(
+            out,
+            "  task-space control inside the joint limits' acceleration box ({}): never limited",
+            l.mode.as_str()
+        );
+        return out;
+    }
+    let spans: Vec<String> = l
+        .intervals
+        .iter()
+        .map(|(a, b)| format!("{a:.3}–{b:.3} s"))
+        .collect();
+    let more = if l.more_intervals > 0 {
+        format!(" and {} more", l.more_intervals)
+    } else {
+        String::new()
+    };
+    let what = match l.mode {
+        nullspace::sim::task_limits::LimitMode::UniformScaling => "q̈ scaled uniformly".to_string(),
+        m => format!("{} scaled a level", m.as_str()),
+    };
+    let _ = writeln!(
+        out,
+        "  joint limits: {what} in {} of {} control evaluations, at t = {}{more}",
+        l.active,
+        l.evaluations,
+        spans.join(", ")
+    );
+    let level = match l.mode {
+        nullspace::sim::task_limits::LimitMode::UniformScaling => String::new(),
+        _ => format!(" (level {})", l.min_scale_level + 1),
+    };
+    let _ = writeln!(
+        out,
+        "  smallest scale {:.4}{level} at t = {:.3} s",
+        l.min_scale, l.min_scale_t
+    );
+    let mut joints: Vec<(usize, usize)> = l
+        .limiting
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, c)| *c > 0)
+        .collect();
+    joints.sort_by(|a, b| b.1.cmp(&a.1));
+    if !joints.is_empty() {
+        let names = l.coordinates.as_slice();
+        let list: Vec<String> = joints
+            .iter()
+            .take(4)
+            .map(|(j, c)| format!("{} ({c})", names.get(*j).map_or("?", |s| s.as_str())))
+            .collect();
+        let _ = writeln!(out, "  limiting joints: {}", list.join(", "));
+    }
+    for (n, what) in [
+        (l.clamped, "joint evaluations clamped (the box did not hold 0: the joint had to brake)"),
+        (l.collapsed, "evaluations with a joint beyond what its limits allow (hardest braking)"),
+        (l.infeasible, "level evaluations infeasible inside the box"),
+    ] {
+        if n > 0 {
+            let _ = writeln!(out, "  {n} {what}");
+        }
+    }
+    out
 }
 
 /// The trajectory as CSV.
@@ -58,7 +146,12 @@ pub fn csv(sc: &Scenario, r: &SimResult) -> String {
     for l in &r.row_labels {
         let _ = write!(s, ",A_qdot_{l}");
     }
-    s.push_str(",energy\n");
+    s.push_str(",energy");
+    let scales = scale_columns(r);
+    for c in &scales {
+        let _ = write!(s, ",{c}");
+    }
+    s.push('\n');
     for x in &r.samples {
         let _ = write!(s, "{}", x.t);
         for v in
@@ -72,7 +165,11 @@ pub fn csv(sc: &Scenario, r: &SimResult) -> String {
         {
             let _ = write!(s, ",{v:e}");
         }
-        let _ = writeln!(s, ",{:e}", x.energy);
+        let _ = write!(s, ",{:e}", x.energy);
+        for v in x.scales.iter().take(scales.len()) {
+            let _ = write!(s, ",{v}");
+        }
+        s.push('\n');
     }
     s
 }
@@ -101,6 +198,20 @@ pub fn summary_json(sc: &Scenario, r: &SimResult) -> serde_json::Value {
         "outcome": match &s.outcome { SimOutcome::Completed => json!("completed"), SimOutcome::Diverged { t, reason } => json!({"diverged_at": t, "reason": reason}), SimOutcome::StepLimit { t, steps } => json!({"step_limit_at": t, "steps": steps}) },
         "samples": r.samples.len(),
         "limits": crate::runs::limits_json(&r.limits),
+        "task_limits": r.task_limits.as_ref().map(|l| json!({
+            "mode": l.mode.as_str(),
+            "evaluations": l.evaluations,
+            "active": l.active,
+            "intervals": l.intervals,
+            "more_intervals": l.more_intervals,
+            "min_scale": l.min_scale,
+            "min_scale_t": l.min_scale_t,
+            "min_scale_level": l.min_scale_level + 1,
+            "limiting": l.limiting.iter().enumerate().filter(|(_, c)| **c > 0).map(|(j, c)| json!({"coordinate": sc.model.coordinate_names().get(j), "evaluations": c})).collect::<Vec<_>>(),
+            "clamped": l.clamped,
+            "collapsed": l.collapsed,
+            "infeasible": l.infeasible,
+        })),
     })
 }
 
@@ -224,6 +335,7 @@ pub fn summary_text(r: &SimResult) -> String {
         s.wall_time * 1e3
     );
     out.push_str(&crate::runs::limits_text(&r.limits));
+    out.push_str(&task_limits_text(r));
     match &s.outcome {
         SimOutcome::Completed => {}
         SimOutcome::Diverged { t, reason } => {
@@ -310,6 +422,9 @@ fn human_time(s: f64) -> String {
 pub fn run(args: Args) -> Outcome {
     let result = (|| -> anyhow::Result<(Scenario, SimResult, Vec<PathBuf>)> {
         let mut sc = args.scenario.load_with(&args.simulation, false)?;
+        if args.no_limits {
+            sc.simulation.limits = false;
+        }
         refuse_kinematic(&sc)?;
         bound_run_time(&mut sc)?;
         let bar = ProgressBar::new(1000);

@@ -75,6 +75,9 @@ pub struct SimSample {
     pub a_qdot: Vec<f64>,
     /// Kinetic + potential energy, J.
     pub energy: f64,
+    /// Task-space control under limits ([`crate::sim::task_limits`]): the scale factors of
+    /// this instant, s_1…s_K per level with SNS, or the uniform scale α; empty otherwise.
+    pub scales: Vec<f64>,
 }
 
 /// How a run ended.
@@ -256,6 +259,9 @@ pub struct SimResult {
     /// The joints that left their position or velocity limits at some sample
     /// ([`crate::sim::limits`]; reported, not enforced).
     pub limits: Vec<crate::sim::limits::LimitViolation>,
+    /// Task-space control under the model's limits: where and how much they acted (None
+    /// without task-space control, or with `[simulation] limits = false` / `--no-limits`).
+    pub task_limits: Option<crate::sim::task_limits::TaskLimitReport>,
 }
 
 /// Task-space control: the stack at the acceleration level, then inverse dynamics.
@@ -266,6 +272,7 @@ struct TaskControl<'a> {
     solver: crate::redundancy::PrioritySolver,
     rhs: Vec<Vec<f64>>,
     qdd: Vec<f64>,
+    limiter: Option<crate::sim::task_limits::TaskLimiter>,
 }
 
 impl TaskControl<'_> {
@@ -290,9 +297,19 @@ impl TaskControl<'_> {
                     c.gain * c.gain * self.state.errors[i][r] + 2.0 * c.gain * (xd - jv);
             }
         }
-        self.solver
-            .load_stack_acceleration(self.stack, &self.state, &self.rhs)?;
-        self.solver.solve(&mut self.qdd)?;
+        match &mut self.limiter {
+            Some(l) if l.solves() => {
+                l.solve_sns(t, q, v, self.stack, &self.state, &self.rhs, &mut self.qdd)?;
+            }
+            limiter => {
+                self.solver
+                    .load_stack_acceleration(self.stack, &self.state, &self.rhs)?;
+                self.solver.solve(&mut self.qdd)?;
+                if let Some(l) = limiter {
+                    l.scale_into_box(t, q, v, &mut self.qdd)?;
+                }
+            }
+        }
         u.copy_from_slice(dynamics::rnea(model, data, q, v, &self.qdd)?);
         Ok(())
     }
@@ -374,8 +391,28 @@ impl<'a> ConstrainedSystem<'a> {
         }
     }
 
-    /// Drives the input by the scenario's task stack ([`Input::TaskSpace`]).
-    fn with_task_control(mut self, scenario: &'a Scenario) -> Result<Self> {
+    /// Drives the input by the scenario's task stack ([`Input::TaskSpace`]): `u = B q̈ + n`
+    /// with q̈ from the stack at the acceleration level, inside the acceleration box of the
+    /// model's limits unless `[simulation] limits = false` ([`crate::sim::task_limits`]).
+    ///
+    /// # Errors
+    ///
+    /// A scenario without tasks, a stack the solvers cannot hold.
+    ///
+    /// ```
+    /// use nullspace::constraints::ConstraintSet;
+    /// use nullspace::sim::{OdeSystem, constrained::ConstrainedSystem};
+    /// let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"r\"\nmodel = \"builtin:planar3r\"\n\
+    ///     [[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee\"\ncomponents = \"xy\"\ntarget = [1.5, 1.0]\n\
+    ///     [input]\ntype = \"task\"\n[simulation]\ndt = 0.002\n";
+    /// let sc = nullspace::io::scenario::build(nullspace::io::scenario::parse(text, "r").unwrap(), "r", None, &[]).unwrap();
+    /// let set = ConstraintSet::with_parameters(&sc.model, vec![], &sc.parameters).unwrap();
+    /// let mut system = ConstrainedSystem::new(&sc.model, set, &sc.input, &sc.simulation).with_task_control(&sc).unwrap();
+    /// let mut dx = vec![0.0; 6];
+    /// system.derivative(0.0, &[0.1, 0.5, 0.5, 0.0, 0.0, 0.0], &mut dx).unwrap();
+    /// assert!(dx[3..].iter().any(|a| *a != 0.0)); // the task accelerates the joints
+    /// ```
+    pub fn with_task_control(mut self, scenario: &'a Scenario) -> Result<Self> {
         let stack = scenario.stack()?;
         let settings = scenario.settings.clone();
         self.tasks = Some(TaskControl {
@@ -389,6 +426,16 @@ impl<'a> ConstrainedSystem<'a> {
             )?,
             rhs: stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect(),
             qdd: vec![0.0; self.model.nv()],
+            limiter: if scenario.simulation.limits {
+                Some(crate::sim::task_limits::TaskLimiter::new(
+                    self.model,
+                    stack,
+                    scenario.simulation.dt,
+                    scenario.sns,
+                )?)
+            } else {
+                None
+            },
         });
         Ok(self)
     }
@@ -564,6 +611,12 @@ impl<'a> ConstrainedSystem<'a> {
             h: self.constraints.h().to_vec(),
             a_qdot,
             energy,
+            scales: self
+                .tasks
+                .as_ref()
+                .and_then(|t| t.limiter.as_ref())
+                .map(|l| l.scales.clone())
+                .unwrap_or_default(),
         })
     }
 }
@@ -803,7 +856,13 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
             .filter(|s| s.q.iter().chain(&s.v).all(|x| x.is_finite()))
             .map(|s| (s.t, s.q.as_slice(), s.v.as_slice())),
     )?;
+    let task_limits = system
+        .tasks
+        .as_ref()
+        .and_then(|t| t.limiter.as_ref())
+        .map(|l| l.report.clone());
     Ok(SimResult {
+        task_limits,
         limits,
         samples,
         summary,

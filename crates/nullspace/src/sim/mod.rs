@@ -1,5 +1,6 @@
 //! Simulation: ODE integrators ([`integrators`]), and the constrained-dynamics simulation
-//! built on them ([`constrained`]), and the joint-limit report of any run ([`limits`]).
+//! built on them ([`constrained`]), the joint-limit report of any run ([`limits`]), and the
+//! limits in task-space control ([`task_limits`]).
 //!
 //! # Examples
 //!
@@ -26,5 +27,6 @@
 pub mod constrained;
 pub mod integrators;
 pub mod limits;
+pub mod task_limits;
 
 pub use integrators::{DormandPrince, OdeSystem, Rk4, SemiImplicitEuler, StepStats, Tolerances};

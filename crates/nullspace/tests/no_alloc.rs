@@ -452,3 +452,55 @@ fn sns_drift_levels_do_not_allocate() {
         "one feasible and one infeasible drift"
     );
 }
+
+/// A task-space control simulation step under the model's limits (issue 12 §4): the
+/// acceleration box, the SNS at the acceleration level or the uniform scaling, inverse
+/// dynamics, an RK4 step — none allocates.
+#[test]
+fn task_space_control_under_limits_does_not_allocate() {
+    use nullspace::constraints::ConstraintSet;
+    use nullspace::sim::{OdeSystem, Rk4, constrained::ConstrainedSystem};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for method in ["osns", "sns", "exact"] {
+        let text = format!(
+            "format = \"nullspace-scenario\"\nversion = 1\nname = \"up\"\nmodel = \"builtin:panda\"\n\
+             [model_options]\nlock = {{ panda_finger_joint1 = 0.0 }}\n[limits]\nacceleration = 15\n\
+             [[tasks]]\nname = \"hand\"\ntype = \"position\"\nframe = \"panda_hand\"\ntarget = [0.1, 0.0, 1.15]\ngain = 5.0\n\
+             [[tasks]]\nname = \"posture\"\ntype = \"joint\"\ntarget = [0.0, 0.3, 0.0, 0.4, 0.0, 1.6, 0.8]\n\
+             [solver]\nmethod = \"{method}\"\n[input]\ntype = \"task\"\n[simulation]\ndt = 0.004\n"
+        );
+        let sc = nullspace::io::scenario::build(
+            nullspace::io::scenario::parse(&text, "up.toml").unwrap(),
+            "up.toml",
+            None,
+            &[],
+        )
+        .unwrap();
+        let set = ConstraintSet::with_parameters(&sc.model, vec![], &sc.parameters).unwrap();
+        let mut system = ConstrainedSystem::new(&sc.model, set, &sc.input, &sc.simulation)
+            .with_task_control(&sc)
+            .unwrap();
+        let n = sc.model.nv();
+        // the elbow 1 mrad below its limit and moving up: the box binds
+        let mut x: Vec<f64> = [0.0, 0.2, 0.0, -0.0708, 0.0, 1.6, 0.8]
+            .iter()
+            .chain(&[0.0, 0.5, 0.0, 0.5, 0.0, 0.0, 0.0])
+            .copied()
+            .collect();
+        let mut dx = vec![0.0; 2 * n];
+        let mut rk4 = Rk4::new(2 * n);
+        system.derivative(0.0, &x, &mut dx).unwrap(); // warm
+        let allocations = count(|| {
+            for k in 0..20 {
+                let t = k as f64 * 0.004;
+                system.derivative(t, &x, &mut dx).unwrap();
+                rk4.step(&mut system, t, &mut x, 0.004).unwrap();
+            }
+        });
+        assert_eq!(
+            allocations, 0,
+            "{method}: {allocations} allocations in the task-space control steps"
+        );
+        std::hint::black_box(&dx);
+    }
+}

@@ -540,8 +540,16 @@ impl PrioritySolver {
         subtract_drift: bool,
     ) -> Result<()> {
         let n = self.n;
-        let dims = stack.level_dims();
-        if dims != self.dims || stack.nv() != n {
+        // the level sizes, compared without building them (this runs in control loops)
+        let same_dims = stack.levels().len() == self.dims.len()
+            && stack.levels().iter().zip(&self.dims).all(|(level, &d)| {
+                level
+                    .iter()
+                    .map(|&t| stack.tasks().get(t).map_or(0, |task| task.dim()))
+                    .sum::<usize>()
+                    == d
+            });
+        if !same_dims || stack.nv() != n {
             return Err(Error::InvalidArgument {
                 what: "priority solver".into(),
                 message: "was built for other level sizes than this stack's".into(),

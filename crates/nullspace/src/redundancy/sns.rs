@@ -217,6 +217,8 @@ struct Workspace {
     lmat: Vec<f64>,
     used: Vec<bool>,
     order: Vec<usize>,
+    /// Squared norms of the rows of `jbar` not yet used by [`level_rows`].
+    nrm: Vec<f64>,
     e: Vec<f64>,
     gram: Vec<f64>,
     y1: Vec<f64>,
@@ -255,6 +257,7 @@ impl Workspace {
             lmat: vec![0.0; max_rows * max_rows],
             used: vec![false; max_rows],
             order: vec![0; max_rows],
+            nrm: vec![0.0; max_rows],
             e: vec![0.0; max_rows],
             gram: vec![0.0; n * n],
             y1: vec![0.0; n],
@@ -533,7 +536,8 @@ impl SnsSolver {
             } else {
                 ws.e[i] = xk[i] - dot(row, &self.qdot);
             }
-            frob += dot(row, row);
+            let nn = dot(row, row);
+            frob += nn;
             let out = &mut ws.jbar[i * n..(i + 1) * n];
             out.copy_from_slice(row);
             // modified Gram–Schmidt against W, twice ("twice is enough", Giraud et al. 2005)
@@ -544,6 +548,7 @@ impl SnsSolver {
                     out.iter_mut().zip(wp).for_each(|(o, w)| *o -= c * w);
                 }
             }
+            ws.nrm[i] = if wr > 0 { dot(out, out) } else { nn };
         }
         let tol = self.rank_tolerance * frob.sqrt().max(f64::MIN_POSITIVE);
         ws.r[..wr * n].copy_from_slice(&ws.w[..wr * n]);
@@ -629,18 +634,37 @@ fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> us
     ws.lmat[..m * m].iter_mut().for_each(|x| *x = 0.0);
     let mut rank = 0;
     while rank < m && wr + rank < n {
+        // the pivot by the running squared norms (downdated below), checked exactly
         let mut pick = None;
         let mut best = tol * tol;
         for i in 0..m {
-            let row = &ws.jbar[i * n..(i + 1) * n];
-            let nn = dot(row, row);
-            if !ws.used[i] && nn > best {
-                best = nn;
+            if !ws.used[i] && ws.nrm[i] > best {
+                best = ws.nrm[i];
                 pick = Some(i);
             }
         }
-        let Some(i) = pick else { break };
-        let norm = best.sqrt();
+        let Some(mut i) = pick else { break };
+        let row = &ws.jbar[i * n..(i + 1) * n];
+        let mut exact = dot(row, row);
+        if exact < 0.5 * best {
+            // cancellation in the downdates: recompute every norm and pick again
+            pick = None;
+            best = tol * tol;
+            for k in 0..m {
+                let row = &ws.jbar[k * n..(k + 1) * n];
+                ws.nrm[k] = dot(row, row);
+                if !ws.used[k] && ws.nrm[k] > best {
+                    best = ws.nrm[k];
+                    pick = Some(k);
+                }
+            }
+            let Some(k) = pick else { break };
+            (i, exact) = (k, best);
+        }
+        if !(exact > tol * tol) {
+            break;
+        }
+        let norm = exact.sqrt();
         let out = (wr + rank) * n;
         for c in 0..n {
             ws.r[out + c] = ws.jbar[i * n + c] / norm;
@@ -657,6 +681,7 @@ fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> us
             let c = dot(row, q);
             row.iter_mut().zip(q).for_each(|(a, b)| *a -= c * b);
             ws.lmat[k * m + rank] = c;
+            ws.nrm[k] -= c * c;
         }
         rank += 1;
     }
@@ -945,6 +970,9 @@ struct LpOutcome {
 /// Σ|a_p| (each a_p bounded between 0 and g_p): a positive minimum means no s ∈ [0, 1] fits
 /// and δ is the least-violation point. Leaves δ in `ws.delta`.
 fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutcome {
+    if let Some(out) = small_freedom_lp(ws, n, r) {
+        return out;
+    }
     // δ0 = Rᵀ g solves R δ0 = g (orthonormal rows); when it is inside the box, δ = δ0 + δ'
     // is the drift-free LP in δ' with the box shifted by δ0 (0 inside it): no phase 1
     if drift && shift_by_minimum_norm_drift(ws, n, r) {
@@ -1006,6 +1034,176 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutco
         certified: optimal,
         infeasible: false,
     }
+}
+
+/// The level's LP in closed form when the rows leave at most one degree of freedom
+/// (`r ≥ n − 1`, the common case of a 6-row task on 7 joints, and of every level below the
+/// one that uses the last freedom). With `a = Rᵀh`, `b = Rᵀg` and z a unit vector spanning
+/// the null space of R (none when r = n), every δ with `R δ = s h + g` is
+/// `δ = s a + b + t z`, and the LP becomes `max s` over the polygon
+/// `lo_d ≤ s a + b + t z ≤ hi_d`, `0 ≤ s ≤ 1` in (s, t). Eliminating t (Fourier–Motzkin:
+/// every lower bound of t below every upper bound) leaves bounds on s alone, whose
+/// smallest upper bound is the optimum. At the optimum, t is the one closest to 0 (the
+/// minimum-norm δ: a and b lie in the rows of R, z is orthogonal to them), so a level that
+/// fits the box gets the pseudo-inverse solution. None when r < n − 1 or no s ∈ [0, 1]
+/// fits (an infeasible drift: the simplex's phase 1 finds the least-violation point).
+fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome> {
+    if r + 1 < n {
+        return None;
+    }
+    for j in 0..n {
+        let (mut a, mut b) = (0.0, 0.0);
+        for p in 0..r {
+            let rj = ws.r[p * n + j];
+            a += rj * ws.h[p];
+            b += rj * ws.g[p];
+        }
+        ws.da[j] = a;
+        ws.db[j] = b;
+    }
+    if r < n {
+        if !null_vector(ws, n, r) {
+            return None;
+        }
+    } else {
+        ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
+    }
+    // bounds on s alone: [0, 1], the joints that t does not move, and every pair of a
+    // lower and an upper line of t. The lines, per joint (±∞ for none): t ≥ lc + ld·s
+    // in (y1, y2), t ≤ uc + ud·s in (z2, d_fix)
+    let mut s_lo = (0.0f64, 1.0f64); // s ≥ num/den, kept as a fraction (no division)
+    let mut s_hi = (1.0f64, 1.0f64); // s ≤ num/den
+    let mut ok = true;
+    for j in 0..n {
+        let (a, b, z) = (ws.da[j], ws.db[j], ws.z1[j]);
+        ws.y1[j] = f64::NEG_INFINITY;
+        ws.z2[j] = f64::INFINITY;
+        if z == 0.0 {
+            // lo ≤ s a + b ≤ hi: c + d s ≥ 0 for (hi − b, −a) and (b − lo, a)
+            for (c, d) in [(ws.hi_d[j] - b, -a), (b - ws.lo_d[j], a)] {
+                if c.is_finite() {
+                    add_s_bound(c, d, &mut s_lo, &mut s_hi, &mut ok);
+                }
+            }
+            continue;
+        }
+        let inv = 1.0 / z;
+        let (l, u) = if z > 0.0 {
+            (ws.lo_d[j], ws.hi_d[j])
+        } else {
+            (ws.hi_d[j], ws.lo_d[j])
+        };
+        let slope = -a * inv;
+        ws.y2[j] = slope;
+        ws.d_fix[j] = slope;
+        if l.is_finite() {
+            ws.y1[j] = (l - b) * inv;
+        }
+        if u.is_finite() {
+            ws.z2[j] = (u - b) * inv;
+        }
+    }
+    for j in 0..n {
+        let (lc, ld) = (ws.y1[j], ws.y2[j]);
+        if lc == f64::NEG_INFINITY {
+            continue;
+        }
+        for k in 0..n {
+            let uc = ws.z2[k];
+            if k == j || uc == f64::INFINITY {
+                continue;
+            }
+            add_s_bound(uc - lc, ws.d_fix[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
+        }
+    }
+    let (s_lo, s_hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
+    if !ok || !(s_hi >= s_lo - 1e-12) || !(s_hi >= -1e-12) {
+        return None;
+    }
+    let s = s_hi.clamp(0.0, 1.0);
+    // t: the interval the box leaves at s, the point closest to 0
+    let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for j in 0..n {
+        let z = ws.z1[j];
+        if z == 0.0 {
+            continue;
+        }
+        let base = s * ws.da[j] + ws.db[j];
+        let (x, y) = ((ws.lo_d[j] - base) / z, (ws.hi_d[j] - base) / z);
+        let (lo, hi) = if z > 0.0 { (x, y) } else { (y, x) };
+        t_lo = t_lo.max(lo);
+        t_hi = t_hi.min(hi);
+    }
+    let t = if t_lo <= t_hi {
+        0.0f64.clamp(t_lo, t_hi)
+    } else {
+        0.5 * (t_lo + t_hi) // crossed by rounding at a vertex
+    };
+    for j in 0..n {
+        ws.delta[j] = s * ws.da[j] + ws.db[j] + t * ws.z1[j];
+    }
+    Some(LpOutcome {
+        scale: s,
+        iterations: 1,
+        certified: true,
+        infeasible: false,
+    })
+}
+
+/// Adds the bound `c + d·s ≥ 0` to the fractions `s ≥ s_lo.0/s_lo.1`, `s ≤ s_hi.0/s_hi.1`
+/// (denominators positive; compared by cross-multiplication, without dividing); a `d = 0`
+/// bound that fails clears `ok`.
+#[inline]
+fn add_s_bound(c: f64, d: f64, s_lo: &mut (f64, f64), s_hi: &mut (f64, f64), ok: &mut bool) {
+    if d < 0.0 {
+        // s ≤ c/(−d)
+        if c * s_hi.1 < s_hi.0 * -d {
+            *s_hi = (c, -d);
+        }
+    } else if d > 0.0 {
+        // s ≥ −c/d
+        if -c * s_lo.1 > s_lo.0 * d {
+            *s_lo = (-c, d);
+        }
+    } else if c < -1e-12 * (1.0 + c.abs()) {
+        *ok = false;
+    }
+}
+
+/// A unit vector spanning the null space of the r = n − 1 orthonormal rows of R, into
+/// `ws.z1`: `e_k − Rᵀ R e_k` for the coordinate k least in the rows;
+/// false when R has no null space to rounding (its rows are not independent).
+fn null_vector(ws: &mut Workspace, n: usize, r: usize) -> bool {
+    let mut best = (f64::INFINITY, 0);
+    for k in 0..n {
+        let c: f64 = (0..r).map(|p| ws.r[p * n + k] * ws.r[p * n + k]).sum();
+        if c < best.0 {
+            best = (c, k);
+        }
+    }
+    // v = e_k − Σ_p R[p][k] R[p]: its squared norm is 1 − best.0 ≥ 1/n, so one pass is
+    // orthogonal to the rows to rounding (a second only where k is nearly in the rows)
+    let k = best.1;
+    ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
+    ws.z1[k] = 1.0;
+    for p in 0..r {
+        let row = &ws.r[p * n..(p + 1) * n];
+        let c = row[k];
+        ws.z1[..n].iter_mut().zip(row).for_each(|(z, w)| *z -= c * w);
+    }
+    if best.0 > 0.5 {
+        for p in 0..r {
+            let row = &ws.r[p * n..(p + 1) * n];
+            let c = dot(row, &ws.z1[..n]);
+            ws.z1[..n].iter_mut().zip(row).for_each(|(z, w)| *z -= c * w);
+        }
+    }
+    let norm = dot(&ws.z1[..n], &ws.z1[..n]).sqrt();
+    if !(norm > 1e-6) {
+        return false;
+    }
+    ws.z1[..n].iter_mut().for_each(|z| *z /= norm);
+    true
 }
 
 /// With δ0 = Rᵀ g in `ws.z2`: when δ0 is inside `[lo_d, hi_d]`, shifts the box by −δ0 and

@@ -219,6 +219,8 @@ struct Workspace {
     order: Vec<usize>,
     /// Squared norms of the rows of `jbar` not yet used by [`level_rows`].
     nrm: Vec<f64>,
+    /// The direction the higher levels leave, when they leave one.
+    nullv: Vec<f64>,
     e: Vec<f64>,
     gram: Vec<f64>,
     y1: Vec<f64>,
@@ -258,6 +260,7 @@ impl Workspace {
             used: vec![false; max_rows],
             order: vec![0; max_rows],
             nrm: vec![0.0; max_rows],
+            nullv: vec![0.0; n],
             e: vec![0.0; max_rows],
             gram: vec![0.0; n * n],
             y1: vec![0.0; n],
@@ -526,6 +529,8 @@ impl SnsSolver {
         let ws = &mut self.ws;
         let wr = ws.w_rows;
         let mut frob = 0.0;
+        // the higher levels leave one direction: project onto it instead of off W
+        let one_left = wr > 0 && wr + 1 == n && null_vector(&ws.w, n, wr, &mut ws.nullv);
         for i in 0..m {
             let row = &jk[i * n..(i + 1) * n];
             // J δ = s·e + e_fix: without drift e = ẋ − J q̇_{k−1}, e_fix = 0; with drift
@@ -539,6 +544,13 @@ impl SnsSolver {
             let nn = dot(row, row);
             frob += nn;
             let out = &mut ws.jbar[i * n..(i + 1) * n];
+            if one_left {
+                // one direction is left: J̄ row = (row · z) z
+                let c = dot(row, &ws.nullv);
+                out.iter_mut().zip(&ws.nullv).for_each(|(o, z)| *o = c * z);
+                ws.nrm[i] = c * c;
+                continue;
+            }
             out.copy_from_slice(row);
             // modified Gram–Schmidt against W, twice ("twice is enough", Giraud et al. 2005)
             for _ in 0..2 {
@@ -1062,7 +1074,7 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
         ws.db[j] = b;
     }
     if r < n {
-        if !null_vector(ws, n, r) {
+        if !null_vector(&ws.r, n, r, &mut ws.z1) {
             return None;
         }
     } else {
@@ -1170,13 +1182,13 @@ fn add_s_bound(c: f64, d: f64, s_lo: &mut (f64, f64), s_hi: &mut (f64, f64), ok:
     }
 }
 
-/// A unit vector spanning the null space of the r = n − 1 orthonormal rows of R, into
-/// `ws.z1`: `e_k − Rᵀ R e_k` for the coordinate k least in the rows;
+/// A unit vector spanning the null space of the r = n − 1 orthonormal `rows`, into
+/// `out`: `e_k − Rᵀ R e_k` for the coordinate k least in the rows;
 /// false when R has no null space to rounding (its rows are not independent).
-fn null_vector(ws: &mut Workspace, n: usize, r: usize) -> bool {
+fn null_vector(rows: &[f64], n: usize, r: usize, out: &mut [f64]) -> bool {
     let mut best = (f64::INFINITY, 0);
     for k in 0..n {
-        let c: f64 = (0..r).map(|p| ws.r[p * n + k] * ws.r[p * n + k]).sum();
+        let c: f64 = (0..r).map(|p| rows[p * n + k] * rows[p * n + k]).sum();
         if c < best.0 {
             best = (c, k);
         }
@@ -1184,25 +1196,25 @@ fn null_vector(ws: &mut Workspace, n: usize, r: usize) -> bool {
     // v = e_k − Σ_p R[p][k] R[p]: its squared norm is 1 − best.0 ≥ 1/n, so one pass is
     // orthogonal to the rows to rounding (a second only where k is nearly in the rows)
     let k = best.1;
-    ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
-    ws.z1[k] = 1.0;
+    out[..n].iter_mut().for_each(|z| *z = 0.0);
+    out[k] = 1.0;
     for p in 0..r {
-        let row = &ws.r[p * n..(p + 1) * n];
+        let row = &rows[p * n..(p + 1) * n];
         let c = row[k];
-        ws.z1[..n].iter_mut().zip(row).for_each(|(z, w)| *z -= c * w);
+        out[..n].iter_mut().zip(row).for_each(|(z, w)| *z -= c * w);
     }
     if best.0 > 0.5 {
         for p in 0..r {
-            let row = &ws.r[p * n..(p + 1) * n];
-            let c = dot(row, &ws.z1[..n]);
-            ws.z1[..n].iter_mut().zip(row).for_each(|(z, w)| *z -= c * w);
+            let row = &rows[p * n..(p + 1) * n];
+            let c = dot(row, &out[..n]);
+            out[..n].iter_mut().zip(row).for_each(|(z, w)| *z -= c * w);
         }
     }
-    let norm = dot(&ws.z1[..n], &ws.z1[..n]).sqrt();
+    let norm = dot(&out[..n], &out[..n]).sqrt();
     if !(norm > 1e-6) {
         return false;
     }
-    ws.z1[..n].iter_mut().for_each(|z| *z /= norm);
+    out[..n].iter_mut().for_each(|z| *z /= norm);
     true
 }
 

@@ -304,3 +304,93 @@ fn task_limits_track_where_they_acted() {
     assert!(l.intervals.iter().any(|(a, _)| *a > 0.5), "{:?}", l.intervals);
     assert_eq!(l.coordinates[3], "panda_joint4");
 }
+
+/// The optimal SNS level in closed form (one degree of freedom left, `r = n − 1`): its scale
+/// against a brute-force optimum over the vertices of the (s, t) polygon, with some joints
+/// unbounded on one side, and the minimum-norm solution whenever it fits the box.
+#[test]
+fn one_freedom_levels_match_the_polygon_optimum_and_keep_the_minimum_norm_solution() {
+    use nalgebra::{DMatrix, DVector};
+    use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+    let mut rng = nullspace::rng::SplitMix64::new(4242);
+    let (n, m) = (7, 6);
+    let (mut scaled, mut full) = (0, 0);
+    for case in 0..200 {
+        let j: Vec<f64> = (0..m * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let size = if case % 2 == 0 { 6.0 } else { 0.3 };
+        let dx: Vec<f64> = (0..m).map(|_| rng.uniform(-size, size)).collect();
+        let mut lo: Vec<f64> = (0..n).map(|_| -rng.uniform(0.2, 2.0)).collect();
+        let mut hi: Vec<f64> = (0..n).map(|_| rng.uniform(0.2, 2.0)).collect();
+        if case % 3 == 0 {
+            lo[case % n] = f64::NEG_INFINITY;
+            hi[(case + 3) % n] = f64::INFINITY;
+        }
+        let jm = DMatrix::from_row_slice(m, n, &j);
+        let a = jm.clone().pseudo_inverse(1e-12).unwrap() * DVector::from_column_slice(&dx);
+        // the right singular vector of the zero singular value (n − m = 1)
+        let z: Vec<f64> = {
+            let full = nalgebra::linalg::SVD::new(
+                DMatrix::from_fn(n, n, |r, c| if r < m { jm[(r, c)] } else { 0.0 }),
+                false,
+                true,
+            );
+            let vt = full.v_t.unwrap();
+            let k = (0..n)
+                .min_by(|x, y| full.singular_values[*x].total_cmp(&full.singular_values[*y]))
+                .unwrap();
+            (0..n).map(|c| vt[(k, c)]).collect()
+        };
+        // vertices of { lo ≤ s a + t z ≤ hi, 0 ≤ s ≤ 1 }
+        let mut lines: Vec<(f64, f64, f64)> = vec![(1.0, 0.0, 0.0), (1.0, 0.0, 1.0)]; // s = c
+        for k in 0..n {
+            for b in [lo[k], hi[k]] {
+                if b.is_finite() {
+                    lines.push((a[k], z[k], b));
+                }
+            }
+        }
+        let feasible = |s: f64, t: f64| {
+            (-1e-9..=1.0 + 1e-9).contains(&s)
+                && (0..n).all(|k| {
+                    let v = s * a[k] + t * z[k];
+                    v >= lo[k] - 1e-9 && v <= hi[k] + 1e-9
+                })
+        };
+        let mut best = f64::NEG_INFINITY;
+        for p in 0..lines.len() {
+            for q in p + 1..lines.len() {
+                let ((a1, b1, c1), (a2, b2, c2)) = (lines[p], lines[q]);
+                let det = a1 * b2 - a2 * b1;
+                if det.abs() < 1e-14 {
+                    continue;
+                }
+                let (s, t) = ((c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det);
+                if feasible(s, t) {
+                    best = best.max(s);
+                }
+            }
+        }
+        let mut sns = SnsSolver::new(n, m, 1).unwrap();
+        sns.set_bounds(&lo, &hi).unwrap();
+        sns.push_level(&j, &dx).unwrap();
+        let dq = sns.solve(SnsVariant::Optimal).unwrap().to_vec();
+        let rep = sns.reports()[0];
+        assert!((rep.scale - best.min(1.0)).abs() < 1e-9, "case {case}: {} vs {best}", rep.scale);
+        for k in 0..n {
+            assert!(dq[k] >= lo[k] - 1e-12 && dq[k] <= hi[k] + 1e-12, "case {case}");
+        }
+        let jq = &jm * DVector::from_column_slice(&dq);
+        for r in 0..m {
+            assert!((jq[r] - rep.scale * dx[r]).abs() < 1e-9, "case {case}: direction kept");
+        }
+        let fits = (0..n).all(|k| a[k] >= lo[k] && a[k] <= hi[k]);
+        if fits {
+            full += 1;
+            let d = (0..n).map(|k| (dq[k] - a[k]).abs()).fold(0.0, f64::max);
+            assert!(d < 1e-9, "case {case}: the pseudo-inverse solution fits, got {d} away");
+        } else if rep.scale < 1.0 {
+            scaled += 1;
+        }
+    }
+    assert!(scaled > 20 && full > 10, "{scaled} scaled, {full} unconstrained");
+}

@@ -678,8 +678,9 @@ fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> us
         }
         let norm = exact.sqrt();
         let out = (wr + rank) * n;
+        let inv = 1.0 / norm;
         for c in 0..n {
-            ws.r[out + c] = ws.jbar[i * n + c] / norm;
+            ws.r[out + c] = ws.jbar[i * n + c] * inv;
         }
         ws.used[i] = true;
         ws.order[rank] = i;
@@ -1090,6 +1091,8 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
         let (a, b, z) = (ws.da[j], ws.db[j], ws.z1[j]);
         ws.y1[j] = f64::NEG_INFINITY;
         ws.z2[j] = f64::INFINITY;
+        ws.y2[j] = 0.0;
+        ws.d_fix[j] = 0.0;
         if z == 0.0 {
             // lo ≤ s a + b ≤ hi: c + d s ≥ 0 for (hi − b, −a) and (b − lo, a)
             for (c, d) in [(ws.hi_d[j] - b, -a), (b - ws.lo_d[j], a)] {
@@ -1115,21 +1118,35 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
             ws.z2[j] = (u - b) * inv;
         }
     }
-    for j in 0..n {
-        let (lc, ld) = (ws.y1[j], ws.y2[j]);
-        if lc == f64::NEG_INFINITY {
-            continue;
-        }
-        for k in 0..n {
-            let uc = ws.z2[k];
-            if k == j || uc == f64::INFINITY {
-                continue;
-            }
-            add_s_bound(uc - lc, ws.d_fix[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
-        }
+    if !ok || !(s_hi.0 / s_hi.1 >= s_lo.0 / s_lo.1 - 1e-12) {
+        return None;
     }
-    let (s_lo, s_hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
-    if !ok || !(s_hi >= s_lo - 1e-12) || !(s_hi >= -1e-12) {
+    let s_hi = match largest_feasible_scale(ws, n, s_lo.0 / s_lo.1, s_hi.0 / s_hi.1) {
+        Some(Some(s)) => s,
+        Some(None) => return None,
+        None => {
+            // the walk did not settle (ties, rounding): every pair of lines
+            for j in 0..n {
+                let (lc, ld) = (ws.y1[j], ws.y2[j]);
+                if lc == f64::NEG_INFINITY {
+                    continue;
+                }
+                for k in 0..n {
+                    let uc = ws.z2[k];
+                    if k == j || uc == f64::INFINITY {
+                        continue;
+                    }
+                    add_s_bound(uc - lc, ws.d_fix[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
+                }
+            }
+            let (lo, hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
+            if !ok || !(hi >= lo - 1e-12) {
+                return None;
+            }
+            hi
+        }
+    };
+    if !(s_hi >= -1e-12) {
         return None;
     }
     let s = s_hi.clamp(0.0, 1.0);
@@ -1160,6 +1177,53 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
         certified: true,
         infeasible: false,
     })
+}
+
+/// The largest s in `[s_lo, s_hi]` where the lines of t of [`small_freedom_lp`] (lower
+/// `y1 + y2·s`, upper `z2 + d_fix·s`) leave room: `F(s) = min upper − max lower ≥ 0`. F is
+/// concave and piecewise linear, so Newton's method from `s_hi` on the active pair of lines
+/// moves monotonically to the largest root and lands on it exactly after a few pieces.
+/// `Some(Some(s))`: the optimum; `Some(None)`: no s fits; None: not settled (the caller
+/// falls back to every pair of lines).
+fn largest_feasible_scale(ws: &Workspace, n: usize, s_lo: f64, s_hi: f64) -> Option<Option<f64>> {
+    let mut s = s_hi;
+    for _ in 0..2 * n + 2 {
+        let (mut lower, mut jl) = (f64::NEG_INFINITY, n);
+        let (mut upper, mut ku) = (f64::INFINITY, n);
+        for j in 0..n {
+            let l = ws.y1[j] + ws.y2[j] * s;
+            if l > lower {
+                (lower, jl) = (l, j);
+            }
+            let u = ws.z2[j] + ws.d_fix[j] * s;
+            if u < upper {
+                (upper, ku) = (u, j);
+            }
+        }
+        let room = upper - lower;
+        if room >= -1e-12 * (1.0 + lower.abs().min(upper.abs())) || room.is_nan() {
+            return (!room.is_nan()).then_some(Some(s));
+        }
+        let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) =
+            (ws.z2.get(ku), ws.d_fix.get(ku), ws.y1.get(jl), ws.y2.get(jl))
+        else {
+            return None;
+        };
+        // the active pair's room c + d·s grows to the left only when d < 0
+        let d = ud - ld;
+        if !(d < 0.0) {
+            return Some(None);
+        }
+        let next = -(uc - lc) / d;
+        if !(next < s) {
+            return None;
+        }
+        if next < s_lo - 1e-12 {
+            return Some(None);
+        }
+        s = next.max(s_lo);
+    }
+    None
 }
 
 /// Adds the bound `c + d·s ≥ 0` to the fractions `s ≥ s_lo.0/s_lo.1`, `s ≤ s_hi.0/s_hi.1`

@@ -10,22 +10,47 @@ use serde_json::Value;
 
 #[test]
 fn info_shows_acceleration_limits_from_limits_spec_and_file() {
-    let o = run(&["info", "builtin:panda", "--limits", "*.acc=12,panda_joint1.pos=-1:1"]);
+    let o = run(&[
+        "info",
+        "builtin:panda",
+        "--limits",
+        "*.acc=12,panda_joint1.pos=-1:1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let header = text.lines().find(|l| l.contains("effort")).unwrap();
     assert!(header.trim_end().ends_with("acc"), "{header}");
-    let j1 = text.lines().find(|l| l.contains("panda_joint1 ") && l.contains("revolute   ")).unwrap();
-    assert!(j1.contains("-1.0000") && j1.trim_end().ends_with("12.0000"), "{j1}");
+    let j1 = text
+        .lines()
+        .find(|l| l.contains("panda_joint1 ") && l.contains("revolute   "))
+        .unwrap();
+    assert!(
+        j1.contains("-1.0000") && j1.trim_end().ends_with("12.0000"),
+        "{j1}"
+    );
     assert!(text.lines().all(|l| l.chars().count() <= 100));
     // without acceleration limits, no column
     let plain = stdout(&run(&["info", "builtin:panda"]));
-    assert!(!plain.lines().any(|l| l.contains("effort") && l.contains("acc")));
+    assert!(
+        !plain
+            .lines()
+            .any(|l| l.contains("effort") && l.contains("acc"))
+    );
 
     let dir = scratch_dir("acc-limits-info");
     let file = dir.join("limits.toml");
-    std::fs::write(&file, "acceleration = { \"*\" = 9, panda_joint7 = 20 }\nvelocity = { panda_joint2 = 1.25 }\n").unwrap();
-    let o = run(&["info", "builtin:panda", "--json", "--limits", file.to_str().unwrap()]);
+    std::fs::write(
+        &file,
+        "acceleration = { \"*\" = 9, panda_joint7 = 20 }\nvelocity = { panda_joint2 = 1.25 }\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "info",
+        "builtin:panda",
+        "--json",
+        "--limits",
+        file.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
     let details = v["joint_details"].as_array().unwrap();
@@ -57,17 +82,32 @@ fn bad_limits_exit_2_naming_the_item() {
         let o = run(&["info", "builtin:panda", "--limits", &spec]);
         assert_eq!(o.status.code(), Some(2), "{spec}");
         let err = stderr(&o);
-        assert!(err.contains("--limits") && err.contains(needle), "{spec}: {err}");
+        assert!(
+            err.contains("--limits") && err.contains(needle),
+            "{spec}: {err}"
+        );
     }
     // every command that loads a model takes it
-    let o = run(&["dynamics", "builtin:ur5", "--q", "0,0,0,0,0,0", "--limits", "nope.acc=1"]);
+    let o = run(&[
+        "dynamics",
+        "builtin:ur5",
+        "--q",
+        "0,0,0,0,0,0",
+        "--limits",
+        "nope.acc=1",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("unknown joint 'nope'"));
 }
 
 #[test]
 fn convert_writes_the_overridden_limits() {
-    let o = run(&["convert", "builtin:ur5", "--limits", "elbow_joint.acc=7,elbow_joint.pos=-2:2"]);
+    let o = run(&[
+        "convert",
+        "builtin:ur5",
+        "--limits",
+        "elbow_joint.acc=7,elbow_joint.pos=-2:2",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let dir = scratch_dir("acc-limits-convert");
@@ -76,7 +116,10 @@ fn convert_writes_the_overridden_limits() {
     let o = run(&["info", file.to_str().unwrap(), "--json"]);
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
     let elbow = &v["joint_details"][2]["limits"];
-    assert_eq!((elbow["acceleration"].as_f64(), elbow["upper"].as_f64()), (Some(7.0), Some(2.0)));
+    assert_eq!(
+        (elbow["acceleration"].as_f64(), elbow["upper"].as_f64()),
+        (Some(7.0), Some(2.0))
+    );
 }
 
 /// The panda reaching straight up: the stretched arm needs the elbow beyond its limit.
@@ -140,7 +183,12 @@ fn simulate_holds_the_elbow_at_its_limit_and_records_the_scales() {
     let upper = -0.0698;
     // SNS: s1, s2 columns
     let out = dir.join("osns");
-    let o = run(&["simulate", scenario(&dir, "osns").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = run(&[
+        "simulate",
+        scenario(&dir, "osns").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("joint limits: osns scaled a level"), "{text}");
@@ -151,19 +199,38 @@ fn simulate_holds_the_elbow_at_its_limit_and_records_the_scales() {
     assert!(s2.iter().all(|s| (0.0..=1.0).contains(s)));
     assert!(s2.iter().any(|s| *s < 1.0));
     let q4 = column(&h, &rows, "panda_joint4");
-    assert!(q4.iter().all(|q| *q <= upper + 1e-6), "{:?}", q4.iter().fold(f64::MIN, |a, b| a.max(*b)));
-    assert!(q4.iter().any(|q| *q > upper - 1e-3), "the elbow reaches its limit");
+    assert!(
+        q4.iter().all(|q| *q <= upper + 1e-6),
+        "{:?}",
+        q4.iter().fold(f64::MIN, |a, b| a.max(*b))
+    );
+    assert!(
+        q4.iter().any(|q| *q > upper - 1e-3),
+        "the elbow reaches its limit"
+    );
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let tl = &summary["task_limits"];
     assert_eq!(tl["mode"], "osns");
     assert!(tl["active"].as_u64().unwrap() > 0);
     assert!(!tl["intervals"].as_array().unwrap().is_empty());
-    assert!(tl["limiting"].as_array().unwrap().iter().any(|j| j["coordinate"] == "panda_joint4"));
+    assert!(
+        tl["limiting"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|j| j["coordinate"] == "panda_joint4")
+    );
 
     // the default method: uniform scaling, one column
     let out = dir.join("exact");
-    let o = run(&["simulate", scenario(&dir, "exact").to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]);
+    let o = run(&[
+        "simulate",
+        scenario(&dir, "exact").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["summary"]["task_limits"]["mode"], "uniform scaling");
@@ -183,7 +250,10 @@ fn simulate_holds_the_elbow_at_its_limit_and_records_the_scales() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    assert!(text.contains("LEFT THE JOINT LIMITS") && text.contains("panda_joint4"), "{text}");
+    assert!(
+        text.contains("LEFT THE JOINT LIMITS") && text.contains("panda_joint4"),
+        "{text}"
+    );
     assert!(!text.contains("joint limits: "), "{text}");
     let (h, rows) = csv(&out);
     assert_eq!(h.last().unwrap(), "energy");
@@ -195,12 +265,34 @@ fn simulate_holds_the_elbow_at_its_limit_and_records_the_scales() {
 fn simulate_limits_option_overrides_the_scenario() {
     let dir = scratch_dir("acc-limits-override");
     let sc = scenario(&dir, "osns");
-    let o = run(&["simulate", sc.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap(), "--duration", "0.1", "--limits", "nope.acc=3"]);
+    let o = run(&[
+        "simulate",
+        sc.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+        "--duration",
+        "0.1",
+        "--limits",
+        "nope.acc=3",
+    ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("unknown joint 'nope'"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("unknown joint 'nope'"),
+        "{}",
+        stderr(&o)
+    );
     // a tiny acceleration limit on every joint: the hand is scaled from the start
     let out = dir.join("slow");
-    let o = run(&["simulate", sc.to_str().unwrap(), "--out", out.to_str().unwrap(), "--duration", "0.2", "--limits", "*.acc=0.5"]);
+    let o = run(&[
+        "simulate",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.2",
+        "--limits",
+        "*.acc=0.5",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let (h, rows) = csv(&out);
     let s1 = column(&h, &rows, "s1");

@@ -52,26 +52,43 @@ fn toml_acceleration_limit_reaches_the_model_and_its_box_limits() {
         .build()
         .unwrap_err()
         .to_string();
-    assert!(err.contains("rail") && err.contains("acceleration"), "{err}");
+    assert!(
+        err.contains("rail") && err.contains("acceleration"),
+        "{err}"
+    );
 }
 
 #[test]
 fn limit_overrides_apply_in_order_and_refuse_bad_items() {
-    let mut d = nullspace::builtin::description("panda").unwrap().description;
-    LimitOverrides::parse_spec("*.acc=10, panda_joint2.acc=5, panda_joint1.pos=-1:pi/4, panda_joint4.vel=1.5")
+    let mut d = nullspace::builtin::description("panda")
         .unwrap()
-        .apply(&mut d)
-        .unwrap();
+        .description;
+    LimitOverrides::parse_spec(
+        "*.acc=10, panda_joint2.acc=5, panda_joint1.pos=-1:pi/4, panda_joint4.vel=1.5",
+    )
+    .unwrap()
+    .apply(&mut d)
+    .unwrap();
     let m = d.build().unwrap();
     let j = m.joints();
-    assert_eq!((j[0].limits.lower, j[0].limits.upper), (-1.0, std::f64::consts::FRAC_PI_4));
-    assert_eq!((j[0].limits.acceleration, j[1].limits.acceleration), (10.0, 5.0));
+    assert_eq!(
+        (j[0].limits.lower, j[0].limits.upper),
+        (-1.0, std::f64::consts::FRAC_PI_4)
+    );
+    assert_eq!(
+        (j[0].limits.acceleration, j[1].limits.acceleration),
+        (10.0, 5.0)
+    );
     assert_eq!(j[3].limits.velocity, 1.5);
     assert_eq!(j[2].limits.velocity, 2.175); // untouched
     let limits = ModelLimits::from_model(&m);
     assert_eq!(limits.a_max.as_ref().unwrap()[..3], [10.0, 5.0, 10.0]);
 
-    let panda = || nullspace::builtin::description("panda").unwrap().description;
+    let panda = || {
+        nullspace::builtin::description("panda")
+            .unwrap()
+            .description
+    };
     for (spec, needle) in [
         ("nope.acc=1", "unknown joint 'nope'"),
         ("panda_joint1.jerk=1", "unknown field 'jerk'"),
@@ -126,14 +143,22 @@ child = "wheel"
     .unwrap();
     // velocity (every joint), then acceleration: every joint, then spin
     assert_eq!(o.items.len(), 3);
-    assert_eq!((o.items[1].joint.as_str(), o.items[1].field), ("*", LimitField::Acceleration(4.0)));
-    assert_eq!((o.items[2].joint.as_str(), o.items[2].field), ("spin", LimitField::Acceleration(6.0)));
+    assert_eq!(
+        (o.items[1].joint.as_str(), o.items[1].field),
+        ("*", LimitField::Acceleration(4.0))
+    );
+    assert_eq!(
+        (o.items[2].joint.as_str(), o.items[2].field),
+        ("spin", LimitField::Acceleration(6.0))
+    );
     assert!(LimitOverrides::parse_toml("acceleration = \"x\"", "l.toml").is_err());
 }
 
 #[test]
 fn planar_chain_joints_take_overrides() {
-    let mut d = nullspace::builtin::description("rp-line").unwrap().description;
+    let mut d = nullspace::builtin::description("rp-line")
+        .unwrap()
+        .description;
     assert!(d.planar.is_some());
     LimitOverrides::parse_spec("joint1.acc=3,joint2.pos=0:2")
         .unwrap()
@@ -160,12 +185,19 @@ fn box_without_acceleration_limit_is_the_position_and_velocity_box() {
     acceleration_box(&l, &[0.9], &[1.5], t, &mut lo, &mut hi).unwrap();
     let by_position = 2.0 * (1.0 - 0.9 - 1.5 * t) / (t * t);
     let by_velocity = (2.0 - 1.5) / t;
-    assert!((hi[0] - by_position.min(by_velocity)).abs() < 1e-9, "{}", hi[0]);
+    assert!(
+        (hi[0] - by_position.min(by_velocity)).abs() < 1e-9,
+        "{}",
+        hi[0]
+    );
     assert!((lo[0] - (-2.0 - 1.5) / t).abs() < 1e-9, "{}", lo[0]);
     assert!(lo[0].is_finite() && hi[0].is_finite());
     // with a finite A the braking bound is tighter
     let a = [10.0];
-    let lf = JointLimitsView { a_max: Some(&a), ..l };
+    let lf = JointLimitsView {
+        a_max: Some(&a),
+        ..l
+    };
     let (mut lo2, mut hi2) = ([0.0], [0.0]);
     acceleration_box(&lf, &[0.9], &[1.5], t, &mut lo2, &mut hi2).unwrap();
     assert!(hi2[0] <= hi[0] && hi2[0] <= 10.0);
@@ -179,10 +211,18 @@ fn scenario_limits_section_sets_the_acceleration_limits() {
     let a = l.a_max.unwrap();
     assert_eq!((a[0], a[6]), (15.0, 30.0));
     let bad = panda_scenario("exact", "acceleration = { elbow = 15 }");
-    let err = scenario::build(scenario::parse(&bad, "s.toml").unwrap(), "s.toml", None, &[])
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("[limits]") && err.contains("unknown joint 'elbow'"), "{err}");
+    let err = scenario::build(
+        scenario::parse(&bad, "s.toml").unwrap(),
+        "s.toml",
+        None,
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("[limits]") && err.contains("unknown joint 'elbow'"),
+        "{err}"
+    );
     let err = scenario::parse(&panda_scenario("exact", "jerk = 3"), "s.toml")
         .unwrap_err()
         .to_string();
@@ -237,7 +277,13 @@ sample_dt = 0.02
 }
 
 fn build(text: &str) -> scenario::Scenario {
-    scenario::build(scenario::parse(text, "s.toml").unwrap(), "s.toml", None, &[]).unwrap()
+    scenario::build(
+        scenario::parse(text, "s.toml").unwrap(),
+        "s.toml",
+        None,
+        &[],
+    )
+    .unwrap()
 }
 
 fn run(method: &str, limits: bool) -> (scenario::Scenario, SimResult) {
@@ -250,7 +296,10 @@ fn run(method: &str, limits: bool) -> (scenario::Scenario, SimResult) {
 
 fn worst_over_upper(sc: &scenario::Scenario, r: &SimResult, j: usize) -> f64 {
     let upper = sc.model.joints()[j].limits.upper;
-    r.samples.iter().map(|s| s.q[j] - upper).fold(f64::MIN, f64::max)
+    r.samples
+        .iter()
+        .map(|s| s.q[j] - upper)
+        .fold(f64::MIN, f64::max)
 }
 
 #[test]
@@ -275,12 +324,20 @@ fn task_space_control_keeps_the_elbow_inside_its_limit() {
         let width = if uniform { 1 } else { 2 };
         for s in &r.samples {
             assert_eq!(s.scales.len(), width);
-            assert!(s.scales.iter().all(|x| (0.0..=1.0).contains(x)), "{:?}", s.scales);
+            assert!(
+                s.scales.iter().all(|x| (0.0..=1.0).contains(x)),
+                "{:?}",
+                s.scales
+            );
         }
         // velocities stay inside their limits too
         for s in &r.samples {
             for (j, joint) in sc.model.joints().iter().take(7).enumerate() {
-                assert!(s.v[j].abs() <= joint.limits.velocity + 1e-6, "{method} t = {}", s.t);
+                assert!(
+                    s.v[j].abs() <= joint.limits.velocity + 1e-6,
+                    "{method} t = {}",
+                    s.t
+                );
             }
         }
         if !uniform {
@@ -301,7 +358,11 @@ fn task_limits_track_where_they_acted() {
         assert!(a <= b && *b <= 2.4 + 1e-9);
     }
     // the elbow reaches its limit after about a second: an interval starts there
-    assert!(l.intervals.iter().any(|(a, _)| *a > 0.5), "{:?}", l.intervals);
+    assert!(
+        l.intervals.iter().any(|(a, _)| *a > 0.5),
+        "{:?}",
+        l.intervals
+    );
     assert_eq!(l.coordinates[3], "panda_joint4");
 }
 
@@ -375,22 +436,38 @@ fn one_freedom_levels_match_the_polygon_optimum_and_keep_the_minimum_norm_soluti
         sns.push_level(&j, &dx).unwrap();
         let dq = sns.solve(SnsVariant::Optimal).unwrap().to_vec();
         let rep = sns.reports()[0];
-        assert!((rep.scale - best.min(1.0)).abs() < 1e-9, "case {case}: {} vs {best}", rep.scale);
+        assert!(
+            (rep.scale - best.min(1.0)).abs() < 1e-9,
+            "case {case}: {} vs {best}",
+            rep.scale
+        );
         for k in 0..n {
-            assert!(dq[k] >= lo[k] - 1e-12 && dq[k] <= hi[k] + 1e-12, "case {case}");
+            assert!(
+                dq[k] >= lo[k] - 1e-12 && dq[k] <= hi[k] + 1e-12,
+                "case {case}"
+            );
         }
         let jq = &jm * DVector::from_column_slice(&dq);
         for r in 0..m {
-            assert!((jq[r] - rep.scale * dx[r]).abs() < 1e-9, "case {case}: direction kept");
+            assert!(
+                (jq[r] - rep.scale * dx[r]).abs() < 1e-9,
+                "case {case}: direction kept"
+            );
         }
         let fits = (0..n).all(|k| a[k] >= lo[k] && a[k] <= hi[k]);
         if fits {
             full += 1;
             let d = (0..n).map(|k| (dq[k] - a[k]).abs()).fold(0.0, f64::max);
-            assert!(d < 1e-9, "case {case}: the pseudo-inverse solution fits, got {d} away");
+            assert!(
+                d < 1e-9,
+                "case {case}: the pseudo-inverse solution fits, got {d} away"
+            );
         } else if rep.scale < 1.0 {
             scaled += 1;
         }
     }
-    assert!(scaled > 20 && full > 10, "{scaled} scaled, {full} unconstrained");
+    assert!(
+        scaled > 20 && full > 10,
+        "{scaled} scaled, {full} unconstrained"
+    );
 }

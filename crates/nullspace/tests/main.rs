@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+mod acc_limits;
 mod common;
 mod constraints;
 mod derive_trust;
@@ -18,6 +19,5 @@ mod simulation;
 mod singularity_labels;
 mod sns;
 mod sns_acc;
-mod acc_limits;
 mod symbolic;
 mod vendor_loading;

@@ -194,7 +194,13 @@ fn info_text(model: &Model, source: &str) -> String {
         .joints()
         .iter()
         .any(|j| j.limits.acceleration.is_finite());
-    let acc_column = |x: String| if acc { format!(" {x:>8}") } else { String::new() };
+    let acc_column = |x: String| {
+        if acc {
+            format!(" {x:>8}")
+        } else {
+            String::new()
+        }
+    };
     let _ = writeln!(
         s,
         "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",

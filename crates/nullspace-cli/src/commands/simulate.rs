@@ -110,8 +110,14 @@ fn task_limits_text(r: &SimResult) -> String {
         let _ = writeln!(out, "  limiting joints: {}", list.join(", "));
     }
     for (n, what) in [
-        (l.clamped, "joint evaluations clamped (the box did not hold 0: the joint had to brake)"),
-        (l.collapsed, "evaluations with a joint beyond what its limits allow (hardest braking)"),
+        (
+            l.clamped,
+            "joint evaluations clamped (the box did not hold 0: the joint had to brake)",
+        ),
+        (
+            l.collapsed,
+            "evaluations with a joint beyond what its limits allow (hardest braking)",
+        ),
         (l.infeasible, "level evaluations infeasible inside the box"),
     ] {
         if n > 0 {

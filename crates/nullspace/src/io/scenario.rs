@@ -1685,10 +1685,18 @@ pub fn parse_method(m: &str) -> Result<Method> {
 /// ```
 pub fn parse_stack_method(m: &str) -> Result<(Method, Option<crate::redundancy::sns::SnsVariant>)> {
     match m {
-        "sns" | "osns" => Ok((Method::Exact, crate::redundancy::sns::SnsVariant::parse(m).ok())),
-        other => parse_method(other).map_err(|_| {
-            invalid("method", &format!("\"{other}\": expected exact, damped, sns or osns"))
-        }).map(|m| (m, None)),
+        "sns" | "osns" => Ok((
+            Method::Exact,
+            crate::redundancy::sns::SnsVariant::parse(m).ok(),
+        )),
+        other => parse_method(other)
+            .map_err(|_| {
+                invalid(
+                    "method",
+                    &format!("\"{other}\": expected exact, damped, sns or osns"),
+                )
+            })
+            .map(|m| (m, None)),
     }
 }
 

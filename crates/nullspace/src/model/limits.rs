@@ -251,7 +251,9 @@ fn check_value(o: &LimitOverride) -> Result<()> {
         }
         LimitField::Velocity(v) | LimitField::Acceleration(v) => {
             if !(v.is_finite() && v > 0.0) {
-                return Err(bad(format!("the limit must be positive and finite, got {v}")));
+                return Err(bad(format!(
+                    "the limit must be positive and finite, got {v}"
+                )));
             }
         }
     }
@@ -405,7 +407,8 @@ impl LimitOverrides {
                     continue;
                 }
                 let position = matches!(o.field, LimitField::Position { .. });
-                if all && (*kind == JointType::Fixed || (position && *kind == JointType::Continuous))
+                if all
+                    && (*kind == JointType::Fixed || (position && *kind == JointType::Continuous))
                 {
                     continue;
                 }
@@ -414,7 +417,11 @@ impl LimitOverrides {
                         &o.to_string(),
                         format!(
                             "joint '{name}' is {}: it has no {} limit",
-                            if *kind == JointType::Fixed { "fixed" } else { "continuous" },
+                            if *kind == JointType::Fixed {
+                                "fixed"
+                            } else {
+                                "continuous"
+                            },
                             if position { "position" } else { "motion" }
                         ),
                     ));

@@ -1204,9 +1204,12 @@ fn largest_feasible_scale(ws: &Workspace, n: usize, s_lo: f64, s_hi: f64) -> Opt
         if room >= -1e-12 * (1.0 + lower.abs().min(upper.abs())) || room.is_nan() {
             return (!room.is_nan()).then_some(Some(s));
         }
-        let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) =
-            (ws.z2.get(ku), ws.d_fix.get(ku), ws.y1.get(jl), ws.y2.get(jl))
-        else {
+        let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) = (
+            ws.z2.get(ku),
+            ws.d_fix.get(ku),
+            ws.y1.get(jl),
+            ws.y2.get(jl),
+        ) else {
             return None;
         };
         // the active pair's room c + d·s grows to the left only when d < 0

@@ -285,9 +285,11 @@ impl TaskLimiter {
         };
         sns.solver.clear_levels();
         for (k, level) in stack.levels().iter().enumerate() {
-            let (Some(jac), Some(target), Some(drift)) =
-                (sns.jac.get_mut(k), sns.target.get_mut(k), sns.drift.get_mut(k))
-            else {
+            let (Some(jac), Some(target), Some(drift)) = (
+                sns.jac.get_mut(k),
+                sns.target.get_mut(k),
+                sns.drift.get_mut(k),
+            ) else {
                 continue;
             };
             let mut row = 0;
@@ -326,7 +328,12 @@ impl TaskLimiter {
         }
         if active {
             let last = sns.solver.levels().saturating_sub(1);
-            for (count, sat) in self.report.limiting.iter_mut().zip(sns.solver.saturated(last)) {
+            for (count, sat) in self
+                .report
+                .limiting
+                .iter_mut()
+                .zip(sns.solver.saturated(last))
+            {
                 *count += usize::from(*sat);
             }
             self.note_scale(t, worst.0, worst.1);

@@ -99,7 +99,7 @@ fn task_limits_text(r: &SimResult) -> String {
         .enumerate()
         .filter(|(_, c)| *c > 0)
         .collect();
-    joints.sort_by(|a, b| b.1.cmp(&a.1));
+    joints.sort_by_key(|j| std::cmp::Reverse(j.1));
     if !joints.is_empty() {
         let names = l.coordinates.as_slice();
         let list: Vec<String> = joints

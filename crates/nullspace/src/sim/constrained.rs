@@ -299,7 +299,7 @@ impl TaskControl<'_> {
         }
         match &mut self.limiter {
             Some(l) if l.solves() => {
-                l.solve_sns(t, q, v, self.stack, &self.state, &self.rhs, &mut self.qdd)?;
+                l.solve_sns((t, q, v), self.stack, &self.state, &self.rhs, &mut self.qdd)?;
             }
             limiter => {
                 self.solver

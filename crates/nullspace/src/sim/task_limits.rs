@@ -267,12 +267,11 @@ impl TaskLimiter {
         }
     }
 
-    /// SNS mode: solves the stack at the acceleration level inside the box, q̈ into `qdd`.
+    /// SNS mode: solves the stack at the acceleration level inside the box at
+    /// `(t, q, q̇)`, q̈ into `qdd`.
     pub fn solve_sns(
         &mut self,
-        t: f64,
-        q: &[f64],
-        v: &[f64],
+        (t, q, v): (f64, &[f64], &[f64]),
         stack: &Stack,
         state: &StackState,
         rhs: &[Vec<f64>],

@@ -36,7 +36,15 @@
 //!   the linear program above is solved exactly per level by a bounded-variable primal
 //!   simplex (Dantzig; Bland's rule against cycling), started at the feasible point
 //!   `q̇ = q̇_{k−1}, s = 0`, so its scale *is* the LP optimum. Joints at a bound in the
-//!   optimal vertex are the saturated set.
+//!   optimal vertex are the saturated set. When the level's rows leave at most one degree
+//!   of freedom (`r ≥ n − 1`: a 6-row task on 7 joints, and every level below the one that
+//!   takes the last freedom), the LP is solved in closed form instead: every δ meeting the
+//!   equalities is `s a + b + t z` (z spanning the null space), the LP is a polygon in
+//!   (s, t), and the largest s is found by Newton's method on the concave room
+//!   `min upper(t) − max lower(t)` (exact on a piecewise-linear function; every pair of
+//!   lines is eliminated when it does not settle). Among the optimal points it takes the
+//!   minimum-norm δ (t closest to 0), so a level that fits the box gets the pseudo-inverse
+//!   solution, as the basic variant does.
 //!
 //! The equalities of a level are written in the orthonormal rows `[W; V_k]`: W spans the
 //! rows of the higher levels (as in [`super::PrioritySolver`]), `V_k` the rows of the

@@ -403,7 +403,7 @@ impl<'a> ConstrainedSystem<'a> {
     /// use nullspace::constraints::ConstraintSet;
     /// use nullspace::sim::{OdeSystem, constrained::ConstrainedSystem};
     /// let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"r\"\nmodel = \"builtin:planar3r\"\n\
-    ///     [[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee\"\ncomponents = \"xy\"\ntarget = [1.5, 1.0]\n\
+    ///     [[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee_link\"\ncomponents = \"xy\"\ntarget = [1.5, 1.0]\ngain = 4.0\n\
     ///     [input]\ntype = \"task\"\n[simulation]\ndt = 0.002\n";
     /// let sc = nullspace::io::scenario::build(nullspace::io::scenario::parse(text, "r").unwrap(), "r", None, &[]).unwrap();
     /// let set = ConstraintSet::with_parameters(&sc.model, vec![], &sc.parameters).unwrap();

@@ -3,7 +3,7 @@
 //!
 //! At every evaluation of the control (each integrator stage), with the state (q, q̇) and
 //! T = the simulation's `dt`, the box `lo ≤ q̈ ≤ hi` is
-//! [`acceleration_box`](crate::redundancy::bounds::acceleration_box) (Flacco, De Luca &
+//! [`acceleration_box`] (Flacco, De Luca &
 //! Khatib, T-RO 2015, §II: position, velocity and acceleration limits combined so that the
 //! joint can still stop before its position limit; a joint without an acceleration limit
 //! drops the braking term). Then:

@@ -19,6 +19,24 @@
 //!
 //! Where the limits acted (a scale below 1, a clamp, an infeasible level) is summarised in
 //! [`TaskLimitReport`]. Nothing here allocates after construction.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::sim::{constrained::simulate, task_limits::LimitMode};
+//! // joint2 of the 3R robot limited to ±0.3 rad, the target needs more
+//! let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"r\"\nmodel = \"builtin:planar3r\"\n\
+//!     [limits]\nposition = { joint2 = [-0.3, 0.3] }\nacceleration = 20\n\
+//!     [[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee_link\"\ncomponents = \"xy\"\ntarget = [1.0, 1.5]\ngain = 6.0\n\
+//!     [initial]\nq = [0.3, 0.25, 0.2]\n[solver]\nmethod = \"osns\"\n[input]\ntype = \"task\"\n\
+//!     [simulation]\ndt = 0.004\nduration = 0.4\nsample_dt = 0.04\n";
+//! let sc = nullspace::io::scenario::build(nullspace::io::scenario::parse(text, "r").unwrap(), "r", None, &[]).unwrap();
+//! let run = simulate(&sc, &mut |_| {}).unwrap();
+//! let limits = run.task_limits.unwrap();
+//! assert_eq!(limits.mode, LimitMode::Sns(nullspace::redundancy::sns::SnsVariant::Optimal));
+//! assert!(run.samples.iter().all(|s| s.q[1] <= 0.3 + 1e-6 && s.scales.len() == 1));
+//! assert!(limits.evaluations > 0);
+//! ```
 
 use crate::model::Model;
 use crate::redundancy::bounds::{ModelLimits, acceleration_box};

@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+mod acc_limits;
 mod clik_limits;
 mod common;
 mod constraints;

@@ -9,6 +9,7 @@ mod dynamics;
 mod hostile_input;
 mod identities;
 mod ik;
+mod ik_scenario;
 mod loading;
 mod outputs_runs;
 mod priority;

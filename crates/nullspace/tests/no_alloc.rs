@@ -411,6 +411,34 @@ fn ik_solver_does_not_allocate() {
     assert_eq!(n, 0, "the IK solver allocated {n} times");
 }
 
+/// Issue 12 §4 (`ik SCENARIO`): the lower levels of a stack (a posture below a position)
+/// are iterated without allocating either.
+#[test]
+fn ik_solver_lower_levels_do_not_allocate() {
+    use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
+    use nullspace::tasks::{Stack, Task, TaskKind};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let model = builtin::load("ur5").unwrap();
+    let f = model.frame_id("tool0").unwrap();
+    let kind = TaskKind::Position {
+        frame: f,
+        point: nalgebra::Vector3::zeros(),
+        components: vec![0, 1, 2],
+    };
+    let reach = Task::new("reach", kind).with_target(vec![0.4, 0.2, 0.3]);
+    let posture = Task::new("posture", TaskKind::Joint { coordinates: (0..6).collect() })
+        .with_target(vec![0.0, -1.5, 1.5, 0.0, 1.5, 0.0]);
+    let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
+    let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    let q0 = [0.0, -1.0, 1.0, 0.0, 1.0, 0.0];
+    let mut report = None;
+    let n = count(|| report = Some(ik.solve(&q0).unwrap()));
+    let report = report.unwrap();
+    assert_eq!(report.status, IkStatus::Converged);
+    assert!(report.iterations > 5 && ik.residuals()[1].position > 1e-3);
+    assert_eq!(n, 0, "the IK solver allocated {n} times");
+}
+
 /// Issue 12 §2 (acceleration level): levels with a drift term, feasible and infeasible at
 /// s = 0 (the simplex's phase 1), never allocate.
 #[test]

@@ -280,6 +280,8 @@ pub struct IkSolver {
     q_work: Vec<f64>,
     q_trial: Vec<f64>,
     q_best: Vec<f64>,
+    q_best_level: Vec<f64>,
+    q_step: Vec<f64>,
     qdot: Vec<f64>,
     jac: Vec<Vec<f64>>,
     dx: Vec<Vec<f64>>,
@@ -360,6 +362,8 @@ impl IkSolver {
             q_work: vec![0.0; n],
             q_trial: vec![0.0; n],
             q_best: vec![0.0; n],
+            q_best_level: vec![0.0; n],
+            q_step: vec![0.0; n],
             qdot: vec![0.0; n],
             jac: dims.iter().map(|&m| vec![0.0; m * n]).collect(),
             dx: dims.iter().map(|&m| vec![0.0; m]).collect(),
@@ -596,12 +600,12 @@ impl IkSolver {
         (cost, ok)
     }
 
-    /// Loads the SNS levels from the evaluated state and the box at q; solves.
-    fn step_direction(&mut self) -> Result<bool> {
+    /// Loads the first `levels` SNS levels from the evaluated state and the box at q; solves.
+    fn step_direction(&mut self, levels: usize) -> Result<bool> {
         let n = self.q_work.len();
         let k_gain = self.settings.gain / self.settings.dt;
         self.sns.clear_levels();
-        for (k, level) in self.stack.levels().iter().enumerate() {
+        for (k, level) in self.stack.levels().iter().enumerate().take(levels) {
             let (Some(jac), Some(dx)) = (self.jac.get_mut(k), self.dx.get_mut(k)) else {
                 continue;
             };
@@ -661,62 +665,73 @@ impl IkSolver {
         Ok(singular)
     }
 
-    /// One run from self.q_work.
-    fn run_once(&mut self) -> Result<Run> {
-        const WINDOW: usize = 20;
+    /// One phase-1 iteration at the evaluated `q_work` of first-level cost `cost`: the SNS
+    /// step, then the backtracking line search on the first level's cost. Returns the new
+    /// `(cost, within tolerance)`, or None (q_work and the state restored) when no step
+    /// length decreases the cost; and whether the first level is rank deficient.
+    fn first_level_step(&mut self, cost: f64) -> Result<(Option<(f64, bool)>, bool)> {
         let dt = self.settings.dt;
+        let singular = self.step_direction(1)?;
+        let mut alpha = 1.0;
+        for _ in 0..=8 {
+            for j in 0..self.q_work.len() {
+                let v = self.q_work[j] + alpha * self.qdot[j] * dt;
+                self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
+            }
+            std::mem::swap(&mut self.q_work, &mut self.q_trial);
+            self.evaluate_q()?;
+            let (c, o) = self.first_level_cost();
+            if c < cost || o {
+                return Ok((Some((c, o)), singular));
+            }
+            std::mem::swap(&mut self.q_work, &mut self.q_trial);
+            alpha *= 0.5;
+        }
+        self.evaluate_q()?;
+        self.fill_residuals();
+        Ok((None, singular))
+    }
+
+    /// One run from self.q_work: the first level to the tolerance, then (stacks of more
+    /// than one level) the lower levels inside the first level's solution set.
+    fn run_once(&mut self) -> Result<Run> {
+        let mut run = self.first_level(self.settings.max_iterations)?;
+        if run.status == IkStatus::Converged && self.stack.levels().len() > 1 {
+            let budget = self.settings.max_iterations.saturating_sub(run.iterations);
+            run.iterations += self.lower_levels(budget)?;
+        }
+        Ok(run)
+    }
+
+    /// Phase 1: iterates until the first level is within the tolerance.
+    fn first_level(&mut self, budget: usize) -> Result<Run> {
+        const WINDOW: usize = 20;
         self.evaluate_q()?;
         let (mut cost, mut ok) = self.first_level_cost();
         let mut window_cost = cost;
         let mut singular = false;
         self.limit_work.fill(false);
-        for it in 0..self.settings.max_iterations {
+        let end = |status, iterations, cost, singular| {
+            Ok(Run {
+                status,
+                iterations,
+                cost,
+                singular,
+            })
+        };
+        for it in 0..budget {
             if ok {
-                return Ok(Run {
-                    status: IkStatus::Converged,
-                    iterations: it,
-                    cost,
-                    singular,
-                });
+                return end(IkStatus::Converged, it, cost, singular);
             }
-            singular = self.step_direction()?;
-            let mut alpha = 1.0;
-            let mut accepted = false;
-            for _ in 0..=8 {
-                for j in 0..self.q_work.len() {
-                    let v = self.q_work[j] + alpha * self.qdot[j] * dt;
-                    self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
-                }
-                std::mem::swap(&mut self.q_work, &mut self.q_trial);
-                self.evaluate_q()?;
-                let (c, o) = self.first_level_cost();
-                if c < cost || o {
-                    cost = c;
-                    ok = o;
-                    accepted = true;
-                    break;
-                }
-                std::mem::swap(&mut self.q_work, &mut self.q_trial);
-                alpha *= 0.5;
-            }
-            if !accepted {
-                self.evaluate_q()?;
-                self.fill_residuals();
-                return Ok(Run {
-                    status: IkStatus::NotReachable,
-                    iterations: it + 1,
-                    cost,
-                    singular,
-                });
-            }
+            let (step, s) = self.first_level_step(cost)?;
+            singular = s;
+            let Some((c, o)) = step else {
+                return end(IkStatus::NotReachable, it + 1, cost, singular);
+            };
+            (cost, ok) = (c, o);
             if (it + 1) % WINDOW == 0 {
                 if !ok && window_cost.sqrt() - cost.sqrt() <= 1e-3 * cost.sqrt() {
-                    return Ok(Run {
-                        status: IkStatus::NotReachable,
-                        iterations: it + 1,
-                        cost,
-                        singular,
-                    });
+                    return end(IkStatus::NotReachable, it + 1, cost, singular);
                 }
                 window_cost = cost;
             }
@@ -726,12 +741,76 @@ impl IkSolver {
         } else {
             IkStatus::Stalled
         };
-        Ok(Run {
-            status,
-            iterations: self.settings.max_iterations,
-            cost,
-            singular,
-        })
+        end(status, budget, cost, singular)
+    }
+
+    /// Σ‖e‖² of the levels below the first.
+    fn lower_cost(&self) -> f64 {
+        let mut cost = 0.0;
+        for level in self.stack.levels().iter().skip(1) {
+            for &i in level {
+                if let Some(r) = self.residuals.get(i) {
+                    cost += r.position * r.position + r.orientation * r.orientation;
+                }
+            }
+        }
+        cost
+    }
+
+    /// Phase 2, from a `q_work` whose first level is within the tolerance: SNS steps of the
+    /// whole stack, each followed by at most 10 phase-1 iterations that bring the first level
+    /// back within the tolerance; a step is kept when it then lowers the lower levels'
+    /// Σ‖e‖² (else its length is halved, up to 8 times). Ends when no step is kept, the
+    /// decrease is at most tolerance², the cost is below tolerance², or `budget`
+    /// iterations were used; `q_work` is then the last kept point. Returns the iterations.
+    fn lower_levels(&mut self, budget: usize) -> Result<usize> {
+        let dt = self.settings.dt;
+        let tol2 = self.settings.tolerance * self.settings.tolerance;
+        let mut used = 0;
+        self.q_best_level.copy_from_slice(&self.q_work);
+        let mut lower = self.lower_cost();
+        while used < budget && lower > tol2 {
+            self.step_direction(usize::MAX)?;
+            self.q_step.copy_from_slice(&self.qdot);
+            used += 1;
+            let mut alpha = 1.0;
+            let mut kept = None;
+            for _ in 0..=8 {
+                for j in 0..self.q_work.len() {
+                    let v = self.q_best_level[j] + alpha * self.q_step[j] * dt;
+                    self.q_work[j] = v.clamp(self.q_min[j], self.q_max[j]);
+                }
+                self.evaluate_q()?;
+                let (mut cost, mut ok) = self.first_level_cost();
+                for _ in 0..10 {
+                    if ok || used >= budget {
+                        break;
+                    }
+                    used += 1;
+                    match self.first_level_step(cost)?.0 {
+                        Some((c, o)) => (cost, ok) = (c, o),
+                        None => break,
+                    }
+                }
+                let l = self.lower_cost();
+                if ok && l < lower {
+                    kept = Some(l);
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some(l) = kept else { break };
+            self.q_best_level.copy_from_slice(&self.q_work);
+            let small = lower - l <= tol2;
+            lower = l;
+            if small {
+                break;
+            }
+        }
+        self.q_work.copy_from_slice(&self.q_best_level);
+        self.evaluate_q()?;
+        self.fill_residuals();
+        Ok(used)
     }
 }
 
@@ -742,4 +821,112 @@ fn clamp_norm(v: &mut [f64], max: f64) {
         let f = max / norm;
         v.iter_mut().for_each(|x| *x *= f);
     }
+}
+
+/// The IK targets of a scenario's stack at time `t` (s), and the stack with them set: what
+/// `nullspace ik SCENARIO` solves.
+///
+/// * a task with a `target` gets `target(t)`;
+/// * a task with only a `velocity` ẋ_d gets the value the task would have at `t` if ẋ_d were
+///   tracked exactly from `q0` (the scenario's initial q): `x(q0) + ∫₀ᵗ ẋ_d dτ` for the
+///   position-like rows, and `R(t)` from `Ṙ = [ω_d]× R`, `R(0) = R(q0)` for the orientation
+///   rows (world axes), both by the midpoint rule on steps of at most the scenario's `dt`
+///   (at most 100000 steps; exact for a constant ẋ_d).
+///
+/// Orientation targets are returned as roll, pitch, yaw (R = Rz(yaw) Ry(pitch) Rx(roll)),
+/// the convention of [`crate::tasks::Task::target`].
+///
+/// # Errors
+///
+/// A scenario without tasks; a negative or non-finite `t`; an expression that does not
+/// evaluate.
+///
+/// ```
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let (stack, targets) = nullspace::redundancy::ik::scenario_stack(&ex1, 2.0).unwrap();
+/// // p moves at (vx, vy) = (0.1, −0.2) m/s from its value at q0
+/// let q = &ex1.initial_q;
+/// let x0: f64 = q.iter().map(|a| a.cos()).sum();
+/// assert!((targets[0][0] - (x0 + 0.2)).abs() < 1e-12);
+/// assert_eq!(stack.tasks()[1].target.as_deref(), Some(&targets[1][..]));
+/// ```
+pub fn scenario_stack(
+    sc: &crate::io::scenario::Scenario,
+    t: f64,
+) -> Result<(Stack, Vec<Vec<f64>>)> {
+    use crate::spatial::{rotation_about_axis, rpy_from_rotation};
+    use nalgebra::{Matrix3, Vector3};
+    if !(t >= 0.0 && t.is_finite()) {
+        return Err(Error::InvalidArgument {
+            what: "IK time".into(),
+            message: format!("must be a finite time ≥ 0 s, got {t}"),
+        });
+    }
+    let stack = sc.stack()?;
+    let model = &sc.model;
+    let mut data = Data::new(model);
+    let mut state = stack.state(model);
+    stack.evaluate(model, &mut data, &mut state, &sc.initial_q, None)?;
+    let steps = ((t / sc.dt.max(1e-12)).ceil() as usize).clamp(1, 100_000);
+    let h = t / steps as f64;
+    let p = &sc.parameters;
+    let exp = |w: Vector3<f64>| -> Matrix3<f64> {
+        let a = w.norm();
+        if a > 0.0 {
+            rotation_about_axis(&(w / a), a)
+        } else {
+            Matrix3::identity()
+        }
+    };
+    let mut targets = Vec::new();
+    let mut tasks = Vec::new();
+    for (i, task) in stack.tasks().iter().enumerate() {
+        let cmd = sc.commands.get(i).ok_or_else(|| Error::InvalidArgument {
+            what: format!("task `{}`", task.name),
+            message: "has no command in the scenario".into(),
+        })?;
+        let value = state.values.get(i).cloned().unwrap_or_default();
+        let target: Vec<f64> = match &cmd.target {
+            Some(x) => x.iter().map(|e| e.at(p, t)).collect::<Result<_>>()?,
+            None => {
+                let rot_rows = match task.kind {
+                    TaskKind::Orientation { .. } => Some(0),
+                    TaskKind::Pose { .. } => Some(3),
+                    _ => None,
+                };
+                let mut x = value.clone();
+                let mut r = rot_rows.map(|o| {
+                    let w = Vector3::from_iterator(value.iter().skip(o).take(3).copied());
+                    exp(w)
+                });
+                let mut v = vec![0.0; value.len()];
+                for k in 0..steps {
+                    let tm = (k as f64 + 0.5) * h;
+                    for (vr, e) in v.iter_mut().zip(&cmd.velocity) {
+                        *vr = e.at(p, tm)?;
+                    }
+                    let lin = rot_rows.unwrap_or(v.len()).min(v.len());
+                    for row in 0..lin {
+                        x[row] += h * v[row];
+                    }
+                    if let (Some(o), Some(rm)) = (rot_rows, r.as_mut()) {
+                        let w = Vector3::from_iterator(v.iter().skip(o).take(3).copied());
+                        *rm = exp(w * h) * *rm;
+                    }
+                }
+                match (rot_rows, r) {
+                    (Some(o), Some(rm)) => {
+                        let rpy = rpy_from_rotation(&rm);
+                        x.truncate(o);
+                        x.extend_from_slice(&rpy);
+                        x
+                    }
+                    _ => x,
+                }
+            }
+        };
+        tasks.push(task.clone().with_target(target.clone()));
+        targets.push(target);
+    }
+    Ok((Stack::new(model, tasks, stack.levels().to_vec())?, targets))
 }

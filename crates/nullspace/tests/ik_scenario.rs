@@ -18,7 +18,9 @@ fn load(name: &str) -> Scenario {
 fn jacobian(model: &Model, stack: &Stack, q: &[f64], i: usize) -> DMatrix<f64> {
     let mut data = Data::new(model);
     let mut state = stack.state(model);
-    stack.evaluate(model, &mut data, &mut state, q, None).unwrap();
+    stack
+        .evaluate(model, &mut data, &mut state, q, None)
+        .unwrap();
     state.jacobians[i].clone()
 }
 
@@ -36,11 +38,17 @@ fn a_posture_below_a_pose_is_optimised_in_the_pose_null_space() {
     let report = ik.solve(&sc.initial_q).unwrap();
     assert_eq!(report.status, IkStatus::Converged);
     let hand = ik.residuals()[0];
-    assert!(hand.position <= 1e-6 && hand.orientation <= 1e-6, "{hand:?}");
+    assert!(
+        hand.position <= 1e-6 && hand.orientation <= 1e-6,
+        "{hand:?}"
+    );
     let q = ik.q().to_vec();
     let (lo, hi) = ik.position_limits();
     let inside = (0..q.len()).all(|j| q[j] > lo[j] + 1e-6 && q[j] < hi[j] - 1e-6);
-    assert!(inside, "the optimum of this case is inside the limits: {q:?}");
+    assert!(
+        inside,
+        "the optimum of this case is inside the limits: {q:?}"
+    );
     // stationarity of ½‖q_posture − q‖² on {q : pose(q) = target}: N₁ e₂ = 0
     let e2 = DVector::from_iterator(q.len(), (0..q.len()).map(|j| targets[1][j] - q[j]));
     let j1 = jacobian(&sc.model, &stack, &q, 0);

@@ -426,8 +426,13 @@ fn ik_solver_lower_levels_do_not_allocate() {
         components: vec![0, 1, 2],
     };
     let reach = Task::new("reach", kind).with_target(vec![0.4, 0.2, 0.3]);
-    let posture = Task::new("posture", TaskKind::Joint { coordinates: (0..6).collect() })
-        .with_target(vec![0.0, -1.5, 1.5, 0.0, 1.5, 0.0]);
+    let posture = Task::new(
+        "posture",
+        TaskKind::Joint {
+            coordinates: (0..6).collect(),
+        },
+    )
+    .with_target(vec![0.0, -1.5, 1.5, 0.0, 1.5, 0.0]);
     let stack = Stack::sequential(&model, vec![reach, posture]).unwrap();
     let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
     let q0 = [0.0, -1.0, 1.0, 0.0, 1.0, 0.0];

@@ -38,7 +38,7 @@ pub struct Args {
     target: Option<String>,
     /// SCENARIO form: the time of the targets, s (default the scenario's `[clik] duration`):
     /// a target `target(t)` is taken at T, a task with only a velocity at `x(q0) + ∫₀ᵀ ẋ_d`.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     at: Option<f64>,
     /// Initial configuration, one value per coordinate (default: a scenario's initial q, or
     /// for a MODEL the middle of the limits, 0 for unlimited joints).

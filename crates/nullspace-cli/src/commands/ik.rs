@@ -251,6 +251,8 @@ fn run_scenario(args: Args) -> Outcome {
     };
     let sc = sa.load().map_err(Failure::input)?;
     let t = args.at.unwrap_or(sc.duration);
+    sc.stack()
+        .map_err(|e| Failure::input(anyhow!(e).context(format!("scenario {}", sa.scenario))))?;
     let (stack, targets) = scenario_stack(&sc, t)
         .map_err(|e| Failure::input(anyhow!(e).context(format!("--at {t}"))))?;
     let model = &sc.model;

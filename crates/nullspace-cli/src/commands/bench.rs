@@ -30,7 +30,7 @@
 //! the harness does.
 
 use crate::format::{WIDTH, fit};
-use crate::model_args::ModelArgs;
+use crate::model_args::{ModelArgs, ModelOptionArgs};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
@@ -50,40 +50,58 @@ use std::time::Instant;
     after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json"
 )]
 pub struct Args {
+    /// A URDF file, a nullspace TOML file, or builtin:NAME (required by the kinematics suite;
+    /// the ik suite defaults to builtin:panda and builtin:ur5; the sns suite takes none).
+    #[arg(value_name = "MODEL")]
+    pub(crate) model: Option<String>,
+    /// Set a model parameter (see `nullspace info`). Repeat for several.
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    param: Vec<String>,
     #[command(flatten)]
-    model: ModelArgs,
+    options: ModelOptionArgs,
+    /// What to time: `kinematics` (the kernels below, the default), `sns` (SNS steps on
+    /// random 7-joint stacks; see `bench_suites`) or `ik` (IK on random reachable poses).
+    #[arg(long, default_value = "kinematics", value_name = "kinematics|sns|ik")]
+    pub(crate) suite: String,
+    /// ik suite: write every pose, seed and our result as JSON Lines to this file (the
+    /// input of scripts/python-ik-baseline.py).
+    #[arg(long, value_name = "FILE")]
+    pub(crate) write_problems: Option<std::path::PathBuf>,
+    /// ik suite: random restarts after the first run from the seed.
+    #[arg(long, default_value_t = 10)]
+    pub(crate) restarts: usize,
     /// The frame of `frame_jacobian` (default: the last frame of the model).
     #[arg(long)]
-    frame: Option<String>,
+    pub(crate) frame: Option<String>,
     /// Name printed in the first column (default: the file stem or built-in name).
     #[arg(long)]
-    name: Option<String>,
+    pub(crate) name: Option<String>,
     /// Random configurations cycled through.
     #[arg(long, default_value_t = 1000)]
-    samples: usize,
+    pub(crate) samples: usize,
     /// Batches per algorithm (the median is printed).
     #[arg(long, default_value_t = 11)]
-    batches: usize,
+    pub(crate) batches: usize,
     /// Target wall time of one batch, ms.
     #[arg(long, default_value_t = 50.0)]
-    batch_ms: f64,
+    pub(crate) batch_ms: f64,
     /// Only these algorithms (comma-separated).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Seed of the random configurations.
     #[arg(long, default_value_t = 1)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Print JSON (the settings, the build, and per algorithm the median, min and max ns)
     /// instead of the harness's lines.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
-struct Case<'a> {
-    name: &'static str,
-    run: Box<dyn FnMut(u64) -> f64 + 'a>,
-    calls: u64,
-    per_call_ns: Vec<f64>,
+pub(crate) struct Case<'a> {
+    pub(crate) name: &'static str,
+    pub(crate) run: Box<dyn FnMut(u64) -> f64 + 'a>,
+    pub(crate) calls: u64,
+    pub(crate) per_call_ns: Vec<f64>,
 }
 
 fn case<'a, F: FnMut(&[f64]) + 'a>(name: &'static str, qs: &'a [Vec<f64>], mut f: F) -> Case<'a> {
@@ -107,14 +125,45 @@ fn case<'a, F: FnMut(&[f64]) + 'a>(name: &'static str, qs: &'a [Vec<f64>], mut f
     }
 }
 
+impl Args {
+    /// The MODEL with its options (`spec` in place of the positional one when given).
+    pub(crate) fn model_args(&self, spec: Option<&str>) -> Result<ModelArgs, Failure> {
+        let model = spec
+            .map(str::to_string)
+            .or_else(|| self.model.clone())
+            .ok_or_else(|| {
+                Failure::input(anyhow!(
+                    "bench --suite {}: a MODEL is needed (e.g. builtin:ur5)",
+                    self.suite
+                ))
+            })?;
+        Ok(ModelArgs {
+            model,
+            param: self.param.clone(),
+            options: self.options.clone(),
+        })
+    }
+}
+
 pub fn run(args: Args) -> Outcome {
-    let model = args.model.load().map_err(Failure::input)?;
     if args.samples == 0 || args.batches == 0 || !(args.batch_ms > 0.0 && args.batch_ms.is_finite())
     {
         return Err(Failure::input(anyhow!(
             "--samples and --batches must be positive, --batch-ms a positive number"
         )));
     }
+    match args.suite.as_str() {
+        "kinematics" => {}
+        "sns" => return super::bench_suites::sns(&args),
+        "ik" => return super::bench_suites::ik(&args),
+        other => {
+            return Err(Failure::input(anyhow!(
+                "--suite '{other}': expected kinematics, sns or ik"
+            )));
+        }
+    }
+    let model_args = args.model_args(None)?;
+    let model = model_args.load().map_err(Failure::input)?;
     let known = [
         "fk",
         "fk_frames",
@@ -141,7 +190,7 @@ pub fn run(args: Args) -> Outcome {
         Some(name) => model.frame_id(name)?,
         None => FrameId(model.frames().len() - 1),
     };
-    let name = args.name.clone().unwrap_or_else(|| args.model.short_name());
+    let name = args.name.clone().unwrap_or_else(|| model_args.short_name());
     let mut rng = SplitMix64::new(args.seed);
     let qs: Vec<Vec<f64>> = (0..args.samples)
         .map(|_| model.random_configuration(&mut rng))
@@ -249,26 +298,11 @@ pub fn run(args: Args) -> Outcome {
         }));
     }
 
-    let target = args.batch_ms * 1e-3;
-    for c in cases.iter_mut() {
-        let mut n = args.samples as u64;
-        let mut t = (c.run)(n);
-        while t < 0.02 {
-            n *= 2;
-            t = (c.run)(n);
-        }
-        c.calls = ((n as f64 * target / t) as u64).max(1);
-    }
-    for _ in 0..args.batches {
-        for c in cases.iter_mut() {
-            let t = (c.run)(c.calls);
-            c.per_call_ns.push(t / c.calls as f64 * 1e9);
-        }
-    }
+    measure(&mut cases, args.samples, args.batches, args.batch_ms);
     let mut out = String::new();
     out.push_str(&format!(
         "# model {name}: {} (nq {}, {} joints, {} frames), frame_jacobian frame '{}', {} samples, {} batches of ~{} ms\n",
-        args.model.model,
+        model_args.model,
         model.nq(),
         model.n_joints(),
         model.frames().len(),
@@ -284,14 +318,7 @@ pub fn run(args: Args) -> Outcome {
     ));
     let mut results = Vec::new();
     for c in &mut cases {
-        c.per_call_ns.sort_by(|a, b| a.total_cmp(b));
-        let p = &c.per_call_ns;
-        let mid = p.len() / 2;
-        let median = if p.len() % 2 == 1 {
-            p[mid]
-        } else {
-            0.5 * (p[mid - 1] + p[mid])
-        };
+        let (median, p) = sorted_median(&mut c.per_call_ns);
         results.push(serde_json::json!({
             "algorithm": c.name,
             "median_ns": median,
@@ -311,7 +338,7 @@ pub fn run(args: Args) -> Outcome {
     if args.json {
         let v = serde_json::json!({
             "model": name,
-            "source": args.model.model,
+            "source": model_args.model,
             "dof": model.nv(),
             "frame_jacobian_frame": model.frames()[frame.0].name,
             "samples": args.samples,
@@ -336,6 +363,39 @@ pub fn run(args: Args) -> Outcome {
         })
         .collect();
     emit(&text)
+}
+
+/// Calibrates every case to a batch of about `batch_ms` (at least `samples` calls and 20 ms
+/// first), then runs `batches` interleaved batches, pushing each batch's ns per call.
+pub(crate) fn measure(cases: &mut [Case], samples: usize, batches: usize, batch_ms: f64) {
+    let target = batch_ms * 1e-3;
+    for c in cases.iter_mut() {
+        let mut n = samples as u64;
+        let mut t = (c.run)(n);
+        while t < 0.02 {
+            n *= 2;
+            t = (c.run)(n);
+        }
+        c.calls = ((n as f64 * target / t) as u64).max(1);
+    }
+    for _ in 0..batches {
+        for c in cases.iter_mut() {
+            let t = (c.run)(c.calls);
+            c.per_call_ns.push(t / c.calls as f64 * 1e9);
+        }
+    }
+}
+
+/// Sorts `p` (not empty) and returns its median with it.
+pub(crate) fn sorted_median(p: &mut [f64]) -> (f64, &[f64]) {
+    p.sort_by(|a, b| a.total_cmp(b));
+    let mid = p.len() / 2;
+    let median = if p.len() % 2 == 1 {
+        p[mid]
+    } else {
+        0.5 * (p[mid - 1] + p[mid])
+    };
+    (median, p)
 }
 
 /// Per sample: (J, v) of the three levels of the priority benchmarks, J row-major.
@@ -424,7 +484,7 @@ fn dynamics_cases<'a>(
     }
 }
 
-fn build_flags() -> String {
+pub(crate) fn build_flags() -> String {
     let mut f = Vec::new();
     if cfg!(debug_assertions) {
         f.push("DEBUG build (use --release for timings)");

@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod bench_suites;
 pub mod constrained;
 pub mod convert;
 pub mod demo;

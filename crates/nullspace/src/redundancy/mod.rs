@@ -54,6 +54,7 @@
 pub mod bounds;
 pub mod clik;
 pub mod ik;
+pub mod problems;
 pub mod sns;
 
 use crate::linalg::{

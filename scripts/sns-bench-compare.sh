@@ -31,9 +31,10 @@ BATCHES="${BATCHES:-5}"; BATCH_MS="${BATCH_MS:-5}"
 mkdir -p "$OUT"
 V="sns,fsns,osns,fosns"
 {
-  "$BENCH" --gen "$N" --seed $((SEED + 1)) --n 7 --tasks 1 --dims 6     --solvers "$V,sns_base" --id-offset 0
-  "$BENCH" --gen "$N" --seed $((SEED + 2)) --n 7 --tasks 2 --dims 6,3   --solvers "$V" --id-offset 10000
-  "$BENCH" --gen "$N" --seed $((SEED + 3)) --n 7 --tasks 3 --dims 6,3,1 --solvers "$V" --id-offset 20000
+  # --gen K writes K lines round robin over the solvers: N instances per solver
+  "$BENCH" --gen $((5 * N)) --seed $((SEED + 1)) --n 7 --tasks 1 --dims 6     --solvers "$V,sns_base" --id-offset 0
+  "$BENCH" --gen $((4 * N)) --seed $((SEED + 2)) --n 7 --tasks 2 --dims 6,3   --solvers "$V" --id-offset 10000
+  "$BENCH" --gen $((4 * N)) --seed $((SEED + 3)) --n 7 --tasks 3 --dims 6,3,1 --solvers "$V" --id-offset 20000
   "$BENCH" --gen "$N" --seed $((SEED + 4)) --n 7 --tasks 1 --dims 6     --solvers acc --id-offset 30000
 } > "$OUT/problems.jsonl"
 echo "# $(grep -c . "$OUT/problems.jsonl") problems in $OUT/problems.jsonl; $ROUNDS round(s), batches $BATCHES x ~$BATCH_MS ms per problem per side" >&2

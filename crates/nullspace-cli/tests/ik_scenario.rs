@@ -122,12 +122,10 @@ fn a_vendor_xarm7_scenario_converges_within_its_limits() {
     let v = json(&o);
     assert_eq!(v["status"], "converged");
     let q = f64s(&v["q"]);
-    let (lo, hi) = (
-        [
-            -6.2832, -2.059, -6.2832, -0.19198, -6.2832, -1.69297, -6.2832,
-        ],
-        [6.2832, 2.0944, 6.2832, 3.927, 6.2832, 3.1416, 6.2832],
-    );
+    // the URDF's limits (joints 1, 3, 5, 7: ±2π)
+    let t = std::f64::consts::TAU;
+    let lo = [-t, -2.059, -t, -0.19198, -t, -1.69297, -t];
+    let hi = [t, 2.0944, t, 3.927, t, std::f64::consts::PI, t];
     for j in 0..7 {
         assert!(q[j] >= lo[j] && q[j] <= hi[j], "joint {j}: {}", q[j]);
     }

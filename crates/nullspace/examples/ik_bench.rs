@@ -1,12 +1,12 @@
 //! Success rate, iterations and median time of `redundancy::ik` on random reachable poses
-//! (targets by FK from random q within the limits, solved from the middle of the limits with
-//! up to 10 random restarts). Run: `cargo run --release -p nullspace --example ik_bench [N]`.
-use nullspace::kinematics::{forward_kinematics, frame_placement, update_frame_placements};
+//! (targets by FK of q uniform within the limits, seeds drawn the same way:
+//! `redundancy::problems::random_pose_problems`, with up to 10 random restarts).
+//! `nullspace bench --suite ik` measures the same and writes the poses for other libraries.
+//! Run: `cargo run --release -p nullspace --example ik_bench [N]`.
+use nullspace::Model;
 use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
-use nullspace::rng::SplitMix64;
-use nullspace::spatial::rpy_from_rotation;
+use nullspace::redundancy::problems::random_pose_problems;
 use nullspace::tasks::{Stack, Task, TaskKind};
-use nullspace::{Data, Model};
 
 fn bench(name: &str, model: &Model, frame: &str, n: usize) -> nullspace::Result<()> {
     let f = model.frame_id(frame)?;
@@ -18,27 +18,10 @@ fn bench(name: &str, model: &Model, frame: &str, n: usize) -> nullspace::Result<
         ..IkSettings::default()
     };
     let mut ik = IkSolver::new(model, stack, settings, true)?;
-    let (lo, hi) = ik.position_limits();
-    let q0: Vec<f64> = lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect();
-    let mut data = Data::new(model);
-    let mut rng = SplitMix64::new(42);
     let (mut ok, mut iters, mut times, mut runs) = (0, Vec::new(), Vec::new(), 0);
-    for _ in 0..n {
-        let q = model.random_configuration(&mut rng);
-        forward_kinematics(model, &mut data, &q)?;
-        update_frame_placements(model, &mut data)?;
-        let x = frame_placement(model, &data, f)?;
-        let rpy = rpy_from_rotation(&x.rotation);
-        let t = [
-            x.translation.x,
-            x.translation.y,
-            x.translation.z,
-            rpy[0],
-            rpy[1],
-            rpy[2],
-        ];
-        ik.set_target(0, &t)?;
-        let r = ik.solve(&q0)?;
+    for p in random_pose_problems(model, frame, n, 42)? {
+        ik.set_target(0, &p.target)?;
+        let r = ik.solve(&p.q0)?;
         if r.status == IkStatus::Converged {
             ok += 1;
         }
@@ -63,7 +46,8 @@ fn main() -> nullspace::Result<()> {
     let n: usize = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())
-        .unwrap_or(200);
+        .unwrap_or(200)
+        .max(1);
     let panda = nullspace::builtin::description("panda")?
         .description
         .lock("panda_finger_joint1", 0.0)
@@ -76,5 +60,12 @@ fn main() -> nullspace::Result<()> {
     )?;
     let ur5 = nullspace::builtin::load("ur5")?;
     bench("ur5, pose of tool0", &ur5, "tool0", n)?;
-    Ok(())
+    let xarm = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/ik/xarm7.urdf");
+    let xarm7 = nullspace::io::load_description(xarm)?.build()?;
+    bench(
+        "xarm7 (example-robot-data), pose of link_eef",
+        &xarm7,
+        "link_eef",
+        n,
+    )
 }

@@ -150,3 +150,60 @@ q = [0.1, -1.0, 1.2, 0.3, 1.0, 0.2]
     let got = rotation_from_rpy(targets[1][0], targets[1][1], targets[1][2]);
     assert!(log_rotation(&(got * want.transpose())).norm() < 1e-9);
 }
+
+fn ur5_pose_solver(restarts: usize) -> (Model, IkSolver) {
+    use nullspace::tasks::{Task, TaskKind};
+    let model = nullspace::builtin::load("ur5").unwrap();
+    let f = model.frame_id("tool0").unwrap();
+    let pose = Task::new("pose", TaskKind::Pose { frame: f }).with_target(vec![0.0; 6]);
+    let stack = Stack::sequential(&model, vec![pose]).unwrap();
+    let settings = IkSettings {
+        restarts,
+        ..IkSettings::default()
+    };
+    let ik = IkSolver::new(&model, stack, settings, true).unwrap();
+    (model, ik)
+}
+
+#[test]
+fn a_revolute_joint_at_its_2pi_limit_turns_on_through_it() {
+    // shoulder_pan starts 0.1 rad below its +2π limit and the target is 0.4 rad further on:
+    // the same placement as 0.4 rad past −0.1, within the limits
+    let (model, mut ik) = ur5_pose_solver(0);
+    let q_t = [0.3, -1.0, 1.2, 0.3, 1.0, 0.2];
+    let mut data = Data::new(&model);
+    nullspace::kinematics::forward_kinematics(&model, &mut data, &q_t).unwrap();
+    nullspace::kinematics::update_frame_placements(&model, &mut data).unwrap();
+    let x = nullspace::kinematics::frame_placement(&model, &data, model.frame_id("tool0").unwrap())
+        .unwrap();
+    let rpy = nullspace::spatial::rpy_from_rotation(&x.rotation);
+    let t = x.translation;
+    ik.set_target(0, &[t.x, t.y, t.z, rpy[0], rpy[1], rpy[2]])
+        .unwrap();
+    let mut q0 = q_t;
+    q0[0] = std::f64::consts::TAU - 0.1;
+    let report = ik.solve(&q0).unwrap();
+    assert_eq!(report.status, IkStatus::Converged, "{report:?}");
+    assert_eq!(report.runs, 1);
+    let (lo, hi) = ik.position_limits();
+    assert!(ik.q()[0] >= lo[0] && ik.q()[0] <= hi[0]);
+}
+
+#[test]
+fn most_random_ur5_poses_converge_on_the_first_run() {
+    // reachable poses (FK of q within the limits) from seeds within the limits, no restart:
+    // 38 % converged at the start of issue 12 §5; the 2π wrap and the steepest-descent
+    // fallback bring it above 70 % (the Robotics Toolbox's ik_LM: 90 % in one search)
+    let (model, mut ik) = ur5_pose_solver(0);
+    let problems =
+        nullspace::redundancy::problems::random_pose_problems(&model, "tool0", 100, 5).unwrap();
+    let mut ok = 0;
+    for p in &problems {
+        ik.set_target(0, &p.target).unwrap();
+        if ik.solve(&p.q0).unwrap().status == IkStatus::Converged {
+            ok += 1;
+            assert!(ik.residuals()[0].position <= 1e-6 && ik.residuals()[0].orientation <= 1e-6);
+        }
+    }
+    assert!(ok >= 70, "{ok}/100 converged on the first run");
+}

@@ -108,8 +108,10 @@ pub fn sns(args: &Args) -> Outcome {
     }
     let mut sets = Vec::new();
     let mut stats = Vec::new();
-    for (i, &(name, levels, amplitude, variant, acc)) in SNS_CASES.iter().enumerate() {
-        let mut rng = SplitMix64::new(args.seed.wrapping_add(i as u64));
+    for &(name, levels, amplitude, variant, acc) in &SNS_CASES {
+        // the basic and the optimal variant of a case see the same problems
+        let set = 100 * u64::from(acc) + 10 * levels as u64 + u64::from(amplitude > 1.0);
+        let mut rng = SplitMix64::new(args.seed.wrapping_add(set));
         let mut problems = (0..args.samples)
             .map(|_| random_sns_stack(&mut rng, levels, amplitude, acc))
             .collect::<Result<Vec<_>, _>>()?;

@@ -139,7 +139,7 @@ pub fn run(args: Args) -> Outcome {
     };
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
-    let limited = limited_names(&ik, &names);
+    let limited = limited_names(&ik, names);
     let mut data = nullspace::Data::new(&model);
     nullspace::kinematics::forward_kinematics(&model, &mut data, ik.q())?;
     nullspace::kinematics::update_frame_placements(&model, &mut data)?;
@@ -268,7 +268,7 @@ fn run_scenario(args: Args) -> Outcome {
     };
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
-    let limited = limited_names(&ik, &names);
+    let limited = limited_names(&ik, names);
     let reason = reason(&report, &limited);
     let tol = args.tolerance;
     let mut rows = Vec::new();

@@ -17,11 +17,28 @@
 //! times) while the weighted error `Σ‖e_k‖²` of the first level grows: a backtracking
 //! line search that, near a singularity where the undamped step is too long, acts like the
 //! damping of damped least squares (Wampler 1986; Nakamura & Hanafusa 1986) without biasing
-//! the converged answer.
+//! the converged answer. When no length of that step decreases the error, the steepest-descent
+//! step `q̇ = t J₁ᵀẋ₁` with the Cauchy length `t = ‖ẋ₁‖² / ‖J₁J₁ᵀẋ₁‖²` (Nocedal & Wright,
+//! *Numerical Optimization*, 2006, §4.1), clipped to the box, is searched the same way; and
+//! when that fails too, up to 3 full steps per run are taken anyway (to leave a stationary
+//! point that is not the target). A revolute joint that a step holds at a position limit is
+//! moved by ∓2π when that stays within its limits (the same placement: a joint of range ≥ 2π
+//! keeps turning the way the step wants instead of stopping at the limit).
+//!
+//! **Phase 1** drives the first level alone to the tolerance (its SNS level only). **Phase 2**
+//! (stacks of more than one level) then lowers the lower levels inside the first level's
+//! solution set: an SNS step of the whole stack (the lower levels in the null space of the
+//! higher ones, inside the box), followed by at most 10 phase-1 iterations that bring the
+//! first level back within the tolerance; the step is kept when the lower levels' `Σ‖e‖²` then
+//! decreased (else its length is halved, up to 8 times). Phase 2 ends when no step is kept or
+//! the decrease is at most tolerance²; q* is the last kept point, so its first level is within
+//! the tolerance and the lower levels are at a point where the projected gradient of their
+//! error vanishes (a posture at the bottom: `N₁ (q_posture − q*) ≈ 0` when no limit binds).
 //!
 //! The run ends as
 //! * [`IkStatus::Converged`]: every task of the first level has position residual ≤
-//!   `tolerance` (m) and orientation residual ≤ `tolerance` (rad);
+//!   `tolerance` (m) and orientation residual ≤ `tolerance` (rad) (the lower levels as phase 2
+//!   left them: see [`IkSolver::residuals`]);
 //! * [`IkStatus::NotReachable`]: no progress (no step length decreases the error, or the
 //!   first level's residual `√Σ‖e_k‖²` decreased by less than 0.1 % of itself over 20
 //!   iterations: at that rate the tolerance is out of reach): the closest point was reached; the report names the
@@ -32,6 +49,7 @@
 //! With `restarts` > 0 the solver runs again from random configurations drawn uniformly
 //! within the position limits (±π for unlimited joints) from `seed`, stops at the first
 //! converged run, and keeps the best run (lowest first-level error) otherwise.
+//! [`scenario_stack`] turns a scenario's stack into IK targets at a time t.
 //!
 //! [`IkSolver::new`] sizes every buffer; [`IkSolver::solve`] never allocates.
 //!
@@ -57,6 +75,12 @@ use crate::rng::SplitMix64;
 use crate::tasks::{Stack, StackState, TaskKind};
 use crate::{Data, Error, Model, Result};
 use std::time::Instant;
+
+/// Full steps taken per run where no step length decreases the error (see the module docs).
+const ESCAPES: usize = 3;
+
+/// Steepest-descent steps allowed per run (see the module docs).
+const GRADIENT_STEPS: usize = 10;
 
 /// Hard cap on [`IkSettings::max_iterations`].
 ///
@@ -288,6 +312,10 @@ pub struct IkSolver {
     residuals: Vec<TaskResidual>,
     limit_work: Vec<bool>,
     best_at_limit: Vec<bool>,
+    periodic: Vec<bool>,
+    escapes: usize,
+    gradient_steps: usize,
+    rows0: usize,
 }
 
 /// What one run ended with.
@@ -347,6 +375,7 @@ impl IkSolver {
             l.v_max[j] = l.v_max[j].min(cap);
         }
         let state = stack.state(model);
+        let periodic = periodic_coordinates(model);
         Ok(IkSolver {
             model: model.clone(),
             data: Data::new(model),
@@ -370,6 +399,10 @@ impl IkSolver {
             residuals: vec![TaskResidual::default(); stack.tasks().len()],
             limit_work: vec![false; n],
             best_at_limit: vec![false; n],
+            periodic,
+            escapes: 0,
+            gradient_steps: 0,
+            rows0: dims.first().copied().unwrap_or(0),
             stack,
         })
     }
@@ -671,25 +704,102 @@ impl IkSolver {
     /// length decreases the cost; and whether the first level is rank deficient.
     fn first_level_step(&mut self, cost: f64) -> Result<(Option<(f64, bool)>, bool)> {
         let dt = self.settings.dt;
-        let singular = self.step_direction(1)?;
-        let mut alpha = 1.0;
-        for _ in 0..=8 {
-            for j in 0..self.q_work.len() {
-                let v = self.q_work[j] + alpha * self.qdot[j] * dt;
-                self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
+        let mut singular = self.step_direction(1)?;
+        if self.wrap_at_limits() {
+            singular = self.step_direction(1)?;
+        }
+        for direction in 0..2 {
+            if direction == 1 {
+                if self.gradient_steps == 0 || !self.gradient_direction() {
+                    break;
+                }
+                self.gradient_steps -= 1;
             }
-            std::mem::swap(&mut self.q_work, &mut self.q_trial);
+            let mut alpha = 1.0;
+            for _ in 0..=8 {
+                for j in 0..self.q_work.len() {
+                    let v = self.q_work[j] + alpha * self.qdot[j] * dt;
+                    self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
+                }
+                std::mem::swap(&mut self.q_work, &mut self.q_trial);
+                self.evaluate_q()?;
+                let (c, o) = self.first_level_cost();
+                if c < cost || o {
+                    return Ok((Some((c, o)), singular));
+                }
+                std::mem::swap(&mut self.q_work, &mut self.q_trial);
+                alpha *= 0.5;
+            }
+        }
+        if self.escapes > 0 {
+            // a stationary point of the error that is not the target: the full step anyway
+            self.escapes -= 1;
+            for j in 0..self.q_work.len() {
+                let v = self.q_work[j] + self.qdot[j] * dt;
+                self.q_work[j] = v.clamp(self.q_min[j], self.q_max[j]);
+            }
             self.evaluate_q()?;
             let (c, o) = self.first_level_cost();
-            if c < cost || o {
-                return Ok((Some((c, o)), singular));
-            }
-            std::mem::swap(&mut self.q_work, &mut self.q_trial);
-            alpha *= 0.5;
+            return Ok((Some((c, o)), singular));
         }
         self.evaluate_q()?;
         self.fill_residuals();
         Ok((None, singular))
+    }
+
+    /// Replaces the step by the steepest-descent one of the first level, `q̇ = t Jᵀẋ` with
+    /// the Cauchy step `t = ‖ẋ‖² / ‖J Jᵀẋ‖²` (the minimum of the linear model along it), each
+    /// joint clipped to the box: a descent direction wherever the gradient is not zero, for
+    /// when no length of the Gauss-Newton step decreases the error (near a singularity).
+    /// Returns false when the gradient vanishes.
+    fn gradient_direction(&mut self) -> bool {
+        let n = self.q_work.len();
+        let (Some(jac), Some(dx)) = (self.jac.first(), self.dx.first()) else {
+            return false;
+        };
+        let m = self.rows0.min(dx.len());
+        for c in 0..n {
+            self.qdot[c] = (0..m).map(|r| jac[r * n + c] * dx[r]).sum();
+        }
+        let e2: f64 = dx.iter().take(m).map(|x| x * x).sum();
+        let jg2: f64 = (0..m)
+            .map(|r| {
+                let v: f64 = (0..n).map(|c| jac[r * n + c] * self.qdot[c]).sum();
+                v * v
+            })
+            .sum();
+        if !(jg2 > 0.0 && jg2.is_finite()) {
+            return false;
+        }
+        let t = e2 / jg2;
+        for c in 0..n {
+            self.qdot[c] = (t * self.qdot[c]).clamp(self.lo[c], self.hi[c]);
+        }
+        true
+    }
+
+    /// Moves every revolute joint that the last step held at a position limit by ∓2π when
+    /// that stays within its limits (the same placement; the joint can then keep turning the
+    /// way the step wants). Returns whether one moved.
+    fn wrap_at_limits(&mut self) -> bool {
+        use std::f64::consts::TAU;
+        let mut moved = false;
+        for j in 0..self.q_work.len() {
+            if !(self.periodic.get(j).copied().unwrap_or(false) && self.limit_work[j]) {
+                continue;
+            }
+            let q = self.q_work[j];
+            let to = if self.q_max[j] - q <= 1e-9 {
+                q - TAU
+            } else {
+                q + TAU
+            };
+            if to >= self.q_min[j] && to <= self.q_max[j] {
+                self.q_work[j] = to;
+                moved = true;
+            }
+        }
+        moved
     }
 
     /// One run from self.q_work: the first level to the tolerance, then (stacks of more
@@ -711,6 +821,8 @@ impl IkSolver {
         let mut window_cost = cost;
         let mut singular = false;
         self.limit_work.fill(false);
+        self.escapes = ESCAPES;
+        self.gradient_steps = GRADIENT_STEPS;
         let end = |status, iterations, cost, singular| {
             Ok(Run {
                 status,
@@ -812,6 +924,24 @@ impl IkSolver {
         self.fill_residuals();
         Ok(used)
     }
+}
+
+/// Per coordinate: whether it is the angle of a revolute joint (q and q ± 2π place the
+/// robot alike).
+fn periodic_coordinates(model: &Model) -> Vec<bool> {
+    let map = model.coordinates();
+    (0..model.nq())
+        .map(|i| {
+            (0..map.matrix.nrows()).any(|r| {
+                map.offset[r] == 0.0
+                    && (0..map.matrix.ncols()).all(|c| map.matrix[(r, c)] == f64::from(c == i))
+                    && model
+                        .joints()
+                        .get(r)
+                        .is_some_and(|j| j.kind.is_rotational())
+            })
+        })
+        .collect()
 }
 
 /// Shortens `v` to norm at most `max`, keeping its direction.

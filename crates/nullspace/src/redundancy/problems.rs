@@ -61,7 +61,7 @@ pub fn random_sns_stack(
     amplitude: f64,
     acceleration: bool,
 ) -> Result<SnsSolver> {
-    if !(1..=3).contains(&levels) || !(amplitude >= 0.0 && amplitude.is_finite()) {
+    if !((1..=3).contains(&levels) && amplitude >= 0.0 && amplitude.is_finite()) {
         return Err(crate::Error::InvalidArgument {
             what: "random SNS stack".into(),
             message: format!(

@@ -26,8 +26,11 @@ fn the_sns_suite_times_every_case_and_saturates_where_it_says() {
         if name.ends_with("saturating") {
             assert_eq!(share, 1.0, "{name}");
             assert!(scale < 1.0, "{name}: {scale}");
-        } else if !name.starts_with("acc") {
+        } else if name.starts_with("sns_") {
+            // inside the box: nothing saturates, every level in full
             assert_eq!((share, scale), (0.0, 1.0), "{name}");
+        } else if !name.starts_with("acc") {
+            assert_eq!(scale, 1.0, "{name}");
         }
     }
     for levels in ["1level", "2levels", "3levels"] {

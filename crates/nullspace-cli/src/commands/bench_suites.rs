@@ -8,7 +8,7 @@
 //! (a drift on the first level, the acceleration bounds of the harness). `--samples` problems
 //! per case are cycled (default 1000) and timed as the kinematics suite times (calibrated
 //! batches of `--batch-ms`, interleaved, median of `--batches`): 15 cases, about
-//! 15 × batches × batch-ms (8 s with the defaults). Lines `sns 7 <case> <median_ns>`.
+//! 15 × batches × batch-ms (11 s with the defaults). Lines `sns 7 <case> <median_ns>`.
 //!
 //! **ik**: `IkSolver` on `--samples` reachable poses of a frame (FK of a configuration uniform
 //! within the position limits; the seed q0 drawn the same way:

@@ -47,7 +47,7 @@ use std::time::Instant;
 /// Arguments of `bench`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json"
+    after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json\n  nullspace bench --suite sns --json\n  nullspace bench --suite ik --restarts 2 --write-problems poses.jsonl"
 )]
 pub struct Args {
     /// A URDF file, a nullspace TOML file, or builtin:NAME (required by the kinematics suite;

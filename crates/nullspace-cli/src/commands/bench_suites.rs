@@ -22,7 +22,8 @@
 //! `scripts/python-ik-baseline.py`.
 
 use super::bench::{Args, Case, build_flags, measure, sorted_median};
-use crate::{Failure, Outcome, emit};
+use crate::format::{WIDTH, fit};
+use crate::{Failure, Outcome};
 use anyhow::anyhow;
 use nullspace::kinematics::{forward_kinematics, frame_placement, update_frame_placements};
 use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
@@ -36,6 +37,22 @@ use serde_json::json;
 use std::hint::black_box;
 use std::io::Write;
 use std::time::Instant;
+
+/// Writes `text` with every comment line cut to the terminal width (result lines stay whole,
+/// for the scripts that read them).
+fn emit(text: &str) -> Outcome {
+    let t: String = text
+        .split_inclusive('\n')
+        .map(|l| {
+            if l.starts_with('#') {
+                fit(l, WIDTH)
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    crate::emit(&t)
+}
 
 /// (name, levels, target amplitude, variant, acceleration level)
 const SNS_CASES: [(&str, usize, f64, SnsVariant, bool); 15] = [
@@ -141,7 +158,7 @@ pub fn sns(args: &Args) -> Outcome {
         });
     }
     let mut head = format!(
-        "# suite sns: {} cases × {} random 7-joint stacks (levels of 6, 3, 1 rows), {} batches of ~{} ms: about {:.0} s\n",
+        "# suite sns: {} cases × {} random 7-joint stacks (levels of 6, 3, 1 rows),\n#   {} batches of ~{} ms: about {:.0} s\n",
         SNS_CASES.len(),
         args.samples,
         args.batches,
@@ -163,7 +180,7 @@ pub fn sns(args: &Args) -> Outcome {
         let (median, p) = sorted_median(&mut c.per_call_ns);
         out += &format!("sns 7 {} {median:.1}\n", c.name);
         out += &format!(
-            "#   {}: {:.0} % of the problems saturate a joint of level 1, mean s1 {scale:.3}; min {:.1} max {:.1} ns\n",
+            "#   {}: {:.0} % saturate on level 1, mean s1 {scale:.3}; min {:.1} max {:.1} ns\n",
             c.name,
             100.0 * sat,
             p.first().copied().unwrap_or(0.0),
@@ -264,7 +281,7 @@ pub fn ik(args: &Args) -> Outcome {
         None => None,
     };
     let head = format!(
-        "# suite ik: {} robot(s) × {} random reachable poses (FK of q uniform within the limits, seeds likewise), up to {} restarts, tolerance {} m / rad\n# build: nullspace {}, {}\n",
+        "# suite ik: {} robot(s) × {} random reachable poses (FK of q uniform within the limits),\n#   seeds within the limits, up to {} restarts, tolerance {} m / rad\n# build: nullspace {}, {}\n",
         robots.len(),
         args.samples,
         args.restarts,
@@ -286,7 +303,7 @@ pub fn ik(args: &Args) -> Outcome {
             r["median_ns"].as_f64().unwrap_or(0.0)
         );
         out += &format!(
-            "#   ik_pose ({}, {}): converged {}/{} ({:.1} %; first run {:.1} %), median iterations {} (all runs), mean runs {:.2}, median {:.3} ms, p90 {:.3} ms\n",
+            "#   ik_pose ({}, {}): converged {}/{} ({:.1} %; first run {:.1} %)\n#   median iterations {} (all runs), mean runs {:.2}, median {:.3} ms, p90 {:.3} ms\n",
             robot.spec,
             robot.frame,
             r["converged"],

@@ -9,7 +9,9 @@ use crate::model_args::{ModelArgs, check_length};
 use crate::scenario_args::{ScenarioArgs, parse_list, parse_list_with};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
-use nullspace::redundancy::ik::{IkReport, IkSettings, IkSolver, IkStatus, scenario_stack};
+use nullspace::redundancy::ik::{
+    IkReport, IkSettings, IkSolver, IkStatus, TaskResidual, scenario_stack,
+};
 use nullspace::tasks::{Stack, Task, TaskKind};
 use serde_json::json;
 use std::io::Write;
@@ -19,7 +21,7 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
     nullspace ik builtin:ex1 --at 1\n  \
-    nullspace ik my_scenario.toml --restarts 5 --json\n  \
+    nullspace ik builtin:ex1 --restarts 5 --json\n  \
     nullspace ik builtin:ur5 --frame tool0 --target 0.4,0.2,0.3 --json\n  \
     nullspace ik builtin:ur5 --frame tool0 --target 0.4,0.2,0.3,3.14,0,0 --restarts 5 --seed 1\n  \
     nullspace ik builtin:panda --lock panda_finger_joint1 --frame panda_hand --target 0.5,0,0.5")]
@@ -88,6 +90,7 @@ pub fn run(args: Args) -> Outcome {
             args.model.model
         )));
     }
+    let model = args.model.load().map_err(Failure::input)?;
     let (Some(frame_name), Some(target_text)) = (args.frame.clone(), args.target.clone()) else {
         return Err(Failure::input(anyhow!(
             "{}: a MODEL needs --frame F and --target x,y,z[,roll,pitch,yaw] (or give a SCENARIO \
@@ -95,7 +98,6 @@ pub fn run(args: Args) -> Outcome {
             args.model.model
         )));
     };
-    let model = args.model.load().map_err(Failure::input)?;
     let frame = model
         .frame_id(&frame_name)
         .map_err(|e| Failure::input(anyhow!(e).context("--frame")))?;
@@ -313,41 +315,22 @@ fn run_scenario(args: Args) -> Outcome {
         });
         serde_json::to_string_pretty(&v).map_err(Failure::output)? + "\n"
     } else {
-        let mut s = match report.status {
-            IkStatus::Converged => "converged (level 1 within the tolerance)".to_string(),
-            st => format!("NOT CONVERGED: {} ({reason})", st.as_str()),
-        };
-        s += &format!(
+        let head = format!(
             "\nscenario {}: {} tasks in {} levels, targets at t = {t} s\n",
             sc.file.name,
             stack.tasks().len(),
             stack.levels().len()
         );
-        for (name, q) in names.iter().zip(ik.q()) {
-            s += &format!("  {name:<24} {q:>12.6}\n");
-        }
-        s += "task                     level  residual (m or task unit; rad)\n";
-        for (level, task, r, met, _) in &rows {
-            let note = match (met, level) {
-                (true, _) => "met".to_string(),
-                (false, 1) => "NOT met".to_string(),
-                (false, _) => format!("not met: the best within levels 1..{}", level - 1),
-            };
-            let o = if r.orientation > 0.0 {
-                format!(", orientation {:.3e}", r.orientation)
-            } else {
-                String::new()
-            };
-            s += &format!(
-                "  {:<22} {level:>5}  {:.3e}{o}  {note}\n",
-                task.name, r.position
-            );
-        }
-        if !limited.is_empty() {
-            s += &format!("at a position limit: {}\n", limited.join(", "));
-        }
-        s += &iterations_line(&report, args.no_limits);
-        s
+        let coords: Vec<(&String, f64)> = names.iter().zip(ik.q().iter().copied()).collect();
+        scenario_text(
+            &report,
+            &reason,
+            &head,
+            &coords,
+            &rows,
+            &limited,
+            args.no_limits,
+        )
     };
     emit(&text)?;
     Ok(if report.status == IkStatus::Converged {
@@ -355,6 +338,57 @@ fn run_scenario(args: Args) -> Outcome {
     } else {
         ExitCode::from(3)
     })
+}
+
+/// One row of the scenario report: level (1-based), task, residual, met, target.
+type Row<'a> = (
+    usize,
+    &'a Task,
+    &'a TaskResidual,
+    bool,
+    Option<&'a Vec<f64>>,
+);
+
+/// The text report of `ik SCENARIO`.
+fn scenario_text(
+    report: &IkReport,
+    reason: &str,
+    head: &str,
+    coords: &[(&String, f64)],
+    rows: &[Row],
+    limited: &[&str],
+    no_limits: bool,
+) -> String {
+    let mut s = match report.status {
+        IkStatus::Converged => "converged (level 1 within the tolerance)".to_string(),
+        st => format!("NOT CONVERGED: {} ({reason})", st.as_str()),
+    };
+    s += head;
+    for (name, q) in coords {
+        s += &format!("  {name:<24} {q:>12.6}\n");
+    }
+    s += "task                     level  residual (m or task unit; rad)\n";
+    for &(level, task, r, met, _) in rows {
+        let note = match (met, level) {
+            (true, _) => "met".to_string(),
+            (false, 1) => "NOT met".to_string(),
+            (false, _) => format!("not met: the best within levels 1..{}", level - 1),
+        };
+        let o = if r.orientation > 0.0 {
+            format!(", orientation {:.3e}", r.orientation)
+        } else {
+            String::new()
+        };
+        s += &format!(
+            "  {:<22} {level:>5}  {:.3e}{o}  {note}\n",
+            task.name, r.position
+        );
+    }
+    if !limited.is_empty() {
+        s += &format!("at a position limit: {}\n", limited.join(", "));
+    }
+    s += &iterations_line(report, no_limits);
+    s
 }
 
 fn iterations_line(report: &IkReport, no_limits: bool) -> String {

@@ -23,7 +23,8 @@
 //! when that fails too, up to 3 full steps per run are taken anyway (to leave a stationary
 //! point that is not the target). A revolute joint that a step holds at a position limit is
 //! moved by ∓2π when that stays within its limits (the same placement: a joint of range ≥ 2π
-//! keeps turning the way the step wants instead of stopping at the limit).
+//! keeps turning the way the step wants instead of stopping at the limit), unless a joint or
+//! linear task of the stack reads that coordinate (for it q and q ± 2π differ).
 //!
 //! **Phase 1** drives the first level alone to the tolerance (its SNS level only). **Phase 2**
 //! (stacks of more than one level) then lowers the lower levels inside the first level's
@@ -375,7 +376,27 @@ impl IkSolver {
             l.v_max[j] = l.v_max[j].min(cap);
         }
         let state = stack.state(model);
-        let periodic = periodic_coordinates(model);
+        let mut periodic = periodic_coordinates(model);
+        // a task that reads q itself (not through the placements) tells q from q ± 2π
+        for task in stack.tasks() {
+            match &task.kind {
+                TaskKind::Joint { coordinates } => {
+                    for &c in coordinates {
+                        if let Some(p) = periodic.get_mut(c) {
+                            *p = false;
+                        }
+                    }
+                }
+                TaskKind::Linear { matrix } => {
+                    for (c, p) in periodic.iter_mut().enumerate() {
+                        if c < matrix.ncols() && matrix.column(c).iter().any(|&a| a != 0.0) {
+                            *p = false;
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
         Ok(IkSolver {
             model: model.clone(),
             data: Data::new(model),

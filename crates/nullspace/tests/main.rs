@@ -12,6 +12,7 @@ mod hostile_input;
 mod hqp;
 mod identities;
 mod ik;
+mod ik_scenario;
 mod inequality_tasks;
 mod joints;
 mod loading;

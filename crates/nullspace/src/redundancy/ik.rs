@@ -17,11 +17,29 @@
 //! times) while the weighted error `Σ‖e_k‖²` of the first level grows: a backtracking
 //! line search that, near a singularity where the undamped step is too long, acts like the
 //! damping of damped least squares (Wampler 1986; Nakamura & Hanafusa 1986) without biasing
-//! the converged answer.
+//! the converged answer. When no length of that step decreases the error, the steepest-descent
+//! step `q̇ = t J₁ᵀẋ₁` with the Cauchy length `t = ‖ẋ₁‖² / ‖J₁J₁ᵀẋ₁‖²` (Nocedal & Wright,
+//! *Numerical Optimization*, 2006, §4.1), clipped to the box, is searched the same way; and
+//! when that fails too, up to 3 full steps per run are taken anyway (to leave a stationary
+//! point that is not the target). A revolute joint that a step holds at a position limit is
+//! moved by ∓2π when that stays within its limits (the same placement: a joint of range ≥ 2π
+//! keeps turning the way the step wants instead of stopping at the limit), unless a joint or
+//! linear task of the stack reads that coordinate (for it q and q ± 2π differ).
+//!
+//! **Phase 1** drives the first level alone to the tolerance (its SNS level only). **Phase 2**
+//! (stacks of more than one level) then lowers the lower levels inside the first level's
+//! solution set: an SNS step of the whole stack (the lower levels in the null space of the
+//! higher ones, inside the box), followed by at most 10 phase-1 iterations that bring the
+//! first level back within the tolerance; the step is kept when the lower levels' `Σ‖e‖²` then
+//! decreased (else its length is halved, up to 8 times). Phase 2 ends when no step is kept or
+//! the decrease is at most tolerance²; q* is the last kept point, so its first level is within
+//! the tolerance and the lower levels are at a point where the projected gradient of their
+//! error vanishes (a posture at the bottom: `N₁ (q_posture − q*) ≈ 0` when no limit binds).
 //!
 //! The run ends as
 //! * [`IkStatus::Converged`]: every task of the first level has position residual ≤
-//!   `tolerance` (m) and orientation residual ≤ `tolerance` (rad);
+//!   `tolerance` (m) and orientation residual ≤ `tolerance` (rad) (the lower levels as phase 2
+//!   left them: see [`IkSolver::residuals`]);
 //! * [`IkStatus::NotReachable`]: no progress (no step length decreases the error, or the
 //!   first level's residual `√Σ‖e_k‖²` decreased by less than 0.1 % of itself over 20
 //!   iterations: at that rate the tolerance is out of reach): the closest point was reached; the report names the
@@ -32,6 +50,7 @@
 //! With `restarts` > 0 the solver runs again from random configurations drawn uniformly
 //! within the position limits (±π for unlimited joints) from `seed`, stops at the first
 //! converged run, and keeps the best run (lowest first-level error) otherwise.
+//! [`scenario_stack`] turns a scenario's stack into IK targets at a time t.
 //!
 //! [`IkSolver::new`] sizes every buffer; [`IkSolver::solve`] never allocates.
 //!
@@ -57,6 +76,12 @@ use crate::rng::SplitMix64;
 use crate::tasks::{Stack, StackState, TaskKind};
 use crate::{Data, Error, Model, Result};
 use std::time::Instant;
+
+/// Full steps taken per run where no step length decreases the error (see the module docs).
+const ESCAPES: usize = 3;
+
+/// Steepest-descent steps allowed per run (see the module docs).
+const GRADIENT_STEPS: usize = 10;
 
 /// Hard cap on [`IkSettings::max_iterations`].
 ///
@@ -280,12 +305,18 @@ pub struct IkSolver {
     q_work: Vec<f64>,
     q_trial: Vec<f64>,
     q_best: Vec<f64>,
+    q_best_level: Vec<f64>,
+    q_step: Vec<f64>,
     qdot: Vec<f64>,
     jac: Vec<Vec<f64>>,
     dx: Vec<Vec<f64>>,
     residuals: Vec<TaskResidual>,
     limit_work: Vec<bool>,
     best_at_limit: Vec<bool>,
+    periodic: Vec<bool>,
+    escapes: usize,
+    gradient_steps: usize,
+    rows0: usize,
 }
 
 /// What one run ended with.
@@ -346,6 +377,27 @@ impl IkSolver {
             l.v_max[j] = l.v_max[j].min(cap);
         }
         let state = stack.state(model);
+        let mut periodic = periodic_coordinates(model);
+        // a task that reads q itself (not through the placements) tells q from q ± 2π
+        for task in stack.tasks() {
+            match &task.kind {
+                TaskKind::Joint { coordinates } => {
+                    for &c in coordinates {
+                        if let Some(p) = periodic.get_mut(c) {
+                            *p = false;
+                        }
+                    }
+                }
+                TaskKind::Linear { matrix } => {
+                    for (c, p) in periodic.iter_mut().enumerate() {
+                        if c < matrix.ncols() && matrix.column(c).iter().any(|&a| a != 0.0) {
+                            *p = false;
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
         Ok(IkSolver {
             model: model.clone(),
             data: Data::new(model),
@@ -361,12 +413,18 @@ impl IkSolver {
             q_work: vec![0.0; n],
             q_trial: vec![0.0; n],
             q_best: vec![0.0; n],
+            q_best_level: vec![0.0; n],
+            q_step: vec![0.0; n],
             qdot: vec![0.0; n],
             jac: dims.iter().map(|&m| vec![0.0; m * n]).collect(),
             dx: dims.iter().map(|&m| vec![0.0; m]).collect(),
             residuals: vec![TaskResidual::default(); stack.tasks().len()],
             limit_work: vec![false; n],
             best_at_limit: vec![false; n],
+            periodic,
+            escapes: 0,
+            gradient_steps: 0,
+            rows0: dims.first().copied().unwrap_or(0),
             stack,
         })
     }
@@ -597,12 +655,12 @@ impl IkSolver {
         (cost, ok)
     }
 
-    /// Loads the SNS levels from the evaluated state and the box at q; solves.
-    fn step_direction(&mut self) -> Result<bool> {
+    /// Loads the first `levels` SNS levels from the evaluated state and the box at q; solves.
+    fn step_direction(&mut self, levels: usize) -> Result<bool> {
         let n = self.q_work.len();
         let k_gain = self.settings.gain / self.settings.dt;
         self.sns.clear_levels();
-        for (k, level) in self.stack.levels().iter().enumerate() {
+        for (k, level) in self.stack.levels().iter().enumerate().take(levels) {
             let (Some(jac), Some(dx)) = (self.jac.get_mut(k), self.dx.get_mut(k)) else {
                 continue;
             };
@@ -662,27 +720,24 @@ impl IkSolver {
         Ok(singular)
     }
 
-    /// One run from self.q_work.
-    fn run_once(&mut self) -> Result<Run> {
-        const WINDOW: usize = 20;
+    /// One phase-1 iteration at the evaluated `q_work` of first-level cost `cost`: the SNS
+    /// step, then the backtracking line search on the first level's cost. Returns the new
+    /// `(cost, within tolerance)`, or None (q_work and the state restored) when no step
+    /// length decreases the cost; and whether the first level is rank deficient.
+    fn first_level_step(&mut self, cost: f64) -> Result<(Option<(f64, bool)>, bool)> {
         let dt = self.settings.dt;
-        self.evaluate_q()?;
-        let (mut cost, mut ok) = self.first_level_cost();
-        let mut window_cost = cost;
-        let mut singular = false;
-        self.limit_work.fill(false);
-        for it in 0..self.settings.max_iterations {
-            if ok {
-                return Ok(Run {
-                    status: IkStatus::Converged,
-                    iterations: it,
-                    cost,
-                    singular,
-                });
+        let mut singular = self.step_direction(1)?;
+        if self.wrap_at_limits() {
+            singular = self.step_direction(1)?;
+        }
+        for direction in 0..2 {
+            if direction == 1 {
+                if self.gradient_steps == 0 || !self.gradient_direction() {
+                    break;
+                }
+                self.gradient_steps -= 1;
             }
-            singular = self.step_direction()?;
             let mut alpha = 1.0;
-            let mut accepted = false;
             for _ in 0..=8 {
                 for j in 0..self.q_work.len() {
                     let v = self.q_work[j] + alpha * self.qdot[j] * dt;
@@ -692,32 +747,125 @@ impl IkSolver {
                 self.evaluate_q()?;
                 let (c, o) = self.first_level_cost();
                 if c < cost || o {
-                    cost = c;
-                    ok = o;
-                    accepted = true;
-                    break;
+                    return Ok((Some((c, o)), singular));
                 }
                 std::mem::swap(&mut self.q_work, &mut self.q_trial);
                 alpha *= 0.5;
             }
-            if !accepted {
-                self.evaluate_q()?;
-                self.fill_residuals();
-                return Ok(Run {
-                    status: IkStatus::NotReachable,
-                    iterations: it + 1,
-                    cost,
-                    singular,
-                });
+        }
+        if self.escapes > 0 {
+            // a stationary point of the error that is not the target: the full step anyway
+            self.escapes -= 1;
+            for j in 0..self.q_work.len() {
+                let v = self.q_work[j] + self.qdot[j] * dt;
+                self.q_work[j] = v.clamp(self.q_min[j], self.q_max[j]);
             }
+            self.evaluate_q()?;
+            let (c, o) = self.first_level_cost();
+            return Ok((Some((c, o)), singular));
+        }
+        self.evaluate_q()?;
+        self.fill_residuals();
+        Ok((None, singular))
+    }
+
+    /// Replaces the step by the steepest-descent one of the first level, `q̇ = t Jᵀẋ` with
+    /// the Cauchy step `t = ‖ẋ‖² / ‖J Jᵀẋ‖²` (the minimum of the linear model along it), each
+    /// joint clipped to the box: a descent direction wherever the gradient is not zero, for
+    /// when no length of the Gauss-Newton step decreases the error (near a singularity).
+    /// Returns false when the gradient vanishes.
+    fn gradient_direction(&mut self) -> bool {
+        let n = self.q_work.len();
+        let (Some(jac), Some(dx)) = (self.jac.first(), self.dx.first()) else {
+            return false;
+        };
+        let m = self.rows0.min(dx.len());
+        for c in 0..n {
+            self.qdot[c] = (0..m).map(|r| jac[r * n + c] * dx[r]).sum();
+        }
+        let e2: f64 = dx.iter().take(m).map(|x| x * x).sum();
+        let jg2: f64 = (0..m)
+            .map(|r| {
+                let v: f64 = (0..n).map(|c| jac[r * n + c] * self.qdot[c]).sum();
+                v * v
+            })
+            .sum();
+        if !(jg2 > 0.0 && jg2.is_finite()) {
+            return false;
+        }
+        let t = e2 / jg2;
+        for c in 0..n {
+            self.qdot[c] = (t * self.qdot[c]).clamp(self.lo[c], self.hi[c]);
+        }
+        true
+    }
+
+    /// Moves every revolute joint that the last step held at a position limit by ∓2π when
+    /// that stays within its limits (the same placement; the joint can then keep turning the
+    /// way the step wants). Returns whether one moved.
+    fn wrap_at_limits(&mut self) -> bool {
+        use std::f64::consts::TAU;
+        let mut moved = false;
+        for j in 0..self.q_work.len() {
+            if !(self.periodic.get(j).copied().unwrap_or(false) && self.limit_work[j]) {
+                continue;
+            }
+            let q = self.q_work[j];
+            let to = if self.q_max[j] - q <= 1e-9 {
+                q - TAU
+            } else {
+                q + TAU
+            };
+            if to >= self.q_min[j] && to <= self.q_max[j] {
+                self.q_work[j] = to;
+                moved = true;
+            }
+        }
+        moved
+    }
+
+    /// One run from self.q_work: the first level to the tolerance, then (stacks of more
+    /// than one level) the lower levels inside the first level's solution set.
+    fn run_once(&mut self) -> Result<Run> {
+        let mut run = self.first_level(self.settings.max_iterations)?;
+        if run.status == IkStatus::Converged && self.stack.levels().len() > 1 {
+            let budget = self.settings.max_iterations.saturating_sub(run.iterations);
+            run.iterations += self.lower_levels(budget)?;
+        }
+        Ok(run)
+    }
+
+    /// Phase 1: iterates until the first level is within the tolerance.
+    fn first_level(&mut self, budget: usize) -> Result<Run> {
+        const WINDOW: usize = 20;
+        self.evaluate_q()?;
+        let (mut cost, mut ok) = self.first_level_cost();
+        let mut window_cost = cost;
+        let mut singular = false;
+        self.limit_work.fill(false);
+        self.escapes = ESCAPES;
+        self.gradient_steps = GRADIENT_STEPS;
+        let end = |status, iterations, cost, singular| {
+            Ok(Run {
+                status,
+                iterations,
+                cost,
+                singular,
+            })
+        };
+        for it in 0..budget {
+            if ok {
+                return end(IkStatus::Converged, it, cost, singular);
+            }
+            let (step, s) = self.first_level_step(cost)?;
+            singular = s;
+            let Some((c, o)) = step else {
+                return end(IkStatus::NotReachable, it + 1, cost, singular);
+            };
+            (cost, ok) = (c, o);
             if (it + 1) % WINDOW == 0 {
                 if !ok && window_cost.sqrt() - cost.sqrt() <= 1e-3 * cost.sqrt() {
-                    return Ok(Run {
-                        status: IkStatus::NotReachable,
-                        iterations: it + 1,
-                        cost,
-                        singular,
-                    });
+                    return end(IkStatus::NotReachable, it + 1, cost, singular);
                 }
                 window_cost = cost;
             }
@@ -727,13 +875,95 @@ impl IkSolver {
         } else {
             IkStatus::Stalled
         };
-        Ok(Run {
-            status,
-            iterations: self.settings.max_iterations,
-            cost,
-            singular,
-        })
+        end(status, budget, cost, singular)
     }
+
+    /// Σ‖e‖² of the levels below the first.
+    fn lower_cost(&self) -> f64 {
+        let mut cost = 0.0;
+        for level in self.stack.levels().iter().skip(1) {
+            for &i in level {
+                if let Some(r) = self.residuals.get(i) {
+                    cost += r.position * r.position + r.orientation * r.orientation;
+                }
+            }
+        }
+        cost
+    }
+
+    /// Phase 2, from a `q_work` whose first level is within the tolerance: SNS steps of the
+    /// whole stack, each followed by at most 10 phase-1 iterations that bring the first level
+    /// back within the tolerance; a step is kept when it then lowers the lower levels'
+    /// Σ‖e‖² (else its length is halved, up to 8 times). Ends when no step is kept, the
+    /// decrease is at most tolerance², the cost is below tolerance², or `budget`
+    /// iterations were used; `q_work` is then the last kept point. Returns the iterations.
+    fn lower_levels(&mut self, budget: usize) -> Result<usize> {
+        let dt = self.settings.dt;
+        let tol2 = self.settings.tolerance * self.settings.tolerance;
+        let mut used = 0;
+        self.q_best_level.copy_from_slice(&self.q_work);
+        let mut lower = self.lower_cost();
+        while used < budget && lower > tol2 {
+            self.step_direction(usize::MAX)?;
+            self.q_step.copy_from_slice(&self.qdot);
+            used += 1;
+            let mut alpha = 1.0;
+            let mut kept = None;
+            for _ in 0..=8 {
+                for j in 0..self.q_work.len() {
+                    let v = self.q_best_level[j] + alpha * self.q_step[j] * dt;
+                    self.q_work[j] = v.clamp(self.q_min[j], self.q_max[j]);
+                }
+                self.evaluate_q()?;
+                let (mut cost, mut ok) = self.first_level_cost();
+                for _ in 0..10 {
+                    if ok || used >= budget {
+                        break;
+                    }
+                    used += 1;
+                    match self.first_level_step(cost)?.0 {
+                        Some((c, o)) => (cost, ok) = (c, o),
+                        None => break,
+                    }
+                }
+                let l = self.lower_cost();
+                if ok && l < lower {
+                    kept = Some(l);
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some(l) = kept else { break };
+            self.q_best_level.copy_from_slice(&self.q_work);
+            let small = lower - l <= tol2;
+            lower = l;
+            if small {
+                break;
+            }
+        }
+        self.q_work.copy_from_slice(&self.q_best_level);
+        self.evaluate_q()?;
+        self.fill_residuals();
+        Ok(used)
+    }
+}
+
+/// Per coordinate: whether it is the angle of a revolute joint (q and q ± 2π place the
+/// robot alike).
+fn periodic_coordinates(model: &Model) -> Vec<bool> {
+    let map = model.coordinates();
+    (0..model.nq())
+        .map(|i| {
+            (0..map.matrix.nrows()).any(|r| {
+                map.offset[r] == 0.0
+                    && (0..map.matrix.ncols()).all(|c| map.matrix[(r, c)] == f64::from(c == i))
+                    && model
+                        .joints()
+                        .get(r)
+                        .is_some_and(|j| j.kind.is_rotational())
+            })
+        })
+        .collect()
 }
 
 /// Shortens `v` to norm at most `max`, keeping its direction.
@@ -743,4 +973,112 @@ fn clamp_norm(v: &mut [f64], max: f64) {
         let f = max / norm;
         v.iter_mut().for_each(|x| *x *= f);
     }
+}
+
+/// The IK targets of a scenario's stack at time `t` (s), and the stack with them set: what
+/// `nullspace ik SCENARIO` solves.
+///
+/// * a task with a `target` gets `target(t)`;
+/// * a task with only a `velocity` ẋ_d gets the value the task would have at `t` if ẋ_d were
+///   tracked exactly from `q0` (the scenario's initial q): `x(q0) + ∫₀ᵗ ẋ_d dτ` for the
+///   position-like rows, and `R(t)` from `Ṙ = [ω_d]× R`, `R(0) = R(q0)` for the orientation
+///   rows (world axes), both by the midpoint rule on steps of at most the scenario's `dt`
+///   (at most 100000 steps; exact for a constant ẋ_d).
+///
+/// Orientation targets are returned as roll, pitch, yaw (R = Rz(yaw) Ry(pitch) Rx(roll)),
+/// the convention of [`crate::tasks::Task::target`].
+///
+/// # Errors
+///
+/// A scenario without tasks; a negative or non-finite `t`; an expression that does not
+/// evaluate.
+///
+/// ```
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let (stack, targets) = nullspace::redundancy::ik::scenario_stack(&ex1, 2.0).unwrap();
+/// // p moves at (vx, vy) = (0.1, −0.2) m/s from its value at q0
+/// let q = &ex1.initial_q;
+/// let x0: f64 = q.iter().map(|a| a.cos()).sum();
+/// assert!((targets[0][0] - (x0 + 0.2)).abs() < 1e-12);
+/// assert_eq!(stack.tasks()[1].target.as_deref(), Some(&targets[1][..]));
+/// ```
+pub fn scenario_stack(
+    sc: &crate::io::scenario::Scenario,
+    t: f64,
+) -> Result<(Stack, Vec<Vec<f64>>)> {
+    use crate::spatial::{rotation_about_axis, rpy_from_rotation};
+    use nalgebra::{Matrix3, Vector3};
+    if !(t >= 0.0 && t.is_finite()) {
+        return Err(Error::InvalidArgument {
+            what: "IK time".into(),
+            message: format!("must be a finite time ≥ 0 s, got {t}"),
+        });
+    }
+    let stack = sc.stack()?;
+    let model = &sc.model;
+    let mut data = Data::new(model);
+    let mut state = stack.state(model);
+    stack.evaluate(model, &mut data, &mut state, &sc.initial_q, None)?;
+    let steps = ((t / sc.dt.max(1e-12)).ceil() as usize).clamp(1, 100_000);
+    let h = t / steps as f64;
+    let p = &sc.parameters;
+    let exp = |w: Vector3<f64>| -> Matrix3<f64> {
+        let a = w.norm();
+        if a > 0.0 {
+            rotation_about_axis(&(w / a), a)
+        } else {
+            Matrix3::identity()
+        }
+    };
+    let mut targets = Vec::new();
+    let mut tasks = Vec::new();
+    for (i, task) in stack.tasks().iter().enumerate() {
+        let cmd = sc.commands.get(i).ok_or_else(|| Error::InvalidArgument {
+            what: format!("task `{}`", task.name),
+            message: "has no command in the scenario".into(),
+        })?;
+        let value = state.values.get(i).cloned().unwrap_or_default();
+        let target: Vec<f64> = match &cmd.target {
+            Some(x) => x.iter().map(|e| e.at(p, t)).collect::<Result<_>>()?,
+            None => {
+                let rot_rows = match task.kind {
+                    TaskKind::Orientation { .. } => Some(0),
+                    TaskKind::Pose { .. } => Some(3),
+                    _ => None,
+                };
+                let mut x = value.clone();
+                let mut r = rot_rows.map(|o| {
+                    let w = Vector3::from_iterator(value.iter().skip(o).take(3).copied());
+                    exp(w)
+                });
+                let mut v = vec![0.0; value.len()];
+                for k in 0..steps {
+                    let tm = (k as f64 + 0.5) * h;
+                    for (vr, e) in v.iter_mut().zip(&cmd.velocity) {
+                        *vr = e.at(p, tm)?;
+                    }
+                    let lin = rot_rows.unwrap_or(v.len()).min(v.len());
+                    for row in 0..lin {
+                        x[row] += h * v[row];
+                    }
+                    if let (Some(o), Some(rm)) = (rot_rows, r.as_mut()) {
+                        let w = Vector3::from_iterator(v.iter().skip(o).take(3).copied());
+                        *rm = exp(w * h) * *rm;
+                    }
+                }
+                match (rot_rows, r) {
+                    (Some(o), Some(rm)) => {
+                        let rpy = rpy_from_rotation(&rm);
+                        x.truncate(o);
+                        x.extend_from_slice(&rpy);
+                        x
+                    }
+                    _ => x,
+                }
+            }
+        };
+        tasks.push(task.clone().with_target(target.clone()));
+        targets.push(target);
+    }
+    Ok((Stack::new(model, tasks, stack.levels().to_vec())?, targets))
 }

@@ -55,6 +55,7 @@ pub mod bounds;
 pub mod clik;
 pub mod hqp;
 pub mod ik;
+pub mod problems;
 pub mod sns;
 
 use crate::linalg::{

@@ -30,12 +30,14 @@
 
 use crate::{Error, Model, Result};
 
-/// Values within this distance of a limit (rad, m, rad/s or m/s) are inside it.
+/// Values within this distance of a limit (rad, m, rad/s or m/s) are inside it: a run held at
+/// a limit (CLIK or task-space control inside the joint box) may cross it by round-off or, in
+/// the Runge–Kutta stages between two control updates, by about 1e-8, which is not a violation.
 ///
 /// ```
-/// assert_eq!(nullspace::sim::limits::LIMIT_SLACK, 1e-9);
+/// assert_eq!(nullspace::sim::limits::LIMIT_SLACK, 1e-6);
 /// ```
-pub const LIMIT_SLACK: f64 = 1e-9;
+pub const LIMIT_SLACK: f64 = 1e-6;
 
 /// Which limit a joint left.
 ///
@@ -99,6 +101,19 @@ pub struct LimitViolation {
     pub samples: usize,
 }
 
+/// An excess printed with 4 decimals, or in scientific notation when 4 decimals would show 0.
+struct Excess(f64);
+
+impl std::fmt::Display for Excess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.abs() < 5e-5 {
+            write!(f, "{:.1e}", self.0)
+        } else {
+            write!(f, "{:.4}", self.0)
+        }
+    }
+}
+
 impl std::fmt::Display for LimitViolation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let what = match self.kind {
@@ -108,14 +123,14 @@ impl std::fmt::Display for LimitViolation {
         };
         write!(
             f,
-            "{} {what} {} from t = {:.4} s ({} samples); worst {:.4} at t = {:.4} s, {:.4} beyond",
+            "{} {what} {} from t = {:.4} s ({} samples); worst {:.4} at t = {:.4} s, {} beyond",
             self.joint,
             self.limit,
             self.first_t,
             self.samples,
             self.worst_value,
             self.worst_t,
-            self.excess
+            Excess(self.excess)
         )
     }
 }

@@ -70,9 +70,14 @@ pub struct Args {
     /// input of scripts/python-ik-baseline.py).
     #[arg(long, value_name = "FILE")]
     pub(crate) write_problems: Option<std::path::PathBuf>,
-    /// ik suite: random restarts after the first run from the seed.
-    #[arg(long, default_value_t = 10)]
+    /// ik suite: random restarts after the first run from the seed (with 100 iterations per
+    /// run: 31 searches of at most 100 iterations, against the Robotics Toolbox's ik_LM at
+    /// up to 100 searches of 30).
+    #[arg(long, default_value_t = 30)]
     pub(crate) restarts: usize,
+    /// ik suite: iterations per run (the first and each restart).
+    #[arg(long, default_value_t = 100)]
+    pub(crate) max_iterations: usize,
     /// The frame of `frame_jacobian` (default: the last frame of the model).
     #[arg(long)]
     pub(crate) frame: Option<String>,

@@ -269,6 +269,7 @@ pub fn ik(args: &Args) -> Outcome {
     let settings = IkSettings {
         restarts: args.restarts,
         seed: args.seed,
+        max_iterations: args.max_iterations,
         ..IkSettings::default()
     };
     settings.validate()?;

@@ -217,6 +217,38 @@ impl Animation {
         self.targets.push(targets);
     }
 
+    /// A file-name word for the run: the first word of its name (`exact`, `damped`, `sns`).
+    pub fn slug(&self) -> String {
+        let w = self.name.split_whitespace().next().unwrap_or("run");
+        w.chars().filter(|c| c.is_ascii_alphanumeric()).collect()
+    }
+
+    /// The time of the last sample (0 without samples).
+    pub fn duration(&self) -> f64 {
+        self.t.last().copied().unwrap_or(0.0)
+    }
+
+    /// The robot at the sample nearest `t` as a standalone SVG picture (see
+    /// [`crate::snapshot`]); `None` for a run without samples.
+    pub fn snapshot_svg(&self, t: f64) -> Option<String> {
+        let k = (0..self.t.len())
+            .min_by(|&a, &b| (self.t[a] - t).abs().total_cmp(&(self.t[b] - t).abs()))?;
+        let scene = crate::snapshot::Scene {
+            title: format!("{}: t = {:.3} s", self.name, self.t[k]),
+            points: &self.points[k],
+            links: &self.skeleton.links,
+            joints: self.skeleton.joints.iter().map(|(j, _)| *j).collect(),
+            triads: &self.triads[k],
+            targets: self.targets[k]
+                .iter()
+                .filter(|l| l.kind == "point")
+                .map(|l| l.p)
+                .collect(),
+            extent: self.points.iter().flatten().copied().collect(),
+        };
+        Some(scene.to_svg(640.0, 520.0))
+    }
+
     /// What the 3-D view needs beyond [`Animation::to_json`]: the poses and the joints near
     /// a limit.
     fn to_json_3d(&self) -> serde_json::Value {
@@ -316,9 +348,19 @@ impl Page {
         let _ = writeln!(self.body, "<pre>{}</pre>", xml_escape(text));
     }
 
-    /// An inline SVG plot.
+    /// An inline SVG plot (one outside the report's list of plot kinds).
+    #[allow(dead_code)]
     pub fn svg(&mut self, svg: &str) {
         let _ = writeln!(self.body, "<div class=\"plot\">{svg}</div>");
+    }
+
+    /// A report's plot, tagged with its kind (`<div class="plot" data-plot="joints">`).
+    pub fn plot(&mut self, plot: &crate::plot::Plot) {
+        let _ = writeln!(
+            self.body,
+            "<div class=\"plot\" data-plot=\"{}\">{}</div>",
+            plot.kind, plot.svg
+        );
     }
 
     /// An animation of one or more runs side by side.
@@ -333,6 +375,11 @@ impl Page {
             "<details class=\"anim2d\"><summary>2-D projections</summary><div class=\"anim\" id=\"{id}\"><canvas width=\"900\" height=\"420\"></canvas><div><button class=\"play\">play</button> <input class=\"scrub\" type=\"range\" min=\"0\" max=\"1000\" value=\"0\"> <span class=\"time\">t = 0 s</span> <label>view <select class=\"view\"><option value=\"xy\">x–y</option><option value=\"xz\">x–z</option><option value=\"yz\">y–z</option></select></label></div></div></details>"
         );
         self.animations.push((id.to_string(), runs));
+    }
+
+    /// The animations added so far: (id, runs).
+    pub fn animations(&self) -> &[(String, Vec<Animation>)] {
+        &self.animations
     }
 
     /// The whole page.

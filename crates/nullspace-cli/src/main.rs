@@ -11,10 +11,12 @@
 mod commands;
 mod format;
 mod html;
+mod images;
 mod model_args;
 mod plot;
 mod runs;
 mod scenario_args;
+mod snapshot;
 mod view3d;
 
 use clap::{Parser, Subcommand};

@@ -22,11 +22,28 @@ fn svg_header(s: &mut String, width: f64, height: f64, title: &str, title_x: f64
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="12">"#
     );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    // never clipped: centred on the plot area when it fits there, else on the whole width,
+    // the font shrunk until the title (≈0.6 em per character) fits in it
+    let chars = title.chars().count() as f64;
+    let size = (14.0f64)
+        .min((width - 16.0) / (0.6 * chars.max(1.0)))
+        .max(6.0);
+    let half = 0.3 * size * chars;
+    let x = if title_x - half >= 8.0 && title_x + half <= width - 8.0 {
+        title_x
+    } else {
+        width / 2.0
+    };
     let _ = writeln!(
         s,
-        r#"<text x="{title_x}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
+        r#"<text x="{x:.1}" y="20" text-anchor="middle" font-size="{size:.1}">{}</text>"#,
         xml_escape(title)
     );
+}
+
+/// The width of a text in pixels at font size 12 (≈0.6 em per character, sans-serif).
+fn text_width(text: &str) -> f64 {
+    7.2 * text.chars().count() as f64
 }
 
 /// The x label under the plot area and the y label rotated along its left side; `area` is
@@ -148,7 +165,26 @@ impl LineChart {
 
     /// Renders the chart with limit bands (the y range includes their finite limits).
     pub fn to_svg_with_bands(&self, width: f64, height: f64, bands: &[Band]) -> String {
-        let (ml, mr, mt, mb) = (70.0, 190.0, 36.0, 48.0);
+        self.to_svg_clipped(width, height, bands, &[])
+    }
+
+    /// Renders the chart with limit bands, the y range taken from the series not in
+    /// `unbounded` (a diverging run): where one of those leaves the axis it is drawn along
+    /// the edge, marked with a triangle at its exit, and a note under the title names it
+    /// and its extreme value (`class="clipped"`).
+    pub fn to_svg_clipped(
+        &self,
+        width: f64,
+        height: f64,
+        bands: &[Band],
+        unbounded: &[usize],
+    ) -> String {
+        let longest = self
+            .series
+            .iter()
+            .map(|s| text_width(&s.name))
+            .fold(0.0, f64::max);
+        let (ml, mr, mt, mb) = (70.0, (longest + 46.0).clamp(120.0, 320.0), 36.0, 48.0);
         let (pw, ph) = (width - ml - mr, height - mt - mb);
         let tr = |y: f64| {
             if self.log_y {
@@ -165,15 +201,33 @@ impl LineChart {
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
-        for s in &self.series {
+        let all_unbounded = (0..self.series.len()).all(|j| unbounded.contains(&j));
+        for (i, s) in self.series.iter().enumerate() {
+            let mut ys: Vec<f64> = Vec::new();
             for (x, y) in s.x.iter().zip(&s.y) {
                 if let (true, Some(ty)) = (x.is_finite(), tr(*y)) {
                     x0 = x0.min(*x);
                     x1 = x1.max(*x);
-                    y0 = y0.min(ty);
-                    y1 = y1.max(ty);
+                    ys.push(ty);
                 }
             }
+            if ys.is_empty() {
+                continue;
+            }
+            ys.sort_by(f64::total_cmp);
+            // a series in `unbounded` sets the range by its 2 %–98 % quantiles only: its
+            // spikes (a diverging run) are clipped instead of flattening the others
+            let (lo, hi) = if unbounded.contains(&i) && !all_unbounded {
+                let q = |f: f64| ys[((ys.len() - 1) as f64 * f).round() as usize];
+                (q(0.02), q(0.98))
+            } else {
+                (ys[0], ys[ys.len() - 1])
+            };
+            y0 = y0.min(lo);
+            y1 = y1.max(hi);
+        }
+        if !y0.is_finite() {
+            (y0, y1) = (0.0, 1.0);
         }
         if !x0.is_finite() {
             (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
@@ -296,13 +350,27 @@ impl LineChart {
             }
             s.push_str("</g>\n");
         }
+        let mut notes = Vec::new();
         for (i, series) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
             let mut d = String::new();
             let mut pen_down = false;
+            let mut exit: Option<(f64, f64, f64)> = None;
             for (x, y) in series.x.iter().zip(&series.y) {
                 match tr(*y) {
                     Some(ty) if x.is_finite() => {
+                        if !(y0..=y1).contains(&ty) {
+                            let far = exit.map_or(ty, |(_, _, e)| {
+                                if (ty - y1).abs().max((y0 - ty).abs())
+                                    > (e - y1).abs().max((y0 - e).abs())
+                                {
+                                    ty
+                                } else {
+                                    e
+                                }
+                            });
+                            exit = Some(exit.map_or((*x, ty, far), |(ex, ey, _)| (ex, ey, far)));
+                        }
                         let _ = write!(
                             d,
                             "{}{:.2},{:.2} ",
@@ -320,6 +388,22 @@ impl LineChart {
                 r#"<path d="{}" fill="none" stroke="{color}" stroke-width="1.6"/>"#,
                 d.trim_end()
             );
+            if let Some((ex, ey, far)) = exit {
+                let (px, py) = (sx(ex), sy(ey.clamp(y0, y1)));
+                let dy = if ey > y1 { -7.0 } else { 7.0 };
+                let _ = writeln!(
+                    s,
+                    r#"<path class="clip-mark" d="M{:.1},{:.1} L{:.1},{:.1} L{:.1},{:.1} Z" fill="{color}"/>"#,
+                    px - 5.0,
+                    py,
+                    px + 5.0,
+                    py,
+                    px,
+                    py + dy
+                );
+                let value = if self.log_y { 10f64.powf(far) } else { far };
+                notes.push(format!("{} (to {value:.3e})", series.name));
+            }
             let ly = mt + 10.0 + 18.0 * i as f64;
             let _ = writeln!(
                 s,
@@ -329,6 +413,14 @@ impl LineChart {
                 ml + pw + 36.0,
                 ly + 4.0,
                 xml_escape(&series.name)
+            );
+        }
+        if !notes.is_empty() {
+            let _ = writeln!(
+                s,
+                r##"<text class="clipped" x="{ml}" y="{}" font-size="10" fill="#a00">▲▼ off the axis (the y range takes only the 2–98 % quantiles of these curves): {}</text>"##,
+                mt - 4.0,
+                xml_escape(&notes.join(", "))
             );
         }
         s.push_str("</svg>\n");
@@ -361,7 +453,13 @@ pub struct CategoryMap {
 impl CategoryMap {
     /// Renders the map.
     pub fn to_svg(&self, size: f64) -> String {
-        let (ml, mr, mt, mb) = (64.0, 300.0, 36.0, 48.0);
+        // the legend's longest entry sets the right margin: nothing is clipped
+        let longest = self
+            .categories
+            .iter()
+            .map(|(n, _)| text_width(n))
+            .fold(0.0, f64::max);
+        let (ml, mr, mt, mb) = (64.0, (longest + 44.0).max(120.0), 36.0, 48.0);
         let (pw, ph) = (size, size);
         let (width, height) = (ml + pw + mr, mt + ph + mb);
         let cw = pw / self.nx as f64;
@@ -438,5 +536,27 @@ impl CategoryMap {
         }
         s.push_str("</svg>\n");
         s
+    }
+}
+
+/// One plot of a report: its kind (the `--plot` name), a file stem for `--svg`/`--png`,
+/// and the standalone SVG document.
+pub struct Plot {
+    /// The kind (`joints`, `sigma`, …).
+    pub kind: &'static str,
+    /// File name without extension.
+    pub file: String,
+    /// The SVG.
+    pub svg: String,
+}
+
+impl Plot {
+    /// A plot.
+    pub fn new(kind: &'static str, file: &str, svg: String) -> Self {
+        Plot {
+            kind,
+            file: file.to_string(),
+            svg,
+        }
     }
 }

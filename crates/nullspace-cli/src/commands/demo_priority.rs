@@ -327,7 +327,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         &sc,
         [1, 2],
         &base,
-        (-PI, PI),
+        [(-PI, PI); 2],
         121,
         singularities::MAP_RATIO,
         false,

@@ -13,19 +13,21 @@
 
 use super::{simulate, singularities};
 use crate::html::{Animation, Locus, MarkedFrame, Page};
-use crate::plot::{Band, LineChart, Series};
+use crate::plot::{Band, LineChart, Plot, Series};
 use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
 use nalgebra::Vector3;
 use nullspace::constraints::ConstraintKind;
 use nullspace::io::scenario::Scenario;
+use nullspace::io::scenario::coordinate_index;
 use nullspace::redundancy::clik::{self, ClikRun};
 use nullspace::redundancy::{Method, PrioritySettings};
 use nullspace::sim::constrained::SimResult;
 use nullspace::singularity::{self, AnalysisSettings, Classification, SingularityKind};
 use nullspace::tasks::TaskKind;
 use nullspace::{Data, Model};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -58,6 +60,181 @@ pub struct Args {
     /// Ignore the model's joint limits in the CLIK runs (used by default when it has some).
     #[arg(long = "no-limits")]
     no_limits: bool,
+    /// The plots drawn, comma-separated (default all; replaces the scenario's `[report]
+    /// plots`): errors, joints, velocities, sigma, manipulability, scales, map (kinematic
+    /// scenarios); joints, velocities, energy, lambda, residuals (dynamic ones).
+    #[arg(long, value_name = "LIST")]
+    plot: Option<String>,
+    /// The two coordinates of the singularity map (default the first two, or `[report] map`).
+    #[arg(long, value_name = "QA,QB")]
+    map: Option<String>,
+    /// The range of a map coordinate, NAME=LO:HI (default its joint limits, else ±π).
+    /// Repeat or separate with commas.
+    #[arg(long, value_name = "NAME=LO:HI", allow_hyphen_values = true)]
+    map_range: Vec<String>,
+    /// Also write each plot as a standalone SVG file into this folder.
+    #[arg(long, value_name = "DIR")]
+    svg: Option<PathBuf>,
+    /// Also write each plot as a PNG (rendered without a browser) into this folder, with the
+    /// robot at the --snapshot-times.
+    #[arg(long, value_name = "DIR")]
+    png: Option<PathBuf>,
+    /// Times (s) of the robot pictures written with --png or --svg (default 0 and the end),
+    /// comma-separated.
+    #[arg(long, value_name = "T1,T2,...")]
+    snapshot_times: Option<String>,
+}
+
+/// What `report` draws, from its options and the scenario's `[report]` section.
+struct Choices {
+    plots: Selection,
+    map: Vec<String>,
+    map_range: BTreeMap<String, [f64; 2]>,
+    snapshot_times: Option<Vec<f64>>,
+}
+
+impl Choices {
+    fn of(args: &Args, sc: &Scenario) -> anyhow::Result<Self> {
+        let file = sc.file.report.clone().unwrap_or_default();
+        let list = |s: &str| {
+            s.split(',')
+                .map(|x| x.trim().to_string())
+                .collect::<Vec<_>>()
+        };
+        let plots = match &args.plot {
+            Some(p) => Selection::parse("--plot", &list(p))?,
+            None => Selection::parse("[report] plots", &file.plots)?,
+        };
+        let map = args.map.as_deref().map_or(file.map, list);
+        let mut map_range = file.map_range;
+        map_range.extend(parse_map_ranges(&args.map_range)?);
+        let snapshot_times = match &args.snapshot_times {
+            None => None,
+            Some(t) => Some(
+                crate::scenario_args::parse_list("--snapshot-times", t)?
+                    .into_iter()
+                    .map(|x| {
+                        if x.is_finite() && x >= 0.0 {
+                            Ok(x)
+                        } else {
+                            Err(anyhow::anyhow!(
+                                "--snapshot-times {x}: expected times ≥ 0 s"
+                            ))
+                        }
+                    })
+                    .collect::<anyhow::Result<Vec<f64>>>()?,
+            ),
+        };
+        Ok(Choices {
+            plots,
+            map,
+            map_range,
+            snapshot_times,
+        })
+    }
+}
+
+/// The image files of `--svg` and `--png`, rendered in memory (path, bytes): the plots and
+/// the robot of each animation at the snapshot times (default 0 and the end).
+fn image_files(
+    args: &Args,
+    page: &Page,
+    plots: &[Plot],
+    times: Option<&[f64]>,
+) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
+    let mut pictures: Vec<(String, String)> = plots
+        .iter()
+        .map(|p| (p.file.clone(), p.svg.clone()))
+        .collect();
+    for (id, runs) in page.animations() {
+        for anim in runs {
+            let end = anim.duration();
+            let default = [0.0, end];
+            for &t in times.unwrap_or(&default) {
+                if let Some(svg) = anim.snapshot_svg(t) {
+                    pictures.push((format!("robot_{id}_{}_t{t:.3}", anim.slug()), svg));
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    if let Some(dir) = &args.svg {
+        for (name, svg) in &pictures {
+            out.push((dir.join(format!("{name}.svg")), svg.clone().into_bytes()));
+        }
+    }
+    if let Some(dir) = &args.png {
+        for (name, svg) in &pictures {
+            let png = crate::images::png_of_svg(svg, name)?;
+            out.push((dir.join(format!("{name}.png")), png));
+        }
+    }
+    Ok(out)
+}
+
+/// The plots a report can draw, by the name `--plot` and `[report] plots` take, with what
+/// each shows (kinematic scenarios: the CLIK runs; dynamic ones: the simulation).
+pub const PLOT_KINDS: &[(&str, &str)] = &[
+    (
+        "errors",
+        "task error per priority level, |e| (m or rad), log scale",
+    ),
+    (
+        "joints",
+        "joint positions q (rad or m), with the limit bands",
+    ),
+    (
+        "velocities",
+        "joint velocities q̇ (rad/s or m/s), with the limit bands",
+    ),
+    (
+        "sigma",
+        "σ_min of each level's projected Jacobian, log scale",
+    ),
+    ("manipulability", "√det(J Jᵀ) of each task"),
+    (
+        "scales",
+        "scale factors s_k (SNS) and α (exact, damped) under joint limits (1)",
+    ),
+    ("map", "the singularity map over two coordinates (rad)"),
+    ("energy", "simulation: kinetic + potential energy (J)"),
+    ("lambda", "simulation: constraint multipliers λ (N or N·m)"),
+    (
+        "residuals",
+        "simulation: constraint residuals |h| (m or rad), log scale",
+    ),
+];
+
+/// Which of [`PLOT_KINDS`] a report draws.
+pub struct Selection(Option<Vec<&'static str>>);
+
+impl Selection {
+    /// Every plot.
+    pub fn all() -> Self {
+        Selection(None)
+    }
+
+    /// The plots named in `names` (`what` says where they come from, for the message);
+    /// an empty list selects all.
+    pub fn parse(what: &str, names: &[String]) -> anyhow::Result<Self> {
+        let mut kinds = Vec::new();
+        for n in names.iter().map(|n| n.trim()).filter(|n| !n.is_empty()) {
+            let Some((kind, _)) = PLOT_KINDS.iter().find(|(k, _)| *k == n) else {
+                let list: Vec<&str> = PLOT_KINDS.iter().map(|(k, _)| *k).collect();
+                anyhow::bail!(
+                    "{what}: unknown plot '{n}'; the plots are {}",
+                    list.join(", ")
+                );
+            };
+            kinds.push(*kind);
+        }
+        Ok(Selection((!kinds.is_empty()).then_some(kinds)))
+    }
+
+    /// Whether the plot `kind` is drawn.
+    pub fn wants(&self, kind: &str) -> bool {
+        self.0.as_ref().is_none_or(|k| k.contains(&kind))
+    }
 }
 
 fn norm(e: &[f64]) -> f64 {
@@ -360,27 +537,93 @@ impl SingularityMap {
         })
     }
 
-    /// The report's map: the first two coordinates over [−π, π]² (61 × 61), the others at
-    /// the initial configuration; `None` for a robot with one coordinate.
-    pub fn of_first_two(sc: &Scenario) -> anyhow::Result<Option<Self>> {
+    /// The report's map (61 × 61): the coordinates `axes` (names, default the first two)
+    /// over `ranges` (`NAME=LO:HI`; default each one's joint limits when finite, else
+    /// [−π, π]), the others at the initial configuration; `None` for a robot with one
+    /// coordinate.
+    pub fn of_report(
+        sc: &Scenario,
+        axes: &[String],
+        ranges: &BTreeMap<String, [f64; 2]>,
+    ) -> anyhow::Result<Option<Self>> {
         if sc.model.nq() < 2 {
             return Ok(None);
         }
+        let axes = match axes {
+            [] => [0, 1],
+            [a, b] => [
+                coordinate_index(&sc.model, a)?,
+                coordinate_index(&sc.model, b)?,
+            ],
+            _ => anyhow::bail!(
+                "--map '{}': give two coordinates, e.g. q2,q3",
+                axes.join(",")
+            ),
+        };
+        if axes[0] == axes[1] {
+            anyhow::bail!("--map: the two coordinates must differ");
+        }
+        let limits = nullspace::redundancy::bounds::ModelLimits::from_model(&sc.model);
+        let mut range = [(0.0, 0.0); 2];
+        for (r, &i) in range.iter_mut().zip(&axes) {
+            let lo = limits.q_min.get(i).copied().unwrap_or(f64::NEG_INFINITY);
+            let hi = limits.q_max.get(i).copied().unwrap_or(f64::INFINITY);
+            *r = (
+                if lo.is_finite() {
+                    lo
+                } else {
+                    -std::f64::consts::PI
+                },
+                if hi.is_finite() {
+                    hi
+                } else {
+                    std::f64::consts::PI
+                },
+            );
+        }
+        for (name, [lo, hi]) in ranges {
+            let i = coordinate_index(&sc.model, name)?;
+            let Some(k) = axes.iter().position(|&a| a == i) else {
+                anyhow::bail!("--map-range {name}: not one of the map's two coordinates");
+            };
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                anyhow::bail!("--map-range {name}={lo}:{hi}: expected LO:HI with LO < HI");
+            }
+            range[k] = (*lo, *hi);
+        }
         let sw = singularities::sweep(
             sc,
-            [0, 1],
+            axes,
             &sc.initial_q,
-            (-std::f64::consts::PI, std::f64::consts::PI),
+            range,
             61,
             singularities::MAP_RATIO,
             false,
         )?;
         let names = sc.model.coordinate_names();
-        let fixed: Vec<String> = (2..sc.model.nq())
+        let fixed: Vec<String> = (0..sc.model.nq())
+            .filter(|i| !axes.contains(i))
             .map(|i| format!("{} = {:.3}", names[i], sc.initial_q[i]))
             .collect();
         Ok(Some(Self::new(sc, &sw, &fixed.join(", "))?))
     }
+}
+
+/// Parses `--map-range` items, `NAME=LO:HI` (repeat or separate with commas).
+fn parse_map_ranges(items: &[String]) -> anyhow::Result<BTreeMap<String, [f64; 2]>> {
+    let mut out = BTreeMap::new();
+    for item in items
+        .iter()
+        .flat_map(|f| f.split(','))
+        .filter(|s| !s.trim().is_empty())
+    {
+        let bad = || anyhow::anyhow!("--map-range '{item}': expected NAME=LO:HI, e.g. q2=-1:1");
+        let (name, r) = item.split_once('=').ok_or_else(bad)?;
+        let (lo, hi) = r.split_once(':').ok_or_else(bad)?;
+        let num = |v: &str| v.trim().parse::<f64>().map_err(|_| bad());
+        out.insert(name.trim().to_string(), [num(lo)?, num(hi)?]);
+    }
+    Ok(out)
 }
 
 /// Writes the CSVs of the kinematic section: `clik_exact.csv`, `clik_damped.csv` and, with
@@ -414,10 +657,19 @@ pub fn kinematic_section(
     runs: &ClikPair,
     map: Option<&SingularityMap>,
 ) -> anyhow::Result<()> {
-    let stack = sc.stack()?;
+    kinematic_section_with(page, sc, runs, map, &Selection::all()).map(|_| ())
+}
+
+/// [`kinematic_section`] drawing the selected plots only; returns them (for `--svg`).
+pub fn kinematic_section_with(
+    page: &mut Page,
+    sc: &Scenario,
+    runs: &ClikPair,
+    map: Option<&SingularityMap>,
+    sel: &Selection,
+) -> anyhow::Result<Vec<Plot>> {
     let (exact, damped) = (&runs.exact, &runs.damped);
     let eps = sc.settings.damping_threshold;
-    let marks = singular_marks(damped, &runs.damped_classes);
     page.heading(&format!(
         "{}: closed-loop inverse kinematics, exact and damped{}",
         sc.file.name,
@@ -440,13 +692,101 @@ pub fn kinematic_section(
         limits_sentence(damped),
         solver_sentence(sc, runs)
     ));
-    let t = |r: &ClikRun| r.samples.iter().map(|s| s.t).collect::<Vec<_>>();
+    let marks = singular_marks(damped, &runs.damped_classes);
+    // each plot kind is one entry: (name, builder); a builder returns None when it has
+    // nothing to draw for this scenario
+    type Builder<'a> = Box<dyn Fn() -> anyhow::Result<Option<String>> + 'a>;
+    let builders: Vec<(&'static str, Builder)> = vec![
+        (
+            "errors",
+            Box::new(|| Ok(Some(error_plot(sc, runs, &marks)?))),
+        ),
+        (
+            "joints",
+            Box::new(|| Ok(Some(joint_plot(sc, runs, &marks, false)))),
+        ),
+        (
+            "velocities",
+            Box::new(|| Ok(Some(joint_plot(sc, runs, &marks, true)))),
+        ),
+        (
+            "sigma",
+            Box::new(|| Ok(Some(sigma_plot(sc, runs, &marks)?))),
+        ),
+        (
+            "manipulability",
+            Box::new(|| Ok(Some(manipulability_plot(sc, runs, &marks)?))),
+        ),
+        ("scales", Box::new(|| Ok(scale_plot(runs, &marks)))),
+    ];
+    let mut plots = Vec::new();
+    for (kind, build) in &builders {
+        if sel.wants(kind)
+            && let Some(svg) = build()?
+        {
+            let plot = Plot::new(kind, kind, svg);
+            page.plot(&plot);
+            plots.push(plot);
+        }
+    }
+    let mut animations = vec![
+        clik_animation(sc, exact, "exact (eq. 4)")?,
+        clik_animation(sc, damped, "damped least squares")?,
+    ];
+    if let Some((r, _)) = &runs.sns {
+        animations.push(clik_animation(
+            sc,
+            r,
+            &format!("{} (saturation in the null space)", r.solver),
+        )?);
+    }
+    page.animation("clik", animations);
+    if let Some(map) = map.filter(|_| sel.wants("map")) {
+        let plot = Plot::new("map", "singularity_map", map.svg.clone());
+        page.plot(&plot);
+        plots.push(plot);
+    }
+    Ok(plots)
+}
+
+/// The indices of the exact run's series (the first `per_run`) when a run also drawn
+/// stays bounded: the exact run's spikes near a singularity (or its divergence) set a
+/// plot's y range only by their quantiles (see [`LineChart::to_svg_clipped`]).
+fn exact_series(per_run: usize) -> Vec<usize> {
+    (0..per_run).collect()
+}
+
+fn times(r: &ClikRun) -> Vec<f64> {
+    r.samples.iter().map(|s| s.t).collect()
+}
+
+/// A chart against time with the singular marks.
+fn time_chart(
+    title: &str,
+    y: &str,
+    series: Vec<Series>,
+    log_y: bool,
+    marks: &[(f64, String)],
+) -> LineChart {
+    LineChart {
+        title: title.into(),
+        x_label: "t (s)".into(),
+        y_label: y.into(),
+        series,
+        log_y,
+        markers: marks.to_vec(),
+    }
+}
+
+/// The task errors per priority level of every run, on a log scale.
+fn error_plot(sc: &Scenario, runs: &ClikPair, marks: &[(f64, String)]) -> anyhow::Result<String> {
+    let stack = sc.stack()?;
     let mut series = Vec::new();
     for (label, run, _) in runs.all() {
         for (k, level) in stack.levels().iter().enumerate() {
             series.push(Series {
                 name: format!("level {} ({label})", k + 1),
-                x: t(run),
+                x: times(run),
                 y: run
                     .samples
                     .iter()
@@ -462,30 +802,26 @@ pub fn kinematic_section(
             });
         }
     }
-    let chart = |title: &str, y: &str, series: Vec<Series>, log_y: bool| {
-        LineChart {
-            title: title.into(),
-            x_label: "t (s)".into(),
-            y_label: y.into(),
-            series,
-            log_y,
-            markers: marks.clone(),
-        }
-        .to_svg(900.0, 340.0)
-    };
-    page.svg(&chart(
+    let clip = exact_series(stack.levels().len());
+    Ok(time_chart(
         "task errors per priority level",
-        "|e|",
+        "|e| (m or rad, log scale)",
         series,
-        false,
-    ));
-    joint_plots(page, sc, runs, &marks);
+        true,
+        marks,
+    )
+    .to_svg_clipped(900.0, 340.0, &[], &clip))
+}
+
+/// σ_min of each level's projected Jacobian, exact and damped, on a log scale.
+fn sigma_plot(sc: &Scenario, runs: &ClikPair, marks: &[(f64, String)]) -> anyhow::Result<String> {
+    let levels = sc.stack()?.levels().len();
     let mut sig = Vec::new();
-    for (run, label) in [(exact, "exact"), (damped, "damped")] {
-        for k in 0..stack.levels().len() {
+    for (run, label) in [(&runs.exact, "exact"), (&runs.damped, "damped")] {
+        for k in 0..levels {
             sig.push(Series {
                 name: format!("level {} ({label})", k + 1),
-                x: t(run),
+                x: times(run),
                 y: run
                     .samples
                     .iter()
@@ -494,34 +830,58 @@ pub fn kinematic_section(
             });
         }
     }
-    page.svg(&chart(
+    let clip = exact_series(levels);
+    Ok(time_chart(
         "σ_min of each level's projected Jacobian (marks: entries into a singular or near-singular class)",
-        "σ_min",
+        "σ_min (units of J: m/rad or 1, log scale)",
         sig,
         true,
-    ));
-    scale_plot(page, runs, &marks);
-    let mut animations = vec![
-        clik_animation(sc, exact, "exact (eq. 4)")?,
-        clik_animation(sc, damped, "damped least squares")?,
-    ];
-    if let Some((r, _)) = &runs.sns {
-        animations.push(clik_animation(
-            sc,
-            r,
-            &format!("{} (saturation in the null space)", r.solver),
-        )?);
-    }
-    page.animation("clik", animations);
-    if let Some(map) = map {
-        page.svg(&map.svg);
-    }
-    Ok(())
+        marks,
+    )
+    .to_svg_clipped(900.0, 340.0, &[], &clip))
 }
 
-/// The joint positions and velocities of the shown run (SNS, else damped), with the limit
-/// bands of the model when the runs used them.
-fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, String)]) {
+/// The manipulability √det(J Jᵀ) of every task along the run the joint plots show.
+fn manipulability_plot(
+    sc: &Scenario,
+    runs: &ClikPair,
+    marks: &[(f64, String)],
+) -> anyhow::Result<String> {
+    let stack = sc.stack()?;
+    let run = runs.shown();
+    let mut data = Data::new(&sc.model);
+    let mut state = stack.state(&sc.model);
+    let settings = AnalysisSettings::default();
+    let mut w = vec![Vec::new(); stack.tasks().len()];
+    for s in &run.samples {
+        stack.evaluate(&sc.model, &mut data, &mut state, &s.q, None)?;
+        let a = singularity::analyze(stack, &state, &settings)?;
+        for (wi, t) in w.iter_mut().zip(&a.tasks) {
+            wi.push(t.manipulability);
+        }
+    }
+    let series = stack
+        .tasks()
+        .iter()
+        .zip(w)
+        .map(|(t, y)| Series {
+            name: format!("{} ({})", t.name, run.solver),
+            x: times(run),
+            y,
+        })
+        .collect();
+    Ok(time_chart(
+        "manipulability √det(J Jᵀ) of each task (0 at a task singularity)",
+        "w (m^r for r position rows, 1 for rotations)",
+        series,
+        false,
+        marks,
+    )
+    .to_svg(900.0, 300.0))
+}
+/// The joint positions (or velocities, `vel`) of the shown run (SNS, else damped), with the
+/// limit bands of the model when the runs used them.
+fn joint_plot(sc: &Scenario, runs: &ClikPair, marks: &[(f64, String)], vel: bool) -> String {
     let names = sc.model.coordinate_names();
     let run = runs.shown();
     let label = run.solver;
@@ -588,33 +948,33 @@ fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, S
     } else {
         ""
     };
-    page.svg(
-        &chart(
+    if !vel {
+        return chart(
             &format!("joint positions{with_limits}"),
             "q (rad or m)",
             series(false),
         )
-        .to_svg_with_bands(900.0, 340.0, &bands(false)),
-    );
-    let mut vel = series(true);
-    vel.push(Series {
+        .to_svg_with_bands(900.0, 340.0, &bands(false));
+    }
+    let mut v = series(true);
+    v.push(Series {
         name: "|q̇| exact".into(),
-        x: runs.exact.samples.iter().map(|s| s.t).collect(),
+        x: times(&runs.exact),
         y: runs.exact.samples.iter().map(|s| s.qdot_norm()).collect(),
     });
-    page.svg(
-        &chart(
-            &format!("joint velocities (and |q̇| of the exact solution){with_limits}"),
-            "q̇ (rad/s or m/s)",
-            vel,
-        )
-        .to_svg_with_bands(900.0, 340.0, &bands(true)),
-    );
+    // the exact run's |q̇| sets the range by its quantiles only
+    let clip = vec![v.len() - 1];
+    chart(
+        &format!("joint velocities (and |q̇| of the exact solution){with_limits}"),
+        "q̇ (rad/s or m/s)",
+        v,
+    )
+    .to_svg_clipped(900.0, 340.0, &bands(true), &clip)
 }
 
 /// The scale factors over time: s_k of the SNS run, and α (the uniform scale of q̇) of
 /// the exact and damped runs when they used limits. Nothing when neither applies.
-fn scale_plot(page: &mut Page, runs: &ClikPair, marks: &[(f64, String)]) {
+fn scale_plot(runs: &ClikPair, marks: &[(f64, String)]) -> Option<String> {
     let mut series = Vec::new();
     if let Some((r, _)) = &runs.sns {
         let levels = r.samples.first().map_or(0, |s| s.scales.len());
@@ -636,18 +996,18 @@ fn scale_plot(page: &mut Page, runs: &ClikPair, marks: &[(f64, String)]) {
         }
     }
     if series.is_empty() {
-        return;
+        return None;
     }
     let svg = LineChart {
         title: "scale factors: s_k per level (SNS) and α of q̇ (exact, damped) — 1 when the step fits the joint limits".into(),
         x_label: "t (s)".into(),
-        y_label: "scale".into(),
+        y_label: "scale (1)".into(),
         series,
         log_y: false,
         markers: marks.to_vec(),
     }
     .to_svg_with_bands(900.0, 300.0, &[]);
-    page.svg(&svg.replacen("<svg", r#"<svg class="scale-factors""#, 1));
+    Some(svg.replacen("<svg", r#"<svg class="scale-factors""#, 1))
 }
 
 /// Which solvers ran and whether the limits were on (with a leading space; empty for the
@@ -710,6 +1070,27 @@ fn limits_sentence(r: &ClikRun) -> String {
 /// The dynamic section of a page: the simulation's plots and its animation, with the
 /// constraints drawn.
 pub fn dynamic_section(page: &mut Page, sc: &Scenario, r: &SimResult) {
+    dynamic_section_with(page, sc, r, &Selection::all());
+}
+
+/// The kind of a simulation plot of [`simulate::plots`], by its file name.
+fn simulation_kind(file: &str) -> &'static str {
+    match file {
+        "q.svg" => "joints",
+        "qdot.svg" => "velocities",
+        "energy.svg" => "energy",
+        "lambda.svg" => "lambda",
+        _ => "residuals",
+    }
+}
+
+/// [`dynamic_section`] drawing the selected plots only; returns them (for `--svg`).
+pub fn dynamic_section_with(
+    page: &mut Page,
+    sc: &Scenario,
+    r: &SimResult,
+    sel: &Selection,
+) -> Vec<Plot> {
     page.heading(&format!("{}: simulation", sc.file.name));
     page.paragraph(&format!(
         "{:?}, Δt = {} s, {} s, projection {}, Baumgarte {:?}, method {}.",
@@ -725,8 +1106,15 @@ pub fn dynamic_section(page: &mut Page, sc: &Scenario, r: &SimResult) {
         }
     ));
     page.pre(&simulate::summary_text(r));
-    for (_, svg) in simulate::plots(sc, r) {
-        page.svg(&svg);
+    let mut plots = Vec::new();
+    for (file, svg) in simulate::plots(sc, r) {
+        let kind = simulation_kind(file);
+        if sel.wants(kind) {
+            let stem = format!("simulation_{}", file.trim_end_matches(".svg"));
+            let plot = Plot::new(kind, &stem, svg);
+            page.plot(&plot);
+            plots.push(plot);
+        }
     }
     let mut anim = Animation::new(
         "simulation",
@@ -738,6 +1126,7 @@ pub fn dynamic_section(page: &mut Page, sc: &Scenario, r: &SimResult) {
         anim.push(&sc.model, s.t, &s.q, Vec::new());
     }
     page.animation("sim", vec![anim]);
+    plots
 }
 
 /// The page footer: what produced the numbers.
@@ -794,6 +1183,7 @@ pub fn run(args: Args) -> Outcome {
         if !sc.constraints.is_empty() || sc.file.input.is_some() {
             simulate::bound_run_time(&mut sc)?;
         }
+        let choices = Choices::of(&args, &sc)?;
         std::fs::create_dir_all(&args.out)
             .with_context(|| format!("--out {}", args.out.display()))?;
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));
@@ -802,6 +1192,7 @@ pub fn run(args: Args) -> Outcome {
             page.paragraph(d);
         }
         let mut files = Vec::new();
+        let mut plots = Vec::new();
         if sc.stack.is_some() {
             let runs = ClikPair::run(&sc)?;
             for (label, r, _) in runs.all() {
@@ -817,8 +1208,18 @@ pub fn run(args: Args) -> Outcome {
                     crate::runs::clik_outcome_json(&sc, r),
                 );
             }
-            let map = SingularityMap::of_first_two(&sc)?;
-            kinematic_section(&mut page, &sc, &runs, map.as_ref())?;
+            let map = if choices.plots.wants("map") {
+                SingularityMap::of_report(&sc, &choices.map, &choices.map_range)?
+            } else {
+                None
+            };
+            plots.extend(kinematic_section_with(
+                &mut page,
+                &sc,
+                &runs,
+                map.as_ref(),
+                &choices.plots,
+            )?);
             files.extend(kinematic_files(&sc, &runs, map.as_ref(), &args.out)?);
         }
         if !sc.constraints.is_empty() || sc.file.input.is_some() {
@@ -829,8 +1230,17 @@ pub fn run(args: Args) -> Outcome {
             summary
                 .json
                 .insert("simulation".into(), simulate::summary_json(&sc, &r));
-            dynamic_section(&mut page, &sc, &r);
+            plots.extend(dynamic_section_with(&mut page, &sc, &r, &choices.plots));
             files.extend(simulate::write_outputs(&sc, &r, &args.out)?);
+        }
+        // every image is rendered before any is written: no half-written folder
+        let images = image_files(&args, &page, &plots, choices.snapshot_times.as_deref())?;
+        for dir in [&args.svg, &args.png].into_iter().flatten() {
+            std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+        }
+        for (path, bytes) in images {
+            std::fs::write(&path, &bytes).with_context(|| format!("{}", path.display()))?;
+            files.push(path);
         }
         let p = args.out.join("index.html");
         crate::write_file(&p, &page.finish(&footer(&[&sc])))?;

@@ -107,7 +107,10 @@ impl Near {
 /// The sweep, computed.
 pub struct Sweep {
     pub axes: [usize; 2],
+    /// The samples of the first swept coordinate (x).
     pub values: Vec<f64>,
+    /// The samples of the second swept coordinate (y).
+    pub y_values: Vec<f64>,
     pub threshold: f64,
     /// Per point (ix + n·iy): σ_min per task, per level (projected), of J_E, and the class.
     pub points: Vec<(Vec<f64>, Vec<f64>, f64, Near)>,
@@ -120,14 +123,17 @@ pub fn sweep(
     sc: &Scenario,
     axes: [usize; 2],
     base: &[f64],
-    range: (f64, f64),
+    ranges: [(f64, f64); 2],
     grid: usize,
     threshold: f64,
     progress: bool,
 ) -> anyhow::Result<Sweep> {
-    let values: Vec<f64> = (0..grid)
-        .map(|i| range.0 + (range.1 - range.0) * i as f64 / (grid - 1) as f64)
-        .collect();
+    let samples = |range: (f64, f64)| -> Vec<f64> {
+        (0..grid)
+            .map(|i| range.0 + (range.1 - range.0) * i as f64 / (grid - 1) as f64)
+            .collect()
+    };
+    let (values, y_values) = (samples(ranges[0]), samples(ranges[1]));
     let bar = if progress {
         ProgressBar::new((grid * grid) as u64)
     } else {
@@ -146,7 +152,7 @@ pub fn sweep(
             |(data, state), idx| {
                 let mut q = base.to_vec();
                 q[axes[0]] = values[idx % grid];
-                q[axes[1]] = values[idx / grid];
+                q[axes[1]] = y_values[idx / grid];
                 stack.evaluate(&sc.model, data, state, &q, None)?;
                 let a = singularity::analyze(
                     stack,
@@ -190,6 +196,7 @@ pub fn sweep(
     Ok(Sweep {
         axes,
         values,
+        y_values,
         threshold,
         points,
         condition,
@@ -211,7 +218,7 @@ impl Sweep {
         let n = self.values.len();
         for (idx, ((ts, ls, je, near), cond)) in self.points.iter().zip(&self.condition).enumerate()
         {
-            let _ = write!(s, "{},{}", self.values[idx % n], self.values[idx / n]);
+            let _ = write!(s, "{},{}", self.values[idx % n], self.y_values[idx / n]);
             for v in ts.iter().chain(ls) {
                 let _ = write!(s, ",{v:.6e}");
             }
@@ -234,7 +241,7 @@ impl Sweep {
             x_label: format!("{} (rad)", names[self.axes[0]]),
             y_label: format!("{} (rad)", names[self.axes[1]]),
             x_range: (self.values[0], self.values[n - 1]),
-            y_range: (self.values[0], self.values[n - 1]),
+            y_range: (self.y_values[0], self.y_values[n - 1]),
             nx: n,
             ny: n,
             cells: self.points.iter().map(|p| p.3 as usize).collect(),
@@ -311,7 +318,15 @@ pub fn run(args: Args) -> Outcome {
             return Err(anyhow!("--threshold {threshold}: a ratio in (0, 1)"));
         }
         let base = base_configuration(&sc, &args.fix)?;
-        let s = sweep(&sc, axes, &base, (r[0], r[1]), args.grid, threshold, true)?;
+        let s = sweep(
+            &sc,
+            axes,
+            &base,
+            [(r[0], r[1]); 2],
+            args.grid,
+            threshold,
+            true,
+        )?;
         let fixed: Vec<String> = (0..sc.model.nq())
             .filter(|i| !axes.contains(i))
             .map(|i| format!("{} = {:.4}", sc.model.coordinate_names()[i], base[i]))

@@ -103,6 +103,37 @@ pub struct ScenarioFile {
     /// position and velocity limits), see [`crate::model::limits`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<crate::model::limits::LimitsTable>,
+    /// What `nullspace report` draws (its `--plot`, `--map`, `--map-range` replace these).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub report: Option<ReportFile>,
+}
+
+/// The `[report]` section: which plots the report draws and the singularity map's axes
+/// and ranges (see `docs/scenario-format.md`).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario::ReportFile;
+/// let r: ReportFile = toml::from_str(
+///     "plots = [\"joints\", \"sigma\"]\nmap = [\"q2\", \"q3\"]\nmap_range = { q2 = [-1.0, 1.0] }",
+/// )
+/// .unwrap();
+/// assert_eq!(r.plots, ["joints", "sigma"]);
+/// assert_eq!(r.map_range["q2"], [-1.0, 1.0]);
+/// ```
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportFile {
+    /// The plots drawn, by name (`nullspace report --help` lists them); empty: all.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plots: Vec<String>,
+    /// The two coordinates of the singularity map (default the first two).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub map: Vec<String>,
+    /// The range swept per map coordinate, `[lo, hi]` (default its joint limits, else ±π).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub map_range: BTreeMap<String, [f64; 2]>,
 }
 
 /// One holonomic constraint as written (see `docs/scenario-format.md`); which fields a kind

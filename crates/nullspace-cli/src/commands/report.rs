@@ -1184,8 +1184,17 @@ pub fn run(args: Args) -> Outcome {
             simulate::bound_run_time(&mut sc)?;
         }
         let choices = Choices::of(&args, &sc)?;
-        std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("--out {}", args.out.display()))?;
+        // every output folder is made before anything is written into any of them
+        for (flag, dir) in [
+            ("--out", Some(&args.out)),
+            ("--svg", args.svg.as_ref()),
+            ("--png", args.png.as_ref()),
+        ] {
+            if let Some(dir) = dir {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("{flag} {}", dir.display()))?;
+            }
+        }
         let mut page = Page::new(&format!("nullspace report: {}", sc.file.name));
         page.set_package_paths(args.package_path.clone());
         if let Some(d) = &sc.file.description {
@@ -1235,9 +1244,6 @@ pub fn run(args: Args) -> Outcome {
         }
         // every image is rendered before any is written: no half-written folder
         let images = image_files(&args, &page, &plots, choices.snapshot_times.as_deref())?;
-        for dir in [&args.svg, &args.png].into_iter().flatten() {
-            std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
-        }
         for (path, bytes) in images {
             std::fs::write(&path, &bytes).with_context(|| format!("{}", path.display()))?;
             files.push(path);

@@ -10,6 +10,11 @@
 //!   time (s_k of SNS, α of exact and damped), and the CSVs gain their columns.
 //! * Dynamic scenarios (with constraints or an input): the simulation — q, q̇, λ, |h| on a log
 //!   scale and the energy.
+//!
+//! Which plots are drawn is a list of kinds ([`PLOT_KINDS`], `--plot`, `[report] plots`): a
+//! new plot is one entry of the builders in [`kinematic_section_with`]. `--svg DIR` and
+//! `--png DIR` write each drawn plot as a file, and the robot at `--snapshot-times`
+//! ([`crate::snapshot`], rasterised by [`crate::images`]).
 
 use super::{simulate, singularities};
 use crate::html::{Animation, Locus, MarkedFrame, Page};
@@ -34,7 +39,7 @@ use std::process::ExitCode;
 /// Arguments of `report`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report\n  nullspace report builtin:ex1 --duration 3 --dt 0.005 --out ex1-long"
+    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report\n  nullspace report builtin:ex1 --duration 3 --dt 0.005 --out ex1-long\n  nullspace report builtin:ex1 --plot errors,sigma,map --map q2,q3 --map-range q2=-1:1\n  nullspace report builtin:ex1 --png figures --snapshot-times 0,0.5,1\n\nPlots (--plot, [report] plots): errors, joints, velocities, sigma, manipulability, scales, map;\nsimulations: joints, velocities, energy, lambda, residuals. See docs/scenario-format.md."
 )]
 pub struct Args {
     #[command(flatten)]

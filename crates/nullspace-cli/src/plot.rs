@@ -205,10 +205,13 @@ impl LineChart {
         for (i, s) in self.series.iter().enumerate() {
             let mut ys: Vec<f64> = Vec::new();
             for (x, y) in s.x.iter().zip(&s.y) {
-                if let (true, Some(ty)) = (x.is_finite(), tr(*y)) {
+                if x.is_finite() {
+                    // the time axis spans every sample, also those a log scale skips (0)
                     x0 = x0.min(*x);
                     x1 = x1.max(*x);
-                    ys.push(ty);
+                    if let Some(ty) = tr(*y) {
+                        ys.push(ty);
+                    }
                 }
             }
             if ys.is_empty() {

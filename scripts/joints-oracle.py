@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Pinocchio fixtures for models with spherical and free-flyer joints (tests/joints.rs).
+"""Pinocchio fixtures for models with spherical, free-flyer and planar joints (tests/joints.rs,
+tests/planar.rs).
 
 Reads each nullspace TOML model given (a subset of the format: links with mass, com and
 inertia about the COM in the link frame; revolute, prismatic and spherical joints listed
@@ -13,7 +14,10 @@ Usage (pin 4.1 in /work/venv-pin):
   /work/venv-pin/bin/python scripts/joints-oracle.py \
       crates/nullspace/tests/data/joints/spherical_chain.toml \
       crates/nullspace/tests/data/joints/spherical_tree.toml
-Writes <model>.json next to each TOML.
+Writes <model>.json next to each TOML. A URDF is built with a free-flyer root
+(buildModelFromUrdf(path, JointModelFreeFlyer()), writes <stem>.json); `planar:PATH.urdf` with
+a planar root (JointModelPlanar(), writes <stem>_planar.json):
+  /work/venv-pin/bin/python scripts/joints-oracle.py planar:crates/nullspace/tests/data/joints/ur5_robot.urdf
 """
 
 import json
@@ -56,6 +60,8 @@ def joint_model(j):
         return pin.JointModelSpherical()
     if kind == "floating":
         return pin.JointModelFreeFlyer()
+    if kind == "planar":
+        return pin.JointModelPlanar()
     raise SystemExit(f"joint {j['name']}: type {kind} not handled by this script")
 
 
@@ -97,6 +103,9 @@ def random_q(model, rng):
             x = rng.normal(size=4)
             q[j.idx_q : j.idx_q + 3] = rng.uniform(-1.0, 1.0, 3)
             q[j.idx_q + 3 : j.idx_q + 7] = x / np.linalg.norm(x)
+        elif j.shortname() == "JointModelPlanar":
+            t = rng.uniform(-np.pi, np.pi)
+            q[j.idx_q : j.idx_q + 4] = [*rng.uniform(-1.0, 1.0, 2), np.cos(t), np.sin(t)]
         else:
             q[j.idx_q] = rng.uniform(-1.5, 1.5)
     return q
@@ -164,8 +173,23 @@ def urdf_free_flyer(path):
     return model, frames
 
 
+def urdf_planar(path):
+    """A URDF with a planar root, as pinocchio.buildModelFromUrdf(path, JointModelPlanar())."""
+    model = pin.buildModelFromUrdf(path, pin.JointModelPlanar())
+    frames = {f.name: i for i, f in enumerate(model.frames) if f.name in ("tool0", "ee_link", "base_link")}
+    return model, frames
+
+
 def main():
     for path in sys.argv[1:]:
+        if path.startswith("planar:"):
+            path = path.removeprefix("planar:")
+            model, frames = urdf_planar(path)
+            data = model.createData()
+            rng = np.random.default_rng([SEED, zlib.crc32((model.name + "-planar").encode())])
+            samples = [sample(model, data, frames, rng) for _ in range(SAMPLES)]
+            write(path.rsplit(".", 1)[0] + "_planar.urdf", model, samples, "planar root (buildModelFromUrdf(path, JointModelPlanar()))")
+            continue
         if path.endswith(".urdf"):
             model, frames = urdf_free_flyer(path)
             data = model.createData()

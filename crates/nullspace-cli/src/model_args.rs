@@ -19,8 +19,10 @@ pub struct ModelArgs {
     /// The root joint: fixed (the root link is the world, the default) or free-flyer (a
     /// floating joint from the world to the root link, first in q: x, y, z, qx, qy, qz, qw;
     /// first in v: the base twist in the base frame, linear first; Pinocchio's
-    /// buildModelFromUrdf(path, JointModelFreeFlyer())).
-    #[arg(long, value_name = "fixed|free-flyer")]
+    /// buildModelFromUrdf(path, JointModelFreeFlyer())) or planar (a mobile base: x, y in
+    /// the world's xy-plane and θ about z, first in q: x, y, cos θ, sin θ; first in v: vx, vy,
+    /// ω in the base frame; JointModelPlanar()).
+    #[arg(long, value_name = "fixed|free-flyer|planar")]
     pub root: Option<String>,
 }
 
@@ -155,7 +157,12 @@ impl ModelArgs {
         match self.root.as_deref() {
             None | Some("fixed") => {}
             Some("free-flyer") => *d = d.clone().floating_root(),
-            Some(other) => return Err(anyhow!("--root '{other}': expected fixed or free-flyer")),
+            Some("planar") => *d = d.clone().planar_root(),
+            Some(other) => {
+                return Err(anyhow!(
+                    "--root '{other}': expected fixed, free-flyer or planar"
+                ));
+            }
         }
         loaded
             .build()

@@ -166,10 +166,10 @@ fn root_free_flyer_gives_a_floating_base() {
         p1.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
         "{p1:?} vs {want:?}"
     );
-    let bad = run(&["info", "builtin:ur5", "--root", "planar"]);
+    let bad = run(&["info", "builtin:ur5", "--root", "wheels"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(
-        stderr(&bad).contains("expected fixed or free-flyer"),
+        stderr(&bad).contains("expected fixed, free-flyer or planar"),
         "{}",
         stderr(&bad)
     );

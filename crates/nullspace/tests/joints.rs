@@ -14,7 +14,7 @@ use serde_json::Value;
 
 const TOL: f64 = 1e-9;
 
-fn load(name: &str) -> Model {
+pub(crate) fn load(name: &str) -> Model {
     io::load_model(data_path(&format!("joints/{name}.toml")).to_str().unwrap()).unwrap()
 }
 
@@ -23,7 +23,7 @@ fn dmat(m: &Matrix6xX<f64>) -> DMatrix<f64> {
 }
 
 /// Every value of one Pinocchio sample, for one model.
-fn check_sample(model: &Model, data: &mut Data, s: &Value, what: &str) {
+pub(crate) fn check_sample(model: &Model, data: &mut Data, s: &Value, what: &str) {
     let (q, v, a, tau) = (vecf(&s["q"]), vecf(&s["v"]), vecf(&s["a"]), vecf(&s["tau"]));
     kinematics::compute_joint_jacobians(model, data, &q).unwrap();
     kinematics::update_frame_placements(model, data).unwrap();
@@ -194,7 +194,8 @@ fn solo12_with_a_free_flyer_root_matches_pinocchio() {
 }
 
 /// A random tree of `n` joints where about a third of the movable joints are spherical, and,
-/// for odd seeds, the first joint from the base is floating (a free-flyer).
+/// for odd seeds, the first joint from the base is floating (a free-flyer); for seeds not
+/// 1 mod 3, the second movable joint is planar (a mobile base mid-tree).
 fn spherical_tree(n: usize, seed: u64) -> Model {
     let mut d: ModelDescription = random_tree(n, seed);
     let mut rng = SplitMix64::new(seed ^ 0x5eed);
@@ -207,6 +208,8 @@ fn spherical_tree(n: usize, seed: u64) -> Model {
     {
         let kind = if k == 0 && seed % 2 == 1 {
             JointType::Floating
+        } else if k == 1 && seed % 3 != 1 {
+            JointType::Planar
         } else if rng.below(3) == 0 || !any {
             JointType::Spherical
         } else {
@@ -223,6 +226,8 @@ fn spherical_tree(n: usize, seed: u64) -> Model {
         .iter()
         .any(|j| j.model == JointModel::FreeFlyer);
     assert_eq!(floating, seed % 2 == 1);
+    let planar = model.joints().iter().any(|j| j.model == JointModel::Planar);
+    assert_eq!(planar, seed % 3 != 1);
     model
 }
 

@@ -17,6 +17,7 @@ mod inequality_tasks;
 mod joints;
 mod loading;
 mod outputs_runs;
+mod planar;
 mod priority;
 mod reference;
 mod robustness;

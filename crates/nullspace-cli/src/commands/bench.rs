@@ -59,8 +59,8 @@ pub struct Args {
     param: Vec<String>,
     #[command(flatten)]
     options: ModelOptionArgs,
-    /// The root joint: fixed (the default) or free-flyer (as `nullspace info --root`).
-    #[arg(long, value_name = "fixed|free-flyer")]
+    /// The root joint: fixed (the default), free-flyer or planar (as `nullspace info --root`).
+    #[arg(long, value_name = "fixed|free-flyer|planar")]
     root: Option<String>,
     /// What to time: `kinematics` (the kernels below, the default), `sns` (SNS steps on
     /// random 7-joint stacks; see `bench_suites`) or `ik` (IK on random reachable poses).

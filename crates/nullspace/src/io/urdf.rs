@@ -3,7 +3,10 @@
 //!
 //! Joint types: `revolute`, `continuous`, `prismatic`, `fixed` and `floating` (a free-flyer,
 //! [`crate::model::JointModel::FreeFlyer`]; its `<axis>` and `<limit>` are ignored with a
-//! note, as urdfdom does). `planar` is refused. Mimic joints follow their leader
+//! note, as urdfdom does), `planar` ([`crate::model::JointModel::Planar`]: the child moves in
+//! the plane normal to the joint's `<axis>`, which must be +z, the default here as in
+//! Pinocchio; another axis is refused with a hint to turn the `<origin rpy>` instead; its
+//! `<limit>` is ignored with a note). Mimic joints follow their leader
 //! (θ = multiplier · θ_leader + offset) and are not in q.
 //!
 //! **Shapes, for viewers only**: each link's `<visual>` and `<collision>` (`<origin>`,
@@ -122,7 +125,7 @@ fn child<'a, 'input>(
 /// # Errors
 ///
 /// [`Error::Parse`] with the line for malformed XML, a missing attribute, a bad number or a
-/// refused joint type (`planar`).
+/// planar joint whose axis is not +z.
 ///
 /// # Examples
 ///
@@ -131,7 +134,10 @@ fn child<'a, 'input>(
 /// assert_eq!(ok.description.name, "ur5");
 /// let planar = r#"<robot name="r"><link name="a"/><link name="b"/>
 ///   <joint name="j" type="planar"><parent link="a"/><child link="b"/></joint></robot>"#;
-/// assert!(nullspace::io::urdf::parse(planar, "r.urdf").is_err());
+/// let model = nullspace::io::urdf::parse(planar, "r.urdf").unwrap().build().unwrap();
+/// assert_eq!((model.nq(), model.nv()), (4, 3));
+/// let tilted = planar.replace("</joint>", r#"<axis xyz="1 0 0"/></joint>"#);
+/// assert!(nullspace::io::urdf::parse(&tilted, "r.urdf").is_err());
 /// let floating = planar.replace("planar", "floating");
 /// let model = nullspace::io::urdf::parse(&floating, "r.urdf").unwrap().build().unwrap();
 /// assert_eq!((model.nq(), model.nv()), (7, 6));
@@ -424,9 +430,7 @@ fn parse_joint(
         Some("prismatic") => JointType::Prismatic,
         Some("fixed") => JointType::Fixed,
         Some("floating") => JointType::Floating,
-        Some(t @ "planar") => {
-            return Err(r.error(node, format!("{what}: type \"{t}\" is not supported yet (revolute, continuous, prismatic, fixed and floating are)")))
-        }
+        Some("planar") => JointType::Planar,
         Some(t) => return Err(r.error(node, format!("{what}: unknown joint type \"{t}\""))),
         None => return Err(r.error(node, format!("{what} has no type"))),
     };
@@ -451,6 +455,10 @@ fn parse_joint(
                     && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-12
                 {
                     return Err(r.error(c, format!("{what}: zero-length axis")));
+                }
+                let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                if kind == JointType::Planar && (a[0].abs() + a[1].abs() > 1e-9 * n || a[2] < 0.0) {
+                    return Err(r.error(c, format!("{what}: a planar joint moves in the plane normal to its axis, and only the axis +z is supported (got [{} {} {}]); turn the joint frame with <origin rpy> so that the plane's normal is its z axis", a[0], a[1], a[2])));
                 }
                 j.axis = Some(vec3(a));
             }
@@ -512,6 +520,13 @@ fn parse_joint(
             "{what}: <axis> and <limit> of a floating joint are ignored"
         ));
         j.axis = None;
+        j.limits = None;
+    }
+    if kind == JointType::Planar {
+        if j.limits.is_some() {
+            notes.push(format!("{what}: <limit> of a planar joint is ignored"));
+        }
+        j.axis = None; // +z, checked above
         j.limits = None;
     }
     Ok(j)

@@ -56,8 +56,8 @@ fn velocities_and_drift_with<const E: bool>(model: &Model, data: &mut Data) {
         let b = i + 1;
         let p = joint.parent;
         let (c0, nv) = joint.dofs::<E>(i);
-        if !E && joint.model == JointModel::FreeFlyer {
-            free_flyer_drift(data, b, p, c0);
+        if !E && joint.model.is_rigid_motion() {
+            rigid_motion_drift(data, b, p, c0, nv, &joint.model);
             continue;
         }
         // a θ̇: the joint's world velocity, angular (rotational joints) or linear
@@ -82,16 +82,27 @@ fn velocities_and_drift_with<const E: bool>(model: &Model, data: &mut Data) {
     }
 }
 
-/// The velocity and drift step of a free-flyer joint of body `b` (parent `p`, first velocity
-/// `c0`): its linear axes move with the child, so `ȧ = ω_b × a` where a prismatic joint's
-/// axis has `ω_p × a`: `v̇_b += (ω_p + ω_b) × v_J` instead of `2 ω_p × v_J`.
+/// The velocity and drift step of a free-flyer or planar joint of body `b` (parent `p`, `nv`
+/// velocities from `c0`): its linear axes move with the child, so `ȧ = ω_b × a` where a
+/// prismatic joint's axis has `ω_p × a`: `v̇_b += (ω_p + ω_b) × v_J` instead of `2 ω_p × v_J`.
 #[inline]
-fn free_flyer_drift(data: &mut Data, b: usize, p: usize, c0: usize) {
+fn rigid_motion_drift(
+    data: &mut Data,
+    b: usize,
+    p: usize,
+    c0: usize,
+    nv: usize,
+    model: &JointModel,
+) {
     let mut lin = Vector3::zeros();
     let mut ang = Vector3::zeros();
-    for k in 0..3 {
-        lin += data.joint_axis_world[c0 + k] * data.theta_dot[c0 + k];
-        ang += data.joint_axis_world[c0 + 3 + k] * data.theta_dot[c0 + 3 + k];
+    for k in 0..nv {
+        let a = data.joint_axis_world[c0 + k] * data.theta_dot[c0 + k];
+        if model.column_is_rotational(k) {
+            ang += a;
+        } else {
+            lin += a;
+        }
     }
     let [wp, v, dw, dv] = carried(data, b, p);
     let w = wp + ang;

@@ -9,13 +9,13 @@
 //!
 //! with `motion_b` a rotation by `θ_b` about the joint axis `a` (revolute), a translation
 //! `a θ_b` (prismatic), the rotation of a unit quaternion (spherical) or a translation then a
-//! rotation (free-flyer) ([`crate::model::JointModel`]).
+//! rotation (free-flyer, planar) ([`crate::model::JointModel`]).
 //!
 //! A joint with `nv` velocities contributes `nv` Jacobian columns, one per world axis `a_k`
 //! (a spherical joint's and a free-flyer's axes are the child frame's, since their velocity is
 //! expressed there): `[p_b × a_k; a_k]` for a rotational column, `[a_k; 0]` for a translational
 //! one. In the drift below, `a_b θ̇_b` stands for the sum `Σ_k a_k θ̇_k` over the joint's columns
-//! of each kind; a free-flyer's translation axes turn with the child, so its linear term is
+//! of each kind; a free-flyer's or planar joint's translation axes turn with the child, so its linear term is
 //! `(ω_p + ω_b) × Σ a_k θ̇_k` instead of `2 ω_p × a_b θ̇_b`.
 //!
 //! Joint Jacobian columns in the WORLD convention (Pinocchio's `computeJointJacobians`),

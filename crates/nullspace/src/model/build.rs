@@ -298,7 +298,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             Some(_) => Vector3::from(ctx.vec3(&j.axis, &el, "axis")?),
             None => Vector3::x(),
         };
-        if matches!(j.kind, JointType::Spherical | JointType::Floating) {
+        if j.kind.is_multi_dof() {
             refuse_spherical_fields(j, &el)?;
         }
         let norm = axis.norm();
@@ -392,7 +392,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         let problem = match joint_names.get(leader.as_str()) {
             None => Some("does not exist"),
             Some(&li) if joints[li].kind == JointType::Fixed => Some("is fixed"),
-            Some(&li) if matches!(joints[li].kind, JointType::Spherical | JointType::Floating) => {
+            Some(&li) if joints[li].kind.is_multi_dof() => {
                 return Err(invalid(
                     element("joint", &joints[ji].name, joints[ji].line),
                     format!(
@@ -432,10 +432,10 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 format!("lock value {value} is not finite"),
             ));
         }
-        if matches!(joints[ji].kind, JointType::Spherical | JointType::Floating) {
+        if joints[ji].kind.is_multi_dof() {
             return Err(invalid(
                 element("joint", name, joints[ji].line),
-                "has several degrees of freedom (spherical or floating): it cannot be locked at one value (lock = one angle or length); make it fixed with an origin instead",
+                "has several degrees of freedom (spherical, floating or planar): it cannot be locked at one value (lock = one angle or length); make it fixed with an origin instead",
             ));
         }
         lock_values.insert(ji, *value);
@@ -444,7 +444,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     for (&ji, &value) in &lock_values {
         let j = &mut joints[ji];
         let motion = match j.kind {
-            JointType::Fixed | JointType::Spherical | JointType::Floating => Transform::identity(),
+            JointType::Fixed | JointType::Spherical | JointType::Floating | JointType::Planar => {
+                Transform::identity()
+            }
             JointType::Prismatic => Transform::new(Matrix3::identity(), j.axis * value),
             JointType::Revolute | JointType::Continuous => {
                 Transform::new(rotation_about_axis(&j.axis, value), Vector3::zeros())
@@ -536,6 +538,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 JointType::Continuous => (JointKind::Continuous, JointModel::revolute(j.axis)),
                 JointType::Spherical => (JointKind::Spherical, JointModel::Spherical),
                 JointType::Floating => (JointKind::Floating, JointModel::FreeFlyer),
+                JointType::Planar => (JointKind::Planar, JointModel::Planar),
                 _ => (JointKind::Prismatic, JointModel::prismatic(j.axis)),
             };
             out_joints.push(Joint {
@@ -900,12 +903,8 @@ fn refuse_spherical_fields(j: &JointDescription, el: &dyn Fn() -> String) -> Res
         Some(f) => Err(invalid(
             el(),
             format!(
-                "is {}: `{f}` applies only to one-degree-of-freedom joints (a spherical or floating joint has no axis, no position limits and cannot mimic)",
-                if j.kind == JointType::Floating {
-                    "floating"
-                } else {
-                    "spherical"
-                }
+                "is {}: `{f}` applies only to one-degree-of-freedom joints (a spherical, floating or planar joint has no axis, no position limits and cannot mimic; a planar joint moves in its frame's xy-plane, orient it with `rpy`)",
+                j.kind.as_str()
             ),
         )),
     }
@@ -924,6 +923,9 @@ fn non_euclidean_coordinates(joints: &[Joint], nv: usize) -> CoordinateMap {
             }
             JointModel::FreeFlyer => names
                 .extend(["x", "y", "z", "qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name))),
+            JointModel::Planar => {
+                names.extend(["x", "y", "cos", "sin"].map(|c| format!("{}.{c}", j.name)));
+            }
             _ => names.push(j.name.clone()),
         }
     }

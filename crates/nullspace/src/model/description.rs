@@ -342,7 +342,27 @@ impl ModelDescription {
     /// assert_eq!((model.nq(), model.nv()), (13, 12));
     /// assert_eq!(model.joints()[0].name, "root_joint");
     /// ```
-    pub fn floating_root(mut self) -> Self {
+    pub fn floating_root(self) -> Self {
+        self.root_joint(JointType::Floating)
+    }
+
+    /// Puts a mobile base under the model: a `planar` joint named `root_joint` from a new
+    /// world link `universe` to the root link (x, y in the world's xy-plane, θ about z), as
+    /// Pinocchio's `buildModelFromUrdf(path, JointModelPlanar())`. q gains 4 entries in front
+    /// (`x, y, cos θ, sin θ`) and v 3 (`vx, vy, ω` in the base frame).
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("ur5").unwrap().description.planar_root();
+    /// let model = d.build().unwrap();
+    /// assert_eq!((model.nq(), model.nv()), (10, 9));
+    /// assert_eq!(model.neutral()[..4], [0.0, 0.0, 1.0, 0.0]);
+    /// ```
+    pub fn planar_root(self) -> Self {
+        self.root_joint(JointType::Planar)
+    }
+
+    /// A `kind` joint named `root_joint` from a new link `universe` to the only root link.
+    fn root_joint(mut self, kind: JointType) -> Self {
         let is_child = |name: &str| self.joints.iter().any(|j| j.child == name);
         let roots: Vec<String> = self
             .links
@@ -353,7 +373,7 @@ impl ModelDescription {
         if let [root] = roots.as_slice() {
             let world = "universe";
             self.links.insert(0, LinkDescription::new(world));
-            let j = JointDescription::new("root_joint", JointType::Floating, world, root.clone());
+            let j = JointDescription::new("root_joint", kind, world, root.clone());
             self.joints.insert(0, j);
         }
         self
@@ -555,8 +575,45 @@ pub enum JointType {
     /// `spherical`): q = (x, y, z, qx, qy, qz, qw), v the child's twist in its own frame,
     /// linear first.
     Floating,
+    /// A planar joint (URDF `planar`; Pinocchio's `JointModelPlanar`; same restrictions as
+    /// `spherical`): the child moves in the joint frame's xy-plane (orient it with `rpy`) and
+    /// turns about its z axis; q = (x, y, cos θ, sin θ), v = (vx, vy, ω) in the child frame.
+    Planar,
     /// No motion: merged into the parent body.
     Fixed,
+}
+
+impl JointType {
+    /// True for the joints with several degrees of freedom (spherical, floating, planar):
+    /// no axis, no position limits, no mimic, not lockable at one value.
+    ///
+    /// ```
+    /// use nullspace::model::description::JointType;
+    /// assert!(JointType::Planar.is_multi_dof() && !JointType::Revolute.is_multi_dof());
+    /// ```
+    pub fn is_multi_dof(self) -> bool {
+        matches!(
+            self,
+            JointType::Spherical | JointType::Floating | JointType::Planar
+        )
+    }
+
+    /// The name used in model files (`spherical`, `floating`, `planar`, …).
+    ///
+    /// ```
+    /// assert_eq!(nullspace::model::description::JointType::Planar.as_str(), "planar");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointType::Revolute => "revolute",
+            JointType::Continuous => "continuous",
+            JointType::Prismatic => "prismatic",
+            JointType::Spherical => "spherical",
+            JointType::Floating => "floating",
+            JointType::Planar => "planar",
+            JointType::Fixed => "fixed",
+        }
+    }
 }
 
 /// A joint: the child link's frame is `parent_from_child = origin · motion(θ)` (URDF

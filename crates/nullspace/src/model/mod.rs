@@ -87,6 +87,9 @@ pub enum JointKind {
     /// A floating joint (a free-flying base): position and unit quaternion (nq 7, nv 6; see
     /// [`JointModel::FreeFlyer`]).
     Floating,
+    /// A planar joint (a mobile base): x, y in the joint frame's xy-plane and θ about its z,
+    /// configuration `(x, y, cos θ, sin θ)` (nq 4, nv 3; see [`JointModel::Planar`]).
+    Planar,
 }
 
 impl JointKind {
@@ -97,7 +100,10 @@ impl JointKind {
     /// assert!(nullspace::model::JointKind::Revolute.is_rotational());
     /// ```
     pub fn is_rotational(self) -> bool {
-        !matches!(self, JointKind::Prismatic | JointKind::Floating)
+        !matches!(
+            self,
+            JointKind::Prismatic | JointKind::Floating | JointKind::Planar
+        )
     }
 
     /// True for the joints with one degree of freedom and a linear configuration
@@ -107,7 +113,10 @@ impl JointKind {
     /// assert!(!nullspace::model::JointKind::Spherical.is_euclidean());
     /// ```
     pub fn is_euclidean(self) -> bool {
-        !matches!(self, JointKind::Spherical | JointKind::Floating)
+        !matches!(
+            self,
+            JointKind::Spherical | JointKind::Floating | JointKind::Planar
+        )
     }
 
     /// The name used in model files (URDF's `type`, our TOML's `joint`).
@@ -122,6 +131,7 @@ impl JointKind {
             JointKind::Prismatic => "prismatic",
             JointKind::Spherical => "spherical",
             JointKind::Floating => "floating",
+            JointKind::Planar => "planar",
         }
     }
 }
@@ -767,25 +777,27 @@ impl Model {
     #[cold]
     fn check_quaternions(&self, q: &[f64]) -> Result<()> {
         for j in &self.joints {
-            let start = match j.model {
-                JointModel::Spherical => j.idx_q,
-                JointModel::FreeFlyer => j.idx_q + 3,
-                _ => continue,
+            let Some((offset, len)) = j.model.unit_part() else {
+                continue;
             };
-            {
-                let qj = q.get(start..start + 4).unwrap_or(&[]);
-                let e = joint::spherical::norm_error(qj);
-                if e.is_nan() || e > 1e-6 {
-                    return Err(Error::InvalidArgument {
-                        what: format!("q[{}..{}]", start, start + 4),
-                        message: format!(
-                            "the quaternion (qx, qy, qz, qw) of {} joint '{}' has norm {} instead of 1 (normalise it, or step with Model::integrate)",
-                            j.kind.as_str(),
-                            j.name,
-                            qj.iter().map(|x| x * x).sum::<f64>().sqrt()
-                        ),
-                    });
-                }
+            let start = j.idx_q + offset;
+            let qj = q.get(start..start + len).unwrap_or(&[]);
+            let norm = qj.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let e = (norm - 1.0).abs();
+            if e.is_nan() || e > 1e-6 {
+                let part = if len == 2 {
+                    "the pair (cos θ, sin θ)"
+                } else {
+                    "the quaternion (qx, qy, qz, qw)"
+                };
+                return Err(Error::InvalidArgument {
+                    what: format!("q[{}..{}]", start, start + len),
+                    message: format!(
+                        "{part} of {} joint '{}' has norm {norm} instead of 1 (normalise it, or step with Model::integrate)",
+                        j.kind.as_str(),
+                        j.name,
+                    ),
+                });
             }
         }
         Ok(())

@@ -454,7 +454,7 @@ impl Chain {
                             }
                             (mat_mul(&world_r0, &r), world_p0)
                         }
-                        JointType::Spherical | JointType::Floating => {
+                        JointType::Spherical | JointType::Floating | JointType::Planar => {
                             return Err(crate::Error::InvalidModel {
                                 element: format!("joint '{}'", j.name),
                                 message: "has several degrees of freedom: the symbolic derivation supports only one-degree-of-freedom joints so far".into(),

@@ -11,6 +11,7 @@
 //! | prismatic along `a` | x | ẋ | translation `a x` | `[a; 0]` |
 //! | spherical | unit quaternion `(qx, qy, qz, qw)` | ω in the child frame | `R(q)` | `[0; I₃]` |
 //! | free-flyer | `(x, y, z, qx, qy, qz, qw)` | body twist `(v, ω)` in the child frame | `(R(q), p)` | `I₆` |
+//! | planar | `(x, y, cos θ, sin θ)` | `(vx, vy, ω)` in the child frame | `(Rz(θ), (x, y, 0))` | `[e_x e_y 0; 0 0 e_z]` |
 //!
 //! The revolute and prismatic kinds keep a variant per coordinate axis (`RevoluteX`, …), so
 //! that the kernels skip the general rotation: a `match` on a `Copy` enum, no dynamic
@@ -27,6 +28,9 @@
 //! (Solà, Deray, Atchuthan, *A micro Lie theory for state estimation in robotics*, 2018, §4).
 //! The free-flyer's configuration space is SE(3), `integrate(q, v) = M(q) exp6(v)` and
 //! `difference(q0, q1) = log6(M(q0)⁻¹ M(q1))` (Pinocchio's `SpecialEuclideanOperation`).
+//! The planar joint's is SE(2) in the same way (`planar.rs`), with Pinocchio's layout
+//! `q = (x, y, cos θ, sin θ)` (nq 4, nv 3), so that a mobile base's state is exchanged with
+//! Pinocchio unchanged.
 //! Because `S` is constant in the child frame, the world-frame columns move with the child
 //! (`Ṡ = v × S`) and the joint adds no bias acceleration (`c_J = 0`), as for 1-DoF joints: the
 //! recursions of the kernels are unchanged, they loop over `nv` columns.
@@ -50,6 +54,7 @@
 //! ```
 
 pub(crate) mod free_flyer;
+pub(crate) mod planar;
 pub(crate) mod spherical;
 
 use crate::spatial::{Transform, rotation_about_axis, sin_cos};
@@ -97,6 +102,10 @@ pub enum JointModel {
     /// then a unit quaternion `(x, y, z, qx, qy, qz, qw)`, v the twist of the child in its own
     /// frame, linear first.
     FreeFlyer,
+    /// A planar joint (URDF `planar`, Pinocchio's `JointModelPlanar`): the child moves in the
+    /// joint frame's xy-plane and turns about its z axis; q = `(x, y, cos θ, sin θ)`, v the
+    /// child's twist in its own frame `(vx, vy, ω)`.
+    Planar,
 }
 
 impl JointModel {
@@ -140,6 +149,7 @@ impl JointModel {
         match self {
             JointModel::Spherical => 4,
             JointModel::FreeFlyer => 7,
+            JointModel::Planar => 4,
             _ => 1,
         }
     }
@@ -154,6 +164,7 @@ impl JointModel {
         match self {
             JointModel::Spherical => 3,
             JointModel::FreeFlyer => 6,
+            JointModel::Planar => 3,
             _ => 1,
         }
     }
@@ -167,7 +178,40 @@ impl JointModel {
     /// ```
     #[inline(always)]
     pub fn is_euclidean(&self) -> bool {
-        !matches!(self, JointModel::Spherical | JointModel::FreeFlyer)
+        !matches!(
+            self,
+            JointModel::Spherical | JointModel::FreeFlyer | JointModel::Planar
+        )
+    }
+
+    /// True when the joint both translates and rotates the child with velocities in the
+    /// child frame (free-flyer, planar): its linear axes turn with the child, which changes
+    /// the drift ([`crate::kinematics`]).
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// assert!(JointModel::Planar.is_rigid_motion() && !JointModel::Spherical.is_rigid_motion());
+    /// ```
+    #[inline(always)]
+    pub fn is_rigid_motion(&self) -> bool {
+        matches!(self, JointModel::FreeFlyer | JointModel::Planar)
+    }
+
+    /// The part of the configuration that must have unit norm, `(offset in q_j, length)`: the
+    /// quaternion of a spherical or free-flyer joint, `(cos θ, sin θ)` of a planar joint.
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// assert_eq!(JointModel::Planar.unit_part(), Some((2, 2)));
+    /// assert_eq!(JointModel::RevoluteZ.unit_part(), None);
+    /// ```
+    pub fn unit_part(&self) -> Option<(usize, usize)> {
+        match self {
+            JointModel::Spherical => Some((0, 4)),
+            JointModel::FreeFlyer => Some((3, 4)),
+            JointModel::Planar => Some((2, 2)),
+            _ => None,
+        }
     }
 
     /// True when velocity `k` of the joint rotates the child about the joint origin
@@ -188,6 +232,7 @@ impl JointModel {
             | JointModel::PrismaticZ
             | JointModel::Prismatic { .. } => false,
             JointModel::FreeFlyer => k >= 3,
+            JointModel::Planar => k >= 2,
             _ => true,
         }
     }
@@ -236,6 +281,8 @@ impl JointModel {
             JointModel::Spherical => ([0.0; 3], unit(k)),
             JointModel::FreeFlyer if k < 3 => (unit(k), [0.0; 3]),
             JointModel::FreeFlyer => ([0.0; 3], unit(k.wrapping_sub(3))),
+            JointModel::Planar if k < 2 => (unit(k), [0.0; 3]),
+            JointModel::Planar => ([0.0; 3], unit(2)),
         };
         [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]
     }
@@ -266,6 +313,20 @@ impl JointModel {
                 // S = I₆ in the child frame: both triples are the child's axes
                 for (k, out) in axes.iter_mut().take(6).enumerate() {
                     *out = r.column(k % 3).into();
+                }
+            }
+            JointModel::Planar => {
+                let p = nalgebra::Vector3::new(
+                    q.first().copied().unwrap_or(0.0),
+                    q.get(1).copied().unwrap_or(0.0),
+                    0.0,
+                );
+                m.translation += mul_mv(&m.rotation, &p);
+                let r = &mut m.rotation;
+                *r = mul_mm(r, &planar::rotation(q));
+                // S = [e_x e_y 0; 0 0 e_z] in the child frame
+                for (k, out) in axes.iter_mut().take(3).enumerate() {
+                    *out = r.column(k).into();
                 }
             }
             _ => {
@@ -317,7 +378,7 @@ impl JointModel {
                 m.translation += a * theta;
                 a
             }
-            JointModel::Spherical | JointModel::FreeFlyer => Vector3::zeros(),
+            JointModel::Spherical | JointModel::FreeFlyer | JointModel::Planar => Vector3::zeros(),
         }
     }
 
@@ -334,6 +395,7 @@ impl JointModel {
         match self {
             JointModel::Spherical => spherical::integrate(q, v, out),
             JointModel::FreeFlyer => free_flyer::integrate(q, v, out),
+            JointModel::Planar => planar::integrate(q, v, out),
             _ => {
                 if let (Some(o), Some(q), Some(v)) = (out.first_mut(), q.first(), v.first()) {
                     *o = q + v;
@@ -355,6 +417,7 @@ impl JointModel {
         match self {
             JointModel::Spherical => spherical::difference(q0, q1, out),
             JointModel::FreeFlyer => free_flyer::difference(q0, q1, out),
+            JointModel::Planar => planar::difference(q0, q1, out),
             _ => {
                 if let (Some(o), Some(a), Some(b)) = (out.first_mut(), q0.first(), q1.first()) {
                     *o = b - a;
@@ -375,6 +438,7 @@ impl JointModel {
         let w = match self {
             JointModel::Spherical => out.get_mut(3),
             JointModel::FreeFlyer => out.get_mut(6),
+            JointModel::Planar => out.get_mut(2),
             _ => None,
         };
         if let Some(w) = w {
@@ -402,6 +466,7 @@ impl JointModel {
         match self {
             JointModel::Spherical => spherical::random(rng, out),
             JointModel::FreeFlyer => free_flyer::random(rng, lower, upper, out),
+            JointModel::Planar => planar::random(rng, lower, upper, out),
             _ => {
                 if let Some(o) = out.first_mut() {
                     *o = if upper > lower {
@@ -423,6 +488,7 @@ impl JointModel {
         match self {
             JointModel::Spherical => "spherical",
             JointModel::FreeFlyer => "free-flyer",
+            JointModel::Planar => "planar",
             _ if self.column_is_rotational(0) => "revolute",
             _ => "prismatic",
         }

@@ -108,8 +108,3 @@ pub(crate) fn random(rng: &mut crate::rng::SplitMix64, out: &mut [f64]) {
         *o = x;
     }
 }
-
-/// `|‖q‖ − 1|` for a configuration of a spherical joint.
-pub(crate) fn norm_error(q: &[f64]) -> f64 {
-    (quat(q).iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs()
-}

@@ -16,6 +16,7 @@ mod ik_scenario;
 mod inequality_tasks;
 mod joints;
 mod loading;
+mod manifold;
 mod outputs_runs;
 mod planar;
 mod priority;

@@ -447,7 +447,9 @@ impl ConstraintSet {
         constraints: Vec<Constraint>,
         parameters: &BTreeMap<String, f64>,
     ) -> Result<Self> {
-        model.require_euclidean("holonomic constraints")?;
+        if !constraints.is_empty() {
+            model.require_euclidean("holonomic constraints")?;
+        }
         let mut blocks = Vec::new();
         let mut ranges = Vec::new();
         let mut labels = Vec::new();

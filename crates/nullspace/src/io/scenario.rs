@@ -414,6 +414,11 @@ pub struct ModelOptions {
     /// see [`InertiaPolicy`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertias: Option<String>,
+    /// The root joint: `fixed` (the default), `free-flyer` or `planar` (as `--root`:
+    /// [`ModelDescription::floating_root`](crate::model::description::ModelDescription::floating_root),
+    /// [`ModelDescription::planar_root`](crate::model::description::ModelDescription::planar_root)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub root: Option<String>,
 }
 
 /// One task as written.
@@ -1257,6 +1262,17 @@ pub fn build(
                 ));
             }
         }
+        loaded.description = match o.root.as_deref() {
+            None | Some("fixed") => loaded.description,
+            Some("free-flyer") => loaded.description.floating_root(),
+            Some("planar") => loaded.description.planar_root(),
+            Some(other) => {
+                return Err(invalid(
+                    "model_options.root",
+                    &format!("\"{other}\": expected fixed, free-flyer or planar"),
+                ));
+            }
+        };
         loaded.description.inertia_policy = match o.inertias.as_deref() {
             None => loaded.description.inertia_policy,
             Some("keep") => InertiaPolicy::Keep,
@@ -1382,7 +1398,8 @@ pub fn build(
     settings.weights = sf.weights.clone();
     settings.validate(model.nv())?;
     let initial_q = match file.initial.as_ref().and_then(|i| i.q.as_ref()) {
-        None => vec![0.0; model.nq()],
+        // the identity quaternions of multi-DoF joints (q = 0 on a Euclidean model)
+        None => model.neutral(),
         Some(q) => {
             check_length("initial.q", model.nq(), q.len())?;
             q.iter()
@@ -1480,6 +1497,8 @@ pub fn build(
                 Input::Table(read_input_csv(&path, nv)?)
             }
             "pd" => {
+                // q_d − q needs Model::difference on a multi-DoF joint: not yet
+                model.require_euclidean("a PD input (u = kp (q_d − q) + …)")?;
                 let kp = sized(
                     scalars(i.kp.as_deref().unwrap_or(&[]), "input.kp")?,
                     "input.kp",

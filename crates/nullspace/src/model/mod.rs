@@ -840,6 +840,94 @@ impl Model {
         Ok(())
     }
 
+    /// `q ← q ⊕ dt v` in place, joint by joint (`q += dt v` on a Euclidean model): the
+    /// configuration update of CLIK and of the simulation. Does not allocate and does not
+    /// check: `q` has nq entries and `v` nv (shorter slices leave the rest of q unchanged).
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap().description().clone().planar_root().build().unwrap();
+    /// let mut q = model.neutral();
+    /// let mut v = vec![0.0; model.nv()];
+    /// v[2] = std::f64::consts::PI; // turn the base by π/2 in 0.5 s
+    /// model.integrate_in_place(&mut q, &v, 0.5);
+    /// assert!(q[2].abs() < 1e-15 && (q[3] - 1.0).abs() < 1e-15);
+    /// ```
+    pub fn integrate_in_place(&self, q: &mut [f64], v: &[f64], dt: f64) {
+        if self.first_non_euclidean.is_none() {
+            for (qi, vi) in q.iter_mut().zip(v) {
+                *qi += dt * vi;
+            }
+            return;
+        }
+        for j in &self.joints {
+            let (nq, nv) = (j.model.nq(), j.model.nv());
+            let (mut q0, mut dv) = ([0.0; 7], [0.0; 6]);
+            let (Some(qs), Some(vs)) = (
+                q.get_mut(j.idx_q..j.idx_q + nq),
+                v.get(j.idx_v..j.idx_v + nv),
+            ) else {
+                continue;
+            };
+            for (a, b) in q0.iter_mut().zip(qs.iter()) {
+                *a = *b;
+            }
+            for (a, b) in dv.iter_mut().zip(vs) {
+                *a = dt * b;
+            }
+            j.model.integrate(&q0, &dv, qs);
+        }
+    }
+
+    /// The value of each 1-DoF joint at its velocity index (`out[idx_v] = q[idx_q]`, length
+    /// nv), 0 for the velocities of a multi-DoF joint: what per-velocity position limits
+    /// apply to. On a Euclidean model, `out = q`. Does not allocate.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("rp-line").unwrap().description().clone().planar_root().build().unwrap();
+    /// let mut out = [9.0; 5];
+    /// model.joint_values_per_velocity(&[1.0, 2.0, 1.0, 0.0, 0.3, 0.4], &mut out);
+    /// assert_eq!(out, [0.0, 0.0, 0.0, 0.3, 0.4]);
+    /// ```
+    pub fn joint_values_per_velocity(&self, q: &[f64], out: &mut [f64]) {
+        for j in &self.joints {
+            let nv = j.model.nv();
+            let value = match (j.model.is_euclidean(), q.get(j.idx_q)) {
+                (true, Some(x)) => *x,
+                _ => 0.0,
+            };
+            if let Some(os) = out.get_mut(j.idx_v..j.idx_v + nv) {
+                os.iter_mut().for_each(|o| *o = value);
+            }
+        }
+    }
+
+    /// `out = J_r(δ)⁻¹ v` joint by joint ([`JointModel::local_rate`]): the rate of the local
+    /// coordinates δ (length nv) of `q = q_b ⊕ δ` moving with velocity `v`; `out = v` on a
+    /// Euclidean model. Does not allocate.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// let mut out = [0.0; 6];
+    /// model.local_rate(&[0.1; 6], &[1.0; 6], &mut out);
+    /// assert_eq!(out, [1.0; 6]);
+    /// ```
+    pub fn local_rate(&self, d: &[f64], v: &[f64], out: &mut [f64]) {
+        if self.first_non_euclidean.is_none() {
+            for (o, x) in out.iter_mut().zip(v) {
+                *o = *x;
+            }
+            return;
+        }
+        for j in &self.joints {
+            let r = j.idx_v..j.idx_v + j.model.nv();
+            if let (Some(ds), Some(vs), Some(os)) =
+                (d.get(r.clone()), v.get(r.clone()), out.get_mut(r))
+            {
+                j.model.local_rate(ds, vs, os);
+            }
+        }
+    }
+
     /// `out = q1 ⊖ q0`, the velocity `v` (length nv) with `integrate(q0, v) = q1`, joint by
     /// joint ([`JointModel::difference`]; `q1 − q0` on a Euclidean model). Pinocchio's
     /// `difference`.

@@ -330,6 +330,9 @@ impl ModelLimits {
     /// assert!(l.unlimited.is_empty() && l.q_min.len() == 6);
     /// ```
     pub fn from_model(model: &Model) -> Self {
+        if !model.is_euclidean() {
+            return Self::per_velocity(model);
+        }
         let map = model.coordinates();
         let nq = model.nq();
         let mut out = ModelLimits {
@@ -356,6 +359,49 @@ impl ModelLimits {
                     a_max[i] = l.acceleration.abs();
                 }
                 None => out.unlimited.push(i),
+            }
+        }
+        if a_max.iter().any(|a| a.is_finite()) {
+            out.a_max = Some(a_max);
+        }
+        out
+    }
+
+    /// The limits of a model with a multi-DoF joint, one per velocity (nv): a 1-DoF joint's
+    /// own limits, none (listed in `unlimited`) for the velocities of a spherical, floating
+    /// or planar joint. The position limits apply to the values of
+    /// [`Model::joint_values_per_velocity`].
+    fn per_velocity(model: &Model) -> Self {
+        let nv = model.nv();
+        let mut out = ModelLimits {
+            q_min: vec![f64::NEG_INFINITY; nv],
+            q_max: vec![f64::INFINITY; nv],
+            v_min: vec![f64::NEG_INFINITY; nv],
+            v_max: vec![f64::INFINITY; nv],
+            a_max: None,
+            unlimited: Vec::new(),
+        };
+        let mut a_max = vec![f64::INFINITY; nv];
+        for j in model.joints() {
+            if !j.model.is_euclidean() {
+                out.unlimited.extend(j.idx_v..j.idx_v + j.model.nv());
+                continue;
+            }
+            let (i, l) = (j.idx_v, &j.limits);
+            if let (Some(a), Some(b), Some(c), Some(d), Some(e)) = (
+                out.q_min.get_mut(i),
+                out.q_max.get_mut(i),
+                out.v_min.get_mut(i),
+                out.v_max.get_mut(i),
+                a_max.get_mut(i),
+            ) {
+                (*a, *b, *c, *d, *e) = (
+                    l.lower,
+                    l.upper,
+                    -l.velocity.abs(),
+                    l.velocity.abs(),
+                    l.acceleration.abs(),
+                );
             }
         }
         if a_max.iter().any(|a| a.is_finite()) {

@@ -520,6 +520,8 @@ pub struct ClikStepper<'a> {
     scales: Vec<f64>,
     saturated: Vec<bool>,
     step_scale: f64,
+    /// The joints' values per velocity, for the limits of a model with a multi-DoF joint.
+    q_v: Vec<f64>,
 }
 
 impl<'a> ClikStepper<'a> {
@@ -544,7 +546,6 @@ impl<'a> ClikStepper<'a> {
     ) -> Result<Self> {
         settings.validate()?;
         let (model, stack) = (inputs.model, inputs.stack);
-        model.require_euclidean("closed-loop IK (q += dt q̇)")?;
         let n = model.nv();
         crate::error::check_vector("initial q", inputs.initial_q, model.nq())?;
         crate::error::check_length("CLIK commands", stack.tasks().len(), inputs.commands.len())?;
@@ -618,6 +619,7 @@ impl<'a> ClikStepper<'a> {
             qdot: vec![0.0; n],
             scales: vec![1.0; dims.len()],
             saturated: vec![false; n],
+            q_v: vec![0.0; n],
             step_scale: 1.0,
         })
     }
@@ -706,7 +708,14 @@ impl<'a> ClikStepper<'a> {
             }
         }
         if let Some(l) = &self.limits {
-            velocity_box(&l.view(), q, self.dt, &mut self.lo, &mut self.hi)?;
+            // per velocity on a model with a multi-DoF joint (ModelLimits::from_model)
+            let qv = if model.is_euclidean() {
+                q
+            } else {
+                model.joint_values_per_velocity(q, &mut self.q_v);
+                &self.q_v
+            };
+            velocity_box(&l.view(), qv, self.dt, &mut self.lo, &mut self.hi)?;
         }
         match &mut self.solver {
             StepSolver::Priority(solver) => {
@@ -747,7 +756,8 @@ impl<'a> ClikStepper<'a> {
         Ok(())
     }
 
-    /// `q ← q + Δt q̇` and the references of the tasks without target `x_ref += Δt ẋ_d`.
+    /// `q ← q ⊕ Δt q̇` ([`Model::integrate_in_place`]: `q + Δt q̇` on a Euclidean model) and
+    /// the references of the tasks without target `x_ref += Δt ẋ_d`.
     ///
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
@@ -759,9 +769,7 @@ impl<'a> ClikStepper<'a> {
     /// assert_eq!(q, ex1.initial_q);
     /// ```
     pub fn advance(&mut self, q: &mut [f64]) {
-        for (qi, v) in q.iter_mut().zip(&self.qdot) {
-            *qi += self.dt * v;
-        }
+        self.inputs.model.integrate_in_place(q, &self.qdot, self.dt);
         for ((r, xd), integrates) in self
             .reference
             .iter_mut()

@@ -12,6 +12,22 @@
 //! A run stops as diverged, keeping its trajectory, when the state is not finite or `|h|`
 //! exceeds the scenario's `max_constraint_error`.
 //!
+//! **On a model with a multi-DoF joint** (spherical, free-flyer, planar: q has nq entries and
+//! v nv, `q̇ = v` means `q(t + h) = q(t) ⊕ ∫ v`), the integrators step the state in local
+//! coordinates around the configuration `q_b` at the start of each step (each sample for
+//! Dormand–Prince): `x = [δ; v]`, `q = q_b ⊕ δ` ([`Model::integrate`]), and
+//!
+//! ```text
+//! δ̇ = J_r(δ)⁻¹ v = v + ½ ad_δ v + (1/12) ad_δ² v + O(|δ|⁴),   v̇ = q̈(t, q_b ⊕ δ, v)
+//! ```
+//!
+//! ([`Model::local_rate`]; Hairer, Lubich, Wanner, *Geometric Numerical Integration*, §IV.8);
+//! after the step `q_b ← q_b ⊕ δ` and δ = 0, so quaternions stay unit and RK4 keeps its order
+//! (δ = O(Δt), the truncated terms are O(Δt⁴ |v|)). A Euclidean model steps `x = [q; v]`
+//! directly, as before. Supported there so far: forward dynamics without constraints under a
+//! constant, piecewise or table input (PD and task-space inputs, and constraints, are refused
+//! naming the joint).
+//!
 //! # Examples
 //!
 //! The exam's exercise 2 (`builtin:ex2`): the RP robot's end-effector stays on x = k.
@@ -36,6 +52,94 @@ use crate::dynamics;
 use crate::io::scenario::{Input, Integrator, Scenario, SimulationSettings};
 use crate::model::Model;
 use crate::{Data, Error, Result};
+
+/// The state of a model with a multi-DoF joint in local coordinates around `base` (module
+/// docs): `x = [δ; v]`, `q = base ⊕ δ`, `ẋ = [J_r(δ)⁻¹ v; q̈]`.
+struct LocalChart<'s, 'a> {
+    system: &'s mut ConstrainedSystem<'a>,
+    base: &'s mut [f64],
+    q: &'s mut [f64],
+}
+
+impl OdeSystem for LocalChart<'_, '_> {
+    fn dim(&self) -> usize {
+        self.system.dim()
+    }
+
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
+        let model = self.system.model;
+        let n = model.nv();
+        let (d, v) = x.split_at(n.min(x.len()));
+        for (q, b) in self.q.iter_mut().zip(self.base.iter()) {
+            *q = *b;
+        }
+        model.integrate_in_place(self.q, d, 1.0);
+        let qdd = self.system.accelerations(t, self.q, v)?;
+        let (dd, dv) = dx.split_at_mut(n.min(dx.len()));
+        for (o, a) in dv.iter_mut().zip(qdd) {
+            *o = *a;
+        }
+        model.local_rate(d, v, dd);
+        Ok(())
+    }
+}
+
+impl LocalChart<'_, '_> {
+    /// `base ← base ⊕ δ`, δ = 0.
+    fn recenter(&mut self, x: &mut [f64]) {
+        let n = self.system.model.nv().min(x.len());
+        let d = &mut x[..n];
+        self.system.model.integrate_in_place(self.base, d, 1.0);
+        d.iter_mut().for_each(|x| *x = 0.0);
+    }
+}
+
+/// The integrators of a run (one is used).
+struct Integrators {
+    rk4: Rk4,
+    euler: SemiImplicitEuler,
+    dp: Option<DormandPrince>,
+}
+
+/// Advances `x` from `t` to `t_next` with the run's integrator; `after_step` is called after
+/// each fixed step (after the whole interval for Dormand–Prince, which is then reset when it
+/// returns true).
+#[allow(clippy::too_many_arguments)]
+fn advance_sample<S: OdeSystem>(
+    sys: &mut S,
+    integrators: &mut Integrators,
+    settings: &SimulationSettings,
+    t: &mut f64,
+    x: &mut [f64],
+    t_next: f64,
+    k1: &mut Option<Vec<f64>>,
+    stats: &mut StepStats,
+    after_step: &mut dyn FnMut(&mut S, &mut [f64]) -> Result<bool>,
+) -> Result<()> {
+    if let Some(dp) = &mut integrators.dp {
+        dp.advance(sys, t, x, t_next)?;
+        if after_step(sys, x)? {
+            dp.reset();
+        }
+        return Ok(());
+    }
+    // whole steps of (nearly) dt that land exactly on the sample time
+    let steps = ((t_next - *t) / settings.dt - 1e-9).ceil().max(1.0) as usize;
+    let h = (t_next - *t) / steps as f64;
+    for _ in 0..steps {
+        match settings.integrator {
+            Integrator::SymplecticEuler => integrators.euler.step(sys, *t, x, h)?,
+            // the first stage at the sampled state is the sample's derivative
+            _ => integrators
+                .rk4
+                .step_from(sys, *t, x, h, k1.take().as_deref())?,
+        }
+        *t += h;
+        stats.accepted += 1;
+        after_step(sys, x)?;
+    }
+    Ok(())
+}
 
 /// One recorded instant.
 ///
@@ -709,7 +813,12 @@ pub fn consistent_initial_state(
 /// ```
 pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
     let model = &sc.model;
-    model.require_euclidean("simulation")?;
+    let manifold = !model.is_euclidean();
+    if manifold && matches!(sc.input, Input::TaskSpace | Input::Pd { .. }) {
+        model.require_euclidean(
+            "a simulation with a PD (u = kp (q_d − q) + …) or task-space input",
+        )?;
+    }
     let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;
     let settings = &sc.simulation;
     let mut system = ConstrainedSystem::new(model, set, &sc.input, settings);
@@ -721,8 +830,22 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
     consistent_initial_state(&mut system, &mut q, &mut v)?;
     let (q0, v0) = (q.clone(), v.clone());
     let started = std::time::Instant::now();
-    let mut x: Vec<f64> = q.iter().chain(&v).copied().collect();
-    let mut samples = vec![system.record(0.0, &x[..n], &x[n..])?];
+    // x = [q; v], or [δ; v] around `base` on a model with a multi-DoF joint (module docs)
+    let mut base = q.clone();
+    let mut q_scratch = q.clone();
+    let mut x: Vec<f64> = if manifold {
+        vec![0.0; n].iter().chain(&v).copied().collect()
+    } else {
+        q.iter().chain(&v).copied().collect()
+    };
+    let q_of = |x: &[f64], base: &[f64]| -> Vec<f64> {
+        if manifold {
+            base.to_vec()
+        } else {
+            x[..n].to_vec()
+        }
+    };
+    let mut samples = vec![system.record(0.0, &q_of(&x, &base), &x[n..])?];
     // f(t, x) at the last recorded state: the first RK4 stage of the next step
     let derivative_at = |system: &ConstrainedSystem, x: &[f64]| -> Vec<f64> {
         x[n..]
@@ -735,9 +858,7 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
     let mut t = 0.0;
     let mut stats = StepStats::default();
     let mut outcome = SimOutcome::Completed;
-    let mut rk4 = Rk4::new(2 * n);
-    let mut euler = SemiImplicitEuler::new(2 * n);
-    let mut dp = match settings.integrator {
+    let dp = match settings.integrator {
         Integrator::Rk45 { rtol, atol } => Some(
             DormandPrince::new(
                 2 * n,
@@ -752,42 +873,56 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
         ),
         _ => None,
     };
+    let mut integrators = Integrators {
+        rk4: Rk4::new(2 * n),
+        euler: SemiImplicitEuler::new(2 * n),
+        dp,
+    };
     let sample_count = (settings.duration / settings.sample_dt).round().max(1.0) as usize;
     'run: for k in 1..=sample_count {
         let t_next = (k as f64 * settings.sample_dt).min(settings.duration);
-        let step_result: Result<()> = (|| {
-            match (&mut dp, settings.integrator) {
-                (Some(dp), _) => {
-                    dp.advance(&mut system, &mut t, &mut x, t_next)?;
+        let step_result: Result<()> = if manifold {
+            let mut chart = LocalChart {
+                system: &mut system,
+                base: &mut base,
+                q: &mut q_scratch,
+            };
+            advance_sample(
+                &mut chart,
+                &mut integrators,
+                settings,
+                &mut t,
+                &mut x,
+                t_next,
+                &mut k1,
+                &mut stats,
+                &mut |c: &mut LocalChart, x: &mut [f64]| {
+                    c.recenter(x);
+                    Ok(true)
+                },
+            )
+        } else {
+            advance_sample(
+                &mut system,
+                &mut integrators,
+                settings,
+                &mut t,
+                &mut x,
+                t_next,
+                &mut k1,
+                &mut stats,
+                &mut |s: &mut ConstrainedSystem, x: &mut [f64]| {
                     if settings.project {
                         let (qs, vs) = x.split_at_mut(n);
-                        system.project(qs, vs, 3)?;
-                        dp.reset();
+                        s.project(qs, vs, 3)?;
                     }
-                }
-                (None, integrator) => {
-                    // whole steps of (nearly) dt that land exactly on the sample time
-                    let steps = ((t_next - t) / settings.dt - 1e-9).ceil().max(1.0) as usize;
-                    let h = (t_next - t) / steps as f64;
-                    for _ in 0..steps {
-                        match integrator {
-                            Integrator::SymplecticEuler => euler.step(&mut system, t, &mut x, h)?,
-                            // the first stage at the sampled state is the sample's derivative
-                            _ => rk4.step_from(&mut system, t, &mut x, h, k1.take().as_deref())?,
-                        }
-                        t += h;
-                        stats.accepted += 1;
-                        if settings.project {
-                            let (qs, vs) = x.split_at_mut(n);
-                            system.project(qs, vs, 3)?;
-                        }
-                    }
-                }
-            }
-            Ok(())
-        })();
+                    Ok(settings.project)
+                },
+            )
+        };
+        let dp = &integrators.dp;
         if let Err(e) = step_result {
-            outcome = match &dp {
+            outcome = match dp {
                 Some(dp) if dp.step_limit_reached() => SimOutcome::StepLimit {
                     t,
                     steps: dp.stats.accepted + dp.stats.rejected,
@@ -800,13 +935,13 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
             let progressed = samples.last().is_some_and(|s| s.t < t);
             if matches!(outcome, SimOutcome::StepLimit { .. }) && progressed {
                 // keep the last accepted state as the final sample
-                if let Ok(sample) = system.record(t, &x[..n], &x[n..]) {
+                if let Ok(sample) = system.record(t, &q_of(&x, &base), &x[n..]) {
                     samples.push(sample);
                 }
             }
             break 'run;
         }
-        let sample = match system.record(t, &x[..n], &x[n..]) {
+        let sample = match system.record(t, &q_of(&x, &base), &x[n..]) {
             Ok(s) => {
                 k1 = Some(derivative_at(&system, &x));
                 s
@@ -834,7 +969,7 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
         }
         progress(t);
     }
-    if let Some(dp) = &dp {
+    if let Some(dp) = &integrators.dp {
         stats = dp.stats;
     }
     let e0 = samples[0].energy;

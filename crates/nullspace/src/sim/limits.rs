@@ -150,8 +150,8 @@ impl LimitMonitor {
     pub fn new(model: &Model) -> Self {
         let n = model.n_joints();
         LimitMonitor {
-            theta: vec![0.0; n],
-            theta_dot: vec![0.0; n],
+            theta: vec![0.0; model.nq_theta],
+            theta_dot: vec![0.0; model.nv_theta],
             found: vec![[None, None, None]; n],
         }
     }
@@ -184,10 +184,17 @@ impl LimitMonitor {
             }
             model.map_velocities(v, &mut self.theta_dot);
         }
+        let euclidean = model.is_euclidean();
         for (i, (joint, found)) in model.joints().iter().zip(&mut self.found).enumerate() {
+            // θ = q on a model with a multi-DoF joint: a joint's entries are at idx_q, idx_v
+            let (iq, iv) = match (euclidean, joint.model.is_euclidean()) {
+                (true, _) => (i, i),
+                (false, true) => (joint.idx_q, joint.idx_v),
+                (false, false) => continue, // no position or velocity limit
+            };
             let (theta, theta_dot) = (
-                self.theta.get(i).copied().unwrap_or(0.0),
-                self.theta_dot.get(i).copied().unwrap_or(0.0),
+                self.theta.get(iq).copied().unwrap_or(0.0),
+                self.theta_dot.get(iv).copied().unwrap_or(0.0),
             );
             let l = &joint.limits;
             let mut candidates = [

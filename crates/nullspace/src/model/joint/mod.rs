@@ -426,6 +426,65 @@ impl JointModel {
         }
     }
 
+    /// `out = J_r(δ)⁻¹ v`: the rate of the local coordinates δ of `q = q_b ⊕ δ` when the joint
+    /// moves with velocity `v` (`d/dt (q_b ⊕ δ) = v`), to second order in δ:
+    /// `J_r⁻¹(δ) v = v + ½ ad_δ v + (1/12) ad_δ² v + O(|δ|⁴ |v|)` (the ad³ term vanishes;
+    /// Hairer, Lubich, Wanner, *Geometric Numerical Integration*, §IV.8, right-trivialised
+    /// `dexp⁻¹`). `ad_δ` is `δ ×` on so(3), `(φ × u + ρ × w, φ × w)` on se(3) for `δ = (ρ, φ)`
+    /// and `v = (u, w)`, its restriction to the plane on se(2); Euclidean joints: `out = v`.
+    /// The simulation integrates δ over a step (so δ = O(Δt)) and then moves `q_b`.
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// let mut out = [0.0; 3];
+    /// JointModel::Spherical.local_rate(&[0.0, 0.0, 0.2], &[1.0, 0.0, 0.0], &mut out);
+    /// // v + ½ δ × v + δ × (δ × v)/12
+    /// assert!((out[0] - (1.0 - 0.04 / 12.0)).abs() < 1e-15 && (out[1] - 0.1).abs() < 1e-15);
+    /// ```
+    pub fn local_rate(&self, d: &[f64], v: &[f64], out: &mut [f64]) {
+        let mut ad1 = [0.0; 6];
+        let mut ad2 = [0.0; 6];
+        let nv = self.nv();
+        match self {
+            JointModel::Spherical | JointModel::FreeFlyer | JointModel::Planar => {
+                self.ad(d, v, &mut ad1);
+                self.ad(d, &ad1, &mut ad2);
+            }
+            _ => {}
+        }
+        for (k, o) in out.iter_mut().enumerate().take(nv) {
+            let at = |x: &[f64]| x.get(k).copied().unwrap_or(0.0);
+            *o = at(v) + 0.5 * at(&ad1) + at(&ad2) / 12.0;
+        }
+    }
+
+    /// `out = ad_δ v` on the joint's Lie algebra (see [`JointModel::local_rate`]); zero for a
+    /// Euclidean joint.
+    fn ad(&self, d: &[f64], v: &[f64], out: &mut [f64; 6]) {
+        let g = |x: &[f64], i: usize| x.get(i).copied().unwrap_or(0.0);
+        let v3 = |x: &[f64], i: usize| Vector3::new(g(x, i), g(x, i + 1), g(x, i + 2));
+        match self {
+            JointModel::Spherical => {
+                let w = v3(d, 0).cross(&v3(v, 0));
+                out[..3].copy_from_slice(w.as_slice());
+            }
+            JointModel::FreeFlyer => {
+                let (rho, phi, u, w) = (v3(d, 0), v3(d, 3), v3(v, 0), v3(v, 3));
+                let lin = phi.cross(&u) + rho.cross(&w);
+                out[..3].copy_from_slice(lin.as_slice());
+                out[3..].copy_from_slice(phi.cross(&w).as_slice());
+            }
+            JointModel::Planar => {
+                let (rx, ry, phi) = (g(d, 0), g(d, 1), g(d, 2));
+                let (ux, uy, w) = (g(v, 0), g(v, 1), g(v, 2));
+                out[0] = -phi * uy + ry * w;
+                out[1] = phi * ux - rx * w;
+                out[2] = 0.0;
+            }
+            _ => *out = [0.0; 6],
+        }
+    }
+
     /// The neutral configuration (0, or the identity quaternion `(0, 0, 0, 1)`).
     ///
     /// ```

@@ -101,7 +101,7 @@ pub fn clik_outcome_json(sc: &Scenario, run: &ClikRun) -> Value {
     });
     // runs held in the limits, or by SNS, say how (absent otherwise: the exam's output stays)
     if run.limits_used || run.solver.ends_with("sns") {
-        let names = sc.model.coordinate_names();
+        let names = sc.model.velocity_names(); // limited_joints are velocity indices
         v["solver"] = json!(run.solver);
         v["limits_used"] = json!(run.limits_used);
         v["steps"] = json!(run.steps);
@@ -123,7 +123,7 @@ pub fn enforced_text(sc: &Scenario, run: &ClikRun) -> String {
     if !run.limits_used {
         return String::new();
     }
-    let names = sc.model.coordinate_names();
+    let names = sc.model.velocity_names(); // limited_joints are velocity indices
     let joints: Vec<&str> = run
         .limited_joints
         .iter()

@@ -681,3 +681,61 @@ fn task_space_control_under_limits_does_not_allocate() {
         std::hint::black_box(&dx);
     }
 }
+
+/// Issue 13 §1: stepping on the manifold: CLIK steps (with the per-velocity limits) on ur5
+/// under a planar base and the configuration updates of a free-flyer never allocate.
+#[test]
+fn manifold_steps_do_not_allocate() {
+    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let text = r#"
+format = "nullspace-scenario"
+version = 1
+name = "drive"
+model = "builtin:ur5"
+model_options = { root = "planar" }
+[[tasks]]
+name = "tool"
+type = "position"
+frame = "tool0"
+target = [1.2, 1.0, 0.4]
+gain = 4.0
+[initial]
+q = [0, 0, 1, 0, 0, -1.2, 1.2, 0, 0, 0]
+"#;
+    let sc = nullspace::io::scenario::build(
+        nullspace::io::scenario::parse(text, "t").unwrap(),
+        "t",
+        None,
+        &[],
+    )
+    .unwrap();
+    assert!(!sc.model.is_euclidean());
+    let inputs = ClikInputs::of(&sc).unwrap();
+    let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
+    let mut q = sc.initial_q.clone();
+    stepper.set_time(0.0).unwrap();
+    let allocations = count(|| {
+        for _ in 0..500 {
+            stepper.solve_at(&q).unwrap();
+            stepper.advance(&mut q);
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in 500 CLIK steps"
+    );
+    assert!(q[0].abs() + q[1].abs() > 0.01, "the base moved: {q:?}");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/joints/free_flyer_tree.toml"
+    );
+    let model = nullspace::io::load_model(path).unwrap();
+    let v: Vec<f64> = (0..model.nv()).map(|i| 0.3 - 0.05 * i as f64).collect();
+    let (mut q, mut rate) = (model.neutral(), vec![0.0; model.nv()]);
+    let n = count(|| {
+        model.integrate_in_place(&mut q, &v, 0.01);
+        model.local_rate(&v, &v, &mut rate);
+    });
+    assert_eq!(n, 0, "{n} allocations in integrate_in_place/local_rate");
+}

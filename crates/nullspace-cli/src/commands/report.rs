@@ -523,10 +523,13 @@ pub fn kinematic_section(
 /// bands of the model when the runs used them.
 fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, String)]) {
     let names = sc.model.coordinate_names();
+    // nv < nq with a multi-DoF joint: q̇ is drawn per velocity
+    let vnames = sc.model.velocity_names();
     let run = runs.shown();
     let label = run.solver;
     let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
     let series = |vel: bool| -> Vec<Series> {
+        let names = if vel { vnames.as_slice() } else { names };
         (0..names.len())
             .map(|i| Series {
                 name: format!("{} ({label})", names[i]),
@@ -539,8 +542,9 @@ fn joint_plots(page: &mut Page, sc: &Scenario, runs: &ClikPair, marks: &[(f64, S
             })
             .collect()
     };
-    let limits = run
-        .limits_used
+    // the bands are per coordinate: on a model with a multi-DoF joint the limits are per
+    // velocity (ModelLimits::from_model) and are not drawn
+    let limits = (run.limits_used && sc.model.is_euclidean())
         .then(|| nullspace::redundancy::clik::clik_limits(&sc.model))
         .flatten();
     let bands = |vel: bool| -> Vec<Band> {
@@ -668,7 +672,7 @@ fn solver_sentence(sc: &Scenario, runs: &ClikPair) -> String {
         " Solver: {}; joint limits {limits}.",
         sc.solver_choice().name()
     );
-    let names = sc.model.coordinate_names();
+    let names = sc.model.velocity_names(); // limited_joints are velocity indices
     for (label, r, _) in runs.all() {
         if r.limits_used {
             let joints: Vec<&str> = r

@@ -130,20 +130,21 @@ fn task_limits_text(r: &SimResult) -> String {
 /// The trajectory as CSV.
 pub fn csv(sc: &Scenario, r: &SimResult) -> String {
     let names = sc.model.coordinate_names();
+    let vnames = sc.model.velocity_names(); // nv ≤ nq with a multi-DoF joint
     let mut s = String::from("t");
     for n in names {
         let _ = write!(s, ",{n}");
     }
-    for n in names {
+    for n in &vnames {
         let _ = write!(s, ",{n}_dot");
     }
-    for n in names {
+    for n in &vnames {
         let _ = write!(s, ",u_{n}");
     }
     for l in &r.row_labels {
         let _ = write!(s, ",lambda_{l}");
     }
-    for n in names {
+    for n in &vnames {
         let _ = write!(s, ",constraint_force_{n}");
     }
     for l in &r.row_labels {
@@ -225,6 +226,7 @@ pub fn summary_json(sc: &Scenario, r: &SimResult) -> serde_json::Value {
 pub fn plots(sc: &Scenario, r: &SimResult) -> Vec<(&'static str, String)> {
     let t: Vec<f64> = r.samples.iter().map(|x| x.t).collect();
     let names = sc.model.coordinate_names();
+    let vnames = sc.model.velocity_names();
     let series =
         |name: String, f: &dyn Fn(&nullspace::sim::constrained::SimSample) -> f64| Series {
             name,
@@ -259,8 +261,8 @@ pub fn plots(sc: &Scenario, r: &SimResult) -> Vec<(&'static str, String)> {
             chart(
                 "generalized velocities",
                 "q̇ (rad/s or m/s)",
-                (0..names.len())
-                    .map(|i| series(names[i].clone(), &move |x| x.v[i]))
+                (0..vnames.len())
+                    .map(|i| series(vnames[i].clone(), &move |x| x.v[i]))
                     .collect(),
                 false,
             ),

@@ -664,6 +664,37 @@ impl Model {
         &self.coordinates.names
     }
 
+    /// Names of the velocities, in the order of v (and of q̈, τ, the Jacobian columns): the
+    /// coordinate names on a Euclidean model; a multi-DoF joint's velocities are
+    /// `name.wx, name.wy, name.wz` (spherical), `name.vx … name.wz` (free-flyer, linear
+    /// first), `name.vx, name.vy, name.w` (planar).
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("rp-line").unwrap().description;
+    /// let model = d.planar_root().build().unwrap();
+    /// assert_eq!(model.velocity_names()[..3], ["root_joint.vx", "root_joint.vy", "root_joint.w"]);
+    /// ```
+    pub fn velocity_names(&self) -> Vec<String> {
+        if self.first_non_euclidean.is_none() {
+            return self.coordinates.names.clone();
+        }
+        let mut out = Vec::with_capacity(self.nv);
+        for j in &self.joints {
+            let parts: &[&str] = match j.model {
+                JointModel::Spherical => &["wx", "wy", "wz"],
+                JointModel::FreeFlyer => &["vx", "vy", "vz", "wx", "wy", "wz"],
+                JointModel::Planar => &["vx", "vy", "w"],
+                _ => &[],
+            };
+            if parts.is_empty() {
+                out.push(j.name.clone());
+            } else {
+                out.extend(parts.iter().map(|p| format!("{}.{p}", j.name)));
+            }
+        }
+        out
+    }
+
     /// The named parameters and the values the model was built with.
     pub fn parameters(&self) -> &std::collections::BTreeMap<String, f64> {
         &self.parameters

@@ -208,9 +208,13 @@ fn tree_errors_name_the_joint() {
         "{e}"
     );
     let e = urdf_err(
-        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"planar\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",
+        "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"planar\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 1 0\"/></joint></robot>",
     );
-    assert!(e.contains("planar") && e.contains("not supported"), "{e}");
+    // a planar joint is read (tests/planar.rs); its plane must be normal to +z
+    assert!(
+        e.contains("joint 'j'") && e.contains("planar") && e.contains("+z"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -670,9 +670,10 @@ impl Model {
     /// first), `name.vx, name.vy, name.w` (planar).
     ///
     /// ```
-    /// let d = nullspace::builtin::description("rp-line").unwrap().description;
+    /// let d = nullspace::builtin::description("ur5").unwrap().description;
     /// let model = d.planar_root().build().unwrap();
     /// assert_eq!(model.velocity_names()[..3], ["root_joint.vx", "root_joint.vy", "root_joint.w"]);
+    /// assert_eq!(model.velocity_names().len(), model.nv());
     /// ```
     pub fn velocity_names(&self) -> Vec<String> {
         if self.first_non_euclidean.is_none() {
@@ -914,10 +915,11 @@ impl Model {
     /// apply to. On a Euclidean model, `out = q`. Does not allocate.
     ///
     /// ```
-    /// let model = nullspace::builtin::load("rp-line").unwrap().description().clone().planar_root().build().unwrap();
-    /// let mut out = [9.0; 5];
-    /// model.joint_values_per_velocity(&[1.0, 2.0, 1.0, 0.0, 0.3, 0.4], &mut out);
-    /// assert_eq!(out, [0.0, 0.0, 0.0, 0.3, 0.4]);
+    /// let d = nullspace::builtin::description("ur5").unwrap().description;
+    /// let model = d.planar_root().build().unwrap();
+    /// let mut out = [9.0; 9];
+    /// model.joint_values_per_velocity(&[1.0, 2.0, 1.0, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6], &mut out);
+    /// assert_eq!(out, [0.0, 0.0, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
     /// ```
     pub fn joint_values_per_velocity(&self, q: &[f64], out: &mut [f64]) {
         for j in &self.joints {

@@ -137,4 +137,11 @@ duration = 3.0
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("converged"), "{}", stdout(&o));
     assert!(out.join("index.html").exists());
+    // analyze: the CLIK step's box and bound lists are per velocity (nv = 9 < nq = 10)
+    for extra in [None, Some("--json")] {
+        let mut args = vec!["analyze", drive.to_str().unwrap()];
+        args.extend(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    }
 }

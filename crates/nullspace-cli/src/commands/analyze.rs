@@ -200,13 +200,15 @@ fn limits_step(
             Vec::new()
         },
         step_scale: stepper.step_scale(),
-        saturated: (0..q.len()).filter(|&j| stepper.saturated()[j]).collect(),
+        saturated: (0..stepper.saturated().len())
+            .filter(|&j| stepper.saturated()[j])
+            .collect(),
     }))
 }
 
 /// The limits part of the text report.
 fn limits_text(sc: &Scenario, l: &LimitsStep) -> String {
-    let names = sc.model.coordinate_names();
+    let names = sc.model.velocity_names(); // the box and `saturated` are per velocity
     let mut s = String::new();
     if l.used {
         let _ = writeln!(
@@ -270,7 +272,7 @@ joint limits: none used ({}; the box is unbounded)",
 
 /// The limits part of the JSON report.
 fn limits_json(sc: &Scenario, l: &LimitsStep) -> serde_json::Value {
-    let names = sc.model.coordinate_names();
+    let names = sc.model.velocity_names(); // the box and `saturated` are per velocity
     let inf = |v: &[f64]| v.iter().map(|x| finite_or_null(*x)).collect::<Vec<_>>();
     json!({
         "solver": l.solver,

@@ -87,6 +87,9 @@ pub enum JointKind {
     /// A floating joint (a free-flying base): position and unit quaternion (nq 7, nv 6; see
     /// [`JointModel::FreeFlyer`]).
     Floating,
+    /// A planar joint (a mobile base): x, y in the joint frame's xy-plane and θ about its z,
+    /// configuration `(x, y, cos θ, sin θ)` (nq 4, nv 3; see [`JointModel::Planar`]).
+    Planar,
 }
 
 impl JointKind {
@@ -97,7 +100,10 @@ impl JointKind {
     /// assert!(nullspace::model::JointKind::Revolute.is_rotational());
     /// ```
     pub fn is_rotational(self) -> bool {
-        !matches!(self, JointKind::Prismatic | JointKind::Floating)
+        !matches!(
+            self,
+            JointKind::Prismatic | JointKind::Floating | JointKind::Planar
+        )
     }
 
     /// True for the joints with one degree of freedom and a linear configuration
@@ -107,7 +113,10 @@ impl JointKind {
     /// assert!(!nullspace::model::JointKind::Spherical.is_euclidean());
     /// ```
     pub fn is_euclidean(self) -> bool {
-        !matches!(self, JointKind::Spherical | JointKind::Floating)
+        !matches!(
+            self,
+            JointKind::Spherical | JointKind::Floating | JointKind::Planar
+        )
     }
 
     /// The name used in model files (URDF's `type`, our TOML's `joint`).
@@ -122,6 +131,7 @@ impl JointKind {
             JointKind::Prismatic => "prismatic",
             JointKind::Spherical => "spherical",
             JointKind::Floating => "floating",
+            JointKind::Planar => "planar",
         }
     }
 }
@@ -654,6 +664,38 @@ impl Model {
         &self.coordinates.names
     }
 
+    /// Names of the velocities, in the order of v (and of q̈, τ, the Jacobian columns): the
+    /// coordinate names on a Euclidean model; a multi-DoF joint's velocities are
+    /// `name.wx, name.wy, name.wz` (spherical), `name.vx … name.wz` (free-flyer, linear
+    /// first), `name.vx, name.vy, name.w` (planar).
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("ur5").unwrap().description;
+    /// let model = d.planar_root().build().unwrap();
+    /// assert_eq!(model.velocity_names()[..3], ["root_joint.vx", "root_joint.vy", "root_joint.w"]);
+    /// assert_eq!(model.velocity_names().len(), model.nv());
+    /// ```
+    pub fn velocity_names(&self) -> Vec<String> {
+        if self.first_non_euclidean.is_none() {
+            return self.coordinates.names.clone();
+        }
+        let mut out = Vec::with_capacity(self.nv);
+        for j in &self.joints {
+            let parts: &[&str] = match j.model {
+                JointModel::Spherical => &["wx", "wy", "wz"],
+                JointModel::FreeFlyer => &["vx", "vy", "vz", "wx", "wy", "wz"],
+                JointModel::Planar => &["vx", "vy", "w"],
+                _ => &[],
+            };
+            if parts.is_empty() {
+                out.push(j.name.clone());
+            } else {
+                out.extend(parts.iter().map(|p| format!("{}.{p}", j.name)));
+            }
+        }
+        out
+    }
+
     /// The named parameters and the values the model was built with.
     pub fn parameters(&self) -> &std::collections::BTreeMap<String, f64> {
         &self.parameters
@@ -767,25 +809,27 @@ impl Model {
     #[cold]
     fn check_quaternions(&self, q: &[f64]) -> Result<()> {
         for j in &self.joints {
-            let start = match j.model {
-                JointModel::Spherical => j.idx_q,
-                JointModel::FreeFlyer => j.idx_q + 3,
-                _ => continue,
+            let Some((offset, len)) = j.model.unit_part() else {
+                continue;
             };
-            {
-                let qj = q.get(start..start + 4).unwrap_or(&[]);
-                let e = joint::spherical::norm_error(qj);
-                if e.is_nan() || e > 1e-6 {
-                    return Err(Error::InvalidArgument {
-                        what: format!("q[{}..{}]", start, start + 4),
-                        message: format!(
-                            "the quaternion (qx, qy, qz, qw) of {} joint '{}' has norm {} instead of 1 (normalise it, or step with Model::integrate)",
-                            j.kind.as_str(),
-                            j.name,
-                            qj.iter().map(|x| x * x).sum::<f64>().sqrt()
-                        ),
-                    });
-                }
+            let start = j.idx_q + offset;
+            let qj = q.get(start..start + len).unwrap_or(&[]);
+            let norm = qj.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let e = (norm - 1.0).abs();
+            if e.is_nan() || e > 1e-6 {
+                let part = if len == 2 {
+                    "the pair (cos θ, sin θ)"
+                } else {
+                    "the quaternion (qx, qy, qz, qw)"
+                };
+                return Err(Error::InvalidArgument {
+                    what: format!("q[{}..{}]", start, start + len),
+                    message: format!(
+                        "{part} of {} joint '{}' has norm {norm} instead of 1 (normalise it, or step with Model::integrate)",
+                        j.kind.as_str(),
+                        j.name,
+                    ),
+                });
             }
         }
         Ok(())
@@ -826,6 +870,95 @@ impl Model {
             }
         }
         Ok(())
+    }
+
+    /// `q ← q ⊕ dt v` in place, joint by joint (`q += dt v` on a Euclidean model): the
+    /// configuration update of CLIK and of the simulation. Does not allocate and does not
+    /// check: `q` has nq entries and `v` nv (shorter slices leave the rest of q unchanged).
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap().description().clone().planar_root().build().unwrap();
+    /// let mut q = model.neutral();
+    /// let mut v = vec![0.0; model.nv()];
+    /// v[2] = std::f64::consts::PI; // turn the base by π/2 in 0.5 s
+    /// model.integrate_in_place(&mut q, &v, 0.5);
+    /// assert!(q[2].abs() < 1e-15 && (q[3] - 1.0).abs() < 1e-15);
+    /// ```
+    pub fn integrate_in_place(&self, q: &mut [f64], v: &[f64], dt: f64) {
+        if self.first_non_euclidean.is_none() {
+            for (qi, vi) in q.iter_mut().zip(v) {
+                *qi += dt * vi;
+            }
+            return;
+        }
+        for j in &self.joints {
+            let (nq, nv) = (j.model.nq(), j.model.nv());
+            let (mut q0, mut dv) = ([0.0; 7], [0.0; 6]);
+            let (Some(qs), Some(vs)) = (
+                q.get_mut(j.idx_q..j.idx_q + nq),
+                v.get(j.idx_v..j.idx_v + nv),
+            ) else {
+                continue;
+            };
+            for (a, b) in q0.iter_mut().zip(qs.iter()) {
+                *a = *b;
+            }
+            for (a, b) in dv.iter_mut().zip(vs) {
+                *a = dt * b;
+            }
+            j.model.integrate(&q0, &dv, qs);
+        }
+    }
+
+    /// The value of each 1-DoF joint at its velocity index (`out[idx_v] = q[idx_q]`, length
+    /// nv), 0 for the velocities of a multi-DoF joint: what per-velocity position limits
+    /// apply to. On a Euclidean model, `out = q`. Does not allocate.
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("ur5").unwrap().description;
+    /// let model = d.planar_root().build().unwrap();
+    /// let mut out = [9.0; 9];
+    /// model.joint_values_per_velocity(&[1.0, 2.0, 1.0, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6], &mut out);
+    /// assert_eq!(out, [0.0, 0.0, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
+    /// ```
+    pub fn joint_values_per_velocity(&self, q: &[f64], out: &mut [f64]) {
+        for j in &self.joints {
+            let nv = j.model.nv();
+            let value = match (j.model.is_euclidean(), q.get(j.idx_q)) {
+                (true, Some(x)) => *x,
+                _ => 0.0,
+            };
+            if let Some(os) = out.get_mut(j.idx_v..j.idx_v + nv) {
+                os.iter_mut().for_each(|o| *o = value);
+            }
+        }
+    }
+
+    /// `out = J_r(δ)⁻¹ v` joint by joint ([`JointModel::local_rate`]): the rate of the local
+    /// coordinates δ (length nv) of `q = q_b ⊕ δ` moving with velocity `v`; `out = v` on a
+    /// Euclidean model. Does not allocate.
+    ///
+    /// ```
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// let mut out = [0.0; 6];
+    /// model.local_rate(&[0.1; 6], &[1.0; 6], &mut out);
+    /// assert_eq!(out, [1.0; 6]);
+    /// ```
+    pub fn local_rate(&self, d: &[f64], v: &[f64], out: &mut [f64]) {
+        if self.first_non_euclidean.is_none() {
+            for (o, x) in out.iter_mut().zip(v) {
+                *o = *x;
+            }
+            return;
+        }
+        for j in &self.joints {
+            let r = j.idx_v..j.idx_v + j.model.nv();
+            if let (Some(ds), Some(vs), Some(os)) =
+                (d.get(r.clone()), v.get(r.clone()), out.get_mut(r))
+            {
+                j.model.local_rate(ds, vs, os);
+            }
+        }
     }
 
     /// `out = q1 ⊖ q0`, the velocity `v` (length nv) with `integrate(q0, v) = q1`, joint by

@@ -9,6 +9,7 @@ mod derive_trust;
 mod dynamics;
 mod hostile_input;
 mod hqp;
+mod hqp_scenarios;
 mod identities;
 mod ik;
 mod inequality_tasks;

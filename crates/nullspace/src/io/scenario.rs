@@ -451,9 +451,49 @@ pub struct TaskFile {
     /// Desired task velocity ẋ_d (dimension m); expressions may use `t`. Default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<Vec<Scalar>>,
-    /// Feedback gain K on the task error (CLIK: ẋ = ẋ_d + K e), 1/s. Default 0.
+    /// Feedback gain K on the task error (CLIK: ẋ = ẋ_d + K e), 1/s. Default 0. For an
+    /// inequality task the K of its rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)` (required).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gain: Option<Scalar>,
+    /// Inequality `position` task: the point's chosen components within these bounds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<BoundsFile>,
+    /// `plane` task: the normal (world) of the allowed side.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<Vec3>,
+    /// `plane` task: `n̂ · p ≥ offset`, m (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<Scalar>,
+    /// `distance` task: the world point, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<Vec3>,
+    /// `distance` task: at least this far, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<Scalar>,
+    /// `distance` task: at most this far, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<Scalar>,
+    /// `joint_limits` task: the margin to every position limit, rad or m (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<Scalar>,
+}
+
+/// `bounds = { lower = [...], upper = [...] }` of an inequality `position` task (one entry per
+/// component; `inf` / `-inf` for an open side; a missing side is open).
+///
+/// ```
+/// let b: nullspace::io::scenario::BoundsFile = toml::from_str("lower = [0.1, -inf]").unwrap();
+/// assert!(b.upper.is_none() && b.lower.unwrap().len() == 2);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundsFile {
+    /// Lower bounds, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<Vec<Scalar>>,
+    /// Upper bounds, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<Vec<Scalar>>,
 }
 
 /// Priority levels by task name.
@@ -487,7 +527,8 @@ pub struct StackFile {
 #[serde(deny_unknown_fields)]
 pub struct SolverFile {
     /// `exact` (default), `damped`, `sns` or `osns` (Saturation in the Null Space inside
-    /// the joint limits, basic or optimal: [`crate::redundancy::clik`]).
+    /// the joint limits, basic or optimal: [`crate::redundancy::clik`]), or `hqp` (the
+    /// hierarchical QP, which also takes inequality tasks).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
     /// Singular values at or below are zero; default 1e-9.
@@ -734,6 +775,9 @@ pub struct Scenario {
     /// `[solver] method = "sns"` or `"osns"`: CLIK by Saturation in the Null Space (None:
     /// the priority solver of `settings`).
     pub sns: Option<crate::redundancy::sns::SnsVariant>,
+    /// `[solver] method = "hqp"`: CLIK by the hierarchical QP with these levels and
+    /// inequality tasks (None for the other methods, which refuse inequality tasks).
+    pub hqp: Option<crate::redundancy::hqp_tasks::HqpLayout>,
     /// CLIK holds its steps inside the model's joint limits (`[clik] limits`, default true;
     /// the CLI's `--no-limits` switches it off).
     pub limits: bool,
@@ -759,6 +803,12 @@ impl Scenario {
     /// ```
     pub fn solver_choice(&self) -> crate::redundancy::clik::StackSolverChoice {
         use crate::redundancy::clik::StackSolverChoice;
+        if let Some(layout) = &self.hqp {
+            return StackSolverChoice::Hqp {
+                layout: layout.clone(),
+                rank_tolerance: self.settings.rank_tolerance,
+            };
+        }
         match self.sns {
             Some(variant) => StackSolverChoice::Sns {
                 variant,
@@ -1271,7 +1321,15 @@ pub fn build(
     }
     let mut tasks = Vec::new();
     let mut commands = Vec::new();
+    let mut inequalities = Vec::new();
     for tf in &file.tasks {
+        if crate::io::scenario_hqp::is_inequality(tf) {
+            inequalities.push(crate::io::scenario_hqp::inequality_from_file(
+                tf, &model, &params, source,
+            )?);
+            continue;
+        }
+        crate::io::scenario_hqp::refuse_inequality_keys(tf)?;
         let what = |field: &str| format!("task '{}' {field}", tf.name);
         let (task, dim) = task_from_file(tf, &model, &params, source)?;
         let velocity = match &tf.velocity {
@@ -1319,29 +1377,7 @@ pub fn build(
             gain,
         });
     }
-    let levels: Vec<Vec<usize>> = match &file.stack {
-        None => (0..tasks.len()).map(|i| vec![i]).collect(),
-        Some(s) => {
-            let mut out = Vec::new();
-            for level in &s.levels {
-                let mut l = Vec::new();
-                for name in level {
-                    l.push(
-                        tasks
-                            .iter()
-                            .position(|t: &Task| &t.name == name)
-                            .ok_or_else(|| Error::UnknownName {
-                                kind: "task",
-                                name: name.clone(),
-                                known: tasks.iter().map(|t| t.name.clone()).collect(),
-                            })?,
-                    );
-                }
-                out.push(l);
-            }
-            out
-        }
-    };
+    let (levels, hqp_levels) = stack_levels(&file, &tasks, &inequalities)?;
     let stack = if tasks.is_empty() {
         None
     } else {
@@ -1350,11 +1386,35 @@ pub fn build(
     let sf = file.solver.clone().unwrap_or_default();
     let mut settings = PrioritySettings::default();
     let mut sns = None;
+    let mut hqp = None;
     if let Some(m) = &sf.method {
         match crate::redundancy::sns::SnsVariant::parse(m) {
             Ok(v) if m == "sns" || m == "osns" => sns = Some(v),
+            _ if m == "hqp" => {
+                hqp = Some(crate::redundancy::hqp_tasks::HqpLayout {
+                    levels: hqp_levels,
+                    inequalities,
+                })
+            }
             _ => settings.method = parse_method(m)?,
         }
+    }
+    if hqp.is_none() {
+        if let Some(t) = file.tasks.iter().find(|t| crate::io::scenario_hqp::is_inequality(t)) {
+            return Err(invalid(
+                &format!("task '{}'", t.name),
+                &format!(
+                    "is an inequality task ({}): it needs [solver] method = \"hqp\" (the method is \"{}\")",
+                    if t.kind == "position" { "position with bounds" } else { t.kind.as_str() },
+                    sf.method.as_deref().unwrap_or("exact")
+                ),
+            ));
+        }
+    } else if sf.weights.is_some() {
+        return Err(invalid(
+            "solver.weights",
+            "do not apply to method = \"hqp\" (its last level is the plain minimum-norm q̇)",
+        ));
     }
     if let Some(x) = sf.rank_tolerance {
         settings.rank_tolerance = x;
@@ -1621,6 +1681,7 @@ pub fn build(
         max_joint_speed,
         tolerance,
         sns,
+        hqp,
         limits: c.limits.unwrap_or(true),
         constraints,
         initial_v,
@@ -1697,7 +1758,7 @@ pub fn parse_method(m: &str) -> Result<Method> {
         "damped" => Ok(Method::Damped),
         other => Err(invalid(
             "method",
-            &format!("\"{other}\": expected exact, damped, sns or osns"),
+            &format!("\"{other}\": expected exact, damped, sns, osns or hqp"),
         )),
     }
 }
@@ -1733,6 +1794,57 @@ pub fn coordinate_index(model: &Model, name: &str) -> Result<usize> {
         name: name.to_string(),
         known,
     })
+}
+
+/// The value of a scenario number or expression at t = 0 (for the inequality tasks).
+pub(crate) fn scalar_at_zero(
+    s: &Scalar,
+    params: &BTreeMap<String, f64>,
+    what: &str,
+    source: &str,
+) -> Result<f64> {
+    TimeExpr::new(s, params, what, source)?.at(params, 0.0)
+}
+
+/// The stack's levels (indices of the equality tasks) and the HQP levels (each the stack
+/// level it holds, if any, and the inequality tasks) of `[stack] levels`, by name; default
+/// one level per task in file order.
+fn stack_levels(
+    file: &ScenarioFile,
+    tasks: &[Task],
+    inequalities: &[crate::redundancy::hqp_tasks::InequalityTask],
+) -> Result<(Vec<Vec<usize>>, Vec<crate::redundancy::hqp_tasks::HqpLevel>)> {
+    let names: Vec<Vec<String>> = match &file.stack {
+        None => file.tasks.iter().map(|t| vec![t.name.clone()]).collect(),
+        Some(s) => s.levels.clone(),
+    };
+    let (mut levels, mut hqp) = (Vec::new(), Vec::new());
+    for level in &names {
+        let (mut eq, mut ineq) = (Vec::new(), Vec::new());
+        for name in level {
+            if let Some(i) = tasks.iter().position(|t| &t.name == name) {
+                eq.push(i);
+            } else if let Some(i) = inequalities.iter().position(|t| &t.name == name) {
+                ineq.push(i);
+            } else {
+                return Err(Error::UnknownName {
+                    kind: "task",
+                    name: name.clone(),
+                    known: file.tasks.iter().map(|t| t.name.clone()).collect(),
+                });
+            }
+        }
+        let equality = (!eq.is_empty()).then_some(levels.len());
+        // without inequality tasks an empty level goes to Stack::new, which refuses it
+        if !eq.is_empty() || inequalities.is_empty() {
+            levels.push(eq);
+        }
+        hqp.push(crate::redundancy::hqp_tasks::HqpLevel {
+            equality,
+            inequalities: ineq,
+        });
+    }
+    Ok((levels, hqp))
 }
 
 fn task_from_file(

@@ -52,6 +52,17 @@
 //!   joints whose bound sets α are the sample's [`ClikSample::saturated`]
 //!   ([`ClikSample::step_scale`] = α).
 //!
+//! * **HQP** (`Hqp { layout, .. }`, [`HqpStep`]): the box is the hard constraint of a
+//!   hierarchical QP ([`super::hqp`]) whose level k holds the equality rows
+//!   `J_i q̇ = ẋ_d,i + K_i e_i` of the stack level it names and the rows
+//!   `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)` of its inequality tasks
+//!   ([`super::hqp_tasks`]); each level minimises its slack ‖w_k‖ given the optimum of the
+//!   levels above (Kanoun, Lamiraux & Wieber 2011; Escande, Mansard & Wieber 2014), warm-
+//!   started from the previous step. The sample records [`ClikSample::slacks`] (per level
+//!   ‖w_k‖, the "level achievement": 0 when the level is met), the state of every
+//!   inequality task ([`ClikSample::inequalities`]) and the joints at a bound of the box.
+//!   With equality tasks only and no limits it is the exact solver's minimum-norm answer.
+//!
 //! With limits off (or none in the model) no step is changed.
 //!
 //! # Examples
@@ -74,6 +85,8 @@
 //! ```
 
 use super::bounds::{ModelLimits, velocity_box};
+use super::hqp::RowState;
+use super::hqp_tasks::{HqpLayout, HqpStep, InequalityState};
 use super::sns::{SnsSolver, SnsVariant};
 use super::{Method, PrioritySettings, PrioritySolver};
 use crate::io::scenario::{Scenario, TaskCommand};
@@ -104,6 +117,14 @@ pub enum StackSolverChoice {
         /// Rank tolerance of the SNS levels ([`SnsSolver::rank_tolerance`]).
         rank_tolerance: f64,
     },
+    /// The hierarchical QP ([`super::hqp`]) of the stack's equality levels and the
+    /// inequality tasks of `layout`, under the joint box (module docs).
+    Hqp {
+        /// The HQP levels and inequality tasks ([`HqpLayout::of_stack`] for the stack alone).
+        layout: HqpLayout,
+        /// Rank tolerance of the HQP ([`super::hqp::HqpSolver::rank_tolerance`]).
+        rank_tolerance: f64,
+    },
 }
 
 impl StackSolverChoice {
@@ -118,6 +139,7 @@ impl StackSolverChoice {
         match self {
             StackSolverChoice::Priority(s) => s.method.as_str(),
             StackSolverChoice::Sns { variant, .. } => variant.as_str(),
+            StackSolverChoice::Hqp { .. } => "hqp",
         }
     }
 
@@ -129,6 +151,17 @@ impl StackSolverChoice {
     /// ```
     pub fn is_sns(&self) -> bool {
         matches!(self, StackSolverChoice::Sns { .. })
+    }
+
+    /// True for the hierarchical QP (its runs report per-level slacks).
+    ///
+    /// ```
+    /// use nullspace::redundancy::{clik::StackSolverChoice, hqp_tasks::HqpLayout};
+    /// let hqp = StackSolverChoice::Hqp { layout: HqpLayout::default(), rank_tolerance: 1e-10 };
+    /// assert!(hqp.is_hqp() && !hqp.is_sns() && hqp.name() == "hqp");
+    /// ```
+    pub fn is_hqp(&self) -> bool {
+        matches!(self, StackSolverChoice::Hqp { .. })
     }
 }
 
@@ -305,8 +338,12 @@ pub struct ClikSample {
     /// always 1 with SNS or without limits).
     pub step_scale: f64,
     /// The joints (coordinate indices) at a bound of the box: SNS's saturated set after
-    /// the last level, or the joints whose bound set α < 1.
+    /// the last level, the joints whose bound set α < 1, or the HQP's active box rows.
     pub saturated: Vec<usize>,
+    /// HQP only: per level the slack norm ‖w_k‖ (0 when the level is met; empty otherwise).
+    pub slacks: Vec<f64>,
+    /// HQP only: per inequality task where its rows ended (empty otherwise).
+    pub inequalities: Vec<InequalityState>,
 }
 
 impl ClikSample {
@@ -315,7 +352,7 @@ impl ClikSample {
     /// ```
     /// let s = nullspace::redundancy::clik::ClikSample {
     ///     t: 0.0, q: vec![0.0; 2], qdot: vec![3.0, 4.0], errors: vec![], sigma_min: vec![], damping: vec![], rank: vec![],
-    ///     scales: vec![], step_scale: 1.0, saturated: vec![],
+    ///     scales: vec![], step_scale: 1.0, saturated: vec![], slacks: vec![], inequalities: vec![],
     /// };
     /// assert_eq!(s.qdot_norm(), 5.0);
     /// ```
@@ -427,6 +464,11 @@ enum StepSolver {
     Sns {
         sns: Box<SnsSolver>,
         variant: SnsVariant,
+        /// Exact priority solver for σ_min at the recorded steps.
+        sigma: PrioritySolver,
+    },
+    Hqp {
+        step: Box<HqpStep>,
         /// Exact priority solver for σ_min at the recorded steps.
         sigma: PrioritySolver,
     },
@@ -574,6 +616,13 @@ impl<'a> ClikStepper<'a> {
                     sigma,
                 }
             }
+            StackSolverChoice::Hqp {
+                layout,
+                rank_tolerance,
+            } => StepSolver::Hqp {
+                step: Box::new(HqpStep::new(model, stack, layout, *rank_tolerance)?),
+                sigma: PrioritySolver::new(n, &dims, PrioritySettings::default())?,
+            },
         };
         let mut data = Data::new(model);
         let mut state = stack.state(model);
@@ -742,6 +791,22 @@ impl<'a> ClikStepper<'a> {
                     *s = *x;
                 }
             }
+            StepSolver::Hqp { step, .. } => {
+                let v = step.solve(
+                    model,
+                    &mut self.data,
+                    stack,
+                    &self.state,
+                    &self.rhs,
+                    q,
+                    &self.lo,
+                    &self.hi,
+                )?;
+                self.qdot.copy_from_slice(v);
+                for (s, b) in self.saturated.iter_mut().zip(step.solver().box_states()) {
+                    *s = *b != RowState::Inactive;
+                }
+            }
         }
         Ok(())
     }
@@ -871,11 +936,13 @@ impl<'a> ClikStepper<'a> {
         match self.solver {
             StepSolver::Priority(_) => self.step_scale < 1.0,
             StepSolver::Sns { .. } => self.scales.iter().any(|s| *s < 1.0),
+            StepSolver::Hqp { .. } => self.saturated.iter().any(|s| *s),
         }
     }
 
     /// The record of the last step at (t, q), with the exact σ_min of every level.
     fn sample(&mut self, t: f64, q: &[f64]) -> Result<ClikSample> {
+        let (mut slacks, mut inequalities) = (Vec::new(), Vec::new());
         let (sigma_min, damping, rank, scales) = match &mut self.solver {
             StepSolver::Priority(solver) => {
                 solver.refine_sigma_min();
@@ -899,6 +966,21 @@ impl<'a> ClikStepper<'a> {
                     self.scales.clone(),
                 )
             }
+            StepSolver::Hqp { step, sigma } => {
+                let mut scratch = vec![0.0; self.qdot.len()];
+                sigma.load_stack(self.inputs.stack, &self.state, &self.rhs)?;
+                sigma.solve(&mut scratch)?;
+                sigma.refine_sigma_min();
+                slacks = step.slacks().to_vec();
+                inequalities = step.states().to_vec();
+                let r = sigma.reports();
+                (
+                    r.iter().map(|r| r.sigma_min).collect(),
+                    vec![0.0; r.len()],
+                    r.iter().map(|r| r.rank).collect(),
+                    Vec::new(),
+                )
+            }
         };
         Ok(ClikSample {
             t,
@@ -913,6 +995,8 @@ impl<'a> ClikStepper<'a> {
             saturated: (0..self.saturated.len())
                 .filter(|&j| self.saturated[j])
                 .collect(),
+            slacks,
+            inequalities,
         })
     }
 }
@@ -1077,7 +1161,7 @@ pub fn run_with(
     Ok(ClikRun {
         method: match solver {
             StackSolverChoice::Priority(s) => s.method,
-            StackSolverChoice::Sns { .. } => Method::Exact,
+            StackSolverChoice::Sns { .. } | StackSolverChoice::Hqp { .. } => Method::Exact,
         },
         solver: solver.name(),
         limits_used: stepper.limits_used(),

@@ -54,6 +54,7 @@
 pub mod bounds;
 pub mod clik;
 pub mod hqp;
+pub mod hqp_tasks;
 pub mod ik;
 pub mod sns;
 

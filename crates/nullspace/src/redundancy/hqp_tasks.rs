@@ -1,0 +1,651 @@
+//! Inequality tasks of a scenario and the levels of a hierarchical QP built from a task
+//! stack: the CLIK step of `[solver] method = "hqp"` ([`crate::redundancy::clik`]).
+//!
+//! Each inequality task is one typed spec ([`InequalityKind`]: one struct per kind) with a
+//! gain K > 0 and gives, at q, rows `K (f_min − f(q)) ≤ J q̇ ≤ K (f_max − f(q))`
+//! ([`crate::tasks::inequality`], the velocity damper of Faverjon & Tournassoud 1987 and the
+//! inequality tasks of Kanoun, Lamiraux & Wieber, T-RO 2011):
+//!
+//! | kind | f(q) | rows |
+//! |---|---|---|
+//! | [`PositionBoundsTask`] | chosen world components of a frame's point, in `[lower, upper]` | one per component |
+//! | [`PlaneTask`] | `n̂ · p(q) ≥ offset` | 1 |
+//! | [`DistanceTask`] | `‖p(q) − c‖ ∈ [min, max]` | 1 |
+//! | [`JointLimitsTask`] | `q_i ∈ [q_min,i + m, q_max,i − m]` (the model's position limits) | nq |
+//!
+//! An [`HqpLayout`] says which stack level (equality tasks, rows `J q̇ = ẋ_d + K e`) and
+//! which inequality tasks share each HQP level, highest priority first. [`HqpStep`] loads the
+//! levels at a state into an [`HqpSolver`] (warm-started from the previous step) and never
+//! allocates.
+//!
+//! # Examples
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use nullspace::redundancy::hqp_tasks::{InequalityKind, InequalityTask, PlaneTask};
+//! let model = nullspace::builtin::load("panda").unwrap();
+//! let elbow = InequalityTask {
+//!     name: "elbow".into(),
+//!     kind: InequalityKind::Plane(PlaneTask {
+//!         frame: model.frame_id("panda_link4").unwrap(),
+//!         point: Vector3::zeros(),
+//!         normal: Vector3::z(),
+//!         offset: 0.4,
+//!     }),
+//!     gain: 10.0,
+//! };
+//! assert_eq!((elbow.rows(&model), elbow.kind.type_name()), (1, "plane"));
+//! ```
+
+use super::hqp::{HqpSolver, RowState};
+use crate::tasks::inequality::{self, RowBounds};
+use crate::tasks::{Stack, StackState};
+use crate::{Data, Error, Model, Result};
+use nalgebra::{Matrix6xX, Vector3};
+
+/// Chosen world components of a frame's point within `[lower, upper]` (±∞ for an open side).
+///
+/// ```
+/// let b = nullspace::redundancy::hqp_tasks::PositionBoundsTask {
+///     frame: 0, point: nalgebra::Vector3::zeros(), components: vec![2], lower: vec![0.1], upper: vec![f64::INFINITY],
+/// };
+/// assert_eq!(b.components.len(), b.lower.len());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct PositionBoundsTask {
+    /// The frame.
+    pub frame: crate::model::FrameId,
+    /// The point in the frame, m.
+    pub point: Vector3<f64>,
+    /// Components 0 = x, 1 = y, 2 = z.
+    pub components: Vec<usize>,
+    /// Lower bound per component, m.
+    pub lower: Vec<f64>,
+    /// Upper bound per component, m.
+    pub upper: Vec<f64>,
+}
+
+/// A frame's point above a plane: `n̂ · p ≥ offset` (n̂ = normal/‖normal‖, world).
+///
+/// ```
+/// let p = nullspace::redundancy::hqp_tasks::PlaneTask {
+///     frame: 0, point: nalgebra::Vector3::zeros(), normal: nalgebra::Vector3::z(), offset: 0.2,
+/// };
+/// assert_eq!(p.offset, 0.2);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneTask {
+    /// The frame.
+    pub frame: crate::model::FrameId,
+    /// The point in the frame, m.
+    pub point: Vector3<f64>,
+    /// The plane's normal (world; the allowed side).
+    pub normal: Vector3<f64>,
+    /// `n̂ · p ≥ offset`, m.
+    pub offset: f64,
+}
+
+/// A frame's point at a distance from a world point `center` in `[min, max]`.
+///
+/// ```
+/// let d = nullspace::redundancy::hqp_tasks::DistanceTask {
+///     frame: 0, point: nalgebra::Vector3::zeros(), center: nalgebra::Vector3::zeros(), min: 0.3, max: f64::INFINITY,
+/// };
+/// assert!(d.min < d.max);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceTask {
+    /// The frame.
+    pub frame: crate::model::FrameId,
+    /// The point in the frame, m.
+    pub point: Vector3<f64>,
+    /// The world point, m.
+    pub center: Vector3<f64>,
+    /// At least this far, m (0 for no lower bound).
+    pub min: f64,
+    /// At most this far, m (+∞ for none).
+    pub max: f64,
+}
+
+/// Every coordinate at least `margin` away from its position limits (coordinates without
+/// limits give rows that are never active).
+///
+/// ```
+/// let j = nullspace::redundancy::hqp_tasks::JointLimitsTask { margin: 0.1, q_min: vec![-1.0], q_max: vec![1.0] };
+/// assert_eq!(j.q_min.len(), 1);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLimitsTask {
+    /// Margin, rad or m.
+    pub margin: f64,
+    /// The model's lower position limits (−∞ for none).
+    pub q_min: Vec<f64>,
+    /// The model's upper position limits (+∞ for none).
+    pub q_max: Vec<f64>,
+}
+
+/// The kind of an inequality task.
+///
+/// ```
+/// use nullspace::redundancy::hqp_tasks::{InequalityKind, JointLimitsTask};
+/// let k = InequalityKind::JointLimits(JointLimitsTask { margin: 0.1, q_min: vec![], q_max: vec![] });
+/// assert_eq!(k.type_name(), "joint_limits");
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub enum InequalityKind {
+    /// `type = "position", bounds = { lower, upper }`.
+    PositionBounds(PositionBoundsTask),
+    /// `type = "plane"`.
+    Plane(PlaneTask),
+    /// `type = "distance"`.
+    Distance(DistanceTask),
+    /// `type = "joint_limits"`.
+    JointLimits(JointLimitsTask),
+}
+
+impl InequalityKind {
+    /// The scenario's `type` of this kind.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::*;
+    /// let d = DistanceTask { frame: 0, point: nalgebra::Vector3::zeros(), center: nalgebra::Vector3::zeros(), min: 0.0, max: 1.0 };
+    /// assert_eq!(InequalityKind::Distance(d).type_name(), "distance");
+    /// ```
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            InequalityKind::PositionBounds(_) => "position",
+            InequalityKind::Plane(_) => "plane",
+            InequalityKind::Distance(_) => "distance",
+            InequalityKind::JointLimits(_) => "joint_limits",
+        }
+    }
+}
+
+/// A named inequality task with its gain K (1/s).
+///
+/// ```
+/// # use nullspace::redundancy::hqp_tasks::*;
+/// let t = InequalityTask { name: "jl".into(), kind: InequalityKind::JointLimits(JointLimitsTask { margin: 0.1, q_min: vec![-1.0; 3], q_max: vec![1.0; 3] }), gain: 5.0 };
+/// assert_eq!(t.rows(&nullspace::builtin::load("planar3r-absolute").unwrap()), 3);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct InequalityTask {
+    /// Unique name.
+    pub name: String,
+    /// What it bounds.
+    pub kind: InequalityKind,
+    /// K > 0, 1/s.
+    pub gain: f64,
+}
+
+impl InequalityTask {
+    /// Its number of rows.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::*;
+    /// let p = PlaneTask { frame: 0, point: nalgebra::Vector3::zeros(), normal: nalgebra::Vector3::z(), offset: 0.0 };
+    /// let t = InequalityTask { name: "p".into(), kind: InequalityKind::Plane(p), gain: 1.0 };
+    /// assert_eq!(t.rows(&nullspace::builtin::load("panda").unwrap()), 1);
+    /// ```
+    pub fn rows(&self, model: &Model) -> usize {
+        match &self.kind {
+            InequalityKind::PositionBounds(b) => b.components.len(),
+            InequalityKind::Plane(_) | InequalityKind::Distance(_) => 1,
+            InequalityKind::JointLimits(_) => model.nq(),
+        }
+    }
+}
+
+/// One HQP level: the stack level whose equality tasks it holds (if any) and the inequality
+/// tasks (indices into [`HqpLayout::inequalities`]).
+///
+/// ```
+/// let l = nullspace::redundancy::hqp_tasks::HqpLevel { equality: Some(0), inequalities: vec![] };
+/// assert_eq!(l.equality, Some(0));
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HqpLevel {
+    /// Index into the stack's levels.
+    pub equality: Option<usize>,
+    /// Indices into the inequality tasks.
+    pub inequalities: Vec<usize>,
+}
+
+/// The levels of the HQP and its inequality tasks.
+///
+/// ```
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let layout = nullspace::redundancy::hqp_tasks::HqpLayout::of_stack(ex1.stack().unwrap());
+/// assert_eq!(layout.levels.len(), 2);
+/// assert!(layout.inequalities.is_empty());
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HqpLayout {
+    /// Highest priority first.
+    pub levels: Vec<HqpLevel>,
+    /// The inequality tasks.
+    pub inequalities: Vec<InequalityTask>,
+}
+
+impl HqpLayout {
+    /// The stack's levels alone (equality tasks only).
+    ///
+    /// ```
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let l = nullspace::redundancy::hqp_tasks::HqpLayout::of_stack(ex1.stack().unwrap());
+    /// assert_eq!(l.levels[1].equality, Some(1));
+    /// ```
+    pub fn of_stack(stack: &Stack) -> Self {
+        HqpLayout {
+            levels: (0..stack.levels().len())
+                .map(|k| HqpLevel {
+                    equality: Some(k),
+                    inequalities: Vec::new(),
+                })
+                .collect(),
+            inequalities: Vec::new(),
+        }
+    }
+
+    /// Rows of each HQP level.
+    ///
+    /// ```
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let s = ex1.stack().unwrap();
+    /// let l = nullspace::redundancy::hqp_tasks::HqpLayout::of_stack(s);
+    /// assert_eq!(l.level_rows(&ex1.model, s), vec![2, 1]);
+    /// ```
+    pub fn level_rows(&self, model: &Model, stack: &Stack) -> Vec<usize> {
+        let dims = stack.level_dims();
+        self.levels
+            .iter()
+            .map(|l| {
+                l.equality.and_then(|e| dims.get(e).copied()).unwrap_or(0)
+                    + l.inequalities
+                        .iter()
+                        .filter_map(|&i| self.inequalities.get(i))
+                        .map(|t| t.rows(model))
+                        .sum::<usize>()
+            })
+            .collect()
+    }
+}
+
+/// Where an inequality task's rows ended after a solve.
+///
+/// ```
+/// use nullspace::redundancy::hqp_tasks::InequalityState;
+/// assert_eq!(InequalityState::Active.as_str(), "active");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InequalityState {
+    /// Every row strictly inside its interval.
+    #[default]
+    Inactive,
+    /// Some row at a bound, none beyond.
+    Active,
+    /// Some row beyond a bound (its level could not meet it: see its slack).
+    Violated,
+}
+
+impl InequalityState {
+    /// `inactive`, `active` or `violated`.
+    ///
+    /// ```
+    /// assert_eq!(nullspace::redundancy::hqp_tasks::InequalityState::Violated.as_str(), "violated");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            InequalityState::Inactive => "inactive",
+            InequalityState::Active => "active",
+            InequalityState::Violated => "violated",
+        }
+    }
+}
+
+/// The HQP of a CLIK step: per level buffers sized once; [`HqpStep::solve`] never allocates.
+///
+/// ```
+/// use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpStep};
+/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let stack = ex1.stack().unwrap();
+/// let step = HqpStep::new(&ex1.model, stack, &HqpLayout::of_stack(stack), 1e-9).unwrap();
+/// assert_eq!(step.slacks(), &[0.0, 0.0]);
+/// ```
+#[derive(Debug, Clone)]
+pub struct HqpStep {
+    hqp: HqpSolver,
+    layout: HqpLayout,
+    jac: Vec<Vec<f64>>,
+    lo: Vec<Vec<f64>>,
+    hi: Vec<Vec<f64>>,
+    j6: Matrix6xX<f64>,
+    row: Vec<f64>,
+    jac3: Vec<f64>,
+    jacn: Vec<f64>,
+    bounds3: [RowBounds; 3],
+    boundsn: Vec<RowBounds>,
+    /// Global index of each inequality task's first row.
+    first_row: Vec<usize>,
+    slacks: Vec<f64>,
+    states: Vec<InequalityState>,
+}
+
+impl HqpStep {
+    /// A step for `layout` over `stack` on `model`.
+    ///
+    /// # Errors
+    ///
+    /// A level without rows, an index out of range, a joint-limits task on a model with
+    /// nq ≠ nv or limits of the wrong length.
+    ///
+    /// ```
+    /// use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpLevel, HqpStep};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let stack = ex1.stack().unwrap();
+    /// let bad = HqpLayout { levels: vec![HqpLevel { equality: Some(7), inequalities: vec![] }], inequalities: vec![] };
+    /// assert!(HqpStep::new(&ex1.model, stack, &bad, 1e-9).is_err());
+    /// ```
+    pub fn new(model: &Model, stack: &Stack, layout: &HqpLayout, rank_tolerance: f64) -> Result<Self> {
+        let n = model.nv();
+        let bad = |message: String| Error::InvalidArgument {
+            what: "HQP levels".into(),
+            message,
+        };
+        for l in &layout.levels {
+            if l.equality.is_some_and(|e| e >= stack.levels().len())
+                || l.inequalities.iter().any(|&i| i >= layout.inequalities.len())
+            {
+                return Err(bad(format!("a level refers to no task: {l:?}")));
+            }
+        }
+        for t in &layout.inequalities {
+            if let InequalityKind::JointLimits(j) = &t.kind {
+                if model.nq() != n || j.q_min.len() != n || j.q_max.len() != n {
+                    return Err(bad(format!(
+                        "task '{}': joint limits need nq = nv = {} limits (nq = {})",
+                        t.name,
+                        n,
+                        model.nq()
+                    )));
+                }
+            }
+        }
+        let rows = layout.level_rows(model, stack);
+        if let Some(k) = rows.iter().position(|&r| r == 0) {
+            return Err(bad(format!("level {} has no rows", k + 1)));
+        }
+        let mut first_row = vec![0; layout.inequalities.len()];
+        let dims = stack.level_dims();
+        let mut offset = 0;
+        for (l, r) in layout.levels.iter().zip(&rows) {
+            let mut at = offset + l.equality.and_then(|e| dims.get(e).copied()).unwrap_or(0);
+            for &i in &l.inequalities {
+                if let (Some(f), Some(t)) = (first_row.get_mut(i), layout.inequalities.get(i)) {
+                    *f = at;
+                    at += t.rows(model);
+                }
+            }
+            offset += r;
+        }
+        let total: usize = rows.iter().sum();
+        let mut hqp = HqpSolver::new(n, total.max(1), rows.len().max(1))?;
+        hqp.rank_tolerance = rank_tolerance;
+        let zero = RowBounds {
+            value: 0.0,
+            lo: 0.0,
+            hi: 0.0,
+        };
+        Ok(HqpStep {
+            hqp,
+            layout: layout.clone(),
+            jac: rows.iter().map(|&m| vec![0.0; m * n]).collect(),
+            lo: rows.iter().map(|&m| vec![0.0; m]).collect(),
+            hi: rows.iter().map(|&m| vec![0.0; m]).collect(),
+            j6: Matrix6xX::zeros(n),
+            row: vec![0.0; n],
+            jac3: vec![0.0; 3 * n],
+            jacn: vec![0.0; n * n],
+            bounds3: [zero; 3],
+            boundsn: vec![zero; n],
+            first_row,
+            slacks: vec![0.0; rows.len()],
+            states: vec![InequalityState::Inactive; layout.inequalities.len()],
+        })
+    }
+
+    /// Loads the levels at the state the stack was last evaluated at (`state`, with the joint
+    /// Jacobians of `data` at q: [`Stack::evaluate`] computes them), the equality rows with
+    /// right-hand sides `rhs` (per task), solves inside the box `lo ≤ q̇ ≤ hi` and returns q̇.
+    ///
+    /// # Errors
+    ///
+    /// Non-finite rows; errors of the solver.
+    ///
+    /// ```
+    /// use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpStep};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let stack = ex1.stack().unwrap();
+    /// let mut step = HqpStep::new(&ex1.model, stack, &HqpLayout::of_stack(stack), 1e-9).unwrap();
+    /// let mut data = nullspace::Data::new(&ex1.model);
+    /// let mut state = stack.state(&ex1.model);
+    /// stack.evaluate(&ex1.model, &mut data, &mut state, &ex1.initial_q, None).unwrap();
+    /// let rhs = vec![vec![0.1, 0.0], vec![0.0]];
+    /// let (lo, hi) = (vec![f64::NEG_INFINITY; 3], vec![f64::INFINITY; 3]);
+    /// let qdot = step.solve(&ex1.model, &mut data, stack, &state, &rhs, &ex1.initial_q, &lo, &hi).unwrap().to_vec();
+    /// let v = &state.jacobians[0] * nalgebra::DVector::from_vec(qdot);
+    /// assert!((v[0] - 0.1).abs() < 1e-9 && v[1].abs() < 1e-9);
+    /// ```
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        stack: &Stack,
+        state: &StackState,
+        rhs: &[Vec<f64>],
+        q: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<&[f64]> {
+        self.hqp.clear_levels();
+        for k in 0..self.layout.levels.len() {
+            self.load_level(k, model, data, stack, state, rhs, q)?;
+            if let (Some(j), Some(l), Some(h)) = (self.jac.get(k), self.lo.get(k), self.hi.get(k)) {
+                self.hqp.push_level(j, l, h)?;
+            }
+        }
+        self.hqp.set_bounds(lo, hi)?;
+        self.hqp.solve()?;
+        for (s, r) in self.slacks.iter_mut().zip(self.hqp.reports()) {
+            *s = r.slack_norm;
+        }
+        let states = self.hqp.row_states();
+        for (i, t) in self.layout.inequalities.iter().enumerate() {
+            let start = self.first_row.get(i).copied().unwrap_or(0);
+            let rows = states.get(start..start + t.rows(model)).unwrap_or(&[]);
+            let st = if rows
+                .iter()
+                .any(|s| matches!(s, RowState::BelowLower | RowState::AboveUpper))
+            {
+                InequalityState::Violated
+            } else if rows
+                .iter()
+                .any(|s| matches!(s, RowState::AtLower | RowState::AtUpper))
+            {
+                InequalityState::Active
+            } else {
+                InequalityState::Inactive
+            };
+            if let Some(x) = self.states.get_mut(i) {
+                *x = st;
+            }
+        }
+        Ok(self.hqp.qdot())
+    }
+
+    /// Fills level k's Jacobian and bounds: the equality rows of its stack level
+    /// (`lo = hi = rhs`), then the rows of its inequality tasks.
+    #[allow(clippy::too_many_arguments)]
+    fn load_level(
+        &mut self,
+        k: usize,
+        model: &Model,
+        data: &mut Data,
+        stack: &Stack,
+        state: &StackState,
+        rhs: &[Vec<f64>],
+        q: &[f64],
+    ) -> Result<()> {
+        let n = model.nv();
+        let (Some(level), Some(jac), Some(lo), Some(hi)) = (
+            self.layout.levels.get(k),
+            self.jac.get_mut(k),
+            self.lo.get_mut(k),
+            self.hi.get_mut(k),
+        ) else {
+            return Ok(());
+        };
+        let mut row = 0;
+        if let Some(tasks) = level.equality.and_then(|e| stack.levels().get(e)) {
+            for &i in tasks {
+                let (Some(j), Some(b)) = (state.jacobians.get(i), rhs.get(i)) else {
+                    continue;
+                };
+                for r in 0..j.nrows() {
+                    for c in 0..n {
+                        if let Some(x) = jac.get_mut((row + r) * n + c) {
+                            *x = j[(r, c)];
+                        }
+                    }
+                    let v = b.get(r).copied().unwrap_or(0.0);
+                    if let (Some(l), Some(h)) = (lo.get_mut(row + r), hi.get_mut(row + r)) {
+                        (*l, *h) = (v, v);
+                    }
+                }
+                row += j.nrows();
+            }
+        }
+        for &i in &level.inequalities {
+            let Some(t) = self.layout.inequalities.get(i) else {
+                continue;
+            };
+            let mut put = |row: usize, a: &[f64], b: RowBounds| {
+                for (c, x) in a.iter().enumerate().take(n) {
+                    if let Some(y) = jac.get_mut(row * n + c) {
+                        *y = *x;
+                    }
+                }
+                if let (Some(l), Some(h)) = (lo.get_mut(row), hi.get_mut(row)) {
+                    (*l, *h) = (b.lo, b.hi);
+                }
+            };
+            match &t.kind {
+                InequalityKind::Plane(p) => {
+                    let b = inequality::point_above_plane(
+                        model, data, p.frame, &p.point, &p.normal, p.offset, t.gain,
+                        &mut self.j6, &mut self.row,
+                    )?;
+                    put(row, &self.row, b);
+                    row += 1;
+                }
+                InequalityKind::Distance(d) => {
+                    let b = inequality::point_distance(
+                        model, data, d.frame, &d.point, &d.center, d.min, d.max, t.gain,
+                        &mut self.j6, &mut self.row,
+                    )?;
+                    put(row, &self.row, b);
+                    row += 1;
+                }
+                InequalityKind::PositionBounds(p) => {
+                    let (mut lower, mut upper) = (
+                        Vector3::repeat(f64::NEG_INFINITY),
+                        Vector3::repeat(f64::INFINITY),
+                    );
+                    for ((&c, l), u) in p.components.iter().zip(&p.lower).zip(&p.upper) {
+                        if c < 3 {
+                            (lower[c], upper[c]) = (*l, *u);
+                        }
+                    }
+                    inequality::position_bounds(
+                        model, data, p.frame, &p.point, &lower, &upper, t.gain, &mut self.j6,
+                        &mut self.jac3, &mut self.bounds3,
+                    )?;
+                    for &c in &p.components {
+                        let (Some(a), Some(b)) =
+                            (self.jac3.get(c * n..(c + 1) * n), self.bounds3.get(c))
+                        else {
+                            continue;
+                        };
+                        put(row, a, *b);
+                        row += 1;
+                    }
+                }
+                InequalityKind::JointLimits(j) => {
+                    inequality::joint_limit_margin(
+                        q, &j.q_min, &j.q_max, j.margin, t.gain, &mut self.jacn,
+                        &mut self.boundsn,
+                    )?;
+                    for r in 0..n {
+                        let (Some(a), Some(b)) =
+                            (self.jacn.get(r * n..(r + 1) * n), self.boundsn.get(r))
+                        else {
+                            continue;
+                        };
+                        put(row, a, *b);
+                        row += 1;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Per level ‖w_k‖ of the last solve.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpStep};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let s = ex1.stack().unwrap();
+    /// assert_eq!(HqpStep::new(&ex1.model, s, &HqpLayout::of_stack(s), 1e-9).unwrap().slacks().len(), 2);
+    /// ```
+    pub fn slacks(&self) -> &[f64] {
+        &self.slacks
+    }
+
+    /// Per inequality task: where its rows ended in the last solve.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpStep};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let s = ex1.stack().unwrap();
+    /// assert!(HqpStep::new(&ex1.model, s, &HqpLayout::of_stack(s), 1e-9).unwrap().states().is_empty());
+    /// ```
+    pub fn states(&self) -> &[InequalityState] {
+        &self.states
+    }
+
+    /// The solver (its reports, row and box states).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpStep};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let s = ex1.stack().unwrap();
+    /// assert_eq!(HqpStep::new(&ex1.model, s, &HqpLayout::of_stack(s), 1e-9).unwrap().solver().dof(), 3);
+    /// ```
+    pub fn solver(&self) -> &HqpSolver {
+        &self.hqp
+    }
+
+    /// The layout.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpStep};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let s = ex1.stack().unwrap();
+    /// assert_eq!(HqpStep::new(&ex1.model, s, &HqpLayout::of_stack(s), 1e-9).unwrap().layout().levels.len(), 2);
+    /// ```
+    pub fn layout(&self) -> &HqpLayout {
+        &self.layout
+    }
+}

@@ -1400,12 +1400,20 @@ pub fn build(
         }
     }
     if hqp.is_none() {
-        if let Some(t) = file.tasks.iter().find(|t| crate::io::scenario_hqp::is_inequality(t)) {
+        if let Some(t) = file
+            .tasks
+            .iter()
+            .find(|t| crate::io::scenario_hqp::is_inequality(t))
+        {
             return Err(invalid(
                 &format!("task '{}'", t.name),
                 &format!(
                     "is an inequality task ({}): it needs [solver] method = \"hqp\" (the method is \"{}\")",
-                    if t.kind == "position" { "position with bounds" } else { t.kind.as_str() },
+                    if t.kind == "position" {
+                        "position with bounds"
+                    } else {
+                        t.kind.as_str()
+                    },
                     sf.method.as_deref().unwrap_or("exact")
                 ),
             ));

@@ -205,7 +205,10 @@ pub fn inequality_from_file(
             let center = vec3(&tf.center, "center")?
                 .ok_or_else(|| invalid(what("center"), "is required for a distance task".into()))?;
             let min = tf.min.as_ref().map_or(Ok(0.0), |s| num(s, "min"))?;
-            let max = tf.max.as_ref().map_or(Ok(f64::INFINITY), |s| num(s, "max"))?;
+            let max = tf
+                .max
+                .as_ref()
+                .map_or(Ok(f64::INFINITY), |s| num(s, "max"))?;
             if tf.min.is_none() && tf.max.is_none() {
                 return Err(invalid(
                     what("min"),

@@ -862,7 +862,7 @@ impl HqpSolver {
         let sigma_tol = self.rank_tolerance * frob2.sqrt();
         if m > nz - self.ws.wcount {
             null_space_step(&mut self.ws, m, sigma_tol);
-        } else if !cholesky_step(&mut self.ws, m) {
+        } else if !cholesky_step(&mut self.ws, m, sigma_tol) {
             min_norm_step(&mut self.ws, m, sigma_tol);
         }
     }
@@ -1132,8 +1132,10 @@ fn interval_state(v: f64, lo: f64, hi: f64) -> RowState {
 
 /// The certified fast path of the step: `p = −Aᵀ (A Aᵀ)⁻¹ r` by a Cholesky factor of
 /// G = A Aᵀ when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` (then A has full row rank and σ_min(A)/σ_max(A)
-/// ≥ 10⁻², as in [`super::PrioritySolver`]); false (nothing written) otherwise.
-fn cholesky_step(ws: &mut Workspace, m: usize) -> bool {
+/// ≥ 10⁻², as in [`super::PrioritySolver`]) and `1/tr(G⁻¹) > sigma_tol²` (σ_min(A) above
+/// the rank floor: a projected objective that is pure rounding, e.g. a slack the working set
+/// pins, is no step); false (nothing written) otherwise.
+fn cholesky_step(ws: &mut Workspace, m: usize, sigma_tol: f64) -> bool {
     let nz = ws.nz;
     let (a, g, linv) = (&ws.a[..m * nz], &mut ws.u[..m * m], &mut ws.b[..m * m]);
     let mut trace = 0.0;
@@ -1149,7 +1151,7 @@ fn cholesky_step(ws: &mut Workspace, m: usize) -> bool {
         return false;
     }
     let tr_inv = cholesky_inverse_trace(g, m, linv);
-    if !(1.0 / tr_inv >= 1e-4 * trace) {
+    if !(1.0 / tr_inv >= 1e-4 * trace && 1.0 / tr_inv > sigma_tol * sigma_tol) {
         return false;
     }
     let y = &mut ws.lam[..m];
@@ -1200,9 +1202,10 @@ fn null_space_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
         trace += h[i * f + i];
         y[i] = -(0..m).map(|o| az[o * f + i] * ws.r[o]).sum::<f64>();
     }
-    let certified = trace > 0.0
-        && cholesky_in_place(h, f)
-        && 1.0 / cholesky_inverse_trace(h, f, linv) >= 1e-4 * trace;
+    let certified = trace > 0.0 && cholesky_in_place(h, f) && {
+        let lambda_min = 1.0 / cholesky_inverse_trace(h, f, linv);
+        lambda_min >= 1e-4 * trace && lambda_min > sigma_tol * sigma_tol
+    };
     if certified {
         forward_substitute(h, f, y);
         backward_substitute(h, f, y);

@@ -346,7 +346,12 @@ impl HqpStep {
     /// let bad = HqpLayout { levels: vec![HqpLevel { equality: Some(7), inequalities: vec![] }], inequalities: vec![] };
     /// assert!(HqpStep::new(&ex1.model, stack, &bad, 1e-9).is_err());
     /// ```
-    pub fn new(model: &Model, stack: &Stack, layout: &HqpLayout, rank_tolerance: f64) -> Result<Self> {
+    pub fn new(
+        model: &Model,
+        stack: &Stack,
+        layout: &HqpLayout,
+        rank_tolerance: f64,
+    ) -> Result<Self> {
         let n = model.nv();
         let bad = |message: String| Error::InvalidArgument {
             what: "HQP levels".into(),
@@ -354,7 +359,9 @@ impl HqpStep {
         };
         for l in &layout.levels {
             if l.equality.is_some_and(|e| e >= stack.levels().len())
-                || l.inequalities.iter().any(|&i| i >= layout.inequalities.len())
+                || l.inequalities
+                    .iter()
+                    .any(|&i| i >= layout.inequalities.len())
             {
                 return Err(bad(format!("a level refers to no task: {l:?}")));
             }
@@ -543,16 +550,31 @@ impl HqpStep {
             match &t.kind {
                 InequalityKind::Plane(p) => {
                     let b = inequality::point_above_plane(
-                        model, data, p.frame, &p.point, &p.normal, p.offset, t.gain,
-                        &mut self.j6, &mut self.row,
+                        model,
+                        data,
+                        p.frame,
+                        &p.point,
+                        &p.normal,
+                        p.offset,
+                        t.gain,
+                        &mut self.j6,
+                        &mut self.row,
                     )?;
                     put(row, &self.row, b);
                     row += 1;
                 }
                 InequalityKind::Distance(d) => {
                     let b = inequality::point_distance(
-                        model, data, d.frame, &d.point, &d.center, d.min, d.max, t.gain,
-                        &mut self.j6, &mut self.row,
+                        model,
+                        data,
+                        d.frame,
+                        &d.point,
+                        &d.center,
+                        d.min,
+                        d.max,
+                        t.gain,
+                        &mut self.j6,
+                        &mut self.row,
                     )?;
                     put(row, &self.row, b);
                     row += 1;
@@ -568,8 +590,16 @@ impl HqpStep {
                         }
                     }
                     inequality::position_bounds(
-                        model, data, p.frame, &p.point, &lower, &upper, t.gain, &mut self.j6,
-                        &mut self.jac3, &mut self.bounds3,
+                        model,
+                        data,
+                        p.frame,
+                        &p.point,
+                        &lower,
+                        &upper,
+                        t.gain,
+                        &mut self.j6,
+                        &mut self.jac3,
+                        &mut self.bounds3,
                     )?;
                     for &c in &p.components {
                         let (Some(a), Some(b)) =
@@ -583,7 +613,12 @@ impl HqpStep {
                 }
                 InequalityKind::JointLimits(j) => {
                     inequality::joint_limit_margin(
-                        q, &j.q_min, &j.q_max, j.margin, t.gain, &mut self.jacn,
+                        q,
+                        &j.q_min,
+                        &j.q_max,
+                        j.margin,
+                        t.gain,
+                        &mut self.jacn,
                         &mut self.boundsn,
                     )?;
                     for r in 0..n {

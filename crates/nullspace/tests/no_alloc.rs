@@ -562,3 +562,84 @@ fn hqp_solver_does_not_allocate() {
         "the box binds at scale 3"
     );
 }
+
+/// Issue 12 §3 (scenario side): CLIK steps of `method = "hqp"` (equality levels, a plane,
+/// position bounds, a distance and joint limits, under the joint box, warm-started) never
+/// allocate.
+#[test]
+fn clik_hqp_steps_do_not_allocate() {
+    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let text = r#"
+format = "nullspace-scenario"
+version = 1
+name = "panda_hqp"
+model = "builtin:panda"
+[model_options]
+lock = { panda_finger_joint1 = 0.0 }
+[[tasks]]
+name = "hand"
+type = "pose"
+frame = "panda_hand_tcp"
+target = [0.75, 0.0, 0.1, 3.14159265, 0.0, 0.0]
+gain = 4.0
+[[tasks]]
+name = "elbow"
+type = "plane"
+frame = "panda_link4"
+normal = [0, 0, 1]
+offset = 0.6
+gain = 20.0
+[[tasks]]
+name = "floor"
+type = "position"
+frame = "panda_hand_tcp"
+components = "z"
+bounds = { lower = [0.2] }
+gain = 20.0
+[[tasks]]
+name = "ball"
+type = "distance"
+frame = "panda_link4"
+center = [0, 0, 0.333]
+min = 0.2
+gain = 20.0
+[[tasks]]
+name = "jl"
+type = "joint_limits"
+margin = 0.05
+gain = 10.0
+[[tasks]]
+name = "posture"
+type = "joint"
+target = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
+gain = 1.0
+[stack]
+levels = [["jl", "elbow", "ball"], ["floor", "hand"], ["posture"]]
+[solver]
+method = "hqp"
+[initial]
+q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
+"#;
+    let sc = nullspace::io::scenario::build(
+        nullspace::io::scenario::parse(text, "t").unwrap(),
+        "t",
+        None,
+        &[],
+    )
+    .unwrap();
+    let inputs = ClikInputs::of(&sc).unwrap();
+    let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
+    let mut q = sc.initial_q.clone();
+    stepper.set_time(0.0).unwrap();
+    stepper.solve_at(&q).unwrap(); // the first solve is cold
+    let allocations = count(|| {
+        for _ in 0..500 {
+            stepper.solve_at(&q).unwrap();
+            stepper.advance(&mut q);
+        }
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations in 500 HQP CLIK steps");
+    assert!(q.iter().all(|x| x.is_finite()));
+    assert!(q != sc.initial_q, "the arm moved");
+}

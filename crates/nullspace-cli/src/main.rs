@@ -10,6 +10,7 @@
 
 mod commands;
 mod format;
+mod hqp_out;
 mod html;
 mod model_args;
 mod plot;

@@ -100,7 +100,7 @@ pub fn clik_outcome_json(sc: &Scenario, run: &ClikRun) -> Value {
         "limits": limits_json(&run.limits),
     });
     // runs held in the limits, or by SNS, say how (absent otherwise: the exam's output stays)
-    if run.limits_used || run.solver.ends_with("sns") {
+    if run.limits_used || run.solver.ends_with("sns") || run.solver == "hqp" {
         let names = sc.model.coordinate_names();
         v["solver"] = json!(run.solver);
         v["limits_used"] = json!(run.limits_used);
@@ -134,6 +134,8 @@ pub fn enforced_text(sc: &Scenario, run: &ClikRun) -> String {
         "  held in the joint limits ({}): {} of {} steps scaled{}{}\n",
         if run.solver.ends_with("sns") {
             "the SNS box"
+        } else if run.solver == "hqp" {
+            "the HQP's hard box; a step counts when a joint is at a bound"
         } else {
             "q̇ scaled uniformly"
         },

@@ -105,12 +105,14 @@ pub fn clik_csv(
     for k in 0..levels {
         let _ = write!(s, ",s{}", k + 1);
     }
-    if run.limits_used && levels == 0 {
+    let hqp = crate::hqp_out::is_hqp(run);
+    if run.limits_used && levels == 0 && !hqp {
         s.push_str(",step_scale");
     }
-    if run.limits_used || levels > 0 {
+    if run.limits_used || levels > 0 || hqp {
         s.push_str(",saturated");
     }
+    s.push_str(&crate::hqp_out::csv_header(sc, run));
     s.push('\n');
     for (smp, c) in run.samples.iter().zip(classes) {
         let _ = write!(s, "{}", smp.t);
@@ -133,13 +135,14 @@ pub fn clik_csv(
         for x in &smp.scales {
             let _ = write!(s, ",{x}");
         }
-        if run.limits_used && levels == 0 {
+        if run.limits_used && levels == 0 && !hqp {
             let _ = write!(s, ",{}", smp.step_scale);
         }
-        if run.limits_used || levels > 0 {
+        if run.limits_used || levels > 0 || hqp {
             let sat: Vec<&str> = smp.saturated.iter().map(|&j| names[j].as_str()).collect();
             let _ = write!(s, ",{}", sat.join(" "));
         }
+        s.push_str(&crate::hqp_out::csv_cells(run, smp));
         s.push('\n');
     }
     s

@@ -325,13 +325,12 @@ impl ClikPair {
         };
         let exact = clik::run(sc, &with(Method::Exact))?;
         let damped = clik::run(sc, &with(Method::Damped))?;
-        let sns = match sc.sns {
-            Some(_) => {
-                let r = clik::run_scenario(sc)?;
-                let c = classify_samples(sc, &r)?;
-                Some((r, c))
-            }
-            None => None,
+        let sns = if sc.sns.is_some() || sc.hqp.is_some() {
+            let r = clik::run_scenario(sc)?;
+            let c = classify_samples(sc, &r)?;
+            Some((r, c))
+        } else {
+            None
         };
         Ok(ClikPair {
             exact_classes: classify_samples(sc, &exact)?,
@@ -423,7 +422,7 @@ pub fn kinematic_section(
         sc.file.name,
         runs.sns
             .as_ref()
-            .map(|(r, _)| format!(" (and {}, saturation in the null space)", r.solver))
+            .map(|(r, _)| format!(" (and {}, {})", r.solver, solver_words(r)))
             .unwrap_or_default()
     ));
     page.paragraph(&format!(
@@ -501,6 +500,9 @@ pub fn kinematic_section(
         true,
     ));
     scale_plot(page, runs, &marks);
+    if let Some((r, _)) = &runs.sns {
+        crate::hqp_out::slack_plot(page, r, &marks);
+    }
     let mut animations = vec![
         clik_animation(sc, exact, "exact (eq. 4)")?,
         clik_animation(sc, damped, "damped least squares")?,
@@ -509,7 +511,7 @@ pub fn kinematic_section(
         animations.push(clik_animation(
             sc,
             r,
-            &format!("{} (saturation in the null space)", r.solver),
+            &format!("{} ({})", r.solver, solver_words(r)),
         )?);
     }
     page.animation("clik", animations);
@@ -691,6 +693,15 @@ fn solver_sentence(sc: &Scenario, runs: &ClikPair) -> String {
     s
 }
 
+/// What the scenario's own solver is, for headings.
+fn solver_words(r: &ClikRun) -> &'static str {
+    if crate::hqp_out::is_hqp(r) {
+        "the hierarchical QP with the inequality tasks; exact and damped run without them"
+    } else {
+        "saturation in the null space"
+    }
+}
+
 fn outcome(sc: &Scenario, r: &ClikRun) -> String {
     format!(
         "{}, max |q̇| = {:.3} rad/s",
@@ -812,10 +823,12 @@ pub fn run(args: Args) -> Outcome {
                     crate::runs::limits_text(&r.limits)
                 ));
                 summary.text.push_str(&crate::runs::enforced_text(&sc, r));
-                summary.json.insert(
-                    format!("clik_{label}"),
-                    crate::runs::clik_outcome_json(&sc, r),
-                );
+                summary.text.push_str(&crate::hqp_out::summary_text(&sc, r));
+                let mut json = crate::runs::clik_outcome_json(&sc, r);
+                if crate::hqp_out::is_hqp(r) {
+                    json["hqp"] = crate::hqp_out::json(&sc, r);
+                }
+                summary.json.insert(format!("clik_{label}"), json);
             }
             let map = SingularityMap::of_first_two(&sc)?;
             kinematic_section(&mut page, &sc, &runs, map.as_ref())?;

@@ -86,10 +86,7 @@ pub fn summary_text(sc: &Scenario, run: &ClikRun) -> String {
     let n = run.samples.len();
     for (i, name) in inequality_names(sc).iter().enumerate() {
         let (a, v) = counts(run, i);
-        let fin = last
-            .inequalities
-            .get(i)
-            .map_or("?", |st| st.as_str());
+        let fin = last.inequalities.get(i).map_or("?", |st| st.as_str());
         let _ = writeln!(
             s,
             "  inequality '{name}': {fin} at the end; active in {a} and violated in {v} of {n} recorded steps"

@@ -639,7 +639,10 @@ q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
             stepper.advance(&mut q);
         }
     });
-    assert_eq!(allocations, 0, "{allocations} allocations in 500 HQP CLIK steps");
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in 500 HQP CLIK steps"
+    );
     assert!(q.iter().all(|x| x.is_finite()));
     assert!(q != sc.initial_q, "the arm moved");
 }

@@ -163,6 +163,10 @@ pub struct LimitsStep {
     pub step_scale: f64,
     /// Coordinates at a bound.
     pub saturated: Vec<usize>,
+    /// HQP: per level the slack ‖w_k‖.
+    pub slacks: Vec<f64>,
+    /// HQP: per inequality task its name and state (inactive, active, violated).
+    pub inequalities: Vec<(String, &'static str)>,
 }
 
 /// The CLIK step at q with the scenario's solver and limits (ẋ_d = `desired`, plus K e).
@@ -178,7 +182,7 @@ fn limits_step(
         ..ClikInputs::of(sc)?
     };
     let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &choice)?;
-    if !stepper.limits_used() && !choice.is_sns() {
+    if !stepper.limits_used() && !choice.is_sns() && !choice.is_hqp() {
         return Ok(None);
     }
     stepper.set_time(0.0)?;
@@ -201,6 +205,12 @@ fn limits_step(
         },
         step_scale: stepper.step_scale(),
         saturated: (0..q.len()).filter(|&j| stepper.saturated()[j]).collect(),
+        slacks: stepper.hqp_slacks().to_vec(),
+        inequalities: crate::hqp_out::inequality_names(sc)
+            .into_iter()
+            .zip(stepper.inequality_states())
+            .map(|(n, s)| (n, s.as_str()))
+            .collect(),
     }))
 }
 
@@ -234,6 +244,21 @@ joint limits: none used ({}; the box is unbounded)",
             .map(|(k, x)| format!("s{} = {}", k + 1, num(*x, 0, 6)))
             .collect();
         let _ = writeln!(s, "  task scale factors: {}", scales.join(", "));
+    } else if !l.slacks.is_empty() {
+        let w: Vec<String> = l
+            .slacks
+            .iter()
+            .enumerate()
+            .map(|(k, x)| format!("|w_{}| = {}", k + 1, num(*x, 0, 6)))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  hqp slack per level (0: the level is met): {}",
+            w.join(", ")
+        );
+        for (name, state) in &l.inequalities {
+            let _ = writeln!(s, "  inequality '{name}': {state}");
+        }
     } else if l.step_scale < 1.0 {
         let _ = writeln!(
             s,
@@ -282,6 +307,8 @@ fn limits_json(sc: &Scenario, l: &LimitsStep) -> serde_json::Value {
         "scales": l.scales,
         "step_scale": l.step_scale,
         "saturated": l.saturated.iter().map(|&j| names[j].clone()).collect::<Vec<_>>(),
+        "slacks": l.slacks,
+        "inequalities": l.inequalities.iter().map(|(n, s)| (n.clone(), json!(s))).collect::<serde_json::Map<_, _>>(),
     })
 }
 
@@ -377,12 +404,27 @@ pub fn run(args: Args) -> Outcome {
         }
         let mut sc = sc;
         if let Some(m) = &args.method {
-            let bad = || anyhow!("--solver {m}: expected exact, damped, sns or osns");
-            if m == "sns" || m == "osns" {
+            let bad = || anyhow!("--solver {m}: expected exact, damped, sns, osns or hqp");
+            let inequalities = crate::hqp_out::inequality_names(&sc);
+            if m != "hqp" && !inequalities.is_empty() {
+                return Err(anyhow!(
+                    "--solver {m}: the scenario's inequality tasks ({}) need the hqp solver",
+                    inequalities.join(", ")
+                ));
+            }
+            if m == "hqp" {
+                if sc.hqp.is_none() {
+                    let layout = nullspace::redundancy::hqp_tasks::HqpLayout::of_stack(sc.stack()?);
+                    sc.hqp = Some(layout);
+                }
+                sc.sns = None;
+            } else if m == "sns" || m == "osns" {
                 sc.sns = Some(SnsVariant::parse(m).map_err(|_| bad())?);
+                sc.hqp = None;
             } else {
                 sc.settings.method = parse_method(m).map_err(|_| bad())?;
                 sc.sns = None;
+                sc.hqp = None;
             }
         }
         sc.limits &= !args.no_limits;

@@ -892,6 +892,43 @@ impl<'a> ClikStepper<'a> {
         &self.scales
     }
 
+    /// HQP: per level the slack ‖w_k‖ of the last step (empty for the other solvers).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper, StackSolverChoice};
+    /// use nullspace::redundancy::hqp_tasks::HqpLayout;
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let hqp = StackSolverChoice::Hqp { layout: HqpLayout::of_stack(ex1.stack().unwrap()), rank_tolerance: 1e-9 };
+    /// let mut s = ClikStepper::new(&inputs, &ClikSettings::default(), &hqp).unwrap();
+    /// s.set_time(0.0).unwrap();
+    /// s.solve_at(&ex1.initial_q).unwrap();
+    /// assert!(s.hqp_slacks().len() == 2 && s.hqp_slacks().iter().all(|w| *w < 1e-12));
+    /// assert!(s.inequality_states().is_empty()); // the exam's stack has none
+    /// ```
+    pub fn hqp_slacks(&self) -> &[f64] {
+        match &self.solver {
+            StepSolver::Hqp { step, .. } => step.slacks(),
+            _ => &[],
+        }
+    }
+
+    /// HQP: per inequality task where its rows ended in the last step (empty otherwise).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
+    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
+    /// assert!(s.inequality_states().is_empty());
+    /// ```
+    pub fn inequality_states(&self) -> &[InequalityState] {
+        match &self.solver {
+            StepSolver::Hqp { step, .. } => step.states(),
+            _ => &[],
+        }
+    }
+
     /// Exact / damped: the uniform scale α of the last step (1 with SNS).
     ///
     /// ```

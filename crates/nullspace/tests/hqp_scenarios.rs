@@ -310,6 +310,15 @@ fn inequality_tasks_need_hqp_and_their_own_fields() {
             .replace("type = \"plane\"", "type = \"distance\""),
     );
     assert!(e.contains("task 'elbow' normal"), "{e}");
+    let e = build_err(
+        &PANDA
+            .replace("METHOD", "hqp")
+            .replace("[[\"elbow\"], ", "["),
+    );
+    assert!(
+        e.contains("inequality task 'elbow' must be in exactly one level"),
+        "{e}"
+    );
 }
 
 /// An infeasible inequality under the box, with joints its row does not move (a panda

@@ -1852,6 +1852,22 @@ fn stack_levels(
             inequalities: ineq,
         });
     }
+    for (i, t) in inequalities.iter().enumerate() {
+        let n = hqp
+            .iter()
+            .flat_map(|l| &l.inequalities)
+            .filter(|&&j| j == i)
+            .count();
+        if n != 1 {
+            return Err(invalid(
+                "stack.levels",
+                &format!(
+                    "inequality task '{}' must be in exactly one level (it is in {n})",
+                    t.name
+                ),
+            ));
+        }
+    }
     Ok((levels, hqp))
 }
 

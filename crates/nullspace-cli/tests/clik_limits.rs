@@ -322,7 +322,7 @@ fn bad_method_names_list_the_valid_ones() {
         "analyze",
         ok.to_str().unwrap(),
         "--solver",
-        "hqp",
+        "qp", // hqp is a solver since issue 12 §3 (tests/hqp_scenarios.rs)
         "--no-closed-form",
     ]);
     assert_eq!(o.status.code(), Some(2));

@@ -62,7 +62,7 @@ fn elbow_heights(sc: &scenario::Scenario, run: &ClikRun) -> Vec<f64> {
         .iter()
         .map(|s| {
             kinematics::forward_kinematics(&sc.model, &mut data, &s.q).unwrap();
-            kinematics::frame_placement(&sc.model, &mut data, f)
+            kinematics::frame_placement(&sc.model, &data, f)
                 .unwrap()
                 .translation[2]
         })
@@ -181,7 +181,7 @@ fn infeasible_plane_least_violation_reported() {
         .iter()
         .map(|s| {
             kinematics::forward_kinematics(&sc.model, &mut data, &s.q).unwrap();
-            kinematics::frame_placement(&sc.model, &mut data, f)
+            kinematics::frame_placement(&sc.model, &data, f)
                 .unwrap()
                 .translation[0]
         })
@@ -248,7 +248,7 @@ levels = [["jl", "box", "ball"], ["elbow"], ["hand"], ["posture"]]"#,
     let l = nullspace::redundancy::bounds::ModelLimits::from_model(&sc.model);
     for s in &run.samples {
         kinematics::forward_kinematics(&sc.model, &mut data, &s.q).unwrap();
-        let z = kinematics::frame_placement(&sc.model, &mut data, tcp)
+        let z = kinematics::frame_placement(&sc.model, &data, tcp)
             .unwrap()
             .translation[2];
         assert!(z >= 0.3 - 1e-4, "hand at z = {z} at t = {}", s.t);

@@ -37,11 +37,12 @@ pub struct Args {
     task_velocity: Vec<String>,
     /// Task-priority solver: exact (Moore–Penrose; the exam's eq. (4)), damped (damped
     /// least squares), or sns / osns (Saturation in the Null Space, basic or optimal, inside
-    /// the joint limits). `--method` is an alias.
+    /// the joint limits), or hqp (the hierarchical QP; the only one a scenario with
+    /// inequality tasks takes). `--method` is an alias.
     #[arg(
         long = "solver",
         alias = "method",
-        value_name = "exact|damped|sns|osns"
+        value_name = "exact|damped|sns|osns|hqp"
     )]
     method: Option<String>,
     /// Ignore the model's joint limits (used by default when it has some: the CLIK step's
@@ -145,7 +146,7 @@ pub struct Analysis {
 /// The CLIK step at the analysed state with the limits: the velocity box over T = Δt, and
 /// what the scenario's solver did inside it.
 pub struct LimitsStep {
-    /// `exact`, `damped`, `sns` or `osns`.
+    /// `exact`, `damped`, `sns`, `osns` or `hqp`.
     pub solver: &'static str,
     /// The model's limits were used.
     pub used: bool,
@@ -404,7 +405,11 @@ pub fn run(args: Args) -> Outcome {
         }
         let mut sc = sc;
         if let Some(m) = &args.method {
-            let bad = || anyhow!("--solver {m}: expected exact, damped, sns, osns or hqp");
+            let bad = || {
+                anyhow!(
+                    "--solver {m}: expected exact, damped, sns or osns, or hqp (the hierarchical QP)"
+                )
+            };
             let inequalities = crate::hqp_out::inequality_names(&sc);
             if m != "hqp" && !inequalities.is_empty() {
                 return Err(anyhow!(

@@ -4,7 +4,9 @@
 //! * Kinematic scenarios (with tasks): a CLIK run by the exact and by the damped solver, side
 //!   by side — task errors, joint positions and velocities, σ_min per level with every entry
 //!   into a singular band marked and classified — and the singularity map. With `[solver]
-//!   method = "sns"` or `"osns"` the SNS run is added (its joints are the ones plotted). The
+//!   method = "sns"` or `"osns"` the SNS run is added (its joints are the ones plotted), with
+//!   `"hqp"` the hierarchical QP's run with the inequality tasks (and a plot of its slack per
+//!   level, `crate::hqp_out`). The
 //!   runs use the model's joint limits unless `--no-limits`: the joint plots then draw them
 //!   (dashed, shaded beyond a limit the joint reaches), a plot shows the scale factors over
 //!   time (s_k of SNS, α of exact and damped), and the CSVs gain their columns.

@@ -1766,7 +1766,9 @@ pub fn parse_method(m: &str) -> Result<Method> {
         "damped" => Ok(Method::Damped),
         other => Err(invalid(
             "method",
-            &format!("\"{other}\": expected exact, damped, sns, osns or hqp"),
+            &format!(
+                "\"{other}\": expected exact, damped, sns or osns, or hqp (the hierarchical QP)"
+            ),
         )),
     }
 }

@@ -47,7 +47,7 @@ use nalgebra::{Matrix6xX, Vector3};
 ///
 /// ```
 /// let b = nullspace::redundancy::hqp_tasks::PositionBoundsTask {
-///     frame: 0, point: nalgebra::Vector3::zeros(), components: vec![2], lower: vec![0.1], upper: vec![f64::INFINITY],
+///     frame: nullspace::model::FrameId(0), point: nalgebra::Vector3::zeros(), components: vec![2], lower: vec![0.1], upper: vec![f64::INFINITY],
 /// };
 /// assert_eq!(b.components.len(), b.lower.len());
 /// ```
@@ -69,7 +69,7 @@ pub struct PositionBoundsTask {
 ///
 /// ```
 /// let p = nullspace::redundancy::hqp_tasks::PlaneTask {
-///     frame: 0, point: nalgebra::Vector3::zeros(), normal: nalgebra::Vector3::z(), offset: 0.2,
+///     frame: nullspace::model::FrameId(0), point: nalgebra::Vector3::zeros(), normal: nalgebra::Vector3::z(), offset: 0.2,
 /// };
 /// assert_eq!(p.offset, 0.2);
 /// ```
@@ -89,7 +89,7 @@ pub struct PlaneTask {
 ///
 /// ```
 /// let d = nullspace::redundancy::hqp_tasks::DistanceTask {
-///     frame: 0, point: nalgebra::Vector3::zeros(), center: nalgebra::Vector3::zeros(), min: 0.3, max: f64::INFINITY,
+///     frame: nullspace::model::FrameId(0), point: nalgebra::Vector3::zeros(), center: nalgebra::Vector3::zeros(), min: 0.3, max: f64::INFINITY,
 /// };
 /// assert!(d.min < d.max);
 /// ```
@@ -148,7 +148,7 @@ impl InequalityKind {
     ///
     /// ```
     /// # use nullspace::redundancy::hqp_tasks::*;
-    /// let d = DistanceTask { frame: 0, point: nalgebra::Vector3::zeros(), center: nalgebra::Vector3::zeros(), min: 0.0, max: 1.0 };
+    /// let d = DistanceTask { frame: nullspace::model::FrameId(0), point: nalgebra::Vector3::zeros(), center: nalgebra::Vector3::zeros(), min: 0.0, max: 1.0 };
     /// assert_eq!(InequalityKind::Distance(d).type_name(), "distance");
     /// ```
     pub fn type_name(&self) -> &'static str {
@@ -183,7 +183,7 @@ impl InequalityTask {
     ///
     /// ```
     /// # use nullspace::redundancy::hqp_tasks::*;
-    /// let p = PlaneTask { frame: 0, point: nalgebra::Vector3::zeros(), normal: nalgebra::Vector3::z(), offset: 0.0 };
+    /// let p = PlaneTask { frame: nullspace::model::FrameId(0), point: nalgebra::Vector3::zeros(), normal: nalgebra::Vector3::z(), offset: 0.0 };
     /// let t = InequalityTask { name: "p".into(), kind: InequalityKind::Plane(p), gain: 1.0 };
     /// assert_eq!(t.rows(&nullspace::builtin::load("panda").unwrap()), 1);
     /// ```

@@ -319,12 +319,7 @@ pub struct HqpStep {
     jac: Vec<Vec<f64>>,
     lo: Vec<Vec<f64>>,
     hi: Vec<Vec<f64>>,
-    j6: Matrix6xX<f64>,
-    row: Vec<f64>,
-    jac3: Vec<f64>,
-    jacn: Vec<f64>,
-    bounds3: [RowBounds; 3],
-    boundsn: Vec<RowBounds>,
+    scratch: Scratch,
     /// Global index of each inequality task's first row.
     first_row: Vec<usize>,
     slacks: Vec<f64>,
@@ -409,12 +404,14 @@ impl HqpStep {
             jac: rows.iter().map(|&m| vec![0.0; m * n]).collect(),
             lo: rows.iter().map(|&m| vec![0.0; m]).collect(),
             hi: rows.iter().map(|&m| vec![0.0; m]).collect(),
-            j6: Matrix6xX::zeros(n),
-            row: vec![0.0; n],
-            jac3: vec![0.0; 3 * n],
-            jacn: vec![0.0; n * n],
-            bounds3: [zero; 3],
-            boundsn: vec![zero; n],
+            scratch: Scratch {
+                j6: Matrix6xX::zeros(n),
+                row: vec![0.0; n],
+                jac3: vec![0.0; 3 * n],
+                jacn: vec![0.0; n * n],
+                bounds3: [zero; 3],
+                boundsn: vec![zero; n],
+            },
             first_row,
             slacks: vec![0.0; rows.len()],
             states: vec![InequalityState::Inactive; layout.inequalities.len()],
@@ -534,103 +531,16 @@ impl HqpStep {
             }
         }
         for &i in &level.inequalities {
-            let Some(t) = self.layout.inequalities.get(i) else {
-                continue;
-            };
-            let mut put = |row: usize, a: &[f64], b: RowBounds| {
-                for (c, x) in a.iter().enumerate().take(n) {
-                    if let Some(y) = jac.get_mut(row * n + c) {
-                        *y = *x;
-                    }
-                }
-                if let (Some(l), Some(h)) = (lo.get_mut(row), hi.get_mut(row)) {
-                    (*l, *h) = (b.lo, b.hi);
-                }
-            };
-            match &t.kind {
-                InequalityKind::Plane(p) => {
-                    let b = inequality::point_above_plane(
-                        model,
-                        data,
-                        p.frame,
-                        &p.point,
-                        &p.normal,
-                        p.offset,
-                        t.gain,
-                        &mut self.j6,
-                        &mut self.row,
-                    )?;
-                    put(row, &self.row, b);
-                    row += 1;
-                }
-                InequalityKind::Distance(d) => {
-                    let b = inequality::point_distance(
-                        model,
-                        data,
-                        d.frame,
-                        &d.point,
-                        &d.center,
-                        d.min,
-                        d.max,
-                        t.gain,
-                        &mut self.j6,
-                        &mut self.row,
-                    )?;
-                    put(row, &self.row, b);
-                    row += 1;
-                }
-                InequalityKind::PositionBounds(p) => {
-                    let (mut lower, mut upper) = (
-                        Vector3::repeat(f64::NEG_INFINITY),
-                        Vector3::repeat(f64::INFINITY),
-                    );
-                    for ((&c, l), u) in p.components.iter().zip(&p.lower).zip(&p.upper) {
-                        if c < 3 {
-                            (lower[c], upper[c]) = (*l, *u);
-                        }
-                    }
-                    inequality::position_bounds(
-                        model,
-                        data,
-                        p.frame,
-                        &p.point,
-                        &lower,
-                        &upper,
-                        t.gain,
-                        &mut self.j6,
-                        &mut self.jac3,
-                        &mut self.bounds3,
-                    )?;
-                    for &c in &p.components {
-                        let (Some(a), Some(b)) =
-                            (self.jac3.get(c * n..(c + 1) * n), self.bounds3.get(c))
-                        else {
-                            continue;
-                        };
-                        put(row, a, *b);
-                        row += 1;
-                    }
-                }
-                InequalityKind::JointLimits(j) => {
-                    inequality::joint_limit_margin(
-                        q,
-                        &j.q_min,
-                        &j.q_max,
-                        j.margin,
-                        t.gain,
-                        &mut self.jacn,
-                        &mut self.boundsn,
-                    )?;
-                    for r in 0..n {
-                        let (Some(a), Some(b)) =
-                            (self.jacn.get(r * n..(r + 1) * n), self.boundsn.get(r))
-                        else {
-                            continue;
-                        };
-                        put(row, a, *b);
-                        row += 1;
-                    }
-                }
+            if let Some(t) = self.layout.inequalities.get(i) {
+                let mut out = LevelRows {
+                    n,
+                    jac,
+                    lo,
+                    hi,
+                    row,
+                };
+                inequality_rows(t, model, data, q, &mut self.scratch, &mut out)?;
+                row = out.row;
             }
         }
         Ok(())
@@ -683,4 +593,113 @@ impl HqpStep {
     pub fn layout(&self) -> &HqpLayout {
         &self.layout
     }
+}
+
+/// The buffers of the inequality rows (sized once).
+#[derive(Debug, Clone)]
+struct Scratch {
+    j6: Matrix6xX<f64>,
+    row: Vec<f64>,
+    jac3: Vec<f64>,
+    jacn: Vec<f64>,
+    bounds3: [RowBounds; 3],
+    boundsn: Vec<RowBounds>,
+}
+
+/// A level's Jacobian (row-major, n columns) and bounds being filled from `row` on.
+struct LevelRows<'a> {
+    n: usize,
+    jac: &'a mut [f64],
+    lo: &'a mut [f64],
+    hi: &'a mut [f64],
+    row: usize,
+}
+
+impl LevelRows<'_> {
+    /// Writes one row `b.lo ≤ a q̇ ≤ b.hi` and moves on.
+    fn put(&mut self, a: &[f64], b: RowBounds) {
+        let (n, r) = (self.n, self.row);
+        if let Some(dst) = self.jac.get_mut(r * n..(r + 1) * n) {
+            for (y, x) in dst.iter_mut().zip(a) {
+                *y = *x;
+            }
+        }
+        if let (Some(l), Some(h)) = (self.lo.get_mut(r), self.hi.get_mut(r)) {
+            (*l, *h) = (b.lo, b.hi);
+        }
+        self.row += 1;
+    }
+}
+
+/// The rows of one inequality task at q ([`crate::tasks::inequality`]; the joint Jacobians
+/// of `data` must be those at q).
+fn inequality_rows(
+    t: &InequalityTask,
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    s: &mut Scratch,
+    out: &mut LevelRows<'_>,
+) -> Result<()> {
+    let n = out.n;
+    match &t.kind {
+        InequalityKind::Plane(p) => {
+            let b = inequality::point_above_plane(
+                model, data, p.frame, &p.point, &p.normal, p.offset, t.gain, &mut s.j6, &mut s.row,
+            )?;
+            out.put(&s.row, b);
+        }
+        InequalityKind::Distance(d) => {
+            let b = inequality::point_distance(
+                model, data, d.frame, &d.point, &d.center, d.min, d.max, t.gain, &mut s.j6,
+                &mut s.row,
+            )?;
+            out.put(&s.row, b);
+        }
+        InequalityKind::PositionBounds(p) => {
+            let (mut lower, mut upper) = (
+                Vector3::repeat(f64::NEG_INFINITY),
+                Vector3::repeat(f64::INFINITY),
+            );
+            for ((&c, l), u) in p.components.iter().zip(&p.lower).zip(&p.upper) {
+                if c < 3 {
+                    (lower[c], upper[c]) = (*l, *u);
+                }
+            }
+            inequality::position_bounds(
+                model,
+                data,
+                p.frame,
+                &p.point,
+                &lower,
+                &upper,
+                t.gain,
+                &mut s.j6,
+                &mut s.jac3,
+                &mut s.bounds3,
+            )?;
+            for &c in &p.components {
+                if let (Some(a), Some(b)) = (s.jac3.get(c * n..(c + 1) * n), s.bounds3.get(c)) {
+                    out.put(a, *b);
+                }
+            }
+        }
+        InequalityKind::JointLimits(j) => {
+            inequality::joint_limit_margin(
+                q,
+                &j.q_min,
+                &j.q_max,
+                j.margin,
+                t.gain,
+                &mut s.jacn,
+                &mut s.boundsn,
+            )?;
+            for r in 0..n {
+                if let (Some(a), Some(b)) = (s.jacn.get(r * n..(r + 1) * n), s.boundsn.get(r)) {
+                    out.put(a, *b);
+                }
+            }
+        }
+    }
+    Ok(())
 }

@@ -319,6 +319,15 @@ fn inequality_tasks_need_hqp_and_their_own_fields() {
         e.contains("inequality task 'elbow' must be in exactly one level"),
         "{e}"
     );
+    let e = build_err(
+        &PANDA
+            .replace("METHOD", "hqp")
+            .replace("offset = \"zmin\"", "offset = \"zmin + t\""),
+    );
+    assert!(
+        e.contains("task 'elbow' offset: may not depend on t"),
+        "{e}"
+    );
 }
 
 /// An infeasible inequality under the box, with joints its row does not move (a panda

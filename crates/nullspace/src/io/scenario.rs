@@ -1806,14 +1806,22 @@ pub fn coordinate_index(model: &Model, name: &str) -> Result<usize> {
     })
 }
 
-/// The value of a scenario number or expression at t = 0 (for the inequality tasks).
+/// The value of a scenario number or expression of the parameters (for the inequality
+/// tasks, whose bounds are constant: an expression of `t` is refused).
 pub(crate) fn scalar_at_zero(
     s: &Scalar,
     params: &BTreeMap<String, f64>,
     what: &str,
     source: &str,
 ) -> Result<f64> {
-    TimeExpr::new(s, params, what, source)?.at(params, 0.0)
+    let e = TimeExpr::new(s, params, what, source)?;
+    match e.constant {
+        Some(_) => e.at(params, 0.0),
+        None => Err(invalid(
+            what,
+            "may not depend on t: the bounds of an inequality task are constant",
+        )),
+    }
 }
 
 /// The stack's levels (indices of the equality tasks) and the HQP levels (each the stack

@@ -94,8 +94,8 @@ use crate::tasks::{Stack, StackState, TaskKind};
 use crate::{Data, Error, Model, Result};
 use std::collections::BTreeMap;
 
-/// The solver of each CLIK step (see the [module docs](self)). A hierarchical QP will be a
-/// further variant.
+/// The solver of each CLIK step (see the [module docs](self)): priority, SNS or the
+/// hierarchical QP.
 ///
 /// # Examples
 ///

@@ -10,6 +10,7 @@
 
 mod commands;
 mod format;
+mod hqp_out;
 mod html;
 mod images;
 mod model_args;

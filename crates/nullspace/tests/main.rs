@@ -10,6 +10,7 @@ mod derive_trust;
 mod dynamics;
 mod hostile_input;
 mod hqp;
+mod hqp_scenarios;
 mod identities;
 mod ik;
 mod ik_scenario;

@@ -37,11 +37,12 @@ pub struct Args {
     task_velocity: Vec<String>,
     /// Task-priority solver: exact (Moore–Penrose; the exam's eq. (4)), damped (damped
     /// least squares), or sns / osns (Saturation in the Null Space, basic or optimal, inside
-    /// the joint limits). `--method` is an alias.
+    /// the joint limits), or hqp (the hierarchical QP; the only one a scenario with
+    /// inequality tasks takes). `--method` is an alias.
     #[arg(
         long = "solver",
         alias = "method",
-        value_name = "exact|damped|sns|osns"
+        value_name = "exact|damped|sns|osns|hqp"
     )]
     method: Option<String>,
     /// Ignore the model's joint limits (used by default when it has some: the CLIK step's
@@ -145,7 +146,7 @@ pub struct Analysis {
 /// The CLIK step at the analysed state with the limits: the velocity box over T = Δt, and
 /// what the scenario's solver did inside it.
 pub struct LimitsStep {
-    /// `exact`, `damped`, `sns` or `osns`.
+    /// `exact`, `damped`, `sns`, `osns` or `hqp`.
     pub solver: &'static str,
     /// The model's limits were used.
     pub used: bool,
@@ -163,6 +164,10 @@ pub struct LimitsStep {
     pub step_scale: f64,
     /// Coordinates at a bound.
     pub saturated: Vec<usize>,
+    /// HQP: per level the slack ‖w_k‖.
+    pub slacks: Vec<f64>,
+    /// HQP: per inequality task its name and state (inactive, active, violated).
+    pub inequalities: Vec<(String, &'static str)>,
 }
 
 /// The CLIK step at q with the scenario's solver and limits (ẋ_d = `desired`, plus K e).
@@ -178,7 +183,7 @@ fn limits_step(
         ..ClikInputs::of(sc)?
     };
     let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &choice)?;
-    if !stepper.limits_used() && !choice.is_sns() {
+    if !stepper.limits_used() && !choice.is_sns() && !choice.is_hqp() {
         return Ok(None);
     }
     stepper.set_time(0.0)?;
@@ -202,6 +207,12 @@ fn limits_step(
         step_scale: stepper.step_scale(),
         saturated: (0..stepper.saturated().len())
             .filter(|&j| stepper.saturated()[j])
+            .collect(),
+        slacks: stepper.hqp_slacks().to_vec(),
+        inequalities: crate::hqp_out::inequality_names(sc)
+            .into_iter()
+            .zip(stepper.inequality_states())
+            .map(|(n, s)| (n, s.as_str()))
             .collect(),
     }))
 }
@@ -236,6 +247,21 @@ joint limits: none used ({}; the box is unbounded)",
             .map(|(k, x)| format!("s{} = {}", k + 1, num(*x, 0, 6)))
             .collect();
         let _ = writeln!(s, "  task scale factors: {}", scales.join(", "));
+    } else if !l.slacks.is_empty() {
+        let w: Vec<String> = l
+            .slacks
+            .iter()
+            .enumerate()
+            .map(|(k, x)| format!("|w_{}| = {}", k + 1, num(*x, 0, 6)))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  hqp slack per level (0: the level is met): {}",
+            w.join(", ")
+        );
+        for (name, state) in &l.inequalities {
+            let _ = writeln!(s, "  inequality '{name}': {state}");
+        }
     } else if l.step_scale < 1.0 {
         let _ = writeln!(
             s,
@@ -284,6 +310,8 @@ fn limits_json(sc: &Scenario, l: &LimitsStep) -> serde_json::Value {
         "scales": l.scales,
         "step_scale": l.step_scale,
         "saturated": l.saturated.iter().map(|&j| names[j].clone()).collect::<Vec<_>>(),
+        "slacks": l.slacks,
+        "inequalities": l.inequalities.iter().map(|(n, s)| (n.clone(), json!(s))).collect::<serde_json::Map<_, _>>(),
     })
 }
 
@@ -379,12 +407,31 @@ pub fn run(args: Args) -> Outcome {
         }
         let mut sc = sc;
         if let Some(m) = &args.method {
-            let bad = || anyhow!("--solver {m}: expected exact, damped, sns or osns");
-            if m == "sns" || m == "osns" {
+            let bad = || {
+                anyhow!(
+                    "--solver {m}: expected exact, damped, sns or osns, or hqp (the hierarchical QP)"
+                )
+            };
+            let inequalities = crate::hqp_out::inequality_names(&sc);
+            if m != "hqp" && !inequalities.is_empty() {
+                return Err(anyhow!(
+                    "--solver {m}: the scenario's inequality tasks ({}) need the hqp solver",
+                    inequalities.join(", ")
+                ));
+            }
+            if m == "hqp" {
+                if sc.hqp.is_none() {
+                    let layout = nullspace::redundancy::hqp_tasks::HqpLayout::of_stack(sc.stack()?);
+                    sc.hqp = Some(layout);
+                }
+                sc.sns = None;
+            } else if m == "sns" || m == "osns" {
                 sc.sns = Some(SnsVariant::parse(m).map_err(|_| bad())?);
+                sc.hqp = None;
             } else {
                 sc.settings.method = parse_method(m).map_err(|_| bad())?;
                 sc.sns = None;
+                sc.hqp = None;
             }
         }
         sc.limits &= !args.no_limits;

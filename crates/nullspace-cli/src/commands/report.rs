@@ -4,7 +4,9 @@
 //! * Kinematic scenarios (with tasks): a CLIK run by the exact and by the damped solver, side
 //!   by side — task errors, joint positions and velocities, σ_min per level with every entry
 //!   into a singular band marked and classified — and the singularity map. With `[solver]
-//!   method = "sns"` or `"osns"` the SNS run is added (its joints are the ones plotted). The
+//!   method = "sns"` or `"osns"` the SNS run is added (its joints are the ones plotted), with
+//!   `"hqp"` the hierarchical QP's run with the inequality tasks (and a plot of its slack per
+//!   level, `crate::hqp_out`). The
 //!   runs use the model's joint limits unless `--no-limits`: the joint plots then draw them
 //!   (dashed, shaded beyond a limit the joint reaches), a plot shows the scale factors over
 //!   time (s_k of SNS, α of exact and damped), and the CSVs gain their columns.
@@ -200,6 +202,10 @@ pub const PLOT_KINDS: &[(&str, &str)] = &[
     (
         "scales",
         "scale factors s_k (SNS) and α (exact, damped) under joint limits (1)",
+    ),
+    (
+        "slacks",
+        "level achievement of the hierarchical QP: slack ‖w_k‖ of each level",
     ),
     ("map", "the singularity map over two coordinates (rad)"),
     ("energy", "simulation: kinetic + potential energy (J)"),
@@ -507,13 +513,12 @@ impl ClikPair {
         };
         let exact = clik::run(sc, &with(Method::Exact))?;
         let damped = clik::run(sc, &with(Method::Damped))?;
-        let sns = match sc.sns {
-            Some(_) => {
-                let r = clik::run_scenario(sc)?;
-                let c = classify_samples(sc, &r)?;
-                Some((r, c))
-            }
-            None => None,
+        let sns = if sc.sns.is_some() || sc.hqp.is_some() {
+            let r = clik::run_scenario(sc)?;
+            let c = classify_samples(sc, &r)?;
+            Some((r, c))
+        } else {
+            None
         };
         Ok(ClikPair {
             exact_classes: classify_samples(sc, &exact)?,
@@ -680,7 +685,7 @@ pub fn kinematic_section_with(
         sc.file.name,
         runs.sns
             .as_ref()
-            .map(|(r, _)| format!(" (and {}, saturation in the null space)", r.solver))
+            .map(|(r, _)| format!(" (and {}, {})", r.solver, solver_words(r)))
             .unwrap_or_default()
     ));
     page.paragraph(&format!(
@@ -723,6 +728,15 @@ pub fn kinematic_section_with(
             Box::new(|| Ok(Some(manipulability_plot(sc, runs, &marks)?))),
         ),
         ("scales", Box::new(|| Ok(scale_plot(runs, &marks)))),
+        (
+            "slacks",
+            Box::new(|| {
+                Ok(runs
+                    .sns
+                    .as_ref()
+                    .and_then(|(r, _)| crate::hqp_out::slack_plot(r, &marks)))
+            }),
+        ),
     ];
     let mut plots = Vec::new();
     for (kind, build) in &builders {
@@ -742,7 +756,7 @@ pub fn kinematic_section_with(
         animations.push(clik_animation(
             sc,
             r,
-            &format!("{} (saturation in the null space)", r.solver),
+            &format!("{} ({})", r.solver, solver_words(r)),
         )?);
     }
     page.animation("clik", animations);
@@ -1060,6 +1074,15 @@ fn solver_sentence(sc: &Scenario, runs: &ClikPair) -> String {
     s
 }
 
+/// What the scenario's own solver is, for headings.
+fn solver_words(r: &ClikRun) -> &'static str {
+    if crate::hqp_out::is_hqp(r) {
+        "the hierarchical QP with the inequality tasks; exact and damped run without them"
+    } else {
+        "saturation in the null space"
+    }
+}
+
 fn outcome(sc: &Scenario, r: &ClikRun) -> String {
     format!(
         "{}, max |q̇| = {:.3} rad/s",
@@ -1221,10 +1244,12 @@ pub fn run(args: Args) -> Outcome {
                     crate::runs::limits_text(&r.limits)
                 ));
                 summary.text.push_str(&crate::runs::enforced_text(&sc, r));
-                summary.json.insert(
-                    format!("clik_{label}"),
-                    crate::runs::clik_outcome_json(&sc, r),
-                );
+                summary.text.push_str(&crate::hqp_out::summary_text(&sc, r));
+                let mut json = crate::runs::clik_outcome_json(&sc, r);
+                if crate::hqp_out::is_hqp(r) {
+                    json["hqp"] = crate::hqp_out::json(&sc, r);
+                }
+                summary.json.insert(format!("clik_{label}"), json);
             }
             let map = if choices.plots.wants("map") {
                 SingularityMap::of_report(&sc, &choices.map, &choices.map_range)?

@@ -41,7 +41,7 @@ use std::process::ExitCode;
 /// Arguments of `report`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report\n  nullspace report builtin:ex1 --duration 3 --dt 0.005 --out ex1-long\n  nullspace report builtin:ex1 --plot errors,sigma,map --map q2,q3 --map-range q2=-1:1\n  nullspace report builtin:ex1 --png figures --snapshot-times 0,0.5,1\n\nPlots (--plot, [report] plots): errors, joints, velocities, sigma, manipulability, scales, map;\nsimulations: joints, velocities, energy, lambda, residuals. See docs/scenario-format.md."
+    after_help = "Examples:\n  nullspace report builtin:ex1 --out ex1-report\n  nullspace report builtin:ex2 --out ex2-report\n  nullspace report builtin:ex1 --duration 3 --dt 0.005 --out ex1-long\n  nullspace report builtin:ex1 --plot errors,sigma,map --map q2,q3 --map-range q2=-1:1\n  nullspace report builtin:ex1 --png figures --snapshot-times 0,0.5,1\n\nPlots (--plot, [report] plots): errors, joints, velocities, sigma, manipulability, scales, slacks, map;\nsimulations: joints, velocities, energy, lambda, residuals. See docs/scenario-format.md."
 )]
 pub struct Args {
     #[command(flatten)]
@@ -68,7 +68,7 @@ pub struct Args {
     #[arg(long = "no-limits")]
     no_limits: bool,
     /// The plots drawn, comma-separated (default all; replaces the scenario's `[report]
-    /// plots`): errors, joints, velocities, sigma, manipulability, scales, map (kinematic
+    /// plots`): errors, joints, velocities, sigma, manipulability, scales, slacks, map (kinematic
     /// scenarios); joints, velocities, energy, lambda, residuals (dynamic ones).
     #[arg(long, value_name = "LIST")]
     plot: Option<String>,

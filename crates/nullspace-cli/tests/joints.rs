@@ -174,3 +174,21 @@ fn root_free_flyer_gives_a_floating_base() {
         stderr(&bad)
     );
 }
+
+/// A joint without an axis (the free-flyer root, the ball) prints `-` in the joint table and
+/// no axis in the tree; one-DoF joints keep theirs.
+#[test]
+fn info_prints_no_axis_for_free_flyer_and_spherical_joints() {
+    let o = run(&["info", "builtin:ur5", "--root", "free-flyer"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let root = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("0 ") && l.contains("floating"))
+        .unwrap_or_else(|| panic!("no root line in\n{text}"));
+    assert_eq!(root.split_whitespace().nth(3), Some("-"), "{root}");
+    assert!(text.contains("(floating) → ["), "{text}");
+    assert!(text.contains("(revolute z) → ["), "{text}");
+    let ball = stdout(&run(&["info", &model()]));
+    assert!(ball.contains("(spherical) → ["), "{ball}");
+}

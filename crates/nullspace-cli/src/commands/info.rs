@@ -41,6 +41,17 @@ fn body_name(model: &Model, b: usize) -> String {
         .unwrap_or_else(|| "world".into())
 }
 
+/// A joint's axis as printed: `-` for the joints that have none (spherical, free-flyer); a
+/// planar joint's is the normal of its plane.
+fn joint_axis_text(j: &nullspace::model::Joint) -> String {
+    use nullspace::model::JointKind;
+    if matches!(j.kind, JointKind::Spherical | JointKind::Floating) {
+        "-".into()
+    } else {
+        axis_text(&j.axis)
+    }
+}
+
 fn axis_text(a: &nalgebra::Vector3<f64>) -> String {
     for (v, n) in [
         (nalgebra::Vector3::x(), "x"),
@@ -192,7 +203,7 @@ fn info_text(model: &Model, source: &str) -> String {
     let aw = model
         .joints()
         .iter()
-        .map(|j| axis_text(&j.axis).chars().count())
+        .map(|j| joint_axis_text(j).chars().count())
         .fold(4, usize::max);
     // the acceleration column only when some joint has one (URDF has none)
     let acc = model
@@ -225,7 +236,7 @@ fn info_text(model: &Model, source: &str) -> String {
             i,
             j.name,
             j.kind.as_str(),
-            axis_text(&j.axis),
+            joint_axis_text(j),
             limit(j.limits.lower),
             limit(j.limits.upper),
             limit(j.limits.velocity),
@@ -333,11 +344,13 @@ fn tree(model: &Model, root: usize, indent: &str, s: &mut String) {
         };
         let _ = writeln!(
             s,
-            "  {indent}{}{deep} {} ({} {}) → [{}]",
+            "  {indent}{}{deep} {} ({}) → [{}]",
             if last { "└─" } else { "├─" },
             j.name,
-            j.kind.as_str(),
-            axis_text(&j.axis),
+            match joint_axis_text(j).as_str() {
+                "-" => j.kind.as_str().to_string(),
+                axis => format!("{} {axis}", j.kind.as_str()),
+            },
             model.bodies()[c].links.join(", ")
         );
         let next = if depth >= TREE_DEPTH {

@@ -42,12 +42,28 @@ use nalgebra::{DMatrix, DVector};
 /// assert!(!nullspace::linalg::cholesky_in_place(&mut not_pd, 2));
 /// ```
 pub fn cholesky_in_place(g: &mut [f64], m: usize) -> bool {
+    cholesky_in_place_with_floor(g, m, 0.0)
+}
+
+/// [`cholesky_in_place`] refusing squared pivots `d ≤ floor` (as well as non-finite ones): for
+/// a Gram matrix of rows of norm ≤ 1, a floor such as 1e-10 refuses a set of rows that is
+/// numerically rank deficient.
+///
+/// # Examples
+///
+/// ```
+/// let mut g = [1.0, 0.0, 0.0, 1e-12];
+/// assert!(!nullspace::linalg::cholesky_in_place_with_floor(&mut g, 2, 1e-10));
+/// let mut g = [4.0, 2.0, 2.0, 2.0];
+/// assert!(nullspace::linalg::cholesky_in_place_with_floor(&mut g, 2, 1e-10));
+/// ```
+pub fn cholesky_in_place_with_floor(g: &mut [f64], m: usize, floor: f64) -> bool {
     for j in 0..m {
         let mut d = g[j * m + j];
         for k in 0..j {
             d -= g[j * m + k] * g[j * m + k];
         }
-        if d <= 0.0 || !d.is_finite() {
+        if !(d > floor) || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();

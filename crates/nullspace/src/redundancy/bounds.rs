@@ -448,3 +448,30 @@ impl ModelLimits {
         }
     }
 }
+
+/// Checks a joint box `lo ≤ q̇ ≤ hi` given to a solver: both of length n, no NaN, `lo_j ≤ hi_j`
+/// (±∞ allowed).
+///
+/// # Errors
+///
+/// A wrong length, or the first joint whose bounds are NaN or crossed, by index.
+///
+/// ```
+/// use nullspace::redundancy::bounds::check_box;
+/// assert!(check_box(2, &[-1.0, f64::NEG_INFINITY], &[1.0, 2.0]).is_ok());
+/// assert!(check_box(2, &[1.0, -2.0], &[-1.0, 2.0]).is_err());
+/// assert!(check_box(2, &[0.0], &[1.0, 2.0]).is_err());
+/// ```
+pub fn check_box(n: usize, lo: &[f64], hi: &[f64]) -> Result<()> {
+    check_length("lower bounds", n, lo.len())?;
+    check_length("upper bounds", n, hi.len())?;
+    for j in 0..n {
+        if lo[j].is_nan() || hi[j].is_nan() || lo[j] > hi[j] {
+            return Err(Error::InvalidArgument {
+                what: format!("bounds of joint {j}"),
+                message: format!("need lo ≤ hi, got [{}, {}]", lo[j], hi[j]),
+            });
+        }
+    }
+    Ok(())
+}

@@ -410,16 +410,7 @@ impl HqpSolver {
     /// assert!(hqp.set_bounds(&[1.0, -2.0], &[-1.0, 2.0]).is_err());
     /// ```
     pub fn set_bounds(&mut self, lo: &[f64], hi: &[f64]) -> Result<()> {
-        check_length("lower bounds", self.n, lo.len())?;
-        check_length("upper bounds", self.n, hi.len())?;
-        for j in 0..self.n {
-            if lo[j].is_nan() || hi[j].is_nan() || lo[j] > hi[j] {
-                return Err(Error::InvalidArgument {
-                    what: format!("bounds of joint {j}"),
-                    message: format!("need lo ≤ hi, got [{}, {}]", lo[j], hi[j]),
-                });
-            }
-        }
+        super::bounds::check_box(self.n, lo, hi)?;
         self.box_lo.copy_from_slice(lo);
         self.box_hi.copy_from_slice(hi);
         Ok(())

@@ -78,7 +78,13 @@
 //! ```
 
 use crate::error::{check_finite, check_length};
-use crate::linalg::{backward_substitute, cholesky_in_place, forward_substitute};
+use crate::linalg::{
+    backward_substitute, cholesky_in_place, cholesky_in_place_with_floor, forward_substitute,
+};
+
+/// Squared Cholesky pivots of a Gram matrix of rows of norm ≤ 1 at or below this are refused (a
+/// saturated set that leaves the level without freedom).
+const GRAM_PIVOT_FLOOR: f64 = 1e-10;
 use crate::{Error, Result};
 
 /// Which SNS algorithm [`SnsSolver::solve`] runs (see the [module docs](self)).
@@ -358,16 +364,7 @@ impl SnsSolver {
     /// assert!(sns.set_bounds(&[1.0, -2.0], &[-1.0, 2.0]).is_err());
     /// ```
     pub fn set_bounds(&mut self, lo: &[f64], hi: &[f64]) -> Result<()> {
-        check_length("lower bounds", self.n, lo.len())?;
-        check_length("upper bounds", self.n, hi.len())?;
-        for j in 0..self.n {
-            if lo[j].is_nan() || hi[j].is_nan() || lo[j] > hi[j] {
-                return Err(Error::InvalidArgument {
-                    what: format!("bounds of joint {j}"),
-                    message: format!("need lo ≤ hi, got [{}, {}]", lo[j], hi[j]),
-                });
-            }
-        }
+        super::bounds::check_box(self.n, lo, hi)?;
         self.lo.copy_from_slice(lo);
         self.hi.copy_from_slice(hi);
         Ok(())
@@ -825,7 +822,7 @@ fn woodbury_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
                 ws.gram[a * k + b] = g;
             }
         }
-        if !cholesky_relative(&mut ws.gram, k) {
+        if !cholesky_in_place_with_floor(&mut ws.gram, k, GRAM_PIVOT_FLOOR) {
             return false;
         }
         for a in 0..k {
@@ -878,7 +875,7 @@ fn gram_solution(ws: &mut Workspace, n: usize, r: usize) -> bool {
             }
         }
     }
-    if !cholesky_relative(&mut ws.gram, r) {
+    if !cholesky_in_place_with_floor(&mut ws.gram, r, GRAM_PIVOT_FLOOR) {
         return false;
     }
 
@@ -913,30 +910,6 @@ fn free_step(ws: &mut Workspace, n: usize, r: usize) -> bool {
             && (dot(row, &ws.db) - ws.g[p]).abs()
                 <= 1e-10 * (1.0 + ws.db.iter().fold(0.0f64, |m, x| m.max(x.abs())))
     })
-}
-
-/// Cholesky of a Gram matrix of rows of norm ≤ 1, refusing squared pivots below 1e-10 (a saturated
-/// set that leaves the level without freedom).
-fn cholesky_relative(g: &mut [f64], m: usize) -> bool {
-    for j in 0..m {
-        let mut d = g[j * m + j];
-        for k in 0..j {
-            d -= g[j * m + k] * g[j * m + k];
-        }
-        if !(d > 1e-10) {
-            return false;
-        }
-        let d = d.sqrt();
-        g[j * m + j] = d;
-        for i in j + 1..m {
-            let mut s = g[i * m + j];
-            for k in 0..j {
-                s -= g[i * m + k] * g[j * m + k];
-            }
-            g[i * m + j] = s / d;
-        }
-    }
-    true
 }
 
 /// The largest s ∈ [0, 1] with `lo_d ≤ s·da + db ≤ hi_d` on the free joints (None when no s

@@ -4,13 +4,12 @@
 //! `cargo run --example constrained_simulation`
 
 use nullspace::io::scenario;
-use nullspace::sim::constrained::simulate;
 
 /// Runs the example.
 pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     // parameters can be overridden, as --param does on the command line
     let sc = scenario::load("builtin:ex2", &[("k".to_string(), 0.9)])?;
-    let result = simulate(&sc, &mut |_| {})?;
+    let result = nullspace::io::run::simulate(&sc, &mut |_| {})?;
     let s = &result.summary;
     println!(
         "{:?}: max |h| = {:.2e}, max |A q̇| = {:.2e}, {} steps",

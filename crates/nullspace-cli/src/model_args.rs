@@ -63,7 +63,7 @@ pub fn parse_limits(
 ) -> anyhow::Result<Vec<nullspace::model::limits::LimitOverride>> {
     let mut out = Vec::new();
     for item in items {
-        let o = nullspace::model::limits::LimitOverrides::load(item).context("--limits")?;
+        let o = nullspace::io::limits::load(item).context("--limits")?;
         out.extend(o.items);
     }
     Ok(out)

@@ -205,7 +205,8 @@ pub(crate) fn check_vector(what: &str, values: &[f64], expected: usize) -> Resul
 }
 
 /// [`Error::Dimension`] unless `got == expected`.
-pub(crate) fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
+#[doc(hidden)]
+pub fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
     if got == expected {
         Ok(())
     } else {

@@ -111,8 +111,11 @@ pub struct Expr {
 /// A node of the syntax tree. Every walk over a tree (evaluation, compilation, display,
 /// derivatives, replacement, cloning, comparison and drop) is iterative, through
 /// [`Node::fold`] or an explicit stack, so that a long flat chain (`m1 + m1 + …`, a
-/// left-deep tree as deep as it is long) cannot overflow the thread's stack.
-pub(crate) enum Node {
+/// left-deep tree as deep as it is long) cannot overflow the thread's stack. Public for
+/// the symbolic engine (`nullspace-symbolic`) only.
+#[doc(hidden)]
+#[allow(missing_docs)]
+pub enum Node {
     Number(f64),
     Name(String),
     Neg(Box<Node>),
@@ -143,7 +146,8 @@ impl Node {
 
     /// A post-order walk without recursion: `combine(node, children)` receives the results
     /// of the node's children, left to right, and gives the node's result.
-    pub(crate) fn fold<T, E>(
+    #[doc(hidden)]
+    pub fn fold<T, E>(
         &self,
         mut combine: impl FnMut(&Node, std::vec::Drain<'_, T>) -> Result<T, E>,
     ) -> Result<T, E> {
@@ -258,8 +262,10 @@ impl fmt::Debug for Node {
     }
 }
 
+#[doc(hidden)]
+#[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum BinaryOp {
+pub enum BinaryOp {
     Add,
     Sub,
     Mul,
@@ -267,8 +273,10 @@ pub(crate) enum BinaryOp {
     Pow,
 }
 
+#[doc(hidden)]
+#[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Function {
+pub enum Function {
     Sin,
     Cos,
     Tan,
@@ -361,7 +369,8 @@ impl fmt::Display for EvalError {
 
 /// The expression text as error messages quote it: whole when short, else its start and
 /// its length (a 300 kB input is not echoed back).
-pub(crate) fn excerpt(text: &str) -> String {
+#[doc(hidden)]
+pub fn excerpt(text: &str) -> String {
     const SHOWN: usize = 60;
     let count = text.chars().count();
     if count <= SHOWN {
@@ -415,8 +424,9 @@ impl Expr {
         Ok(Expr { root })
     }
 
-    /// The syntax tree (for the symbolic engine).
-    pub(crate) fn root(&self) -> &Node {
+    /// The syntax tree (for the symbolic engine, `nullspace-symbolic`).
+    #[doc(hidden)]
+    pub fn root(&self) -> &Node {
         &self.root
     }
 
@@ -510,7 +520,8 @@ impl BinaryOp {
 impl Function {
     /// The value at `x` (and `y` for the functions of two arguments; 0 for the others).
     #[inline]
-    pub(crate) fn apply(self, x: f64, y: f64) -> f64 {
+    #[doc(hidden)]
+    pub fn apply(self, x: f64, y: f64) -> f64 {
         // as for the operators: no finite value from a non-finite argument (atan(1/0))
         if !(x.is_finite() && y.is_finite()) {
             return f64::NAN;
@@ -1422,31 +1433,34 @@ impl Compiled {
     /// assert!(c.eval(&[-4.0]).is_nan());
     /// ```
     pub fn eval(&mut self, values: &[f64]) -> f64 {
-        let s = &mut self.stack;
-        let mut top = 0; // number of values on the stack
-        for ins in &self.code {
-            match *ins {
-                Instruction::Constant(x) => {
-                    s[top] = x;
-                    top += 1;
-                }
-                Instruction::Variable(i) => {
-                    s[top] = values.get(i).copied().unwrap_or(f64::NAN);
-                    top += 1;
-                }
-                Instruction::Neg => s[top - 1] = -s[top - 1],
-                Instruction::Binary(op) => {
-                    top -= 1;
-                    s[top - 1] = op.apply(s[top - 1], s[top]);
-                }
-                Instruction::Call1(f) => s[top - 1] = f.apply(s[top - 1], 0.0),
-                Instruction::Call2(f) => {
-                    top -= 1;
-                    s[top - 1] = f.apply(s[top - 1], s[top]);
-                }
-            }
+        let Compiled { code, stack } = self;
+        run(code, values, stack)
+    }
+
+    /// The stack slots [`Compiled::eval_with`] needs.
+    ///
+    /// ```
+    /// let c = nullspace::expr::Expr::parse("a + b*c").unwrap().compile(&["a", "b", "c"]).unwrap();
+    /// assert_eq!(c.depth(), 3);
+    /// ```
+    pub fn depth(&self) -> usize {
+        self.stack.len()
+    }
+
+    /// As [`Compiled::eval`] on the caller's stack (at least [`Compiled::depth`] slots; a
+    /// shorter one gives NaN), so that a shared program evaluates through `&self`.
+    ///
+    /// ```
+    /// let c = nullspace::expr::Expr::parse("x^2 + y").unwrap().compile(&["x", "y"]).unwrap();
+    /// let mut stack = [0.0; 8];
+    /// assert_eq!(c.eval_with(&[3.0, 1.0], &mut stack), 10.0);
+    /// assert!(c.eval_with(&[3.0, 1.0], &mut [0.0; 1]).is_nan());
+    /// ```
+    pub fn eval_with(&self, values: &[f64], stack: &mut [f64]) -> f64 {
+        if stack.len() < self.stack.len() {
+            return f64::NAN;
         }
-        s[0]
+        run(&self.code, values, stack)
     }
 
     /// The value, when the program is a single constant (it then does not depend on the
@@ -1465,6 +1479,34 @@ impl Compiled {
             _ => None,
         }
     }
+}
+
+/// Runs a postfix program on `s` (at least its depth long).
+fn run(code: &[Instruction], values: &[f64], s: &mut [f64]) -> f64 {
+    let mut top = 0; // number of values on the stack
+    for ins in code {
+        match *ins {
+            Instruction::Constant(x) => {
+                s[top] = x;
+                top += 1;
+            }
+            Instruction::Variable(i) => {
+                s[top] = values.get(i).copied().unwrap_or(f64::NAN);
+                top += 1;
+            }
+            Instruction::Neg => s[top - 1] = -s[top - 1],
+            Instruction::Binary(op) => {
+                top -= 1;
+                s[top - 1] = op.apply(s[top - 1], s[top]);
+            }
+            Instruction::Call1(f) => s[top - 1] = f.apply(s[top - 1], 0.0),
+            Instruction::Call2(f) => {
+                top -= 1;
+                s[top - 1] = f.apply(s[top - 1], s[top]);
+            }
+        }
+    }
+    s[0]
 }
 
 #[cfg(test)]

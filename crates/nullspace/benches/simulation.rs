@@ -8,7 +8,6 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nullspace::io::scenario;
-use nullspace::sim::constrained::simulate;
 
 fn rp_line(c: &mut Criterion) {
     let mut group = c.benchmark_group("rp_line_10s_dt1ms_rk4");
@@ -29,7 +28,9 @@ fn rp_line(c: &mut Criterion) {
         s.method = Some(method.into());
         let sc = scenario::build(file, "builtin:ex2", None, &[]).unwrap();
         let name = format!("{method}{}", if project { "_with_projection" } else { "" });
-        group.bench_function(&name, |b| b.iter(|| simulate(&sc, &mut |_| {}).unwrap()));
+        group.bench_function(&name, |b| {
+            b.iter(|| nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap())
+        });
     }
     group.finish();
 }

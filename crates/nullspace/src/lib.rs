@@ -40,26 +40,15 @@
 //!   `B_q = Tᵀ B_θ T`, `τ_q = Tᵀ τ_θ`; C from the Christoffel symbols of B; armature in B,
 //!   viscous friction a separate term ([`dynamics::friction_torque`]), as in Pinocchio.
 //! * **Sign of λ** (constraint issue): `B q̈ + c = u + Aᵀ λ`.
+//!
+//! # Crates
+//!
+//! This crate is a facade over three: `nullspace-core` (the algorithms, typed inputs, no
+//! file formats), `nullspace-io` (URDF, model TOML, meshes, built-in models, scenario files
+//! and the runs they compose: [`io::run`]) and `nullspace-symbolic` (the closed-form
+//! derivation, [`symbolic`]). Cargo forbids cycles between them: the algorithms cannot reach
+//! back into the file formats.
 
-pub mod builtin;
-pub mod constrained;
-pub mod constraints;
-pub mod data;
-pub mod dynamics;
-pub mod error;
-pub mod expr;
-pub mod io;
-pub mod kinematics;
-pub mod linalg;
-pub mod model;
-pub mod redundancy;
-pub mod rng;
-pub mod sim;
-pub mod singularity;
-pub mod spatial;
-pub mod symbolic;
-pub mod tasks;
-
-pub use data::Data;
-pub use error::{Error, Result};
-pub use model::{FrameId, Model, ModelDescription};
+pub use nullspace_core::*;
+pub use nullspace_io::{builtin, io};
+pub use nullspace_symbolic::symbolic;

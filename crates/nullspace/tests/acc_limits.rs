@@ -6,7 +6,7 @@
 use nullspace::io::scenario;
 use nullspace::model::limits::{LimitField, LimitOverrides};
 use nullspace::redundancy::bounds::{JointLimitsView, ModelLimits, acceleration_box};
-use nullspace::sim::constrained::{SimOutcome, SimResult, simulate};
+use nullspace::sim::constrained::{SimOutcome, SimResult};
 use nullspace::sim::task_limits::LimitMode;
 
 const SLIDER: &str = r#"format = "nullspace-model"
@@ -136,7 +136,7 @@ child = "wheel"
     assert_eq!(m.joints()[0].limits.upper, f64::INFINITY);
     assert_eq!(m.joints()[0].limits.acceleration, 3.0);
     // the table form, the value for every joint first
-    let o = LimitOverrides::parse_toml(
+    let o = nullspace::io::limits::parse_toml(
         "acceleration = { \"*\" = 4, spin = 6 }\nvelocity = 2",
         "l.toml",
     )
@@ -151,7 +151,7 @@ child = "wheel"
         (o.items[2].joint.as_str(), o.items[2].field),
         ("spin", LimitField::Acceleration(6.0))
     );
-    assert!(LimitOverrides::parse_toml("acceleration = \"x\"", "l.toml").is_err());
+    assert!(nullspace::io::limits::parse_toml("acceleration = \"x\"", "l.toml").is_err());
 }
 
 #[test]
@@ -289,7 +289,7 @@ fn build(text: &str) -> scenario::Scenario {
 fn run(method: &str, limits: bool) -> (scenario::Scenario, SimResult) {
     let mut sc = build(&panda_scenario(method, "acceleration = 15"));
     sc.simulation.limits = limits;
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert_eq!(r.summary.outcome, SimOutcome::Completed);
     (sc, r)
 }

@@ -4,7 +4,7 @@
 use nullspace::io::scenario::{self, Scenario};
 use nullspace::redundancy::bounds::{ModelLimits, velocity_box};
 use nullspace::redundancy::clik::{
-    self, ClikInputs, ClikOutcome, ClikSettings, ClikStepper, StackSolverChoice,
+    self, ClikOutcome, ClikSettings, ClikStepper, StackSolverChoice,
 };
 use nullspace::redundancy::sns::SnsVariant;
 use nullspace::redundancy::{Method, PrioritySettings};
@@ -75,7 +75,7 @@ fn limits_are_on_by_default_and_hold_every_solver_inside_them() {
     for method in ["exact", "damped", "sns", "osns"] {
         let sc = panda(method);
         assert!(sc.limits);
-        let run = clik::run_scenario(&sc).unwrap();
+        let run = nullspace::io::run::clik_scenario(&sc).unwrap();
         assert_eq!(run.solver, method);
         assert!(run.limits_used);
         assert_eq!(run.outcome, ClikOutcome::Completed);
@@ -101,8 +101,8 @@ fn limits_are_on_by_default_and_hold_every_solver_inside_them() {
     // at the limit the elbow task pushes q4 further: the exact step is scaled to a standstill
     // (α = 0, the hand stops short), while osns drops only the elbow level (s = [1, 0]) and
     // the hand goes on to its target
-    let exact = clik::run_scenario(&panda("exact")).unwrap();
-    let osns = clik::run_scenario(&panda("osns")).unwrap();
+    let exact = nullspace::io::run::clik_scenario(&panda("exact")).unwrap();
+    let osns = nullspace::io::run::clik_scenario(&panda("osns")).unwrap();
     assert_eq!(exact.samples.last().unwrap().step_scale, 0.0);
     assert_eq!(osns.samples.last().unwrap().scales, vec![1.0, 0.0]);
     let (re, ro) = (exact.residuals()[0], osns.residuals()[0]);
@@ -113,7 +113,7 @@ fn limits_are_on_by_default_and_hold_every_solver_inside_them() {
 fn without_limits_the_same_run_leaves_them() {
     let mut sc = panda("exact");
     sc.limits = false;
-    let run = clik::run_scenario(&sc).unwrap();
+    let run = nullspace::io::run::clik_scenario(&sc).unwrap();
     assert!(!run.limits_used && run.steps_scaled == 0 && run.limited_joints.is_empty());
     assert!(run.samples.iter().all(|s| s.step_scale == 1.0));
     assert!(
@@ -127,7 +127,7 @@ fn without_limits_the_same_run_leaves_them() {
 fn exact_and_damped_steps_are_scaled_uniformly_direction_kept() {
     let mut sc = panda("exact");
     sc.settings.method = Method::Damped;
-    let inputs = ClikInputs::of(&sc).unwrap();
+    let inputs = nullspace::io::run::clik_inputs(&sc).unwrap();
     let on = ClikSettings {
         limits: true,
         ..sc.clik_settings()
@@ -181,12 +181,12 @@ fn exact_and_damped_steps_are_scaled_uniformly_direction_kept() {
 fn sns_scales_are_factors_in_0_1_and_1_when_the_step_fits() {
     for method in ["sns", "osns"] {
         let sc = panda(method);
-        let run = clik::run_scenario(&sc).unwrap();
+        let run = nullspace::io::run::clik_scenario(&sc).unwrap();
         let first = &run.samples[0];
         // far from the limits at q0 with the first step's speeds inside the box: s = 1
         let mut sc_free = panda(method);
         sc_free.limits = false;
-        let free = clik::run_scenario(&sc_free).unwrap();
+        let free = nullspace::io::run::clik_scenario(&sc_free).unwrap();
         let l = limits(&sc);
         let fits = (0..7).all(|j| {
             let v = free.samples[0].qdot[j];
@@ -214,7 +214,7 @@ fn sns_scales_are_factors_in_0_1_and_1_when_the_step_fits() {
 #[test]
 fn osns_keeps_the_primary_task_direction_when_scaled() {
     let sc = panda("osns");
-    let inputs = ClikInputs::of(&sc).unwrap();
+    let inputs = nullspace::io::run::clik_inputs(&sc).unwrap();
     let settings = sc.clik_settings();
     let mut st = ClikStepper::new(&inputs, &settings, &sc.solver_choice()).unwrap();
     let model = &sc.model;
@@ -254,9 +254,9 @@ fn models_without_limits_run_exactly_as_before() {
     // the exam's planar robot has no limits: limits on or off give the same numbers
     let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
     ex1.duration = 1.0;
-    let on = clik::run(&ex1, &ex1.settings).unwrap();
+    let on = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
     ex1.limits = false;
-    let off = clik::run(&ex1, &ex1.settings).unwrap();
+    let off = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
     assert!(!on.limits_used);
     assert_eq!(on.samples, off.samples);
 }
@@ -283,9 +283,9 @@ fn scenario_method_names_are_checked_and_listed() {
 #[test]
 fn typed_entry_point_matches_the_scenario_wrapper() {
     let sc = panda("exact");
-    let via_scenario = clik::run(&sc, &sc.settings).unwrap();
+    let via_scenario = nullspace::io::run::clik(&sc, &sc.settings).unwrap();
     let typed = clik::run_with(
-        &ClikInputs::of(&sc).unwrap(),
+        &nullspace::io::run::clik_inputs(&sc).unwrap(),
         &sc.clik_settings(),
         &StackSolverChoice::Priority(PrioritySettings::default()),
     )
@@ -295,7 +295,12 @@ fn typed_entry_point_matches_the_scenario_wrapper() {
         dt: -1.0,
         ..sc.clik_settings()
     };
-    let err = clik::run_with(&ClikInputs::of(&sc).unwrap(), &bad, &sc.solver_choice()).unwrap_err();
+    let err = clik::run_with(
+        &nullspace::io::run::clik_inputs(&sc).unwrap(),
+        &bad,
+        &sc.solver_choice(),
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("clik.dt"), "{err}");
 }
 
@@ -316,8 +321,12 @@ fn sns_refuses_a_level_with_more_rows_than_joints() {
         variant: SnsVariant::Optimal,
         rank_tolerance: 1e-10,
     };
-    let err =
-        clik::run_with(&ClikInputs::of(&sc).unwrap(), &sc.clik_settings(), &choice).unwrap_err();
+    let err = clik::run_with(
+        &nullspace::io::run::clik_inputs(&sc).unwrap(),
+        &sc.clik_settings(),
+        &choice,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("at most 3 rows"), "{err}");
     drop(ex1);
 }

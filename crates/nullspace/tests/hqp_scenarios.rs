@@ -2,7 +2,7 @@
 //! (`position` with bounds, `plane`, `distance`, `joint_limits`).
 
 use nullspace::io::scenario;
-use nullspace::redundancy::clik::{self, ClikRun};
+use nullspace::redundancy::clik::ClikRun;
 use nullspace::redundancy::hqp_tasks::InequalityState;
 use nullspace::{Data, kinematics};
 
@@ -88,7 +88,7 @@ fn all_finite(run: &ClikRun) -> bool {
 fn plane_keeps_the_elbow_up_along_a_run() {
     let sc = panda("hqp", 0.6);
     assert_eq!(sc.solver_choice().name(), "hqp");
-    let run = clik::run_scenario(&sc).unwrap();
+    let run = nullspace::io::run::clik_scenario(&sc).unwrap();
     assert_eq!(run.solver, "hqp");
     assert!(all_finite(&run));
     let z = elbow_heights(&sc, &run);
@@ -110,7 +110,7 @@ fn plane_keeps_the_elbow_up_along_a_run() {
     f.tasks.remove(1);
     f.stack = None;
     let free = scenario::build(f, "p", None, &[]).unwrap();
-    let free_run = clik::run_scenario(&free).unwrap();
+    let free_run = nullspace::io::run::clik_scenario(&free).unwrap();
     assert!(min(&elbow_heights(&free, &free_run)) < 0.5);
 }
 
@@ -139,7 +139,7 @@ fn equality_only_hqp_equals_exact() {
             f.solver.get_or_insert_with(Default::default).method = Some(method.into());
             f.clik.get_or_insert_with(Default::default).limits = Some(false);
             let sc = scenario::build(f, "s", None, &[]).unwrap();
-            runs.push(clik::run_scenario(&sc).unwrap());
+            runs.push(nullspace::io::run::clik_scenario(&sc).unwrap());
         }
         let (ex, hq) = (&runs[0], &runs[1]);
         assert_eq!((ex.solver, hq.solver), ("exact", "hqp"));
@@ -172,7 +172,7 @@ fn infeasible_plane_least_violation_reported() {
         .replace("normal = [0, 0, 1]", "normal = [1, 0, 0]")
         .replace("zmin = 0.5", "zmin = 2.0");
     let sc = scenario::build(scenario::parse(&text, "p").unwrap(), "p", None, &[]).unwrap();
-    let run = clik::run_scenario(&sc).unwrap();
+    let run = nullspace::io::run::clik_scenario(&sc).unwrap();
     assert!(all_finite(&run));
     let f = sc.model.frame_id("panda_link4").unwrap();
     let mut data = Data::new(&sc.model);
@@ -241,7 +241,7 @@ levels = [["jl", "box", "ball"], ["elbow"], ["hand"], ["posture"]]"#,
         .collect();
     assert_eq!(kinds, ["plane", "position", "distance", "joint_limits"]);
     assert_eq!(layout.levels.len(), 4);
-    let run = clik::run_scenario(&sc).unwrap();
+    let run = nullspace::io::run::clik_scenario(&sc).unwrap();
     assert!(all_finite(&run));
     let tcp = sc.model.frame_id("panda_hand_tcp").unwrap();
     let mut data = Data::new(&sc.model);

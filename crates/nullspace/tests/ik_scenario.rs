@@ -4,7 +4,7 @@
 use crate::common::data_path;
 use nalgebra::{DMatrix, DVector, Vector3};
 use nullspace::io::scenario::{self, Scenario};
-use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus, scenario_stack};
+use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
 use nullspace::spatial::{log_rotation, rotation_about_axis, rotation_from_rpy};
 use nullspace::tasks::Stack;
 use nullspace::{Data, Model};
@@ -33,7 +33,7 @@ fn null_part(j: &DMatrix<f64>, v: &DVector<f64>) -> DVector<f64> {
 #[test]
 fn a_posture_below_a_pose_is_optimised_in_the_pose_null_space() {
     let sc = load("panda_pose_posture.toml");
-    let (stack, targets) = scenario_stack(&sc, 0.0).unwrap();
+    let (stack, targets) = nullspace::io::run::ik_stack(&sc, 0.0).unwrap();
     let mut ik = IkSolver::new(&sc.model, stack.clone(), IkSettings::default(), true).unwrap();
     let report = ik.solve(&sc.initial_q).unwrap();
     assert_eq!(report.status, IkStatus::Converged);
@@ -80,20 +80,20 @@ fn ex1_velocity_tasks_get_the_value_at_the_time() {
     );
     let ya0 = q[0].sin() + q[1].sin();
     for t in [0.0, 0.5, 2.0] {
-        let (_, targets) = scenario_stack(&ex1, t).unwrap();
+        let (_, targets) = nullspace::io::run::ik_stack(&ex1, t).unwrap();
         let want = [x0 + 0.1 * t, y0 - 0.2 * t];
         assert!((targets[0][0] - want[0]).abs() < 1e-12, "{t}: {targets:?}");
         assert!((targets[0][1] - want[1]).abs() < 1e-12, "{t}: {targets:?}");
         assert!((targets[1][0] - (ya0 + 0.3 * t)).abs() < 1e-12);
     }
-    assert!(scenario_stack(&ex1, -1.0).is_err());
-    assert!(scenario_stack(&ex1, f64::NAN).is_err());
+    assert!(nullspace::io::run::ik_stack(&ex1, -1.0).is_err());
+    assert!(nullspace::io::run::ik_stack(&ex1, f64::NAN).is_err());
 }
 
 #[test]
 fn ex1_ik_reaches_p_and_the_highest_link_2_end_point() {
     let ex1 = scenario::load("builtin:ex1", &[]).unwrap();
-    let (stack, targets) = scenario_stack(&ex1, 1.0).unwrap();
+    let (stack, targets) = nullspace::io::run::ik_stack(&ex1, 1.0).unwrap();
     let mut ik = IkSolver::new(&ex1.model, stack, IkSettings::default(), true).unwrap();
     let report = ik.solve(&ex1.initial_q).unwrap();
     assert_eq!(report.status, IkStatus::Converged);
@@ -134,7 +134,7 @@ q = [0.1, -1.0, 1.2, 0.3, 1.0, 0.2]
     let file = scenario::parse(text, "turn.toml").unwrap();
     let sc = scenario::build(file, "turn.toml", None, &[]).unwrap();
     let t = 1.5;
-    let (_, targets) = scenario_stack(&sc, t).unwrap();
+    let (_, targets) = nullspace::io::run::ik_stack(&sc, t).unwrap();
     assert!((targets[0][0] - 0.45).abs() < 1e-12);
     assert!((targets[0][1] - 0.2 * t.sin()).abs() < 1e-12);
     // R(t) = Rz(0.5 t) R(q0), R(q0) from the task's value log R at q0

@@ -7,7 +7,7 @@ use crate::common::data_path;
 use nullspace::io::scenario;
 use nullspace::kinematics;
 use nullspace::redundancy::{PrioritySettings, clik};
-use nullspace::sim::constrained::{SimOutcome, simulate};
+use nullspace::sim::constrained::SimOutcome;
 use nullspace::{Data, Model};
 
 fn build(text: &str) -> nullspace::Result<scenario::Scenario> {
@@ -43,7 +43,7 @@ fn a_free_floating_body_falls_with_the_analytic_trajectory() {
     for (integrator, tol) in [("rk4", 1e-10), ("rk45", 1e-7), ("symplectic_euler", 2e-2)] {
         let sc = build(&free_fall(integrator)).unwrap();
         assert!(!sc.model.is_euclidean());
-        let run = simulate(&sc, &mut |_| {}).unwrap();
+        let run = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
         assert_eq!(run.summary.outcome, SimOutcome::Completed, "{integrator}");
         assert_eq!(run.samples.len(), 11);
         for s in &run.samples {
@@ -88,7 +88,7 @@ fn a_pd_input_on_a_floating_model_is_refused_naming_the_joint() {
         "type = \"constant\"\nu = [0, 0, 0, 0, 0, 0]",
         "type = \"pd\"\nkp = [1, 1, 1, 1, 1, 1]\nkd = [1, 1, 1, 1, 1, 1]\nq = [0, 0, 1, 0, 0, 0, 1]",
     );
-    let e = match build(&text).and_then(|sc| simulate(&sc, &mut |_| {})) {
+    let e = match build(&text).and_then(|sc| nullspace::io::run::simulate(&sc, &mut |_| {})) {
         Ok(_) => panic!("expected an error"),
         Err(e) => e.to_string(),
     };
@@ -151,7 +151,7 @@ duration = 2.0
         hold("HR_FOOT")
     );
     let sc = build(&text).unwrap();
-    let run = clik::run(&sc, &PrioritySettings::default()).unwrap();
+    let run = nullspace::io::run::clik(&sc, &PrioritySettings::default()).unwrap();
     assert_eq!(run.outcome, clik::ClikOutcome::Completed);
     let q = &run.samples.last().unwrap().q;
     let reached = foot(&sc.model, q, "FL_FOOT");
@@ -201,7 +201,7 @@ dt = 0.002
 duration = 4.0
 "#;
     let sc = build(text).unwrap();
-    let run = clik::run(&sc, &PrioritySettings::default()).unwrap();
+    let run = nullspace::io::run::clik(&sc, &PrioritySettings::default()).unwrap();
     assert_eq!(run.outcome, clik::ClikOutcome::Completed);
     let q = &run.samples.last().unwrap().q;
     let p = foot(&sc.model, q, "tool0");

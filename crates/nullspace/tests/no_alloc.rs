@@ -525,7 +525,7 @@ fn sns_drift_levels_do_not_allocate() {
 /// choice, on the panda whose limits bind.
 #[test]
 fn clik_steps_with_limits_do_not_allocate() {
-    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    use nullspace::redundancy::clik::ClikStepper;
     use nullspace::redundancy::sns::SnsVariant;
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let text = r#"
@@ -561,7 +561,7 @@ duration = 1.0
     .unwrap();
     for sns in [None, Some(SnsVariant::Basic), Some(SnsVariant::Optimal)] {
         sc.sns = sns;
-        let inputs = ClikInputs::of(&sc).unwrap();
+        let inputs = nullspace::io::run::clik_inputs(&sc).unwrap();
         let mut stepper =
             ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
         let mut q = sc.initial_q.clone();
@@ -654,8 +654,9 @@ fn task_space_control_under_limits_does_not_allocate() {
         )
         .unwrap();
         let set = ConstraintSet::with_parameters(&sc.model, vec![], &sc.parameters).unwrap();
+        let control = nullspace::io::run::task_control(&sc).unwrap();
         let mut system = ConstrainedSystem::new(&sc.model, set, &sc.input, &sc.simulation)
-            .with_task_control(&sc)
+            .with_task_control(&control)
             .unwrap();
         let n = sc.model.nv();
         // the elbow 1 mrad below its limit and moving up: the box binds
@@ -686,7 +687,7 @@ fn task_space_control_under_limits_does_not_allocate() {
 /// under a planar base and the configuration updates of a free-flyer never allocate.
 #[test]
 fn manifold_steps_do_not_allocate() {
-    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    use nullspace::redundancy::clik::ClikStepper;
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let text = r#"
 format = "nullspace-scenario"
@@ -711,7 +712,7 @@ q = [0, 0, 1, 0, 0, -1.2, 1.2, 0, 0, 0]
     )
     .unwrap();
     assert!(!sc.model.is_euclidean());
-    let inputs = ClikInputs::of(&sc).unwrap();
+    let inputs = nullspace::io::run::clik_inputs(&sc).unwrap();
     let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
     let mut q = sc.initial_q.clone();
     stepper.set_time(0.0).unwrap();
@@ -745,7 +746,7 @@ q = [0, 0, 1, 0, 0, -1.2, 1.2, 0, 0, 0]
 /// allocate.
 #[test]
 fn clik_hqp_steps_do_not_allocate() {
-    use nullspace::redundancy::clik::{ClikInputs, ClikStepper};
+    use nullspace::redundancy::clik::ClikStepper;
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let text = r#"
 format = "nullspace-scenario"
@@ -805,7 +806,7 @@ q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
         &[],
     )
     .unwrap();
-    let inputs = ClikInputs::of(&sc).unwrap();
+    let inputs = nullspace::io::run::clik_inputs(&sc).unwrap();
     let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
     let mut q = sc.initial_q.clone();
     stepper.set_time(0.0).unwrap();

@@ -2,8 +2,7 @@
 //! the joints that leave their position or velocity limits, for CLIK runs and simulations.
 
 use nullspace::io::scenario;
-use nullspace::redundancy::clik::{self, ClikOutcome};
-use nullspace::sim::constrained::simulate;
+use nullspace::redundancy::clik::ClikOutcome;
 use nullspace::sim::limits::{LimitKind, LimitMonitor, check_trajectory, locks_outside_limits};
 
 /// The panda asked to put its hand 1.5 m away (out of reach), with a posture task below.
@@ -61,7 +60,7 @@ fn build(text: &str) -> scenario::Scenario {
 #[test]
 fn an_unreachable_target_completes_without_converging() {
     let sc = build(PANDA_FAR);
-    let run = clik::run(&sc, &sc.settings).unwrap();
+    let run = nullspace::io::run::clik(&sc, &sc.settings).unwrap();
     assert_eq!(run.outcome, ClikOutcome::Completed);
     let r = run.residuals();
     assert_eq!(r.len(), 2);
@@ -77,7 +76,7 @@ fn an_unreachable_target_completes_without_converging() {
 fn a_reachable_target_converges_within_the_tolerance_of_the_file() {
     let sc = build(PLANAR_NEAR);
     assert_eq!(sc.tolerance, 1e-6);
-    let run = clik::run(&sc, &sc.settings).unwrap();
+    let run = nullspace::io::run::clik(&sc, &sc.settings).unwrap();
     let r = run.residuals();
     assert!(r[0] < 1e-6, "{r:?}");
     assert!(run.converged(sc.tolerance));
@@ -98,7 +97,7 @@ fn clik_reports_the_joints_that_leave_their_velocity_limits() {
     // with the limits switched off (on by default, they hold the run inside them)
     let mut sc = build(PANDA_FAR);
     sc.limits = false;
-    let run = clik::run(&sc, &sc.settings).unwrap();
+    let run = nullspace::io::run::clik(&sc, &sc.settings).unwrap();
     // the panda's velocity limits are 2.175–2.61 rad/s; the run asks for tens of rad/s
     let fast: Vec<_> = run
         .limits
@@ -134,7 +133,7 @@ u = [0.0, -2.0]
 duration = 1.0
 "#;
     let sc = build(text);
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     let last = r.samples.last().unwrap();
     assert!(last.q[1] < -0.1, "{:?}", last.q);
     assert_eq!(r.limits.len(), 1, "{:?}", r.limits);
@@ -157,7 +156,12 @@ duration = 1.0
 #[test]
 fn the_exams_runs_stay_within_their_limits() {
     let ex2 = scenario::load("builtin:ex2", &[]).unwrap();
-    assert!(simulate(&ex2, &mut |_| {}).unwrap().limits.is_empty());
+    assert!(
+        nullspace::io::run::simulate(&ex2, &mut |_| {})
+            .unwrap()
+            .limits
+            .is_empty()
+    );
 }
 
 #[test]

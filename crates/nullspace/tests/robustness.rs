@@ -213,7 +213,7 @@ fn exercise_scenario(sc: &scenario::Scenario, rng: &mut SplitMix64) {
     let mut short = sc.clone();
     short.simulation.duration = short.simulation.duration.min(0.005);
     short.duration = short.duration.min(0.005);
-    let _ = nullspace::sim::constrained::simulate(&short, &mut |_| {});
+    let _ = nullspace::io::run::simulate(&short, &mut |_| {});
     let options = Options {
         budget: Duration::from_millis(500),
         max_terms: 2000,

@@ -5,7 +5,7 @@ use crate::common::*;
 use nullspace::constrained::ConstrainedSolver;
 use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
 use nullspace::io::scenario::{self, Integrator};
-use nullspace::sim::constrained::{SimOutcome, simulate};
+use nullspace::sim::constrained::SimOutcome;
 use nullspace::{Data, builtin, dynamics};
 
 fn line(k: f64) -> Constraint {
@@ -130,7 +130,7 @@ fn exam_exercise_2_reference_trajectory() {
     });
     assert_close("q0", &sc.initial_q, &vecf(&tr["q0"]), 1e-15);
     assert_close("qdot0", &sc.initial_v, &vecf(&tr["qdot0"]), 1e-15);
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert_eq!(r.summary.outcome, SimOutcome::Completed);
     let samples = tr["samples"].as_array().unwrap();
     assert_eq!(r.samples.len(), samples.len());
@@ -174,7 +174,7 @@ fn energy_and_constraint_drift_over_ten_seconds() {
         s.project = Some(false);
     });
     assert!(matches!(sc.simulation.integrator, Integrator::Rk45 { .. }));
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert_eq!(r.summary.outcome, SimOutcome::Completed);
     assert!(
         r.summary.energy_drift < 1e-8,
@@ -188,7 +188,7 @@ fn energy_and_constraint_drift_over_ten_seconds() {
         s.project = Some(true);
         s.dt = Some(1e-3);
     });
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert_eq!(r.summary.outcome, SimOutcome::Completed);
     assert!(
         r.summary.max_h <= 1e-10,
@@ -212,7 +212,10 @@ fn energy_and_constraint_drift_over_ten_seconds() {
             s.max_constraint_error = Some(1.0);
             s.baumgarte = baumgarte;
         });
-        simulate(&sc, &mut |_| {}).unwrap().summary.max_h
+        nullspace::io::run::simulate(&sc, &mut |_| {})
+            .unwrap()
+            .summary
+            .max_h
     };
     let free = drift(None);
     let stabilised = drift(Some(scenario::BaumgarteFile {
@@ -242,7 +245,9 @@ fn infeasible_start_and_divergence_are_reported() {
             .unwrap()
     });
     let sc = scenario::build(file, "builtin:ex2", None, &[]).unwrap();
-    let e = simulate(&sc, &mut |_| {}).unwrap_err().to_string();
+    let e = nullspace::io::run::simulate(&sc, &mut |_| {})
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("infeasible"), "{e}");
     // a huge input with no projection and a tight limit: stops, trajectory kept
     let sc = ex2_scenario(|f| {
@@ -262,7 +267,7 @@ fn infeasible_start_and_divergence_are_reported() {
         s.dt = Some(0.02);
         s.max_constraint_error = Some(1e-6);
     });
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert!(
         matches!(r.summary.outcome, SimOutcome::Diverged { .. }),
         "{:?}",
@@ -328,7 +333,7 @@ project = false
     );
     let file = scenario::parse(&text, "four_bar.toml").unwrap();
     let sc = scenario::build(file, "four_bar.toml", Some(&dir), &[]).unwrap();
-    let res = simulate(&sc, &mut |_| {}).unwrap();
+    let res = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert_eq!(res.summary.outcome, SimOutcome::Completed);
     assert!(res.summary.max_h < 1e-8, "{}", res.summary.max_h);
     // the independent model, RK4 with a fine step
@@ -412,7 +417,7 @@ sample_dt = 0.05
         &[],
     )
     .unwrap();
-    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let r = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
     assert_eq!(r.summary.outcome, SimOutcome::Completed);
     let model = &sc.model;
     let mut data = Data::new(model);

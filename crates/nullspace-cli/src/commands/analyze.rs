@@ -180,7 +180,7 @@ fn limits_step(
     let choice = sc.solver_choice();
     let inputs = ClikInputs {
         initial_q: q,
-        ..ClikInputs::of(sc)?
+        ..nullspace::io::run::clik_inputs(sc)?
     };
     let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &choice)?;
     if !stepper.limits_used() && !choice.is_sns() && !choice.is_hqp() {
@@ -382,7 +382,7 @@ pub fn run(args: Args) -> Outcome {
             .map(|c| {
                 c.velocity
                     .iter()
-                    .map(|e| e.at(&sc.parameters, 0.0))
+                    .map(|e| e.at(0.0))
                     .collect::<Result<Vec<_>, _>>()
             })
             .collect::<Result<_, _>>()?;

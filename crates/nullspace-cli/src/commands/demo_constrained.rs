@@ -6,8 +6,9 @@ use super::constrained;
 use super::simulate;
 use crate::format::{json_rows, matrix_rows, tuple};
 use crate::plot::{LineChart, Series};
+use nullspace::io::run::simulate as run_simulation;
 use nullspace::io::scenario::{self, Scenario};
-use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulation};
+use nullspace::sim::constrained::{SimOutcome, SimResult};
 use std::fmt::Write;
 use std::path::Path;
 

@@ -9,9 +9,7 @@ use crate::model_args::{ModelArgs, check_length};
 use crate::scenario_args::{ScenarioArgs, parse_list, parse_list_with};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
-use nullspace::redundancy::ik::{
-    IkReport, IkSettings, IkSolver, IkStatus, TaskResidual, scenario_stack,
-};
+use nullspace::redundancy::ik::{IkReport, IkSettings, IkSolver, IkStatus, TaskResidual};
 use nullspace::tasks::{Stack, Task, TaskKind};
 use serde_json::json;
 use std::io::Write;
@@ -255,7 +253,7 @@ fn run_scenario(args: Args) -> Outcome {
     let t = args.at.unwrap_or(sc.duration);
     sc.stack()
         .map_err(|e| Failure::input(anyhow!(e).context(format!("scenario {}", sa.scenario))))?;
-    let (stack, targets) = scenario_stack(&sc, t)
+    let (stack, targets) = nullspace::io::run::ik_stack(&sc, t)
         .map_err(|e| Failure::input(anyhow!(e).context(format!("--at {t}"))))?;
     let model = &sc.model;
     let mut ik = IkSolver::new(model, stack.clone(), settings(&args), !args.no_limits)

@@ -28,7 +28,7 @@ use nalgebra::Vector3;
 use nullspace::constraints::ConstraintKind;
 use nullspace::io::scenario::Scenario;
 use nullspace::io::scenario::coordinate_index;
-use nullspace::redundancy::clik::{self, ClikRun};
+use nullspace::redundancy::clik::ClikRun;
 use nullspace::redundancy::{Method, PrioritySettings};
 use nullspace::sim::constrained::SimResult;
 use nullspace::singularity::{self, AnalysisSettings, Classification, SingularityKind};
@@ -511,10 +511,10 @@ impl ClikPair {
             method,
             ..sc.settings.clone()
         };
-        let exact = clik::run(sc, &with(Method::Exact))?;
-        let damped = clik::run(sc, &with(Method::Damped))?;
+        let exact = nullspace::io::run::clik(sc, &with(Method::Exact))?;
+        let damped = nullspace::io::run::clik(sc, &with(Method::Damped))?;
         let sns = if sc.sns.is_some() || sc.hqp.is_some() {
-            let r = clik::run_scenario(sc)?;
+            let r = nullspace::io::run::clik_scenario(sc)?;
             let c = classify_samples(sc, &r)?;
             Some((r, c))
         } else {
@@ -1266,7 +1266,7 @@ pub fn run(args: Args) -> Outcome {
             files.extend(kinematic_files(&sc, &runs, map.as_ref(), &args.out)?);
         }
         if !sc.constraints.is_empty() || sc.file.input.is_some() {
-            let r = nullspace::sim::constrained::simulate(&sc, &mut |_| {})?;
+            let r = nullspace::io::run::simulate(&sc, &mut |_| {})?;
             summary.ok &= r.summary.outcome == nullspace::sim::constrained::SimOutcome::Completed;
             summary.text.push_str("simulation:\n");
             summary.text.push_str(&simulate::summary_text(&r));

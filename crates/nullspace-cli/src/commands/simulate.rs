@@ -9,7 +9,7 @@ use crate::{Failure, Outcome};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use nullspace::io::scenario::Scenario;
-use nullspace::sim::constrained::{SimOutcome, SimResult, simulate};
+use nullspace::sim::constrained::{SimOutcome, SimResult};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -392,7 +392,7 @@ pub fn bound_run_time(sc: &mut Scenario) -> anyhow::Result<()> {
     if sc.simulation.max_steps.is_some() {
         return Ok(());
     }
-    let estimate = nullspace::sim::constrained::estimate_run(sc)?;
+    let estimate = nullspace::io::run::estimate_run(sc)?;
     let per_step = estimate.seconds_per_step.max(1e-9);
     match estimate.seconds() {
         Some(total) if total > TIME_BUDGET => anyhow::bail!(
@@ -441,7 +441,7 @@ pub fn run(args: Args) -> Outcome {
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         let duration = sc.simulation.duration;
-        let r = simulate(&sc, &mut |t| {
+        let r = nullspace::io::run::simulate(&sc, &mut |t| {
             bar.set_position((t / duration * 1000.0) as u64);
             bar.set_message(format!("t = {t:.3} s"));
         })?;

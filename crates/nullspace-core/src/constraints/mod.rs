@@ -749,7 +749,8 @@ type Resolved = Vec<(Block, Vec<Option<String>>)>;
 /// The two unit normals of a line of unit direction `d` whose rows a point-on-line
 /// constraint holds at zero: the coordinate axis least aligned with d, made orthogonal to it
 /// (`u1`), and `u2 = d × u1`.
-pub(crate) fn line_normals(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
+#[doc(hidden)]
+pub fn line_normals(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
     let u1 = d.cross(&Vector3::ith(d.iamin(), 1.0)).normalize();
     let u2 = d.cross(&u1);
     [u1, u2]

@@ -329,7 +329,8 @@ pub fn svd_thin(a: &DMatrix<f64>) -> Svd {
 
 /// The matrices stacked by rows (each with `cols` columns): a level's Jacobian from its
 /// tasks' Jacobians.
-pub(crate) fn stack_rows<'a>(
+#[doc(hidden)]
+pub fn stack_rows<'a>(
     parts: impl IntoIterator<Item = &'a DMatrix<f64>>,
     cols: usize,
 ) -> DMatrix<f64> {

@@ -317,49 +317,6 @@ impl LimitOverrides {
         Ok(LimitOverrides { items })
     }
 
-    /// Parses the table form from TOML text (`source` names it in errors).
-    ///
-    /// # Errors
-    ///
-    /// [`Error::Parse`] for malformed text or unknown keys; the errors of
-    /// [`LimitsTable::overrides`].
-    ///
-    /// ```
-    /// use nullspace::model::limits::LimitOverrides;
-    /// let o = LimitOverrides::parse_toml("acceleration = { j1 = 5, \"*\" = 10 }", "l.toml").unwrap();
-    /// assert_eq!(o.items[0].joint, "*"); // the value for every joint first
-    /// assert!(LimitOverrides::parse_toml("jerk = 3", "l.toml").is_err());
-    /// ```
-    pub fn parse_toml(text: &str, source: &str) -> Result<Self> {
-        let table: LimitsTable = crate::io::toml::from_str(text, source)?;
-        table.overrides()
-    }
-
-    /// `--limits FILE|SPEC`: a file that exists (or a name ending in `.toml`) is read as
-    /// the table form, anything else parsed as a spec.
-    ///
-    /// # Errors
-    ///
-    /// A file that cannot be read, and the errors of the two parsers.
-    ///
-    /// ```
-    /// use nullspace::model::limits::LimitOverrides;
-    /// assert_eq!(LimitOverrides::load("*.acc=10").unwrap().items.len(), 1);
-    /// assert!(LimitOverrides::load("no/such/limits.toml").is_err());
-    /// ```
-    pub fn load(arg: &str) -> Result<Self> {
-        let path = std::path::Path::new(arg);
-        if path.is_file() || arg.ends_with(".toml") {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::InvalidArgument {
-                what: format!("limits file '{arg}'"),
-                message: format!("cannot be read ({e})"),
-            })?;
-            Self::parse_toml(&text, arg)
-        } else {
-            Self::parse_spec(arg)
-        }
-    }
-
     /// Writes the overrides into the joints of `d` (a planar chain's joints are
     /// `joint1`, `joint2`, …).
     ///

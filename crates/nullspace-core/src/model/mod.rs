@@ -707,6 +707,12 @@ impl Model {
         self.mimics.get(i).copied().flatten()
     }
 
+    /// The notes, to add to (for the loaders of `nullspace-io`).
+    #[doc(hidden)]
+    pub fn notes_mut(&mut self) -> &mut Vec<String> {
+        &mut self.notes
+    }
+
     /// Things the loader wants the user to know (ignored URDF elements, merged joints, …).
     pub fn notes(&self) -> &[String] {
         &self.notes

@@ -65,7 +65,8 @@ fn half(s: &Scalar) -> Scalar {
 }
 
 /// Expands a planar description into links, joints and frames.
-pub(crate) fn expand(
+#[doc(hidden)]
+pub fn expand(
     p: &PlanarDescription,
 ) -> Result<(
     Vec<LinkDescription>,

@@ -6,10 +6,10 @@
 //! A vector task without a target (position, joint, CoM, linear) tracks the reference
 //! `x_ref(t) = f(q0) + ∫ ẋ_d dt`; an orientation or pose without target has no error.
 //!
-//! The algorithm takes typed inputs ([`ClikInputs`]: model, stack, commands, parameters,
-//! q0), [`ClikSettings`] (Δt, duration, divergence speed, tolerance, limits on/off) and a
-//! [`StackSolverChoice`]: [`run_with`]. [`run`] and [`run_scenario`] are thin wrappers
-//! that take them from a [`Scenario`].
+//! The algorithm takes typed inputs ([`ClikInputs`]: model, stack, commands compiled with
+//! their parameters, q0), [`ClikSettings`] (Δt, duration, divergence speed, tolerance,
+//! limits on/off) and a [`StackSolverChoice`]: [`run_with`]. A scenario file composes them
+//! in `nullspace-io` (`nullspace::io::run::clik`, `nullspace::io::run::clik_scenario`).
 //!
 //! A run stops as `Diverged` when a joint speed exceeds `max_joint_speed`: the exact
 //! solution near a singularity, for instance. Nothing is ever NaN.
@@ -74,7 +74,7 @@
 //! use nullspace::redundancy::clik::{self, ClikOutcome};
 //! let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
 //! ex1.duration = 0.1;
-//! let run = clik::run(&ex1, &ex1.settings).unwrap();
+//! let run = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
 //! assert_eq!(run.outcome, ClikOutcome::Completed);
 //! assert_eq!(run.samples.len(), 101); // t = 0, 1 ms, …, 100 ms
 //! let last = run.samples.last().unwrap();
@@ -89,10 +89,29 @@ use super::hqp::RowState;
 use super::hqp_tasks::{HqpLayout, HqpStep, InequalityState};
 use super::sns::{SnsSolver, SnsVariant};
 use super::{Method, PrioritySettings, PrioritySolver};
-use crate::io::scenario::{Scenario, TaskCommand};
+use crate::reference::TaskCommand;
 use crate::tasks::{Stack, StackState, TaskKind};
 use crate::{Data, Error, Model, Result};
-use std::collections::BTreeMap;
+
+/// The default `[clik] tolerance`: a CLIK run whose every task ends with |e|₂ ≤ 1 mm (or
+/// 1 mrad) has converged.
+///
+/// ```
+/// assert_eq!(nullspace::io::scenario::DEFAULT_CLIK_TOLERANCE, 1e-3);
+/// ```
+pub const DEFAULT_CLIK_TOLERANCE: f64 = 1e-3;
+
+/// The longest CLIK run accepted, in steps (each is recorded).
+///
+/// ```
+/// use nullspace::io::scenario;
+/// let (mut file, _) = scenario::read("builtin:ex1").unwrap();
+/// file.clik.get_or_insert_with(Default::default).duration = Some(1e5);
+/// let err = scenario::build(file, "ex1", None, &[]).unwrap_err();
+/// assert!(err.to_string().contains("clik"), "{err}");
+/// assert_eq!(scenario::MAX_CLIK_STEPS, 1e6);
+/// ```
+pub const MAX_CLIK_STEPS: f64 = 1e6;
 
 /// The solver of each CLIK step (see the [module docs](self)): priority, SNS or the
 /// hierarchical QP.
@@ -197,7 +216,7 @@ impl Default for ClikSettings {
             dt: 1e-3,
             duration: 1.0,
             max_joint_speed: 1e3,
-            tolerance: crate::io::scenario::DEFAULT_CLIK_TOLERANCE,
+            tolerance: DEFAULT_CLIK_TOLERANCE,
             limits: true,
         }
     }
@@ -205,7 +224,7 @@ impl Default for ClikSettings {
 
 impl ClikSettings {
     /// Checks every field (positive and finite) and the number of steps (at most
-    /// [`crate::io::scenario::MAX_CLIK_STEPS`]).
+    /// [`MAX_CLIK_STEPS`]).
     ///
     /// # Errors
     ///
@@ -231,12 +250,12 @@ impl ClikSettings {
             }
         }
         let steps = (self.duration / self.dt).round();
-        if steps > crate::io::scenario::MAX_CLIK_STEPS {
+        if steps > MAX_CLIK_STEPS {
             return Err(Error::InvalidArgument {
                 what: "clik".into(),
                 message: format!(
                     "{steps:.3e} steps (duration / dt), more than the {:.0e} a run may take",
-                    crate::io::scenario::MAX_CLIK_STEPS
+                    MAX_CLIK_STEPS
                 ),
             });
         }
@@ -261,7 +280,7 @@ impl ClikSettings {
 ///
 /// ```
 /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-/// let inputs = nullspace::redundancy::clik::ClikInputs::of(&ex1).unwrap();
+/// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
 /// assert_eq!((inputs.commands.len(), inputs.initial_q.len()), (2, 3));
 /// ```
 #[derive(Debug, Clone, Copy)]
@@ -270,34 +289,10 @@ pub struct ClikInputs<'a> {
     pub model: &'a Model,
     /// The task stack.
     pub stack: &'a Stack,
-    /// One command per task of the stack.
+    /// One command per task of the stack (compiled with their parameters).
     pub commands: &'a [TaskCommand],
-    /// Values of the names in the command expressions (`t` is set per step).
-    pub parameters: &'a BTreeMap<String, f64>,
     /// q at t = 0.
     pub initial_q: &'a [f64],
-}
-
-impl<'a> ClikInputs<'a> {
-    /// The inputs of a scenario.
-    ///
-    /// # Errors
-    ///
-    /// A scenario without tasks.
-    ///
-    /// ```
-    /// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// assert!(nullspace::redundancy::clik::ClikInputs::of(&ex2).is_err()); // no tasks
-    /// ```
-    pub fn of(scenario: &'a Scenario) -> Result<Self> {
-        Ok(ClikInputs {
-            model: &scenario.model,
-            stack: scenario.stack()?,
-            commands: &scenario.commands,
-            parameters: &scenario.parameters,
-            initial_q: &scenario.initial_q,
-        })
-    }
 }
 
 /// One recorded step.
@@ -308,7 +303,7 @@ impl<'a> ClikInputs<'a> {
 /// use nullspace::io::scenario;
 /// let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
 /// ex1.duration = 0.01;
-/// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+/// let run = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
 /// let first = &run.samples[0];
 /// assert_eq!((first.t, first.q.clone()), (0.0, ex1.initial_q.clone()));
 /// assert_eq!((first.sigma_min.len(), first.damping.len(), first.rank.clone()), (2, 2, vec![2, 1]));
@@ -369,7 +364,7 @@ impl ClikSample {
 /// use nullspace::redundancy::clik::{self, ClikOutcome};
 /// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
 /// (ex1.duration, ex1.max_joint_speed) = (0.01, 1e-3); // a limit the first step exceeds
-/// let run = clik::run(&ex1, &ex1.settings).unwrap();
+/// let run = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
 /// assert!(matches!(run.outcome, ClikOutcome::Diverged { t: 0.0, joint_speed } if joint_speed > 1e-3));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -394,7 +389,7 @@ pub enum ClikOutcome {
 /// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
 /// ex1.duration = 0.005;
 /// let damped = PrioritySettings { method: Method::Damped, ..ex1.settings.clone() };
-/// let run = clik::run(&ex1, &damped).unwrap();
+/// let run = nullspace::io::run::clik(&ex1, &damped).unwrap();
 /// assert_eq!((run.method, run.solver, run.samples.len()), (Method::Damped, "damped", 6));
 /// assert_eq!((run.steps, run.steps_scaled), (5, 0));
 /// ```
@@ -428,7 +423,7 @@ impl ClikRun {
     /// ```
     /// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
     /// ex1.duration = 0.01;
-    /// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+    /// let run = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
     /// let r = run.residuals();
     /// assert_eq!(r.len(), 2);
     /// assert!(r.iter().all(|e| *e < 1e-4));
@@ -448,7 +443,7 @@ impl ClikRun {
     /// use nullspace::io::scenario;
     /// let mut ex1 = scenario::load("builtin:ex1", &[]).unwrap();
     /// ex1.duration = 0.01;
-    /// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
+    /// let run = nullspace::io::run::clik(&ex1, &ex1.settings).unwrap();
     /// assert!(run.converged(ex1.tolerance));
     /// assert!(!run.converged(0.0) || run.residuals().iter().all(|e| *e == 0.0));
     /// ```
@@ -532,7 +527,7 @@ fn uniform_scale(qdot: &[f64], lo: &[f64], hi: &[f64], binding: &mut [bool]) -> 
 /// ```
 /// use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
 /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-/// let inputs = ClikInputs::of(&ex1).unwrap();
+/// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
 /// let mut stepper = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
 /// let mut q = ex1.initial_q.clone();
 /// stepper.set_time(0.0).unwrap();
@@ -577,7 +572,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let mut inputs = ClikInputs::of(&ex1).unwrap();
+    /// let mut inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// inputs.commands = &ex1.commands[..1];
     /// assert!(ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).is_err());
     /// ```
@@ -679,7 +674,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert!(!s.limits_used()); // the exam's planar robot has none
     /// ```
@@ -696,22 +691,21 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let mut s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert!(s.set_time(0.5).is_ok());
     /// ```
     pub fn set_time(&mut self, t: f64) -> Result<()> {
-        let params = self.inputs.parameters;
         for (i, c) in self.inputs.commands.iter().enumerate() {
             let (Some(xd), Some(target)) = (self.xd.get_mut(i), self.target.get_mut(i)) else {
                 continue;
             };
             for (x, e) in xd.iter_mut().zip(&c.velocity) {
-                *x = e.at(params, t)?;
+                *x = e.at(t)?;
             }
             if let (Some(tg), Some(task)) = (&c.target, self.inputs.stack.tasks().get(i)) {
                 for (x, e) in target.iter_mut().zip(tg) {
-                    *x = e.at(params, t)?;
+                    *x = e.at(t)?;
                 }
                 self.state.set_target(i, &task.kind, target)?;
             }
@@ -728,7 +722,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let mut s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// s.set_time(0.0).unwrap();
     /// assert!(s.solve_at(&[f64::NAN; 3]).is_err());
@@ -827,7 +821,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let mut s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// let mut q = ex1.initial_q.clone();
     /// s.advance(&mut q); // q̇ = 0 before the first solve
@@ -858,7 +852,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let mut s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert!(s.set_desired(1, &[0.3]).is_ok());
     /// assert!(s.set_desired(1, &[0.3, 0.1]).is_err());
@@ -880,7 +874,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert_eq!(s.bounds().1[0], f64::INFINITY);
     /// ```
@@ -893,7 +887,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert_eq!(s.scales(), &[1.0, 1.0]);
     /// ```
@@ -907,7 +901,7 @@ impl<'a> ClikStepper<'a> {
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper, StackSolverChoice};
     /// use nullspace::redundancy::hqp_tasks::HqpLayout;
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let hqp = StackSolverChoice::Hqp { layout: HqpLayout::of_stack(ex1.stack().unwrap()), rank_tolerance: 1e-9 };
     /// let mut s = ClikStepper::new(&inputs, &ClikSettings::default(), &hqp).unwrap();
     /// s.set_time(0.0).unwrap();
@@ -927,7 +921,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert!(s.inequality_states().is_empty());
     /// ```
@@ -943,7 +937,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert_eq!(s.step_scale(), 1.0);
     /// ```
@@ -956,7 +950,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert_eq!(s.saturated(), &[false; 3]);
     /// ```
@@ -969,7 +963,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     /// # use nullspace::redundancy::clik::{ClikInputs, ClikSettings, ClikStepper};
     /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-    /// let inputs = ClikInputs::of(&ex1).unwrap();
+    /// let inputs = nullspace::io::run::clik_inputs(&ex1).unwrap();
     /// let s = ClikStepper::new(&inputs, &ClikSettings::default(), &ex1.solver_choice()).unwrap();
     /// assert_eq!(s.qdot(), &[0.0; 3]);
     /// ```
@@ -1082,59 +1076,6 @@ fn load_sns(
     Ok(())
 }
 
-/// Runs the scenario's CLIK with the given priority-solver settings (exact or damped) and
-/// the scenario's `[clik]` settings ([`Scenario::clik_settings`], limits included): per
-/// step `b_k = ẋ_d(t) + K e`, q̇ from [`PrioritySolver`] (held inside the limits, module
-/// docs), `q ← q + Δt q̇`. [`run_scenario`] uses the scenario's own solver choice.
-///
-/// # Errors
-///
-/// [`Error::InvalidArgument`] for a scenario without tasks or invalid settings; errors of the
-/// scenario's expressions (an unknown name, a non-finite value) at some t.
-///
-/// # Examples
-///
-/// ```
-/// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-/// ex1.duration = 0.002;
-/// let run = nullspace::redundancy::clik::run(&ex1, &ex1.settings).unwrap();
-/// // q advances by Δt q̇ between samples
-/// let (a, b) = (&run.samples[0], &run.samples[1]);
-/// assert!((0..3).all(|i| (b.q[i] - a.q[i] - 1e-3 * a.qdot[i]).abs() < 1e-15));
-/// ```
-pub fn run(scenario: &Scenario, settings: &PrioritySettings) -> Result<ClikRun> {
-    run_with(
-        &ClikInputs::of(scenario)?,
-        &scenario.clik_settings(),
-        &StackSolverChoice::Priority(settings.clone()),
-    )
-}
-
-/// Runs the scenario's CLIK with its own solver (`[solver] method`: exact, damped, sns or
-/// osns, [`Scenario::solver_choice`]) and `[clik]` settings.
-///
-/// # Errors
-///
-/// As [`run`].
-///
-/// # Examples
-///
-/// ```
-/// let mut ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-/// ex1.duration = 0.01;
-/// ex1.sns = Some(nullspace::redundancy::sns::SnsVariant::Optimal);
-/// let run = nullspace::redundancy::clik::run_scenario(&ex1).unwrap();
-/// assert_eq!(run.solver, "osns");
-/// assert!(run.samples.iter().all(|s| s.scales == vec![1.0, 1.0])); // no limits: nothing scaled
-/// ```
-pub fn run_scenario(scenario: &Scenario) -> Result<ClikRun> {
-    run_with(
-        &ClikInputs::of(scenario)?,
-        &scenario.clik_settings(),
-        &scenario.solver_choice(),
-    )
-}
-
 /// The CLIK run of typed inputs (module docs): per step, the commands at t, q̇ from the
 /// chosen solver inside the limits, `q ← q + Δt q̇`; every step recorded up to 5000, then
 /// evenly thinned (the last always kept).
@@ -1151,7 +1092,7 @@ pub fn run_scenario(scenario: &Scenario) -> Result<ClikRun> {
 /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
 /// let settings = ClikSettings { duration: 0.01, ..Default::default() };
 /// let sns = StackSolverChoice::Sns { variant: SnsVariant::Basic, rank_tolerance: 1e-10 };
-/// let run = run_with(&ClikInputs::of(&ex1).unwrap(), &settings, &sns).unwrap();
+/// let run = run_with(&nullspace::io::run::clik_inputs(&ex1).unwrap(), &settings, &sns).unwrap();
 /// assert_eq!((run.solver, run.samples.len(), run.limits_used), ("sns", 11, false));
 /// ```
 pub fn run_with(

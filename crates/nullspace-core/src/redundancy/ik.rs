@@ -50,7 +50,7 @@
 //! With `restarts` > 0 the solver runs again from random configurations drawn uniformly
 //! within the position limits (±π for unlimited joints) from `seed`, stops at the first
 //! converged run, and keeps the best run (lowest first-level error) otherwise.
-//! [`scenario_stack`] turns a scenario's stack into IK targets at a time t.
+//! [`reference_stack`] turns a stack and its commands into IK targets at a time t.
 //!
 //! [`IkSolver::new`] sizes every buffer; [`IkSolver::solve`] never allocates.
 //!
@@ -975,14 +975,15 @@ fn clamp_norm(v: &mut [f64], max: f64) {
     }
 }
 
-/// The IK targets of a scenario's stack at time `t` (s), and the stack with them set: what
-/// `nullspace ik SCENARIO` solves.
+/// The IK targets of a stack and its commands at time `t` (s), and the stack with them set:
+/// what `nullspace ik SCENARIO` solves (a scenario composes the inputs:
+/// `nullspace::io::run::ik_stack`).
 ///
 /// * a task with a `target` gets `target(t)`;
 /// * a task with only a `velocity` ẋ_d gets the value the task would have at `t` if ẋ_d were
-///   tracked exactly from `q0` (the scenario's initial q): `x(q0) + ∫₀ᵗ ẋ_d dτ` for the
+///   tracked exactly from `q0` (`initial_q`): `x(q0) + ∫₀ᵗ ẋ_d dτ` for the
 ///   position-like rows, and `R(t)` from `Ṙ = [ω_d]× R`, `R(0) = R(q0)` for the orientation
-///   rows (world axes), both by the midpoint rule on steps of at most the scenario's `dt`
+///   rows (world axes), both by the midpoint rule on steps of at most `dt`
 ///   (at most 100000 steps; exact for a constant ẋ_d).
 ///
 /// Orientation targets are returned as roll, pitch, yaw (R = Rz(yaw) Ry(pitch) Rx(roll)),
@@ -990,20 +991,26 @@ fn clamp_norm(v: &mut [f64], max: f64) {
 ///
 /// # Errors
 ///
-/// A scenario without tasks; a negative or non-finite `t`; an expression that does not
+/// A task without a command; a negative or non-finite `t`; an expression that does not
 /// evaluate.
 ///
 /// ```
 /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
-/// let (stack, targets) = nullspace::redundancy::ik::scenario_stack(&ex1, 2.0).unwrap();
+/// let (stack, targets) = nullspace::redundancy::ik::reference_stack(
+///     &ex1.model, ex1.stack().unwrap(), &ex1.commands, &ex1.initial_q, ex1.dt, 2.0,
+/// ).unwrap();
 /// // p moves at (vx, vy) = (0.1, −0.2) m/s from its value at q0
 /// let q = &ex1.initial_q;
 /// let x0: f64 = q.iter().map(|a| a.cos()).sum();
 /// assert!((targets[0][0] - (x0 + 0.2)).abs() < 1e-12);
 /// assert_eq!(stack.tasks()[1].target.as_deref(), Some(&targets[1][..]));
 /// ```
-pub fn scenario_stack(
-    sc: &crate::io::scenario::Scenario,
+pub fn reference_stack(
+    model: &Model,
+    stack: &Stack,
+    commands: &[crate::reference::TaskCommand],
+    initial_q: &[f64],
+    dt: f64,
     t: f64,
 ) -> Result<(Stack, Vec<Vec<f64>>)> {
     use crate::spatial::{rotation_about_axis, rpy_from_rotation};
@@ -1014,14 +1021,11 @@ pub fn scenario_stack(
             message: format!("must be a finite time ≥ 0 s, got {t}"),
         });
     }
-    let stack = sc.stack()?;
-    let model = &sc.model;
     let mut data = Data::new(model);
     let mut state = stack.state(model);
-    stack.evaluate(model, &mut data, &mut state, &sc.initial_q, None)?;
-    let steps = ((t / sc.dt.max(1e-12)).ceil() as usize).clamp(1, 100_000);
+    stack.evaluate(model, &mut data, &mut state, initial_q, None)?;
+    let steps = ((t / dt.max(1e-12)).ceil() as usize).clamp(1, 100_000);
     let h = t / steps as f64;
-    let p = &sc.parameters;
     let exp = |w: Vector3<f64>| -> Matrix3<f64> {
         let a = w.norm();
         if a > 0.0 {
@@ -1033,13 +1037,13 @@ pub fn scenario_stack(
     let mut targets = Vec::new();
     let mut tasks = Vec::new();
     for (i, task) in stack.tasks().iter().enumerate() {
-        let cmd = sc.commands.get(i).ok_or_else(|| Error::InvalidArgument {
+        let cmd = commands.get(i).ok_or_else(|| Error::InvalidArgument {
             what: format!("task `{}`", task.name),
             message: "has no command in the scenario".into(),
         })?;
         let value = state.values.get(i).cloned().unwrap_or_default();
         let target: Vec<f64> = match &cmd.target {
-            Some(x) => x.iter().map(|e| e.at(p, t)).collect::<Result<_>>()?,
+            Some(x) => x.iter().map(|e| e.at(t)).collect::<Result<_>>()?,
             None => {
                 let rot_rows = match task.kind {
                     TaskKind::Orientation { .. } => Some(0),
@@ -1055,7 +1059,7 @@ pub fn scenario_stack(
                 for k in 0..steps {
                     let tm = (k as f64 + 0.5) * h;
                     for (vr, e) in v.iter_mut().zip(&cmd.velocity) {
-                        *vr = e.at(p, tm)?;
+                        *vr = e.at(tm)?;
                     }
                     let lin = rot_rows.unwrap_or(v.len()).min(v.len());
                     for row in 0..lin {

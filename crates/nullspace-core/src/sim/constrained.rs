@@ -34,10 +34,10 @@
 //!
 //! ```
 //! use nullspace::io::scenario;
-//! use nullspace::sim::constrained::{simulate, SimOutcome};
+//! use nullspace::sim::constrained::SimOutcome;
 //! let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
 //! ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
-//! let run = simulate(&ex2, &mut |_t| {}).unwrap();
+//! let run = nullspace::io::run::simulate(&ex2, &mut |_t| {}).unwrap();
 //! assert_eq!(run.summary.outcome, SimOutcome::Completed);
 //! assert_eq!(run.samples.len(), 6);
 //! assert!(run.summary.max_h < 1e-9 && run.summary.max_a_qdot < 1e-9);
@@ -45,11 +45,12 @@
 //! assert!((last.q[1] * last.q[0].cos() - 0.8).abs() < 1e-9); // h = q2 cos q1 − k
 //! ```
 
+use super::input::{Input, Integrator, SimulationSettings};
 use super::integrators::{DormandPrince, OdeSystem, Rk4, SemiImplicitEuler, StepStats, Tolerances};
+use super::problem::{Simulation, TaskSpaceControl};
 use crate::constrained::ConstrainedSolver;
 use crate::constraints::ConstraintSet;
 use crate::dynamics;
-use crate::io::scenario::{Input, Integrator, Scenario, SimulationSettings};
 use crate::model::Model;
 use crate::{Data, Error, Result};
 
@@ -147,10 +148,10 @@ fn advance_sample<S: OdeSystem>(
 ///
 /// ```
 /// use nullspace::io::scenario;
-/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// use nullspace::sim::constrained::SimOutcome;
 /// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
 /// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
-/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// let run = nullspace::io::run::simulate(&ex2, &mut |_t| {}).unwrap();
 /// let s = &run.samples[0];
 /// assert_eq!((s.t, s.q.len(), s.v.len()), (0.0, 2, 2));
 /// assert_eq!(s.u, vec![0.05, -0.3]); // the scenario's constant input
@@ -189,11 +190,11 @@ pub struct SimSample {
 /// # Examples
 ///
 /// ```
-/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// use nullspace::sim::constrained::SimOutcome;
 /// let mut ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
 /// ex2.simulation.duration = 0.01;
 /// (ex2.simulation.project, ex2.simulation.max_constraint_error) = (false, 0.0); // any drift stops it
-/// let run = simulate(&ex2, &mut |_| {}).unwrap();
+/// let run = nullspace::io::run::simulate(&ex2, &mut |_| {}).unwrap();
 /// match &run.summary.outcome {
 ///     SimOutcome::Diverged { t, reason } => assert!(*t < 0.02 && reason.contains("drifted"), "{t} {reason}"),
 ///     other => panic!("a drift of rounding size should exceed the limit 0: {other:?}"),
@@ -228,10 +229,10 @@ pub enum SimOutcome {
 ///
 /// ```
 /// use nullspace::io::scenario;
-/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// use nullspace::sim::constrained::SimOutcome;
 /// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
 /// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
-/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// let run = nullspace::io::run::simulate(&ex2, &mut |_t| {}).unwrap();
 /// let s = &run.summary;
 /// assert_eq!((s.steps, s.rejected), (50, 0));
 /// // u does work, so the energy changes: E_end − E_start = ∫ q̇ᵀu dt
@@ -273,7 +274,7 @@ pub const CALIBRATION_STEPS: usize = 200;
 ///
 /// ```
 /// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let e = nullspace::sim::constrained::estimate_run(&ex2).unwrap();
+/// let e = nullspace::io::run::estimate_run(&ex2).unwrap();
 /// assert_eq!(e.steps, Some(2000.0));
 /// assert!(e.seconds_per_step > 0.0 && e.seconds().unwrap() > 0.0);
 /// ```
@@ -298,7 +299,7 @@ impl RunEstimate {
     }
 }
 
-/// Measures the cost of a step of `sc`'s simulation by running its first
+/// Measures the cost of a step of a simulation by running its first
 /// [`CALIBRATION_STEPS`] steps (at most; the run itself is not changed), so that a caller can
 /// refuse a run that would take hours before starting it: `steps × seconds_per_step`.
 ///
@@ -309,16 +310,17 @@ impl RunEstimate {
 /// # Examples
 ///
 /// ```
-/// let mut ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// (ex2.simulation.duration, ex2.simulation.dt) = (100.0, 1e-6);
-/// ex2.simulation.max_steps = Some(1e8);
-/// let e = nullspace::sim::constrained::estimate_run(&ex2).unwrap();
+/// let ex2 = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let mut sim = nullspace::io::run::simulation(&ex2).unwrap();
+/// (sim.settings.duration, sim.settings.dt) = (100.0, 1e-6);
+/// sim.settings.max_steps = Some(1e8);
+/// let e = nullspace::io::run::estimate_run(&sim).unwrap();
 /// assert_eq!(e.steps, Some(1e8));
 /// assert!(e.seconds().unwrap() > 60.0); // minutes at least, measured in 200 steps
 /// ```
-pub fn estimate_run(sc: &Scenario) -> Result<RunEstimate> {
-    let mut trial = sc.clone();
-    let s = &mut trial.simulation;
+pub fn estimate_run(sim: &Simulation) -> Result<RunEstimate> {
+    let mut trial = sim.clone();
+    let s = &mut trial.settings;
     let steps = s.fixed_steps();
     s.max_steps = Some(CALIBRATION_STEPS as f64);
     if steps.is_some() {
@@ -339,10 +341,10 @@ pub fn estimate_run(sc: &Scenario) -> Result<RunEstimate> {
 ///
 /// ```
 /// use nullspace::io::scenario;
-/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// use nullspace::sim::constrained::SimOutcome;
 /// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
 /// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
-/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// let run = nullspace::io::run::simulate(&ex2, &mut |_t| {}).unwrap();
 /// assert_eq!(run.row_labels, vec!["line".to_string()]);
 /// assert_eq!(run.initial_q, run.samples[0].q);
 /// assert_eq!(run.initial_v, run.samples[0].v);
@@ -370,7 +372,7 @@ pub struct SimResult {
 
 /// Task-space control: the stack at the acceleration level, then inverse dynamics.
 struct TaskControl<'a> {
-    scenario: &'a Scenario,
+    control: &'a TaskSpaceControl,
     stack: &'a crate::tasks::Stack,
     state: crate::tasks::StackState,
     solver: crate::redundancy::PrioritySolver,
@@ -392,11 +394,11 @@ impl TaskControl<'_> {
     ) -> Result<()> {
         self.stack
             .evaluate(model, data, &mut self.state, q, Some(v))?;
-        for (i, c) in self.scenario.commands.iter().enumerate() {
+        for (i, c) in self.control.commands.iter().enumerate() {
             let j = &self.state.jacobians[i];
             for r in 0..self.rhs[i].len() {
                 let jv: f64 = (0..v.len()).map(|k| j[(r, k)] * v[k]).sum();
-                let xd = c.velocity[r].at(&self.scenario.parameters, t)?;
+                let xd = c.velocity[r].at(t)?;
                 self.rhs[i][r] =
                     c.gain * c.gain * self.state.errors[i][r] + 2.0 * c.gain * (xd - jv);
             }
@@ -495,13 +497,13 @@ impl<'a> ConstrainedSystem<'a> {
         }
     }
 
-    /// Drives the input by the scenario's task stack ([`Input::TaskSpace`]): `u = B q̈ + n`
+    /// Drives the input by a task stack ([`Input::TaskSpace`]): `u = B q̈ + n`
     /// with q̈ from the stack at the acceleration level, inside the acceleration box of the
     /// model's limits unless `[simulation] limits = false` ([`crate::sim::task_limits`]).
     ///
     /// # Errors
     ///
-    /// A scenario without tasks, a stack the solvers cannot hold.
+    /// A stack the solvers cannot hold.
     ///
     /// ```
     /// use nullspace::constraints::ConstraintSet;
@@ -511,16 +513,17 @@ impl<'a> ConstrainedSystem<'a> {
     ///     [input]\ntype = \"task\"\n[simulation]\ndt = 0.002\n";
     /// let sc = nullspace::io::scenario::build(nullspace::io::scenario::parse(text, "r").unwrap(), "r", None, &[]).unwrap();
     /// let set = ConstraintSet::with_parameters(&sc.model, vec![], &sc.parameters).unwrap();
-    /// let mut system = ConstrainedSystem::new(&sc.model, set, &sc.input, &sc.simulation).with_task_control(&sc).unwrap();
+    /// let control = nullspace::io::run::task_control(&sc).unwrap();
+    /// let mut system = ConstrainedSystem::new(&sc.model, set, &sc.input, &sc.simulation).with_task_control(&control).unwrap();
     /// let mut dx = vec![0.0; 6];
     /// system.derivative(0.0, &[0.1, 0.5, 0.5, 0.0, 0.0, 0.0], &mut dx).unwrap();
     /// assert!(dx[3..].iter().any(|a| *a != 0.0)); // the task accelerates the joints
     /// ```
-    pub fn with_task_control(mut self, scenario: &'a Scenario) -> Result<Self> {
-        let stack = scenario.stack()?;
-        let settings = scenario.settings.clone();
+    pub fn with_task_control(mut self, control: &'a TaskSpaceControl) -> Result<Self> {
+        let stack = &control.stack;
+        let settings = control.solver.clone();
         self.tasks = Some(TaskControl {
-            scenario,
+            control,
             stack,
             state: stack.state(self.model),
             solver: crate::redundancy::PrioritySolver::new(
@@ -530,12 +533,12 @@ impl<'a> ConstrainedSystem<'a> {
             )?,
             rhs: stack.tasks().iter().map(|t| vec![0.0; t.dim()]).collect(),
             qdd: vec![0.0; self.model.nv()],
-            limiter: if scenario.simulation.limits {
+            limiter: if self.settings.limits {
                 Some(crate::sim::task_limits::TaskLimiter::new(
                     self.model,
                     stack,
-                    scenario.simulation.dt,
-                    scenario.sns,
+                    self.settings.dt,
+                    control.sns,
                 )?)
             } else {
                 None
@@ -792,7 +795,9 @@ pub fn consistent_initial_state(
     Ok(())
 }
 
-/// Simulates a scenario. `progress` is called with the simulated time from time to time.
+/// Runs a simulation (model, constraints, input law, settings, initial state: [`Simulation`];
+/// a scenario composes one with `nullspace::io::run::simulation`). `progress` is called
+/// with the simulated time from time to time.
 ///
 /// # Errors
 ///
@@ -804,29 +809,29 @@ pub fn consistent_initial_state(
 ///
 /// ```
 /// use nullspace::io::scenario;
-/// use nullspace::sim::constrained::{simulate, SimOutcome};
+/// use nullspace::sim::constrained::SimOutcome;
 /// let mut ex2 = scenario::load("builtin:ex2", &[]).unwrap();
 /// ex2.simulation.duration = 0.05; // 50 RK4 steps of 1 ms, sampled every 10 ms
-/// let run = simulate(&ex2, &mut |_t| {}).unwrap();
+/// let run = nullspace::io::run::simulate(&ex2, &mut |_t| {}).unwrap();
 /// assert_eq!(run.summary.outcome, SimOutcome::Completed);
 /// assert!((run.samples.last().unwrap().t - 0.05).abs() < 1e-12);
 /// ```
-pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
-    let model = &sc.model;
+pub fn simulate(sim: &Simulation, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
+    let model = &sim.model;
     let manifold = !model.is_euclidean();
-    if manifold && matches!(sc.input, Input::TaskSpace | Input::Pd { .. }) {
+    if manifold && matches!(sim.input, Input::TaskSpace | Input::Pd { .. }) {
         model.require_euclidean(
             "a simulation with a PD (u = kp (q_d − q) + …) or task-space input",
         )?;
     }
-    let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;
-    let settings = &sc.simulation;
-    let mut system = ConstrainedSystem::new(model, set, &sc.input, settings);
-    if sc.input == Input::TaskSpace {
-        system = system.with_task_control(sc)?;
+    let set = sim.constraints.clone();
+    let settings = &sim.settings;
+    let mut system = ConstrainedSystem::new(model, set, &sim.input, settings);
+    if sim.input == Input::TaskSpace {
+        system = system.with_task_control(sim.task_control()?)?;
     }
     let n = model.nv();
-    let (mut q, mut v) = (sc.initial_q.clone(), sc.initial_v.clone());
+    let (mut q, mut v) = (sim.initial_q.clone(), sim.initial_v.clone());
     consistent_initial_state(&mut system, &mut q, &mut v)?;
     let (q0, v0) = (q.clone(), v.clone());
     let started = std::time::Instant::now();

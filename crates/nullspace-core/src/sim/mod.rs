@@ -25,8 +25,12 @@
 //! ```
 
 pub mod constrained;
+pub mod input;
 pub mod integrators;
 pub mod limits;
+pub mod problem;
 pub mod task_limits;
 
+pub use input::{Input, Integrator, SimulationSettings};
 pub use integrators::{DormandPrince, OdeSystem, Rk4, SemiImplicitEuler, StepStats, Tolerances};
+pub use problem::{Simulation, TaskSpaceControl};

@@ -23,7 +23,7 @@
 //! # Examples
 //!
 //! ```
-//! use nullspace::sim::{constrained::simulate, task_limits::LimitMode};
+//! use nullspace::sim::task_limits::LimitMode;
 //! // joint2 of the 3R robot limited to ±0.3 rad, the target needs more
 //! let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"r\"\nmodel = \"builtin:planar3r\"\n\
 //!     [limits]\nposition = { joint2 = [-0.3, 0.3] }\nacceleration = 20\n\
@@ -31,7 +31,7 @@
 //!     [initial]\nq = [0.3, 0.25, 0.2]\n[solver]\nmethod = \"osns\"\n[input]\ntype = \"task\"\n\
 //!     [simulation]\ndt = 0.004\nduration = 0.4\nsample_dt = 0.04\n";
 //! let sc = nullspace::io::scenario::build(nullspace::io::scenario::parse(text, "r").unwrap(), "r", None, &[]).unwrap();
-//! let run = simulate(&sc, &mut |_| {}).unwrap();
+//! let run = nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap();
 //! let limits = run.task_limits.unwrap();
 //! assert_eq!(limits.mode, LimitMode::Sns(nullspace::redundancy::sns::SnsVariant::Optimal));
 //! assert!(run.samples.iter().all(|s| s.q[1] <= 0.3 + 1e-6 && s.scales.len() == 1));

@@ -13,7 +13,9 @@
 //! assert_eq!((again.nq(), again.frames().len()), (ur5.nq(), ur5.frames().len()));
 //! ```
 
+pub mod limits;
 pub mod mesh;
+pub mod run;
 pub mod scenario;
 pub mod scenario_hqp;
 pub mod toml;
@@ -69,8 +71,8 @@ impl LoadedDescription {
     pub fn build(&self) -> Result<Model> {
         let mut model = self.description.build()?;
         let mut notes = self.notes.clone();
-        notes.append(&mut model.notes);
-        model.notes = notes;
+        notes.append(model.notes_mut());
+        *model.notes_mut() = notes;
         Ok(model)
     }
 }

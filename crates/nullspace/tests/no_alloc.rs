@@ -824,3 +824,86 @@ q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
     assert!(q.iter().all(|x| x.is_finite()));
     assert!(q != sc.initial_q, "the arm moved");
 }
+
+/// Issue 13 §2: references that are time expressions (`vx*cos(w*t)`, a moving target) are
+/// compiled once: evaluating them in the CLIK loop (`set_time` every step) and in the
+/// task-space simulation's right-hand side clones no parameter map and never allocates.
+#[test]
+fn time_expression_references_do_not_allocate() {
+    use nullspace::constraints::ConstraintSet;
+    use nullspace::redundancy::clik::ClikStepper;
+    use nullspace::sim::{OdeSystem, Rk4, constrained::ConstrainedSystem};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let text = r#"
+format = "nullspace-scenario"
+version = 1
+name = "moving"
+model = "builtin:planar3r"
+[parameters]
+vx = 0.1
+w = 2.0
+[[tasks]]
+name = "p"
+type = "position"
+frame = "ee_link"
+components = "xy"
+velocity = ["vx*cos(w*t)", "-vx*sin(w*t)"]
+target = ["1.5 + vx*sin(w*t)/w", "1.0 + vx*(cos(w*t) - 1)/w"]
+gain = 4.0
+[input]
+type = "task"
+[initial]
+q = [0.1, 0.5, 0.5]
+[simulation]
+dt = 0.002
+limits = false
+"#;
+    let sc = nullspace::io::scenario::build(
+        nullspace::io::scenario::parse(text, "moving.toml").unwrap(),
+        "moving.toml",
+        None,
+        &[],
+    )
+    .unwrap();
+    assert!(
+        sc.commands[0].target.as_ref().unwrap()[0]
+            .as_constant()
+            .is_none()
+    );
+    let inputs = nullspace::io::run::clik_inputs(&sc).unwrap();
+    let mut stepper = ClikStepper::new(&inputs, &sc.clik_settings(), &sc.solver_choice()).unwrap();
+    let mut q = sc.initial_q.clone();
+    stepper.set_time(0.0).unwrap();
+    stepper.solve_at(&q).unwrap();
+    let allocations = count(|| {
+        for k in 0..1000 {
+            stepper.set_time(k as f64 * 1e-3).unwrap();
+            stepper.solve_at(&q).unwrap();
+            stepper.advance(&mut q);
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in 1000 CLIK steps"
+    );
+    let set = ConstraintSet::with_parameters(&sc.model, vec![], &sc.parameters).unwrap();
+    let control = nullspace::io::run::task_control(&sc).unwrap();
+    let mut system = ConstrainedSystem::new(&sc.model, set, &sc.input, &sc.simulation)
+        .with_task_control(&control)
+        .unwrap();
+    let mut x = vec![0.1, 0.5, 0.5, 0.0, 0.0, 0.0];
+    let mut dx = vec![0.0; 6];
+    let mut rk4 = Rk4::new(6);
+    system.derivative(0.0, &x, &mut dx).unwrap(); // warm
+    let allocations = count(|| {
+        for k in 0..50 {
+            let t = k as f64 * 0.002;
+            rk4.step(&mut system, t, &mut x, 0.002).unwrap();
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in the simulation steps"
+    );
+    assert!(x.iter().all(|v| v.is_finite()));
+}

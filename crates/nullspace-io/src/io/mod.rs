@@ -18,6 +18,7 @@ pub mod mesh;
 pub mod run;
 pub mod scenario;
 pub mod scenario_hqp;
+pub mod scenario_tables;
 pub mod toml;
 pub mod urdf;
 

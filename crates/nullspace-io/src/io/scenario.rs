@@ -910,6 +910,82 @@ pub fn build(
     base: Option<&std::path::Path>,
     overrides: &[(String, f64)],
 ) -> Result<Scenario> {
+    let (model, params) = build_model(&mut file, base, overrides)?;
+    if file.tasks.is_empty() && file.constraints.is_empty() && file.input.is_none() {
+        return Err(invalid(
+            "tasks",
+            "the stack is empty: add at least one [[tasks]] (or, for a dynamic scenario, [[constraints]] or [input])",
+        ));
+    }
+    let (tasks, commands, inequalities) = task_commands(&file, &model, &params, source)?;
+    let (levels, hqp_levels) = stack_levels(&file, &tasks, &inequalities)?;
+    let stack = if tasks.is_empty() {
+        None
+    } else {
+        Some(Stack::new(&model, tasks, levels)?)
+    };
+    let (settings, sns, hqp) = solver_settings(&file, &model, hqp_levels, inequalities)?;
+    let initial_q = initial_q(&file, &model, &params, source)?;
+    let clik = super::scenario_tables::clik_settings(&file.clik.clone().unwrap_or_default())?;
+    let initial_v = match file.initial.as_ref().and_then(|i| i.v.as_ref()) {
+        None => vec![0.0; model.nv()],
+        Some(v) => super::scenario_tables::sized(
+            super::scenario_tables::scalars(v, "initial.v", &params, source)?,
+            "initial.v",
+            model.nv(),
+        )?,
+    };
+    let constraints = file
+        .constraints
+        .iter()
+        .map(|c| constraint_from_file(c, &model, &params, source))
+        .collect::<Result<Vec<_>>>()?;
+    let input = super::scenario_tables::input_law(
+        file.input.as_ref(),
+        &model,
+        &params,
+        source,
+        base,
+        stack.is_some(),
+    )?;
+    let simulation =
+        super::scenario_tables::simulation_settings(&file.simulation.clone().unwrap_or_default())?;
+    let scenario_params: Vec<String> = file.parameters.keys().cloned().collect();
+    file.parameters = scenario_params
+        .iter()
+        .map(|k| (k.clone(), params[k]))
+        .collect();
+    Ok(Scenario {
+        file,
+        source: source.to_string(),
+        model,
+        stack,
+        commands,
+        settings,
+        parameters: params,
+        initial_q,
+        dt: clik.dt,
+        duration: clik.duration,
+        max_joint_speed: clik.max_joint_speed,
+        tolerance: clik.tolerance,
+        sns,
+        hqp,
+        limits: clik.limits,
+        constraints,
+        initial_v,
+        input,
+        simulation,
+    })
+}
+
+/// The scenario's model (its file, parameter overrides, model options and limits) and the
+/// values of the names its expressions see: the model's parameters and the scenario's
+/// (which win).
+fn build_model(
+    file: &mut ScenarioFile,
+    base: Option<&std::path::Path>,
+    overrides: &[(String, f64)],
+) -> Result<(Model, BTreeMap<String, f64>)> {
     let model_spec =
         if file.model.starts_with("builtin:") || std::path::Path::new(&file.model).is_absolute() {
             file.model.clone()
@@ -936,48 +1012,7 @@ pub fn build(
         }
     }
     if let Some(o) = &file.model_options {
-        if let Some(g) = o.gravity {
-            loaded.description = loaded.description.clone().gravity(g);
-        }
-        for (j, v) in &o.lock {
-            loaded.description.locked.insert(j.clone(), *v);
-        }
-        match o.coordinates.as_deref() {
-            None => {}
-            Some("joint") => loaded.description.coordinates = Some(CoordinatesDescription::joint()),
-            Some("absolute") => {
-                loaded.description.coordinates = Some(CoordinatesDescription::absolute())
-            }
-            Some(other) => {
-                return Err(invalid(
-                    "model_options.coordinates",
-                    &format!("\"{other}\": expected joint or absolute"),
-                ));
-            }
-        }
-        loaded.description = match o.root.as_deref() {
-            None | Some("fixed") => loaded.description,
-            Some("free-flyer") => loaded.description.floating_root(),
-            Some("planar") => loaded.description.planar_root(),
-            Some(other) => {
-                return Err(invalid(
-                    "model_options.root",
-                    &format!("\"{other}\": expected fixed, free-flyer or planar"),
-                ));
-            }
-        };
-        loaded.description.inertia_policy = match o.inertias.as_deref() {
-            None => loaded.description.inertia_policy,
-            Some("keep") => InertiaPolicy::Keep,
-            Some("strict") => InertiaPolicy::Strict,
-            Some("project") => InertiaPolicy::Project,
-            Some(other) => {
-                return Err(invalid(
-                    "model_options.inertias",
-                    &format!("\"{other}\": expected keep, strict or project"),
-                ));
-            }
-        };
+        loaded = apply_model_options(o, loaded)?;
     }
     if let Some(limits) = &file.limits {
         limits
@@ -989,35 +1024,96 @@ pub fn build(
     // expressions see the model's parameters and the scenario's (which win)
     let mut params = model.parameters().clone();
     params.extend(file.parameters.iter().map(|(k, v)| (k.clone(), *v)));
-    if file.tasks.is_empty() && file.constraints.is_empty() && file.input.is_none() {
-        return Err(invalid(
-            "tasks",
-            "the stack is empty: add at least one [[tasks]] (or, for a dynamic scenario, [[constraints]] or [input])",
-        ));
+    Ok((model, params))
+}
+
+/// `model_options`: gravity, locked joints, coordinates, root joint, inertia policy.
+fn apply_model_options(
+    o: &ModelOptions,
+    mut loaded: LoadedDescription,
+) -> Result<LoadedDescription> {
+    if let Some(g) = o.gravity {
+        loaded.description = loaded.description.clone().gravity(g);
     }
+    for (j, v) in &o.lock {
+        loaded.description.locked.insert(j.clone(), *v);
+    }
+    match o.coordinates.as_deref() {
+        None => {}
+        Some("joint") => loaded.description.coordinates = Some(CoordinatesDescription::joint()),
+        Some("absolute") => {
+            loaded.description.coordinates = Some(CoordinatesDescription::absolute())
+        }
+        Some(other) => {
+            return Err(invalid(
+                "model_options.coordinates",
+                &format!("\"{other}\": expected joint or absolute"),
+            ));
+        }
+    }
+    loaded.description = match o.root.as_deref() {
+        None | Some("fixed") => loaded.description,
+        Some("free-flyer") => loaded.description.floating_root(),
+        Some("planar") => loaded.description.planar_root(),
+        Some(other) => {
+            return Err(invalid(
+                "model_options.root",
+                &format!("\"{other}\": expected fixed, free-flyer or planar"),
+            ));
+        }
+    };
+    loaded.description.inertia_policy = match o.inertias.as_deref() {
+        None => loaded.description.inertia_policy,
+        Some("keep") => InertiaPolicy::Keep,
+        Some("strict") => InertiaPolicy::Strict,
+        Some("project") => InertiaPolicy::Project,
+        Some(other) => {
+            return Err(invalid(
+                "model_options.inertias",
+                &format!("\"{other}\": expected keep, strict or project"),
+            ));
+        }
+    };
+    Ok(loaded)
+}
+
+type TaskParts = (
+    Vec<Task>,
+    Vec<TaskCommand>,
+    Vec<crate::redundancy::hqp_tasks::InequalityTask>,
+);
+
+/// The `[[tasks]]`: the equality tasks with their commands (ẋ_d, target, gain), and the
+/// inequality tasks of the HQP.
+fn task_commands(
+    file: &ScenarioFile,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<TaskParts> {
     let mut tasks = Vec::new();
     let mut commands = Vec::new();
     let mut inequalities = Vec::new();
     for tf in &file.tasks {
         if crate::io::scenario_hqp::is_inequality(tf) {
             inequalities.push(crate::io::scenario_hqp::inequality_from_file(
-                tf, &model, &params, source,
+                tf, model, params, source,
             )?);
             continue;
         }
         crate::io::scenario_hqp::refuse_inequality_keys(tf)?;
         let what = |field: &str| format!("task '{}' {field}", tf.name);
-        let (task, dim) = task_from_file(tf, &model, &params, source)?;
+        let (task, dim) = task_from_file(tf, model, params, source)?;
         let velocity = match &tf.velocity {
             None => (0..dim)
-                .map(|_| TimeExpr::new(&Scalar::Number(0.0), &params, &what("velocity"), source))
+                .map(|_| TimeExpr::new(&Scalar::Number(0.0), params, &what("velocity"), source))
                 .collect::<Result<Vec<_>>>()?,
             Some(v) => {
                 check_length(&what("velocity"), dim, v.len())?;
                 v.iter()
                     .enumerate()
                     .map(|(i, s)| {
-                        TimeExpr::new(s, &params, &what(&format!("velocity[{i}]")), source)
+                        TimeExpr::new(s, params, &what(&format!("velocity[{i}]")), source)
                     })
                     .collect::<Result<Vec<_>>>()?
             }
@@ -1027,13 +1123,13 @@ pub fn build(
             Some(v) => Some(
                 v.iter()
                     .enumerate()
-                    .map(|(i, s)| TimeExpr::new(s, &params, &what(&format!("target[{i}]")), source))
+                    .map(|(i, s)| TimeExpr::new(s, params, &what(&format!("target[{i}]")), source))
                     .collect::<Result<Vec<_>>>()?,
             ),
         };
         let gain = match &tf.gain {
             None => 0.0,
-            Some(g) => TimeExpr::new(g, &params, &what("gain"), source)?.at(0.0)?,
+            Some(g) => TimeExpr::new(g, params, &what("gain"), source)?.at(0.0)?,
         };
         if !(gain >= 0.0 && gain.is_finite()) {
             return Err(invalid(&what("gain"), &format!("{gain}: must be ≥ 0")));
@@ -1049,12 +1145,22 @@ pub fn build(
             gain,
         });
     }
-    let (levels, hqp_levels) = stack_levels(&file, &tasks, &inequalities)?;
-    let stack = if tasks.is_empty() {
-        None
-    } else {
-        Some(Stack::new(&model, tasks, levels)?)
-    };
+    Ok((tasks, commands, inequalities))
+}
+
+type SolverParts = (
+    PrioritySettings,
+    Option<crate::redundancy::sns::SnsVariant>,
+    Option<crate::redundancy::hqp_tasks::HqpLayout>,
+);
+
+/// `[solver]`: the priority solver's settings, or SNS, or the HQP with its levels.
+fn solver_settings(
+    file: &ScenarioFile,
+    model: &Model,
+    hqp_levels: Vec<crate::redundancy::hqp_tasks::HqpLevel>,
+    inequalities: Vec<crate::redundancy::hqp_tasks::InequalityTask>,
+) -> Result<SolverParts> {
     let sf = file.solver.clone().unwrap_or_default();
     let mut settings = PrioritySettings::default();
     let mut sns = None;
@@ -1105,268 +1211,26 @@ pub fn build(
     }
     settings.weights = sf.weights.clone();
     settings.validate(model.nv())?;
-    let initial_q = match file.initial.as_ref().and_then(|i| i.q.as_ref()) {
+    Ok((settings, sns, hqp))
+}
+
+/// `[initial] q` (the neutral configuration when not given).
+fn initial_q(
+    file: &ScenarioFile,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<Vec<f64>> {
+    Ok(match file.initial.as_ref().and_then(|i| i.q.as_ref()) {
         // the identity quaternions of multi-DoF joints (q = 0 on a Euclidean model)
         None => model.neutral(),
         Some(q) => {
             check_length("initial.q", model.nq(), q.len())?;
             q.iter()
                 .enumerate()
-                .map(|(i, s)| {
-                    TimeExpr::new(s, &params, &format!("initial.q[{i}]"), source)?.at(0.0)
-                })
+                .map(|(i, s)| TimeExpr::new(s, params, &format!("initial.q[{i}]"), source)?.at(0.0))
                 .collect::<Result<Vec<_>>>()?
         }
-    };
-    let c = file.clik.clone().unwrap_or_default();
-    let dt = c.dt.unwrap_or(1e-3);
-    let duration = c.duration.unwrap_or(1.0);
-    let max_joint_speed = c.max_joint_speed.unwrap_or(1e3);
-    let tolerance = c.tolerance.unwrap_or(DEFAULT_CLIK_TOLERANCE);
-    for (name, v) in [
-        ("clik.dt", dt),
-        ("clik.duration", duration),
-        ("clik.max_joint_speed", max_joint_speed),
-        ("clik.tolerance", tolerance),
-    ] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(invalid(name, &format!("{v}: must be a positive number")));
-        }
-    }
-    check_run_length(
-        "clik",
-        duration / dt,
-        MAX_CLIK_STEPS,
-        "steps (duration / dt)",
-        "shorten the duration or raise dt",
-    )?;
-    let scalars = |v: &[Scalar], what: &str| -> Result<Vec<f64>> {
-        v.iter()
-            .enumerate()
-            .map(|(i, s)| TimeExpr::new(s, &params, &format!("{what}[{i}]"), source)?.at(0.0))
-            .collect()
-    };
-    let sized = |v: Vec<f64>, what: &str, n: usize| -> Result<Vec<f64>> {
-        check_length(what, n, v.len())?;
-        Ok(v)
-    };
-    let initial_v = match file.initial.as_ref().and_then(|i| i.v.as_ref()) {
-        None => vec![0.0; model.nv()],
-        Some(v) => sized(scalars(v, "initial.v")?, "initial.v", model.nv())?,
-    };
-    let constraints = file
-        .constraints
-        .iter()
-        .map(|c| constraint_from_file(c, &model, &params, source))
-        .collect::<Result<Vec<_>>>()?;
-    let nv = model.nv();
-    let input = match &file.input {
-        None => Input::Constant(vec![0.0; nv]),
-        Some(i) => match i.kind.as_deref().unwrap_or("constant") {
-            "constant" => Input::Constant(sized(
-                scalars(i.u.as_deref().unwrap_or(&[]), "input.u")?,
-                "input.u",
-                nv,
-            )?),
-            "piecewise" => {
-                if i.steps.is_empty() {
-                    return Err(invalid(
-                        "input.steps",
-                        "a piecewise input needs at least one step",
-                    ));
-                }
-                let mut steps = Vec::new();
-                for (k, st) in i.steps.iter().enumerate() {
-                    steps.push((
-                        st.t,
-                        sized(
-                            scalars(&st.u, &format!("input.steps[{k}].u"))?,
-                            &format!("input.steps[{k}].u"),
-                            nv,
-                        )?,
-                    ));
-                }
-                if steps.windows(2).any(|w| w[1].0 <= w[0].0) {
-                    return Err(invalid("input.steps", "times must increase"));
-                }
-                Input::Piecewise(steps)
-            }
-            "csv" => {
-                let f = i
-                    .file
-                    .as_ref()
-                    .ok_or_else(|| invalid("input.file", "a csv input needs a file"))?;
-                let path = match base {
-                    Some(b) if !std::path::Path::new(f).is_absolute() => b.join(f),
-                    _ => std::path::PathBuf::from(f),
-                };
-                Input::Table(read_input_csv(&path, nv)?)
-            }
-            "pd" => {
-                // q_d − q needs Model::difference on a multi-DoF joint: not yet
-                model.require_euclidean("a PD input (u = kp (q_d − q) + …)")?;
-                let kp = sized(
-                    scalars(i.kp.as_deref().unwrap_or(&[]), "input.kp")?,
-                    "input.kp",
-                    nv,
-                )?;
-                let kd = sized(
-                    scalars(i.kd.as_deref().unwrap_or(&[]), "input.kd")?,
-                    "input.kd",
-                    nv,
-                )?;
-                let q = sized(
-                    scalars(i.q.as_deref().unwrap_or(&[]), "input.q")?,
-                    "input.q",
-                    nv,
-                )?;
-                let v = match &i.v {
-                    Some(v) => sized(scalars(v, "input.v")?, "input.v", nv)?,
-                    None => vec![0.0; nv],
-                };
-                Input::Pd {
-                    kp,
-                    kd,
-                    q,
-                    v,
-                    gravity_compensation: i.gravity_compensation.unwrap_or(false),
-                }
-            }
-            "task" => {
-                if stack.is_none() {
-                    return Err(invalid("input.type", "\"task\" needs [[tasks]]"));
-                }
-                Input::TaskSpace
-            }
-            other => {
-                return Err(invalid(
-                    "input.type",
-                    &format!("\"{other}\": expected constant, piecewise, csv, pd or task"),
-                ));
-            }
-        },
-    };
-    let sf = file.simulation.clone().unwrap_or_default();
-    let integrator = match sf.integrator.as_deref().unwrap_or("rk4") {
-        "rk4" => Integrator::Rk4,
-        "symplectic_euler" => Integrator::SymplecticEuler,
-        "rk45" => Integrator::Rk45 {
-            rtol: sf.rtol.unwrap_or(1e-8),
-            atol: sf.atol.unwrap_or(1e-10),
-        },
-        other => {
-            return Err(invalid(
-                "simulation.integrator",
-                &format!("\"{other}\": expected rk4, symplectic_euler or rk45"),
-            ));
-        }
-    };
-    let simulation = SimulationSettings {
-        integrator,
-        dt: sf.dt.unwrap_or(1e-3),
-        duration: sf.duration.unwrap_or(2.0),
-        baumgarte: sf.baumgarte.map(|b| (b.alpha, b.beta)),
-        project: sf.project.unwrap_or(true),
-        projection_method: match sf.method.as_deref().unwrap_or("kkt") {
-            "kkt" => false,
-            "projection" => true,
-            other => {
-                return Err(invalid(
-                    "simulation.method",
-                    &format!("\"{other}\": expected kkt or projection"),
-                ));
-            }
-        },
-        sample_dt: sf.sample_dt.unwrap_or(0.01),
-        max_constraint_error: sf.max_constraint_error.unwrap_or(1e-3),
-        friction: sf.friction.unwrap_or(true),
-        max_steps: sf.max_steps,
-        limits: sf.limits.unwrap_or(true),
-    };
-    if let Some(m) = simulation.max_steps {
-        if !(m >= 1.0 && m.is_finite()) {
-            return Err(invalid(
-                "simulation.max_steps",
-                &format!("{m}: must be a number of steps, at least 1"),
-            ));
-        }
-    }
-    for (name, v) in [
-        ("simulation.dt", simulation.dt),
-        ("simulation.duration", simulation.duration),
-        ("simulation.sample_dt", simulation.sample_dt),
-        (
-            "simulation.max_constraint_error",
-            simulation.max_constraint_error,
-        ),
-    ] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(invalid(name, &format!("{v}: must be a positive number")));
-        }
-    }
-    if !matches!(integrator, Integrator::Rk45 { .. }) {
-        check_run_length(
-            "simulation",
-            simulation.duration / simulation.dt,
-            simulation.step_limit(),
-            "steps (duration / dt)",
-            "shorten the duration or raise dt (or use rk45, which adapts its step), or raise max_steps (--max-steps)",
-        )?;
-    }
-    check_run_length(
-        "simulation",
-        simulation.duration / simulation.sample_dt,
-        MAX_SAMPLES,
-        "samples kept in memory (duration / sample_dt)",
-        "shorten the duration or raise sample_dt",
-    )?;
-    if let Integrator::Rk45 { rtol, atol } = integrator {
-        if !(rtol > 0.0 && atol > 0.0) {
-            return Err(invalid("simulation.rtol/atol", "must be positive"));
-        }
-        let min = crate::sim::Tolerances::MIN_RTOL;
-        if rtol < min {
-            return Err(invalid(
-                "simulation.rtol",
-                &format!(
-                    "{rtol:e}: below {min:e}, a relative error double precision cannot resolve"
-                ),
-            ));
-        }
-    }
-    if let Some((a, b)) = simulation.baumgarte {
-        if !(a >= 0.0 && b >= 0.0 && a.is_finite() && b.is_finite()) {
-            return Err(invalid(
-                "simulation.baumgarte",
-                "alpha and beta must be ≥ 0",
-            ));
-        }
-    }
-    let scenario_params: Vec<String> = file.parameters.keys().cloned().collect();
-    file.parameters = scenario_params
-        .iter()
-        .map(|k| (k.clone(), params[k]))
-        .collect();
-    Ok(Scenario {
-        file,
-        source: source.to_string(),
-        model,
-        stack,
-        commands,
-        settings,
-        parameters: params,
-        initial_q,
-        dt,
-        duration,
-        max_joint_speed,
-        tolerance,
-        sns,
-        hqp,
-        limits: c.limits.unwrap_or(true),
-        constraints,
-        initial_v,
-        input,
-        simulation,
     })
 }
 
@@ -1384,7 +1248,13 @@ pub fn build(
 /// ```
 pub const MAX_SAMPLES: f64 = 1e6;
 
-fn check_run_length(section: &str, count: f64, max: f64, what: &str, fix: &str) -> Result<()> {
+pub(crate) fn check_run_length(
+    section: &str,
+    count: f64,
+    max: f64,
+    what: &str,
+    fix: &str,
+) -> Result<()> {
     if count > max {
         return Err(Error::InvalidArgument {
             what: section.to_string(),
@@ -1664,7 +1534,7 @@ fn task_from_file(
     Ok((task, dim))
 }
 
-fn read_input_csv(path: &std::path::Path, nv: usize) -> Result<Vec<(f64, Vec<f64>)>> {
+pub(crate) fn read_input_csv(path: &std::path::Path, nv: usize) -> Result<Vec<(f64, Vec<f64>)>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.display().to_string(),
         source,

@@ -200,3 +200,106 @@ fn the_simulation_table_builds_typed_settings() {
     assert_eq!(sim.settings, ex2.simulation);
     assert_eq!(sim.constraints.dim(), 1);
 }
+
+const HEAD: &str = "format = \"nullspace-scenario\"\nversion = 1\nname = \"t\"\nmodel = \"builtin:planar3r\"\n\
+    [[tasks]]\nname = \"p\"\ntype = \"position\"\nframe = \"ee_link\"\ncomponents = \"xy\"\ntarget = [1.5, 1.0]\n";
+
+fn refusal(tail: &str) -> String {
+    let text = format!("{HEAD}{tail}");
+    match scenario::parse(&text, "t.toml").and_then(|f| scenario::build(f, "t.toml", None, &[])) {
+        Ok(_) => panic!("accepted:\n{tail}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Each non-task table refuses a key it does not know, naming the table and the key.
+#[test]
+fn unknown_keys_are_refused_naming_their_table() {
+    for (table, tail) in [
+        ("[clik]", "[clik]\ndt = 0.01\nstepsize = 3\n"),
+        ("[solver]", "[solver]\nmethod = \"exact\"\nstepsize = 3\n"),
+        (
+            "[simulation]",
+            "[input]\ntype = \"task\"\n[simulation]\nstepsize = 3\n",
+        ),
+        ("[input]", "[input]\ntype = \"task\"\nstepsize = 3\n"),
+        ("[initial]", "[initial]\nstepsize = 3\n"),
+        ("[stack]", "[stack]\nstepsize = 3\n"),
+    ] {
+        let err = refusal(tail);
+        assert!(
+            err.contains(table) && err.contains("unknown field `stepsize`"),
+            "{table}: {err}"
+        );
+    }
+    let text = format!("stepsize = 3\n{HEAD}");
+    let err = scenario::parse(&text, "t.toml").unwrap_err().to_string();
+    assert!(
+        err.contains("at the top level: unknown field `stepsize`"),
+        "{err}"
+    );
+}
+
+/// A key of another input kind or integrator is refused, naming the table, the key and the
+/// kind (before: silently ignored).
+#[test]
+fn keys_of_another_kind_are_refused() {
+    for (key, kind, tail) in [
+        (
+            "input.kp",
+            "constant",
+            "[input]\nu = [0, 0, 0]\nkp = [1, 1, 1]\n",
+        ),
+        (
+            "input.u",
+            "pd",
+            "[input]\ntype = \"pd\"\nkp = [1, 1, 1]\nkd = [1, 1, 1]\nq = [0, 0, 0]\nu = [0, 0, 0]\n",
+        ),
+        (
+            "input.u",
+            "task",
+            "[input]\ntype = \"task\"\nu = [0, 0, 0]\n",
+        ),
+        (
+            "input.file",
+            "piecewise",
+            "[input]\ntype = \"piecewise\"\nfile = \"u.csv\"\nsteps = [{ t = 0.0, u = [0, 0, 0] }]\n",
+        ),
+        (
+            "input.gravity_compensation",
+            "csv",
+            "[input]\ntype = \"csv\"\nfile = \"u.csv\"\ngravity_compensation = true\n",
+        ),
+        (
+            "simulation.rtol",
+            "rk4",
+            "[input]\ntype = \"task\"\n[simulation]\nintegrator = \"rk4\"\nrtol = 1e-6\n",
+        ),
+        (
+            "simulation.atol",
+            "symplectic_euler",
+            "[input]\ntype = \"task\"\n[simulation]\nintegrator = \"symplectic_euler\"\natol = 1e-6\n",
+        ),
+    ] {
+        let err = refusal(tail);
+        assert!(
+            err.contains(key)
+                && err.contains(&format!("\"{kind}\""))
+                && err.contains("does not apply"),
+            "{key}: {err}"
+        );
+    }
+    // and what applies is still read
+    let text = format!(
+        "{HEAD}[input]\ntype = \"pd\"\nkp = [1, 1, 1]\nkd = [1, 1, 1]\nq = [0, 0, 0]\n[simulation]\nintegrator = \"rk45\"\nrtol = 1e-6\n"
+    );
+    let sc = scenario::build(scenario::parse(&text, "t").unwrap(), "t", None, &[]).unwrap();
+    assert!(matches!(sc.input, Input::Pd { .. }));
+    assert_eq!(
+        sc.simulation.integrator,
+        Integrator::Rk45 {
+            rtol: 1e-6,
+            atol: 1e-10
+        }
+    );
+}

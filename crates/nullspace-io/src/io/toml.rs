@@ -95,15 +95,46 @@ pub(crate) fn from_str<T: serde::de::DeserializeOwned>(text: &str, source: &str)
             }
             None => (None, None),
         };
+        let message = match e.span() {
+            Some(span) if e.message().starts_with("unknown field") => {
+                format!("{}: {}", table_at(text, span.start), e.message())
+            }
+            _ => e.message().to_string(),
+        };
         Error::Parse {
             location: Location {
                 source: source.to_string(),
                 line,
                 column,
             },
-            message: e.message().to_string(),
+            message,
         }
     })
+}
+
+/// The table a byte offset of TOML text is in, as its header (`[clik]`, `[[tasks]]`), or
+/// "top level".
+fn table_at(text: &str, offset: usize) -> String {
+    let is_header = |l: &str| {
+        let name = l.trim_start_matches('[');
+        let name = name.split(']').next().unwrap_or("");
+        l.starts_with('[')
+            && !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_alphanumeric() || "_-.\" ".contains(c))
+    };
+    text.get(..offset.min(text.len()))
+        .unwrap_or("")
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| is_header(l))
+        .map(|l| {
+            let end = l.rfind(']').map_or(l.len(), |i| i + 1);
+            format!("in {}", l.get(..end).unwrap_or(l))
+        })
+        .unwrap_or_else(|| "at the top level".to_string())
 }
 
 /// 1-based line and column of a byte offset.

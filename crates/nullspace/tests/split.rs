@@ -303,3 +303,28 @@ fn keys_of_another_kind_are_refused() {
         }
     );
 }
+
+/// The constrained system owns its values (no lifetime): it outlives the model, input and
+/// settings it was made from, as a Python object holding it would.
+#[test]
+fn the_constrained_system_owns_its_inputs() {
+    use nullspace::sim::OdeSystem;
+    use nullspace::sim::constrained::ConstrainedSystem;
+    fn make() -> ConstrainedSystem {
+        let model = nullspace::builtin::load("rp-line").unwrap();
+        let line = ConstraintKind::Formula {
+            expression: "q2*cos(q1) - k".into(),
+        };
+        let set = ConstraintSet::new(&model, vec![Constraint::new("line", line)]).unwrap();
+        let input = Input::Constant(vec![0.05, -0.3]);
+        ConstrainedSystem::new(&model, set, &input, &SimulationSettings::default())
+    }
+    let mut system = make();
+    assert_eq!(system.dim(), 4);
+    let qdd = system
+        .accelerations(0.0, &[0.3, 0.8 / 0.3f64.cos()], &[0.0, 0.0])
+        .unwrap()
+        .to_vec();
+    assert!(qdd.iter().all(|x| x.is_finite()));
+    assert_eq!(system.input_value(), &[0.05, -0.3]);
+}

@@ -56,36 +56,36 @@ use crate::{Data, Error, Result};
 
 /// The state of a model with a multi-DoF joint in local coordinates around `base` (module
 /// docs): `x = [δ; v]`, `q = base ⊕ δ`, `ẋ = [J_r(δ)⁻¹ v; q̈]`.
-struct LocalChart<'s, 'a> {
-    system: &'s mut ConstrainedSystem<'a>,
+struct LocalChart<'s> {
+    system: &'s mut ConstrainedSystem,
     base: &'s mut [f64],
     q: &'s mut [f64],
 }
 
-impl OdeSystem for LocalChart<'_, '_> {
+impl OdeSystem for LocalChart<'_> {
     fn dim(&self) -> usize {
         self.system.dim()
     }
 
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
-        let model = self.system.model;
+        let model = &self.system.model;
         let n = model.nv();
         let (d, v) = x.split_at(n.min(x.len()));
         for (q, b) in self.q.iter_mut().zip(self.base.iter()) {
             *q = *b;
         }
         model.integrate_in_place(self.q, d, 1.0);
-        let qdd = self.system.accelerations(t, self.q, v)?;
         let (dd, dv) = dx.split_at_mut(n.min(dx.len()));
+        model.local_rate(d, v, dd);
+        let qdd = self.system.accelerations(t, self.q, v)?;
         for (o, a) in dv.iter_mut().zip(qdd) {
             *o = *a;
         }
-        model.local_rate(d, v, dd);
         Ok(())
     }
 }
 
-impl LocalChart<'_, '_> {
+impl LocalChart<'_> {
     /// `base ← base ⊕ δ`, δ = 0.
     fn recenter(&mut self, x: &mut [f64]) {
         let n = self.system.model.nv().min(x.len());
@@ -371,9 +371,8 @@ pub struct SimResult {
 }
 
 /// Task-space control: the stack at the acceleration level, then inverse dynamics.
-struct TaskControl<'a> {
-    control: &'a TaskSpaceControl,
-    stack: &'a crate::tasks::Stack,
+struct TaskControl {
+    control: TaskSpaceControl,
     state: crate::tasks::StackState,
     solver: crate::redundancy::PrioritySolver,
     rhs: Vec<Vec<f64>>,
@@ -381,7 +380,7 @@ struct TaskControl<'a> {
     limiter: Option<crate::sim::task_limits::TaskLimiter>,
 }
 
-impl TaskControl<'_> {
+impl TaskControl {
     /// u = B q̈ + n with q̈ from the stack: per task ẍ = K² e + 2K (ẋ_d − J q̇).
     fn input(
         &mut self,
@@ -392,7 +391,8 @@ impl TaskControl<'_> {
         v: &[f64],
         u: &mut [f64],
     ) -> Result<()> {
-        self.stack
+        self.control
+            .stack
             .evaluate(model, data, &mut self.state, q, Some(v))?;
         for (i, c) in self.control.commands.iter().enumerate() {
             let j = &self.state.jacobians[i];
@@ -405,11 +405,17 @@ impl TaskControl<'_> {
         }
         match &mut self.limiter {
             Some(l) if l.solves() => {
-                l.solve_sns((t, q, v), self.stack, &self.state, &self.rhs, &mut self.qdd)?;
+                l.solve_sns(
+                    (t, q, v),
+                    &self.control.stack,
+                    &self.state,
+                    &self.rhs,
+                    &mut self.qdd,
+                )?;
             }
             limiter => {
                 self.solver
-                    .load_stack_acceleration(self.stack, &self.state, &self.rhs)?;
+                    .load_stack_acceleration(&self.control.stack, &self.state, &self.rhs)?;
                 self.solver.solve(&mut self.qdd)?;
                 if let Some(l) = limiter {
                     l.scale_into_box(t, q, v, &mut self.qdd)?;
@@ -442,26 +448,27 @@ impl TaskControl<'_> {
 /// let (a, adv) = (system.constraints.jacobian(), system.constraints.adot_qdot()[0]);
 /// assert!((a[(0, 0)] * qdd[0] + a[(0, 1)] * qdd[1] + adv).abs() < 1e-12);
 /// ```
-pub struct ConstrainedSystem<'a> {
-    model: &'a Model,
+pub struct ConstrainedSystem {
+    model: Model,
     /// The constraints (evaluated at the last derivative call).
     pub constraints: ConstraintSet,
     data: Data,
     solver: ConstrainedSolver,
-    input: &'a Input,
-    settings: &'a SimulationSettings,
+    input: Input,
+    settings: SimulationSettings,
     u: Vec<f64>,
     u_net: Vec<f64>,
     gamma: Vec<f64>,
     corr: Vec<f64>,
     av: Vec<f64>,
-    tasks: Option<TaskControl<'a>>,
+    tasks: Option<TaskControl>,
     /// Friction applies and some joint has viscous damping.
     friction: bool,
 }
 
-impl<'a> ConstrainedSystem<'a> {
-    /// The system of a scenario: its model, constraints, input and simulation settings.
+impl ConstrainedSystem {
+    /// The system of a model, its constraints, input law and simulation settings (copied:
+    /// the system owns its values and has no lifetime, so that a binding can hold it).
     ///
     /// ```
     /// use nullspace::constraints::ConstraintSet;
@@ -474,19 +481,19 @@ impl<'a> ConstrainedSystem<'a> {
     /// assert_eq!(system.dim(), 4); // [q; q̇]
     /// ```
     pub fn new(
-        model: &'a Model,
+        model: &Model,
         constraints: ConstraintSet,
-        input: &'a Input,
-        settings: &'a SimulationSettings,
+        input: &Input,
+        settings: &SimulationSettings,
     ) -> Self {
         let (n, m) = (model.nv(), constraints.dim());
         ConstrainedSystem {
-            model,
+            model: model.clone(),
             constraints,
             data: Data::new(model),
             solver: ConstrainedSolver::new(n, m),
-            input,
-            settings,
+            input: input.clone(),
+            settings: settings.clone(),
             u: vec![0.0; n],
             u_net: vec![0.0; n],
             gamma: vec![0.0; m],
@@ -519,13 +526,12 @@ impl<'a> ConstrainedSystem<'a> {
     /// system.derivative(0.0, &[0.1, 0.5, 0.5, 0.0, 0.0, 0.0], &mut dx).unwrap();
     /// assert!(dx[3..].iter().any(|a| *a != 0.0)); // the task accelerates the joints
     /// ```
-    pub fn with_task_control(mut self, control: &'a TaskSpaceControl) -> Result<Self> {
+    pub fn with_task_control(mut self, control: &TaskSpaceControl) -> Result<Self> {
         let stack = &control.stack;
         let settings = control.solver.clone();
         self.tasks = Some(TaskControl {
-            control,
-            stack,
-            state: stack.state(self.model),
+            control: control.clone(),
+            state: stack.state(&self.model),
             solver: crate::redundancy::PrioritySolver::new(
                 self.model.nv(),
                 &stack.level_dims(),
@@ -535,7 +541,7 @@ impl<'a> ConstrainedSystem<'a> {
             qdd: vec![0.0; self.model.nv()],
             limiter: if self.settings.limits {
                 Some(crate::sim::task_limits::TaskLimiter::new(
-                    self.model,
+                    &self.model,
                     stack,
                     self.settings.dt,
                     control.sns,
@@ -565,7 +571,7 @@ impl<'a> ConstrainedSystem<'a> {
     /// assert!(qdd.iter().all(|x| x.is_finite()));
     /// ```
     pub fn accelerations(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&[f64]> {
-        let model = self.model;
+        let model = &self.model;
         self.constraints.evaluate(model, &mut self.data, q, v)?;
         self.input.evaluate(t, q, v, &mut self.u)?;
         if let Some(tc) = &mut self.tasks {
@@ -644,7 +650,7 @@ impl<'a> ConstrainedSystem<'a> {
     /// assert!(h < 1e-12 && (q[1] * q[0].cos() - 0.8).abs() < 1e-12);
     /// ```
     pub fn project(&mut self, q: &mut [f64], v: &mut [f64], iterations: usize) -> Result<f64> {
-        let model = self.model;
+        let model = &self.model;
         if self.constraints.dim() == 0 {
             return Ok(0.0);
         }
@@ -695,8 +701,8 @@ impl<'a> ConstrainedSystem<'a> {
     }
 
     fn record(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<SimSample> {
-        let model = self.model;
         self.accelerations(t, q, v)?;
+        let model = &self.model;
         let a = self.constraints.jacobian();
         let a_qdot = (0..self.constraints.dim())
             .map(|i| (0..v.len()).map(|k| a[(i, k)] * v[k]).sum())
@@ -728,7 +734,7 @@ impl<'a> ConstrainedSystem<'a> {
     }
 }
 
-impl OdeSystem for ConstrainedSystem<'_> {
+impl OdeSystem for ConstrainedSystem {
     fn dim(&self) -> usize {
         2 * self.model.nv()
     }

@@ -2,8 +2,13 @@
 """Rustdoc coverage of the nullspace library: every public item, whether it has docs and a
 runnable example (a ``` block in its doc comment).
 
-    cargo +nightly rustdoc -p nullspace --lib -- -Z unstable-options --output-format json
-    python3 scripts/doc-coverage.py target/doc/nullspace.json [--all]
+    for c in nullspace-core nullspace-io nullspace-symbolic; do
+      cargo +nightly rustdoc -p $c --lib -- -Z unstable-options --output-format json
+    done
+    python3 scripts/doc-coverage.py target/doc/nullspace_core.json [--all]   # and _io, _symbolic
+
+The library is three crates behind the `nullspace` facade (which only re-exports): run the
+script on each crate's JSON.
 
 Struct fields and enum variants need docs only. A method without its own example counts as
 covered when the example of its type (or of its impl block) calls it (`.name(` or

@@ -52,3 +52,35 @@
 pub use nullspace_core::*;
 pub use nullspace_io::{builtin, io};
 pub use nullspace_symbolic::symbolic;
+
+/// The names most programs use, for `use nullspace::prelude::*;`: the model and its data,
+/// kinematics and dynamics, tasks and constraints, the solvers' settings, the typed CLIK and
+/// simulation inputs, and the loaders.
+///
+/// ```
+/// use nullspace::prelude::*;
+/// let model: Model = builtin::load("planar3r").unwrap();
+/// let ee = model.frame_id("ee_link").unwrap();
+/// let reach = Task::new("p", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] });
+/// let stack = Stack::new(&model, vec![reach], vec![vec![0]]).unwrap();
+/// let command = TaskCommand { velocity: vec![TimeExpr::constant(0.1), TimeExpr::constant(0.0)], target: None, gain: 0.0 };
+/// let inputs = ClikInputs { model: &model, stack: &stack, commands: &[command], initial_q: &[0.1, 0.5, 0.5] };
+/// let settings = ClikSettings { duration: 0.1, ..Default::default() };
+/// let run = nullspace::redundancy::clik::run_with(&inputs, &settings, &StackSolverChoice::Priority(PrioritySettings::default())).unwrap();
+/// assert_eq!(run.samples.len(), 101);
+/// ```
+pub mod prelude {
+    pub use nullspace_core::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    pub use nullspace_core::kinematics::{self, ReferenceFrame};
+    pub use nullspace_core::redundancy::clik::{ClikInputs, ClikSettings, StackSolverChoice};
+    pub use nullspace_core::redundancy::{Method, PrioritySettings, PrioritySolver};
+    pub use nullspace_core::reference::{TaskCommand, TimeExpr};
+    pub use nullspace_core::sim::{
+        Input, Integrator, Simulation, SimulationSettings, TaskSpaceControl,
+    };
+    pub use nullspace_core::tasks::{Stack, Task, TaskKind};
+    pub use nullspace_core::{Data, Error, FrameId, Model, ModelDescription, Result, dynamics};
+    pub use nullspace_io::builtin;
+    pub use nullspace_io::io::load_model;
+    pub use nullspace_io::io::scenario::Scenario;
+}

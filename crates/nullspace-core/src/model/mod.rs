@@ -428,7 +428,7 @@ impl std::fmt::Display for ModelWarning {
 }
 
 /// An immutable robot model. Build it from a [`ModelDescription`], a URDF
-/// ([`crate::io::urdf`]) or our TOML format ([`crate::io::toml`]); pair it with a
+/// (`nullspace::io::urdf`) or our TOML format (`nullspace::io::toml`), in `nullspace-io`; pair it with a
 /// [`Data`](crate::Data) workspace for computations.
 ///
 /// # Examples

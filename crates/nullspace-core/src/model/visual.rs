@@ -1,7 +1,7 @@
 //! Visual geometry: what a link looks like, in the link frame (URDF `<visual>` and
 //! `<collision>`). It never enters the kinematics or the dynamics; it is carried by the
 //! loaders so that a viewer (the report's 3-D view) can draw the robot from the file's own
-//! shapes. Meshes are referenced by file name and read on demand ([`crate::io::mesh`]).
+//! shapes. Meshes are referenced by file name and read on demand (`nullspace::io::mesh`, in `nullspace-io`).
 //!
 //! A shape's placement in its link frame is `link_from_shape = (xyz, R)` with
 //! `R = Rz(yaw) Ry(pitch) Rx(roll)` (URDF `<origin>`). Boxes and spheres are centred on the

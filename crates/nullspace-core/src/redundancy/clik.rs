@@ -380,7 +380,7 @@ pub enum ClikOutcome {
     },
 }
 
-/// A whole run (example at [`run`]).
+/// A whole run (example at [`run_with`]).
 ///
 /// # Examples
 ///

@@ -86,7 +86,7 @@ pub enum Method {
 }
 
 impl Method {
-    /// `exact` or `damped` (as in scenario files, see [`crate::io::scenario::parse_method`]).
+    /// `exact` or `damped` (as in scenario files, see `nullspace::io::scenario::parse_method`).
     ///
     /// ```
     /// use nullspace::redundancy::Method;

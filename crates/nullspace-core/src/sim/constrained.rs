@@ -213,7 +213,7 @@ pub enum SimOutcome {
         reason: String,
     },
     /// The adaptive integrator (rk45) took its whole budget of steps
-    /// ([`SimulationSettings::step_limit`](crate::io::scenario::SimulationSettings::step_limit),
+    /// ([`SimulationSettings::step_limit`](crate::sim::SimulationSettings::step_limit),
     /// accepted + rejected) and stopped at `t`; the trajectory up to there is kept.
     StepLimit {
         /// When, s.

@@ -266,7 +266,7 @@ fn numeric3(
 
 impl Chain {
     /// The closed form of a model, its parameters taken from `symbols` (build them with the
-    /// model's [`crate::Model::parameters`]; new angle forms are interned there).
+    /// model's [`crate::model::Model::parameters`]; new angle forms are interned there).
     ///
     /// Per joint `parent_from_child = origin · motion(θ)`, `θ = T_j q + θ0_j`, composed from
     /// the root; fixed and locked joints are constant.

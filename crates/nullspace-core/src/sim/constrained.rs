@@ -314,7 +314,7 @@ impl RunEstimate {
 /// let mut sim = nullspace::io::run::simulation(&ex2).unwrap();
 /// (sim.settings.duration, sim.settings.dt) = (100.0, 1e-6);
 /// sim.settings.max_steps = Some(1e8);
-/// let e = nullspace::io::run::estimate_run(&sim).unwrap();
+/// let e = nullspace::sim::constrained::estimate_run(&sim).unwrap();
 /// assert_eq!(e.steps, Some(1e8));
 /// assert!(e.seconds().unwrap() > 60.0); // minutes at least, measured in 200 steps
 /// ```

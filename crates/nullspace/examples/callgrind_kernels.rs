@@ -73,7 +73,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err(format!("unknown kernel '{kernel}' (known: {})", KERNELS.join(" ")).into());
     }
     let n: usize = n.parse()?;
-    let m = nullspace::io::load_description(model)?.description.build()?;
+    let m = nullspace::io::load_description(model)?
+        .description
+        .build()?;
     let mut rng = SplitMix64::new(1);
     let states: Vec<Vec<f64>> = (0..64)
         .map(|_| {
@@ -85,7 +87,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut d = Data::new(&m);
     let mut j = nalgebra::Matrix6xX::zeros(m.nv());
     for k in 0..n {
-        call(kernel, &m, &mut d, black_box(&states[k % states.len()]), &mut j);
+        call(
+            kernel,
+            &m,
+            &mut d,
+            black_box(&states[k % states.len()]),
+            &mut j,
+        );
     }
     Ok(())
 }

@@ -44,8 +44,7 @@ fn body_name(model: &Model, b: usize) -> String {
 /// A joint's axis as printed: `-` for the joints that have none (spherical, free-flyer); a
 /// planar joint's is the normal of its plane.
 fn joint_axis_text(j: &nullspace::model::Joint) -> String {
-    use nullspace::model::JointKind;
-    if matches!(j.kind, JointKind::Spherical | JointKind::Floating) {
+    if !j.model.shows_axis() {
         "-".into()
     } else {
         axis_text(&j.axis)

@@ -523,27 +523,16 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         };
         let j = &joints[ji];
         let pb = link_body[j.parent];
-        if j.kind == JointType::Fixed {
-            link_body[l] = pb;
-            body_from_link[l] = body_from_link[j.parent].compose(&j.origin);
-        } else {
+        if let Some(model) = j.kind.joint_model(j.axis) {
             let b = out_joints.len() + 1;
             let (idx_q, idx_v) = out_joints.last().map_or((0, 0), |p: &Joint| {
                 (p.idx_q + p.model.nq(), p.idx_v + p.model.nv())
             });
             link_body[l] = b;
             body_from_link[l] = Transform::identity();
-            let (kind, model) = match j.kind {
-                JointType::Revolute => (JointKind::Revolute, JointModel::revolute(j.axis)),
-                JointType::Continuous => (JointKind::Continuous, JointModel::revolute(j.axis)),
-                JointType::Spherical => (JointKind::Spherical, JointModel::Spherical),
-                JointType::Floating => (JointKind::Floating, JointModel::FreeFlyer),
-                JointType::Planar => (JointKind::Planar, JointModel::Planar),
-                _ => (JointKind::Prismatic, JointModel::prismatic(j.axis)),
-            };
             out_joints.push(Joint {
                 name: j.name.clone(),
-                kind,
+                kind: j.kind,
                 model,
                 idx_q,
                 idx_v,
@@ -557,6 +546,9 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 child_link: link_descs[l].name.clone(),
             });
             out_joint_src.push(ji);
+        } else {
+            link_body[l] = pb;
+            body_from_link[l] = body_from_link[j.parent].compose(&j.origin);
         }
     }
     if let Some(l) = (0..link_descs.len()).find(|&l| link_body[l] == usize::MAX) {
@@ -917,17 +909,7 @@ fn refuse_spherical_fields(j: &JointDescription, el: &dyn Fn() -> String) -> Res
 fn non_euclidean_coordinates(joints: &[Joint], nv: usize) -> CoordinateMap {
     let mut names = Vec::new();
     for j in joints {
-        match j.model {
-            JointModel::Spherical => {
-                names.extend(["qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name)));
-            }
-            JointModel::FreeFlyer => names
-                .extend(["x", "y", "z", "qx", "qy", "qz", "qw"].map(|c| format!("{}.{c}", j.name))),
-            JointModel::Planar => {
-                names.extend(["x", "y", "cos", "sin"].map(|c| format!("{}.{c}", j.name)));
-            }
-            _ => names.push(j.name.clone()),
-        }
+        names.extend(j.model.configuration_names(&j.name));
     }
     CoordinateMap {
         names,

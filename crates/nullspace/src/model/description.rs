@@ -584,18 +584,62 @@ pub enum JointType {
 }
 
 impl JointType {
+    /// The joint model of this type with the unit `axis` (used by revolute and prismatic
+    /// joints), `None` for a fixed joint: the one place where the file's joint types meet
+    /// the kinds of [`JointModel`](crate::model::JointModel), which know the rest.
+    ///
+    /// ```
+    /// use nullspace::model::{JointModel, description::JointType};
+    /// let z = nalgebra::Vector3::z();
+    /// assert_eq!(JointType::Continuous.joint_model(z), Some(JointModel::RevoluteZ));
+    /// assert_eq!(JointType::Floating.joint_model(z), Some(JointModel::FreeFlyer));
+    /// assert_eq!(JointType::Fixed.joint_model(z), None);
+    /// ```
+    pub fn joint_model(self, axis: nalgebra::Vector3<f64>) -> Option<crate::model::JointModel> {
+        use crate::model::JointModel;
+        Some(match self {
+            JointType::Revolute | JointType::Continuous => JointModel::revolute(axis),
+            JointType::Prismatic => JointModel::prismatic(axis),
+            JointType::Spherical => JointModel::Spherical,
+            JointType::Floating => JointModel::FreeFlyer,
+            JointType::Planar => JointModel::Planar,
+            JointType::Fixed => return None,
+        })
+    }
+
     /// True for the joints with several degrees of freedom (spherical, floating, planar):
-    /// no axis, no position limits, no mimic, not lockable at one value.
+    /// no axis, no position limits, no mimic, locked at a whole configuration.
     ///
     /// ```
     /// use nullspace::model::description::JointType;
     /// assert!(JointType::Planar.is_multi_dof() && !JointType::Revolute.is_multi_dof());
     /// ```
     pub fn is_multi_dof(self) -> bool {
-        matches!(
-            self,
-            JointType::Spherical | JointType::Floating | JointType::Planar
-        )
+        self.joint_model(nalgebra::Vector3::x())
+            .is_some_and(|m| !m.has_axis())
+    }
+
+    /// True for revolute, continuous and spherical joints (a floating or planar joint both
+    /// rotates and translates: false; fixed: false).
+    ///
+    /// ```
+    /// use nullspace::model::description::JointType;
+    /// assert!(JointType::Continuous.is_rotational() && !JointType::Floating.is_rotational());
+    /// ```
+    pub fn is_rotational(self) -> bool {
+        self.joint_model(nalgebra::Vector3::x())
+            .is_some_and(|m| (0..m.nv()).all(|k| m.column_is_rotational(k)))
+    }
+
+    /// True for the joints with one degree of freedom and a linear configuration
+    /// (revolute, continuous, prismatic).
+    ///
+    /// ```
+    /// assert!(!nullspace::model::description::JointType::Spherical.is_euclidean());
+    /// ```
+    pub fn is_euclidean(self) -> bool {
+        self.joint_model(nalgebra::Vector3::x())
+            .is_some_and(|m| m.is_euclidean())
     }
 
     /// The name used in model files (`spherical`, `floating`, `planar`, …).

@@ -62,7 +62,11 @@ pub use joint::JointModel;
 /// ```
 pub const MAX_LINKS: usize = 1000;
 
-/// The motion a joint allows.
+/// The kind of a joint as model files name it: the file-level [`description::JointType`]
+/// (revolute and continuous are told apart here; both are [`JointModel::RevoluteX`], …).
+/// One enum, not two: the facts of each kind (nq, nv, placement, motion subspace,
+/// configuration space, names) live in [`JointModel`], which
+/// [`description::JointType::joint_model`] derives in one place.
 ///
 /// # Examples
 ///
@@ -73,68 +77,7 @@ pub const MAX_LINKS: usize = 1000;
 /// let model = nullspace::builtin::load("rp-line").unwrap();
 /// assert_eq!(model.joints()[1].kind, JointKind::Prismatic);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JointKind {
-    /// Rotation about the axis, within position limits.
-    Revolute,
-    /// Rotation about the axis, unlimited.
-    Continuous,
-    /// Translation along the axis.
-    Prismatic,
-    /// A ball joint: three rotational degrees of freedom, a unit quaternion configuration
-    /// (nq 4, nv 3; see [`JointModel::Spherical`]).
-    Spherical,
-    /// A floating joint (a free-flying base): position and unit quaternion (nq 7, nv 6; see
-    /// [`JointModel::FreeFlyer`]).
-    Floating,
-    /// A planar joint (a mobile base): x, y in the joint frame's xy-plane and θ about its z,
-    /// configuration `(x, y, cos θ, sin θ)` (nq 4, nv 3; see [`JointModel::Planar`]).
-    Planar,
-}
-
-impl JointKind {
-    /// True for revolute, continuous and spherical joints (a floating joint both rotates and
-    /// translates: false).
-    ///
-    /// ```
-    /// assert!(nullspace::model::JointKind::Revolute.is_rotational());
-    /// ```
-    pub fn is_rotational(self) -> bool {
-        !matches!(
-            self,
-            JointKind::Prismatic | JointKind::Floating | JointKind::Planar
-        )
-    }
-
-    /// True for the joints with one degree of freedom and a linear configuration
-    /// (revolute, continuous, prismatic).
-    ///
-    /// ```
-    /// assert!(!nullspace::model::JointKind::Spherical.is_euclidean());
-    /// ```
-    pub fn is_euclidean(self) -> bool {
-        !matches!(
-            self,
-            JointKind::Spherical | JointKind::Floating | JointKind::Planar
-        )
-    }
-
-    /// The name used in model files (URDF's `type`, our TOML's `joint`).
-    ///
-    /// ```
-    /// assert_eq!(nullspace::model::JointKind::Prismatic.as_str(), "prismatic");
-    /// ```
-    pub fn as_str(self) -> &'static str {
-        match self {
-            JointKind::Revolute => "revolute",
-            JointKind::Continuous => "continuous",
-            JointKind::Prismatic => "prismatic",
-            JointKind::Spherical => "spherical",
-            JointKind::Floating => "floating",
-            JointKind::Planar => "planar",
-        }
-    }
-}
+pub type JointKind = description::JointType;
 
 /// Position, velocity, acceleration and effort limits of a joint (±∞ when unlimited, the
 /// default). URDF has no acceleration limit: it comes from the TOML format
@@ -196,7 +139,7 @@ impl Default for JointLimits {
 pub struct Joint {
     /// Name, unique in the model.
     pub name: String,
-    /// Revolute, continuous, prismatic or spherical.
+    /// The type the file gave (revolute, continuous, prismatic, spherical, floating, planar).
     pub kind: JointKind,
     /// The motion and configuration space, with the per-axis fast paths.
     pub model: JointModel,
@@ -681,17 +624,7 @@ impl Model {
         }
         let mut out = Vec::with_capacity(self.nv);
         for j in &self.joints {
-            let parts: &[&str] = match j.model {
-                JointModel::Spherical => &["wx", "wy", "wz"],
-                JointModel::FreeFlyer => &["vx", "vy", "vz", "wx", "wy", "wz"],
-                JointModel::Planar => &["vx", "vy", "w"],
-                _ => &[],
-            };
-            if parts.is_empty() {
-                out.push(j.name.clone());
-            } else {
-                out.extend(parts.iter().map(|p| format!("{}.{p}", j.name)));
-            }
+            out.extend(j.model.velocity_names(&j.name));
         }
         out
     }
@@ -817,11 +750,7 @@ impl Model {
             let norm = qj.iter().map(|x| x * x).sum::<f64>().sqrt();
             let e = (norm - 1.0).abs();
             if e.is_nan() || e > 1e-6 {
-                let part = if len == 2 {
-                    "the pair (cos θ, sin θ)"
-                } else {
-                    "the quaternion (qx, qy, qz, qw)"
-                };
+                let part = j.model.unit_part_name();
                 return Err(Error::InvalidArgument {
                     what: format!("q[{}..{}]", start, start + len),
                     message: format!(
@@ -1036,7 +965,7 @@ impl Model {
         }
         let mut q = vec![0.0; self.nq];
         for j in &self.joints {
-            let (lo, hi) = if j.kind.is_rotational() {
+            let (lo, hi) = if j.model.column_is_rotational(0) {
                 (-std::f64::consts::PI, std::f64::consts::PI)
             } else {
                 (-1.0, 1.0)

@@ -457,7 +457,10 @@ impl Chain {
                         JointType::Spherical | JointType::Floating | JointType::Planar => {
                             return Err(crate::Error::InvalidModel {
                                 element: format!("joint '{}'", j.name),
-                                message: "has several degrees of freedom: the symbolic derivation supports only one-degree-of-freedom joints so far".into(),
+                                message: format!(
+                                    "is {}: the symbolic derivation supports revolute and prismatic joints only",
+                                    j.kind.as_str()
+                                ),
                             });
                         }
                         JointType::Prismatic => {

@@ -98,3 +98,67 @@ pub(crate) fn random(rng: &mut crate::rng::SplitMix64, lower: f64, upper: f64, o
         spherical::random(rng, oq);
     }
 }
+
+/// The free-flyer joint (URDF `floating`; Pinocchio's `JointModelFreeFlyer`):
+/// `M_J(q) = (R(q), p)`, `S = I₆` in the child frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FreeFlyer;
+
+impl super::Kind for FreeFlyer {
+    const NAME: &'static str = "free-flyer";
+    const NQ: usize = 7;
+    const NV: usize = 6;
+    const Q_NAMES: &'static [&'static str] = &["x", "y", "z", "qx", "qy", "qz", "qw"];
+    const V_NAMES: &'static [&'static str] = &["vx", "vy", "vz", "wx", "wy", "wz"];
+    const UNIT_PART: Option<(usize, usize, &'static str)> =
+        Some((3, 4, "the quaternion (qx, qy, qz, qw)"));
+    const RIGID_MOTION: bool = true;
+
+    #[inline(always)]
+    fn column_is_rotational(&self, k: usize) -> bool {
+        k >= 3
+    }
+
+    fn motion_subspace(&self, k: usize) -> [f64; 6] {
+        if k < 3 {
+            super::column(super::unit(k), [0.0; 3])
+        } else {
+            super::column([0.0; 3], super::unit(k.wrapping_sub(3)))
+        }
+    }
+
+    #[inline(always)]
+    fn apply(&self, m: &mut crate::spatial::Transform, q: &[f64], axes: &mut [Vector3<f64>]) {
+        m.translation += crate::spatial::transform::mul_mv(&m.rotation, &vec3(q, 0));
+        let r = &mut m.rotation;
+        *r = crate::spatial::transform::mul_mm(r, &spherical::rotation(q.get(3..).unwrap_or(&[])));
+        // S = I₆ in the child frame: both triples are the child's axes
+        super::child_axes(r, 6, axes);
+    }
+
+    fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
+        integrate(q, v, out);
+    }
+
+    fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) {
+        difference(q0, q1, out);
+    }
+
+    fn neutral(&self, out: &mut [f64]) {
+        for (o, x) in out.iter_mut().zip([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]) {
+            *o = x;
+        }
+    }
+
+    fn random(&self, rng: &mut crate::rng::SplitMix64, lower: f64, upper: f64, out: &mut [f64]) {
+        random(rng, lower, upper, out);
+    }
+
+    /// `ad_δ v = (φ × u + ρ × w, φ × w)` on se(3), `δ = (ρ, φ)`, `v = (u, w)`.
+    fn ad(&self, d: &[f64], v: &[f64], out: &mut [f64; 6]) {
+        let (rho, phi, u, w) = (vec3(d, 0), vec3(d, 3), vec3(v, 0), vec3(v, 3));
+        let lin = phi.cross(&u) + rho.cross(&w);
+        let ang = phi.cross(&w);
+        *out = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+    }
+}

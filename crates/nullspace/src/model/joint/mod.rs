@@ -55,9 +55,11 @@
 
 pub(crate) mod free_flyer;
 pub(crate) mod planar;
+pub(crate) mod prismatic;
+pub(crate) mod revolute;
 pub(crate) mod spherical;
 
-use crate::spatial::{Transform, rotation_about_axis, sin_cos};
+use crate::spatial::Transform;
 use nalgebra::{Matrix3, Vector3};
 
 /// The kind of motion a joint allows, with its configuration space.
@@ -108,6 +110,198 @@ pub enum JointModel {
     Planar,
 }
 
+/// The axis of a revolute or prismatic joint: a coordinate axis of the joint frame (the
+/// kernels' fast paths) or any unit vector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Axis {
+    X,
+    Y,
+    Z,
+    Other(Vector3<f64>),
+}
+
+impl Axis {
+    /// The unit vector.
+    #[inline(always)]
+    pub(crate) fn vector(&self) -> Vector3<f64> {
+        match self {
+            Axis::X => Vector3::x(),
+            Axis::Y => Vector3::y(),
+            Axis::Z => Vector3::z(),
+            Axis::Other(a) => *a,
+        }
+    }
+}
+
+/// What a joint kind is: one implementation per kind, in its own file (`revolute.rs`,
+/// `prismatic.rs`, `spherical.rs`, `free_flyer.rs`, `planar.rs`), reached from
+/// [`JointModel`] through the one table of `with_kind!`. The methods are `#[inline(always)]`
+/// in the implementations, so that a `match` on the `Copy` enum reaches the per-axis code
+/// with no dynamic dispatch. Slices are read with missing entries as 0 (nothing panics).
+pub(crate) trait Kind {
+    /// The name used in messages and by `info` (`revolute`, `free-flyer`, …).
+    const NAME: &'static str;
+    /// Configuration size.
+    const NQ: usize;
+    /// Velocity size.
+    const NV: usize;
+    /// Suffixes of the names of the configuration entries (`base.qx`); empty when the joint
+    /// has one coordinate, named after the joint.
+    const Q_NAMES: &'static [&'static str] = &[];
+    /// Suffixes of the names of the velocity entries (`base.wx`); empty for one.
+    const V_NAMES: &'static [&'static str] = &[];
+    /// The unit-norm part of q, `(offset, length, what it is)`.
+    const UNIT_PART: Option<(usize, usize, &'static str)> = None;
+    /// The joint translates and rotates the child with velocities in the child frame (its
+    /// linear axes turn with the child: the drift changes).
+    const RIGID_MOTION: bool = false;
+    /// The joint has an axis in files (and position limits, mimic, one lock value): the
+    /// one-degree-of-freedom fields.
+    const HAS_AXIS: bool = false;
+    /// `Joint::axis` means something and `info` prints it (the axis; a planar joint's plane
+    /// normal); otherwise `info` prints `-`.
+    const AXIS_SHOWN: bool = Self::HAS_AXIS;
+
+    /// Velocity `k` rotates the child about the joint origin.
+    fn column_is_rotational(&self, k: usize) -> bool;
+    /// Column `k` of S in the child frame, `[linear; angular]`.
+    fn motion_subspace(&self, k: usize) -> [f64; 6];
+    /// `m ← m · M_J(q)` and the world axes of the S columns (see [`JointModel::apply`]).
+    fn apply(&self, m: &mut Transform, q: &[f64], axes: &mut [Vector3<f64>]);
+    /// [`Kind::apply`] for one coordinate `theta`, returning the world axis; zero (and `m`
+    /// unchanged) for a multi-DoF joint.
+    #[inline(always)]
+    fn apply_1dof(&self, _m: &mut Transform, _theta: f64) -> Vector3<f64> {
+        Vector3::zeros()
+    }
+    /// `out = q ⊕ v` (default: the vector space, `q + v`).
+    #[inline(always)]
+    fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate().take(Self::NQ) {
+            *o = get(q, k) + get(v, k);
+        }
+    }
+    /// `out = q1 ⊖ q0` (default: `q1 − q0`).
+    #[inline(always)]
+    fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate().take(Self::NV) {
+            *o = get(q1, k) - get(q0, k);
+        }
+    }
+    /// The neutral configuration (default: zeros).
+    fn neutral(&self, out: &mut [f64]) {
+        out.iter_mut().take(Self::NQ).for_each(|x| *x = 0.0);
+    }
+    /// A random configuration, `[lower, upper]` for the Euclidean entries (default: every
+    /// entry uniformly in it).
+    fn random(&self, rng: &mut crate::rng::SplitMix64, lower: f64, upper: f64, out: &mut [f64]) {
+        for o in out.iter_mut().take(Self::NQ) {
+            *o = uniform(rng, lower, upper);
+        }
+    }
+    /// `out = ad_δ v` on the Lie algebra (default: zero, a vector space).
+    fn ad(&self, _d: &[f64], _v: &[f64], out: &mut [f64; 6]) {
+        *out = [0.0; 6];
+    }
+}
+
+/// The one table from [`JointModel`] to the kinds' implementations: binds `$k` to the kind
+/// of `$j` and evaluates `$e`. Adding a joint kind adds one line here (and the compiler lists
+/// every exhaustive `match` on `JointModel` elsewhere).
+macro_rules! with_kind {
+    ($j:expr, $k:ident => $e:expr) => {
+        match $j {
+            JointModel::RevoluteX => {
+                let $k = revolute::Revolute(Axis::X);
+                $e
+            }
+            JointModel::RevoluteY => {
+                let $k = revolute::Revolute(Axis::Y);
+                $e
+            }
+            JointModel::RevoluteZ => {
+                let $k = revolute::Revolute(Axis::Z);
+                $e
+            }
+            JointModel::Revolute { axis } => {
+                let $k = revolute::Revolute(Axis::Other(*axis));
+                $e
+            }
+            JointModel::PrismaticX => {
+                let $k = prismatic::Prismatic(Axis::X);
+                $e
+            }
+            JointModel::PrismaticY => {
+                let $k = prismatic::Prismatic(Axis::Y);
+                $e
+            }
+            JointModel::PrismaticZ => {
+                let $k = prismatic::Prismatic(Axis::Z);
+                $e
+            }
+            JointModel::Prismatic { axis } => {
+                let $k = prismatic::Prismatic(Axis::Other(*axis));
+                $e
+            }
+            JointModel::Spherical => {
+                let $k = spherical::Spherical;
+                $e
+            }
+            JointModel::FreeFlyer => {
+                let $k = free_flyer::FreeFlyer;
+                $e
+            }
+            JointModel::Planar => {
+                let $k = planar::Planar;
+                $e
+            }
+        }
+    };
+}
+
+/// The facts of a kind as values, for `with_kind!` (associated constants of `k`'s type).
+#[inline(always)]
+fn facts<K: Kind>(_: &K) -> Facts {
+    Facts {
+        name: K::NAME,
+        nq: K::NQ,
+        nv: K::NV,
+        q_names: K::Q_NAMES,
+        v_names: K::V_NAMES,
+        unit_part: K::UNIT_PART,
+        rigid_motion: K::RIGID_MOTION,
+        has_axis: K::HAS_AXIS,
+        axis_shown: K::AXIS_SHOWN,
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Facts {
+    name: &'static str,
+    nq: usize,
+    nv: usize,
+    q_names: &'static [&'static str],
+    v_names: &'static [&'static str],
+    unit_part: Option<(usize, usize, &'static str)>,
+    rigid_motion: bool,
+    has_axis: bool,
+    axis_shown: bool,
+}
+
+#[inline(always)]
+pub(crate) fn get(x: &[f64], i: usize) -> f64 {
+    x.get(i).copied().unwrap_or(0.0)
+}
+
+/// Uniform in `[lower, upper]` (`lower` when the interval is empty).
+pub(crate) fn uniform(rng: &mut crate::rng::SplitMix64, lower: f64, upper: f64) -> f64 {
+    if upper > lower {
+        rng.uniform(lower, upper)
+    } else {
+        lower
+    }
+}
+
 impl JointModel {
     /// A revolute joint about the unit `axis`, specialised when it is a coordinate axis.
     ///
@@ -139,49 +333,64 @@ impl JointModel {
         }
     }
 
-    /// Size of the joint's configuration (1, or 4 for the spherical joint).
+    #[inline(always)]
+    fn facts(&self) -> Facts {
+        with_kind!(self, k => facts(&k))
+    }
+
+    /// Size of the joint's configuration (1; 4 spherical and planar; 7 free-flyer).
     ///
     /// ```
     /// assert_eq!(nullspace::model::JointModel::Spherical.nq(), 4);
     /// ```
     #[inline(always)]
     pub fn nq(&self) -> usize {
-        match self {
-            JointModel::Spherical => 4,
-            JointModel::FreeFlyer => 7,
-            JointModel::Planar => 4,
-            _ => 1,
-        }
+        self.facts().nq
     }
 
-    /// Size of the joint's velocity (1, or 3 for the spherical joint).
+    /// Size of the joint's velocity (1; 3 spherical and planar; 6 free-flyer).
     ///
     /// ```
     /// assert_eq!(nullspace::model::JointModel::RevoluteZ.nv(), 1);
     /// ```
     #[inline(always)]
     pub fn nv(&self) -> usize {
-        match self {
-            JointModel::Spherical => 3,
-            JointModel::FreeFlyer => 6,
-            JointModel::Planar => 3,
-            _ => 1,
-        }
+        self.facts().nv
     }
 
-    /// True when the configuration space is a vector space with `nq = nv` (revolute,
-    /// continuous and prismatic joints): `integrate` is `q + v`, and the linear coordinate map
-    /// θ = T q + θ0 applies.
+    /// True when the joint has one degree of freedom and a linear configuration (revolute,
+    /// continuous and prismatic joints): `integrate` is `q + v`, and the linear coordinate
+    /// map θ = T q + θ0 applies.
     ///
     /// ```
     /// assert!(!nullspace::model::JointModel::Spherical.is_euclidean());
     /// ```
     #[inline(always)]
     pub fn is_euclidean(&self) -> bool {
-        !matches!(
-            self,
-            JointModel::Spherical | JointModel::FreeFlyer | JointModel::Planar
-        )
+        let f = self.facts();
+        f.nq == 1 && f.nv == 1
+    }
+
+    /// True when the joint has an axis in model files, with the one-degree-of-freedom
+    /// fields (`axis`, position limits, `mimic`); `info` prints the axis.
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// assert!(JointModel::PrismaticX.has_axis() && !JointModel::Planar.has_axis());
+    /// ```
+    pub fn has_axis(&self) -> bool {
+        self.facts().has_axis
+    }
+
+    /// True when the joint's `axis` means something and is shown (`info`): the axis of a
+    /// revolute or prismatic joint, the plane normal of a planar joint.
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// assert!(JointModel::Planar.shows_axis() && !JointModel::FreeFlyer.shows_axis());
+    /// ```
+    pub fn shows_axis(&self) -> bool {
+        self.facts().axis_shown
     }
 
     /// True when the joint both translates and rotates the child with velocities in the
@@ -194,7 +403,7 @@ impl JointModel {
     /// ```
     #[inline(always)]
     pub fn is_rigid_motion(&self) -> bool {
-        matches!(self, JointModel::FreeFlyer | JointModel::Planar)
+        self.facts().rigid_motion
     }
 
     /// The part of the configuration that must have unit norm, `(offset in q_j, length)`: the
@@ -206,12 +415,35 @@ impl JointModel {
     /// assert_eq!(JointModel::RevoluteZ.unit_part(), None);
     /// ```
     pub fn unit_part(&self) -> Option<(usize, usize)> {
-        match self {
-            JointModel::Spherical => Some((0, 4)),
-            JointModel::FreeFlyer => Some((3, 4)),
-            JointModel::Planar => Some((2, 2)),
-            _ => None,
-        }
+        self.facts().unit_part.map(|(o, l, _)| (o, l))
+    }
+
+    /// What the unit-norm part is, for messages (`the quaternion (qx, qy, qz, qw)`).
+    pub(crate) fn unit_part_name(&self) -> &'static str {
+        self.facts().unit_part.map_or("", |(_, _, n)| n)
+    }
+
+    /// The names of the joint's configuration entries, `name.qx`, … (the joint's name
+    /// alone for one coordinate).
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// assert_eq!(JointModel::Planar.configuration_names("base")[2], "base.cos");
+    /// assert_eq!(JointModel::RevoluteZ.configuration_names("j1"), ["j1"]);
+    /// ```
+    pub fn configuration_names(&self, name: &str) -> Vec<String> {
+        names(name, self.facts().q_names)
+    }
+
+    /// The names of the joint's velocity entries, `name.vx`, … (the joint's name alone for
+    /// one velocity).
+    ///
+    /// ```
+    /// use nullspace::model::JointModel;
+    /// assert_eq!(JointModel::Spherical.velocity_names("ball"), ["ball.wx", "ball.wy", "ball.wz"]);
+    /// ```
+    pub fn velocity_names(&self, name: &str) -> Vec<String> {
+        names(name, self.facts().v_names)
     }
 
     /// True when velocity `k` of the joint rotates the child about the joint origin
@@ -226,15 +458,7 @@ impl JointModel {
     /// ```
     #[inline(always)]
     pub fn column_is_rotational(&self, k: usize) -> bool {
-        match self {
-            JointModel::PrismaticX
-            | JointModel::PrismaticY
-            | JointModel::PrismaticZ
-            | JointModel::Prismatic { .. } => false,
-            JointModel::FreeFlyer => k >= 3,
-            JointModel::Planar => k >= 2,
-            _ => true,
-        }
+        with_kind!(self, j => j.column_is_rotational(k))
     }
 
     /// The joint's motion `M_J(q)` (child joint frame in the parent joint frame) for its
@@ -248,7 +472,7 @@ impl JointModel {
     /// ```
     pub fn placement(&self, q: &[f64]) -> Transform {
         let mut m = Transform::identity();
-        let mut axes = [Vector3::zeros(); 3];
+        let mut axes = [Vector3::zeros(); 6];
         self.apply(&mut m, q, &mut axes);
         m
     }
@@ -262,29 +486,7 @@ impl JointModel {
     /// assert_eq!(JointModel::Spherical.motion_subspace(2), [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
     /// ```
     pub fn motion_subspace(&self, k: usize) -> [f64; 6] {
-        let unit = |i: usize| {
-            let mut a = [0.0; 3];
-            if let Some(x) = a.get_mut(i) {
-                *x = 1.0;
-            }
-            a
-        };
-        let (lin, ang) = match self {
-            JointModel::RevoluteX => ([0.0; 3], unit(0)),
-            JointModel::RevoluteY => ([0.0; 3], unit(1)),
-            JointModel::RevoluteZ => ([0.0; 3], unit(2)),
-            JointModel::Revolute { axis } => ([0.0; 3], [axis.x, axis.y, axis.z]),
-            JointModel::PrismaticX => (unit(0), [0.0; 3]),
-            JointModel::PrismaticY => (unit(1), [0.0; 3]),
-            JointModel::PrismaticZ => (unit(2), [0.0; 3]),
-            JointModel::Prismatic { axis } => ([axis.x, axis.y, axis.z], [0.0; 3]),
-            JointModel::Spherical => ([0.0; 3], unit(k)),
-            JointModel::FreeFlyer if k < 3 => (unit(k), [0.0; 3]),
-            JointModel::FreeFlyer => ([0.0; 3], unit(k.wrapping_sub(3))),
-            JointModel::Planar if k < 2 => (unit(k), [0.0; 3]),
-            JointModel::Planar => ([0.0; 3], unit(2)),
-        };
-        [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]
+        with_kind!(self, j => j.motion_subspace(k))
     }
 
     /// Right-multiplies `m` (the joint frame at q = neutral, in the world) by the joint motion
@@ -293,93 +495,14 @@ impl JointModel {
     /// `q` has at least `nq` entries and `axes` at least `nv`.
     #[inline(always)]
     pub(crate) fn apply(&self, m: &mut Transform, q: &[f64], axes: &mut [Vector3<f64>]) {
-        match self {
-            JointModel::Spherical => {
-                let r = &mut m.rotation;
-                *r = mul_mm(r, &spherical::rotation(q));
-                for (k, out) in axes.iter_mut().take(3).enumerate() {
-                    *out = r.column(k).into();
-                }
-            }
-            JointModel::FreeFlyer => {
-                let p = nalgebra::Vector3::new(
-                    q.first().copied().unwrap_or(0.0),
-                    q.get(1).copied().unwrap_or(0.0),
-                    q.get(2).copied().unwrap_or(0.0),
-                );
-                m.translation += mul_mv(&m.rotation, &p);
-                let r = &mut m.rotation;
-                *r = mul_mm(r, &spherical::rotation(q.get(3..).unwrap_or(&[])));
-                // S = I₆ in the child frame: both triples are the child's axes
-                for (k, out) in axes.iter_mut().take(6).enumerate() {
-                    *out = r.column(k % 3).into();
-                }
-            }
-            JointModel::Planar => {
-                let p = nalgebra::Vector3::new(
-                    q.first().copied().unwrap_or(0.0),
-                    q.get(1).copied().unwrap_or(0.0),
-                    0.0,
-                );
-                m.translation += mul_mv(&m.rotation, &p);
-                let r = &mut m.rotation;
-                *r = mul_mm(r, &planar::rotation(q));
-                // S = [e_x e_y 0; 0 0 e_z] in the child frame
-                for (k, out) in axes.iter_mut().take(3).enumerate() {
-                    *out = r.column(k).into();
-                }
-            }
-            _ => {
-                let a = self.apply_1dof(m, q.first().copied().unwrap_or(0.0));
-                if let Some(out) = axes.first_mut() {
-                    *out = a;
-                }
-            }
-        }
+        with_kind!(self, j => j.apply(m, q, axes))
     }
 
     /// [`JointModel::apply`] for a one-degree-of-freedom joint at `theta`, returning its
     /// world axis (zero, and `m` unchanged, for a multi-DoF joint).
     #[inline(always)]
     pub(crate) fn apply_1dof(&self, m: &mut Transform, theta: f64) -> Vector3<f64> {
-        let r = &mut m.rotation;
-        match self {
-            JointModel::RevoluteZ => {
-                let (s, c) = sin_cos(theta);
-                rotate_columns(r, 0, 1, s, c);
-                r.column(2).into()
-            }
-            JointModel::RevoluteX => {
-                let (s, c) = sin_cos(theta);
-                rotate_columns(r, 1, 2, s, c);
-                r.column(0).into()
-            }
-            JointModel::RevoluteY => {
-                let (s, c) = sin_cos(theta);
-                rotate_columns(r, 2, 0, s, c);
-                r.column(1).into()
-            }
-            JointModel::Revolute { axis } => {
-                let a = mul_mv(r, axis);
-                *r = mul_mm(r, &rotation_about_axis(axis, theta));
-                a
-            }
-            JointModel::PrismaticX | JointModel::PrismaticY | JointModel::PrismaticZ => {
-                let a: Vector3<f64> = match self {
-                    JointModel::PrismaticX => r.column(0).into(),
-                    JointModel::PrismaticY => r.column(1).into(),
-                    _ => r.column(2).into(),
-                };
-                m.translation += a * theta;
-                a
-            }
-            JointModel::Prismatic { axis } => {
-                let a = mul_mv(r, axis);
-                m.translation += a * theta;
-                a
-            }
-            JointModel::Spherical | JointModel::FreeFlyer | JointModel::Planar => Vector3::zeros(),
-        }
+        with_kind!(self, j => j.apply_1dof(m, theta))
     }
 
     /// `out = q ⊕ v`: the configuration reached from `q` (length nq) moving with velocity `v`
@@ -392,16 +515,7 @@ impl JointModel {
     /// assert_eq!(out, [0.75]);
     /// ```
     pub fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
-        match self {
-            JointModel::Spherical => spherical::integrate(q, v, out),
-            JointModel::FreeFlyer => free_flyer::integrate(q, v, out),
-            JointModel::Planar => planar::integrate(q, v, out),
-            _ => {
-                if let (Some(o), Some(q), Some(v)) = (out.first_mut(), q.first(), v.first()) {
-                    *o = q + v;
-                }
-            }
-        }
+        with_kind!(self, j => j.integrate(q, v, out))
     }
 
     /// `out = q1 ⊖ q0`, the velocity (length nv) with `integrate(q0, out) = q1`. Euclidean
@@ -414,16 +528,7 @@ impl JointModel {
     /// assert_eq!(v, [-0.25]);
     /// ```
     pub fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) {
-        match self {
-            JointModel::Spherical => spherical::difference(q0, q1, out),
-            JointModel::FreeFlyer => free_flyer::difference(q0, q1, out),
-            JointModel::Planar => planar::difference(q0, q1, out),
-            _ => {
-                if let (Some(o), Some(a), Some(b)) = (out.first_mut(), q0.first(), q1.first()) {
-                    *o = b - a;
-                }
-            }
-        }
+        with_kind!(self, j => j.difference(q0, q1, out))
     }
 
     /// `out = J_r(δ)⁻¹ v`: the rate of the local coordinates δ of `q = q_b ⊕ δ` when the joint
@@ -444,44 +549,12 @@ impl JointModel {
     pub fn local_rate(&self, d: &[f64], v: &[f64], out: &mut [f64]) {
         let mut ad1 = [0.0; 6];
         let mut ad2 = [0.0; 6];
-        let nv = self.nv();
-        match self {
-            JointModel::Spherical | JointModel::FreeFlyer | JointModel::Planar => {
-                self.ad(d, v, &mut ad1);
-                self.ad(d, &ad1, &mut ad2);
-            }
-            _ => {}
-        }
-        for (k, o) in out.iter_mut().enumerate().take(nv) {
-            let at = |x: &[f64]| x.get(k).copied().unwrap_or(0.0);
-            *o = at(v) + 0.5 * at(&ad1) + at(&ad2) / 12.0;
-        }
-    }
-
-    /// `out = ad_δ v` on the joint's Lie algebra (see [`JointModel::local_rate`]); zero for a
-    /// Euclidean joint.
-    fn ad(&self, d: &[f64], v: &[f64], out: &mut [f64; 6]) {
-        let g = |x: &[f64], i: usize| x.get(i).copied().unwrap_or(0.0);
-        let v3 = |x: &[f64], i: usize| Vector3::new(g(x, i), g(x, i + 1), g(x, i + 2));
-        match self {
-            JointModel::Spherical => {
-                let w = v3(d, 0).cross(&v3(v, 0));
-                out[..3].copy_from_slice(w.as_slice());
-            }
-            JointModel::FreeFlyer => {
-                let (rho, phi, u, w) = (v3(d, 0), v3(d, 3), v3(v, 0), v3(v, 3));
-                let lin = phi.cross(&u) + rho.cross(&w);
-                out[..3].copy_from_slice(lin.as_slice());
-                out[3..].copy_from_slice(phi.cross(&w).as_slice());
-            }
-            JointModel::Planar => {
-                let (rx, ry, phi) = (g(d, 0), g(d, 1), g(d, 2));
-                let (ux, uy, w) = (g(v, 0), g(v, 1), g(v, 2));
-                out[0] = -phi * uy + ry * w;
-                out[1] = phi * ux - rx * w;
-                out[2] = 0.0;
-            }
-            _ => *out = [0.0; 6],
+        with_kind!(self, j => {
+            j.ad(d, v, &mut ad1);
+            j.ad(d, &ad1, &mut ad2);
+        });
+        for (k, o) in out.iter_mut().enumerate().take(self.nv()) {
+            *o = get(v, k) + 0.5 * get(&ad1, k) + get(&ad2, k) / 12.0;
         }
     }
 
@@ -493,21 +566,12 @@ impl JointModel {
     /// assert_eq!(q, [0.0]);
     /// ```
     pub fn neutral(&self, out: &mut [f64]) {
-        out.iter_mut().for_each(|x| *x = 0.0);
-        let w = match self {
-            JointModel::Spherical => out.get_mut(3),
-            JointModel::FreeFlyer => out.get_mut(6),
-            JointModel::Planar => out.get_mut(2),
-            _ => None,
-        };
-        if let Some(w) = w {
-            *w = 1.0;
-        }
+        with_kind!(self, j => j.neutral(out))
     }
 
-    /// A random configuration: Euclidean joints uniformly within `[lower, upper]` (the
-    /// caller clips infinite limits), the spherical joint uniformly on SO(3) (Shoemake's
-    /// method; its limits are not used).
+    /// A random configuration: Euclidean entries uniformly within `[lower, upper]` (the
+    /// caller clips infinite limits), rotations uniformly on SO(3) (Shoemake's method) or
+    /// SO(2).
     ///
     /// ```
     /// use nullspace::{model::JointModel, rng::SplitMix64};
@@ -522,36 +586,25 @@ impl JointModel {
         upper: f64,
         out: &mut [f64],
     ) {
-        match self {
-            JointModel::Spherical => spherical::random(rng, out),
-            JointModel::FreeFlyer => free_flyer::random(rng, lower, upper, out),
-            JointModel::Planar => planar::random(rng, lower, upper, out),
-            _ => {
-                if let Some(o) = out.first_mut() {
-                    *o = if upper > lower {
-                        rng.uniform(lower, upper)
-                    } else {
-                        lower
-                    };
-                }
-            }
-        }
+        with_kind!(self, j => j.random(rng, lower, upper, out))
     }
 
-    /// The name of the kind (`revolute`, `prismatic`, `spherical`).
+    /// The name of the kind (`revolute`, `prismatic`, `spherical`, `free-flyer`, `planar`).
     ///
     /// ```
     /// assert_eq!(nullspace::model::JointModel::PrismaticX.as_str(), "prismatic");
     /// ```
     pub fn as_str(&self) -> &'static str {
-        match self {
-            JointModel::Spherical => "spherical",
-            JointModel::FreeFlyer => "free-flyer",
-            JointModel::Planar => "planar",
-            _ if self.column_is_rotational(0) => "revolute",
-            _ => "prismatic",
-        }
+        self.facts().name
     }
+}
+
+/// `name.suffix` for each suffix, or `name` alone when there are none.
+fn names(name: &str, suffixes: &[&str]) -> Vec<String> {
+    if suffixes.is_empty() {
+        return vec![name.to_string()];
+    }
+    suffixes.iter().map(|s| format!("{name}.{s}")).collect()
 }
 
 /// `Some(i)` when `axis` is the i-th coordinate axis exactly.
@@ -567,16 +620,27 @@ fn axis_kind(axis: &Vector3<f64>) -> Option<usize> {
     }
 }
 
-use crate::spatial::transform::{mul_mm, mul_mv};
-
-/// `R ← R · Rot` for a rotation in the plane of columns `i → j` (about the third axis):
-/// `col_i' = c col_i + s col_j`, `col_j' = −s col_i + c col_j`.
+/// `e_i` as an array (zero for `i ≥ 3`).
 #[inline(always)]
-fn rotate_columns(r: &mut Matrix3<f64>, i: usize, j: usize, s: f64, c: f64) {
-    let d = r.as_mut_slice();
-    for k in 0..3 {
-        let (a, b) = (d[3 * i + k], d[3 * j + k]);
-        d[3 * i + k] = c * a + s * b;
-        d[3 * j + k] = c * b - s * a;
+pub(crate) fn unit(i: usize) -> [f64; 3] {
+    let mut a = [0.0; 3];
+    if let Some(x) = a.get_mut(i) {
+        *x = 1.0;
+    }
+    a
+}
+
+/// `[lin; ang]` as one array.
+#[inline(always)]
+pub(crate) fn column(lin: [f64; 3], ang: [f64; 3]) -> [f64; 6] {
+    [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]
+}
+
+/// Writes the first `n` columns of `r` (column `k % 3`) into `axes`: the world axes of a
+/// joint whose S columns are the child frame's axes.
+#[inline(always)]
+pub(crate) fn child_axes(r: &Matrix3<f64>, n: usize, axes: &mut [Vector3<f64>]) {
+    for (k, out) in axes.iter_mut().take(n).enumerate() {
+        *out = r.column(k % 3).into();
     }
 }

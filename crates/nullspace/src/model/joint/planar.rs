@@ -108,3 +108,72 @@ pub(crate) fn random(rng: &mut crate::rng::SplitMix64, lower: f64, upper: f64, o
         o.copy_from_slice(&[c, s]);
     }
 }
+
+/// The planar joint (URDF `planar`; Pinocchio's `JointModelPlanar`):
+/// `M_J(q) = (Rz(θ), (x, y, 0))`, `S = [e_x e_y 0; 0 0 e_z]` in the child frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Planar;
+
+impl super::Kind for Planar {
+    const NAME: &'static str = "planar";
+    const NQ: usize = 4;
+    const NV: usize = 3;
+    const Q_NAMES: &'static [&'static str] = &["x", "y", "cos", "sin"];
+    const V_NAMES: &'static [&'static str] = &["vx", "vy", "w"];
+    const UNIT_PART: Option<(usize, usize, &'static str)> = Some((2, 2, "the pair (cos θ, sin θ)"));
+    const RIGID_MOTION: bool = true;
+    const AXIS_SHOWN: bool = true;
+
+    #[inline(always)]
+    fn column_is_rotational(&self, k: usize) -> bool {
+        k >= 2
+    }
+
+    fn motion_subspace(&self, k: usize) -> [f64; 6] {
+        if k < 2 {
+            super::column(super::unit(k), [0.0; 3])
+        } else {
+            super::column([0.0; 3], super::unit(2))
+        }
+    }
+
+    #[inline(always)]
+    fn apply(
+        &self,
+        m: &mut crate::spatial::Transform,
+        q: &[f64],
+        axes: &mut [nalgebra::Vector3<f64>],
+    ) {
+        let p = nalgebra::Vector3::new(get(q, 0), get(q, 1), 0.0);
+        m.translation += crate::spatial::transform::mul_mv(&m.rotation, &p);
+        let r = &mut m.rotation;
+        *r = crate::spatial::transform::mul_mm(r, &rotation(q));
+        // S = [e_x e_y 0; 0 0 e_z] in the child frame
+        super::child_axes(r, 3, axes);
+    }
+
+    fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
+        integrate(q, v, out);
+    }
+
+    fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) {
+        difference(q0, q1, out);
+    }
+
+    fn neutral(&self, out: &mut [f64]) {
+        for (o, x) in out.iter_mut().zip([0.0, 0.0, 1.0, 0.0]) {
+            *o = x;
+        }
+    }
+
+    fn random(&self, rng: &mut crate::rng::SplitMix64, lower: f64, upper: f64, out: &mut [f64]) {
+        random(rng, lower, upper, out);
+    }
+
+    /// `ad_δ v` on se(2): `(−φ u_y + ρ_y w, φ u_x − ρ_x w, 0)`.
+    fn ad(&self, d: &[f64], v: &[f64], out: &mut [f64; 6]) {
+        let (rx, ry, phi) = (get(d, 0), get(d, 1), get(d, 2));
+        let (ux, uy, w) = (get(v, 0), get(v, 1), get(v, 2));
+        *out = [-phi * uy + ry * w, phi * ux - rx * w, 0.0, 0.0, 0.0, 0.0];
+    }
+}

@@ -108,3 +108,65 @@ pub(crate) fn random(rng: &mut crate::rng::SplitMix64, out: &mut [f64]) {
         *o = x;
     }
 }
+
+/// The spherical joint (a ball joint; Pinocchio's `JointModelSpherical`): `M_J(q) = (R(q), 0)`,
+/// `S = [0; I₃]` in the child frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Spherical;
+
+impl super::Kind for Spherical {
+    const NAME: &'static str = "spherical";
+    const NQ: usize = 4;
+    const NV: usize = 3;
+    const Q_NAMES: &'static [&'static str] = &["qx", "qy", "qz", "qw"];
+    const V_NAMES: &'static [&'static str] = &["wx", "wy", "wz"];
+    const UNIT_PART: Option<(usize, usize, &'static str)> =
+        Some((0, 4, "the quaternion (qx, qy, qz, qw)"));
+
+    #[inline(always)]
+    fn column_is_rotational(&self, _k: usize) -> bool {
+        true
+    }
+
+    fn motion_subspace(&self, k: usize) -> [f64; 6] {
+        super::column([0.0; 3], super::unit(k))
+    }
+
+    #[inline(always)]
+    fn apply(
+        &self,
+        m: &mut crate::spatial::Transform,
+        q: &[f64],
+        axes: &mut [nalgebra::Vector3<f64>],
+    ) {
+        let r = &mut m.rotation;
+        *r = crate::spatial::transform::mul_mm(r, &rotation(q));
+        super::child_axes(r, 3, axes);
+    }
+
+    fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
+        integrate(q, v, out);
+    }
+
+    fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) {
+        difference(q0, q1, out);
+    }
+
+    fn neutral(&self, out: &mut [f64]) {
+        for (o, x) in out.iter_mut().zip([0.0, 0.0, 0.0, 1.0]) {
+            *o = x;
+        }
+    }
+
+    /// Uniformly on SO(3); the limits are not used.
+    fn random(&self, rng: &mut crate::rng::SplitMix64, _lower: f64, _upper: f64, out: &mut [f64]) {
+        random(rng, out);
+    }
+
+    /// `ad_δ v = δ × v` on so(3).
+    fn ad(&self, d: &[f64], v: &[f64], out: &mut [f64; 6]) {
+        let v3 = |x: &[f64]| nalgebra::Vector3::new(get(x, 0), get(x, 1), get(x, 2));
+        let w = v3(d).cross(&v3(v));
+        *out = [w.x, w.y, w.z, 0.0, 0.0, 0.0];
+    }
+}

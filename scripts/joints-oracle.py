@@ -18,6 +18,10 @@ Writes <model>.json next to each TOML. A URDF is built with a free-flyer root
 (buildModelFromUrdf(path, JointModelFreeFlyer()), writes <stem>.json); `planar:PATH.urdf` with
 a planar root (JointModelPlanar(), writes <stem>_planar.json):
   /work/venv-pin/bin/python scripts/joints-oracle.py planar:crates/nullspace/tests/data/joints/ur5_robot.urdf
+`lock:PATH.toml:JOINT=v1,...` locks one joint at a configuration (buildReducedModel), writing
+<stem>_locked_<JOINT>.json:
+  /work/venv-pin/bin/python scripts/joints-oracle.py \
+      lock:crates/nullspace/tests/data/joints/spherical_chain.toml:ball=0.2,-0.4,0.1,0.8888194417315589
 """
 
 import json
@@ -62,10 +66,14 @@ def joint_model(j):
         return pin.JointModelFreeFlyer()
     if kind == "planar":
         return pin.JointModelPlanar()
+    if kind == "translation":
+        return pin.JointModelTranslation()
     raise SystemExit(f"joint {j['name']}: type {kind} not handled by this script")
 
 
-def build(desc):
+def build(desc, with_frames=False):
+    """The model; `with_frames` adds a joint and a body frame per joint, as the parsers do
+    (buildReducedModel needs them)."""
     model = pin.Model()
     model.name = desc["name"]
     links = {l["name"]: l for l in desc["links"]}
@@ -80,6 +88,9 @@ def build(desc):
             parent, joint_model(j), placement(j.get("xyz", [0, 0, 0]), j.get("rpy", [0, 0, 0])), j["name"]
         )
         model.appendBodyToJoint(jid, inertia_of(links[j["child"]]), pin.SE3.Identity())
+        if with_frames:
+            fid = model.addJointFrame(jid, -1)
+            model.addBodyFrame(j["child"], jid, pin.SE3.Identity(), fid)
         joint_of_link[j["child"]] = jid
         armature += [float(j.get("armature", 0.0))] * model.joints[jid].nv
     model.armature = np.array(armature)
@@ -106,6 +117,8 @@ def random_q(model, rng):
         elif j.shortname() == "JointModelPlanar":
             t = rng.uniform(-np.pi, np.pi)
             q[j.idx_q : j.idx_q + 4] = [*rng.uniform(-1.0, 1.0, 2), np.cos(t), np.sin(t)]
+        elif j.shortname() == "JointModelTranslation":
+            q[j.idx_q : j.idx_q + 3] = rng.uniform(-1.0, 1.0, 3)
         else:
             q[j.idx_q] = rng.uniform(-1.5, 1.5)
     return q
@@ -180,8 +193,37 @@ def urdf_planar(path):
     return model, frames
 
 
+def locked(spec):
+    """`lock:PATH.toml:JOINT=v1,v2,...` (no values: the joint's neutral configuration): the
+    TOML model with JOINT locked, as pinocchio.buildReducedModel(model, [joint], q_ref) with
+    q_ref neutral but for JOINT's values. Writes <stem>_locked_<JOINT>.json."""
+    path, lock = spec.removeprefix("lock:").rsplit(":", 1)
+    name, _, values = lock.partition("=")
+    with open(path, "rb") as f:
+        desc = tomllib.load(f)
+    full, frames = build(desc, with_frames=True)
+    jid = full.getJointId(name)
+    q_ref = pin.neutral(full)
+    if values:
+        j = full.joints[jid]
+        q_ref[j.idx_q : j.idx_q + j.nq] = [float(x) for x in values.split(",")]
+    model = pin.buildReducedModel(full, [jid], q_ref)
+    model.name = desc["name"] + "-locked-" + name
+    # buildReducedModel keeps the remaining joints' armature
+    model.armature = np.concatenate([full.armature[full.joints[i].idx_v : full.joints[i].idx_v + full.joints[i].nv] for i in range(1, full.njoints) if i != jid])
+    frames = {n: model.getFrameId(n) for n in frames}
+    data = model.createData()
+    rng = np.random.default_rng([SEED, zlib.crc32(model.name.encode())])
+    samples = [sample(model, data, frames, rng) for _ in range(SAMPLES)]
+    doc_how = f"{desc['name']} with joint {name} locked at {values or 'neutral'} (buildReducedModel)"
+    write(path.rsplit(".", 1)[0] + f"_locked_{name}.toml", model, samples, doc_how)
+
+
 def main():
     for path in sys.argv[1:]:
+        if path.startswith("lock:"):
+            locked(path)
+            continue
         if path.startswith("planar:"):
             path = path.removeprefix("planar:")
             model, frames = urdf_planar(path)

@@ -79,22 +79,46 @@ fn name_value<'a>(option: &str, item: &'a str) -> anyhow::Result<(&'a str, &'a s
         .ok_or_else(|| anyhow!("{option} '{item}': expected NAME=VALUE"))
 }
 
-/// Parses `--lock` items: `NAME=VALUE` or `NAME` (at 0), repeated or comma-separated.
+/// Parses `--lock` items: `NAME=VALUE` or `NAME` (at 0), repeated or comma-separated; a
+/// scenario's `model_options.lock` takes one value per joint.
 pub fn parse_locks(items: &[String]) -> anyhow::Result<Vec<(String, f64)>> {
-    let mut out = Vec::new();
-    for item in items
-        .iter()
-        .flat_map(|l| l.split(','))
-        .filter(|s| !s.trim().is_empty())
-    {
-        let (name, value) = match item.split_once('=') {
-            Some((n, v)) => (
-                n.trim(),
-                crate::scenario_args::parse_value(&format!("--lock {n}"), v, &Default::default())?,
-            ),
-            None => (item.trim(), 0.0),
+    parse_lock_configurations(items)?
+        .into_iter()
+        .map(|(name, values)| match values.as_slice() {
+            [] => Ok((name, 0.0)),
+            [v] => Ok((name, *v)),
+            _ => Err(anyhow!(
+                "--lock {name}: {} values, but a scenario's model_options.lock takes one per joint (lock a multi-DoF joint with `--lock` on a model command)",
+                values.len()
+            )),
+        })
+        .collect()
+}
+
+/// Parses `--lock` items with whole configurations: `NAME=V1,V2,…` (the numbers after `=`
+/// up to the next name belong to NAME: `--lock base=0,0,1,0,0,0,1,j2=0.3`) or `NAME` alone
+/// (no values: 0, or a multi-DoF joint's neutral configuration).
+pub fn parse_lock_configurations(items: &[String]) -> anyhow::Result<Vec<(String, Vec<f64>)>> {
+    let mut out: Vec<(String, Vec<f64>)> = Vec::new();
+    for item in items.iter().flat_map(|l| l.split(',')) {
+        let item = item.trim();
+        if item.is_empty() {
+            continue;
+        }
+        let value = |n: &str, v: &str| {
+            crate::scenario_args::parse_value(&format!("--lock {n}"), v, &Default::default())
         };
-        out.push((name.to_string(), value));
+        match item.split_once('=') {
+            Some((n, v)) => out.push((n.trim().to_string(), vec![value(n.trim(), v)?])),
+            None => match out.last_mut() {
+                // a number after NAME=V continues NAME's configuration
+                Some((n, vs)) if !vs.is_empty() && value(n, item).is_ok() => {
+                    let v = value(n, item)?;
+                    vs.push(v);
+                }
+                _ => out.push((item.to_string(), Vec::new())),
+            },
+        }
     }
     Ok(out)
 }
@@ -126,10 +150,6 @@ impl ModelArgs {
             )
             .context("--param")?;
         }
-        for (name, value) in parse_locks(&self.options.lock)? {
-            d.locked.insert(name, value);
-        }
-        crate::runs::warn_locks(d);
         let limits = nullspace::model::limits::LimitOverrides {
             items: parse_limits(&self.options.limits)?,
         };
@@ -164,6 +184,11 @@ impl ModelArgs {
                 ));
             }
         }
+        // after --root, so that the root joint can be locked too
+        for (name, values) in parse_lock_configurations(&self.options.lock)? {
+            *d = d.clone().lock_configuration(name, values);
+        }
+        crate::runs::warn_locks(d);
         loaded
             .build()
             .with_context(|| format!("model {}", self.model))

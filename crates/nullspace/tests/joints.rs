@@ -195,7 +195,8 @@ fn solo12_with_a_free_flyer_root_matches_pinocchio() {
 
 /// A random tree of `n` joints where about a third of the movable joints are spherical, and,
 /// for odd seeds, the first joint from the base is floating (a free-flyer); for seeds not
-/// 1 mod 3, the second movable joint is planar (a mobile base mid-tree).
+/// 1 mod 3, the second movable joint is planar (a mobile base mid-tree); the third is a
+/// translation joint (the kind added after the joint redesign).
 fn spherical_tree(n: usize, seed: u64) -> Model {
     let mut d: ModelDescription = random_tree(n, seed);
     let mut rng = SplitMix64::new(seed ^ 0x5eed);
@@ -210,6 +211,8 @@ fn spherical_tree(n: usize, seed: u64) -> Model {
             JointType::Floating
         } else if k == 1 && seed % 3 != 1 {
             JointType::Planar
+        } else if k == 2 {
+            JointType::Translation
         } else if rng.below(3) == 0 || !any {
             JointType::Spherical
         } else {

@@ -16,6 +16,7 @@ mod ik;
 mod ik_scenario;
 mod inequality_tasks;
 mod joints;
+mod joints2;
 mod loading;
 mod manifold;
 mod outputs_runs;

@@ -413,49 +413,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
     }
 
     // ---- locks: a locked joint becomes fixed at its value; mimic groups lock together
-    let mut lock_values: BTreeMap<usize, f64> = BTreeMap::new();
-    for (name, value) in &desc.locked {
-        let ji = *joint_names
-            .get(name.as_str())
-            .ok_or_else(|| Error::UnknownName {
-                kind: "joint",
-                name: name.clone(),
-                known: joints
-                    .iter()
-                    .filter(|j| j.kind != JointType::Fixed)
-                    .map(|j| j.name.clone())
-                    .collect(),
-            })?;
-        if !value.is_finite() {
-            return Err(invalid(
-                element("joint", name, joints[ji].line),
-                format!("lock value {value} is not finite"),
-            ));
-        }
-        if joints[ji].kind.is_multi_dof() {
-            return Err(invalid(
-                element("joint", name, joints[ji].line),
-                "has several degrees of freedom (spherical, floating or planar): it cannot be locked at one value (lock = one angle or length); make it fixed with an origin instead",
-            ));
-        }
-        lock_values.insert(ji, *value);
-    }
-    propagate_locks(&joints, &joint_names, &mut lock_values, &mut notes)?;
-    for (&ji, &value) in &lock_values {
-        let j = &mut joints[ji];
-        let motion = match j.kind {
-            JointType::Fixed | JointType::Spherical | JointType::Floating | JointType::Planar => {
-                Transform::identity()
-            }
-            JointType::Prismatic => Transform::new(Matrix3::identity(), j.axis * value),
-            JointType::Revolute | JointType::Continuous => {
-                Transform::new(rotation_about_axis(&j.axis, value), Vector3::zeros())
-            }
-        };
-        j.origin = j.origin.compose(&motion);
-        j.kind = JointType::Fixed;
-        j.mimic = None;
-    }
+    apply_locks(desc, &mut joints, &joint_names, &mut notes)?;
 
     // ---- the tree: one root, no loops
     let roots: Vec<usize> = (0..link_descs.len())
@@ -1185,4 +1143,150 @@ fn propagate_locks(
         });
     }
     Ok(())
+}
+
+/// Locks: each locked joint becomes fixed at its value (one-DoF joints, `desc.locked` and
+/// one-value `desc.locked_configurations`; mimic groups lock together) or at its whole
+/// configuration (multi-DoF joints, `desc.locked_configurations`; Pinocchio's
+/// `buildReducedModel`): its origin absorbs the joint motion `M_J(q)`.
+fn apply_locks(
+    desc: &ModelDescription,
+    joints: &mut [ResolvedJoint],
+    joint_names: &HashMap<&str, usize>,
+    notes: &mut Vec<String>,
+) -> Result<()> {
+    let find = |name: &str| {
+        joint_names
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownName {
+                kind: "joint",
+                name: name.to_string(),
+                known: joints
+                    .iter()
+                    .filter(|j| j.kind != JointType::Fixed)
+                    .map(|j| j.name.clone())
+                    .collect(),
+            })
+    };
+    let mut lock_values: BTreeMap<usize, f64> = BTreeMap::new();
+    let mut configurations: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    for (name, value) in &desc.locked {
+        let ji = find(name)?;
+        let j = &joints[ji];
+        let el = || element("joint", name, j.line);
+        if !value.is_finite() {
+            return Err(invalid(el(), format!("lock value {value} is not finite")));
+        }
+        if let Some(model) = j.kind.joint_model(j.axis).filter(|m| !m.is_euclidean()) {
+            return Err(invalid(el(), multi_dof_lock_hint(j, &model, 1)));
+        }
+        lock_values.insert(ji, *value);
+    }
+    for (name, values) in &desc.locked_configurations {
+        let ji = find(name)?;
+        let j = &joints[ji];
+        match j.kind.joint_model(j.axis) {
+            Some(model) if !model.is_euclidean() => {
+                configurations.insert(ji, lock_configuration(j, &model, values)?);
+            }
+            _ => {
+                let value = match values.as_slice() {
+                    [] => 0.0,
+                    [v] if v.is_finite() => *v,
+                    [v] => {
+                        return Err(invalid(
+                            element("joint", name, j.line),
+                            format!("lock value {v} is not finite"),
+                        ));
+                    }
+                    _ => {
+                        return Err(invalid(
+                            element("joint", name, j.line),
+                            format!(
+                                "is {}: it is locked at one value, not {} (lock = one angle or length)",
+                                j.kind.as_str(),
+                                values.len()
+                            ),
+                        ));
+                    }
+                };
+                lock_values.insert(ji, value);
+            }
+        }
+    }
+    propagate_locks(joints, joint_names, &mut lock_values, notes)?;
+    let one_dof = lock_values.iter().map(|(&ji, &v)| (ji, vec![v]));
+    for (ji, q) in one_dof.chain(configurations) {
+        let j = &mut joints[ji];
+        let motion = match j.kind.joint_model(j.axis) {
+            None => Transform::identity(),
+            Some(m) if m.has_axis() && m.column_is_rotational(0) => Transform::new(
+                rotation_about_axis(&j.axis, q.first().copied().unwrap_or(0.0)),
+                Vector3::zeros(),
+            ),
+            Some(m) if m.has_axis() => Transform::new(
+                Matrix3::identity(),
+                j.axis * q.first().copied().unwrap_or(0.0),
+            ),
+            Some(m) => m.placement(&q),
+        };
+        j.origin = j.origin.compose(&motion);
+        j.kind = JointType::Fixed;
+        j.mimic = None;
+    }
+    Ok(())
+}
+
+/// What to write instead of `got` lock values for the multi-DoF joint `j`.
+fn multi_dof_lock_hint(j: &ResolvedJoint, model: &JointModel, got: usize) -> String {
+    let layout: Vec<String> = model
+        .configuration_names("")
+        .iter()
+        .map(|n| n.trim_start_matches('.').to_string())
+        .collect();
+    format!(
+        "is {} (nq {}): it is locked at a whole configuration, {} values ({}), or at its neutral configuration with none (`--lock {}`, `lock_configuration`), not {got}",
+        j.kind.as_str(),
+        model.nq(),
+        model.nq(),
+        layout.join(", "),
+        j.name
+    )
+}
+
+/// The checked configuration of the multi-DoF joint `j` locked at `values`: `nq` finite
+/// values with a unit-norm quaternion or (cos θ, sin θ) pair (normalised), or none for the
+/// neutral configuration.
+fn lock_configuration(j: &ResolvedJoint, model: &JointModel, values: &[f64]) -> Result<Vec<f64>> {
+    let el = || element("joint", &j.name, j.line);
+    let mut q = vec![0.0; model.nq()];
+    if values.is_empty() {
+        model.neutral(&mut q);
+        return Ok(q);
+    }
+    if values.len() != model.nq() {
+        return Err(invalid(el(), multi_dof_lock_hint(j, model, values.len())));
+    }
+    if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+        return Err(invalid(el(), format!("lock value {bad} is not finite")));
+    }
+    q.copy_from_slice(values);
+    if let Some((offset, len)) = model.unit_part() {
+        let part = q.get_mut(offset..offset + len).unwrap_or(&mut []);
+        let norm = part.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(invalid(
+                el(),
+                format!(
+                    "locked with {} of norm {norm} instead of 1 (values {}..{} of the lock)",
+                    model.unit_part_name(),
+                    offset + 1,
+                    offset + len
+                ),
+            ));
+        }
+        part.iter_mut().for_each(|x| *x /= norm);
+    }
+    Ok(q)
 }

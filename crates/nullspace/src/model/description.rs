@@ -155,6 +155,12 @@ pub struct ModelDescription {
     /// `buildReducedModel`.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub locked: BTreeMap<String, f64>,
+    /// Joints frozen at a whole configuration (`nq` values in the joint's layout, e.g.
+    /// `x, y, z, qx, qy, qz, qw` for a floating joint; none for its neutral configuration):
+    /// how a multi-DoF joint is locked, as Pinocchio's `buildReducedModel(model, joints, q)`.
+    /// A one-DoF joint here takes one value (or none: 0).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub locked_configurations: BTreeMap<String, Vec<f64>>,
     /// Where the description came from (a file path, `builtin:NAME`), for error messages.
     #[serde(skip)]
     pub source: String,
@@ -218,6 +224,7 @@ impl ModelDescription {
             joints: Vec::new(),
             frames: Vec::new(),
             locked: BTreeMap::new(),
+            locked_configurations: BTreeMap::new(),
             source: String::new(),
             inertia_policy: InertiaPolicy::Keep,
         }
@@ -326,6 +333,37 @@ impl ModelDescription {
     /// ```
     pub fn lock(mut self, joint: impl Into<String>, value: f64) -> Self {
         self.locked.insert(joint.into(), value);
+        self
+    }
+
+    /// Freezes a joint at the configuration `values` (its `nq` values; none for its neutral
+    /// configuration), as Pinocchio's `buildReducedModel`: the way to lock a spherical,
+    /// floating, planar or translation joint. A joint of this description with one degree
+    /// of freedom, or `values` of length 1, goes to [`ModelDescription::locked`] (none: 0),
+    /// as [`ModelDescription::lock`].
+    ///
+    /// ```
+    /// let d = nullspace::builtin::description("ur5").unwrap().description.floating_root();
+    /// let model = d.lock_configuration("root_joint", vec![0.1, 0.2, 1.0, 0.0, 0.0, 0.0, 1.0]).build().unwrap();
+    /// assert_eq!((model.nq(), model.joints()[0].name.as_str()), (6, "shoulder_pan_joint"));
+    /// ```
+    pub fn lock_configuration(mut self, joint: impl Into<String>, values: Vec<f64>) -> Self {
+        let joint = joint.into();
+        let multi = self
+            .joints
+            .iter()
+            .any(|j| j.name == joint && j.kind.is_multi_dof());
+        match values.as_slice() {
+            [v] if !multi => {
+                self.locked.insert(joint, *v);
+            }
+            [] if !multi => {
+                self.locked.insert(joint, 0.0);
+            }
+            _ => {
+                self.locked_configurations.insert(joint, values);
+            }
+        }
         self
     }
 
@@ -579,6 +617,10 @@ pub enum JointType {
     /// `spherical`): the child moves in the joint frame's xy-plane (orient it with `rpy`) and
     /// turns about its z axis; q = (x, y, cos θ, sin θ), v = (vx, vy, ω) in the child frame.
     Planar,
+    /// A translation joint (Pinocchio's `JointModelTranslation`; no `axis`, no position
+    /// limits, as `spherical`): the child translates in the joint frame without turning;
+    /// q = (x, y, z), v = (ẋ, ẏ, ż).
+    Translation,
     /// No motion: merged into the parent body.
     Fixed,
 }
@@ -603,6 +645,7 @@ impl JointType {
             JointType::Spherical => JointModel::Spherical,
             JointType::Floating => JointModel::FreeFlyer,
             JointType::Planar => JointModel::Planar,
+            JointType::Translation => JointModel::Translation,
             JointType::Fixed => return None,
         })
     }
@@ -655,6 +698,7 @@ impl JointType {
             JointType::Spherical => "spherical",
             JointType::Floating => "floating",
             JointType::Planar => "planar",
+            JointType::Translation => "translation",
             JointType::Fixed => "fixed",
         }
     }

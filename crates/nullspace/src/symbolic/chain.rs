@@ -300,7 +300,9 @@ impl Chain {
     /// assert_eq!(x, expected);
     /// ```
     pub fn new(model: &Model, symbols: &mut Symbols) -> Result<Self> {
-        model.require_euclidean("the symbolic derivation")?;
+        if let Some(j) = model.joints().iter().find(|j| !j.model.is_euclidean()) {
+            return Err(multi_dof_refused(&j.name, j.kind));
+        }
         let desc = model.description();
         let (link_descs, joint_descs, frame_descs) = match &desc.planar {
             Some(p) => {
@@ -454,14 +456,24 @@ impl Chain {
                             }
                             (mat_mul(&world_r0, &r), world_p0)
                         }
-                        JointType::Spherical | JointType::Floating | JointType::Planar => {
-                            return Err(crate::Error::InvalidModel {
-                                element: format!("joint '{}'", j.name),
-                                message: format!(
-                                    "is {}: the symbolic derivation supports revolute and prismatic joints only",
-                                    j.kind.as_str()
-                                ),
-                            });
+                        JointType::Spherical
+                        | JointType::Floating
+                        | JointType::Planar
+                        | JointType::Translation => {
+                            // a multi-DoF joint only when locked: fixed at its configuration
+                            let Some(m) = locked_motion(j, desc) else {
+                                return Err(multi_dof_refused(&j.name, j.kind));
+                            };
+                            let t = m.translation.map(|x| Poly::constant(snap(x)));
+                            let d = mat_vec(&world_r0, &[t.x.clone(), t.y.clone(), t.z.clone()]);
+                            (
+                                mat_mul(&world_r0, &numeric_m3(&m.rotation)),
+                                [
+                                    world_p0[0].add(&d[0]),
+                                    world_p0[1].add(&d[1]),
+                                    world_p0[2].add(&d[2]),
+                                ],
+                            )
                         }
                         JointType::Prismatic => {
                             let mut theta = Poly::constant(offset);
@@ -989,4 +1001,32 @@ pub fn christoffel(b: &Matrix, symbols: &Symbols) -> Result<(Vec<Poly>, Vec<Chri
         symbols.check_time("c(q, q̇)")?;
     }
     Ok((c, symbols_list))
+}
+
+/// The motion of the multi-DoF joint `j` locked in `desc` (its locked configuration, or its
+/// neutral one when locked without values); `None` when it is not locked.
+fn locked_motion(
+    j: &crate::model::description::JointDescription,
+    desc: &crate::model::ModelDescription,
+) -> Option<crate::spatial::Transform> {
+    let values = desc.locked_configurations.get(&j.name)?;
+    let model = j.kind.joint_model(nalgebra::Vector3::x())?;
+    let mut q = vec![0.0; model.nq()];
+    if values.is_empty() {
+        model.neutral(&mut q);
+    } else {
+        q.iter_mut().zip(values).for_each(|(o, v)| *o = *v);
+    }
+    Some(model.placement(&q))
+}
+
+/// The refusal of a multi-DoF joint that is not locked.
+fn multi_dof_refused(name: &str, kind: JointType) -> Error {
+    Error::InvalidModel {
+        element: format!("joint '{name}'"),
+        message: format!(
+            "is {}: the symbolic derivation supports revolute and prismatic joints only (lock it at a configuration, `--lock {name}=…`, to derive the rest)",
+            kind.as_str()
+        ),
+    }
 }

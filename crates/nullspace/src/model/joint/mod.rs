@@ -58,6 +58,7 @@ pub(crate) mod planar;
 pub(crate) mod prismatic;
 pub(crate) mod revolute;
 pub(crate) mod spherical;
+pub(crate) mod translation;
 
 use crate::spatial::Transform;
 use nalgebra::{Matrix3, Vector3};
@@ -108,6 +109,9 @@ pub enum JointModel {
     /// joint frame's xy-plane and turns about its z axis; q = `(x, y, cos θ, sin θ)`, v the
     /// child's twist in its own frame `(vx, vy, ω)`.
     Planar,
+    /// A translation joint (Pinocchio's `JointModelTranslation`): the child translates in
+    /// the joint frame without turning; q = `(x, y, z)`, v = `(ẋ, ẏ, ż)` (nq = nv = 3).
+    Translation,
 }
 
 /// The axis of a revolute or prismatic joint: a coordinate axis of the joint frame (the
@@ -208,53 +212,22 @@ pub(crate) trait Kind {
 /// The one table from [`JointModel`] to the kinds' implementations: binds `$k` to the kind
 /// of `$j` and evaluates `$e`. Adding a joint kind adds one line here (and the compiler lists
 /// every exhaustive `match` on `JointModel` elsewhere).
+#[rustfmt::skip]
 macro_rules! with_kind {
     ($j:expr, $k:ident => $e:expr) => {
         match $j {
-            JointModel::RevoluteX => {
-                let $k = revolute::Revolute(Axis::X);
-                $e
-            }
-            JointModel::RevoluteY => {
-                let $k = revolute::Revolute(Axis::Y);
-                $e
-            }
-            JointModel::RevoluteZ => {
-                let $k = revolute::Revolute(Axis::Z);
-                $e
-            }
-            JointModel::Revolute { axis } => {
-                let $k = revolute::Revolute(Axis::Other(*axis));
-                $e
-            }
-            JointModel::PrismaticX => {
-                let $k = prismatic::Prismatic(Axis::X);
-                $e
-            }
-            JointModel::PrismaticY => {
-                let $k = prismatic::Prismatic(Axis::Y);
-                $e
-            }
-            JointModel::PrismaticZ => {
-                let $k = prismatic::Prismatic(Axis::Z);
-                $e
-            }
-            JointModel::Prismatic { axis } => {
-                let $k = prismatic::Prismatic(Axis::Other(*axis));
-                $e
-            }
-            JointModel::Spherical => {
-                let $k = spherical::Spherical;
-                $e
-            }
-            JointModel::FreeFlyer => {
-                let $k = free_flyer::FreeFlyer;
-                $e
-            }
-            JointModel::Planar => {
-                let $k = planar::Planar;
-                $e
-            }
+            JointModel::RevoluteX => { let $k = revolute::Revolute(Axis::X); $e }
+            JointModel::RevoluteY => { let $k = revolute::Revolute(Axis::Y); $e }
+            JointModel::RevoluteZ => { let $k = revolute::Revolute(Axis::Z); $e }
+            JointModel::Revolute { axis } => { let $k = revolute::Revolute(Axis::Other(*axis)); $e }
+            JointModel::PrismaticX => { let $k = prismatic::Prismatic(Axis::X); $e }
+            JointModel::PrismaticY => { let $k = prismatic::Prismatic(Axis::Y); $e }
+            JointModel::PrismaticZ => { let $k = prismatic::Prismatic(Axis::Z); $e }
+            JointModel::Prismatic { axis } => { let $k = prismatic::Prismatic(Axis::Other(*axis)); $e }
+            JointModel::Spherical => { let $k = spherical::Spherical; $e }
+            JointModel::FreeFlyer => { let $k = free_flyer::FreeFlyer; $e }
+            JointModel::Planar => { let $k = planar::Planar; $e }
+            JointModel::Translation => { let $k = translation::Translation; $e }
         }
     };
 }

@@ -35,7 +35,9 @@ pub struct ModelOptionArgs {
     #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
     pub gravity: Option<String>,
     /// Freeze a joint at a value (rad or m) so that it leaves q; NAME alone locks at 0.
-    /// Repeat, or separate with commas (added to a scenario's model_options.lock).
+    /// Repeat, or separate with commas (added to a scenario's model_options.lock). A
+    /// multi-DoF joint takes its whole configuration, `base=x,y,z,qx,qy,qz,qw` (NAME alone:
+    /// its neutral configuration).
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub lock: Vec<String>,
     /// Generalized coordinates: joint (the joints' own angles) or absolute (absolute link

@@ -180,6 +180,118 @@ struct ResolvedJoint {
 }
 
 pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
+    let source = check_header(desc)?;
+    let ctx = Ctx {
+        params: &desc.parameters,
+        source,
+    };
+    let mut notes = Vec::new();
+    let (link_descs, joint_descs, frame_descs) = expand(desc)?;
+    let links = read_links(&ctx, desc.inertia_policy, &link_descs)?;
+    let Resolved {
+        mut joints,
+        names,
+        parent_joint_of_link,
+    } = resolve_joints(&ctx, &joint_descs, &links.index, link_descs.len())?;
+    drop_bad_mimics(&mut joints, &names, &mut notes)?;
+    // a locked joint becomes fixed at its value; mimic groups lock together
+    apply_locks(desc, &mut joints, &names, &mut notes)?;
+    let tree = topology(desc, &link_descs, &joints, &parent_joint_of_link)?;
+    let bodies = merge_bodies(&tree, &link_descs, &links.inertia, &joints, &mut notes);
+    let frames = place_frames(&ctx, &tree, &link_descs, &frame_descs, &links.index)?;
+    let couplings = couplings(&tree, &joints, &names, &mut notes)?;
+    if let Some(i) = tree.joints.iter().position(|j| !j.model.is_euclidean()) {
+        refuse_coordinate_map(desc, &tree.joints, i)?;
+    }
+    let user = user_map(desc, &tree.joints, &couplings.independent)?;
+    let coordinates = coordinates(&tree.joints, &couplings, user);
+    let gravity = match &desc.gravity {
+        Some(g) => {
+            Vector3::from(ctx.vec3(&Some(g.clone()), &|| "gravity".to_string(), "gravity")?)
+        }
+        None => Vector3::new(0.0, 0.0, -9.81),
+    };
+    let parts = Parts {
+        tree,
+        bodies,
+        frames,
+        mimics: couplings.mimics,
+        coordinates,
+        gravity,
+        notes,
+    };
+    Ok(finish(desc, source, links, parts))
+}
+
+/// What the passes made, for [`finish`].
+struct Parts {
+    tree: Tree,
+    bodies: Vec<Body>,
+    frames: Vec<Frame>,
+    mimics: Vec<Option<(usize, f64, f64)>>,
+    coordinates: Coordinates,
+    gravity: Vector3<f64>,
+    notes: Vec<String>,
+}
+
+/// The last pass: the model, its description (with projected inertias written back) and its
+/// warnings.
+fn finish(desc: &ModelDescription, source: &str, links: Links, parts: Parts) -> Model {
+    let Parts {
+        tree,
+        bodies,
+        frames,
+        mimics,
+        coordinates: c,
+        gravity,
+        notes,
+    } = parts;
+    let (projected, inertia_warnings, link_body) =
+        (links.projected, links.warnings, &tree.link_body);
+    let mut description = desc.clone();
+    description.source = source.to_string();
+    if desc.planar.is_none() {
+        for (i, mass, six) in projected {
+            if let Some(l) = description.links.get_mut(i) {
+                l.mass = Some(Scalar::Number(mass));
+                l.inertia = Some(six.map(Scalar::Number));
+            }
+        }
+    }
+    let mut warnings = Vec::with_capacity(inertia_warnings.len());
+    for (l, mut w) in inertia_warnings {
+        if link_body.get(l) == Some(&0) {
+            w.message
+                .push_str(" (the link is part of the fixed base: no effect on the dynamics)");
+        }
+        warnings.push(w);
+    }
+    let mut model = Model {
+        name: desc.name.clone(),
+        description,
+        joints: tree.joints,
+        bodies,
+        frames,
+        gravity,
+        coordinates: c.map,
+        parameters: desc.parameters.clone(),
+        notes,
+        warnings,
+        mimics,
+        nq: c.nq,
+        nv: c.nv,
+        nq_theta: c.nq_theta,
+        nv_theta: c.nv_theta,
+        first_non_euclidean: c.first_non_euclidean,
+    };
+    let massless = massless_warnings(&model);
+    model.warnings.extend(massless);
+    model
+}
+
+/// Pass 0: the format and version, the size limit and the parameters; the source name for
+/// messages.
+fn check_header(desc: &ModelDescription) -> Result<&str> {
     let source = if desc.source.is_empty() {
         desc.name.as_str()
     } else {
@@ -200,13 +312,13 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             ),
         });
     }
-    let links =
+    let n_links =
         desc.links.len().max(desc.joints.len()) + desc.planar.as_ref().map_or(0, |p| p.links.len());
-    if links > super::MAX_LINKS {
+    if n_links > super::MAX_LINKS {
         return Err(invalid(
             "model".into(),
             format!(
-                "{links} links, more than the {} a model may have (nullspace::model::MAX_LINKS)",
+                "{n_links} links, more than the {} a model may have (nullspace::model::MAX_LINKS)",
                 super::MAX_LINKS
             ),
         ));
@@ -228,13 +340,16 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             ));
         }
     }
-    let ctx = Ctx {
-        params: &desc.parameters,
-        source,
-    };
-    let mut notes = Vec::new();
+    Ok(source)
+}
+type Expanded = (
+    Vec<LinkDescription>,
+    Vec<JointDescription>,
+    Vec<FrameDescription>,
+);
 
-    // ---- the planar shorthand expands into links, joints and frames
+/// Pass 1: the links, joints and frames of the description (the planar shorthand expanded).
+fn expand(desc: &ModelDescription) -> Result<Expanded> {
     let (link_descs, joint_descs, frame_descs) = match &desc.planar {
         Some(p) => {
             if !desc.links.is_empty() || !desc.joints.is_empty() {
@@ -253,14 +368,70 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         return Err(invalid(format!("model '{}'", desc.name), "has no links"));
     }
 
-    // ---- links
-    let links = read_links(&ctx, desc.inertia_policy, &link_descs)?;
-    let (link_index, link_inertia) = (links.index, links.inertia);
-    let (inertia_warnings, projected) = (links.warnings, links.projected);
+    Ok((link_descs, joint_descs, frame_descs))
+}
+/// The joints, read and checked (pass 2).
+struct Resolved<'a> {
+    joints: Vec<ResolvedJoint>,
+    /// Joint name → index in `joints`.
+    names: HashMap<&'a str, usize>,
+    /// The joint whose child each link is.
+    parent_joint_of_link: Vec<Option<usize>>,
+}
 
-    // ---- joints
+/// A joint's limits (±∞ where not given; a continuous joint has no position limits),
+/// checked: lower ≤ upper, velocity and effort ≥ 0, acceleration > 0.
+fn read_limits(ctx: &Ctx, j: &JointDescription, el: &dyn Fn() -> String) -> Result<JointLimits> {
+    let mut limits = JointLimits::default();
+    if let Some(l) = &j.limits {
+        limits.lower = ctx.opt(&l.lower, f64::NEG_INFINITY, &el, "limits.lower")?;
+        limits.upper = ctx.opt(&l.upper, f64::INFINITY, &el, "limits.upper")?;
+        limits.velocity = ctx.opt(&l.velocity, f64::INFINITY, &el, "limits.velocity")?;
+        limits.effort = ctx.opt(&l.effort, f64::INFINITY, &el, "limits.effort")?;
+        limits.acceleration =
+            ctx.opt(&l.acceleration, f64::INFINITY, &el, "limits.acceleration")?;
+        if limits.lower > limits.upper {
+            return Err(invalid(
+                el(),
+                format!(
+                    "lower limit {} is above upper limit {}",
+                    limits.lower, limits.upper
+                ),
+            ));
+        }
+        if limits.velocity < 0.0 || limits.effort < 0.0 {
+            return Err(invalid(
+                el(),
+                "velocity and effort limits must not be negative",
+            ));
+        }
+        if !(limits.acceleration > 0.0) {
+            return Err(invalid(
+                el(),
+                format!(
+                    "acceleration limit {} must be positive",
+                    limits.acceleration
+                ),
+            ));
+        }
+    }
+    if j.kind == JointType::Continuous {
+        limits.lower = f64::NEG_INFINITY;
+        limits.upper = f64::INFINITY;
+    }
+    Ok(limits)
+}
+
+/// Pass 2 (resolve): every joint's links, origin, axis, limits, friction and mimic, with
+/// the tree's local rules (names unique, one parent per link).
+fn resolve_joints<'a>(
+    ctx: &Ctx,
+    joint_descs: &'a [JointDescription],
+    link_index: &HashMap<&str, usize>,
+    n_links: usize,
+) -> Result<Resolved<'a>> {
     let mut joint_names: HashMap<&str, usize> = HashMap::new();
-    let mut parent_joint_of_link: Vec<Option<usize>> = vec![None; link_descs.len()];
+    let mut parent_joint_of_link: Vec<Option<usize>> = vec![None; n_links];
     let mut joints: Vec<ResolvedJoint> = Vec::with_capacity(joint_descs.len());
     for (ji, j) in joint_descs.iter().enumerate() {
         let el = || element("joint", &j.name, j.line);
@@ -313,43 +484,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         } else {
             Vector3::x()
         };
-        let mut limits = JointLimits::default();
-        if let Some(l) = &j.limits {
-            limits.lower = ctx.opt(&l.lower, f64::NEG_INFINITY, &el, "limits.lower")?;
-            limits.upper = ctx.opt(&l.upper, f64::INFINITY, &el, "limits.upper")?;
-            limits.velocity = ctx.opt(&l.velocity, f64::INFINITY, &el, "limits.velocity")?;
-            limits.effort = ctx.opt(&l.effort, f64::INFINITY, &el, "limits.effort")?;
-            limits.acceleration =
-                ctx.opt(&l.acceleration, f64::INFINITY, &el, "limits.acceleration")?;
-            if limits.lower > limits.upper {
-                return Err(invalid(
-                    el(),
-                    format!(
-                        "lower limit {} is above upper limit {}",
-                        limits.lower, limits.upper
-                    ),
-                ));
-            }
-            if limits.velocity < 0.0 || limits.effort < 0.0 {
-                return Err(invalid(
-                    el(),
-                    "velocity and effort limits must not be negative",
-                ));
-            }
-            if !(limits.acceleration > 0.0) {
-                return Err(invalid(
-                    el(),
-                    format!(
-                        "acceleration limit {} must be positive",
-                        limits.acceleration
-                    ),
-                ));
-            }
-        }
-        if j.kind == JointType::Continuous {
-            limits.lower = f64::NEG_INFINITY;
-            limits.upper = f64::INFINITY;
-        }
+        let limits = read_limits(ctx, j, &el)?;
         let armature = ctx.opt(&j.armature, 0.0, &el, "armature")?;
         let damping = ctx.opt(&j.damping, 0.0, &el, "damping")?;
         let friction = ctx.opt(&j.friction, 0.0, &el, "friction")?;
@@ -384,7 +519,19 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             line: j.line,
         });
     }
-    // a mimic of a missing or fixed joint is loaded as an independent joint, with a note
+    Ok(Resolved {
+        joints,
+        names: joint_names,
+        parent_joint_of_link,
+    })
+}
+/// A mimic of a missing or fixed joint is loaded as an independent joint, with a note; a
+/// mimic of a multi-DoF joint is refused.
+fn drop_bad_mimics(
+    joints: &mut [ResolvedJoint],
+    joint_names: &HashMap<&str, usize>,
+    notes: &mut Vec<String>,
+) -> Result<()> {
     for ji in 0..joints.len() {
         let Some((leader, _, _)) = joints[ji].mimic.clone() else {
             continue;
@@ -412,15 +559,19 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         }
     }
 
-    // ---- locks: a locked joint becomes fixed at its value; mimic groups lock together
-    apply_locks(desc, &mut joints, &joint_names, &mut notes)?;
-
-    // ---- the tree: one root, no loops
+    Ok(())
+}
+/// The root link: exactly one link without a parent joint.
+fn find_root(
+    desc: &ModelDescription,
+    link_descs: &[LinkDescription],
+    parent_joint_of_link: &[Option<usize>],
+) -> Result<usize> {
     let roots: Vec<usize> = (0..link_descs.len())
         .filter(|&l| parent_joint_of_link[l].is_none())
         .collect();
-    let root = match roots.as_slice() {
-        [r] => *r,
+    match roots.as_slice() {
+        [r] => Ok(*r),
         [] => {
             return Err(invalid(
                 format!("model '{}'", desc.name),
@@ -439,7 +590,31 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
                 ),
             ));
         }
-    };
+    }
+}
+/// The tree (pass 3, topology): links numbered into bodies depth-first (children in file
+/// order), fixed joints merged into their parent body, the movable joints in body order.
+struct Tree {
+    /// Link → body.
+    link_body: Vec<usize>,
+    /// Each link's placement in its body's frame.
+    body_from_link: Vec<Transform>,
+    /// Links in depth-first order.
+    link_order: Vec<usize>,
+    /// The movable joints, joint `b − 1` moving body `b`.
+    joints: Vec<Joint>,
+    /// Each movable joint's index in the resolved joints.
+    src: Vec<usize>,
+}
+
+/// Pass 3 (topology and merge of fixed joints): one root, no loops, depth-first bodies.
+fn topology(
+    desc: &ModelDescription,
+    link_descs: &[LinkDescription],
+    joints: &[ResolvedJoint],
+    parent_joint_of_link: &[Option<usize>],
+) -> Result<Tree> {
+    let root = find_root(desc, link_descs, parent_joint_of_link)?;
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); link_descs.len()];
     for (ji, j) in joints.iter().enumerate() {
         children[j.parent].push(ji);
@@ -519,14 +694,31 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         ));
     }
 
-    // ---- bodies and their merged inertias
-    let mut bodies: Vec<Body> = (0..=out_joints.len())
+    Ok(Tree {
+        link_body,
+        body_from_link,
+        link_order,
+        joints: out_joints,
+        src: out_joint_src,
+    })
+}
+/// The bodies and their merged inertias, with a note on the merged joints.
+fn merge_bodies(
+    tree: &Tree,
+    link_descs: &[LinkDescription],
+    link_inertia: &[SpatialInertia],
+    joints: &[ResolvedJoint],
+    notes: &mut Vec<String>,
+) -> Vec<Body> {
+    let (link_order, link_body, body_from_link) =
+        (&tree.link_order, &tree.link_body, &tree.body_from_link);
+    let mut bodies: Vec<Body> = (0..=tree.joints.len())
         .map(|_| Body {
             inertia: SpatialInertia::zero(),
             links: Vec::new(),
         })
         .collect();
-    for &l in &link_order {
+    for &l in link_order {
         let b = link_body[l];
         let i = link_inertia[l].transformed(&body_from_link[l]);
         bodies[b].inertia = bodies[b].inertia.combined(&i);
@@ -539,10 +731,21 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         ));
     }
 
-    // ---- frames: every link, then the named frames
+    bodies
+}
+/// The frames: every link, then the named frames.
+fn place_frames(
+    ctx: &Ctx,
+    tree: &Tree,
+    link_descs: &[LinkDescription],
+    frame_descs: &[FrameDescription],
+    link_index: &HashMap<&str, usize>,
+) -> Result<Vec<Frame>> {
+    let (link_order, link_body, body_from_link) =
+        (&tree.link_order, &tree.link_body, &tree.body_from_link);
     let mut frames: Vec<Frame> = Vec::with_capacity(link_descs.len() + frame_descs.len());
     let mut frame_names: HashMap<String, ()> = HashMap::new();
-    for &l in &link_order {
+    for &l in link_order {
         frame_names.insert(link_descs[l].name.clone(), ());
         frames.push(Frame {
             name: link_descs[l].name.clone(),
@@ -551,7 +754,7 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             body_from_frame: body_from_link[l],
         });
     }
-    for f in &frame_descs {
+    for f in frame_descs {
         let el = || format!("frame '{}'", f.name);
         if frame_names.insert(f.name.clone(), ()).is_some() {
             return Err(invalid(el(), "duplicate frame name (links are frames too)"));
@@ -569,7 +772,26 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         });
     }
 
-    // ---- mimic couplings: θ = M φ + m0 over the independent joints φ
+    Ok(frames)
+}
+/// The mimic couplings θ = M φ + m0 over the independent joints φ (pass 4).
+struct Couplings {
+    /// `(leader, multiplier, offset)` of each joint that follows another.
+    mimics: Vec<Option<(usize, f64, f64)>>,
+    /// The independent joints, in order.
+    independent: Vec<usize>,
+    m: DMatrix<f64>,
+    m0: DVector<f64>,
+}
+
+/// Pass 4 (couplings): each mimic chain followed to its independent joint.
+fn couplings(
+    tree: &Tree,
+    joints: &[ResolvedJoint],
+    joint_names: &HashMap<&str, usize>,
+    notes: &mut Vec<String>,
+) -> Result<Couplings> {
+    let (out_joints, out_joint_src) = (&tree.joints, &tree.src);
     let n_theta = out_joints.len();
     let theta_of_src: HashMap<usize, usize> = out_joint_src
         .iter()
@@ -635,82 +857,114 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
         ));
     }
 
-    // ---- user coordinates φ = T_u q + φ0 (on Euclidean models only)
-    if let Some(i) = out_joints.iter().position(|j| !j.model.is_euclidean()) {
-        refuse_coordinate_map(desc, &out_joints, i)?;
-    }
+    Ok(Couplings {
+        mimics,
+        independent,
+        m,
+        m0,
+    })
+}
+
+type UserMap = (&'static str, Vec<String>, DMatrix<f64>, DVector<f64>);
+
+/// Pass 5a: the user coordinates φ = T_u q + φ0 over the independent joints (`joint`,
+/// `absolute` or a map; on Euclidean models only): kind, names, T_u, φ0.
+fn user_map(
+    desc: &ModelDescription,
+    out_joints: &[Joint],
+    independent: &[usize],
+) -> Result<UserMap> {
+    let n_phi = independent.len();
     let phi_names: Vec<String> = independent
         .iter()
         .map(|&t| out_joints[t].name.clone())
         .collect();
-    let (kind, names, tu, phi0): (&'static str, Vec<String>, DMatrix<f64>, DVector<f64>) =
-        match &desc.coordinates {
-            None => (
-                "joint",
-                phi_names,
-                DMatrix::identity(n_phi, n_phi),
-                DVector::zeros(n_phi),
-            ),
-            Some(CoordinatesDescription::Named(n)) if n == "joint" => (
-                "joint",
-                phi_names,
-                DMatrix::identity(n_phi, n_phi),
-                DVector::zeros(n_phi),
-            ),
-            Some(CoordinatesDescription::Named(n)) if n == "absolute" => {
-                let tu = absolute_map(&out_joints, &independent, &bodies_world_axes(&out_joints))?;
-                ("absolute", phi_names, tu, DVector::zeros(n_phi))
-            }
-            Some(CoordinatesDescription::Named(n)) => {
+    Ok(match &desc.coordinates {
+        None => (
+            "joint",
+            phi_names,
+            DMatrix::identity(n_phi, n_phi),
+            DVector::zeros(n_phi),
+        ),
+        Some(CoordinatesDescription::Named(n)) if n == "joint" => (
+            "joint",
+            phi_names,
+            DMatrix::identity(n_phi, n_phi),
+            DVector::zeros(n_phi),
+        ),
+        Some(CoordinatesDescription::Named(n)) if n == "absolute" => {
+            let tu = absolute_map(&out_joints, &independent, &bodies_world_axes(&out_joints))?;
+            ("absolute", phi_names, tu, DVector::zeros(n_phi))
+        }
+        Some(CoordinatesDescription::Named(n)) => {
+            return Err(invalid(
+                "coordinates".into(),
+                format!("\"{n}\": expected \"joint\", \"absolute\" or a map table"),
+            ));
+        }
+        Some(CoordinatesDescription::Map(map)) => custom_map(map, n_phi)?,
+    })
+}
+
+/// A `[coordinates]` map table, checked against the `n_phi` independent joints.
+fn custom_map(map: &CoordinateMapDescription, n_phi: usize) -> Result<UserMap> {
+    let nq = map.names.len();
+    if map.matrix.len() != n_phi {
+        return Err(Error::Dimension {
+            what: "coordinates.matrix rows (one per independent joint)".into(),
+            expected: n_phi,
+            got: map.matrix.len(),
+        });
+    }
+    let mut tu = DMatrix::zeros(n_phi, nq);
+    for (r, row) in map.matrix.iter().enumerate() {
+        if row.len() != nq {
+            return Err(Error::Dimension {
+                what: format!("coordinates.matrix row {r} (one per name)"),
+                expected: nq,
+                got: row.len(),
+            });
+        }
+        for (c, x) in row.iter().enumerate() {
+            if !x.is_finite() {
                 return Err(invalid(
                     "coordinates".into(),
-                    format!("\"{n}\": expected \"joint\", \"absolute\" or a map table"),
+                    format!("matrix[{r}][{c}] is not finite"),
                 ));
             }
-            Some(CoordinatesDescription::Map(map)) => {
-                let nq = map.names.len();
-                if map.matrix.len() != n_phi {
-                    return Err(Error::Dimension {
-                        what: "coordinates.matrix rows (one per independent joint)".into(),
-                        expected: n_phi,
-                        got: map.matrix.len(),
-                    });
-                }
-                let mut tu = DMatrix::zeros(n_phi, nq);
-                for (r, row) in map.matrix.iter().enumerate() {
-                    if row.len() != nq {
-                        return Err(Error::Dimension {
-                            what: format!("coordinates.matrix row {r} (one per name)"),
-                            expected: nq,
-                            got: row.len(),
-                        });
-                    }
-                    for (c, x) in row.iter().enumerate() {
-                        if !x.is_finite() {
-                            return Err(invalid(
-                                "coordinates".into(),
-                                format!("matrix[{r}][{c}] is not finite"),
-                            ));
-                        }
-                        tu[(r, c)] = *x;
-                    }
-                }
-                let phi0 = match &map.offset {
-                    None => DVector::zeros(n_phi),
-                    Some(o) if o.len() == n_phi => DVector::from_column_slice(o),
-                    Some(o) => {
-                        return Err(Error::Dimension {
-                            what: "coordinates.offset".into(),
-                            expected: n_phi,
-                            got: o.len(),
-                        });
-                    }
-                };
-                ("custom", map.names.clone(), tu, phi0)
-            }
-        };
-    let matrix = &m * &tu;
-    let offset = &m * &phi0 + &m0;
+            tu[(r, c)] = *x;
+        }
+    }
+    let phi0 = match &map.offset {
+        None => DVector::zeros(n_phi),
+        Some(o) if o.len() == n_phi => DVector::from_column_slice(o),
+        Some(o) => {
+            return Err(Error::Dimension {
+                what: "coordinates.offset".into(),
+                expected: n_phi,
+                got: o.len(),
+            });
+        }
+    };
+    Ok(("custom", map.names.clone(), tu, phi0))
+}
+
+/// The coordinates (pass 5b): θ = T q + θ0 with T = M T_u, θ0 = M φ0 + m0 on a Euclidean
+/// model, q = θ on a model with a multi-DoF joint; and nq, nv, the sizes of θ and θ̇.
+struct Coordinates {
+    map: CoordinateMap,
+    nq: usize,
+    nv: usize,
+    nq_theta: usize,
+    nv_theta: usize,
+    first_non_euclidean: Option<usize>,
+}
+
+fn coordinates(out_joints: &[Joint], c: &Couplings, user: UserMap) -> Coordinates {
+    let (kind, names, tu, phi0) = user;
+    let (m, m0, n_theta) = (&c.m, &c.m0, out_joints.len());
+    let matrix = m * &tu;
+    let offset = m * &phi0 + m0;
     let identity = matrix.nrows() == matrix.ncols()
         && matrix == DMatrix::identity(n_theta, n_theta)
         && offset.iter().all(|x| *x == 0.0);
@@ -726,59 +980,21 @@ pub(super) fn build(desc: &ModelDescription) -> Result<Model> {
             kind,
             identity,
         },
-        Some(_) => non_euclidean_coordinates(&out_joints, nv_theta),
+        Some(_) => non_euclidean_coordinates(out_joints, nv_theta),
     };
     let (nq, nv) = match first_non_euclidean {
         None => (coordinates.matrix.ncols(), coordinates.matrix.ncols()),
         Some(_) => (nq_theta, nv_theta),
     };
 
-    let gravity = match &desc.gravity {
-        Some(g) => {
-            Vector3::from(ctx.vec3(&Some(g.clone()), &|| "gravity".to_string(), "gravity")?)
-        }
-        None => Vector3::new(0.0, 0.0, -9.81),
-    };
-
-    let mut description = desc.clone();
-    description.source = source.to_string();
-    if desc.planar.is_none() {
-        for (i, mass, six) in projected {
-            if let Some(l) = description.links.get_mut(i) {
-                l.mass = Some(Scalar::Number(mass));
-                l.inertia = Some(six.map(Scalar::Number));
-            }
-        }
-    }
-    let mut warnings = Vec::with_capacity(inertia_warnings.len());
-    for (l, mut w) in inertia_warnings {
-        if link_body.get(l) == Some(&0) {
-            w.message
-                .push_str(" (the link is part of the fixed base: no effect on the dynamics)");
-        }
-        warnings.push(w);
-    }
-    let mut model = Model {
-        name: desc.name.clone(),
-        description,
-        joints: out_joints,
-        bodies,
-        frames,
-        gravity,
-        coordinates,
-        parameters: desc.parameters.clone(),
-        notes,
-        warnings,
-        mimics,
+    Coordinates {
+        map: coordinates,
         nq,
         nv,
         nq_theta,
         nv_theta,
         first_non_euclidean,
-    };
-    let massless = massless_warnings(&model);
-    model.warnings.extend(massless);
-    Ok(model)
+    }
 }
 
 /// A warning for each generalized coordinate that moves only bodies without mass, inertia
@@ -1289,4 +1505,129 @@ fn lock_configuration(j: &ResolvedJoint, model: &JointModel, values: &[f64]) -> 
         part.iter_mut().for_each(|x| *x /= norm);
     }
     Ok(q)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// base → la (a, revolute), base → lc (c, prismatic), la → lb (b, fixed), lb → ld (d,
+    /// continuous, mimicking a: θ_d = 2 θ_a + 0.5), in file order a, c, b, d.
+    fn description() -> ModelDescription {
+        let j = |n: &str, k, p: &str, c: &str| JointDescription::new(n, k, p, c);
+        let mut d = ModelDescription::new("t")
+            .link(LinkDescription::new("base"))
+            .link(LinkDescription::new("la").inertial(
+                1.0,
+                [0.0; 3],
+                [1.0, 0.0, 0.0, 1.0, 0.0, 1.0],
+            ))
+            .link(LinkDescription::new("lc").inertial(
+                1.0,
+                [0.0; 3],
+                [1.0, 0.0, 0.0, 1.0, 0.0, 1.0],
+            ))
+            .link(LinkDescription::new("lb").inertial(
+                2.0,
+                [0.1, 0.0, 0.0],
+                [1.0, 0.0, 0.0, 1.0, 0.0, 1.0],
+            ))
+            .link(LinkDescription::new("ld").inertial(
+                1.0,
+                [0.0; 3],
+                [1.0, 0.0, 0.0, 1.0, 0.0, 1.0],
+            ))
+            .joint(j("a", JointType::Revolute, "base", "la"))
+            .joint(j("c", JointType::Prismatic, "base", "lc"))
+            .joint(j("b", JointType::Fixed, "la", "lb").origin([1.0, 0.0, 0.0], [0.0; 3]))
+            .joint(j("d", JointType::Continuous, "lb", "ld"));
+        d.joints[3].mimic = Some(MimicDescription {
+            joint: "a".into(),
+            multiplier: Some(2.0),
+            offset: Some(0.5),
+        });
+        d
+    }
+
+    fn passes(d: &ModelDescription) -> (Vec<ResolvedJoint>, Tree, Couplings) {
+        let ctx = Ctx {
+            params: &d.parameters,
+            source: "t",
+        };
+        let (links, joints, _) = expand(d).unwrap();
+        let read = read_links(&ctx, d.inertia_policy, &links).unwrap();
+        let r = resolve_joints(&ctx, &joints, &read.index, links.len()).unwrap();
+        let tree = topology(d, &links, &r.joints, &r.parent_joint_of_link).unwrap();
+        let c = couplings(&tree, &r.joints, &r.names, &mut Vec::new()).unwrap();
+        (r.joints, tree, c)
+    }
+
+    #[test]
+    fn topology_numbers_bodies_depth_first_and_merges_fixed_joints() {
+        let (_, tree, _) = passes(&description());
+        let names: Vec<&str> = tree.joints.iter().map(|j| j.name.as_str()).collect();
+        // depth first, children in file order: a, then (through the fixed b) d, then c
+        assert_eq!(names, ["a", "d", "c"]);
+        assert_eq!(tree.joints[1].parent, 1); // d hangs on a's body (b merged)
+        // lb is in body 1, 1 m along x
+        assert_eq!(tree.link_body[3], 1);
+        assert_eq!(tree.body_from_link[3].translation.x, 1.0);
+        assert_eq!(tree.src, [0, 3, 1]);
+    }
+
+    #[test]
+    fn couplings_follow_mimics_to_their_leader() {
+        let (_, _, c) = passes(&description());
+        assert_eq!(c.independent, [0, 2]);
+        assert_eq!(c.mimics[1], Some((0, 2.0, 0.5)));
+        assert_eq!((c.m[(1, 0)], c.m0[1]), (2.0, 0.5));
+        assert_eq!((c.m.nrows(), c.m.ncols()), (3, 2));
+    }
+
+    #[test]
+    fn find_root_refuses_forests_and_loops() {
+        let mut d = description();
+        d.joints.remove(1); // lc has no parent: two roots
+        let (links, joints, _) = expand(&d).unwrap();
+        let ctx = Ctx {
+            params: &d.parameters,
+            source: "t",
+        };
+        let read = read_links(&ctx, d.inertia_policy, &links).unwrap();
+        let r = resolve_joints(&ctx, &joints, &read.index, links.len()).unwrap();
+        let e = find_root(&d, &links, &r.parent_joint_of_link)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'base', 'lc'") && e.contains("exactly one root"),
+            "{e}"
+        );
+        let e = find_root(&d, &links, &[Some(0); 5])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no root link"), "{e}");
+    }
+
+    #[test]
+    fn locks_fix_a_joint_at_its_configuration() {
+        let mut d = description();
+        d.joints[1].kind = JointType::Spherical;
+        d.joints[1].axis = None;
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        d.locked_configurations
+            .insert("c".into(), vec![0.0, 0.0, s, s]);
+        let ctx = Ctx {
+            params: &d.parameters,
+            source: "t",
+        };
+        let (links, joints, _) = expand(&d).unwrap();
+        let read = read_links(&ctx, d.inertia_policy, &links).unwrap();
+        let mut r = resolve_joints(&ctx, &joints, &read.index, links.len()).unwrap();
+        apply_locks(&d, &mut r.joints, &r.names, &mut Vec::new()).unwrap();
+        assert_eq!(r.joints[1].kind, JointType::Fixed);
+        // a quarter turn about z: x → y
+        let rot = r.joints[1].origin.rotation;
+        assert!((rot[(1, 0)] - 1.0).abs() < 1e-15, "{rot}");
+    }
 }

@@ -1,0 +1,199 @@
+//! Issue 13 §1 after the joint redesign: `--lock` on multi-DoF joints (a whole configuration,
+//! or the neutral one), the translation joint through `info`, `eval`, `dynamics` and `bench`,
+//! `--root` on `info`, `eval`, `dynamics` and `bench`, and `derive`'s refusal of multi-DoF
+//! joints.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+mod common;
+use common::{f64s, json_lines, run, run_stdin, stderr, stdout, test_data};
+
+fn info(args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["info"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    let o = run(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn tool0(args: &[&str], q: &str) -> Vec<f64> {
+    let mut all = vec!["eval", "builtin:ur5"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--states", "-"]);
+    let o = run_stdin(&all, &format!(r#"{{"q":{q},"frames":["tool0"]}}"#));
+    assert!(o.status.success(), "{}", stderr(&o));
+    f64s(&json_lines(&o)[0]["frames"]["tool0"]["translation"])
+}
+
+#[test]
+fn info_lists_the_root_joint_first_with_nq_and_nv() {
+    let j = info(&["builtin:ur5", "--root", "free-flyer"]);
+    assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(13), Some(12)));
+    let root = &j["joint_details"][0];
+    assert_eq!(root["name"], "root_joint");
+    assert_eq!(
+        (root["nq"].as_u64(), root["nv"].as_u64()),
+        (Some(7), Some(6))
+    );
+    assert_eq!(j["joints"][0], "root_joint.x");
+    assert_eq!(j["joints"][6], "root_joint.qw");
+}
+
+#[test]
+fn lock_a_free_flyer_root_at_a_pose_or_at_neutral() {
+    let q = "[0.3,-0.5,0.8,0,0.2,0]";
+    let fixed = tool0(&[], q);
+    // at neutral (no values): the fixed-base arm, exactly
+    let neutral = tool0(&["--root", "free-flyer", "--lock", "root_joint"], q);
+    assert_eq!(neutral, fixed);
+    let j = info(&[
+        "builtin:ur5",
+        "--root",
+        "free-flyer",
+        "--lock",
+        "root_joint",
+    ]);
+    assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(6), Some(6)));
+    // at a pose: lifted by 1 m and turned by π/2 about z, with another lock after it
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let lock = format!("root_joint=0.1,0.2,1,0,0,{s},{s},wrist_3_joint=0");
+    let moved = tool0(
+        &["--root", "free-flyer", "--lock", &lock],
+        "[0.3,-0.5,0.8,0,0.2]",
+    );
+    let want = [0.1 - fixed[1], 0.2 + fixed[0], 1.0 + fixed[2]];
+    for (a, b) in moved.iter().zip(want) {
+        assert!((a - b).abs() < 1e-12, "{moved:?} vs {want:?}");
+    }
+    // dynamics and bench take the same options
+    let d = run(&[
+        "dynamics",
+        "builtin:ur5",
+        "--root",
+        "free-flyer",
+        "--lock",
+        &lock,
+        "--q",
+        "0.3,-0.5,0.8,0,0.2",
+        "--json",
+    ]);
+    assert!(d.status.success(), "{}", stderr(&d));
+    let b = run(&[
+        "bench",
+        "builtin:ur5",
+        "--root",
+        "planar",
+        "--lock",
+        "root_joint=1,2,0,1",
+        "--samples",
+        "4",
+        "--batches",
+        "1",
+        "--batch-ms",
+        "1",
+        "--only",
+        "fk,crba",
+    ]);
+    assert!(b.status.success(), "{}", stderr(&b));
+    assert!(stdout(&b).contains(" 6 crba "), "{}", stdout(&b));
+}
+
+#[test]
+fn bad_multi_dof_locks_name_the_joint_and_exit_2() {
+    for (lock, want) in [
+        ("root_joint=0,0,1", "7 values (x, y, z, qx, qy, qz, qw)"),
+        ("root_joint=0,0,1,0,0,0,2", "norm 2 instead of 1"),
+        ("root_joint=0,0,1,0,0,0,nan", "--lock root_joint"),
+    ] {
+        let o = run(&[
+            "info",
+            "builtin:ur5",
+            "--root",
+            "free-flyer",
+            "--lock",
+            lock,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{lock}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("root_joint") && e.contains(want), "{lock}: {e}");
+    }
+}
+
+#[test]
+fn the_translation_joint_through_info_eval_and_bench() {
+    let model = test_data("joints/translation_chain.toml");
+    let model = model.to_str().unwrap();
+    let j = info(&[model]);
+    assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(9), Some(8)));
+    let slider = &j["joint_details"][1];
+    assert_eq!(slider["type"], "translation");
+    assert_eq!(
+        (slider["nq"].as_u64(), slider["nv"].as_u64()),
+        (Some(3), Some(3))
+    );
+    let text = run(&["info", model]);
+    assert!(stdout(&text).contains("translation"), "{}", stdout(&text));
+    // moving the slider by (dx, 0, 0) in its frame moves the tip by dx along that frame's x
+    let at = |x: f64| {
+        let o = run_stdin(
+            &["eval", model, "--states", "-"],
+            &format!(r#"{{"q":[0.2,{x},0,0,0,0,0,1,0.4],"frames":["tip"]}}"#),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        f64s(&json_lines(&o)[0]["frames"]["tip"]["translation"])
+    };
+    let (p0, p1) = (at(0.0), at(0.5));
+    let d: f64 = p0
+        .iter()
+        .zip(&p1)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!((d - 0.5).abs() < 1e-12, "{d}");
+    let b = run(&[
+        "bench",
+        model,
+        "--samples",
+        "4",
+        "--batches",
+        "1",
+        "--batch-ms",
+        "1",
+        "--only",
+        "fk,rnea,aba",
+    ]);
+    assert!(b.status.success(), "{}", stderr(&b));
+    // locked at a position, the slider leaves q
+    let j = info(&[model, "--lock", "slider=0.1,0.2,-0.3"]);
+    assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(6), Some(5)));
+}
+
+#[test]
+fn derive_refuses_a_multi_dof_joint_by_name_and_takes_it_locked() {
+    let model = test_data("joints/spherical_chain.toml");
+    let model = model.to_str().unwrap();
+    let o = run(&["derive", model]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("joint 'ball'")
+            && e.contains("spherical")
+            && e.contains("supports revolute and prismatic joints only"),
+        "{e}"
+    );
+    let o = run(&[
+        "derive",
+        model,
+        "--lock",
+        "ball=0.2,-0.4,0.1,0.8888194417315588",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("\"B\"") || stdout(&o).contains("inertia"),
+        "{}",
+        stdout(&o)
+    );
+}

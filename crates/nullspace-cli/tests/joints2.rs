@@ -101,19 +101,21 @@ fn lock_a_free_flyer_root_at_a_pose_or_at_neutral() {
 
 #[test]
 fn bad_multi_dof_locks_name_the_joint_and_exit_2() {
-    for (lock, want) in [
-        ("root_joint=0,0,1", "7 values (x, y, z, qx, qy, qz, qw)"),
-        ("root_joint=0,0,1,0,0,0,2", "norm 2 instead of 1"),
-        ("root_joint=0,0,1,0,0,0,nan", "--lock root_joint"),
-    ] {
-        let o = run(&[
-            "info",
-            "builtin:ur5",
-            "--root",
+    for (root, lock, want) in [
+        (
             "free-flyer",
-            "--lock",
-            lock,
-        ]);
+            "root_joint=0,0,1",
+            "7 values (x, y, z, qx, qy, qz, qw)",
+        ),
+        (
+            "free-flyer",
+            "root_joint=0,0,1,0,0,0,2",
+            "norm 2 instead of 1",
+        ),
+        ("planar", "root_joint=0,0,0.5,0.5", "(cos θ, sin θ)"),
+        ("planar", "root_joint=0.5", "4 values (x, y, cos, sin)"),
+    ] {
+        let o = run(&["info", "builtin:ur5", "--root", root, "--lock", lock]);
         assert_eq!(o.status.code(), Some(2), "{lock}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(e.contains("root_joint") && e.contains(want), "{lock}: {e}");
@@ -170,7 +172,7 @@ fn the_translation_joint_through_info_eval_and_bench() {
 }
 
 #[test]
-fn derive_refuses_a_multi_dof_joint_by_name_and_takes_it_locked() {
+fn derive_refuses_a_multi_dof_joint_by_name() {
     let model = test_data("joints/spherical_chain.toml");
     let model = model.to_str().unwrap();
     let o = run(&["derive", model]);
@@ -190,10 +192,11 @@ fn derive_refuses_a_multi_dof_joint_by_name_and_takes_it_locked() {
         "--format",
         "json",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // derive reads a scenario, whose model_options.lock holds one value per joint
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("\"B\"") || stdout(&o).contains("inertia"),
+        stderr(&o).contains("--lock ball: 4 values"),
         "{}",
-        stdout(&o)
+        stderr(&o)
     );
 }

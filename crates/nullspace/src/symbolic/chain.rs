@@ -1025,7 +1025,7 @@ fn multi_dof_refused(name: &str, kind: JointType) -> Error {
     Error::InvalidModel {
         element: format!("joint '{name}'"),
         message: format!(
-            "is {}: the symbolic derivation supports revolute and prismatic joints only (lock it at a configuration, `--lock {name}=…`, to derive the rest)",
+            "is {}: the symbolic derivation supports revolute and prismatic joints only (a multi-DoF joint locked at a configuration, `ModelDescription::lock_configuration`, is derived as fixed)",
             kind.as_str()
         ),
     }

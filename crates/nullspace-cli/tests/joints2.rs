@@ -135,7 +135,11 @@ fn the_translation_joint_through_info_eval_and_bench() {
         (Some(3), Some(3))
     );
     let text = run(&["info", model]);
-    assert!(stdout(&text).contains("translation"), "{}", stdout(&text));
+    assert!(
+        stdout(&text).contains("slider  translation -"),
+        "{}",
+        stdout(&text)
+    );
     // moving the slider by (dx, 0, 0) in its frame moves the tip by dx along that frame's x
     let at = |x: f64| {
         let o = run_stdin(

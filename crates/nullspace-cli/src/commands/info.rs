@@ -204,6 +204,11 @@ fn info_text(model: &Model, source: &str) -> String {
         .iter()
         .map(|j| joint_axis_text(j).chars().count())
         .fold(4, usize::max);
+    let tw = model
+        .joints()
+        .iter()
+        .map(|j| j.kind.as_str().len())
+        .fold(10, usize::max);
     // the acceleration column only when some joint has one (URDF has none)
     let acc = model
         .joints()
@@ -218,7 +223,7 @@ fn info_text(model: &Model, source: &str) -> String {
     };
     let _ = writeln!(
         s,
-        "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",
+        "  {:<3} {:<nw$}  {:<tw$} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",
         "#",
         "name",
         "type",
@@ -231,7 +236,7 @@ fn info_text(model: &Model, source: &str) -> String {
     );
     for (i, j) in model.joints().iter().enumerate() {
         let line = format!(
-            "  {:<3} {:<nw$}  {:<10} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",
+            "  {:<3} {:<nw$}  {:<tw$} {:<aw$} {:>10} {:>10} {:>9} {:>9}{}",
             i,
             j.name,
             j.kind.as_str(),

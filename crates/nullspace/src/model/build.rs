@@ -572,26 +572,23 @@ fn find_root(
         .collect();
     match roots.as_slice() {
         [r] => Ok(*r),
-        [] => {
-            return Err(invalid(
-                format!("model '{}'", desc.name),
-                "no root link: every link has a parent joint, so the joints form a loop",
-            ));
-        }
-        many => {
-            return Err(invalid(
-                format!("model '{}'", desc.name),
-                format!(
-                    "several links have no parent joint ({}): a fixed-base tree has exactly one root link",
-                    many.iter()
-                        .map(|&l| format!("'{}'", link_descs[l].name))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
+        [] => Err(invalid(
+            format!("model '{}'", desc.name),
+            "no root link: every link has a parent joint, so the joints form a loop",
+        )),
+        many => Err(invalid(
+            format!("model '{}'", desc.name),
+            format!(
+                "several links have no parent joint ({}): a fixed-base tree has exactly one root link",
+                many.iter()
+                    .map(|&l| format!("'{}'", link_descs[l].name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )),
     }
 }
+
 /// The tree (pass 3, topology): links numbered into bodies depth-first (children in file
 /// order), fixed joints merged into their parent body, the movable joints in body order.
 struct Tree {
@@ -893,7 +890,7 @@ fn user_map(
             DVector::zeros(n_phi),
         ),
         Some(CoordinatesDescription::Named(n)) if n == "absolute" => {
-            let tu = absolute_map(&out_joints, &independent, &bodies_world_axes(&out_joints))?;
+            let tu = absolute_map(out_joints, independent, &bodies_world_axes(out_joints))?;
             ("absolute", phi_names, tu, DVector::zeros(n_phi))
         }
         Some(CoordinatesDescription::Named(n)) => {

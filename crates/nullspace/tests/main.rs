@@ -27,6 +27,7 @@ mod simulation;
 mod singularity_labels;
 mod sns;
 mod sns_acc;
+mod sns_speed;
 mod symbolic;
 mod vendor_loading;
 mod view3d;

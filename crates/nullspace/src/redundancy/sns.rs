@@ -31,7 +31,10 @@
 //!   crosses, re-solve in the null space of the saturated set (the saturated joints fixed,
 //!   the others compensating so that the higher levels are unchanged), repeat until the
 //!   level fits (s = 1) or no freedom is left (the best scale found). Its scale can be below
-//!   the best possible one (the heuristic never releases a joint).
+//!   the best possible one (the heuristic never releases a joint). When the level's rows
+//!   leave at most one degree of freedom (`r ≥ n − 1`), it takes the optimal variant's
+//!   closed form instead (below): there the saturation loop could only find that scale or a
+//!   lower one, and the closed form costs one pass over the joints.
 //! * [`SnsVariant::Optimal`] — the largest scale factor (the T-RO 2015 paper's optimal SNS):
 //!   the linear program above is solved exactly per level by a bounded-variable primal
 //!   simplex (Dantzig; Bland's rule against cycling), started at the feasible point
@@ -518,15 +521,21 @@ impl SnsSolver {
             self.qdot[j] = 0.0f64.clamp(self.lo[j], self.hi[j]);
         }
         self.ws.w_rows = 0;
+        // n = 7 and n = 6 (the common arms) get a copy with n known at compile time: the
+        // row loops unroll and their bounds checks go (same arithmetic, same answer)
         for k in 0..self.levels {
-            self.solve_level(k, variant);
+            match self.n {
+                7 => self.solve_level::<7>(k, variant),
+                6 => self.solve_level::<6>(k, variant),
+                _ => self.solve_level::<0>(k, variant),
+            }
         }
         Ok(&self.qdot)
     }
 
     /// One level: its rows in the freedom left, the variant, then W grows by the level's rows.
-    fn solve_level(&mut self, k: usize, variant: SnsVariant) {
-        let (n, m) = (self.n, self.rows[k]);
+    fn solve_level<const N: usize>(&mut self, k: usize, variant: SnsVariant) {
+        let (n, m) = (dim::<N>(self.n), self.rows[k]);
         let jk = &self.jac[k * self.max_rows * n..(k * self.max_rows + m) * n];
         let xk = &self.dx[k * self.max_rows..k * self.max_rows + m];
         let dk = &self.drift[k * self.max_rows..k * self.max_rows + m];
@@ -535,7 +544,7 @@ impl SnsSolver {
         let wr = ws.w_rows;
         let mut frob = 0.0;
         // the higher levels leave one direction: project onto it instead of off W
-        let one_left = wr > 0 && wr + 1 == n && null_vector(&ws.w, n, wr, &mut ws.nullv);
+        let one_left = wr > 0 && wr + 1 == n && null_vector::<N>(&ws.w, n, wr, &mut ws.nullv);
         for i in 0..m {
             let row = &jk[i * n..(i + 1) * n];
             // J δ = s·e + e_fix: without drift e = ẋ − J q̇_{k−1}, e_fix = 0; with drift
@@ -570,7 +579,7 @@ impl SnsSolver {
         let tol = self.rank_tolerance * frob.sqrt().max(f64::MIN_POSITIVE);
         ws.r[..wr * n].copy_from_slice(&ws.w[..wr * n]);
         ws.h[..wr].iter_mut().for_each(|x| *x = 0.0);
-        let rank = level_rows(ws, n, m, wr, tol);
+        let rank = level_rows::<N>(ws, n, m, wr, tol);
         let r = wr + rank;
         ws.g[..r].iter_mut().for_each(|x| *x = 0.0);
         if drift && rank > 0 {
@@ -581,9 +590,10 @@ impl SnsSolver {
                 (ws.g[wr + t], ws.h[wr + t]) = (ws.h[wr + t], ws.z1[t]);
             }
         }
-        for j in 0..n {
-            ws.lo_d[j] = (self.lo[j] - self.qdot[j]).min(0.0);
-            ws.hi_d[j] = (self.hi[j] - self.qdot[j]).max(0.0);
+        // local slices of length n: no bounds checks, no reloads through `self`
+        let (lo, hi, qdot) = (&self.lo[..n], &self.hi[..n], &mut self.qdot[..n]);
+        for (j, (l, h)) in ws.lo_d[..n].iter_mut().zip(&mut ws.hi_d[..n]).enumerate() {
+            (*l, *h) = ((lo[j] - qdot[j]).min(0.0), (hi[j] - qdot[j]).max(0.0));
         }
         let mut certified = true;
         let mut infeasible = false;
@@ -591,26 +601,29 @@ impl SnsSolver {
             ws.delta.iter_mut().for_each(|x| *x = 0.0);
             (1.0, 0)
         } else {
+            // with at most one freedom left the basic variant shares the optimal one's
+            // closed form (see the module docs)
             let basic = match variant {
-                SnsVariant::Basic => basic_level(ws, n, r, !drift),
-                SnsVariant::Optimal => None,
+                SnsVariant::Basic if r + 1 < n => basic_level(ws, n, r, !drift),
+                _ => None,
             };
             // the optimal variant, and the basic one when its saturation heuristic found
             // no feasible point (only possible with a drift term)
             basic.unwrap_or_else(|| {
-                let lp = optimal_level(ws, n, r, drift);
+                let lp = optimal_level::<N>(ws, n, r, drift);
                 certified = lp.certified;
                 infeasible = lp.infeasible;
                 (lp.scale, lp.iterations)
             })
         };
         let mut saturated = 0;
+        let (delta, sat) = (&ws.delta[..n], &mut self.sat[k * n..(k + 1) * n]);
         for j in 0..n {
-            let v = (self.qdot[j] + ws.delta[j]).clamp(self.lo[j], self.hi[j]);
-            self.qdot[j] = v;
-            let at = (v - self.lo[j]).abs() <= BOUND_TOL * (1.0 + v.abs())
-                || (self.hi[j] - v).abs() <= BOUND_TOL * (1.0 + v.abs());
-            self.sat[k * n + j] = at;
+            let v = (qdot[j] + delta[j]).clamp(lo[j], hi[j]);
+            qdot[j] = v;
+            let at = (v - lo[j]).abs() <= BOUND_TOL * (1.0 + v.abs())
+                || (hi[j] - v).abs() <= BOUND_TOL * (1.0 + v.abs());
+            sat[j] = at;
             saturated += usize::from(at);
         }
         ws.w[wr * n..r * n].copy_from_slice(&ws.r[wr * n..r * n]);
@@ -618,7 +631,7 @@ impl SnsSolver {
         let (mut res, mut norm) = (0.0, 0.0);
         for i in 0..m {
             let target = if drift { xk[i] - dk[i] } else { xk[i] };
-            let d = dot(&jk[i * n..(i + 1) * n], &self.qdot) - target;
+            let d = dot(&jk[i * n..(i + 1) * n], qdot) - target;
             res += d * d;
             norm += target * target;
         }
@@ -637,6 +650,13 @@ impl SnsSolver {
     }
 }
 
+/// The joint count: `N` when the caller's copy knows it at compile time (`N > 0`), else `n`.
+#[inline(always)]
+fn dim<const N: usize>(n: usize) -> usize {
+    if N == 0 { n } else { N }
+}
+
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -646,7 +666,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// the W rows of `ws.r`, and `h = L⁺ e` (forward substitution when L is square, the normal
 /// equations when the level is rank deficient). Rows below `tol` are dropped; returns the
 /// rank.
-fn level_rows(ws: &mut Workspace, n: usize, m: usize, wr: usize, tol: f64) -> usize {
+fn level_rows<const N: usize>(
+    ws: &mut Workspace,
+    n: usize,
+    m: usize,
+    wr: usize,
+    tol: f64,
+) -> usize {
+    let n = dim::<N>(n);
     ws.used[..m].iter_mut().for_each(|u| *u = false);
     ws.lmat[..m * m].iter_mut().for_each(|x| *x = 0.0);
     let mut rank = 0;
@@ -963,14 +990,15 @@ struct LpOutcome {
 /// that point is feasible (artificials fixed to zero); with drift, phase 1 first minimises
 /// Σ|a_p| (each a_p bounded between 0 and g_p): a positive minimum means no s ∈ [0, 1] fits
 /// and δ is the least-violation point. Leaves δ in `ws.delta`.
-fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutcome {
-    if let Some(out) = small_freedom_lp(ws, n, r) {
+fn optimal_level<const N: usize>(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutcome {
+    let n = dim::<N>(n);
+    if let Some(out) = small_freedom_lp::<N>(ws, n, r) {
         return out;
     }
     // δ0 = Rᵀ g solves R δ0 = g (orthonormal rows); when it is inside the box, δ = δ0 + δ'
     // is the drift-free LP in δ' with the box shifted by δ0 (0 inside it): no phase 1
     if drift && shift_by_minimum_norm_drift(ws, n, r) {
-        let out = optimal_level(ws, n, r, false);
+        let out = optimal_level::<N>(ws, n, r, false);
         for j in 0..n {
             ws.delta[j] += ws.z2[j];
         }
@@ -1041,42 +1069,52 @@ fn optimal_level(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutco
 /// minimum-norm δ: a and b lie in the rows of R, z is orthogonal to them), so a level that
 /// fits the box gets the pseudo-inverse solution. None when r < n − 1 or no s ∈ [0, 1]
 /// fits (an infeasible drift: the simplex's phase 1 finds the least-violation point).
-fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome> {
+fn small_freedom_lp<const N: usize>(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome> {
+    let n = dim::<N>(n);
     if r + 1 < n {
         return None;
     }
-    for j in 0..n {
-        let (mut a, mut b) = (0.0, 0.0);
-        for p in 0..r {
-            let rj = ws.r[p * n + j];
-            a += rj * ws.h[p];
-            b += rj * ws.g[p];
+    // da = Rᵀ h, db = Rᵀ g, row by row (contiguous)
+    let (da, db) = (&mut ws.da[..n], &mut ws.db[..n]);
+    da.fill(0.0);
+    db.fill(0.0);
+    for (row, (&hp, &gp)) in ws.r[..r * n]
+        .chunks_exact(n)
+        .zip(ws.h[..r].iter().zip(&ws.g[..r]))
+    {
+        for ((a, b), &rj) in da.iter_mut().zip(db.iter_mut()).zip(row) {
+            *a += rj * hp;
+            *b += rj * gp;
         }
-        ws.da[j] = a;
-        ws.db[j] = b;
     }
     if r < n {
-        if !null_vector(&ws.r, n, r, &mut ws.z1) {
+        if !null_vector::<N>(&ws.r, n, r, &mut ws.z1) {
             return None;
         }
     } else {
         ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
     }
+    let (da, db, z) = (&ws.da[..n], &ws.db[..n], &ws.z1[..n]);
+    let (lo_d, hi_d) = (&ws.lo_d[..n], &ws.hi_d[..n]);
     // bounds on s alone: [0, 1], the joints that t does not move, and every pair of a
-    // lower and an upper line of t. The lines, per joint (±∞ for none): t ≥ lc + ld·s
-    // in (y1, y2), t ≤ uc + ud·s in (z2, d_fix)
+    // lower and an upper line of t. The lines, per joint (±∞ for none): t ≥ lc + d·s,
+    // t ≤ uc + d·s (one slope d per joint)
+    let lines = Lines {
+        lc: &mut ws.y1[..n],
+        uc: &mut ws.z2[..n],
+        d: &mut ws.y2[..n],
+    };
     let mut s_lo = (0.0f64, 1.0f64); // s ≥ num/den, kept as a fraction (no division)
     let mut s_hi = (1.0f64, 1.0f64); // s ≤ num/den
     let mut ok = true;
     for j in 0..n {
-        let (a, b, z) = (ws.da[j], ws.db[j], ws.z1[j]);
-        ws.y1[j] = f64::NEG_INFINITY;
-        ws.z2[j] = f64::INFINITY;
-        ws.y2[j] = 0.0;
-        ws.d_fix[j] = 0.0;
+        let (a, b, z) = (da[j], db[j], z[j]);
+        lines.lc[j] = f64::NEG_INFINITY;
+        lines.uc[j] = f64::INFINITY;
+        lines.d[j] = 0.0;
         if z == 0.0 {
             // lo ≤ s a + b ≤ hi: c + d s ≥ 0 for (hi − b, −a) and (b − lo, a)
-            for (c, d) in [(ws.hi_d[j] - b, -a), (b - ws.lo_d[j], a)] {
+            for (c, d) in [(hi_d[j] - b, -a), (b - lo_d[j], a)] {
                 if c.is_finite() {
                     add_s_bound(c, d, &mut s_lo, &mut s_hi, &mut ok);
                 }
@@ -1085,39 +1123,37 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
         }
         let inv = 1.0 / z;
         let (l, u) = if z > 0.0 {
-            (ws.lo_d[j], ws.hi_d[j])
+            (lo_d[j], hi_d[j])
         } else {
-            (ws.hi_d[j], ws.lo_d[j])
+            (hi_d[j], lo_d[j])
         };
-        let slope = -a * inv;
-        ws.y2[j] = slope;
-        ws.d_fix[j] = slope;
+        lines.d[j] = -a * inv;
         if l.is_finite() {
-            ws.y1[j] = (l - b) * inv;
+            lines.lc[j] = (l - b) * inv;
         }
         if u.is_finite() {
-            ws.z2[j] = (u - b) * inv;
+            lines.uc[j] = (u - b) * inv;
         }
     }
     if !ok || !(s_hi.0 / s_hi.1 >= s_lo.0 / s_lo.1 - 1e-12) {
         return None;
     }
-    let s_hi = match largest_feasible_scale(ws, n, s_lo.0 / s_lo.1, s_hi.0 / s_hi.1) {
+    let s_hi = match largest_feasible_scale::<N>(&lines, n, s_lo.0 / s_lo.1, s_hi.0 / s_hi.1) {
         Some(Some(s)) => s,
         Some(None) => return None,
         None => {
             // the walk did not settle (ties, rounding): every pair of lines
             for j in 0..n {
-                let (lc, ld) = (ws.y1[j], ws.y2[j]);
+                let (lc, ld) = (lines.lc[j], lines.d[j]);
                 if lc == f64::NEG_INFINITY {
                     continue;
                 }
                 for k in 0..n {
-                    let uc = ws.z2[k];
+                    let uc = lines.uc[k];
                     if k == j || uc == f64::INFINITY {
                         continue;
                     }
-                    add_s_bound(uc - lc, ws.d_fix[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
+                    add_s_bound(uc - lc, lines.d[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
                 }
             }
             let (lo, hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
@@ -1134,12 +1170,12 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
     // t: the interval the box leaves at s, the point closest to 0
     let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
     for j in 0..n {
-        let z = ws.z1[j];
+        let z = z[j];
         if z == 0.0 {
             continue;
         }
-        let base = s * ws.da[j] + ws.db[j];
-        let (x, y) = ((ws.lo_d[j] - base) / z, (ws.hi_d[j] - base) / z);
+        let base = s * da[j] + db[j];
+        let (x, y) = ((lo_d[j] - base) / z, (hi_d[j] - base) / z);
         let (lo, hi) = if z > 0.0 { (x, y) } else { (y, x) };
         t_lo = t_lo.max(lo);
         t_hi = t_hi.min(hi);
@@ -1149,8 +1185,8 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
     } else {
         0.5 * (t_lo + t_hi) // crossed by rounding at a vertex
     };
-    for j in 0..n {
-        ws.delta[j] = s * ws.da[j] + ws.db[j] + t * ws.z1[j];
+    for (j, d) in ws.delta[..n].iter_mut().enumerate() {
+        *d = s * da[j] + db[j] + t * z[j];
     }
     Some(LpOutcome {
         scale: s,
@@ -1160,23 +1196,37 @@ fn small_freedom_lp(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome>
     })
 }
 
+/// The lines of t of [`small_freedom_lp`], per joint: `t ≥ lc + d·s`, `t ≤ uc + d·s`.
+struct Lines<'a> {
+    lc: &'a mut [f64],
+    uc: &'a mut [f64],
+    d: &'a mut [f64],
+}
+
 /// The largest s in `[s_lo, s_hi]` where the lines of t of [`small_freedom_lp`] (lower
-/// `y1 + y2·s`, upper `z2 + d_fix·s`) leave room: `F(s) = min upper − max lower ≥ 0`. F is
+/// `lc + d·s`, upper `uc + d·s`) leave room: `F(s) = min upper − max lower ≥ 0`. F is
 /// concave and piecewise linear, so Newton's method from `s_hi` on the active pair of lines
 /// moves monotonically to the largest root and lands on it exactly after a few pieces.
 /// `Some(Some(s))`: the optimum; `Some(None)`: no s fits; None: not settled (the caller
 /// falls back to every pair of lines).
-fn largest_feasible_scale(ws: &Workspace, n: usize, s_lo: f64, s_hi: f64) -> Option<Option<f64>> {
+fn largest_feasible_scale<const N: usize>(
+    lines: &Lines,
+    n: usize,
+    s_lo: f64,
+    s_hi: f64,
+) -> Option<Option<f64>> {
+    let n = dim::<N>(n);
+    let (lc, uc, d) = (&lines.lc[..n], &lines.uc[..n], &lines.d[..n]);
     let mut s = s_hi;
     for _ in 0..2 * n + 2 {
         let (mut lower, mut jl) = (f64::NEG_INFINITY, n);
         let (mut upper, mut ku) = (f64::INFINITY, n);
         for j in 0..n {
-            let l = ws.y1[j] + ws.y2[j] * s;
+            let l = lc[j] + d[j] * s;
             if l > lower {
                 (lower, jl) = (l, j);
             }
-            let u = ws.z2[j] + ws.d_fix[j] * s;
+            let u = uc[j] + d[j] * s;
             if u < upper {
                 (upper, ku) = (u, j);
             }
@@ -1185,12 +1235,9 @@ fn largest_feasible_scale(ws: &Workspace, n: usize, s_lo: f64, s_hi: f64) -> Opt
         if room >= -1e-12 * (1.0 + lower.abs().min(upper.abs())) || room.is_nan() {
             return (!room.is_nan()).then_some(Some(s));
         }
-        let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) = (
-            ws.z2.get(ku),
-            ws.d_fix.get(ku),
-            ws.y1.get(jl),
-            ws.y2.get(jl),
-        ) else {
+        let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) =
+            (uc.get(ku), d.get(ku), lc.get(jl), d.get(jl))
+        else {
             return None;
         };
         // the active pair's room c + d·s grows to the left only when d < 0
@@ -1233,10 +1280,16 @@ fn add_s_bound(c: f64, d: f64, s_lo: &mut (f64, f64), s_hi: &mut (f64, f64), ok:
 /// A unit vector spanning the null space of the r = n − 1 orthonormal `rows`, into
 /// `out`: `e_k − Rᵀ R e_k` for the coordinate k least in the rows;
 /// false when R has no null space to rounding (its rows are not independent).
-fn null_vector(rows: &[f64], n: usize, r: usize, out: &mut [f64]) -> bool {
+fn null_vector<const N: usize>(rows: &[f64], n: usize, r: usize, out: &mut [f64]) -> bool {
+    let n = dim::<N>(n);
+    // the column norms of R, accumulated row by row in `out`
+    let out = &mut out[..n];
+    out.fill(0.0);
+    for row in rows[..r * n].chunks_exact(n) {
+        out.iter_mut().zip(row).for_each(|(c, w)| *c += w * w);
+    }
     let mut best = (f64::INFINITY, 0);
-    for k in 0..n {
-        let c: f64 = (0..r).map(|p| rows[p * n + k] * rows[p * n + k]).sum();
+    for (k, &c) in out.iter().enumerate() {
         if c < best.0 {
             best = (c, k);
         }

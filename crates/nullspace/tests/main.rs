@@ -4,6 +4,7 @@
 
 mod acc_limits;
 mod clik_limits;
+mod com_polygon;
 mod common;
 mod constraints;
 mod derive_trust;

@@ -520,6 +520,9 @@ pub struct TaskFile {
     /// `joint_limits` task: the margin to every position limit, rad or m (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin: Option<Scalar>,
+    /// `com_polygon` task: the support polygon's vertices `[x, y]` (world, m), in order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertices: Option<Vec<[f64; 2]>>,
 }
 
 /// `bounds = { lower = [...], upper = [...] }` of an inequality `position` task (one entry per

@@ -1,5 +1,5 @@
 //! The inequality tasks of a scenario (`type = "position"` with `bounds`, `"plane"`,
-//! `"distance"`, `"joint_limits"`), read into the typed specs of
+//! `"distance"`, `"joint_limits"`, `"com_polygon"`), read into the typed specs of
 //! [`crate::redundancy::hqp_tasks`], and the HQP levels of `[stack] levels`
 //! (see `docs/scenario-format.md`). They are valid only with `[solver] method = "hqp"`.
 //!
@@ -17,15 +17,17 @@ use crate::model::Model;
 use crate::model::description::{Scalar, Vec3};
 use crate::redundancy::bounds::ModelLimits;
 use crate::redundancy::hqp_tasks::{
-    DistanceTask, InequalityKind, InequalityTask, JointLimitsTask, PlaneTask, PositionBoundsTask,
+    ComPolygonTask, DistanceTask, InequalityKind, InequalityTask, JointLimitsTask, PlaneTask,
+    PositionBoundsTask,
 };
+use crate::tasks::inequality::SupportPolygon;
 use crate::tasks::parse_components;
 use crate::{Error, Result};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 
 /// True for a task of the file that is an inequality task: `plane`, `distance`,
-/// `joint_limits`, or `position` with `bounds`.
+/// `joint_limits`, `com_polygon`, or `position` with `bounds`.
 ///
 /// ```
 /// let t: nullspace::io::scenario::TaskFile = toml::from_str(r#"name = "e"
@@ -33,8 +35,10 @@ use std::collections::BTreeMap;
 /// assert!(nullspace::io::scenario_hqp::is_inequality(&t));
 /// ```
 pub fn is_inequality(tf: &TaskFile) -> bool {
-    matches!(tf.kind.as_str(), "plane" | "distance" | "joint_limits")
-        || (tf.kind == "position" && tf.bounds.is_some())
+    matches!(
+        tf.kind.as_str(),
+        "plane" | "distance" | "joint_limits" | "com_polygon"
+    ) || (tf.kind == "position" && tf.bounds.is_some())
 }
 
 fn invalid(what: String, message: String) -> Error {
@@ -42,7 +46,7 @@ fn invalid(what: String, message: String) -> Error {
 }
 
 /// The keys of a task file that are present, by name (those of inequality tasks included).
-fn present_keys(tf: &TaskFile) -> [(&'static str, bool); 14] {
+fn present_keys(tf: &TaskFile) -> [(&'static str, bool); 15] {
     [
         ("frame", tf.frame.is_some()),
         ("point", tf.point.is_some()),
@@ -58,6 +62,7 @@ fn present_keys(tf: &TaskFile) -> [(&'static str, bool); 14] {
         ("min", tf.min.is_some()),
         ("max", tf.max.is_some()),
         ("margin", tf.margin.is_some()),
+        ("vertices", tf.vertices.is_some()),
     ]
 }
 
@@ -82,7 +87,7 @@ pub fn refuse_inequality_keys(tf: &TaskFile) -> Result<()> {
                 format!("task '{}' {key}", tf.name),
                 format!(
                     "does not apply to a {} task (it is a key of the inequality tasks: \
-                     position with bounds, plane, distance, joint_limits)",
+                     position with bounds, plane, distance, joint_limits, com_polygon)",
                     tf.kind
                 ),
             ));
@@ -121,6 +126,7 @@ pub fn inequality_from_file(
         "position" => &["frame", "point", "components", "bounds"],
         "plane" => &["frame", "point", "normal", "offset"],
         "distance" => &["frame", "point", "center", "min", "max"],
+        "com_polygon" => &["vertices"],
         _ => &["margin"],
     };
     for (key, present) in present_keys(tf) {
@@ -227,6 +233,25 @@ pub fn inequality_from_file(
                 center,
                 min,
                 max,
+            })
+        }
+        "com_polygon" => {
+            let vertices = tf.vertices.as_deref().ok_or_else(|| {
+                invalid(
+                    what("vertices"),
+                    "is required for a com_polygon task: [[x, y], …] (world, m; ≥ 3, convex, \
+                     in order)"
+                        .into(),
+                )
+            })?;
+            if !(model.total_mass() > 0.0) {
+                return Err(invalid(
+                    what("type"),
+                    "com_polygon needs a model with mass (its centre of mass)".into(),
+                ));
+            }
+            InequalityKind::ComPolygon(ComPolygonTask {
+                polygon: SupportPolygon::new(vertices, &what("vertices"))?,
             })
         }
         _ => InequalityKind::JointLimits(joint_limits(tf, model, &num)?),

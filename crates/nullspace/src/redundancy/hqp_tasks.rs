@@ -12,6 +12,7 @@
 //! | [`PlaneTask`] | `n̂ · p(q) ≥ offset` | 1 |
 //! | [`DistanceTask`] | `‖p(q) − c‖ ∈ [min, max]` | 1 |
 //! | [`JointLimitsTask`] | `q_i ∈ [q_min,i + m, q_max,i − m]` (the model's position limits) | nq |
+//! | [`ComPolygonTask`] | the CoM's ground projection inside a convex polygon, `a_i · c_xy ≤ b_i` | one per edge |
 //!
 //! An [`HqpLayout`] says which stack level (equality tasks, rows `J q̇ = ẋ_d + K e`) and
 //! which inequality tasks share each HQP level, highest priority first. [`HqpStep`] loads the
@@ -38,10 +39,10 @@
 //! ```
 
 use super::hqp::{HqpSolver, RowState};
-use crate::tasks::inequality::{self, RowBounds};
+use crate::tasks::inequality::{self, RowBounds, SupportPolygon};
 use crate::tasks::{Stack, StackState};
 use crate::{Data, Error, Model, Result};
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::{Matrix3xX, Matrix6xX, Vector3};
 
 /// Chosen world components of a frame's point within `[lower, upper]` (±∞ for an open side).
 ///
@@ -124,6 +125,21 @@ pub struct JointLimitsTask {
     pub q_max: Vec<f64>,
 }
 
+/// The centre of mass's ground projection (world x, y) inside a convex support polygon
+/// (`type = "com_polygon", vertices = [[x, y], …]`; [`inequality::com_in_polygon`]).
+///
+/// ```
+/// use nullspace::tasks::inequality::SupportPolygon;
+/// let feet = SupportPolygon::new(&[[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]], "feet").unwrap();
+/// let t = nullspace::redundancy::hqp_tasks::ComPolygonTask { polygon: feet };
+/// assert_eq!(t.polygon.edges(), 4);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComPolygonTask {
+    /// The polygon (world x, y).
+    pub polygon: SupportPolygon,
+}
+
 /// The kind of an inequality task.
 ///
 /// ```
@@ -141,6 +157,8 @@ pub enum InequalityKind {
     Distance(DistanceTask),
     /// `type = "joint_limits"`.
     JointLimits(JointLimitsTask),
+    /// `type = "com_polygon"`.
+    ComPolygon(ComPolygonTask),
 }
 
 impl InequalityKind {
@@ -157,6 +175,7 @@ impl InequalityKind {
             InequalityKind::Plane(_) => "plane",
             InequalityKind::Distance(_) => "distance",
             InequalityKind::JointLimits(_) => "joint_limits",
+            InequalityKind::ComPolygon(_) => "com_polygon",
         }
     }
 }
@@ -192,6 +211,7 @@ impl InequalityTask {
             InequalityKind::PositionBounds(b) => b.components.len(),
             InequalityKind::Plane(_) | InequalityKind::Distance(_) => 1,
             InequalityKind::JointLimits(_) => model.nq(),
+            InequalityKind::ComPolygon(c) => c.polygon.edges(),
         }
     }
 }
@@ -391,6 +411,15 @@ impl HqpStep {
             offset += r;
         }
         let total: usize = rows.iter().sum();
+        let edges = layout
+            .inequalities
+            .iter()
+            .map(|t| match &t.kind {
+                InequalityKind::ComPolygon(c) => c.polygon.edges(),
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0);
         let mut hqp = HqpSolver::new(n, total.max(1), rows.len().max(1))?;
         hqp.rank_tolerance = rank_tolerance;
         let zero = RowBounds {
@@ -411,6 +440,9 @@ impl HqpStep {
                 jacn: vec![0.0; n * n],
                 bounds3: [zero; 3],
                 boundsn: vec![zero; n],
+                j3: Matrix3xX::zeros(n),
+                jacp: vec![0.0; edges * n],
+                boundsp: vec![zero; edges],
             },
             first_row,
             slacks: vec![0.0; rows.len()],
@@ -604,6 +636,10 @@ struct Scratch {
     jacn: Vec<f64>,
     bounds3: [RowBounds; 3],
     boundsn: Vec<RowBounds>,
+    /// CoM Jacobian, and the rows of the largest support polygon.
+    j3: Matrix3xX<f64>,
+    jacp: Vec<f64>,
+    boundsp: Vec<RowBounds>,
 }
 
 /// A level's Jacobian (row-major, n columns) and bounds being filled from `row` on.
@@ -698,6 +734,17 @@ fn inequality_rows(
                 if let (Some(a), Some(b)) = (s.jacn.get(r * n..(r + 1) * n), s.boundsn.get(r)) {
                     out.put(a, *b);
                 }
+            }
+        }
+        InequalityKind::ComPolygon(c) => {
+            let m = c.polygon.edges();
+            let (Some(jac), Some(bounds)) = (s.jacp.get_mut(..m * n), s.boundsp.get_mut(..m))
+            else {
+                return Ok(());
+            };
+            inequality::com_in_polygon(model, data, &c.polygon, t.gain, &mut s.j3, jac, bounds)?;
+            for (a, b) in jac.chunks_exact(n.max(1)).zip(bounds.iter()) {
+                out.put(a, *b);
             }
         }
     }

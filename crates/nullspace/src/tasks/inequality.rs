@@ -21,6 +21,15 @@
 //! | [`point_distance`] | `‖p(q) − c‖` in `[d_min, d_max]`, c a fixed world point | `uᵀ J_p`, u = (p − c)/‖p − c‖ |
 //! | [`position_bounds`] | `p(q)` in the box `[lower, upper]` (world, per component) | `J_p` (3 rows) |
 //! | [`joint_limit_margin`] | `q_i` in `[q_min,i + m, q_max,i − m]` | rows of the identity |
+//! | [`com_in_polygon`] | `a_i · c_xy(q)` ≤ `b_i`, one row per edge of a convex [`SupportPolygon`] | `a_iᵀ J_com,xy` |
+//!
+//! The support polygon lies in the world's horizontal plane (z up, gravity along −z): the CoM
+//! c is inside it when its ground projection `c_xy = (c_x, c_y)` is on the inner side of every
+//! edge, `a_i · c_xy ≤ b_i` with `a_i` the unit outward normal of edge i (vertices v_i, v_{i+1})
+//! and `b_i = a_i · v_i` — the static-balance condition of a robot standing on flat ground
+//! (the CoM inside the support polygon; e.g. Kajita et al., *Introduction to Humanoid
+//! Robotics*, Springer 2014, §3.2). Its rows use the CoM Jacobian
+//! ([`kinematics::center_of_mass_jacobian`], `J_com = (1/M) Σ_b m_b J_b(c_b)`).
 //!
 //! `J_p` is the linear part of the point's LOCAL_WORLD_ALIGNED Jacobian
 //! ([`kinematics::point_jacobian`]); the geometric functions need a prior
@@ -46,7 +55,7 @@ use crate::data::Data;
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};
 use crate::{Error, Result};
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::{Matrix3xX, Matrix6xX, Vector3};
 
 /// The value and velocity bounds of one inequality row (its Jacobian row is written by the
 /// function that returns it).
@@ -371,6 +380,243 @@ pub fn joint_limit_margin(
             jac[i * n + k] = if i == k { 1.0 } else { 0.0 };
         }
         out[i] = damper(q[i], lo, hi, gain);
+    }
+    Ok(())
+}
+
+/// A convex polygon in the world's horizontal plane, as its edges: `a_i · p ≤ b_i` for every
+/// edge i, `a_i` the unit outward normal (see the [module docs](self)).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::tasks::inequality::SupportPolygon;
+/// let foot = SupportPolygon::new(&[[-0.1, -0.05], [0.15, -0.05], [0.15, 0.05], [-0.1, 0.05]], "foot").unwrap();
+/// assert_eq!(foot.edges(), 4);
+/// assert!(foot.contains([0.0, 0.0]) && !foot.contains([0.2, 0.0]));
+/// assert!(SupportPolygon::new(&[[0.0, 0.0], [1.0, 0.0]], "foot").is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SupportPolygon {
+    /// The vertices as given (counter-clockwise or clockwise).
+    pub vertices: Vec<[f64; 2]>,
+    /// Unit outward normal of edge i (from vertex i to vertex i + 1).
+    pub normals: Vec<[f64; 2]>,
+    /// `a_i · v_i` of edge i.
+    pub offsets: Vec<f64>,
+}
+
+impl SupportPolygon {
+    /// The polygon with these vertices in order (either orientation); `what` names it in
+    /// errors (e.g. `task 'balance' vertices`).
+    ///
+    /// # Errors
+    ///
+    /// Fewer than 3 vertices, a non-finite coordinate, two consecutive vertices closer than
+    /// 1e-9 m, three consecutive vertices on a line, a polygon that is not convex (turns
+    /// both ways, or winds around more than once); each names `what` and the vertex.
+    ///
+    /// ```
+    /// use nullspace::tasks::inequality::SupportPolygon;
+    /// // a dart (concave at vertex 4)
+    /// let e = SupportPolygon::new(&[[0.0, 0.0], [2.0, 1.0], [0.0, 2.0], [0.5, 1.0]], "feet").unwrap_err();
+    /// assert!(e.to_string().contains("feet") && e.to_string().contains("convex"), "{e}");
+    /// ```
+    pub fn new(vertices: &[[f64; 2]], what: &str) -> Result<Self> {
+        let n = vertices.len();
+        if n < 3 {
+            return Err(invalid(
+                what,
+                format!("a support polygon needs at least 3 vertices [x, y], got {n}"),
+            ));
+        }
+        if let Some((i, v)) = vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.iter().all(|x| x.is_finite()))
+        {
+            return Err(invalid(
+                what,
+                format!("vertex {}: {v:?} is not finite", i + 1),
+            ));
+        }
+        let vertex = |i: usize| vertices.get(i % n).copied().unwrap_or([0.0; 2]);
+        for i in 0..n {
+            let (a, b) = (vertex(i), vertex(i + 1));
+            if !((b[0] - a[0]).hypot(b[1] - a[1]) > 1e-9) {
+                return Err(invalid(
+                    what,
+                    format!(
+                        "vertices {} and {} coincide ({a:?}, {b:?}): a degenerate polygon",
+                        i + 1,
+                        (i + 1) % n + 1
+                    ),
+                ));
+            }
+        }
+        let (mut turn, mut winding) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            let (a, b, c) = (vertex(i), vertex(i + 1), vertex(i + 2));
+            let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+            let (l1, l2) = (e1[0].hypot(e1[1]), e2[0].hypot(e2[1]));
+            let (cross, dot) = (e1[0] * e2[1] - e1[1] * e2[0], e1[0] * e2[0] + e1[1] * e2[1]);
+            if cross.abs() <= 1e-9 * l1 * l2 {
+                return Err(invalid(
+                    what,
+                    format!(
+                        "vertices {}, {}, {} are on a line (a degenerate polygon): drop the \
+                         middle one",
+                        i + 1,
+                        (i + 1) % n + 1,
+                        (i + 2) % n + 1
+                    ),
+                ));
+            }
+            if turn != 0.0 && cross.signum() != turn {
+                return Err(invalid(
+                    what,
+                    format!(
+                        "the polygon is not convex: it turns the other way at vertex {}",
+                        (i + 1) % n + 1
+                    ),
+                ));
+            }
+            turn = cross.signum();
+            // the exterior angle at vertex i + 1; a convex polygon's sum to 2π
+            winding += cross.atan2(dot).abs();
+        }
+        if winding > 2.0 * std::f64::consts::PI + 1e-6 {
+            return Err(invalid(
+                what,
+                "the polygon is not convex: its edges wind around more than once (a star)".into(),
+            ));
+        }
+        let mut normals = Vec::with_capacity(n);
+        let mut offsets = Vec::with_capacity(n);
+        for i in 0..n {
+            let (a, b) = (vertex(i), vertex(i + 1));
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len = dx.hypot(dy);
+            // counter-clockwise (turn > 0): the outward normal is the edge turned clockwise
+            let nrm = if turn > 0.0 {
+                [dy / len, -dx / len]
+            } else {
+                [-dy / len, dx / len]
+            };
+            normals.push(nrm);
+            offsets.push(nrm[0] * a[0] + nrm[1] * a[1]);
+        }
+        Ok(SupportPolygon {
+            vertices: vertices.to_vec(),
+            normals,
+            offsets,
+        })
+    }
+
+    /// Number of edges (= vertices).
+    ///
+    /// ```
+    /// let t = nullspace::tasks::inequality::SupportPolygon::new(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], "t").unwrap();
+    /// assert_eq!(t.edges(), 3);
+    /// ```
+    pub fn edges(&self) -> usize {
+        self.normals.len()
+    }
+
+    /// The largest `a_i · p − b_i` over the edges: ≤ 0 inside, the distance outside an edge.
+    ///
+    /// ```
+    /// let t = nullspace::tasks::inequality::SupportPolygon::new(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], "t").unwrap();
+    /// assert!((t.violation([0.5, -0.25]) - 0.25).abs() < 1e-12);
+    /// ```
+    pub fn violation(&self, p: [f64; 2]) -> f64 {
+        self.normals
+            .iter()
+            .zip(&self.offsets)
+            .map(|(a, b)| a[0] * p[0] + a[1] * p[1] - b)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// `p` inside or on the boundary.
+    ///
+    /// ```
+    /// let t = nullspace::tasks::inequality::SupportPolygon::new(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], "t").unwrap();
+    /// assert!(t.contains([0.2, 0.2]) && !t.contains([1.0, 1.0]));
+    /// ```
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        self.violation(p) <= 0.0
+    }
+}
+
+/// The rows of "the CoM's ground projection stays inside the support polygon": per edge i,
+/// `−∞ ≤ a_iᵀ J_com,xy q̇ ≤ K (b_i − a_i · c_xy)`. `j3` is a 3×nv scratch, `jac` is
+/// edges×nv row-major, `out` has one entry per edge. Needs a prior
+/// [`kinematics::compute_joint_jacobians`] at q; does not allocate.
+///
+/// # Errors
+///
+/// A bad gain, wrong sizes, a model without mass.
+///
+/// ```
+/// use nalgebra::Matrix3xX;
+/// use nullspace::{builtin, kinematics, Data};
+/// use nullspace::tasks::inequality::{com_in_polygon, RowBounds, SupportPolygon};
+/// let model = builtin::load("planar3r-absolute").unwrap();
+/// let mut data = Data::new(&model);
+/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0; 3]).unwrap();
+/// // the stretched arm's CoM is at x ≈ 1.09 m; a square around the origin does not hold it
+/// let square = SupportPolygon::new(&[[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]], "sq").unwrap();
+/// let (mut j3, mut jac) = (Matrix3xX::zeros(3), [0.0; 12]);
+/// let mut out = [RowBounds { value: 0.0, lo: 0.0, hi: 0.0 }; 4];
+/// com_in_polygon(&model, &mut data, &square, 2.0, &mut j3, &mut jac, &mut out).unwrap();
+/// assert!(out[1].hi < 0.0); // the edge x ≤ 1 asks the CoM back
+/// assert_eq!(out[1].lo, f64::NEG_INFINITY);
+/// ```
+pub fn com_in_polygon(
+    model: &Model,
+    data: &mut Data,
+    polygon: &SupportPolygon,
+    gain: f64,
+    j3: &mut Matrix3xX<f64>,
+    jac: &mut [f64],
+    out: &mut [RowBounds],
+) -> Result<()> {
+    const WHAT: &str = "com_polygon task";
+    check_gain(WHAT, gain)?;
+    let (nv, m) = (model.nv(), polygon.edges());
+    if jac.len() != m * nv || out.len() != m || j3.ncols() != nv {
+        return Err(invalid(
+            WHAT,
+            format!(
+                "{m} edges, nv = {nv}: need a Jacobian of {} entries, {m} bounds and a 3×{nv} \
+                 scratch (got {}, {}, 3×{})",
+                m * nv,
+                jac.len(),
+                out.len(),
+                j3.ncols()
+            ),
+        ));
+    }
+    if !(model.total_mass() > 0.0) {
+        return Err(invalid(
+            WHAT,
+            "the model has no mass: its centre of mass is undefined".into(),
+        ));
+    }
+    kinematics::center_of_mass_jacobian(model, data, j3)?;
+    let c = kinematics::center_of_mass(model, data)?;
+    let rows = jac.chunks_exact_mut(nv.max(1));
+    for (((a, b), o), row) in polygon
+        .normals
+        .iter()
+        .zip(&polygon.offsets)
+        .zip(out.iter_mut())
+        .zip(rows)
+    {
+        for (k, x) in row.iter_mut().enumerate() {
+            *x = a[0] * j3[(0, k)] + a[1] * j3[(1, k)];
+        }
+        *o = damper(a[0] * c[0] + a[1] * c[1], f64::NEG_INFINITY, *b, gain);
     }
     Ok(())
 }

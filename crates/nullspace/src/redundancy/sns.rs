@@ -545,23 +545,25 @@ impl SnsSolver {
         let mut frob = 0.0;
         // the higher levels leave one direction: project onto it instead of off W
         let one_left = wr > 0 && wr + 1 == n && null_vector::<N>(&ws.w, n, wr, &mut ws.nullv);
+        let q0 = &self.qdot[..n];
         for i in 0..m {
             let row = &jk[i * n..(i + 1) * n];
             // J δ = s·e + e_fix: without drift e = ẋ − J q̇_{k−1}, e_fix = 0; with drift
             // e = ẋ, e_fix = −d − J q_{k−1}
             if drift {
                 ws.e[i] = xk[i];
-                ws.e_fix[i] = -dk[i] - dot(row, &self.qdot);
+                ws.e_fix[i] = -dk[i] - dot(row, q0);
             } else {
-                ws.e[i] = xk[i] - dot(row, &self.qdot);
+                ws.e[i] = xk[i] - dot(row, q0);
             }
             let nn = dot(row, row);
             frob += nn;
             let out = &mut ws.jbar[i * n..(i + 1) * n];
             if one_left {
                 // one direction is left: J̄ row = (row · z) z
-                let c = dot(row, &ws.nullv);
-                out.iter_mut().zip(&ws.nullv).for_each(|(o, z)| *o = c * z);
+                let z = &ws.nullv[..n];
+                let c = dot(row, z);
+                out.iter_mut().zip(z).for_each(|(o, z)| *o = c * z);
                 ws.nrm[i] = c * c;
                 continue;
             }
@@ -674,31 +676,37 @@ fn level_rows<const N: usize>(
     tol: f64,
 ) -> usize {
     let n = dim::<N>(n);
-    ws.used[..m].iter_mut().for_each(|u| *u = false);
-    ws.lmat[..m * m].iter_mut().for_each(|x| *x = 0.0);
+    // local slices of their used lengths (no bounds checks, no reloads through `ws`)
+    let used = &mut ws.used[..m];
+    let nrm = &mut ws.nrm[..m];
+    let lmat = &mut ws.lmat[..m * m];
+    let jbar = &mut ws.jbar[..m * n];
+    let order = &mut ws.order[..m];
+    used.fill(false);
+    lmat.fill(0.0);
     let mut rank = 0;
     while rank < m && wr + rank < n {
         // the pivot by the running squared norms (downdated below), checked exactly
         let mut pick = None;
         let mut best = tol * tol;
         for i in 0..m {
-            if !ws.used[i] && ws.nrm[i] > best {
-                best = ws.nrm[i];
+            if !used[i] && nrm[i] > best {
+                best = nrm[i];
                 pick = Some(i);
             }
         }
         let Some(mut i) = pick else { break };
-        let row = &ws.jbar[i * n..(i + 1) * n];
+        let row = &jbar[i * n..(i + 1) * n];
         let mut exact = dot(row, row);
         if exact < 0.5 * best {
             // cancellation in the downdates: recompute every norm and pick again
             pick = None;
             best = tol * tol;
             for k in 0..m {
-                let row = &ws.jbar[k * n..(k + 1) * n];
-                ws.nrm[k] = dot(row, row);
-                if !ws.used[k] && ws.nrm[k] > best {
-                    best = ws.nrm[k];
+                let row = &jbar[k * n..(k + 1) * n];
+                nrm[k] = dot(row, row);
+                if !used[k] && nrm[k] > best {
+                    best = nrm[k];
                     pick = Some(k);
                 }
             }
@@ -711,22 +719,22 @@ fn level_rows<const N: usize>(
         let norm = exact.sqrt();
         let out = (wr + rank) * n;
         let inv = 1.0 / norm;
-        for c in 0..n {
-            ws.r[out + c] = ws.jbar[i * n + c] * inv;
+        let q = &mut ws.r[out..out + n];
+        for (d, s) in q.iter_mut().zip(&jbar[i * n..(i + 1) * n]) {
+            *d = s * inv;
         }
-        ws.used[i] = true;
-        ws.order[rank] = i;
-        ws.lmat[i * m + rank] = norm;
-        for k in 0..m {
-            if ws.used[k] {
+        let q = &*q;
+        used[i] = true;
+        order[rank] = i;
+        lmat[i * m + rank] = norm;
+        for (k, row) in jbar.chunks_exact_mut(n).enumerate() {
+            if used[k] {
                 continue;
             }
-            let q = &ws.r[out..out + n];
-            let row = &mut ws.jbar[k * n..(k + 1) * n];
             let c = dot(row, q);
             row.iter_mut().zip(q).for_each(|(a, b)| *a -= c * b);
-            ws.lmat[k * m + rank] = c;
-            ws.nrm[k] -= c * c;
+            lmat[k * m + rank] = c;
+            nrm[k] -= c * c;
         }
         rank += 1;
     }
@@ -738,13 +746,16 @@ fn level_rows<const N: usize>(
 /// L is square, the normal equations when the level is rank deficient).
 fn level_rhs(ws: &mut Workspace, m: usize, wr: usize, rank: usize) {
     if rank == m {
-        for t in 0..rank {
-            let i = ws.order[t];
-            let mut y = ws.e[i];
+        let (order, e, lmat) = (&ws.order[..m], &ws.e[..m], &ws.lmat[..m * m]);
+        let h = &mut ws.h[wr..wr + m];
+        for t in 0..m {
+            let i = order[t];
+            let li = &lmat[i * m..(i + 1) * m];
+            let mut y = e[i];
             for u in 0..t {
-                y -= ws.lmat[i * m + u] * ws.h[wr + u];
+                y -= li[u] * h[u];
             }
-            ws.h[wr + t] = y / ws.lmat[i * m + t];
+            h[t] = y / li[t];
         }
     } else if rank > 0 {
         for a in 0..rank {

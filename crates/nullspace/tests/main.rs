@@ -4,6 +4,7 @@
 
 mod acc_limits;
 mod clik_limits;
+mod com_polygon;
 mod common;
 mod constraints;
 mod derive_trust;
@@ -29,6 +30,7 @@ mod singularity_labels;
 mod sns;
 mod sns_acc;
 mod split;
+mod sns_speed;
 mod symbolic;
 mod vendor_loading;
 mod view3d;

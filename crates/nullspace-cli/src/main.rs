@@ -8,17 +8,12 @@
 //! there is written), or a CLIK run of `report` that diverged or ended with a task error
 //! above its tolerance (`[clik] tolerance`, `--tolerance`).
 
+mod artifacts;
 mod commands;
-mod format;
-mod hqp_out;
-mod html;
-mod images;
+mod demo;
 mod model_args;
-mod plot;
-mod runs;
+mod render;
 mod scenario_args;
-mod snapshot;
-mod view3d;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -131,7 +126,7 @@ fn main() -> ExitCode {
                 .downcast_ref::<std::io::Error>()
                 .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe);
             if !broken_pipe {
-                eprintln!("error: {}", format::one_line(&f.error));
+                eprintln!("error: {}", render::format::one_line(&f.error));
             }
             ExitCode::from(f.code)
         }

@@ -129,7 +129,7 @@ impl ModelArgs {
         for (name, value) in parse_locks(&self.options.lock)? {
             d.locked.insert(name, value);
         }
-        crate::runs::warn_locks(d);
+        crate::artifacts::runs::warn_locks(d);
         let limits = nullspace::model::limits::LimitOverrides {
             items: parse_limits(&self.options.limits)?,
         };

@@ -121,7 +121,7 @@ impl ScenarioArgs {
         self.apply_model_options(&mut file)?;
         let sc = scenario::build(file, &self.scenario, base.as_deref(), &overrides)
             .with_context(context)?;
-        crate::runs::warn_locks(sc.model.description());
+        crate::artifacts::runs::warn_locks(sc.model.description());
         Ok(sc)
     }
 

@@ -4,7 +4,7 @@
 //! The right-hand side of each task is `ẋ_d + K e` (its desired velocity at t = 0, plus its
 //! gain times its error when it has a target); `--task-velocity NAME=v1,...` replaces ẋ_d.
 
-use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
+use crate::render::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::scenario_args::{ScenarioArgs, parse_list, parse_list_with};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
@@ -209,7 +209,7 @@ fn limits_step(
             .filter(|&j| stepper.saturated()[j])
             .collect(),
         slacks: stepper.hqp_slacks().to_vec(),
-        inequalities: crate::hqp_out::inequality_names(sc)
+        inequalities: crate::artifacts::hqp::inequality_names(sc)
             .into_iter()
             .zip(stepper.inequality_states())
             .map(|(n, s)| (n, s.as_str()))
@@ -412,7 +412,7 @@ pub fn run(args: Args) -> Outcome {
                     "--solver {m}: expected exact, damped, sns or osns, or hqp (the hierarchical QP)"
                 )
             };
-            let inequalities = crate::hqp_out::inequality_names(&sc);
+            let inequalities = crate::artifacts::hqp::inequality_names(&sc);
             if m != "hqp" && !inequalities.is_empty() {
                 return Err(anyhow!(
                     "--solver {m}: the scenario's inequality tasks ({}) need the hqp solver",

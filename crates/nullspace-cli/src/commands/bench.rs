@@ -29,8 +29,10 @@
 //! The dynamics lines draw, per sample, v and a uniformly in [−1, 1] and τ in [−10, 10], as
 //! the harness does.
 
-use crate::format::{WIDTH, fit};
+mod suites;
+
 use crate::model_args::{ModelArgs, ModelOptionArgs};
+use crate::render::format::{WIDTH, fit};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;
@@ -163,8 +165,8 @@ pub fn run(args: Args) -> Outcome {
     }
     match args.suite.as_str() {
         "kinematics" => {}
-        "sns" => return super::bench_suites::sns(&args),
-        "ik" => return super::bench_suites::ik(&args),
+        "sns" => return suites::sns(&args),
+        "ik" => return suites::ik(&args),
         other => {
             return Err(Failure::input(anyhow!(
                 "--suite '{other}': expected kinematics, sns or ik"

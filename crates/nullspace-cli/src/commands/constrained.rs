@@ -3,7 +3,7 @@
 //! the projection N, q̈ and λ (`B q̈ + c = u + Aᵀλ`), by the exam's projection formula (the
 //! KKT solve is checked against it).
 
-use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
+use crate::render::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::scenario_args::{ScenarioArgs, parse_list_with};
 use crate::{Failure, Outcome, emit};
 use anyhow::anyhow;

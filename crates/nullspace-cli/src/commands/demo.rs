@@ -10,7 +10,7 @@
 //! Christoffel Coriolis matrix) next to the exam's closed forms
 //! `B = diag(I1 + I2 + m2 (q2 − d)², m2)`, `c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)`.
 
-use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
+use crate::render::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::{Failure, Outcome, emit};
 use nalgebra::{DMatrix, Matrix6xX};
 use nullspace::kinematics::{self, ReferenceFrame};
@@ -113,13 +113,13 @@ impl Robot {
 
 pub fn run(args: Args) -> Outcome {
     let (mut report, kinematics) = exercise1().map_err(Failure::input)?;
-    let ex1 = super::demo_priority::exercise1_priority(&args.out).map_err(Failure::input)?;
+    let ex1 = crate::demo::exercise1::exercise1_priority(&args.out).map_err(Failure::input)?;
     report.push_str(&ex1.text);
     let (text, dynamics) = exercise2().map_err(Failure::input)?;
     report.push_str(&text);
-    let ex2 = super::demo_constrained::exercise2_constrained(&args.out).map_err(Failure::input)?;
+    let ex2 = crate::demo::exercise2::exercise2_constrained(&args.out).map_err(Failure::input)?;
     report.push_str(&ex2.text);
-    let formulas = super::demo_derive::formulas().map_err(Failure::input)?;
+    let formulas = crate::demo::formulas::formulas().map_err(Failure::input)?;
     report.push_str(&formulas.text);
     let page =
         html_report(&args.out, &report, &ex1, &ex2, &formulas.text).map_err(Failure::input)?;
@@ -145,12 +145,12 @@ pub fn run(args: Args) -> Outcome {
 fn html_report(
     out: &std::path::Path,
     text: &str,
-    ex1: &super::demo_priority::Exercise1,
-    ex2: &super::demo_constrained::Exercise2,
+    ex1: &crate::demo::exercise1::Exercise1,
+    ex2: &crate::demo::exercise2::Exercise2,
     formulas: &str,
 ) -> anyhow::Result<std::path::PathBuf> {
     use super::report::{dynamic_section, footer, kinematic_section};
-    let mut page = crate::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
+    let mut page = crate::render::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
     kinematic_section(&mut page, &ex1.scenario, &ex1.runs, Some(&ex1.map))?;
     dynamic_section(&mut page, &ex2.scenario, &ex2.result);
     page.heading("Closed forms (nullspace derive), with their values at the exercises' states");

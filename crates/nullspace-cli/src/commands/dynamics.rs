@@ -11,8 +11,8 @@
 //! `crba`, `gravity`, `minverse`, `potential_energy`, then `nle`, `coriolis_matrix`,
 //! `kinetic_energy`, `friction`, `rnea`, `aba` as the inputs allow.
 
-use crate::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::model_args::ModelArgs;
+use crate::render::format::{WIDTH, fit, json_rows, matrix_rows, num, tuple};
 use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
 use nullspace::{Data, Model, dynamics};

@@ -47,8 +47,8 @@
 //! gives B and n alone. An unknown name, or a field whose input is missing (`rnea` without
 //! `a`), is an error naming it.
 
-use crate::format::json_rows;
 use crate::model_args::ModelArgs;
+use crate::render::format::json_rows;
 use crate::{Failure, Outcome};
 use anyhow::anyhow;
 use nalgebra::Matrix6xX;

@@ -1,7 +1,7 @@
 //! `nullspace info MODEL [--json]`.
 
-use crate::format::{WIDTH, finite_or_null, fit, json_rows};
 use crate::model_args::ModelArgs;
+use crate::render::format::{WIDTH, finite_or_null, fit, json_rows};
 use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
 use nullspace::Model;

@@ -6,7 +6,7 @@
 //!   into a singular band marked and classified — and the singularity map. With `[solver]
 //!   method = "sns"` or `"osns"` the SNS run is added (its joints are the ones plotted), with
 //!   `"hqp"` the hierarchical QP's run with the inequality tasks (and a plot of its slack per
-//!   level, `crate::hqp_out`). The
+//!   level, `crate::artifacts::hqp`). The
 //!   runs use the model's joint limits unless `--no-limits`: the joint plots then draw them
 //!   (dashed, shaded beyond a limit the joint reaches), a plot shows the scale factors over
 //!   time (s_k of SNS, α of exact and damped), and the CSVs gain their columns.
@@ -16,11 +16,11 @@
 //! Which plots are drawn is a list of kinds ([`PLOT_KINDS`], `--plot`, `[report] plots`): a
 //! new plot is one entry of the builders in [`kinematic_section_with`]. `--svg DIR` and
 //! `--png DIR` write each drawn plot as a file, and the robot at `--snapshot-times`
-//! ([`crate::snapshot`], rasterised by [`crate::images`]).
+//! ([`crate::render::snapshot`], rasterised by [`crate::render::images`]).
 
 use super::{simulate, singularities};
-use crate::html::{Animation, Locus, MarkedFrame, Page};
-use crate::plot::{Band, LineChart, Plot, Series};
+use crate::render::html::{Animation, Locus, MarkedFrame, Page};
+use crate::render::plot::{Band, LineChart, Plot, Series};
 use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
@@ -172,7 +172,7 @@ fn image_files(
     }
     if let Some(dir) = &args.png {
         for (name, svg) in &pictures {
-            let png = crate::images::png_of_svg(svg, name)?;
+            let png = crate::render::images::png_of_svg(svg, name)?;
             out.push((dir.join(format!("{name}.png")), png));
         }
     }
@@ -648,7 +648,10 @@ pub fn kinematic_files(
     let mut files = Vec::new();
     for (label, run, classes) in runs.all() {
         let p = out.join(format!("clik_{label}.csv"));
-        crate::write_file(&p, &super::demo_priority::clik_csv(sc, stack, run, classes))?;
+        crate::write_file(
+            &p,
+            &crate::demo::exercise1::clik_csv(sc, stack, run, classes),
+        )?;
         files.push(p);
     }
     if let Some(map) = map {
@@ -734,7 +737,7 @@ pub fn kinematic_section_with(
                 Ok(runs
                     .sns
                     .as_ref()
-                    .and_then(|(r, _)| crate::hqp_out::slack_plot(r, &marks)))
+                    .and_then(|(r, _)| crate::artifacts::hqp::slack_plot(r, &marks)))
             }),
         ),
     ];
@@ -1076,7 +1079,7 @@ fn solver_sentence(sc: &Scenario, runs: &ClikPair) -> String {
 
 /// What the scenario's own solver is, for headings.
 fn solver_words(r: &ClikRun) -> &'static str {
-    if crate::hqp_out::is_hqp(r) {
+    if crate::artifacts::hqp::is_hqp(r) {
         "the hierarchical QP with the inequality tasks; exact and damped run without them"
     } else {
         "saturation in the null space"
@@ -1086,7 +1089,7 @@ fn solver_words(r: &ClikRun) -> &'static str {
 fn outcome(sc: &Scenario, r: &ClikRun) -> String {
     format!(
         "{}, max |q̇| = {:.3} rad/s",
-        crate::runs::clik_outcome_text(sc, r),
+        crate::artifacts::runs::clik_outcome_text(sc, r),
         r.samples.iter().map(|s| s.qdot_norm()).fold(0.0, f64::max)
     )
 }
@@ -1240,14 +1243,18 @@ pub fn run(args: Args) -> Outcome {
                 summary.ok &= r.converged(sc.tolerance);
                 summary.text.push_str(&format!(
                     "CLIK {label}: {}\n{}",
-                    crate::runs::clik_outcome_text(&sc, r),
-                    crate::runs::limits_text(&r.limits)
+                    crate::artifacts::runs::clik_outcome_text(&sc, r),
+                    crate::artifacts::runs::limits_text(&r.limits)
                 ));
-                summary.text.push_str(&crate::runs::enforced_text(&sc, r));
-                summary.text.push_str(&crate::hqp_out::summary_text(&sc, r));
-                let mut json = crate::runs::clik_outcome_json(&sc, r);
-                if crate::hqp_out::is_hqp(r) {
-                    json["hqp"] = crate::hqp_out::json(&sc, r);
+                summary
+                    .text
+                    .push_str(&crate::artifacts::runs::enforced_text(&sc, r));
+                summary
+                    .text
+                    .push_str(&crate::artifacts::hqp::summary_text(&sc, r));
+                let mut json = crate::artifacts::runs::clik_outcome_json(&sc, r);
+                if crate::artifacts::hqp::is_hqp(r) {
+                    json["hqp"] = crate::artifacts::hqp::json(&sc, r);
                 }
                 summary.json.insert(format!("clik_{label}"), json);
             }
@@ -1296,7 +1303,7 @@ pub fn run(args: Args) -> Outcome {
         let text = serde_json::to_string_pretty(&v).map_err(Failure::output)?;
         crate::emit(&(text + "\n"))?;
     } else {
-        let mut text = crate::format::fit(&summary.text, crate::format::WIDTH);
+        let mut text = crate::render::format::fit(&summary.text, crate::render::format::WIDTH);
         for f in names {
             text.push_str(&format!("wrote {f}\n"));
         }
@@ -1305,6 +1312,6 @@ pub fn run(args: Args) -> Outcome {
     Ok(if summary.ok {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(crate::runs::EXIT_NOT_CONVERGED)
+        ExitCode::from(crate::artifacts::runs::EXIT_NOT_CONVERGED)
     })
 }

@@ -2,8 +2,8 @@
 //! `trajectory.csv` (t, q, q̇, u, λ, Aᵀλ, h, A q̇, energy), `summary.json` and SVG plots of q, q̇,
 //! λ, |h| (log scale) and the energy. A progress bar shows on a terminal.
 
-use crate::format::{WIDTH, fit};
-use crate::plot::{LineChart, Series};
+use crate::render::format::{WIDTH, fit};
+use crate::render::plot::{LineChart, Series};
 use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
@@ -204,7 +204,7 @@ pub fn summary_json(sc: &Scenario, r: &SimResult) -> serde_json::Value {
         "wall_time_s": s.wall_time,
         "outcome": match &s.outcome { SimOutcome::Completed => json!("completed"), SimOutcome::Diverged { t, reason } => json!({"diverged_at": t, "reason": reason}), SimOutcome::StepLimit { t, steps } => json!({"step_limit_at": t, "steps": steps}) },
         "samples": r.samples.len(),
-        "limits": crate::runs::limits_json(&r.limits),
+        "limits": crate::artifacts::runs::limits_json(&r.limits),
         "task_limits": r.task_limits.as_ref().map(|l| json!({
             "mode": l.mode.as_str(),
             "evaluations": l.evaluations,
@@ -342,7 +342,7 @@ pub fn summary_text(r: &SimResult) -> String {
         r.samples.len(),
         s.wall_time * 1e3
     );
-    out.push_str(&crate::runs::limits_text(&r.limits));
+    out.push_str(&crate::artifacts::runs::limits_text(&r.limits));
     out.push_str(&task_limits_text(r));
     match &s.outcome {
         SimOutcome::Completed => {}

@@ -7,7 +7,7 @@
 //! lower level). Writes `singularities.csv` and a map, `singularities.svg`, of these
 //! neighbourhoods. Runs in parallel.
 
-use crate::plot::CategoryMap;
+use crate::render::plot::CategoryMap;
 use crate::scenario_args::{ScenarioArgs, parse_list};
 use crate::{Failure, Outcome};
 use anyhow::{Context, anyhow};

@@ -9,7 +9,7 @@
 //! | `tasks` | yes | levels, highest priority first: `{"J": [[n numbers] × m], "dx": [m]}` |
 //! | `qdot_max` | yes | upper joint velocity bounds, n |
 //! | `qdot_min` | no | lower bounds (default `-qdot_max`) |
-//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns`; `hqp` (the hierarchical QP: see [`super::solve_hqp`] for its `levels` form and output) |
+//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns`; `hqp` (the hierarchical QP: see [`hqp`] for its `levels` form and output) |
 //! | `dq_cs` | no | a last level `I q̇ = dq_cs` (sns_ik's configuration-space goal) |
 //! | `qddot_max`, `qddot_min` | instead of `qdot_*` | the acceleration level (sns_ik's `acc` lines): the box is on q̈, `dx` is ẍ |
 //! | `dJdq` | no, acceleration level | the drift J̇q̇ of the first task (a task's own `dJdq` overrides): the level is `J q̈ = s ẍ − J̇q̇` |
@@ -27,6 +27,8 @@
 //! `--batch-ms` long after 3 warm-up calls — the way the harness times (its `t_ns` and
 //! `t_wall_ns`); the levels are loaded before the loop, only the solve is timed. A bad line gives `{"line": N, "status": "error", "error": …}`
 //! and the run goes on; the exit code is then 2.
+
+mod hqp;
 
 use crate::{Failure, Outcome};
 use anyhow::{Context, anyhow, bail};
@@ -196,7 +198,7 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
         (None, None) => bail!("no `solver` (give one per line or --solver)"),
     };
     if given == "hqp" {
-        return super::solve_hqp::solve_line(args, p, &given, line);
+        return hqp::solve_line(args, p, &given, line);
     }
     let method = variant(&given)?;
     let acc = p.contains_key("qddot_max");

@@ -21,8 +21,8 @@
 //! pose, the target, the seed, the limits and our result as JSON Lines, the input of
 //! `scripts/python-ik-baseline.py`.
 
-use super::bench::{Args, Case, build_flags, measure, sorted_median};
-use crate::format::{WIDTH, fit};
+use super::{Args, Case, build_flags, measure, sorted_median};
+use crate::render::format::{WIDTH, fit};
 use crate::{Failure, Outcome};
 use anyhow::anyhow;
 use nullspace::kinematics::{forward_kinematics, frame_placement, update_frame_placements};

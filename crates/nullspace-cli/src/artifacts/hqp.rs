@@ -3,7 +3,7 @@
 //! the level is met) and, per inequality task, whether its rows were inactive, active (at a
 //! bound) or violated (its level could not meet them).
 
-use crate::plot::{LineChart, Series};
+use crate::render::plot::{LineChart, Series};
 use nullspace::io::scenario::Scenario;
 use nullspace::redundancy::clik::ClikRun;
 use nullspace::redundancy::hqp_tasks::InequalityState;

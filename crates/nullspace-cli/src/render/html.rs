@@ -1,8 +1,8 @@
 //! Self-contained HTML reports: inline SVG plots, a 3-D view of the robot from its URDF
-//! shapes ([`crate::view3d`], WebGL) with the 2-D projections below it as a fallback (plain
+//! shapes ([`crate::render::view3d`], WebGL) with the 2-D projections below it as a fallback (plain
 //! JavaScript on a canvas), no network, and the settings that produced every number.
 
-use crate::plot::xml_escape;
+use crate::render::plot::xml_escape;
 use nalgebra::Vector3;
 use nullspace::kinematics;
 use nullspace::model::FrameId;
@@ -141,7 +141,7 @@ pub struct Animation {
     name: String,
     /// The model, for the 3-D view's geometry.
     model: Model,
-    /// Per sample, every body's placement (see [`crate::view3d::push_poses`]).
+    /// Per sample, every body's placement (see [`crate::render::view3d::push_poses`]).
     poses: Vec<f32>,
     /// Per sample, the bodies whose joint is near a position limit.
     near: Vec<Vec<usize>>,
@@ -182,10 +182,10 @@ impl Animation {
             return;
         }
         let bodies = self.data.body_placements();
-        crate::view3d::push_poses(&mut self.poses, bodies);
+        crate::render::view3d::push_poses(&mut self.poses, bodies);
         let mut theta = vec![0.0; model.n_joints()];
         let near = match model.joint_positions(q, &mut theta) {
-            Ok(()) => crate::view3d::near_limits(model, &theta, NEAR_LIMIT),
+            Ok(()) => crate::render::view3d::near_limits(model, &theta, NEAR_LIMIT),
             Err(_) => Vec::new(),
         };
         self.near.push(near);
@@ -229,11 +229,11 @@ impl Animation {
     }
 
     /// The robot at the sample nearest `t` as a standalone SVG picture (see
-    /// [`crate::snapshot`]); `None` for a run without samples.
+    /// [`crate::render::snapshot`]); `None` for a run without samples.
     pub fn snapshot_svg(&self, t: f64) -> Option<String> {
         let k = (0..self.t.len())
             .min_by(|&a, &b| (self.t[a] - t).abs().total_cmp(&(self.t[b] - t).abs()))?;
-        let scene = crate::snapshot::Scene {
+        let scene = crate::render::snapshot::Scene {
             title: format!("{}: t = {:.3} s", self.name, self.t[k]),
             points: &self.points[k],
             links: &self.skeleton.links,
@@ -254,7 +254,7 @@ impl Animation {
     fn to_json_3d(&self) -> serde_json::Value {
         serde_json::json!({
             "nb": self.model.n_bodies(),
-            "poses": crate::view3d::encode_poses(&self.poses),
+            "poses": crate::render::view3d::encode_poses(&self.poses),
             "near": self.near,
         })
     }
@@ -287,7 +287,7 @@ pub struct Page {
     package_paths: Vec<std::path::PathBuf>,
     /// The 3-D geometry of each model drawn (by name and source), and the animation ids
     /// that draw it.
-    geometries: Vec<(String, crate::view3d::Geometry3d)>,
+    geometries: Vec<(String, crate::render::view3d::Geometry3d)>,
     /// Per animation id, the index of its geometry.
     geometry_of: Vec<(String, usize)>,
 }
@@ -317,7 +317,7 @@ impl Page {
         if let Some(i) = self.geometries.iter().position(|(k, _)| *k == key) {
             return i;
         }
-        let g = crate::view3d::Geometry3d::of(model, &self.package_paths);
+        let g = crate::render::view3d::Geometry3d::of(model, &self.package_paths);
         for n in &g.notes {
             eprintln!("warning: 3-D view: {n}");
         }
@@ -355,7 +355,7 @@ impl Page {
     }
 
     /// A report's plot, tagged with its kind (`<div class="plot" data-plot="joints">`).
-    pub fn plot(&mut self, plot: &crate::plot::Plot) {
+    pub fn plot(&mut self, plot: &crate::render::plot::Plot) {
         let _ = writeln!(
             self.body,
             "<div class=\"plot\" data-plot=\"{}\">{}</div>",
@@ -368,7 +368,7 @@ impl Page {
         if let Some(first) = runs.first() {
             let g = self.geometry_index(&first.model.clone());
             self.geometry_of.push((id.to_string(), g));
-            self.body.push_str(&crate::view3d::html(id));
+            self.body.push_str(&crate::render::view3d::html(id));
         }
         let _ = writeln!(
             self.body,
@@ -568,8 +568,8 @@ if (location.hash === "#play") document.querySelectorAll(".play").forEach(b => b
             body = self.body,
             footer = xml_escape(footer),
             data = data,
-            style3d = crate::view3d::STYLE,
-            script3d = crate::view3d::SCRIPT,
+            style3d = crate::render::view3d::STYLE,
+            script3d = crate::render::view3d::SCRIPT,
         )
     }
 }

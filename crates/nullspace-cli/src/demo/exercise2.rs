@@ -2,10 +2,10 @@
 //! computed A_B^# next to the exam's printed closed form and the corrected one, and a 2 s
 //! simulation with |h| and the constraint force plotted.
 
-use super::constrained;
-use super::simulate;
-use crate::format::{json_rows, matrix_rows, tuple};
-use crate::plot::{LineChart, Series};
+use crate::commands::constrained;
+use crate::commands::simulate;
+use crate::render::format::{json_rows, matrix_rows, tuple};
+use crate::render::plot::{LineChart, Series};
 use nullspace::io::scenario::{self, Scenario};
 use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulation};
 use std::fmt::Write;

@@ -22,7 +22,7 @@
 //! with `--time` `median_ns` / `median_wall_ns` (cold solves: every solve from scratch) and
 //! `median_warm_ns` (warm-started from the previous identical solve).
 
-use super::solve::{Args, levels, median_ns, numbers};
+use super::{Args, levels, median_ns, numbers};
 use anyhow::{Context, anyhow, bail};
 use nullspace::redundancy::hqp::{HqpSolver, HqpStatus};
 use serde_json::{Map, Value, json};

@@ -1,14 +1,14 @@
 //! Pictures of the robot without a browser: the skeleton of an animation (links from joint
 //! to child joint, joints, marked frames as axis triads, task targets) at a chosen time, in
 //! an orthographic view from azimuth 35°, elevation 25° with z up, as a standalone SVG
-//! (`report --snapshot-times`, rasterised to PNG by [`crate::images`]).
+//! (`report --snapshot-times`, rasterised to PNG by [`crate::render::images`]).
 //!
 //! Projection: with view direction d = (cos e cos a, cos e sin a, sin e), the screen axes
 //! are r = (−sin a, cos a, 0) and u = (−sin e cos a, −sin e sin a, cos e); a world point p
 //! is drawn at (p·r, p·u), scaled so that every sample of the run fits the picture (the
 //! framing does not move between snapshots of one run).
 
-use crate::plot::xml_escape;
+use crate::render::plot::xml_escape;
 use std::fmt::Write;
 
 /// What one snapshot draws (world coordinates, m).

@@ -2,11 +2,11 @@
 //! configurations, a CLIK run through an algorithmic singularity (exact against damped), and
 //! the singularity map of the exam's robot.
 
-use super::analyze;
-use super::report::{ClikPair, SingularityMap, kinematic_files};
-use super::singularities;
-use crate::format::{num, tuple};
-use crate::plot::{LineChart, Series};
+use crate::commands::analyze;
+use crate::commands::report::{ClikPair, SingularityMap, kinematic_files};
+use crate::commands::singularities;
+use crate::render::format::{num, tuple};
+use crate::render::plot::{LineChart, Series};
 use nullspace::io::scenario::{self, Scenario};
 use nullspace::model::description::Scalar;
 use nullspace::redundancy::PrioritySettings;
@@ -105,14 +105,14 @@ pub fn clik_csv(
     for k in 0..levels {
         let _ = write!(s, ",s{}", k + 1);
     }
-    let hqp = crate::hqp_out::is_hqp(run);
+    let hqp = crate::artifacts::hqp::is_hqp(run);
     if run.limits_used && levels == 0 && !hqp {
         s.push_str(",step_scale");
     }
     if run.limits_used || levels > 0 || hqp {
         s.push_str(",saturated");
     }
-    s.push_str(&crate::hqp_out::csv_header(sc, run));
+    s.push_str(&crate::artifacts::hqp::csv_header(sc, run));
     s.push('\n');
     for (smp, c) in run.samples.iter().zip(classes) {
         let _ = write!(s, "{}", smp.t);
@@ -142,7 +142,7 @@ pub fn clik_csv(
             let sat: Vec<&str> = smp.saturated.iter().map(|&j| names[j].as_str()).collect();
             let _ = write!(s, ",{}", sat.join(" "));
         }
-        s.push_str(&crate::hqp_out::csv_cells(run, smp));
+        s.push_str(&crate::artifacts::hqp::csv_cells(run, smp));
         s.push('\n');
     }
     s

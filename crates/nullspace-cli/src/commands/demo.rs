@@ -149,7 +149,7 @@ fn html_report(
     ex2: &crate::demo::exercise2::Exercise2,
     formulas: &str,
 ) -> anyhow::Result<std::path::PathBuf> {
-    use super::report::{dynamic_section, footer, kinematic_section};
+    use crate::render::report::{dynamic_section, footer, kinematic_section};
     let mut page = crate::render::html::Page::new("nullspace demo: Robotics II, 9 January 2013");
     kinematic_section(&mut page, &ex1.scenario, &ex1.runs, Some(&ex1.map))?;
     dynamic_section(&mut page, &ex2.scenario, &ex2.result);

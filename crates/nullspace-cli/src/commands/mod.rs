@@ -1,4 +1,6 @@
-//! One module per subcommand.
+//! One module per subcommand, each thin: its arguments, validated, passed to the library,
+//! and the results written through [`crate::artifacts`] and [`crate::render`]. No command
+//! module imports another (shared pieces live in those two, the demo in [`crate::demo`]).
 
 pub mod analyze;
 pub mod bench;

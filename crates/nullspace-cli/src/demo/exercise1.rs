@@ -2,15 +2,15 @@
 //! configurations, a CLIK run through an algorithmic singularity (exact against damped), and
 //! the singularity map of the exam's robot.
 
-use crate::commands::analyze;
-use crate::commands::report::{ClikPair, SingularityMap, kinematic_files};
-use crate::commands::singularities;
+use crate::artifacts::clik::{ClikPair, err_norm, kinematic_files};
+use crate::artifacts::singularity_map::SingularityMap;
 use crate::render::format::{num, tuple};
 use crate::render::plot::{LineChart, Series};
-use nullspace::io::scenario::{self, Scenario};
+use nullspace::io::scenario;
+use nullspace::io::scenario::Scenario;
 use nullspace::model::description::Scalar;
-use nullspace::redundancy::PrioritySettings;
-use nullspace::redundancy::clik::{self, ClikOutcome, ClikRun};
+use nullspace::redundancy::clik::{ClikOutcome, ClikRun};
+use nullspace::redundancy::{PrioritySettings, clik};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -71,87 +71,6 @@ pub fn clik_scenario() -> anyhow::Result<Scenario> {
     Ok(scenario::build(file, "builtin:ex1 (demo CLIK)", None, &[])?)
 }
 
-/// A CLIK run as CSV: t, q, q̇, |q̇|, the task errors, per level σ_min (the solver's,
-/// [`nullspace::singularity::level_sigma_min`]) and damping, then the largest condition number
-/// and the class of the library's classification at that sample (`classes`, one per sample);
-/// an SNS run adds s1..sK (the scale factor of each level), an exact or damped run held in
-/// the joint limits adds `step_scale` (α), and both add `saturated` (the joints at a bound).
-pub fn clik_csv(
-    sc: &Scenario,
-    stack: &nullspace::tasks::Stack,
-    run: &ClikRun,
-    classes: &[nullspace::singularity::Classification],
-) -> String {
-    let names = sc.model.coordinate_names();
-    let mut s = String::from("t");
-    for n in names {
-        let _ = write!(s, ",{n}");
-    }
-    for n in names {
-        let _ = write!(s, ",{n}_dot");
-    }
-    s.push_str(",qdot_norm");
-    for t in stack.tasks() {
-        for r in 0..t.dim() {
-            let _ = write!(s, ",error_{}_{r}", t.name);
-        }
-    }
-    for k in 0..stack.levels().len() {
-        let _ = write!(s, ",sigma_min_level_{},damping_level_{}", k + 1, k + 1);
-    }
-    s.push_str(",condition_number,class");
-    // SNS runs: s1..sK; exact / damped runs with limits: α; both: the joints at a bound
-    let levels = run.samples.first().map_or(0, |x| x.scales.len());
-    for k in 0..levels {
-        let _ = write!(s, ",s{}", k + 1);
-    }
-    let hqp = crate::artifacts::hqp::is_hqp(run);
-    if run.limits_used && levels == 0 && !hqp {
-        s.push_str(",step_scale");
-    }
-    if run.limits_used || levels > 0 || hqp {
-        s.push_str(",saturated");
-    }
-    s.push_str(&crate::artifacts::hqp::csv_header(sc, run));
-    s.push('\n');
-    for (smp, c) in run.samples.iter().zip(classes) {
-        let _ = write!(s, "{}", smp.t);
-        for v in smp.q.iter().chain(&smp.qdot) {
-            let _ = write!(s, ",{v}");
-        }
-        let _ = write!(s, ",{}", smp.qdot_norm());
-        for e in smp.errors.iter().flatten() {
-            let _ = write!(s, ",{e}");
-        }
-        for (sg, d) in smp.sigma_min.iter().zip(&smp.damping) {
-            let _ = write!(s, ",{sg},{d}");
-        }
-        let cond = if c.condition_number.is_finite() {
-            c.condition_number.to_string()
-        } else {
-            "inf".into()
-        };
-        let _ = write!(s, ",{cond},{}", c.kind.as_str());
-        for x in &smp.scales {
-            let _ = write!(s, ",{x}");
-        }
-        if run.limits_used && levels == 0 && !hqp {
-            let _ = write!(s, ",{}", smp.step_scale);
-        }
-        if run.limits_used || levels > 0 || hqp {
-            let sat: Vec<&str> = smp.saturated.iter().map(|&j| names[j].as_str()).collect();
-            let _ = write!(s, ",{}", sat.join(" "));
-        }
-        s.push_str(&crate::artifacts::hqp::csv_cells(run, smp));
-        s.push('\n');
-    }
-    s
-}
-
-fn err_norm(e: &[f64]) -> f64 {
-    e.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
 /// The two-task part of exercise 1, computed once: the text and the numbers (JSON) of the
 /// demo, and what its page shows — the CLIK scenario, its exact and damped runs, the map.
 pub struct Exercise1 {
@@ -182,7 +101,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     );
     for (label, text, q) in special() {
         let desired: Vec<Vec<f64>> = vec![vec![0.1, -0.2], vec![0.3]];
-        let a = analyze::compute(
+        let a = crate::artifacts::analysis::compute(
             &sc,
             &q,
             desired,
@@ -211,7 +130,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         configurations.push(json!({
             "label": label,
             "q": q,
-            "analysis": analyze::to_json(&sc, sc.stack()?, &a),
+            "analysis": crate::artifacts::analysis::to_json(&sc, sc.stack()?, &a),
         }));
     }
 
@@ -325,14 +244,14 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     );
 
     // the singularity map
-    let base = singularities::base_configuration(&sc, &["q1=0.3".to_string()])?;
-    let sw = singularities::sweep(
+    let base = crate::artifacts::singularity_map::base_configuration(&sc, &["q1=0.3".to_string()])?;
+    let sw = crate::artifacts::singularity_map::sweep(
         &sc,
         [1, 2],
         &base,
         [(-PI, PI); 2],
         121,
-        singularities::MAP_RATIO,
+        crate::artifacts::singularity_map::MAP_RATIO,
         false,
     )?;
     let map = SingularityMap::new(&sc, &sw, "q1 = 0.3")?;
@@ -341,7 +260,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     crate::write_file(&ps, &map.svg)?;
     files.extend(written);
     files.push(ps);
-    use singularities::Near;
+    use crate::artifacts::singularity_map::Near;
     let count = |a: Near, b: Near| sw.points.iter().filter(|p| p.3 == a || p.3 == b).count();
     let (near_task, near_alg) = (
         count(Near::Task, Near::TaskSingular),
@@ -350,7 +269,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     let _ = writeln!(
         s,
         "\n  singularity map over (q2, q3) ∈ [−π, π]², q1 = 0.3, 121×121 points: {near_task} near a task singularity, {near_alg} near an algorithmic one (condition number > {})",
-        1.0 / singularities::MAP_RATIO
+        1.0 / crate::artifacts::singularity_map::MAP_RATIO
     );
     let _ = writeln!(
         s,
@@ -378,7 +297,7 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
             "axes": ["q2", "q3"],
             "fixed": {"q1": 0.3},
             "grid": 121,
-            "near_singular_ratio": singularities::MAP_RATIO,
+            "near_singular_ratio": crate::artifacts::singularity_map::MAP_RATIO,
             "near_task_singularity": near_task,
             "near_algorithmic_singularity": near_alg,
         },

@@ -2,11 +2,10 @@
 //! computed A_B^# next to the exam's printed closed form and the corrected one, and a 2 s
 //! simulation with |h| and the constraint force plotted.
 
-use crate::commands::constrained;
-use crate::commands::simulate;
 use crate::render::format::{json_rows, matrix_rows, tuple};
 use crate::render::plot::{LineChart, Series};
-use nullspace::io::scenario::{self, Scenario};
+use nullspace::io::scenario;
+use nullspace::io::scenario::Scenario;
 use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulation};
 use std::fmt::Write;
 use std::path::Path;
@@ -37,7 +36,7 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
     let mut u0 = vec![0.0; 2];
     sc.input
         .evaluate(0.0, &sc.initial_q, &sc.initial_v, &mut u0)?;
-    let st = constrained::compute(&sc, &sc.initial_q, &sc.initial_v, &u0)?;
+    let st = crate::artifacts::constrained::compute(&sc, &sc.initial_q, &sc.initial_v, &u0)?;
     let (q1, q2) = (st.q[0], st.q[1]);
     let _ = writeln!(
         s,
@@ -93,7 +92,7 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
     // the 2 s simulation
     let r = run_simulation(&sc, &mut |_| {})?;
     let dir = out.join("ex2-simulation");
-    let mut files = simulate::write_outputs(&sc, &r, &dir)?;
+    let mut files = crate::artifacts::simulation::write_outputs(&sc, &r, &dir)?;
     let t: Vec<f64> = r.samples.iter().map(|x| x.t).collect();
     let force = LineChart {
         title: "ex2: constraint force Aᵀλ (exerted by the line on the robot)".into(),
@@ -131,7 +130,7 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
             }
         }
     );
-    s.push_str(&simulate::summary_text(&r).replace("  ", "    "));
+    s.push_str(&crate::artifacts::simulation::summary_text(&r).replace("  ", "    "));
     let last = r
         .samples
         .last()
@@ -150,12 +149,12 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
     let json = serde_json::json!({
         "scenario": sc.file.name,
         "parameters": {"I1": i1, "I2": i2, "m2": m2, "d": d, "k": k},
-        "state": constrained::to_json(&sc, &st),
+        "state": crate::artifacts::constrained::to_json(&sc, &st),
         "A_B_pinv_exam_printed": json_rows(&printed),
         "A_B_pinv_corrected": json_rows(&corrected),
         "printed_max_difference": dev_printed,
         "corrected_max_difference": dev_corrected,
-        "simulation": simulate::summary_json(&sc, &r),
+        "simulation": crate::artifacts::simulation::summary_json(&sc, &r),
         "final": {"x_ee": last.0[1] * last.0[0].cos(), "lambda": last.1},
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });

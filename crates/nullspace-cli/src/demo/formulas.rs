@@ -3,7 +3,8 @@
 //! with the derived one (the comparison is computed, not copied).
 
 use crate::render::format::tuple;
-use nullspace::io::scenario::{self, Scenario};
+use nullspace::io::scenario;
+use nullspace::io::scenario::Scenario;
 use nullspace::symbolic::poly::Point;
 use nullspace::symbolic::{Derivation, Options, What, output, render};
 use std::fmt::Write;
@@ -107,7 +108,7 @@ pub fn formulas() -> anyhow::Result<Formulas> {
     let (diff, tree) = d2.difference(EXAM_PINV_DENOMINATOR, &denominator)?;
     let printed = "I1 + I2 + m2 q2² + m2 d (d - 2 q2) cos² q1";
     let difference = render::render(&tree, &d2.symbols, render::Style::Text);
-    let mut exercise2 = crate::commands::derive::to_json(&d2);
+    let mut exercise2 = crate::artifacts::derivation::to_json(&d2);
     exercise2["exam_printed_pinv_denominator"] = serde_json::json!({
         "printed": EXAM_PINV_DENOMINATOR,
         "printed_minus_derived": difference,
@@ -126,7 +127,7 @@ pub fn formulas() -> anyhow::Result<Formulas> {
     }
     Ok(Formulas {
         text: s,
-        exercise1: crate::commands::derive::to_json(&d1),
+        exercise1: crate::artifacts::derivation::to_json(&d1),
         exercise2,
     })
 }

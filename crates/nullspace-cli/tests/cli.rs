@@ -236,6 +236,31 @@ fn eval_answers_each_line_in_order() {
     assert!(stdout(&o).contains("error"), "{}", stdout(&o));
 }
 
+/// The kernels `bench --help` lists under "Kernels", in their order: the one list, kept in
+/// the CLI (`commands/bench/kernels.rs`).
+fn bench_kernels() -> Vec<String> {
+    let o = run(&["bench", "--help"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let help = stdout(&o);
+    let table = help
+        .split_once("\nKernels")
+        .expect("a Kernels section in bench --help")
+        .1;
+    // a kernel's line is `  NAME  what it does` (a wrapped description has single spaces)
+    table
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.strip_prefix("  ")?.split_once("  "))
+        .map(|(name, _)| name)
+        .filter(|w| {
+            !w.is_empty()
+                && w.chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        })
+        .map(str::to_string)
+        .collect()
+}
+
 #[test]
 fn bench_prints_the_harness_format() {
     let o = run(&[
@@ -257,25 +282,9 @@ fn bench_prints_the_harness_format() {
         .map(str::to_string)
         .collect();
     let algorithms: Vec<&str> = lines.iter().map(|l| l.split(' ').nth(2).unwrap()).collect();
-    assert_eq!(
-        algorithms,
-        [
-            "fk",
-            "fk_frames",
-            "jacobians",
-            "frame_jacobian",
-            "rnea",
-            "crba",
-            "nle",
-            "gravity",
-            "aba",
-            "minv",
-            "coriolis_matrix",
-            "constrained_fd_full",
-            "priority_2task",
-            "priority_3task"
-        ]
-    );
+    // every kernel of the list `bench --help` prints, in its order (ur5 runs them all)
+    assert_eq!(algorithms, bench_kernels());
+    assert!(algorithms.contains(&"constrained_fd_full") && algorithms.len() >= 14);
     for l in &lines {
         let parts: Vec<&str> = l.split(' ').collect();
         assert_eq!(parts.len(), 4, "{l}");

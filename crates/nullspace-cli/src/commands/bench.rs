@@ -9,26 +9,13 @@
 //! batch of every case rather than every batch of one), and the median over `--batches`
 //! batches of (batch time / calls) is printed. Lines starting with `#` are comments.
 //!
-//! | algorithm | what one call does |
-//! |---|---|
-//! | `fk` | placements of every joint |
-//! | `fk_frames` | `fk` plus the placements of every frame |
-//! | `jacobians` | `fk` plus every joint's Jacobian column |
-//! | `frame_jacobian` | `jacobians` plus the 6×nv LOCAL_WORLD_ALIGNED Jacobian of one frame |
-//! | `constrained_fd_full` | from (q, q̇, τ): the frame's 3-D position held (J and Ȧq̇ of the constraint), B, n, and the KKT solve for q̈ and λ — the harness's line of that name |
-//! | `priority_2task` | given J1 (3×nv: position rows of the frame's Jacobian), J2 (1×nv: the z row of the position Jacobian of the middle body, "the elbow") and v1, v2: q̇ by the exact task-priority solver (the harness's `tp2_cod_fixed` does this work on random 3×7 and 1×7 matrices) |
-//! | `priority_3task` | the same plus an nv-D joint posture task at the lowest level |
-//! | `rnea` | `dynamics::rnea(q, v, a)` |
-//! | `crba` | `dynamics::crba(q)` — BOTH triangles (Pinocchio's `crba` fills the upper one) |
-//! | `nle` | `dynamics::nonlinear_effects(q, v)` |
-//! | `gravity` | `dynamics::gravity_torque(q)` |
-//! | `aba` | `dynamics::aba(q, v, τ)` |
-//! | `minv` | `dynamics::minverse(q)` — both triangles (the upper one computed, then copied) |
-//! | `coriolis_matrix` | `dynamics::coriolis_matrix(q, v)` (Pinocchio's harness has no such line) |
+//! The kernels and what one call of each does are listed once, in [`kernels::KERNELS`] (the
+//! order of the lines; printed by `bench --help`).
 //!
 //! The dynamics lines draw, per sample, v and a uniformly in [−1, 1] and τ in [−10, 10], as
 //! the harness does.
 
+mod kernels;
 mod suites;
 
 use crate::model_args::{ModelArgs, ModelOptionArgs};
@@ -46,11 +33,12 @@ use nullspace::{Data, FrameId, Model};
 use std::hint::black_box;
 use std::time::Instant;
 
+/// The examples of `bench --help`.
+const EXAMPLES: &str = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json\n  nullspace bench --suite sns --json\n  nullspace bench --suite ik --restarts 2 --write-problems poses.jsonl";
+
 /// Arguments of `bench`.
 #[derive(clap::Args)]
-#[command(
-    after_help = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json\n  nullspace bench --suite sns --json\n  nullspace bench --suite ik --restarts 2 --write-problems poses.jsonl"
-)]
+#[command(after_help = EXAMPLES, after_long_help = kernels::long_help(EXAMPLES))]
 pub struct Args {
     /// A URDF file, a nullspace TOML file, or builtin:NAME (required by the kinematics suite;
     /// the ik suite defaults to builtin:panda and builtin:ur5; the sns suite takes none).
@@ -95,7 +83,7 @@ pub struct Args {
     /// Target wall time of one batch, ms.
     #[arg(long, default_value_t = 50.0)]
     pub(crate) batch_ms: f64,
-    /// Only these algorithms (comma-separated).
+    /// Only these algorithms (comma-separated; the kernels are listed under `--help`).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Seed of the random configurations.
@@ -175,33 +163,16 @@ pub fn run(args: Args) -> Outcome {
     }
     let model_args = args.model_args(None)?;
     let model = model_args.load().map_err(Failure::input)?;
-    let known = [
-        "fk",
-        "fk_frames",
-        "jacobians",
-        "frame_jacobian",
-        "priority_2task",
-        "priority_3task",
-        "rnea",
-        "crba",
-        "nle",
-        "gravity",
-        "aba",
-        "minv",
-        "coriolis_matrix",
-        "constrained_fd_full",
-    ];
-    if let Some(bad) = args.only.iter().find(|a| !known.contains(&a.as_str())) {
+    if let Some(bad) = args.only.iter().find(|a| kernels::position(a).is_none()) {
         return Err(Failure::input(anyhow!(
             "--only: unknown algorithm '{bad}' (known: {})",
-            known.join(", ")
+            kernels::names()
         )));
     }
     let frame = match &args.frame {
         Some(name) => model.frame_id(name)?,
         None => FrameId(model.frames().len() - 1),
     };
-    let name = args.name.clone().unwrap_or_else(|| model_args.short_name());
     let mut rng = SplitMix64::new(args.seed);
     let qs: Vec<Vec<f64>> = (0..args.samples)
         .map(|_| model.random_configuration(&mut rng))
@@ -222,6 +193,25 @@ pub fn run(args: Args) -> Outcome {
     let m: &Model = &model;
     let problems = priority_problems(m, frame, &qs, &mut rng)?;
     let mut cases: Vec<Case> = Vec::new();
+    kinematics_cases(m, frame, &qs, &selected, &mut cases);
+    dynamics_cases(m, &states, &selected, &mut cases);
+    constrained_case(m, frame, &states, &selected, &mut cases)?;
+    priority_cases(m, &qs, &problems, &selected, &mut cases)?;
+    // the order printed is the list's (a case missing from it would come last)
+    cases.sort_by_key(|c| kernels::position(c.name).unwrap_or(usize::MAX));
+
+    measure(&mut cases, args.samples, args.batches, args.batch_ms);
+    report(&args, &model_args, m, frame, &mut cases)
+}
+
+/// The kinematics lines: `fk`, `fk_frames`, `jacobians`, `frame_jacobian`.
+fn kinematics_cases<'a>(
+    m: &'a Model,
+    frame: FrameId,
+    qs: &'a [Vec<f64>],
+    selected: &dyn Fn(&str) -> bool,
+    cases: &mut Vec<Case<'a>>,
+) {
     if selected("fk") {
         let mut d = Data::new(m);
         cases.push(case("fk", &qs, move |q| {
@@ -259,7 +249,16 @@ pub fn run(args: Args) -> Outcome {
             black_box(&j);
         }));
     }
-    dynamics_cases(m, &states, &selected, &mut cases);
+}
+
+/// The `constrained_fd_full` line (Euclidean configuration spaces only).
+fn constrained_case<'a>(
+    m: &'a Model,
+    frame: FrameId,
+    states: &'a [Vec<f64>],
+    selected: &dyn Fn(&str) -> bool,
+    cases: &mut Vec<Case<'a>>,
+) -> Result<(), Failure> {
     if selected("constrained_fd_full") && m.is_euclidean() {
         // the frame's 3-D position held: J, Ȧq̇, B, n and the KKT solve, from (q, q̇, τ)
         let held = Constraint::new(
@@ -286,6 +285,17 @@ pub fn run(args: Args) -> Outcome {
         }));
     }
 
+    Ok(())
+}
+
+/// The task-priority lines, `priority_2task` and `priority_3task`.
+fn priority_cases<'a>(
+    m: &'a Model,
+    qs: &'a [Vec<f64>],
+    problems: &'a [Problem],
+    selected: &dyn Fn(&str) -> bool,
+    cases: &mut Vec<Case<'a>>,
+) -> Result<(), Failure> {
     for (name, levels) in [("priority_2task", 2usize), ("priority_3task", 3)] {
         if !selected(name) {
             continue;
@@ -294,7 +304,7 @@ pub fn run(args: Args) -> Outcome {
         let mut solver = PrioritySolver::new(m.nv(), dims, PrioritySettings::default())?;
         let mut qd = vec![0.0; m.nv()];
         let mut k = 0;
-        let probs = &problems;
+        let probs = problems;
         cases.push(case(name, &qs, move |_| {
             let p = &probs[k];
             k = if k + 1 == probs.len() { 0 } else { k + 1 };
@@ -309,7 +319,18 @@ pub fn run(args: Args) -> Outcome {
         }));
     }
 
-    measure(&mut cases, args.samples, args.batches, args.batch_ms);
+    Ok(())
+}
+
+/// Prints the measured cases: the harness's lines (with `#` comments) or JSON.
+fn report(
+    args: &Args,
+    model_args: &ModelArgs,
+    model: &Model,
+    frame: FrameId,
+    cases: &mut [Case],
+) -> Outcome {
+    let name = args.name.clone().unwrap_or_else(|| model_args.short_name());
     let mut out = String::new();
     out.push_str(&format!(
         "# model {name}: {} (nq {}, {} joints, {} frames), frame_jacobian frame '{}', {} samples, {} batches of ~{} ms\n",
@@ -328,7 +349,7 @@ pub fn run(args: Args) -> Outcome {
         build_flags()
     ));
     let mut results = Vec::new();
-    for c in &mut cases {
+    for c in cases.iter_mut() {
         let (median, p) = sorted_median(&mut c.per_call_ns);
         results.push(serde_json::json!({
             "algorithm": c.name,

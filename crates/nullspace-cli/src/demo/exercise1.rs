@@ -4,13 +4,17 @@
 
 use crate::artifacts::clik::{ClikPair, err_norm, kinematic_files};
 use crate::artifacts::singularity_map::SingularityMap;
-use crate::render::format::{num, tuple};
+use crate::render::format::{json_rows, matrix_rows, num, tuple};
 use crate::render::plot::{LineChart, Series};
+use nalgebra::{DMatrix, Matrix6xX};
+use nullspace::builtin;
 use nullspace::io::scenario;
 use nullspace::io::scenario::Scenario;
-use nullspace::model::description::Scalar;
+use nullspace::kinematics::ReferenceFrame;
+use nullspace::model::description::{CoordinatesDescription, Scalar};
 use nullspace::redundancy::clik::{ClikOutcome, ClikRun};
 use nullspace::redundancy::{PrioritySettings, clik};
+use nullspace::{Data, Model, kinematics};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -314,4 +318,211 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         runs,
         map,
     })
+}
+
+/// The demo's configurations: (label, q as text, q).
+fn configurations() -> Vec<(&'static str, &'static str, [f64; 3])> {
+    vec![
+        (
+            "a regular configuration",
+            "(π/6, 2π/3, −π/4)",
+            [PI / 6.0, 2.0 * PI / 3.0, -PI / 4.0],
+        ),
+        (
+            "third link vertical",
+            "(π/6, 2π/3, π/2)",
+            [PI / 6.0, 2.0 * PI / 3.0, PI / 2.0],
+        ),
+        (
+            "first two links aligned",
+            "(π/6, π/6, −π/3)",
+            [PI / 6.0, PI / 6.0, -PI / 3.0],
+        ),
+        ("all links stretched along x", "(0, 0, 0)", [0.0, 0.0, 0.0]),
+    ]
+}
+
+/// The exam's two task values and Jacobians at one configuration.
+struct TaskValues {
+    p: [f64; 2],
+    y_a: f64,
+    j1: DMatrix<f64>,
+    j2: DMatrix<f64>,
+}
+
+struct Robot {
+    model: Model,
+    data: Data,
+    j: Matrix6xX<f64>,
+}
+
+impl Robot {
+    fn new(model: Model) -> Self {
+        let data = Data::new(&model);
+        let j = Matrix6xX::zeros(model.nv());
+        Robot { model, data, j }
+    }
+
+    /// p, y_a, J1 and J2 at q.
+    fn tasks(&mut self, q: &[f64]) -> Result<TaskValues, nullspace::Error> {
+        let m = &self.model;
+        kinematics::compute_joint_jacobians(m, &mut self.data, q)?;
+        let ee = m.frame_id("ee")?;
+        let a = m.frame_id("point_a")?;
+        let p = kinematics::frame_placement(m, &self.data, ee)?.translation;
+        let ya = kinematics::frame_placement(m, &self.data, a)?.translation.y;
+        kinematics::frame_jacobian(
+            m,
+            &mut self.data,
+            ee,
+            ReferenceFrame::LocalWorldAligned,
+            &mut self.j,
+        )?;
+        let j1 = DMatrix::from_fn(2, 3, |r, c| self.j[(r, c)]);
+        kinematics::frame_jacobian(
+            m,
+            &mut self.data,
+            a,
+            ReferenceFrame::LocalWorldAligned,
+            &mut self.j,
+        )?;
+        let j2 = DMatrix::from_fn(1, 3, |_, c| self.j[(1, c)]);
+        Ok(TaskValues {
+            p: [p.x, p.y],
+            y_a: ya,
+            j1,
+            j2,
+        })
+    }
+}
+
+/// Exercise 1's kinematics: the text and its numbers.
+pub fn exam_kinematics() -> anyhow::Result<(String, serde_json::Value)> {
+    let mut absolute = Robot::new(builtin::load("planar3r-absolute")?);
+    let mut rel = builtin::description("planar3r-absolute")?;
+    rel.description.coordinates = Some(CoordinatesDescription::joint());
+    let mut relative = Robot::new(rel.build()?);
+    let t = absolute.model.coordinates().matrix.clone();
+
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "nullspace demo: the exam of Robotics II, 9 January 2013\n"
+    );
+    let _ = writeln!(
+        s,
+        "Exercise 1: 3R planar robot, unit links (builtin:planar3r-absolute)"
+    );
+    let _ = writeln!(
+        s,
+        "  generalized coordinates q = absolute link angles; relative (DH) angles θ = T q with"
+    );
+    for row in matrix_rows(&t, 5, 0) {
+        let _ = writeln!(s, "      {row}");
+    }
+    let _ = writeln!(
+        s,
+        "  task 1: end-effector position p = f1(q), J1 = ∂f1/∂q (2×3)"
+    );
+    let _ = writeln!(
+        s,
+        "  task 2: height y_a of the end-point of link 2, J2 = ∂f2/∂q (1×3)"
+    );
+    let _ = writeln!(
+        s,
+        "  Jacobians: rows of the LOCAL_WORLD_ALIGNED frame Jacobians of frames `ee` and `point_a`."
+    );
+    let mut worst: f64 = 0.0;
+    let mut rows = Vec::new();
+    for (label, text, q) in configurations() {
+        let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
+            .iter()
+            .copied()
+            .collect();
+        let TaskValues { p, y_a: ya, j1, j2 } = absolute.tasks(&q)?;
+        let TaskValues {
+            p: pr,
+            y_a: yar,
+            j1: j1t,
+            j2: j2t,
+        } = relative.tasks(&theta)?;
+        // the exam's closed forms (absolute angles)
+        let (s_, c_) = (q.map(f64::sin), q.map(f64::cos));
+        let j1_exam = DMatrix::from_row_slice(2, 3, &[-s_[0], -s_[1], -s_[2], c_[0], c_[1], c_[2]]);
+        let j2_exam = DMatrix::from_row_slice(1, 3, &[c_[0], c_[1], 0.0]);
+        let p_exam = [c_.iter().sum::<f64>(), s_.iter().sum::<f64>()];
+        let diff = [
+            (&j1 - &j1_exam).amax(),
+            (&j2 - &j2_exam).amax(),
+            (p[0] - p_exam[0]).abs().max((p[1] - p_exam[1]).abs()),
+            (ya - (s_[0] + s_[1])).abs(),
+            (&j1t * &t - &j1).amax().max((&j2t * &t - &j2).amax()),
+            (pr[0] - p[0])
+                .abs()
+                .max((pr[1] - p[1]).abs())
+                .max((yar - ya).abs()),
+        ];
+        let d = diff.iter().copied().fold(0.0, f64::max);
+        worst = worst.max(d);
+        let mut je = DMatrix::zeros(3, 3);
+        je.view_mut((0, 0), (2, 3)).copy_from(&j1);
+        je.view_mut((2, 0), (1, 3)).copy_from(&j2);
+        rows.push(json!({
+            "label": label,
+            "q": q,
+            "theta": theta,
+            "p": p,
+            "y_a": ya,
+            "J1": json_rows(&j1),
+            "J2": json_rows(&j2),
+            "J1_theta": json_rows(&j1t),
+            "J2_theta": json_rows(&j2t),
+            "det_JE": je.determinant(),
+            "det_JE_exam": -c_[2] * (q[1] - q[0]).sin(),
+            "max_difference_from_exam": d,
+        }));
+        let _ = writeln!(s, "\n  q = {text} rad — {label}");
+        let _ = writeln!(s, "    θ = {} rad", tuple(&theta, 4));
+        let _ = writeln!(s, "    p = {} m, y_a = {} m", tuple(&p, 4), num(ya, 0, 4));
+        let _ = writeln!(
+            s,
+            "    {:<12}{:<36}relative angles θ (J_θ = J_q T⁻¹)",
+            "", "absolute angles q"
+        );
+        for (k, (a, b)) in matrix_rows(&j1, 9, 4)
+            .iter()
+            .zip(matrix_rows(&j1t, 9, 4))
+            .enumerate()
+        {
+            let _ = writeln!(s, "    {:<12}{a:<36}{b}", if k == 0 { "J1" } else { "" });
+        }
+        let _ = writeln!(
+            s,
+            "    {:<12}{:<36}{}",
+            "J2",
+            matrix_rows(&j2, 9, 4)[0],
+            matrix_rows(&j2t, 9, 4)[0]
+        );
+        let _ = writeln!(
+            s,
+            "    det [J1; J2] = {} (exam: −cos q3 sin(q2 − q1) = {})",
+            num(je.determinant(), 0, 6),
+            num(-c_[2] * (q[1] - q[0]).sin(), 0, 6)
+        );
+        let _ = writeln!(
+            s,
+            "    vs the exam's closed forms J1 = [−s1 −s2 −s3; c1 c2 c3], J2 = [c1 c2 0]: max |difference| {d:.1e}"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n  every computed value agrees with the exam's closed forms to {worst:.1e}"
+    );
+    let json = json!({
+        "model": "builtin:planar3r-absolute",
+        "T": json_rows(&t),
+        "configurations": rows,
+        "max_difference_from_exam": worst,
+    });
+    Ok((s, json))
 }

@@ -4,9 +4,14 @@
 
 use crate::render::format::{json_rows, matrix_rows, tuple};
 use crate::render::plot::{LineChart, Series};
+use nalgebra::DMatrix;
+use nullspace::Data;
+use nullspace::builtin;
 use nullspace::io::scenario;
 use nullspace::io::scenario::Scenario;
 use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulation};
+use serde_json::json;
+use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -164,4 +169,94 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
         scenario: sc,
         result: r,
     })
+}
+
+/// Exercise 2: B(q) and c(q, q̇) of the RP robot against the exam's closed forms; the text
+/// and its numbers.
+pub fn exam_dynamics() -> anyhow::Result<(String, serde_json::Value)> {
+    use nullspace::dynamics;
+    let model = builtin::load("rp-line")?;
+    let mut data = Data::new(&model);
+    let p = |name: &str| model.parameters().get(name).copied().unwrap_or(f64::NAN);
+    let (i1, i2, m2, d) = (p("I1"), p("I2"), p("m2"), p("d"));
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nExercise 2: RP robot on a horizontal plane (builtin:rp-line)"
+    );
+    let _ = writeln!(
+        s,
+        "  q1 = angle of link 1, q2 = end-effector distance along link 2\n  I1 = {i1}, I2 = {i2} kg m², m2 = {m2} kg, d = {d} m"
+    );
+    let _ = writeln!(
+        s,
+        "  exam: B = diag(I1 + I2 + m2 (q2 − d)², m2), c = (2 m2 (q2 − d) q̇1 q̇2, −m2 (q2 − d) q̇1²)"
+    );
+    let states: [([f64; 2], [f64; 2]); 3] = [
+        ([0.0, 0.8], [-1.2, 0.0]),
+        ([PI / 6.0, 1.0], [0.7, -0.4]),
+        ([-0.9, 1.5], [1.5, 2.0]),
+    ];
+    let mut worst: f64 = 0.0;
+    let mut rows = Vec::new();
+    for (q, v) in states {
+        let b = dynamics::crba(&model, &mut data, &q)?.clone();
+        let g = dynamics::gravity_torque(&model, &mut data, &q)?.to_vec();
+        let n = dynamics::nonlinear_effects(&model, &mut data, &q, &v)?.to_vec();
+        let c: Vec<f64> = n.iter().zip(&g).map(|(n, g)| n - g).collect();
+        let cm = dynamics::coriolis_matrix(&model, &mut data, &q, &v)?;
+        let cv = cm * nalgebra::DVector::from_column_slice(&v);
+        let r = q[1] - d;
+        let b_exam = DMatrix::from_row_slice(2, 2, &[i1 + i2 + m2 * r * r, 0.0, 0.0, m2]);
+        let c_exam = [2.0 * m2 * r * v[0] * v[1], -m2 * r * v[0] * v[0]];
+        let db = (&b - &b_exam).amax();
+        let dc = (0..2)
+            .map(|k| (c[k] - c_exam[k]).abs().max((cv[k] - c_exam[k]).abs()))
+            .fold(0.0, f64::max);
+        worst = worst.max(db).max(dc);
+        rows.push(json!({
+            "q": q,
+            "v": v,
+            "B": json_rows(&b),
+            "B_exam": json_rows(&b_exam),
+            "c": c,
+            "C_qdot": cv.as_slice(),
+            "c_exam": c_exam,
+            "g": g,
+            "max_difference_B": db,
+            "max_difference_c": dc,
+        }));
+        let _ = writeln!(s, "\n  q = {} (rad, m), q̇ = {}", tuple(&q, 4), tuple(&v, 4));
+        let _ = writeln!(s, "    {:<10}{:<28}exam", "", "computed (CRBA)");
+        for (k, (a, e)) in matrix_rows(&b, 10, 5)
+            .iter()
+            .zip(matrix_rows(&b_exam, 10, 5))
+            .enumerate()
+        {
+            let _ = writeln!(s, "    {:<10}{a:<28}{e}", if k == 0 { "B" } else { "" });
+        }
+        let _ = writeln!(
+            s,
+            "    {:<10}{:<28}{}",
+            "c",
+            tuple(&c, 5),
+            tuple(&c_exam, 5)
+        );
+        let _ = writeln!(
+            s,
+            "    gravity g = {} (horizontal plane)\n    max |difference| B {db:.1e}, c (RNEA and C q̇) {dc:.1e}",
+            tuple(&g, 5)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n  B and c agree with the exam's closed forms to {worst:.1e}"
+    );
+    let json = json!({
+        "model": "builtin:rp-line",
+        "parameters": {"I1": i1, "I2": i2, "m2": m2, "d": d},
+        "states": rows,
+        "max_difference_from_exam": worst,
+    });
+    Ok((s, json))
 }

@@ -186,15 +186,51 @@ impl LineChart {
             .fold(0.0, f64::max);
         let (ml, mr, mt, mb) = (70.0, (longest + 46.0).clamp(120.0, 320.0), 36.0, 48.0);
         let (pw, ph) = (width - ml - mr, height - mt - mb);
-        let tr = |y: f64| {
-            if self.log_y {
-                if y > 0.0 { Some(y.log10()) } else { None }
-            } else if y.is_finite() {
-                Some(y)
-            } else {
-                None
-            }
+        let (x0, x1, y0, y1) = self.data_range(bands, unbounded);
+        let f = Frame {
+            ml,
+            mt,
+            pw,
+            ph,
+            x0,
+            x1,
+            y0,
+            y1,
         };
+        let mut s = String::new();
+        svg_header(&mut s, width, height, &self.title, ml + pw / 2.0);
+        self.draw_grid(&mut s, &f, height);
+        self.draw_bands(&mut s, &f, bands);
+        let notes = self.draw_series(&mut s, &f);
+        if !notes.is_empty() {
+            let _ = writeln!(
+                s,
+                r##"<text class="clipped" x="{ml}" y="{}" font-size="10" fill="#a00">▲▼ off the axis (the y range takes only the 2–98 % quantiles of these curves): {}</text>"##,
+                mt - 4.0,
+                xml_escape(&notes.join(", "))
+            );
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+
+    /// A y value on the chart's axis (its log10 on a log scale); `None` where it cannot be
+    /// drawn (not finite, or not positive on a log scale).
+    fn axis_value(&self, y: f64) -> Option<f64> {
+        if self.log_y {
+            if y > 0.0 { Some(y.log10()) } else { None }
+        } else if y.is_finite() {
+            Some(y)
+        } else {
+            None
+        }
+    }
+
+    /// The axes' range (x0, x1, y0, y1), in axis values: every finite sample, the bands on a
+    /// linear scale, the series in `unbounded` by their 2 %–98 % quantiles; padded by 5 %
+    /// (whole decades on a log scale).
+    fn data_range(&self, bands: &[Band], unbounded: &[usize]) -> (f64, f64, f64, f64) {
+        let tr = |y: f64| self.axis_value(y);
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -259,10 +295,23 @@ impl LineChart {
         } else {
             (y0 - pad, y1 + pad)
         };
-        let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
-        let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
-        let mut s = String::new();
-        svg_header(&mut s, width, height, &self.title, ml + pw / 2.0);
+        (x0, x1, y0, y1)
+    }
+
+    /// The frame, the grid with its tick labels, the axis labels and the markers.
+    fn draw_grid(&self, s: &mut String, f: &Frame, height: f64) {
+        let Frame {
+            ml,
+            mt,
+            pw,
+            ph,
+            x0,
+            x1,
+            y0,
+            y1,
+        } = *f;
+        let sx = |x: f64| f.sx(x);
+        let sy = |y: f64| f.sy(y);
         let _ = writeln!(
             s,
             r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##
@@ -298,13 +347,7 @@ impl LineChart {
                 y + 4.0
             );
         }
-        axis_labels(
-            &mut s,
-            &self.x_label,
-            &self.y_label,
-            (ml, mt, pw, ph),
-            height,
-        );
+        axis_labels(s, &self.x_label, &self.y_label, (ml, mt, pw, ph), height);
         for (x, label) in &self.markers {
             if *x >= x0 && *x <= x1 {
                 let px = sx(*x);
@@ -323,6 +366,12 @@ impl LineChart {
                 );
             }
         }
+    }
+
+    /// The limit bands (linear scale only): dashed lines, shaded beyond where asked.
+    fn draw_bands(&self, s: &mut String, f: &Frame, bands: &[Band]) {
+        let Frame { ml, pw, y0, y1, .. } = *f;
+        let sy = |y: f64| f.sy(y);
         for b in bands.iter().filter(|_| !self.log_y) {
             let color = PALETTE[b.series % PALETTE.len()];
             let name = self.series.get(b.series).map_or("", |s| s.name.as_str());
@@ -353,6 +402,17 @@ impl LineChart {
             }
             s.push_str("</g>\n");
         }
+    }
+
+    /// The curves (clipped to the range, with a triangle where one leaves it) and the
+    /// legend; returns the notes naming the clipped curves and their extreme values.
+    fn draw_series(&self, s: &mut String, f: &Frame) -> Vec<String> {
+        let tr = |y: f64| self.axis_value(y);
+        let Frame {
+            ml, mt, pw, y0, y1, ..
+        } = *f;
+        let sx = |x: f64| f.sx(x);
+        let sy = |y: f64| f.sy(y);
         let mut notes = Vec::new();
         for (i, series) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
@@ -418,16 +478,32 @@ impl LineChart {
                 xml_escape(&series.name)
             );
         }
-        if !notes.is_empty() {
-            let _ = writeln!(
-                s,
-                r##"<text class="clipped" x="{ml}" y="{}" font-size="10" fill="#a00">▲▼ off the axis (the y range takes only the 2–98 % quantiles of these curves): {}</text>"##,
-                mt - 4.0,
-                xml_escape(&notes.join(", "))
-            );
-        }
-        s.push_str("</svg>\n");
-        s
+        notes
+    }
+}
+
+/// The plot area of a chart: its margins and size (px) and the data range it shows.
+#[derive(Clone, Copy)]
+struct Frame {
+    ml: f64,
+    mt: f64,
+    pw: f64,
+    ph: f64,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Frame {
+    /// The horizontal pixel of x.
+    fn sx(&self, x: f64) -> f64 {
+        self.ml + (x - self.x0) / (self.x1 - self.x0) * self.pw
+    }
+
+    /// The vertical pixel of an axis value y.
+    fn sy(&self, y: f64) -> f64 {
+        self.mt + self.ph - (y - self.y0) / (self.y1 - self.y0) * self.ph
     }
 }
 

@@ -18,7 +18,7 @@ use nullspace::{Data, Model, kinematics};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The exam's special configurations, one per class.
 fn special() -> Vec<(&'static str, &'static str, [f64; 3])> {
@@ -93,7 +93,6 @@ pub struct Exercise1 {
 /// The two-task part of exercise 1; writes its CSVs and SVGs to `out`.
 pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
     let mut s = String::new();
-    let mut configurations = Vec::new();
     let sc = scenario::load("builtin:ex1", &[])?;
     let _ = writeln!(
         s,
@@ -103,6 +102,44 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         s,
         "  desired v_d = (0.1, −0.2) m/s, ẏ_a,d = 0.3 m/s; q̇ by the exam's eq. (4) (exact pseudoinverses)"
     );
+    let configurations = special_configurations(&sc, &mut s)?;
+
+    // the CLIK run
+    let csc = clik_scenario()?;
+    let runs = ClikPair::run(&csc)?;
+    std::fs::create_dir_all(out)?;
+    let (written, clik) = clik_figures(&csc, &runs, out, &mut s)?;
+
+    // the singularity map
+    let (map, ps, singularity_map) = singularity_map(&sc, out, &mut s)?;
+    let mut files = kinematic_files(&csc, &runs, Some(&map), out)?;
+    crate::write_file(&ps, &map.svg)?;
+    files.extend(written);
+    files.push(ps);
+    let json = json!({
+        "scenario": sc.file.name,
+        "desired": {"p": [0.1, -0.2], "y_a": [0.3]},
+        "configurations": configurations,
+        "clik": clik,
+        "singularity_map": singularity_map,
+        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+    });
+    let _ = writeln!(s, "\nfiles written:");
+    for p in &files {
+        let _ = writeln!(s, "  {}", p.display());
+    }
+    Ok(Exercise1 {
+        text: s,
+        json,
+        scenario: csc,
+        runs,
+        map,
+    })
+}
+
+/// The analysis at the special configurations: text to `s`, one JSON object each.
+fn special_configurations(sc: &Scenario, s: &mut String) -> anyhow::Result<Vec<serde_json::Value>> {
+    let mut configurations = Vec::new();
     for (label, text, q) in special() {
         let desired: Vec<Vec<f64>> = vec![vec![0.1, -0.2], vec![0.3]];
         let a = crate::artifacts::analysis::compute(
@@ -138,12 +175,19 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         }));
     }
 
-    // the CLIK run
-    let csc = clik_scenario()?;
-    let runs = ClikPair::run(&csc)?;
+    Ok(configurations)
+}
+
+/// The CLIK run's figures (`clik_qdot.svg`, `clik_errors.svg`, `clik_sigma.svg`, written to
+/// `out`) and its text (to `s`); returns the files and the run's JSON.
+fn clik_figures(
+    csc: &Scenario,
+    runs: &ClikPair,
+    out: &Path,
+    s: &mut String,
+) -> anyhow::Result<(Vec<PathBuf>, serde_json::Value)> {
     let (exact, damped) = (&runs.exact, &runs.damped);
     let mut written = Vec::new();
-    std::fs::create_dir_all(out)?;
     let series = |run: &ClikRun, name: &str, f: &dyn Fn(&clik::ClikSample) -> f64| Series {
         name: name.to_string(),
         x: run.samples.iter().map(|x| x.t).collect(),
@@ -246,8 +290,31 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         last.0,
         last.1
     );
+    let outcome = |r: &ClikRun| match r.outcome {
+        ClikOutcome::Completed => json!({"completed": true, "max_qdot_norm": max_speed(r)}),
+        ClikOutcome::Diverged { t, joint_speed } => {
+            json!({"completed": false, "diverged_at": t, "joint_speed": joint_speed})
+        }
+    };
+    let clik = json!({
+        "dt": csc.dt,
+        "duration": csc.duration,
+        "exact": outcome(exact),
+        "damped": outcome(damped),
+        "closest_to_the_algorithmic_singularity": {"t": t_sing, "sigma_min_level_2": s_sing},
+        "damped_final_errors": {"p": last.0, "y_a": last.1},
+    });
+    Ok((written, clik))
+}
 
-    // the singularity map
+/// The singularity map over (q2, q3) at q1 = 0.3 (121 × 121), its text (to `s`), the path its
+/// SVG goes to in `out`, and its JSON.
+fn singularity_map(
+    sc: &Scenario,
+    out: &Path,
+    s: &mut String,
+) -> anyhow::Result<(SingularityMap, PathBuf, serde_json::Value)> {
+    let ps = out.join("singularities.svg");
     let base = crate::artifacts::singularity_map::base_configuration(&sc, &["q1=0.3".to_string()])?;
     let sw = crate::artifacts::singularity_map::sweep(
         &sc,
@@ -259,11 +326,6 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         false,
     )?;
     let map = SingularityMap::new(&sc, &sw, "q1 = 0.3")?;
-    let mut files = kinematic_files(&csc, &runs, Some(&map), out)?;
-    let ps = out.join("singularities.svg");
-    crate::write_file(&ps, &map.svg)?;
-    files.extend(written);
-    files.push(ps);
     use crate::artifacts::singularity_map::Near;
     let count = |a: Near, b: Near| sw.points.iter().filter(|p| p.3 == a || p.3 == b).count();
     let (near_task, near_alg) = (
@@ -279,45 +341,15 @@ pub fn exercise1_priority(out: &Path) -> anyhow::Result<Exercise1> {
         s,
         "    the algorithmic loci are the lines q3 = ±π/2 (type 1) and q2 = q1, q1 − π (type 2); J1 is singular at the isolated points where also sin(q3 − q2) = 0."
     );
-    let outcome = |r: &ClikRun| match r.outcome {
-        ClikOutcome::Completed => json!({"completed": true, "max_qdot_norm": max_speed(r)}),
-        ClikOutcome::Diverged { t, joint_speed } => {
-            json!({"completed": false, "diverged_at": t, "joint_speed": joint_speed})
-        }
-    };
     let json = json!({
-        "scenario": sc.file.name,
-        "desired": {"p": [0.1, -0.2], "y_a": [0.3]},
-        "configurations": configurations,
-        "clik": {
-            "dt": csc.dt,
-            "duration": csc.duration,
-            "exact": outcome(exact),
-            "damped": outcome(damped),
-            "closest_to_the_algorithmic_singularity": {"t": t_sing, "sigma_min_level_2": s_sing},
-            "damped_final_errors": {"p": last.0, "y_a": last.1},
-        },
-        "singularity_map": {
-            "axes": ["q2", "q3"],
-            "fixed": {"q1": 0.3},
-            "grid": 121,
-            "near_singular_ratio": crate::artifacts::singularity_map::MAP_RATIO,
-            "near_task_singularity": near_task,
-            "near_algorithmic_singularity": near_alg,
-        },
-        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+        "axes": ["q2", "q3"],
+        "fixed": {"q1": 0.3},
+        "grid": 121,
+        "near_singular_ratio": crate::artifacts::singularity_map::MAP_RATIO,
+        "near_task_singularity": near_task,
+        "near_algorithmic_singularity": near_alg,
     });
-    let _ = writeln!(s, "\nfiles written:");
-    for p in &files {
-        let _ = writeln!(s, "  {}", p.display());
-    }
-    Ok(Exercise1 {
-        text: s,
-        json,
-        scenario: csc,
-        runs,
-        map,
-    })
+    Ok((map, ps, json))
 }
 
 /// The demo's configurations: (label, q as text, q).
@@ -435,84 +467,15 @@ pub fn exam_kinematics() -> anyhow::Result<(String, serde_json::Value)> {
     let mut worst: f64 = 0.0;
     let mut rows = Vec::new();
     for (label, text, q) in configurations() {
-        let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
-            .iter()
-            .copied()
-            .collect();
-        let TaskValues { p, y_a: ya, j1, j2 } = absolute.tasks(&q)?;
-        let TaskValues {
-            p: pr,
-            y_a: yar,
-            j1: j1t,
-            j2: j2t,
-        } = relative.tasks(&theta)?;
-        // the exam's closed forms (absolute angles)
-        let (s_, c_) = (q.map(f64::sin), q.map(f64::cos));
-        let j1_exam = DMatrix::from_row_slice(2, 3, &[-s_[0], -s_[1], -s_[2], c_[0], c_[1], c_[2]]);
-        let j2_exam = DMatrix::from_row_slice(1, 3, &[c_[0], c_[1], 0.0]);
-        let p_exam = [c_.iter().sum::<f64>(), s_.iter().sum::<f64>()];
-        let diff = [
-            (&j1 - &j1_exam).amax(),
-            (&j2 - &j2_exam).amax(),
-            (p[0] - p_exam[0]).abs().max((p[1] - p_exam[1]).abs()),
-            (ya - (s_[0] + s_[1])).abs(),
-            (&j1t * &t - &j1).amax().max((&j2t * &t - &j2).amax()),
-            (pr[0] - p[0])
-                .abs()
-                .max((pr[1] - p[1]).abs())
-                .max((yar - ya).abs()),
-        ];
-        let d = diff.iter().copied().fold(0.0, f64::max);
+        let (d, row) = kinematics_at(
+            &mut absolute,
+            &mut relative,
+            t.clone(),
+            (label, text, q),
+            &mut s,
+        )?;
         worst = worst.max(d);
-        let mut je = DMatrix::zeros(3, 3);
-        je.view_mut((0, 0), (2, 3)).copy_from(&j1);
-        je.view_mut((2, 0), (1, 3)).copy_from(&j2);
-        rows.push(json!({
-            "label": label,
-            "q": q,
-            "theta": theta,
-            "p": p,
-            "y_a": ya,
-            "J1": json_rows(&j1),
-            "J2": json_rows(&j2),
-            "J1_theta": json_rows(&j1t),
-            "J2_theta": json_rows(&j2t),
-            "det_JE": je.determinant(),
-            "det_JE_exam": -c_[2] * (q[1] - q[0]).sin(),
-            "max_difference_from_exam": d,
-        }));
-        let _ = writeln!(s, "\n  q = {text} rad — {label}");
-        let _ = writeln!(s, "    θ = {} rad", tuple(&theta, 4));
-        let _ = writeln!(s, "    p = {} m, y_a = {} m", tuple(&p, 4), num(ya, 0, 4));
-        let _ = writeln!(
-            s,
-            "    {:<12}{:<36}relative angles θ (J_θ = J_q T⁻¹)",
-            "", "absolute angles q"
-        );
-        for (k, (a, b)) in matrix_rows(&j1, 9, 4)
-            .iter()
-            .zip(matrix_rows(&j1t, 9, 4))
-            .enumerate()
-        {
-            let _ = writeln!(s, "    {:<12}{a:<36}{b}", if k == 0 { "J1" } else { "" });
-        }
-        let _ = writeln!(
-            s,
-            "    {:<12}{:<36}{}",
-            "J2",
-            matrix_rows(&j2, 9, 4)[0],
-            matrix_rows(&j2t, 9, 4)[0]
-        );
-        let _ = writeln!(
-            s,
-            "    det [J1; J2] = {} (exam: −cos q3 sin(q2 − q1) = {})",
-            num(je.determinant(), 0, 6),
-            num(-c_[2] * (q[1] - q[0]).sin(), 0, 6)
-        );
-        let _ = writeln!(
-            s,
-            "    vs the exam's closed forms J1 = [−s1 −s2 −s3; c1 c2 c3], J2 = [c1 c2 0]: max |difference| {d:.1e}"
-        );
+        rows.push(row);
     }
     let _ = writeln!(
         s,
@@ -525,4 +488,94 @@ pub fn exam_kinematics() -> anyhow::Result<(String, serde_json::Value)> {
         "max_difference_from_exam": worst,
     });
     Ok((s, json))
+}
+
+/// Exercise 1's kinematics at one configuration (label, q as text, q), in absolute and
+/// relative angles, against the exam's closed forms: the text (to `s`), the largest
+/// difference and the JSON row.
+fn kinematics_at(
+    absolute: &mut Robot,
+    relative: &mut Robot,
+    t: DMatrix<f64>,
+    (label, text, q): (&str, &str, [f64; 3]),
+    s: &mut String,
+) -> anyhow::Result<(f64, serde_json::Value)> {
+    let theta: Vec<f64> = (&t * nalgebra::DVector::from_column_slice(&q))
+        .iter()
+        .copied()
+        .collect();
+    let TaskValues { p, y_a: ya, j1, j2 } = absolute.tasks(&q)?;
+    let TaskValues {
+        p: pr,
+        y_a: yar,
+        j1: j1t,
+        j2: j2t,
+    } = relative.tasks(&theta)?;
+    // the exam's closed forms (absolute angles)
+    let (s_, c_) = (q.map(f64::sin), q.map(f64::cos));
+    let j1_exam = DMatrix::from_row_slice(2, 3, &[-s_[0], -s_[1], -s_[2], c_[0], c_[1], c_[2]]);
+    let j2_exam = DMatrix::from_row_slice(1, 3, &[c_[0], c_[1], 0.0]);
+    let p_exam = [c_.iter().sum::<f64>(), s_.iter().sum::<f64>()];
+    let diff = [
+        (&j1 - &j1_exam).amax(),
+        (&j2 - &j2_exam).amax(),
+        (p[0] - p_exam[0]).abs().max((p[1] - p_exam[1]).abs()),
+        (ya - (s_[0] + s_[1])).abs(),
+        (&j1t * &t - &j1).amax().max((&j2t * &t - &j2).amax()),
+        (pr[0] - p[0])
+            .abs()
+            .max((pr[1] - p[1]).abs())
+            .max((yar - ya).abs()),
+    ];
+    let d = diff.iter().copied().fold(0.0, f64::max);
+    let mut je = DMatrix::zeros(3, 3);
+    je.view_mut((0, 0), (2, 3)).copy_from(&j1);
+    je.view_mut((2, 0), (1, 3)).copy_from(&j2);
+    let row = json!({
+        "label": label,
+        "q": q,
+        "theta": theta,
+        "p": p,
+        "y_a": ya,
+        "J1": json_rows(&j1),
+        "J2": json_rows(&j2),
+        "J1_theta": json_rows(&j1t),
+        "J2_theta": json_rows(&j2t),
+        "det_JE": je.determinant(),
+        "det_JE_exam": -c_[2] * (q[1] - q[0]).sin(),
+        "max_difference_from_exam": d,
+    });
+    let _ = writeln!(s, "\n  q = {text} rad — {label}");
+    let _ = writeln!(s, "    θ = {} rad", tuple(&theta, 4));
+    let _ = writeln!(s, "    p = {} m, y_a = {} m", tuple(&p, 4), num(ya, 0, 4));
+    let _ = writeln!(
+        s,
+        "    {:<12}{:<36}relative angles θ (J_θ = J_q T⁻¹)",
+        "", "absolute angles q"
+    );
+    for (k, (a, b)) in matrix_rows(&j1, 9, 4)
+        .iter()
+        .zip(matrix_rows(&j1t, 9, 4))
+        .enumerate()
+    {
+        let _ = writeln!(s, "    {:<12}{a:<36}{b}", if k == 0 { "J1" } else { "" });
+    }
+    let _ = writeln!(
+        s,
+        "    {:<12}{:<36}{}",
+        "J2",
+        matrix_rows(&j2, 9, 4)[0],
+        matrix_rows(&j2t, 9, 4)[0]
+    );
+    let _ = writeln!(
+        s,
+        "    det [J1; J2] = {} (exam: −cos q3 sin(q2 − q1) = {})",
+        num(je.determinant(), 0, 6),
+        num(-c_[2] * (q[1] - q[0]).sin(), 0, 6)
+    );
+    let _ = writeln!(
+        s,
+        "    vs the exam's closed forms J1 = [−s1 −s2 −s3; c1 c2 c3], J2 = [c1 c2 0]: max |difference| {d:.1e}"
+    );
+    Ok((d, row))
 }

@@ -13,7 +13,7 @@ use nullspace::sim::constrained::{SimOutcome, SimResult, simulate as run_simulat
 use serde_json::json;
 use std::f64::consts::PI;
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The constrained part of exercise 2, computed once: the text and the numbers (JSON) of the
 /// demo, and what its page shows — the scenario and its simulation.
@@ -95,58 +95,7 @@ pub fn exercise2_constrained(out: &Path) -> anyhow::Result<Exercise2> {
     );
 
     // the 2 s simulation
-    let r = run_simulation(&sc, &mut |_| {})?;
-    let dir = out.join("ex2-simulation");
-    let mut files = crate::artifacts::simulation::write_outputs(&sc, &r, &dir)?;
-    let t: Vec<f64> = r.samples.iter().map(|x| x.t).collect();
-    let force = LineChart {
-        title: "ex2: constraint force Aᵀλ (exerted by the line on the robot)".into(),
-        x_label: "t (s)".into(),
-        y_label: "N·m (joint 1), N (joint 2)".into(),
-        series: vec![
-            Series {
-                name: "on joint 1".into(),
-                x: t.clone(),
-                y: r.samples.iter().map(|x| x.constraint_force[0]).collect(),
-            },
-            Series {
-                name: "on joint 2".into(),
-                x: t.clone(),
-                y: r.samples.iter().map(|x| x.constraint_force[1]).collect(),
-            },
-        ],
-        log_y: false,
-        markers: vec![],
-    };
-    let p = dir.join("constraint_force.svg");
-    crate::write_file(&p, &force.to_svg(820.0, 340.0))?;
-    files.push(p);
-    let _ = writeln!(
-        s,
-        "\n  simulation, {} s, {:?}, Δt = {} s, projection on h = 0 after each step: {}",
-        sc.simulation.duration,
-        sc.simulation.integrator,
-        sc.simulation.dt,
-        match &r.summary.outcome {
-            SimOutcome::Completed => "completed".to_string(),
-            SimOutcome::Diverged { t, reason } => format!("stopped at t = {t} s ({reason})"),
-            SimOutcome::StepLimit { t, steps } => {
-                format!("stopped at t = {t} s (the step limit, {steps} steps)")
-            }
-        }
-    );
-    s.push_str(&crate::artifacts::simulation::summary_text(&r).replace("  ", "    "));
-    let last = r
-        .samples
-        .last()
-        .map(|x| (x.q.clone(), x.lambda[0]))
-        .unwrap_or_default();
-    let _ = writeln!(
-        s,
-        "    the end-effector stays on x = k: at t = 2 s, q2 cos q1 = {:.12} m; λ(2 s) = {:.6}",
-        last.0[1] * last.0[0].cos(),
-        last.1
-    );
+    let (r, files, last) = simulation(&sc, out, &mut s)?;
     let _ = writeln!(s, "\nfiles written:");
     for f in &files {
         let _ = writeln!(s, "  {}", f.display());
@@ -259,4 +208,66 @@ pub fn exam_dynamics() -> anyhow::Result<(String, serde_json::Value)> {
         "max_difference_from_exam": worst,
     });
     Ok((s, json))
+}
+
+/// Exercise 2's 2 s simulation: its files (`ex2-simulation/` in `out`, with the constraint
+/// force plot), its text (to `s`); returns the run, the files and the final (q, λ).
+fn simulation(
+    sc: &Scenario,
+    out: &Path,
+    s: &mut String,
+) -> anyhow::Result<(SimResult, Vec<PathBuf>, (Vec<f64>, f64))> {
+    let r = run_simulation(sc, &mut |_| {})?;
+    let dir = out.join("ex2-simulation");
+    let mut files = crate::artifacts::simulation::write_outputs(sc, &r, &dir)?;
+    let t: Vec<f64> = r.samples.iter().map(|x| x.t).collect();
+    let force = LineChart {
+        title: "ex2: constraint force Aᵀλ (exerted by the line on the robot)".into(),
+        x_label: "t (s)".into(),
+        y_label: "N·m (joint 1), N (joint 2)".into(),
+        series: vec![
+            Series {
+                name: "on joint 1".into(),
+                x: t.clone(),
+                y: r.samples.iter().map(|x| x.constraint_force[0]).collect(),
+            },
+            Series {
+                name: "on joint 2".into(),
+                x: t.clone(),
+                y: r.samples.iter().map(|x| x.constraint_force[1]).collect(),
+            },
+        ],
+        log_y: false,
+        markers: vec![],
+    };
+    let p = dir.join("constraint_force.svg");
+    crate::write_file(&p, &force.to_svg(820.0, 340.0))?;
+    files.push(p);
+    let _ = writeln!(
+        s,
+        "\n  simulation, {} s, {:?}, Δt = {} s, projection on h = 0 after each step: {}",
+        sc.simulation.duration,
+        sc.simulation.integrator,
+        sc.simulation.dt,
+        match &r.summary.outcome {
+            SimOutcome::Completed => "completed".to_string(),
+            SimOutcome::Diverged { t, reason } => format!("stopped at t = {t} s ({reason})"),
+            SimOutcome::StepLimit { t, steps } => {
+                format!("stopped at t = {t} s (the step limit, {steps} steps)")
+            }
+        }
+    );
+    s.push_str(&crate::artifacts::simulation::summary_text(&r).replace("  ", "    "));
+    let last = r
+        .samples
+        .last()
+        .map(|x| (x.q.clone(), x.lambda[0]))
+        .unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "    the end-effector stays on x = k: at t = 2 s, q2 cos q1 = {:.12} m; λ(2 s) = {:.6}",
+        last.0[1] * last.0[0].cos(),
+        last.1
+    );
+    Ok((r, files, last))
 }

@@ -5,7 +5,7 @@
 use crate::render::format::{json_rows, matrix_rows, num, tuple};
 use nullspace::io::scenario::Scenario;
 use nullspace::redundancy::{Factorization, LevelReport, PrioritySettings, PrioritySolver};
-use nullspace::singularity::{AnalysisSettings, StackAnalysis};
+use nullspace::singularity::{AnalysisSettings, StackAnalysis, TaskAnalysis};
 use nullspace::tasks::Stack;
 use nullspace::{Data, singularity};
 use serde_json::json;
@@ -430,58 +430,7 @@ pub fn to_text(sc: &Scenario, stack: &Stack, a: &Analysis) -> String {
     );
     let _ = writeln!(s, "q = {} rad ({})", tuple(&a.q, 4), names.join(", "));
     for (i, t) in a.analysis.tasks.iter().enumerate() {
-        let level = stack
-            .levels()
-            .iter()
-            .position(|l| l.contains(&i))
-            .unwrap_or(0)
-            + 1;
-        let _ = writeln!(
-            s,
-            "\ntask '{}' (level {level}, dimension {})",
-            t.name,
-            t.jacobian.nrows()
-        );
-        for (k, row) in matrix_rows(&t.jacobian, 9, 4).iter().enumerate() {
-            let _ = writeln!(s, "  {} {row}", if k == 0 { "J =" } else { "   " });
-        }
-        let cond = if t.condition_number.is_finite() {
-            format!("{:.4}", t.condition_number)
-        } else {
-            "∞".into()
-        };
-        let _ = writeln!(
-            s,
-            "  rank {} of {}, σ = {}, manipulability {:.6}, condition number {cond}",
-            t.rank,
-            t.jacobian.nrows(),
-            tuple(&t.singular_values, 6),
-            t.manipulability
-        );
-        if t.is_singular() {
-            let _ = writeln!(
-                s,
-                "  SINGULAR: lost task directions {}",
-                t.lost_directions
-                    .iter()
-                    .map(|d| tuple(d, 4))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-        }
-        let _ = writeln!(
-            s,
-            "  joint motions that leave it unchanged: {}",
-            if t.null_motions.is_empty() {
-                "none".into()
-            } else {
-                t.null_motions
-                    .iter()
-                    .map(|d| tuple(d, 4))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            }
-        );
+        task_text(&mut s, stack, i, t);
     }
     let _ = writeln!(s);
     for (k, (l, r)) in a.analysis.levels.iter().zip(&a.levels).enumerate() {
@@ -562,4 +511,61 @@ pub fn to_text(sc: &Scenario, stack: &Stack, a: &Analysis) -> String {
         s.push_str(&limits_text(sc, l));
     }
     s
+}
+
+/// The text of task `i` of the stack's analysis: its level, J, rank, σ, manipulability,
+/// condition number, lost directions and null motions.
+fn task_text(s: &mut String, stack: &Stack, i: usize, t: &TaskAnalysis) {
+    let level = stack
+        .levels()
+        .iter()
+        .position(|l| l.contains(&i))
+        .unwrap_or(0)
+        + 1;
+    let _ = writeln!(
+        s,
+        "\ntask '{}' (level {level}, dimension {})",
+        t.name,
+        t.jacobian.nrows()
+    );
+    for (k, row) in matrix_rows(&t.jacobian, 9, 4).iter().enumerate() {
+        let _ = writeln!(s, "  {} {row}", if k == 0 { "J =" } else { "   " });
+    }
+    let cond = if t.condition_number.is_finite() {
+        format!("{:.4}", t.condition_number)
+    } else {
+        "∞".into()
+    };
+    let _ = writeln!(
+        s,
+        "  rank {} of {}, σ = {}, manipulability {:.6}, condition number {cond}",
+        t.rank,
+        t.jacobian.nrows(),
+        tuple(&t.singular_values, 6),
+        t.manipulability
+    );
+    if t.is_singular() {
+        let _ = writeln!(
+            s,
+            "  SINGULAR: lost task directions {}",
+            t.lost_directions
+                .iter()
+                .map(|d| tuple(d, 4))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  joint motions that leave it unchanged: {}",
+        if t.null_motions.is_empty() {
+            "none".into()
+        } else {
+            t.null_motions
+                .iter()
+                .map(|d| tuple(d, 4))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    );
 }

@@ -27,6 +27,7 @@ use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
 use nullspace::io::scenario::Scenario;
+use nullspace::sim::constrained::SimResult;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -197,32 +198,79 @@ struct RunSummary {
     ok: bool,
 }
 
+/// The scenario, checked against the options (`--package-path`, `--tolerance`) and its run
+/// time bounded.
+fn load(args: &Args) -> anyhow::Result<Scenario> {
+    if let Some(p) = args.package_path.iter().find(|p| !p.is_dir()) {
+        anyhow::bail!("--package-path {}: not a folder", p.display());
+    }
+    let mut sc = args.scenario.load_with(&args.simulation, true)?;
+    sc.limits &= !args.no_limits;
+    if let Some(t) = args.tolerance {
+        if !(t.is_finite() && t >= 0.0) {
+            anyhow::bail!("--tolerance {t}: expected a number ≥ 0");
+        }
+        if sc.stack.is_none() {
+            anyhow::bail!(
+                "--tolerance: scenario '{}' has no [[tasks]], so no CLIK run to judge",
+                sc.file.name
+            );
+        }
+        sc.tolerance = t;
+    }
+    if !sc.constraints.is_empty() || sc.file.input.is_some() {
+        crate::artifacts::simulation::bound_run_time(&mut sc)?;
+    }
+    Ok(sc)
+}
+
+impl RunSummary {
+    /// Adds the outcome of every CLIK run (text and JSON).
+    fn add_clik(&mut self, sc: &Scenario, runs: &ClikPair) {
+        let summary = self;
+        for (label, r, _) in runs.all() {
+            summary.ok &= r.converged(sc.tolerance);
+            summary.text.push_str(&format!(
+                "CLIK {label}: {}\n{}",
+                crate::artifacts::runs::clik_outcome_text(sc, r),
+                crate::artifacts::runs::limits_text(&r.limits)
+            ));
+            summary
+                .text
+                .push_str(&crate::artifacts::runs::enforced_text(sc, r));
+            summary
+                .text
+                .push_str(&crate::artifacts::hqp::summary_text(sc, r));
+            let mut json = crate::artifacts::runs::clik_outcome_json(sc, r);
+            if crate::artifacts::hqp::is_hqp(r) {
+                json["hqp"] = crate::artifacts::hqp::json(sc, r);
+            }
+            summary.json.insert(format!("clik_{label}"), json);
+        }
+    }
+
+    /// Adds the outcome of a simulation (text and JSON).
+    fn add_simulation(&mut self, sc: &Scenario, r: &SimResult) {
+        let summary = self;
+        summary.ok &= r.summary.outcome == nullspace::sim::constrained::SimOutcome::Completed;
+        summary.text.push_str("simulation:\n");
+        summary
+            .text
+            .push_str(&crate::artifacts::simulation::summary_text(r));
+        summary.json.insert(
+            "simulation".into(),
+            crate::artifacts::simulation::summary_json(sc, &r),
+        );
+    }
+}
+
 pub fn run(args: Args) -> Outcome {
     let mut summary = RunSummary {
         ok: true,
         ..Default::default()
     };
     let result = (|| -> anyhow::Result<Vec<PathBuf>> {
-        if let Some(p) = args.package_path.iter().find(|p| !p.is_dir()) {
-            anyhow::bail!("--package-path {}: not a folder", p.display());
-        }
-        let mut sc = args.scenario.load_with(&args.simulation, true)?;
-        sc.limits &= !args.no_limits;
-        if let Some(t) = args.tolerance {
-            if !(t.is_finite() && t >= 0.0) {
-                anyhow::bail!("--tolerance {t}: expected a number ≥ 0");
-            }
-            if sc.stack.is_none() {
-                anyhow::bail!(
-                    "--tolerance: scenario '{}' has no [[tasks]], so no CLIK run to judge",
-                    sc.file.name
-                );
-            }
-            sc.tolerance = t;
-        }
-        if !sc.constraints.is_empty() || sc.file.input.is_some() {
-            crate::artifacts::simulation::bound_run_time(&mut sc)?;
-        }
+        let sc = load(&args)?;
         let choices = Choices::of(&args, &sc)?;
         // every output folder is made before anything is written into any of them
         for (flag, dir) in [
@@ -244,25 +292,7 @@ pub fn run(args: Args) -> Outcome {
         let mut plots = Vec::new();
         if sc.stack.is_some() {
             let runs = ClikPair::run(&sc)?;
-            for (label, r, _) in runs.all() {
-                summary.ok &= r.converged(sc.tolerance);
-                summary.text.push_str(&format!(
-                    "CLIK {label}: {}\n{}",
-                    crate::artifacts::runs::clik_outcome_text(&sc, r),
-                    crate::artifacts::runs::limits_text(&r.limits)
-                ));
-                summary
-                    .text
-                    .push_str(&crate::artifacts::runs::enforced_text(&sc, r));
-                summary
-                    .text
-                    .push_str(&crate::artifacts::hqp::summary_text(&sc, r));
-                let mut json = crate::artifacts::runs::clik_outcome_json(&sc, r);
-                if crate::artifacts::hqp::is_hqp(r) {
-                    json["hqp"] = crate::artifacts::hqp::json(&sc, r);
-                }
-                summary.json.insert(format!("clik_{label}"), json);
-            }
+            summary.add_clik(&sc, &runs);
             let map = if choices.plots.wants("map") {
                 SingularityMap::of_report(&sc, &choices.map, &choices.map_range)?
             } else {
@@ -279,15 +309,7 @@ pub fn run(args: Args) -> Outcome {
         }
         if !sc.constraints.is_empty() || sc.file.input.is_some() {
             let r = nullspace::sim::constrained::simulate(&sc, &mut |_| {})?;
-            summary.ok &= r.summary.outcome == nullspace::sim::constrained::SimOutcome::Completed;
-            summary.text.push_str("simulation:\n");
-            summary
-                .text
-                .push_str(&crate::artifacts::simulation::summary_text(&r));
-            summary.json.insert(
-                "simulation".into(),
-                crate::artifacts::simulation::summary_json(&sc, &r),
-            );
+            summary.add_simulation(&sc, &r);
             plots.extend(dynamic_section_with(&mut page, &sc, &r, &choices.plots));
             files.extend(crate::artifacts::simulation::write_outputs(
                 &sc, &r, &args.out,

@@ -188,11 +188,6 @@ fn clik_figures(
 ) -> anyhow::Result<(Vec<PathBuf>, serde_json::Value)> {
     let (exact, damped) = (&runs.exact, &runs.damped);
     let mut written = Vec::new();
-    let series = |run: &ClikRun, name: &str, f: &dyn Fn(&clik::ClikSample) -> f64| Series {
-        name: name.to_string(),
-        x: run.samples.iter().map(|x| x.t).collect(),
-        y: run.samples.iter().map(f).collect(),
-    };
     let mut markers = Vec::new();
     if let ClikOutcome::Diverged { t, .. } = exact.outcome {
         markers.push((t, "exact diverges".to_string()));
@@ -207,48 +202,7 @@ fn clik_figures(
         t_sing,
         "closest to the algorithmic singularity (levels 1, 2)".to_string(),
     ));
-    let chart = LineChart {
-        title: "CLIK through an algorithmic singularity: joint-velocity norm".into(),
-        x_label: "t (s)".into(),
-        y_label: "|q̇| (rad/s)".into(),
-        series: vec![
-            series(exact, "exact (eq. 4)", &|x| x.qdot_norm()),
-            series(damped, "damped least squares", &|x| x.qdot_norm()),
-        ],
-        log_y: true,
-        markers: markers.clone(),
-    };
-    let errors = LineChart {
-        title: "task errors".into(),
-        x_label: "t (s)".into(),
-        y_label: "|e| (m)".into(),
-        series: vec![
-            series(exact, "p, exact", &|x| err_norm(&x.errors[0])),
-            series(exact, "y_a, exact", &|x| err_norm(&x.errors[1])),
-            series(damped, "p, damped", &|x| err_norm(&x.errors[0])),
-            series(damped, "y_a, damped", &|x| err_norm(&x.errors[1])),
-        ],
-        log_y: false,
-        markers: markers.clone(),
-    };
-    let sigma = LineChart {
-        title: "σ_min of the projected Jacobian per level".into(),
-        x_label: "t (s)".into(),
-        y_label: "σ_min".into(),
-        series: vec![
-            series(exact, "level 1 (J1), exact", &|x| x.sigma_min[0]),
-            series(exact, "level 2 (J2 P1), exact", &|x| x.sigma_min[1]),
-            series(damped, "level 1 (J1), damped", &|x| x.sigma_min[0]),
-            series(damped, "level 2 (J2 P1), damped", &|x| x.sigma_min[1]),
-        ],
-        log_y: true,
-        markers,
-    };
-    for (name, chart) in [
-        ("clik_qdot.svg", chart),
-        ("clik_errors.svg", errors),
-        ("clik_sigma.svg", sigma),
-    ] {
+    for (name, chart) in clik_charts(exact, damped, markers) {
         let p = out.join(name);
         crate::write_file(&p, &chart.to_svg(820.0, 360.0))?;
         written.push(p);
@@ -578,4 +532,60 @@ fn kinematics_at(
         "    vs the exam's closed forms J1 = [−s1 −s2 −s3; c1 c2 c3], J2 = [c1 c2 0]: max |difference| {d:.1e}"
     );
     Ok((d, row))
+}
+
+/// The CLIK run's three charts, with their file names: |q̇|, the task errors and σ_min per
+/// level, exact against damped, with the `markers`.
+fn clik_charts(
+    exact: &ClikRun,
+    damped: &ClikRun,
+    markers: Vec<(f64, String)>,
+) -> [(&'static str, LineChart); 3] {
+    let series = |run: &ClikRun, name: &str, f: &dyn Fn(&clik::ClikSample) -> f64| Series {
+        name: name.to_string(),
+        x: run.samples.iter().map(|x| x.t).collect(),
+        y: run.samples.iter().map(f).collect(),
+    };
+    let chart = LineChart {
+        title: "CLIK through an algorithmic singularity: joint-velocity norm".into(),
+        x_label: "t (s)".into(),
+        y_label: "|q̇| (rad/s)".into(),
+        series: vec![
+            series(exact, "exact (eq. 4)", &|x| x.qdot_norm()),
+            series(damped, "damped least squares", &|x| x.qdot_norm()),
+        ],
+        log_y: true,
+        markers: markers.clone(),
+    };
+    let errors = LineChart {
+        title: "task errors".into(),
+        x_label: "t (s)".into(),
+        y_label: "|e| (m)".into(),
+        series: vec![
+            series(exact, "p, exact", &|x| err_norm(&x.errors[0])),
+            series(exact, "y_a, exact", &|x| err_norm(&x.errors[1])),
+            series(damped, "p, damped", &|x| err_norm(&x.errors[0])),
+            series(damped, "y_a, damped", &|x| err_norm(&x.errors[1])),
+        ],
+        log_y: false,
+        markers: markers.clone(),
+    };
+    let sigma = LineChart {
+        title: "σ_min of the projected Jacobian per level".into(),
+        x_label: "t (s)".into(),
+        y_label: "σ_min".into(),
+        series: vec![
+            series(exact, "level 1 (J1), exact", &|x| x.sigma_min[0]),
+            series(exact, "level 2 (J2 P1), exact", &|x| x.sigma_min[1]),
+            series(damped, "level 1 (J1), damped", &|x| x.sigma_min[0]),
+            series(damped, "level 2 (J2 P1), damped", &|x| x.sigma_min[1]),
+        ],
+        log_y: true,
+        markers,
+    };
+    [
+        ("clik_qdot.svg", chart),
+        ("clik_errors.svg", errors),
+        ("clik_sigma.svg", sigma),
+    ]
 }

@@ -13,6 +13,7 @@ use nullspace::redundancy::ik::{
     IkReport, IkSettings, IkSolver, IkStatus, TaskResidual, scenario_stack,
 };
 use nullspace::tasks::{Stack, Task, TaskKind};
+use nullspace::{FrameId, Model};
 use serde_json::json;
 use std::io::Write;
 use std::process::ExitCode;
@@ -80,6 +81,48 @@ fn is_scenario(spec: &str) -> bool {
     }
 }
 
+/// The initial q of a MODEL's IK: `--q0`, or the middle of each joint's finite limits (0
+/// where a limit is infinite).
+fn initial_q(args: &Args, model: &Model, ik: &IkSolver) -> Result<Vec<f64>, Failure> {
+    Ok(match &args.q0 {
+        Some(text) => {
+            let q = parse_list("--q0", text).map_err(Failure::input)?;
+            check_length("--q0", &q, model).map_err(Failure::input)?;
+            q
+        }
+        None => {
+            let (lo, hi) = ik.position_limits();
+            lo.iter()
+                .zip(hi)
+                .map(|(a, b)| {
+                    if a.is_finite() && b.is_finite() {
+                        0.5 * (a + b)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        }
+    })
+}
+
+/// The frame's reached pose at q: position and roll, pitch, yaw.
+fn reached_pose(model: &Model, q: &[f64], frame: FrameId) -> Result<[f64; 6], Failure> {
+    let mut data = nullspace::Data::new(model);
+    nullspace::kinematics::forward_kinematics(model, &mut data, q)?;
+    nullspace::kinematics::update_frame_placements(model, &mut data)?;
+    let x = nullspace::kinematics::frame_placement(model, &data, frame)?;
+    let rpy = nullspace::spatial::rpy_from_rotation(&x.rotation);
+    Ok([
+        x.translation.x,
+        x.translation.y,
+        x.translation.z,
+        rpy[0],
+        rpy[1],
+        rpy[2],
+    ])
+}
+
 pub fn run(args: Args) -> Outcome {
     if is_scenario(&args.model.model) {
         return run_scenario(args);
@@ -119,42 +162,11 @@ pub fn run(args: Args) -> Outcome {
     let task = Task::new(frame_name.clone(), kind).with_target(target.clone());
     let stack = Stack::sequential(&model, vec![task])?;
     let mut ik = IkSolver::new(&model, stack, settings, !args.no_limits)?;
-    let q0 = match &args.q0 {
-        Some(text) => {
-            let q = parse_list("--q0", text).map_err(Failure::input)?;
-            check_length("--q0", &q, &model).map_err(Failure::input)?;
-            q
-        }
-        None => {
-            let (lo, hi) = ik.position_limits();
-            lo.iter()
-                .zip(hi)
-                .map(|(a, b)| {
-                    if a.is_finite() && b.is_finite() {
-                        0.5 * (a + b)
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        }
-    };
+    let q0 = initial_q(&args, &model, &ik)?;
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
     let limited = limited_names(&ik, names);
-    let mut data = nullspace::Data::new(&model);
-    nullspace::kinematics::forward_kinematics(&model, &mut data, ik.q())?;
-    nullspace::kinematics::update_frame_placements(&model, &mut data)?;
-    let x = nullspace::kinematics::frame_placement(&model, &data, frame)?;
-    let rpy = nullspace::spatial::rpy_from_rotation(&x.rotation);
-    let reached = [
-        x.translation.x,
-        x.translation.y,
-        x.translation.z,
-        rpy[0],
-        rpy[1],
-        rpy[2],
-    ];
+    let reached = reached_pose(&model, ik.q(), frame)?;
     let reached = &reached[..target.len()];
     let residual = ik.residuals().first().copied().unwrap_or_default();
     let reason = reason(&report, &limited);

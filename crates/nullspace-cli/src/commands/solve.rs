@@ -189,22 +189,9 @@ pub(crate) fn levels(p: &Map<String, Value>, n: usize, acc: bool) -> anyhow::Res
     Ok(out)
 }
 
-fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
-    let v: Value = serde_json::from_str(text).context("not JSON")?;
-    let p = v.as_object().ok_or_else(|| anyhow!("not a JSON object"))?;
-    let given = match (&args.solver, p.get("solver").and_then(Value::as_str)) {
-        (Some(s), _) => s.clone(),
-        (None, Some(s)) => s.to_string(),
-        (None, None) => bail!("no `solver` (give one per line or --solver)"),
-    };
-    if given == "hqp" {
-        return hqp::solve_line(args, p, &given, line);
-    }
-    let method = variant(&given)?;
-    let acc = p.contains_key("qddot_max");
-    if given == "acc" && !acc {
-        bail!("solver `acc` needs `qddot_max` (the joint acceleration bounds)");
-    }
+/// The joint bounds of a problem line: `qdot_max` (and `qdot_min`, default −max), or the
+/// acceleration ones with `acc`; checked against `n` when the line gives it.
+fn bounds(p: &Map<String, Value>, acc: bool) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let (max_name, min_name) = if acc {
         ("qddot_max", "qddot_min")
     } else {
@@ -224,6 +211,27 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
     {
         bail!("`n` = {declared} but the bounds have {n} entries");
     }
+    Ok((lo, hi))
+}
+
+fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
+    let v: Value = serde_json::from_str(text).context("not JSON")?;
+    let p = v.as_object().ok_or_else(|| anyhow!("not a JSON object"))?;
+    let given = match (&args.solver, p.get("solver").and_then(Value::as_str)) {
+        (Some(s), _) => s.clone(),
+        (None, Some(s)) => s.to_string(),
+        (None, None) => bail!("no `solver` (give one per line or --solver)"),
+    };
+    if given == "hqp" {
+        return hqp::solve_line(args, p, &given, line);
+    }
+    let method = variant(&given)?;
+    let acc = p.contains_key("qddot_max");
+    if given == "acc" && !acc {
+        bail!("solver `acc` needs `qddot_max` (the joint acceleration bounds)");
+    }
+    let (lo, hi) = bounds(p, acc)?;
+    let n = hi.len();
     let levels = levels(p, n, acc)?;
     let max_rows = levels.iter().map(|l| l.1.len()).max().unwrap_or(1);
     if max_rows > n {

@@ -254,6 +254,12 @@ fn info_text(model: &Model, source: &str) -> String {
     }
     let _ = writeln!(s, "\ntree (bodies; fixed joints merged):");
     tree(model, 0, "", &mut s);
+    frames_and_bodies_text(model, &mut s);
+    s
+}
+
+/// The text of `info` after the tree: the frames, the bodies, the warnings and the notes.
+fn frames_and_bodies_text(model: &Model, s: &mut String) {
     let _ = writeln!(s, "\nframes:");
     for f in model.frames() {
         let p = f.body_from_frame.translation;
@@ -308,7 +314,6 @@ fn info_text(model: &Model, source: &str) -> String {
             let _ = writeln!(s, "  - {n}");
         }
     }
-    s
 }
 
 /// The kinematic tree, one line per joint, drawn from an explicit stack (a long chain

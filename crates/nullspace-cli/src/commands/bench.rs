@@ -214,14 +214,14 @@ fn kinematics_cases<'a>(
 ) {
     if selected("fk") {
         let mut d = Data::new(m);
-        cases.push(case("fk", &qs, move |q| {
+        cases.push(case("fk", qs, move |q| {
             let _ = kinematics::forward_kinematics(m, &mut d, q);
             black_box(&d);
         }));
     }
     if selected("fk_frames") {
         let mut d = Data::new(m);
-        cases.push(case("fk_frames", &qs, move |q| {
+        cases.push(case("fk_frames", qs, move |q| {
             let _ = kinematics::forward_kinematics(m, &mut d, q);
             let _ = kinematics::update_frame_placements(m, &mut d);
             black_box(&d);
@@ -229,7 +229,7 @@ fn kinematics_cases<'a>(
     }
     if selected("jacobians") {
         let mut d = Data::new(m);
-        cases.push(case("jacobians", &qs, move |q| {
+        cases.push(case("jacobians", qs, move |q| {
             let _ = kinematics::compute_joint_jacobians(m, &mut d, q);
             black_box(&d);
         }));
@@ -237,7 +237,7 @@ fn kinematics_cases<'a>(
     if selected("frame_jacobian") {
         let mut d = Data::new(m);
         let mut j = Matrix6xX::zeros(m.nv());
-        cases.push(case("frame_jacobian", &qs, move |q| {
+        cases.push(case("frame_jacobian", qs, move |q| {
             let _ = kinematics::compute_joint_jacobians(m, &mut d, q);
             let _ = kinematics::frame_jacobian(
                 m,
@@ -273,7 +273,7 @@ fn constrained_case<'a>(
         let mut solver = ConstrainedSolver::new(m.nv(), set.dim());
         let mut d = Data::new(m);
         let n = m.nv();
-        cases.push(case("constrained_fd_full", &states, move |x| {
+        cases.push(case("constrained_fd_full", states, move |x| {
             let (q, v, tau) = (&x[..n], &x[n..2 * n], &x[3 * n..4 * n]);
             if set.evaluate(m, &mut d, q, v).is_err() {
                 return;
@@ -305,7 +305,7 @@ fn priority_cases<'a>(
         let mut qd = vec![0.0; m.nv()];
         let mut k = 0;
         let probs = problems;
-        cases.push(case(name, &qs, move |_| {
+        cases.push(case(name, qs, move |_| {
             let p = &probs[k];
             k = if k + 1 == probs.len() { 0 } else { k + 1 };
             for (l, (j, v)) in p.iter().take(levels).enumerate() {

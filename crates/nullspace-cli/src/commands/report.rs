@@ -259,7 +259,7 @@ impl RunSummary {
             .push_str(&crate::artifacts::simulation::summary_text(r));
         summary.json.insert(
             "simulation".into(),
-            crate::artifacts::simulation::summary_json(sc, &r),
+            crate::artifacts::simulation::summary_json(sc, r),
         );
     }
 }

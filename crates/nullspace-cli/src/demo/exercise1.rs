@@ -143,7 +143,7 @@ fn special_configurations(sc: &Scenario, s: &mut String) -> anyhow::Result<Vec<s
     for (label, text, q) in special() {
         let desired: Vec<Vec<f64>> = vec![vec![0.1, -0.2], vec![0.3]];
         let a = crate::artifacts::analysis::compute(
-            &sc,
+            sc,
             &q,
             desired,
             PrioritySettings::default(),
@@ -171,7 +171,7 @@ fn special_configurations(sc: &Scenario, s: &mut String) -> anyhow::Result<Vec<s
         configurations.push(json!({
             "label": label,
             "q": q,
-            "analysis": crate::artifacts::analysis::to_json(&sc, sc.stack()?, &a),
+            "analysis": crate::artifacts::analysis::to_json(sc, sc.stack()?, &a),
         }));
     }
 
@@ -269,9 +269,9 @@ fn singularity_map(
     s: &mut String,
 ) -> anyhow::Result<(SingularityMap, PathBuf, serde_json::Value)> {
     let ps = out.join("singularities.svg");
-    let base = crate::artifacts::singularity_map::base_configuration(&sc, &["q1=0.3".to_string()])?;
+    let base = crate::artifacts::singularity_map::base_configuration(sc, &["q1=0.3".to_string()])?;
     let sw = crate::artifacts::singularity_map::sweep(
-        &sc,
+        sc,
         [1, 2],
         &base,
         [(-PI, PI); 2],
@@ -279,7 +279,7 @@ fn singularity_map(
         crate::artifacts::singularity_map::MAP_RATIO,
         false,
     )?;
-    let map = SingularityMap::new(&sc, &sw, "q1 = 0.3")?;
+    let map = SingularityMap::new(sc, &sw, "q1 = 0.3")?;
     use crate::artifacts::singularity_map::Near;
     let count = |a: Near, b: Near| sw.points.iter().filter(|p| p.3 == a || p.3 == b).count();
     let (near_task, near_alg) = (

@@ -210,13 +210,16 @@ pub fn exam_dynamics() -> anyhow::Result<(String, serde_json::Value)> {
     Ok((s, json))
 }
 
+/// The last sample's q and λ.
+type FinalState = (Vec<f64>, f64);
+
 /// Exercise 2's 2 s simulation: its files (`ex2-simulation/` in `out`, with the constraint
 /// force plot), its text (to `s`); returns the run, the files and the final (q, λ).
 fn simulation(
     sc: &Scenario,
     out: &Path,
     s: &mut String,
-) -> anyhow::Result<(SimResult, Vec<PathBuf>, (Vec<f64>, f64))> {
+) -> anyhow::Result<(SimResult, Vec<PathBuf>, FinalState)> {
     let r = run_simulation(sc, &mut |_| {})?;
     let dir = out.join("ex2-simulation");
     let mut files = crate::artifacts::simulation::write_outputs(sc, &r, &dir)?;

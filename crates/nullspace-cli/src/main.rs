@@ -7,6 +7,12 @@
 //! run that did not reach its end as asked: a simulation that diverged (its trajectory up to
 //! there is written), or a CLIK run of `report` that diverged or ended with a task error
 //! above its tolerance (`[clik] tolerance`, `--tolerance`).
+//!
+//! Layout: [`commands`] (one thin module per subcommand: arguments → library → artifacts; no
+//! command imports another), [`artifacts`] (the report data the commands and the demo share,
+//! and their CSV/JSON/text forms), [`render`] (text formatting, SVG plots, the HTML page and
+//! its sections; the page's JavaScript and CSS in `render/assets/`, `include_str!`), [`demo`]
+//! (the exam's exercises for `nullspace demo`).
 
 mod artifacts;
 mod commands;

@@ -7,18 +7,19 @@
 //! run that did not reach its end as asked: a simulation that diverged (its trajectory up to
 //! there is written), or a CLIK run of `report` that diverged or ended with a task error
 //! above its tolerance (`[clik] tolerance`, `--tolerance`).
+//!
+//! Layout: [`commands`] (one thin module per subcommand: arguments → library → artifacts; no
+//! command imports another), [`artifacts`] (the report data the commands and the demo share,
+//! and their CSV/JSON/text forms), [`render`] (text formatting, SVG plots, the HTML page and
+//! its sections; the page's JavaScript and CSS in `render/assets/`, `include_str!`), [`demo`]
+//! (the exam's exercises for `nullspace demo`).
 
+mod artifacts;
 mod commands;
-mod format;
-mod hqp_out;
-mod html;
-mod images;
+mod demo;
 mod model_args;
-mod plot;
-mod runs;
+mod render;
 mod scenario_args;
-mod snapshot;
-mod view3d;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -131,7 +132,7 @@ fn main() -> ExitCode {
                 .downcast_ref::<std::io::Error>()
                 .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe);
             if !broken_pipe {
-                eprintln!("error: {}", format::one_line(&f.error));
+                eprintln!("error: {}", render::format::one_line(&f.error));
             }
             ExitCode::from(f.code)
         }

@@ -190,7 +190,7 @@ impl ModelArgs {
         for (name, values) in parse_lock_configurations(&self.options.lock)? {
             *d = d.clone().lock_configuration(name, values);
         }
-        crate::runs::warn_locks(d);
+        crate::artifacts::runs::warn_locks(d);
         loaded
             .build()
             .with_context(|| format!("model {}", self.model))

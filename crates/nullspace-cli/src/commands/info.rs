@@ -1,7 +1,7 @@
 //! `nullspace info MODEL [--json]`.
 
-use crate::format::{WIDTH, finite_or_null, fit, json_rows};
 use crate::model_args::ModelArgs;
+use crate::render::format::{WIDTH, finite_or_null, fit, json_rows};
 use crate::{Failure, Outcome, emit};
 use nalgebra::DMatrix;
 use nullspace::Model;
@@ -258,6 +258,12 @@ fn info_text(model: &Model, source: &str) -> String {
     }
     let _ = writeln!(s, "\ntree (bodies; fixed joints merged):");
     tree(model, 0, "", &mut s);
+    frames_and_bodies_text(model, &mut s);
+    s
+}
+
+/// The text of `info` after the tree: the frames, the bodies, the warnings and the notes.
+fn frames_and_bodies_text(model: &Model, s: &mut String) {
     let _ = writeln!(s, "\nframes:");
     for f in model.frames() {
         let p = f.body_from_frame.translation;
@@ -312,7 +318,6 @@ fn info_text(model: &Model, source: &str) -> String {
             let _ = writeln!(s, "  - {n}");
         }
     }
-    s
 }
 
 /// The kinematic tree, one line per joint, drawn from an explicit stack (a long chain

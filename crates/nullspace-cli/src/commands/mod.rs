@@ -1,14 +1,12 @@
-//! One module per subcommand.
+//! One module per subcommand, each thin: its arguments, validated, passed to the library,
+//! and the results written through [`crate::artifacts`] and [`crate::render`]. No command
+//! module imports another (shared pieces live in those two, the demo in [`crate::demo`]).
 
 pub mod analyze;
 pub mod bench;
-pub mod bench_suites;
 pub mod constrained;
 pub mod convert;
 pub mod demo;
-pub mod demo_constrained;
-pub mod demo_derive;
-pub mod demo_priority;
 pub mod derive;
 pub mod dynamics;
 pub mod eval;
@@ -18,4 +16,3 @@ pub mod report;
 pub mod simulate;
 pub mod singularities;
 pub mod solve;
-pub mod solve_hqp;

@@ -9,7 +9,7 @@
 //! | `tasks` | yes | levels, highest priority first: `{"J": [[n numbers] × m], "dx": [m]}` |
 //! | `qdot_max` | yes | upper joint velocity bounds, n |
 //! | `qdot_min` | no | lower bounds (default `-qdot_max`) |
-//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns`; `hqp` (the hierarchical QP: see [`super::solve_hqp`] for its `levels` form and output) |
+//! | `solver` | yes, unless `--solver` | `sns` / `basic` (basic SNS), `osns` / `optimal` (optimal SNS); the sns_ik names `fsns`, `sns_base` map to `sns` and `osns_sm`, `fosns`, `acc` to `osns`; `hqp` (the hierarchical QP: see [`hqp`] for its `levels` form and output) |
 //! | `dq_cs` | no | a last level `I q̇ = dq_cs` (sns_ik's configuration-space goal) |
 //! | `qddot_max`, `qddot_min` | instead of `qdot_*` | the acceleration level (sns_ik's `acc` lines): the box is on q̈, `dx` is ẍ |
 //! | `dJdq` | no, acceleration level | the drift J̇q̇ of the first task (a task's own `dJdq` overrides): the level is `J q̈ = s ẍ − J̇q̇` |
@@ -27,6 +27,8 @@
 //! `--batch-ms` long after 3 warm-up calls — the way the harness times (its `t_ns` and
 //! `t_wall_ns`); the levels are loaded before the loop, only the solve is timed. A bad line gives `{"line": N, "status": "error", "error": …}`
 //! and the run goes on; the exit code is then 2.
+
+mod hqp;
 
 use crate::{Failure, Outcome};
 use anyhow::{Context, anyhow, bail};
@@ -187,22 +189,9 @@ pub(crate) fn levels(p: &Map<String, Value>, n: usize, acc: bool) -> anyhow::Res
     Ok(out)
 }
 
-fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
-    let v: Value = serde_json::from_str(text).context("not JSON")?;
-    let p = v.as_object().ok_or_else(|| anyhow!("not a JSON object"))?;
-    let given = match (&args.solver, p.get("solver").and_then(Value::as_str)) {
-        (Some(s), _) => s.clone(),
-        (None, Some(s)) => s.to_string(),
-        (None, None) => bail!("no `solver` (give one per line or --solver)"),
-    };
-    if given == "hqp" {
-        return super::solve_hqp::solve_line(args, p, &given, line);
-    }
-    let method = variant(&given)?;
-    let acc = p.contains_key("qddot_max");
-    if given == "acc" && !acc {
-        bail!("solver `acc` needs `qddot_max` (the joint acceleration bounds)");
-    }
+/// The joint bounds of a problem line: `qdot_max` (and `qdot_min`, default −max), or the
+/// acceleration ones with `acc`; checked against `n` when the line gives it.
+fn bounds(p: &Map<String, Value>, acc: bool) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let (max_name, min_name) = if acc {
         ("qddot_max", "qddot_min")
     } else {
@@ -222,6 +211,27 @@ fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
     {
         bail!("`n` = {declared} but the bounds have {n} entries");
     }
+    Ok((lo, hi))
+}
+
+fn solve_line(args: &Args, text: &str, line: usize) -> anyhow::Result<Value> {
+    let v: Value = serde_json::from_str(text).context("not JSON")?;
+    let p = v.as_object().ok_or_else(|| anyhow!("not a JSON object"))?;
+    let given = match (&args.solver, p.get("solver").and_then(Value::as_str)) {
+        (Some(s), _) => s.clone(),
+        (None, Some(s)) => s.to_string(),
+        (None, None) => bail!("no `solver` (give one per line or --solver)"),
+    };
+    if given == "hqp" {
+        return hqp::solve_line(args, p, &given, line);
+    }
+    let method = variant(&given)?;
+    let acc = p.contains_key("qddot_max");
+    if given == "acc" && !acc {
+        bail!("solver `acc` needs `qddot_max` (the joint acceleration bounds)");
+    }
+    let (lo, hi) = bounds(p, acc)?;
+    let n = hi.len();
     let levels = levels(p, n, acc)?;
     let max_rows = levels.iter().map(|l| l.1.len()).max().unwrap_or(1);
     if max_rows > n {

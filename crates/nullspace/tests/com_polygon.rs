@@ -151,7 +151,7 @@ fn the_rows_match_finite_differences_of_the_com() {
 #[test]
 fn the_com_stays_over_the_foot_while_the_hand_reaches_out() {
     let sc = reach(|_| {});
-    let run = clik::run_scenario(&sc).unwrap();
+    let run = nullspace::io::run::clik_scenario(&sc).unwrap();
     assert_eq!(run.solver, "hqp");
     let model = &sc.model;
     let mut data = Data::new(model);
@@ -187,7 +187,7 @@ fn the_com_stays_over_the_foot_while_the_hand_reaches_out() {
         f.tasks.retain(|t| t.name != "balance");
         f.stack.as_mut().unwrap().levels = vec![vec!["hand".into()], vec!["posture".into()]];
     });
-    let free_run = clik::run_scenario(&free).unwrap();
+    let free_run = nullspace::io::run::clik_scenario(&free).unwrap();
     let free_worst = free_run
         .samples
         .iter()

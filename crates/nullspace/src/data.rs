@@ -114,7 +114,7 @@ impl Data {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::InvalidArgument`] naming both sizes.
+    /// [`crate::Error::WorkspaceMismatch`] naming both sizes.
     ///
     /// # Examples
     ///
@@ -146,7 +146,7 @@ impl Data {
                 s[0], s[1], s[2], s[3], s[4]
             )
         };
-        crate::Error::InvalidArgument {
+        crate::Error::WorkspaceMismatch {
             what: "data".into(),
             message: format!(
                 "this workspace was made for another model ({}; model '{}' has {}): make one with Data::new(&model)",

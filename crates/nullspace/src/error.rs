@@ -1,17 +1,36 @@
-//! The library's one error type.
+//! The library's one error type, and the policy of what is an error.
 //!
-//! `Error` is for misuse and bad input: a malformed file, an unknown name, a vector of the
-//! wrong length, a non-finite number, a physically impossible inertia. Numerical outcomes
-//! (a singular configuration, an infeasible constraint) are never errors: they come back as
-//! a status inside the result of the algorithm that met them.
+//! # Policy: error or status?
+//!
+//! * **An [`Error`] is misuse or bad input**: a malformed file, an unknown name, a vector of
+//!   the wrong length, a non-finite number, a tolerance out of its domain, a physically
+//!   impossible model, an operation the model does not support. The caller must change what
+//!   it passes.
+//! * **A numerical outcome is a status**, not an error, wherever the algorithm can still
+//!   return something meaningful: a singular stack, a saturated task, an infeasible bound,
+//!   a stopped iteration come back inside the result of the algorithm that met them, with
+//!   diagnostics (e.g. [`crate::singularity::StackAnalysis`], the HQP's
+//!   [`crate::redundancy::hqp::HqpStatus`], the IK's [`crate::redundancy::ik::IkStatus`]).
+//! * **The few numerical outcomes that leave no result** (forward dynamics with a `B(q)` that is
+//!   singular *at this configuration*, an overflow to ±∞, a diverged simulation) are
+//!   [`Error::Numeric`] carrying a [`NumericError`]: never a silent NaN, and never confused with
+//!   bad input ([`ErrorKind::Numeric`]).
+//!
+//! Every error belongs to one [`ErrorKind`] ([`Error::kind`]: argument, model, numeric, load,
+//! io), the level at which a binding maps errors to exception classes; callers that branch on
+//! the cause match the structured variants ([`Error::Dimension`], [`Error::NonFinite`],
+//! [`Error::UnknownName`], [`Error::OutOfRange`], [`Error::Unsupported`],
+//! [`Error::WorkspaceMismatch`], [`NumericError::SingularInertia`], …). The messages name what
+//! is wrong and where; match variants, not message text.
 //!
 //! # Examples
 //!
 //! ```
-//! use nullspace::{builtin, Error};
+//! use nullspace::{builtin, Error, ErrorKind};
 //! // bad input is an error, with a message that names the problem …
 //! let err = builtin::load("ur5").unwrap().frame_id("tool").unwrap_err();
 //! assert!(matches!(err, Error::UnknownName { kind: "frame", .. }));
+//! assert_eq!(err.kind(), ErrorKind::Argument);
 //! assert!(err.to_string().starts_with("unknown frame 'tool' (known: "));
 //! // … a singular configuration is not: the analysis reports it
 //! ```
@@ -144,7 +163,39 @@ pub enum Error {
         /// The value found.
         value: f64,
     },
-    /// An argument out of its domain (a negative tolerance, an unsupported option, …).
+    /// A number outside its domain or an index past the end: a negative tolerance, a lower
+    /// bound above the upper one, a level the solver does not have.
+    #[error("{what}: {message}")]
+    OutOfRange {
+        /// The argument, e.g. `rank_tolerance` or `bounds of joint 3`.
+        what: String,
+        /// The value and its domain.
+        message: String,
+    },
+    /// An operation this model (or this kind of joint) does not support, e.g. the symbolic
+    /// derivation of a spherical joint.
+    #[error("{what}: {message}")]
+    Unsupported {
+        /// The operation or input, e.g. `symbolic derivation`.
+        what: String,
+        /// What the model has that the operation does not support.
+        message: String,
+    },
+    /// A workspace or solver sized for another model or problem (a [`crate::Data`] of another
+    /// model, a solver built for other level sizes).
+    #[error("{what}: {message}")]
+    WorkspaceMismatch {
+        /// The workspace, e.g. `data` or `priority solver`.
+        what: String,
+        /// Both shapes, and how to make a matching workspace.
+        message: String,
+    },
+    /// A numerical outcome that leaves no result: see [`NumericError`] and the policy in the
+    /// module docs.
+    #[error(transparent)]
+    Numeric(#[from] NumericError),
+    /// Any other invalid argument (an inconsistent combination of options, a call out of
+    /// order, …).
     #[error("{what}: {message}")]
     InvalidArgument {
         /// The argument.
@@ -160,6 +211,170 @@ pub enum Error {
         /// The operating-system error.
         #[source]
         source: std::io::Error,
+    },
+}
+
+/// The category of an [`Error`]: what a caller (or a binding's exception class) does about it.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data, ErrorKind};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let err = dynamics::rnea(&model, &mut data, &[0.0], &[0.0; 2], &[0.0; 2]).unwrap_err();
+/// assert_eq!(err.kind(), ErrorKind::Argument);
+/// // b11 = I1 + I2 + m2 (q2 − d)² overflows: a numerical outcome, not bad input
+/// let err = dynamics::crba(&model, &mut data, &[0.1, 1e200]).unwrap_err();
+/// assert_eq!(err.kind(), ErrorKind::Numeric);
+/// assert_eq!(builtin::load("kuka").unwrap_err().kind(), ErrorKind::Argument);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// Bad input to a function: a size, a non-finite number, an unknown name, a value out of
+    /// its domain, a workspace of another model.
+    Argument,
+    /// A model that is not a valid robot, or that the operation does not support.
+    Model,
+    /// A numerical outcome that leaves no result (singular `B(q)` at this configuration,
+    /// overflow, a diverged simulation).
+    Numeric,
+    /// A file that does not parse or does not follow its schema.
+    Load,
+    /// A file that could not be read or written.
+    Io,
+}
+
+impl Error {
+    /// The category of this error (see the module docs for the policy).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nullspace::{Error, ErrorKind};
+    /// let e = Error::out_of_range("rank_tolerance", "-1: must be a finite number ≥ 0");
+    /// assert_eq!(e.kind(), ErrorKind::Argument);
+    /// assert_eq!(e.to_string(), "rank_tolerance: -1: must be a finite number ≥ 0");
+    /// ```
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Parse { .. } => ErrorKind::Load,
+            Error::InvalidModel { .. } | Error::InvalidInertia { .. } | Error::Unsupported { .. } => {
+                ErrorKind::Model
+            }
+            Error::UnknownName { .. }
+            | Error::Dimension { .. }
+            | Error::NonFinite { .. }
+            | Error::OutOfRange { .. }
+            | Error::WorkspaceMismatch { .. }
+            | Error::InvalidArgument { .. } => ErrorKind::Argument,
+            Error::Numeric(_) => ErrorKind::Numeric,
+            Error::Io { .. } => ErrorKind::Io,
+        }
+    }
+
+    /// [`Error::InvalidArgument`] from its two parts.
+    ///
+    /// ```
+    /// let e = nullspace::Error::invalid_argument("SNS solve", "no level loaded");
+    /// assert_eq!(e.to_string(), "SNS solve: no level loaded");
+    /// ```
+    pub fn invalid_argument(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidArgument {
+            what: what.into(),
+            message: message.into(),
+        }
+    }
+
+    /// [`Error::OutOfRange`] from its two parts.
+    ///
+    /// ```
+    /// let e = nullspace::Error::out_of_range("max_step", "must exceed min_step");
+    /// assert!(matches!(e, nullspace::Error::OutOfRange { .. }));
+    /// ```
+    pub fn out_of_range(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::OutOfRange {
+            what: what.into(),
+            message: message.into(),
+        }
+    }
+
+    /// [`Error::Unsupported`] from its two parts.
+    ///
+    /// ```
+    /// let e = nullspace::Error::unsupported("symbolic derivation", "1-DoF joints only");
+    /// assert_eq!(e.kind(), nullspace::ErrorKind::Model);
+    /// ```
+    pub fn unsupported(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Unsupported {
+            what: what.into(),
+            message: message.into(),
+        }
+    }
+
+    /// [`Error::WorkspaceMismatch`] from its two parts.
+    ///
+    /// ```
+    /// let e = nullspace::Error::workspace_mismatch("priority solver", "built for other level sizes");
+    /// assert_eq!(e.kind(), nullspace::ErrorKind::Argument);
+    /// ```
+    pub fn workspace_mismatch(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::WorkspaceMismatch {
+            what: what.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// A numerical outcome that leaves an algorithm without a result. Not bad input: the same call
+/// succeeds at another configuration or with smaller inputs ([`ErrorKind::Numeric`]).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{builtin, dynamics, Data, Error, NumericError};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut data = Data::new(&model);
+/// let err = dynamics::crba(&model, &mut data, &[0.1, 1e200]).unwrap_err();
+/// assert!(matches!(err, Error::Numeric(NumericError::Overflow { index: 1, .. })), "{err}");
+/// assert!(err.to_string().ends_with("the inputs are too large"));
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NumericError {
+    /// The joint-space inertia matrix `B(q)` is singular at this configuration (the model
+    /// itself can be valid: [`crate::dynamics::check_mass_distribution`] passes).
+    #[error("{element}: {message}")]
+    SingularInertia {
+        /// The joint or coordinate whose pivot failed, e.g. `coordinate 'q3'`.
+        element: String,
+        /// Index of the failed pivot (joint velocity index or generalized coordinate).
+        index: usize,
+        /// The explanation.
+        message: String,
+    },
+    /// A result (or an intermediate such as an articulated inertia) overflowed to ±∞ or NaN.
+    #[error("{what}: {message}")]
+    Overflow {
+        /// The algorithm or input, e.g. `crba` or `q`.
+        what: String,
+        /// Index of the first non-finite entry.
+        index: usize,
+        /// The value found.
+        value: f64,
+        /// The explanation.
+        message: String,
+    },
+    /// A time integration that left the finite numbers or could not keep its step.
+    #[error("{what}: {message}")]
+    Diverged {
+        /// The quantity, e.g. `state` or `adaptive step`.
+        what: String,
+        /// The simulation time at which it happened, s.
+        time: f64,
+        /// The explanation.
+        message: String,
     },
 }
 

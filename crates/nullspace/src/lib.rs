@@ -61,5 +61,5 @@ pub mod symbolic;
 pub mod tasks;
 
 pub use data::Data;
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, NumericError, Result};
 pub use model::{FrameId, Model, ModelDescription};

@@ -402,7 +402,7 @@ fn bad_inputs_are_errors() {
     ));
     assert!(matches!(
         dynamics::rnea(&model, &mut data, &q, &[1e200; 6], &q),
-        Err(Error::InvalidArgument { .. })
+        Err(Error::Numeric(nullspace::NumericError::Overflow { .. }))
     ));
     // overflow is reported, never a silent NaN or ∞: b11 = I1 + I2 + m2 (q2 − d)² overflows
     let rp = builtin::load("rp-line").unwrap();

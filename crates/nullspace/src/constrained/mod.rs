@@ -55,7 +55,7 @@ use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
     jacobi_svd_rows,
 };
-use crate::{Error, Result};
+use crate::{Error, NumericError, Result};
 use nalgebra::DMatrix;
 
 /// How S = A B⁻¹ Aᵀ (or A Aᵀ) was inverted.
@@ -248,10 +248,12 @@ impl ConstrainedSolver {
             }
         }
         if !cholesky_in_place(&mut self.lb, n) {
-            return Err(Error::InvalidArgument {
-                what: "inertia matrix B".into(),
+            return Err(NumericError::SingularInertia {
+                element: "inertia matrix B".into(),
+                index: 0,
                 message: "is not positive definite: some moving bodies have no mass or inertia, so the dynamics are undefined".into(),
-            });
+            }
+            .into());
         }
         // X = B⁻¹ Aᵀ, column j from row j of A
         let mut col = std::mem::take(&mut self.y);
@@ -357,7 +359,7 @@ impl ConstrainedSolver {
     /// # Errors
     ///
     /// [`Error::Dimension`] for inputs not of the solver's sizes, [`Error::NonFinite`] for
-    /// non-finite input, [`Error::InvalidArgument`] when B is not positive definite.
+    /// non-finite input, [`crate::NumericError::SingularInertia`] when B is not positive definite.
     ///
     /// ```
     /// use nalgebra::DMatrix;

@@ -28,7 +28,7 @@ use nalgebra::{DMatrix, Vector3};
 /// # Errors
 ///
 /// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
-/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+/// or not finite, [`crate::NumericError::Overflow`] if the result is not finite.
 ///
 /// # Examples
 ///

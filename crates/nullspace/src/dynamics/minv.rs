@@ -34,7 +34,8 @@ use nalgebra::DMatrix;
 ///
 /// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
 /// or not finite; [`crate::Error::InvalidModel`] naming the joint and links when `B` is
-/// singular.
+/// singular for every q (no mass), [`crate::NumericError::SingularInertia`] when it is singular
+/// at this q, [`crate::NumericError::Overflow`] when the result is not finite.
 ///
 /// # Examples
 ///

@@ -43,9 +43,12 @@
 //! # Errors
 //!
 //! Sizes and finiteness of every input are checked. Forward dynamics and `B⁻¹` need `B`
-//! positive definite: a joint whose subtree carries no mass or inertia it can accelerate
-//! gives [`Error::InvalidModel`] naming the joint and the links of the bodies it moves
-//! ([`check_mass_distribution`] finds every such joint without a configuration).
+//! positive definite: a joint whose subtree carries no mass (nor armature) gives
+//! [`Error::InvalidModel`] naming the joint and the links of the bodies it moves
+//! ([`check_mass_distribution`] finds every such joint without a configuration); a `B(q)`
+//! singular only at this configuration is the numerical outcome
+//! [`crate::NumericError::SingularInertia`], and a result that overflows is
+//! [`crate::NumericError::Overflow`] (both inside [`Error::Numeric`]).
 //!
 //! # Examples
 //!
@@ -88,7 +91,7 @@ use crate::data::Data;
 use crate::error::check_vector;
 use crate::kinematics::fk::forward_kinematics_theta;
 use crate::model::Model;
-use crate::{Error, Result};
+use crate::{Error, NumericError, Result};
 use algebra::{Force, Motion, WorldInertia};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
@@ -364,17 +367,23 @@ fn is_descendant(model: &Model, mut e: usize, b: usize) -> bool {
 }
 
 /// The error for a joint with no inertia to accelerate: names the joint and the links of
-/// every body it moves.
+/// every body it moves. A model error when the joint moves no mass at all (every
+/// configuration is singular, [`check_mass_distribution`]), a [`NumericError`] otherwise
+/// (singular at this configuration, or an overflow).
 #[cold]
 fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
+    let joint = &model.joints[b - 1];
     if !pivot.is_finite() {
-        return Error::InvalidArgument {
+        return NumericError::Overflow {
             what: "q".into(),
+            index: joint.idx_v,
+            value: pivot,
             message: format!(
                 "the articulated inertia of joint '{}' is not finite ({pivot}): the inputs are too large",
-                model.joints[b - 1].name
+                joint.name
             ),
-        };
+        }
+        .into();
     }
     let links = subtree_links(model, b);
     let mass: f64 = (b..subtree_end(model, b))
@@ -385,13 +394,21 @@ fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
     } else {
         format!("carry {mass} kg but no inertia about its axis at this configuration")
     };
-    Error::InvalidModel {
-        element: format!("joint '{}'", model.joints[b - 1].name),
-        message: format!(
-            "the dynamics are undefined: the inertia matrix B is singular (pivot {pivot:e}) because \
-             the bodies this joint moves (links {}) {why}; give them a mass and inertia, or an armature",
-            links.join(", ")
-        ),
+    let element = format!("joint '{}'", joint.name);
+    let message = format!(
+        "the dynamics are undefined: the inertia matrix B is singular (pivot {pivot:e}) because \
+         the bodies this joint moves (links {}) {why}; give them a mass and inertia, or an armature",
+        links.join(", ")
+    );
+    if massless_joints(model).contains(&b) {
+        Error::InvalidModel { element, message }
+    } else {
+        NumericError::SingularInertia {
+            element,
+            index: joint.idx_v,
+            message,
+        }
+        .into()
     }
 }
 
@@ -514,18 +531,22 @@ fn cholesky_solve(l: &DMatrix<f64>, x: &mut [f64]) {
     }
 }
 
-/// The error for a singular `B_q` found by the Cholesky path (non-identity coordinates).
+/// The error for a singular `B_q` found by the Cholesky path (non-identity coordinates): the
+/// model error of [`check_mass_distribution`] if B is singular everywhere, otherwise
+/// [`NumericError::SingularInertia`] at coordinate `k`.
 #[cold]
 fn singular_coordinate(model: &Model, k: usize) -> Error {
     if let Err(e) = check_mass_distribution(model) {
         return e;
     }
-    Error::InvalidModel {
+    NumericError::SingularInertia {
         element: format!("coordinate '{}'", model.coordinates.names[k]),
+        index: k,
         message: "the dynamics are undefined: the inertia matrix B(q) is singular in these \
                   coordinates at this configuration"
             .into(),
     }
+    .into()
 }
 
 /// Factorises `mass_matrix` into `chol`, reporting singularity.
@@ -540,11 +561,14 @@ fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
 fn check_output<'a>(what: &str, values: impl IntoIterator<Item = &'a f64>) -> Result<()> {
     match values.into_iter().enumerate().find(|(_, x)| !x.is_finite()) {
         None => Ok(()),
-        Some((index, value)) => Err(Error::InvalidArgument {
+        Some((index, value)) => Err(NumericError::Overflow {
             what: what.to_string(),
+            index,
+            value: *value,
             message: format!(
                 "the result is not finite at index {index} ({value}): the inputs are too large"
             ),
-        }),
+        }
+        .into()),
     }
 }

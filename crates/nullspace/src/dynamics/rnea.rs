@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 /// # Errors
 ///
 /// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
-/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+/// or not finite, [`crate::NumericError::Overflow`] if the result is not finite.
 ///
 /// # Examples
 ///
@@ -66,7 +66,7 @@ pub fn rnea<'a>(
 /// # Errors
 ///
 /// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
-/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+/// or not finite, [`crate::NumericError::Overflow`] if the result is not finite.
 ///
 /// # Examples
 ///
@@ -258,7 +258,7 @@ fn gravity_theta(model: &Model, data: &mut Data) {
 /// # Errors
 ///
 /// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for inputs of the wrong length
-/// or not finite, [`crate::Error::InvalidArgument`] if the result is not finite.
+/// or not finite, [`crate::NumericError::Overflow`] if the result is not finite.
 ///
 /// # Examples
 ///

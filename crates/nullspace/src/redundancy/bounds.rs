@@ -118,20 +118,17 @@ impl JointLimitsView<'_> {
 }
 
 fn invalid(what: &str, joint: usize, need: &str) -> Error {
-    Error::InvalidArgument {
-        what: format!("{what} of joint {joint}"),
-        message: format!("need {need}"),
-    }
+    Error::out_of_range(format!("{what} of joint {joint}"), format!("need {need}"))
 }
 
 fn check_step(t: f64) -> Result<()> {
     if t > 0.0 && t.is_finite() {
         Ok(())
     } else {
-        Err(Error::InvalidArgument {
-            what: "sample time T".into(),
-            message: format!("must be positive and finite, got {t}"),
-        })
+        Err(Error::out_of_range(
+            "sample time T",
+            format!("must be positive and finite, got {t}"),
+        ))
     }
 }
 
@@ -467,10 +464,10 @@ pub fn check_box(n: usize, lo: &[f64], hi: &[f64]) -> Result<()> {
     check_length("upper bounds", n, hi.len())?;
     for j in 0..n {
         if lo[j].is_nan() || hi[j].is_nan() || lo[j] > hi[j] {
-            return Err(Error::InvalidArgument {
-                what: format!("bounds of joint {j}"),
-                message: format!("need lo ≤ hi, got [{}, {}]", lo[j], hi[j]),
-            });
+            return Err(Error::out_of_range(
+                format!("bounds of joint {j}"),
+                format!("need lo ≤ hi, got [{}, {}]", lo[j], hi[j]),
+            ));
         }
     }
     Ok(())

@@ -344,7 +344,7 @@ impl HqpSolver {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when a size is zero.
+    /// [`Error::OutOfRange`] when a size is zero.
     ///
     /// ```
     /// use nullspace::redundancy::hqp::HqpSolver;
@@ -353,7 +353,7 @@ impl HqpSolver {
     /// ```
     pub fn new(n: usize, max_rows: usize, max_levels: usize) -> Result<Self> {
         if n == 0 || max_rows == 0 || max_levels == 0 {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "HqpSolver::new".into(),
                 message: format!(
                     "need n ≥ 1, max_rows ≥ 1 and max_levels ≥ 1, got n = {n}, \
@@ -482,7 +482,7 @@ impl HqpSolver {
         let m = lo.len();
         let level = self.levels + 1;
         if self.levels >= self.max_levels || m == 0 || self.rows + m > self.max_rows {
-            return Err(Error::InvalidArgument {
+            return Err(Error::WorkspaceMismatch {
                 what: format!("level {level}"),
                 message: format!(
                     "{m} rows on top of {} (capacity {} rows, {} levels, {} loaded)",
@@ -505,7 +505,7 @@ impl HqpSolver {
         for i in 0..m {
             let (l, h) = (lo[i], hi[i]);
             if l.is_nan() || h.is_nan() || l > h || (l == h && !l.is_finite()) {
-                return Err(Error::InvalidArgument {
+                return Err(Error::OutOfRange {
                     what: format!("level {level} row {i}"),
                     message: format!("need lo ≤ hi, finite for an equality, got [{l}, {h}]"),
                 });

@@ -153,7 +153,7 @@ impl PrioritySettings {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming the field, [`Error::Dimension`] for weights of the
+    /// [`Error::OutOfRange`] naming the field, [`Error::Dimension`] for weights of the
     /// wrong length.
     ///
     /// ```
@@ -162,12 +162,7 @@ impl PrioritySettings {
     /// assert!(s.validate(2).is_err() && s.validate(3).is_err());
     /// ```
     pub fn validate(&self, nv: usize) -> Result<()> {
-        let bad = |what: &str, message: String| {
-            Err(Error::InvalidArgument {
-                what: what.into(),
-                message,
-            })
-        };
+        let bad = |what: &str, message: String| Err(Error::out_of_range(what, message));
         for (name, v) in [
             ("rank_tolerance", self.rank_tolerance),
             ("damping_threshold", self.damping_threshold),
@@ -335,8 +330,8 @@ impl PrioritySolver {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] for invalid settings (see [`PrioritySettings::validate`]) or
-    /// no levels.
+    /// [`Error::OutOfRange`] for invalid settings (see [`PrioritySettings::validate`]),
+    /// no unknowns or no levels.
     ///
     /// ```
     /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
@@ -346,16 +341,13 @@ impl PrioritySolver {
     /// ```
     pub fn new(n: usize, level_dims: &[usize], settings: PrioritySettings) -> Result<Self> {
         if n == 0 {
-            return Err(Error::InvalidArgument {
-                what: "priority solver".into(),
-                message: "no unknowns (nv = 0)".into(),
-            });
+            return Err(Error::out_of_range("priority solver", "no unknowns (nv = 0)"));
         }
         if level_dims.is_empty() || level_dims.contains(&0) {
-            return Err(Error::InvalidArgument {
-                what: "priority solver".into(),
-                message: "every level needs at least one row, and there must be a level".into(),
-            });
+            return Err(Error::out_of_range(
+                "priority solver",
+                "every level needs at least one row, and there must be a level",
+            ));
         }
         settings.validate(n)?;
         let mmax = *level_dims.iter().max().unwrap_or(&1);
@@ -432,7 +424,7 @@ impl PrioritySolver {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when `k` is not a level.
+    /// [`Error::OutOfRange`] when `k` is not a level.
     ///
     /// ```
     /// use nullspace::redundancy::{PrioritySettings, PrioritySolver};
@@ -445,10 +437,10 @@ impl PrioritySolver {
         let levels = self.jac.len();
         match (self.jac.get_mut(k), self.rhs.get_mut(k)) {
             (Some(j), Some(b)) => Ok((j, b)),
-            _ => Err(Error::InvalidArgument {
-                what: "level_mut".into(),
-                message: format!("level {k} does not exist (the solver has {levels})"),
-            }),
+            _ => Err(Error::out_of_range(
+                "level_mut",
+                format!("level {k} does not exist (the solver has {levels})"),
+            )),
         }
     }
 
@@ -553,10 +545,10 @@ impl PrioritySolver {
                     == d
             });
         if !same_dims || stack.nv() != n {
-            return Err(Error::InvalidArgument {
-                what: "priority solver".into(),
-                message: "was built for other level sizes than this stack's".into(),
-            });
+            return Err(Error::workspace_mismatch(
+                "priority solver",
+                "was built for other level sizes than this stack's",
+            ));
         }
         if rhs.len() != stack.tasks().len() {
             return Err(Error::Dimension {

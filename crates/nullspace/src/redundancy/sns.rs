@@ -123,7 +123,7 @@ impl SnsVariant {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] for any other name.
+    /// [`Error::UnknownName`] for any other name.
     ///
     /// ```
     /// use nullspace::redundancy::sns::SnsVariant;
@@ -134,9 +134,10 @@ impl SnsVariant {
         match name {
             "sns" | "basic" => Ok(SnsVariant::Basic),
             "osns" | "optimal" => Ok(SnsVariant::Optimal),
-            other => Err(Error::InvalidArgument {
-                what: "SNS variant".into(),
-                message: format!("unknown `{other}` (known: sns, osns)"),
+            other => Err(Error::UnknownName {
+                kind: "SNS variant",
+                name: other.into(),
+                known: vec!["sns".into(), "osns".into()],
             }),
         }
     }
@@ -306,7 +307,7 @@ impl SnsSolver {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when a size is zero or `max_rows > n`.
+    /// [`Error::OutOfRange`] when a size is zero or `max_rows > n`.
     ///
     /// ```
     /// use nullspace::redundancy::sns::SnsSolver;
@@ -315,7 +316,7 @@ impl SnsSolver {
     /// ```
     pub fn new(n: usize, max_rows: usize, max_levels: usize) -> Result<Self> {
         if n == 0 || max_rows == 0 || max_levels == 0 || max_rows > n {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "SnsSolver::new".into(),
                 message: format!(
                     "need n ≥ 1, 1 ≤ max_rows ≤ n and max_levels ≥ 1, got n = {n}, \
@@ -405,7 +406,7 @@ impl SnsSolver {
     pub fn push_level(&mut self, jacobian: &[f64], target: &[f64]) -> Result<()> {
         let m = target.len();
         if self.levels >= self.max_levels || m == 0 || m > self.max_rows {
-            return Err(Error::InvalidArgument {
+            return Err(Error::WorkspaceMismatch {
                 what: format!("level {}", self.levels + 1),
                 message: format!(
                     "{m} rows; the solver holds {} levels of 1..={} rows",

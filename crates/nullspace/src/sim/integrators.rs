@@ -10,8 +10,8 @@
 //!   the step size controlled by `h ← h · min(5, max(0.2, 0.9 ‖e‖^{−1/5}))`.
 //!
 //! The right-hand side may fail (return an error); the integrators pass it on. A non-finite
-//! derivative or state is reported as [`Error::InvalidArgument`] naming the time, never as a
-//! silent NaN.
+//! derivative or state, or an adaptive step that cannot be kept, is the numerical outcome
+//! [`crate::NumericError::Diverged`] naming the time, never a silent NaN.
 //!
 //! # Examples
 //!
@@ -35,7 +35,7 @@
 //! assert!((x[0] + 1.0).abs() < 1e-7 && x[1].abs() < 1e-7); // half a period: q = −1
 //! ```
 
-use crate::{Error, Result};
+use crate::{Error, NumericError, Result};
 
 /// A first-order system `ẋ = f(t, x)` of fixed dimension.
 ///
@@ -70,10 +70,12 @@ pub trait OdeSystem {
 
 fn check(what: &str, t: f64, v: &[f64]) -> Result<()> {
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(Error::InvalidArgument {
+        return Err(NumericError::Diverged {
             what: what.to_string(),
+            time: t,
             message: format!("entry {i} is not finite at t = {t} s (the simulation diverged)"),
-        });
+        }
+        .into());
     }
     Ok(())
 }
@@ -137,7 +139,7 @@ impl Rk4 {
     /// # Errors
     ///
     /// [`Error::Dimension`] when `x` is not of the system's (and the buffers') dimension; the
-    /// system's errors; [`Error::InvalidArgument`] for a non-finite derivative or state.
+    /// system's errors; [`crate::NumericError::Diverged`] for a non-finite derivative or state.
     ///
     /// ```
     /// use nullspace::sim::OdeSystem;
@@ -289,7 +291,7 @@ impl SemiImplicitEuler {
     /// # Errors
     ///
     /// [`Error::Dimension`] when `x` is not of the system's dimension or of odd length; the
-    /// system's errors; [`Error::InvalidArgument`] for a non-finite derivative or state.
+    /// system's errors; [`crate::NumericError::Diverged`] for a non-finite derivative or state.
     ///
     /// ```
     /// use nullspace::sim::OdeSystem;
@@ -384,7 +386,7 @@ impl Tolerances {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming the field.
+    /// [`Error::OutOfRange`] naming the field.
     ///
     /// ```
     /// use nullspace::sim::Tolerances;
@@ -394,7 +396,7 @@ impl Tolerances {
     /// ```
     pub fn validate(&self) -> Result<()> {
         if self.rtol < Self::MIN_RTOL && self.rtol > 0.0 {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "rtol".into(),
                 message: format!(
                     "{:e}: below {:e}, a relative error double precision cannot resolve",
@@ -409,14 +411,14 @@ impl Tolerances {
             ("min_step", self.min_step),
         ] {
             if !(v > 0.0 && v.is_finite()) {
-                return Err(Error::InvalidArgument {
+                return Err(Error::OutOfRange {
                     what: name.into(),
                     message: format!("{v}: must be a positive number"),
                 });
             }
         }
         if !(self.max_step > self.min_step) {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "max_step".into(),
                 message: "must exceed min_step".into(),
             });
@@ -552,7 +554,7 @@ impl DormandPrince {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] for invalid tolerances or an initial step that is not
+    /// [`Error::OutOfRange`] for invalid tolerances or an initial step that is not
     /// positive and finite.
     ///
     /// ```
@@ -563,7 +565,7 @@ impl DormandPrince {
     pub fn new(n: usize, tol: Tolerances, initial_step: f64) -> Result<Self> {
         tol.validate()?;
         if !(initial_step > 0.0 && initial_step.is_finite()) {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "initial step".into(),
                 message: format!("{initial_step}: must be positive"),
             });
@@ -623,8 +625,8 @@ impl DormandPrince {
     /// # Errors
     ///
     /// [`Error::Dimension`] for a state of the wrong length, the system's errors,
-    /// [`Error::InvalidArgument`] for a non-finite derivative or when the step falls below
-    /// `min_step`.
+    /// [`crate::NumericError::Diverged`] for a non-finite derivative or when the step falls
+    /// below `min_step` or the step budget is spent.
     ///
     /// ```
     /// use nullspace::sim::OdeSystem;
@@ -661,13 +663,15 @@ impl DormandPrince {
         }
         while *t < t_end {
             if self.step_limit_reached() {
-                return Err(Error::InvalidArgument {
+                return Err(NumericError::Diverged {
                     what: "adaptive step".into(),
+                    time: *t,
                     message: format!(
                         "stopped at t = {} s after {} steps (accepted + rejected), the limit of this run",
                         *t, self.step_limit
                     ),
-                });
+                }
+                .into());
             }
             let mut h = self.h.min(self.tol.max_step);
             let last = *t + h >= t_end;
@@ -705,10 +709,12 @@ impl DormandPrince {
                 err = f64::MAX;
             }
             if !err.is_finite() {
-                return Err(Error::InvalidArgument {
+                return Err(NumericError::Diverged {
                     what: "state".into(),
+                    time: *t,
                     message: format!("not finite at t = {t} s (the simulation diverged)", t = *t),
-                });
+                }
+                .into());
             }
             let factor = if err == 0.0 {
                 5.0
@@ -728,13 +734,15 @@ impl DormandPrince {
                 self.stats.rejected += 1;
                 self.h = h * factor.min(1.0);
                 if self.h < self.tol.min_step {
-                    return Err(Error::InvalidArgument {
+                    return Err(NumericError::Diverged {
                         what: "adaptive step".into(),
+                        time: *t,
                         message: format!(
                             "the step fell below {} s at t = {} s: the problem is too stiff or diverges",
                             self.tol.min_step, *t
                         ),
-                    });
+                    }
+                    .into());
                 }
             }
         }

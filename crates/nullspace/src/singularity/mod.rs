@@ -500,7 +500,7 @@ fn analyze_task(name: &str, j: &DMatrix<f64>, tol: f64) -> TaskAnalysis {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] for a rank tolerance that is negative or not finite, or a
+/// [`Error::OutOfRange`] for a rank tolerance that is negative or not finite, or a
 /// near-singular ratio outside (0, 1).
 ///
 /// # Examples
@@ -527,17 +527,17 @@ pub fn analyze(
 ) -> Result<StackAnalysis> {
     let tol = settings.rank_tolerance;
     if !(tol.is_finite() && tol >= 0.0) {
-        return Err(Error::InvalidArgument {
-            what: "rank_tolerance".into(),
-            message: format!("{tol}: must be a finite number ≥ 0"),
-        });
+        return Err(Error::out_of_range(
+            "rank_tolerance",
+            format!("{tol}: must be a finite number ≥ 0"),
+        ));
     }
     let rho = settings.near_singular_ratio;
     if !(rho > 0.0 && rho < 1.0) {
-        return Err(Error::InvalidArgument {
-            what: "near_singular_ratio".into(),
-            message: format!("{rho}: must be a number in (0, 1)"),
-        });
+        return Err(Error::out_of_range(
+            "near_singular_ratio",
+            format!("{rho}: must be a number in (0, 1)"),
+        ));
     }
     let n = stack.nv();
     let tasks: Vec<TaskAnalysis> = stack

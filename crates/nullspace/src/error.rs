@@ -260,9 +260,9 @@ impl Error {
     pub fn kind(&self) -> ErrorKind {
         match self {
             Error::Parse { .. } => ErrorKind::Load,
-            Error::InvalidModel { .. } | Error::InvalidInertia { .. } | Error::Unsupported { .. } => {
-                ErrorKind::Model
-            }
+            Error::InvalidModel { .. }
+            | Error::InvalidInertia { .. }
+            | Error::Unsupported { .. } => ErrorKind::Model,
             Error::UnknownName { .. }
             | Error::Dimension { .. }
             | Error::NonFinite { .. }

@@ -39,7 +39,10 @@ fn singular_inertia_at_one_configuration_is_numeric_not_a_model_error() {
             other => panic!("expected SingularInertia, got {other:?}"),
         }
         let msg = err.to_string();
-        assert!(msg.contains("B is singular") && msg.contains("at this configuration"), "{msg}");
+        assert!(
+            msg.contains("B is singular") && msg.contains("at this configuration"),
+            "{msg}"
+        );
     }
     // elsewhere the same model is fine
     assert!(dynamics::aba(&model, &mut data, &[0.3, 1.0], &v, &tau).is_ok());
@@ -77,7 +80,10 @@ fn overflow_is_numeric_with_its_index() {
         other => panic!("expected Overflow, got {other:?}"),
     }
     let msg = err.to_string();
-    assert!(msg.starts_with("crba: the result is not finite at index 0 ("), "{msg}");
+    assert!(
+        msg.starts_with("crba: the result is not finite at index 0 ("),
+        "{msg}"
+    );
     assert!(msg.ends_with("): the inputs are too large"), "{msg}");
     let err = dynamics::rnea(&model, &mut data, &[0.1, 1.0], &[1e200; 2], &[0.0; 2]).unwrap_err();
     assert_eq!(err.kind(), ErrorKind::Numeric, "{err}");
@@ -88,7 +94,17 @@ fn argument_errors_reach_their_variants() {
     let model = builtin::load("ur5").unwrap();
     let mut data = Data::new(&model);
     let e = dynamics::rnea(&model, &mut data, &[0.0; 5], &[0.0; 6], &[0.0; 6]).unwrap_err();
-    assert!(matches!(e, Error::Dimension { expected: 6, got: 5, .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            Error::Dimension {
+                expected: 6,
+                got: 5,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
     assert_eq!(e.kind(), ErrorKind::Argument);
     let e = dynamics::crba(&model, &mut data, &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0]);
     assert!(matches!(e, Err(Error::NonFinite { index: 2, .. })), "{e:?}");
@@ -106,13 +122,19 @@ fn argument_errors_reach_their_variants() {
         ..Default::default()
     };
     let e = s.validate(3).unwrap_err();
-    assert!(matches!(&e, Error::OutOfRange { what, .. } if what == "rank_tolerance"), "{e:?}");
+    assert!(
+        matches!(&e, Error::OutOfRange { what, .. } if what == "rank_tolerance"),
+        "{e:?}"
+    );
     let e = check_box(2, &[1.0, 0.0], &[0.0, 1.0]).unwrap_err();
     assert_eq!(e.to_string(), "bounds of joint 0: need lo ≤ hi, got [1, 0]");
     assert!(matches!(e, Error::OutOfRange { .. }));
     let mut solver = PrioritySolver::new(3, &[2], PrioritySettings::default()).unwrap();
     assert!(matches!(solver.level_mut(1), Err(Error::OutOfRange { .. })));
-    assert!(matches!(SnsSolver::new(3, 4, 1), Err(Error::OutOfRange { .. })));
+    assert!(matches!(
+        SnsSolver::new(3, 4, 1),
+        Err(Error::OutOfRange { .. })
+    ));
     let mut sns = SnsSolver::new(2, 1, 1).unwrap();
     sns.push_level(&[1.0, 0.0], &[1.0]).unwrap();
     assert!(matches!(
@@ -169,5 +191,8 @@ fn a_diverging_integration_is_numeric_with_its_time() {
     }
     .validate()
     .unwrap_err();
-    assert!(matches!(&e, Error::OutOfRange { what, .. } if what == "max_step"), "{e:?}");
+    assert!(
+        matches!(&e, Error::OutOfRange { what, .. } if what == "max_step"),
+        "{e:?}"
+    );
 }

@@ -17,6 +17,7 @@ mod ik;
 mod ik_scenario;
 mod inequality_tasks;
 mod joints;
+mod linalg;
 mod loading;
 mod manifold;
 mod outputs_runs;

@@ -247,10 +247,10 @@ impl ConstrainedSolver {
                 self.lb[i * n + j] = b[(i, j)];
             }
         }
-        if !cholesky_in_place(&mut self.lb, n) {
+        if let Err(pivot) = crate::linalg::cholesky::cholesky_rows(&mut self.lb, n, 0.0) {
             return Err(NumericError::SingularInertia {
                 element: "inertia matrix B".into(),
-                index: 0,
+                index: pivot.index,
                 message: "is not positive definite: some moving bodies have no mass or inertia, so the dynamics are undefined".into(),
             }
             .into());

@@ -90,6 +90,7 @@ pub use rnea::{
 use crate::data::Data;
 use crate::error::check_vector;
 use crate::kinematics::fk::forward_kinematics_theta;
+use crate::linalg::cholesky;
 use crate::model::Model;
 use crate::{Error, NumericError, Result};
 use algebra::{Force, Motion, WorldInertia};
@@ -486,49 +487,10 @@ pub(crate) fn subtree_links(model: &Model, b: usize) -> Vec<String> {
         .collect()
 }
 
-/// In-place Cholesky factorisation `A = L Lᵀ` (lower triangle of `a` overwritten by L).
-/// Returns the index of the first non-positive pivot.
-fn cholesky_in_place(a: &mut DMatrix<f64>) -> std::result::Result<(), usize> {
-    let n = a.nrows();
-    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !pivot_ok(d, scale) {
-            return Err(j);
-        }
-        let l = d.sqrt();
-        a[(j, j)] = l;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / l;
-        }
-    }
-    Ok(())
-}
-
-/// Solves `L Lᵀ x = x` in place with the factor of [`cholesky_in_place`].
+/// Solves `L Lᵀ x = x` in place with the factor of [`factor_mass_matrix`].
+#[inline]
 fn cholesky_solve(l: &DMatrix<f64>, x: &mut [f64]) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
+    crate::linalg::cholesky::cholesky_solve(l, x);
 }
 
 /// The error for a singular `B_q` found by the Cholesky path (non-identity coordinates): the
@@ -552,7 +514,8 @@ fn singular_coordinate(model: &Model, k: usize) -> Error {
 /// Factorises `mass_matrix` into `chol`, reporting singularity.
 fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
     ws.chol.copy_from(&ws.mass_matrix);
-    cholesky_in_place(&mut ws.chol).map_err(|k| singular_coordinate(model, k))
+    let floor = cholesky::relative_floor(&ws.chol, PIVOT_TOL);
+    cholesky::cholesky_factor(&mut ws.chol, floor).map_err(|p| singular_coordinate(model, p.index))
 }
 
 /// Fails when a result is not finite (overflow): numerical trouble is reported, never a

@@ -1,13 +1,17 @@
-//! Small dense linear algebra that never allocates: row-major buffers sized once, for the
-//! priority solver's hot path.
+//! The library's one home of dense factorisations; nothing here allocates except the
+//! analysis wrappers at the end.
 //!
-//! * [`cholesky_in_place`]: `G = L Lᵀ` of a symmetric positive-definite m×m matrix;
+//! * [`cholesky`]: the one Cholesky factorisation `A = L Lᵀ` (returning the failed pivot's
+//!   index, with a floor) and triangular solve, over strided nalgebra matrices (column-major
+//!   `DMatrix` for the dynamics, row-major views of solver buffers); [`cholesky_in_place`],
+//!   [`forward_substitute`] and [`backward_substitute`] are its row-major slice forms;
 //! * [`jacobi_svd_rows`]: the singular value decomposition `A = U Σ Vᵀ` of an m×n matrix
 //!   (m ≤ n) by one-sided Jacobi rotations of its rows (Hestenes 1958; Demmel & Veselić 1992
 //!   for its high relative accuracy): after convergence the rows of `Uᵀ A` are orthogonal,
 //!   `σ_i` is the norm of row i and `v_i` its direction.
 //!
-//! Matrices are `&[f64]` / `&mut [f64]` in row-major order with explicit dimensions.
+//! The slice forms take `&[f64]` / `&mut [f64]` in row-major order with explicit dimensions
+//! (the solvers' buffers, sized once); they wrap [`cholesky::row_major`] views.
 //! [`svd_thin`] and [`pseudo_inverse`] wrap the Jacobi SVD for analysis code (they allocate).
 //!
 //! # Examples
@@ -23,6 +27,8 @@
 //! backward_substitute(&g, 2, &mut x); // Lᵀ x = y
 //! assert!((x[0] - 0.5).abs() < 1e-15 && x[1].abs() < 1e-15);
 //! ```
+
+pub mod cholesky;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -58,25 +64,7 @@ pub fn cholesky_in_place(g: &mut [f64], m: usize) -> bool {
 /// assert!(nullspace::linalg::cholesky_in_place_with_floor(&mut g, 2, 1e-10));
 /// ```
 pub fn cholesky_in_place_with_floor(g: &mut [f64], m: usize, floor: f64) -> bool {
-    for j in 0..m {
-        let mut d = g[j * m + j];
-        for k in 0..j {
-            d -= g[j * m + k] * g[j * m + k];
-        }
-        if !(d > floor) || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        g[j * m + j] = d;
-        for i in j + 1..m {
-            let mut s = g[i * m + j];
-            for k in 0..j {
-                s -= g[i * m + k] * g[j * m + k];
-            }
-            g[i * m + j] = s / d;
-        }
-    }
-    true
+    cholesky::cholesky_rows(g, m, floor).is_ok()
 }
 
 /// `tr(G⁻¹) = ‖L⁻¹‖²_F` from the Cholesky factor `L` (m×m, lower triangle of `l`), writing
@@ -126,12 +114,8 @@ pub fn cholesky_inverse_trace(l: &[f64], m: usize, linv: &mut [f64]) -> f64 {
 /// assert_eq!(b, [2.0, 1.0]);
 /// ```
 pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
-    for i in 0..m {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * m + k] * b[k];
-        }
-        b[i] = s / l[i * m + i];
+    if let Some(l) = cholesky::row_major(l, m, m) {
+        cholesky::solve_lower(&l, b);
     }
 }
 
@@ -147,12 +131,8 @@ pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
 /// assert_eq!(y, [1.0, 1.0]);
 /// ```
 pub fn backward_substitute(l: &[f64], m: usize, y: &mut [f64]) {
-    for i in (0..m).rev() {
-        let mut s = y[i];
-        for k in i + 1..m {
-            s -= l[k * m + i] * y[k];
-        }
-        y[i] = s / l[i * m + i];
+    if let Some(l) = cholesky::row_major(l, m, m) {
+        cholesky::solve_lower_transpose(&l, y);
     }
 }
 

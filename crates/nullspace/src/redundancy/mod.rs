@@ -341,7 +341,10 @@ impl PrioritySolver {
     /// ```
     pub fn new(n: usize, level_dims: &[usize], settings: PrioritySettings) -> Result<Self> {
         if n == 0 {
-            return Err(Error::out_of_range("priority solver", "no unknowns (nv = 0)"));
+            return Err(Error::out_of_range(
+                "priority solver",
+                "no unknowns (nv = 0)",
+            ));
         }
         if level_dims.is_empty() || level_dims.contains(&0) {
             return Err(Error::out_of_range(

@@ -29,6 +29,7 @@ mod simulation;
 mod singularity_labels;
 mod sns;
 mod sns_acc;
+mod spatial_algebra;
 mod symbolic;
 mod vendor_loading;
 mod view3d;

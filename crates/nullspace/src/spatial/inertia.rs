@@ -1,5 +1,7 @@
 use super::Transform;
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use super::motion::{Force, Motion};
+use super::transform::{mul_mm, mul_mv};
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3};
 
 /// The absolute tolerance of [`SpatialInertia::validate`], kg·m²: a principal moment, an
 /// asymmetry or a triangle-inequality defect below it is round-off, not a physical error.
@@ -45,6 +47,40 @@ impl Default for SpatialInertia {
 }
 
 impl SpatialInertia {
+    /// `I · m`: the momentum of a body moving with `m`, both in the body frame at its
+    /// origin: `(m v − h × ω, h × v + I_o ω)` with `h = m c`, `I_o = I_c − m [c]×²`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use nullspace::spatial::{Motion, SpatialInertia};
+    /// // 2 kg at 1 m along x, spinning about z at 1 rad/s: p = m ω × c = (0, 2, 0)
+    /// let i = SpatialInertia { mass: 2.0, com: Vector3::x(), inertia_com: Matrix3::zeros() };
+    /// let f = i.apply(&Motion::new(Vector3::zeros(), Vector3::z()));
+    /// assert_eq!(f.lin, Vector3::new(0.0, 2.0, 0.0));
+    /// assert_eq!(f.ang, Vector3::new(0.0, 0.0, 2.0)); // m |c|² ω
+    /// ```
+    pub fn apply(&self, m: &Motion) -> Force {
+        WorldInertia::placed(self, &Transform::identity()).apply(m)
+    }
+
+    /// The 6×6 matrix `[m 1, −[h]×; [h]×, I_o]` about the body origin, `[linear; angular]`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use nullspace::spatial::{Motion, SpatialInertia};
+    /// let i = SpatialInertia { mass: 2.0, com: Vector3::new(0.1, 0.2, 0.3), inertia_com: Matrix3::identity() };
+    /// let m = Motion::new(Vector3::new(1.0, -1.0, 0.5), Vector3::new(0.2, 0.0, 1.0));
+    /// assert!((i.matrix() * m.to6() - i.apply(&m).to6()).norm() < 1e-15);
+    /// assert_eq!(i.matrix(), i.matrix().transpose());
+    /// ```
+    pub fn matrix(&self) -> Matrix6<f64> {
+        WorldInertia::placed(self, &Transform::identity()).matrix()
+    }
+
     /// The inertia of nothing (a massless frame).
     ///
     /// ```
@@ -255,5 +291,97 @@ impl SpatialInertia {
             com,
             inertia_com: self.inertia_com + shift(self) + other.inertia_com + shift(other),
         }
+    }
+}
+
+/// The world form of a [`SpatialInertia`], for the dynamics kernels: the body's spatial
+/// inertia in the world frame at the world origin,
+/// `I = [[m 1, −[h]×], [[h]×, I_o]]` with `h = m c` (first moment, `c` the centre of mass)
+/// and `I_o = I_c + m([c]×)ᵀ[c]×` the rotational inertia about the world origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct WorldInertia {
+    /// Mass `m`, kg.
+    pub m: f64,
+    /// First moment `h = m c`, kg·m.
+    pub h: Vector3<f64>,
+    /// Rotational inertia `I_o` about the world origin, kg·m².
+    pub io: Matrix3<f64>,
+}
+
+impl Default for WorldInertia {
+    fn default() -> Self {
+        WorldInertia {
+            m: 0.0,
+            h: Vector3::zeros(),
+            io: Matrix3::zeros(),
+        }
+    }
+}
+
+impl WorldInertia {
+    /// The inertia of a body placed at `world_from_body`:
+    /// `I_o = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`, `h = m c`, `c = R com + p`; the symmetric
+    /// product is formed from its six distinct entries.
+    #[inline(always)]
+    pub fn placed(inertia: &SpatialInertia, world_from_body: &Transform) -> Self {
+        let rot = &world_from_body.rotation;
+        let c = world_from_body.transform_point(&inertia.com);
+        let m = inertia.mass;
+        // A = R I_c, then (A Rᵀ)_ij = Σ_k A_ik R_jk (row i of A with row j of R)
+        let a = mul_mm(rot, &inertia.inertia_com);
+        let row = |x: &Matrix3<f64>, i: usize| Vector3::new(x[(i, 0)], x[(i, 1)], x[(i, 2)]);
+        let (a0, a1, a2) = (row(&a, 0), row(&a, 1), row(&a, 2));
+        let (r0, r1, r2) = (row(rot, 0), row(rot, 1), row(rot, 2));
+        let h = c * m;
+        let cc = c.dot(&c) * m;
+        let xx = a0.dot(&r0) + cc - h.x * c.x;
+        let yy = a1.dot(&r1) + cc - h.y * c.y;
+        let zz = a2.dot(&r2) + cc - h.z * c.z;
+        let xy = a0.dot(&r1) - h.x * c.y;
+        let xz = a0.dot(&r2) - h.x * c.z;
+        let yz = a1.dot(&r2) - h.y * c.z;
+        WorldInertia {
+            m,
+            h,
+            io: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
+        }
+    }
+
+    /// `I · x`, the momentum of motion `x`.
+    #[inline(always)]
+    pub fn apply(&self, x: &Motion) -> Force {
+        Force {
+            lin: x.lin * self.m - self.h.cross(&x.ang),
+            ang: self.h.cross(&x.lin) + mul_mv(&self.io, &x.ang),
+        }
+    }
+
+    #[inline(always)]
+    pub fn add_assign(&mut self, other: &WorldInertia) {
+        self.m += other.m;
+        self.h += other.h;
+        self.io += other.io;
+    }
+
+    /// The 6×6 matrix.
+    #[inline(always)]
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut out = Matrix6::zeros();
+        let h = &self.h;
+        for i in 0..3 {
+            out[(i, i)] = self.m;
+            for j in 0..3 {
+                out[(3 + i, 3 + j)] = self.io[(i, j)];
+            }
+        }
+        // top-right −[h]×, bottom-left [h]×
+        let hx = super::skew(h);
+        for i in 0..3 {
+            for j in 0..3 {
+                out[(i, 3 + j)] = -hx[(i, j)];
+                out[(3 + i, j)] = hx[(i, j)];
+            }
+        }
+        out
     }
 }

@@ -1,5 +1,9 @@
-//! Rigid-body geometry: placements (SE(3)), spatial inertia, and the small rotation
-//! helpers the kinematics needs.
+//! Rigid-body geometry and the one spatial algebra of the library: placements (SE(3),
+//! [`Transform`], with [`Transform::act_motion`] / [`Transform::act_force`]), spatial
+//! [`Motion`] and [`Force`] vectors with their cross products and power pairing, the one
+//! inertia type [`SpatialInertia`] (with `I · m` as [`SpatialInertia::apply`]), and the small
+//! rotation helpers the kinematics needs. The dynamics kernels use these same types, in the
+//! world frame at the world origin.
 //!
 //! A [`Transform`] `a_from_b` maps coordinates in frame `b` to frame `a`:
 //! `x_a = R x_b + p`, with `R` the axes of `b` written in `a` (its columns) and `p` the origin
@@ -19,9 +23,12 @@
 //! ```
 
 mod inertia;
+pub(crate) mod motion;
 pub(crate) mod transform;
 
+pub(crate) use inertia::WorldInertia;
 pub use inertia::{INERTIA_FLOOR, SpatialInertia};
+pub use motion::{Force, Motion};
 pub use transform::Transform;
 
 use nalgebra::{Matrix3, Vector3};

@@ -133,7 +133,7 @@ fn solve_with_cholesky(
     for ((x, t), n) in ws.ddq.iter_mut().zip(tau).zip(&ws.nle) {
         *x = t - n;
     }
-    super::cholesky_solve(&ws.chol, &mut ws.ddq);
+    super::cholesky_solve(&ws.coords.chol, &mut ws.ddq);
     Ok(())
 }
 

@@ -32,7 +32,7 @@
 //! In generalized coordinates `C_q = Tᵀ C_θ T` (T constant). Armature adds nothing.
 
 use super::algebra::{Force, Motion, WorldInertia};
-use super::{Workspace, check_output, congruence, map_rate, prepare};
+use super::{CoordinateWork, CoriolisWork, Workspace, check_output, congruence, map_rate, prepare};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -101,22 +101,26 @@ fn coriolis_with<const E: bool>(model: &Model, data: &mut Data) {
         let vb = if p == 0 { vj } else { ws.v[p].add(&vj) };
         ws.v[b] = vb;
         for c in c0..c0 + nvj {
-            ws.sdot[c] = vb.cross(&ws.s[c]);
+            ws.coriolis_work.sdot[c] = vb.cross(&ws.s[c]);
         }
         let inertia = ws.inertia[b];
         let f = inertia.apply(&vb);
-        ws.cor_fl[b] = f.lin;
-        ws.cor_baa[b] = body_baa(&inertia, &vb, &f);
-        ws.cor_inertia[b] = inertia;
+        let cw = &mut ws.coriolis_work;
+        cw.cor_fl[b] = f.lin;
+        cw.cor_baa[b] = body_baa(&inertia, &vb, &f);
+        cw.cor_inertia[b] = inertia;
     }
     let Workspace {
         s,
-        sdot,
-        cor_inertia,
-        cor_fl,
-        cor_baa,
+        coriolis_work:
+            CoriolisWork {
+                sdot,
+                cor_inertia,
+                cor_fl,
+                cor_baa,
+            },
         coriolis,
-        m_theta,
+        coords: CoordinateWork { m_theta, .. },
         ..
     } = ws;
     let out = if identity { coriolis } else { m_theta };
@@ -166,8 +170,7 @@ fn coriolis_with<const E: bool>(model: &Model, data: &mut Data) {
     }
     if !identity {
         let Workspace {
-            m_theta,
-            m_tmp,
+            coords: CoordinateWork { m_theta, m_tmp, .. },
             coriolis,
             ..
         } = ws;

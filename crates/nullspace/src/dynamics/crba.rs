@@ -11,7 +11,7 @@
 //! coordinates `B_q = Tᵀ B_θ T`.
 
 use super::algebra::{dot3, fma};
-use super::{Workspace, check_output, congruence};
+use super::{CoordinateWork, CrbaWork, Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
 use crate::kinematics::fk::forward_kinematics_theta;
@@ -75,8 +75,7 @@ fn mass_matrix_q_with(model: &Model, data: &mut Data, placed: bool) {
     } else {
         crba_theta(model, data, false, placed);
         let Workspace {
-            m_theta,
-            m_tmp,
+            coords: CoordinateWork { m_theta, m_tmp, .. },
             mass_matrix,
             ..
         } = &mut data.dynamics;
@@ -106,11 +105,14 @@ pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, plac
 fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
     let Workspace {
         inertia,
-        composite10: composite,
-        ag6: ag,
-        body10,
+        crba:
+            CrbaWork {
+                composite10: composite,
+                ag6: ag,
+                body10,
+            },
         mass_matrix,
-        m_theta,
+        coords: CoordinateWork { m_theta, .. },
         subtree_end,
         dof_end,
         last_child,

@@ -18,7 +18,10 @@
 
 use super::aba::{rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
-use super::{Workspace, check_output, factor_mass_matrix, pivot_ok, prepare, singular_joint};
+use super::{
+    CoordinateWork, MinvWork, Workspace, check_output, factor_mass_matrix, pivot_ok, prepare,
+    singular_joint,
+};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -69,7 +72,7 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
         factor_mass_matrix(model, ws)?;
         let n = model.nv();
         let Workspace {
-            chol,
+            coords: CoordinateWork { chol, .. },
             minverse,
             q_scratch,
             ..
@@ -97,7 +100,7 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
         articulated,
         u,
         d_inv,
-        minv_cols,
+        minv: MinvWork { minv_cols },
         minverse,
         subtree_end: subtree,
         ..

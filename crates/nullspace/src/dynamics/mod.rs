@@ -96,7 +96,11 @@ use crate::{Error, NumericError, Result};
 use algebra::{Force, Motion, WorldInertia};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
-/// The dynamics buffers of a [`Data`], allocated once by [`Data::new`].
+/// The dynamics buffers of a [`Data`], allocated once by [`Data::new`]: the quantities every
+/// recursion shares (world inertias, motion subspaces, body velocities, accelerations and
+/// forces, the tree's depth-first ranges), the results, and one work struct per algorithm
+/// ([`CrbaWork`], [`CoriolisWork`], [`MinvWork`], [`CoordinateWork`]; the articulated-body
+/// quantities are shared by ABA and B⁻¹). A new algorithm adds one struct here.
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
     /// World inertia of every body (index 0 unused).
@@ -114,13 +118,14 @@ pub(crate) struct Workspace {
     pub u: Vec<Force>,
     pub d_inv: Vec<f64>,
     pub u_scalar: Vec<f64>,
-    /// Minv: per body, nv forces (backward) then accelerations (forward), `b·nv + k`.
-    pub minv_cols: Vec<Force>,
-    /// Coriolis: `Ṡ` per body; subtree sums of `I`, of `f_l` and of `B_aa` (see coriolis.rs).
-    pub sdot: Vec<Motion>,
-    pub cor_inertia: Vec<WorldInertia>,
-    pub cor_fl: Vec<Vector3<f64>>,
-    pub cor_baa: Vec<Matrix3<f64>>,
+    /// B⁻¹ (recursive): see [`MinvWork`].
+    pub minv: MinvWork,
+    /// Coriolis matrix: see [`CoriolisWork`].
+    pub coriolis_work: CoriolisWork,
+    /// CRBA: see [`CrbaWork`].
+    pub crba: CrbaWork,
+    /// Non-identity coordinate maps: see [`CoordinateWork`].
+    pub coords: CoordinateWork,
     /// θ̈ and τ_θ scratch, q-sized scratch.
     pub theta_ddot: Vec<f64>,
     pub tau_theta: Vec<f64>,
@@ -134,21 +139,47 @@ pub(crate) struct Workspace {
     pub mass_matrix: DMatrix<f64>,
     pub minverse: DMatrix<f64>,
     pub coriolis: DMatrix<f64>,
-    /// θ-space matrices before the map to q, the `n_joints × nq` product scratch, and the
-    /// Cholesky factor.
-    pub m_theta: DMatrix<f64>,
-    pub m_tmp: DMatrix<f64>,
-    pub chol: DMatrix<f64>,
-    /// CRBA: per body `[m, com, I_c]` (constants), composite `[m, h, I_o]`, `F = I^c S`.
-    pub body10: Vec<[f64; 10]>,
-    pub composite10: Vec<[f64; 10]>,
-    pub ag6: Vec<[f64; 6]>,
     /// One past the last body of the subtree of every body (bodies are depth-first).
     pub subtree_end: Vec<usize>,
     /// For each body: the first joint velocity after its subtree's (nv_theta past the end).
     pub dof_end: Vec<usize>,
     /// True for the last child of its parent in depth-first order.
     pub last_child: Vec<bool>,
+}
+
+/// The work of [`crba`]: per body `[m, com, I_c]` (constants), the composite `[m, h, I_o]`,
+/// and `F = I^c S` per joint velocity, packed.
+#[derive(Debug, Clone)]
+pub(crate) struct CrbaWork {
+    pub body10: Vec<[f64; 10]>,
+    pub composite10: Vec<[f64; 10]>,
+    pub ag6: Vec<[f64; 6]>,
+}
+
+/// The work of [`coriolis_matrix`]: `Ṡ` per joint velocity; subtree sums of `I`, of `f_l` and
+/// of `B_aa` per body (see coriolis.rs).
+#[derive(Debug, Clone)]
+pub(crate) struct CoriolisWork {
+    pub sdot: Vec<Motion>,
+    pub cor_inertia: Vec<WorldInertia>,
+    pub cor_fl: Vec<Vector3<f64>>,
+    pub cor_baa: Vec<Matrix3<f64>>,
+}
+
+/// The work of the recursive [`minverse`]: per body, nv forces (backward) then accelerations
+/// (forward), `b·nv + k`.
+#[derive(Debug, Clone)]
+pub(crate) struct MinvWork {
+    pub minv_cols: Vec<Force>,
+}
+
+/// The work of the non-identity coordinate maps: θ-space matrices before the map to q, the
+/// `n_joints × nq` product scratch, and the Cholesky factor of `B_q`.
+#[derive(Debug, Clone)]
+pub(crate) struct CoordinateWork {
+    pub m_theta: DMatrix<f64>,
+    pub m_tmp: DMatrix<f64>,
+    pub chol: DMatrix<f64>,
 }
 
 impl Workspace {
@@ -167,11 +198,29 @@ impl Workspace {
             u: vec![Force::zero(); nb],
             d_inv: vec![0.0; nb],
             u_scalar: vec![0.0; nb],
-            minv_cols: vec![Force::zero(); nb * nt],
-            sdot: vec![Motion::zero(); nt],
-            cor_inertia: vec![WorldInertia::default(); nb],
-            cor_fl: vec![Vector3::zeros(); nb],
-            cor_baa: vec![Matrix3::zeros(); nb],
+            minv: MinvWork {
+                minv_cols: vec![Force::zero(); nb * nt],
+            },
+            coriolis_work: CoriolisWork {
+                sdot: vec![Motion::zero(); nt],
+                cor_inertia: vec![WorldInertia::default(); nb],
+                cor_fl: vec![Vector3::zeros(); nb],
+                cor_baa: vec![Matrix3::zeros(); nb],
+            },
+            crba: CrbaWork {
+                body10: model
+                    .bodies
+                    .iter()
+                    .map(|b| crba::body10(&b.inertia))
+                    .collect(),
+                composite10: vec![[0.0; 10]; nb],
+                ag6: vec![[0.0; 6]; nt],
+            },
+            coords: CoordinateWork {
+                m_theta: DMatrix::zeros(nt, nt),
+                m_tmp: DMatrix::zeros(nt, nq),
+                chol: DMatrix::zeros(nq, nq),
+            },
             theta_ddot: vec![0.0; nt],
             tau_theta: vec![0.0; nt],
             q_scratch: vec![0.0; nq],
@@ -183,16 +232,6 @@ impl Workspace {
             mass_matrix: DMatrix::zeros(nq, nq),
             minverse: DMatrix::zeros(nq, nq),
             coriolis: DMatrix::zeros(nq, nq),
-            m_theta: DMatrix::zeros(nt, nt),
-            m_tmp: DMatrix::zeros(nt, nq),
-            chol: DMatrix::zeros(nq, nq),
-            body10: model
-                .bodies
-                .iter()
-                .map(|b| crba::body10(&b.inertia))
-                .collect(),
-            composite10: vec![[0.0; 10]; nb],
-            ag6: vec![[0.0; 6]; nt],
             subtree_end: (0..nb)
                 .map(|b| if b == 0 { nb } else { subtree_end(model, b) })
                 .collect(),
@@ -513,9 +552,10 @@ fn singular_coordinate(model: &Model, k: usize) -> Error {
 
 /// Factorises `mass_matrix` into `chol`, reporting singularity.
 fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
-    ws.chol.copy_from(&ws.mass_matrix);
-    let floor = cholesky::relative_floor(&ws.chol, PIVOT_TOL);
-    cholesky::cholesky_factor(&mut ws.chol, floor).map_err(|p| singular_coordinate(model, p.index))
+    let chol = &mut ws.coords.chol;
+    chol.copy_from(&ws.mass_matrix);
+    let floor = cholesky::relative_floor(chol, PIVOT_TOL);
+    cholesky::cholesky_factor(chol, floor).map_err(|p| singular_coordinate(model, p.index))
 }
 
 /// Fails when a result is not finite (overflow): numerical trouble is reported, never a

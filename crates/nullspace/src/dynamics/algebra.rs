@@ -17,7 +17,7 @@
 //! composite and articulated inertias are plain sums, with no transforms between bodies.
 
 pub(crate) use crate::spatial::WorldInertia;
-pub(crate) use crate::spatial::motion::{dot3, fma};
+pub(crate) use crate::spatial::motion::fma;
 pub(crate) use crate::spatial::{Force, Motion};
 use nalgebra::Matrix6;
 

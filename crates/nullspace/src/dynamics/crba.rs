@@ -10,13 +10,13 @@
 //! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
 //! coordinates `B_q = Tᵀ B_θ T`.
 
-use super::algebra::{dot3, fma};
+use super::algebra::fma;
 use super::{CoordinateWork, CrbaWork, Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
 use crate::kinematics::fk::forward_kinematics_theta;
 use crate::model::Model;
-use crate::spatial::{SpatialInertia, Transform};
+use crate::spatial::packed::{inertia_times, placed10};
 use nalgebra::{DMatrix, Vector3};
 
 /// The joint-space inertia matrix `B(q)` (symmetric, positive semi-definite, armature
@@ -205,22 +205,6 @@ fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
     }
 }
 
-/// `F = I S` for the packed inertia `ic` (world, at the origin): `lin = m s_l − h × s_a`,
-/// `ang = h × s_l + I_o s_a`.
-#[inline(always)]
-fn inertia_times(ic: &[f64; 10], s: &[f64; 6]) -> [f64; 6] {
-    let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = *ic;
-    let (sl, sa) = ([s[0], s[1], s[2]], [s[3], s[4], s[5]]);
-    [
-        fma(m, sl[0], fma(hz, sa[1], -hy * sa[2])),
-        fma(m, sl[1], fma(hx, sa[2], -hz * sa[0])),
-        fma(m, sl[2], fma(hy, sa[0], -hx * sa[1])),
-        fma(hy, sl[2], fma(-hz, sl[1], dot3(&[oxx, oxy, oxz], &sa))),
-        fma(hz, sl[0], fma(-hx, sl[2], dot3(&[oxy, oyy, oyz], &sa))),
-        fma(hx, sl[1], fma(-hy, sl[0], dot3(&[oxz, oyz, ozz], &sa))),
-    ]
-}
-
 /// Row and column `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
 /// `r = first..first + forces.len()` of the subtree (`forces = ag[first..end]`, `first` the
 /// joint's first velocity), both triangles at once, the armature on the diagonal, zeros after
@@ -255,62 +239,4 @@ fn fill_row(
         dst[i * n + r] = 0.0;
         dst[r * n + i] = 0.0;
     }
-}
-
-/// A body's constants `[m, com (3), I_c: xx, yy, zz, xy, xz, yz]`.
-pub(super) fn body10(i: &SpatialInertia) -> [f64; 10] {
-    let ic = &i.inertia_com;
-    [
-        i.mass,
-        i.com.x,
-        i.com.y,
-        i.com.z,
-        ic[(0, 0)],
-        ic[(1, 1)],
-        ic[(2, 2)],
-        ic[(0, 1)],
-        ic[(0, 2)],
-        ic[(1, 2)],
-    ]
-}
-
-/// [`WorldInertia::placed`] in scalars: `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` with
-/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`.
-#[inline(always)]
-fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
-    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
-    let r: [[f64; 3]; 3] = x.rotation.into(); // r[col][row]
-    let p = &x.translation;
-    let l = [lx, ly, lz];
-    let c = [
-        dot3(&[r[0][0], r[1][0], r[2][0]], &l) + p.x,
-        dot3(&[r[0][1], r[1][1], r[2][1]], &l) + p.y,
-        dot3(&[r[0][2], r[1][2], r[2][2]], &l) + p.z,
-    ];
-    // A = R I_c, row i: a_i = (R_i0, R_i1, R_i2) · I_c
-    let row = |i: usize| {
-        let ri = [r[0][i], r[1][i], r[2][i]];
-        [
-            dot3(&ri, &[ixx, ixy, ixz]),
-            dot3(&ri, &[ixy, iyy, iyz]),
-            dot3(&ri, &[ixz, iyz, izz]),
-        ]
-    };
-    let (a0, a1, a2) = (row(0), row(1), row(2));
-    // (A Rᵀ)_ij = a_i · (row j of R)
-    let e = |a: &[f64; 3], j: usize| dot3(a, &[r[0][j], r[1][j], r[2][j]]);
-    let h = [m * c[0], m * c[1], m * c[2]];
-    let cc = dot3(&h, &c);
-    [
-        m,
-        h[0],
-        h[1],
-        h[2],
-        e(&a0, 0) + cc - h[0] * c[0],
-        e(&a1, 1) + cc - h[1] * c[1],
-        e(&a2, 2) + cc - h[2] * c[2],
-        e(&a0, 1) - h[0] * c[1],
-        e(&a0, 2) - h[0] * c[2],
-        e(&a1, 2) - h[1] * c[2],
-    ]
 }

@@ -211,7 +211,7 @@ impl Workspace {
                 body10: model
                     .bodies
                     .iter()
-                    .map(|b| crba::body10(&b.inertia))
+                    .map(|b| crate::spatial::packed::body10(&b.inertia))
                     .collect(),
                 composite10: vec![[0.0; 10]; nb],
                 ag6: vec![[0.0; 6]; nt],

@@ -24,6 +24,7 @@
 
 mod inertia;
 pub(crate) mod motion;
+pub(crate) mod packed;
 pub(crate) mod transform;
 
 pub(crate) use inertia::WorldInertia;

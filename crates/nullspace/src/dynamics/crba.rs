@@ -126,19 +126,7 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
         let joint = &model.joints[b - 1];
         let placement = &data.world_from_body[b];
         let mut ic = if placed {
-            let w = &inertia[b];
-            [
-                w.m,
-                w.h.x,
-                w.h.y,
-                w.h.z,
-                w.io[(0, 0)],
-                w.io[(1, 1)],
-                w.io[(2, 2)],
-                w.io[(0, 1)],
-                w.io[(0, 2)],
-                w.io[(1, 2)],
-            ]
+            inertia[b].packed()
         } else {
             placed10(&body10[b], placement)
         };

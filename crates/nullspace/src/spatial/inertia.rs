@@ -347,6 +347,24 @@ impl WorldInertia {
         }
     }
 
+    /// The packed form `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` (see [`super::packed`]).
+    #[inline(always)]
+    pub fn packed(&self) -> [f64; 10] {
+        let (h, io) = (&self.h, &self.io);
+        [
+            self.m,
+            h.x,
+            h.y,
+            h.z,
+            io[(0, 0)],
+            io[(1, 1)],
+            io[(2, 2)],
+            io[(0, 1)],
+            io[(0, 2)],
+            io[(1, 2)],
+        ]
+    }
+
     /// `I · x`, the momentum of motion `x`.
     #[inline(always)]
     pub fn apply(&self, x: &Motion) -> Force {

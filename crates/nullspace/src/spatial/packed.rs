@@ -106,17 +106,7 @@ mod tests {
         );
         let w = WorldInertia::placed(&i, &x);
         let p = placed10(&body10(&i), &x);
-        let io = [
-            w.io[(0, 0)],
-            w.io[(1, 1)],
-            w.io[(2, 2)],
-            w.io[(0, 1)],
-            w.io[(0, 2)],
-            w.io[(1, 2)],
-        ];
-        let want = [
-            w.m, w.h.x, w.h.y, w.h.z, io[0], io[1], io[2], io[3], io[4], io[5],
-        ];
+        let want = w.packed();
         for (a, b) in p.iter().zip(want) {
             assert!((a - b).abs() < 1e-14, "{p:?} vs {want:?}");
         }

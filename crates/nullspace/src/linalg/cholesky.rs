@@ -122,6 +122,100 @@ pub fn relative_floor<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
     rel * scale.max(f64::MIN_POSITIVE)
 }
 
+/// Read access to the entries of a square matrix, whatever its layout: the one text of each
+/// algorithm below is monomorphised per layout (nalgebra strides, row-major slices), so the
+/// row-major solver buffers keep plain slice indexing.
+trait Entries {
+    fn at(&self, i: usize, j: usize) -> f64;
+}
+
+/// Write access (see [`Entries`]).
+trait EntriesMut: Entries {
+    fn set(&mut self, i: usize, j: usize, v: f64);
+}
+
+impl<R: Dim, C: Dim, S: RawStorage<f64, R, C>> Entries for Matrix<f64, R, C, S> {
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self[(i, j)]
+    }
+}
+
+impl<R: Dim, C: Dim, S: RawStorageMut<f64, R, C>> EntriesMut for Matrix<f64, R, C, S> {
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, v: f64) {
+        self[(i, j)] = v;
+    }
+}
+
+/// A row-major m×m buffer (`data.len() ≥ m²`, checked by the callers).
+struct Rows<T> {
+    data: T,
+    m: usize,
+}
+
+impl<T: AsRef<[f64]>> Entries for Rows<T> {
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.data.as_ref()[i * self.m + j]
+    }
+}
+
+impl<T: AsRef<[f64]> + AsMut<[f64]>> EntriesMut for Rows<T> {
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.data.as_mut()[i * self.m + j] = v;
+    }
+}
+
+/// The factorisation (module docs), on the leading n×n block of `a`.
+#[inline(always)]
+fn factor<A: EntriesMut>(a: &mut A, n: usize, floor: f64) -> Result<(), NonPositivePivot> {
+    for j in 0..n {
+        let mut d = a.at(j, j);
+        for k in 0..j {
+            d -= a.at(j, k) * a.at(j, k);
+        }
+        if !(d > floor) || !d.is_finite() {
+            return Err(NonPositivePivot { index: j, value: d });
+        }
+        let d = d.sqrt();
+        a.set(j, j, d);
+        for i in j + 1..n {
+            let mut s = a.at(i, j);
+            for k in 0..j {
+                s -= a.at(i, k) * a.at(j, k);
+            }
+            a.set(i, j, s / d);
+        }
+    }
+    Ok(())
+}
+
+/// `L y = b` in place on the leading n entries of `x`.
+#[inline(always)]
+fn lower<A: Entries>(l: &A, n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l.at(i, k) * x[k];
+        }
+        x[i] = s / l.at(i, i);
+    }
+}
+
+/// `Lᵀ x = y` in place on the leading n entries of `x`.
+#[inline(always)]
+fn lower_transpose<A: Entries>(l: &A, n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l.at(k, i) * x[k];
+        }
+        x[i] = s / l.at(i, i);
+    }
+}
+
 /// Cholesky factorisation in place: on success the lower triangle of the square matrix `a`
 /// holds `L` with `A = L Lᵀ` (only the lower triangle of `A` is read; the strict upper
 /// triangle is left as it was). Squared pivots `d ≤ floor` (use 0 for "positive") or not
@@ -154,25 +248,7 @@ pub fn cholesky_factor<R: Dim, C: Dim, S: RawStorageMut<f64, R, C>>(
             value: f64::NAN,
         });
     }
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !(d > floor) || !d.is_finite() {
-            return Err(NonPositivePivot { index: j, value: d });
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
-        }
-    }
-    Ok(())
+    factor(a, n, floor)
 }
 
 /// [`cholesky_factor`] of the row-major m×m matrix in the first m² entries of `g` (a shorter
@@ -190,12 +266,46 @@ pub fn cholesky_factor<R: Dim, C: Dim, S: RawStorageMut<f64, R, C>>(
 /// assert_eq!(err.index, 1);
 /// ```
 pub fn cholesky_rows(g: &mut [f64], m: usize, floor: f64) -> Result<(), NonPositivePivot> {
-    match row_major_mut(g, m, m) {
-        Some(mut a) => cholesky_factor(&mut a, floor),
-        None => Err(NonPositivePivot {
+    if m.checked_mul(m).is_none_or(|len| g.len() < len) {
+        return Err(NonPositivePivot {
             index: 0,
             value: f64::NAN,
-        }),
+        });
+    }
+    factor(&mut Rows { data: g, m }, m, floor)
+}
+
+/// [`solve_lower`] with `L` the lower triangle of the row-major m×m matrix in `l` (nothing is
+/// done when `l` has fewer than m² entries); the leading `min(m, x.len())` entries of `x`.
+///
+/// # Examples
+///
+/// ```
+/// let mut b = [4.0, 3.0];
+/// nullspace::linalg::cholesky::solve_lower_rows(&[2.0, 0.0, 1.0, 1.0], 2, &mut b);
+/// assert_eq!(b, [2.0, 1.0]);
+/// ```
+pub fn solve_lower_rows(l: &[f64], m: usize, x: &mut [f64]) {
+    if m.checked_mul(m).is_some_and(|len| l.len() >= len) {
+        let n = m.min(x.len());
+        lower(&Rows { data: l, m }, n, x);
+    }
+}
+
+/// [`solve_lower_transpose`] with `L` the lower triangle of the row-major m×m matrix in `l`
+/// (as [`solve_lower_rows`]).
+///
+/// # Examples
+///
+/// ```
+/// let mut y = [3.0, 1.0];
+/// nullspace::linalg::cholesky::solve_lower_transpose_rows(&[2.0, 0.0, 1.0, 1.0], 2, &mut y);
+/// assert_eq!(y, [1.0, 1.0]);
+/// ```
+pub fn solve_lower_transpose_rows(l: &[f64], m: usize, x: &mut [f64]) {
+    if m.checked_mul(m).is_some_and(|len| l.len() >= len) {
+        let n = m.min(x.len());
+        lower_transpose(&Rows { data: l, m }, n, x);
     }
 }
 
@@ -216,13 +326,7 @@ pub fn solve_lower<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
     x: &mut [f64],
 ) {
     let n = x.len().min(l.nrows()).min(l.ncols());
-    for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
+    lower(l, n, x);
 }
 
 /// Solves `Lᵀ x = y` in place (`x` holds y, then x), `L` the lower triangle of `l`. Does
@@ -242,13 +346,7 @@ pub fn solve_lower_transpose<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
     x: &mut [f64],
 ) {
     let n = x.len().min(l.nrows()).min(l.ncols());
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
+    lower_transpose(l, n, x);
 }
 
 /// Solves `L Lᵀ x = b` in place with the factor of [`cholesky_factor`]: [`solve_lower`] then

@@ -114,9 +114,7 @@ pub fn cholesky_inverse_trace(l: &[f64], m: usize, linv: &mut [f64]) -> f64 {
 /// assert_eq!(b, [2.0, 1.0]);
 /// ```
 pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
-    if let Some(l) = cholesky::row_major(l, m, m) {
-        cholesky::solve_lower(&l, b);
-    }
+    cholesky::solve_lower_rows(l, m, b);
 }
 
 /// Solves `Lᵀ x = y` in place (L lower triangular, m×m row-major):
@@ -131,9 +129,7 @@ pub fn forward_substitute(l: &[f64], m: usize, b: &mut [f64]) {
 /// assert_eq!(y, [1.0, 1.0]);
 /// ```
 pub fn backward_substitute(l: &[f64], m: usize, y: &mut [f64]) {
-    if let Some(l) = cholesky::row_major(l, m, m) {
-        cholesky::solve_lower_transpose(&l, y);
-    }
+    cholesky::solve_lower_transpose_rows(l, m, y);
 }
 
 /// One-sided Jacobi SVD of the rows of `a` (m×n row-major, m ≤ n), in place.

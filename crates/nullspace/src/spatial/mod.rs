@@ -23,7 +23,7 @@
 //! ```
 
 mod inertia;
-pub(crate) mod motion;
+pub mod motion;
 pub(crate) mod packed;
 pub(crate) mod transform;
 

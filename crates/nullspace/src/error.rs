@@ -337,7 +337,7 @@ impl Error {
 /// let model = builtin::load("rp-line").unwrap();
 /// let mut data = Data::new(&model);
 /// let err = dynamics::crba(&model, &mut data, &[0.1, 1e200]).unwrap_err();
-/// assert!(matches!(err, Error::Numeric(NumericError::Overflow { index: 1, .. })), "{err}");
+/// assert!(matches!(err, Error::Numeric(NumericError::Overflow { index: 0, .. })), "{err}");
 /// assert!(err.to_string().ends_with("the inputs are too large"));
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

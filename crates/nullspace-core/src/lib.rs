@@ -42,5 +42,5 @@ pub mod spatial;
 pub mod tasks;
 
 pub use data::Data;
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, NumericError, Result};
 pub use model::{FrameId, Model, ModelDescription};

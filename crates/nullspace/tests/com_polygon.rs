@@ -5,7 +5,6 @@
 use crate::common::data_path;
 use nalgebra::Matrix3xX;
 use nullspace::io::scenario;
-use nullspace::redundancy::clik;
 use nullspace::rng::SplitMix64;
 use nullspace::tasks::inequality::{RowBounds, SupportPolygon, com_in_polygon};
 use nullspace::{Data, Model, kinematics};

@@ -43,9 +43,12 @@
 //! # Errors
 //!
 //! Sizes and finiteness of every input are checked. Forward dynamics and `B⁻¹` need `B`
-//! positive definite: a joint whose subtree carries no mass or inertia it can accelerate
-//! gives [`Error::InvalidModel`] naming the joint and the links of the bodies it moves
-//! ([`check_mass_distribution`] finds every such joint without a configuration).
+//! positive definite: a joint whose subtree carries no mass (nor armature) gives
+//! [`Error::InvalidModel`] naming the joint and the links of the bodies it moves
+//! ([`check_mass_distribution`] finds every such joint without a configuration); a `B(q)`
+//! singular only at this configuration is the numerical outcome
+//! [`crate::NumericError::SingularInertia`], and a result that overflows is
+//! [`crate::NumericError::Overflow`] (both inside [`Error::Numeric`]).
 //!
 //! # Examples
 //!
@@ -87,12 +90,17 @@ pub use rnea::{
 use crate::data::Data;
 use crate::error::check_vector;
 use crate::kinematics::fk::forward_kinematics_theta;
+use crate::linalg::cholesky;
 use crate::model::Model;
-use crate::{Error, Result};
+use crate::{Error, NumericError, Result};
 use algebra::{Force, Motion, WorldInertia};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
-/// The dynamics buffers of a [`Data`], allocated once by [`Data::new`].
+/// The dynamics buffers of a [`Data`], allocated once by [`Data::new`]: the quantities every
+/// recursion shares (world inertias, motion subspaces, body velocities, accelerations and
+/// forces, the tree's depth-first ranges), the results, and one work struct per algorithm
+/// ([`CrbaWork`], [`CoriolisWork`], [`MinvWork`], [`CoordinateWork`]; the articulated-body
+/// quantities are shared by ABA and B⁻¹). A new algorithm adds one struct here.
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
     /// World inertia of every body (index 0 unused).
@@ -110,13 +118,14 @@ pub(crate) struct Workspace {
     pub u: Vec<Force>,
     pub d_inv: Vec<f64>,
     pub u_scalar: Vec<f64>,
-    /// Minv: per body, nv forces (backward) then accelerations (forward), `b·nv + k`.
-    pub minv_cols: Vec<Force>,
-    /// Coriolis: `Ṡ` per body; subtree sums of `I`, of `f_l` and of `B_aa` (see coriolis.rs).
-    pub sdot: Vec<Motion>,
-    pub cor_inertia: Vec<WorldInertia>,
-    pub cor_fl: Vec<Vector3<f64>>,
-    pub cor_baa: Vec<Matrix3<f64>>,
+    /// B⁻¹ (recursive): see [`MinvWork`].
+    pub minv: MinvWork,
+    /// Coriolis matrix: see [`CoriolisWork`].
+    pub coriolis_work: CoriolisWork,
+    /// CRBA: see [`CrbaWork`].
+    pub crba: CrbaWork,
+    /// Non-identity coordinate maps: see [`CoordinateWork`].
+    pub coords: CoordinateWork,
     /// θ̈ and τ_θ scratch, q-sized scratch.
     pub theta_ddot: Vec<f64>,
     pub tau_theta: Vec<f64>,
@@ -130,21 +139,47 @@ pub(crate) struct Workspace {
     pub mass_matrix: DMatrix<f64>,
     pub minverse: DMatrix<f64>,
     pub coriolis: DMatrix<f64>,
-    /// θ-space matrices before the map to q, the `n_joints × nq` product scratch, and the
-    /// Cholesky factor.
-    pub m_theta: DMatrix<f64>,
-    pub m_tmp: DMatrix<f64>,
-    pub chol: DMatrix<f64>,
-    /// CRBA: per body `[m, com, I_c]` (constants), composite `[m, h, I_o]`, `F = I^c S`.
-    pub body10: Vec<[f64; 10]>,
-    pub composite10: Vec<[f64; 10]>,
-    pub ag6: Vec<[f64; 6]>,
     /// One past the last body of the subtree of every body (bodies are depth-first).
     pub subtree_end: Vec<usize>,
     /// For each body: the first joint velocity after its subtree's (nv_theta past the end).
     pub dof_end: Vec<usize>,
     /// True for the last child of its parent in depth-first order.
     pub last_child: Vec<bool>,
+}
+
+/// The work of [`crba`]: per body `[m, com, I_c]` (constants), the composite `[m, h, I_o]`,
+/// and `F = I^c S` per joint velocity, packed.
+#[derive(Debug, Clone)]
+pub(crate) struct CrbaWork {
+    pub body10: Vec<[f64; 10]>,
+    pub composite10: Vec<[f64; 10]>,
+    pub ag6: Vec<[f64; 6]>,
+}
+
+/// The work of [`coriolis_matrix`]: `Ṡ` per joint velocity; subtree sums of `I`, of `f_l` and
+/// of `B_aa` per body (see coriolis.rs).
+#[derive(Debug, Clone)]
+pub(crate) struct CoriolisWork {
+    pub sdot: Vec<Motion>,
+    pub cor_inertia: Vec<WorldInertia>,
+    pub cor_fl: Vec<Vector3<f64>>,
+    pub cor_baa: Vec<Matrix3<f64>>,
+}
+
+/// The work of the recursive [`minverse`]: per body, nv forces (backward) then accelerations
+/// (forward), `b·nv + k`.
+#[derive(Debug, Clone)]
+pub(crate) struct MinvWork {
+    pub minv_cols: Vec<Force>,
+}
+
+/// The work of the non-identity coordinate maps: θ-space matrices before the map to q, the
+/// `n_joints × nq` product scratch, and the Cholesky factor of `B_q`.
+#[derive(Debug, Clone)]
+pub(crate) struct CoordinateWork {
+    pub m_theta: DMatrix<f64>,
+    pub m_tmp: DMatrix<f64>,
+    pub chol: DMatrix<f64>,
 }
 
 impl Workspace {
@@ -163,11 +198,29 @@ impl Workspace {
             u: vec![Force::zero(); nb],
             d_inv: vec![0.0; nb],
             u_scalar: vec![0.0; nb],
-            minv_cols: vec![Force::zero(); nb * nt],
-            sdot: vec![Motion::zero(); nt],
-            cor_inertia: vec![WorldInertia::default(); nb],
-            cor_fl: vec![Vector3::zeros(); nb],
-            cor_baa: vec![Matrix3::zeros(); nb],
+            minv: MinvWork {
+                minv_cols: vec![Force::zero(); nb * nt],
+            },
+            coriolis_work: CoriolisWork {
+                sdot: vec![Motion::zero(); nt],
+                cor_inertia: vec![WorldInertia::default(); nb],
+                cor_fl: vec![Vector3::zeros(); nb],
+                cor_baa: vec![Matrix3::zeros(); nb],
+            },
+            crba: CrbaWork {
+                body10: model
+                    .bodies
+                    .iter()
+                    .map(|b| crate::spatial::packed::body10(&b.inertia))
+                    .collect(),
+                composite10: vec![[0.0; 10]; nb],
+                ag6: vec![[0.0; 6]; nt],
+            },
+            coords: CoordinateWork {
+                m_theta: DMatrix::zeros(nt, nt),
+                m_tmp: DMatrix::zeros(nt, nq),
+                chol: DMatrix::zeros(nq, nq),
+            },
             theta_ddot: vec![0.0; nt],
             tau_theta: vec![0.0; nt],
             q_scratch: vec![0.0; nq],
@@ -179,16 +232,6 @@ impl Workspace {
             mass_matrix: DMatrix::zeros(nq, nq),
             minverse: DMatrix::zeros(nq, nq),
             coriolis: DMatrix::zeros(nq, nq),
-            m_theta: DMatrix::zeros(nt, nt),
-            m_tmp: DMatrix::zeros(nt, nq),
-            chol: DMatrix::zeros(nq, nq),
-            body10: model
-                .bodies
-                .iter()
-                .map(|b| crba::body10(&b.inertia))
-                .collect(),
-            composite10: vec![[0.0; 10]; nb],
-            ag6: vec![[0.0; 6]; nt],
             subtree_end: (0..nb)
                 .map(|b| if b == 0 { nb } else { subtree_end(model, b) })
                 .collect(),
@@ -364,17 +407,23 @@ fn is_descendant(model: &Model, mut e: usize, b: usize) -> bool {
 }
 
 /// The error for a joint with no inertia to accelerate: names the joint and the links of
-/// every body it moves.
+/// every body it moves. A model error when the joint moves no mass at all (every
+/// configuration is singular, [`check_mass_distribution`]), a [`NumericError`] otherwise
+/// (singular at this configuration, or an overflow).
 #[cold]
 fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
+    let joint = &model.joints[b - 1];
     if !pivot.is_finite() {
-        return Error::InvalidArgument {
+        return NumericError::Overflow {
             what: "q".into(),
+            index: joint.idx_v,
+            value: pivot,
             message: format!(
                 "the articulated inertia of joint '{}' is not finite ({pivot}): the inputs are too large",
-                model.joints[b - 1].name
+                joint.name
             ),
-        };
+        }
+        .into();
     }
     let links = subtree_links(model, b);
     let mass: f64 = (b..subtree_end(model, b))
@@ -385,13 +434,21 @@ fn singular_joint(model: &Model, b: usize, pivot: f64) -> Error {
     } else {
         format!("carry {mass} kg but no inertia about its axis at this configuration")
     };
-    Error::InvalidModel {
-        element: format!("joint '{}'", model.joints[b - 1].name),
-        message: format!(
-            "the dynamics are undefined: the inertia matrix B is singular (pivot {pivot:e}) because \
-             the bodies this joint moves (links {}) {why}; give them a mass and inertia, or an armature",
-            links.join(", ")
-        ),
+    let element = format!("joint '{}'", joint.name);
+    let message = format!(
+        "the dynamics are undefined: the inertia matrix B is singular (pivot {pivot:e}) because \
+         the bodies this joint moves (links {}) {why}; give them a mass and inertia, or an armature",
+        links.join(", ")
+    );
+    if massless_joints(model).contains(&b) {
+        Error::InvalidModel { element, message }
+    } else {
+        NumericError::SingularInertia {
+            element,
+            index: joint.idx_v,
+            message,
+        }
+        .into()
     }
 }
 
@@ -469,69 +526,36 @@ pub(crate) fn subtree_links(model: &Model, b: usize) -> Vec<String> {
         .collect()
 }
 
-/// In-place Cholesky factorisation `A = L Lᵀ` (lower triangle of `a` overwritten by L).
-/// Returns the index of the first non-positive pivot.
-fn cholesky_in_place(a: &mut DMatrix<f64>) -> std::result::Result<(), usize> {
-    let n = a.nrows();
-    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !pivot_ok(d, scale) {
-            return Err(j);
-        }
-        let l = d.sqrt();
-        a[(j, j)] = l;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / l;
-        }
-    }
-    Ok(())
-}
-
-/// Solves `L Lᵀ x = x` in place with the factor of [`cholesky_in_place`].
+/// Solves `L Lᵀ x = x` in place with the factor of [`factor_mass_matrix`].
+#[inline]
 fn cholesky_solve(l: &DMatrix<f64>, x: &mut [f64]) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
+    crate::linalg::cholesky::cholesky_solve(l, x);
 }
 
-/// The error for a singular `B_q` found by the Cholesky path (non-identity coordinates).
+/// The error for a singular `B_q` found by the Cholesky path (non-identity coordinates): the
+/// model error of [`check_mass_distribution`] if B is singular everywhere, otherwise
+/// [`NumericError::SingularInertia`] at coordinate `k`.
 #[cold]
 fn singular_coordinate(model: &Model, k: usize) -> Error {
     if let Err(e) = check_mass_distribution(model) {
         return e;
     }
-    Error::InvalidModel {
+    NumericError::SingularInertia {
         element: format!("coordinate '{}'", model.coordinates.names[k]),
+        index: k,
         message: "the dynamics are undefined: the inertia matrix B(q) is singular in these \
                   coordinates at this configuration"
             .into(),
     }
+    .into()
 }
 
 /// Factorises `mass_matrix` into `chol`, reporting singularity.
 fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
-    ws.chol.copy_from(&ws.mass_matrix);
-    cholesky_in_place(&mut ws.chol).map_err(|k| singular_coordinate(model, k))
+    let chol = &mut ws.coords.chol;
+    chol.copy_from(&ws.mass_matrix);
+    let floor = cholesky::relative_floor(chol, PIVOT_TOL);
+    cholesky::cholesky_factor(chol, floor).map_err(|p| singular_coordinate(model, p.index))
 }
 
 /// Fails when a result is not finite (overflow): numerical trouble is reported, never a
@@ -540,11 +564,14 @@ fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
 fn check_output<'a>(what: &str, values: impl IntoIterator<Item = &'a f64>) -> Result<()> {
     match values.into_iter().enumerate().find(|(_, x)| !x.is_finite()) {
         None => Ok(()),
-        Some((index, value)) => Err(Error::InvalidArgument {
+        Some((index, value)) => Err(NumericError::Overflow {
             what: what.to_string(),
+            index,
+            value: *value,
             message: format!(
                 "the result is not finite at index {index} ({value}): the inputs are too large"
             ),
-        }),
+        }
+        .into()),
     }
 }

@@ -8,6 +8,7 @@ mod common;
 mod constraints;
 mod derive_trust;
 mod dynamics;
+mod floating;
 mod hostile_input;
 mod hqp;
 mod hqp_scenarios;

@@ -2035,6 +2035,9 @@ fn task_from_file(
             unused("frame", tf.frame.is_some())?;
             unused("matrix", tf.matrix.is_some())?;
             let coordinates = match &tf.coordinates {
+                _ if !model.is_euclidean() => {
+                    crate::tasks::joint::velocity_indices(model, tf.coordinates.as_deref())?
+                }
                 None => (0..model.nq()).collect(),
                 Some(names) => names
                     .iter()

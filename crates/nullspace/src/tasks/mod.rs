@@ -9,7 +9,7 @@
 //! | [`TaskKind::Position`] | chosen x/y/z components of a point of a frame, world axes | `target − f` | linear rows of the point's LOCAL_WORLD_ALIGNED Jacobian |
 //! | [`TaskKind::Orientation`] | `log(R)`, the rotation vector of the frame | `log(R_target Rᵀ)` (world axes) | angular rows |
 //! | [`TaskKind::Pose`] | `[p; log R]` | `[p_target − p; log(R_target Rᵀ)]` | all six rows |
-//! | [`TaskKind::Joint`] | chosen generalized coordinates | `target − q_i` | rows of the identity |
+//! | [`TaskKind::Joint`] | chosen generalized coordinates | `target − q_i` (`difference(q, q_d)` on multi-DoF joints: [`joint`]) | rows of the identity |
 //! | [`TaskKind::CenterOfMass`] | chosen components of the centre of mass | `target − f` | rows of the CoM Jacobian |
 //! | [`TaskKind::Linear`] | `A q` | `target − A q` | `A` |
 //!
@@ -39,6 +39,7 @@
 //! ```
 
 pub mod inequality;
+pub mod joint;
 
 use crate::data::Data;
 use crate::kinematics::{self, ReferenceFrame};
@@ -90,7 +91,7 @@ pub enum TaskKind {
     },
     /// A subset of the generalized coordinates (toward a posture).
     Joint {
-        /// Indices into q.
+        /// Indices into q (into v on a model with a multi-DoF joint, see [`joint`]).
         coordinates: Vec<usize>,
     },
     /// Components of the centre of mass of the moving bodies.
@@ -258,9 +259,11 @@ impl Task {
                 }
             }
             TaskKind::Joint { coordinates } => {
-                model.require_euclidean("the joint task")?;
                 if coordinates.is_empty() {
                     return Err(what("the coordinate list is empty"));
+                }
+                if !model.is_euclidean() {
+                    joint::check_coordinates(model, coordinates).map_err(|m| what(&m))?;
                 }
                 if let Some(c) = coordinates.iter().find(|&&c| c >= model.nq()) {
                     return Err(what(&format!(
@@ -827,6 +830,10 @@ fn evaluate_task(
                     }
                 }
             }
+        }
+        TaskKind::Joint { coordinates } if !model.is_euclidean() => {
+            let t = target.map(|t| t.vector.as_slice());
+            joint::evaluate(model, coordinates, t, q, value, error, jac);
         }
         TaskKind::Joint { coordinates } => {
             jac.fill(0.0);

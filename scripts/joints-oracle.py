@@ -18,6 +18,11 @@ Writes <model>.json next to each TOML. A URDF is built with a free-flyer root
 (buildModelFromUrdf(path, JointModelFreeFlyer()), writes <stem>.json); `planar:PATH.urdf` with
 a planar root (JointModelPlanar(), writes <stem>_planar.json):
   /work/venv-pin/bin/python scripts/joints-oracle.py planar:crates/nullspace/tests/data/joints/ur5_robot.urdf
+Constrained dynamics on a free-flyer root with frames held (tests/floating.rs), written to
+<stem>_points.json / <stem>_welds.json:
+  /work/venv-pin/bin/python scripts/joints-oracle.py \
+      points:crates/nullspace/tests/data/joints/solo12.urdf:FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT \
+      welds:crates/nullspace/tests/data/joints/talos_reduced.urdf:left_sole_link,right_sole_link
 """
 
 import json
@@ -180,8 +185,84 @@ def urdf_planar(path):
     return model, frames
 
 
+def contact_sample(model, data, frames, weld, rng):
+    """One state of a floating-base model with `frames` held (points: their origins at fixed
+    world positions, 3 rows each, LOCAL_WORLD_ALIGNED; welds: their placements fixed, 6 rows
+    each, linear then angular, world axes) and its constrained dynamics by the KKT system
+    assembled from crba, nle, getFrameJacobian and getFrameClassicalAcceleration:
+    [M  -A^T; A  0] [a; lambda] = [tau - nle; -gamma], i.e. M a + nle = tau + A^T lambda.
+    For welds v is projected onto A v = 0 (the feet at rest), where the spatial and the
+    classical accelerations agree; points take any v (classical acceleration drift)."""
+    q = random_q(model, rng)
+    v = rng.uniform(-1.0, 1.0, model.nv)
+    tau = rng.uniform(-2.0, 2.0, model.nv)
+
+    def rows(q, v):
+        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+        pin.updateFramePlacements(model, data)
+        pin.computeJointJacobians(model, data, q)
+        a_rows, g_rows = [], []
+        for fid in frames.values():
+            jac = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            if weld:
+                a_rows.append(jac)
+                g_rows.append(np.concatenate([acc.linear, acc.angular]))
+            else:
+                a_rows.append(jac[:3])
+                g_rows.append(acc.linear)
+        return np.vstack(a_rows), np.concatenate(g_rows)
+
+    a_mat, _ = rows(q, v)
+    if weld:
+        v = v - np.linalg.pinv(a_mat) @ (a_mat @ v)
+    a_mat, gamma = rows(q, v)
+    placements = {name: {"translation": lst(data.oMf[fid].translation), "rotation": lst(data.oMf[fid].rotation)} for name, fid in frames.items()}
+    m = pin.crba(model, data, q)
+    m = np.triu(m) + np.triu(m, 1).T
+    nle = pin.nonLinearEffects(model, data, q, v)
+    n, k = model.nv, a_mat.shape[0]
+    kkt = np.block([[m, -a_mat.T], [a_mat, np.zeros((k, k))]])
+    sol = np.linalg.solve(kkt, np.concatenate([tau - nle, -gamma]))
+    qdd, lam = sol[:n], sol[n:]
+    # the same by the projection: lambda = (A M^-1 A^T)^-1 (-gamma - A M^-1 (tau - nle))
+    mi = np.linalg.inv(m)
+    lam_p = np.linalg.solve(a_mat @ mi @ a_mat.T, -gamma - a_mat @ mi @ (tau - nle))
+    assert np.allclose(lam, lam_p, atol=1e-9), "KKT and projection disagree"
+    return {
+        "q": lst(q), "v": lst(v), "tau": lst(tau), "frames": placements,
+        "constraint_jacobian": lst(a_mat), "adot_v": lst(gamma), "nle": lst(nle),
+        "qdd": lst(qdd), "lambda": lst(lam), "constraint_force": lst(a_mat.T @ lam),
+    }
+
+
+def contacts(spec):
+    """`points:PATH.urdf:F1,F2,...` or `welds:PATH.urdf:F1,...`: a free-flyer root, frames held."""
+    kind, path, names = spec.split(":")
+    model = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+    data = model.createData()
+    frames = {name: model.getFrameId(name) for name in names.split(",")}
+    rng = np.random.default_rng([SEED, zlib.crc32((model.name + "-" + kind).encode())])
+    samples = [contact_sample(model, data, frames, kind == "welds", rng) for _ in range(SAMPLES)]
+    doc = {
+        "provenance": f"scripts/joints-oracle.py {kind}:..., pinocchio {pin.__version__}, numpy {np.__version__}, seed [{SEED}, crc32(name-{kind})], free-flyer root (buildModelFromUrdf(path, JointModelFreeFlyer())), KKT from crba/nle/getFrameJacobian/getFrameClassicalAcceleration (LOCAL_WORLD_ALIGNED)",
+        "model": model.name, "nq": model.nq, "nv": model.nv, "kind": kind[:-1],
+        "frames": list(frames),
+        "joints": [{"name": model.names[i], "idx_q": j.idx_q, "idx_v": j.idx_v, "nq": j.nq, "nv": j.nv} for i, j in enumerate(model.joints) if i > 0],
+        "samples": samples,
+    }
+    out = path.rsplit(".", 1)[0] + f"_{kind}.json"
+    with open(out, "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+    print(f"{out}: nq {model.nq}, nv {model.nv}, {len(frames)} {kind}, {len(samples)} samples")
+
+
 def main():
     for path in sys.argv[1:]:
+        if path.startswith(("points:", "welds:")):
+            contacts(path)
+            continue
         if path.startswith("planar:"):
             path = path.removeprefix("planar:")
             model, frames = urdf_planar(path)

@@ -3,10 +3,15 @@
 //! Pinocchio, `tests/data/joints/floating_contacts.json`), the quadruped standing on four
 //! point contacts, PD inputs and IK on multi-DoF models.
 
-use crate::common::{assert_close, data_path};
+use crate::common::{assert_close, assert_mat_close, data_path, fixture, matf, vecf};
 use crate::joints::load;
+use nalgebra::{Matrix3, Vector3};
+use nullspace::constrained::ConstrainedSolver;
+use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+use nullspace::dynamics;
 use nullspace::model::JointModel;
 use nullspace::rng::SplitMix64;
+use nullspace::spatial::Transform;
 use nullspace::tasks::joint::{configuration_from_posture, posture_from_configuration};
 use nullspace::tasks::{Stack, Task, TaskKind};
 use nullspace::{Data, Model, io};
@@ -148,5 +153,205 @@ fn joint_task_selects_multi_dof_joints_whole() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("hip_a") && e.contains("root.wz"), "{e}");
-    let _ = (data_path("joints"), io::load_model);
+}
+
+/// A URDF of `tests/data/joints/` with a free-flyer root.
+fn floating(urdf: &str) -> Model {
+    let path = data_path(&format!("joints/{urdf}"));
+    let loaded = io::load_description(path.to_str().unwrap()).unwrap();
+    loaded.description.clone().floating_root().build().unwrap()
+}
+
+/// Pinocchio's joint order to ours (Pinocchio orders a URDF's joints its own way): for q
+/// and for v, `ours[k] = pinocchio[perm[k]]`.
+fn permutations(model: &Model, fx: &serde_json::Value) -> (Vec<usize>, Vec<usize>) {
+    let (mut pq, mut pv) = (vec![usize::MAX; model.nq()], vec![usize::MAX; model.nv()]);
+    for pj in fx["joints"].as_array().unwrap() {
+        let j = &model.joints()[model.joint_index(pj["name"].as_str().unwrap()).unwrap()];
+        let (iq, iv) = (
+            pj["idx_q"].as_u64().unwrap() as usize,
+            pj["idx_v"].as_u64().unwrap() as usize,
+        );
+        for k in 0..j.model.nq() {
+            pq[j.idx_q + k] = iq + k;
+        }
+        for k in 0..j.model.nv() {
+            pv[j.idx_v + k] = iv + k;
+        }
+    }
+    assert!(pq.iter().chain(&pv).all(|&i| i != usize::MAX));
+    (pq, pv)
+}
+
+fn permuted(x: &[f64], perm: &[usize]) -> Vec<f64> {
+    perm.iter().map(|&i| x[i]).collect()
+}
+
+/// The frames of a contact fixture held where the sample has them: points at their world
+/// positions, or welds to the world frame `universe` at their placements.
+fn held_frames(fx: &serde_json::Value, s: &serde_json::Value) -> Vec<Constraint> {
+    let weld = fx["kind"] == "weld";
+    fx["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            let name = f.as_str().unwrap();
+            let p = Vector3::from_vec(vecf(&s["frames"][name]["translation"]));
+            let r = matf(&s["frames"][name]["rotation"]);
+            let kind = if weld {
+                ConstraintKind::Weld {
+                    frame_a: "universe".into(),
+                    frame_b: name.into(),
+                    offset: Transform::new(Matrix3::from_fn(|i, j| r[(i, j)]), p),
+                }
+            } else {
+                ConstraintKind::PointAtPosition {
+                    frame: name.into(),
+                    point: Vector3::zeros(),
+                    position: p,
+                }
+            };
+            Constraint::new(name, kind)
+        })
+        .collect()
+}
+
+/// Issue 13 §1: constrained dynamics on a floating base against Pinocchio 4.1 — Solo12 on a
+/// free-flyer standing on its four feet (point contacts) and Talos with both soles welded to
+/// the ground: A (m×nv), Ȧv, and q̈, λ of the KKT and of the projection solve, to 1e-8.
+#[test]
+fn constrained_dynamics_on_a_floating_base_match_pinocchio() {
+    for (urdf, fixture_name, rows) in [
+        ("solo12.urdf", "joints/solo12_points.json", 12),
+        ("talos_reduced.urdf", "joints/talos_reduced_welds.json", 12),
+    ] {
+        let fx = fixture(fixture_name);
+        let model = floating(urdf);
+        assert_eq!(model.nv(), fx["nv"].as_u64().unwrap() as usize, "{urdf}");
+        let mut data = Data::new(&model);
+        let mut solver = ConstrainedSolver::new(model.nv(), rows);
+        let (pq, pv) = permutations(&model, &fx);
+        for (k, s) in fx["samples"].as_array().unwrap().iter().enumerate() {
+            let what = |x: &str| format!("{urdf} sample {k} {x}");
+            let (q, v, tau) = (
+                permuted(&vecf(&s["q"]), &pq),
+                permuted(&vecf(&s["v"]), &pv),
+                permuted(&vecf(&s["tau"]), &pv),
+            );
+            let a_pin = matf(&s["constraint_jacobian"]);
+            let a_want = nalgebra::DMatrix::from_fn(rows, model.nv(), |i, c| a_pin[(i, pv[c])]);
+            let qdd_want = permuted(&vecf(&s["qdd"]), &pv);
+            let mut set = ConstraintSet::new(&model, held_frames(&fx, s)).unwrap();
+            assert_eq!(set.dim(), rows);
+            set.evaluate(&model, &mut data, &q, &v).unwrap();
+            assert!(set.h().iter().all(|h| h.abs() < 1e-12), "{}", what("h"));
+            assert_mat_close(&what("A"), set.jacobian(), &a_want, 1e-10);
+            assert_close(&what("Ȧv"), set.adot_qdot(), &vecf(&s["adot_v"]), 1e-9);
+            let (b, nle) =
+                dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+            let (b, nle) = (b.clone(), nle.to_vec());
+            for method in ["kkt", "projection"] {
+                let a = set.jacobian();
+                if method == "kkt" {
+                    solver
+                        .solve_kkt(&b, &nle, a, set.adot_qdot(), &tau)
+                        .unwrap();
+                } else {
+                    solver
+                        .solve_projection(&b, &nle, a, set.adot_qdot(), &tau)
+                        .unwrap();
+                }
+                assert_close(
+                    &what(&format!("{method} q̈")),
+                    solver.qdd(),
+                    &qdd_want,
+                    1e-8,
+                );
+                assert_close(
+                    &what(&format!("{method} λ")),
+                    solver.lambda(),
+                    &vecf(&s["lambda"]),
+                    1e-8,
+                );
+            }
+        }
+    }
+}
+
+/// On a floating base, the constraints that read q as a vector are refused naming the
+/// free-flyer; the drift Ȧv of the foot contacts equals the finite difference of A v along
+/// the motion on the manifold.
+#[test]
+fn floating_base_constraints_refuse_q_vector_kinds_and_have_exact_drift() {
+    let model = floating("solo12.urdf");
+    let kind = ConstraintKind::JointValue {
+        coordinate: 8,
+        value: 0.0,
+    };
+    let e = ConstraintSet::new(&model, vec![Constraint::new("knee", kind)])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("'knee'") && e.contains("free-flyer joint 'root_joint'"),
+        "{e}"
+    );
+    let mut rng = SplitMix64::new(3);
+    let q = model.random_configuration(&mut rng);
+    let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let mut data = Data::new(&model);
+    let feet = ["FL_FOOT", "HR_FOOT"].map(|f| {
+        let kind = ConstraintKind::PointAtPosition {
+            frame: f.into(),
+            point: Vector3::new(0.01, 0.0, -0.02),
+            position: Vector3::zeros(),
+        };
+        Constraint::new(f, kind)
+    });
+    let weld = Constraint::new(
+        "base",
+        ConstraintKind::Weld {
+            frame_a: "universe".into(),
+            frame_b: "base_link".into(),
+            offset: Transform::identity(),
+        },
+    );
+    let mut constraints = feet.to_vec();
+    constraints.push(weld);
+    let mut set = ConstraintSet::new(&model, constraints).unwrap();
+    let av = |set: &mut ConstraintSet, data: &mut Data, q: &[f64]| {
+        set.evaluate(&model, data, q, &v).unwrap();
+        let a = set.jacobian();
+        (0..set.dim())
+            .map(|i| (0..v.len()).map(|k| a[(i, k)] * v[k]).sum::<f64>())
+            .collect::<Vec<f64>>()
+    };
+    let eps = 1e-6;
+    let (p, m) = (
+        av(&mut set, &mut data, &step(&model, &q, &v, eps)),
+        av(&mut set, &mut data, &step(&model, &q, &v, -eps)),
+    );
+    let fd: Vec<f64> = p
+        .iter()
+        .zip(&m)
+        .map(|(a, b)| (a - b) / (2.0 * eps))
+        .collect();
+    set.evaluate_with_adot(&model, &mut data, &q, &v).unwrap();
+    assert_close("Ȧv by finite differences", set.adot_qdot(), &fd, 1e-6);
+    // and ḣ = A v: h along the motion
+    let h = |set: &mut ConstraintSet, data: &mut Data, q: &[f64]| {
+        set.evaluate(&model, data, q, &v).unwrap();
+        set.h().to_vec()
+    };
+    let (hp, hm) = (
+        h(&mut set, &mut data, &step(&model, &q, &v, eps)),
+        h(&mut set, &mut data, &step(&model, &q, &v, -eps)),
+    );
+    let hd: Vec<f64> = hp
+        .iter()
+        .zip(&hm)
+        .map(|(a, b)| (a - b) / (2.0 * eps))
+        .collect();
+    let a_v = av(&mut set, &mut data, &q);
+    assert_close("ḣ = A v", &a_v, &hd, 1e-6);
 }

@@ -64,6 +64,8 @@
 //! [`MAX_FORMULA_WORK`] nodes built or copied; a formula beyond it is refused when the set is
 //! built, instead of taking minutes.
 
+pub mod floating;
+
 use crate::data::Data;
 use crate::error::Location;
 use crate::expr::{Compiled, Expr, excerpt};
@@ -447,9 +449,7 @@ impl ConstraintSet {
         constraints: Vec<Constraint>,
         parameters: &BTreeMap<String, f64>,
     ) -> Result<Self> {
-        if !constraints.is_empty() {
-            model.require_euclidean("holonomic constraints")?;
-        }
+        floating::check_kinds(model, &constraints)?;
         let mut blocks = Vec::new();
         let mut ranges = Vec::new();
         let mut labels = Vec::new();
@@ -472,7 +472,7 @@ impl ConstraintSet {
         }
         let nv = model.nv();
         let needs_kinematics = blocks.iter().any(|(_, b)| b.needs_kinematics());
-        let identity = model.coordinates().is_identity();
+        let identity = model.coordinates().is_identity() && model.is_euclidean();
         let needs_joint_columns = blocks.iter().any(|(_, b)| b.needs_joint_columns(identity));
         Ok(ConstraintSet {
             constraints,
@@ -1165,7 +1165,7 @@ fn fill_value_and_jacobian(
             a: None,
             origin,
             directions,
-        } if model.coordinates().is_identity() => {
+        } if model.coordinates().is_identity() && model.is_euclidean() => {
             // one point, q = θ: the rows d·(a_j × (p − o_j)) (revolute) or d·a_j (prismatic),
             // straight from the joint axes, over the joints that move the point
             let p = position(model, data, b)?;

@@ -663,9 +663,8 @@ impl<'a> ConstrainedSystem<'a> {
                 self.constraints.h(),
                 &mut self.corr,
             )?;
-            for (qi, c) in q.iter_mut().zip(&self.corr) {
-                *qi -= c;
-            }
+            // q ← q ⊕ (−A_B^# h): on the manifold with a multi-DoF joint, q − δ otherwise
+            model.integrate_in_place(q, &self.corr, -1.0);
         }
         self.constraints.evaluate(model, &mut self.data, q, v)?;
         residual = residual.min(

@@ -3,14 +3,17 @@
 //! Pinocchio, `tests/data/joints/floating_contacts.json`), the quadruped standing on four
 //! point contacts, PD inputs and IK on multi-DoF models.
 
-use crate::common::{assert_close, assert_mat_close, data_path, fixture, matf, vecf};
+use crate::common::{assert_close, assert_mat_close, data_path, fixture, matf, repo_path, vecf};
 use crate::joints::load;
 use nalgebra::{Matrix3, Vector3};
 use nullspace::constrained::ConstrainedSolver;
 use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
 use nullspace::dynamics;
+use nullspace::io::scenario::{self, Input};
+use nullspace::kinematics;
 use nullspace::model::JointModel;
 use nullspace::rng::SplitMix64;
+use nullspace::sim::constrained::{SimOutcome, simulate};
 use nullspace::spatial::Transform;
 use nullspace::tasks::joint::{configuration_from_posture, posture_from_configuration};
 use nullspace::tasks::{Stack, Task, TaskKind};
@@ -262,12 +265,7 @@ fn constrained_dynamics_on_a_floating_base_match_pinocchio() {
                         .solve_projection(&b, &nle, a, set.adot_qdot(), &tau)
                         .unwrap();
                 }
-                assert_close(
-                    &what(&format!("{method} q̈")),
-                    solver.qdd(),
-                    &qdd_want,
-                    1e-8,
-                );
+                assert_close(&what(&format!("{method} q̈")), solver.qdd(), &qdd_want, 1e-8);
                 assert_close(
                     &what(&format!("{method} λ")),
                     solver.lambda(),
@@ -354,4 +352,88 @@ fn floating_base_constraints_refuse_q_vector_kinds_and_have_exact_drift() {
         .collect();
     let a_v = av(&mut set, &mut data, &q);
     assert_close("ḣ = A v", &a_v, &hd, 1e-6);
+}
+
+fn feet_positions(model: &Model, data: &mut Data, q: &[f64]) -> Vec<[f64; 3]> {
+    kinematics::forward_kinematics(model, data, q).unwrap();
+    ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
+        .iter()
+        .map(|f| {
+            let m = kinematics::frame_placement(model, data, model.frame_id(f).unwrap()).unwrap();
+            [m.translation.x, m.translation.y, m.translation.z]
+        })
+        .collect()
+}
+
+/// Issue 13 §1: Solo12 on a free-flyer standing on four holonomic point contacts
+/// (`examples/solo12_stand.toml`, Baumgarte, a PD law on the legs by `difference`): over 2 s
+/// the feet stay within 1e-6 m of where they are held, the base quaternion stays unit, the
+/// contacts carry the weight at the end, and the PD law's Lyapunov function
+/// W = T + U + ½ Σ kp e² (e = q_d ⊖ q) never increases (dW/dt = −vᵀ K_d v ≤ 0: the input
+/// only dissipates), while the legs rise from the crouch to the stance.
+#[test]
+fn solo12_stands_on_four_point_contacts() {
+    let sc = scenario::load(&repo_path("examples/solo12_stand.toml"), &[]).unwrap();
+    let model = &sc.model;
+    assert_eq!((model.nq(), model.nv(), sc.constraints.len()), (19, 18, 4));
+    let run = simulate(&sc, &mut |_| {}).unwrap();
+    assert_eq!(run.summary.outcome, SimOutcome::Completed);
+    assert!((run.samples.last().unwrap().t - 2.0).abs() < 1e-9);
+    let Input::Pd { kp, q: qd, .. } = &sc.input else {
+        panic!("a PD input")
+    };
+    let held = [
+        [0.1946, 0.14695, 0.0],
+        [0.1946, -0.14695, 0.0],
+        [-0.1946, 0.14695, 0.0],
+        [-0.1946, -0.14695, 0.0],
+    ];
+    let mut data = Data::new(model);
+    let mut e = vec![0.0; model.nv()];
+    let mut last_w = f64::INFINITY;
+    let mut drift = 0.0f64;
+    for s in &run.samples {
+        for (p, want) in feet_positions(model, &mut data, &s.q).iter().zip(&held) {
+            for k in 0..3 {
+                drift = drift.max((p[k] - want[k]).abs());
+            }
+        }
+        let norm = s.q[3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!(
+            (norm - 1.0).abs() < 1e-12,
+            "t = {}: |quaternion| = {norm}",
+            s.t
+        );
+        model.difference(&s.q, qd, &mut e).unwrap();
+        let w = s.energy + 0.5 * (0..e.len()).map(|i| kp[i] * e[i] * e[i]).sum::<f64>();
+        assert!(
+            w <= last_w + 1e-6 * last_w.abs().max(1.0),
+            "t = {}: W rose from {last_w} to {w}",
+            s.t
+        );
+        last_w = w;
+    }
+    assert!(drift < 1e-6, "a foot drifted by {drift:e} m");
+    let (first, last) = (&run.samples[0], run.samples.last().unwrap());
+    // the legs rose: the knee moved from the crouch to near the target, the base up
+    assert!(
+        first.q[9] < -1.75 && (last.q[9] + 1.6).abs() < 0.05,
+        "knee {} → {}",
+        first.q[9],
+        last.q[9]
+    );
+    assert!(
+        last.q[2] > first.q[2] + 0.01,
+        "base z {} → {}",
+        first.q[2],
+        last.q[2]
+    );
+    // at rest at the end, the contacts carry the weight: Σ λ_z = m g
+    let weight = model.total_mass() * 9.81;
+    let lz: f64 = (0..4).map(|f| last.lambda[3 * f + 2]).sum();
+    assert!(
+        (lz - weight).abs() < 1e-2 * weight,
+        "Σ λz = {lz}, m g = {weight}"
+    );
+    assert!(last.v.iter().all(|x| x.abs() < 1e-2), "{:?}", last.v);
 }

@@ -83,16 +83,25 @@ fn a_free_floating_body_falls_with_the_analytic_trajectory() {
 }
 
 #[test]
-fn a_pd_input_on_a_floating_model_is_refused_naming_the_joint() {
-    let text = free_fall("rk4").replace(
-        "type = \"constant\"\nu = [0, 0, 0, 0, 0, 0]",
-        "type = \"pd\"\nkp = [1, 1, 1, 1, 1, 1]\nkd = [1, 1, 1, 1, 1, 1]\nq = [0, 0, 1, 0, 0, 0, 1]",
-    );
-    let e = match build(&text).and_then(|sc| simulate(&sc, &mut |_| {})) {
+fn a_pd_input_on_a_floating_model_takes_its_target_in_nq_coordinates() {
+    // issue 13 §1 (floating): PD inputs now run on multi-DoF models (q_d ⊖ q by
+    // Model::difference, tests/floating.rs); the target is a configuration of nq entries
+    let pd = |q: &str| {
+        free_fall("rk4").replace(
+            "type = \"constant\"\nu = [0, 0, 0, 0, 0, 0]",
+            &format!("type = \"pd\"\nkp = [1, 1, 1, 1, 1, 1]\nkd = [1, 1, 1, 1, 1, 1]\nq = [{q}]"),
+        )
+    };
+    let err = |text: &str| match build(text) {
         Ok(_) => panic!("expected an error"),
         Err(e) => e.to_string(),
     };
-    assert!(e.contains("joint 'root'") && e.contains("PD"), "{e}");
+    let e = err(&pd("0, 0, 1, 0, 0, 0"));
+    assert!(e.contains("input.q") && e.contains('7'), "{e}");
+    let e = err(&pd("0, 0, 1, 0, 0, 0, 2"));
+    assert!(e.contains("input.q") && e.contains("'root'"), "{e}");
+    let sc = build(&pd("0, 0, 1, 0, 0, 0, 1")).unwrap();
+    assert_eq!(simulate(&sc, &mut |_| {}).unwrap().summary.outcome, SimOutcome::Completed);
 }
 
 fn foot(model: &Model, q: &[f64], frame: &str) -> [f64; 3] {

@@ -1597,8 +1597,6 @@ pub fn build(
                 Input::Table(read_input_csv(&path, nv)?)
             }
             "pd" => {
-                // q_d − q needs Model::difference on a multi-DoF joint: not yet
-                model.require_euclidean("a PD input (u = kp (q_d − q) + …)")?;
                 let kp = sized(
                     scalars(i.kp.as_deref().unwrap_or(&[]), "input.kp")?,
                     "input.kp",
@@ -1609,11 +1607,15 @@ pub fn build(
                     "input.kd",
                     nv,
                 )?;
+                // nq entries: a multi-DoF joint's target is a configuration (q_d ⊖ q)
                 let q = sized(
                     scalars(i.q.as_deref().unwrap_or(&[]), "input.q")?,
                     "input.q",
-                    nv,
+                    model.nq(),
                 )?;
+                model
+                    .check_configuration(&q)
+                    .map_err(|e| invalid("input.q", &e.to_string()))?;
                 let v = match &i.v {
                     Some(v) => sized(scalars(v, "input.v")?, "input.v", nv)?,
                     None => vec![0.0; nv],

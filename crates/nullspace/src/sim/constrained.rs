@@ -564,14 +564,34 @@ impl<'a> ConstrainedSystem<'a> {
     pub fn accelerations(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&[f64]> {
         let model = self.model;
         self.constraints.evaluate(model, &mut self.data, q, v)?;
-        self.input.evaluate(t, q, v, &mut self.u)?;
+        match self.input {
+            // q_d ⊖ q by Model::difference on a model with a multi-DoF joint
+            Input::Pd {
+                kp,
+                kd,
+                q: qd,
+                v: vd,
+                ..
+            } if !model.is_euclidean() => super::contacts::pd_on_manifold(
+                model,
+                (kp, kd),
+                (qd, vd),
+                (q, v),
+                &mut self.corr,
+                &mut self.u,
+            )?,
+            input => input.evaluate(t, q, v, &mut self.u)?,
+        }
         if let Some(tc) = &mut self.tasks {
             tc.input(model, &mut self.data, t, q, v, &mut self.u)?;
             self.constraints.evaluate(model, &mut self.data, q, v)?;
         }
         if self.input.gravity_compensation() {
             let g = dynamics::gravity_torque(model, &mut self.data, q)?;
-            for (u, g) in self.u.iter_mut().zip(g) {
+            self.corr.copy_from_slice(g);
+            // nothing actuates a floating base: its rows keep the PD part only
+            super::contacts::zero_unactuated(model, &mut self.corr);
+            for (u, g) in self.u.iter_mut().zip(&self.corr) {
                 *u += g;
             }
         }
@@ -813,11 +833,6 @@ pub fn consistent_initial_state(
 pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
     let model = &sc.model;
     let manifold = !model.is_euclidean();
-    if manifold && matches!(sc.input, Input::TaskSpace | Input::Pd { .. }) {
-        model.require_euclidean(
-            "a simulation with a PD (u = kp (q_d − q) + …) or task-space input",
-        )?;
-    }
     let set = ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters)?;
     let settings = &sc.simulation;
     let mut system = ConstrainedSystem::new(model, set, &sc.input, settings);

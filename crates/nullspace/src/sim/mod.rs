@@ -25,6 +25,7 @@
 //! ```
 
 pub mod constrained;
+pub mod contacts;
 pub mod integrators;
 pub mod limits;
 pub mod task_limits;

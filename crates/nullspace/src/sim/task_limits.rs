@@ -193,6 +193,9 @@ pub(crate) struct TaskLimiter {
     lo: Vec<f64>,
     hi: Vec<f64>,
     sns: Option<SnsMode>,
+    /// On a model with a multi-DoF joint: the index into q of each velocity's 1-DoF joint
+    /// (None for a multi-DoF joint's velocities, whose box is unlimited), and q per velocity.
+    per_velocity: Option<(Vec<Option<usize>>, Vec<f64>)>,
     /// The scale factors of the last evaluation (SNS: one per level; uniform: α).
     pub scales: Vec<f64>,
     /// What happened so far.
@@ -249,8 +252,17 @@ impl TaskLimiter {
             lo: vec![0.0; n],
             hi: vec![0.0; n],
             sns,
+            per_velocity: (!model.is_euclidean()).then(|| {
+                let mut index = vec![None; n];
+                for j in model.joints().iter().filter(|j| j.model.is_euclidean()) {
+                    if let Some(i) = index.get_mut(j.idx_v) {
+                        *i = Some(j.idx_q);
+                    }
+                }
+                (index, vec![0.0; n])
+            }),
             scales,
-            report: TaskLimitReport::new(mode, model.coordinate_names().to_vec()),
+            report: TaskLimitReport::new(mode, model.velocity_names()),
         })
     }
 
@@ -262,6 +274,15 @@ impl TaskLimiter {
 
     /// Computes the box at (q, q̇); notes a collapsed box.
     fn update_box(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
+        let q = match &mut self.per_velocity {
+            None => q,
+            Some((index, q_v)) => {
+                for (x, i) in q_v.iter_mut().zip(index.iter()) {
+                    *x = i.and_then(|i| q.get(i)).copied().unwrap_or(0.0);
+                }
+                q_v
+            }
+        };
         let collapsed = acceleration_box(
             &self.limits.view(),
             q,

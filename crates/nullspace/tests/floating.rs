@@ -12,6 +12,7 @@ use nullspace::dynamics;
 use nullspace::io::scenario::{self, Input};
 use nullspace::kinematics;
 use nullspace::model::JointModel;
+use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
 use nullspace::rng::SplitMix64;
 use nullspace::sim::constrained::{SimOutcome, simulate};
 use nullspace::spatial::Transform;
@@ -436,4 +437,86 @@ fn solo12_stands_on_four_point_contacts() {
         "Σ λz = {lz}, m g = {weight}"
     );
     assert!(last.v.iter().all(|x| x.abs() < 1e-2), "{:?}", last.v);
+}
+
+/// Issue 13 §1: IK on a floating base. Solo12's front-left foot placed 5 cm forward and 3 cm
+/// up while the three other feet stay where they are (one level), with the base lowered by
+/// 2 cm and turned by 0.1 rad below: the solver steps q on SE(3) × R¹² (q* in nq
+/// coordinates, the quaternion unit), moves base and legs, and converges; from random
+/// restarts (`JointModel::random`) too.
+#[test]
+fn ik_places_a_quadruped_foot_by_moving_base_and_legs() {
+    let model = floating("solo12.urdf");
+    let mut q0 = model.neutral();
+    let stance = [0.8, -1.6, 0.8, -1.6, -0.8, 1.6, -0.8, 1.6];
+    for (k, x) in [8, 9, 11, 12, 14, 15, 17, 18].iter().zip(stance) {
+        q0[*k] = x;
+    }
+    q0[2] = 0.223;
+    let mut data = Data::new(&model);
+    let feet = feet_positions(&model, &mut data, &q0);
+    let names = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"];
+    let mut targets = feet.clone();
+    targets[0][0] += 0.05;
+    targets[0][2] += 0.03;
+    let tasks: Vec<Task> = names
+        .iter()
+        .zip(&targets)
+        .map(|(f, t)| {
+            let kind = TaskKind::Position {
+                frame: model.frame_id(f).unwrap(),
+                point: Vector3::zeros(),
+                components: vec![0, 1, 2],
+            };
+            Task::new(*f, kind).with_target(t.to_vec())
+        })
+        .chain(std::iter::once(
+            Task::new(
+                "base",
+                TaskKind::Joint {
+                    coordinates: (0..6).collect(),
+                },
+            )
+            .with_target(vec![0.01, 0.0, 0.2, 0.0, 0.0, 0.1]),
+        ))
+        .collect();
+    let stack = Stack::new(&model, tasks, vec![vec![0, 1, 2, 3], vec![4]]).unwrap();
+    for (restarts, start) in [(0, q0.clone()), (20, model.neutral())] {
+        let settings = IkSettings {
+            restarts,
+            seed: 5,
+            ..IkSettings::default()
+        };
+        let mut ik = IkSolver::new(&model, stack.clone(), settings, true).unwrap();
+        let report = ik.solve(&start).unwrap();
+        assert_eq!(
+            report.status,
+            IkStatus::Converged,
+            "restarts {restarts}: {report:?}"
+        );
+        let q = ik.q().to_vec();
+        assert_eq!(q.len(), 19);
+        let norm = q[3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "|quaternion| = {norm}");
+        for (p, t) in feet_positions(&model, &mut data, &q).iter().zip(&targets) {
+            for k in 0..3 {
+                assert!(
+                    (p[k] - t[k]).abs() < 1e-5,
+                    "restarts {restarts}: {p:?} vs {t:?}"
+                );
+            }
+        }
+        if restarts == 0 {
+            // the base went down and turned (the posture below the feet) and every leg moved
+            assert!(q[2] < 0.223 - 0.01 && q[5] > 0.02, "{q:?}");
+            for leg in 0..4 {
+                let r = 7 + 3 * leg..10 + 3 * leg;
+                let moved = q[r.clone()]
+                    .iter()
+                    .zip(&q0[r])
+                    .any(|(a, b)| (a - b).abs() > 1e-3);
+                assert!(moved, "leg {leg}: {q:?}");
+            }
+        }
+    }
 }

@@ -125,23 +125,12 @@ pub fn run(args: Args) -> Outcome {
             check_length("--q0", &q, &model).map_err(Failure::input)?;
             q
         }
-        None => {
-            let (lo, hi) = ik.position_limits();
-            lo.iter()
-                .zip(hi)
-                .map(|(a, b)| {
-                    if a.is_finite() && b.is_finite() {
-                        0.5 * (a + b)
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        }
+        None => ik.default_start(),
     };
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
-    let limited = limited_names(&ik, names);
+    let velocities = model.velocity_names(); // at_limit is per velocity
+    let limited = limited_names(&ik, &velocities);
     let mut data = nullspace::Data::new(&model);
     nullspace::kinematics::forward_kinematics(&model, &mut data, ik.q())?;
     nullspace::kinematics::update_frame_placements(&model, &mut data)?;
@@ -270,7 +259,8 @@ fn run_scenario(args: Args) -> Outcome {
     };
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
-    let limited = limited_names(&ik, names);
+    let velocities = model.velocity_names(); // at_limit is per velocity
+    let limited = limited_names(&ik, &velocities);
     let reason = reason(&report, &limited);
     let tol = args.tolerance;
     let mut rows = Vec::new();

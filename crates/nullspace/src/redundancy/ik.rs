@@ -70,6 +70,8 @@
 //! assert!(ik.residuals()[0].position <= 1e-6);
 //! ```
 
+mod manifold;
+
 use super::bounds::{ModelLimits, velocity_box};
 use super::sns::{SnsSolver, SnsVariant};
 use crate::rng::SplitMix64;
@@ -306,6 +308,8 @@ pub struct IkSolver {
     q_trial: Vec<f64>,
     q_best: Vec<f64>,
     q_best_level: Vec<f64>,
+    /// q per velocity (the 1-DoF joints' values) on a model with a multi-DoF joint.
+    q_v: Vec<f64>,
     q_step: Vec<f64>,
     qdot: Vec<f64>,
     jac: Vec<Vec<f64>>,
@@ -346,7 +350,6 @@ impl IkSolver {
     /// assert!(IkSolver::new(&model, stack, IkSettings::default(), true).is_err());
     /// ```
     pub fn new(model: &Model, stack: Stack, settings: IkSettings, limits: bool) -> Result<Self> {
-        model.require_euclidean("the IK solver")?;
         settings.validate()?;
         if let Some(t) = stack.tasks().iter().find(|t| t.target.is_none()) {
             return Err(Error::InvalidArgument {
@@ -377,6 +380,7 @@ impl IkSolver {
             l.v_max[j] = l.v_max[j].min(cap);
         }
         let state = stack.state(model);
+        let nq = model.nq();
         let mut periodic = periodic_coordinates(model);
         // a task that reads q itself (not through the placements) tells q from q ± 2π
         for task in stack.tasks() {
@@ -410,10 +414,11 @@ impl IkSolver {
             v_max: l.v_max,
             lo: vec![0.0; n],
             hi: vec![0.0; n],
-            q_work: vec![0.0; n],
-            q_trial: vec![0.0; n],
-            q_best: vec![0.0; n],
-            q_best_level: vec![0.0; n],
+            q_work: vec![0.0; nq],
+            q_trial: vec![0.0; nq],
+            q_best: vec![0.0; nq],
+            q_best_level: vec![0.0; nq],
+            q_v: vec![0.0; n],
             q_step: vec![0.0; n],
             qdot: vec![0.0; n],
             jac: dims.iter().map(|&m| vec![0.0; m * n]).collect(),
@@ -444,7 +449,52 @@ impl IkSolver {
         &self.settings
     }
 
-    /// The limits used, `(q_min, q_max)` (±∞ where none).
+    /// A starting configuration (nq entries): the middle of each coordinate's position
+    /// limits (0 where there are none) and, on a model with a multi-DoF joint, the neutral
+    /// configuration of its multi-DoF joints ([`Model::neutral`]).
+    ///
+    /// ```
+    /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    /// # use nullspace::tasks::{Stack, Task, TaskKind};
+    /// let d = nullspace::builtin::description("rp-line").unwrap().description;
+    /// let model = d.floating_root().build().unwrap();
+    /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![6] }).with_target(vec![0.1]);
+    /// # let stack = Stack::sequential(&model, vec![t]).unwrap();
+    /// let ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    /// let q0 = ik.default_start();
+    /// assert_eq!((q0.len(), q0[6]), (model.nq(), 1.0)); // the identity quaternion's w
+    /// ```
+    pub fn default_start(&self) -> Vec<f64> {
+        let mid = |(a, b): (&f64, &f64)| {
+            if a.is_finite() && b.is_finite() {
+                0.5 * (a + b)
+            } else {
+                0.0
+            }
+        };
+        if self.model.is_euclidean() {
+            return self.q_min.iter().zip(&self.q_max).map(mid).collect();
+        }
+        let mut q = self.model.neutral();
+        for j in self
+            .model
+            .joints()
+            .iter()
+            .filter(|j| j.model.is_euclidean())
+        {
+            if let (Some(x), Some(a), Some(b)) = (
+                q.get_mut(j.idx_q),
+                self.q_min.get(j.idx_v),
+                self.q_max.get(j.idx_v),
+            ) {
+                *x = mid((a, b));
+            }
+        }
+        q
+    }
+
+    /// The limits used, `(q_min, q_max)` (±∞ where none; per velocity on a model with a
+    /// multi-DoF joint, where a 1-DoF joint's limits are at its velocity index).
     ///
     /// ```
     /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
@@ -556,12 +606,27 @@ impl IkSolver {
     pub fn solve(&mut self, q0: &[f64]) -> Result<IkReport> {
         let start = Instant::now();
         crate::error::check_vector("q0", q0, self.q_work.len())?;
+        self.model.check_configuration(q0)?;
         let mut rng = SplitMix64::new(self.settings.seed);
         let mut best: Option<(Run, usize)> = None;
         let mut total = 0;
         let mut runs = 0;
         for r in 0..=self.settings.restarts {
-            if r == 0 {
+            if !self.model.is_euclidean() {
+                // on the manifold: 1-DoF joints clamped / drawn within their limits, the
+                // multi-DoF joints as given / drawn by JointModel::random
+                self.q_work.copy_from_slice(q0);
+                if r > 0 {
+                    manifold::random_restart(
+                        &self.model,
+                        &mut rng,
+                        &self.q_min,
+                        &self.q_max,
+                        &mut self.q_work,
+                    );
+                }
+                manifold::clamp_joints(&self.model, &self.q_min, &self.q_max, &mut self.q_work);
+            } else if r == 0 {
                 for (j, q) in self.q_work.iter_mut().enumerate() {
                     *q = q0[j].clamp(self.q_min[j], self.q_max[j]);
                 }
@@ -657,7 +722,7 @@ impl IkSolver {
 
     /// Loads the first `levels` SNS levels from the evaluated state and the box at q; solves.
     fn step_direction(&mut self, levels: usize) -> Result<bool> {
-        let n = self.q_work.len();
+        let n = self.qdot.len();
         let k_gain = self.settings.gain / self.settings.dt;
         self.sns.clear_levels();
         for (k, level) in self.stack.levels().iter().enumerate().take(levels) {
@@ -699,21 +764,22 @@ impl IkSolver {
             v_max: &self.v_max,
             a_max: None,
         };
-        velocity_box(
-            &limits,
-            &self.q_work,
-            self.settings.dt,
-            &mut self.lo,
-            &mut self.hi,
-        )?;
+        let q_v: &[f64] = if self.model.is_euclidean() {
+            &self.q_work
+        } else {
+            self.model
+                .joint_values_per_velocity(&self.q_work, &mut self.q_v);
+            &self.q_v
+        };
+        velocity_box(&limits, q_v, self.settings.dt, &mut self.lo, &mut self.hi)?;
         self.sns.set_bounds(&self.lo, &self.hi)?;
         self.sns.solve(SnsVariant::Optimal)?;
         self.qdot.copy_from_slice(self.sns.qdot());
         let singular = self.sns.reports().first().is_some_and(|r| r.rank < r.rows);
         // joints at a position limit that the first level would push further
         for j in 0..n {
-            let at_lo = self.q_work[j] - self.q_min[j] <= 1e-9 && self.lo[j] >= -1e-12;
-            let at_hi = self.q_max[j] - self.q_work[j] <= 1e-9 && self.hi[j] <= 1e-12;
+            let at_lo = q_v[j] - self.q_min[j] <= 1e-9 && self.lo[j] >= -1e-12;
+            let at_hi = self.q_max[j] - q_v[j] <= 1e-9 && self.hi[j] <= 1e-12;
             let sat = self.sns.saturated(0).get(j).copied().unwrap_or(false);
             self.limit_work[j] = (at_lo || at_hi) && sat;
         }
@@ -739,10 +805,12 @@ impl IkSolver {
             }
             let mut alpha = 1.0;
             for _ in 0..=8 {
-                for j in 0..self.q_work.len() {
-                    let v = self.q_work[j] + alpha * self.qdot[j] * dt;
-                    self.q_trial[j] = v.clamp(self.q_min[j], self.q_max[j]);
-                }
+                manifold::step_clamped(
+                    &self.model,
+                    (&self.q_work, &self.qdot, alpha * dt),
+                    (&self.q_min, &self.q_max),
+                    &mut self.q_trial,
+                );
                 std::mem::swap(&mut self.q_work, &mut self.q_trial);
                 self.evaluate_q()?;
                 let (c, o) = self.first_level_cost();
@@ -756,10 +824,13 @@ impl IkSolver {
         if self.escapes > 0 {
             // a stationary point of the error that is not the target: the full step anyway
             self.escapes -= 1;
-            for j in 0..self.q_work.len() {
-                let v = self.q_work[j] + self.qdot[j] * dt;
-                self.q_work[j] = v.clamp(self.q_min[j], self.q_max[j]);
-            }
+            manifold::step_clamped(
+                &self.model,
+                (&self.q_work, &self.qdot, dt),
+                (&self.q_min, &self.q_max),
+                &mut self.q_trial,
+            );
+            std::mem::swap(&mut self.q_work, &mut self.q_trial);
             self.evaluate_q()?;
             let (c, o) = self.first_level_cost();
             return Ok((Some((c, o)), singular));
@@ -775,7 +846,7 @@ impl IkSolver {
     /// when no length of the Gauss-Newton step decreases the error (near a singularity).
     /// Returns false when the gradient vanishes.
     fn gradient_direction(&mut self) -> bool {
-        let n = self.q_work.len();
+        let n = self.qdot.len();
         let (Some(jac), Some(dx)) = (self.jac.first(), self.dx.first()) else {
             return false;
         };
@@ -910,10 +981,12 @@ impl IkSolver {
             let mut alpha = 1.0;
             let mut kept = None;
             for _ in 0..=8 {
-                for j in 0..self.q_work.len() {
-                    let v = self.q_best_level[j] + alpha * self.q_step[j] * dt;
-                    self.q_work[j] = v.clamp(self.q_min[j], self.q_max[j]);
-                }
+                manifold::step_clamped(
+                    &self.model,
+                    (&self.q_best_level, &self.q_step, alpha * dt),
+                    (&self.q_min, &self.q_max),
+                    &mut self.q_work,
+                );
                 self.evaluate_q()?;
                 let (mut cost, mut ok) = self.first_level_cost();
                 for _ in 0..10 {
@@ -951,6 +1024,10 @@ impl IkSolver {
 /// Per coordinate: whether it is the angle of a revolute joint (q and q ± 2π place the
 /// robot alike).
 fn periodic_coordinates(model: &Model) -> Vec<bool> {
+    if !model.is_euclidean() {
+        // no 2π wrap on a model with a multi-DoF joint (the limits index v, not q)
+        return vec![false; model.nv()];
+    }
     let map = model.coordinates();
     (0..model.nq())
         .map(|i| {

@@ -116,14 +116,23 @@ fn bench_runs_the_kernels_on_a_spherical_model() {
 }
 
 #[test]
-fn ik_refuses_a_spherical_model_naming_the_joint() {
-    let o = run(&["ik", &model(), "--frame", "tip", "--target", "0.1,0.1,0.5"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("joint 'ball'") && stderr(&o).contains("spherical"),
-        "{}",
-        stderr(&o)
-    );
+fn ik_solves_a_spherical_model_in_nq_coordinates() {
+    // issue 13 §1 (floating): IK steps q on the manifold now (it refused such models before)
+    let o = run(&[
+        "ik",
+        &model(),
+        "--frame",
+        "tip",
+        "--target",
+        "0.2,0.1,0.6",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q = f64s(&j["q"]);
+    assert_eq!((j["status"].as_str(), q.len()), (Some("converged"), 7));
+    let norm = q[1..5].iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-12, "{q:?}");
 }
 
 #[test]

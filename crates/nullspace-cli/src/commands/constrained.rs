@@ -63,11 +63,14 @@ pub struct ConstrainedState {
 pub fn compute(sc: &Scenario, q: &[f64], v: &[f64], u: &[f64]) -> anyhow::Result<ConstrainedState> {
     let model = &sc.model;
     let n = model.nv();
-    for (what, x) in [("--q", q), ("--v", v), ("--u", u)] {
-        if x.len() != n {
+    // q has nq entries, v and u nv (they differ on a floating base)
+    let (q_names, v_names) = (model.coordinate_names().to_vec(), model.velocity_names());
+    for (what, x, names) in [("--q", q, &q_names), ("--v", v, &v_names), ("--u", u, &v_names)] {
+        if x.len() != names.len() {
             return Err(anyhow!(
-                "{what}: expected {n} values ({}), got {}",
-                model.coordinate_names().join(", "),
+                "{what}: expected {} values ({}), got {}",
+                names.len(),
+                names.join(", "),
                 x.len()
             ));
         }

@@ -24,9 +24,12 @@
 //! ([`Model::local_rate`]; Hairer, Lubich, Wanner, *Geometric Numerical Integration*, §IV.8);
 //! after the step `q_b ← q_b ⊕ δ` and δ = 0, so quaternions stay unit and RK4 keeps its order
 //! (δ = O(Δt), the truncated terms are O(Δt⁴ |v|)). A Euclidean model steps `x = [q; v]`
-//! directly, as before. Supported there so far: forward dynamics without constraints under a
-//! constant, piecewise or table input (PD and task-space inputs, and constraints, are refused
-//! naming the joint).
+//! directly, as before. Constraints on such a model hold frames (feet, hands:
+//! [`crate::constraints::floating`]) with `A` over the nv velocities; the projection after a
+//! step moves `q_b ← q_b ⊕ (−A_B^# h)`. A PD input takes its target in q (nq) and its error
+//! by `difference` ([`crate::sim::contacts`]); a task-space input applies `u = B q̈ + n` on
+//! every velocity, a floating base's included (a fully actuated base; with contacts, their
+//! forces act on top).
 //!
 //! # Examples
 //!
@@ -912,6 +915,11 @@ pub fn simulate(sc: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimResul
                 &mut stats,
                 &mut |c: &mut LocalChart, x: &mut [f64]| {
                     c.recenter(x);
+                    if settings.project && c.system.constraints.dim() > 0 {
+                        // q = base (δ = 0): project it (q ⊕ −A_B^# h) and v
+                        let vs = &mut x[n..];
+                        c.system.project(c.base, vs, 3)?;
+                    }
                     Ok(true)
                 },
             )

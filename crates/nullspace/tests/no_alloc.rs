@@ -823,3 +823,69 @@ q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
     assert!(q.iter().all(|x| x.is_finite()));
     assert!(q != sc.initial_q, "the arm moved");
 }
+
+/// Issue 13 §1 (floating): on Solo12 with a free-flyer standing on four point contacts
+/// (`examples/solo12_stand.toml`), the constrained dynamics with the PD input by
+/// `difference` and its projection, a joint-posture task on the base, and IK steps on the
+/// manifold never allocate.
+#[test]
+fn floating_base_contacts_pd_posture_and_ik_do_not_allocate() {
+    use nullspace::constraints::ConstraintSet;
+    use nullspace::redundancy::ik::{IkSettings, IkSolver};
+    use nullspace::sim::constrained::ConstrainedSystem;
+    use nullspace::tasks::{Stack, Task, TaskKind};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/solo12_stand.toml"
+    );
+    let sc = nullspace::io::scenario::load(path, &[]).unwrap();
+    let model = &sc.model;
+    let set =
+        ConstraintSet::with_parameters(model, sc.constraints.clone(), &sc.parameters).unwrap();
+    let mut system = ConstrainedSystem::new(model, set, &sc.input, &sc.simulation);
+    let (mut q, mut v) = (sc.initial_q.clone(), vec![0.01; model.nv()]);
+    let n = count(|| {
+        for _ in 0..10 {
+            std::hint::black_box(system.accelerations(0.0, &q, &v).unwrap());
+            system.project(&mut q, &mut v, 3).unwrap();
+        }
+    });
+    assert_eq!(
+        n, 0,
+        "{n} allocations in floating-base constrained dynamics"
+    );
+    let base = Task::new(
+        "base",
+        TaskKind::Joint {
+            coordinates: (0..6).collect(),
+        },
+    )
+    .with_target(vec![0.0, 0.0, 0.2, 0.0, 0.0, 0.1]);
+    let foot = TaskKind::Position {
+        frame: model.frame_id("FL_FOOT").unwrap(),
+        point: nalgebra::Vector3::zeros(),
+        components: vec![0, 1, 2],
+    };
+    let foot = Task::new("foot", foot).with_target(vec![0.25, 0.15, 0.02]);
+    let stack = Stack::sequential(model, vec![foot, base]).unwrap();
+    let (mut data, mut state) = (Data::new(model), stack.state(model));
+    let n = count(|| {
+        stack
+            .evaluate(model, &mut data, &mut state, &q, Some(&v))
+            .unwrap()
+    });
+    assert_eq!(
+        n, 0,
+        "{n} allocations evaluating a posture task on a free-flyer"
+    );
+    let settings = IkSettings {
+        restarts: 2,
+        ..IkSettings::default()
+    };
+    let mut ik = IkSolver::new(model, stack, settings, true).unwrap();
+    let n = count(|| {
+        std::hint::black_box(ik.solve(&q).unwrap());
+    });
+    assert_eq!(n, 0, "{n} allocations in IK on a free-flyer");
+}

@@ -520,3 +520,39 @@ fn ik_places_a_quadruped_foot_by_moving_base_and_legs() {
         }
     }
 }
+
+/// Issue 13 §1: task-space control (`[input] type = "task"`) of a ur5 on a free-flyer: the
+/// base's posture task (the joint task on `root_joint`, error by `difference`) turns the
+/// base by 0.2 rad and holds it at 0.5 m while the tool reaches its target; the acceleration
+/// box of the joint limits is formed per velocity.
+#[test]
+fn task_space_control_drives_a_floating_base_posture_and_the_tool() {
+    let text = std::fs::read_to_string(data_path("joints/floating_arm_task.toml")).unwrap();
+    let sc = scenario::build(
+        scenario::parse(&text, "t.toml").unwrap(),
+        "t.toml",
+        None,
+        &[],
+    )
+    .unwrap();
+    let run = simulate(&sc, &mut |_| {}).unwrap();
+    assert_eq!(run.summary.outcome, SimOutcome::Completed);
+    let q = &run.samples.last().unwrap().q;
+    let model = &sc.model;
+    let mut want = vec![0.0; model.nq()];
+    configuration_from_posture(
+        JointModel::FreeFlyer,
+        &[0.0, 0.0, 0.5, 0.0, 0.0, 0.2],
+        &mut want[..7],
+    );
+    assert_close("base", &q[..7], &want[..7], 1e-4);
+    let mut data = Data::new(model);
+    kinematics::forward_kinematics(model, &mut data, q).unwrap();
+    let tool = kinematics::frame_placement(model, &data, model.frame_id("tool0").unwrap()).unwrap();
+    assert_close("tool", tool.translation.as_slice(), &[0.3, 0.3, 0.9], 1e-4);
+    assert!(
+        run.samples
+            .iter()
+            .all(|s| (s.q[3..7].iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12)
+    );
+}

@@ -52,6 +52,13 @@
 //! converged run, and keeps the best run (lowest first-level error) otherwise.
 //! [`scenario_stack`] turns a scenario's stack into IK targets at a time t.
 //!
+//! **On a model with a multi-DoF joint** (a floating or mobile base, a ball joint) q has nq
+//! entries and q̇, the box and the limits nv: the step is `q ← q ⊕ α Δt q̇`
+//! ([`Model::integrate_in_place`]) with each 1-DoF joint then clamped to its position limits,
+//! a restart draws each joint by [`crate::model::JointModel::random`] (a base's position
+//! within ±1 m of its start, any orientation), and q* is in nq coordinates (quaternions unit).
+//! There is no 2π wrap at a limit on such models (`ik/manifold.rs`).
+//!
 //! [`IkSolver::new`] sizes every buffer; [`IkSolver::solve`] never allocates.
 //!
 //! # Examples

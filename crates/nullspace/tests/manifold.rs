@@ -101,7 +101,10 @@ fn a_pd_input_on_a_floating_model_takes_its_target_in_nq_coordinates() {
     let e = err(&pd("0, 0, 1, 0, 0, 0, 2"));
     assert!(e.contains("input.q") && e.contains("'root'"), "{e}");
     let sc = build(&pd("0, 0, 1, 0, 0, 0, 1")).unwrap();
-    assert_eq!(simulate(&sc, &mut |_| {}).unwrap().summary.outcome, SimOutcome::Completed);
+    assert_eq!(
+        simulate(&sc, &mut |_| {}).unwrap().summary.outcome,
+        SimOutcome::Completed
+    );
 }
 
 fn foot(model: &Model, q: &[f64], frame: &str) -> [f64; 3] {

@@ -65,7 +65,11 @@ pub fn compute(sc: &Scenario, q: &[f64], v: &[f64], u: &[f64]) -> anyhow::Result
     let n = model.nv();
     // q has nq entries, v and u nv (they differ on a floating base)
     let (q_names, v_names) = (model.coordinate_names().to_vec(), model.velocity_names());
-    for (what, x, names) in [("--q", q, &q_names), ("--v", v, &v_names), ("--u", u, &v_names)] {
+    for (what, x, names) in [
+        ("--q", q, &q_names),
+        ("--v", v, &v_names),
+        ("--u", u, &v_names),
+    ] {
         if x.len() != names.len() {
             return Err(anyhow!(
                 "{what}: expected {} values ({}), got {}",

@@ -463,7 +463,7 @@ impl IkSolver {
     /// ```
     /// # use nullspace::redundancy::ik::{IkSettings, IkSolver};
     /// # use nullspace::tasks::{Stack, Task, TaskKind};
-    /// let d = nullspace::builtin::description("rp-line").unwrap().description;
+    /// let d = nullspace::builtin::description("ur5").unwrap().description;
     /// let model = d.floating_root().build().unwrap();
     /// # let t = Task::new("j", TaskKind::Joint { coordinates: vec![6] }).with_target(vec![0.1]);
     /// # let stack = Stack::sequential(&model, vec![t]).unwrap();

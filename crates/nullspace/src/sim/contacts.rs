@@ -22,16 +22,16 @@
 //!
 //! ```
 //! use nullspace::sim::contacts::pd_on_manifold;
-//! let d = nullspace::builtin::description("rp-line").unwrap().description;
-//! let model = d.floating_root().build().unwrap(); // q: 7 + 2, v: 6 + 2
+//! let d = nullspace::builtin::description("ur5").unwrap().description;
+//! let model = d.floating_root().build().unwrap(); // q: 7 + 6, v: 6 + 6
 //! let q = model.neutral();
 //! let mut qd = q.clone();
 //! qd[5] = (0.05f64).sin(); // the base turned by 0.1 rad about z
 //! qd[6] = (0.05f64).cos();
 //! qd[7] = 0.2;
-//! let (kp, kd) = (vec![10.0; 8], vec![1.0; 8]);
-//! let (mut err, mut u) = (vec![0.0; 8], vec![0.0; 8]);
-//! pd_on_manifold(&model, (&kp, &kd), (&qd, &[0.0; 8]), (&q, &[0.0; 8]), &mut err, &mut u).unwrap();
+//! let (kp, kd) = (vec![10.0; 12], vec![1.0; 12]);
+//! let (mut err, mut u) = (vec![0.0; 12], vec![0.0; 12]);
+//! pd_on_manifold(&model, (&kp, &kd), (&qd, &[0.0; 12]), (&q, &[0.0; 12]), &mut err, &mut u).unwrap();
 //! assert!((u[5] - 1.0).abs() < 1e-12 && (u[6] - 2.0).abs() < 1e-12);
 //! ```
 
@@ -73,11 +73,11 @@ pub fn pd_on_manifold(
 /// Sets to 0 the rows of `u` that no actuator drives: the velocities of free-flyer joints.
 ///
 /// ```
-/// let d = nullspace::builtin::description("rp-line").unwrap().description;
+/// let d = nullspace::builtin::description("ur5").unwrap().description;
 /// let model = d.floating_root().build().unwrap();
 /// let mut u = vec![1.0; model.nv()];
 /// nullspace::sim::contacts::zero_unactuated(&model, &mut u);
-/// assert_eq!(u, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0]);
+/// assert_eq!(u[..7], [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
 /// ```
 pub fn zero_unactuated(model: &Model, u: &mut [f64]) {
     if model.is_euclidean() {

@@ -45,6 +45,20 @@ use crate::model::{JointModel, Model};
 ///
 /// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for vectors of the wrong length
 /// (gains, `v_d`, `v`, `out`: nv; `q_d`, `q`: nq) and quaternions that are not unit.
+///
+/// ```
+/// use nullspace::sim::contacts::pd_on_manifold;
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/joints/spherical_chain.toml");
+/// let model = nullspace::io::load_model(path).unwrap(); // j1, ball (q 4, v 3), slide, j4
+/// let q = model.neutral();
+/// let mut qd = q.clone();
+/// (qd[1], qd[4]) = ((0.1f64).sin(), (0.1f64).cos()); // the ball turned by 0.2 rad about x
+/// let (kp, kd, zero) = (vec![2.0; 6], vec![0.0; 6], vec![0.0; 6]);
+/// let (mut err, mut u) = (vec![0.0; 6], vec![0.0; 6]);
+/// pd_on_manifold(&model, (&kp, &kd), (&qd, &zero), (&q, &zero), &mut err, &mut u).unwrap();
+/// assert!((u[1] - 0.4).abs() < 1e-12 && u[2].abs() < 1e-15); // kp · (rotation vector)
+/// assert!(pd_on_manifold(&model, (&kp, &kd), (&qd[..6], &zero), (&q, &zero), &mut err, &mut u).is_err());
+/// ```
 pub fn pd_on_manifold(
     model: &Model,
     (kp, kd): (&[f64], &[f64]),

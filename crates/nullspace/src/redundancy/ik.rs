@@ -814,7 +814,7 @@ impl IkSolver {
             for _ in 0..=8 {
                 manifold::step_clamped(
                     &self.model,
-                    (&self.q_work, &self.qdot, alpha * dt),
+                    (&self.q_work, &self.qdot, (alpha, dt)),
                     (&self.q_min, &self.q_max),
                     &mut self.q_trial,
                 );
@@ -833,7 +833,7 @@ impl IkSolver {
             self.escapes -= 1;
             manifold::step_clamped(
                 &self.model,
-                (&self.q_work, &self.qdot, dt),
+                (&self.q_work, &self.qdot, (1.0, dt)),
                 (&self.q_min, &self.q_max),
                 &mut self.q_trial,
             );
@@ -990,7 +990,7 @@ impl IkSolver {
             for _ in 0..=8 {
                 manifold::step_clamped(
                     &self.model,
-                    (&self.q_best_level, &self.q_step, alpha * dt),
+                    (&self.q_best_level, &self.q_step, (alpha, dt)),
                     (&self.q_min, &self.q_max),
                     &mut self.q_work,
                 );

@@ -21,22 +21,23 @@ pub(super) fn clamp_joints(model: &Model, q_min: &[f64], q_max: &[f64], q: &mut 
     }
 }
 
-/// `out = q ⊕ scale v`, clamped to the position limits (the module docs).
+/// `out = q ⊕ α v Δt`, clamped to the position limits (the module docs); on a Euclidean
+/// model `q + α v Δt` rounded as `q + (α v) Δt`, as the solver always did.
 pub(super) fn step_clamped(
     model: &Model,
-    (q, v, scale): (&[f64], &[f64], f64),
+    (q, v, (alpha, dt)): (&[f64], &[f64], (f64, f64)),
     (q_min, q_max): (&[f64], &[f64]),
     out: &mut [f64],
 ) {
     if model.is_euclidean() {
         for (j, o) in out.iter_mut().enumerate() {
-            let x = q[j] + scale * v[j];
+            let x = q[j] + alpha * v[j] * dt;
             *o = x.clamp(q_min[j], q_max[j]);
         }
         return;
     }
     out.copy_from_slice(q);
-    model.integrate_in_place(out, v, scale);
+    model.integrate_in_place(out, v, alpha * dt);
     clamp_joints(model, q_min, q_max, out);
 }
 

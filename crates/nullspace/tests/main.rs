@@ -10,6 +10,7 @@ mod constraints;
 mod derive_trust;
 mod dynamics;
 mod errors;
+mod floating;
 mod hostile_input;
 mod hqp;
 mod hqp_scenarios;

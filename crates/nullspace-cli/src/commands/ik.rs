@@ -88,19 +88,7 @@ fn initial_q(args: &Args, model: &Model, ik: &IkSolver) -> Result<Vec<f64>, Fail
             check_length("--q0", &q, model).map_err(Failure::input)?;
             q
         }
-        None => {
-            let (lo, hi) = ik.position_limits();
-            lo.iter()
-                .zip(hi)
-                .map(|(a, b)| {
-                    if a.is_finite() && b.is_finite() {
-                        0.5 * (a + b)
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        }
+        None => ik.default_start(),
     })
 }
 
@@ -163,7 +151,8 @@ pub fn run(args: Args) -> Outcome {
     let q0 = initial_q(&args, &model, &ik)?;
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
-    let limited = limited_names(&ik, names);
+    let velocities = model.velocity_names(); // at_limit is per velocity
+    let limited = limited_names(&ik, &velocities);
     let reached = reached_pose(&model, ik.q(), frame)?;
     let reached = &reached[..target.len()];
     let residual = ik.residuals().first().copied().unwrap_or_default();
@@ -280,7 +269,8 @@ fn run_scenario(args: Args) -> Outcome {
     };
     let report = ik.solve(&q0)?;
     let names = model.coordinate_names();
-    let limited = limited_names(&ik, names);
+    let velocities = model.velocity_names(); // at_limit is per velocity
+    let limited = limited_names(&ik, &velocities);
     let reason = reason(&report, &limited);
     let tol = args.tolerance;
     let mut rows = Vec::new();

@@ -24,9 +24,12 @@
 //! ([`Model::local_rate`]; Hairer, Lubich, Wanner, *Geometric Numerical Integration*, §IV.8);
 //! after the step `q_b ← q_b ⊕ δ` and δ = 0, so quaternions stay unit and RK4 keeps its order
 //! (δ = O(Δt), the truncated terms are O(Δt⁴ |v|)). A Euclidean model steps `x = [q; v]`
-//! directly, as before. Supported there so far: forward dynamics without constraints under a
-//! constant, piecewise or table input (PD and task-space inputs, and constraints, are refused
-//! naming the joint).
+//! directly, as before. Constraints on such a model hold frames (feet, hands:
+//! [`crate::constraints::floating`]) with `A` over the nv velocities; the projection after a
+//! step moves `q_b ← q_b ⊕ (−A_B^# h)`. A PD input takes its target in q (nq) and its error
+//! by `difference` ([`crate::sim::contacts`]); a task-space input applies `u = B q̈ + n` on
+//! every velocity, a floating base's included (a fully actuated base; with contacts, their
+//! forces act on top).
 //!
 //! # Examples
 //!
@@ -573,14 +576,34 @@ impl ConstrainedSystem {
     pub fn accelerations(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&[f64]> {
         let model = &self.model;
         self.constraints.evaluate(model, &mut self.data, q, v)?;
-        self.input.evaluate(t, q, v, &mut self.u)?;
+        match &self.input {
+            // q_d ⊖ q by Model::difference on a model with a multi-DoF joint
+            Input::Pd {
+                kp,
+                kd,
+                q: qd,
+                v: vd,
+                ..
+            } if !model.is_euclidean() => super::contacts::pd_on_manifold(
+                model,
+                (kp, kd),
+                (qd, vd),
+                (q, v),
+                &mut self.corr,
+                &mut self.u,
+            )?,
+            input => input.evaluate(t, q, v, &mut self.u)?,
+        }
         if let Some(tc) = &mut self.tasks {
             tc.input(model, &mut self.data, t, q, v, &mut self.u)?;
             self.constraints.evaluate(model, &mut self.data, q, v)?;
         }
         if self.input.gravity_compensation() {
             let g = dynamics::gravity_torque(model, &mut self.data, q)?;
-            for (u, g) in self.u.iter_mut().zip(g) {
+            self.corr.copy_from_slice(g);
+            // nothing actuates a floating base: its rows keep the PD part only
+            super::contacts::zero_unactuated(model, &mut self.corr);
+            for (u, g) in self.u.iter_mut().zip(&self.corr) {
                 *u += g;
             }
         }
@@ -672,9 +695,8 @@ impl ConstrainedSystem {
                 self.constraints.h(),
                 &mut self.corr,
             )?;
-            for (qi, c) in q.iter_mut().zip(&self.corr) {
-                *qi -= c;
-            }
+            // q ← q ⊕ (−A_B^# h): on the manifold with a multi-DoF joint, q − δ otherwise
+            model.integrate_in_place(q, &self.corr, -1.0);
         }
         self.constraints.evaluate(model, &mut self.data, q, v)?;
         residual = residual.min(
@@ -825,11 +847,6 @@ pub fn consistent_initial_state(
 pub fn simulate(sim: &Simulation, progress: &mut dyn FnMut(f64)) -> Result<SimResult> {
     let model = &sim.model;
     let manifold = !model.is_euclidean();
-    if manifold && matches!(sim.input, Input::TaskSpace | Input::Pd { .. }) {
-        model.require_euclidean(
-            "a simulation with a PD (u = kp (q_d − q) + …) or task-space input",
-        )?;
-    }
     let set = sim.constraints.clone();
     let settings = &sim.settings;
     let mut system = ConstrainedSystem::new(model, set, &sim.input, settings);
@@ -909,6 +926,11 @@ pub fn simulate(sim: &Simulation, progress: &mut dyn FnMut(f64)) -> Result<SimRe
                 &mut stats,
                 &mut |c: &mut LocalChart, x: &mut [f64]| {
                     c.recenter(x);
+                    if settings.project && c.system.constraints.dim() > 0 {
+                        // q = base (δ = 0): project it (q ⊕ −A_B^# h) and v
+                        let vs = &mut x[n..];
+                        c.system.project(c.base, vs, 3)?;
+                    }
                     Ok(true)
                 },
             )

@@ -26,6 +26,7 @@
 
 pub mod constrained;
 pub mod input;
+pub mod contacts;
 pub mod integrators;
 pub mod limits;
 pub mod problem;

@@ -227,12 +227,15 @@ pub(crate) fn input_law(
             Input::Table(super::scenario::read_input_csv(&path, nv)?)
         }
         InputSpec::Pd(pd) => {
-            // q_d − q needs Model::difference on a multi-DoF joint: not yet
-            model.require_euclidean("a PD input (u = kp (q_d − q) + …)")?;
+            // nq entries: a multi-DoF joint's target is a configuration (q_d ⊖ q)
+            let q = sized(scalars(&pd.q, "input.q", params, source)?, "input.q", model.nq())?;
+            model
+                .check_configuration(&q)
+                .map_err(|e| invalid("input.q", &e.to_string()))?;
             Input::Pd {
                 kp: values(&pd.kp, "input.kp")?,
                 kd: values(&pd.kd, "input.kd")?,
-                q: values(&pd.q, "input.q")?,
+                q,
                 v: match &pd.v {
                     Some(v) => values(v, "input.v")?,
                     None => vec![0.0; nv],

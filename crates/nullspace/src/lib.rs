@@ -48,6 +48,7 @@ pub mod data;
 pub mod dynamics;
 pub mod error;
 pub mod expr;
+pub mod feature;
 pub mod io;
 pub mod kinematics;
 pub mod linalg;

@@ -65,8 +65,7 @@
 //! built, instead of taking minutes.
 
 use crate::data::Data;
-use crate::error::Location;
-use crate::expr::{Compiled, Expr, excerpt};
+
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};
 use crate::spatial::Transform;
@@ -266,14 +265,6 @@ struct FramePoint {
     point: Vector3<f64>,
 }
 
-/// A formula with its compiled gradient and Hessian (upper triangle, the non-zero entries).
-#[derive(Debug, Clone)]
-struct CompiledFormula {
-    value: Compiled,
-    gradient: Vec<(usize, Compiled)>,
-    hessian: Vec<(usize, usize, Compiled)>,
-}
-
 /// A block of rows, in the form the evaluation uses.
 #[derive(Debug, Clone)]
 enum Block {
@@ -295,7 +286,7 @@ enum Block {
         coefficients: Vec<(usize, f64)>,
         value: f64,
     },
-    Formula(Box<CompiledFormula>),
+    Formula(Box<crate::feature::formula::CompiledFormula>),
 }
 
 impl Block {
@@ -947,7 +938,7 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
             })
         }
         ConstraintKind::Formula { expression } => single(Block::Formula(Box::new(
-            compile_formula(model, name, expression, parameters)?,
+            crate::feature::formula::compile_formula(model, name, expression, parameters)?,
         ))),
     })
 }
@@ -962,103 +953,6 @@ fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
 
 fn check_components(name: &str, c: &[usize]) -> Result<()> {
     crate::tasks::check_components(c).map_err(|m| invalid(name, m))
-}
-
-/// Parses a formula, checks its names, replaces the parameters by their values and the
-/// coordinates' names by the canonical `q1 … qn`, and compiles the value, the gradient and
-/// the upper triangle of the Hessian.
-fn compile_formula(
-    model: &Model,
-    name: &str,
-    text: &str,
-    parameters: &BTreeMap<String, f64>,
-) -> Result<CompiledFormula> {
-    let expr = Expr::parse(text).map_err(|e| Error::Parse {
-        location: Location {
-            source: format!("constraint '{name}' formula \"{}\"", excerpt(text)),
-            line: None,
-            column: Some(e.column),
-        },
-        message: format!("column {}: {}", e.column, e.message),
-    })?;
-    let n = model.nq();
-    let canonical: Vec<String> = (1..=n).map(|i| format!("q{i}")).collect();
-    let coordinate = |s: &str| -> Option<usize> {
-        canonical
-            .iter()
-            .position(|c| c == s)
-            .or_else(|| model.coordinate_names().iter().position(|c| c == s))
-    };
-    for used in expr.names() {
-        if coordinate(&used).is_none() && !parameters.contains_key(&used) {
-            let mut known = canonical.clone();
-            known.extend(model.coordinate_names().iter().cloned());
-            known.extend(parameters.keys().cloned());
-            return Err(Error::UnknownName {
-                kind: "variable or parameter (in a constraint formula)",
-                name: used,
-                known,
-            });
-        }
-    }
-    let expr = expr.replace_names(|s| match coordinate(s) {
-        Some(i) => Some(Expr::name(&canonical[i])),
-        None => parameters.get(s).map(|v| Expr::number(*v)),
-    });
-    let vars: Vec<&str> = canonical.iter().map(String::as_str).collect();
-    let compile = |e: &Expr| -> Result<Compiled> {
-        e.compile(&vars)
-            .map_err(|err| invalid(name, err.to_string()))
-    };
-    let mut used: Vec<usize> = expr
-        .names()
-        .iter()
-        .filter_map(|s| canonical.iter().position(|c| c == s))
-        .collect();
-    used.sort_unstable();
-    if used.is_empty() {
-        return Err(invalid(
-            name,
-            format!(
-                "the formula \"{}\" does not depend on the coordinates (q1 … q{n})",
-                excerpt(text)
-            ),
-        ));
-    }
-    let mut gradient = Vec::new();
-    let mut hessian = Vec::new();
-    let mut budget = MAX_FORMULA_WORK;
-    let too_large = || {
-        invalid(
-            name,
-            format!(
-                "the formula \"{}\" is too large for its symbolic gradient and Hessian: forming them takes more than {MAX_FORMULA_WORK} nodes (nullspace::constraints::MAX_FORMULA_WORK); write it in fewer factors, or as several constraints",
-                excerpt(text)
-            ),
-        )
-    };
-    for &i in &used {
-        let d = expr
-            .derivative_within(&canonical[i], &mut budget)
-            .ok_or_else(too_large)?;
-        if d.as_number() == Some(0.0) {
-            continue;
-        }
-        for &j in used.iter().filter(|&&j| j >= i) {
-            let dd = d
-                .derivative_within(&canonical[j], &mut budget)
-                .ok_or_else(too_large)?;
-            if dd.as_number() != Some(0.0) {
-                hessian.push((i, j, compile(&dd)?));
-            }
-        }
-        gradient.push((i, compile(&d)?));
-    }
-    Ok(CompiledFormula {
-        value: compile(&expr)?,
-        gradient,
-        hessian,
-    })
 }
 
 /// The world position of a frame point, from the last forward kinematics.

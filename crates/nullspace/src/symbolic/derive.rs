@@ -39,6 +39,7 @@
 
 use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
+use super::features::feature_rows;
 use super::matrix::{Fraction, Matrix};
 use super::output;
 use super::poly::{Atom, Point, Poly, Symbols};
@@ -548,6 +549,14 @@ impl Derivation {
                             .collect();
                         let j = chain.jacobian(&f, &symbols);
                         (Some(f), j, "linear map A q".to_string())
+                    }
+                    TaskKind::Feature(spec) => {
+                        let what = format!("task '{}'", task.name);
+                        let names = &model.coordinates().names;
+                        let (f, d) = feature_rows(spec, &chain, &mut symbols, names, &what)?;
+                        den = d;
+                        let j = chain.jacobian(&f, &symbols);
+                        (Some(f), j, spec.type_name().replace('_', " "))
                     }
                 };
                 if w.jacobians {

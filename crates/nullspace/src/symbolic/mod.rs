@@ -30,6 +30,7 @@
 pub mod chain;
 pub mod convert;
 pub mod derive;
+mod features;
 pub mod matrix;
 pub mod output;
 pub mod poly;

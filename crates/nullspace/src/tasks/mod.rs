@@ -41,11 +41,11 @@
 pub mod inequality;
 
 use crate::data::Data;
-use crate::kinematics::{self, ReferenceFrame};
+use crate::feature::{Feature, FeatureKind, FeatureSpec, Target};
+use crate::kinematics;
 use crate::model::{FrameId, Model};
-use crate::spatial::{log_rotation, rotation_from_rpy};
 use crate::{Error, Result};
-use nalgebra::{DMatrix, Matrix3, Matrix3xX, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 /// What a task controls (the table of the [module docs](self) gives f, e and J of each kind).
 ///
@@ -103,6 +103,9 @@ pub enum TaskKind {
         /// A, m×nq.
         matrix: DMatrix<f64>,
     },
+    /// Any feature of [`crate::feature`], in its data form (e.g. the relative position of
+    /// two frames); resolved with the model's parameters when the stack is built.
+    Feature(FeatureSpec),
 }
 
 /// A named task with an optional target (see the [module docs](self) for the target of
@@ -215,6 +218,7 @@ impl Task {
             TaskKind::Pose { .. } => 6,
             TaskKind::Joint { coordinates } => coordinates.len(),
             TaskKind::Linear { matrix } => matrix.nrows(),
+            TaskKind::Feature(spec) => spec.dim(),
         }
     }
 
@@ -287,13 +291,12 @@ impl Task {
                     return Err(what("the matrix is not finite"));
                 }
             }
+            TaskKind::Feature(spec) => {
+                spec.build(model, model.parameters(), &format!("task '{}'", self.name))?;
+            }
         }
         if let Some(t) = &self.target {
-            let expected = match &self.kind {
-                TaskKind::Orientation { .. } => 3,
-                TaskKind::Pose { .. } => 6,
-                _ => self.dim(),
-            };
+            let expected = self.target_len();
             if t.len() != expected {
                 return Err(Error::Dimension {
                     what: format!("task '{}' target", self.name),
@@ -304,6 +307,76 @@ impl Task {
             crate::error::check_finite(&format!("task '{}' target", self.name), t)?;
         }
         Ok(())
+    }
+}
+
+impl Task {
+    /// The length of its target as written: 3 roll-pitch-yaw angles for an orientation, 6
+    /// for a pose, else [`Task::dim`].
+    ///
+    /// ```
+    /// use nullspace::tasks::{Task, TaskKind};
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert_eq!(Task::new("o", TaskKind::Orientation { frame: model.frame_id("tool0").unwrap() }).target_len(), 3);
+    /// ```
+    pub fn target_len(&self) -> usize {
+        match &self.kind {
+            TaskKind::Orientation { .. } => 3,
+            TaskKind::Pose { .. } => 6,
+            TaskKind::Feature(FeatureSpec::Orientation(_)) => 3,
+            TaskKind::Feature(FeatureSpec::Pose(_)) => 6,
+            _ => self.dim(),
+        }
+    }
+
+    /// The task's feature, resolved against `model` (the value, Jacobian and drift of
+    /// [`crate::feature`]): one conversion, the only place that knows the task kinds'
+    /// geometry.
+    ///
+    /// # Errors
+    ///
+    /// As [`FeatureSpec::build`] for [`TaskKind::Feature`].
+    ///
+    /// ```
+    /// use nullspace::feature::Feature;
+    /// use nullspace::tasks::{Task, TaskKind};
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// let t = Task::new("z", TaskKind::CenterOfMass { components: vec![2] });
+    /// assert_eq!(t.feature(&model).unwrap().dim(), 1);
+    /// ```
+    pub fn feature(&self, model: &Model) -> Result<FeatureKind> {
+        use crate::feature::projected::{Projected, Selection};
+        use crate::feature::{com, joint, linear, orientation, point, pose};
+        let rows = |inner: FeatureKind, c: &[usize]| {
+            FeatureKind::Projected(Projected::new(model, inner, Selection::Rows(c.to_vec())))
+        };
+        Ok(match &self.kind {
+            TaskKind::Position {
+                frame,
+                point,
+                components,
+            } => rows(
+                FeatureKind::Point(point::Point::new(model, *frame, *point)),
+                components,
+            ),
+            TaskKind::Orientation { frame } => {
+                FeatureKind::Orientation(orientation::Orientation::new(model, *frame))
+            }
+            TaskKind::Pose { frame } => FeatureKind::Pose(pose::Pose::new(model, *frame)),
+            TaskKind::Joint { coordinates } => FeatureKind::Joint(joint::Joint {
+                coordinates: coordinates.clone(),
+            }),
+            TaskKind::CenterOfMass { components } => rows(
+                FeatureKind::CenterOfMass(com::CenterOfMass::new(model)),
+                components,
+            ),
+            TaskKind::Linear { matrix } => FeatureKind::Linear(linear::Linear {
+                matrix: matrix.clone(),
+            }),
+            TaskKind::Feature(spec) => {
+                spec.build(model, model.parameters(), &format!("task '{}'", self.name))?
+            }
+        })
     }
 }
 
@@ -349,6 +422,7 @@ pub struct Stack {
     tasks: Vec<Task>,
     levels: Vec<Vec<usize>>,
     nv: usize,
+    features: Vec<FeatureKind>,
 }
 
 impl Stack {
@@ -413,10 +487,15 @@ impl Stack {
                 ),
             });
         }
+        let features = tasks
+            .iter()
+            .map(|t| t.feature(model))
+            .collect::<Result<Vec<_>>>()?;
         Ok(Stack {
             tasks,
             levels,
             nv: model.nv(),
+            features,
         })
     }
 
@@ -484,7 +563,7 @@ impl Stack {
     }
 
     /// Checks that `state` was made by [`Stack::state`] for this stack: one entry per task of
-    /// the task's size, Jacobians m×nv, and targets of the tasks' kinds.
+    /// the task's size, Jacobians m×nv, and one feature per task.
     fn check_state(&self, state: &StackState) -> Result<()> {
         let n = self.tasks.len();
         let wrong = |message: String| Error::InvalidArgument {
@@ -497,6 +576,7 @@ impl Stack {
             state.jacobians.len(),
             state.drifts.len(),
             state.targets.len(),
+            state.features.len(),
         ];
         if counts.iter().any(|&c| c != n) {
             return Err(wrong(format!(
@@ -504,25 +584,14 @@ impl Stack {
                 counts[0]
             )));
         }
-        if state.j6.ncols() != self.nv || state.j3.ncols() != self.nv {
-            return Err(wrong(format!(
-                "its work matrices are not for {} velocities",
-                self.nv
-            )));
-        }
         for (i, task) in self.tasks.iter().enumerate() {
             let m = task.dim();
             let sizes_ok = state.values[i].len() == m
                 && state.errors[i].len() == m
                 && state.drifts[i].len() == m
+                && state.features[i].dim() == m
                 && state.jacobians[i].shape() == (m, self.nv);
-            let target_ok = match (&state.targets[i], &task.kind) {
-                (None, _) => true,
-                (Some(t), TaskKind::Orientation { .. }) => t.rotation.is_some(),
-                (Some(t), TaskKind::Pose { .. }) => t.rotation.is_some() && t.vector.len() == 3,
-                (Some(t), _) => t.vector.len() == m,
-            };
-            if !(sizes_ok && target_ok) {
+            if !sizes_ok {
                 return Err(wrong(format!(
                     "its entries for task '{}' do not have that task's size or kind",
                     task.name
@@ -544,6 +613,7 @@ impl Stack {
     /// assert!(!state.has_drift());
     /// ```
     pub fn state(&self, model: &Model) -> StackState {
+        let _ = model;
         StackState {
             values: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
             errors: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
@@ -553,9 +623,19 @@ impl Stack {
                 .map(|t| DMatrix::zeros(t.dim(), self.nv))
                 .collect(),
             drifts: self.tasks.iter().map(|t| vec![0.0; t.dim()]).collect(),
-            targets: self.tasks.iter().map(resolve_target).collect(),
-            j6: Matrix6xX::zeros(model.nv()),
-            j3: Matrix3xX::zeros(model.nv()),
+            targets: self
+                .tasks
+                .iter()
+                .zip(&self.features)
+                .map(|(t, f)| {
+                    t.target.as_ref().map(|raw| {
+                        let mut out = Target::default();
+                        f.resolve_target(raw, &mut out);
+                        out
+                    })
+                })
+                .collect(),
+            features: self.features.clone(),
             has_drift: false,
         }
     }
@@ -607,45 +687,19 @@ impl Stack {
         }
         self.check_state(state)?;
         kinematics::compute_joint_jacobians(model, data, q)?;
-        for (i, task) in self.tasks.iter().enumerate() {
-            evaluate_task(task, model, data, state, i, q)?;
+        for i in 0..self.tasks.len() {
+            evaluate_task(model, data, state, i, q)?;
         }
         state.has_drift = false;
         if let Some(v) = v {
             kinematics::compute_velocities_and_drift(model, data, q, v)?;
-            for (i, task) in self.tasks.iter().enumerate() {
-                drift_task(task, model, data, &mut state.drifts[i])?;
+            for (f, out) in state.features.iter_mut().zip(state.drifts.iter_mut()) {
+                f.drift(model, data, q, v, out)?;
             }
             state.has_drift = true;
         }
         Ok(())
     }
-}
-
-/// Target of a task, resolved once: a vector, and for orientation / pose the target
-/// rotation.
-#[derive(Debug, Clone)]
-pub(crate) struct ResolvedTarget {
-    vector: Vec<f64>,
-    rotation: Option<Matrix3<f64>>,
-}
-
-fn resolve_target(t: &Task) -> Option<ResolvedTarget> {
-    let v = t.target.as_ref()?;
-    Some(match t.kind {
-        TaskKind::Orientation { .. } => ResolvedTarget {
-            vector: Vec::new(),
-            rotation: Some(rotation_from_rpy(v[0], v[1], v[2])),
-        },
-        TaskKind::Pose { .. } => ResolvedTarget {
-            vector: v[..3].to_vec(),
-            rotation: Some(rotation_from_rpy(v[3], v[4], v[5])),
-        },
-        _ => ResolvedTarget {
-            vector: v.clone(),
-            rotation: None,
-        },
-    })
 }
 
 /// Per-task values, errors, Jacobians (m×nv) and drifts, from [`Stack::evaluate`] (example
@@ -678,9 +732,8 @@ pub struct StackState {
     pub jacobians: Vec<DMatrix<f64>>,
     /// J̇q̇ of each task (valid when evaluated with velocities).
     pub drifts: Vec<Vec<f64>>,
-    targets: Vec<Option<ResolvedTarget>>,
-    j6: Matrix6xX<f64>,
-    j3: Matrix3xX<f64>,
+    targets: Vec<Option<Target>>,
+    features: Vec<FeatureKind>,
     has_drift: bool,
 }
 
@@ -726,175 +779,38 @@ impl StackState {
                 ),
             });
         };
-        let needed = match kind {
-            TaskKind::Orientation { .. } => 3,
-            TaskKind::Pose { .. } => 6,
-            _ => dim,
+        let _ = (dim, kind);
+        let (Some(feature), Some(slot)) = (self.features.get(i), self.targets.get_mut(i)) else {
+            return Ok(());
         };
-        crate::error::check_vector("target", target, needed)?;
-        let rot = |o: usize| rotation_from_rpy(target[o], target[o + 1], target[o + 2]);
-        let entry = self.targets[i].get_or_insert_with(|| ResolvedTarget {
-            vector: Vec::new(),
-            rotation: None,
-        });
-        match kind {
-            TaskKind::Orientation { .. } => entry.rotation = Some(rot(0)),
-            TaskKind::Pose { .. } => {
-                entry.vector.clear();
-                entry.vector.extend_from_slice(&target[..3]);
-                entry.rotation = Some(rot(3));
-            }
-            _ => {
-                entry.vector.clear();
-                entry.vector.extend_from_slice(target);
-            }
-        }
+        crate::error::check_vector("target", target, feature.target_len())?;
+        feature.resolve_target(target, slot.get_or_insert_with(Target::default));
         Ok(())
     }
 }
 
+/// Value, Jacobian and error of task `i` from its feature ([`crate::feature`]).
 fn evaluate_task(
-    task: &Task,
     model: &Model,
     data: &mut Data,
     st: &mut StackState,
     i: usize,
     q: &[f64],
 ) -> Result<()> {
-    let target = st.targets[i].as_ref();
-    let (value, error, jac) = (&mut st.values[i], &mut st.errors[i], &mut st.jacobians[i]);
+    let (Some(f), Some(value), Some(error), Some(jac)) = (
+        st.features.get_mut(i),
+        st.values.get_mut(i),
+        st.errors.get_mut(i),
+        st.jacobians.get_mut(i),
+    ) else {
+        return Ok(());
+    };
+    f.value(model, data, q, value)?;
+    let shape = jac.shape();
+    f.jacobian(model, data, q, jac.view_mut((0, 0), shape))?;
     error.iter_mut().for_each(|e| *e = 0.0);
-    match &task.kind {
-        TaskKind::Position {
-            frame,
-            point,
-            components,
-        } => {
-            kinematics::point_jacobian(
-                model,
-                data,
-                *frame,
-                point,
-                ReferenceFrame::LocalWorldAligned,
-                &mut st.j6,
-            )?;
-            let p = kinematics::frame_placement(model, data, *frame)?.transform_point(point);
-            for (r, &c) in components.iter().enumerate() {
-                value[r] = p[c];
-                for k in 0..jac.ncols() {
-                    jac[(r, k)] = st.j6[(c, k)];
-                }
-                if let Some(t) = target {
-                    error[r] = t.vector[r] - p[c];
-                }
-            }
-        }
-        TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
-            kinematics::frame_jacobian(
-                model,
-                data,
-                *frame,
-                ReferenceFrame::LocalWorldAligned,
-                &mut st.j6,
-            )?;
-            let m = kinematics::frame_placement(model, data, *frame)?;
-            let log = log_rotation(&m.rotation);
-            let pose = matches!(task.kind, TaskKind::Pose { .. });
-            let (first_row, offset) = if pose { (0, 3) } else { (3, 0) };
-            for r in 0..jac.nrows() {
-                for k in 0..jac.ncols() {
-                    jac[(r, k)] = st.j6[(first_row + r, k)];
-                }
-            }
-            if pose {
-                for r in 0..3 {
-                    value[r] = m.translation[r];
-                }
-            }
-            for r in 0..3 {
-                value[offset + r] = log[r];
-            }
-            if let Some(t) = target {
-                if pose {
-                    for r in 0..3 {
-                        error[r] = t.vector[r] - m.translation[r];
-                    }
-                }
-                if let Some(rd) = &t.rotation {
-                    let e = log_rotation(&(rd * m.rotation.transpose()));
-                    for r in 0..3 {
-                        error[offset + r] = e[r];
-                    }
-                }
-            }
-        }
-        TaskKind::Joint { coordinates } => {
-            jac.fill(0.0);
-            for (r, &c) in coordinates.iter().enumerate() {
-                value[r] = q[c];
-                jac[(r, c)] = 1.0;
-                if let Some(t) = target {
-                    error[r] = t.vector[r] - q[c];
-                }
-            }
-        }
-        TaskKind::CenterOfMass { components } => {
-            kinematics::center_of_mass_jacobian(model, data, &mut st.j3)?;
-            let c = kinematics::center_of_mass(model, data)?;
-            for (r, &k) in components.iter().enumerate() {
-                value[r] = c[k];
-                for col in 0..jac.ncols() {
-                    jac[(r, col)] = st.j3[(k, col)];
-                }
-                if let Some(t) = target {
-                    error[r] = t.vector[r] - c[k];
-                }
-            }
-        }
-        TaskKind::Linear { matrix } => {
-            jac.copy_from(matrix);
-            for r in 0..matrix.nrows() {
-                value[r] = (0..matrix.ncols()).map(|k| matrix[(r, k)] * q[k]).sum();
-                if let Some(t) = target {
-                    error[r] = t.vector[r] - value[r];
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-fn drift_task(task: &Task, model: &Model, data: &Data, out: &mut [f64]) -> Result<()> {
-    match &task.kind {
-        TaskKind::Position {
-            frame,
-            point,
-            components,
-        } => {
-            let (lin, ang) = kinematics::frame_drift(model, data, *frame)?;
-            let (_, w) = kinematics::frame_velocity(model, data, *frame)?;
-            let r = kinematics::frame_placement(model, data, *frame)?.rotation * point;
-            let a = lin + ang.cross(&r) + w.cross(&w.cross(&r));
-            for (o, &c) in out.iter_mut().zip(components) {
-                *o = a[c];
-            }
-        }
-        TaskKind::Orientation { frame } => {
-            let (_, ang) = kinematics::frame_drift(model, data, *frame)?;
-            out.copy_from_slice(ang.as_slice());
-        }
-        TaskKind::Pose { frame } => {
-            let (lin, ang) = kinematics::frame_drift(model, data, *frame)?;
-            out[..3].copy_from_slice(lin.as_slice());
-            out[3..].copy_from_slice(ang.as_slice());
-        }
-        TaskKind::Joint { .. } | TaskKind::Linear { .. } => out.iter_mut().for_each(|o| *o = 0.0),
-        TaskKind::CenterOfMass { components } => {
-            let a = kinematics::center_of_mass_drift(model, data)?;
-            for (o, &c) in out.iter_mut().zip(components) {
-                *o = a[c];
-            }
-        }
+    if let Some(Some(t)) = st.targets.get(i) {
+        f.error(model, data, value, t, error)?;
     }
     Ok(())
 }

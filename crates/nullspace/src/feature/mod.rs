@@ -1,0 +1,334 @@
+//! Geometric features: one abstraction for tasks, constraints and inequality rows.
+//!
+//! A feature is a function of the configuration `f(q) ∈ ℝᵐ` with its Jacobian
+//! `J = ∂f/∂q` (m×nv, generalized velocities) and its drift `J̇(q, q̇) q̇`, written once and
+//! used three ways:
+//!
+//! - as a **task** (feature + target + gain): error `e = target − f` (orientations override
+//!   it with `log(R_d Rᵀ)`), CLIK rows `J q̇ = ẋ_d + K e` ([`crate::tasks`]);
+//! - as a **constraint** held at zero relative to its reference `r`: `h = f − r`, `A = J`,
+//!   `Ȧq̇ = J̇q̇` ([`crate::constraints`]);
+//! - with **bounds** `[f_min, f_max]`: rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)`
+//!   ([`crate::tasks::inequality`], [`crate::redundancy::hqp_tasks`]).
+//!
+//! | feature | file | f | J | J̇ q̇ |
+//! |---|---|---|---|---|
+//! | point of a frame | [`point`] | `p = t_f + R_f p_f` | `J_p` | `a_f + α × r + ω × (ω × r)` |
+//! | orientation | [`orientation`] | `log R` | `J_ω` | `α` |
+//! | pose | [`pose`] | `[t; log R]` | `[J_v; J_ω]` | `[a; α]` |
+//! | relative position | [`relative`] | `p_a − p_b` | `J_pa − J_pb` | `a_pa − a_pb` |
+//! | joint coordinates | [`joint`] | `q_c` | identity rows | 0 |
+//! | centre of mass | [`com`] | `c` | `J_c` | `Σ m_i a_ci / M` |
+//! | linear map | [`linear`] | `A q` | `A` | 0 |
+//! | formula | [`formula`] | `f(q)` | `∇fᵀ` | `q̇ᵀ ∇²f q̇` |
+//! | projection | [`projected`] | rows `g_c`, or `d · (g − o)` | same rows of `G` | same rows of `γ` |
+//!
+//! Each file states its formulas and sources. [`FeatureKind`] dispatches by one exhaustive
+//! `match` (no `dyn` in the loops); every feature owns its workspace, sized when it is built,
+//! so that evaluation never allocates. [`FeatureSpec`] is the data form (frames by name,
+//! numbers or expressions), read by the scenario loader and the symbolic layer.
+//!
+//! # Examples
+//!
+//! ```
+//! use nullspace::feature::{Feature, FeatureSpec, RelativePositionSpec};
+//! use nullspace::{builtin, kinematics, Data};
+//! let model = builtin::load("ur5").unwrap();
+//! let spec = FeatureSpec::RelativePosition(RelativePositionSpec::new("tool0", "forearm_link"));
+//! let mut f = spec.build(&model, model.parameters(), "hands").unwrap();
+//! let mut data = Data::new(&model);
+//! let q = [0.1, -0.8, 1.2, 0.3, -0.4, 0.9];
+//! kinematics::compute_joint_jacobians(&model, &mut data, &q).unwrap();
+//! let (mut value, mut jac) = ([0.0; 3], nalgebra::DMatrix::zeros(3, 6));
+//! f.value(&model, &data, &q, &mut value).unwrap();
+//! f.jacobian(&model, &mut data, &q, jac.view_mut((0, 0), (3, 6))).unwrap();
+//! let p = |n| kinematics::frame_placement(&model, &data, model.frame_id(n).unwrap()).unwrap().translation;
+//! assert!(((p("tool0") - p("forearm_link")) - nalgebra::Vector3::from(value)).norm() < 1e-12);
+//! ```
+
+pub mod com;
+pub mod formula;
+pub mod joint;
+pub mod linear;
+pub mod orientation;
+pub mod point;
+pub mod pose;
+pub mod projected;
+pub mod relative;
+mod spec;
+
+pub use spec::{
+    CenterOfMassSpec, CoordinatesSpec, FeatureSpec, FormulaSpec, FrameSpec, LinearSpec, PointSpec,
+    RelativePositionSpec,
+};
+
+use crate::Result;
+use crate::data::Data;
+use crate::model::Model;
+use nalgebra::{DMatrixViewMut, Matrix3};
+
+/// What a feature needs in [`Data`] before it is evaluated.
+///
+/// ```
+/// use nullspace::feature::Needs;
+/// assert!(Needs::KINEMATICS.kinematics && !Needs::NOTHING.kinematics);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Needs {
+    /// The placements and joint Jacobians of `compute_joint_jacobians` at q (and, for the
+    /// drift, the velocities of `compute_velocities_and_drift`).
+    pub kinematics: bool,
+}
+
+impl Needs {
+    /// Nothing but q (and q̇).
+    pub const NOTHING: Needs = Needs { kinematics: false };
+    /// The kinematics at q.
+    pub const KINEMATICS: Needs = Needs { kinematics: true };
+}
+
+/// A target, resolved once: a vector, and for orientation and pose the target rotation.
+///
+/// ```
+/// let t = nullspace::feature::Target { vector: vec![1.0], rotation: None };
+/// assert_eq!(t.vector.len(), 1);
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Target {
+    /// The desired value (for a pose, its position).
+    pub vector: Vec<f64>,
+    /// The desired rotation (orientation, pose).
+    pub rotation: Option<Matrix3<f64>>,
+}
+
+/// A geometric quantity with its value, Jacobian and drift (the [module docs](self) list
+/// the implementations and their formulas).
+///
+/// `value` and `jacobian` read a `data` prepared by
+/// [`crate::kinematics::compute_joint_jacobians`] at `q`; `drift` and `jacobian_rate` also
+/// the velocities of [`crate::kinematics::compute_velocities_and_drift`] at `(q, q̇)`.
+/// `out` has `dim()` entries (rows); none of them allocates.
+///
+/// ```
+/// use nullspace::feature::{Feature, joint::Joint};
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut j = Joint { coordinates: vec![1] };
+/// let mut out = [0.0];
+/// j.value(&model, &Data::new(&model), &[0.3, 0.7], &mut out).unwrap();
+/// assert_eq!(out, [0.7]);
+/// ```
+pub trait Feature {
+    /// The number of rows m.
+    fn dim(&self) -> usize;
+    /// What it needs in `data`.
+    fn needs(&self) -> Needs;
+    /// `f(q)` into `out` (m entries).
+    ///
+    /// # Errors
+    ///
+    /// When `data` is not the model's.
+    fn value(&mut self, model: &Model, data: &Data, q: &[f64], out: &mut [f64]) -> Result<()>;
+    /// `J(q)` into `out` (m×nv).
+    ///
+    /// # Errors
+    ///
+    /// When `data` is not the model's.
+    fn jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        out: DMatrixViewMut<'_, f64>,
+    ) -> Result<()>;
+    /// `J̇(q, q̇) q̇` into `out` (m entries).
+    ///
+    /// # Errors
+    ///
+    /// When `data` is not the model's.
+    fn drift(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        q: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<()>;
+    /// `J̇(q, q̇)` into `out` (m×nv).
+    ///
+    /// # Errors
+    ///
+    /// When `data` is not the model's, or the feature does not compute it (centre of mass).
+    fn jacobian_rate(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        v: &[f64],
+        out: DMatrixViewMut<'_, f64>,
+    ) -> Result<()>;
+    /// The length of a target as written (3 roll-pitch-yaw angles for an orientation, 6 for
+    /// a pose; else `dim()`).
+    fn target_len(&self) -> usize {
+        self.dim()
+    }
+    /// The error `e` toward `target` at the last `value` (default `target − value`;
+    /// orientations use `log(R_d Rᵀ)`). `out` has m entries.
+    ///
+    /// # Errors
+    ///
+    /// When `data` is not the model's.
+    fn error(
+        &self,
+        model: &Model,
+        data: &Data,
+        value: &[f64],
+        target: &Target,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let _ = (model, data);
+        for ((o, t), v) in out.iter_mut().zip(&target.vector).zip(value) {
+            *o = t - v;
+        }
+        Ok(())
+    }
+}
+
+/// Every feature, dispatched by one exhaustive `match` (see the [module docs](self)).
+///
+/// ```
+/// use nullspace::feature::{Feature, FeatureKind, joint::Joint};
+/// let f = FeatureKind::Joint(Joint { coordinates: vec![0, 1] });
+/// assert_eq!(f.dim(), 2);
+/// ```
+#[derive(Debug, Clone)]
+pub enum FeatureKind {
+    /// A point of a frame.
+    Point(point::Point),
+    /// A frame's orientation.
+    Orientation(orientation::Orientation),
+    /// A frame's pose.
+    Pose(pose::Pose),
+    /// The relative position of two frames' points.
+    RelativePosition(relative::RelativePosition),
+    /// Generalized coordinates.
+    Joint(joint::Joint),
+    /// The centre of mass.
+    CenterOfMass(com::CenterOfMass),
+    /// A linear map of q.
+    Linear(linear::Linear),
+    /// A user formula.
+    Formula(Box<formula::Formula>),
+    /// Rows or directions of another feature.
+    Projected(projected::Projected),
+}
+
+/// Calls `$body` with `$f` bound to the variant's feature: the one exhaustive match.
+macro_rules! dispatch {
+    ($self:expr, $f:ident => $body:expr) => {
+        match $self {
+            FeatureKind::Point($f) => $body,
+            FeatureKind::Orientation($f) => $body,
+            FeatureKind::Pose($f) => $body,
+            FeatureKind::RelativePosition($f) => $body,
+            FeatureKind::Joint($f) => $body,
+            FeatureKind::CenterOfMass($f) => $body,
+            FeatureKind::Linear($f) => $body,
+            FeatureKind::Formula($f) => $body,
+            FeatureKind::Projected($f) => $body,
+        }
+    };
+}
+
+impl Feature for FeatureKind {
+    fn dim(&self) -> usize {
+        dispatch!(self, f => f.dim())
+    }
+    fn needs(&self) -> Needs {
+        dispatch!(self, f => f.needs())
+    }
+    fn value(&mut self, model: &Model, data: &Data, q: &[f64], out: &mut [f64]) -> Result<()> {
+        dispatch!(self, f => f.value(model, data, q, out))
+    }
+    fn jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        out: DMatrixViewMut<'_, f64>,
+    ) -> Result<()> {
+        dispatch!(self, f => f.jacobian(model, data, q, out))
+    }
+    fn drift(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        q: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        dispatch!(self, f => f.drift(model, data, q, v, out))
+    }
+    fn jacobian_rate(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        v: &[f64],
+        out: DMatrixViewMut<'_, f64>,
+    ) -> Result<()> {
+        dispatch!(self, f => f.jacobian_rate(model, data, q, v, out))
+    }
+    fn target_len(&self) -> usize {
+        dispatch!(self, f => f.target_len())
+    }
+    fn error(
+        &self,
+        model: &Model,
+        data: &Data,
+        value: &[f64],
+        target: &Target,
+        out: &mut [f64],
+    ) -> Result<()> {
+        dispatch!(self, f => f.error(model, data, value, target, out))
+    }
+}
+
+impl FeatureKind {
+    /// Resolves a target as written (see [`Feature::target_len`]) into `out`, reusing its
+    /// storage: roll-pitch-yaw become a rotation for orientations and poses.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureKind, Target, joint::Joint};
+    /// let mut t = Target::default();
+    /// FeatureKind::Joint(Joint { coordinates: vec![0] }).resolve_target(&[0.5], &mut t);
+    /// assert_eq!(t.vector, vec![0.5]);
+    /// ```
+    pub fn resolve_target(&self, raw: &[f64], out: &mut Target) {
+        let rpy = |o: usize| {
+            crate::spatial::rotation_from_rpy(
+                raw.get(o).copied().unwrap_or(0.0),
+                raw.get(o + 1).copied().unwrap_or(0.0),
+                raw.get(o + 2).copied().unwrap_or(0.0),
+            )
+        };
+        out.vector.clear();
+        match self {
+            FeatureKind::Orientation(_) => out.rotation = Some(rpy(0)),
+            FeatureKind::Pose(_) => {
+                out.vector.extend_from_slice(raw.get(..3).unwrap_or(raw));
+                out.rotation = Some(rpy(3));
+            }
+            FeatureKind::Point(_)
+            | FeatureKind::RelativePosition(_)
+            | FeatureKind::Joint(_)
+            | FeatureKind::CenterOfMass(_)
+            | FeatureKind::Linear(_)
+            | FeatureKind::Formula(_)
+            | FeatureKind::Projected(_) => {
+                out.vector.extend_from_slice(raw);
+                out.rotation = None;
+            }
+        }
+    }
+}

@@ -1,0 +1,498 @@
+//! The data form of the features: frames by name, numbers or expressions, one struct per
+//! kind with unknown fields refused. The scenario loader reads it from a table whose `type`
+//! names the variant ([`FeatureSpec::from_table`]); the symbolic layer reads it as written;
+//! [`FeatureSpec::build`] resolves it against a model into a [`FeatureKind`].
+
+use super::projected::{Projected, Selection};
+use super::{FeatureKind, com, joint, linear, orientation, point, pose, relative};
+use crate::expr::Expr;
+use crate::model::Model;
+use crate::model::description::{Scalar, Vec3};
+use crate::{Error, Result};
+use nalgebra::{DMatrix, Vector3};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A point of a frame, optionally some of its world components (`type = "point"`).
+///
+/// ```
+/// let p: nullspace::feature::PointSpec = toml::from_str(r#"frame = "ee"
+/// components = "xy""#).unwrap();
+/// assert_eq!(p.frame, "ee");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpec {
+    /// The frame.
+    pub frame: String,
+    /// The point in the frame, m (default its origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<Vec3>,
+    /// World components, e.g. `"xz"` (default `"xyz"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<String>,
+}
+
+/// The position of a point of `frame` relative to a point of `relative_to`, world axes
+/// (`type = "relative_position"`; [`super::relative`]).
+///
+/// ```
+/// let r: nullspace::feature::RelativePositionSpec = toml::from_str(r#"frame = "a"
+/// relative_to = "b""#).unwrap();
+/// assert_eq!((r.frame.as_str(), r.relative_to.as_str()), ("a", "b"));
+/// assert!(toml::from_str::<nullspace::feature::RelativePositionSpec>("frame = \"a\"\nrelative_to = \"b\"\nfoo = 1").is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RelativePositionSpec {
+    /// The frame whose point is measured.
+    pub frame: String,
+    /// The frame it is measured from.
+    pub relative_to: String,
+    /// The point of `frame`, m (default its origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<Vec3>,
+    /// The point of `relative_to`, m (default its origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_point: Option<Vec3>,
+    /// World components, e.g. `"xz"` (default `"xyz"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<String>,
+}
+
+impl RelativePositionSpec {
+    /// The origins of `frame` and `relative_to`, all three components.
+    ///
+    /// ```
+    /// let r = nullspace::feature::RelativePositionSpec::new("a", "b");
+    /// assert!(r.point.is_none() && r.components.is_none());
+    /// ```
+    pub fn new(frame: &str, relative_to: &str) -> Self {
+        RelativePositionSpec {
+            frame: frame.into(),
+            relative_to: relative_to.into(),
+            point: None,
+            relative_point: None,
+            components: None,
+        }
+    }
+}
+
+/// A frame (`type = "orientation"` or `"pose"`).
+///
+/// ```
+/// let f: nullspace::feature::FrameSpec = toml::from_str("frame = \"tool0\"").unwrap();
+/// assert_eq!(f.frame, "tool0");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameSpec {
+    /// The frame.
+    pub frame: String,
+}
+
+/// Generalized coordinates, 0-based (`type = "coordinates"`).
+///
+/// ```
+/// let j: nullspace::feature::CoordinatesSpec = toml::from_str("coordinates = [0, 2]").unwrap();
+/// assert_eq!(j.coordinates, vec![0, 2]);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoordinatesSpec {
+    /// Indices into q.
+    pub coordinates: Vec<usize>,
+}
+
+/// The centre of mass (`type = "center_of_mass"`).
+///
+/// ```
+/// let c: nullspace::feature::CenterOfMassSpec = toml::from_str("components = \"z\"").unwrap();
+/// assert_eq!(c.components.as_deref(), Some("z"));
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CenterOfMassSpec {
+    /// World components (default `"xyz"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<String>,
+}
+
+/// A linear map `A q` (`type = "linear_map"`).
+///
+/// ```
+/// let l: nullspace::feature::LinearSpec = toml::from_str("matrix = [[1.0, 1.0]]").unwrap();
+/// assert_eq!(l.matrix.len(), 1);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearSpec {
+    /// Rows of A (nq entries each).
+    pub matrix: Vec<Vec<f64>>,
+}
+
+/// A formula `f(q)` (`type = "formula"`).
+///
+/// ```
+/// let f: nullspace::feature::FormulaSpec = toml::from_str("expression = \"q1 + q2\"").unwrap();
+/// assert_eq!(f.expression, "q1 + q2");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormulaSpec {
+    /// The expression over q1 … qn (or the coordinate names) and the parameters.
+    pub expression: String,
+}
+
+/// The data form of every feature (see the [module docs](self)).
+///
+/// ```
+/// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+/// let s = FeatureSpec::RelativePosition(RelativePositionSpec::new("tool0", "base_link"));
+/// assert_eq!(s.type_name(), "relative_position");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum FeatureSpec {
+    /// `type = "point"`.
+    Point(PointSpec),
+    /// `type = "relative_position"`.
+    RelativePosition(RelativePositionSpec),
+    /// `type = "orientation"`.
+    Orientation(FrameSpec),
+    /// `type = "pose"`.
+    Pose(FrameSpec),
+    /// `type = "coordinates"`.
+    Coordinates(CoordinatesSpec),
+    /// `type = "center_of_mass"`.
+    CenterOfMass(CenterOfMassSpec),
+    /// `type = "linear_map"`.
+    Linear(LinearSpec),
+    /// `type = "formula"`.
+    Formula(FormulaSpec),
+}
+
+fn from_value<T: for<'de> Deserialize<'de>>(table: toml::Table) -> std::result::Result<T, String> {
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.message().to_string())
+}
+
+impl FeatureSpec {
+    /// Every `type` name, in the order of the variants.
+    pub const TYPES: [&'static str; 8] = [
+        "point",
+        "relative_position",
+        "orientation",
+        "pose",
+        "coordinates",
+        "center_of_mass",
+        "linear_map",
+        "formula",
+    ];
+
+    /// The `type` of this variant.
+    ///
+    /// ```
+    /// let s = nullspace::feature::FeatureSpec::Formula(nullspace::feature::FormulaSpec { expression: "q1".into() });
+    /// assert_eq!(s.type_name(), "formula");
+    /// ```
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            FeatureSpec::Point(_) => "point",
+            FeatureSpec::RelativePosition(_) => "relative_position",
+            FeatureSpec::Orientation(_) => "orientation",
+            FeatureSpec::Pose(_) => "pose",
+            FeatureSpec::Coordinates(_) => "coordinates",
+            FeatureSpec::CenterOfMass(_) => "center_of_mass",
+            FeatureSpec::Linear(_) => "linear_map",
+            FeatureSpec::Formula(_) => "formula",
+        }
+    }
+
+    /// The variant named `kind`, read from `table` (which holds its fields and nothing
+    /// else; unknown fields are refused). `None` when `kind` is not a feature type.
+    ///
+    /// ```
+    /// use nullspace::feature::FeatureSpec;
+    /// let t: toml::Table = toml::from_str("frame = \"a\"\nrelative_to = \"b\"").unwrap();
+    /// assert!(matches!(FeatureSpec::from_table("relative_position", t.clone()), Some(Ok(_))));
+    /// assert!(FeatureSpec::from_table("nothing", t.clone()).is_none());
+    /// let err = FeatureSpec::from_table("point", t).unwrap().unwrap_err();
+    /// assert!(err.contains("relative_to"), "{err}");
+    /// ```
+    pub fn from_table(kind: &str, table: toml::Table) -> Option<std::result::Result<Self, String>> {
+        Some(match kind {
+            "point" => from_value(table).map(FeatureSpec::Point),
+            "relative_position" => from_value(table).map(FeatureSpec::RelativePosition),
+            "orientation" => from_value(table).map(FeatureSpec::Orientation),
+            "pose" => from_value(table).map(FeatureSpec::Pose),
+            "coordinates" => from_value(table).map(FeatureSpec::Coordinates),
+            "center_of_mass" => from_value(table).map(FeatureSpec::CenterOfMass),
+            "linear_map" => from_value(table).map(FeatureSpec::Linear),
+            "formula" => from_value(table).map(FeatureSpec::Formula),
+            _ => return None,
+        })
+    }
+
+    /// Its number of rows (an invalid components text counts 0 rows; [`FeatureSpec::build`]
+    /// refuses it).
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+    /// let mut r = RelativePositionSpec::new("a", "b");
+    /// assert_eq!(FeatureSpec::RelativePosition(r.clone()).dim(), 3);
+    /// r.components = Some("xz".into());
+    /// assert_eq!(FeatureSpec::RelativePosition(r).dim(), 2);
+    /// ```
+    pub fn dim(&self) -> usize {
+        let comps = |c: &Option<String>| {
+            crate::tasks::parse_components(c.as_deref().unwrap_or("xyz")).map_or(0, |v| v.len())
+        };
+        match self {
+            FeatureSpec::Point(s) => comps(&s.components),
+            FeatureSpec::RelativePosition(s) => comps(&s.components),
+            FeatureSpec::Orientation(_) => 3,
+            FeatureSpec::Pose(_) => 6,
+            FeatureSpec::Coordinates(s) => s.coordinates.len(),
+            FeatureSpec::CenterOfMass(s) => comps(&s.components),
+            FeatureSpec::Linear(s) => s.matrix.len(),
+            FeatureSpec::Formula(_) => 1,
+        }
+    }
+
+    /// The fields of this variant as a table (without `type`).
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+    /// let t = FeatureSpec::RelativePosition(RelativePositionSpec::new("a", "b")).to_table();
+    /// assert_eq!(t["relative_to"].as_str(), Some("b"));
+    /// ```
+    pub fn to_table(&self) -> toml::Table {
+        let t = match self {
+            FeatureSpec::Point(s) => toml::Table::try_from(s),
+            FeatureSpec::RelativePosition(s) => toml::Table::try_from(s),
+            FeatureSpec::Orientation(s) | FeatureSpec::Pose(s) => toml::Table::try_from(s),
+            FeatureSpec::Coordinates(s) => toml::Table::try_from(s),
+            FeatureSpec::CenterOfMass(s) => toml::Table::try_from(s),
+            FeatureSpec::Linear(s) => toml::Table::try_from(s),
+            FeatureSpec::Formula(s) => toml::Table::try_from(s),
+        };
+        t.unwrap_or_default()
+    }
+
+    /// True when its error is `target − value`, so that it can be held at a reference as
+    /// a constraint `h = f − r` with `A = J` (every feature but orientation and pose, whose
+    /// error is a rotation log: hold frames together with a weld).
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, FrameSpec, RelativePositionSpec};
+    /// assert!(FeatureSpec::RelativePosition(RelativePositionSpec::new("a", "b")).is_vector());
+    /// assert!(!FeatureSpec::Pose(FrameSpec { frame: "a".into() }).is_vector());
+    /// ```
+    pub fn is_vector(&self) -> bool {
+        match self {
+            FeatureSpec::Orientation(_) | FeatureSpec::Pose(_) => false,
+            FeatureSpec::Point(_)
+            | FeatureSpec::RelativePosition(_)
+            | FeatureSpec::Coordinates(_)
+            | FeatureSpec::CenterOfMass(_)
+            | FeatureSpec::Linear(_)
+            | FeatureSpec::Formula(_) => true,
+        }
+    }
+
+    /// The frames and points (frame coordinates, evaluated with the model's parameters) it
+    /// is attached to: what a drawing marks.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// let s = FeatureSpec::RelativePosition(RelativePositionSpec::new("tool0", "base_link"));
+    /// assert_eq!(s.attached_points(&model, model.parameters()).len(), 2);
+    /// ```
+    pub fn attached_points(
+        &self,
+        model: &Model,
+        params: &BTreeMap<String, f64>,
+    ) -> Vec<(crate::model::FrameId, Vector3<f64>)> {
+        let at = |frame: &str, p: &Option<Vec3>| {
+            let id = model.frame_id(frame).ok()?;
+            Some((id, vector(p, params, "point").ok()?))
+        };
+        match self {
+            FeatureSpec::Point(s) => at(&s.frame, &s.point).into_iter().collect(),
+            FeatureSpec::RelativePosition(s) => [
+                at(&s.frame, &s.point),
+                at(&s.relative_to, &s.relative_point),
+            ]
+            .into_iter()
+            .flatten()
+            .collect(),
+            FeatureSpec::Orientation(s) | FeatureSpec::Pose(s) => {
+                at(&s.frame, &None).into_iter().collect()
+            }
+            FeatureSpec::Coordinates(_)
+            | FeatureSpec::CenterOfMass(_)
+            | FeatureSpec::Linear(_)
+            | FeatureSpec::Formula(_) => Vec::new(),
+        }
+    }
+
+    /// For each row, the world component (0 = x, 1 = y, 2 = z) of a point it is, when its
+    /// rows are world coordinates of one point (point, centre of mass, the position rows
+    /// of a pose): what a drawing can place as a target. `None` for the others.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, PointSpec};
+    /// let s = FeatureSpec::Point(PointSpec { frame: "ee".into(), point: None, components: Some("xz".into()) });
+    /// assert_eq!(s.world_rows(), Some(vec![0, 2]));
+    /// ```
+    pub fn world_rows(&self) -> Option<Vec<usize>> {
+        let comps =
+            |c: &Option<String>| crate::tasks::parse_components(c.as_deref().unwrap_or("xyz")).ok();
+        match self {
+            FeatureSpec::Point(s) => comps(&s.components),
+            FeatureSpec::CenterOfMass(s) => comps(&s.components),
+            FeatureSpec::Pose(_) => Some(vec![0, 1, 2]),
+            FeatureSpec::RelativePosition(_)
+            | FeatureSpec::Orientation(_)
+            | FeatureSpec::Coordinates(_)
+            | FeatureSpec::Linear(_)
+            | FeatureSpec::Formula(_) => None,
+        }
+    }
+
+    /// Resolves the spec against `model`: frames by name, expressions with `params`;
+    /// `name` names it in messages (`"task 'hands'"`, `"constraint 'loop'"`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] for an unknown frame, [`Error::InvalidArgument`] for bad
+    /// components, coordinates, sizes or expressions.
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, FeatureSpec, RelativePositionSpec};
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// let mut s = RelativePositionSpec::new("tool0", "base_link");
+    /// s.components = Some("z".into());
+    /// let f = FeatureSpec::RelativePosition(s).build(&model, model.parameters(), "task 'up'").unwrap();
+    /// assert_eq!(f.dim(), 1);
+    /// assert!(FeatureSpec::RelativePosition(RelativePositionSpec::new("nope", "base_link")).build(&model, model.parameters(), "t").is_err());
+    /// ```
+    pub fn build(
+        &self,
+        model: &Model,
+        params: &BTreeMap<String, f64>,
+        name: &str,
+    ) -> Result<FeatureKind> {
+        let invalid = |field: &str, message: String| Error::InvalidArgument {
+            what: format!("{name} {field}"),
+            message,
+        };
+        let project = |inner: FeatureKind, c: &Option<String>| -> Result<FeatureKind> {
+            let rows = crate::tasks::parse_components(c.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid("components", e.to_string()))?;
+            Ok(if rows == [0, 1, 2] {
+                inner
+            } else {
+                FeatureKind::Projected(Projected::new(model, inner, Selection::Rows(rows)))
+            })
+        };
+        let at = |frame: &str, p: &Option<Vec3>, field: &str| -> Result<point::Point> {
+            let v = vector(p, params, field).map_err(|m| invalid(field, m))?;
+            Ok(point::Point::new(model, model.frame_id(frame)?, v))
+        };
+        Ok(match self {
+            FeatureSpec::Point(s) => project(
+                FeatureKind::Point(at(&s.frame, &s.point, "point")?),
+                &s.components,
+            )?,
+            FeatureSpec::RelativePosition(s) => {
+                let rel = relative::RelativePosition {
+                    a: at(&s.frame, &s.point, "point")?,
+                    b: at(&s.relative_to, &s.relative_point, "relative_point")?,
+                };
+                project(FeatureKind::RelativePosition(rel), &s.components)?
+            }
+            FeatureSpec::Orientation(s) => FeatureKind::Orientation(orientation::Orientation::new(
+                model,
+                model.frame_id(&s.frame)?,
+            )),
+            FeatureSpec::Pose(s) => {
+                FeatureKind::Pose(pose::Pose::new(model, model.frame_id(&s.frame)?))
+            }
+            FeatureSpec::Coordinates(s) => {
+                model.require_euclidean("a coordinates feature")?;
+                if s.coordinates.is_empty() || s.coordinates.iter().any(|&c| c >= model.nq()) {
+                    return Err(invalid(
+                        "coordinates",
+                        format!("give indices below nq = {}", model.nq()),
+                    ));
+                }
+                FeatureKind::Joint(joint::Joint {
+                    coordinates: s.coordinates.clone(),
+                })
+            }
+            FeatureSpec::CenterOfMass(s) => {
+                if model.total_mass() <= 0.0 {
+                    return Err(invalid(
+                        "",
+                        "the robot has no mass, so no centre of mass".into(),
+                    ));
+                }
+                project(
+                    FeatureKind::CenterOfMass(com::CenterOfMass::new(model)),
+                    &s.components,
+                )?
+            }
+            FeatureSpec::Linear(s) => {
+                if s.matrix.is_empty() || s.matrix.iter().any(|r| r.len() != model.nq()) {
+                    return Err(invalid(
+                        "matrix",
+                        format!("give rows of nq = {} numbers", model.nq()),
+                    ));
+                }
+                let m = DMatrix::from_fn(s.matrix.len(), model.nq(), |r, c| s.matrix[r][c]);
+                FeatureKind::Linear(linear::Linear { matrix: m })
+            }
+            FeatureSpec::Formula(s) => FeatureKind::Formula(Box::new(
+                super::formula::Formula::new(model, name, &s.expression, params)?,
+            )),
+        })
+    }
+}
+
+/// The value of a number or expression of the parameters.
+pub(crate) fn scalar(
+    s: &Scalar,
+    params: &BTreeMap<String, f64>,
+    what: &str,
+) -> std::result::Result<f64, String> {
+    let x = match s {
+        Scalar::Number(x) => *x,
+        Scalar::Expr(text) => Expr::parse(text)
+            .map_err(|e| format!("{what}: \"{text}\": {}", e.message))?
+            .eval(params)
+            .map_err(|e| format!("{what}: \"{text}\": {e}"))?,
+    };
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("{what} is not finite ({x})"))
+    }
+}
+
+/// Three scalars (default zero).
+pub(crate) fn vector(
+    v: &Option<Vec3>,
+    params: &BTreeMap<String, f64>,
+    what: &str,
+) -> std::result::Result<Vector3<f64>, String> {
+    let mut out = Vector3::zeros();
+    if let Some(v) = v {
+        for (i, s) in v.iter().enumerate() {
+            out[i] = scalar(s, params, &format!("{what}[{i}]"))?;
+        }
+    }
+    Ok(out)
+}

@@ -8,6 +8,7 @@ mod common;
 mod constraints;
 mod derive_trust;
 mod dynamics;
+mod features;
 mod hostile_input;
 mod hqp;
 mod hqp_scenarios;

@@ -65,6 +65,7 @@
 //! built, instead of taking minutes.
 
 use crate::data::Data;
+use crate::feature::{Feature, FeatureKind, FeatureSpec};
 
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};
@@ -222,6 +223,15 @@ pub enum ConstraintKind {
         /// The expression text, e.g. `q2*cos(q1) - k`.
         expression: String,
     },
+    /// Any vector feature of [`crate::feature`] held at a reference: `h = f(q) − reference`,
+    /// `A = J`, `Ȧq̇ = J̇q̇` (e.g. the relative position of two frames). Orientation and pose
+    /// features are refused (use a weld).
+    Feature {
+        /// The feature, in its data form (resolved with the set's parameters).
+        feature: FeatureSpec,
+        /// The value held, one entry per row (zeros for "held at zero").
+        reference: Vec<f64>,
+    },
 }
 
 /// A named constraint.
@@ -287,6 +297,12 @@ enum Block {
         value: f64,
     },
     Formula(Box<crate::feature::formula::CompiledFormula>),
+    /// `h = f − reference` of a feature, with its value's workspace.
+    Feature {
+        feature: Box<FeatureKind>,
+        reference: Vec<f64>,
+        value: Vec<f64>,
+    },
 }
 
 impl Block {
@@ -295,11 +311,16 @@ impl Block {
             Block::Points { directions, .. } => directions.len(),
             Block::Orientation { .. } => 3,
             Block::Linear { .. } | Block::Formula(_) => 1,
+            Block::Feature { reference, .. } => reference.len(),
         }
     }
 
     fn needs_kinematics(&self) -> bool {
-        matches!(self, Block::Points { .. } | Block::Orientation { .. })
+        match self {
+            Block::Points { .. } | Block::Orientation { .. } => true,
+            Block::Feature { feature, .. } => feature.needs().kinematics,
+            Block::Linear { .. } | Block::Formula(_) => false,
+        }
     }
 
     /// True when the rows come from frame Jacobians (the joint columns of the kinematics);
@@ -308,7 +329,8 @@ impl Block {
         match self {
             Block::Points { a: None, .. } => !identity,
             Block::Points { .. } | Block::Orientation { .. } => true,
-            _ => false,
+            Block::Feature { feature, .. } => feature.needs().kinematics,
+            Block::Linear { .. } | Block::Formula(_) => false,
         }
     }
 }
@@ -937,10 +959,56 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
                 value: *value,
             })
         }
+        ConstraintKind::Feature { feature, reference } => {
+            feature_block(model, name, feature, reference, parameters)?
+        }
         ConstraintKind::Formula { expression } => single(Block::Formula(Box::new(
             crate::feature::formula::compile_formula(model, name, expression, parameters)?,
         ))),
     })
+}
+
+/// The block of a [`ConstraintKind::Feature`], its rows labelled by world axis when they
+/// are a point's coordinates, else 1, 2, …
+fn feature_block(
+    model: &Model,
+    name: &str,
+    spec: &FeatureSpec,
+    reference: &[f64],
+    parameters: &BTreeMap<String, f64>,
+) -> Result<Resolved> {
+    if !spec.is_vector() {
+        return Err(invalid(
+            name,
+            format!(
+                "a {} feature cannot be held as a constraint (its error is a rotation log): use a weld",
+                spec.type_name()
+            ),
+        ));
+    }
+    let feature = spec.build(model, parameters, &format!("constraint '{name}'"))?;
+    let m = feature.dim();
+    if reference.len() != m {
+        return Err(Error::Dimension {
+            what: format!("constraint '{name}' reference"),
+            expected: m,
+            got: reference.len(),
+        });
+    }
+    crate::error::check_finite(&format!("constraint '{name}' reference"), reference)?;
+    let labels = match (m, spec.world_rows().or(spec.relative_rows())) {
+        (1, _) => vec![None],
+        (_, Some(rows)) => rows.iter().map(|&k| Some(AXES[k].to_string())).collect(),
+        (_, None) => (1..=m).map(|k| Some(k.to_string())).collect(),
+    };
+    Ok(vec![(
+        Block::Feature {
+            feature: Box::new(feature),
+            reference: reference.to_vec(),
+            value: vec![0.0; m],
+        },
+        labels,
+    )])
 }
 
 fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
@@ -1126,6 +1194,18 @@ fn fill_value_and_jacobian(
             }
             h[first] = sum;
         }
+        Block::Feature {
+            feature,
+            reference,
+            value,
+        } => {
+            feature.value(model, data, q, value)?;
+            for (k, (x, r)) in value.iter().zip(reference.iter()).enumerate() {
+                h[first + k] = x - r;
+            }
+            let shape = (value.len(), a_mat.ncols());
+            feature.jacobian(model, data, q, a_mat.view_mut((first, 0), shape))?;
+        }
         Block::Formula(f) => {
             h[first] = f.value.eval(q);
             for (i, g) in f.gradient.iter_mut() {
@@ -1226,6 +1306,22 @@ fn fill_rates(
             }
         }
         Block::Linear { .. } => out[first] = 0.0,
+        Block::Feature { feature, value, .. } => {
+            let m = value.len();
+            if let Some(o) = out.get_mut(first..first + m) {
+                feature.drift(model, data, state.q, state.v, o)?;
+            }
+            if with_adot {
+                let shape = (m, adot.ncols());
+                feature.jacobian_rate(
+                    model,
+                    data,
+                    state.q,
+                    state.v,
+                    adot.view_mut((first, 0), shape),
+                )?;
+            }
+        }
         Block::Formula(f) => {
             let (q, v) = (state.q, state.v);
             let mut sum = 0.0;

@@ -362,6 +362,28 @@ impl FeatureSpec {
         }
     }
 
+    /// The world components of the rows of a relative position (the rows are differences of
+    /// world coordinates, not a point's coordinates); `None` for the others.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+    /// assert_eq!(FeatureSpec::RelativePosition(RelativePositionSpec::new("a", "b")).relative_rows(), Some(vec![0, 1, 2]));
+    /// ```
+    pub fn relative_rows(&self) -> Option<Vec<usize>> {
+        match self {
+            FeatureSpec::RelativePosition(s) => {
+                crate::tasks::parse_components(s.components.as_deref().unwrap_or("xyz")).ok()
+            }
+            FeatureSpec::Point(_)
+            | FeatureSpec::Orientation(_)
+            | FeatureSpec::Pose(_)
+            | FeatureSpec::Coordinates(_)
+            | FeatureSpec::CenterOfMass(_)
+            | FeatureSpec::Linear(_)
+            | FeatureSpec::Formula(_) => None,
+        }
+    }
+
     /// Resolves the spec against `model`: frames by name, expressions with `params`;
     /// `name` names it in messages (`"task 'hands'"`, `"constraint 'loop'"`).
     ///

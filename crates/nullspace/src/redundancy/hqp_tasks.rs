@@ -124,6 +124,27 @@ pub struct JointLimitsTask {
     pub q_max: Vec<f64>,
 }
 
+/// Any feature of [`crate::feature`] within bounds: `f_min ≤ f(q) ≤ f_max` row by row
+/// (±∞ for an open side), e.g. two hands within a box of each other.
+///
+/// ```
+/// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+/// let b = nullspace::redundancy::hqp_tasks::BoundedFeature {
+///     feature: FeatureSpec::RelativePosition(RelativePositionSpec::new("a", "b")),
+///     lower: vec![-0.1; 3], upper: vec![0.1; 3],
+/// };
+/// assert_eq!(b.lower.len(), b.feature.dim());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundedFeature {
+    /// The feature (its expressions resolved with the model's parameters).
+    pub feature: crate::feature::FeatureSpec,
+    /// Lower bound per row.
+    pub lower: Vec<f64>,
+    /// Upper bound per row.
+    pub upper: Vec<f64>,
+}
+
 /// The kind of an inequality task.
 ///
 /// ```
@@ -141,6 +162,8 @@ pub enum InequalityKind {
     Distance(DistanceTask),
     /// `type = "joint_limits"`.
     JointLimits(JointLimitsTask),
+    /// Any feature with `bounds` (its feature's `type`).
+    Feature(BoundedFeature),
 }
 
 impl InequalityKind {
@@ -157,6 +180,7 @@ impl InequalityKind {
             InequalityKind::Plane(_) => "plane",
             InequalityKind::Distance(_) => "distance",
             InequalityKind::JointLimits(_) => "joint_limits",
+            InequalityKind::Feature(b) => b.feature.type_name(),
         }
     }
 }
@@ -192,6 +216,7 @@ impl InequalityTask {
             InequalityKind::PositionBounds(b) => b.components.len(),
             InequalityKind::Plane(_) | InequalityKind::Distance(_) => 1,
             InequalityKind::JointLimits(_) => model.nq(),
+            InequalityKind::Feature(b) => b.feature.dim(),
         }
     }
 }
@@ -373,6 +398,7 @@ impl HqpStep {
                 }
             }
         }
+        let features = crate::tasks::inequality::BoundedRows::of_layout(model, layout)?;
         let rows = layout.level_rows(model, stack);
         if let Some(k) = rows.iter().position(|&r| r == 0) {
             return Err(bad(format!("level {} has no rows", k + 1)));
@@ -411,6 +437,7 @@ impl HqpStep {
                 jacn: vec![0.0; n * n],
                 bounds3: [zero; 3],
                 boundsn: vec![zero; n],
+                features,
             },
             first_row,
             slacks: vec![0.0; rows.len()],
@@ -539,7 +566,7 @@ impl HqpStep {
                     hi,
                     row,
                 };
-                inequality_rows(t, model, data, q, &mut self.scratch, &mut out)?;
+                inequality_rows((i, t), model, data, q, &mut self.scratch, &mut out)?;
                 row = out.row;
             }
         }
@@ -604,6 +631,7 @@ struct Scratch {
     jacn: Vec<f64>,
     bounds3: [RowBounds; 3],
     boundsn: Vec<RowBounds>,
+    features: Vec<Option<crate::tasks::inequality::BoundedRows>>,
 }
 
 /// A level's Jacobian (row-major, n columns) and bounds being filled from `row` on.
@@ -634,7 +662,7 @@ impl LevelRows<'_> {
 /// The rows of one inequality task at q ([`crate::tasks::inequality`]; the joint Jacobians
 /// of `data` must be those at q).
 fn inequality_rows(
-    t: &InequalityTask,
+    (index, t): (usize, &InequalityTask),
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -681,6 +709,16 @@ fn inequality_rows(
             for &c in &p.components {
                 if let (Some(a), Some(b)) = (s.jac3.get(c * n..(c + 1) * n), s.bounds3.get(c)) {
                     out.put(a, *b);
+                }
+            }
+        }
+        InequalityKind::Feature(b) => {
+            if let Some(Some(f)) = s.features.get_mut(index) {
+                f.evaluate(model, data, q, &b.lower, &b.upper, t.gain)?;
+                for r in 0..f.rows() {
+                    if let Some((a, bounds)) = f.row(r) {
+                        out.put(a, bounds);
+                    }
                 }
             }
         }

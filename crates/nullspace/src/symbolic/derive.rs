@@ -1502,6 +1502,20 @@ fn constraint_h(
                 }
             })?]
         }
+        ConstraintKind::Feature { feature, reference } => {
+            let what = format!("constraint '{name}'");
+            let (f, den) = feature_rows(feature, chain, symbols, coordinate_names, &what)?;
+            if den.as_constant() != Some(1.0) {
+                return Err(Error::InvalidArgument {
+                    what,
+                    message: "a centre of mass whose total mass depends on parameters has no polynomial h; fix the masses (--numeric)".into(),
+                });
+            }
+            f.iter()
+                .zip(reference)
+                .map(|(p, r)| p.sub(&Poly::constant(*r)))
+                .collect()
+        }
         ConstraintKind::Weld { .. } => {
             return Err(Error::InvalidArgument {
                 what: format!("constraint '{name}'"),

@@ -29,7 +29,7 @@
 //! # Examples
 //!
 //! ```
-//! use nalgebra::{Matrix6xX, Vector3};
+//! use nalgebra::{DMatrix, Matrix6xX, Vector3};
 //! use nullspace::tasks::inequality::point_above_plane;
 //! use nullspace::{builtin, kinematics, Data};
 //! let model = builtin::load("planar3r-absolute").unwrap();
@@ -43,10 +43,11 @@
 //! ```
 
 use crate::data::Data;
+use crate::feature::{Feature, FeatureKind};
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};
 use crate::{Error, Result};
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::{DMatrix, Matrix6xX, Vector3};
 
 /// The value and velocity bounds of one inequality row (its Jacobian row is written by the
 /// function that returns it).
@@ -136,7 +137,7 @@ fn check_row(what: &str, model: &Model, row: &[f64]) -> Result<()> {
 /// wrong sizes, an unknown frame.
 ///
 /// ```
-/// use nalgebra::{Matrix6xX, Vector3};
+/// use nalgebra::{DMatrix, Matrix6xX, Vector3};
 /// use nullspace::{builtin, kinematics, Data, tasks::inequality::point_above_plane};
 /// let model = builtin::load("ur5").unwrap();
 /// let mut data = Data::new(&model);
@@ -187,7 +188,7 @@ pub fn point_above_plane(
 /// the centre (the direction u is undefined there: the error says so).
 ///
 /// ```
-/// use nalgebra::{Matrix6xX, Vector3};
+/// use nalgebra::{DMatrix, Matrix6xX, Vector3};
 /// use nullspace::{builtin, kinematics, Data, tasks::inequality::point_distance};
 /// let model = builtin::load("planar3r-absolute").unwrap();
 /// let mut data = Data::new(&model);
@@ -248,7 +249,7 @@ pub fn point_distance(
 /// NaN bounds or `lower_c > upper_c`, a bad gain, wrong sizes, an unknown frame.
 ///
 /// ```
-/// use nalgebra::{Matrix6xX, Vector3};
+/// use nalgebra::{DMatrix, Matrix6xX, Vector3};
 /// use nullspace::{builtin, kinematics, Data, tasks::inequality::{position_bounds, RowBounds}};
 /// let model = builtin::load("planar3r-absolute").unwrap();
 /// let mut data = Data::new(&model);
@@ -373,4 +374,130 @@ pub fn joint_limit_margin(
         out[i] = damper(q[i], lo, hi, gain);
     }
     Ok(())
+}
+
+/// The rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)` of any feature ([`crate::feature`]) within
+/// bounds, with the feature built once and its workspace (J is stored transposed, one
+/// column per row, so that a row is a contiguous slice).
+///
+/// ```
+/// use nullspace::feature::{FeatureKind, joint::Joint};
+/// use nullspace::tasks::inequality::BoundedRows;
+/// use nullspace::{builtin, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let mut rows = BoundedRows::new(&model, FeatureKind::Joint(Joint { coordinates: vec![1] }));
+/// rows.evaluate(&model, &mut Data::new(&model), &[0.0, 0.5], &[0.0], &[1.0], 2.0).unwrap();
+/// let (a, b) = rows.row(0).unwrap();
+/// assert_eq!((a, b.lo, b.hi), (&[0.0, 1.0][..], -1.0, 1.0));
+/// ```
+#[derive(Debug, Clone)]
+pub struct BoundedRows {
+    feature: FeatureKind,
+    value: Vec<f64>,
+    jacobian: DMatrix<f64>,
+    transposed: DMatrix<f64>,
+    bounds: Vec<RowBounds>,
+}
+
+impl BoundedRows {
+    /// Rows of `feature` on `model`.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureKind, joint::Joint};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let rows = nullspace::tasks::inequality::BoundedRows::new(&model, FeatureKind::Joint(Joint { coordinates: vec![0, 1] }));
+    /// assert_eq!(rows.rows(), 2);
+    /// ```
+    pub fn new(model: &Model, feature: FeatureKind) -> Self {
+        let m = feature.dim();
+        let zero = RowBounds {
+            value: 0.0,
+            lo: 0.0,
+            hi: 0.0,
+        };
+        BoundedRows {
+            feature,
+            value: vec![0.0; m],
+            jacobian: DMatrix::zeros(m, model.nv()),
+            transposed: DMatrix::zeros(model.nv(), m),
+            bounds: vec![zero; m],
+        }
+    }
+
+    /// One entry per inequality task of `layout`: the rows of its feature, for the
+    /// [`crate::redundancy::hqp_tasks::InequalityKind::Feature`] ones.
+    pub(crate) fn of_layout(
+        model: &Model,
+        layout: &crate::redundancy::hqp_tasks::HqpLayout,
+    ) -> Result<Vec<Option<Self>>> {
+        use crate::redundancy::hqp_tasks::InequalityKind;
+        layout
+            .inequalities
+            .iter()
+            .map(|t| match &t.kind {
+                InequalityKind::Feature(b) => {
+                    let what = format!("task '{}'", t.name);
+                    check_gain(&what, t.gain)?;
+                    let f = b.feature.build(model, model.parameters(), &what)?;
+                    if b.lower.len() != f.dim() || b.upper.len() != f.dim() {
+                        return Err(Error::Dimension {
+                            what: format!("{what} bounds"),
+                            expected: f.dim(),
+                            got: b.lower.len().min(b.upper.len()),
+                        });
+                    }
+                    Ok(Some(BoundedRows::new(model, f)))
+                }
+                InequalityKind::PositionBounds(_)
+                | InequalityKind::Plane(_)
+                | InequalityKind::Distance(_)
+                | InequalityKind::JointLimits(_) => Ok(None),
+            })
+            .collect()
+    }
+
+    /// Its number of rows.
+    pub fn rows(&self) -> usize {
+        self.value.len()
+    }
+
+    /// Evaluates the rows at q (the joint Jacobians of `data` must be those at q) with
+    /// bounds `lower`, `upper` (one per row, ±∞ for open sides) and gain K > 0.
+    ///
+    /// # Errors
+    ///
+    /// Bounds of the wrong length, a gain that is not finite and > 0, errors of the feature.
+    pub fn evaluate(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        lower: &[f64],
+        upper: &[f64],
+        gain: f64,
+    ) -> Result<()> {
+        check_gain("bounded feature", gain)?;
+        let m = self.value.len();
+        crate::error::check_length("lower bounds", m, lower.len())?;
+        crate::error::check_length("upper bounds", m, upper.len())?;
+        if lower.iter().chain(upper).any(|x| x.is_nan()) {
+            return Err(invalid("bounded feature", "a bound is NaN".into()));
+        }
+        self.feature.value(model, data, q, &mut self.value)?;
+        let shape = self.jacobian.shape();
+        self.feature
+            .jacobian(model, data, q, self.jacobian.view_mut((0, 0), shape))?;
+        self.jacobian.transpose_to(&mut self.transposed);
+        for (r, b) in self.bounds.iter_mut().enumerate() {
+            *b = damper(self.value[r], lower[r], upper[r], gain);
+        }
+        Ok(())
+    }
+
+    /// Row r of the last evaluation: its Jacobian row (nv entries) and bounds.
+    pub fn row(&self, r: usize) -> Option<(&[f64], RowBounds)> {
+        let n = self.transposed.nrows();
+        let a = self.transposed.as_slice().get(r * n..(r + 1) * n)?;
+        Some((a, *self.bounds.get(r)?))
+    }
 }

@@ -384,6 +384,49 @@ impl FeatureSpec {
         }
     }
 
+    /// The spec with its expressions replaced by their values under `params` (what a
+    /// numeric stack holds; the symbolic layer reads the spec as written).
+    ///
+    /// # Errors
+    ///
+    /// The field and the expression that does not evaluate, as text.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+    /// use nullspace::model::description::Scalar;
+    /// let mut r = RelativePositionSpec::new("a", "b");
+    /// r.point = Some([Scalar::from("d"), Scalar::Number(0.0), Scalar::Number(0.0)]);
+    /// let params = [("d".to_string(), 0.5)].into_iter().collect();
+    /// let FeatureSpec::RelativePosition(v) = FeatureSpec::RelativePosition(r).with_values(&params).unwrap() else { panic!() };
+    /// assert_eq!(v.point.unwrap()[0], Scalar::Number(0.5));
+    /// ```
+    pub fn with_values(&self, params: &BTreeMap<String, f64>) -> std::result::Result<Self, String> {
+        let numbers = |v: &Option<Vec3>, what: &str| -> std::result::Result<Option<Vec3>, String> {
+            match v {
+                None => Ok(None),
+                Some(_) => {
+                    let x = vector(v, params, what)?;
+                    Ok(Some([x.x, x.y, x.z].map(Scalar::Number)))
+                }
+            }
+        };
+        let mut out = self.clone();
+        match &mut out {
+            FeatureSpec::Point(s) => s.point = numbers(&s.point, "point")?,
+            FeatureSpec::RelativePosition(s) => {
+                s.point = numbers(&s.point, "point")?;
+                s.relative_point = numbers(&s.relative_point, "relative_point")?;
+            }
+            FeatureSpec::Orientation(_)
+            | FeatureSpec::Pose(_)
+            | FeatureSpec::Coordinates(_)
+            | FeatureSpec::CenterOfMass(_)
+            | FeatureSpec::Linear(_)
+            | FeatureSpec::Formula(_) => {}
+        }
+        Ok(out)
+    }
+
     /// Resolves the spec against `model`: frames by name, expressions with `params`;
     /// `name` names it in messages (`"task 'hands'"`, `"constraint 'loop'"`).
     ///

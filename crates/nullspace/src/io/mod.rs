@@ -15,6 +15,7 @@
 
 pub mod mesh;
 pub mod scenario;
+pub mod scenario_features;
 pub mod scenario_hqp;
 pub mod toml;
 pub mod urdf;

@@ -19,7 +19,7 @@
 //! assert_eq!(ex1.commands[0].velocity[0].at(&ex1.parameters, 0.0).unwrap(), 0.5);
 //! ```
 
-use crate::constraints::{Constraint, ConstraintKind};
+use crate::constraints::Constraint;
 use crate::error::Location;
 use crate::error::check_length;
 use crate::expr::{EvalError, Expr, excerpt};
@@ -27,10 +27,8 @@ use crate::io::LoadedDescription;
 use crate::model::Model;
 use crate::model::description::{CoordinatesDescription, InertiaPolicy, Scalar, Vec3};
 use crate::redundancy::{Method, PrioritySettings};
-use crate::spatial::Transform;
-use crate::tasks::{Stack, Task, TaskKind, parse_components};
+use crate::tasks::{Stack, Task};
 use crate::{Error, Result};
-use nalgebra::{DMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -151,10 +149,15 @@ pub struct ReportFile {
 /// assert!(line.expression.is_none() && line.frame_a.is_none());
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct ConstraintFile {
     /// Unique name.
     pub name: String,
+    /// A feature of [`crate::feature`] held at a reference (a `type` of
+    /// [`crate::feature::FeatureSpec::TYPES`] that is not one of the kinds above), read by
+    /// [`super::scenario_features`]; the other fields are then unset.
+    #[serde(skip)]
+    pub feature: Option<super::scenario_features::FeatureEntry>,
     /// `point_coordinate`, `point_on_line`, `point_on_plane`, `point_at`, `point_to_point`,
     /// `weld`, `joint_value`, `linear` or `formula`.
     #[serde(rename = "type")]
@@ -467,10 +470,15 @@ pub struct ModelOptions {
 /// assert!(p.target.is_none() && p.gain.is_none());
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct TaskFile {
     /// Unique name.
     pub name: String,
+    /// A feature of [`crate::feature`] (a `type` of [`crate::feature::FeatureSpec::TYPES`]
+    /// that is not one of the kinds above), read by [`super::scenario_features`]; then only
+    /// `target`, `velocity`, `gain` and `bounds` are also set.
+    #[serde(skip)]
+    pub feature: Option<super::scenario_features::FeatureEntry>,
     /// `position`, `orientation`, `pose`, `joint`, `com` or `linear`.
     #[serde(rename = "type")]
     pub kind: String,
@@ -1395,7 +1403,7 @@ pub fn build(
         }
         crate::io::scenario_hqp::refuse_inequality_keys(tf)?;
         let what = |field: &str| format!("task '{}' {field}", tf.name);
-        let (task, dim) = task_from_file(tf, &model, &params, source)?;
+        let (task, dim) = super::scenario_features::task_from_file(tf, &model, &params, source)?;
         let velocity = match &tf.velocity {
             None => (0..dim)
                 .map(|_| TimeExpr::new(&Scalar::Number(0.0), &params, &what("velocity"), source))
@@ -1551,7 +1559,7 @@ pub fn build(
     let constraints = file
         .constraints
         .iter()
-        .map(|c| constraint_from_file(c, &model, &params, source))
+        .map(|c| super::scenario_features::constraint_from_file(c, &model, &params, source))
         .collect::<Result<Vec<_>>>()?;
     let nv = model.nv();
     let input = match &file.input {
@@ -1902,6 +1910,16 @@ pub fn coordinate_index(model: &Model, name: &str) -> Result<usize> {
     })
 }
 
+/// The value at t = 0 of a scenario number or expression (of the parameters and t).
+pub(crate) fn number_at_zero(
+    s: &Scalar,
+    params: &BTreeMap<String, f64>,
+    what: &str,
+    source: &str,
+) -> Result<f64> {
+    TimeExpr::new(s, params, what, source)?.at(params, 0.0)
+}
+
 /// The value of a scenario number or expression of the parameters (for the inequality
 /// tasks, whose bounds are constant: an expression of `t` is refused).
 pub(crate) fn scalar_at_zero(
@@ -1977,111 +1995,6 @@ fn stack_levels(
     Ok((levels, hqp))
 }
 
-fn task_from_file(
-    tf: &TaskFile,
-    model: &Model,
-    params: &BTreeMap<String, f64>,
-    source: &str,
-) -> Result<(Task, usize)> {
-    let what = |field: &str| format!("task '{}' {field}", tf.name);
-    let frame = || -> Result<crate::model::FrameId> {
-        let name = tf
-            .frame
-            .as_ref()
-            .ok_or_else(|| invalid(&what("frame"), "is required for this task type"))?;
-        model.frame_id(name)
-    };
-    let unused = |field: &str, present: bool| -> Result<()> {
-        if present {
-            Err(invalid(
-                &what(field),
-                &format!("does not apply to a {} task", tf.kind),
-            ))
-        } else {
-            Ok(())
-        }
-    };
-    let kind = match tf.kind.as_str() {
-        "position" => {
-            unused("coordinates", tf.coordinates.is_some())?;
-            unused("matrix", tf.matrix.is_some())?;
-            let mut point = Vector3::zeros();
-            if let Some(p) = &tf.point {
-                for (i, s) in p.iter().enumerate() {
-                    point[i] = TimeExpr::new(s, params, &what(&format!("point[{i}]")), source)?
-                        .at(params, 0.0)?;
-                }
-            }
-            let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
-                .map_err(|e| invalid(&what("components"), &e.to_string()))?;
-            TaskKind::Position {
-                frame: frame()?,
-                point,
-                components,
-            }
-        }
-        "orientation" | "pose" => {
-            unused("coordinates", tf.coordinates.is_some())?;
-            unused("components", tf.components.is_some())?;
-            unused("point", tf.point.is_some())?;
-            unused("matrix", tf.matrix.is_some())?;
-            if tf.kind == "pose" {
-                TaskKind::Pose { frame: frame()? }
-            } else {
-                TaskKind::Orientation { frame: frame()? }
-            }
-        }
-        "joint" => {
-            unused("frame", tf.frame.is_some())?;
-            unused("matrix", tf.matrix.is_some())?;
-            let coordinates = match &tf.coordinates {
-                None => (0..model.nq()).collect(),
-                Some(names) => names
-                    .iter()
-                    .map(|n| coordinate_index(model, n))
-                    .collect::<Result<Vec<_>>>()?,
-            };
-            TaskKind::Joint { coordinates }
-        }
-        "com" => {
-            unused("frame", tf.frame.is_some())?;
-            let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
-                .map_err(|e| invalid(&what("components"), &e.to_string()))?;
-            TaskKind::CenterOfMass { components }
-        }
-        "linear" => {
-            let rows = tf
-                .matrix
-                .as_ref()
-                .ok_or_else(|| invalid(&what("matrix"), "is required for a linear task"))?;
-            if rows.is_empty() {
-                return Err(invalid(&what("matrix"), "is empty"));
-            }
-            for (r, row) in rows.iter().enumerate() {
-                if row.len() != model.nq() {
-                    return Err(Error::Dimension {
-                        what: what(&format!("matrix row {r}")),
-                        expected: model.nq(),
-                        got: row.len(),
-                    });
-                }
-            }
-            TaskKind::Linear {
-                matrix: DMatrix::from_fn(rows.len(), model.nq(), |r, c| rows[r][c]),
-            }
-        }
-        other => {
-            return Err(invalid(
-                &what("type"),
-                &format!("\"{other}\": expected position, orientation, pose, joint, com or linear"),
-            ));
-        }
-    };
-    let task = Task::new(&tf.name, kind);
-    let dim = task.dim();
-    Ok((task, dim))
-}
-
 fn read_input_csv(path: &std::path::Path, nv: usize) -> Result<Vec<(f64, Vec<f64>)>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.display().to_string(),
@@ -2139,128 +2052,4 @@ fn read_input_csv(path: &std::path::Path, nv: usize) -> Result<Vec<(f64, Vec<f64
         });
     }
     Ok(rows)
-}
-
-fn constraint_from_file(
-    c: &ConstraintFile,
-    model: &Model,
-    params: &BTreeMap<String, f64>,
-    source: &str,
-) -> Result<Constraint> {
-    let what = |field: &str| format!("constraint '{}' {field}", c.name);
-    let num =
-        |s: &Scalar, field: &str| TimeExpr::new(s, params, &what(field), source)?.at(params, 0.0);
-    let v3 = |v: &Option<Vec3>, field: &str, default: Option<[f64; 3]>| -> Result<Vector3<f64>> {
-        match v {
-            Some(v) => {
-                let mut out = Vector3::zeros();
-                for (i, s) in v.iter().enumerate() {
-                    out[i] = num(s, &format!("{field}[{i}]"))?;
-                }
-                Ok(out)
-            }
-            None => default
-                .map(Vector3::from)
-                .ok_or_else(|| invalid(&what(field), "is required")),
-        }
-    };
-    let frame = |f: &Option<String>, field: &str| {
-        f.clone()
-            .ok_or_else(|| invalid(&what(field), "is required"))
-    };
-    let value = || {
-        c.value
-            .as_ref()
-            .map(|s| num(s, "value"))
-            .unwrap_or_else(|| Err(invalid(&what("value"), "is required")))
-    };
-    let kind = match c.kind.as_str() {
-        "point_coordinate" => {
-            let comp = parse_components(c.component.as_deref().unwrap_or(""))
-                .map_err(|e| invalid(&what("component"), &e.to_string()))?;
-            if comp.len() != 1 {
-                return Err(invalid(&what("component"), "give one of x, y, z"));
-            }
-            ConstraintKind::PointCoordinate {
-                frame: frame(&c.frame, "frame")?,
-                point: v3(&c.point, "point", Some([0.0; 3]))?,
-                component: comp[0],
-                value: value()?,
-            }
-        }
-        "point_on_line" => ConstraintKind::PointOnLine {
-            frame: frame(&c.frame, "frame")?,
-            point: v3(&c.point, "point", Some([0.0; 3]))?,
-            line_point: v3(&c.through, "through", Some([0.0; 3]))?,
-            direction: v3(&c.direction, "direction", None)?,
-        },
-        "point_on_plane" => ConstraintKind::PointOnPlane {
-            frame: frame(&c.frame, "frame")?,
-            point: v3(&c.point, "point", Some([0.0; 3]))?,
-            plane_point: v3(&c.through, "through", Some([0.0; 3]))?,
-            normal: v3(&c.normal, "normal", None)?,
-        },
-        "point_at" => ConstraintKind::PointAtPosition {
-            frame: frame(&c.frame, "frame")?,
-            point: v3(&c.point, "point", Some([0.0; 3]))?,
-            position: v3(&c.position, "position", None)?,
-        },
-        "point_to_point" => ConstraintKind::PointToPoint {
-            frame_a: frame(&c.frame_a, "frame_a")?,
-            point_a: v3(&c.point_a, "point_a", Some([0.0; 3]))?,
-            frame_b: frame(&c.frame_b, "frame_b")?,
-            point_b: v3(&c.point_b, "point_b", Some([0.0; 3]))?,
-            components: parse_components(c.components.as_deref().unwrap_or("xyz"))
-                .map_err(|e| invalid(&what("components"), &e.to_string()))?,
-        },
-        "weld" => {
-            let xyz = v3(&c.xyz, "xyz", Some([0.0; 3]))?;
-            let rpy = v3(&c.rpy, "rpy", Some([0.0; 3]))?;
-            ConstraintKind::Weld {
-                frame_a: frame(&c.frame_a, "frame_a")?,
-                frame_b: frame(&c.frame_b, "frame_b")?,
-                offset: Transform::from_xyz_rpy(xyz.into(), rpy.into()),
-            }
-        }
-        "joint_value" => {
-            let name = c
-                .coordinate
-                .as_ref()
-                .ok_or_else(|| invalid(&what("coordinate"), "is required"))?;
-            ConstraintKind::JointValue {
-                coordinate: coordinate_index(model, name)?,
-                value: value()?,
-            }
-        }
-        "linear" => {
-            let coefficients = c
-                .coefficients
-                .as_ref()
-                .ok_or_else(|| invalid(&what("coefficients"), "is required"))?;
-            let coefficients = coefficients
-                .iter()
-                .enumerate()
-                .map(|(i, s)| num(s, &format!("coefficients[{i}]")))
-                .collect::<Result<Vec<_>>>()?;
-            ConstraintKind::Linear {
-                coefficients,
-                value: value()?,
-            }
-        }
-        "formula" => ConstraintKind::Formula {
-            expression: c
-                .expression
-                .clone()
-                .ok_or_else(|| invalid(&what("expression"), "is required"))?,
-        },
-        other => {
-            return Err(invalid(
-                &what("type"),
-                &format!(
-                    "\"{other}\": expected point_coordinate, point_on_line, point_on_plane, point_at, point_to_point, weld, joint_value, linear or formula"
-                ),
-            ));
-        }
-    };
-    Ok(Constraint::new(&c.name, kind))
 }

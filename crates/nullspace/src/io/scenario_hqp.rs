@@ -34,7 +34,7 @@ use std::collections::BTreeMap;
 /// ```
 pub fn is_inequality(tf: &TaskFile) -> bool {
     matches!(tf.kind.as_str(), "plane" | "distance" | "joint_limits")
-        || (tf.kind == "position" && tf.bounds.is_some())
+        || ((tf.kind == "position" || tf.feature.is_some()) && tf.bounds.is_some())
 }
 
 fn invalid(what: String, message: String) -> Error {
@@ -116,6 +116,9 @@ pub fn inequality_from_file(
     params: &BTreeMap<String, f64>,
     source: &str,
 ) -> Result<InequalityTask> {
+    if let Some(e) = &tf.feature {
+        return super::scenario_features::feature_inequality(tf, e, model, params, source);
+    }
     let what = |key: &str| format!("task '{}' {key}", tf.name);
     let allowed: &[&str] = match tf.kind.as_str() {
         "position" => &["frame", "point", "components", "bounds"],

@@ -1,0 +1,583 @@
+//! The tasks and constraints of a scenario file: one typed spec per kind, unknown fields
+//! refused (see `docs/scenario-format.md`).
+//!
+//! A `[[tasks]]` or `[[constraints]]` table is read by [`TaskFile`]'s and
+//! [`ConstraintFile`]'s `Deserialize`, written here: the table's `type` names the kind.
+//! The kinds of the file format (`position`, `pose`, …, `point_on_line`, `weld`, …) read into
+//! the file structs; every other `type` of [`FeatureSpec::TYPES`] (`relative_position`,
+//! `point`, `coordinates`, `center_of_mass`, `linear_map`, `formula`) is any feature of
+//! [`crate::feature`]: the helper removes `type` and the fields common to every task
+//! (`name`, `target`, `velocity`, `gain`, `bounds`) or constraint (`name`, `reference`)
+//! from the table and deserializes the rest into the variant's struct, which refuses
+//! unknown fields (serde's `deny_unknown_fields` does not work through an internally
+//! tagged enum, serde-rs/serde#2123). Such a feature is then a task (with `target`), an
+//! inequality task (with `bounds`, `[solver] method = "hqp"`) or a constraint held at
+//! `reference` (default zero).
+//!
+//! # Examples
+//!
+//! ```
+//! let text = r#"
+//! name = "hands"
+//! type = "relative_position"
+//! frame = "tool0"
+//! relative_to = "base_link"
+//! components = "z"
+//! target = [0.3]
+//! "#;
+//! let t: nullspace::io::scenario::TaskFile = toml::from_str(text).unwrap();
+//! assert_eq!(t.feature.unwrap().spec.type_name(), "relative_position");
+//! let bad = text.replace("components", "componets");
+//! let err = toml::from_str::<nullspace::io::scenario::TaskFile>(&bad).unwrap_err().to_string();
+//! assert!(err.contains("task 'hands'") && err.contains("componets"), "{err}");
+//! ```
+
+use super::scenario::{ConstraintFile, TaskFile, coordinate_index, number_at_zero, scalar_at_zero};
+use crate::constraints::{Constraint, ConstraintKind};
+use crate::feature::FeatureSpec;
+use crate::model::Model;
+use crate::model::description::{Scalar, Vec3};
+use crate::redundancy::hqp_tasks::{BoundedFeature, InequalityKind, InequalityTask};
+use crate::spatial::Transform;
+use crate::tasks::{Task, TaskKind, parse_components};
+use crate::{Error, Result};
+use nalgebra::{DMatrix, Vector3};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::collections::BTreeMap;
+
+/// A feature read from a task or constraint table, with a constraint's `reference`.
+///
+/// ```
+/// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
+/// let e = nullspace::io::scenario_features::FeatureEntry {
+///     spec: FeatureSpec::RelativePosition(RelativePositionSpec::new("a", "b")),
+///     reference: None,
+/// };
+/// assert!(e.reference.is_none());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeatureEntry {
+    /// The feature.
+    pub spec: FeatureSpec,
+    /// The value a constraint holds it at (default zero; not for tasks).
+    pub reference: Option<Vec<Scalar>>,
+}
+
+fn invalid(what: &str, message: &str) -> Error {
+    Error::InvalidArgument {
+        what: what.to_string(),
+        message: message.to_string(),
+    }
+}
+
+/// The task types of the file format (read into [`TaskFile`]'s fields).
+const TASK_TYPES: [&str; 9] = [
+    "position",
+    "orientation",
+    "pose",
+    "joint",
+    "com",
+    "linear",
+    "plane",
+    "distance",
+    "joint_limits",
+];
+/// The constraint types of the file format (read into [`ConstraintFile`]'s fields).
+const CONSTRAINT_TYPES: [&str; 9] = [
+    "point_coordinate",
+    "point_on_line",
+    "point_on_plane",
+    "point_at",
+    "point_to_point",
+    "weld",
+    "joint_value",
+    "linear",
+    "formula",
+];
+
+/// Splits a table into the keys in `common` and the rest; `type` goes to neither and is
+/// returned.
+fn split(mut table: toml::Table, common: &[&str]) -> (String, toml::Table, toml::Table) {
+    let kind = match table.remove("type") {
+        Some(toml::Value::String(s)) => s,
+        _ => String::new(),
+    };
+    let mut head = toml::Table::new();
+    for key in common {
+        if let Some(v) = table.remove(*key) {
+            head.insert((*key).to_string(), v);
+        }
+    }
+    (kind, head, table)
+}
+
+/// `what 'name': message`, the name read from the table when it has one.
+fn named(what: &str, table: &toml::Table, message: impl std::fmt::Display) -> String {
+    match table.get("name").and_then(toml::Value::as_str) {
+        Some(n) => format!("{what} '{n}': {message}"),
+        None => format!("{what}: {message}"),
+    }
+}
+
+impl<'de> Deserialize<'de> for TaskFile {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let table = toml::Table::deserialize(d)?;
+        let kind = table
+            .get("type")
+            .and_then(toml::Value::as_str)
+            .unwrap_or("");
+        if TASK_TYPES.contains(&kind) || !FeatureSpec::TYPES.contains(&kind) {
+            let msg = |e: toml::de::Error| named("task", &table, e.message());
+            return TaskFile::deserialize(toml::Value::Table(table.clone()))
+                .map_err(|e| D::Error::custom(msg(e)));
+        }
+        let (kind, mut head, rest) = split(
+            table.clone(),
+            &["name", "target", "velocity", "gain", "bounds"],
+        );
+        head.insert("type".into(), toml::Value::String(kind.clone()));
+        let spec = FeatureSpec::from_table(&kind, rest)
+            .unwrap_or_else(|| Err(format!("unknown type \"{kind}\"")))
+            .map_err(|e| D::Error::custom(named("task", &table, e)))?;
+        let mut tf = TaskFile::deserialize(toml::Value::Table(head))
+            .map_err(|e| D::Error::custom(named("task", &table, e.message())))?;
+        tf.feature = Some(FeatureEntry {
+            spec,
+            reference: None,
+        });
+        Ok(tf)
+    }
+}
+
+impl<'de> Deserialize<'de> for ConstraintFile {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let table = toml::Table::deserialize(d)?;
+        let kind = table
+            .get("type")
+            .and_then(toml::Value::as_str)
+            .unwrap_or("");
+        if CONSTRAINT_TYPES.contains(&kind) || !FeatureSpec::TYPES.contains(&kind) {
+            let msg = |e: toml::de::Error| named("constraint", &table, e.message());
+            return ConstraintFile::deserialize(toml::Value::Table(table.clone()))
+                .map_err(|e| D::Error::custom(msg(e)));
+        }
+        let (kind, mut head, rest) = split(table.clone(), &["name", "reference"]);
+        let reference = match head.remove("reference") {
+            None => None,
+            Some(v) => Some(Vec::<Scalar>::deserialize(v).map_err(|e| {
+                D::Error::custom(named(
+                    "constraint",
+                    &table,
+                    format!("reference: {}", e.message()),
+                ))
+            })?),
+        };
+        head.insert("type".into(), toml::Value::String(kind.clone()));
+        let spec = FeatureSpec::from_table(&kind, rest)
+            .unwrap_or_else(|| Err(format!("unknown type \"{kind}\"")))
+            .map_err(|e| D::Error::custom(named("constraint", &table, e)))?;
+        let mut c = ConstraintFile::deserialize(toml::Value::Table(head))
+            .map_err(|e| D::Error::custom(named("constraint", &table, e.message())))?;
+        c.feature = Some(FeatureEntry { spec, reference });
+        Ok(c)
+    }
+}
+
+/// The file struct's own fields (the derived, `remote = "Self"` serialization).
+struct Fields<'a, T>(&'a T);
+
+impl Serialize for Fields<'_, TaskFile> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        TaskFile::serialize(self.0, s)
+    }
+}
+
+impl Serialize for Fields<'_, ConstraintFile> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        ConstraintFile::serialize(self.0, s)
+    }
+}
+
+/// The table of a file struct with its feature's fields merged in.
+fn with_feature<T>(
+    fields: Fields<'_, T>,
+    entry: &FeatureEntry,
+) -> std::result::Result<toml::Table, String>
+where
+    for<'a> Fields<'a, T>: Serialize,
+{
+    let mut t = toml::Table::try_from(fields).map_err(|e| e.to_string())?;
+    t.insert(
+        "type".into(),
+        toml::Value::String(entry.spec.type_name().into()),
+    );
+    t.extend(entry.spec.to_table());
+    if let Some(r) = &entry.reference {
+        let v = toml::Value::try_from(r).map_err(|e| e.to_string())?;
+        t.insert("reference".into(), v);
+    }
+    Ok(t)
+}
+
+impl Serialize for TaskFile {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match &self.feature {
+            None => TaskFile::serialize(self, s),
+            Some(e) => with_feature(Fields(self), e)
+                .map_err(serde::ser::Error::custom)?
+                .serialize(s),
+        }
+    }
+}
+
+impl Serialize for ConstraintFile {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match &self.feature {
+            None => ConstraintFile::serialize(self, s),
+            Some(e) => with_feature(Fields(self), e)
+                .map_err(serde::ser::Error::custom)?
+                .serialize(s),
+        }
+    }
+}
+
+/// A feature task with `bounds`: its inequality task (`[solver] method = "hqp"`).
+///
+/// # Errors
+///
+/// Bounds of the wrong length or depending on t, a gain that is missing or not > 0.
+pub(crate) fn feature_inequality(
+    tf: &TaskFile,
+    entry: &FeatureEntry,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<InequalityTask> {
+    let what = |key: &str| format!("task '{}' {key}", tf.name);
+    for (key, present) in [
+        ("target", tf.target.is_some()),
+        ("velocity", tf.velocity.is_some()),
+    ] {
+        if present {
+            return Err(invalid(
+                &what(key),
+                "does not apply to a task with bounds (an inequality task keeps a value within bounds: it has no target or velocity)",
+            ));
+        }
+    }
+    let spec = entry
+        .spec
+        .with_values(params)
+        .map_err(|m| invalid(&format!("task '{}'", tf.name), &m))?;
+    let m =
+        crate::feature::Feature::dim(&spec.build(model, params, &format!("task '{}'", tf.name))?);
+    let side = |v: &Option<Vec<Scalar>>, key: &str, open: f64| -> Result<Vec<f64>> {
+        match v {
+            None => Ok(vec![open; m]),
+            Some(v) => {
+                crate::error::check_length(&what(&format!("bounds.{key}")), m, v.len())?;
+                v.iter()
+                    .enumerate()
+                    .map(|(i, s)| {
+                        scalar_at_zero(s, params, &what(&format!("bounds.{key}[{i}]")), source)
+                    })
+                    .collect()
+            }
+        }
+    };
+    let bounds = tf.bounds.as_ref();
+    let lower = side(
+        &bounds.and_then(|b| b.lower.clone()),
+        "lower",
+        f64::NEG_INFINITY,
+    )?;
+    let upper = side(
+        &bounds.and_then(|b| b.upper.clone()),
+        "upper",
+        f64::INFINITY,
+    )?;
+    let gain = match &tf.gain {
+        None => {
+            return Err(invalid(
+                &what("gain"),
+                "is required for a task with bounds (K > 0, 1/s)",
+            ));
+        }
+        Some(g) => scalar_at_zero(g, params, &what("gain"), source)?,
+    };
+    Ok(InequalityTask {
+        name: tf.name.clone(),
+        kind: InequalityKind::Feature(BoundedFeature {
+            feature: spec,
+            lower,
+            upper,
+        }),
+        gain,
+    })
+}
+
+/// A feature held at its reference.
+fn feature_constraint(
+    c: &ConstraintFile,
+    entry: &FeatureEntry,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<Constraint> {
+    let what = |key: &str| format!("constraint '{}' {key}", c.name);
+    let feature = entry
+        .spec
+        .with_values(params)
+        .map_err(|m| invalid(&format!("constraint '{}'", c.name), &m))?;
+    let reference = match &entry.reference {
+        None => vec![0.0; feature.dim()],
+        Some(r) => r
+            .iter()
+            .enumerate()
+            .map(|(i, s)| number_at_zero(s, params, &what(&format!("reference[{i}]")), source))
+            .collect::<Result<Vec<_>>>()?,
+    };
+    Ok(Constraint::new(
+        &c.name,
+        ConstraintKind::Feature { feature, reference },
+    ))
+}
+
+pub(crate) fn task_from_file(
+    tf: &TaskFile,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<(Task, usize)> {
+    let what = |field: &str| format!("task '{}' {field}", tf.name);
+    if let Some(entry) = &tf.feature {
+        let spec = entry
+            .spec
+            .with_values(params)
+            .map_err(|m| invalid(&format!("task '{}'", tf.name), &m))?;
+        let task = Task::new(&tf.name, TaskKind::Feature(spec));
+        let dim = task.dim();
+        return Ok((task, dim));
+    }
+    let frame = || -> Result<crate::model::FrameId> {
+        let name = tf
+            .frame
+            .as_ref()
+            .ok_or_else(|| invalid(&what("frame"), "is required for this task type"))?;
+        model.frame_id(name)
+    };
+    let unused = |field: &str, present: bool| -> Result<()> {
+        if present {
+            Err(invalid(
+                &what(field),
+                &format!("does not apply to a {} task", tf.kind),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let kind = match tf.kind.as_str() {
+        "position" => {
+            unused("coordinates", tf.coordinates.is_some())?;
+            unused("matrix", tf.matrix.is_some())?;
+            let mut point = Vector3::zeros();
+            if let Some(p) = &tf.point {
+                for (i, s) in p.iter().enumerate() {
+                    point[i] = number_at_zero(s, params, &what(&format!("point[{i}]")), source)?;
+                }
+            }
+            let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid(&what("components"), &e.to_string()))?;
+            TaskKind::Position {
+                frame: frame()?,
+                point,
+                components,
+            }
+        }
+        "orientation" | "pose" => {
+            unused("coordinates", tf.coordinates.is_some())?;
+            unused("components", tf.components.is_some())?;
+            unused("point", tf.point.is_some())?;
+            unused("matrix", tf.matrix.is_some())?;
+            if tf.kind == "pose" {
+                TaskKind::Pose { frame: frame()? }
+            } else {
+                TaskKind::Orientation { frame: frame()? }
+            }
+        }
+        "joint" => {
+            unused("frame", tf.frame.is_some())?;
+            unused("matrix", tf.matrix.is_some())?;
+            let coordinates = match &tf.coordinates {
+                None => (0..model.nq()).collect(),
+                Some(names) => names
+                    .iter()
+                    .map(|n| coordinate_index(model, n))
+                    .collect::<Result<Vec<_>>>()?,
+            };
+            TaskKind::Joint { coordinates }
+        }
+        "com" => {
+            unused("frame", tf.frame.is_some())?;
+            let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid(&what("components"), &e.to_string()))?;
+            TaskKind::CenterOfMass { components }
+        }
+        "linear" => {
+            let rows = tf
+                .matrix
+                .as_ref()
+                .ok_or_else(|| invalid(&what("matrix"), "is required for a linear task"))?;
+            if rows.is_empty() {
+                return Err(invalid(&what("matrix"), "is empty"));
+            }
+            for (r, row) in rows.iter().enumerate() {
+                if row.len() != model.nq() {
+                    return Err(Error::Dimension {
+                        what: what(&format!("matrix row {r}")),
+                        expected: model.nq(),
+                        got: row.len(),
+                    });
+                }
+            }
+            TaskKind::Linear {
+                matrix: DMatrix::from_fn(rows.len(), model.nq(), |r, c| rows[r][c]),
+            }
+        }
+        other => {
+            return Err(invalid(
+                &what("type"),
+                &format!("\"{other}\": expected position, orientation, pose, joint, com or linear"),
+            ));
+        }
+    };
+    let task = Task::new(&tf.name, kind);
+    let dim = task.dim();
+    Ok((task, dim))
+}
+
+pub(crate) fn constraint_from_file(
+    c: &ConstraintFile,
+    model: &Model,
+    params: &BTreeMap<String, f64>,
+    source: &str,
+) -> Result<Constraint> {
+    let what = |field: &str| format!("constraint '{}' {field}", c.name);
+    let num = |s: &Scalar, field: &str| number_at_zero(s, params, &what(field), source);
+    let v3 = |v: &Option<Vec3>, field: &str, default: Option<[f64; 3]>| -> Result<Vector3<f64>> {
+        match v {
+            Some(v) => {
+                let mut out = Vector3::zeros();
+                for (i, s) in v.iter().enumerate() {
+                    out[i] = num(s, &format!("{field}[{i}]"))?;
+                }
+                Ok(out)
+            }
+            None => default
+                .map(Vector3::from)
+                .ok_or_else(|| invalid(&what(field), "is required")),
+        }
+    };
+    let frame = |f: &Option<String>, field: &str| {
+        f.clone()
+            .ok_or_else(|| invalid(&what(field), "is required"))
+    };
+    let value = || {
+        c.value
+            .as_ref()
+            .map(|s| num(s, "value"))
+            .unwrap_or_else(|| Err(invalid(&what("value"), "is required")))
+    };
+    if let Some(entry) = &c.feature {
+        return feature_constraint(c, entry, params, source);
+    }
+    let kind = match c.kind.as_str() {
+        "point_coordinate" => {
+            let comp = parse_components(c.component.as_deref().unwrap_or(""))
+                .map_err(|e| invalid(&what("component"), &e.to_string()))?;
+            if comp.len() != 1 {
+                return Err(invalid(&what("component"), "give one of x, y, z"));
+            }
+            ConstraintKind::PointCoordinate {
+                frame: frame(&c.frame, "frame")?,
+                point: v3(&c.point, "point", Some([0.0; 3]))?,
+                component: comp[0],
+                value: value()?,
+            }
+        }
+        "point_on_line" => ConstraintKind::PointOnLine {
+            frame: frame(&c.frame, "frame")?,
+            point: v3(&c.point, "point", Some([0.0; 3]))?,
+            line_point: v3(&c.through, "through", Some([0.0; 3]))?,
+            direction: v3(&c.direction, "direction", None)?,
+        },
+        "point_on_plane" => ConstraintKind::PointOnPlane {
+            frame: frame(&c.frame, "frame")?,
+            point: v3(&c.point, "point", Some([0.0; 3]))?,
+            plane_point: v3(&c.through, "through", Some([0.0; 3]))?,
+            normal: v3(&c.normal, "normal", None)?,
+        },
+        "point_at" => ConstraintKind::PointAtPosition {
+            frame: frame(&c.frame, "frame")?,
+            point: v3(&c.point, "point", Some([0.0; 3]))?,
+            position: v3(&c.position, "position", None)?,
+        },
+        "point_to_point" => ConstraintKind::PointToPoint {
+            frame_a: frame(&c.frame_a, "frame_a")?,
+            point_a: v3(&c.point_a, "point_a", Some([0.0; 3]))?,
+            frame_b: frame(&c.frame_b, "frame_b")?,
+            point_b: v3(&c.point_b, "point_b", Some([0.0; 3]))?,
+            components: parse_components(c.components.as_deref().unwrap_or("xyz"))
+                .map_err(|e| invalid(&what("components"), &e.to_string()))?,
+        },
+        "weld" => {
+            let xyz = v3(&c.xyz, "xyz", Some([0.0; 3]))?;
+            let rpy = v3(&c.rpy, "rpy", Some([0.0; 3]))?;
+            ConstraintKind::Weld {
+                frame_a: frame(&c.frame_a, "frame_a")?,
+                frame_b: frame(&c.frame_b, "frame_b")?,
+                offset: Transform::from_xyz_rpy(xyz.into(), rpy.into()),
+            }
+        }
+        "joint_value" => {
+            let name = c
+                .coordinate
+                .as_ref()
+                .ok_or_else(|| invalid(&what("coordinate"), "is required"))?;
+            ConstraintKind::JointValue {
+                coordinate: coordinate_index(model, name)?,
+                value: value()?,
+            }
+        }
+        "linear" => {
+            let coefficients = c
+                .coefficients
+                .as_ref()
+                .ok_or_else(|| invalid(&what("coefficients"), "is required"))?;
+            let coefficients = coefficients
+                .iter()
+                .enumerate()
+                .map(|(i, s)| num(s, &format!("coefficients[{i}]")))
+                .collect::<Result<Vec<_>>>()?;
+            ConstraintKind::Linear {
+                coefficients,
+                value: value()?,
+            }
+        }
+        "formula" => ConstraintKind::Formula {
+            expression: c
+                .expression
+                .clone()
+                .ok_or_else(|| invalid(&what("expression"), "is required"))?,
+        },
+        other => {
+            return Err(invalid(
+                &what("type"),
+                &format!(
+                    "\"{other}\": expected point_coordinate, point_on_line, point_on_plane, point_at, point_to_point, weld, joint_value, linear or formula"
+                ),
+            ));
+        }
+    };
+    Ok(Constraint::new(&c.name, kind))
+}

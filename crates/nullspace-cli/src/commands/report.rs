@@ -25,14 +25,13 @@ use crate::scenario_args::{ScenarioArgs, SimulationArgs};
 use crate::{Failure, Outcome};
 use anyhow::Context;
 use nalgebra::Vector3;
-use nullspace::constraints::ConstraintKind;
+use nullspace::feature::draw::ConstraintLocus;
 use nullspace::io::scenario::Scenario;
 use nullspace::io::scenario::coordinate_index;
 use nullspace::redundancy::clik::{self, ClikRun};
 use nullspace::redundancy::{Method, PrioritySettings};
 use nullspace::sim::constrained::SimResult;
 use nullspace::singularity::{self, AnalysisSettings, Classification, SingularityKind};
-use nullspace::tasks::TaskKind;
 use nullspace::{Data, Model};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -331,35 +330,12 @@ fn marked_frames(sc: &Scenario) -> Vec<MarkedFrame> {
             });
         }
     };
-    for t in sc.stack.iter().flat_map(|s| s.tasks()) {
-        match &t.kind {
-            TaskKind::Position { frame, point, .. } => mark(&mut marked, *frame, *point),
-            TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
-                mark(&mut marked, *frame, Vector3::zeros())
-            }
-            _ => {}
-        }
-    }
-    for c in &sc.constraints {
-        let points: Vec<(&String, &Vector3<f64>)> = match &c.kind {
-            ConstraintKind::PointOnLine { frame, point, .. }
-            | ConstraintKind::PointOnPlane { frame, point, .. }
-            | ConstraintKind::PointAtPosition { frame, point, .. }
-            | ConstraintKind::PointCoordinate { frame, point, .. } => vec![(frame, point)],
-            ConstraintKind::PointToPoint {
-                frame_a,
-                point_a,
-                frame_b,
-                point_b,
-                ..
-            } => vec![(frame_a, point_a), (frame_b, point_b)],
-            _ => Vec::new(),
-        };
-        for (frame, point) in points {
-            if let Ok(id) = model.frame_id(frame) {
-                mark(&mut marked, id, *point);
-            }
-        }
+    let tasks = sc.stack.iter().flat_map(|s| s.tasks());
+    let points = tasks
+        .flat_map(|t| t.attached_points(model))
+        .chain(sc.constraints.iter().flat_map(|c| c.attached_points(model)));
+    for (frame, point) in points {
+        mark(&mut marked, frame, point);
     }
     if marked.is_empty() {
         for (i, f) in model.frames().iter().enumerate() {
@@ -394,28 +370,15 @@ fn tip_frame(model: &Model) -> Option<usize> {
 fn constraint_loci(sc: &Scenario) -> Vec<Locus> {
     sc.constraints
         .iter()
-        .filter_map(|c| match &c.kind {
-            ConstraintKind::PointCoordinate {
-                component, value, ..
-            } => {
-                let mut coords = [None; 3];
-                coords[*component] = Some(*value);
-                Locus::fixing(coords, &c.name)
+        .filter_map(|c| match c.locus()? {
+            ConstraintLocus::Fixing(coords) => Locus::fixing(coords, &c.name),
+            ConstraintLocus::Line { point, direction } => {
+                Some(Locus::new("line", point, direction, &c.name))
             }
-            ConstraintKind::PointOnLine {
-                line_point,
-                direction,
-                ..
-            } => Some(Locus::new("line", *line_point, *direction, &c.name)),
-            ConstraintKind::PointOnPlane {
-                plane_point,
-                normal,
-                ..
-            } => Some(Locus::new("plane", *plane_point, *normal, &c.name)),
-            ConstraintKind::PointAtPosition { position, .. } => {
-                Some(Locus::new("point", *position, Vector3::zeros(), &c.name))
+            ConstraintLocus::Plane { point, normal } => {
+                Some(Locus::new("plane", point, normal, &c.name))
             }
-            _ => None,
+            ConstraintLocus::Point(p) => Some(Locus::new("point", p, Vector3::zeros(), &c.name)),
         })
         .collect()
 }
@@ -448,19 +411,15 @@ fn clik_animation(sc: &Scenario, run: &ClikRun, name: &str) -> anyhow::Result<An
             .filter_map(|(i, task)| {
                 let desired = |r: usize| state.values[i][r] + s.errors[i][r];
                 let mut coords = [None; 3];
-                match &task.kind {
-                    TaskKind::Position { components, .. }
-                    | TaskKind::CenterOfMass { components } => {
-                        for (r, &c) in components.iter().enumerate() {
-                            coords[c] = Some(desired(r));
-                        }
+                for (r, c) in task
+                    .world_rows()
+                    .unwrap_or_default()
+                    .into_iter()
+                    .enumerate()
+                {
+                    if let Some(x) = coords.get_mut(c) {
+                        *x = Some(desired(r));
                     }
-                    TaskKind::Pose { .. } => {
-                        for (r, c) in coords.iter_mut().enumerate() {
-                            *c = Some(desired(r));
-                        }
-                    }
-                    _ => {}
                 }
                 Locus::fixing(coords, &task.name)
             })

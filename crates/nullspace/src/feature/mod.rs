@@ -47,6 +47,7 @@
 //! ```
 
 pub mod com;
+pub mod draw;
 pub mod formula;
 pub mod joint;
 pub mod linear;

@@ -389,3 +389,43 @@ fn feature_specs_refuse_unknown_fields_and_bad_input() {
         .to_string();
     assert!(err.contains("weld"), "{err}");
 }
+
+/// A relative-position task and constraint derived in closed form, and checked by `derive`
+/// against the numeric features at random states (the check fails the derivation).
+#[test]
+fn derive_gives_the_relative_position_in_closed_form() {
+    let text = r#"
+format = "nullspace-scenario"
+version = 1
+name = "rel"
+model = "builtin:planar3r-absolute"
+[[tasks]]
+name = "tip_from_link1"
+type = "relative_position"
+frame = "ee"
+relative_to = "link1"
+components = "xy"
+[[constraints]]
+name = "loop"
+type = "relative_position"
+frame = "ee"
+relative_to = "link1"
+components = "x"
+reference = [0.5]
+"#;
+    let file = nullspace::io::scenario::parse(text, "rel.toml").unwrap();
+    let scenario = nullspace::io::scenario::build(file, "rel.toml", None, &[]).unwrap();
+    let d = nullspace::symbolic::derive::Derivation::new(&scenario, &Default::default()).unwrap();
+    let j = d.quantity("J1").expect("the task's Jacobian");
+    assert_eq!((j.value.numerator.rows, j.value.numerator.cols), (2, 3));
+    let h = d.quantity("h").expect("the constraint");
+    assert_eq!(h.value.numerator.rows, 1);
+    assert!(d.quantity("A").is_some());
+    for name in ["J1", "h", "A", "Ȧ"] {
+        let c = d.quantity(name).unwrap().check;
+        assert!(
+            c.is_some_and(|e| e < 1e-9),
+            "{name} checked against the numeric feature: {c:?}"
+        );
+    }
+}

@@ -1,14 +1,21 @@
-//! The data form of the features: frames by name, numbers or expressions, one struct per
-//! kind with unknown fields refused. The scenario loader reads it from a table whose `type`
+//! The registry of the features: [`FeatureKind`] (the resolved features, dispatched by one
+//! exhaustive match) and [`FeatureSpec`] (their data form: frames by name, numbers or
+//! expressions, one struct per kind with unknown fields refused). A new feature is its own
+//! file, one variant of each enum here, and its closed form in the symbolic layer. The scenario loader reads it from a table whose `type`
 //! names the variant ([`FeatureSpec::from_table`]); the symbolic layer reads it as written;
 //! [`FeatureSpec::build`] resolves it against a model into a [`FeatureKind`].
 
 use super::projected::{Projected, Selection};
-use super::{FeatureKind, com, joint, linear, orientation, point, pose, relative};
+use super::{
+    Feature, Needs, Target, com, formula, joint, linear, orientation, point, pose, projected,
+    relative,
+};
+use crate::data::Data;
 use crate::expr::Expr;
 use crate::model::Model;
 use crate::model::description::{Scalar, Vec3};
 use crate::{Error, Result};
+use nalgebra::DMatrixViewMut;
 use nalgebra::{DMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -560,4 +567,143 @@ pub(crate) fn vector(
         }
     }
     Ok(out)
+}
+
+/// Every feature, dispatched by one exhaustive `match` (see the [module docs](self)).
+///
+/// ```
+/// use nullspace::feature::{Feature, FeatureKind, joint::Joint};
+/// let f = FeatureKind::Joint(Joint { coordinates: vec![0, 1] });
+/// assert_eq!(f.dim(), 2);
+/// ```
+#[derive(Debug, Clone)]
+pub enum FeatureKind {
+    /// A point of a frame.
+    Point(point::Point),
+    /// A frame's orientation.
+    Orientation(orientation::Orientation),
+    /// A frame's pose.
+    Pose(pose::Pose),
+    /// The relative position of two frames' points.
+    RelativePosition(relative::RelativePosition),
+    /// Generalized coordinates.
+    Joint(joint::Joint),
+    /// The centre of mass.
+    CenterOfMass(com::CenterOfMass),
+    /// A linear map of q.
+    Linear(linear::Linear),
+    /// A user formula.
+    Formula(Box<formula::Formula>),
+    /// Rows or directions of another feature.
+    Projected(projected::Projected),
+}
+
+/// Calls `$body` with `$f` bound to the variant's feature: the one exhaustive match.
+macro_rules! dispatch {
+    ($self:expr, $f:ident => $body:expr) => {
+        match $self {
+            FeatureKind::Point($f) => $body,
+            FeatureKind::Orientation($f) => $body,
+            FeatureKind::Pose($f) => $body,
+            FeatureKind::RelativePosition($f) => $body,
+            FeatureKind::Joint($f) => $body,
+            FeatureKind::CenterOfMass($f) => $body,
+            FeatureKind::Linear($f) => $body,
+            FeatureKind::Formula($f) => $body,
+            FeatureKind::Projected($f) => $body,
+        }
+    };
+}
+
+impl Feature for FeatureKind {
+    fn dim(&self) -> usize {
+        dispatch!(self, f => f.dim())
+    }
+    fn needs(&self) -> Needs {
+        dispatch!(self, f => f.needs())
+    }
+    fn value(&mut self, model: &Model, data: &Data, q: &[f64], out: &mut [f64]) -> Result<()> {
+        dispatch!(self, f => f.value(model, data, q, out))
+    }
+    fn jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        out: DMatrixViewMut<'_, f64>,
+    ) -> Result<()> {
+        dispatch!(self, f => f.jacobian(model, data, q, out))
+    }
+    fn drift(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        q: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        dispatch!(self, f => f.drift(model, data, q, v, out))
+    }
+    fn jacobian_rate(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        v: &[f64],
+        out: DMatrixViewMut<'_, f64>,
+    ) -> Result<()> {
+        dispatch!(self, f => f.jacobian_rate(model, data, q, v, out))
+    }
+    fn target_len(&self) -> usize {
+        dispatch!(self, f => f.target_len())
+    }
+    fn error(
+        &self,
+        model: &Model,
+        data: &Data,
+        value: &[f64],
+        target: &Target,
+        out: &mut [f64],
+    ) -> Result<()> {
+        dispatch!(self, f => f.error(model, data, value, target, out))
+    }
+}
+
+impl FeatureKind {
+    /// Resolves a target as written (see [`Feature::target_len`]) into `out`, reusing its
+    /// storage: roll-pitch-yaw become a rotation for orientations and poses.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureKind, Target, joint::Joint};
+    /// let mut t = Target::default();
+    /// FeatureKind::Joint(Joint { coordinates: vec![0] }).resolve_target(&[0.5], &mut t);
+    /// assert_eq!(t.vector, vec![0.5]);
+    /// ```
+    pub fn resolve_target(&self, raw: &[f64], out: &mut Target) {
+        let rpy = |o: usize| {
+            crate::spatial::rotation_from_rpy(
+                raw.get(o).copied().unwrap_or(0.0),
+                raw.get(o + 1).copied().unwrap_or(0.0),
+                raw.get(o + 2).copied().unwrap_or(0.0),
+            )
+        };
+        out.vector.clear();
+        match self {
+            FeatureKind::Orientation(_) => out.rotation = Some(rpy(0)),
+            FeatureKind::Pose(_) => {
+                out.vector.extend_from_slice(raw.get(..3).unwrap_or(raw));
+                out.rotation = Some(rpy(3));
+            }
+            FeatureKind::Point(_)
+            | FeatureKind::RelativePosition(_)
+            | FeatureKind::Joint(_)
+            | FeatureKind::CenterOfMass(_)
+            | FeatureKind::Linear(_)
+            | FeatureKind::Formula(_)
+            | FeatureKind::Projected(_) => {
+                out.vector.extend_from_slice(raw);
+                out.rotation = None;
+            }
+        }
+    }
 }

@@ -2,6 +2,12 @@
 //! exhaustive match per question (so that a new kind cannot be silently left out of a plot):
 //! the frames and points they are attached to, the world coordinates a task's rows are
 //! (to place its target), and the locus a constraint holds a point on.
+//!
+//! ```
+//! use nullspace::tasks::{Task, TaskKind};
+//! let t = Task::new("p", TaskKind::Joint { coordinates: vec![0] });
+//! assert!(t.world_rows().is_none()); // joint values are not drawn as a point
+//! ```
 
 use crate::constraints::{Constraint, ConstraintKind};
 use crate::model::{FrameId, Model};

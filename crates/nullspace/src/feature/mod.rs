@@ -83,8 +83,16 @@ pub struct Needs {
 
 impl Needs {
     /// Nothing but q (and q̇).
+    ///
+    /// ```
+    /// assert!(!nullspace::feature::Needs::NOTHING.kinematics);
+    /// ```
     pub const NOTHING: Needs = Needs { kinematics: false };
     /// The kinematics at q.
+    ///
+    /// ```
+    /// assert!(nullspace::feature::Needs::KINEMATICS.kinematics);
+    /// ```
     pub const KINEMATICS: Needs = Needs { kinematics: true };
 }
 
@@ -121,8 +129,18 @@ pub struct Target {
 /// ```
 pub trait Feature {
     /// The number of rows m.
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, joint::Joint};
+    /// assert_eq!(Joint { coordinates: vec![0, 1] }.dim(), 2);
+    /// ```
     fn dim(&self) -> usize;
     /// What it needs in `data`.
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, Needs, joint::Joint};
+    /// assert_eq!(Joint { coordinates: vec![0] }.needs(), Needs::NOTHING);
+    /// ```
     fn needs(&self) -> Needs;
     /// `f(q)` into `out` (m entries).
     ///
@@ -131,6 +149,15 @@ pub trait Feature {
     /// When `data` is not the model's.
     fn value(&mut self, model: &Model, data: &Data, q: &[f64], out: &mut [f64]) -> Result<()>;
     /// `J(q)` into `out` (m×nv).
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, joint::Joint};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let mut j = Joint { coordinates: vec![1] };
+    /// let mut jac = nalgebra::DMatrix::zeros(1, 2);
+    /// j.jacobian(&model, &mut nullspace::Data::new(&model), &[0.0, 0.0], jac.view_mut((0, 0), (1, 2))).unwrap();
+    /// assert_eq!(jac[(0, 1)], 1.0);
+    /// ```
     ///
     /// # Errors
     ///
@@ -143,6 +170,15 @@ pub trait Feature {
         out: DMatrixViewMut<'_, f64>,
     ) -> Result<()>;
     /// `J̇(q, q̇) q̇` into `out` (m entries).
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, joint::Joint};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let mut j = Joint { coordinates: vec![1] };
+    /// let mut out = [1.0];
+    /// j.drift(&model, &nullspace::Data::new(&model), &[0.0, 0.0], &[1.0, 1.0], &mut out).unwrap();
+    /// assert_eq!(out, [0.0]);
+    /// ```
     ///
     /// # Errors
     ///
@@ -157,6 +193,15 @@ pub trait Feature {
     ) -> Result<()>;
     /// `J̇(q, q̇)` into `out` (m×nv).
     ///
+    /// ```
+    /// use nullspace::feature::{Feature, joint::Joint};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let mut j = Joint { coordinates: vec![1] };
+    /// let mut jd = nalgebra::DMatrix::from_element(1, 2, 1.0);
+    /// j.jacobian_rate(&model, &mut nullspace::Data::new(&model), &[0.0; 2], &[1.0; 2], jd.view_mut((0, 0), (1, 2))).unwrap();
+    /// assert_eq!(jd.max(), 0.0);
+    /// ```
+    ///
     /// # Errors
     ///
     /// When `data` is not the model's, or the feature does not compute it (centre of mass).
@@ -170,11 +215,27 @@ pub trait Feature {
     ) -> Result<()>;
     /// The length of a target as written (3 roll-pitch-yaw angles for an orientation, 6 for
     /// a pose; else `dim()`).
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, pose::Pose};
+    /// let model = nullspace::builtin::load("ur5").unwrap();
+    /// assert_eq!(Pose::new(&model, model.frame_id("tool0").unwrap()).target_len(), 6);
+    /// ```
     fn target_len(&self) -> usize {
         self.dim()
     }
     /// The error `e` toward `target` at the last `value` (default `target − value`;
     /// orientations use `log(R_d Rᵀ)`). `out` has m entries.
+    ///
+    /// ```
+    /// use nullspace::feature::{Feature, joint::Joint};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// let mut j = Joint { coordinates: vec![1] };
+    /// let (data, target) = (nullspace::Data::new(&model), nullspace::feature::Target { vector: vec![1.0], rotation: None });
+    /// let mut e = [0.0];
+    /// j.error(&model, &data, &[0.25], &target, &mut e).unwrap();
+    /// assert_eq!(e, [0.75]);
+    /// ```
     ///
     /// # Errors
     ///

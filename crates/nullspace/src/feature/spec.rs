@@ -186,6 +186,10 @@ fn from_value<T: for<'de> Deserialize<'de>>(table: toml::Table) -> std::result::
 
 impl FeatureSpec {
     /// Every `type` name, in the order of the variants.
+    ///
+    /// ```
+    /// assert!(nullspace::feature::FeatureSpec::TYPES.contains(&"relative_position"));
+    /// ```
     pub const TYPES: [&'static str; 8] = [
         "point",
         "relative_position",

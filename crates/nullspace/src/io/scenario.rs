@@ -74,7 +74,12 @@ pub struct ScenarioFile {
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub parameters: BTreeMap<String, f64>,
     /// The tasks (kinematic scenarios).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "super::scenario_features::de_tasks",
+        serialize_with = "super::scenario_features::ser_tasks"
+    )]
     pub tasks: Vec<TaskFile>,
     /// The priority levels; default one level per task, in file order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -89,7 +94,12 @@ pub struct ScenarioFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clik: Option<ClikFile>,
     /// Holonomic constraints h(q) = 0 (dynamic scenarios).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "super::scenario_features::de_constraints",
+        serialize_with = "super::scenario_features::ser_constraints"
+    )]
     pub constraints: Vec<ConstraintFile>,
     /// The input u of a simulation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -149,7 +159,7 @@ pub struct ReportFile {
 /// assert!(line.expression.is_none() && line.frame_a.is_none());
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, remote = "Self")]
+#[serde(deny_unknown_fields)]
 pub struct ConstraintFile {
     /// Unique name.
     pub name: String,
@@ -470,7 +480,7 @@ pub struct ModelOptions {
 /// assert!(p.target.is_none() && p.gain.is_none());
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, remote = "Self")]
+#[serde(deny_unknown_fields)]
 pub struct TaskFile {
     /// Unique name.
     pub name: String,

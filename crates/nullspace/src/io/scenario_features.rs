@@ -1,8 +1,8 @@
 //! The tasks and constraints of a scenario file: one typed spec per kind, unknown fields
 //! refused (see `docs/scenario-format.md`).
 //!
-//! A `[[tasks]]` or `[[constraints]]` table is read by [`TaskFile`]'s and
-//! [`ConstraintFile`]'s `Deserialize`, written here: the table's `type` names the kind.
+//! A `[[tasks]]` or `[[constraints]]` table is read by [`read_task`] / [`read_constraint`]
+//! (the scenario's `deserialize_with`): the table's `type` names the kind.
 //! The kinds of the file format (`position`, `pose`, …, `point_on_line`, `weld`, …) read into
 //! the file structs; every other `type` of [`FeatureSpec::TYPES`] (`relative_position`,
 //! `point`, `coordinates`, `center_of_mass`, `linear_map`, `formula`) is any feature of
@@ -25,10 +25,11 @@
 //! components = "z"
 //! target = [0.3]
 //! "#;
-//! let t: nullspace::io::scenario::TaskFile = toml::from_str(text).unwrap();
+//! use nullspace::io::scenario_features::read_task;
+//! let t = read_task(toml::from_str(text).unwrap()).unwrap();
 //! assert_eq!(t.feature.unwrap().spec.type_name(), "relative_position");
 //! let bad = text.replace("components", "componets");
-//! let err = toml::from_str::<nullspace::io::scenario::TaskFile>(&bad).unwrap_err().to_string();
+//! let err = read_task(toml::from_str(&bad).unwrap()).unwrap_err();
 //! assert!(err.contains("task 'hands'") && err.contains("componets"), "{err}");
 //! ```
 
@@ -120,126 +121,148 @@ fn named(what: &str, table: &toml::Table, message: impl std::fmt::Display) -> St
     }
 }
 
-impl<'de> Deserialize<'de> for TaskFile {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let table = toml::Table::deserialize(d)?;
-        let kind = table
-            .get("type")
-            .and_then(toml::Value::as_str)
-            .unwrap_or("");
-        if TASK_TYPES.contains(&kind) || !FeatureSpec::TYPES.contains(&kind) {
-            let msg = |e: toml::de::Error| named("task", &table, e.message());
-            return TaskFile::deserialize(toml::Value::Table(table.clone()))
-                .map_err(|e| D::Error::custom(msg(e)));
-        }
-        let (kind, mut head, rest) = split(
-            table.clone(),
-            &["name", "target", "velocity", "gain", "bounds"],
-        );
-        head.insert("type".into(), toml::Value::String(kind.clone()));
-        let spec = FeatureSpec::from_table(&kind, rest)
-            .unwrap_or_else(|| Err(format!("unknown type \"{kind}\"")))
-            .map_err(|e| D::Error::custom(named("task", &table, e)))?;
-        let mut tf = TaskFile::deserialize(toml::Value::Table(head))
-            .map_err(|e| D::Error::custom(named("task", &table, e.message())))?;
-        tf.feature = Some(FeatureEntry {
-            spec,
-            reference: None,
-        });
-        Ok(tf)
+/// Reads one `[[tasks]]` table: a kind of the file format into [`TaskFile`]'s fields, a
+/// feature type into its spec (see the [module docs](self)). The error names the task.
+///
+/// # Errors
+///
+/// An unknown field (named), a missing or mistyped one.
+///
+/// ```
+/// let t: toml::Table = toml::from_str("name = \"h\"\ntype = \"relative_position\"\nframe = \"a\"\nrelative_to = \"b\"\ngain = 2.0").unwrap();
+/// let task = nullspace::io::scenario_features::read_task(t).unwrap();
+/// assert!(task.feature.is_some() && task.gain.is_some());
+/// ```
+pub fn read_task(table: toml::Table) -> std::result::Result<TaskFile, String> {
+    let kind = table
+        .get("type")
+        .and_then(toml::Value::as_str)
+        .unwrap_or("");
+    if TASK_TYPES.contains(&kind) || !FeatureSpec::TYPES.contains(&kind) {
+        return TaskFile::deserialize(toml::Value::Table(table.clone()))
+            .map_err(|e| named("task", &table, e.message()));
     }
-}
-
-impl<'de> Deserialize<'de> for ConstraintFile {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let table = toml::Table::deserialize(d)?;
-        let kind = table
-            .get("type")
-            .and_then(toml::Value::as_str)
-            .unwrap_or("");
-        if CONSTRAINT_TYPES.contains(&kind) || !FeatureSpec::TYPES.contains(&kind) {
-            let msg = |e: toml::de::Error| named("constraint", &table, e.message());
-            return ConstraintFile::deserialize(toml::Value::Table(table.clone()))
-                .map_err(|e| D::Error::custom(msg(e)));
-        }
-        let (kind, mut head, rest) = split(table.clone(), &["name", "reference"]);
-        let reference = match head.remove("reference") {
-            None => None,
-            Some(v) => Some(Vec::<Scalar>::deserialize(v).map_err(|e| {
-                D::Error::custom(named(
-                    "constraint",
-                    &table,
-                    format!("reference: {}", e.message()),
-                ))
-            })?),
-        };
-        head.insert("type".into(), toml::Value::String(kind.clone()));
-        let spec = FeatureSpec::from_table(&kind, rest)
-            .unwrap_or_else(|| Err(format!("unknown type \"{kind}\"")))
-            .map_err(|e| D::Error::custom(named("constraint", &table, e)))?;
-        let mut c = ConstraintFile::deserialize(toml::Value::Table(head))
-            .map_err(|e| D::Error::custom(named("constraint", &table, e.message())))?;
-        c.feature = Some(FeatureEntry { spec, reference });
-        Ok(c)
-    }
-}
-
-/// The file struct's own fields (the derived, `remote = "Self"` serialization).
-struct Fields<'a, T>(&'a T);
-
-impl Serialize for Fields<'_, TaskFile> {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        TaskFile::serialize(self.0, s)
-    }
-}
-
-impl Serialize for Fields<'_, ConstraintFile> {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        ConstraintFile::serialize(self.0, s)
-    }
-}
-
-/// The table of a file struct with its feature's fields merged in.
-fn with_feature<T>(
-    fields: Fields<'_, T>,
-    entry: &FeatureEntry,
-) -> std::result::Result<toml::Table, String>
-where
-    for<'a> Fields<'a, T>: Serialize,
-{
-    let mut t = toml::Table::try_from(fields).map_err(|e| e.to_string())?;
-    t.insert(
-        "type".into(),
-        toml::Value::String(entry.spec.type_name().into()),
+    let (kind, mut head, rest) = split(
+        table.clone(),
+        &["name", "target", "velocity", "gain", "bounds"],
     );
-    t.extend(entry.spec.to_table());
-    if let Some(r) = &entry.reference {
-        let v = toml::Value::try_from(r).map_err(|e| e.to_string())?;
-        t.insert("reference".into(), v);
+    head.insert("type".into(), toml::Value::String(kind.clone()));
+    let spec = FeatureSpec::from_table(&kind, rest)
+        .unwrap_or_else(|| Err(format!("unknown type \"{kind}\"")))
+        .map_err(|e| named("task", &table, e))?;
+    let mut tf = TaskFile::deserialize(toml::Value::Table(head))
+        .map_err(|e| named("task", &table, e.message()))?;
+    tf.feature = Some(FeatureEntry {
+        spec,
+        reference: None,
+    });
+    Ok(tf)
+}
+
+/// Reads one `[[constraints]]` table, as [`read_task`] does.
+///
+/// # Errors
+///
+/// An unknown field (named), a missing or mistyped one.
+///
+/// ```
+/// let t: toml::Table = toml::from_str("name = \"c\"\ntype = \"relative_position\"\nframe = \"a\"\nrelative_to = \"b\"\nreference = [0, 0, 1]").unwrap();
+/// let c = nullspace::io::scenario_features::read_constraint(t).unwrap();
+/// assert_eq!(c.feature.unwrap().reference.unwrap().len(), 3);
+/// ```
+pub fn read_constraint(table: toml::Table) -> std::result::Result<ConstraintFile, String> {
+    let kind = table
+        .get("type")
+        .and_then(toml::Value::as_str)
+        .unwrap_or("");
+    if CONSTRAINT_TYPES.contains(&kind) || !FeatureSpec::TYPES.contains(&kind) {
+        return ConstraintFile::deserialize(toml::Value::Table(table.clone()))
+            .map_err(|e| named("constraint", &table, e.message()));
+    }
+    let (kind, mut head, rest) = split(table.clone(), &["name", "reference"]);
+    let reference = match head.remove("reference") {
+        None => None,
+        Some(v) => Some(
+            Vec::<Scalar>::deserialize(v)
+                .map_err(|e| named("constraint", &table, format!("reference: {}", e.message())))?,
+        ),
+    };
+    head.insert("type".into(), toml::Value::String(kind.clone()));
+    let spec = FeatureSpec::from_table(&kind, rest)
+        .unwrap_or_else(|| Err(format!("unknown type \"{kind}\"")))
+        .map_err(|e| named("constraint", &table, e))?;
+    let mut c = ConstraintFile::deserialize(toml::Value::Table(head))
+        .map_err(|e| named("constraint", &table, e.message()))?;
+    c.feature = Some(FeatureEntry { spec, reference });
+    Ok(c)
+}
+
+/// `deserialize_with` of [`super::scenario::ScenarioFile::tasks`].
+pub(crate) fn de_tasks<'de, D: Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<TaskFile>, D::Error> {
+    let tables = Vec::<toml::Table>::deserialize(d)?;
+    tables
+        .into_iter()
+        .map(|t| read_task(t).map_err(D::Error::custom))
+        .collect()
+}
+
+/// `deserialize_with` of [`super::scenario::ScenarioFile::constraints`].
+pub(crate) fn de_constraints<'de, D: Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<ConstraintFile>, D::Error> {
+    let tables = Vec::<toml::Table>::deserialize(d)?;
+    tables
+        .into_iter()
+        .map(|t| read_constraint(t).map_err(D::Error::custom))
+        .collect()
+}
+
+/// A file struct's table, with its feature's fields merged in.
+fn table_of<T: Serialize>(
+    fields: &T,
+    entry: Option<&FeatureEntry>,
+) -> std::result::Result<toml::Table, String> {
+    let mut t = toml::Table::try_from(fields).map_err(|e| e.to_string())?;
+    if let Some(entry) = entry {
+        t.insert(
+            "type".into(),
+            toml::Value::String(entry.spec.type_name().into()),
+        );
+        t.extend(entry.spec.to_table());
+        if let Some(r) = &entry.reference {
+            let v = toml::Value::try_from(r).map_err(|e| e.to_string())?;
+            t.insert("reference".into(), v);
+        }
     }
     Ok(t)
 }
 
-impl Serialize for TaskFile {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        match &self.feature {
-            None => TaskFile::serialize(self, s),
-            Some(e) => with_feature(Fields(self), e)
-                .map_err(serde::ser::Error::custom)?
-                .serialize(s),
-        }
-    }
+/// `serialize_with` of [`super::scenario::ScenarioFile::tasks`].
+pub(crate) fn ser_tasks<S: Serializer>(
+    v: &[TaskFile],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    let tables = v
+        .iter()
+        .map(|t| table_of(t, t.feature.as_ref()))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(serde::ser::Error::custom)?;
+    tables.serialize(s)
 }
 
-impl Serialize for ConstraintFile {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        match &self.feature {
-            None => ConstraintFile::serialize(self, s),
-            Some(e) => with_feature(Fields(self), e)
-                .map_err(serde::ser::Error::custom)?
-                .serialize(s),
-        }
-    }
+/// `serialize_with` of [`super::scenario::ScenarioFile::constraints`].
+pub(crate) fn ser_constraints<S: Serializer>(
+    v: &[ConstraintFile],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    let tables = v
+        .iter()
+        .map(|c| table_of(c, c.feature.as_ref()))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(serde::ser::Error::custom)?;
+    tables.serialize(s)
 }
 
 /// A feature task with `bounds`: its inequality task (`[solver] method = "hqp"`).

@@ -457,6 +457,12 @@ impl BoundedRows {
     }
 
     /// Its number of rows.
+    ///
+    /// ```
+    /// use nullspace::feature::{FeatureKind, joint::Joint};
+    /// let model = nullspace::builtin::load("rp-line").unwrap();
+    /// assert_eq!(nullspace::tasks::inequality::BoundedRows::new(&model, FeatureKind::Joint(Joint { coordinates: vec![0] })).rows(), 1);
+    /// ```
     pub fn rows(&self) -> usize {
         self.value.len()
     }

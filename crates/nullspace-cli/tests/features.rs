@@ -94,28 +94,48 @@ fn a_relative_position_task_runs_end_to_end() {
 
 #[test]
 fn unknown_fields_are_refused_naming_the_field_and_the_task() {
+    // a key of another kind: refused by the kind's spec, naming the task and the field
+    let margin = HANDS.replace(
+        "relative_to = \"panda_link0\"",
+        "relative_to = \"panda_link0\"\nmargin = 0.1",
+    );
+    // a key no kind has: refused at its line, naming the field
+    let typo = HANDS.replace(
+        "relative_to = \"panda_link0\"",
+        "relative_to = \"panda_link0\"\nrelativ_point = [0, 0, 0]",
+    );
+    let bogus = HANDS.replace("gain = 1.0", "gain = 1.0\nbogus = 2");
+    let line = |text: &str, key: &str| 1 + text.lines().position(|l| l.starts_with(key)).unwrap();
     let cases = [
         (
-            HANDS.replace(
-                "relative_to = \"panda_link0\"",
-                "relative_to = \"panda_link0\"\nrelativ_point = [0, 0, 0]",
-            ),
-            ["task 'reach'", "relativ_point"],
+            margin.clone(),
+            vec![
+                "task 'reach'".to_string(),
+                "`margin`".into(),
+                "`relative_to`".into(),
+            ],
         ),
         (
-            HANDS.replace("gain = 1.0", "gain = 1.0\nbogus = 2"),
-            ["task 'posture'", "bogus"],
+            typo.clone(),
+            vec![
+                "`relativ_point`".into(),
+                format!(":{}:", line(&typo, "relativ_point")),
+            ],
+        ),
+        (
+            bogus.clone(),
+            vec!["`bogus`".into(), format!(":{}:", line(&bogus, "bogus"))],
         ),
         (
             HANDS.replace(
                 "target = [0.4, 0.1, 0.5]",
                 "target = [0.4, 0.1, 0.5]\ncomponent = \"x\"",
             ),
-            ["task 'reach'", "component"],
+            vec!["`component`".into(), ":14:".into()],
         ),
         (
             HANDS.replace("panda_link0\"\n", "panda_lnk0\"\n"),
-            ["panda_lnk0", "frame"],
+            vec!["panda_lnk0".into(), "frame".into()],
         ),
     ];
     for (text, wanted) in cases {
@@ -123,7 +143,7 @@ fn unknown_fields_are_refused_naming_the_field_and_the_task() {
         assert_eq!(o.status.code(), Some(2), "{text}");
         let e = stderr(&o);
         for w in wanted {
-            assert!(e.contains(w), "{w} not in: {e}");
+            assert!(e.contains(&w), "{w} not in: {e}");
         }
     }
     let ex2 = nullspace::builtin::scenario_text("ex2").unwrap();

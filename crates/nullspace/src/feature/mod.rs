@@ -58,6 +58,7 @@ pub mod projected;
 pub mod relative;
 mod spec;
 
+pub(crate) use spec::struct_fields;
 pub use spec::{
     CenterOfMassSpec, CoordinatesSpec, FeatureKind, FeatureSpec, FormulaSpec, FrameSpec,
     LinearSpec, PointSpec, RelativePositionSpec,

@@ -17,7 +17,8 @@ use crate::model::description::{Scalar, Vec3};
 use crate::{Error, Result};
 use nalgebra::DMatrixViewMut;
 use nalgebra::{DMatrix, Vector3};
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 
 /// A point of a frame, optionally some of its world components (`type = "point"`).
@@ -269,6 +270,26 @@ impl FeatureSpec {
             FeatureSpec::Linear(s) => s.matrix.len(),
             FeatureSpec::Formula(_) => 1,
         }
+    }
+
+    /// The fields of the spec struct of `type = kind` (`None` when `kind` is not a feature
+    /// type), for messages and for the scenario reader.
+    ///
+    /// ```
+    /// let f = nullspace::feature::FeatureSpec::fields("relative_position").unwrap();
+    /// assert!(f.contains(&"relative_to"));
+    /// ```
+    pub fn fields(kind: &str) -> Option<&'static [&'static str]> {
+        Some(match kind {
+            "point" => struct_fields::<PointSpec>(),
+            "relative_position" => struct_fields::<RelativePositionSpec>(),
+            "orientation" | "pose" => struct_fields::<FrameSpec>(),
+            "coordinates" => struct_fields::<CoordinatesSpec>(),
+            "center_of_mass" => struct_fields::<CenterOfMassSpec>(),
+            "linear_map" => struct_fields::<LinearSpec>(),
+            "formula" => struct_fields::<FormulaSpec>(),
+            _ => return None,
+        })
     }
 
     /// The fields of this variant as a table (without `type`).
@@ -536,6 +557,37 @@ impl FeatureSpec {
             )),
         })
     }
+}
+
+/// The fields a struct deserializes (serde passes them to `deserialize_struct`).
+pub(crate) fn struct_fields<T: for<'de> Deserialize<'de>>() -> &'static [&'static str] {
+    struct Probe<'a>(&'a std::cell::Cell<&'static [&'static str]>);
+    impl<'de> Deserializer<'de> for Probe<'_> {
+        type Error = serde::de::value::Error;
+        fn deserialize_any<V: serde::de::Visitor<'de>>(
+            self,
+            _: V,
+        ) -> std::result::Result<V::Value, Self::Error> {
+            Err(serde::de::value::Error::custom("probe"))
+        }
+        fn deserialize_struct<V: serde::de::Visitor<'de>>(
+            self,
+            _: &'static str,
+            fields: &'static [&'static str],
+            _: V,
+        ) -> std::result::Result<V::Value, Self::Error> {
+            self.0.set(fields);
+            Err(serde::de::value::Error::custom("probe"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+            option unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier
+            ignored_any
+        }
+    }
+    let cell = std::cell::Cell::new(&[][..]);
+    let _ = T::deserialize(Probe(&cell));
+    cell.get()
 }
 
 /// The value of a number or expression of the parameters.

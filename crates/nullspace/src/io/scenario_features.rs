@@ -35,7 +35,7 @@
 
 use super::scenario::{ConstraintFile, TaskFile, coordinate_index, number_at_zero, scalar_at_zero};
 use crate::constraints::{Constraint, ConstraintKind};
-use crate::feature::FeatureSpec;
+use crate::feature::{FeatureSpec, struct_fields};
 use crate::model::Model;
 use crate::model::description::{Scalar, Vec3};
 use crate::redundancy::hqp_tasks::{BoundedFeature, InequalityKind, InequalityTask};
@@ -197,26 +197,150 @@ pub fn read_constraint(table: toml::Table) -> std::result::Result<ConstraintFile
     Ok(c)
 }
 
+/// The keys a table of this kind may have: the file struct's fields, and for a feature type
+/// its spec's fields and the common ones.
+fn allowed_keys(
+    file_fields: &'static [&'static str],
+    kind: Option<&str>,
+    common: &[&'static str],
+) -> Vec<&'static str> {
+    match kind.and_then(FeatureSpec::fields) {
+        Some(f)
+            if !file_fields.is_empty()
+                && !TASK_TYPES.contains(&kind.unwrap_or(""))
+                && !CONSTRAINT_TYPES.contains(&kind.unwrap_or("")) =>
+        {
+            let mut k: Vec<&'static str> = common.to_vec();
+            k.push("type");
+            k.extend_from_slice(f);
+            k
+        }
+        _ => file_fields.to_vec(),
+    }
+}
+
+/// Reads a table key by key, refusing a key no kind has at once, so that the error points
+/// at its line (the kind-specific check follows in [`read_task`] / [`read_constraint`]).
+struct TableSeed {
+    what: &'static str,
+    file_fields: &'static [&'static str],
+    common: &'static [&'static str],
+}
+
+struct Refuse(String);
+
+impl<'de> serde::de::DeserializeSeed<'de> for Refuse {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, _: D) -> std::result::Result<(), D::Error> {
+        Err(D::Error::custom(self.0))
+    }
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for TableSeed {
+    type Value = toml::Table;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> std::result::Result<toml::Table, D::Error> {
+        d.deserialize_map(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for TableSeed {
+    type Value = toml::Table;
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "a {} table", self.what)
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<toml::Table, A::Error> {
+        let mut table = toml::Table::new();
+        let every: Vec<&str> = self
+            .file_fields
+            .iter()
+            .chain(self.common)
+            .chain(
+                FeatureSpec::TYPES
+                    .iter()
+                    .filter_map(|t| FeatureSpec::fields(t))
+                    .flatten(),
+            )
+            .copied()
+            .collect();
+        while let Some(key) = map.next_key::<String>()? {
+            if !every.contains(&key.as_str()) && key != "type" {
+                let kind = table.get("type").and_then(toml::Value::as_str);
+                let expected = allowed_keys(self.file_fields, kind, self.common);
+                let msg = named(
+                    self.what,
+                    &table,
+                    format!(
+                        "unknown field `{key}`, expected one of {}",
+                        expected
+                            .iter()
+                            .map(|k| format!("`{k}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                );
+                map.next_value_seed(Refuse(msg))?;
+            }
+            let v: toml::Value = map.next_value()?;
+            table.insert(key, v);
+        }
+        Ok(table)
+    }
+}
+
+/// A sequence of tables read with [`TableSeed`] and then `read`.
+fn tables<'de, D: Deserializer<'de>, T>(
+    d: D,
+    seed: fn() -> TableSeed,
+    read: fn(toml::Table) -> std::result::Result<T, String>,
+) -> std::result::Result<Vec<T>, D::Error> {
+    struct Seq<T> {
+        seed: fn() -> TableSeed,
+        read: fn(toml::Table) -> std::result::Result<T, String>,
+    }
+    impl<'de, T> serde::de::Visitor<'de> for Seq<T> {
+        type Value = Vec<T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "an array of tables")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> std::result::Result<Vec<T>, A::Error> {
+            let mut out = Vec::new();
+            while let Some(t) = seq.next_element_seed((self.seed)())? {
+                out.push((self.read)(t).map_err(A::Error::custom)?);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_seq(Seq { seed, read })
+}
+
 /// `deserialize_with` of [`super::scenario::ScenarioFile::tasks`].
 pub(crate) fn de_tasks<'de, D: Deserializer<'de>>(
     d: D,
 ) -> std::result::Result<Vec<TaskFile>, D::Error> {
-    let tables = Vec::<toml::Table>::deserialize(d)?;
-    tables
-        .into_iter()
-        .map(|t| read_task(t).map_err(D::Error::custom))
-        .collect()
+    let seed = || TableSeed {
+        what: "task",
+        file_fields: struct_fields::<TaskFile>(),
+        common: &["name", "target", "velocity", "gain", "bounds"],
+    };
+    tables(d, seed, read_task)
 }
 
 /// `deserialize_with` of [`super::scenario::ScenarioFile::constraints`].
 pub(crate) fn de_constraints<'de, D: Deserializer<'de>>(
     d: D,
 ) -> std::result::Result<Vec<ConstraintFile>, D::Error> {
-    let tables = Vec::<toml::Table>::deserialize(d)?;
-    tables
-        .into_iter()
-        .map(|t| read_constraint(t).map_err(D::Error::custom))
-        .collect()
+    let seed = || TableSeed {
+        what: "constraint",
+        file_fields: struct_fields::<ConstraintFile>(),
+        common: &["name", "reference"],
+    };
+    tables(d, seed, read_constraint)
 }
 
 /// A file struct's table, with its feature's fields merged in.

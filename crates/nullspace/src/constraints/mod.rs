@@ -76,7 +76,7 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 
 /// The work allowed to form a formula's symbolic gradient and Hessian, in nodes built or
-/// copied (see [`Expr::derivative_within`]): about 0.1 s (2 s in a debug build). A product of
+/// copied (see [`crate::expr::Expr::derivative_within`]): about 0.1 s (2 s in a debug build). A product of
 /// 100 factors of two coordinates fits (7·10⁵); one of 200 (600 bytes, 16 s before this
 /// bound) is refused at once, with this limit in the message.
 ///

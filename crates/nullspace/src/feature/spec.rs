@@ -152,7 +152,7 @@ pub struct FormulaSpec {
     pub expression: String,
 }
 
-/// The data form of every feature (see the [module docs](self)).
+/// The data form of every feature (see the [module docs](crate::feature)).
 ///
 /// ```
 /// use nullspace::feature::{FeatureSpec, RelativePositionSpec};
@@ -625,7 +625,7 @@ pub(crate) fn vector(
     Ok(out)
 }
 
-/// Every feature, dispatched by one exhaustive `match` (see the [module docs](self)).
+/// Every feature, dispatched by one exhaustive `match` (see the [module docs](crate::feature)).
 ///
 /// ```
 /// use nullspace::feature::{Feature, FeatureKind, joint::Joint};

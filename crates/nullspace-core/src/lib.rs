@@ -30,6 +30,7 @@ pub mod data;
 pub mod dynamics;
 pub mod error;
 pub mod expr;
+pub mod feature;
 pub mod kinematics;
 pub mod linalg;
 pub mod model;

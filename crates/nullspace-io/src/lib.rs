@@ -17,5 +17,5 @@ pub mod io;
 
 // the library's `crate::…` paths, as before the split
 use nullspace_core::{
-    Error, Result, constraints, error, model, redundancy, reference, sim, spatial, tasks,
+    Error, Result, constraints, error, feature, model, redundancy, reference, sim, spatial, tasks,
 };

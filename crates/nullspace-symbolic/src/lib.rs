@@ -16,6 +16,6 @@ pub mod symbolic;
 
 // the library's `crate::…` paths, as before the split
 use nullspace_core::{
-    Data, Error, Result, constraints, dynamics, expr, linalg, model, rng, spatial, tasks,
+    Data, Error, Result, constraints, dynamics, expr, feature, linalg, model, rng, spatial, tasks,
 };
 use nullspace_io::io;

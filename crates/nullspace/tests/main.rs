@@ -11,6 +11,7 @@ mod derive_trust;
 mod dynamics;
 mod errors;
 mod floating;
+mod features;
 mod hostile_input;
 mod hqp;
 mod hqp_scenarios;

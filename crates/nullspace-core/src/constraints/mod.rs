@@ -67,8 +67,8 @@
 pub mod floating;
 
 use crate::data::Data;
-use crate::error::Location;
-use crate::expr::{Compiled, Expr, excerpt};
+use crate::feature::{Feature, FeatureKind, FeatureSpec};
+
 use crate::kinematics::{self, ReferenceFrame};
 use crate::model::{FrameId, Model};
 use crate::spatial::Transform;
@@ -78,7 +78,7 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 
 /// The work allowed to form a formula's symbolic gradient and Hessian, in nodes built or
-/// copied (see [`Expr::derivative_within`]): about 0.1 s (2 s in a debug build). A product of
+/// copied (see [`crate::expr::Expr::derivative_within`]): about 0.1 s (2 s in a debug build). A product of
 /// 100 factors of two coordinates fits (7·10⁵); one of 200 (600 bytes, 16 s before this
 /// bound) is refused at once, with this limit in the message.
 ///
@@ -225,6 +225,15 @@ pub enum ConstraintKind {
         /// The expression text, e.g. `q2*cos(q1) - k`.
         expression: String,
     },
+    /// Any vector feature of [`crate::feature`] held at a reference: `h = f(q) − reference`,
+    /// `A = J`, `Ȧq̇ = J̇q̇` (e.g. the relative position of two frames). Orientation and pose
+    /// features are refused (use a weld).
+    Feature {
+        /// The feature, in its data form (resolved with the set's parameters).
+        feature: FeatureSpec,
+        /// The value held, one entry per row (zeros for "held at zero").
+        reference: Vec<f64>,
+    },
 }
 
 /// A named constraint.
@@ -268,14 +277,6 @@ struct FramePoint {
     point: Vector3<f64>,
 }
 
-/// A formula with its compiled gradient and Hessian (upper triangle, the non-zero entries).
-#[derive(Debug, Clone)]
-struct CompiledFormula {
-    value: Compiled,
-    gradient: Vec<(usize, Compiled)>,
-    hessian: Vec<(usize, usize, Compiled)>,
-}
-
 /// A block of rows, in the form the evaluation uses.
 #[derive(Debug, Clone)]
 enum Block {
@@ -297,7 +298,13 @@ enum Block {
         coefficients: Vec<(usize, f64)>,
         value: f64,
     },
-    Formula(Box<CompiledFormula>),
+    Formula(Box<crate::feature::formula::CompiledFormula>),
+    /// `h = f − reference` of a feature, with its value's workspace.
+    Feature {
+        feature: Box<FeatureKind>,
+        reference: Vec<f64>,
+        value: Vec<f64>,
+    },
 }
 
 impl Block {
@@ -306,11 +313,16 @@ impl Block {
             Block::Points { directions, .. } => directions.len(),
             Block::Orientation { .. } => 3,
             Block::Linear { .. } | Block::Formula(_) => 1,
+            Block::Feature { reference, .. } => reference.len(),
         }
     }
 
     fn needs_kinematics(&self) -> bool {
-        matches!(self, Block::Points { .. } | Block::Orientation { .. })
+        match self {
+            Block::Points { .. } | Block::Orientation { .. } => true,
+            Block::Feature { feature, .. } => feature.needs().kinematics,
+            Block::Linear { .. } | Block::Formula(_) => false,
+        }
     }
 
     /// True when the rows come from frame Jacobians (the joint columns of the kinematics);
@@ -319,7 +331,8 @@ impl Block {
         match self {
             Block::Points { a: None, .. } => !identity,
             Block::Points { .. } | Block::Orientation { .. } => true,
-            _ => false,
+            Block::Feature { feature, .. } => feature.needs().kinematics,
+            Block::Linear { .. } | Block::Formula(_) => false,
         }
     }
 }
@@ -947,10 +960,56 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
                 value: *value,
             })
         }
+        ConstraintKind::Feature { feature, reference } => {
+            feature_block(model, name, feature, reference, parameters)?
+        }
         ConstraintKind::Formula { expression } => single(Block::Formula(Box::new(
-            compile_formula(model, name, expression, parameters)?,
+            crate::feature::formula::compile_formula(model, name, expression, parameters)?,
         ))),
     })
+}
+
+/// The block of a [`ConstraintKind::Feature`], its rows labelled by world axis when they
+/// are a point's coordinates, else 1, 2, …
+fn feature_block(
+    model: &Model,
+    name: &str,
+    spec: &FeatureSpec,
+    reference: &[f64],
+    parameters: &BTreeMap<String, f64>,
+) -> Result<Resolved> {
+    if !spec.is_vector() {
+        return Err(invalid(
+            name,
+            format!(
+                "a {} feature cannot be held as a constraint (its error is a rotation log): use a weld",
+                spec.type_name()
+            ),
+        ));
+    }
+    let feature = spec.build(model, parameters, &format!("constraint '{name}'"))?;
+    let m = feature.dim();
+    if reference.len() != m {
+        return Err(Error::Dimension {
+            what: format!("constraint '{name}' reference"),
+            expected: m,
+            got: reference.len(),
+        });
+    }
+    crate::error::check_finite(&format!("constraint '{name}' reference"), reference)?;
+    let labels = match (m, spec.world_rows().or(spec.relative_rows())) {
+        (1, _) => vec![None],
+        (_, Some(rows)) => rows.iter().map(|&k| Some(AXES[k].to_string())).collect(),
+        (_, None) => (1..=m).map(|k| Some(k.to_string())).collect(),
+    };
+    Ok(vec![(
+        Block::Feature {
+            feature: Box::new(feature),
+            reference: reference.to_vec(),
+            value: vec![0.0; m],
+        },
+        labels,
+    )])
 }
 
 fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
@@ -963,103 +1022,6 @@ fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
 
 fn check_components(name: &str, c: &[usize]) -> Result<()> {
     crate::tasks::check_components(c).map_err(|m| invalid(name, m))
-}
-
-/// Parses a formula, checks its names, replaces the parameters by their values and the
-/// coordinates' names by the canonical `q1 … qn`, and compiles the value, the gradient and
-/// the upper triangle of the Hessian.
-fn compile_formula(
-    model: &Model,
-    name: &str,
-    text: &str,
-    parameters: &BTreeMap<String, f64>,
-) -> Result<CompiledFormula> {
-    let expr = Expr::parse(text).map_err(|e| Error::Parse {
-        location: Location {
-            source: format!("constraint '{name}' formula \"{}\"", excerpt(text)),
-            line: None,
-            column: Some(e.column),
-        },
-        message: format!("column {}: {}", e.column, e.message),
-    })?;
-    let n = model.nq();
-    let canonical: Vec<String> = (1..=n).map(|i| format!("q{i}")).collect();
-    let coordinate = |s: &str| -> Option<usize> {
-        canonical
-            .iter()
-            .position(|c| c == s)
-            .or_else(|| model.coordinate_names().iter().position(|c| c == s))
-    };
-    for used in expr.names() {
-        if coordinate(&used).is_none() && !parameters.contains_key(&used) {
-            let mut known = canonical.clone();
-            known.extend(model.coordinate_names().iter().cloned());
-            known.extend(parameters.keys().cloned());
-            return Err(Error::UnknownName {
-                kind: "variable or parameter (in a constraint formula)",
-                name: used,
-                known,
-            });
-        }
-    }
-    let expr = expr.replace_names(|s| match coordinate(s) {
-        Some(i) => Some(Expr::name(&canonical[i])),
-        None => parameters.get(s).map(|v| Expr::number(*v)),
-    });
-    let vars: Vec<&str> = canonical.iter().map(String::as_str).collect();
-    let compile = |e: &Expr| -> Result<Compiled> {
-        e.compile(&vars)
-            .map_err(|err| invalid(name, err.to_string()))
-    };
-    let mut used: Vec<usize> = expr
-        .names()
-        .iter()
-        .filter_map(|s| canonical.iter().position(|c| c == s))
-        .collect();
-    used.sort_unstable();
-    if used.is_empty() {
-        return Err(invalid(
-            name,
-            format!(
-                "the formula \"{}\" does not depend on the coordinates (q1 … q{n})",
-                excerpt(text)
-            ),
-        ));
-    }
-    let mut gradient = Vec::new();
-    let mut hessian = Vec::new();
-    let mut budget = MAX_FORMULA_WORK;
-    let too_large = || {
-        invalid(
-            name,
-            format!(
-                "the formula \"{}\" is too large for its symbolic gradient and Hessian: forming them takes more than {MAX_FORMULA_WORK} nodes (nullspace::constraints::MAX_FORMULA_WORK); write it in fewer factors, or as several constraints",
-                excerpt(text)
-            ),
-        )
-    };
-    for &i in &used {
-        let d = expr
-            .derivative_within(&canonical[i], &mut budget)
-            .ok_or_else(too_large)?;
-        if d.as_number() == Some(0.0) {
-            continue;
-        }
-        for &j in used.iter().filter(|&&j| j >= i) {
-            let dd = d
-                .derivative_within(&canonical[j], &mut budget)
-                .ok_or_else(too_large)?;
-            if dd.as_number() != Some(0.0) {
-                hessian.push((i, j, compile(&dd)?));
-            }
-        }
-        gradient.push((i, compile(&d)?));
-    }
-    Ok(CompiledFormula {
-        value: compile(&expr)?,
-        gradient,
-        hessian,
-    })
 }
 
 /// The world position of a frame point, from the last forward kinematics.
@@ -1233,6 +1195,18 @@ fn fill_value_and_jacobian(
             }
             h[first] = sum;
         }
+        Block::Feature {
+            feature,
+            reference,
+            value,
+        } => {
+            feature.value(model, data, q, value)?;
+            for (k, (x, r)) in value.iter().zip(reference.iter()).enumerate() {
+                h[first + k] = x - r;
+            }
+            let shape = (value.len(), a_mat.ncols());
+            feature.jacobian(model, data, q, a_mat.view_mut((first, 0), shape))?;
+        }
         Block::Formula(f) => {
             h[first] = f.value.eval(q);
             for (i, g) in f.gradient.iter_mut() {
@@ -1333,6 +1307,22 @@ fn fill_rates(
             }
         }
         Block::Linear { .. } => out[first] = 0.0,
+        Block::Feature { feature, value, .. } => {
+            let m = value.len();
+            if let Some(o) = out.get_mut(first..first + m) {
+                feature.drift(model, data, state.q, state.v, o)?;
+            }
+            if with_adot {
+                let shape = (m, adot.ncols());
+                feature.jacobian_rate(
+                    model,
+                    data,
+                    state.q,
+                    state.v,
+                    adot.view_mut((first, 0), shape),
+                )?;
+            }
+        }
         Block::Formula(f) => {
             let (q, v) = (state.q, state.v);
             let mut sum = 0.0;

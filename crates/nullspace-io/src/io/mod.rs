@@ -17,6 +17,7 @@ pub mod limits;
 pub mod mesh;
 pub mod run;
 pub mod scenario;
+pub mod scenario_features;
 pub mod scenario_hqp;
 pub mod scenario_tables;
 pub mod toml;

@@ -39,6 +39,7 @@
 
 use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
+use super::features::feature_rows;
 use super::matrix::{Fraction, Matrix};
 use super::output;
 use super::poly::{Atom, Point, Poly, Symbols};
@@ -54,6 +55,9 @@ use crate::tasks::TaskKind;
 use crate::{Data, Error, Result, dynamics};
 use nalgebra::DMatrix;
 use std::time::{Duration, Instant};
+
+#[path = "derive_passes.rs"]
+mod passes;
 
 /// What to derive: the groups of the module's table (`--what` of `nullspace derive`).
 ///
@@ -417,603 +421,28 @@ impl Derivation {
             symbols.fixed[i] = true;
         }
         let chain = Chain::new(model, &mut symbols)?;
-        let mut quantities: Vec<Quantity> = Vec::new();
-        let mut notes = Vec::new();
-        let w = options.what;
-        let mut gamma_labels: Vec<String> = Vec::new();
-        let mut h_labels: Vec<String> = Vec::new();
-        let mut shown: std::collections::BTreeMap<String, Shown> = Default::default();
-        let mut push = |name: String,
-                        title: String,
-                        group: &'static str,
-                        value: Fraction,
-                        numeric: Numeric| {
-            quantities.push(Quantity {
-                name,
-                title,
-                group,
-                value,
-                entries: Vec::new(),
-                labels: Vec::new(),
-                denominator: None,
-                check: None,
-                numeric,
-                square_bases: Vec::new(),
-            });
+        let mut passes = passes::Passes {
+            scenario,
+            w: options.what,
+            symbols,
+            chain,
+            quantities: Vec::new(),
+            notes: Vec::new(),
+            gamma_labels: Vec::new(),
+            h_labels: Vec::new(),
+            shown: Default::default(),
         };
-
-        // ---- tasks
-        // per task: J = numerator / denominator (the denominator is 1 but for a centre of mass
-        // whose total mass depends on parameters)
-        let mut jacobians: Vec<(Matrix, Poly)> = Vec::new();
-        if let Some(stack) = &scenario.stack {
-            for (ti, task) in stack.tasks().iter().enumerate() {
-                let file = scenario.file.tasks.iter().find(|t| t.name == task.name);
-                let n = ti + 1;
-                let mut den = Poly::constant(1.0);
-                let (f, j, describe): (Option<Vec<Poly>>, Matrix, String) = match &task.kind {
-                    TaskKind::Position {
-                        frame, components, ..
-                    } => {
-                        let fname = &model.frames()[frame.0].name;
-                        let point =
-                            vec3(&file.and_then(|f| f.point.clone()), &mut symbols, &|| {
-                                format!("task '{}' point", task.name)
-                            })?;
-                        let p = chain.point(fname, &point)?;
-                        let f: Vec<Poly> = components.iter().map(|&c| p[c].clone()).collect();
-                        let j = chain.jacobian(&f, &symbols);
-                        let comps: String =
-                            components.iter().map(|&c| ['x', 'y', 'z'][c]).collect();
-                        (Some(f), j, format!("position {comps} of frame '{fname}'"))
-                    }
-                    TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
-                        let fname = &model.frames()[frame.0].name;
-                        let jw = chain.angular_jacobian(fname)?;
-                        let pose = matches!(task.kind, TaskKind::Pose { .. });
-                        let j = if pose {
-                            let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
-                            let p = chain.point(fname, &zero)?;
-                            chain.jacobian(&p, &symbols).stack(&jw)
-                        } else {
-                            jw
-                        };
-                        if w.jacobians {
-                            notes.push(format!(
-                                "task '{}': f = log R is not a polynomial; its world rotation R is given instead, and J (angular rows ω = Jω q̇)",
-                                task.name
-                            ));
-                            let r = chain.rotation(fname)?;
-                            let m = Matrix {
-                                rows: 3,
-                                cols: 3,
-                                entries: r.iter().flatten().cloned().collect(),
-                            };
-                            push(
-                                format!("R{n}"),
-                                format!("world rotation of frame '{fname}' (task '{}')", task.name),
-                                "jacobians",
-                                Fraction::polynomial(m),
-                                Numeric::None,
-                            );
-                        }
-                        (
-                            None,
-                            j,
-                            format!(
-                                "{} of frame '{fname}'",
-                                if pose { "pose" } else { "orientation" }
-                            ),
-                        )
-                    }
-                    TaskKind::Joint { coordinates } => {
-                        let f: Vec<Poly> = coordinates
-                            .iter()
-                            .map(|&i| Poly::atom(Atom::Coordinate(i)))
-                            .collect();
-                        let j = chain.jacobian(&f, &symbols);
-                        (Some(f), j, "coordinates".to_string())
-                    }
-                    TaskKind::CenterOfMass { components } => {
-                        let (moment, total) = chain.center_of_mass(&symbols)?;
-                        let f: Vec<Poly> = match total.as_constant() {
-                            Some(m) if m > 0.0 => components
-                                .iter()
-                                .map(|&c| moment[c].scale(1.0 / m))
-                                .collect(),
-                            Some(_) => {
-                                return Err(Error::InvalidArgument {
-                                    what: format!("task '{}'", task.name),
-                                    message:
-                                        "the robot has no mass: its centre of mass is undefined"
-                                            .into(),
-                                });
-                            }
-                            None => {
-                                // c = Σ m p_c / M with M a sum of mass parameters
-                                den = total.clone();
-                                components.iter().map(|&c| moment[c].clone()).collect()
-                            }
-                        };
-                        let j = chain.jacobian(&f, &symbols);
-                        (Some(f), j, "centre of mass".to_string())
-                    }
-                    TaskKind::Linear { matrix } => {
-                        let f: Vec<Poly> = (0..matrix.nrows())
-                            .map(|r| {
-                                (0..nq).fold(Poly::zero(), |acc, k| {
-                                    acc.add(&Poly::atom(Atom::Coordinate(k)).scale(matrix[(r, k)]))
-                                })
-                            })
-                            .collect();
-                        let j = chain.jacobian(&f, &symbols);
-                        (Some(f), j, "linear map A q".to_string())
-                    }
-                };
-                if w.jacobians {
-                    if let Some(f) = f {
-                        push(
-                            format!("f{n}"),
-                            format!("task '{}': {describe}", task.name),
-                            "jacobians",
-                            Fraction {
-                                numerator: Matrix::column(f),
-                                denominator: den.clone(),
-                            },
-                            Numeric::TaskValue(ti),
-                        );
-                    }
-                    push(
-                        format!("J{n}"),
-                        format!("Jacobian of task '{}', ∂f{n}/∂q", task.name),
-                        "jacobians",
-                        Fraction {
-                            numerator: j.clone(),
-                            denominator: den.clone(),
-                        },
-                        Numeric::TaskJacobian(ti),
-                    );
-                }
-                jacobians.push((j, den));
-            }
-            // per level: rows over one denominator (each task's rows times the other tasks'
-            // denominators)
-            let mut levels: Vec<Matrix> = Vec::new();
-            let mut level_dens: Vec<Poly> = Vec::new();
-            for l in stack.levels() {
-                let what = "the levels' Jacobians";
-                let mut den = Poly::constant(1.0);
-                for &t in l {
-                    den = den.mul_checked(&jacobians[t].1, &symbols, what)?;
-                }
-                let mut rows: Option<Matrix> = None;
-                for &t in l {
-                    let mut others = Poly::constant(1.0);
-                    for &u in l.iter().filter(|&&u| u != t) {
-                        others = others.mul_checked(&jacobians[u].1, &symbols, what)?;
-                    }
-                    let part = jacobians[t].0.scale(&others, &symbols, what)?;
-                    rows = Some(match rows {
-                        None => part,
-                        Some(r) => r.stack(&part),
-                    });
-                }
-                levels.push(rows.unwrap_or_else(|| Matrix::zeros(0, nq)));
-                level_dens.push(den);
-            }
-            if w.det {
-                let je = levels
-                    .iter()
-                    .skip(1)
-                    .fold(levels[0].clone(), |a, l| a.stack(l));
-                if je.rows == nq {
-                    let d = rounding_to_zero(je.det(&symbols, "det J_E")?, row_scale(&je, 1));
-                    // every row of a level carries its denominator
-                    let mut den = Poly::constant(1.0);
-                    for (l, ld) in levels.iter().zip(&level_dens) {
-                        for _ in 0..l.rows {
-                            den = den.mul_checked(ld, &symbols, "det J_E")?;
-                        }
-                    }
-                    push(
-                        "det J_E".into(),
-                        "determinant of the extended Jacobian (every task stacked)".into(),
-                        "det",
-                        Fraction {
-                            numerator: Matrix::column(vec![d]),
-                            denominator: den,
-                        },
-                        Numeric::DetJe,
-                    );
-                } else {
-                    notes.push(format!(
-                        "det J_E: the stacked tasks have {} rows for {nq} coordinates (not square)",
-                        je.rows
-                    ));
-                }
-            }
-            if w.det {
-                let tasks = stack.tasks();
-                for (ti, (j, den)) in jacobians.iter().enumerate() {
-                    let n = ti + 1;
-                    let what = "a task's singularity measure";
-                    let square_alone = j.rows == nq && tasks.len() == 1;
-                    if j.rows == 0 || j.rows > nq || square_alone {
-                        continue;
-                    }
-                    if j.rows == nq {
-                        let d = rounding_to_zero(j.det(&symbols, what)?, row_scale(j, 1));
-                        let mut dd = Poly::constant(1.0);
-                        for _ in 0..j.rows {
-                            dd = dd.mul_checked(den, &symbols, what)?;
-                        }
-                        push(
-                            format!("det J{n}"),
-                            format!(
-                                "task '{}' (square): zero exactly at its singularities",
-                                tasks[ti].name
-                            ),
-                            "det",
-                            Fraction {
-                                numerator: Matrix::column(vec![d]),
-                                denominator: dd,
-                            },
-                            Numeric::TaskDet(ti),
-                        );
-                        continue;
-                    }
-                    let Some(minors) = maximal_minors(j, &symbols, what)? else {
-                        notes.push(format!(
-                            "det(J{n} J{n}ᵀ): {} minors of J{n} are too many to list",
-                            binomial(nq, j.rows)
-                        ));
-                        continue;
-                    };
-                    let mut gram = Poly::zero();
-                    for m in &minors {
-                        gram = gram.add(&m.mul_checked(m, &symbols, what)?);
-                    }
-                    let mut dd = Poly::constant(1.0);
-                    for _ in 0..2 * j.rows {
-                        dd = dd.mul_checked(den, &symbols, what)?;
-                    }
-                    push(
-                        format!("det(J{n} J{n}ᵀ)"),
-                        if j.rows == 1 {
-                            format!(
-                                "task '{}': its entries squared, zero exactly at its singularities",
-                                tasks[ti].name
-                            )
-                        } else {
-                            format!(
-                                "task '{}': its {r}×{r} minors squared (Cauchy–Binet), zero exactly at its singularities",
-                                tasks[ti].name,
-                                r = j.rows
-                            )
-                        },
-                        "det",
-                        Fraction {
-                            numerator: Matrix::column(vec![gram]),
-                            denominator: dd,
-                        },
-                        Numeric::TaskGram(ti),
-                    );
-                    let kept: Vec<Poly> = minors.into_iter().filter(|m| !m.is_zero()).collect();
-                    if !kept.is_empty() {
-                        shown.entry(format!("det(J{n} J{n}ᵀ)")).or_default().squares = Some(kept);
-                    }
-                }
-            }
-            if w.projected {
-                for k in 1..levels.len() {
-                    let ja = levels[..k]
-                        .iter()
-                        .skip(1)
-                        .fold(levels[0].clone(), |a, l| a.stack(l));
-                    if ja.rows > 4 {
-                        notes.push(format!(
-                            "J{} P{}: the higher levels have {} rows; the symbolic projector is limited to 4",
-                            k + 1,
-                            k,
-                            ja.rows
-                        ));
-                        continue;
-                    }
-                    let what = "the projected Jacobian";
-                    let jat = ja.transpose();
-                    let g = ja.mul(&jat, &symbols, what)?;
-                    let det = rounding_to_zero(g.det(&symbols, what)?, row_scale(&ja, 2));
-                    if det.is_zero() {
-                        notes.push(format!(
-                            "J{}P{k}: the higher levels are rank-deficient at every configuration (det J_A J_Aᵀ = 0)",
-                            k + 1
-                        ));
-                        continue;
-                    }
-                    let adj = g.adjugate(&symbols, what)?;
-                    let jk = &levels[k];
-                    let lhs = jk.scale(&det, &symbols, what)?;
-                    let rhs = jk
-                        .mul(&jat, &symbols, what)?
-                        .mul(&adj, &symbols, what)?
-                        .mul(&ja, &symbols, what)?;
-                    let minus = Poly::constant(-1.0);
-                    let num = lhs.add(&rhs.scale(&minus, &symbols, what)?);
-                    // the projector depends only on the higher levels' row space, so their
-                    // denominators drop out; level k keeps its own
-                    // det G = Σ (maximal minors of J_A)² (Cauchy–Binet), shown that way when
-                    // level k has no denominator of its own
-                    let den_squares = match level_dens[k].as_constant() {
-                        Some(1.0) => maximal_minors(&ja, &symbols, what)?.unwrap_or_default(),
-                        _ => Vec::new(),
-                    };
-                    let name = format!("J{}P{}", k + 1, k);
-                    // a null space of dimension one (J_A has nq − 1 rows): P = n nᵀ / |n|²
-                    // with n the generalized cross product of J_A's rows,
-                    // n_j = (−1)^j · (the minor without column j), so that
-                    // J_k P = (J_k n) nᵀ / |n|², shown as those products. The minors are in
-                    // lexicographic order of their columns: the one without column j is
-                    // minor nq − 1 − j.
-                    let cross_form = ja.rows + 1 == nq && !den_squares.is_empty();
-                    if cross_form {
-                        let n: Vec<Poly> = (0..nq)
-                            .map(|j| {
-                                let minor = den_squares[nq - 1 - j].clone();
-                                if j % 2 == 0 { minor } else { minor.scale(-1.0) }
-                            })
-                            .collect();
-                        let jk = &levels[k];
-                        let mut dots = Vec::with_capacity(jk.rows);
-                        for i in 0..jk.rows {
-                            let mut dot = Poly::zero();
-                            for (j, nj) in n.iter().enumerate() {
-                                dot = dot.add(&jk.at(i, j).mul_checked(nj, &symbols, what)?);
-                            }
-                            dots.push(dot);
-                        }
-                        shown.entry(name.clone()).or_default().products = Some((dots, n));
-                    }
-                    let det = det.mul_checked(&level_dens[k], &symbols, what)?;
-                    let form = if cross_form {
-                        format!(
-                            " = (J{} n) nᵀ / |n|², n the cross product of J_A's rows (J_A n = 0)",
-                            k + 1
-                        )
-                    } else {
-                        String::new()
-                    };
-                    push(
-                        name.clone(),
-                        format!(
-                            "level {} projected into the null space of levels 1..{k}: J{} (I − J_A⁺ J_A){form}",
-                            k + 1,
-                            k + 1
-                        ),
-                        "projected",
-                        Fraction {
-                            numerator: num,
-                            denominator: det,
-                        },
-                        Numeric::Projected(k),
-                    );
-                    let kept: Vec<Poly> =
-                        den_squares.into_iter().filter(|m| !m.is_zero()).collect();
-                    if !kept.is_empty() {
-                        shown.entry(name).or_default().denominator_squares = Some(kept);
-                    }
-                }
-            }
-        }
-
-        // ---- dynamics
-        let needs_b = w.dynamics || (w.constraints && !scenario.constraints.is_empty());
-        let b = if needs_b {
-            Some(chain.inertia_matrix(&symbols)?)
-        } else {
-            None
-        };
-        if w.dynamics
-            && let Some(b) = &b
-        {
-            push(
-                "B".into(),
-                "inertia matrix B(q), from the kinetic energy T = ½ q̇ᵀ B q̇".into(),
-                "dynamics",
-                Fraction::polynomial(b.clone()),
-                Numeric::InertiaMatrix,
-            );
-            let (c, gammas) = christoffel(b, &symbols)?;
-            let mut names = Vec::new();
-            let mut values = Vec::new();
-            for ((i, j, k), g) in gammas {
-                names.push(format!("Γ{}{}{}", i + 1, j + 1, k + 1));
-                values.push(g);
-            }
-            if !values.is_empty() {
-                let title =
-                    "Christoffel symbols Γᵢⱼₖ = ½(∂Bᵢⱼ/∂qₖ + ∂Bᵢₖ/∂qⱼ − ∂Bⱼₖ/∂qᵢ), non-zero, j ≤ k"
-                        .to_string();
-                push(
-                    "Γ".into(),
-                    title,
-                    "dynamics",
-                    Fraction::polynomial(Matrix::column(values)),
-                    Numeric::None,
-                );
-                gamma_labels = names;
-            }
-            push(
-                "c".into(),
-                "Coriolis and centrifugal terms c(q, q̇) = Σⱼₖ Γᵢⱼₖ q̇ⱼ q̇ₖ".into(),
-                "dynamics",
-                Fraction::polynomial(Matrix::column(c)),
-                Numeric::Coriolis,
-            );
-            let g = chain.gravity_vector(&symbols)?;
-            push(
-                "g".into(),
-                "gravity terms g(q) = ∂U/∂q".into(),
-                "dynamics",
-                Fraction::polynomial(Matrix::column(g)),
-                Numeric::Gravity,
-            );
-        }
-
-        // ---- constraints
-        if w.constraints && !scenario.constraints.is_empty() {
-            let mut h_all: Vec<Poly> = Vec::new();
-            for (ci, c) in scenario.constraints.iter().enumerate() {
-                let file = scenario.file.constraints.get(ci);
-                let rows = constraint_h(c, file, &chain, &mut symbols, &model.coordinates().names)?;
-                if rows.len() == 1 {
-                    h_labels.push(format!("h[{}]", c.name));
-                } else {
-                    h_labels.extend((1..=rows.len()).map(|r| format!("h[{}.{r}]", c.name)));
-                }
-                h_all.extend(rows);
-            }
-            let a = chain.jacobian(&h_all, &symbols);
-            let mut adot = Matrix::zeros(a.rows, a.cols);
-            for (e, out) in a.entries.iter().zip(adot.entries.iter_mut()) {
-                *out = symbols.time_derivative(e);
-            }
-            let names: Vec<&str> = scenario
-                .constraints
-                .iter()
-                .map(|c| c.name.as_str())
-                .collect();
-            push(
-                "h".into(),
-                format!("constraints h(q) = 0 ({})", names.join(", ")),
-                "constraints",
-                Fraction::polynomial(Matrix::column(h_all)),
-                Numeric::ConstraintH,
-            );
-            push(
-                "A".into(),
-                "constraint Jacobian A(q) = ∂h/∂q".into(),
-                "constraints",
-                Fraction::polynomial(a.clone()),
-                Numeric::ConstraintA,
-            );
-            push(
-                "Ȧ".into(),
-                "its time derivative Ȧ(q, q̇) = Σₖ ∂A/∂qₖ q̇ₖ".into(),
-                "constraints",
-                Fraction::polynomial(adot),
-                Numeric::ConstraintAdot,
-            );
-            if let Some(b) = &b {
-                if nq > 4 || a.rows > 4 {
-                    notes.push(format!(
-                        "A B⁻¹ Aᵀ and A_B#: the symbolic inverse is limited to 4×4 (B is {nq}×{nq}, A has {} rows)",
-                        a.rows
-                    ));
-                } else {
-                    let what = "A_B#";
-                    let detb = b.det(&symbols, what)?;
-                    let adjb = b.adjugate(&symbols, what)?;
-                    let at = a.transpose();
-                    let adjb_at = adjb.mul(&at, &symbols, what)?;
-                    let n = a.mul(&adjb_at, &symbols, what)?;
-                    push(
-                        "A B⁻¹ Aᵀ".into(),
-                        "the constraint-space inverse inertia, A adj(B) Aᵀ / det B".into(),
-                        "constraints",
-                        Fraction {
-                            numerator: n.clone(),
-                            denominator: detb,
-                        },
-                        Numeric::ABAt,
-                    );
-                    let detn = n.det(&symbols, what)?;
-                    if detn.is_zero() {
-                        notes.push(
-                            "A_B#: A B⁻¹ Aᵀ is singular at every configuration (the constraints are redundant or A is zero)"
-                                .into(),
-                        );
-                    } else {
-                        let adjn = n.adjugate(&symbols, what)?;
-                        let num = adjb_at.mul(&adjn, &symbols, what)?;
-                        push(
-                            "A_B#".into(),
-                            "dynamically consistent pseudoinverse B⁻¹ Aᵀ (A B⁻¹ Aᵀ)⁻¹".into(),
-                            "constraints",
-                            Fraction {
-                                numerator: num,
-                                denominator: detn,
-                            },
-                            Numeric::DynamicPinv,
-                        );
-                    }
-                }
-            }
-        }
-
-        // ---- a group asked for by name that gives nothing says why
-        if w != What::all() {
-            let tasks = scenario.stack.as_ref().map_or(0, |s| s.tasks().len());
-            let levels = scenario.stack.as_ref().map_or(0, |s| s.levels().len());
-            let reasons = [
-                (
-                    w.jacobians,
-                    "jacobians",
-                    tasks == 0,
-                    "the scenario has no tasks",
-                ),
-                (w.det, "det", tasks == 0, "the scenario has no tasks"),
-                (
-                    w.projected,
-                    "projected",
-                    levels < 2,
-                    "the stack has fewer than two priority levels",
-                ),
-                (
-                    w.constraints,
-                    "constraints",
-                    scenario.constraints.is_empty(),
-                    "the scenario has no constraints",
-                ),
-            ];
-            for (asked, group, empty, why) in reasons {
-                if asked && empty && !quantities.iter().any(|q| q.group == group) {
-                    notes.push(format!("nothing to derive for '{group}': {why}"));
-                }
-            }
-        }
-
-        // ---- simplify and check
-        if let Some(g) = quantities.iter_mut().find(|q| q.name == "Γ") {
-            g.labels = gamma_labels;
-        }
-        if let Some(h) = quantities.iter_mut().find(|q| q.name == "h") {
-            h.labels = h_labels;
-        }
-        for q in quantities.iter_mut() {
-            symbols.check_time(&q.name)?;
-            let form = shown.remove(&q.name).unwrap_or_default();
-            let mut simplified = |ps: &[Poly]| -> Vec<Tree> {
-                ps.iter().map(|p| simplify(p, &mut symbols)).collect()
-            };
-            q.entries = match (form.squares, form.products) {
-                (Some(minors), _) => {
-                    q.square_bases = simplified(&minors);
-                    vec![sum_of_squares(&q.square_bases)]
-                }
-                (None, Some((rows, cols))) => {
-                    let (a, b) = (simplified(&rows), simplified(&cols));
-                    a.iter()
-                        .flat_map(|ai| b.iter().map(move |bj| multiply(ai.clone(), bj.clone())))
-                        .collect()
-                }
-                (None, None) => simplified(&q.value.numerator.entries),
-            };
-            q.denominator = match (form.denominator_squares, q.value.denominator.as_constant()) {
-                (Some(minors), _) => Some(sum_of_squares(&simplified(&minors))),
-                (None, Some(1.0)) => None,
-                (None, _) => Some(simplify(&q.value.denominator, &mut symbols)),
-            };
-        }
+        passes.derive_tasks()?;
+        let b = passes.derive_dynamics()?;
+        passes.derive_constraints(b.as_ref())?;
+        passes.explain_missing();
+        passes.simplify_all()?;
+        let passes::Passes {
+            symbols,
+            quantities,
+            notes,
+            ..
+        } = passes;
         let mut derivation = Derivation {
             symbols,
             quantities,
@@ -1492,6 +921,20 @@ fn constraint_h(
                     message: format!("\"{expression}\": {m}"),
                 }
             })?]
+        }
+        ConstraintKind::Feature { feature, reference } => {
+            let what = format!("constraint '{name}'");
+            let (f, den) = feature_rows(feature, chain, symbols, coordinate_names, &what)?;
+            if den.as_constant() != Some(1.0) {
+                return Err(Error::InvalidArgument {
+                    what,
+                    message: "a centre of mass whose total mass depends on parameters has no polynomial h; fix the masses (--numeric)".into(),
+                });
+            }
+            f.iter()
+                .zip(reference)
+                .map(|(p, r)| p.sub(&Poly::constant(*r)))
+                .collect()
         }
         ConstraintKind::Weld { .. } => {
             return Err(Error::InvalidArgument {

@@ -23,7 +23,7 @@
 //! ```
 //! use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
 //! use nullspace::{kinematics, Data};
-//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/joints/solo12.urdf");
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../nullspace/tests/data/joints/solo12.urdf");
 //! let loaded = nullspace::io::load_description(path).unwrap();
 //! let model = loaded.description.clone().floating_root().build().unwrap();
 //! let (mut data, q) = (Data::new(&model), model.neutral());

@@ -48,7 +48,7 @@ use crate::model::{JointModel, Model};
 ///
 /// ```
 /// use nullspace::sim::contacts::pd_on_manifold;
-/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/joints/spherical_chain.toml");
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../nullspace/tests/data/joints/spherical_chain.toml");
 /// let model = nullspace::io::load_model(path).unwrap(); // j1, ball (q 4, v 3), slide, j4
 /// let q = model.neutral();
 /// let mut qd = q.clone();

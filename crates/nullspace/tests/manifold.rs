@@ -102,7 +102,10 @@ fn a_pd_input_on_a_floating_model_takes_its_target_in_nq_coordinates() {
     assert!(e.contains("input.q") && e.contains("'root'"), "{e}");
     let sc = build(&pd("0, 0, 1, 0, 0, 0, 1")).unwrap();
     assert_eq!(
-        nullspace::io::run::simulate(&sc, &mut |_| {}).unwrap().summary.outcome,
+        nullspace::io::run::simulate(&sc, &mut |_| {})
+            .unwrap()
+            .summary
+            .outcome,
         SimOutcome::Completed
     );
 }

@@ -25,8 +25,8 @@
 //! ```
 
 pub mod constrained;
-pub mod input;
 pub mod contacts;
+pub mod input;
 pub mod integrators;
 pub mod limits;
 pub mod problem;

@@ -736,7 +736,10 @@ pub(crate) fn constraint_from_file(
 
 /// The feature spec of type `kind` read from `table` (its fields only): `None` when `kind`
 /// is not a feature type, the deserializer's message for an unknown or mistyped field.
-fn spec_from_table(kind: &str, table: toml::Table) -> Option<std::result::Result<FeatureSpec, String>> {
+fn spec_from_table(
+    kind: &str,
+    table: toml::Table,
+) -> Option<std::result::Result<FeatureSpec, String>> {
     FeatureSpec::deserialize_kind(kind, toml::Value::Table(table))
         .map(|r| r.map_err(|e: toml::de::Error| e.message().to_string()))
 }

@@ -228,7 +228,11 @@ pub(crate) fn input_law(
         }
         InputSpec::Pd(pd) => {
             // nq entries: a multi-DoF joint's target is a configuration (q_d ⊖ q)
-            let q = sized(scalars(&pd.q, "input.q", params, source)?, "input.q", model.nq())?;
+            let q = sized(
+                scalars(&pd.q, "input.q", params, source)?,
+                "input.q",
+                model.nq(),
+            )?;
             model
                 .check_configuration(&q)
                 .map_err(|e| invalid("input.q", &e.to_string()))?;

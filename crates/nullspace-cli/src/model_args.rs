@@ -176,6 +176,11 @@ impl ModelArgs {
                 ));
             }
         }
+        if let (Some(kind @ ("free-flyer" | "planar")), Some(why)) =
+            (self.root.as_deref(), d.root_joint_problem())
+        {
+            return Err(anyhow!("--root {kind}: {why}"));
+        }
         match self.root.as_deref() {
             None | Some("fixed") => {}
             Some("free-flyer") => *d = d.clone().floating_root(),

@@ -204,3 +204,20 @@ fn derive_refuses_a_multi_dof_joint_by_name() {
         stderr(&o)
     );
 }
+
+/// `--root` on a model that cannot take a root joint (the planar-chain shorthand of the
+/// exam's robots) used to leave the base fixed without a word; it is refused, saying why.
+#[test]
+fn a_root_joint_that_cannot_be_added_is_refused_saying_why() {
+    for root in ["free-flyer", "planar"] {
+        let o = run(&["info", "builtin:rp-line", "--root", root]);
+        assert_eq!(o.status.code(), Some(2), "{root}: {}", stdout(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(&format!("--root {root}")) && e.contains("planar-chain shorthand"),
+            "{e}"
+        );
+    }
+    let o = run(&["info", "builtin:ur5", "--root", "free-flyer"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

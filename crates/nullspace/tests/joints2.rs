@@ -250,3 +250,19 @@ fn the_symbolic_derivation_refuses_multi_dof_joints_and_takes_them_locked() {
         );
     }
 }
+
+/// A scenario's `model_options.root` on a model that cannot take a root joint is refused,
+/// naming the option and the reason, instead of leaving the base fixed.
+#[test]
+fn a_scenario_root_on_a_planar_shorthand_model_is_refused() {
+    let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"rp\"\nmodel = \"builtin:rp-line\"\n\n[model_options]\nroot = \"free-flyer\"\n\n[input]\ntype = \"constant\"\nu = [0, 0]\n";
+    let e = io::scenario::parse(text, "rp.toml")
+        .and_then(|f| io::scenario::build(f, "rp.toml", None, &[]))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("model_options.root") && e.contains("planar-chain shorthand"),
+        "{e}"
+    );
+}

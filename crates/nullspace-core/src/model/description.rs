@@ -371,8 +371,8 @@ impl ModelDescription {
     /// `universe` to the root link, first in the joint order, as Pinocchio's
     /// `buildModelFromUrdf(path, JointModelFreeFlyer())`. q gains 7 entries in front
     /// (`x, y, z, qx, qy, qz, qw`) and v 6 (the base twist in the base frame, linear first).
-    /// A description without exactly one root link (or the `planar` shorthand) is left as it is,
-    /// for [`ModelDescription::build`] to report.
+    /// A description without exactly one root link (or the `planar` shorthand) is left as it is;
+    /// [`ModelDescription::root_joint_problem`] says why.
     ///
     /// ```
     /// let d = nullspace::builtin::description("ur5").unwrap().description.floating_root();
@@ -399,15 +399,48 @@ impl ModelDescription {
         self.root_joint(JointType::Planar)
     }
 
-    /// A `kind` joint named `root_joint` from a new link `universe` to the only root link.
-    fn root_joint(mut self, kind: JointType) -> Self {
+    /// Why [`ModelDescription::floating_root`] and [`ModelDescription::planar_root`] would
+    /// leave this description as it is (`None` when they can add the root joint): a planar-
+    /// chain shorthand, or not exactly one root link (a link that is no joint's child).
+    ///
+    /// ```
+    /// let ur5 = nullspace::builtin::description("ur5").unwrap().description;
+    /// assert!(ur5.root_joint_problem().is_none());
+    /// let rp = nullspace::builtin::description("rp-line").unwrap().description;
+    /// assert!(rp.root_joint_problem().unwrap().contains("planar-chain shorthand"));
+    /// ```
+    pub fn root_joint_problem(&self) -> Option<String> {
+        if self.planar.is_some() {
+            return Some(
+                "the model is written with the planar-chain shorthand ([planar]), which takes no \
+                 root joint: write its links and joints out"
+                    .into(),
+            );
+        }
+        match self.root_links().as_slice() {
+            [_] => None,
+            [] => Some("the model has no root link (every link is a joint's child)".into()),
+            many => Some(format!(
+                "the model has {} root links ({}): a root joint needs exactly one",
+                many.len(),
+                many.join(", ")
+            )),
+        }
+    }
+
+    /// The links that are no joint's child.
+    fn root_links(&self) -> Vec<String> {
         let is_child = |name: &str| self.joints.iter().any(|j| j.child == name);
-        let roots: Vec<String> = self
-            .links
+        self.links
             .iter()
             .filter(|l| !is_child(&l.name))
             .map(|l| l.name.clone())
-            .collect();
+            .collect()
+    }
+
+    /// A `kind` joint named `root_joint` from a new link `universe` to the only root link.
+    fn root_joint(mut self, kind: JointType) -> Self {
+        let roots = self.root_links();
         if let [root] = roots.as_slice() {
             let world = "universe";
             self.links.insert(0, LinkDescription::new(world));

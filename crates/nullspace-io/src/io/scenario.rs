@@ -1072,6 +1072,11 @@ fn apply_model_options(
             ));
         }
     }
+    if let (Some(kind @ ("free-flyer" | "planar")), Some(why)) =
+        (o.root.as_deref(), loaded.description.root_joint_problem())
+    {
+        return Err(invalid("model_options.root", &format!("\"{kind}\": {why}")));
+    }
     loaded.description = match o.root.as_deref() {
         None | Some("fixed") => loaded.description,
         Some("free-flyer") => loaded.description.floating_root(),

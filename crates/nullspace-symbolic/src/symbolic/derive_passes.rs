@@ -130,42 +130,8 @@ impl Passes<'_> {
             }
             TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
                 let fname = &model.frames()[frame.0].name;
-                let jw = self.chain.angular_jacobian(fname)?;
                 let pose = matches!(task.kind, TaskKind::Pose { .. });
-                let j = if pose {
-                    let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
-                    let p = self.chain.point(fname, &zero)?;
-                    self.chain.jacobian(&p, &self.symbols).stack(&jw)
-                } else {
-                    jw
-                };
-                if w.jacobians {
-                    self.notes.push(format!(
-                        "task '{}': f = log R is not a polynomial; its world rotation R is given instead, and J (angular rows ω = Jω q̇)",
-                        task.name
-                    ));
-                    let r = self.chain.rotation(fname)?;
-                    let m = Matrix {
-                        rows: 3,
-                        cols: 3,
-                        entries: r.iter().flatten().cloned().collect(),
-                    };
-                    self.push(
-                        format!("R{n}"),
-                        format!("world rotation of frame '{fname}' (task '{}')", task.name),
-                        "jacobians",
-                        Fraction::polynomial(m),
-                        Numeric::None,
-                    );
-                }
-                (
-                    None,
-                    j,
-                    format!(
-                        "{} of frame '{fname}'",
-                        if pose { "pose" } else { "orientation" }
-                    ),
-                )
+                self.rotation_map(task, fname, pose, n)?
             }
             TaskKind::Joint { coordinates } => {
                 let f: Vec<Poly> = coordinates
@@ -176,25 +142,8 @@ impl Passes<'_> {
                 (Some(f), j, "coordinates".to_string())
             }
             TaskKind::CenterOfMass { components } => {
-                let (moment, total) = self.chain.center_of_mass(&self.symbols)?;
-                let f: Vec<Poly> = match total.as_constant() {
-                    Some(m) if m > 0.0 => components
-                        .iter()
-                        .map(|&c| moment[c].scale(1.0 / m))
-                        .collect(),
-                    Some(_) => {
-                        return Err(Error::InvalidArgument {
-                            what: format!("task '{}'", task.name),
-                            message: "the robot has no mass: its centre of mass is undefined"
-                                .into(),
-                        });
-                    }
-                    None => {
-                        // c = Σ m p_c / M with M a sum of mass parameters
-                        den = total.clone();
-                        components.iter().map(|&c| moment[c].clone()).collect()
-                    }
-                };
+                let (f, d) = self.center_of_mass_map(task, components)?;
+                den = d;
                 let j = self.chain.jacobian(&f, &self.symbols);
                 (Some(f), j, "centre of mass".to_string())
             }
@@ -219,6 +168,82 @@ impl Passes<'_> {
             }
         };
         Ok((f, j, describe, den))
+    }
+
+    /// An orientation or pose task's map: no f (log R is not a polynomial), its Jacobian
+    /// (angular rows, below the position rows for a pose) and a description; with
+    /// `jacobians`, also the frame's world rotation R.
+    fn rotation_map(
+        &mut self,
+        task: &crate::tasks::Task,
+        fname: &str,
+        pose: bool,
+        n: usize,
+    ) -> Result<(Option<Vec<Poly>>, Matrix, String)> {
+        let w = self.w;
+        let jw = self.chain.angular_jacobian(fname)?;
+        let j = if pose {
+            let zero = [Poly::zero(), Poly::zero(), Poly::zero()];
+            let p = self.chain.point(fname, &zero)?;
+            self.chain.jacobian(&p, &self.symbols).stack(&jw)
+        } else {
+            jw
+        };
+        if w.jacobians {
+            self.notes.push(format!(
+                "task '{}': f = log R is not a polynomial; its world rotation R is given instead, and J (angular rows ω = Jω q̇)",
+                task.name
+            ));
+            let r = self.chain.rotation(fname)?;
+            let m = Matrix {
+                rows: 3,
+                cols: 3,
+                entries: r.iter().flatten().cloned().collect(),
+            };
+            self.push(
+                format!("R{n}"),
+                format!("world rotation of frame '{fname}' (task '{}')", task.name),
+                "jacobians",
+                Fraction::polynomial(m),
+                Numeric::None,
+            );
+        }
+        Ok((
+            None,
+            j,
+            format!(
+                "{} of frame '{fname}'",
+                if pose { "pose" } else { "orientation" }
+            ),
+        ))
+    }
+
+    /// A centre-of-mass task's rows and their denominator: the mass moments over the total
+    /// mass (divided through when the mass is a number, else the denominator).
+    fn center_of_mass_map(
+        &mut self,
+        task: &crate::tasks::Task,
+        components: &[usize],
+    ) -> Result<(Vec<Poly>, Poly)> {
+        let (moment, total) = self.chain.center_of_mass(&self.symbols)?;
+        match total.as_constant() {
+            Some(m) if m > 0.0 => Ok((
+                components
+                    .iter()
+                    .map(|&c| moment[c].scale(1.0 / m))
+                    .collect(),
+                Poly::constant(1.0),
+            )),
+            Some(_) => Err(Error::InvalidArgument {
+                what: format!("task '{}'", task.name),
+                message: "the robot has no mass: its centre of mass is undefined".into(),
+            }),
+            None => {
+                // c = Σ m p_c / M with M a sum of mass parameters
+                let f = components.iter().map(|&c| moment[c].clone()).collect();
+                Ok((f, total))
+            }
+        }
     }
 
     /// The levels' Jacobians, each over one denominator.

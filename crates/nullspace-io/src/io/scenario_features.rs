@@ -608,130 +608,171 @@ pub(crate) fn task_from_file(
     Ok((task, dim))
 }
 
+/// A constraint table's fields, read with the table's parameters: each message names the
+/// constraint and the field.
+struct ConstraintFields<'a> {
+    c: &'a ConstraintFile,
+    params: &'a BTreeMap<String, f64>,
+    source: &'a str,
+}
+
+impl ConstraintFields<'_> {
+    fn what(&self, field: &str) -> String {
+        format!("constraint '{}' {field}", self.c.name)
+    }
+
+    fn num(&self, s: &Scalar, field: &str) -> Result<f64> {
+        number_at_zero(s, self.params, &self.what(field), self.source)
+    }
+
+    fn v3(&self, v: &Option<Vec3>, field: &str, default: Option<[f64; 3]>) -> Result<Vector3<f64>> {
+        match v {
+            Some(v) => {
+                let mut out = Vector3::zeros();
+                for (i, s) in v.iter().enumerate() {
+                    out[i] = self.num(s, &format!("{field}[{i}]"))?;
+                }
+                Ok(out)
+            }
+            None => default
+                .map(Vector3::from)
+                .ok_or_else(|| invalid(&self.what(field), "is required")),
+        }
+    }
+
+    fn frame(&self, f: &Option<String>, field: &str) -> Result<String> {
+        f.clone()
+            .ok_or_else(|| invalid(&self.what(field), "is required"))
+    }
+
+    fn value(&self) -> Result<f64> {
+        self.c
+            .value
+            .as_ref()
+            .map(|s| self.num(s, "value"))
+            .unwrap_or_else(|| Err(invalid(&self.what("value"), "is required")))
+    }
+}
+
 pub(crate) fn constraint_from_file(
     c: &ConstraintFile,
     model: &Model,
     params: &BTreeMap<String, f64>,
     source: &str,
 ) -> Result<Constraint> {
-    let what = |field: &str| format!("constraint '{}' {field}", c.name);
-    let num = |s: &Scalar, field: &str| number_at_zero(s, params, &what(field), source);
-    let v3 = |v: &Option<Vec3>, field: &str, default: Option<[f64; 3]>| -> Result<Vector3<f64>> {
-        match v {
-            Some(v) => {
-                let mut out = Vector3::zeros();
-                for (i, s) in v.iter().enumerate() {
-                    out[i] = num(s, &format!("{field}[{i}]"))?;
-                }
-                Ok(out)
-            }
-            None => default
-                .map(Vector3::from)
-                .ok_or_else(|| invalid(&what(field), "is required")),
-        }
-    };
-    let frame = |f: &Option<String>, field: &str| {
-        f.clone()
-            .ok_or_else(|| invalid(&what(field), "is required"))
-    };
-    let value = || {
-        c.value
-            .as_ref()
-            .map(|s| num(s, "value"))
-            .unwrap_or_else(|| Err(invalid(&what("value"), "is required")))
-    };
+    let fields = ConstraintFields { c, params, source };
     if let Some(entry) = &c.feature {
         return feature_constraint(c, entry, params, source);
     }
+    let kind = match geometric_constraint_kind(&fields)? {
+        Some(kind) => kind,
+        None => coordinate_constraint_kind(&fields, model)?,
+    };
+    Ok(Constraint::new(&c.name, kind))
+}
+
+/// The kind of a constraint on points and frames (`point_*`, `weld`); `None` for another
+/// type.
+fn geometric_constraint_kind(f: &ConstraintFields) -> Result<Option<ConstraintKind>> {
+    let c = f.c;
     let kind = match c.kind.as_str() {
         "point_coordinate" => {
             let comp = parse_components(c.component.as_deref().unwrap_or(""))
-                .map_err(|e| invalid(&what("component"), &e.to_string()))?;
+                .map_err(|e| invalid(&f.what("component"), &e.to_string()))?;
             if comp.len() != 1 {
-                return Err(invalid(&what("component"), "give one of x, y, z"));
+                return Err(invalid(&f.what("component"), "give one of x, y, z"));
             }
             ConstraintKind::PointCoordinate {
-                frame: frame(&c.frame, "frame")?,
-                point: v3(&c.point, "point", Some([0.0; 3]))?,
+                frame: f.frame(&c.frame, "frame")?,
+                point: f.v3(&c.point, "point", Some([0.0; 3]))?,
                 component: comp[0],
-                value: value()?,
+                value: f.value()?,
             }
         }
         "point_on_line" => ConstraintKind::PointOnLine {
-            frame: frame(&c.frame, "frame")?,
-            point: v3(&c.point, "point", Some([0.0; 3]))?,
-            line_point: v3(&c.through, "through", Some([0.0; 3]))?,
-            direction: v3(&c.direction, "direction", None)?,
+            frame: f.frame(&c.frame, "frame")?,
+            point: f.v3(&c.point, "point", Some([0.0; 3]))?,
+            line_point: f.v3(&c.through, "through", Some([0.0; 3]))?,
+            direction: f.v3(&c.direction, "direction", None)?,
         },
         "point_on_plane" => ConstraintKind::PointOnPlane {
-            frame: frame(&c.frame, "frame")?,
-            point: v3(&c.point, "point", Some([0.0; 3]))?,
-            plane_point: v3(&c.through, "through", Some([0.0; 3]))?,
-            normal: v3(&c.normal, "normal", None)?,
+            frame: f.frame(&c.frame, "frame")?,
+            point: f.v3(&c.point, "point", Some([0.0; 3]))?,
+            plane_point: f.v3(&c.through, "through", Some([0.0; 3]))?,
+            normal: f.v3(&c.normal, "normal", None)?,
         },
         "point_at" => ConstraintKind::PointAtPosition {
-            frame: frame(&c.frame, "frame")?,
-            point: v3(&c.point, "point", Some([0.0; 3]))?,
-            position: v3(&c.position, "position", None)?,
+            frame: f.frame(&c.frame, "frame")?,
+            point: f.v3(&c.point, "point", Some([0.0; 3]))?,
+            position: f.v3(&c.position, "position", None)?,
         },
         "point_to_point" => ConstraintKind::PointToPoint {
-            frame_a: frame(&c.frame_a, "frame_a")?,
-            point_a: v3(&c.point_a, "point_a", Some([0.0; 3]))?,
-            frame_b: frame(&c.frame_b, "frame_b")?,
-            point_b: v3(&c.point_b, "point_b", Some([0.0; 3]))?,
+            frame_a: f.frame(&c.frame_a, "frame_a")?,
+            point_a: f.v3(&c.point_a, "point_a", Some([0.0; 3]))?,
+            frame_b: f.frame(&c.frame_b, "frame_b")?,
+            point_b: f.v3(&c.point_b, "point_b", Some([0.0; 3]))?,
             components: parse_components(c.components.as_deref().unwrap_or("xyz"))
-                .map_err(|e| invalid(&what("components"), &e.to_string()))?,
+                .map_err(|e| invalid(&f.what("components"), &e.to_string()))?,
         },
         "weld" => {
-            let xyz = v3(&c.xyz, "xyz", Some([0.0; 3]))?;
-            let rpy = v3(&c.rpy, "rpy", Some([0.0; 3]))?;
+            let xyz = f.v3(&c.xyz, "xyz", Some([0.0; 3]))?;
+            let rpy = f.v3(&c.rpy, "rpy", Some([0.0; 3]))?;
             ConstraintKind::Weld {
-                frame_a: frame(&c.frame_a, "frame_a")?,
-                frame_b: frame(&c.frame_b, "frame_b")?,
+                frame_a: f.frame(&c.frame_a, "frame_a")?,
+                frame_b: f.frame(&c.frame_b, "frame_b")?,
                 offset: Transform::from_xyz_rpy(xyz.into(), rpy.into()),
             }
         }
+        _ => return Ok(None),
+    };
+    Ok(Some(kind))
+}
+
+/// The kind of a constraint on the coordinates (`joint_value`, `linear`, `formula`); an
+/// error naming every type for an unknown one.
+fn coordinate_constraint_kind(f: &ConstraintFields, model: &Model) -> Result<ConstraintKind> {
+    let c = f.c;
+    Ok(match c.kind.as_str() {
         "joint_value" => {
             let name = c
                 .coordinate
                 .as_ref()
-                .ok_or_else(|| invalid(&what("coordinate"), "is required"))?;
+                .ok_or_else(|| invalid(&f.what("coordinate"), "is required"))?;
             ConstraintKind::JointValue {
                 coordinate: coordinate_index(model, name)?,
-                value: value()?,
+                value: f.value()?,
             }
         }
         "linear" => {
             let coefficients = c
                 .coefficients
                 .as_ref()
-                .ok_or_else(|| invalid(&what("coefficients"), "is required"))?;
+                .ok_or_else(|| invalid(&f.what("coefficients"), "is required"))?;
             let coefficients = coefficients
                 .iter()
                 .enumerate()
-                .map(|(i, s)| num(s, &format!("coefficients[{i}]")))
+                .map(|(i, s)| f.num(s, &format!("coefficients[{i}]")))
                 .collect::<Result<Vec<_>>>()?;
             ConstraintKind::Linear {
                 coefficients,
-                value: value()?,
+                value: f.value()?,
             }
         }
         "formula" => ConstraintKind::Formula {
             expression: c
                 .expression
                 .clone()
-                .ok_or_else(|| invalid(&what("expression"), "is required"))?,
+                .ok_or_else(|| invalid(&f.what("expression"), "is required"))?,
         },
         other => {
             return Err(invalid(
-                &what("type"),
+                &f.what("type"),
                 &format!(
                     "\"{other}\": expected point_coordinate, point_on_line, point_on_plane, point_at, point_to_point, weld, joint_value, linear or formula"
                 ),
             ));
         }
-    };
-    Ok(Constraint::new(&c.name, kind))
+    })
 }
 
 /// The feature spec of type `kind` read from `table` (its fields only): `None` when `kind`

@@ -125,30 +125,7 @@ pub fn inequality_from_file(
         return super::scenario_features::feature_inequality(tf, e, model, params, source);
     }
     let what = |key: &str| format!("task '{}' {key}", tf.name);
-    let allowed: &[&str] = match tf.kind.as_str() {
-        "position" => &["frame", "point", "components", "bounds"],
-        "plane" => &["frame", "point", "normal", "offset"],
-        "distance" => &["frame", "point", "center", "min", "max"],
-        "com_polygon" => &["vertices"],
-        _ => &["margin"],
-    };
-    for (key, present) in present_keys(tf) {
-        if present && !allowed.contains(&key) {
-            let why = if matches!(key, "target" | "velocity") {
-                " (an inequality task keeps a value within bounds: it has no target or velocity)"
-            } else {
-                ""
-            };
-            return Err(invalid(
-                what(key),
-                format!(
-                    "does not apply to a {} inequality task{why}; its keys are {}, gain",
-                    tf.kind,
-                    allowed.join(", ")
-                ),
-            ));
-        }
-    }
+    check_inequality_keys(tf)?;
     let num = |s: &Scalar, key: &str| -> Result<f64> {
         match s {
             Scalar::Number(x) if !x.is_nan() => Ok(*x),
@@ -166,23 +143,7 @@ pub fn inequality_from_file(
         }
         Ok(Some(out))
     };
-    let gain = match &tf.gain {
-        None => {
-            return Err(invalid(
-                what("gain"),
-                "is required for an inequality task: K > 0 in 1/s (the rows are \
-                 K (f_min − f) ≤ J q̇ ≤ K (f_max − f); K = 1/dt is the one-step linearisation)"
-                    .into(),
-            ));
-        }
-        Some(g) => num(g, "gain")?,
-    };
-    if !(gain > 0.0 && gain.is_finite()) {
-        return Err(invalid(
-            what("gain"),
-            format!("{gain}: must be finite and > 0"),
-        ));
-    }
+    let gain = inequality_gain(tf, &num)?;
     let frame = || -> Result<crate::model::FrameId> {
         let name = tf
             .frame
@@ -213,23 +174,7 @@ pub fn inequality_from_file(
         "distance" => {
             let center = vec3(&tf.center, "center")?
                 .ok_or_else(|| invalid(what("center"), "is required for a distance task".into()))?;
-            let min = tf.min.as_ref().map_or(Ok(0.0), |s| num(s, "min"))?;
-            let max = tf
-                .max
-                .as_ref()
-                .map_or(Ok(f64::INFINITY), |s| num(s, "max"))?;
-            if tf.min.is_none() && tf.max.is_none() {
-                return Err(invalid(
-                    what("min"),
-                    "a distance task needs min (at least), max (at most) or both, m".into(),
-                ));
-            }
-            if !(min >= 0.0 && min.is_finite() && max >= min) {
-                return Err(invalid(
-                    what("min"),
-                    format!("need 0 ≤ min ≤ max (max may be inf), got min = {min}, max = {max}"),
-                ));
-            }
+            let (min, max) = distance_range(tf, &num)?;
             InequalityKind::Distance(DistanceTask {
                 frame: frame()?,
                 point,
@@ -264,6 +209,82 @@ pub fn inequality_from_file(
         kind,
         gain,
     })
+}
+
+/// An error for a key of `tf` that its inequality type does not take.
+fn check_inequality_keys(tf: &TaskFile) -> Result<()> {
+    let what = |key: &str| format!("task '{}' {key}", tf.name);
+    let allowed: &[&str] = match tf.kind.as_str() {
+        "position" => &["frame", "point", "components", "bounds"],
+        "plane" => &["frame", "point", "normal", "offset"],
+        "distance" => &["frame", "point", "center", "min", "max"],
+        "com_polygon" => &["vertices"],
+        _ => &["margin"],
+    };
+    for (key, present) in present_keys(tf) {
+        if present && !allowed.contains(&key) {
+            let why = if matches!(key, "target" | "velocity") {
+                " (an inequality task keeps a value within bounds: it has no target or velocity)"
+            } else {
+                ""
+            };
+            return Err(invalid(
+                what(key),
+                format!(
+                    "does not apply to a {} inequality task{why}; its keys are {}, gain",
+                    tf.kind,
+                    allowed.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The gain K of an inequality task: required, finite and > 0.
+fn inequality_gain(tf: &TaskFile, num: &dyn Fn(&Scalar, &str) -> Result<f64>) -> Result<f64> {
+    let what = |key: &str| format!("task '{}' {key}", tf.name);
+    let gain = match &tf.gain {
+        None => {
+            return Err(invalid(
+                what("gain"),
+                "is required for an inequality task: K > 0 in 1/s (the rows are \
+                 K (f_min − f) ≤ J q̇ ≤ K (f_max − f); K = 1/dt is the one-step linearisation)"
+                    .into(),
+            ));
+        }
+        Some(g) => num(g, "gain")?,
+    };
+    if !(gain > 0.0 && gain.is_finite()) {
+        return Err(invalid(
+            what("gain"),
+            format!("{gain}: must be finite and > 0"),
+        ));
+    }
+    Ok(gain)
+}
+
+/// A distance task's range (min, max), m: at least one given, 0 ≤ min ≤ max.
+fn distance_range(tf: &TaskFile, num: &dyn Fn(&Scalar, &str) -> Result<f64>) -> Result<(f64, f64)> {
+    let what = |key: &str| format!("task '{}' {key}", tf.name);
+    let min = tf.min.as_ref().map_or(Ok(0.0), |s| num(s, "min"))?;
+    let max = tf
+        .max
+        .as_ref()
+        .map_or(Ok(f64::INFINITY), |s| num(s, "max"))?;
+    if tf.min.is_none() && tf.max.is_none() {
+        return Err(invalid(
+            what("min"),
+            "a distance task needs min (at least), max (at most) or both, m".into(),
+        ));
+    }
+    if !(min >= 0.0 && min.is_finite() && max >= min) {
+        return Err(invalid(
+            what("min"),
+            format!("need 0 ≤ min ≤ max (max may be inf), got min = {min}, max = {max}"),
+        ));
+    }
+    Ok((min, max))
 }
 
 fn position_bounds(

@@ -325,44 +325,12 @@ impl Chain {
             .enumerate()
             .map(|(i, l)| (l.name.as_str(), i))
             .collect();
-        let mut parent_joint: Vec<Option<usize>> = vec![None; link_descs.len()];
-        for (ji, j) in joint_descs.iter().enumerate() {
-            if let Some(&c) = link_index.get(j.child.as_str()) {
-                parent_joint[c] = Some(ji);
-            }
-        }
-        // links in an order where parents come first
-        let mut order: Vec<usize> = Vec::new();
-        let mut placed = vec![false; link_descs.len()];
-        while order.len() < link_descs.len() {
-            let before = order.len();
-            for i in 0..link_descs.len() {
-                if placed[i] {
-                    continue;
-                }
-                let ready = match parent_joint[i] {
-                    None => true,
-                    Some(ji) => link_index
-                        .get(joint_descs[ji].parent.as_str())
-                        .is_some_and(|&p| placed[p]),
-                };
-                if ready {
-                    placed[i] = true;
-                    order.push(i);
-                }
-            }
-            if order.len() == before {
-                return Err(Error::InvalidArgument {
-                    what: "derive".into(),
-                    message: "the model's links do not form a tree".into(),
-                });
-            }
-        }
+        let parent_joint = parent_joints(link_descs.len(), &joint_descs, &link_index);
+        let order = link_order(&link_descs, &joint_descs, &link_index, &parent_joint)?;
         let mut links: Vec<Option<Link>> = vec![None; link_descs.len()];
         let mut armature = Vec::new();
         for &li in &order {
             let l = &link_descs[li];
-            let el = |f: &str| format!("link '{}' {f}", l.name);
             let (placement, angular) = match parent_joint[li] {
                 None => (
                     Placement {
@@ -388,124 +356,16 @@ impl Chain {
                     let xyz = vec3(&j.xyz, symbols, &|| jel("xyz"))?;
                     let rpy = numeric3(&j.rpy, symbols, &|| jel("rpy"))?;
                     let origin_r = numeric_m3(&rotation_from_rpy(rpy[0], rpy[1], rpy[2]));
-                    let axis = match &j.axis {
-                        Some(_) => numeric3(&j.axis, symbols, &|| jel("axis"))?,
-                        None => [1.0, 0.0, 0.0],
-                    };
-                    let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-                    let u = if norm > 0.0 {
-                        [axis[0] / norm, axis[1] / norm, axis[2] / norm]
-                    } else {
-                        [1.0, 0.0, 0.0]
-                    };
-                    // θ = T_j q + θ0_j, or a constant when fixed or locked
-                    let (form, offset): (Vec<(AngleVar, f64)>, f64) =
-                        match (j.kind, joint_row.get(j.name.as_str())) {
-                            (JointType::Fixed, _) => (Vec::new(), 0.0),
-                            (_, Some(&row)) => (
-                                (0..nq)
-                                    .filter(|&k| map.matrix[(row, k)] != 0.0)
-                                    .map(|k| (2 * k as u32, map.matrix[(row, k)]))
-                                    .collect(),
-                                map.offset[row],
-                            ),
-                            (_, None) => {
-                                (Vec::new(), desc.locked.get(&j.name).copied().unwrap_or(0.0))
-                            }
-                        };
-                    let world_r0 = mat_mul(&parent.placement.rotation, &origin_r);
-                    let world_p0 = {
-                        let d = mat_vec(&parent.placement.rotation, &xyz);
-                        [
-                            parent.placement.translation[0].add(&d[0]),
-                            parent.placement.translation[1].add(&d[1]),
-                            parent.placement.translation[2].add(&d[2]),
-                        ]
-                    };
+                    let u = unit_axis(j, symbols, &jel)?;
+                    let (form, offset) =
+                        joint_angle(j, joint_row.get(j.name.as_str()), map, nq, desc);
+                    let origin = joint_origin(&parent.placement, &origin_r, &xyz);
                     let mut angular = parent.angular.clone();
-                    let (rotation, translation) = match j.kind {
-                        JointType::Fixed => (world_r0, world_p0),
-                        JointType::Revolute | JointType::Continuous => {
-                            let (s, c) = symbols.sin_cos(&form, offset);
-                            let one_c = Poly::constant(1.0).sub(&c);
-                            let mut r: M3 = Default::default();
-                            let skew = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
-                            for a in 0..3 {
-                                for b in 0..3 {
-                                    let delta = if a == b { 1.0 } else { 0.0 };
-                                    r[a][b] = c
-                                        .scale(snap(delta))
-                                        .add(&s.scale(snap(skew[a][b])))
-                                        .add(&one_c.scale(snap(u[a] * u[b])));
-                                }
-                            }
-                            // the joint's world axis enters Jω with its row of T
-                            let uw = mat_vec(
-                                &world_r0,
-                                &[
-                                    Poly::constant(snap(u[0])),
-                                    Poly::constant(snap(u[1])),
-                                    Poly::constant(snap(u[2])),
-                                ],
-                            );
-                            for &(v, a) in &form {
-                                let k = (v / 2) as usize;
-                                for (row, axis_row) in angular.iter_mut().zip(&uw) {
-                                    row[k] = row[k].add(&axis_row.scale(a));
-                                }
-                            }
-                            (mat_mul(&world_r0, &r), world_p0)
-                        }
-                        JointType::Spherical
-                        | JointType::Floating
-                        | JointType::Planar
-                        | JointType::Translation => {
-                            // a multi-DoF joint only when locked: fixed at its configuration
-                            let Some(m) = locked_motion(j, desc) else {
-                                return Err(multi_dof_refused(&j.name, j.kind));
-                            };
-                            let t = m.translation.map(|x| Poly::constant(snap(x)));
-                            let d = mat_vec(&world_r0, &[t.x.clone(), t.y.clone(), t.z.clone()]);
-                            (
-                                mat_mul(&world_r0, &numeric_m3(&m.rotation)),
-                                [
-                                    world_p0[0].add(&d[0]),
-                                    world_p0[1].add(&d[1]),
-                                    world_p0[2].add(&d[2]),
-                                ],
-                            )
-                        }
-                        JointType::Prismatic => {
-                            let mut theta = Poly::constant(offset);
-                            for &(v, a) in &form {
-                                theta = theta
-                                    .add(&Poly::atom(Atom::Coordinate((v / 2) as usize)).scale(a));
-                            }
-                            let d = mat_vec(
-                                &world_r0,
-                                &[
-                                    theta.scale(snap(u[0])),
-                                    theta.scale(snap(u[1])),
-                                    theta.scale(snap(u[2])),
-                                ],
-                            );
-                            (
-                                world_r0,
-                                [
-                                    world_p0[0].add(&d[0]),
-                                    world_p0[1].add(&d[1]),
-                                    world_p0[2].add(&d[2]),
-                                ],
-                            )
-                        }
-                    };
+                    let (rotation, translation) =
+                        joint_motion(j, desc, symbols, &u, (&form, offset), origin, &mut angular)?;
                     if let Some(a) = &j.armature {
-                        let arm = scalar(a, symbols, &|| jel("armature"))?;
-                        if let (false, Some(&row)) = (arm.is_zero(), joint_row.get(j.name.as_str()))
-                        {
-                            let t: Vec<f64> = (0..nq).map(|k| map.matrix[(row, k)]).collect();
-                            armature.push((t, arm));
-                        }
+                        let row = joint_row.get(j.name.as_str());
+                        armature.extend(joint_armature(a, row, map, nq, symbols, &jel)?);
                     }
                     (
                         Placement {
@@ -516,26 +376,7 @@ impl Chain {
                     )
                 }
             };
-            let mass = match &l.mass {
-                Some(m) => scalar(m, symbols, &|| el("mass"))?,
-                None => Poly::zero(),
-            };
-            let com = vec3(&l.com, symbols, &|| el("com"))?;
-            let irpy = numeric3(&l.inertia_rpy, symbols, &|| el("inertia_rpy"))?;
-            let mut six: Vec<Poly> = vec![Poly::zero(); 6];
-            if let Some(inertia) = &l.inertia {
-                for (k, s) in inertia.iter().enumerate() {
-                    six[k] = scalar(s, symbols, &|| el(&format!("inertia[{k}]")))?;
-                }
-            }
-            let local: M3 = [
-                [six[0].clone(), six[1].clone(), six[2].clone()],
-                [six[1].clone(), six[3].clone(), six[4].clone()],
-                [six[2].clone(), six[4].clone(), six[5].clone()],
-            ];
-            let r = numeric_m3(&rotation_from_rpy(irpy[0], irpy[1], irpy[2]));
-            let rt = transpose3(&r);
-            let inertia = mat_mul(&mat_mul(&r, &local), &rt);
+            let (mass, com, inertia) = link_inertia(l, symbols)?;
             symbols.check_time("the placements")?;
             links[li] = Some(Link {
                 name: l.name.clone(),
@@ -547,36 +388,7 @@ impl Chain {
             });
         }
         let links: Vec<Link> = links.into_iter().flatten().collect();
-        let mut frames = HashMap::new();
-        for (i, l) in links.iter().enumerate() {
-            frames.insert(
-                l.name.clone(),
-                FrameRef {
-                    link: i,
-                    rotation: identity3(),
-                    translation: zero3(),
-                },
-            );
-        }
-        for f in &frame_descs {
-            let Some(&li) = link_index.get(f.parent.as_str()) else {
-                continue;
-            };
-            let li = links
-                .iter()
-                .position(|l| l.name == link_descs[li].name)
-                .unwrap_or(0);
-            let xyz = vec3(&f.xyz, symbols, &|| format!("frame '{}' xyz", f.name))?;
-            let rpy = numeric3(&f.rpy, symbols, &|| format!("frame '{}' rpy", f.name))?;
-            frames.insert(
-                f.name.clone(),
-                FrameRef {
-                    link: li,
-                    rotation: numeric_m3(&rotation_from_rpy(rpy[0], rpy[1], rpy[2])),
-                    translation: xyz,
-                },
-            );
-        }
+        let frames = chain_frames(&links, &frame_descs, &link_descs, &link_index, symbols)?;
         let g = model.gravity();
         Ok(Chain {
             links,
@@ -1001,6 +813,295 @@ pub fn christoffel(b: &Matrix, symbols: &Symbols) -> Result<(Vec<Poly>, Vec<Chri
         symbols.check_time("c(q, q̇)")?;
     }
     Ok((c, symbols_list))
+}
+
+/// Per link, the joint whose child it is.
+fn parent_joints(
+    links: usize,
+    joint_descs: &[crate::model::description::JointDescription],
+    link_index: &HashMap<&str, usize>,
+) -> Vec<Option<usize>> {
+    let mut parent_joint: Vec<Option<usize>> = vec![None; links];
+    for (ji, j) in joint_descs.iter().enumerate() {
+        if let Some(&c) = link_index.get(j.child.as_str()) {
+            parent_joint[c] = Some(ji);
+        }
+    }
+    parent_joint
+}
+
+/// A joint's world origin: the parent's placement times the joint origin (`origin_r`,
+/// `xyz`).
+fn joint_origin(parent: &Placement, origin_r: &M3, xyz: &V3) -> Placement {
+    let world_r0 = mat_mul(&parent.rotation, origin_r);
+    let world_p0 = {
+        let d = mat_vec(&parent.rotation, xyz);
+        [
+            parent.translation[0].add(&d[0]),
+            parent.translation[1].add(&d[1]),
+            parent.translation[2].add(&d[2]),
+        ]
+    };
+    Placement {
+        rotation: world_r0,
+        translation: world_p0,
+    }
+}
+
+/// A joint's armature with its row of T (`row`), when non-zero and the joint moves.
+fn joint_armature(
+    a: &Scalar,
+    row: Option<&usize>,
+    map: &crate::model::CoordinateMap,
+    nq: usize,
+    symbols: &mut Symbols,
+    jel: &dyn Fn(&str) -> String,
+) -> Result<Option<(Vec<f64>, Poly)>> {
+    let arm = scalar(a, symbols, &|| jel("armature"))?;
+    if let (false, Some(&row)) = (arm.is_zero(), row) {
+        let t: Vec<f64> = (0..nq).map(|k| map.matrix[(row, k)]).collect();
+        return Ok(Some((t, arm)));
+    }
+    Ok(None)
+}
+
+/// The links in an order where parents come first; an error when they do not form a tree.
+fn link_order(
+    link_descs: &[crate::model::description::LinkDescription],
+    joint_descs: &[crate::model::description::JointDescription],
+    link_index: &HashMap<&str, usize>,
+    parent_joint: &[Option<usize>],
+) -> Result<Vec<usize>> {
+    // links in an order where parents come first
+    let mut order: Vec<usize> = Vec::new();
+    let mut placed = vec![false; link_descs.len()];
+    while order.len() < link_descs.len() {
+        let before = order.len();
+        for i in 0..link_descs.len() {
+            if placed[i] {
+                continue;
+            }
+            let ready = match parent_joint[i] {
+                None => true,
+                Some(ji) => link_index
+                    .get(joint_descs[ji].parent.as_str())
+                    .is_some_and(|&p| placed[p]),
+            };
+            if ready {
+                placed[i] = true;
+                order.push(i);
+            }
+        }
+        if order.len() == before {
+            return Err(Error::InvalidArgument {
+                what: "derive".into(),
+                message: "the model's links do not form a tree".into(),
+            });
+        }
+    }
+    Ok(order)
+}
+
+/// A joint's unit axis (x when none is given or it is zero).
+fn unit_axis(
+    j: &crate::model::description::JointDescription,
+    symbols: &mut Symbols,
+    jel: &dyn Fn(&str) -> String,
+) -> Result<[f64; 3]> {
+    let axis = match &j.axis {
+        Some(_) => numeric3(&j.axis, symbols, &|| jel("axis"))?,
+        None => [1.0, 0.0, 0.0],
+    };
+    let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+    let u = if norm > 0.0 {
+        [axis[0] / norm, axis[1] / norm, axis[2] / norm]
+    } else {
+        [1.0, 0.0, 0.0]
+    };
+    Ok(u)
+}
+
+/// A joint's angle θ = T_j q + θ0_j as its linear form and offset (`row` the joint's row of
+/// T), or a constant when fixed or locked.
+fn joint_angle(
+    j: &crate::model::description::JointDescription,
+    row: Option<&usize>,
+    map: &crate::model::CoordinateMap,
+    nq: usize,
+    desc: &crate::model::ModelDescription,
+) -> (Vec<(AngleVar, f64)>, f64) {
+    // θ = T_j q + θ0_j, or a constant when fixed or locked
+    match (j.kind, row) {
+        (JointType::Fixed, _) => (Vec::new(), 0.0),
+        (_, Some(&row)) => (
+            (0..nq)
+                .filter(|&k| map.matrix[(row, k)] != 0.0)
+                .map(|k| (2 * k as u32, map.matrix[(row, k)]))
+                .collect(),
+            map.offset[row],
+        ),
+        (_, None) => (Vec::new(), desc.locked.get(&j.name).copied().unwrap_or(0.0)),
+    }
+}
+
+/// A joint's child placement from its `origin` (the parent's placement times the joint's
+/// origin) and its motion about the unit axis `u` by the angle `(form, offset)`; a revolute
+/// joint adds its world axis to the angular Jacobian rows `angular`.
+fn joint_motion(
+    j: &crate::model::description::JointDescription,
+    desc: &crate::model::ModelDescription,
+    symbols: &mut Symbols,
+    u: &[f64; 3],
+    (form, offset): (&[(AngleVar, f64)], f64),
+    origin: Placement,
+    angular: &mut [Vec<Poly>; 3],
+) -> Result<(M3, V3)> {
+    let Placement {
+        rotation: world_r0,
+        translation: world_p0,
+    } = origin;
+    Ok(match j.kind {
+        JointType::Fixed => (world_r0, world_p0),
+        JointType::Revolute | JointType::Continuous => {
+            let (s, c) = symbols.sin_cos(form, offset);
+            let one_c = Poly::constant(1.0).sub(&c);
+            let mut r: M3 = Default::default();
+            let skew = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
+            for a in 0..3 {
+                for b in 0..3 {
+                    let delta = if a == b { 1.0 } else { 0.0 };
+                    r[a][b] = c
+                        .scale(snap(delta))
+                        .add(&s.scale(snap(skew[a][b])))
+                        .add(&one_c.scale(snap(u[a] * u[b])));
+                }
+            }
+            // the joint's world axis enters Jω with its row of T
+            let uw = mat_vec(
+                &world_r0,
+                &[
+                    Poly::constant(snap(u[0])),
+                    Poly::constant(snap(u[1])),
+                    Poly::constant(snap(u[2])),
+                ],
+            );
+            for &(v, a) in form {
+                let k = (v / 2) as usize;
+                for (row, axis_row) in angular.iter_mut().zip(&uw) {
+                    row[k] = row[k].add(&axis_row.scale(a));
+                }
+            }
+            (mat_mul(&world_r0, &r), world_p0)
+        }
+        JointType::Spherical | JointType::Floating | JointType::Planar | JointType::Translation => {
+            // a multi-DoF joint only when locked: fixed at its configuration
+            let Some(m) = locked_motion(j, desc) else {
+                return Err(multi_dof_refused(&j.name, j.kind));
+            };
+            let t = m.translation.map(|x| Poly::constant(snap(x)));
+            let d = mat_vec(&world_r0, &[t.x.clone(), t.y.clone(), t.z.clone()]);
+            (
+                mat_mul(&world_r0, &numeric_m3(&m.rotation)),
+                [
+                    world_p0[0].add(&d[0]),
+                    world_p0[1].add(&d[1]),
+                    world_p0[2].add(&d[2]),
+                ],
+            )
+        }
+        JointType::Prismatic => {
+            let mut theta = Poly::constant(offset);
+            for &(v, a) in form {
+                theta = theta.add(&Poly::atom(Atom::Coordinate((v / 2) as usize)).scale(a));
+            }
+            let d = mat_vec(
+                &world_r0,
+                &[
+                    theta.scale(snap(u[0])),
+                    theta.scale(snap(u[1])),
+                    theta.scale(snap(u[2])),
+                ],
+            );
+            (
+                world_r0,
+                [
+                    world_p0[0].add(&d[0]),
+                    world_p0[1].add(&d[1]),
+                    world_p0[2].add(&d[2]),
+                ],
+            )
+        }
+    })
+}
+
+/// A link's mass, centre of mass and inertia (rotated into the link's axes).
+fn link_inertia(
+    l: &crate::model::description::LinkDescription,
+    symbols: &mut Symbols,
+) -> Result<(Poly, V3, M3)> {
+    let el = |f: &str| format!("link '{}' {f}", l.name);
+    let mass = match &l.mass {
+        Some(m) => scalar(m, symbols, &|| el("mass"))?,
+        None => Poly::zero(),
+    };
+    let com = vec3(&l.com, symbols, &|| el("com"))?;
+    let irpy = numeric3(&l.inertia_rpy, symbols, &|| el("inertia_rpy"))?;
+    let mut six: Vec<Poly> = vec![Poly::zero(); 6];
+    if let Some(inertia) = &l.inertia {
+        for (k, s) in inertia.iter().enumerate() {
+            six[k] = scalar(s, symbols, &|| el(&format!("inertia[{k}]")))?;
+        }
+    }
+    let local: M3 = [
+        [six[0].clone(), six[1].clone(), six[2].clone()],
+        [six[1].clone(), six[3].clone(), six[4].clone()],
+        [six[2].clone(), six[4].clone(), six[5].clone()],
+    ];
+    let r = numeric_m3(&rotation_from_rpy(irpy[0], irpy[1], irpy[2]));
+    let rt = transpose3(&r);
+    let inertia = mat_mul(&mat_mul(&r, &local), &rt);
+    Ok((mass, com, inertia))
+}
+
+/// The frames: each link's own, and the description's frames on their links.
+fn chain_frames(
+    links: &[Link],
+    frame_descs: &[crate::model::description::FrameDescription],
+    link_descs: &[crate::model::description::LinkDescription],
+    link_index: &HashMap<&str, usize>,
+    symbols: &mut Symbols,
+) -> Result<HashMap<String, FrameRef>> {
+    let mut frames = HashMap::new();
+    for (i, l) in links.iter().enumerate() {
+        frames.insert(
+            l.name.clone(),
+            FrameRef {
+                link: i,
+                rotation: identity3(),
+                translation: zero3(),
+            },
+        );
+    }
+    for f in frame_descs {
+        let Some(&li) = link_index.get(f.parent.as_str()) else {
+            continue;
+        };
+        let li = links
+            .iter()
+            .position(|l| l.name == link_descs[li].name)
+            .unwrap_or(0);
+        let xyz = vec3(&f.xyz, symbols, &|| format!("frame '{}' xyz", f.name))?;
+        let rpy = numeric3(&f.rpy, symbols, &|| format!("frame '{}' rpy", f.name))?;
+        frames.insert(
+            f.name.clone(),
+            FrameRef {
+                link: li,
+                rotation: numeric_m3(&rotation_from_rpy(rpy[0], rpy[1], rpy[2])),
+                translation: xyz,
+            },
+        );
+    }
+    Ok(frames)
 }
 
 /// The motion of the multi-DoF joint `j` locked in `desc` (its locked configuration, or its

@@ -764,6 +764,131 @@ fn term_sum(symbols: &Symbols, p: &Poly, point: &Point) -> f64 {
     total
 }
 
+/// A constraint's values as the scenario file gives them (keeping the parameters' names),
+/// over the resolved numbers when the file has none.
+struct ConstraintH<'a> {
+    name: &'a str,
+    file: Option<&'a crate::io::scenario::ConstraintFile>,
+    chain: &'a Chain,
+}
+
+impl ConstraintH<'_> {
+    /// The constraint's `value`.
+    fn value(&self, default: f64, symbols: &mut Symbols) -> Result<Poly> {
+        match &self.file.and_then(|f| f.value.clone()) {
+            Some(s) => scalar(s, symbols, &|| format!("constraint '{}' value", self.name)),
+            None => Ok(Poly::constant(default)),
+        }
+    }
+
+    /// A 3-vector of the constraint (its key `what`).
+    fn v3(
+        &self,
+        v: Option<&[Scalar; 3]>,
+        fallback: &nalgebra::Vector3<f64>,
+        symbols: &mut Symbols,
+        what: &str,
+    ) -> Result<[Poly; 3]> {
+        match v {
+            Some(v) => vec3(&Some(v.clone()), symbols, &|| {
+                format!("constraint '{}' {what}", self.name)
+            }),
+            None => Ok([
+                Poly::constant(fallback.x),
+                Poly::constant(fallback.y),
+                Poly::constant(fallback.z),
+            ]),
+        }
+    }
+
+    /// The world position of the constraint's `point` on `frame`.
+    fn point(
+        &self,
+        frame: &str,
+        point: &nalgebra::Vector3<f64>,
+        symbols: &mut Symbols,
+    ) -> Result<[Poly; 3]> {
+        let pt = self.v3(
+            self.file.and_then(|f| f.point.as_ref()),
+            point,
+            symbols,
+            "point",
+        )?;
+        self.chain.point(frame, &pt)
+    }
+
+    /// The constraint's `through` point.
+    fn through(
+        &self,
+        fallback: &nalgebra::Vector3<f64>,
+        symbols: &mut Symbols,
+    ) -> Result<[Poly; 3]> {
+        self.v3(
+            self.file.and_then(|f| f.through.as_ref()),
+            fallback,
+            symbols,
+            "through",
+        )
+    }
+
+    /// A point-to-point constraint's rows: the `components` of point b − point a.
+    fn point_to_point(
+        &self,
+        frame_a: &str,
+        point_a: &nalgebra::Vector3<f64>,
+        frame_b: &str,
+        point_b: &nalgebra::Vector3<f64>,
+        components: &[usize],
+        symbols: &mut Symbols,
+    ) -> Result<Vec<Poly>> {
+        let file = self.file;
+        let pa = self.v3(
+            file.and_then(|f| f.point_a.as_ref()),
+            point_a,
+            symbols,
+            "point_a",
+        )?;
+        let pb = self.v3(
+            file.and_then(|f| f.point_b.as_ref()),
+            point_b,
+            symbols,
+            "point_b",
+        )?;
+        let a = self.chain.point(frame_a, &pa)?;
+        let b = self.chain.point(frame_b, &pb)?;
+        Ok(components.iter().map(|&i| b[i].sub(&a[i])).collect())
+    }
+
+    /// A feature constraint's rows f − reference (an error when f has a denominator).
+    fn feature(
+        &self,
+        feature: &crate::feature::FeatureSpec,
+        reference: &[f64],
+        symbols: &mut Symbols,
+        coordinate_names: &[String],
+    ) -> Result<Vec<Poly>> {
+        let what = format!("constraint '{}'", self.name);
+        let (f, den) = feature_rows(feature, self.chain, symbols, coordinate_names, &what)?;
+        if den.as_constant() != Some(1.0) {
+            return Err(Error::InvalidArgument {
+                what,
+                message: "a centre of mass whose total mass depends on parameters has no polynomial h; fix the masses (--numeric)".into(),
+            });
+        }
+        Ok(f.iter()
+            .zip(reference)
+            .map(|(p, r)| p.sub(&Poly::constant(*r)))
+            .collect())
+    }
+}
+
+/// `d · (p − o)`.
+fn dot(d: &nalgebra::Vector3<f64>, p: &[Poly; 3], o: &[Poly; 3]) -> Poly {
+    (0..3).fold(Poly::zero(), |acc, i| {
+        acc.add(&p[i].sub(&o[i]).scale(super::poly::snap(d[i])))
+    })
+}
+
 /// One constraint's rows of h(q).
 fn constraint_h(
     c: &crate::constraints::Constraint,
@@ -774,34 +899,7 @@ fn constraint_h(
 ) -> Result<Vec<Poly>> {
     let nq = coordinate_names.len();
     let name = &c.name;
-    let sc =
-        |s: &Option<Scalar>, default: f64, symbols: &mut Symbols, what: &str| -> Result<Poly> {
-            match s {
-                Some(s) => scalar(s, symbols, &|| format!("constraint '{name}' {what}")),
-                None => Ok(Poly::constant(default)),
-            }
-        };
-    let v3 = |v: Option<&[Scalar; 3]>,
-              fallback: &nalgebra::Vector3<f64>,
-              symbols: &mut Symbols,
-              what: &str|
-     -> Result<[Poly; 3]> {
-        match v {
-            Some(v) => vec3(&Some(v.clone()), symbols, &|| {
-                format!("constraint '{name}' {what}")
-            }),
-            None => Ok([
-                Poly::constant(fallback.x),
-                Poly::constant(fallback.y),
-                Poly::constant(fallback.z),
-            ]),
-        }
-    };
-    let dot = |d: &nalgebra::Vector3<f64>, p: &[Poly; 3], o: &[Poly; 3]| -> Poly {
-        (0..3).fold(Poly::zero(), |acc, i| {
-            acc.add(&p[i].sub(&o[i]).scale(super::poly::snap(d[i])))
-        })
-    };
+    let h = ConstraintH { name, file, chain };
     Ok(match &c.kind {
         ConstraintKind::PointCoordinate {
             frame,
@@ -809,14 +907,8 @@ fn constraint_h(
             component,
             value,
         } => {
-            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
-            let p = chain.point(frame, &pt)?;
-            let value = sc(
-                &file.and_then(|f| f.value.clone()),
-                *value,
-                symbols,
-                "value",
-            )?;
+            let p = h.point(frame, point, symbols)?;
+            let value = h.value(*value, symbols)?;
             vec![p[*component].sub(&value)]
         }
         ConstraintKind::PointOnPlane {
@@ -825,14 +917,8 @@ fn constraint_h(
             plane_point,
             normal,
         } => {
-            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
-            let p = chain.point(frame, &pt)?;
-            let o = v3(
-                file.and_then(|f| f.through.as_ref()),
-                plane_point,
-                symbols,
-                "through",
-            )?;
+            let p = h.point(frame, point, symbols)?;
+            let o = h.through(plane_point, symbols)?;
             vec![dot(&normal.normalize(), &p, &o)]
         }
         ConstraintKind::PointOnLine {
@@ -841,14 +927,8 @@ fn constraint_h(
             line_point,
             direction,
         } => {
-            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
-            let p = chain.point(frame, &pt)?;
-            let o = v3(
-                file.and_then(|f| f.through.as_ref()),
-                line_point,
-                symbols,
-                "through",
-            )?;
+            let p = h.point(frame, point, symbols)?;
+            let o = h.through(line_point, symbols)?;
             let [u1, u2] = crate::constraints::line_normals(&direction.normalize());
             vec![dot(&u1, &p, &o), dot(&u2, &p, &o)]
         }
@@ -857,9 +937,8 @@ fn constraint_h(
             point,
             position,
         } => {
-            let pt = v3(file.and_then(|f| f.point.as_ref()), point, symbols, "point")?;
-            let p = chain.point(frame, &pt)?;
-            let o = v3(
+            let p = h.point(frame, point, symbols)?;
+            let o = h.v3(
                 file.and_then(|f| f.position.as_ref()),
                 position,
                 symbols,
@@ -873,42 +952,16 @@ fn constraint_h(
             frame_b,
             point_b,
             components,
-        } => {
-            let pa = v3(
-                file.and_then(|f| f.point_a.as_ref()),
-                point_a,
-                symbols,
-                "point_a",
-            )?;
-            let pb = v3(
-                file.and_then(|f| f.point_b.as_ref()),
-                point_b,
-                symbols,
-                "point_b",
-            )?;
-            let a = chain.point(frame_a, &pa)?;
-            let b = chain.point(frame_b, &pb)?;
-            components.iter().map(|&i| b[i].sub(&a[i])).collect()
-        }
+        } => h.point_to_point(frame_a, point_a, frame_b, point_b, components, symbols)?,
         ConstraintKind::JointValue { coordinate, value } => {
-            let value = sc(
-                &file.and_then(|f| f.value.clone()),
-                *value,
-                symbols,
-                "value",
-            )?;
+            let value = h.value(*value, symbols)?;
             vec![Poly::atom(Atom::Coordinate(*coordinate)).sub(&value)]
         }
         ConstraintKind::Linear {
             coefficients,
             value,
         } => {
-            let value = sc(
-                &file.and_then(|f| f.value.clone()),
-                *value,
-                symbols,
-                "value",
-            )?;
+            let value = h.value(*value, symbols)?;
             let lhs = (0..nq).fold(Poly::zero(), |acc, k| {
                 acc.add(&Poly::atom(Atom::Coordinate(k)).scale(coefficients[k]))
             });
@@ -923,18 +976,7 @@ fn constraint_h(
             })?]
         }
         ConstraintKind::Feature { feature, reference } => {
-            let what = format!("constraint '{name}'");
-            let (f, den) = feature_rows(feature, chain, symbols, coordinate_names, &what)?;
-            if den.as_constant() != Some(1.0) {
-                return Err(Error::InvalidArgument {
-                    what,
-                    message: "a centre of mass whose total mass depends on parameters has no polynomial h; fix the masses (--numeric)".into(),
-                });
-            }
-            f.iter()
-                .zip(reference)
-                .map(|(p, r)| p.sub(&Poly::constant(*r)))
-                .collect()
+            h.feature(feature, reference, symbols, coordinate_names)?
         }
         ConstraintKind::Weld { .. } => {
             return Err(Error::InvalidArgument {

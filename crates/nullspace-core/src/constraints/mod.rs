@@ -772,20 +772,7 @@ pub fn line_normals(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
 /// The blocks of one constraint, with their row labels.
 fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) -> Result<Resolved> {
     let name = c.name.as_str();
-    let frame_point = |frame: &str, point: &Vector3<f64>| -> Result<FramePoint> {
-        check_point(name, "point", point)?;
-        Ok(FramePoint {
-            frame: model.frame_id(frame)?,
-            point: *point,
-        })
-    };
-    let axes = |components: &[usize]| {
-        components
-            .iter()
-            .map(|&k| Some(AXES[k].to_string()))
-            .collect()
-    };
-    let unit_axis = |k: usize| Vector3::ith(k, 1.0);
+    let frame_point = |frame: &str, point: &Vector3<f64>| frame_point(model, name, frame, point);
     let single = |block: Block| vec![(block, vec![None])];
     Ok(match &c.kind {
         ConstraintKind::PointOnLine {
@@ -795,18 +782,7 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
             direction,
         } => {
             let b = frame_point(frame, point)?;
-            check_point(name, "line point", line_point)?;
-            let d = unit(name, "line direction", direction)?;
-            let [u1, u2] = line_normals(&d);
-            vec![(
-                Block::Points {
-                    b,
-                    a: None,
-                    origin: *line_point,
-                    directions: vec![u1, u2],
-                },
-                vec![Some("1".into()), Some("2".into())],
-            )]
+            line_blocks(name, b, line_point, direction)?
         }
         ConstraintKind::PointOnPlane {
             frame,
@@ -865,107 +841,179 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
         } => {
             let a = frame_point(frame_a, point_a)?;
             let b = frame_point(frame_b, point_b)?;
-            check_components(name, components)?;
-            vec![(
-                Block::Points {
-                    b,
-                    a: Some(a),
-                    origin: Vector3::zeros(),
-                    directions: components.iter().map(|&k| unit_axis(k)).collect(),
-                },
-                axes(components),
-            )]
+            point_to_point_blocks(name, a, b, components)?
         }
         ConstraintKind::Weld {
             frame_a,
             frame_b,
             offset,
-        } => {
-            check_point(name, "offset translation", &offset.translation)?;
-            let r = &offset.rotation;
-            if !r.iter().all(|x| x.is_finite())
-                || (r.transpose() * r - Matrix3::identity()).amax() > 1e-9
-                || r.determinant() < 0.0
-            {
-                return Err(invalid(
-                    name,
-                    "the offset rotation is not a rotation matrix",
-                ));
-            }
-            let a = frame_point(frame_a, &offset.translation)?;
-            let b = frame_point(frame_b, &Vector3::zeros())?;
-            vec![
-                (
-                    Block::Points {
-                        b,
-                        a: Some(a),
-                        origin: Vector3::zeros(),
-                        directions: (0..3).map(unit_axis).collect(),
-                    },
-                    axes(&[0, 1, 2]),
-                ),
-                (
-                    Block::Orientation {
-                        a: a.frame,
-                        b: b.frame,
-                        offset_rotation: *r,
-                    },
-                    ["rx", "ry", "rz"]
-                        .iter()
-                        .map(|s| Some(s.to_string()))
-                        .collect(),
-                ),
-            ]
-        }
+        } => weld_blocks(model, name, frame_a, frame_b, offset)?,
         ConstraintKind::JointValue { coordinate, value } => {
-            if *coordinate >= model.nq() {
-                return Err(invalid(
-                    name,
-                    format!(
-                        "coordinate index {coordinate} is out of range (nq = {}, indices from 0)",
-                        model.nq()
-                    ),
-                ));
-            }
-            check_scalar(name, "value", *value)?;
-            single(Block::Linear {
-                coefficients: vec![(*coordinate, 1.0)],
-                value: *value,
-            })
+            single(joint_value_block(model, name, *coordinate, *value)?)
         }
         ConstraintKind::Linear {
             coefficients,
             value,
-        } => {
-            if coefficients.len() != model.nq() {
-                return Err(Error::Dimension {
-                    what: format!("constraint '{name}' coefficients"),
-                    expected: model.nq(),
-                    got: coefficients.len(),
-                });
-            }
-            crate::error::check_finite(&format!("constraint '{name}' coefficients"), coefficients)?;
-            check_scalar(name, "value", *value)?;
-            let nonzero: Vec<(usize, f64)> = coefficients
-                .iter()
-                .enumerate()
-                .filter(|(_, c)| **c != 0.0)
-                .map(|(k, c)| (k, *c))
-                .collect();
-            if nonzero.is_empty() {
-                return Err(invalid(name, "every coefficient is zero"));
-            }
-            single(Block::Linear {
-                coefficients: nonzero,
-                value: *value,
-            })
-        }
+        } => single(linear_block(model, name, coefficients, *value)?),
         ConstraintKind::Feature { feature, reference } => {
             feature_block(model, name, feature, reference, parameters)?
         }
         ConstraintKind::Formula { expression } => single(Block::Formula(Box::new(
             crate::feature::formula::compile_formula(model, name, expression, parameters)?,
         ))),
+    })
+}
+
+/// A constraint's point on a frame, checked finite.
+fn frame_point(model: &Model, name: &str, frame: &str, point: &Vector3<f64>) -> Result<FramePoint> {
+    check_point(name, "point", point)?;
+    Ok(FramePoint {
+        frame: model.frame_id(frame)?,
+        point: *point,
+    })
+}
+
+/// The world axes' labels of `components`.
+fn axes(components: &[usize]) -> Vec<Option<String>> {
+    components
+        .iter()
+        .map(|&k| Some(AXES[k].to_string()))
+        .collect()
+}
+
+/// The unit vector along world axis `k`.
+fn unit_axis(k: usize) -> Vector3<f64> {
+    Vector3::ith(k, 1.0)
+}
+
+/// The block of a point-on-line constraint: the point's offsets from the line along its
+/// two normals.
+fn line_blocks(
+    name: &str,
+    b: FramePoint,
+    line_point: &Vector3<f64>,
+    direction: &Vector3<f64>,
+) -> Result<Resolved> {
+    check_point(name, "line point", line_point)?;
+    let d = unit(name, "line direction", direction)?;
+    let [u1, u2] = line_normals(&d);
+    Ok(vec![(
+        Block::Points {
+            b,
+            a: None,
+            origin: *line_point,
+            directions: vec![u1, u2],
+        },
+        vec![Some("1".into()), Some("2".into())],
+    )])
+}
+
+/// The block of a point-to-point constraint: the `components` of b's point − a's.
+fn point_to_point_blocks(
+    name: &str,
+    a: FramePoint,
+    b: FramePoint,
+    components: &[usize],
+) -> Result<Resolved> {
+    check_components(name, components)?;
+    Ok(vec![(
+        Block::Points {
+            b,
+            a: Some(a),
+            origin: Vector3::zeros(),
+            directions: components.iter().map(|&k| unit_axis(k)).collect(),
+        },
+        axes(components),
+    )])
+}
+
+/// The block of a joint-value constraint: q[coordinate] = value.
+fn joint_value_block(model: &Model, name: &str, coordinate: usize, value: f64) -> Result<Block> {
+    if coordinate >= model.nq() {
+        return Err(invalid(
+            name,
+            format!(
+                "coordinate index {coordinate} is out of range (nq = {}, indices from 0)",
+                model.nq()
+            ),
+        ));
+    }
+    check_scalar(name, "value", value)?;
+    Ok(Block::Linear {
+        coefficients: vec![(coordinate, 1.0)],
+        value,
+    })
+}
+
+/// The blocks of a weld: frame b's origin at `offset`'s translation in frame a, and their
+/// relative orientation `offset`'s rotation.
+fn weld_blocks(
+    model: &Model,
+    name: &str,
+    frame_a: &str,
+    frame_b: &str,
+    offset: &Transform,
+) -> Result<Resolved> {
+    check_point(name, "offset translation", &offset.translation)?;
+    let r = &offset.rotation;
+    if !r.iter().all(|x| x.is_finite())
+        || (r.transpose() * r - Matrix3::identity()).amax() > 1e-9
+        || r.determinant() < 0.0
+    {
+        return Err(invalid(
+            name,
+            "the offset rotation is not a rotation matrix",
+        ));
+    }
+    let a = frame_point(model, name, frame_a, &offset.translation)?;
+    let b = frame_point(model, name, frame_b, &Vector3::zeros())?;
+    Ok(vec![
+        (
+            Block::Points {
+                b,
+                a: Some(a),
+                origin: Vector3::zeros(),
+                directions: (0..3).map(unit_axis).collect(),
+            },
+            axes(&[0, 1, 2]),
+        ),
+        (
+            Block::Orientation {
+                a: a.frame,
+                b: b.frame,
+                offset_rotation: *r,
+            },
+            ["rx", "ry", "rz"]
+                .iter()
+                .map(|s| Some(s.to_string()))
+                .collect(),
+        ),
+    ])
+}
+
+/// The block of a linear constraint: its non-zero coefficients.
+fn linear_block(model: &Model, name: &str, coefficients: &[f64], value: f64) -> Result<Block> {
+    if coefficients.len() != model.nq() {
+        return Err(Error::Dimension {
+            what: format!("constraint '{name}' coefficients"),
+            expected: model.nq(),
+            got: coefficients.len(),
+        });
+    }
+    crate::error::check_finite(&format!("constraint '{name}' coefficients"), coefficients)?;
+    check_scalar(name, "value", value)?;
+    let nonzero: Vec<(usize, f64)> = coefficients
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c != 0.0)
+        .map(|(k, c)| (k, *c))
+        .collect();
+    if nonzero.is_empty() {
+        return Err(invalid(name, "every coefficient is zero"));
+    }
+    Ok(Block::Linear {
+        coefficients: nonzero,
+        value,
     })
 }
 

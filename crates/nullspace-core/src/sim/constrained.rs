@@ -823,6 +823,181 @@ pub fn consistent_initial_state(
     Ok(())
 }
 
+/// The run's integrators: RK4 and semi-implicit Euler on 2n states, and Dormand–Prince
+/// when the settings choose it.
+fn integrators_for(settings: &SimulationSettings, n: usize) -> Result<Integrators> {
+    let dp = match settings.integrator {
+        Integrator::Rk45 { rtol, atol } => Some(
+            DormandPrince::new(
+                2 * n,
+                Tolerances {
+                    rtol,
+                    atol,
+                    ..Default::default()
+                },
+                settings.dt,
+            )?
+            .with_step_limit(settings.step_limit() as usize),
+        ),
+        _ => None,
+    };
+    Ok(Integrators {
+        rk4: Rk4::new(2 * n),
+        euler: SemiImplicitEuler::new(2 * n),
+        dp,
+    })
+}
+
+/// One sample interval of the run, to `t_next`: on a model with a multi-DoF joint in the
+/// local chart around `base` (recentred, and projected, after each step), else on
+/// x = [q; v] (projected when the settings ask).
+#[allow(clippy::too_many_arguments)]
+fn advance_run(
+    system: &mut ConstrainedSystem,
+    manifold: bool,
+    base: &mut [f64],
+    q_scratch: &mut [f64],
+    integrators: &mut Integrators,
+    settings: &SimulationSettings,
+    t: &mut f64,
+    x: &mut [f64],
+    t_next: f64,
+    k1: &mut Option<Vec<f64>>,
+    stats: &mut StepStats,
+) -> Result<()> {
+    let n = x.len() / 2;
+    if manifold {
+        let mut chart = LocalChart {
+            system,
+            base,
+            q: q_scratch,
+        };
+        advance_sample(
+            &mut chart,
+            integrators,
+            settings,
+            t,
+            x,
+            t_next,
+            k1,
+            stats,
+            &mut |c: &mut LocalChart, x: &mut [f64]| {
+                c.recenter(x);
+                if settings.project && c.system.constraints.dim() > 0 {
+                    // q = base (δ = 0): project it (q ⊕ −A_B^# h) and v
+                    let vs = &mut x[n..];
+                    c.system.project(c.base, vs, 3)?;
+                }
+                Ok(true)
+            },
+        )
+    } else {
+        advance_sample(
+            system,
+            integrators,
+            settings,
+            t,
+            x,
+            t_next,
+            k1,
+            stats,
+            &mut |s: &mut ConstrainedSystem, x: &mut [f64]| {
+                if settings.project {
+                    let (qs, vs) = x.split_at_mut(n);
+                    s.project(qs, vs, 3)?;
+                }
+                Ok(settings.project)
+            },
+        )
+    }
+}
+
+/// The outcome of a run whose step failed with `e` at `t`: the step limit when
+/// Dormand–Prince reached it, else divergence.
+fn failed_outcome(dp: Option<&DormandPrince>, t: f64, e: &Error) -> SimOutcome {
+    match dp {
+        Some(dp) if dp.step_limit_reached() => SimOutcome::StepLimit {
+            t,
+            steps: dp.stats.accepted + dp.stats.rejected,
+        },
+        _ => SimOutcome::Diverged {
+            t,
+            reason: e.to_string(),
+        },
+    }
+}
+
+/// The run's summary from its samples and step counts.
+fn summarize(
+    samples: &[SimSample],
+    stats: StepStats,
+    started: std::time::Instant,
+    outcome: SimOutcome,
+) -> SimSummary {
+    let e0 = samples[0].energy;
+    let max_abs = |f: &dyn Fn(&SimSample) -> f64| samples.iter().map(f).fold(0.0f64, f64::max);
+    SimSummary {
+        max_h: max_abs(&|s| s.h.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+        max_a_qdot: max_abs(&|s| s.a_qdot.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+        energy_start: e0,
+        energy_end: samples.last().map(|s| s.energy).unwrap_or(e0),
+        energy_drift: max_abs(&|s| (s.energy - e0).abs() / e0.abs().max(1e-12)),
+        steps: stats.accepted,
+        rejected: stats.rejected,
+        wall_time: started.elapsed().as_secs_f64(),
+        outcome,
+    }
+}
+
+/// The divergence of a run whose sample at `t` is not finite or whose |h| exceeds the
+/// settings' limit; `None` when it is within.
+fn drift_outcome(sample: &SimSample, settings: &SimulationSettings, t: f64) -> Option<SimOutcome> {
+    let hmax = sample.h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let finite = sample.q.iter().chain(&sample.v).all(|x| x.is_finite());
+    if !finite || !(hmax <= settings.max_constraint_error) {
+        return Some(SimOutcome::Diverged {
+            t,
+            reason: format!(
+                "|h| = {hmax:.3e} exceeds the limit {} (the constraint drifted away)",
+                settings.max_constraint_error
+            ),
+        });
+    }
+    None
+}
+
+/// The run's result: its samples and summary with the limits they reach and the task
+/// limiter's report.
+fn finish(
+    model: &Model,
+    system: &ConstrainedSystem,
+    samples: Vec<SimSample>,
+    summary: SimSummary,
+    (q0, v0): (Vec<f64>, Vec<f64>),
+) -> Result<SimResult> {
+    let limits = crate::sim::limits::check_trajectory(
+        model,
+        samples
+            .iter()
+            .filter(|s| s.q.iter().chain(&s.v).all(|x| x.is_finite()))
+            .map(|s| (s.t, s.q.as_slice(), s.v.as_slice())),
+    )?;
+    let task_limits = system
+        .tasks
+        .as_ref()
+        .and_then(|t| t.limiter.as_ref())
+        .map(|l| l.report.clone());
+    Ok(SimResult {
+        task_limits,
+        limits,
+        samples,
+        summary,
+        row_labels: system.constraints.row_labels().to_vec(),
+        initial_q: q0,
+        initial_v: v0,
+    })
+}
+
 /// Runs a simulation (model, constraints, input law, settings, initial state: [`Simulation`];
 /// a scenario composes one with `nullspace::io::run::simulation`). `progress` is called
 /// with the simulated time from time to time.
@@ -886,85 +1061,26 @@ pub fn simulate(sim: &Simulation, progress: &mut dyn FnMut(f64)) -> Result<SimRe
     let mut t = 0.0;
     let mut stats = StepStats::default();
     let mut outcome = SimOutcome::Completed;
-    let dp = match settings.integrator {
-        Integrator::Rk45 { rtol, atol } => Some(
-            DormandPrince::new(
-                2 * n,
-                Tolerances {
-                    rtol,
-                    atol,
-                    ..Default::default()
-                },
-                settings.dt,
-            )?
-            .with_step_limit(settings.step_limit() as usize),
-        ),
-        _ => None,
-    };
-    let mut integrators = Integrators {
-        rk4: Rk4::new(2 * n),
-        euler: SemiImplicitEuler::new(2 * n),
-        dp,
-    };
+    let mut integrators = integrators_for(settings, n)?;
     let sample_count = (settings.duration / settings.sample_dt).round().max(1.0) as usize;
     'run: for k in 1..=sample_count {
         let t_next = (k as f64 * settings.sample_dt).min(settings.duration);
-        let step_result: Result<()> = if manifold {
-            let mut chart = LocalChart {
-                system: &mut system,
-                base: &mut base,
-                q: &mut q_scratch,
-            };
-            advance_sample(
-                &mut chart,
-                &mut integrators,
-                settings,
-                &mut t,
-                &mut x,
-                t_next,
-                &mut k1,
-                &mut stats,
-                &mut |c: &mut LocalChart, x: &mut [f64]| {
-                    c.recenter(x);
-                    if settings.project && c.system.constraints.dim() > 0 {
-                        // q = base (δ = 0): project it (q ⊕ −A_B^# h) and v
-                        let vs = &mut x[n..];
-                        c.system.project(c.base, vs, 3)?;
-                    }
-                    Ok(true)
-                },
-            )
-        } else {
-            advance_sample(
-                &mut system,
-                &mut integrators,
-                settings,
-                &mut t,
-                &mut x,
-                t_next,
-                &mut k1,
-                &mut stats,
-                &mut |s: &mut ConstrainedSystem, x: &mut [f64]| {
-                    if settings.project {
-                        let (qs, vs) = x.split_at_mut(n);
-                        s.project(qs, vs, 3)?;
-                    }
-                    Ok(settings.project)
-                },
-            )
-        };
+        let step_result = advance_run(
+            &mut system,
+            manifold,
+            &mut base,
+            &mut q_scratch,
+            &mut integrators,
+            settings,
+            &mut t,
+            &mut x,
+            t_next,
+            &mut k1,
+            &mut stats,
+        );
         let dp = &integrators.dp;
         if let Err(e) = step_result {
-            outcome = match dp {
-                Some(dp) if dp.step_limit_reached() => SimOutcome::StepLimit {
-                    t,
-                    steps: dp.stats.accepted + dp.stats.rejected,
-                },
-                _ => SimOutcome::Diverged {
-                    t,
-                    reason: e.to_string(),
-                },
-            };
+            outcome = failed_outcome(dp.as_ref(), t, &e);
             let progressed = samples.last().is_some_and(|s| s.t < t);
             if matches!(outcome, SimOutcome::StepLimit { .. }) && progressed {
                 // keep the last accepted state as the final sample
@@ -987,17 +1103,10 @@ pub fn simulate(sim: &Simulation, progress: &mut dyn FnMut(f64)) -> Result<SimRe
                 break 'run;
             }
         };
-        let hmax = sample.h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let finite = sample.q.iter().chain(&sample.v).all(|x| x.is_finite());
+        let drifted = drift_outcome(&sample, settings, t);
         samples.push(sample);
-        if !finite || !(hmax <= settings.max_constraint_error) {
-            outcome = SimOutcome::Diverged {
-                t,
-                reason: format!(
-                    "|h| = {hmax:.3e} exceeds the limit {} (the constraint drifted away)",
-                    settings.max_constraint_error
-                ),
-            };
+        if let Some(diverged) = drifted {
+            outcome = diverged;
             break;
         }
         progress(t);
@@ -1005,38 +1114,6 @@ pub fn simulate(sim: &Simulation, progress: &mut dyn FnMut(f64)) -> Result<SimRe
     if let Some(dp) = &integrators.dp {
         stats = dp.stats;
     }
-    let e0 = samples[0].energy;
-    let max_abs = |f: &dyn Fn(&SimSample) -> f64| samples.iter().map(f).fold(0.0f64, f64::max);
-    let summary = SimSummary {
-        max_h: max_abs(&|s| s.h.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
-        max_a_qdot: max_abs(&|s| s.a_qdot.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
-        energy_start: e0,
-        energy_end: samples.last().map(|s| s.energy).unwrap_or(e0),
-        energy_drift: max_abs(&|s| (s.energy - e0).abs() / e0.abs().max(1e-12)),
-        steps: stats.accepted,
-        rejected: stats.rejected,
-        wall_time: started.elapsed().as_secs_f64(),
-        outcome,
-    };
-    let limits = crate::sim::limits::check_trajectory(
-        model,
-        samples
-            .iter()
-            .filter(|s| s.q.iter().chain(&s.v).all(|x| x.is_finite()))
-            .map(|s| (s.t, s.q.as_slice(), s.v.as_slice())),
-    )?;
-    let task_limits = system
-        .tasks
-        .as_ref()
-        .and_then(|t| t.limiter.as_ref())
-        .map(|l| l.report.clone());
-    Ok(SimResult {
-        task_limits,
-        limits,
-        samples,
-        summary,
-        row_labels: system.constraints.row_labels().to_vec(),
-        initial_q: q0,
-        initial_v: v0,
-    })
+    let summary = summarize(&samples, stats, started, outcome);
+    finish(model, &system, samples, summary, (q0, v0))
 }

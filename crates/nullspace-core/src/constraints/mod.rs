@@ -67,13 +67,19 @@
 pub mod floating;
 
 use crate::data::Data;
+use crate::feature::formula::Formula;
+use crate::feature::joint::Joint;
+use crate::feature::linear::Linear;
+use crate::feature::point::Point;
+use crate::feature::projected::{Projected, Selection};
+use crate::feature::relative::RelativePosition;
+use crate::feature::relative_pose::RelativePose;
 use crate::feature::{Feature, FeatureKind, FeatureSpec};
-
-use crate::kinematics::{self, ReferenceFrame};
-use crate::model::{FrameId, Model};
+use crate::kinematics;
+use crate::model::Model;
 use crate::spatial::Transform;
 use crate::{Error, Result};
-use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use std::collections::BTreeMap;
 use std::ops::Range;
 
@@ -270,69 +276,39 @@ impl Constraint {
     }
 }
 
-/// A point of a frame, resolved.
-#[derive(Debug, Clone, Copy)]
-struct FramePoint {
-    frame: FrameId,
-    point: Vector3<f64>,
-}
-
-/// A block of rows, in the form the evaluation uses.
+/// A block of rows: `h = f(q) − reference` of one feature ([`crate::feature`]), with its
+/// value's workspace. Every constraint kind resolves to one.
 #[derive(Debug, Clone)]
-enum Block {
-    /// `h_r = d_r · (p_b − p_a − origin)`, `p_a = 0` without `a`.
-    Points {
-        b: FramePoint,
-        a: Option<FramePoint>,
-        origin: Vector3<f64>,
-        directions: Vec<Vector3<f64>>,
-    },
-    /// The weld's orientation rows.
-    Orientation {
-        a: FrameId,
-        b: FrameId,
-        offset_rotation: Matrix3<f64>,
-    },
-    /// `h = Σ c_k q_k − value`.
-    Linear {
-        coefficients: Vec<(usize, f64)>,
-        value: f64,
-    },
-    Formula(Box<crate::feature::formula::CompiledFormula>),
-    /// `h = f − reference` of a feature, with its value's workspace.
-    Feature {
-        feature: Box<FeatureKind>,
-        reference: Vec<f64>,
-        value: Vec<f64>,
-    },
+struct Block {
+    feature: FeatureKind,
+    reference: Vec<f64>,
+    value: Vec<f64>,
 }
 
 impl Block {
-    fn rows(&self) -> usize {
-        match self {
-            Block::Points { directions, .. } => directions.len(),
-            Block::Orientation { .. } => 3,
-            Block::Linear { .. } | Block::Formula(_) => 1,
-            Block::Feature { reference, .. } => reference.len(),
+    fn new(feature: FeatureKind, reference: Vec<f64>) -> Self {
+        let m = feature.dim();
+        Block {
+            feature,
+            reference,
+            value: vec![0.0; m],
         }
+    }
+
+    fn rows(&self) -> usize {
+        self.value.len()
     }
 
     fn needs_kinematics(&self) -> bool {
-        match self {
-            Block::Points { .. } | Block::Orientation { .. } => true,
-            Block::Feature { feature, .. } => feature.needs().kinematics,
-            Block::Linear { .. } | Block::Formula(_) => false,
-        }
+        self.feature.needs().kinematics
     }
 
     /// True when the rows come from frame Jacobians (the joint columns of the kinematics);
-    /// a single point with q = θ is written straight from the joint axes.
-    fn needs_joint_columns(&self, identity: bool) -> bool {
-        match self {
-            Block::Points { a: None, .. } => !identity,
-            Block::Points { .. } | Block::Orientation { .. } => true,
-            Block::Feature { feature, .. } => feature.needs().kinematics,
-            Block::Linear { .. } | Block::Formula(_) => false,
+    /// a single point along directions with q = θ is written straight from the joint axes.
+    fn needs_joint_columns(&self, model: &Model) -> bool {
+        match &self.feature {
+            FeatureKind::Projected(p) => p.needs_joint_columns(model),
+            f => f.needs().kinematics,
         }
     }
 }
@@ -369,16 +345,6 @@ pub struct ConstraintSet {
     a: DMatrix<f64>,
     drift: Vec<f64>,
     adot: DMatrix<f64>,
-    scratch: Scratch,
-}
-
-/// Frame Jacobians and their time variations, 6×nv.
-#[derive(Debug, Clone)]
-struct Scratch {
-    j_a: Matrix6xX<f64>,
-    j_b: Matrix6xX<f64>,
-    jd_a: Matrix6xX<f64>,
-    jd_b: Matrix6xX<f64>,
 }
 
 fn invalid(name: &str, message: impl Into<String>) -> Error {
@@ -472,21 +438,18 @@ impl ConstraintSet {
                 return Err(invalid(&c.name, "two constraints have this name"));
             }
             let start = row;
-            for (block, block_labels) in resolve(model, c, parameters)? {
-                labels.extend(block_labels.into_iter().map(|l| match l {
-                    Some(l) => format!("{}.{l}", c.name),
-                    None => c.name.clone(),
-                }));
-                let n = block.rows();
-                blocks.push((row, block));
-                row += n;
-            }
+            let (block, block_labels) = resolve(model, c, parameters)?;
+            labels.extend(block_labels.into_iter().map(|l| match l {
+                Some(l) => format!("{}.{l}", c.name),
+                None => c.name.clone(),
+            }));
+            row += block.rows();
+            blocks.push((start, block));
             ranges.push(start..row);
         }
         let nv = model.nv();
         let needs_kinematics = blocks.iter().any(|(_, b)| b.needs_kinematics());
-        let identity = model.coordinates().is_identity() && model.is_euclidean();
-        let needs_joint_columns = blocks.iter().any(|(_, b)| b.needs_joint_columns(identity));
+        let needs_joint_columns = blocks.iter().any(|(_, b)| b.needs_joint_columns(model));
         Ok(ConstraintSet {
             constraints,
             blocks,
@@ -499,12 +462,6 @@ impl ConstraintSet {
             a: DMatrix::zeros(row, nv),
             drift: vec![0.0; row],
             adot: DMatrix::zeros(row, nv),
-            scratch: Scratch {
-                j_a: Matrix6xX::zeros(nv),
-                j_b: Matrix6xX::zeros(nv),
-                jd_a: Matrix6xX::zeros(nv),
-                jd_b: Matrix6xX::zeros(nv),
-            },
         })
     }
 
@@ -727,7 +684,7 @@ impl ConstraintSet {
                 h: &mut self.h,
                 a: &mut self.a,
             };
-            fill_value_and_jacobian(block, rows, model, data, q, &mut self.scratch)?;
+            fill_value_and_jacobian(block, rows, model, data, q)?;
         }
         if adot {
             self.adot.fill(0.0);
@@ -739,7 +696,7 @@ impl ConstraintSet {
                 h: &mut self.drift,
                 a: &mut self.adot,
             };
-            fill_rates(block, rows, adot, model, data, state, &mut self.scratch)?;
+            fill_rates(block, rows, adot, model, data, state)?;
         }
         for (r, label) in self.labels.iter().enumerate() {
             let finite = self.h[r].is_finite()
@@ -757,8 +714,6 @@ impl ConstraintSet {
     }
 }
 
-type Resolved = Vec<(Block, Vec<Option<String>>)>;
-
 /// The two unit normals of a line of unit direction `d` whose rows a point-on-line
 /// constraint holds at zero: the coordinate axis least aligned with d, made orthogonal to it
 /// (`u1`), and `u2 = d × u1`.
@@ -769,68 +724,67 @@ pub fn line_normals(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
     [u1, u2]
 }
 
-/// The blocks of one constraint, with their row labels.
+/// A constraint's block and its row labels (a suffix per row, or none for one row).
+type Resolved = (Block, Vec<Option<String>>);
+
+/// The block of one constraint, with its row labels: every kind is a feature
+/// ([`crate::feature`]) held at a reference, `h = f(q) − r`.
 fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) -> Result<Resolved> {
     let name = c.name.as_str();
-    let frame_point = |frame: &str, point: &Vector3<f64>| frame_point(model, name, frame, point);
-    let single = |block: Block| vec![(block, vec![None])];
+    let point = |frame: &str, p: &Vector3<f64>| frame_point(model, name, frame, p);
+    let single =
+        |feature: FeatureKind, reference: Vec<f64>| (Block::new(feature, reference), vec![None]);
     Ok(match &c.kind {
         ConstraintKind::PointOnLine {
             frame,
-            point,
+            point: p,
             line_point,
             direction,
         } => {
-            let b = frame_point(frame, point)?;
-            line_blocks(name, b, line_point, direction)?
+            check_point(name, "line point", line_point)?;
+            let [u1, u2] = line_normals(&unit(name, "line direction", direction)?);
+            let f = along(model, point(frame, p)?, vec![u1, u2], *line_point);
+            let labels = vec![Some("1".into()), Some("2".into())];
+            (Block::new(f, vec![0.0; 2]), labels)
         }
         ConstraintKind::PointOnPlane {
             frame,
-            point,
+            point: p,
             plane_point,
             normal,
         } => {
-            let b = frame_point(frame, point)?;
             check_point(name, "plane point", plane_point)?;
-            single(Block::Points {
-                b,
-                a: None,
-                origin: *plane_point,
-                directions: vec![unit(name, "plane normal", normal)?],
-            })
+            let n = unit(name, "plane normal", normal)?;
+            single(
+                along(model, point(frame, p)?, vec![n], *plane_point),
+                vec![0.0],
+            )
         }
         ConstraintKind::PointAtPosition {
             frame,
-            point,
+            point: p,
             position,
         } => {
-            let b = frame_point(frame, point)?;
             check_point(name, "position", position)?;
-            vec![(
-                Block::Points {
-                    b,
-                    a: None,
-                    origin: *position,
-                    directions: (0..3).map(unit_axis).collect(),
-                },
-                axes(&[0, 1, 2]),
-            )]
+            let f = along(
+                model,
+                point(frame, p)?,
+                (0..3).map(unit_axis).collect(),
+                *position,
+            );
+            (Block::new(f, vec![0.0; 3]), axes(&[0, 1, 2]))
         }
         ConstraintKind::PointCoordinate {
             frame,
-            point,
+            point: p,
             component,
             value,
         } => {
-            let b = frame_point(frame, point)?;
+            let b = point(frame, p)?;
             check_components(name, &[*component])?;
             check_scalar(name, "value", *value)?;
-            single(Block::Points {
-                b,
-                a: None,
-                origin: unit_axis(*component) * *value,
-                directions: vec![unit_axis(*component)],
-            })
+            let e = unit_axis(*component);
+            single(along(model, b, vec![e], e * *value), vec![0.0])
         }
         ConstraintKind::PointToPoint {
             frame_a,
@@ -839,38 +793,57 @@ fn resolve(model: &Model, c: &Constraint, parameters: &BTreeMap<String, f64>) ->
             point_b,
             components,
         } => {
-            let a = frame_point(frame_a, point_a)?;
-            let b = frame_point(frame_b, point_b)?;
-            point_to_point_blocks(name, a, b, components)?
+            let (a, b) = (point(frame_a, point_a)?, point(frame_b, point_b)?);
+            check_components(name, components)?;
+            let rel = FeatureKind::RelativePosition(RelativePosition { a: b, b: a });
+            let f = FeatureKind::Projected(Projected::new(
+                model,
+                rel,
+                Selection::Rows(components.clone()),
+            ));
+            (Block::new(f, vec![0.0; components.len()]), axes(components))
         }
         ConstraintKind::Weld {
             frame_a,
             frame_b,
             offset,
-        } => weld_blocks(model, name, frame_a, frame_b, offset)?,
+        } => weld_block(model, name, frame_a, frame_b, offset)?,
         ConstraintKind::JointValue { coordinate, value } => {
-            single(joint_value_block(model, name, *coordinate, *value)?)
+            let f = joint_value_feature(model, name, *coordinate, *value)?;
+            single(f, vec![*value])
         }
         ConstraintKind::Linear {
             coefficients,
             value,
-        } => single(linear_block(model, name, coefficients, *value)?),
+        } => single(
+            linear_feature(model, name, coefficients, *value)?,
+            vec![*value],
+        ),
         ConstraintKind::Feature { feature, reference } => {
             feature_block(model, name, feature, reference, parameters)?
         }
-        ConstraintKind::Formula { expression } => single(Block::Formula(Box::new(
-            crate::feature::formula::compile_formula(model, name, expression, parameters)?,
-        ))),
+        ConstraintKind::Formula { expression } => single(
+            FeatureKind::Formula(Box::new(Formula::new(model, name, expression, parameters)?)),
+            vec![0.0],
+        ),
     })
 }
 
 /// A constraint's point on a frame, checked finite.
-fn frame_point(model: &Model, name: &str, frame: &str, point: &Vector3<f64>) -> Result<FramePoint> {
-    check_point(name, "point", point)?;
-    Ok(FramePoint {
-        frame: model.frame_id(frame)?,
-        point: *point,
-    })
+fn frame_point(model: &Model, name: &str, frame: &str, p: &Vector3<f64>) -> Result<Point> {
+    check_point(name, "point", p)?;
+    Ok(Point::new(model, model.frame_id(frame)?, *p))
+}
+
+/// The rows `d_k · (p − origin)` of a point: a point feature along directions.
+fn along(
+    model: &Model,
+    p: Point,
+    directions: Vec<Vector3<f64>>,
+    origin: Vector3<f64>,
+) -> FeatureKind {
+    let selection = Selection::Directions { directions, origin };
+    FeatureKind::Projected(Projected::new(model, FeatureKind::Point(p), selection))
 }
 
 /// The world axes' labels of `components`.
@@ -886,68 +859,31 @@ fn unit_axis(k: usize) -> Vector3<f64> {
     Vector3::ith(k, 1.0)
 }
 
-/// The block of a point-on-line constraint: the point's offsets from the line along its
-/// two normals.
-fn line_blocks(
+/// The feature of a joint-value constraint: the coordinate q[coordinate].
+fn joint_value_feature(
+    model: &Model,
     name: &str,
-    b: FramePoint,
-    line_point: &Vector3<f64>,
-    direction: &Vector3<f64>,
-) -> Result<Resolved> {
-    check_point(name, "line point", line_point)?;
-    let d = unit(name, "line direction", direction)?;
-    let [u1, u2] = line_normals(&d);
-    Ok(vec![(
-        Block::Points {
-            b,
-            a: None,
-            origin: *line_point,
-            directions: vec![u1, u2],
-        },
-        vec![Some("1".into()), Some("2".into())],
-    )])
-}
-
-/// The block of a point-to-point constraint: the `components` of b's point − a's.
-fn point_to_point_blocks(
-    name: &str,
-    a: FramePoint,
-    b: FramePoint,
-    components: &[usize],
-) -> Result<Resolved> {
-    check_components(name, components)?;
-    Ok(vec![(
-        Block::Points {
-            b,
-            a: Some(a),
-            origin: Vector3::zeros(),
-            directions: components.iter().map(|&k| unit_axis(k)).collect(),
-        },
-        axes(components),
-    )])
-}
-
-/// The block of a joint-value constraint: q[coordinate] = value.
-fn joint_value_block(model: &Model, name: &str, coordinate: usize, value: f64) -> Result<Block> {
+    coordinate: usize,
+    value: f64,
+) -> Result<FeatureKind> {
     if coordinate >= model.nq() {
-        return Err(invalid(
-            name,
-            format!(
+        return Err(Error::OutOfRange {
+            what: format!("constraint '{name}'"),
+            message: format!(
                 "coordinate index {coordinate} is out of range (nq = {}, indices from 0)",
                 model.nq()
             ),
-        ));
+        });
     }
     check_scalar(name, "value", value)?;
-    Ok(Block::Linear {
-        coefficients: vec![(coordinate, 1.0)],
-        value,
-    })
+    Ok(FeatureKind::Joint(Joint {
+        coordinates: vec![coordinate],
+    }))
 }
 
-/// The blocks of a weld: frame b's origin at `offset`'s translation in frame a, and their
-/// relative orientation `offset`'s rotation.
-fn weld_blocks(
+/// The weld: frame b's origin at `offset`'s translation in frame a, and their relative
+/// orientation `offset`'s rotation ([`crate::feature::relative_pose`]).
+fn weld_block(
     model: &Model,
     name: &str,
     frame_a: &str,
@@ -965,34 +901,23 @@ fn weld_blocks(
             "the offset rotation is not a rotation matrix",
         ));
     }
-    let a = frame_point(model, name, frame_a, &offset.translation)?;
-    let b = frame_point(model, name, frame_b, &Vector3::zeros())?;
-    Ok(vec![
-        (
-            Block::Points {
-                b,
-                a: Some(a),
-                origin: Vector3::zeros(),
-                directions: (0..3).map(unit_axis).collect(),
-            },
-            axes(&[0, 1, 2]),
-        ),
-        (
-            Block::Orientation {
-                a: a.frame,
-                b: b.frame,
-                offset_rotation: *r,
-            },
-            ["rx", "ry", "rz"]
-                .iter()
-                .map(|s| Some(s.to_string()))
-                .collect(),
-        ),
-    ])
+    let (a, b) = (model.frame_id(frame_a)?, model.frame_id(frame_b)?);
+    let weld = RelativePose::new(model, a, b, offset);
+    let mut labels = axes(&[0, 1, 2]);
+    labels.extend(["rx", "ry", "rz"].iter().map(|s| Some(s.to_string())));
+    Ok((
+        Block::new(FeatureKind::RelativePose(Box::new(weld)), vec![0.0; 6]),
+        labels,
+    ))
 }
 
-/// The block of a linear constraint: its non-zero coefficients.
-fn linear_block(model: &Model, name: &str, coefficients: &[f64], value: f64) -> Result<Block> {
+/// The feature of a linear constraint: the map `coefficients · q`.
+fn linear_feature(
+    model: &Model,
+    name: &str,
+    coefficients: &[f64],
+    value: f64,
+) -> Result<FeatureKind> {
     if coefficients.len() != model.nq() {
         return Err(Error::Dimension {
             what: format!("constraint '{name}' coefficients"),
@@ -1002,19 +927,12 @@ fn linear_block(model: &Model, name: &str, coefficients: &[f64], value: f64) -> 
     }
     crate::error::check_finite(&format!("constraint '{name}' coefficients"), coefficients)?;
     check_scalar(name, "value", value)?;
-    let nonzero: Vec<(usize, f64)> = coefficients
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| **c != 0.0)
-        .map(|(k, c)| (k, *c))
-        .collect();
-    if nonzero.is_empty() {
+    if coefficients.iter().all(|c| *c == 0.0) {
         return Err(invalid(name, "every coefficient is zero"));
     }
-    Ok(Block::Linear {
-        coefficients: nonzero,
-        value,
-    })
+    Ok(FeatureKind::Linear(Linear {
+        matrix: DMatrix::from_row_slice(1, coefficients.len(), coefficients),
+    }))
 }
 
 /// The block of a [`ConstraintKind::Feature`], its rows labelled by world axis when they
@@ -1050,14 +968,7 @@ fn feature_block(
         (_, Some(rows)) => rows.iter().map(|&k| Some(AXES[k].to_string())).collect(),
         (_, None) => (1..=m).map(|k| Some(k.to_string())).collect(),
     };
-    Ok(vec![(
-        Block::Feature {
-            feature: Box::new(feature),
-            reference: reference.to_vec(),
-            value: vec![0.0; m],
-        },
-        labels,
-    )])
+    Ok((Block::new(feature, reference.to_vec()), labels))
 }
 
 fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
@@ -1072,50 +983,6 @@ fn check_components(name: &str, c: &[usize]) -> Result<()> {
     crate::tasks::check_components(c).map_err(|m| invalid(name, m))
 }
 
-/// The world position of a frame point, from the last forward kinematics.
-fn position(model: &Model, data: &Data, p: &FramePoint) -> Result<Vector3<f64>> {
-    Ok(kinematics::frame_placement(model, data, p.frame)?.transform_point(&p.point))
-}
-
-/// The classical acceleration of a frame point at q̈ = 0, world axes, from the last
-/// `compute_velocities_and_drift`: `a_f + α × r + ω × (ω × r)`, `r = R_f point`.
-fn point_drift(model: &Model, data: &Data, p: &FramePoint) -> Result<Vector3<f64>> {
-    // the point relative to its body's origin, r_b = R_b (t_f + R_f point): one placement
-    let f = model.frame(p.frame)?;
-    let b = f.body;
-    let rb = data.world_from_body[b].rotation;
-    let r = rb * f.body_from_frame.transform_point(&p.point);
-    let (w, dw) = (data.angular_velocity[b], data.angular_drift[b]);
-    Ok(data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r)))
-}
-
-/// The relative rotation `R = R_aᵀ R_b R_oᵀ` and `R_a`.
-fn relative_rotation(
-    model: &Model,
-    data: &Data,
-    a: FrameId,
-    b: FrameId,
-    offset: &Matrix3<f64>,
-) -> Result<(Matrix3<f64>, Matrix3<f64>)> {
-    let ra = kinematics::frame_placement(model, data, a)?.rotation;
-    let rb = kinematics::frame_placement(model, data, b)?.rotation;
-    Ok((ra.transpose() * rb * offset.transpose(), ra))
-}
-
-/// `vee((M − Mᵀ)/2)`.
-fn vee_antisymmetric(m: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(
-        0.5 * (m[(2, 1)] - m[(1, 2)]),
-        0.5 * (m[(0, 2)] - m[(2, 0)]),
-        0.5 * (m[(1, 0)] - m[(0, 1)]),
-    )
-}
-
-/// `½ (tr(M) I − M)`.
-fn half_trace_minus(m: &Matrix3<f64>) -> Matrix3<f64> {
-    (Matrix3::identity() * m.trace() - m) * 0.5
-}
-
 /// The rows of one block: its first row, and a vector and a matrix to write them into.
 struct Rows<'a> {
     first: usize,
@@ -1123,146 +990,26 @@ struct Rows<'a> {
     a: &'a mut DMatrix<f64>,
 }
 
-/// Matrix rows `d_rᵀ (X_b − X_a)` for the linear rows of 6×nv matrices (`X_a = 0` without
-/// `a`).
-fn point_rows(
-    out: &mut DMatrix<f64>,
-    first: usize,
-    directions: &[Vector3<f64>],
-    x_b: &Matrix6xX<f64>,
-    x_a: Option<&Matrix6xX<f64>>,
-) {
-    for (k, d) in directions.iter().enumerate() {
-        for c in 0..out.ncols() {
-            let mut x = d.x * x_b[(0, c)] + d.y * x_b[(1, c)] + d.z * x_b[(2, c)];
-            if let Some(x_a) = x_a {
-                x -= d.x * x_a[(0, c)] + d.y * x_a[(1, c)] + d.z * x_a[(2, c)];
-            }
-            out[(first + k, c)] = x;
-        }
-    }
-}
-
-/// Adds `M (X_b − X_a)` over the angular rows of 6×nv matrices to three rows of `out`.
-fn add_rotation_rows(
-    out: &mut DMatrix<f64>,
-    first: usize,
-    m: &Matrix3<f64>,
-    x_b: &Matrix6xX<f64>,
-    x_a: &Matrix6xX<f64>,
-) {
-    for k in 0..3 {
-        for c in 0..out.ncols() {
-            out[(first + k, c)] += (0..3)
-                .map(|l| m[(k, l)] * (x_b[(3 + l, c)] - x_a[(3 + l, c)]))
-                .sum::<f64>();
-        }
-    }
-}
-
+/// Fills the block's rows of `h = f − r` and of `A = J`.
 fn fill_value_and_jacobian(
     block: &mut Block,
     rows: Rows<'_>,
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    s: &mut Scratch,
 ) -> Result<()> {
-    let lwa = ReferenceFrame::LocalWorldAligned;
-    let Rows { first, h, a: a_mat } = rows;
-    match block {
-        Block::Points {
-            b,
-            a: None,
-            origin,
-            directions,
-        } if model.coordinates().is_identity() && model.is_euclidean() => {
-            // one point, q = θ: the rows d·(a_j × (p − o_j)) (revolute) or d·a_j (prismatic),
-            // straight from the joint axes, over the joints that move the point
-            let p = position(model, data, b)?;
-            let diff = p - *origin;
-            for (k, d) in directions.iter().enumerate() {
-                h[first + k] = d.dot(&diff);
-                for c in 0..a_mat.ncols() {
-                    a_mat[(first + k, c)] = 0.0;
-                }
-            }
-            let mut body = model.frame(b.frame)?.body;
-            while body != 0 {
-                let j = body - 1;
-                // indexed by idx_v = j: constraint sets are on Euclidean models only
-                let axis = data.joint_axis_world[j];
-                let lin = if model.joints()[j].kind.is_rotational() {
-                    axis.cross(&(p - data.world_from_body[body].translation))
-                } else {
-                    axis
-                };
-                for (k, d) in directions.iter().enumerate() {
-                    a_mat[(first + k, j)] = d.dot(&lin);
-                }
-                body = model.joints()[j].parent;
-            }
-        }
-        Block::Points {
-            b,
-            a,
-            origin,
-            directions,
-        } => {
-            kinematics::point_jacobian(model, data, b.frame, &b.point, lwa, &mut s.j_b)?;
-            let mut diff = position(model, data, b)? - *origin;
-            if let Some(a) = a {
-                kinematics::point_jacobian(model, data, a.frame, &a.point, lwa, &mut s.j_a)?;
-                diff -= position(model, data, a)?;
-            }
-            for (k, d) in directions.iter().enumerate() {
-                h[first + k] = d.dot(&diff);
-            }
-            point_rows(a_mat, first, directions, &s.j_b, a.as_ref().map(|_| &s.j_a));
-        }
-        Block::Orientation {
-            a,
-            b,
-            offset_rotation,
-        } => {
-            kinematics::frame_jacobian(model, data, *a, lwa, &mut s.j_a)?;
-            kinematics::frame_jacobian(model, data, *b, lwa, &mut s.j_b)?;
-            let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
-            h[first..first + 3].copy_from_slice(vee_antisymmetric(&r).as_slice());
-            let m = half_trace_minus(&r) * ra.transpose();
-            add_rotation_rows(a_mat, first, &m, &s.j_b, &s.j_a);
-        }
-        Block::Linear {
-            coefficients,
-            value,
-        } => {
-            let mut sum = -*value;
-            for &(k, c) in coefficients.iter() {
-                sum += c * q[k];
-                a_mat[(first, k)] = c;
-            }
-            h[first] = sum;
-        }
-        Block::Feature {
-            feature,
-            reference,
-            value,
-        } => {
-            feature.value(model, data, q, value)?;
-            for (k, (x, r)) in value.iter().zip(reference.iter()).enumerate() {
-                h[first + k] = x - r;
-            }
-            let shape = (value.len(), a_mat.ncols());
-            feature.jacobian(model, data, q, a_mat.view_mut((first, 0), shape))?;
-        }
-        Block::Formula(f) => {
-            h[first] = f.value.eval(q);
-            for (i, g) in f.gradient.iter_mut() {
-                a_mat[(first, *i)] = g.eval(q);
-            }
-        }
+    let Rows { first, h, a } = rows;
+    let Block {
+        feature,
+        reference,
+        value,
+    } = block;
+    feature.value(model, data, q, value)?;
+    for (k, (x, r)) in value.iter().zip(reference.iter()).enumerate() {
+        h[first + k] = x - r;
     }
-    Ok(())
+    let shape = (value.len(), a.ncols());
+    feature.jacobian(model, data, q, a.view_mut((first, 0), shape))
 }
 
 /// The state `(q, q̇)`.
@@ -1281,116 +1028,25 @@ fn fill_rates(
     model: &Model,
     data: &mut Data,
     state: State<'_>,
-    s: &mut Scratch,
 ) -> Result<()> {
     let Rows {
         first,
         h: out,
         a: adot,
     } = rows;
-    match block {
-        Block::Points {
-            b, a, directions, ..
-        } => {
-            let mut acc = point_drift(model, data, b)?;
-            if let Some(a) = a {
-                acc -= point_drift(model, data, a)?;
-            }
-            for (k, d) in directions.iter().enumerate() {
-                out[first + k] = d.dot(&acc);
-            }
-            if with_adot {
-                kinematics::point_jacobian_time_variation(
-                    model,
-                    data,
-                    b.frame,
-                    &b.point,
-                    &mut s.jd_b,
-                )?;
-                if let Some(a) = a {
-                    kinematics::point_jacobian_time_variation(
-                        model,
-                        data,
-                        a.frame,
-                        &a.point,
-                        &mut s.jd_a,
-                    )?;
-                }
-                point_rows(
-                    adot,
-                    first,
-                    directions,
-                    &s.jd_b,
-                    a.as_ref().map(|_| &s.jd_a),
-                );
-            }
-        }
-        Block::Orientation {
-            a,
-            b,
-            offset_rotation,
-        } => {
-            let (r, ra) = relative_rotation(model, data, *a, *b, offset_rotation)?;
-            let (_, wa) = kinematics::frame_velocity(model, data, *a)?;
-            let (_, wb) = kinematics::frame_velocity(model, data, *b)?;
-            let (_, alpha_a) = kinematics::frame_drift(model, data, *a)?;
-            let (_, alpha_b) = kinematics::frame_drift(model, data, *b)?;
-            let rel = wb - wa;
-            let w = ra.transpose() * rel;
-            let w_dot = ra.transpose() * (alpha_b - alpha_a - wa.cross(&rel));
-            let g = half_trace_minus(&r);
-            let g_dot = half_trace_minus(&(w.cross_matrix() * r));
-            let acc = g_dot * w + g * w_dot;
-            out[first..first + 3].copy_from_slice(acc.as_slice());
-            if with_adot {
-                let (lwa, zero) = (ReferenceFrame::LocalWorldAligned, Vector3::zeros());
-                kinematics::frame_jacobian(model, data, *a, lwa, &mut s.j_a)?;
-                kinematics::frame_jacobian(model, data, *b, lwa, &mut s.j_b)?;
-                kinematics::point_jacobian_time_variation(model, data, *a, &zero, &mut s.jd_a)?;
-                kinematics::point_jacobian_time_variation(model, data, *b, &zero, &mut s.jd_b)?;
-                let m = g * ra.transpose();
-                let m_dot = g_dot * ra.transpose() - m * wa.cross_matrix();
-                add_rotation_rows(adot, first, &m_dot, &s.j_b, &s.j_a);
-                add_rotation_rows(adot, first, &m, &s.jd_b, &s.jd_a);
-            }
-        }
-        Block::Linear { .. } => out[first] = 0.0,
-        Block::Feature { feature, value, .. } => {
-            let m = value.len();
-            if let Some(o) = out.get_mut(first..first + m) {
-                feature.drift(model, data, state.q, state.v, o)?;
-            }
-            if with_adot {
-                let shape = (m, adot.ncols());
-                feature.jacobian_rate(
-                    model,
-                    data,
-                    state.q,
-                    state.v,
-                    adot.view_mut((first, 0), shape),
-                )?;
-            }
-        }
-        Block::Formula(f) => {
-            let (q, v) = (state.q, state.v);
-            let mut sum = 0.0;
-            for (i, j, e) in f.hessian.iter_mut() {
-                let (i, j) = (*i, *j);
-                let x = e.eval(q);
-                sum += if i == j {
-                    x * v[i] * v[i]
-                } else {
-                    2.0 * x * v[i] * v[j]
-                };
-                if with_adot {
-                    adot[(first, j)] += x * v[i];
-                    if i != j {
-                        adot[(first, i)] += x * v[j];
-                    }
-                }
-            }
-            out[first] = sum;
-        }
+    let m = block.value.len();
+    if let Some(o) = out.get_mut(first..first + m) {
+        block.feature.drift(model, data, state.q, state.v, o)?;
+    }
+    if with_adot {
+        let shape = (m, adot.ncols());
+        block.feature.jacobian_rate(
+            model,
+            data,
+            state.q,
+            state.v,
+            adot.view_mut((first, 0), shape),
+        )?;
     }
     Ok(())
 }

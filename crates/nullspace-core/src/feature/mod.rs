@@ -17,6 +17,7 @@
 //! | orientation | [`orientation`] | `log R` | `J_ω` | `α` |
 //! | pose | [`pose`] | `[t; log R]` | `[J_v; J_ω]` | `[a; α]` |
 //! | relative position | [`relative`] | `p_a − p_b` | `J_pa − J_pb` | `a_pa − a_pb` |
+//! | relative pose (weld error) | [`relative_pose`] | `[p_b − p_a; vee((R − Rᵀ)/2)]` | `[J_pb − J_pa; G R_aᵀ ΔJ_ω]` | `[a_pb − a_pa; Ġ w + G ẇ]` |
 //! | joint coordinates | [`joint`] | `q_c` | identity rows | 0 |
 //! | centre of mass | [`com`] | `c` | `J_c` | `Σ m_i a_ci / M` |
 //! | linear map | [`linear`] | `A q` | `A` | 0 |
@@ -56,6 +57,7 @@ pub mod point;
 pub mod pose;
 pub mod projected;
 pub mod relative;
+pub mod relative_pose;
 mod spec;
 
 #[doc(hidden)]

@@ -5,8 +5,14 @@
 //! ```text
 //! f = p                                  (3 rows, world axes)
 //! J = J_p                                the linear rows of the point's LOCAL_WORLD_ALIGNED Jacobian
-//! J̇ q̇ = a_f + α × r + ω × (ω × r)       r = R_f point, (a_f, α) the frame's drift, ω its angular velocity
+//! J̇ q̇ = a_b + α × r + ω × (ω × r)       r = p − o_b, (a_b, α) the drift of the frame's body, ω its angular velocity
 //! ```
+//!
+//! Projected on directions `d_k` ([`super::projected`]) on a model whose joints all have one
+//! degree of freedom and q = θ, the rows `d_kᵀ J_p` are written straight from the joint axes
+//! of the forward kinematics (`d_k · (a_j × (p − o_j))` revolute, `d_k · a_j` prismatic, over
+//! the joints that move the point), so that a constraint of points needs no joint Jacobian
+//! columns.
 //!
 //! (Siciliano et al. 2009, §3.1; the classical acceleration of a point of a rigid body at
 //! `q̈ = 0`, Featherstone 2008, §2.11.)
@@ -56,12 +62,53 @@ impl Point {
         Ok(kinematics::frame_placement(model, data, self.frame)?.transform_point(&self.point))
     }
 
-    /// Its classical acceleration at q̈ = 0 (world axes).
+    /// Its classical acceleration at q̈ = 0 (world axes), from its body's drift:
+    /// `a_b + α × r + ω × (ω × r)`, `r = R_b (t_bf + R_bf point)` the point relative to the
+    /// body's origin (one placement).
     pub(crate) fn acceleration(&self, model: &Model, data: &Data) -> Result<Vector3<f64>> {
-        let (lin, ang) = kinematics::frame_drift(model, data, self.frame)?;
-        let (_, w) = kinematics::frame_velocity(model, data, self.frame)?;
-        let r = kinematics::frame_placement(model, data, self.frame)?.rotation * self.point;
-        Ok(lin + ang.cross(&r) + w.cross(&w.cross(&r)))
+        data.check_model(model)?;
+        let f = model.frame(self.frame)?;
+        let b = f.body;
+        let rb = data.world_from_body[b].rotation;
+        let r = rb * f.body_from_frame.transform_point(&self.point);
+        let (w, dw) = (data.angular_velocity[b], data.angular_drift[b]);
+        Ok(data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r)))
+    }
+
+    /// True when [`Point::axis_rows`] applies: one-degree-of-freedom joints and q = θ.
+    pub(crate) fn reads_joint_axes(model: &Model) -> bool {
+        model.coordinates().is_identity() && model.is_euclidean()
+    }
+
+    /// The fast path of the rows `d_kᵀ J_p` when [`Point::reads_joint_axes`]: straight from
+    /// the joint axes of the forward kinematics, `d_k · (a_j × (p − o_j))` for a revolute
+    /// joint j and `d_k · a_j` for a prismatic one, over the joints that move the point
+    /// (column j = joint j, since q = θ); no joint Jacobian columns needed.
+    pub(crate) fn axis_rows(
+        &self,
+        model: &Model,
+        data: &Data,
+        directions: &[Vector3<f64>],
+        out: &mut DMatrixViewMut<'_, f64>,
+    ) -> Result<()> {
+        let p = self.position(model, data)?;
+        out.fill(0.0);
+        let mut body = model.frame(self.frame)?.body;
+        while body != 0 {
+            let j = body - 1;
+            let joint = &model.joints()[j];
+            let axis = data.joint_axis_world[j];
+            let lin = if joint.kind.is_rotational() {
+                axis.cross(&(p - data.world_from_body[body].translation))
+            } else {
+                axis
+            };
+            for (k, d) in directions.iter().enumerate() {
+                out[(k, j)] = d.dot(&lin);
+            }
+            body = joint.parent;
+        }
+        Ok(())
     }
 
     /// The 6×nv LOCAL_WORLD_ALIGNED point Jacobian (linear rows first), in its workspace.

@@ -102,6 +102,27 @@ impl Projected {
         }
     }
 
+    /// The inner point when its direction rows are written from the joint axes
+    /// ([`super::point`]'s fast path): a point seen along directions, on a model of
+    /// one-degree-of-freedom joints with q = θ.
+    fn point_on_axes(&self, model: &Model) -> Option<&super::point::Point> {
+        match (&*self.inner, &self.selection) {
+            (FeatureKind::Point(p), Selection::Directions { .. })
+                if super::point::Point::reads_joint_axes(model) =>
+            {
+                Some(p)
+            }
+            _ => None,
+        }
+    }
+
+    /// True when its Jacobian reads the joint Jacobian columns of
+    /// [`crate::kinematics::compute_joint_jacobians`] (false for a point along directions
+    /// on the fast path, which reads the joint axes of the forward kinematics only).
+    pub(crate) fn needs_joint_columns(&self, model: &Model) -> bool {
+        self.inner.needs().kinematics && self.point_on_axes(model).is_none()
+    }
+
     fn project(&self, g: &[f64], subtract_origin: bool, out: &mut [f64]) {
         match &self.selection {
             Selection::Rows(rows) => {
@@ -162,6 +183,12 @@ impl Feature for Projected {
         q: &[f64],
         out: DMatrixViewMut<'_, f64>,
     ) -> Result<()> {
+        if let (Some(point), Selection::Directions { directions, .. }) =
+            (self.point_on_axes(model), &self.selection)
+        {
+            let mut out = out;
+            return point.axis_rows(model, data, directions, &mut out);
+        }
         let shape = self.jacobian.shape();
         self.inner
             .jacobian(model, data, q, self.jacobian.view_mut((0, 0), shape))?;

@@ -8,7 +8,7 @@
 use super::projected::{Projected, Selection};
 use super::{
     Feature, Needs, Target, com, formula, joint, linear, orientation, point, pose, projected,
-    relative,
+    relative, relative_pose,
 };
 use crate::data::Data;
 use crate::expr::Expr;
@@ -663,6 +663,8 @@ pub enum FeatureKind {
     Pose(pose::Pose),
     /// The relative position of two frames' points.
     RelativePosition(relative::RelativePosition),
+    /// The relative pose of two frames against an offset (a weld's error).
+    RelativePose(Box<relative_pose::RelativePose>),
     /// Generalized coordinates.
     Joint(joint::Joint),
     /// The centre of mass.
@@ -683,6 +685,7 @@ macro_rules! dispatch {
             FeatureKind::Orientation($f) => $body,
             FeatureKind::Pose($f) => $body,
             FeatureKind::RelativePosition($f) => $body,
+            FeatureKind::RelativePose($f) => $body,
             FeatureKind::Joint($f) => $body,
             FeatureKind::CenterOfMass($f) => $body,
             FeatureKind::Linear($f) => $body,
@@ -773,6 +776,7 @@ impl FeatureKind {
             }
             FeatureKind::Point(_)
             | FeatureKind::RelativePosition(_)
+            | FeatureKind::RelativePose(_)
             | FeatureKind::Joint(_)
             | FeatureKind::CenterOfMass(_)
             | FeatureKind::Linear(_)

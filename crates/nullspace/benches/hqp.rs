@@ -14,7 +14,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix6xX, Vector3};
 use nullspace::redundancy::bounds::{ModelLimits, velocity_box};
 use nullspace::redundancy::hqp::HqpSolver;
-use nullspace::tasks::inequality::point_above_plane;
+use nullspace::redundancy::hqp_tasks::{InequalityKind, InequalityTask, PlaneTask};
+use nullspace::tasks::inequality::BoundedRows;
 use nullspace::{Data, builtin, kinematics};
 use std::hint::black_box;
 
@@ -56,7 +57,19 @@ fn raw_steps() -> Vec<Step> {
     );
     let mut data = Data::new(&model);
     let nv = model.nv();
-    let (mut j6, mut row) = (Matrix6xX::zeros(nv), vec![0.0; nv]);
+    let mut j6 = Matrix6xX::zeros(nv);
+    let above = InequalityTask {
+        name: "elbow".into(),
+        kind: InequalityKind::Plane(PlaneTask {
+            frame: elbow,
+            point: Vector3::zeros(),
+            normal: Vector3::z(),
+            offset: 0.45,
+        }),
+        gain: 20.0,
+    };
+    let (feature, lower, upper) = above.feature_and_bounds(&model).unwrap();
+    let mut plane = BoundedRows::new(&model, feature);
     let rest = [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8];
     (0..200)
         .map(|t| {
@@ -83,18 +96,10 @@ fn raw_steps() -> Vec<Step> {
             // a fast hand motion: saturates the box on part of the path
             let dx: Vec<f64> = (0..6).map(|r| 0.8 * (s + 0.7 * r as f64).cos()).collect();
             // the elbow stays above 0.45 m (its height varies around it along the path)
-            let b = point_above_plane(
-                &model,
-                &mut data,
-                elbow,
-                &Vector3::zeros(),
-                &Vector3::z(),
-                0.45,
-                20.0,
-                &mut j6,
-                &mut row,
-            )
-            .unwrap();
+            plane
+                .evaluate(&model, &mut data, &q, &lower, &upper, 20.0)
+                .unwrap();
+            let (row, b) = plane.row(0).unwrap();
             let (mut lo, mut hi) = (vec![0.0; model.nq()], vec![0.0; model.nq()]);
             velocity_box(&limits.view(), &q, 0.01, &mut lo, &mut hi).unwrap();
             let posture: Vec<f64> = (0..N).map(|i| 2.0 * (rest[i] - q[i])).collect();

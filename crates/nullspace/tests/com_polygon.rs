@@ -3,10 +3,11 @@
 //! that keeps its CoM over its foot while its hand reaches out (HQP in CLIK).
 
 use crate::common::data_path;
-use nalgebra::Matrix3xX;
+use crate::inequality_tasks::task_rows;
 use nullspace::io::scenario;
+use nullspace::redundancy::hqp_tasks::{ComPolygonTask, InequalityKind};
 use nullspace::rng::SplitMix64;
-use nullspace::tasks::inequality::{RowBounds, SupportPolygon, com_in_polygon};
+use nullspace::tasks::inequality::SupportPolygon;
 use nullspace::{Data, Model, kinematics};
 
 const FOOT: [[f64; 2]; 4] = [[-0.08, -0.07], [0.14, -0.07], [0.14, 0.07], [-0.08, 0.07]];
@@ -98,17 +99,15 @@ fn the_rows_match_finite_differences_of_the_com() {
     let poly = SupportPolygon::new(&FOOT, "foot").unwrap();
     let (n, m) = (model.nv(), poly.edges());
     let mut rng = SplitMix64::new(31);
-    let (mut j3, mut jac) = (Matrix3xX::zeros(n), vec![0.0; m * n]);
-    let zero = RowBounds {
-        value: 0.0,
-        lo: 0.0,
-        hi: 0.0,
+    let kind = || {
+        InequalityKind::ComPolygon(ComPolygonTask {
+            polygon: poly.clone(),
+        })
     };
-    let mut out = vec![zero; m];
     for _ in 0..20 {
         let q: Vec<f64> = (0..n).map(|_| rng.uniform(-0.8, 0.8)).collect();
-        kinematics::compute_joint_jacobians(&model, &mut data, &q).unwrap();
-        com_in_polygon(&model, &mut data, &poly, 7.0, &mut j3, &mut jac, &mut out).unwrap();
+        let (jac, out) = task_rows(&model, &mut data, &q, kind(), 7.0).unwrap();
+        assert_eq!((jac.len(), out.len()), (m * n, m));
         let c = com_xy(&model, &mut data, &q);
         for i in 0..m {
             let (a, b) = (poly.normals[i], poly.offsets[i]);
@@ -131,20 +130,8 @@ fn the_rows_match_finite_differences_of_the_com() {
             }
         }
     }
-    // wrong sizes and a bad gain are refused
-    assert!(com_in_polygon(&model, &mut data, &poly, 0.0, &mut j3, &mut jac, &mut out).is_err());
-    assert!(
-        com_in_polygon(
-            &model,
-            &mut data,
-            &poly,
-            1.0,
-            &mut j3,
-            &mut jac[1..],
-            &mut out
-        )
-        .is_err()
-    );
+    // a bad gain is refused
+    assert!(task_rows(&model, &mut data, &vec![0.0; n], kind(), 0.0).is_err());
 }
 
 #[test]

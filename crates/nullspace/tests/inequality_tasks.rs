@@ -1,49 +1,65 @@
 //! Issue 12 §3: inequality task rows from geometry (plane, distance, position bounds, joint
-//! limit margins) against central finite differences of their values.
+//! limit margins) against central finite differences of their values. (Since issue 13 §3
+//! every kind is a feature with bounds: the rows come from
+//! `InequalityTask::feature_and_bounds` and `BoundedRows`.)
 
-use nalgebra::{Matrix6xX, Vector3};
-use nullspace::rng::SplitMix64;
-use nullspace::tasks::inequality::{
-    RowBounds, joint_limit_margin, point_above_plane, point_distance, position_bounds,
+use nalgebra::Vector3;
+use nullspace::redundancy::hqp_tasks::{
+    DistanceTask, InequalityKind, InequalityTask, JointLimitsTask, PlaneTask, PositionBoundsTask,
 };
+use nullspace::rng::SplitMix64;
+use nullspace::tasks::inequality::{BoundedRows, RowBounds};
 use nullspace::{Data, Model, builtin, kinematics};
+
+/// The rows (row-major, nv columns) and bounds of an inequality task at q, or its error.
+pub(crate) fn task_rows(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    kind: InequalityKind,
+    gain: f64,
+) -> nullspace::Result<(Vec<f64>, Vec<RowBounds>)> {
+    let task = InequalityTask {
+        name: "t".into(),
+        kind,
+        gain,
+    };
+    let (f, lower, upper) = task.feature_and_bounds(model)?;
+    let mut rows = BoundedRows::new(model, f);
+    kinematics::compute_joint_jacobians(model, data, q)?;
+    rows.evaluate(model, data, q, &lower, &upper, gain)?;
+    let (mut jac, mut bounds) = (Vec::new(), Vec::new());
+    for r in 0..rows.rows() {
+        let (a, b) = rows.row(r).unwrap();
+        jac.extend_from_slice(a);
+        bounds.push(b);
+    }
+    Ok((jac, bounds))
+}
 
 const H: f64 = 1e-6;
 
 /// Row and bounds of one geometric inequality at q, for one of the three geometric kinds.
 fn geometric_row(model: &Model, data: &mut Data, q: &[f64], kind: usize) -> (Vec<f64>, RowBounds) {
-    kinematics::compute_joint_jacobians(model, data, q).unwrap();
-    let tool = model.frame_id("tool0").unwrap();
+    let frame = model.frame_id("tool0").unwrap();
     let point = Vector3::new(0.02, -0.01, 0.05);
-    let mut j6 = Matrix6xX::zeros(model.nv());
-    let mut row = vec![0.0; model.nv()];
-    let b = match kind {
-        0 => point_above_plane(
-            model,
-            data,
-            tool,
-            &point,
-            &Vector3::new(0.3, -0.2, 1.0),
-            0.1,
-            4.0,
-            &mut j6,
-            &mut row,
-        ),
-        _ => point_distance(
-            model,
-            data,
-            tool,
-            &point,
-            &Vector3::new(0.1, 0.2, 0.3),
-            0.25,
-            if kind == 1 { f64::INFINITY } else { 0.6 },
-            4.0,
-            &mut j6,
-            &mut row,
-        ),
-    }
-    .unwrap();
-    (row, b)
+    let kind = match kind {
+        0 => InequalityKind::Plane(PlaneTask {
+            frame,
+            point,
+            normal: Vector3::new(0.3, -0.2, 1.0),
+            offset: 0.1,
+        }),
+        _ => InequalityKind::Distance(DistanceTask {
+            frame,
+            point,
+            center: Vector3::new(0.1, 0.2, 0.3),
+            min: 0.25,
+            max: if kind == 1 { f64::INFINITY } else { 0.6 },
+        }),
+    };
+    let (row, b) = task_rows(model, data, q, kind, 4.0).unwrap();
+    (row, b[0])
 }
 
 fn perturbed(q: &[f64], k: usize, h: f64) -> Vec<f64> {
@@ -91,31 +107,16 @@ fn plane_and_distance_rows_match_finite_differences() {
     }
 }
 
-fn position(model: &Model, data: &mut Data, q: &[f64]) -> (Vec<f64>, [RowBounds; 3]) {
-    kinematics::compute_joint_jacobians(model, data, q).unwrap();
-    let tool = model.frame_id("tool0").unwrap();
-    let mut j6 = Matrix6xX::zeros(model.nv());
-    let mut jac = vec![0.0; 3 * model.nv()];
-    let mut out = [RowBounds {
-        value: 0.0,
-        lo: 0.0,
-        hi: 0.0,
-    }; 3];
+fn position(model: &Model, data: &mut Data, q: &[f64]) -> (Vec<f64>, Vec<RowBounds>) {
     let inf = f64::INFINITY;
-    position_bounds(
-        model,
-        data,
-        tool,
-        &Vector3::new(0.0, 0.0, 0.1),
-        &Vector3::new(-0.3, -inf, 0.05),
-        &Vector3::new(0.3, 0.4, inf),
-        2.0,
-        &mut j6,
-        &mut jac,
-        &mut out,
-    )
-    .unwrap();
-    (jac, out)
+    let kind = InequalityKind::PositionBounds(PositionBoundsTask {
+        frame: model.frame_id("tool0").unwrap(),
+        point: Vector3::new(0.0, 0.0, 0.1),
+        components: vec![0, 1, 2],
+        lower: vec![-0.3, -inf, 0.05],
+        upper: vec![0.3, 0.4, inf],
+    });
+    task_rows(model, data, q, kind, 2.0).unwrap()
 }
 
 #[test]
@@ -148,15 +149,16 @@ fn position_bound_rows_match_finite_differences() {
 fn joint_limit_margin_rows_are_the_identity_with_damped_bounds() {
     let (q_min, q_max) = ([-1.0, -2.0, f64::NEG_INFINITY], [1.0, 0.5, f64::INFINITY]);
     let q = [0.95, -1.0, 3.0];
-    let (mut jac, mut out) = (
-        [0.0; 9],
-        [RowBounds {
-            value: 0.0,
-            lo: 0.0,
-            hi: 0.0,
-        }; 3],
-    );
-    joint_limit_margin(&q, &q_min, &q_max, 0.1, 3.0, &mut jac, &mut out).unwrap();
+    let model = builtin::load("planar3r-absolute").unwrap();
+    let mut data = Data::new(&model);
+    let limits = |margin: f64| {
+        InequalityKind::JointLimits(JointLimitsTask {
+            margin,
+            q_min: q_min.to_vec(),
+            q_max: q_max.to_vec(),
+        })
+    };
+    let (jac, out) = task_rows(&model, &mut data, &q, limits(0.1), 3.0).unwrap();
     // finite differences of f(q) = q_i are the identity
     for i in 0..3 {
         for k in 0..3 {
@@ -175,59 +177,44 @@ fn joint_limit_margin_rows_are_the_identity_with_damped_bounds() {
     assert!((out[1].hi - 3.0 * (0.4 + 1.0)).abs() < 1e-12);
     assert_eq!((out[2].lo, out[2].hi), (f64::NEG_INFINITY, f64::INFINITY));
     // limits closer than twice the margin, and a bad gain, are named
-    let e = joint_limit_margin(&q, &q_min, &q_max, 1.1, 3.0, &mut jac, &mut out).unwrap_err();
+    let e = task_rows(&model, &mut data, &q, limits(1.1), 3.0).unwrap_err();
     assert!(e.to_string().contains("coordinate 0"), "{e}");
-    assert!(joint_limit_margin(&q, &q_min, &q_max, 0.1, 0.0, &mut jac, &mut out).is_err());
+    assert!(task_rows(&model, &mut data, &q, limits(0.1), 0.0).is_err());
 }
 
 #[test]
 fn distance_at_the_centre_and_degenerate_planes_are_errors_not_nan() {
     let model = builtin::load("planar3r-absolute").unwrap();
     let mut data = Data::new(&model);
-    kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
     let ee = model.frame_id("ee").unwrap();
-    let (mut j6, mut row) = (Matrix6xX::zeros(3), [0.0; 3]);
     let tip = Vector3::new(3.0, 0.0, 0.0);
-    let e = point_distance(
-        &model,
-        &mut data,
-        ee,
-        &Vector3::zeros(),
-        &tip,
-        0.5,
-        f64::INFINITY,
-        1.0,
-        &mut j6,
-        &mut row,
-    )
-    .unwrap_err();
+    let q = [0.0; 3];
+    let at_tip = InequalityKind::Distance(DistanceTask {
+        frame: ee,
+        point: Vector3::zeros(),
+        center: tip,
+        min: 0.5,
+        max: f64::INFINITY,
+    });
+    let e = task_rows(&model, &mut data, &q, at_tip, 1.0).unwrap_err();
     assert!(e.to_string().contains("undefined"), "{e}");
-    let e = point_above_plane(
+    let plane = |normal: Vector3<f64>| {
+        InequalityKind::Plane(PlaneTask {
+            frame: ee,
+            point: Vector3::zeros(),
+            normal,
+            offset: 0.0,
+        })
+    };
+    let e = task_rows(
         &model,
         &mut data,
-        ee,
-        &Vector3::zeros(),
-        &Vector3::new(0.0, f64::NAN, 0.0),
-        0.0,
+        &q,
+        plane(Vector3::new(0.0, f64::NAN, 0.0)),
         1.0,
-        &mut j6,
-        &mut row,
     )
     .unwrap_err();
     assert!(e.to_string().contains("normal"), "{e}");
-    let mut short = [0.0; 2];
-    assert!(
-        point_above_plane(
-            &model,
-            &mut data,
-            ee,
-            &Vector3::zeros(),
-            &Vector3::z(),
-            0.0,
-            1.0,
-            &mut j6,
-            &mut short
-        )
-        .is_err()
-    );
+    let e = task_rows(&model, &mut data, &q, plane(Vector3::zeros()), 1.0).unwrap_err();
+    assert!(e.to_string().contains("normal"), "{e}");
 }

@@ -18,6 +18,7 @@
 //! | pose | [`pose`] | `[t; log R]` | `[J_v; J_ω]` | `[a; α]` |
 //! | relative position | [`relative`] | `p_a − p_b` | `J_pa − J_pb` | `a_pa − a_pb` |
 //! | relative pose (weld error) | [`relative_pose`] | `[p_b − p_a; vee((R − Rᵀ)/2)]` | `[J_pb − J_pa; G R_aᵀ ΔJ_ω]` | `[a_pb − a_pa; Ġ w + G ẇ]` |
+//! | distance | [`distance`] | `‖p_a − p_b‖` | `uᵀ (J_pa − J_pb)` | `u · a_d + (‖ḋ‖² − (u·ḋ)²)/‖d‖` |
 //! | joint coordinates | [`joint`] | `q_c` | identity rows | 0 |
 //! | centre of mass | [`com`] | `c` | `J_c` | `Σ m_i a_ci / M` |
 //! | linear map | [`linear`] | `A q` | `A` | 0 |
@@ -48,6 +49,7 @@
 //! ```
 
 pub mod com;
+pub mod distance;
 pub mod draw;
 pub mod formula;
 pub mod joint;

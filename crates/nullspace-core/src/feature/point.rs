@@ -75,6 +75,15 @@ impl Point {
         Ok(data.origin_drift[b] + dw.cross(&r) + w.cross(&w.cross(&r)))
     }
 
+    /// Its velocity (world axes), from its body's: `v_b + ω × r`, `r = p − o_b`.
+    pub(crate) fn velocity(&self, model: &Model, data: &Data) -> Result<Vector3<f64>> {
+        data.check_model(model)?;
+        let f = model.frame(self.frame)?;
+        let b = f.body;
+        let r = data.world_from_body[b].rotation * f.body_from_frame.transform_point(&self.point);
+        Ok(data.origin_velocity[b] + data.angular_velocity[b].cross(&r))
+    }
+
     /// True when [`Point::axis_rows`] applies: one-degree-of-freedom joints and q = θ.
     pub(crate) fn reads_joint_axes(model: &Model) -> bool {
         model.coordinates().is_identity() && model.is_euclidean()

@@ -7,8 +7,8 @@
 
 use super::projected::{Projected, Selection};
 use super::{
-    Feature, Needs, Target, com, formula, joint, linear, orientation, point, pose, projected,
-    relative, relative_pose,
+    Feature, Needs, Target, com, distance, formula, joint, linear, orientation, point, pose,
+    projected, relative, relative_pose,
 };
 use crate::data::Data;
 use crate::expr::Expr;
@@ -663,6 +663,8 @@ pub enum FeatureKind {
     Pose(pose::Pose),
     /// The relative position of two frames' points.
     RelativePosition(relative::RelativePosition),
+    /// The distance between a point and a world point or another point.
+    Distance(distance::Distance),
     /// The relative pose of two frames against an offset (a weld's error).
     RelativePose(Box<relative_pose::RelativePose>),
     /// Generalized coordinates.
@@ -686,6 +688,7 @@ macro_rules! dispatch {
             FeatureKind::Pose($f) => $body,
             FeatureKind::RelativePosition($f) => $body,
             FeatureKind::RelativePose($f) => $body,
+            FeatureKind::Distance($f) => $body,
             FeatureKind::Joint($f) => $body,
             FeatureKind::CenterOfMass($f) => $body,
             FeatureKind::Linear($f) => $body,
@@ -777,6 +780,7 @@ impl FeatureKind {
             FeatureKind::Point(_)
             | FeatureKind::RelativePosition(_)
             | FeatureKind::RelativePose(_)
+            | FeatureKind::Distance(_)
             | FeatureKind::Joint(_)
             | FeatureKind::CenterOfMass(_)
             | FeatureKind::Linear(_)

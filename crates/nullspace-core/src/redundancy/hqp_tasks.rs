@@ -2,9 +2,11 @@
 //! stack: the CLIK step of `[solver] method = "hqp"` ([`crate::redundancy::clik`]).
 //!
 //! Each inequality task is one typed spec ([`InequalityKind`]: one struct per kind) with a
-//! gain K > 0 and gives, at q, rows `K (f_min − f(q)) ≤ J q̇ ≤ K (f_max − f(q))`
-//! ([`crate::tasks::inequality`], the velocity damper of Faverjon & Tournassoud 1987 and the
-//! inequality tasks of Kanoun, Lamiraux & Wieber, T-RO 2011):
+//! gain K > 0. Each kind is a feature of [`crate::feature`] with bounds
+//! ([`InequalityTask::feature_and_bounds`]: the table of [`crate::tasks::inequality`]), which
+//! gives, at q, rows `K (f_min − f(q)) ≤ J q̇ ≤ K (f_max − f(q))` ([`BoundedRows`], the
+//! velocity damper of Faverjon & Tournassoud 1987 and the inequality tasks of Kanoun,
+//! Lamiraux & Wieber, T-RO 2011):
 //!
 //! | kind | f(q) | rows |
 //! |---|---|---|
@@ -39,10 +41,15 @@
 //! ```
 
 use super::hqp::{HqpSolver, RowState};
-use crate::tasks::inequality::{self, RowBounds, SupportPolygon};
+use crate::feature::distance::Distance;
+use crate::feature::joint::Joint;
+use crate::feature::point::Point;
+use crate::feature::projected::{Projected, Selection};
+use crate::feature::{Feature, FeatureKind, com::CenterOfMass};
+use crate::tasks::inequality::{BoundedRows, RowBounds, SupportPolygon, check_gain};
 use crate::tasks::{Stack, StackState};
 use crate::{Data, Error, Model, Result};
-use nalgebra::{Matrix3xX, Matrix6xX, Vector3};
+use nalgebra::Vector3;
 
 /// Chosen world components of a frame's point within `[lower, upper]` (±∞ for an open side).
 ///
@@ -126,7 +133,8 @@ pub struct JointLimitsTask {
 }
 
 /// The centre of mass's ground projection (world x, y) inside a convex support polygon
-/// (`type = "com_polygon", vertices = [[x, y], …]`; [`inequality::com_in_polygon`]).
+/// (`type = "com_polygon", vertices = [[x, y], …]`; the centre of mass along the edges'
+/// outward normals, one upper bound per edge).
 ///
 /// ```
 /// use nullspace::tasks::inequality::SupportPolygon;
@@ -239,6 +247,176 @@ impl InequalityTask {
             InequalityKind::Feature(b) => b.feature.dim(),
         }
     }
+}
+
+impl InequalityTask {
+    /// Its feature and the bounds of its rows, `f_min ≤ f(q) ≤ f_max` (±∞ for open sides):
+    /// the table of [`crate::tasks::inequality`]. The data are checked here, naming the
+    /// task.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::OutOfRange`] for bounds that leave no room (a lower bound above the upper
+    /// one, a margin wider than half the limits), [`Error::NonFinite`] or
+    /// [`Error::InvalidArgument`] for a zero or non-finite normal, centre or offset,
+    /// [`Error::Dimension`] for bounds of the wrong length, [`Error::Unsupported`] for joint
+    /// limits on a model with nq ≠ nv, and the errors of the feature's construction.
+    ///
+    /// ```
+    /// # use nullspace::redundancy::hqp_tasks::*;
+    /// use nullspace::feature::Feature;
+    /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+    /// let jl = JointLimitsTask { margin: 0.1, q_min: vec![-1.0; 3], q_max: vec![1.0; 3] };
+    /// let t = InequalityTask { name: "jl".into(), kind: InequalityKind::JointLimits(jl), gain: 5.0 };
+    /// let (f, lower, upper) = t.feature_and_bounds(&model).unwrap();
+    /// assert_eq!((f.dim(), lower[0], upper[2]), (3, -0.9, 0.9));
+    /// ```
+    pub fn feature_and_bounds(&self, model: &Model) -> Result<(FeatureKind, Vec<f64>, Vec<f64>)> {
+        let what = format!("task '{}'", self.name);
+        let inf = f64::INFINITY;
+        Ok(match &self.kind {
+            InequalityKind::PositionBounds(p) => position_feature(model, &what, p)?,
+            InequalityKind::Plane(p) => {
+                let norm = p.normal.norm();
+                if !(norm > 0.0) || !norm.is_finite() || !p.offset.is_finite() {
+                    return Err(Error::InvalidArgument {
+                        what,
+                        message: format!(
+                            "need a finite nonzero normal and a finite offset, got {:?}, {}",
+                            p.normal, p.offset
+                        ),
+                    });
+                }
+                let along = Selection::Directions {
+                    directions: vec![p.normal / norm],
+                    origin: Vector3::zeros(),
+                };
+                let point = FeatureKind::Point(Point::new(model, p.frame, p.point));
+                let f = FeatureKind::Projected(Projected::new(model, point, along));
+                (f, vec![p.offset], vec![inf])
+            }
+            InequalityKind::Distance(d) => {
+                if d.min.is_nan() || d.max.is_nan() || d.min > d.max {
+                    return Err(Error::OutOfRange {
+                        what,
+                        message: format!("need min ≤ max, got [{}, {}]", d.min, d.max),
+                    });
+                }
+                crate::error::check_finite(&format!("{what} center"), d.center.as_slice())?;
+                let point = Point::new(model, d.frame, d.point);
+                let f = FeatureKind::Distance(Distance::to_world_point(point, d.center));
+                (f, vec![d.min], vec![d.max])
+            }
+            InequalityKind::JointLimits(j) => joint_limits_feature(model, &what, j)?,
+            InequalityKind::ComPolygon(c) => {
+                if !(model.total_mass() > 0.0) {
+                    return Err(Error::Unsupported {
+                        what,
+                        message: "the model has no mass: its centre of mass is undefined".into(),
+                    });
+                }
+                let normals = c.polygon.normals.iter();
+                let along = Selection::Directions {
+                    directions: normals.map(|a| Vector3::new(a[0], a[1], 0.0)).collect(),
+                    origin: Vector3::zeros(),
+                };
+                let com = FeatureKind::CenterOfMass(CenterOfMass::new(model));
+                let f = FeatureKind::Projected(Projected::new(model, com, along));
+                (f, vec![-inf; c.polygon.edges()], c.polygon.offsets.clone())
+            }
+            InequalityKind::Feature(b) => {
+                let f = b.feature.build(model, model.parameters(), &what)?;
+                if b.lower.len() != f.dim() || b.upper.len() != f.dim() {
+                    return Err(Error::Dimension {
+                        what: format!("{what} bounds"),
+                        expected: f.dim(),
+                        got: b.lower.len().min(b.upper.len()),
+                    });
+                }
+                (f, b.lower.clone(), b.upper.clone())
+            }
+        })
+    }
+}
+
+/// The point (or some of its world components) of a position-bounds task, and its box.
+fn position_feature(
+    model: &Model,
+    what: &str,
+    p: &PositionBoundsTask,
+) -> Result<(FeatureKind, Vec<f64>, Vec<f64>)> {
+    crate::tasks::check_components(&p.components).map_err(|message| Error::InvalidArgument {
+        what: format!("{what} components"),
+        message,
+    })?;
+    let m = p.components.len();
+    for (k, b) in [&p.lower, &p.upper].into_iter().enumerate() {
+        if b.len() != m {
+            return Err(Error::Dimension {
+                what: format!("{what} {} bounds", ["lower", "upper"][k]),
+                expected: m,
+                got: b.len(),
+            });
+        }
+    }
+    for ((c, l), u) in p.components.iter().zip(&p.lower).zip(&p.upper) {
+        if l.is_nan() || u.is_nan() || l > u {
+            return Err(Error::OutOfRange {
+                what: what.into(),
+                message: format!("component {c}: need lower ≤ upper, got [{l}, {u}]"),
+            });
+        }
+    }
+    let point = FeatureKind::Point(Point::new(model, p.frame, p.point));
+    let f = if p.components == [0, 1, 2] {
+        point
+    } else {
+        let rows = Selection::Rows(p.components.clone());
+        FeatureKind::Projected(Projected::new(model, point, rows))
+    };
+    Ok((f, p.lower.clone(), p.upper.clone()))
+}
+
+/// Every coordinate of a joint-limits task, within its limits less the margin.
+fn joint_limits_feature(
+    model: &Model,
+    what: &str,
+    j: &JointLimitsTask,
+) -> Result<(FeatureKind, Vec<f64>, Vec<f64>)> {
+    let n = model.nv();
+    if model.nq() != n {
+        return Err(Error::Unsupported {
+            what: what.into(),
+            message: format!(
+                "joint limits need nq = nv (nq = {}, nv = {n}): a multi-DoF joint has no \
+                 limits per coordinate",
+                model.nq()
+            ),
+        });
+    }
+    crate::error::check_length(&format!("{what} lower limits"), n, j.q_min.len())?;
+    crate::error::check_length(&format!("{what} upper limits"), n, j.q_max.len())?;
+    if !(j.margin >= 0.0) || !j.margin.is_finite() {
+        return Err(Error::OutOfRange {
+            what: what.into(),
+            message: format!("the margin must be finite and ≥ 0, got {}", j.margin),
+        });
+    }
+    let lower: Vec<f64> = j.q_min.iter().map(|l| l + j.margin).collect();
+    let upper: Vec<f64> = j.q_max.iter().map(|u| u - j.margin).collect();
+    for (i, (lo, hi)) in lower.iter().zip(&upper).enumerate() {
+        if lo.is_nan() || hi.is_nan() || lo > hi {
+            return Err(Error::OutOfRange {
+                what: what.into(),
+                message: format!(
+                    "coordinate {i}: limits [{}, {}] with margin {} leave no room",
+                    j.q_min[i], j.q_max[i], j.margin
+                ),
+            });
+        }
+    }
+    let coordinates = (0..n).collect();
+    Ok((FeatureKind::Joint(Joint { coordinates }), lower, upper))
 }
 
 /// One HQP level: the stack level whose equality tasks it holds (if any) and the inequality
@@ -364,7 +542,8 @@ pub struct HqpStep {
     jac: Vec<Vec<f64>>,
     lo: Vec<Vec<f64>>,
     hi: Vec<Vec<f64>>,
-    scratch: Scratch,
+    /// Each inequality task's feature rows and bounds.
+    features: Vec<BoundedTask>,
     /// Global index of each inequality task's first row.
     first_row: Vec<usize>,
     slacks: Vec<f64>,
@@ -406,19 +585,19 @@ impl HqpStep {
                 return Err(bad(format!("a level refers to no task: {l:?}")));
             }
         }
-        for t in &layout.inequalities {
-            if let InequalityKind::JointLimits(j) = &t.kind {
-                if model.nq() != n || j.q_min.len() != n || j.q_max.len() != n {
-                    return Err(bad(format!(
-                        "task '{}': joint limits need nq = nv = {} limits (nq = {})",
-                        t.name,
-                        n,
-                        model.nq()
-                    )));
-                }
-            }
-        }
-        let features = crate::tasks::inequality::BoundedRows::of_layout(model, layout)?;
+        let features = layout
+            .inequalities
+            .iter()
+            .map(|t| {
+                check_gain(&format!("task '{}'", t.name), t.gain)?;
+                let (f, lower, upper) = t.feature_and_bounds(model)?;
+                Ok(BoundedTask {
+                    rows: BoundedRows::new(model, f),
+                    lower,
+                    upper,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
         let rows = layout.level_rows(model, stack);
         if let Some(k) = rows.iter().position(|&r| r == 0) {
             return Err(bad(format!("level {} has no rows", k + 1)));
@@ -437,40 +616,15 @@ impl HqpStep {
             offset += r;
         }
         let total: usize = rows.iter().sum();
-        let edges = layout
-            .inequalities
-            .iter()
-            .map(|t| match &t.kind {
-                InequalityKind::ComPolygon(c) => c.polygon.edges(),
-                _ => 0,
-            })
-            .max()
-            .unwrap_or(0);
         let mut hqp = HqpSolver::new(n, total.max(1), rows.len().max(1))?;
         hqp.rank_tolerance = rank_tolerance;
-        let zero = RowBounds {
-            value: 0.0,
-            lo: 0.0,
-            hi: 0.0,
-        };
         Ok(HqpStep {
             hqp,
             layout: layout.clone(),
             jac: rows.iter().map(|&m| vec![0.0; m * n]).collect(),
             lo: rows.iter().map(|&m| vec![0.0; m]).collect(),
             hi: rows.iter().map(|&m| vec![0.0; m]).collect(),
-            scratch: Scratch {
-                j6: Matrix6xX::zeros(n),
-                row: vec![0.0; n],
-                jac3: vec![0.0; 3 * n],
-                jacn: vec![0.0; n * n],
-                bounds3: [zero; 3],
-                boundsn: vec![zero; n],
-                j3: Matrix3xX::zeros(n),
-                jacp: vec![0.0; edges * n],
-                boundsp: vec![zero; edges],
-                features,
-            },
+            features,
             first_row,
             slacks: vec![0.0; rows.len()],
             states: vec![InequalityState::Inactive; layout.inequalities.len()],
@@ -598,7 +752,7 @@ impl HqpStep {
                     hi,
                     row,
                 };
-                inequality_rows((i, t), model, data, q, &mut self.scratch, &mut out)?;
+                inequality_rows((i, t), model, data, q, &mut self.features, &mut out)?;
                 row = out.row;
             }
         }
@@ -654,20 +808,12 @@ impl HqpStep {
     }
 }
 
-/// The buffers of the inequality rows (sized once).
+/// An inequality task's feature rows with their bounds (sized once).
 #[derive(Debug, Clone)]
-struct Scratch {
-    j6: Matrix6xX<f64>,
-    row: Vec<f64>,
-    jac3: Vec<f64>,
-    jacn: Vec<f64>,
-    bounds3: [RowBounds; 3],
-    boundsn: Vec<RowBounds>,
-    /// CoM Jacobian, and the rows of the largest support polygon.
-    j3: Matrix3xX<f64>,
-    jacp: Vec<f64>,
-    boundsp: Vec<RowBounds>,
-    features: Vec<Option<crate::tasks::inequality::BoundedRows>>,
+struct BoundedTask {
+    rows: BoundedRows,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
 }
 
 /// A level's Jacobian (row-major, n columns) and bounds being filled from `row` on.
@@ -695,94 +841,22 @@ impl LevelRows<'_> {
     }
 }
 
-/// The rows of one inequality task at q ([`crate::tasks::inequality`]; the joint Jacobians
-/// of `data` must be those at q).
+/// The rows of one inequality task at q: its feature within its bounds (the joint
+/// Jacobians of `data` must be those at q).
 fn inequality_rows(
     (index, t): (usize, &InequalityTask),
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    s: &mut Scratch,
+    features: &mut [BoundedTask],
     out: &mut LevelRows<'_>,
 ) -> Result<()> {
-    let n = out.n;
-    match &t.kind {
-        InequalityKind::Plane(p) => {
-            let b = inequality::point_above_plane(
-                model, data, p.frame, &p.point, &p.normal, p.offset, t.gain, &mut s.j6, &mut s.row,
-            )?;
-            out.put(&s.row, b);
-        }
-        InequalityKind::Distance(d) => {
-            let b = inequality::point_distance(
-                model, data, d.frame, &d.point, &d.center, d.min, d.max, t.gain, &mut s.j6,
-                &mut s.row,
-            )?;
-            out.put(&s.row, b);
-        }
-        InequalityKind::PositionBounds(p) => {
-            let (mut lower, mut upper) = (
-                Vector3::repeat(f64::NEG_INFINITY),
-                Vector3::repeat(f64::INFINITY),
-            );
-            for ((&c, l), u) in p.components.iter().zip(&p.lower).zip(&p.upper) {
-                if c < 3 {
-                    (lower[c], upper[c]) = (*l, *u);
-                }
-            }
-            inequality::position_bounds(
-                model,
-                data,
-                p.frame,
-                &p.point,
-                &lower,
-                &upper,
-                t.gain,
-                &mut s.j6,
-                &mut s.jac3,
-                &mut s.bounds3,
-            )?;
-            for &c in &p.components {
-                if let (Some(a), Some(b)) = (s.jac3.get(c * n..(c + 1) * n), s.bounds3.get(c)) {
-                    out.put(a, *b);
-                }
-            }
-        }
-        InequalityKind::Feature(b) => {
-            if let Some(Some(f)) = s.features.get_mut(index) {
-                f.evaluate(model, data, q, &b.lower, &b.upper, t.gain)?;
-                for r in 0..f.rows() {
-                    if let Some((a, bounds)) = f.row(r) {
-                        out.put(a, bounds);
-                    }
-                }
-            }
-        }
-        InequalityKind::JointLimits(j) => {
-            inequality::joint_limit_margin(
-                q,
-                &j.q_min,
-                &j.q_max,
-                j.margin,
-                t.gain,
-                &mut s.jacn,
-                &mut s.boundsn,
-            )?;
-            for r in 0..n {
-                if let (Some(a), Some(b)) = (s.jacn.get(r * n..(r + 1) * n), s.boundsn.get(r)) {
-                    out.put(a, *b);
-                }
-            }
-        }
-        InequalityKind::ComPolygon(c) => {
-            let m = c.polygon.edges();
-            let (Some(jac), Some(bounds)) = (s.jacp.get_mut(..m * n), s.boundsp.get_mut(..m))
-            else {
-                return Ok(());
-            };
-            inequality::com_in_polygon(model, data, &c.polygon, t.gain, &mut s.j3, jac, bounds)?;
-            for (a, b) in jac.chunks_exact(n.max(1)).zip(bounds.iter()) {
-                out.put(a, *b);
+    if let Some(b) = features.get_mut(index) {
+        b.rows
+            .evaluate(model, data, q, &b.lower, &b.upper, t.gain)?;
+        for r in 0..b.rows.rows() {
+            if let Some((a, bounds)) = b.rows.row(r) {
+                out.put(a, bounds);
             }
         }
     }

@@ -15,13 +15,17 @@
 //! linearised `f(q + q̇ T) ≥ f_min`, the same form as the velocity box of
 //! [`crate::redundancy::bounds`]). An infinite `f_min` or `f_max` gives an infinite side.
 //!
-//! | function | f(q) | J |
-//! |---|---|---|
-//! | [`point_above_plane`] | `n̂ · p(q)` ≥ c, p a point of a frame, n̂ = n/‖n‖ (world) | `n̂ᵀ J_p` |
-//! | [`point_distance`] | `‖p(q) − c‖` in `[d_min, d_max]`, c a fixed world point | `uᵀ J_p`, u = (p − c)/‖p − c‖ |
-//! | [`position_bounds`] | `p(q)` in the box `[lower, upper]` (world, per component) | `J_p` (3 rows) |
-//! | [`joint_limit_margin`] | `q_i` in `[q_min,i + m, q_max,i − m]` | rows of the identity |
-//! | [`com_in_polygon`] | `a_i · c_xy(q)` ≤ `b_i`, one row per edge of a convex [`SupportPolygon`] | `a_iᵀ J_com,xy` |
+//! Every inequality row is a feature ([`crate::feature`]) with bounds, evaluated by
+//! [`BoundedRows`]; the HQP's task kinds ([`crate::redundancy::hqp_tasks`]) are these
+//! features:
+//!
+//! | task | feature f(q) | bounds | J |
+//! |---|---|---|---|
+//! | plane | a point along the unit normal, `n̂ · p(q)` ([`crate::feature::projected`]) | `[c, +∞)` | `n̂ᵀ J_p` |
+//! | distance | `‖p(q) − c‖`, c a fixed world point ([`crate::feature::distance`]) | `[d_min, d_max]` | `uᵀ J_p`, u = (p − c)/‖p − c‖ |
+//! | position bounds | chosen world components of `p(q)` ([`crate::feature::point`]) | the box `[lower, upper]` | rows of `J_p` |
+//! | joint limits | every coordinate `q_i` ([`crate::feature::joint`]) | `[q_min,i + m, q_max,i − m]` | rows of the identity |
+//! | CoM polygon | `a_i · c(q)` per edge, the CoM along the edges' outward normals `(a_i, 0)` | `(−∞, b_i]` | `a_iᵀ J_com,xy` |
 //!
 //! The support polygon lies in the world's horizontal plane (z up, gravity along −z): the CoM
 //! c is inside it when its ground projection `c_xy = (c_x, c_y)` is on the inner side of every
@@ -29,34 +33,37 @@
 //! and `b_i = a_i · v_i` — the static-balance condition of a robot standing on flat ground
 //! (the CoM inside the support polygon; e.g. Kajita et al., *Introduction to Humanoid
 //! Robotics*, Springer 2014, §3.2). Its rows use the CoM Jacobian
-//! ([`kinematics::center_of_mass_jacobian`], `J_com = (1/M) Σ_b m_b J_b(c_b)`).
+//! ([`crate::kinematics::center_of_mass_jacobian`], `J_com = (1/M) Σ_b m_b J_b(c_b)`).
 //!
 //! `J_p` is the linear part of the point's LOCAL_WORLD_ALIGNED Jacobian
-//! ([`kinematics::point_jacobian`]); the geometric functions need a prior
-//! [`kinematics::compute_joint_jacobians`] at q. None allocates.
+//! ([`crate::kinematics::point_jacobian`]); the rows need a prior
+//! [`crate::kinematics::compute_joint_jacobians`] at q. Their evaluation does not allocate.
 //!
 //! # Examples
 //!
 //! ```
-//! use nalgebra::{DMatrix, Matrix6xX, Vector3};
-//! use nullspace::tasks::inequality::point_above_plane;
+//! use nalgebra::Vector3;
+//! use nullspace::feature::{FeatureKind, point::Point, projected::{Projected, Selection}};
+//! use nullspace::tasks::inequality::BoundedRows;
 //! use nullspace::{builtin, kinematics, Data};
 //! let model = builtin::load("planar3r-absolute").unwrap();
 //! let mut data = Data::new(&model);
 //! kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
-//! let ee = model.frame_id("ee").unwrap();
-//! let (mut j6, mut row) = (Matrix6xX::zeros(3), [0.0; 3]);
+//! let tip = Point::new(&model, model.frame_id("ee").unwrap(), Vector3::zeros());
+//! let along_x = Selection::Directions { directions: vec![Vector3::x()], origin: Vector3::zeros() };
+//! let plane = Projected::new(&model, FeatureKind::Point(tip), along_x);
+//! let mut rows = BoundedRows::new(&model, FeatureKind::Projected(plane));
 //! // stretched along x the tip is at x = 3; keep it at x ≥ 3.5 with K = 2: ẋ ≥ 2 (3.5 − 3)
-//! let b = point_above_plane(&model, &mut data, ee, &Vector3::zeros(), &Vector3::x(), 3.5, 2.0, &mut j6, &mut row).unwrap();
+//! rows.evaluate(&model, &mut data, &[0.0; 3], &[3.5], &[f64::INFINITY], 2.0).unwrap();
+//! let (_, b) = rows.row(0).unwrap();
 //! assert!((b.value - 3.0).abs() < 1e-12 && (b.lo - 1.0).abs() < 1e-12 && b.hi == f64::INFINITY);
 //! ```
 
 use crate::data::Data;
 use crate::feature::{Feature, FeatureKind};
-use crate::kinematics::{self, ReferenceFrame};
-use crate::model::{FrameId, Model};
+use crate::model::Model;
 use crate::{Error, Result};
-use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Vector3};
+use nalgebra::DMatrix;
 
 /// The value and velocity bounds of one inequality row (its Jacobian row is written by the
 /// function that returns it).
@@ -84,7 +91,7 @@ fn invalid(what: &str, message: String) -> Error {
     }
 }
 
-fn check_gain(what: &str, gain: f64) -> Result<()> {
+pub(crate) fn check_gain(what: &str, gain: f64) -> Result<()> {
     if gain.is_finite() && gain > 0.0 {
         Ok(())
     } else {
@@ -103,286 +110,6 @@ fn damper(value: f64, min: f64, max: f64, gain: f64) -> RowBounds {
         lo: side(min),
         hi: side(max),
     }
-}
-
-/// The world position of `point` (frame coordinates) and its linear Jacobian in `j6`.
-fn point_and_jacobian(
-    model: &Model,
-    data: &mut Data,
-    frame: FrameId,
-    point: &Vector3<f64>,
-    j6: &mut Matrix6xX<f64>,
-) -> Result<Vector3<f64>> {
-    kinematics::point_jacobian(
-        model,
-        data,
-        frame,
-        point,
-        ReferenceFrame::LocalWorldAligned,
-        j6,
-    )?;
-    Ok(kinematics::frame_placement(model, data, frame)?.transform_point(point))
-}
-
-fn check_row(what: &str, model: &Model, row: &[f64]) -> Result<()> {
-    if row.len() == model.nv() {
-        Ok(())
-    } else {
-        Err(Error::Dimension {
-            what: format!("{what} Jacobian row"),
-            expected: model.nv(),
-            got: row.len(),
-        })
-    }
-}
-
-/// The row of "the point stays on the side of the plane its normal points to":
-/// `n̂ · p(q) ≥ offset`, `J = n̂ᵀ J_p`, `lo = K (offset − n̂·p)`, `hi = +∞`.
-/// `row` has nv entries; `j6` is a 6×nv scratch.
-///
-/// # Errors
-///
-/// A zero or non-finite normal, a non-finite offset, a gain that is not finite and > 0,
-/// wrong sizes, an unknown frame.
-///
-/// ```
-/// use nalgebra::{DMatrix, Matrix6xX, Vector3};
-/// use nullspace::{builtin, kinematics, Data, tasks::inequality::point_above_plane};
-/// let model = builtin::load("ur5").unwrap();
-/// let mut data = Data::new(&model);
-/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, -1.0, 1.0, 0.0, 1.0, 0.0]).unwrap();
-/// let tool = model.frame_id("tool0").unwrap();
-/// let (mut j6, mut row) = (Matrix6xX::zeros(6), [0.0; 6]);
-/// let b = point_above_plane(&model, &mut data, tool, &Vector3::zeros(), &Vector3::z(), 0.0, 10.0, &mut j6, &mut row).unwrap();
-/// assert_eq!(b.hi, f64::INFINITY);
-/// assert!(point_above_plane(&model, &mut data, tool, &Vector3::zeros(), &Vector3::zeros(), 0.0, 10.0, &mut j6, &mut row).is_err());
-/// ```
-#[allow(clippy::too_many_arguments)]
-pub fn point_above_plane(
-    model: &Model,
-    data: &mut Data,
-    frame: FrameId,
-    point: &Vector3<f64>,
-    normal: &Vector3<f64>,
-    offset: f64,
-    gain: f64,
-    j6: &mut Matrix6xX<f64>,
-    row: &mut [f64],
-) -> Result<RowBounds> {
-    const WHAT: &str = "plane task";
-    check_gain(WHAT, gain)?;
-    check_row(WHAT, model, row)?;
-    let norm = normal.norm();
-    if !(norm > 0.0) || !norm.is_finite() || !offset.is_finite() {
-        return Err(invalid(
-            WHAT,
-            format!("need a finite nonzero normal and a finite offset, got {normal:?}, {offset}"),
-        ));
-    }
-    let nhat = normal / norm;
-    let p = point_and_jacobian(model, data, frame, point, j6)?;
-    for (k, r) in row.iter_mut().enumerate() {
-        *r = (0..3).map(|c| nhat[c] * j6[(c, k)]).sum();
-    }
-    Ok(damper(nhat.dot(&p), offset, f64::INFINITY, gain))
-}
-
-/// The row of "the distance from the point to a fixed world point `centre` stays in
-/// `[min, max]`" (`min = 0` or −∞ for "at most max", `max = +∞` for "at least min"):
-/// `J = uᵀ J_p`, u = (p − c)/‖p − c‖.
-///
-/// # Errors
-///
-/// `min > max`, NaN bounds, a non-finite centre, a bad gain, wrong sizes, and the point at
-/// the centre (the direction u is undefined there: the error says so).
-///
-/// ```
-/// use nalgebra::{DMatrix, Matrix6xX, Vector3};
-/// use nullspace::{builtin, kinematics, Data, tasks::inequality::point_distance};
-/// let model = builtin::load("planar3r-absolute").unwrap();
-/// let mut data = Data::new(&model);
-/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
-/// let ee = model.frame_id("ee").unwrap();
-/// let (mut j6, mut row) = (Matrix6xX::zeros(3), [0.0; 3]);
-/// // the tip (3, 0, 0) is 3 m from the origin; keep it within 2.5 m: hi = K (2.5 − 3)
-/// let b = point_distance(&model, &mut data, ee, &Vector3::zeros(), &Vector3::zeros(), f64::NEG_INFINITY, 2.5, 1.0, &mut j6, &mut row).unwrap();
-/// assert!((b.value - 3.0).abs() < 1e-12 && (b.hi + 0.5).abs() < 1e-12);
-/// ```
-#[allow(clippy::too_many_arguments)]
-pub fn point_distance(
-    model: &Model,
-    data: &mut Data,
-    frame: FrameId,
-    point: &Vector3<f64>,
-    centre: &Vector3<f64>,
-    min: f64,
-    max: f64,
-    gain: f64,
-    j6: &mut Matrix6xX<f64>,
-    row: &mut [f64],
-) -> Result<RowBounds> {
-    const WHAT: &str = "distance task";
-    check_gain(WHAT, gain)?;
-    check_row(WHAT, model, row)?;
-    if min.is_nan() || max.is_nan() || min > max || centre.iter().any(|x| !x.is_finite()) {
-        return Err(invalid(
-            WHAT,
-            format!("need min ≤ max and a finite centre, got [{min}, {max}], {centre:?}"),
-        ));
-    }
-    let p = point_and_jacobian(model, data, frame, point, j6)?;
-    let d = p - centre;
-    let dist = d.norm();
-    if !(dist > 1e-12) {
-        return Err(invalid(
-            WHAT,
-            format!(
-                "the point is at the centre {centre:?} (distance {dist:e}): the direction \
-                 of its gradient is undefined"
-            ),
-        ));
-    }
-    let u = d / dist;
-    for (k, r) in row.iter_mut().enumerate() {
-        *r = (0..3).map(|c| u[c] * j6[(c, k)]).sum();
-    }
-    Ok(damper(dist, min, max, gain))
-}
-
-/// The three rows of "the point stays in the world box `[lower, upper]`" (a component with
-/// ±∞ bounds on both sides is a free row): `jac` is 3×nv row-major, `out` the bounds of x, y,
-/// z.
-///
-/// # Errors
-///
-/// NaN bounds or `lower_c > upper_c`, a bad gain, wrong sizes, an unknown frame.
-///
-/// ```
-/// use nalgebra::{DMatrix, Matrix6xX, Vector3};
-/// use nullspace::{builtin, kinematics, Data, tasks::inequality::{position_bounds, RowBounds}};
-/// let model = builtin::load("planar3r-absolute").unwrap();
-/// let mut data = Data::new(&model);
-/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0, 0.0, 0.0]).unwrap();
-/// let ee = model.frame_id("ee").unwrap();
-/// let mut j6 = Matrix6xX::zeros(3);
-/// let (mut jac, mut out) = ([0.0; 9], [RowBounds { value: 0.0, lo: 0.0, hi: 0.0 }; 3]);
-/// let inf = f64::INFINITY;
-/// position_bounds(&model, &mut data, ee, &Vector3::zeros(), &Vector3::new(-inf, -1.0, -inf),
-///     &Vector3::new(2.0, 1.0, inf), 1.0, &mut j6, &mut jac, &mut out).unwrap();
-/// assert!((out[0].hi + 1.0).abs() < 1e-12); // x = 3 is 1 m beyond 2: come back at 1 m/s
-/// assert_eq!((out[2].lo, out[2].hi), (-inf, inf));
-/// ```
-#[allow(clippy::too_many_arguments)]
-pub fn position_bounds(
-    model: &Model,
-    data: &mut Data,
-    frame: FrameId,
-    point: &Vector3<f64>,
-    lower: &Vector3<f64>,
-    upper: &Vector3<f64>,
-    gain: f64,
-    j6: &mut Matrix6xX<f64>,
-    jac: &mut [f64],
-    out: &mut [RowBounds; 3],
-) -> Result<()> {
-    const WHAT: &str = "position bounds task";
-    check_gain(WHAT, gain)?;
-    let nv = model.nv();
-    if jac.len() != 3 * nv {
-        return Err(Error::Dimension {
-            what: format!("{WHAT} Jacobian (3 × nv)"),
-            expected: 3 * nv,
-            got: jac.len(),
-        });
-    }
-    for c in 0..3 {
-        if lower[c].is_nan() || upper[c].is_nan() || lower[c] > upper[c] {
-            return Err(invalid(
-                WHAT,
-                format!(
-                    "component {c}: need lower ≤ upper, got [{}, {}]",
-                    lower[c], upper[c]
-                ),
-            ));
-        }
-    }
-    let p = point_and_jacobian(model, data, frame, point, j6)?;
-    for c in 0..3 {
-        for k in 0..nv {
-            jac[c * nv + k] = j6[(c, k)];
-        }
-        out[c] = damper(p[c], lower[c], upper[c], gain);
-    }
-    Ok(())
-}
-
-/// The rows of "every coordinate stays at least `margin` away from its limits":
-/// `K (q_min,i + m − q_i) ≤ q̇_i ≤ K (q_max,i − m − q_i)`, one identity row per coordinate
-/// (an infinite limit gives an infinite side). `jac` is n×n row-major, n = `q.len()`.
-///
-/// # Errors
-///
-/// Lengths that differ, a non-finite q, a negative or non-finite margin, a bad gain, or
-/// limits closer than 2·margin (named by coordinate).
-///
-/// ```
-/// use nullspace::tasks::inequality::{joint_limit_margin, RowBounds};
-/// let (mut jac, mut out) = ([0.0; 4], [RowBounds { value: 0.0, lo: 0.0, hi: 0.0 }; 2]);
-/// joint_limit_margin(&[0.9, 0.0], &[-1.0, f64::NEG_INFINITY], &[1.0, f64::INFINITY], 0.2, 5.0,
-///     &mut jac, &mut out).unwrap();
-/// assert!((out[0].hi - 5.0 * (0.8 - 0.9)).abs() < 1e-12); // inside the margin: move back
-/// assert_eq!(out[1].lo, f64::NEG_INFINITY);
-/// assert_eq!(jac, [1.0, 0.0, 0.0, 1.0]);
-/// ```
-pub fn joint_limit_margin(
-    q: &[f64],
-    q_min: &[f64],
-    q_max: &[f64],
-    margin: f64,
-    gain: f64,
-    jac: &mut [f64],
-    out: &mut [RowBounds],
-) -> Result<()> {
-    const WHAT: &str = "joint limits task";
-    check_gain(WHAT, gain)?;
-    let n = q.len();
-    if q_min.len() != n || q_max.len() != n || out.len() != n || jac.len() != n * n {
-        return Err(invalid(
-            WHAT,
-            format!(
-                "q has {n} entries: need q_min, q_max and the bounds with {n} and the \
-                 Jacobian with {} (got {}, {}, {}, {})",
-                n * n,
-                q_min.len(),
-                q_max.len(),
-                out.len(),
-                jac.len()
-            ),
-        ));
-    }
-    if !(margin >= 0.0) || !margin.is_finite() {
-        return Err(invalid(
-            WHAT,
-            format!("the margin must be finite and ≥ 0, got {margin}"),
-        ));
-    }
-    for i in 0..n {
-        let (lo, hi) = (q_min[i] + margin, q_max[i] - margin);
-        if !q[i].is_finite() || lo.is_nan() || hi.is_nan() || lo > hi {
-            return Err(invalid(
-                WHAT,
-                format!(
-                    "coordinate {i}: q = {}, limits [{}, {}] with margin {margin} leave no room",
-                    q[i], q_min[i], q_max[i]
-                ),
-            ));
-        }
-        for k in 0..n {
-            jac[i * n + k] = if i == k { 1.0 } else { 0.0 };
-        }
-        out[i] = damper(q[i], lo, hi, gain);
-    }
-    Ok(())
 }
 
 /// A convex polygon in the world's horizontal plane, as its edges: `a_i · p ≤ b_i` for every
@@ -549,79 +276,6 @@ impl SupportPolygon {
     }
 }
 
-/// The rows of "the CoM's ground projection stays inside the support polygon": per edge i,
-/// `−∞ ≤ a_iᵀ J_com,xy q̇ ≤ K (b_i − a_i · c_xy)`. `j3` is a 3×nv scratch, `jac` is
-/// edges×nv row-major, `out` has one entry per edge. Needs a prior
-/// [`kinematics::compute_joint_jacobians`] at q; does not allocate.
-///
-/// # Errors
-///
-/// A bad gain, wrong sizes, a model without mass.
-///
-/// ```
-/// use nalgebra::Matrix3xX;
-/// use nullspace::{builtin, kinematics, Data};
-/// use nullspace::tasks::inequality::{com_in_polygon, RowBounds, SupportPolygon};
-/// let model = builtin::load("planar3r-absolute").unwrap();
-/// let mut data = Data::new(&model);
-/// kinematics::compute_joint_jacobians(&model, &mut data, &[0.0; 3]).unwrap();
-/// // the stretched arm's CoM is at x ≈ 1.09 m; a square around the origin does not hold it
-/// let square = SupportPolygon::new(&[[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]], "sq").unwrap();
-/// let (mut j3, mut jac) = (Matrix3xX::zeros(3), [0.0; 12]);
-/// let mut out = [RowBounds { value: 0.0, lo: 0.0, hi: 0.0 }; 4];
-/// com_in_polygon(&model, &mut data, &square, 2.0, &mut j3, &mut jac, &mut out).unwrap();
-/// assert!(out[1].hi < 0.0); // the edge x ≤ 1 asks the CoM back
-/// assert_eq!(out[1].lo, f64::NEG_INFINITY);
-/// ```
-pub fn com_in_polygon(
-    model: &Model,
-    data: &mut Data,
-    polygon: &SupportPolygon,
-    gain: f64,
-    j3: &mut Matrix3xX<f64>,
-    jac: &mut [f64],
-    out: &mut [RowBounds],
-) -> Result<()> {
-    const WHAT: &str = "com_polygon task";
-    check_gain(WHAT, gain)?;
-    let (nv, m) = (model.nv(), polygon.edges());
-    if jac.len() != m * nv || out.len() != m || j3.ncols() != nv {
-        return Err(invalid(
-            WHAT,
-            format!(
-                "{m} edges, nv = {nv}: need a Jacobian of {} entries, {m} bounds and a 3×{nv} \
-                 scratch (got {}, {}, 3×{})",
-                m * nv,
-                jac.len(),
-                out.len(),
-                j3.ncols()
-            ),
-        ));
-    }
-    if !(model.total_mass() > 0.0) {
-        return Err(invalid(
-            WHAT,
-            "the model has no mass: its centre of mass is undefined".into(),
-        ));
-    }
-    kinematics::center_of_mass_jacobian(model, data, j3)?;
-    let c = kinematics::center_of_mass(model, data)?;
-    let rows = jac.chunks_exact_mut(nv.max(1));
-    for (((a, b), o), row) in polygon
-        .normals
-        .iter()
-        .zip(&polygon.offsets)
-        .zip(out.iter_mut())
-        .zip(rows)
-    {
-        for (k, x) in row.iter_mut().enumerate() {
-            *x = a[0] * j3[(0, k)] + a[1] * j3[(1, k)];
-        }
-        *o = damper(a[0] * c[0] + a[1] * c[1], f64::NEG_INFINITY, *b, gain);
-    }
-    Ok(())
-}
-
 /// The rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)` of any feature ([`crate::feature`]) within
 /// bounds, with the feature built once and its workspace (J is stored transposed, one
 /// column per row, so that a row is a contiguous slice).
@@ -668,39 +322,6 @@ impl BoundedRows {
             transposed: DMatrix::zeros(model.nv(), m),
             bounds: vec![zero; m],
         }
-    }
-
-    /// One entry per inequality task of `layout`: the rows of its feature, for the
-    /// [`crate::redundancy::hqp_tasks::InequalityKind::Feature`] ones.
-    pub(crate) fn of_layout(
-        model: &Model,
-        layout: &crate::redundancy::hqp_tasks::HqpLayout,
-    ) -> Result<Vec<Option<Self>>> {
-        use crate::redundancy::hqp_tasks::InequalityKind;
-        layout
-            .inequalities
-            .iter()
-            .map(|t| match &t.kind {
-                InequalityKind::Feature(b) => {
-                    let what = format!("task '{}'", t.name);
-                    check_gain(&what, t.gain)?;
-                    let f = b.feature.build(model, model.parameters(), &what)?;
-                    if b.lower.len() != f.dim() || b.upper.len() != f.dim() {
-                        return Err(Error::Dimension {
-                            what: format!("{what} bounds"),
-                            expected: f.dim(),
-                            got: b.lower.len().min(b.upper.len()),
-                        });
-                    }
-                    Ok(Some(BoundedRows::new(model, f)))
-                }
-                InequalityKind::PositionBounds(_)
-                | InequalityKind::Plane(_)
-                | InequalityKind::Distance(_)
-                | InequalityKind::JointLimits(_)
-                | InequalityKind::ComPolygon(_) => Ok(None),
-            })
-            .collect()
     }
 
     /// Its number of rows.

@@ -285,8 +285,9 @@ fn constrained_dynamics_on_a_floating_base_match_pinocchio() {
 #[test]
 fn floating_base_constraints_refuse_q_vector_kinds_and_have_exact_drift() {
     let model = floating("solo12.urdf");
+    // q[8] is a leg joint and may be held (issue 13 §3); q[4] is a quaternion entry
     let kind = ConstraintKind::JointValue {
-        coordinate: 8,
+        coordinate: 4,
         value: 0.0,
     };
     let e = ConstraintSet::new(&model, vec![Constraint::new("knee", kind)])

@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 mod acc_limits;
+mod blocks;
 mod clik_limits;
 mod com_polygon;
 mod common;

@@ -12,9 +12,14 @@
 //! configuration correction `δ = −A_B^# h` is applied as `q ← q ⊕ δ` (Featherstone,
 //! *Rigid Body Dynamics Algorithms*, 2008, §8.1–8.3; Pinocchio's `constraintDynamics`).
 //!
-//! The kinds that read q as a vector — [`ConstraintKind::JointValue`],
-//! [`ConstraintKind::Linear`], [`ConstraintKind::Formula`] (`A = ∂h/∂q` has nq columns,
-//! not nv) — are refused on such models with a message naming the multi-DoF joint.
+//! The kinds that read q as numbers — [`ConstraintKind::JointValue`],
+//! [`ConstraintKind::Linear`], [`ConstraintKind::Formula`] — hold on such models too when
+//! they read the coordinates of one-degree-of-freedom joints (a knee of a floating-base
+//! robot): an entry `q_c` of a revolute or prismatic joint moves with its velocity
+//! `v_k`, so `∂h/∂q_c` is column `k` of `A` (and `Ȧv` is the same formula, with `q̇_c = v_k`).
+//! An entry of a multi-DoF joint (a quaternion component, a planar base's coordinates) has
+//! no velocity of its own: a constraint that reads it is refused, naming the joint
+//! ([`crate::feature::joint`], [`crate::feature::linear`], [`crate::feature::formula`]).
 //!
 //! # Examples
 //!
@@ -37,43 +42,13 @@
 //! set.evaluate(&model, &mut data, &q, &[0.0; 18]).unwrap();
 //! assert_eq!(set.jacobian().shape(), (12, 18));
 //! assert!(set.h().iter().all(|h| h.abs() < 1e-15));
+//! // a knee held at its value: q[9] is the front-left knee (q: base 7, then 3 per leg)
+//! let knee = ConstraintKind::JointValue { coordinate: 9, value: q[9] };
+//! let mut held = ConstraintSet::new(&model, vec![Constraint::new("knee", knee)]).unwrap();
+//! held.evaluate(&model, &mut data, &q, &[0.0; 18]).unwrap();
+//! assert_eq!(held.jacobian()[(0, 8)], 1.0); // its velocity column: base 6, then 3 per leg
+//! // the quaternion's entries are refused, naming the joint
+//! let qx = ConstraintKind::JointValue { coordinate: 3, value: 0.0 };
+//! let e = ConstraintSet::new(&model, vec![Constraint::new("qx", qx)]).unwrap_err();
+//! assert!(e.to_string().contains("root_joint"), "{e}");
 //! ```
-
-use super::{Constraint, ConstraintKind};
-use crate::model::Model;
-use crate::{Error, Result};
-
-/// `Ok` when every constraint can be held on `model`: always on a model whose joints all
-/// have one degree of freedom; on one with a multi-DoF joint, the frame constraints only.
-pub(crate) fn check_kinds(model: &Model, constraints: &[Constraint]) -> Result<()> {
-    if model.is_euclidean() {
-        return Ok(());
-    }
-    let q_vector = constraints.iter().find(|c| {
-        matches!(
-            c.kind,
-            ConstraintKind::JointValue { .. }
-                | ConstraintKind::Linear { .. }
-                | ConstraintKind::Formula { .. }
-        )
-    });
-    let Some(c) = q_vector else {
-        return Ok(());
-    };
-    let joint = model
-        .joints()
-        .iter()
-        .find(|j| !j.model.is_euclidean())
-        .map(|j| format!("{} joint '{}'", j.model.as_str(), j.name))
-        .unwrap_or_default();
-    Err(Error::InvalidArgument {
-        what: format!("constraint '{}'", c.name),
-        message: format!(
-            "a joint-value, linear or formula constraint reads q as a vector, which the \
-             model's {joint} does not allow (nq = {}, nv = {}); hold frames instead \
-             (point, weld, …), or lock the joint (--lock)",
-            model.nq(),
-            model.nv()
-        ),
-    })
-}

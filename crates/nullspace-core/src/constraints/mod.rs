@@ -428,7 +428,6 @@ impl ConstraintSet {
         constraints: Vec<Constraint>,
         parameters: &BTreeMap<String, f64>,
     ) -> Result<Self> {
-        floating::check_kinds(model, &constraints)?;
         let mut blocks = Vec::new();
         let mut ranges = Vec::new();
         let mut labels = Vec::new();
@@ -876,6 +875,7 @@ fn joint_value_feature(
         });
     }
     check_scalar(name, "value", value)?;
+    crate::feature::columns::require_column(model, &format!("constraint '{name}'"), coordinate)?;
     Ok(FeatureKind::Joint(Joint {
         coordinates: vec![coordinate],
     }))
@@ -929,6 +929,9 @@ fn linear_feature(
     check_scalar(name, "value", value)?;
     if coefficients.iter().all(|c| *c == 0.0) {
         return Err(invalid(name, "every coefficient is zero"));
+    }
+    for (c, _) in coefficients.iter().enumerate().filter(|(_, x)| **x != 0.0) {
+        crate::feature::columns::require_column(model, &format!("constraint '{name}'"), c)?;
     }
     Ok(FeatureKind::Linear(Linear {
         matrix: DMatrix::from_row_slice(1, coefficients.len(), coefficients),

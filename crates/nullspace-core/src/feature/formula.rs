@@ -10,7 +10,9 @@
 //! The expression ([`crate::expr`]) uses `q1 … qn` (1-based) or the coordinate names
 //! [`Model::coordinate_names`] (the 1-based aliases win a clash) and named parameters,
 //! replaced by their values when it is built. Forming the derivatives shares the budget
-//! [`crate::constraints::MAX_FORMULA_WORK`].
+//! [`crate::constraints::MAX_FORMULA_WORK`]. On a model with multi-DoF joints it may use the
+//! coordinates of one-DoF joints only (`∂f/∂q_c` is the column of `q_c`'s velocity,
+//! [`super::columns`]); a formula of a quaternion entry is refused, naming the joint.
 
 use super::{Feature, Needs};
 use crate::constraints::MAX_FORMULA_WORK;
@@ -29,7 +31,9 @@ fn invalid(name: &str, message: impl Into<String>) -> Error {
     }
 }
 
-/// A formula with its compiled gradient and Hessian (upper triangle, the non-zero entries).
+/// A formula with its compiled gradient and Hessian (upper triangle, the non-zero entries),
+/// indexed by the velocity columns of the coordinates ([`super::columns`]; the coordinate
+/// indices on one-DoF models).
 #[derive(Debug, Clone)]
 pub(crate) struct CompiledFormula {
     pub(crate) value: Compiled,
@@ -98,6 +102,12 @@ pub(crate) fn compile_formula(
             ),
         ));
     }
+    // the velocity column of each coordinate used (= its index on one-DoF models)
+    let what = format!("constraint '{name}'");
+    let column = |i: usize| super::columns::require_column(model, &what, i);
+    for &i in &used {
+        column(i)?;
+    }
     let mut gradient = Vec::new();
     let mut hessian = Vec::new();
     let mut budget = MAX_FORMULA_WORK;
@@ -122,10 +132,10 @@ pub(crate) fn compile_formula(
                 .derivative_within(&canonical[j], &mut budget)
                 .ok_or_else(too_large)?;
             if dd.as_number() != Some(0.0) {
-                hessian.push((i, j, compile(&dd)?));
+                hessian.push((column(i)?, column(j)?, compile(&dd)?));
             }
         }
-        gradient.push((i, compile(&d)?));
+        gradient.push((column(i)?, compile(&d)?));
     }
     Ok(CompiledFormula {
         value: compile(&expr)?,

@@ -39,14 +39,17 @@ impl Feature for Joint {
     }
     fn jacobian(
         &mut self,
-        _model: &Model,
+        model: &Model,
         _data: &mut Data,
         _q: &[f64],
         mut out: DMatrixViewMut<'_, f64>,
     ) -> Result<()> {
         out.fill(0.0);
         for (r, &c) in self.coordinates.iter().enumerate() {
-            out[(r, c)] = 1.0;
+            // the velocity column of q_c (= c with one-DoF joints only; super::columns)
+            if let Some(k) = super::columns::velocity_column(model, c) {
+                out[(r, k)] = 1.0;
+            }
         }
         Ok(())
     }

@@ -3,6 +3,11 @@
 //! ```text
 //! f = A q                         J = A                         J̇ q̇ = 0
 //! ```
+//!
+//! On a model with multi-DoF joints (nq ≠ nv), A may weigh the entries of one-DoF joints
+//! only: column c of A is then column `k` of J, `k` the velocity index of `q_c`
+//! ([`super::columns`]); a map over a quaternion or planar-base entry is refused when it is
+//! built.
 
 use super::{Feature, Needs};
 use crate::Result;
@@ -38,12 +43,26 @@ impl Feature for Linear {
     }
     fn jacobian(
         &mut self,
-        _model: &Model,
+        model: &Model,
         _data: &mut Data,
         _q: &[f64],
         mut out: DMatrixViewMut<'_, f64>,
     ) -> Result<()> {
-        out.copy_from(&self.matrix);
+        if out.ncols() == self.matrix.ncols() {
+            out.copy_from(&self.matrix);
+            return Ok(());
+        }
+        // nq ≠ nv: column c of A goes to the velocity column of q_c (super::columns); the
+        // entries of multi-DoF joints have none (a map over them is refused when built)
+        out.fill(0.0);
+        for c in 0..self.matrix.ncols() {
+            if let Some(k) = super::columns::velocity_column(model, c).filter(|&k| k < out.ncols())
+            {
+                for r in 0..out.nrows() {
+                    out[(r, k)] = self.matrix[(r, c)];
+                }
+            }
+        }
         Ok(())
     }
     fn drift(

@@ -48,6 +48,7 @@
 //! assert!(((p("tool0") - p("forearm_link")) - nalgebra::Vector3::from(value)).norm() < 1e-12);
 //! ```
 
+pub(crate) mod columns;
 pub mod com;
 pub mod distance;
 pub mod draw;

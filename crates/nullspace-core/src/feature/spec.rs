@@ -570,6 +570,9 @@ impl FeatureSpec {
                     ));
                 }
                 let m = DMatrix::from_fn(s.matrix.len(), model.nq(), |r, c| s.matrix[r][c]);
+                for c in (0..model.nq()).filter(|&c| m.column(c).iter().any(|x| *x != 0.0)) {
+                    super::columns::require_column(model, name, c)?;
+                }
                 FeatureKind::Linear(linear::Linear { matrix: m })
             }
             FeatureSpec::Formula(s) => FeatureKind::Formula(Box::new(

@@ -347,6 +347,7 @@ pub struct ConstraintSet {
     adot: DMatrix<f64>,
 }
 
+/// An inconsistent combination (two constraints of one name), naming the constraint.
 fn invalid(name: &str, message: impl Into<String>) -> Error {
     Error::InvalidArgument {
         what: format!("constraint '{name}'"),
@@ -354,12 +355,17 @@ fn invalid(name: &str, message: impl Into<String>) -> Error {
     }
 }
 
-fn check_point(name: &str, what: &str, v: &Vector3<f64>) -> Result<()> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(invalid(name, format!("the {what} is not finite")))
+/// A value outside its domain (a zero direction, a rotation that is not one, indices past
+/// the end), naming the constraint.
+fn out_of_range(name: &str, message: impl Into<String>) -> Error {
+    Error::OutOfRange {
+        what: format!("constraint '{name}'"),
+        message: message.into(),
     }
+}
+
+fn check_point(name: &str, what: &str, v: &Vector3<f64>) -> Result<()> {
+    crate::error::check_finite(&format!("constraint '{name}' {what}"), v.as_slice())
 }
 
 /// The unit vector along `v`, or an error naming `what` when `v` is (nearly) zero.
@@ -367,7 +373,7 @@ fn unit(name: &str, what: &str, v: &Vector3<f64>) -> Result<Vector3<f64>> {
     check_point(name, what, v)?;
     let n = v.norm();
     if n < 1e-12 {
-        return Err(invalid(name, format!("the {what} is zero")));
+        return Err(out_of_range(name, format!("the {what} is zero")));
     }
     Ok(v / n)
 }
@@ -381,9 +387,12 @@ impl ConstraintSet {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownName`] for an unknown frame or formula name, [`Error::InvalidArgument`]
-    /// for a bad size, index, direction or duplicate name, [`Error::Parse`] for a formula
-    /// that does not parse.
+    /// [`Error::UnknownName`] for an unknown frame or formula name, [`Error::Dimension`] for
+    /// a bad size, [`Error::NonFinite`] for a number that is not finite,
+    /// [`Error::OutOfRange`] for a bad index, component, direction or rotation,
+    /// [`Error::Unsupported`] for a joint value, linear map or formula over the entries of
+    /// a multi-DoF joint, [`Error::InvalidArgument`] for a duplicate name, [`Error::Parse`]
+    /// for a formula that does not parse.
     ///
     /// ```
     /// use nalgebra::Vector3;
@@ -593,7 +602,8 @@ impl ConstraintSet {
     /// # Errors
     ///
     /// [`Error::Dimension`] / [`Error::NonFinite`] for `q` or `v` of the wrong length or not
-    /// finite; [`Error::InvalidArgument`] for a formula that is not finite at `q`.
+    /// finite; [`crate::error::NumericError::Overflow`] for a row that is not finite at `q`
+    /// (a formula's `sqrt` of a negative number).
     ///
     /// ```
     /// use nalgebra::Vector3;
@@ -703,10 +713,12 @@ impl ConstraintSet {
                 && self.a.row(r).iter().all(|x| x.is_finite())
                 && (!adot || self.adot.row(r).iter().all(|x| x.is_finite()));
             if !finite {
-                return Err(Error::InvalidArgument {
+                return Err(Error::Numeric(crate::error::NumericError::Overflow {
                     what: format!("constraint row '{label}'"),
+                    index: r,
+                    value: self.h[r],
                     message: "h, A, Ȧ or Ȧq̇ is not finite at this state".into(),
-                });
+                }));
             }
         }
         Ok(())
@@ -896,7 +908,7 @@ fn weld_block(
         || (r.transpose() * r - Matrix3::identity()).amax() > 1e-9
         || r.determinant() < 0.0
     {
-        return Err(invalid(
+        return Err(out_of_range(
             name,
             "the offset rotation is not a rotation matrix",
         ));
@@ -928,7 +940,7 @@ fn linear_feature(
     crate::error::check_finite(&format!("constraint '{name}' coefficients"), coefficients)?;
     check_scalar(name, "value", value)?;
     if coefficients.iter().all(|c| *c == 0.0) {
-        return Err(invalid(name, "every coefficient is zero"));
+        return Err(out_of_range(name, "every coefficient is zero"));
     }
     for (c, _) in coefficients.iter().enumerate().filter(|(_, x)| **x != 0.0) {
         crate::feature::columns::require_column(model, &format!("constraint '{name}'"), c)?;
@@ -975,15 +987,11 @@ fn feature_block(
 }
 
 fn check_scalar(name: &str, what: &str, x: f64) -> Result<()> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(name, format!("the {what} is not finite ({x})")))
-    }
+    crate::error::check_finite(&format!("constraint '{name}' {what}"), &[x])
 }
 
 fn check_components(name: &str, c: &[usize]) -> Result<()> {
-    crate::tasks::check_components(c).map_err(|m| invalid(name, m))
+    crate::tasks::check_components(c).map_err(|m| out_of_range(name, m))
 }
 
 /// The rows of one block: its first row, and a vector and a matrix to write them into.

@@ -121,8 +121,8 @@ impl Distance {
         out: &mut DMatrixViewMut<'_, f64>,
     ) -> Result<()> {
         let xb = match &mut self.b {
-            Some(b) if rate => Some(&*b.full_jacobian_rate(model, data)?),
-            Some(b) => Some(&*b.full_jacobian(model, data)?),
+            Some(b) if rate => Some(b.full_jacobian_rate(model, data)?),
+            Some(b) => Some(b.full_jacobian(model, data)?),
             None => None,
         };
         let xa = if rate {

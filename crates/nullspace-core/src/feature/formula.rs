@@ -111,14 +111,12 @@ pub(crate) fn compile_formula(
     let mut gradient = Vec::new();
     let mut hessian = Vec::new();
     let mut budget = MAX_FORMULA_WORK;
-    let too_large = || {
-        invalid(
-            name,
-            format!(
-                "the formula \"{}\" is too large for its symbolic gradient and Hessian: forming them takes more than {MAX_FORMULA_WORK} nodes (nullspace::constraints::MAX_FORMULA_WORK); write it in fewer factors, or as several constraints",
-                excerpt(text)
-            ),
-        )
+    let too_large = || Error::OutOfRange {
+        what: format!("constraint '{name}'"),
+        message: format!(
+            "the formula \"{}\" is too large for its symbolic gradient and Hessian: forming them takes more than {MAX_FORMULA_WORK} nodes (nullspace::constraints::MAX_FORMULA_WORK); write it in fewer factors, or as several constraints",
+            excerpt(text)
+        ),
     };
     for &i in &used {
         let d = expr
@@ -164,8 +162,9 @@ impl Formula {
     /// # Errors
     ///
     /// [`Error::Parse`] for a formula that does not parse, [`Error::UnknownName`] for an
-    /// unknown name, [`Error::InvalidArgument`] for a formula without coordinates or beyond
-    /// the derivative budget.
+    /// unknown name, [`Error::InvalidArgument`] for a formula without coordinates,
+    /// [`Error::OutOfRange`] beyond the derivative budget, [`Error::Unsupported`] for a
+    /// formula of a multi-DoF joint's entries.
     ///
     /// ```
     /// let model = nullspace::builtin::load("rp-line").unwrap();

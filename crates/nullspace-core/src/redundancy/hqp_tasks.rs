@@ -257,8 +257,8 @@ impl InequalityTask {
     /// # Errors
     ///
     /// [`Error::OutOfRange`] for bounds that leave no room (a lower bound above the upper
-    /// one, a margin wider than half the limits), [`Error::NonFinite`] or
-    /// [`Error::InvalidArgument`] for a zero or non-finite normal, centre or offset,
+    /// one, a margin wider than half the limits, a zero or non-finite normal or offset, bad
+    /// components), [`Error::NonFinite`] for a non-finite centre,
     /// [`Error::Dimension`] for bounds of the wrong length, [`Error::Unsupported`] for joint
     /// limits on a model with nq ≠ nv, and the errors of the feature's construction.
     ///
@@ -279,7 +279,7 @@ impl InequalityTask {
             InequalityKind::Plane(p) => {
                 let norm = p.normal.norm();
                 if !(norm > 0.0) || !norm.is_finite() || !p.offset.is_finite() {
-                    return Err(Error::InvalidArgument {
+                    return Err(Error::OutOfRange {
                         what,
                         message: format!(
                             "need a finite nonzero normal and a finite offset, got {:?}, {}",
@@ -345,7 +345,7 @@ fn position_feature(
     what: &str,
     p: &PositionBoundsTask,
 ) -> Result<(FeatureKind, Vec<f64>, Vec<f64>)> {
-    crate::tasks::check_components(&p.components).map_err(|message| Error::InvalidArgument {
+    crate::tasks::check_components(&p.components).map_err(|message| Error::OutOfRange {
         what: format!("{what} components"),
         message,
     })?;
@@ -555,8 +555,9 @@ impl HqpStep {
     ///
     /// # Errors
     ///
-    /// A level without rows, an index out of range, a joint-limits task on a model with
-    /// nq ≠ nv or limits of the wrong length.
+    /// [`Error::OutOfRange`] for a level that refers to no task, [`Error::InvalidArgument`]
+    /// for a level without rows, and the errors of [`InequalityTask::feature_and_bounds`]
+    /// (e.g. a joint-limits task on a model with nq ≠ nv).
     ///
     /// ```
     /// use nullspace::redundancy::hqp_tasks::{HqpLayout, HqpLevel, HqpStep};
@@ -582,7 +583,10 @@ impl HqpStep {
                     .iter()
                     .any(|&i| i >= layout.inequalities.len())
             {
-                return Err(bad(format!("a level refers to no task: {l:?}")));
+                return Err(Error::OutOfRange {
+                    what: "HQP levels".into(),
+                    message: format!("a level refers to no task: {l:?}"),
+                });
             }
         }
         let features = layout

@@ -84,8 +84,9 @@ pub struct RowBounds {
     pub hi: f64,
 }
 
+/// A value outside its domain (a gain, a bound, a degenerate polygon), naming `what`.
 fn invalid(what: &str, message: String) -> Error {
-    Error::InvalidArgument {
+    Error::OutOfRange {
         what: what.into(),
         message,
     }

@@ -11,17 +11,27 @@
 //! LOCAL_WORLD_ALIGNED Jacobian and `a_p = J̇_p q̇` its classical acceleration at `q̈ = 0`
 //! (`a_p = a_f + α × r + ω × (ω × r)` from the frame's drift, `r = R_f point`):
 //!
-//! | kind | rows | h | A | Ȧq̇ |
-//! |---|---|---|---|---|
-//! | `PointOnLine` | 2 | `u_i·(p − p0)`, `u1, u2` unit, ⟂ the line and each other | `u_iᵀ J_p` | `u_i·a_p` |
-//! | `PointOnPlane` | 1 | `n̂·(p − p0)` | `n̂ᵀ J_p` | `n̂·a_p` |
-//! | `PointAtPosition` | 3 | `p − p0` | `J_p` | `a_p` |
-//! | `PointCoordinate` | 1 | `p_c − value` (the exam's "x = k") | row `c` of `J_p` | `a_p[c]` |
-//! | `PointToPoint` | chosen of 3 | `(p_b − p_a)_c` | `(J_pb − J_pa)_c` | `(a_pb − a_pa)_c` |
-//! | `Weld` | 6 | `[p_b − p_a − R_a p_o; vee((R − Rᵀ)/2)]` | see below | see below |
-//! | `JointValue` | 1 | `q_i − value` | `e_iᵀ` | 0 |
-//! | `Linear` | 1 | `a·q − b` | `aᵀ` | 0 |
-//! | `Formula` | 1 | `f(q)` | `∇f` | `q̇ᵀ ∇²f q̇` |
+//! Every kind is a feature of [`crate::feature`] held at a reference, `h = f(q) − r`,
+//! `A = J`, `Ȧq̇ = J̇q̇`, so that a quantity is written once for tasks, constraints and
+//! inequality rows:
+//!
+//! | kind | rows | h | A | Ȧq̇ | feature |
+//! |---|---|---|---|---|---|
+//! | `PointOnLine` | 2 | `u_i·(p − p0)`, `u1, u2` unit, ⟂ the line and each other | `u_iᵀ J_p` | `u_i·a_p` | point along directions ([`crate::feature::projected`]) |
+//! | `PointOnPlane` | 1 | `n̂·(p − p0)` | `n̂ᵀ J_p` | `n̂·a_p` | point along n̂ |
+//! | `PointAtPosition` | 3 | `p − p0` | `J_p` | `a_p` | point along the world axes |
+//! | `PointCoordinate` | 1 | `p_c − value` (the exam's "x = k") | row `c` of `J_p` | `a_p[c]` | point along `e_c` |
+//! | `PointToPoint` | chosen of 3 | `(p_b − p_a)_c` | `(J_pb − J_pa)_c` | `(a_pb − a_pa)_c` | rows of a relative position ([`crate::feature::relative`]) |
+//! | `Weld` | 6 | `[p_b − p_a − R_a p_o; vee((R − Rᵀ)/2)]` | see below | see below | relative pose ([`crate::feature::relative_pose`]) |
+//! | `JointValue` | 1 | `q_i − value` | `e_iᵀ` | 0 | joint coordinate ([`crate::feature::joint`]) |
+//! | `Linear` | 1 | `a·q − b` | `aᵀ` | 0 | linear map ([`crate::feature::linear`]) |
+//! | `Formula` | 1 | `f(q)` | `∇f` | `q̇ᵀ ∇²f q̇` | formula ([`crate::feature::formula`]) |
+//! | `Feature` | its dimension | `f − r` | `J` | `J̇q̇` | any vector feature |
+//!
+//! A point along directions on a model of one-DoF joints with q = θ writes its rows straight
+//! from the joint axes (the point feature's fast path), so that such a set needs the forward
+//! kinematics and drifts only, not the joint Jacobian columns. On models with multi-DoF
+//! joints see [`floating`].
 //!
 //! # The weld's orientation rows
 //!
@@ -45,7 +55,8 @@
 //!
 //! (`ẇ` from `d/dt R_aᵀ = −R_aᵀ [ω_a]×`; `α` the angular drifts). `G = I` when welded; it is
 //! singular only at a relative rotation of π, far from the weld. The position rows are a
-//! `PointToPoint` between the origin of `b` and the point `p_o` of `a`.
+//! relative position between the origin of `b` and the point `p_o` of `a`; both are written
+//! in [`crate::feature::relative_pose`].
 //! (Equivalent formulations: Siciliano et al., *Robotics: Modelling, Planning and Control*,
 //! 2009, §3.7.3 on the angle–axis orientation error; Featherstone 2008, §8.3 on loop-closure
 //! constraints.)

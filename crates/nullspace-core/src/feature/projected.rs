@@ -143,21 +143,31 @@ impl Projected {
         }
     }
 
-    fn project_matrix(&self, mut out: DMatrixViewMut<'_, f64>) {
+    fn project_matrix(&self, out: DMatrixViewMut<'_, f64>) {
         let g = &self.jacobian;
-        match &self.selection {
-            Selection::Rows(rows) => {
-                for (r, &c) in rows.iter().enumerate() {
-                    for k in 0..out.ncols() {
-                        out[(r, k)] = g[(c, k)];
-                    }
+        project_rows(&self.selection, |r, k| g[(r, k)], out);
+    }
+}
+
+/// The selected rows of a matrix `G` (its entries `g(r, k)`) into `out`: rows `c_r` of `G`,
+/// or `d_rᵀ G` over its first three rows.
+fn project_rows(
+    selection: &Selection,
+    g: impl Fn(usize, usize) -> f64,
+    mut out: DMatrixViewMut<'_, f64>,
+) {
+    match selection {
+        Selection::Rows(rows) => {
+            for (r, &c) in rows.iter().enumerate() {
+                for k in 0..out.ncols() {
+                    out[(r, k)] = g(c, k);
                 }
             }
-            Selection::Directions { directions, .. } => {
-                for (r, d) in directions.iter().enumerate() {
-                    for k in 0..out.ncols() {
-                        out[(r, k)] = d.x * g[(0, k)] + d.y * g[(1, k)] + d.z * g[(2, k)];
-                    }
+        }
+        Selection::Directions { directions, .. } => {
+            for (r, d) in directions.iter().enumerate() {
+                for k in 0..out.ncols() {
+                    out[(r, k)] = d.x * g(0, k) + d.y * g(1, k) + d.z * g(2, k);
                 }
             }
         }
@@ -189,6 +199,12 @@ impl Feature for Projected {
             let mut out = out;
             return point.axis_rows(model, data, directions, &mut out);
         }
+        if let FeatureKind::Point(p) = &mut *self.inner {
+            // a point's rows straight from its 6×nv Jacobian, without the copy
+            let j = p.full_jacobian(model, data)?;
+            project_rows(&self.selection, |r, k| j[(r, k)], out);
+            return Ok(());
+        }
         let shape = self.jacobian.shape();
         self.inner
             .jacobian(model, data, q, self.jacobian.view_mut((0, 0), shape))?;
@@ -215,6 +231,11 @@ impl Feature for Projected {
         v: &[f64],
         out: DMatrixViewMut<'_, f64>,
     ) -> Result<()> {
+        if let FeatureKind::Point(p) = &mut *self.inner {
+            let j = p.full_jacobian_rate(model, data)?;
+            project_rows(&self.selection, |r, k| j[(r, k)], out);
+            return Ok(());
+        }
         let shape = self.jacobian.shape();
         self.inner
             .jacobian_rate(model, data, q, v, self.jacobian.view_mut((0, 0), shape))?;

@@ -1,6 +1,6 @@
 //! Holonomic constraints on models with multi-DoF joints (a floating or mobile base, ball
-//! joints): feet or hands held by [`ConstraintKind::PointAtPosition`] (a point contact, 3
-//! rows) and [`ConstraintKind::Weld`] to the world frame `universe` (a flat foot, 6 rows), or
+//! joints): feet or hands held by [`ConstraintKind::PointAtPosition`](super::ConstraintKind::PointAtPosition) (a point contact, 3
+//! rows) and [`ConstraintKind::Weld`](super::ConstraintKind::Weld) to the world frame `universe` (a flat foot, 6 rows), or
 //! any other frame constraint of the [module table](super).
 //!
 //! Their rows come from the frame Jacobians, whose columns are the joints' velocity columns
@@ -12,8 +12,8 @@
 //! configuration correction `δ = −A_B^# h` is applied as `q ← q ⊕ δ` (Featherstone,
 //! *Rigid Body Dynamics Algorithms*, 2008, §8.1–8.3; Pinocchio's `constraintDynamics`).
 //!
-//! The kinds that read q as numbers — [`ConstraintKind::JointValue`],
-//! [`ConstraintKind::Linear`], [`ConstraintKind::Formula`] — hold on such models too when
+//! The kinds that read q as numbers — [`ConstraintKind::JointValue`](super::ConstraintKind::JointValue),
+//! [`ConstraintKind::Linear`](super::ConstraintKind::Linear), [`ConstraintKind::Formula`](super::ConstraintKind::Formula) — hold on such models too when
 //! they read the coordinates of one-degree-of-freedom joints (a knee of a floating-base
 //! robot): an entry `q_c` of a revolute or prismatic joint moves with its velocity
 //! `v_k`, so `∂h/∂q_c` is column `k` of `A` (and `Ȧv` is the same formula, with `q̇_c = v_k`).

@@ -12,7 +12,7 @@
 //! replaced by their values when it is built. Forming the derivatives shares the budget
 //! [`crate::constraints::MAX_FORMULA_WORK`]. On a model with multi-DoF joints it may use the
 //! coordinates of one-DoF joints only (`∂f/∂q_c` is the column of `q_c`'s velocity,
-//! [`super::columns`]); a formula of a quaternion entry is refused, naming the joint.
+//! [`crate::constraints::floating`]); a formula of a quaternion entry is refused, naming the joint.
 
 use super::{Feature, Needs};
 use crate::constraints::MAX_FORMULA_WORK;

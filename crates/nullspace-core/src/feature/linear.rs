@@ -6,7 +6,7 @@
 //!
 //! On a model with multi-DoF joints (nq ≠ nv), A may weigh the entries of one-DoF joints
 //! only: column c of A is then column `k` of J, `k` the velocity index of `q_c`
-//! ([`super::columns`]); a map over a quaternion or planar-base entry is refused when it is
+//! ([`crate::constraints::floating`]); a map over a quaternion or planar-base entry is refused when it is
 //! built.
 
 use super::{Feature, Needs};

@@ -17,7 +17,7 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
         what: What::parse("dynamics,constraints")?,
         ..Options::default()
     };
-    let mut d = Derivation::new(&sc, &options)?;
+    let mut d = Derivation::new(&nullspace::io::derive_input::from_scenario(&sc), &options)?;
     for name in ["B", "c", "A", "Ȧ", "A_B#"] {
         let q = d.quantity(name).ok_or("missing quantity")?;
         print!("{}", output::quantity_text(&d, q, 100));

@@ -5,10 +5,15 @@
 //! LaTeX, Rust or Python ([`symbolic`]). Users normally reach it through the `nullspace`
 //! facade (`nullspace::symbolic`).
 //!
+//! It reads a typed input ([`symbolic::DerivationInput`]: model, parameters, task stack,
+//! constraints and the numbers written as expressions), never a file: it depends on
+//! `nullspace-core` only, and `nullspace-io` composes a scenario into that input
+//! (`nullspace::io::derive_input`).
+//!
 //! ```
 //! use nullspace_symbolic::symbolic::{Derivation, Options};
-//! let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-//! let d = Derivation::new(&scenario, &Options::default()).unwrap();
+//! let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+//! let d = Derivation::new(&input, &Options::default()).unwrap();
 //! assert!(d.quantities.iter().any(|q| q.name == "B"));
 //! ```
 
@@ -18,4 +23,3 @@ pub mod symbolic;
 use nullspace_core::{
     Data, Error, Result, constraints, dynamics, expr, feature, linalg, model, rng, spatial, tasks,
 };
-use nullspace_io::io;

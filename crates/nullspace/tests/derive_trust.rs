@@ -68,7 +68,8 @@ fn derive(sc: &Scenario, what: &str) -> Derivation {
         what: What::parse(what).unwrap(),
         ..Options::default()
     };
-    Derivation::new(sc, &options).unwrap_or_else(|e| panic!("{e}"))
+    Derivation::new(&nullspace::io::derive_input::from_scenario(sc), &options)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The numeric library's value of every quantity it has an algorithm for, by code name,
@@ -517,6 +518,8 @@ fn a_parameter_named_like_the_notation_is_refused() {
         what: What::parse("jacobians").unwrap(),
         ..Options::default()
     };
-    let err = Derivation::new(&sc, &options).unwrap_err().to_string();
+    let err = Derivation::new(&nullspace::io::derive_input::from_scenario(&sc), &options)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("ambiguous") && err.contains("\"s1\""), "{err}");
 }

@@ -416,7 +416,11 @@ reference = [0.5]
 "#;
     let file = nullspace::io::scenario::parse(text, "rel.toml").unwrap();
     let scenario = nullspace::io::scenario::build(file, "rel.toml", None, &[]).unwrap();
-    let d = nullspace::symbolic::derive::Derivation::new(&scenario, &Default::default()).unwrap();
+    let d = nullspace::symbolic::derive::Derivation::new(
+        &nullspace::io::derive_input::from_scenario(&scenario),
+        &Default::default(),
+    )
+    .unwrap();
     let j = d.quantity("J1").expect("the task's Jacobian");
     assert_eq!((j.value.numerator.rows, j.value.numerator.cols), (2, 3));
     let h = d.quantity("h").expect("the constraint");

@@ -37,5 +37,6 @@ mod sns_speed;
 mod spatial_algebra;
 mod split;
 mod symbolic;
+mod symbolic_input;
 mod vendor_loading;
 mod view3d;

@@ -220,7 +220,7 @@ fn exercise_scenario(sc: &scenario::Scenario, rng: &mut SplitMix64) {
         check_points: 1,
         ..Options::default()
     };
-    let _ = Derivation::new(sc, &options);
+    let _ = Derivation::new(&nullspace::io::derive_input::from_scenario(sc), &options);
 }
 
 /// Runs `body` on `cases` mutations of `text`; a panic fails the test with the mutated text.

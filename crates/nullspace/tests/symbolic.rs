@@ -23,7 +23,7 @@ fn derive(sc: &Scenario, what: &str, numeric: &[&str]) -> Derivation {
         numeric_parameters: numeric.iter().map(|s| s.to_string()).collect(),
         ..Options::default()
     };
-    Derivation::new(sc, &options).unwrap()
+    Derivation::new(&nullspace::io::derive_input::from_scenario(sc), &options).unwrap()
 }
 
 /// A scenario on `random_tree(n, seed)`: the tasks and constraints given as TOML (`{tip}`
@@ -161,9 +161,14 @@ fn exercise_2_reaches_the_exams_forms() {
 
 #[test]
 fn exercise_2_matches_the_reference_fixture() {
-    let fixture = crate::common::fixture("seed_ex2_rp_constrained.json");
     let sc = load("builtin:ex2");
-    let d = derive(&sc, "dynamics,constraints", &[]);
+    assert_matches_the_ex2_fixture(&derive(&sc, "dynamics,constraints", &[]));
+}
+
+/// The parameters and A_B# of a derivation of exercise 2 against the reference fixture
+/// (also used by `symbolic_input`).
+pub(crate) fn assert_matches_the_ex2_fixture(d: &Derivation) {
+    let fixture = crate::common::fixture("seed_ex2_rp_constrained.json");
     let set = &fixture["parameter_sets"][0];
     for p in ["I1", "I2", "m2", "d", "k"] {
         let i = d.symbols.parameter(p).unwrap();
@@ -255,7 +260,9 @@ fn budgets_stop_with_a_message() {
         max_terms: 50,
         ..Options::default()
     };
-    let err = Derivation::new(&sc, &options).unwrap_err().to_string();
+    let err = Derivation::new(&nullspace::io::derive_input::from_scenario(&sc), &options)
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("stopped while computing") && err.contains("--max-terms"),
         "{err}"
@@ -265,7 +272,9 @@ fn budgets_stop_with_a_message() {
         budget: std::time::Duration::from_micros(1),
         ..Options::default()
     };
-    let err = Derivation::new(&sc, &options).unwrap_err().to_string();
+    let err = Derivation::new(&nullspace::io::derive_input::from_scenario(&sc), &options)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("time budget"), "{err}");
 }
 
@@ -273,9 +282,12 @@ fn budgets_stop_with_a_message() {
 fn unsupported_input_is_named() {
     let text = "format = \"nullspace-scenario\"\nversion = 1\nname = \"f\"\nmodel = \"builtin:rp-line\"\n[[constraints]]\nname = \"odd\"\ntype = \"formula\"\nexpression = \"sqrt(q2) - k\"\n";
     let sc = load(&write_scenario("formula.toml", text));
-    let err = Derivation::new(&sc, &Options::default())
-        .unwrap_err()
-        .to_string();
+    let err = Derivation::new(
+        &nullspace::io::derive_input::from_scenario(&sc),
+        &Options::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("constraint 'odd'") && err.contains("not supported"),
         "{err}"
@@ -446,9 +458,12 @@ fn an_angle_that_depends_on_a_parameter_is_refused_with_its_place() {
         "format = \"nullspace-scenario\"\nversion = 1\nname = \"t\"\nmodel = \"{model_path}\"\n[[tasks]]\nname = \"j\"\ntype = \"joint\"\n"
     );
     let sc = load(&write_scenario("tilted_scenario.toml", &text));
-    let err = Derivation::new(&sc, &Options::default())
-        .unwrap_err()
-        .to_string();
+    let err = Derivation::new(
+        &nullspace::io::derive_input::from_scenario(&sc),
+        &Options::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("joint 'j1' rpy") && err.contains("must be a number"),
         "{err}"
@@ -474,9 +489,12 @@ fn formula_errors_say_what_is_wrong() {
         let Ok(sc) = scenario::load(&write_scenario("formula_err.toml", &text), &[]) else {
             continue; // refused when the scenario is loaded, which is fine too
         };
-        let err = Derivation::new(&sc, &Options::default())
-            .unwrap_err()
-            .to_string();
+        let err = Derivation::new(
+            &nullspace::io::derive_input::from_scenario(&sc),
+            &Options::default(),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains(needle), "{expr}: {err}");
         reached += 1;
     }

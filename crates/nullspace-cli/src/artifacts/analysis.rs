@@ -32,7 +32,8 @@ pub fn closed_form_loci(sc: &Scenario) -> Result<Vec<Locus>, String> {
         check_points: 3,
         ..Default::default()
     };
-    let d = nullspace::symbolic::Derivation::new(sc, &options).map_err(|e| e.to_string())?;
+    let input = nullspace::io::derive_input::from_scenario(sc);
+    let d = nullspace::symbolic::Derivation::new(&input, &options).map_err(|e| e.to_string())?;
     let loci: Vec<Locus> = d
         .quantities
         .iter()

@@ -145,7 +145,7 @@ pub fn run(args: Args) -> Outcome {
             args.max_terms,
             args.check_points,
         )?;
-        let d = Derivation::new(&sc, &opts)?;
+        let d = Derivation::new(&nullspace::io::derive_input::from_scenario(&sc), &opts)?;
         let header = format!(
             "Closed forms of scenario '{}' (model '{}'), nullspace {}",
             sc.file.name,

@@ -14,7 +14,7 @@ const EXAM_PINV_DENOMINATOR: &str = "I1 + I2 + m2*q2^2 + m2*d*(d - 2*q2)*cos(q1)
 
 fn derive(sc: &Scenario, what: &str, numeric: &[&str]) -> anyhow::Result<Derivation> {
     Ok(Derivation::new(
-        sc,
+        &nullspace::io::derive_input::from_scenario(sc),
         &Options {
             what: What::parse(what)?,
             numeric_parameters: numeric.iter().map(|s| s.to_string()).collect(),

@@ -13,6 +13,7 @@
 //! assert_eq!((again.nq(), again.frames().len()), (ur5.nq(), ur5.frames().len()));
 //! ```
 
+pub mod derive_input;
 pub mod limits;
 pub mod mesh;
 pub mod run;

@@ -24,8 +24,8 @@
 //! ```
 //! use nullspace::symbolic::chain::{Chain, christoffel};
 //! use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-//! let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-//! let model = &scenario.model;
+//! let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+//! let model = &input.model;
 //! let parameters: Vec<(String, f64)> =
 //!     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
 //! let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -115,8 +115,8 @@ fn numeric_m3(m: &nalgebra::Matrix3<f64>) -> M3 {
 /// ```
 /// use nullspace::symbolic::chain::{Chain, Placement};
 /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let model = &input.model; // the RP robot: q1 an angle, q2 a length
 /// let parameters: Vec<(String, f64)> =
 ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
 /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -167,8 +167,8 @@ struct FrameRef {
 /// ```
 /// use nullspace::symbolic::chain::Chain;
 /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let model = &input.model; // the RP robot: q1 an angle, q2 a length
 /// let parameters: Vec<(String, f64)> =
 ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
 /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -283,7 +283,7 @@ impl Chain {
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
     /// // the exam's 3R robot in absolute angles: θ1 = q1, θ2 = q2 − q1, θ3 = q3 − q2
-    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let ex1 = nullspace::io::derive_input::load("builtin:ex1", &[]).unwrap();
     /// let parameters: Vec<(String, f64)> =
     ///     ex1.model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(3, &parameters);
@@ -423,8 +423,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -465,8 +465,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -494,8 +494,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -524,8 +524,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -560,8 +560,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -613,8 +613,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -685,8 +685,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);

@@ -1,5 +1,5 @@
-//! The derivation of a scenario: every closed form the exam asks for, each checked against
-//! the numeric algorithms.
+//! The derivation of a [`DerivationInput`] (a scenario's, or one built in code): every
+//! closed form the exam asks for, each checked against the numeric algorithms.
 //!
 //! | group | quantities |
 //! |---|---|
@@ -21,13 +21,13 @@
 //! use nullspace::symbolic::{Derivation, Options};
 //! use nullspace::symbolic::render::{Style, render};
 //! // the exam's exercise 1 with unit lengths: the kinematic quantities
-//! let scenario = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+//! let input = nullspace::io::derive_input::load("builtin:ex1", &[]).unwrap();
 //! let options = Options {
 //!     numeric_parameters: vec!["l1".into(), "l2".into(), "l3".into()],
 //!     what: nullspace::symbolic::What::parse("jacobians,det").unwrap(),
 //!     ..Default::default()
 //! };
-//! let d = Derivation::new(&scenario, &options).unwrap();
+//! let d = Derivation::new(&input, &options).unwrap();
 //! let text = |name: &str| -> Vec<String> {
 //!     let q = d.quantity(name).unwrap();
 //!     q.entries.iter().map(|t| render(t, &d.symbols, Style::Text)).collect()
@@ -40,6 +40,7 @@
 use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
 use super::features::feature_rows;
+use super::input::{ConstraintInput, DerivationInput, Terms};
 use super::matrix::{Fraction, Matrix};
 use super::output;
 use super::poly::{Atom, Point, Poly, Symbols};
@@ -47,9 +48,8 @@ use super::readback::{Expr, Locals, parse};
 use super::render::Style;
 use super::simplify::{Tree, eval_tree, multiply, simplify};
 use crate::constraints::{ConstraintKind, ConstraintSet};
-use crate::io::scenario::Scenario;
 use crate::linalg::stack_rows;
-use crate::model::description::Scalar;
+use crate::model::description::Vec3;
 use crate::rng::SplitMix64;
 use crate::tasks::TaskKind;
 use crate::{Data, Error, Result, dynamics};
@@ -65,9 +65,9 @@ mod passes;
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, What};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
 /// let what = What { dynamics: false, ..What::all() };
-/// let d = Derivation::new(&scenario, &Options { what, ..Default::default() }).unwrap();
+/// let d = Derivation::new(&input, &Options { what, ..Default::default() }).unwrap();
 /// assert!(d.quantity("A").is_some() && d.quantity("B").is_none());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -164,12 +164,12 @@ impl What {
 /// ```
 /// use nullspace::symbolic::render::{Style, render};
 /// use nullspace::symbolic::{Derivation, Options, What};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
 /// let default = Options::default();
 /// assert_eq!((default.what, default.check_points), (What::all(), 5));
 /// // every parameter as its value: B₂₂ = m2 = 2
 /// let options = Options { numeric_parameters: vec!["all".into()], ..Default::default() };
-/// let d = Derivation::new(&scenario, &options).unwrap();
+/// let d = Derivation::new(&input, &options).unwrap();
 /// let b = d.quantity("B").unwrap();
 /// assert_eq!(render(&b.entries[3], &d.symbols, Style::Text), "2");
 /// ```
@@ -226,8 +226,8 @@ enum Numeric {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let mut d = Derivation::new(&input, &Options::default()).unwrap();
 /// let names: Vec<&str> = d.quantities.iter().map(|q| q.name.as_str()).collect();
 /// assert_eq!(names, ["B", "Γ", "c", "g", "h", "A", "Ȧ", "A B⁻¹ Aᵀ", "A_B#"]);
 /// let a = d.quantity("A").unwrap();
@@ -269,7 +269,7 @@ impl Quantity {
     ///
     /// ```
     /// use nullspace::symbolic::{Derivation, Options};
-    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let ex1 = nullspace::io::derive_input::load("builtin:ex1", &[]).unwrap();
     /// let d = Derivation::new(&ex1, &Options::default()).unwrap();
     /// assert_eq!(d.quantity("det(J2 J2ᵀ)").unwrap().task(), Some(1));
     /// assert_eq!(d.quantity("J1").unwrap().task(), Some(0));
@@ -304,8 +304,8 @@ struct Shown {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let mut d = Derivation::new(&input, &Options::default()).unwrap();
 /// assert_eq!(d.symbols.nq, 2);
 /// assert_eq!(d.check_points, 5);
 /// assert!(d.notes.is_empty(), "{:?}", d.notes);
@@ -336,8 +336,8 @@ pub struct Derivation {
 /// ```
 /// use nullspace::symbolic::derive::CHECK_TOLERANCE;
 /// use nullspace::symbolic::{Derivation, Options};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// assert!(d.quantities.iter().filter_map(|q| q.check).all(|e| e <= CHECK_TOLERANCE));
 /// assert_eq!(CHECK_TOLERANCE, 1e-12);
 /// ```
@@ -351,7 +351,7 @@ pub const CHECK_TOLERANCE: f64 = 1e-12;
 /// ```
 /// use nullspace::symbolic::derive::{CHECK_FAILURE, CHECK_TOLERANCE};
 /// use nullspace::symbolic::{Derivation, Options};
-/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let ex1 = nullspace::io::derive_input::load("builtin:ex1", &[]).unwrap();
 /// let d = Derivation::new(&ex1, &Options::default()).unwrap();
 /// // the exam's robot meets the target: no note on precision
 /// assert!(d.quantities.iter().filter_map(|q| q.check).all(|e| e <= CHECK_TOLERANCE));
@@ -360,14 +360,14 @@ pub const CHECK_TOLERANCE: f64 = 1e-12;
 /// ```
 pub const CHECK_FAILURE: f64 = 1e-8;
 
-fn parameters_of(scenario: &Scenario) -> Vec<(String, f64)> {
-    let mut out: Vec<(String, f64)> = scenario
+fn parameters_of(input: &DerivationInput) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = input
         .model
         .parameters()
         .iter()
         .map(|(k, v)| (k.clone(), *v))
         .collect();
-    for (k, v) in &scenario.parameters {
+    for (k, v) in &input.parameters {
         if !out.iter().any(|p| &p.0 == k) {
             out.push((k.clone(), *v));
         }
@@ -392,20 +392,20 @@ impl Derivation {
     /// ```
     /// use nullspace::symbolic::{Derivation, Options};
     /// use std::time::Duration;
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let d = Derivation::new(&input, &Options::default()).unwrap();
     /// assert!(d.quantity("B").unwrap().check.unwrap() <= 1e-12);
     /// let unknown = Options { numeric_parameters: vec!["m7".into()], ..Default::default() };
-    /// assert!(Derivation::new(&scenario, &unknown).is_err());
+    /// assert!(Derivation::new(&input, &unknown).is_err());
     /// let no_time = Options { budget: Duration::ZERO, ..Default::default() };
-    /// let err = Derivation::new(&scenario, &no_time).unwrap_err();
+    /// let err = Derivation::new(&input, &no_time).unwrap_err();
     /// assert!(err.to_string().contains("time budget"), "{err}");
     /// ```
-    pub fn new(scenario: &Scenario, options: &Options) -> Result<Self> {
+    pub fn new(input: &DerivationInput, options: &Options) -> Result<Self> {
         let start = Instant::now();
-        let model = &scenario.model;
+        let model = &input.model;
         let nq = model.nq();
-        let mut symbols = Symbols::new(nq, &parameters_of(scenario));
+        let mut symbols = Symbols::new(nq, &parameters_of(input));
         symbols.max_terms = options.max_terms;
         symbols.deadline = Some(start + options.budget);
         for name in &options.numeric_parameters {
@@ -422,7 +422,7 @@ impl Derivation {
         }
         let chain = Chain::new(model, &mut symbols)?;
         let mut passes = passes::Passes {
-            scenario,
+            input,
             w: options.what,
             symbols,
             chain,
@@ -451,7 +451,7 @@ impl Derivation {
             check_points: options.check_points,
             elapsed: Duration::ZERO,
         };
-        derivation.check(scenario)?;
+        derivation.check(input)?;
         derivation.elapsed = start.elapsed();
         Ok(derivation)
     }
@@ -468,8 +468,8 @@ impl Derivation {
     ///
     /// ```
     /// use nullspace::symbolic::{Derivation, Options};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let mut d = Derivation::new(&input, &Options::default()).unwrap();
     /// // the exam's constraint, as printed: h = q2 cos q1 − k
     /// let h = d.parse("q2*cos(q1) - k").unwrap();
     /// assert_eq!(h, d.quantity("h").unwrap().value.numerator.entries[0]);
@@ -496,8 +496,8 @@ impl Derivation {
     /// ```
     /// use nullspace::symbolic::render::{Style, render};
     /// use nullspace::symbolic::{Derivation, Options};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let mut d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let mut d = Derivation::new(&input, &Options::default()).unwrap();
     /// let b11 = d.quantity("B").unwrap().value.numerator.entries[0].clone();
     /// let (p, _) = d.difference("I1 + I2 + m2*(q2 - d)^2", &b11).unwrap();
     /// assert!(p.is_zero());
@@ -517,8 +517,8 @@ impl Derivation {
     ///
     /// ```
     /// use nullspace::symbolic::{Derivation, Options};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let d = Derivation::new(&input, &Options::default()).unwrap();
     /// let title = &d.quantity("B").unwrap().title;
     /// assert_eq!(title, "inertia matrix B(q), from the kinetic energy T = ½ q̇ᵀ B q̇");
     /// assert!(d.quantity("J1").is_none()); // ex2 has no tasks
@@ -534,8 +534,8 @@ impl Derivation {
     /// ```
     /// use nullspace::symbolic::poly::Point;
     /// use nullspace::symbolic::{Derivation, Options};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let d = Derivation::new(&input, &Options::default()).unwrap();
     /// let parameters = d.symbols.parameter_values.clone();
     /// let point = Point { q: vec![0.3, 1.0], v: vec![0.0; 2], parameters };
     /// let b = d.evaluate(d.quantity("B").unwrap(), &point);
@@ -553,12 +553,12 @@ impl Derivation {
         })
     }
 
-    fn check(&mut self, scenario: &Scenario) -> Result<()> {
-        let model = &scenario.model;
+    fn check(&mut self, input: &DerivationInput) -> Result<()> {
+        let model = &input.model;
         let nq = model.nq();
         let mut data = Data::new(model);
         let mut rng = SplitMix64::new(0x5EED_DE12);
-        let mut set = if scenario.constraints.is_empty() {
+        let mut set = if input.constraints.is_empty() {
             None
         } else {
             let parameters: std::collections::BTreeMap<String, f64> = self
@@ -570,7 +570,11 @@ impl Derivation {
                 .collect();
             Some(ConstraintSet::with_parameters(
                 model,
-                scenario.constraints.clone(),
+                input
+                    .constraints
+                    .iter()
+                    .map(|c| c.constraint.clone())
+                    .collect(),
                 &parameters,
             )?)
         };
@@ -600,7 +604,7 @@ impl Derivation {
                 v: v.clone(),
                 parameters: self.symbols.parameter_values.clone(),
             };
-            let mut numeric = Numerics::new(scenario, &mut data, set.as_mut(), &q, &v)?;
+            let mut numeric = Numerics::new(input, &mut data, set.as_mut(), &q, &v)?;
             for (qi, quantity) in self.quantities.iter().enumerate() {
                 if attempts > self.check_points && !(skipped[qi] && checked[qi] < self.check_points)
                 {
@@ -764,41 +768,88 @@ fn term_sum(symbols: &Symbols, p: &Poly, point: &Point) -> f64 {
     total
 }
 
-/// A constraint's values as the scenario file gives them (keeping the parameters' names),
-/// over the resolved numbers when the file has none.
+/// Checks that an expression of the input ([`Terms`]) has the number the task or constraint
+/// holds, at the parameters' values: the closed form and the numeric check read the same
+/// quantity.
+pub(super) fn agrees(
+    p: Poly,
+    number: f64,
+    symbols: &Symbols,
+    what: &dyn Fn() -> String,
+) -> Result<Poly> {
+    let at = Point {
+        q: vec![0.0; symbols.nq],
+        v: vec![0.0; symbols.nq],
+        parameters: symbols.parameter_values.clone(),
+    };
+    let value = symbols.eval(&p, &at);
+    if (value - number).abs() <= 1e-9 * number.abs().max(1.0) {
+        Ok(p)
+    } else {
+        Err(Error::InvalidArgument {
+            what: what(),
+            message: format!(
+                "its expression is {value} at the parameters' values, but the number given with it is {number}: give the number the expression has"
+            ),
+        })
+    }
+}
+
+/// A 3-vector of expressions, each checked against its number ([`agrees`]); the numbers
+/// themselves when there are no expressions.
+pub(super) fn terms_v3(
+    v: Option<&Vec3>,
+    numbers: &nalgebra::Vector3<f64>,
+    symbols: &mut Symbols,
+    what: &dyn Fn() -> String,
+) -> Result<[Poly; 3]> {
+    let Some(v) = v else {
+        return Ok([
+            Poly::constant(numbers.x),
+            Poly::constant(numbers.y),
+            Poly::constant(numbers.z),
+        ]);
+    };
+    let [x, y, z] = vec3(&Some(v.clone()), symbols, what)?;
+    let check = |p: Poly, i: usize, symbols: &Symbols| {
+        agrees(p, numbers[i], symbols, &|| format!("{}[{i}]", what()))
+    };
+    Ok([
+        check(x, 0, symbols)?,
+        check(y, 1, symbols)?,
+        check(z, 2, symbols)?,
+    ])
+}
+
+/// A constraint's values as the input gives them ([`Terms`]: keeping the parameters'
+/// names), over its numbers where it has no expressions.
 struct ConstraintH<'a> {
     name: &'a str,
-    file: Option<&'a crate::io::scenario::ConstraintFile>,
+    terms: &'a Terms,
     chain: &'a Chain,
 }
 
 impl ConstraintH<'_> {
     /// The constraint's `value`.
-    fn value(&self, default: f64, symbols: &mut Symbols) -> Result<Poly> {
-        match &self.file.and_then(|f| f.value.clone()) {
-            Some(s) => scalar(s, symbols, &|| format!("constraint '{}' value", self.name)),
-            None => Ok(Poly::constant(default)),
+    fn value(&self, number: f64, symbols: &mut Symbols) -> Result<Poly> {
+        let what = || format!("constraint '{}' value", self.name);
+        match &self.terms.value {
+            Some(s) => agrees(scalar(s, symbols, &what)?, number, symbols, &what),
+            None => Ok(Poly::constant(number)),
         }
     }
 
     /// A 3-vector of the constraint (its key `what`).
     fn v3(
         &self,
-        v: Option<&[Scalar; 3]>,
-        fallback: &nalgebra::Vector3<f64>,
+        v: Option<&Vec3>,
+        numbers: &nalgebra::Vector3<f64>,
         symbols: &mut Symbols,
         what: &str,
     ) -> Result<[Poly; 3]> {
-        match v {
-            Some(v) => vec3(&Some(v.clone()), symbols, &|| {
-                format!("constraint '{}' {what}", self.name)
-            }),
-            None => Ok([
-                Poly::constant(fallback.x),
-                Poly::constant(fallback.y),
-                Poly::constant(fallback.z),
-            ]),
-        }
+        terms_v3(v, numbers, symbols, &|| {
+            format!("constraint '{}' {what}", self.name)
+        })
     }
 
     /// The world position of the constraint's `point` on `frame`.
@@ -808,12 +859,7 @@ impl ConstraintH<'_> {
         point: &nalgebra::Vector3<f64>,
         symbols: &mut Symbols,
     ) -> Result<[Poly; 3]> {
-        let pt = self.v3(
-            self.file.and_then(|f| f.point.as_ref()),
-            point,
-            symbols,
-            "point",
-        )?;
+        let pt = self.v3(self.terms.point.as_ref(), point, symbols, "point")?;
         self.chain.point(frame, &pt)
     }
 
@@ -823,12 +869,7 @@ impl ConstraintH<'_> {
         fallback: &nalgebra::Vector3<f64>,
         symbols: &mut Symbols,
     ) -> Result<[Poly; 3]> {
-        self.v3(
-            self.file.and_then(|f| f.through.as_ref()),
-            fallback,
-            symbols,
-            "through",
-        )
+        self.v3(self.terms.through.as_ref(), fallback, symbols, "through")
     }
 
     /// A point-to-point constraint's rows: the `components` of point b − point a.
@@ -841,19 +882,9 @@ impl ConstraintH<'_> {
         components: &[usize],
         symbols: &mut Symbols,
     ) -> Result<Vec<Poly>> {
-        let file = self.file;
-        let pa = self.v3(
-            file.and_then(|f| f.point_a.as_ref()),
-            point_a,
-            symbols,
-            "point_a",
-        )?;
-        let pb = self.v3(
-            file.and_then(|f| f.point_b.as_ref()),
-            point_b,
-            symbols,
-            "point_b",
-        )?;
+        let terms = self.terms;
+        let pa = self.v3(terms.point_a.as_ref(), point_a, symbols, "point_a")?;
+        let pb = self.v3(terms.point_b.as_ref(), point_b, symbols, "point_b")?;
         let a = self.chain.point(frame_a, &pa)?;
         let b = self.chain.point(frame_b, &pb)?;
         Ok(components.iter().map(|&i| b[i].sub(&a[i])).collect())
@@ -891,15 +922,19 @@ fn dot(d: &nalgebra::Vector3<f64>, p: &[Poly; 3], o: &[Poly; 3]) -> Poly {
 
 /// One constraint's rows of h(q).
 fn constraint_h(
-    c: &crate::constraints::Constraint,
-    file: Option<&crate::io::scenario::ConstraintFile>,
+    input: &ConstraintInput,
     chain: &Chain,
     symbols: &mut Symbols,
     coordinate_names: &[String],
 ) -> Result<Vec<Poly>> {
     let nq = coordinate_names.len();
+    let c = &input.constraint;
     let name = &c.name;
-    let h = ConstraintH { name, file, chain };
+    let h = ConstraintH {
+        name,
+        terms: &input.terms,
+        chain,
+    };
     Ok(match &c.kind {
         ConstraintKind::PointCoordinate {
             frame,
@@ -938,12 +973,7 @@ fn constraint_h(
             position,
         } => {
             let p = h.point(frame, point, symbols)?;
-            let o = h.v3(
-                file.and_then(|f| f.position.as_ref()),
-                position,
-                symbols,
-                "position",
-            )?;
+            let o = h.v3(input.terms.position.as_ref(), position, symbols, "position")?;
             (0..3).map(|i| p[i].sub(&o[i])).collect()
         }
         ConstraintKind::PointToPoint {
@@ -989,7 +1019,7 @@ fn constraint_h(
 
 /// The numeric values the quantities are checked against, at one state.
 struct Numerics<'a> {
-    scenario: &'a Scenario,
+    input: &'a DerivationInput,
     nv: usize,
     values: Vec<Vec<f64>>,
     jacobians: Vec<DMatrix<f64>>,
@@ -1001,14 +1031,14 @@ struct Numerics<'a> {
 
 impl<'a> Numerics<'a> {
     fn new(
-        scenario: &'a Scenario,
+        input: &'a DerivationInput,
         data: &mut Data,
         set: Option<&mut ConstraintSet>,
         q: &[f64],
         v: &[f64],
     ) -> Result<Self> {
-        let model = &scenario.model;
-        let (values, jacobians) = match &scenario.stack {
+        let model = &input.model;
+        let (values, jacobians) = match &input.stack {
             Some(stack) => {
                 let mut state = stack.state(model);
                 stack.evaluate(model, data, &mut state, q, None)?;
@@ -1030,7 +1060,7 @@ impl<'a> Numerics<'a> {
             None => None,
         };
         Ok(Numerics {
-            scenario,
+            input,
             nv: model.nv(),
             values,
             jacobians,
@@ -1042,7 +1072,7 @@ impl<'a> Numerics<'a> {
     }
 
     fn levels(&self) -> Vec<DMatrix<f64>> {
-        let Some(stack) = &self.scenario.stack else {
+        let Some(stack) = &self.input.stack else {
             return Vec::new();
         };
         stack

@@ -7,7 +7,7 @@ use super::*;
 
 /// The state the passes share.
 pub(super) struct Passes<'a> {
-    pub(super) scenario: &'a Scenario,
+    pub(super) input: &'a DerivationInput,
     pub(super) w: What,
     pub(super) symbols: Symbols,
     pub(super) chain: Chain,
@@ -44,20 +44,19 @@ impl Passes<'_> {
     /// Tasks: per task f and J; the levels over one denominator; det J_E, the tasks'
     /// singularity measures and the projected Jacobians.
     pub(super) fn derive_tasks(&mut self) -> Result<()> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
-        let Some(stack) = &scenario.stack else {
+        let Some(stack) = &input.stack else {
             return Ok(());
         };
         // per task: J = numerator / denominator (the denominator is 1 but for a centre of mass
         // whose total mass depends on parameters)
         let mut jacobians: Vec<(Matrix, Poly)> = Vec::new();
         for (ti, task) in stack.tasks().iter().enumerate() {
-            let file = scenario.file.tasks.iter().find(|t| t.name == task.name);
             let n = ti + 1;
-            let (f, j, describe, den) = self.task_map(task, file)?;
+            let (f, j, describe, den) = self.task_map(task, input.task_terms(ti))?;
             if w.jacobians {
                 if let Some(f) = f {
                     self.push(
@@ -100,13 +99,13 @@ impl Passes<'_> {
     fn task_map(
         &mut self,
         task: &crate::tasks::Task,
-        file: Option<&crate::io::scenario::TaskFile>,
+        terms: Option<&Terms>,
     ) -> Result<(Option<Vec<Poly>>, Matrix, String, Poly)> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
-        let n = 1 + scenario
+        let n = 1 + input
             .stack
             .as_ref()
             .and_then(|s| s.task_index(&task.name).ok())
@@ -114,11 +113,14 @@ impl Passes<'_> {
         let mut den = Poly::constant(1.0);
         let (f, j, describe): (Option<Vec<Poly>>, Matrix, String) = match &task.kind {
             TaskKind::Position {
-                frame, components, ..
+                frame,
+                point,
+                components,
             } => {
                 let fname = &model.frames()[frame.0].name;
-                let point = vec3(
-                    &file.and_then(|f| f.point.clone()),
+                let point = terms_v3(
+                    terms.and_then(|t| t.point.as_ref()),
+                    point,
                     &mut self.symbols,
                     &|| format!("task '{}' point", task.name),
                 )?;
@@ -248,11 +250,11 @@ impl Passes<'_> {
 
     /// The levels' Jacobians, each over one denominator.
     fn levels(&mut self, jacobians: &[(Matrix, Poly)]) -> Result<(Vec<Matrix>, Vec<Poly>)> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
-        let Some(stack) = &scenario.stack else {
+        let Some(stack) = &input.stack else {
             return Ok((Vec::new(), Vec::new()));
         };
         // per level: rows over one denominator (each task's rows times the other tasks'
@@ -285,8 +287,8 @@ impl Passes<'_> {
 
     /// det J_E of every task stacked, when square.
     fn det_je(&mut self, levels: &[Matrix], level_dens: &[Poly]) -> Result<()> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
         let je = levels
@@ -323,11 +325,11 @@ impl Passes<'_> {
 
     /// Each task's determinant (square) or Gram determinant.
     fn task_dets(&mut self, jacobians: &[(Matrix, Poly)]) -> Result<()> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
-        let Some(stack) = &scenario.stack else {
+        let Some(stack) = &input.stack else {
             return Ok(());
         };
         let tasks = stack.tasks();
@@ -408,8 +410,8 @@ impl Passes<'_> {
 
     /// Each level projected into the null space of the levels above.
     fn projected(&mut self, levels: &[Matrix], level_dens: &[Poly]) -> Result<()> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
         for k in 1..levels.len() {
@@ -513,12 +515,12 @@ impl Passes<'_> {
 
     /// B, Γ, c and g; returns B when the constraints need it.
     pub(super) fn derive_dynamics(&mut self) -> Result<Option<Matrix>> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
         // ---- dynamics
-        let needs_b = w.dynamics || (w.constraints && !scenario.constraints.is_empty());
+        let needs_b = w.dynamics || (w.constraints && !input.constraints.is_empty());
         let b = if needs_b {
             Some(self.chain.inertia_matrix(&self.symbols)?)
         } else {
@@ -576,27 +578,26 @@ impl Passes<'_> {
 
     /// h, A, Ȧ, and with B, A B⁻¹ Aᵀ and A_B#.
     pub(super) fn derive_constraints(&mut self, b: Option<&Matrix>) -> Result<()> {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
         // ---- constraints
-        if w.constraints && !scenario.constraints.is_empty() {
+        if w.constraints && !input.constraints.is_empty() {
             let mut h_all: Vec<Poly> = Vec::new();
-            for (ci, c) in scenario.constraints.iter().enumerate() {
-                let file = scenario.file.constraints.get(ci);
+            for c in &input.constraints {
                 let rows = constraint_h(
                     c,
-                    file,
                     &self.chain,
                     &mut self.symbols,
                     &model.coordinates().names,
                 )?;
+                let name = &c.constraint.name;
                 if rows.len() == 1 {
-                    self.h_labels.push(format!("h[{}]", c.name));
+                    self.h_labels.push(format!("h[{name}]"));
                 } else {
                     self.h_labels
-                        .extend((1..=rows.len()).map(|r| format!("h[{}.{r}]", c.name)));
+                        .extend((1..=rows.len()).map(|r| format!("h[{name}.{r}]")));
                 }
                 h_all.extend(rows);
             }
@@ -605,10 +606,10 @@ impl Passes<'_> {
             for (e, out) in a.entries.iter().zip(adot.entries.iter_mut()) {
                 *out = self.symbols.time_derivative(e);
             }
-            let names: Vec<&str> = scenario
+            let names: Vec<&str> = input
                 .constraints
                 .iter()
-                .map(|c| c.name.as_str())
+                .map(|c| c.constraint.name.as_str())
                 .collect();
             self.push(
                 "h".into(),
@@ -683,14 +684,14 @@ impl Passes<'_> {
 
     /// A group asked for by name that gives nothing says why.
     pub(super) fn explain_missing(&mut self) {
-        let (scenario, w) = (self.scenario, self.w);
-        let model = &scenario.model;
+        let (input, w) = (self.input, self.w);
+        let model = &input.model;
         let nq = model.nq();
         let _ = (w, nq);
         // ---- a group asked for by name that gives nothing says why
         if w != What::all() {
-            let tasks = scenario.stack.as_ref().map_or(0, |s| s.tasks().len());
-            let levels = scenario.stack.as_ref().map_or(0, |s| s.levels().len());
+            let tasks = input.stack.as_ref().map_or(0, |s| s.tasks().len());
+            let levels = input.stack.as_ref().map_or(0, |s| s.levels().len());
             let reasons = [
                 (
                     w.jacobians,
@@ -708,7 +709,7 @@ impl Passes<'_> {
                 (
                     w.constraints,
                     "constraints",
-                    scenario.constraints.is_empty(),
+                    input.constraints.is_empty(),
                     "the scenario has no constraints",
                 ),
             ];

@@ -11,8 +11,8 @@
 //!
 //! ```
 //! use nullspace::symbolic::{Derivation, Options, output};
-//! let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-//! let d = Derivation::new(&scenario, &Options::default()).unwrap();
+//! let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+//! let d = Derivation::new(&input, &Options::default()).unwrap();
 //! let text = output::text(&d, 100);
 //! assert!(text.contains("B — inertia matrix B(q)"), "{text}");
 //! assert!(output::latex(&d).contains("\\mathbf{B} &= \\begin{pmatrix}"));
@@ -33,8 +33,8 @@ use super::simplify::Tree;
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let names: Vec<String> = d.quantities.iter().map(output::code_name).collect();
 /// assert_eq!(names[0], "inertia_matrix");
 /// assert_eq!(names.last().unwrap(), "dynamically_consistent_pinv");
@@ -207,7 +207,7 @@ fn compact_number(x: f64) -> String {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, What, output};
-/// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+/// let ex1 = nullspace::io::derive_input::load("builtin:ex1", &[]).unwrap();
 /// let options = Options { what: What::parse("det").unwrap(), ..Default::default() };
 /// let d = Derivation::new(&ex1, &options).unwrap();
 /// let zero = |name: &str| output::zero_set(&d, d.quantity(name).unwrap()).unwrap();
@@ -294,9 +294,9 @@ fn product(mut factors: Vec<Tree>) -> Tree {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, What, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
 /// let options = Options { what: What::parse("dynamics").unwrap(), ..Default::default() };
-/// let d = Derivation::new(&scenario, &options).unwrap();
+/// let d = Derivation::new(&input, &options).unwrap();
 /// // B, c and g use neither m1 (link 1's centre of mass is on the axis) nor k
 /// let used: Vec<&str> =
 ///     output::used_parameters(&d).iter().map(|&i| &*d.symbols.parameter_names[i]).collect();
@@ -344,8 +344,8 @@ pub fn used_parameters(d: &Derivation) -> Vec<usize> {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let text = output::text(&d, 100);
 /// assert!(text.starts_with("coordinates: q1 = "), "{text}");
 /// assert!(text.contains("notation: s1 = sin q1, c12 = cos(q1 + q2)"));
@@ -416,8 +416,8 @@ pub fn text(d: &Derivation, width: usize) -> String {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let a = output::quantity_text(&d, d.quantity("A").unwrap(), 100);
 /// assert_eq!(a, "  A = [ -q2 s1  c1 ]\n");
 /// let c = output::quantity_text(&d, d.quantity("c").unwrap(), 100);
@@ -531,8 +531,8 @@ fn latex_title(q: &Quantity) -> String {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let tex = output::latex(&d);
 /// let a = "\\mathbf{A} &= \\begin{pmatrix} -q_{2} \\, s_{1} & c_{1} \\end{pmatrix}";
 /// assert!(tex.contains(a), "{tex}");
@@ -602,8 +602,8 @@ fn all_trees(q: &Quantity) -> Vec<&Tree> {
 /// ```
 /// use nullspace::symbolic::render::Style;
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let a = output::code_parts(&d, d.quantity("A").unwrap(), Style::Rust);
 /// assert_eq!(a.entries, ["-q[1] * s1", "c1"]);
 /// assert_eq!(a.definitions, ["let s1 = (q[0]).sin();", "let c1 = (q[0]).cos();"]);
@@ -626,8 +626,8 @@ pub struct CodeParts {
 /// ```
 /// use nullspace::symbolic::render::Style;
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let a = output::code_parts(&d, d.quantity("A").unwrap(), Style::Text);
 /// assert_eq!((a.entries, a.definitions.len()), (vec!["-q2 s1".to_string(), "c1".into()], 0));
 /// ```
@@ -655,8 +655,8 @@ pub fn code_parts(d: &Derivation, q: &Quantity, style: Style) -> CodeParts {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let src = output::rust(&d, "the RP robot");
 /// assert!(src.starts_with("//! the RP robot\n"));
 /// let a = "pub fn constraint_jacobian(q: &[f64; 2], qd: &[f64; 2], p: &Parameters) \
@@ -723,8 +723,8 @@ pub fn rust(d: &Derivation, header: &str) -> String {
 ///
 /// ```
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let src = output::python(&d, "the RP robot");
 /// assert!(src.contains("    \"m2\": 2.0,\n"));
 /// assert!(src.contains("def constraint_jacobian(q, qd, p=PARAMETERS):"), "{src}");
@@ -784,8 +784,8 @@ pub fn python(d: &Derivation, header: &str) -> String {
 /// ```
 /// use nullspace::symbolic::poly::Point;
 /// use nullspace::symbolic::{Derivation, Options, output};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = Derivation::new(&scenario, &Options::default()).unwrap();
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = Derivation::new(&input, &Options::default()).unwrap();
 /// let parameters = d.symbols.parameter_values.clone();
 /// let point = Point { q: vec![0.3, 1.0], v: vec![0.0; 2], parameters };
 /// let values = output::values_at(&d, &point);

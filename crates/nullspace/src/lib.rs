@@ -54,8 +54,8 @@ pub use nullspace_io::{builtin, io};
 pub use nullspace_symbolic::symbolic;
 
 /// The names most programs use, for `use nullspace::prelude::*;`: the model and its data,
-/// kinematics and dynamics, tasks and constraints, the solvers' settings, the typed CLIK and
-/// simulation inputs, and the loaders.
+/// kinematics and dynamics, tasks and constraints, the solvers' settings, the typed CLIK,
+/// simulation and derivation inputs, and the loaders.
 ///
 /// ```
 /// use nullspace::prelude::*;
@@ -83,4 +83,7 @@ pub mod prelude {
     pub use nullspace_io::builtin;
     pub use nullspace_io::io::load_model;
     pub use nullspace_io::io::scenario::Scenario;
+    pub use nullspace_symbolic::symbolic::{
+        Derivation, DerivationConstraint, DerivationInput, SymbolicTerms,
+    };
 }

@@ -6,7 +6,9 @@
 use nullspace::constraints::{Constraint, ConstraintKind};
 use nullspace::model::description::Scalar;
 use nullspace::symbolic::render::{Style, render};
-use nullspace::symbolic::{ConstraintInput, Derivation, DerivationInput, Options, Terms, What};
+use nullspace::symbolic::{
+    Derivation, DerivationConstraint, DerivationInput, Options, SymbolicTerms, What,
+};
 use nullspace::tasks::{Stack, Task, TaskKind};
 
 /// The RP robot of `builtin:ex2` (whose model has the parameter k), with `x_ee = value` and,
@@ -19,13 +21,13 @@ fn rp_on_line(value: f64, expression: Option<&str>) -> DerivationInput {
         component: 0,
         value,
     };
-    let terms = Terms {
+    let terms = SymbolicTerms {
         value: expression.map(Scalar::from),
-        ..Terms::default()
+        ..SymbolicTerms::default()
     };
     DerivationInput::new(model)
         .with_parameter("a", value)
-        .with_constraint(ConstraintInput::new(Constraint::new("line", line)).with_terms(terms))
+        .with_constraint(DerivationConstraint::new(Constraint::new("line", line)).with_terms(terms))
 }
 
 /// The model's k.
@@ -154,9 +156,9 @@ fn a_task_point_written_with_a_parameter_stays_symbolic() {
         },
     );
     let stack = Stack::sequential(&model, vec![tip]).unwrap();
-    let terms = Terms {
+    let terms = SymbolicTerms {
         point: Some([Scalar::from("l3"), Scalar::from(0.0), Scalar::from(0.0)]),
-        ..Terms::default()
+        ..SymbolicTerms::default()
     };
     let options = Options {
         what: What::parse("jacobians").unwrap(),
@@ -185,4 +187,26 @@ fn the_symbolic_crate_does_not_depend_on_the_file_formats() {
         .unwrap();
     assert!(deps.contains("nullspace-core"), "{deps}");
     assert!(!deps.contains("nullspace-io"), "{deps}");
+}
+
+#[test]
+fn the_prelude_has_the_derivation_input() {
+    use nullspace::prelude::*;
+    let model = builtin::load("rp-line").unwrap();
+    let k = model.parameters()["k"];
+    let line = ConstraintKind::PointCoordinate {
+        frame: "ee".into(),
+        point: nalgebra::Vector3::zeros(),
+        component: 0,
+        value: k,
+    };
+    let terms = SymbolicTerms {
+        value: Some("k".into()),
+        ..SymbolicTerms::default()
+    };
+    let input = DerivationInput::new(model).with_constraint(
+        DerivationConstraint::new(Constraint::new("line", line)).with_terms(terms),
+    );
+    let d = Derivation::new(&input, &nullspace::symbolic::Options::default()).unwrap();
+    assert_eq!(entries(&d, "h"), ["q2 c1 - k"]);
 }

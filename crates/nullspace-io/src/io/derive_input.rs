@@ -16,7 +16,7 @@
 
 use super::scenario::Scenario;
 use crate::Result;
-use nullspace_symbolic::symbolic::{ConstraintInput, DerivationInput, Terms};
+use nullspace_symbolic::symbolic::{DerivationConstraint, DerivationInput, SymbolicTerms};
 
 /// The derivation input of a scenario (see the [module docs](self)). Tasks take their
 /// expressions from the file's task of the same name, constraints from the file's
@@ -33,14 +33,14 @@ pub fn from_scenario(scenario: &Scenario) -> DerivationInput {
         Some(stack) => stack
             .tasks()
             .iter()
-            .map(|task| Terms {
+            .map(|task| SymbolicTerms {
                 point: scenario
                     .file
                     .tasks
                     .iter()
                     .find(|t| t.name == task.name)
                     .and_then(|t| t.point.clone()),
-                ..Terms::default()
+                ..SymbolicTerms::default()
             })
             .collect(),
         None => Vec::new(),
@@ -51,7 +51,7 @@ pub fn from_scenario(scenario: &Scenario) -> DerivationInput {
         .enumerate()
         .map(|(i, c)| {
             let terms = match scenario.file.constraints.get(i) {
-                Some(f) => Terms {
+                Some(f) => SymbolicTerms {
                     value: f.value.clone(),
                     point: f.point.clone(),
                     through: f.through.clone(),
@@ -59,9 +59,9 @@ pub fn from_scenario(scenario: &Scenario) -> DerivationInput {
                     point_a: f.point_a.clone(),
                     point_b: f.point_b.clone(),
                 },
-                None => Terms::default(),
+                None => SymbolicTerms::default(),
             };
-            ConstraintInput::new(c.clone()).with_terms(terms)
+            DerivationConstraint::new(c.clone()).with_terms(terms)
         })
         .collect();
     DerivationInput {

@@ -40,7 +40,7 @@
 use super::chain::{Chain, christoffel, scalar, vec3};
 use super::convert::formula;
 use super::features::feature_rows;
-use super::input::{ConstraintInput, DerivationInput, Terms};
+use super::input::{DerivationConstraint, DerivationInput, SymbolicTerms};
 use super::matrix::{Fraction, Matrix};
 use super::output;
 use super::poly::{Atom, Point, Poly, Symbols};
@@ -768,7 +768,7 @@ fn term_sum(symbols: &Symbols, p: &Poly, point: &Point) -> f64 {
     total
 }
 
-/// Checks that an expression of the input ([`Terms`]) has the number the task or constraint
+/// Checks that an expression of the input ([`SymbolicTerms`]) has the number the task or constraint
 /// holds, at the parameters' values: the closed form and the numeric check read the same
 /// quantity.
 pub(super) fn agrees(
@@ -821,11 +821,11 @@ pub(super) fn terms_v3(
     ])
 }
 
-/// A constraint's values as the input gives them ([`Terms`]: keeping the parameters'
+/// A constraint's values as the input gives them ([`SymbolicTerms`]: keeping the parameters'
 /// names), over its numbers where it has no expressions.
 struct ConstraintH<'a> {
     name: &'a str,
-    terms: &'a Terms,
+    terms: &'a SymbolicTerms,
     chain: &'a Chain,
 }
 
@@ -922,7 +922,7 @@ fn dot(d: &nalgebra::Vector3<f64>, p: &[Poly; 3], o: &[Poly; 3]) -> Poly {
 
 /// One constraint's rows of h(q).
 fn constraint_h(
-    input: &ConstraintInput,
+    input: &DerivationConstraint,
     chain: &Chain,
     symbols: &mut Symbols,
     coordinate_names: &[String],

@@ -99,7 +99,7 @@ impl Passes<'_> {
     fn task_map(
         &mut self,
         task: &crate::tasks::Task,
-        terms: Option<&Terms>,
+        terms: Option<&SymbolicTerms>,
     ) -> Result<(Option<Vec<Poly>>, Matrix, String, Poly)> {
         let (input, w) = (self.input, self.w);
         let model = &input.model;

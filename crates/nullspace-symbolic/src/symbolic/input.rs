@@ -1,7 +1,7 @@
 //! What a derivation reads ([`DerivationInput`]): the model (its description keeps the
 //! parameters' names, so that `l1`, `m2`, `d` stay symbols), the named parameters, the task
 //! stack, the holonomic constraints, and — per task and constraint — the numbers that were
-//! written as expressions ([`Terms`]), so that `x = k` is derived as `x − k`, not `x − 1`.
+//! written as expressions ([`SymbolicTerms`]), so that `x = k` is derived as `x − k`, not `x − 1`.
 //!
 //! It is typed and owned, with no file format: the scenario composes one in
 //! `nullspace::io::derive_input`, and a program builds one in code:
@@ -9,7 +9,7 @@
 //! ```
 //! use nullspace::constraints::{Constraint, ConstraintKind};
 //! use nullspace::model::description::Scalar;
-//! use nullspace::symbolic::{ConstraintInput, DerivationInput, Derivation, Options, Terms};
+//! use nullspace::symbolic::{DerivationConstraint, DerivationInput, Derivation, Options, SymbolicTerms};
 //! // the RP robot with its end effector held on the line x = a, a = 0.6 a parameter of
 //! // the input (the constraint holds its value)
 //! let model = nullspace::builtin::load("rp-line").unwrap();
@@ -21,9 +21,9 @@
 //! };
 //! let input = DerivationInput::new(model)
 //!     .with_parameter("a", 0.6)
-//!     .with_constraint(ConstraintInput::new(Constraint::new("x", on_line)).with_terms(Terms {
+//!     .with_constraint(DerivationConstraint::new(Constraint::new("x", on_line)).with_terms(SymbolicTerms {
 //!         value: Some(Scalar::from("a")),
-//!         ..Terms::default()
+//!         ..SymbolicTerms::default()
 //!     }));
 //! let d = Derivation::new(&input, &Options::default()).unwrap();
 //! let text = nullspace::symbolic::output::quantity_text(&d, d.quantity("h").unwrap(), 100);
@@ -48,12 +48,12 @@ use std::collections::BTreeMap;
 ///
 /// ```
 /// use nullspace::model::description::Scalar;
-/// use nullspace::symbolic::Terms;
-/// let t = Terms { value: Some(Scalar::from("k")), ..Terms::default() };
+/// use nullspace::symbolic::SymbolicTerms;
+/// let t = SymbolicTerms { value: Some(Scalar::from("k")), ..SymbolicTerms::default() };
 /// assert!(t.point.is_none() && t.value == Some(Scalar::Expr("k".into())));
 /// ```
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Terms {
+pub struct SymbolicTerms {
     /// A scalar value (`value`).
     pub value: Option<Scalar>,
     /// The point on the frame (`point`).
@@ -73,32 +73,32 @@ pub struct Terms {
 ///
 /// ```
 /// use nullspace::constraints::{Constraint, ConstraintKind};
-/// use nullspace::symbolic::ConstraintInput;
+/// use nullspace::symbolic::DerivationConstraint;
 /// let c = Constraint::new("q1", ConstraintKind::JointValue { coordinate: 0, value: 0.5 });
-/// let input = ConstraintInput::new(c);
+/// let input = DerivationConstraint::new(c);
 /// assert_eq!(input.constraint.name, "q1");
 /// assert!(input.terms.value.is_none()); // the number 0.5
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-pub struct ConstraintInput {
+pub struct DerivationConstraint {
     /// The constraint (its numbers are the values of `terms` at the parameters' values).
     pub constraint: Constraint,
     /// Its numbers written as expressions.
-    pub terms: Terms,
+    pub terms: SymbolicTerms,
 }
 
-impl ConstraintInput {
+impl DerivationConstraint {
     /// A constraint whose numbers are numbers (no expressions).
     ///
     /// ```
     /// use nullspace::constraints::{Constraint, ConstraintKind};
     /// let c = Constraint::new("sum", ConstraintKind::Linear { coefficients: vec![1.0, 1.0], value: 0.0 });
-    /// assert_eq!(nullspace::symbolic::ConstraintInput::new(c).terms, Default::default());
+    /// assert_eq!(nullspace::symbolic::DerivationConstraint::new(c).terms, Default::default());
     /// ```
     pub fn new(constraint: Constraint) -> Self {
-        ConstraintInput {
+        DerivationConstraint {
             constraint,
-            terms: Terms::default(),
+            terms: SymbolicTerms::default(),
         }
     }
 
@@ -106,13 +106,13 @@ impl ConstraintInput {
     ///
     /// ```
     /// use nullspace::constraints::{Constraint, ConstraintKind};
-    /// use nullspace::symbolic::{ConstraintInput, Terms};
+    /// use nullspace::symbolic::{DerivationConstraint, SymbolicTerms};
     /// let c = Constraint::new("q1", ConstraintKind::JointValue { coordinate: 0, value: 0.5 });
-    /// let terms = Terms { value: Some("a/2".into()), ..Terms::default() };
-    /// let input = ConstraintInput::new(c).with_terms(terms.clone());
+    /// let terms = SymbolicTerms { value: Some("a/2".into()), ..SymbolicTerms::default() };
+    /// let input = DerivationConstraint::new(c).with_terms(terms.clone());
     /// assert_eq!(input.terms, terms);
     /// ```
-    pub fn with_terms(mut self, terms: Terms) -> Self {
+    pub fn with_terms(mut self, terms: SymbolicTerms) -> Self {
         self.terms = terms;
         self
     }
@@ -140,9 +140,9 @@ pub struct DerivationInput {
     pub stack: Option<Stack>,
     /// Per task of the stack, in its order, the expressions of its numbers (missing entries:
     /// numbers).
-    pub task_terms: Vec<Terms>,
+    pub task_terms: Vec<SymbolicTerms>,
     /// The holonomic constraints h(q) = 0.
-    pub constraints: Vec<ConstraintInput>,
+    pub constraints: Vec<DerivationConstraint>,
 }
 
 impl DerivationInput {
@@ -189,7 +189,7 @@ impl DerivationInput {
     /// let d = Derivation::new(&input, &options).unwrap();
     /// assert_eq!(d.quantity("J1").unwrap().value.numerator.cols, 2);
     /// ```
-    pub fn with_stack(mut self, stack: Stack, task_terms: Vec<Terms>) -> Self {
+    pub fn with_stack(mut self, stack: Stack, task_terms: Vec<SymbolicTerms>) -> Self {
         self.stack = Some(stack);
         self.task_terms = task_terms;
         self
@@ -199,19 +199,19 @@ impl DerivationInput {
     ///
     /// ```
     /// use nullspace::constraints::{Constraint, ConstraintKind};
-    /// use nullspace::symbolic::{ConstraintInput, DerivationInput};
+    /// use nullspace::symbolic::{DerivationConstraint, DerivationInput};
     /// let model = nullspace::builtin::load("rp-line").unwrap();
     /// let c = Constraint::new("q1", ConstraintKind::JointValue { coordinate: 0, value: 0.5 });
-    /// let input = DerivationInput::new(model).with_constraint(ConstraintInput::new(c));
+    /// let input = DerivationInput::new(model).with_constraint(DerivationConstraint::new(c));
     /// assert_eq!(input.constraints.len(), 1);
     /// ```
-    pub fn with_constraint(mut self, constraint: ConstraintInput) -> Self {
+    pub fn with_constraint(mut self, constraint: DerivationConstraint) -> Self {
         self.constraints.push(constraint);
         self
     }
 
     /// The expressions of task `i`'s numbers (none when not given).
-    pub(crate) fn task_terms(&self, i: usize) -> Option<&Terms> {
+    pub(crate) fn task_terms(&self, i: usize) -> Option<&SymbolicTerms> {
         self.task_terms.get(i)
     }
 }

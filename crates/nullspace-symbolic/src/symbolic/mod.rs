@@ -42,4 +42,4 @@ pub mod render;
 pub mod simplify;
 
 pub use derive::{Derivation, Options, Quantity, What};
-pub use input::{ConstraintInput, DerivationInput, Terms};
+pub use input::{DerivationConstraint, DerivationInput, SymbolicTerms};

@@ -210,3 +210,46 @@ fn the_prelude_has_the_derivation_input() {
     let d = Derivation::new(&input, &nullspace::symbolic::Options::default()).unwrap();
     assert_eq!(entries(&d, "h"), ["q2 c1 - k"]);
 }
+
+#[test]
+fn the_derivation_errors_say_what_kind_they_are() {
+    use nullspace::{Error, ErrorKind};
+    // an unknown group lists the known ones
+    let err = What::parse("inverse").unwrap_err();
+    assert!(matches!(err, Error::UnknownName { .. }), "{err:?}");
+    let text = err.to_string();
+    assert!(
+        text.contains("unknown group 'inverse'") && text.contains("jacobians"),
+        "{text}"
+    );
+    // a budget spent is a limit reached
+    let no_time = Options {
+        budget: std::time::Duration::ZERO,
+        ..Options::default()
+    };
+    let err = Derivation::new(&rp_on_line(k(), Some("k")), &no_time).unwrap_err();
+    assert!(matches!(err, Error::OutOfRange { .. }), "{err:?}");
+    assert!(err.to_string().contains("time budget"), "{err}");
+    // a weld has no polynomial closed form: unsupported, not a bad argument
+    let mut input = rp_on_line(k(), None);
+    input.constraints[0].constraint.kind = ConstraintKind::Weld {
+        frame_a: "ee".into(),
+        frame_b: "base".into(),
+        offset: Default::default(),
+    };
+    let err = Derivation::new(&input, &constraints_only()).unwrap_err();
+    assert!(matches!(err, Error::Unsupported { .. }), "{err:?}");
+    assert_eq!(err.kind(), ErrorKind::Model);
+    assert!(
+        err.to_string().contains("constraint 'line'") && err.to_string().contains("weld"),
+        "{err}"
+    );
+    // the number and its expression disagreeing is an inconsistent combination
+    let mut input = rp_on_line(k(), Some("k"));
+    input.constraints[0].constraint.kind = ConstraintKind::JointValue {
+        coordinate: 0,
+        value: 3.0,
+    };
+    let err = Derivation::new(&input, &constraints_only()).unwrap_err();
+    assert!(matches!(err, Error::InvalidArgument { .. }), "{err:?}");
+}

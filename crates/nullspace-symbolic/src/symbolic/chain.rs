@@ -256,7 +256,7 @@ fn numeric3(
     let p = vec3(v, symbols, what)?;
     let mut out = [0.0; 3];
     for i in 0..3 {
-        out[i] = p[i].as_constant().ok_or_else(|| Error::InvalidArgument {
+        out[i] = p[i].as_constant().ok_or_else(|| Error::Unsupported {
             what: what(),
             message: "must be a number for the symbolic path (an angle or axis that depends on a parameter is not supported)".into(),
         })?;
@@ -273,9 +273,10 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`]: a joint origin's `rpy`, an axis or an inertia's `rpy` that
-    /// is not a number, an expression the symbolic path does not support, links that do not
-    /// form a tree, or the time budget of `symbols` spent.
+    /// [`Error::Unsupported`]: a joint origin's `rpy`, an axis or an inertia's `rpy` that is
+    /// not a number, or a joint other than revolute and prismatic; [`Error::InvalidArgument`]:
+    /// an expression that does not convert; [`Error::InvalidModel`]: links that do not form
+    /// a tree; [`Error::OutOfRange`]: the time budget of `symbols` spent.
     ///
     /// # Examples
     ///
@@ -349,8 +350,8 @@ impl Chain {
                     let parent = link_index
                         .get(j.parent.as_str())
                         .and_then(|&p| links[p].as_ref())
-                        .ok_or_else(|| Error::InvalidArgument {
-                            what: jel(""),
+                        .ok_or_else(|| Error::InvalidModel {
+                            element: jel(""),
                             message: "parent link not found".into(),
                         })?;
                     let xyz = vec3(&j.xyz, symbols, &|| jel("xyz"))?;
@@ -553,7 +554,7 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when a product is over the budget of `symbols`.
+    /// [`Error::OutOfRange`] when a product is over the budget of `symbols`.
     ///
     /// # Examples
     ///
@@ -605,7 +606,7 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when an expression is over the budget of `symbols` or the
+    /// [`Error::OutOfRange`] when an expression is over the budget of `symbols` or the
     /// time is spent.
     ///
     /// # Examples
@@ -678,7 +679,7 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when a product is over the budget of `symbols`.
+    /// [`Error::OutOfRange`] when a product is over the budget of `symbols`.
     ///
     /// # Examples
     ///
@@ -758,7 +759,7 @@ pub type ChristoffelSymbol = ((usize, usize, usize), Poly);
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] when a product is over the budget of `symbols` or the time
+/// [`Error::OutOfRange`] when a product is over the budget of `symbols` or the time
 /// is spent.
 ///
 /// # Examples
@@ -893,8 +894,8 @@ fn link_order(
             }
         }
         if order.len() == before {
-            return Err(Error::InvalidArgument {
-                what: "derive".into(),
+            return Err(Error::InvalidModel {
+                element: "derive".into(),
                 message: "the model's links do not form a tree".into(),
             });
         }
@@ -1123,8 +1124,8 @@ fn locked_motion(
 
 /// The refusal of a multi-DoF joint that is not locked.
 fn multi_dof_refused(name: &str, kind: JointType) -> Error {
-    Error::InvalidModel {
-        element: format!("joint '{name}'"),
+    Error::Unsupported {
+        what: format!("joint '{name}'"),
         message: format!(
             "is {}: the symbolic derivation supports revolute and prismatic joints only (a multi-DoF joint locked at a configuration, `ModelDescription::lock_configuration`, is derived as fixed)",
             kind.as_str()

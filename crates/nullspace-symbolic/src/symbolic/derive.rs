@@ -111,7 +111,7 @@ impl What {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] for an unknown group.
+    /// [`Error::UnknownName`] for an unknown group.
     ///
     /// # Examples
     ///
@@ -140,11 +140,20 @@ impl What {
                 "dynamics" => w.dynamics = true,
                 "constraints" => w.constraints = true,
                 other => {
-                    return Err(Error::InvalidArgument {
-                        what: "--what".into(),
-                        message: format!(
-                            "unknown group '{other}': expected jacobians, det, projected, dynamics, constraints or all"
-                        ),
+                    return Err(Error::UnknownName {
+                        kind: "group",
+                        name: other.to_string(),
+                        known: [
+                            "jacobians",
+                            "det",
+                            "projected",
+                            "dynamics",
+                            "constraints",
+                            "all",
+                            "tasks",
+                        ]
+                        .map(String::from)
+                        .to_vec(),
                     });
                 }
             }
@@ -901,7 +910,7 @@ impl ConstraintH<'_> {
         let what = format!("constraint '{}'", self.name);
         let (f, den) = feature_rows(feature, self.chain, symbols, coordinate_names, &what)?;
         if den.as_constant() != Some(1.0) {
-            return Err(Error::InvalidArgument {
+            return Err(Error::Unsupported {
                 what,
                 message: "a centre of mass whose total mass depends on parameters has no polynomial h; fix the masses (--numeric)".into(),
             });
@@ -1009,7 +1018,7 @@ fn constraint_h(
             h.feature(feature, reference, symbols, coordinate_names)?
         }
         ConstraintKind::Weld { .. } => {
-            return Err(Error::InvalidArgument {
+            return Err(Error::Unsupported {
                 what: format!("constraint '{name}'"),
                 message: "a weld's orientation error (a rotation log) has no polynomial closed form; derive supports the point, joint, linear and formula constraints".into(),
             });

@@ -236,7 +236,7 @@ impl Passes<'_> {
                     .collect(),
                 Poly::constant(1.0),
             )),
-            Some(_) => Err(Error::InvalidArgument {
+            Some(_) => Err(Error::Unsupported {
                 what: format!("task '{}'", task.name),
                 message: "the robot has no mass: its centre of mass is undefined".into(),
             }),

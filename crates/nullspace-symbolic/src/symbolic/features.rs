@@ -28,6 +28,10 @@ pub(crate) fn feature_rows(
         what: what.to_string(),
         message,
     };
+    let unsupported = |message: &str| Error::Unsupported {
+        what: what.to_string(),
+        message: message.to_string(),
+    };
     let comps = |c: &Option<String>| {
         crate::tasks::parse_components(c.as_deref().unwrap_or("xyz"))
             .map_err(|e| invalid(e.to_string()))
@@ -59,8 +63,8 @@ pub(crate) fn feature_rows(
             (rows, one)
         }
         FeatureSpec::Orientation(_) | FeatureSpec::Pose(_) => {
-            return Err(invalid(
-                "an orientation (a rotation log) has no polynomial closed form; derive supports the point, relative position, coordinates, centre of mass, linear and formula features".into(),
+            return Err(unsupported(
+                "an orientation (a rotation log) has no polynomial closed form; derive supports the point, relative position, coordinates, centre of mass, linear and formula features",
             ));
         }
         FeatureSpec::Coordinates(s) => (
@@ -76,8 +80,8 @@ pub(crate) fn feature_rows(
             match total.as_constant() {
                 Some(m) if m > 0.0 => (c.iter().map(|&k| moment[k].scale(1.0 / m)).collect(), one),
                 Some(_) => {
-                    return Err(invalid(
-                        "the robot has no mass: its centre of mass is undefined".into(),
+                    return Err(unsupported(
+                        "the robot has no mass: its centre of mass is undefined",
                     ));
                 }
                 None => (c.iter().map(|&k| moment[k].clone()).collect(), total),

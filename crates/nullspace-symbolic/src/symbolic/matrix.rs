@@ -185,7 +185,7 @@ impl Matrix {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::InvalidArgument`] naming `what` when a product or an entry is over the
+    /// [`crate::Error::OutOfRange`] naming `what` when a product or an entry is over the
     /// size budget, or the time is spent ([`Poly::mul_checked`]).
     ///
     /// # Examples
@@ -299,7 +299,7 @@ impl Matrix {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::InvalidArgument`] naming `what` when an expression is over the size
+    /// [`crate::Error::OutOfRange`] naming `what` when an expression is over the size
     /// budget of `symbols`, or the time is spent.
     ///
     /// # Examples
@@ -384,7 +384,7 @@ pub const MAX_DETERMINANT: usize = 16;
 
 fn check_square(m: &Matrix, what: &str) -> Result<()> {
     if m.rows != m.cols || m.rows > MAX_DETERMINANT {
-        return Err(crate::Error::InvalidArgument {
+        return Err(crate::Error::Unsupported {
             what: "derive".into(),
             message: format!(
                 "{what}: a symbolic determinant needs a square matrix of at most {MAX_DETERMINANT} rows, got {}×{}",

@@ -337,7 +337,7 @@ impl Symbols {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when [`Symbols::deadline`] has passed.
+    /// [`Error::OutOfRange`] when [`Symbols::deadline`] has passed.
     ///
     /// # Examples
     ///
@@ -354,7 +354,7 @@ impl Symbols {
         if let Some(d) = self.deadline
             && Instant::now() > d
         {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "derive".into(),
                 message: format!(
                     "stopped while computing {what}: the time budget is spent (raise --budget, or ask for less with --what)"
@@ -369,7 +369,7 @@ impl Symbols {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming `what`.
+    /// [`Error::OutOfRange`] naming `what`.
     ///
     /// # Examples
     ///
@@ -383,7 +383,7 @@ impl Symbols {
     /// ```
     pub fn check_size(&self, p: &Poly, what: &str) -> Result<()> {
         if p.terms.len() > self.max_terms {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "derive".into(),
                 message: format!(
                     "stopped while computing {what}: an expression reached {} terms, over the limit of {} (raise --max-terms, or ask for less with --what)",
@@ -1000,7 +1000,7 @@ impl Poly {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming `what`, when over the budget.
+    /// [`Error::OutOfRange`] naming `what`, when over the budget.
     ///
     /// # Examples
     ///
@@ -1014,7 +1014,7 @@ impl Poly {
     /// ```
     pub fn mul_checked(&self, other: &Poly, symbols: &Symbols, what: &str) -> Result<Poly> {
         if self.len().saturating_mul(other.len()) > 50 * symbols.max_terms {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "derive".into(),
                 message: format!(
                     "stopped while computing {what}: a product of {} by {} terms is over the size budget (raise --max-terms, or ask for less with --what)",

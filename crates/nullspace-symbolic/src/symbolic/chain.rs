@@ -24,8 +24,8 @@
 //! ```
 //! use nullspace::symbolic::chain::{Chain, christoffel};
 //! use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-//! let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-//! let model = &scenario.model;
+//! let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+//! let model = &input.model;
 //! let parameters: Vec<(String, f64)> =
 //!     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
 //! let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -115,8 +115,8 @@ fn numeric_m3(m: &nalgebra::Matrix3<f64>) -> M3 {
 /// ```
 /// use nullspace::symbolic::chain::{Chain, Placement};
 /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let model = &input.model; // the RP robot: q1 an angle, q2 a length
 /// let parameters: Vec<(String, f64)> =
 ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
 /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -167,8 +167,8 @@ struct FrameRef {
 /// ```
 /// use nullspace::symbolic::chain::Chain;
 /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let model = &input.model; // the RP robot: q1 an angle, q2 a length
 /// let parameters: Vec<(String, f64)> =
 ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
 /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -256,7 +256,7 @@ fn numeric3(
     let p = vec3(v, symbols, what)?;
     let mut out = [0.0; 3];
     for i in 0..3 {
-        out[i] = p[i].as_constant().ok_or_else(|| Error::InvalidArgument {
+        out[i] = p[i].as_constant().ok_or_else(|| Error::Unsupported {
             what: what(),
             message: "must be a number for the symbolic path (an angle or axis that depends on a parameter is not supported)".into(),
         })?;
@@ -273,9 +273,10 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`]: a joint origin's `rpy`, an axis or an inertia's `rpy` that
-    /// is not a number, an expression the symbolic path does not support, links that do not
-    /// form a tree, or the time budget of `symbols` spent.
+    /// [`Error::Unsupported`]: a joint origin's `rpy`, an axis or an inertia's `rpy` that is
+    /// not a number, or a joint other than revolute and prismatic; [`Error::InvalidArgument`]:
+    /// an expression that does not convert; [`Error::InvalidModel`]: links that do not form
+    /// a tree; [`Error::OutOfRange`]: the time budget of `symbols` spent.
     ///
     /// # Examples
     ///
@@ -283,7 +284,7 @@ impl Chain {
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
     /// // the exam's 3R robot in absolute angles: θ1 = q1, θ2 = q2 − q1, θ3 = q3 − q2
-    /// let ex1 = nullspace::io::scenario::load("builtin:ex1", &[]).unwrap();
+    /// let ex1 = nullspace::io::derive_input::load("builtin:ex1", &[]).unwrap();
     /// let parameters: Vec<(String, f64)> =
     ///     ex1.model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(3, &parameters);
@@ -349,8 +350,8 @@ impl Chain {
                     let parent = link_index
                         .get(j.parent.as_str())
                         .and_then(|&p| links[p].as_ref())
-                        .ok_or_else(|| Error::InvalidArgument {
-                            what: jel(""),
+                        .ok_or_else(|| Error::InvalidModel {
+                            element: jel(""),
                             message: "parent link not found".into(),
                         })?;
                     let xyz = vec3(&j.xyz, symbols, &|| jel("xyz"))?;
@@ -423,8 +424,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -465,8 +466,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -494,8 +495,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -524,8 +525,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -553,15 +554,15 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when a product is over the budget of `symbols`.
+    /// [`Error::OutOfRange`] when a product is over the budget of `symbols`.
     ///
     /// # Examples
     ///
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -605,7 +606,7 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when an expression is over the budget of `symbols` or the
+    /// [`Error::OutOfRange`] when an expression is over the budget of `symbols` or the
     /// time is spent.
     ///
     /// # Examples
@@ -613,8 +614,8 @@ impl Chain {
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -678,15 +679,15 @@ impl Chain {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when a product is over the budget of `symbols`.
+    /// [`Error::OutOfRange`] when a product is over the budget of `symbols`.
     ///
     /// # Examples
     ///
     /// ```
     /// use nullspace::symbolic::chain::Chain;
     /// use nullspace::symbolic::poly::{Atom, Poly, Symbols};
-    /// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-    /// let model = &scenario.model; // the RP robot: q1 an angle, q2 a length
+    /// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+    /// let model = &input.model; // the RP robot: q1 an angle, q2 a length
     /// let parameters: Vec<(String, f64)> =
     ///     model.parameters().iter().map(|(k, v)| (k.clone(), *v)).collect();
     /// let mut symbols = Symbols::new(model.nq(), &parameters);
@@ -758,7 +759,7 @@ pub type ChristoffelSymbol = ((usize, usize, usize), Poly);
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] when a product is over the budget of `symbols` or the time
+/// [`Error::OutOfRange`] when a product is over the budget of `symbols` or the time
 /// is spent.
 ///
 /// # Examples
@@ -893,8 +894,8 @@ fn link_order(
             }
         }
         if order.len() == before {
-            return Err(Error::InvalidArgument {
-                what: "derive".into(),
+            return Err(Error::InvalidModel {
+                element: "derive".into(),
                 message: "the model's links do not form a tree".into(),
             });
         }
@@ -1123,8 +1124,8 @@ fn locked_motion(
 
 /// The refusal of a multi-DoF joint that is not locked.
 fn multi_dof_refused(name: &str, kind: JointType) -> Error {
-    Error::InvalidModel {
-        element: format!("joint '{name}'"),
+    Error::Unsupported {
+        what: format!("joint '{name}'"),
         message: format!(
             "is {}: the symbolic derivation supports revolute and prismatic joints only (a multi-DoF joint locked at a configuration, `ModelDescription::lock_configuration`, is derived as fixed)",
             kind.as_str()

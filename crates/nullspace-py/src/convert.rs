@@ -1,0 +1,185 @@
+//! numpy in and out.
+//!
+//! Inputs: float64 arrays of the right dimension are read in place when their layout allows
+//! (a contiguous 1-D vector; a C-ordered (N, n) batch); any other layout (F order, strided
+//! views), another dtype (int, float32) or a Python sequence is converted once. A wrong number
+//! of dimensions, or something that is no number array, is an `ArgumentError` naming the
+//! argument; a wrong length is the library's own `ArgumentError` ("q: expected length 7, got 6").
+//!
+//! Outputs: new numpy arrays, the only allocation of a call. Matrices come out in F order
+//! (the column-major layout of the library's nalgebra matrices, as Pinocchio's Eigen ones):
+//! a plain copy, and numpy indexes them as any other array.
+
+// some helpers serve the high-level half of the API only
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArray,
+    PyUntypedArrayMethods, ToPyArray,
+};
+use pyo3::prelude::*;
+
+use crate::errors::argument;
+
+/// A 1-D float64 input: a view of the caller's array when it is contiguous, else a copy.
+pub(crate) enum Vector<'py> {
+    /// The caller's array, read in place.
+    View(PyReadonlyArray1<'py, f64>),
+    /// A converted copy.
+    Owned(Vec<f64>),
+}
+
+impl Vector<'_> {
+    /// The values.
+    pub(crate) fn as_slice(&self) -> &[f64] {
+        match self {
+            Vector::View(a) => a.as_slice().unwrap_or(&[]),
+            Vector::Owned(v) => v,
+        }
+    }
+}
+
+/// A 2-D float64 input of N rows (states): row-major values, read in place when the caller's
+/// array is C-contiguous, else copied row by row.
+pub(crate) enum Rows<'py> {
+    /// The caller's C-ordered array, read in place.
+    View(PyReadonlyArray2<'py, f64>),
+    /// A row-major copy.
+    Owned(Vec<f64>),
+}
+
+/// An N×n batch of states: `values` row-major, `rows` = N, `cols` = n.
+pub(crate) struct Batch<'py> {
+    data: Rows<'py>,
+    /// N.
+    pub(crate) rows: usize,
+    /// n.
+    pub(crate) cols: usize,
+}
+
+impl Batch<'_> {
+    /// The row-major values (N·n).
+    pub(crate) fn values(&self) -> &[f64] {
+        match &self.data {
+            Rows::View(a) => a.as_slice().unwrap_or(&[]),
+            Rows::Owned(v) => v,
+        }
+    }
+}
+
+fn shape_text(shape: &[usize]) -> String {
+    let items: Vec<String> = shape.iter().map(usize::to_string).collect();
+    if items.len() == 1 {
+        format!("({},)", items[0])
+    } else {
+        format!("({})", items.join(", "))
+    }
+}
+
+/// `obj` as a float64 numpy array (a conversion for other dtypes and for sequences).
+fn as_float_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let np = obj.py().import("numpy")?;
+    np.call_method1("asarray", (obj, "float64")).map_err(|e| {
+        argument(format!(
+            "{name}: expected an array of numbers, got {} ({e})",
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        ))
+    })
+}
+
+/// Reads the 1-D float64 vector `obj` (argument `name`): in place when it is a contiguous
+/// float64 array.
+pub(crate) fn vector<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vector<'py>> {
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        let view = a
+            .try_readonly()
+            .map_err(|e| argument(format!("{name}: {e}")))?;
+        if view.as_slice().is_ok() {
+            return Ok(Vector::View(view));
+        }
+        return Ok(Vector::Owned(view.as_array().iter().copied().collect()));
+    }
+    let converted = as_float_array(obj, name)?;
+    let untyped = converted.cast::<PyUntypedArray>()?;
+    if untyped.ndim() != 1 {
+        return Err(argument(format!(
+            "{name}: expected a 1-D array, got shape {}",
+            shape_text(untyped.shape())
+        )));
+    }
+    let a = converted.cast::<PyArray1<f64>>()?;
+    let view = a
+        .try_readonly()
+        .map_err(|e| argument(format!("{name}: {e}")))?;
+    Ok(Vector::Owned(view.as_array().iter().copied().collect()))
+}
+
+/// Reads the (N, n) float64 batch `obj` (argument `name`, one state per row); a 1-D array
+/// of length n is one state (N = 1). In place when it is a C-ordered float64 array.
+pub(crate) fn batch<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Batch<'py>> {
+    let array = match obj.cast::<PyArray2<f64>>() {
+        Ok(a) => a.clone(),
+        Err(_) => {
+            let converted = as_float_array(obj, name)?;
+            let untyped = converted.cast::<PyUntypedArray>()?;
+            match untyped.ndim() {
+                2 => converted.cast_into::<PyArray2<f64>>()?,
+                1 => converted
+                    .call_method1("reshape", ((1, untyped.len()),))?
+                    .cast_into::<PyArray2<f64>>()?,
+                _ => {
+                    return Err(argument(format!(
+                        "{name}: expected an (N, n) array (one state per row), got shape {}",
+                        shape_text(untyped.shape())
+                    )));
+                }
+            }
+        }
+    };
+    let view = array
+        .try_readonly()
+        .map_err(|e| argument(format!("{name}: {e}")))?;
+    let (rows, cols) = (view.shape()[0], view.shape()[1]);
+    let data = if view.is_c_contiguous() {
+        Rows::View(view)
+    } else {
+        Rows::Owned(view.as_array().iter().copied().collect())
+    };
+    Ok(Batch { data, rows, cols })
+}
+
+/// A new 1-D array with `values`.
+pub(crate) fn vec_out<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, values)
+}
+
+/// A new (r, c) array (F order) with the values of `m`.
+pub(crate) fn mat_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    m.to_pyarray(py)
+}
+
+/// A new 3-vector.
+pub(crate) fn vec3_out<'py>(py: Python<'py>, v: &Vector3<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}
+
+/// A new 3×3 matrix (F order).
+pub(crate) fn mat3_out<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f64>> {
+    m.to_pyarray(py)
+}
+
+/// A new (rows, cols) C-ordered array from row-major `values`.
+pub(crate) fn rows_out<'py>(
+    py: Python<'py>,
+    values: Vec<f64>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    PyArray1::from_vec(py, values)
+        .reshape([rows, cols])
+        .map_err(|e| argument(format!("output of shape ({rows}, {cols}): {e}")))
+}

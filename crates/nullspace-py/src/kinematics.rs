@@ -1,11 +1,12 @@
 //! Kinematics from Python: forward kinematics, frame placements, frame Jacobians, drifts,
 //! centre of mass (the library's `kinematics` module; conventions in its docs).
 
-use numpy::{PyArray2, ToPyArray};
+use nullspace::kinematics::ReferenceFrame;
+use numpy::{PyArray1, PyArray2, ToPyArray};
 use pyo3::prelude::*;
 
 use crate::convert::vector;
-use crate::errors::IntoPy;
+use crate::errors::{IntoPy, argument};
 use crate::model::{Data, Model, frame_id};
 
 /// Forward kinematics: the placements of every body and frame for the configuration `q`
@@ -38,6 +39,128 @@ fn frame_placement<'py>(
     Ok(homogeneous(py, &x))
 }
 
+/// `reference` as the library's [`ReferenceFrame`]: Pinocchio's names, any case.
+fn reference_frame(reference: &str) -> PyResult<ReferenceFrame> {
+    match reference.to_ascii_lowercase().as_str() {
+        "world" => Ok(ReferenceFrame::World),
+        "local" => Ok(ReferenceFrame::Local),
+        "local_world_aligned" => Ok(ReferenceFrame::LocalWorldAligned),
+        _ => Err(argument(format!(
+            "reference '{reference}': expected \"world\", \"local\" or \"local_world_aligned\""
+        ))),
+    }
+}
+
+/// The 6×nv Jacobian of `frame` (a name or an index) at `q`, rows ``[linear; angular]``,
+/// in the convention `reference` (Pinocchio's ``computeFrameJacobian(model, data, q, frame,
+/// reference)``, with the same default ``"local"``):
+///
+/// * ``"local"``: frame-origin velocity and ω in the frame's axes;
+/// * ``"local_world_aligned"``: frame-origin velocity ṗ and ω in world axes;
+/// * ``"world"``: spatial velocity at the world origin (linear rows ṗ + p × ω), world axes.
+#[pyfunction]
+#[pyo3(signature = (model, data, q, frame, reference="local"))]
+fn frame_jacobian<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'py, PyAny>,
+    frame: &Bound<'py, PyAny>,
+    reference: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let reference = reference_frame(reference)?;
+    let q = vector(q, "q")?;
+    let m = &*model.inner;
+    let f = frame_id(m, frame)?;
+    let Data { inner, jacobian } = data;
+    nullspace::kinematics::compute_joint_jacobians(m, inner, q.as_slice()).py()?;
+    nullspace::kinematics::frame_jacobian(m, inner, f, reference, jacobian).py()?;
+    Ok(jacobian.to_pyarray(py))
+}
+
+/// The velocity of `frame` at (q, v): ``[ṗ; ω]`` of the frame origin in world axes, shape (6,)
+/// (Pinocchio's ``getFrameVelocity(..., LOCAL_WORLD_ALIGNED)`` after ``forwardKinematics(q, v)``).
+#[pyfunction]
+fn frame_velocity<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    frame: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (q, v) = (vector(q, "q")?, vector(v, "v")?);
+    let m = &*model.inner;
+    let f = frame_id(m, frame)?;
+    let d = &mut data.inner;
+    nullspace::kinematics::compute_velocities_and_drift(m, d, q.as_slice(), v.as_slice()).py()?;
+    let (lin, ang) = nullspace::kinematics::frame_velocity(m, d, f).py()?;
+    Ok(six(py, &lin, &ang))
+}
+
+/// The drift J̇(q, v) v of `frame`: the classical acceleration ``[p̈; ω̇]`` of the frame
+/// origin at q̈ = 0, world axes, shape (6,) (Pinocchio's ``getFrameClassicalAcceleration(...,
+/// LOCAL_WORLD_ALIGNED)`` after ``forwardKinematics(q, v, 0)``), so that p̈ = J q̈ + J̇ v.
+#[pyfunction]
+fn frame_drift<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    frame: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (q, v) = (vector(q, "q")?, vector(v, "v")?);
+    let m = &*model.inner;
+    let f = frame_id(m, frame)?;
+    let d = &mut data.inner;
+    nullspace::kinematics::compute_velocities_and_drift(m, d, q.as_slice(), v.as_slice()).py()?;
+    let (lin, ang) = nullspace::kinematics::frame_drift(m, d, f).py()?;
+    Ok(six(py, &lin, &ang))
+}
+
+/// The centre of mass at q, world axes, m, shape (3,) (Pinocchio's ``centerOfMass``).
+#[pyfunction]
+fn center_of_mass<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let q = vector(q, "q")?;
+    let (m, d) = (&*model.inner, &mut data.inner);
+    nullspace::kinematics::forward_kinematics(m, d, q.as_slice()).py()?;
+    let c = nullspace::kinematics::center_of_mass(m, d).py()?;
+    Ok(PyArray1::from_slice(py, c.as_slice()))
+}
+
+/// The 3×nv Jacobian of the centre of mass at q, world axes (Pinocchio's
+/// ``jacobianCenterOfMass``).
+#[pyfunction]
+fn center_of_mass_jacobian<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let q = vector(q, "q")?;
+    let m = &*model.inner;
+    let d = &mut data.inner;
+    nullspace::kinematics::compute_joint_jacobians(m, d, q.as_slice()).py()?;
+    let mut out = nalgebra::Matrix3xX::zeros(m.nv());
+    nullspace::kinematics::center_of_mass_jacobian(m, d, &mut out).py()?;
+    Ok(out.to_pyarray(py))
+}
+
+/// ``[linear; angular]`` as a new (6,) array.
+fn six<'py>(
+    py: Python<'py>,
+    lin: &nalgebra::Vector3<f64>,
+    ang: &nalgebra::Vector3<f64>,
+) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, &[lin.x, lin.y, lin.z, ang.x, ang.y, ang.z])
+}
+
 /// A placement as a new 4×4 homogeneous matrix.
 pub(crate) fn homogeneous<'py>(
     py: Python<'py>,
@@ -53,5 +176,10 @@ pub(crate) fn homogeneous<'py>(
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(forward_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(frame_placement, m)?)?;
+    m.add_function(wrap_pyfunction!(frame_jacobian, m)?)?;
+    m.add_function(wrap_pyfunction!(frame_velocity, m)?)?;
+    m.add_function(wrap_pyfunction!(frame_drift, m)?)?;
+    m.add_function(wrap_pyfunction!(center_of_mass, m)?)?;
+    m.add_function(wrap_pyfunction!(center_of_mass_jacobian, m)?)?;
     Ok(())
 }

@@ -37,6 +37,8 @@ pub struct Model {
 pub struct Data {
     /// The library workspace.
     pub(crate) inner: nullspace::Data,
+    /// A 6×nv Jacobian buffer (frame Jacobians are written here, then copied out).
+    pub(crate) jacobian: nalgebra::Matrix6xX<f64>,
 }
 
 /// `root`, then `lock`, applied to a loaded description (the command line's order).
@@ -197,6 +199,7 @@ impl Model {
     fn data(&self) -> Data {
         Data {
             inner: nullspace::Data::new(&self.inner),
+            jacobian: nalgebra::Matrix6xX::zeros(self.inner.nv()),
         }
     }
 

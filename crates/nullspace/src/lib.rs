@@ -53,6 +53,8 @@ pub use nullspace_core::*;
 pub use nullspace_io::{builtin, io};
 pub use nullspace_symbolic::symbolic;
 
+pub mod batch;
+
 /// The names most programs use, for `use nullspace::prelude::*;`: the model and its data,
 /// kinematics and dynamics, tasks and constraints, the solvers' settings, the typed CLIK and
 /// simulation inputs, and the loaders.

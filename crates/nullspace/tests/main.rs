@@ -27,6 +27,7 @@ mod manifold;
 mod outputs_runs;
 mod planar;
 mod priority;
+mod pycore;
 mod reference;
 mod robustness;
 mod simulation;

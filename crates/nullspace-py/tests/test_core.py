@@ -227,3 +227,19 @@ def test_batch_errors(panda):
     with pytest.raises(ns.ArgumentError, match=r"expected an \(N, n\) array"):
         ns.crba_batch(panda, np.zeros((2, 2, 7)))
     assert ns.rnea_batch(panda, np.zeros((0, 7)), np.zeros((0, 7)), np.zeros((0, 7))).shape == (0, 7)
+
+
+def test_stubs_cover_the_native_module():
+    import ast
+
+    import nullspace._native as native
+
+    tree = ast.parse((DATA.parent.parent / "python" / "nullspace" / "_native.pyi").read_text())
+    stubbed = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    public = {n for n in dir(native) if not n.startswith("_")}
+    assert public == stubbed
+    model_stub = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Model")
+    methods = {n.name for n in model_stub.body if isinstance(n, ast.FunctionDef)}
+    assert {n for n in dir(ns.Model) if not n.startswith("_")} <= methods
+    for name in public:  # help() explains every function and class
+        assert (getattr(native, name).__doc__ or "").strip(), name

@@ -88,6 +88,21 @@ def forward_kinematics(model: Model, data: Data, q: ArrayLike) -> None:
 def frame_placement(model: Model, data: Data, q: ArrayLike, frame: Frame) -> Matrix:
     """The 4x4 homogeneous placement world_from_frame for q."""
 
+def frame_jacobian(
+    model: Model, data: Data, q: ArrayLike, frame: Frame, reference: str = "local"
+) -> Matrix:
+    """The 6 x nv Jacobian of frame, rows [linear; angular]; reference "local" (Pinocchio's
+    default), "local_world_aligned" or "world"."""
+def frame_velocity(model: Model, data: Data, q: ArrayLike, v: ArrayLike, frame: Frame) -> Vector:
+    """[pdot; omega] of the frame origin in world axes, shape (6,)."""
+def frame_drift(model: Model, data: Data, q: ArrayLike, v: ArrayLike, frame: Frame) -> Vector:
+    """The classical acceleration [pddot; omegadot] of the frame origin at qddot = 0 (Jdot v),
+    world axes, shape (6,)."""
+def center_of_mass(model: Model, data: Data, q: ArrayLike) -> Vector:
+    """The centre of mass, world axes, shape (3,)."""
+def center_of_mass_jacobian(model: Model, data: Data, q: ArrayLike) -> Matrix:
+    """The 3 x nv Jacobian of the centre of mass."""
+
 # ---------------------------------------------------------------- dynamics (dynamics.rs)
 
 def rnea(model: Model, data: Data, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Vector:
@@ -110,5 +125,21 @@ def potential_energy(model: Model, data: Data, q: ArrayLike) -> float:
     """Potential energy of gravity, J."""
 
 # ---------------------------------------------------------------- batch (batch.rs)
+# Rows are states; the GIL is released; threads=None uses one thread per core.
+
+def rnea_batch(
+    model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike, threads: int | None = None
+) -> Matrix:
+    """Inverse dynamics of N states: (N, nq), (N, nv), (N, nv) -> (N, nv)."""
+def aba_batch(
+    model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike, threads: int | None = None
+) -> Matrix:
+    """Forward dynamics of N states -> (N, nv)."""
+def crba_batch(model: Model, q: ArrayLike, threads: int | None = None) -> npt.NDArray[np.float64]:
+    """Mass matrices of N states -> (N, nv, nv)."""
+def frame_placements_batch(
+    model: Model, q: ArrayLike, frames: Sequence[Frame] | None = None, threads: int | None = None
+) -> npt.NDArray[np.float64]:
+    """Homogeneous placements of frames (default: all) for N states -> (N, F, 4, 4)."""
 
 # ---------------------------------------------------------------- high-level API

@@ -15,26 +15,37 @@
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use numpy::{
-    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArray,
-    PyUntypedArrayMethods, ToPyArray,
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArray, PyUntypedArrayMethods,
+    ToPyArray,
 };
 use pyo3::prelude::*;
 
 use crate::errors::argument;
 
-/// A 1-D float64 input: a view of the caller's array when it is contiguous, else a copy.
+/// A 1-D float64 input: the caller's array when it is contiguous, else a copy.
+///
+/// A `Vector` is only read while the calling thread holds the GIL (the single-state
+/// functions never release it): no Python code, hence no writer of the array, runs while
+/// its slice is alive. That is why the contiguous case skips numpy's borrow tracking (a
+/// process-wide table, about a tenth of a microsecond per argument). The batch functions,
+/// which release the GIL, take the tracked borrow ([`Batch`]) instead.
 pub(crate) enum Vector<'py> {
-    /// The caller's array, read in place.
-    View(PyReadonlyArray1<'py, f64>),
+    /// The caller's contiguous float64 array, read in place.
+    Held(Bound<'py, PyArray1<f64>>),
     /// A converted copy.
     Owned(Vec<f64>),
 }
 
 impl Vector<'_> {
     /// The values.
+    #[allow(unsafe_code)]
     pub(crate) fn as_slice(&self) -> &[f64] {
         match self {
-            Vector::View(a) => a.as_slice().unwrap_or(&[]),
+            // SAFETY: the array is contiguous float64 (checked when the `Vector` was made),
+            // the `Bound` keeps it alive for the borrow of `self`, and the GIL is held (see
+            // the type's docs), so nothing writes to it meanwhile; nullspace never writes
+            // into its inputs.
+            Vector::Held(a) => unsafe { a.as_slice() }.unwrap_or(&[]),
             Vector::Owned(v) => v,
         }
     }
@@ -95,12 +106,12 @@ fn as_float_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'p
 /// float64 array.
 pub(crate) fn vector<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vector<'py>> {
     if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        if a.is_contiguous() {
+            return Ok(Vector::Held(a.clone()));
+        }
         let view = a
             .try_readonly()
             .map_err(|e| argument(format!("{name}: {e}")))?;
-        if view.as_slice().is_ok() {
-            return Ok(Vector::View(view));
-        }
         return Ok(Vector::Owned(view.as_array().iter().copied().collect()));
     }
     let converted = as_float_array(obj, name)?;

@@ -138,10 +138,10 @@ where
 ///
 /// ```
 /// let model = nullspace::builtin::load("rp-line").unwrap();
-/// let (q, v, a) = ([0.0, 1.0, 0.5, 1.0], [0.0; 4], [0.0; 4]);
+/// let (q, v, a) = ([0.0, 1.0, 0.5, 2.0], [0.0; 4], [1.0, 0.0, 1.0, 0.0]);
 /// let mut tau = [0.0; 4];
 /// nullspace::batch::rnea(&model, &q, &v, &a, &mut tau, Some(1)).unwrap();
-/// assert!((tau[0] - tau[2]).abs() > 1e-3); // gravity differs between the two states
+/// assert!(tau[2] > tau[0]); // τ1 = b11(q2) q̈1, and b11 grows with the extension q2
 /// ```
 pub fn rnea(
     model: &Model,

@@ -313,6 +313,20 @@ impl Error {
         }
     }
 
+    /// [`Error::InvalidModel`] from its two parts: the element at fault and what is wrong.
+    ///
+    /// ```
+    /// let e = nullspace::Error::invalid_model("joint 'elbow' (line 12)", "duplicate joint name");
+    /// assert_eq!(e.to_string(), "joint 'elbow' (line 12): duplicate joint name");
+    /// assert_eq!(e.kind(), nullspace::ErrorKind::Model);
+    /// ```
+    pub fn invalid_model(element: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidModel {
+            element: element.into(),
+            message: message.into(),
+        }
+    }
+
     /// [`Error::WorkspaceMismatch`] from its two parts.
     ///
     /// ```

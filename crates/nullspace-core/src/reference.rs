@@ -11,7 +11,7 @@
 use crate::error::Location;
 use crate::expr::{Compiled, EvalError, Expr, excerpt};
 use crate::model::description::Scalar;
-use crate::{Error, Result};
+use crate::{Error, NumericError, Result};
 use std::collections::BTreeMap;
 
 /// The deepest evaluation stack of a compiled time expression (a postfix program of depth
@@ -68,8 +68,9 @@ impl TimeExpr {
     ///
     /// # Errors
     ///
-    /// [`Error::Parse`] for malformed text; [`Error::InvalidArgument`] for an unknown name, a
-    /// constant that is not finite, or an expression nested deeper than [`MAX_DEPTH`].
+    /// [`Error::Parse`] for malformed text or an unknown name (naming the value and its source);
+    /// [`Error::OutOfRange`] for a constant that is not finite, or an expression nested deeper
+    /// than [`MAX_DEPTH`].
     ///
     /// ```
     /// use nullspace::reference::TimeExpr;
@@ -117,14 +118,14 @@ impl TimeExpr {
                 })?;
                 for n in expr.names() {
                     if n != "t" && !params.contains_key(&n) {
-                        return Err(invalid(
-                            what,
-                            &format!(
-                                "\"{}\": unknown parameter '{n}' (parameters: {}; and t, the time)",
+                        return Err(Error::Parse {
+                            location: Location::source(source),
+                            message: format!(
+                                "{what} = \"{}\": unknown parameter '{n}' (parameters: {}; and t, the time)",
                                 excerpt(text),
                                 params.keys().cloned().collect::<Vec<_>>().join(", ")
                             ),
-                        ));
+                        });
                     }
                 }
                 Self::compiled(expr, params, what)
@@ -136,7 +137,7 @@ impl TimeExpr {
     ///
     /// # Errors
     ///
-    /// As [`TimeExpr::parse`] (a name the new parameters lack).
+    /// As [`TimeExpr::parse`]; [`Error::UnknownName`] for a name the new parameters lack.
     ///
     /// ```
     /// use nullspace::reference::TimeExpr;
@@ -154,9 +155,9 @@ impl TimeExpr {
     fn compiled(expr: Expr, params: &BTreeMap<String, f64>, what: &str) -> Result<Self> {
         let names: Vec<String> = expr.names().into_iter().filter(|n| n != "t").collect();
         if names.len() + 1 > MAX_SLOTS {
-            return Err(invalid(
+            return Err(Error::out_of_range(
                 what,
-                &format!(
+                format!(
                     "reads {} parameters, at most {} in one expression",
                     names.len(),
                     MAX_SLOTS - 1
@@ -169,14 +170,22 @@ impl TimeExpr {
         for n in &names {
             match params.get(n) {
                 Some(x) => values.push(*x),
-                None => return Err(eval_error(what, EvalError::UnknownName(n.clone()))),
+                None => {
+                    return Err(Error::UnknownName {
+                        kind: "parameter",
+                        name: n.clone(),
+                        known: params.keys().cloned().collect(),
+                    });
+                }
             }
         }
-        let program = expr.compile(&slots).map_err(|e| eval_error(what, e))?;
+        let program = expr
+            .compile(&slots)
+            .map_err(|e| eval_error(what, e, None))?;
         if program.depth() > MAX_DEPTH {
-            return Err(invalid(
+            return Err(Error::out_of_range(
                 what,
-                &format!(
+                format!(
                     "nested too deeply ({} levels, at most {MAX_DEPTH})",
                     program.depth()
                 ),
@@ -191,7 +200,7 @@ impl TimeExpr {
         if !e.expr.iter().any(|x| x.names().iter().any(|n| n == "t")) {
             e.constant = Some(
                 e.evaluate(0.0)
-                    .map_err(|_| eval_error(what, EvalError::NotFinite))?,
+                    .map_err(|_| eval_error(what, EvalError::NotFinite, None))?,
             );
             e.program = None;
         }
@@ -212,7 +221,7 @@ impl TimeExpr {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] for a non-finite value.
+    /// [`crate::NumericError::Overflow`] for a non-finite value.
     ///
     /// ```
     /// use nullspace::reference::TimeExpr;
@@ -242,22 +251,27 @@ impl TimeExpr {
         if x.is_finite() {
             Ok(x)
         } else {
-            Err(eval_error("expression", EvalError::NotFinite))
+            Err(eval_error("expression", EvalError::NotFinite, Some((t, x))))
         }
     }
 }
 
-fn eval_error(what: &str, err: EvalError) -> Error {
-    match err {
-        EvalError::UnknownName(n) => invalid(what, &format!("unknown parameter '{n}'")),
-        EvalError::NotFinite => invalid(what, "the value is not finite"),
-    }
-}
-
-fn invalid(what: &str, message: &str) -> Error {
-    Error::InvalidArgument {
-        what: what.to_string(),
-        message: message.to_string(),
+/// The error of a compiled expression: an unknown name, a constant that is not finite, or (with
+/// `at = Some((t, value))`) a value at time t that is not.
+fn eval_error(what: &str, err: EvalError, at: Option<(f64, f64)>) -> Error {
+    match (err, at) {
+        (EvalError::UnknownName(n), _) => Error::UnknownName {
+            kind: "parameter",
+            name: n,
+            known: Vec::new(),
+        },
+        (EvalError::NotFinite, None) => Error::out_of_range(what, "the value is not finite"),
+        (EvalError::NotFinite, Some((t, value))) => Error::Numeric(NumericError::Overflow {
+            what: what.to_string(),
+            index: 0,
+            value,
+            message: format!("the value at t = {t} is not finite ({value})"),
+        }),
     }
 }
 

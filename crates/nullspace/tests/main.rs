@@ -36,6 +36,7 @@ mod sns_acc;
 mod sns_speed;
 mod spatial_algebra;
 mod split;
+mod surface;
 mod symbolic;
 mod vendor_loading;
 mod view3d;

@@ -634,7 +634,7 @@ fn vec_take(v: &mut Vec<f64>) -> Vec<f64> {
 ///
 /// # Errors
 ///
-/// [`Error::Dimension`] for inconsistent sizes, [`Error::InvalidArgument`] when q̈ is not
+/// [`Error::Dimension`] for inconsistent sizes, [`Error::OutOfRange`] when q̈ is not
 /// admissible.
 ///
 /// # Examples
@@ -694,7 +694,7 @@ pub fn inverse_dynamics(
     let res = (a * &qv + nalgebra::DVector::from_column_slice(gamma)).norm();
     let scale = 1.0 + gamma.iter().map(|x| x * x).sum::<f64>().sqrt();
     if res > tol * scale {
-        return Err(Error::InvalidArgument {
+        return Err(Error::OutOfRange {
             what: "q̈".into(),
             message: format!(
                 "is not admissible: |A q̈ + Ȧq̇| = {res:.3e} (a constrained robot can only have accelerations with A q̈ + Ȧq̇ = 0)"

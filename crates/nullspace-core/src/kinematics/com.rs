@@ -12,7 +12,7 @@ use nalgebra::{Matrix3xX, Vector3};
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] when `data` was made for another model
+/// [`Error::WorkspaceMismatch`] when `data` was made for another model
 /// ([`Data::check_model`]).
 ///
 /// # Examples
@@ -134,7 +134,7 @@ pub fn center_of_mass_jacobian(
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] when `data` was made for another model
+/// [`Error::WorkspaceMismatch`] when `data` was made for another model
 /// ([`Data::check_model`]).
 ///
 /// # Examples

@@ -170,7 +170,7 @@ pub fn compute_jacobians_velocities_and_drift(
 ///
 /// # Errors
 ///
-/// [`crate::Error::InvalidArgument`] for a frame id out of range.
+/// [`crate::Error::OutOfRange`] for a frame id out of range.
 ///
 /// # Examples
 ///
@@ -205,7 +205,7 @@ pub fn frame_velocity(
 ///
 /// # Errors
 ///
-/// [`crate::Error::InvalidArgument`] for a frame id out of range.
+/// [`crate::Error::OutOfRange`] for a frame id out of range.
 ///
 /// # Examples
 ///
@@ -245,7 +245,7 @@ pub fn frame_drift(
 ///
 /// # Errors
 ///
-/// [`crate::Error::Dimension`] when `out` is not 6×nv, [`crate::Error::InvalidArgument`] for an
+/// [`crate::Error::Dimension`] when `out` is not 6×nv, [`crate::Error::OutOfRange`] for an
 /// out-of-range frame id.
 ///
 /// # Examples

@@ -68,7 +68,7 @@ fn fk_with<const E: bool>(model: &Model, data: &mut Data) {
 ///
 /// # Errors
 ///
-/// [`crate::Error::InvalidArgument`] when `data` was made for another model
+/// [`crate::Error::WorkspaceMismatch`] when `data` was made for another model
 /// ([`Data::check_model`]).
 ///
 /// # Examples
@@ -96,7 +96,7 @@ pub fn update_frame_placements(model: &Model, data: &mut Data) -> Result<()> {
 ///
 /// # Errors
 ///
-/// [`crate::Error::InvalidArgument`] for a frame id out of range.
+/// [`crate::Error::OutOfRange`] for a frame id out of range.
 ///
 /// # Examples
 ///

@@ -90,7 +90,7 @@ fn fill_columns_with<const E: bool>(model: &Model, data: &mut Data) {
 ///
 /// # Errors
 ///
-/// [`crate::Error::InvalidArgument`] for a frame id out of range, [`crate::Error::Dimension`] when
+/// [`crate::Error::OutOfRange`] for a frame id out of range, [`crate::Error::Dimension`] when
 /// `out` is not 6 × nv.
 ///
 /// # Examples

@@ -20,13 +20,6 @@ fn element(kind: &str, name: &str, line: Option<usize>) -> String {
     }
 }
 
-fn invalid(element: String, message: impl Into<String>) -> Error {
-    Error::InvalidModel {
-        element,
-        message: message.into(),
-    }
-}
-
 impl Ctx<'_> {
     fn scalar(&self, s: &Scalar, element: &dyn Fn() -> String, field: &str) -> Result<f64> {
         let value = match s {
@@ -37,7 +30,7 @@ impl Ctx<'_> {
                     message: format!("{}: {field} = \"{}\": {err}", element(), excerpt(text)),
                 })?;
                 e.eval(self.params).map_err(|err| match err {
-                    EvalError::UnknownName(n) => invalid(
+                    EvalError::UnknownName(n) => Error::invalid_model(
                         element(),
                         format!(
                             "{field} = \"{}\": unknown parameter '{n}' (parameters: {})",
@@ -49,7 +42,7 @@ impl Ctx<'_> {
                             }
                         ),
                     ),
-                    EvalError::NotFinite => invalid(
+                    EvalError::NotFinite => Error::invalid_model(
                         element(),
                         format!("{field} = \"{}\" is not finite", excerpt(text)),
                     ),
@@ -57,7 +50,7 @@ impl Ctx<'_> {
             }
         };
         if !value.is_finite() {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 element(),
                 format!("{field} is not finite ({value})"),
             ));
@@ -122,10 +115,10 @@ fn read_links<'a>(
     for (i, l) in link_descs.iter().enumerate() {
         let el = || element("link", &l.name, l.line);
         if l.name.is_empty() {
-            return Err(invalid(el(), "a link needs a name"));
+            return Err(Error::invalid_model(el(), "a link needs a name"));
         }
         if out.index.insert(l.name.as_str(), i).is_some() {
-            return Err(invalid(el(), "duplicate link name"));
+            return Err(Error::invalid_model(el(), "duplicate link name"));
         }
         let mass = ctx.opt(&l.mass, 0.0, &el, "mass")?;
         let com = ctx.vec3(&l.com, &el, "com")?;
@@ -315,8 +308,8 @@ fn check_header(desc: &ModelDescription) -> Result<&str> {
     let n_links =
         desc.links.len().max(desc.joints.len()) + desc.planar.as_ref().map_or(0, |p| p.links.len());
     if n_links > super::MAX_LINKS {
-        return Err(invalid(
-            "model".into(),
+        return Err(Error::invalid_model(
+            "model",
             format!(
                 "{n_links} links, more than the {} a model may have (nullspace::model::MAX_LINKS)",
                 super::MAX_LINKS
@@ -325,7 +318,7 @@ fn check_header(desc: &ModelDescription) -> Result<&str> {
     }
     for (k, v) in &desc.parameters {
         if !v.is_finite() {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 format!("parameter '{k}'"),
                 format!("value {v} is not finite"),
             ));
@@ -334,7 +327,7 @@ fn check_header(desc: &ModelDescription) -> Result<&str> {
             .map(|e| e.names() != vec![k.clone()])
             .unwrap_or(true)
         {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 format!("parameter '{k}'"),
                 "a parameter name must be an identifier (letters, digits, _)",
             ));
@@ -353,8 +346,8 @@ fn expand(desc: &ModelDescription) -> Result<Expanded> {
     let (link_descs, joint_descs, frame_descs) = match &desc.planar {
         Some(p) => {
             if !desc.links.is_empty() || !desc.joints.is_empty() {
-                return Err(invalid(
-                    "[planar]".into(),
+                return Err(Error::invalid_model(
+                    "[planar]",
                     "a planar model describes its links and joints in [planar] only; remove [[links]] and [[joints]]",
                 ));
             }
@@ -365,7 +358,10 @@ fn expand(desc: &ModelDescription) -> Result<Expanded> {
         None => (desc.links.clone(), desc.joints.clone(), desc.frames.clone()),
     };
     if link_descs.is_empty() {
-        return Err(invalid(format!("model '{}'", desc.name), "has no links"));
+        return Err(Error::invalid_model(
+            format!("model '{}'", desc.name),
+            "has no links",
+        ));
     }
 
     Ok((link_descs, joint_descs, frame_descs))
@@ -391,7 +387,7 @@ fn read_limits(ctx: &Ctx, j: &JointDescription, el: &dyn Fn() -> String) -> Resu
         limits.acceleration =
             ctx.opt(&l.acceleration, f64::INFINITY, &el, "limits.acceleration")?;
         if limits.lower > limits.upper {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 format!(
                     "lower limit {} is above upper limit {}",
@@ -400,13 +396,13 @@ fn read_limits(ctx: &Ctx, j: &JointDescription, el: &dyn Fn() -> String) -> Resu
             ));
         }
         if limits.velocity < 0.0 || limits.effort < 0.0 {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 "velocity and effort limits must not be negative",
             ));
         }
         if !(limits.acceleration > 0.0) {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 format!(
                     "acceleration limit {} must be positive",
@@ -436,25 +432,25 @@ fn resolve_joints<'a>(
     for (ji, j) in joint_descs.iter().enumerate() {
         let el = || element("joint", &j.name, j.line);
         if j.name.is_empty() {
-            return Err(invalid(el(), "a joint needs a name"));
+            return Err(Error::invalid_model(el(), "a joint needs a name"));
         }
         if joint_names.insert(j.name.as_str(), ji).is_some() {
-            return Err(invalid(el(), "duplicate joint name"));
+            return Err(Error::invalid_model(el(), "duplicate joint name"));
         }
-        let parent = *link_index
-            .get(j.parent.as_str())
-            .ok_or_else(|| invalid(el(), format!("parent link '{}' does not exist", j.parent)))?;
-        let child = *link_index
-            .get(j.child.as_str())
-            .ok_or_else(|| invalid(el(), format!("child link '{}' does not exist", j.child)))?;
+        let parent = *link_index.get(j.parent.as_str()).ok_or_else(|| {
+            Error::invalid_model(el(), format!("parent link '{}' does not exist", j.parent))
+        })?;
+        let child = *link_index.get(j.child.as_str()).ok_or_else(|| {
+            Error::invalid_model(el(), format!("child link '{}' does not exist", j.child))
+        })?;
         if parent == child {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 format!("link '{}' is its own parent", j.parent),
             ));
         }
         if let Some(other) = parent_joint_of_link[child] {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 format!(
                     "link '{}' already has the parent joint '{}': a link has one parent in a tree (closed loops are constraints, not joints)",
@@ -474,7 +470,7 @@ fn resolve_joints<'a>(
         }
         let norm = axis.norm();
         if j.kind != JointType::Fixed && norm < 1e-12 {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 format!("zero-length axis [{}, {}, {}]", axis.x, axis.y, axis.z),
             ));
@@ -489,7 +485,7 @@ fn resolve_joints<'a>(
         let damping = ctx.opt(&j.damping, 0.0, &el, "damping")?;
         let friction = ctx.opt(&j.friction, 0.0, &el, "friction")?;
         if armature < 0.0 || damping < 0.0 || friction < 0.0 {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 "armature, damping and friction must not be negative",
             ));
@@ -498,7 +494,10 @@ fn resolve_joints<'a>(
             Some(m) => {
                 let (mult, off) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
                 if !mult.is_finite() || !off.is_finite() {
-                    return Err(invalid(el(), "mimic multiplier and offset must be finite"));
+                    return Err(Error::invalid_model(
+                        el(),
+                        "mimic multiplier and offset must be finite",
+                    ));
                 }
                 Some((m.joint.clone(), mult, off))
             }
@@ -540,7 +539,7 @@ fn drop_bad_mimics(
             None => Some("does not exist"),
             Some(&li) if joints[li].kind == JointType::Fixed => Some("is fixed"),
             Some(&li) if joints[li].kind.is_multi_dof() => {
-                return Err(invalid(
+                return Err(Error::unsupported(
                     element("joint", &joints[ji].name, joints[ji].line),
                     format!(
                         "mimics the multi-DoF joint '{leader}': only one-degree-of-freedom joints can be mimicked"
@@ -572,11 +571,11 @@ fn find_root(
         .collect();
     match roots.as_slice() {
         [r] => Ok(*r),
-        [] => Err(invalid(
+        [] => Err(Error::invalid_model(
             format!("model '{}'", desc.name),
             "no root link: every link has a parent joint, so the joints form a loop",
         )),
-        many => Err(invalid(
+        many => Err(Error::invalid_model(
             format!("model '{}'", desc.name),
             format!(
                 "several links have no parent joint ({}): a fixed-base tree has exactly one root link",
@@ -631,7 +630,7 @@ fn topology(
         for &ji in children[l].iter().rev() {
             let j = &joints[ji];
             if link_body[j.child] != usize::MAX {
-                return Err(invalid(
+                return Err(Error::invalid_model(
                     element("joint", &j.name, j.line),
                     "closes a loop in the tree",
                 ));
@@ -682,7 +681,7 @@ fn topology(
         }
     }
     if let Some(l) = (0..link_descs.len()).find(|&l| link_body[l] == usize::MAX) {
-        return Err(invalid(
+        return Err(Error::invalid_model(
             element("link", &link_descs[l].name, link_descs[l].line),
             format!(
                 "is not connected to the root link '{}': its parent joints form a loop",
@@ -754,11 +753,14 @@ fn place_frames(
     for f in frame_descs {
         let el = || format!("frame '{}'", f.name);
         if frame_names.insert(f.name.clone(), ()).is_some() {
-            return Err(invalid(el(), "duplicate frame name (links are frames too)"));
+            return Err(Error::invalid_model(
+                el(),
+                "duplicate frame name (links are frames too)",
+            ));
         }
-        let l = *link_index
-            .get(f.parent.as_str())
-            .ok_or_else(|| invalid(el(), format!("parent link '{}' does not exist", f.parent)))?;
+        let l = *link_index.get(f.parent.as_str()).ok_or_else(|| {
+            Error::invalid_model(el(), format!("parent link '{}' does not exist", f.parent))
+        })?;
         let xyz = ctx.vec3(&f.xyz, &el, "xyz")?;
         let rpy = ctx.vec3(&f.rpy, &el, "rpy")?;
         frames.push(Frame {
@@ -809,7 +811,7 @@ fn couplings(
             cur = li;
             steps += 1;
             if steps > joints.len() {
-                return Err(invalid(
+                return Err(Error::invalid_model(
                     element("joint", &joints[src].name, joints[src].line),
                     "mimic couplings form a cycle",
                 ));
@@ -817,7 +819,7 @@ fn couplings(
         }
         if cur != src {
             let leader_theta = *theta_of_src.get(&cur).ok_or_else(|| {
-                invalid(
+                Error::invalid_model(
                     element("joint", &joints[src].name, joints[src].line),
                     "mimics a joint that is not movable",
                 )
@@ -894,8 +896,8 @@ fn user_map(
             ("absolute", phi_names, tu, DVector::zeros(n_phi))
         }
         Some(CoordinatesDescription::Named(n)) => {
-            return Err(invalid(
-                "coordinates".into(),
+            return Err(Error::invalid_model(
+                "coordinates",
                 format!("\"{n}\": expected \"joint\", \"absolute\" or a map table"),
             ));
         }
@@ -924,10 +926,11 @@ fn custom_map(map: &CoordinateMapDescription, n_phi: usize) -> Result<UserMap> {
         }
         for (c, x) in row.iter().enumerate() {
             if !x.is_finite() {
-                return Err(invalid(
-                    "coordinates".into(),
-                    format!("matrix[{r}][{c}] is not finite"),
-                ));
+                return Err(Error::NonFinite {
+                    what: format!("coordinates.matrix[{r}]"),
+                    index: c,
+                    value: *x,
+                });
             }
             tu[(r, c)] = *x;
         }
@@ -1063,7 +1066,7 @@ fn refuse_spherical_fields(j: &JointDescription, el: &dyn Fn() -> String) -> Res
     };
     match field {
         None => Ok(()),
-        Some(f) => Err(invalid(
+        Some(f) => Err(Error::unsupported(
             el(),
             format!(
                 "is {}: `{f}` applies only to one-degree-of-freedom joints (a spherical, floating or planar joint has no axis, no position limits and cannot mimic; a planar joint moves in its frame's xy-plane, orient it with `rpy`)",
@@ -1098,8 +1101,8 @@ fn refuse_coordinate_map(desc: &ModelDescription, joints: &[Joint], first: usize
     if desc.coordinates.is_some() && !named_joint {
         let name = joints.get(first).map(|j| j.name.as_str()).unwrap_or("");
         let kind = joints.get(first).map(|j| j.kind.as_str()).unwrap_or("");
-        return Err(invalid(
-            "coordinates".into(),
+        return Err(Error::unsupported(
+            "coordinates",
             format!(
                 "the model has the {kind} joint '{name}': the coordinate map θ = T q + θ0 (absolute angles, a custom map) needs one-degree-of-freedom joints only; use coordinates = \"joint\""
             ),
@@ -1146,8 +1149,8 @@ fn absolute_map(
             None => reference = Some((i, a)),
             Some((r, ra)) => {
                 if (a - ra).norm() > 1e-9 {
-                    return Err(invalid(
-                        "coordinates = \"absolute\"".into(),
+                    return Err(Error::unsupported(
+                        "coordinates = \"absolute\"",
                         format!(
                             "absolute link angles need parallel revolute axes; joint '{}' has world axis [{:.3}, {:.3}, {:.3}] but joint '{}' has [{:.3}, {:.3}, {:.3}]",
                             j.name, a.x, a.y, a.z, joints[r].name, ra.x, ra.y, ra.z
@@ -1167,8 +1170,8 @@ fn absolute_map(
                         break;
                     }
                     None => {
-                        return Err(invalid(
-                            "coordinates = \"absolute\"".into(),
+                        return Err(Error::invalid_model(
+                            "coordinates = \"absolute\"",
                             format!(
                                 "joint '{}' follows the mimic joint '{}'; absolute angles are not defined",
                                 j.name, joints[anc].name
@@ -1334,7 +1337,7 @@ fn propagate_locks(
             .map(|lv| m * lv + o);
         if let Some(c) = coupled {
             if (c - value).abs() > 1e-9 * (1.0 + value.abs()) {
-                return Err(invalid(
+                return Err(Error::invalid_model(
                     element("joint", &joints[ji].name, joints[ji].line),
                     format!(
                         "locked at {value}, but it mimics '{leader}' (θ = {m} θ_leader + {o}), whose lock makes it {c}: lock one joint of a mimic group, or consistent values"
@@ -1389,10 +1392,16 @@ fn apply_locks(
         let j = &joints[ji];
         let el = || element("joint", name, j.line);
         if !value.is_finite() {
-            return Err(invalid(el(), format!("lock value {value} is not finite")));
+            return Err(Error::invalid_model(
+                el(),
+                format!("lock value {value} is not finite"),
+            ));
         }
         if let Some(model) = j.kind.joint_model(j.axis).filter(|m| !m.is_euclidean()) {
-            return Err(invalid(el(), multi_dof_lock_hint(j, &model, 1)));
+            return Err(Error::invalid_model(
+                el(),
+                multi_dof_lock_hint(j, &model, 1),
+            ));
         }
         lock_values.insert(ji, *value);
     }
@@ -1408,13 +1417,13 @@ fn apply_locks(
                     [] => 0.0,
                     [v] if v.is_finite() => *v,
                     [v] => {
-                        return Err(invalid(
+                        return Err(Error::invalid_model(
                             element("joint", name, j.line),
                             format!("lock value {v} is not finite"),
                         ));
                     }
                     _ => {
-                        return Err(invalid(
+                        return Err(Error::invalid_model(
                             element("joint", name, j.line),
                             format!(
                                 "is {}: it is locked at one value, not {} (lock = one angle or length)",
@@ -1479,17 +1488,23 @@ fn lock_configuration(j: &ResolvedJoint, model: &JointModel, values: &[f64]) -> 
         return Ok(q);
     }
     if values.len() != model.nq() {
-        return Err(invalid(el(), multi_dof_lock_hint(j, model, values.len())));
+        return Err(Error::invalid_model(
+            el(),
+            multi_dof_lock_hint(j, model, values.len()),
+        ));
     }
     if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-        return Err(invalid(el(), format!("lock value {bad} is not finite")));
+        return Err(Error::invalid_model(
+            el(),
+            format!("lock value {bad} is not finite"),
+        ));
     }
     q.copy_from_slice(values);
     if let Some((offset, len)) = model.unit_part() {
         let part = q.get_mut(offset..offset + len).unwrap_or(&mut []);
         let norm = part.iter().map(|x| x * x).sum::<f64>().sqrt();
         if (norm - 1.0).abs() > 1e-6 {
-            return Err(invalid(
+            return Err(Error::invalid_model(
                 el(),
                 format!(
                     "locked with {} of norm {norm} instead of 1 (values {}..{} of the lock)",

@@ -219,9 +219,10 @@ pub struct LimitOverrides {
     pub items: Vec<LimitOverride>,
 }
 
+/// A spec item that does not parse: [`Error::Parse`] located at `limits 'ITEM'`.
 fn spec_error(item: &str, message: impl Into<String>) -> Error {
-    Error::InvalidArgument {
-        what: format!("limits '{item}'"),
+    Error::Parse {
+        location: crate::error::Location::source(format!("limits '{item}'")),
         message: message.into(),
     }
 }
@@ -239,7 +240,7 @@ fn number(item: &str, text: &str) -> Result<f64> {
 }
 
 fn check_value(o: &LimitOverride) -> Result<()> {
-    let bad = |m: String| spec_error(&o.to_string(), m);
+    let bad = |m: String| Error::out_of_range(format!("limits '{o}'"), m);
     match o.field {
         LimitField::Position { lower, upper } => {
             if !lower.is_finite() || !upper.is_finite() {
@@ -265,8 +266,9 @@ impl LimitOverrides {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming the item: no `=` or `.`, an unknown field, a value
-    /// that is not a number, not finite, `lo > hi`, a limit that is not positive.
+    /// [`Error::Parse`] naming the item: no `=` or `.`, an unknown field, a value that is not a
+    /// number; [`Error::OutOfRange`]: a value that is not finite, `lo > hi`, a limit that is
+    /// not positive.
     ///
     /// ```
     /// use nullspace::model::limits::LimitOverrides;
@@ -323,8 +325,7 @@ impl LimitOverrides {
     /// # Errors
     ///
     /// [`Error::UnknownName`] for a joint the description does not have;
-    /// [`Error::InvalidArgument`] for a fixed joint, or a position limit on a continuous
-    /// joint.
+    /// [`Error::Unsupported`] for a fixed joint, or a position limit on a continuous joint.
     ///
     /// ```
     /// use nullspace::model::limits::LimitOverrides;
@@ -370,8 +371,8 @@ impl LimitOverrides {
                     continue;
                 }
                 if *kind == JointType::Fixed || (position && *kind == JointType::Continuous) {
-                    return Err(spec_error(
-                        &o.to_string(),
+                    return Err(Error::unsupported(
+                        format!("limits '{o}'"),
                         format!(
                             "joint '{name}' is {}: it has no {} limit",
                             if *kind == JointType::Fixed {

@@ -548,7 +548,7 @@ impl Model {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when `id` is out of range.
+    /// [`Error::OutOfRange`] when `id` is out of range.
     ///
     /// ```
     /// let model = nullspace::builtin::load("planar3r").unwrap();
@@ -556,7 +556,7 @@ impl Model {
     /// assert!(model.frame(nullspace::FrameId(model.frames().len())).is_err());
     /// ```
     pub fn frame(&self, id: FrameId) -> Result<&Frame> {
-        self.frames.get(id.0).ok_or_else(|| Error::InvalidArgument {
+        self.frames.get(id.0).ok_or_else(|| Error::OutOfRange {
             what: "frame id".into(),
             message: format!(
                 "{} is out of range (the model has {} frames)",
@@ -678,7 +678,7 @@ impl Model {
     ///
     /// [`Error::Dimension`] when `q` is not of length nq or `theta` of length Σ nq of the
     /// joints (n_joints on a Euclidean model), [`Error::NonFinite`] for a non-finite `q`,
-    /// [`Error::InvalidArgument`] for a spherical joint's quaternion that is not unit.
+    /// [`Error::OutOfRange`] for a spherical joint's quaternion that is not unit.
     ///
     /// ```
     /// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
@@ -728,7 +728,7 @@ impl Model {
     ///
     /// # Errors
     ///
-    /// [`Error::Dimension`], [`Error::NonFinite`], or [`Error::InvalidArgument`] naming the
+    /// [`Error::Dimension`], [`Error::NonFinite`], or [`Error::OutOfRange`] naming the
     /// joint whose quaternion is not unit.
     ///
     /// ```
@@ -757,7 +757,7 @@ impl Model {
             let e = (norm - 1.0).abs();
             if e.is_nan() || e > 1e-6 {
                 let part = j.model.unit_part_name();
-                return Err(Error::InvalidArgument {
+                return Err(Error::OutOfRange {
                     what: format!("q[{}..{}]", start, start + len),
                     message: format!(
                         "{part} of {} joint '{}' has norm {norm} instead of 1 (normalise it, or step with Model::integrate)",

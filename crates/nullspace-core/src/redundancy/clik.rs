@@ -228,7 +228,7 @@ impl ClikSettings {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming the field.
+    /// [`Error::OutOfRange`] naming the field.
     ///
     /// ```
     /// use nullspace::redundancy::clik::ClikSettings;
@@ -243,7 +243,7 @@ impl ClikSettings {
             ("clik.tolerance", self.tolerance),
         ] {
             if !(v > 0.0 && v.is_finite()) {
-                return Err(Error::InvalidArgument {
+                return Err(Error::OutOfRange {
                     what: name.into(),
                     message: format!("{v}: must be a positive number"),
                 });
@@ -251,7 +251,7 @@ impl ClikSettings {
         }
         let steps = (self.duration / self.dt).round();
         if steps > MAX_CLIK_STEPS {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "clik".into(),
                 message: format!(
                     "{steps:.3e} steps (duration / dt), more than the {:.0e} a run may take",
@@ -597,7 +597,7 @@ impl<'a> ClikStepper<'a> {
             } => {
                 let max_rows = dims.iter().copied().max().unwrap_or(0);
                 if max_rows > n {
-                    return Err(Error::InvalidArgument {
+                    return Err(Error::Unsupported {
                         what: "SNS stack".into(),
                         message: format!(
                             "every level must have at most {n} rows (the joints), got {dims:?}"
@@ -859,7 +859,7 @@ impl<'a> ClikStepper<'a> {
     /// ```
     pub fn set_desired(&mut self, i: usize, xd: &[f64]) -> Result<()> {
         let Some(x) = self.xd.get_mut(i) else {
-            return Err(Error::InvalidArgument {
+            return Err(Error::OutOfRange {
                 what: "set_desired".into(),
                 message: format!("task {i} is not in the stack"),
             });

@@ -62,7 +62,7 @@ pub fn random_sns_stack(
     acceleration: bool,
 ) -> Result<SnsSolver> {
     if !((1..=3).contains(&levels) && amplitude >= 0.0 && amplitude.is_finite()) {
-        return Err(crate::Error::InvalidArgument {
+        return Err(crate::Error::OutOfRange {
             what: "random SNS stack".into(),
             message: format!(
                 "levels must be 1..=3 and the amplitude finite ≥ 0, got {levels}, {amplitude}"

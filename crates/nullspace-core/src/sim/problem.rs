@@ -51,7 +51,8 @@ impl TaskSpaceControl {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when the commands do not match the tasks (count, rows).
+    /// [`Error::Dimension`] when the commands do not match the tasks (count, rows),
+    /// [`Error::OutOfRange`] for a negative gain.
     ///
     /// ```
     /// use nullspace::sim::TaskSpaceControl;
@@ -75,26 +76,31 @@ impl TaskSpaceControl {
 fn check_commands(stack: &Stack, commands: &[TaskCommand]) -> Result<()> {
     let tasks = stack.tasks();
     if tasks.len() != commands.len() {
-        return Err(Error::InvalidArgument {
-            what: "task commands".into(),
-            message: format!(
-                "{} commands for {} tasks: one per task",
-                commands.len(),
-                tasks.len()
-            ),
+        return Err(Error::Dimension {
+            what: "task commands (one per task)".into(),
+            expected: tasks.len(),
+            got: commands.len(),
         });
     }
     for (task, c) in tasks.iter().zip(commands) {
         let rows = c.target.as_ref().map_or(c.velocity.len(), Vec::len);
-        if c.velocity.len() != task.dim() || rows != task.dim() || !(c.gain >= 0.0) {
-            return Err(Error::InvalidArgument {
+        for (part, got) in [("velocity", c.velocity.len()), ("target", rows)] {
+            if got != task.dim() {
+                return Err(Error::Dimension {
+                    what: format!(
+                        "command of task `{}`: {part} rows (needs {}, one per task row)",
+                        task.name,
+                        task.dim()
+                    ),
+                    expected: task.dim(),
+                    got,
+                });
+            }
+        }
+        if !(c.gain >= 0.0) {
+            return Err(Error::OutOfRange {
                 what: format!("command of task `{}`", task.name),
-                message: format!(
-                    "needs {} velocity (and target) rows and a gain ≥ 0, got {} velocity rows, {rows} target rows, gain {}",
-                    task.dim(),
-                    c.velocity.len(),
-                    c.gain
-                ),
+                message: format!("gain {}: must be ≥ 0", c.gain),
             });
         }
     }

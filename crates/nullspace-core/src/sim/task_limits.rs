@@ -211,7 +211,7 @@ impl TaskLimiter {
             limits.a_max = Some(vec![f64::INFINITY; limits.q_min.len()]);
         }
         if limits.q_min.len() != n {
-            return Err(Error::InvalidArgument {
+            return Err(Error::Unsupported {
                 what: "task-space control with limits".into(),
                 message: format!(
                     "needs one coordinate per velocity, got nq = {}, nv = {n}",
@@ -226,7 +226,7 @@ impl TaskLimiter {
             Some(variant) => {
                 let max_rows = dims.iter().copied().max().unwrap_or(1).max(1);
                 if max_rows > n {
-                    return Err(Error::InvalidArgument {
+                    return Err(Error::Unsupported {
                         what: "[solver] method sns".into(),
                         message: format!(
                             "a level has {max_rows} rows, more than the {n} joints (SNS needs m ≤ n per level)"

@@ -36,9 +36,9 @@ pub fn parse_toml(text: &str, source: &str) -> Result<LimitOverrides> {
 pub fn load(arg: &str) -> Result<LimitOverrides> {
     let path = std::path::Path::new(arg);
     if path.is_file() || arg.ends_with(".toml") {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::InvalidArgument {
-            what: format!("limits file '{arg}'"),
-            message: format!("cannot be read ({e})"),
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: format!("limits file '{arg}'"),
+            source: std::io::Error::new(e.kind(), format!("cannot be read ({e})")),
         })?;
         parse_toml(&text, arg)
     } else {

@@ -355,7 +355,7 @@ pub fn parse_obj(text: &str, source: &str) -> Result<Mesh> {
 ///
 /// # Errors
 ///
-/// [`Error::Io`] for a file that cannot be read, [`Error::InvalidArgument`] for another
+/// [`Error::Io`] for a file that cannot be read, [`Error::Unsupported`] for another
 /// format, and the errors of [`parse_stl`], [`parse_obj`] and [`parse_dae`].
 ///
 /// # Examples
@@ -372,7 +372,7 @@ pub fn read(path: &Path) -> Result<Mesh> {
         .unwrap_or("")
         .to_ascii_lowercase();
     if !READ_FORMATS.contains(&ext.as_str()) {
-        return Err(Error::InvalidArgument {
+        return Err(Error::Unsupported {
             what: name,
             message: format!("mesh format '.{ext}' is not read (STL, OBJ and COLLADA .dae are)"),
         });
@@ -809,7 +809,7 @@ pub fn parse_dae(text: &str, source: &str) -> Result<Mesh> {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] listing every place looked at when none exists.
+/// [`Error::Io`] (not found) listing every place looked at when none exists.
 ///
 /// # Examples
 ///
@@ -857,9 +857,12 @@ pub fn resolve(
                 .join(", ")
         )
     };
-    Err(Error::InvalidArgument {
-        what: filename.to_string(),
-        message: format!("mesh not found ({looked})"),
+    Err(Error::Io {
+        path: filename.to_string(),
+        source: std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            format!("mesh not found ({looked})"),
+        ),
     })
 }
 

@@ -48,7 +48,7 @@ pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] when the description cannot be written (not expected for a
+/// [`Error::Unsupported`] when the description cannot be written (not expected for a
 /// description that was read or built with the API).
 ///
 /// # Examples
@@ -60,7 +60,7 @@ pub fn parse(text: &str, source: &str) -> Result<ModelDescription> {
 /// assert_eq!(back.planar, d.planar); // the same description (its `source` is now "rp.toml")
 /// ```
 pub fn to_string(description: &ModelDescription) -> Result<String> {
-    ::toml::to_string(description).map_err(|e| Error::InvalidArgument {
+    ::toml::to_string(description).map_err(|e| Error::Unsupported {
         what: "model".into(),
         message: format!("cannot be written as TOML: {e}"),
     })

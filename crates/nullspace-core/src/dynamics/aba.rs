@@ -165,16 +165,16 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         let vj = ws.s[i].scaled(data.theta_dot[i]);
         let v = if p == 0 { vj } else { ws.v[p].add(&vj) };
         ws.v[b] = v;
-        ws.bias[b] = v.cross(&vj);
+        ws.aba.bias[b] = v.cross(&vj);
         let inertia = &ws.inertia[b];
-        ws.articulated[b] = seed(inertia);
+        ws.aba.articulated[b] = seed(inertia);
         ws.f[b] = v.cross_force(&inertia.apply(&v));
     }
     for b in (1..nb).rev() {
         let i = b - 1;
         let joint = &model.joints[i];
         let s = ws.s[i];
-        let ia = &ws.articulated[b];
+        let ia = &ws.aba.articulated[b];
         let u = mat6_apply(ia, &s);
         let d = s.dot(&u) + joint.armature;
         if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
@@ -182,17 +182,17 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         }
         let d_inv = 1.0 / d;
         let us = tau[i] - s.dot(&ws.f[b]);
-        ws.u[b] = u;
-        ws.d_inv[b] = d_inv;
-        ws.u_scalar[b] = us;
+        ws.aba.u[b] = u;
+        ws.aba.d_inv[b] = d_inv;
+        ws.aba.u_scalar[b] = us;
         let p = joint.parent;
         if p > 0 {
-            let mut ia = ws.articulated[b];
+            let mut ia = ws.aba.articulated[b];
             let u6: [f64; 6] = u.to6().into();
             rank_one_down(&mut ia, &u6, d_inv);
-            let c = ws.bias[b];
+            let c = ws.aba.bias[b];
             let pa = ws.f[b].add(&mat6_apply(&ia, &c)).add_scaled(&u, us * d_inv);
-            ws.articulated[p] += ia;
+            ws.aba.articulated[p] += ia;
             ws.f[p] = ws.f[p].add(&pa);
         }
     }
@@ -204,8 +204,8 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         let i = b - 1;
         let p = model.joints[i].parent;
         let ap = if p == 0 { a0 } else { ws.a[p] };
-        let a1 = ap.add(&ws.bias[b]);
-        let qdd = (ws.u_scalar[b] - a1.dot(&ws.u[b])) * ws.d_inv[b];
+        let a1 = ap.add(&ws.aba.bias[b]);
+        let qdd = (ws.aba.u_scalar[b] - a1.dot(&ws.aba.u[b])) * ws.aba.d_inv[b];
         ws.ddq[i] = qdd;
         ws.a[b] = a1.add_scaled(&ws.s[i], qdd);
     }

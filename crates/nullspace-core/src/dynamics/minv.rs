@@ -19,8 +19,8 @@
 use super::aba::{rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
 use super::{
-    CoordinateWork, MinvWork, Workspace, check_output, factor_mass_matrix, pivot_ok, prepare,
-    singular_joint,
+    AbaWork, CoordinateWork, MinvWork, Workspace, check_output, factor_mass_matrix, pivot_ok,
+    prepare, singular_joint,
 };
 use crate::Result;
 use crate::data::Data;
@@ -97,9 +97,13 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
     let Workspace {
         inertia,
         s,
-        articulated,
-        u,
-        d_inv,
+        aba:
+            AbaWork {
+                articulated,
+                u,
+                d_inv,
+                ..
+            },
         minv: MinvWork { minv_cols },
         minverse,
         subtree_end: subtree,

@@ -99,8 +99,8 @@ use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 /// The dynamics buffers of a [`Data`], allocated once by [`Data::new`]: the quantities every
 /// recursion shares (world inertias, motion subspaces, body velocities, accelerations and
 /// forces, the tree's depth-first ranges), the results, and one work struct per algorithm
-/// ([`CrbaWork`], [`CoriolisWork`], [`MinvWork`], [`CoordinateWork`]; the articulated-body
-/// quantities are shared by ABA and B⁻¹). A new algorithm adds one struct here.
+/// ([`CrbaWork`], [`AbaWork`], [`CoriolisWork`], [`MinvWork`], [`CoordinateWork`]; the
+/// articulated-body quantities of [`AbaWork`] are shared by ABA and B⁻¹). A new algorithm adds one struct here.
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
     /// World inertia of every body (index 0 unused).
@@ -111,13 +111,8 @@ pub(crate) struct Workspace {
     pub v: Vec<Motion>,
     pub a: Vec<Motion>,
     pub f: Vec<Force>,
-    /// ABA: velocity-product acceleration `c = v × S θ̇`.
-    pub bias: Vec<Motion>,
-    /// ABA / Minv: articulated inertias, `U = I^A S`, `1/D`, `u = τ − Sᵀ p^A`.
-    pub articulated: Vec<Matrix6<f64>>,
-    pub u: Vec<Force>,
-    pub d_inv: Vec<f64>,
-    pub u_scalar: Vec<f64>,
+    /// ABA and the recursive B⁻¹: see [`AbaWork`].
+    pub aba: AbaWork,
     /// B⁻¹ (recursive): see [`MinvWork`].
     pub minv: MinvWork,
     /// Coriolis matrix: see [`CoriolisWork`].
@@ -154,6 +149,18 @@ pub(crate) struct CrbaWork {
     pub body10: Vec<[f64; 10]>,
     pub composite10: Vec<[f64; 10]>,
     pub ag6: Vec<[f64; 6]>,
+}
+
+/// The work of [`aba`] (Featherstone 2008, §7.3), per body: the velocity-product acceleration
+/// `c = v × S θ̇`, the articulated inertia `I^A`, `U = I^A S`, `1/D = 1/(Sᵀ U)` and
+/// `u = τ − Sᵀ p^A`. The recursive [`minverse`] reuses `articulated`, `u` and `d_inv`.
+#[derive(Debug, Clone)]
+pub(crate) struct AbaWork {
+    pub bias: Vec<Motion>,
+    pub articulated: Vec<Matrix6<f64>>,
+    pub u: Vec<Force>,
+    pub d_inv: Vec<f64>,
+    pub u_scalar: Vec<f64>,
 }
 
 /// The work of [`coriolis_matrix`]: `Ṡ` per joint velocity; subtree sums of `I`, of `f_l` and
@@ -193,11 +200,13 @@ impl Workspace {
             v: vec![Motion::zero(); nb],
             a: vec![Motion::zero(); nb],
             f: vec![Force::zero(); nb],
-            bias: vec![Motion::zero(); nb],
-            articulated: vec![Matrix6::zeros(); nb],
-            u: vec![Force::zero(); nb],
-            d_inv: vec![0.0; nb],
-            u_scalar: vec![0.0; nb],
+            aba: AbaWork {
+                bias: vec![Motion::zero(); nb],
+                articulated: vec![Matrix6::zeros(); nb],
+                u: vec![Force::zero(); nb],
+                d_inv: vec![0.0; nb],
+                u_scalar: vec![0.0; nb],
+            },
             minv: MinvWork {
                 minv_cols: vec![Force::zero(); nb * nt],
             },

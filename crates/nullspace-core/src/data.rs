@@ -47,8 +47,14 @@ use nalgebra::{Matrix6xX, Vector3};
 /// ```
 #[derive(Debug, Clone)]
 pub struct Data {
-    /// Joint coordinates θ = T q + θ0 of the last call.
+    /// Joint coordinates θ = T q + θ0 of the last call. Every write of `theta` is followed by a
+    /// forward-kinematics pass, so once `placed` is set, `theta` is the stamp of the
+    /// placements below ([`Data::placed_at`]).
     pub(crate) theta: Vec<f64>,
+    /// What the kinematics of this workspace hold for the current placements: bits
+    /// [`Data::PLACED`], [`Data::JACOBIANS`], [`Data::VELOCITIES`]. A forward-kinematics pass
+    /// sets `PLACED` and clears the others (they belong to the previous placements).
+    pub(crate) computed: u8,
     /// Joint velocities θ̇ = T q̇ of the last call that took a velocity.
     pub(crate) theta_dot: Vec<f64>,
     /// Placement of every body in the world; index 0 is the world itself.
@@ -92,6 +98,7 @@ impl Data {
         let nvt = model.nv_theta;
         Data {
             theta: vec![0.0; model.nq_theta],
+            computed: 0,
             theta_dot: vec![0.0; nvt],
             world_from_body: vec![Transform::identity(); nb],
             world_from_frame: vec![Transform::identity(); model.frames().len()],
@@ -106,6 +113,61 @@ impl Data {
             dynamics: crate::dynamics::Workspace::new(model),
             shape: shape_of(model),
         }
+    }
+
+    /// Bit of `computed`: the placements of a forward-kinematics pass.
+    pub(crate) const PLACED: u8 = 1;
+    /// Bit of `computed`: the joint Jacobian columns of the current placements.
+    pub(crate) const JACOBIANS: u8 = 2;
+    /// Bit of `computed`: the body velocities and drifts of the current placements.
+    pub(crate) const VELOCITIES: u8 = 4;
+
+    /// Checks that the kinematics of this workspace hold `stage` (a bit of `computed`) for
+    /// its current placements; `what` names the function that needs it. The precondition
+    /// "call … first" of the frame functions is checked here, never assumed.
+    #[inline]
+    pub(crate) fn require(&self, stage: u8, what: &str) -> crate::Result<()> {
+        if self.computed & stage == stage {
+            Ok(())
+        } else {
+            Err(self.missing(stage, what))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn missing(&self, stage: u8, what: &str) -> crate::Error {
+        let call = if stage & Data::VELOCITIES != 0 {
+            "kinematics::compute_velocities_and_drift (or compute_jacobians_velocities_and_drift)"
+        } else if stage & Data::JACOBIANS != 0 {
+            "kinematics::compute_joint_jacobians (or compute_jacobians_velocities_and_drift)"
+        } else {
+            "kinematics::forward_kinematics"
+        };
+        let state = if self.computed & Data::PLACED == 0 {
+            "no kinematics have run on this workspace"
+        } else {
+            "the last kinematics pass (a forward kinematics, or a dynamics call, which runs one) did not compute them"
+        };
+        crate::Error::invalid_argument(
+            what,
+            format!("needs {call} at the configuration first: {state}"),
+        )
+    }
+
+    /// True when the body placements (and joint axes) of this workspace are those of `q`: a
+    /// forward-kinematics pass has run, and its stamp θ equals `q` (identity coordinate maps;
+    /// with another map this is false and the caller runs the kinematics). This replaces the
+    /// old "already placed" precondition of the fused dynamics paths by a check of nq numbers,
+    /// cheaper than the pass it saves.
+    #[inline]
+    pub(crate) fn placed_at(&self, model: &Model, q: &[f64]) -> bool {
+        self.computed & Data::PLACED != 0
+            && model.coordinates().is_identity()
+            && q.len() == self.theta.len()
+            && q.iter()
+                .zip(&self.theta)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
     }
 
     /// Whether this workspace was made for a model of `model`'s sizes; every function that

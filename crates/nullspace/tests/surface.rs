@@ -113,7 +113,8 @@ fn a_frame_id_past_the_end_and_a_non_unit_quaternion_are_out_of_range() {
         matches!(&err, Error::OutOfRange { what, .. } if what == "frame id"),
         "{err:?}"
     );
-    let data = nullspace::Data::new(&model);
+    let mut data = nullspace::Data::new(&model);
+    nullspace::kinematics::forward_kinematics(&model, &mut data, &[0.0; 6]).unwrap();
     let err = nullspace::kinematics::frame_placement(&model, &data, FrameId(10_000));
     assert!(matches!(err, Err(Error::OutOfRange { .. })), "{err:?}");
 
@@ -308,4 +309,55 @@ fn meshes_of_another_format_are_unsupported_and_missing_meshes_are_io() {
             .contains("mesh not found (no --package-path given)"),
         "{err}"
     );
+}
+
+/// The frame functions read what an earlier pass computed; that precondition is checked by
+/// the stamp the passes leave in `Data`, so a missing or stale pass is an error naming the
+/// call to make, never a silently wrong result.
+#[test]
+fn frame_functions_refuse_a_workspace_without_the_pass_they_need() {
+    use nalgebra::Matrix6xX;
+    use nullspace::kinematics::{self, ReferenceFrame};
+    let model = builtin::load("ur5").unwrap();
+    let tool = model.frame_id("tool0").unwrap();
+    let mut data = nullspace::Data::new(&model);
+    let mut j = Matrix6xX::zeros(model.nv());
+    // nothing has run: before, the identity placements of Data::new came back
+    let err = kinematics::frame_placement(&model, &data, tool).unwrap_err();
+    assert!(
+        matches!(&err, Error::InvalidArgument { what, .. } if what == "frame_placement"),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().contains("kinematics::forward_kinematics"),
+        "{err}"
+    );
+    assert!(kinematics::center_of_mass(&model, &data).is_err());
+    // placements but no joint Jacobians: before, a zero Jacobian came back
+    let q = [0.3, -1.0, 1.2, 0.4, 0.9, -0.2];
+    kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
+    assert!(kinematics::frame_placement(&model, &data, tool).is_ok());
+    let err = kinematics::frame_jacobian(&model, &mut data, tool, ReferenceFrame::World, &mut j)
+        .unwrap_err();
+    assert!(err.to_string().contains("compute_joint_jacobians"), "{err}");
+    assert!(kinematics::frame_velocity(&model, &data, tool).is_err());
+    // Jacobians of q, then a dynamics call at another configuration moves the placements:
+    // the columns are stale, and refused
+    kinematics::compute_joint_jacobians(&model, &mut data, &q).unwrap();
+    kinematics::frame_jacobian(&model, &mut data, tool, ReferenceFrame::World, &mut j).unwrap();
+    let good = j.clone();
+    nullspace::dynamics::rnea(&model, &mut data, &[0.0; 6], &[0.0; 6], &[0.0; 6]).unwrap();
+    assert!(
+        kinematics::frame_jacobian(&model, &mut data, tool, ReferenceFrame::World, &mut j).is_err()
+    );
+    // the velocity pass, then the Jacobians on top: everything is available
+    kinematics::compute_jacobians_velocities_and_drift(&model, &mut data, &q, &[0.1; 6]).unwrap();
+    kinematics::frame_jacobian(&model, &mut data, tool, ReferenceFrame::World, &mut j).unwrap();
+    assert!((&j - &good).amax() < 1e-15);
+    assert!(kinematics::frame_velocity(&model, &data, tool).is_ok());
+    assert!(kinematics::frame_drift(&model, &data, tool).is_ok());
+    assert!(kinematics::center_of_mass_drift(&model, &data).is_ok());
+    // a forward kinematics alone clears the velocities again
+    kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
+    assert!(kinematics::frame_drift(&model, &data, tool).is_err());
 }

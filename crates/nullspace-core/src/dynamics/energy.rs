@@ -80,11 +80,22 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
     data.check_model(model)?;
     prepare(model, data, q, false)?;
-    potential_energy_placed(model, data)
+    potential_energy_of_placements(model, data)
 }
 
-/// [`potential_energy`] from the current placements of `data` (no kinematics pass).
-pub(crate) fn potential_energy_placed(model: &Model, data: &Data) -> Result<f64> {
+/// [`potential_energy`], skipping the kinematics pass when the placements of `data` are
+/// already those of q ([`Data::placed_at`]); the result is that of q either way.
+pub(crate) fn potential_energy_at(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
+    if data.placed_at(model, q) {
+        data.check_model(model)?;
+        potential_energy_of_placements(model, data)
+    } else {
+        potential_energy(model, data, q)
+    }
+}
+
+/// The potential energy of the current placements of `data`.
+fn potential_energy_of_placements(model: &Model, data: &Data) -> Result<f64> {
     let g = model.gravity;
     let u = -(1..model.n_bodies())
         .map(|b| {

@@ -79,10 +79,10 @@ mod rnea;
 pub use aba::{aba, forward_dynamics_with_friction};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
-pub(crate) use energy::potential_energy_placed;
+pub(crate) use energy::potential_energy_at;
 pub use energy::{kinetic_energy, potential_energy};
 pub use minv::minverse;
-pub(crate) use rnea::mass_matrix_and_nonlinear_effects_placed;
+pub(crate) use rnea::mass_matrix_and_nonlinear_effects_at;
 pub use rnea::{
     friction_torque, gravity_torque, mass_matrix_and_nonlinear_effects, nonlinear_effects, rnea,
 };

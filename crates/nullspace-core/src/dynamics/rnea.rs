@@ -285,14 +285,21 @@ pub fn mass_matrix_and_nonlinear_effects<'a>(
     fused_after_kinematics(model, data, v)
 }
 
-/// [`mass_matrix_and_nonlinear_effects`] when the forward kinematics of `data` are already
-/// those of q (e.g. just computed by a constraint set at the same q): skips that pass.
-pub(crate) fn mass_matrix_and_nonlinear_effects_placed<'a>(
+/// [`mass_matrix_and_nonlinear_effects`], skipping the forward-kinematics pass when the
+/// placements of `data` are already those of q ([`Data::placed_at`]: e.g. just computed by a
+/// constraint set at the same q). The result is that of q either way: no precondition.
+pub(crate) fn mass_matrix_and_nonlinear_effects_at<'a>(
     model: &Model,
     data: &'a mut Data,
+    q: &[f64],
     v: &[f64],
 ) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
-    prepare_placed(model, data, true);
+    data.check_model(model)?;
+    if data.placed_at(model, q) {
+        prepare_placed(model, data, true);
+    } else {
+        prepare(model, data, q, true)?;
+    }
     fused_after_kinematics(model, data, v)
 }
 

@@ -28,6 +28,7 @@ use nalgebra::{Matrix3xX, Vector3};
 /// ```
 pub fn center_of_mass(model: &Model, data: &Data) -> Result<Vector3<f64>> {
     data.check_model(model)?;
+    data.require(Data::PLACED, "center_of_mass")?;
     let mut sum = Vector3::zeros();
     let mut mass = 0.0;
     for b in 1..model.n_bodies() {
@@ -72,6 +73,7 @@ pub fn center_of_mass_jacobian(
     out: &mut Matrix3xX<f64>,
 ) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::PLACED, "center_of_mass_jacobian")?;
     if out.ncols() != model.nv() {
         return Err(Error::Dimension {
             what: "CoM Jacobian columns".into(),
@@ -150,6 +152,7 @@ pub fn center_of_mass_jacobian(
 /// ```
 pub fn center_of_mass_drift(model: &Model, data: &Data) -> Result<Vector3<f64>> {
     data.check_model(model)?;
+    data.require(Data::VELOCITIES, "center_of_mass_drift")?;
     let total = model.total_mass();
     if total <= 0.0 {
         return Ok(Vector3::zeros());

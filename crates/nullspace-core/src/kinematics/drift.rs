@@ -40,6 +40,7 @@ pub fn compute_velocities_and_drift(
     model.map_positions(q, &mut data.theta);
     model.map_velocities(v, &mut data.theta_dot);
     forward_kinematics_theta(model, data);
+    data.computed |= Data::VELOCITIES;
     if model.is_euclidean() {
         velocities_and_drift_with::<true>(model, data);
     } else {
@@ -189,6 +190,7 @@ pub fn frame_velocity(
     frame: FrameId,
 ) -> Result<(Vector3<f64>, Vector3<f64>)> {
     data.check_model(model)?;
+    data.require(Data::VELOCITIES, "frame_velocity")?;
     let f = model.frame(frame)?;
     let b = f.body;
     let r = data.world_from_body[b].rotation * f.body_from_frame.translation;
@@ -224,6 +226,7 @@ pub fn frame_drift(
     frame: FrameId,
 ) -> Result<(Vector3<f64>, Vector3<f64>)> {
     data.check_model(model)?;
+    data.require(Data::VELOCITIES, "frame_drift")?;
     let f = model.frame(frame)?;
     let b = f.body;
     let r = data.world_from_body[b].rotation * f.body_from_frame.translation;
@@ -273,6 +276,7 @@ pub fn point_jacobian_time_variation(
     out: &mut nalgebra::Matrix6xX<f64>,
 ) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::VELOCITIES, "point_jacobian_time_variation")?;
     if out.ncols() != model.nv() {
         return Err(crate::Error::Dimension {
             what: "Jacobian time variation columns".into(),

@@ -34,6 +34,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 /// Forward kinematics from `data.theta`.
 #[inline]
 pub(crate) fn forward_kinematics_theta(model: &Model, data: &mut Data) {
+    data.computed = Data::PLACED;
     if model.is_euclidean() {
         fk_with::<true>(model, data);
     } else {
@@ -85,6 +86,7 @@ fn fk_with<const E: bool>(model: &Model, data: &mut Data) {
 /// ```
 pub fn update_frame_placements(model: &Model, data: &mut Data) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::PLACED, "update_frame_placements")?;
     for (f, frame) in model.frames.iter().enumerate() {
         data.world_from_frame[f] = data.world_from_body[frame.body].compose(&frame.body_from_frame);
     }
@@ -110,6 +112,7 @@ pub fn update_frame_placements(model: &Model, data: &mut Data) -> Result<()> {
 /// ```
 pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Result<Transform> {
     data.check_model(model)?;
+    data.require(Data::PLACED, "frame_placement")?;
     let f = model.frame(frame)?;
     Ok(data.world_from_body[f.body].compose(&f.body_from_frame))
 }

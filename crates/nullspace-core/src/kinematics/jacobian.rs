@@ -43,6 +43,7 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
 
 #[inline]
 pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
+    data.computed |= Data::JACOBIANS;
     if model.is_euclidean() {
         fill_columns_with::<true>(model, data);
     } else {
@@ -116,6 +117,7 @@ pub fn frame_jacobian(
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::JACOBIANS, "frame_jacobian")?;
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
     jacobian_at(
@@ -164,6 +166,7 @@ pub fn point_jacobian(
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::JACOBIANS, "point_jacobian")?;
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
     let p = placement.transform_point(point);

@@ -623,13 +623,9 @@ impl ConstrainedSystem {
                 self.gamma[i] += 2.0 * alpha * av + beta * beta * h[i];
             }
         }
-        // the constraint set (evaluated last, at this q) left the placements current when it
-        // ran the kinematics; gravity compensation and friction do not move them
-        let (b, nle) = if self.constraints.needs_kinematics() {
-            dynamics::mass_matrix_and_nonlinear_effects_placed(model, &mut self.data, v)?
-        } else {
-            dynamics::mass_matrix_and_nonlinear_effects(model, &mut self.data, q, v)?
-        };
+        // skips the kinematics pass when the constraint set (or gravity compensation) already
+        // placed `data` at this q: checked by the stamp, not assumed
+        let (b, nle) = dynamics::mass_matrix_and_nonlinear_effects_at(model, &mut self.data, q, v)?;
         if self.settings.projection_method {
             self.solver
                 .solve_projection(b, nle, a, &self.gamma, &self.u_net)?;
@@ -729,13 +725,13 @@ impl ConstrainedSystem {
         let a_qdot = (0..self.constraints.dim())
             .map(|i| (0..v.len()).map(|k| a[(i, k)] * v[k]).sum())
             .collect();
-        // after accelerations(): B(q) and the placements of q are in `data`
+        // after accelerations(): B(q) is in `data`
         let b = self.data.mass_matrix();
         let kinetic = 0.5
             * (0..v.len())
                 .map(|i| v[i] * (0..v.len()).map(|j| b[(i, j)] * v[j]).sum::<f64>())
                 .sum::<f64>();
-        let energy = kinetic + dynamics::potential_energy_placed(model, &self.data)?;
+        let energy = kinetic + dynamics::potential_energy_at(model, &mut self.data, q)?;
         Ok(SimSample {
             t,
             q: q.to_vec(),

@@ -56,6 +56,9 @@ pub mod clik;
 pub mod hqp;
 pub mod hqp_tasks;
 pub mod ik;
+/// Workspace internal (hidden from the docs): the benchmarks' random problems, used by
+/// `nullspace bench`, `benches/` and the tests.
+#[doc(hidden)]
 pub mod problems;
 pub mod sns;
 
@@ -293,7 +296,12 @@ pub struct PrioritySolver {
     n: usize,
     dims: Vec<usize>,
     settings: PrioritySettings,
-    /// Per level: J (row-major m×n) and b.
+    /// Per level: J (row-major m×n: row i is `jac[k][i·n..(i+1)·n]`) and b. Row-major is the
+    /// solver's one storage convention: every step works on rows (r = b − J z, the projection
+    /// J̄ = J − (J Wᵀ) W of each row against the rows of W, the Gram matrix J̄ J̄ᵀ of rows, the
+    /// one-sided Jacobi SVD of rows), so rows are contiguous. Column-major inputs (a
+    /// [`crate::tasks::StackState`]'s Jacobians) are transposed once, in `load`; the solve
+    /// itself reads J in place (weighted: J W^{-1/2} in `jw`).
     jac: Vec<Vec<f64>>,
     rhs: Vec<Vec<f64>>,
     /// Column scaling W^{-1/2}.
@@ -723,17 +731,21 @@ impl PrioritySolver {
         let m = self.dims[k];
         let free = n - self.used;
         // J_w = J W^{-1/2}; r = b − J_w z
-        let jk = &self.jac[k][..m * n];
-        let jw = &mut self.jw[..m * n];
         if self.weighted {
+            let jk = &self.jac[k][..m * n];
+            let jw = &mut self.jw[..m * n];
             for (dst, src) in jw.chunks_exact_mut(n).zip(jk.chunks_exact(n)) {
                 for ((d, s), w) in dst.iter_mut().zip(src).zip(&self.scale) {
                     *d = s * w;
                 }
             }
-        } else {
-            jw.copy_from_slice(jk);
         }
+        // unweighted, J_w is J itself: read in place, no copy
+        let jw = if self.weighted {
+            &self.jw[..m * n]
+        } else {
+            &self.jac[k][..m * n]
+        };
         for ((r, row), b) in self.r[..m]
             .iter_mut()
             .zip(jw.chunks_exact(n))
@@ -939,9 +951,14 @@ impl PrioritySolver {
         let z = &self.basis[..n * free];
         // Bᵀ = A = J_w Z; rows of B (free rows of length m)
         let b = &mut self.a[..free * m];
+        let jw = if self.weighted {
+            &self.jw[..m * n]
+        } else {
+            &self.jac[k][..m * n]
+        };
         for j in 0..free {
             for i in 0..m {
-                b[j * m + i] = (0..n).map(|l| self.jw[i * n + l] * z[l * free + j]).sum();
+                b[j * m + i] = (0..n).map(|l| jw[i * n + l] * z[l * free + j]).sum();
             }
         }
         jacobi_svd_rows(

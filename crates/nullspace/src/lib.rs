@@ -49,9 +49,57 @@
 //! derivation, [`symbolic`]). Cargo forbids cycles between them: the algorithms cannot reach
 //! back into the file formats.
 
+//!
+//! # The public surface
+//!
+//! What these docs show is the API, and the rule that decides it is: **a user's program needs
+//! it**. That is the model and its data ([`Model`], [`ModelDescription`], [`Data`],
+//! [`model`]), the kernels named as in Pinocchio ([`kinematics`], [`dynamics`]), the spatial
+//! types ([`spatial`]), the geometric features and the tasks, stacks, constraints and solvers
+//! built from them ([`feature`], [`tasks`], [`constraints`], [`constrained`], [`redundancy`],
+//! [`singularity`]), time references ([`reference`](mod@reference)), simulation ([`sim`]), loading
+//! ([`io`], [`builtin`]), the closed-form derivation ([`symbolic`]), and the errors
+//! ([`Error`], [`error`]); [`prelude`] gathers the names most programs use.
+//!
+//! Everything else is a workspace internal: the expression engine (`expr`, behind
+//! [`reference::TimeExpr`] and the formula features), the dense linear algebra kernels
+//! (`linalg`, behind the solvers; [`singularity::pseudo_inverse`] is its public face), the
+//! benchmarks' seeded generator and problems (`rng`, `redundancy::problems`) and the
+//! polynomial machinery of the derivation (`symbolic::{poly, chain, convert, matrix,
+//! simplify, readback, render}`). They stay reachable under their old paths, hidden from these
+//! docs (`#[doc(hidden)]`), because other crates of the workspace use them: the CLI (`bench`
+//! draws its problems with `rng` and `redundancy::problems`, `derive` prints through
+//! `symbolic::render`), the integration tests and benchmarks (seeded models, the linear
+//! algebra checked against nalgebra), and `nullspace-io`/`nullspace-symbolic` (which parse with
+//! `expr`). They carry no stability promise; inside `nullspace-core`, items that no other
+//! crate needs are `pub(crate)`.
+
+#[doc(hidden)]
 pub use nullspace_core::*;
+pub use nullspace_core::{
+    Data, Error, ErrorKind, FrameId, Model, ModelDescription, NumericError, Result, constrained,
+    constraints, dynamics, error, feature, kinematics, model, redundancy, reference, sim,
+    singularity, spatial, tasks,
+};
 pub use nullspace_io::{builtin, io};
-pub use nullspace_symbolic::symbolic;
+
+/// The closed-form derivation (`nullspace derive`): [`Derivation`](symbolic::Derivation)
+/// builds a scenario's quantities as canonical polynomials, checks them numerically against
+/// the kernels and simplifies them, and [`output`](symbolic::output) prints them as text,
+/// LaTeX, Rust or Python. The pipeline is described in `nullspace_symbolic::symbolic`.
+///
+/// ```
+/// use nullspace::symbolic;
+/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
+/// let d = symbolic::Derivation::new(&scenario, &symbolic::Options::default()).unwrap();
+/// let b = d.quantities.iter().find(|q| q.name == "B").unwrap();
+/// assert!(symbolic::output::quantity_text(&d, b, 100).contains("I1 + I2 + m2 (q2 - d)²"));
+/// ```
+pub mod symbolic {
+    #[doc(hidden)]
+    pub use nullspace_symbolic::symbolic::*;
+    pub use nullspace_symbolic::symbolic::{Derivation, Options, Quantity, What, derive, output};
+}
 
 /// The names most programs use, for `use nullspace::prelude::*;`: the model and its data,
 /// kinematics and dynamics, tasks and constraints, the solvers' settings, the typed CLIK and

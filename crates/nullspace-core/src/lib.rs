@@ -29,19 +29,13 @@ pub mod constraints;
 pub mod data;
 pub mod dynamics;
 pub mod error;
-/// Workspace internal (hidden from the docs): the expression engine behind `reference::TimeExpr` and the formula features; `nullspace-io` and `nullspace-symbolic` parse with it.
-#[doc(hidden)]
 pub mod expr;
 pub mod feature;
 pub mod kinematics;
-/// Workspace internal (hidden from the docs): the dense kernels behind the solvers (`singularity::pseudo_inverse` is their public face); the tests and benchmarks check them.
-#[doc(hidden)]
 pub mod linalg;
 pub mod model;
 pub mod redundancy;
 pub mod reference;
-/// Workspace internal (hidden from the docs): the seeded generator of the tests, benchmarks and `nullspace bench`.
-#[doc(hidden)]
 pub mod rng;
 pub mod sim;
 pub mod singularity;

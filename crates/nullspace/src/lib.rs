@@ -64,15 +64,15 @@
 //! Everything else is a workspace internal: the expression engine (`expr`, behind
 //! [`reference::TimeExpr`] and the formula features), the dense linear algebra kernels
 //! (`linalg`, behind the solvers; [`singularity::pseudo_inverse`] is its public face), the
-//! benchmarks' seeded generator and problems (`rng`, `redundancy::problems`) and the
-//! polynomial machinery of the derivation (`symbolic::{poly, chain, convert, matrix,
-//! simplify, readback, render}`). They stay reachable under their old paths, hidden from these
-//! docs (`#[doc(hidden)]`), because other crates of the workspace use them: the CLI (`bench`
-//! draws its problems with `rng` and `redundancy::problems`, `derive` prints through
-//! `symbolic::render`), the integration tests and benchmarks (seeded models, the linear
-//! algebra checked against nalgebra), and `nullspace-io`/`nullspace-symbolic` (which parse with
-//! `expr`). They carry no stability promise; inside `nullspace-core`, items that no other
-//! crate needs are `pub(crate)`.
+//! seeded generator of the tests and benchmarks (`rng`) and the polynomial machinery of the
+//! derivation (`symbolic::{poly, chain, convert, matrix, simplify, readback, render}`). This
+//! facade leaves them out of its docs (a `#[doc(hidden)]` glob re-export of the member crates,
+//! then the API re-exported by name) but keeps their old paths, because other crates of the
+//! workspace use them: the CLI (`bench` draws its problems with `rng`, `derive` prints through
+//! `symbolic::render`), the integration tests and benchmarks (seeded models, the linear algebra
+//! checked against nalgebra), and `nullspace-io`/`nullspace-symbolic` (which parse with
+//! `expr`). They carry no stability promise. Inside `nullspace-core`, items that no other crate
+//! needs are `pub(crate)` (the dynamics workspace, the packed inertias, the transforms' kernels).
 
 #[doc(hidden)]
 pub use nullspace_core::*;

@@ -56,9 +56,6 @@ pub mod clik;
 pub mod hqp;
 pub mod hqp_tasks;
 pub mod ik;
-/// Workspace internal (hidden from the docs): the benchmarks' random problems, used by
-/// `nullspace bench`, `benches/` and the tests.
-#[doc(hidden)]
 pub mod problems;
 pub mod sns;
 

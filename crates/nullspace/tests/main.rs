@@ -38,6 +38,7 @@ mod sns_acc;
 mod sns_speed;
 mod spatial_algebra;
 mod split;
+mod surface;
 mod symbolic;
 mod symbolic_input;
 mod vendor_loading;

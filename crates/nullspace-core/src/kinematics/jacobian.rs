@@ -43,6 +43,7 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
 
 #[inline]
 pub(crate) fn fill_joint_columns(model: &Model, data: &mut Data) {
+    data.computed |= Data::JACOBIANS;
     if model.is_euclidean() {
         fill_columns_with::<true>(model, data);
     } else {
@@ -90,7 +91,7 @@ fn fill_columns_with<const E: bool>(model: &Model, data: &mut Data) {
 ///
 /// # Errors
 ///
-/// [`crate::Error::InvalidArgument`] for a frame id out of range, [`crate::Error::Dimension`] when
+/// [`crate::Error::OutOfRange`] for a frame id out of range, [`crate::Error::Dimension`] when
 /// `out` is not 6 × nv.
 ///
 /// # Examples
@@ -116,6 +117,7 @@ pub fn frame_jacobian(
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::JACOBIANS, "frame_jacobian")?;
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
     jacobian_at(
@@ -164,6 +166,7 @@ pub fn point_jacobian(
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
     data.check_model(model)?;
+    data.require(Data::JACOBIANS, "point_jacobian")?;
     let f = model.frame(frame)?;
     let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
     let p = placement.transform_point(point);

@@ -32,6 +32,7 @@ mod robustness;
 mod simulation;
 mod singularity_labels;
 mod sns;
+mod sns5;
 mod sns_acc;
 mod sns_speed;
 mod spatial_algebra;

@@ -223,9 +223,9 @@ pub fn acceleration_box(
     let n = limits.len();
     limits.check(n)?;
     let Some(a_max) = limits.a_max else {
-        return Err(Error::InvalidArgument {
+        return Err(Error::Unsupported {
             what: "acceleration limits".into(),
-            message: "the acceleration box needs a_max".into(),
+            message: "the acceleration box needs a_max (see ModelLimits::with_acceleration)".into(),
         });
     };
     for (what, v) in [("q", q), ("qdot", qdot)] {

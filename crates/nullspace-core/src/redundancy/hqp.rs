@@ -605,7 +605,7 @@ impl HqpSolver {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when no level is loaded.
+    /// [`Error::WorkspaceMismatch`] when no level is loaded.
     ///
     /// ```
     /// let mut hqp = nullspace::redundancy::hqp::HqpSolver::new(1, 1, 1).unwrap();
@@ -613,9 +613,9 @@ impl HqpSolver {
     /// ```
     pub fn solve(&mut self) -> Result<&[f64]> {
         if self.levels == 0 {
-            return Err(Error::InvalidArgument {
+            return Err(Error::WorkspaceMismatch {
                 what: "HqpSolver::solve".into(),
-                message: "no level loaded".into(),
+                message: "no level loaded: push a level before solving".into(),
             });
         }
         let warm = self.warm_start
@@ -772,20 +772,6 @@ impl HqpSolver {
         ws.wcount = q + 1;
         ws.side[id] = side;
         true
-    }
-
-    /// Rebuilds Q and L from the working list after a removal.
-    fn rebuild_working(&mut self) {
-        let count = self.ws.wcount;
-        self.ws.wcount = 0;
-        for t in 0..count {
-            let id = self.ws.wlist[t];
-            let side = self.ws.side[id];
-            self.ws.side[id] = OUT;
-            self.fill_constraint_row(id);
-            // a row independent before stays independent in a subset
-            self.add_working(id, side);
-        }
     }
 
     /// The objective row o (of ws.nobj equality rows, then the slacks; or the identity for
@@ -948,13 +934,14 @@ impl HqpSolver {
         worst
     }
 
+    /// Drops working constraint t, updating the factors instead of rebuilding them
+    /// ([`remove_factor_row`]).
     fn remove_working(&mut self, t: usize) {
         let q = self.ws.wcount;
         let id = self.ws.wlist[t];
         self.ws.side[id] = OUT;
         self.ws.wlist.copy_within(t + 1..q, t);
-        self.ws.wcount = q - 1;
-        self.rebuild_working();
+        remove_factor_row(&mut self.ws, t);
     }
 
     /// The initial working set: frozen equalities, then (warm) the previous call's working
@@ -1122,6 +1109,41 @@ fn interval_state(v: f64, lo: f64, hi: f64) -> RowState {
 }
 
 /// The certified fast path of the step: `p = −Aᵀ (A Aᵀ)⁻¹ r` by a Cholesky factor of
+/// Removes row t of `N_W = L Q` (L lower triangular q×q, Q orthonormal q×n_z rows):
+/// deleting row t of L leaves rows t+1… with one entry right of the diagonal; Givens
+/// rotations of columns (j, j+1) of L, j = t…q−2, zero them from the left, and the same
+/// rotations of rows (j, j+1) of Q keep `L Q` unchanged (`L Q = (L Gᵀ)(G Q)`); the last
+/// row of Q then drops out (its column of L is zero). O((q − t)(q + n_z)) instead of
+/// re-orthogonalising the remaining rows, O(q² n_z) (Golub & Van Loan, *Matrix
+/// Computations*, 4th ed., §6.5.2 on deleting a row or column of a QR factorisation).
+fn remove_factor_row(ws: &mut Workspace, t: usize) {
+    let (nz, q) = (ws.nz, ws.wcount);
+    let l = &mut ws.l[..q * nz];
+    for u in t + 1..q {
+        l.copy_within(u * nz..u * nz + u + 1, (u - 1) * nz);
+    }
+    for j in t..q.saturating_sub(1) {
+        let (a, b) = (l[j * nz + j], l[j * nz + j + 1]);
+        let rr = a.hypot(b);
+        if !(rr > 0.0) {
+            continue;
+        }
+        let (c, s) = (a / rr, b / rr);
+        for i in j..q - 1 {
+            let (x, y) = (l[i * nz + j], l[i * nz + j + 1]);
+            l[i * nz + j] = c * x + s * y;
+            l[i * nz + j + 1] = c * y - s * x;
+        }
+        l[j * nz + j + 1] = 0.0;
+        let (top, rest) = ws.q.split_at_mut((j + 1) * nz);
+        let (qj, qk) = (&mut top[j * nz..], &mut rest[..nz]);
+        for (x, y) in qj.iter_mut().zip(qk.iter_mut()) {
+            (*x, *y) = (c * *x + s * *y, c * *y - s * *x);
+        }
+    }
+    ws.wcount = q - 1;
+}
+
 /// G = A Aᵀ when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` (then A has full row rank and σ_min(A)/σ_max(A)
 /// ≥ 10⁻², as in [`super::PrioritySolver`]) and `1/tr(G⁻¹) > sigma_tol²` (σ_min(A) above
 /// the rank floor: a projected objective that is pure rounding, e.g. a slack the working set

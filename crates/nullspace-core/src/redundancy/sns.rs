@@ -61,7 +61,12 @@
 //! # Speed
 //!
 //! [`SnsSolver::new`] sizes every buffer; [`SnsSolver::push_level`], [`SnsSolver::set_bounds`]
-//! and [`SnsSolver::solve`] never allocate. Nothing is kept from one solve to the next, so
+//! and [`SnsSolver::solve`] never allocate. A first level of n − 1 rows (a 6-row task on 7
+//! joints, every sns_ik problem) skips Gram–Schmidt: the LU factorisation with partial
+//! pivoting of `J_1ᵀ` gives its null vector z and the minimum-norm solutions `a = J_1⁺ e`,
+//! `b = J_1⁺ e_fix` directly, and the lower levels keep W as the complement of z (its rows
+//! are written, by a Householder reflection, only when a lower level needs the simplex).
+//! A pivot below `10⁻⁷ max |J_ij|` sends the level to the general path. Nothing is kept from one solve to the next, so
 //! a solver reused for a sequence of problems ("warm") gives exactly the answer of a fresh
 //! one.
 //!
@@ -226,6 +231,9 @@ pub struct SnsSolver {
 struct Workspace {
     w: Vec<f64>,
     w_rows: usize,
+    /// The rows of W are not stored: W is the orthogonal complement of `nullv` (the first
+    /// level took the fast path of [`one_freedom_first_level`]).
+    w_null: bool,
     r: Vec<f64>,
     h: Vec<f64>,
     g: Vec<f64>,
@@ -268,6 +276,7 @@ impl Workspace {
         Workspace {
             w: vec![0.0; n * n],
             w_rows: 0,
+            w_null: false,
             r: vec![0.0; n * n],
             h: vec![0.0; n],
             g: vec![0.0; n],
@@ -502,7 +511,7 @@ impl SnsSolver {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when no level is loaded.
+    /// [`Error::WorkspaceMismatch`] when no level is loaded.
     ///
     /// ```
     /// use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
@@ -513,15 +522,16 @@ impl SnsSolver {
     /// ```
     pub fn solve(&mut self, variant: SnsVariant) -> Result<&[f64]> {
         if self.levels == 0 {
-            return Err(Error::InvalidArgument {
+            return Err(Error::WorkspaceMismatch {
                 what: "SNS solve".into(),
-                message: "no level loaded".into(),
+                message: "no level loaded: push a level before solving".into(),
             });
         }
         for j in 0..self.n {
             self.qdot[j] = 0.0f64.clamp(self.lo[j], self.hi[j]);
         }
         self.ws.w_rows = 0;
+        self.ws.w_null = false;
         // n = 7 and n = 6 (the common arms) get a copy with n known at compile time: the
         // row loops unroll and their bounds checks go (same arithmetic, same answer)
         for k in 0..self.levels {
@@ -543,56 +553,6 @@ impl SnsSolver {
         let drift = self.has_drift[k];
         let ws = &mut self.ws;
         let wr = ws.w_rows;
-        let mut frob = 0.0;
-        // the higher levels leave one direction: project onto it instead of off W
-        let one_left = wr > 0 && wr + 1 == n && null_vector::<N>(&ws.w, n, wr, &mut ws.nullv);
-        let q0 = &self.qdot[..n];
-        for i in 0..m {
-            let row = &jk[i * n..(i + 1) * n];
-            // J δ = s·e + e_fix: without drift e = ẋ − J q̇_{k−1}, e_fix = 0; with drift
-            // e = ẋ, e_fix = −d − J q_{k−1}
-            if drift {
-                ws.e[i] = xk[i];
-                ws.e_fix[i] = -dk[i] - dot(row, q0);
-            } else {
-                ws.e[i] = xk[i] - dot(row, q0);
-            }
-            let nn = dot(row, row);
-            frob += nn;
-            let out = &mut ws.jbar[i * n..(i + 1) * n];
-            if one_left {
-                // one direction is left: J̄ row = (row · z) z
-                let z = &ws.nullv[..n];
-                let c = dot(row, z);
-                out.iter_mut().zip(z).for_each(|(o, z)| *o = c * z);
-                ws.nrm[i] = c * c;
-                continue;
-            }
-            out.copy_from_slice(row);
-            // modified Gram–Schmidt against W, twice ("twice is enough", Giraud et al. 2005)
-            for _ in 0..2 {
-                for p in 0..wr {
-                    let wp = &ws.w[p * n..(p + 1) * n];
-                    let c = dot(out, wp);
-                    out.iter_mut().zip(wp).for_each(|(o, w)| *o -= c * w);
-                }
-            }
-            ws.nrm[i] = if wr > 0 { dot(out, out) } else { nn };
-        }
-        let tol = self.rank_tolerance * frob.sqrt().max(f64::MIN_POSITIVE);
-        ws.r[..wr * n].copy_from_slice(&ws.w[..wr * n]);
-        ws.h[..wr].iter_mut().for_each(|x| *x = 0.0);
-        let rank = level_rows::<N>(ws, n, m, wr, tol);
-        let r = wr + rank;
-        ws.g[..r].iter_mut().for_each(|x| *x = 0.0);
-        if drift && rank > 0 {
-            ws.e[..m].copy_from_slice(&ws.e_fix[..m]);
-            ws.z1[..rank].copy_from_slice(&ws.h[wr..r]);
-            level_rhs(ws, m, wr, rank);
-            for t in 0..rank {
-                (ws.g[wr + t], ws.h[wr + t]) = (ws.h[wr + t], ws.z1[t]);
-            }
-        }
         // local slices of length n: no bounds checks, no reloads through `self`
         let (lo, hi, qdot) = (&self.lo[..n], &self.hi[..n], &mut self.qdot[..n]);
         for (j, (l, h)) in ws.lo_d[..n].iter_mut().zip(&mut ws.hi_d[..n]).enumerate() {
@@ -600,25 +560,52 @@ impl SnsSolver {
         }
         let mut certified = true;
         let mut infeasible = false;
-        let (scale, iterations) = if r == wr {
-            ws.delta.iter_mut().for_each(|x| *x = 0.0);
-            (1.0, 0)
+        // the first level with n − 1 rows (a 6-row task on 7 joints): elimination instead of
+        // Gram–Schmidt, and W kept as its null vector (see `one_freedom_first_level`)
+        let fast = if wr == 0 && m + 1 == n {
+            one_freedom_first_level::<N>(ws, jk, xk, drift.then_some(dk), qdot, n)
         } else {
-            // with at most one freedom left the basic variant shares the optimal one's
-            // closed form (see the module docs)
-            let basic = match variant {
-                SnsVariant::Basic if r + 1 < n => basic_level(ws, n, r, !drift),
-                _ => None,
-            };
-            // the optimal variant, and the basic one when its saturation heuristic found
-            // no feasible point (only possible with a drift term)
-            basic.unwrap_or_else(|| {
-                let lp = optimal_level::<N>(ws, n, r, drift);
-                certified = lp.certified;
-                infeasible = lp.infeasible;
-                (lp.scale, lp.iterations)
-            })
+            None
         };
+        let (rank, scale, iterations) = if let Some(lp) = &fast {
+            (m, lp.scale, lp.iterations)
+        } else {
+            let rank = if wr < n {
+                project_level::<N>(
+                    ws,
+                    jk,
+                    xk,
+                    drift.then_some(dk),
+                    qdot,
+                    n,
+                    self.rank_tolerance,
+                )
+            } else {
+                0 // no freedom left
+            };
+            let r = wr + rank;
+            let (scale, iterations) = if rank == 0 {
+                ws.delta.iter_mut().for_each(|x| *x = 0.0);
+                (1.0, 0)
+            } else {
+                // with at most one freedom left the basic variant shares the optimal one's
+                // closed form (see the module docs)
+                let basic = match variant {
+                    SnsVariant::Basic if r + 1 < n => basic_level(ws, n, r, !drift),
+                    _ => None,
+                };
+                // the optimal variant, and the basic one when its saturation heuristic found
+                // no feasible point (only possible with a drift term)
+                basic.unwrap_or_else(|| {
+                    let lp = optimal_level::<N>(ws, n, wr, r, drift);
+                    certified = lp.certified;
+                    infeasible = lp.infeasible;
+                    (lp.scale, lp.iterations)
+                })
+            };
+            (rank, scale, iterations)
+        };
+        let r = wr + rank;
         let mut saturated = 0;
         let (delta, sat) = (&ws.delta[..n], &mut self.sat[k * n..(k + 1) * n]);
         for j in 0..n {
@@ -629,7 +616,12 @@ impl SnsSolver {
             sat[j] = at;
             saturated += usize::from(at);
         }
-        ws.w[wr * n..r * n].copy_from_slice(&ws.r[wr * n..r * n]);
+        if fast.is_some() {
+            ws.nullv[..n].copy_from_slice(&ws.z1[..n]);
+            ws.w_null = true;
+        } else {
+            ws.w[wr * n..r * n].copy_from_slice(&ws.r[wr * n..r * n]);
+        }
         ws.w_rows = r;
         let (mut res, mut norm) = (0.0, 0.0);
         for i in 0..m {
@@ -641,7 +633,7 @@ impl SnsSolver {
         let residual = res.sqrt();
         self.reports[k] = SnsLevelReport {
             rows: m,
-            rank: r - wr,
+            rank,
             scale,
             iterations,
             saturated,
@@ -651,6 +643,76 @@ impl SnsSolver {
             infeasible,
         };
     }
+}
+
+/// The level's rows in the freedom the higher levels left (`wr < n` rows of W): the
+/// projected rows `J̄_k` into `ws.jbar`, their orthonormal rows after W in `ws.r` (by
+/// [`level_rows`]), `h = L⁺ e` and, with a drift, `g = L⁺ e_fix`. Returns the rank.
+fn project_level<const N: usize>(
+    ws: &mut Workspace,
+    jk: &[f64],
+    xk: &[f64],
+    drift: Option<&[f64]>,
+    q0: &[f64],
+    n: usize,
+    rank_tolerance: f64,
+) -> usize {
+    let n = dim::<N>(n);
+    let m = xk.len();
+    let wr = ws.w_rows;
+    let mut frob = 0.0;
+    // the higher levels leave one direction: project onto it instead of off W
+    let one_left =
+        wr > 0 && wr + 1 == n && (ws.w_null || null_vector::<N>(&ws.w, n, wr, &mut ws.nullv));
+    for i in 0..m {
+        let row = &jk[i * n..(i + 1) * n];
+        // J δ = s·e + e_fix: without drift e = ẋ − J q̇_{k−1}, e_fix = 0; with drift
+        // e = ẋ, e_fix = −d − J q_{k−1}
+        if let Some(dk) = drift {
+            ws.e[i] = xk[i];
+            ws.e_fix[i] = -dk[i] - dot(row, q0);
+        } else {
+            ws.e[i] = xk[i] - dot(row, q0);
+        }
+        let nn = dot(row, row);
+        frob += nn;
+        let out = &mut ws.jbar[i * n..(i + 1) * n];
+        if one_left {
+            // one direction is left: J̄ row = (row · z) z
+            let z = &ws.nullv[..n];
+            let c = dot(row, z);
+            out.iter_mut().zip(z).for_each(|(o, z)| *o = c * z);
+            ws.nrm[i] = c * c;
+            continue;
+        }
+        out.copy_from_slice(row);
+        // modified Gram–Schmidt against W, twice ("twice is enough", Giraud et al. 2005)
+        for _ in 0..2 {
+            for p in 0..wr {
+                let wp = &ws.w[p * n..(p + 1) * n];
+                let c = dot(out, wp);
+                out.iter_mut().zip(wp).for_each(|(o, w)| *o -= c * w);
+            }
+        }
+        ws.nrm[i] = if wr > 0 { dot(out, out) } else { nn };
+    }
+    let tol = rank_tolerance * frob.sqrt().max(f64::MIN_POSITIVE);
+    if !ws.w_null {
+        ws.r[..wr * n].copy_from_slice(&ws.w[..wr * n]);
+    }
+    ws.h[..wr].iter_mut().for_each(|x| *x = 0.0);
+    let rank = level_rows::<N>(ws, n, m, wr, tol);
+    let r = wr + rank;
+    ws.g[..r].iter_mut().for_each(|x| *x = 0.0);
+    if drift.is_some() && rank > 0 {
+        ws.e[..m].copy_from_slice(&ws.e_fix[..m]);
+        ws.z1[..rank].copy_from_slice(&ws.h[wr..r]);
+        level_rhs(ws, m, wr, rank);
+        for t in 0..rank {
+            (ws.g[wr + t], ws.h[wr + t]) = (ws.h[wr + t], ws.z1[t]);
+        }
+    }
+    rank
 }
 
 /// The joint count: `N` when the caller's copy knows it at compile time (`N > 0`), else `n`.
@@ -1002,15 +1064,25 @@ struct LpOutcome {
 /// that point is feasible (artificials fixed to zero); with drift, phase 1 first minimises
 /// Σ|a_p| (each a_p bounded between 0 and g_p): a positive minimum means no s ∈ [0, 1] fits
 /// and δ is the least-violation point. Leaves δ in `ws.delta`.
-fn optimal_level<const N: usize>(ws: &mut Workspace, n: usize, r: usize, drift: bool) -> LpOutcome {
+fn optimal_level<const N: usize>(
+    ws: &mut Workspace,
+    n: usize,
+    wr: usize,
+    r: usize,
+    drift: bool,
+) -> LpOutcome {
     let n = dim::<N>(n);
-    if let Some(out) = small_freedom_lp::<N>(ws, n, r) {
+    if let Some(out) = small_freedom_lp::<N>(ws, n, wr, r) {
         return out;
+    }
+    if ws.w_null {
+        // the simplex needs the rows of W themselves
+        complement_rows(&ws.nullv, n, &mut ws.r[..wr * n]);
     }
     // δ0 = Rᵀ g solves R δ0 = g (orthonormal rows); when it is inside the box, δ = δ0 + δ'
     // is the drift-free LP in δ' with the box shifted by δ0 (0 inside it): no phase 1
     if drift && shift_by_minimum_norm_drift(ws, n, r) {
-        let out = optimal_level::<N>(ws, n, r, false);
+        let out = optimal_level::<N>(ws, n, wr, r, false);
         for j in 0..n {
             ws.delta[j] += ws.z2[j];
         }
@@ -1081,18 +1153,23 @@ fn optimal_level<const N: usize>(ws: &mut Workspace, n: usize, r: usize, drift: 
 /// minimum-norm δ: a and b lie in the rows of R, z is orthogonal to them), so a level that
 /// fits the box gets the pseudo-inverse solution. None when r < n − 1 or no s ∈ [0, 1]
 /// fits (an infeasible drift: the simplex's phase 1 finds the least-violation point).
-fn small_freedom_lp<const N: usize>(ws: &mut Workspace, n: usize, r: usize) -> Option<LpOutcome> {
+fn small_freedom_lp<const N: usize>(
+    ws: &mut Workspace,
+    n: usize,
+    wr: usize,
+    r: usize,
+) -> Option<LpOutcome> {
     let n = dim::<N>(n);
     if r + 1 < n {
         return None;
     }
-    // da = Rᵀ h, db = Rᵀ g, row by row (contiguous)
+    // da = Rᵀ h, db = Rᵀ g, row by row (contiguous); the rows of W have h = g = 0
     let (da, db) = (&mut ws.da[..n], &mut ws.db[..n]);
     da.fill(0.0);
     db.fill(0.0);
-    for (row, (&hp, &gp)) in ws.r[..r * n]
+    for (row, (&hp, &gp)) in ws.r[wr * n..r * n]
         .chunks_exact(n)
-        .zip(ws.h[..r].iter().zip(&ws.g[..r]))
+        .zip(ws.h[wr..r].iter().zip(&ws.g[wr..r]))
     {
         for ((a, b), &rj) in da.iter_mut().zip(db.iter_mut()).zip(row) {
             *a += rj * hp;
@@ -1106,6 +1183,14 @@ fn small_freedom_lp<const N: usize>(ws: &mut Workspace, n: usize, r: usize) -> O
     } else {
         ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
     }
+    closed_form_lp::<N>(ws, n)
+}
+
+/// The polygon LP of [`small_freedom_lp`] with `δ = s a + b + t z` given: a, b in
+/// `ws.da`, `ws.db`, the unit z (or 0 when no freedom is left) in `ws.z1`; leaves δ in
+/// `ws.delta`. None when no s ∈ [0, 1] fits.
+fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize) -> Option<LpOutcome> {
+    let n = dim::<N>(n);
     let (da, db, z) = (&ws.da[..n], &ws.db[..n], &ws.z1[..n]);
     let (lo_d, hi_d) = (&ws.lo_d[..n], &ws.hi_d[..n]);
     // bounds on s alone: [0, 1], the joints that t does not move, and every pair of a
@@ -1287,6 +1372,147 @@ fn add_s_bound(c: f64, d: f64, s_lo: &mut (f64, f64), s_hi: &mut (f64, f64), ok:
     } else if c < -1e-12 * (1.0 + c.abs()) {
         *ok = false;
     }
+}
+
+/// Orthonormal rows spanning the complement of the unit vector z, into `out` (n − 1 rows):
+/// the rows other than k of the Householder reflection `H = I − 2 v vᵀ / vᵀv`,
+/// `v = z + sign(z_k) e_k`, k the largest entry of z. H is symmetric and orthogonal and
+/// `H e_k = −sign(z_k) z`, so its other rows are orthonormal and orthogonal to z.
+fn complement_rows(z: &[f64], n: usize, out: &mut [f64]) {
+    let z = &z[..n];
+    let mut k = 0;
+    for (j, v) in z.iter().enumerate() {
+        if v.abs() > z[k].abs() {
+            k = j;
+        }
+    }
+    let sign = if z[k] >= 0.0 { 1.0 } else { -1.0 };
+    // vᵀv = 2 + 2|z_k| for a unit z
+    let c = 2.0 / (2.0 + 2.0 * z[k].abs());
+    let v = |j: usize| if j == k { z[j] + sign } else { z[j] };
+    for (p, row) in out.chunks_exact_mut(n).enumerate() {
+        let i = if p < k { p } else { p + 1 };
+        let vi = v(i);
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = f64::from(u8::from(i == j)) - c * vi * v(j);
+        }
+    }
+}
+
+/// Relative size (to the largest |J_ij|) below which a pivot of
+/// [`one_freedom_first_level`] sends the level to the general path.
+const PIVOT_FLOOR: f64 = 1e-7;
+
+/// The first level when it has m = n − 1 rows (a 6-row task on 7 joints; W is empty): the
+/// LU factorisation with partial pivoting of the transpose, `P Jᵀ = L U` (L n×m unit lower
+/// trapezoidal, U m×m upper), so `J = Uᵀ Lᵀ P`. With w = P x, the unit null vector z of J
+/// solves `Lᵀ w = 0` with its last entry at 1 (back substitution), and a particular
+/// solution of `J x = e` is `Uᵀ y = e`, `Lᵀ w = y` with the last entry at 0; the
+/// minimum-norm solutions `a = J⁺ e` and (with a drift) `b = J⁺ e_fix` are the particular
+/// ones minus their components along z. Then the polygon LP of [`small_freedom_lp`] on
+/// `δ = s a + b + t z`. Fewer operations than Gram–Schmidt on the rows (which also needs
+/// n − 1 square roots; here one). z is left in `ws.z1`: it is all the lower levels need of this level
+/// (`ws.w_null`). None, with nothing the general path reads changed, when a pivot is below
+/// [`PIVOT_FLOOR`] (a rank-deficient or ill-conditioned J) or the LP has no s ∈ [0, 1]
+/// (an infeasible drift: the general path's simplex finds the least-violation point).
+fn one_freedom_first_level<const N: usize>(
+    ws: &mut Workspace,
+    jk: &[f64],
+    xk: &[f64],
+    drift: Option<&[f64]>,
+    q0: &[f64],
+    n: usize,
+) -> Option<LpOutcome> {
+    let n = dim::<N>(n);
+    let m = n - 1;
+    let a = &mut ws.tab[..n * m];
+    let (e, f) = (&mut ws.y1[..m], &mut ws.y2[..m]);
+    let mut big = 0.0f64;
+    for (i, row) in jk[..m * n].chunks_exact(n).enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            a[j * m + i] = v;
+            big = big.max(v.abs());
+        }
+        let jq = dot(row, q0);
+        match drift {
+            Some(d) => (e[i], f[i]) = (xk[i], -d[i] - jq),
+            None => e[i] = xk[i] - jq,
+        }
+    }
+    let perm = &mut ws.order_s[..n];
+    for (c, p) in perm.iter_mut().enumerate() {
+        *p = c;
+    }
+    let floor = PIVOT_FLOOR * big;
+    for k in 0..m {
+        let (mut best, mut pk) = (0.0f64, k);
+        for i in k..n {
+            let v = a[i * m + k].abs();
+            if v > best {
+                (best, pk) = (v, i);
+            }
+        }
+        if !(best > floor) || !best.is_finite() {
+            return None;
+        }
+        if pk != k {
+            for c in 0..m {
+                a.swap(pk * m + c, k * m + c);
+            }
+            perm.swap(pk, k);
+        }
+        let (top, rest) = a.split_at_mut((k + 1) * m);
+        let urow = &top[k * m..];
+        let inv = 1.0 / urow[k];
+        for row in rest.chunks_exact_mut(m) {
+            let l = row[k] * inv;
+            row[k] = l;
+            if l != 0.0 {
+                for c in k + 1..m {
+                    row[c] -= l * urow[c];
+                }
+            }
+        }
+    }
+    let has_f = drift.is_some();
+    // Uᵀ y = e (and e_fix), forward; U[c][k] = a[c·m + k], c ≤ k
+    for k in 0..m {
+        let (mut se, mut sf) = (e[k], if has_f { f[k] } else { 0.0 });
+        for c in 0..k {
+            let u = a[c * m + k];
+            se -= u * e[c];
+            sf -= u * f[c];
+        }
+        let inv = 1.0 / a[k * m + k];
+        e[k] = se * inv;
+        f[k] = if has_f { sf * inv } else { 0.0 };
+    }
+    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = a[i·m + k], i > k
+    let (wz, xa, xb) = (&mut ws.d_fix[..n], &mut ws.delta[..n], &mut ws.z2[..n]);
+    (wz[m], xa[m], xb[m]) = (1.0, 0.0, 0.0);
+    for k in (0..m).rev() {
+        let (mut sz, mut sa, mut sb) = (-a[m * m + k], e[k], f[k]);
+        for i in k + 1..m {
+            let l = a[i * m + k];
+            sz -= l * wz[i];
+            sa -= l * xa[i];
+            sb -= l * xb[i];
+        }
+        (wz[k], xa[k], xb[k]) = (sz, sa, sb);
+    }
+    let (z, da, db) = (&mut ws.z1[..n], &mut ws.da[..n], &mut ws.db[..n]);
+    for c in 0..n {
+        let j = perm[c];
+        (z[j], da[j], db[j]) = (wz[c], xa[c], xb[c]);
+    }
+    let inv = 1.0 / dot(z, z).sqrt();
+    z.iter_mut().for_each(|v| *v *= inv);
+    let (ca, cb) = (dot(z, da), dot(z, db));
+    for j in 0..n {
+        da[j] -= ca * z[j];
+        db[j] -= cb * z[j];
+    }
+    closed_form_lp::<N>(ws, n)
 }
 
 /// A unit vector spanning the null space of the r = n − 1 orthonormal `rows`, into

@@ -50,9 +50,11 @@
 //! would leave the feasible set is cut at the first blocking constraint, which joins W
 //! (it is independent of W since its row is not orthogonal to p). At the minimiser of the
 //! working set the multipliers solve `Lᵀ λ = Q ∇f`; a constraint at its lower (upper) bound
-//! with λ < 0 (λ > 0) leaves W, the most negative first; when none does, the KKT conditions
-//! of the convex problem hold and the level is optimal. Iterations are capped at
-//! `5 (n_z + constraints) + 20` per problem (status [`HqpStatus::IterationLimit`]).
+//! with λ < 0 (λ > 0) leaves W, the most negative first (a removal updates L and Q by
+//! Givens rotations, O(|W|(|W| + n_z)), instead of re-orthogonalising the rest); when none
+//! does, the KKT conditions of the convex problem hold and the level is optimal. Iterations
+//! are capped at `5 (n_z + constraints) + 20` per problem (status
+//! [`HqpStatus::IterationLimit`]).
 //!
 //! # Warm start
 //!
@@ -1108,7 +1110,6 @@ fn interval_state(v: f64, lo: f64, hi: f64) -> RowState {
     }
 }
 
-/// The certified fast path of the step: `p = −Aᵀ (A Aᵀ)⁻¹ r` by a Cholesky factor of
 /// Removes row t of `N_W = L Q` (L lower triangular q×q, Q orthonormal q×n_z rows):
 /// deleting row t of L leaves rows t+1… with one entry right of the diagonal; Givens
 /// rotations of columns (j, j+1) of L, j = t…q−2, zero them from the left, and the same
@@ -1144,6 +1145,7 @@ fn remove_factor_row(ws: &mut Workspace, t: usize) {
     ws.wcount = q - 1;
 }
 
+/// The certified fast path of the step: `p = −Aᵀ (A Aᵀ)⁻¹ r` by a Cholesky factor of
 /// G = A Aᵀ when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` (then A has full row rank and σ_min(A)/σ_max(A)
 /// ≥ 10⁻², as in [`super::PrioritySolver`]) and `1/tr(G⁻¹) > sigma_tol²` (σ_min(A) above
 /// the rank floor: a projected objective that is pure rounding, e.g. a slack the working set

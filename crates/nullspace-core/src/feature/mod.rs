@@ -226,8 +226,9 @@ pub trait Feature {
     fn target_len(&self) -> usize {
         self.dim()
     }
-    /// The error `e` toward `target` at the last `value` (default `target − value`;
-    /// orientations use `log(R_d Rᵀ)`). `out` has m entries.
+    /// The error `e` toward `target` at `q` and its last `value` (default `target − value`;
+    /// orientations use `log(R_d Rᵀ)`, joint coordinates on multi-DoF joints
+    /// `difference(q, q_d)`). `out` has m entries.
     ///
     /// ```
     /// use nullspace::feature::{Feature, joint::Joint};
@@ -235,7 +236,7 @@ pub trait Feature {
     /// let mut j = Joint { coordinates: vec![1] };
     /// let (data, target) = (nullspace::Data::new(&model), nullspace::feature::Target { vector: vec![1.0], rotation: None });
     /// let mut e = [0.0];
-    /// j.error(&model, &data, &[0.25], &target, &mut e).unwrap();
+    /// j.error(&model, &data, &[0.0, 0.25], &[0.25], &target, &mut e).unwrap();
     /// assert_eq!(e, [0.75]);
     /// ```
     ///
@@ -246,11 +247,12 @@ pub trait Feature {
         &self,
         model: &Model,
         data: &Data,
+        q: &[f64],
         value: &[f64],
         target: &Target,
         out: &mut [f64],
     ) -> Result<()> {
-        let _ = (model, data);
+        let _ = (model, data, q);
         for ((o, t), v) in out.iter_mut().zip(&target.vector).zip(value) {
             *o = t - v;
         }

@@ -169,6 +169,7 @@ impl Feature for Orientation {
         &self,
         model: &Model,
         data: &Data,
+        _q: &[f64],
         _value: &[f64],
         target: &Target,
         out: &mut [f64],

@@ -114,6 +114,7 @@ impl Feature for Pose {
         &self,
         model: &Model,
         data: &Data,
+        _q: &[f64],
         value: &[f64],
         target: &Target,
         out: &mut [f64],

@@ -738,11 +738,12 @@ impl Feature for FeatureKind {
         &self,
         model: &Model,
         data: &Data,
+        q: &[f64],
         value: &[f64],
         target: &Target,
         out: &mut [f64],
     ) -> Result<()> {
-        dispatch!(self, f => f.error(model, data, value, target, out))
+        dispatch!(self, f => f.error(model, data, q, value, target, out))
     }
 }
 

@@ -843,7 +843,7 @@ fn evaluate_task(
     f.jacobian(model, data, q, jac.view_mut((0, 0), shape))?;
     error.iter_mut().for_each(|e| *e = 0.0);
     if let Some(Some(t)) = st.targets.get(i) {
-        f.error(model, data, value, t, error)?;
+        f.error(model, data, q, value, t, error)?;
     }
     Ok(())
 }

@@ -19,6 +19,7 @@ mod identities;
 mod ik;
 mod ik_scenario;
 mod inequality_tasks;
+mod jointfeat;
 mod joints;
 mod joints2;
 mod linalg;

@@ -299,10 +299,11 @@ enum Block {
         value: f64,
     },
     Formula(Box<crate::feature::formula::CompiledFormula>),
-    /// `h = f − reference` of a feature, with its value's workspace.
+    /// `h = −e(reference)` (`f − reference` on vector features) of a feature, with its
+    /// value's workspace.
     Feature {
         feature: Box<FeatureKind>,
-        reference: Vec<f64>,
+        reference: crate::feature::Target,
         value: Vec<f64>,
     },
 }
@@ -313,7 +314,7 @@ impl Block {
             Block::Points { directions, .. } => directions.len(),
             Block::Orientation { .. } => 3,
             Block::Linear { .. } | Block::Formula(_) => 1,
-            Block::Feature { reference, .. } => reference.len(),
+            Block::Feature { reference, .. } => reference.vector.len(),
         }
     }
 
@@ -1053,7 +1054,10 @@ fn feature_block(
     Ok(vec![(
         Block::Feature {
             feature: Box::new(feature),
-            reference: reference.to_vec(),
+            reference: crate::feature::Target {
+                vector: reference.to_vec(),
+                rotation: None,
+            },
             value: vec![0.0; m],
         },
         labels,
@@ -1249,8 +1253,10 @@ fn fill_value_and_jacobian(
             value,
         } => {
             feature.value(model, data, q, value)?;
-            for (k, (x, r)) in value.iter().zip(reference.iter()).enumerate() {
-                h[first + k] = x - r;
+            // h = −e: f − r, or difference(q_r, q) on a multi-DoF joint (feature::joint)
+            if let Some(hs) = h.get_mut(first..first + value.len()) {
+                feature.error(model, data, q, value, reference, hs)?;
+                hs.iter_mut().for_each(|x| *x = 0.0 - *x);
             }
             let shape = (value.len(), a_mat.ncols());
             feature.jacobian(model, data, q, a_mat.view_mut((first, 0), shape))?;

@@ -539,16 +539,22 @@ impl FeatureSpec {
                 FeatureKind::Pose(pose::Pose::new(model, model.frame_id(&s.frame)?))
             }
             FeatureSpec::Coordinates(s) => {
-                model.require_euclidean("a coordinates feature")?;
-                if s.coordinates.is_empty() || s.coordinates.iter().any(|&c| c >= model.nq()) {
+                // indices into q, which is v; into v on a model with a multi-DoF joint
+                let (n, of) = match model.is_euclidean() {
+                    true => (model.nq(), "nq"),
+                    false => (model.nv(), "nv"),
+                };
+                if s.coordinates.is_empty() || s.coordinates.iter().any(|&c| c >= n) {
                     return Err(invalid(
                         "coordinates",
-                        format!("give indices below nq = {}", model.nq()),
+                        format!("give indices below {of} = {n}"),
                     ));
                 }
-                FeatureKind::Joint(joint::Joint {
+                let j = joint::Joint {
                     coordinates: s.coordinates.clone(),
-                })
+                };
+                j.check(model, &format!("{name} coordinates"))?;
+                FeatureKind::Joint(j)
             }
             FeatureSpec::CenterOfMass(s) => {
                 if model.total_mass() <= 0.0 {

@@ -685,6 +685,9 @@ impl BoundedRows {
                     let what = format!("task '{}'", t.name);
                     check_gain(&what, t.gain)?;
                     let f = b.feature.build(model, model.parameters(), &what)?;
+                    if let FeatureKind::Joint(j) = &f {
+                        j.check_bounded(model, &what)?;
+                    }
                     if b.lower.len() != f.dim() || b.upper.len() != f.dim() {
                         return Err(Error::Dimension {
                             what: format!("{what} bounds"),

@@ -263,24 +263,10 @@ impl Task {
                 }
             }
             TaskKind::Joint { coordinates } => {
-                if coordinates.is_empty() {
-                    return Err(what("the coordinate list is empty"));
+                crate::feature::joint::Joint {
+                    coordinates: coordinates.clone(),
                 }
-                if !model.is_euclidean() {
-                    joint::check_coordinates(model, coordinates).map_err(|m| what(&m))?;
-                }
-                if let Some(c) = coordinates.iter().find(|&&c| c >= model.nq()) {
-                    return Err(what(&format!(
-                        "coordinate index {c} is out of range (nq = {})",
-                        model.nq()
-                    )));
-                }
-                let mut seen = coordinates.clone();
-                seen.sort_unstable();
-                seen.dedup();
-                if seen.len() != coordinates.len() {
-                    return Err(what("a coordinate appears twice"));
-                }
+                .check(model, &format!("task '{}'", self.name))?;
             }
             TaskKind::Linear { matrix } => {
                 if matrix.ncols() != model.nq() || matrix.nrows() == 0 {
@@ -690,14 +676,8 @@ impl Stack {
         }
         self.check_state(state)?;
         kinematics::compute_joint_jacobians(model, data, q)?;
-        for (i, task) in self.tasks.iter().enumerate() {
-            match &task.kind {
-                // e = difference(q, q_d) on a model with a multi-DoF joint ([`joint`])
-                TaskKind::Joint { coordinates } if !model.is_euclidean() => {
-                    evaluate_joint_on_manifold(model, state, i, coordinates, q)
-                }
-                _ => evaluate_task(model, data, state, i, q)?,
-            }
+        for i in 0..self.tasks.len() {
+            evaluate_task(model, data, state, i, q)?;
         }
         state.has_drift = false;
         if let Some(v) = v {
@@ -796,30 +776,6 @@ impl StackState {
         feature.resolve_target(target, slot.get_or_insert_with(Target::default));
         Ok(())
     }
-}
-
-/// Value, Jacobian and error of the joint task `i` on a model with a multi-DoF joint: its
-/// coordinates index v and its error is `difference(q, q_d)` ([`joint`]).
-fn evaluate_joint_on_manifold(
-    model: &Model,
-    st: &mut StackState,
-    i: usize,
-    coordinates: &[usize],
-    q: &[f64],
-) {
-    let target = st
-        .targets
-        .get(i)
-        .and_then(|t| t.as_ref())
-        .map(|t| t.vector.as_slice());
-    let (Some(value), Some(error), Some(jac)) = (
-        st.values.get_mut(i),
-        st.errors.get_mut(i),
-        st.jacobians.get_mut(i),
-    ) else {
-        return;
-    };
-    joint::evaluate(model, coordinates, target, q, value, error, jac);
 }
 
 /// Value, Jacobian and error of task `i` from its feature ([`crate::feature`]).

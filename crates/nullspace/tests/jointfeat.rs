@@ -13,6 +13,7 @@ use nullspace::redundancy::clik::{ClikInputs, ClikSettings, StackSolverChoice, r
 use nullspace::redundancy::hqp_tasks::{
     BoundedFeature, HqpLayout, HqpLevel, HqpStep, InequalityKind, InequalityTask,
 };
+use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
 use nullspace::redundancy::sns::SnsVariant;
 use nullspace::reference::{TaskCommand, TimeExpr};
 use nullspace::rng::SplitMix64;
@@ -307,4 +308,50 @@ fn bounded_joint_features_on_a_floating_base() {
     let (a, b) = rows.row(0).unwrap();
     assert_eq!(a.iter().position(|&x| x == 1.0), Some(elbow));
     assert!((b.lo - 5.0 * (-0.8)).abs() < 1e-12 && (b.hi - 5.0 * 0.2).abs() < 1e-12);
+}
+
+/// The IK's 2π wrap on a floating model: a ur5 on a free-flyer whose base is held, the
+/// shoulder started 0.1 rad below its +2π limit and a tool target 0.4 rad further on; the
+/// solver turns it on through the limit (by −2π, q entry of that velocity) and converges in
+/// one run.
+#[test]
+fn the_ik_wraps_a_revolute_joint_by_2pi_on_a_floating_model() {
+    let d = nullspace::builtin::description("ur5").unwrap().description;
+    let model = d.floating_root().build().unwrap();
+    let (pq, pv, _) = joint(&model, "shoulder_pan_joint");
+    let l = nullspace::redundancy::bounds::ModelLimits::from_model(&model);
+    assert!(
+        (l.q_max[pv] - std::f64::consts::TAU).abs() < 1e-9,
+        "{:?}",
+        l.q_max
+    );
+    let arm = [0.3, -1.0, 1.2, 0.3, 1.0, 0.2];
+    let mut q_t = model.neutral();
+    q_t[7..].copy_from_slice(&arm);
+    let mut data = Data::new(&model);
+    nullspace::kinematics::forward_kinematics(&model, &mut data, &q_t).unwrap();
+    let tool = model.frame_id("tool0").unwrap();
+    let x = nullspace::kinematics::frame_placement(&model, &data, tool).unwrap();
+    let rpy = nullspace::spatial::rpy_from_rotation(&x.rotation);
+    let t = x.translation;
+    let pose = Task::new("tool", TaskKind::Pose { frame: tool })
+        .with_target(vec![t.x, t.y, t.z, rpy[0], rpy[1], rpy[2]]);
+    let base = Task::new(
+        "base",
+        TaskKind::Joint {
+            coordinates: (0..6).collect(),
+        },
+    )
+    .with_target(vec![0.0; 6]);
+    let stack = Stack::new(&model, vec![base, pose], vec![vec![0, 1]]).unwrap();
+    let mut ik = IkSolver::new(&model, stack, IkSettings::default(), true).unwrap();
+    let mut q0 = q_t.clone();
+    q0[pq] = std::f64::consts::TAU - 0.1;
+    let report = ik.solve(&q0).unwrap();
+    assert_eq!(report.status, IkStatus::Converged, "{report:?}");
+    assert_eq!(report.runs, 1);
+    let q = ik.q();
+    let (lo, hi) = ik.position_limits();
+    assert!(q[pq] >= lo[pv] && q[pq] <= hi[pv]);
+    assert!((q[pq] - 0.3).abs() < 1e-5, "shoulder at {}", q[pq]);
 }

@@ -57,7 +57,10 @@
 //! ([`Model::integrate_in_place`]) with each 1-DoF joint then clamped to its position limits,
 //! a restart draws each joint by [`crate::model::JointModel::random`] (a base's position
 //! within ±1 m of its start, any orientation), and q* is in nq coordinates (quaternions unit).
-//! There is no 2π wrap at a limit on such models (`ik/manifold.rs`).
+//! The 2π wrap at a limit applies to each revolute 1-DoF joint's angle (its velocity entry
+//! `idx_v` mapped to its q entry `idx_q`); the multi-DoF joints have none (their rotations
+//! are on SO(3) or SO(2)). A joint task on a 1-DoF joint reads its angle, so it turns the
+//! wrap off for that joint, as on a fixed base.
 //!
 //! [`IkSolver::new`] sizes every buffer; [`IkSolver::solve`] never allocates.
 //!
@@ -324,7 +327,9 @@ pub struct IkSolver {
     residuals: Vec<TaskResidual>,
     limit_work: Vec<bool>,
     best_at_limit: Vec<bool>,
-    periodic: Vec<bool>,
+    /// Per velocity: whether it is a revolute joint's angle (q and q ± 2π place the robot
+    /// alike), and that angle's index in q.
+    periodic: Vec<Option<usize>>,
     escapes: usize,
     gradient_steps: usize,
     rows0: usize,
@@ -392,17 +397,24 @@ impl IkSolver {
         // a task that reads q itself (not through the placements) tells q from q ± 2π
         for task in stack.tasks() {
             match &task.kind {
-                TaskKind::Joint { coordinates } => {
+                // its coordinates index v (q, which is v, on a Euclidean model)
+                TaskKind::Joint { coordinates }
+                | TaskKind::Feature(crate::feature::FeatureSpec::Coordinates(
+                    crate::feature::CoordinatesSpec { coordinates },
+                )) => {
                     for &c in coordinates {
                         if let Some(p) = periodic.get_mut(c) {
-                            *p = false;
+                            *p = None;
                         }
                     }
                 }
+                // its columns index q
                 TaskKind::Linear { matrix } => {
-                    for (c, p) in periodic.iter_mut().enumerate() {
-                        if c < matrix.ncols() && matrix.column(c).iter().any(|&a| a != 0.0) {
-                            *p = false;
+                    for p in periodic.iter_mut() {
+                        if p.is_some_and(|c| {
+                            c < matrix.ncols() && matrix.column(c).iter().any(|&a| a != 0.0)
+                        }) {
+                            *p = None;
                         }
                     }
                 }
@@ -884,18 +896,21 @@ impl IkSolver {
     fn wrap_at_limits(&mut self) -> bool {
         use std::f64::consts::TAU;
         let mut moved = false;
-        for j in 0..self.q_work.len() {
-            if !(self.periodic.get(j).copied().unwrap_or(false) && self.limit_work[j]) {
+        for (j, p) in self.periodic.iter().enumerate() {
+            // j indexes v (the limits and limit_work), iq the angle in q
+            let (Some(iq), true) = (*p, self.limit_work.get(j) == Some(&true)) else {
                 continue;
-            }
-            let q = self.q_work[j];
-            let to = if self.q_max[j] - q <= 1e-9 {
-                q - TAU
-            } else {
-                q + TAU
             };
-            if to >= self.q_min[j] && to <= self.q_max[j] {
-                self.q_work[j] = to;
+            let (Some(q), Some(&lo), Some(&hi)) = (
+                self.q_work.get_mut(iq),
+                self.q_min.get(j),
+                self.q_max.get(j),
+            ) else {
+                continue;
+            };
+            let to = if hi - *q <= 1e-9 { *q - TAU } else { *q + TAU };
+            if to >= lo && to <= hi {
+                *q = to;
                 moved = true;
             }
         }
@@ -1028,24 +1043,38 @@ impl IkSolver {
     }
 }
 
-/// Per coordinate: whether it is the angle of a revolute joint (q and q ± 2π place the
-/// robot alike).
-fn periodic_coordinates(model: &Model) -> Vec<bool> {
+/// Per velocity: the index in q of the angle of a revolute joint it is (q and q ± 2π place
+/// the robot alike), or None. On a model with a multi-DoF joint, each 1-DoF rotational
+/// joint's velocity entry maps to its q entry (`idx_v → idx_q`); the multi-DoF joints' entries
+/// are None (their rotations live on SO(3) or SO(2), without a 2π ambiguity in q).
+fn periodic_coordinates(model: &Model) -> Vec<Option<usize>> {
     if !model.is_euclidean() {
-        // no 2π wrap on a model with a multi-DoF joint (the limits index v, not q)
-        return vec![false; model.nv()];
+        let mut out = vec![None; model.nv()];
+        if !model.coordinates().is_identity() {
+            return out;
+        }
+        let revolute = |j: &&crate::model::Joint| {
+            j.model.nv() == 1 && j.model.is_euclidean() && j.kind.is_rotational()
+        };
+        for j in model.joints().iter().filter(revolute) {
+            if let Some(p) = out.get_mut(j.idx_v) {
+                *p = Some(j.idx_q);
+            }
+        }
+        return out;
     }
     let map = model.coordinates();
     (0..model.nq())
         .map(|i| {
-            (0..map.matrix.nrows()).any(|r| {
+            let angle = (0..map.matrix.nrows()).any(|r| {
                 map.offset[r] == 0.0
                     && (0..map.matrix.ncols()).all(|c| map.matrix[(r, c)] == f64::from(c == i))
                     && model
                         .joints()
                         .get(r)
                         .is_some_and(|j| j.kind.is_rotational())
-            })
+            });
+            angle.then_some(i)
         })
         .collect()
 }

@@ -60,6 +60,42 @@ impl FrameMotion {
         )?;
         Ok(&self.j6)
     }
+    /// The last `out.len()` rows (6: the pose, 3: the orientation) of `[t; log R]`.
+    pub(crate) fn value(&self, model: &Model, data: &Data, out: &mut [f64]) -> Result<()> {
+        let m = kinematics::frame_placement(model, data, self.frame)?;
+        let log = log_rotation(&m.rotation);
+        tail_rows(m.translation.iter().chain(log.iter()), out);
+        Ok(())
+    }
+    /// The last `out.len()` rows of the drift `[a; α]`.
+    pub(crate) fn drift(&self, model: &Model, data: &Data, out: &mut [f64]) -> Result<()> {
+        let (lin, ang) = kinematics::frame_drift(model, data, self.frame)?;
+        tail_rows(lin.iter().chain(ang.iter()), out);
+        Ok(())
+    }
+    /// The last `out.len()` rows of `[t_d − t; log(R_d Rᵀ)]` (`value` as from
+    /// [`FrameMotion::value`]).
+    pub(crate) fn error(
+        &self,
+        model: &Model,
+        data: &Data,
+        value: &[f64],
+        target: &Target,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let n = out.len();
+        if n == 6 {
+            for ((o, t), v) in out.iter_mut().zip(&target.vector).zip(value).take(3) {
+                *o = t - v;
+            }
+        }
+        self.rotation_error(
+            model,
+            data,
+            target,
+            out.get_mut(n.saturating_sub(3)..).unwrap_or(&mut []),
+        )
+    }
     /// `log(R_d Rᵀ)` into `out` (3 entries); nothing without a target rotation.
     pub(crate) fn rotation_error(
         &self,
@@ -117,63 +153,82 @@ impl Orientation {
     }
 }
 
-impl Feature for Orientation {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn needs(&self) -> Needs {
-        Needs::KINEMATICS
-    }
-    fn value(&mut self, model: &Model, data: &Data, _q: &[f64], out: &mut [f64]) -> Result<()> {
-        let m = kinematics::frame_placement(model, data, self.motion.frame)?;
-        out.copy_from_slice(log_rotation(&m.rotation).as_slice());
-        Ok(())
-    }
-    fn jacobian(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        _q: &[f64],
-        mut out: DMatrixViewMut<'_, f64>,
-    ) -> Result<()> {
-        copy_rows(&mut out, self.motion.jacobian(model, data)?, 3);
-        Ok(())
-    }
-    fn drift(
-        &mut self,
-        model: &Model,
-        data: &Data,
-        _q: &[f64],
-        _v: &[f64],
-        out: &mut [f64],
-    ) -> Result<()> {
-        let (_, ang) = kinematics::frame_drift(model, data, self.motion.frame)?;
-        out.copy_from_slice(ang.as_slice());
-        Ok(())
-    }
-    fn jacobian_rate(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        _q: &[f64],
-        _v: &[f64],
-        mut out: DMatrixViewMut<'_, f64>,
-    ) -> Result<()> {
-        copy_rows(&mut out, self.motion.jacobian_rate(model, data)?, 3);
-        Ok(())
-    }
-    fn target_len(&self) -> usize {
-        3
-    }
-    fn error(
-        &self,
-        model: &Model,
-        data: &Data,
-        _q: &[f64],
-        _value: &[f64],
-        target: &Target,
-        out: &mut [f64],
-    ) -> Result<()> {
-        self.motion.rotation_error(model, data, target, out)
+/// The last `out.len()` of the six `rows` into `out`.
+fn tail_rows<'a>(rows: impl Iterator<Item = &'a f64>, out: &mut [f64]) {
+    let skip = 6 - out.len().min(6);
+    for (o, x) in out.iter_mut().zip(rows.skip(skip)) {
+        *o = *x;
     }
 }
+
+/// `impl Feature` for a feature made of the last `$rows` rows of a frame's pose
+/// `[t; log R]` through its `motion: FrameMotion` (orientation: 3, pose: 6).
+macro_rules! frame_feature {
+    ($ty:ty, $rows:expr) => {
+        impl Feature for $ty {
+            fn dim(&self) -> usize {
+                $rows
+            }
+            fn needs(&self) -> Needs {
+                Needs::KINEMATICS
+            }
+            fn value(
+                &mut self,
+                model: &Model,
+                data: &Data,
+                _q: &[f64],
+                out: &mut [f64],
+            ) -> Result<()> {
+                self.motion.value(model, data, out)
+            }
+            fn jacobian(
+                &mut self,
+                model: &Model,
+                data: &mut Data,
+                _q: &[f64],
+                mut out: DMatrixViewMut<'_, f64>,
+            ) -> Result<()> {
+                copy_rows(&mut out, self.motion.jacobian(model, data)?, 6 - $rows);
+                Ok(())
+            }
+            fn drift(
+                &mut self,
+                model: &Model,
+                data: &Data,
+                _q: &[f64],
+                _v: &[f64],
+                out: &mut [f64],
+            ) -> Result<()> {
+                self.motion.drift(model, data, out)
+            }
+            fn jacobian_rate(
+                &mut self,
+                model: &Model,
+                data: &mut Data,
+                _q: &[f64],
+                _v: &[f64],
+                mut out: DMatrixViewMut<'_, f64>,
+            ) -> Result<()> {
+                copy_rows(&mut out, self.motion.jacobian_rate(model, data)?, 6 - $rows);
+                Ok(())
+            }
+            fn target_len(&self) -> usize {
+                $rows
+            }
+            fn error(
+                &self,
+                model: &Model,
+                data: &Data,
+                _q: &[f64],
+                value: &[f64],
+                target: &Target,
+                out: &mut [f64],
+            ) -> Result<()> {
+                self.motion.error(model, data, value, target, out)
+            }
+        }
+    };
+}
+pub(crate) use frame_feature;
+
+frame_feature!(Orientation, 3);

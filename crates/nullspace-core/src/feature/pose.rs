@@ -9,14 +9,12 @@
 //!
 //! A target is `[x, y, z, roll, pitch, yaw]`.
 
-use super::orientation::FrameMotion;
+use super::orientation::{FrameMotion, frame_feature};
 use super::point::copy_rows;
 use super::{Feature, Needs, Target};
 use crate::Result;
 use crate::data::Data;
-use crate::kinematics;
 use crate::model::{FrameId, Model};
-use crate::spatial::log_rotation;
 use nalgebra::DMatrixViewMut;
 
 /// `[t; log R]` of a frame (see the [module docs](self)).
@@ -57,74 +55,4 @@ impl Pose {
     }
 }
 
-impl Feature for Pose {
-    fn dim(&self) -> usize {
-        6
-    }
-    fn needs(&self) -> Needs {
-        Needs::KINEMATICS
-    }
-    fn value(&mut self, model: &Model, data: &Data, _q: &[f64], out: &mut [f64]) -> Result<()> {
-        let m = kinematics::frame_placement(model, data, self.motion.frame)?;
-        let log = log_rotation(&m.rotation);
-        for r in 0..3 {
-            out[r] = m.translation[r];
-            out[3 + r] = log[r];
-        }
-        Ok(())
-    }
-    fn jacobian(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        _q: &[f64],
-        mut out: DMatrixViewMut<'_, f64>,
-    ) -> Result<()> {
-        copy_rows(&mut out, self.motion.jacobian(model, data)?, 0);
-        Ok(())
-    }
-    fn drift(
-        &mut self,
-        model: &Model,
-        data: &Data,
-        _q: &[f64],
-        _v: &[f64],
-        out: &mut [f64],
-    ) -> Result<()> {
-        let (lin, ang) = kinematics::frame_drift(model, data, self.motion.frame)?;
-        out[..3].copy_from_slice(lin.as_slice());
-        out[3..].copy_from_slice(ang.as_slice());
-        Ok(())
-    }
-    fn jacobian_rate(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        _q: &[f64],
-        _v: &[f64],
-        mut out: DMatrixViewMut<'_, f64>,
-    ) -> Result<()> {
-        copy_rows(&mut out, self.motion.jacobian_rate(model, data)?, 0);
-        Ok(())
-    }
-    fn target_len(&self) -> usize {
-        6
-    }
-    fn error(
-        &self,
-        model: &Model,
-        data: &Data,
-        _q: &[f64],
-        value: &[f64],
-        target: &Target,
-        out: &mut [f64],
-    ) -> Result<()> {
-        for r in 0..3 {
-            if let Some(t) = target.vector.get(r) {
-                out[r] = t - value[r];
-            }
-        }
-        self.motion
-            .rotation_error(model, data, target, &mut out[3..])
-    }
-}
+frame_feature!(Pose, 6);

@@ -4,7 +4,7 @@
 //! and bounded 1-DoF joints work on floating models; the IK's 2π wrap on floating models.
 
 use crate::common::{assert_close, data_path};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
 use nullspace::feature::joint::{Joint, configuration_from_posture};
 use nullspace::feature::{CoordinatesSpec, Feature, FeatureSpec, Target};
@@ -354,4 +354,83 @@ fn the_ik_wraps_a_revolute_joint_by_2pi_on_a_floating_model() {
     let (lo, hi) = ik.position_limits();
     assert!(q[pq] >= lo[pv] && q[pq] <= hi[pv]);
     assert!((q[pq] - 0.3).abs() < 1e-5, "shoulder at {}", q[pq]);
+}
+
+/// The task and IK errors carry their structured variants, their messages as before.
+#[test]
+fn task_and_ik_errors_are_structured() {
+    use nullspace::Error;
+    let model = nullspace::builtin::load("ur5").unwrap();
+    let e = nullspace::tasks::parse_components("xw").unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { .. }), "{e:?}");
+    assert!(e.to_string().contains("use x, y and z"), "{e}");
+    let tool = model.frame_id("tool0").unwrap();
+    let point = |p: Vector3<f64>, components| {
+        Task::new(
+            "p",
+            TaskKind::Position {
+                frame: tool,
+                point: p,
+                components,
+            },
+        )
+    };
+    let e = point(Vector3::new(0.0, f64::NAN, 0.0), vec![0])
+        .validate(&model)
+        .unwrap_err();
+    assert!(matches!(e, Error::NonFinite { index: 1, .. }), "{e:?}");
+    assert!(e.to_string().starts_with("task 'p' point"), "{e}");
+    let e = point(Vector3::zeros(), vec![3])
+        .validate(&model)
+        .unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { .. }), "{e:?}");
+    assert!(e.to_string().contains("component 3 is out of range"), "{e}");
+    let e = Task::new(
+        "q",
+        TaskKind::Joint {
+            coordinates: vec![9],
+        },
+    )
+    .validate(&model)
+    .unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { .. }), "{e:?}");
+    assert!(
+        e.to_string().contains("coordinate index 9 is out of range"),
+        "{e}"
+    );
+    let tasks = vec![Task::new(
+        "a",
+        TaskKind::Joint {
+            coordinates: vec![0],
+        },
+    )];
+    let e = Stack::new(&model, tasks.clone(), vec![vec![0, 4]]).unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { .. }), "{e:?}");
+    let stack = Stack::sequential(&model, tasks).unwrap();
+    let other = Stack::sequential(
+        &model,
+        vec![Task::new(
+            "b",
+            TaskKind::Joint {
+                coordinates: vec![0, 1],
+            },
+        )],
+    )
+    .unwrap();
+    let mut wrong = other.state(&model);
+    let e = stack
+        .evaluate(&model, &mut Data::new(&model), &mut wrong, &[0.0; 6], None)
+        .unwrap_err();
+    assert!(matches!(e, Error::WorkspaceMismatch { .. }), "{e:?}");
+    assert!(e.to_string().contains("stack.state(&model)"), "{e}");
+    let e = wrong
+        .set_target(3, &stack.tasks()[0].kind, &[0.0])
+        .unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { .. }), "{e:?}");
+    let bad = IkSettings {
+        tolerance: -1.0,
+        ..IkSettings::default()
+    };
+    let e = bad.validate().unwrap_err();
+    assert!(matches!(e, Error::OutOfRange { .. }) && e.to_string().contains("IK setting"));
 }

@@ -158,7 +158,7 @@ impl IkSettings {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] naming the field.
+    /// [`Error::OutOfRange`] naming the field.
     ///
     /// ```
     /// let s = nullspace::redundancy::ik::IkSettings { max_iterations: 0, ..Default::default() };
@@ -166,10 +166,7 @@ impl IkSettings {
     /// ```
     pub fn validate(&self) -> Result<()> {
         let bad = |what: &str, message: String| {
-            Err(Error::InvalidArgument {
-                what: format!("IK setting {what}"),
-                message,
-            })
+            Err(Error::out_of_range(format!("IK setting {what}"), message))
         };
         if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
             return bad(
@@ -373,10 +370,10 @@ impl IkSolver {
         let dims = stack.level_dims();
         let max_rows = dims.iter().copied().max().unwrap_or(0);
         if max_rows == 0 || max_rows > n {
-            return Err(Error::InvalidArgument {
-                what: "IK stack".into(),
-                message: format!("levels must have 1..={n} rows (the joints), got {dims:?}"),
-            });
+            return Err(Error::out_of_range(
+                "IK stack",
+                format!("levels must have 1..={n} rows (the joints), got {dims:?}"),
+            ));
         }
         let sns = SnsSolver::new(n, max_rows, dims.len())?;
         let cap = settings.max_step / settings.dt;
@@ -550,10 +547,7 @@ impl IkSolver {
     pub fn set_target(&mut self, i: usize, target: &[f64]) -> Result<()> {
         match self.stack.tasks().get(i) {
             Some(task) => self.state.set_target(i, &task.kind, target),
-            None => Err(Error::InvalidArgument {
-                what: "IK set_target".into(),
-                message: format!("no task {i}"),
-            }),
+            None => Err(Error::out_of_range("IK set_target", format!("no task {i}"))),
         }
     }
 
@@ -1129,10 +1123,10 @@ pub fn reference_stack(
     use crate::spatial::{rotation_about_axis, rpy_from_rotation};
     use nalgebra::{Matrix3, Vector3};
     if !(t >= 0.0 && t.is_finite()) {
-        return Err(Error::InvalidArgument {
-            what: "IK time".into(),
-            message: format!("must be a finite time ≥ 0 s, got {t}"),
-        });
+        return Err(Error::out_of_range(
+            "IK time",
+            format!("must be a finite time ≥ 0 s, got {t}"),
+        ));
     }
     let mut data = Data::new(model);
     let mut state = stack.state(model);

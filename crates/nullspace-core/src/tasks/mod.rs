@@ -137,7 +137,8 @@ pub struct Task {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] for an empty text, a letter other than x, y, z or a repeated one.
+/// [`Error::OutOfRange`] for a letter other than x, y, z; [`Error::InvalidArgument`] for an
+/// empty text or a repeated letter.
 ///
 /// # Examples
 ///
@@ -154,10 +155,10 @@ pub fn parse_components(text: &str) -> Result<Vec<usize>> {
             'y' | 'Y' => 1,
             'z' | 'Z' => 2,
             _ => {
-                return Err(Error::InvalidArgument {
-                    what: "components".into(),
-                    message: format!("'{c}' in \"{text}\": use x, y and z"),
-                });
+                return Err(Error::out_of_range(
+                    "components",
+                    format!("'{c}' in \"{text}\": use x, y and z"),
+                ));
             }
         };
         if out.contains(&i) {
@@ -227,7 +228,10 @@ impl Task {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] or [`Error::Dimension`] naming the task and what is wrong.
+    /// [`Error::OutOfRange`] (a component or coordinate index), [`Error::NonFinite`] (a point,
+    /// a matrix, a target), [`Error::Unsupported`] (a centre of mass without mass),
+    /// [`Error::Dimension`] (sizes) or [`Error::InvalidArgument`] (an empty or repeated
+    /// selection), naming the task and what is wrong.
     ///
     /// ```
     /// use nullspace::tasks::{Task, TaskKind};
@@ -237,10 +241,7 @@ impl Task {
     /// assert!(wrong.validate(&model).is_err()); // target of length 2 for a 1-row task
     /// ```
     pub fn validate(&self, model: &Model) -> Result<()> {
-        let what = |m: &str| Error::InvalidArgument {
-            what: format!("task '{}'", self.name),
-            message: m.to_string(),
-        };
+        let task = format!("task '{}'", self.name);
         match &self.kind {
             TaskKind::Position {
                 frame,
@@ -248,18 +249,19 @@ impl Task {
                 point,
             } => {
                 model.frame(*frame)?;
-                check_components(components).map_err(|m| what(&m))?;
-                if point.iter().any(|x| !x.is_finite()) {
-                    return Err(what("the point is not finite"));
-                }
+                check_task_components(&task, components)?;
+                crate::error::check_finite(&format!("{task} point"), point.as_slice())?;
             }
             TaskKind::Orientation { frame } | TaskKind::Pose { frame } => {
                 model.frame(*frame)?;
             }
             TaskKind::CenterOfMass { components } => {
-                check_components(components).map_err(|m| what(&m))?;
+                check_task_components(&task, components)?;
                 if model.total_mass() <= 0.0 {
-                    return Err(what("the robot has no mass, so no centre of mass"));
+                    return Err(Error::unsupported(
+                        task,
+                        "the robot has no mass, so no centre of mass",
+                    ));
                 }
             }
             TaskKind::Joint { coordinates } => {
@@ -276,9 +278,7 @@ impl Task {
                         got: matrix.ncols(),
                     });
                 }
-                if matrix.iter().any(|x| !x.is_finite()) {
-                    return Err(what("the matrix is not finite"));
-                }
+                crate::error::check_finite(&format!("{task} matrix"), matrix.as_slice())?;
             }
             TaskKind::Feature(spec) => {
                 spec.build(model, model.parameters(), &format!("task '{}'", self.name))?;
@@ -369,18 +369,34 @@ impl Task {
     }
 }
 
+/// Components: not empty, each of 0, 1, 2 at most once (the message of what is wrong).
 pub(crate) fn check_components(c: &[usize]) -> Result<(), String> {
+    components_check(c).map_err(|(_, m)| m)
+}
+
+/// Components of task `what`: [`Error::OutOfRange`] for one past z, else
+/// [`Error::InvalidArgument`].
+fn check_task_components(what: &str, c: &[usize]) -> Result<()> {
+    components_check(c).map_err(|(range, m)| match range {
+        true => Error::out_of_range(what, m),
+        false => Error::invalid_argument(what, m),
+    })
+}
+
+/// What is wrong with components, and whether it is an index out of range.
+fn components_check(c: &[usize]) -> Result<(), (bool, String)> {
     if c.is_empty() {
-        return Err("the component list is empty".into());
+        return Err((false, "the component list is empty".into()));
     }
     if let Some(x) = c.iter().find(|&&x| x > 2) {
-        return Err(format!(
-            "component {x} is out of range (0 = x, 1 = y, 2 = z)"
+        return Err((
+            true,
+            format!("component {x} is out of range (0 = x, 1 = y, 2 = z)"),
         ));
     }
     for (i, a) in c.iter().enumerate() {
-        if c[..i].contains(a) {
-            return Err("a component appears twice".into());
+        if c.get(..i).is_some_and(|seen| seen.contains(a)) {
+            return Err((false, "a component appears twice".into()));
         }
     }
     Ok(())
@@ -459,10 +475,10 @@ impl Stack {
             }
             for &t in level {
                 if t >= tasks.len() {
-                    return Err(Error::InvalidArgument {
-                        what: "stack".into(),
-                        message: format!("level {} names task #{t}, which does not exist", k + 1),
-                    });
+                    return Err(Error::out_of_range(
+                        "stack",
+                        format!("level {} names task #{t}, which does not exist", k + 1),
+                    ));
                 }
                 count[t] += 1;
             }
@@ -555,9 +571,11 @@ impl Stack {
     /// the task's size, Jacobians m×nv, and one feature per task.
     fn check_state(&self, state: &StackState) -> Result<()> {
         let n = self.tasks.len();
-        let wrong = |message: String| Error::InvalidArgument {
-            what: "stack state".into(),
-            message: format!("{message}: make it with stack.state(&model) for this stack"),
+        let wrong = |message: String| {
+            Error::workspace_mismatch(
+                "stack state",
+                format!("{message}: make it with stack.state(&model) for this stack"),
+            )
         };
         let counts = [
             state.values.len(),
@@ -737,7 +755,7 @@ impl StackState {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidArgument`] when `i` is not a task of this state, and
+    /// [`Error::OutOfRange`] when `i` is not a task of this state, and
     /// [`Error::Dimension`] when `target` is not of the length `kind` needs (3 rpy angles for
     /// an orientation, 6 for a pose, else the task's dimension).
     ///
@@ -760,13 +778,13 @@ impl StackState {
     /// ```
     pub fn set_target(&mut self, i: usize, kind: &TaskKind, target: &[f64]) -> Result<()> {
         let Some(dim) = self.values.get(i).map(Vec::len) else {
-            return Err(Error::InvalidArgument {
-                what: "set_target".into(),
-                message: format!(
+            return Err(Error::out_of_range(
+                "set_target",
+                format!(
                     "task {i} is not in this state ({} tasks)",
                     self.values.len()
                 ),
-            });
+            ));
         };
         let _ = (dim, kind);
         let (Some(feature), Some(slot)) = (self.features.get(i), self.targets.get_mut(i)) else {

@@ -5,9 +5,10 @@
 //! used three ways:
 //!
 //! - as a **task** (feature + target + gain): error `e = target − f` (orientations override
-//!   it with `log(R_d Rᵀ)`), CLIK rows `J q̇ = ẋ_d + K e` ([`crate::tasks`]);
-//! - as a **constraint** held at zero relative to its reference `r`: `h = f − r`, `A = J`,
-//!   `Ȧq̇ = J̇q̇` ([`crate::constraints`]);
+//!   it with `log(R_d Rᵀ)`, joint coordinates on multi-DoF joints with `difference(q, q_d)`:
+//!   [`Feature::error`] takes q), CLIK rows `J q̇ = ẋ_d + K e` ([`crate::tasks`]);
+//! - as a **constraint** held at zero relative to its reference `r`: `h = −e(r)` (`f − r` on
+//!   vector features), `A = J`, `Ȧq̇ = J̇q̇` ([`crate::constraints`]);
 //! - with **bounds** `[f_min, f_max]`: rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)`
 //!   ([`crate::tasks::inequality`], [`crate::redundancy::hqp_tasks`]).
 //!
@@ -17,7 +18,7 @@
 //! | orientation | [`orientation`] | `log R` | `J_ω` | `α` |
 //! | pose | [`pose`] | `[t; log R]` | `[J_v; J_ω]` | `[a; α]` |
 //! | relative position | [`relative`] | `p_a − p_b` | `J_pa − J_pb` | `a_pa − a_pb` |
-//! | joint coordinates | [`joint`] | `q_c` | identity rows | 0 |
+//! | joint coordinates | [`joint`] | `q_c` (posture coordinates on multi-DoF joints, `e = difference(q, q_d)`) | identity rows (velocity columns) | 0 |
 //! | centre of mass | [`com`] | `c` | `J_c` | `Σ m_i a_ci / M` |
 //! | linear map | [`linear`] | `A q` | `A` | 0 |
 //! | formula | [`formula`] | `f(q)` | `∇fᵀ` | `q̇ᵀ ∇²f q̇` |

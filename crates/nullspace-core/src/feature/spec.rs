@@ -108,7 +108,8 @@ pub struct FrameSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoordinatesSpec {
-    /// Indices into q.
+    /// Indices into q (into v on a model with a multi-DoF joint, each such joint whole:
+    /// [`crate::feature::joint`]).
     pub coordinates: Vec<usize>,
 }
 

@@ -292,7 +292,7 @@ impl Constraint {
 #[derive(Debug, Clone)]
 struct Block {
     feature: FeatureKind,
-    reference: Vec<f64>,
+    reference: crate::feature::Target,
     value: Vec<f64>,
 }
 
@@ -301,7 +301,10 @@ impl Block {
         let m = feature.dim();
         Block {
             feature,
-            reference,
+            reference: crate::feature::Target {
+                vector: reference,
+                rotation: None,
+            },
             value: vec![0.0; m],
         }
     }
@@ -898,9 +901,11 @@ fn joint_value_feature(
         });
     }
     check_scalar(name, "value", value)?;
-    crate::feature::columns::require_column(model, &format!("constraint '{name}'"), coordinate)?;
+    // the joint feature indexes v on a model with a multi-DoF joint (q = v otherwise)
+    let column =
+        crate::feature::columns::require_column(model, &format!("constraint '{name}'"), coordinate)?;
     Ok(FeatureKind::Joint(Joint {
-        coordinates: vec![coordinate],
+        coordinates: vec![column],
     }))
 }
 
@@ -1027,8 +1032,23 @@ fn fill_value_and_jacobian(
         value,
     } = block;
     feature.value(model, data, q, value)?;
-    for (k, (x, r)) in value.iter().zip(reference.iter()).enumerate() {
-        h[first + k] = x - r;
+    let Some(hs) = h.get_mut(first..first + value.len()) else {
+        return Err(Error::workspace_mismatch(
+            "constraint rows",
+            "h is shorter than the constraint set's rows",
+        ));
+    };
+    match feature {
+        // h = −e: difference(q_r, q) on a multi-DoF joint (feature::joint), f − r otherwise
+        FeatureKind::Joint(_) => {
+            feature.error(model, data, q, value, reference, hs)?;
+            hs.iter_mut().for_each(|x| *x = 0.0 - *x);
+        }
+        _ => {
+            for (x, (v, r)) in hs.iter_mut().zip(value.iter().zip(&reference.vector)) {
+                *x = v - r;
+            }
+        }
     }
     let shape = (value.len(), a.ncols());
     feature.jacobian(model, data, q, a.view_mut((first, 0), shape))

@@ -5,9 +5,10 @@
 //! used three ways:
 //!
 //! - as a **task** (feature + target + gain): error `e = target − f` (orientations override
-//!   it with `log(R_d Rᵀ)`), CLIK rows `J q̇ = ẋ_d + K e` ([`crate::tasks`]);
-//! - as a **constraint** held at zero relative to its reference `r`: `h = f − r`, `A = J`,
-//!   `Ȧq̇ = J̇q̇` ([`crate::constraints`]);
+//!   it with `log(R_d Rᵀ)`, joint coordinates on multi-DoF joints with `difference(q, q_d)`:
+//!   [`Feature::error`] takes q), CLIK rows `J q̇ = ẋ_d + K e` ([`crate::tasks`]);
+//! - as a **constraint** held at zero relative to its reference `r`: `h = −e(r)` (`f − r` on
+//!   vector features), `A = J`, `Ȧq̇ = J̇q̇` ([`crate::constraints`]);
 //! - with **bounds** `[f_min, f_max]`: rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)`
 //!   ([`crate::tasks::inequality`], [`crate::redundancy::hqp_tasks`]).
 //!
@@ -19,7 +20,7 @@
 //! | relative position | [`relative`] | `p_a − p_b` | `J_pa − J_pb` | `a_pa − a_pb` |
 //! | relative pose (weld error) | [`relative_pose`] | `[p_b − p_a; vee((R − Rᵀ)/2)]` | `[J_pb − J_pa; G R_aᵀ ΔJ_ω]` | `[a_pb − a_pa; Ġ w + G ẇ]` |
 //! | distance | [`distance`] | `‖p_a − p_b‖` | `uᵀ (J_pa − J_pb)` | `u · a_d + (‖ḋ‖² − (u·ḋ)²)/‖d‖` |
-//! | joint coordinates | [`joint`] | `q_c` | identity rows | 0 |
+//! | joint coordinates | [`joint`] | `q_c` (posture coordinates on multi-DoF joints, `e = difference(q, q_d)`) | identity rows (velocity columns) | 0 |
 //! | centre of mass | [`com`] | `c` | `J_c` | `Σ m_i a_ci / M` |
 //! | linear map | [`linear`] | `A q` | `A` | 0 |
 //! | formula | [`formula`] | `f(q)` | `∇fᵀ` | `q̇ᵀ ∇²f q̇` |
@@ -231,8 +232,9 @@ pub trait Feature {
     fn target_len(&self) -> usize {
         self.dim()
     }
-    /// The error `e` toward `target` at the last `value` (default `target − value`;
-    /// orientations use `log(R_d Rᵀ)`). `out` has m entries.
+    /// The error `e` toward `target` at `q` and its last `value` (default `target − value`;
+    /// orientations use `log(R_d Rᵀ)`, joint coordinates on multi-DoF joints
+    /// `difference(q, q_d)`). `out` has m entries.
     ///
     /// ```
     /// use nullspace::feature::{Feature, joint::Joint};
@@ -240,7 +242,7 @@ pub trait Feature {
     /// let mut j = Joint { coordinates: vec![1] };
     /// let (data, target) = (nullspace::Data::new(&model), nullspace::feature::Target { vector: vec![1.0], rotation: None });
     /// let mut e = [0.0];
-    /// j.error(&model, &data, &[0.25], &target, &mut e).unwrap();
+    /// j.error(&model, &data, &[0.0, 0.25], &[0.25], &target, &mut e).unwrap();
     /// assert_eq!(e, [0.75]);
     /// ```
     ///
@@ -251,11 +253,12 @@ pub trait Feature {
         &self,
         model: &Model,
         data: &Data,
+        q: &[f64],
         value: &[f64],
         target: &Target,
         out: &mut [f64],
     ) -> Result<()> {
-        let _ = (model, data);
+        let _ = (model, data, q);
         for ((o, t), v) in out.iter_mut().zip(&target.vector).zip(value) {
             *o = t - v;
         }

@@ -108,7 +108,8 @@ pub struct FrameSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoordinatesSpec {
-    /// Indices into q.
+    /// Indices into q (into v on a model with a multi-DoF joint, each such joint whole:
+    /// [`crate::feature::joint`]).
     pub coordinates: Vec<usize>,
 }
 
@@ -539,16 +540,22 @@ impl FeatureSpec {
                 FeatureKind::Pose(pose::Pose::new(model, model.frame_id(&s.frame)?))
             }
             FeatureSpec::Coordinates(s) => {
-                model.require_euclidean("a coordinates feature")?;
-                if s.coordinates.is_empty() || s.coordinates.iter().any(|&c| c >= model.nq()) {
+                // indices into q, which is v; into v on a model with a multi-DoF joint
+                let (n, of) = match model.is_euclidean() {
+                    true => (model.nq(), "nq"),
+                    false => (model.nv(), "nv"),
+                };
+                if s.coordinates.is_empty() || s.coordinates.iter().any(|&c| c >= n) {
                     return Err(invalid(
                         "coordinates",
-                        format!("give indices below nq = {}", model.nq()),
+                        format!("give indices below {of} = {n}"),
                     ));
                 }
-                FeatureKind::Joint(joint::Joint {
+                let j = joint::Joint {
                     coordinates: s.coordinates.clone(),
-                })
+                };
+                j.check(model, &format!("{name} coordinates"))?;
+                FeatureKind::Joint(j)
             }
             FeatureSpec::CenterOfMass(s) => {
                 if model.total_mass() <= 0.0 {
@@ -747,11 +754,12 @@ impl Feature for FeatureKind {
         &self,
         model: &Model,
         data: &Data,
+        q: &[f64],
         value: &[f64],
         target: &Target,
         out: &mut [f64],
     ) -> Result<()> {
-        dispatch!(self, f => f.error(model, data, value, target, out))
+        dispatch!(self, f => f.error(model, data, q, value, target, out))
     }
 }
 

@@ -81,20 +81,24 @@ fn name_value<'a>(option: &str, item: &'a str) -> anyhow::Result<(&'a str, &'a s
         .ok_or_else(|| anyhow!("{option} '{item}': expected NAME=VALUE"))
 }
 
-/// Parses `--lock` items: `NAME=VALUE` or `NAME` (at 0), repeated or comma-separated; a
-/// scenario's `model_options.lock` takes one value per joint.
-pub fn parse_locks(items: &[String]) -> anyhow::Result<Vec<(String, f64)>> {
-    parse_lock_configurations(items)?
+/// Parses `--lock` items into a scenario's `model_options.lock` values: `NAME=VALUE`,
+/// `NAME=V1,V2,…` (a multi-DoF joint's configuration) or `NAME` (0, or the neutral
+/// configuration).
+pub fn parse_locks(
+    items: &[String],
+) -> anyhow::Result<Vec<(String, nullspace::io::scenario::LockValue)>> {
+    use nullspace::io::scenario::LockValue;
+    Ok(parse_lock_configurations(items)?
         .into_iter()
-        .map(|(name, values)| match values.as_slice() {
-            [] => Ok((name, 0.0)),
-            [v] => Ok((name, *v)),
-            _ => Err(anyhow!(
-                "--lock {name}: {} values, but a scenario's model_options.lock takes one per joint (lock a multi-DoF joint with `--lock` on a model command)",
-                values.len()
-            )),
+        .map(|(name, values)| {
+            let lock = match values.as_slice() {
+                [] => LockValue::Neutral,
+                [v] => LockValue::Value(*v),
+                _ => LockValue::Configuration(values),
+            };
+            (name, lock)
         })
-        .collect()
+        .collect())
 }
 
 /// Parses `--lock` items with whole configurations: `NAME=V1,V2,…` (the numbers after `=`

@@ -196,12 +196,25 @@ fn derive_refuses_a_multi_dof_joint_by_name() {
         "--format",
         "json",
     ]);
-    // derive reads a scenario, whose model_options.lock holds one value per joint
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // derive reads a scenario, whose model_options.lock takes a whole configuration: the
+    // locked ball leaves q and the chain is derived
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["coordinates"], serde_json::json!(["j1", "slide", "j4"]));
+    // with the checks of a model command's --lock, naming the joint
+    let bad = run(&[
+        "derive",
+        model,
+        "--lock",
+        "ball=0.2,-0.4,0.1,0.5",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
     assert!(
-        stderr(&o).contains("--lock ball: 4 values"),
+        stderr(&bad).contains("joint 'ball'") && stderr(&bad).contains("norm"),
         "{}",
-        stderr(&o)
+        stderr(&bad)
     );
 }
 

@@ -29,6 +29,7 @@ mod planar;
 mod priority;
 mod reference;
 mod robustness;
+mod schema;
 mod simulation;
 mod singularity_labels;
 mod sns;

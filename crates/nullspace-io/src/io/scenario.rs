@@ -449,9 +449,16 @@ pub struct ModelOptions {
     /// Gravity, m/s².
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gravity: Option<[f64; 3]>,
-    /// Joints to freeze: name → value.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub lock: BTreeMap<String, f64>,
+    /// Joints to freeze: name → value (one number for a one-DoF joint; the `nq` values of
+    /// a multi-DoF joint's configuration, `[x, y, z, qx, qy, qz, qw]` for a free-flyer;
+    /// `"neutral"` or `[]` for its neutral configuration), or an array of names, each
+    /// locked at 0 or at its neutral configuration (see [`LockValue`]).
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        deserialize_with = "de_locks"
+    )]
+    pub lock: BTreeMap<String, LockValue>,
     /// `joint` or `absolute`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coordinates: Option<String>,
@@ -465,6 +472,123 @@ pub struct ModelOptions {
     /// [`ModelDescription::planar_root`](crate::model::description::ModelDescription::planar_root)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub root: Option<String>,
+}
+
+/// The value a joint of `model_options.lock` is frozen at, as the command line's
+/// `--lock NAME=V1,…` (checked when the model is built: the count, finiteness and a unit
+/// quaternion, naming the joint).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::io::scenario::{LockValue, ModelOptions};
+/// let o: ModelOptions = toml::from_str(
+///     "lock = { root_joint = [0, 0, 1, 0, 0, 0, 1], elbow = 0.5, ball = \"neutral\" }",
+/// )
+/// .unwrap();
+/// assert_eq!(o.lock["root_joint"].values().len(), 7);
+/// assert_eq!((o.lock["elbow"].clone(), o.lock["ball"].values()), (LockValue::Value(0.5), vec![]));
+/// let names: ModelOptions = toml::from_str("lock = [\"root_joint\", \"elbow\"]").unwrap();
+/// assert_eq!(names.lock["root_joint"], LockValue::Neutral);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub enum LockValue {
+    /// A one-DoF joint's value, rad or m.
+    Value(f64),
+    /// A whole configuration, in the joint's layout (`nq` values).
+    Configuration(Vec<f64>),
+    /// The neutral configuration (0 for a one-DoF joint).
+    Neutral,
+}
+
+impl LockValue {
+    /// The values handed to
+    /// [`ModelDescription::lock_configuration`](crate::model::description::ModelDescription::lock_configuration)
+    /// (none for the neutral configuration).
+    ///
+    /// ```
+    /// assert_eq!(nullspace::io::scenario::LockValue::Value(0.3).values(), vec![0.3]);
+    /// ```
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            LockValue::Value(v) => vec![*v],
+            LockValue::Configuration(v) => v.clone(),
+            LockValue::Neutral => Vec::new(),
+        }
+    }
+}
+
+impl Serialize for LockValue {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            LockValue::Value(v) => s.serialize_f64(*v),
+            LockValue::Configuration(v) => v.serialize(s),
+            LockValue::Neutral => s.serialize_str("neutral"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for LockValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Number(f64),
+            Numbers(Vec<f64>),
+            Text(String),
+        }
+        match Raw::deserialize(d).map_err(|_| {
+            serde::de::Error::custom(
+                "a lock is a number, a list of numbers (a multi-DoF joint's configuration) or \"neutral\"",
+            )
+        })? {
+            Raw::Number(v) => Ok(LockValue::Value(v)),
+            Raw::Numbers(v) if v.is_empty() => Ok(LockValue::Neutral),
+            Raw::Numbers(v) => Ok(LockValue::Configuration(v)),
+            Raw::Text(t) if t == "neutral" => Ok(LockValue::Neutral),
+            Raw::Text(t) => Err(serde::de::Error::custom(format!(
+                "\"{t}\": a lock is a number, a list of numbers (a multi-DoF joint's configuration) or \"neutral\""
+            ))),
+        }
+    }
+}
+
+/// `model_options.lock`: a table of joints and values, or an array of joint names (each at
+/// its neutral configuration).
+fn de_locks<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<BTreeMap<String, LockValue>, D::Error> {
+    struct Locks;
+    impl<'de> serde::de::Visitor<'de> for Locks {
+        type Value = BTreeMap<String, LockValue>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(
+                f,
+                "a table {{ joint = value, … }} (a number, a list of numbers or \"neutral\") or an array of joint names"
+            )
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((k, v)) = map.next_entry::<String, LockValue>()? {
+                out.insert(k, v);
+            }
+            Ok(out)
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some(name) = seq.next_element::<String>()? {
+                out.insert(name, LockValue::Neutral);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_any(Locks)
 }
 
 /// One task as written.
@@ -1056,9 +1180,6 @@ fn apply_model_options(
     if let Some(g) = o.gravity {
         loaded.description = loaded.description.clone().gravity(g);
     }
-    for (j, v) in &o.lock {
-        loaded.description.locked.insert(j.clone(), *v);
-    }
     match o.coordinates.as_deref() {
         None => {}
         Some("joint") => loaded.description.coordinates = Some(CoordinatesDescription::joint()),
@@ -1088,6 +1209,10 @@ fn apply_model_options(
             ));
         }
     };
+    // after the root joint, which may be locked
+    for (j, v) in &o.lock {
+        loaded.description = loaded.description.clone().lock_configuration(j, v.values());
+    }
     loaded.description.inertia_policy = match o.inertias.as_deref() {
         None => loaded.description.inertia_policy,
         Some("keep") => InertiaPolicy::Keep,

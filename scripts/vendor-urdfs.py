@@ -58,7 +58,7 @@ def compare(binary, path, info):
     import numpy as np
     m = pinocchio.buildModelFromUrdf(path)
     d = m.createData()
-    ours = info["joints"]
+    ours = info["coordinate_names"]
     pin_names = [m.names[j] for j in range(1, m.njoints)]
     if m.nv == 0:
         return "no moving joints"

@@ -53,7 +53,7 @@ fn info_shows_acceleration_limits_from_limits_spec_and_file() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    let details = v["joint_details"].as_array().unwrap();
+    let details = v["joints"].as_array().unwrap();
     let limits = |i: usize| &details[i]["limits"];
     assert_eq!(limits(0)["acceleration"], 9.0);
     assert_eq!(limits(6)["acceleration"], 20.0);
@@ -61,7 +61,7 @@ fn info_shows_acceleration_limits_from_limits_spec_and_file() {
     // a model without them: null
     let o = run(&["info", "builtin:ur5", "--json"]);
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert!(v["joint_details"][0]["limits"]["acceleration"].is_null());
+    assert!(v["joints"][0]["limits"]["acceleration"].is_null());
 }
 
 #[test]
@@ -115,7 +115,7 @@ fn convert_writes_the_overridden_limits() {
     std::fs::write(&file, &text).unwrap();
     let o = run(&["info", file.to_str().unwrap(), "--json"]);
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    let elbow = &v["joint_details"][2]["limits"];
+    let elbow = &v["joints"][2]["limits"];
     assert_eq!(
         (elbow["acceleration"].as_f64(), elbow["upper"].as_f64()),
         (Some(7.0), Some(2.0))

@@ -15,7 +15,7 @@ fn info_json_lists_joints_in_q_order_and_frames() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(
-        v["joints"],
+        v["coordinate_names"],
         serde_json::json!(["joint1", "joint2", "joint3"])
     );
     assert_eq!(v["nq"], 3);

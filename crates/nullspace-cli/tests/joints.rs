@@ -18,14 +18,14 @@ fn info_lists_nq_nv_and_each_joints_indices() {
     assert!(o.status.success(), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(7), Some(6)));
-    let ball = &j["joint_details"][1];
+    let ball = &j["joints"][1];
     assert_eq!(ball["type"], "spherical");
     let sizes: Vec<u64> = ["nq", "nv", "idx_q", "idx_v"]
         .iter()
         .map(|k| ball[k].as_u64().unwrap())
         .collect();
     assert_eq!(sizes, [4, 3, 1, 1]);
-    assert_eq!(j["joints"][4], "ball.qw");
+    assert_eq!(j["coordinate_names"][4], "ball.qw");
     let text = run(&["info", &model()]);
     assert!(
         stdout(&text).contains("7 generalized coordinates (joint), 6 velocities"),
@@ -141,7 +141,7 @@ fn root_free_flyer_gives_a_floating_base() {
     assert!(o.status.success(), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(13), Some(12)));
-    let root = &j["joint_details"][0];
+    let root = &j["joints"][0];
     assert_eq!(
         (root["name"].as_str(), root["type"].as_str()),
         (Some("root_joint"), Some("floating"))

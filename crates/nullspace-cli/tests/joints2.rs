@@ -30,14 +30,14 @@ fn tool0(args: &[&str], q: &str) -> Vec<f64> {
 fn info_lists_the_root_joint_first_with_nq_and_nv() {
     let j = info(&["builtin:ur5", "--root", "free-flyer"]);
     assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(13), Some(12)));
-    let root = &j["joint_details"][0];
+    let root = &j["joints"][0];
     assert_eq!(root["name"], "root_joint");
     assert_eq!(
         (root["nq"].as_u64(), root["nv"].as_u64()),
         (Some(7), Some(6))
     );
-    assert_eq!(j["joints"][0], "root_joint.x");
-    assert_eq!(j["joints"][6], "root_joint.qw");
+    assert_eq!(j["coordinate_names"][0], "root_joint.x");
+    assert_eq!(j["coordinate_names"][6], "root_joint.qw");
 }
 
 #[test]
@@ -128,7 +128,7 @@ fn the_translation_joint_through_info_eval_and_bench() {
     let model = model.to_str().unwrap();
     let j = info(&[model]);
     assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(9), Some(8)));
-    let slider = &j["joint_details"][1];
+    let slider = &j["joints"][1];
     assert_eq!(slider["type"], "translation");
     assert_eq!(
         (slider["nq"].as_u64(), slider["nv"].as_u64()),

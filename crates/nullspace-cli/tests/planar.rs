@@ -13,7 +13,7 @@ fn root_planar_gives_a_mobile_base() {
     assert!(o.status.success(), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((j["nq"].as_u64(), j["nv"].as_u64()), (Some(10), Some(9)));
-    let root = &j["joint_details"][0];
+    let root = &j["joints"][0];
     assert_eq!(
         (root["name"].as_str(), root["type"].as_str()),
         (Some("root_joint"), Some("planar"))
@@ -22,7 +22,7 @@ fn root_planar_gives_a_mobile_base() {
         (root["nq"].as_u64(), root["nv"].as_u64()),
         (Some(4), Some(3))
     );
-    assert_eq!(j["joints"][2], "root_joint.cos");
+    assert_eq!(j["coordinate_names"][2], "root_joint.cos");
     // the base at (1, 2), turned by π/2: the tool's (x, y) turns with it, z is unchanged
     let fixed = run_stdin(
         &["eval", "builtin:ur5", "--states", "-"],

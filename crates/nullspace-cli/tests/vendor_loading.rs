@@ -191,7 +191,11 @@ fn lock_on_any_joint_of_a_mimic_chain_locks_the_chain() {
         let o = run(&["info", &f, "--lock", lock, "--json"]);
         assert!(o.status.success(), "--lock {lock}: {}", err(&o));
         let v: Value = serde_json::from_str(&out(&o)).unwrap();
-        assert_eq!(v["joints"], serde_json::json!(["w"]), "--lock {lock}");
+        assert_eq!(
+            v["coordinate_names"],
+            serde_json::json!(["w"]),
+            "--lock {lock}"
+        );
         let o = run_stdin(
             &["eval", &f, "--lock", lock, "--states", "-"],
             "{\"q\":[0.2],\"frames\":[\"lw\"]}\n",
@@ -229,14 +233,14 @@ fn limit_without_bounds_is_read_as_urdfdom_reads_it_and_said() {
     );
     let o = run(&["info", &fixture("limit_without_bounds.urdf"), "--json"]);
     let v: Value = serde_json::from_str(&out(&o)).unwrap();
-    let limits = &v["joint_details"][0]["limits"];
+    let limits = &v["joints"][0]["limits"];
     assert_eq!(
         (limits["lower"].as_f64(), limits["upper"].as_f64()),
         (Some(0.0), Some(0.0)),
         "{limits}"
     );
     // continuous: unlimited (null)
-    assert!(v["joint_details"][1]["limits"]["lower"].is_null());
+    assert!(v["joints"][1]["limits"]["lower"].is_null());
 }
 
 #[test]

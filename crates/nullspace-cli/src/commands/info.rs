@@ -67,6 +67,10 @@ fn axis_text(a: &nalgebra::Vector3<f64>) -> String {
     format!("[{:.4}, {:.4}, {:.4}]", a.x, a.y, a.z)
 }
 
+/// `info --json`: `"joints"` lists the moving joints in tree order (a root joint first),
+/// each with its type, `nq`, `nv` and the half-open ranges `"q"` and `"v"` of its entries in
+/// q and v; `"coordinate_names"` names the entries of q (`root_joint.x`, …, `qw`, then one
+/// per one-DoF joint).
 fn info_json(model: &Model, source: &str) -> serde_json::Value {
     let c = model.coordinates();
     let joints: Vec<serde_json::Value> = model
@@ -81,6 +85,8 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
                 "nv": j.model.nv(),
                 "idx_q": j.idx_q,
                 "idx_v": j.idx_v,
+                "q": [j.idx_q, j.idx_q + j.model.nq()],
+                "v": [j.idx_v, j.idx_v + j.model.nv()],
                 "axis": [j.axis.x, j.axis.y, j.axis.z],
                 "parent_body": body_name(model, j.parent),
                 "child_link": j.child_link,
@@ -122,14 +128,14 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
         "source": source,
         "nq": model.nq(),
         "nv": model.nv(),
-        "joints": model.coordinate_names(),
+        "joints": joints,
+        "coordinate_names": model.coordinate_names(),
         "coordinates": {
             "kind": c.kind,
             "theta_from_q": json_rows(&t),
             "theta_offset": c.offset.as_slice(),
             "joint_order": model.joints().iter().map(|j| j.name.clone()).collect::<Vec<_>>(),
         },
-        "joint_details": joints,
         "frames": frames,
         "bodies": bodies,
         "total_mass": model.total_mass(),

@@ -264,9 +264,10 @@ levels = [["jl", "box", "ball"], ["elbow"], ["hand"], ["posture"]]"#,
     );
 }
 
+/// The error of reading (a key refused by the typed schema) or building the scenario.
 fn build_err(text: &str) -> String {
-    let file = scenario::parse(text, "p").unwrap();
-    scenario::build(file, "p", None, &[])
+    scenario::parse(text, "p")
+        .and_then(|file| scenario::build(file, "p", None, &[]))
         .unwrap_err()
         .to_string()
 }

@@ -234,15 +234,16 @@ fn infeasible_start_and_divergence_are_reported() {
     // a point on x = 5 with a link that reaches at most... the RP robot reaches any x > 0, so
     // hold the end-effector at a point it cannot reach while its angle is fixed
     let mut file = scenario::parse(builtin::scenario_text("ex2").unwrap(), "builtin:ex2").unwrap();
-    file.constraints.push(scenario::ConstraintFile {
+    file.constraints.push(scenario::ConstraintEntry {
         name: "angle".into(),
-        kind: "joint_value".into(),
-        coordinate: Some("q1".into()),
-        value: Some(nullspace::model::description::Scalar::Number(
-            std::f64::consts::FRAC_PI_2,
-        )),
-        ..serde_json::from_str::<scenario::ConstraintFile>(r#"{"name": "x", "type": "formula"}"#)
-            .unwrap()
+        kind: nullspace::io::scenario_schema::ConstraintKindFile::JointValue(
+            nullspace::io::scenario_schema::JointValueFile {
+                coordinate: Some("q1".into()),
+                value: Some(nullspace::model::description::Scalar::Number(
+                    std::f64::consts::FRAC_PI_2,
+                )),
+            },
+        ),
     });
     let sc = scenario::build(file, "builtin:ex2", None, &[]).unwrap();
     let e = nullspace::io::run::simulate(&sc, &mut |_| {})

@@ -19,6 +19,7 @@ pub mod run;
 pub mod scenario;
 pub mod scenario_features;
 pub mod scenario_hqp;
+pub mod scenario_schema;
 pub mod scenario_tables;
 pub mod toml;
 pub mod urdf;

@@ -24,7 +24,7 @@ use crate::error::Location;
 use crate::error::check_length;
 use crate::io::LoadedDescription;
 use crate::model::Model;
-use crate::model::description::{CoordinatesDescription, InertiaPolicy, Scalar, Vec3};
+use crate::model::description::{CoordinatesDescription, InertiaPolicy, Scalar};
 pub use crate::redundancy::clik::{DEFAULT_CLIK_TOLERANCE, MAX_CLIK_STEPS};
 use crate::redundancy::{Method, PrioritySettings};
 pub use crate::reference::{TaskCommand, TimeExpr};
@@ -33,6 +33,8 @@ use crate::tasks::{Stack, Task};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+pub use super::scenario_schema::{BoundsFile, ConstraintEntry, TaskEntry};
 
 /// The format tag of scenario files.
 ///
@@ -76,13 +78,8 @@ pub struct ScenarioFile {
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub parameters: BTreeMap<String, f64>,
     /// The tasks (kinematic scenarios).
-    #[serde(
-        default,
-        skip_serializing_if = "Vec::is_empty",
-        deserialize_with = "super::scenario_features::de_tasks",
-        serialize_with = "super::scenario_features::ser_tasks"
-    )]
-    pub tasks: Vec<TaskFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tasks: Vec<TaskEntry>,
     /// The priority levels; default one level per task, in file order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stack: Option<StackFile>,
@@ -96,13 +93,8 @@ pub struct ScenarioFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clik: Option<ClikFile>,
     /// Holonomic constraints h(q) = 0 (dynamic scenarios).
-    #[serde(
-        default,
-        skip_serializing_if = "Vec::is_empty",
-        deserialize_with = "super::scenario_features::de_constraints",
-        serialize_with = "super::scenario_features::ser_constraints"
-    )]
-    pub constraints: Vec<ConstraintFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraints: Vec<ConstraintEntry>,
     /// The input u of a simulation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<InputFile>,
@@ -144,91 +136,6 @@ pub struct ReportFile {
     /// The range swept per map coordinate, `[lo, hi]` (default its joint limits, else ±π).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub map_range: BTreeMap<String, [f64; 2]>,
-}
-
-/// One holonomic constraint as written (see `docs/scenario-format.md`); which fields a kind
-/// uses is said on each field.
-///
-/// # Examples
-///
-/// ```
-/// use nullspace::{builtin, io::scenario};
-/// let ex2 = scenario::parse(builtin::scenario_text("ex2").unwrap(), "ex2").unwrap();
-/// let line = &ex2.constraints[0];
-/// assert_eq!((line.name.as_str(), line.kind.as_str()), ("line", "point_coordinate"));
-/// assert_eq!((line.frame.as_deref(), line.component.as_deref()), (Some("ee"), Some("x")));
-/// assert_eq!(line.value, Some("k".into()));
-/// assert!(line.expression.is_none() && line.frame_a.is_none());
-/// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConstraintFile {
-    /// Unique name.
-    pub name: String,
-    /// A feature of [`crate::feature`] held at a reference (a `type` of
-    /// [`crate::feature::FeatureSpec::TYPES`] that is not one of the kinds above), read by
-    /// [`super::scenario_features`]; the other fields are then unset.
-    #[serde(skip)]
-    pub feature: Option<super::scenario_features::FeatureEntry>,
-    /// `point_coordinate`, `point_on_line`, `point_on_plane`, `point_at`, `point_to_point`,
-    /// `weld`, `joint_value`, `linear` or `formula`.
-    #[serde(rename = "type")]
-    pub kind: String,
-    /// The frame (point kinds).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub frame: Option<String>,
-    /// A point in the frame, m (default its origin).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub point: Option<Vec3>,
-    /// `x`, `y` or `z` (point_coordinate); components (point_to_point, default `xyz`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub component: Option<String>,
-    /// Components of point_to_point, e.g. `"xy"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub components: Option<String>,
-    /// The value (point_coordinate, joint_value, linear).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub value: Option<Scalar>,
-    /// A point of the line (point_on_line), or of the plane (point_on_plane), world.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub through: Option<Vec3>,
-    /// The line's direction (point_on_line), world.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub direction: Option<Vec3>,
-    /// The plane's normal (point_on_plane), world.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub normal: Option<Vec3>,
-    /// The held position (point_at), world.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub position: Option<Vec3>,
-    /// First frame (point_to_point, weld).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub frame_a: Option<String>,
-    /// Point on the first frame (point_to_point).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub point_a: Option<Vec3>,
-    /// Second frame (point_to_point, weld).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub frame_b: Option<String>,
-    /// Point on the second frame (point_to_point).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub point_b: Option<Vec3>,
-    /// Placement of frame_b in frame_a when welded (weld), m and rad.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub xyz: Option<Vec3>,
-    /// Orientation of frame_b in frame_a when welded (weld), roll-pitch-yaw.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rpy: Option<Vec3>,
-    /// The coordinate (joint_value): a name or q1, q2, …
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coordinate: Option<String>,
-    /// Coefficients a (linear: a·q = value), one per coordinate.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coefficients: Option<Vec<Scalar>>,
-    /// The formula f(q) = 0 (formula), over q1, q2, … (or the coordinate names) and the
-    /// parameters.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub expression: Option<String>,
 }
 
 /// The input u of a simulation, as written.
@@ -591,102 +498,6 @@ fn de_locks<'de, D: serde::Deserializer<'de>>(
     d.deserialize_any(Locks)
 }
 
-/// One task as written.
-///
-/// # Examples
-///
-/// ```
-/// use nullspace::{builtin, io::scenario};
-/// let ex1 = scenario::parse(builtin::scenario_text("ex1").unwrap(), "ex1").unwrap();
-/// let p = &ex1.tasks[0];
-/// assert_eq!((p.name.as_str(), p.kind.as_str(), p.frame.as_deref()), ("p", "position", Some("ee")));
-/// assert_eq!(p.components.as_deref(), Some("xy"));
-/// assert_eq!(p.velocity.as_ref().unwrap()[0], "vx".into());
-/// assert!(p.point.is_none() && p.coordinates.is_none() && p.matrix.is_none());
-/// assert!(p.target.is_none() && p.gain.is_none());
-/// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskFile {
-    /// Unique name.
-    pub name: String,
-    /// A feature of [`crate::feature`] (a `type` of [`crate::feature::FeatureSpec::TYPES`]
-    /// that is not one of the kinds above), read by [`super::scenario_features`]; then only
-    /// `target`, `velocity`, `gain` and `bounds` are also set.
-    #[serde(skip)]
-    pub feature: Option<super::scenario_features::FeatureEntry>,
-    /// `position`, `orientation`, `pose`, `joint`, `com` or `linear`.
-    #[serde(rename = "type")]
-    pub kind: String,
-    /// The frame (position, orientation, pose).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub frame: Option<String>,
-    /// A point in the frame (position), m; default its origin.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub point: Option<Vec3>,
-    /// Components (position, com): `"xy"`, `"z"`, …; default `"xyz"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub components: Option<String>,
-    /// Generalized coordinates (joint): names or 1-based `q1`, `q2`…; default all.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coordinates: Option<Vec<String>>,
-    /// The matrix A of a linear task, rows.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub matrix: Option<Vec<Vec<f64>>>,
-    /// Desired value (see [`crate::tasks`]); expressions may use `t`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub target: Option<Vec<Scalar>>,
-    /// Desired task velocity ẋ_d (dimension m); expressions may use `t`. Default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<Vec<Scalar>>,
-    /// Feedback gain K on the task error (CLIK: ẋ = ẋ_d + K e), 1/s. Default 0. For an
-    /// inequality task the K of its rows `K (f_min − f) ≤ J q̇ ≤ K (f_max − f)` (required).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gain: Option<Scalar>,
-    /// Inequality `position` task: the point's chosen components within these bounds.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bounds: Option<BoundsFile>,
-    /// `plane` task: the normal (world) of the allowed side.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub normal: Option<Vec3>,
-    /// `plane` task: `n̂ · p ≥ offset`, m (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub offset: Option<Scalar>,
-    /// `distance` task: the world point, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<Vec3>,
-    /// `distance` task: at least this far, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<Scalar>,
-    /// `distance` task: at most this far, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<Scalar>,
-    /// `joint_limits` task: the margin to every position limit, rad or m (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub margin: Option<Scalar>,
-    /// `com_polygon` task: the support polygon's vertices `[x, y]` (world, m), in order.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vertices: Option<Vec<[f64; 2]>>,
-}
-
-/// `bounds = { lower = [...], upper = [...] }` of an inequality `position` task (one entry per
-/// component; `inf` / `-inf` for an open side; a missing side is open).
-///
-/// ```
-/// let b: nullspace::io::scenario::BoundsFile = toml::from_str("lower = [0.1, -inf]").unwrap();
-/// assert!(b.upper.is_none() && b.lower.unwrap().len() == 2);
-/// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoundsFile {
-    /// Lower bounds, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lower: Option<Vec<Scalar>>,
-    /// Upper bounds, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub upper: Option<Vec<Scalar>>,
-}
-
 /// Priority levels by task name.
 ///
 /// # Examples
@@ -960,7 +771,10 @@ impl Scenario {
 /// assert!(scenario::parse(v2, "x.toml").unwrap_err().to_string().contains("version"));
 /// ```
 pub fn parse(text: &str, source: &str) -> Result<ScenarioFile> {
-    let f: ScenarioFile = super::toml::from_str(text, source)?;
+    let f: ScenarioFile = super::toml::from_str(text, source).map_err(|e| {
+        // a task or constraint key its type does not take, at the key's line
+        super::scenario_schema::locate_key_error(text, source).unwrap_or(e)
+    })?;
     if f.format != FORMAT {
         return Err(Error::Parse {
             location: Location::source(source),
@@ -1246,13 +1060,12 @@ fn task_commands(
     let mut commands = Vec::new();
     let mut inequalities = Vec::new();
     for tf in &file.tasks {
-        if crate::io::scenario_hqp::is_inequality(tf) {
+        if tf.kind.is_inequality() {
             inequalities.push(crate::io::scenario_hqp::inequality_from_file(
                 tf, model, params, source,
             )?);
             continue;
         }
-        crate::io::scenario_hqp::refuse_inequality_keys(tf)?;
         let what = |field: &str| format!("task '{}' {field}", tf.name);
         let (task, dim) = super::scenario_features::task_from_file(tf, model, params, source)?;
         let velocity = match &tf.velocity {
@@ -1327,19 +1140,14 @@ fn solver_settings(
         }
     }
     if hqp.is_none() {
-        if let Some(t) = file
-            .tasks
-            .iter()
-            .find(|t| crate::io::scenario_hqp::is_inequality(t))
-        {
+        if let Some(t) = file.tasks.iter().find(|t| t.kind.is_inequality()) {
             return Err(invalid(
                 &format!("task '{}'", t.name),
                 &format!(
                     "is an inequality task ({}): it needs [solver] method = \"hqp\" (the method is \"{}\")",
-                    if t.kind == "position" {
-                        "position with bounds"
-                    } else {
-                        t.kind.as_str()
+                    match &t.kind {
+                        super::scenario_schema::TaskKindFile::Position(_) => "position with bounds",
+                        k => k.type_name(),
                     },
                     sf.method.as_deref().unwrap_or("exact")
                 ),

@@ -6,13 +6,16 @@
 //! # Examples
 //!
 //! ```
-//! use nullspace::io::scenario_hqp::is_inequality;
 //! let text = nullspace::builtin::scenario_text("ex1").unwrap();
 //! let file = nullspace::io::scenario::parse(text, "ex1").unwrap();
-//! assert!(file.tasks.iter().all(|t| !is_inequality(t)));
+//! assert!(file.tasks.iter().all(|t| !t.kind.is_inequality()));
 //! ```
 
-use super::scenario::{TaskFile, scalar_at_zero};
+use super::scenario::{TaskEntry, scalar_at_zero};
+use super::scenario_schema::{
+    ComPolygonTaskFile, DistanceTaskFile, JointLimitsTaskFile, PlaneTaskFile, PositionTaskFile,
+    TaskKindFile,
+};
 use crate::model::Model;
 use crate::model::description::{Scalar, Vec3};
 use crate::redundancy::bounds::ModelLimits;
@@ -26,70 +29,42 @@ use crate::{Error, Result};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 
-/// True for a task of the file that is an inequality task: `plane`, `distance`,
-/// `joint_limits`, `com_polygon`, or `position` with `bounds`.
-///
-/// ```
-/// let t: nullspace::io::scenario::TaskFile = toml::from_str(r#"name = "e"
-/// type = "plane""#).unwrap();
-/// assert!(nullspace::io::scenario_hqp::is_inequality(&t));
-/// ```
-pub fn is_inequality(tf: &TaskFile) -> bool {
-    matches!(
-        tf.kind.as_str(),
-        "plane" | "distance" | "joint_limits" | "com_polygon"
-    ) || ((tf.kind == "position" || tf.feature.is_some()) && tf.bounds.is_some())
-}
-
 fn invalid(what: String, message: String) -> Error {
     Error::InvalidArgument { what, message }
 }
 
-/// The keys of a task file that are present, by name (those of inequality tasks included).
-fn present_keys(tf: &TaskFile) -> [(&'static str, bool); 15] {
-    [
-        ("frame", tf.frame.is_some()),
-        ("point", tf.point.is_some()),
-        ("components", tf.components.is_some()),
-        ("coordinates", tf.coordinates.is_some()),
-        ("matrix", tf.matrix.is_some()),
-        ("target", tf.target.is_some()),
-        ("velocity", tf.velocity.is_some()),
-        ("bounds", tf.bounds.is_some()),
-        ("normal", tf.normal.is_some()),
-        ("offset", tf.offset.is_some()),
-        ("center", tf.center.is_some()),
-        ("min", tf.min.is_some()),
-        ("max", tf.max.is_some()),
-        ("margin", tf.margin.is_some()),
-        ("vertices", tf.vertices.is_some()),
-    ]
-}
-
-/// Refuses the keys of inequality tasks on an equality task (called by the scenario
-/// reader).
+/// Refuses a target or velocity on an inequality task (the reader refuses them at their
+/// line for the inequality types; this also covers a position or feature with `bounds`).
 ///
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] naming the task and the key.
 ///
 /// ```
-/// let t: nullspace::io::scenario::TaskFile = toml::from_str(r#"name = "p"
-/// type = "pose"
-/// margin = 0.1"#).unwrap();
-/// let e = nullspace::io::scenario_hqp::refuse_inequality_keys(&t).unwrap_err().to_string();
-/// assert!(e.contains("task 'p' margin"), "{e}");
+/// let t: nullspace::io::scenario::TaskEntry = toml::from_str(r#"name = "p"
+/// type = "position"
+/// frame = "ee"
+/// target = [0, 0, 0]"#).unwrap();
+/// assert!(nullspace::io::scenario_hqp::refuse_commands(&t).is_ok());
+/// let bounded = toml::from_str::<nullspace::io::scenario::TaskEntry>(r#"name = "p"
+/// type = "position"
+/// frame = "ee"
+/// bounds = { lower = [0, 0, 0] }
+/// target = [0, 0, 0]"#).unwrap_err();
+/// assert!(bounded.message().contains("task 'p' target: does not apply to a task with bounds"), "{bounded}");
 /// ```
-pub fn refuse_inequality_keys(tf: &TaskFile) -> Result<()> {
-    for (key, present) in present_keys(tf).into_iter().skip(7) {
+pub fn refuse_commands(tf: &TaskEntry) -> Result<()> {
+    if !tf.kind.is_inequality() {
+        return Ok(());
+    }
+    for (key, present) in [
+        ("target", tf.target.is_some()),
+        ("velocity", tf.velocity.is_some()),
+    ] {
         if present {
             return Err(invalid(
                 format!("task '{}' {key}", tf.name),
-                format!(
-                    "does not apply to a {} task (it is a key of the inequality tasks: \
-                     position with bounds, plane, distance, joint_limits, com_polygon)",
-                    tf.kind
-                ),
+                "does not apply to a task with bounds (an inequality task keeps a value within bounds: it has no target or velocity)".into(),
             ));
         }
     }
@@ -100,13 +75,13 @@ pub fn refuse_inequality_keys(tf: &TaskFile) -> Result<()> {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidArgument`] naming the task and the key: a key that does not apply, a
-/// missing or invalid value; an unknown frame.
+/// [`Error::InvalidArgument`] naming the task and the key for a missing value,
+/// [`Error::OutOfRange`] for a value outside its domain; an unknown frame.
 ///
 /// ```
 /// use nullspace::io::scenario_hqp::inequality_from_file;
 /// let model = nullspace::builtin::load("panda").unwrap();
-/// let t: nullspace::io::scenario::TaskFile = toml::from_str(r#"name = "floor"
+/// let t: nullspace::io::scenario::TaskEntry = toml::from_str(r#"name = "floor"
 /// type = "plane"
 /// frame = "panda_link4"
 /// normal = [0, 0, 1]
@@ -116,93 +91,44 @@ pub fn refuse_inequality_keys(tf: &TaskFile) -> Result<()> {
 /// assert_eq!((task.kind.type_name(), task.gain), ("plane", 10.0));
 /// ```
 pub fn inequality_from_file(
-    tf: &TaskFile,
+    tf: &TaskEntry,
     model: &Model,
     params: &BTreeMap<String, f64>,
     source: &str,
 ) -> Result<InequalityTask> {
-    if let Some(e) = &tf.feature {
-        return super::scenario_features::feature_inequality(tf, e, model, params, source);
+    refuse_commands(tf)?;
+    let f = Fields {
+        name: &tf.name,
+        params,
+        source,
+    };
+    if let TaskKindFile::Feature(feature) = &tf.kind {
+        return super::scenario_features::feature_inequality(tf, feature, model, params, source);
     }
-    let what = |key: &str| format!("task '{}' {key}", tf.name);
-    check_inequality_keys(tf)?;
-    let num = |s: &Scalar, key: &str| -> Result<f64> {
-        match s {
-            Scalar::Number(x) if !x.is_nan() => Ok(*x),
-            _ => scalar_at_zero(s, params, &what(key), source),
+    let gain = inequality_gain(&f, tf.gain.as_ref())?;
+    let kind = match &tf.kind {
+        TaskKindFile::Position(p) if p.bounds.is_some() => {
+            InequalityKind::PositionBounds(position_bounds(&f, p, model)?)
         }
-    };
-    let vec3 = |v: &Option<Vec3>, key: &str| -> Result<Option<Vector3<f64>>> {
-        let Some(v) = v else { return Ok(None) };
-        let mut out = Vector3::zeros();
-        for (i, s) in v.iter().enumerate() {
-            out[i] = num(s, &format!("{key}[{i}]"))?;
-            if !out[i].is_finite() {
-                return Err(invalid(what(key), format!("{}: must be finite", out[i])));
-            }
+        TaskKindFile::Plane(p) => InequalityKind::Plane(plane(&f, p, model)?),
+        TaskKindFile::Distance(d) => InequalityKind::Distance(distance(&f, d, model)?),
+        TaskKindFile::ComPolygon(c) => InequalityKind::ComPolygon(com_polygon(&f, c, model)?),
+        TaskKindFile::JointLimits(j) => InequalityKind::JointLimits(joint_limits(&f, j, model)?),
+        TaskKindFile::Position(_)
+        | TaskKindFile::Feature(_)
+        | TaskKindFile::Orientation(_)
+        | TaskKindFile::Pose(_)
+        | TaskKindFile::Joint(_)
+        | TaskKindFile::Com(_)
+        | TaskKindFile::Linear(_) => {
+            return Err(invalid(
+                f.what("type"),
+                format!(
+                    "\"{}\" without bounds is not an inequality task",
+                    tf.kind.type_name()
+                ),
+            ));
         }
-        Ok(Some(out))
-    };
-    let gain = inequality_gain(tf, &num)?;
-    let frame = || -> Result<crate::model::FrameId> {
-        let name = tf
-            .frame
-            .as_ref()
-            .ok_or_else(|| invalid(what("frame"), "is required for this task type".into()))?;
-        model.frame_id(name)
-    };
-    let point = vec3(&tf.point, "point")?.unwrap_or_else(Vector3::zeros);
-    let kind = match tf.kind.as_str() {
-        "position" => InequalityKind::PositionBounds(position_bounds(tf, frame()?, point, &num)?),
-        "plane" => {
-            let normal = vec3(&tf.normal, "normal")?
-                .ok_or_else(|| invalid(what("normal"), "is required for a plane task".into()))?;
-            if !(normal.norm() > 0.0) {
-                return Err(invalid(what("normal"), "must not be zero".into()));
-            }
-            let offset = tf.offset.as_ref().map_or(Ok(0.0), |s| num(s, "offset"))?;
-            if !offset.is_finite() {
-                return Err(invalid(what("offset"), format!("{offset}: must be finite")));
-            }
-            InequalityKind::Plane(PlaneTask {
-                frame: frame()?,
-                point,
-                normal,
-                offset,
-            })
-        }
-        "distance" => {
-            let center = vec3(&tf.center, "center")?
-                .ok_or_else(|| invalid(what("center"), "is required for a distance task".into()))?;
-            let (min, max) = distance_range(tf, &num)?;
-            InequalityKind::Distance(DistanceTask {
-                frame: frame()?,
-                point,
-                center,
-                min,
-                max,
-            })
-        }
-        "com_polygon" => {
-            let vertices = tf.vertices.as_deref().ok_or_else(|| {
-                invalid(
-                    what("vertices"),
-                    "is required for a com_polygon task: [[x, y], …] (world, m; ≥ 3, convex, \
-                     in order)"
-                        .into(),
-                )
-            })?;
-            if !(model.total_mass() > 0.0) {
-                return Err(invalid(
-                    what("type"),
-                    "com_polygon needs a model with mass (its centre of mass)".into(),
-                ));
-            }
-            InequalityKind::ComPolygon(ComPolygonTask {
-                polygon: SupportPolygon::new(vertices, &what("vertices"))?,
-            })
-        }
-        _ => InequalityKind::JointLimits(joint_limits(tf, model, &num)?),
     };
     Ok(InequalityTask {
         name: tf.name.clone(),
@@ -211,148 +137,205 @@ pub fn inequality_from_file(
     })
 }
 
-/// An error for a key of `tf` that its inequality type does not take.
-fn check_inequality_keys(tf: &TaskFile) -> Result<()> {
-    let what = |key: &str| format!("task '{}' {key}", tf.name);
-    let allowed: &[&str] = match tf.kind.as_str() {
-        "position" => &["frame", "point", "components", "bounds"],
-        "plane" => &["frame", "point", "normal", "offset"],
-        "distance" => &["frame", "point", "center", "min", "max"],
-        "com_polygon" => &["vertices"],
-        _ => &["margin"],
-    };
-    for (key, present) in present_keys(tf) {
-        if present && !allowed.contains(&key) {
-            let why = if matches!(key, "target" | "velocity") {
-                " (an inequality task keeps a value within bounds: it has no target or velocity)"
-            } else {
-                ""
-            };
-            return Err(invalid(
-                what(key),
-                format!(
-                    "does not apply to a {} inequality task{why}; its keys are {}, gain",
-                    tf.kind,
-                    allowed.join(", ")
-                ),
-            ));
+/// An inequality task's values, read with the scenario's parameters: each message names
+/// the task and the key.
+struct Fields<'a> {
+    name: &'a str,
+    params: &'a BTreeMap<String, f64>,
+    source: &'a str,
+}
+
+impl Fields<'_> {
+    fn what(&self, key: &str) -> String {
+        format!("task '{}' {key}", self.name)
+    }
+
+    /// A number (constant: an expression of `t` is refused).
+    fn num(&self, s: &Scalar, key: &str) -> Result<f64> {
+        match s {
+            Scalar::Number(x) if !x.is_nan() => Ok(*x),
+            _ => scalar_at_zero(s, self.params, &self.what(key), self.source),
         }
     }
-    Ok(())
+
+    /// A finite 3-vector, when given.
+    fn vec3(&self, v: &Option<Vec3>, key: &str) -> Result<Option<Vector3<f64>>> {
+        let Some(v) = v else { return Ok(None) };
+        let mut out = Vector3::zeros();
+        for (i, s) in v.iter().enumerate() {
+            out[i] = self.num(s, &format!("{key}[{i}]"))?;
+            if !out[i].is_finite() {
+                return Err(Error::out_of_range(
+                    self.what(key),
+                    format!("{}: must be finite", out[i]),
+                ));
+            }
+        }
+        Ok(Some(out))
+    }
+
+    /// A 3-vector that is required for this kind.
+    fn required3(&self, v: &Option<Vec3>, key: &str, kind: &str) -> Result<Vector3<f64>> {
+        self.vec3(v, key)?
+            .ok_or_else(|| invalid(self.what(key), format!("is required for a {kind} task")))
+    }
+
+    fn frame(&self, frame: &Option<String>, model: &Model) -> Result<crate::model::FrameId> {
+        let name = frame
+            .as_ref()
+            .ok_or_else(|| invalid(self.what("frame"), "is required for this task type".into()))?;
+        model.frame_id(name)
+    }
+
+    fn point(&self, p: &Option<Vec3>) -> Result<Vector3<f64>> {
+        Ok(self.vec3(p, "point")?.unwrap_or_else(Vector3::zeros))
+    }
+}
+
+fn plane(f: &Fields, p: &PlaneTaskFile, model: &Model) -> Result<PlaneTask> {
+    let normal = f.required3(&p.normal, "normal", "plane")?;
+    if !(normal.norm() > 0.0) {
+        return Err(Error::out_of_range(f.what("normal"), "must not be zero"));
+    }
+    let offset = p.offset.as_ref().map_or(Ok(0.0), |s| f.num(s, "offset"))?;
+    if !offset.is_finite() {
+        return Err(Error::out_of_range(
+            f.what("offset"),
+            format!("{offset}: must be finite"),
+        ));
+    }
+    Ok(PlaneTask {
+        frame: f.frame(&p.frame, model)?,
+        point: f.point(&p.point)?,
+        normal,
+        offset,
+    })
+}
+
+fn distance(f: &Fields, d: &DistanceTaskFile, model: &Model) -> Result<DistanceTask> {
+    let center = f.required3(&d.center, "center", "distance")?;
+    let min = d.min.as_ref().map_or(Ok(0.0), |s| f.num(s, "min"))?;
+    let max = d
+        .max
+        .as_ref()
+        .map_or(Ok(f64::INFINITY), |s| f.num(s, "max"))?;
+    if d.min.is_none() && d.max.is_none() {
+        return Err(invalid(
+            f.what("min"),
+            "a distance task needs min (at least), max (at most) or both, m".into(),
+        ));
+    }
+    if !(min >= 0.0 && min.is_finite() && max >= min) {
+        return Err(Error::out_of_range(
+            f.what("min"),
+            format!("need 0 ≤ min ≤ max (max may be inf), got min = {min}, max = {max}"),
+        ));
+    }
+    Ok(DistanceTask {
+        frame: f.frame(&d.frame, model)?,
+        point: f.point(&d.point)?,
+        center,
+        min,
+        max,
+    })
+}
+
+fn com_polygon(f: &Fields, c: &ComPolygonTaskFile, model: &Model) -> Result<ComPolygonTask> {
+    let vertices = c.vertices.as_deref().ok_or_else(|| {
+        invalid(
+            f.what("vertices"),
+            "is required for a com_polygon task: [[x, y], …] (world, m; ≥ 3, convex, in order)"
+                .into(),
+        )
+    })?;
+    if !(model.total_mass() > 0.0) {
+        return Err(Error::unsupported(
+            f.what("type"),
+            "com_polygon needs a model with mass (its centre of mass)",
+        ));
+    }
+    Ok(ComPolygonTask {
+        polygon: SupportPolygon::new(vertices, &f.what("vertices"))?,
+    })
 }
 
 /// The gain K of an inequality task: required, finite and > 0.
-fn inequality_gain(tf: &TaskFile, num: &dyn Fn(&Scalar, &str) -> Result<f64>) -> Result<f64> {
-    let what = |key: &str| format!("task '{}' {key}", tf.name);
-    let gain = match &tf.gain {
+fn inequality_gain(f: &Fields, gain: Option<&Scalar>) -> Result<f64> {
+    let gain = match gain {
         None => {
             return Err(invalid(
-                what("gain"),
+                f.what("gain"),
                 "is required for an inequality task: K > 0 in 1/s (the rows are \
                  K (f_min − f) ≤ J q̇ ≤ K (f_max − f); K = 1/dt is the one-step linearisation)"
                     .into(),
             ));
         }
-        Some(g) => num(g, "gain")?,
+        Some(g) => f.num(g, "gain")?,
     };
     if !(gain > 0.0 && gain.is_finite()) {
-        return Err(invalid(
-            what("gain"),
+        return Err(Error::out_of_range(
+            f.what("gain"),
             format!("{gain}: must be finite and > 0"),
         ));
     }
     Ok(gain)
 }
 
-/// A distance task's range (min, max), m: at least one given, 0 ≤ min ≤ max.
-fn distance_range(tf: &TaskFile, num: &dyn Fn(&Scalar, &str) -> Result<f64>) -> Result<(f64, f64)> {
-    let what = |key: &str| format!("task '{}' {key}", tf.name);
-    let min = tf.min.as_ref().map_or(Ok(0.0), |s| num(s, "min"))?;
-    let max = tf
-        .max
-        .as_ref()
-        .map_or(Ok(f64::INFINITY), |s| num(s, "max"))?;
-    if tf.min.is_none() && tf.max.is_none() {
-        return Err(invalid(
-            what("min"),
-            "a distance task needs min (at least), max (at most) or both, m".into(),
-        ));
-    }
-    if !(min >= 0.0 && min.is_finite() && max >= min) {
-        return Err(invalid(
-            what("min"),
-            format!("need 0 ≤ min ≤ max (max may be inf), got min = {min}, max = {max}"),
-        ));
-    }
-    Ok((min, max))
-}
-
-fn position_bounds(
-    tf: &TaskFile,
-    frame: crate::model::FrameId,
-    point: Vector3<f64>,
-    num: &dyn Fn(&Scalar, &str) -> Result<f64>,
-) -> Result<PositionBoundsTask> {
-    let what = |key: &str| format!("task '{}' {key}", tf.name);
-    let components = parse_components(tf.components.as_deref().unwrap_or("xyz"))
-        .map_err(|e| invalid(what("components"), e.to_string()))?;
+fn position_bounds(f: &Fields, p: &PositionTaskFile, model: &Model) -> Result<PositionBoundsTask> {
+    let components = parse_components(p.components.as_deref().unwrap_or("xyz"))
+        .map_err(|e| invalid(f.what("components"), e.to_string()))?;
     let m = components.len();
     let side = |v: &Option<Vec<Scalar>>, key: &str, default: f64| -> Result<Vec<f64>> {
         match v {
             None => Ok(vec![default; m]),
             Some(v) if v.len() != m => Err(invalid(
-                what(&format!("bounds.{key}")),
+                f.what(&format!("bounds.{key}")),
                 format!("has {} entries: need one per component ({m})", v.len()),
             )),
             Some(v) => v
                 .iter()
                 .enumerate()
-                .map(|(i, s)| num(s, &format!("bounds.{key}[{i}]")))
+                .map(|(i, s)| f.num(s, &format!("bounds.{key}[{i}]")))
                 .collect(),
         }
     };
-    let b = tf.bounds.as_ref();
+    let b = p.bounds.as_ref();
     let lower = side(&b.and_then(|b| b.lower.clone()), "lower", f64::NEG_INFINITY)?;
     let upper = side(&b.and_then(|b| b.upper.clone()), "upper", f64::INFINITY)?;
     if b.is_some_and(|b| b.lower.is_none() && b.upper.is_none()) {
         return Err(invalid(
-            what("bounds"),
+            f.what("bounds"),
             "needs lower, upper or both (m, world; inf for an open side)".into(),
         ));
     }
     for (i, (l, u)) in lower.iter().zip(&upper).enumerate() {
         if !(l <= u) || *l == f64::INFINITY || *u == f64::NEG_INFINITY {
-            return Err(invalid(
-                what("bounds"),
+            return Err(Error::out_of_range(
+                f.what("bounds"),
                 format!("component {i}: need lower ≤ upper, got [{l}, {u}]"),
             ));
         }
     }
     Ok(PositionBoundsTask {
-        frame,
-        point,
+        frame: f.frame(&p.frame, model)?,
+        point: f.point(&p.point)?,
         components,
         lower,
         upper,
     })
 }
 
-fn joint_limits(
-    tf: &TaskFile,
-    model: &Model,
-    num: &dyn Fn(&Scalar, &str) -> Result<f64>,
-) -> Result<JointLimitsTask> {
-    let what = |key: &str| format!("task '{}' {key}", tf.name);
-    let margin = tf.margin.as_ref().map_or(Ok(0.0), |s| num(s, "margin"))?;
+fn joint_limits(f: &Fields, j: &JointLimitsTaskFile, model: &Model) -> Result<JointLimitsTask> {
+    let margin = j.margin.as_ref().map_or(Ok(0.0), |s| f.num(s, "margin"))?;
     if !(margin >= 0.0 && margin.is_finite()) {
-        return Err(invalid(
-            what("margin"),
+        return Err(Error::out_of_range(
+            f.what("margin"),
             format!("{margin}: must be finite and ≥ 0 (rad or m)"),
         ));
     }
     if model.nq() != model.nv() {
-        return Err(invalid(
-            what("type"),
+        return Err(Error::unsupported(
+            f.what("type"),
             format!(
                 "joint_limits needs nq = nv (this model has nq = {}, nv = {})",
                 model.nq(),
@@ -362,15 +345,15 @@ fn joint_limits(
     }
     let l = ModelLimits::from_model(model);
     if !l.q_min.iter().chain(&l.q_max).any(|x| x.is_finite()) {
-        return Err(invalid(
-            what("type"),
-            "the model has no position limits to keep away from".into(),
+        return Err(Error::unsupported(
+            f.what("type"),
+            "the model has no position limits to keep away from",
         ));
     }
     for (i, (lo, hi)) in l.q_min.iter().zip(&l.q_max).enumerate() {
         if lo + margin > hi - margin {
-            return Err(invalid(
-                what("margin"),
+            return Err(Error::out_of_range(
+                f.what("margin"),
                 format!(
                     "{margin} leaves no room for coordinate {} (limits [{lo}, {hi}])",
                     i + 1

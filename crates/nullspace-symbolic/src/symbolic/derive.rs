@@ -768,14 +768,14 @@ fn term_sum(symbols: &Symbols, p: &Poly, point: &Point) -> f64 {
 /// over the resolved numbers when the file has none.
 struct ConstraintH<'a> {
     name: &'a str,
-    file: Option<&'a crate::io::scenario::ConstraintFile>,
+    file: Option<&'a crate::io::scenario::ConstraintEntry>,
     chain: &'a Chain,
 }
 
 impl ConstraintH<'_> {
     /// The constraint's `value`.
     fn value(&self, default: f64, symbols: &mut Symbols) -> Result<Poly> {
-        match &self.file.and_then(|f| f.value.clone()) {
+        match &self.file.and_then(|f| f.kind.value().cloned()) {
             Some(s) => scalar(s, symbols, &|| format!("constraint '{}' value", self.name)),
             None => Ok(Poly::constant(default)),
         }
@@ -809,7 +809,7 @@ impl ConstraintH<'_> {
         symbols: &mut Symbols,
     ) -> Result<[Poly; 3]> {
         let pt = self.v3(
-            self.file.and_then(|f| f.point.as_ref()),
+            self.file.and_then(|f| f.kind.point()),
             point,
             symbols,
             "point",
@@ -824,7 +824,7 @@ impl ConstraintH<'_> {
         symbols: &mut Symbols,
     ) -> Result<[Poly; 3]> {
         self.v3(
-            self.file.and_then(|f| f.through.as_ref()),
+            self.file.and_then(|f| f.kind.through()),
             fallback,
             symbols,
             "through",
@@ -841,15 +841,18 @@ impl ConstraintH<'_> {
         components: &[usize],
         symbols: &mut Symbols,
     ) -> Result<Vec<Poly>> {
-        let file = self.file;
+        let point_to_point = match self.file.map(|f| &f.kind) {
+            Some(crate::io::scenario_schema::ConstraintKindFile::PointToPoint(p)) => Some(p),
+            _ => None,
+        };
         let pa = self.v3(
-            file.and_then(|f| f.point_a.as_ref()),
+            point_to_point.and_then(|p| p.point_a.as_ref()),
             point_a,
             symbols,
             "point_a",
         )?;
         let pb = self.v3(
-            file.and_then(|f| f.point_b.as_ref()),
+            point_to_point.and_then(|p| p.point_b.as_ref()),
             point_b,
             symbols,
             "point_b",
@@ -892,7 +895,7 @@ fn dot(d: &nalgebra::Vector3<f64>, p: &[Poly; 3], o: &[Poly; 3]) -> Poly {
 /// One constraint's rows of h(q).
 fn constraint_h(
     c: &crate::constraints::Constraint,
-    file: Option<&crate::io::scenario::ConstraintFile>,
+    file: Option<&crate::io::scenario::ConstraintEntry>,
     chain: &Chain,
     symbols: &mut Symbols,
     coordinate_names: &[String],
@@ -939,7 +942,12 @@ fn constraint_h(
         } => {
             let p = h.point(frame, point, symbols)?;
             let o = h.v3(
-                file.and_then(|f| f.position.as_ref()),
+                match file.map(|f| &f.kind) {
+                    Some(crate::io::scenario_schema::ConstraintKindFile::PointAt(p)) => {
+                        p.position.as_ref()
+                    }
+                    _ => None,
+                },
                 position,
                 symbols,
                 "position",

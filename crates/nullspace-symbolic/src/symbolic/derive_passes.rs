@@ -100,7 +100,7 @@ impl Passes<'_> {
     fn task_map(
         &mut self,
         task: &crate::tasks::Task,
-        file: Option<&crate::io::scenario::TaskFile>,
+        file: Option<&crate::io::scenario::TaskEntry>,
     ) -> Result<(Option<Vec<Poly>>, Matrix, String, Poly)> {
         let (scenario, w) = (self.scenario, self.w);
         let model = &scenario.model;
@@ -118,7 +118,7 @@ impl Passes<'_> {
             } => {
                 let fname = &model.frames()[frame.0].name;
                 let point = vec3(
-                    &file.and_then(|f| f.point.clone()),
+                    &file.and_then(|f| f.kind.point().cloned()),
                     &mut self.symbols,
                     &|| format!("task '{}' point", task.name),
                 )?;

@@ -10,41 +10,7 @@ use std::path::PathBuf;
 
 /// The panda's hand sent down and forward (pose), the elbow (panda_link4) kept above
 /// z = 0.5 m, a posture below.
-const PANDA: &str = r#"
-format = "nullspace-scenario"
-version = 1
-name = "panda_elbow_plane"
-model = "builtin:panda"
-[model_options]
-lock = { panda_finger_joint1 = 0.0 }
-[[tasks]]
-name = "hand"
-type = "pose"
-frame = "panda_hand_tcp"
-target = [0.75, 0.0, 0.1, 3.14159265, 0.0, 0.0]
-gain = 4.0
-[[tasks]]
-name = "elbow"
-type = "plane"
-frame = "panda_link4"
-normal = [0, 0, 1]
-offset = 0.5
-gain = 20.0
-[[tasks]]
-name = "posture"
-type = "joint"
-target = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
-gain = 1.0
-[stack]
-levels = [["elbow"], ["hand"], ["posture"]]
-[solver]
-method = "hqp"
-[initial]
-q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
-[clik]
-duration = 1.0
-dt = 0.002
-"#;
+const PANDA: &str = include_str!("../../nullspace/tests/data/scenarios/panda_elbow_plane.toml");
 
 fn scenario(tag: &str, text: &str) -> PathBuf {
     let p = scratch_dir("hqp-scenarios").join(format!("{tag}.toml"));
@@ -181,13 +147,13 @@ fn bad_fields_exit_2_naming_the_task_and_the_field() {
             "task 'elbow': is an inequality task (plane): it needs [solver] method = \"hqp\"",
         ),
         (
-            "offset = 0.5",
-            "offset = 0.5\ntarget = [1.0]",
+            "offset = \"zmin\"",
+            "offset = \"zmin\"\ntarget = [1.0]",
             "task 'elbow' target",
         ),
         (
-            "offset = 0.5",
-            "offset = 0.5\nmin = 0.2",
+            "offset = \"zmin\"",
+            "offset = \"zmin\"\nmin = 0.2",
             "task 'elbow' min",
         ),
         ("normal = [0, 0, 1]", "", "task 'elbow' normal: is required"),

@@ -8,43 +8,11 @@ use nullspace::{Data, kinematics};
 
 /// The panda's hand driven down to z = 0.2 m (pose target) with a posture task below; the
 /// elbow (origin of panda_link4) must stay above the plane z ≥ ELBOW_Z.
-const PANDA: &str = r#"
-format = "nullspace-scenario"
-version = 1
-name = "panda_elbow_plane"
-model = "builtin:panda"
-[model_options]
-lock = { panda_finger_joint1 = 0.0 }
-[parameters]
-zmin = 0.5
-[[tasks]]
-name = "hand"
-type = "pose"
-frame = "panda_hand_tcp"
-target = [0.75, 0.0, 0.1, 3.14159265, 0.0, 0.0]
-gain = 4.0
-[[tasks]]
-name = "elbow"
-type = "plane"
-frame = "panda_link4"
-normal = [0, 0, 1]
-offset = "zmin"
-gain = 20.0
-[[tasks]]
-name = "posture"
-type = "joint"
-target = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
-gain = 1.0
-[stack]
-levels = [["elbow"], ["hand"], ["posture"]]
-[solver]
-method = "METHOD"
-[initial]
-q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
-[clik]
-duration = 2.0
-dt = 0.002
-"#;
+static PANDA: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
+    include_str!("data/scenarios/panda_elbow_plane.toml")
+        .replace("method = \"hqp\"", "method = \"METHOD\"")
+        .replace("duration = 1.0", "duration = 2.0")
+});
 
 fn panda(method: &str, zmin: f64) -> scenario::Scenario {
     let text = PANDA
@@ -209,27 +177,7 @@ fn infeasible_plane_least_violation_reported() {
 fn other_inequality_kinds_run_and_hold() {
     let text = PANDA.replace("METHOD", "hqp").replace(
         "[stack]\nlevels = [[\"elbow\"], [\"hand\"], [\"posture\"]]",
-        r#"[[tasks]]
-name = "box"
-type = "position"
-frame = "panda_hand_tcp"
-components = "z"
-bounds = { lower = [0.3] }
-gain = 20.0
-[[tasks]]
-name = "ball"
-type = "distance"
-frame = "panda_link4"
-center = [0, 0, 0.333]
-min = 0.3
-gain = 20.0
-[[tasks]]
-name = "jl"
-type = "joint_limits"
-margin = 0.05
-gain = 10.0
-[stack]
-levels = [["jl", "box", "ball"], ["elbow"], ["hand"], ["posture"]]"#,
+        include_str!("data/scenarios/panda_inequality_tasks.toml"),
     );
     let file = scenario::parse(&text, "p").unwrap();
     let sc = scenario::build(file, "p", None, &[]).unwrap();

@@ -748,57 +748,12 @@ q = [0, 0, 1, 0, 0, -1.2, 1.2, 0, 0, 0]
 fn clik_hqp_steps_do_not_allocate() {
     use nullspace::redundancy::clik::ClikStepper;
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let text = r#"
-format = "nullspace-scenario"
-version = 1
-name = "panda_hqp"
-model = "builtin:panda"
-[model_options]
-lock = { panda_finger_joint1 = 0.0 }
-[[tasks]]
-name = "hand"
-type = "pose"
-frame = "panda_hand_tcp"
-target = [0.75, 0.0, 0.1, 3.14159265, 0.0, 0.0]
-gain = 4.0
-[[tasks]]
-name = "elbow"
-type = "plane"
-frame = "panda_link4"
-normal = [0, 0, 1]
-offset = 0.6
-gain = 20.0
-[[tasks]]
-name = "floor"
-type = "position"
-frame = "panda_hand_tcp"
-components = "z"
-bounds = { lower = [0.2] }
-gain = 20.0
-[[tasks]]
-name = "ball"
-type = "distance"
-frame = "panda_link4"
-center = [0, 0, 0.333]
-min = 0.2
-gain = 20.0
-[[tasks]]
-name = "jl"
-type = "joint_limits"
-margin = 0.05
-gain = 10.0
-[[tasks]]
-name = "posture"
-type = "joint"
-target = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
-gain = 1.0
-[stack]
-levels = [["jl", "elbow", "ball"], ["floor", "hand"], ["posture"]]
-[solver]
-method = "hqp"
-[initial]
-q = [0, -0.3, 0, -2.0, 0, 1.8, 0.8]
-"#;
+    // the scenario of tests/hqp_scenarios.rs with every inequality kind
+    let text = include_str!("data/scenarios/panda_elbow_plane.toml").replace(
+        "[stack]\nlevels = [[\"elbow\"], [\"hand\"], [\"posture\"]]",
+        include_str!("data/scenarios/panda_inequality_tasks.toml"),
+    );
+    let text = text.as_str();
     let sc = nullspace::io::scenario::build(
         nullspace::io::scenario::parse(text, "t").unwrap(),
         "t",

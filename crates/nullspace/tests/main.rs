@@ -32,6 +32,7 @@ mod priority;
 mod pycore;
 mod reference;
 mod robustness;
+mod schema;
 mod simulation;
 mod singularity_labels;
 mod sns;

@@ -902,8 +902,11 @@ fn joint_value_feature(
     }
     check_scalar(name, "value", value)?;
     // the joint feature indexes v on a model with a multi-DoF joint (q = v otherwise)
-    let column =
-        crate::feature::columns::require_column(model, &format!("constraint '{name}'"), coordinate)?;
+    let column = crate::feature::columns::require_column(
+        model,
+        &format!("constraint '{name}'"),
+        coordinate,
+    )?;
     Ok(FeatureKind::Joint(Joint {
         coordinates: vec![column],
     }))

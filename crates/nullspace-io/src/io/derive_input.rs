@@ -15,6 +15,7 @@
 //! ```
 
 use super::scenario::Scenario;
+use super::scenario_schema::ConstraintKindFile;
 use crate::Result;
 use nullspace_symbolic::symbolic::{DerivationConstraint, DerivationInput, SymbolicTerms};
 
@@ -39,7 +40,7 @@ pub fn from_scenario(scenario: &Scenario) -> DerivationInput {
                     .tasks
                     .iter()
                     .find(|t| t.name == task.name)
-                    .and_then(|t| t.point.clone()),
+                    .and_then(|t| t.kind.point().cloned()),
                 ..SymbolicTerms::default()
             })
             .collect(),
@@ -50,15 +51,26 @@ pub fn from_scenario(scenario: &Scenario) -> DerivationInput {
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let terms = match scenario.file.constraints.get(i) {
-                Some(f) => SymbolicTerms {
-                    value: f.value.clone(),
-                    point: f.point.clone(),
-                    through: f.through.clone(),
-                    position: f.position.clone(),
-                    point_a: f.point_a.clone(),
-                    point_b: f.point_b.clone(),
-                },
+            let terms = match scenario.file.constraints.get(i).map(|f| &f.kind) {
+                Some(kind) => {
+                    let (point_a, point_b) = match kind {
+                        ConstraintKindFile::PointToPoint(p) => {
+                            (p.point_a.clone(), p.point_b.clone())
+                        }
+                        _ => (None, None),
+                    };
+                    SymbolicTerms {
+                        value: kind.value().cloned(),
+                        point: kind.point().cloned(),
+                        through: kind.through().cloned(),
+                        position: match kind {
+                            ConstraintKindFile::PointAt(p) => p.position.clone(),
+                            _ => None,
+                        },
+                        point_a,
+                        point_b,
+                    }
+                }
                 None => SymbolicTerms::default(),
             };
             DerivationConstraint::new(c.clone()).with_terms(terms)

@@ -12,6 +12,15 @@ mod errors;
 mod kinematics;
 mod model;
 
+mod analyze;
+mod constrained;
+mod derive;
+mod ik;
+mod scenario;
+mod simulate;
+mod solvers;
+mod tasks;
+
 use pyo3::prelude::*;
 
 /// The native module (`nullspace._native`): everything is re-exported by `nullspace`.
@@ -25,5 +34,13 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     batch::register(m)?;
     // the high-level API (tasks, solvers, analyze, constraints, simulate, ik, derive,
     // scenarios) registers below, one line per file
+    tasks::register(m)?;
+    solvers::register(m)?;
+    analyze::register(m)?;
+    constrained::register(m)?;
+    simulate::register(m)?;
+    ik::register(m)?;
+    derive::register(m)?;
+    scenario::register(m)?;
     Ok(())
 }

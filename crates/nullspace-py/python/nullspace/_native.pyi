@@ -112,3 +112,6 @@ def potential_energy(model: Model, data: Data, q: ArrayLike) -> float:
 # ---------------------------------------------------------------- batch (batch.rs)
 
 # ---------------------------------------------------------------- high-level API
+
+# the high-level half (pyhigh): tasks, solvers, analyze, constraints, simulate, ik, derive, scenarios
+from ._high import *  # noqa: F401,F403

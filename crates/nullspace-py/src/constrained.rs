@@ -36,17 +36,7 @@ pub struct Constraint {
 }
 
 fn v3(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Vector3<f64>> {
-    let Some(obj) = obj else {
-        return Ok(Vector3::zeros());
-    };
-    let v = vector(obj, name)?;
-    match v.as_slice() {
-        [x, y, z] => Ok(Vector3::new(*x, *y, *z)),
-        other => Err(argument(format!(
-            "{name}: expected 3 values (x, y, z), got {}",
-            other.len()
-        ))),
-    }
+    crate::tasks::point3(obj, name).map(Vector3::from)
 }
 
 fn component(obj: &Bound<'_, PyAny>) -> PyResult<usize> {

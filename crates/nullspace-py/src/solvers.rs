@@ -33,8 +33,11 @@ use crate::tasks::Stack;
 pub struct SolveResult {
     /// The method used.
     method: String,
-    /// ``"ok"`` (priority), ``"achieved"`` / ``"scaled"`` / ``"infeasible"`` (SNS), the
-    /// worst level's ``"optimal"`` / ``"infeasible"`` / ``"iteration_limit"`` (HQP).
+    /// Priority solvers: ``"ok"``, or ``"rank_deficient"`` when a level has less rank than
+    /// its rows and the freedom left allow (a singularity). SNS: ``"ok"`` (every scale 1),
+    /// ``"scaled"`` (a level scaled to fit the box) or ``"infeasible"``. HQP: the worst
+    /// level's ``"optimal"``, ``"infeasible"`` (a nonzero slack: the level cannot be met) or
+    /// ``"iteration_limit"``.
     status: String,
     /// Task scale factor s_k of each level (1.0 for the priority solvers and HQP).
     scales: Vec<f64>,
@@ -245,7 +248,14 @@ fn priority(
             ],
         )?)?;
     }
-    let full = solver.reports().iter().all(|r| r.rank == r.dim);
+    // a level short of the rank its rows and the freedom left allow (an over-determined
+    // level, such as a posture below a pose, is not)
+    let mut freedom = stack.inner.nv();
+    let mut full = true;
+    for r in solver.reports() {
+        full &= r.rank >= r.dim.min(freedom);
+        freedom = freedom.saturating_sub(r.rank);
+    }
     Ok(Solved {
         x,
         result: SolveResult {
@@ -306,10 +316,10 @@ fn sns(
     let reports = solver.reports();
     let status = if reports.iter().any(|r| r.infeasible) {
         "infeasible"
-    } else if reports.iter().all(|r| r.achieved) {
-        "achieved"
-    } else {
+    } else if reports.iter().any(|r| r.scale < 1.0) {
         "scaled"
+    } else {
+        "ok"
     };
     Ok(Solved {
         x,

@@ -75,7 +75,8 @@ fn components(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<usize>> {
     })
 }
 
-fn point3(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<[f64; 3]> {
+/// A 3-vector argument (`None`: zero).
+pub(crate) fn point3(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<[f64; 3]> {
     let Some(obj) = obj else {
         return Ok([0.0; 3]);
     };

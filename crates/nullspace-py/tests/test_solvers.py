@@ -35,6 +35,13 @@ def test_exam_task_priority_solution_matches_the_reference():
         # the primary task is met exactly
         J1 = stack.evaluate(q)["p"]["jacobian"]
         assert np.allclose(J1 @ dq, case["v_d"], atol=1e-12)
+    # at an algorithmic singularity (q2 = q1) level 2 loses its rank
+    _, singular = ns.solve(stack, [0.4, 0.4, 1.0], [[0.1, 0.0], [0.1]])
+    assert singular.status == "rank_deficient"
+    # a posture below a reach is over-determined, not rank deficient
+    posture = ns.Stack(model, [ns.Task.position("p", "ee", components="xy"), ns.Task.joint("j", [0, 1, 2])])
+    _, over = ns.solve(posture, [0.3, 1.0, -0.4], [[0.1, 0.0], [0.0, 0.0, 0.0]])
+    assert over.status == "ok"
 
 
 def test_evaluate_gives_the_exam_jacobians():
@@ -90,7 +97,7 @@ def test_sns_keeps_the_bounds_and_scales_the_task():
     # from the model's limits over dt: the velocity box
     alone = ns.Stack(model, [hand])
     dq, r = ns.solve(alone, q, [[0.01, 0.0, 0.0]], method="osns", dt=0.01)
-    assert r.status == "achieved" and r.scales == [1.0] and not r.saturated
+    assert r.status == "ok" and r.scales == [1.0] and not r.saturated
 
 
 def test_sns_at_the_acceleration_level():

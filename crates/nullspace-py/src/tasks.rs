@@ -17,7 +17,7 @@ use nullspace::redundancy::hqp_tasks::{
 };
 use nullspace::tasks::{self as lib, TaskKind};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::convert::{batch, mat_out, vec_out, vector};
 use crate::errors::{IntoPy, argument};
@@ -150,6 +150,75 @@ impl Task {
         Ok(match &self.target {
             Some(t) => task.with_target(t.clone()),
             None => task,
+        })
+    }
+
+    /// The constructor and arguments that rebuild this task (for pickling).
+    fn recipe<'py>(&self, py: Python<'py>) -> PyResult<(&'static str, Bound<'py, PyTuple>)> {
+        let (n, t) = (self.name.clone(), self.target.clone());
+        let number = |s: &nullspace::model::description::Scalar| match s {
+            nullspace::model::description::Scalar::Number(x) => Ok(*x),
+            other => Err(argument(format!(
+                "task '{}': cannot pickle {other:?}",
+                self.name
+            ))),
+        };
+        let vec3 = |v: &Option<nullspace::model::description::Vec3>| -> PyResult<Vec<f64>> {
+            match v {
+                Some(v) => v.iter().map(number).collect(),
+                None => Ok(vec![0.0; 3]),
+            }
+        };
+        Ok(match &self.def {
+            Def::Position {
+                frame,
+                point,
+                components,
+            } => (
+                "position",
+                (n, frame, components.clone(), point.to_vec(), t).into_pyobject(py)?,
+            ),
+            Def::Orientation(frame) => ("orientation", (n, frame, t).into_pyobject(py)?),
+            Def::Pose(frame) => ("pose", (n, frame, t).into_pyobject(py)?),
+            Def::Joint(c) => {
+                let list = PyList::empty(py);
+                for c in c {
+                    match c {
+                        Coordinate::Index(i) => list.append(*i)?,
+                        Coordinate::Name(s) => list.append(s)?,
+                    }
+                }
+                ("joint", (n, list, t).into_pyobject(py)?)
+            }
+            Def::CenterOfMass(c) => ("com", (n, c.clone(), t).into_pyobject(py)?),
+            Def::Linear(m) => {
+                let rows: Vec<Vec<f64>> =
+                    m.row_iter().map(|r| r.iter().copied().collect()).collect();
+                ("linear", (n, rows, t).into_pyobject(py)?)
+            }
+            Def::Feature(FeatureSpec::RelativePosition(r)) => (
+                "relative_position",
+                (
+                    n,
+                    &r.frame,
+                    &r.relative_to,
+                    r.components.clone(),
+                    vec3(&r.point)?,
+                    vec3(&r.relative_point)?,
+                    t,
+                )
+                    .into_pyobject(py)?,
+            ),
+            Def::Feature(FeatureSpec::Formula(f)) => {
+                ("formula", (n, &f.expression, t).into_pyobject(py)?)
+            }
+            Def::Feature(other) => {
+                return Err(argument(format!(
+                    "task '{}': cannot pickle a {} feature",
+                    self.name,
+                    other.type_name()
+                )));
+            }
         })
     }
 
@@ -325,6 +394,13 @@ impl Task {
     #[getter]
     fn target(&self) -> Option<Vec<f64>> {
         self.target.clone()
+    }
+
+    /// Pickling: the constructor call that rebuilds the task.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let (ctor, args) = self.recipe(py)?;
+        let f = py.get_type::<Task>().getattr(ctor)?;
+        PyTuple::new(py, [f.into_any(), args.into_any()])
     }
 
     /// The same task with another target.
@@ -628,6 +704,61 @@ impl Inequality {
         &self.name
     }
 
+    /// Pickling: the constructor call that rebuilds the inequality.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let (n, g) = (self.name.clone(), self.gain);
+        let opt = |v: &[f64]| -> Vec<Option<f64>> {
+            v.iter().map(|x| x.is_finite().then_some(*x)).collect()
+        };
+        let (ctor, args) = match &self.def {
+            IneqDef::Plane {
+                frame,
+                point,
+                normal,
+                offset,
+            } => (
+                "plane",
+                (n, frame, normal.to_vec(), *offset, point.to_vec(), g).into_pyobject(py)?,
+            ),
+            IneqDef::Distance {
+                frame,
+                point,
+                center,
+                min,
+                max,
+            } => (
+                "distance",
+                (n, frame, center.to_vec(), *min, *max, point.to_vec(), g).into_pyobject(py)?,
+            ),
+            IneqDef::Position {
+                frame,
+                point,
+                components,
+                lower,
+                upper,
+            } => (
+                "position",
+                (
+                    n,
+                    frame,
+                    opt(lower),
+                    opt(upper),
+                    components.clone(),
+                    point.to_vec(),
+                    g,
+                )
+                    .into_pyobject(py)?,
+            ),
+            IneqDef::JointLimits(m) => ("joint_limits", (n, *m, g).into_pyobject(py)?),
+            IneqDef::Bounded { task, lower, upper } => (
+                "bounds",
+                (task.clone(), opt(lower), opt(upper), g).into_pyobject(py)?,
+            ),
+        };
+        let f = py.get_type::<Inequality>().getattr(ctor)?;
+        PyTuple::new(py, [f.into_any(), args.into_any()])
+    }
+
     fn __repr__(&self) -> String {
         let what = match &self.def {
             IneqDef::Plane { frame, offset, .. } => {
@@ -660,8 +791,24 @@ pub struct Stack {
     pub(crate) inner: lib::Stack,
     /// The HQP levels (equality level and inequalities), for `method="hqp"`.
     pub(crate) layout: HqpLayout,
-    /// The Python tasks, in the order given.
+    /// The names of the items (tasks and inequalities), in the order given.
     items: Vec<String>,
+    /// What the stack was made of, to pickle it (`None` for a scenario's stack).
+    source: Option<Source>,
+}
+
+/// The Python items of a stack and its levels as indices into them.
+struct Source {
+    objects: Vec<Py<PyAny>>,
+    groups: Vec<Vec<usize>>,
+}
+
+/// What [`build_stack`] makes of the items and levels.
+struct Built {
+    stack: lib::Stack,
+    layout: HqpLayout,
+    names: Vec<String>,
+    groups: Vec<Vec<usize>>,
 }
 
 /// The index in `names` of a level entry (a name or an index).
@@ -695,7 +842,7 @@ fn build_stack(
     model: &nullspace::Model,
     tasks: &Bound<'_, PyList>,
     levels: Option<&Bound<'_, PyList>>,
-) -> PyResult<(lib::Stack, HqpLayout, Vec<String>)> {
+) -> PyResult<Built> {
     enum Item {
         Eq(usize),
         Ineq(usize),
@@ -753,7 +900,12 @@ fn build_stack(
         levels: hqp_levels,
         inequalities: ineq,
     };
-    Ok((stack, layout, names))
+    Ok(Built {
+        stack,
+        layout,
+        names,
+        groups,
+    })
 }
 
 #[pymethods]
@@ -766,13 +918,34 @@ impl Stack {
         levels: Option<&Bound<'_, PyList>>,
     ) -> PyResult<Stack> {
         let model = model.get().inner.clone();
-        let (inner, layout, items) = build_stack(&model, tasks, levels)?;
+        let built = build_stack(&model, tasks, levels)?;
+        let objects = tasks.iter().map(Bound::unbind).collect();
         Ok(Stack {
             model,
-            inner,
-            layout,
-            items,
+            inner: built.stack,
+            layout: built.layout,
+            items: built.names,
+            source: Some(Source {
+                objects,
+                groups: built.groups,
+            }),
         })
+    }
+
+    /// Pickling: the model, the tasks and the levels (a scenario's stack does not pickle:
+    /// pickle the scenario's file path and load it again).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let Some(Source { objects, groups }) = &self.source else {
+            return Err(argument(
+                "a scenario's stack does not pickle: build it with Stack(model, tasks, levels)",
+            ));
+        };
+        let model = Model {
+            inner: self.model.clone(),
+        };
+        let items = PyList::new(py, objects.iter().map(|o| o.bind(py)))?;
+        let args = (model, items, groups.clone()).into_pyobject(py)?;
+        PyTuple::new(py, [py.get_type::<Stack>().into_any(), args.into_any()])
     }
 
     /// The names of the equality tasks, in order.
@@ -868,6 +1041,7 @@ impl Stack {
             inner,
             layout,
             items,
+            source: None,
         }
     }
 

@@ -48,3 +48,34 @@ def test_bad_stacks():
         ns.Task.position("p", "ee", components="w")
     with pytest.raises(ns.ArgumentError, match="two tasks are named"):
         ns.Stack(model, [a, a])
+
+
+def test_tasks_inequalities_and_stacks_pickle():
+    import pickle
+
+    model = ns.Model.builtin("planar3r-absolute")
+    items = [
+        ns.Inequality.position("floor", "ee", lower=[0.2], upper=[None], components="y"),
+        ns.Task.position("p", "ee", components="xy", target=[1.5, 0.5]),
+        ns.Task.joint("j", [0], target=[0.3]),
+        ns.Task.formula("f", "q1 + q3"),
+        ns.Inequality.bounds(ns.Task.joint("b", [2]), lower=[-1.0], upper=[1.0]),
+    ]
+    stack = ns.Stack(model, items, levels=[["floor", "p"], ["j", "f", "b"]])
+    again = pickle.loads(pickle.dumps(stack))
+    assert repr(again) == repr(stack) and again.task_names == stack.task_names
+    q = np.array([0.3, 0.9, -0.2])
+    a, b = stack.evaluate(q), again.evaluate(q)
+    for name in stack.task_names:
+        assert np.array_equal(a[name]["jacobian"], b[name]["jacobian"])
+        assert np.array_equal(a[name]["error"], b[name]["error"])
+    box = (-np.ones(3), np.ones(3))
+    dq1, _ = ns.solve(stack, q, [[0.1, 0.0], [0.0], [0.0]], method="hqp", bounds=box)
+    dq2, _ = ns.solve(again, q, [[0.1, 0.0], [0.0], [0.0]], method="hqp", bounds=box)
+    assert np.array_equal(dq1, dq2)
+    qs = np.random.default_rng(3).uniform(-2, 2, (50, 3))
+    plain = ns.Stack(model, items[1:2] + items[2:3])
+    assert np.array_equal(ns.analyze_batch(pickle.loads(pickle.dumps(plain)), qs)["det"],
+                          ns.analyze_batch(plain, qs)["det"], equal_nan=True)
+    with pytest.raises(ns.ArgumentError, match="pickle"):
+        pickle.dumps(ns.Scenario.builtin("ex1").stack)

@@ -6,13 +6,13 @@
 //! Chiaverini 1997).
 //!
 //! `analyze_batch` runs the analysis over an (N, nq) array of configurations across cores
-//! (rayon, one workspace per worker), with the GIL released, and returns arrays.
+//! (`nullspace::batch::map_rows`: rayon, one workspace per worker), with the GIL released,
+//! and returns arrays.
 
 use nullspace::singularity::{self, AnalysisSettings, StackAnalysis};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 
 use crate::convert::{batch, mat_out, rows_out, vec_out};
 use crate::errors::{IntoPy, argument, to_py};
@@ -192,36 +192,12 @@ const KINDS: [&str; 4] = [
     "algorithmic_singular",
 ];
 
-/// One configuration's numbers in `analyze_batch`.
-struct Row {
-    /// Index into [`KINDS`].
-    kind: i8,
-    /// σ_min of each level.
-    sigma: Vec<f64>,
-    /// det J_E (NaN unless square).
-    det: f64,
-    /// The classification's condition number.
-    condition: f64,
-}
-
-fn row(a: &StackAnalysis) -> Row {
-    let kind = KINDS
-        .iter()
-        .position(|k| *k == a.classification.kind.as_str())
-        .unwrap_or(0) as i8;
-    Row {
-        kind,
-        sigma: a.levels.iter().map(|l| l.projected_sigma_min).collect(),
-        det: a.extended.det.unwrap_or(f64::NAN),
-        condition: a.classification.condition_number,
-    }
-}
-
 /// The analysis of `stack` at every row of `qs` (N, nq), across cores with the GIL
-/// released: a dict of arrays ``kind`` (N, int8 codes into ``kinds``), ``kinds`` (the names),
-/// ``sigma_min`` (N, levels: σ_min of J_k P_{k−1}), ``condition_number`` (N: of the
-/// classification) and ``det`` (N: det J_E, NaN unless square). `threads`: the number of
-/// worker threads (default: rayon's global pool).
+/// released (``nullspace::batch::map_rows``: rayon, one workspace per worker): a dict of
+/// arrays ``kind`` (N, int8 codes into ``kinds``), ``kinds`` (the names), ``sigma_min`` (N,
+/// levels: σ_min of J_k P_{k−1}), ``condition_number`` (N: of the classification) and
+/// ``det`` (N: det J_E, NaN unless square). `threads`: the number of worker threads
+/// (default: rayon's global pool).
 #[pyfunction]
 #[pyo3(signature = (stack, qs, rank_tolerance=1e-9, near_singular_ratio=1e-3, threads=None))]
 pub(crate) fn analyze_batch<'py>(
@@ -240,49 +216,41 @@ pub(crate) fn analyze_batch<'py>(
             qs.cols
         )));
     }
-    let values = qs.values();
+    let (values, n) = (qs.values(), qs.rows);
     let settings = settings(rank_tolerance, near_singular_ratio);
     let (model, inner) = (&stack.model, &stack.inner);
-    let work = || -> nullspace::Result<Vec<Row>> {
-        values
-            .par_chunks(nq.max(1))
-            .map_init(
-                || (nullspace::Data::new(model), inner.state(model)),
-                |(data, state), q| {
-                    inner.evaluate(model, data, state, q, None)?;
-                    let a = singularity::analyze(inner, state, &settings)?;
-                    Ok(row(&a))
-                },
-            )
-            .collect()
-    };
-    let rows = py
-        .detach(|| match threads {
-            Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| nullspace::Error::InvalidArgument {
-                    what: "threads".into(),
-                    message: e.to_string(),
-                })
-                .and_then(|pool| pool.install(work)),
-            None => work(),
-        })
-        .map_err(to_py)?;
     let levels = inner.levels().len();
-    let n = rows.len();
-    let kind: Vec<i8> = rows.iter().map(|r| r.kind).collect();
-    let sigma: Vec<f64> = rows.iter().flat_map(|r| r.sigma.iter().copied()).collect();
-    let det: Vec<f64> = rows.iter().map(|r| r.det).collect();
-    let cond: Vec<f64> = rows.iter().map(|r| r.condition).collect();
-    let out = PyDict::new(py);
-    out.set_item("kind", PyArray1::from_vec(py, kind))?;
-    out.set_item("kinds", KINDS.to_vec())?;
+    // per row: kind code, condition number, det J_E, then σ_min of each level
+    let width = 3 + levels;
+    let mut out = vec![0.0; n * width];
+    py.detach(|| {
+        nullspace::batch::map_rows(model, n, &mut out, width, threads, |model, data, i, row| {
+            let mut state = inner.state(model);
+            let q = values.get(i * nq..(i + 1) * nq).unwrap_or(&[]);
+            inner.evaluate(model, data, &mut state, q, None)?;
+            let a = singularity::analyze(inner, &state, &settings)?;
+            let kind = a.classification.kind.as_str();
+            row[0] = KINDS.iter().position(|k| *k == kind).unwrap_or(0) as f64;
+            row[1] = a.classification.condition_number;
+            row[2] = a.extended.det.unwrap_or(f64::NAN);
+            for (slot, l) in row[3..].iter_mut().zip(&a.levels) {
+                *slot = l.projected_sigma_min;
+            }
+            Ok(())
+        })
+    })
+    .map_err(to_py)?;
+    let column = |c: usize| -> Vec<f64> { out.chunks(width).map(|r| r[c]).collect() };
+    let kind: Vec<i8> = column(0).iter().map(|&k| k as i8).collect();
+    let sigma: Vec<f64> = out.chunks(width).flat_map(|r| r[3..].to_vec()).collect();
+    let result = PyDict::new(py);
+    result.set_item("kind", PyArray1::from_vec(py, kind))?;
+    result.set_item("kinds", KINDS.to_vec())?;
     let sigma: Bound<'py, PyArray2<f64>> = rows_out(py, sigma, n, levels)?;
-    out.set_item("sigma_min", sigma)?;
-    out.set_item("condition_number", PyArray1::from_vec(py, cond))?;
-    out.set_item("det", PyArray1::from_vec(py, det))?;
-    Ok(out)
+    result.set_item("sigma_min", sigma)?;
+    result.set_item("condition_number", PyArray1::from_vec(py, column(1)))?;
+    result.set_item("det", PyArray1::from_vec(py, column(2)))?;
+    Ok(result)
 }
 
 /// Registers `analyze`, `analyze_batch` and `Analysis`.

@@ -1,12 +1,13 @@
-"""The type stubs of the high-level API (python/nullspace/_high.pyi) name every class and
-function the native module has, and only those, with their methods; each has a docstring."""
+"""The type stubs of the high-level API (the pyhigh section of python/nullspace/_native.pyi)
+name every class and function of the high-level half, with their methods and attributes;
+each has a docstring."""
 
 import ast
 import pathlib
 
 import nullspace._native as native
 
-STUB = pathlib.Path(__file__).resolve().parents[1] / "python" / "nullspace" / "_high.pyi"
+STUB = pathlib.Path(__file__).resolve().parents[1] / "python" / "nullspace" / "_native.pyi"
 HIGH = ["Task", "Inequality", "Stack", "SolveResult", "solve", "Analysis", "analyze",
         "analyze_batch", "Constraint", "ConstraintSet", "ConstrainedDynamics",
         "constrained_dynamics", "SimulationResult", "simulate", "IkResult", "ik", "ik_stack",
@@ -16,8 +17,9 @@ HIGH = ["Task", "Inequality", "Stack", "SolveResult", "solve", "Analysis", "anal
 def test_stubs_match_the_module():
     tree = ast.parse(STUB.read_text())
     defined = {n.name: n for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
-    assert sorted(defined) == sorted(HIGH)
-    for name, node in defined.items():
+    assert set(HIGH) <= set(defined)
+    for name in HIGH:
+        node = defined[name]
         obj = getattr(native, name)
         assert (obj.__doc__ or "").strip(), name
         if isinstance(node, ast.ClassDef):

@@ -28,7 +28,8 @@ use crate::model::Model;
 
 /// One holonomic constraint h(q) = 0 (frames by name). Make one with
 /// ``Constraint.point_coordinate`` (the exam's x = k), ``point_on_line``, ``point_on_plane``,
-/// ``point_at_position``, ``point_to_point``, ``joint_value``, ``linear`` or ``formula``.
+/// ``point_at_position``, ``point_to_point``, ``weld``, ``joint_value``, ``linear`` or
+/// ``formula``.
 #[pyclass(module = "nullspace", frozen)]
 #[derive(Debug, Clone)]
 pub struct Constraint {
@@ -152,6 +153,41 @@ impl Constraint {
             frame_b,
             point_b: v3(point_b, "point_b")?,
             components: nullspace::tasks::parse_components(components).py()?,
+        };
+        Ok(make(name, kind))
+    }
+
+    /// Frame `frame_b` welded to `frame_a` (6 rows) at the relative placement `offset`
+    /// (``a_from_b`` as a 4×4 homogeneous matrix; default the identity).
+    #[staticmethod]
+    #[pyo3(signature = (name, frame_a, frame_b, offset=None))]
+    fn weld(
+        name: String,
+        frame_a: String,
+        frame_b: String,
+        offset: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Constraint> {
+        let offset = match offset {
+            None => nullspace::spatial::Transform::identity(),
+            Some(m) => {
+                let m = crate::convert::batch(m, "offset")?;
+                if (m.rows, m.cols) != (4, 4) {
+                    return Err(argument(format!(
+                        "offset: expected a 4×4 homogeneous matrix, got ({}, {})",
+                        m.rows, m.cols
+                    )));
+                }
+                let h = DMatrix::from_row_slice(4, 4, m.values());
+                nullspace::spatial::Transform::new(
+                    h.fixed_view::<3, 3>(0, 0).into_owned(),
+                    h.fixed_view::<3, 1>(0, 3).into_owned(),
+                )
+            }
+        };
+        let kind = ConstraintKind::Weld {
+            frame_a,
+            frame_b,
+            offset,
         };
         Ok(make(name, kind))
     }

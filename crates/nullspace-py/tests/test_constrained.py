@@ -67,3 +67,20 @@ def test_constraint_errors_name_the_problem():
     cs = ns.ConstraintSet(model, [on_line(0.8)])
     with pytest.raises(ns.ArgumentError, match="method"):
         ns.constrained_dynamics(cs, [0.3, 1.0], [0, 0], [0, 0], method="magic")
+
+
+def test_weld_holds_a_closed_chain_at_its_placement():
+    # the ur5's tool welded to the world at its placement at q0: h = 0 there, 6 rows
+    model = ns.Model.builtin("ur5")
+    q0 = np.array([0.1, -1.0, 1.2, -0.3, 1.1, 0.2])
+    world = model.frame_names[0]
+    offset = ns.frame_placement(model, model.data(), q0, "tool0")
+    base = ns.frame_placement(model, model.data(), q0, world)
+    cs = ns.ConstraintSet(model, [ns.Constraint.weld("w", world, "tool0", np.linalg.inv(base) @ offset)])
+    out = cs.evaluate(q0, np.zeros(6))
+    assert cs.dim == 6 and np.allclose(out["h"], 0.0, atol=1e-12)
+    assert out["A"].shape == (6, 6)
+    moved = cs.evaluate(q0 + 0.1, np.zeros(6))
+    assert np.max(np.abs(moved["h"])) > 1e-3
+    with pytest.raises(ns.ArgumentError, match="4×4"):
+        ns.Constraint.weld("w", world, "tool0", np.eye(3))

@@ -344,6 +344,9 @@ class Constraint:
         name: str, frame_a: str, frame_b: str, point_a: ArrayLike | None = None, point_b: ArrayLike | None = None, components: str = "xyz"
     ) -> Constraint: ...
     @staticmethod
+    def weld(name: str, frame_a: str, frame_b: str, offset: ArrayLike | None = None) -> Constraint:
+        """frame_b welded to frame_a at the 4×4 placement a_from_b (6 rows)."""
+    @staticmethod
     def joint_value(name: str, coordinate: int, value: float) -> Constraint: ...
     @staticmethod
     def linear(name: str, coefficients: ArrayLike, value: float) -> Constraint: ...

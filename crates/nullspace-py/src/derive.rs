@@ -290,7 +290,8 @@ pub(crate) fn derive(
         ..Options::default()
     };
     let sc = &scenario.inner;
-    let inner = py.detach(|| Lib::new(sc, &options)).py()?;
+    let input = nullspace::io::derive_input::from_scenario(sc);
+    let inner = py.detach(|| Lib::new(&input, &options)).py()?;
     let header = format!(
         "Closed forms of scenario '{}' (model '{}'), nullspace {}",
         sc.file.name,

@@ -220,7 +220,7 @@ impl Feature for Joint {
     }
     fn jacobian(
         &mut self,
-        model: &Model,
+        _model: &Model,
         _data: &mut Data,
         _q: &[f64],
         mut out: DMatrixViewMut<'_, f64>,

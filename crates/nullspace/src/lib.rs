@@ -84,21 +84,26 @@ pub use nullspace_core::{
 pub use nullspace_io::{builtin, io};
 
 /// The closed-form derivation (`nullspace derive`): [`Derivation`](symbolic::Derivation)
-/// builds a scenario's quantities as canonical polynomials, checks them numerically against
+/// builds the quantities of a [`DerivationInput`](symbolic::DerivationInput) (a model, its
+/// tasks and constraints, with the parameters kept as names) as canonical polynomials, checks them numerically against
 /// the kernels and simplifies them, and [`output`](symbolic::output) prints them as text,
 /// LaTeX, Rust or Python. The pipeline is described in `nullspace_symbolic::symbolic`.
 ///
 /// ```
 /// use nullspace::symbolic;
-/// let scenario = nullspace::io::scenario::load("builtin:ex2", &[]).unwrap();
-/// let d = symbolic::Derivation::new(&scenario, &symbolic::Options::default()).unwrap();
+/// // a scenario's typed input (or build a `DerivationInput` in code, with no file)
+/// let input = nullspace::io::derive_input::load("builtin:ex2", &[]).unwrap();
+/// let d = symbolic::Derivation::new(&input, &symbolic::Options::default()).unwrap();
 /// let b = d.quantities.iter().find(|q| q.name == "B").unwrap();
 /// assert!(symbolic::output::quantity_text(&d, b, 100).contains("I1 + I2 + m2 (q2 - d)²"));
 /// ```
 pub mod symbolic {
     #[doc(hidden)]
     pub use nullspace_symbolic::symbolic::*;
-    pub use nullspace_symbolic::symbolic::{Derivation, Options, Quantity, What, derive, output};
+    pub use nullspace_symbolic::symbolic::{
+        Derivation, DerivationConstraint, DerivationInput, Options, Quantity, SymbolicTerms, What,
+        derive, output,
+    };
 }
 
 pub mod batch;

@@ -39,6 +39,9 @@ fn info_json_lists_the_joints_root_first_with_their_q_and_v_ranges() {
         (root["q"].clone(), root["v"].clone()),
         (serde_json::json!([0, 7]), serde_json::json!([0, 6]))
     );
+    // a free-flyer has no axis; a revolute joint has its own
+    assert!(root["axis"].is_null(), "{root}");
+    assert_eq!(joints[1]["axis"], serde_json::json!([1.0, 0.0, 0.0]));
     let (mut q, mut v) = (0, 0);
     for joint in joints {
         let range = |k: &str| (joint[k][0].as_u64().unwrap(), joint[k][1].as_u64().unwrap());

@@ -4,7 +4,7 @@
 //! line search and random restarts), as ``nullspace ik`` runs it: converged, not reachable
 //! (the closest point, and which joint limits stopped it) or stalled.
 
-use nullspace::redundancy::ik::{IkReport, IkSettings, IkSolver, IkStatus};
+use nullspace::redundancy::ik::{IkSettings, IkSolver, IkStatus};
 use nullspace::tasks::{Stack, Task, TaskKind};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -53,19 +53,6 @@ impl IkResult {
             "IkResult(status='{}'{why}, q={q}, iterations={})",
             self.status, self.iterations
         )
-    }
-}
-
-/// Why a run did not converge (empty when it did), as `nullspace ik` says it.
-fn reason(report: &IkReport, limited: &[String]) -> String {
-    match report.status {
-        IkStatus::Converged => String::new(),
-        IkStatus::NotReachable if !limited.is_empty() => {
-            format!("stopped by the position limits of {}", limited.join(", "))
-        }
-        IkStatus::NotReachable if report.singular => "stopped in a singular direction".into(),
-        IkStatus::NotReachable => "no step reduces the error: the closest point reached".into(),
-        IkStatus::Stalled => format!("{} iterations without converging", report.iterations),
     }
 }
 
@@ -121,7 +108,7 @@ pub(crate) fn run(
         q: vec_out(py, ik.q()).unbind(),
         status: report.status.as_str().into(),
         converged: report.status == IkStatus::Converged,
-        reason: reason(&report, &limited),
+        reason: report.reason(&limited.iter().map(String::as_str).collect::<Vec<_>>()),
         residuals: residuals.unbind(),
         at_limit: limited,
         singular: report.singular,

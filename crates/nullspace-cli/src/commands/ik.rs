@@ -156,7 +156,7 @@ pub fn run(args: Args) -> Outcome {
     let reached = reached_pose(&model, ik.q(), frame)?;
     let reached = &reached[..target.len()];
     let residual = ik.residuals().first().copied().unwrap_or_default();
-    let reason = reason(&report, &limited);
+    let reason = report.reason(&limited);
     let text = if args.json {
         let v = json!({
             "status": report.status.as_str(),
@@ -215,19 +215,6 @@ fn settings(args: &Args) -> IkSettings {
     }
 }
 
-/// Why a run did not converge (empty when it did).
-fn reason(report: &IkReport, limited: &[&str]) -> String {
-    match report.status {
-        IkStatus::Converged => String::new(),
-        IkStatus::NotReachable if !limited.is_empty() => {
-            format!("stopped by the position limits of {}", limited.join(", "))
-        }
-        IkStatus::NotReachable if report.singular => "stopped in a singular direction".into(),
-        IkStatus::NotReachable => "no step reduces the error: the closest point reached".into(),
-        IkStatus::Stalled => format!("{} iterations without converging", report.iterations),
-    }
-}
-
 /// Names of the coordinates held at a position limit that the step wanted to cross.
 fn limited_names<'a>(ik: &IkSolver, names: &'a [String]) -> Vec<&'a str> {
     (0..names.len())
@@ -271,7 +258,7 @@ fn run_scenario(args: Args) -> Outcome {
     let names = model.coordinate_names();
     let velocities = model.velocity_names(); // at_limit is per velocity
     let limited = limited_names(&ik, &velocities);
-    let reason = reason(&report, &limited);
+    let reason = report.reason(&limited);
     let tol = args.tolerance;
     let mut rows = Vec::new();
     for (k, level) in stack.levels().iter().enumerate() {

@@ -87,7 +87,8 @@ fn info_json(model: &Model, source: &str) -> serde_json::Value {
                 "idx_v": j.idx_v,
                 "q": [j.idx_q, j.idx_q + j.model.nq()],
                 "v": [j.idx_v, j.idx_v + j.model.nv()],
-                "axis": [j.axis.x, j.axis.y, j.axis.z],
+                // a spherical, free-flyer or planar joint has no axis
+                "axis": j.model.has_axis().then(|| [j.axis.x, j.axis.y, j.axis.z]),
                 "parent_body": body_name(model, j.parent),
                 "child_link": j.child_link,
                 "limits": {

@@ -282,6 +282,32 @@ pub struct IkReport {
     pub seconds: f64,
 }
 
+impl IkReport {
+    /// Why the run did not converge, in the words `nullspace ik` prints (empty when it
+    /// converged): the coordinates `limited` held at a position limit the step wanted to cross
+    /// (names, e.g. from [`IkSolver::at_limit`]), else a singular direction, else the closest
+    /// point reached; or the iterations spent.
+    ///
+    /// ```
+    /// use nullspace::redundancy::ik::{IkReport, IkStatus};
+    /// let r = IkReport { status: IkStatus::NotReachable, iterations: 12, total_iterations: 12,
+    ///     runs: 1, best_run: 0, singular: false, seconds: 0.0 };
+    /// assert_eq!(r.reason(&["elbow"]), "stopped by the position limits of elbow");
+    /// assert_eq!(r.reason(&[]), "no step reduces the error: the closest point reached");
+    /// ```
+    pub fn reason(&self, limited: &[&str]) -> String {
+        match self.status {
+            IkStatus::Converged => String::new(),
+            IkStatus::NotReachable if !limited.is_empty() => {
+                format!("stopped by the position limits of {}", limited.join(", "))
+            }
+            IkStatus::NotReachable if self.singular => "stopped in a singular direction".into(),
+            IkStatus::NotReachable => "no step reduces the error: the closest point reached".into(),
+            IkStatus::Stalled => format!("{} iterations without converging", self.iterations),
+        }
+    }
+}
+
 /// The allocation-free IK solver (see the [module docs](self)).
 ///
 /// ```

@@ -41,10 +41,11 @@ fn frame_placement<'py>(
 
 /// `reference` as the library's [`ReferenceFrame`]: Pinocchio's names, any case.
 fn reference_frame(reference: &str) -> PyResult<ReferenceFrame> {
-    match reference.to_ascii_lowercase().as_str() {
-        "world" => Ok(ReferenceFrame::World),
-        "local" => Ok(ReferenceFrame::Local),
-        "local_world_aligned" => Ok(ReferenceFrame::LocalWorldAligned),
+    let is = |name: &str| reference.eq_ignore_ascii_case(name);
+    match () {
+        _ if is("local") => Ok(ReferenceFrame::Local),
+        _ if is("local_world_aligned") => Ok(ReferenceFrame::LocalWorldAligned),
+        _ if is("world") => Ok(ReferenceFrame::World),
         _ => Err(argument(format!(
             "reference '{reference}': expected \"world\", \"local\" or \"local_world_aligned\""
         ))),

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use nullspace::FrameId;
 use nullspace::io::LoadedDescription;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::convert::vec_out;
 use crate::errors::{IntoPy, argument, to_py};
@@ -105,8 +105,10 @@ fn build(loaded: LoadedDescription) -> PyResult<Model> {
 
 /// The frame `frame` (a name or an index) of `model`.
 pub(crate) fn frame_id(model: &nullspace::Model, frame: &Bound<'_, PyAny>) -> PyResult<FrameId> {
-    if let Ok(name) = frame.extract::<&str>() {
-        return model.frame_id(name).py();
+    // `cast` tests the type without raising: a failed `extract` builds a Python exception,
+    // which costs more than the kernel on a per-call path
+    if let Ok(name) = frame.cast::<PyString>() {
+        return model.frame_id(name.to_str()?).py();
     }
     match frame.extract::<usize>() {
         Ok(i) => {

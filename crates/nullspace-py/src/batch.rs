@@ -4,13 +4,59 @@
 //!
 //! `threads`: ``None`` for rayon's default (one per core, or ``RAYON_NUM_THREADS``), or a
 //! count. Each row of the result is exactly the single-state call's result.
+//!
+//! A pool of `threads = k ≥ 2` is made once per process and count, and kept ([`on_threads`]):
+//! making one per call cost 60–90 µs, the kernel of a hundred states. `threads = 1` runs on
+//! the calling thread (the library's serial path), with the GIL released as well.
 
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray};
 use pyo3::prelude::*;
 
+use std::sync::{Arc, Mutex};
+
 use crate::convert::{Batch, batch, rows_out};
 use crate::errors::{IntoPy, argument};
 use crate::model::{Model, frame_id};
+
+/// The pools of `threads = k ≥ 2` made so far, each with the process that made it (a forked
+/// child has none of its parent's threads, so it makes its own).
+static POOLS: Mutex<Vec<(u32, usize, Arc<rayon::ThreadPool>)>> = Mutex::new(Vec::new());
+
+/// The kept pool of `t` threads of this process, made on first use.
+fn pool(t: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    let pid = std::process::id();
+    let mut pools = POOLS
+        .lock()
+        .map_err(|_| argument("threads: the pool table is poisoned (a panic in a batch)"))?;
+    if let Some((_, _, p)) = pools.iter().find(|(p, k, _)| *p == pid && *k == t) {
+        return Ok(Arc::clone(p));
+    }
+    pools.retain(|(p, _, _)| *p == pid);
+    let made = rayon::ThreadPoolBuilder::new()
+        .num_threads(t)
+        .build()
+        .map_err(|e| argument(format!("threads: {t}: {e}")))?;
+    let made = Arc::new(made);
+    pools.push((pid, t, Arc::clone(&made)));
+    Ok(made)
+}
+
+/// Runs the library batch call `job(threads)` with the GIL released: for `threads = k ≥ 2`
+/// inside the kept pool of k threads (`job(None)` there runs on that pool), else as given
+/// (``None``: rayon's global pool; 1: the calling thread; 0: the library's error).
+fn on_threads<R: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    job: impl FnOnce(Option<usize>) -> nullspace::Result<R> + Send,
+) -> PyResult<R> {
+    match threads {
+        Some(t) if t >= 2 => {
+            let pool = pool(t)?;
+            py.detach(|| pool.install(|| job(None))).py()
+        }
+        _ => py.detach(|| job(threads)).py(),
+    }
+}
 
 /// Checks that `b` has `n` rows of `width` (naming the argument).
 fn check(b: &Batch<'_>, name: &str, n: usize, width: usize) -> PyResult<()> {
@@ -43,8 +89,9 @@ fn rnea_batch<'py>(
     check(&a, "a", n, m.nv())?;
     let mut out = vec![0.0; n * m.nv()];
     let (qs, vs, as_) = (q.values(), v.values(), a.values());
-    py.detach(|| nullspace::batch::rnea(m, qs, vs, as_, &mut out, threads))
-        .py()?;
+    on_threads(py, threads, |t| {
+        nullspace::batch::rnea(m, qs, vs, as_, &mut out, t)
+    })?;
     rows_out(py, out, n, m.nv())
 }
 
@@ -68,8 +115,9 @@ fn aba_batch<'py>(
     check(&tau, "tau", n, m.nv())?;
     let mut out = vec![0.0; n * m.nv()];
     let (qs, vs, ts) = (q.values(), v.values(), tau.values());
-    py.detach(|| nullspace::batch::aba(m, qs, vs, ts, &mut out, threads))
-        .py()?;
+    on_threads(py, threads, |t| {
+        nullspace::batch::aba(m, qs, vs, ts, &mut out, t)
+    })?;
     rows_out(py, out, n, m.nv())
 }
 
@@ -89,8 +137,7 @@ fn crba_batch<'py>(
     check(&q, "q", n, m.nq())?;
     let mut out = vec![0.0; n * nv * nv];
     let qs = q.values();
-    py.detach(|| nullspace::batch::crba(m, qs, &mut out, threads))
-        .py()?;
+    on_threads(py, threads, |t| nullspace::batch::crba(m, qs, &mut out, t))?;
     reshaped(rows_out(py, out, n, nv * nv)?, &[n, nv, nv])
 }
 
@@ -119,8 +166,9 @@ fn frame_placements_batch<'py>(
     check(&q, "q", n, m.nq())?;
     let mut out = vec![0.0; n * ids.len() * 16];
     let qs = q.values();
-    py.detach(|| nullspace::batch::frame_placements(m, qs, &ids, &mut out, threads))
-        .py()?;
+    on_threads(py, threads, |t| {
+        nullspace::batch::frame_placements(m, qs, &ids, &mut out, t)
+    })?;
     reshaped(rows_out(py, out, n, ids.len() * 16)?, &[n, ids.len(), 4, 4])
 }
 

@@ -16,38 +16,72 @@
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArray, PyUntypedArrayMethods,
-    ToPyArray,
+    ToPyArray, npyffi,
 };
 use pyo3::prelude::*;
 
 use crate::errors::argument;
 
-/// A 1-D float64 input: the caller's array when it is contiguous, else a copy.
+/// A 1-D float64 input: the caller's values when its array is contiguous, else a copy.
 ///
-/// A `Vector` is only read while the calling thread holds the GIL (the single-state
-/// functions never release it): no Python code, hence no writer of the array, runs while
-/// its slice is alive. That is why the contiguous case skips numpy's borrow tracking (a
-/// process-wide table, about a tenth of a microsecond per argument). The batch functions,
-/// which release the GIL, take the tracked borrow ([`Batch`]) instead.
-pub(crate) enum Vector<'py> {
-    /// The caller's contiguous float64 array, read in place.
-    Held(Bound<'py, PyArray1<f64>>),
+/// A `Vector` borrows its argument for the call, and is only read while the calling thread
+/// holds the GIL (the single-state functions never release it): no Python code, hence no
+/// writer or resizer of the array, runs while its slice is alive. That is why the contiguous
+/// case reads the array's memory directly, without numpy's borrow tracking (a process-wide
+/// table) or the dtype objects a typed cast builds (about a tenth of a microsecond per
+/// argument in all). The batch functions, which release the GIL, take the tracked borrow
+/// ([`Batch`]) instead.
+pub(crate) enum Vector<'a> {
+    /// The caller's contiguous float64 values, read in place.
+    Held(&'a [f64]),
     /// A converted copy.
     Owned(Vec<f64>),
 }
 
 impl Vector<'_> {
     /// The values.
-    #[allow(unsafe_code)]
     pub(crate) fn as_slice(&self) -> &[f64] {
         match self {
-            // SAFETY: the array is contiguous float64 (checked when the `Vector` was made),
-            // the `Bound` keeps it alive for the borrow of `self`, and the GIL is held (see
-            // the type's docs), so nothing writes to it meanwhile; nullspace never writes
-            // into its inputs.
-            Vector::Held(a) => unsafe { a.as_slice() }.unwrap_or(&[]),
+            Vector::Held(s) => s,
             Vector::Owned(v) => v,
         }
+    }
+}
+
+/// The values of `obj` when it is a 1-D, contiguous, aligned, native-endian float64 numpy
+/// array (or a subclass), read in place; `None` for anything else. Reads the array's fields
+/// directly: no dtype object is made, no reference count changes, nothing raises.
+#[allow(unsafe_code)]
+fn contiguous_f64<'a>(obj: &'a Bound<'_, PyAny>) -> Option<&'a [f64]> {
+    let ptr = obj.as_ptr();
+    // SAFETY: `PyArray_Check` only reads the object's type. Once it holds, `ptr` is a
+    // `PyArrayObject` whose `descr` is a valid dtype and whose `dimensions` has `nd`
+    // entries; these are plain reads under the GIL. The slice covers `len` aligned f64
+    // values of a contiguous (every dimension counted) float64 buffer, that the array
+    // owns or keeps alive through its base, for as long as `obj` is borrowed; the GIL is
+    // held meanwhile (see [`Vector`]) and nullspace never writes into its inputs.
+    unsafe {
+        if npyffi::PyArray_Check(obj.py(), ptr) == 0 {
+            return None;
+        }
+        let a = &(*ptr.cast::<npyffi::PyArrayObject>()).fields;
+        let wanted = npyffi::NPY_ARRAY_C_CONTIGUOUS | npyffi::NPY_ARRAY_ALIGNED;
+        if a.nd != 1 || a.flags & wanted != wanted || a.descr.is_null() {
+            return None;
+        }
+        let d = &(*a.descr).fields;
+        let double = npyffi::NPY_TYPES::NPY_DOUBLE as std::os::raw::c_int;
+        if d.type_num != double || d.byteorder == b'>' as std::os::raw::c_char {
+            return None;
+        }
+        let len = usize::try_from(*a.dimensions).ok()?;
+        if len == 0 || a.data.is_null() {
+            return Some(&[]);
+        }
+        Some(std::slice::from_raw_parts(
+            a.data.cast::<f64>().cast_const(),
+            len,
+        ))
     }
 }
 
@@ -103,18 +137,15 @@ fn as_float_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'p
 }
 
 /// Reads the 1-D float64 vector `obj` (argument `name`): in place when it is a contiguous
-/// float64 array.
-pub(crate) fn vector<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vector<'py>> {
-    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
-        if a.is_contiguous() {
-            return Ok(Vector::Held(a.clone()));
-        }
-        let view = a
-            .try_readonly()
-            .map_err(|e| argument(format!("{name}: {e}")))?;
-        return Ok(Vector::Owned(view.as_array().iter().copied().collect()));
+/// float64 array, else converted once.
+pub(crate) fn vector<'a>(obj: &'a Bound<'_, PyAny>, name: &str) -> PyResult<Vector<'a>> {
+    if let Some(values) = contiguous_f64(obj) {
+        return Ok(Vector::Held(values));
     }
-    let converted = as_float_array(obj, name)?;
+    let converted = match obj.cast::<PyArray1<f64>>() {
+        Ok(a) => a.clone().into_any(),
+        Err(_) => as_float_array(obj, name)?,
+    };
     let untyped = converted.cast::<PyUntypedArray>()?;
     if untyped.ndim() != 1 {
         return Err(argument(format!(

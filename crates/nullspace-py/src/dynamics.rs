@@ -5,10 +5,30 @@
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::convert::{mat_out, vec_out, vector};
+use crate::convert::{Vector, mat_out, vec_out, vector};
 use crate::errors::IntoPy;
 use crate::model::{Data, Model};
 use nullspace::dynamics;
+
+/// Reads the state vectors `args` (each with its argument name), then runs `kernel` on the
+/// library model, workspace and values: the shared body of every function below.
+pub(crate) fn with_state<const N: usize, T>(
+    model: &Model,
+    data: &mut Data,
+    args: [(&Bound<'_, PyAny>, &str); N],
+    kernel: impl FnOnce(&nullspace::Model, &mut nullspace::Data, [&[f64]; N]) -> nullspace::Result<T>,
+) -> PyResult<T> {
+    let mut held = [const { Vector::Held(&[]) }; N];
+    for (slot, (obj, name)) in held.iter_mut().zip(args) {
+        *slot = vector(obj, name)?;
+    }
+    kernel(
+        &model.inner,
+        &mut data.inner,
+        held.each_ref().map(Vector::as_slice),
+    )
+    .py()
+}
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm: τ = B(q) a + C(q, v) v + g(q),
 /// shape (nv,) (Pinocchio's ``rnea``).
@@ -21,16 +41,10 @@ fn rnea<'py>(
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (q, v, a) = (vector(q, "q")?, vector(v, "v")?, vector(a, "a")?);
-    let tau = dynamics::rnea(
-        &model.inner,
-        &mut data.inner,
-        q.as_slice(),
-        v.as_slice(),
-        a.as_slice(),
-    )
-    .py()?;
-    Ok(vec_out(py, tau))
+    let args = [(q, "q"), (v, "v"), (a, "a")];
+    with_state(model, data, args, |m, d, [q, v, a]| {
+        dynamics::rnea(m, d, q, v, a).map(|tau| vec_out(py, tau))
+    })
 }
 
 /// The nonlinear effects C(q, v) v + g(q), shape (nv,) (Pinocchio's ``nonLinearEffects``).
@@ -42,10 +56,9 @@ fn nle<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (q, v) = (vector(q, "q")?, vector(v, "v")?);
-    let n = dynamics::nonlinear_effects(&model.inner, &mut data.inner, q.as_slice(), v.as_slice())
-        .py()?;
-    Ok(vec_out(py, n))
+    with_state(model, data, [(q, "q"), (v, "v")], |m, d, [q, v]| {
+        dynamics::nonlinear_effects(m, d, q, v).map(|n| vec_out(py, n))
+    })
 }
 
 /// The generalized gravity g(q), shape (nv,) (Pinocchio's ``computeGeneralizedGravity``).
@@ -56,9 +69,9 @@ fn gravity<'py>(
     data: &mut Data,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let q = vector(q, "q")?;
-    let g = dynamics::gravity_torque(&model.inner, &mut data.inner, q.as_slice()).py()?;
-    Ok(vec_out(py, g))
+    with_state(model, data, [(q, "q")], |m, d, [q]| {
+        dynamics::gravity_torque(m, d, q).map(|g| vec_out(py, g))
+    })
 }
 
 /// The joint-space inertia (mass) matrix B(q) by the composite-rigid-body algorithm, shape
@@ -70,9 +83,9 @@ fn crba<'py>(
     data: &mut Data,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let q = vector(q, "q")?;
-    let b = dynamics::crba(&model.inner, &mut data.inner, q.as_slice()).py()?;
-    Ok(mat_out(py, b))
+    with_state(model, data, [(q, "q")], |m, d, [q]| {
+        dynamics::crba(m, d, q).map(|b| mat_out(py, b))
+    })
 }
 
 /// Forward dynamics by the articulated-body algorithm: q̈ = B(q)⁻¹ (τ − C(q, v) v − g(q)),
@@ -86,16 +99,10 @@ fn aba<'py>(
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (q, v, tau) = (vector(q, "q")?, vector(v, "v")?, vector(tau, "tau")?);
-    let a = dynamics::aba(
-        &model.inner,
-        &mut data.inner,
-        q.as_slice(),
-        v.as_slice(),
-        tau.as_slice(),
-    )
-    .py()?;
-    Ok(vec_out(py, a))
+    let args = [(q, "q"), (v, "v"), (tau, "tau")];
+    with_state(model, data, args, |m, d, [q, v, tau]| {
+        dynamics::aba(m, d, q, v, tau).map(|qdd| vec_out(py, qdd))
+    })
 }
 
 /// The inverse of the mass matrix B(q)⁻¹, shape (nv, nv), both triangles (Pinocchio's
@@ -107,9 +114,9 @@ fn minverse<'py>(
     data: &mut Data,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let q = vector(q, "q")?;
-    let m = dynamics::minverse(&model.inner, &mut data.inner, q.as_slice()).py()?;
-    Ok(mat_out(py, m))
+    with_state(model, data, [(q, "q")], |m, d, [q]| {
+        dynamics::minverse(m, d, q).map(|mi| mat_out(py, mi))
+    })
 }
 
 /// The Coriolis matrix C(q, v) from the Christoffel symbols of B, with Ḃ − 2C skew, shape
@@ -122,10 +129,9 @@ fn coriolis_matrix<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (q, v) = (vector(q, "q")?, vector(v, "v")?);
-    let c = dynamics::coriolis_matrix(&model.inner, &mut data.inner, q.as_slice(), v.as_slice())
-        .py()?;
-    Ok(mat_out(py, c))
+    with_state(model, data, [(q, "q"), (v, "v")], |m, d, [q, v]| {
+        dynamics::coriolis_matrix(m, d, q, v).map(|c| mat_out(py, c))
+    })
 }
 
 /// The kinetic energy ½ vᵀ B(q) v, J (Pinocchio's ``computeKineticEnergy``).
@@ -136,16 +142,18 @@ fn kinetic_energy(
     q: &Bound<'_, PyAny>,
     v: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    let (q, v) = (vector(q, "q")?, vector(v, "v")?);
-    dynamics::kinetic_energy(&model.inner, &mut data.inner, q.as_slice(), v.as_slice()).py()
+    with_state(model, data, [(q, "q"), (v, "v")], |m, d, [q, v]| {
+        dynamics::kinetic_energy(m, d, q, v)
+    })
 }
 
 /// The potential energy of gravity −Σ mᵢ gᵀ cᵢ(q), J (Pinocchio's
 /// ``computePotentialEnergy``).
 #[pyfunction]
 fn potential_energy(model: &Model, data: &mut Data, q: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let q = vector(q, "q")?;
-    dynamics::potential_energy(&model.inner, &mut data.inner, q.as_slice()).py()
+    with_state(model, data, [(q, "q")], |m, d, [q]| {
+        dynamics::potential_energy(m, d, q)
+    })
 }
 
 /// Registers the dynamics functions.

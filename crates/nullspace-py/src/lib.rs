@@ -11,6 +11,7 @@ mod dynamics;
 mod errors;
 mod kinematics;
 mod model;
+mod probe;
 
 mod analyze;
 mod constrained;
@@ -32,6 +33,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     kinematics::register(m)?;
     dynamics::register(m)?;
     batch::register(m)?;
+    probe::register(m)?;
     // the high-level API (tasks, solvers, analyze, constraints, simulate, ik, derive,
     // scenarios) registers below, one line per file
     tasks::register(m)?;

@@ -398,6 +398,112 @@ fn hqp(
     })
 }
 
+/// `level` as "is it the acceleration level"; that level needs `v` (`has_v`).
+fn parse_level(level: &str, has_v: bool) -> PyResult<bool> {
+    let acceleration = match level {
+        "velocity" => false,
+        "acceleration" => true,
+        other => {
+            return Err(argument(format!(
+                "level '{other}': expected \"velocity\" or \"acceleration\""
+            )));
+        }
+    };
+    if acceleration && !has_v {
+        return Err(argument(
+            "level=\"acceleration\": give v (the drifts J̇q̇ need it)",
+        ));
+    }
+    Ok(acceleration)
+}
+
+/// The error for a method name `solve` does not know.
+fn unknown_method(name: &str) -> PyErr {
+    crate::errors::to_py(nullspace::Error::UnknownName {
+        kind: "method",
+        name: name.into(),
+        known: [
+            "exact", "damped", "weighted", "sns", "osns", "fsns", "fosns", "hqp",
+        ]
+        .map(String::from)
+        .to_vec(),
+    })
+}
+
+/// What every method of one `solve` call reads: the stack evaluated at q, the right-hand
+/// sides, the level and the rank tolerance.
+struct Call<'a, 'py> {
+    py: Python<'py>,
+    stack: &'a Stack,
+    state: &'a StackState,
+    rhs: &'a [Vec<f64>],
+    method: &'a str,
+    acceleration: bool,
+    rank_tolerance: f64,
+}
+
+impl Call<'_, '_> {
+    /// The exact, damped and weighted methods.
+    fn priority(&self, settings: PrioritySettings) -> PyResult<Solved> {
+        let (py, stack, state) = (self.py, self.stack, self.state);
+        priority(
+            py,
+            stack,
+            state,
+            self.rhs,
+            settings,
+            self.acceleration,
+            self.method,
+        )
+    }
+
+    /// The SNS methods (`osns`/`fosns` the optimal variant) in the box `(lo, hi)` that
+    /// `boxed` makes.
+    fn sns(&self, boxed: impl FnOnce() -> PyResult<(Vec<f64>, Vec<f64>)>) -> PyResult<Solved> {
+        let variant = if self.method.contains('o') {
+            SnsVariant::Optimal
+        } else {
+            SnsVariant::Basic
+        };
+        let rows = level_rows(self.stack, self.state, self.rhs, self.acceleration)?;
+        let (lo, hi) = boxed()?;
+        let tol = self.rank_tolerance;
+        sns(
+            self.py,
+            self.stack,
+            &rows,
+            (&lo, &hi),
+            variant,
+            tol,
+            self.method,
+        )
+    }
+
+    /// The HQP (velocity level only) in the box `(lo, hi)` that `boxed` makes.
+    fn hqp(
+        &self,
+        data: &mut nullspace::Data,
+        q: &[f64],
+        boxed: impl FnOnce() -> PyResult<(Vec<f64>, Vec<f64>)>,
+    ) -> PyResult<Solved> {
+        if self.acceleration {
+            return Err(argument("method=\"hqp\": the velocity level only"));
+        }
+        let (lo, hi) = boxed()?;
+        let (py, stack, state, rhs) = (self.py, self.stack, self.state, self.rhs);
+        hqp(
+            py,
+            stack,
+            state,
+            data,
+            rhs,
+            q,
+            (&lo, &hi),
+            self.rank_tolerance,
+        )
+    }
+}
+
 /// Solves the stack at `q` with `method`: returns ``(dq, result)``, dq a numpy array of nv
 /// (q̇, or q̈ at the acceleration level) and a ``SolveResult``.
 ///
@@ -426,20 +532,7 @@ pub(crate) fn solve<'py>(
     max_damping: f64,
     weights: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, SolveResult)> {
-    let acceleration = match level {
-        "velocity" => false,
-        "acceleration" => true,
-        other => {
-            return Err(argument(format!(
-                "level '{other}': expected \"velocity\" or \"acceleration\""
-            )));
-        }
-    };
-    if acceleration && v.is_none() {
-        return Err(argument(
-            "level=\"acceleration\": give v (the drifts J̇q̇ need it)",
-        ));
-    }
+    let acceleration = parse_level(level, v.is_some())?;
     if method != "hqp" && !stack.layout.inequalities.is_empty() {
         return Err(argument(format!(
             "method '{method}': the stack has inequality tasks, which only method=\"hqp\" takes"
@@ -449,6 +542,15 @@ pub(crate) fn solve<'py>(
     let (state, mut data) = stack.evaluated(q, v)?;
     let qv = vector(q, "q")?;
     let vv = v.map(|v| vector(v, "v")).transpose()?;
+    let call = Call {
+        py,
+        stack,
+        state: &state,
+        rhs: &rhs,
+        method,
+        acceleration,
+        rank_tolerance,
+    };
     let box_args = BoxArgs {
         bounds,
         acceleration_limits,
@@ -481,74 +583,16 @@ pub(crate) fn solve<'py>(
             let w = weights
                 .map(|w| vector(w, "weights").map(|w| w.as_slice().to_vec()))
                 .transpose()?;
-            priority(
-                py,
-                stack,
-                &state,
-                &rhs,
-                settings(m, w),
-                acceleration,
-                method,
-            )?
+            call.priority(settings(m, w))?
         }
         "weighted" => {
             let w = weights.ok_or_else(|| argument("method=\"weighted\": give weights"))?;
             let w = vector(w, "weights")?.as_slice().to_vec();
-            priority(
-                py,
-                stack,
-                &state,
-                &rhs,
-                settings(Method::Exact, Some(w)),
-                acceleration,
-                method,
-            )?
+            call.priority(settings(Method::Exact, Some(w)))?
         }
-        "sns" | "fsns" | "osns" | "fosns" => {
-            let variant = if method.contains('o') {
-                SnsVariant::Optimal
-            } else {
-                SnsVariant::Basic
-            };
-            let rows = level_rows(stack, &state, &rhs, acceleration)?;
-            let (lo, hi) = boxed()?;
-            sns(
-                py,
-                stack,
-                &rows,
-                (&lo, &hi),
-                variant,
-                rank_tolerance,
-                method,
-            )?
-        }
-        "hqp" => {
-            if acceleration {
-                return Err(argument("method=\"hqp\": the velocity level only"));
-            }
-            let (lo, hi) = boxed()?;
-            hqp(
-                py,
-                stack,
-                &state,
-                &mut data,
-                &rhs,
-                qv.as_slice(),
-                (&lo, &hi),
-                rank_tolerance,
-            )?
-        }
-        other => {
-            return Err(crate::errors::to_py(nullspace::Error::UnknownName {
-                kind: "method",
-                name: other.into(),
-                known: [
-                    "exact", "damped", "weighted", "sns", "osns", "fsns", "fosns", "hqp",
-                ]
-                .map(String::from)
-                .to_vec(),
-            }));
-        }
+        "sns" | "fsns" | "osns" | "fosns" => call.sns(boxed)?,
+        "hqp" => call.hqp(&mut data, qv.as_slice(), boxed)?,
+        other => return Err(unknown_method(other)),
     };
     Ok((vec_out(py, &solved.x), solved.result))
 }

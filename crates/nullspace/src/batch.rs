@@ -80,6 +80,8 @@ where
         return Ok(());
     }
     match threads {
+        // one thread: the calling one, with no pool to build or hand the work to
+        Some(1) => run_serial(model, n, out, width, &f),
         None => run_rows(model, n, out, width, rayon::current_num_threads(), &f),
         Some(0) => Err(Error::out_of_range(
             "threads",
@@ -125,6 +127,22 @@ where
                 Ok(())
             },
         )
+}
+
+/// [`map_rows`] on the calling thread, one [`Data`] for every row.
+fn run_serial<F>(model: &Model, n: usize, out: &mut [f64], width: usize, f: &F) -> Result<()>
+where
+    F: Fn(&Model, &mut Data, usize, &mut [f64]) -> Result<()>,
+{
+    let mut data = Data::new(model);
+    if width == 0 {
+        // nothing to write: still evaluate every row (its errors count)
+        return (0..n).try_for_each(|i| f(model, &mut data, i, &mut []).map_err(|e| at_row(e, i)));
+    }
+    for (i, row) in out.chunks_mut(width).enumerate() {
+        f(model, &mut data, i, row).map_err(|e| at_row(e, i))?;
+    }
+    Ok(())
 }
 
 /// Inverse dynamics of every state: row i of `tau` (`N × nv`) is

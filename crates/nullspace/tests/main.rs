@@ -29,6 +29,7 @@ mod manifold;
 mod outputs_runs;
 mod planar;
 mod priority;
+mod py6;
 mod pycore;
 mod reference;
 mod robustness;

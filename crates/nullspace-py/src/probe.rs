@@ -1,0 +1,55 @@
+//! Measurement probes: where a call's time goes. `scripts/bench-python.py` times these
+//! beside the kernels, so the cost of a call from Python splits into the argument parsing
+//! (`_probe_parse`: the same arguments as `rnea`, read exactly as `rnea` reads them, no
+//! kernel), the output (`_probe_output`: the same, plus a new (nv,) array, as `rnea` returns)
+//! and the kernel (the rest). Not part of the API (underscored, no stubs).
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+
+use crate::convert::vec_out;
+use crate::dynamics::with_state;
+use crate::model::{Data, Model};
+
+/// Reads `rnea`'s arguments as `rnea` does, runs no kernel, returns ``None``.
+#[pyfunction]
+fn _probe_parse(
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'_, PyAny>,
+    v: &Bound<'_, PyAny>,
+    a: &Bound<'_, PyAny>,
+) -> PyResult<()> {
+    with_state(
+        model,
+        data,
+        [(q, "q"), (v, "v"), (a, "a")],
+        |_, _, _| Ok(()),
+    )
+}
+
+/// Reads `rnea`'s arguments as `rnea` does, runs no kernel, returns a new (nv,) array (a
+/// copy of the first nv values of `v`).
+#[pyfunction]
+fn _probe_output<'py>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    a: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    with_state(
+        model,
+        data,
+        [(q, "q"), (v, "v"), (a, "a")],
+        |_, _, [_, v, _]| Ok(vec_out(py, v)),
+    )
+}
+
+/// Registers the probes.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_probe_parse, m)?)?;
+    m.add_function(wrap_pyfunction!(_probe_output, m)?)?;
+    Ok(())
+}

@@ -93,7 +93,9 @@ pub(crate) fn class_of(kind: ErrorKind) -> Class {
 
 /// The Python exception for a library error: its kind's class, its message.
 pub(crate) fn to_py(e: nullspace::Error) -> PyErr {
-    new_err(class_of(e.kind()), e.to_string())
+    // the library's message, with its Rust advice said the Python way
+    let message = e.to_string().replace("Data::new(&model)", "model.data()");
+    new_err(class_of(e.kind()), message)
 }
 
 /// `From`-style conversion of library results: `result.py()?`.

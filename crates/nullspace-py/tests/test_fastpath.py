@@ -77,3 +77,8 @@ def test_kept_pools_give_the_same_rows_call_after_call(panda):
     for t in (1, 3):
         with pytest.raises(ns.ArgumentError, match=r"^q \(state 200\)\[1\] is not finite \(NaN\)$"):
             ns.rnea_batch(panda, bad, v, a, threads=t)
+
+
+def test_a_data_of_another_model_says_how_to_make_one_in_python(panda, ur5):
+    with pytest.raises(ns.ArgumentError, match=r"this workspace was made for another model .*: make one with model\.data\(\)$"):
+        ns.rnea(panda, ur5.data(), np.zeros(7), np.zeros(7), np.zeros(7))

@@ -1,85 +1,108 @@
 #!/usr/bin/env bash
-# scripts/compare-pinocchio.sh [ROUNDS]
+# scripts/compare-pinocchio.sh [ROUNDS] -- nullspace against C++ Pinocchio on this machine, the
+# same kernels on the same models in the same run; prints (and writes) the markdown table of
+# ratios ours / Pinocchio that the README shows. docs/benchmarks.md explains every line.
 #
-# Times nullspace against C++ Pinocchio on this machine, in the same run, and prints the
-# table of ratios (ours / Pinocchio) that the README shows.
+# Method:
+#   * Pinocchio is timed by our own driver, scripts/pinocchio/driver.cpp (Pinocchio 4.1.0 from
+#     the PyPI wheel `pin`, header-only, g++ -O3), built by scripts/pinocchio/build.sh into
+#     $BENCH_HOME/build/ (the first build takes several minutes per variant); ours by
+#     `nullspace bench`. Both print "<model> <dof> <kernel> <median_ns>" (median over BATCHES
+#     interleaved batches of ~BATCH_MS ms, SAMPLES random states cycled).
+#   * Every process is pinned to one core (taskset -c $CPU).
+#   * ROUNDS rounds (default 5), interleaved: per round and model, Pinocchio native, ours
+#     native, Pinocchio generic, ours portable. A ratio is taken per round; the table shows
+#     the median of the per-round ratios and their spread (min–max over rounds), with the
+#     median ns of each side.
+#   * Builds: native = driver `-march=native` vs nullspace with RUSTFLAGS="-C target-cpu=native"
+#     (in target/native); portable = driver plain x86-64 vs nullspace's default build.
 #
-# Needs the Pinocchio timing harness (the project's shared/bench/pinocchio; set
-# PINOCCHIO_HARNESS if it is elsewhere). Runs are interleaved (Pinocchio, ours, Pinocchio,
-# ours, ...) because the machine is shared and noisy; each figure is the median over ROUNDS
-# (default 3) of the per-run medians.
+# Models (scripts/pinocchio/models.sh): panda (fingers locked, frame panda_hand_tcp), ur5
+# (tool0) -- the repo's examples/urdf/ copies --, and xarm7 (link_eef), talos_reduced (32 DoF,
+# arm_left_7_link), g1_hands (43 DoF, left_hand_palm_link): example-robot-data's URDFs, from
+# the venv that build.sh uses ($BENCH_HOME/venv/.../cmeel.prefix/share/example-robot-data/
+# robots/); panda_ff, talos_reduced_ff, g1_hands_ff: the same on a free-flyer root.
 #
-# Pairs compared:
-#   native:   harness `native` (g++ -march=native)  vs  nullspace built with -C target-cpu=native
-#   portable: harness `generic` (plain x86-64)     vs  nullspace default build (portable)
+# Environment (defaults in brackets):
+#   ROUNDS     rounds [5; or the first argument]
+#   MODELS     space-separated subset of the names in scripts/pinocchio/models.sh [all]
+#   ALGS       kernels [fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv,
+#              coriolis_matrix,constrained_fd_full]
+#   BUILDS     "native portable" or one of them [both]
+#   BATCHES, BATCH_MS, SAMPLES   per process [7, 20, 1000] (a full run, ROUNDS=5: ~15-20 min)
+#   CPU        the core every process is pinned to [1]
+#   TASKPRIO   1: also the task-priority baseline (shared harness's bench_* --taskprio, if
+#              built in $BENCH_HOME/build) [1]
+#   BENCH_HOME [~/.cache/nullspace-pinocchio-bench]; OUT [target/compare-pinocchio]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-HARNESS="${PINOCCHIO_HARNESS:-$ROOT/../shared/bench/pinocchio}"
 BENCH_HOME="${BENCH_HOME:-${XDG_CACHE_HOME:-$HOME/.cache}/nullspace-pinocchio-bench}"
-ROUNDS="${1:-3}"
-ALGS="${ALGS:-fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv,constrained_fd_full}"
-# Pinocchio's maintained sparse constraint API, compared with our constrained_fd_full
+ROUNDS="${ROUNDS:-${1:-5}}"
+ALGS="${ALGS:-fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv,coriolis_matrix,constrained_fd_full}"
 PIN_ALGS="$ALGS,constraint_dynamics"
+BUILDS="${BUILDS:-native portable}"
+BATCHES="${BATCHES:-7}" BATCH_MS="${BATCH_MS:-20}" SAMPLES="${SAMPLES:-1000}"
+CPU="${CPU:-1}"
+TASKPRIO="${TASKPRIO:-1}"
 OUT="${OUT:-$ROOT/target/compare-pinocchio}"
 mkdir -p "$OUT"
-rm -f "$OUT"/*.txt
+rm -f "$OUT"/*.txt "$OUT"/table.md
 
-[ -x "$HARNESS/run.sh" ] || { echo "Pinocchio harness not found at $HARNESS (set PINOCCHIO_HARNESS)" >&2; exit 2; }
-BENCH_HOME="$BENCH_HOME" BENCH_BUILD_ONLY=1 BENCH_VARIANTS="native generic" "$HARNESS/run.sh" >&2
+"$ROOT/scripts/pinocchio/build.sh" native generic >&2
 PIN="$BENCH_HOME/build"
+VENV="${PINOCCHIO_VENV:-$BENCH_HOME/venv}"
+ROBOTS="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix/share/example-robot-data/robots"
 
 echo "# building nullspace (portable and target-cpu=native)" >&2
 (cd "$ROOT" && cargo build --release --quiet -p nullspace-cli)
 (cd "$ROOT" && RUSTFLAGS="-C target-cpu=native" cargo build --release --quiet -p nullspace-cli --target-dir "$ROOT/target/native")
-OURS_PORTABLE="$ROOT/target/release/nullspace"
-OURS_NATIVE="$ROOT/target/native/release/nullspace"
+declare -A OURS=([native]="$ROOT/target/native/release/nullspace" [portable]="$ROOT/target/release/nullspace")
+declare -A PINV=([native]=native [portable]=generic)
 
-# name|urdf|frame|lock
-MODELS=(
-  "panda_arm7|$ROOT/examples/urdf/panda.urdf|panda_hand_tcp|panda_finger_joint1,panda_finger_joint2"
-  "ur5|$ROOT/examples/urdf/ur5_robot.urdf|tool0|"
-)
+# shellcheck source=scripts/pinocchio/models.sh
+. "$ROOT/scripts/pinocchio/models.sh"
+select_models "${MODELS:-}"
+PF="$PANDA_FINGERS"
+
+PINNED=()
+command -v taskset > /dev/null && PINNED=(taskset -c "$CPU")
+COMMON=(--samples "$SAMPLES" --batches "$BATCHES" --batch-ms "$BATCH_MS")
+{
+  echo "date (UTC): $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  echo "cpu: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores, pinned to core $CPU"
+  echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "nullspace: $(cd "$ROOT" && git rev-parse --short HEAD 2>/dev/null || echo unknown)$(cd "$ROOT" && git diff --quiet 2>/dev/null || echo ' (dirty)')"
+  echo "pinocchio: $("$PIN/pin_driver_native" --info | sed -n 's/^# //p' | head -1)"
+  echo "rounds $ROUNDS, per process $BATCHES batches of ~$BATCH_MS ms, $SAMPLES states"
+} > "$OUT/machine.txt"
+sed 's/^/# /' "$OUT/machine.txt" >&2
+
+# run SIDE BUILD ROUND CMD... : appends "round model dof kernel ns" lines to $OUT/SIDE_BUILD.txt
+run() {
+  local side=$1 build=$2 round=$3; shift 3
+  "${PINNED[@]}" "$@" | grep -v '^#' | sed "s/^/$round /" >> "$OUT/${side}_$build.txt" \
+    || echo "# FAILED ($side $build round $round): $*" >&2
+}
 
 for round in $(seq 1 "$ROUNDS"); do
-  for entry in "${MODELS[@]}"; do
-    IFS='|' read -r name urdf frame lock <<< "$entry"
-    lockp=(); lockn=()
-    if [ -n "$lock" ]; then lockp=(--lock "$lock"); lockn=(--lock "$lock"); fi
+  for e in "${SELECTED[@]}"; do
+    IFS='|' read -r name urdf frame lock rootj <<< "$e"
+    [ -f "$urdf" ] || { echo "# skip $name: $urdf missing" >&2; continue; }
+    args=(--frame "$frame" --root "$rootj")
+    [ -n "$lock" ] && args+=(--lock "$lock")
     echo "# round $round/$ROUNDS: $name" >&2
-    "$PIN/bench_native" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$PIN_ALGS" | grep -v '^#' >> "$OUT/pinocchio_native.txt"
-    "$OURS_NATIVE" bench "$urdf" --name "$name" --frame "$frame" "${lockn[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/nullspace_native.txt"
-    "$PIN/bench_generic" --urdf "$urdf" --name "$name" --frame "$frame" "${lockp[@]}" --only "$PIN_ALGS" | grep -v '^#' >> "$OUT/pinocchio_generic.txt"
-    "$OURS_PORTABLE" bench "$urdf" --name "$name" --frame "$frame" "${lockn[@]}" --only "$ALGS" | grep -v '^#' >> "$OUT/nullspace_portable.txt"
+    for b in $BUILDS; do
+      run pinocchio "$b" "$round" "$PIN/pin_driver_${PINV[$b]}" --urdf "$urdf" --name "$name" "${args[@]}" --only "$PIN_ALGS" "${COMMON[@]}"
+      run nullspace "$b" "$round" "${OURS[$b]}" bench "$urdf" --name "$name" "${args[@]}" --only "$ALGS" "${COMMON[@]}"
+    done
   done
-  # the task-priority baseline: hand-written fixed-size Eigen, random 3×7 and 1×7 Jacobians
-  echo "# round $round/$ROUNDS: task priority" >&2
-  "$PIN/bench_native" --taskprio | grep -v '^#' >> "$OUT/pinocchio_native.txt"
-  "$OURS_NATIVE" bench "$ROOT/examples/urdf/panda.urdf" --name panda_arm7 --frame panda_hand_tcp --lock panda_finger_joint1,panda_finger_joint2 --only priority_2task,priority_3task | grep -v '^#' >> "$OUT/nullspace_native.txt"
-  "$PIN/bench_generic" --taskprio | grep -v '^#' >> "$OUT/pinocchio_generic.txt"
-  "$OURS_PORTABLE" bench "$ROOT/examples/urdf/panda.urdf" --name panda_arm7 --frame panda_hand_tcp --lock panda_finger_joint1,panda_finger_joint2 --only priority_2task,priority_3task | grep -v '^#' >> "$OUT/nullspace_portable.txt"
+  if [ "$TASKPRIO" = 1 ] && [ -x "$PIN/bench_native" ] && [ -x "$PIN/bench_generic" ]; then
+    for b in $BUILDS; do
+      run pinocchio "$b" "$round" "$PIN/bench_${PINV[$b]}" --taskprio "${COMMON[@]}"
+      run nullspace "$b" "$round" "${OURS[$b]}" bench "$ROOT/examples/urdf/panda.urdf" --name panda --frame panda_hand_tcp --lock "$PF" --only priority_2task "${COMMON[@]}"
+    done
+  fi
 done
 
-python3 - "$OUT" <<'PY'
-import collections, statistics, sys, os
-out = sys.argv[1]
-def load(f):
-    d = collections.defaultdict(list)
-    for line in open(os.path.join(out, f)):
-        p = line.split()
-        if len(p) == 4:
-            d[(p[0], p[1], p[2])].append(float(p[3]))
-    return {k: statistics.median(v) for k, v in d.items()}
-pn, on = load("pinocchio_native.txt"), load("nullspace_native.txt")
-pg, og = load("pinocchio_generic.txt"), load("nullspace_portable.txt")
-print("| model | dof | algorithm | Pinocchio native ns | nullspace native ns | ratio | Pinocchio generic ns | nullspace portable ns | ratio |")
-print("|---|---|---|---|---|---|---|---|---|")
-# the same work under different names: Eigen's two-task baseline and our priority_2task
-pairs = {("eigen_taskprio", "7", "tp2_cod_fixed"): ("panda_arm7", "7", "priority_2task"),
-         ("panda_arm7", "7", "constraint_dynamics"): ("panda_arm7", "7", "constrained_fd_full"),
-         ("ur5", "6", "constraint_dynamics"): ("ur5", "6", "constrained_fd_full")}
-for k in pn:
-    ko = pairs.get(k, k)
-    if ko in on and k in pg and ko in og:
-        label = f"{ko[2]} (vs {k[2]})" if ko != k else k[2]
-        print(f"| {ko[0]} | {k[1]} | {label} | {pn[k]:.1f} | {on[ko]:.1f} | **{on[ko]/pn[k]:.2f}** | {pg[k]:.1f} | {og[ko]:.1f} | **{og[ko]/pg[k]:.2f}** |")
-PY
+python3 "$ROOT/scripts/pinocchio/summarize.py" "$OUT" $BUILDS | tee "$OUT/table.md"
+echo "# table: $OUT/table.md" >&2

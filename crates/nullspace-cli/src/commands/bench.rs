@@ -93,6 +93,11 @@ pub struct Args {
     /// instead of the harness's lines.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Time nothing: make exactly N calls of each selected kernel (cycling the samples) and
+    /// exit, for instruction counts under `valgrind --tool=callgrind` (run with N and 2N and
+    /// take the difference: the set-up cancels; `scripts/callgrind-compare.sh` does).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub(crate) calls: Option<u64>,
 }
 
 pub(crate) struct Case<'a> {
@@ -199,6 +204,9 @@ pub fn run(args: Args) -> Outcome {
     priority_cases(m, &qs, &problems, &selected, &mut cases)?;
     // the order printed is the list's (a case missing from it would come last)
     cases.sort_by_key(|c| kernels::position(c.name).unwrap_or(usize::MAX));
+    if let Some(n) = args.calls {
+        return fixed_calls(&mut cases, n);
+    }
 
     measure(&mut cases, args.samples, args.batches, args.batch_ms);
     report(&args, &model_args, m, frame, &mut cases)
@@ -395,6 +403,19 @@ fn report(
         })
         .collect();
     emit(&text)
+}
+
+/// `--calls N`: exactly `n` calls of each case, nothing timed; one comment line says what ran.
+fn fixed_calls(cases: &mut [Case], n: u64) -> Outcome {
+    let mut names = Vec::with_capacity(cases.len());
+    for c in cases.iter_mut() {
+        black_box((c.run)(n));
+        names.push(c.name);
+    }
+    emit(&format!(
+        "# --calls {n}: {n} calls of each of {}\n",
+        names.join(", ")
+    ))
 }
 
 /// Calibrates every case to a batch of about `batch_ms` (at least `samples` calls and 20 ms

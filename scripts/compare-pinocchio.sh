@@ -48,16 +48,19 @@ OUT="${OUT:-$ROOT/target/compare-pinocchio}"
 mkdir -p "$OUT"
 rm -f "$OUT"/*.txt "$OUT"/table.md
 
-"$ROOT/scripts/pinocchio/build.sh" native generic >&2
+declare -A PINV=([native]=native [portable]=generic)
+for b in $BUILDS; do
+  [ -n "${PINV[$b]:-}" ] || { echo "BUILDS: native and/or portable, got '$b'" >&2; exit 2; }
+  "$ROOT/scripts/pinocchio/build.sh" "${PINV[$b]}" >&2
+done
 PIN="$BENCH_HOME/build"
 VENV="${PINOCCHIO_VENV:-$BENCH_HOME/venv}"
 ROBOTS="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix/share/example-robot-data/robots"
 
-echo "# building nullspace (portable and target-cpu=native)" >&2
-(cd "$ROOT" && cargo build --release --quiet -p nullspace-cli)
-(cd "$ROOT" && RUSTFLAGS="-C target-cpu=native" cargo build --release --quiet -p nullspace-cli --target-dir "$ROOT/target/native")
+echo "# building nullspace ($BUILDS)" >&2
+[[ " $BUILDS " == *" portable "* ]] && (cd "$ROOT" && cargo build --release --quiet -p nullspace-cli)
+[[ " $BUILDS " == *" native "* ]] && (cd "$ROOT" && RUSTFLAGS="-C target-cpu=native" cargo build --release --quiet -p nullspace-cli --target-dir "$ROOT/target/native")
 declare -A OURS=([native]="$ROOT/target/native/release/nullspace" [portable]="$ROOT/target/release/nullspace")
-declare -A PINV=([native]=native [portable]=generic)
 
 # shellcheck source=scripts/pinocchio/models.sh
 . "$ROOT/scripts/pinocchio/models.sh"
@@ -72,7 +75,9 @@ COMMON=(--samples "$SAMPLES" --batches "$BATCHES" --batch-ms "$BATCH_MS")
   echo "cpu: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores, pinned to core $CPU"
   echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "nullspace: $(cd "$ROOT" && git rev-parse --short HEAD 2>/dev/null || echo unknown)$(cd "$ROOT" && git diff --quiet 2>/dev/null || echo ' (dirty)')"
-  echo "pinocchio: $("$PIN/pin_driver_native" --info | sed -n 's/^# //p' | head -1)"
+  for b in $BUILDS; do
+    echo "pinocchio $b: $("$PIN/pin_driver_${PINV[$b]}" --info | sed -n 's/^# //p' | head -1)"
+  done
   echo "rounds $ROUNDS, per process $BATCHES batches of ~$BATCH_MS ms, $SAMPLES states"
 } > "$OUT/machine.txt"
 sed 's/^/# /' "$OUT/machine.txt" >&2

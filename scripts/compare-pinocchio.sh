@@ -30,6 +30,8 @@
 #              coriolis_matrix,constrained_fd_full]
 #   BUILDS     "native portable" or one of them [both]
 #   BATCHES, BATCH_MS, SAMPLES   per process [7, 20, 1000] (a full run, ROUNDS=5: ~15-20 min)
+#   NULLSPACE_NATIVE, NULLSPACE_PORTABLE   our binary for that build (not built then): e.g. a
+#              copy built before a change, or the portable one in both columns
 #   CPU        the core every process is pinned to [1]
 #   TASKPRIO   1: also the task-priority baseline (shared harness's bench_* --taskprio, if
 #              built in $BENCH_HOME/build) [1]
@@ -57,10 +59,17 @@ PIN="$BENCH_HOME/build"
 VENV="${PINOCCHIO_VENV:-$BENCH_HOME/venv}"
 ROBOTS="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix/share/example-robot-data/robots"
 
-echo "# building nullspace ($BUILDS)" >&2
-[[ " $BUILDS " == *" portable "* ]] && (cd "$ROOT" && cargo build --release --quiet -p nullspace-cli)
-[[ " $BUILDS " == *" native "* ]] && (cd "$ROOT" && RUSTFLAGS="-C target-cpu=native" cargo build --release --quiet -p nullspace-cli --target-dir "$ROOT/target/native")
-declare -A OURS=([native]="$ROOT/target/native/release/nullspace" [portable]="$ROOT/target/release/nullspace")
+declare -A OURS=([native]="${NULLSPACE_NATIVE:-}" [portable]="${NULLSPACE_PORTABLE:-}")
+if [[ " $BUILDS " == *" portable "* ]] && [ -z "${OURS[portable]}" ]; then
+  echo "# building nullspace (portable)" >&2
+  (cd "$ROOT" && cargo build --release --quiet -p nullspace-cli)
+  OURS[portable]="$ROOT/target/release/nullspace"
+fi
+if [[ " $BUILDS " == *" native "* ]] && [ -z "${OURS[native]}" ]; then
+  echo "# building nullspace (target-cpu=native)" >&2
+  (cd "$ROOT" && RUSTFLAGS="-C target-cpu=native" cargo build --release --quiet -p nullspace-cli --target-dir "$ROOT/target/native")
+  OURS[native]="$ROOT/target/native/release/nullspace"
+fi
 
 # shellcheck source=scripts/pinocchio/models.sh
 . "$ROOT/scripts/pinocchio/models.sh"
@@ -74,7 +83,7 @@ COMMON=(--samples "$SAMPLES" --batches "$BATCHES" --batch-ms "$BATCH_MS")
   echo "date (UTC): $(date -u +%Y-%m-%dT%H:%M:%SZ)"
   echo "cpu: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores, pinned to core $CPU"
   echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo "nullspace: $(cd "$ROOT" && git rev-parse --short HEAD 2>/dev/null || echo unknown)$(cd "$ROOT" && git diff --quiet 2>/dev/null || echo ' (dirty)')"
+  echo "nullspace: $(cd "$ROOT" && git rev-parse --short HEAD 2>/dev/null || echo unknown)$(cd "$ROOT" && git diff --quiet 2>/dev/null || echo ' (dirty)'); $(for b in $BUILDS; do printf '%s = %s; ' "$b" "${OURS[$b]#"$ROOT"/}"; done)"
   for b in $BUILDS; do
     echo "pinocchio $b: $("$PIN/pin_driver_${PINV[$b]}" --info | sed -n 's/^# //p' | head -1)"
   done

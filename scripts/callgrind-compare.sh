@@ -44,6 +44,7 @@ ROBOTS="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["
 . "$ROOT/scripts/pinocchio/models.sh"
 select_models "$models"
 
+export OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 count() { # command... -> total instructions ("" if the run failed)
   if valgrind --tool=callgrind --callgrind-out-file="$tmp/out" "$@" > /dev/null 2> "$tmp/err"; then

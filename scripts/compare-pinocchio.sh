@@ -35,6 +35,7 @@
 #   CPU        the core every process is pinned to [1]
 #   TASKPRIO   1: also the task-priority baseline (shared harness's bench_* --taskprio, if
 #              built in $BENCH_HOME/build) [1]
+#   PIN_DRIVER_STALE_OK=1  use the built drivers even if driver.cpp changed (build.sh)
 #   BENCH_HOME [~/.cache/nullspace-pinocchio-bench]; OUT [target/compare-pinocchio]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -78,6 +79,8 @@ PF="$PANDA_FINGERS"
 
 PINNED=()
 command -v taskset > /dev/null && PINNED=(taskset -c "$CPU")
+# one thread on both sides (the driver is built with OpenMP for its --batch mode)
+export OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1
 COMMON=(--samples "$SAMPLES" --batches "$BATCHES" --batch-ms "$BATCH_MS")
 {
   echo "date (UTC): $(date -u +%Y-%m-%dT%H:%M:%SZ)"

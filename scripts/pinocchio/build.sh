@@ -14,7 +14,8 @@
 # A variant is rebuilt only when driver.cpp or its flags changed (stamp file beside it).
 #
 # Environment: BENCH_HOME [~/.cache/nullspace-pinocchio-bench], PINOCCHIO_VENV
-# [$BENCH_HOME/venv], CXX [g++].
+# [$BENCH_HOME/venv], CXX [g++]; PIN_DRIVER_STALE_OK=1: keep an existing binary built from
+# another driver.cpp or other flags (say so, do not rebuild).
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 BENCH_HOME="${BENCH_HOME:-${XDG_CACHE_HOME:-$HOME/.cache}/nullspace-pinocchio-bench}"
@@ -38,7 +39,10 @@ if [ ! -f "$P/include/eigen3/Eigen/Core" ] || [ ! -f "$P/include/urdfdom_headers
 fi
 
 # The definitions the wheel's CMake targets carry (pinocchio::pinocchio_headers/parsers).
-COMMON="-std=c++17 -O3 -DNDEBUG -fopenmp \
+# -fopenmp is for the ModelPool (--batch); EIGEN_DONT_PARALLELIZE keeps Eigen's own products
+# single-threaded (with OpenMP on, Eigen splits large products over threads on its own: that
+# would time more than one core, and it crashed on 49x49 products with the ABI macros below).
+COMMON="-std=c++17 -O3 -DNDEBUG -fopenmp -DEIGEN_DONT_PARALLELIZE \
  -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
  -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
  -DPINOCCHIO_WITH_URDFDOM -DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3 \
@@ -64,6 +68,10 @@ for v in "${VARIANTS[@]}"; do
   want="$CXX $flags | $(cksum < "$HERE/driver.cpp")"
   if [ -x "$bin" ] && [ "$(cat "$bin.flags" 2>/dev/null)" = "$want" ]; then
     echo "# $bin is up to date" >&2
+    continue
+  fi
+  if [ -x "$bin" ] && [ "${PIN_DRIVER_STALE_OK:-0}" = 1 ]; then
+    echo "# WARNING: $bin is stale (built from another driver.cpp or flags); kept (PIN_DRIVER_STALE_OK=1)" >&2
     continue
   fi
   echo "# building $bin ($v; several minutes) ..." >&2

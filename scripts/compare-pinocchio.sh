@@ -13,7 +13,8 @@
 #   * ROUNDS rounds (default 5), interleaved: per round and model, Pinocchio native, ours
 #     native, Pinocchio generic, ours portable. A ratio is taken per round; the table shows
 #     the median of the per-round ratios and their spread (min–max over rounds), with the
-#     median ns of each side.
+#     median ns of each side, and the ratio of the two sides' best batches over all rounds
+#     (the figure least touched by other processes on a loaded machine).
 #   * Builds: native = driver `-march=native` vs nullspace with RUSTFLAGS="-C target-cpu=native"
 #     (in target/native); portable = driver plain x86-64 vs nullspace's default build.
 #
@@ -84,7 +85,7 @@ export OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1
 COMMON=(--samples "$SAMPLES" --batches "$BATCHES" --batch-ms "$BATCH_MS")
 {
   echo "date (UTC): $(date -u +%Y-%m-%dT%H:%M:%SZ)"
-  echo "cpu: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores, pinned to core $CPU"
+  echo "cpu: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc --all) cores, pinned to core $CPU"
   echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "nullspace: $(cd "$ROOT" && git rev-parse --short HEAD 2>/dev/null || echo unknown)$(cd "$ROOT" && git diff --quiet 2>/dev/null || echo ' (dirty)'); $(for b in $BUILDS; do printf '%s = %s; ' "$b" "${OURS[$b]#"$ROOT"/}"; done)"
   for b in $BUILDS; do
@@ -97,7 +98,11 @@ sed 's/^/# /' "$OUT/machine.txt" >&2
 # run SIDE BUILD ROUND CMD... : appends "round model dof kernel ns" lines to $OUT/SIDE_BUILD.txt
 run() {
   local side=$1 build=$2 round=$3; shift 3
-  "${PINNED[@]}" "$@" | grep -v '^#' | sed "s/^/$round /" >> "$OUT/${side}_$build.txt" \
+  # result lines, and from each "#   kernel: min X max Y ns" comment a "kernel:min X" line
+  "${PINNED[@]}" "$@" | awk -v r="$round" '
+    /^#   [a-z0-9_]+: min / { k = $2; sub(":", "", k); print r, m, d, k ":min", $4; next }
+    /^#/ { next }
+    NF == 4 { m = $1; d = $2; print r, $0 }' >> "$OUT/${side}_$build.txt" \
     || echo "# FAILED ($side $build round $round): $*" >&2
 }
 

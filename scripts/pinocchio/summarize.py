@@ -4,7 +4,8 @@
 Reads OUT/{pinocchio,nullspace}_<build>.txt, lines "<round> <model> <dof> <kernel> <ns>",
 and OUT/machine.txt. Per (model, kernel, build) and per round, ratio = ours / Pinocchio; the
 table shows the median ns of each side over rounds, the median of the per-round ratios, and
-their spread (min-max over rounds). Lines after the table list every ratio above 0.7 (the
+their spread (min-max over rounds), and the ratio of the two sides' best batches over all
+rounds (from the "#   kernel: min X" comments, kept as "kernel:min" lines). Lines after the table list every ratio above 0.7 (the
 issue's target) and any model whose dof differs between the two sides.
 """
 import collections
@@ -30,7 +31,7 @@ def load(path):
             continue
         rnd, model, dof, kernel, ns = p
         key = (model, kernel)
-        if key not in d:
+        if key not in d and not kernel.endswith(":min"):
             order.append(key)
         d[key][rnd] = float(ns)
         dofs[model] = dof
@@ -66,16 +67,20 @@ def main():
             p, o = pin[b].get(pkey, {}), ours[b].get(okey, {})
             common = sorted(set(p) & set(o))
             if not common:
-                cells += ["", "", "", ""]
+                cells += ["", "", "", "", ""]
                 continue
             any_pair = True
             ratios = [o[r] / p[r] for r in common]
             med = statistics.median(ratios)
+            pm = pin[b].get((pkey[0], pkey[1] + ":min"), {})
+            om = ours[b].get((okey[0], okey[1] + ":min"), {})
+            best = f"{min(om.values()) / min(pm.values()):.2f}" if pm and om else ""
             cells += [
                 f"{statistics.median(p.values()):.1f}",
                 f"{statistics.median(o.values()):.1f}",
                 f"**{med:.2f}**",
                 f"{min(ratios):.2f}–{max(ratios):.2f}",
+                best,
             ]
             if med > TARGET:
                 above.append(f"{model} {label} {b}: {med:.2f} ({min(ratios):.2f}–{max(ratios):.2f})")
@@ -91,8 +96,8 @@ def main():
     rule = "|---|---|---|"
     for b in builds:
         pb = "generic" if b == "portable" else b
-        head += f" Pinocchio {pb} ns | nullspace {b} ns | ratio {b} | spread |"
-        rule += "---|---|---|---|"
+        head += f" Pinocchio {pb} ns | nullspace {b} ns | ratio {b} | spread | best-batch ratio |"
+        rule += "---|---|---|---|---|"
     print(head)
     print(rule)
     print("\n".join(rows))

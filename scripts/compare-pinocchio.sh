@@ -30,7 +30,7 @@
 #   ALGS       kernels [fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,minv,
 #              coriolis_matrix,constrained_fd_full]
 #   BUILDS     "native portable" or one of them [both]
-#   BATCHES, BATCH_MS, SAMPLES   per process [7, 20, 1000] (a full run, ROUNDS=5: ~15-20 min)
+#   BATCHES, BATCH_MS, SAMPLES   per process [7, 20, 1000] (a full run, ROUNDS=5: ~10 min)
 #   NULLSPACE_NATIVE, NULLSPACE_PORTABLE   our binary for that build (not built then): e.g. a
 #              copy built before a change, or the portable one in both columns
 #   CPU        the core every process is pinned to [1]

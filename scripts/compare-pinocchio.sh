@@ -52,6 +52,9 @@ OUT="${OUT:-$ROOT/target/compare-pinocchio}"
 mkdir -p "$OUT"
 rm -f "$OUT"/*.txt "$OUT"/table.md
 
+# the names are checked before anything is built (the paths are filled in below)
+ROBOTS="" . "$ROOT/scripts/pinocchio/models.sh"
+select_models "${MODELS:-}"
 declare -A PINV=([native]=native [portable]=generic)
 for b in $BUILDS; do
   [ -n "${PINV[$b]:-}" ] || { echo "BUILDS: native and/or portable, got '$b'" >&2; exit 2; }

@@ -26,6 +26,7 @@
 
 pub mod constrained;
 pub mod constraints;
+pub mod control;
 pub mod data;
 pub mod dynamics;
 pub mod error;

@@ -78,7 +78,7 @@
 pub use nullspace_core::*;
 pub use nullspace_core::{
     Data, Error, ErrorKind, FrameId, Model, ModelDescription, NumericError, Result, constrained,
-    constraints, dynamics, error, feature, kinematics, model, redundancy, reference, sim,
+    constraints, control, dynamics, error, feature, kinematics, model, redundancy, reference, sim,
     singularity, spatial, tasks,
 };
 pub use nullspace_io::{builtin, io};
@@ -107,6 +107,7 @@ pub mod symbolic {
 }
 
 pub mod batch;
+pub mod control_example;
 
 /// The names most programs use, for `use nullspace::prelude::*;`: the model and its data,
 /// kinematics and dynamics, tasks and constraints, the solvers' settings, the typed CLIK,

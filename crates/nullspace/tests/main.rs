@@ -41,6 +41,7 @@ mod sns_acc;
 mod sns_speed;
 mod spatial_algebra;
 mod split;
+mod step6;
 mod surface;
 mod symbolic;
 mod symbolic_input;

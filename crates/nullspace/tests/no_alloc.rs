@@ -928,3 +928,31 @@ fn floating_base_contacts_pd_posture_and_ik_do_not_allocate() {
     });
     assert_eq!(n, 0, "{n} allocations in IK on a free-flyer");
 }
+
+/// Issue 16 §2: the panda's control step (FK, task Jacobians and drifts, the acceleration box,
+/// the 3-level SNS, rnea) over states near and away from the limits, and a new target each
+/// step, as a 1 kHz loop runs it.
+#[test]
+fn the_control_step_does_not_allocate() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (model, mut step) = nullspace::control_example::panda().unwrap();
+    let mut rng = nullspace::rng::SplitMix64::new(3);
+    let states: Vec<(Vec<f64>, Vec<f64>)> = (0..50)
+        .map(|_| {
+            let q = model.random_configuration(&mut rng);
+            let v = (0..7).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            (q, v)
+        })
+        .collect();
+    let target = nullspace::control_example::PANDA_HAND_TARGET;
+    step.step(&model, &states[0].0, &states[0].1).unwrap(); // warm
+    let n = count(|| {
+        for (k, (q, v)) in states.iter().enumerate() {
+            let mut t = target;
+            t[0] += 1e-3 * k as f64;
+            step.set_target(0, &t).unwrap();
+            std::hint::black_box(step.step(&model, q, v).unwrap());
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 50 control steps");
+}

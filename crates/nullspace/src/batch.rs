@@ -34,7 +34,8 @@
 use rayon::prelude::*;
 
 use crate::model::FrameId;
-use crate::{Data, Error, Model, NumericError, Result, dynamics, kinematics};
+use crate::redundancy::{PrioritySettings, PrioritySolver};
+use crate::{Data, Error, Model, NumericError, Result, dynamics, kinematics, tasks};
 
 /// The largest number of rows one chunk holds.
 pub const MAX_CHUNK: usize = 256;
@@ -361,4 +362,287 @@ fn at_row(e: Error, i: usize) -> Error {
         }),
         other => other,
     }
+}
+
+/// Runs `f(model, data, work, i, out_i)` for every row `i < n` as [`map_rows`] does, with a
+/// workspace `work` of the caller's per worker (made by `init` once per worker and reused
+/// for its rows, like the [`Data`]): for kernels that need more than a [`Data`] (a Jacobian
+/// buffer, a solver).
+///
+/// # Errors
+///
+/// As [`map_rows`].
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Matrix6xX;
+/// use nullspace::{batch, builtin, kinematics::{self, ReferenceFrame}};
+/// let model = builtin::load("planar3r").unwrap();
+/// let ee = model.frame_id("ee_link").unwrap();
+/// let q = [0.0, 0.0, 0.0, 0.5, 0.5, 0.5];
+/// let mut reach = [0.0; 2]; // ∂x/∂q1 per state
+/// batch::map_rows_with(&model, 2, &mut reach, 1, None, || Matrix6xX::zeros(3), |model, data, j, i, out| {
+///     kinematics::compute_joint_jacobians(model, data, &q[3 * i..3 * i + 3])?;
+///     kinematics::frame_jacobian(model, data, ee, ReferenceFrame::LocalWorldAligned, j)?;
+///     out[0] = j[(1, 0)];
+///     Ok(())
+/// })
+/// .unwrap();
+/// assert!(reach[0] > reach[1]); // stretched out, the hand moves fastest in y
+/// ```
+pub fn map_rows_with<W, I, F>(
+    model: &Model,
+    n: usize,
+    out: &mut [f64],
+    width: usize,
+    threads: Option<usize>,
+    init: I,
+    f: F,
+) -> Result<()>
+where
+    I: Fn() -> W + Sync,
+    F: Fn(&Model, &mut Data, &mut W, usize, &mut [f64]) -> Result<()> + Sync,
+{
+    check_rows("output", out, n, width)?;
+    if n == 0 {
+        return Ok(());
+    }
+    on_pool(threads, |workers| {
+        let chunk = n.div_ceil(4 * workers.max(1)).clamp(1, MAX_CHUNK);
+        let init = || (Data::new(model), init());
+        if width == 0 {
+            return (0..n)
+                .into_par_iter()
+                .try_for_each_init(init, |(data, work), i| {
+                    f(model, data, work, i, &mut []).map_err(|e| at_row(e, i))
+                });
+        }
+        out.par_chunks_mut(chunk * width)
+            .enumerate()
+            .try_for_each_init(init, |(data, work), (c, block)| {
+                for (k, row) in block.chunks_mut(width).enumerate() {
+                    let i = c * chunk + k;
+                    f(model, data, work, i, row).map_err(|e| at_row(e, i))?;
+                }
+                Ok(())
+            })
+    })?
+}
+
+/// `f(work, i)` for every `i < n`, in parallel, collected in the order of `i`: the generic
+/// batch map, for results that are not rows of numbers (a line of text, a report) and for
+/// items that may fail on their own (return a `Result` as `T`: one failing item does not stop
+/// the others). Each worker makes one workspace with `init` and reuses it for its items,
+/// which go to the workers in contiguous chunks (at most [`MAX_CHUNK`]).
+///
+/// The result does not depend on the number of threads when `f(work, i)` does not depend on
+/// what the workspace held before (true of every kernel of the library: each call
+/// recomputes what it reads).
+///
+/// # Errors
+///
+/// [`Error::OutOfRange`] for `threads = Some(0)`; a pool that cannot be made.
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{batch, builtin, dynamics, Data};
+/// let model = builtin::load("rp-line").unwrap();
+/// let qs = [[0.0, 1.0], [0.0, 2.0], [f64::NAN, 0.0]];
+/// let b11: Vec<nullspace::Result<f64>> = batch::map_with(3, Some(2), || Data::new(&model), |data, i| {
+///     Ok(dynamics::crba(&model, data, &qs[i])?[(0, 0)])
+/// })
+/// .unwrap();
+/// assert!(b11[1].as_ref().unwrap() > b11[0].as_ref().unwrap()); // b11 grows with q2
+/// assert!(b11[2].is_err()); // the NaN state fails on its own
+/// ```
+pub fn map_with<W, T, I, F>(n: usize, threads: Option<usize>, init: I, f: F) -> Result<Vec<T>>
+where
+    T: Send,
+    I: Fn() -> W + Sync,
+    F: Fn(&mut W, usize) -> T + Sync,
+{
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    on_pool(threads, |workers| {
+        let chunk = n.div_ceil(4 * workers.max(1)).clamp(1, MAX_CHUNK);
+        (0..n)
+            .into_par_iter()
+            .with_min_len(chunk)
+            .map_init(&init, |work, i| f(work, i))
+            .collect()
+    })
+}
+
+/// Runs `job(workers)` on rayon's global pool (`threads = None`) or on a pool of `t` threads
+/// made for the call, as [`map_rows`] does.
+fn on_pool<R: Send>(threads: Option<usize>, job: impl FnOnce(usize) -> R + Send) -> Result<R> {
+    match threads {
+        None => Ok(job(rayon::current_num_threads())),
+        Some(0) => Err(Error::out_of_range(
+            "threads",
+            "0: give at least 1 (or none for one per core)",
+        )),
+        Some(t) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| Error::invalid_argument("threads", format!("{t}: {e}")))?
+            .install(|| job(t))),
+    }
+}
+
+/// The 6×nv Jacobian of `frame` in `reference` for every state: block i of `out`
+/// (`N × 6 × nv`, each block row-major, rows `[linear; angular]`) is
+/// [`kinematics::frame_jacobian`] after [`kinematics::compute_joint_jacobians`] at row i of
+/// `q` (`N × nq`).
+///
+/// # Errors
+///
+/// As [`rnea`], and [`Error::OutOfRange`] for a frame id out of range.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::Matrix6xX;
+/// use nullspace::{batch, builtin, kinematics::{self, ReferenceFrame}, Data};
+/// let model = builtin::load("ur5").unwrap();
+/// let tool = model.frame_id("tool0").unwrap();
+/// let q: Vec<f64> = (0..10 * 6).map(|i| (i as f64 * 0.3).cos()).collect();
+/// let mut j = vec![0.0; 10 * 36];
+/// batch::frame_jacobians(&model, &q, tool, ReferenceFrame::LocalWorldAligned, &mut j, Some(2)).unwrap();
+/// // block 4 is the single-state call, row-major
+/// let (mut data, mut one) = (Data::new(&model), Matrix6xX::zeros(6));
+/// kinematics::compute_joint_jacobians(&model, &mut data, &q[24..30]).unwrap();
+/// kinematics::frame_jacobian(&model, &mut data, tool, ReferenceFrame::LocalWorldAligned, &mut one).unwrap();
+/// assert_eq!(j[4 * 36 + 6 + 2], one[(1, 2)]);
+/// ```
+pub fn frame_jacobians(
+    model: &Model,
+    q: &[f64],
+    frame: FrameId,
+    reference: kinematics::ReferenceFrame,
+    out: &mut [f64],
+    threads: Option<usize>,
+) -> Result<()> {
+    let (nq, nv) = (model.nq(), model.nv());
+    let n = rows_of("q", q, nq)?;
+    model.frame(frame)?;
+    map_rows_with(
+        model,
+        n,
+        out,
+        6 * nv,
+        threads,
+        || nalgebra::Matrix6xX::zeros(nv),
+        |model, data, j, i, out| {
+            kinematics::compute_joint_jacobians(model, data, row(q, i, nq))?;
+            kinematics::frame_jacobian(model, data, frame, reference, j)?;
+            for (r, o) in out.chunks_exact_mut(nv).enumerate() {
+                for (c, x) in o.iter_mut().enumerate() {
+                    *x = j[(r, c)];
+                }
+            }
+            Ok(())
+        },
+    )
+}
+
+/// The workspace of one [`priority_solve`] worker.
+struct PriorityWork {
+    state: tasks::StackState,
+    solver: PrioritySolver,
+    rhs: Vec<Vec<f64>>,
+}
+
+/// One CLIK step of a task stack for every (state, task reference) pair: row i of `qdot`
+/// (`N × nv`) is the task-priority solution ([`PrioritySolver`] with `settings`) of the
+/// levels `ẋ_k = K_k e_k` at row i of `q` (`N × nq`), where `e_k` is task k's error toward
+/// its target in row i of `targets` (`N × T`; each row the tasks' targets one after the
+/// other, T = Σ [`tasks::Task::target_len`], a pose as `[x, y, z, roll, pitch, yaw]`) and
+/// `K_k = gains[k]`. Each worker holds one stack state and one solver.
+///
+/// # Errors
+///
+/// [`Error::Dimension`] for slices that are not `N` rows or gains not one per task, as
+/// [`PrioritySolver::new`] for the settings, and the first failing state, as [`map_rows`].
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::redundancy::PrioritySettings;
+/// use nullspace::tasks::{Stack, Task, TaskKind};
+/// let model = nullspace::builtin::load("planar3r-absolute").unwrap();
+/// let ee = model.frame_id("ee").unwrap();
+/// let reach = Task::new("reach", TaskKind::Position { frame: ee, point: nalgebra::Vector3::zeros(), components: vec![0, 1] });
+/// let stack = Stack::sequential(&model, vec![reach]).unwrap();
+/// // two states, each with its own target (x, y)
+/// let q = [0.3, 1.2, -0.5, 0.1, 0.2, 0.3];
+/// let targets = [2.0, 1.0, 1.0, 2.0];
+/// let mut qdot = [0.0; 6];
+/// nullspace::batch::priority_solve(&model, &stack, &q, &targets, &[1.0], PrioritySettings::default(), &mut qdot, None).unwrap();
+/// assert!(qdot.iter().all(|x| x.is_finite()) && qdot[..3] != qdot[3..]);
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn priority_solve(
+    model: &Model,
+    stack: &tasks::Stack,
+    q: &[f64],
+    targets: &[f64],
+    gains: &[f64],
+    settings: PrioritySettings,
+    qdot: &mut [f64],
+    threads: Option<usize>,
+) -> Result<()> {
+    let (nq, nv) = (model.nq(), model.nv());
+    let n = rows_of("q", q, nq)?;
+    let lens: Vec<usize> = stack.tasks().iter().map(|t| t.target_len()).collect();
+    let width: usize = lens.iter().sum();
+    check_rows("targets", targets, n, width)?;
+    crate::error::check_length("gains (one per task)", stack.tasks().len(), gains.len())?;
+    if let Some((index, &value)) = gains.iter().enumerate().find(|(_, g)| !g.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "gains".into(),
+            index,
+            value,
+        });
+    }
+    // made once here, so that bad settings are refused before the batch starts
+    let solver = PrioritySolver::new(nv, &stack.level_dims(), settings)?;
+    let dims: Vec<usize> = stack.tasks().iter().map(|t| t.dim()).collect();
+    let init = || PriorityWork {
+        state: stack.state(model),
+        solver: solver.clone(),
+        rhs: dims.iter().map(|&m| vec![0.0; m]).collect(),
+    };
+    map_rows_with(
+        model,
+        n,
+        qdot,
+        nv,
+        threads,
+        init,
+        |model, data, w, i, out| {
+            let mut at = 0;
+            for (k, (task, &len)) in stack.tasks().iter().zip(&lens).enumerate() {
+                w.state.set_target(
+                    k,
+                    &task.kind,
+                    targets
+                        .get(i * width + at..i * width + at + len)
+                        .unwrap_or(&[]),
+                )?;
+                at += len;
+            }
+            stack.evaluate(model, data, &mut w.state, row(q, i, nq), None)?;
+            for ((rhs, e), g) in w.rhs.iter_mut().zip(&w.state.errors).zip(gains) {
+                for (r, x) in rhs.iter_mut().zip(e) {
+                    *r = g * x;
+                }
+            }
+            w.solver.load_stack(stack, &w.state, &w.rhs)?;
+            w.solver.solve(out)
+        },
+    )
 }

@@ -188,3 +188,205 @@ fn control_step_refuses_bad_input_naming_it() {
     let e = ControlStep::new(&ur5, stack, vec![Gains::pd(1.0, 1.0); 2], limits, 1e-3).unwrap_err();
     assert!(e.to_string().contains("12 rows"), "{e}");
 }
+
+use nalgebra::Matrix6xX;
+use nullspace::batch;
+use nullspace::kinematics::{self, ReferenceFrame};
+use nullspace::redundancy::{PrioritySettings, PrioritySolver};
+
+/// N random configurations of `model`, row-major.
+fn configurations(model: &nullspace::Model, n: usize, seed: u64) -> Vec<f64> {
+    let mut rng = SplitMix64::new(seed);
+    (0..n)
+        .flat_map(|_| model.random_configuration(&mut rng))
+        .collect()
+}
+
+#[test]
+fn batch_frame_jacobians_equal_the_loop_on_every_reference_and_thread_count() {
+    // a chain and a tree with a free-flyer (nq ≠ nv)
+    let solo = nullspace::builtin::description("ur5")
+        .unwrap()
+        .description
+        .floating_root()
+        .build()
+        .unwrap();
+    for (model, frame) in [(panda().unwrap().0, "panda_hand"), (solo, "tool0")] {
+        let (nq, nv) = (model.nq(), model.nv());
+        let f = model.frame_id(frame).unwrap();
+        let n = 300; // more than one chunk
+        let q = configurations(&model, n, 11);
+        let mut data = Data::new(&model);
+        let mut j = Matrix6xX::zeros(nv);
+        for reference in [
+            ReferenceFrame::LocalWorldAligned,
+            ReferenceFrame::World,
+            ReferenceFrame::Local,
+        ] {
+            let mut expected = vec![0.0; n * 6 * nv];
+            for i in 0..n {
+                kinematics::compute_joint_jacobians(&model, &mut data, &q[i * nq..(i + 1) * nq])
+                    .unwrap();
+                kinematics::frame_jacobian(&model, &mut data, f, reference, &mut j).unwrap();
+                for r in 0..6 {
+                    for c in 0..nv {
+                        expected[(i * 6 + r) * nv + c] = j[(r, c)];
+                    }
+                }
+            }
+            for threads in [Some(1), Some(2), None] {
+                let mut out = vec![f64::NAN; n * 6 * nv];
+                batch::frame_jacobians(&model, &q, f, reference, &mut out, threads).unwrap();
+                assert_eq!(out, expected, "{reference:?} on {threads:?} threads");
+            }
+        }
+    }
+}
+
+#[test]
+fn batch_priority_solve_equals_the_loop_with_a_target_per_state() {
+    let (model, step) = panda().unwrap();
+    let stack = step.stack().clone();
+    let n = 300;
+    let q = configurations(&model, n, 5);
+    // per state: the hand pose (6), the elbow (3), the posture (7)
+    let mut rng = SplitMix64::new(9);
+    let width = 16;
+    let targets: Vec<f64> = (0..n * width).map(|_| rng.uniform(-0.8, 0.8)).collect();
+    let gains = [2.0, 1.0, 0.5];
+    let settings = PrioritySettings::default();
+    let mut expected = vec![0.0; n * 7];
+    let (mut data, mut state) = (Data::new(&model), stack.state(&model));
+    let mut solver = PrioritySolver::new(7, &stack.level_dims(), settings.clone()).unwrap();
+    for i in 0..n {
+        let t = &targets[i * width..(i + 1) * width];
+        for (k, range) in [0..6, 6..9, 9..16].into_iter().enumerate() {
+            state
+                .set_target(k, &stack.tasks()[k].kind, &t[range])
+                .unwrap();
+        }
+        stack
+            .evaluate(&model, &mut data, &mut state, &q[i * 7..(i + 1) * 7], None)
+            .unwrap();
+        let rhs: Vec<Vec<f64>> = state
+            .errors
+            .iter()
+            .zip(gains)
+            .map(|(e, g)| e.iter().map(|x| g * x).collect())
+            .collect();
+        solver.load_stack(&stack, &state, &rhs).unwrap();
+        solver.solve(&mut expected[i * 7..(i + 1) * 7]).unwrap();
+    }
+    for threads in [Some(1), Some(2)] {
+        let mut out = vec![f64::NAN; n * 7];
+        batch::priority_solve(
+            &model,
+            &stack,
+            &q,
+            &targets,
+            &gains,
+            settings.clone(),
+            &mut out,
+            threads,
+        )
+        .unwrap();
+        assert_eq!(out, expected, "{threads:?} threads");
+    }
+    // the targets matter: another row of targets gives another answer
+    assert_ne!(expected[..7], expected[7..14]);
+}
+
+#[test]
+fn batch_entry_points_refuse_bad_shapes_naming_the_state() {
+    let (model, step) = panda().unwrap();
+    let stack = step.stack().clone();
+    let f = model.frame_id("panda_hand").unwrap();
+    let q = configurations(&model, 4, 1);
+    let mut out = vec![0.0; 4 * 42];
+    let e = batch::frame_jacobians(&model, &q[..27], f, ReferenceFrame::Local, &mut out, None)
+        .unwrap_err();
+    assert!(e.to_string().contains("q (rows of 7)"), "{e}");
+    let e = batch::frame_jacobians(&model, &q, f, ReferenceFrame::Local, &mut out[..41], None)
+        .unwrap_err();
+    assert!(e.to_string().contains("output"), "{e}");
+    let e = batch::frame_jacobians(
+        &model,
+        &q,
+        nullspace::FrameId(999),
+        ReferenceFrame::Local,
+        &mut out,
+        None,
+    )
+    .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Argument);
+    let mut bad = q.clone();
+    bad[2 * 7 + 3] = f64::NAN;
+    let e = batch::frame_jacobians(&model, &bad, f, ReferenceFrame::Local, &mut out, Some(2))
+        .unwrap_err();
+    assert!(e.to_string().contains("state 2"), "{e}");
+    let targets = vec![0.0; 4 * 16];
+    let mut qdot = vec![0.0; 4 * 7];
+    let s = PrioritySettings::default();
+    let e = batch::priority_solve(
+        &model,
+        &stack,
+        &q,
+        &targets[..63],
+        &[1.0; 3],
+        s.clone(),
+        &mut qdot,
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("targets"), "{e}");
+    let e = batch::priority_solve(
+        &model,
+        &stack,
+        &q,
+        &targets,
+        &[1.0; 2],
+        s.clone(),
+        &mut qdot,
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("gains"), "{e}");
+    let e = batch::priority_solve(
+        &model,
+        &stack,
+        &bad,
+        &targets,
+        &[1.0; 3],
+        s,
+        &mut qdot,
+        Some(0),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("threads"), "{e}");
+}
+
+#[test]
+fn map_with_keeps_the_order_and_each_items_own_outcome() {
+    let model = nullspace::builtin::load("ur5").unwrap();
+    let n = 1000;
+    let mut q = configurations(&model, n, 3);
+    q[6 * 500] = f64::INFINITY;
+    for threads in [Some(1), Some(2), None] {
+        let out: Vec<nullspace::Result<f64>> = batch::map_with(
+            n,
+            threads,
+            || Data::new(&model),
+            |data, i| Ok(dynamics::crba(&model, data, &q[6 * i..6 * i + 6])?[(0, 0)]),
+        )
+        .unwrap();
+        assert_eq!(out.len(), n);
+        let mut data = Data::new(&model);
+        for (i, r) in out.iter().enumerate() {
+            match dynamics::crba(&model, &mut data, &q[6 * i..6 * i + 6]) {
+                Ok(b) => assert_eq!(*r.as_ref().unwrap(), b[(0, 0)], "item {i}"),
+                Err(_) => assert!(r.is_err() && i == 500),
+            }
+        }
+    }
+    assert!(batch::map_with(3, Some(0), || (), |_, i| i).is_err());
+}

@@ -15,6 +15,7 @@
 //! The dynamics lines draw, per sample, v and a uniformly in [−1, 1] and τ in [−10, 10], as
 //! the harness does.
 
+mod control;
 mod kernels;
 mod suites;
 
@@ -34,7 +35,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 /// The examples of `bench --help`.
-const EXAMPLES: &str = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json\n  nullspace bench --suite sns --json\n  nullspace bench --suite ik --restarts 2 --write-problems poses.jsonl";
+const EXAMPLES: &str = "Examples:\n  nullspace bench builtin:ur5 --frame tool0\n  nullspace bench builtin:planar3r --only fk,rnea --json\n  nullspace bench --suite sns --json\n  nullspace bench --suite ik --restarts 2 --write-problems poses.jsonl\n  nullspace bench --suite control";
 
 /// Arguments of `bench`.
 #[derive(clap::Args)]
@@ -53,8 +54,13 @@ pub struct Args {
     #[arg(long, value_name = "fixed|free-flyer|planar")]
     root: Option<String>,
     /// What to time: `kinematics` (the kernels below, the default), `sns` (SNS steps on
-    /// random 7-joint stacks; see `bench_suites`) or `ik` (IK on random reachable poses).
-    #[arg(long, default_value = "kinematics", value_name = "kinematics|sns|ik")]
+    /// random 7-joint stacks; see `bench_suites`), `ik` (IK on random reachable poses) or
+    /// `control` (the panda's control step and its breakdown; no MODEL).
+    #[arg(
+        long,
+        default_value = "kinematics",
+        value_name = "kinematics|sns|ik|control"
+    )]
     pub(crate) suite: String,
     /// ik suite: write every pose, seed and our result as JSON Lines to this file (the
     /// input of scripts/python-ik-baseline.py).
@@ -155,9 +161,10 @@ pub fn run(args: Args) -> Outcome {
         "kinematics" => {}
         "sns" => return suites::sns(&args),
         "ik" => return suites::ik(&args),
+        "control" => return control::control(&args),
         other => {
             return Err(Failure::input(anyhow!(
-                "--suite '{other}': expected kinematics, sns or ik"
+                "--suite '{other}': expected kinematics, sns, ik or control"
             )));
         }
     }

@@ -8,7 +8,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nullspace::io::scenario::{Scenario, coordinate_index};
 use nullspace::singularity::{AnalysisSettings, SingularityKind};
 use nullspace::{Data, singularity};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -102,52 +101,54 @@ pub fn sweep(
     );
     let tol = sc.settings.rank_tolerance;
     let stack = sc.stack()?;
-    let points: anyhow::Result<Vec<_>> = (0..grid * grid)
-        .into_par_iter()
-        .map_init(
-            || (Data::new(&sc.model), stack.state(&sc.model)),
-            |(data, state), idx| {
-                let mut q = base.to_vec();
-                q[axes[0]] = values[idx % grid];
-                q[axes[1]] = y_values[idx / grid];
-                stack.evaluate(&sc.model, data, state, &q, None)?;
-                let a = singularity::analyze(
-                    stack,
-                    state,
-                    &AnalysisSettings {
-                        rank_tolerance: tol,
-                        near_singular_ratio: threshold,
-                    },
-                )?;
-                let task_sigma: Vec<f64> = a
-                    .tasks
-                    .iter()
-                    .map(|t| {
-                        let m = t.jacobian.nrows().min(t.jacobian.ncols());
-                        t.singular_values
-                            .get(m.saturating_sub(1))
-                            .copied()
-                            .unwrap_or(0.0)
-                    })
-                    .collect();
-                let level_sigma: Vec<f64> =
-                    a.levels.iter().map(|l| l.projected_sigma_min).collect();
-                let m = a.extended.jacobian.nrows().min(a.extended.jacobian.ncols());
-                let je = a
-                    .extended
-                    .singular_values
-                    .get(m.saturating_sub(1))
-                    .copied()
-                    .unwrap_or(0.0);
-                let near = Near::of(&a.classification);
-                bar.inc(1);
-                Ok((
-                    (task_sigma, level_sigma, je, near),
-                    a.classification.condition_number,
-                ))
-            },
-        )
-        .collect();
+    // every point on its own, in parallel (nullspace::batch: one workspace per worker), in
+    // the order of the grid
+    let points: anyhow::Result<Vec<_>> = nullspace::batch::map_with(
+        grid * grid,
+        None,
+        || (Data::new(&sc.model), stack.state(&sc.model)),
+        |(data, state), idx| -> anyhow::Result<_> {
+            let mut q = base.to_vec();
+            q[axes[0]] = values[idx % grid];
+            q[axes[1]] = y_values[idx / grid];
+            stack.evaluate(&sc.model, data, state, &q, None)?;
+            let a = singularity::analyze(
+                stack,
+                state,
+                &AnalysisSettings {
+                    rank_tolerance: tol,
+                    near_singular_ratio: threshold,
+                },
+            )?;
+            let task_sigma: Vec<f64> = a
+                .tasks
+                .iter()
+                .map(|t| {
+                    let m = t.jacobian.nrows().min(t.jacobian.ncols());
+                    t.singular_values
+                        .get(m.saturating_sub(1))
+                        .copied()
+                        .unwrap_or(0.0)
+                })
+                .collect();
+            let level_sigma: Vec<f64> = a.levels.iter().map(|l| l.projected_sigma_min).collect();
+            let m = a.extended.jacobian.nrows().min(a.extended.jacobian.ncols());
+            let je = a
+                .extended
+                .singular_values
+                .get(m.saturating_sub(1))
+                .copied()
+                .unwrap_or(0.0);
+            let near = Near::of(&a.classification);
+            bar.inc(1);
+            Ok((
+                (task_sigma, level_sigma, je, near),
+                a.classification.condition_number,
+            ))
+        },
+    )?
+    .into_iter()
+    .collect();
     bar.finish_and_clear();
     let (points, condition) = points?.into_iter().unzip();
     Ok(Sweep {

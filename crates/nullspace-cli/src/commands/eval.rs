@@ -85,33 +85,59 @@ pub fn run(args: Args) -> Outcome {
             .map_err(|e| Failure::input(anyhow!("--states {}: {e}", args.states)))?;
         Box::new(std::io::BufReader::new(f))
     };
-    let mut ws = Workspace {
-        data: Data::new(&model),
-        j: Matrix6xX::zeros(model.nv()),
-    };
     let all_frames: Vec<FrameId> = (0..model.frames().len()).map(FrameId).collect();
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut failed = false; // a bad line, or a line with "errors"
-    for (n, line) in reader.lines().enumerate() {
-        let line = line.map_err(|e| {
-            Failure::input(anyhow!("--states {}: line {}: {e}", args.states, n + 1))
-        })?;
-        if line.trim().is_empty() {
-            continue;
+    // blocks of lines are evaluated in parallel (nullspace::batch, one workspace per worker)
+    // and written in their input order
+    let mut block: Vec<(usize, String)> = Vec::with_capacity(BLOCK);
+    let mut lines = reader.lines().enumerate();
+    loop {
+        block.clear();
+        let mut read_error = None;
+        for (n, line) in lines.by_ref() {
+            match line {
+                Ok(l) if l.trim().is_empty() => {}
+                Ok(l) => block.push((n, l)),
+                Err(e) => {
+                    read_error = Some(Failure::input(anyhow!(
+                        "--states {}: line {}: {e}",
+                        args.states,
+                        n + 1
+                    )));
+                    break;
+                }
+            }
+            if block.len() == BLOCK {
+                break;
+            }
         }
-        let value = match eval_line(&model, &mut ws, &line, &all_frames) {
-            Ok(v) => {
-                failed |= v.get("errors").is_some();
-                v
-            }
-            Err(e) => {
-                failed = true;
-                json!({ "error": format!("line {}: {e:#}", n + 1) })
-            }
-        };
-        serde_json::to_writer(&mut out, &value).map_err(Failure::output)?;
-        out.write_all(b"\n").map_err(Failure::output)?;
+        let answers = nullspace::batch::map_with(
+            block.len(),
+            None,
+            || Workspace {
+                data: Data::new(&model),
+                j: Matrix6xX::zeros(model.nv()),
+            },
+            |ws, k| {
+                let (n, line) = &block[k];
+                answer(&model, ws, *n, line, &all_frames)
+            },
+        )?;
+        for (text, bad) in answers {
+            failed |= bad;
+            out.write_all(text.map_err(Failure::output)?.as_bytes())
+                .map_err(Failure::output)?;
+            out.write_all(b"\n").map_err(Failure::output)?;
+        }
+        if let Some(e) = read_error {
+            out.flush().map_err(Failure::output)?;
+            return Err(e);
+        }
+        if block.len() < BLOCK {
+            break;
+        }
     }
     out.flush().map_err(Failure::output)?;
     Ok(if failed {
@@ -119,6 +145,28 @@ pub fn run(args: Args) -> Outcome {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// Lines evaluated together (in parallel) before they are written.
+const BLOCK: usize = 4096;
+
+/// The output line of input line `n` (0-based) and whether it failed (a bad line, or a line
+/// with `"errors"`).
+fn answer(
+    model: &Model,
+    ws: &mut Workspace,
+    n: usize,
+    line: &str,
+    all_frames: &[FrameId],
+) -> (serde_json::Result<String>, bool) {
+    let (value, bad) = match eval_line(model, ws, line, all_frames) {
+        Ok(v) => {
+            let bad = v.get("errors").is_some();
+            (v, bad)
+        }
+        Err(e) => (json!({ "error": format!("line {}: {e:#}", n + 1) }), true),
+    };
+    (serde_json::to_string(&value), bad)
 }
 
 fn numbers(v: &Value, key: &str) -> anyhow::Result<Vec<f64>> {

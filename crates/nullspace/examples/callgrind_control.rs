@@ -9,7 +9,7 @@
 //!   target/release/examples/callgrind_control step $n; done
 //! ```
 
-#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use nullspace::control_example::panda;
 use nullspace::rng::SplitMix64;

@@ -98,7 +98,7 @@ pub fn control(args: &Args) -> Outcome {
         .count();
     let collapsed = all.iter().filter(|s| s.collapsed() > 0).count();
     let mut data = Data::new(m);
-    let cases = &mut vec![
+    let cases = &mut [
         cycling("control_step", &mut all, &states, |s, q, v| {
             let _ = black_box(s.step(m, q, v).map(|t| t.first().copied()));
         }),

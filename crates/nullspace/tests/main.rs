@@ -37,6 +37,7 @@ mod simulation;
 mod singularity_labels;
 mod sns;
 mod sns5;
+mod sns6;
 mod sns_acc;
 mod sns_speed;
 mod spatial_algebra;

@@ -61,12 +61,15 @@
 //! # Speed
 //!
 //! [`SnsSolver::new`] sizes every buffer; [`SnsSolver::push_level`], [`SnsSolver::set_bounds`]
-//! and [`SnsSolver::solve`] never allocate. A first level of n − 1 rows (a 6-row task on 7
-//! joints, every sns_ik problem) skips Gram–Schmidt: the LU factorisation with partial
-//! pivoting of `J_1ᵀ` gives its null vector z and the minimum-norm solutions `a = J_1⁺ e`,
-//! `b = J_1⁺ e_fix` directly, and the lower levels keep W as the complement of z (its rows
+//! and [`SnsSolver::solve`] never allocate. A first level of n − 1 rows on n ≤ 8 joints (a
+//! 6-row task on 7 joints, every sns_ik problem) skips Gram–Schmidt: the LU factorisation
+//! with partial pivoting of `J_1ᵀ`, in fixed-size stack arrays with every loop unrolled
+//! (`sns_lu.rs`), gives its null vector z and the minimum-norm solutions `a = J_1⁺ e`,
+//! `b = J_1⁺ e_fix` in one pass, and the lower levels keep W as the complement of z (its rows
 //! are written, by a Householder reflection, only when a lower level needs the simplex).
-//! A pivot below `10⁻⁷ max |J_ij|` sends the level to the general path. Nothing is kept from one solve to the next, so
+//! A pivot below `10⁻⁷ max |J_ij|` sends the level to the general path. The closed-form LP
+//! takes the interval of t at the optimal s from its last Newton step (no second pass).
+//! A joint found at a bound (to 10⁻¹² relative) is set to that bound exactly. Nothing is kept from one solve to the next, so
 //! a solver reused for a sequence of problems ("warm") gives exactly the answer of a fresh
 //! one.
 //!
@@ -94,6 +97,9 @@ use crate::linalg::{
 /// saturated set that leaves the level without freedom).
 const GRAM_PIVOT_FLOOR: f64 = 1e-10;
 use crate::{Error, Result};
+
+#[path = "sns_lu.rs"]
+mod lu;
 
 /// Which SNS algorithm [`SnsSolver::solve`] runs (see the [module docs](self)).
 ///
@@ -610,9 +616,18 @@ impl SnsSolver {
         let (delta, sat) = (&ws.delta[..n], &mut self.sat[k * n..(k + 1) * n]);
         for j in 0..n {
             let v = (qdot[j] + delta[j]).clamp(lo[j], hi[j]);
-            qdot[j] = v;
-            let at = (v - lo[j]).abs() <= BOUND_TOL * (1.0 + v.abs())
-                || (hi[j] - v).abs() <= BOUND_TOL * (1.0 + v.abs());
+            let tol = BOUND_TOL * (1.0 + v.abs());
+            let (to_lo, to_hi) = (v - lo[j], hi[j] - v);
+            let (at_lo, at_hi) = (to_lo <= tol, to_hi <= tol);
+            // a saturated joint sits exactly on its bound (not a rounding away from it)
+            qdot[j] = if at_lo && (!at_hi || to_lo <= to_hi) {
+                lo[j]
+            } else if at_hi {
+                hi[j]
+            } else {
+                v
+            };
+            let at = at_lo || at_hi;
             sat[j] = at;
             saturated += usize::from(at);
         }
@@ -1235,48 +1250,44 @@ fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize) -> Option<LpOutc
     if !ok || !(s_hi.0 / s_hi.1 >= s_lo.0 / s_lo.1 - 1e-12) {
         return None;
     }
-    let s_hi = match largest_feasible_scale::<N>(&lines, n, s_lo.0 / s_lo.1, s_hi.0 / s_hi.1) {
-        Some(Some(s)) => s,
-        Some(None) => return None,
-        None => {
-            // the walk did not settle (ties, rounding): every pair of lines
-            for j in 0..n {
-                let (lc, ld) = (lines.lc[j], lines.d[j]);
-                if lc == f64::NEG_INFINITY {
-                    continue;
-                }
-                for k in 0..n {
-                    let uc = lines.uc[k];
-                    if k == j || uc == f64::INFINITY {
+    // the walk ends on the interval of t at its s (the lines at s): no second pass
+    let (s, t_range) =
+        match largest_feasible_scale::<N>(&lines, n, s_lo.0 / s_lo.1, s_hi.0 / s_hi.1) {
+            Some(Some(found)) => (found.0.clamp(0.0, 1.0), Some((found.1, found.2))),
+            Some(None) => return None,
+            None => {
+                // the walk did not settle (ties, rounding): every pair of lines
+                for j in 0..n {
+                    let (lc, ld) = (lines.lc[j], lines.d[j]);
+                    if lc == f64::NEG_INFINITY {
                         continue;
                     }
-                    add_s_bound(uc - lc, lines.d[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
+                    for k in 0..n {
+                        let uc = lines.uc[k];
+                        if k == j || uc == f64::INFINITY {
+                            continue;
+                        }
+                        add_s_bound(uc - lc, lines.d[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
+                    }
                 }
+                let (lo, hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
+                if !ok || !(hi >= lo - 1e-12) || !(hi >= -1e-12) {
+                    return None;
+                }
+                (hi.clamp(0.0, 1.0), None)
             }
-            let (lo, hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
-            if !ok || !(hi >= lo - 1e-12) {
-                return None;
-            }
-            hi
-        }
-    };
-    if !(s_hi >= -1e-12) {
-        return None;
-    }
-    let s = s_hi.clamp(0.0, 1.0);
+        };
     // t: the interval the box leaves at s, the point closest to 0
-    let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for j in 0..n {
-        let z = z[j];
-        if z == 0.0 {
-            continue;
+    let (t_lo, t_hi) = t_range.unwrap_or_else(|| {
+        let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for j in 0..n {
+            let l = lines.lc[j] + lines.d[j] * s;
+            let u = lines.uc[j] + lines.d[j] * s;
+            t_lo = t_lo.max(l);
+            t_hi = t_hi.min(u);
         }
-        let base = s * da[j] + db[j];
-        let (x, y) = ((lo_d[j] - base) / z, (hi_d[j] - base) / z);
-        let (lo, hi) = if z > 0.0 { (x, y) } else { (y, x) };
-        t_lo = t_lo.max(lo);
-        t_hi = t_hi.min(hi);
-    }
+        (t_lo, t_hi)
+    });
     let t = if t_lo <= t_hi {
         0.0f64.clamp(t_lo, t_hi)
     } else {
@@ -1304,14 +1315,15 @@ struct Lines<'a> {
 /// `lc + d·s`, upper `uc + d·s`) leave room: `F(s) = min upper − max lower ≥ 0`. F is
 /// concave and piecewise linear, so Newton's method from `s_hi` on the active pair of lines
 /// moves monotonically to the largest root and lands on it exactly after a few pieces.
-/// `Some(Some(s))`: the optimum; `Some(None)`: no s fits; None: not settled (the caller
-/// falls back to every pair of lines).
+/// `Some(Some((s, lower, upper)))`: the optimum, with the interval `[lower, upper]` of t
+/// the lines leave at it; `Some(None)`: no s fits; None: not settled (the caller falls back
+/// to every pair of lines).
 fn largest_feasible_scale<const N: usize>(
     lines: &Lines,
     n: usize,
     s_lo: f64,
     s_hi: f64,
-) -> Option<Option<f64>> {
+) -> Option<Option<(f64, f64, f64)>> {
     let n = dim::<N>(n);
     let (lc, uc, d) = (&lines.lc[..n], &lines.uc[..n], &lines.d[..n]);
     let mut s = s_hi;
@@ -1330,7 +1342,7 @@ fn largest_feasible_scale<const N: usize>(
         }
         let room = upper - lower;
         if room >= -1e-12 * (1.0 + lower.abs().min(upper.abs())) || room.is_nan() {
-            return (!room.is_nan()).then_some(Some(s));
+            return (!room.is_nan()).then_some(Some((s, lower, upper)));
         }
         let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) =
             (uc.get(ku), d.get(ku), lc.get(jl), d.get(jl))
@@ -1399,22 +1411,15 @@ fn complement_rows(z: &[f64], n: usize, out: &mut [f64]) {
     }
 }
 
-/// Relative size (to the largest |J_ij|) below which a pivot of
-/// [`one_freedom_first_level`] sends the level to the general path.
-const PIVOT_FLOOR: f64 = 1e-7;
-
-/// The first level when it has m = n − 1 rows (a 6-row task on 7 joints; W is empty): the
-/// LU factorisation with partial pivoting of the transpose, `P Jᵀ = L U` (L n×m unit lower
-/// trapezoidal, U m×m upper), so `J = Uᵀ Lᵀ P`. With w = P x, the unit null vector z of J
-/// solves `Lᵀ w = 0` with its last entry at 1 (back substitution), and a particular
-/// solution of `J x = e` is `Uᵀ y = e`, `Lᵀ w = y` with the last entry at 0; the
-/// minimum-norm solutions `a = J⁺ e` and (with a drift) `b = J⁺ e_fix` are the particular
-/// ones minus their components along z. Then the polygon LP of [`small_freedom_lp`] on
+/// The first level when it has m = n − 1 rows and n ≤ 8 (a 6-row task on 7 joints; W is
+/// empty): z, `a = J⁺ e` and `b = J⁺ e_fix` from the fixed-size LU factorisation of `Jᵀ`
+/// ([`lu::factor_and_solve`]), then the polygon LP of [`small_freedom_lp`] on
 /// `δ = s a + b + t z`. Fewer operations than Gram–Schmidt on the rows (which also needs
-/// n − 1 square roots; here one). z is left in `ws.z1`: it is all the lower levels need of this level
-/// (`ws.w_null`). None, with nothing the general path reads changed, when a pivot is below
-/// [`PIVOT_FLOOR`] (a rank-deficient or ill-conditioned J) or the LP has no s ∈ [0, 1]
-/// (an infeasible drift: the general path's simplex finds the least-violation point).
+/// n − 1 square roots; here one). z is left in `ws.z1`: it is all the lower levels need of
+/// this level (`ws.w_null`). None, with nothing the general path reads changed, when n > 8,
+/// a pivot is below [`lu::PIVOT_FLOOR`] (a rank-deficient or ill-conditioned J) or the LP
+/// has no s ∈ [0, 1] (an infeasible drift: the general path's simplex finds the
+/// least-violation point).
 fn one_freedom_first_level<const N: usize>(
     ws: &mut Workspace,
     jk: &[f64],
@@ -1424,95 +1429,47 @@ fn one_freedom_first_level<const N: usize>(
     n: usize,
 ) -> Option<LpOutcome> {
     let n = dim::<N>(n);
-    let m = n - 1;
-    let a = &mut ws.tab[..n * m];
-    let (e, f) = (&mut ws.y1[..m], &mut ws.y2[..m]);
-    let mut big = 0.0f64;
-    for (i, row) in jk[..m * n].chunks_exact(n).enumerate() {
-        for (j, &v) in row.iter().enumerate() {
-            a[j * m + i] = v;
-            big = big.max(v.abs());
-        }
-        let jq = dot(row, q0);
-        match drift {
-            Some(d) => (e[i], f[i]) = (xk[i], -d[i] - jq),
-            None => e[i] = xk[i] - jq,
-        }
-    }
-    let perm = &mut ws.order_s[..n];
-    for (c, p) in perm.iter_mut().enumerate() {
-        *p = c;
-    }
-    let floor = PIVOT_FLOOR * big;
-    for k in 0..m {
-        let (mut best, mut pk) = (0.0f64, k);
-        for i in k..n {
-            let v = a[i * m + k].abs();
-            if v > best {
-                (best, pk) = (v, i);
-            }
-        }
-        if !(best > floor) || !best.is_finite() {
-            return None;
-        }
-        if pk != k {
-            for c in 0..m {
-                a.swap(pk * m + c, k * m + c);
-            }
-            perm.swap(pk, k);
-        }
-        let (top, rest) = a.split_at_mut((k + 1) * m);
-        let urow = &top[k * m..];
-        let inv = 1.0 / urow[k];
-        for row in rest.chunks_exact_mut(m) {
-            let l = row[k] * inv;
-            row[k] = l;
-            if l != 0.0 {
-                for c in k + 1..m {
-                    row[c] -= l * urow[c];
-                }
-            }
-        }
-    }
-    let has_f = drift.is_some();
-    // Uᵀ y = e (and e_fix), forward; U[c][k] = a[c·m + k], c ≤ k
-    for k in 0..m {
-        let (mut se, mut sf) = (e[k], if has_f { f[k] } else { 0.0 });
-        for c in 0..k {
-            let u = a[c * m + k];
-            se -= u * e[c];
-            sf -= u * f[c];
-        }
-        let inv = 1.0 / a[k * m + k];
-        e[k] = se * inv;
-        f[k] = if has_f { sf * inv } else { 0.0 };
-    }
-    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = a[i·m + k], i > k
-    let (wz, xa, xb) = (&mut ws.d_fix[..n], &mut ws.delta[..n], &mut ws.z2[..n]);
-    (wz[m], xa[m], xb[m]) = (1.0, 0.0, 0.0);
-    for k in (0..m).rev() {
-        let (mut sz, mut sa, mut sb) = (-a[m * m + k], e[k], f[k]);
-        for i in k + 1..m {
-            let l = a[i * m + k];
-            sz -= l * wz[i];
-            sa -= l * xa[i];
-            sb -= l * xb[i];
-        }
-        (wz[k], xa[k], xb[k]) = (sz, sa, sb);
-    }
-    let (z, da, db) = (&mut ws.z1[..n], &mut ws.da[..n], &mut ws.db[..n]);
-    for c in 0..n {
-        let j = perm[c];
-        (z[j], da[j], db[j]) = (wz[c], xa[c], xb[c]);
-    }
-    let inv = 1.0 / dot(z, z).sqrt();
-    z.iter_mut().for_each(|v| *v *= inv);
-    let (ca, cb) = (dot(z, da), dot(z, db));
-    for j in 0..n {
-        da[j] -= ca * z[j];
-        db[j] -= cb * z[j];
+    let factored = match n {
+        2 => first_level_into::<2>(ws, jk, xk, drift, q0),
+        3 => first_level_into::<3>(ws, jk, xk, drift, q0),
+        4 => first_level_into::<4>(ws, jk, xk, drift, q0),
+        5 => first_level_into::<5>(ws, jk, xk, drift, q0),
+        6 => first_level_into::<6>(ws, jk, xk, drift, q0),
+        7 => first_level_into::<7>(ws, jk, xk, drift, q0),
+        8 => first_level_into::<8>(ws, jk, xk, drift, q0),
+        _ => false,
+    };
+    if !factored {
+        return None;
     }
     closed_form_lp::<N>(ws, n)
+}
+
+/// [`lu::factor_and_solve`] for K joints, its z, a and b into `ws.z1`, `ws.da`, `ws.db`;
+/// false (nothing written) when it refuses the level.
+fn first_level_into<const K: usize>(
+    ws: &mut Workspace,
+    jk: &[f64],
+    xk: &[f64],
+    drift: Option<&[f64]>,
+    q0: &[f64],
+) -> bool {
+    let out = match drift {
+        Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0),
+        None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0),
+    };
+    let (Some(out), Some(z), Some(a), Some(b)) = (
+        out,
+        ws.z1.get_mut(..K),
+        ws.da.get_mut(..K),
+        ws.db.get_mut(..K),
+    ) else {
+        return false;
+    };
+    z.copy_from_slice(&out.z);
+    a.copy_from_slice(&out.a);
+    b.copy_from_slice(&out.b);
+    true
 }
 
 /// A unit vector spanning the null space of the r = n − 1 orthonormal `rows`, into

@@ -1,0 +1,202 @@
+//! The first SNS level of m = n − 1 rows (a 6-row task on 7 joints) in fixed-size,
+//! stack-allocated arrays for n ≤ 8: the LU factorisation with partial pivoting of the
+//! transpose, `P Jᵀ = L U` (L n×m unit lower trapezoidal, U m×m upper; Golub & Van Loan,
+//! *Matrix Computations*, 4th ed., Alg. 3.4.1), so `J = Uᵀ Lᵀ P`. With w = P x:
+//!
+//! ```text
+//! null vector:        Lᵀ w = 0,  w_m = 1        (back substitution), z = Pᵀw / ‖w‖
+//! particular solution: Uᵀ y = e, Lᵀ w = y, w_m = 0,  x = Pᵀ w
+//! minimum norm:       a = x − (zᵀx) z = J⁺ e    (J⁺ e is the solution orthogonal to z)
+//! ```
+//!
+//! and the same for the drift's `e_fix` (b = J⁺ e_fix). One pass gives z, a and b; the
+//! rows' reciprocal pivots are kept from the elimination for the substitutions, so the whole
+//! level costs n − 1 divisions and one square root. N is the joint count at compile time:
+//! every loop has a constant trip count, so it unrolls and its bounds checks go.
+
+/// Relative size (to the largest |J_ij|) below which a pivot sends the level to the
+/// general path (a rank-deficient or ill-conditioned J).
+pub(super) const PIVOT_FLOOR: f64 = 1e-7;
+
+/// What [`factor_and_solve`] gives: the unit null vector z of J, `a = J⁺ e` and
+/// `b = J⁺ e_fix` (zero without a drift).
+pub(super) struct OneFreedom<const N: usize> {
+    pub z: [f64; N],
+    pub a: [f64; N],
+    pub b: [f64; N],
+}
+
+/// The first level `J δ = s e + e_fix` with J of N − 1 rows (row-major in `jk`), `e = ẋ − J q0`
+/// without a drift (`e_fix = 0`), `e = ẋ`, `e_fix = −d − J q0` with one (`D` = a drift is
+/// given in `drift`). None when a pivot is below [`PIVOT_FLOOR`] or not finite, or a slice is
+/// too short.
+pub(super) fn factor_and_solve<const N: usize, const D: bool>(
+    jk: &[f64],
+    xk: &[f64],
+    drift: &[f64],
+    q0: &[f64],
+) -> Option<OneFreedom<N>> {
+    let m = N - 1;
+    let q0: &[f64; N] = q0.get(..N)?.try_into().ok()?;
+    // t[i] = column i of J (joint i), entries 0..m; the last entry is unused
+    let mut t = [[0.0f64; N]; N];
+    let (mut e, mut f) = ([0.0f64; N], [0.0f64; N]);
+    let mut big = [0.0f64; N];
+    for i in 0..m {
+        let row: &[f64; N] = jk.get(i * N..(i + 1) * N)?.try_into().ok()?;
+        let mut jq = 0.0;
+        for j in 0..N {
+            t[j][i] = row[j];
+            // a compare, not f64::max (finite input: no NaN to propagate)
+            let v = row[j].abs();
+            big[j] = if v > big[j] { v } else { big[j] };
+            jq += row[j] * q0[j];
+        }
+        let x = *xk.get(i)?;
+        if D {
+            (e[i], f[i]) = (x, -*drift.get(i)? - jq);
+        } else {
+            e[i] = x - jq;
+        }
+    }
+    let big = big.iter().fold(0.0f64, |b, &v| if v > b { v } else { b });
+    let mut perm = [0usize; N];
+    for (c, p) in perm.iter_mut().enumerate() {
+        *p = c;
+    }
+    let mut dinv = [0.0f64; N];
+    let floor = PIVOT_FLOOR * big;
+    // each step with its column k a literal, so that every loop inside has a constant trip
+    // count and unrolls (the steps beyond m fold away)
+    macro_rules! unrolled {
+        ($k:ident => $body:expr; $($lit:literal)*) => {
+            $( if $lit < m {
+                let $k: usize = $lit;
+                if !$body {
+                    return None;
+                }
+            } )*
+        };
+    }
+    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut perm, &mut dinv, floor); 0 1 2 3 4 5 6 7);
+    // Uᵀ y = e (and e_fix), forward; U[c][k] = t[c][k], c ≤ k
+    unrolled!(k => forward::<N, D>(k, &t, &dinv, &mut e, &mut f); 0 1 2 3 4 5 6 7);
+    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[i][k], i > k
+    let (mut wz, mut wa, mut wb) = ([0.0f64; N], [0.0f64; N], [0.0f64; N]);
+    wz[m] = 1.0;
+    let mut w = [&mut wz, &mut wa, &mut wb];
+    unrolled!(k => backward::<N, D>(k, &t, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
+    let mut out = OneFreedom {
+        z: [0.0; N],
+        a: [0.0; N],
+        b: [0.0; N],
+    };
+    for c in 0..N {
+        let j = perm[c] % N;
+        (out.z[j], out.a[j], out.b[j]) = (wz[c], wa[c], wb[c]);
+    }
+    let mut nz = 0.0;
+    for v in &out.z {
+        nz += v * v;
+    }
+    let inv = 1.0 / nz.sqrt();
+    let (mut ca, mut cb) = (0.0, 0.0);
+    for j in 0..N {
+        out.z[j] *= inv;
+        ca += out.z[j] * out.a[j];
+        cb += out.z[j] * out.b[j];
+    }
+    for j in 0..N {
+        out.a[j] -= ca * out.z[j];
+        if D {
+            out.b[j] -= cb * out.z[j];
+        }
+    }
+    Some(out)
+}
+
+/// Step k of the elimination: the pivot of column k (the largest |t[i][k]|, i ≥ k, picked by
+/// compares without branches), the row swap (rows move with their multipliers, stored below
+/// the diagonal, as LAPACK's getrf), the multipliers and the update of the rows below. False
+/// when the pivot is below `floor` or not finite.
+#[inline(always)]
+fn eliminate<const N: usize, const D: bool>(
+    k: usize,
+    t: &mut [[f64; N]; N],
+    perm: &mut [usize; N],
+    dinv: &mut [f64; N],
+    floor: f64,
+) -> bool {
+    let m = N - 1;
+    let (mut best, mut pk) = (t[k][k].abs(), k);
+    for i in k + 1..N {
+        let v = t[i][k].abs();
+        let better = v > best;
+        best = if better { v } else { best };
+        pk = if better { i } else { pk };
+    }
+    if !(best > floor) || !best.is_finite() {
+        return false;
+    }
+    t.swap(k, pk);
+    perm.swap(k, pk);
+    let urow = t[k];
+    let inv = 1.0 / urow[k];
+    dinv[k] = inv;
+    for row in t.iter_mut().skip(k + 1) {
+        let l = row[k] * inv;
+        row[k] = l;
+        for c in k + 1..m {
+            row[c] -= l * urow[c];
+        }
+    }
+    true
+}
+
+/// Row k of `Uᵀ y = e` (and of `Uᵀ y_f = e_fix` with a drift), in place.
+#[inline(always)]
+fn forward<const N: usize, const D: bool>(
+    k: usize,
+    t: &[[f64; N]; N],
+    dinv: &[f64; N],
+    e: &mut [f64; N],
+    f: &mut [f64; N],
+) -> bool {
+    let (mut se, mut sf) = (e[k], f[k]);
+    for c in 0..k {
+        let u = t[c][k];
+        se -= u * e[c];
+        if D {
+            sf -= u * f[c];
+        }
+    }
+    e[k] = se * dinv[k];
+    if D {
+        f[k] = sf * dinv[k];
+    }
+    true
+}
+
+/// Row k of `Lᵀ w = 0` (w_m = 1), `Lᵀ w = y` and, with a drift, `Lᵀ w = y_f` (w_m = 0),
+/// backward, into `w = [w_z, w_a, w_b]`.
+#[inline(always)]
+fn backward<const N: usize, const D: bool>(
+    k: usize,
+    t: &[[f64; N]; N],
+    e: &[f64; N],
+    f: &[f64; N],
+    w: &mut [&mut [f64; N]; 3],
+) -> bool {
+    let m = N - 1;
+    let (mut sz, mut sa, mut sb) = (-t[m][k], e[k], f[k]);
+    for i in k + 1..m {
+        let l = t[i][k];
+        sz -= l * w[0][i];
+        sa -= l * w[1][i];
+        if D {
+            sb -= l * w[2][i];
+        }
+    }
+    (w[0][k], w[1][k], w[2][k]) = (sz, sa, sb);
+    true
+}

@@ -11,10 +11,20 @@
 //!                     θ̈_b = (u_b − U_bᵀ a') / D_b,  a_b = a' + S_b θ̈_b
 //! ```
 //!
+//! A joint with `k > 1` degrees of freedom (spherical, free-flyer, planar, translation) has
+//! `k` columns `S` (6 × k), `U = I^A S` (6 × k) and a `k × k` block `D`; with its Cholesky
+//! factor `D = L Lᵀ`, `W = U L⁻ᵀ` and `y = L⁻¹ u` the passes read (Featherstone 2008, §7.3,
+//! eq. 7.42–7.46 for multi-DoF joints)
+//!
+//! ```text
+//! pass 2:  I^a = I^A_b − W Wᵀ,   p^A_p += p^A_b + I^a c_b + W y
+//! pass 3:  θ̈_b = L⁻ᵀ (y − Wᵀ a'),  a_b = a' + S θ̈_b
+//! ```
+//!
 //! With a non-identity coordinate map the recursion does not apply (q̈ is not θ̈ joint by
 //! joint): `q̈ = B_q⁻¹ (τ − n_q)` is solved with the Cholesky factor of `B_q` instead.
 
-use super::algebra::{Motion, WorldInertia, mat6_apply};
+use super::algebra::{Force, Motion, WorldInertia, mat6_apply};
 use super::{
     check_output, factor_mass_matrix, map_force, map_rate, pivot_ok, prepare, singular_joint,
 };
@@ -57,10 +67,14 @@ pub fn aba<'a>(
 ) -> Result<&'a [f64]> {
     data.check_model(model)?;
     check_vector("tau", tau, model.nv())?;
-    if model.coordinates.identity && model.is_euclidean() {
+    if model.coordinates.identity {
         prepare(model, data, q, true)?;
         map_rate(model, "v", v, &mut data.theta_dot)?;
-        aba_theta(model, data, tau)?;
+        if model.is_euclidean() {
+            aba_theta(model, data, tau)?;
+        } else {
+            aba_blocks(model, data, tau)?;
+        }
     } else {
         solve_with_cholesky(model, data, q, v, tau)?;
     }
@@ -208,6 +222,139 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         let qdd = (ws.aba.u_scalar[b] - a1.dot(&ws.aba.u[b])) * ws.aba.d_inv[b];
         ws.ddq[i] = qdd;
         ws.a[b] = a1.add_scaled(&ws.s[i], qdd);
+    }
+    Ok(())
+}
+
+/// The lower Cholesky factor `l` of a joint's block `D = Sᵀ U + I_a` (`s`, `u`: its `k`
+/// columns `S` and `U = I^A S`), and `W = U L⁻ᵀ` into `w`. `Err(pivot)` for a pivot that
+/// is not positive (relative to `scale`).
+#[inline(always)]
+pub(super) fn block_factor(
+    s: &[Motion],
+    u: &[Force],
+    (armature, scale): (f64, f64),
+    l: &mut [[f64; 6]; 6],
+    w: &mut [Force],
+) -> std::result::Result<(), f64> {
+    for (r, sr) in s.iter().enumerate() {
+        for c in 0..=r {
+            let mut x = sr.dot(&u[c]);
+            for m in 0..c {
+                x -= l[r][m] * l[c][m];
+            }
+            if r == c {
+                x += armature;
+                if !pivot_ok(x, scale) {
+                    return Err(x);
+                }
+                l[r][r] = x.sqrt();
+            } else {
+                l[r][c] = x / l[c][c];
+            }
+        }
+        // W Lᵀ = U, column r: (U_r − Σ_{m<r} W_m L_rm) / L_rr
+        let mut wr = u[r];
+        for m in 0..r {
+            wr = wr.add_scaled(&w[m], -l[r][m]);
+        }
+        w[r] = Force::zero().add_scaled(&wr, 1.0 / l[r][r]);
+    }
+    Ok(())
+}
+
+/// `x ← L⁻ᵀ x` for the lower factor `l` of a `k × k` block (`k = x.len()`).
+#[inline(always)]
+pub(super) fn back_substitute(l: &[[f64; 6]; 6], x: &mut [f64]) {
+    for j in (0..x.len()).rev() {
+        let mut t = x[j];
+        for m in j + 1..x.len() {
+            t -= l[m][j] * x[m];
+        }
+        x[j] = t / l[j][j];
+    }
+}
+
+/// ABA with multi-DoF joints (identity map, after [`prepare`] and the velocity map): the
+/// block form of the module docs, joint by joint with `k = nv` columns.
+fn aba_blocks(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
+    let ws = &mut data.dynamics;
+    let nb = model.n_bodies();
+    for b in 1..nb {
+        let joint = &model.joints[b - 1];
+        let (c0, k) = (joint.idx_v, joint.model.nv());
+        let mut vj = Motion::zero();
+        for c in c0..c0 + k {
+            vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
+        }
+        let p = joint.parent;
+        let v = if p == 0 { vj } else { ws.v[p].add(&vj) };
+        ws.v[b] = v;
+        ws.aba.bias[b] = v.cross(&vj);
+        let inertia = &ws.inertia[b];
+        ws.aba.articulated[b] = seed(inertia);
+        ws.f[b] = v.cross_force(&inertia.apply(&v));
+    }
+    for b in (1..nb).rev() {
+        let joint = &model.joints[b - 1];
+        let (c0, k) = (joint.idx_v, joint.model.nv());
+        let cols = c0..c0 + k;
+        let mut ia = ws.aba.articulated[b];
+        let mut u = [Force::zero(); 6];
+        for (uj, sj) in u.iter_mut().zip(&ws.s[cols.clone()]) {
+            *uj = mat6_apply(&ia, sj);
+        }
+        let scale = ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)];
+        let l = &mut ws.aba.chol[b];
+        block_factor(
+            &ws.s[cols.clone()],
+            &u[..k],
+            (joint.armature, scale),
+            l,
+            &mut ws.aba.w[cols.clone()],
+        )
+        .map_err(|d| singular_joint(model, b, d))?;
+        // y = L⁻¹ (τ − Sᵀ p^A)
+        for j in 0..k {
+            let mut y = tau[c0 + j] - ws.s[c0 + j].dot(&ws.f[b]);
+            for m in 0..j {
+                y -= l[j][m] * ws.aba.y[c0 + m];
+            }
+            ws.aba.y[c0 + j] = y / l[j][j];
+        }
+        let p = joint.parent;
+        if p > 0 {
+            let mut pa = ws.f[b];
+            for c in cols {
+                let w = &ws.aba.w[c];
+                rank_one_down(&mut ia, &w.to6().into(), 1.0);
+                pa = pa.add_scaled(w, ws.aba.y[c]);
+            }
+            let pa = pa.add(&mat6_apply(&ia, &ws.aba.bias[b]));
+            ws.aba.articulated[p] += ia;
+            ws.f[p] = ws.f[p].add(&pa);
+        }
+    }
+    let a0 = Motion {
+        lin: -model.gravity,
+        ang: Vector3::zeros(),
+    };
+    for b in 1..nb {
+        let joint = &model.joints[b - 1];
+        let (c0, k) = (joint.idx_v, joint.model.nv());
+        let p = joint.parent;
+        let ap = if p == 0 { a0 } else { ws.a[p] };
+        let a1 = ap.add(&ws.aba.bias[b]);
+        let x = &mut ws.ddq[c0..c0 + k];
+        for (j, xj) in x.iter_mut().enumerate() {
+            *xj = ws.aba.y[c0 + j] - a1.dot(&ws.aba.w[c0 + j]);
+        }
+        back_substitute(&ws.aba.chol[b], x);
+        let mut a = a1;
+        for (j, xj) in x.iter().enumerate() {
+            a = a.add_scaled(&ws.s[c0 + j], *xj);
+        }
+        ws.a[b] = a;
     }
     Ok(())
 }

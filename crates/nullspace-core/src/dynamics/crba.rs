@@ -195,8 +195,12 @@ fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
 
 /// Row and column `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
 /// `r = first..first + forces.len()` of the subtree (`forces = ag[first..end]`, `first` the
-/// joint's first velocity), both triangles at once, the armature on the diagonal, zeros after
-/// the subtree.
+/// joint's first velocity), both triangles at once, the armature on the diagonal.
+///
+/// Nothing else is written: an entry `B_ij` with neither joint in the other's subtree is a
+/// structural zero of the tree, zero in every `Data` since [`Data::new`] and never written
+/// (`mass_matrix` and `m_theta` are written only here), so the rows need no zero fill (as in
+/// Pinocchio). On a 32-DoF tree that skips most of the `n²` stores.
 #[inline(always)]
 fn fill_row(
     dst: &mut [f64],
@@ -223,8 +227,4 @@ fn fill_row(
         dst[r * n + i] = x;
     }
     dst[i * n + i] += armature;
-    for r in first + forces.len()..n {
-        dst[i * n + r] = 0.0;
-        dst[r * n + i] = 0.0;
-    }
 }

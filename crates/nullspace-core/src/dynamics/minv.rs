@@ -13,10 +13,13 @@
 //! ```
 //!
 //! The forward pass fills the upper triangle (k ≥ b) as Pinocchio does; the lower triangle is
-//! then copied from it. With a non-identity coordinate map `B_q⁻¹` is computed from the
-//! Cholesky factor of `B_q` (O(n³)).
+//! then copied from it. `B⁻¹` is zero between two subtrees of the (fixed) root, so each body
+//! works on the columns of its root subtree only. A multi-DoF joint (`k` columns) does the
+//! same with blocks: `D⁻¹ = L⁻ᵀ L⁻¹` from the Cholesky factor `L` of its `k × k` block, and
+//! `D⁻¹ Uᵀ = L⁻ᵀ Wᵀ` with `W = U L⁻ᵀ` (as in `aba.rs`). With a non-identity coordinate map
+//! `B_q⁻¹` is computed from the Cholesky factor of `B_q` (O(n³)).
 
-use super::aba::{rank_one_down, seed};
+use super::aba::{back_substitute, block_factor, rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
 use super::{
     AbaWork, CoordinateWork, MinvWork, Workspace, check_output, factor_mass_matrix, pivot_ok,
@@ -55,14 +58,17 @@ use nalgebra::DMatrix;
 pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     data.check_model(model)?;
     prepare(model, data, q, true)?;
-    if model.coordinates.identity && model.is_euclidean() {
+    if model.coordinates.identity && !model.is_euclidean() {
+        minv_blocks(model, &mut data.dynamics)?;
+    } else if model.coordinates.identity {
         let ws = &mut data.dynamics;
         minv_theta(model, ws)?;
         let m = &mut ws.minverse;
         let n = m.nrows();
         let d = m.as_mut_slice();
+        // the lower triangle within each root subtree's block (the rest is a structural zero)
         for c in 0..n {
-            for r in c + 1..n {
+            for r in c + 1..ws.root_dof_end[c + 1] {
                 d[c * n + r] = d[r * n + c];
             }
         }
@@ -107,13 +113,17 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
         minv: MinvWork { minv_cols },
         minverse,
         subtree_end: subtree,
+        root_dof_end,
         ..
     } = ws;
     let m = minverse.as_mut_slice();
-    m.iter_mut().for_each(|x| *x = 0.0);
-    minv_cols.iter_mut().for_each(|x| *x = Force::zero());
     for b in 1..nb {
         articulated[b] = seed(&inertia[b]);
+        // the children's sums over the subtree's columns start at zero; nothing else is read
+        let (i, end) = (b - 1, subtree[b] - 1);
+        minv_cols[b * n + i..b * n + end]
+            .iter_mut()
+            .for_each(|x| *x = Force::zero());
     }
     for b in (1..nb).rev() {
         let i = b - 1;
@@ -133,6 +143,10 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
         for k in i + 1..end {
             m[k * n + i] = -sb.dot(&minv_cols[b * n + k]) * di;
         }
+        // zero up to the end of the root subtree: the forward pass subtracts from these
+        for k in end..root_dof_end[b] {
+            m[k * n + i] = 0.0;
+        }
         let p = joint.parent;
         if p > 0 {
             let mut ia = articulated[b];
@@ -146,19 +160,21 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
             }
         }
     }
-    // forward: minv_cols[b] now holds accelerations (stored as the 6 numbers of a Force)
+    // forward: minv_cols[b] now holds accelerations (stored as the 6 numbers of a Force),
+    // over the columns of b's root subtree (B⁻¹ is zero between two subtrees of the root)
     for b in 1..nb {
         let i = b - 1;
         let p = model.joints[i].parent;
         let sb = s[i];
+        let n_root = root_dof_end[b];
         if p > 0 {
             let ub = u[b];
             let di = d_inv[b];
-            for k in i..n {
+            for k in i..n_root {
                 let ap = &minv_cols[p * n + k];
                 m[k * n + i] -= (ub.lin.dot(&ap.lin) + ub.ang.dot(&ap.ang)) * di;
             }
-            for k in i + 1..n {
+            for k in i + 1..n_root {
                 let mk = m[k * n + i];
                 let ap = minv_cols[p * n + k];
                 minv_cols[b * n + k] = Force {
@@ -167,12 +183,154 @@ fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
                 };
             }
         } else {
-            for k in i + 1..n {
+            for k in i + 1..n_root {
                 let mk = m[k * n + i];
                 minv_cols[b * n + k] = Force {
                     lin: sb.lin * mk,
                     ang: sb.ang * mk,
                 };
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `x ← D⁻¹ x = L⁻ᵀ L⁻¹ x` for the lower factor `l` of a `k × k` block (`k = x.len()`).
+#[inline(always)]
+fn block_solve(l: &[[f64; 6]; 6], x: &mut [f64]) {
+    for j in 0..x.len() {
+        let mut t = x[j];
+        for m in 0..j {
+            t -= l[j][m] * x[m];
+        }
+        x[j] = t / l[j][j];
+    }
+    back_substitute(l, x);
+}
+
+/// The recursive algorithm with multi-DoF joints (identity map): the block form of the
+/// module docs; writes the whole of `minverse`.
+fn minv_blocks(model: &Model, ws: &mut Workspace) -> Result<()> {
+    let n = model.nv();
+    let nb = model.n_bodies();
+    let Workspace {
+        inertia,
+        s,
+        aba: AbaWork {
+            articulated,
+            chol,
+            w,
+            ..
+        },
+        minv: MinvWork { minv_cols },
+        minverse,
+        dof_end,
+        root_dof_end,
+        ..
+    } = ws;
+    let m = minverse.as_mut_slice();
+    for b in 1..nb {
+        articulated[b] = seed(&inertia[b]);
+        let c0 = model.joints[b - 1].idx_v;
+        minv_cols[b * n + c0..b * n + dof_end[b]]
+            .iter_mut()
+            .for_each(|x| *x = Force::zero());
+    }
+    let mut x = [0.0; 6];
+    for b in (1..nb).rev() {
+        let joint = &model.joints[b - 1];
+        let (c0, k) = (joint.idx_v, joint.model.nv());
+        let (end, root_end) = (dof_end[b], root_dof_end[b]);
+        let mut ia = articulated[b];
+        let mut u = [Force::zero(); 6];
+        for (uj, sj) in u.iter_mut().zip(&s[c0..c0 + k]) {
+            *uj = mat6_apply(&ia, sj);
+        }
+        let scale = ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)];
+        let l = &mut chol[b];
+        block_factor(
+            &s[c0..c0 + k],
+            &u[..k],
+            (joint.armature, scale),
+            l,
+            &mut w[c0..c0 + k],
+        )
+        .map_err(|d| singular_joint(model, b, d))?;
+        let x = &mut x[..k];
+        for c in c0..end {
+            // the own block D⁻¹, then −D⁻¹ Sᵀ F over the rest of the subtree
+            for (j, xj) in x.iter_mut().enumerate() {
+                *xj = if c >= c0 + k {
+                    -s[c0 + j].dot(&minv_cols[b * n + c])
+                } else if c - c0 == j {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
+            block_solve(l, x);
+            m[c * n + c0..c * n + c0 + k].copy_from_slice(x);
+        }
+        for c in end..root_end {
+            m[c * n + c0..c * n + c0 + k].iter_mut().for_each(|e| *e = 0.0);
+        }
+        let p = joint.parent;
+        if p > 0 {
+            for wj in &w[c0..c0 + k] {
+                rank_one_down(&mut ia, &wj.to6().into(), 1.0);
+            }
+            articulated[p] += ia;
+            for c in c0..end {
+                let mut add = minv_cols[b * n + c];
+                for (j, uj) in u.iter().enumerate().take(k) {
+                    add = add.add_scaled(uj, m[c * n + c0 + j]);
+                }
+                minv_cols[p * n + c] = minv_cols[p * n + c].add(&add);
+            }
+        }
+    }
+    // forward: minv_cols[b] holds accelerations (as the 6 numbers of a Force)
+    for b in 1..nb {
+        let joint = &model.joints[b - 1];
+        let (c0, k) = (joint.idx_v, joint.model.nv());
+        let root_end = root_dof_end[b];
+        let p = joint.parent;
+        let x = &mut x[..k];
+        if p > 0 {
+            for c in c0..root_end {
+                let ap = &minv_cols[p * n + c];
+                for (j, xj) in x.iter_mut().enumerate() {
+                    let wj = &w[c0 + j];
+                    *xj = wj.lin.dot(&ap.lin) + wj.ang.dot(&ap.ang);
+                }
+                back_substitute(&chol[b], x);
+                for (e, xj) in m[c * n + c0..c * n + c0 + k].iter_mut().zip(x.iter()) {
+                    *e -= xj;
+                }
+            }
+        }
+        for c in c0 + k..root_end {
+            let mut a = if p > 0 {
+                minv_cols[p * n + c]
+            } else {
+                Force::zero()
+            };
+            for j in 0..k {
+                let (sj, mj) = (&s[c0 + j], m[c * n + c0 + j]);
+                a = Force {
+                    lin: a.lin + sj.lin * mj,
+                    ang: a.ang + sj.ang * mj,
+                };
+            }
+            minv_cols[b * n + c] = a;
+        }
+    }
+    // the lower triangle from the upper, within each root subtree
+    for b in 1..nb {
+        let joint = &model.joints[b - 1];
+        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
+            for r in c + 1..root_dof_end[b] {
+                m[c * n + r] = m[r * n + c];
             }
         }
     }

@@ -140,6 +140,9 @@ pub(crate) struct Workspace {
     pub dof_end: Vec<usize>,
     /// True for the last child of its parent in depth-first order.
     pub last_child: Vec<bool>,
+    /// For each body: `dof_end` of its ancestor that is a child of the root (the end of the
+    /// root subtree it is in); B and B⁻¹ are zero between two root subtrees.
+    pub root_dof_end: Vec<usize>,
 }
 
 /// The work of [`crba`]: per body `[m, com, I_c]` (constants), the composite `[m, h, I_o]`,
@@ -161,6 +164,12 @@ pub(crate) struct AbaWork {
     pub u: Vec<Force>,
     pub d_inv: Vec<f64>,
     pub u_scalar: Vec<f64>,
+    /// Multi-DoF joints (the block recursion, `aba.rs`): per body the lower Cholesky factor
+    /// `L` of its `k × k` block `D = Sᵀ U + I_a` (row-major, `l[r][c]`); per velocity
+    /// `W = U L⁻ᵀ` (columns) and `y = L⁻¹ u`.
+    pub chol: Vec<[[f64; 6]; 6]>,
+    pub w: Vec<Force>,
+    pub y: Vec<f64>,
 }
 
 /// The work of [`coriolis_matrix`]: `Ṡ` per joint velocity; subtree sums of `I`, of `f_l` and
@@ -194,6 +203,12 @@ impl Workspace {
         let nb = model.n_bodies();
         let nt = model.nv_theta;
         let nq = model.nv();
+        let dof_end: Vec<usize> = (0..nb)
+            .map(|b| {
+                let e = if b == 0 { nb } else { subtree_end(model, b) };
+                model.joints.get(e.wrapping_sub(1)).map_or(nt, |j| j.idx_v)
+            })
+            .collect();
         Workspace {
             inertia: vec![WorldInertia::default(); nb],
             s: vec![Motion::zero(); nt],
@@ -206,6 +221,9 @@ impl Workspace {
                 u: vec![Force::zero(); nb],
                 d_inv: vec![0.0; nb],
                 u_scalar: vec![0.0; nb],
+                chol: vec![[[0.0; 6]; 6]; nb],
+                w: vec![Force::zero(); nt],
+                y: vec![0.0; nt],
             },
             minv: MinvWork {
                 minv_cols: vec![Force::zero(); nb * nt],
@@ -244,15 +262,19 @@ impl Workspace {
             subtree_end: (0..nb)
                 .map(|b| if b == 0 { nb } else { subtree_end(model, b) })
                 .collect(),
-            dof_end: (0..nb)
-                .map(|b| {
-                    let e = if b == 0 { nb } else { subtree_end(model, b) };
-                    model.joints.get(e.wrapping_sub(1)).map_or(nt, |j| j.idx_v)
-                })
-                .collect(),
             last_child: (0..nb)
                 .map(|b| b > 0 && ((b + 1)..nb).all(|k| model.parent(k) != model.parent(b)))
                 .collect(),
+            root_dof_end: (0..nb)
+                .map(|b| {
+                    let mut a = b;
+                    while a > 0 && model.parent(a) != 0 {
+                        a = model.parent(a);
+                    }
+                    dof_end[a]
+                })
+                .collect(),
+            dof_end,
         }
     }
 }

@@ -169,7 +169,7 @@ fn floating(urdf: &str) -> Model {
 
 /// Pinocchio's joint order to ours (Pinocchio orders a URDF's joints its own way): for q
 /// and for v, `ours[k] = pinocchio[perm[k]]`.
-fn permutations(model: &Model, fx: &serde_json::Value) -> (Vec<usize>, Vec<usize>) {
+pub(crate) fn permutations(model: &Model, fx: &serde_json::Value) -> (Vec<usize>, Vec<usize>) {
     let (mut pq, mut pv) = (vec![usize::MAX; model.nq()], vec![usize::MAX; model.nv()]);
     for pj in fx["joints"].as_array().unwrap() {
         let j = &model.joints()[model.joint_index(pj["name"].as_str().unwrap()).unwrap()];
@@ -188,7 +188,7 @@ fn permutations(model: &Model, fx: &serde_json::Value) -> (Vec<usize>, Vec<usize
     (pq, pv)
 }
 
-fn permuted(x: &[f64], perm: &[usize]) -> Vec<f64> {
+pub(crate) fn permuted(x: &[f64], perm: &[usize]) -> Vec<f64> {
     perm.iter().map(|&i| x[i]).collect()
 }
 

@@ -124,8 +124,11 @@ fn coriolis_with<const E: bool>(model: &Model, data: &mut Data) {
         ..
     } = ws;
     let out = if identity { coriolis } else { m_theta };
+    // every entry of a joint with its ancestors is written below; the others (neither joint
+    // supports the other) are structural zeros, zero since `Data::new` and never written
+    // (`coriolis` is written only here, `m_theta` only here and in the CRBA, on the same
+    // pattern), so there is no zero fill
     let d = out.as_mut_slice();
-    d.iter_mut().for_each(|x| *x = 0.0);
     for b in (1..nb).rev() {
         let i = b - 1;
         let ic = cor_inertia[b];

@@ -4,9 +4,10 @@
 //! so its call counts vary). `scripts/callgrind-kernels.sh` runs it twice (N and 2N calls)
 //! and prints the instructions per call from the difference, which cancels the set-up.
 //!
-//! Run: `cargo run --release -p nullspace --example callgrind_kernels KERNEL MODEL N`, with
-//! KERNEL one of `fk fk_frames jacobians frame_jacobian drift rnea crba nle gravity aba minv
-//! coriolis_matrix energy`, MODEL a URDF, a TOML file or `builtin:NAME`.
+//! Run: `cargo run --release -p nullspace --example callgrind_kernels KERNEL MODEL N [ROOT]`,
+//! with KERNEL one of `fk fk_frames jacobians frame_jacobian drift rnea crba nle gravity aba
+//! minv coriolis_matrix energy`, MODEL a URDF, a TOML file or `builtin:NAME`, ROOT `fixed`
+//! (the default) or `free-flyer` (the model on a free-flyer root joint).
 use nullspace::kinematics::{self, ReferenceFrame};
 use nullspace::rng::SplitMix64;
 use nullspace::{Data, Model, dynamics};
@@ -62,20 +63,27 @@ fn call(kernel: &str, m: &Model, d: &mut Data, x: &[f64], j: &mut nalgebra::Matr
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let [kernel, model, n] = args.as_slice() else {
-        return Err(format!(
-            "usage: callgrind_kernels KERNEL MODEL N (KERNEL: {})",
-            KERNELS.join(" ")
-        )
-        .into());
+    let (kernel, model, n, root) = match args.as_slice() {
+        [k, m, n] => (k, m, n, "fixed"),
+        [k, m, n, r] if r == "fixed" || r == "free-flyer" => (k, m, n, r.as_str()),
+        _ => {
+            return Err(format!(
+                "usage: callgrind_kernels KERNEL MODEL N [fixed|free-flyer] (KERNEL: {})",
+                KERNELS.join(" ")
+            )
+            .into());
+        }
     };
     if !KERNELS.contains(&kernel.as_str()) {
         return Err(format!("unknown kernel '{kernel}' (known: {})", KERNELS.join(" ")).into());
     }
     let n: usize = n.parse()?;
-    let m = nullspace::io::load_description(model)?
-        .description
-        .build()?;
+    let description = nullspace::io::load_description(model)?.description;
+    let m = if root == "free-flyer" {
+        description.floating_root().build()?
+    } else {
+        description.build()?
+    };
     let mut rng = SplitMix64::new(1);
     let states: Vec<Vec<f64>> = (0..64)
         .map(|_| {

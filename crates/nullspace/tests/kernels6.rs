@@ -74,9 +74,15 @@ fn block_aba_and_minverse_invert_rnea_and_crba_on_a_floating_tree() {
         let q = model.random_configuration(&mut rng);
         let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
         let a: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
-        let tau = dynamics::rnea(&model, &mut data, &q, &v, &a).unwrap().to_vec();
+        let tau = dynamics::rnea(&model, &mut data, &q, &v, &a)
+            .unwrap()
+            .to_vec();
         let qdd = dynamics::aba(&model, &mut data, &q, &v, &tau).unwrap();
-        let err = qdd.iter().zip(&a).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        let err = qdd
+            .iter()
+            .zip(&a)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
         assert!(err < 1e-8, "aba(rnea(a)) − a = {err:e}");
         let b = dynamics::crba(&model, &mut data, &q).unwrap().clone();
         let mi = dynamics::minverse(&model, &mut data, &q).unwrap();
@@ -105,7 +111,10 @@ fn structural_zeros_of_crba_and_minverse_stay_exact_on_a_fixed_base_tree() {
             b
         })
         .collect();
-    assert!(top.iter().any(|&t| t != top[0]), "Talos has several root subtrees");
+    assert!(
+        top.iter().any(|&t| t != top[0]),
+        "Talos has several root subtrees"
+    );
     let mut data = Data::new(&model);
     let mut rng = SplitMix64::new(7);
     for _ in 0..4 {
@@ -125,5 +134,64 @@ fn structural_zeros_of_crba_and_minverse_stay_exact_on_a_fixed_base_tree() {
         }
         let err = (&b * &mi - DMatrix::identity(n, n)).amax();
         assert!(err < 1e-8, "B B⁻¹ − I = {err:e}");
+    }
+}
+
+/// The constrained solver built for the model (`ConstrainedSolver::for_model`, B factorised
+/// with the tree's sparsity, `B = Lᵀ L`) gives the dense solver's q̈ and λ, by KKT and by
+/// projection, on Talos with both soles held, fixed and floating.
+#[test]
+fn the_tree_factorisation_gives_the_dense_constrained_dynamics() {
+    use nullspace::constrained::ConstrainedSolver;
+    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    for floating in [false, true] {
+        let model = talos(floating);
+        let n = model.nv();
+        let held = |frame: &str| {
+            Constraint::new(
+                frame,
+                ConstraintKind::PointAtPosition {
+                    frame: frame.into(),
+                    point: nalgebra::Vector3::zeros(),
+                    position: nalgebra::Vector3::new(0.1, -0.2, 0.0),
+                },
+            )
+        };
+        let mut set = ConstraintSet::new(
+            &model,
+            vec![held("left_sole_link"), held("right_sole_link")],
+        )
+        .unwrap();
+        let mut tree = ConstrainedSolver::for_model(&model, set.dim());
+        let mut dense = ConstrainedSolver::new(n, set.dim());
+        let mut data = Data::new(&model);
+        let mut rng = SplitMix64::new(3);
+        for k in 0..4 {
+            let q = model.random_configuration(&mut rng);
+            let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-10.0, 10.0)).collect();
+            set.evaluate(&model, &mut data, &q, &v).unwrap();
+            let (b, nle) =
+                dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+            let (a, g) = (set.jacobian(), set.adot_qdot());
+            let what = format!("floating {floating} sample {k}");
+            tree.solve_kkt(b, nle, a, g, &tau).unwrap();
+            dense.solve_kkt(b, nle, a, g, &tau).unwrap();
+            assert_close(&format!("{what} kkt q̈"), tree.qdd(), dense.qdd(), 1e-9);
+            assert_close(
+                &format!("{what} kkt λ"),
+                tree.lambda(),
+                dense.lambda(),
+                1e-9,
+            );
+            tree.solve_projection(b, nle, a, g, &tau).unwrap();
+            dense.solve_projection(b, nle, a, g, &tau).unwrap();
+            assert_close(
+                &format!("{what} projection q̈"),
+                tree.qdd(),
+                dense.qdd(),
+                1e-9,
+            );
+        }
     }
 }

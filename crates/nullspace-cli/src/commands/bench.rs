@@ -270,7 +270,7 @@ fn constrained_case<'a>(
             },
         );
         let mut set = ConstraintSet::new(m, vec![held])?;
-        let mut solver = ConstrainedSolver::new(m.nv(), set.dim());
+        let mut solver = ConstrainedSolver::for_model(m, set.dim());
         let mut d = Data::new(m);
         let n = m.nv();
         cases.push(case("constrained_fd_full", states, move |x| {

@@ -173,9 +173,51 @@ pub struct ConstrainedSolver {
     /// N = I − Aᵀ (A_B^#)ᵀ (n×n), after [`ConstrainedSolver::projection_matrices`].
     projector: DMatrix<f64>,
     report: ConstrainedReport,
+    /// The parent velocity of each velocity when B is a kinematic tree's
+    /// ([`ConstrainedSolver::for_model`]); empty: B is factorised dense.
+    tree: Vec<usize>,
 }
 
 impl ConstrainedSolver {
+    /// [`ConstrainedSolver::new`] for the inertia matrices of `model` (allocates): B is
+    /// factorised with the sparsity of the kinematic tree, `B = Lᵀ L` from the last row up
+    /// without fill-in (Featherstone 2005; `Σ depth²` instead of `n³/6`, a large saving on a
+    /// branched 30–45-DoF robot). The B given to the solves must then be the model's (entries
+    /// outside the tree's pattern are not read). A non-identity coordinate map keeps the dense
+    /// factorisation.
+    ///
+    /// ```
+    /// use nullspace::constrained::ConstrainedSolver;
+    /// use nullspace::{builtin, dynamics, Data};
+    /// let model = builtin::load("ur5").unwrap();
+    /// let mut data = Data::new(&model);
+    /// let (q, v) = ([0.1, -0.5, 0.8, 0.0, 0.3, 0.0], [0.2; 6]);
+    /// let (b, n) = dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+    /// let a = nalgebra::DMatrix::from_row_slice(1, 6, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    /// let (mut tree, mut dense) = (ConstrainedSolver::for_model(&model, 1), ConstrainedSolver::new(6, 1));
+    /// tree.solve_kkt(b, n, &a, &[0.0], &[0.0; 6]).unwrap();
+    /// dense.solve_kkt(b, n, &a, &[0.0], &[0.0; 6]).unwrap();
+    /// assert!(tree.qdd()[0].abs() < 1e-12); // the first joint held
+    /// assert!(tree.qdd().iter().zip(dense.qdd()).all(|(x, y)| (x - y).abs() < 1e-9));
+    /// ```
+    pub fn for_model(model: &crate::model::Model, m: usize) -> Self {
+        let mut solver = ConstrainedSolver::new(model.nv(), m);
+        if let Some(parents) = crate::dynamics::tree_factor::velocity_parents(model) {
+            solver.tree = parents;
+        }
+        solver
+    }
+
+    /// `x ← B⁻¹ x` with the factor of the last [`ConstrainedSolver::factor`].
+    fn solve_b(&self, x: &mut [f64]) {
+        if self.tree.is_empty() {
+            forward_substitute(&self.lb, self.n, x);
+            backward_substitute(&self.lb, self.n, x);
+        } else {
+            crate::dynamics::tree_factor::solve(&self.lb, self.n, &self.tree, x);
+        }
+    }
+
     /// Buffers for n coordinates and m constraint rows (allocates).
     ///
     /// ```
@@ -207,6 +249,7 @@ impl ConstrainedSolver {
                 sigma_min: 0.0,
                 inverse: SchurInverse::Cholesky,
             },
+            tree: Vec::new(),
         }
     }
 
@@ -242,15 +285,29 @@ impl ConstrainedSolver {
     /// Factors B (Cholesky) and forms X = B⁻¹Aᵀ and S = A X.
     fn factor(&mut self, b: &DMatrix<f64>, a: &DMatrix<f64>) -> Result<()> {
         let (n, m) = (self.n, self.m);
-        for i in 0..n {
-            for j in 0..n {
-                self.lb[i * n + j] = b[(i, j)];
+        let factored = if self.tree.is_empty() {
+            for i in 0..n {
+                for j in 0..n {
+                    self.lb[i * n + j] = b[(i, j)];
+                }
             }
-        }
-        if let Err(pivot) = crate::linalg::cholesky::cholesky_rows(&mut self.lb, n, 0.0) {
+            crate::linalg::cholesky::cholesky_rows(&mut self.lb, n, 0.0).map_err(|p| p.index)
+        } else {
+            // the lower triangle on the tree's pattern: each velocity with its ancestors
+            for k in 0..n {
+                self.lb[k * n + k] = b[(k, k)];
+                let mut i = self.tree[k];
+                while i != crate::dynamics::tree_factor::NO_PARENT {
+                    self.lb[k * n + i] = b[(k, i)];
+                    i = self.tree[i];
+                }
+            }
+            crate::dynamics::tree_factor::factor(&mut self.lb, n, &self.tree)
+        };
+        if let Err(index) = factored {
             return Err(NumericError::SingularInertia {
                 element: "inertia matrix B".into(),
-                index: pivot.index,
+                index,
                 message: "is not positive definite: some moving bodies have no mass or inertia, so the dynamics are undefined".into(),
             }
             .into());
@@ -261,8 +318,7 @@ impl ConstrainedSolver {
             for i in 0..n {
                 col[i] = a[(j, i)];
             }
-            forward_substitute(&self.lb, n, &mut col);
-            backward_substitute(&self.lb, n, &mut col);
+            self.solve_b(&mut col);
             for i in 0..n {
                 self.x[i * m + j] = col[i];
             }
@@ -387,8 +443,9 @@ impl ConstrainedSolver {
         for i in 0..n {
             self.y[i] = u[i] - nle[i];
         }
-        forward_substitute(&self.lb, n, &mut self.y);
-        backward_substitute(&self.lb, n, &mut self.y);
+        let mut y = std::mem::take(&mut self.y);
+        self.solve_b(&mut y);
+        self.y = y;
         // λ = −S⁻¹ (A y + γ)
         for i in 0..m {
             self.r[i] = -((0..n).map(|k| a[(i, k)] * self.y[k]).sum::<f64>() + gamma[i]);
@@ -477,8 +534,9 @@ impl ConstrainedSolver {
                 .sum();
             self.y[i] = nu - bag;
         }
-        forward_substitute(&self.lb, n, &mut self.y);
-        backward_substitute(&self.lb, n, &mut self.y);
+        let mut y = std::mem::take(&mut self.y);
+        self.solve_b(&mut y);
+        self.y = y;
         self.qdd.copy_from_slice(&self.y);
         // λ = (A_B^#)ᵀ (B q̈ + n − u)
         for i in 0..n {

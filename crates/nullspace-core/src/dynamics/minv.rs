@@ -216,12 +216,13 @@ fn minv_blocks(model: &Model, ws: &mut Workspace) -> Result<()> {
     let Workspace {
         inertia,
         s,
-        aba: AbaWork {
-            articulated,
-            chol,
-            w,
-            ..
-        },
+        aba:
+            AbaWork {
+                articulated,
+                chol,
+                w,
+                ..
+            },
         minv: MinvWork { minv_cols },
         minverse,
         dof_end,
@@ -272,7 +273,9 @@ fn minv_blocks(model: &Model, ws: &mut Workspace) -> Result<()> {
             m[c * n + c0..c * n + c0 + k].copy_from_slice(x);
         }
         for c in end..root_end {
-            m[c * n + c0..c * n + c0 + k].iter_mut().for_each(|e| *e = 0.0);
+            m[c * n + c0..c * n + c0 + k]
+                .iter_mut()
+                .for_each(|e| *e = 0.0);
         }
         let p = joint.parent;
         if p > 0 {

@@ -75,6 +75,7 @@ mod crba;
 mod energy;
 mod minv;
 mod rnea;
+pub(crate) mod tree_factor;
 
 pub use aba::{aba, forward_dynamics_with_friction};
 pub use coriolis::coriolis_matrix;

@@ -494,7 +494,7 @@ impl ConstrainedSystem {
             model: model.clone(),
             constraints,
             data: Data::new(model),
-            solver: ConstrainedSolver::new(n, m),
+            solver: ConstrainedSolver::for_model(model, m),
             input: input.clone(),
             settings: settings.clone(),
             u: vec![0.0; n],

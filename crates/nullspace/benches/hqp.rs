@@ -6,6 +6,14 @@
 //! solves every step from scratch; "warm" starts from the previous step's answer and working
 //! sets (the control-loop case). Loading the levels is inside the timed step.
 //!
+//! `hqp_random/…`: random hierarchies of 3 levels (the generator of `tests/hqp6_problems.rs`,
+//! fixed seeds) at n = 7, 20, 50 joints with 50, 150, 300 rows under the box |q̇| ≤ 1,
+//! feasible and infeasible: `cold` (from scratch), `warm` (a sequence of 8 problems with the
+//! targets shifted by up to 10⁻³, each warm-started from the previous one) and, as context,
+//! `clarabel` solving the same hierarchy level by level (one QP per level plus the last
+//! minimum-norm one, set up and solved by clarabel 0.11 with tolerances 10⁻¹²).
+//! `HQP_BENCH_SIZES=50x300` (a comma list of `nxrows`) restricts the random sizes.
+//!
 //! `cargo bench -p nullspace --bench hqp`
 
 #![allow(missing_docs, clippy::unwrap_used)]
@@ -18,6 +26,11 @@ use nullspace::redundancy::hqp_tasks::{InequalityKind, InequalityTask, PlaneTask
 use nullspace::tasks::inequality::BoundedRows;
 use nullspace::{Data, builtin, kinematics};
 use std::hint::black_box;
+use std::time::Duration;
+
+#[path = "../tests/hqp6_problems.rs"]
+mod problems;
+use problems::{Hierarchy, Kind};
 
 const N: usize = 7;
 
@@ -172,5 +185,79 @@ fn hqp_benches(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, hqp_benches);
+/// Eight problems of the shape of `h` with the targets shifted by up to 10⁻³ (a control loop).
+fn sequence(h: &Hierarchy, seed: u64) -> Vec<Hierarchy> {
+    let mut rng = nullspace::rng::SplitMix64::new(seed);
+    (0..8)
+        .map(|_| {
+            let mut g = h.clone();
+            for r in g.levels.iter_mut().flatten() {
+                let d = rng.uniform(-1e-3, 1e-3);
+                r.lo += d;
+                r.hi += d;
+            }
+            g
+        })
+        .collect()
+}
+
+fn sizes() -> Vec<(usize, usize)> {
+    let all: Vec<(usize, usize)> = [7, 20, 50]
+        .iter()
+        .flat_map(|&n| [50, 150, 300].map(|r| (n, r)))
+        .collect();
+    match std::env::var("HQP_BENCH_SIZES") {
+        Ok(list) => all
+            .into_iter()
+            .filter(|(n, r)| list.split(',').any(|s| s.trim() == format!("{n}x{r}")))
+            .collect(),
+        Err(_) => all,
+    }
+}
+
+fn random_benches(c: &mut Criterion) {
+    let mut group = c.benchmark_group("hqp_random");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    for (n, rows) in sizes() {
+        for (kind, tag) in [
+            (Kind::Feasible, "feasible"),
+            (Kind::Infeasible, "infeasible"),
+        ] {
+            let seed = (n * 1000 + rows) as u64 + u64::from(kind == Kind::Infeasible);
+            let h = problems::random_hierarchy(n, rows, 3, kind, seed);
+            let seq = sequence(&h, seed);
+            let mut hqp = problems::solver_for(&h);
+            hqp.warm_start = false;
+            hqp.solve().unwrap();
+            let iterations: usize = hqp.reports().iter().map(|r| r.iterations).sum();
+            let statuses: Vec<&str> = hqp.reports().iter().map(|r| r.status.as_str()).collect();
+            eprintln!("n{n}_r{rows}_{tag}: cold {iterations} iterations, levels {statuses:?}");
+            let id = format!("n{n}_r{rows}_{tag}");
+            group.bench_function(format!("{id}/cold"), |b| {
+                b.iter(|| {
+                    problems::load(&mut hqp, &h);
+                    black_box(hqp.solve().unwrap()[0])
+                })
+            });
+            hqp.warm_start = true;
+            let mut k = 0;
+            group.bench_function(format!("{id}/warm"), |b| {
+                b.iter(|| {
+                    k = (k + 1) % seq.len();
+                    problems::load(&mut hqp, &seq[k]);
+                    black_box(hqp.solve().unwrap()[0])
+                })
+            });
+            group.bench_function(format!("{id}/clarabel"), |b| {
+                b.iter(|| black_box(problems::clarabel_lexicographic(&h).0[0]))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, hqp_benches, random_benches);
 criterion_main!(benches);

@@ -15,6 +15,7 @@ mod features;
 mod floating;
 mod hostile_input;
 mod hqp;
+mod hqp6;
 mod hqp_scenarios;
 mod identities;
 mod ik;

@@ -630,6 +630,56 @@ fn hqp_solver_does_not_allocate() {
     );
 }
 
+/// Issue 12 §3 (session 6): the HQP on n = 50 with 300 rows over three levels (infeasible
+/// and degenerate rows: the factor updates, downdates and refactorisations all run), cold
+/// and warm, loading included, never allocates after `HqpSolver::new`.
+#[test]
+fn hqp_on_fifty_joints_and_three_hundred_rows_does_not_allocate() {
+    use nullspace::redundancy::hqp::HqpSolver;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut rng = nullspace::rng::SplitMix64::new(61);
+    let (n, m) = (50, 100);
+    let levels: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..3)
+        .map(|_| {
+            let mut j: Vec<f64> = (0..m * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            for r in (10..m).step_by(10) {
+                // duplicate rows: a rank-deficient level
+                j.copy_within((r - 10) * n..(r - 9) * n, r * n);
+            }
+            let lo: Vec<f64> = (0..m).map(|_| rng.uniform(-20.0, 20.0)).collect();
+            let hi: Vec<f64> = lo
+                .iter()
+                .enumerate()
+                .map(|(i, l)| if i % 3 == 0 { *l } else { l + 1.0 })
+                .collect();
+            (j, lo, hi)
+        })
+        .collect();
+    let mut hqp = HqpSolver::new(n, 3 * m, 3).unwrap();
+    let (lo, hi) = (vec![-1.0; n], vec![1.0; n]);
+    let mut iterations = 0;
+    let allocations = count(|| {
+        for warm in [false, true, true] {
+            hqp.warm_start = warm;
+            hqp.clear_levels();
+            hqp.set_bounds(&lo, &hi).unwrap();
+            for (j, l, h) in &levels {
+                hqp.push_level(j, l, h).unwrap();
+            }
+            std::hint::black_box(hqp.solve().unwrap());
+            iterations += hqp.reports().iter().map(|r| r.iterations).sum::<usize>();
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in the large HQP solve"
+    );
+    assert!(
+        iterations > 30,
+        "{iterations} iterations: the active set did work"
+    );
+}
+
 /// A task-space control simulation step under the model's limits (issue 12 §4): the
 /// acceleration box, the SNS at the acceleration level or the uniform scaling, inverse
 /// dynamics, an RK4 step — none allocates.

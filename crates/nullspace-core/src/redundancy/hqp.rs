@@ -27,34 +27,44 @@
 //!
 //! # The solver
 //!
-//! Each problem is solved by a dense **primal active-set** method (Nocedal & Wright,
-//! *Numerical Optimization*, 2nd ed., Algorithm 16.3) in z = (q̇, w_k). A primal method
-//! because (1) the Hessian of a level is singular (only the slacks and the equality rows
-//! enter the objective, rank-deficient levels are common), which the dual method of
-//! Goldfarb & Idnani (1983) cannot take without a regularisation that would change the
-//! answer; (2) a feasible start is free: q̇ = the previous level's optimum (or the box-clamped
-//! previous answer for level 1) with the slacks that make every soft row feasible; (3) the
-//! previous call's working set is a valid warm start whenever its constraints are active at
-//! that start.
+//! Each problem is solved by a dense **primal active-set** method in q̇ alone (Nocedal &
+//! Wright, *Numerical Optimization*, 2nd ed., Algorithm 16.3, null-space form of §16.2 and
+//! §16.5). A primal method because (1) the Hessian of a level is singular (only the slacks
+//! and the equality rows enter the objective, rank-deficient levels are common), which the
+//! dual method of Goldfarb & Idnani (1983) cannot take without a regularisation that would
+//! change the answer; (2) a feasible start is free: q̇ = the previous level's optimum (or the
+//! box-clamped previous answer for level 1); (3) the previous call's working set is a valid
+//! warm start whenever its constraints are active at that start.
 //!
-//! An iteration with working set W (linearly independent active rows, kept as orthonormal
-//! rows Q with `N_W = L Q`, L lower triangular, by modified Gram–Schmidt) takes the
-//! minimum-norm least-squares step in the null space of W,
-//! `p = −(M (I − QᵀQ))⁺ (M z − d)`, where `½‖M z − d‖²` is the objective: with
-//! A = M (I − QᵀQ) (m rows) and f = n_z − |W| the freedom left, through a Cholesky factor of
-//! `A Aᵀ` when m ≤ f, or of `(AZ)ᵀ(AZ)` with Z an orthonormal basis of the null space of W
-//! when m > f, each when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` certifies full rank and
-//! σ_min/σ_max ≥ 10⁻²; otherwise through a one-sided Jacobi SVD of A (singular values below
-//! `rank_tolerance · ‖M‖_F` dropped); for the final problem (M = I) it is `−(I − QᵀQ) z`.
-//! A step that
-//! would leave the feasible set is cut at the first blocking constraint, which joins W
-//! (it is independent of W since its row is not orthogonal to p). At the minimiser of the
-//! working set the multipliers solve `Lᵀ λ = Q ∇f`; a constraint at its lower (upper) bound
-//! with λ < 0 (λ > 0) leaves W, the most negative first (a removal updates L and Q by
-//! Givens rotations, O(|W|(|W| + n_z)), instead of re-orthogonalising the rest); when none
-//! does, the KKT conditions of the convex problem hold and the level is optimal. Iterations
-//! are capped at `5 (n_z + constraints) + 20` per problem (status
-//! [`HqpStatus::IterationLimit`]).
+//! **The slacks are eliminated.** In z = (q̇, w_k) a soft row `lo ≤ a q̇ − w ≤ hi` outside
+//! the working set has its slack driven to 0 by the first step (w enters nothing else), and
+//! inside it `a q̇ − w = bound` makes w = a q̇ − bound: so a soft row is either a hard
+//! constraint `lo ≤ a q̇ ≤ hi` (w = 0) or an objective row `a q̇ ≈ bound` (its slack is the
+//! residual), and its multiplier in the second state is −w. The method runs in the n
+//! joint velocities with objective `½‖M q̇ − d‖²`, M the level's equality rows and its soft
+//! rows in the objective:
+//!
+//! - the working set W (box, frozen rows of the levels above, none of the soft rows) is kept
+//!   as `W = L Y` with Y orthonormal, Z an orthonormal basis of its null space, and the
+//!   Cholesky factor R of the reduced Hessian `Z MᵀM Zᵀ + μ I`, μ = `rank_tolerance`
+//!   · ‖M_k‖²_F; the step is `p = −Zᵀ (RᵀR)⁻¹ Z ∇f`, with no step along pivots R_ii² < 2μ
+//!   (flat directions);
+//! - a step cut by a hard constraint adds it to W; cut by a soft row, the row enters the
+//!   objective at the bound it reached;
+//! - at a minimiser on W (reduced gradient at rounding level, or a step below 10⁻¹³), the
+//!   multipliers `Lᵀ λ = Y ∇f` and the soft rows' −w are checked; the most wrong-signed
+//!   (normalised) leaves W or the objective; when none is, the KKT conditions of the convex
+//!   level hold and it is optimal.
+//!
+//! Every change to W or M updates the factors in O(n²) by Givens rotations and rank-one
+//! Cholesky updates instead of recomputing them (`hqp_factor.rs`, after Gill & Murray,
+//! *Numerically stable methods for quadratic programming*, Math. Prog. 1978); an iteration
+//! costs O(n² + rows · n). μ > 0 keeps R defined when the level's Hessian is singular;
+//! curvature below μ counts as flat (the role the rank tolerance of a truncated SVD plays);
+//! repeated steps remove the O(μ/λ) error of a damped step elsewhere, so μ changes the
+//! iterates, not the optimum. The final problem has M = I (R is not needed: p = −ZᵀZ q̇).
+//! Iterations are capped at [`HqpSolver::max_iterations`] (default `5 (2n + rows) + 20`)
+//! per problem (status [`HqpStatus::IterationLimit`]).
 //!
 //! # Warm start
 //!
@@ -87,11 +97,8 @@
 //! assert!((r[1].slack_norm - 0.5).abs() < 1e-12);
 //! ```
 
+use super::hqp_factor::{NullSpaceFactor, dot};
 use crate::error::{check_finite, check_length};
-use crate::linalg::{
-    backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
-    jacobi_svd_rows_with_floor,
-};
 use crate::{Error, Result};
 
 /// How a level (or the final regularisation) ended.
@@ -209,11 +216,13 @@ enum Role {
     FrozenIneq,
     /// An equality row of the current level: an objective row.
     Objective,
-    /// An inequality row of the current level, with a slack variable.
+    /// An inequality row of the current level: a hard constraint while `side` is OUT, an
+    /// objective row with its target at the bound `side` (LOWER or UPPER) otherwise.
     Soft,
 }
 
-/// Working-set side of a constraint.
+/// Working-set side of a constraint (for a soft row: OUT = hard, LOWER/UPPER = objective at
+/// that bound).
 const OUT: i8 = 0;
 const LOWER: i8 = -1;
 const UPPER: i8 = 1;
@@ -221,78 +230,41 @@ const EQUAL: i8 = 2;
 
 /// A row counts as satisfied (zero slack) below this, relative to `1 + |a_i q̇|`.
 const SLACK_TOL: f64 = 1e-9;
-/// Gram–Schmidt remainder below which a working row counts as dependent (relative).
-const DEPENDENT_TOL: f64 = 1e-12;
 /// Ratio test: rows with |r·p| ≤ this · ‖r‖ ‖p‖ do not block.
 const BLOCK_TOL: f64 = 1e-11;
+/// The reduced gradient counts as zero below this · ‖M‖_F ‖M q̇ − d‖ (rounding of Mᵀ r).
+const STATIONARY_TOL: f64 = 1e-14;
 
-/// Buffers of one solve (sizes: n_z ≤ n + max_rows variables, m_obj ≤ max(max_rows, n)).
+/// Buffers of one solve: vectors of n, the factors (n×n each), flags per row.
 #[derive(Debug, Clone)]
 struct Workspace {
-    nz: usize,
-    z: Vec<f64>,
+    x: Vec<f64>,
     p: Vec<f64>,
     g: Vec<f64>,
     row: Vec<f64>,
     lam: Vec<f64>,
-    q: Vec<f64>,
-    l: Vec<f64>,
     wlist: Vec<usize>,
-    wcount: usize,
     side: Vec<i8>,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    u: Vec<f64>,
-    sigma: Vec<f64>,
-    r: Vec<f64>,
     role: Vec<Role>,
-    slot: Vec<usize>,
     target: Vec<f64>,
-    soft: Vec<usize>,
-    nsoft: usize,
-    obj: Vec<usize>,
-    nobj: usize,
     reg: bool,
-    zb: Vec<f64>,
-    nwork: Vec<f64>,
-    nvnorm: Vec<f64>,
-    hinv: Vec<f64>,
+    factor: NullSpaceFactor,
 }
 
 impl Workspace {
     fn new(n: usize, max_rows: usize) -> Self {
-        let nz = n + max_rows;
-        let mobj = max_rows.max(n);
-        let big = nz.max(mobj);
         Workspace {
-            nz: n,
-            z: vec![0.0; nz],
-            p: vec![0.0; nz],
-            g: vec![0.0; nz],
-            row: vec![0.0; nz],
-            lam: vec![0.0; nz],
-            q: vec![0.0; nz * nz],
-            l: vec![0.0; nz * nz],
-            wlist: vec![0; nz],
-            wcount: 0,
+            x: vec![0.0; n],
+            p: vec![0.0; n],
+            g: vec![0.0; n],
+            row: vec![0.0; n],
+            lam: vec![0.0; n],
+            wlist: vec![0; n],
             side: vec![OUT; max_rows + n],
-            a: vec![0.0; mobj * nz],
-            b: vec![0.0; mobj * nz],
-            u: vec![0.0; big * big],
-            sigma: vec![0.0; big],
-            r: vec![0.0; mobj],
             role: vec![Role::Ignored; max_rows],
-            slot: vec![0; max_rows],
             target: vec![0.0; max_rows],
-            soft: vec![0; max_rows],
-            nsoft: 0,
-            obj: vec![0; max_rows],
-            nobj: 0,
             reg: false,
-            zb: vec![0.0; nz * nz],
-            nwork: vec![0.0; nz * nz],
-            nvnorm: vec![0.0; nz],
-            hinv: vec![0.0; nz * nz],
+            factor: NullSpaceFactor::new(n),
         }
     }
 }
@@ -316,8 +288,15 @@ pub struct HqpSolver {
     n: usize,
     max_rows: usize,
     max_levels: usize,
-    /// Singular values of a projected objective below `rank_tolerance · σ_max` count as zero.
+    /// Regularisation of the reduced Hessian, relative: `μ = rank_tolerance · ‖M_k‖²_F` (all
+    /// rows of level k). Directions of the level's objective with curvature ≪ μ count as
+    /// flat; μ changes the iterates, never the optimum (see the [module docs](self)).
+    /// Default 1e-12.
     pub rank_tolerance: f64,
+    /// Cap on the active-set iterations of each problem (a level or the final one); `None`
+    /// (the default): `5 (2n + rows) + 20`. A problem that hits it reports
+    /// [`HqpStatus::IterationLimit`].
+    pub max_iterations: Option<usize>,
     /// Start from the previous call's answer and working sets when the level sizes match.
     pub warm_start: bool,
     jac: Vec<f64>,
@@ -368,7 +347,8 @@ impl HqpSolver {
             n,
             max_rows,
             max_levels,
-            rank_tolerance: 1e-10,
+            rank_tolerance: 1e-12,
+            max_iterations: None,
             warm_start: true,
             jac: vec![0.0; max_rows * n],
             lo: vec![0.0; max_rows],
@@ -627,7 +607,7 @@ impl HqpSolver {
         let n = self.n;
         for j in 0..n {
             let start = if warm { self.qdot[j] } else { 0.0 };
-            self.ws.z[j] = start.clamp(self.box_lo[j], self.box_hi[j]);
+            self.ws.x[j] = start.clamp(self.box_lo[j], self.box_hi[j]);
         }
         self.ws.role[..self.rows]
             .iter_mut()
@@ -643,7 +623,7 @@ impl HqpSolver {
         }
         for j in 0..n {
             // rounding guard: the ratio test ignores rows nearly orthogonal to the step
-            self.qdot[j] = self.ws.z[j].clamp(self.box_lo[j], self.box_hi[j]);
+            self.qdot[j] = self.ws.x[j].clamp(self.box_lo[j], self.box_hi[j]);
         }
         self.finish_reports();
         self.warm_end[..self.levels].copy_from_slice(&self.level_end[..self.levels]);
@@ -667,70 +647,51 @@ impl HqpSolver {
         dot(&self.jac[i * n..(i + 1) * n], &x[..n])
     }
 
-    /// Sets the roles, slack slots and start point of problem k (k = levels: the final
-    /// regularisation), given that ws.z[..n] holds the start q̇.
+    /// Sets the roles of problem k (k = levels: the final regularisation).
     fn setup_problem(&mut self, k: usize) {
-        let n = self.n;
-        let reg = k == self.levels;
-        self.ws.reg = reg;
-        self.ws.nsoft = 0;
-        self.ws.nobj = 0;
-        if !reg {
+        self.ws.reg = k == self.levels;
+        if !self.ws.reg {
             let (r0, r1) = self.level_rows(k);
             for i in r0..r1 {
-                if self.lo[i] == self.hi[i] {
-                    self.ws.role[i] = Role::Objective;
-                    self.ws.obj[self.ws.nobj] = i;
-                    self.ws.nobj += 1;
+                self.ws.role[i] = if self.lo[i] == self.hi[i] {
+                    Role::Objective
                 } else {
-                    self.ws.role[i] = Role::Soft;
-                    let s = self.ws.nsoft;
-                    self.ws.slot[i] = s;
-                    self.ws.soft[s] = i;
-                    self.ws.nsoft += 1;
-                    let v = self.row_dot(i, &self.ws.z);
-                    self.ws.z[n + s] = v - v.clamp(self.lo[i], self.hi[i]);
-                }
+                    Role::Soft
+                };
             }
         }
-        self.ws.nz = n + self.ws.nsoft;
     }
 
-    /// The constraint row of `id` (rows first, then the box) in z, into ws.row.
+    /// The constraint row of `id` (rows first, then the box) into ws.row.
     fn fill_constraint_row(&mut self, id: usize) {
-        let (n, nz) = (self.n, self.ws.nz);
-        let row = &mut self.ws.row[..nz];
-        row.iter_mut().for_each(|x| *x = 0.0);
+        let n = self.n;
+        let row = &mut self.ws.row[..n];
         if id < self.rows {
-            row[..n].copy_from_slice(&self.jac[id * n..(id + 1) * n]);
-            if self.ws.role[id] == Role::Soft {
-                row[n + self.ws.slot[id]] = -1.0;
-            }
+            row.copy_from_slice(&self.jac[id * n..(id + 1) * n]);
         } else {
+            row.iter_mut().for_each(|x| *x = 0.0);
             row[id - self.rows] = 1.0;
         }
     }
 
-    fn constraint_value(&self, id: usize, z: &[f64]) -> f64 {
+    /// `r_id · v` for constraint `id`.
+    fn constraint_dot(&self, id: usize, v: &[f64]) -> f64 {
         if id < self.rows {
-            let v = self.row_dot(id, z);
-            if self.ws.role[id] == Role::Soft {
-                v - z[self.n + self.ws.slot[id]]
-            } else {
-                v
-            }
+            self.row_dot(id, v)
         } else {
-            z[id - self.rows]
+            v[id - self.rows]
         }
     }
 
-    /// Bounds of constraint `id`, or None when it is not a constraint of this problem.
+    /// Bounds of constraint `id`, or None when it is not a hard constraint of this problem
+    /// (a row of a lower level, an objective row, a soft row in the objective).
     fn constraint_bounds(&self, id: usize) -> Option<(f64, f64)> {
         if id < self.rows {
             match self.ws.role[id] {
                 Role::FrozenEq => Some((self.ws.target[id], self.ws.target[id])),
-                Role::FrozenIneq | Role::Soft => Some((self.lo[id], self.hi[id])),
-                Role::Ignored | Role::Objective => None,
+                Role::FrozenIneq => Some((self.lo[id], self.hi[id])),
+                Role::Soft if self.ws.side[id] == OUT => Some((self.lo[id], self.hi[id])),
+                Role::Soft | Role::Ignored | Role::Objective => None,
             }
         } else {
             let j = id - self.rows;
@@ -739,132 +700,139 @@ impl HqpSolver {
         }
     }
 
-    /// Tries to add `id` (row in ws.row) to the working set; false when dependent.
+    /// Tries to add hard constraint `id` to the working set; false when dependent.
     fn add_working(&mut self, id: usize, side: i8) -> bool {
-        let nz = self.ws.nz;
-        let q = self.ws.wcount;
-        let ws = &mut self.ws;
-        let norm0 = dot(&ws.row[..nz], &ws.row[..nz]).sqrt();
-        if !(norm0 > 0.0) || q >= nz {
+        self.fill_constraint_row(id);
+        let q = self.ws.factor.q;
+        if !self.ws.factor.add_constraint(&self.ws.row[..self.n]) {
             return false;
         }
-        let (qm, lm) = (&mut ws.q, &mut ws.l);
-        let v = &mut ws.row[..nz];
-        let lrow = &mut lm[q * nz..q * nz + nz];
-        lrow.iter_mut().for_each(|x| *x = 0.0);
-        for _pass in 0..2 {
-            for t in 0..q {
-                let qt = &qm[t * nz..(t + 1) * nz];
-                let c = dot(v, qt);
-                lrow[t] += c;
-                for (x, y) in v.iter_mut().zip(qt) {
-                    *x -= c * y;
-                }
-            }
-        }
-        let rem = dot(v, v).sqrt();
-        if !(rem > DEPENDENT_TOL * norm0) {
-            return false;
-        }
-        lrow[q] = rem;
-        for (dst, x) in qm[q * nz..(q + 1) * nz].iter_mut().zip(v.iter()) {
-            *dst = x / rem;
-        }
-        ws.wlist[q] = id;
-        ws.wcount = q + 1;
-        ws.side[id] = side;
+        self.ws.wlist[q] = id;
+        self.ws.side[id] = side;
         true
     }
 
-    /// The objective row o (of ws.nobj equality rows, then the slacks; or the identity for
-    /// the regularisation) into ws.row; returns its target d_o.
-    fn fill_objective_row(&mut self, o: usize) -> f64 {
-        let (n, nz) = (self.n, self.ws.nz);
-        let row = &mut self.ws.row[..nz];
-        row.iter_mut().for_each(|x| *x = 0.0);
-        if self.ws.reg {
-            row[o] = 1.0;
+    /// Drops working constraint t.
+    fn remove_working(&mut self, t: usize) {
+        let q = self.ws.factor.q;
+        let id = self.ws.wlist[t];
+        self.ws.side[id] = OUT;
+        self.ws.wlist.copy_within(t + 1..q, t);
+        self.ws.factor.remove_constraint(t);
+    }
+
+    /// Soft row i joins (sign +1, at bound `side`) or leaves (−1) the objective.
+    fn switch_soft(&mut self, i: usize, side: i8, sign: f64) {
+        let n = self.n;
+        self.ws.side[i] = side;
+        self.ws
+            .factor
+            .objective_row(&self.jac[i * n..(i + 1) * n], sign);
+    }
+
+    /// The target of objective row i (an equality, or a soft row at its bound).
+    fn objective_target(&self, i: usize) -> Option<f64> {
+        match (self.ws.role[i], self.ws.side[i]) {
+            (Role::Objective, _) | (Role::Soft, LOWER) => Some(self.lo[i]),
+            (Role::Soft, UPPER) => Some(self.hi[i]),
+            _ => None,
+        }
+    }
+
+    /// The initial working set and objective of problem k at ws.x: frozen equalities, then
+    /// (warm) the previous call's hard constraints active at the start; soft rows outside
+    /// their interval (or, warm, at the bound they were in the objective at) in the
+    /// objective; then R from scratch.
+    fn initial_working_set(&mut self, k: usize, warm: bool) {
+        let (n, total) = (self.n, self.rows + self.n);
+        let base = k * total;
+        let mu = if self.ws.reg {
             0.0
-        } else if o < self.ws.nobj {
-            let i = self.ws.obj[o];
-            row[..n].copy_from_slice(&self.jac[i * n..(i + 1) * n]);
-            self.lo[i]
         } else {
-            row[n + o - self.ws.nobj] = 1.0;
-            0.0
-        }
-    }
-
-    fn objective_rows(&self) -> usize {
-        if self.ws.reg {
-            self.n
-        } else {
-            self.ws.nobj + self.ws.nsoft
-        }
-    }
-
-    /// The step p = −(M P)⁺ (M z − d) into ws.p, P = I − QᵀQ.
-    fn compute_step(&mut self) {
-        let nz = self.ws.nz;
-        if self.ws.reg {
-            // M = I, d = 0: the step is −P z
-            let ws = &mut self.ws;
-            ws.p[..nz].copy_from_slice(&ws.z[..nz]);
-            for t in 0..ws.wcount {
-                let qt = &ws.q[t * nz..(t + 1) * nz];
-                let c = dot(qt, &ws.z[..nz]);
-                for (x, y) in ws.p[..nz].iter_mut().zip(qt) {
-                    *x -= c * y;
-                }
+            let (r0, r1) = self.level_rows(k);
+            let frob2: f64 = self.jac[r0 * n..r1 * n].iter().map(|x| x * x).sum();
+            self.rank_tolerance * frob2.max(f64::MIN_POSITIVE)
+        };
+        self.ws.factor.reset(!self.ws.reg, mu);
+        self.ws.side[..total].iter_mut().for_each(|s| *s = OUT);
+        for id in 0..self.rows {
+            if self.ws.role[id] == Role::FrozenEq {
+                self.add_working(id, EQUAL);
             }
-            ws.p[..nz].iter_mut().for_each(|x| *x = -*x);
-            return;
         }
-        let m = self.objective_rows();
-        let mut frob2 = 0.0;
-        for o in 0..m {
-            let d = self.fill_objective_row(o);
-            let ws = &mut self.ws;
-            ws.r[o] = dot(&ws.row[..nz], &ws.z[..nz]) - d;
-            frob2 += dot(&ws.row[..nz], &ws.row[..nz]);
-            for t in 0..ws.wcount {
-                let qt = &ws.q[t * nz..(t + 1) * nz];
-                let c = dot(&ws.row[..nz], qt);
-                for (x, y) in ws.row[..nz].iter_mut().zip(qt) {
-                    *x -= c * y;
+        for id in 0..total {
+            let old = if warm { self.warm_side[base + id] } else { OUT };
+            if id < self.rows && self.ws.role[id] == Role::Soft {
+                let v = self.row_dot(id, &self.ws.x);
+                let (l, h) = (self.lo[id], self.hi[id]);
+                let at = |b: f64| (v - b).abs() <= 1e-12 * (1.0 + b.abs());
+                let side = if v < l || (old == LOWER && at(l)) {
+                    LOWER
+                } else if v > h || (old == UPPER && at(h)) {
+                    UPPER
+                } else {
+                    OUT
+                };
+                self.ws.side[id] = side;
+                if side != OUT {
+                    self.ws
+                        .factor
+                        .hessian_rank_one(&self.jac[id * n..(id + 1) * n], 1.0);
                 }
+                continue;
             }
-            ws.a[o * nz..(o + 1) * nz].copy_from_slice(&ws.row[..nz]);
+            if id < self.rows && self.ws.role[id] == Role::Objective {
+                self.ws
+                    .factor
+                    .hessian_rank_one(&self.jac[id * n..(id + 1) * n], 1.0);
+                continue;
+            }
+            if old != LOWER && old != UPPER {
+                continue;
+            }
+            let Some((l, h)) = self.constraint_bounds(id) else {
+                continue;
+            };
+            let bound = if old == LOWER { l } else { h };
+            let v = self.constraint_dot(id, &self.ws.x);
+            if bound.is_finite() && (v - bound).abs() <= 1e-12 * (1.0 + bound.abs()) {
+                self.add_working(id, old);
+            }
         }
-        // singular values of M P below rank_tolerance · ‖M‖_F are zero (not relative to
-        // M P itself, which is pure rounding when W leaves no freedom)
-        let sigma_tol = self.rank_tolerance * frob2.sqrt();
-        if m > nz - self.ws.wcount {
-            null_space_step(&mut self.ws, m, sigma_tol);
-        } else if !cholesky_step(&mut self.ws, m, sigma_tol) {
-            min_norm_step(&mut self.ws, m, sigma_tol);
-        }
+        self.ws.factor.refactor();
     }
 
-    /// ∇f = Mᵀ (M z − d) into ws.g.
-    fn compute_gradient(&mut self) {
-        let nz = self.ws.nz;
-        self.ws.g[..nz].iter_mut().for_each(|x| *x = 0.0);
-        for o in 0..self.objective_rows() {
-            let d = self.fill_objective_row(o);
-            let ws = &mut self.ws;
-            let res = dot(&ws.row[..nz], &ws.z[..nz]) - d;
-            for (g, x) in ws.g[..nz].iter_mut().zip(&ws.row[..nz]) {
+    /// ∇f = Mᵀ (M q̇ − d) into ws.g (q̇ for the regularisation); returns ‖M‖_F ‖M q̇ − d‖,
+    /// the scale of its rounding.
+    fn compute_gradient(&mut self, k: usize) -> f64 {
+        let n = self.n;
+        if self.ws.reg {
+            self.ws.g.copy_from_slice(&self.ws.x);
+            return dot(&self.ws.x, &self.ws.x).sqrt();
+        }
+        self.ws.g.iter_mut().for_each(|x| *x = 0.0);
+        let (r0, r1) = self.level_rows(k);
+        let (mut frob2, mut res2) = (0.0, 0.0);
+        for i in r0..r1 {
+            let Some(d) = self.objective_target(i) else {
+                continue;
+            };
+            let a = &self.jac[i * n..(i + 1) * n];
+            let res = dot(a, &self.ws.x) - d;
+            frob2 += dot(a, a);
+            res2 += res * res;
+            for (g, x) in self.ws.g.iter_mut().zip(a) {
                 *g += res * x;
             }
         }
+        (frob2 * res2).sqrt()
     }
 
-    /// The ratio test along ws.p: the largest α ≤ 1 keeping every constraint, and the one
-    /// that blocks (id, side).
+    /// The ratio test along ws.p: the largest α ≤ 1 keeping every hard constraint, and the
+    /// one that blocks (id, side).
     fn ratio_test(&mut self) -> (f64, Option<(usize, i8)>) {
-        let nz = self.ws.nz;
-        let pnorm = dot(&self.ws.p[..nz], &self.ws.p[..nz]).sqrt();
+        let n = self.n;
+        let pnorm = dot(&self.ws.p, &self.ws.p).sqrt();
         let mut alpha = 1.0;
         let mut block = None;
         for id in 0..self.rows + self.n {
@@ -874,13 +842,16 @@ impl HqpSolver {
             let Some((l, h)) = self.constraint_bounds(id) else {
                 continue;
             };
-            self.fill_constraint_row(id);
-            let rn = dot(&self.ws.row[..nz], &self.ws.row[..nz]).sqrt();
-            let rp = dot(&self.ws.row[..nz], &self.ws.p[..nz]);
+            let (rn, rp) = if id < self.rows {
+                let a = &self.jac[id * n..(id + 1) * n];
+                (dot(a, a).sqrt(), dot(a, &self.ws.p))
+            } else {
+                (1.0, self.ws.p[id - self.rows])
+            };
             if rp.abs() <= BLOCK_TOL * rn * pnorm {
                 continue;
             }
-            let v = self.constraint_value(id, &self.ws.z);
+            let v = self.constraint_dot(id, &self.ws.x);
             let (a, side) = if rp > 0.0 {
                 ((h - v) / rp, UPPER)
             } else {
@@ -898,127 +869,104 @@ impl HqpSolver {
         (alpha, block)
     }
 
-    /// Multipliers at the working-set minimiser; the working index of the most wrong-signed
-    /// inequality multiplier, if any.
-    fn worst_multiplier(&mut self) -> Option<usize> {
-        self.compute_gradient();
-        let (nz, q) = (self.ws.nz, self.ws.wcount);
-        let ws = &mut self.ws;
-        let gnorm = ws.g[..nz].iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        for t in 0..q {
-            ws.lam[t] = dot(&ws.q[t * nz..(t + 1) * nz], &ws.g[..nz]);
-        }
-        // Lᵀ λ = Q g, L lower triangular with row t = (L_t0 … L_tt)
-        for t in (0..q).rev() {
-            let mut s = ws.lam[t];
-            for u in t + 1..q {
-                s -= ws.l[u * nz + t] * ws.lam[u];
-            }
-            ws.lam[t] = s / ws.l[t * nz + t];
-        }
+    /// At a minimiser on the working set: the most wrong-signed multiplier (normalised), a
+    /// working index `Ok(t)` or a soft row in the objective `Err(i)`, if any.
+    fn worst_multiplier(&mut self, k: usize) -> Option<std::result::Result<usize, usize>> {
+        let n = self.n;
+        let q = self.ws.factor.q;
+        let gnorm = self.ws.g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        self.ws.factor.multipliers(&self.ws.g, &mut self.ws.lam);
         let tol = 1e-12 * gnorm.max(1e-300);
         let mut worst = None;
         let mut worst_val = -tol;
         for t in 0..q {
-            // λ_t ‖r_t‖: the multiplier of the normalised row (‖r_t‖ = ‖row t of L‖)
-            let lam = ws.lam[t]
-                * dot(&ws.l[t * nz..t * nz + t + 1], &ws.l[t * nz..t * nz + t + 1]).sqrt();
-            let signed = match ws.side[ws.wlist[t]] {
+            let lam = self.ws.lam[t];
+            let signed = match self.ws.side[self.ws.wlist[t]] {
                 LOWER => lam,
                 UPPER => -lam,
                 _ => continue,
             };
             if signed < worst_val {
                 worst_val = signed;
-                worst = Some(t);
+                worst = Some(Ok(t));
+            }
+        }
+        if !self.ws.reg {
+            // a soft row in the objective has multiplier −w (w = a q̇ − bound, the slack):
+            // at its lower bound it belongs there while a q̇ ≤ lo, at its upper while ≥ hi
+            let (r0, r1) = self.level_rows(k);
+            for i in r0..r1 {
+                if self.ws.role[i] != Role::Soft {
+                    continue;
+                }
+                let w = match self.ws.side[i] {
+                    LOWER => self.lo[i] - self.row_dot(i, &self.ws.x),
+                    UPPER => self.row_dot(i, &self.ws.x) - self.hi[i],
+                    _ => continue,
+                };
+                let a = &self.jac[i * n..(i + 1) * n];
+                let signed = w * (1.0 + dot(a, a)).sqrt();
+                if signed < worst_val {
+                    worst_val = signed;
+                    worst = Some(Err(i));
+                }
             }
         }
         worst
     }
 
-    /// Drops working constraint t, updating the factors instead of rebuilding them
-    /// ([`remove_factor_row`]).
-    fn remove_working(&mut self, t: usize) {
-        let q = self.ws.wcount;
-        let id = self.ws.wlist[t];
-        self.ws.side[id] = OUT;
-        self.ws.wlist.copy_within(t + 1..q, t);
-        remove_factor_row(&mut self.ws, t);
-    }
-
-    /// The initial working set: frozen equalities, then (warm) the previous call's working
-    /// set of this problem where active at the start.
-    fn initial_working_set(&mut self, k: usize, warm: bool) {
-        self.ws.wcount = 0;
-        let total = self.rows + self.n;
-        self.ws.side[..total].iter_mut().for_each(|s| *s = OUT);
-        for id in 0..self.rows {
-            if self.ws.role[id] == Role::FrozenEq {
-                self.fill_constraint_row(id);
-                self.add_working(id, EQUAL);
-            }
-        }
-        if !warm {
-            return;
-        }
-        let base = k * total;
-        for id in 0..total {
-            let side = self.warm_side[base + id];
-            if side != LOWER && side != UPPER {
-                continue;
-            }
-            let Some((l, h)) = self.constraint_bounds(id) else {
-                continue;
-            };
-            let bound = if side == LOWER { l } else { h };
-            let v = self.constraint_value(id, &self.ws.z);
-            if bound.is_finite() && (v - bound).abs() <= 1e-12 * (1.0 + bound.abs()) {
-                self.fill_constraint_row(id);
-                self.add_working(id, side);
-            }
-        }
-    }
-
-    /// Solves problem k (k = levels: the regularisation) from ws.z; leaves the optimum in
-    /// ws.z and the final working set in the warm-start store.
+    /// Solves problem k (k = levels: the regularisation) from ws.x; leaves the optimum in
+    /// ws.x and the final working set in the warm-start store.
     fn solve_problem(&mut self, k: usize, warm: bool) -> HqpLevelReport {
         self.setup_problem(k);
         self.initial_working_set(k, warm);
-        let nz = self.ws.nz;
-        let constraints = self.rows + self.n;
-        let cap = 5 * (nz + constraints) + 20;
+        let n = self.n;
+        let constraints = self.rows + n;
+        let cap = self
+            .max_iterations
+            .unwrap_or(5 * (n + constraints) + 20)
+            .max(1);
         let mut iterations = 0;
         let mut converged = false;
         while iterations < cap {
             iterations += 1;
-            self.compute_step();
-            let pmax = self.ws.p[..nz].iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            let zmax = self.ws.z[..nz].iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if pmax > 1e-13 * (1.0 + zmax) {
+            let scale = self.compute_gradient(k);
+            let ws = &mut self.ws;
+            let rg = ws.factor.step(&ws.g, &mut ws.p);
+            let pmax = ws.p.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let xmax = ws.x.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if rg > STATIONARY_TOL * scale && pmax > 1e-13 * (1.0 + xmax) {
                 let (alpha, block) = self.ratio_test();
                 let ws = &mut self.ws;
-                for (z, p) in ws.z[..nz].iter_mut().zip(&ws.p[..nz]) {
-                    *z += alpha * p;
+                for (x, p) in ws.x.iter_mut().zip(&ws.p) {
+                    *x += alpha * p;
                 }
-                if let Some((id, side)) = block {
-                    self.fill_constraint_row(id);
-                    self.add_working(id, side);
-                    continue;
+                match block {
+                    Some((id, side)) if id < self.rows && self.ws.role[id] == Role::Soft => {
+                        self.switch_soft(id, side, 1.0);
+                    }
+                    Some((id, side)) => {
+                        self.add_working(id, side);
+                    }
+                    None => {}
                 }
+                continue;
             }
-            match self.worst_multiplier() {
+            match self.worst_multiplier(k) {
                 None => {
                     converged = true;
                     break;
                 }
-                Some(t) => self.remove_working(t),
+                Some(Ok(t)) => self.remove_working(t),
+                Some(Err(i)) => self.switch_soft(i, OUT, -1.0),
             }
         }
         let total = self.rows + self.n;
         let base = k * total;
         self.warm_side[base..base + total].copy_from_slice(&self.ws.side[..total]);
-        let active = (0..self.ws.wcount)
-            .filter(|&t| matches!(self.ws.side[self.ws.wlist[t]], LOWER | UPPER))
+        let active = self.ws.side[..total]
+            .iter()
+            .filter(|&&s| matches!(s, LOWER | UPPER))
             .count();
         let (rows, slack_norm) = if self.ws.reg {
             (self.n, 0.0)
@@ -1047,11 +995,11 @@ impl HqpSolver {
         v - v.clamp(self.lo[i], self.hi[i])
     }
 
-    /// ‖w_k‖ at ws.z.
+    /// ‖w_k‖ at ws.x.
     fn level_slack(&self, k: usize) -> f64 {
         let (r0, r1) = self.level_rows(k);
         (r0..r1)
-            .map(|i| self.row_slack(i, &self.ws.z).powi(2))
+            .map(|i| self.row_slack(i, &self.ws.x).powi(2))
             .sum::<f64>()
             .sqrt()
     }
@@ -1060,15 +1008,15 @@ impl HqpSolver {
     fn level_scale(&self, k: usize) -> f64 {
         let (r0, r1) = self.level_rows(k);
         (r0..r1)
-            .map(|i| self.row_dot(i, &self.ws.z).abs())
+            .map(|i| self.row_dot(i, &self.ws.x).abs())
             .fold(1.0, f64::max)
     }
 
-    /// Freezes the rows of level k at the optimum in ws.z.
+    /// Freezes the rows of level k at the optimum in ws.x.
     fn freeze_level(&mut self, k: usize) {
         let (r0, r1) = self.level_rows(k);
         for i in r0..r1 {
-            let v = self.row_dot(i, &self.ws.z);
+            let v = self.row_dot(i, &self.ws.x);
             let w = v - v.clamp(self.lo[i], self.hi[i]);
             if self.lo[i] == self.hi[i] || w.abs() > SLACK_TOL * (1.0 + v.abs()) {
                 self.ws.role[i] = Role::FrozenEq;
@@ -1108,196 +1056,4 @@ fn interval_state(v: f64, lo: f64, hi: f64) -> RowState {
     } else {
         RowState::Inactive
     }
-}
-
-/// Removes row t of `N_W = L Q` (L lower triangular q×q, Q orthonormal q×n_z rows):
-/// deleting row t of L leaves rows t+1… with one entry right of the diagonal; Givens
-/// rotations of columns (j, j+1) of L, j = t…q−2, zero them from the left, and the same
-/// rotations of rows (j, j+1) of Q keep `L Q` unchanged (`L Q = (L Gᵀ)(G Q)`); the last
-/// row of Q then drops out (its column of L is zero). O((q − t)(q + n_z)) instead of
-/// re-orthogonalising the remaining rows, O(q² n_z) (Golub & Van Loan, *Matrix
-/// Computations*, 4th ed., §6.5.2 on deleting a row or column of a QR factorisation).
-fn remove_factor_row(ws: &mut Workspace, t: usize) {
-    let (nz, q) = (ws.nz, ws.wcount);
-    let l = &mut ws.l[..q * nz];
-    for u in t + 1..q {
-        l.copy_within(u * nz..u * nz + u + 1, (u - 1) * nz);
-    }
-    for j in t..q.saturating_sub(1) {
-        let (a, b) = (l[j * nz + j], l[j * nz + j + 1]);
-        let rr = a.hypot(b);
-        if !(rr > 0.0) {
-            continue;
-        }
-        let (c, s) = (a / rr, b / rr);
-        for i in j..q - 1 {
-            let (x, y) = (l[i * nz + j], l[i * nz + j + 1]);
-            l[i * nz + j] = c * x + s * y;
-            l[i * nz + j + 1] = c * y - s * x;
-        }
-        l[j * nz + j + 1] = 0.0;
-        let (top, rest) = ws.q.split_at_mut((j + 1) * nz);
-        let (qj, qk) = (&mut top[j * nz..], &mut rest[..nz]);
-        for (x, y) in qj.iter_mut().zip(qk.iter_mut()) {
-            (*x, *y) = (c * *x + s * *y, c * *y - s * *x);
-        }
-    }
-    ws.wcount = q - 1;
-}
-
-/// The certified fast path of the step: `p = −Aᵀ (A Aᵀ)⁻¹ r` by a Cholesky factor of
-/// G = A Aᵀ when `1/tr(G⁻¹) ≥ 10⁻⁴ tr(G)` (then A has full row rank and σ_min(A)/σ_max(A)
-/// ≥ 10⁻², as in [`super::PrioritySolver`]) and `1/tr(G⁻¹) > sigma_tol²` (σ_min(A) above
-/// the rank floor: a projected objective that is pure rounding, e.g. a slack the working set
-/// pins, is no step); false (nothing written) otherwise.
-fn cholesky_step(ws: &mut Workspace, m: usize, sigma_tol: f64) -> bool {
-    let nz = ws.nz;
-    let (a, g, linv) = (&ws.a[..m * nz], &mut ws.u[..m * m], &mut ws.b[..m * m]);
-    let mut trace = 0.0;
-    for i in 0..m {
-        for j in 0..=i {
-            let v = dot(&a[i * nz..(i + 1) * nz], &a[j * nz..(j + 1) * nz]);
-            g[i * m + j] = v;
-            g[j * m + i] = v;
-        }
-        trace += g[i * m + i];
-    }
-    if !(trace > 0.0) || !cholesky_in_place(g, m) {
-        return false;
-    }
-    let tr_inv = cholesky_inverse_trace(g, m, linv);
-    if !(1.0 / tr_inv >= 1e-4 * trace && 1.0 / tr_inv > sigma_tol * sigma_tol) {
-        return false;
-    }
-    let y = &mut ws.lam[..m];
-    y.copy_from_slice(&ws.r[..m]);
-    forward_substitute(g, m, y);
-    backward_substitute(g, m, y);
-    let p = &mut ws.p[..nz];
-    p.iter_mut().for_each(|x| *x = 0.0);
-    for (row, yi) in a.chunks_exact(nz).zip(y.iter()) {
-        for (x, v) in p.iter_mut().zip(row) {
-            *x -= v * yi;
-        }
-    }
-    true
-}
-
-/// The fast path of the step for a level with more objective rows than freedom (m > f =
-/// n_z − |W|): with Z (n_z × f) an orthonormal basis of the null space of W (Householder QR of
-/// Qᵀ), `A_Z = A Z` and `H = A_Zᵀ A_Z`, `p = −Z H⁻¹ A_Zᵀ r` by a Cholesky factor of H when
-/// `1/tr(H⁻¹) ≥ 10⁻⁴ tr(H)` (A_Z of full column rank, σ_min/σ_max ≥ 10⁻²), else by a Jacobi
-/// SVD of A_Zᵀ (singular values ≤ `sigma_tol` dropped). Since Z is orthonormal, ‖p‖ = ‖u‖:
-/// the step is the minimum-norm one.
-fn null_space_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
-    let (nz, q) = (ws.nz, ws.wcount);
-    let f = nz - q;
-    let p = &mut ws.p[..nz];
-    p.iter_mut().for_each(|x| *x = 0.0);
-    if f == 0 {
-        return;
-    }
-    let zb = &mut ws.zb[..nz * f];
-    super::null_space_of_rows(&ws.q[..q * nz], q, nz, &mut ws.nwork, &mut ws.nvnorm, zb);
-    let az = &mut ws.b[..m * f];
-    for o in 0..m {
-        let arow = &ws.a[o * nz..(o + 1) * nz];
-        for j in 0..f {
-            az[o * f + j] = (0..nz).map(|c| arow[c] * zb[c * f + j]).sum();
-        }
-    }
-    let (h, linv, y) = (&mut ws.u[..f * f], &mut ws.hinv[..f * f], &mut ws.lam[..f]);
-    let mut trace = 0.0;
-    for i in 0..f {
-        for j in 0..=i {
-            let v: f64 = (0..m).map(|o| az[o * f + i] * az[o * f + j]).sum();
-            h[i * f + j] = v;
-            h[j * f + i] = v;
-        }
-        trace += h[i * f + i];
-        y[i] = -(0..m).map(|o| az[o * f + i] * ws.r[o]).sum::<f64>();
-    }
-    let certified = trace > 0.0 && cholesky_in_place(h, f) && {
-        let lambda_min = 1.0 / cholesky_inverse_trace(h, f, linv);
-        lambda_min >= 1e-4 * trace && lambda_min > sigma_tol * sigma_tol
-    };
-    if certified {
-        forward_substitute(h, f, y);
-        backward_substitute(h, f, y);
-    } else {
-        // Jacobi SVD of the f rows of A_Zᵀ (cheaper than A's when f < n_z):
-        // A_Zᵀ = U S, rows of S = σ_i v_iᵀ, u = −Σ U[:, i] (S_i · r) / σ_i²
-        let bt = &mut ws.a[..f * m];
-        for o in 0..m {
-            for j in 0..f {
-                bt[j * m + o] = az[o * f + j];
-            }
-        }
-        let (uu, sigma) = (&mut ws.u[..f * f], &mut ws.sigma[..f]);
-        jacobi_svd_rows_with_floor(bt, f, m, uu, sigma, 1e-3 * sigma_tol);
-        y.iter_mut().for_each(|x| *x = 0.0);
-        for i in 0..f {
-            let s = sigma[i];
-            if !(s > sigma_tol) {
-                continue;
-            }
-            let c = dot(&bt[i * m..(i + 1) * m], &ws.r[..m]) / (s * s);
-            for j in 0..f {
-                y[j] -= uu[j * f + i] * c;
-            }
-        }
-    }
-    for c in 0..nz {
-        p[c] = (0..f).map(|j| zb[c * f + j] * y[j]).sum();
-    }
-}
-
-/// p = −A⁺ r for A = ws.a (m × nz row-major) and r = ws.r, minimum norm, by a one-sided
-/// Jacobi SVD of the rows of A (m ≤ nz) or of Aᵀ; singular values ≤ `sigma_tol` dropped.
-fn min_norm_step(ws: &mut Workspace, m: usize, sigma_tol: f64) {
-    let nz = ws.nz;
-    // rows below this are rounding noise: no rotations for them (they would never converge)
-    let floor = 1e-3 * sigma_tol;
-    let p = &mut ws.p[..nz];
-    p.iter_mut().for_each(|x| *x = 0.0);
-    if m == 0 {
-        return;
-    }
-    if m <= nz {
-        let a = &mut ws.a[..m * nz];
-        jacobi_svd_rows_with_floor(a, m, nz, &mut ws.u[..m * m], &mut ws.sigma[..m], floor);
-        for i in 0..m {
-            let s = ws.sigma[i];
-            if !(s > sigma_tol) {
-                continue;
-            }
-            let ur: f64 = (0..m).map(|l| ws.u[l * m + i] * ws.r[l]).sum();
-            let f = ur / (s * s);
-            for (x, v) in p.iter_mut().zip(&a[i * nz..(i + 1) * nz]) {
-                *x -= f * v;
-            }
-        }
-    } else {
-        let b = &mut ws.b[..nz * m];
-        for o in 0..m {
-            for c in 0..nz {
-                b[c * m + o] = ws.a[o * nz + c];
-            }
-        }
-        jacobi_svd_rows_with_floor(b, nz, m, &mut ws.u[..nz * nz], &mut ws.sigma[..nz], floor);
-        for i in 0..nz {
-            let s = ws.sigma[i];
-            if !(s > sigma_tol) {
-                continue;
-            }
-            let f = dot(&b[i * m..(i + 1) * m], &ws.r[..m]) / (s * s);
-            for c in 0..nz {
-                p[c] -= f * ws.u[c * nz + i];
-            }
-        }
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -54,6 +54,7 @@
 pub mod bounds;
 pub mod clik;
 pub mod hqp;
+mod hqp_factor;
 pub mod hqp_tasks;
 pub mod ik;
 pub mod problems;

@@ -247,6 +247,14 @@ struct Workspace {
     side: Vec<i8>,
     role: Vec<Role>,
     target: Vec<f64>,
+    /// ‖a_i‖ of every row (set by each solve).
+    norms: Vec<f64>,
+    /// `a_i q̇` of the rows of the levels so far, updated along each step.
+    vals: Vec<f64>,
+    /// `a_i p` along the current step.
+    aps: Vec<f64>,
+    /// Rows of the levels so far (the others are ignored).
+    active_rows: usize,
     reg: bool,
     factor: NullSpaceFactor,
 }
@@ -263,6 +271,10 @@ impl Workspace {
             side: vec![OUT; max_rows + n],
             role: vec![Role::Ignored; max_rows],
             target: vec![0.0; max_rows],
+            norms: vec![0.0; max_rows],
+            vals: vec![0.0; max_rows],
+            aps: vec![0.0; max_rows],
+            active_rows: 0,
             reg: false,
             factor: NullSpaceFactor::new(n),
         }
@@ -612,6 +624,10 @@ impl HqpSolver {
         self.ws.role[..self.rows]
             .iter_mut()
             .for_each(|r| *r = Role::Ignored);
+        for i in 0..self.rows {
+            let a = &self.jac[i * n..(i + 1) * n];
+            self.ws.norms[i] = dot(a, a).sqrt();
+        }
         for k in 0..=self.levels {
             let rep = self.solve_problem(k, warm);
             if k < self.levels {
@@ -650,6 +666,10 @@ impl HqpSolver {
     /// Sets the roles of problem k (k = levels: the final regularisation).
     fn setup_problem(&mut self, k: usize) {
         self.ws.reg = k == self.levels;
+        self.ws.active_rows = self.level_rows(k.min(self.levels.saturating_sub(1))).1;
+        for i in 0..self.ws.active_rows {
+            self.ws.vals[i] = self.row_dot(i, &self.ws.x);
+        }
         if !self.ws.reg {
             let (r0, r1) = self.level_rows(k);
             for i in r0..r1 {
@@ -818,7 +838,7 @@ impl HqpSolver {
                 continue;
             };
             let a = &self.jac[i * n..(i + 1) * n];
-            let res = dot(a, &self.ws.x) - d;
+            let res = self.ws.vals[i] - d;
             frob2 += dot(a, a);
             res2 += res * res;
             for (g, x) in self.ws.g.iter_mut().zip(a) {
@@ -832,6 +852,9 @@ impl HqpSolver {
     /// one that blocks (id, side).
     fn ratio_test(&mut self) -> (f64, Option<(usize, i8)>) {
         let n = self.n;
+        for i in 0..self.ws.active_rows {
+            self.ws.aps[i] = dot(&self.jac[i * n..(i + 1) * n], &self.ws.p);
+        }
         let pnorm = dot(&self.ws.p, &self.ws.p).sqrt();
         let mut alpha = 1.0;
         let mut block = None;
@@ -842,16 +865,15 @@ impl HqpSolver {
             let Some((l, h)) = self.constraint_bounds(id) else {
                 continue;
             };
-            let (rn, rp) = if id < self.rows {
-                let a = &self.jac[id * n..(id + 1) * n];
-                (dot(a, a).sqrt(), dot(a, &self.ws.p))
+            let (rn, rp, v) = if id < self.rows {
+                (self.ws.norms[id], self.ws.aps[id], self.ws.vals[id])
             } else {
-                (1.0, self.ws.p[id - self.rows])
+                let j = id - self.rows;
+                (1.0, self.ws.p[j], self.ws.x[j])
             };
             if rp.abs() <= BLOCK_TOL * rn * pnorm {
                 continue;
             }
-            let v = self.constraint_dot(id, &self.ws.x);
             let (a, side) = if rp > 0.0 {
                 ((h - v) / rp, UPPER)
             } else {
@@ -869,10 +891,20 @@ impl HqpSolver {
         (alpha, block)
     }
 
+    /// The gradient and the step at ws.x (into ws.g, ws.p); true when the point is a
+    /// minimiser on the working set (reduced gradient at rounding level, or a step below
+    /// 10⁻¹³ relative).
+    fn evaluate_step(&mut self, k: usize) -> bool {
+        let scale = self.compute_gradient(k);
+        let ws = &mut self.ws;
+        let (rg, exact) = ws.factor.step(&ws.g, &mut ws.p);
+        let xmax = ws.x.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        rg <= STATIONARY_TOL * scale || exact <= 1e-13 * (1.0 + xmax)
+    }
+
     /// At a minimiser on the working set: the most wrong-signed multiplier (normalised), a
     /// working index `Ok(t)` or a soft row in the objective `Err(i)`, if any.
     fn worst_multiplier(&mut self, k: usize) -> Option<std::result::Result<usize, usize>> {
-        let n = self.n;
         let q = self.ws.factor.q;
         let gnorm = self.ws.g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         self.ws.factor.multipliers(&self.ws.g, &mut self.ws.lam);
@@ -900,12 +932,11 @@ impl HqpSolver {
                     continue;
                 }
                 let w = match self.ws.side[i] {
-                    LOWER => self.lo[i] - self.row_dot(i, &self.ws.x),
-                    UPPER => self.row_dot(i, &self.ws.x) - self.hi[i],
+                    LOWER => self.lo[i] - self.ws.vals[i],
+                    UPPER => self.ws.vals[i] - self.hi[i],
                     _ => continue,
                 };
-                let a = &self.jac[i * n..(i + 1) * n];
-                let signed = w * (1.0 + dot(a, a)).sqrt();
+                let signed = w * (1.0 + self.ws.norms[i].powi(2)).sqrt();
                 if signed < worst_val {
                     worst_val = signed;
                     worst = Some(Err(i));
@@ -928,18 +959,20 @@ impl HqpSolver {
             .max(1);
         let mut iterations = 0;
         let mut converged = false;
+        // the step at the current point is fresh after an unblocked step (evaluated there to
+        // decide whether it landed on the minimiser of the working set)
+        let mut fresh = false;
         while iterations < cap {
             iterations += 1;
-            let scale = self.compute_gradient(k);
-            let ws = &mut self.ws;
-            let rg = ws.factor.step(&ws.g, &mut ws.p);
-            let pmax = ws.p.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            let xmax = ws.x.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if rg > STATIONARY_TOL * scale && pmax > 1e-13 * (1.0 + xmax) {
+            let stationary = !fresh && self.evaluate_step(k);
+            if !stationary {
                 let (alpha, block) = self.ratio_test();
                 let ws = &mut self.ws;
                 for (x, p) in ws.x.iter_mut().zip(&ws.p) {
                     *x += alpha * p;
+                }
+                for (v, ap) in ws.vals[..ws.active_rows].iter_mut().zip(&ws.aps) {
+                    *v += alpha * ap;
                 }
                 match block {
                     Some((id, side)) if id < self.rows && self.ws.role[id] == Role::Soft => {
@@ -948,10 +981,16 @@ impl HqpSolver {
                     Some((id, side)) => {
                         self.add_working(id, side);
                     }
-                    None => {}
+                    None if !self.evaluate_step(k) => {
+                        fresh = true;
+                    }
+                    None => fresh = false,
                 }
-                continue;
+                if block.is_some() || fresh {
+                    continue;
+                }
             }
+            fresh = false;
             match self.worst_multiplier(k) {
                 None => {
                     converged = true;

@@ -51,6 +51,7 @@ pub(crate) struct NullSpaceFactor {
     hessian: bool,
     u: Vec<f64>,
     t1: Vec<f64>,
+    w0: Vec<f64>,
     work: Vec<f64>,
 }
 
@@ -73,6 +74,7 @@ impl NullSpaceFactor {
             hessian: false,
             u: vec![0.0; n],
             t1: vec![0.0; n],
+            w0: vec![0.0; n],
             work: vec![0.0; n * n],
         }
     }
@@ -328,43 +330,30 @@ impl NullSpaceFactor {
         true
     }
 
-    /// p = −Zᵀ K⁻¹ Z g (K = I without a Hessian); returns ‖Z g‖.
-    pub(crate) fn step(&mut self, g: &[f64], p: &mut [f64]) -> f64 {
+    /// p = −Zᵀ K⁻¹ Z g (K = I without a Hessian); returns ‖Z g‖ and the length of the
+    /// truncated step (no component along flat pivots), the measure of stationarity.
+    ///
+    /// The step taken is the untruncated one: `(Z H Zᵀ + μ I)⁻¹` tends to the
+    /// pseudo-inverse as μ → 0 (Tikhonov), so in the flat directions it is the minimum-norm
+    /// step (the truncated solve is a basic one, which wanders further and meets more
+    /// bounds), up to rounding amplified by 1/μ (≈ 10⁻⁴ of the step: harmless for a
+    /// direction, which is why stationarity is judged on the truncated step). Both are
+    /// refined twice against the unregularised K − μI, `y ← y + μ K⁻¹ y`: each refinement
+    /// divides the error of the damped step by λ/μ in a direction of curvature λ, so one
+    /// step lands on the minimiser of the working set.
+    pub(crate) fn step(&mut self, g: &[f64], p: &mut [f64]) -> (f64, f64) {
         let (n, f) = (self.n, self.f);
         for i in 0..f {
             self.u[i] = dot(&self.zt[i * n..(i + 1) * n], g);
         }
         let rg = dot(&self.u[..f], &self.u[..f]).sqrt();
+        let mut exact = rg;
         if self.hessian {
-            // a pivot with R_ii² < 2μ is a flat direction (curvature below μ): no step along
-            // it (the truncated solve of a semidefinite system; a least-squares gradient has
-            // no component there but rounding, which 1/R_ii would amplify)
-            let flat = 2.0 * self.mu;
-            let (r, y) = (&self.r, &mut self.u);
-            for i in 0..f {
-                let d = r[i * n + i];
-                if d * d < flat {
-                    y[i] = 0.0;
-                    continue;
-                }
-                let mut v = y[i];
-                for k in 0..i {
-                    v -= r[k * n + i] * y[k];
-                }
-                y[i] = v / d;
-            }
-            for i in (0..f).rev() {
-                let d = r[i * n + i];
-                if d * d < flat {
-                    y[i] = 0.0;
-                    continue;
-                }
-                let mut v = y[i];
-                for k in i + 1..f {
-                    v -= r[i * n + k] * y[k];
-                }
-                y[i] = v / d;
-            }
+            self.w0[..f].copy_from_slice(&self.u[..f]);
+            self.refined_solve(true);
+            exact = dot(&self.u[..f], &self.u[..f]).sqrt();
+            self.u[..f].copy_from_slice(&self.w0[..f]);
+            self.refined_solve(false);
         }
         p[..n].iter_mut().for_each(|x| *x = 0.0);
         for i in 0..f {
@@ -373,7 +362,57 @@ impl NullSpaceFactor {
                 *x -= yi * z;
             }
         }
-        rg
+        (rg, exact)
+    }
+
+    /// u ← K⁻¹ u refined twice against K − μI (see [`step`](Self::step)).
+    fn refined_solve(&mut self, truncate: bool) {
+        let f = self.f;
+        self.solve_reduced(truncate);
+        for _ in 0..2 {
+            self.t1[..f].copy_from_slice(&self.u[..f]);
+            for i in 0..f {
+                self.u[i] *= self.mu;
+            }
+            self.solve_reduced(truncate);
+            for i in 0..f {
+                self.u[i] += self.t1[i];
+            }
+        }
+    }
+
+    /// u ← K⁻¹ u through R (f×f); `truncate`: no component along a pivot R_ii² < 2μ, a flat
+    /// direction (curvature below μ), the truncated solve of a semidefinite system (a
+    /// least-squares gradient has no component there but rounding, which 1/R_ii would
+    /// amplify).
+    fn solve_reduced(&mut self, truncate: bool) {
+        let (n, f) = (self.n, self.f);
+        let flat = if truncate { 2.0 * self.mu } else { 0.0 };
+        let (r, y) = (&self.r, &mut self.u);
+        for i in 0..f {
+            let d = r[i * n + i];
+            if d * d < flat {
+                y[i] = 0.0;
+                continue;
+            }
+            let mut v = y[i];
+            for k in 0..i {
+                v -= r[k * n + i] * y[k];
+            }
+            y[i] = v / d;
+        }
+        for i in (0..f).rev() {
+            let d = r[i * n + i];
+            if d * d < flat {
+                y[i] = 0.0;
+                continue;
+            }
+            let mut v = y[i];
+            for k in i + 1..f {
+                v -= r[i * n + k] * y[k];
+            }
+            y[i] = v / d;
+        }
     }
 
     /// The multipliers of the working rows at a minimiser on W: `Lᵀ λ = Y g`, each scaled by
@@ -397,6 +436,19 @@ impl NullSpaceFactor {
     }
 }
 
+/// `a · b` over the shorter length, with four partial sums (the compiler vectorises it; a
+/// single running sum is one dependent add per entry).
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let len = a.len().min(b.len());
+    let (a, b) = (&a[..len], &b[..len]);
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for ((s, x), y) in acc.iter_mut().zip(x).zip(y) {
+            *s += x * y;
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }

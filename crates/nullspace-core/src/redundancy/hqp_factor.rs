@@ -49,6 +49,9 @@ pub(crate) struct NullSpaceFactor {
     mu: f64,
     /// Keep R (false: the objective is ½‖x‖², K = I).
     hessian: bool,
+    /// R is not built yet (between [`reset`](Self::reset) and
+    /// [`refactor`](Self::refactor)): the initial working set skips its updates.
+    deferred: bool,
     u: Vec<f64>,
     t1: Vec<f64>,
     w0: Vec<f64>,
@@ -72,6 +75,7 @@ impl NullSpaceFactor {
             h: vec![0.0; n * n],
             mu: 0.0,
             hessian: false,
+            deferred: true,
             u: vec![0.0; n],
             t1: vec![0.0; n],
             w0: vec![0.0; n],
@@ -86,6 +90,7 @@ impl NullSpaceFactor {
         self.f = n;
         self.q = 0;
         self.hessian = hessian;
+        self.deferred = true;
         self.mu = mu;
         self.zt.iter_mut().for_each(|x| *x = 0.0);
         for i in 0..n {
@@ -109,6 +114,7 @@ impl NullSpaceFactor {
 
     /// R from scratch: the Cholesky factor of Z H Zᵀ + μ I.
     pub(crate) fn refactor(&mut self) {
+        self.deferred = false;
         if !self.hessian {
             return;
         }
@@ -169,7 +175,7 @@ impl NullSpaceFactor {
         }
         for j in 0..f - 1 {
             let (uj, uk) = (self.u[j], self.u[j + 1]);
-            let rr = uj.hypot(uk);
+            let rr = norm2(uj, uk);
             if !(rr > 0.0) {
                 continue;
             }
@@ -181,7 +187,7 @@ impl NullSpaceFactor {
             for (x, y) in top[j * n..].iter_mut().zip(&mut rest[..n]) {
                 (*x, *y) = (c * *x - s * *y, s * *x + c * *y);
             }
-            if self.hessian {
+            if self.hessian && !self.deferred {
                 self.rotate_reduced_hessian(j, c, s);
             }
         }
@@ -211,7 +217,7 @@ impl NullSpaceFactor {
             r[i * n + j + 1] = s * x + c * y;
         }
         let (x, y) = (r[j * n + j], r[(j + 1) * n + j]);
-        let rho = x.hypot(y);
+        let rho = norm2(x, y);
         if !(rho > 0.0) {
             return;
         }
@@ -236,7 +242,7 @@ impl NullSpaceFactor {
         }
         for j in t..q - 1 {
             let (a, b) = (l[j * n + j], l[j * n + j + 1]);
-            let rr = a.hypot(b);
+            let rr = norm2(a, b);
             if !(rr > 0.0) {
                 continue;
             }
@@ -257,7 +263,7 @@ impl NullSpaceFactor {
         let (yq, zf) = ((q - 1) * n, f * n);
         self.zt[zf..zf + n].copy_from_slice(&self.y[yq..yq + n]);
         self.q = q - 1;
-        if self.hessian {
+        if self.hessian && !self.deferred {
             self.border_reduced_hessian();
         }
         self.f = f + 1;
@@ -434,6 +440,12 @@ impl NullSpaceFactor {
             lam[t] *= dot(lt, lt).sqrt();
         }
     }
+}
+
+/// √(a² + b²) for a Givens rotation (the entries are rows of unit or moderate norm, far
+/// from overflow; libm's `hypot` costs several times more).
+fn norm2(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
 }
 
 /// `a · b` over the shorter length, with four partial sums (the compiler vectorises it; a

@@ -897,9 +897,13 @@ impl HqpSolver {
     fn evaluate_step(&mut self, k: usize) -> bool {
         let scale = self.compute_gradient(k);
         let ws = &mut self.ws;
-        let (rg, exact) = ws.factor.step(&ws.g, &mut ws.p);
         let xmax = ws.x.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        rg <= STATIONARY_TOL * scale || exact <= 1e-13 * (1.0 + xmax)
+        ws.factor.step(
+            &ws.g,
+            &mut ws.p,
+            STATIONARY_TOL * scale,
+            1e-13 * (1.0 + xmax),
+        )
     }
 
     /// At a minimiser on the working set: the most wrong-signed multiplier (normalised), a

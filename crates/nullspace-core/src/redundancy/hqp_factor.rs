@@ -336,8 +336,8 @@ impl NullSpaceFactor {
         true
     }
 
-    /// p = −Zᵀ K⁻¹ Z g (K = I without a Hessian); returns ‖Z g‖ and the length of the
-    /// truncated step (no component along flat pivots), the measure of stationarity.
+    /// p = −Zᵀ K⁻¹ Z g (K = I without a Hessian), unless the point is already stationary
+    /// (judged on ‖Z g‖ and on the truncated step, with no component along flat pivots).
     ///
     /// The step taken is the untruncated one: `(Z H Zᵀ + μ I)⁻¹` tends to the
     /// pseudo-inverse as μ → 0 (Tikhonov), so in the flat directions it is the minimum-norm
@@ -347,19 +347,28 @@ impl NullSpaceFactor {
     /// refined twice against the unregularised K − μI, `y ← y + μ K⁻¹ y`: each refinement
     /// divides the error of the damped step by λ/μ in a direction of curvature λ, so one
     /// step lands on the minimiser of the working set.
-    pub(crate) fn step(&mut self, g: &[f64], p: &mut [f64]) -> (f64, f64) {
+    ///
+    /// Returns true (p not written) when the point is a minimiser on the working set:
+    /// `‖Z g‖ ≤ rg_tol` or the truncated step's length `≤ step_tol`.
+    pub(crate) fn step(&mut self, g: &[f64], p: &mut [f64], rg_tol: f64, step_tol: f64) -> bool {
         let (n, f) = (self.n, self.f);
         for i in 0..f {
             self.u[i] = dot(&self.zt[i * n..(i + 1) * n], g);
         }
         let rg = dot(&self.u[..f], &self.u[..f]).sqrt();
-        let mut exact = rg;
+        if rg <= rg_tol {
+            return true;
+        }
         if self.hessian {
             self.w0[..f].copy_from_slice(&self.u[..f]);
             self.refined_solve(true);
-            exact = dot(&self.u[..f], &self.u[..f]).sqrt();
+            if dot(&self.u[..f], &self.u[..f]).sqrt() <= step_tol {
+                return true;
+            }
             self.u[..f].copy_from_slice(&self.w0[..f]);
             self.refined_solve(false);
+        } else if rg <= step_tol {
+            return true;
         }
         p[..n].iter_mut().for_each(|x| *x = 0.0);
         for i in 0..f {
@@ -368,7 +377,7 @@ impl NullSpaceFactor {
                 *x -= yi * z;
             }
         }
-        (rg, exact)
+        false
     }
 
     /// u ← K⁻¹ u refined twice against K − μI (see [`step`](Self::step)).

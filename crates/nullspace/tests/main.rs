@@ -33,6 +33,7 @@ mod pycore;
 mod reference;
 mod robustness;
 mod schema;
+mod simd6;
 mod simulation;
 mod singularity_labels;
 mod sns;

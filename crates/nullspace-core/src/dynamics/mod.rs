@@ -73,6 +73,7 @@ pub(crate) mod algebra;
 mod coriolis;
 mod crba;
 mod energy;
+pub mod lanes;
 mod minv;
 mod rnea;
 

@@ -345,6 +345,37 @@ fn dynamics_kernels_do_not_allocate() {
 /// Issue 13 §1: with spherical joints (a tree of every joint kind), the kernels and the
 /// configuration-space operations still never allocate.
 #[test]
+fn simd_lanes_rnea_and_aba_do_not_allocate() {
+    use nullspace::dynamics::lanes;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // ur5 and the panda with its fingers locked (both covered by the lanes); N = 9 leaves a tail
+    let panda = builtin::description("panda")
+        .unwrap()
+        .description
+        .lock("panda_finger_joint1", 0.0)
+        .lock("panda_finger_joint2", 0.0)
+        .build()
+        .unwrap();
+    for model in [builtin::load("ur5").unwrap(), panda] {
+        let plan = lanes::LanePlan::new(&model).unwrap();
+        let mut ws = plan.workspace();
+        let rows = 9 * model.nq();
+        let q: Vec<f64> = (0..rows).map(|i| (0.37 * i as f64).sin()).collect();
+        let v: Vec<f64> = (0..rows).map(|i| (0.21 * i as f64).cos()).collect();
+        let mut tau = vec![0.0; rows];
+        let mut qdd = vec![0.0; rows];
+        let n = count(|| {
+            for _ in 0..10 {
+                lanes::rnea(&plan, &mut ws, &q, &v, &q, &mut tau).unwrap();
+                lanes::aba(&plan, &mut ws, &q, &v, &tau, &mut qdd).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{}: {n} allocations in the lanes", model.name());
+        assert!(qdd.iter().zip(&q).all(|(x, y)| (x - y).abs() < 1e-8));
+    }
+}
+
+#[test]
 fn kernels_with_spherical_joints_do_not_allocate() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let path = concat!(

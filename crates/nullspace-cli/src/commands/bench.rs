@@ -16,6 +16,7 @@
 //! the harness does.
 
 mod kernels;
+mod lanes;
 mod suites;
 
 use crate::model_args::{ModelArgs, ModelOptionArgs};
@@ -195,6 +196,7 @@ pub fn run(args: Args) -> Outcome {
     let mut cases: Vec<Case> = Vec::new();
     kinematics_cases(m, frame, &qs, &selected, &mut cases);
     dynamics_cases(m, &states, &selected, &mut cases);
+    lanes::lanes_cases(m, &states, &selected, &mut cases);
     constrained_case(m, frame, &states, &selected, &mut cases)?;
     priority_cases(m, &qs, &problems, &selected, &mut cases)?;
     // the order printed is the list's (a case missing from it would come last)

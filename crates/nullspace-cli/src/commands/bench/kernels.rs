@@ -24,6 +24,14 @@ pub const KERNELS: &[(&str, &str)] = &[
     ("gravity", "`dynamics::gravity_torque(q)`"),
     ("aba", "`dynamics::aba(q, v, τ)`"),
     (
+        "rnea_lanes",
+        "`dynamics::lanes::rnea` on blocks of LANES (4; 8 with AVX-512) states: ns PER STATE (fixed-base 1-DoF models with q = θ only)",
+    ),
+    (
+        "aba_lanes",
+        "`dynamics::lanes::aba`, as `rnea_lanes`: ns PER STATE",
+    ),
+    (
         "minv",
         "`dynamics::minverse(q)`, both triangles (the upper one computed, then copied)",
     ),

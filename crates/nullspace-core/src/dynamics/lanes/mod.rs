@@ -137,12 +137,16 @@ fn load(what: &str, x: &[f64], r0: usize, rows: usize, width: usize, out: &mut [
             value: block[k],
         });
     }
-    for l in 0..LANES {
-        let r = l.min(rows.saturating_sub(1));
-        let row = block.get(r * width..(r + 1) * width).unwrap_or(&[]);
-        for (o, &v) in out.iter_mut().zip(row) {
-            o.as_mut_array()[l] = v;
-        }
+    let last = rows.saturating_sub(1);
+    let lane_rows: [&[f64]; LANES] = std::array::from_fn(|l| {
+        let r = l.min(last);
+        block.get(r * width..(r + 1) * width).unwrap_or(&[])
+    });
+    if lane_rows.iter().any(|r| r.len() < width) || out.len() < width {
+        return Ok(());
+    }
+    for (i, o) in out.iter_mut().enumerate().take(width) {
+        *o = V::new(std::array::from_fn(|l| lane_rows[l][i]));
     }
     Ok(())
 }

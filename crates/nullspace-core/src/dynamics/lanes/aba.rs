@@ -179,7 +179,7 @@ fn aba_block(
             let pa = ws.f[b]
                 .add(articulated.apply(ws.c[b]))
                 .add_scaled(u, us * d_inv);
-            ws.ia[j.parent] = ws.ia[j.parent].add(&articulated.to_parent(&x));
+            ws.ia[j.parent] = ws.ia[j.parent].add(&articulated.in_parent(&x));
             ws.f[j.parent] = ws.f[j.parent].add(x.force_out(pa));
         }
     }

@@ -355,7 +355,7 @@ impl Si {
     }
     /// The inertia in the parent frame: `Xᵀ I X` (module docs).
     #[inline(always)]
-    pub fn to_parent(&self, x: &Xf) -> Si {
+    pub fn in_parent(&self, x: &Xf) -> Si {
         let m = self.m.rotated(&x.e);
         let h = rotated_general(&self.h, &x.e);
         let j = self.j.rotated(&x.e);

@@ -34,6 +34,7 @@
 use rayon::prelude::*;
 
 mod lanes;
+pub use lanes::{aba_simd, rnea_simd};
 
 use crate::model::FrameId;
 use crate::{Data, Error, Model, NumericError, Result, dynamics, kinematics};
@@ -157,10 +158,6 @@ pub fn rnea(
     let n = rows_of("q", q, nq)?;
     check_rows("v", v, n, nv)?;
     check_rows("a", a, n, nv)?;
-    check_rows("tau", tau, n, nv)?;
-    if let Some(r) = lanes::try_lanes(model, lanes::Kernel::Rnea, [q, v, a], tau, threads) {
-        return r; // SIMD across states (dynamics::lanes) on the models it covers
-    }
     map_rows(model, n, tau, nv, threads, |model, data, i, out| {
         let t = dynamics::rnea(model, data, row(q, i, nq), row(v, i, nv), row(a, i, nv))?;
         out.copy_from_slice(t);
@@ -196,10 +193,6 @@ pub fn aba(
     let n = rows_of("q", q, nq)?;
     check_rows("v", v, n, nv)?;
     check_rows("tau", tau, n, nv)?;
-    check_rows("qdd", qdd, n, nv)?;
-    if let Some(r) = lanes::try_lanes(model, lanes::Kernel::Aba, [q, v, tau], qdd, threads) {
-        return r; // SIMD across states (dynamics::lanes) on the models it covers
-    }
     map_rows(model, n, qdd, nv, threads, |model, data, i, out| {
         let r = dynamics::aba(model, data, row(q, i, nq), row(v, i, nv), row(tau, i, nv))?;
         out.copy_from_slice(r);

@@ -127,7 +127,7 @@ fn lanes_refuse_a_floating_base_a_ball_joint_and_mimic_coordinates() {
     let nq = model.nq();
     let q = vec![0.1; 3 * nq];
     let mut tau = vec![0.0; 3 * nq];
-    batch::rnea(&model, &q, &q, &q, &mut tau, Some(1)).unwrap();
+    batch::rnea_simd(&model, &q, &q, &q, &mut tau, Some(1)).unwrap();
     let mut data = Data::new(&model);
     let one = dynamics::rnea(&model, &mut data, &q[..nq], &q[..nq], &q[..nq]).unwrap();
     assert_eq!(&tau[..nq], one);
@@ -152,7 +152,7 @@ fn lanes_name_the_state_of_a_bad_input_and_check_their_sizes() {
 }
 
 #[test]
-fn batch_rnea_and_aba_take_the_lanes_and_keep_the_scalar_errors() {
+fn batch_rnea_simd_and_aba_simd_take_the_lanes_and_keep_the_scalar_errors() {
     let model = random_tree(10, 3).build().unwrap();
     let nq = model.nq();
     let n = 37;
@@ -161,21 +161,21 @@ fn batch_rnea_and_aba_take_the_lanes_and_keep_the_scalar_errors() {
     let v = random_rows(&mut rng, n, nq, 2.0);
     let a = random_rows(&mut rng, n, nq, 5.0);
     let mut tau = vec![0.0; n * nq];
-    batch::rnea(&model, &q, &v, &a, &mut tau, Some(2)).unwrap();
+    batch::rnea_simd(&model, &q, &v, &a, &mut tau, Some(2)).unwrap();
     let plan = lanes::LanePlan::new(&model).unwrap();
     let mut ws = plan.workspace();
     let mut want = vec![0.0; n * nq];
     lanes::rnea(&plan, &mut ws, &q, &v, &a, &mut want).unwrap();
-    assert_eq!(tau, want, "batch::rnea is the lanes' result");
+    assert_eq!(tau, want, "batch::rnea_simd is the lanes' result");
     let mut qdd = vec![0.0; n * nq];
-    batch::aba(&model, &q, &v, &tau, &mut qdd, None).unwrap();
+    batch::aba_simd(&model, &q, &v, &tau, &mut qdd, None).unwrap();
     lanes::aba(&plan, &mut ws, &q, &v, &tau, &mut want).unwrap();
-    assert_eq!(qdd, want, "batch::aba is the lanes' result");
+    assert_eq!(qdd, want, "batch::aba_simd is the lanes' result");
     assert!(qdd.iter().zip(&a).all(|(x, y)| (x - y).abs() < 1e-8));
     // a bad state: the same message as the scalar path gives
     let mut bad = q.clone();
     bad[21 * nq + 4] = f64::INFINITY;
-    let err = batch::rnea(&model, &bad, &v, &a, &mut tau, Some(1)).unwrap_err();
+    let err = batch::rnea_simd(&model, &bad, &v, &a, &mut tau, Some(1)).unwrap_err();
     assert_eq!(err.to_string(), "q (state 21)[4] is not finite (inf)");
 }
 
@@ -204,7 +204,7 @@ fn lanes_aba_reports_a_massless_subtree_as_singular() {
         "{err}"
     );
     // the batch gives the scalar kernel's error, which names the links
-    let err = batch::aba(&model, &x, &x, &x, &mut qdd, Some(1)).unwrap_err();
+    let err = batch::aba_simd(&model, &x, &x, &x, &mut qdd, Some(1)).unwrap_err();
     let mut data = Data::new(&model);
     let scalar = dynamics::aba(&model, &mut data, &x[..6], &x[..6], &x[..6]).unwrap_err();
     assert_eq!(err.to_string(), scalar.to_string());

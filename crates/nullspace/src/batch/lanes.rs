@@ -1,8 +1,13 @@
-//! The SIMD dispatch of [`super::rnea`] and [`super::aba`]: on a model the lanes cover
-//! ([`dynamics::lanes::LanePlan::new`]), chunks of rows (a multiple of
-//! [`dynamics::lanes::LANES`]) run through the lanes, each worker with one lane workspace. A
-//! chunk the lanes fail on (a bad input, an overflow, a singular pivot) runs again through
-//! the scalar kernel, so that the error is the scalar path's, with its state named.
+//! [`rnea_simd`] and [`aba_simd`]: [`super::rnea`] and [`super::aba`] with SIMD across states.
+//! On a model the lanes cover ([`crate::dynamics::lanes::LanePlan::new`]), chunks of rows (a
+//! multiple of [`crate::dynamics::lanes::LANES`]) run through the lanes, each worker with one
+//! lane workspace; on any other model, the scalar batch. A chunk the lanes fail on (a bad
+//! input, an overflow, a singular pivot) runs again through the scalar kernel, so that the
+//! error is the scalar path's, with its state named.
+//!
+//! The rows equal the single-state calls to round-off (1e-12 relative: FMA and another order
+//! of the sums), not bit for bit as [`super::rnea`]'s do; they do not depend on the number of
+//! threads (each lane computes its row with the same operations wherever it lands).
 
 use rayon::prelude::*;
 
@@ -10,9 +15,89 @@ use super::{MAX_CHUNK, at_row, row};
 use crate::dynamics::lanes::{self, LANES, LanePlan, LaneWorkspace};
 use crate::{Data, Error, Model, Result};
 
+/// [`super::rnea`] with SIMD across states (module docs): row i of `tau` (`N × nv`) is the
+/// inverse dynamics of rows i of `q`, `v`, `a`, equal to [`crate::dynamics::rnea`] to
+/// round-off.
+///
+/// # Errors
+///
+/// As [`super::rnea`] (the same errors, from the scalar path).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{batch, builtin, dynamics, Data};
+/// let model = builtin::load("ur5").unwrap();
+/// let n = 10;
+/// let q: Vec<f64> = (0..n * 6).map(|i| (i as f64 * 0.37).sin()).collect();
+/// let (v, a) = (vec![0.1; n * 6], vec![0.2; n * 6]);
+/// let mut tau = vec![0.0; n * 6];
+/// batch::rnea_simd(&model, &q, &v, &a, &mut tau, None).unwrap();
+/// let one = dynamics::rnea(&model, &mut Data::new(&model), &q[42..48], &v[..6], &a[..6]).unwrap();
+/// assert!(tau[42..48].iter().zip(one).all(|(x, y)| (x - y).abs() < 1e-9));
+/// ```
+pub fn rnea_simd(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: &mut [f64],
+    threads: Option<usize>,
+) -> Result<()> {
+    checked(model, [q, v, a], tau, ["q", "v", "a", "tau"])?;
+    match try_lanes(model, Kernel::Rnea, [q, v, a], tau, threads) {
+        Some(r) => r,
+        None => super::rnea(model, q, v, a, tau, threads),
+    }
+}
+
+/// [`super::aba`] with SIMD across states (module docs): row i of `qdd` (`N × nv`) is the
+/// forward dynamics of rows i of `q`, `v`, `tau`, equal to [`crate::dynamics::aba`] to
+/// round-off.
+///
+/// # Errors
+///
+/// As [`super::aba`] (the same errors, from the scalar path).
+///
+/// # Examples
+///
+/// ```
+/// use nullspace::{batch, builtin};
+/// let model = builtin::load("ur5").unwrap();
+/// let (q, v, a) = (vec![0.3; 30], vec![0.2; 30], vec![0.5; 30]);
+/// let mut tau = vec![0.0; 30];
+/// batch::rnea_simd(&model, &q, &v, &a, &mut tau, Some(1)).unwrap();
+/// let mut qdd = vec![0.0; 30];
+/// batch::aba_simd(&model, &q, &v, &tau, &mut qdd, Some(1)).unwrap();
+/// assert!(qdd.iter().all(|x| (x - 0.5).abs() < 1e-9)); // ABA inverts RNEA
+/// ```
+pub fn aba_simd(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+    threads: Option<usize>,
+) -> Result<()> {
+    checked(model, [q, v, tau], qdd, ["q", "v", "tau", "qdd"])?;
+    match try_lanes(model, Kernel::Aba, [q, v, tau], qdd, threads) {
+        Some(r) => r,
+        None => super::aba(model, q, v, tau, qdd, threads),
+    }
+}
+
+/// Checks that the three inputs and the output are `N` rows of nq (= nv on covered models)
+/// and nv.
+fn checked(model: &Model, inputs: [&[f64]; 3], out: &[f64], names: [&str; 4]) -> Result<()> {
+    let n = super::rows_of(names[0], inputs[0], model.nq())?;
+    super::check_rows(names[1], inputs[1], n, model.nv())?;
+    super::check_rows(names[2], inputs[2], n, model.nv())?;
+    super::check_rows(names[3], out, n, model.nv())
+}
+
 /// Which kernel.
 #[derive(Clone, Copy)]
-pub(super) enum Kernel {
+enum Kernel {
     /// `lanes::rnea` / `dynamics::rnea` of (q, v, a).
     Rnea,
     /// `lanes::aba` / `dynamics::aba` of (q, v, τ).
@@ -21,7 +106,7 @@ pub(super) enum Kernel {
 
 /// Runs `kernel` over the `n` rows of `(q, x, y)` into `out` (sizes checked by the caller)
 /// when the lanes cover `model`; `None` when they do not (the caller takes the scalar path).
-pub(super) fn try_lanes(
+fn try_lanes(
     model: &Model,
     kernel: Kernel,
     inputs: [&[f64]; 3],

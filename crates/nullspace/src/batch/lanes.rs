@@ -33,7 +33,8 @@ use crate::{Data, Error, Model, Result};
 /// let (v, a) = (vec![0.1; n * 6], vec![0.2; n * 6]);
 /// let mut tau = vec![0.0; n * 6];
 /// batch::rnea_simd(&model, &q, &v, &a, &mut tau, None).unwrap();
-/// let one = dynamics::rnea(&model, &mut Data::new(&model), &q[42..48], &v[..6], &a[..6]).unwrap();
+/// let mut data = Data::new(&model);
+/// let one = dynamics::rnea(&model, &mut data, &q[42..48], &v[..6], &a[..6]).unwrap();
 /// assert!(tau[42..48].iter().zip(one).all(|(x, y)| (x - y).abs() < 1e-9));
 /// ```
 pub fn rnea_simd(

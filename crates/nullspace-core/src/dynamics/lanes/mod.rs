@@ -1,7 +1,7 @@
 //! RNEA and ABA for several states at once: SIMD across states in structure-of-arrays form
 //! (issue 16 §3).
 //!
-//! Each scalar of the recursions becomes a vector [`V`] of [`LANES`] values, one per state
+//! Each scalar of the recursions becomes a vector `V` of [`LANES`] values, one per state
 //! (4 × f64 with AVX2, 8 with AVX-512, chosen at compile time by `wide`; see
 //! `docs/design/simd.md`), so that one instruction advances [`LANES`] states. The states are
 //! the rows of row-major `N × nq` slices, as in [`crate::dynamics`]'s single-state calls; `N`

@@ -33,6 +33,9 @@
 
 use rayon::prelude::*;
 
+mod lanes;
+pub use lanes::{aba_simd, rnea_simd};
+
 use crate::model::FrameId;
 use crate::redundancy::{PrioritySettings, PrioritySolver};
 use crate::{Data, Error, Model, NumericError, Result, dynamics, kinematics, tasks};

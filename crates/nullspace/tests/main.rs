@@ -23,6 +23,7 @@ mod inequality_tasks;
 mod jointfeat;
 mod joints;
 mod joints2;
+mod kernels2_6;
 mod kernels6;
 mod linalg;
 mod loading;

@@ -21,12 +21,16 @@
 //! pass 3:  θ̈_b = L⁻ᵀ (y − Wᵀ a'),  a_b = a' + S θ̈_b
 //! ```
 //!
+//! In a model with multi-DoF joints only those take the block form; every 1-DoF joint keeps
+//! the scalar passes above (one column, `1 / D` instead of a `1 × 1` factor `√D`).
+//!
 //! With a non-identity coordinate map the recursion does not apply (q̈ is not θ̈ joint by
 //! joint): `q̈ = B_q⁻¹ (τ − n_q)` is solved with the Cholesky factor of `B_q` instead.
 
 use super::algebra::{Force, Motion, WorldInertia, mat6_apply};
 use super::{
-    check_output, factor_mass_matrix, map_force, map_rate, pivot_ok, prepare, singular_joint,
+    Workspace, check_output, factor_mass_matrix, map_force, map_rate, pivot_ok, prepare,
+    singular_joint,
 };
 use crate::Result;
 use crate::data::Data;
@@ -185,45 +189,64 @@ fn aba_theta(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         ws.f[b] = v.cross_force(&inertia.apply(&v));
     }
     for b in (1..nb).rev() {
-        let i = b - 1;
-        let joint = &model.joints[i];
-        let s = ws.s[i];
-        let ia = &ws.aba.articulated[b];
-        let u = mat6_apply(ia, &s);
-        let d = s.dot(&u) + joint.armature;
-        if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
-            return Err(singular_joint(model, b, d));
-        }
-        let d_inv = 1.0 / d;
-        let us = tau[i] - s.dot(&ws.f[b]);
-        ws.aba.u[b] = u;
-        ws.aba.d_inv[b] = d_inv;
-        ws.aba.u_scalar[b] = us;
-        let p = joint.parent;
-        if p > 0 {
-            let mut ia = ws.aba.articulated[b];
-            let u6: [f64; 6] = u.to6().into();
-            rank_one_down(&mut ia, &u6, d_inv);
-            let c = ws.aba.bias[b];
-            let pa = ws.f[b].add(&mat6_apply(&ia, &c)).add_scaled(&u, us * d_inv);
-            ws.aba.articulated[p] += ia;
-            ws.f[p] = ws.f[p].add(&pa);
-        }
+        scalar_backward(model, ws, b, b - 1, tau[b - 1])?;
     }
     let a0 = Motion {
         lin: -model.gravity,
         ang: Vector3::zeros(),
     };
     for b in 1..nb {
-        let i = b - 1;
-        let p = model.joints[i].parent;
+        let p = model.joints[b - 1].parent;
         let ap = if p == 0 { a0 } else { ws.a[p] };
-        let a1 = ap.add(&ws.aba.bias[b]);
-        let qdd = (ws.aba.u_scalar[b] - a1.dot(&ws.aba.u[b])) * ws.aba.d_inv[b];
-        ws.ddq[i] = qdd;
-        ws.a[b] = a1.add_scaled(&ws.s[i], qdd);
+        scalar_forward(ws, b, b - 1, &ap);
     }
     Ok(())
+}
+
+/// Pass 2 of the module docs for body `b` on a 1-DoF joint (velocity column `c`, torque
+/// `tau_c`): `U_b`, `D_b⁻¹` and `u_b` into the work, `I^a` and the bias force onto the parent.
+#[inline(always)]
+fn scalar_backward(
+    model: &Model,
+    ws: &mut Workspace,
+    b: usize,
+    c: usize,
+    tau_c: f64,
+) -> Result<()> {
+    let joint = &model.joints[b - 1];
+    let s = ws.s[c];
+    let ia = &ws.aba.articulated[b];
+    let u = mat6_apply(ia, &s);
+    let d = s.dot(&u) + joint.armature;
+    if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
+        return Err(singular_joint(model, b, d));
+    }
+    let d_inv = 1.0 / d;
+    let us = tau_c - s.dot(&ws.f[b]);
+    ws.aba.u[b] = u;
+    ws.aba.d_inv[b] = d_inv;
+    ws.aba.u_scalar[b] = us;
+    let p = joint.parent;
+    if p > 0 {
+        let mut ia = ws.aba.articulated[b];
+        let u6: [f64; 6] = u.to6().into();
+        rank_one_down(&mut ia, &u6, d_inv);
+        let c = ws.aba.bias[b];
+        let pa = ws.f[b].add(&mat6_apply(&ia, &c)).add_scaled(&u, us * d_inv);
+        ws.aba.articulated[p] += ia;
+        ws.f[p] = ws.f[p].add(&pa);
+    }
+    Ok(())
+}
+
+/// Pass 3 of the module docs for body `b` on a 1-DoF joint (velocity column `c`), from the
+/// parent's acceleration `ap`: `θ̈_c` into `ddq`, `a_b`.
+#[inline(always)]
+fn scalar_forward(ws: &mut Workspace, b: usize, c: usize, ap: &Motion) {
+    let a1 = ap.add(&ws.aba.bias[b]);
+    let qdd = (ws.aba.u_scalar[b] - a1.dot(&ws.aba.u[b])) * ws.aba.d_inv[b];
+    ws.ddq[c] = qdd;
+    ws.a[b] = a1.add_scaled(&ws.s[c], qdd);
 }
 
 /// The lower Cholesky factor `l` of a joint's block `D = Sᵀ U + I_a` (`s`, `u`: its `k`
@@ -283,10 +306,15 @@ fn aba_blocks(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
     for b in 1..nb {
         let joint = &model.joints[b - 1];
         let (c0, k) = (joint.idx_v, joint.model.nv());
-        let mut vj = Motion::zero();
-        for c in c0..c0 + k {
-            vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
-        }
+        let vj = if k == 1 {
+            ws.s[c0].scaled(data.theta_dot[c0])
+        } else {
+            let mut vj = Motion::zero();
+            for c in c0..c0 + k {
+                vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
+            }
+            vj
+        };
         let p = joint.parent;
         let v = if p == 0 { vj } else { ws.v[p].add(&vj) };
         ws.v[b] = v;
@@ -298,6 +326,11 @@ fn aba_blocks(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
     for b in (1..nb).rev() {
         let joint = &model.joints[b - 1];
         let (c0, k) = (joint.idx_v, joint.model.nv());
+        if k == 1 {
+            // the scalar (one-column) path of the fixed-base kernel
+            scalar_backward(model, ws, b, c0, tau[c0])?;
+            continue;
+        }
         let cols = c0..c0 + k;
         let mut ia = ws.aba.articulated[b];
         let mut u = [Force::zero(); 6];
@@ -344,6 +377,10 @@ fn aba_blocks(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         let (c0, k) = (joint.idx_v, joint.model.nv());
         let p = joint.parent;
         let ap = if p == 0 { a0 } else { ws.a[p] };
+        if k == 1 {
+            scalar_forward(ws, b, c0, &ap);
+            continue;
+        }
         let a1 = ap.add(&ws.aba.bias[b]);
         let x = &mut ws.ddq[c0..c0 + k];
         for (j, xj) in x.iter_mut().enumerate() {

@@ -15,7 +15,13 @@
 # side and the primary scale minus the LP optimum (max s s.t. J1 dq = s dx1 inside the box)
 # of each side, as a Markdown table.
 #
-# Environment: NULLSPACE (default: target/release/nullspace), PYTHON (with numpy; default
+# With a second build of ours for this CPU (NATIVE, default target/native/release/nullspace:
+# `RUSTFLAGS="-C target-cpu=native" cargo build --release -p nullspace-cli --target-dir
+# target/native`, the build compare-pinocchio.sh uses) it is timed too, in the same rounds,
+# and the table gains its time and ratio: native against sns_ik's `-O3 -march=native` is like
+# for like; the portable (SSE2) build is what a user installs. NATIVE=none skips it.
+#
+# Environment: NULLSPACE (default: target/release/nullspace), NATIVE, PYTHON (with numpy; default
 # python3), N (instances per class, default 20), SEED (default 4242), ROUNDS (default 1),
 # BATCHES (default 5), BATCH_MS (default 5): the timing of both sides (sns_bench --batches /
 # --batch-ms, nullspace solve --batches / --batch-ms: the same method, 3 warm-up calls,
@@ -25,6 +31,8 @@ HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 BENCH="${1:?usage: $0 SNS_BENCH [OUTDIR]}"
 OUT="${2:-sns-bench-out}"
 NS="${NULLSPACE:-$HERE/../target/release/nullspace}"
+NATIVE="${NATIVE:-$HERE/../target/native/release/nullspace}"
+[ -x "$NATIVE" ] || NATIVE=none
 PY="${PYTHON:-python3}"
 N="${N:-20}"; SEED="${SEED:-4242}"; ROUNDS="${ROUNDS:-1}"
 BATCHES="${BATCHES:-5}"; BATCH_MS="${BATCH_MS:-5}"
@@ -43,16 +51,21 @@ for r in $(seq 1 "$ROUNDS"); do
   "$BENCH" --in "$OUT/problems.jsonl" --out "$OUT/sns_ik.$r.jsonl" --no-warm --batches "$BATCHES" --batch-ms "$BATCH_MS"
   echo "# round $r: nullspace solve" >&2
   "$NS" solve --problems "$OUT/problems.jsonl" --time --batches "$BATCHES" --batch-ms "$BATCH_MS" > "$OUT/ours.$r.jsonl"
+  if [ "$NATIVE" != none ]; then
+    echo "# round $r: nullspace solve (target-cpu=native)" >&2
+    "$NATIVE" solve --problems "$OUT/problems.jsonl" --time --batches "$BATCHES" --batch-ms "$BATCH_MS" > "$OUT/native.$r.jsonl"
+  fi
 done
-"$PY" - "$HERE" "$OUT" "$ROUNDS" <<'PYEOF'
+"$PY" - "$HERE" "$OUT" "$ROUNDS" "$NATIVE" <<'PYEOF'
 import importlib.util, json, sys
 import numpy as np
-here, out, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
+here, out, rounds, native = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4] != "none"
 spec = importlib.util.spec_from_file_location("sc", f"{here}/sns-compare.py")
 sc = importlib.util.module_from_spec(spec); spec.loader.exec_module(sc)
 P = sc.lines(f"{out}/problems.jsonl")
 R = [sc.lines(f"{out}/sns_ik.{r}.jsonl") for r in range(1, rounds + 1)]
 O = [sc.lines(f"{out}/ours.{r}.jsonl") for r in range(1, rounds + 1)]
+NA = [sc.lines(f"{out}/native.{r}.jsonl") for r in range(1, rounds + 1)] if native else []
 groups = {}
 for i, p in enumerate(P):
     r, o = R[0][i], O[0][i]
@@ -69,15 +82,19 @@ for i, p in enumerate(P):
     sol = o["ddq"] if acc else o["dq"]
     t_ours = min(x[i]["median_ns"] for x in O)
     t_theirs = min(x[i]["t_ns"] for x in R)
+    t_native = min(x[i]["median_ns"] for x in NA) if native else np.nan
     g = groups.setdefault((p["solver"], p["class"]), [])
     g.append((t_ours, t_theirs, sc.violation(sol, lo, hi), sc.violation(r["dq"], lo, hi),
               np.nan if lp is None else o["scales"][0] - lp,
-              np.nan if lp is None else min(max(r["scales"][0], 0.0), 1.0) - lp))
-print("| sns_ik solver | class | problems | ours (ns) | sns_ik (ns) | ours/sns_ik | max violation ours | max violation sns_ik | scale − LP ours (min) | scale − LP sns_ik (min) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+              np.nan if lp is None else min(max(r["scales"][0], 0.0), 1.0) - lp, t_native))
+nat_head = " ours native (ns) | native/sns_ik |" if native else ""
+print("| sns_ik solver | class | problems | ours (ns) | sns_ik (ns) | ours/sns_ik |" + nat_head
+      + " max violation ours | max violation sns_ik | scale − LP ours (min) | scale − LP sns_ik (min) |")
+print("|---|---|---|---|---|---|" + ("---|---|" if native else "") + "---|---|---|---|")
 for (solver, cls), g in sorted(groups.items()):
     a = np.array(g)
-    to, tt = np.median(a[:, 0]), np.median(a[:, 1])
-    print(f"| {solver} | {cls} | {len(g)} | {to:.0f} | {tt:.0f} | {to / tt:.3f} | {np.max(a[:, 2]):.2g} | "
+    to, tt, tn = np.median(a[:, 0]), np.median(a[:, 1]), np.median(a[:, 6])
+    nat = f" {tn:.0f} | {tn / tt:.3f} |" if native else ""
+    print(f"| {solver} | {cls} | {len(g)} | {to:.0f} | {tt:.0f} | {to / tt:.3f} |{nat} {np.max(a[:, 2]):.2g} | "
           f"{np.max(a[:, 3]):.3g} | {np.nanmin(a[:, 4]):+.1e} | {np.nanmin(a[:, 5]):+.4f} |")
 PYEOF

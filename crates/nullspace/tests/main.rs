@@ -37,6 +37,7 @@ mod schema;
 mod simulation;
 mod singularity_labels;
 mod sns;
+mod sns2_6;
 mod sns5;
 mod sns6;
 mod sns_acc;

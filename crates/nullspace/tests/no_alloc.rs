@@ -415,6 +415,44 @@ fn sns_solvers_and_boxes_do_not_allocate() {
     assert!(sns.reports()[0].scale < 1.0, "the box binds");
 }
 
+/// Issue 12 (session 6, sns2): the one-level path of `SnsSolver::solve` (one level of n − 1
+/// rows, with and without a drift, n = 7 and 6) allocates nothing.
+#[test]
+fn sns_one_level_path_does_not_allocate() {
+    use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut rng = nullspace::rng::SplitMix64::new(26);
+    let mut cases = Vec::new();
+    for n in [7usize, 6] {
+        let j: Vec<f64> = (0..(n - 1) * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let dx: Vec<f64> = (0..n - 1).map(|_| rng.uniform(-8.0, 8.0)).collect();
+        let d: Vec<f64> = (0..n - 1).map(|_| rng.uniform(-0.1, 0.1)).collect();
+        let (lo, hi) = (vec![-1.0; n], vec![1.0; n]);
+        cases.push((lo, hi, j, dx, d, SnsSolver::new(n, n - 1, 1).unwrap()));
+    }
+    let allocations = count(|| {
+        for (lo, hi, j, dx, d, sns) in &mut cases {
+            for variant in [SnsVariant::Basic, SnsVariant::Optimal] {
+                for drift in [false, true] {
+                    sns.clear_levels();
+                    sns.set_bounds(lo, hi).unwrap();
+                    if drift {
+                        sns.push_level_with_drift(j, dx, d).unwrap();
+                    } else {
+                        sns.push_level(j, dx).unwrap();
+                    }
+                    std::hint::black_box(sns.solve(variant).unwrap());
+                }
+            }
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations in the one-level SNS solve"
+    );
+    assert!(cases[0].5.reports()[0].scale < 1.0, "the box binds");
+}
+
 /// Issue 12 §4: the IK solver (evaluation, SNS, line search, restarts) allocates nothing after
 /// construction.
 #[test]

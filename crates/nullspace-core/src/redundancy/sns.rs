@@ -533,6 +533,17 @@ impl SnsSolver {
                 message: "no level loaded: push a level before solving".into(),
             });
         }
+        // one level of n − 1 rows (sns_base): the whole solve on stack arrays
+        if self.levels == 1 && self.rows.first() == Some(&(self.n.wrapping_sub(1))) {
+            let done = match self.n {
+                7 => self.one_level::<7>(),
+                6 => self.one_level::<6>(),
+                _ => false,
+            };
+            if done {
+                return Ok(&self.qdot);
+            }
+        }
         for j in 0..self.n {
             self.qdot[j] = 0.0f64.clamp(self.lo[j], self.hi[j]);
         }
@@ -612,25 +623,8 @@ impl SnsSolver {
             (rank, scale, iterations)
         };
         let r = wr + rank;
-        let mut saturated = 0;
-        let (delta, sat) = (&ws.delta[..n], &mut self.sat[k * n..(k + 1) * n]);
-        for j in 0..n {
-            let v = (qdot[j] + delta[j]).clamp(lo[j], hi[j]);
-            let tol = BOUND_TOL * (1.0 + v.abs());
-            let (to_lo, to_hi) = (v - lo[j], hi[j] - v);
-            let (at_lo, at_hi) = (to_lo <= tol, to_hi <= tol);
-            // a saturated joint sits exactly on its bound (not a rounding away from it)
-            qdot[j] = if at_lo && (!at_hi || to_lo <= to_hi) {
-                lo[j]
-            } else if at_hi {
-                hi[j]
-            } else {
-                v
-            };
-            let at = at_lo || at_hi;
-            sat[j] = at;
-            saturated += usize::from(at);
-        }
+        let sat = &mut self.sat[k * n..(k + 1) * n];
+        let saturated = settle::<N>(qdot, &ws.delta[..n], lo, hi, sat, n);
         if fast.is_some() {
             ws.nullv[..n].copy_from_slice(&ws.z1[..n]);
             ws.w_null = true;
@@ -638,14 +632,7 @@ impl SnsSolver {
             ws.w[wr * n..r * n].copy_from_slice(&ws.r[wr * n..r * n]);
         }
         ws.w_rows = r;
-        let (mut res, mut norm) = (0.0, 0.0);
-        for i in 0..m {
-            let target = if drift { xk[i] - dk[i] } else { xk[i] };
-            let d = dot(&jk[i * n..(i + 1) * n], qdot) - target;
-            res += d * d;
-            norm += target * target;
-        }
-        let residual = res.sqrt();
+        let (residual, norm) = level_residual(jk, xk, drift.then_some(dk), qdot, n);
         self.reports[k] = SnsLevelReport {
             rows: m,
             rank,
@@ -658,6 +645,142 @@ impl SnsSolver {
             infeasible,
         };
     }
+
+    /// The whole solve when the only level has n − 1 rows on n = K joints (a 6-row task on 7
+    /// joints, sns_base): the steps of [`Self::solve_level`]'s first-level path (q̇_0, the
+    /// box of δ, [`lu::factor_and_solve`], [`polygon_lp`], the clamp, the residual) on stack
+    /// arrays, with the same arithmetic in the same order, so the same answer. False, with
+    /// nothing written, when the factorisation refuses the level or the LP finds no scale
+    /// (the general path then runs).
+    fn one_level<const K: usize>(&mut self) -> bool {
+        let m = K - 1;
+        let (Some(lo), Some(hi), Some(jk), Some(xk), Some(dk), Some(&drift)) = (
+            self.lo.get(..K),
+            self.hi.get(..K),
+            self.jac.get(..m * K),
+            self.dx.get(..m),
+            self.drift.get(..m),
+            self.has_drift.first(),
+        ) else {
+            return false;
+        };
+        let (mut q, mut lo_d, mut hi_d) = ([0.0f64; K], [0.0f64; K], [0.0f64; K]);
+        for j in 0..K {
+            q[j] = 0.0f64.clamp(lo[j], hi[j]);
+            (lo_d[j], hi_d[j]) = ((lo[j] - q[j]).min(0.0), (hi[j] - q[j]).max(0.0));
+        }
+        let out = if drift {
+            lu::factor_and_solve::<K, true>(jk, xk, dk, &q)
+        } else {
+            lu::factor_and_solve::<K, false>(jk, xk, &[], &q)
+        };
+        let Some(out) = out else {
+            return false;
+        };
+        let (mut lc, mut uc, mut sl, mut delta) = ([0.0; K], [0.0; K], [0.0; K], [0.0; K]);
+        let lines = Lines {
+            lc: &mut lc,
+            uc: &mut uc,
+            d: &mut sl,
+        };
+        let Some(lp) = polygon_lp::<K>(
+            [&out.a, &out.b, &out.z],
+            [&lo_d, &hi_d],
+            lines,
+            &mut delta,
+            K,
+        ) else {
+            return false;
+        };
+        let (Some(qdot), Some(sat), Some(nullv), Some(report)) = (
+            self.qdot.get_mut(..K),
+            self.sat.get_mut(..K),
+            self.ws.nullv.get_mut(..K),
+            self.reports.first_mut(),
+        ) else {
+            return false;
+        };
+        qdot.copy_from_slice(&q);
+        let saturated = settle::<K>(qdot, &delta, lo, hi, sat, K);
+        nullv.copy_from_slice(&out.z);
+        (self.ws.w_null, self.ws.w_rows) = (true, m);
+        let (residual, norm) = level_residual(jk, xk, drift.then_some(dk), qdot, K);
+        *report = SnsLevelReport {
+            rows: m,
+            rank: m,
+            scale: lp.scale,
+            iterations: lp.iterations,
+            saturated,
+            residual,
+            achieved: lp.scale >= 1.0 && residual <= 1e-9 * norm.sqrt().max(1.0),
+            optimal_certified: true,
+            infeasible: false,
+        };
+        true
+    }
+}
+
+/// q̇ += δ clamped to `[lo, hi]`, a joint within [`BOUND_TOL`] (relative) of a bound set to
+/// it exactly and flagged in `sat`; returns the count of flagged joints.
+#[inline(always)]
+fn settle<const N: usize>(
+    qdot: &mut [f64],
+    delta: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    sat: &mut [bool],
+    n: usize,
+) -> usize {
+    let n = dim::<N>(n);
+    let (qdot, delta, lo, hi, sat) = (
+        &mut qdot[..n],
+        &delta[..n],
+        &lo[..n],
+        &hi[..n],
+        &mut sat[..n],
+    );
+    let mut saturated = 0;
+    for j in 0..n {
+        let v = (qdot[j] + delta[j]).clamp(lo[j], hi[j]);
+        let tol = BOUND_TOL * (1.0 + v.abs());
+        let (to_lo, to_hi) = (v - lo[j], hi[j] - v);
+        let (at_lo, at_hi) = (to_lo <= tol, to_hi <= tol);
+        // a saturated joint sits exactly on its bound (not a rounding away from it)
+        qdot[j] = if at_lo && (!at_hi || to_lo <= to_hi) {
+            lo[j]
+        } else if at_hi {
+            hi[j]
+        } else {
+            v
+        };
+        let at = at_lo || at_hi;
+        sat[j] = at;
+        saturated += usize::from(at);
+    }
+    saturated
+}
+
+/// The level's residual `‖J_k q̇ − (ẋ_k − d_k)‖` and the squared norm of its target, the
+/// rows of `jk` of length n.
+#[inline(always)]
+fn level_residual(
+    jk: &[f64],
+    xk: &[f64],
+    drift: Option<&[f64]>,
+    qdot: &[f64],
+    n: usize,
+) -> (f64, f64) {
+    let (mut res, mut norm) = (0.0, 0.0);
+    for (i, (row, &x)) in jk.chunks_exact(n).zip(xk).enumerate() {
+        let target = match drift {
+            Some(dk) => x - dk.get(i).copied().unwrap_or(0.0),
+            None => x,
+        };
+        let d = dot(row, qdot) - target;
+        res += d * d;
+        norm += target * target;
+    }
+    (res.sqrt(), norm)
 }
 
 /// The level's rows in the freedom the higher levels left (`wr < n` rows of W): the
@@ -1206,16 +1329,32 @@ fn small_freedom_lp<const N: usize>(
 /// `ws.delta`. None when no s ∈ [0, 1] fits.
 fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize) -> Option<LpOutcome> {
     let n = dim::<N>(n);
-    let (da, db, z) = (&ws.da[..n], &ws.db[..n], &ws.z1[..n]);
-    let (lo_d, hi_d) = (&ws.lo_d[..n], &ws.hi_d[..n]);
-    // bounds on s alone: [0, 1], the joints that t does not move, and every pair of a
-    // lower and an upper line of t. The lines, per joint (±∞ for none): t ≥ lc + d·s,
-    // t ≤ uc + d·s (one slope d per joint)
     let lines = Lines {
         lc: &mut ws.y1[..n],
         uc: &mut ws.z2[..n],
         d: &mut ws.y2[..n],
     };
+    let (da, db, z) = (&ws.da[..n], &ws.db[..n], &ws.z1[..n]);
+    let (lo_d, hi_d) = (&ws.lo_d[..n], &ws.hi_d[..n]);
+    polygon_lp::<N>([da, db, z], [lo_d, hi_d], lines, &mut ws.delta[..n], n)
+}
+
+/// The body of [`closed_form_lp`] on slices of length n: `[a, b, z]`, the box `[lo_d, hi_d]`
+/// of δ, the lines' storage, δ out (the one-level path of [`SnsSolver::solve`] calls it on
+/// stack arrays).
+fn polygon_lp<const N: usize>(
+    abz: [&[f64]; 3],
+    box_d: [&[f64]; 2],
+    lines: Lines,
+    delta: &mut [f64],
+    n: usize,
+) -> Option<LpOutcome> {
+    let n = dim::<N>(n);
+    let (da, db, z) = (&abz[0][..n], &abz[1][..n], &abz[2][..n]);
+    let (lo_d, hi_d) = (&box_d[0][..n], &box_d[1][..n]);
+    // bounds on s alone: [0, 1], the joints that t does not move, and every pair of a
+    // lower and an upper line of t. The lines, per joint (±∞ for none): t ≥ lc + d·s,
+    // t ≤ uc + d·s (one slope d per joint)
     let mut s_lo = (0.0f64, 1.0f64); // s ≥ num/den, kept as a fraction (no division)
     let mut s_hi = (1.0f64, 1.0f64); // s ≤ num/den
     let mut ok = true;
@@ -1293,7 +1432,7 @@ fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize) -> Option<LpOutc
     } else {
         0.5 * (t_lo + t_hi) // crossed by rounding at a vertex
     };
-    for (j, d) in ws.delta[..n].iter_mut().enumerate() {
+    for (j, d) in delta[..n].iter_mut().enumerate() {
         *d = s * da[j] + db[j] + t * z[j];
     }
     Some(LpOutcome {

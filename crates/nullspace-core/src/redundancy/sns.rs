@@ -632,7 +632,14 @@ impl SnsSolver {
             ws.w[wr * n..r * n].copy_from_slice(&ws.r[wr * n..r * n]);
         }
         ws.w_rows = r;
-        let (residual, norm) = level_residual(jk, xk, drift.then_some(dk), qdot, n);
+        let (mut res, mut norm) = (0.0, 0.0);
+        for i in 0..m {
+            let target = if drift { xk[i] - dk[i] } else { xk[i] };
+            let d = dot(&jk[i * n..(i + 1) * n], qdot) - target;
+            res += d * d;
+            norm += target * target;
+        }
+        let residual = res.sqrt();
         self.reports[k] = SnsLevelReport {
             rows: m,
             rank,

@@ -41,6 +41,7 @@ mod simd6;
 mod simulation;
 mod singularity_labels;
 mod sns;
+mod sns2_6;
 mod sns5;
 mod sns6;
 mod sns_acc;

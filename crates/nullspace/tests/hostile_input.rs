@@ -409,8 +409,10 @@ fn a_chain_of_a_hundred_thousand_links_is_refused_at_once() {
         let chain = nullspace::model::planar::planar_chain(&"R".repeat(100_000), &[0.1; 100_000]);
         let err = chain.unwrap().build().unwrap_err().to_string();
         assert!(err.contains("MAX_LINKS"), "{err}");
+        // linear work is ~15 s in a debug build on a loaded 2-core machine (56 s once at a
+        // load of 8); anything quadratic in 10⁵ links would take hours
         assert!(
-            start.elapsed() < Duration::from_secs(30),
+            start.elapsed() < Duration::from_secs(180),
             "{:?}",
             start.elapsed()
         );

@@ -3,17 +3,23 @@
 # and aba, interleaved round by round on one core (taskset -c ${CORE:-1}), for the portable
 # and the native (-C target-cpu=native) builds. Prints each round's lines and the ratios
 # (ours / Pinocchio's, per state; below 1/3 meets issue 16's "3x Pinocchio's throughput").
-# usage: PIN=/work/pin-bench/build scripts/compare-lanes.sh [ROUNDS]
-#   expects target/release/nullspace and target/native/release/nullspace already built
+# usage: BENCH_HOME=/work/pin-bench scripts/compare-lanes.sh [ROUNDS]
+#   expects target/release/nullspace and target/native/release/nullspace already built, and
+#   Pinocchio's driver in $PIN (default $BENCH_HOME/build: scripts/pinocchio/build.sh builds
+#   pin_driver_native and pin_driver_generic there; the shared harness's bench_native /
+#   bench_generic are used instead if only they exist)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-rounds=${1:-3} core=${CORE:-1} pin=${PIN:-/work/pin-bench/build}
+rounds=${1:-3} core=${CORE:-1}
+BENCH_HOME="${BENCH_HOME:-${XDG_CACHE_HOME:-$HOME/.cache}/nullspace-pinocchio-bench}"
+pin=${PIN:-$BENCH_HOME/build}
+driver() { if [ -x "$pin/pin_driver_$1" ]; then echo "$pin/pin_driver_$1"; else echo "$pin/bench_$1"; fi; }
 urdf=examples/urdf/panda.urdf name=panda_arm7 lock=panda_finger_joint1,panda_finger_joint2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 for r in $(seq "$rounds"); do
   for v in native generic; do
-    taskset -c "$core" "$pin/bench_$v" --urdf "$urdf" --name $name --frame panda_hand_tcp \
-      --lock $lock --only rnea,aba | grep -v '^#' | sed "s/^/pin_$v /" >> "$tmp/all"
+    taskset -c "$core" "$(driver "$v")" --urdf "$urdf" --name $name --frame panda_hand_tcp \
+      --lock $lock --only rnea,aba --batches 7 --batch-ms 20 | grep -v '^#' | sed "s/^/pin_$v /" >> "$tmp/all"
   done
   for b in release native/release; do
     tag=$([ "$b" = release ] && echo generic || echo native)

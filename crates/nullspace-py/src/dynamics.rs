@@ -1,11 +1,11 @@
 //! Rigid-body dynamics from Python: `B(q) q̈ + C(q, q̇) q̇ + g(q) = τ` (the library's
 //! `dynamics` module; equations and sources in its docs). Each function takes the state,
-//! fills `data` and returns a new numpy array (the only allocation of the call).
+//! fills `data` and returns a numpy array that no other Python object references: a new
+//! one, or one of `data`'s pool that Python has let go of (`crate::outputs`).
 
-use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::convert::{Vector, mat_out, vec_out, vector};
+use crate::convert::{Vector, vector};
 use crate::errors::IntoPy;
 use crate::model::{Data, Model};
 use nullspace::dynamics;
@@ -14,7 +14,7 @@ use nullspace::dynamics;
 /// library model, workspace and values: the shared body of every function below.
 pub(crate) fn with_state<const N: usize, T>(
     model: &Model,
-    data: &mut Data,
+    data: &mut nullspace::Data,
     args: [(&Bound<'_, PyAny>, &str); N],
     kernel: impl FnOnce(&nullspace::Model, &mut nullspace::Data, [&[f64]; N]) -> nullspace::Result<T>,
 ) -> PyResult<T> {
@@ -22,12 +22,7 @@ pub(crate) fn with_state<const N: usize, T>(
     for (slot, (obj, name)) in held.iter_mut().zip(args) {
         *slot = vector(obj, name)?;
     }
-    kernel(
-        &model.inner,
-        &mut data.inner,
-        held.each_ref().map(Vector::as_slice),
-    )
-    .py()
+    kernel(&model.inner, data, held.each_ref().map(Vector::as_slice)).py()
 }
 
 /// Inverse dynamics by the recursive Newton–Euler algorithm: τ = B(q) a + C(q, v) v + g(q),
@@ -40,11 +35,12 @@ fn rnea<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let args = [(q, "q"), (v, "v"), (a, "a")];
-    with_state(model, data, args, |m, d, [q, v, a]| {
-        dynamics::rnea(m, d, q, v, a).map(|tau| vec_out(py, tau))
-    })
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, args, |m, d, [q, v, a]| {
+        dynamics::rnea(m, d, q, v, a).map(|tau| outputs.write(py, &[tau.len()], tau))
+    })?
 }
 
 /// The nonlinear effects C(q, v) v + g(q), shape (nv,) (Pinocchio's ``nonLinearEffects``).
@@ -55,10 +51,11 @@ fn nle<'py>(
     data: &mut Data,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    with_state(model, data, [(q, "q"), (v, "v")], |m, d, [q, v]| {
-        dynamics::nonlinear_effects(m, d, q, v).map(|n| vec_out(py, n))
-    })
+) -> PyResult<Bound<'py, PyAny>> {
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, [(q, "q"), (v, "v")], |m, d, [q, v]| {
+        dynamics::nonlinear_effects(m, d, q, v).map(|n| outputs.write(py, &[n.len()], n))
+    })?
 }
 
 /// The generalized gravity g(q), shape (nv,) (Pinocchio's ``computeGeneralizedGravity``).
@@ -68,10 +65,11 @@ fn gravity<'py>(
     model: &Model,
     data: &mut Data,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    with_state(model, data, [(q, "q")], |m, d, [q]| {
-        dynamics::gravity_torque(m, d, q).map(|g| vec_out(py, g))
-    })
+) -> PyResult<Bound<'py, PyAny>> {
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, [(q, "q")], |m, d, [q]| {
+        dynamics::gravity_torque(m, d, q).map(|g| outputs.write(py, &[g.len()], g))
+    })?
 }
 
 /// The joint-space inertia (mass) matrix B(q) by the composite-rigid-body algorithm, shape
@@ -82,10 +80,11 @@ fn crba<'py>(
     model: &Model,
     data: &mut Data,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    with_state(model, data, [(q, "q")], |m, d, [q]| {
-        dynamics::crba(m, d, q).map(|b| mat_out(py, b))
-    })
+) -> PyResult<Bound<'py, PyAny>> {
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, [(q, "q")], |m, d, [q]| {
+        dynamics::crba(m, d, q).map(|b| outputs.write(py, &[b.nrows(), b.ncols()], b.as_slice()))
+    })?
 }
 
 /// Forward dynamics by the articulated-body algorithm: q̈ = B(q)⁻¹ (τ − C(q, v) v − g(q)),
@@ -98,11 +97,12 @@ fn aba<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let args = [(q, "q"), (v, "v"), (tau, "tau")];
-    with_state(model, data, args, |m, d, [q, v, tau]| {
-        dynamics::aba(m, d, q, v, tau).map(|qdd| vec_out(py, qdd))
-    })
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, args, |m, d, [q, v, tau]| {
+        dynamics::aba(m, d, q, v, tau).map(|qdd| outputs.write(py, &[qdd.len()], qdd))
+    })?
 }
 
 /// The inverse of the mass matrix B(q)⁻¹, shape (nv, nv), both triangles (Pinocchio's
@@ -113,10 +113,12 @@ fn minverse<'py>(
     model: &Model,
     data: &mut Data,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    with_state(model, data, [(q, "q")], |m, d, [q]| {
-        dynamics::minverse(m, d, q).map(|mi| mat_out(py, mi))
-    })
+) -> PyResult<Bound<'py, PyAny>> {
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, [(q, "q")], |m, d, [q]| {
+        dynamics::minverse(m, d, q)
+            .map(|mi| outputs.write(py, &[mi.nrows(), mi.ncols()], mi.as_slice()))
+    })?
 }
 
 /// The Coriolis matrix C(q, v) from the Christoffel symbols of B, with Ḃ − 2C skew, shape
@@ -128,10 +130,12 @@ fn coriolis_matrix<'py>(
     data: &mut Data,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    with_state(model, data, [(q, "q"), (v, "v")], |m, d, [q, v]| {
-        dynamics::coriolis_matrix(m, d, q, v).map(|c| mat_out(py, c))
-    })
+) -> PyResult<Bound<'py, PyAny>> {
+    let Data { inner, outputs, .. } = data;
+    with_state(model, inner, [(q, "q"), (v, "v")], |m, d, [q, v]| {
+        dynamics::coriolis_matrix(m, d, q, v)
+            .map(|c| outputs.write(py, &[c.nrows(), c.ncols()], c.as_slice()))
+    })?
 }
 
 /// The kinetic energy ½ vᵀ B(q) v, J (Pinocchio's ``computeKineticEnergy``).
@@ -142,16 +146,19 @@ fn kinetic_energy(
     q: &Bound<'_, PyAny>,
     v: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    with_state(model, data, [(q, "q"), (v, "v")], |m, d, [q, v]| {
-        dynamics::kinetic_energy(m, d, q, v)
-    })
+    with_state(
+        model,
+        &mut data.inner,
+        [(q, "q"), (v, "v")],
+        |m, d, [q, v]| dynamics::kinetic_energy(m, d, q, v),
+    )
 }
 
 /// The potential energy of gravity −Σ mᵢ gᵀ cᵢ(q), J (Pinocchio's
 /// ``computePotentialEnergy``).
 #[pyfunction]
 fn potential_energy(model: &Model, data: &mut Data, q: &Bound<'_, PyAny>) -> PyResult<f64> {
-    with_state(model, data, [(q, "q")], |m, d, [q]| {
+    with_state(model, &mut data.inner, [(q, "q")], |m, d, [q]| {
         dynamics::potential_energy(m, d, q)
     })
 }

@@ -68,15 +68,19 @@ fn frame_jacobian<'py>(
     q: &Bound<'py, PyAny>,
     frame: &Bound<'py, PyAny>,
     reference: &str,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let reference = reference_frame(reference)?;
     let q = vector(q, "q")?;
     let m = &*model.inner;
     let f = frame_id(m, frame)?;
-    let Data { inner, jacobian } = data;
+    let Data {
+        inner,
+        jacobian,
+        outputs,
+    } = data;
     nullspace::kinematics::compute_joint_jacobians(m, inner, q.as_slice()).py()?;
     nullspace::kinematics::frame_jacobian(m, inner, f, reference, jacobian).py()?;
-    Ok(jacobian.to_pyarray(py))
+    outputs.write(py, &[6, jacobian.ncols()], jacobian.as_slice())
 }
 
 /// The velocity of `frame` at (q, v): ``[ṗ; ω]`` of the frame origin in world axes, shape (6,)

@@ -11,6 +11,7 @@ mod dynamics;
 mod errors;
 mod kinematics;
 mod model;
+mod outputs;
 mod probe;
 
 mod analyze;

@@ -39,6 +39,8 @@ pub struct Data {
     pub(crate) inner: nullspace::Data,
     /// A 6×nv Jacobian buffer (frame Jacobians are written here, then copied out).
     pub(crate) jacobian: nalgebra::Matrix6xX<f64>,
+    /// The output arrays handed out again once Python lets go of them (`crate::outputs`).
+    pub(crate) outputs: crate::outputs::Outputs,
 }
 
 /// `root`, then `lock`, applied to a loaded description (the command line's order).
@@ -202,6 +204,7 @@ impl Model {
         Data {
             inner: nullspace::Data::new(&self.inner),
             jacobian: nalgebra::Matrix6xX::zeros(self.inner.nv()),
+            outputs: Default::default(),
         }
     }
 

@@ -1,13 +1,12 @@
 //! Measurement probes: where a call's time goes. `scripts/bench-python.py` times these
 //! beside the kernels, so the cost of a call from Python splits into the argument parsing
 //! (`_probe_parse`: the same arguments as `rnea`, read exactly as `rnea` reads them, no
-//! kernel), the output (`_probe_output`: the same, plus a new (nv,) array, as `rnea` returns)
+//! kernel), the output (`_probe_output`: the same, plus an (nv,) array of `data`'s pool, as
+//! `rnea` returns)
 //! and the kernel (the rest). Not part of the API (underscored, no stubs).
 
-use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::vec_out;
 use crate::dynamics::with_state;
 use crate::model::{Data, Model};
 
@@ -22,14 +21,14 @@ fn _probe_parse(
 ) -> PyResult<()> {
     with_state(
         model,
-        data,
+        &mut data.inner,
         [(q, "q"), (v, "v"), (a, "a")],
         |_, _, _| Ok(()),
     )
 }
 
-/// Reads `rnea`'s arguments as `rnea` does, runs no kernel, returns a new (nv,) array (a
-/// copy of the first nv values of `v`).
+/// Reads `rnea`'s arguments as `rnea` does, runs no kernel, returns an (nv,) array as `rnea`
+/// does (of `data`'s pool; a copy of `v`).
 #[pyfunction]
 fn _probe_output<'py>(
     py: Python<'py>,
@@ -38,13 +37,14 @@ fn _probe_output<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    let Data { inner, outputs, .. } = data;
     with_state(
         model,
-        data,
+        inner,
         [(q, "q"), (v, "v"), (a, "a")],
-        |_, _, [_, v, _]| Ok(vec_out(py, v)),
-    )
+        |_, _, [_, v, _]| Ok(outputs.write(py, &[v.len()], v)),
+    )?
 }
 
 /// Registers the probes.

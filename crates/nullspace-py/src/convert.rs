@@ -53,7 +53,20 @@ impl Vector<'_> {
 /// directly: no dtype object is made, no reference count changes, nothing raises.
 #[allow(unsafe_code)]
 fn contiguous_f64<'a>(obj: &'a Bound<'_, PyAny>) -> Option<&'a [f64]> {
-    let ptr = obj.as_ptr();
+    // SAFETY: `obj` is a live object, borrowed (hence alive) for 'a, the GIL held.
+    unsafe { contiguous_raw(obj.py(), obj.as_ptr()) }
+}
+
+/// [`contiguous_f64`] of a raw object pointer (the fast entries, `crate::fastcall`).
+///
+/// # Safety
+///
+/// `ptr` is a live object that stays alive, with the GIL held, for as long as the slice.
+#[allow(unsafe_code)]
+pub(crate) unsafe fn contiguous_raw<'a>(
+    py: Python<'_>,
+    ptr: *mut pyo3::ffi::PyObject,
+) -> Option<&'a [f64]> {
     // SAFETY: `PyArray_Check` only reads the object's type. Once it holds, `ptr` is a
     // `PyArrayObject` whose `descr` is a valid dtype and whose `dimensions` has `nd`
     // entries; these are plain reads under the GIL. The slice covers `len` aligned f64
@@ -61,7 +74,7 @@ fn contiguous_f64<'a>(obj: &'a Bound<'_, PyAny>) -> Option<&'a [f64]> {
     // owns or keeps alive through its base, for as long as `obj` is borrowed; the GIL is
     // held meanwhile (see [`Vector`]) and nullspace never writes into its inputs.
     unsafe {
-        if npyffi::PyArray_Check(obj.py(), ptr) == 0 {
+        if pyo3::ffi::PyObject_TypeCheck(ptr, array_type(py)) == 0 {
             return None;
         }
         let a = &(*ptr.cast::<npyffi::PyArrayObject>()).fields;
@@ -83,6 +96,22 @@ fn contiguous_f64<'a>(obj: &'a Bound<'_, PyAny>) -> Option<&'a [f64]> {
             len,
         ))
     }
+}
+
+/// numpy's `ndarray` type object, read from numpy's C-API table once and then kept (a
+/// type object lives as long as the interpreter): every per-call type test uses it.
+#[allow(unsafe_code)]
+pub(crate) fn array_type(py: Python<'_>) -> *mut pyo3::ffi::PyTypeObject {
+    use std::sync::atomic::{AtomicPtr, Ordering};
+    static TYPE: AtomicPtr<pyo3::ffi::PyTypeObject> = AtomicPtr::new(std::ptr::null_mut());
+    let t = TYPE.load(Ordering::Relaxed);
+    if !t.is_null() {
+        return t;
+    }
+    // SAFETY: numpy's C-API table, imported on first use (the GIL is held)
+    let t = unsafe { npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type) };
+    TYPE.store(t, Ordering::Relaxed);
+    t
 }
 
 /// A 2-D float64 input of N rows (states): row-major values, read in place when the caller's

@@ -5,9 +5,11 @@
 
 use pyo3::prelude::*;
 
-use crate::convert::{Vector, vector};
+use crate::convert::{Vector, contiguous_raw, vector};
 use crate::errors::IntoPy;
-use crate::model::{Data, Model};
+use crate::fastcall::{self, fast_entry};
+use crate::model::{Data, Model, fast_model_data};
+use pyo3::ffi;
 use nullspace::dynamics;
 
 /// Reads the state vectors `args` (each with its argument name), then runs `kernel` on the
@@ -42,6 +44,30 @@ fn rnea<'py>(
         dynamics::rnea(m, d, q, v, a).map(|tau| outputs.write(py, &[tau.len()], tau))
     })?
 }
+
+/// `rnea`'s fast body (`crate::fastcall`): positional arguments of the exact types.
+#[allow(unsafe_code)]
+fn rnea_fast<'py>(
+    py: Python<'py>,
+    args: &[*mut ffi::PyObject],
+) -> Option<PyResult<Bound<'py, PyAny>>> {
+    let &[model, data, q, v, a] = args else {
+        return None;
+    };
+    // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
+    let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
+    let (q, v, a) = unsafe {
+        (
+            contiguous_raw(py, q)?,
+            contiguous_raw(py, v)?,
+            contiguous_raw(py, a)?,
+        )
+    };
+    let Data { inner, outputs, .. } = &mut *data;
+    let tau = dynamics::rnea(&model.get().inner, inner, q, v, a).py();
+    Some(tau.and_then(|tau| outputs.write(py, &[tau.len()], tau)))
+}
+fast_entry!(rnea_entry, super::rnea_fast);
 
 /// The nonlinear effects C(q, v) v + g(q), shape (nv,) (Pinocchio's ``nonLinearEffects``).
 #[pyfunction]
@@ -86,6 +112,24 @@ fn crba<'py>(
         dynamics::crba(m, d, q).map(|b| outputs.write(py, &[b.nrows(), b.ncols()], b.as_slice()))
     })?
 }
+
+/// `crba`'s fast body (`crate::fastcall`): positional arguments of the exact types.
+#[allow(unsafe_code)]
+fn crba_fast<'py>(
+    py: Python<'py>,
+    args: &[*mut ffi::PyObject],
+) -> Option<PyResult<Bound<'py, PyAny>>> {
+    let &[model, data, q] = args else {
+        return None;
+    };
+    // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
+    let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
+    let q = unsafe { contiguous_raw(py, q) }?;
+    let Data { inner, outputs, .. } = &mut *data;
+    let b = dynamics::crba(&model.get().inner, inner, q).py();
+    Some(b.and_then(|b| outputs.write(py, &[b.nrows(), b.ncols()], b.as_slice())))
+}
+fast_entry!(crba_entry, super::crba_fast);
 
 /// Forward dynamics by the articulated-body algorithm: q̈ = B(q)⁻¹ (τ − C(q, v) v − g(q)),
 /// shape (nv,) (Pinocchio's ``aba``). Raises ``NumericError`` when B(q) is singular.
@@ -165,10 +209,10 @@ fn potential_energy(model: &Model, data: &mut Data, q: &Bound<'_, PyAny>) -> PyR
 
 /// Registers the dynamics functions.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(rnea, m)?)?;
+    fastcall::add(m, wrap_pyfunction!(rnea, m)?, &rnea_entry::SLOW, rnea_entry::entry)?;
     m.add_function(wrap_pyfunction!(nle, m)?)?;
     m.add_function(wrap_pyfunction!(gravity, m)?)?;
-    m.add_function(wrap_pyfunction!(crba, m)?)?;
+    fastcall::add(m, wrap_pyfunction!(crba, m)?, &crba_entry::SLOW, crba_entry::entry)?;
     m.add_function(wrap_pyfunction!(aba, m)?)?;
     m.add_function(wrap_pyfunction!(minverse, m)?)?;
     m.add_function(wrap_pyfunction!(coriolis_matrix, m)?)?;

@@ -5,9 +5,12 @@ use nullspace::kinematics::ReferenceFrame;
 use numpy::{PyArray1, PyArray2, ToPyArray};
 use pyo3::prelude::*;
 
-use crate::convert::vector;
+use crate::convert::{contiguous_raw, vector};
 use crate::errors::{IntoPy, argument};
-use crate::model::{Data, Model, frame_id};
+use crate::fastcall::{self, fast_entry};
+use crate::model::{Data, Model, fast_model_data, frame_id};
+use pyo3::ffi;
+use pyo3::types::PyString;
 
 /// Forward kinematics: the placements of every body and frame for the configuration `q`
 /// (length nq), stored in `data` (as Pinocchio's ``forwardKinematics`` followed by
@@ -82,6 +85,49 @@ fn frame_jacobian<'py>(
     nullspace::kinematics::frame_jacobian(m, inner, f, reference, jacobian).py()?;
     outputs.write(py, &[6, jacobian.ncols()], jacobian.as_slice())
 }
+
+/// `frame_jacobian`'s fast body (`crate::fastcall`): positional arguments of the exact
+/// types (`reference` a string when given), checked in the pyo3 function's order.
+#[allow(unsafe_code)]
+fn frame_jacobian_fast<'py>(
+    py: Python<'py>,
+    args: &[*mut ffi::PyObject],
+) -> Option<PyResult<Bound<'py, PyAny>>> {
+    let (&[model, data, q, frame], reference) = (args.get(..4)?, args.get(4)) else {
+        return None;
+    };
+    if args.len() > 5 {
+        return None;
+    }
+    // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
+    let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
+    let reference = match reference {
+        None => ReferenceFrame::Local,
+        Some(&r) => {
+            let r = unsafe { Bound::from_borrowed_ptr(py, r) }.cast_into::<PyString>().ok()?;
+            match reference_frame(r.to_str().ok()?) {
+                Ok(r) => r,
+                Err(e) => return Some(Err(e)),
+            }
+        }
+    };
+    let q = unsafe { contiguous_raw(py, q) }?;
+    let frame = unsafe { Bound::from_borrowed_ptr(py, frame) };
+    let m = &*model.get().inner;
+    let Data {
+        inner,
+        jacobian,
+        outputs,
+    } = &mut *data;
+    let mut run = || -> PyResult<Bound<'py, PyAny>> {
+        let f = frame_id(m, &frame)?;
+        nullspace::kinematics::compute_joint_jacobians(m, inner, q).py()?;
+        nullspace::kinematics::frame_jacobian(m, inner, f, reference, jacobian).py()?;
+        outputs.write(py, &[6, jacobian.ncols()], jacobian.as_slice())
+    };
+    Some(run())
+}
+fast_entry!(frame_jacobian_entry, super::frame_jacobian_fast);
 
 /// The velocity of `frame` at (q, v): ``[ṗ; ω]`` of the frame origin in world axes, shape (6,)
 /// (Pinocchio's ``getFrameVelocity(..., LOCAL_WORLD_ALIGNED)`` after ``forwardKinematics(q, v)``).
@@ -181,7 +227,12 @@ pub(crate) fn homogeneous<'py>(
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(forward_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(frame_placement, m)?)?;
-    m.add_function(wrap_pyfunction!(frame_jacobian, m)?)?;
+    fastcall::add(
+        m,
+        wrap_pyfunction!(frame_jacobian, m)?,
+        &frame_jacobian_entry::SLOW,
+        frame_jacobian_entry::entry,
+    )?;
     m.add_function(wrap_pyfunction!(frame_velocity, m)?)?;
     m.add_function(wrap_pyfunction!(frame_drift, m)?)?;
     m.add_function(wrap_pyfunction!(center_of_mass, m)?)?;

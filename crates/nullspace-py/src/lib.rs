@@ -9,6 +9,7 @@ mod batch;
 mod convert;
 mod dynamics;
 mod errors;
+mod fastcall;
 mod kinematics;
 mod model;
 mod outputs;

@@ -339,6 +339,31 @@ impl Data {
     }
 }
 
+/// The `Model` and the mutably borrowed `Data` of the raw arguments `model`, `data` of a
+/// fast entry (`crate::fastcall`); `None` for other types or a `Data` borrowed elsewhere
+/// (the pyo3 function then raises its usual error).
+///
+/// # Safety
+///
+/// `model` and `data` are live objects, the GIL held.
+#[allow(unsafe_code)]
+pub(crate) unsafe fn fast_model_data<'py>(
+    py: Python<'py>,
+    model: *mut pyo3::ffi::PyObject,
+    data: *mut pyo3::ffi::PyObject,
+) -> Option<(Bound<'py, Model>, PyRefMut<'py, Data>)> {
+    // SAFETY: live objects (the caller's arguments), a new reference each
+    let (model, data) = unsafe {
+        (
+            Bound::from_borrowed_ptr(py, model),
+            Bound::from_borrowed_ptr(py, data),
+        )
+    };
+    let model = model.cast_into::<Model>().ok()?;
+    let data = data.cast_into::<Data>().ok()?.try_borrow_mut().ok()?;
+    Some((model, data))
+}
+
 /// Registers `Model` and `Data`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;

@@ -93,7 +93,7 @@ fn new_array<'py>(py: Python<'py>, shape: &[usize]) -> PyResult<Bound<'py, PyUnt
     unsafe {
         let ptr = PY_ARRAY_API.PyArray_NewFromDescr(
             py,
-            npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type),
+            crate::convert::array_type(py),
             dtype::<f64>(py).into_dtype_ptr(),
             shape.len() as std::os::raw::c_int,
             dims.as_mut_ptr(),

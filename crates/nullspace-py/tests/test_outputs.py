@@ -107,3 +107,46 @@ def test_changed_arrays_are_not_reused(panda):
             r = CALLS[name](panda, data, *s)
             assert r.dtype == np.float64 and r.flags.writeable
             np.testing.assert_array_equal(r, expected(panda, name, s))
+
+
+def test_fast_entries_and_pyo3_functions_agree(panda):
+    """rnea, crba and frame_jacobian take positional calls of the exact types directly
+    (src/fastcall.rs) and hand every other call to the pyo3 function: same values, same
+    errors either way."""
+    data, (s,) = panda.data(), states(panda, 1)
+    q, v, a = s
+    tau = ns.rnea(panda, data, q, v, a)
+    np.testing.assert_array_equal(ns.rnea(panda, data, q, v, a=a), tau)
+    np.testing.assert_array_equal(ns.rnea(model=panda, data=data, q=q, v=v, a=a), tau)
+    np.testing.assert_array_equal(ns.rnea(panda, data, list(q), v, a), tau)
+    b = ns.crba(panda, data, q)
+    np.testing.assert_array_equal(ns.crba(panda, data, q=q), b)
+    np.testing.assert_array_equal(ns.crba(panda, data, list(q)), b)
+    for ref in ("local", "world", "local_world_aligned", "LOCAL"):
+        j = ns.frame_jacobian(panda, data, q, "panda_hand", ref)
+        np.testing.assert_array_equal(ns.frame_jacobian(panda, data, q, "panda_hand", reference=ref), j)
+        fid = panda.frame_id("panda_hand")
+        np.testing.assert_array_equal(ns.frame_jacobian(panda, data, list(q), fid, ref), j)
+    np.testing.assert_array_equal(
+        ns.frame_jacobian(panda, data, q, "panda_hand"), ns.frame_jacobian(panda, data, q, "panda_hand", "local")
+    )
+    for call in (
+        lambda: ns.rnea(panda, data, q, v),
+        lambda: ns.rnea(panda, data, q, v, a, a),
+        lambda: ns.rnea(data, data, q, v, a),
+        lambda: ns.rnea(panda, panda, q, v, a),
+        lambda: ns.crba(panda, data, q, nope=1),
+        lambda: ns.frame_jacobian(panda, data, q, "panda_hand", 3),
+        lambda: ns.frame_jacobian(panda, data, q, "panda_hand", "local", 1),
+    ):
+        with pytest.raises(TypeError):
+            call()
+    with pytest.raises(ns.ArgumentError, match="expected length"):
+        ns.rnea(panda, data, q[:3], v, a)
+    with pytest.raises(ns.ArgumentError, match="unknown frame"):
+        ns.frame_jacobian(panda, data, q, "nope")
+    with pytest.raises(ns.ArgumentError, match="reference 'up'"):
+        ns.frame_jacobian(panda, data, q, "panda_hand", "up")
+    for f in (ns.rnea, ns.crba, ns.frame_jacobian):
+        assert f.__doc__ and f.__text_signature__.startswith("(model, data, q")
+        assert f.__module__ == "nullspace._native"

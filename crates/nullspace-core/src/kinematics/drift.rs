@@ -296,7 +296,7 @@ pub fn point_jacobian_time_variation(
     } else {
         &mut data.jacobian_theta
     };
-    target.fill(0.0);
+    target.as_mut_slice().fill(0.0);
     let mut a = b;
     while a != 0 {
         let joint = &model.joints[a - 1];

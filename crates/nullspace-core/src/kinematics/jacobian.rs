@@ -2,7 +2,6 @@ use super::ReferenceFrame;
 use super::fk::forward_kinematics_theta;
 use crate::data::Data;
 use crate::model::{FrameId, Model};
-use crate::spatial::transform::mul_mv;
 use crate::{Error, Result};
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 
@@ -213,33 +212,21 @@ fn jacobian_at_with<const E: bool>(
     } else {
         &mut data.jacobian_theta
     };
-    target.fill(0.0);
-    let rt = rotation.transpose();
+    target.as_mut_slice().fill(0.0); // a memset (`Matrix::fill` goes entry by entry)
+    // the columns as plain slices (6 values per joint velocity, column-major): the loop
+    // below reads and writes whole columns with no per-entry index checks
+    let src = data.joint_jacobian_world.as_slice();
+    let dst = target.as_mut_slice();
+    let r = rotation.as_slice();
     let mut b = body;
     while b != 0 {
         let joint = &model.joints[b - 1];
         let (c0, nv) = joint.dofs::<E>(b - 1);
-        for c in c0..c0 + nv {
-            let src = data.joint_jacobian_world.column(c);
-            let src = src.as_slice();
-            let mut lin = Vector3::new(src[0], src[1], src[2]);
-            let mut ang = Vector3::new(src[3], src[4], src[5]);
-            match reference {
-                ReferenceFrame::World => {}
-                ReferenceFrame::LocalWorldAligned => lin -= p.cross(&ang),
-                ReferenceFrame::Local => {
-                    lin -= p.cross(&ang);
-                    lin = mul_mv(&rt, &lin);
-                    ang = mul_mv(&rt, &ang);
-                }
+        let range = 6 * c0..6 * (c0 + nv);
+        if let (Some(s), Some(d)) = (src.get(range.clone()), dst.get_mut(range)) {
+            for (s, d) in s.chunks_exact(6).zip(d.chunks_exact_mut(6)) {
+                d.copy_from_slice(&column_in(reference, r, p, s));
             }
-            let mut col = target.column_mut(c);
-            col[0] = lin.x;
-            col[1] = lin.y;
-            col[2] = lin.z;
-            col[3] = ang.x;
-            col[4] = ang.y;
-            col[5] = ang.z;
         }
         b = joint.parent;
     }
@@ -247,6 +234,34 @@ fn jacobian_at_with<const E: bool>(
         times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);
     }
     Ok(())
+}
+
+/// One WORLD Jacobian column `s = [v; ω]` (spatial velocity at the world origin) in the
+/// convention `reference` at the point `p`, `r` the frame's rotation (column-major):
+/// LOCAL_WORLD_ALIGNED `[v − p × ω; ω]`, LOCAL `[Rᵀ (v − p × ω); Rᵀ ω]`.
+#[inline(always)]
+fn column_in(reference: ReferenceFrame, r: &[f64], p: &Vector3<f64>, s: &[f64]) -> [f64; 6] {
+    let (vx, vy, vz, wx, wy, wz) = (s[0], s[1], s[2], s[3], s[4], s[5]);
+    if reference == ReferenceFrame::World {
+        return [vx, vy, vz, wx, wy, wz];
+    }
+    // v − p × ω
+    let lx = vx - (p.y * wz - p.z * wy);
+    let ly = vy - (p.z * wx - p.x * wz);
+    let lz = vz - (p.x * wy - p.y * wx);
+    if reference == ReferenceFrame::LocalWorldAligned {
+        return [lx, ly, lz, wx, wy, wz];
+    }
+    // Rᵀ x: the dot products of the columns of R with x
+    let rt = |x: f64, y: f64, z: f64, k: usize| r[3 * k] * x + r[3 * k + 1] * y + r[3 * k + 2] * z;
+    [
+        rt(lx, ly, lz, 0),
+        rt(lx, ly, lz, 1),
+        rt(lx, ly, lz, 2),
+        rt(wx, wy, wz, 0),
+        rt(wx, wy, wz, 1),
+        rt(wx, wy, wz, 2),
+    ]
 }
 
 /// `out = j_theta · T` (J_q = J_θ T), skipping the zeros of T; no allocation (nalgebra's
@@ -257,7 +272,7 @@ pub(crate) fn times_coordinate_map(
     t: &nalgebra::DMatrix<f64>,
     out: &mut Matrix6xX<f64>,
 ) {
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for c in 0..t.ncols() {
         let mut dst = out.column_mut(c);
         for k in 0..t.nrows() {

@@ -12,7 +12,8 @@ figure is the median over the rounds, and the ratio (ours / Pinocchio's) is the 
 read. `--clock cpu` (the default) times the process's CPU time, which a loaded machine
 inflates far less than the wall clock (preemption is not counted); `--clock wall` the wall
 clock. The per-call table also splits a call of ours: "parse" reads rnea's arguments and
-returns None, "output" also returns a new (nv,) array (`_probe_parse`, `_probe_output`),
+returns None, "output" also returns an (nv,) array as rnea does (`_probe_parse`,
+`_probe_output`),
 and "loop" is the Python loop with a call of nothing. The batch table is wall clock (CPU
 time would hide the threads), with the CPU time per state on one thread beside it.
 Never a test: timings are not asserted.

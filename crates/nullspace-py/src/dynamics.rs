@@ -9,8 +9,8 @@ use crate::convert::{Vector, contiguous_raw, vector};
 use crate::errors::IntoPy;
 use crate::fastcall::{self, fast_entry};
 use crate::model::{Data, Model, fast_model_data};
-use pyo3::ffi;
 use nullspace::dynamics;
+use pyo3::ffi;
 
 /// Reads the state vectors `args` (each with its argument name), then runs `kernel` on the
 /// library model, workspace and values: the shared body of every function below.
@@ -56,6 +56,7 @@ fn rnea_fast<'py>(
     };
     // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
     let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
+    // SAFETY: as above (the call's arguments)
     let (q, v, a) = unsafe {
         (
             contiguous_raw(py, q)?,
@@ -124,6 +125,7 @@ fn crba_fast<'py>(
     };
     // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
     let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
+    // SAFETY: as above (the call's arguments)
     let q = unsafe { contiguous_raw(py, q) }?;
     let Data { inner, outputs, .. } = &mut *data;
     let b = dynamics::crba(&model.get().inner, inner, q).py();
@@ -209,10 +211,20 @@ fn potential_energy(model: &Model, data: &mut Data, q: &Bound<'_, PyAny>) -> PyR
 
 /// Registers the dynamics functions.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    fastcall::add(m, wrap_pyfunction!(rnea, m)?, &rnea_entry::SLOW, rnea_entry::entry)?;
+    fastcall::add(
+        m,
+        wrap_pyfunction!(rnea, m)?,
+        &rnea_entry::SLOW,
+        rnea_entry::entry,
+    )?;
     m.add_function(wrap_pyfunction!(nle, m)?)?;
     m.add_function(wrap_pyfunction!(gravity, m)?)?;
-    fastcall::add(m, wrap_pyfunction!(crba, m)?, &crba_entry::SLOW, crba_entry::entry)?;
+    fastcall::add(
+        m,
+        wrap_pyfunction!(crba, m)?,
+        &crba_entry::SLOW,
+        crba_entry::entry,
+    )?;
     m.add_function(wrap_pyfunction!(aba, m)?)?;
     m.add_function(wrap_pyfunction!(minverse, m)?)?;
     m.add_function(wrap_pyfunction!(coriolis_matrix, m)?)?;

@@ -28,7 +28,8 @@ use pyo3::types::{PyCFunction, PyDict, PyTuple};
 
 /// The fast body of a function: `Some(result)` when it takes these positional arguments,
 /// `None` to hand the call to the pyo3 function.
-pub(crate) type Fast = for<'py> fn(Python<'py>, &[*mut ffi::PyObject]) -> Option<PyResult<Bound<'py, PyAny>>>;
+pub(crate) type Fast =
+    for<'py> fn(Python<'py>, &[*mut ffi::PyObject]) -> Option<PyResult<Bound<'py, PyAny>>>;
 
 /// The raw entry point of a function: its fast body, else its pyo3 function `slow`.
 ///
@@ -81,9 +82,9 @@ pub(crate) unsafe fn dispatch(
                 Some(d)
             }
         };
-        let slow = slow
-            .get(py)
-            .ok_or_else(|| PyRuntimeError::new_err("nullspace: a function called before its registration"))?;
+        let slow = slow.get(py).ok_or_else(|| {
+            PyRuntimeError::new_err("nullspace: a function called before its registration")
+        })?;
         slow.bind(py).call(tuple, kwargs.as_ref())
     };
     match catch_unwind(AssertUnwindSafe(run)) {
@@ -93,7 +94,8 @@ pub(crate) unsafe fn dispatch(
             std::ptr::null_mut()
         }
         Err(_) => {
-            PyRuntimeError::new_err("nullspace: internal error (a panic), please report it").restore(py);
+            PyRuntimeError::new_err("nullspace: internal error (a panic), please report it")
+                .restore(py);
             std::ptr::null_mut()
         }
     }

@@ -104,14 +104,19 @@ fn frame_jacobian_fast<'py>(
     let reference = match reference {
         None => ReferenceFrame::Local,
         Some(&r) => {
-            let r = unsafe { Bound::from_borrowed_ptr(py, r) }.cast_into::<PyString>().ok()?;
+            // SAFETY: as above (the call's arguments)
+            let r = unsafe { Bound::from_borrowed_ptr(py, r) }
+                .cast_into::<PyString>()
+                .ok()?;
             match reference_frame(r.to_str().ok()?) {
                 Ok(r) => r,
                 Err(e) => return Some(Err(e)),
             }
         }
     };
+    // SAFETY: as above (the call's arguments)
     let q = unsafe { contiguous_raw(py, q) }?;
+    // SAFETY: as above (the call's arguments)
     let frame = unsafe { Bound::from_borrowed_ptr(py, frame) };
     let m = &*model.get().inner;
     let Data {

@@ -150,3 +150,17 @@ def test_fast_entries_and_pyo3_functions_agree(panda):
     for f in (ns.rnea, ns.crba, ns.frame_jacobian):
         assert f.__doc__ and f.__text_signature__.startswith("(model, data, q")
         assert f.__module__ == "nullspace._native"
+
+
+def test_a_result_passed_back_as_an_input_is_not_overwritten(panda):
+    """A pooled array given as an argument is referenced by the call itself, so the call
+    writes its result elsewhere (panda: nq = nv, so a torque fits as a configuration)."""
+    data, (s,) = panda.data(), states(panda, 1)
+    q, v, a = s
+    g = ns.gravity(panda, data, q)
+    g_copy = g.copy()
+    want = expected(panda, "rnea", (g_copy, v, a))
+    del g
+    np.testing.assert_array_equal(ns.rnea(panda, data, ns.gravity(panda, data, q), v, a), want)
+    tau = ns.rnea(panda, data, q, v, a)
+    np.testing.assert_array_equal(ns.rnea(panda, data, tau, tau, tau), expected(panda, "rnea", (tau.copy(),) * 3))

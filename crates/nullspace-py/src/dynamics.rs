@@ -45,28 +45,41 @@ fn rnea<'py>(
     })?
 }
 
-/// `rnea`'s fast body (`crate::fastcall`): positional arguments of the exact types.
+/// The fast bodies' reading of `(model, data, x_1, …, x_N)` (`crate::fastcall`): a `Model`,
+/// a `Data` not borrowed elsewhere and N contiguous float64 vectors, then `kernel` on
+/// them; `None` (the pyo3 function's path) for anything else.
 #[allow(unsafe_code)]
+pub(crate) fn fast_state<'py, const N: usize>(
+    py: Python<'py>,
+    args: &[*mut ffi::PyObject],
+    kernel: impl FnOnce(&nullspace::Model, &mut Data, [&[f64]; N]) -> PyResult<Bound<'py, PyAny>>,
+) -> Option<PyResult<Bound<'py, PyAny>>> {
+    let (&[model, data], rest) = (args.get(..2)?, args.get(2..)?) else {
+        return None;
+    };
+    if rest.len() != N {
+        return None;
+    }
+    // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
+    let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
+    let mut xs: [&[f64]; N] = [&[]; N];
+    for (x, &p) in xs.iter_mut().zip(rest) {
+        // SAFETY: as above (the call's arguments)
+        *x = unsafe { contiguous_raw(py, p) }?;
+    }
+    Some(kernel(&model.get().inner, &mut data, xs))
+}
+
+/// `rnea`'s fast body (`crate::fastcall`).
 fn rnea_fast<'py>(
     py: Python<'py>,
     args: &[*mut ffi::PyObject],
 ) -> Option<PyResult<Bound<'py, PyAny>>> {
-    let &[model, data, q, v, a] = args else {
-        return None;
-    };
-    // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
-    let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
-    // SAFETY: as above (the call's arguments)
-    let (q, v, a) = unsafe {
-        (
-            contiguous_raw(py, q)?,
-            contiguous_raw(py, v)?,
-            contiguous_raw(py, a)?,
-        )
-    };
-    let Data { inner, outputs, .. } = &mut *data;
-    let tau = dynamics::rnea(&model.get().inner, inner, q, v, a).py();
-    Some(tau.and_then(|tau| outputs.write(py, &[tau.len()], tau)))
+    fast_state(py, args, |m, data, [q, v, a]| {
+        let Data { inner, outputs, .. } = data;
+        let tau = dynamics::rnea(m, inner, q, v, a).py()?;
+        outputs.write(py, &[tau.len()], tau)
+    })
 }
 fast_entry!(rnea_entry, super::rnea_fast);
 
@@ -114,22 +127,16 @@ fn crba<'py>(
     })?
 }
 
-/// `crba`'s fast body (`crate::fastcall`): positional arguments of the exact types.
-#[allow(unsafe_code)]
+/// `crba`'s fast body (`crate::fastcall`).
 fn crba_fast<'py>(
     py: Python<'py>,
     args: &[*mut ffi::PyObject],
 ) -> Option<PyResult<Bound<'py, PyAny>>> {
-    let &[model, data, q] = args else {
-        return None;
-    };
-    // SAFETY: the call's arguments, alive (and the GIL held) for the whole call
-    let (model, mut data) = unsafe { fast_model_data(py, model, data) }?;
-    // SAFETY: as above (the call's arguments)
-    let q = unsafe { contiguous_raw(py, q) }?;
-    let Data { inner, outputs, .. } = &mut *data;
-    let b = dynamics::crba(&model.get().inner, inner, q).py();
-    Some(b.and_then(|b| outputs.write(py, &[b.nrows(), b.ncols()], b.as_slice())))
+    fast_state(py, args, |m, data, [q]| {
+        let Data { inner, outputs, .. } = data;
+        let b = dynamics::crba(m, inner, q).py()?;
+        outputs.write(py, &[b.nrows(), b.ncols()], b.as_slice())
+    })
 }
 fast_entry!(crba_entry, super::crba_fast);
 

@@ -449,11 +449,6 @@ pub fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
 
 /// Checks that every entry of `values` is finite.
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
-    // the common case first, with no early exit: an OR of comparisons that the compiler
-    // runs two or four lanes at a time (every call of every kernel checks its inputs)
-    if !values.iter().fold(false, |bad, x| bad | !x.is_finite()) {
-        return Ok(());
-    }
     match values.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(index) => Err(Error::NonFinite {

@@ -594,17 +594,8 @@ fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
 /// Fails when a result is not finite (overflow): numerical trouble is reported, never a
 /// silent NaN.
 #[inline]
-fn check_output<'a, I>(what: &str, values: I) -> Result<()>
-where
-    I: IntoIterator<Item = &'a f64>,
-    I::IntoIter: Clone,
-{
-    let values = values.into_iter();
-    // the common case with no early exit (see `crate::error::check_finite`)
-    if !values.clone().fold(false, |bad, x| bad | !x.is_finite()) {
-        return Ok(());
-    }
-    match values.enumerate().find(|(_, x)| !x.is_finite()) {
+fn check_output<'a>(what: &str, values: impl IntoIterator<Item = &'a f64>) -> Result<()> {
+    match values.into_iter().enumerate().find(|(_, x)| !x.is_finite()) {
         None => Ok(()),
         Some((index, value)) => Err(NumericError::Overflow {
             what: what.to_string(),

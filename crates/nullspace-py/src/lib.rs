@@ -9,8 +9,10 @@ mod batch;
 mod convert;
 mod dynamics;
 mod errors;
+mod fastcall;
 mod kinematics;
 mod model;
+mod outputs;
 mod probe;
 
 mod analyze;

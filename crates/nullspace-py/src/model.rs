@@ -39,6 +39,8 @@ pub struct Data {
     pub(crate) inner: nullspace::Data,
     /// A 6×nv Jacobian buffer (frame Jacobians are written here, then copied out).
     pub(crate) jacobian: nalgebra::Matrix6xX<f64>,
+    /// The output arrays handed out again once Python lets go of them (`crate::outputs`).
+    pub(crate) outputs: crate::outputs::Outputs,
 }
 
 /// `root`, then `lock`, applied to a loaded description (the command line's order).
@@ -202,6 +204,7 @@ impl Model {
         Data {
             inner: nullspace::Data::new(&self.inner),
             jacobian: nalgebra::Matrix6xX::zeros(self.inner.nv()),
+            outputs: Default::default(),
         }
     }
 
@@ -334,6 +337,31 @@ impl Data {
     fn __repr__(&self) -> String {
         "Data(...)".to_string()
     }
+}
+
+/// The `Model` and the mutably borrowed `Data` of the raw arguments `model`, `data` of a
+/// fast entry (`crate::fastcall`); `None` for other types or a `Data` borrowed elsewhere
+/// (the pyo3 function then raises its usual error).
+///
+/// # Safety
+///
+/// `model` and `data` are live objects, the GIL held.
+#[allow(unsafe_code)]
+pub(crate) unsafe fn fast_model_data<'py>(
+    py: Python<'py>,
+    model: *mut pyo3::ffi::PyObject,
+    data: *mut pyo3::ffi::PyObject,
+) -> Option<(Bound<'py, Model>, PyRefMut<'py, Data>)> {
+    // SAFETY: live objects (the caller's arguments), a new reference each
+    let (model, data) = unsafe {
+        (
+            Bound::from_borrowed_ptr(py, model),
+            Bound::from_borrowed_ptr(py, data),
+        )
+    };
+    let model = model.cast_into::<Model>().ok()?;
+    let data = data.cast_into::<Data>().ok()?.try_borrow_mut().ok()?;
+    Some((model, data))
 }
 
 /// Registers `Model` and `Data`.

@@ -545,7 +545,7 @@ impl SnsSolver {
             }
         }
         for j in 0..self.n {
-            self.qdot[j] = 0.0f64.clamp(self.lo[j], self.hi[j]);
+            self.qdot[j] = clamp_to(0.0, self.lo[j], self.hi[j]);
         }
         self.ws.w_rows = 0;
         self.ws.w_null = false;
@@ -573,7 +573,7 @@ impl SnsSolver {
         // local slices of length n: no bounds checks, no reloads through `self`
         let (lo, hi, qdot) = (&self.lo[..n], &self.hi[..n], &mut self.qdot[..n]);
         for (j, (l, h)) in ws.lo_d[..n].iter_mut().zip(&mut ws.hi_d[..n]).enumerate() {
-            (*l, *h) = ((lo[j] - qdot[j]).min(0.0), (hi[j] - qdot[j]).max(0.0));
+            (*l, *h) = delta_box(lo[j], hi[j], qdot[j]);
         }
         let mut certified = true;
         let mut infeasible = false;
@@ -673,44 +673,44 @@ impl SnsSolver {
         };
         let (mut q, mut lo_d, mut hi_d) = ([0.0f64; K], [0.0f64; K], [0.0f64; K]);
         for j in 0..K {
-            q[j] = 0.0f64.clamp(lo[j], hi[j]);
-            (lo_d[j], hi_d[j]) = ((lo[j] - q[j]).min(0.0), (hi[j] - q[j]).max(0.0));
+            q[j] = clamp_to(0.0, lo[j], hi[j]);
+            (lo_d[j], hi_d[j]) = delta_box(lo[j], hi[j], q[j]);
         }
-        let out = if drift {
-            lu::factor_and_solve::<K, true>(jk, xk, dk, &q)
+        let mut out = lu::OneFreedom::new();
+        let factored = if drift {
+            lu::factor_and_solve::<K, true>(jk, xk, dk, &q, &mut out)
         } else {
-            lu::factor_and_solve::<K, false>(jk, xk, &[], &q)
+            lu::factor_and_solve::<K, false>(jk, xk, &[], &q, &mut out)
         };
-        let Some(out) = out else {
+        if !factored {
             return false;
-        };
+        }
         let (mut lc, mut uc, mut sl, mut delta) = ([0.0; K], [0.0; K], [0.0; K], [0.0; K]);
         let lines = Lines {
             lc: &mut lc,
             uc: &mut uc,
             d: &mut sl,
         };
-        let Some(lp) = polygon_lp::<K>(
-            [&out.a, &out.b, &out.z],
-            [&lo_d, &hi_d],
-            lines,
-            &mut delta,
-            K,
-        ) else {
+        let abz: [&[f64]; 3] = [&out.a, &out.b, &out.z];
+        let lp = if drift {
+            polygon_lp::<K, true>(abz, [&lo_d, &hi_d], lines, &mut delta, K)
+        } else {
+            polygon_lp::<K, false>(abz, [&lo_d, &hi_d], lines, &mut delta, K)
+        };
+        let Some(lp) = lp else {
             return false;
         };
-        let (Some(qdot), Some(sat), Some(nullv), Some(report)) = (
+        let (Some(qdot), Some(sat), Some(report)) = (
             self.qdot.get_mut(..K),
             self.sat.get_mut(..K),
-            self.ws.nullv.get_mut(..K),
             self.reports.first_mut(),
         ) else {
             return false;
         };
         qdot.copy_from_slice(&q);
         let saturated = settle::<K>(qdot, &delta, lo, hi, sat, K);
-        nullv.copy_from_slice(&out.z);
-        (self.ws.w_null, self.ws.w_rows) = (true, m);
+        // nothing after this level reads W (the next solve starts afresh)
+        (self.ws.w_null, self.ws.w_rows) = (false, 0);
         let (residual, norm) = level_residual(jk, xk, drift.then_some(dk), qdot, K);
         *report = SnsLevelReport {
             rows: m,
@@ -725,6 +725,21 @@ impl SnsSolver {
         };
         true
     }
+}
+
+/// `x` clamped to `[lo, hi]` (lo ≤ hi), as `f64::clamp` without its check of the bounds.
+#[inline(always)]
+fn clamp_to(x: f64, lo: f64, hi: f64) -> f64 {
+    let x = if x < lo { lo } else { x };
+    if x > hi { hi } else { x }
+}
+
+/// The box of δ = q̇ − q from the box of q̇: `(min(lo − q, 0), max(hi − q, 0))` (0 is kept
+/// inside it when q is not).
+#[inline(always)]
+fn delta_box(lo: f64, hi: f64, q: f64) -> (f64, f64) {
+    let (l, h) = (lo - q, hi - q);
+    (if l < 0.0 { l } else { 0.0 }, if h > 0.0 { h } else { 0.0 })
 }
 
 /// q̇ += δ clamped to `[lo, hi]`, a joint within [`BOUND_TOL`] (relative) of a bound set to
@@ -748,19 +763,21 @@ fn settle<const N: usize>(
     );
     let mut saturated = 0;
     for j in 0..n {
-        let v = (qdot[j] + delta[j]).clamp(lo[j], hi[j]);
+        let v = clamp_to(qdot[j] + delta[j], lo[j], hi[j]);
         let tol = BOUND_TOL * (1.0 + v.abs());
         let (to_lo, to_hi) = (v - lo[j], hi[j] - v);
         let (at_lo, at_hi) = (to_lo <= tol, to_hi <= tol);
-        // a saturated joint sits exactly on its bound (not a rounding away from it)
-        qdot[j] = if at_lo && (!at_hi || to_lo <= to_hi) {
+        // a saturated joint sits exactly on its bound (not a rounding away from it); `&`
+        // and `|`, not `&&` and `||`: no branches
+        let pick_lo = at_lo & (!at_hi | (to_lo <= to_hi));
+        qdot[j] = if pick_lo {
             lo[j]
         } else if at_hi {
             hi[j]
         } else {
             v
         };
-        let at = at_lo || at_hi;
+        let at = at_lo | at_hi;
         sat[j] = at;
         saturated += usize::from(at);
     }
@@ -1328,13 +1345,13 @@ fn small_freedom_lp<const N: usize>(
     } else {
         ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
     }
-    closed_form_lp::<N>(ws, n)
+    closed_form_lp::<N>(ws, n, true)
 }
 
 /// The polygon LP of [`small_freedom_lp`] with `δ = s a + b + t z` given: a, b in
 /// `ws.da`, `ws.db`, the unit z (or 0 when no freedom is left) in `ws.z1`; leaves δ in
 /// `ws.delta`. None when no s ∈ [0, 1] fits.
-fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize) -> Option<LpOutcome> {
+fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize, drift: bool) -> Option<LpOutcome> {
     let n = dim::<N>(n);
     let lines = Lines {
         lc: &mut ws.y1[..n],
@@ -1343,13 +1360,18 @@ fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize) -> Option<LpOutc
     };
     let (da, db, z) = (&ws.da[..n], &ws.db[..n], &ws.z1[..n]);
     let (lo_d, hi_d) = (&ws.lo_d[..n], &ws.hi_d[..n]);
-    polygon_lp::<N>([da, db, z], [lo_d, hi_d], lines, &mut ws.delta[..n], n)
+    let delta = &mut ws.delta[..n];
+    if drift {
+        polygon_lp::<N, true>([da, db, z], [lo_d, hi_d], lines, delta, n)
+    } else {
+        polygon_lp::<N, false>([da, db, z], [lo_d, hi_d], lines, delta, n)
+    }
 }
 
 /// The body of [`closed_form_lp`] on slices of length n: `[a, b, z]`, the box `[lo_d, hi_d]`
 /// of δ, the lines' storage, δ out (the one-level path of [`SnsSolver::solve`] calls it on
 /// stack arrays).
-fn polygon_lp<const N: usize>(
+fn polygon_lp<const N: usize, const D: bool>(
     abz: [&[f64]; 3],
     box_d: [&[f64]; 2],
     lines: Lines,
@@ -1359,46 +1381,69 @@ fn polygon_lp<const N: usize>(
     let n = dim::<N>(n);
     let (da, db, z) = (&abz[0][..n], &abz[1][..n], &abz[2][..n]);
     let (lo_d, hi_d) = (&box_d[0][..n], &box_d[1][..n]);
-    // bounds on s alone: [0, 1], the joints that t does not move, and every pair of a
-    // lower and an upper line of t. The lines, per joint (±∞ for none): t ≥ lc + d·s,
-    // t ≤ uc + d·s (one slope d per joint)
-    let mut s_lo = (0.0f64, 1.0f64); // s ≥ num/den, kept as a fraction (no division)
-    let mut s_hi = (1.0f64, 1.0f64); // s ≤ num/den
-    let mut ok = true;
+    // The lines of t, per joint: t ≥ lc + d·s, t ≤ uc + d·s (one slope d per joint; ±∞ for
+    // none). With z_j ≠ 0 the two bounds of joint j, divided by z_j, are its lower and upper
+    // line in the order the sign of z_j gives: their min and max (an infinite bound gives
+    // ±∞ either way), one branch-free pass. Without a drift b = 0 and is not read.
+    let mut flat = false;
     for j in 0..n {
-        let (a, b, z) = (da[j], db[j], z[j]);
-        lines.lc[j] = f64::NEG_INFINITY;
-        lines.uc[j] = f64::INFINITY;
-        lines.d[j] = 0.0;
-        if z == 0.0 {
-            // lo ≤ s a + b ≤ hi: c + d s ≥ 0 for (hi − b, −a) and (b − lo, a)
-            for (c, d) in [(hi_d[j] - b, -a), (b - lo_d[j], a)] {
-                if c.is_finite() {
-                    add_s_bound(c, d, &mut s_lo, &mut s_hi, &mut ok);
-                }
-            }
-            continue;
-        }
-        let inv = 1.0 / z;
-        let (l, u) = if z > 0.0 {
-            (lo_d[j], hi_d[j])
+        let inv = 1.0 / z[j];
+        let (l, u) = if D {
+            (lo_d[j] - db[j], hi_d[j] - db[j])
         } else {
-            (hi_d[j], lo_d[j])
+            (lo_d[j], hi_d[j])
         };
-        lines.d[j] = -a * inv;
-        if l.is_finite() {
-            lines.lc[j] = (l - b) * inv;
+        let (x1, x2) = (l * inv, u * inv);
+        lines.lc[j] = if x1 < x2 { x1 } else { x2 };
+        lines.uc[j] = if x1 < x2 { x2 } else { x1 };
+        lines.d[j] = -da[j] * inv;
+        flat |= z[j] == 0.0;
+    }
+    // bounds on s alone: [0, 1] and, when some joint is not moved by t (z_j = 0), its own
+    // bounds (then the pass is redone per joint, the lines of such a joint none)
+    let (mut s_lo, mut s_hi) = ((0.0f64, 1.0f64), (1.0f64, 1.0f64)); // s ≥ / ≤ num/den
+    let mut ok = true;
+    if flat {
+        for j in 0..n {
+            let (a, b, z) = (da[j], if D { db[j] } else { 0.0 }, z[j]);
+            lines.lc[j] = f64::NEG_INFINITY;
+            lines.uc[j] = f64::INFINITY;
+            lines.d[j] = 0.0;
+            if z == 0.0 {
+                // lo ≤ s a + b ≤ hi: c + d s ≥ 0 for (hi − b, −a) and (b − lo, a)
+                for (c, d) in [(hi_d[j] - b, -a), (b - lo_d[j], a)] {
+                    if c.is_finite() {
+                        add_s_bound(c, d, &mut s_lo, &mut s_hi, &mut ok);
+                    }
+                }
+                continue;
+            }
+            let inv = 1.0 / z;
+            let (l, u) = if z > 0.0 {
+                (lo_d[j], hi_d[j])
+            } else {
+                (hi_d[j], lo_d[j])
+            };
+            lines.d[j] = -a * inv;
+            if l.is_finite() {
+                lines.lc[j] = (l - b) * inv;
+            }
+            if u.is_finite() {
+                lines.uc[j] = (u - b) * inv;
+            }
         }
-        if u.is_finite() {
-            lines.uc[j] = (u - b) * inv;
+        if !ok || !(s_hi.0 / s_hi.1 >= s_lo.0 / s_lo.1 - 1e-12) {
+            return None;
         }
     }
-    if !ok || !(s_hi.0 / s_hi.1 >= s_lo.0 / s_lo.1 - 1e-12) {
-        return None;
-    }
+    let (s_min, s_max) = if flat {
+        (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1)
+    } else {
+        (0.0, 1.0)
+    };
     // the walk ends on the interval of t at its s (the lines at s): no second pass
     let (s, t_range) =
-        match largest_feasible_scale::<N>(&lines, n, s_lo.0 / s_lo.1, s_hi.0 / s_hi.1) {
+        match largest_feasible_scale::<N>(&lines, n, s_min, s_max) {
             Some(Some(found)) => (found.0.clamp(0.0, 1.0), Some((found.1, found.2))),
             Some(None) => return None,
             None => {
@@ -1440,7 +1485,11 @@ fn polygon_lp<const N: usize>(
         0.5 * (t_lo + t_hi) // crossed by rounding at a vertex
     };
     for (j, d) in delta[..n].iter_mut().enumerate() {
-        *d = s * da[j] + db[j] + t * z[j];
+        *d = if D {
+            s * da[j] + db[j] + t * z[j]
+        } else {
+            s * da[j] + t * z[j]
+        };
     }
     Some(LpOutcome {
         scale: s,
@@ -1588,7 +1637,7 @@ fn one_freedom_first_level<const N: usize>(
     if !factored {
         return None;
     }
-    closed_form_lp::<N>(ws, n)
+    closed_form_lp::<N>(ws, n, drift.is_some())
 }
 
 /// [`lu::factor_and_solve`] for K joints, its z, a and b into `ws.z1`, `ws.da`, `ws.db`;
@@ -1600,21 +1649,25 @@ fn first_level_into<const K: usize>(
     drift: Option<&[f64]>,
     q0: &[f64],
 ) -> bool {
-    let out = match drift {
-        Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0),
-        None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0),
+    let mut out = lu::OneFreedom::new();
+    let factored = match drift {
+        Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0, &mut out),
+        None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0, &mut out),
     };
-    let (Some(out), Some(z), Some(a), Some(b)) = (
-        out,
+    let (true, Some(z), Some(a), Some(b), Some(oz), Some(oa), Some(ob)) = (
+        factored,
         ws.z1.get_mut(..K),
         ws.da.get_mut(..K),
         ws.db.get_mut(..K),
+        out.z.get(..K),
+        out.a.get(..K),
+        out.b.get(..K),
     ) else {
         return false;
     };
-    z.copy_from_slice(&out.z);
-    a.copy_from_slice(&out.a);
-    b.copy_from_slice(&out.b);
+    z.copy_from_slice(oz);
+    a.copy_from_slice(oa);
+    b.copy_from_slice(ob);
     true
 }
 

@@ -18,49 +18,84 @@
 /// general path (a rank-deficient or ill-conditioned J).
 pub(super) const PIVOT_FLOOR: f64 = 1e-7;
 
-/// What [`factor_and_solve`] gives: the unit null vector z of J, `a = J⁺ e` and
-/// `b = J⁺ e_fix` (zero without a drift).
-pub(super) struct OneFreedom<const N: usize> {
-    pub z: [f64; N],
-    pub a: [f64; N],
-    pub b: [f64; N],
+/// Rows of the working arrays: N ≤ 8 joints, the rows reached through a permutation and
+/// `& 7` (no bounds check, no `% N`): the pivoting swaps indices, not rows.
+const ROWS: usize = 8;
+
+/// What [`factor_and_solve`] gives, in the first N entries: the unit null vector z of J,
+/// `a = J⁺ e` and `b = J⁺ e_fix` (zero without a drift).
+pub(super) struct OneFreedom {
+    pub z: [f64; ROWS],
+    pub a: [f64; ROWS],
+    pub b: [f64; ROWS],
+}
+
+impl OneFreedom {
+    /// All zero.
+    pub(super) fn new() -> Self {
+        OneFreedom {
+            z: [0.0; ROWS],
+            a: [0.0; ROWS],
+            b: [0.0; ROWS],
+        }
+    }
 }
 
 /// The first level `J δ = s e + e_fix` with J of N − 1 rows (row-major in `jk`), `e = ẋ − J q0`
 /// without a drift (`e_fix = 0`), `e = ẋ`, `e_fix = −d − J q0` with one (`D` = a drift is
-/// given in `drift`). None when a pivot is below [`PIVOT_FLOOR`] or not finite, or a slice is
-/// too short.
+/// given in `drift`), into `out`. False when a pivot is below [`PIVOT_FLOOR`] or not finite,
+/// N is not in 2..=8, or a slice is too short (`out` is then not to be read).
+#[inline(always)]
 pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     jk: &[f64],
     xk: &[f64],
     drift: &[f64],
     q0: &[f64],
-) -> Option<OneFreedom<N>> {
+    out: &mut OneFreedom,
+) -> bool {
+    if !(2..=ROWS).contains(&N) {
+        return false;
+    }
     let m = N - 1;
-    let q0: &[f64; N] = q0.get(..N)?.try_into().ok()?;
-    // t[i] = column i of J (joint i), entries 0..m; the last entry is unused
-    let mut t = [[0.0f64; N]; N];
+    let Some(q0) = q0.get(..N) else {
+        return false;
+    };
+    // q0 = 0 (a box around 0, every sns_ik problem): J q0 = +0 exactly, skipped
+    let q_zero = !q0.iter().fold(false, |any, &v| any | (v != 0.0));
+    // t[perm[i]] = column of joint i of J (entries 0..m), rows reached through `perm`
+    let mut t = [[0.0f64; N]; ROWS];
     let (mut e, mut f) = ([0.0f64; N], [0.0f64; N]);
     let mut big = [0.0f64; N];
     for i in 0..m {
-        let row: &[f64; N] = jk.get(i * N..(i + 1) * N)?.try_into().ok()?;
-        let mut jq = 0.0;
+        let Some(row) = jk.get(i * N..(i + 1) * N) else {
+            return false;
+        };
+        let (Some(&x), Some(&d)) = (xk.get(i), if D { drift.get(i) } else { Some(&0.0) }) else {
+            return false;
+        };
         for j in 0..N {
             t[j][i] = row[j];
             // a compare, not f64::max (finite input: no NaN to propagate)
             let v = row[j].abs();
             big[j] = if v > big[j] { v } else { big[j] };
-            jq += row[j] * q0[j];
         }
-        let x = *xk.get(i)?;
+        let jq = if q_zero {
+            0.0
+        } else {
+            let mut jq = 0.0;
+            for j in 0..N {
+                jq += row[j] * q0[j];
+            }
+            jq
+        };
         if D {
-            (e[i], f[i]) = (x, -*drift.get(i)? - jq);
+            (e[i], f[i]) = (x, -d - jq);
         } else {
             e[i] = x - jq;
         }
     }
     let big = big.iter().fold(0.0f64, |b, &v| if v > b { v } else { b });
-    let mut perm = [0usize; N];
+    let mut perm = [0usize; ROWS];
     for (c, p) in perm.iter_mut().enumerate() {
         *p = c;
     }
@@ -73,30 +108,28 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             $( if $lit < m {
                 let $k: usize = $lit;
                 if !$body {
-                    return None;
+                    return false;
                 }
             } )*
         };
     }
-    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut perm, &mut dinv, floor); 0 1 2 3 4 5 6 7);
-    // Uᵀ y = e (and e_fix), forward; U[c][k] = t[c][k], c ≤ k
-    unrolled!(k => forward::<N, D>(k, &t, &dinv, &mut e, &mut f); 0 1 2 3 4 5 6 7);
-    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[i][k], i > k
+    unrolled!(k => eliminate::<N>(k, &mut t, &mut perm, &mut dinv, floor); 0 1 2 3 4 5 6 7);
+    // Uᵀ y = e (and e_fix), forward; U[c][k] = t[perm[c]][k], c ≤ k
+    unrolled!(k => forward::<N, D>(k, &t, &perm, &dinv, &mut e, &mut f); 0 1 2 3 4 5 6 7);
+    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[perm[i]][k], i > k
     let (mut wz, mut wa, mut wb) = ([0.0f64; N], [0.0f64; N], [0.0f64; N]);
     wz[m] = 1.0;
     let mut w = [&mut wz, &mut wa, &mut wb];
-    unrolled!(k => backward::<N, D>(k, &t, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
-    let mut out = OneFreedom {
-        z: [0.0; N],
-        a: [0.0; N],
-        b: [0.0; N],
-    };
+    unrolled!(k => backward::<N, D>(k, &t, &perm, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
     for c in 0..N {
-        let j = perm[c] % N;
-        (out.z[j], out.a[j], out.b[j]) = (wz[c], wa[c], wb[c]);
+        let j = perm[c] & 7;
+        (out.z[j], out.a[j]) = (wz[c], wa[c]);
+        if D {
+            out.b[j] = wb[c];
+        }
     }
     let mut nz = 0.0;
-    for v in &out.z {
+    for v in &out.z[..N] {
         nz += v * v;
     }
     let inv = 1.0 / nz.sqrt();
@@ -104,7 +137,9 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     for j in 0..N {
         out.z[j] *= inv;
         ca += out.z[j] * out.a[j];
-        cb += out.z[j] * out.b[j];
+        if D {
+            cb += out.z[j] * out.b[j];
+        }
     }
     for j in 0..N {
         out.a[j] -= ca * out.z[j];
@@ -112,25 +147,26 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             out.b[j] -= cb * out.z[j];
         }
     }
-    Some(out)
+    true
 }
 
-/// Step k of the elimination: the pivot of column k (the largest |t[i][k]|, i ≥ k, picked by
-/// compares without branches), the row swap (rows move with their multipliers, stored below
-/// the diagonal, as LAPACK's getrf), the multipliers and the update of the rows below. False
-/// when the pivot is below `floor` or not finite.
+/// Step k of the elimination: the pivot of column k (the largest |t[perm[i]][k]|, i ≥ k,
+/// picked by compares without branches), the swap of the permutation's entries (the rows
+/// stay where they are and keep their multipliers, stored below the diagonal as LAPACK's
+/// getrf), the multipliers and the update of the rows below. False when the pivot is below
+/// `floor` or not finite.
 #[inline(always)]
-fn eliminate<const N: usize, const D: bool>(
+fn eliminate<const N: usize>(
     k: usize,
-    t: &mut [[f64; N]; N],
-    perm: &mut [usize; N],
+    t: &mut [[f64; N]; ROWS],
+    perm: &mut [usize; ROWS],
     dinv: &mut [f64; N],
     floor: f64,
 ) -> bool {
     let m = N - 1;
-    let (mut best, mut pk) = (t[k][k].abs(), k);
+    let (mut best, mut pk) = (t[perm[k] & 7][k].abs(), k);
     for i in k + 1..N {
-        let v = t[i][k].abs();
+        let v = t[perm[i] & 7][k].abs();
         let better = v > best;
         best = if better { v } else { best };
         pk = if better { i } else { pk };
@@ -138,12 +174,12 @@ fn eliminate<const N: usize, const D: bool>(
     if !(best > floor) || !best.is_finite() {
         return false;
     }
-    t.swap(k, pk);
-    perm.swap(k, pk);
-    let urow = t[k];
+    perm.swap(k, pk & 7);
+    let urow = t[perm[k] & 7];
     let inv = 1.0 / urow[k];
     dinv[k] = inv;
-    for row in t.iter_mut().skip(k + 1) {
+    for i in k + 1..N {
+        let row = &mut t[perm[i] & 7];
         let l = row[k] * inv;
         row[k] = l;
         for c in k + 1..m {
@@ -157,14 +193,15 @@ fn eliminate<const N: usize, const D: bool>(
 #[inline(always)]
 fn forward<const N: usize, const D: bool>(
     k: usize,
-    t: &[[f64; N]; N],
+    t: &[[f64; N]; ROWS],
+    perm: &[usize; ROWS],
     dinv: &[f64; N],
     e: &mut [f64; N],
     f: &mut [f64; N],
 ) -> bool {
     let (mut se, mut sf) = (e[k], f[k]);
     for c in 0..k {
-        let u = t[c][k];
+        let u = t[perm[c] & 7][k];
         se -= u * e[c];
         if D {
             sf -= u * f[c];
@@ -182,15 +219,16 @@ fn forward<const N: usize, const D: bool>(
 #[inline(always)]
 fn backward<const N: usize, const D: bool>(
     k: usize,
-    t: &[[f64; N]; N],
+    t: &[[f64; N]; ROWS],
+    perm: &[usize; ROWS],
     e: &[f64; N],
     f: &[f64; N],
     w: &mut [&mut [f64; N]; 3],
 ) -> bool {
     let m = N - 1;
-    let (mut sz, mut sa, mut sb) = (-t[m][k], e[k], f[k]);
+    let (mut sz, mut sa, mut sb) = (-t[perm[m] & 7][k], e[k], f[k]);
     for i in k + 1..m {
-        let l = t[i][k];
+        let l = t[perm[i] & 7][k];
         sz -= l * w[0][i];
         sa -= l * w[1][i];
         if D {

@@ -99,7 +99,6 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     for (c, p) in perm.iter_mut().enumerate() {
         *p = c;
     }
-    let mut dinv = [0.0f64; N];
     let floor = PIVOT_FLOOR * big;
     // each step with its column k a literal, so that every loop inside has a constant trip
     // count and unrolls (the steps beyond m fold away)
@@ -113,9 +112,8 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             } )*
         };
     }
-    unrolled!(k => eliminate::<N>(k, &mut t, &mut perm, &mut dinv, floor); 0 1 2 3 4 5 6 7);
-    // Uᵀ y = e (and e_fix), forward; U[c][k] = t[perm[c]][k], c ≤ k
-    unrolled!(k => forward::<N, D>(k, &t, &perm, &dinv, &mut e, &mut f); 0 1 2 3 4 5 6 7);
+    // with Uᵀ y = e (and e_fix) solved alongside, in place: y = e after the last step
+    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut perm, [&mut e, &mut f], floor); 0 1 2 3 4 5 6 7);
     // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[perm[i]][k], i > k
     let (mut wz, mut wa, mut wb) = ([0.0f64; N], [0.0f64; N], [0.0f64; N]);
     wz[m] = 1.0;
@@ -150,34 +148,45 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     true
 }
 
-/// Step k of the elimination: the pivot of column k (the largest |t[perm[i]][k]|, i ≥ k,
-/// picked by compares without branches), the swap of the permutation's entries (the rows
-/// stay where they are and keep their multipliers, stored below the diagonal as LAPACK's
-/// getrf), the multipliers and the update of the rows below. False when the pivot is below
-/// `floor` or not finite.
+/// Step k of the elimination: the pivot of column k (the largest |t[perm[i]][k]|, i ≥ k, the
+/// first of equals, by a tree of compares without branches), the swap of the permutation's
+/// entries (the rows stay where they are and keep their multipliers, stored below the
+/// diagonal as LAPACK's getrf), the multipliers and the update of the rows below. e (and
+/// e_fix) are updated as two more rows that are never pivots: their multipliers are the
+/// forward substitution of `Uᵀ y = e` (`y_k = (e_k − Σ_{c<k} U[c][k] y_c) / U[k][k]`, the
+/// same operations in the same order as the row-by-row substitution). False when the pivot is
+/// below `floor` or not finite.
 #[inline(always)]
-fn eliminate<const N: usize>(
+fn eliminate<const N: usize, const D: bool>(
     k: usize,
     t: &mut [[f64; N]; ROWS],
     perm: &mut [usize; ROWS],
-    dinv: &mut [f64; N],
+    ef: [&mut [f64; N]; 2],
     floor: f64,
 ) -> bool {
     let m = N - 1;
-    let (mut best, mut pk) = (t[perm[k] & 7][k].abs(), k);
-    for i in k + 1..N {
-        let v = t[perm[i] & 7][k].abs();
-        let better = v > best;
-        best = if better { v } else { best };
-        pk = if better { i } else { pk };
+    // candidates k..N as a tree: (value, position) pairs merged at strides 1, 2, 4
+    let (mut v, mut at) = ([0.0f64; ROWS], [0usize; ROWS]);
+    for i in k..N {
+        (v[i], at[i]) = (t[perm[i] & 7][k].abs(), i);
     }
+    for stride in [1, 2, 4] {
+        let mut i = k;
+        while i + stride < N {
+            let j = i + stride;
+            let better = v[j] > v[i];
+            v[i] = if better { v[j] } else { v[i] };
+            at[i] = if better { at[j] } else { at[i] };
+            i += 2 * stride;
+        }
+    }
+    let (best, pk) = (v[k], at[k]);
     if !(best > floor) || !best.is_finite() {
         return false;
     }
     perm.swap(k, pk & 7);
     let urow = t[perm[k] & 7];
     let inv = 1.0 / urow[k];
-    dinv[k] = inv;
     for i in k + 1..N {
         let row = &mut t[perm[i] & 7];
         let l = row[k] * inv;
@@ -186,30 +195,15 @@ fn eliminate<const N: usize>(
             row[c] -= l * urow[c];
         }
     }
-    true
-}
-
-/// Row k of `Uᵀ y = e` (and of `Uᵀ y_f = e_fix` with a drift), in place.
-#[inline(always)]
-fn forward<const N: usize, const D: bool>(
-    k: usize,
-    t: &[[f64; N]; ROWS],
-    perm: &[usize; ROWS],
-    dinv: &[f64; N],
-    e: &mut [f64; N],
-    f: &mut [f64; N],
-) -> bool {
-    let (mut se, mut sf) = (e[k], f[k]);
-    for c in 0..k {
-        let u = t[perm[c] & 7][k];
-        se -= u * e[c];
-        if D {
-            sf -= u * f[c];
+    for (r, row) in ef.into_iter().enumerate() {
+        if r == 1 && !D {
+            break;
         }
-    }
-    e[k] = se * dinv[k];
-    if D {
-        f[k] = sf * dinv[k];
+        let l = row[k] * inv;
+        row[k] = l;
+        for c in k + 1..m {
+            row[c] -= l * urow[c];
+        }
     }
     true
 }

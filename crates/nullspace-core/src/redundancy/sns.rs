@@ -1371,6 +1371,7 @@ fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize, drift: bool) -> 
 /// The body of [`closed_form_lp`] on slices of length n: `[a, b, z]`, the box `[lo_d, hi_d]`
 /// of δ, the lines' storage, δ out (the one-level path of [`SnsSolver::solve`] calls it on
 /// stack arrays).
+#[inline(always)]
 fn polygon_lp<const N: usize, const D: bool>(
     abz: [&[f64]; 3],
     box_d: [&[f64]; 2],
@@ -1442,32 +1443,31 @@ fn polygon_lp<const N: usize, const D: bool>(
         (0.0, 1.0)
     };
     // the walk ends on the interval of t at its s (the lines at s): no second pass
-    let (s, t_range) =
-        match largest_feasible_scale::<N>(&lines, n, s_min, s_max) {
-            Some(Some(found)) => (found.0.clamp(0.0, 1.0), Some((found.1, found.2))),
-            Some(None) => return None,
-            None => {
-                // the walk did not settle (ties, rounding): every pair of lines
-                for j in 0..n {
-                    let (lc, ld) = (lines.lc[j], lines.d[j]);
-                    if lc == f64::NEG_INFINITY {
+    let (s, t_range) = match largest_feasible_scale::<N>(&lines, n, s_min, s_max) {
+        Some(Some(found)) => (found.0.clamp(0.0, 1.0), Some((found.1, found.2))),
+        Some(None) => return None,
+        None => {
+            // the walk did not settle (ties, rounding): every pair of lines
+            for j in 0..n {
+                let (lc, ld) = (lines.lc[j], lines.d[j]);
+                if lc == f64::NEG_INFINITY {
+                    continue;
+                }
+                for k in 0..n {
+                    let uc = lines.uc[k];
+                    if k == j || uc == f64::INFINITY {
                         continue;
                     }
-                    for k in 0..n {
-                        let uc = lines.uc[k];
-                        if k == j || uc == f64::INFINITY {
-                            continue;
-                        }
-                        add_s_bound(uc - lc, lines.d[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
-                    }
+                    add_s_bound(uc - lc, lines.d[k] - ld, &mut s_lo, &mut s_hi, &mut ok);
                 }
-                let (lo, hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
-                if !ok || !(hi >= lo - 1e-12) || !(hi >= -1e-12) {
-                    return None;
-                }
-                (hi.clamp(0.0, 1.0), None)
             }
-        };
+            let (lo, hi) = (s_lo.0 / s_lo.1, s_hi.0 / s_hi.1);
+            if !ok || !(hi >= lo - 1e-12) || !(hi >= -1e-12) {
+                return None;
+            }
+            (hi.clamp(0.0, 1.0), None)
+        }
+    };
     // t: the interval the box leaves at s, the point closest to 0
     let (t_lo, t_hi) = t_range.unwrap_or_else(|| {
         let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
@@ -1522,23 +1522,48 @@ fn largest_feasible_scale<const N: usize>(
     let n = dim::<N>(n);
     let (lc, uc, d) = (&lines.lc[..n], &lines.uc[..n], &lines.d[..n]);
     let mut s = s_hi;
+    // n ≤ 8 (every fixed-size copy): the lines at s in arrays of 8, their max and min by a
+    // tree (max and min are exact: the same values as a scan), the active lines (the first
+    // index attaining each, as a scan picks it) looked up only when s has to move
+    let small = n <= 8;
     for _ in 0..2 * n + 2 {
-        let (mut lower, mut jl) = (f64::NEG_INFINITY, n);
-        let (mut upper, mut ku) = (f64::INFINITY, n);
-        for j in 0..n {
-            let l = lc[j] + d[j] * s;
-            if l > lower {
-                (lower, jl) = (l, j);
+        let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
+        if small {
+            let (mut l8, mut u8) = ([f64::NEG_INFINITY; 8], [f64::INFINITY; 8]);
+            for j in 0..n.min(8) {
+                l8[j] = lc[j] + d[j] * s;
+                u8[j] = uc[j] + d[j] * s;
             }
-            let u = uc[j] + d[j] * s;
-            if u < upper {
-                (upper, ku) = (u, j);
+            for half in [4, 2, 1] {
+                for i in 0..half {
+                    l8[i] = if l8[i + half] > l8[i] {
+                        l8[i + half]
+                    } else {
+                        l8[i]
+                    };
+                    u8[i] = if u8[i + half] < u8[i] {
+                        u8[i + half]
+                    } else {
+                        u8[i]
+                    };
+                }
+            }
+            (lower, upper) = (l8[0], u8[0]);
+        } else {
+            for j in 0..n {
+                let l = lc[j] + d[j] * s;
+                lower = if l > lower { l } else { lower };
+                let u = uc[j] + d[j] * s;
+                upper = if u < upper { u } else { upper };
             }
         }
         let room = upper - lower;
         if room >= -1e-12 * (1.0 + lower.abs().min(upper.abs())) || room.is_nan() {
             return (!room.is_nan()).then_some(Some((s, lower, upper)));
         }
+        // the active pair: the first line attaining each bound (recomputed: the same values)
+        let jl = (0..n).find(|&j| lc[j] + d[j] * s == lower).unwrap_or(n);
+        let ku = (0..n).find(|&j| uc[j] + d[j] * s == upper).unwrap_or(n);
         let (Some(&uc), Some(&ud), Some(&lc), Some(&ld)) =
             (uc.get(ku), d.get(ku), lc.get(jl), d.get(jl))
         else {

@@ -61,7 +61,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
         return false;
     };
     // q0 = 0 (a box around 0, every sns_ik problem): J q0 = +0 exactly, skipped
-    let q_zero = !q0.iter().fold(false, |any, &v| any | (v != 0.0));
+    let q_zero = q0.iter().all(|&v| v == 0.0);
     // t[perm[i]] = column of joint i of J (entries 0..m), rows reached through `perm`
     let mut t = [[0.0f64; N]; ROWS];
     let (mut e, mut f) = ([0.0f64; N], [0.0f64; N]);

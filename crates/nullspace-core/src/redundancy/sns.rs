@@ -68,7 +68,10 @@
 //! `b = J_1⁺ e_fix` in one pass, and the lower levels keep W as the complement of z (its rows
 //! are written, by a Householder reflection, only when a lower level needs the simplex).
 //! A pivot below `10⁻⁷ max |J_ij|` sends the level to the general path. The closed-form LP
-//! takes the interval of t at the optimal s from its last Newton step (no second pass).
+//! builds its lines in one branch-free pass (min and max of the two bounds over z_j; a joint
+//! with z_j = 0 redoes it joint by joint), takes the max and min of the lines at s by a tree,
+//! looks the active pair up only when s has to move, and takes the interval of t at the
+//! optimal s from its last Newton step (no second pass).
 //! A joint found at a bound (to 10⁻¹² relative) is set to that bound exactly. Nothing is kept from one solve to the next, so
 //! a solver reused for a sequence of problems ("warm") gives exactly the answer of a fresh
 //! one.

@@ -9,10 +9,14 @@
 //! minimum norm:       a = x − (zᵀx) z = J⁺ e    (J⁺ e is the solution orthogonal to z)
 //! ```
 //!
-//! and the same for the drift's `e_fix` (b = J⁺ e_fix). One pass gives z, a and b; the
-//! rows' reciprocal pivots are kept from the elimination for the substitutions, so the whole
-//! level costs n − 1 divisions and one square root. N is the joint count at compile time:
-//! every loop has a constant trip count, so it unrolls and its bounds checks go.
+//! and the same for the drift's `e_fix` (b = J⁺ e_fix). One pass gives z, a and b: e (and
+//! e_fix) are eliminated as two more rows that are never pivots, which is the forward
+//! substitution `Uᵀ y = e` with the same operations in the same order; the pivoting swaps the
+//! entries of an index permutation, not the rows (each row is reached through it), and the
+//! pivot is picked by a tree of compares (the first of equal candidates, as a scan). The whole
+//! level costs n − 1 divisions and one square root; `J q0` is skipped when q0 = 0 (it is +0
+//! exactly). N is the joint count at compile time: every loop has a constant trip count, so
+//! it unrolls and its bounds checks go.
 
 /// Relative size (to the largest |J_ij|) below which a pivot sends the level to the
 /// general path (a rank-deficient or ill-conditioned J).

@@ -9,62 +9,100 @@
 //! minimum norm:       a = x − (zᵀx) z = J⁺ e    (J⁺ e is the solution orthogonal to z)
 //! ```
 //!
-//! and the same for the drift's `e_fix` (b = J⁺ e_fix). One pass gives z, a and b; the
-//! rows' reciprocal pivots are kept from the elimination for the substitutions, so the whole
-//! level costs n − 1 divisions and one square root. N is the joint count at compile time:
-//! every loop has a constant trip count, so it unrolls and its bounds checks go.
+//! and the same for the drift's `e_fix` (b = J⁺ e_fix). One pass gives z, a and b: e (and
+//! e_fix) are eliminated as two more rows that are never pivots, which is the forward
+//! substitution `Uᵀ y = e` with the same operations in the same order; the pivoting swaps the
+//! entries of an index permutation, not the rows (each row is reached through it), and the
+//! pivot is picked by a tree of compares (the first of equal candidates, as a scan). The whole
+//! level costs n − 1 divisions and one square root; `J q0` is skipped when q0 = 0 (it is +0
+//! exactly). N is the joint count at compile time: every loop has a constant trip count, so
+//! it unrolls and its bounds checks go.
 
 /// Relative size (to the largest |J_ij|) below which a pivot sends the level to the
 /// general path (a rank-deficient or ill-conditioned J).
 pub(super) const PIVOT_FLOOR: f64 = 1e-7;
 
-/// What [`factor_and_solve`] gives: the unit null vector z of J, `a = J⁺ e` and
-/// `b = J⁺ e_fix` (zero without a drift).
-pub(super) struct OneFreedom<const N: usize> {
-    pub z: [f64; N],
-    pub a: [f64; N],
-    pub b: [f64; N],
+/// Rows of the working arrays: N ≤ 8 joints, the rows reached through a permutation and
+/// `& 7` (no bounds check, no `% N`): the pivoting swaps indices, not rows.
+const ROWS: usize = 8;
+
+/// What [`factor_and_solve`] gives, in the first N entries: the unit null vector z of J,
+/// `a = J⁺ e` and `b = J⁺ e_fix` (zero without a drift).
+pub(super) struct OneFreedom {
+    pub z: [f64; ROWS],
+    pub a: [f64; ROWS],
+    pub b: [f64; ROWS],
+}
+
+impl OneFreedom {
+    /// All zero.
+    pub(super) fn new() -> Self {
+        OneFreedom {
+            z: [0.0; ROWS],
+            a: [0.0; ROWS],
+            b: [0.0; ROWS],
+        }
+    }
 }
 
 /// The first level `J δ = s e + e_fix` with J of N − 1 rows (row-major in `jk`), `e = ẋ − J q0`
 /// without a drift (`e_fix = 0`), `e = ẋ`, `e_fix = −d − J q0` with one (`D` = a drift is
-/// given in `drift`). None when a pivot is below [`PIVOT_FLOOR`] or not finite, or a slice is
-/// too short.
+/// given in `drift`), into `out`. False when a pivot is below [`PIVOT_FLOOR`] or not finite,
+/// N is not in 2..=8, or a slice is too short (`out` is then not to be read).
+#[inline(always)]
 pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     jk: &[f64],
     xk: &[f64],
     drift: &[f64],
     q0: &[f64],
-) -> Option<OneFreedom<N>> {
+    out: &mut OneFreedom,
+) -> bool {
+    if !(2..=ROWS).contains(&N) {
+        return false;
+    }
     let m = N - 1;
-    let q0: &[f64; N] = q0.get(..N)?.try_into().ok()?;
-    // t[i] = column i of J (joint i), entries 0..m; the last entry is unused
-    let mut t = [[0.0f64; N]; N];
+    let Some(q0) = q0.get(..N) else {
+        return false;
+    };
+    // q0 = 0 (a box around 0, every sns_ik problem): J q0 = +0 exactly, skipped
+    let q_zero = q0.iter().all(|&v| v == 0.0);
+    // t[perm[i]] = column of joint i of J (entries 0..m), rows reached through `perm`
+    let mut t = [[0.0f64; N]; ROWS];
     let (mut e, mut f) = ([0.0f64; N], [0.0f64; N]);
     let mut big = [0.0f64; N];
     for i in 0..m {
-        let row: &[f64; N] = jk.get(i * N..(i + 1) * N)?.try_into().ok()?;
-        let mut jq = 0.0;
+        let Some(row) = jk.get(i * N..(i + 1) * N) else {
+            return false;
+        };
+        let (Some(&x), Some(&d)) = (xk.get(i), if D { drift.get(i) } else { Some(&0.0) }) else {
+            return false;
+        };
         for j in 0..N {
             t[j][i] = row[j];
             // a compare, not f64::max (finite input: no NaN to propagate)
             let v = row[j].abs();
             big[j] = if v > big[j] { v } else { big[j] };
-            jq += row[j] * q0[j];
         }
-        let x = *xk.get(i)?;
+        let jq = if q_zero {
+            0.0
+        } else {
+            let mut jq = 0.0;
+            for j in 0..N {
+                jq += row[j] * q0[j];
+            }
+            jq
+        };
         if D {
-            (e[i], f[i]) = (x, -*drift.get(i)? - jq);
+            (e[i], f[i]) = (x, -d - jq);
         } else {
             e[i] = x - jq;
         }
     }
     let big = big.iter().fold(0.0f64, |b, &v| if v > b { v } else { b });
-    let mut perm = [0usize; N];
+    let mut perm = [0usize; ROWS];
     for (c, p) in perm.iter_mut().enumerate() {
         *p = c;
     }
-    let mut dinv = [0.0f64; N];
     let floor = PIVOT_FLOOR * big;
     // each step with its column k a literal, so that every loop inside has a constant trip
     // count and unrolls (the steps beyond m fold away)
@@ -73,30 +111,27 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             $( if $lit < m {
                 let $k: usize = $lit;
                 if !$body {
-                    return None;
+                    return false;
                 }
             } )*
         };
     }
-    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut perm, &mut dinv, floor); 0 1 2 3 4 5 6 7);
-    // Uᵀ y = e (and e_fix), forward; U[c][k] = t[c][k], c ≤ k
-    unrolled!(k => forward::<N, D>(k, &t, &dinv, &mut e, &mut f); 0 1 2 3 4 5 6 7);
-    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[i][k], i > k
+    // with Uᵀ y = e (and e_fix) solved alongside, in place: y = e after the last step
+    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut perm, [&mut e, &mut f], floor); 0 1 2 3 4 5 6 7);
+    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[perm[i]][k], i > k
     let (mut wz, mut wa, mut wb) = ([0.0f64; N], [0.0f64; N], [0.0f64; N]);
     wz[m] = 1.0;
     let mut w = [&mut wz, &mut wa, &mut wb];
-    unrolled!(k => backward::<N, D>(k, &t, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
-    let mut out = OneFreedom {
-        z: [0.0; N],
-        a: [0.0; N],
-        b: [0.0; N],
-    };
+    unrolled!(k => backward::<N, D>(k, &t, &perm, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
     for c in 0..N {
-        let j = perm[c] % N;
-        (out.z[j], out.a[j], out.b[j]) = (wz[c], wa[c], wb[c]);
+        let j = perm[c] & 7;
+        (out.z[j], out.a[j]) = (wz[c], wa[c]);
+        if D {
+            out.b[j] = wb[c];
+        }
     }
     let mut nz = 0.0;
-    for v in &out.z {
+    for v in &out.z[..N] {
         nz += v * v;
     }
     let inv = 1.0 / nz.sqrt();
@@ -104,7 +139,9 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     for j in 0..N {
         out.z[j] *= inv;
         ca += out.z[j] * out.a[j];
-        cb += out.z[j] * out.b[j];
+        if D {
+            cb += out.z[j] * out.b[j];
+        }
     }
     for j in 0..N {
         out.a[j] -= ca * out.z[j];
@@ -112,38 +149,60 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             out.b[j] -= cb * out.z[j];
         }
     }
-    Some(out)
+    true
 }
 
-/// Step k of the elimination: the pivot of column k (the largest |t[i][k]|, i ≥ k, picked by
-/// compares without branches), the row swap (rows move with their multipliers, stored below
-/// the diagonal, as LAPACK's getrf), the multipliers and the update of the rows below. False
-/// when the pivot is below `floor` or not finite.
+/// Step k of the elimination: the pivot of column k (the largest |t[perm[i]][k]|, i ≥ k, the
+/// first of equals, by a tree of compares without branches), the swap of the permutation's
+/// entries (the rows stay where they are and keep their multipliers, stored below the
+/// diagonal as LAPACK's getrf), the multipliers and the update of the rows below. e (and
+/// e_fix) are updated as two more rows that are never pivots: their multipliers are the
+/// forward substitution of `Uᵀ y = e` (`y_k = (e_k − Σ_{c<k} U[c][k] y_c) / U[k][k]`, the
+/// same operations in the same order as the row-by-row substitution). False when the pivot is
+/// below `floor` or not finite.
 #[inline(always)]
 fn eliminate<const N: usize, const D: bool>(
     k: usize,
-    t: &mut [[f64; N]; N],
-    perm: &mut [usize; N],
-    dinv: &mut [f64; N],
+    t: &mut [[f64; N]; ROWS],
+    perm: &mut [usize; ROWS],
+    ef: [&mut [f64; N]; 2],
     floor: f64,
 ) -> bool {
     let m = N - 1;
-    let (mut best, mut pk) = (t[k][k].abs(), k);
-    for i in k + 1..N {
-        let v = t[i][k].abs();
-        let better = v > best;
-        best = if better { v } else { best };
-        pk = if better { i } else { pk };
+    // candidates k..N as a tree: (value, position) pairs merged at strides 1, 2, 4
+    let (mut v, mut at) = ([0.0f64; ROWS], [0usize; ROWS]);
+    for i in k..N {
+        (v[i], at[i]) = (t[perm[i] & 7][k].abs(), i);
     }
+    for stride in [1, 2, 4] {
+        let mut i = k;
+        while i + stride < N {
+            let j = i + stride;
+            let better = v[j] > v[i];
+            v[i] = if better { v[j] } else { v[i] };
+            at[i] = if better { at[j] } else { at[i] };
+            i += 2 * stride;
+        }
+    }
+    let (best, pk) = (v[k], at[k]);
     if !(best > floor) || !best.is_finite() {
         return false;
     }
-    t.swap(k, pk);
-    perm.swap(k, pk);
-    let urow = t[k];
+    perm.swap(k, pk & 7);
+    let urow = t[perm[k] & 7];
     let inv = 1.0 / urow[k];
-    dinv[k] = inv;
-    for row in t.iter_mut().skip(k + 1) {
+    for i in k + 1..N {
+        let row = &mut t[perm[i] & 7];
+        let l = row[k] * inv;
+        row[k] = l;
+        for c in k + 1..m {
+            row[c] -= l * urow[c];
+        }
+    }
+    for (r, row) in ef.into_iter().enumerate() {
+        if r == 1 && !D {
+            break;
+        }
         let l = row[k] * inv;
         row[k] = l;
         for c in k + 1..m {
@@ -153,44 +212,21 @@ fn eliminate<const N: usize, const D: bool>(
     true
 }
 
-/// Row k of `Uᵀ y = e` (and of `Uᵀ y_f = e_fix` with a drift), in place.
-#[inline(always)]
-fn forward<const N: usize, const D: bool>(
-    k: usize,
-    t: &[[f64; N]; N],
-    dinv: &[f64; N],
-    e: &mut [f64; N],
-    f: &mut [f64; N],
-) -> bool {
-    let (mut se, mut sf) = (e[k], f[k]);
-    for c in 0..k {
-        let u = t[c][k];
-        se -= u * e[c];
-        if D {
-            sf -= u * f[c];
-        }
-    }
-    e[k] = se * dinv[k];
-    if D {
-        f[k] = sf * dinv[k];
-    }
-    true
-}
-
 /// Row k of `Lᵀ w = 0` (w_m = 1), `Lᵀ w = y` and, with a drift, `Lᵀ w = y_f` (w_m = 0),
 /// backward, into `w = [w_z, w_a, w_b]`.
 #[inline(always)]
 fn backward<const N: usize, const D: bool>(
     k: usize,
-    t: &[[f64; N]; N],
+    t: &[[f64; N]; ROWS],
+    perm: &[usize; ROWS],
     e: &[f64; N],
     f: &[f64; N],
     w: &mut [&mut [f64; N]; 3],
 ) -> bool {
     let m = N - 1;
-    let (mut sz, mut sa, mut sb) = (-t[m][k], e[k], f[k]);
+    let (mut sz, mut sa, mut sb) = (-t[perm[m] & 7][k], e[k], f[k]);
     for i in k + 1..m {
-        let l = t[i][k];
+        let l = t[perm[i] & 7][k];
         sz -= l * w[0][i];
         sa -= l * w[1][i];
         if D {

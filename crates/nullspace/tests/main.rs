@@ -12,6 +12,7 @@ mod derive_trust;
 mod dynamics;
 mod errors;
 mod features;
+mod ffdyn7;
 mod floating;
 mod hostile_input;
 mod hqp;

@@ -15,15 +15,18 @@
 //! The forward pass fills the upper triangle (k ≥ b) as Pinocchio does; the lower triangle is
 //! then copied from it. `B⁻¹` is zero between two subtrees of the (fixed) root, so each body
 //! works on the columns of its root subtree only. A multi-DoF joint (`k` columns) does the
-//! same with blocks: `D⁻¹ = L⁻ᵀ L⁻¹` from the Cholesky factor `L` of its `k × k` block, and
-//! `D⁻¹ Uᵀ = L⁻ᵀ Wᵀ` with `W = U L⁻ᵀ` (as in `aba.rs`); the 1-DoF joints of such a model
-//! keep the scalar form. With a non-identity coordinate map `B_q⁻¹` is computed from the
+//! same with blocks: `D⁻¹` (`k × k`) from the Cholesky factor `L` of its block (`L⁻ᵀ L⁻¹`
+//! applied to the unit vectors), then the `k × 6` gains `D⁻¹ Sᵀ` (backward) and `D⁻¹ Uᵀ`
+//! (forward) once per joint, so that each column costs one `k × 6` product; the 1-DoF joints
+//! of such a model keep the scalar form. The rows `P_b`, `A_b` and the rows of `B⁻¹` are
+//! stored along the columns `k` (see [`minv_recursive`]), so that the per-column loops are
+//! contiguous and vectorise. With a non-identity coordinate map `B_q⁻¹` is computed from the
 //! Cholesky factor of `B_q` (O(n³)).
 
 use super::aba::{back_substitute, block_factor, rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
 use super::{
-    AbaWork, CoordinateWork, MinvWork, Workspace, check_output, factor_mass_matrix, pivot_ok,
+    AbaWork, CoordinateWork, MinvWork, Workspace, check_output_slice, factor_mass_matrix, pivot_ok,
     prepare, singular_joint,
 };
 use crate::Result;
@@ -59,20 +62,8 @@ use nalgebra::DMatrix;
 pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     data.check_model(model)?;
     prepare(model, data, q, true)?;
-    if model.coordinates.identity && !model.is_euclidean() {
-        minv_blocks(model, &mut data.dynamics)?;
-    } else if model.coordinates.identity {
-        let ws = &mut data.dynamics;
-        minv_theta(model, ws)?;
-        let m = &mut ws.minverse;
-        let n = m.nrows();
-        let d = m.as_mut_slice();
-        // the lower triangle within each root subtree's block (the rest is a structural zero)
-        for c in 0..n {
-            for r in c + 1..ws.root_dof_end[c + 1] {
-                d[c * n + r] = d[r * n + c];
-            }
-        }
+    if model.coordinates.identity {
+        minv_recursive(model, &mut data.dynamics)?;
     } else {
         super::crba::mass_matrix_q_placed(model, data);
         let ws = &mut data.dynamics;
@@ -92,46 +83,273 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
         }
     }
     let ws = &data.dynamics;
-    check_output("minverse", ws.minverse.as_slice())?;
+    check_output_slice("minverse", ws.minverse.as_slice())?;
     Ok(&ws.minverse)
 }
 
-/// The recursive algorithm (identity map): fills the upper triangle of `minverse`
-/// (column-major `d[k·n + i]` is row i, column k).
-fn minv_theta(model: &Model, ws: &mut Workspace) -> Result<()> {
-    let n = model.n_joints();
+/// The recursive algorithm (identity map), joint by joint: the scalar form of the module
+/// docs for 1-DoF joints, the block form for the others; writes the whole of `minverse`.
+///
+/// Layout: the bias forces `P_b` (backward) and then accelerations `A_b` (forward) of body
+/// `b` are six rows of `n` numbers, row `r` of body `b` at `minv_rows[(6b + r) n..]`, and row
+/// `i` of `B⁻¹` (columns `k ≥ i`) is column `i` of `minverse`'s storage; so every inner loop
+/// runs along contiguous columns `k` (and vectorises). `P_b` over the columns of `b`'s
+/// subtree past its own is written (not added) by the one child whose subtree holds the
+/// column, and nothing else is read: no zeroing is needed.
+fn minv_recursive(model: &Model, ws: &mut Workspace) -> Result<()> {
     let nb = model.n_bodies();
     for b in 1..nb {
         ws.aba.articulated[b] = seed(&ws.inertia[b]);
-        // the children's sums over the subtree's columns start at zero; nothing else is read
-        let (i, end) = (b - 1, ws.subtree_end[b] - 1);
-        ws.minv.minv_cols[b * n + i..b * n + end]
-            .iter_mut()
-            .for_each(|x| *x = Force::zero());
     }
     for b in (1..nb).rev() {
-        let end = ws.subtree_end[b] - 1; // joint indices b - 1..end
-        scalar_backward(model, ws, b, b - 1, end)?;
+        let joint = &model.joints[b - 1];
+        match joint.model.nv() {
+            1 => scalar_backward(model, ws, b)?,
+            2 => block_backward::<2>(model, ws, b)?,
+            3 => block_backward::<3>(model, ws, b)?,
+            4 => block_backward::<4>(model, ws, b)?,
+            5 => block_backward::<5>(model, ws, b)?,
+            // every joint kind has at most six degrees of freedom
+            _ => block_backward::<6>(model, ws, b)?,
+        }
     }
-    // forward: minv_cols[b] now holds accelerations (stored as the 6 numbers of a Force),
-    // over the columns of b's root subtree (B⁻¹ is zero between two subtrees of the root)
     for b in 1..nb {
-        scalar_forward(model, ws, b, b - 1);
+        match model.joints[b - 1].model.nv() {
+            1 => scalar_forward(model, ws, b),
+            2 => block_forward::<2>(model, ws, b),
+            3 => block_forward::<3>(model, ws, b),
+            4 => block_forward::<4>(model, ws, b),
+            5 => block_forward::<5>(model, ws, b),
+            _ => block_forward::<6>(model, ws, b),
+        }
     }
+    mirror_rows(model, ws);
     Ok(())
+}
+
+/// Row `i` of `B⁻¹` (columns `k ≥ i` of the root subtree) is column `i` of the storage: the
+/// other triangle from it, within each root subtree (the rest is a structural zero).
+fn mirror_rows(model: &Model, ws: &mut Workspace) {
+    let n = model.nv();
+    let d = ws.minverse.as_mut_slice();
+    for (j, joint) in model.joints.iter().enumerate() {
+        let re = ws.root_dof_end[j + 1];
+        for i in joint.idx_v..joint.idx_v + joint.model.nv() {
+            let (lo, hi) = d.split_at_mut((i + 1) * n);
+            let src = &lo[i * n + i + 1..i * n + re.max(i + 1)];
+            for (col, &x) in hi.chunks_exact_mut(n).zip(src) {
+                if let Some(e) = col.get_mut(i) {
+                    *e = x;
+                }
+            }
+        }
+    }
+}
+
+/// The six rows of a body's block (`6 n` numbers), columns `lo..hi`.
+#[inline(always)]
+fn rows6(x: &[f64], n: usize, lo: usize, hi: usize) -> [&[f64]; 6] {
+    let r = |k: usize| x.get(k * n + lo..k * n + hi).unwrap_or_default();
+    [r(0), r(1), r(2), r(3), r(4), r(5)]
+}
+
+/// [`rows6`], mutable (empty rows if the block is short, which it never is).
+#[inline(always)]
+fn rows6_mut(x: &mut [f64], n: usize, lo: usize, hi: usize) -> [&mut [f64]; 6] {
+    let mut it = x.chunks_exact_mut(n.max(1));
+    let mut r = || {
+        it.next()
+            .and_then(|row| row.get_mut(lo..hi))
+            .unwrap_or_default()
+    };
+    [r(), r(), r(), r(), r(), r()]
+}
+
+/// `K` consecutive rows `c0..c0 + K` of `B⁻¹` (columns of the storage), columns `lo..hi`.
+#[inline(always)]
+fn rows_k_mut<const K: usize>(
+    d: &mut [f64],
+    n: usize,
+    c0: usize,
+    lo: usize,
+    hi: usize,
+) -> [&mut [f64]; K] {
+    let mut it = d
+        .get_mut(c0 * n..(c0 + K) * n)
+        .unwrap_or_default()
+        .chunks_exact_mut(n.max(1));
+    std::array::from_fn(|_| {
+        it.next()
+            .and_then(|row| row.get_mut(lo..hi))
+            .unwrap_or_default()
+    })
+}
+
+/// The blocks of body `b` (six rows, mutable) and of its parent `p < b` (six rows).
+#[inline(always)]
+fn body_and_parent(buf: &mut [f64], n: usize, b: usize, p: usize) -> (&mut [f64], &mut [f64]) {
+    let (lo, hi) = buf.split_at_mut(6 * b * n);
+    (&mut hi[..6 * n], &mut lo[6 * p * n..6 * (p + 1) * n])
+}
+
+/// `s · x` for a motion `s` and a force `x`, both as six numbers, in the order of
+/// [`crate::spatial::Motion::dot`] (`lin·lin + ang·ang`).
+#[inline(always)]
+fn dot6(s: &[f64; 6], x: &[f64; 6]) -> f64 {
+    (s[0] * x[0] + s[1] * x[1] + s[2] * x[2]) + (s[3] * x[3] + s[4] * x[4] + s[5] * x[5])
+}
+
+#[inline(always)]
+fn six(m: &crate::spatial::Motion) -> [f64; 6] {
+    [m.lin.x, m.lin.y, m.lin.z, m.ang.x, m.ang.y, m.ang.z]
+}
+
+#[inline(always)]
+fn six_f(f: &Force) -> [f64; 6] {
+    [f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z]
+}
+
+// The column kernels of the 1-DoF passes. Each row is its own slice argument, so that the
+// compiler knows they do not overlap (and vectorises along the columns without run-time
+// overlap checks); every slice is cut to the length of `row` first (no bounds checks).
+
+/// Backward, root child: `row_k = −(s · P_k) / D`.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn backward_root_cols(
+    s: &[f64; 6],
+    di: f64,
+    row: &mut [f64],
+    p0: &[f64],
+    p1: &[f64],
+    p2: &[f64],
+    p3: &[f64],
+    p4: &[f64],
+    p5: &[f64],
+) {
+    let len = row.len();
+    let (p0, p1, p2, p3, p4, p5) = (
+        &p0[..len],
+        &p1[..len],
+        &p2[..len],
+        &p3[..len],
+        &p4[..len],
+        &p5[..len],
+    );
+    for k in 0..len {
+        let x = [p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]];
+        row[k] = -dot6(s, &x) * di;
+    }
+}
+
+/// Backward: `row_k = −(s · P_k) / D`, then the parent's `P_k = P_b,k + U row_k`.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn backward_cols(
+    (s, u, di): (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    [p0, p1, p2, p3, p4, p5]: [&[f64]; 6],
+    q0: &mut [f64],
+    q1: &mut [f64],
+    q2: &mut [f64],
+    q3: &mut [f64],
+    q4: &mut [f64],
+    q5: &mut [f64],
+) {
+    let len = row.len();
+    let (p0, p1, p2, p3, p4, p5) = (
+        &p0[..len],
+        &p1[..len],
+        &p2[..len],
+        &p3[..len],
+        &p4[..len],
+        &p5[..len],
+    );
+    let (q0, q1, q2) = (&mut q0[..len], &mut q1[..len], &mut q2[..len]);
+    let (q3, q4, q5) = (&mut q3[..len], &mut q4[..len], &mut q5[..len]);
+    for k in 0..len {
+        let x = [p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]];
+        let m = -dot6(s, &x) * di;
+        row[k] = m;
+        q0[k] = x[0] + u[0] * m;
+        q1[k] = x[1] + u[1] * m;
+        q2[k] = x[2] + u[2] * m;
+        q3[k] = x[3] + u[3] * m;
+        q4[k] = x[4] + u[4] * m;
+        q5[k] = x[5] + u[5] * m;
+    }
+}
+
+/// Forward, root child: `A_b,k = s row_k`.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn forward_root_cols(
+    s: &[f64; 6],
+    row: &[f64],
+    a0: &mut [f64],
+    a1: &mut [f64],
+    a2: &mut [f64],
+    a3: &mut [f64],
+    a4: &mut [f64],
+    a5: &mut [f64],
+) {
+    let len = row.len();
+    let (a0, a1, a2) = (&mut a0[..len], &mut a1[..len], &mut a2[..len]);
+    let (a3, a4, a5) = (&mut a3[..len], &mut a4[..len], &mut a5[..len]);
+    for k in 0..len {
+        let m = row[k];
+        a0[k] = s[0] * m;
+        a1[k] = s[1] * m;
+        a2[k] = s[2] * m;
+        a3[k] = s[3] * m;
+        a4[k] = s[4] * m;
+        a5[k] = s[5] * m;
+    }
+}
+
+/// Forward: `row_k −= (U · A_p,k) / D`, then `A_b,k = A_p,k + s row_k`.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn forward_cols(
+    (s, u, di): (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    [p0, p1, p2, p3, p4, p5]: [&[f64]; 6],
+    a0: &mut [f64],
+    a1: &mut [f64],
+    a2: &mut [f64],
+    a3: &mut [f64],
+    a4: &mut [f64],
+    a5: &mut [f64],
+) {
+    let len = row.len();
+    let (p0, p1, p2, p3, p4, p5) = (
+        &p0[..len],
+        &p1[..len],
+        &p2[..len],
+        &p3[..len],
+        &p4[..len],
+        &p5[..len],
+    );
+    let (a0, a1, a2) = (&mut a0[..len], &mut a1[..len], &mut a2[..len]);
+    let (a3, a4, a5) = (&mut a3[..len], &mut a4[..len], &mut a5[..len]);
+    for k in 0..len {
+        let x = [p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]];
+        let m = row[k] - dot6(u, &x) * di;
+        row[k] = m;
+        a0[k] = x[0] + s[0] * m;
+        a1[k] = x[1] + s[1] * m;
+        a2[k] = x[2] + s[2] * m;
+        a3[k] = x[3] + s[3] * m;
+        a4[k] = x[4] + s[4] * m;
+        a5[k] = x[5] + s[5] * m;
+    }
 }
 
 /// The backward pass of the module docs for body `b` on a 1-DoF joint (velocity column `i`,
 /// its subtree's columns `i..end`): row `i` of `B⁻¹` over the subtree (zero up to the end of
 /// the root subtree), `U_b`, `D_b⁻¹`, and `I^a`, `P` onto the parent.
 #[inline(always)]
-fn scalar_backward(
-    model: &Model,
-    ws: &mut Workspace,
-    b: usize,
-    i: usize,
-    end: usize,
-) -> Result<()> {
+fn scalar_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
     let Workspace {
         s,
@@ -142,13 +360,15 @@ fn scalar_backward(
                 d_inv,
                 ..
             },
-        minv: MinvWork { minv_cols },
+        minv: MinvWork { minv_rows, .. },
         minverse,
+        dof_end,
         root_dof_end,
         ..
     } = ws;
-    let m = minverse.as_mut_slice();
     let joint = &model.joints[b - 1];
+    let i = joint.idx_v;
+    let (end, re) = (dof_end[b], root_dof_end[b]);
     let sb = s[i];
     let ia = &articulated[b];
     let ub = mat6_apply(ia, &sb);
@@ -159,26 +379,41 @@ fn scalar_backward(
     let di = 1.0 / d;
     u[b] = ub;
     d_inv[b] = di;
-    m[i * n + i] = di;
-    for k in i + 1..end {
-        m[k * n + i] = -sb.dot(&minv_cols[b * n + k]) * di;
-    }
+    let (s6, u6) = (six(&sb), six_f(&ub));
+    let row = &mut minverse.as_mut_slice()[i * n..(i + 1) * n];
+    row[i] = di;
     // zero up to the end of the root subtree: the forward pass subtracts from these
-    for k in end..root_dof_end[b] {
-        m[k * n + i] = 0.0;
-    }
+    row[end..re].iter_mut().for_each(|e| *e = 0.0);
+    let row = &mut row[i + 1..end];
     let p = joint.parent;
-    if p > 0 {
-        let mut ia = articulated[b];
-        let u6: [f64; 6] = ub.to6().into();
-        rank_one_down(&mut ia, &u6, di);
-        articulated[p] += ia;
-        for k in i..end {
-            let mk = m[k * n + i];
-            let add = minv_cols[b * n + k].add_scaled(&ub, mk);
-            minv_cols[p * n + k] = minv_cols[p * n + k].add(&add);
+    let (pb, pp) = body_and_parent(minv_rows, n, b, p);
+    let [p0, p1, p2, p3, p4, p5] = rows6(pb, n, i + 1, end);
+    if p == 0 {
+        backward_root_cols(&s6, di, row, p0, p1, p2, p3, p4, p5);
+        return Ok(());
+    }
+    let mut ia = articulated[b];
+    rank_one_down(&mut ia, &u6, di);
+    articulated[p] += ia;
+    let mut q = rows6_mut(pp, n, i, end);
+    // column i: P_b is zero there (no child has it)
+    for (r, qr) in q.iter_mut().enumerate() {
+        if let Some(e) = qr.first_mut() {
+            *e = u6[r] * di;
         }
     }
+    let [q0, q1, q2, q3, q4, q5] = q.map(|r| r.get_mut(1..).unwrap_or_default());
+    backward_cols(
+        (&s6, &u6, di),
+        row,
+        [p0, p1, p2, p3, p4, p5],
+        q0,
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    );
     Ok(())
 }
 
@@ -186,44 +421,42 @@ fn scalar_backward(
 /// row `i` of `B⁻¹` from the parent's accelerations, then `b`'s accelerations, over the
 /// columns of `b`'s root subtree.
 #[inline(always)]
-fn scalar_forward(model: &Model, ws: &mut Workspace, b: usize, i: usize) {
+fn scalar_forward(model: &Model, ws: &mut Workspace, b: usize) {
     let n = model.nv();
     let Workspace {
         s,
         aba: AbaWork { u, d_inv, .. },
-        minv: MinvWork { minv_cols },
+        minv: MinvWork { minv_rows, .. },
         minverse,
         root_dof_end,
         ..
     } = ws;
-    let m = minverse.as_mut_slice();
-    let p = model.joints[b - 1].parent;
-    let sb = s[i];
-    let n_root = root_dof_end[b];
-    if p > 0 {
-        let ub = u[b];
-        let di = d_inv[b];
-        for k in i..n_root {
-            let ap = &minv_cols[p * n + k];
-            m[k * n + i] -= (ub.lin.dot(&ap.lin) + ub.ang.dot(&ap.ang)) * di;
-        }
-        for k in i + 1..n_root {
-            let mk = m[k * n + i];
-            let ap = minv_cols[p * n + k];
-            minv_cols[b * n + k] = Force {
-                lin: ap.lin + sb.lin * mk,
-                ang: ap.ang + sb.ang * mk,
-            };
-        }
-    } else {
-        for k in i + 1..n_root {
-            let mk = m[k * n + i];
-            minv_cols[b * n + k] = Force {
-                lin: sb.lin * mk,
-                ang: sb.ang * mk,
-            };
-        }
+    let joint = &model.joints[b - 1];
+    let i = joint.idx_v;
+    let re = root_dof_end[b];
+    let s6 = six(&s[i]);
+    let row = &mut minverse.as_mut_slice()[i * n..(i + 1) * n];
+    let p = joint.parent;
+    let (ab, ap) = body_and_parent(minv_rows, n, b, p);
+    if p == 0 {
+        let [a0, a1, a2, a3, a4, a5] = rows6_mut(ab, n, i + 1, re);
+        forward_root_cols(&s6, &row[i + 1..re], a0, a1, a2, a3, a4, a5);
+        return;
     }
+    let u6 = six_f(&u[b]);
+    // column i too: A_b there is never read, and one loop is cheaper than two
+    let [a0, a1, a2, a3, a4, a5] = rows6_mut(ab, n, i, re);
+    forward_cols(
+        (&s6, &u6, d_inv[b]),
+        &mut row[i..re],
+        rows6(ap, n, i, re),
+        a0,
+        a1,
+        a2,
+        a3,
+        a4,
+        a5,
+    );
 }
 
 /// `x ← D⁻¹ x = L⁻ᵀ L⁻¹ x` for the lower factor `l` of a `k × k` block (`k = x.len()`).
@@ -239,51 +472,10 @@ fn block_solve(l: &[[f64; 6]; 6], x: &mut [f64]) {
     back_substitute(l, x);
 }
 
-/// The recursive algorithm with multi-DoF joints (identity map): the block form of the
-/// module docs for the joints with `k > 1` columns, the scalar form of [`minv_theta`] for
-/// the 1-DoF ones; writes the whole of `minverse`.
-fn minv_blocks(model: &Model, ws: &mut Workspace) -> Result<()> {
-    let n = model.nv();
-    let nb = model.n_bodies();
-    for b in 1..nb {
-        ws.aba.articulated[b] = seed(&ws.inertia[b]);
-        let c0 = model.joints[b - 1].idx_v;
-        ws.minv.minv_cols[b * n + c0..b * n + ws.dof_end[b]]
-            .iter_mut()
-            .for_each(|x| *x = Force::zero());
-    }
-    for b in (1..nb).rev() {
-        let joint = &model.joints[b - 1];
-        if joint.model.nv() == 1 {
-            scalar_backward(model, ws, b, joint.idx_v, ws.dof_end[b])?;
-        } else {
-            block_backward(model, ws, b)?;
-        }
-    }
-    // forward: minv_cols[b] holds accelerations (as the 6 numbers of a Force)
-    for b in 1..nb {
-        let joint = &model.joints[b - 1];
-        if joint.model.nv() == 1 {
-            scalar_forward(model, ws, b, joint.idx_v);
-        } else {
-            block_forward(model, ws, b);
-        }
-    }
-    // the lower triangle from the upper, within each root subtree
-    let m = ws.minverse.as_mut_slice();
-    for b in 1..nb {
-        let joint = &model.joints[b - 1];
-        for c in joint.idx_v..joint.idx_v + joint.model.nv() {
-            for r in c + 1..ws.root_dof_end[b] {
-                m[c * n + r] = m[r * n + c];
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The backward pass for body `b` on a joint with `k > 1` columns (block form).
-fn block_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
+/// The backward pass for body `b` on a joint with `K > 1` columns (block form): with
+/// `D⁻¹` from the Cholesky factor of `D`, rows `c0..c0 + K` of `B⁻¹` are `D⁻¹` on the own
+/// block and `−(D⁻¹ Sᵀ) P_b` past it; `G = D⁻¹ Uᵀ` is kept for the forward pass.
+fn block_backward<const K: usize>(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
     let Workspace {
         s,
@@ -294,113 +486,150 @@ fn block_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
                 w,
                 ..
             },
-        minv: MinvWork { minv_cols },
+        minv: MinvWork { minv_rows, gain },
         minverse,
         dof_end,
         root_dof_end,
         ..
     } = ws;
-    let m = minverse.as_mut_slice();
     let joint = &model.joints[b - 1];
-    let (c0, k) = (joint.idx_v, joint.model.nv());
-    let (end, root_end) = (dof_end[b], root_dof_end[b]);
+    let c0 = joint.idx_v;
+    let (end, re) = (dof_end[b], root_dof_end[b]);
     let mut ia = articulated[b];
-    let mut u = [Force::zero(); 6];
-    for (uj, sj) in u.iter_mut().zip(&s[c0..c0 + k]) {
+    let sj: [[f64; 6]; K] = std::array::from_fn(|j| six(&s[c0 + j]));
+    let mut u = [Force::zero(); K];
+    for (uj, sj) in u.iter_mut().zip(&s[c0..c0 + K]) {
         *uj = mat6_apply(&ia, sj);
     }
     let scale = ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)];
     let l = &mut chol[b];
     block_factor(
-        &s[c0..c0 + k],
-        &u[..k],
+        &s[c0..c0 + K],
+        &u,
         (joint.armature, scale),
         l,
-        &mut w[c0..c0 + k],
+        &mut w[c0..c0 + K],
     )
     .map_err(|d| singular_joint(model, b, d))?;
-    let mut x = [0.0; 6];
-    let x = &mut x[..k];
-    for c in c0..end {
-        // the own block D⁻¹, then −D⁻¹ Sᵀ F over the rest of the subtree
-        for (j, xj) in x.iter_mut().enumerate() {
-            *xj = if c >= c0 + k {
-                -s[c0 + j].dot(&minv_cols[b * n + c])
-            } else if c - c0 == j {
-                1.0
-            } else {
-                0.0
-            };
+    // D⁻¹ column by column, then D⁻¹ Sᵀ and D⁻¹ Uᵀ (K × 6)
+    let mut dinv = [[0.0; K]; K];
+    for m in 0..K {
+        let mut e = [0.0; K];
+        e[m] = 1.0;
+        block_solve(l, &mut e);
+        for j in 0..K {
+            dinv[j][m] = e[j];
         }
-        block_solve(l, x);
-        m[c * n + c0..c * n + c0 + k].copy_from_slice(x);
     }
-    for c in end..root_end {
-        m[c * n + c0..c * n + c0 + k]
-            .iter_mut()
-            .for_each(|e| *e = 0.0);
+    let u6: [[f64; 6]; K] = std::array::from_fn(|j| six_f(&u[j]));
+    let times = |x: &[[f64; 6]; K]| -> [[f64; 6]; K] {
+        std::array::from_fn(|j| std::array::from_fn(|r| (0..K).map(|m| dinv[j][m] * x[m][r]).sum()))
+    };
+    let gs = times(&sj);
+    let gu = times(&u6);
+    for (g, x) in gain[b].iter_mut().zip(&gu) {
+        *g = *x;
+    }
+    let d = minverse.as_mut_slice();
+    {
+        let mut own = rows_k_mut::<K>(d, n, c0, c0, re);
+        for (j, row) in own.iter_mut().enumerate() {
+            row[..K].copy_from_slice(&dinv[j]);
+            row[end - c0..].iter_mut().for_each(|e| *e = 0.0);
+        }
     }
     let p = joint.parent;
+    let (pb, pp) = body_and_parent(minv_rows, n, b, p);
+    let len = end - c0 - K;
+    let pb: [&[f64]; 6] = rows6(pb, n, c0 + K, end).map(|r| &r[..len]);
+    let rows: [&mut [f64]; K] = rows_k_mut::<K>(d, n, c0, c0 + K, end).map(|r| &mut r[..len]);
+    for k in 0..len {
+        let x: [f64; 6] = std::array::from_fn(|r| pb[r][k]);
+        for j in 0..K {
+            rows[j][k] = -dot6(&gs[j], &x);
+        }
+    }
     if p > 0 {
-        for wj in &w[c0..c0 + k] {
+        for wj in &w[c0..c0 + K] {
             rank_one_down(&mut ia, &wj.to6().into(), 1.0);
         }
         articulated[p] += ia;
-        for c in c0..end {
-            let mut add = minv_cols[b * n + c];
-            for (j, uj) in u.iter().enumerate().take(k) {
-                add = add.add_scaled(uj, m[c * n + c0 + j]);
+        let mut pp = rows6_mut(pp, n, c0, end);
+        // the own columns: P_b is zero there
+        for m in 0..K {
+            for (r, pr) in pp.iter_mut().enumerate() {
+                pr[m] = (0..K).map(|j| u6[j][r] * dinv[j][m]).sum();
             }
-            minv_cols[p * n + c] = minv_cols[p * n + c].add(&add);
+        }
+        let pp: [&mut [f64]; 6] = pp.map(|r| &mut r[K..K + len]);
+        for k in 0..len {
+            let mj: [f64; K] = std::array::from_fn(|j| rows[j][k]);
+            for r in 0..6 {
+                let mut t = pb[r][k];
+                for j in 0..K {
+                    t += u6[j][r] * mj[j];
+                }
+                pp[r][k] = t;
+            }
         }
     }
     Ok(())
 }
 
-/// The forward pass for body `b` on a joint with `k > 1` columns (block form).
-fn block_forward(model: &Model, ws: &mut Workspace, b: usize) {
+/// The forward pass for body `b` on a joint with `K > 1` columns (block form): rows
+/// `c0..c0 + K` of `B⁻¹` less `(D⁻¹ Uᵀ) A_p`, then `A_b = A_p + S M`.
+fn block_forward<const K: usize>(model: &Model, ws: &mut Workspace, b: usize) {
     let n = model.nv();
     let Workspace {
         s,
-        aba: AbaWork { chol, w, .. },
-        minv: MinvWork { minv_cols },
+        minv: MinvWork { minv_rows, gain },
         minverse,
         root_dof_end,
         ..
     } = ws;
-    let m = minverse.as_mut_slice();
     let joint = &model.joints[b - 1];
-    let (c0, k) = (joint.idx_v, joint.model.nv());
-    let root_end = root_dof_end[b];
+    let c0 = joint.idx_v;
+    let re = root_dof_end[b];
+    let sj: [[f64; 6]; K] = std::array::from_fn(|j| six(&s[c0 + j]));
     let p = joint.parent;
-    let mut x = [0.0; 6];
-    let x = &mut x[..k];
-    if p > 0 {
-        for c in c0..root_end {
-            let ap = &minv_cols[p * n + c];
-            for (j, xj) in x.iter_mut().enumerate() {
-                let wj = &w[c0 + j];
-                *xj = wj.lin.dot(&ap.lin) + wj.ang.dot(&ap.ang);
-            }
-            back_substitute(&chol[b], x);
-            for (e, xj) in m[c * n + c0..c * n + c0 + k].iter_mut().zip(x.iter()) {
-                *e -= xj;
+    let (ab, ap) = body_and_parent(minv_rows, n, b, p);
+    let d = minverse.as_mut_slice();
+    if p == 0 {
+        let len = re - c0 - K;
+        let rows: [&mut [f64]; K] = rows_k_mut::<K>(d, n, c0, c0 + K, re).map(|r| &mut r[..len]);
+        let ab: [&mut [f64]; 6] = rows6_mut(ab, n, c0 + K, re).map(|r| &mut r[..len]);
+        for k in 0..len {
+            let mj: [f64; K] = std::array::from_fn(|j| rows[j][k]);
+            for r in 0..6 {
+                let mut t = 0.0;
+                for j in 0..K {
+                    t += sj[j][r] * mj[j];
+                }
+                ab[r][k] = t;
             }
         }
+        return;
     }
-    for c in c0 + k..root_end {
-        let mut a = if p > 0 {
-            minv_cols[p * n + c]
-        } else {
-            Force::zero()
-        };
-        for j in 0..k {
-            let (sj, mj) = (&s[c0 + j], m[c * n + c0 + j]);
-            a = Force {
-                lin: a.lin + sj.lin * mj,
-                ang: a.ang + sj.ang * mj,
-            };
+    let g = &gain[b];
+    // the own columns too: A_b there is never read
+    let len = re - c0;
+    let rows: [&mut [f64]; K] = rows_k_mut::<K>(d, n, c0, c0, re).map(|r| &mut r[..len]);
+    let ap: [&[f64]; 6] = rows6(ap, n, c0, re).map(|r| &r[..len]);
+    let ab: [&mut [f64]; 6] = rows6_mut(ab, n, c0, re).map(|r| &mut r[..len]);
+    for k in 0..len {
+        let x: [f64; 6] = std::array::from_fn(|r| ap[r][k]);
+        let mut mj = [0.0; K];
+        for j in 0..K {
+            let m = rows[j][k] - dot6(&g[j], &x);
+            rows[j][k] = m;
+            mj[j] = m;
         }
-        minv_cols[b * n + c] = a;
+        for r in 0..6 {
+            let mut t = x[r];
+            for j in 0..K {
+                t += sj[j][r] * mj[j];
+            }
+            ab[r][k] = t;
+        }
     }
 }

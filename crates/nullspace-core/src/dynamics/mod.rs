@@ -184,11 +184,14 @@ pub(crate) struct CoriolisWork {
     pub cor_baa: Vec<Matrix3<f64>>,
 }
 
-/// The work of the recursive [`minverse`]: per body, nv forces (backward) then accelerations
-/// (forward), `b·nv + k`.
+/// The work of the recursive [`minverse`] (see `minv.rs`).
 #[derive(Debug, Clone)]
 pub(crate) struct MinvWork {
-    pub minv_cols: Vec<Force>,
+    /// Six rows of `nv` numbers per body (`(6b + r) nv + k`): the bias forces, then the
+    /// accelerations.
+    pub minv_rows: Vec<f64>,
+    /// Per body on a multi-DoF joint: `D⁻¹ Uᵀ` (rows `j < k`).
+    pub gain: Vec<[[f64; 6]; 6]>,
 }
 
 /// The work of the non-identity coordinate maps: θ-space matrices before the map to q, the
@@ -228,7 +231,8 @@ impl Workspace {
                 y: vec![0.0; nt],
             },
             minv: MinvWork {
-                minv_cols: vec![Force::zero(); nb * nt],
+                minv_rows: vec![0.0; 6 * nb * nt],
+                gain: vec![[[0.0; 6]; 6]; nb],
             },
             coriolis_work: CoriolisWork {
                 sdot: vec![Motion::zero(); nt],
@@ -365,10 +369,17 @@ fn prepare_placed_with<const E: bool>(model: &Model, data: &mut Data, with_inert
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let m = &data.world_from_body[b];
-        let (c0, nv) = joint.dofs::<E>(i);
-        for (k, c) in (c0..c0 + nv).enumerate() {
-            let rotational = joint.model.column_is_rotational(k);
+        if E || joint.model.nv() == 1 {
+            // the one-column code (column `idx_v`) for every 1-DoF joint
+            let c = if E { i } else { joint.idx_v };
+            let rotational = joint.model.column_is_rotational(0);
             ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
+        } else {
+            let (c0, nv) = (joint.idx_v, joint.model.nv());
+            for (k, c) in (c0..c0 + nv).enumerate() {
+                let rotational = joint.model.column_is_rotational(k);
+                ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
+            }
         }
         if with_inertia {
             ws.inertia[b] = WorldInertia::placed(&model.bodies[b].inertia, m);
@@ -589,6 +600,27 @@ fn factor_mass_matrix(model: &Model, ws: &mut Workspace) -> Result<()> {
     chol.copy_from(&ws.mass_matrix);
     let floor = cholesky::relative_floor(chol, PIVOT_TOL);
     cholesky::cholesky_factor(chol, floor).map_err(|p| singular_coordinate(model, p.index))
+}
+
+/// [`check_output`] for a slice, with a branch-free scan first (`x · 0` is 0 for a finite
+/// `x` and NaN otherwise; four independent sums so that the scan vectorises).
+#[inline]
+fn check_output_slice(what: &str, values: &[f64]) -> Result<()> {
+    let mut acc = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for j in 0..4 {
+            acc[j] += c[j] * 0.0;
+        }
+    }
+    for (j, x) in tail.iter().enumerate() {
+        acc[j] += x * 0.0;
+    }
+    if acc.iter().all(|a| *a == 0.0) {
+        return Ok(());
+    }
+    check_output(what, values)
 }
 
 /// Fails when a result is not finite (overflow): numerical trouble is reported, never a

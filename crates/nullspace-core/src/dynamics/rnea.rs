@@ -170,7 +170,8 @@ pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: b
 }
 
 /// [`rnea_theta`]; `E`: every joint has one degree of freedom
-/// ([`crate::model::Joint::dofs`]).
+/// ([`crate::model::Joint::dofs`]). Otherwise the 1-DoF joints still take the one-column
+/// code (their column is `idx_v`), and only the multi-DoF ones loop over their columns.
 #[inline(always)]
 fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
     let ws = &mut data.dynamics;
@@ -181,24 +182,36 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
     for b in 1..model.n_bodies() {
         let joint = &model.joints[b - 1];
         let p = joint.parent;
-        let (c0, nv) = joint.dofs::<E>(b - 1);
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
         } else {
             (ws.v[p], ws.a[p])
         };
-        let mut a = ap;
-        if with_a {
-            for c in c0..c0 + nv {
-                a = a.add_scaled(&ws.s[c], ws.theta_ddot[c]);
+        let (mut a, vj) = if E || joint.model.nv() == 1 {
+            let c = if E { b - 1 } else { joint.idx_v };
+            let s = &ws.s[c];
+            let a = if with_a {
+                ap.add_scaled(s, ws.theta_ddot[c])
+            } else {
+                ap
+            };
+            (a, s.scaled(data.theta_dot[c]))
+        } else {
+            let (c0, nv) = (joint.idx_v, joint.model.nv());
+            let mut a = ap;
+            if with_a {
+                for c in c0..c0 + nv {
+                    a = a.add_scaled(&ws.s[c], ws.theta_ddot[c]);
+                }
             }
-        }
-        let inertia = &ws.inertia[b];
-        let f = if with_v {
             let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
             for c in c0 + 1..c0 + nv {
                 vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
             }
+            (a, vj)
+        };
+        let inertia = &ws.inertia[b];
+        let f = if with_v {
             let v = vp.add(&vj);
             a = a.add(&v.cross(&vj));
             ws.v[b] = v;
@@ -217,13 +230,22 @@ fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, wit
     for b in (1..model.n_bodies()).rev() {
         let joint = &model.joints[b - 1];
         let f = ws.f[b];
-        let (c0, nv) = joint.dofs::<E>(b - 1);
-        for c in c0..c0 + nv {
+        if E || joint.model.nv() == 1 {
+            let c = if E { b - 1 } else { joint.idx_v };
             let mut t = ws.s[c].dot(&f);
             if with_a {
                 t += joint.armature * ws.theta_ddot[c];
             }
             ws.tau_theta[c] = t;
+        } else {
+            let (c0, nv) = (joint.idx_v, joint.model.nv());
+            for c in c0..c0 + nv {
+                let mut t = ws.s[c].dot(&f);
+                if with_a {
+                    t += joint.armature * ws.theta_ddot[c];
+                }
+                ws.tau_theta[c] = t;
+            }
         }
         if joint.parent > 0 {
             ws.f[joint.parent] = ws.f[joint.parent].add(&f);

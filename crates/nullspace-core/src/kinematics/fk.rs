@@ -52,6 +52,10 @@ fn fk_with<const E: bool>(model: &Model, data: &mut Data) {
         let mut m = parent.compose(&joint.parent_from_joint);
         if E {
             data.joint_axis_world[i] = joint.model.apply_1dof(&mut m, data.theta[i]);
+        } else if joint.model.nv() == 1 {
+            // a 1-DoF joint beside multi-DoF ones: the one-column code at its indices
+            data.joint_axis_world[joint.idx_v] =
+                joint.model.apply_1dof(&mut m, data.theta[joint.idx_q]);
         } else {
             let q = data.theta.get(joint.idx_q..).unwrap_or(&[]);
             let axes = data

@@ -3,13 +3,13 @@
 //!
 //! * B⁻¹ against the inverse of CRBA's B (an independent O(n³) route) to 1e-10 relative, on
 //!   every shipped model with multi-DoF joints (free-flyer, spherical, planar, translation),
-//!   Talos and Solo12 on a free-flyer root, and fixed-base trees; exactly symmetric.
+//!   Talos and Solo12 on a free-flyer root, and fixed-base trees; exactly symmetric (joint coordinates).
 //! * Nothing is carried over between calls (the bias-force rows are written, not zeroed and
 //!   added): a `Data` used at other configurations gives, bit for bit, a fresh one's result.
 //! * RNEA of the free-flyer tree (free-flyer, spherical, revolute, prismatic) against
 //!   Pinocchio, and `τ = B q̈ + n` on every model.
 
-use crate::common::{data_path, fixture, vecf};
+use crate::common::{data_path, fixture, repo_path, vecf};
 use nalgebra::{DMatrix, DVector};
 use nullspace::rng::SplitMix64;
 use nullspace::{Data, Model, builtin, dynamics, io};
@@ -41,6 +41,17 @@ fn models() -> Vec<(String, Model)> {
     let talos = data_path("joints/talos_reduced.urdf");
     let talos = io::load_description(talos.to_str().unwrap()).unwrap();
     out.push(("talos".into(), talos.description.build().unwrap()));
+    // the benchmark's panda: the URDF with the fingers locked (joint coordinates)
+    let panda = io::load_description(&repo_path("examples/urdf/panda.urdf")).unwrap();
+    let panda = panda
+        .description
+        .lock("panda_finger_joint1", 0.0)
+        .lock("panda_finger_joint2", 0.0);
+    out.push((
+        "panda_urdf_ff".into(),
+        panda.clone().floating_root().build().unwrap(),
+    ));
+    out.push(("panda_urdf".into(), panda.build().unwrap()));
     for name in ["panda", "ur5"] {
         let d = builtin::description(name).unwrap().description;
         out.push((
@@ -77,7 +88,9 @@ fn minverse_is_the_inverse_of_crba_on_every_multi_dof_model() {
             );
             let id = (&b * &got - DMatrix::<f64>::identity(n, n)).amax();
             assert!(id < 1e-9, "{name} sample {k}: |B Minv − I| = {id:e}");
-            for r in 0..n {
+            // the recursive algorithm (joint coordinates) mirrors one triangle exactly
+            let recursive = model.coordinates().matrix == DMatrix::<f64>::identity(n, n);
+            for r in 0..n * usize::from(recursive) {
                 for c in 0..r {
                     assert_eq!(
                         got[(r, c)].to_bits(),

@@ -378,10 +378,22 @@ fn simd_lanes_rnea_and_aba_do_not_allocate() {
 #[test]
 fn kernels_with_spherical_joints_do_not_allocate() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/joints/spherical_tree.toml"
-    );
+    // a spherical tree, and a free-flyer root with a spherical joint (the block B⁻¹ rows)
+    for path in [
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/joints/spherical_tree.toml"
+        ),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/joints/free_flyer_tree.toml"
+        ),
+    ] {
+        spherical_kernels_do_not_allocate(path);
+    }
+}
+
+fn spherical_kernels_do_not_allocate(path: &str) {
     let model = nullspace::io::load_model(path).unwrap();
     assert!(!model.is_euclidean());
     let mut data = Data::new(&model);

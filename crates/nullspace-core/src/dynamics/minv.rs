@@ -63,7 +63,9 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
     data.check_model(model)?;
     prepare(model, data, q, true)?;
     if model.coordinates.identity {
+        // the overflow check is part of the recursion (its mirror pass)
         minv_recursive(model, &mut data.dynamics)?;
+        return Ok(&data.dynamics.minverse);
     } else {
         super::crba::mass_matrix_q_placed(model, data);
         let ws = &mut data.dynamics;
@@ -123,27 +125,35 @@ fn minv_recursive(model: &Model, ws: &mut Workspace) -> Result<()> {
             _ => block_forward::<6>(model, ws, b),
         }
     }
-    mirror_rows(model, ws);
+    if !mirror_rows(model, ws) {
+        check_output_slice("minverse", ws.minverse.as_slice())?;
+    }
     Ok(())
 }
 
 /// Row `i` of `B⁻¹` (columns `k ≥ i` of the root subtree) is column `i` of the storage: the
-/// other triangle from it, within each root subtree (the rest is a structural zero).
-fn mirror_rows(model: &Model, ws: &mut Workspace) {
+/// other triangle from it, within each root subtree (the rest is a structural zero). Returns
+/// whether every computed entry is finite (`x · 0` is 0 for a finite `x`, NaN otherwise): the
+/// other entries are copies or exact zeros, so this is the overflow check of the result.
+fn mirror_rows(model: &Model, ws: &mut Workspace) -> bool {
     let n = model.nv();
     let d = ws.minverse.as_mut_slice();
+    let mut acc = 0.0;
     for (j, joint) in model.joints.iter().enumerate() {
         let re = ws.root_dof_end[j + 1];
         for i in joint.idx_v..joint.idx_v + joint.model.nv() {
             let (lo, hi) = d.split_at_mut((i + 1) * n);
+            acc += lo[i * n + i] * 0.0;
             let src = &lo[i * n + i + 1..i * n + re.max(i + 1)];
             for (col, &x) in hi.chunks_exact_mut(n).zip(src) {
+                acc += x * 0.0;
                 if let Some(e) = col.get_mut(i) {
                     *e = x;
                 }
             }
         }
     }
+    acc == 0.0
 }
 
 /// The six rows of a body's block (`6 n` numbers), columns `lo..hi`.

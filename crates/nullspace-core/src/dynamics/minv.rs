@@ -62,7 +62,19 @@ use nalgebra::DMatrix;
 pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a DMatrix<f64>> {
     data.check_model(model)?;
     prepare(model, data, q, true)?;
-    if model.coordinates.identity {
+    if model.coordinates.identity && model.is_euclidean() {
+        let ws = &mut data.dynamics;
+        minv_euclidean(model, ws)?;
+        let m = &mut ws.minverse;
+        let n = m.nrows();
+        let d = m.as_mut_slice();
+        // the lower triangle within each root subtree's block (the rest is a structural zero)
+        for c in 0..n {
+            for r in c + 1..ws.root_dof_end[c + 1] {
+                d[c * n + r] = d[r * n + c];
+            }
+        }
+    } else if model.coordinates.identity {
         // the overflow check is part of the recursion (its mirror pass)
         minv_recursive(model, &mut data.dynamics)?;
         return Ok(&data.dynamics.minverse);
@@ -87,6 +99,148 @@ pub fn minverse<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a 
     let ws = &data.dynamics;
     check_output_slice("minverse", ws.minverse.as_slice())?;
     Ok(&ws.minverse)
+}
+
+/// `U_b = I^A_b S_b` and `1 / D_b` (`D_b = S_bᵀ U_b + I_a`) of body `b` on a 1-DoF joint,
+/// or the error of a singular pivot.
+#[inline(always)]
+fn pivot(
+    model: &Model,
+    b: usize,
+    sb: &crate::spatial::Motion,
+    ia: &nalgebra::Matrix6<f64>,
+) -> Result<(Force, f64)> {
+    let ub = mat6_apply(ia, sb);
+    let d = sb.dot(&ub) + model.joints[b - 1].armature;
+    if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
+        return Err(singular_joint(model, b, d));
+    }
+    Ok((ub, 1.0 / d))
+}
+
+/// The recursive algorithm on a model of 1-DoF joints (identity map): fills the upper
+/// triangle of `minverse` (column-major `d[k·n + i]` is row i, column k), with the bias forces
+/// and accelerations of each body as one [`Force`] per column (`minv_cols`); on these models
+/// the per-body cost dominates and this layout is the cheaper one.
+fn minv_euclidean(model: &Model, ws: &mut Workspace) -> Result<()> {
+    let n = model.n_joints();
+    let nb = model.n_bodies();
+    for b in 1..nb {
+        ws.aba.articulated[b] = seed(&ws.inertia[b]);
+        // the children's sums over the subtree's columns start at zero; nothing else is read
+        let (i, end) = (b - 1, ws.subtree_end[b] - 1);
+        ws.minv.minv_cols[b * n + i..b * n + end]
+            .iter_mut()
+            .for_each(|x| *x = Force::zero());
+    }
+    for b in (1..nb).rev() {
+        let end = ws.subtree_end[b] - 1; // joint indices b - 1..end
+        euclidean_backward(model, ws, b, b - 1, end)?;
+    }
+    // forward: minv_cols[b] now holds accelerations (stored as the 6 numbers of a Force),
+    // over the columns of b's root subtree (B⁻¹ is zero between two subtrees of the root)
+    for b in 1..nb {
+        euclidean_forward(model, ws, b, b - 1);
+    }
+    Ok(())
+}
+
+/// The backward pass of the module docs for body `b` on a 1-DoF joint (velocity column `i`,
+/// its subtree's columns `i..end`): row `i` of `B⁻¹` over the subtree (zero up to the end of
+/// the root subtree), `U_b`, `D_b⁻¹`, and `I^a`, `P` onto the parent.
+#[inline(always)]
+fn euclidean_backward(
+    model: &Model,
+    ws: &mut Workspace,
+    b: usize,
+    i: usize,
+    end: usize,
+) -> Result<()> {
+    let Workspace {
+        minv: MinvWork { minv_cols, .. },
+        s,
+        aba:
+            AbaWork {
+                articulated,
+                u,
+                d_inv,
+                ..
+            },
+        minverse,
+        root_dof_end,
+        ..
+    } = ws;
+    let n = model.nv();
+    let m = minverse.as_mut_slice();
+    let joint = &model.joints[b - 1];
+    let sb = s[i];
+    let (ub, di) = pivot(model, b, &sb, &articulated[b])?;
+    u[b] = ub;
+    d_inv[b] = di;
+    m[i * n + i] = di;
+    for k in i + 1..end {
+        m[k * n + i] = -sb.dot(&minv_cols[b * n + k]) * di;
+    }
+    // zero up to the end of the root subtree: the forward pass subtracts from these
+    for k in end..root_dof_end[b] {
+        m[k * n + i] = 0.0;
+    }
+    let p = joint.parent;
+    if p > 0 {
+        let mut ia = articulated[b];
+        let u6: [f64; 6] = ub.to6().into();
+        rank_one_down(&mut ia, &u6, di);
+        articulated[p] += ia;
+        for k in i..end {
+            let mk = m[k * n + i];
+            let add = minv_cols[b * n + k].add_scaled(&ub, mk);
+            minv_cols[p * n + k] = minv_cols[p * n + k].add(&add);
+        }
+    }
+    Ok(())
+}
+
+/// [`scalar_forward`] on the per-column [`Force`] layout of [`minv_euclidean`] (body `b`,
+/// velocity column `i`; row `i` of `B⁻¹` is written at `d[k·n + i]`).
+#[inline(always)]
+fn euclidean_forward(model: &Model, ws: &mut Workspace, b: usize, i: usize) {
+    let Workspace {
+        minverse,
+        minv: MinvWork { minv_cols, .. },
+        root_dof_end,
+        aba: AbaWork { u, d_inv, .. },
+        s,
+        ..
+    } = ws;
+    let n = model.nv();
+    let m = minverse.as_mut_slice();
+    let p = model.joints[b - 1].parent;
+    let sb = s[i];
+    let n_root = root_dof_end[b];
+    if p > 0 {
+        let ub = u[b];
+        let di = d_inv[b];
+        for k in i..n_root {
+            let ap = &minv_cols[p * n + k];
+            m[k * n + i] -= (ub.lin.dot(&ap.lin) + ub.ang.dot(&ap.ang)) * di;
+        }
+        for k in i + 1..n_root {
+            let mk = m[k * n + i];
+            let ap = minv_cols[p * n + k];
+            minv_cols[b * n + k] = Force {
+                lin: ap.lin + sb.lin * mk,
+                ang: ap.ang + sb.ang * mk,
+            };
+        }
+    } else {
+        for k in i + 1..n_root {
+            let mk = m[k * n + i];
+            minv_cols[b * n + k] = Force {
+                lin: sb.lin * mk,
+                ang: sb.ang * mk,
+            };
+        }
+    }
 }
 
 /// The recursive algorithm (identity map), joint by joint: the scalar form of the module
@@ -380,13 +534,7 @@ fn scalar_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let i = joint.idx_v;
     let (end, re) = (dof_end[b], root_dof_end[b]);
     let sb = s[i];
-    let ia = &articulated[b];
-    let ub = mat6_apply(ia, &sb);
-    let d = sb.dot(&ub) + joint.armature;
-    if !pivot_ok(d, ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)]) {
-        return Err(singular_joint(model, b, d));
-    }
-    let di = 1.0 / d;
+    let (ub, di) = pivot(model, b, &sb, &articulated[b])?;
     u[b] = ub;
     d_inv[b] = di;
     let (s6, u6) = (six(&sb), six_f(&ub));
@@ -496,7 +644,9 @@ fn block_backward<const K: usize>(model: &Model, ws: &mut Workspace, b: usize) -
                 w,
                 ..
             },
-        minv: MinvWork { minv_rows, gain },
+        minv: MinvWork {
+            minv_rows, gain, ..
+        },
         minverse,
         dof_end,
         root_dof_end,
@@ -592,7 +742,9 @@ fn block_forward<const K: usize>(model: &Model, ws: &mut Workspace, b: usize) {
     let n = model.nv();
     let Workspace {
         s,
-        minv: MinvWork { minv_rows, gain },
+        minv: MinvWork {
+            minv_rows, gain, ..
+        },
         minverse,
         root_dof_end,
         ..

@@ -187,6 +187,9 @@ pub(crate) struct CoriolisWork {
 /// The work of the recursive [`minverse`] (see `minv.rs`).
 #[derive(Debug, Clone)]
 pub(crate) struct MinvWork {
+    /// Models of 1-DoF joints: per body `nv` forces (backward) then accelerations (forward),
+    /// `b·nv + k`.
+    pub minv_cols: Vec<Force>,
     /// Six rows of `nv` numbers per body (`(6b + r) nv + k`): the bias forces, then the
     /// accelerations.
     pub minv_rows: Vec<f64>,
@@ -231,7 +234,16 @@ impl Workspace {
                 y: vec![0.0; nt],
             },
             minv: MinvWork {
-                minv_rows: vec![0.0; 6 * nb * nt],
+                minv_cols: if model.is_euclidean() {
+                    vec![Force::zero(); nb * nt]
+                } else {
+                    Vec::new()
+                },
+                minv_rows: if model.is_euclidean() {
+                    Vec::new()
+                } else {
+                    vec![0.0; 6 * nb * nt]
+                },
                 gain: vec![[[0.0; 6]; 6]; nb],
             },
             coriolis_work: CoriolisWork {

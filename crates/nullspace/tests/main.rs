@@ -8,6 +8,7 @@ mod clik_limits;
 mod com_polygon;
 mod common;
 mod constraints;
+mod control_pinned;
 mod derive_trust;
 mod dynamics;
 mod errors;

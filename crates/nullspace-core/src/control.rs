@@ -441,10 +441,26 @@ impl ControlStep {
                 f.error(model, data, q, &t.value, target, &mut t.error)?;
             }
             f.drift(model, data, q, v, &mut t.drift)?;
+            // J q̇ accumulated column by column (J is column-major), into the command buffer,
+            // then the PD law on it: one pass over J, no index checks per entry.
             let Gains { kp, kd } = t.gains;
-            for (r, c) in t.command.iter_mut().enumerate() {
-                let jv: f64 = (0..self.nv).map(|j| t.jacobian[(r, j)] * v[j]).sum();
-                *c = t.xddot_d[r] + kd * (t.xdot_d[r] - jv) + kp * t.error[r];
+            let m = t.command.len();
+            t.command.iter_mut().for_each(|c| *c = 0.0);
+            if m > 0 {
+                for (col, &vj) in t.jacobian.as_slice().chunks_exact(m).zip(v) {
+                    for (c, &jrj) in t.command.iter_mut().zip(col) {
+                        *c += jrj * vj;
+                    }
+                }
+            }
+            for (((c, &xdd), &xd), &e) in t
+                .command
+                .iter_mut()
+                .zip(&t.xddot_d)
+                .zip(&t.xdot_d)
+                .zip(&t.error)
+            {
+                *c = xdd + kd * (xd - *c) + kp * e;
             }
         }
         self.q.copy_from_slice(q);
@@ -503,20 +519,28 @@ impl ControlStep {
             let mut m = 0;
             for &i in level {
                 let Some(t) = self.tasks.get(i) else { continue };
-                for r in 0..t.value.len() {
-                    let (Some(row), Some(x), Some(d)) = (
-                        self.level_jac.get_mut((m + r) * nv..(m + r + 1) * nv),
-                        self.level_x.get_mut(m + r),
-                        self.level_d.get_mut(m + r),
-                    ) else {
-                        continue;
-                    };
-                    for (j, o) in row.iter_mut().enumerate() {
-                        *o = t.jacobian[(r, j)];
+                let mt = t.value.len();
+                let (Some(rows), Some(x), Some(d)) = (
+                    self.level_jac.get_mut(m * nv..(m + mt) * nv),
+                    self.level_x.get_mut(m..m + mt),
+                    self.level_d.get_mut(m..m + mt),
+                ) else {
+                    continue;
+                };
+                // J_i is column-major, the level matrix row-major: walk J_i once in memory
+                // order and scatter each column into the rows.
+                if mt > 0 {
+                    for (j, col) in t.jacobian.as_slice().chunks_exact(mt).enumerate() {
+                        for (row, &a) in rows.chunks_exact_mut(nv).zip(col) {
+                            if let Some(o) = row.get_mut(j) {
+                                *o = a;
+                            }
+                        }
                     }
-                    (*x, *d) = (t.command[r], t.drift[r]);
                 }
-                m += t.value.len();
+                x.iter_mut().zip(&t.command).for_each(|(o, &a)| *o = a);
+                d.iter_mut().zip(&t.drift).for_each(|(o, &a)| *o = a);
+                m += mt;
             }
             let (jac, x, d) = (
                 self.level_jac.get(..m * nv).unwrap_or(&[]),

@@ -6,7 +6,10 @@
 use nullspace::control_example::panda;
 use nullspace::rng::SplitMix64;
 
-const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/control_panda_tau.txt");
+const FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/control_panda_tau.txt"
+);
 
 /// One line per state: the 7 entries of q̈, then the 7 of τ.
 fn computed() -> Vec<Vec<f64>> {
@@ -30,7 +33,13 @@ fn control_pinned_tau_matches_the_fixture() {
     if std::env::var_os("NULLSPACE_WRITE_CONTROL_FIXTURE").is_some() {
         let text: String = rows
             .iter()
-            .map(|r| r.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ") + "\n")
+            .map(|r| {
+                r.iter()
+                    .map(|x| format!("{x:?}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    + "\n"
+            })
             .collect();
         std::fs::write(FIXTURE, text).unwrap();
     }

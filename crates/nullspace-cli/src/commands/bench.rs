@@ -268,7 +268,7 @@ fn kinematics_cases<'a>(
     }
 }
 
-/// The `constrained_fd_full` line (Euclidean configuration spaces only).
+/// The `constrained_fd_full` line (any root: fixed, free-flyer, planar).
 fn constrained_case<'a>(
     m: &'a Model,
     frame: FrameId,
@@ -276,7 +276,7 @@ fn constrained_case<'a>(
     selected: &dyn Fn(&str) -> bool,
     cases: &mut Vec<Case<'a>>,
 ) -> Result<(), Failure> {
-    if selected("constrained_fd_full") && m.is_euclidean() {
+    if selected("constrained_fd_full") {
         // the frame's 3-D position held: J, Ȧq̇, B, n and the KKT solve, from (q, q̇, τ)
         let held = Constraint::new(
             "held",
@@ -289,16 +289,24 @@ fn constrained_case<'a>(
         let mut set = ConstraintSet::new(m, vec![held])?;
         let mut solver = ConstrainedSolver::for_model(m, set.dim());
         let mut d = Data::new(m);
-        let n = m.nv();
-        cases.push(case("constrained_fd_full", states, move |x| {
-            let (q, v, tau) = (&x[..n], &x[n..2 * n], &x[3 * n..4 * n]);
-            if set.evaluate(m, &mut d, q, v).is_err() {
-                return;
-            }
-            if let Ok((b, nle)) = dynamics::mass_matrix_and_nonlinear_effects(m, &mut d, q, v) {
-                let _ = black_box(solver.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), tau));
-            }
+        // [q (nq), v, a, τ (nv each)]: nq = nv + 1 on a free-flyer
+        let (nq, n) = (m.nq(), m.nv());
+        let mut step = move |x: &[f64]| -> nullspace::Result<()> {
+            let (q, v, tau) = (&x[..nq], &x[nq..nq + n], &x[nq + 2 * n..nq + 3 * n]);
+            set.evaluate(m, &mut d, q, v)?;
+            let (b, nle) = dynamics::mass_matrix_and_nonlinear_effects(m, &mut d, q, v)?;
+            black_box(solver.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), tau)?);
             black_box(solver.qdd());
+            Ok(())
+        };
+        // a state the solve refuses would time an early return: say so instead
+        if let Some(x) = states.first() {
+            step(x).map_err(|e| {
+                Failure::input(anyhow!("constrained_fd_full on the first state: {e}"))
+            })?;
+        }
+        cases.push(case("constrained_fd_full", states, move |x| {
+            let _ = step(x);
         }));
     }
 

@@ -41,7 +41,7 @@ pub const KERNELS: &[(&str, &str)] = &[
     ),
     (
         "constrained_fd_full",
-        "q̈, λ from (q, q̇, τ), one frame held: J, Ȧq̇, B, n, the KKT solve (nq = nv)",
+        "q̈, λ from (q, q̇, τ), one frame held: J, Ȧq̇, B, n, the KKT solve (any root)",
     ),
     (
         "priority_2task",

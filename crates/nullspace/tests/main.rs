@@ -12,6 +12,7 @@ mod derive_trust;
 mod dynamics;
 mod errors;
 mod features;
+mod ff_constrained;
 mod floating;
 mod hostile_input;
 mod hqp;

@@ -51,6 +51,7 @@
 //! assert!((a[(0, 0)] * qdd[0] + a[(0, 1)] * qdd[1] + set.adot_qdot()[0]).abs() < 1e-12);
 //! ```
 
+use crate::dynamics::tree_factor::{self, TreePattern};
 use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
     jacobi_svd_rows,
@@ -173,9 +174,9 @@ pub struct ConstrainedSolver {
     /// N = I − Aᵀ (A_B^#)ᵀ (n×n), after [`ConstrainedSolver::projection_matrices`].
     projector: DMatrix<f64>,
     report: ConstrainedReport,
-    /// The parent velocity of each velocity when B is a kinematic tree's
+    /// The ancestors of each velocity when B is a kinematic tree's
     /// ([`ConstrainedSolver::for_model`]); empty: B is factorised dense.
-    tree: Vec<usize>,
+    tree: TreePattern,
 }
 
 impl ConstrainedSolver {
@@ -203,7 +204,9 @@ impl ConstrainedSolver {
     pub fn for_model(model: &crate::model::Model, m: usize) -> Self {
         let mut solver = ConstrainedSolver::new(model.nv(), m);
         if let Some(parents) = crate::dynamics::tree_factor::velocity_parents(model) {
-            solver.tree = parents;
+            solver.tree = TreePattern::new(&parents);
+            // the packed rows of the factor
+            solver.lb = vec![0.0; solver.tree.len()];
         }
         solver
     }
@@ -214,7 +217,7 @@ impl ConstrainedSolver {
             forward_substitute(&self.lb, self.n, x);
             backward_substitute(&self.lb, self.n, x);
         } else {
-            crate::dynamics::tree_factor::solve(&self.lb, self.n, &self.tree, x);
+            tree_factor::solve(&self.lb, self.n, &self.tree, x);
         }
     }
 
@@ -249,7 +252,7 @@ impl ConstrainedSolver {
                 sigma_min: 0.0,
                 inverse: SchurInverse::Cholesky,
             },
-            tree: Vec::new(),
+            tree: TreePattern::default(),
         }
     }
 
@@ -282,9 +285,9 @@ impl ConstrainedSolver {
         Ok(())
     }
 
-    /// Factors B (Cholesky) and forms X = B⁻¹Aᵀ and S = A X.
-    fn factor(&mut self, b: &DMatrix<f64>, a: &DMatrix<f64>) -> Result<()> {
-        let (n, m) = (self.n, self.m);
+    /// Factors B (Cholesky; on the tree's pattern with [`ConstrainedSolver::for_model`]).
+    fn factor_b(&mut self, b: &DMatrix<f64>) -> Result<()> {
+        let n = self.n;
         let factored = if self.tree.is_empty() {
             for i in 0..n {
                 for j in 0..n {
@@ -293,16 +296,7 @@ impl ConstrainedSolver {
             }
             crate::linalg::cholesky::cholesky_rows(&mut self.lb, n, 0.0).map_err(|p| p.index)
         } else {
-            // the lower triangle on the tree's pattern: each velocity with its ancestors
-            for k in 0..n {
-                self.lb[k * n + k] = b[(k, k)];
-                let mut i = self.tree[k];
-                while i != crate::dynamics::tree_factor::NO_PARENT {
-                    self.lb[k * n + i] = b[(k, i)];
-                    i = self.tree[i];
-                }
-            }
-            crate::dynamics::tree_factor::factor(&mut self.lb, n, &self.tree)
+            tree_factor::factor(&mut self.lb, b.as_slice(), n, &self.tree)
         };
         if let Err(index) = factored {
             return Err(NumericError::SingularInertia {
@@ -312,6 +306,13 @@ impl ConstrainedSolver {
             }
             .into());
         }
+        Ok(())
+    }
+
+    /// Factors B (Cholesky) and forms X = B⁻¹Aᵀ and S = A X.
+    fn factor(&mut self, b: &DMatrix<f64>, a: &DMatrix<f64>) -> Result<()> {
+        let (n, m) = (self.n, self.m);
+        self.factor_b(b)?;
         // X = B⁻¹ Aᵀ, column j from row j of A
         let mut col = std::mem::take(&mut self.y);
         for j in 0..m {
@@ -437,6 +438,10 @@ impl ConstrainedSolver {
         u: &[f64],
     ) -> Result<&ConstrainedReport> {
         self.check(b, nle, a, gamma, u)?;
+        if !self.tree.is_empty() {
+            self.kkt_on_tree(b, nle, a, gamma, u)?;
+            return Ok(&self.report);
+        }
         self.factor(b, a)?;
         let (n, m) = (self.n, self.m);
         // y = B⁻¹ (u − n)
@@ -463,6 +468,67 @@ impl ConstrainedSolver {
             self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
         }
         Ok(&self.report)
+    }
+
+    /// [`ConstrainedSolver::solve_kkt`] with B factorised on the tree's pattern, `B = Lᵀ L`
+    /// (see [`crate::dynamics::tree_factor`]): with `Z = L⁻ᵀ Aᵀ` (held in `x`; zero off the
+    /// ancestors of the constrained bodies) and `w = L⁻ᵀ (u − n)`, `S = Zᵀ Z`,
+    /// `λ = −S⁻¹ (Zᵀ w + γ)` and `q̈ = L⁻¹ (w + Z λ)`: two half solves on full vectors
+    /// instead of m + 1 full ones.
+    fn kkt_on_tree(
+        &mut self,
+        b: &DMatrix<f64>,
+        nle: &[f64],
+        a: &DMatrix<f64>,
+        gamma: &[f64],
+        u: &[f64],
+    ) -> Result<()> {
+        let (n, m) = (self.n, self.m);
+        self.factor_b(b)?;
+        let a_cols = a.as_slice();
+        let mut col = std::mem::take(&mut self.y);
+        for j in 0..m {
+            for (i, c) in col.iter_mut().enumerate() {
+                *c = a_cols[i * m + j];
+            }
+            tree_factor::solve_lt(&self.lb, n, &self.tree, &mut col);
+            for (i, c) in col.iter().enumerate() {
+                self.x[i * m + j] = *c;
+            }
+        }
+        for i in 0..m {
+            for j in 0..=i {
+                let v: f64 = (0..n).map(|k| self.x[k * m + i] * self.x[k * m + j]).sum();
+                self.s[i * m + j] = v;
+                self.s[j * m + i] = v;
+            }
+        }
+        let inverted = self.invert_s();
+        // w = L⁻ᵀ (u − n)
+        for i in 0..n {
+            col[i] = u[i] - nle[i];
+        }
+        tree_factor::solve_lt(&self.lb, n, &self.tree, &mut col);
+        self.y = col;
+        inverted?;
+        // λ = −S⁻¹ (Zᵀ w + γ)
+        for i in 0..m {
+            self.r[i] = -((0..n).map(|k| self.x[k * m + i] * self.y[k]).sum::<f64>() + gamma[i]);
+        }
+        let mut tmp = std::mem::take(&mut self.lam);
+        let mut r = std::mem::take(&mut self.r);
+        self.apply_s_inverse(&mut r, &mut tmp);
+        self.lam = r;
+        self.r = tmp;
+        // q̈ = L⁻¹ (w + Z λ)
+        for i in 0..n {
+            self.qdd[i] = self.y[i] + (0..m).map(|j| self.x[i * m + j] * self.lam[j]).sum::<f64>();
+        }
+        tree_factor::solve_l(&self.lb, n, &self.tree, &mut self.qdd);
+        for i in 0..n {
+            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
+        }
+        Ok(())
     }
 
     /// Forms A_B^# = X S⁻¹ and N = I − Aᵀ (A_B^#)ᵀ (after a factorisation).

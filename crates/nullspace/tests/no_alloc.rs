@@ -1075,3 +1075,43 @@ fn the_control_step_does_not_allocate() {
     });
     assert_eq!(n, 0, "{n} allocations in 50 control steps");
 }
+
+/// Issue 16: the bench's `constrained_fd_full` on a free-flyer (Talos, the left wrist held):
+/// the frame Jacobian and drift, B and n, and the KKT solve with the tree factorisation.
+#[test]
+fn free_flyer_constrained_fd_full_does_not_allocate() {
+    use nullspace::constrained::ConstrainedSolver;
+    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/joints/talos_reduced.urdf"
+    );
+    let loaded = nullspace::io::load_description(path).unwrap();
+    let model = loaded.description.clone().floating_root().build().unwrap();
+    let kind = ConstraintKind::PointAtPosition {
+        frame: "arm_left_7_link".into(),
+        point: nalgebra::Vector3::zeros(),
+        position: nalgebra::Vector3::zeros(),
+    };
+    let mut set = ConstraintSet::new(&model, vec![Constraint::new("held", kind)]).unwrap();
+    let mut solver = ConstrainedSolver::for_model(&model, set.dim());
+    let mut data = Data::new(&model);
+    let mut rng = nullspace::rng::SplitMix64::new(16);
+    let q = model.random_configuration(&mut rng);
+    let v = vec![0.3; model.nv()];
+    let tau = vec![1.0; model.nv()];
+    let n = count(|| {
+        for _ in 0..10 {
+            set.evaluate(&model, &mut data, &q, &v).unwrap();
+            let (b, nle) =
+                nullspace::dynamics::mass_matrix_and_nonlinear_effects(&model, &mut data, &q, &v)
+                    .unwrap();
+            solver
+                .solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), &tau)
+                .unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in constrained_fd_full on a free-flyer");
+    assert!(solver.qdd().iter().all(|x| x.is_finite()));
+}

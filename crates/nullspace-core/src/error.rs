@@ -449,6 +449,19 @@ pub fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
 
 /// Checks that every entry of `values` is finite.
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
+    // x · 0 is ±0 for a finite x and NaN for ±∞ or NaN: four lanes of sums without a branch
+    // per entry, and the index searched for only when one is not finite
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = values.chunks_exact(4);
+    for c in &mut chunks {
+        for (l, x) in lanes.iter_mut().zip(c) {
+            *l += x * 0.0;
+        }
+    }
+    let rest: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    if (lanes[0] + lanes[1] + lanes[2] + lanes[3] + rest) == 0.0 {
+        return Ok(());
+    }
     match values.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(index) => Err(Error::NonFinite {

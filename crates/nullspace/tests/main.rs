@@ -13,6 +13,7 @@ mod derive_trust;
 mod dynamics;
 mod errors;
 mod features;
+mod ff_constrained;
 mod ffdyn7;
 mod floating;
 mod hostile_input;

@@ -1124,6 +1124,9 @@ fn free_flyer_constrained_fd_full_does_not_allocate() {
                 .unwrap();
         }
     });
-    assert_eq!(n, 0, "{n} allocations in constrained_fd_full on a free-flyer");
+    assert_eq!(
+        n, 0,
+        "{n} allocations in constrained_fd_full on a free-flyer"
+    );
     assert!(solver.qdd().iter().all(|x| x.is_finite()));
 }

@@ -381,6 +381,23 @@ impl ConstrainedSolver {
         Ok(())
     }
 
+    /// `λ = S⁻¹ r` (or `S⁺ r`) from the residual held in `r`; `r` is left as scratch.
+    fn multipliers_from_residual(&mut self) {
+        let mut tmp = std::mem::take(&mut self.lam);
+        let mut r = std::mem::take(&mut self.r);
+        self.apply_s_inverse(&mut r, &mut tmp);
+        self.lam = r;
+        self.r = tmp;
+    }
+
+    /// The generalized constraint force `Aᵀ λ` into `force`.
+    fn store_constraint_force(&mut self, a: &DMatrix<f64>) {
+        let (n, m) = (self.n, self.m);
+        for i in 0..n {
+            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
+        }
+    }
+
     /// out = S⁻¹ v (or S⁺ v), in place.
     fn apply_s_inverse(&self, v: &mut [f64], tmp: &mut [f64]) {
         let m = self.m;
@@ -455,18 +472,12 @@ impl ConstrainedSolver {
         for i in 0..m {
             self.r[i] = -((0..n).map(|k| a[(i, k)] * self.y[k]).sum::<f64>() + gamma[i]);
         }
-        let mut tmp = std::mem::take(&mut self.lam);
-        let mut r = std::mem::take(&mut self.r);
-        self.apply_s_inverse(&mut r, &mut tmp);
-        self.lam = r;
-        self.r = tmp;
+        self.multipliers_from_residual();
         // q̈ = y + X λ
         for i in 0..n {
             self.qdd[i] = self.y[i] + (0..m).map(|j| self.x[i * m + j] * self.lam[j]).sum::<f64>();
         }
-        for i in 0..n {
-            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
-        }
+        self.store_constraint_force(a);
         Ok(&self.report)
     }
 
@@ -515,19 +526,13 @@ impl ConstrainedSolver {
         for i in 0..m {
             self.r[i] = -((0..n).map(|k| self.x[k * m + i] * self.y[k]).sum::<f64>() + gamma[i]);
         }
-        let mut tmp = std::mem::take(&mut self.lam);
-        let mut r = std::mem::take(&mut self.r);
-        self.apply_s_inverse(&mut r, &mut tmp);
-        self.lam = r;
-        self.r = tmp;
+        self.multipliers_from_residual();
         // q̈ = L⁻¹ (w + Z λ)
         for i in 0..n {
             self.qdd[i] = self.y[i] + (0..m).map(|j| self.x[i * m + j] * self.lam[j]).sum::<f64>();
         }
         tree_factor::solve_l(&self.lb, n, &self.tree, &mut self.qdd);
-        for i in 0..n {
-            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
-        }
+        self.store_constraint_force(a);
         Ok(())
     }
 
@@ -611,9 +616,7 @@ impl ConstrainedSolver {
         for j in 0..m {
             self.lam[j] = (0..n).map(|i| self.a_b_pinv[(i, j)] * self.force[i]).sum();
         }
-        for i in 0..n {
-            self.force[i] = (0..m).map(|j| a[(j, i)] * self.lam[j]).sum();
-        }
+        self.store_constraint_force(a);
         Ok(&self.report)
     }
 

@@ -25,6 +25,7 @@
 mod inertia;
 pub mod motion;
 pub(crate) mod packed;
+mod sincos;
 pub(crate) mod transform;
 
 pub(crate) use inertia::WorldInertia;
@@ -34,7 +35,10 @@ pub use transform::Transform;
 
 use nalgebra::{Matrix3, Vector3};
 
-/// `(sin x, cos x)` in one call (glibc's `sincos` where available).
+/// `(sin x, cos x)` in one call, inline: a Cody–Waite reduction to `[−π/4, π/4]` and the
+/// Taylor series there, within 1.2·10⁻¹⁶ of the C library's `sincos` (equations and accuracy
+/// in `spatial/sincos.rs`); arguments beyond 10⁵ in magnitude, NaN and ±∞ go to
+/// [`f64::sin_cos`].
 ///
 /// # Examples
 ///
@@ -44,27 +48,7 @@ use nalgebra::{Matrix3, Vector3};
 /// ```
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        sincos_glibc(x)
-    }
-    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-    {
-        x.sin_cos()
-    }
-}
-
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-#[allow(unsafe_code)]
-#[inline(always)]
-fn sincos_glibc(x: f64) -> (f64, f64) {
-    unsafe extern "C" {
-        fn sincos(x: f64, s: *mut f64, c: *mut f64);
-    }
-    let (mut s, mut c) = (0.0, 0.0);
-    // SAFETY: glibc's sincos writes one f64 through each pointer, both valid and unaliased.
-    unsafe { sincos(x, &mut s, &mut c) };
-    (s, c)
+    sincos::sin_cos(x)
 }
 
 /// The skew-symmetric matrix `[v]×` with `[v]× w = v × w`:

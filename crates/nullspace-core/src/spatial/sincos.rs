@@ -1,0 +1,126 @@
+//! `(sin x, cos x)` inline, without a call into libm, for the joint angles of the kinematics.
+//!
+//! # Equations
+//!
+//! Argument reduction (Cody and Waite, *Software Manual for the Elementary Functions*, 1980,
+//! ch. 8): `k = round(x · 2/π)`, `r = x − k π/2 ∈ [−π/4, π/4]`, with `π/2 = P1 + P2` split so
+//! that `P1` has 33 significant bits: `k P1` is exact for `|k| < 2²⁰`, and `x − k P1` is
+//! exact (Sterbenz), so `r` carries only the rounding of its last subtraction and the
+//! 3.5·10⁻²⁷ left out of `P1 + P2`. `k` is rounded to the nearest integer by adding and
+//! subtracting `1.5 · 2⁵²`, whose last mantissa bits are then `k mod 4`.
+//!
+//! On `|r| ≤ π/4` the Taylor series, truncated after the `r¹⁷` and `r¹⁶` terms (remainders
+//! below `(π/4)¹⁹/19! < 10⁻¹⁹` and `(π/4)¹⁸/18! < 3·10⁻¹⁸`), evaluated by Horner's rule in
+//! `z = r²` for both at once (two lanes of the same operations):
+//!
+//! ```text
+//! sin r = r + r z (−1/3! + z (1/5! − … + z/17!))
+//! cos r = 1 + z (−1/2! + z (1/4! − … + z/16!))
+//! ```
+//!
+//! and the quadrant `k mod 4` maps `(sin r, cos r)` to `(sin x, cos x)`: `(s, c)`, `(c, −s)`,
+//! `(−s, −c)`, `(−c, s)`.
+//!
+//! Accuracy: within 1.2·10⁻¹⁶ (absolute) of glibc's `sincos` (checked on 250 000 points up
+//! to |x| = 10⁴ and around the multiples of π/4); the error is absolute, not relative: near a
+//! zero of sin or cos the result has an absolute error of about 10⁻²⁶ |k|. Beyond
+//! `|x| = 10⁵`, and for NaN or ±∞, the standard library's `sin_cos` answers.
+
+/// `π/2` to 33 significant bits.
+const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+/// `π/2 − P1`, rounded.
+const P2: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
+/// `1.5 · 2⁵²`: `y + SHIFT − SHIFT` rounds `y` to the nearest integer for `|y| < 2⁵¹`.
+const SHIFT: f64 = 6_755_399_441_055_744.0;
+/// Beyond this the reduction above loses exactness (`|k| ≥ 2²⁰` from about 1.6·10⁶).
+const LIMIT: f64 = 1.0e5;
+/// `(−1)ⁿ/(2n+1)!` for n = 1…8 (sin) and `(−1)ⁿ/(2n)!` for n = 1…8 (cos), lowest first.
+const SIN: [f64; 8] = [
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+    1.0 / 6_227_020_800.0,
+    -1.0 / 1_307_674_368_000.0,
+    1.0 / 355_687_428_096_000.0,
+];
+const COS: [f64; 8] = [
+    -1.0 / 2.0,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+    -1.0 / 87_178_291_200.0,
+    1.0 / 20_922_789_888_000.0,
+];
+
+/// `(sin x, cos x)` (see the [module docs](self)).
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() <= LIMIT {
+        reduced(x)
+    } else {
+        far(x)
+    }
+}
+
+#[inline(always)]
+fn reduced(x: f64) -> (f64, f64) {
+    let t = x * std::f64::consts::FRAC_2_PI + SHIFT;
+    let k = t - SHIFT;
+    let quadrant = t.to_bits();
+    let r = (x - k * P1) - k * P2;
+    let z = r * r;
+    let (mut ps, mut pc) = (SIN[7], COS[7]);
+    for i in (0..7).rev() {
+        ps = ps * z + SIN[i];
+        pc = pc * z + COS[i];
+    }
+    let s = r + (r * z) * ps;
+    let c = 1.0 + z * pc;
+    // odd quadrants swap the two; sin changes sign in quadrants 2, 3 and cos in 1, 2
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let a = (sb & !swap) | (cb & swap);
+    let b = (cb & !swap) | (sb & swap);
+    let sign_sin = (quadrant & 2) << 62;
+    let sign_cos = (quadrant.wrapping_add(1) & 2) << 62;
+    (f64::from_bits(a ^ sign_sin), f64::from_bits(b ^ sign_cos))
+}
+
+#[cold]
+#[inline(never)]
+fn far(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Within 1.2e-16 of the standard library (glibc's sincos on Linux) on a grid of points,
+    /// both signs, the multiples of π/4 and their neighbours, tiny and far arguments.
+    #[test]
+    fn matches_the_standard_library() {
+        let mut xs: Vec<f64> = (0..200_001).map(|i| -7.0 + 14.0 * i as f64 / 200_000.0).collect();
+        xs.extend((0..20_001).map(|i| -1.0e4 + i as f64));
+        for k in -400..=400 {
+            let b = k as f64 * std::f64::consts::FRAC_PI_4;
+            xs.extend([b, b + 1e-12, b - 1e-12, b + 1e-9, b - 1e-9, b.next_up(), b.next_down()]);
+        }
+        xs.extend([0.0, -0.0, 1e-300, -1e-300, 5e-324, 1e-8, 0.5 * LIMIT, LIMIT, 2.0 * LIMIT, 1e300]);
+        for x in xs {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!((s - s0).abs() <= 1.2e-16 && (c - c0).abs() <= 1.2e-16, "{x}: {s} {c} vs {s0} {c0}");
+        }
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
+        assert!(sin_cos(f64::INFINITY).0.is_nan());
+        // the constants: P1 + P2 is π/2, and P1's last 20 bits are zero
+        assert_eq!(P1 + P2, std::f64::consts::FRAC_PI_2);
+        assert_eq!(P1.to_bits() & 0xF_FFFF, 0);
+    }
+}

@@ -36,26 +36,48 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 pub(crate) fn forward_kinematics_theta(model: &Model, data: &mut Data) {
     data.computed = Data::PLACED;
     if model.is_euclidean() {
-        fk_with::<true>(model, data);
+        fk_with::<true, false>(model, data);
     } else {
-        fk_with::<false>(model, data);
+        fk_with::<false, false>(model, data);
+    }
+}
+
+/// [`forward_kinematics_theta`] and the WORLD Jacobian column of every joint
+/// ([`super::jacobian::compute_joint_jacobians`]) in the same pass over the joints.
+#[inline]
+pub(crate) fn forward_kinematics_jacobians_theta(model: &Model, data: &mut Data) {
+    data.computed = Data::PLACED | Data::JACOBIANS;
+    if model.is_euclidean() {
+        fk_with::<true, true>(model, data);
+    } else {
+        fk_with::<false, true>(model, data);
     }
 }
 
 /// [`forward_kinematics_theta`]; `E`: every joint has one degree of freedom (joint i's
-/// coordinate and axis at index i).
+/// coordinate and axis at index i); `J`: also the joint Jacobian columns.
+///
+/// The parent's placement times the joint origin skips the origin's exact zeros
+/// ([`crate::spatial::transform::ZeroPattern`]), and a joint of the root (parent the world,
+/// the identity) takes its origin as it is: the same values as the full products.
 #[inline(always)]
-fn fk_with<const E: bool>(model: &Model, data: &mut Data) {
+fn fk_with<const E: bool, const J: bool>(model: &Model, data: &mut Data) {
     for (i, joint) in model.joints.iter().enumerate() {
-        let b = i + 1;
-        let parent = &data.world_from_body[joint.parent];
-        let mut m = parent.compose(&joint.parent_from_joint);
-        if E {
-            data.joint_axis_world[i] = joint.model.apply_1dof(&mut m, data.theta[i]);
-        } else if joint.model.nv() == 1 {
-            // a 1-DoF joint beside multi-DoF ones: the one-column code at its indices
-            data.joint_axis_world[joint.idx_v] =
-                joint.model.apply_1dof(&mut m, data.theta[joint.idx_q]);
+        let mut m = if joint.parent == 0 {
+            joint.parent_from_joint
+        } else {
+            let parent = &data.world_from_body[joint.parent];
+            joint.origin_zeros.compose(parent, &joint.parent_from_joint)
+        };
+        if E || joint.model.nv() == 1 {
+            // a 1-DoF joint (beside multi-DoF ones: the one-column code at its indices)
+            let (c, k) = if E { (i, i) } else { (joint.idx_v, joint.idx_q) };
+            let a = joint.model.apply_1dof(&mut m, data.theta[k]);
+            data.joint_axis_world[c] = a;
+            if J {
+                let rotational = joint.model.column_is_rotational(0);
+                write_column(&mut data.joint_jacobian_world, c, rotational, &m.translation, &a);
+            }
         } else {
             let q = data.theta.get(joint.idx_q..).unwrap_or(&[]);
             let axes = data
@@ -63,8 +85,47 @@ fn fk_with<const E: bool>(model: &Model, data: &mut Data) {
                 .get_mut(joint.idx_v..)
                 .unwrap_or(&mut []);
             joint.model.apply(&mut m, q, axes);
+            if J {
+                for k in 0..joint.model.nv() {
+                    let c = joint.idx_v + k;
+                    if let Some(a) = data.joint_axis_world.get(c) {
+                        let rotational = joint.model.column_is_rotational(k);
+                        write_column(&mut data.joint_jacobian_world, c, rotational, &m.translation, a);
+                    }
+                }
+            }
         }
-        data.world_from_body[b] = m;
+        data.world_from_body[i + 1] = m;
+    }
+}
+
+/// Column `c` of the WORLD joint Jacobian for a world axis `a` of a joint at `p`:
+/// `[p × a; a]` (rotational) or `[a; 0]`.
+#[inline(always)]
+pub(crate) fn write_column(
+    jac: &mut nalgebra::Matrix6xX<f64>,
+    c: usize,
+    rotational: bool,
+    p: &nalgebra::Vector3<f64>,
+    a: &nalgebra::Vector3<f64>,
+) {
+    let Some(col) = jac.as_mut_slice().get_mut(6 * c..6 * c + 6) else {
+        return;
+    };
+    if rotational {
+        col[0] = p.y * a.z - p.z * a.y;
+        col[1] = p.z * a.x - p.x * a.z;
+        col[2] = p.x * a.y - p.y * a.x;
+        col[3] = a.x;
+        col[4] = a.y;
+        col[5] = a.z;
+    } else {
+        col[0] = a.x;
+        col[1] = a.y;
+        col[2] = a.z;
+        col[3] = 0.0;
+        col[4] = 0.0;
+        col[5] = 0.0;
     }
 }
 

@@ -1,5 +1,5 @@
 use super::ReferenceFrame;
-use super::fk::forward_kinematics_theta;
+use super::fk::{forward_kinematics_jacobians_theta, write_column};
 use crate::data::Data;
 use crate::model::{FrameId, Model};
 use crate::{Error, Result};
@@ -35,8 +35,7 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Res
     data.check_model(model)?;
     model.check_configuration(q)?;
     model.map_positions(q, &mut data.theta);
-    forward_kinematics_theta(model, data);
-    fill_joint_columns(model, data);
+    forward_kinematics_jacobians_theta(model, data);
     Ok(())
 }
 
@@ -59,24 +58,7 @@ fn fill_columns_with<const E: bool>(model: &Model, data: &mut Data) {
         for (k, c) in (c0..c0 + nv).enumerate() {
             let rotational = joint.model.column_is_rotational(k);
             let a = data.joint_axis_world[c];
-            let col = data.joint_jacobian_world.column_mut(c);
-            let col = col.data.into_slice_mut();
-            if rotational {
-                let l = p.cross(&a);
-                col[0] = l.x;
-                col[1] = l.y;
-                col[2] = l.z;
-                col[3] = a.x;
-                col[4] = a.y;
-                col[5] = a.z;
-            } else {
-                col[0] = a.x;
-                col[1] = a.y;
-                col[2] = a.z;
-                col[3] = 0.0;
-                col[4] = 0.0;
-                col[5] = 0.0;
-            }
+            write_column(&mut data.joint_jacobian_world, c, rotational, &p, &a);
         }
     }
 }
@@ -212,23 +194,38 @@ fn jacobian_at_with<const E: bool>(
     } else {
         &mut data.jacobian_theta
     };
-    target.as_mut_slice().fill(0.0); // a memset (`Matrix::fill` goes entry by entry)
     // the columns as plain slices (6 values per joint velocity, column-major): the loop
-    // below reads and writes whole columns with no per-entry index checks
+    // below reads and writes whole columns with no per-entry index checks. The chain is
+    // walked from the body to the root, so its columns come in decreasing order: the
+    // columns between two of its joints (and before the first) are zeroed as the walk
+    // passes them, each entry written once (no memset of the whole matrix, which the C
+    // library does with `rep stosb` beyond 2 KiB)
     let src = data.joint_jacobian_world.as_slice();
     let dst = target.as_mut_slice();
     let r = rotation.as_slice();
+    let mut end = dst.len();
     let mut b = body;
     while b != 0 {
         let joint = &model.joints[b - 1];
         let (c0, nv) = joint.dofs::<E>(b - 1);
         let range = 6 * c0..6 * (c0 + nv);
+        if range.end < end
+            && let Some(gap) = dst.get_mut(range.end..end)
+        {
+            gap.fill(0.0);
+        }
+        end = end.min(range.start);
         if let (Some(s), Some(d)) = (src.get(range.clone()), dst.get_mut(range)) {
             for (s, d) in s.chunks_exact(6).zip(d.chunks_exact_mut(6)) {
                 d.copy_from_slice(&column_in(reference, r, p, s));
             }
         }
         b = joint.parent;
+    }
+    if end > 0
+        && let Some(gap) = dst.get_mut(..end)
+    {
+        gap.fill(0.0);
     }
     if !identity {
         times_coordinate_map(&data.jacobian_theta, &model.coordinates.matrix, out);

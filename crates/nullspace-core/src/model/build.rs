@@ -659,6 +659,7 @@ fn topology(
             });
             link_body[l] = b;
             body_from_link[l] = Transform::identity();
+            let parent_from_joint = body_from_link[j.parent].compose(&j.origin);
             out_joints.push(Joint {
                 name: j.name.clone(),
                 kind: j.kind,
@@ -667,7 +668,8 @@ fn topology(
                 idx_v,
                 axis: j.axis,
                 parent: pb,
-                parent_from_joint: body_from_link[j.parent].compose(&j.origin),
+                parent_from_joint,
+                origin_zeros: crate::spatial::transform::ZeroPattern::of(&parent_from_joint),
                 limits: j.limits,
                 armature: j.armature,
                 damping: j.damping,

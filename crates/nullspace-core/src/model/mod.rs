@@ -153,6 +153,8 @@ pub struct Joint {
     pub parent: usize,
     /// Placement of the joint frame in the parent body frame at θ = 0.
     pub parent_from_joint: Transform,
+    /// The exact zeros of `parent_from_joint`, for the forward kinematics' product.
+    pub(crate) origin_zeros: crate::spatial::transform::ZeroPattern,
     /// Limits.
     pub limits: JointLimits,
     /// Rotor inertia reflected to the joint.

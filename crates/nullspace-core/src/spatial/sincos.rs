@@ -82,12 +82,13 @@ fn reduced(x: f64) -> (f64, f64) {
     let c = 1.0 + z * pc;
     // odd quadrants swap the two; sin changes sign in quadrants 2, 3 and cos in 1, 2
     let (sb, cb) = (s.to_bits(), c.to_bits());
-    let swap = 0u64.wrapping_sub(quadrant & 1);
-    let a = (sb & !swap) | (cb & swap);
-    let b = (cb & !swap) | (sb & swap);
+    let swap = (sb ^ cb) & 0u64.wrapping_sub(quadrant & 1);
     let sign_sin = (quadrant & 2) << 62;
     let sign_cos = (quadrant.wrapping_add(1) & 2) << 62;
-    (f64::from_bits(a ^ sign_sin), f64::from_bits(b ^ sign_cos))
+    (
+        f64::from_bits(sb ^ swap ^ sign_sin),
+        f64::from_bits(cb ^ swap ^ sign_cos),
+    )
 }
 
 #[cold]

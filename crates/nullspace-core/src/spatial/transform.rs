@@ -168,6 +168,120 @@ impl Mul<&Transform> for &Transform {
     }
 }
 
+/// Where a fixed placement `b` (a joint origin) has exact zeros, found once. Most joint
+/// origins of URDF files turn about one coordinate axis or not at all (their rotation keeps
+/// one axis `k`: column `k` is zero off the diagonal and the other two columns are zero in
+/// row `k`) and move along one or two axes, so that `a · b` needs about half of the products
+/// of the general case: [`ZeroPattern::compose`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct ZeroPattern {
+    /// The axis `k` the rotation keeps (0, 1, 2), or 3 for a general rotation.
+    kept: u8,
+    /// Bit `j` set when entry `j` of the translation is non-zero.
+    translation: u8,
+}
+
+impl Default for ZeroPattern {
+    /// No known zero: the general product.
+    fn default() -> Self {
+        ZeroPattern {
+            kept: 3,
+            translation: 7,
+        }
+    }
+}
+
+impl ZeroPattern {
+    /// The pattern of `b`'s rotation and translation.
+    pub(crate) fn of(b: &Transform) -> Self {
+        let r = &b.rotation;
+        let zero = |i: usize, j: usize| r[(i, j)] == 0.0;
+        let kept = (0..3u8)
+            .find(|&k| {
+                let k = k as usize;
+                (0..3).all(|j| j == k || (zero(j, k) && zero(k, j)))
+            })
+            .unwrap_or(3);
+        let p = b.translation;
+        let translation = (0..3).fold(0u8, |m, j| if p[j] != 0.0 { m | 1 << j } else { m });
+        ZeroPattern { kept, translation }
+    }
+
+    /// `a · b` for the `b` of this pattern, the terms of its zero entries left out: the
+    /// same sums in the same order as [`Transform::compose`] (two terms may be swapped, an
+    /// exact operation), so the same values up to the sign of a zero.
+    #[inline(always)]
+    pub(crate) fn compose(self, a: &Transform, b: &Transform) -> Transform {
+        let rotation = match self.kept {
+            0 => keeping::<1, 2, 0>(&a.rotation, &b.rotation),
+            1 => keeping::<2, 0, 1>(&a.rotation, &b.rotation),
+            2 => keeping::<0, 1, 2>(&a.rotation, &b.rotation),
+            _ => mul_mm(&a.rotation, &b.rotation),
+        };
+        let ra = a.rotation.as_slice();
+        let cols = [
+            [ra[0], ra[1], ra[2]],
+            [ra[3], ra[4], ra[5]],
+            [ra[6], ra[7], ra[8]],
+        ];
+        let p = b.translation;
+        let t = combine(self.translation, [p.x, p.y, p.z], &cols);
+        Transform {
+            rotation,
+            translation: Vector3::new(
+                t[0] + a.translation.x,
+                t[1] + a.translation.y,
+                t[2] + a.translation.z,
+            ),
+        }
+    }
+}
+
+/// `a · b` for a `b` that keeps axis `K` (columns `I`, `J` in the plane of `I` and `J`):
+/// `col_I = a_I b_II + a_J b_JI`, `col_J = a_I b_IJ + a_J b_JJ`, `col_K = a_K b_KK`.
+#[inline(always)]
+fn keeping<const I: usize, const J: usize, const K: usize>(
+    a: &Matrix3<f64>,
+    b: &Matrix3<f64>,
+) -> Matrix3<f64> {
+    let (a, b) = (a.as_slice(), b.as_slice());
+    let mut out = [0.0; 9];
+    let (bii, bji, bij, bjj, bkk) = (
+        b[I + 3 * I],
+        b[J + 3 * I],
+        b[I + 3 * J],
+        b[J + 3 * J],
+        b[K + 3 * K],
+    );
+    for r in 0..3 {
+        let (ai, aj) = (a[r + 3 * I], a[r + 3 * J]);
+        out[r + 3 * I] = ai * bii + aj * bji;
+        out[r + 3 * J] = ai * bij + aj * bjj;
+        out[r + 3 * K] = a[r + 3 * K] * bkk;
+    }
+    Matrix3::from_column_slice(&out)
+}
+
+/// `Σ_j w_j cols_j` over the bits `j` of `mask`, in ascending `j`.
+#[inline(always)]
+fn combine(mask: u8, w: [f64; 3], cols: &[[f64; 3]; 3]) -> [f64; 3] {
+    let term = |j: usize| {
+        let c = cols[j];
+        [w[j] * c[0], w[j] * c[1], w[j] * c[2]]
+    };
+    let add = |a: [f64; 3], b: [f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+    match mask & 7 {
+        0 => [0.0; 3],
+        1 => term(0),
+        2 => term(1),
+        3 => add(term(0), term(1)),
+        4 => term(2),
+        5 => add(term(0), term(2)),
+        6 => add(term(1), term(2)),
+        _ => add(add(term(0), term(1)), term(2)),
+    }
+}
+
 /// 3×3 product, unrolled (nalgebra's generic product is slower at this size).
 #[inline(always)]
 pub(crate) fn mul_mm(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {

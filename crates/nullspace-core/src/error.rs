@@ -428,6 +428,7 @@ fn known_list(known: &[String]) -> String {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Checks that `values` has `expected` entries, all finite.
+#[inline]
 pub(crate) fn check_vector(what: &str, values: &[f64], expected: usize) -> Result<()> {
     check_length(what, expected, values.len())?;
     check_finite(what, values)
@@ -447,21 +448,29 @@ pub fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
     }
 }
 
-/// Checks that every entry of `values` is finite.
+/// Checks that every entry of `values` is finite. Inline: the few instructions of the
+/// test stay in the caller (no call, no saved registers), the search for the entry to
+/// report is out of line.
+#[inline(always)]
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
-    // x · 0 is ±0 for a finite x and NaN for ±∞ or NaN: four lanes of sums without a branch
+    // x · 0 is ±0 for a finite x and NaN for ±∞ or NaN: two lanes of sums without a branch
     // per entry, and the index searched for only when one is not finite
-    let mut lanes = [0.0f64; 4];
-    let mut chunks = values.chunks_exact(4);
-    for c in &mut chunks {
-        for (l, x) in lanes.iter_mut().zip(c) {
-            *l += x * 0.0;
-        }
+    let mut lanes = [0.0f64; 2];
+    let mut pairs = values.chunks_exact(2);
+    for c in &mut pairs {
+        lanes[0] += c[0] * 0.0;
+        lanes[1] += c[1] * 0.0;
     }
-    let rest: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
-    if (lanes[0] + lanes[1] + lanes[2] + lanes[3] + rest) == 0.0 {
+    let rest = pairs.remainder().first().map_or(0.0, |x| x * 0.0);
+    if lanes[0] + lanes[1] + rest == 0.0 {
         return Ok(());
     }
+    non_finite(what, values)
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite(what: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(index) => Err(Error::NonFinite {

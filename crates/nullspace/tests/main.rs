@@ -29,6 +29,7 @@ mod joints;
 mod joints2;
 mod kernels2_6;
 mod kernels6;
+mod kinematics_pass;
 mod linalg;
 mod loading;
 mod manifold;

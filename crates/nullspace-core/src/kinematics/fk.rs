@@ -71,12 +71,22 @@ fn fk_with<const E: bool, const J: bool>(model: &Model, data: &mut Data) {
         };
         if E || joint.model.nv() == 1 {
             // a 1-DoF joint (beside multi-DoF ones: the one-column code at its indices)
-            let (c, k) = if E { (i, i) } else { (joint.idx_v, joint.idx_q) };
+            let (c, k) = if E {
+                (i, i)
+            } else {
+                (joint.idx_v, joint.idx_q)
+            };
             let a = joint.model.apply_1dof(&mut m, data.theta[k]);
             data.joint_axis_world[c] = a;
             if J {
                 let rotational = joint.model.column_is_rotational(0);
-                write_column(&mut data.joint_jacobian_world, c, rotational, &m.translation, &a);
+                write_column(
+                    &mut data.joint_jacobian_world,
+                    c,
+                    rotational,
+                    &m.translation,
+                    &a,
+                );
             }
         } else {
             let q = data.theta.get(joint.idx_q..).unwrap_or(&[]);
@@ -86,13 +96,13 @@ fn fk_with<const E: bool, const J: bool>(model: &Model, data: &mut Data) {
                 .unwrap_or(&mut []);
             joint.model.apply(&mut m, q, axes);
             if J {
-                for k in 0..joint.model.nv() {
+                let (axes, jac) = (&data.joint_axis_world, &mut data.joint_jacobian_world);
+                joint.model.for_each_column(|k, rotational| {
                     let c = joint.idx_v + k;
-                    if let Some(a) = data.joint_axis_world.get(c) {
-                        let rotational = joint.model.column_is_rotational(k);
-                        write_column(&mut data.joint_jacobian_world, c, rotational, &m.translation, a);
+                    if let Some(a) = axes.get(c) {
+                        write_column(jac, c, rotational, &m.translation, a);
                     }
-                }
+                });
             }
         }
         data.world_from_body[i + 1] = m;
@@ -153,7 +163,9 @@ pub fn update_frame_placements(model: &Model, data: &mut Data) -> Result<()> {
     data.check_model(model)?;
     data.require(Data::PLACED, "update_frame_placements")?;
     for (f, frame) in model.frames.iter().enumerate() {
-        data.world_from_frame[f] = data.world_from_body[frame.body].compose(&frame.body_from_frame);
+        data.world_from_frame[f] = frame
+            .zeros
+            .compose(&data.world_from_body[frame.body], &frame.body_from_frame);
     }
     Ok(())
 }
@@ -179,5 +191,6 @@ pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Result<Tra
     data.check_model(model)?;
     data.require(Data::PLACED, "frame_placement")?;
     let f = model.frame(frame)?;
-    Ok(data.world_from_body[f.body].compose(&f.body_from_frame))
+    Ok(f.zeros
+        .compose(&data.world_from_body[f.body], &f.body_from_frame))
 }

@@ -100,7 +100,9 @@ pub fn frame_jacobian(
     data.check_model(model)?;
     data.require(Data::JACOBIANS, "frame_jacobian")?;
     let f = model.frame(frame)?;
-    let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
+    let placement = f
+        .zeros
+        .compose(&data.world_from_body[f.body], &f.body_from_frame);
     jacobian_at(
         model,
         data,
@@ -149,7 +151,9 @@ pub fn point_jacobian(
     data.check_model(model)?;
     data.require(Data::JACOBIANS, "point_jacobian")?;
     let f = model.frame(frame)?;
-    let placement = data.world_from_body[f.body].compose(&f.body_from_frame);
+    let placement = f
+        .zeros
+        .compose(&data.world_from_body[f.body], &f.body_from_frame);
     let p = placement.transform_point(point);
     jacobian_at(model, data, f.body, &p, &placement.rotation, reference, out)
 }
@@ -163,24 +167,37 @@ fn jacobian_at(
     reference: ReferenceFrame,
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
-    if model.is_euclidean() {
-        jacobian_at_with::<true>(model, data, body, p, rotation, reference, out)
-    } else {
-        jacobian_at_with::<false>(model, data, body, p, rotation, reference, out)
+    // one loop per (Euclidean, convention): the convention's test and the rotation's
+    // registers stay out of the loops that do not need them
+    const W: u8 = 0;
+    const A: u8 = 1;
+    const L: u8 = 2;
+    let args = (model, data, body, p, rotation, out);
+    match (model.is_euclidean(), reference) {
+        (true, ReferenceFrame::World) => jacobian_at_with::<true, W>(args),
+        (true, ReferenceFrame::LocalWorldAligned) => jacobian_at_with::<true, A>(args),
+        (true, ReferenceFrame::Local) => jacobian_at_with::<true, L>(args),
+        (false, ReferenceFrame::World) => jacobian_at_with::<false, W>(args),
+        (false, ReferenceFrame::LocalWorldAligned) => jacobian_at_with::<false, A>(args),
+        (false, ReferenceFrame::Local) => jacobian_at_with::<false, L>(args),
     }
 }
 
-/// [`jacobian_at`]; `E`: every joint has one degree of freedom ([`crate::model::Joint::dofs`]).
+/// The arguments of [`jacobian_at`] but the convention.
+type JacobianArgs<'a> = (
+    &'a Model,
+    &'a mut Data,
+    usize,
+    &'a Vector3<f64>,
+    &'a Matrix3<f64>,
+    &'a mut Matrix6xX<f64>,
+);
+
+/// [`jacobian_at`]; `E`: every joint has one degree of freedom ([`crate::model::Joint::dofs`]);
+/// `R`: the convention (0 WORLD, 1 LOCAL_WORLD_ALIGNED, 2 LOCAL).
 #[inline(always)]
-fn jacobian_at_with<const E: bool>(
-    model: &Model,
-    data: &mut Data,
-    body: usize,
-    p: &Vector3<f64>,
-    rotation: &Matrix3<f64>,
-    reference: ReferenceFrame,
-    out: &mut Matrix6xX<f64>,
-) -> Result<()> {
+fn jacobian_at_with<const E: bool, const R: u8>(args: JacobianArgs<'_>) -> Result<()> {
+    let (model, data, body, p, rotation, out) = args;
     if out.ncols() != model.nv() {
         return Err(Error::Dimension {
             what: "Jacobian columns".into(),
@@ -194,8 +211,7 @@ fn jacobian_at_with<const E: bool>(
     } else {
         &mut data.jacobian_theta
     };
-    // the columns as plain slices (6 values per joint velocity, column-major): the loop
-    // below reads and writes whole columns with no per-entry index checks. The chain is
+    // the columns as plain slices (6 values per joint velocity, column-major). The chain is
     // walked from the body to the root, so its columns come in decreasing order: the
     // columns between two of its joints (and before the first) are zeroed as the walk
     // passes them, each entry written once (no memset of the whole matrix, which the C
@@ -203,27 +219,27 @@ fn jacobian_at_with<const E: bool>(
     let src = data.joint_jacobian_world.as_slice();
     let dst = target.as_mut_slice();
     let r = rotation.as_slice();
-    let mut end = dst.len();
+    let mut end = dst.len() / 6;
     let mut b = body;
-    while b != 0 {
-        let joint = &model.joints[b - 1];
+    // b = 0 (the world) wraps to an index out of range: the end of the walk
+    while let Some(joint) = model.joints.get(b.wrapping_sub(1)) {
         let (c0, nv) = joint.dofs::<E>(b - 1);
-        let range = 6 * c0..6 * (c0 + nv);
-        if range.end < end
-            && let Some(gap) = dst.get_mut(range.end..end)
+        let c1 = c0 + nv;
+        if c1 < end
+            && let Some(gap) = dst.get_mut(6 * c1..6 * end)
         {
             gap.fill(0.0);
         }
-        end = end.min(range.start);
-        if let (Some(s), Some(d)) = (src.get(range.clone()), dst.get_mut(range)) {
-            for (s, d) in s.chunks_exact(6).zip(d.chunks_exact_mut(6)) {
-                d.copy_from_slice(&column_in(reference, r, p, s));
+        for c in c0..c1 {
+            if let (Some(s), Some(d)) = (src.get(6 * c..6 * c + 6), dst.get_mut(6 * c..6 * c + 6)) {
+                d.copy_from_slice(&column_in::<R>(r, p, s));
             }
         }
+        end = end.min(c0);
         b = joint.parent;
     }
     if end > 0
-        && let Some(gap) = dst.get_mut(..end)
+        && let Some(gap) = dst.get_mut(..6 * end)
     {
         gap.fill(0.0);
     }
@@ -234,19 +250,19 @@ fn jacobian_at_with<const E: bool>(
 }
 
 /// One WORLD Jacobian column `s = [v; ω]` (spatial velocity at the world origin) in the
-/// convention `reference` at the point `p`, `r` the frame's rotation (column-major):
+/// convention `R` (as in [`jacobian_at_with`]) at the point `p`, `r` the frame's rotation (column-major):
 /// LOCAL_WORLD_ALIGNED `[v − p × ω; ω]`, LOCAL `[Rᵀ (v − p × ω); Rᵀ ω]`.
 #[inline(always)]
-fn column_in(reference: ReferenceFrame, r: &[f64], p: &Vector3<f64>, s: &[f64]) -> [f64; 6] {
+fn column_in<const R: u8>(r: &[f64], p: &Vector3<f64>, s: &[f64]) -> [f64; 6] {
     let (vx, vy, vz, wx, wy, wz) = (s[0], s[1], s[2], s[3], s[4], s[5]);
-    if reference == ReferenceFrame::World {
+    if R == 0 {
         return [vx, vy, vz, wx, wy, wz];
     }
     // v − p × ω
     let lx = vx - (p.y * wz - p.z * wy);
     let ly = vy - (p.z * wx - p.x * wz);
     let lz = vz - (p.x * wy - p.y * wx);
-    if reference == ReferenceFrame::LocalWorldAligned {
+    if R == 1 {
         return [lx, ly, lz, wx, wy, wz];
     }
     // Rᵀ x: the dot products of the columns of R with x

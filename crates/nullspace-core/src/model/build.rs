@@ -5,6 +5,7 @@
 use super::description::*;
 use super::*;
 use crate::expr::{EvalError, Expr, excerpt};
+use crate::spatial::transform::ZeroPattern;
 use crate::spatial::{SpatialInertia, Transform, rotation_about_axis};
 use std::collections::{BTreeMap, HashMap};
 
@@ -276,7 +277,9 @@ fn finish(desc: &ModelDescription, source: &str, links: Links, parts: Parts) -> 
         nq_theta: c.nq_theta,
         nv_theta: c.nv_theta,
         first_non_euclidean: c.first_non_euclidean,
+        unit_parts: Vec::new(),
     };
+    model.unit_parts = Model::unit_parts_of(&model.joints);
     let massless = massless_warnings(&model);
     model.warnings.extend(massless);
     model
@@ -669,7 +672,7 @@ fn topology(
                 axis: j.axis,
                 parent: pb,
                 parent_from_joint,
-                origin_zeros: crate::spatial::transform::ZeroPattern::of(&parent_from_joint),
+                origin_zeros: ZeroPattern::of(&parent_from_joint),
                 limits: j.limits,
                 armature: j.armature,
                 damping: j.damping,
@@ -750,6 +753,7 @@ fn place_frames(
             kind: FrameKind::Link,
             body: link_body[l],
             body_from_frame: body_from_link[l],
+            zeros: ZeroPattern::of(&body_from_link[l]),
         });
     }
     for f in frame_descs {
@@ -765,11 +769,13 @@ fn place_frames(
         })?;
         let xyz = ctx.vec3(&f.xyz, &el, "xyz")?;
         let rpy = ctx.vec3(&f.rpy, &el, "rpy")?;
+        let body_from_frame = body_from_link[l].compose(&Transform::from_xyz_rpy(xyz, rpy));
         frames.push(Frame {
             name: f.name.clone(),
             kind: FrameKind::Operational,
             body: link_body[l],
-            body_from_frame: body_from_link[l].compose(&Transform::from_xyz_rpy(xyz, rpy)),
+            body_from_frame,
+            zeros: ZeroPattern::of(&body_from_frame),
         });
     }
 

@@ -239,6 +239,8 @@ pub struct Frame {
     pub body: usize,
     /// Its placement in the body frame.
     pub body_from_frame: Transform,
+    /// The exact zeros of `body_from_frame`, for the frame placements' product.
+    pub(crate) zeros: crate::spatial::transform::ZeroPattern,
 }
 
 /// Index of a frame in [`Model::frames`].
@@ -416,6 +418,9 @@ pub struct Model {
     /// The first joint with more than one degree of freedom or a non-linear configuration
     /// space, if any.
     pub(crate) first_non_euclidean: Option<usize>,
+    /// `(first entry in q, length)` of every unit-norm part of q (a quaternion, a planar
+    /// joint's `(cos θ, sin θ)`), for [`Model::check_configuration`].
+    pub(crate) unit_parts: Vec<(usize, usize)>,
 }
 
 impl Model {
@@ -741,13 +746,28 @@ impl Model {
     #[inline]
     pub fn check_configuration(&self, q: &[f64]) -> Result<()> {
         crate::error::check_vector("q", q, self.nq)?;
-        if self.first_non_euclidean.is_some() {
-            self.check_quaternions(q)?;
+        for &(start, len) in &self.unit_parts {
+            let qj = q.get(start..start + len).unwrap_or(&[]);
+            let norm = qj.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let e = (norm - 1.0).abs();
+            if e.is_nan() || e > 1e-6 {
+                return self.check_quaternions(q);
+            }
         }
         Ok(())
     }
 
+    /// The `(start, len)` of the unit-norm parts of q of these joints ([`Model::unit_parts`]).
+    pub(crate) fn unit_parts_of(joints: &[Joint]) -> Vec<(usize, usize)> {
+        joints
+            .iter()
+            .filter_map(|j| j.model.unit_part().map(|(o, l)| (j.idx_q + o, l)))
+            .collect()
+    }
+
+    /// The error for the first unit-norm part of `q` that is not of unit norm (`Ok` if none).
     #[cold]
+    #[inline(never)]
     fn check_quaternions(&self, q: &[f64]) -> Result<()> {
         for j in &self.joints {
             let Some((offset, len)) = j.model.unit_part() else {

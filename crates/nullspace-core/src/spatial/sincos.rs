@@ -59,11 +59,7 @@ const COS: [f64; 8] = [
 /// `(sin x, cos x)` (see the [module docs](self)).
 #[inline(always)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() <= LIMIT {
-        reduced(x)
-    } else {
-        far(x)
-    }
+    if x.abs() <= LIMIT { reduced(x) } else { far(x) }
 }
 
 #[inline(always)]
@@ -105,17 +101,41 @@ mod tests {
     /// both signs, the multiples of π/4 and their neighbours, tiny and far arguments.
     #[test]
     fn matches_the_standard_library() {
-        let mut xs: Vec<f64> = (0..200_001).map(|i| -7.0 + 14.0 * i as f64 / 200_000.0).collect();
+        let mut xs: Vec<f64> = (0..200_001)
+            .map(|i| -7.0 + 14.0 * i as f64 / 200_000.0)
+            .collect();
         xs.extend((0..20_001).map(|i| -1.0e4 + i as f64));
         for k in -400..=400 {
             let b = k as f64 * std::f64::consts::FRAC_PI_4;
-            xs.extend([b, b + 1e-12, b - 1e-12, b + 1e-9, b - 1e-9, b.next_up(), b.next_down()]);
+            xs.extend([
+                b,
+                b + 1e-12,
+                b - 1e-12,
+                b + 1e-9,
+                b - 1e-9,
+                b.next_up(),
+                b.next_down(),
+            ]);
         }
-        xs.extend([0.0, -0.0, 1e-300, -1e-300, 5e-324, 1e-8, 0.5 * LIMIT, LIMIT, 2.0 * LIMIT, 1e300]);
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            5e-324,
+            1e-8,
+            0.5 * LIMIT,
+            LIMIT,
+            2.0 * LIMIT,
+            1e300,
+        ]);
         for x in xs {
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
-            assert!((s - s0).abs() <= 1.2e-16 && (c - c0).abs() <= 1.2e-16, "{x}: {s} {c} vs {s0} {c0}");
+            assert!(
+                (s - s0).abs() <= 1.2e-16 && (c - c0).abs() <= 1.2e-16,
+                "{x}: {s} {c} vs {s0} {c0}"
+            );
         }
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());

@@ -232,6 +232,14 @@ macro_rules! with_kind {
     };
 }
 
+/// [`JointModel::for_each_column`] for one kind.
+#[inline(always)]
+fn each_column<K: Kind>(j: &K, f: &mut impl FnMut(usize, bool)) {
+    for k in 0..K::NV {
+        f(k, j.column_is_rotational(k));
+    }
+}
+
 /// The facts of a kind as values, for `with_kind!` (associated constants of `k`'s type).
 #[inline(always)]
 fn facts<K: Kind>(_: &K) -> Facts {
@@ -469,6 +477,13 @@ impl JointModel {
     #[inline(always)]
     pub(crate) fn apply(&self, m: &mut Transform, q: &[f64], axes: &mut [Vector3<f64>]) {
         with_kind!(self, j => j.apply(m, q, axes))
+    }
+
+    /// Calls `f(k, rotational)` for each velocity `k` of the joint
+    /// ([`JointModel::column_is_rotational`]), the loop unrolled per kind.
+    #[inline(always)]
+    pub(crate) fn for_each_column(&self, mut f: impl FnMut(usize, bool)) {
+        with_kind!(self, j => each_column(&j, &mut f))
     }
 
     /// [`JointModel::apply`] for a one-degree-of-freedom joint at `theta`, returning its

@@ -21,7 +21,7 @@
 //! and the quadrant `k mod 4` maps `(sin r, cos r)` to `(sin x, cos x)`: `(s, c)`, `(c, −s)`,
 //! `(−s, −c)`, `(−c, s)`.
 //!
-//! Accuracy: within 1.2·10⁻¹⁶ (absolute) of glibc's `sincos` (checked on 250 000 points up
+//! Accuracy: within 1.2·10⁻¹⁶ (absolute) of glibc's `sincos` (checked on 225 000 points up
 //! to |x| = 10⁴ and around the multiples of π/4); the error is absolute, not relative: near a
 //! zero of sin or cos the result has an absolute error of about 10⁻²⁶ |k|. Beyond
 //! `|x| = 10⁵`, and for NaN or ±∞, the standard library's `sin_cos` answers.

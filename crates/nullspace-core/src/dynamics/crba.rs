@@ -15,7 +15,7 @@ use super::{CoordinateWork, CrbaWork, Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
 use crate::kinematics::fk::forward_kinematics_theta;
-use crate::model::Model;
+use crate::model::{JointModel, Model};
 use crate::spatial::packed::{inertia_times, placed10};
 use nalgebra::{DMatrix, Vector3};
 
@@ -88,10 +88,10 @@ fn mass_matrix_q_with(model: &Model, data: &mut Data, placed: bool) {
 /// One backward pass, in scalars (`[m, h, I_o]` packed in ten numbers): each body's world
 /// inertia and joint axis are formed where they are used,
 /// `I^c_b = I_b + (the children's sum, accumulated in `composite10`)`. As Pinocchio does,
-/// the entries of joint `i` with its subtree are one contiguous product, `B_ki = F_kᵀ S_i`
-/// for `k` in subtree(i). `F_k = I^c_k S_k` is kept by rows (`ag6` read as six rows of
-/// `nv_theta` numbers, `F_{c,k}` at `c·nv + k`), so that a column of B is six contiguous
-/// `axpy`s over the subtree (vectorised), mirrored into its row after.
+/// the entries of joint velocity `i` with its subtree are one contiguous product,
+/// `B_ki = F_kᵀ S_i` for `k ≥ i` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written
+/// to both triangles ([`fill_column`]). A multi-DoF joint is one such column per velocity,
+/// each from its own velocity on, so that its own block is computed once per pair.
 #[inline]
 pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
     if model.is_euclidean() {
@@ -124,7 +124,6 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
     let n = model.nv_theta;
     let nb = model.n_bodies();
     let dst = out.as_mut_slice();
-    let forces = ag.as_flattened_mut();
     for b in (1..nb).rev() {
         let joint = &model.joints[b - 1];
         let placement = &data.world_from_body[b];
@@ -142,28 +141,22 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
         let (c0, nvj) = joint.dofs::<E>(b - 1);
         let end = dof_end[b];
         let origin = &placement.translation;
-        let p = joint.parent;
         if E || nvj == 1 {
             let s6 = column6(
                 joint.model.column_is_rotational(0),
                 &data.joint_axis_world[c0],
                 origin,
             );
-            let f = inertia_times(&ic, &s6);
-            for (c, x) in f.iter().enumerate() {
-                forces[c * n + c0] = *x;
-            }
-            fill_column(dst, forces, (n, c0, end), &s6, joint.armature);
+            ag[c0] = inertia_times(&ic, &s6);
+            fill_row(dst, (n, c0), &s6, &ag[c0..end], joint.armature);
+        } else if joint.parent == 0 && matches!(joint.model, JointModel::FreeFlyer) {
+            // a root free-flyer: no ancestor needs its `F`
+            let axes = &data.joint_axis_world[c0..c0 + 3];
+            free_flyer_rows(dst, &ag[c0 + 6..end], (n, c0), &ic, axes, origin, joint.armature);
         } else {
-            let axes = &data.joint_axis_world[c0..c0 + nvj];
-            let block = JointBlock {
-                joint,
-                axes,
-                origin,
-                store: p > 0,
-            };
-            fill_joint_block(dst, forces, (n, c0, end), &ic, &block);
+            multi_dof_columns(dst, ag, (n, c0, end), &ic, joint, &data.joint_axis_world, origin);
         }
+        let p = joint.parent;
         if p > 0 {
             // the first child seen (the last in depth-first order) starts the sum
             if last_child[b] {
@@ -174,6 +167,31 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
                 }
             }
         }
+    }
+}
+
+/// The columns `c0..c0 + k` of a joint with `k > 1` velocities: every `F = I^c S` first (its
+/// own block needs them all), then column `c0 + r` from its own velocity on.
+#[inline(never)]
+fn multi_dof_columns(
+    dst: &mut [f64],
+    ag: &mut [[f64; 6]],
+    (n, c0, end): (usize, usize, usize),
+    ic: &[f64; 10],
+    joint: &crate::model::Joint,
+    axes: &[Vector3<f64>],
+    origin: &Vector3<f64>,
+) {
+    let mut s6s = [[0.0; 6]; 6];
+    let nvj = joint.model.nv().min(6);
+    for (k, s6) in s6s.iter_mut().enumerate().take(nvj) {
+        let rotational = joint.model.column_is_rotational(k);
+        *s6 = column6(rotational, &axes[c0 + k], origin);
+        ag[c0 + k] = inertia_times(ic, s6);
+    }
+    for (k, s6) in s6s.iter().enumerate().take(nvj) {
+        let r = c0 + k;
+        fill_row(dst, (n, r), s6, &ag[r..end], joint.armature);
     }
 }
 
@@ -196,137 +214,119 @@ fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
     }
 }
 
-/// Column and row `i` of B (column-major `dst`, `n × n`) for a 1-DoF joint:
-/// `B_ri = S_i · F_r` for the velocities `r = i..end` of its subtree (`forces` by rows, see
-/// [`crba_theta`]), the armature on the diagonal. The column is six `axpy`s over contiguous
-/// rows (vectorised); the row is its copy, so that B is exactly symmetric.
+/// `s · f` for 6-vectors.
+#[inline(always)]
+fn dot6(s: &[f64; 6], f: &[f64; 6]) -> f64 {
+    fma(
+        s[0],
+        f[0],
+        fma(
+            s[1],
+            f[1],
+            fma(s[2], f[2], fma(s[3], f[3], fma(s[4], f[4], s[5] * f[5]))),
+        ),
+    )
+}
+
+/// Row and column `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
+/// `r = i..i + forces.len()` of the subtree (`forces = ag[i..end]`), both triangles at once
+/// (exactly symmetric), the armature on the diagonal.
 ///
 /// Nothing else is written: an entry `B_ij` with neither joint in the other's subtree is a
 /// structural zero of the tree, zero in every `Data` since [`Data::new`] and never written
 /// (`mass_matrix` and `m_theta` are written only here), so the rows need no zero fill (as in
 /// Pinocchio). On a 32-DoF tree that skips most of the `n²` stores.
 #[inline(always)]
-fn fill_column(
+fn fill_row(
     dst: &mut [f64],
-    forces: &[f64],
-    (n, i, end): (usize, usize, usize),
+    (n, i): (usize, usize),
     s6: &[f64; 6],
+    forces: &[[f64; 6]],
     armature: f64,
 ) {
-    let row = |c: usize| &forces[c * n + i..c * n + end];
-    let (f0, f1, f2, f3, f4, f5) = (row(0), row(1), row(2), row(3), row(4), row(5));
-    let (head, tail) = dst.split_at_mut((i + 1) * n);
-    let column = &mut head[i * n + i..i * n + end];
-    let [s0, s1, s2, s3, s4, s5] = *s6;
-    for ((((((x, a0), a1), a2), a3), a4), a5) in column
-        .iter_mut()
-        .zip(f0)
-        .zip(f1)
-        .zip(f2)
-        .zip(f3)
-        .zip(f4)
-        .zip(f5)
-    {
-        *x = fma(s0, *a0, fma(s1, *a1, fma(s2, *a2, fma(s3, *a3, fma(s4, *a4, s5 * a5)))));
+    for (r, fk) in (i..).zip(forces) {
+        let x = dot6(s6, fk);
+        dst[i * n + r] = x;
+        dst[r * n + i] = x;
     }
-    // row i right of the diagonal: B_ir = B_ri, r = i + 1..end (column r + 1 of `tail` is r)
-    if let Some(below) = column.get(1..) {
-        for (x, y) in tail.iter_mut().skip(i).step_by(n).zip(below) {
-            *x = *y;
-        }
-    }
-    column[0] += armature;
+    dst[i * n + i] += armature;
 }
 
-/// A multi-DoF joint for [`fill_joint_block`]: its world axes (one a velocity), its origin,
-/// and whether its `F` columns are stored for its ancestors (it has a parent body).
-struct JointBlock<'a> {
-    joint: &'a crate::model::Joint,
-    axes: &'a [Vector3<f64>],
-    origin: &'a Vector3<f64>,
-    store: bool,
-}
-
-/// The rows of a multi-DoF joint (velocities `c0..c0 + k`) and their columns, about the
-/// joint origin `p` instead of the world origin. With the composite moved to `p`,
+/// The six rows of a free-flyer (velocities `c0..c0 + 6`; world columns `S_k = (a_k, 0)`,
+/// `(p × a_k, a_k)` with `A = (a_0 a_1 a_2)` the body axes, `p` the body origin) and their
+/// columns. Its own block is the composite seen from the body (Featherstone 2008, §2.13):
+/// with `u = h − m p / 2`,
 ///
 /// ```text
-/// h_p = h − m p,   I_p = I_o + (m |p|² − 2 h·p) 1 + h pᵀ + p hᵀ − m p pᵀ
+/// h_p = h − m p,   I_p = I_o − 2 (u·p) 1 + u pᵀ + p uᵀ      (the composite about p)
+/// B_own = [ m 1       [Aᵀh_p]×ᵀ ]
+///         [ [Aᵀh_p]×  Aᵀ I_p A  ]
 /// ```
 ///
-/// (parallel axes, Featherstone 2008 §2.13), a column with axis `a` has `S = (0, a)`
-/// (rotational) or `(a, 0)` at `p` and `F = I^c S` is `(a × h_p, I_p a)` or
-/// `(m a, h_p × a)`; an entry is the 3-product `B_rs = a_r · τ_p,s` (rotational row) or
-/// `a_r · f_s` with the moment about `p` of a descendant's world force
-/// `τ_p = τ_o − p × f`. For a free-flyer that is `Sᵀ F` in 3 + 3 products instead of six
-/// 6-vector ones per entry. Written to both triangles, the joint's own block from its upper
-/// half (exactly symmetric); the world `F = (f, τ_p + p × f)` of its own columns is stored
-/// for the ancestors.
+/// (`AᵀA = 1`), and for a column `F = (f, τ)` of a descendant `S_kᵀ F` is `a_k · f` and
+/// `a_k · (τ − p × f)`, the moment about `p`: 3-products and one shift per column instead
+/// of six 6-products.
 #[inline(never)]
-fn fill_joint_block(
+fn free_flyer_rows(
     dst: &mut [f64],
-    forces: &mut [f64],
-    (n, c0, end): (usize, usize, usize),
+    descendants: &[[f64; 6]],
+    (n, c0): (usize, usize),
     ic: &[f64; 10],
-    block: &JointBlock<'_>,
+    axes: &[Vector3<f64>],
+    p: &Vector3<f64>,
+    armature: f64,
 ) {
     let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = *ic;
-    let p = block.origin;
-    let (px, py, pz) = (p.x, p.y, p.z);
-    let hp = Vector3::new(hx - m * px, hy - m * py, hz - m * pz);
-    let hdp = hx * px + hy * py + hz * pz;
-    let d = m * (px * px + py * py + pz * pz) - 2.0 * hdp;
+    let h = Vector3::new(hx, hy, hz);
+    let u = h - p * (0.5 * m);
+    let up = u.dot(p);
     let ip = nalgebra::Matrix3::new(
-        oxx + d + 2.0 * hx * px - m * px * px,
-        oxy + hx * py + px * hy - m * px * py,
-        oxz + hx * pz + px * hz - m * px * pz,
-        oxy + hx * py + px * hy - m * px * py,
-        oyy + d + 2.0 * hy * py - m * py * py,
-        oyz + hy * pz + py * hz - m * py * pz,
-        oxz + hx * pz + px * hz - m * px * pz,
-        oyz + hy * pz + py * hz - m * py * pz,
-        ozz + d + 2.0 * hz * pz - m * pz * pz,
+        oxx + 2.0 * (u.x * p.x - up),
+        oxy + u.x * p.y + p.x * u.y,
+        oxz + u.x * p.z + p.x * u.z,
+        oxy + u.x * p.y + p.x * u.y,
+        oyy + 2.0 * (u.y * p.y - up),
+        oyz + u.y * p.z + p.y * u.z,
+        oxz + u.x * p.z + p.x * u.z,
+        oyz + u.y * p.z + p.y * u.z,
+        ozz + 2.0 * (u.z * p.z - up),
     );
-    let k = block.axes.len();
-    let mut rotational = [false; 6];
-    // (f, τ_p) of the joint's own columns
-    let mut own = [(Vector3::zeros(), Vector3::zeros()); 6];
-    for (s, a) in block.axes.iter().enumerate() {
-        let rot = block.joint.model.column_is_rotational(s);
-        rotational[s] = rot;
-        own[s] = if rot {
-            (a.cross(&hp), ip * a)
-        } else {
-            (a * m, hp.cross(a))
-        };
-        if block.store {
-            let (f, t) = &own[s];
-            let t = t + p.cross(f);
-            for (c, x) in [f.x, f.y, f.z, t.x, t.y, t.z].into_iter().enumerate() {
-                forces[c * n + c0 + s] = x;
-            }
+    let a = [axes[0], axes[1], axes[2]];
+    let hp = h - p * m;
+    let hb = Vector3::new(a[0].dot(&hp), a[1].dot(&hp), a[2].dot(&hp));
+    let ia = [ip * a[0], ip * a[1], ip * a[2]];
+    // the upper triangle of the own block, row-major (r, s ≥ r)
+    let own = [
+        [m, 0.0, 0.0, 0.0, hb.z, -hb.y],
+        [0.0, m, 0.0, -hb.z, 0.0, hb.x],
+        [0.0, 0.0, m, hb.y, -hb.x, 0.0],
+        [0.0, 0.0, 0.0, a[0].dot(&ia[0]), a[0].dot(&ia[1]), a[0].dot(&ia[2])],
+        [0.0, 0.0, 0.0, 0.0, a[1].dot(&ia[1]), a[1].dot(&ia[2])],
+        [0.0, 0.0, 0.0, 0.0, 0.0, a[2].dot(&ia[2])],
+    ];
+    for (r, row) in own.iter().enumerate() {
+        for (s, x) in row.iter().enumerate().skip(r) {
+            dst[(c0 + s) * n + c0 + r] = *x;
+            dst[(c0 + r) * n + c0 + s] = *x;
         }
+        dst[(c0 + r) * n + c0 + r] += armature;
     }
-    let entry = |r: usize, (f, t): &(Vector3<f64>, Vector3<f64>)| {
-        let a = &block.axes[r];
-        if rotational[r] { a.dot(t) } else { a.dot(f) }
-    };
-    for s in 0..k {
-        for r in 0..=s {
-            let x = entry(r, &own[s]);
-            dst[(c0 + s) * n + c0 + r] = x;
-            dst[(c0 + r) * n + c0 + s] = x;
+    for (k, f) in (c0 + 6..).zip(descendants) {
+        let lin = Vector3::new(f[0], f[1], f[2]);
+        let moment = Vector3::new(f[3], f[4], f[5]) - p.cross(&lin);
+        let x = [
+            a[0].dot(&lin),
+            a[1].dot(&lin),
+            a[2].dot(&lin),
+            a[0].dot(&moment),
+            a[1].dot(&moment),
+            a[2].dot(&moment),
+        ];
+        if let Some(column) = dst.get_mut(k * n + c0..k * n + c0 + 6) {
+            column.copy_from_slice(&x);
         }
-        dst[(c0 + s) * n + c0 + s] += block.joint.armature;
-    }
-    for col in c0 + k..end {
-        let f = Vector3::new(forces[col], forces[n + col], forces[2 * n + col]);
-        let t = Vector3::new(forces[3 * n + col], forces[4 * n + col], forces[5 * n + col]);
-        let ft = (f, t - p.cross(&f));
-        for r in 0..k {
-            let x = entry(r, &ft);
-            dst[col * n + c0 + r] = x;
-            dst[(c0 + r) * n + col] = x;
+        for (r, v) in x.iter().enumerate() {
+            dst[(c0 + r) * n + k] = *v;
         }
     }
 }

@@ -90,32 +90,21 @@ fn mass_matrix_q_with(model: &Model, data: &mut Data, placed: bool) {
 /// `I^c_b = I_b + (the children's sum, accumulated in `composite10`)`. As Pinocchio does,
 /// the entries of joint velocity `i` with its subtree are one contiguous product,
 /// `B_ki = F_kᵀ S_i` for `k ≥ i` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written
-/// to both triangles ([`fill_row`]). A multi-DoF joint is one such column per velocity,
+/// to both triangles ([`fill_column`]). A multi-DoF joint is one such column per velocity,
 /// each from its own velocity on, so that its own block is computed once per pair.
 #[inline]
 pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
-    let nv0 = model.joints.first().map_or(1, |j| j.model.nv());
     if model.is_euclidean() {
-        crba_with::<true>(model, data, (into_result, placed), (1, 0));
-    } else if model.nv_theta + 2 == nv0 + model.n_bodies() {
-        // a multi-DoF joint 0 (a floating base), then one velocity per joint: joint i ≥ 1
-        // has velocity i + nv0 − 1
-        crba_with::<true>(model, data, (into_result, placed), (2, nv0 - 1));
+        crba_with::<true>(model, data, into_result, placed);
     } else {
-        crba_with::<false>(model, data, (into_result, placed), (1, 0));
+        crba_with::<false>(model, data, into_result, placed);
     }
 }
 
-/// [`crba_theta`]; `E`: the joints of the bodies `b ≥ first` have one degree of freedom,
-/// velocity `b − 1 + offset` ([`crate::model::Joint::dofs`]); the bodies before `first` take
-/// the general code.
+/// [`crba_theta`]; `E`: every joint has one degree of freedom
+/// ([`crate::model::Joint::dofs`]).
 #[inline(always)]
-fn crba_with<const E: bool>(
-    model: &Model,
-    data: &mut Data,
-    (into_result, placed): (bool, bool),
-    (first, offset): (usize, usize),
-) {
+fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
     let Workspace {
         inertia,
         crba:
@@ -149,15 +138,10 @@ fn crba_with<const E: bool>(
                 *x += y;
             }
         }
-        let one = E && b >= first;
-        let (c0, nvj) = if one {
-            (b - 1 + offset, 1)
-        } else {
-            joint.dofs::<false>(b - 1)
-        };
+        let (c0, nvj) = joint.dofs::<E>(b - 1);
         let end = dof_end[b];
         let origin = &placement.translation;
-        if one || nvj == 1 {
+        if E || nvj == 1 {
             let s6 = column6(
                 joint.model.column_is_rotational(0),
                 &data.joint_axis_world[c0],

@@ -295,21 +295,23 @@ fn free_flyer_rows(
     let hp = h - p * m;
     let hb = Vector3::new(a[0].dot(&hp), a[1].dot(&hp), a[2].dot(&hp));
     let ia = [ip * a[0], ip * a[1], ip * a[2]];
-    // the upper triangle of the own block, row-major (r, s ≥ r)
+    // the rotational block's upper triangle, then the own block column by column
+    let (j00, j01, j02) = (a[0].dot(&ia[0]), a[0].dot(&ia[1]), a[0].dot(&ia[2]));
+    let (j11, j12, j22) = (a[1].dot(&ia[1]), a[1].dot(&ia[2]), a[2].dot(&ia[2]));
+    let (d, (x, y, z)) = (m + armature, (hb.x, hb.y, hb.z));
     let own = [
-        [m, 0.0, 0.0, 0.0, hb.z, -hb.y],
-        [0.0, m, 0.0, -hb.z, 0.0, hb.x],
-        [0.0, 0.0, m, hb.y, -hb.x, 0.0],
-        [0.0, 0.0, 0.0, a[0].dot(&ia[0]), a[0].dot(&ia[1]), a[0].dot(&ia[2])],
-        [0.0, 0.0, 0.0, 0.0, a[1].dot(&ia[1]), a[1].dot(&ia[2])],
-        [0.0, 0.0, 0.0, 0.0, 0.0, a[2].dot(&ia[2])],
+        [d, 0.0, 0.0, 0.0, z, -y],
+        [0.0, d, 0.0, -z, 0.0, x],
+        [0.0, 0.0, d, y, -x, 0.0],
+        [0.0, -z, y, j00 + armature, j01, j02],
+        [z, 0.0, -x, j01, j11 + armature, j12],
+        [-y, x, 0.0, j02, j12, j22 + armature],
     ];
-    for (r, row) in own.iter().enumerate() {
-        for (s, x) in row.iter().enumerate().skip(r) {
-            dst[(c0 + s) * n + c0 + r] = *x;
-            dst[(c0 + r) * n + c0 + s] = *x;
+    for (s, column) in own.iter().enumerate() {
+        let at = (c0 + s) * n + c0;
+        if let Some(out) = dst.get_mut(at..at + 6) {
+            out.copy_from_slice(column);
         }
-        dst[(c0 + r) * n + c0 + r] += armature;
     }
     for (k, f) in (c0 + 6..).zip(descendants) {
         let lin = Vector3::new(f[0], f[1], f[2]);

@@ -103,6 +103,53 @@ fn minverse_is_the_inverse_of_crba_on_every_multi_dof_model() {
     }
 }
 
+/// CRBA's B (the root free-flyer's rows in closed form about the base origin, multi-DoF
+/// own blocks from one triangle) column by column against RNEA, an independent route:
+/// `B e_j = rnea(q, 0, e_j) − rnea(q, 0, 0)` to 1e-11 of max |B|; exactly symmetric; and a
+/// `Data` used at other configurations gives a fresh one's B bit for bit (the structural
+/// zeros are never written).
+#[test]
+fn crba_is_the_rnea_columns_and_exactly_symmetric_on_every_multi_dof_model() {
+    let mut rng = SplitMix64::new(16_10);
+    for (name, model) in models() {
+        let n = model.nv();
+        let mut used = Data::new(&model);
+        let zero = vec![0.0; n];
+        for k in 0..3 {
+            let (q2, _, _) = state(&model, &mut rng);
+            dynamics::crba(&model, &mut used, &q2).unwrap();
+            let (q, _, _) = state(&model, &mut rng);
+            let b = dynamics::crba(&model, &mut used, &q).unwrap().clone();
+            let fresh = dynamics::crba(&model, &mut Data::new(&model), &q)
+                .unwrap()
+                .clone();
+            assert!(
+                b.iter().zip(fresh.iter()).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{name} sample {k}: crba depends on the previous call"
+            );
+            for r in 0..n {
+                for c in 0..r {
+                    assert_eq!(b[(r, c)].to_bits(), b[(c, r)].to_bits(), "{name} ({r}, {c})");
+                }
+            }
+            let mut data = Data::new(&model);
+            let bias = dynamics::rnea(&model, &mut data, &q, &zero, &zero)
+                .unwrap()
+                .to_vec();
+            let scale = b.amax();
+            for j in 0..n {
+                let mut e = zero.clone();
+                e[j] = 1.0;
+                let tau = dynamics::rnea(&model, &mut data, &q, &zero, &e).unwrap();
+                for (r, (t, g)) in tau.iter().zip(&bias).enumerate() {
+                    let err = (t - g - b[(r, j)]).abs() / scale;
+                    assert!(err < 1e-11, "{name} sample {k}: B({r}, {j}) off by {err:e}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn minverse_and_rnea_carry_nothing_over_between_calls() {
     let mut rng = SplitMix64::new(16_08);

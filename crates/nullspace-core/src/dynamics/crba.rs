@@ -7,7 +7,12 @@
 //! B_bb  = S_bᵀ F_b + I_a,b,    B_jb = B_bj = S_jᵀ F_b   for every ancestor j of b
 //! ```
 //!
-//! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
+//! Both triangles are filled (Pinocchio's `crba` fills the upper one only), each entry
+//! computed once and stored twice, so that B is exactly symmetric. A joint with several
+//! velocities is one `F` per velocity (its own block from one triangle); a free-flyer at the
+//! root takes a closed form about its origin instead ([`free_flyer_rows`]): its own 6×6
+//! block is the composite inertia seen from the base, and its rows against a descendant's
+//! `F = (f, τ)` are `Aᵀ f` and `Aᵀ (τ − p × f)` (body axes `A`, origin `p`). In generalized
 //! coordinates `B_q = Tᵀ B_θ T`.
 
 use super::algebra::fma;

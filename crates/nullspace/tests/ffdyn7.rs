@@ -124,12 +124,18 @@ fn crba_is_the_rnea_columns_and_exactly_symmetric_on_every_multi_dof_model() {
                 .unwrap()
                 .clone();
             assert!(
-                b.iter().zip(fresh.iter()).all(|(x, y)| x.to_bits() == y.to_bits()),
+                b.iter()
+                    .zip(fresh.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
                 "{name} sample {k}: crba depends on the previous call"
             );
             for r in 0..n {
                 for c in 0..r {
-                    assert_eq!(b[(r, c)].to_bits(), b[(c, r)].to_bits(), "{name} ({r}, {c})");
+                    assert_eq!(
+                        b[(r, c)].to_bits(),
+                        b[(c, r)].to_bits(),
+                        "{name} ({r}, {c})"
+                    );
                 }
             }
             let mut data = Data::new(&model);

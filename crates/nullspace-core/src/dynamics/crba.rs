@@ -157,9 +157,25 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
         } else if joint.parent == 0 && matches!(joint.model, JointModel::FreeFlyer) {
             // a root free-flyer: no ancestor needs its `F`
             let axes = &data.joint_axis_world[c0..c0 + 3];
-            free_flyer_rows(dst, &ag[c0 + 6..end], (n, c0), &ic, axes, origin, joint.armature);
+            free_flyer_rows(
+                dst,
+                &ag[c0 + 6..end],
+                (n, c0),
+                &ic,
+                axes,
+                origin,
+                joint.armature,
+            );
         } else {
-            multi_dof_columns(dst, ag, (n, c0, end), &ic, joint, &data.joint_axis_world, origin);
+            multi_dof_columns(
+                dst,
+                ag,
+                (n, c0, end),
+                &ic,
+                joint,
+                &data.joint_axis_world,
+                origin,
+            );
         }
         let p = joint.parent;
         if p > 0 {

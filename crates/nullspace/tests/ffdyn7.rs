@@ -4,8 +4,11 @@
 //! * B⁻¹ against the inverse of CRBA's B (an independent O(n³) route) to 1e-10 relative, on
 //!   every shipped model with multi-DoF joints (free-flyer, spherical, planar, translation),
 //!   Talos and Solo12 on a free-flyer root, and fixed-base trees; exactly symmetric (joint coordinates).
+//! * CRBA's B column by column against RNEA (`B e_j = rnea(q, 0, e_j) − rnea(q, 0, 0)`),
+//!   exactly symmetric, on the same models.
 //! * Nothing is carried over between calls (the bias-force rows are written, not zeroed and
-//!   added): a `Data` used at other configurations gives, bit for bit, a fresh one's result.
+//!   added; B's structural zeros never written): a `Data` used at other configurations gives,
+//!   bit for bit, a fresh one's result (B⁻¹, RNEA, B).
 //! * RNEA of the free-flyer tree (free-flyer, spherical, revolute, prismatic) against
 //!   Pinocchio, and `τ = B q̈ + n` on every model.
 
@@ -63,6 +66,16 @@ fn models() -> Vec<(String, Model)> {
     out
 }
 
+/// The two sequences are equal bit for bit.
+fn same_bits<'a>(
+    a: impl IntoIterator<Item = &'a f64>,
+    b: impl IntoIterator<Item = &'a f64>,
+) -> bool {
+    a.into_iter()
+        .zip(b)
+        .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 fn state(model: &Model, rng: &mut SplitMix64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let q = model.random_configuration(rng);
     let v = (0..model.nv()).map(|_| rng.uniform(-1.5, 1.5)).collect();
@@ -105,30 +118,17 @@ fn minverse_is_the_inverse_of_crba_on_every_multi_dof_model() {
 
 /// CRBA's B (the root free-flyer's rows in closed form about the base origin, multi-DoF
 /// own blocks from one triangle) column by column against RNEA, an independent route:
-/// `B e_j = rnea(q, 0, e_j) − rnea(q, 0, 0)` to 1e-11 of max |B|; exactly symmetric; and a
-/// `Data` used at other configurations gives a fresh one's B bit for bit (the structural
-/// zeros are never written).
+/// `B e_j = rnea(q, 0, e_j) − rnea(q, 0, 0)` to 1e-11 of max |B|, and exactly symmetric.
 #[test]
 fn crba_is_the_rnea_columns_and_exactly_symmetric_on_every_multi_dof_model() {
     let mut rng = SplitMix64::new(16_10);
     for (name, model) in models() {
         let n = model.nv();
-        let mut used = Data::new(&model);
+        let mut data = Data::new(&model);
         let zero = vec![0.0; n];
         for k in 0..3 {
-            let (q2, _, _) = state(&model, &mut rng);
-            dynamics::crba(&model, &mut used, &q2).unwrap();
             let (q, _, _) = state(&model, &mut rng);
-            let b = dynamics::crba(&model, &mut used, &q).unwrap().clone();
-            let fresh = dynamics::crba(&model, &mut Data::new(&model), &q)
-                .unwrap()
-                .clone();
-            assert!(
-                b.iter()
-                    .zip(fresh.iter())
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
-                "{name} sample {k}: crba depends on the previous call"
-            );
+            let b = dynamics::crba(&model, &mut data, &q).unwrap().clone();
             for r in 0..n {
                 for c in 0..r {
                     assert_eq!(
@@ -138,7 +138,6 @@ fn crba_is_the_rnea_columns_and_exactly_symmetric_on_every_multi_dof_model() {
                     );
                 }
             }
-            let mut data = Data::new(&model);
             let bias = dynamics::rnea(&model, &mut data, &q, &zero, &zero)
                 .unwrap()
                 .to_vec();
@@ -157,7 +156,7 @@ fn crba_is_the_rnea_columns_and_exactly_symmetric_on_every_multi_dof_model() {
 }
 
 #[test]
-fn minverse_and_rnea_carry_nothing_over_between_calls() {
+fn minverse_rnea_and_crba_carry_nothing_over_between_calls() {
     let mut rng = SplitMix64::new(16_08);
     for (name, model) in models() {
         let mut used = Data::new(&model);
@@ -166,14 +165,19 @@ fn minverse_and_rnea_carry_nothing_over_between_calls() {
             let (q2, v2, a2) = state(&model, &mut rng);
             dynamics::minverse(&model, &mut used, &q2).unwrap();
             dynamics::rnea(&model, &mut used, &q2, &v2, &a2).unwrap();
+            dynamics::crba(&model, &mut used, &q2).unwrap();
+            let got = dynamics::crba(&model, &mut used, &q).unwrap().clone();
+            let want = dynamics::crba(&model, &mut Data::new(&model), &q).unwrap();
+            assert!(
+                same_bits(got.iter(), want.iter()),
+                "{name} sample {k}: crba depends on the previous call"
+            );
             let got = dynamics::minverse(&model, &mut used, &q).unwrap().clone();
             let want = dynamics::minverse(&model, &mut Data::new(&model), &q)
                 .unwrap()
                 .clone();
             assert!(
-                got.iter()
-                    .zip(want.iter())
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                same_bits(got.iter(), want.iter()),
                 "{name} sample {k}: minverse depends on the previous call"
             );
             let got = dynamics::rnea(&model, &mut used, &q, &v, &a)
@@ -183,9 +187,7 @@ fn minverse_and_rnea_carry_nothing_over_between_calls() {
                 .unwrap()
                 .to_vec();
             assert!(
-                got.iter()
-                    .zip(&want)
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                same_bits(&got, &want),
                 "{name} sample {k}: rnea depends on the previous call"
             );
         }

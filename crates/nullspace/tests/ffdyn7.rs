@@ -167,7 +167,9 @@ fn minverse_rnea_and_crba_carry_nothing_over_between_calls() {
             dynamics::rnea(&model, &mut used, &q2, &v2, &a2).unwrap();
             dynamics::crba(&model, &mut used, &q2).unwrap();
             let got = dynamics::crba(&model, &mut used, &q).unwrap().clone();
-            let want = dynamics::crba(&model, &mut Data::new(&model), &q).unwrap();
+            let want = dynamics::crba(&model, &mut Data::new(&model), &q)
+                .unwrap()
+                .clone();
             assert!(
                 same_bits(got.iter(), want.iter()),
                 "{name} sample {k}: crba depends on the previous call"

@@ -7,7 +7,12 @@
 //! B_bb  = S_bᵀ F_b + I_a,b,    B_jb = B_bj = S_jᵀ F_b   for every ancestor j of b
 //! ```
 //!
-//! Both triangles are filled (Pinocchio's `crba` fills the upper one only). In generalized
+//! Both triangles are filled (Pinocchio's `crba` fills the upper one only), each entry
+//! computed once and stored twice, so that B is exactly symmetric. A joint with several
+//! velocities is one `F` per velocity (its own block from one triangle); a free-flyer at the
+//! root takes a closed form about its origin instead ([`free_flyer_rows`]): its own 6×6
+//! block is the composite inertia seen from the base, and its rows against a descendant's
+//! `F = (f, τ)` are `Aᵀ f` and `Aᵀ (τ − p × f)` (body axes `A`, origin `p`). In generalized
 //! coordinates `B_q = Tᵀ B_θ T`.
 
 use super::algebra::fma;
@@ -15,7 +20,7 @@ use super::{CoordinateWork, CrbaWork, Workspace, check_output, congruence};
 use crate::Result;
 use crate::data::Data;
 use crate::kinematics::fk::forward_kinematics_theta;
-use crate::model::Model;
+use crate::model::{JointModel, Model};
 use crate::spatial::packed::{inertia_times, placed10};
 use nalgebra::{DMatrix, Vector3};
 
@@ -88,8 +93,10 @@ fn mass_matrix_q_with(model: &Model, data: &mut Data, placed: bool) {
 /// One backward pass, in scalars (`[m, h, I_o]` packed in ten numbers): each body's world
 /// inertia and joint axis are formed where they are used,
 /// `I^c_b = I_b + (the children's sum, accumulated in `composite10`)`. As Pinocchio does,
-/// the entries of joint `i` with its subtree are one contiguous product, `B_ki = F_kᵀ S_i`
-/// for `k` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written to both triangles.
+/// the entries of joint velocity `i` with its subtree are one contiguous product,
+/// `B_ki = F_kᵀ S_i` for `k ≥ i` in subtree(i) (`F_k = I^c_k S_k`, kept in `ag6`), written
+/// to both triangles ([`fill_column`]). A multi-DoF joint is one such column per velocity,
+/// each from its own velocity on, so that its own block is computed once per pair.
 #[inline]
 pub(super) fn crba_theta(model: &Model, data: &mut Data, into_result: bool, placed: bool) {
     if model.is_euclidean() {
@@ -139,26 +146,36 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
         let (c0, nvj) = joint.dofs::<E>(b - 1);
         let end = dof_end[b];
         let origin = &placement.translation;
-        if E {
+        if E || nvj == 1 {
             let s6 = column6(
                 joint.model.column_is_rotational(0),
                 &data.joint_axis_world[c0],
                 origin,
             );
             ag[c0] = inertia_times(&ic, &s6);
-            fill_row(dst, (n, c0, c0), &s6, &ag[c0..end], joint.armature);
+            fill_row(dst, (n, c0), &s6, &ag[c0..end], joint.armature);
+        } else if joint.parent == 0 && matches!(joint.model, JointModel::FreeFlyer) {
+            // a root free-flyer: no ancestor needs its `F`
+            let axes = &data.joint_axis_world[c0..c0 + 3];
+            free_flyer_rows(
+                dst,
+                &ag[c0 + 6..end],
+                (n, c0),
+                &ic,
+                axes,
+                origin,
+                joint.armature,
+            );
         } else {
-            // every column's F = I S first: the joint's own block needs them all
-            let mut s6s = [[0.0; 6]; 6];
-            for (k, s6) in s6s.iter_mut().enumerate().take(nvj) {
-                let rotational = joint.model.column_is_rotational(k);
-                *s6 = column6(rotational, &data.joint_axis_world[c0 + k], origin);
-                ag[c0 + k] = inertia_times(&ic, s6);
-            }
-            for (k, s6) in s6s.iter().enumerate().take(nvj) {
-                let r = c0 + k;
-                fill_row(dst, (n, r, c0), s6, &ag[c0..end], joint.armature);
-            }
+            multi_dof_columns(
+                dst,
+                ag,
+                (n, c0, end),
+                &ic,
+                joint,
+                &data.joint_axis_world,
+                origin,
+            );
         }
         let p = joint.parent;
         if p > 0 {
@@ -171,6 +188,31 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
                 }
             }
         }
+    }
+}
+
+/// The columns `c0..c0 + k` of a joint with `k > 1` velocities: every `F = I^c S` first (its
+/// own block needs them all), then column `c0 + r` from its own velocity on.
+#[inline(never)]
+fn multi_dof_columns(
+    dst: &mut [f64],
+    ag: &mut [[f64; 6]],
+    (n, c0, end): (usize, usize, usize),
+    ic: &[f64; 10],
+    joint: &crate::model::Joint,
+    axes: &[Vector3<f64>],
+    origin: &Vector3<f64>,
+) {
+    let mut s6s = [[0.0; 6]; 6];
+    let nvj = joint.model.nv().min(6);
+    for (k, s6) in s6s.iter_mut().enumerate().take(nvj) {
+        let rotational = joint.model.column_is_rotational(k);
+        *s6 = column6(rotational, &axes[c0 + k], origin);
+        ag[c0 + k] = inertia_times(ic, s6);
+    }
+    for (k, s6) in s6s.iter().enumerate().take(nvj) {
+        let r = c0 + k;
+        fill_row(dst, (n, r), s6, &ag[r..end], joint.armature);
     }
 }
 
@@ -193,9 +235,23 @@ fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
     }
 }
 
+/// `s · f` for 6-vectors.
+#[inline(always)]
+fn dot6(s: &[f64; 6], f: &[f64; 6]) -> f64 {
+    fma(
+        s[0],
+        f[0],
+        fma(
+            s[1],
+            f[1],
+            fma(s[2], f[2], fma(s[3], f[3], fma(s[4], f[4], s[5] * f[5]))),
+        ),
+    )
+}
+
 /// Row and column `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
-/// `r = first..first + forces.len()` of the subtree (`forces = ag[first..end]`, `first` the
-/// joint's first velocity), both triangles at once, the armature on the diagonal.
+/// `r = i..i + forces.len()` of the subtree (`forces = ag[i..end]`), both triangles at once
+/// (exactly symmetric), the armature on the diagonal.
 ///
 /// Nothing else is written: an entry `B_ij` with neither joint in the other's subtree is a
 /// structural zero of the tree, zero in every `Data` since [`Data::new`] and never written
@@ -204,27 +260,96 @@ fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
 #[inline(always)]
 fn fill_row(
     dst: &mut [f64],
-    (n, i, first): (usize, usize, usize),
+    (n, i): (usize, usize),
     s6: &[f64; 6],
     forces: &[[f64; 6]],
     armature: f64,
 ) {
-    for (r, fk) in (first..).zip(forces) {
-        let x = fma(
-            s6[0],
-            fk[0],
-            fma(
-                s6[1],
-                fk[1],
-                fma(
-                    s6[2],
-                    fk[2],
-                    fma(s6[3], fk[3], fma(s6[4], fk[4], s6[5] * fk[5])),
-                ),
-            ),
-        );
+    for (r, fk) in (i..).zip(forces) {
+        let x = dot6(s6, fk);
         dst[i * n + r] = x;
         dst[r * n + i] = x;
     }
     dst[i * n + i] += armature;
+}
+
+/// The six rows of a free-flyer (velocities `c0..c0 + 6`; world columns `S_k = (a_k, 0)`,
+/// `(p × a_k, a_k)` with `A = (a_0 a_1 a_2)` the body axes, `p` the body origin) and their
+/// columns. Its own block is the composite seen from the body (Featherstone 2008, §2.13):
+/// with `u = h − m p / 2`,
+///
+/// ```text
+/// h_p = h − m p,   I_p = I_o − 2 (u·p) 1 + u pᵀ + p uᵀ      (the composite about p)
+/// B_own = [ m 1       [Aᵀh_p]×ᵀ ]
+///         [ [Aᵀh_p]×  Aᵀ I_p A  ]
+/// ```
+///
+/// (`AᵀA = 1`), and for a column `F = (f, τ)` of a descendant `S_kᵀ F` is `a_k · f` and
+/// `a_k · (τ − p × f)`, the moment about `p`: 3-products and one shift per column instead
+/// of six 6-products.
+#[inline(never)]
+fn free_flyer_rows(
+    dst: &mut [f64],
+    descendants: &[[f64; 6]],
+    (n, c0): (usize, usize),
+    ic: &[f64; 10],
+    axes: &[Vector3<f64>],
+    p: &Vector3<f64>,
+    armature: f64,
+) {
+    let [m, hx, hy, hz, oxx, oyy, ozz, oxy, oxz, oyz] = *ic;
+    let h = Vector3::new(hx, hy, hz);
+    let u = h - p * (0.5 * m);
+    let up = u.dot(p);
+    let ip = nalgebra::Matrix3::new(
+        oxx + 2.0 * (u.x * p.x - up),
+        oxy + u.x * p.y + p.x * u.y,
+        oxz + u.x * p.z + p.x * u.z,
+        oxy + u.x * p.y + p.x * u.y,
+        oyy + 2.0 * (u.y * p.y - up),
+        oyz + u.y * p.z + p.y * u.z,
+        oxz + u.x * p.z + p.x * u.z,
+        oyz + u.y * p.z + p.y * u.z,
+        ozz + 2.0 * (u.z * p.z - up),
+    );
+    let a = [axes[0], axes[1], axes[2]];
+    let hp = h - p * m;
+    let hb = Vector3::new(a[0].dot(&hp), a[1].dot(&hp), a[2].dot(&hp));
+    let ia = [ip * a[0], ip * a[1], ip * a[2]];
+    // the rotational block's upper triangle, then the own block column by column
+    let (j00, j01, j02) = (a[0].dot(&ia[0]), a[0].dot(&ia[1]), a[0].dot(&ia[2]));
+    let (j11, j12, j22) = (a[1].dot(&ia[1]), a[1].dot(&ia[2]), a[2].dot(&ia[2]));
+    let (d, (x, y, z)) = (m + armature, (hb.x, hb.y, hb.z));
+    let own = [
+        [d, 0.0, 0.0, 0.0, z, -y],
+        [0.0, d, 0.0, -z, 0.0, x],
+        [0.0, 0.0, d, y, -x, 0.0],
+        [0.0, -z, y, j00 + armature, j01, j02],
+        [z, 0.0, -x, j01, j11 + armature, j12],
+        [-y, x, 0.0, j02, j12, j22 + armature],
+    ];
+    for (s, column) in own.iter().enumerate() {
+        let at = (c0 + s) * n + c0;
+        if let Some(out) = dst.get_mut(at..at + 6) {
+            out.copy_from_slice(column);
+        }
+    }
+    for (k, f) in (c0 + 6..).zip(descendants) {
+        let lin = Vector3::new(f[0], f[1], f[2]);
+        let moment = Vector3::new(f[3], f[4], f[5]) - p.cross(&lin);
+        let x = [
+            a[0].dot(&lin),
+            a[1].dot(&lin),
+            a[2].dot(&lin),
+            a[0].dot(&moment),
+            a[1].dot(&moment),
+            a[2].dot(&moment),
+        ];
+        if let Some(column) = dst.get_mut(k * n + c0..k * n + c0 + 6) {
+            column.copy_from_slice(&x);
+        }
+        for (r, v) in x.iter().enumerate() {
+            dst[(c0 + r) * n + k] = *v;
+        }
+    }
 }

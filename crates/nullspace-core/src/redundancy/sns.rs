@@ -261,6 +261,8 @@ struct Workspace {
     y1: Vec<f64>,
     y2: Vec<f64>,
     z1: Vec<f64>,
+    /// `1/z1` entrywise when the first level's factorisation gave it.
+    iz: Vec<f64>,
     z2: Vec<f64>,
     order_s: Vec<usize>,
     da: Vec<f64>,
@@ -302,6 +304,7 @@ impl Workspace {
             y1: vec![0.0; n],
             y2: vec![0.0; n],
             z1: vec![0.0; n],
+            iz: vec![0.0; n],
             z2: vec![0.0; n],
             order_s: vec![0; n],
             da: vec![0.0; n],
@@ -696,9 +699,9 @@ impl SnsSolver {
         };
         let abz: [&[f64]; 3] = [&out.a, &out.b, &out.z];
         let lp = if drift {
-            polygon_lp::<K, true>(abz, [&lo_d, &hi_d], lines, &mut delta, K)
+            polygon_lp::<K, true>(abz, [&lo_d, &hi_d], lines, &mut delta, K, Some(&out.iz))
         } else {
-            polygon_lp::<K, false>(abz, [&lo_d, &hi_d], lines, &mut delta, K)
+            polygon_lp::<K, false>(abz, [&lo_d, &hi_d], lines, &mut delta, K, Some(&out.iz))
         };
         let Some(lp) = lp else {
             return false;
@@ -1348,14 +1351,21 @@ fn small_freedom_lp<const N: usize>(
     } else {
         ws.z1[..n].iter_mut().for_each(|z| *z = 0.0);
     }
-    closed_form_lp::<N>(ws, n, true)
+    closed_form_lp::<N>(ws, n, true, false)
 }
 
 /// The polygon LP of [`small_freedom_lp`] with `δ = s a + b + t z` given: a, b in
-/// `ws.da`, `ws.db`, the unit z (or 0 when no freedom is left) in `ws.z1`; leaves δ in
-/// `ws.delta`. None when no s ∈ [0, 1] fits.
-fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize, drift: bool) -> Option<LpOutcome> {
+/// `ws.da`, `ws.db`, the unit z (or 0 when no freedom is left) in `ws.z1` and, with `inv_z`,
+/// its entrywise inverse in `ws.iz` (else 1/z is taken here); leaves δ in `ws.delta`. None
+/// when no s ∈ [0, 1] fits.
+fn closed_form_lp<const N: usize>(
+    ws: &mut Workspace,
+    n: usize,
+    drift: bool,
+    inv_z: bool,
+) -> Option<LpOutcome> {
     let n = dim::<N>(n);
+    let iz = inv_z.then_some(&ws.iz[..n]);
     let lines = Lines {
         lc: &mut ws.y1[..n],
         uc: &mut ws.z2[..n],
@@ -1365,15 +1375,15 @@ fn closed_form_lp<const N: usize>(ws: &mut Workspace, n: usize, drift: bool) -> 
     let (lo_d, hi_d) = (&ws.lo_d[..n], &ws.hi_d[..n]);
     let delta = &mut ws.delta[..n];
     if drift {
-        polygon_lp::<N, true>([da, db, z], [lo_d, hi_d], lines, delta, n)
+        polygon_lp::<N, true>([da, db, z], [lo_d, hi_d], lines, delta, n, iz)
     } else {
-        polygon_lp::<N, false>([da, db, z], [lo_d, hi_d], lines, delta, n)
+        polygon_lp::<N, false>([da, db, z], [lo_d, hi_d], lines, delta, n, iz)
     }
 }
 
 /// The body of [`closed_form_lp`] on slices of length n: `[a, b, z]`, the box `[lo_d, hi_d]`
 /// of δ, the lines' storage, δ out (the one-level path of [`SnsSolver::solve`] calls it on
-/// stack arrays).
+/// stack arrays), and `1/z` when the caller has it (the factorisation's, see `sns_lu.rs`).
 #[inline(always)]
 fn polygon_lp<const N: usize, const D: bool>(
     abz: [&[f64]; 3],
@@ -1381,6 +1391,7 @@ fn polygon_lp<const N: usize, const D: bool>(
     lines: Lines,
     delta: &mut [f64],
     n: usize,
+    inv_z: Option<&[f64]>,
 ) -> Option<LpOutcome> {
     let n = dim::<N>(n);
     let (da, db, z) = (&abz[0][..n], &abz[1][..n], &abz[2][..n]);
@@ -1391,7 +1402,10 @@ fn polygon_lp<const N: usize, const D: bool>(
     // ±∞ either way), one branch-free pass. Without a drift b = 0 and is not read.
     let mut flat = false;
     for j in 0..n {
-        let inv = 1.0 / z[j];
+        let inv = match inv_z {
+            Some(iz) => iz[j],
+            None => 1.0 / z[j],
+        };
         let (l, u) = if D {
             (lo_d[j] - db[j], hi_d[j] - db[j])
         } else {
@@ -1665,10 +1679,11 @@ fn one_freedom_first_level<const N: usize>(
     if !factored {
         return None;
     }
-    closed_form_lp::<N>(ws, n, drift.is_some())
+    closed_form_lp::<N>(ws, n, drift.is_some(), true)
 }
 
-/// [`lu::factor_and_solve`] for K joints, its z, a and b into `ws.z1`, `ws.da`, `ws.db`;
+/// [`lu::factor_and_solve`] for K joints, its z, a, b and 1/z into `ws.z1`, `ws.da`,
+/// `ws.db`, `ws.iz`;
 /// false (nothing written) when it refuses the level.
 fn first_level_into<const K: usize>(
     ws: &mut Workspace,
@@ -1682,20 +1697,18 @@ fn first_level_into<const K: usize>(
         Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0, &mut out),
         None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0, &mut out),
     };
-    let (true, Some(z), Some(a), Some(b), Some(oz), Some(oa), Some(ob)) = (
+    let (true, Some(z), Some(a), Some(b), Some(iz)) = (
         factored,
         ws.z1.get_mut(..K),
         ws.da.get_mut(..K),
         ws.db.get_mut(..K),
-        out.z.get(..K),
-        out.a.get(..K),
-        out.b.get(..K),
+        ws.iz.get_mut(..K),
     ) else {
         return false;
     };
-    z.copy_from_slice(oz);
-    a.copy_from_slice(oa);
-    b.copy_from_slice(ob);
+    for (dst, src) in [(z, &out.z), (a, &out.a), (b, &out.b), (iz, &out.iz)] {
+        dst.iter_mut().zip(src).for_each(|(d, s)| *d = *s);
+    }
     true
 }
 

@@ -10,28 +10,37 @@
 //! ```
 //!
 //! and the same for the drift's `e_fix` (b = J⁺ e_fix). One pass gives z, a and b: e (and
-//! e_fix) are eliminated as two more rows that are never pivots, which is the forward
-//! substitution `Uᵀ y = e` with the same operations in the same order; the pivoting swaps the
-//! entries of an index permutation, not the rows (each row is reached through it), and the
-//! pivot is picked by a tree of compares (the first of equal candidates, as a scan). The whole
-//! level costs n − 1 divisions and one square root; `J q0` is skipped when q0 = 0 (it is +0
-//! exactly). N is the joint count at compile time: every loop has a constant trip count, so
-//! it unrolls and its bounds checks go.
+//! e_fix) are eliminated alongside, which is the forward substitution `Uᵀ y = e` with the
+//! same operations in the same order.
+//!
+//! The layout is for latency (the level is a chain of n − 1 dependent steps): `t[c]` holds
+//! row c of J with the joints in its 8 lanes, so a step updates whole lanes of every row of
+//! J at once; no row moves: the rows of Jᵀ that are already pivots are a bit mask, and the
+//! pivot (the largest |entry| of the others, the first of equals) is found by a tree of
+//! compares. The back substitution subtracts the entry found last last (one product and
+//! one difference per step on its chain), and the norms and projections are taken in the
+//! order of the pivots (the permutation is applied once, on the way out) by pairwise sums:
+//! `a = w_a − (w_z·w_a / ‖w_z‖²) w_z`, `z = w_z / ‖w_z‖`, and `1/z_j = ‖w_z‖ · (1/w_zj)`
+//! for the LP (its divisions start before the norm is known). The whole level costs
+//! 2n + 1 divisions and one square root; `J q0` is skipped when q0 = 0 (it is +0 exactly).
+//! N is the joint count at compile time: every loop has a constant trip count, so it
+//! unrolls and its bounds checks go.
 
 /// Relative size (to the largest |J_ij|) below which a pivot sends the level to the
 /// general path (a rank-deficient or ill-conditioned J).
 pub(super) const PIVOT_FLOOR: f64 = 1e-7;
 
-/// Rows of the working arrays: N ≤ 8 joints, the rows reached through a permutation and
-/// `& 7` (no bounds check, no `% N`): the pivoting swaps indices, not rows.
+/// Lanes of the working arrays: N ≤ 8 joints (indices are kept in range by `& 7`).
 const ROWS: usize = 8;
 
 /// What [`factor_and_solve`] gives, in the first N entries: the unit null vector z of J,
-/// `a = J⁺ e` and `b = J⁺ e_fix` (zero without a drift).
+/// `a = J⁺ e`, `b = J⁺ e_fix` (zero without a drift) and `iz = 1/z` (entrywise; ±∞ where
+/// z_j = 0).
 pub(super) struct OneFreedom {
     pub z: [f64; ROWS],
     pub a: [f64; ROWS],
     pub b: [f64; ROWS],
+    pub iz: [f64; ROWS],
 }
 
 impl OneFreedom {
@@ -41,6 +50,7 @@ impl OneFreedom {
             z: [0.0; ROWS],
             a: [0.0; ROWS],
             b: [0.0; ROWS],
+            iz: [0.0; ROWS],
         }
     }
 }
@@ -66,10 +76,10 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     };
     // q0 = 0 (a box around 0, every sns_ik problem): J q0 = +0 exactly, skipped
     let q_zero = q0.iter().all(|&v| v == 0.0);
-    // t[perm[i]] = column of joint i of J (entries 0..m), rows reached through `perm`
-    let mut t = [[0.0f64; N]; ROWS];
-    let (mut e, mut f) = ([0.0f64; N], [0.0f64; N]);
-    let mut big = [0.0f64; N];
+    // t[c][j] = J[c][j]: row c of J (c < m), the joints in the lanes
+    let mut t = [[0.0f64; ROWS]; ROWS];
+    let (mut e, mut f) = ([0.0f64; ROWS], [0.0f64; ROWS]);
+    let mut big = [0.0f64; ROWS];
     for i in 0..m {
         let Some(row) = jk.get(i * N..(i + 1) * N) else {
             return false;
@@ -78,7 +88,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             return false;
         };
         for j in 0..N {
-            t[j][i] = row[j];
+            t[i][j] = row[j];
             // a compare, not f64::max (finite input: no NaN to propagate)
             let v = row[j].abs();
             big[j] = if v > big[j] { v } else { big[j] };
@@ -99,11 +109,10 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
         }
     }
     let big = big.iter().fold(0.0f64, |b, &v| if v > b { v } else { b });
-    let mut perm = [0usize; ROWS];
-    for (c, p) in perm.iter_mut().enumerate() {
-        *p = c;
-    }
     let floor = PIVOT_FLOOR * big;
+    // bit j set: row j of Jᵀ (joint j) is a pivot; piv[k] = the joint of step k
+    let mut used = 0u32;
+    let mut piv = [0usize; ROWS];
     // each step with its column k a literal, so that every loop inside has a constant trip
     // count and unrolls (the steps beyond m fold away)
     macro_rules! unrolled {
@@ -117,116 +126,138 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
         };
     }
     // with Uᵀ y = e (and e_fix) solved alongside, in place: y = e after the last step
-    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut perm, [&mut e, &mut f], floor); 0 1 2 3 4 5 6 7);
-    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[perm[i]][k], i > k
+    let mut ef = [&mut e, &mut f];
+    unrolled!(k => eliminate::<N, D>(k, &mut t, &mut used, &mut piv, &mut ef, floor); 0 1 2 3 4 5 6 7);
+    // the joint never a pivot comes last
+    piv[m] = ((!used) & ((1u32 << N) - 1)).trailing_zeros() as usize & 7;
+    // Lᵀ w = 0 (w_m = 1) and Lᵀ w = y (w_m = 0), backward; L[i][k] = t[k][piv[i]], i > k
     let (mut wz, mut wa, mut wb) = ([0.0f64; N], [0.0f64; N], [0.0f64; N]);
     wz[m] = 1.0;
     let mut w = [&mut wz, &mut wa, &mut wb];
-    unrolled!(k => backward::<N, D>(k, &t, &perm, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
+    unrolled!(k => backward::<N, D>(k, &t, &piv, &e, &f, &mut w); 7 6 5 4 3 2 1 0);
+    // in the order of the pivots (a permutation of the joints): ‖w_z‖², w_z·w_a, w_z·w_b
+    let nz = pairwise::<N>(&wz, &wz);
+    let inv_nz = 1.0 / nz;
+    let ga = pairwise::<N>(&wz, &wa) * inv_nz;
+    let gb = if D {
+        pairwise::<N>(&wz, &wb) * inv_nz
+    } else {
+        0.0
+    };
+    let norm = nz.sqrt();
+    let inv = 1.0 / norm;
     for c in 0..N {
-        let j = perm[c] & 7;
-        (out.z[j], out.a[j]) = (wz[c], wa[c]);
+        let j = piv[c] & 7;
+        out.z[j] = wz[c] * inv;
+        out.iz[j] = norm * (1.0 / wz[c]);
+        out.a[j] = wa[c] - ga * wz[c];
         if D {
-            out.b[j] = wb[c];
-        }
-    }
-    let mut nz = 0.0;
-    for v in &out.z[..N] {
-        nz += v * v;
-    }
-    let inv = 1.0 / nz.sqrt();
-    let (mut ca, mut cb) = (0.0, 0.0);
-    for j in 0..N {
-        out.z[j] *= inv;
-        ca += out.z[j] * out.a[j];
-        if D {
-            cb += out.z[j] * out.b[j];
-        }
-    }
-    for j in 0..N {
-        out.a[j] -= ca * out.z[j];
-        if D {
-            out.b[j] -= cb * out.z[j];
+            out.b[j] = wb[c] - gb * wz[c];
         }
     }
     true
 }
 
-/// Step k of the elimination: the pivot of column k (the largest |t[perm[i]][k]|, i ≥ k, the
-/// first of equals, by a tree of compares without branches), the swap of the permutation's
-/// entries (the rows stay where they are and keep their multipliers, stored below the
-/// diagonal as LAPACK's getrf), the multipliers and the update of the rows below. e (and
-/// e_fix) are updated as two more rows that are never pivots: their multipliers are the
-/// forward substitution of `Uᵀ y = e` (`y_k = (e_k − Σ_{c<k} U[c][k] y_c) / U[k][k]`, the
-/// same operations in the same order as the row-by-row substitution). False when the pivot is
+/// `Σ x_i y_i` by pairs (a tree of depth 3 for N ≤ 8).
+#[inline(always)]
+fn pairwise<const N: usize>(x: &[f64; N], y: &[f64; N]) -> f64 {
+    let mut p = [0.0f64; ROWS];
+    for i in 0..N {
+        p[i] = x[i] * y[i];
+    }
+    for half in [4, 2, 1] {
+        for i in 0..half {
+            p[i] += p[i + half];
+        }
+    }
+    p[0]
+}
+
+/// Step k of the elimination: the pivot of column k of Jᵀ (the largest |t[k][j]| over the
+/// joints j not yet pivots, the first of equals, by a tree of compares), its joint marked in
+/// `used`, the multipliers `l_j = t[k][j] / pivot` stored in `t[k]` (as LAPACK's getrf keeps
+/// them below the diagonal) and every later row updated, `t[c] −= l · t[c][pivot]`, for
+/// all lanes at once (the lanes of the pivots are not read again). e (and e_fix) are
+/// updated as one more column that is never a pivot: its multipliers are the forward
+/// substitution of `Uᵀ y = e` (`y_k = (e_k − Σ_{c<k} U[c][k] y_c) / U[k][k]`, the same
+/// operations in the same order as the row-by-row substitution). False when the pivot is
 /// below `floor` or not finite.
 #[inline(always)]
 fn eliminate<const N: usize, const D: bool>(
     k: usize,
-    t: &mut [[f64; N]; ROWS],
-    perm: &mut [usize; ROWS],
-    ef: [&mut [f64; N]; 2],
+    t: &mut [[f64; ROWS]; ROWS],
+    used: &mut u32,
+    piv: &mut [usize; ROWS],
+    ef: &mut [&mut [f64; ROWS]; 2],
     floor: f64,
 ) -> bool {
     let m = N - 1;
-    // candidates k..N as a tree: (value, position) pairs merged at strides 1, 2, 4
-    let (mut v, mut at) = ([0.0f64; ROWS], [0usize; ROWS]);
-    for i in k..N {
-        (v[i], at[i]) = (t[perm[i] & 7][k].abs(), i);
+    let col = t[k];
+    // candidates as a tree: (|value|, joint, value) merged at strides 4, 2, 1; the pivots
+    // and the padding never win (−1)
+    let (mut v, mut at, mut sv) = ([-1.0f64; ROWS], [0usize; ROWS], [0.0f64; ROWS]);
+    for j in 0..ROWS {
+        let free = j < N && (*used >> j) & 1 == 0;
+        (v[j], at[j], sv[j]) = (if free { col[j].abs() } else { -1.0 }, j, col[j]);
     }
-    for stride in [1, 2, 4] {
-        let mut i = k;
-        while i + stride < N {
-            let j = i + stride;
+    for half in [4, 2, 1] {
+        for i in 0..half {
+            let j = i + half;
+            // the later candidate only when strictly larger: the first of equals
             let better = v[j] > v[i];
             v[i] = if better { v[j] } else { v[i] };
             at[i] = if better { at[j] } else { at[i] };
-            i += 2 * stride;
+            sv[i] = if better { sv[j] } else { sv[i] };
         }
     }
-    let (best, pk) = (v[k], at[k]);
+    let (best, pk) = (v[0], at[0] & 7);
     if !(best > floor) || !best.is_finite() {
         return false;
     }
-    perm.swap(k, pk & 7);
-    let urow = t[perm[k] & 7];
-    let inv = 1.0 / urow[k];
-    for i in k + 1..N {
-        let row = &mut t[perm[i] & 7];
-        let l = row[k] * inv;
-        row[k] = l;
-        for c in k + 1..m {
-            row[c] -= l * urow[c];
+    piv[k] = pk;
+    *used |= 1 << pk;
+    let inv = 1.0 / sv[0];
+    let mut l = [0.0f64; ROWS];
+    for j in 0..ROWS {
+        l[j] = col[j] * inv;
+    }
+    t[k] = l;
+    let mut u = [0.0f64; ROWS];
+    for c in k + 1..m {
+        u[c] = t[c][pk];
+        for j in 0..ROWS {
+            t[c][j] -= l[j] * u[c];
         }
     }
-    for (r, row) in ef.into_iter().enumerate() {
+    for (r, row) in ef.iter_mut().enumerate() {
         if r == 1 && !D {
             break;
         }
         let l = row[k] * inv;
         row[k] = l;
         for c in k + 1..m {
-            row[c] -= l * urow[c];
+            row[c] -= l * u[c];
         }
     }
     true
 }
 
 /// Row k of `Lᵀ w = 0` (w_m = 1), `Lᵀ w = y` and, with a drift, `Lᵀ w = y_f` (w_m = 0),
-/// backward, into `w = [w_z, w_a, w_b]`.
+/// backward, into `w = [w_z, w_a, w_b]`; the entry found last (i = k + 1) is subtracted
+/// last, so that one product and one difference follow it on the chain.
 #[inline(always)]
 fn backward<const N: usize, const D: bool>(
     k: usize,
-    t: &[[f64; N]; ROWS],
-    perm: &[usize; ROWS],
-    e: &[f64; N],
-    f: &[f64; N],
+    t: &[[f64; ROWS]; ROWS],
+    piv: &[usize; ROWS],
+    e: &[f64; ROWS],
+    f: &[f64; ROWS],
     w: &mut [&mut [f64; N]; 3],
 ) -> bool {
     let m = N - 1;
-    let (mut sz, mut sa, mut sb) = (-t[perm[m] & 7][k], e[k], f[k]);
-    for i in k + 1..m {
-        let l = t[perm[i] & 7][k];
+    let (mut sz, mut sa, mut sb) = (-t[k][piv[m] & 7], e[k], f[k]);
+    for i in (k + 1..m).rev() {
+        let l = t[k][piv[i] & 7];
         sz -= l * w[0][i];
         sa -= l * w[1][i];
         if D {

@@ -123,3 +123,81 @@ fn the_fixed_size_copies_agree_with_the_generic_one() {
     }
     assert!(scaled > 50, "the problems must scale ({scaled})");
 }
+
+/// Session 8 (issue 12, sns_base): the one-level path's LU keeps the rows in place and
+/// marks the pivots in a mask, the first of equal |entries| winning. On Jacobians built to
+/// tie (small integer entries, many equal in size; a signed permutation with the columns
+/// reversed, so that every step picks a later joint) and on random ones of n = 2..=8
+/// joints, with a box wide enough not to bind, q̇ must be the minimum-norm solution J⁺ẋ
+/// (nalgebra's SVD pseudo-inverse) and the scale 1; with a box that binds, the box holds
+/// and the level's scale equals the general path's (the same level pushed with one more
+/// row of zeros, which sends it through Gram–Schmidt and the simplex).
+#[test]
+fn the_one_level_lu_gives_the_pseudo_inverse_on_ties_and_permutations() {
+    use nalgebra::{DMatrix, DVector};
+    let mut rng = SplitMix64::new(808);
+    let mut cases: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
+    for n in 2..=8usize {
+        let m = n - 1;
+        // ties: integer entries in −3..=3, ((i + 4 (n − 1 − j) + 2 i j) mod 7) − 3, of full
+        // rank for every n here (smallest singular value above 10⁻²)
+        let j: Vec<f64> = (0..m * n)
+            .map(|k| {
+                let (i, c) = (k / n, n - 1 - k % n);
+                ((i + 4 * c + 2 * i * (n - 1 - c)) % 7) as f64 - 3.0
+            })
+            .collect();
+        let dx: Vec<f64> = (0..m).map(|i| 0.25 * (i as f64 + 1.0)).collect();
+        cases.push((n, j, dx));
+        // a permutation-like J: the identity's first m rows with the columns reversed
+        let mut p = vec![0.0; m * n];
+        for i in 0..m {
+            p[i * n + (n - 1 - i)] = if i % 2 == 0 { 1.0 } else { -1.0 };
+        }
+        cases.push((n, p, (0..m).map(|i| 0.5 - 0.1 * i as f64).collect()));
+        for _ in 0..20 {
+            let j: Vec<f64> = (0..m * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let dx: Vec<f64> = (0..m).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            cases.push((n, j, dx));
+        }
+    }
+    for (case, (n, j, dx)) in cases.iter().enumerate() {
+        let (n, m) = (*n, n - 1);
+        let jm = DMatrix::from_row_slice(m, n, j);
+        let want = jm.clone().pseudo_inverse(1e-14).unwrap() * DVector::from_column_slice(dx);
+        let big = 1e3 * (1.0 + want.amax());
+        let mut sns = SnsSolver::new(n, m, 1).unwrap();
+        sns.set_bounds(&vec![-big; n], &vec![big; n]).unwrap();
+        sns.push_level(j, dx).unwrap();
+        let q = sns.solve(SnsVariant::Basic).unwrap().to_vec();
+        let scale = sns.reports()[0].scale;
+        let err = q.iter().zip(want.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(
+            err <= 1e-12 * (1.0 + want.amax()) && scale == 1.0,
+            "case {case} (n = {n}): |q̇ − J⁺ẋ| = {err:e}, scale {scale}"
+        );
+        // a binding box: the level's scale on the general path (m + 1 rows, one of them 0)
+        let hi: Vec<f64> = (0..n).map(|k| 0.3 * want.amax() * (1.0 + 0.1 * k as f64)).collect();
+        let lo: Vec<f64> = hi.iter().map(|h| -h).collect();
+        sns.set_bounds(&lo, &hi).unwrap();
+        let q = sns.solve(SnsVariant::Optimal).unwrap().to_vec();
+        let fast = sns.reports()[0].scale;
+        assert!(
+            q.iter().zip(&lo).zip(&hi).all(|((v, l), h)| *v >= l - 1e-12 && *v <= h + 1e-12),
+            "case {case}: box left"
+        );
+        let mut general = SnsSolver::new(n, n, 1).unwrap();
+        general.set_bounds(&lo, &hi).unwrap();
+        let mut jz = j.clone();
+        jz.extend(std::iter::repeat_n(0.0, n));
+        let mut dz = dx.clone();
+        dz.push(0.0);
+        general.push_level(&jz, &dz).unwrap();
+        general.solve(SnsVariant::Optimal).unwrap();
+        let slow = general.reports()[0].scale;
+        assert!(
+            (fast - slow).abs() <= 1e-9,
+            "case {case} (n = {n}): scale {fast} on the one-level path, {slow} on the general one"
+        );
+    }
+}

@@ -171,19 +171,28 @@ fn the_one_level_lu_gives_the_pseudo_inverse_on_ties_and_permutations() {
         sns.push_level(j, dx).unwrap();
         let q = sns.solve(SnsVariant::Basic).unwrap().to_vec();
         let scale = sns.reports()[0].scale;
-        let err = q.iter().zip(want.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let err = q
+            .iter()
+            .zip(want.iter())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(
             err <= 1e-12 * (1.0 + want.amax()) && scale == 1.0,
             "case {case} (n = {n}): |q̇ − J⁺ẋ| = {err:e}, scale {scale}"
         );
         // a binding box: the level's scale on the general path (m + 1 rows, one of them 0)
-        let hi: Vec<f64> = (0..n).map(|k| 0.3 * want.amax() * (1.0 + 0.1 * k as f64)).collect();
+        let hi: Vec<f64> = (0..n)
+            .map(|k| 0.3 * want.amax() * (1.0 + 0.1 * k as f64))
+            .collect();
         let lo: Vec<f64> = hi.iter().map(|h| -h).collect();
         sns.set_bounds(&lo, &hi).unwrap();
         let q = sns.solve(SnsVariant::Optimal).unwrap().to_vec();
         let fast = sns.reports()[0].scale;
         assert!(
-            q.iter().zip(&lo).zip(&hi).all(|((v, l), h)| *v >= l - 1e-12 && *v <= h + 1e-12),
+            q.iter()
+                .zip(&lo)
+                .zip(&hi)
+                .all(|((v, l), h)| *v >= l - 1e-12 && *v <= h + 1e-12),
             "case {case}: box left"
         );
         let mut general = SnsSolver::new(n, n, 1).unwrap();

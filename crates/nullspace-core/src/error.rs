@@ -448,20 +448,43 @@ pub fn check_length(what: &str, expected: usize, got: usize) -> Result<()> {
 }
 
 /// Checks that every entry of `values` is finite.
+#[inline]
 pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<()> {
-    // x · 0 is ±0 for a finite x and NaN for ±∞ or NaN: four lanes of sums without a branch
-    // per entry, and the index searched for only when one is not finite
+    if all_finite(values) {
+        Ok(())
+    } else {
+        first_non_finite(what, values)
+    }
+}
+
+/// True when every entry is finite: `x · 0` is ±0 for a finite `x` and NaN for ±∞ or NaN,
+/// summed in four lanes without a branch per entry. Past four entries the tail is the last
+/// four entries (overlapping the last whole chunk: an entry looked at twice changes nothing),
+/// so that there is no scalar loop.
+#[inline(always)]
+fn all_finite(values: &[f64]) -> bool {
     let mut lanes = [0.0f64; 4];
-    let mut chunks = values.chunks_exact(4);
-    for c in &mut chunks {
-        for (l, x) in lanes.iter_mut().zip(c) {
+    if let Some(last) = values.last_chunk::<4>() {
+        for c in values.chunks_exact(4) {
+            for (l, x) in lanes.iter_mut().zip(c) {
+                *l += x * 0.0;
+            }
+        }
+        for (l, x) in lanes.iter_mut().zip(last) {
             *l += x * 0.0;
         }
+    } else {
+        for x in values {
+            lanes[0] += x * 0.0;
+        }
     }
-    let rest: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
-    if (lanes[0] + lanes[1] + lanes[2] + lanes[3] + rest) == 0.0 {
-        return Ok(());
-    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) == 0.0
+}
+
+/// The error of [`check_finite`] (the index of the first entry that is not finite).
+#[cold]
+#[inline(never)]
+fn first_non_finite(what: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(index) => Err(Error::NonFinite {

@@ -38,6 +38,7 @@ mod priority;
 mod py6;
 mod pycore;
 mod reference;
+mod rnea_reference;
 mod robustness;
 mod schema;
 mod simd6;

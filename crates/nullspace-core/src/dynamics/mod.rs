@@ -357,10 +357,19 @@ impl Data {
 /// joint axes of every body.
 #[inline]
 fn prepare(model: &Model, data: &mut Data, q: &[f64], with_inertia: bool) -> Result<()> {
+    prepare_kinematics(model, data, q)?;
+    prepare_placed(model, data, with_inertia);
+    Ok(())
+}
+
+/// The part of [`prepare`] before the dynamics quantities: checks `q`, maps it to θ and runs
+/// forward kinematics (RNEA and gravity place the joint axes in their own pass and need no
+/// world inertia).
+#[inline]
+fn prepare_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_configuration(q)?;
     model.map_positions(q, &mut data.theta);
     forward_kinematics_theta(model, data);
-    prepare_placed(model, data, with_inertia);
     Ok(())
 }
 
@@ -381,20 +390,33 @@ fn prepare_placed_with<const E: bool>(model: &Model, data: &mut Data, with_inert
     for (i, joint) in model.joints.iter().enumerate() {
         let b = i + 1;
         let m = &data.world_from_body[b];
-        if E || joint.model.nv() == 1 {
-            // the one-column code (column `idx_v`) for every 1-DoF joint
-            let c = if E { i } else { joint.idx_v };
-            let rotational = joint.model.column_is_rotational(0);
-            ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
-        } else {
-            let (c0, nv) = (joint.idx_v, joint.model.nv());
-            for (k, c) in (c0..c0 + nv).enumerate() {
-                let rotational = joint.model.column_is_rotational(k);
-                ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &m.translation);
-            }
-        }
+        place_axes::<E>(joint, i, &m.translation, &data.joint_axis_world, &mut ws.s);
         if with_inertia {
             ws.inertia[b] = WorldInertia::placed(&model.bodies[b].inertia, m);
+        }
+    }
+}
+
+/// The world motion subspace `S_k = (o × a_k, a_k)` (revolute) or `(a_k, 0)` (prismatic) of
+/// every column of joint `i`, from its world axes `a_k` and the origin `o` of its body.
+#[inline(always)]
+fn place_axes<const E: bool>(
+    joint: &crate::model::Joint,
+    i: usize,
+    origin: &Vector3<f64>,
+    axis_world: &[Vector3<f64>],
+    s: &mut [Motion],
+) {
+    if E || joint.model.nv() == 1 {
+        // the one-column code (column `idx_v`) for every 1-DoF joint
+        let c = if E { i } else { joint.idx_v };
+        let rotational = joint.model.column_is_rotational(0);
+        s[c] = Motion::joint_axis(rotational, &axis_world[c], origin);
+    } else {
+        let (c0, nv) = (joint.idx_v, joint.model.nv());
+        for (k, c) in (c0..c0 + nv).enumerate() {
+            let rotational = joint.model.column_is_rotational(k);
+            s[c] = Motion::joint_axis(rotational, &axis_world[c], origin);
         }
     }
 }

@@ -13,12 +13,29 @@
 //! `S_b` is the joint's motion subspace in the world, `I_b` the body's world inertia and
 //! `I_a` the armature. `nle` is `rnea(q, q̇, 0)`, gravity `rnea(q, 0, 0)`, for which the
 //! forward pass is trivial (`a_b = −g`, `f_b = (−m_b g, −h_b × g)` with `h_b = m_b c_b`).
+//!
+//! The world inertia `I_b` is never formed (`R I_c Rᵀ` and the parallel-axis terms would
+//! cost more than the two products with it). With `c` the world centre of mass, `R` the
+//! body's rotation, `m`, `I_c` its constant mass and rotational inertia about the centre of
+//! mass in its own axes, `v_b = (v, ω)` and `a_b = (a, α)`, the force is the Newton–Euler
+//! equations of the body about its centre of mass moved to the world origin
+//! (Featherstone 2008, §2.13–2.15; Siciliano et al. 2009, §7.5):
+//!
+//! ```text
+//! v_c = v + ω × c,   N = m (a + α × c + ω × v_c)
+//! ω' = Rᵀ ω,  α' = Rᵀ α,   f_b = (N, c × N + R (I_c α' + ω' × I_c ω'))
+//! ```
+//!
+//! (`I_b a_b = (m a_c, c × m a_c + R I_c Rᵀ α)` with `a_c = a + α × c`, and by the Jacobi
+//! identity `v_b ×* I_b v_b = (ω × m v_c, c × (ω × m v_c) + ω × R I_c Rᵀ ω)`.)
 
-use super::algebra::{Force, Motion};
-use super::{check_output, map_force, map_rate, prepare, prepare_placed};
+use super::algebra::{Force, Motion, fma};
+use super::{check_output, map_force, map_rate, place_axes, prepare_kinematics};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
+use crate::spatial::Transform;
+use crate::spatial::motion::dot3 as dot;
 use nalgebra::Vector3;
 
 /// Inverse dynamics `τ = B(q) q̈ + c(q, q̇) + g(q)` (armature included, friction not: see
@@ -50,7 +67,7 @@ pub fn rnea<'a>(
     a: &[f64],
 ) -> Result<&'a [f64]> {
     data.check_model(model)?;
-    prepare(model, data, q, true)?;
+    prepare_kinematics(model, data, q)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     map_rate(model, "a", a, &mut data.dynamics.theta_ddot)?;
     rnea_theta(model, data, true, true);
@@ -86,7 +103,7 @@ pub fn nonlinear_effects<'a>(
     v: &[f64],
 ) -> Result<&'a [f64]> {
     data.check_model(model)?;
-    prepare(model, data, q, true)?;
+    prepare_kinematics(model, data, q)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     rnea_theta(model, data, true, false);
     let ws = &mut data.dynamics;
@@ -118,7 +135,7 @@ pub fn nonlinear_effects<'a>(
 /// ```
 pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [f64]> {
     data.check_model(model)?;
-    prepare(model, data, q, false)?;
+    prepare_kinematics(model, data, q)?;
     gravity_theta(model, data);
     let ws = &mut data.dynamics;
     map_force(model, &ws.tau_theta, &mut ws.gravity);
@@ -159,7 +176,7 @@ pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Resu
 }
 
 /// RNEA in θ from `data.theta_dot` (when `with_v`) and `theta_ddot` (when `with_a`), after
-/// [`prepare`]; writes `tau_theta`.
+/// forward kinematics; writes the joint axes `s`, `v`, `a`, `f` and `tau_theta`.
 #[inline]
 pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
     if model.is_euclidean() {
@@ -181,6 +198,14 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
     };
     for b in 1..model.n_bodies() {
         let joint = &model.joints[b - 1];
+        let x = &data.world_from_body[b];
+        place_axes::<E>(
+            joint,
+            b - 1,
+            &x.translation,
+            &data.joint_axis_world,
+            &mut ws.s,
+        );
         let p = joint.parent;
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
@@ -210,19 +235,78 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
             }
             (a, vj)
         };
-        let inertia = &ws.inertia[b];
-        let f = if with_v {
+        let v = if with_v {
             let v = vp.add(&vj);
             a = a.add(&v.cross(&vj));
-            ws.v[b] = v;
-            inertia.apply(&a).add(&v.cross_force(&inertia.apply(&v)))
+            v
         } else {
-            inertia.apply(&a)
+            Motion::zero()
         };
+        ws.v[b] = v;
         ws.a[b] = a;
-        ws.f[b] = f;
+        ws.f[b] = body_force(&ws.crba.body10[b], x, &v, &a);
     }
     backward_torques::<E>(model, ws, with_a);
+}
+
+/// `f = I a + v ×* I v` of one body from its constants `k = [m, c_body (3), I_c: xx, yy, zz,
+/// xy, xz, yz]` ([`crate::spatial::packed::body10`]) and its placement `x`, without the world
+/// inertia: the centre-of-mass form of the module docs.
+#[inline(always)]
+fn body_force(k: &[f64; 10], x: &Transform, v: &Motion, a: &Motion) -> Force {
+    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
+    let r: [[f64; 3]; 3] = x.rotation.into(); // r[j]: column j, body axis j in the world
+    let o = &x.translation;
+    let c = [
+        fma(r[0][0], lx, fma(r[1][0], ly, fma(r[2][0], lz, o.x))),
+        fma(r[0][1], lx, fma(r[1][1], ly, fma(r[2][1], lz, o.y))),
+        fma(r[0][2], lx, fma(r[1][2], ly, fma(r[2][2], lz, o.z))),
+    ];
+    let w = [v.ang.x, v.ang.y, v.ang.z];
+    let al = [a.ang.x, a.ang.y, a.ang.z];
+    // v_c = v + ω × c, then a + α × c + ω × v_c
+    let wc = cross3(&w, &c);
+    let vc = [v.lin.x + wc[0], v.lin.y + wc[1], v.lin.z + wc[2]];
+    let ac = cross3(&al, &c);
+    let wv = cross3(&w, &vc);
+    let n = [
+        m * (a.lin.x + ac[0] + wv[0]),
+        m * (a.lin.y + ac[1] + wv[1]),
+        m * (a.lin.z + ac[2] + wv[2]),
+    ];
+    // body axes: ω' = Rᵀ ω, α' = Rᵀ α
+    let wb = [dot(&r[0], &w), dot(&r[1], &w), dot(&r[2], &w)];
+    let ab = [dot(&r[0], &al), dot(&r[1], &al), dot(&r[2], &al)];
+    let rows = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
+    let iw = [dot(&rows[0], &wb), dot(&rows[1], &wb), dot(&rows[2], &wb)];
+    let gyro = cross3(&wb, &iw);
+    let tb = [
+        dot(&rows[0], &ab) + gyro[0],
+        dot(&rows[1], &ab) + gyro[1],
+        dot(&rows[2], &ab) + gyro[2],
+    ];
+    // c × N + R τ'
+    let cn = cross3(&c, &n);
+    let t = |i: usize| {
+        fma(
+            r[0][i],
+            tb[0],
+            fma(r[1][i], tb[1], fma(r[2][i], tb[2], cn[i])),
+        )
+    };
+    Force {
+        lin: Vector3::new(n[0], n[1], n[2]),
+        ang: Vector3::new(t(0), t(1), t(2)),
+    }
+}
+
+#[inline(always)]
+fn cross3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        fma(a[1], b[2], -a[2] * b[1]),
+        fma(a[2], b[0], -a[0] * b[2]),
+        fma(a[0], b[1], -a[1] * b[0]),
+    ]
 }
 
 #[inline(always)]
@@ -255,22 +339,36 @@ fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, wit
 
 #[inline]
 fn gravity_theta(model: &Model, data: &mut Data) {
+    if model.is_euclidean() {
+        gravity_with::<true>(model, data);
+    } else {
+        gravity_with::<false>(model, data);
+    }
+}
+
+/// [`gravity_theta`]; `E` as in [`rnea_with`].
+#[inline(always)]
+fn gravity_with<const E: bool>(model: &Model, data: &mut Data) {
     let ws = &mut data.dynamics;
     let g = model.gravity;
     for b in 1..model.n_bodies() {
+        let joint = &model.joints[b - 1];
+        let x = &data.world_from_body[b];
+        place_axes::<E>(
+            joint,
+            b - 1,
+            &x.translation,
+            &data.joint_axis_world,
+            &mut ws.s,
+        );
         let body = &model.bodies[b].inertia;
-        let c = data.world_from_body[b].transform_point(&body.com);
-        let h = c * body.mass;
+        let h = x.transform_point(&body.com) * body.mass;
         ws.f[b] = Force {
             lin: -g * body.mass,
             ang: -h.cross(&g),
         };
     }
-    if model.is_euclidean() {
-        backward_torques::<true>(model, ws, false);
-    } else {
-        backward_torques::<false>(model, ws, false);
-    }
+    backward_torques::<E>(model, ws, false);
 }
 
 /// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a
@@ -303,7 +401,7 @@ pub fn mass_matrix_and_nonlinear_effects<'a>(
     v: &[f64],
 ) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
     data.check_model(model)?;
-    prepare(model, data, q, true)?;
+    prepare_kinematics(model, data, q)?;
     fused_after_kinematics(model, data, v)
 }
 
@@ -317,10 +415,8 @@ pub(crate) fn mass_matrix_and_nonlinear_effects_at<'a>(
     v: &[f64],
 ) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
     data.check_model(model)?;
-    if data.placed_at(model, q) {
-        prepare_placed(model, data, true);
-    } else {
-        prepare(model, data, q, true)?;
+    if !data.placed_at(model, q) {
+        prepare_kinematics(model, data, q)?;
     }
     fused_after_kinematics(model, data, v)
 }

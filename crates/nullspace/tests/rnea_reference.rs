@@ -7,7 +7,8 @@
 //! The kernels never form the world inertia (the centre-of-mass Newton–Euler form of
 //! `dynamics/rnea.rs`): they must agree to 1e-12 relative on random states of every shipped
 //! model (builtin, example URDFs, the multi-DoF models of `tests/data/joints`, those on a
-//! free-flyer root, random trees with armature), whether the `Data` is fresh or reused.
+//! free-flyer root, random trees with armature), whether the `Data` is fresh or reused; the
+//! fused `B` and `n` equal `crba` and `nonlinear_effects`.
 
 use crate::common::{data_path, random_tree, repo_path};
 use nalgebra::{DMatrix, DVector, Vector6};
@@ -173,9 +174,11 @@ fn rnea_nle_and_gravity_match_the_world_inertia_reference_on_every_model() {
                     &grav,
                     &reference(&model, &q, &zero, &zero),
                 );
-                let (_, fused) =
+                let b = dynamics::crba(&model, data, &q).unwrap().clone();
+                let (fused_b, fused_n) =
                     dynamics::mass_matrix_and_nonlinear_effects(&model, data, &q, &v).unwrap();
-                assert_rel(&what("fused nle"), fused, &nle);
+                assert_rel(&what("fused nle"), fused_n, &nle);
+                assert_rel(&what("fused B"), fused_b.as_slice(), b.as_slice());
             }
         }
     }

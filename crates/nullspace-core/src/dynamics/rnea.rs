@@ -30,7 +30,7 @@
 //! identity `v_b ×* I_b v_b = (ω × m v_c, c × (ω × m v_c) + ω × R I_c Rᵀ ω)`.)
 
 use super::algebra::{Force, Motion, fma};
-use super::{check_output, map_force, map_rate, place_axes, prepare_kinematics};
+use super::{check_output, map_force, map_rate, prepare_kinematics};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
@@ -196,16 +196,10 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
         lin: -model.gravity,
         ang: Vector3::zeros(),
     };
+    let axes = &data.joint_axis_world;
     for b in 1..model.n_bodies() {
         let joint = &model.joints[b - 1];
         let x = &data.world_from_body[b];
-        place_axes::<E>(
-            joint,
-            b - 1,
-            &x.translation,
-            &data.joint_axis_world,
-            &mut ws.s,
-        );
         let p = joint.parent;
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
@@ -214,26 +208,23 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
         };
         let (mut a, vj) = if E || joint.model.nv() == 1 {
             let c = if E { b - 1 } else { joint.idx_v };
-            let s = &ws.s[c];
+            let rotational = joint.model.column_is_rotational(0);
+            let s = Motion::joint_axis(rotational, &axes[c], &x.translation);
+            ws.s[c] = s;
             let a = if with_a {
-                ap.add_scaled(s, ws.theta_ddot[c])
+                ap.add_scaled(&s, ws.theta_ddot[c])
             } else {
                 ap
             };
             (a, s.scaled(data.theta_dot[c]))
         } else {
-            let (c0, nv) = (joint.idx_v, joint.model.nv());
-            let mut a = ap;
-            if with_a {
-                for c in c0..c0 + nv {
-                    a = a.add_scaled(&ws.s[c], ws.theta_ddot[c]);
-                }
-            }
-            let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
-            for c in c0 + 1..c0 + nv {
-                vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
-            }
-            (a, vj)
+            let o = &x.translation;
+            let a = if with_a {
+                ap.add(&joint_motion(joint, axes, o, &ws.theta_ddot))
+            } else {
+                ap
+            };
+            (a, joint_motion(joint, axes, o, &data.theta_dot))
         };
         let v = if with_v {
             let v = vp.add(&vj);
@@ -246,7 +237,37 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
         ws.a[b] = a;
         ws.f[b] = body_force(&ws.crba.body10[b], x, &v, &a);
     }
-    backward_torques::<E>(model, ws, with_a);
+    backward_torques::<E>(model, ws, axes, &data.world_from_body, with_a);
+}
+
+/// `Σ_k S_k x_k` over the columns of a multi-DoF joint, from their world axes `a_k` and the
+/// origin `o` of its body: `(u + o × w, w)` with `w = Σ a_k x_k` over the rotational columns
+/// and `u = Σ a_k x_k` over the others (the columns of [`Motion::joint_axis`], summed before
+/// the one cross product).
+#[inline(always)]
+fn joint_motion(
+    joint: &crate::model::Joint,
+    axes: &[Vector3<f64>],
+    o: &Vector3<f64>,
+    x: &[f64],
+) -> Motion {
+    let (mut w, mut u) = (Vector3::zeros(), Vector3::zeros());
+    let cols = joint.idx_v..joint.idx_v + joint.model.nv();
+    let (axes, x) = (
+        axes.get(cols.clone()).unwrap_or(&[]),
+        x.get(cols).unwrap_or(&[]),
+    );
+    for (k, (a, xk)) in axes.iter().zip(x).enumerate() {
+        if joint.model.column_is_rotational(k) {
+            w += a * *xk;
+        } else {
+            u += a * *xk;
+        }
+    }
+    Motion {
+        lin: u + o.cross(&w),
+        ang: w,
+    }
 }
 
 /// `f = I a + v ×* I v` of one body from its constants `k = [m, c_body (3), I_c: xx, yy, zz,
@@ -309,26 +330,40 @@ fn cross3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     ]
 }
 
+/// The backward pass: `τ_k = S_kᵀ f_b (+ I_a θ̈_k)`, `f_p += f_b`. A 1-DoF joint reads its
+/// column `S` (placed by the forward pass); a multi-DoF joint pairs its world axes with the
+/// force directly: `S_kᵀ f = a_k · (τ + n × o)` for a rotational column, `a_k · n` otherwise.
 #[inline(always)]
-fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, with_a: bool) {
+fn backward_torques<const E: bool>(
+    model: &Model,
+    ws: &mut super::Workspace,
+    axes: &[Vector3<f64>],
+    placements: &[Transform],
+    with_a: bool,
+) {
     for b in (1..model.n_bodies()).rev() {
         let joint = &model.joints[b - 1];
         let f = ws.f[b];
+        let armature = |c: usize| {
+            if with_a {
+                joint.armature * ws.theta_ddot[c]
+            } else {
+                0.0
+            }
+        };
         if E || joint.model.nv() == 1 {
             let c = if E { b - 1 } else { joint.idx_v };
-            let mut t = ws.s[c].dot(&f);
-            if with_a {
-                t += joint.armature * ws.theta_ddot[c];
-            }
-            ws.tau_theta[c] = t;
+            ws.tau_theta[c] = ws.s[c].dot(&f) + armature(c);
         } else {
-            let (c0, nv) = (joint.idx_v, joint.model.nv());
-            for c in c0..c0 + nv {
-                let mut t = ws.s[c].dot(&f);
-                if with_a {
-                    t += joint.armature * ws.theta_ddot[c];
-                }
-                ws.tau_theta[c] = t;
+            let moment = f.ang + f.lin.cross(&placements[b].translation);
+            for k in 0..joint.model.nv() {
+                let c = joint.idx_v + k;
+                let on = if joint.model.column_is_rotational(k) {
+                    &moment
+                } else {
+                    &f.lin
+                };
+                ws.tau_theta[c] = axes[c].dot(on) + armature(c);
             }
         }
         if joint.parent > 0 {
@@ -354,13 +389,11 @@ fn gravity_with<const E: bool>(model: &Model, data: &mut Data) {
     for b in 1..model.n_bodies() {
         let joint = &model.joints[b - 1];
         let x = &data.world_from_body[b];
-        place_axes::<E>(
-            joint,
-            b - 1,
-            &x.translation,
-            &data.joint_axis_world,
-            &mut ws.s,
-        );
+        if E || joint.model.nv() == 1 {
+            let c = if E { b - 1 } else { joint.idx_v };
+            let rotational = joint.model.column_is_rotational(0);
+            ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &x.translation);
+        }
         let body = &model.bodies[b].inertia;
         let h = x.transform_point(&body.com) * body.mass;
         ws.f[b] = Force {
@@ -368,7 +401,13 @@ fn gravity_with<const E: bool>(model: &Model, data: &mut Data) {
             ang: -h.cross(&g),
         };
     }
-    backward_torques::<E>(model, ws, false);
+    backward_torques::<E>(
+        model,
+        ws,
+        &data.joint_axis_world,
+        &data.world_from_body,
+        false,
+    );
 }
 
 /// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a
@@ -433,7 +472,7 @@ fn fused_after_kinematics<'a>(
         map_force(model, &ws.tau_theta, &mut ws.nle);
         check_output("nle", &ws.nle)?;
     }
-    super::crba::mass_matrix_q_placed(model, data);
+    super::crba::mass_matrix_q(model, data);
     let ws = &data.dynamics;
     let n = ws.mass_matrix.nrows();
     check_output("crba", ws.mass_matrix.as_slice().iter().step_by(n + 1))?;

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use nullspace::rng::SplitMix64;
 use nullspace::{Data, Model, builtin, dynamics, io};
 
-fn models() -> Vec<(String, Model)> {
+pub(crate) fn models() -> Vec<(String, Model)> {
     let mut out = Vec::new();
     for name in [
         "free_flyer_tree",

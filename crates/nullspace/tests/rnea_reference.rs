@@ -10,47 +10,27 @@
 //! free-flyer root, random trees with armature), whether the `Data` is fresh or reused; the
 //! fused `B` and `n` equal `crba` and `nonlinear_effects`.
 
-use crate::common::{data_path, random_tree, repo_path};
+use crate::common::{assert_close, random_tree, repo_path};
 use nalgebra::{DMatrix, DVector, Vector6};
 use nullspace::model::description::Scalar;
 use nullspace::rng::SplitMix64;
 use nullspace::spatial::{Force, Motion};
 use nullspace::{Data, Model, builtin, dynamics, io, kinematics};
 
+/// The multi-DoF models of `ffdyn7` (the joint TOMLs, Talos and Solo12 on a free-flyer root,
+/// the arms fixed and floating), the other builtin models fixed and floating, the example
+/// URDFs, and random trees with armature.
 fn models() -> Vec<(String, Model)> {
-    let mut out = Vec::new();
-    for name in builtin::NAMES {
+    let mut out = crate::ffdyn7::models();
+    for name in ["planar3r-absolute", "rp-line", "planar3r"] {
         let d = builtin::description(name).unwrap().description;
         out.push((name.to_string(), d.clone().build().unwrap()));
         out.push((format!("{name}_ff"), d.floating_root().build().unwrap()));
     }
-    for file in [
-        "panda.urdf",
-        "ur5_robot.urdf",
-        "solo12.urdf",
-        "planar3r.urdf",
-    ] {
+    for file in ["ur5_robot.urdf", "solo12.urdf", "planar3r.urdf"] {
         let loaded = io::load_description(&repo_path(&format!("examples/urdf/{file}"))).unwrap();
         out.push((file.to_string(), loaded.description.build().unwrap()));
     }
-    for name in [
-        "free_flyer_tree",
-        "spherical_chain",
-        "spherical_tree",
-        "planar_tree",
-        "translation_chain",
-        "free_body",
-    ] {
-        let path = data_path(&format!("joints/{name}.toml"));
-        out.push((name.into(), io::load_model(path.to_str().unwrap()).unwrap()));
-    }
-    let talos = data_path("joints/talos_reduced.urdf");
-    let talos = io::load_description(talos.to_str().unwrap()).unwrap();
-    out.push(("talos".into(), talos.description.clone().build().unwrap()));
-    out.push((
-        "talos_ff".into(),
-        talos.description.floating_root().build().unwrap(),
-    ));
     for (n, seed) in [(1, 31), (4, 32), (9, 33), (15, 34)] {
         let mut d = random_tree(n, seed);
         let mut rng = SplitMix64::new(seed + 500);
@@ -134,19 +114,11 @@ fn reference(model: &Model, q: &[f64], v: &[f64], a: &[f64]) -> Vec<f64> {
     }
 }
 
+/// `|got − want| ≤ 1e-12 · max(1, |want|∞)`.
 #[track_caller]
 fn assert_rel(what: &str, got: &[f64], want: &[f64]) {
-    assert_eq!(got.len(), want.len(), "{what}");
     let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    let err = got
-        .iter()
-        .zip(want)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(
-        err <= 1e-12 * scale,
-        "{what}: max |difference| {err:.3e} > 1e-12 · {scale:.3e}\n got  {got:?}\n want {want:?}"
-    );
+    assert_close(what, got, want, 1e-12 * scale);
 }
 
 #[test]

@@ -209,10 +209,10 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
         let (mut a, vj) = if E || joint.model.nv() == 1 {
             let c = if E { b - 1 } else { joint.idx_v };
             let rotational = joint.model.column_is_rotational(0);
-            let s = Motion::joint_axis(rotational, &axes[c], &x.translation);
-            ws.s[c] = s;
+            ws.s[c] = Motion::joint_axis(rotational, &axes[c], &x.translation);
+            let s = &ws.s[c];
             let a = if with_a {
-                ap.add_scaled(&s, ws.theta_ddot[c])
+                ap.add_scaled(s, ws.theta_ddot[c])
             } else {
                 ap
             };
@@ -344,16 +344,13 @@ fn backward_torques<const E: bool>(
     for b in (1..model.n_bodies()).rev() {
         let joint = &model.joints[b - 1];
         let f = ws.f[b];
-        let armature = |c: usize| {
-            if with_a {
-                joint.armature * ws.theta_ddot[c]
-            } else {
-                0.0
-            }
-        };
         if E || joint.model.nv() == 1 {
             let c = if E { b - 1 } else { joint.idx_v };
-            ws.tau_theta[c] = ws.s[c].dot(&f) + armature(c);
+            let mut t = ws.s[c].dot(&f);
+            if with_a {
+                t += joint.armature * ws.theta_ddot[c];
+            }
+            ws.tau_theta[c] = t;
         } else {
             let moment = f.ang + f.lin.cross(&placements[b].translation);
             for k in 0..joint.model.nv() {
@@ -363,7 +360,11 @@ fn backward_torques<const E: bool>(
                 } else {
                     &f.lin
                 };
-                ws.tau_theta[c] = axes[c].dot(on) + armature(c);
+                let mut t = axes[c].dot(on);
+                if with_a {
+                    t += joint.armature * ws.theta_ddot[c];
+                }
+                ws.tau_theta[c] = t;
             }
         }
         if joint.parent > 0 {

@@ -105,9 +105,11 @@ use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 /// articulated-body quantities of [`AbaWork`] are shared by ABA and B⁻¹). A new algorithm adds one struct here.
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
-    /// World inertia of every body (index 0 unused).
+    /// World inertia of every body (index 0 unused), placed by [`prepare`] for ABA, B⁻¹, the
+    /// Coriolis matrix and the kinetic energy; RNEA, nle, gravity and CRBA do without it.
     pub inertia: Vec<WorldInertia>,
-    /// Motion subspace (joint axis) of every body, world.
+    /// Motion subspace (joint axis) of every velocity, world (RNEA and gravity place only
+    /// the 1-DoF joints' columns; multi-DoF joints use their world axes directly).
     pub s: Vec<Motion>,
     /// Spatial velocity / acceleration of every body, force on every body.
     pub v: Vec<Motion>,

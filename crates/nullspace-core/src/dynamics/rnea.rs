@@ -13,12 +13,29 @@
 //! `S_b` is the joint's motion subspace in the world, `I_b` the body's world inertia and
 //! `I_a` the armature. `nle` is `rnea(q, q̇, 0)`, gravity `rnea(q, 0, 0)`, for which the
 //! forward pass is trivial (`a_b = −g`, `f_b = (−m_b g, −h_b × g)` with `h_b = m_b c_b`).
+//!
+//! The world inertia `I_b` is never formed (`R I_c Rᵀ` and the parallel-axis terms would
+//! cost more than the two products with it). With `c` the world centre of mass, `R` the
+//! body's rotation, `m`, `I_c` its constant mass and rotational inertia about the centre of
+//! mass in its own axes, `v_b = (v, ω)` and `a_b = (a, α)`, the force is the Newton–Euler
+//! equations of the body about its centre of mass moved to the world origin
+//! (Featherstone 2008, §2.13–2.15; Siciliano et al. 2009, §7.5):
+//!
+//! ```text
+//! v_c = v + ω × c,   N = m (a + α × c + ω × v_c)
+//! ω' = Rᵀ ω,  α' = Rᵀ α,   f_b = (N, c × N + R (I_c α' + ω' × I_c ω'))
+//! ```
+//!
+//! (`I_b a_b = (m a_c, c × m a_c + R I_c Rᵀ α)` with `a_c = a + α × c`, and by the Jacobi
+//! identity `v_b ×* I_b v_b = (ω × m v_c, c × (ω × m v_c) + ω × R I_c Rᵀ ω)`.)
 
-use super::algebra::{Force, Motion};
-use super::{check_output, map_force, map_rate, prepare, prepare_placed};
+use super::algebra::{Force, Motion, fma};
+use super::{check_output, map_force, map_rate, prepare_kinematics};
 use crate::Result;
 use crate::data::Data;
 use crate::model::Model;
+use crate::spatial::Transform;
+use crate::spatial::motion::dot3 as dot;
 use nalgebra::Vector3;
 
 /// Inverse dynamics `τ = B(q) q̈ + c(q, q̇) + g(q)` (armature included, friction not: see
@@ -50,7 +67,7 @@ pub fn rnea<'a>(
     a: &[f64],
 ) -> Result<&'a [f64]> {
     data.check_model(model)?;
-    prepare(model, data, q, true)?;
+    prepare_kinematics(model, data, q)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     map_rate(model, "a", a, &mut data.dynamics.theta_ddot)?;
     rnea_theta(model, data, true, true);
@@ -86,7 +103,7 @@ pub fn nonlinear_effects<'a>(
     v: &[f64],
 ) -> Result<&'a [f64]> {
     data.check_model(model)?;
-    prepare(model, data, q, true)?;
+    prepare_kinematics(model, data, q)?;
     map_rate(model, "v", v, &mut data.theta_dot)?;
     rnea_theta(model, data, true, false);
     let ws = &mut data.dynamics;
@@ -118,7 +135,7 @@ pub fn nonlinear_effects<'a>(
 /// ```
 pub fn gravity_torque<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [f64]> {
     data.check_model(model)?;
-    prepare(model, data, q, false)?;
+    prepare_kinematics(model, data, q)?;
     gravity_theta(model, data);
     let ws = &mut data.dynamics;
     map_force(model, &ws.tau_theta, &mut ws.gravity);
@@ -159,7 +176,7 @@ pub fn friction_torque<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> Resu
 }
 
 /// RNEA in θ from `data.theta_dot` (when `with_v`) and `theta_ddot` (when `with_a`), after
-/// [`prepare`]; writes `tau_theta`.
+/// forward kinematics; writes the joint axes `s`, `v`, `a`, `f` and `tau_theta`.
 #[inline]
 pub(super) fn rnea_theta(model: &Model, data: &mut Data, with_v: bool, with_a: bool) {
     if model.is_euclidean() {
@@ -179,8 +196,10 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
         lin: -model.gravity,
         ang: Vector3::zeros(),
     };
+    let axes = &data.joint_axis_world;
     for b in 1..model.n_bodies() {
         let joint = &model.joints[b - 1];
+        let x = &data.world_from_body[b];
         let p = joint.parent;
         let (vp, ap) = if p == 0 {
             (Motion::zero(), a0)
@@ -189,6 +208,8 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
         };
         let (mut a, vj) = if E || joint.model.nv() == 1 {
             let c = if E { b - 1 } else { joint.idx_v };
+            let rotational = joint.model.column_is_rotational(0);
+            ws.s[c] = Motion::joint_axis(rotational, &axes[c], &x.translation);
             let s = &ws.s[c];
             let a = if with_a {
                 ap.add_scaled(s, ws.theta_ddot[c])
@@ -197,36 +218,129 @@ fn rnea_with<const E: bool>(model: &Model, data: &mut Data, with_v: bool, with_a
             };
             (a, s.scaled(data.theta_dot[c]))
         } else {
-            let (c0, nv) = (joint.idx_v, joint.model.nv());
-            let mut a = ap;
-            if with_a {
-                for c in c0..c0 + nv {
-                    a = a.add_scaled(&ws.s[c], ws.theta_ddot[c]);
-                }
-            }
-            let mut vj = ws.s[c0].scaled(data.theta_dot[c0]);
-            for c in c0 + 1..c0 + nv {
-                vj = vj.add_scaled(&ws.s[c], data.theta_dot[c]);
-            }
-            (a, vj)
+            let o = &x.translation;
+            let a = if with_a {
+                ap.add(&joint_motion(joint, axes, o, &ws.theta_ddot))
+            } else {
+                ap
+            };
+            (a, joint_motion(joint, axes, o, &data.theta_dot))
         };
-        let inertia = &ws.inertia[b];
-        let f = if with_v {
+        let v = if with_v {
             let v = vp.add(&vj);
             a = a.add(&v.cross(&vj));
-            ws.v[b] = v;
-            inertia.apply(&a).add(&v.cross_force(&inertia.apply(&v)))
+            v
         } else {
-            inertia.apply(&a)
+            Motion::zero()
         };
+        ws.v[b] = v;
         ws.a[b] = a;
-        ws.f[b] = f;
+        ws.f[b] = body_force(&ws.crba.body10[b], x, &v, &a);
     }
-    backward_torques::<E>(model, ws, with_a);
+    backward_torques::<E>(model, ws, axes, &data.world_from_body, with_a);
+}
+
+/// `Σ_k S_k x_k` over the columns of a multi-DoF joint, from their world axes `a_k` and the
+/// origin `o` of its body: `(u + o × w, w)` with `w = Σ a_k x_k` over the rotational columns
+/// and `u = Σ a_k x_k` over the others (the columns of [`Motion::joint_axis`], summed before
+/// the one cross product).
+#[inline(always)]
+fn joint_motion(
+    joint: &crate::model::Joint,
+    axes: &[Vector3<f64>],
+    o: &Vector3<f64>,
+    x: &[f64],
+) -> Motion {
+    let (mut w, mut u) = (Vector3::zeros(), Vector3::zeros());
+    let cols = joint.idx_v..joint.idx_v + joint.model.nv();
+    let (axes, x) = (
+        axes.get(cols.clone()).unwrap_or(&[]),
+        x.get(cols).unwrap_or(&[]),
+    );
+    for (k, (a, xk)) in axes.iter().zip(x).enumerate() {
+        if joint.model.column_is_rotational(k) {
+            w += a * *xk;
+        } else {
+            u += a * *xk;
+        }
+    }
+    Motion {
+        lin: u + o.cross(&w),
+        ang: w,
+    }
+}
+
+/// `f = I a + v ×* I v` of one body from its constants `k = [m, c_body (3), I_c: xx, yy, zz,
+/// xy, xz, yz]` ([`crate::spatial::packed::body10`]) and its placement `x`, without the world
+/// inertia: the centre-of-mass form of the module docs.
+#[inline(always)]
+fn body_force(k: &[f64; 10], x: &Transform, v: &Motion, a: &Motion) -> Force {
+    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
+    let r: [[f64; 3]; 3] = x.rotation.into(); // r[j]: column j, body axis j in the world
+    let o = &x.translation;
+    let c = [
+        fma(r[0][0], lx, fma(r[1][0], ly, fma(r[2][0], lz, o.x))),
+        fma(r[0][1], lx, fma(r[1][1], ly, fma(r[2][1], lz, o.y))),
+        fma(r[0][2], lx, fma(r[1][2], ly, fma(r[2][2], lz, o.z))),
+    ];
+    let w = [v.ang.x, v.ang.y, v.ang.z];
+    let al = [a.ang.x, a.ang.y, a.ang.z];
+    // v_c = v + ω × c, then a + α × c + ω × v_c
+    let wc = cross3(&w, &c);
+    let vc = [v.lin.x + wc[0], v.lin.y + wc[1], v.lin.z + wc[2]];
+    let ac = cross3(&al, &c);
+    let wv = cross3(&w, &vc);
+    let n = [
+        m * (a.lin.x + ac[0] + wv[0]),
+        m * (a.lin.y + ac[1] + wv[1]),
+        m * (a.lin.z + ac[2] + wv[2]),
+    ];
+    // body axes: ω' = Rᵀ ω, α' = Rᵀ α
+    let wb = [dot(&r[0], &w), dot(&r[1], &w), dot(&r[2], &w)];
+    let ab = [dot(&r[0], &al), dot(&r[1], &al), dot(&r[2], &al)];
+    let rows = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
+    let iw = [dot(&rows[0], &wb), dot(&rows[1], &wb), dot(&rows[2], &wb)];
+    let gyro = cross3(&wb, &iw);
+    let tb = [
+        dot(&rows[0], &ab) + gyro[0],
+        dot(&rows[1], &ab) + gyro[1],
+        dot(&rows[2], &ab) + gyro[2],
+    ];
+    // c × N + R τ'
+    let cn = cross3(&c, &n);
+    let t = |i: usize| {
+        fma(
+            r[0][i],
+            tb[0],
+            fma(r[1][i], tb[1], fma(r[2][i], tb[2], cn[i])),
+        )
+    };
+    Force {
+        lin: Vector3::new(n[0], n[1], n[2]),
+        ang: Vector3::new(t(0), t(1), t(2)),
+    }
 }
 
 #[inline(always)]
-fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, with_a: bool) {
+fn cross3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        fma(a[1], b[2], -a[2] * b[1]),
+        fma(a[2], b[0], -a[0] * b[2]),
+        fma(a[0], b[1], -a[1] * b[0]),
+    ]
+}
+
+/// The backward pass: `τ_k = S_kᵀ f_b (+ I_a θ̈_k)`, `f_p += f_b`. A 1-DoF joint reads its
+/// column `S` (placed by the forward pass); a multi-DoF joint pairs its world axes with the
+/// force directly: `S_kᵀ f = a_k · (τ + n × o)` for a rotational column, `a_k · n` otherwise.
+#[inline(always)]
+fn backward_torques<const E: bool>(
+    model: &Model,
+    ws: &mut super::Workspace,
+    axes: &[Vector3<f64>],
+    placements: &[Transform],
+    with_a: bool,
+) {
     for b in (1..model.n_bodies()).rev() {
         let joint = &model.joints[b - 1];
         let f = ws.f[b];
@@ -238,9 +352,15 @@ fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, wit
             }
             ws.tau_theta[c] = t;
         } else {
-            let (c0, nv) = (joint.idx_v, joint.model.nv());
-            for c in c0..c0 + nv {
-                let mut t = ws.s[c].dot(&f);
+            let moment = f.ang + f.lin.cross(&placements[b].translation);
+            for k in 0..joint.model.nv() {
+                let c = joint.idx_v + k;
+                let on = if joint.model.column_is_rotational(k) {
+                    &moment
+                } else {
+                    &f.lin
+                };
+                let mut t = axes[c].dot(on);
                 if with_a {
                     t += joint.armature * ws.theta_ddot[c];
                 }
@@ -255,22 +375,40 @@ fn backward_torques<const E: bool>(model: &Model, ws: &mut super::Workspace, wit
 
 #[inline]
 fn gravity_theta(model: &Model, data: &mut Data) {
+    if model.is_euclidean() {
+        gravity_with::<true>(model, data);
+    } else {
+        gravity_with::<false>(model, data);
+    }
+}
+
+/// [`gravity_theta`]; `E` as in [`rnea_with`].
+#[inline(always)]
+fn gravity_with<const E: bool>(model: &Model, data: &mut Data) {
     let ws = &mut data.dynamics;
     let g = model.gravity;
     for b in 1..model.n_bodies() {
+        let joint = &model.joints[b - 1];
+        let x = &data.world_from_body[b];
+        if E || joint.model.nv() == 1 {
+            let c = if E { b - 1 } else { joint.idx_v };
+            let rotational = joint.model.column_is_rotational(0);
+            ws.s[c] = Motion::joint_axis(rotational, &data.joint_axis_world[c], &x.translation);
+        }
         let body = &model.bodies[b].inertia;
-        let c = data.world_from_body[b].transform_point(&body.com);
-        let h = c * body.mass;
+        let h = x.transform_point(&body.com) * body.mass;
         ws.f[b] = Force {
             lin: -g * body.mass,
             ang: -h.cross(&g),
         };
     }
-    if model.is_euclidean() {
-        backward_torques::<true>(model, ws, false);
-    } else {
-        backward_torques::<false>(model, ws, false);
-    }
+    backward_torques::<E>(
+        model,
+        ws,
+        &data.joint_axis_world,
+        &data.world_from_body,
+        false,
+    );
 }
 
 /// `B(q)` and `n(q, q̇)` together, with one forward-kinematics pass for both (what a
@@ -303,7 +441,7 @@ pub fn mass_matrix_and_nonlinear_effects<'a>(
     v: &[f64],
 ) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
     data.check_model(model)?;
-    prepare(model, data, q, true)?;
+    prepare_kinematics(model, data, q)?;
     fused_after_kinematics(model, data, v)
 }
 
@@ -317,10 +455,8 @@ pub(crate) fn mass_matrix_and_nonlinear_effects_at<'a>(
     v: &[f64],
 ) -> Result<(&'a nalgebra::DMatrix<f64>, &'a [f64])> {
     data.check_model(model)?;
-    if data.placed_at(model, q) {
-        prepare_placed(model, data, true);
-    } else {
-        prepare(model, data, q, true)?;
+    if !data.placed_at(model, q) {
+        prepare_kinematics(model, data, q)?;
     }
     fused_after_kinematics(model, data, v)
 }
@@ -337,7 +473,7 @@ fn fused_after_kinematics<'a>(
         map_force(model, &ws.tau_theta, &mut ws.nle);
         check_output("nle", &ws.nle)?;
     }
-    super::crba::mass_matrix_q_placed(model, data);
+    super::crba::mass_matrix_q(model, data);
     let ws = &data.dynamics;
     let n = ws.mass_matrix.nrows();
     check_output("crba", ws.mass_matrix.as_slice().iter().step_by(n + 1))?;

@@ -253,12 +253,32 @@ fn euclidean_forward(model: &Model, ws: &mut Workspace, b: usize, i: usize) {
 /// subtree past its own is written (not added) by the one child whose subtree holds the
 /// column, and nothing else is read: no zeroing is needed.
 fn minv_recursive(model: &Model, ws: &mut Workspace) -> Result<()> {
+    minv_recursive_with::<true, true>(model, ws)
+}
+
+/// [`minv_recursive`]; `COLS`: take [`minv_free_base`] on a free-flyer root with 1-DoF joints
+/// elsewhere, `FREE`: take [`free_root_backward`] on a free-flyer root (both off: the general
+/// block form everywhere, for the tests).
+fn minv_recursive_with<const COLS: bool, const FREE: bool>(
+    model: &Model,
+    ws: &mut Workspace,
+) -> Result<()> {
+    if COLS && free_base(model) && minv_free_base(model, ws)? {
+        if !mirror_rows(model, ws) {
+            check_output_slice("minverse", ws.minverse.as_slice())?;
+        }
+        return Ok(());
+    }
     let nb = model.n_bodies();
     for b in 1..nb {
         ws.aba.articulated[b] = seed(&ws.inertia[b]);
     }
     for b in (1..nb).rev() {
         let joint = &model.joints[b - 1];
+        if FREE && free_root(joint) {
+            free_root_backward(model, ws, b)?;
+            continue;
+        }
         match joint.model.nv() {
             1 => scalar_backward(model, ws, b)?,
             2 => block_backward::<2>(model, ws, b)?,
@@ -270,7 +290,11 @@ fn minv_recursive(model: &Model, ws: &mut Workspace) -> Result<()> {
         }
     }
     for b in 1..nb {
-        match model.joints[b - 1].model.nv() {
+        let joint = &model.joints[b - 1];
+        if FREE && free_root(joint) {
+            continue; // done in the backward pass
+        }
+        match joint.model.nv() {
             1 => scalar_forward(model, ws, b),
             2 => block_forward::<2>(model, ws, b),
             3 => block_forward::<3>(model, ws, b),
@@ -320,13 +344,20 @@ fn rows6(x: &[f64], n: usize, lo: usize, hi: usize) -> [&[f64]; 6] {
 /// [`rows6`], mutable (empty rows if the block is short, which it never is).
 #[inline(always)]
 fn rows6_mut(x: &mut [f64], n: usize, lo: usize, hi: usize) -> [&mut [f64]; 6] {
-    let mut it = x.chunks_exact_mut(n.max(1));
-    let mut r = || {
-        it.next()
-            .and_then(|row| row.get_mut(lo..hi))
-            .unwrap_or_default()
-    };
-    [r(), r(), r(), r(), r(), r()]
+    split_rows(x, n, lo, hi)
+}
+
+/// The first `K` rows of `n` numbers of `x`, columns `lo..hi` (empty where `x` is short), cut
+/// one after the other (no division, unlike `chunks_exact_mut`).
+#[inline(always)]
+fn split_rows<const K: usize>(x: &mut [f64], n: usize, lo: usize, hi: usize) -> [&mut [f64]; K] {
+    let mut rest = x;
+    std::array::from_fn(|_| {
+        let r = std::mem::take(&mut rest);
+        let (row, tail) = r.split_at_mut(n.min(r.len()));
+        rest = tail;
+        row.get_mut(lo..hi).unwrap_or_default()
+    })
 }
 
 /// `K` consecutive rows `c0..c0 + K` of `B⁻¹` (columns of the storage), columns `lo..hi`.
@@ -338,15 +369,7 @@ fn rows_k_mut<const K: usize>(
     lo: usize,
     hi: usize,
 ) -> [&mut [f64]; K] {
-    let mut it = d
-        .get_mut(c0 * n..(c0 + K) * n)
-        .unwrap_or_default()
-        .chunks_exact_mut(n.max(1));
-    std::array::from_fn(|_| {
-        it.next()
-            .and_then(|row| row.get_mut(lo..hi))
-            .unwrap_or_default()
-    })
+    split_rows(d.get_mut(c0 * n..).unwrap_or_default(), n, lo, hi)
 }
 
 /// The blocks of body `b` (six rows, mutable) and of its parent `p < b` (six rows).
@@ -793,5 +816,471 @@ fn block_forward<const K: usize>(model: &Model, ws: &mut Workspace, b: usize) {
             }
             ab[r][k] = t;
         }
+    }
+}
+
+/// A free-flyer on the fixed root without armature: its rows of `B⁻¹` and accelerations are
+/// computed in the backward pass by [`free_root_backward`], and the forward pass skips it.
+#[inline(always)]
+fn free_root(joint: &crate::model::Joint) -> bool {
+    joint.parent == 0 && joint.armature == 0.0 && joint.model == crate::model::JointModel::FreeFlyer
+}
+
+/// The lower Cholesky factor of a symmetric 6×6 matrix `a` (row-major) and the reciprocals
+/// of its diagonal, or `None` when a pivot fails [`pivot_ok`] against `scale`.
+#[inline(always)]
+fn cholesky6(a: &[[f64; 6]; 6], scale: f64) -> Option<([[f64; 6]; 6], [f64; 6])> {
+    let mut l = [[0.0; 6]; 6];
+    let mut inv = [0.0; 6];
+    for r in 0..6 {
+        for c in 0..=r {
+            let mut x = a[r][c];
+            for m in 0..c {
+                x -= l[r][m] * l[c][m];
+            }
+            if r == c {
+                if !pivot_ok(x, scale) {
+                    return None;
+                }
+                let d = x.sqrt();
+                l[r][r] = d;
+                inv[r] = 1.0 / d;
+            } else {
+                l[r][c] = x * inv[c];
+            }
+        }
+    }
+    Some((l, inv))
+}
+
+/// `Y = A⁻¹ = L⁻ᵀ L⁻¹` (symmetric, row-major) from the factor of [`cholesky6`].
+#[inline(always)]
+fn inverse_from_factor6(l: &[[f64; 6]; 6], inv: &[f64; 6]) -> [[f64; 6]; 6] {
+    // N = L⁻¹ (lower): N_cc = 1 / L_cc, N_rc = −(Σ_{c≤m<r} L_rm N_mc) / L_rr
+    let mut ni = [[0.0; 6]; 6];
+    for c in 0..6 {
+        ni[c][c] = inv[c];
+        for r in c + 1..6 {
+            let mut t = 0.0;
+            for m in c..r {
+                t += l[r][m] * ni[m][c];
+            }
+            ni[r][c] = -t * inv[r];
+        }
+    }
+    // Y_ij = Σ_{m ≥ max(i, j)} N_mi N_mj
+    let mut y = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in i..6 {
+            let mut t = 0.0;
+            for m in j..6 {
+                t += ni[m][i] * ni[m][j];
+            }
+            y[i][j] = t;
+            y[j][i] = t;
+        }
+    }
+    y
+}
+
+/// The own block of a free-flyer on the root without armature (body `b`, columns
+/// `c0..c0 + 6`) and its gains. Its `S` (world frame) is the motion transform of the body,
+/// `S = [R, [p]× R; 0, R]`, invertible with `S⁻¹ = [Rᵀ, ([p]× R)ᵀ; 0, Rᵀ]`, so `D = Sᵀ I^A S`
+/// gives
+///
+/// ```text
+/// D⁻¹ = S⁻¹ Y S⁻ᵀ,   Y = (I^A)⁻¹,   D⁻¹ Sᵀ = S⁻¹ Y =: G
+/// M_b,k = −G P_b,k,   A_b,k = S M_b,k = −Y P_b,k        (k past the own block)
+/// ```
+///
+/// (the root has no parent: no `A_p` term, and `I^A`, `P` go nowhere; Pinocchio's free-flyer
+/// has `S = I` in the body frame, here the same holds after the change of frame). `Y` comes
+/// from the Cholesky factor of `I^A`. Writes `D⁻¹` into rows `c0..c0 + 6` of `B⁻¹` (zero past
+/// the subtree) and returns `(−G, −Y)`, or `None` when a pivot of `I^A` fails [`pivot_ok`]
+/// (the caller then runs the general block form, which reports or handles it).
+fn free_root_block(model: &Model, ws: &mut Workspace, b: usize) -> Option<Gains6> {
+    let n = model.nv();
+    let c0 = model.joints[b - 1].idx_v;
+    let ia = &ws.aba.articulated[b];
+    let scale = ia[(0, 0)] + ia[(3, 3)] + ia[(4, 4)] + ia[(5, 5)];
+    let a: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| ia[(r, c)]));
+    let (l, inv) = cholesky6(&a, scale)?;
+    let y = inverse_from_factor6(&l, &inv);
+    let s = ws.s.get(c0..c0 + 6)?;
+    // the rows of S⁻¹
+    let sigma: [[f64; 6]; 6] = std::array::from_fn(|j| {
+        if j < 3 {
+            let (x, z) = (s[j].lin, s[j + 3].lin);
+            [x.x, x.y, x.z, z.x, z.y, z.z]
+        } else {
+            let z = s[j].ang;
+            [0.0, 0.0, 0.0, z.x, z.y, z.z]
+        }
+    });
+    // G = S⁻¹ Y (the rows j ≥ 3 of S⁻¹ are zero on the linear part)
+    let g: [[f64; 6]; 6] = std::array::from_fn(|j| {
+        let r0 = if j < 3 { 0 } else { 3 };
+        std::array::from_fn(|c| (r0..6).map(|r| sigma[j][r] * y[r][c]).sum())
+    });
+    // D⁻¹ = G S⁻ᵀ, symmetric: the upper triangle, mirrored
+    let mut dinv = [[0.0; 6]; 6];
+    for j in 0..6 {
+        for m in j..6 {
+            let r0 = if m < 3 { 0 } else { 3 };
+            let x: f64 = (r0..6).map(|r| g[j][r] * sigma[m][r]).sum();
+            dinv[j][m] = x;
+            dinv[m][j] = x;
+        }
+    }
+    let (end, re) = (ws.dof_end[b], ws.root_dof_end[b]);
+    let d = ws.minverse.as_mut_slice();
+    let mut own = rows_k_mut::<6>(d, n, c0, c0, re);
+    for (row, dj) in own.iter_mut().zip(&dinv) {
+        if let Some(e) = row.get_mut(..6) {
+            e.copy_from_slice(dj);
+        }
+        if let Some(rest) = row.get_mut(end - c0..) {
+            rest.iter_mut().for_each(|e| *e = 0.0);
+        }
+    }
+    // the columns use −G and −Y (the same numbers as negating each product)
+    Some((g.map(|r| r.map(|x| -x)), y.map(|r| r.map(|x| -x))))
+}
+
+/// `(−G, −Y)` of [`free_root_block`].
+type Gains6 = ([[f64; 6]; 6], [[f64; 6]; 6]);
+
+/// The backward pass (and the whole forward pass) of a free-flyer on the root without
+/// armature on the rows layout ([`free_root_block`]): the rows `P_b` are overwritten by `A_b`
+/// in place. When a pivot of `I^A` fails, the general block form runs instead (with the
+/// root's forward step here).
+fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
+    let Some((ng, ny)) = free_root_block(model, ws, b) else {
+        block_backward::<6>(model, ws, b)?;
+        block_forward::<6>(model, ws, b);
+        return Ok(());
+    };
+    let n = model.nv();
+    let c0 = model.joints[b - 1].idx_v;
+    let end = ws.dof_end[b];
+    let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
+    let pb = ws
+        .minv
+        .minv_rows
+        .get_mut(6 * b * n..6 * (b + 1) * n)
+        .unwrap_or_default();
+    let p = rows6_mut(pb, n, c0 + 6, end);
+    free_root_cols(&ng, &ny, rows, p);
+    Ok(())
+}
+
+/// The columns of [`free_root_backward`] with `ng = −G`, `ny = −Y`: `M_k = ng P_k` into
+/// `rows`, `A_k = ny P_k` over `P_k` in `p` (each row its own slice, as for the 1-DoF
+/// kernels).
+#[inline(never)]
+fn free_root_cols(
+    g: &[[f64; 6]; 6],
+    y: &[[f64; 6]; 6],
+    [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
+    [p0, p1, p2, p3, p4, p5]: [&mut [f64]; 6],
+) {
+    let len = m0.len();
+    let (m1, m2, m3, m4, m5) = (
+        &mut m1[..len],
+        &mut m2[..len],
+        &mut m3[..len],
+        &mut m4[..len],
+        &mut m5[..len],
+    );
+    let (p0, p1, p2) = (&mut p0[..len], &mut p1[..len], &mut p2[..len]);
+    let (p3, p4, p5) = (&mut p3[..len], &mut p4[..len], &mut p5[..len]);
+    for k in 0..len {
+        let x = [p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]];
+        m0[k] = dot6(&g[0], &x);
+        m1[k] = dot6(&g[1], &x);
+        m2[k] = dot6(&g[2], &x);
+        m3[k] = dot6(&g[3], &x);
+        m4[k] = dot6(&g[4], &x);
+        m5[k] = dot6(&g[5], &x);
+        p0[k] = dot6(&y[0], &x);
+        p1[k] = dot6(&y[1], &x);
+        p2[k] = dot6(&y[2], &x);
+        p3[k] = dot6(&y[3], &x);
+        p4[k] = dot6(&y[4], &x);
+        p5[k] = dot6(&y[5], &x);
+    }
+}
+
+/// A free-flyer root (see [`free_root`]) and 1-DoF joints everywhere else: the models of
+/// [`minv_free_base`].
+#[inline]
+fn free_base(model: &Model) -> bool {
+    model
+        .joints
+        .iter()
+        .all(|j| j.model.nv() == 1 || free_root(j))
+}
+
+/// The recursion of [`minv_recursive`] on a free-flyer root with 1-DoF joints elsewhere
+/// ([`free_base`]), with the bias forces and accelerations of body `b` at column `k` as six
+/// consecutive numbers (`minv_rows` read as `[f64; 6]` per `b·nv + k`), as [`minv_euclidean`]
+/// does: on these models the per-body cost of cutting six row slices dominates. The
+/// arithmetic is the rows layout's, operation for operation (the same results, bit for bit).
+/// Returns `false`, having written nothing final, when a pivot of the root's `I^A` fails (the
+/// caller then runs the rows layout, whose block form reports or handles it).
+fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
+    let nb = model.n_bodies();
+    for b in 1..nb {
+        ws.aba.articulated[b] = seed(&ws.inertia[b]);
+    }
+    for b in (1..nb).rev() {
+        if !free_root(&model.joints[b - 1]) {
+            col_backward(model, ws, b)?;
+            continue;
+        }
+        let Some((ng, ny)) = free_root_block(model, ws, b) else {
+            return Ok(false);
+        };
+        let n = model.nv();
+        let c0 = model.joints[b - 1].idx_v;
+        let end = ws.dof_end[b];
+        let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
+        let cols = ws.minv.minv_rows.as_chunks_mut::<6>().0;
+        let pb = cols.get_mut(b * n + c0 + 6..b * n + end).unwrap_or_default();
+        free_root_cols6(&ng, &ny, rows, pb);
+    }
+    for b in 1..nb {
+        if !free_root(&model.joints[b - 1]) {
+            col_forward(model, ws, b);
+        }
+    }
+    Ok(true)
+}
+
+/// [`free_root_cols`] on the per-column layout.
+#[inline(never)]
+fn free_root_cols6(
+    g: &[[f64; 6]; 6],
+    y: &[[f64; 6]; 6],
+    [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
+    p: &mut [[f64; 6]],
+) {
+    let len = p.len();
+    let (m0, m1, m2) = (&mut m0[..len], &mut m1[..len], &mut m2[..len]);
+    let (m3, m4, m5) = (&mut m3[..len], &mut m4[..len], &mut m5[..len]);
+    for k in 0..len {
+        let x = p[k];
+        m0[k] = dot6(&g[0], &x);
+        m1[k] = dot6(&g[1], &x);
+        m2[k] = dot6(&g[2], &x);
+        m3[k] = dot6(&g[3], &x);
+        m4[k] = dot6(&g[4], &x);
+        m5[k] = dot6(&g[5], &x);
+        p[k] = std::array::from_fn(|r| dot6(&y[r], &x));
+    }
+}
+
+/// [`scalar_backward`] on the per-column layout of [`minv_free_base`].
+#[inline(always)]
+fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
+    let n = model.nv();
+    let Workspace {
+        s,
+        aba:
+            AbaWork {
+                articulated,
+                u,
+                d_inv,
+                ..
+            },
+        minv: MinvWork { minv_rows, .. },
+        minverse,
+        dof_end,
+        root_dof_end,
+        ..
+    } = ws;
+    let joint = &model.joints[b - 1];
+    let i = joint.idx_v;
+    let (end, re) = (dof_end[b], root_dof_end[b]);
+    let sb = s[i];
+    let (ub, di) = pivot(model, b, &sb, &articulated[b])?;
+    u[b] = ub;
+    d_inv[b] = di;
+    let (s6, u6) = (six(&sb), six_f(&ub));
+    let row = minverse
+        .as_mut_slice()
+        .get_mut(i * n..(i + 1) * n)
+        .unwrap_or_default();
+    if let Some(e) = row.get_mut(i) {
+        *e = di;
+    }
+    // zero up to the end of the root subtree: the forward pass subtracts from these
+    if let Some(z) = row.get_mut(end..re) {
+        z.iter_mut().for_each(|e| *e = 0.0);
+    }
+    let row = row.get_mut(i + 1..end).unwrap_or_default();
+    let cols = minv_rows.as_chunks_mut::<6>().0;
+    let (lo, hi) = cols.split_at_mut((b * n).min(cols.len()));
+    let pb = hi.get(i + 1..end).unwrap_or_default();
+    let p = joint.parent;
+    if p == 0 {
+        for (m, x) in row.iter_mut().zip(pb) {
+            *m = -dot6(&s6, x) * di;
+        }
+        return Ok(());
+    }
+    let mut ia = articulated[b];
+    rank_one_down(&mut ia, &u6, di);
+    articulated[p] += ia;
+    let pp = lo.get_mut(p * n + i..p * n + end).unwrap_or_default();
+    let Some((first, pp)) = pp.split_first_mut() else {
+        return Ok(());
+    };
+    // column i: P_b is zero there (no child has it)
+    *first = u6.map(|x| x * di);
+    for ((m, x), q) in row.iter_mut().zip(pb).zip(pp) {
+        let mk = -dot6(&s6, x) * di;
+        *m = mk;
+        *q = std::array::from_fn(|r| x[r] + u6[r] * mk);
+    }
+    Ok(())
+}
+
+/// [`scalar_forward`] on the per-column layout of [`minv_free_base`].
+#[inline(always)]
+fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
+    let n = model.nv();
+    let Workspace {
+        s,
+        aba: AbaWork { u, d_inv, .. },
+        minv: MinvWork { minv_rows, .. },
+        minverse,
+        root_dof_end,
+        ..
+    } = ws;
+    let joint = &model.joints[b - 1];
+    let i = joint.idx_v;
+    let re = root_dof_end[b];
+    let s6 = six(&s[i]);
+    let row = minverse
+        .as_mut_slice()
+        .get_mut(i * n..(i + 1) * n)
+        .unwrap_or_default();
+    let cols = minv_rows.as_chunks_mut::<6>().0;
+    let (lo, hi) = cols.split_at_mut((b * n).min(cols.len()));
+    let p = joint.parent;
+    if p == 0 {
+        let ab = hi.get_mut(i + 1..re).unwrap_or_default();
+        let row = row.get(i + 1..re).unwrap_or_default();
+        for (a, &m) in ab.iter_mut().zip(row) {
+            *a = s6.map(|x| x * m);
+        }
+        return;
+    }
+    let (u6, di) = (six_f(&u[b]), d_inv[b]);
+    // column i too: A_b there is never read, and one loop is cheaper than two
+    let ab = hi.get_mut(i..re).unwrap_or_default();
+    let ap = lo.get(p * n + i..p * n + re).unwrap_or_default();
+    let row = row.get_mut(i..re).unwrap_or_default();
+    for ((m, a), x) in row.iter_mut().zip(ab).zip(ap) {
+        let mk = *m - dot6(&u6, x) * di;
+        *m = mk;
+        *a = std::array::from_fn(|r| x[r] + s6[r] * mk);
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::model::description::{
+        JointDescription, JointType, LinkDescription, ModelDescription, Scalar,
+    };
+    use crate::rng::SplitMix64;
+
+    /// A tree on a free-flyer root (a chain of four revolute joints and a branch of two
+    /// off its second link, one prismatic), `armature` on the free-flyer.
+    fn tree(armature: f64) -> Model {
+        let links = ["base", "a1", "a2", "a3", "a4", "b1", "b2"];
+        let mut d = ModelDescription::new("tree");
+        for (k, name) in links.iter().enumerate() {
+            let x = k as f64;
+            d = d.link(LinkDescription::new(*name).inertial(
+                1.0 + 0.3 * x,
+                [0.05 * x, -0.02, 0.1],
+                [0.02 + 0.01 * x, 0.001, -0.002, 0.03, 0.0015, 0.025 + 0.004 * x],
+            ));
+        }
+        let joints = [
+            ("j1", JointType::Continuous, "base", "a1", [0.0, 0.0, 1.0]),
+            ("j2", JointType::Continuous, "a1", "a2", [0.0, 1.0, 0.0]),
+            ("j3", JointType::Continuous, "a2", "a3", [1.0, 0.0, 0.0]),
+            ("j4", JointType::Continuous, "a3", "a4", [0.0, 0.6, 0.8]),
+            ("k1", JointType::Continuous, "a2", "b1", [0.0, 0.0, 1.0]),
+            ("k2", JointType::Prismatic, "b1", "b2", [0.8, 0.0, 0.6]),
+        ];
+        for (k, (name, kind, parent, child, axis)) in joints.into_iter().enumerate() {
+            let x = k as f64;
+            let mut j = JointDescription::new(name, kind, parent, child)
+                .origin([0.1, 0.05 * x, 0.3], [0.1 * x, -0.2, 0.3])
+                .axis(axis);
+            if kind == JointType::Prismatic {
+                j = j.position_limits(-1.0, 1.0);
+            }
+            d = d.joint(j);
+        }
+        let mut d = d.floating_root();
+        if armature != 0.0 {
+            for j in &mut d.joints {
+                if j.kind == JointType::Floating {
+                    j.armature = Some(Scalar::Number(armature));
+                }
+            }
+        }
+        d.build().unwrap()
+    }
+
+    fn minv_with<const COLS: bool, const FREE: bool>(model: &Model, q: &[f64]) -> Vec<f64> {
+        let mut data = Data::new(model);
+        prepare(model, &mut data, q, true).unwrap();
+        minv_recursive_with::<COLS, FREE>(model, &mut data.dynamics).unwrap();
+        data.dynamics.minverse.as_slice().to_vec()
+    }
+
+    /// The free-flyer root (`D⁻¹ = S⁻¹ (I^A)⁻¹ S⁻ᵀ`) against the general block form to
+    /// 1e-12 relative, and the per-column layout against the rows layout bit for bit.
+    #[test]
+    fn free_root_matches_the_block_form_and_the_column_layout_the_rows() {
+        let model = tree(0.0);
+        assert!(free_base(&model) && free_root(&model.joints[0]));
+        let mut rng = SplitMix64::new(16_16);
+        for _ in 0..8 {
+            let mut q = model.random_configuration(&mut rng);
+            for x in q.iter_mut().take(3) {
+                *x *= 3.0; // the base away from the origin: S has a large [p]× R block
+            }
+            let block = minv_with::<false, false>(&model, &q);
+            let rows = minv_with::<false, true>(&model, &q);
+            let cols = minv_with::<true, true>(&model, &q);
+            let scale = block.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            let err = block
+                .iter()
+                .zip(&rows)
+                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(err <= 1e-12 * scale, "free root vs block form: {err:e}");
+            assert!(rows.iter().zip(&cols).all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
+    }
+
+    /// With armature on the free-flyer the general block form runs (the factorisation of
+    /// `I^A` alone no longer gives `D⁻¹`).
+    #[test]
+    fn free_flyer_with_armature_takes_the_block_form() {
+        let model = tree(0.25);
+        assert!(!free_root(&model.joints[0]) && !free_base(&model));
+        let q = model.random_configuration(&mut SplitMix64::new(7));
+        let block = minv_with::<false, false>(&model, &q);
+        let got = minv_with::<true, true>(&model, &q);
+        assert!(block.iter().zip(&got).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 }

@@ -20,7 +20,16 @@
 //! (forward) once per joint, so that each column costs one `k × 6` product; the 1-DoF joints
 //! of such a model keep the scalar form. The rows `P_b`, `A_b` and the rows of `B⁻¹` are
 //! stored along the columns `k` (see [`minv_recursive`]), so that the per-column loops are
-//! contiguous and vectorise. With a non-identity coordinate map `B_q⁻¹` is computed from the
+//! contiguous and vectorise.
+//!
+//! A free-flyer on the root without armature is the common floating base: its `S` (world
+//! frame) is the invertible motion transform of the body, so `D⁻¹ Sᵀ = S⁻¹ (I^A)⁻¹` and
+//! `A_b,k = S M_b,k = −(I^A)⁻¹ P_b,k`; one Cholesky factor of `I^A` and `S⁻¹` in closed form
+//! replace the 6×6 block algebra ([`free_root_block`]; Pinocchio has `S = I` in the body
+//! frame for the same effect). When every other joint has one degree of freedom (humanoids,
+//! arms on a floating base) the recursion keeps each column's six numbers together instead
+//! ([`minv_free_base`]): on these models cutting six row slices per body costs more than the
+//! contiguous rows save. With a non-identity coordinate map `B_q⁻¹` is computed from the
 //! Cholesky factor of `B_q` (O(n³)).
 
 use super::aba::{back_substitute, block_factor, rank_one_down, seed};
@@ -384,6 +393,12 @@ fn body_and_parent(buf: &mut [f64], n: usize, b: usize, p: usize) -> (&mut [f64]
 #[inline(always)]
 fn dot6(s: &[f64; 6], x: &[f64; 6]) -> f64 {
     (s[0] * x[0] + s[1] * x[1] + s[2] * x[2]) + (s[3] * x[3] + s[4] * x[4] + s[5] * x[5])
+}
+
+/// `a · b` for 3-vectors as arrays.
+#[inline(always)]
+fn dot3a(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[inline(always)]
@@ -917,17 +932,27 @@ fn free_root_block(model: &Model, ws: &mut Workspace, b: usize) -> Option<Gains6
             [0.0, 0.0, 0.0, z.x, z.y, z.z]
         }
     });
-    // G = S⁻¹ Y (the rows j ≥ 3 of S⁻¹ are zero on the linear part)
-    let g: [[f64; 6]; 6] = std::array::from_fn(|j| {
-        let r0 = if j < 3 { 0 } else { 3 };
-        std::array::from_fn(|c| (r0..6).map(|r| sigma[j][r] * y[r][c]).sum())
-    });
+    // G = S⁻¹ Y, row j: σ_j · Y_c (Y symmetric); σ_j for j ≥ 3 is zero on the linear part
+    let ang = |x: &[f64; 6]| [x[3], x[4], x[5]];
+    let mut g = [[0.0; 6]; 6];
+    for (j, gj) in g.iter_mut().enumerate() {
+        for (c, e) in gj.iter_mut().enumerate() {
+            *e = if j < 3 {
+                dot6(&sigma[j], &y[c])
+            } else {
+                dot3a(&ang(&sigma[j]), &ang(&y[c]))
+            };
+        }
+    }
     // D⁻¹ = G S⁻ᵀ, symmetric: the upper triangle, mirrored
     let mut dinv = [[0.0; 6]; 6];
     for j in 0..6 {
         for m in j..6 {
-            let r0 = if m < 3 { 0 } else { 3 };
-            let x: f64 = (r0..6).map(|r| g[j][r] * sigma[m][r]).sum();
+            let x = if m < 3 {
+                dot6(&g[j], &sigma[m])
+            } else {
+                dot3a(&ang(&g[j]), &ang(&sigma[m]))
+            };
             dinv[j][m] = x;
             dinv[m][j] = x;
         }

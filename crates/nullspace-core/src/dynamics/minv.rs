@@ -1048,7 +1048,7 @@ fn free_base(model: &Model) -> bool {
 
 /// The recursion of [`minv_recursive`] on a free-flyer root with 1-DoF joints elsewhere
 /// ([`free_base`]), with the bias forces and accelerations of body `b` at column `k` as six
-/// consecutive numbers (`minv_rows` read as `[f64; 6]` per `b·nv + k`), as [`minv_euclidean`]
+/// consecutive numbers (`minv_rows[6 (b·nv + k)..]`), as [`minv_euclidean`]
 /// does: on these models the per-body cost of cutting six row slices dominates. The
 /// arithmetic is the rows layout's, operation for operation (the same results, bit for bit).
 /// Returns `false`, having written nothing final, when a pivot of the root's `I^A` fails (the
@@ -1070,8 +1070,11 @@ fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
         let c0 = model.joints[b - 1].idx_v;
         let end = ws.dof_end[b];
         let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
-        let cols = ws.minv.minv_rows.as_chunks_mut::<6>().0;
-        let pb = cols.get_mut(b * n + c0 + 6..b * n + end).unwrap_or_default();
+        let pb = ws
+            .minv
+            .minv_rows
+            .get_mut(6 * (b * n + c0 + 6)..6 * (b * n + end))
+            .unwrap_or_default();
         free_root_cols6(&ng, &ny, rows, pb);
     }
     for b in 1..nb {
@@ -1082,26 +1085,43 @@ fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
     Ok(true)
 }
 
-/// [`free_root_cols`] on the per-column layout.
+/// A column's six numbers (zeros if the chunk is short, which it never is).
+#[inline(always)]
+fn six_of(x: &[f64]) -> [f64; 6] {
+    <[f64; 6]>::try_from(x).unwrap_or_default()
+}
+
+/// Writes a column's six numbers.
+#[inline(always)]
+fn set6(x: &mut [f64], v: [f64; 6]) {
+    if let Ok(x) = <&mut [f64; 6]>::try_from(x) {
+        *x = v;
+    }
+}
+
+/// [`free_root_cols`] on the per-column layout (six numbers per column in `p`).
 #[inline(never)]
 fn free_root_cols6(
     g: &[[f64; 6]; 6],
     y: &[[f64; 6]; 6],
     [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
-    p: &mut [[f64; 6]],
+    p: &mut [f64],
 ) {
-    let len = p.len();
+    let len = p.len() / 6;
     let (m0, m1, m2) = (&mut m0[..len], &mut m1[..len], &mut m2[..len]);
     let (m3, m4, m5) = (&mut m3[..len], &mut m4[..len], &mut m5[..len]);
-    for k in 0..len {
-        let x = p[k];
+    for (k, pk) in p.chunks_exact_mut(6).enumerate() {
+        let Ok(pk) = <&mut [f64; 6]>::try_from(pk) else {
+            continue;
+        };
+        let x = *pk;
         m0[k] = dot6(&g[0], &x);
         m1[k] = dot6(&g[1], &x);
         m2[k] = dot6(&g[2], &x);
         m3[k] = dot6(&g[3], &x);
         m4[k] = dot6(&g[4], &x);
         m5[k] = dot6(&g[5], &x);
-        p[k] = std::array::from_fn(|r| dot6(&y[r], &x));
+        *pk = std::array::from_fn(|r| dot6(&y[r], &x));
     }
 }
 
@@ -1144,29 +1164,32 @@ fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
         z.iter_mut().for_each(|e| *e = 0.0);
     }
     let row = row.get_mut(i + 1..end).unwrap_or_default();
-    let cols = minv_rows.as_chunks_mut::<6>().0;
-    let (lo, hi) = cols.split_at_mut((b * n).min(cols.len()));
-    let pb = hi.get(i + 1..end).unwrap_or_default();
+    let at = (6 * b * n).min(minv_rows.len());
+    let (lo, hi) = minv_rows.split_at_mut(at);
+    let pb = hi.get(6 * (i + 1)..6 * end).unwrap_or_default();
     let p = joint.parent;
     if p == 0 {
-        for (m, x) in row.iter_mut().zip(pb) {
-            *m = -dot6(&s6, x) * di;
+        for (m, x) in row.iter_mut().zip(pb.chunks_exact(6)) {
+            *m = -dot6(&s6, &six_of(x)) * di;
         }
         return Ok(());
     }
     let mut ia = articulated[b];
     rank_one_down(&mut ia, &u6, di);
     articulated[p] += ia;
-    let pp = lo.get_mut(p * n + i..p * n + end).unwrap_or_default();
-    let Some((first, pp)) = pp.split_first_mut() else {
-        return Ok(());
-    };
+    let pp = lo
+        .get_mut(6 * (p * n + i)..6 * (p * n + end))
+        .unwrap_or_default();
+    let mut pp = pp.chunks_exact_mut(6);
     // column i: P_b is zero there (no child has it)
-    *first = u6.map(|x| x * di);
-    for ((m, x), q) in row.iter_mut().zip(pb).zip(pp) {
-        let mk = -dot6(&s6, x) * di;
+    if let Some(first) = pp.next() {
+        set6(first, u6.map(|x| x * di));
+    }
+    for ((m, x), q) in row.iter_mut().zip(pb.chunks_exact(6)).zip(pp) {
+        let x = six_of(x);
+        let mk = -dot6(&s6, &x) * di;
         *m = mk;
-        *q = std::array::from_fn(|r| x[r] + u6[r] * mk);
+        set6(q, std::array::from_fn(|r| x[r] + u6[r] * mk));
     }
     Ok(())
 }
@@ -1191,26 +1214,33 @@ fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
         .as_mut_slice()
         .get_mut(i * n..(i + 1) * n)
         .unwrap_or_default();
-    let cols = minv_rows.as_chunks_mut::<6>().0;
-    let (lo, hi) = cols.split_at_mut((b * n).min(cols.len()));
+    let at = (6 * b * n).min(minv_rows.len());
+    let (lo, hi) = minv_rows.split_at_mut(at);
     let p = joint.parent;
     if p == 0 {
-        let ab = hi.get_mut(i + 1..re).unwrap_or_default();
+        let ab = hi.get_mut(6 * (i + 1)..6 * re).unwrap_or_default();
         let row = row.get(i + 1..re).unwrap_or_default();
-        for (a, &m) in ab.iter_mut().zip(row) {
-            *a = s6.map(|x| x * m);
+        for (a, &m) in ab.chunks_exact_mut(6).zip(row) {
+            set6(a, s6.map(|x| x * m));
         }
         return;
     }
     let (u6, di) = (six_f(&u[b]), d_inv[b]);
     // column i too: A_b there is never read, and one loop is cheaper than two
-    let ab = hi.get_mut(i..re).unwrap_or_default();
-    let ap = lo.get(p * n + i..p * n + re).unwrap_or_default();
+    let ab = hi.get_mut(6 * i..6 * re).unwrap_or_default();
+    let ap = lo
+        .get(6 * (p * n + i)..6 * (p * n + re))
+        .unwrap_or_default();
     let row = row.get_mut(i..re).unwrap_or_default();
-    for ((m, a), x) in row.iter_mut().zip(ab).zip(ap) {
-        let mk = *m - dot6(&u6, x) * di;
+    for ((m, a), x) in row
+        .iter_mut()
+        .zip(ab.chunks_exact_mut(6))
+        .zip(ap.chunks_exact(6))
+    {
+        let x = six_of(x);
+        let mk = *m - dot6(&u6, &x) * di;
         *m = mk;
-        *a = std::array::from_fn(|r| x[r] + s6[r] * mk);
+        set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
     }
 }
 
@@ -1233,7 +1263,14 @@ mod tests {
             d = d.link(LinkDescription::new(*name).inertial(
                 1.0 + 0.3 * x,
                 [0.05 * x, -0.02, 0.1],
-                [0.02 + 0.01 * x, 0.001, -0.002, 0.03, 0.0015, 0.025 + 0.004 * x],
+                [
+                    0.02 + 0.01 * x,
+                    0.001,
+                    -0.002,
+                    0.03,
+                    0.0015,
+                    0.025 + 0.004 * x,
+                ],
             ));
         }
         let joints = [
@@ -1278,7 +1315,7 @@ mod tests {
     fn free_root_matches_the_block_form_and_the_column_layout_the_rows() {
         let model = tree(0.0);
         assert!(free_base(&model) && free_root(&model.joints[0]));
-        let mut rng = SplitMix64::new(16_16);
+        let mut rng = SplitMix64::new(1616);
         for _ in 0..8 {
             let mut q = model.random_configuration(&mut rng);
             for x in q.iter_mut().take(3) {
@@ -1293,7 +1330,11 @@ mod tests {
                 .zip(&rows)
                 .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
             assert!(err <= 1e-12 * scale, "free root vs block form: {err:e}");
-            assert!(rows.iter().zip(&cols).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(
+                rows.iter()
+                    .zip(&cols)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
         }
     }
 
@@ -1306,6 +1347,11 @@ mod tests {
         let q = model.random_configuration(&mut SplitMix64::new(7));
         let block = minv_with::<false, false>(&model, &q);
         let got = minv_with::<true, true>(&model, &q);
-        assert!(block.iter().zip(&got).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(
+            block
+                .iter()
+                .zip(&got)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
     }
 }

@@ -123,7 +123,7 @@ fn assert_rel(what: &str, got: &[f64], want: &[f64]) {
 
 #[test]
 fn rnea_nle_and_gravity_match_the_world_inertia_reference_on_every_model() {
-    let mut rng = SplitMix64::new(2026_12_18);
+    let mut rng = SplitMix64::new(20_261_218);
     for (name, model) in models() {
         let mut reused = Data::new(&model);
         let zero = vec![0.0; model.nv()];

@@ -41,6 +41,9 @@
 //   constrained_fd_full computeAllTerms(q, v) + getFrameJacobian + classical acceleration of
 //                       F + the KKT forwardDynamics(tau, J, gamma), J = F's 3 position rows
 //   constraint_dynamics constraintDynamics with one CONTACT_3D at F (Pinocchio's maintained API)
+//   pv                  pv (Popov-Vereshchagin, the articulated-body constrained dynamics) with
+//                       the same contact and the default settings (mu = 0, one iteration: an
+//                       exact 3x3 solve); the '# check' line compares its ddq with the above
 //
 // States: q = integrate(neutral, pi * U(-1, 1)^nv), then every 1-dof joint with finite limits
 // drawn uniformly within them (a free-flyer's base gets a random pose); v, a ~ U(-1, 1),
@@ -58,6 +61,8 @@
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/contact-dynamics.hpp>
 #include <pinocchio/algorithm/constrained-dynamics.hpp>
+#include <pinocchio/constraints.hpp>
+#include <pinocchio/algorithm/pv.hpp>
 #include <pinocchio/algorithm/model.hpp>
 #include <pinocchio/algorithm/parallel/rnea.hpp>
 #include <pinocchio/algorithm/parallel/aba.hpp>
@@ -100,7 +105,7 @@ static std::vector<std::string> split(const std::string & s)
 static const char * KERNELS[] = {"fk",   "fk_frames", "jacobians", "frame_jacobian",
                                  "rnea", "crba",      "nle",       "gravity",
                                  "aba",  "minv",      "coriolis_matrix",
-                                 "constrained_fd_full", "constraint_dynamics"};
+                                 "constrained_fd_full", "constraint_dynamics", "pv"};
 
 struct Opts
 {
@@ -315,18 +320,24 @@ struct Work
 {
   const pin::Model & model;
   pin::FrameIndex fid;
-  pin::Data data, data_cd;
+  pin::Data data, data_cd, data_pv;
   pin::Data::Matrix6x J6;
   Eigen::MatrixXd Jc;
   Eigen::VectorXd gc;
   pin::RigidConstraintModelVector cmodels;
   pin::RigidConstraintDataVector cdatas;
-  pin::ProximalSettings prox;
+  // pv takes the newer constraint models (Pinocchio 4.1's pv does not compile with the Rigid ones)
+  std::vector<pin::PointAnchorConstraintModel,
+              Eigen::aligned_allocator<pin::PointAnchorConstraintModel>> pv_models;
+  std::vector<pin::PointAnchorConstraintData,
+              Eigen::aligned_allocator<pin::PointAnchorConstraintData>> pv_datas;
+  pin::ProximalSettings prox, prox_pv;
   explicit Work(const pin::Model & m, pin::FrameIndex f)
   : model(m)
   , fid(f)
   , data(m)
   , data_cd(m)
+  , data_pv(m)
   , J6(pin::Data::Matrix6x::Zero(6, m.nv))
   , Jc(3, m.nv)
   , gc(3)
@@ -336,6 +347,9 @@ struct Work
                                                 frame.placement, pin::LOCAL_WORLD_ALIGNED));
     cdatas.push_back(pin::RigidConstraintData(cmodels[0]));
     pin::initConstraintDynamics(m, data_cd, cmodels, cdatas);
+    pv_models.push_back(pin::PointAnchorConstraintModel(m, frame.parentJoint, frame.placement));
+    pv_datas.push_back(pin::PointAnchorConstraintData(pv_models[0]));
+    pin::initPvSolver(m, data_pv, pv_models);
   }
 };
 
@@ -373,6 +387,9 @@ static std::vector<Case> build_cases(const Opts & o, Work & w, const States & s)
        pin::constraintDynamics(model, w.data_cd, s.q[k], s.v[k], s.tau[k], w.cmodels, w.cdatas,
                                w.prox);
        escape(w.data_cd));
+  CASE("pv",
+       pin::pv(model, w.data_pv, s.q[k], s.v[k], s.tau[k], w.pv_models, w.pv_datas, w.prox_pv);
+       escape(w.data_pv));
 #undef CASE
   return cases;
 }
@@ -404,6 +421,21 @@ static void checks(const pin::Model & model, const States & s)
   std::printf("# check: rel|M a + nle - rnea| %.1e, rel|aba(rnea(a)) - a| %.1e, |Minv M - I| "
               "%.1e\n",
               e_rnea, e_aba, e_minv);
+}
+
+// pv's ddq and constraintDynamics' ddq on the same states (they solve the same equations).
+static void check_pv(Work & w, const States & s)
+{
+  double e = 0;
+  for (size_t k = 0; k < std::min<size_t>(s.q.size(), 20); ++k)
+  {
+    const Eigen::VectorXd a = pin::constraintDynamics(w.model, w.data_cd, s.q[k], s.v[k],
+                                                      s.tau[k], w.cmodels, w.cdatas, w.prox);
+    const Eigen::VectorXd b =
+      pin::pv(w.model, w.data_pv, s.q[k], s.v[k], s.tau[k], w.pv_models, w.pv_datas, w.prox_pv);
+    e = std::max(e, (a - b).norm() / (1.0 + a.norm()));
+  }
+  std::printf("# check: rel|ddq(pv) - ddq(constraintDynamics)| %.1e\n", e);
 }
 
 static void run_time(const Opts & o, std::vector<Case> & cases, const std::string & name, int dof)
@@ -570,6 +602,8 @@ int main(int argc, char ** argv)
     return 0;
   }
   checks(model, s);
+  if (selected(o, "pv"))
+    check_pv(w, s);
   run_time(o, cases, name, model.nv);
   std::fflush(stdout);
   return 0;

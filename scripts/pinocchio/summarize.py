@@ -15,7 +15,10 @@ import sys
 
 TARGET = 0.7
 # the same work under different names: (Pinocchio's key) -> (our kernel, label)
-RENAMES = {"constraint_dynamics": ("constrained_fd_full", "constrained_fd_full (vs constraint_dynamics)")}
+RENAMES = {
+    "constraint_dynamics": ("constrained_fd_full", "constrained_fd_full (vs constraint_dynamics)"),
+    "pv": ("constrained_fd_full", "constrained_fd_full (vs pv)"),
+}
 TASKPRIO = ("eigen_taskprio", "tp2_cod_fixed")  # -> panda priority_2task
 
 

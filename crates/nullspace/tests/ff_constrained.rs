@@ -177,3 +177,73 @@ fn free_flyer_constrained_fd_identities() {
         }
     }
 }
+
+/// Issue 16: `ConstrainedSolver::forward_dynamics` (the articulated-body path of one held
+/// point) equals the three calls (`ConstraintSet::evaluate`,
+/// `mass_matrix_and_nonlinear_effects`, `solve_kkt`) on random states (fixed seeds) of every
+/// shipped model and the two free-flyers, for a point held in 3, 2 and 1 rows and for a set
+/// of two constraints (the general path): q̈, λ, Aᵀλ, h, A and Ȧq̇ within `TOL` relative.
+#[test]
+fn forward_dynamics_equals_the_three_calls() {
+    const TOL: f64 = 1e-11;
+    let mut all: Vec<(String, Model, String)> = models()
+        .into_iter()
+        .map(|(n, m, f)| (n.to_string(), m, f.to_string()))
+        .collect();
+    for name in nullspace::builtin::NAMES {
+        let model = nullspace::builtin::load(name).unwrap();
+        let frame = model.frames().last().unwrap().name.clone();
+        all.push((name.to_string(), model, frame));
+    }
+    let mut worst = 0.0f64;
+    for (seed, (name, model, frame)) in all.into_iter().enumerate() {
+        let nv = model.nv();
+        let mut rng = SplitMix64::new(1700 + seed as u64);
+        let p = Vector3::new(0.01, -0.02, 0.03);
+        let f = || frame.clone();
+        let kinds = vec![
+            vec![ConstraintKind::PointAtPosition { frame: f(), point: p, position: Vector3::zeros() }],
+            vec![ConstraintKind::PointOnLine { frame: f(), point: p, line_point: Vector3::x(), direction: Vector3::new(0.3, -1.0, 0.2) }],
+            vec![ConstraintKind::PointOnPlane { frame: f(), point: p, plane_point: Vector3::y(), normal: Vector3::new(1.0, 0.5, -0.2) }],
+            vec![
+                ConstraintKind::PointCoordinate { frame: f(), point: p, component: 2, value: 0.4 },
+                ConstraintKind::JointValue { coordinate: nv - 1, value: 0.1 },
+            ],
+        ];
+        for kind in kinds {
+            let cs = kind.into_iter().enumerate().map(|(i, k)| Constraint::new(format!("c{i}"), k)).collect();
+            let mut set = ConstraintSet::new(&model, cs).unwrap();
+            let m = set.dim();
+            let (mut fused, mut calls) = (
+                ConstrainedSolver::for_model(&model, m),
+                ConstrainedSolver::for_model(&model, m),
+            );
+            let (mut d1, mut d2) = (Data::new(&model), Data::new(&model));
+            for k in 0..10 {
+                let q = model.random_configuration(&mut rng);
+                let v: Vec<f64> = (0..nv).map(|_| rng.uniform(-1.0, 1.0)).collect();
+                let tau: Vec<f64> = (0..nv).map(|_| rng.uniform(-10.0, 10.0)).collect();
+                fused.forward_dynamics(&model, &mut d1, &mut set, &q, &v, &tau).unwrap();
+                let (h1, a1, g1) = (set.h().to_vec(), set.jacobian().clone(), set.adot_qdot().to_vec());
+                set.evaluate(&model, &mut d2, &q, &v).unwrap();
+                let (b, nle) = dynamics::mass_matrix_and_nonlinear_effects(&model, &mut d2, &q, &v).unwrap();
+                calls.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), &tau).unwrap();
+                let what = |x: &str| format!("{name} {m} rows, state {k}: {x}");
+                for (x, got, want) in [
+                    ("q̈", fused.qdd(), calls.qdd()),
+                    ("λ", fused.lambda(), calls.lambda()),
+                    ("Aᵀλ", fused.constraint_force(), calls.constraint_force()),
+                    ("h", &h1[..], set.h()),
+                    ("A", a1.as_slice(), set.jacobian().as_slice()),
+                    ("Ȧq̇", &g1[..], set.adot_qdot()),
+                ] {
+                    let scale = want.iter().fold(1.0f64, |s, y| s.max(y.abs()));
+                    let err = got.iter().zip(want).fold(0.0f64, |e, (a, b)| e.max((a - b).abs())) / scale;
+                    worst = worst.max(err);
+                    assert!(err <= TOL, "{}: {err:e} relative", what(x));
+                }
+            }
+        }
+    }
+    eprintln!("forward_dynamics vs the three calls: worst relative difference {worst:e}");
+}

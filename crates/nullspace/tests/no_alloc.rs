@@ -1130,3 +1130,46 @@ fn free_flyer_constrained_fd_full_does_not_allocate() {
     );
     assert!(solver.qdd().iter().all(|x| x.is_finite()));
 }
+
+/// Issue 16: the fused `ConstrainedSolver::forward_dynamics` (the articulated-body path of a
+/// held point, and the general path of a weld) on Talos on a free-flyer.
+#[test]
+fn constrained_forward_dynamics_does_not_allocate() {
+    use nullspace::constrained::ConstrainedSolver;
+    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/joints/talos_reduced.urdf"
+    );
+    let loaded = nullspace::io::load_description(path).unwrap();
+    let model = loaded.description.clone().floating_root().build().unwrap();
+    let held = ConstraintKind::PointAtPosition {
+        frame: "arm_left_7_link".into(),
+        point: nalgebra::Vector3::zeros(),
+        position: nalgebra::Vector3::zeros(),
+    };
+    let weld = ConstraintKind::Weld {
+        frame_a: "arm_right_7_link".into(),
+        frame_b: "arm_left_7_link".into(),
+        offset: nullspace::spatial::Transform::identity(),
+    };
+    let mut rng = nullspace::rng::SplitMix64::new(16);
+    let q = model.random_configuration(&mut rng);
+    let v = vec![0.3; model.nv()];
+    let tau = vec![1.0; model.nv()];
+    for kind in [held, weld] {
+        let mut set = ConstraintSet::new(&model, vec![Constraint::new("c", kind)]).unwrap();
+        let mut solver = ConstrainedSolver::for_model(&model, set.dim());
+        let mut data = Data::new(&model);
+        let n = count(|| {
+            for _ in 0..10 {
+                solver
+                    .forward_dynamics(&model, &mut data, &mut set, &q, &v, &tau)
+                    .unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{n} allocations in forward_dynamics ({} rows)", set.dim());
+        assert!(solver.qdd().iter().all(|x| x.is_finite()));
+    }
+}

@@ -277,7 +277,8 @@ fn constrained_case<'a>(
     cases: &mut Vec<Case<'a>>,
 ) -> Result<(), Failure> {
     if selected("constrained_fd_full") {
-        // the frame's 3-D position held: J, Ȧq̇, B, n and the KKT solve, from (q, q̇, τ)
+        // the frame's 3-D position held: q̈ and λ from (q, q̇, τ) in the one call
+        // (ConstrainedSolver::forward_dynamics: A, Ȧq̇ and the solve by the articulated-body path)
         let held = Constraint::new(
             "held",
             ConstraintKind::PointAtPosition {
@@ -293,9 +294,7 @@ fn constrained_case<'a>(
         let (nq, n) = (m.nq(), m.nv());
         let mut step = move |x: &[f64]| -> nullspace::Result<()> {
             let (q, v, tau) = (&x[..nq], &x[nq..nq + n], &x[nq + 2 * n..nq + 3 * n]);
-            set.evaluate(m, &mut d, q, v)?;
-            let (b, nle) = dynamics::mass_matrix_and_nonlinear_effects(m, &mut d, q, v)?;
-            black_box(solver.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), tau)?);
+            black_box(solver.forward_dynamics(m, &mut d, &mut set, q, v, tau)?);
             black_box(solver.qdd());
             Ok(())
         };

@@ -51,6 +51,8 @@
 //! assert!((a[(0, 0)] * qdd[0] + a[(0, 1)] * qdd[1] + set.adot_qdot()[0]).abs() < 1e-12);
 //! ```
 
+mod articulated;
+
 use crate::dynamics::tree_factor::{self, TreePattern};
 use crate::linalg::{
     backward_substitute, cholesky_in_place, cholesky_inverse_trace, forward_substitute,
@@ -177,6 +179,10 @@ pub struct ConstrainedSolver {
     /// The ancestors of each velocity when B is a kinematic tree's
     /// ([`ConstrainedSolver::for_model`]); empty: B is factorised dense.
     tree: TreePattern,
+    /// Torque increments `Sᵀ F` of [`ConstrainedSolver::forward_dynamics`] (n).
+    du: Vec<f64>,
+    /// Body acceleration increments of [`ConstrainedSolver::forward_dynamics`] (one per body).
+    da: Vec<crate::spatial::Motion>,
 }
 
 impl ConstrainedSolver {
@@ -208,6 +214,7 @@ impl ConstrainedSolver {
             // the packed rows of the factor
             solver.lb = vec![0.0; solver.tree.len()];
         }
+        solver.da = vec![crate::spatial::Motion::zero(); model.n_bodies()];
         solver
     }
 
@@ -253,6 +260,8 @@ impl ConstrainedSolver {
                 inverse: SchurInverse::Cholesky,
             },
             tree: TreePattern::default(),
+            du: vec![0.0; n],
+            da: Vec::new(),
         }
     }
 

@@ -678,6 +678,40 @@ impl ConstraintSet {
         self.run(model, data, q, v, true)
     }
 
+    /// The one block of a set made of a single point of a frame seen along directions
+    /// (`PointAtPosition`, `PointOnPlane`, `PointOnLine`, `PointCoordinate`, or such a
+    /// feature): its frame, point (frame coordinates), directions, origin and reference.
+    /// `None` for any other set ([`crate::constrained::ConstrainedSolver::forward_dynamics`]
+    /// then takes the general path).
+    pub(crate) fn single_point(&self) -> Option<SinglePoint<'_>> {
+        let [(0, block)] = self.blocks.as_slice() else {
+            return None;
+        };
+        let FeatureKind::Projected(p) = &block.feature else {
+            return None;
+        };
+        match (&*p.inner, &p.selection) {
+            (FeatureKind::Point(point), Selection::Directions { directions, origin })
+                if directions.len() == self.h.len() =>
+            {
+                Some(SinglePoint {
+                    frame: point.frame,
+                    point: point.point,
+                    directions,
+                    origin: *origin,
+                    reference: &block.reference.vector,
+                })
+            }
+            _ => None,
+        }
+    }
+
+    /// `h`, `A` and `Ȧq̇` to be written by a fused evaluation (A is cleared first).
+    pub(crate) fn rows_mut(&mut self) -> (&mut [f64], &mut DMatrix<f64>, &mut [f64]) {
+        self.a.fill(0.0);
+        (&mut self.h, &mut self.a, &mut self.drift)
+    }
+
     fn run(
         &mut self,
         model: &Model,
@@ -737,6 +771,16 @@ impl ConstraintSet {
         }
         Ok(())
     }
+}
+
+/// A set made of one point of a frame along directions ([`ConstraintSet::single_point`]):
+/// rows `h_r = d_r · (p − origin) − reference_r`.
+pub(crate) struct SinglePoint<'a> {
+    pub frame: crate::model::FrameId,
+    pub point: Vector3<f64>,
+    pub directions: &'a [Vector3<f64>],
+    pub origin: Vector3<f64>,
+    pub reference: &'a [f64],
 }
 
 /// The two unit normals of a line of unit direction `d` whose rows a point-on-line

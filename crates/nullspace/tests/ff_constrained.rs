@@ -247,3 +247,49 @@ fn forward_dynamics_equals_the_three_calls() {
     }
     eprintln!("forward_dynamics vs the three calls: worst relative difference {worst:e}");
 }
+
+/// The fused path's corner cases: a point of the world (A = 0, S = 0: rank 0 by the
+/// pseudoinverse, λ = 0, q̈ the unconstrained ABA's), and the Pinocchio fixtures through
+/// `forward_dynamics`.
+#[test]
+fn forward_dynamics_corner_cases_and_fixtures() {
+    let model = nullspace::builtin::load("ur5").unwrap();
+    let world = model.frames().iter().find(|f| f.body == 0).unwrap().name.clone();
+    let mut set = held(&model, &world, Vector3::zeros());
+    let mut solver = ConstrainedSolver::for_model(&model, 3);
+    let mut data = Data::new(&model);
+    let (q, v, u) = ([0.1, -0.5, 0.8, 0.0, 0.3, 0.0], [0.2; 6], [1.0; 6]);
+    let report = solver
+        .forward_dynamics(&model, &mut data, &mut set, &q, &v, &u)
+        .unwrap()
+        .clone();
+    assert_eq!((report.rank, report.inverse), (0, nullspace::constrained::SchurInverse::Pseudoinverse));
+    assert!(solver.lambda().iter().all(|l| *l == 0.0));
+    let free = dynamics::aba(&model, &mut data, &q, &v, &u).unwrap();
+    assert!(solver.qdd().iter().zip(free).all(|(x, y)| (x - y).abs() < 1e-12));
+    // a solver of the wrong size is refused
+    let mut two = ConstrainedSolver::for_model(&model, 2);
+    assert!(two.forward_dynamics(&model, &mut data, &mut set, &q, &v, &u).is_err());
+    for (name, model, frame) in models() {
+        let fx = fixture(name);
+        let (pq, pv) = permutations(&model, &fx);
+        let mut data = Data::new(&model);
+        let mut solver = ConstrainedSolver::new(model.nv(), 3);
+        for (k, s) in fx["samples"].as_array().unwrap().iter().enumerate() {
+            let what = |x: &str| format!("{name} sample {k} {x}");
+            let (q, v, tau) = (
+                permuted(&vecf(&s["q"]), &pq),
+                permuted(&vecf(&s["v"]), &pv),
+                permuted(&vecf(&s["tau"]), &pv),
+            );
+            let mut set = held(&model, frame, Vector3::from_vec(vecf(&s["position"])));
+            solver.forward_dynamics(&model, &mut data, &mut set, &q, &v, &tau).unwrap();
+            assert!(set.h().iter().all(|h| h.abs() < 1e-12), "{}", what("h"));
+            assert_close(&what("Ȧv"), set.adot_qdot(), &vecf(&s["adot_v"]), 1e-9);
+            for (qk, lk) in [("qdd", "lambda"), ("qdd_constraint_dynamics", "lambda_constraint_dynamics")] {
+                assert_close(&what(qk), solver.qdd(), &permuted(&vecf(&s[qk]), &pv), 1e-8);
+                assert_close(&what(lk), solver.lambda(), &vecf(&s[lk]), 1e-7);
+            }
+        }
+    }
+}

@@ -1,44 +1,7 @@
 //! Constrained forward dynamics in one call, [`ConstrainedSolver::forward_dynamics`]: from
 //! `(q, q̇, u)` to `q̈` and `λ` of the [module equations](super).
 //!
-//! **One point held along directions** (the set is a single `PointAtPosition`,
-//! `PointOnPlane`, `PointOnLine` or `PointCoordinate`, or such a point feature; m ≤ 3 rows
-//! `A = Dᵀ J_p`, with `D = [d_1 … d_m]` and `J_p` the point's linear Jacobian) on a model
-//! with q = θ: no joint-space inertia matrix is formed. In world coordinates (no transforms
-//! between bodies, see [`crate::dynamics::aba`]):
-//!
-//! 1. the articulated-body algorithm gives the unconstrained `q̈₀ = B⁻¹ (u − n)`, the body
-//!    accelerations and, per joint, `U = I^A S`, `D = Sᵀ U` (`L Lᵀ = D`, `W = U L⁻ᵀ` for a
-//!    multi-DoF joint);
-//! 2. the point's classical acceleration under `q̈₀` gives the residual
-//!    `r = A q̈₀ + Ȧq̇ = Dᵀ (a_b + α_b × p + ω_b × ṗ)` (the body's spatial acceleration
-//!    without the gravity offset, `ṗ = v_b + ω_b × p`);
-//! 3. `S = A B⁻¹ Aᵀ` (the inverse operational-space inertia of the point, m × m) by the
-//!    recursion of Wensing, Featherstone & Orin ("A reduced-order recursive algorithm for the
-//!    computation of the operational-space inertia matrix", ICRA 2012) from the point down to
-//!    the root: with the rows `R_r` of A as unit forces `(d_r, p × d_r)` at the point, at each
-//!    joint on the way `ℓ_r = Sᵀ R_r`,
-//!
-//!    ```text
-//!    S += ℓᵀ D⁻¹ ℓ,        R_r ← R_r − U D⁻¹ ℓ_r      (the force passed on to the parent)
-//!    ```
-//!
-//!    (a k-DoF joint: `y_r = L⁻¹ ℓ_r`, `S += yᵀ y`, `R_r ← R_r − W y_r`);
-//! 4. `λ = −S⁻¹ r` (Cholesky, or the pseudoinverse for a rank-deficient S, as
-//!    [`ConstrainedSolver::solve_kkt`]);
-//! 5. `q̈ = q̈₀ + B⁻¹ Aᵀ λ`: the force `F = Σ λ_r R_r` at the point passed down the same way,
-//!    `Δu = Sᵀ F`, `F ← F − U D⁻¹ Δu`, then the third ABA pass on the increments
-//!    (`Δθ̈ = D⁻¹ (Δu − Uᵀ Δa_parent)`, `Δa = Δa_parent + S Δθ̈`) over every body
-//!    (Featherstone 2008, §7.3: an external force enters the articulated-body bias forces).
-//!
-//! The cost is one ABA plus a few operations per joint between the point and the root,
-//! instead of CRBA, the nonlinear effects, the joint Jacobians and the factorisation of B.
-//! The set's `h`, `A` and `Ȧq̇` are filled as by [`ConstraintSet::evaluate`] (to rounding;
-//! `Ȧq̇ = r − A q̈₀`).
-//!
-//! **Any other set** (or a non-identity coordinate map): [`ConstraintSet::evaluate`],
-//! [`crate::dynamics::mass_matrix_and_nonlinear_effects`] (its forward kinematics skipped
-//! when the set's left the placements of q) and [`ConstrainedSolver::solve_kkt`].
+//! The equations are in the [module docs](super), "Forward dynamics from the state".
 
 use super::{ConstrainedReport, ConstrainedSolver};
 use crate::constraints::ConstraintSet;
@@ -70,7 +33,7 @@ impl ConstrainedSolver {
     /// rounding) to [`ConstraintSet::evaluate`],
     /// [`crate::dynamics::mass_matrix_and_nonlinear_effects`] and
     /// [`ConstrainedSolver::solve_kkt`] in turn. A point held along directions takes the
-    /// articulated-body path of [`articulated`](self) (a fraction of the cost). Does not
+    /// articulated-body path of the [module docs](super) (a fraction of the cost). Does not
     /// allocate (except once, on the first call of a solver made by
     /// [`ConstrainedSolver::new`]).
     ///
@@ -122,7 +85,7 @@ impl ConstrainedSolver {
         self.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), u)
     }
 
-    /// The articulated-body path of the [module docs](self), steps 1–5.
+    /// The articulated-body path of the [module docs](super), steps 1–5.
     fn point_on_tree(
         &mut self,
         model: &Model,
@@ -138,55 +101,90 @@ impl ConstrainedSolver {
         if self.da.len() != nb {
             self.da = vec![Motion::zero(); nb];
         }
-        let m = rows.m;
+        match rows.m {
+            1 => self.point_rows::<1>(model, data, set, &rows)?,
+            2 => self.point_rows::<2>(model, data, set, &rows)?,
+            _ => self.point_rows::<3>(model, data, set, &rows)?,
+        }
+        if let Some((index, value)) = self
+            .qdd
+            .iter()
+            .chain(&self.lam)
+            .enumerate()
+            .find(|(_, x)| !x.is_finite())
+        {
+            return Err(Error::Numeric(NumericError::Overflow {
+                what: "constrained forward dynamics (q̈, λ)".into(),
+                index,
+                value: *value,
+                message: "is not finite at this state".into(),
+            }));
+        }
+        Ok(&self.report)
+    }
+
+    /// Steps 2–5 for `M` rows (after the ABA of step 1 in `data`).
+    fn point_rows<const M: usize>(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        set: &mut ConstraintSet,
+        rows: &PointRows,
+    ) -> Result<()> {
         let ws = &data.dynamics;
-        let PointRows {
-            body, p, unit, h, ..
-        } = rows;
+        let (body, p) = (rows.body, rows.p);
+        let unit: [Force; M] = std::array::from_fn(|r| rows.unit[r]);
         // 2. r = A q̈₀ + Ȧq̇ from the point's classical acceleration
-        let mut r = [0.0; 3];
+        let mut r = [0.0; M];
         if body != 0 {
             let (vb, ab) = (&ws.v[body], &ws.a[body]);
             let pd = vb.lin + vb.ang.cross(&p);
             let acc = ab.lin + model.gravity + ab.ang.cross(&p) + vb.ang.cross(&pd);
-            for (x, f) in r.iter_mut().zip(&unit[..m]) {
+            for (x, f) in r.iter_mut().zip(&unit) {
                 *x = f.lin.dot(&acc);
             }
         }
         let (hs, a, drift) = set.rows_mut();
-        hs[..m].copy_from_slice(&h[..m]);
+        hs.copy_from_slice(&rows.h[..M]);
+        // A is column-major: row r of column c at c M + r
+        let a = a.as_mut_slice();
         // 3. S from the point to the root; A's columns on the way, and A q̈₀
-        let mut s = [[0.0; 3]; 3];
+        let mut s = [[0.0; M]; M];
         let mut passed = unit;
-        let mut aq = [0.0; 3];
+        let mut aq = [0.0; M];
         let mut b = body;
         while b != 0 {
             let joint = &model.joints[b - 1];
             let (c0, k) = (joint.idx_v, joint.model.nv());
-            for c in c0..c0 + k {
-                let sc = &ws.s[c];
-                for (r_, f) in unit[..m].iter().enumerate() {
-                    let x = sc.dot(f);
-                    a[(r_, c)] = x;
-                    aq[r_] += x * ws.ddq[c];
-                }
-            }
             if k == 1 {
-                let (sc, uc, d_inv) = (&ws.s[c0], &ws.aba.u[b], ws.aba.d_inv[b]);
-                let mut l = [0.0; 3];
-                for (lr, f) in l.iter_mut().zip(&mut passed[..m]) {
-                    *lr = sc.dot(f);
-                    *f = f.add_scaled(uc, -*lr * d_inv);
+                let (sc, uc, d_inv, qdd0) = (&ws.s[c0], &ws.aba.u[b], ws.aba.d_inv[b], ws.ddq[c0]);
+                let col = &mut a[c0 * M..c0 * M + M];
+                let mut l = [0.0; M];
+                for i in 0..M {
+                    let x = sc.dot(&unit[i]);
+                    col[i] = x;
+                    aq[i] += x * qdd0;
+                    l[i] = sc.dot(&passed[i]);
+                    passed[i] = passed[i].add_scaled(uc, -l[i] * d_inv);
                 }
-                for i in 0..m {
+                for i in 0..M {
+                    let li = l[i] * d_inv;
                     for j in 0..=i {
-                        s[i][j] += l[i] * l[j] * d_inv;
+                        s[i][j] += li * l[j];
                     }
                 }
             } else {
+                for c in c0..c0 + k {
+                    let (sc, qdd0) = (&ws.s[c], ws.ddq[c]);
+                    for (i, e) in unit.iter().enumerate() {
+                        let x = sc.dot(e);
+                        a[c * M + i] = x;
+                        aq[i] += x * qdd0;
+                    }
+                }
                 let chol = &ws.aba.chol[b];
-                let mut y = [[0.0; 6]; 3];
-                for (yr, f) in y.iter_mut().zip(&mut passed[..m]) {
+                let mut y = [[0.0; 6]; M];
+                for (yr, f) in y.iter_mut().zip(&mut passed) {
                     for c in 0..k {
                         let mut t = ws.s[c0 + c].dot(f);
                         for (lc, yc) in chol[c][..c].iter().zip(&yr[..c]) {
@@ -198,7 +196,7 @@ impl ConstrainedSolver {
                         *f = f.add_scaled(w, -yc);
                     }
                 }
-                for i in 0..m {
+                for i in 0..M {
                     for j in 0..=i {
                         s[i][j] += (0..k).map(|c| y[i][c] * y[j][c]).sum::<f64>();
                     }
@@ -206,24 +204,48 @@ impl ConstrainedSolver {
             }
             b = joint.parent;
         }
-        for (d, (x, y)) in drift.iter_mut().zip(r.iter().zip(&aq)).take(m) {
+        for (d, (x, y)) in drift.iter_mut().zip(r.iter().zip(&aq)) {
             *d = x - y;
         }
-        for i in 0..m {
+        for i in 0..M {
             for j in 0..=i {
-                self.s[i * m + j] = s[i][j];
-                self.s[j * m + i] = s[i][j];
+                self.s[i * M + j] = s[i][j];
+                self.s[j * M + i] = s[i][j];
             }
         }
-        // 4. λ = −S⁻¹ r
-        self.invert_s()?;
-        for (x, y) in self.r.iter_mut().zip(&r) {
-            *x = -y;
+        // 4. λ = −S⁻¹ r: Cholesky when certified as in `invert_s`, else its decision
+        if let Some((l, linv, lower)) = small_cholesky(&s) {
+            for i in 0..M {
+                for j in 0..M {
+                    self.s_work[i * M + j] = l[i][j];
+                }
+            }
+            self.report = ConstrainedReport {
+                rank: M,
+                rows: M,
+                sigma_min: lower,
+                inverse: super::SchurInverse::Cholesky,
+            };
+            // S⁻¹ = L⁻ᵀ L⁻¹
+            let mut y = [0.0; M];
+            for i in 0..M {
+                y[i] = (0..=i).map(|k| linv[i][k] * r[k]).sum();
+            }
+            for j in 0..M {
+                self.lam[j] = -(j..M).map(|i| linv[i][j] * y[i]).sum::<f64>();
+            }
+        } else {
+            self.invert_s()?;
+            for (x, y) in self.r.iter_mut().zip(&r) {
+                *x = -y;
+            }
+            self.multipliers_from_residual();
         }
-        self.multipliers_from_residual();
         // 5. q̈ = q̈₀ + B⁻¹ Aᵀ λ: the force at the point down to the root, then pass 3
+        let mut lam = [0.0; M];
+        lam.copy_from_slice(&self.lam[..M]);
         let mut f = Force::zero();
-        for (l, e) in self.lam.iter().zip(&unit) {
+        for (l, e) in lam.iter().zip(&unit) {
             f = f.add_scaled(e, *l);
         }
         self.du.iter_mut().for_each(|x| *x = 0.0);
@@ -233,7 +255,8 @@ impl ConstrainedSolver {
             let joint = &model.joints[b - 1];
             let (c0, k) = (joint.idx_v, joint.model.nv());
             for c in c0..c0 + k {
-                self.force[c] = (0..m).map(|r_| a[(r_, c)] * self.lam[r_]).sum();
+                let col = &a[c * M..c * M + M];
+                self.force[c] = (0..M).map(|i| col[i] * lam[i]).sum();
             }
             if k == 1 {
                 let x = ws.s[c0].dot(&f);
@@ -254,7 +277,15 @@ impl ConstrainedSolver {
             }
             b = joint.parent;
         }
-        for bb in 1..nb {
+        self.increments_forward(model, data);
+        Ok(())
+    }
+
+    /// Pass 3 of the ABA on the increments: `Δθ̈ = D⁻¹ (Δu − Uᵀ Δa_parent)`,
+    /// `Δa = Δa_parent + S Δθ̈` over every body, `q̈ = q̈₀ + Δθ̈`.
+    fn increments_forward(&mut self, model: &Model, data: &Data) {
+        let ws = &data.dynamics;
+        for bb in 1..model.n_bodies() {
             let joint = &model.joints[bb - 1];
             let (c0, k) = (joint.idx_v, joint.model.nv());
             let dap = match joint.parent {
@@ -286,22 +317,52 @@ impl ConstrainedSolver {
                 self.da[bb] = da;
             }
         }
-        if let Some((index, value)) = self
-            .qdd
-            .iter()
-            .chain(&self.lam)
-            .enumerate()
-            .find(|(_, x)| !x.is_finite())
-        {
-            return Err(Error::Numeric(NumericError::Overflow {
-                what: "constrained forward dynamics (q̈, λ)".into(),
-                index,
-                value: *value,
-                message: "is not finite at this state".into(),
-            }));
-        }
-        Ok(&self.report)
     }
+}
+
+/// The Cholesky factor `L` of a small S (`L Lᵀ = S`), `L⁻¹` and the certified bound
+/// `1/tr(S⁻¹) = 1/‖L⁻¹‖²_F ≤ σ_min(S)`, when S is positive definite and that bound is at
+/// least `1e-8 tr(S)` (the test of `ConstrainedSolver::invert_s`); `None` otherwise.
+#[allow(clippy::type_complexity)]
+fn small_cholesky<const M: usize>(
+    s: &[[f64; M]; M],
+) -> Option<([[f64; M]; M], [[f64; M]; M], f64)> {
+    let trace: f64 = (0..M).map(|i| s[i][i]).sum();
+    if !(trace > 0.0) {
+        return None;
+    }
+    let mut l = [[0.0; M]; M];
+    for i in 0..M {
+        for j in 0..=i {
+            let mut x = s[i][j];
+            for k in 0..j {
+                x -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if !(x > 0.0 && x.is_finite()) {
+                    return None;
+                }
+                l[i][i] = x.sqrt();
+            } else {
+                l[i][j] = x / l[j][j];
+            }
+        }
+    }
+    let mut linv = [[0.0; M]; M];
+    let mut tr_inv = 0.0;
+    for c in 0..M {
+        for i in c..M {
+            let mut x = if i == c { 1.0 } else { 0.0 };
+            for k in c..i {
+                x -= l[i][k] * linv[k][c];
+            }
+            let v = x / l[i][i];
+            linv[i][c] = v;
+            tr_inv += v * v;
+        }
+    }
+    let lower = 1.0 / tr_inv;
+    (lower >= 1e-8 * trace).then_some((l, linv, lower))
 }
 
 /// The rows of `set` when it is one point along at most three directions, at the placements

@@ -24,6 +24,51 @@
 //!
 //! [`ConstrainedSolver::new`] allocates; the solves do not.
 //!
+//! # Forward dynamics from the state
+//!
+//! [`ConstrainedSolver::forward_dynamics`] goes from `(q, q̇, u)` to `q̈` and `λ` in one call.
+//!
+//! **One point held along directions** (the set is a single `PointAtPosition`,
+//! `PointOnPlane`, `PointOnLine` or `PointCoordinate`, or such a point feature; m ≤ 3 rows
+//! `A = Eᵀ J_p`, with `E = [d_1 … d_m]` and `J_p` the point's linear Jacobian) on a model
+//! with q = θ: no joint-space inertia matrix is formed. In world coordinates (no transforms
+//! between bodies, see [`crate::dynamics::aba`]):
+//!
+//! 1. the articulated-body algorithm gives the unconstrained `q̈₀ = B⁻¹ (u − n)`, the body
+//!    accelerations and, per joint, `U = I^A S`, `D = Sᵀ U` (`L Lᵀ = D`, `W = U L⁻ᵀ` for a
+//!    multi-DoF joint);
+//! 2. the point's classical acceleration under `q̈₀` gives the residual
+//!    `r = A q̈₀ + Ȧq̇ = Eᵀ (a_b + α_b × p + ω_b × ṗ)` (the body's spatial acceleration
+//!    without the gravity offset, `ṗ = v_b + ω_b × p`);
+//! 3. `S = A B⁻¹ Aᵀ` (the inverse operational-space inertia of the point, m × m) by the
+//!    recursion of Wensing, Featherstone & Orin ("A reduced-order recursive algorithm for the
+//!    computation of the operational-space inertia matrix", ICRA 2012) from the point down to
+//!    the root: with the rows `R_r` of A as unit forces `(d_r, p × d_r)` at the point, at each
+//!    joint on the way `ℓ_r = Sᵀ R_r`,
+//!
+//!    ```text
+//!    S += ℓᵀ D⁻¹ ℓ,        R_r ← R_r − U D⁻¹ ℓ_r      (the force passed on to the parent)
+//!    ```
+//!
+//!    (a k-DoF joint: `y_r = L⁻¹ ℓ_r`, `S += yᵀ y`, `R_r ← R_r − W y_r`);
+//! 4. `λ = −S⁻¹ r` (Cholesky, or the pseudoinverse for a rank-deficient S, as
+//!    [`ConstrainedSolver::solve_kkt`]);
+//! 5. `q̈ = q̈₀ + B⁻¹ Aᵀ λ`: the force `F = Σ λ_r R_r` at the point passed down the same way,
+//!    `Δu = Sᵀ F`, `F ← F − U D⁻¹ Δu`, then the third ABA pass on the increments
+//!    (`Δθ̈ = D⁻¹ (Δu − Uᵀ Δa_parent)`, `Δa = Δa_parent + S Δθ̈`) over every body
+//!    (Featherstone 2008, §7.3: an external force enters the articulated-body bias forces).
+//!
+//! The cost is one ABA plus a few operations per joint between the point and the root,
+//! instead of CRBA, the nonlinear effects, the joint Jacobians and the factorisation of B.
+//! The set's `h`, `A` and `Ȧq̇` are filled as by
+//! [`crate::constraints::ConstraintSet::evaluate`] (to rounding;
+//! `Ȧq̇ = r − A q̈₀`).
+//!
+//! **Any other set** (or a non-identity coordinate map):
+//! [`crate::constraints::ConstraintSet::evaluate`],
+//! [`crate::dynamics::mass_matrix_and_nonlinear_effects`] (its forward kinematics skipped
+//! when the set left the placements of q) and [`ConstrainedSolver::solve_kkt`].
+//!
 //! # Examples
 //!
 //! The exam's exercise 2: the RP robot with its end-effector on the line x = k.

@@ -1,9 +1,10 @@
 //! Issue 16, `constrained_fd_full` on free-flyer models: one frame's origin held on the panda
-//! and Talos on a free-flyer root, solved as `nullspace bench` does (the frame Jacobian and
-//! drift, B and n, the KKT solve with the tree factorisation of
-//! [`ConstrainedSolver::for_model`]), against Pinocchio 4.1's `constraintDynamics` and the
-//! KKT by hand (`tests/data/ff_constrained/`), and the identities `B q̈ + n = τ + Aᵀλ`,
-//! `A q̈ + Ȧq̇ = 0` on random states.
+//! and Talos on a free-flyer root, solved by the three calls (the frame Jacobian and drift,
+//! B and n, the KKT solve with the tree factorisation of [`ConstrainedSolver::for_model`])
+//! and by the fused `ConstrainedSolver::forward_dynamics` that `nullspace bench` times (the
+//! articulated-body path), against Pinocchio 4.1's `constraintDynamics` and the KKT by hand
+//! (`tests/data/ff_constrained/`), the identities `B q̈ + n = τ + Aᵀλ`, `A q̈ + Ȧq̇ = 0` on
+//! random states, and the two paths against each other on every shipped model.
 
 use crate::common::{assert_close, data_path, fixture, matf, repo_path, vecf};
 use crate::floating::{permutations, permuted};
@@ -96,6 +97,7 @@ fn free_flyer_constrained_fd_matches_pinocchio() {
         let (pq, pv) = permutations(&model, &fx);
         let mut data = Data::new(&model);
         let mut solver = ConstrainedSolver::for_model(&model, 3);
+        let mut fused = ConstrainedSolver::new(model.nv(), 3);
         for (k, s) in fx["samples"].as_array().unwrap().iter().enumerate() {
             let what = |x: &str| format!("{name} sample {k} {x}");
             let (q, v, tau) = (
@@ -113,12 +115,29 @@ fn free_flyer_constrained_fd_matches_pinocchio() {
             assert!((&a - &a_want).amax() < 1e-10, "{}", what("A"));
             assert_close(&what("Ȧv"), &adot_v, &vecf(&s["adot_v"]), 1e-9);
             assert_close(&what("n"), &nle, &permuted(&vecf(&s["nle"]), &pv), 1e-9);
+            // and the fused call of the bench (a solver of `new`: its first call allocates)
+            fused
+                .forward_dynamics(&model, &mut data, &mut set, &q, &v, &tau)
+                .unwrap();
+            assert!(
+                set.h().iter().all(|h| h.abs() < 1e-12),
+                "{}",
+                what("fused h")
+            );
+            assert_close(
+                &what("fused Ȧv"),
+                set.adot_qdot(),
+                &vecf(&s["adot_v"]),
+                1e-9,
+            );
             for (qk, lk) in [
                 ("qdd", "lambda"),
                 ("qdd_constraint_dynamics", "lambda_constraint_dynamics"),
             ] {
-                assert_close(&what(qk), &qdd, &permuted(&vecf(&s[qk]), &pv), 1e-8);
-                assert_close(&what(lk), &lambda, &vecf(&s[lk]), 1e-7);
+                for (x, l) in [(&qdd[..], &lambda[..]), (fused.qdd(), fused.lambda())] {
+                    assert_close(&what(qk), x, &permuted(&vecf(&s[qk]), &pv), 1e-8);
+                    assert_close(&what(lk), l, &vecf(&s[lk]), 1e-7);
+                }
             }
         }
     }
@@ -202,16 +221,42 @@ fn forward_dynamics_equals_the_three_calls() {
         let p = Vector3::new(0.01, -0.02, 0.03);
         let f = || frame.clone();
         let kinds = vec![
-            vec![ConstraintKind::PointAtPosition { frame: f(), point: p, position: Vector3::zeros() }],
-            vec![ConstraintKind::PointOnLine { frame: f(), point: p, line_point: Vector3::x(), direction: Vector3::new(0.3, -1.0, 0.2) }],
-            vec![ConstraintKind::PointOnPlane { frame: f(), point: p, plane_point: Vector3::y(), normal: Vector3::new(1.0, 0.5, -0.2) }],
+            vec![ConstraintKind::PointAtPosition {
+                frame: f(),
+                point: p,
+                position: Vector3::zeros(),
+            }],
+            vec![ConstraintKind::PointOnLine {
+                frame: f(),
+                point: p,
+                line_point: Vector3::x(),
+                direction: Vector3::new(0.3, -1.0, 0.2),
+            }],
+            vec![ConstraintKind::PointOnPlane {
+                frame: f(),
+                point: p,
+                plane_point: Vector3::y(),
+                normal: Vector3::new(1.0, 0.5, -0.2),
+            }],
             vec![
-                ConstraintKind::PointCoordinate { frame: f(), point: p, component: 2, value: 0.4 },
-                ConstraintKind::JointValue { coordinate: nv - 1, value: 0.1 },
+                ConstraintKind::PointCoordinate {
+                    frame: f(),
+                    point: p,
+                    component: 2,
+                    value: 0.4,
+                },
+                ConstraintKind::JointValue {
+                    coordinate: nv - 1,
+                    value: 0.1,
+                },
             ],
         ];
         for kind in kinds {
-            let cs = kind.into_iter().enumerate().map(|(i, k)| Constraint::new(format!("c{i}"), k)).collect();
+            let cs = kind
+                .into_iter()
+                .enumerate()
+                .map(|(i, k)| Constraint::new(format!("c{i}"), k))
+                .collect();
             let mut set = ConstraintSet::new(&model, cs).unwrap();
             let m = set.dim();
             let (mut fused, mut calls) = (
@@ -223,11 +268,20 @@ fn forward_dynamics_equals_the_three_calls() {
                 let q = model.random_configuration(&mut rng);
                 let v: Vec<f64> = (0..nv).map(|_| rng.uniform(-1.0, 1.0)).collect();
                 let tau: Vec<f64> = (0..nv).map(|_| rng.uniform(-10.0, 10.0)).collect();
-                fused.forward_dynamics(&model, &mut d1, &mut set, &q, &v, &tau).unwrap();
-                let (h1, a1, g1) = (set.h().to_vec(), set.jacobian().clone(), set.adot_qdot().to_vec());
+                fused
+                    .forward_dynamics(&model, &mut d1, &mut set, &q, &v, &tau)
+                    .unwrap();
+                let (h1, a1, g1) = (
+                    set.h().to_vec(),
+                    set.jacobian().clone(),
+                    set.adot_qdot().to_vec(),
+                );
                 set.evaluate(&model, &mut d2, &q, &v).unwrap();
-                let (b, nle) = dynamics::mass_matrix_and_nonlinear_effects(&model, &mut d2, &q, &v).unwrap();
-                calls.solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), &tau).unwrap();
+                let (b, nle) =
+                    dynamics::mass_matrix_and_nonlinear_effects(&model, &mut d2, &q, &v).unwrap();
+                calls
+                    .solve_kkt(b, nle, set.jacobian(), set.adot_qdot(), &tau)
+                    .unwrap();
                 let what = |x: &str| format!("{name} {m} rows, state {k}: {x}");
                 for (x, got, want) in [
                     ("q̈", fused.qdd(), calls.qdd()),
@@ -238,7 +292,11 @@ fn forward_dynamics_equals_the_three_calls() {
                     ("Ȧq̇", &g1[..], set.adot_qdot()),
                 ] {
                     let scale = want.iter().fold(1.0f64, |s, y| s.max(y.abs()));
-                    let err = got.iter().zip(want).fold(0.0f64, |e, (a, b)| e.max((a - b).abs())) / scale;
+                    let err = got
+                        .iter()
+                        .zip(want)
+                        .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()))
+                        / scale;
                     worst = worst.max(err);
                     assert!(err <= TOL, "{}: {err:e} relative", what(x));
                 }
@@ -249,12 +307,17 @@ fn forward_dynamics_equals_the_three_calls() {
 }
 
 /// The fused path's corner cases: a point of the world (A = 0, S = 0: rank 0 by the
-/// pseudoinverse, λ = 0, q̈ the unconstrained ABA's), and the Pinocchio fixtures through
-/// `forward_dynamics`.
+/// pseudoinverse, λ = 0, q̈ the unconstrained ABA's), and a solver of the wrong size.
 #[test]
-fn forward_dynamics_corner_cases_and_fixtures() {
+fn forward_dynamics_corner_cases() {
     let model = nullspace::builtin::load("ur5").unwrap();
-    let world = model.frames().iter().find(|f| f.body == 0).unwrap().name.clone();
+    let world = model
+        .frames()
+        .iter()
+        .find(|f| f.body == 0)
+        .unwrap()
+        .name
+        .clone();
     let mut set = held(&model, &world, Vector3::zeros());
     let mut solver = ConstrainedSolver::for_model(&model, 3);
     let mut data = Data::new(&model);
@@ -263,33 +326,23 @@ fn forward_dynamics_corner_cases_and_fixtures() {
         .forward_dynamics(&model, &mut data, &mut set, &q, &v, &u)
         .unwrap()
         .clone();
-    assert_eq!((report.rank, report.inverse), (0, nullspace::constrained::SchurInverse::Pseudoinverse));
+    assert_eq!(
+        (report.rank, report.inverse),
+        (0, nullspace::constrained::SchurInverse::Pseudoinverse)
+    );
     assert!(solver.lambda().iter().all(|l| *l == 0.0));
     let free = dynamics::aba(&model, &mut data, &q, &v, &u).unwrap();
-    assert!(solver.qdd().iter().zip(free).all(|(x, y)| (x - y).abs() < 1e-12));
+    assert!(
+        solver
+            .qdd()
+            .iter()
+            .zip(free)
+            .all(|(x, y)| (x - y).abs() < 1e-12)
+    );
     // a solver of the wrong size is refused
     let mut two = ConstrainedSolver::for_model(&model, 2);
-    assert!(two.forward_dynamics(&model, &mut data, &mut set, &q, &v, &u).is_err());
-    for (name, model, frame) in models() {
-        let fx = fixture(name);
-        let (pq, pv) = permutations(&model, &fx);
-        let mut data = Data::new(&model);
-        let mut solver = ConstrainedSolver::new(model.nv(), 3);
-        for (k, s) in fx["samples"].as_array().unwrap().iter().enumerate() {
-            let what = |x: &str| format!("{name} sample {k} {x}");
-            let (q, v, tau) = (
-                permuted(&vecf(&s["q"]), &pq),
-                permuted(&vecf(&s["v"]), &pv),
-                permuted(&vecf(&s["tau"]), &pv),
-            );
-            let mut set = held(&model, frame, Vector3::from_vec(vecf(&s["position"])));
-            solver.forward_dynamics(&model, &mut data, &mut set, &q, &v, &tau).unwrap();
-            assert!(set.h().iter().all(|h| h.abs() < 1e-12), "{}", what("h"));
-            assert_close(&what("Ȧv"), set.adot_qdot(), &vecf(&s["adot_v"]), 1e-9);
-            for (qk, lk) in [("qdd", "lambda"), ("qdd_constraint_dynamics", "lambda_constraint_dynamics")] {
-                assert_close(&what(qk), solver.qdd(), &permuted(&vecf(&s[qk]), &pv), 1e-8);
-                assert_close(&what(lk), solver.lambda(), &vecf(&s[lk]), 1e-7);
-            }
-        }
-    }
+    assert!(
+        two.forward_dynamics(&model, &mut data, &mut set, &q, &v, &u)
+            .is_err()
+    );
 }

@@ -1088,19 +1088,24 @@ fn the_control_step_does_not_allocate() {
     assert_eq!(n, 0, "{n} allocations in 50 control steps");
 }
 
-/// Issue 16: the bench's `constrained_fd_full` on a free-flyer (Talos, the left wrist held):
-/// the frame Jacobian and drift, B and n, and the KKT solve with the tree factorisation.
-#[test]
-fn free_flyer_constrained_fd_full_does_not_allocate() {
-    use nullspace::constrained::ConstrainedSolver;
-    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+/// Talos (`tests/data/joints/talos_reduced.urdf`) on a free-flyer root.
+fn talos_ff() -> nullspace::Model {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/data/joints/talos_reduced.urdf"
     );
     let loaded = nullspace::io::load_description(path).unwrap();
-    let model = loaded.description.clone().floating_root().build().unwrap();
+    loaded.description.clone().floating_root().build().unwrap()
+}
+
+/// Issue 16: `constrained_fd_full` by the three calls on a free-flyer (Talos, the left wrist
+/// held): the frame Jacobian and drift, B and n, and the KKT solve with the tree factorisation.
+#[test]
+fn free_flyer_constrained_fd_full_does_not_allocate() {
+    use nullspace::constrained::ConstrainedSolver;
+    use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let model = talos_ff();
     let kind = ConstraintKind::PointAtPosition {
         frame: "arm_left_7_link".into(),
         point: nalgebra::Vector3::zeros(),
@@ -1138,12 +1143,7 @@ fn constrained_forward_dynamics_does_not_allocate() {
     use nullspace::constrained::ConstrainedSolver;
     use nullspace::constraints::{Constraint, ConstraintKind, ConstraintSet};
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/joints/talos_reduced.urdf"
-    );
-    let loaded = nullspace::io::load_description(path).unwrap();
-    let model = loaded.description.clone().floating_root().build().unwrap();
+    let model = talos_ff();
     let held = ConstraintKind::PointAtPosition {
         frame: "arm_left_7_link".into(),
         point: nalgebra::Vector3::zeros(),
@@ -1169,7 +1169,12 @@ fn constrained_forward_dynamics_does_not_allocate() {
                     .unwrap();
             }
         });
-        assert_eq!(n, 0, "{n} allocations in forward_dynamics ({} rows)", set.dim());
+        assert_eq!(
+            n,
+            0,
+            "{n} allocations in forward_dynamics ({} rows)",
+            set.dim()
+        );
         assert!(solver.qdd().iter().all(|x| x.is_finite()));
     }
 }

@@ -9,6 +9,10 @@
 //! Run: `cargo run --release -p nullspace --example callgrind_sns FILE SOLVER CALLS`, SOLVER
 //! one of sns_ik's names (`sns_base`, `sns`, `fsns`, `osns`, `fosns`, `acc`; sns, fsns and
 //! sns_base run our basic SNS, the others the optimal one) or `all`.
+//!
+//! With a fourth argument ROUNDS (a latency probe for A/B runs of two builds, interleaved and
+//! pinned, e.g. `taskset -c 1`): each round times CALLS solves with `std::time::Instant`,
+//! and the smallest time per solve over the rounds is printed in ns.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
 use serde_json::Value;
@@ -74,9 +78,13 @@ fn problem(p: &Value) -> (SnsSolver, SnsVariant) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let [_, file, solver, calls] = args.as_slice() else {
-        eprintln!("usage: callgrind_sns FILE SOLVER CALLS");
-        std::process::exit(2);
+    let (file, solver, calls, rounds) = match args.as_slice() {
+        [_, f, s, c] => (f, s, c, None),
+        [_, f, s, c, r] => (f, s, c, Some(r.parse::<usize>().expect("ROUNDS"))),
+        _ => {
+            eprintln!("usage: callgrind_sns FILE SOLVER CALLS [ROUNDS]");
+            std::process::exit(2);
+        }
     };
     let calls: usize = calls.parse().expect("CALLS");
     let text = std::fs::read_to_string(file).expect("FILE");
@@ -90,6 +98,19 @@ fn main() {
     assert!(!problems.is_empty(), "no line with solver {solver}");
     let k = problems.len();
     let mut sum = 0.0;
+    if let Some(rounds) = rounds {
+        let mut best = f64::INFINITY;
+        for _ in 0..rounds {
+            let t0 = std::time::Instant::now();
+            for c in 0..calls {
+                let (sns, variant) = &mut problems[c % k];
+                sum += black_box(sns.solve(*variant).unwrap()[0]);
+            }
+            best = best.min(t0.elapsed().as_secs_f64() * 1e9 / calls as f64);
+        }
+        println!("{best:.1} ns/solve ({k} problems, {rounds} x {calls} calls, {sum})");
+        return;
+    }
     for c in 0..calls {
         let (sns, variant) = &mut problems[c % k];
         sum += black_box(sns.solve(*variant).unwrap()[0]);

@@ -129,9 +129,6 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
     let n = model.nv_theta;
     let nb = model.n_bodies();
     let dst = out.as_mut_slice();
-    // `F` by components: `ag6` (n columns) read as six rows of n, `forces[c * n + k]` the
-    // component c of velocity k's `F`, so that a column of B is six contiguous products
-    let forces = ag.as_flattened_mut();
     for b in (1..nb).rev() {
         let joint = &model.joints[b - 1];
         let placement = &data.world_from_body[b];
@@ -155,15 +152,15 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
                 &data.joint_axis_world[c0],
                 origin,
             );
-            put_force(forces, n, c0, &inertia_times(&ic, &s6));
-            fill_row(dst, (n, c0, end), &s6, forces, joint.armature);
+            ag[c0] = inertia_times(&ic, &s6);
+            fill_row(dst, (n, c0), &s6, &ag[c0..end], joint.armature);
         } else if joint.parent == 0 && matches!(joint.model, JointModel::FreeFlyer) {
             // a root free-flyer: no ancestor needs its `F`
             let axes = &data.joint_axis_world[c0..c0 + 3];
             free_flyer_rows(
                 dst,
-                forces,
-                (n, c0, end),
+                &ag[c0 + 6..end],
+                (n, c0),
                 &ic,
                 axes,
                 origin,
@@ -172,7 +169,7 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
         } else {
             multi_dof_columns(
                 dst,
-                forces,
+                ag,
                 (n, c0, end),
                 &ic,
                 joint,
@@ -199,7 +196,7 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
 #[inline(never)]
 fn multi_dof_columns(
     dst: &mut [f64],
-    forces: &mut [f64],
+    ag: &mut [[f64; 6]],
     (n, c0, end): (usize, usize, usize),
     ic: &[f64; 10],
     joint: &crate::model::Joint,
@@ -211,10 +208,11 @@ fn multi_dof_columns(
     for (k, s6) in s6s.iter_mut().enumerate().take(nvj) {
         let rotational = joint.model.column_is_rotational(k);
         *s6 = column6(rotational, &axes[c0 + k], origin);
-        put_force(forces, n, c0 + k, &inertia_times(ic, s6));
+        ag[c0 + k] = inertia_times(ic, s6);
     }
     for (k, s6) in s6s.iter().enumerate().take(nvj) {
-        fill_row(dst, (n, c0 + k, end), s6, forces, joint.armature);
+        let r = c0 + k;
+        fill_row(dst, (n, r), s6, &ag[r..end], joint.armature);
     }
 }
 
@@ -237,81 +235,23 @@ fn column6(rotational: bool, a: &Vector3<f64>, p: &Vector3<f64>) -> [f64; 6] {
     }
 }
 
-/// Velocity `k`'s `F` into the component rows (`forces[c * n + k]`).
+/// `s · f` for 6-vectors.
 #[inline(always)]
-fn put_force(forces: &mut [f64], n: usize, k: usize, f: &[f64; 6]) {
-    for (row, x) in forces.chunks_exact_mut(n.max(1)).zip(f) {
-        if let Some(y) = row.get_mut(k) {
-            *y = *x;
-        }
-    }
+fn dot6(s: &[f64; 6], f: &[f64; 6]) -> f64 {
+    fma(
+        s[0],
+        f[0],
+        fma(
+            s[1],
+            f[1],
+            fma(s[2], f[2], fma(s[3], f[3], fma(s[4], f[4], s[5] * f[5]))),
+        ),
+    )
 }
 
-/// The six component rows of `F` over the velocities `i..end` (`forces[c * n + k]`).
-#[inline(always)]
-fn force_rows(forces: &[f64], n: usize, (i, end): (usize, usize)) -> [&[f64]; 6] {
-    let row = |c: usize| forces.get(c * n + i..c * n + end).unwrap_or(&[]);
-    [row(0), row(1), row(2), row(3), row(4), row(5)]
-}
-
-/// `out[k] = s · F_k` over the component rows `f` (`s₅ f₅ + s₄ f₄ + … + s₀ f₀`, as fused
-/// multiply-adds from the last component), four entries at a time (one 256-bit lane set
-/// with AVX, two 128-bit ones without) and the remainder one by one.
-#[inline(always)]
-fn dot_rows(out: &mut [f64], s: &[f64; 6], f: &[&[f64]; 6]) {
-    let len = f.iter().fold(out.len(), |l, r| l.min(r.len()));
-    let (out, f) = (
-        &mut out[..len],
-        [
-            &f[0][..len],
-            &f[1][..len],
-            &f[2][..len],
-            &f[3][..len],
-            &f[4][..len],
-            &f[5][..len],
-        ],
-    );
-    let full = len - len % 4;
-    for k in (0..full).step_by(4) {
-        let mut x = [0.0; 4];
-        for (l, x) in x.iter_mut().enumerate() {
-            let r = k + l;
-            *x = fma(
-                s[0],
-                f[0][r],
-                fma(
-                    s[1],
-                    f[1][r],
-                    fma(
-                        s[2],
-                        f[2][r],
-                        fma(s[3], f[3][r], fma(s[4], f[4][r], s[5] * f[5][r])),
-                    ),
-                ),
-            );
-        }
-        out[k..k + 4].copy_from_slice(&x);
-    }
-    for r in full..len {
-        out[r] = fma(
-            s[0],
-            f[0][r],
-            fma(
-                s[1],
-                f[1][r],
-                fma(
-                    s[2],
-                    f[2][r],
-                    fma(s[3], f[3][r], fma(s[4], f[4][r], s[5] * f[5][r])),
-                ),
-            ),
-        );
-    }
-}
-
-/// Column and row `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
-/// `r = i..end` of the subtree, computed into the contiguous column ([`dot_rows`]) and
-/// copied to the row (exactly symmetric), the armature on the diagonal.
+/// Row and column `i` of B (column-major `dst`, `n × n`): `S_i · F_r` for the velocities
+/// `r = i..i + forces.len()` of the subtree (`forces = ag[i..end]`), both triangles at once
+/// (exactly symmetric), the armature on the diagonal.
 ///
 /// Nothing else is written: an entry `B_ij` with neither joint in the other's subtree is a
 /// structural zero of the tree, zero in every `Data` since [`Data::new`] and never written
@@ -320,25 +260,17 @@ fn dot_rows(out: &mut [f64], s: &[f64; 6], f: &[&[f64]; 6]) {
 #[inline(always)]
 fn fill_row(
     dst: &mut [f64],
-    (n, i, end): (usize, usize, usize),
+    (n, i): (usize, usize),
     s6: &[f64; 6],
-    forces: &[f64],
+    forces: &[[f64; 6]],
     armature: f64,
 ) {
-    let (head, tail) = dst.split_at_mut((i + 1) * n);
-    let Some(column) = head.get_mut(i * n + i..i * n + end) else {
-        return;
-    };
-    dot_rows(column, s6, &force_rows(forces, n, (i, end)));
-    let Some((diagonal, below)) = column.split_first_mut() else {
-        return;
-    };
-    for (x, row) in below.iter().zip(tail.chunks_exact_mut(n.max(1))) {
-        if let Some(y) = row.get_mut(i) {
-            *y = *x;
-        }
+    for (r, fk) in (i..).zip(forces) {
+        let x = dot6(s6, fk);
+        dst[i * n + r] = x;
+        dst[r * n + i] = x;
     }
-    *diagonal += armature;
+    dst[i * n + i] += armature;
 }
 
 /// The six rows of a free-flyer (velocities `c0..c0 + 6`; world columns `S_k = (a_k, 0)`,
@@ -358,8 +290,8 @@ fn fill_row(
 #[inline(never)]
 fn free_flyer_rows(
     dst: &mut [f64],
-    forces: &[f64],
-    (n, c0, end): (usize, usize, usize),
+    descendants: &[[f64; 6]],
+    (n, c0): (usize, usize),
     ic: &[f64; 10],
     axes: &[Vector3<f64>],
     p: &Vector3<f64>,
@@ -402,11 +334,9 @@ fn free_flyer_rows(
             out.copy_from_slice(column);
         }
     }
-    let f = force_rows(forces, n, (c0 + 6, end));
-    for (j, k) in (c0 + 6..end).enumerate() {
-        let c = |r: usize| f[r].get(j).copied().unwrap_or(0.0);
-        let lin = Vector3::new(c(0), c(1), c(2));
-        let moment = Vector3::new(c(3), c(4), c(5)) - p.cross(&lin);
+    for (k, f) in (c0 + 6..).zip(descendants) {
+        let lin = Vector3::new(f[0], f[1], f[2]);
+        let moment = Vector3::new(f[3], f[4], f[5]) - p.cross(&lin);
         let x = [
             a[0].dot(&lin),
             a[1].dot(&lin),

@@ -132,8 +132,17 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
     for b in (1..nb).rev() {
         let joint = &model.joints[b - 1];
         let placement = &data.world_from_body[b];
+        let (c0, nvj) = joint.dofs::<E>(b - 1);
+        let end = dof_end[b];
+        let origin = &placement.translation;
+        // a root free-flyer takes its own body in its frame, not placed in the world
+        let free_root =
+            !(E || nvj == 1) && joint.parent == 0 && matches!(joint.model, JointModel::FreeFlyer);
+        let local = (free_root && !placed).then_some(&body10[b]);
         let mut ic = if placed {
             inertia[b].packed()
+        } else if local.is_some() {
+            [0.0; 10]
         } else {
             placed10(&body10[b], placement)
         };
@@ -143,9 +152,6 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
                 *x += y;
             }
         }
-        let (c0, nvj) = joint.dofs::<E>(b - 1);
-        let end = dof_end[b];
-        let origin = &placement.translation;
         if E || nvj == 1 {
             let s6 = column6(
                 joint.model.column_is_rotational(0),
@@ -154,14 +160,14 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
             );
             ag[c0] = inertia_times(&ic, &s6);
             fill_row(dst, (n, c0), &s6, &ag[c0..end], joint.armature);
-        } else if joint.parent == 0 && matches!(joint.model, JointModel::FreeFlyer) {
+        } else if free_root {
             // a root free-flyer: no ancestor needs its `F`
             let axes = &data.joint_axis_world[c0..c0 + 3];
             free_flyer_rows(
                 dst,
                 &ag[c0 + 6..end],
                 (n, c0),
-                &ic,
+                (&ic, local),
                 axes,
                 origin,
                 joint.armature,
@@ -286,13 +292,16 @@ fn fill_row(
 ///
 /// (`AᵀA = 1`), and for a column `F = (f, τ)` of a descendant `S_kᵀ F` is `a_k · f` and
 /// `a_k · (τ − p × f)`, the moment about `p`: 3-products and one shift per column instead
-/// of six 6-products.
+/// of six 6-products. With `local` (the body's own constants `[m, l, I_c]`), `ic` is the
+/// children's composite only and the body enters in its own frame,
+/// `(m, m l, I_c + m (|l|² 1 − l lᵀ))` added to the block: its world placement, rotated back
+/// here, is never formed.
 #[inline(never)]
 fn free_flyer_rows(
     dst: &mut [f64],
     descendants: &[[f64; 6]],
     (n, c0): (usize, usize),
-    ic: &[f64; 10],
+    (ic, local): (&[f64; 10], Option<&[f64; 10]>),
     axes: &[Vector3<f64>],
     p: &Vector3<f64>,
     armature: f64,
@@ -314,12 +323,25 @@ fn free_flyer_rows(
     );
     let a = [axes[0], axes[1], axes[2]];
     let hp = h - p * m;
-    let hb = Vector3::new(a[0].dot(&hp), a[1].dot(&hp), a[2].dot(&hp));
+    let mut hb = Vector3::new(a[0].dot(&hp), a[1].dot(&hp), a[2].dot(&hp));
     let ia = [ip * a[0], ip * a[1], ip * a[2]];
     // the rotational block's upper triangle, then the own block column by column
-    let (j00, j01, j02) = (a[0].dot(&ia[0]), a[0].dot(&ia[1]), a[0].dot(&ia[2]));
-    let (j11, j12, j22) = (a[1].dot(&ia[1]), a[1].dot(&ia[2]), a[2].dot(&ia[2]));
-    let (d, (x, y, z)) = (m + armature, (hb.x, hb.y, hb.z));
+    let (mut j00, mut j01, mut j02) = (a[0].dot(&ia[0]), a[0].dot(&ia[1]), a[0].dot(&ia[2]));
+    let (mut j11, mut j12, mut j22) = (a[1].dot(&ia[1]), a[1].dot(&ia[2]), a[2].dot(&ia[2]));
+    let mut d = m + armature;
+    if let Some(&[ml, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz]) = local {
+        // the body itself about its origin in its frame: m l, I_c + m (|l|² 1 − l lᵀ)
+        let ll = lx * lx + ly * ly + lz * lz;
+        d += ml;
+        hb += Vector3::new(lx, ly, lz) * ml;
+        j00 += ixx + ml * (ll - lx * lx);
+        j11 += iyy + ml * (ll - ly * ly);
+        j22 += izz + ml * (ll - lz * lz);
+        j01 += ixy - ml * lx * ly;
+        j02 += ixz - ml * lx * lz;
+        j12 += iyz - ml * ly * lz;
+    }
+    let (x, y, z) = (hb.x, hb.y, hb.z);
     let own = [
         [d, 0.0, 0.0, 0.0, z, -y],
         [0.0, d, 0.0, -z, 0.0, x],

@@ -45,8 +45,60 @@ pub(crate) fn body10(i: &SpatialInertia) -> [f64; 10] {
 }
 
 /// [`super::WorldInertia::placed`] in scalars: `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` with
-/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`; the rotation `R I_c Rᵀ`
-/// in 28 products instead of the 45 of `(R I_c) Rᵀ`. With `d = I_zz`, `I_c − d 1 = [[a, b, e], [b, c, f], [e, f, 0]]` and the
+/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`: [`placed10_direct`] on an
+/// AVX build (its 45 products vectorize, fewer instructions there), [`placed10_split`] (28
+/// products) otherwise.
+#[inline(always)]
+pub(crate) fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    if cfg!(target_feature = "avx") {
+        placed10_direct(k, x)
+    } else {
+        placed10_split(k, x)
+    }
+}
+
+/// [`placed10`] with `R I_c Rᵀ` as `(R I_c) Rᵀ`, 45 products that AVX runs four wide.
+#[inline(always)]
+fn placed10_direct(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
+    let r: [[f64; 3]; 3] = x.rotation.into(); // r[col][row]
+    let p = &x.translation;
+    let l = [lx, ly, lz];
+    let c = [
+        dot3(&[r[0][0], r[1][0], r[2][0]], &l) + p.x,
+        dot3(&[r[0][1], r[1][1], r[2][1]], &l) + p.y,
+        dot3(&[r[0][2], r[1][2], r[2][2]], &l) + p.z,
+    ];
+    // A = R I_c, row i: a_i = (R_i0, R_i1, R_i2) · I_c
+    let row = |i: usize| {
+        let ri = [r[0][i], r[1][i], r[2][i]];
+        [
+            dot3(&ri, &[ixx, ixy, ixz]),
+            dot3(&ri, &[ixy, iyy, iyz]),
+            dot3(&ri, &[ixz, iyz, izz]),
+        ]
+    };
+    let (a0, a1, a2) = (row(0), row(1), row(2));
+    // (A Rᵀ)_ij = a_i · (row j of R)
+    let e = |a: &[f64; 3], j: usize| dot3(a, &[r[0][j], r[1][j], r[2][j]]);
+    let h = [m * c[0], m * c[1], m * c[2]];
+    let cc = dot3(&h, &c);
+    [
+        m,
+        h[0],
+        h[1],
+        h[2],
+        e(&a0, 0) + cc - h[0] * c[0],
+        e(&a1, 1) + cc - h[1] * c[1],
+        e(&a2, 2) + cc - h[2] * c[2],
+        e(&a0, 1) - h[0] * c[1],
+        e(&a0, 2) - h[0] * c[2],
+        e(&a1, 2) - h[1] * c[2],
+    ]
+}
+
+/// [`placed10`] with the rotation `R I_c Rᵀ` in 28 products instead of the 45 of
+/// `(R I_c) Rᵀ`. With `d = I_zz`, `I_c − d 1 = [[a, b, e], [b, c, f], [e, f, 0]]` and the
 /// columns `r_0, r_1, r_2` of `R`,
 ///
 /// ```text
@@ -61,7 +113,7 @@ pub(crate) fn body10(i: &SpatialInertia) -> [f64; 10] {
 /// `G_00` from the trace, `a + c`. Then `I_o = R I_c Rᵀ + (h·c) 1 − h cᵀ`, `h = m c`,
 /// `c = R l + p` (the parallel-axis theorem, Featherstone 2008, §2.13).
 #[inline(always)]
-pub(crate) fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+fn placed10_split(k: &[f64; 10], x: &Transform) -> [f64; 10] {
     let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
     let [r0, r1, r2]: [[f64; 3]; 3] = x.rotation.into(); // the columns
     let p = &x.translation;
@@ -136,9 +188,14 @@ mod tests {
                     rotation_about_axis(&axis, angle),
                     Vector3::new(0.3, -1.1, 0.4 * n as f64),
                 );
-                let (got, want) = (placed10(&body10(&i), &x), WorldInertia::placed(&i, &x));
-                for (a, b) in got.iter().zip(want.packed()) {
-                    assert!((a - b).abs() < 1e-14, "{got:?} vs {:?}", want.packed());
+                let want = WorldInertia::placed(&i, &x).packed();
+                for got in [
+                    placed10_split(&body10(&i), &x),
+                    placed10_direct(&body10(&i), &x),
+                ] {
+                    for (a, b) in got.iter().zip(want) {
+                        assert!((a - b).abs() < 1e-14, "{got:?} vs {want:?}");
+                    }
                 }
             }
         }

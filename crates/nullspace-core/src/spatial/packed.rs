@@ -45,9 +45,21 @@ pub(crate) fn body10(i: &SpatialInertia) -> [f64; 10] {
 }
 
 /// [`super::WorldInertia::placed`] in scalars: `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` with
-/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`.
+/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`: [`placed10_direct`] on an
+/// AVX build (its 45 products vectorize, fewer instructions there), [`placed10_split`] (28
+/// products) otherwise.
 #[inline(always)]
 pub(crate) fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    if cfg!(target_feature = "avx") {
+        placed10_direct(k, x)
+    } else {
+        placed10_split(k, x)
+    }
+}
+
+/// [`placed10`] with `R I_c Rᵀ` as `(R I_c) Rᵀ`, 45 products that AVX runs four wide.
+#[inline(always)]
+fn placed10_direct(k: &[f64; 10], x: &Transform) -> [f64; 10] {
     let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
     let r: [[f64; 3]; 3] = x.rotation.into(); // r[col][row]
     let p = &x.translation;
@@ -85,6 +97,61 @@ pub(crate) fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
     ]
 }
 
+/// [`placed10`] with the rotation `R I_c Rᵀ` in 28 products instead of the 45 of
+/// `(R I_c) Rᵀ`. With `d = I_zz`, `I_c − d 1 = [[a, b, e], [b, c, f], [e, f, 0]]` and the
+/// columns `r_0, r_1, r_2` of `R`,
+///
+/// ```text
+/// R (I_c − d 1) Rᵀ = G − [k]×,   G = u r_0ᵀ + w r_1ᵀ,   u = a r_0 + b r_1 + 2e r_2,
+///                                                    w = b r_0 + c r_1 + 2f r_2,
+///                                                    k = f r_0 − e r_1
+/// ```
+///
+/// (`G − R (I_c − d 1) Rᵀ = e (r_2 r_0ᵀ − r_0 r_2ᵀ) + f (r_2 r_1ᵀ − r_1 r_2ᵀ)`, and
+/// `x yᵀ − y xᵀ = [y × x]×` with `r_0 × r_2 = −r_1`, `r_1 × r_2 = r_0`). Only rows 1 and 2 of
+/// `u`, `w` are needed: the lower triangle of `G` below the diagonal, `G_11`, `G_22`, and
+/// `G_00` from the trace, `a + c`. Then `I_o = R I_c Rᵀ + (h·c) 1 − h cᵀ`, `h = m c`,
+/// `c = R l + p` (the parallel-axis theorem, Featherstone 2008, §2.13).
+#[inline(always)]
+fn placed10_split(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    let [m, lx, ly, lz, ixx, iyy, izz, ixy, ixz, iyz] = *k;
+    let [r0, r1, r2]: [[f64; 3]; 3] = x.rotation.into(); // the columns
+    let p = &x.translation;
+    let c = [
+        fma(r0[0], lx, fma(r1[0], ly, r2[0] * lz)) + p.x,
+        fma(r0[1], lx, fma(r1[1], ly, r2[1] * lz)) + p.y,
+        fma(r0[2], lx, fma(r1[2], ly, r2[2] * lz)) + p.z,
+    ];
+    let (a, cy, e2, f2) = (ixx - izz, iyy - izz, ixz + ixz, iyz + iyz);
+    let u1 = fma(a, r0[1], fma(ixy, r1[1], e2 * r2[1]));
+    let u2 = fma(a, r0[2], fma(ixy, r1[2], e2 * r2[2]));
+    let w1 = fma(ixy, r0[1], fma(cy, r1[1], f2 * r2[1]));
+    let w2 = fma(ixy, r0[2], fma(cy, r1[2], f2 * r2[2]));
+    let k0 = fma(iyz, r0[0], -ixz * r1[0]);
+    let k1 = fma(iyz, r0[1], -ixz * r1[1]);
+    let k2 = fma(iyz, r0[2], -ixz * r1[2]);
+    let g11 = fma(u1, r0[1], w1 * r1[1]);
+    let g22 = fma(u2, r0[2], w2 * r1[2]);
+    let s10 = fma(u1, r0[0], w1 * r1[0]) - k2;
+    let s20 = fma(u2, r0[0], w2 * r1[0]) + k1;
+    let s21 = fma(u2, r0[1], w2 * r1[1]) - k0;
+    let s00 = (a + cy) - g11 - g22;
+    let h = [m * c[0], m * c[1], m * c[2]];
+    let cc = fma(h[0], c[0], fma(h[1], c[1], h[2] * c[2])) + izz;
+    [
+        m,
+        h[0],
+        h[1],
+        h[2],
+        s00 + cc - h[0] * c[0],
+        g11 + cc - h[1] * c[1],
+        g22 + cc - h[2] * c[2],
+        s10 - h[0] * c[1],
+        s20 - h[0] * c[2],
+        s21 - h[1] * c[2],
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,6 +176,28 @@ mod tests {
         let want = w.packed();
         for (a, b) in p.iter().zip(want) {
             assert!((a - b).abs() < 1e-14, "{p:?} vs {want:?}");
+        }
+        // the 28-product rotation on other axes and angles (the identity included)
+        for (n, axis) in [[0.0, 0.0, 1.0], [-0.3, 0.9, 0.2], [1.0, 0.0, 0.0]]
+            .iter()
+            .enumerate()
+        {
+            for angle in [0.0, 0.7, -2.9, 3.1] {
+                let axis = Vector3::from(*axis).normalize();
+                let x = Transform::new(
+                    rotation_about_axis(&axis, angle),
+                    Vector3::new(0.3, -1.1, 0.4 * n as f64),
+                );
+                let want = WorldInertia::placed(&i, &x).packed();
+                for got in [
+                    placed10_split(&body10(&i), &x),
+                    placed10_direct(&body10(&i), &x),
+                ] {
+                    for (a, b) in got.iter().zip(want) {
+                        assert!((a - b).abs() < 1e-14, "{got:?} vs {want:?}");
+                    }
+                }
+            }
         }
         let m = Motion::new(Vector3::new(0.2, -0.4, 1.0), Vector3::new(-0.7, 0.1, 0.3));
         let f = w.apply(&m).to6();

@@ -127,6 +127,116 @@ fn pivot(
     Ok((ub, 1.0 / d))
 }
 
+/// The step every 1-DoF backward kernel starts with, for body `b` (motion subspace `sb`):
+/// `U_b`, `D_b⁻¹` ([`pivot`]), stored in `u`, `d_inv`. Returns them.
+#[inline(always)]
+fn pivot_store(
+    model: &Model,
+    b: usize,
+    sb: &crate::spatial::Motion,
+    aba: &mut AbaWork,
+) -> Result<([f64; 6], f64)> {
+    let (ub, di) = pivot(model, b, sb, &aba.articulated[b])?;
+    aba.u[b] = ub;
+    aba.d_inv[b] = di;
+    Ok((six_f(&ub), di))
+}
+
+/// `I^A_p += I^A_b − U_b U_bᵀ / D_b` off the root (`p > 0`), after [`pivot_store`].
+#[inline(always)]
+fn update_parent(
+    articulated: &mut [nalgebra::Matrix6<f64>],
+    b: usize,
+    p: usize,
+    u6: &[f64; 6],
+    di: f64,
+) {
+    if p > 0 {
+        let mut ia = articulated[b];
+        rank_one_down(&mut ia, u6, di);
+        articulated[p] += ia;
+    }
+}
+
+/// What the 1-DoF kernels of the rows layout ([`scalar_backward`], [`scalar_forward`]) and
+/// of the per-column layout ([`col_backward`], [`col_forward`]) share for body `b`: they
+/// differ only in how the bias forces / accelerations `buf` are indexed.
+struct OneDof<'a> {
+    /// The velocity column of the joint.
+    i: usize,
+    /// The end of the columns the pass runs over (backward: the subtree, forward: the root
+    /// subtree).
+    end: usize,
+    /// The parent body.
+    p: usize,
+    s6: [f64; 6],
+    u6: [f64; 6],
+    di: f64,
+    /// Row `i` of `B⁻¹`: backward, columns `i + 1..end`; forward, all `n` columns.
+    row: &'a mut [f64],
+    /// `minv_rows`.
+    buf: &'a mut [f64],
+}
+
+/// The set-up of a 1-DoF backward step (both layouts): [`pivot_and_update`], then row `i` of
+/// `B⁻¹` gets `D_b⁻¹` on the diagonal and zeros from the end of the subtree to the end of
+/// the root subtree (the forward pass subtracts from these).
+#[inline(always)]
+fn backward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> Result<OneDof<'a>> {
+    let n = model.nv();
+    let joint = &model.joints[b - 1];
+    let i = joint.idx_v;
+    let (end, re) = (ws.dof_end[b], ws.root_dof_end[b]);
+    let sb = ws.s[i];
+    let (u6, di) = pivot_store(model, b, &sb, &mut ws.aba)?;
+    let row = ws
+        .minverse
+        .as_mut_slice()
+        .get_mut(i * n..(i + 1) * n)
+        .unwrap_or_default();
+    if let Some(e) = row.get_mut(i) {
+        *e = di;
+    }
+    if let Some(z) = row.get_mut(end..re) {
+        z.iter_mut().for_each(|e| *e = 0.0);
+    }
+    let row = row.get_mut(i + 1..end).unwrap_or_default();
+    update_parent(&mut ws.aba.articulated, b, joint.parent, &u6, di);
+    Ok(OneDof {
+        i,
+        end,
+        p: joint.parent,
+        s6: six(&sb),
+        u6,
+        di,
+        row,
+        buf: &mut ws.minv.minv_rows,
+    })
+}
+
+/// The set-up of a 1-DoF forward step (both layouts): `S_b`, `U_b`, `D_b⁻¹` and the whole
+/// row `i` of `B⁻¹`, over the root subtree of `b`.
+#[inline(always)]
+fn forward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> OneDof<'a> {
+    let n = model.nv();
+    let joint = &model.joints[b - 1];
+    let i = joint.idx_v;
+    OneDof {
+        i,
+        end: ws.root_dof_end[b],
+        p: joint.parent,
+        s6: six(&ws.s[i]),
+        u6: six_f(&ws.aba.u[b]),
+        di: ws.aba.d_inv[b],
+        row: ws
+            .minverse
+            .as_mut_slice()
+            .get_mut(i * n..(i + 1) * n)
+            .unwrap_or_default(),
+        buf: &mut ws.minv.minv_rows,
+    }
+}
+
 /// The recursive algorithm on a model of 1-DoF joints (identity map): fills the upper
 /// triangle of `minverse` (column-major `d[k·n + i]` is row i, column k), with the bias forces
 /// and accelerations of each body as one [`Force`] per column (`minv_cols`); on these models
@@ -168,24 +278,16 @@ fn euclidean_backward(
     let Workspace {
         minv: MinvWork { minv_cols, .. },
         s,
-        aba:
-            AbaWork {
-                articulated,
-                u,
-                d_inv,
-                ..
-            },
+        aba,
         minverse,
         root_dof_end,
         ..
     } = ws;
     let n = model.nv();
     let m = minverse.as_mut_slice();
-    let joint = &model.joints[b - 1];
     let sb = s[i];
-    let (ub, di) = pivot(model, b, &sb, &articulated[b])?;
-    u[b] = ub;
-    d_inv[b] = di;
+    let (u6, di) = pivot_store(model, b, &sb, aba)?;
+    let ub = aba.u[b];
     m[i * n + i] = di;
     for k in i + 1..end {
         m[k * n + i] = -sb.dot(&minv_cols[b * n + k]) * di;
@@ -194,12 +296,9 @@ fn euclidean_backward(
     for k in end..root_dof_end[b] {
         m[k * n + i] = 0.0;
     }
-    let p = joint.parent;
+    let p = model.joints[b - 1].parent;
+    update_parent(&mut aba.articulated, b, p, &u6, di);
     if p > 0 {
-        let mut ia = articulated[b];
-        let u6: [f64; 6] = ub.to6().into();
-        rank_one_down(&mut ia, &u6, di);
-        articulated[p] += ia;
         for k in i..end {
             let mk = m[k * n + i];
             let add = minv_cols[b * n + k].add_scaled(&ub, mk);
@@ -553,44 +652,15 @@ fn forward_cols(
 #[inline(always)]
 fn scalar_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
-    let Workspace {
-        s,
-        aba:
-            AbaWork {
-                articulated,
-                u,
-                d_inv,
-                ..
-            },
-        minv: MinvWork { minv_rows, .. },
-        minverse,
-        dof_end,
-        root_dof_end,
-        ..
-    } = ws;
-    let joint = &model.joints[b - 1];
-    let i = joint.idx_v;
-    let (end, re) = (dof_end[b], root_dof_end[b]);
-    let sb = s[i];
-    let (ub, di) = pivot(model, b, &sb, &articulated[b])?;
-    u[b] = ub;
-    d_inv[b] = di;
-    let (s6, u6) = (six(&sb), six_f(&ub));
-    let row = &mut minverse.as_mut_slice()[i * n..(i + 1) * n];
-    row[i] = di;
-    // zero up to the end of the root subtree: the forward pass subtracts from these
-    row[end..re].iter_mut().for_each(|e| *e = 0.0);
-    let row = &mut row[i + 1..end];
-    let p = joint.parent;
-    let (pb, pp) = body_and_parent(minv_rows, n, b, p);
+    let t = backward_prologue(model, ws, b)?;
+    let (i, end, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
+    let (row, buf) = (t.row, t.buf);
+    let (pb, pp) = body_and_parent(buf, n, b, p);
     let [p0, p1, p2, p3, p4, p5] = rows6(pb, n, i + 1, end);
     if p == 0 {
         backward_root_cols(&s6, di, row, p0, p1, p2, p3, p4, p5);
         return Ok(());
     }
-    let mut ia = articulated[b];
-    rank_one_down(&mut ia, &u6, di);
-    articulated[p] += ia;
     let mut q = rows6_mut(pp, n, i, end);
     // column i: P_b is zero there (no child has it)
     for (r, qr) in q.iter_mut().enumerate() {
@@ -619,32 +689,21 @@ fn scalar_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
 #[inline(always)]
 fn scalar_forward(model: &Model, ws: &mut Workspace, b: usize) {
     let n = model.nv();
-    let Workspace {
-        s,
-        aba: AbaWork { u, d_inv, .. },
-        minv: MinvWork { minv_rows, .. },
-        minverse,
-        root_dof_end,
-        ..
-    } = ws;
-    let joint = &model.joints[b - 1];
-    let i = joint.idx_v;
-    let re = root_dof_end[b];
-    let s6 = six(&s[i]);
-    let row = &mut minverse.as_mut_slice()[i * n..(i + 1) * n];
-    let p = joint.parent;
-    let (ab, ap) = body_and_parent(minv_rows, n, b, p);
+    let t = forward_prologue(model, ws, b);
+    let (i, re, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
+    let (row, buf) = (t.row, t.buf);
+    let (ab, ap) = body_and_parent(buf, n, b, p);
     if p == 0 {
         let [a0, a1, a2, a3, a4, a5] = rows6_mut(ab, n, i + 1, re);
-        forward_root_cols(&s6, &row[i + 1..re], a0, a1, a2, a3, a4, a5);
+        let row = row.get(i + 1..re).unwrap_or_default();
+        forward_root_cols(&s6, row, a0, a1, a2, a3, a4, a5);
         return;
     }
-    let u6 = six_f(&u[b]);
     // column i too: A_b there is never read, and one loop is cheaper than two
     let [a0, a1, a2, a3, a4, a5] = rows6_mut(ab, n, i, re);
     forward_cols(
-        (&s6, &u6, d_inv[b]),
-        &mut row[i..re],
+        (&s6, &u6, di),
+        row.get_mut(i..re).unwrap_or_default(),
         rows6(ap, n, i, re),
         a0,
         a1,
@@ -980,59 +1039,57 @@ type Gains6 = ([[f64; 6]; 6], [[f64; 6]; 6]);
 /// in place. When a pivot of `I^A` fails, the general block form runs instead (with the
 /// root's forward step here).
 fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
-    let Some((ng, ny)) = free_root_block(model, ws, b) else {
+    let n = model.nv();
+    let Some((g, rows, buf, (lo, end))) = free_root_setup(model, ws, b) else {
         block_backward::<6>(model, ws, b)?;
         block_forward::<6>(model, ws, b);
         return Ok(());
     };
+    let pb = buf.get_mut(6 * b * n..6 * (b + 1) * n).unwrap_or_default();
+    free_root_cols(&g, rows, rows6_mut(pb, n, lo, end));
+    Ok(())
+}
+
+/// [`free_root_block`] (`None` when it fails) and what the columns of both layouts then
+/// need: the gains, rows `c0..c0 + 6` of `B⁻¹` over the columns past the own block
+/// (`c0 + 6..end`), `minv_rows` and `(c0 + 6, end)`.
+#[inline(always)]
+fn free_root_setup<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> Option<FreeRootCols<'a>> {
+    let gains = free_root_block(model, ws, b)?;
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let end = ws.dof_end[b];
     let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
-    let pb = ws
-        .minv
-        .minv_rows
-        .get_mut(6 * b * n..6 * (b + 1) * n)
-        .unwrap_or_default();
-    let p = rows6_mut(pb, n, c0 + 6, end);
-    free_root_cols(&ng, &ny, rows, p);
-    Ok(())
+    Some((gains, rows, &mut ws.minv.minv_rows, (c0 + 6, end)))
 }
 
-/// The columns of [`free_root_backward`] with `ng = −G`, `ny = −Y`: `M_k = ng P_k` into
-/// `rows`, `A_k = ny P_k` over `P_k` in `p` (each row its own slice, as for the 1-DoF
-/// kernels).
+/// What [`free_root_setup`] returns.
+type FreeRootCols<'a> = (Gains6, [&'a mut [f64]; 6], &'a mut [f64], (usize, usize));
+
+/// `g x` for a 6×6 gain of the free-flyer root (rows of `g`, in the order of [`dot6`]).
+#[inline(always)]
+fn mul6(g: &[[f64; 6]; 6], x: &[f64; 6]) -> [f64; 6] {
+    let d = |r: usize| dot6(&g[r], x);
+    [d(0), d(1), d(2), d(3), d(4), d(5)]
+}
+
+/// The columns of [`free_root_backward`], gains `(g, y) = (−G, −Y)`: `M_k = g P_k` into `m`,
+/// `A_k = y P_k` over `P_k` in `p` (each row its own slice, as for the 1-DoF kernels).
 #[inline(never)]
 fn free_root_cols(
-    g: &[[f64; 6]; 6],
-    y: &[[f64; 6]; 6],
+    (g, y): &Gains6,
     [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
     [p0, p1, p2, p3, p4, p5]: [&mut [f64]; 6],
 ) {
     let len = m0.len();
-    let (m1, m2, m3, m4, m5) = (
-        &mut m1[..len],
-        &mut m2[..len],
-        &mut m3[..len],
-        &mut m4[..len],
-        &mut m5[..len],
-    );
+    let (m1, m2, m3) = (&mut m1[..len], &mut m2[..len], &mut m3[..len]);
+    let (m4, m5) = (&mut m4[..len], &mut m5[..len]);
     let (p0, p1, p2) = (&mut p0[..len], &mut p1[..len], &mut p2[..len]);
     let (p3, p4, p5) = (&mut p3[..len], &mut p4[..len], &mut p5[..len]);
     for k in 0..len {
         let x = [p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]];
-        m0[k] = dot6(&g[0], &x);
-        m1[k] = dot6(&g[1], &x);
-        m2[k] = dot6(&g[2], &x);
-        m3[k] = dot6(&g[3], &x);
-        m4[k] = dot6(&g[4], &x);
-        m5[k] = dot6(&g[5], &x);
-        p0[k] = dot6(&y[0], &x);
-        p1[k] = dot6(&y[1], &x);
-        p2[k] = dot6(&y[2], &x);
-        p3[k] = dot6(&y[3], &x);
-        p4[k] = dot6(&y[4], &x);
-        p5[k] = dot6(&y[5], &x);
+        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = mul6(g, &x);
+        [p0[k], p1[k], p2[k], p3[k], p4[k], p5[k]] = mul6(y, &x);
     }
 }
 
@@ -1063,19 +1120,14 @@ fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
             col_backward(model, ws, b)?;
             continue;
         }
-        let Some((ng, ny)) = free_root_block(model, ws, b) else {
+        let n = model.nv();
+        let Some((g, rows, buf, (lo, end))) = free_root_setup(model, ws, b) else {
             return Ok(false);
         };
-        let n = model.nv();
-        let c0 = model.joints[b - 1].idx_v;
-        let end = ws.dof_end[b];
-        let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
-        let pb = ws
-            .minv
-            .minv_rows
-            .get_mut(6 * (b * n + c0 + 6)..6 * (b * n + end))
+        let pb = buf
+            .get_mut(6 * (b * n + lo)..6 * (b * n + end))
             .unwrap_or_default();
-        free_root_cols6(&ng, &ny, rows, pb);
+        free_root_cols6(&g, rows, pb);
     }
     for b in 1..nb {
         if !free_root(&model.joints[b - 1]) {
@@ -1101,12 +1153,7 @@ fn set6(x: &mut [f64], v: [f64; 6]) {
 
 /// [`free_root_cols`] on the per-column layout (six numbers per column in `p`).
 #[inline(never)]
-fn free_root_cols6(
-    g: &[[f64; 6]; 6],
-    y: &[[f64; 6]; 6],
-    [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
-    p: &mut [f64],
-) {
+fn free_root_cols6((g, y): &Gains6, [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6], p: &mut [f64]) {
     let len = p.len() / 6;
     let (m0, m1, m2) = (&mut m0[..len], &mut m1[..len], &mut m2[..len]);
     let (m3, m4, m5) = (&mut m3[..len], &mut m4[..len], &mut m5[..len]);
@@ -1114,14 +1161,8 @@ fn free_root_cols6(
         let Ok(pk) = <&mut [f64; 6]>::try_from(pk) else {
             continue;
         };
-        let x = *pk;
-        m0[k] = dot6(&g[0], &x);
-        m1[k] = dot6(&g[1], &x);
-        m2[k] = dot6(&g[2], &x);
-        m3[k] = dot6(&g[3], &x);
-        m4[k] = dot6(&g[4], &x);
-        m5[k] = dot6(&g[5], &x);
-        *pk = std::array::from_fn(|r| dot6(&y[r], &x));
+        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = mul6(g, pk);
+        *pk = mul6(y, pk);
     }
 }
 
@@ -1129,68 +1170,20 @@ fn free_root_cols6(
 #[inline(always)]
 fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
-    let Workspace {
-        s,
-        aba:
-            AbaWork {
-                articulated,
-                u,
-                d_inv,
-                ..
-            },
-        minv: MinvWork { minv_rows, .. },
-        minverse,
-        dof_end,
-        root_dof_end,
-        ..
-    } = ws;
-    let joint = &model.joints[b - 1];
-    let i = joint.idx_v;
-    let (end, re) = (dof_end[b], root_dof_end[b]);
-    let sb = s[i];
-    let (ub, di) = pivot(model, b, &sb, &articulated[b])?;
-    u[b] = ub;
-    d_inv[b] = di;
-    let (s6, u6) = (six(&sb), six_f(&ub));
-    let row = minverse
-        .as_mut_slice()
-        .get_mut(i * n..(i + 1) * n)
-        .unwrap_or_default();
-    if let Some(e) = row.get_mut(i) {
-        *e = di;
-    }
-    // zero up to the end of the root subtree: the forward pass subtracts from these
-    if let Some(z) = row.get_mut(end..re) {
-        z.iter_mut().for_each(|e| *e = 0.0);
-    }
-    let row = row.get_mut(i + 1..end).unwrap_or_default();
-    let at = (6 * b * n).min(minv_rows.len());
-    let (lo, hi) = minv_rows.split_at_mut(at);
+    let t = backward_prologue(model, ws, b)?;
+    let (i, end, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
+    let (row, buf) = (t.row, t.buf);
+    let at = (6 * b * n).min(buf.len());
+    let (lo, hi) = buf.split_at_mut(at);
     let pb = hi.get(6 * (i + 1)..6 * end).unwrap_or_default();
-    let p = joint.parent;
     if p == 0 {
-        for (m, x) in row.iter_mut().zip(pb.chunks_exact(6)) {
-            *m = -dot6(&s6, &six_of(x)) * di;
-        }
+        col_backward_root(&s6, di, row, pb);
         return Ok(());
     }
-    let mut ia = articulated[b];
-    rank_one_down(&mut ia, &u6, di);
-    articulated[p] += ia;
     let pp = lo
         .get_mut(6 * (p * n + i)..6 * (p * n + end))
         .unwrap_or_default();
-    let mut pp = pp.chunks_exact_mut(6);
-    // column i: P_b is zero there (no child has it)
-    if let Some(first) = pp.next() {
-        set6(first, u6.map(|x| x * di));
-    }
-    for ((m, x), q) in row.iter_mut().zip(pb.chunks_exact(6)).zip(pp) {
-        let x = six_of(x);
-        let mk = -dot6(&s6, &x) * di;
-        *m = mk;
-        set6(q, std::array::from_fn(|r| x[r] + u6[r] * mk));
-    }
+    col_backward_cols((&s6, &u6, di), row, pb, pp);
     Ok(())
 }
 
@@ -1198,47 +1191,86 @@ fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
 #[inline(always)]
 fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
     let n = model.nv();
-    let Workspace {
-        s,
-        aba: AbaWork { u, d_inv, .. },
-        minv: MinvWork { minv_rows, .. },
-        minverse,
-        root_dof_end,
-        ..
-    } = ws;
-    let joint = &model.joints[b - 1];
-    let i = joint.idx_v;
-    let re = root_dof_end[b];
-    let s6 = six(&s[i]);
-    let row = minverse
-        .as_mut_slice()
-        .get_mut(i * n..(i + 1) * n)
-        .unwrap_or_default();
-    let at = (6 * b * n).min(minv_rows.len());
-    let (lo, hi) = minv_rows.split_at_mut(at);
-    let p = joint.parent;
+    let t = forward_prologue(model, ws, b);
+    let (i, re, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
+    let (row, buf) = (t.row, t.buf);
+    let at = (6 * b * n).min(buf.len());
+    let (lo, hi) = buf.split_at_mut(at);
     if p == 0 {
         let ab = hi.get_mut(6 * (i + 1)..6 * re).unwrap_or_default();
-        let row = row.get(i + 1..re).unwrap_or_default();
-        for (a, &m) in ab.chunks_exact_mut(6).zip(row) {
-            set6(a, s6.map(|x| x * m));
-        }
+        col_forward_root(&s6, row.get(i + 1..re).unwrap_or_default(), ab);
         return;
     }
-    let (u6, di) = (six_f(&u[b]), d_inv[b]);
     // column i too: A_b there is never read, and one loop is cheaper than two
     let ab = hi.get_mut(6 * i..6 * re).unwrap_or_default();
     let ap = lo
         .get(6 * (p * n + i)..6 * (p * n + re))
         .unwrap_or_default();
-    let row = row.get_mut(i..re).unwrap_or_default();
+    col_forward_cols(
+        (&s6, &u6, di),
+        row.get_mut(i..re).unwrap_or_default(),
+        ab,
+        ap,
+    );
+}
+
+// The column loops of the per-column layout. The long one, [`col_forward_cols`], is its own
+// function with each slice its own argument, so that the compiler knows they do not overlap
+// (inlined, it pays run-time overlap checks of ~400 instructions a body); the others are
+// short on these models and inlined.
+
+/// [`backward_root_cols`] on the per-column layout (six numbers per column in `pb`).
+#[inline(always)]
+fn col_backward_root(s6: &[f64; 6], di: f64, row: &mut [f64], pb: &[f64]) {
+    for (m, x) in row.iter_mut().zip(pb.chunks_exact(6)) {
+        *m = -dot6(s6, &six_of(x)) * di;
+    }
+}
+
+/// [`backward_cols`] on the per-column layout: `pp` from the parent's column `i` (where
+/// `P_b` is zero: no child has it), `pb` and `row` from column `i + 1`.
+#[inline(always)]
+fn col_backward_cols(
+    (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    pb: &[f64],
+    pp: &mut [f64],
+) {
+    let mut pp = pp.chunks_exact_mut(6);
+    if let Some(first) = pp.next() {
+        set6(first, u6.map(|x| x * di));
+    }
+    for ((m, x), q) in row.iter_mut().zip(pb.chunks_exact(6)).zip(pp) {
+        let x = six_of(x);
+        let mk = -dot6(s6, &x) * di;
+        *m = mk;
+        set6(q, std::array::from_fn(|r| x[r] + u6[r] * mk));
+    }
+}
+
+/// [`forward_root_cols`] on the per-column layout.
+#[inline(always)]
+fn col_forward_root(s6: &[f64; 6], row: &[f64], ab: &mut [f64]) {
+    for (a, &m) in ab.chunks_exact_mut(6).zip(row) {
+        set6(a, s6.map(|x| x * m));
+    }
+}
+
+/// [`forward_cols`] on the per-column layout.
+#[inline(never)]
+fn col_forward_cols(
+    (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    ab: &mut [f64],
+    ap: &[f64],
+) {
     for ((m, a), x) in row
         .iter_mut()
         .zip(ab.chunks_exact_mut(6))
         .zip(ap.chunks_exact(6))
     {
         let x = six_of(x);
-        let mk = *m - dot6(&u6, &x) * di;
+        let mk = *m - dot6(u6, &x) * di;
         *m = mk;
         set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
     }

@@ -1206,13 +1206,19 @@ fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
     let ap = lo
         .get(6 * (p * n + i)..6 * (p * n + re))
         .unwrap_or_default();
-    col_forward_cols(
-        (&s6, &u6, di),
-        row.get_mut(i..re).unwrap_or_default(),
-        ab,
-        ap,
-    );
+    let (k, row) = ((&s6, &u6, di), row.get_mut(i..re).unwrap_or_default());
+    // a short loop inlined (the overlap checks are skipped below the vector width), a long
+    // one out of line
+    if re - i <= SHORT_LOOP {
+        forward_cols_loop(k, row, ab, ap);
+    } else {
+        col_forward_cols(k, row, ab, ap);
+    }
 }
+
+/// Columns up to which [`col_forward`] inlines its loop rather than calling
+/// [`col_forward_cols`].
+const SHORT_LOOP: usize = 8;
 
 // The column loops of the per-column layout. The long one, [`col_forward_cols`], is its own
 // function with each slice its own argument, so that the compiler knows they do not overlap
@@ -1258,7 +1264,13 @@ fn col_forward_root(s6: &[f64; 6], row: &[f64], ab: &mut [f64]) {
 
 /// [`forward_cols`] on the per-column layout.
 #[inline(never)]
-fn col_forward_cols(
+fn col_forward_cols(k: (&[f64; 6], &[f64; 6], f64), row: &mut [f64], ab: &mut [f64], ap: &[f64]) {
+    forward_cols_loop(k, row, ab, ap);
+}
+
+/// The loop of [`col_forward_cols`].
+#[inline(always)]
+fn forward_cols_loop(
     (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
     row: &mut [f64],
     ab: &mut [f64],

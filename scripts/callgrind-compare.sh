@@ -12,7 +12,8 @@
 #                                     [-o OURS_BINARY]
 #   -n N   calls (default 200)
 #   -k     kernels (default: fk,fk_frames,jacobians,frame_jacobian,rnea,crba,nle,gravity,aba,
-#          minv,coriolis_matrix,constrained_fd_full)
+#          minv,coriolis_matrix,constrained_fd_full); OURS=PINOCCHIOS pairs two names, e.g.
+#          constrained_fd_full=constraint_dynamics,constrained_fd_full=pv
 #   -m     models (default: panda ur5 xarm7 talos_reduced g1_hands)
 #   -b     build pair: portable (driver generic vs our default build; the default) or native
 #          (driver -march=native vs target/native)
@@ -27,7 +28,7 @@ models="panda ur5 xarm7 talos_reduced g1_hands"
 while getopts "n:k:m:b:o:" o; do
   case $o in
     n) n=$OPTARG ;; k) kernels=$OPTARG ;; m) models=$OPTARG ;; b) build=$OPTARG ;; o) ours=$OPTARG ;;
-    *) sed -n 2,21p "$0"; exit 2 ;;
+    *) sed -n 2,22p "$0"; exit 2 ;;
   esac
 done
 command -v valgrind > /dev/null || { echo "valgrind not found" >&2; exit 2; }
@@ -68,8 +69,10 @@ for e in "${SELECTED[@]}"; do
   args=(--frame "$frame" --root "$rootj" --samples 64)
   [ -n "$lock" ] && args+=(--lock "$lock")
   for k in ${kernels//,/ }; do
-    p=$(per_call "$pin" --urdf "$urdf" "${args[@]}" --only "$k" --calls)
-    q=$(per_call "$ours" bench "$urdf" "${args[@]}" --only "$k" --calls)
+    ok=${k%%=*} pk=${k#*=}
+    p=$(per_call "$pin" --urdf "$urdf" "${args[@]}" --only "$pk" --calls)
+    q=$(per_call "$ours" bench "$urdf" "${args[@]}" --only "$ok" --calls)
+    [ "$ok" = "$pk" ] || k="$ok (vs $pk)"
     r=""
     [ -n "$p" ] && [ -n "$q" ] && [ "$p" -gt 0 ] && r=$(awk -v a="$q" -v b="$p" 'BEGIN { printf "**%.2f**", a / b }')
     echo "| $name | $k | ${p:-–} | ${q:-–} | $r |"

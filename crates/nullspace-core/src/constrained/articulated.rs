@@ -3,9 +3,10 @@
 //!
 //! The equations are in the [module docs](super), "Forward dynamics from the state".
 
-use super::{ConstrainedReport, ConstrainedSolver};
+use super::{ConstrainedReport, ConstrainedSolver, certified_cholesky};
 use crate::constraints::ConstraintSet;
 use crate::data::Data;
+use crate::dynamics::{back_substitute, forward_substitute};
 use crate::error::{NumericError, check_length};
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
@@ -186,12 +187,9 @@ impl ConstrainedSolver {
                 let mut y = [[0.0; 6]; M];
                 for (yr, f) in y.iter_mut().zip(&mut passed) {
                     for c in 0..k {
-                        let mut t = ws.s[c0 + c].dot(f);
-                        for (lc, yc) in chol[c][..c].iter().zip(&yr[..c]) {
-                            t -= lc * yc;
-                        }
-                        yr[c] = t / chol[c][c];
+                        yr[c] = ws.s[c0 + c].dot(f);
                     }
+                    forward_substitute(chol, &mut yr[..k]);
                     for (w, yc) in ws.aba.w[c0..c0 + k].iter().zip(&yr[..k]) {
                         *f = f.add_scaled(w, -yc);
                     }
@@ -214,25 +212,21 @@ impl ConstrainedSolver {
             }
         }
         // 4. λ = −S⁻¹ r: Cholesky when certified as in `invert_s`, else its decision
-        if let Some((l, linv, lower)) = small_cholesky(&s) {
-            for i in 0..M {
-                for j in 0..M {
-                    self.s_work[i * M + j] = l[i][j];
-                }
-            }
+        if let Some(lower) = certified_cholesky(&self.s, M, &mut self.s_work, &mut self.s_u) {
             self.report = ConstrainedReport {
                 rank: M,
                 rows: M,
                 sigma_min: lower,
                 inverse: super::SchurInverse::Cholesky,
             };
-            // S⁻¹ = L⁻ᵀ L⁻¹
+            // S⁻¹ = L⁻ᵀ L⁻¹, L⁻¹ in s_u (row-major)
+            let linv = &self.s_u;
             let mut y = [0.0; M];
             for i in 0..M {
-                y[i] = (0..=i).map(|k| linv[i][k] * r[k]).sum();
+                y[i] = (0..=i).map(|k| linv[i * M + k] * r[k]).sum();
             }
             for j in 0..M {
-                self.lam[j] = -(j..M).map(|i| linv[i][j] * y[i]).sum::<f64>();
+                self.lam[j] = -(j..M).map(|i| linv[i * M + j] * y[i]).sum::<f64>();
             }
         } else {
             self.invert_s()?;
@@ -263,14 +257,10 @@ impl ConstrainedSolver {
                 self.du[c0] = x;
                 f = f.add_scaled(&ws.aba.u[b], -x * ws.aba.d_inv[b]);
             } else {
-                let chol = &ws.aba.chol[b];
-                for c in 0..k {
-                    let mut t = ws.s[c0 + c].dot(&f);
-                    for (lc, yc) in chol[c][..c].iter().zip(&self.du[c0..c0 + c]) {
-                        t -= lc * yc;
-                    }
-                    self.du[c0 + c] = t / chol[c][c];
+                for c in c0..c0 + k {
+                    self.du[c] = ws.s[c].dot(&f);
                 }
+                forward_substitute(&ws.aba.chol[b], &mut self.du[c0..c0 + k]);
                 for (w, yc) in ws.aba.w[c0..c0 + k].iter().zip(&self.du[c0..c0 + k]) {
                     f = f.add_scaled(w, -yc);
                 }
@@ -302,13 +292,7 @@ impl ConstrainedSolver {
                 for (j, xj) in x[..k].iter_mut().enumerate() {
                     *xj = self.du[c0 + j] - dap.dot(&ws.aba.w[c0 + j]);
                 }
-                for j in (0..k).rev() {
-                    let mut t = x[j];
-                    for mm in j + 1..k {
-                        t -= chol[mm][j] * x[mm];
-                    }
-                    x[j] = t / chol[j][j];
-                }
+                back_substitute(chol, &mut x[..k]);
                 let mut da = dap;
                 for (j, xj) in x[..k].iter().enumerate() {
                     self.qdd[c0 + j] = ws.ddq[c0 + j] + xj;
@@ -318,51 +302,6 @@ impl ConstrainedSolver {
             }
         }
     }
-}
-
-/// The Cholesky factor `L` of a small S (`L Lᵀ = S`), `L⁻¹` and the certified bound
-/// `1/tr(S⁻¹) = 1/‖L⁻¹‖²_F ≤ σ_min(S)`, when S is positive definite and that bound is at
-/// least `1e-8 tr(S)` (the test of `ConstrainedSolver::invert_s`); `None` otherwise.
-#[allow(clippy::type_complexity)]
-fn small_cholesky<const M: usize>(
-    s: &[[f64; M]; M],
-) -> Option<([[f64; M]; M], [[f64; M]; M], f64)> {
-    let trace: f64 = (0..M).map(|i| s[i][i]).sum();
-    if !(trace > 0.0) {
-        return None;
-    }
-    let mut l = [[0.0; M]; M];
-    for i in 0..M {
-        for j in 0..=i {
-            let mut x = s[i][j];
-            for k in 0..j {
-                x -= l[i][k] * l[j][k];
-            }
-            if i == j {
-                if !(x > 0.0 && x.is_finite()) {
-                    return None;
-                }
-                l[i][i] = x.sqrt();
-            } else {
-                l[i][j] = x / l[j][j];
-            }
-        }
-    }
-    let mut linv = [[0.0; M]; M];
-    let mut tr_inv = 0.0;
-    for c in 0..M {
-        for i in c..M {
-            let mut x = if i == c { 1.0 } else { 0.0 };
-            for k in c..i {
-                x -= l[i][k] * linv[k][c];
-            }
-            let v = x / l[i][i];
-            linv[i][c] = v;
-            tr_inv += v * v;
-        }
-    }
-    let lower = 1.0 / tr_inv;
-    (lower >= 1e-8 * trace).then_some((l, linv, lower))
 }
 
 /// The rows of `set` when it is one point along at most three directions, at the placements

@@ -404,21 +404,15 @@ impl ConstrainedSolver {
             };
             return Ok(());
         }
-        self.s_work.copy_from_slice(&self.s);
-        let trace: f64 = (0..m).map(|i| self.s[i * m + i]).sum();
-        if trace > 0.0 && cholesky_in_place(&mut self.s_work, m) {
-            // ‖L⁻¹‖²_F (s_u as scratch)
-            let tr_inv = cholesky_inverse_trace(&self.s_work, m, &mut self.s_u);
-            let lower = 1.0 / tr_inv;
-            if lower >= 1e-8 * trace {
-                self.report = ConstrainedReport {
-                    rank: m,
-                    rows: m,
-                    sigma_min: lower,
-                    inverse: SchurInverse::Cholesky,
-                };
-                return Ok(());
-            }
+        // L⁻¹ into s_u (scratch)
+        if let Some(lower) = certified_cholesky(&self.s, m, &mut self.s_work, &mut self.s_u) {
+            self.report = ConstrainedReport {
+                rank: m,
+                rows: m,
+                sigma_min: lower,
+                inverse: SchurInverse::Cholesky,
+            };
+            return Ok(());
         }
         self.s_work.copy_from_slice(&self.s);
         jacobi_svd_rows(&mut self.s_work, m, m, &mut self.s_u, &mut self.s_sigma);
@@ -892,6 +886,23 @@ pub fn inverse_dynamics(
         lambda.iter().copied().collect(),
         res,
     ))
+}
+
+/// The Cholesky factor of S (m×m, row-major) into `l` and `L⁻¹` into `linv`, and the
+/// certified bound `1/tr(S⁻¹) = 1/‖L⁻¹‖²_F ≤ σ_min(S)`, when S is positive definite and that
+/// bound is at least `1e-8 tr(S)` (the test that decides between Cholesky and the SVD);
+/// `None` otherwise (`l`, `linv` then hold scratch).
+fn certified_cholesky(s: &[f64], m: usize, l: &mut [f64], linv: &mut [f64]) -> Option<f64> {
+    let (Some(s), Some(l)) = (s.get(..m * m), l.get_mut(..m * m)) else {
+        return None;
+    };
+    l.copy_from_slice(s);
+    let trace: f64 = (0..m).map(|i| s[i * m + i]).sum();
+    if !(trace > 0.0 && cholesky_in_place(l, m)) {
+        return None;
+    }
+    let lower = 1.0 / cholesky_inverse_trace(l, m, linv);
+    (lower >= 1e-8 * trace).then_some(lower)
 }
 
 #[cfg(test)]

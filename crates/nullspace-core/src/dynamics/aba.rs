@@ -288,11 +288,24 @@ pub(super) fn block_factor(
 
 /// `x ← L⁻ᵀ x` for the lower factor `l` of a `k × k` block (`k = x.len()`).
 #[inline(always)]
-pub(super) fn back_substitute(l: &[[f64; 6]; 6], x: &mut [f64]) {
+pub(crate) fn back_substitute(l: &[[f64; 6]; 6], x: &mut [f64]) {
     for j in (0..x.len()).rev() {
         let mut t = x[j];
         for m in j + 1..x.len() {
             t -= l[m][j] * x[m];
+        }
+        x[j] = t / l[j][j];
+    }
+}
+
+/// Solves `L y = x` in place for the joint block's factor `L` (the leading `x.len()` rows
+/// of `l`): `y_j = (x_j − Σ_{m<j} l_jm y_m) / l_jj`.
+#[inline(always)]
+pub(crate) fn forward_substitute(l: &[[f64; 6]; 6], x: &mut [f64]) {
+    for j in 0..x.len() {
+        let mut t = x[j];
+        for m in 0..j {
+            t -= l[j][m] * x[m];
         }
         x[j] = t / l[j][j];
     }

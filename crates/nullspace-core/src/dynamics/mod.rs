@@ -79,6 +79,7 @@ mod rnea;
 pub(crate) mod tree_factor;
 
 pub use aba::{aba, forward_dynamics_with_friction};
+pub(crate) use aba::{back_substitute, forward_substitute};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub(crate) use energy::potential_energy_at;

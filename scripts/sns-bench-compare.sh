@@ -21,7 +21,11 @@
 # and the table gains its time and ratio: native against sns_ik's `-O3 -march=native` is like
 # for like; the portable (SSE2) build is what a user installs. NATIVE=none skips it.
 #
-# Environment: NULLSPACE (default: target/release/nullspace), NATIVE, PYTHON (with numpy; default
+# With GENERIC, the harness's portable build of sns_ik (`./run.sh build generic` ->
+# build/generic/sns_bench: -O3, no -march), it is timed too, in the same rounds, and the table
+# gains the portable pair: our default (SSE2) build against sns_ik's default build.
+#
+# Environment: NULLSPACE (default: target/release/nullspace), NATIVE, GENERIC, PYTHON (with numpy; default
 # python3), N (instances per class, default 20), SEED (default 4242), ROUNDS (default 1),
 # BATCHES (default 5), BATCH_MS (default 5): the timing of both sides (sns_bench --batches /
 # --batch-ms, nullspace solve --batches / --batch-ms: the same method, 3 warm-up calls,
@@ -33,6 +37,7 @@ OUT="${2:-sns-bench-out}"
 NS="${NULLSPACE:-$HERE/../target/release/nullspace}"
 NATIVE="${NATIVE:-$HERE/../target/native/release/nullspace}"
 [ -x "$NATIVE" ] || NATIVE=none
+GENERIC="${GENERIC:-none}"
 PY="${PYTHON:-python3}"
 N="${N:-20}"; SEED="${SEED:-4242}"; ROUNDS="${ROUNDS:-1}"
 BATCHES="${BATCHES:-5}"; BATCH_MS="${BATCH_MS:-5}"
@@ -49,6 +54,10 @@ echo "# $(grep -c . "$OUT/problems.jsonl") problems in $OUT/problems.jsonl; $ROU
 for r in $(seq 1 "$ROUNDS"); do
   echo "# round $r: sns_ik" >&2
   "$BENCH" --in "$OUT/problems.jsonl" --out "$OUT/sns_ik.$r.jsonl" --no-warm --batches "$BATCHES" --batch-ms "$BATCH_MS"
+  if [ "$GENERIC" != none ]; then
+    echo "# round $r: sns_ik (generic build)" >&2
+    "$GENERIC" --in "$OUT/problems.jsonl" --out "$OUT/sns_ik_generic.$r.jsonl" --no-warm --batches "$BATCHES" --batch-ms "$BATCH_MS"
+  fi
   echo "# round $r: nullspace solve" >&2
   "$NS" solve --problems "$OUT/problems.jsonl" --time --batches "$BATCHES" --batch-ms "$BATCH_MS" > "$OUT/ours.$r.jsonl"
   if [ "$NATIVE" != none ]; then
@@ -56,16 +65,18 @@ for r in $(seq 1 "$ROUNDS"); do
     "$NATIVE" solve --problems "$OUT/problems.jsonl" --time --batches "$BATCHES" --batch-ms "$BATCH_MS" > "$OUT/native.$r.jsonl"
   fi
 done
-"$PY" - "$HERE" "$OUT" "$ROUNDS" "$NATIVE" <<'PYEOF'
+"$PY" - "$HERE" "$OUT" "$ROUNDS" "$NATIVE" "$GENERIC" <<'PYEOF'
 import importlib.util, json, sys
 import numpy as np
-here, out, rounds, native = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4] != "none"
+here, out, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
+native, generic = sys.argv[4] != "none", sys.argv[5] != "none"
 spec = importlib.util.spec_from_file_location("sc", f"{here}/sns-compare.py")
 sc = importlib.util.module_from_spec(spec); spec.loader.exec_module(sc)
 P = sc.lines(f"{out}/problems.jsonl")
 R = [sc.lines(f"{out}/sns_ik.{r}.jsonl") for r in range(1, rounds + 1)]
 O = [sc.lines(f"{out}/ours.{r}.jsonl") for r in range(1, rounds + 1)]
 NA = [sc.lines(f"{out}/native.{r}.jsonl") for r in range(1, rounds + 1)] if native else []
+GE = [sc.lines(f"{out}/sns_ik_generic.{r}.jsonl") for r in range(1, rounds + 1)] if generic else []
 groups = {}
 for i, p in enumerate(P):
     r, o = R[0][i], O[0][i]
@@ -83,18 +94,23 @@ for i, p in enumerate(P):
     t_ours = min(x[i]["median_ns"] for x in O)
     t_theirs = min(x[i]["t_ns"] for x in R)
     t_native = min(x[i]["median_ns"] for x in NA) if native else np.nan
+    t_generic = min(x[i]["t_ns"] for x in GE) if generic else np.nan
     g = groups.setdefault((p["solver"], p["class"]), [])
     g.append((t_ours, t_theirs, sc.violation(sol, lo, hi), sc.violation(r["dq"], lo, hi),
               np.nan if lp is None else o["scales"][0] - lp,
-              np.nan if lp is None else min(max(r["scales"][0], 0.0), 1.0) - lp, t_native))
+              np.nan if lp is None else min(max(r["scales"][0], 0.0), 1.0) - lp, t_native, t_generic))
 nat_head = " ours native (ns) | native/sns_ik |" if native else ""
-print("| sns_ik solver | class | problems | ours (ns) | sns_ik (ns) | ours/sns_ik |" + nat_head
+gen_head = " sns_ik generic (ns) | ours/generic |" if generic else ""
+print("| sns_ik solver | class | problems | ours (ns) | sns_ik (ns) | ours/sns_ik |" + nat_head + gen_head
       + " max violation ours | max violation sns_ik | scale − LP ours (min) | scale − LP sns_ik (min) |")
-print("|---|---|---|---|---|---|" + ("---|---|" if native else "") + "---|---|---|---|")
+print("|---|---|---|---|---|---|" + ("---|---|" if native else "") + ("---|---|" if generic else "")
+      + "---|---|---|---|")
 for (solver, cls), g in sorted(groups.items()):
     a = np.array(g)
     to, tt, tn = np.median(a[:, 0]), np.median(a[:, 1]), np.median(a[:, 6])
     nat = f" {tn:.0f} | {tn / tt:.3f} |" if native else ""
-    print(f"| {solver} | {cls} | {len(g)} | {to:.0f} | {tt:.0f} | {to / tt:.3f} |{nat} {np.max(a[:, 2]):.2g} | "
+    tg = np.median(a[:, 7])
+    gen = f" {tg:.0f} | {to / tg:.3f} |" if generic else ""
+    print(f"| {solver} | {cls} | {len(g)} | {to:.0f} | {tt:.0f} | {to / tt:.3f} |{nat}{gen} {np.max(a[:, 2]):.2g} | "
           f"{np.max(a[:, 3]):.3g} | {np.nanmin(a[:, 4]):+.1e} | {np.nanmin(a[:, 5]):+.4f} |")
 PYEOF

@@ -361,13 +361,11 @@ fn aba_blocks(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         )
         .map_err(|d| singular_joint(model, b, d))?;
         // y = L⁻¹ (τ − Sᵀ p^A)
-        for j in 0..k {
-            let mut y = tau[c0 + j] - ws.s[c0 + j].dot(&ws.f[b]);
-            for m in 0..j {
-                y -= l[j][m] * ws.aba.y[c0 + m];
-            }
-            ws.aba.y[c0 + j] = y / l[j][j];
+        let y = &mut ws.aba.y[cols.clone()];
+        for ((yj, sj), tj) in y.iter_mut().zip(&ws.s[cols.clone()]).zip(&tau[cols.clone()]) {
+            *yj = tj - sj.dot(&ws.f[b]);
         }
+        forward_substitute(l, y);
         let p = joint.parent;
         if p > 0 {
             let mut pa = ws.f[b];

@@ -51,6 +51,9 @@ pub struct Data {
     /// forward-kinematics pass, so once `placed` is set, `theta` is the stamp of the
     /// placements below ([`Data::placed_at`]).
     pub(crate) theta: Vec<f64>,
+    /// `sin θ`, `cos θ` of every coordinate, evaluated together before a kinematics pass.
+    pub(crate) theta_sin: Vec<f64>,
+    pub(crate) theta_cos: Vec<f64>,
     /// What the kinematics of this workspace hold for the current placements: bits
     /// [`Data::PLACED`], [`Data::JACOBIANS`], [`Data::VELOCITIES`]. A forward-kinematics pass
     /// sets `PLACED` and clears the others (they belong to the previous placements).
@@ -98,6 +101,8 @@ impl Data {
         let nvt = model.nv_theta;
         Data {
             theta: vec![0.0; model.nq_theta],
+            theta_sin: vec![0.0; model.nq_theta],
+            theta_cos: vec![1.0; model.nq_theta],
             computed: 0,
             theta_dot: vec![0.0; nvt],
             world_from_body: vec![Transform::identity(); nb],

@@ -362,7 +362,11 @@ fn aba_blocks(model: &Model, data: &mut Data, tau: &[f64]) -> Result<()> {
         .map_err(|d| singular_joint(model, b, d))?;
         // y = L⁻¹ (τ − Sᵀ p^A)
         let y = &mut ws.aba.y[cols.clone()];
-        for ((yj, sj), tj) in y.iter_mut().zip(&ws.s[cols.clone()]).zip(&tau[cols.clone()]) {
+        for ((yj, sj), tj) in y
+            .iter_mut()
+            .zip(&ws.s[cols.clone()])
+            .zip(&tau[cols.clone()])
+        {
             *yj = tj - sj.dot(&ws.f[b]);
         }
         forward_substitute(l, y);

@@ -2,6 +2,7 @@ use crate::Result;
 use crate::data::Data;
 use crate::model::{FrameId, Model};
 use crate::spatial::Transform;
+use crate::spatial::sin_cos_lanes;
 
 /// Placements of every body for the generalized coordinates `q` (length `nq`).
 /// Results: [`Data::body_placements`]. Does not allocate.
@@ -62,6 +63,8 @@ pub(crate) fn forward_kinematics_jacobians_theta(model: &Model, data: &mut Data)
 /// the identity) takes its origin as it is: the same values as the full products.
 #[inline(always)]
 fn fk_with<const E: bool, const J: bool>(model: &Model, data: &mut Data) {
+    // the joint angles' sines and cosines all at once, in SIMD lanes (off the chain of products)
+    sin_cos_lanes(&data.theta, &mut data.theta_sin, &mut data.theta_cos);
     for (i, joint) in model.joints.iter().enumerate() {
         let mut m = if joint.parent == 0 {
             joint.parent_from_joint
@@ -76,7 +79,8 @@ fn fk_with<const E: bool, const J: bool>(model: &Model, data: &mut Data) {
             } else {
                 (joint.idx_v, joint.idx_q)
             };
-            let a = joint.model.apply_1dof(&mut m, data.theta[k]);
+            let sc = (data.theta_sin[k], data.theta_cos[k]);
+            let a = joint.model.apply_1dof_sc(&mut m, data.theta[k], sc);
             data.joint_axis_world[c] = a;
             if J {
                 let rotational = joint.model.column_is_rotational(0);

@@ -26,6 +26,7 @@ mod inertia;
 pub mod motion;
 pub(crate) mod packed;
 mod sincos;
+pub(crate) use sincos::sin_cos_lanes;
 pub(crate) mod transform;
 
 pub(crate) use inertia::WorldInertia;
@@ -141,6 +142,12 @@ pub fn rpy_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
 /// ```
 pub fn rotation_about_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = sin_cos(angle);
+    rotation_about_axis_sc(axis, s, c)
+}
+
+/// [`rotation_about_axis`] from the angle's sine `s` and cosine `c`.
+#[inline]
+pub(crate) fn rotation_about_axis_sc(axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let k = skew(axis);
     Matrix3::identity() + k * s + k * k * (1.0 - c)
 }

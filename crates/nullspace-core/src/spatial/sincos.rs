@@ -25,6 +25,10 @@
 //! to |x| = 10⁴ and around the multiples of π/4); the error is absolute, not relative: near a
 //! zero of sin or cos the result has an absolute error of about 10⁻²⁶ |k|. Beyond
 //! `|x| = 10⁵`, and for NaN or ±∞, the standard library's `sin_cos` answers.
+//!
+//! [`sin_cos_lanes`] evaluates a whole array of angles (the joint coordinates before a
+//! kinematics pass) [`LANES`] at a time with the same operations lane by lane, so that the
+//! compiler runs them in SIMD registers; its results are the bits of [`sin_cos`].
 
 /// `π/2` to 33 significant bits.
 const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
@@ -64,27 +68,73 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 
 #[inline(always)]
 fn reduced(x: f64) -> (f64, f64) {
-    let t = x * std::f64::consts::FRAC_2_PI + SHIFT;
-    let k = t - SHIFT;
-    let quadrant = t.to_bits();
-    let r = (x - k * P1) - k * P2;
-    let z = r * r;
-    let (mut ps, mut pc) = (SIN[7], COS[7]);
-    for i in (0..7).rev() {
-        ps = ps * z + SIN[i];
-        pc = pc * z + COS[i];
+    let ([s], [c]) = reduced_lanes([x]);
+    (s, c)
+}
+
+/// Angles at a time in [`sin_cos_lanes`] (four doubles: one AVX register, two SSE2 ones).
+pub(crate) const LANES: usize = 4;
+
+/// [`reduced`] on `N` angles, every step lane by lane (the same operations, the same bits).
+#[inline(always)]
+fn reduced_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let t = x.map(|x| x * std::f64::consts::FRAC_2_PI + SHIFT);
+    let mut r = [0.0; N];
+    for ((r, x), t) in r.iter_mut().zip(&x).zip(&t) {
+        let k = t - SHIFT;
+        *r = (x - k * P1) - k * P2;
     }
-    let s = r + (r * z) * ps;
-    let c = 1.0 + z * pc;
-    // odd quadrants swap the two; sin changes sign in quadrants 2, 3 and cos in 1, 2
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let swap = (sb ^ cb) & 0u64.wrapping_sub(quadrant & 1);
-    let sign_sin = (quadrant & 2) << 62;
-    let sign_cos = (quadrant.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits(sb ^ swap ^ sign_sin),
-        f64::from_bits(cb ^ swap ^ sign_cos),
-    )
+    let z = r.map(|r| r * r);
+    let (mut ps, mut pc) = ([SIN[7]; N], [COS[7]; N]);
+    for i in (0..7).rev() {
+        for ((ps, pc), z) in ps.iter_mut().zip(pc.iter_mut()).zip(&z) {
+            *ps = *ps * z + SIN[i];
+            *pc = *pc * z + COS[i];
+        }
+    }
+    let (mut s, mut c) = ([0.0; N], [0.0; N]);
+    for k in 0..N {
+        let (sk, ck) = (r[k] + (r[k] * z[k]) * ps[k], 1.0 + z[k] * pc[k]);
+        // odd quadrants swap the two; sin changes sign in quadrants 2, 3 and cos in 1, 2
+        let quadrant = t[k].to_bits();
+        let (sb, cb) = (sk.to_bits(), ck.to_bits());
+        let swap = (sb ^ cb) & 0u64.wrapping_sub(quadrant & 1);
+        let sign_sin = (quadrant & 2) << 62;
+        let sign_cos = (quadrant.wrapping_add(1) & 2) << 62;
+        s[k] = f64::from_bits(sb ^ swap ^ sign_sin);
+        c[k] = f64::from_bits(cb ^ swap ^ sign_cos);
+    }
+    (s, c)
+}
+
+/// `sin[i], cos[i] = sin_cos(x[i])` for every `i` (the shortest of the three lengths),
+/// [`LANES`] angles at a time: the same bits as [`sin_cos`] one by one.
+#[inline]
+pub(crate) fn sin_cos_lanes(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    let n = x.len().min(sin.len()).min(cos.len());
+    let (x, sin, cos) = (&x[..n], &mut sin[..n], &mut cos[..n]);
+    let mut xs = x.chunks_exact(LANES);
+    let mut ss = sin.chunks_exact_mut(LANES);
+    let mut cs = cos.chunks_exact_mut(LANES);
+    for ((x, s), c) in (&mut xs).zip(&mut ss).zip(&mut cs) {
+        let mut lanes = [0.0; LANES];
+        lanes.copy_from_slice(x);
+        if lanes.iter().all(|x| x.abs() <= LIMIT) {
+            let (sv, cv) = reduced_lanes(lanes);
+            s.copy_from_slice(&sv);
+            c.copy_from_slice(&cv);
+        } else {
+            one_by_one(x, s, c);
+        }
+    }
+    one_by_one(xs.remainder(), ss.into_remainder(), cs.into_remainder());
+}
+
+#[inline(always)]
+fn one_by_one(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    for ((x, s), c) in x.iter().zip(sin).zip(cos) {
+        (*s, *c) = sin_cos(*x);
+    }
 }
 
 #[cold]
@@ -140,6 +190,24 @@ mod tests {
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
         assert!(sin_cos(f64::INFINITY).0.is_nan());
+        // the lanes: the bits of the one-by-one form, every length (remainders included),
+        // far and non-finite angles mixed in
+        let mut mixed: Vec<f64> = (0..41).map(|i| -20.0 + 0.97 * i as f64).collect();
+        mixed[5] = 2.0 * LIMIT;
+        mixed[13] = f64::NAN;
+        mixed[22] = -1e300;
+        for n in 0..mixed.len() {
+            let (mut sv, mut cv) = (vec![0.0; n], vec![0.0; n]);
+            sin_cos_lanes(&mixed[..n], &mut sv, &mut cv);
+            for i in 0..n {
+                let (s, c) = sin_cos(mixed[i]);
+                assert_eq!(
+                    (sv[i].to_bits(), cv[i].to_bits()),
+                    (s.to_bits(), c.to_bits()),
+                    "{n} {i}"
+                );
+            }
+        }
         // the constants: P1 + P2 is π/2, and P1's last 20 bits are zero
         assert_eq!(P1 + P2, std::f64::consts::FRAC_PI_2);
         assert_eq!(P1.to_bits() & 0xF_FFFF, 0);

@@ -178,6 +178,12 @@ pub(crate) trait Kind {
     fn apply_1dof(&self, _m: &mut Transform, _theta: f64) -> Vector3<f64> {
         Vector3::zeros()
     }
+    /// [`Kind::apply_1dof`] with `sc = (sin θ, cos θ)` already evaluated (a revolute joint
+    /// uses them, any other joint only `theta`).
+    #[inline(always)]
+    fn apply_1dof_sc(&self, m: &mut Transform, theta: f64, _sc: (f64, f64)) -> Vector3<f64> {
+        self.apply_1dof(m, theta)
+    }
     /// `out = q ⊕ v` (default: the vector space, `q + v`).
     #[inline(always)]
     fn integrate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
@@ -487,10 +493,16 @@ impl JointModel {
     }
 
     /// [`JointModel::apply`] for a one-degree-of-freedom joint at `theta`, returning its
-    /// world axis (zero, and `m` unchanged, for a multi-DoF joint).
+    /// world axis (zero, and `m` unchanged, for a multi-DoF joint), with `sc = (sin θ, cos θ)`
+    /// already evaluated (the kinematics pass evaluates them for every coordinate at once).
     #[inline(always)]
-    pub(crate) fn apply_1dof(&self, m: &mut Transform, theta: f64) -> Vector3<f64> {
-        with_kind!(self, j => j.apply_1dof(m, theta))
+    pub(crate) fn apply_1dof_sc(
+        &self,
+        m: &mut Transform,
+        theta: f64,
+        sc: (f64, f64),
+    ) -> Vector3<f64> {
+        with_kind!(self, j => j.apply_1dof_sc(m, theta, sc))
     }
 
     /// `out = q ⊕ v`: the configuration reached from `q` (length nq) moving with velocity `v`

@@ -8,7 +8,7 @@
 
 use super::{Axis, Kind, column};
 use crate::spatial::transform::{mul_mm, mul_mv};
-use crate::spatial::{Transform, rotation_about_axis, sin_cos};
+use crate::spatial::{Transform, rotation_about_axis_sc, sin_cos};
 use nalgebra::{Matrix3, Vector3};
 
 /// A revolute joint about its axis.
@@ -41,26 +41,29 @@ impl Kind for Revolute {
 
     #[inline(always)]
     fn apply_1dof(&self, m: &mut Transform, theta: f64) -> Vector3<f64> {
+        let (s, c) = sin_cos(theta);
+        self.apply_1dof_sc(m, theta, (s, c))
+    }
+
+    #[inline(always)]
+    fn apply_1dof_sc(&self, m: &mut Transform, _theta: f64, (s, c): (f64, f64)) -> Vector3<f64> {
         let r = &mut m.rotation;
         match &self.0 {
             Axis::Z => {
-                let (s, c) = sin_cos(theta);
                 rotate_columns(r, 0, 1, s, c);
                 r.column(2).into()
             }
             Axis::X => {
-                let (s, c) = sin_cos(theta);
                 rotate_columns(r, 1, 2, s, c);
                 r.column(0).into()
             }
             Axis::Y => {
-                let (s, c) = sin_cos(theta);
                 rotate_columns(r, 2, 0, s, c);
                 r.column(1).into()
             }
             Axis::Other(axis) => {
                 let a = mul_mv(r, axis);
-                *r = mul_mm(r, &rotation_about_axis(axis, theta));
+                *r = mul_mm(r, &rotation_about_axis_sc(axis, s, c));
                 a
             }
         }

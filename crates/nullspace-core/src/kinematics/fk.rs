@@ -63,8 +63,19 @@ pub(crate) fn forward_kinematics_jacobians_theta(model: &Model, data: &mut Data)
 /// the identity) takes its origin as it is: the same values as the full products.
 #[inline(always)]
 fn fk_with<const E: bool, const J: bool>(model: &Model, data: &mut Data) {
-    // the joint angles' sines and cosines all at once, in SIMD lanes (off the chain of products)
-    sin_cos_lanes(&data.theta, &mut data.theta_sin, &mut data.theta_cos);
+    // the joint angles' sines and cosines all at once, in SIMD lanes (off the chain of
+    // products), from the first one-DoF joint's coordinate on (not a floating base's)
+    let start = if E {
+        0
+    } else {
+        let first = model.joints.iter().find(|j| j.model.nv() == 1);
+        first.map_or(data.theta.len(), |j| j.idx_q)
+    };
+    sin_cos_lanes(
+        data.theta.get(start..).unwrap_or(&[]),
+        data.theta_sin.get_mut(start..).unwrap_or(&mut []),
+        data.theta_cos.get_mut(start..).unwrap_or(&mut []),
+    );
     for (i, joint) in model.joints.iter().enumerate() {
         let mut m = if joint.parent == 0 {
             joint.parent_from_joint

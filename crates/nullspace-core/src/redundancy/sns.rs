@@ -683,28 +683,44 @@ impl SnsSolver {
             (lo_d[j], hi_d[j]) = delta_box(lo[j], hi[j], q[j]);
         }
         let mut out = lu::OneFreedom::new();
+        // without a drift, a = J⁺ e inside the box of δ is the LP's optimum (s = 1, t = 0:
+        // every line leaves t = 0 at s = 1, also in rounding, since lo_d ≤ a ≤ hi_d gives
+        // lo_d/z_j − a/z_j ≤ 0 ≤ hi_d/z_j − a/z_j for either sign of z_j) and its δ = 1·a +
+        // 0·z is a: the walk, z and 1/z are skipped, with the same answer
         let factored = if drift {
-            lu::factor_and_solve::<K, true>(jk, xk, dk, &q, &mut out)
+            lu::factor_and_solve::<K, true>(jk, xk, dk, &q, [&[], &[]], &mut out)
         } else {
-            lu::factor_and_solve::<K, false>(jk, xk, &[], &q, &mut out)
+            lu::factor_and_solve::<K, false>(jk, xk, &[], &q, [&lo_d, &hi_d], &mut out)
         };
-        if !factored {
+        let Some(factored) = factored else {
             return false;
-        }
-        let (mut lc, mut uc, mut sl, mut delta) = ([0.0; K], [0.0; K], [0.0; K], [0.0; K]);
-        let lines = Lines {
-            lc: &mut lc,
-            uc: &mut uc,
-            d: &mut sl,
         };
-        let abz: [&[f64]; 3] = [&out.a, &out.b, &out.z];
-        let lp = if drift {
-            polygon_lp::<K, true>(abz, [&lo_d, &hi_d], lines, &mut delta, K, Some(&out.iz))
+        let mut delta = [0.0; K];
+        let lp = if factored.fits {
+            delta.copy_from_slice(&out.a[..K]);
+            LpOutcome {
+                scale: 1.0,
+                iterations: 1,
+                certified: true,
+                infeasible: false,
+            }
         } else {
-            polygon_lp::<K, false>(abz, [&lo_d, &hi_d], lines, &mut delta, K, Some(&out.iz))
-        };
-        let Some(lp) = lp else {
-            return false;
+            let (mut lc, mut uc, mut sl) = ([0.0; K], [0.0; K], [0.0; K]);
+            let lines = Lines {
+                lc: &mut lc,
+                uc: &mut uc,
+                d: &mut sl,
+            };
+            let abz: [&[f64]; 3] = [&out.a, &out.b, &out.z];
+            let lp = if drift {
+                polygon_lp::<K, true>(abz, [&lo_d, &hi_d], lines, &mut delta, K, Some(&out.iz))
+            } else {
+                polygon_lp::<K, false>(abz, [&lo_d, &hi_d], lines, &mut delta, K, Some(&out.iz))
+            };
+            let Some(lp) = lp else {
+                return false;
+            };
+            lp
         };
         let (Some(qdot), Some(sat), Some(report)) = (
             self.qdot.get_mut(..K),
@@ -1694,10 +1710,10 @@ fn first_level_into<const K: usize>(
 ) -> bool {
     let mut out = lu::OneFreedom::new();
     let factored = match drift {
-        Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0, &mut out),
-        None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0, &mut out),
+        Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0, [&[], &[]], &mut out),
+        None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0, [&[], &[]], &mut out),
     };
-    let (true, Some(z), Some(a), Some(b), Some(iz)) = (
+    let (Some(factored), Some(z), Some(a), Some(b), Some(iz)) = (
         factored,
         ws.z1.get_mut(..K),
         ws.da.get_mut(..K),
@@ -1706,6 +1722,7 @@ fn first_level_into<const K: usize>(
     ) else {
         return false;
     };
+    factored.unit_null::<K>(&mut out);
     for (dst, src) in [(z, &out.z), (a, &out.a), (b, &out.b), (iz, &out.iz)] {
         dst.iter_mut().zip(src).for_each(|(d, s)| *d = *s);
     }

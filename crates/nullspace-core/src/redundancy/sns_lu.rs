@@ -22,7 +22,9 @@
 //! order of the pivots (the permutation is applied once, on the way out) by pairwise sums:
 //! `a = w_a − (w_z·w_a / ‖w_z‖²) w_z`, `z = w_z / ‖w_z‖`, and `1/z_j = ‖w_z‖ · (1/w_zj)`
 //! for the LP (its divisions start before the norm is known). The whole level costs
-//! 2n + 1 divisions and one square root; `J q0` is skipped when q0 = 0 (it is +0 exactly).
+//! 2n + 1 divisions and one square root, of which z and 1/z take n + 1 and the root: they
+//! are left to [`OneFreedom::unit_null`], for a caller whose LP needs them (a level whose
+//! `a` fits the box does not); `J q0` is skipped when q0 = 0 (it is +0 exactly).
 //! N is the joint count at compile time: every loop has a constant trip count, so it
 //! unrolls and its bounds checks go.
 
@@ -33,9 +35,9 @@ pub(super) const PIVOT_FLOOR: f64 = 1e-7;
 /// Lanes of the working arrays: N ≤ 8 joints (indices are kept in range by `& 7`).
 const ROWS: usize = 8;
 
-/// What [`factor_and_solve`] gives, in the first N entries: the unit null vector z of J,
-/// `a = J⁺ e`, `b = J⁺ e_fix` (zero without a drift) and `iz = 1/z` (entrywise; ±∞ where
-/// z_j = 0).
+/// What [`factor_and_solve`] gives, in the first N entries: `a = J⁺ e`, `b = J⁺ e_fix`
+/// (zero without a drift) and, once [`Factored::unit_null`] has run, the unit null vector z
+/// of J and `iz = 1/z` (entrywise; ±∞ where z_j = 0).
 pub(super) struct OneFreedom {
     pub z: [f64; ROWS],
     pub a: [f64; ROWS],
@@ -55,24 +57,51 @@ impl OneFreedom {
     }
 }
 
+/// What [`factor_and_solve`] keeps for z: the null vector `w_z` (not normalised), its
+/// ‖w_z‖², and whether a fits the box it was given. A caller that finds a inside
+/// the box (the level fits: s = 1, t = 0) needs no z, and skips its square root and N + 1
+/// divisions.
+pub(super) struct Factored {
+    pub fits: bool,
+    nz: f64,
+    wz: [f64; ROWS],
+}
+
+impl Factored {
+    /// `z = w_z / ‖w_z‖` and `1/z_j = ‖w_z‖ · (1/w_zj)` into `out`.
+    #[inline(always)]
+    pub(super) fn unit_null<const N: usize>(&self, out: &mut OneFreedom) {
+        let norm = self.nz.sqrt();
+        let inv = 1.0 / norm;
+        for j in 0..N.min(ROWS) {
+            let w = self.wz[j];
+            out.z[j] = w * inv;
+            out.iz[j] = norm * (1.0 / w);
+        }
+    }
+}
+
 /// The first level `J δ = s e + e_fix` with J of N − 1 rows (row-major in `jk`), `e = ẋ − J q0`
 /// without a drift (`e_fix = 0`), `e = ẋ`, `e_fix = −d − J q0` with one (`D` = a drift is
-/// given in `drift`), into `out`. False when a pivot is below [`PIVOT_FLOOR`] or not finite,
-/// N is not in 2..=8, or a slice is too short (`out` is then not to be read).
+/// given in `drift`), into `out` (z and 1/z by [`Factored::unit_null`]); `fits` tells whether
+/// `lo ≤ a ≤ hi` holds for every joint, `box_d = [lo, hi]` (false when `box_d` is empty). None
+/// when a pivot is below [`PIVOT_FLOOR`] or not finite, N is not in 2..=8, or a slice is too
+/// short (`out` is then not to be read).
 #[inline(always)]
 pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     jk: &[f64],
     xk: &[f64],
     drift: &[f64],
     q0: &[f64],
+    box_d: [&[f64]; 2],
     out: &mut OneFreedom,
-) -> bool {
+) -> Option<Factored> {
     if !(2..=ROWS).contains(&N) {
-        return false;
+        return None;
     }
     let m = N - 1;
     let Some(q0) = q0.get(..N) else {
-        return false;
+        return None;
     };
     // q0 = 0 (a box around 0, every sns_ik problem): J q0 = +0 exactly, skipped
     let q_zero = q0.iter().all(|&v| v == 0.0);
@@ -82,10 +111,10 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     let mut big = [0.0f64; ROWS];
     for i in 0..m {
         let Some(row) = jk.get(i * N..(i + 1) * N) else {
-            return false;
+            return None;
         };
         let (Some(&x), Some(&d)) = (xk.get(i), if D { drift.get(i) } else { Some(&0.0) }) else {
-            return false;
+            return None;
         };
         for j in 0..N {
             t[i][j] = row[j];
@@ -120,7 +149,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             $( if $lit < m {
                 let $k: usize = $lit;
                 if !$body {
-                    return false;
+                    return None;
                 }
             } )*
         };
@@ -144,18 +173,37 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     } else {
         0.0
     };
-    let norm = nz.sqrt();
-    let inv = 1.0 / norm;
+    // into the joints' order by gathering (pos[j]: the step whose pivot is joint j): the
+    // outputs are written whole, not scattered, and the box is tested on them as they are
+    // formed
+    let mut pos = [0usize; ROWS];
     for c in 0..N {
-        let j = piv[c] & 7;
-        out.z[j] = wz[c] * inv;
-        out.iz[j] = norm * (1.0 / wz[c]);
-        out.a[j] = wa[c] - ga * wz[c];
+        pos[piv[c] & 7] = c;
+    }
+    let (lo, hi) = (box_d[0].get(..N), box_d[1].get(..N));
+    let mut fits = lo.is_some() && hi.is_some();
+    let (lo, hi) = (lo.unwrap_or(&[]), hi.unwrap_or(&[]));
+    let mut kept = [0.0f64; ROWS];
+    for j in 0..N {
+        let c = pos[j].min(N - 1);
+        let w = wz[c];
+        let a = wa[c] - ga * w;
+        kept[j] = w;
+        out.a[j] = a;
+        if let (Some(&l), Some(&h)) = (lo.get(j), hi.get(j)) {
+            fits &= (l <= a) & (a <= h);
+        }
         if D {
-            out.b[j] = wb[c] - gb * wz[c];
+            out.b[j] = wb[c] - gb * w;
         }
     }
-    true
+    let f = Factored {
+        fits,
+        nz,
+        wz: kept,
+    };
+    f.unit_null::<N>(out);
+    Some(f)
 }
 
 /// `Σ x_i y_i` by pairs (a tree of depth 3 for N ≤ 8).

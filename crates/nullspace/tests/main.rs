@@ -46,6 +46,7 @@ mod simd6;
 mod simulation;
 mod singularity_labels;
 mod sns;
+mod sns10;
 mod sns2_6;
 mod sns5;
 mod sns6;

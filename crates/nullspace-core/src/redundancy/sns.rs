@@ -71,7 +71,9 @@
 //! builds its lines in one branch-free pass (min and max of the two bounds over z_j; a joint
 //! with z_j = 0 redoes it joint by joint), takes the max and min of the lines at s by a tree,
 //! looks the active pair up only when s has to move, and takes the interval of t at the
-//! optimal s from its last Newton step (no second pass).
+//! optimal s from its last Newton step (no second pass). On the one-level path without a
+//! drift, a minimum-norm solution `a = J_1⁺ e` inside the box of δ is returned as it is: it
+//! is the LP's optimum (s = 1, t = 0, also in rounding), so the LP is skipped.
 //! A joint found at a bound (to 10⁻¹² relative) is set to that bound exactly. Nothing is kept from one solve to the next, so
 //! a solver reused for a sequence of problems ("warm") gives exactly the answer of a fresh
 //! one.
@@ -1713,7 +1715,7 @@ fn first_level_into<const K: usize>(
         Some(d) => lu::factor_and_solve::<K, true>(jk, xk, d, q0, [&[], &[]], &mut out),
         None => lu::factor_and_solve::<K, false>(jk, xk, &[], q0, [&[], &[]], &mut out),
     };
-    let (Some(factored), Some(z), Some(a), Some(b), Some(iz)) = (
+    let (Some(_), Some(z), Some(a), Some(b), Some(iz)) = (
         factored,
         ws.z1.get_mut(..K),
         ws.da.get_mut(..K),
@@ -1722,7 +1724,6 @@ fn first_level_into<const K: usize>(
     ) else {
         return false;
     };
-    factored.unit_null::<K>(&mut out);
     for (dst, src) in [(z, &out.z), (a, &out.a), (b, &out.b), (iz, &out.iz)] {
         dst.iter_mut().zip(src).for_each(|(d, s)| *d = *s);
     }

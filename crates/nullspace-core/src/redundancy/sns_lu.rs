@@ -19,12 +19,14 @@
 //! pivot (the largest |entry| of the others, the first of equals) is found by a tree of
 //! compares. The back substitution subtracts the entry found last last (one product and
 //! one difference per step on its chain), and the norms and projections are taken in the
-//! order of the pivots (the permutation is applied once, on the way out) by pairwise sums:
+//! order of the pivots (the permutation is applied once, on the way out, by gathering into
+//! the joints' order: whole arrays, not scattered stores that wider loads would wait on) by
+//! pairwise sums:
 //! `a = w_a − (w_z·w_a / ‖w_z‖²) w_z`, `z = w_z / ‖w_z‖`, and `1/z_j = ‖w_z‖ · (1/w_zj)`
 //! for the LP (its divisions start before the norm is known). The whole level costs
-//! 2n + 1 divisions and one square root, of which z and 1/z take n + 1 and the root: they
-//! are left to [`OneFreedom::unit_null`], for a caller whose LP needs them (a level whose
-//! `a` fits the box does not); `J q0` is skipped when q0 = 0 (it is +0 exactly).
+//! 2n + 1 divisions and one square root; `J q0` is skipped when q0 = 0 (it is +0 exactly).
+//! The box of δ is tested on a as it is formed (a inside it is the LP's optimum: the caller
+//! then skips the LP).
 //! N is the joint count at compile time: every loop has a constant trip count, so it
 //! unrolls and its bounds checks go.
 
@@ -36,8 +38,8 @@ pub(super) const PIVOT_FLOOR: f64 = 1e-7;
 const ROWS: usize = 8;
 
 /// What [`factor_and_solve`] gives, in the first N entries: `a = J⁺ e`, `b = J⁺ e_fix`
-/// (zero without a drift) and, once [`Factored::unit_null`] has run, the unit null vector z
-/// of J and `iz = 1/z` (entrywise; ±∞ where z_j = 0).
+/// (zero without a drift), the unit null vector z of J and `iz = 1/z` (entrywise; ±∞ where
+/// z_j = 0).
 pub(super) struct OneFreedom {
     pub z: [f64; ROWS],
     pub a: [f64; ROWS],
@@ -57,10 +59,10 @@ impl OneFreedom {
     }
 }
 
-/// What [`factor_and_solve`] keeps for z: the null vector `w_z` (not normalised), its
-/// ‖w_z‖², and whether a fits the box it was given. A caller that finds a inside
-/// the box (the level fits: s = 1, t = 0) needs no z, and skips its square root and N + 1
-/// divisions.
+/// What [`factor_and_solve`] keeps of the null vector: `w_z` (not normalised) and its
+/// ‖w_z‖², and whether a fits the box it was given (the level fits: s = 1, t = 0). z and 1/z
+/// are formed by `factor_and_solve` all the same: formed after the caller's test, only when
+/// a does not fit, they start late on the LP's path (measured slower there).
 pub(super) struct Factored {
     pub fits: bool,
     nz: f64,
@@ -197,11 +199,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             out.b[j] = wb[c] - gb * w;
         }
     }
-    let f = Factored {
-        fits,
-        nz,
-        wz: kept,
-    };
+    let f = Factored { fits, nz, wz: kept };
     f.unit_null::<N>(out);
     Some(f)
 }

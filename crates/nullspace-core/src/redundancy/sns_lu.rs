@@ -102,9 +102,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
         return None;
     }
     let m = N - 1;
-    let Some(q0) = q0.get(..N) else {
-        return None;
-    };
+    let q0 = q0.get(..N)?;
     // q0 = 0 (a box around 0, every sns_ik problem): J q0 = +0 exactly, skipped
     let q_zero = q0.iter().all(|&v| v == 0.0);
     // t[c][j] = J[c][j]: row c of J (c < m), the joints in the lanes
@@ -112,9 +110,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     let (mut e, mut f) = ([0.0f64; ROWS], [0.0f64; ROWS]);
     let mut big = [0.0f64; ROWS];
     for i in 0..m {
-        let Some(row) = jk.get(i * N..(i + 1) * N) else {
-            return None;
-        };
+        let row = jk.get(i * N..(i + 1) * N)?;
         let (Some(&x), Some(&d)) = (xk.get(i), if D { drift.get(i) } else { Some(&0.0) }) else {
             return None;
         };

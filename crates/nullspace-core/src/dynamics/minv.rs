@@ -142,7 +142,10 @@ fn pivot_store(
     Ok((six_f(&ub), di))
 }
 
-/// `I^A_p += I^A_b − U_b U_bᵀ / D_b` off the root (`p > 0`), after [`pivot_store`].
+/// `I^A_p += I^A_b − U_b U_bᵀ / D_b` off the root (`p > 0`, `p < b`), after
+/// [`pivot_store`]: one pass over the 36 entries, entry `(r, c)` as
+/// `I^A_p,rc + (I^A_b,rc − U_r (U_c / D_b))`, the rounding of [`rank_one_down`] then the sum
+/// (no copy of `I^A_b`).
 #[inline(always)]
 fn update_parent(
     articulated: &mut [nalgebra::Matrix6<f64>],
@@ -151,10 +154,20 @@ fn update_parent(
     u6: &[f64; 6],
     di: f64,
 ) {
-    if p > 0 {
-        let mut ia = articulated[b];
-        rank_one_down(&mut ia, u6, di);
-        articulated[p] += ia;
+    if p == 0 || p >= b {
+        return;
+    }
+    let (lo, hi) = articulated.split_at_mut(b);
+    let (Some(ip), Some(ib)) = (lo.get_mut(p), hi.first()) else {
+        return;
+    };
+    let (ip, ib) = (ip.as_mut_slice(), ib.as_slice());
+    for c in 0..6 {
+        let k = u6[c] * di;
+        let (ipc, ibc) = (&mut ip[6 * c..6 * c + 6], &ib[6 * c..6 * c + 6]);
+        for r in 0..6 {
+            ipc[r] += ibc[r] - u6[r] * k;
+        }
     }
 }
 
@@ -424,22 +437,71 @@ fn minv_recursive_with<const COLS: bool, const FREE: bool>(
 fn mirror_rows(model: &Model, ws: &mut Workspace) -> bool {
     let n = model.nv();
     let d = ws.minverse.as_mut_slice();
-    let mut acc = 0.0;
+    let mut acc = [0.0; 2];
+    // the root subtrees are consecutive blocks of columns
     for (j, joint) in model.joints.iter().enumerate() {
-        let re = ws.root_dof_end[j + 1];
-        for i in joint.idx_v..joint.idx_v + joint.model.nv() {
-            let (lo, hi) = d.split_at_mut((i + 1) * n);
-            acc += lo[i * n + i] * 0.0;
-            let src = &lo[i * n + i + 1..i * n + re.max(i + 1)];
-            for (col, &x) in hi.chunks_exact_mut(n).zip(src) {
-                acc += x * 0.0;
-                if let Some(e) = col.get_mut(i) {
-                    *e = x;
-                }
-            }
+        if joint.parent == 0 {
+            let (s, e) = (joint.idx_v, ws.root_dof_end[j + 1]);
+            mirror_block(d, n, (s, e.min(n)), &mut acc);
         }
     }
-    acc == 0.0
+    acc[0] + acc[1] == 0.0
+}
+
+/// [`mirror_rows`] on the block `s..e` (one root subtree) of the `n × n` storage `d`, two
+/// rows at a time: rows `i, i + 1` against columns `k, k + 1` are a 2×2 block, read as two
+/// pairs along the rows and written as two pairs down the columns. `acc` gathers `x · 0`.
+#[inline(always)]
+fn mirror_block(d: &mut [f64], n: usize, (s, e): (usize, usize), acc: &mut [f64; 2]) {
+    let mut i = s;
+    while i + 1 < e {
+        let Some(rest) = d.get_mut(i * n..) else {
+            return;
+        };
+        let (two, hi) = rest.split_at_mut((2 * n).min(rest.len()));
+        let (ci, cj) = two.split_at_mut(n.min(two.len()));
+        // the own 2×2 block: two diagonal entries and one off it
+        let (Some(&dii), Some(&dij), Some(&djj)) = (ci.get(i), ci.get(i + 1), cj.get(i + 1)) else {
+            return;
+        };
+        if let Some(x) = cj.get_mut(i) {
+            *x = dij;
+        }
+        acc[0] += dii * 0.0 + djj * 0.0;
+        acc[1] += dij * 0.0;
+        let (Some(ri), Some(rj)) = (ci.get(i + 2..e), cj.get(i + 2..e)) else {
+            return;
+        };
+        if i + 2 > n {
+            return;
+        }
+        let (pi, pj) = (ri.chunks_exact(2), rj.chunks_exact(2));
+        let (ti, tj) = (pi.remainder(), pj.remainder());
+        let mut k = 0;
+        for ((cols, a), b) in hi.chunks_exact_mut(2 * n).zip(pi).zip(pj) {
+            let (ck, ck1) = cols.split_at_mut(n);
+            ck[i..i + 2].copy_from_slice(&[a[0], b[0]]);
+            ck1[i..i + 2].copy_from_slice(&[a[1], b[1]]);
+            acc[0] += a[0] * 0.0 + b[0] * 0.0;
+            acc[1] += a[1] * 0.0 + b[1] * 0.0;
+            k += 2;
+        }
+        if let (Some(&a), Some(&b)) = (ti.first(), tj.first()) {
+            // an odd last column
+            if let Some(c) = hi.get_mut(k * n + i..k * n + i + 2) {
+                c.copy_from_slice(&[a, b]);
+            }
+            acc[0] += a * 0.0;
+            acc[1] += b * 0.0;
+        }
+        i += 2;
+    }
+    if i + 1 == e {
+        // an odd last row: its diagonal only
+        if let Some(&x) = d.get(i * n + i) {
+            acc[0] += x * 0.0;
+        }
+    }
 }
 
 /// The six rows of a body's block (`6 n` numbers), columns `lo..hi`.
@@ -970,9 +1032,10 @@ fn inverse_from_factor6(l: &[[f64; 6]; 6], inv: &[f64; 6]) -> [[f64; 6]; 6] {
 /// (the root has no parent: no `A_p` term, and `I^A`, `P` go nowhere; Pinocchio's free-flyer
 /// has `S = I` in the body frame, here the same holds after the change of frame). `Y` comes
 /// from the Cholesky factor of `I^A`. Writes `D⁻¹` into rows `c0..c0 + 6` of `B⁻¹` (zero past
-/// the subtree) and returns `(−G, −Y)`, or `None` when a pivot of `I^A` fails [`pivot_ok`]
-/// (the caller then runs the general block form, which reports or handles it).
-fn free_root_block(model: &Model, ws: &mut Workspace, b: usize) -> Option<Gains6> {
+/// the subtree) and `(−G, −Y)` into `gains` (written in place: 576 bytes not moved), or
+/// returns `None` when a pivot of `I^A` fails [`pivot_ok`] (the caller then runs the general
+/// block form, which reports or handles it).
+fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gains6) -> Option<()> {
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let ia = &ws.aba.articulated[b];
@@ -1028,7 +1091,13 @@ fn free_root_block(model: &Model, ws: &mut Workspace, b: usize) -> Option<Gains6
         }
     }
     // the columns use −G and −Y (the same numbers as negating each product)
-    Some((g.map(|r| r.map(|x| -x)), y.map(|r| r.map(|x| -x))))
+    for (dst, src) in gains.0.iter_mut().zip(&g) {
+        *dst = src.map(|x| -x);
+    }
+    for (dst, src) in gains.1.iter_mut().zip(&y) {
+        *dst = src.map(|x| -x);
+    }
+    Some(())
 }
 
 /// `(−G, −Y)` of [`free_root_block`].
@@ -1040,7 +1109,8 @@ type Gains6 = ([[f64; 6]; 6], [[f64; 6]; 6]);
 /// root's forward step here).
 fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
-    let Some((g, rows, buf, (lo, end))) = free_root_setup(model, ws, b) else {
+    let mut g = ZERO_GAINS;
+    let Some((rows, buf, (lo, end))) = free_root_setup(model, ws, b, &mut g) else {
         block_backward::<6>(model, ws, b)?;
         block_forward::<6>(model, ws, b);
         return Ok(());
@@ -1051,20 +1121,28 @@ fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()>
 }
 
 /// [`free_root_block`] (`None` when it fails) and what the columns of both layouts then
-/// need: the gains, rows `c0..c0 + 6` of `B⁻¹` over the columns past the own block
+/// need besides the gains: rows `c0..c0 + 6` of `B⁻¹` over the columns past the own block
 /// (`c0 + 6..end`), `minv_rows` and `(c0 + 6, end)`.
 #[inline(always)]
-fn free_root_setup<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> Option<FreeRootCols<'a>> {
-    let gains = free_root_block(model, ws, b)?;
+fn free_root_setup<'a>(
+    model: &Model,
+    ws: &'a mut Workspace,
+    b: usize,
+    gains: &mut Gains6,
+) -> Option<FreeRootCols<'a>> {
+    free_root_block(model, ws, b, gains)?;
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let end = ws.dof_end[b];
     let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
-    Some((gains, rows, &mut ws.minv.minv_rows, (c0 + 6, end)))
+    Some((rows, &mut ws.minv.minv_rows, (c0 + 6, end)))
 }
 
 /// What [`free_root_setup`] returns.
-type FreeRootCols<'a> = (Gains6, [&'a mut [f64]; 6], &'a mut [f64], (usize, usize));
+type FreeRootCols<'a> = ([&'a mut [f64]; 6], &'a mut [f64], (usize, usize));
+
+/// The gains before [`free_root_block`] writes them.
+const ZERO_GAINS: Gains6 = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
 
 /// `g x` for a 6×6 gain of the free-flyer root (rows of `g`, in the order of [`dot6`]).
 #[inline(always)]
@@ -1121,7 +1199,8 @@ fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
             continue;
         }
         let n = model.nv();
-        let Some((g, rows, buf, (lo, end))) = free_root_setup(model, ws, b) else {
+        let mut g = ZERO_GAINS;
+        let Some((rows, buf, (lo, end))) = free_root_setup(model, ws, b, &mut g) else {
             return Ok(false);
         };
         let pb = buf
@@ -1152,18 +1231,65 @@ fn set6(x: &mut [f64], v: [f64; 6]) {
 }
 
 /// [`free_root_cols`] on the per-column layout (six numbers per column in `p`).
+#[inline(always)]
+fn free_root_cols6(gains: &Gains6, [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6], p: &mut [f64]) {
+    free_root_cols6_rows(gains, m0, m1, m2, m3, m4, m5, p);
+}
+
+/// [`free_root_cols6`] with each row of `B⁻¹` its own argument (the compiler then knows
+/// that they overlap neither each other nor the gains: no run-time checks, no copies).
+#[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn free_root_cols6((g, y): &Gains6, [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6], p: &mut [f64]) {
+fn free_root_cols6_rows(
+    (g, y): &Gains6,
+    m0: &mut [f64],
+    m1: &mut [f64],
+    m2: &mut [f64],
+    m3: &mut [f64],
+    m4: &mut [f64],
+    m5: &mut [f64],
+    p: &mut [f64],
+) {
     let len = p.len() / 6;
     let (m0, m1, m2) = (&mut m0[..len], &mut m1[..len], &mut m2[..len]);
     let (m3, m4, m5) = (&mut m3[..len], &mut m4[..len], &mut m5[..len]);
+    // the gains by columns (y is symmetric): each product is a sum of columns times one
+    // number, six wide, per column k of B⁻¹ (not several columns k at once)
+    let gt: [[f64; 6]; 6] = std::array::from_fn(|c| std::array::from_fn(|r| g[r][c]));
     for (k, pk) in p.chunks_exact_mut(6).enumerate() {
         let Ok(pk) = <&mut [f64; 6]>::try_from(pk) else {
             continue;
         };
-        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = mul6(g, pk);
-        *pk = mul6(y, pk);
+        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = free_root_col(&gt, y, pk);
     }
+}
+
+/// One column of [`free_root_cols6_rows`]: returns `M_k = g P_k` and writes `A_k = y P_k`
+/// over `P_k`. Out of line so that each column is one six-wide product per gain (inlined,
+/// the loop is vectorised across columns instead, with a set-up that costs more than the
+/// few columns of these models).
+#[inline(never)]
+fn free_root_col(gt: &[[f64; 6]; 6], y: &[[f64; 6]; 6], pk: &mut [f64; 6]) -> [f64; 6] {
+    let m = mul6_cols(gt, pk);
+    *pk = mul6_cols(y, pk);
+    m
+}
+
+/// [`mul6`] from the columns `gt` of the gain (`gt[c][r] = g[r][c]`), with the same
+/// additions in the same order (the same bits).
+#[inline(always)]
+fn mul6_cols(gt: &[[f64; 6]; 6], x: &[f64; 6]) -> [f64; 6] {
+    let mut lo = [0.0; 6];
+    let mut hi = [0.0; 6];
+    for r in 0..6 {
+        lo[r] = gt[0][r] * x[0] + gt[1][r] * x[1];
+        hi[r] = gt[3][r] * x[3] + gt[4][r] * x[4];
+    }
+    for r in 0..6 {
+        lo[r] += gt[2][r] * x[2];
+        hi[r] += gt[5][r] * x[5];
+    }
+    std::array::from_fn(|r| lo[r] + hi[r])
 }
 
 /// [`scalar_backward`] on the per-column layout of [`minv_free_base`].

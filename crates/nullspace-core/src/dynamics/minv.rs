@@ -189,6 +189,9 @@ struct OneDof<'a> {
     row: &'a mut [f64],
     /// `minv_rows`.
     buf: &'a mut [f64],
+    /// Forward: the storage columns past `i` (row `i` of each is the mirror of row `i` of
+    /// `B⁻¹`); backward: empty.
+    after: &'a mut [f64],
 }
 
 /// The set-up of a 1-DoF backward step (both layouts): [`pivot_and_update`], then row `i` of
@@ -224,16 +227,19 @@ fn backward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> Resu
         di,
         row,
         buf: &mut ws.minv.minv_rows,
+        after: &mut [],
     })
 }
 
-/// The set-up of a 1-DoF forward step (both layouts): `S_b`, `U_b`, `D_b⁻¹` and the whole
-/// row `i` of `B⁻¹`, over the root subtree of `b`.
+/// The set-up of a 1-DoF forward step (both layouts): `S_b`, `U_b`, `D_b⁻¹`, the whole
+/// row `i` of `B⁻¹` (over the root subtree of `b`) and the storage past it.
 #[inline(always)]
 fn forward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> OneDof<'a> {
     let n = model.nv();
     let joint = &model.joints[b - 1];
     let i = joint.idx_v;
+    let d = ws.minverse.as_mut_slice();
+    let (head, after) = d.split_at_mut(((i + 1) * n).min(d.len()));
     OneDof {
         i,
         end: ws.root_dof_end[b],
@@ -241,12 +247,9 @@ fn forward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> OneDo
         s6: six(&ws.s[i]),
         u6: six_f(&ws.aba.u[b]),
         di: ws.aba.d_inv[b],
-        row: ws
-            .minverse
-            .as_mut_slice()
-            .get_mut(i * n..(i + 1) * n)
-            .unwrap_or_default(),
+        row: head.get_mut(i * n..).unwrap_or_default(),
         buf: &mut ws.minv.minv_rows,
+        after,
     }
 }
 
@@ -384,11 +387,13 @@ fn minv_recursive_with<const COLS: bool, const FREE: bool>(
     model: &Model,
     ws: &mut Workspace,
 ) -> Result<()> {
-    if COLS && free_base(model) && minv_free_base(model, ws)? {
-        if !mirror_rows(model, ws) {
-            check_output_slice("minverse", ws.minverse.as_slice())?;
+    if COLS && free_base(model) {
+        if let Some(acc) = minv_free_base(model, ws)? {
+            if acc != 0.0 {
+                check_output_slice("minverse", ws.minverse.as_slice())?;
+            }
+            return Ok(());
         }
-        return Ok(());
     }
     let nb = model.n_bodies();
     for b in 1..nb {
@@ -1032,10 +1037,10 @@ fn inverse_from_factor6(l: &[[f64; 6]; 6], inv: &[f64; 6]) -> [[f64; 6]; 6] {
 /// (the root has no parent: no `A_p` term, and `I^A`, `P` go nowhere; Pinocchio's free-flyer
 /// has `S = I` in the body frame, here the same holds after the change of frame). `Y` comes
 /// from the Cholesky factor of `I^A`. Writes `D⁻¹` into rows `c0..c0 + 6` of `B⁻¹` (zero past
-/// the subtree) and `(−G, −Y)` into `gains` (written in place: 576 bytes not moved), or
-/// returns `None` when a pivot of `I^A` fails [`pivot_ok`] (the caller then runs the general
+/// the subtree) and `(−G, −Y)` into `gains` (written in place: 576 bytes not moved), and
+/// returns the sum of `x · 0` over `D⁻¹` (zero when it is finite), or `None` when a pivot of `I^A` fails [`pivot_ok`] (the caller then runs the general
 /// block form, which reports or handles it).
-fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gains6) -> Option<()> {
+fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gains6) -> Option<f64> {
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let ia = &ws.aba.articulated[b];
@@ -1097,7 +1102,7 @@ fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gain
     for (dst, src) in gains.1.iter_mut().zip(&y) {
         *dst = src.map(|x| -x);
     }
-    Some(())
+    Some(dinv.iter().flatten().map(|x| x * 0.0).sum())
 }
 
 /// `(−G, −Y)` of [`free_root_block`].
@@ -1110,7 +1115,7 @@ type Gains6 = ([[f64; 6]; 6], [[f64; 6]; 6]);
 fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
     let mut g = ZERO_GAINS;
-    let Some((rows, buf, (lo, end))) = free_root_setup(model, ws, b, &mut g) else {
+    let Some((rows, _, buf, (lo, end), _)) = free_root_setup(model, ws, b, &mut g) else {
         block_backward::<6>(model, ws, b)?;
         block_forward::<6>(model, ws, b);
         return Ok(());
@@ -1122,7 +1127,8 @@ fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()>
 
 /// [`free_root_block`] (`None` when it fails) and what the columns of both layouts then
 /// need besides the gains: rows `c0..c0 + 6` of `B⁻¹` over the columns past the own block
-/// (`c0 + 6..end`), `minv_rows` and `(c0 + 6, end)`.
+/// (`c0 + 6..end`), the storage columns from `c0 + 6` on (from row `c0`: the mirror of those
+/// rows), `minv_rows`, `(c0 + 6, end)` and the check of the own block.
 #[inline(always)]
 fn free_root_setup<'a>(
     model: &Model,
@@ -1130,16 +1136,25 @@ fn free_root_setup<'a>(
     b: usize,
     gains: &mut Gains6,
 ) -> Option<FreeRootCols<'a>> {
-    free_root_block(model, ws, b, gains)?;
+    let acc = free_root_block(model, ws, b, gains)?;
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let end = ws.dof_end[b];
-    let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
-    Some((rows, &mut ws.minv.minv_rows, (c0 + 6, end)))
+    let d = ws.minverse.as_mut_slice();
+    let (head, tail) = d.split_at_mut(((c0 + 6) * n).min(d.len()));
+    let rows = rows_k_mut::<6>(head, n, c0, c0 + 6, end);
+    let tail = tail.get_mut(c0..).unwrap_or_default();
+    Some((rows, tail, &mut ws.minv.minv_rows, (c0 + 6, end), acc))
 }
 
 /// What [`free_root_setup`] returns.
-type FreeRootCols<'a> = ([&'a mut [f64]; 6], &'a mut [f64], (usize, usize));
+type FreeRootCols<'a> = (
+    [&'a mut [f64]; 6],
+    &'a mut [f64],
+    &'a mut [f64],
+    (usize, usize),
+    f64,
+);
 
 /// The gains before [`free_root_block`] writes them.
 const ZERO_GAINS: Gains6 = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
@@ -1186,13 +1201,17 @@ fn free_base(model: &Model) -> bool {
 /// consecutive numbers (`minv_rows[6 (b·nv + k)..]`), as [`minv_euclidean`]
 /// does: on these models the per-body cost of cutting six row slices dominates. The
 /// arithmetic is the rows layout's, operation for operation (the same results, bit for bit).
-/// Returns `false`, having written nothing final, when a pivot of the root's `I^A` fails (the
-/// caller then runs the rows layout, whose block form reports or handles it).
-fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
+/// Both triangles are written as each entry is final (row `i` of `B⁻¹` at `d[i·n + k]` and
+/// its mirror at `d[k·n + i]`, no pass of [`mirror_rows`]). Returns the sum of `x · 0` over
+/// the computed entries (zero when all are finite, as [`mirror_rows`]), or `None`, having
+/// written nothing final, when a pivot of the root's `I^A` fails (the caller then runs the
+/// rows layout, whose block form reports or handles it).
+fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<Option<f64>> {
     let nb = model.n_bodies();
     for b in 1..nb {
         ws.aba.articulated[b] = seed(&ws.inertia[b]);
     }
+    let mut acc = 0.0;
     for b in (1..nb).rev() {
         if !free_root(&model.joints[b - 1]) {
             col_backward(model, ws, b)?;
@@ -1200,20 +1219,21 @@ fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
         }
         let n = model.nv();
         let mut g = ZERO_GAINS;
-        let Some((rows, buf, (lo, end))) = free_root_setup(model, ws, b, &mut g) else {
-            return Ok(false);
+        let Some((rows, mirror, buf, (lo, end), own)) = free_root_setup(model, ws, b, &mut g)
+        else {
+            return Ok(None);
         };
         let pb = buf
             .get_mut(6 * (b * n + lo)..6 * (b * n + end))
             .unwrap_or_default();
-        free_root_cols6(&g, rows, pb);
+        acc += own + free_root_cols6(&g, rows, pb, (mirror, n));
     }
     for b in 1..nb {
         if !free_root(&model.joints[b - 1]) {
-            col_forward(model, ws, b);
+            acc += col_forward(model, ws, b);
         }
     }
-    Ok(true)
+    Ok(Some(acc))
 }
 
 /// A column's six numbers (zeros if the chunk is short, which it never is).
@@ -1231,9 +1251,17 @@ fn set6(x: &mut [f64], v: [f64; 6]) {
 }
 
 /// [`free_root_cols`] on the per-column layout (six numbers per column in `p`).
+/// `mirror` holds the storage columns from the first past the own block, from row `c0`:
+/// column `k`'s six numbers `M_k` are also its first six there. Returns the sum of `x · 0`
+/// over `M`.
 #[inline(always)]
-fn free_root_cols6(gains: &Gains6, [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6], p: &mut [f64]) {
-    free_root_cols6_rows(gains, m0, m1, m2, m3, m4, m5, p);
+fn free_root_cols6(
+    gains: &Gains6,
+    [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
+    p: &mut [f64],
+    mirror: (&mut [f64], usize),
+) -> f64 {
+    free_root_cols6_rows(gains, m0, m1, m2, m3, m4, m5, p, mirror)
 }
 
 /// [`free_root_cols6`] with each row of `B⁻¹` its own argument (the compiler then knows
@@ -1249,19 +1277,29 @@ fn free_root_cols6_rows(
     m4: &mut [f64],
     m5: &mut [f64],
     p: &mut [f64],
-) {
+    (mirror, n): (&mut [f64], usize),
+) -> f64 {
     let len = p.len() / 6;
     let (m0, m1, m2) = (&mut m0[..len], &mut m1[..len], &mut m2[..len]);
     let (m3, m4, m5) = (&mut m3[..len], &mut m4[..len], &mut m5[..len]);
     // the gains by columns (y is symmetric): each product is a sum of columns times one
     // number, six wide, per column k of B⁻¹ (not several columns k at once)
     let gt: [[f64; 6]; 6] = std::array::from_fn(|c| std::array::from_fn(|r| g[r][c]));
+    let mut acc = [0.0; 6];
     for (k, pk) in p.chunks_exact_mut(6).enumerate() {
         let Ok(pk) = <&mut [f64; 6]>::try_from(pk) else {
             continue;
         };
-        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = free_root_col(&gt, y, pk);
+        let m = free_root_col(&gt, y, pk);
+        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = m;
+        if let Some(dst) = mirror.get_mut(k * n..k * n + 6) {
+            dst.copy_from_slice(&m);
+        }
+        for (a, x) in acc.iter_mut().zip(m) {
+            *a += x * 0.0;
+        }
     }
+    acc.iter().sum()
 }
 
 /// One column of [`free_root_cols6_rows`]: returns `M_k = g P_k` and writes `A_k = y P_k`
@@ -1315,19 +1353,25 @@ fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
 
 /// [`scalar_forward`] on the per-column layout of [`minv_free_base`].
 #[inline(always)]
-fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
+fn col_forward(model: &Model, ws: &mut Workspace, b: usize) -> f64 {
     let n = model.nv();
     let t = forward_prologue(model, ws, b);
     let (i, re, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
     let (row, buf) = (t.row, t.buf);
+    // row i of the storage columns past i: the mirror of row i of B⁻¹ from column i + 1
+    let mirror = t.after.get_mut(i..).unwrap_or_default().iter_mut().step_by(n.max(1));
     let at = (6 * b * n).min(buf.len());
     let (lo, hi) = buf.split_at_mut(at);
     if p == 0 {
         let ab = hi.get_mut(6 * (i + 1)..6 * re).unwrap_or_default();
-        col_forward_root(&s6, row.get(i + 1..re).unwrap_or_default(), ab);
-        return;
+        let row = row.get(i..re).unwrap_or_default();
+        let past = row.get(1..).unwrap_or_default();
+        col_forward_root(&s6, past, ab);
+        for (e, &x) in mirror.zip(past) {
+            *e = x;
+        }
+        return row.iter().map(|x| x * 0.0).sum();
     }
-    // column i too: A_b there is never read, and one loop is cheaper than two
     let ab = hi.get_mut(6 * i..6 * re).unwrap_or_default();
     let ap = lo
         .get(6 * (p * n + i)..6 * (p * n + re))
@@ -1336,9 +1380,9 @@ fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
     // a short loop inlined (the overlap checks are skipped below the vector width), a long
     // one out of line
     if re - i <= SHORT_LOOP {
-        forward_cols_loop(k, row, ab, ap);
+        forward_cols_loop(k, row, (ab, ap), mirror)
     } else {
-        col_forward_cols(k, row, ab, ap);
+        col_forward_cols(k, row, (ab, ap), mirror)
     }
 }
 
@@ -1388,30 +1432,54 @@ fn col_forward_root(s6: &[f64; 6], row: &[f64], ab: &mut [f64]) {
     }
 }
 
+/// The mirror of a row in [`col_forward`] (row `i` of the storage columns past `i`).
+type Mirror<'a> = std::iter::StepBy<std::slice::IterMut<'a, f64>>;
+
 /// [`forward_cols`] on the per-column layout.
 #[inline(never)]
-fn col_forward_cols(k: (&[f64; 6], &[f64; 6], f64), row: &mut [f64], ab: &mut [f64], ap: &[f64]) {
-    forward_cols_loop(k, row, ab, ap);
+fn col_forward_cols(
+    k: (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    (ab, ap): (&mut [f64], &[f64]),
+    mirror: Mirror<'_>,
+) -> f64 {
+    forward_cols_loop(k, row, (ab, ap), mirror)
 }
 
-/// The loop of [`col_forward_cols`].
+/// The loop of [`col_forward_cols`]: row `i` of `B⁻¹` from column `i` (its diagonal: `A_b`
+/// there is never read) on, each entry also into `mirror` past the diagonal. Returns the sum
+/// of `x · 0` over the row.
 #[inline(always)]
 fn forward_cols_loop(
     (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
     row: &mut [f64],
-    ab: &mut [f64],
-    ap: &[f64],
-) {
-    for ((m, a), x) in row
+    (ab, ap): (&mut [f64], &[f64]),
+    mirror: Mirror<'_>,
+) -> f64 {
+    let (Some((m0, row)), Some((x0, ap))) = (row.split_first_mut(), ap.split_at_checked(6))
+    else {
+        return 0.0;
+    };
+    let mut acc = {
+        let mk = *m0 - dot6(u6, &six_of(x0)) * di;
+        *m0 = mk;
+        mk * 0.0
+    };
+    let ab = ab.get_mut(6..).unwrap_or_default();
+    for (((m, a), x), e) in row
         .iter_mut()
         .zip(ab.chunks_exact_mut(6))
         .zip(ap.chunks_exact(6))
+        .zip(mirror)
     {
         let x = six_of(x);
         let mk = *m - dot6(u6, &x) * di;
         *m = mk;
+        *e = mk;
+        acc += mk * 0.0;
         set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
     }
+    acc
 }
 
 #[cfg(test)]

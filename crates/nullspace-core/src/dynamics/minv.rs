@@ -389,7 +389,7 @@ fn minv_recursive_with<const COLS: bool, const FREE: bool>(
 ) -> Result<()> {
     if COLS && free_base(model) {
         if let Some(acc) = minv_free_base(model, ws)? {
-            if acc != 0.0 {
+            if !acc.is_finite() {
                 check_output_slice("minverse", ws.minverse.as_slice())?;
             }
             return Ok(());
@@ -1038,7 +1038,7 @@ fn inverse_from_factor6(l: &[[f64; 6]; 6], inv: &[f64; 6]) -> [[f64; 6]; 6] {
 /// has `S = I` in the body frame, here the same holds after the change of frame). `Y` comes
 /// from the Cholesky factor of `I^A`. Writes `D⁻¹` into rows `c0..c0 + 6` of `B⁻¹` (zero past
 /// the subtree) and `(−G, −Y)` into `gains` (written in place: 576 bytes not moved), and
-/// returns the sum of `x · 0` over `D⁻¹` (zero when it is finite), or `None` when a pivot of `I^A` fails [`pivot_ok`] (the caller then runs the general
+/// returns the sum of `D⁻¹`'s entries (see [`minv_free_base`]), or `None` when a pivot of `I^A` fails [`pivot_ok`] (the caller then runs the general
 /// block form, which reports or handles it).
 fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gains6) -> Option<f64> {
     let n = model.nv();
@@ -1102,7 +1102,7 @@ fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gain
     for (dst, src) in gains.1.iter_mut().zip(&y) {
         *dst = src.map(|x| -x);
     }
-    Some(dinv.iter().flatten().map(|x| x * 0.0).sum())
+    Some(dinv.iter().flatten().sum())
 }
 
 /// `(−G, −Y)` of [`free_root_block`].
@@ -1202,8 +1202,9 @@ fn free_base(model: &Model) -> bool {
 /// does: on these models the per-body cost of cutting six row slices dominates. The
 /// arithmetic is the rows layout's, operation for operation (the same results, bit for bit).
 /// Both triangles are written as each entry is final (row `i` of `B⁻¹` at `d[i·n + k]` and
-/// its mirror at `d[k·n + i]`, no pass of [`mirror_rows`]). Returns the sum of `x · 0` over
-/// the computed entries (zero when all are finite, as [`mirror_rows`]), or `None`, having
+/// its mirror at `d[k·n + i]`, no pass of [`mirror_rows`]). Returns the sum of the computed
+/// entries, finite when every entry is (a non-finite one makes it NaN or infinite; an
+/// overflow of the sum of finite entries only costs the caller's full check), or `None`, having
 /// written nothing final, when a pivot of the root's `I^A` fails (the caller then runs the
 /// rows layout, whose block form reports or handles it).
 fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<Option<f64>> {
@@ -1252,8 +1253,8 @@ fn set6(x: &mut [f64], v: [f64; 6]) {
 
 /// [`free_root_cols`] on the per-column layout (six numbers per column in `p`).
 /// `mirror` holds the storage columns from the first past the own block, from row `c0`:
-/// column `k`'s six numbers `M_k` are also its first six there. Returns the sum of `x · 0`
-/// over `M`.
+/// column `k`'s six numbers `M_k` are also its first six there. Returns the sum of `M`
+/// (see [`minv_free_base`]).
 #[inline(always)]
 fn free_root_cols6(
     gains: &Gains6,
@@ -1285,7 +1286,7 @@ fn free_root_cols6_rows(
     // the gains by columns (y is symmetric): each product is a sum of columns times one
     // number, six wide, per column k of B⁻¹ (not several columns k at once)
     let gt: [[f64; 6]; 6] = std::array::from_fn(|c| std::array::from_fn(|r| g[r][c]));
-    let mut acc = [0.0; 6];
+    let mut acc = 0.0;
     for (k, pk) in p.chunks_exact_mut(6).enumerate() {
         let Ok(pk) = <&mut [f64; 6]>::try_from(pk) else {
             continue;
@@ -1295,11 +1296,9 @@ fn free_root_cols6_rows(
         if let Some(dst) = mirror.get_mut(k * n..k * n + 6) {
             dst.copy_from_slice(&m);
         }
-        for (a, x) in acc.iter_mut().zip(m) {
-            *a += x * 0.0;
-        }
+        acc += m.iter().sum::<f64>();
     }
-    acc.iter().sum()
+    acc
 }
 
 /// One column of [`free_root_cols6_rows`]: returns `M_k = g P_k` and writes `A_k = y P_k`
@@ -1370,7 +1369,7 @@ fn col_forward(model: &Model, ws: &mut Workspace, b: usize) -> f64 {
         for (e, &x) in mirror.zip(past) {
             *e = x;
         }
-        return row.iter().map(|x| x * 0.0).sum();
+        return row.iter().sum();
     }
     let ab = hi.get_mut(6 * i..6 * re).unwrap_or_default();
     let ap = lo
@@ -1448,7 +1447,7 @@ fn col_forward_cols(
 
 /// The loop of [`col_forward_cols`]: row `i` of `B⁻¹` from column `i` (its diagonal: `A_b`
 /// there is never read) on, each entry also into `mirror` past the diagonal. Returns the sum
-/// of `x · 0` over the row.
+/// of the row (see [`minv_free_base`]).
 #[inline(always)]
 fn forward_cols_loop(
     (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
@@ -1463,7 +1462,7 @@ fn forward_cols_loop(
     let mut acc = {
         let mk = *m0 - dot6(u6, &six_of(x0)) * di;
         *m0 = mk;
-        mk * 0.0
+        mk
     };
     let ab = ab.get_mut(6..).unwrap_or_default();
     for (((m, a), x), e) in row
@@ -1476,7 +1475,7 @@ fn forward_cols_loop(
         let mk = *m - dot6(u6, &x) * di;
         *m = mk;
         *e = mk;
-        acc += mk * 0.0;
+        acc += mk;
         set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
     }
     acc

@@ -388,8 +388,16 @@ fn minv_recursive_with<const COLS: bool, const FREE: bool>(
     ws: &mut Workspace,
 ) -> Result<()> {
     if COLS && free_base(model) {
-        if let Some(acc) = minv_free_base(model, ws)? {
-            if !acc.is_finite() {
+        // both triangles at once when every row is short (see `minv_free_base`)
+        let (done, finite) = if model.nv() <= 6 + SHORT_LOOP {
+            let acc = minv_free_base::<true>(model, ws)?;
+            (acc.is_some(), acc.is_some_and(f64::is_finite))
+        } else {
+            let done = minv_free_base::<false>(model, ws)?.is_some();
+            (done, done && mirror_rows(model, ws))
+        };
+        if done {
+            if !finite {
                 check_output_slice("minverse", ws.minverse.as_slice())?;
             }
             return Ok(());
@@ -1201,13 +1209,15 @@ fn free_base(model: &Model) -> bool {
 /// consecutive numbers (`minv_rows[6 (b·nv + k)..]`), as [`minv_euclidean`]
 /// does: on these models the per-body cost of cutting six row slices dominates. The
 /// arithmetic is the rows layout's, operation for operation (the same results, bit for bit).
-/// Both triangles are written as each entry is final (row `i` of `B⁻¹` at `d[i·n + k]` and
-/// its mirror at `d[k·n + i]`, no pass of [`mirror_rows`]). Returns the sum of the computed
+/// With `FUSE`, both triangles are written as each entry is final (row `i` of `B⁻¹` at
+/// `d[i·n + k]` and its mirror at `d[k·n + i]`, no pass of [`mirror_rows`]): the cheaper on
+/// short rows; on long ones the vectorised loops and [`mirror_rows`] after are (without
+/// `FUSE` the caller mirrors and the sum is zero). Returns the sum of the computed
 /// entries, finite when every entry is (a non-finite one makes it NaN or infinite; an
 /// overflow of the sum of finite entries only costs the caller's full check), or `None`, having
 /// written nothing final, when a pivot of the root's `I^A` fails (the caller then runs the
 /// rows layout, whose block form reports or handles it).
-fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<Option<f64>> {
+fn minv_free_base<const FUSE: bool>(model: &Model, ws: &mut Workspace) -> Result<Option<f64>> {
     let nb = model.n_bodies();
     for b in 1..nb {
         ws.aba.articulated[b] = seed(&ws.inertia[b]);
@@ -1227,11 +1237,12 @@ fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<Option<f64>> {
         let pb = buf
             .get_mut(6 * (b * n + lo)..6 * (b * n + end))
             .unwrap_or_default();
+        let mirror = if FUSE { mirror } else { &mut [] };
         acc += own + free_root_cols6(&g, rows, pb, (mirror, n));
     }
     for b in 1..nb {
         if !free_root(&model.joints[b - 1]) {
-            acc += col_forward(model, ws, b);
+            acc += col_forward::<FUSE>(model, ws, b);
         }
     }
     Ok(Some(acc))
@@ -1352,7 +1363,7 @@ fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
 
 /// [`scalar_forward`] on the per-column layout of [`minv_free_base`].
 #[inline(always)]
-fn col_forward(model: &Model, ws: &mut Workspace, b: usize) -> f64 {
+fn col_forward<const FUSE: bool>(model: &Model, ws: &mut Workspace, b: usize) -> f64 {
     let n = model.nv();
     let t = forward_prologue(model, ws, b);
     let (i, re, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
@@ -1366,23 +1377,44 @@ fn col_forward(model: &Model, ws: &mut Workspace, b: usize) -> f64 {
         let row = row.get(i..re).unwrap_or_default();
         let past = row.get(1..).unwrap_or_default();
         col_forward_root(&s6, past, ab);
-        for (e, &x) in mirror.zip(past) {
-            *e = x;
-        }
-        return row.iter().sum();
+        return if FUSE { mirror_row(row, mirror) } else { 0.0 };
     }
     let ab = hi.get_mut(6 * i..6 * re).unwrap_or_default();
     let ap = lo
         .get(6 * (p * n + i)..6 * (p * n + re))
         .unwrap_or_default();
     let (k, row) = ((&s6, &u6, di), row.get_mut(i..re).unwrap_or_default());
-    // a short loop inlined (the overlap checks are skipped below the vector width), a long
-    // one out of line
-    if re - i <= SHORT_LOOP {
+    // a short loop inlined (the overlap checks are skipped below the vector width), with the
+    // mirror and the sum when fused; a long one out of line and vectorised
+    if re - i > SHORT_LOOP {
+        col_forward_cols(k, row, ab, ap);
+        return if FUSE { mirror_row(row, mirror) } else { 0.0 };
+    }
+    if FUSE {
         forward_cols_loop(k, row, (ab, ap), mirror)
     } else {
-        col_forward_cols(k, row, (ab, ap), mirror)
+        forward_cols_plain(k, row, ab, ap);
+        0.0
     }
+}
+
+/// Row `i` of `B⁻¹` (from its diagonal) past the diagonal into `mirror`; returns its sum (four
+/// partial sums, so that the loop vectorises; see [`minv_free_base`]).
+#[inline(never)]
+fn mirror_row(row: &[f64], mirror: Mirror<'_>) -> f64 {
+    let past = row.get(1..).unwrap_or_default();
+    for (e, &x) in mirror.zip(past) {
+        *e = x;
+    }
+    let mut acc = [0.0; 4];
+    let quads = row.chunks_exact(4);
+    let tail: f64 = quads.remainder().iter().sum();
+    for q in quads {
+        for (a, x) in acc.iter_mut().zip(q) {
+            *a += x;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Columns up to which [`col_forward`] inlines its loop rather than calling
@@ -1434,18 +1466,34 @@ fn col_forward_root(s6: &[f64; 6], row: &[f64], ab: &mut [f64]) {
 /// The mirror of a row in [`col_forward`] (row `i` of the storage columns past `i`).
 type Mirror<'a> = std::iter::StepBy<std::slice::IterMut<'a, f64>>;
 
-/// [`forward_cols`] on the per-column layout.
+/// [`forward_cols`] on the per-column layout (column `i` too: `A_b` there is never read, and
+/// one loop is cheaper than two).
 #[inline(never)]
-fn col_forward_cols(
-    k: (&[f64; 6], &[f64; 6], f64),
-    row: &mut [f64],
-    (ab, ap): (&mut [f64], &[f64]),
-    mirror: Mirror<'_>,
-) -> f64 {
-    forward_cols_loop(k, row, (ab, ap), mirror)
+fn col_forward_cols(k: (&[f64; 6], &[f64; 6], f64), row: &mut [f64], ab: &mut [f64], ap: &[f64]) {
+    forward_cols_plain(k, row, ab, ap);
 }
 
-/// The loop of [`col_forward_cols`]: row `i` of `B⁻¹` from column `i` (its diagonal: `A_b`
+/// The loop of [`col_forward_cols`].
+#[inline(always)]
+fn forward_cols_plain(
+    (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    ab: &mut [f64],
+    ap: &[f64],
+) {
+    for ((m, a), x) in row
+        .iter_mut()
+        .zip(ab.chunks_exact_mut(6))
+        .zip(ap.chunks_exact(6))
+    {
+        let x = six_of(x);
+        let mk = *m - dot6(u6, &x) * di;
+        *m = mk;
+        set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
+    }
+}
+
+/// The short loop of [`col_forward`]: row `i` of `B⁻¹` from column `i` (its diagonal: `A_b`
 /// there is never read) on, each entry also into `mirror` past the diagonal. Returns the sum
 /// of the row (see [`minv_free_base`]).
 #[inline(always)]

@@ -29,8 +29,11 @@
 //! frame for the same effect). When every other joint has one degree of freedom (humanoids,
 //! arms on a floating base) the recursion keeps each column's six numbers together instead
 //! ([`minv_free_base`]): on these models cutting six row slices per body costs more than the
-//! contiguous rows save. With a non-identity coordinate map `B_q⁻¹` is computed from the
-//! Cholesky factor of `B_q` (O(n³)).
+//! contiguous rows save. There, when every row is short (`nv ≤ 14`), each entry of `B⁻¹` is
+//! written to both triangles as it becomes final (`M_b,k` at `(b, k)` and `(k, b)`) instead of
+//! a mirror pass after. `I^A_p += I^A_b − U_b U_bᵀ / D_b` is one pass over the 36 entries.
+//! With a non-identity coordinate map `B_q⁻¹` is computed from the Cholesky factor of `B_q`
+//! (O(n³)).
 
 use super::aba::{back_substitute, block_factor, rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
@@ -1369,7 +1372,12 @@ fn col_forward<const FUSE: bool>(model: &Model, ws: &mut Workspace, b: usize) ->
     let (i, re, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
     let (row, buf) = (t.row, t.buf);
     // row i of the storage columns past i: the mirror of row i of B⁻¹ from column i + 1
-    let mirror = t.after.get_mut(i..).unwrap_or_default().iter_mut().step_by(n.max(1));
+    let mirror = t
+        .after
+        .get_mut(i..)
+        .unwrap_or_default()
+        .iter_mut()
+        .step_by(n.max(1));
     let at = (6 * b * n).min(buf.len());
     let (lo, hi) = buf.split_at_mut(at);
     if p == 0 {
@@ -1503,8 +1511,7 @@ fn forward_cols_loop(
     (ab, ap): (&mut [f64], &[f64]),
     mirror: Mirror<'_>,
 ) -> f64 {
-    let (Some((m0, row)), Some((x0, ap))) = (row.split_first_mut(), ap.split_at_checked(6))
-    else {
+    let (Some((m0, row)), Some((x0, ap))) = (row.split_first_mut(), ap.split_at_checked(6)) else {
         return 0.0;
     };
     let mut acc = {
@@ -1620,6 +1627,40 @@ mod tests {
                     .zip(&cols)
                     .all(|(a, b)| a.to_bits() == b.to_bits())
             );
+        }
+    }
+
+    /// The free base with both triangles written in the recursion (`FUSE`, short rows) and
+    /// with the mirror pass after it: the same matrix bit for bit, the sum finite.
+    #[test]
+    fn fused_mirror_matches_the_mirror_pass() {
+        let model = tree(0.0);
+        assert!(model.nv() <= 6 + SHORT_LOOP);
+        let mut rng = SplitMix64::new(2718);
+        for _ in 0..4 {
+            let q = model.random_configuration(&mut rng);
+            let mut data = Data::new(&model);
+            prepare(&model, &mut data, &q, true).unwrap();
+            let acc = minv_free_base::<true>(&model, &mut data.dynamics).unwrap();
+            assert!(acc.unwrap().is_finite());
+            let fused = data.dynamics.minverse.as_slice().to_vec();
+            let mut data = Data::new(&model);
+            prepare(&model, &mut data, &q, true).unwrap();
+            assert!(
+                minv_free_base::<false>(&model, &mut data.dynamics)
+                    .unwrap()
+                    .is_some()
+            );
+            assert!(mirror_rows(&model, &mut data.dynamics));
+            let mirrored = data.dynamics.minverse.as_slice();
+            assert!(
+                fused
+                    .iter()
+                    .zip(mirrored)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            let n = model.nv();
+            assert!((0..n).all(|r| (0..n).all(|c| fused[r * n + c] == fused[c * n + r])));
         }
     }
 

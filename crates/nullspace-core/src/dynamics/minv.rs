@@ -29,8 +29,11 @@
 //! frame for the same effect). When every other joint has one degree of freedom (humanoids,
 //! arms on a floating base) the recursion keeps each column's six numbers together instead
 //! ([`minv_free_base`]): on these models cutting six row slices per body costs more than the
-//! contiguous rows save. With a non-identity coordinate map `B_q⁻¹` is computed from the
-//! Cholesky factor of `B_q` (O(n³)).
+//! contiguous rows save. There, when every row is short (`nv ≤ 14`), each entry of `B⁻¹` is
+//! written to both triangles as it becomes final (`M_b,k` at `(b, k)` and `(k, b)`) instead of
+//! a mirror pass after. `I^A_p += I^A_b − U_b U_bᵀ / D_b` is one pass over the 36 entries.
+//! With a non-identity coordinate map `B_q⁻¹` is computed from the Cholesky factor of `B_q`
+//! (O(n³)).
 
 use super::aba::{back_substitute, block_factor, rank_one_down, seed};
 use super::algebra::{Force, mat6_apply};
@@ -142,7 +145,10 @@ fn pivot_store(
     Ok((six_f(&ub), di))
 }
 
-/// `I^A_p += I^A_b − U_b U_bᵀ / D_b` off the root (`p > 0`), after [`pivot_store`].
+/// `I^A_p += I^A_b − U_b U_bᵀ / D_b` off the root (`p > 0`, `p < b`), after
+/// [`pivot_store`]: one pass over the 36 entries, entry `(r, c)` as
+/// `I^A_p,rc + (I^A_b,rc − U_r (U_c / D_b))`, the rounding of [`rank_one_down`] then the sum
+/// (no copy of `I^A_b`).
 #[inline(always)]
 fn update_parent(
     articulated: &mut [nalgebra::Matrix6<f64>],
@@ -151,10 +157,20 @@ fn update_parent(
     u6: &[f64; 6],
     di: f64,
 ) {
-    if p > 0 {
-        let mut ia = articulated[b];
-        rank_one_down(&mut ia, u6, di);
-        articulated[p] += ia;
+    if p == 0 || p >= b {
+        return;
+    }
+    let (lo, hi) = articulated.split_at_mut(b);
+    let (Some(ip), Some(ib)) = (lo.get_mut(p), hi.first()) else {
+        return;
+    };
+    let (ip, ib) = (ip.as_mut_slice(), ib.as_slice());
+    for c in 0..6 {
+        let k = u6[c] * di;
+        let (ipc, ibc) = (&mut ip[6 * c..6 * c + 6], &ib[6 * c..6 * c + 6]);
+        for r in 0..6 {
+            ipc[r] += ibc[r] - u6[r] * k;
+        }
     }
 }
 
@@ -176,6 +192,9 @@ struct OneDof<'a> {
     row: &'a mut [f64],
     /// `minv_rows`.
     buf: &'a mut [f64],
+    /// Forward: the storage columns past `i` (row `i` of each is the mirror of row `i` of
+    /// `B⁻¹`); backward: empty.
+    after: &'a mut [f64],
 }
 
 /// The set-up of a 1-DoF backward step (both layouts): [`pivot_and_update`], then row `i` of
@@ -211,16 +230,19 @@ fn backward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> Resu
         di,
         row,
         buf: &mut ws.minv.minv_rows,
+        after: &mut [],
     })
 }
 
-/// The set-up of a 1-DoF forward step (both layouts): `S_b`, `U_b`, `D_b⁻¹` and the whole
-/// row `i` of `B⁻¹`, over the root subtree of `b`.
+/// The set-up of a 1-DoF forward step (both layouts): `S_b`, `U_b`, `D_b⁻¹`, the whole
+/// row `i` of `B⁻¹` (over the root subtree of `b`) and the storage past it.
 #[inline(always)]
 fn forward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> OneDof<'a> {
     let n = model.nv();
     let joint = &model.joints[b - 1];
     let i = joint.idx_v;
+    let d = ws.minverse.as_mut_slice();
+    let (head, after) = d.split_at_mut(((i + 1) * n).min(d.len()));
     OneDof {
         i,
         end: ws.root_dof_end[b],
@@ -228,12 +250,9 @@ fn forward_prologue<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> OneDo
         s6: six(&ws.s[i]),
         u6: six_f(&ws.aba.u[b]),
         di: ws.aba.d_inv[b],
-        row: ws
-            .minverse
-            .as_mut_slice()
-            .get_mut(i * n..(i + 1) * n)
-            .unwrap_or_default(),
+        row: head.get_mut(i * n..).unwrap_or_default(),
         buf: &mut ws.minv.minv_rows,
+        after,
     }
 }
 
@@ -371,11 +390,21 @@ fn minv_recursive_with<const COLS: bool, const FREE: bool>(
     model: &Model,
     ws: &mut Workspace,
 ) -> Result<()> {
-    if COLS && free_base(model) && minv_free_base(model, ws)? {
-        if !mirror_rows(model, ws) {
-            check_output_slice("minverse", ws.minverse.as_slice())?;
+    if COLS && free_base(model) {
+        // both triangles at once when every row is short (see `minv_free_base`)
+        let (done, finite) = if model.nv() <= 6 + SHORT_LOOP {
+            let acc = minv_free_base::<true>(model, ws)?;
+            (acc.is_some(), acc.is_some_and(f64::is_finite))
+        } else {
+            let done = minv_free_base::<false>(model, ws)?.is_some();
+            (done, done && mirror_rows(model, ws))
+        };
+        if done {
+            if !finite {
+                check_output_slice("minverse", ws.minverse.as_slice())?;
+            }
+            return Ok(());
         }
-        return Ok(());
     }
     let nb = model.n_bodies();
     for b in 1..nb {
@@ -424,22 +453,71 @@ fn minv_recursive_with<const COLS: bool, const FREE: bool>(
 fn mirror_rows(model: &Model, ws: &mut Workspace) -> bool {
     let n = model.nv();
     let d = ws.minverse.as_mut_slice();
-    let mut acc = 0.0;
+    let mut acc = [0.0; 2];
+    // the root subtrees are consecutive blocks of columns
     for (j, joint) in model.joints.iter().enumerate() {
-        let re = ws.root_dof_end[j + 1];
-        for i in joint.idx_v..joint.idx_v + joint.model.nv() {
-            let (lo, hi) = d.split_at_mut((i + 1) * n);
-            acc += lo[i * n + i] * 0.0;
-            let src = &lo[i * n + i + 1..i * n + re.max(i + 1)];
-            for (col, &x) in hi.chunks_exact_mut(n).zip(src) {
-                acc += x * 0.0;
-                if let Some(e) = col.get_mut(i) {
-                    *e = x;
-                }
-            }
+        if joint.parent == 0 {
+            let (s, e) = (joint.idx_v, ws.root_dof_end[j + 1]);
+            mirror_block(d, n, (s, e.min(n)), &mut acc);
         }
     }
-    acc == 0.0
+    acc[0] + acc[1] == 0.0
+}
+
+/// [`mirror_rows`] on the block `s..e` (one root subtree) of the `n × n` storage `d`, two
+/// rows at a time: rows `i, i + 1` against columns `k, k + 1` are a 2×2 block, read as two
+/// pairs along the rows and written as two pairs down the columns. `acc` gathers `x · 0`.
+#[inline(always)]
+fn mirror_block(d: &mut [f64], n: usize, (s, e): (usize, usize), acc: &mut [f64; 2]) {
+    let mut i = s;
+    while i + 1 < e {
+        let Some(rest) = d.get_mut(i * n..) else {
+            return;
+        };
+        let (two, hi) = rest.split_at_mut((2 * n).min(rest.len()));
+        let (ci, cj) = two.split_at_mut(n.min(two.len()));
+        // the own 2×2 block: two diagonal entries and one off it
+        let (Some(&dii), Some(&dij), Some(&djj)) = (ci.get(i), ci.get(i + 1), cj.get(i + 1)) else {
+            return;
+        };
+        if let Some(x) = cj.get_mut(i) {
+            *x = dij;
+        }
+        acc[0] += dii * 0.0 + djj * 0.0;
+        acc[1] += dij * 0.0;
+        let (Some(ri), Some(rj)) = (ci.get(i + 2..e), cj.get(i + 2..e)) else {
+            return;
+        };
+        if i + 2 > n {
+            return;
+        }
+        let (pi, pj) = (ri.chunks_exact(2), rj.chunks_exact(2));
+        let (ti, tj) = (pi.remainder(), pj.remainder());
+        let mut k = 0;
+        for ((cols, a), b) in hi.chunks_exact_mut(2 * n).zip(pi).zip(pj) {
+            let (ck, ck1) = cols.split_at_mut(n);
+            ck[i..i + 2].copy_from_slice(&[a[0], b[0]]);
+            ck1[i..i + 2].copy_from_slice(&[a[1], b[1]]);
+            acc[0] += a[0] * 0.0 + b[0] * 0.0;
+            acc[1] += a[1] * 0.0 + b[1] * 0.0;
+            k += 2;
+        }
+        if let (Some(&a), Some(&b)) = (ti.first(), tj.first()) {
+            // an odd last column
+            if let Some(c) = hi.get_mut(k * n + i..k * n + i + 2) {
+                c.copy_from_slice(&[a, b]);
+            }
+            acc[0] += a * 0.0;
+            acc[1] += b * 0.0;
+        }
+        i += 2;
+    }
+    if i + 1 == e {
+        // an odd last row: its diagonal only
+        if let Some(&x) = d.get(i * n + i) {
+            acc[0] += x * 0.0;
+        }
+    }
 }
 
 /// The six rows of a body's block (`6 n` numbers), columns `lo..hi`.
@@ -970,9 +1048,10 @@ fn inverse_from_factor6(l: &[[f64; 6]; 6], inv: &[f64; 6]) -> [[f64; 6]; 6] {
 /// (the root has no parent: no `A_p` term, and `I^A`, `P` go nowhere; Pinocchio's free-flyer
 /// has `S = I` in the body frame, here the same holds after the change of frame). `Y` comes
 /// from the Cholesky factor of `I^A`. Writes `D⁻¹` into rows `c0..c0 + 6` of `B⁻¹` (zero past
-/// the subtree) and returns `(−G, −Y)`, or `None` when a pivot of `I^A` fails [`pivot_ok`]
-/// (the caller then runs the general block form, which reports or handles it).
-fn free_root_block(model: &Model, ws: &mut Workspace, b: usize) -> Option<Gains6> {
+/// the subtree) and `(−G, −Y)` into `gains` (written in place: 576 bytes not moved), and
+/// returns the sum of `D⁻¹`'s entries (see [`minv_free_base`]), or `None` when a pivot of `I^A` fails [`pivot_ok`] (the caller then runs the general
+/// block form, which reports or handles it).
+fn free_root_block(model: &Model, ws: &mut Workspace, b: usize, gains: &mut Gains6) -> Option<f64> {
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let ia = &ws.aba.articulated[b];
@@ -1028,7 +1107,13 @@ fn free_root_block(model: &Model, ws: &mut Workspace, b: usize) -> Option<Gains6
         }
     }
     // the columns use −G and −Y (the same numbers as negating each product)
-    Some((g.map(|r| r.map(|x| -x)), y.map(|r| r.map(|x| -x))))
+    for (dst, src) in gains.0.iter_mut().zip(&g) {
+        *dst = src.map(|x| -x);
+    }
+    for (dst, src) in gains.1.iter_mut().zip(&y) {
+        *dst = src.map(|x| -x);
+    }
+    Some(dinv.iter().flatten().sum())
 }
 
 /// `(−G, −Y)` of [`free_root_block`].
@@ -1040,7 +1125,8 @@ type Gains6 = ([[f64; 6]; 6], [[f64; 6]; 6]);
 /// root's forward step here).
 fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
     let n = model.nv();
-    let Some((g, rows, buf, (lo, end))) = free_root_setup(model, ws, b) else {
+    let mut g = ZERO_GAINS;
+    let Some((rows, _, buf, (lo, end), _)) = free_root_setup(model, ws, b, &mut g) else {
         block_backward::<6>(model, ws, b)?;
         block_forward::<6>(model, ws, b);
         return Ok(());
@@ -1051,20 +1137,38 @@ fn free_root_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()>
 }
 
 /// [`free_root_block`] (`None` when it fails) and what the columns of both layouts then
-/// need: the gains, rows `c0..c0 + 6` of `B⁻¹` over the columns past the own block
-/// (`c0 + 6..end`), `minv_rows` and `(c0 + 6, end)`.
+/// need besides the gains: rows `c0..c0 + 6` of `B⁻¹` over the columns past the own block
+/// (`c0 + 6..end`), the storage columns from `c0 + 6` on (from row `c0`: the mirror of those
+/// rows), `minv_rows`, `(c0 + 6, end)` and the check of the own block.
 #[inline(always)]
-fn free_root_setup<'a>(model: &Model, ws: &'a mut Workspace, b: usize) -> Option<FreeRootCols<'a>> {
-    let gains = free_root_block(model, ws, b)?;
+fn free_root_setup<'a>(
+    model: &Model,
+    ws: &'a mut Workspace,
+    b: usize,
+    gains: &mut Gains6,
+) -> Option<FreeRootCols<'a>> {
+    let acc = free_root_block(model, ws, b, gains)?;
     let n = model.nv();
     let c0 = model.joints[b - 1].idx_v;
     let end = ws.dof_end[b];
-    let rows = rows_k_mut::<6>(ws.minverse.as_mut_slice(), n, c0, c0 + 6, end);
-    Some((gains, rows, &mut ws.minv.minv_rows, (c0 + 6, end)))
+    let d = ws.minverse.as_mut_slice();
+    let (head, tail) = d.split_at_mut(((c0 + 6) * n).min(d.len()));
+    let rows = rows_k_mut::<6>(head, n, c0, c0 + 6, end);
+    let tail = tail.get_mut(c0..).unwrap_or_default();
+    Some((rows, tail, &mut ws.minv.minv_rows, (c0 + 6, end), acc))
 }
 
 /// What [`free_root_setup`] returns.
-type FreeRootCols<'a> = (Gains6, [&'a mut [f64]; 6], &'a mut [f64], (usize, usize));
+type FreeRootCols<'a> = (
+    [&'a mut [f64]; 6],
+    &'a mut [f64],
+    &'a mut [f64],
+    (usize, usize),
+    f64,
+);
+
+/// The gains before [`free_root_block`] writes them.
+const ZERO_GAINS: Gains6 = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
 
 /// `g x` for a 6×6 gain of the free-flyer root (rows of `g`, in the order of [`dot6`]).
 #[inline(always)]
@@ -1108,33 +1212,43 @@ fn free_base(model: &Model) -> bool {
 /// consecutive numbers (`minv_rows[6 (b·nv + k)..]`), as [`minv_euclidean`]
 /// does: on these models the per-body cost of cutting six row slices dominates. The
 /// arithmetic is the rows layout's, operation for operation (the same results, bit for bit).
-/// Returns `false`, having written nothing final, when a pivot of the root's `I^A` fails (the
-/// caller then runs the rows layout, whose block form reports or handles it).
-fn minv_free_base(model: &Model, ws: &mut Workspace) -> Result<bool> {
+/// With `FUSE`, both triangles are written as each entry is final (row `i` of `B⁻¹` at
+/// `d[i·n + k]` and its mirror at `d[k·n + i]`, no pass of [`mirror_rows`]): the cheaper on
+/// short rows; on long ones the vectorised loops and [`mirror_rows`] after are (without
+/// `FUSE` the caller mirrors and the sum is zero). Returns the sum of the computed
+/// entries, finite when every entry is (a non-finite one makes it NaN or infinite; an
+/// overflow of the sum of finite entries only costs the caller's full check), or `None`, having
+/// written nothing final, when a pivot of the root's `I^A` fails (the caller then runs the
+/// rows layout, whose block form reports or handles it).
+fn minv_free_base<const FUSE: bool>(model: &Model, ws: &mut Workspace) -> Result<Option<f64>> {
     let nb = model.n_bodies();
     for b in 1..nb {
         ws.aba.articulated[b] = seed(&ws.inertia[b]);
     }
+    let mut acc = 0.0;
     for b in (1..nb).rev() {
         if !free_root(&model.joints[b - 1]) {
             col_backward(model, ws, b)?;
             continue;
         }
         let n = model.nv();
-        let Some((g, rows, buf, (lo, end))) = free_root_setup(model, ws, b) else {
-            return Ok(false);
+        let mut g = ZERO_GAINS;
+        let Some((rows, mirror, buf, (lo, end), own)) = free_root_setup(model, ws, b, &mut g)
+        else {
+            return Ok(None);
         };
         let pb = buf
             .get_mut(6 * (b * n + lo)..6 * (b * n + end))
             .unwrap_or_default();
-        free_root_cols6(&g, rows, pb);
+        let mirror = if FUSE { mirror } else { &mut [] };
+        acc += own + free_root_cols6(&g, rows, pb, (mirror, n));
     }
     for b in 1..nb {
         if !free_root(&model.joints[b - 1]) {
-            col_forward(model, ws, b);
+            acc += col_forward::<FUSE>(model, ws, b);
         }
     }
-    Ok(true)
+    Ok(Some(acc))
 }
 
 /// A column's six numbers (zeros if the chunk is short, which it never is).
@@ -1152,18 +1266,81 @@ fn set6(x: &mut [f64], v: [f64; 6]) {
 }
 
 /// [`free_root_cols`] on the per-column layout (six numbers per column in `p`).
+/// `mirror` holds the storage columns from the first past the own block, from row `c0`:
+/// column `k`'s six numbers `M_k` are also its first six there. Returns the sum of `M`
+/// (see [`minv_free_base`]).
+#[inline(always)]
+fn free_root_cols6(
+    gains: &Gains6,
+    [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6],
+    p: &mut [f64],
+    mirror: (&mut [f64], usize),
+) -> f64 {
+    free_root_cols6_rows(gains, m0, m1, m2, m3, m4, m5, p, mirror)
+}
+
+/// [`free_root_cols6`] with each row of `B⁻¹` its own argument (the compiler then knows
+/// that they overlap neither each other nor the gains: no run-time checks, no copies).
+#[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn free_root_cols6((g, y): &Gains6, [m0, m1, m2, m3, m4, m5]: [&mut [f64]; 6], p: &mut [f64]) {
+fn free_root_cols6_rows(
+    (g, y): &Gains6,
+    m0: &mut [f64],
+    m1: &mut [f64],
+    m2: &mut [f64],
+    m3: &mut [f64],
+    m4: &mut [f64],
+    m5: &mut [f64],
+    p: &mut [f64],
+    (mirror, n): (&mut [f64], usize),
+) -> f64 {
     let len = p.len() / 6;
     let (m0, m1, m2) = (&mut m0[..len], &mut m1[..len], &mut m2[..len]);
     let (m3, m4, m5) = (&mut m3[..len], &mut m4[..len], &mut m5[..len]);
+    // the gains by columns (y is symmetric): each product is a sum of columns times one
+    // number, six wide, per column k of B⁻¹ (not several columns k at once)
+    let gt: [[f64; 6]; 6] = std::array::from_fn(|c| std::array::from_fn(|r| g[r][c]));
+    let mut acc = 0.0;
     for (k, pk) in p.chunks_exact_mut(6).enumerate() {
         let Ok(pk) = <&mut [f64; 6]>::try_from(pk) else {
             continue;
         };
-        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = mul6(g, pk);
-        *pk = mul6(y, pk);
+        let m = free_root_col(&gt, y, pk);
+        [m0[k], m1[k], m2[k], m3[k], m4[k], m5[k]] = m;
+        if let Some(dst) = mirror.get_mut(k * n..k * n + 6) {
+            dst.copy_from_slice(&m);
+        }
+        acc += m.iter().sum::<f64>();
     }
+    acc
+}
+
+/// One column of [`free_root_cols6_rows`]: returns `M_k = g P_k` and writes `A_k = y P_k`
+/// over `P_k`. Out of line so that each column is one six-wide product per gain (inlined,
+/// the loop is vectorised across columns instead, with a set-up that costs more than the
+/// few columns of these models).
+#[inline(never)]
+fn free_root_col(gt: &[[f64; 6]; 6], y: &[[f64; 6]; 6], pk: &mut [f64; 6]) -> [f64; 6] {
+    let m = mul6_cols(gt, pk);
+    *pk = mul6_cols(y, pk);
+    m
+}
+
+/// [`mul6`] from the columns `gt` of the gain (`gt[c][r] = g[r][c]`), with the same
+/// additions in the same order (the same bits).
+#[inline(always)]
+fn mul6_cols(gt: &[[f64; 6]; 6], x: &[f64; 6]) -> [f64; 6] {
+    let mut lo = [0.0; 6];
+    let mut hi = [0.0; 6];
+    for r in 0..6 {
+        lo[r] = gt[0][r] * x[0] + gt[1][r] * x[1];
+        hi[r] = gt[3][r] * x[3] + gt[4][r] * x[4];
+    }
+    for r in 0..6 {
+        lo[r] += gt[2][r] * x[2];
+        hi[r] += gt[5][r] * x[5];
+    }
+    std::array::from_fn(|r| lo[r] + hi[r])
 }
 
 /// [`scalar_backward`] on the per-column layout of [`minv_free_base`].
@@ -1189,31 +1366,63 @@ fn col_backward(model: &Model, ws: &mut Workspace, b: usize) -> Result<()> {
 
 /// [`scalar_forward`] on the per-column layout of [`minv_free_base`].
 #[inline(always)]
-fn col_forward(model: &Model, ws: &mut Workspace, b: usize) {
+fn col_forward<const FUSE: bool>(model: &Model, ws: &mut Workspace, b: usize) -> f64 {
     let n = model.nv();
     let t = forward_prologue(model, ws, b);
     let (i, re, p, s6, u6, di) = (t.i, t.end, t.p, t.s6, t.u6, t.di);
     let (row, buf) = (t.row, t.buf);
+    // row i of the storage columns past i: the mirror of row i of B⁻¹ from column i + 1
+    let mirror = t
+        .after
+        .get_mut(i..)
+        .unwrap_or_default()
+        .iter_mut()
+        .step_by(n.max(1));
     let at = (6 * b * n).min(buf.len());
     let (lo, hi) = buf.split_at_mut(at);
     if p == 0 {
         let ab = hi.get_mut(6 * (i + 1)..6 * re).unwrap_or_default();
-        col_forward_root(&s6, row.get(i + 1..re).unwrap_or_default(), ab);
-        return;
+        let row = row.get(i..re).unwrap_or_default();
+        let past = row.get(1..).unwrap_or_default();
+        col_forward_root(&s6, past, ab);
+        return if FUSE { mirror_row(row, mirror) } else { 0.0 };
     }
-    // column i too: A_b there is never read, and one loop is cheaper than two
     let ab = hi.get_mut(6 * i..6 * re).unwrap_or_default();
     let ap = lo
         .get(6 * (p * n + i)..6 * (p * n + re))
         .unwrap_or_default();
     let (k, row) = ((&s6, &u6, di), row.get_mut(i..re).unwrap_or_default());
-    // a short loop inlined (the overlap checks are skipped below the vector width), a long
-    // one out of line
-    if re - i <= SHORT_LOOP {
-        forward_cols_loop(k, row, ab, ap);
-    } else {
+    // a short loop inlined (the overlap checks are skipped below the vector width), with the
+    // mirror and the sum when fused; a long one out of line and vectorised
+    if re - i > SHORT_LOOP {
         col_forward_cols(k, row, ab, ap);
+        return if FUSE { mirror_row(row, mirror) } else { 0.0 };
     }
+    if FUSE {
+        forward_cols_loop(k, row, (ab, ap), mirror)
+    } else {
+        forward_cols_plain(k, row, ab, ap);
+        0.0
+    }
+}
+
+/// Row `i` of `B⁻¹` (from its diagonal) past the diagonal into `mirror`; returns its sum (four
+/// partial sums, so that the loop vectorises; see [`minv_free_base`]).
+#[inline(never)]
+fn mirror_row(row: &[f64], mirror: Mirror<'_>) -> f64 {
+    let past = row.get(1..).unwrap_or_default();
+    for (e, &x) in mirror.zip(past) {
+        *e = x;
+    }
+    let mut acc = [0.0; 4];
+    let quads = row.chunks_exact(4);
+    let tail: f64 = quads.remainder().iter().sum();
+    for q in quads {
+        for (a, x) in acc.iter_mut().zip(q) {
+            *a += x;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Columns up to which [`col_forward`] inlines its loop rather than calling
@@ -1262,15 +1471,19 @@ fn col_forward_root(s6: &[f64; 6], row: &[f64], ab: &mut [f64]) {
     }
 }
 
-/// [`forward_cols`] on the per-column layout.
+/// The mirror of a row in [`col_forward`] (row `i` of the storage columns past `i`).
+type Mirror<'a> = std::iter::StepBy<std::slice::IterMut<'a, f64>>;
+
+/// [`forward_cols`] on the per-column layout (column `i` too: `A_b` there is never read, and
+/// one loop is cheaper than two).
 #[inline(never)]
 fn col_forward_cols(k: (&[f64; 6], &[f64; 6], f64), row: &mut [f64], ab: &mut [f64], ap: &[f64]) {
-    forward_cols_loop(k, row, ab, ap);
+    forward_cols_plain(k, row, ab, ap);
 }
 
 /// The loop of [`col_forward_cols`].
 #[inline(always)]
-fn forward_cols_loop(
+fn forward_cols_plain(
     (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
     row: &mut [f64],
     ab: &mut [f64],
@@ -1286,6 +1499,41 @@ fn forward_cols_loop(
         *m = mk;
         set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
     }
+}
+
+/// The short loop of [`col_forward`]: row `i` of `B⁻¹` from column `i` (its diagonal: `A_b`
+/// there is never read) on, each entry also into `mirror` past the diagonal. Returns the sum
+/// of the row (see [`minv_free_base`]).
+#[inline(always)]
+fn forward_cols_loop(
+    (s6, u6, di): (&[f64; 6], &[f64; 6], f64),
+    row: &mut [f64],
+    (ab, ap): (&mut [f64], &[f64]),
+    mirror: Mirror<'_>,
+) -> f64 {
+    let (Some((m0, row)), Some((x0, ap))) = (row.split_first_mut(), ap.split_at_checked(6)) else {
+        return 0.0;
+    };
+    let mut acc = {
+        let mk = *m0 - dot6(u6, &six_of(x0)) * di;
+        *m0 = mk;
+        mk
+    };
+    let ab = ab.get_mut(6..).unwrap_or_default();
+    for (((m, a), x), e) in row
+        .iter_mut()
+        .zip(ab.chunks_exact_mut(6))
+        .zip(ap.chunks_exact(6))
+        .zip(mirror)
+    {
+        let x = six_of(x);
+        let mk = *m - dot6(u6, &x) * di;
+        *m = mk;
+        *e = mk;
+        acc += mk;
+        set6(a, std::array::from_fn(|r| x[r] + s6[r] * mk));
+    }
+    acc
 }
 
 #[cfg(test)]
@@ -1379,6 +1627,40 @@ mod tests {
                     .zip(&cols)
                     .all(|(a, b)| a.to_bits() == b.to_bits())
             );
+        }
+    }
+
+    /// The free base with both triangles written in the recursion (`FUSE`, short rows) and
+    /// with the mirror pass after it: the same matrix bit for bit, the sum finite.
+    #[test]
+    fn fused_mirror_matches_the_mirror_pass() {
+        let model = tree(0.0);
+        assert!(model.nv() <= 6 + SHORT_LOOP);
+        let mut rng = SplitMix64::new(2718);
+        for _ in 0..4 {
+            let q = model.random_configuration(&mut rng);
+            let mut data = Data::new(&model);
+            prepare(&model, &mut data, &q, true).unwrap();
+            let acc = minv_free_base::<true>(&model, &mut data.dynamics).unwrap();
+            assert!(acc.unwrap().is_finite());
+            let fused = data.dynamics.minverse.as_slice().to_vec();
+            let mut data = Data::new(&model);
+            prepare(&model, &mut data, &q, true).unwrap();
+            assert!(
+                minv_free_base::<false>(&model, &mut data.dynamics)
+                    .unwrap()
+                    .is_some()
+            );
+            assert!(mirror_rows(&model, &mut data.dynamics));
+            let mirrored = data.dynamics.minverse.as_slice();
+            assert!(
+                fused
+                    .iter()
+                    .zip(mirrored)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            let n = model.nv();
+            assert!((0..n).all(|r| (0..n).all(|c| fused[r * n + c] == fused[c * n + r])));
         }
     }
 

@@ -144,7 +144,7 @@ fn crba_with<const E: bool>(model: &Model, data: &mut Data, into_result: bool, p
         } else if local.is_some() {
             [0.0; 10]
         } else {
-            placed10(&body10[b], placement)
+            placed10::<E>(&body10[b], placement)
         };
         if subtree_end[b] > b + 1 {
             // the children's sum (a leaf has none)

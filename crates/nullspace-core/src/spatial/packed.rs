@@ -45,12 +45,15 @@ pub(crate) fn body10(i: &SpatialInertia) -> [f64; 10] {
 }
 
 /// [`super::WorldInertia::placed`] in scalars: `[m, h (3), I_o: xx, yy, zz, xy, xz, yz]` with
-/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`: [`placed10_direct`] on an
-/// AVX build (its 45 products vectorize, fewer instructions there), [`placed10_split`] (28
-/// products) otherwise.
+/// `h = m c`, `I_o = R I_c Rᵀ + m(|c|² 1 − c cᵀ)`, `c = R com + p`. `CHAIN`: the caller is a
+/// kernel of one-DoF joints only. [`placed10_split`] (28 products) everywhere except in the
+/// general kernel of an AVX build, which takes [`placed10_direct`] (45 products, four wide).
+/// Measured (crba, Zen 3, `target-cpu=native`, 2026-12-18): the 28 products take the arms'
+/// crba from 397 to 383 ns (panda), 334 → 328 (ur5), 398 → 382 (xArm7), but the general kernel
+/// of panda_ff from 502 to 526 ns; on SSE2 builds the 28 products win everywhere.
 #[inline(always)]
-pub(crate) fn placed10(k: &[f64; 10], x: &Transform) -> [f64; 10] {
-    if cfg!(target_feature = "avx") {
+pub(crate) fn placed10<const CHAIN: bool>(k: &[f64; 10], x: &Transform) -> [f64; 10] {
+    if cfg!(target_feature = "avx") && !CHAIN {
         placed10_direct(k, x)
     } else {
         placed10_split(k, x)
@@ -172,7 +175,7 @@ mod tests {
             Vector3::new(0.3, -1.1, 0.4),
         );
         let w = WorldInertia::placed(&i, &x);
-        let p = placed10(&body10(&i), &x);
+        let p = placed10::<false>(&body10(&i), &x);
         let want = w.packed();
         for (a, b) in p.iter().zip(want) {
             assert!((a - b).abs() < 1e-14, "{p:?} vs {want:?}");

@@ -286,14 +286,24 @@ impl IkReport {
     /// Why the run did not converge, in the words `nullspace ik` prints (empty when it
     /// converged): the coordinates `limited` held at a position limit the step wanted to cross
     /// (names, e.g. from [`IkSolver::at_limit`]), else a singular direction, else the closest
-    /// point reached; or the iterations spent.
+    /// point reached — of this one start, a local minimum of the error that other starts may
+    /// improve on, or the best of several; or the iterations spent.
     ///
     /// ```
     /// use nullspace::redundancy::ik::{IkReport, IkStatus};
     /// let r = IkReport { status: IkStatus::NotReachable, iterations: 12, total_iterations: 12,
     ///     runs: 1, best_run: 0, singular: false, seconds: 0.0 };
     /// assert_eq!(r.reason(&["elbow"]), "stopped by the position limits of elbow");
-    /// assert_eq!(r.reason(&[]), "no step reduces the error: the closest point reached");
+    /// assert_eq!(
+    ///     r.reason(&[]),
+    ///     "no step reduces the error: the closest point from this start, a local minimum \
+    ///      that restarts may improve on"
+    /// );
+    /// let best_of_five = IkReport { runs: 5, ..r };
+    /// assert_eq!(
+    ///     best_of_five.reason(&[]),
+    ///     "no step reduces the error: the closest point of 5 starts"
+    /// );
     /// ```
     pub fn reason(&self, limited: &[&str]) -> String {
         match self.status {
@@ -302,7 +312,13 @@ impl IkReport {
                 format!("stopped by the position limits of {}", limited.join(", "))
             }
             IkStatus::NotReachable if self.singular => "stopped in a singular direction".into(),
-            IkStatus::NotReachable => "no step reduces the error: the closest point reached".into(),
+            IkStatus::NotReachable if self.runs > 1 => format!(
+                "no step reduces the error: the closest point of {} starts",
+                self.runs
+            ),
+            IkStatus::NotReachable => "no step reduces the error: the closest point from this \
+                                       start, a local minimum that restarts may improve on"
+                .into(),
             IkStatus::Stalled => format!("{} iterations without converging", self.iterations),
         }
     }

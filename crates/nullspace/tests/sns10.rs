@@ -4,7 +4,7 @@
 //! to the general path (Gram–Schmidt and the same closed form, reached by repeating a row),
 //! on both sides of the boundary `a_j = hi_j`.
 
-use nullspace::redundancy::sns::{SnsSolver, SnsVariant};
+use nullspace::redundancy::sns::{SnsLevelReport, SnsSolver, SnsVariant};
 use nullspace::rng::SplitMix64;
 
 const VARIANTS: [SnsVariant; 2] = [SnsVariant::Basic, SnsVariant::Optimal];
@@ -30,6 +30,29 @@ fn general(lo: &[f64], hi: &[f64], j: &[f64], dx: &[f64]) -> SnsSolver {
     solver(lo, hi, &jd, &dxd)
 }
 
+/// Both paths solved with variant `v`: the fixed-size solver (for its saturated set) and its
+/// dq, report; the general path's dq and report.
+fn both(
+    (lo, hi): (&[f64], &[f64]),
+    j: &[f64],
+    dx: &[f64],
+    v: SnsVariant,
+) -> (
+    SnsSolver,
+    Vec<f64>,
+    SnsLevelReport,
+    Vec<f64>,
+    SnsLevelReport,
+) {
+    let mut fast = solver(lo, hi, j, dx);
+    let dq = fast.solve(v).unwrap().to_vec();
+    let rep = fast.reports()[0];
+    let mut slow = general(lo, hi, j, dx);
+    let dq_g = slow.solve(v).unwrap().to_vec();
+    let rep_g = slow.reports()[0];
+    (fast, dq, rep, dq_g, rep_g)
+}
+
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
@@ -47,12 +70,7 @@ fn a_fitting_level_is_the_minimum_norm_solution_of_the_general_path() {
             let j = uniform(&mut rng, (n - 1) * n, 2.0);
             let dx = uniform(&mut rng, n - 1, if case % 2 == 0 { 0.3 } else { 3.0 });
             for v in VARIANTS {
-                let mut fast = solver(&lo, &hi, &j, &dx);
-                let dq = fast.solve(v).unwrap().to_vec();
-                let rep = fast.reports()[0];
-                let mut slow = general(&lo, &hi, &j, &dx);
-                let dq_g = slow.solve(v).unwrap().to_vec();
-                let rep_g = slow.reports()[0];
+                let (_, dq, rep, dq_g, rep_g) = both((&lo, &hi), &j, &dx, v);
                 assert!(
                     (rep.scale - rep_g.scale).abs() <= 1e-9,
                     "n {n} case {case} {v:?}: scale {} vs {}",
@@ -100,17 +118,13 @@ fn the_boundary_of_the_box_gives_the_same_answer_on_both_sides() {
                 lo[k] = if below { a[k].next_up() } else { at };
             }
             for v in VARIANTS {
-                let mut fast = solver(&lo, &hi, &j, &dx);
-                let dq = fast.solve(v).unwrap().to_vec();
-                let rep = fast.reports()[0];
-                let mut slow = general(&lo, &hi, &j, &dx);
-                let dq_g = slow.solve(v).unwrap().to_vec();
+                let (fast, dq, rep, dq_g, rep_g) = both((&lo, &hi), &j, &dx, v);
                 let d = max_diff(&dq, &dq_g);
                 assert!(
                     d <= 1e-9,
                     "case {case} {v:?} below {below}: dq differ by {d}"
                 );
-                assert!((rep.scale - slow.reports()[0].scale).abs() <= 1e-9);
+                assert!((rep.scale - rep_g.scale).abs() <= 1e-9);
                 for i in 0..n {
                     assert!(lo[i] <= dq[i] && dq[i] <= hi[i], "case {case}: joint {i}");
                 }

@@ -694,11 +694,11 @@ impl SnsSolver {
         } else {
             lu::factor_and_solve::<K, false>(jk, xk, &[], &q, [&lo_d, &hi_d], &mut out)
         };
-        let Some(factored) = factored else {
+        let Some(fits) = factored else {
             return false;
         };
         let mut delta = [0.0; K];
-        let lp = if factored.fits {
+        let lp = if fits {
             delta.copy_from_slice(&out.a[..K]);
             LpOutcome {
                 scale: 1.0,

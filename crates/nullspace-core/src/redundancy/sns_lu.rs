@@ -59,34 +59,11 @@ impl OneFreedom {
     }
 }
 
-/// What [`factor_and_solve`] keeps of the null vector: `w_z` (not normalised) and its
-/// ‖w_z‖², and whether a fits the box it was given (the level fits: s = 1, t = 0). z and 1/z
-/// are formed by `factor_and_solve` all the same: formed after the caller's test, only when
-/// a does not fit, they start late on the LP's path (measured slower there).
-pub(super) struct Factored {
-    pub fits: bool,
-    nz: f64,
-    wz: [f64; ROWS],
-}
-
-impl Factored {
-    /// `z = w_z / ‖w_z‖` and `1/z_j = ‖w_z‖ · (1/w_zj)` into `out`.
-    #[inline(always)]
-    pub(super) fn unit_null<const N: usize>(&self, out: &mut OneFreedom) {
-        let norm = self.nz.sqrt();
-        let inv = 1.0 / norm;
-        for j in 0..N.min(ROWS) {
-            let w = self.wz[j];
-            out.z[j] = w * inv;
-            out.iz[j] = norm * (1.0 / w);
-        }
-    }
-}
-
 /// The first level `J δ = s e + e_fix` with J of N − 1 rows (row-major in `jk`), `e = ẋ − J q0`
 /// without a drift (`e_fix = 0`), `e = ẋ`, `e_fix = −d − J q0` with one (`D` = a drift is
-/// given in `drift`), into `out` (z and 1/z by [`Factored::unit_null`]); `fits` tells whether
-/// `lo ≤ a ≤ hi` holds for every joint, `box_d = [lo, hi]` (false when `box_d` is empty). None
+/// given in `drift`), into `out`; `Some(fits)`, `fits` telling whether `lo ≤ a ≤ hi` holds for
+/// every joint, `box_d = [lo, hi]` (false when `box_d` is empty: the level fits, s = 1, t = 0,
+/// and the caller skips the LP). None
 /// when a pivot is below [`PIVOT_FLOOR`] or not finite, N is not in 2..=8, or a slice is too
 /// short (`out` is then not to be read).
 #[inline(always)]
@@ -97,7 +74,7 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
     q0: &[f64],
     box_d: [&[f64]; 2],
     out: &mut OneFreedom,
-) -> Option<Factored> {
+) -> Option<bool> {
     if !(2..=ROWS).contains(&N) {
         return None;
     }
@@ -195,9 +172,17 @@ pub(super) fn factor_and_solve<const N: usize, const D: bool>(
             out.b[j] = wb[c] - gb * w;
         }
     }
-    let f = Factored { fits, nz, wz: kept };
-    f.unit_null::<N>(out);
-    Some(f)
+    // z = w_z / ‖w_z‖ and 1/z_j = ‖w_z‖ · (1/w_zj), in joint order (formed here even when a
+    // fits: formed only after the caller's test, they start late on the LP's path, measured
+    // slower there)
+    let norm = nz.sqrt();
+    let inv = 1.0 / norm;
+    for j in 0..N.min(ROWS) {
+        let w = kept[j];
+        out.z[j] = w * inv;
+        out.iz[j] = norm * (1.0 / w);
+    }
+    Some(fits)
 }
 
 /// `Σ x_i y_i` by pairs (a tree of depth 3 for N ≤ 8).

@@ -73,7 +73,7 @@ fn reduced(x: f64) -> (f64, f64) {
 }
 
 /// Angles at a time in [`sin_cos_lanes`] (four doubles: one AVX register, two SSE2 ones).
-pub(crate) const LANES: usize = 4;
+const LANES: usize = 4;
 
 /// [`reduced`] on `N` angles, every step lane by lane (the same operations, the same bits).
 #[inline(always)]
